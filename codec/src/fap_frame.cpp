@@ -1,0 +1,1 @@
+#include "m4face/codec/fap_frame.h"

@@ -1,0 +1,16 @@
+# Tests per module (tests/<module>/), each folder owning its CMakeLists.txt: unit tests,
+# integration tests through the CLI, fuzz targets (m4face_fuzz) and benchmarks
+# (m4face_benchmark). Tests that read ../shared skip when it is absent.
+set(M4FACE_CLI $<TARGET_FILE:m4face>)
+foreach(d fapu codec cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
+if(M4FACE_PLAYER)
+  foreach(d face render deform drive video conformance)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+      add_subdirectory(${d})
+    endif()
+  endforeach()
+endif()

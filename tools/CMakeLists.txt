@@ -1,0 +1,23 @@
+# The m4face command-line program. Subcommands live in m4face/cmd_*.cpp and register
+# themselves; cmd_player_*.cpp need the player modules.
+file(GLOB M4FACE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/m4face/*.cpp)
+if(NOT M4FACE_PLAYER)
+  list(FILTER M4FACE_CLI_SOURCES EXCLUDE REGEX "cmd_player_[^/]*\\.cpp$")
+endif()
+add_executable(m4face ${M4FACE_CLI_SOURCES})
+target_link_libraries(m4face PRIVATE m4face_codec m4face_fapu CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(M4FACE_PLAYER)
+  foreach(lib m4face_face m4face_render m4face_deform m4face_drive m4face_video m4face_conformance)
+    if(TARGET ${lib})
+      target_link_libraries(m4face PRIVATE ${lib})
+    endif()
+  endforeach()
+endif()
+target_compile_definitions(m4face PRIVATE M4FACE_VERSION="${PROJECT_VERSION}")
+m4face_target_options(m4face)
+set_target_properties(m4face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS m4face RUNTIME DESTINATION bin)
+
+if(M4FACE_PLAYER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/headgen/CMakeLists.txt)
+  add_subdirectory(headgen)
+endif()
