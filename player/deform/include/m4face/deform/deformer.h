@@ -1,0 +1,73 @@
+// The deformation engine (METHOD.md §3-§4): per functional region, weighted Dirichlet
+// free-form deformation with Sibson coordinates, mixed with rigid motion of the head,
+// eyeballs, jaw and teeth, and hybrid motion of eyelids and lower lip.
+//
+// Create once per face (coefficients are computed at load, or read from the cache), then
+// call apply() once per frame: it writes into the caller's arrays and allocates nothing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "m4face/deform/control_points.h"
+#include "m4face/face/face_model.h"
+#include "m4face/fapu/result.h"
+
+namespace m4face::deform {
+
+// Rigid and hybrid motion of one frame, in physical terms (the FAP driver converts FAP
+// values and their sign conventions into these). Angles are radians, right-handed about
+// the face's axes (x: the face's left, y: up, z: forward), so a positive pitch turns the
+// face down, a positive yaw turns it to its left, a positive roll tilts its top to its
+// right. Lengths are model units. Index [0] is the face's left, [1] its right.
+struct RigidMotion {
+  // The head (every part) about the pivot at the top of the spine (feature point 7.1).
+  double head_pitch = 0, head_yaw = 0, head_roll = 0;
+  // Eyeballs about their centres; thrust along +z; pupil_scale 1 = neutral pupil size.
+  std::array<double, 2> eye_yaw{}, eye_pitch{}, eye_thrust{};
+  std::array<double, 2> pupil_scale{1, 1};
+  // The jaw: `jaw_open` is the downward displacement of the chin point (FP 2.1), realised
+  // as a rotation about the jaw hinge that carries the lower teeth, tongue, and (hybrid)
+  // the lower lip and chin; thrust along +z and shift along +x translate it.
+  double jaw_open = 0, jaw_thrust = 0, jaw_shift = 0;
+  // Eyelids (hybrid): downward displacement of the upper lid point (FP 3.1 / 3.2) and
+  // upward displacement of the lower lid point (FP 3.3 / 3.4), realised as a rotation of
+  // the lid's control points about the eyeball centre; the lid skin follows by DFFD.
+  std::array<double, 2> upper_lid_close{}, lower_lid_close{};
+};
+
+struct DeformSettings {
+  // Non-real-time (default): coefficients computed once. Real-time: a region's
+  // coefficients are recomputed when one of its control points has moved more than
+  // `realtime_threshold` (model units; 0 = 5% of the region's size) since the last
+  // computation.
+  bool realtime = false;
+  double realtime_threshold = 0;
+  // Folder for the coefficient cache (keyed by a hash of the face and the design);
+  // empty: no cache.
+  std::string cache_dir;
+};
+
+class Deformer {
+ public:
+  // Computes (or loads from the cache) every region's Sibson coefficients.
+  static Result<std::unique_ptr<Deformer>> create(const face::FaceModel& face,
+                                                  const ControlPointDesign& design,
+                                                  const DeformSettings& settings = {});
+  virtual ~Deformer() = default;
+
+  virtual const ControlPointDesign& design() const = 0;
+  size_t control_point_count() const { return design().points.size(); }
+
+  // One frame. `displacements`: #C by 3, model units, in the neutral (pre-rigid) frame,
+  // indexed like design().points; only kActive entries are read, the others are
+  // computed. `positions_out`: #V by 3; `normals_out`: #V by 3, or empty to skip normals.
+  // Allocates nothing (in real-time mode a recomputation may allocate).
+  virtual void apply(std::span<const double> displacements, const RigidMotion& rigid,
+                     std::span<float> positions_out, std::span<float> normals_out) = 0;
+};
+
+}  // namespace m4face::deform
