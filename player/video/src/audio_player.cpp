@@ -1,0 +1,171 @@
+#include "m4face/video/audio_player.h"
+
+#include <SDL.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+#include "m4face/video/audio_reader.h"
+#include "file_location.h"
+
+namespace m4face::video {
+
+using detail::file_location;
+
+struct AudioPlayer::Impl {
+  SDL_AudioDeviceID device = 0;
+  bool sdl_audio = false;
+  int rate = 0;
+  int channels = 0;
+  int buffer_frames = 0;
+  std::vector<float> samples;  // interleaved, frames * channels
+  int64_t total_frames = 0;
+  // Written by the audio callback, read by the player's thread.
+  std::atomic<int64_t> position{0};  // frames handed to the device
+  std::atomic<int64_t> callback_ns{0};  // steady-clock time of the last callback
+  std::atomic<bool> playing{false};
+
+  ~Impl() {
+    if (device) SDL_CloseAudioDevice(device);
+    if (sdl_audio) SDL_QuitSubSystem(SDL_INIT_AUDIO);
+  }
+
+  static int64_t now_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
+  static void callback(void* user, Uint8* stream, int len) {
+    auto* self = static_cast<Impl*>(user);
+    const int64_t frames = len / static_cast<int>(sizeof(float) * static_cast<size_t>(self->channels));
+    const int64_t pos = self->position.load(std::memory_order_relaxed);
+    const int64_t n = std::clamp<int64_t>(self->total_frames - pos, 0, frames);
+    const size_t copy = static_cast<size_t>(n * self->channels) * sizeof(float);
+    if (n > 0) std::memcpy(stream, self->samples.data() + pos * self->channels, copy);
+    std::memset(stream + copy, 0, static_cast<size_t>(len) - copy);
+    self->position.store(pos + n, std::memory_order_relaxed);
+    self->callback_ns.store(now_ns(), std::memory_order_release);
+  }
+};
+
+AudioPlayer::AudioPlayer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+AudioPlayer::~AudioPlayer() = default;
+
+Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
+                                                       const AudioPlayerSettings& settings) {
+  if (settings.max_seconds <= 0 || settings.device_buffer < 64 || settings.device_buffer > 65536) {
+    return make_error(ErrorKind::kUsage, "bad audio player settings", file_location(path));
+  }
+  Result<AudioInfo> info = probe_audio(path);
+  if (!info) return info.error();
+  if (info->duration > settings.max_seconds) {
+    return make_error(ErrorKind::kLimitExceeded,
+                      "the audio lasts " + std::to_string(info->duration) + " s, more than the " +
+                          std::to_string(settings.max_seconds) + " s the player keeps in memory", file_location(path));
+  }
+  auto impl = std::make_unique<Impl>();
+  if (SDL_InitSubSystem(SDL_INIT_AUDIO) != 0) {
+    return make_error(ErrorKind::kIo,
+                      std::string("no audio device: SDL cannot start audio (") + SDL_GetError() +
+                          "); play without --audio, or set SDL_AUDIODRIVER=dummy to play silently", file_location(path));
+  }
+  impl->sdl_audio = true;
+  SDL_AudioSpec want = {};
+  want.freq = info->sample_rate;
+  want.format = AUDIO_F32SYS;
+  want.channels = static_cast<Uint8>(std::min(info->channels, 8));
+  want.samples = static_cast<Uint16>(std::min(settings.device_buffer, 65535));
+  want.callback = &Impl::callback;
+  want.userdata = impl.get();
+  SDL_AudioSpec have = {};
+  impl->device = SDL_OpenAudioDevice(nullptr, 0, &want, &have,
+                                     SDL_AUDIO_ALLOW_FREQUENCY_CHANGE | SDL_AUDIO_ALLOW_CHANNELS_CHANGE);
+  if (impl->device == 0) {
+    return make_error(ErrorKind::kIo,
+                      std::string("no audio device: ") + SDL_GetError() +
+                          "; play without --audio, or set SDL_AUDIODRIVER=dummy to play silently", file_location(path));
+  }
+  impl->rate = have.freq;
+  impl->channels = have.channels;
+  impl->buffer_frames = have.samples;
+
+  AudioReaderSettings rs;
+  rs.sample_rate = have.freq;
+  rs.channels = have.channels;
+  rs.format = SampleFormat::kFloatInterleaved;
+  Result<std::unique_ptr<AudioReader>> reader = AudioReader::open(path, rs);
+  if (!reader) return reader.error();
+  const auto limit = static_cast<int64_t>(settings.max_seconds * have.freq);
+  constexpr int kChunk = 4096;
+  for (;;) {
+    const size_t at = impl->samples.size();
+    impl->samples.resize(at + static_cast<size_t>(kChunk * have.channels));
+    Result<int> got = (*reader)->read(impl->samples.data() + at, kChunk);
+    if (!got) return got.error();
+    impl->samples.resize(at + static_cast<size_t>(*got * have.channels));
+    if (*got < kChunk) break;
+    if (static_cast<int64_t>(impl->samples.size()) / have.channels > limit) {
+      return make_error(ErrorKind::kLimitExceeded,
+                        "the audio lasts more than the " + std::to_string(settings.max_seconds) +
+                            " s the player keeps in memory", file_location(path));
+    }
+  }
+  impl->samples.shrink_to_fit();
+  impl->total_frames = static_cast<int64_t>(impl->samples.size()) / have.channels;
+  return std::unique_ptr<AudioPlayer>(new AudioPlayer(std::move(impl)));
+}
+
+void AudioPlayer::play() {
+  impl_->callback_ns.store(Impl::now_ns());
+  impl_->playing = true;
+  SDL_PauseAudioDevice(impl_->device, 0);
+}
+
+void AudioPlayer::pause() {
+  SDL_PauseAudioDevice(impl_->device, 1);
+  impl_->playing = false;
+}
+
+bool AudioPlayer::playing() const { return impl_->playing; }
+
+void AudioPlayer::seek(double seconds) {
+  const double t = std::clamp(seconds, 0.0, duration());
+  // The callback holds the device lock; taking it makes the jump atomic for the callback.
+  SDL_LockAudioDevice(impl_->device);
+  const auto frame = static_cast<int64_t>(std::llround(t * impl_->rate));
+  // Count the device buffer as already played so that clock() reads `t` right away.
+  impl_->position.store(std::min(impl_->total_frames, frame + impl_->buffer_frames));
+  impl_->callback_ns.store(Impl::now_ns());
+  SDL_UnlockAudioDevice(impl_->device);
+}
+
+double AudioPlayer::clock() const {
+  const Impl& m = *impl_;
+  const int64_t pos = m.position.load(std::memory_order_relaxed);
+  const double handed = static_cast<double>(pos) / m.rate;
+  double t = static_cast<double>(pos - m.buffer_frames) / m.rate;
+  if (m.playing) {
+    const int64_t since = Impl::now_ns() - m.callback_ns.load(std::memory_order_acquire);
+    t += static_cast<double>(std::max<int64_t>(since, 0)) * 1e-9;
+  }
+  return std::clamp(t, 0.0, std::min(handed, duration()));
+}
+
+double AudioPlayer::duration() const {
+  return static_cast<double>(impl_->total_frames) / impl_->rate;
+}
+
+bool AudioPlayer::finished() const {
+  return impl_->position.load() >= impl_->total_frames;
+}
+
+int AudioPlayer::sample_rate() const { return impl_->rate; }
+int AudioPlayer::channels() const { return impl_->channels; }
+
+}  // namespace m4face::video

@@ -1,0 +1,58 @@
+#include "m4face/video/interrupt.h"
+
+#include <atomic>
+#include <csignal>
+#include <string>
+
+namespace m4face::video {
+
+namespace {
+
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+struct sigaction g_old_int;
+struct sigaction g_old_term;
+int g_guards = 0;
+
+extern "C" void on_signal(int sig) {
+  int expected = 0;
+  if (!g_signal.compare_exchange_strong(expected, sig)) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
+
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  if (g_guards++ > 0) return;
+  struct sigaction sa = {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+
+InterruptGuard::~InterruptGuard() {
+  if (--g_guards > 0) return;
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }
+
+void request_interrupt(int signal_number) { g_signal.store(signal_number); }
+
+void clear_interrupt() { g_signal.store(0); }
+
+Error interrupted_error() {
+  const int sig = interrupt_signal();
+  std::string name = sig == SIGINT    ? "SIGINT"
+                     : sig == SIGTERM ? "SIGTERM"
+                                      : "signal " + std::to_string(sig);
+  return make_error(ErrorKind::kIo,
+                    "interrupted by " + name + "; the partial output was removed");
+}
+
+}  // namespace m4face::video
