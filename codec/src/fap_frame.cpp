@@ -1,1 +1,0 @@
-#include "m4face/codec/fap_frame.h"
