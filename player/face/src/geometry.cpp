@@ -1,0 +1,48 @@
+#include "m4face/face/geometry.h"
+
+#include <cmath>
+
+namespace m4face::face {
+
+void compute_normals(FaceModel& face) {
+  const size_t nv = face.vertex_count();
+  std::vector<double> acc(nv * 3, 0.0);
+  const float* p = face.positions.data();
+  for (size_t t = 0; t + 2 < face.triangles.size(); t += 3) {
+    const uint32_t a = face.triangles[t], b = face.triangles[t + 1], c = face.triangles[t + 2];
+    const double e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1], p[3 * b + 2] - p[3 * a + 2]};
+    const double e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1], p[3 * c + 2] - p[3 * a + 2]};
+    // The cross product's length is twice the area: area weighting for free.
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    for (uint32_t v : {a, b, c})
+      for (int k = 0; k < 3; ++k) acc[3 * v + k] += n[k];
+  }
+  face.normals.assign(nv * 3, 0.0f);
+  for (size_t v = 0; v < nv; ++v) {
+    const double len = std::sqrt(acc[3 * v] * acc[3 * v] + acc[3 * v + 1] * acc[3 * v + 1] +
+                                 acc[3 * v + 2] * acc[3 * v + 2]);
+    if (len > 1e-300 && std::isfinite(len)) {
+      for (int k = 0; k < 3; ++k) face.normals[3 * v + k] = static_cast<float>(acc[3 * v + k] / len);
+    } else {
+      face.normals[3 * v + 2] = 1.0f;
+    }
+  }
+}
+
+void update_feature_point_positions(FaceModel& face) {
+  for (FeaturePoint& fp : face.feature_points) {
+    if (!fp.present || fp.vertex < 0) continue;
+    const size_t v = static_cast<size_t>(fp.vertex);
+    fp.position = {face.positions[3 * v], face.positions[3 * v + 1], face.positions[3 * v + 2]};
+  }
+}
+
+fapu::FeaturePointSet feature_point_set(const FaceModel& face) {
+  fapu::FeaturePointSet set{};
+  for (size_t i = 0; i < face.feature_points.size(); ++i)
+    if (face.feature_points[i].present) set[i] = face.feature_points[i].position;
+  return set;
+}
+
+}  // namespace m4face::face
