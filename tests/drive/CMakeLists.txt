@@ -1,0 +1,5 @@
+# Tests of player/drive. The core tests need nothing but fapu/ and codec/; the driver,
+# conformance and export tests run when the face and deformation engine are built.
+m4face_test(test_drive_core
+  SOURCES test_routing.cpp test_high_level.cpp test_resolver.cpp test_timing.cpp test_motion.cpp
+  DEPS m4face_drive)
