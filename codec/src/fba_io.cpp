@@ -1,0 +1,152 @@
+// Byte sources, the whole-buffer conveniences and the FapStream over FBA files.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "fba_syntax.h"
+#include "m4face/codec/fba.h"
+
+namespace m4face::codec {
+namespace {
+
+class MemoryInput final : public InputSource {
+ public:
+  explicit MemoryInput(std::span<const uint8_t> bytes) : bytes_(bytes) {}
+  Result<size_t> read(std::span<uint8_t> out) override {
+    const size_t n = std::min(out.size(), bytes_.size() - pos_);
+    std::copy_n(bytes_.begin() + static_cast<std::ptrdiff_t>(pos_), n, out.begin());
+    pos_ += n;
+    return n;
+  }
+
+ private:
+  std::span<const uint8_t> bytes_;
+  size_t pos_ = 0;
+};
+
+class FileInput final : public InputSource {
+ public:
+  FileInput(std::FILE* f, bool owned, std::string name) : f_(f), owned_(owned), name_(std::move(name)) {}
+  ~FileInput() override {
+    if (owned_) std::fclose(f_);
+  }
+  FileInput(const FileInput&) = delete;
+  FileInput& operator=(const FileInput&) = delete;
+  Result<size_t> read(std::span<uint8_t> out) override {
+    const size_t n = std::fread(out.data(), 1, out.size(), f_);
+    if (n == 0 && std::ferror(f_))
+      return make_error(ErrorKind::kIo, "read error", Location{name_, -1, -1, -1, {}});
+    return n;
+  }
+
+ private:
+  std::FILE* f_;
+  bool owned_;
+  std::string name_;
+};
+
+class FbaStream final : public FapStream {
+ public:
+  FbaStream(std::unique_ptr<InputSource> source, int64_t byte_size)
+      : source_(std::move(source)), byte_size_(byte_size) {}
+  Status open(const FbaDecoderSettings& settings) {
+    Result<std::unique_ptr<FbaDecoder>> d = FbaDecoder::create(*source_, settings);
+    if (!d) return d.error();
+    decoder_ = std::move(*d);
+    info_ = decoder_->info();
+    info_.byte_size = byte_size_;
+    return {};
+  }
+  const StreamInfo& info() const override { return info_; }
+  Result<bool> next(FapFrame& frame) override { return decoder_->decode(frame); }
+  const std::vector<std::string>& warnings() const override { return decoder_->warnings(); }
+
+ private:
+  std::unique_ptr<InputSource> source_;
+  std::unique_ptr<FbaDecoder> decoder_;
+  StreamInfo info_;
+  int64_t byte_size_;
+};
+
+}  // namespace
+
+std::unique_ptr<InputSource> memory_input(std::span<const uint8_t> bytes) {
+  return std::make_unique<MemoryInput>(bytes);
+}
+
+Result<std::unique_ptr<InputSource>> file_input(const std::string& path) {
+  if (path == "-") return std::unique_ptr<InputSource>(new FileInput(stdin, false, path));
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) {
+    return make_error(ErrorKind::kIo, "cannot open for reading",
+                      Location{path, -1, -1, -1, {}});
+  }
+  return std::unique_ptr<InputSource>(new FileInput(f, true, path));
+}
+
+std::array<FapMask, fapu::kNumFaps> fba_coded_mask(
+    const std::array<FapMask, fapu::kNumFaps>& mask) {
+  std::array<FapMask, fapu::kNumFaps> out = mask;
+  for (int g = 0; g < fapu::kNumGroups; ++g) {
+    bool interpolate = false;
+    for (int fap = fba::kGroupFirst[g]; fap < fba::kGroupFirst[g + 1]; ++fap)
+      interpolate = interpolate || mask[static_cast<size_t>(fap - 1)] == FapMask::kInterpolate;
+    if (!interpolate) continue;
+    for (int fap = fba::kGroupFirst[g]; fap < fba::kGroupFirst[g + 1]; ++fap)
+      if (out[static_cast<size_t>(fap - 1)] == FapMask::kAbsent)
+        out[static_cast<size_t>(fap - 1)] = FapMask::kInterpolate;
+  }
+  return out;
+}
+
+int32_t fba_tolerance(int fap, int fap_quant) {
+  return fapu::fap(fap).qp * fap_quant / 2;
+}
+
+Result<std::vector<uint8_t>> encode_fba(std::span<const FapFrame> frames,
+                                        const FbaEncoderSettings& settings) {
+  VectorSink sink;
+  Result<std::unique_ptr<FbaEncoder>> enc = FbaEncoder::create(settings, sink);
+  if (!enc) return enc.error();
+  for (const FapFrame& f : frames)
+    if (Status s = (*enc)->encode(f); !s) return s.error();
+  if (Status s = (*enc)->finish(); !s) return s.error();
+  return std::move(sink.out);
+}
+
+Result<std::vector<FapFrame>> decode_fba(std::span<const uint8_t> bytes,
+                                         const FbaDecoderSettings& settings) {
+  std::unique_ptr<InputSource> src = memory_input(bytes);
+  Result<std::unique_ptr<FbaDecoder>> dec = FbaDecoder::create(*src, settings);
+  if (!dec) return dec.error();
+  std::vector<FapFrame> frames;
+  FapFrame f;
+  for (;;) {
+    Result<bool> more = (*dec)->decode(f);
+    if (!more) return more.error();
+    if (!*more) break;
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
+                                                   const ReadSettings& settings) {
+  Result<std::unique_ptr<InputSource>> src = file_input(path);
+  if (!src) return src.error();
+  int64_t size = -1;
+  std::error_code ec;
+  if (path != "-" && std::filesystem::is_regular_file(path, ec)) {
+    const auto n = std::filesystem::file_size(path, ec);
+    if (!ec) size = static_cast<int64_t>(n);
+  }
+  auto stream = std::make_unique<FbaStream>(std::move(*src), size);
+  FbaDecoderSettings ds;
+  ds.strict = settings.strict;
+  ds.max_frames = settings.max_frames;
+  ds.file_name = path;
+  if (Status s = stream->open(ds); !s) return s.error();
+  return std::unique_ptr<FapStream>(std::move(stream));
+}
+
+}  // namespace m4face::codec
