@@ -1,0 +1,15 @@
+# player/render/: the GL face renderer, the headless context (OSMesa or EGL, both opened
+# with dlopen) and the GLFW window. Neither libGL nor libOSMesa is linked (TOOLCHAIN.md §4):
+# every GL function is loaded through the current context.
+file(GLOB M4FACE_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(TARGET m4face_face)
+  set(M4FACE_RENDER_FACE m4face_face)
+endif()
+m4face_library(m4face_render
+  SOURCES ${M4FACE_RENDER_SOURCES}
+  PUBLIC_DEPS m4face_fapu ${M4FACE_RENDER_FACE}
+  PRIVATE_DEPS PNG::PNG glfw ${CMAKE_DL_LIBS})
+if(NOT TARGET m4face_face)
+  # Only FaceModel's fields are used, so its header suffices until m4face_face exists.
+  target_include_directories(m4face_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../face/include)
+endif()

@@ -1,0 +1,72 @@
+// A headless GL context: no display, no window system. The OSMesa backend (llvmpipe) is the
+// default; EGL on Mesa's surfaceless platform is the second backend behind the same
+// interface (OSMesa is gone from the newest upstream Mesa). Both libraries are opened with
+// dlopen at run time, so no program links libGL or libOSMesa (TOOLCHAIN.md §4).
+//
+// Typical use (see also render_still in renderer.h):
+//   auto ctx = OffscreenContext::create(640, 480);          // current on this thread
+//   auto r = Renderer::create(ctx->get_proc_address());
+//   r->set_face(face);
+//   r->draw(positions, {}, options, ctx->target());
+//   ctx->read_pixels(frame_rgba);                           // no allocation
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "m4face/fapu/result.h"
+#include "m4face/render/context.h"
+#include "m4face/render/image.h"
+
+namespace m4face::render {
+
+enum class OffscreenBackend : uint8_t {
+  kAuto,    // OSMesa if libOSMesa.so.8 loads, else EGL surfaceless
+  kOsMesa,  // libOSMesa.so.8, OpenGL 3.3 core profile requested
+  kEgl,     // libEGL.so.1, EGL_PLATFORM_SURFACELESS_MESA, OpenGL 3.3 core
+};
+
+// Largest width or height of an offscreen target.
+inline constexpr int kMaxOffscreenSide = 8192;
+
+// Owns a GL context and a single-sample RGBA8 framebuffer of width x height that the
+// renderer resolves into (top row first). Movable, not copyable. Use it from one thread at
+// a time, and call make_current() before drawing on a thread other than the creator's.
+class OffscreenContext {
+ public:
+  // Creates the context and makes it current on the calling thread. Errors: kUsage for a
+  // side outside 1..kMaxOffscreenSide; kUnsupported when the library is missing, the
+  // context cannot be created, or glGetString(GL_VERSION) is null once it is current.
+  static Result<OffscreenContext> create(int width, int height,
+                                         OffscreenBackend backend = OffscreenBackend::kAuto);
+
+  OffscreenContext(OffscreenContext&&) noexcept;
+  OffscreenContext& operator=(OffscreenContext&&) noexcept;
+  ~OffscreenContext();
+
+  Status make_current();
+  // For Renderer::create; valid for the life of the process.
+  GetProcAddressFn get_proc_address() const;
+  // The framebuffer to pass to Renderer::draw.
+  Target target() const;
+  int width() const;
+  int height() const;
+  const char* backend_name() const;  // "osmesa" or "egl"
+  std::string gl_description() const;  // "4.5 (Core Profile) Mesa 22.3.6 / llvmpipe (...)"
+
+  // Waits for the frame and copies it into `rgba` (width * height * 4 bytes, rows top to
+  // bottom). Allocates nothing; kUsage when the span has the wrong size.
+  Status read_pixels(std::span<uint8_t> rgba);
+  // The same into a new Image.
+  Result<Image> read_image();
+
+  struct Impl;
+
+ private:
+  explicit OffscreenContext(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace m4face::render

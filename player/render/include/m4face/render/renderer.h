@@ -1,0 +1,126 @@
+// The face renderer: OpenGL 3.3 core, Blinn-Phong with a key and a fill light, smooth
+// normals, vertex colour x part colour x texture, 4x multisampling, labelled markers. The
+// same code draws headless (OffscreenContext) and in a window (Window). Output is
+// deterministic on a given GL implementation (bit-identical frames on Mesa's llvmpipe).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "m4face/face/face_model.h"
+#include "m4face/fapu/result.h"
+#include "m4face/render/context.h"
+#include "m4face/render/image.h"
+
+namespace m4face::render {
+
+// Where the camera stands before the orbit: in front of the face (on +z), at its left side
+// (+x, so the profile looks to the left of the picture), or 35 degrees from the front
+// toward the face's left.
+enum class View : uint8_t { kFront, kSide, kThreeQuarter };
+std::string_view view_name(View v);                    // "front", "side", "three-quarter"
+std::optional<View> parse_view(std::string_view name);  // the inverse; nullopt if unknown
+
+// An axis-aligned box in model units.
+struct Box {
+  std::array<float, 3> min{0, 0, 0};
+  std::array<float, 3> max{0, 0, 0};
+};
+
+// A perspective camera that frames a box (by default the face's neutral bounding box, the
+// whole head for a face file with a whole head), looking at the box's centre.
+struct Camera {
+  View view = View::kFront;
+  float yaw_deg = 0;    // orbit about the vertical axis; positive turns toward the face's left
+  float pitch_deg = 0;  // orbit up (positive: looking from above), clamped to +-89
+  float zoom = 1;       // > 1 moves closer; 1 fits the box with a small margin
+  float fov_y_deg = 30;
+  std::optional<Box> frame;  // box to frame instead of the face's bounding box
+};
+
+// A marked 3-D point: a disc of the colour with a dark rim, and an optional label to its
+// right in a built-in 5x7 bitmap font (ASCII; lower case is drawn as upper case).
+struct Marker {
+  std::array<float, 3> position{0, 0, 0};  // model units
+  std::array<uint8_t, 4> color{255, 40, 40, 255};
+  std::string_view label;  // must stay valid during draw(); may be empty
+};
+
+struct DrawOptions {
+  Camera camera;
+  std::array<float, 4> background{0.20f, 0.21f, 0.23f, 1.0f};  // RGBA in [0, 1]
+  std::span<const Marker> markers;
+  float marker_radius_px = 0;  // 0: height / 120, at least 3
+  int label_scale = 0;         // screen pixels per font pixel; 0: 1 below 400 lines, else 2
+  bool hide_occluded_markers = true;  // markers (and labels) behind the surface are hidden
+  // Empty, or #V by 4 RGBA8: replaces vertex colour, part colour and texture (still lit),
+  // e.g. for the regions picture.
+  std::span<const uint8_t> vertex_colors;
+};
+
+// Area-weighted smooth vertex normals of a triangle mesh, written into `normals` (#V by 3,
+// unit length; (0, 0, 1) for a vertex of no or only degenerate triangles). positions is
+// #V by 3, triangles #T by 3 vertex indices, each < #V (the caller's invariant; triangles
+// with an index out of range are skipped). weld is empty or #V: weld[v] <= v is the vertex
+// whose normal v shares (see weld_coincident_vertices), so that a mesh split along UV seams
+// shades smoothly across them. Scalar, allocates nothing.
+void compute_smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
+                            std::span<float> normals, std::span<const uint32_t> weld = {});
+
+// For each vertex, the lowest-numbered vertex at exactly the same position with the same
+// part (vertex_part: empty or #V), itself when there is none. Allocates; for load time.
+std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
+                                               std::span<const uint16_t> vertex_part);
+
+// Draws a face. Create it with a GL context current, and use it only while that context is
+// current (one thread). Movable, not copyable.
+class Renderer {
+ public:
+  // Loads GL through get_proc and compiles the shaders. kUnsupported when the context lacks
+  // OpenGL 3.3 or glGetString(GL_VERSION) is null.
+  static Result<Renderer> create(GetProcAddressFn get_proc);
+
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+  ~Renderer();
+
+  // Validates the face (array sizes, vertex indices, part ranges, texture indices and
+  // sizes; kInvalid naming the item) and uploads its topology, colours, UVs and textures
+  // once. Safe on any FaceModel. UV (0, 0) is the bottom-left of a texture (OpenGL/OBJ
+  // convention; Texture rows are stored top to bottom). The face's own normals are not
+  // used: draw() derives smooth normals unless given some, sharing them between vertices
+  // at the same neutral position in the same part (UV seams).
+  Status set_face(const face::FaceModel& face);
+
+  // Renders one frame into target. positions: #V by 3 model units, or empty for the neutral
+  // face. normals: #V by 3, or empty to compute smooth normals from the positions. kUsage
+  // for wrong sizes or no face. Allocates nothing in steady state (marker and label buffers
+  // grow to the largest count seen).
+  Status draw(std::span<const float> positions, std::span<const float> normals,
+              const DrawOptions& options, const Target& target);
+
+  // The face's neutral bounding box (model units), what the camera frames by default.
+  Box face_box() const;
+  std::string gl_description() const;
+
+  struct Impl;
+
+ private:
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// One call for a still picture, headless: creates an offscreen context of width x height
+// on this thread, draws the face (positions as in Renderer::draw) and reads the frame back.
+// Each call creates its own context (about 0.1 s); use OffscreenContext + Renderer for
+// many frames.
+Result<Image> render_still(const face::FaceModel& face, std::span<const float> positions,
+                           const DrawOptions& options, int width, int height);
+
+}  // namespace m4face::render

@@ -1,0 +1,112 @@
+#include "camera_math.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace m4face::render::detail {
+namespace {
+
+using Vec3 = std::array<float, 3>;
+
+constexpr float kPi = 3.14159265358979f;
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+float dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3 normalized(const Vec3& a) {
+  const float len = std::sqrt(dot(a, a));
+  return len > 0 ? Vec3{a[0] / len, a[1] / len, a[2] / len} : Vec3{0, 0, 1};
+}
+
+float base_yaw_deg(View v) {
+  switch (v) {
+    case View::kFront: return 0.0f;
+    case View::kSide: return 90.0f;
+    case View::kThreeQuarter: return 35.0f;
+  }
+  return 0.0f;
+}
+
+}  // namespace
+
+CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, int height,
+                               bool flip_y) {
+  const Vec3 center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
+                       (box.min[2] + box.max[2]) / 2};
+  const Vec3 half = sub(box.max, center);
+  const float radius = std::max(std::sqrt(dot(half, half)), 1e-6f);
+
+  const float yaw = (base_yaw_deg(camera.view) + camera.yaw_deg) * kPi / 180.0f;
+  const float pitch = std::clamp(camera.pitch_deg, -89.0f, 89.0f) * kPi / 180.0f;
+  // Unit vector from the centre toward the camera; yaw 0 is the front (+z), yaw 90 is +x.
+  const Vec3 back = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                     std::cos(yaw) * std::cos(pitch)};
+  const Vec3 right = normalized(cross(Vec3{-back[0], -back[1], -back[2]}, Vec3{0, 1, 0}));
+  const Vec3 up = cross(right, Vec3{-back[0], -back[1], -back[2]});
+
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  const float fov = std::clamp(camera.fov_y_deg, 1.0f, 150.0f) * kPi / 180.0f;
+  const float tan_v = std::tan(fov / 2) / 1.1f;
+  const float tan_h = tan_v * aspect;
+  float distance = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
+                    corner & 4 ? half[2] : -half[2]};
+    const float need = dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h,
+                                                std::fabs(dot(c, up)) / tan_v);
+    distance = std::max(distance, need);
+  }
+  distance /= std::max(camera.zoom, 1e-3f);
+  const Vec3 eye = {center[0] + back[0] * distance, center[1] + back[1] * distance,
+                    center[2] + back[2] * distance};
+
+  CameraMatrices m;
+  m.flip_y = flip_y;
+  m.box_diagonal = 2 * radius;
+  // Rows of the view matrix: right, up, back (the camera looks along -back).
+  const Vec3 rows[3] = {right, up, back};
+  for (int r = 0; r < 3; ++r) {
+    m.view[0 + r] = rows[r][0];
+    m.view[4 + r] = rows[r][1];
+    m.view[8 + r] = rows[r][2];
+    m.view[12 + r] = -dot(rows[r], eye);
+  }
+  m.view[15] = 1;
+
+  const float near_plane = std::max(distance - 1.5f * radius, 0.01f * distance);
+  const float far_plane = distance + 2.0f * radius;
+  const float f = 1.0f / std::tan(fov / 2);
+  m.proj[0] = f / aspect;
+  m.proj[5] = flip_y ? -f : f;
+  m.proj[10] = (far_plane + near_plane) / (near_plane - far_plane);
+  m.proj[11] = -1;
+  m.proj[14] = 2 * far_plane * near_plane / (near_plane - far_plane);
+  return m;
+}
+
+ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
+                    int width, int height) {
+  const auto& v = cam.view;
+  Vec3 q = {v[0] * p[0] + v[4] * p[1] + v[8] * p[2] + v[12],
+            v[1] * p[0] + v[5] * p[1] + v[9] * p[2] + v[13],
+            v[2] * p[0] + v[6] * p[1] + v[10] * p[2] + v[14]};
+  const Vec3 toward = normalized(Vec3{-q[0], -q[1], -q[2]});
+  q = {q[0] + toward[0] * bias, q[1] + toward[1] * bias, q[2] + toward[2] * bias};
+  const auto& m = cam.proj;
+  const float w = -q[2];
+  ScreenPoint s;
+  s.in_front = w > 0;
+  if (!s.in_front) {
+    return s;
+  }
+  const float ndc_x = m[0] * q[0] / w;
+  const float ndc_y = std::fabs(m[5]) * q[1] / w;  // the picture's up, whatever the flip
+  s.z = (m[10] * q[2] + m[14]) / w;
+  s.x = (ndc_x * 0.5f + 0.5f) * static_cast<float>(width);
+  s.y = (0.5f - ndc_y * 0.5f) * static_cast<float>(height);
+  return s;
+}
+
+}  // namespace m4face::render::detail

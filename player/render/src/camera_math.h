@@ -1,0 +1,32 @@
+// The camera's view and projection matrices (column-major, OpenGL conventions) and the
+// projection of points to pixels, shared by the renderer and its tests.
+#pragma once
+
+#include <array>
+
+#include "m4face/render/renderer.h"
+
+namespace m4face::render::detail {
+
+struct CameraMatrices {
+  std::array<float, 16> view{};  // model units -> view space (camera at the origin, -z ahead)
+  std::array<float, 16> proj{};  // view space -> clip space, y flipped when flip_y
+  bool flip_y = false;
+  float box_diagonal = 0;  // model units
+};
+
+// Frames `box` as seen from the camera's view and orbit: the distance is the smallest at
+// which all eight corners fit the field of view with a 10% margin, divided by zoom.
+CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, int height,
+                               bool flip_y);
+
+struct ScreenPoint {
+  float x = 0, y = 0;  // pixels from the top left of the picture
+  float z = 0;         // normalised device depth, -1 (near) .. 1 (far)
+  bool in_front = false;
+};
+// Where a point lands on the picture, after moving it `bias` model units toward the camera.
+ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
+                    int width, int height);
+
+}  // namespace m4face::render::detail

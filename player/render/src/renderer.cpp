@@ -1,0 +1,885 @@
+#include "m4face/render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "camera_math.h"
+#include "font5x7.h"
+#include "gl_api.h"
+#include "m4face/render/offscreen.h"
+
+namespace m4face::render {
+
+std::string_view view_name(View v) {
+  switch (v) {
+    case View::kFront: return "front";
+    case View::kSide: return "side";
+    case View::kThreeQuarter: return "three-quarter";
+  }
+  return "front";
+}
+
+std::optional<View> parse_view(std::string_view name) {
+  for (View v : {View::kFront, View::kSide, View::kThreeQuarter}) {
+    if (view_name(v) == name) {
+      return v;
+    }
+  }
+  return std::nullopt;
+}
+
+void compute_smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
+                            std::span<float> normals, std::span<const uint32_t> weld) {
+  const size_t nv = std::min(positions.size(), normals.size()) / 3;
+  const bool welded = weld.size() >= nv;
+  std::fill(normals.begin(), normals.end(), 0.0f);
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
+    if (a >= nv || b >= nv || c >= nv) {
+      continue;
+    }
+    const float* pa = &positions[3 * a];
+    const float* pb = &positions[3 * b];
+    const float* pc = &positions[3 * c];
+    const float e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    const float e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+    // The cross product's length is twice the area: larger triangles weigh more.
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                        e1[0] * e2[1] - e1[1] * e2[0]};
+    for (uint32_t v : {a, b, c}) {
+      const size_t r = welded && weld[v] < nv ? weld[v] : v;
+      normals[3 * r] += n[0];
+      normals[3 * r + 1] += n[1];
+      normals[3 * r + 2] += n[2];
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    float* n = &normals[3 * v];
+    if (welded && weld[v] < v) {
+      // Its representative comes earlier and is already normalised.
+      const float* r = &normals[3 * size_t{weld[v]}];
+      n[0] = r[0];
+      n[1] = r[1];
+      n[2] = r[2];
+      continue;
+    }
+    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len > 0.0f && std::isfinite(len)) {
+      n[0] /= len;
+      n[1] /= len;
+      n[2] /= len;
+    } else {
+      n[0] = 0.0f;
+      n[1] = 0.0f;
+      n[2] = 1.0f;
+    }
+  }
+}
+
+std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
+                                               std::span<const uint16_t> vertex_part) {
+  const size_t nv = positions.size() / 3;
+  const bool parts = vertex_part.size() == nv;
+  auto key = [&](uint32_t v) {
+    return std::tuple(parts ? vertex_part[v] : uint16_t{0}, positions[3 * size_t{v}],
+                      positions[3 * size_t{v} + 1], positions[3 * size_t{v} + 2]);
+  };
+  std::vector<uint32_t> order(nv);
+  for (uint32_t v = 0; v < nv; ++v) {
+    order[v] = v;
+  }
+  // Ties in the key are sorted by index, so each run starts with its lowest vertex.
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const auto ka = key(a), kb = key(b);
+    return ka < kb || (ka == kb && a < b);
+  });
+  std::vector<uint32_t> weld(nv);
+  for (size_t i = 0; i < nv; ++i) {
+    const bool same = i > 0 && key(order[i]) == key(order[i - 1]);
+    weld[order[i]] = same ? weld[order[i - 1]] : order[i];
+  }
+  return weld;
+}
+
+namespace {
+
+using detail::GlApi;
+
+constexpr size_t kMaxVertices = size_t{1} << 24;
+constexpr size_t kMaxTriangles = size_t{1} << 25;
+constexpr int kSamples = 4;
+constexpr int kFontCells = detail::kLastGlyph - detail::kFirstGlyph + 2;  // + a solid cell
+constexpr int kSolidCell = kFontCells - 1;
+
+// Attribute locations shared by the shaders.
+enum : GLuint { kAttrPosition = 0, kAttrNormal = 1, kAttrColor = 2, kAttrUv = 3 };
+
+constexpr const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_color;
+layout(location = 3) in vec2 a_uv;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+out vec3 v_position;
+out vec3 v_normal;
+out vec4 v_color;
+out vec2 v_uv;
+void main() {
+  vec4 p = u_view * vec4(a_position, 1.0);
+  v_position = p.xyz;
+  v_normal = mat3(u_view) * a_normal;  // the view is a rotation plus a translation
+  v_color = a_color;
+  v_uv = a_uv;
+  gl_Position = u_proj * p;
+}
+)";
+
+// Blinn-Phong in view space: a warm key light from the upper left of the camera, a cool
+// weaker fill from the right, a little ambient. Both sides of a triangle are lit.
+constexpr const char* kMeshFs = R"(#version 330 core
+in vec3 v_position;
+in vec3 v_normal;
+in vec4 v_color;
+in vec2 v_uv;
+uniform sampler2D u_texture;
+uniform vec4 u_part_color;
+out vec4 o_color;
+const vec3 kKeyDir = vec3(-0.42, 0.50, 0.76);
+const vec3 kKeyColor = vec3(1.00, 0.97, 0.92);
+const vec3 kFillDir = vec3(0.62, -0.05, 0.78);
+const vec3 kFillColor = vec3(0.34, 0.37, 0.42);
+const vec3 kAmbient = vec3(0.20, 0.20, 0.22);
+void main() {
+  vec3 n = normalize(v_normal);
+  if (!gl_FrontFacing) n = -n;
+  vec3 to_eye = normalize(-v_position);
+  vec4 albedo = v_color * u_part_color * texture(u_texture, vec2(v_uv.x, 1.0 - v_uv.y));
+  vec3 key = normalize(kKeyDir);
+  vec3 fill = normalize(kFillDir);
+  float kd = max(dot(n, key), 0.0);
+  float fd = max(dot(n, fill), 0.0);
+  float ks = kd > 0.0 ? pow(max(dot(n, normalize(key + to_eye)), 0.0), 40.0) : 0.0;
+  vec3 c = albedo.rgb * (kAmbient + kd * kKeyColor + fd * kFillColor) + 0.18 * ks * kKeyColor;
+  o_color = vec4(min(c, vec3(1.0)), 1.0);
+}
+)";
+
+constexpr const char* kMarkerVs = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 2) in vec4 a_color;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+uniform float u_bias;
+uniform float u_size;
+out vec4 v_color;
+void main() {
+  vec4 p = u_view * vec4(a_position, 1.0);
+  p.xyz += normalize(-p.xyz) * u_bias;  // pulled toward the camera: on the surface stays visible
+  gl_Position = u_proj * p;
+  gl_PointSize = u_size;
+  v_color = a_color;
+}
+)";
+
+constexpr const char* kMarkerFs = R"(#version 330 core
+in vec4 v_color;
+out vec4 o_color;
+void main() {
+  vec2 d = gl_PointCoord * 2.0 - 1.0;
+  float r2 = dot(d, d);
+  if (r2 > 1.0) discard;
+  o_color = r2 > 0.5 ? vec4(0.05, 0.05, 0.05, 1.0) : vec4(v_color.rgb, 1.0);
+}
+)";
+
+constexpr const char* kTextVs = R"(#version 330 core
+layout(location = 0) in vec3 a_position;  // x, y in pixels from the top left; z in NDC
+layout(location = 2) in vec4 a_color;
+layout(location = 3) in vec2 a_uv;
+uniform vec2 u_size;
+uniform float u_flip;
+out vec4 v_color;
+out vec2 v_uv;
+void main() {
+  gl_Position = vec4(a_position.x / u_size.x * 2.0 - 1.0,
+                     (1.0 - a_position.y / u_size.y * 2.0) * u_flip, a_position.z, 1.0);
+  v_color = a_color;
+  v_uv = a_uv;
+}
+)";
+
+constexpr const char* kTextFs = R"(#version 330 core
+in vec4 v_color;
+in vec2 v_uv;
+uniform sampler2D u_font;
+out vec4 o_color;
+void main() { o_color = vec4(v_color.rgb, v_color.a * texture(u_font, v_uv).r); }
+)";
+
+Error gl_failure(const std::string& what, GLenum code) {
+  return make_error(ErrorKind::kInvalid, what + " failed (GL error " + std::to_string(code) + ")");
+}
+
+Result<GLuint> compile_program(const GlApi& gl, const char* name, const char* vs_src,
+                               const char* fs_src) {
+  auto compile = [&](GLenum kind, const char* src) -> Result<GLuint> {
+    GLuint s = gl.CreateShader(kind);
+    gl.ShaderSource(s, 1, &src, nullptr);
+    gl.CompileShader(s);
+    GLint ok = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {};
+      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+      gl.DeleteShader(s);
+      return make_error(ErrorKind::kUnsupported,
+                        std::string("cannot compile the ") + name + " shader: " + log);
+    }
+    return s;
+  };
+  auto vs = compile(GL_VERTEX_SHADER, vs_src);
+  if (!vs) {
+    return vs.error();
+  }
+  auto fs = compile(GL_FRAGMENT_SHADER, fs_src);
+  if (!fs) {
+    gl.DeleteShader(*vs);
+    return fs.error();
+  }
+  GLuint p = gl.CreateProgram();
+  gl.AttachShader(p, *vs);
+  gl.AttachShader(p, *fs);
+  gl.LinkProgram(p);
+  gl.DeleteShader(*vs);
+  gl.DeleteShader(*fs);
+  GLint ok = 0;
+  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+    gl.DeleteProgram(p);
+    return make_error(ErrorKind::kUnsupported,
+                      std::string("cannot link the ") + name + " shader: " + log);
+  }
+  return p;
+}
+
+struct PartDraw {
+  uint32_t first_triangle = 0;
+  uint32_t triangle_count = 0;
+  GLuint texture = 0;
+  std::array<float, 4> color{1, 1, 1, 1};
+};
+
+Location in_file(const std::string& file, std::string item = {}) {
+  Location where;
+  where.file = file;
+  where.item = std::move(item);
+  return where;
+}
+
+Error invalid_face(const face::FaceModel& face, std::string message, std::string item = {}) {
+  return make_error(ErrorKind::kInvalid, std::move(message), in_file(face.source, std::move(item)));
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  GlApi gl;
+  GLuint mesh_program = 0, marker_program = 0, text_program = 0;
+  GLint u_mesh_view = -1, u_mesh_proj = -1, u_mesh_part_color = -1, u_mesh_texture = -1;
+  GLint u_marker_view = -1, u_marker_proj = -1, u_marker_bias = -1, u_marker_size = -1;
+  GLint u_text_size = -1, u_text_flip = -1, u_text_font = -1;
+
+  GLuint mesh_vao = 0, vbo_position = 0, vbo_normal = 0, vbo_color = 0, vbo_override = 0,
+         vbo_uv = 0, ebo = 0;
+  GLuint marker_vao = 0, vbo_marker = 0, text_vao = 0, vbo_text = 0;
+  GLuint white_texture = 0, font_texture = 0;
+  std::vector<GLuint> face_textures;
+  size_t marker_capacity = 0, text_capacity = 0;  // floats allocated in vbo_marker / vbo_text
+
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  int msaa_width = 0, msaa_height = 0, samples = 1;
+
+  bool has_face = false;
+  size_t vertex_count = 0;
+  std::vector<float> neutral_positions;
+  std::vector<float> neutral_normals;
+  std::vector<uint32_t> triangles;
+  std::vector<uint32_t> weld;
+  std::vector<float> normals_scratch;
+  std::vector<PartDraw> parts;
+  Box box;
+
+  std::vector<float> marker_vertices;
+  std::vector<float> text_vertices;
+
+  ~Impl() { release(); }
+
+  void release() {
+    if (gl.DeleteProgram == nullptr) {
+      return;
+    }
+    gl.DeleteProgram(mesh_program);
+    gl.DeleteProgram(marker_program);
+    gl.DeleteProgram(text_program);
+    const GLuint vaos[] = {mesh_vao, marker_vao, text_vao};
+    gl.DeleteVertexArrays(3, vaos);
+    const GLuint buffers[] = {vbo_position, vbo_normal, vbo_color, vbo_override,
+                              vbo_uv,       ebo,        vbo_marker, vbo_text};
+    gl.DeleteBuffers(8, buffers);
+    gl.DeleteTextures(1, &white_texture);
+    gl.DeleteTextures(1, &font_texture);
+    if (!face_textures.empty()) {
+      gl.DeleteTextures(static_cast<GLsizei>(face_textures.size()), face_textures.data());
+    }
+    gl.DeleteFramebuffers(1, &msaa_fbo);
+    gl.DeleteRenderbuffers(1, &msaa_color);
+    gl.DeleteRenderbuffers(1, &msaa_depth);
+    gl = GlApi{};
+  }
+
+  Status init() {
+    auto mesh = compile_program(gl, "mesh", kMeshVs, kMeshFs);
+    if (!mesh) {
+      return mesh.error();
+    }
+    mesh_program = *mesh;
+    auto marker = compile_program(gl, "marker", kMarkerVs, kMarkerFs);
+    if (!marker) {
+      return marker.error();
+    }
+    marker_program = *marker;
+    auto text = compile_program(gl, "text", kTextVs, kTextFs);
+    if (!text) {
+      return text.error();
+    }
+    text_program = *text;
+    u_mesh_view = gl.GetUniformLocation(mesh_program, "u_view");
+    u_mesh_proj = gl.GetUniformLocation(mesh_program, "u_proj");
+    u_mesh_part_color = gl.GetUniformLocation(mesh_program, "u_part_color");
+    u_mesh_texture = gl.GetUniformLocation(mesh_program, "u_texture");
+    u_marker_view = gl.GetUniformLocation(marker_program, "u_view");
+    u_marker_proj = gl.GetUniformLocation(marker_program, "u_proj");
+    u_marker_bias = gl.GetUniformLocation(marker_program, "u_bias");
+    u_marker_size = gl.GetUniformLocation(marker_program, "u_size");
+    u_text_size = gl.GetUniformLocation(text_program, "u_size");
+    u_text_flip = gl.GetUniformLocation(text_program, "u_flip");
+    u_text_font = gl.GetUniformLocation(text_program, "u_font");
+
+    GLuint vaos[3];
+    gl.GenVertexArrays(3, vaos);
+    mesh_vao = vaos[0];
+    marker_vao = vaos[1];
+    text_vao = vaos[2];
+    GLuint buffers[8];
+    gl.GenBuffers(8, buffers);
+    vbo_position = buffers[0];
+    vbo_normal = buffers[1];
+    vbo_color = buffers[2];
+    vbo_override = buffers[3];
+    vbo_uv = buffers[4];
+    ebo = buffers[5];
+    vbo_marker = buffers[6];
+    vbo_text = buffers[7];
+
+    gl.BindVertexArray(mesh_vao);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    auto attribute = [&](GLuint index, GLuint vbo, GLint size) {
+      gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+      gl.VertexAttribPointer(index, size, GL_FLOAT, GL_FALSE, 0, nullptr);
+      gl.EnableVertexAttribArray(index);
+    };
+    attribute(kAttrPosition, vbo_position, 3);
+    attribute(kAttrNormal, vbo_normal, 3);
+    attribute(kAttrColor, vbo_color, 4);
+    attribute(kAttrUv, vbo_uv, 2);
+
+    // Markers: x y z r g b a; text: x y z r g b a u v.
+    gl.BindVertexArray(marker_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_marker);
+    gl.VertexAttribPointer(kAttrPosition, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(kAttrPosition);
+    gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
+                           reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.EnableVertexAttribArray(kAttrColor);
+    gl.BindVertexArray(text_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_text);
+    gl.VertexAttribPointer(kAttrPosition, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(kAttrPosition);
+    gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 9 * sizeof(float),
+                           reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.EnableVertexAttribArray(kAttrColor);
+    gl.VertexAttribPointer(kAttrUv, 2, GL_FLOAT, GL_FALSE, 9 * sizeof(float),
+                           reinterpret_cast<void*>(7 * sizeof(float)));
+    gl.EnableVertexAttribArray(kAttrUv);
+    gl.BindVertexArray(0);
+
+    const uint8_t white[4] = {255, 255, 255, 255};
+    white_texture = make_texture(1, 1, white, false);
+    std::vector<uint8_t> atlas(size_t{kFontCells} * detail::kGlyphWidth * detail::kGlyphHeight, 0);
+    const int atlas_width = kFontCells * detail::kGlyphWidth;
+    for (int cell = 0; cell < kFontCells; ++cell) {
+      const detail::Glyph& g = detail::glyph(static_cast<char>(cell + detail::kFirstGlyph));
+      for (int y = 0; y < detail::kGlyphHeight; ++y) {
+        for (int x = 0; x < detail::kGlyphWidth; ++x) {
+          const bool ink = cell == kSolidCell || (g.rows[y] >> (detail::kGlyphWidth - 1 - x)) & 1;
+          atlas[size_t(y) * atlas_width + cell * detail::kGlyphWidth + x] = ink ? 255 : 0;
+        }
+      }
+    }
+    gl.GenTextures(1, &font_texture);
+    gl.BindTexture(GL_TEXTURE_2D, font_texture);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas_width, detail::kGlyphHeight, 0, GL_RED,
+                  GL_UNSIGNED_BYTE, atlas.data());
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+
+    GLint max_samples = 1;
+    gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    samples = std::clamp(max_samples, 1, kSamples);
+    if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+      return gl_failure("renderer setup", e);
+    }
+    return {};
+  }
+
+  GLuint make_texture(int w, int h, const uint8_t* rgba, bool mipmaps) {
+    GLuint t = 0;
+    gl.GenTextures(1, &t);
+    gl.BindTexture(GL_TEXTURE_2D, t);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    if (mipmaps) {
+      gl.GenerateMipmap(GL_TEXTURE_2D);
+    }
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
+                     mipmaps ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mipmaps ? GL_LINEAR : GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    return t;
+  }
+
+  Status ensure_msaa(int w, int h) {
+    if (msaa_fbo != 0 && w == msaa_width && h == msaa_height) {
+      return {};
+    }
+    if (msaa_fbo == 0) {
+      gl.GenFramebuffers(1, &msaa_fbo);
+      gl.GenRenderbuffers(1, &msaa_color);
+      gl.GenRenderbuffers(1, &msaa_depth);
+    }
+    gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_color);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+    const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      return make_error(ErrorKind::kUnsupported,
+                        "cannot create a " + std::to_string(w) + "x" + std::to_string(h) + " " +
+                            std::to_string(samples) + "x multisampled framebuffer");
+    }
+    msaa_width = w;
+    msaa_height = h;
+    return {};
+  }
+
+  Status set_face(const face::FaceModel& face);
+  Status draw(std::span<const float> positions, std::span<const float> normals,
+              const DrawOptions& options, const Target& target);
+  void draw_markers(const DrawOptions& options, const detail::CameraMatrices& cam,
+                    const Target& target);
+};
+
+Status Renderer::Impl::set_face(const face::FaceModel& face) {
+  has_face = false;
+  if (face.positions.empty() || face.positions.size() % 3 != 0) {
+    return invalid_face(face, "positions must be #V by 3 with #V > 0, got " +
+                                  std::to_string(face.positions.size()) + " floats");
+  }
+  const size_t nv = face.positions.size() / 3;
+  if (nv > kMaxVertices) {
+    return make_error(ErrorKind::kLimitExceeded, std::to_string(nv) + " vertices, at most " +
+                                                     std::to_string(kMaxVertices) + " supported",
+                      in_file(face.source));
+  }
+  for (float p : face.positions) {
+    if (!std::isfinite(p)) {
+      return invalid_face(face, "a vertex position is not finite");
+    }
+  }
+  if (!face.colors.empty() && face.colors.size() != 4 * nv) {
+    return invalid_face(face, "colors must be empty or #V by 4 (" + std::to_string(4 * nv) +
+                                  " floats), got " + std::to_string(face.colors.size()));
+  }
+  if (!face.uvs.empty() && face.uvs.size() != 2 * nv) {
+    return invalid_face(face, "uvs must be empty or #V by 2 (" + std::to_string(2 * nv) +
+                                  " floats), got " + std::to_string(face.uvs.size()));
+  }
+  if (face.triangles.empty() || face.triangles.size() % 3 != 0) {
+    return invalid_face(face, "triangles must be #T by 3 with #T > 0, got " +
+                                  std::to_string(face.triangles.size()) + " indices");
+  }
+  const size_t nt = face.triangles.size() / 3;
+  if (nt > kMaxTriangles) {
+    return make_error(ErrorKind::kLimitExceeded, std::to_string(nt) + " triangles, at most " +
+                                                     std::to_string(kMaxTriangles) + " supported",
+                      in_file(face.source));
+  }
+  for (size_t i = 0; i < face.triangles.size(); ++i) {
+    if (face.triangles[i] >= nv) {
+      return invalid_face(face, "triangle " + std::to_string(i / 3) + " uses vertex " +
+                                    std::to_string(face.triangles[i]) + ", but there are " +
+                                    std::to_string(nv) + " vertices");
+    }
+  }
+  GLint max_texture = 0;
+  gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
+  for (size_t i = 0; i < face.textures.size(); ++i) {
+    const face::Texture& t = face.textures[i];
+    if (t.width <= 0 || t.height <= 0 || t.width > max_texture || t.height > max_texture ||
+        t.rgba.size() != size_t(t.width) * size_t(t.height) * 4) {
+      return invalid_face(face, "texture " + std::to_string(i) + " is " + std::to_string(t.width) +
+                                    "x" + std::to_string(t.height) + " with " +
+                                    std::to_string(t.rgba.size()) +
+                                    " bytes; expected sides of 1 to " +
+                                    std::to_string(max_texture) + " and width*height*4 bytes");
+    }
+  }
+  for (const face::Part& p : face.parts) {
+    if (uint64_t{p.first_vertex} + p.vertex_count > nv ||
+        uint64_t{p.first_triangle} + p.triangle_count > nt) {
+      return invalid_face(face, "part range (vertices " + std::to_string(p.first_vertex) + "+" +
+                                    std::to_string(p.vertex_count) + ", triangles " +
+                                    std::to_string(p.first_triangle) + "+" +
+                                    std::to_string(p.triangle_count) + ") is outside the mesh",
+                          p.name);
+    }
+    if (p.texture < -1 || p.texture >= static_cast<int>(face.textures.size())) {
+      return invalid_face(face, "texture index " + std::to_string(p.texture) + " but there are " +
+                                    std::to_string(face.textures.size()) + " textures",
+                          p.name);
+    }
+  }
+
+  if (!face_textures.empty()) {
+    gl.DeleteTextures(static_cast<GLsizei>(face_textures.size()), face_textures.data());
+    face_textures.clear();
+  }
+  for (const face::Texture& t : face.textures) {
+    face_textures.push_back(make_texture(t.width, t.height, t.rgba.data(), true));
+  }
+  parts.clear();
+  for (const face::Part& p : face.parts) {
+    PartDraw d;
+    d.first_triangle = p.first_triangle;
+    d.triangle_count = p.triangle_count;
+    d.texture = p.texture >= 0 ? face_textures[p.texture] : white_texture;
+    d.color = p.color;
+    parts.push_back(d);
+  }
+  if (parts.empty()) {
+    parts.push_back(PartDraw{0, static_cast<uint32_t>(nt), white_texture, {1, 1, 1, 1}});
+  }
+
+  vertex_count = nv;
+  neutral_positions = face.positions;
+  triangles = face.triangles;
+  weld = weld_coincident_vertices(neutral_positions, face.vertex_part);
+  neutral_normals.assign(3 * nv, 0.0f);
+  compute_smooth_normals(neutral_positions, triangles, neutral_normals, weld);
+  normals_scratch.assign(3 * nv, 0.0f);
+  box.min = {face.positions[0], face.positions[1], face.positions[2]};
+  box.max = box.min;
+  for (size_t v = 0; v < nv; ++v) {
+    for (int k = 0; k < 3; ++k) {
+      box.min[k] = std::min(box.min[k], face.positions[3 * v + k]);
+      box.max[k] = std::max(box.max[k], face.positions[3 * v + k]);
+    }
+  }
+
+  const auto bytes = [](const auto& v) { return static_cast<GLsizeiptr>(v.size() * sizeof(v[0])); };
+  gl.BindVertexArray(0);
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_position);
+  gl.BufferData(GL_ARRAY_BUFFER, bytes(neutral_positions), neutral_positions.data(), GL_DYNAMIC_DRAW);
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_normal);
+  gl.BufferData(GL_ARRAY_BUFFER, bytes(neutral_normals), neutral_normals.data(), GL_DYNAMIC_DRAW);
+  const std::vector<float> colors = face.colors.empty() ? std::vector<float>(4 * nv, 1.0f) : face.colors;
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_color);
+  gl.BufferData(GL_ARRAY_BUFFER, bytes(colors), colors.data(), GL_STATIC_DRAW);
+  const std::vector<float> uvs = face.uvs.empty() ? std::vector<float>(2 * nv, 0.0f) : face.uvs;
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_uv);
+  gl.BufferData(GL_ARRAY_BUFFER, bytes(uvs), uvs.data(), GL_STATIC_DRAW);
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_override);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(4 * nv), nullptr, GL_DYNAMIC_DRAW);
+  gl.BindVertexArray(mesh_vao);
+  gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(triangles), triangles.data(), GL_STATIC_DRAW);
+  gl.BindVertexArray(0);
+  if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+    return gl_failure("uploading the face", e);
+  }
+  has_face = true;
+  return {};
+}
+
+Status Renderer::Impl::draw(std::span<const float> positions, std::span<const float> normals,
+                            const DrawOptions& options, const Target& target) {
+  if (!has_face) {
+    return make_error(ErrorKind::kUsage, "Renderer::draw before a successful set_face");
+  }
+  const size_t nv = vertex_count;
+  if (!positions.empty() && positions.size() != 3 * nv) {
+    return make_error(ErrorKind::kUsage, "positions must be empty or #V by 3 (" +
+                                             std::to_string(3 * nv) + " floats), got " +
+                                             std::to_string(positions.size()));
+  }
+  if (!normals.empty() && normals.size() != 3 * nv) {
+    return make_error(ErrorKind::kUsage, "normals must be empty or #V by 3 (" +
+                                             std::to_string(3 * nv) + " floats), got " +
+                                             std::to_string(normals.size()));
+  }
+  if (!options.vertex_colors.empty() && options.vertex_colors.size() != 4 * nv) {
+    return make_error(ErrorKind::kUsage, "vertex_colors must be empty or #V by 4 (" +
+                                             std::to_string(4 * nv) + " bytes), got " +
+                                             std::to_string(options.vertex_colors.size()));
+  }
+  if (target.width < 1 || target.height < 1) {
+    return make_error(ErrorKind::kUsage, "target size " + std::to_string(target.width) + "x" +
+                                             std::to_string(target.height) + " is empty");
+  }
+  if (Status s = ensure_msaa(target.width, target.height); !s) {
+    return s;
+  }
+
+  const float* pos = positions.empty() ? neutral_positions.data() : positions.data();
+  const float* nrm = normals.data();
+  if (normals.empty()) {
+    if (positions.empty()) {
+      nrm = neutral_normals.data();
+    } else {
+      compute_smooth_normals(positions, triangles, normals_scratch, weld);
+      nrm = normals_scratch.data();
+    }
+  }
+  const GLsizeiptr vec3_bytes = static_cast<GLsizeiptr>(3 * nv * sizeof(float));
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_position);
+  gl.BufferSubData(GL_ARRAY_BUFFER, 0, vec3_bytes, pos);
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_normal);
+  gl.BufferSubData(GL_ARRAY_BUFFER, 0, vec3_bytes, nrm);
+
+  gl.BindVertexArray(mesh_vao);
+  const bool override_colors = !options.vertex_colors.empty();
+  if (override_colors) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_override);
+    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(4 * nv), options.vertex_colors.data());
+    gl.VertexAttribPointer(kAttrColor, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+  } else {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_color);
+    gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
+  }
+
+  const detail::CameraMatrices cam = detail::camera_matrices(
+      options.camera, options.camera.frame.value_or(box), target.width, target.height,
+      target.top_row_first);
+
+  gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  gl.Viewport(0, 0, target.width, target.height);
+  gl.ClearColor(options.background[0], options.background[1], options.background[2],
+                options.background[3]);
+  gl.DepthMask(GL_TRUE);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LESS);
+  gl.Disable(GL_BLEND);
+  gl.Disable(GL_CULL_FACE);
+  gl.Enable(GL_MULTISAMPLE);
+  // Flipping y mirrors the winding, so what faces the camera stays "front facing".
+  gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
+
+  gl.UseProgram(mesh_program);
+  gl.UniformMatrix4fv(u_mesh_view, 1, GL_FALSE, cam.view.data());
+  gl.UniformMatrix4fv(u_mesh_proj, 1, GL_FALSE, cam.proj.data());
+  gl.Uniform1i(u_mesh_texture, 0);
+  gl.ActiveTexture(GL_TEXTURE0);
+  for (const PartDraw& p : parts) {
+    if (p.triangle_count == 0) {
+      continue;
+    }
+    const std::array<float, 4> white{1, 1, 1, 1};
+    gl.Uniform4fv(u_mesh_part_color, 1, override_colors ? white.data() : p.color.data());
+    gl.BindTexture(GL_TEXTURE_2D, override_colors ? white_texture : p.texture);
+    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
+                    reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
+  }
+  gl.BindVertexArray(0);
+
+  if (!options.markers.empty()) {
+    draw_markers(options, cam, target);
+  }
+
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target.framebuffer);
+  gl.BlitFramebuffer(0, 0, target.width, target.height, 0, 0, target.width, target.height,
+                     GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
+  if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+    return gl_failure("drawing the frame", e);
+  }
+  return {};
+}
+
+void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::CameraMatrices& cam,
+                                  const Target& target) {
+  const float radius =
+      options.marker_radius_px > 0 ? options.marker_radius_px
+                                   : std::max(3.0f, static_cast<float>(target.height) / 120.0f);
+  const int scale = options.label_scale > 0 ? options.label_scale : (target.height < 400 ? 1 : 2);
+  const float bias = 0.015f * cam.box_diagonal;
+
+  marker_vertices.clear();
+  text_vertices.clear();
+  auto quad = [&](float x0, float y0, float x1, float y1, float z, const std::array<float, 4>& c,
+                  float u0, float u1) {
+    const float corners[6][4] = {{x0, y0, u0, 0}, {x1, y0, u1, 0}, {x1, y1, u1, 1},
+                                 {x0, y0, u0, 0}, {x1, y1, u1, 1}, {x0, y1, u0, 1}};
+    for (const auto& k : corners) {
+      text_vertices.insert(text_vertices.end(), {k[0], k[1], z, c[0], c[1], c[2], c[3], k[2], k[3]});
+    }
+  };
+  const float cell_u = 1.0f / kFontCells;
+  const std::array<float, 4> label_bg{0.0f, 0.0f, 0.0f, 0.62f};
+  const std::array<float, 4> label_ink{1.0f, 1.0f, 1.0f, 1.0f};
+  for (const Marker& m : options.markers) {
+    marker_vertices.insert(marker_vertices.end(),
+                           {m.position[0], m.position[1], m.position[2], m.color[0] / 255.0f,
+                            m.color[1] / 255.0f, m.color[2] / 255.0f, m.color[3] / 255.0f});
+    if (m.label.empty()) {
+      continue;
+    }
+    const detail::ScreenPoint s = detail::project(cam, m.position, bias, target.width, target.height);
+    if (!s.in_front) {
+      continue;
+    }
+    const float gw = float(detail::kGlyphWidth * scale), gh = float(detail::kGlyphHeight * scale);
+    const float pad = float(scale);
+    const float x = std::round(s.x + radius + 2.0f * pad);
+    const float y = std::round(s.y - gh / 2.0f);
+    const float width = float(m.label.size()) * (gw + pad) - pad;
+    quad(x - pad, y - pad, x + width + pad, y + gh + pad, s.z, label_bg, kSolidCell * cell_u,
+         (kSolidCell + 1) * cell_u);
+    for (size_t i = 0; i < m.label.size(); ++i) {
+      const int c = static_cast<unsigned char>(m.label[i]);
+      const int cell = (c >= detail::kFirstGlyph && c <= detail::kLastGlyph ? c : '?') - detail::kFirstGlyph;
+      const float x0 = x + float(i) * (gw + pad);
+      quad(x0, y, x0 + gw, y + gh, s.z, label_ink, cell * cell_u, (cell + 1) * cell_u);
+    }
+  }
+
+  auto upload = [&](GLuint vbo, size_t& capacity, const std::vector<float>& data) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    if (data.size() > capacity) {
+      capacity = data.size();
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(capacity * sizeof(float)), nullptr,
+                    GL_DYNAMIC_DRAW);
+    }
+    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(data.size() * sizeof(float)),
+                     data.data());
+  };
+
+  if (options.hide_occluded_markers) {
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LEQUAL);
+  } else {
+    gl.Disable(GL_DEPTH_TEST);
+  }
+  gl.Enable(GL_PROGRAM_POINT_SIZE);
+  gl.UseProgram(marker_program);
+  gl.UniformMatrix4fv(u_marker_view, 1, GL_FALSE, cam.view.data());
+  gl.UniformMatrix4fv(u_marker_proj, 1, GL_FALSE, cam.proj.data());
+  gl.Uniform1f(u_marker_bias, bias);
+  gl.Uniform1f(u_marker_size, 2.0f * radius);
+  gl.BindVertexArray(marker_vao);
+  upload(vbo_marker, marker_capacity, marker_vertices);
+  gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(options.markers.size()));
+
+  if (!text_vertices.empty()) {
+    gl.DepthMask(GL_FALSE);
+    gl.Enable(GL_BLEND);
+    // Colour blends over the picture; destination alpha stays as it is.
+    gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    gl.UseProgram(text_program);
+    gl.Uniform2f(u_text_size, float(target.width), float(target.height));
+    gl.Uniform1f(u_text_flip, target.top_row_first ? -1.0f : 1.0f);
+    gl.Uniform1i(u_text_font, 0);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, font_texture);
+    gl.BindVertexArray(text_vao);
+    upload(vbo_text, text_capacity, text_vertices);
+    gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(text_vertices.size() / 9));
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+  }
+  gl.BindVertexArray(0);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LESS);
+}
+
+Result<Renderer> Renderer::create(GetProcAddressFn get_proc) {
+  auto impl = std::make_unique<Impl>();
+  if (Status s = detail::load_gl(get_proc, impl->gl); !s) {
+    impl->gl = GlApi{};
+    return s.error();
+  }
+  if (Status s = impl->init(); !s) {
+    return s.error();
+  }
+  return Renderer(std::move(impl));
+}
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+Renderer::~Renderer() = default;
+
+Status Renderer::set_face(const face::FaceModel& face) { return impl_->set_face(face); }
+
+Status Renderer::draw(std::span<const float> positions, std::span<const float> normals,
+                      const DrawOptions& options, const Target& target) {
+  return impl_->draw(positions, normals, options, target);
+}
+
+Box Renderer::face_box() const { return impl_->box; }
+std::string Renderer::gl_description() const { return detail::gl_description(impl_->gl); }
+
+Result<Image> render_still(const face::FaceModel& face, std::span<const float> positions,
+                           const DrawOptions& options, int width, int height) {
+  auto context = OffscreenContext::create(width, height);
+  if (!context) {
+    return context.error();
+  }
+  auto renderer = Renderer::create(context->get_proc_address());
+  if (!renderer) {
+    return renderer.error();
+  }
+  if (Status s = renderer->set_face(face); !s) {
+    return s.error();
+  }
+  if (Status s = renderer->draw(positions, {}, options, context->target()); !s) {
+    return s.error();
+  }
+  return context->read_image();
+}
+
+}  // namespace m4face::render

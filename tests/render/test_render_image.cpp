@@ -1,0 +1,125 @@
+// PNG writing and reading, and the golden-image comparison.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "m4face/render/image.h"
+
+namespace m4face::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+class PngTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("m4face-render-image-" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+Image gradient(int w, int h) {
+  Image im(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = &im.rgba[(size_t(y) * w + x) * 4];
+      p[0] = uint8_t(x * 255 / std::max(1, w - 1));
+      p[1] = uint8_t(y * 255 / std::max(1, h - 1));
+      p[2] = uint8_t((x + y) % 256);
+      p[3] = uint8_t(255 - (x % 7));
+    }
+  }
+  return im;
+}
+
+TEST_F(PngTest, RoundTripIsExact) {
+  const Image im = gradient(37, 21);
+  ASSERT_TRUE(write_png(path("a.png"), im).ok());
+  auto back = read_png(path("a.png"));
+  ASSERT_TRUE(back.ok()) << back.error().to_string();
+  EXPECT_EQ(back->width, 37);
+  EXPECT_EQ(back->height, 21);
+  EXPECT_EQ(back->rgba, im.rgba);
+  // No temporary file is left beside it.
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_)) {
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST_F(PngTest, RowsAreTopToBottom) {
+  Image im(2, 2);
+  im.rgba[0] = 255;  // top-left pixel red
+  im.rgba[3] = 255;
+  ASSERT_TRUE(write_png(path("b.png"), im).ok());
+  std::ifstream in(path("b.png"), std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto back = decode_png(bytes);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->pixel(0, 0)[0], 255);
+  EXPECT_EQ(back->pixel(0, 1)[0], 0);
+}
+
+TEST_F(PngTest, WriteErrorsLeaveNoFile) {
+  const Image im = gradient(4, 4);
+  Status s = write_png(path("missing-dir/x.png"), im);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().kind, ErrorKind::kIo);
+  EXPECT_FALSE(fs::exists(path("missing-dir")));
+  Image bad = im;
+  bad.rgba.pop_back();
+  s = write_png(path("bad.png"), bad);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().kind, ErrorKind::kUsage);
+  EXPECT_FALSE(fs::exists(path("bad.png")));
+}
+
+TEST_F(PngTest, ReadErrorsAreClear) {
+  auto missing = read_png(path("nope.png"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, ErrorKind::kIo);
+  EXPECT_EQ(missing.error().where.file, path("nope.png"));
+
+  const std::string text = "this is not a png";
+  auto not_png = decode_png({reinterpret_cast<const uint8_t*>(text.data()), text.size()}, "t");
+  ASSERT_FALSE(not_png.ok());
+  EXPECT_EQ(not_png.error().kind, ErrorKind::kBadHeader);
+
+  ASSERT_TRUE(write_png(path("c.png"), gradient(64, 64)).ok());
+  std::ifstream in(path("c.png"), std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Every truncation before the end of the image data fails cleanly (libpng tolerates a
+  // missing 12-byte IEND chunk), none crashes.
+  for (size_t n = 0; n + 12 < bytes.size(); n += 7) {
+    auto r = decode_png({bytes.data(), n}, "cut");
+    EXPECT_FALSE(r.ok()) << n;
+  }
+  auto limited = decode_png(bytes, "big", 32);
+  ASSERT_FALSE(limited.ok());
+  EXPECT_EQ(limited.error().kind, ErrorKind::kLimitExceeded);
+}
+
+TEST(CompareImages, CountsPixelsOverTolerance) {
+  Image a(4, 2), b(4, 2);
+  b.rgba[0] = 10;   // pixel 0 differs by 10 in red
+  b.rgba[7] = 3;    // pixel 1 differs by 3 in alpha
+  b.rgba[30] = 200;  // pixel 7 differs by 200 in blue
+  ImageDiff d = compare_images(a, b, 5);
+  EXPECT_TRUE(d.same_size);
+  EXPECT_EQ(d.max_abs_diff, 200);
+  EXPECT_EQ(d.pixels_over, 2);
+  EXPECT_NEAR(d.mean_abs_diff, 213.0 / 32.0, 1e-9);
+  EXPECT_EQ(compare_images(a, a, 0).pixels_over, 0);
+  EXPECT_FALSE(compare_images(a, Image(2, 4), 0).same_size);
+}
+
+}  // namespace
+}  // namespace m4face::render

@@ -1,0 +1,357 @@
+// The renderer through the headless context: golden images of procedural meshes (compared
+// with a per-pixel tolerance), orientation, markers and labels, colour override,
+// determinism, the EGL backend, and bad input.
+//
+// To re-record the golden images after an intended change, run the test binary with
+// M4FACE_UPDATE_GOLDEN=1, LOOK at tests/render/golden/*.png, and commit them.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "m4face/render/image.h"
+#include "m4face/render/offscreen.h"
+#include "m4face/render/renderer.h"
+#include "test_meshes.h"
+
+namespace m4face::render {
+namespace {
+
+constexpr int kWidth = 320;
+constexpr int kHeight = 240;
+// llvmpipe is bit-exact run to run; the tolerance absorbs a different LLVM or Mesa build.
+constexpr int kTolerance = 12;
+constexpr double kMaxPixelsOverFraction = 0.005;
+
+std::string golden_path(const std::string& name) {
+  return std::string(M4FACE_RENDER_GOLDEN_DIR) + "/" + name + ".png";
+}
+
+// Compares with the committed golden image (or records it with M4FACE_UPDATE_GOLDEN=1).
+// On a mismatch the actual picture is written to the build tree for a look.
+void expect_golden(const Image& actual, const std::string& name) {
+  const std::string path = golden_path(name);
+  if (std::getenv("M4FACE_UPDATE_GOLDEN") != nullptr) {
+    ASSERT_TRUE(write_png(path, actual).ok());
+    return;
+  }
+  auto golden = read_png(path);
+  ASSERT_TRUE(golden.ok()) << golden.error().to_string();
+  const ImageDiff d = compare_images(actual, *golden, kTolerance);
+  const bool ok = d.same_size && double(d.pixels_over) <=
+                                     kMaxPixelsOverFraction * actual.width * actual.height;
+  if (!ok) {
+    const std::string out = std::string(M4FACE_BINARY_DIR) + "/render-actual-" + name + ".png";
+    (void)write_png(out, actual);
+    ADD_FAILURE() << name << ": " << d.pixels_over << " pixels differ by more than " << kTolerance
+                  << " (max " << d.max_abs_diff << "); actual picture written to " << out;
+  }
+}
+
+class RenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto ctx = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kOsMesa);
+    ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
+    context_.emplace(std::move(ctx.value()));
+    auto r = Renderer::create(context_->get_proc_address());
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    renderer_.emplace(std::move(r.value()));
+  }
+
+  Image render(const face::FaceModel& face, const DrawOptions& options,
+               std::span<const float> positions = {}) {
+    EXPECT_TRUE(renderer_->set_face(face).ok());
+    Status s = renderer_->draw(positions, {}, options, context_->target());
+    EXPECT_TRUE(s.ok()) << s.error().to_string();
+    auto image = context_->read_image();
+    EXPECT_TRUE(image.ok());
+    return image.ok() ? std::move(image.value()) : Image();
+  }
+
+  // The mean position of the pixels that are not the background, or (-1, -1).
+  static std::array<double, 2> foreground_centroid(const Image& im, const uint8_t* bg) {
+    double sx = 0, sy = 0, n = 0;
+    for (int y = 0; y < im.height; ++y) {
+      for (int x = 0; x < im.width; ++x) {
+        const uint8_t* p = im.pixel(x, y);
+        if (std::abs(p[0] - bg[0]) + std::abs(p[1] - bg[1]) + std::abs(p[2] - bg[2]) > 30) {
+          sx += x;
+          sy += y;
+          n += 1;
+        }
+      }
+    }
+    return n > 0 ? std::array<double, 2>{sx / n, sy / n} : std::array<double, 2>{-1, -1};
+  }
+
+  std::optional<OffscreenContext> context_;
+  std::optional<Renderer> renderer_;
+};
+
+TEST_F(RenderTest, ContextReportsGl) {
+  EXPECT_STREQ(context_->backend_name(), "osmesa");
+  EXPECT_NE(context_->gl_description().find("Core Profile"), std::string::npos)
+      << context_->gl_description();
+  EXPECT_EQ(context_->target().width, kWidth);
+  EXPECT_TRUE(context_->target().top_row_first);
+}
+
+TEST_F(RenderTest, SphereFrontGolden) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  const Image im = render(sphere, DrawOptions{});
+  expect_golden(im, "sphere_front");
+  // The background fills the corners; the sphere is centred.
+  const uint8_t* corner = im.pixel(0, 0);
+  EXPECT_NEAR(corner[0], 0.20 * 255, 1.5);
+  EXPECT_NEAR(corner[1], 0.21 * 255, 1.5);
+  EXPECT_EQ(corner[3], 255);
+  const auto c = foreground_centroid(im, corner);
+  EXPECT_NEAR(c[0], kWidth / 2.0, 3);
+  EXPECT_NEAR(c[1], kHeight / 2.0, 3);
+  // Lit by the key light from the upper left: the upper-left of the sphere is brighter.
+  const uint8_t* ul = im.pixel(kWidth / 2 - 40, kHeight / 2 - 40);
+  const uint8_t* lr = im.pixel(kWidth / 2 + 40, kHeight / 2 + 40);
+  EXPECT_GT(ul[0] + ul[1] + ul[2], lr[0] + lr[1] + lr[2] + 60);
+}
+
+TEST_F(RenderTest, SphereSideAndOrbitGolden) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  DrawOptions side;
+  side.camera.view = View::kSide;
+  const Image side_im = render(sphere, side);
+  expect_golden(side_im, "sphere_side");
+  // From the +x side the red-tinted half faces the camera.
+  const uint8_t* centre = side_im.pixel(kWidth / 2, kHeight / 2);
+  EXPECT_GT(centre[0], centre[2] + 20);
+
+  DrawOptions orbit;
+  orbit.camera.view = View::kThreeQuarter;
+  orbit.camera.yaw_deg = -20;
+  orbit.camera.pitch_deg = 30;
+  orbit.camera.zoom = 1.6f;
+  orbit.background = {0.9f, 0.9f, 0.95f, 1.0f};
+  expect_golden(render(sphere, orbit), "sphere_orbit_zoom");
+}
+
+TEST_F(RenderTest, TexturedQuadGoldenAndOrientation) {
+  const face::FaceModel quad = testing::make_textured_quad();
+  const Image im = render(quad, DrawOptions{});
+  expect_golden(im, "textured_quad");
+  // The texture's top-left cell is blue, and v = 1 is the top of the quad: so the blue cell
+  // must be at the top left of the picture (rows are top to bottom, UV (0,0) bottom-left).
+  int blue_x = -1, blue_y = -1;
+  for (int y = 0; y < im.height && blue_x < 0; ++y) {
+    for (int x = 0; x < im.width; ++x) {
+      const uint8_t* p = im.pixel(x, y);
+      if (p[2] > 150 && p[0] < 80) {
+        blue_x = x;
+        blue_y = y;
+        break;
+      }
+    }
+  }
+  ASSERT_GE(blue_x, 0);
+  EXPECT_LT(blue_x, kWidth / 2);
+  EXPECT_LT(blue_y, kHeight / 2);
+  // The right half is the untextured green part.
+  const uint8_t* right = im.pixel(kWidth / 2 + 30, kHeight / 2);
+  EXPECT_GT(right[1], right[0] + 40);
+}
+
+TEST_F(RenderTest, MarkersAndLabelsAppear) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48, false);
+  const std::vector<Marker> markers = {
+      {{0.0f, 0.0f, 0.1f}, {255, 0, 255, 255}, "2.1"},     // front centre: visible
+      {{0.0f, 0.0f, -0.1f}, {0, 255, 255, 255}, "9.99"},   // back: hidden by the sphere
+      {{0.0707f, 0.0707f, 0.0f}, {255, 255, 0, 255}, "ab"},  // upper right rim
+  };
+  DrawOptions o;
+  o.markers = markers;
+  const Image im = render(sphere, o);
+  expect_golden(im, "sphere_markers");
+  auto count = [&](int x0, int y0, int x1, int y1, auto pred) {
+    int n = 0;
+    for (int y = std::max(0, y0); y < std::min(im.height, y1); ++y) {
+      for (int x = std::max(0, x0); x < std::min(im.width, x1); ++x) {
+        n += pred(im.pixel(x, y)) ? 1 : 0;
+      }
+    }
+    return n;
+  };
+  auto magenta = [](const uint8_t* p) { return p[0] > 200 && p[1] < 60 && p[2] > 200; };
+  auto cyan = [](const uint8_t* p) { return p[0] < 60 && p[1] > 200 && p[2] > 200; };
+  auto white = [](const uint8_t* p) { return p[0] > 240 && p[1] > 240 && p[2] > 240; };
+  const int cx = kWidth / 2, cy = kHeight / 2;
+  EXPECT_GT(count(cx - 4, cy - 4, cx + 5, cy + 5, magenta), 10);
+  EXPECT_EQ(count(0, 0, kWidth, kHeight, cyan), 0);
+  // The label "2.1" is white text to the right of the marker.
+  EXPECT_GT(count(cx + 4, cy - 8, cx + 40, cy + 8, white), 15);
+
+  DrawOptions all = o;
+  all.hide_occluded_markers = false;
+  const Image im2 = render(sphere, all);
+  int cyan2 = 0;
+  for (int y = 0; y < im2.height; ++y) {
+    for (int x = 0; x < im2.width; ++x) {
+      cyan2 += cyan(im2.pixel(x, y)) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(cyan2, 10);
+}
+
+TEST_F(RenderTest, VertexColorOverride) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  std::vector<uint8_t> colors(sphere.vertex_count() * 4);
+  for (size_t v = 0; v < sphere.vertex_count(); ++v) {
+    const bool top = sphere.positions[3 * v + 1] > 0;
+    const uint8_t c[4] = {uint8_t(top ? 40 : 230), uint8_t(top ? 90 : 200), uint8_t(top ? 230 : 40),
+                          255};
+    std::copy(c, c + 4, &colors[4 * v]);
+  }
+  DrawOptions o;
+  o.vertex_colors = colors;
+  const Image im = render(sphere, o);
+  expect_golden(im, "sphere_regions");
+  const uint8_t* top = im.pixel(kWidth / 2, kHeight / 2 - 40);
+  const uint8_t* bottom = im.pixel(kWidth / 2, kHeight / 2 + 40);
+  EXPECT_GT(top[2], top[0] + 60);
+  EXPECT_GT(bottom[0], bottom[2] + 60);
+}
+
+TEST_F(RenderTest, PositionsMoveThePicture) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  const Image neutral = render(sphere, DrawOptions{});
+  // The camera frames the neutral box; moved positions move on screen.
+  std::vector<float> moved = sphere.positions;
+  for (size_t i = 0; i < moved.size(); i += 3) {
+    moved[i] += 0.03f;
+  }
+  const Image shifted = render(sphere, DrawOptions{}, moved);
+  const auto a = foreground_centroid(neutral, neutral.pixel(0, 0));
+  const auto b = foreground_centroid(shifted, shifted.pixel(0, 0));
+  EXPECT_GT(b[0], a[0] + 10);
+  EXPECT_NEAR(b[1], a[1], 2);
+  // Neutral positions passed explicitly give the same picture as an empty span.
+  const Image explicit_neutral = render(sphere, DrawOptions{}, sphere.positions);
+  EXPECT_EQ(explicit_neutral.rgba, neutral.rgba);
+}
+
+TEST_F(RenderTest, Deterministic) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  std::vector<Marker> markers = {{{0.0f, 0.05f, 0.09f}, {255, 0, 0, 255}, "3.5"}};
+  DrawOptions o;
+  o.markers = markers;
+  o.camera.view = View::kThreeQuarter;
+  const Image first = render(sphere, o);
+  const Image second = render(sphere, o);
+  EXPECT_EQ(first.rgba, second.rgba);
+  // And through the one-call path, with its own context.
+  auto still = render_still(sphere, {}, o, kWidth, kHeight);
+  ASSERT_TRUE(still.ok()) << still.error().to_string();
+  EXPECT_EQ(still->rgba, first.rgba);
+}
+
+TEST_F(RenderTest, ReadPixelsIntoCallerBuffer) {
+  const face::FaceModel sphere = testing::make_sphere(12, 24);
+  ASSERT_TRUE(renderer_->set_face(sphere).ok());
+  ASSERT_TRUE(renderer_->draw({}, {}, DrawOptions{}, context_->target()).ok());
+  std::vector<uint8_t> buffer(size_t{kWidth} * kHeight * 4);
+  ASSERT_TRUE(context_->read_pixels(buffer).ok());
+  auto image = context_->read_image();
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(buffer, image->rgba);
+  std::vector<uint8_t> small(16);
+  const Status s = context_->read_pixels(small);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().kind, ErrorKind::kUsage);
+}
+
+TEST_F(RenderTest, RejectsBadFaces) {
+  const face::FaceModel good = testing::make_sphere(6, 8);
+  auto expect_invalid = [&](face::FaceModel f, const char* what) {
+    const Status s = renderer_->set_face(f);
+    ASSERT_FALSE(s.ok()) << what;
+    EXPECT_FALSE(s.error().message.empty());
+    // A failed set_face leaves no face to draw.
+    EXPECT_FALSE(renderer_->draw({}, {}, DrawOptions{}, context_->target()).ok()) << what;
+  };
+  face::FaceModel f = good;
+  f.triangles[4] = 100000;
+  expect_invalid(f, "index out of range");
+  f = good;
+  f.positions.pop_back();
+  expect_invalid(f, "positions not #V by 3");
+  f = good;
+  f.colors.resize(7);
+  expect_invalid(f, "colors size");
+  f = good;
+  f.uvs.resize(3);
+  expect_invalid(f, "uvs size");
+  f = good;
+  f.triangles.clear();
+  expect_invalid(f, "no triangles");
+  f = good;
+  f.parts[0].triangle_count += 1;
+  expect_invalid(f, "part range");
+  f = good;
+  f.parts[0].texture = 3;
+  expect_invalid(f, "texture index");
+  f = good;
+  f.textures.push_back(face::Texture{4, 4, std::vector<uint8_t>(10)});
+  expect_invalid(f, "texture bytes");
+  f = good;
+  f.positions[5] = std::nanf("");
+  expect_invalid(f, "NaN position");
+  expect_invalid(face::FaceModel{}, "empty face");
+}
+
+TEST_F(RenderTest, RejectsBadDrawArguments) {
+  const face::FaceModel sphere = testing::make_sphere(6, 8);
+  ASSERT_TRUE(renderer_->set_face(sphere).ok());
+  const std::vector<float> short_positions(6, 0.0f);
+  Status s = renderer_->draw(short_positions, {}, DrawOptions{}, context_->target());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().kind, ErrorKind::kUsage);
+  s = renderer_->draw({}, short_positions, DrawOptions{}, context_->target());
+  EXPECT_FALSE(s.ok());
+  DrawOptions o;
+  const std::vector<uint8_t> colors(5);
+  o.vertex_colors = colors;
+  EXPECT_FALSE(renderer_->draw({}, {}, o, context_->target()).ok());
+  EXPECT_FALSE(renderer_->draw({}, {}, DrawOptions{}, Target{0, 0, 0, true}).ok());
+}
+
+TEST(Offscreen, RejectsBadSizes) {
+  for (auto [w, h] : {std::pair{0, 10}, std::pair{10, -1}, std::pair{kMaxOffscreenSide + 1, 10}}) {
+    auto ctx = OffscreenContext::create(w, h);
+    ASSERT_FALSE(ctx.ok());
+    EXPECT_EQ(ctx.error().kind, ErrorKind::kUsage);
+  }
+}
+
+TEST(Offscreen, EglBackendMatchesOsMesa) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  auto egl = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kEgl);
+  ASSERT_TRUE(egl.ok()) << egl.error().to_string();
+  EXPECT_STREQ(egl->backend_name(), "egl");
+  auto r = Renderer::create(egl->get_proc_address());
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  ASSERT_TRUE(r->set_face(sphere).ok());
+  ASSERT_TRUE(r->draw({}, {}, DrawOptions{}, egl->target()).ok());
+  auto im = egl->read_image();
+  ASSERT_TRUE(im.ok());
+  expect_golden(*im, "sphere_front");
+}
+
+TEST(ViewNames, RoundTrip) {
+  for (View v : {View::kFront, View::kSide, View::kThreeQuarter}) {
+    EXPECT_EQ(parse_view(view_name(v)), v);
+  }
+  EXPECT_FALSE(parse_view("top").has_value());
+}
+
+}  // namespace
+}  // namespace m4face::render
