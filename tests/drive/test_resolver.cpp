@@ -61,15 +61,15 @@ TEST(Resolver, InterpolatesFromLeftRightThenLipCounterparts) {
   EXPECT_EQ(out.get(13), 15);
   EXPECT_EQ(out.get(31), 0);
 
+  // L/R comes before inner/outer; outer -> inner corner raises are not copied.
   FapFrame g;
   g.set(60, 9);
-  g.mask[59 - 1] = FapMask::kInterpolate;  // L/R comes before inner/outer
-  EXPECT_EQ(interpolate_from_counterparts(g, 59), 9);
-  g.mask[13 - 1] = FapMask::kInterpolate;  // outer -> inner corner raise is not copied
-  EXPECT_FALSE(interpolate_from_counterparts(g, 13).has_value());
-  FapFrame h;
-  h.set(52, 5);
-  EXPECT_EQ(interpolate_from_counterparts(h, 5), 5);  // outer -> inner midlip
+  g.mask[59 - 1] = FapMask::kInterpolate;
+  g.mask[13 - 1] = FapMask::kInterpolate;
+  r.reset();
+  r.resolve(g, out);
+  EXPECT_EQ(out.get(59), 9);
+  EXPECT_EQ(out.get(13), 0);
 }
 
 TEST(Resolver, HighLevelFirstThenLowLevelAddedOnTop) {

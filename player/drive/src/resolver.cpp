@@ -1,19 +1,15 @@
 // Untransmitted FAPs, counterpart interpolation and high-level expansion (spec §4.3, §7.1).
 #include "m4face/drive/resolver.h"
 
+#include "m4face/codec/interpolate.h"
+
 namespace m4face::drive {
 
-std::optional<int32_t> interpolate_from_counterparts(const codec::FapFrame& frame, int fap) {
-  int lr = fapu::lr_counterpart(fap);
-  if (lr != 0 && frame.has(lr)) return frame.get(lr);
-  int lip = fapu::lip_counterpart(fap);
-  // Xface copies the corner raises inner -> outer only (12 -> 59, 13 -> 60).
-  bool outer_to_inner_corner = fap == 12 || fap == 13;
-  if (lip != 0 && !outer_to_inner_corner && frame.has(lip)) return frame.get(lip);
-  return std::nullopt;
-}
-
-void FapResolver::resolve(const codec::FapFrame& frame, FapValues& out) {
+void FapResolver::resolve(const codec::FapFrame& input, FapValues& out) {
+  // Rule 2 is the codec's default interpolation (kInterpolate only; filled FAPs become
+  // kPresent). The copy lives on the stack.
+  codec::FapFrame frame = input;
+  codec::interpolate_faps(frame);
   const bool hold = settings_.untransmitted == Untransmitted::kHold;
   std::array<double, fapu::kNumFaps> low{};
   for (int f = 3; f <= fapu::kNumFaps; ++f) {
@@ -23,13 +19,7 @@ void FapResolver::resolve(const codec::FapFrame& frame, FapValues& out) {
         held_.value[i] = frame.value[i];
         low[i] = frame.value[i];
         continue;
-      case codec::FapMask::kInterpolate:
-        if (std::optional<int32_t> v = interpolate_from_counterparts(frame, f)) {
-          held_.value[i] = *v;
-          low[i] = *v;
-          continue;
-        }
-        break;
+      case codec::FapMask::kInterpolate:  // no transmitted counterpart
       case codec::FapMask::kAbsent:
         break;
     }

@@ -28,11 +28,12 @@ struct ResolveSettings {
 // The rules, applied in this order for each frame:
 // 1. FAPs 3-68 marked kPresent take the frame's value.
 // 2. FAPs marked kInterpolate (fap_mask_type 2, spec §7.1) are filled from a counterpart
-//    transmitted in this frame: first the left/right counterpart (fapu::lr_counterpart;
-//    the pairs' positive directions mirror, so the value is copied), then the inner/outer
-//    lip counterpart (fapu::lip_counterpart, both ways, except the lip-corner raises,
-//    copied inner to outer only: 12 -> 59, 13 -> 60, as Xface does). With no transmitted
-//    counterpart they are treated as untransmitted.
+//    transmitted in this frame by codec::interpolate_faps with its default settings:
+//    the left/right counterpart first (the pairs' positive directions mirror, so the
+//    value is copied), then the inner/outer lip counterpart (both ways, except the
+//    lip-corner raises, copied inner to outer only: 12 -> 59, 13 -> 60, as Xface does),
+//    repeated until nothing changes. A filled FAP counts as transmitted. With no
+//    transmitted counterpart it is treated as untransmitted.
 // 3. Untransmitted FAPs follow the setting: hold the last transmitted (or interpolated)
 //    value, or 0.
 // 4. FAP 1 and FAP 2 follow the same rule (a frame without FAP 1 holds the last viseme, or
@@ -63,9 +64,6 @@ class FapResolver {
   bool has_expression_ = false;
   bool clamped_ = false;
 };
-
-// Rule 2 alone, for one FAP of `frame`: the value from a transmitted counterpart, if any.
-std::optional<int32_t> interpolate_from_counterparts(const codec::FapFrame& frame, int fap);
 
 // Linear interpolation a + (b - a) * t of every value (t in 0..1).
 void lerp(const FapValues& a, const FapValues& b, double t, FapValues& out);
