@@ -27,7 +27,8 @@ struct AudioPlayer::Impl {
   int64_t total_frames = 0;
   // Written by the audio callback, read by the player's thread.
   std::atomic<int64_t> position{0};  // frames handed to the device
-  std::atomic<int64_t> callback_ns{0};  // steady-clock time of the last callback
+  std::atomic<int64_t> callback_ns{0};  // steady-clock time of the last callback with samples
+  std::atomic<double> floor_seconds{0};  // the clock never reads less (the last seek target)
   std::atomic<bool> playing{false};
 
   ~Impl() {
@@ -50,7 +51,9 @@ struct AudioPlayer::Impl {
     if (n > 0) std::memcpy(stream, self->samples.data() + pos * self->channels, copy);
     std::memset(stream + copy, 0, static_cast<size_t>(len) - copy);
     self->position.store(pos + n, std::memory_order_relaxed);
-    self->callback_ns.store(now_ns(), std::memory_order_release);
+    // Past the end only silence goes out: keep the time of the last real samples so the
+    // clock runs on to the end of the file.
+    if (n > 0) self->callback_ns.store(now_ns(), std::memory_order_release);
   }
 };
 
@@ -138,9 +141,9 @@ void AudioPlayer::seek(double seconds) {
   const double t = std::clamp(seconds, 0.0, duration());
   // The callback holds the device lock; taking it makes the jump atomic for the callback.
   SDL_LockAudioDevice(impl_->device);
-  const auto frame = static_cast<int64_t>(std::llround(t * impl_->rate));
-  // Count the device buffer as already played so that clock() reads `t` right away.
-  impl_->position.store(std::min(impl_->total_frames, frame + impl_->buffer_frames));
+  const auto frame = std::min(impl_->total_frames, static_cast<int64_t>(std::llround(t * impl_->rate)));
+  impl_->position.store(frame);
+  impl_->floor_seconds.store(static_cast<double>(frame) / impl_->rate);
   impl_->callback_ns.store(Impl::now_ns());
   SDL_UnlockAudioDevice(impl_->device);
 }
@@ -154,7 +157,7 @@ double AudioPlayer::clock() const {
     const int64_t since = Impl::now_ns() - m.callback_ns.load(std::memory_order_acquire);
     t += static_cast<double>(std::max<int64_t>(since, 0)) * 1e-9;
   }
-  return std::clamp(t, 0.0, std::min(handed, duration()));
+  return std::clamp(t, m.floor_seconds.load(), std::min(handed, duration()));
 }
 
 double AudioPlayer::duration() const {

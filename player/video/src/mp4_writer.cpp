@@ -325,13 +325,14 @@ struct Mp4Writer::Impl {
     if (audio) {
       if (settings.audio_tail == AudioTail::kHoldLastFrame) {
         // The frame buffer still holds the last picture: repeat it while audio remains.
-        while (!audio_eof) {
+        // Reading one sample past the video's end tells whether any remains.
+        for (;;) {
           if (interrupt_requested()) {
             failed = true;
             return interrupted_error();
           }
-          if (Status s = feed_audio(video_end_samples()); !s) return s;
-          if (audio_eof) break;
+          if (Status s = feed_audio(video_end_samples() + 1); !s) return s;
+          if (audio_pos <= video_end_samples()) break;
           if (Status s = send_video(); !s) return s;
         }
       }

@@ -1,0 +1,182 @@
+// Encode throughput of the media layer on synthetic frames (a scrolling gradient with a
+// moving box: every pixel changes every frame, harder for x264 than a talking head on a
+// still background), side by side with the usual workaround of writing PNG frames and
+// running the ffmpeg command-line tool on them.
+//
+//   build/bench/bench_video --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// items_per_second is frames per second (wall clock; libx264 uses both cores).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "m4face/video/frame_pipeline.h"
+#include "m4face/video/mp4_writer.h"
+#include "m4face/video/png_sequence_writer.h"
+#include "media_check.h"
+
+namespace m4face::video {
+namespace {
+
+constexpr int kFrames = 100;
+constexpr int kDistinct = 25;
+
+const char* const kPresetNames[] = {"ultrafast", "superfast", "veryfast", "faster", "medium"};
+
+std::vector<std::vector<uint8_t>> frames_for(const FrameFormat& f) {
+  std::vector<std::vector<uint8_t>> v;
+  for (int i = 0; i < kDistinct; ++i) v.push_back(testing::make_frame(f, i));
+  return v;
+}
+
+// Encodes kFrames frames; returns false (and reports) on error.
+bool encode(benchmark::State& state, const std::string& out, const Mp4Settings& s,
+            const std::vector<std::vector<uint8_t>>& frames) {
+  Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(out, s);
+  if (!w) {
+    state.SkipWithError(w.error().to_string().c_str());
+    return false;
+  }
+  for (int i = 0; i < kFrames; ++i) {
+    if (!(*w)->write_frame(frames[static_cast<size_t>(i % kDistinct)].data()).ok()) {
+      state.SkipWithError("write_frame failed");
+      return false;
+    }
+  }
+  if (!(*w)->finish().ok()) {
+    state.SkipWithError("finish failed");
+    return false;
+  }
+  return true;
+}
+
+// Encode only, default settings: Mp4Writer::write_frame (RGBA -> YUV, x264) and finish.
+void BM_EncodeDefault(benchmark::State& state) {
+  Mp4Settings s;
+  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  const auto frames = frames_for(s.frame);
+  testing::TempDir dir("bench_default");
+  for (auto _ : state) {
+    if (!encode(state, dir.file("out.mp4"), s, frames)) return;
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+  state.counters["kB_per_frame"] =
+      static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
+}
+BENCHMARK(BM_EncodeDefault)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The choice of defaults: speed, size and PSNR (decoded frames against the input) per preset.
+void BM_EncodePreset(benchmark::State& state) {
+  Mp4Settings s;
+  s.frame = {640, 480, RowOrder::kTopDown};
+  s.preset = kPresetNames[state.range(0)];
+  s.crf = static_cast<int>(state.range(1));
+  const auto frames = frames_for(s.frame);
+  testing::TempDir dir("bench_preset");
+  for (auto _ : state) {
+    if (!encode(state, dir.file("out.mp4"), s, frames)) return;
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+  state.SetLabel(s.preset + " crf " + std::to_string(s.crf));
+  state.counters["kB_per_frame"] =
+      static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
+  testing::MediaCheck mc = testing::check_media(dir.file("out.mp4"), {10, 60, 99});
+  double worst = 99;
+  const int64_t idx[] = {10, 60, 99};
+  for (size_t k = 0; k < 3; ++k) {
+    worst = std::min(worst, testing::psnr_rgb(frames[static_cast<size_t>(idx[k] % kDistinct)].data(),
+                                              mc.frames[k].data(), 640, 480));
+  }
+  state.counters["min_psnr_db"] = worst;
+}
+BENCHMARK(BM_EncodePreset)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {20}})
+    ->Args({2, 18})
+    ->Args({2, 23})
+    ->Args({1, 23})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The workaround, same frames: PngSequenceWriter (zlib level 1), then
+// `ffmpeg -framerate 25 -i frame_%06d.png -c:v libx264 -pix_fmt yuv420p out.mp4`.
+void BM_PngPlusFfmpegCli(benchmark::State& state) {
+  if (!testing::have_ffmpeg_cli()) {
+    state.SkipWithError("the ffmpeg command-line tool is not installed");
+    return;
+  }
+  PngSequenceSettings ps;
+  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  const auto frames = frames_for(ps.frame);
+  testing::TempDir dir("bench_cli");
+  const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i " +
+                          dir.file("png/frame_%06d.png") +
+                          " -c:v libx264 -pix_fmt yuv420p " + dir.file("out.mp4");
+  for (auto _ : state) {
+    Result<std::unique_ptr<PngSequenceWriter>> w = PngSequenceWriter::open(dir.file("png"), ps);
+    if (!w) {
+      state.SkipWithError(w.error().to_string().c_str());
+      return;
+    }
+    for (int i = 0; i < kFrames; ++i) {
+      if (!(*w)->write_frame(frames[static_cast<size_t>(i % kDistinct)].data()).ok()) {
+        state.SkipWithError("PNG write failed");
+        return;
+      }
+    }
+    if (!(*w)->finish().ok() || std::system(cmd.c_str()) != 0) {
+      state.SkipWithError("ffmpeg failed");
+      return;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+}
+BENCHMARK(BM_PngPlusFfmpegCli)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole frame pipeline with a stand-in renderer that keeps the render thread busy
+// for `range(2)` microseconds per frame (the GL renderer's measured 2-4 ms at 640x480),
+// then copies a frame: what `m4face render` can reach when encoding overlaps rendering.
+void BM_PipelineWithSimulatedRender(benchmark::State& state) {
+  Mp4Settings s;
+  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  const auto frames = frames_for(s.frame);
+  const auto busy = std::chrono::microseconds(state.range(2));
+  testing::TempDir dir("bench_pipeline");
+  PipelineSettings ps;
+  ps.frame = s.frame;
+  ps.frame_count = kFrames;
+  RenderFn render = [&](int64_t i, uint8_t* rgba) {
+    const auto until = std::chrono::steady_clock::now() + busy;
+    while (std::chrono::steady_clock::now() < until) {
+    }
+    const auto& src = frames[static_cast<size_t>(i % kDistinct)];
+    std::copy(src.begin(), src.end(), rgba);
+    return Status{};
+  };
+  for (auto _ : state) {
+    Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(dir.file("out.mp4"), s);
+    if (!w) {
+      state.SkipWithError(w.error().to_string().c_str());
+      return;
+    }
+    FrameSink* sinks[] = {w->get()};
+    if (!run_frame_pipeline(ps, render, sinks).ok()) {
+      state.SkipWithError("pipeline failed");
+      return;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+}
+BENCHMARK(BM_PipelineWithSimulatedRender)
+    ->Args({640, 480, 0})
+    ->Args({640, 480, 3000})
+    ->Args({1280, 720, 3000})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace m4face::video
+
+BENCHMARK_MAIN();

@@ -1,0 +1,185 @@
+// probe_audio and AudioReader on WAV files written here, on MP3 and FLAC made with the
+// ffmpeg command-line tool when it is installed, and on bad files.
+#include "m4face/video/audio_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <vector>
+
+#include "media_check.h"
+
+namespace m4face::video {
+namespace {
+
+using testing::TempDir;
+using testing::write_wav;
+
+std::vector<float> read_all(AudioReader& r) {
+  std::vector<float> out;
+  std::vector<float> buf(1000 * static_cast<size_t>(r.channels()));
+  for (;;) {
+    Result<int> got = r.read(buf.data(), 1000);
+    EXPECT_TRUE(got.ok()) << got.error().to_string();
+    if (!got.ok() || *got == 0) break;
+    out.insert(out.end(), buf.begin(), buf.begin() + *got * r.channels());
+  }
+  return out;
+}
+
+// Sign changes per second of channel `ch` of interleaved samples: twice the frequency.
+double zero_crossings_per_second(const std::vector<float>& s, int channels, int ch, int rate) {
+  int n = 0;
+  for (size_t i = static_cast<size_t>(channels + ch); i < s.size(); i += static_cast<size_t>(channels)) {
+    if ((s[i] >= 0) != (s[i - static_cast<size_t>(channels)] >= 0)) ++n;
+  }
+  return n / (static_cast<double>(s.size() / static_cast<size_t>(channels)) / rate);
+}
+
+TEST(AudioReader, ProbesWav) {
+  TempDir dir("audio_probe");
+  write_wav(dir.file("a.wav"), 16000, 1, 1.5);
+  Result<AudioInfo> info = probe_audio(dir.file("a.wav"));
+  ASSERT_TRUE(info.ok()) << info.error().to_string();
+  EXPECT_EQ(info->container, "wav");
+  EXPECT_EQ(info->codec, "pcm_s16le");
+  EXPECT_EQ(info->sample_rate, 16000);
+  EXPECT_EQ(info->channels, 1);
+  EXPECT_NEAR(info->duration, 1.5, 1e-3);
+}
+
+TEST(AudioReader, ResamplesToTheRequestedRateAndChannels) {
+  TempDir dir("audio_resample");
+  write_wav(dir.file("a.wav"), 16000, 1, 1.5, 500);
+  AudioReaderSettings rs;
+  rs.sample_rate = 48000;
+  rs.channels = 2;
+  Result<std::unique_ptr<AudioReader>> r = AudioReader::open(dir.file("a.wav"), rs);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_EQ((*r)->sample_rate(), 48000);
+  EXPECT_EQ((*r)->channels(), 2);
+  std::vector<float> s = read_all(**r);
+  EXPECT_NEAR(static_cast<double>(s.size() / 2), 72000, 64);
+  EXPECT_NEAR(zero_crossings_per_second(s, 2, 0, 48000), 1000, 5);
+  float peak = 0;
+  for (size_t i = 0; i + 1 < s.size(); i += 2) {
+    EXPECT_EQ(s[i], s[i + 1]);
+    peak = std::max(peak, std::fabs(s[i]));
+  }
+  EXPECT_GT(peak, 0.3f);
+  EXPECT_LT(peak, 0.55f);
+}
+
+TEST(AudioReader, FormatsAgree) {
+  TempDir dir("audio_formats");
+  write_wav(dir.file("a.wav"), 22050, 2, 0.5);
+  AudioReaderSettings rs;
+  rs.sample_rate = 44100;
+  Result<std::unique_ptr<AudioReader>> fr = AudioReader::open(dir.file("a.wav"), rs);
+  ASSERT_TRUE(fr.ok());
+  std::vector<float> inter = read_all(**fr);
+  rs.format = SampleFormat::kFloatPlanar;
+  Result<std::unique_ptr<AudioReader>> pr = AudioReader::open(dir.file("a.wav"), rs);
+  ASSERT_TRUE(pr.ok());
+  rs.format = SampleFormat::kS16Interleaved;
+  Result<std::unique_ptr<AudioReader>> sr = AudioReader::open(dir.file("a.wav"), rs);
+  ASSERT_TRUE(sr.ok());
+  std::vector<float> left(777), right(777);
+  std::vector<int16_t> s16(777 * 2);
+  size_t at = 0;
+  for (;;) {
+    void* planes[2] = {left.data(), right.data()};
+    Result<int> got = (*pr)->read(planes, 777);
+    ASSERT_TRUE(got.ok());
+    Result<int> got16 = (*sr)->read(s16.data(), 777);
+    ASSERT_TRUE(got16.ok());
+    ASSERT_EQ(*got, *got16);
+    for (int i = 0; i < *got; ++i, ++at) {
+      ASSERT_LT(2 * at + 1, inter.size());
+      EXPECT_EQ(left[static_cast<size_t>(i)], inter[2 * at]);
+      EXPECT_EQ(right[static_cast<size_t>(i)], inter[2 * at + 1]);
+      EXPECT_NEAR(s16[2 * static_cast<size_t>(i)] / 32768.0, inter[2 * at], 4.0 / 32768);
+    }
+    if (*got == 0) break;
+  }
+  EXPECT_EQ(2 * at, inter.size());
+}
+
+TEST(AudioReader, ReadsMp3AndFlacMadeByTheFfmpegTool) {
+  if (!testing::have_ffmpeg_cli()) GTEST_SKIP() << "the ffmpeg command-line tool is not installed";
+  TempDir dir("audio_cli");
+  write_wav(dir.file("a.wav"), 44100, 2, 2.0, 440);
+  for (const char* ext : {"mp3", "flac", "m4a", "ogg"}) {
+    const std::string out = dir.file(std::string("a.") + ext);
+    const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -i " + dir.file("a.wav") +
+                            (std::string(ext) == "ogg" ? " -c:a libvorbis " : " ") + out;
+    if (std::system(cmd.c_str()) != 0) {
+      ADD_FAILURE() << "ffmpeg could not write " << ext;
+      continue;
+    }
+    Result<AudioInfo> info = probe_audio(out);
+    ASSERT_TRUE(info.ok()) << info.error().to_string();
+    EXPECT_EQ(info->sample_rate, 44100) << ext;
+    EXPECT_EQ(info->channels, 2) << ext;
+    EXPECT_NEAR(info->duration, 2.0, 0.06) << ext;
+    AudioReaderSettings rs;
+    rs.sample_rate = 48000;
+    Result<std::unique_ptr<AudioReader>> r = AudioReader::open(out, rs);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    std::vector<float> s = read_all(**r);
+    EXPECT_NEAR(static_cast<double>(s.size() / 2) / 48000, 2.0, 0.06) << ext;
+    EXPECT_NEAR(zero_crossings_per_second(s, 2, 1, 48000), 880, 30) << ext;
+  }
+}
+
+TEST(AudioReader, BadFilesFailClearly) {
+  TempDir dir("audio_bad");
+  {
+    std::ofstream(dir.file("text.wav")) << "RIFF? no, just text that pretends\n";
+    std::ofstream(dir.file("empty.mp3"));
+  }
+  write_wav(dir.file("good.wav"), 8000, 1, 0.5);
+  {
+    std::ifstream in(dir.file("good.wav"), std::ios::binary);
+    std::vector<char> head(30);
+    in.read(head.data(), 30);
+    std::ofstream(dir.file("cut.wav"), std::ios::binary).write(head.data(), 30);
+    std::vector<char> header_only(44);
+    in.seekg(0);
+    in.read(header_only.data(), 44);
+    std::ofstream(dir.file("silent.wav"), std::ios::binary).write(header_only.data(), 44);
+  }
+  for (const char* name : {"text.wav", "empty.mp3", "cut.wav", "silent.wav", "missing.flac"}) {
+    Result<AudioInfo> info = probe_audio(dir.file(name));
+    ASSERT_FALSE(info.ok()) << name;
+    EXPECT_EQ(info.error().where.file, dir.file(name));
+    EXPECT_FALSE(info.error().message.empty());
+    EXPECT_FALSE(AudioReader::open(dir.file(name)).ok()) << name;
+  }
+  EXPECT_EQ(probe_audio(dir.file("missing.flac")).error().kind, ErrorKind::kIo);
+  EXPECT_EQ(probe_audio(dir.file("silent.wav")).error().kind, ErrorKind::kTruncated);
+  EXPECT_EQ(probe_audio(dir.path().string()).error().kind, ErrorKind::kIo);
+}
+
+TEST(AudioReader, PathsAreFilesNotUrls) {
+  TempDir dir("audio_url");
+  write_wav(dir.file("a:b.wav"), 8000, 1, 0.25);
+  EXPECT_TRUE(probe_audio(dir.file("a:b.wav")).ok());
+  EXPECT_FALSE(probe_audio("http://127.0.0.1:9/a.wav").ok());
+}
+
+TEST(AudioReader, RejectsBadSettings) {
+  TempDir dir("audio_settings");
+  write_wav(dir.file("a.wav"), 8000, 1, 0.25);
+  AudioReaderSettings rs;
+  rs.channels = 9;
+  EXPECT_EQ(AudioReader::open(dir.file("a.wav"), rs).error().kind, ErrorKind::kUsage);
+  rs = {};
+  rs.sample_rate = 10;
+  EXPECT_EQ(AudioReader::open(dir.file("a.wav"), rs).error().kind, ErrorKind::kUsage);
+}
+
+}  // namespace
+}  // namespace m4face::video
