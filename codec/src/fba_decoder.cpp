@@ -48,6 +48,7 @@ class DecoderImpl final : public FbaDecoder {
   Status tolerate(ErrorKind kind, const std::string& message, int64_t bit);
   bool peek_start_code(const BitReader& r, uint32_t& code, int& length,
                        bool& zero_stuffed) const;
+  bool inside_start_code(const BitReader& r) const;
   Result<bool> next_plane(FapFrame& frame);
   Result<bool> next_plane_unchecked(FapFrame& frame);
   Status resync_after_flush(BitReader& r);
@@ -161,6 +162,21 @@ bool DecoderImpl::peek_start_code(const BitReader& r, uint32_t& code, int& lengt
   code = probe.peek_bits(32);
   length = pad + 32;
   return true;
+}
+
+// True when the input ends within what can only be the start of next_start_code()
+// stuffing and a start code (a cut there is a truncation, not a plane).
+bool DecoderImpl::inside_start_code(const BitReader& r) const {
+  const int pad = static_cast<int>((8 - (r.bit_pos() & 7)) & 7);
+  const int64_t left = r.bits_left();
+  // `prefix` (bits long) is the stuffing and 00 00 01; the start code has 8 more bits.
+  auto matches = [&](uint64_t prefix, int bits) {
+    if (left >= bits + 8) return false;
+    const int n = static_cast<int>(std::min<int64_t>(left, bits));
+    return r.peek_bits(n) == static_cast<uint32_t>(prefix >> (bits - n));
+  };
+  if (pad == 0) return matches(0x000001u, 24) || matches(0x7F000001u, 32);
+  return matches((static_cast<uint64_t>((1u << (pad - 1)) - 1) << 24) | 0x000001u, pad + 24);
 }
 
 Status DecoderImpl::open() {
@@ -285,6 +301,8 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
         }
         return false;
       }
+    } else if (eof_ && inside_start_code(r)) {
+      return error(ErrorKind::kTruncated, "the stream ends inside a start code", r.bit_pos());
     } else if (eof_ && r.bits_left() < 8) {
       ended_ = true;
       if (Status s = tolerate(ErrorKind::kTruncated,

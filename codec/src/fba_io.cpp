@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "fba_stream.h"
 #include "fba_syntax.h"
 #include "m4face/codec/fba.h"
 
@@ -43,6 +44,45 @@ class FileInput final : public InputSource {
   std::FILE* f_;
   bool owned_;
   std::string name_;
+};
+
+// Bytes of a sniffed ByteSource, through its line reader (its only consuming read).
+class LineSourceInput final : public InputSource {
+ public:
+  explicit LineSourceInput(ByteSource source) : source_(std::move(source)) {}
+  Result<size_t> read(std::span<uint8_t> out) override {
+    size_t n = 0;
+    while (n < out.size()) {
+      if (!rest_.empty()) {
+        const size_t k = std::min(rest_.size(), out.size() - n);
+        std::copy_n(rest_.begin(), k, out.begin() + static_cast<std::ptrdiff_t>(n));
+        rest_.remove_prefix(k);
+        n += k;
+      } else if (newline_) {
+        out[n++] = '\n';
+        newline_ = false;
+      } else if (end_ || n > 0) {
+        break;  // rest_ must not outlive the next next_line() call: fetch on a fresh read
+      } else {
+        auto line = source_.next_line(kMaxRun);
+        if (!line) return line.error();
+        if (!*line) {
+          end_ = true;
+          break;
+        }
+        rest_ = (*line)->text;
+        newline_ = (*line)->newline;
+      }
+    }
+    return n;
+  }
+
+ private:
+  static constexpr int64_t kMaxRun = 4 << 20;
+  ByteSource source_;
+  std::string_view rest_;
+  bool newline_ = false;
+  bool end_ = false;
 };
 
 class FbaStream final : public FapStream {
@@ -145,6 +185,19 @@ Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;
   ds.file_name = path;
+  if (Status s = stream->open(ds); !s) return s.error();
+  return std::unique_ptr<FapStream>(std::move(stream));
+}
+
+Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
+                                                        const ReadSettings& settings) {
+  if (source.name() != "-") return open_fba_stream(source.name(), settings);
+  auto stream = std::make_unique<FbaStream>(std::make_unique<LineSourceInput>(std::move(source)),
+                                            -1);
+  FbaDecoderSettings ds;
+  ds.strict = settings.strict;
+  ds.max_frames = settings.max_frames;
+  ds.file_name = "-";
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));
 }

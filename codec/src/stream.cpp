@@ -3,6 +3,7 @@
 
 #include "byte_source.h"
 #include "fap_text_reader.h"
+#include "fba_stream.h"
 
 namespace m4face::codec {
 
@@ -14,8 +15,7 @@ Result<std::unique_ptr<FapStream>> open_fap_stream(const std::string& path,
   if (!head.ok()) return head.error();
   // ---- FBA bitstream: fba_object start code 0x000001BA (spec §6.1). ----
   if (*head == std::string_view("\x00\x00\x01\xba", 4)) {
-    return make_error(ErrorKind::kUnsupported, "FBA bitstream decoding is not built",
-                      Location{path, -1, -1, 0, {}});
+    return open_fba_stream_from(std::move(*src), settings);
   }
   // ---- end of the FBA branch ----
   return open_fap_text(std::move(*src), settings);

@@ -7,3 +7,9 @@ m4face_test(test_fap_text
 m4face_fuzz(fuzz_fap_text SOURCES fuzz_fap_text.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fap_text)
 m4face_benchmark(bench_fap_text SOURCES bench_fap_text.cpp DEPS m4face_codec)
+
+# The binary FBA bitstream (issue 3): bits and arithmetic coder, synthetic round trips,
+# golden bytes, adversarial tests, the shared samples; fuzz targets; codec benchmark.
+m4face_test(test_fba
+  SOURCES test_fba_bits.cpp test_fba_roundtrip.cpp test_fba_streams.cpp
+  DEPS m4face_codec)

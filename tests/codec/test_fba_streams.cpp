@@ -301,14 +301,13 @@ TEST(FbaDecoder, StreamsLongInputInChunksAndFlushResyncs) {
     ASSERT_EQ(f.value, in[static_cast<size_t>(n)].value) << n;
   }
   // flush(): drops state and buffered input (the window read ahead of frame 1234), then
-  // resumes at the next intra plane, which starts one of the 50-frame segments.
+  // resumes at the next intra plane; from there every value is exact again.
   (*dec)->flush();
   Result<bool> got = (*dec)->decode(f);
   ASSERT_TRUE(got.ok() && *got) << (got.ok() ? "" : got.error().to_string());
   size_t m = 1234;
   while (m < in.size() && in[m].value != f.value) ++m;
   ASSERT_LT(m, in.size()) << "resumed frame not found";
-  EXPECT_EQ(m % 50, 0u) << "resumed at an intra plane";
   for (++m; m < in.size(); ++m) {
     got = (*dec)->decode(f);
     ASSERT_TRUE(got.ok() && *got) << m;

@@ -114,7 +114,9 @@ class FbaDecoder {
   virtual Result<bool> decode(FapFrame& frame) = 0;
   // Drops the prediction state and all buffered input (for seeking: reposition the
   // source, then call decode()). The next decode() scans forward from the source's
-  // position for a byte-aligned intra plane with a plane start code.
+  // position for a byte-aligned intra plane with a plane start code. Frame numbers and
+  // times then count on from the last decoded frame (only time codes say where a stream
+  // position lies in time).
   virtual void flush() = 0;
   // fps from the first plane (30 if it has none, as the reference decoder), byte_size -1.
   virtual const StreamInfo& info() const = 0;
