@@ -110,7 +110,6 @@ using detail::GlApi;
 
 constexpr size_t kMaxVertices = size_t{1} << 24;
 constexpr size_t kMaxTriangles = size_t{1} << 25;
-constexpr int kSamples = 4;
 constexpr int kFontCells = detail::kLastGlyph - detail::kFirstGlyph + 2;  // + a solid cell
 constexpr int kSolidCell = kFontCells - 1;
 
@@ -343,7 +342,7 @@ struct Renderer::Impl {
     gl = GlApi{};
   }
 
-  Status init() {
+  Status init(const RendererSettings& settings) {
     auto mesh = compile_program(gl, "mesh", kMeshVs, kMeshFs);
     if (!mesh) {
       return mesh.error();
@@ -444,7 +443,7 @@ struct Renderer::Impl {
 
     GLint max_samples = 1;
     gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-    samples = std::clamp(max_samples, 1, kSamples);
+    samples = std::clamp(settings.samples, 1, std::max(1, max_samples));
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
       return gl_failure("renderer setup", e);
     }
@@ -477,10 +476,11 @@ struct Renderer::Impl {
       gl.GenRenderbuffers(1, &msaa_color);
       gl.GenRenderbuffers(1, &msaa_depth);
     }
+    const GLsizei n = samples > 1 ? samples : 0;  // 0: an ordinary single-sample buffer
     gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_color);
-    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, n, GL_RGBA8, w, h);
     gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
-    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, n, GL_DEPTH_COMPONENT24, w, h);
     gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
@@ -836,13 +836,13 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
   gl.DepthFunc(GL_LESS);
 }
 
-Result<Renderer> Renderer::create(GetProcAddressFn get_proc) {
+Result<Renderer> Renderer::create(GetProcAddressFn get_proc, const RendererSettings& settings) {
   auto impl = std::make_unique<Impl>();
   if (Status s = detail::load_gl(get_proc, impl->gl); !s) {
     impl->gl = GlApi{};
     return s.error();
   }
-  if (Status s = impl->init(); !s) {
+  if (Status s = impl->init(settings); !s) {
     return s.error();
   }
   return Renderer(std::move(impl));

@@ -78,13 +78,17 @@ void compute_smooth_normals(std::span<const float> positions, std::span<const ui
 std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
                                                std::span<const uint16_t> vertex_part);
 
+struct RendererSettings {
+  int samples = 4;  // multisampling: 1 (off), 2, 4 or 8, clamped to what GL offers
+};
+
 // Draws a face. Create it with a GL context current, and use it only while that context is
 // current (one thread). Movable, not copyable.
 class Renderer {
  public:
   // Loads GL through get_proc and compiles the shaders. kUnsupported when the context lacks
   // OpenGL 3.3 or glGetString(GL_VERSION) is null.
-  static Result<Renderer> create(GetProcAddressFn get_proc);
+  static Result<Renderer> create(GetProcAddressFn get_proc, const RendererSettings& settings = {});
 
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
