@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <system_error>
+#include <sys/stat.h>
 
 namespace m4face::codec {
 namespace {
@@ -17,6 +18,8 @@ Result<ByteSource> ByteSource::open_file(const std::string& path) {
   s.name_ = path;
   if (path == "-") {
     s.stream_ = stdin;
+    struct stat st {};
+    if (fstat(fileno(stdin), &st) == 0 && S_ISREG(st.st_mode)) s.byte_size_ = st.st_size;
   } else {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))

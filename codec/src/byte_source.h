@@ -32,7 +32,8 @@ class ByteSource {
   ByteSource& operator=(ByteSource&&) noexcept = default;
 
   const std::string& name() const { return name_; }
-  // Size of the input in bytes when it is a regular file or memory, -1 otherwise.
+  // Size of the input in bytes when it is a regular file (stdin too, when redirected
+  // from one) or memory, -1 otherwise (pipes, terminals).
   int64_t byte_size() const { return byte_size_; }
 
   // Up to `n` bytes from the current position without consuming them (fewer at the end).

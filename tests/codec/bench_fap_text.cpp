@@ -75,7 +75,8 @@ void BM_ReadFapText(benchmark::State& state) {
   state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * bytes) / 1e6,
                                               benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ReadFapText)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Rates are per CPU second: the machine is shared, and wall time there measures the load.
+BENCHMARK(BM_ReadFapText)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
