@@ -346,6 +346,18 @@ TEST(Offscreen, EglBackendMatchesOsMesa) {
   expect_golden(*im, "sphere_front");
 }
 
+TEST(DistinctColor, SixteenDifferentOpaqueColorsThatCycle) {
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_EQ(distinct_color(i)[3], 255);
+    EXPECT_EQ(distinct_color(i), distinct_color(i + 16));
+    EXPECT_EQ(distinct_color(i), distinct_color(i - 16));
+    for (int j = 0; j < i; ++j) {
+      const auto a = distinct_color(i), b = distinct_color(j);
+      EXPECT_GT(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]), 40) << i << " " << j;
+    }
+  }
+}
+
 TEST(ViewNames, RoundTrip) {
   for (View v : {View::kFront, View::kSide, View::kThreeQuarter}) {
     EXPECT_EQ(parse_view(view_name(v)), v);

@@ -31,6 +31,17 @@ std::optional<View> parse_view(std::string_view name) {
   return std::nullopt;
 }
 
+std::array<uint8_t, 4> distinct_color(int index) {
+  // Mostly Kelly's colours of maximum contrast, without black, white and near-duplicates.
+  static constexpr uint8_t kPalette[16][3] = {
+      {141, 182, 0},   {243, 195, 0},  {135, 86, 146}, {243, 132, 0},  {161, 202, 241},
+      {190, 0, 50},    {194, 178, 128}, {132, 132, 130}, {0, 136, 86},  {230, 143, 172},
+      {0, 103, 165},   {249, 147, 121}, {96, 78, 151},  {136, 45, 23},  {179, 68, 108},
+      {0, 170, 170}};
+  const uint8_t* c = kPalette[((index % 16) + 16) % 16];
+  return {c[0], c[1], c[2], 255};
+}
+
 void compute_smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
                             std::span<float> normals, std::span<const uint32_t> weld) {
   const size_t nv = std::min(positions.size(), normals.size()) / 3;

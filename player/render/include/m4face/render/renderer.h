@@ -52,6 +52,10 @@ struct Marker {
   std::string_view label;  // must stay valid during draw(); may be empty
 };
 
+// Colour number i of a palette of 16 well-separated opaque colours (cycling), for pictures
+// that tell parts apart, such as the functional regions.
+std::array<uint8_t, 4> distinct_color(int index);
+
 struct DrawOptions {
   Camera camera;
   std::array<float, 4> background{0.20f, 0.21f, 0.23f, 1.0f};  // RGBA in [0, 1]
@@ -82,8 +86,8 @@ struct RendererSettings {
   int samples = 4;  // multisampling: 1 (off), 2, 4 or 8, clamped to what GL offers
 };
 
-// Draws a face. Create it with a GL context current, and use it only while that context is
-// current (one thread). Movable, not copyable.
+// Draws a face. Create it with a GL context current, use it only while that context is
+// current (one thread), and destroy it before the context. Movable, not copyable.
 class Renderer {
  public:
   // Loads GL through get_proc and compiles the shaders. kUnsupported when the context lacks
