@@ -1,12 +1,15 @@
-// Encode throughput of the media layer on synthetic frames (a scrolling gradient with a
-// moving box: every pixel changes every frame, harder for x264 than a talking head on a
-// still background), side by side with the usual workaround of writing PNG frames and
+// Encode throughput of the media layer on synthetic frames (a scrolling, finely textured
+// gradient with a moving box: every pixel changes every frame, harder for x264 than a
+// talking head on a still background), side by side with the usual workaround of writing PNG frames and
 // running the ffmpeg command-line tool on them.
 //
 //   build/bench/bench_video --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // items_per_second is frames per second (wall clock; libx264 uses both cores).
 #include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -18,17 +21,53 @@
 #include "m4face/video/png_sequence_writer.h"
 #include "media_check.h"
 
+extern "C" {
+#include <libswscale/swscale.h>
+}
+
 namespace m4face::video {
 namespace {
 
 constexpr int kFrames = 100;
 constexpr int kDistinct = 25;
 
+// CPU seconds used by this process (all threads: libx264's included) and, separately, by
+// its finished children (the ffmpeg tool). On a shared machine wall time is noisy; CPU
+// time per frame says what two idle cores could do.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+double children_cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_CHILDREN, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
+
+class CpuMeter {
+ public:
+  CpuMeter() : self_(process_cpu_seconds()), children_(children_cpu_seconds()) {}
+  // Adds cpu_ms_per_frame (this process and its children) to the state's counters.
+  void report(benchmark::State& state, int64_t frames) const {
+    const double cpu = (process_cpu_seconds() - self_) + (children_cpu_seconds() - children_);
+    state.counters["cpu_ms_per_frame"] = 1000.0 * cpu / static_cast<double>(frames);
+  }
+
+ private:
+  double self_;
+  double children_;
+};
+
 const char* const kPresetNames[] = {"ultrafast", "superfast", "veryfast", "faster", "medium"};
 
 std::vector<std::vector<uint8_t>> frames_for(const FrameFormat& f) {
   std::vector<std::vector<uint8_t>> v;
-  for (int i = 0; i < kDistinct; ++i) v.push_back(testing::make_frame(f, i));
+  for (int i = 0; i < kDistinct; ++i) {
+    v.emplace_back(f.bytes());
+    testing::make_textured_frame(f, i, v.back().data());
+  }
   return v;
 }
 
@@ -59,9 +98,11 @@ void BM_EncodeDefault(benchmark::State& state) {
   s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
   const auto frames = frames_for(s.frame);
   testing::TempDir dir("bench_default");
+  CpuMeter cpu;
   for (auto _ : state) {
     if (!encode(state, dir.file("out.mp4"), s, frames)) return;
   }
+  cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
   state.counters["kB_per_frame"] =
       static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
@@ -76,19 +117,23 @@ void BM_EncodePreset(benchmark::State& state) {
   s.crf = static_cast<int>(state.range(1));
   const auto frames = frames_for(s.frame);
   testing::TempDir dir("bench_preset");
+  CpuMeter cpu;
   for (auto _ : state) {
     if (!encode(state, dir.file("out.mp4"), s, frames)) return;
   }
+  cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
   state.SetLabel(s.preset + " crf " + std::to_string(s.crf));
   state.counters["kB_per_frame"] =
       static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
   testing::MediaCheck mc = testing::check_media(dir.file("out.mp4"), {10, 60, 99});
+  // Against the frame's own 4:2:0 round trip: the encoder's loss alone.
   double worst = 99;
   const int64_t idx[] = {10, 60, 99};
   for (size_t k = 0; k < 3; ++k) {
-    worst = std::min(worst, testing::psnr_rgb(frames[static_cast<size_t>(idx[k] % kDistinct)].data(),
-                                              mc.frames[k].data(), 640, 480));
+    const auto& src = frames[static_cast<size_t>(idx[k] % kDistinct)];
+    const std::vector<uint8_t> best = testing::yuv420_round_trip(src.data(), 640, 480);
+    worst = std::min(worst, testing::psnr_rgb(best.data(), mc.frames[k].data(), 640, 480));
   }
   state.counters["min_psnr_db"] = worst;
 }
@@ -114,6 +159,7 @@ void BM_PngPlusFfmpegCli(benchmark::State& state) {
   const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i " +
                           dir.file("png/frame_%06d.png") +
                           " -c:v libx264 -pix_fmt yuv420p " + dir.file("out.mp4");
+  CpuMeter cpu;
   for (auto _ : state) {
     Result<std::unique_ptr<PngSequenceWriter>> w = PngSequenceWriter::open(dir.file("png"), ps);
     if (!w) {
@@ -131,6 +177,7 @@ void BM_PngPlusFfmpegCli(benchmark::State& state) {
       return;
     }
   }
+  cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
 }
 BENCHMARK(BM_PngPlusFfmpegCli)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -155,6 +202,7 @@ void BM_PipelineWithSimulatedRender(benchmark::State& state) {
     std::copy(src.begin(), src.end(), rgba);
     return Status{};
   };
+  CpuMeter cpu;
   for (auto _ : state) {
     Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(dir.file("out.mp4"), s);
     if (!w) {
@@ -167,6 +215,7 @@ void BM_PipelineWithSimulatedRender(benchmark::State& state) {
       return;
     }
   }
+  cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
 }
 BENCHMARK(BM_PipelineWithSimulatedRender)
@@ -175,6 +224,28 @@ BENCHMARK(BM_PipelineWithSimulatedRender)
     ->Args({1280, 720, 3000})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The RGBA (bottom-up) to YUV 4:2:0 conversion alone, as Mp4Writer configures it.
+void BM_ColourConversion(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  const FrameFormat f{w, h, RowOrder::kBottomUp};
+  const std::vector<uint8_t> rgba = testing::make_frame(f, 3);
+  SwsContext* sws = sws_getContext(w, h, AV_PIX_FMT_RGBA, w, h, AV_PIX_FMT_YUV420P, SWS_BILINEAR,
+                                   nullptr, nullptr, nullptr);
+  std::vector<uint8_t> yuv(static_cast<size_t>(w) * h * 3 / 2);
+  uint8_t* dst[3] = {yuv.data(), yuv.data() + w * h, yuv.data() + w * h * 5 / 4};
+  const int dst_stride[3] = {w, w / 2, w / 2};
+  const uint8_t* src[1] = {rgba.data() + static_cast<ptrdiff_t>(h - 1) * f.stride()};
+  const int src_stride[1] = {-static_cast<int>(f.stride())};
+  for (auto _ : state) {
+    sws_scale(sws, src, src_stride, 0, h, dst, dst_stride);
+    benchmark::DoNotOptimize(yuv.data());
+  }
+  sws_freeContext(sws);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ColourConversion)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace m4face::video

@@ -53,9 +53,9 @@ void put32(std::ofstream& o, uint32_t v) {
 
 }  // namespace
 
-void write_wav(const std::string& path, int rate, int channels, double seconds, double hz) {
-  const auto frames = static_cast<uint32_t>(std::lround(seconds * rate));
-  const uint32_t data_bytes = frames * static_cast<uint32_t>(channels) * 2;
+void write_wav_pcm(const std::string& path, int rate, int channels,
+                   const std::vector<int16_t>& samples) {
+  const auto data_bytes = static_cast<uint32_t>(samples.size() * 2);
   std::ofstream o(path, std::ios::binary);
   o.write("RIFF", 4);
   put32(o, 36 + data_bytes);
@@ -69,10 +69,18 @@ void write_wav(const std::string& path, int rate, int channels, double seconds, 
   put16(o, 16);
   o.write("data", 4);
   put32(o, data_bytes);
-  for (uint32_t i = 0; i < frames; ++i) {
-    const double v = 0.5 * std::sin(2 * M_PI * hz * i / rate);
-    for (int c = 0; c < channels; ++c) put16(o, static_cast<uint16_t>(static_cast<int16_t>(std::lround(v * 32767))));
+  for (int16_t v : samples) put16(o, static_cast<uint16_t>(v));
+}
+
+void write_wav(const std::string& path, int rate, int channels, double seconds, double hz) {
+  const auto frames = static_cast<size_t>(std::lround(seconds * rate));
+  std::vector<int16_t> samples;
+  samples.reserve(frames * static_cast<size_t>(channels));
+  for (size_t i = 0; i < frames; ++i) {
+    const double v = 0.5 * std::sin(2 * M_PI * hz * static_cast<double>(i) / rate);
+    for (int c = 0; c < channels; ++c) samples.push_back(static_cast<int16_t>(std::lround(v * 32767)));
   }
+  write_wav_pcm(path, rate, channels, samples);
 }
 
 void make_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
@@ -91,6 +99,42 @@ void make_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
       p[3] = 255;
     }
   }
+}
+
+void make_textured_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
+  make_frame(f, index, rgba);
+  for (int y = 0; y < f.height; ++y) {
+    const int mem_row = f.rows == RowOrder::kTopDown ? y : f.height - 1 - y;
+    uint8_t* row = rgba + mem_row * f.stride();
+    for (int x = 0; x < f.width; ++x) {
+      auto h = static_cast<uint32_t>((x + index * 4) * 73856093) ^ static_cast<uint32_t>(y * 19349663);
+      h = (h ^ (h >> 13)) * 0x5bd1e995u;
+      const int noise = static_cast<int>((h >> 24) & 31) - 16;
+      for (int c = 0; c < 3; ++c) {
+        row[4 * x + c] = static_cast<uint8_t>(std::clamp(row[4 * x + c] + noise, 0, 255));
+      }
+    }
+  }
+}
+
+std::vector<uint8_t> yuv420_round_trip(const uint8_t* rgba, int width, int height) {
+  SwsContext* to = sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
+                                  SWS_BILINEAR, nullptr, nullptr, nullptr);
+  SwsContext* back = sws_getContext(width, height, AV_PIX_FMT_YUV420P, width, height,
+                                    AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr);
+  std::vector<uint8_t> yuv(static_cast<size_t>(width) * height * 3 / 2);
+  uint8_t* planes[3] = {yuv.data(), yuv.data() + width * height, yuv.data() + width * height * 5 / 4};
+  const int strides[3] = {width, width / 2, width / 2};
+  const uint8_t* src[1] = {rgba};
+  const int src_stride[1] = {width * 4};
+  sws_scale(to, src, src_stride, 0, height, planes, strides);
+  std::vector<uint8_t> out(static_cast<size_t>(width) * height * 4);
+  uint8_t* dst[1] = {out.data()};
+  const int dst_stride[1] = {width * 4};
+  sws_scale(back, planes, strides, 0, height, dst, dst_stride);
+  sws_freeContext(to);
+  sws_freeContext(back);
+  return out;
 }
 
 std::vector<uint8_t> make_frame(const FrameFormat& f, int64_t index) {

@@ -28,11 +28,23 @@ class TempDir {
 // Writes a 16-bit PCM WAV: a sine of `hz` Hz at amplitude 0.5 on every channel.
 void write_wav(const std::string& path, int rate, int channels, double seconds, double hz = 440);
 
+// Writes interleaved 16-bit samples as a PCM WAV.
+void write_wav_pcm(const std::string& path, int rate, int channels, const std::vector<int16_t>& samples);
+
 // Fills a frame: a horizontal gradient scrolling with `index`, a vertical gradient in
 // green and a bright box moving diagonally, in the format's row order (so that the
 // picture, top row first, is the same whatever the order).
 void make_frame(const FrameFormat& f, int64_t index, uint8_t* rgba);
 std::vector<uint8_t> make_frame(const FrameFormat& f, int64_t index);
+
+// make_frame plus a fine pseudo-random texture (+-16 levels) that scrolls with the
+// gradient: closer to a textured face than the clean frame, and harder for x264.
+void make_textured_frame(const FrameFormat& f, int64_t index, uint8_t* rgba);
+
+// The frame after a lossless trip through YUV 4:2:0 (RGBA -> YUV420P -> RGBA with
+// libswscale, as the writer and check_media convert): the best an H.264 4:2:0 file can
+// give back, to measure the encoder's own loss against. `rgba` is top-down.
+std::vector<uint8_t> yuv420_round_trip(const uint8_t* rgba, int width, int height);
 
 // PSNR in dB of two top-down RGBA frames over R, G and B.
 double psnr_rgb(const uint8_t* a, const uint8_t* b, int width, int height);

@@ -74,6 +74,24 @@ TEST(Mp4Writer, VideoAndAudioStreamsInSync) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.wav", "out.mp4"}));
 }
 
+// A 20 ms tone burst at exactly 1.000 s must decode at 1.000 s: the encoder's priming
+// samples are hidden by the edit list and the audio starts with the first frame.
+TEST(Mp4Writer, AudioStartsWithTheFirstFrame) {
+  TempDir dir("mp4_burst");
+  std::vector<int16_t> pcm(48000 * 2, 0);
+  for (int i = 48000; i < 48000 + 960; ++i) {
+    pcm[static_cast<size_t>(i)] = static_cast<int16_t>(26000 * std::sin(2 * M_PI * 1000.0 * i / 48000));
+  }
+  testing::write_wav_pcm(dir.file("burst.wav"), 48000, 1, pcm);
+  encode(dir.file("out.mp4"), small_settings(dir.file("burst.wav")), 50);
+  testing::MediaCheck mc = check_media(dir.file("out.mp4"), {}, true);
+  ASSERT_EQ(mc.error, "");
+  size_t first = 0;
+  while (first < mc.audio_samples.size() && std::fabs(mc.audio_samples[first]) < 0.3f) ++first;
+  ASSERT_LT(first, mc.audio_samples.size());
+  EXPECT_NEAR(static_cast<double>(first) / 48000, 1.0, 0.002);
+}
+
 TEST(Mp4Writer, BottomUpRowsAreFlipped) {
   TempDir dir("mp4_flip");
   Mp4Settings s = small_settings();
