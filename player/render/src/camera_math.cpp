@@ -64,6 +64,7 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
 
   CameraMatrices m;
   m.flip_y = flip_y;
+  m.eye = eye;
   m.box_diagonal = 2 * radius;
   // Rows of the view matrix: right, up, back (the camera looks along -back).
   const Vec3 rows[3] = {right, up, back};
@@ -107,6 +108,46 @@ ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, fl
   s.x = (ndc_x * 0.5f + 0.5f) * static_cast<float>(width);
   s.y = (0.5f - ndc_y * 0.5f) * static_cast<float>(height);
   return s;
+}
+
+bool occluded(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
+              std::span<const float> positions, std::span<const uint32_t> triangles) {
+  const Vec3 to_eye = normalized(sub(cam.eye, p));
+  const Vec3 target = {p[0] + to_eye[0] * bias, p[1] + to_eye[1] * bias, p[2] + to_eye[2] * bias};
+  const Vec3 dir = sub(target, cam.eye);  // the segment is eye + t * dir, t in (0, 1)
+  const size_t nv = positions.size() / 3;
+  // Moller-Trumbore ray-triangle intersection.
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    if (triangles[t] >= nv || triangles[t + 1] >= nv || triangles[t + 2] >= nv) {
+      continue;
+    }
+    const float* a = &positions[3 * size_t{triangles[t]}];
+    const float* b = &positions[3 * size_t{triangles[t + 1]}];
+    const float* c = &positions[3 * size_t{triangles[t + 2]}];
+    const Vec3 e1 = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const Vec3 e2 = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3 h = cross(dir, e2);
+    const float det = dot(e1, h);
+    if (std::fabs(det) < 1e-12f) {
+      continue;
+    }
+    const float inv = 1.0f / det;
+    const Vec3 s = {cam.eye[0] - a[0], cam.eye[1] - a[1], cam.eye[2] - a[2]};
+    const float u = dot(s, h) * inv;
+    if (u < 0.0f || u > 1.0f) {
+      continue;
+    }
+    const Vec3 q = cross(s, e1);
+    const float v = dot(dir, q) * inv;
+    if (v < 0.0f || u + v > 1.0f) {
+      continue;
+    }
+    const float along = dot(e2, q) * inv;
+    if (along > 0.0f && along < 1.0f) {
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace m4face::render::detail

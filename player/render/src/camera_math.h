@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <span>
 
 #include "m4face/render/renderer.h"
 
@@ -12,7 +14,8 @@ struct CameraMatrices {
   std::array<float, 16> view{};  // model units -> view space (camera at the origin, -z ahead)
   std::array<float, 16> proj{};  // view space -> clip space, y flipped when flip_y
   bool flip_y = false;
-  float box_diagonal = 0;  // model units
+  float box_diagonal = 0;               // model units
+  std::array<float, 3> eye{0, 0, 0};    // the camera's position, model units
 };
 
 // Frames `box` as seen from the camera's view and orbit: the distance is the smallest at
@@ -28,5 +31,11 @@ struct ScreenPoint {
 // Where a point lands on the picture, after moving it `bias` model units toward the camera.
 ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
                     int width, int height);
+
+// True when a triangle of the mesh (positions #V by 3, triangles #T by 3, indices < #V)
+// crosses the segment from the camera to p moved `bias` model units toward the camera.
+// Scalar, O(#T).
+bool occluded(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
+              std::span<const float> positions, std::span<const uint32_t> triangles);
 
 }  // namespace m4face::render::detail

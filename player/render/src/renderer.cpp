@@ -183,13 +183,10 @@ layout(location = 0) in vec3 a_position;
 layout(location = 2) in vec4 a_color;
 uniform mat4 u_view;
 uniform mat4 u_proj;
-uniform float u_bias;
 uniform float u_size;
 out vec4 v_color;
 void main() {
-  vec4 p = u_view * vec4(a_position, 1.0);
-  p.xyz += normalize(-p.xyz) * u_bias;  // pulled toward the camera: on the surface stays visible
-  gl_Position = u_proj * p;
+  gl_Position = u_proj * (u_view * vec4(a_position, 1.0));
   gl_PointSize = u_size;
   v_color = a_color;
 }
@@ -302,7 +299,7 @@ struct Renderer::Impl {
   GlApi gl;
   GLuint mesh_program = 0, marker_program = 0, text_program = 0;
   GLint u_mesh_view = -1, u_mesh_proj = -1, u_mesh_part_color = -1, u_mesh_texture = -1;
-  GLint u_marker_view = -1, u_marker_proj = -1, u_marker_bias = -1, u_marker_size = -1;
+  GLint u_marker_view = -1, u_marker_proj = -1, u_marker_size = -1;
   GLint u_text_size = -1, u_text_flip = -1, u_text_font = -1;
 
   GLuint mesh_vao = 0, vbo_position = 0, vbo_normal = 0, vbo_color = 0, vbo_override = 0,
@@ -375,7 +372,6 @@ struct Renderer::Impl {
     u_mesh_texture = gl.GetUniformLocation(mesh_program, "u_texture");
     u_marker_view = gl.GetUniformLocation(marker_program, "u_view");
     u_marker_proj = gl.GetUniformLocation(marker_program, "u_proj");
-    u_marker_bias = gl.GetUniformLocation(marker_program, "u_bias");
     u_marker_size = gl.GetUniformLocation(marker_program, "u_size");
     u_text_size = gl.GetUniformLocation(text_program, "u_size");
     u_text_flip = gl.GetUniformLocation(text_program, "u_flip");
@@ -510,7 +506,7 @@ struct Renderer::Impl {
   Status draw(std::span<const float> positions, std::span<const float> normals,
               const DrawOptions& options, const Target& target);
   void draw_markers(const DrawOptions& options, const detail::CameraMatrices& cam,
-                    const Target& target);
+                    const Target& target, std::span<const float> positions);
 };
 
 Status Renderer::Impl::set_face(const face::FaceModel& face) {
@@ -737,7 +733,7 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.BindVertexArray(0);
 
   if (!options.markers.empty()) {
-    draw_markers(options, cam, target);
+    draw_markers(options, cam, target, {pos, 3 * nv});
   }
 
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
@@ -752,11 +748,12 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
 }
 
 void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::CameraMatrices& cam,
-                                  const Target& target) {
+                                  const Target& target, std::span<const float> positions) {
   const float radius =
       options.marker_radius_px > 0 ? options.marker_radius_px
                                    : std::max(3.0f, static_cast<float>(target.height) / 120.0f);
   const int scale = options.label_scale > 0 ? options.label_scale : (target.height < 400 ? 1 : 2);
+  // A marker on the surface must not hide behind the surface it marks.
   const float bias = 0.015f * cam.box_diagonal;
 
   marker_vertices.clear();
@@ -773,6 +770,12 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
   const std::array<float, 4> label_bg{0.0f, 0.0f, 0.0f, 0.62f};
   const std::array<float, 4> label_ink{1.0f, 1.0f, 1.0f, 1.0f};
   for (const Marker& m : options.markers) {
+    // Visibility is decided on the CPU, per marker, so that a label is drawn whole or not
+    // at all (a depth test would cut it where nearer surface lies beside the point).
+    if (options.hide_occluded_markers &&
+        detail::occluded(cam, m.position, bias, positions, triangles)) {
+      continue;
+    }
     marker_vertices.insert(marker_vertices.end(),
                            {m.position[0], m.position[1], m.position[2], m.color[0] / 255.0f,
                             m.color[1] / 255.0f, m.color[2] / 255.0f, m.color[3] / 255.0f});
@@ -809,24 +812,17 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
                      data.data());
   };
 
-  if (options.hide_occluded_markers) {
-    gl.Enable(GL_DEPTH_TEST);
-    gl.DepthFunc(GL_LEQUAL);
-  } else {
-    gl.Disable(GL_DEPTH_TEST);
-  }
+  gl.Disable(GL_DEPTH_TEST);
   gl.Enable(GL_PROGRAM_POINT_SIZE);
   gl.UseProgram(marker_program);
   gl.UniformMatrix4fv(u_marker_view, 1, GL_FALSE, cam.view.data());
   gl.UniformMatrix4fv(u_marker_proj, 1, GL_FALSE, cam.proj.data());
-  gl.Uniform1f(u_marker_bias, bias);
   gl.Uniform1f(u_marker_size, 2.0f * radius);
   gl.BindVertexArray(marker_vao);
   upload(vbo_marker, marker_capacity, marker_vertices);
-  gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(options.markers.size()));
+  gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(marker_vertices.size() / 7));
 
   if (!text_vertices.empty()) {
-    gl.DepthMask(GL_FALSE);
     gl.Enable(GL_BLEND);
     // Colour blends over the picture; destination alpha stays as it is.
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
@@ -840,7 +836,6 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
     upload(vbo_text, text_capacity, text_vertices);
     gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(text_vertices.size() / 9));
     gl.Disable(GL_BLEND);
-    gl.DepthMask(GL_TRUE);
   }
   gl.BindVertexArray(0);
   gl.Enable(GL_DEPTH_TEST);

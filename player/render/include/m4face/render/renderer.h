@@ -62,7 +62,9 @@ struct DrawOptions {
   std::span<const Marker> markers;
   float marker_radius_px = 0;  // 0: height / 120, at least 3
   int label_scale = 0;         // screen pixels per font pixel; 0: 1 below 400 lines, else 2
-  bool hide_occluded_markers = true;  // markers (and labels) behind the surface are hidden
+  // Markers behind the surface are left out with their labels (a CPU ray test against the
+  // mesh per marker, O(#T) each); the others are drawn whole, on top.
+  bool hide_occluded_markers = true;
   // Empty, or #V by 4 RGBA8: replaces vertex colour, part colour and texture (still lit),
   // e.g. for the regions picture.
   std::span<const uint8_t> vertex_colors;
