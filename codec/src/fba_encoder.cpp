@@ -96,6 +96,7 @@ class EncoderImpl final : public FbaEncoder {
   bool have_last_ = false;
   int64_t last_frame_number_ = 0;
   bool finished_ = false;
+  int64_t planes_ = 0;
 };
 
 Status EncoderImpl::validate(const FapFrame& f) const {
@@ -299,10 +300,13 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
     const int64_t next = f + 1 < segment_.size() ? segment_[f + 1].frame_number : next_frame_number;
     const int64_t skip = next < 0 ? 0 : next - p.frame_number - 1;
     const bool intra = f == 0;
-    if (intra) {
+    // The plane start code marks intra planes for seeking; the first plane needs none
+    // (it follows the object start code).
+    if (intra && planes_ > 0) {
       write_next_start_code();
       w_.put_bits(kFbaPlaneStartCode, 32);
     }
+    ++planes_;
     write_plane_header(p, intra, skip);
     if (intra) {
       write_intra_plane_data();

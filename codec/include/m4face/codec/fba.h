@@ -4,9 +4,10 @@
 // codec/src/fba_syntax.h.
 //
 // Stream layout written by the encoder:
-//   0x000001BA, then planes; every intra plane is preceded by next_start_code() stuffing
-//   and the plane start code 0x000001BB (optional in the syntax, written for seeking and
-//   re-synchronisation); after the last plane next_start_code() and the end code 0x000001B1.
+//   0x000001BA, then planes; every intra plane but the first is preceded by
+//   next_start_code() stuffing and the plane start code 0x000001BB (optional in the
+//   syntax, written for seeking and re-synchronisation); after the last plane
+//   next_start_code() and the end code 0x000001B1.
 // Values: FapFrame values are FAP units; each FAP i is coded with step QP[i] * fap_quant,
 // so it comes back within +-floor(QP[i] * fap_quant / 2) (exactly when fap_quant is 0).
 // The largest codable magnitude is about 1860 * QP[i] (1860 when fap_quant is 0).
