@@ -47,8 +47,15 @@ struct DeformSettings {
   bool realtime = false;
   double realtime_threshold = 0;
   // Folder for the coefficient cache (keyed by a hash of the face and the design);
-  // empty: no cache.
+  // empty: no cache. A cache file that does not match the face and design, or fails its
+  // checksum, is ignored and rewritten. The player passes the face file's folder.
   std::string cache_dir;
+  // Use the plain scalar reference implementation of apply() (per region, in double)
+  // instead of the fused fast path. Real-time mode always uses it. For tests.
+  bool scalar_reference = false;
+  // One global DFFD over every deformable vertex, with all active, dependent and border
+  // points and no regions (passive points are dropped). For comparison benchmarks only.
+  bool global_dffd = false;
 };
 
 class Deformer {
@@ -66,8 +73,15 @@ class Deformer {
   // indexed like design().points; only kActive entries are read, the others are
   // computed. `positions_out`: #V by 3; `normals_out`: #V by 3, or empty to skip normals.
   // Allocates nothing (in real-time mode a recomputation may allocate).
+  // Preconditions: displacements.size() == 3 * #C, positions_out.size() == 3 * #V,
+  // normals_out.size() is 0 or 3 * #V; otherwise nothing is written.
   virtual void apply(std::span<const double> displacements, const RigidMotion& rigid,
                      std::span<float> positions_out, std::span<float> normals_out) = 0;
+
+  // True when create() read the coefficients from the cache instead of computing them.
+  virtual bool loaded_from_cache() const { return false; }
+  // Real-time mode: how many region coefficient recomputations apply() has done so far.
+  virtual int64_t recomputations() const { return 0; }
 };
 
 }  // namespace m4face::deform

@@ -1,0 +1,229 @@
+#include "coefficient_cache.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+namespace m4face::deform {
+namespace {
+
+constexpr char kMagic[8] = {'M', '4', 'F', 'D', 'F', 'F', 'D', '1'};
+constexpr uint64_t kFnvOffset = 14695981039346656037ull;
+constexpr uint64_t kFnvPrime = 1099511628211ull;
+
+void fnv(uint64_t& h, const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= kFnvPrime;
+  }
+}
+template <class T>
+void fnv_value(uint64_t& h, const T& v) {
+  fnv(h, &v, sizeof v);
+}
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    bytes.insert(bytes.end(), p, p + sizeof v);
+  }
+  template <class T>
+  void put_array(const std::vector<T>& v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(v.data());
+    bytes.insert(bytes.end(), p, p + v.size() * sizeof(T));
+  }
+  std::vector<uint8_t> bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const uint8_t> b) : b_(b) {}
+  template <class T>
+  bool get(T& v) {
+    if (b_.size() - pos_ < sizeof v) return false;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return true;
+  }
+  template <class T>
+  bool get_array(std::vector<T>& v, size_t n) {
+    if ((b_.size() - pos_) / sizeof(T) < n) return false;
+    v.resize(n);
+    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+    return true;
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  std::span<const uint8_t> b_;
+  size_t pos_ = 0;
+};
+
+void put_rows(Writer& w, const SparseRows& r) {
+  w.put(static_cast<uint32_t>(r.rows()));
+  w.put(static_cast<uint32_t>(r.indices.size()));
+  w.put_array(r.offsets);
+  w.put_array(r.indices);
+  w.put_array(r.weights);
+}
+
+Error bad(const std::string& what, size_t byte) {
+  Location where;
+  where.bit = static_cast<int64_t>(byte) * 8;
+  return make_error(ErrorKind::kInvalid, "coefficient cache: " + what, std::move(where));
+}
+
+// Reads one row block and checks it: `rows` rows, columns among `allowed` (moving sites).
+Status get_rows(Reader& r, uint32_t rows, const std::vector<uint8_t>& allowed, SparseRows& out) {
+  uint32_t nrows = 0, nnz = 0;
+  const size_t at = r.pos();
+  if (!r.get(nrows) || !r.get(nnz)) return bad("truncated row header", at);
+  if (nrows != rows) return bad("row count does not match the face", at);
+  if (!r.get_array(out.offsets, size_t{nrows} + 1) || !r.get_array(out.indices, nnz) ||
+      !r.get_array(out.weights, nnz)) {
+    return bad("truncated rows", r.pos());
+  }
+  if (out.offsets[0] != 0 || out.offsets[nrows] != nnz) return bad("bad row offsets", at);
+  for (uint32_t i = 0; i < nrows; ++i) {
+    if (out.offsets[i] > out.offsets[i + 1]) return bad("row offsets decrease", at);
+  }
+  for (uint32_t e = 0; e < nnz; ++e) {
+    if (out.indices[e] >= allowed.size() || !allowed[out.indices[e]]) return bad("bad column index", at);
+    if (!std::isfinite(out.weights[e])) return bad("weight is not finite", at);
+  }
+  return {};
+}
+
+}  // namespace
+
+uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design, bool global) {
+  uint64_t h = kFnvOffset;
+  fnv(h, kMagic, sizeof kMagic);
+  fnv_value(h, static_cast<uint8_t>(global));
+  fnv_value(h, static_cast<uint64_t>(face.positions.size()));
+  fnv(h, face.positions.data(), face.positions.size() * sizeof(float));
+  fnv_value(h, static_cast<uint64_t>(face.triangles.size()));
+  fnv(h, face.triangles.data(), face.triangles.size() * sizeof(uint32_t));
+  fnv(h, face.vertex_region.data(), face.vertex_region.size() * sizeof(face::Region));
+  fnv_value(h, static_cast<uint64_t>(design.points.size()));
+  for (const ControlPoint& cp : design.points) {
+    fnv_value(h, static_cast<uint64_t>(cp.name.size()));
+    fnv(h, cp.name.data(), cp.name.size());
+    fnv_value(h, cp.region);
+    fnv_value(h, cp.role);
+    fnv_value(h, cp.driver);
+    fnv_value(h, cp.vertex);
+    fnv(h, cp.position.data(), sizeof cp.position);
+    fnv_value(h, cp.weight);
+  }
+  return h;
+}
+
+std::string cache_path(const std::string& dir, uint64_t key) {
+  char name[64];
+  std::snprintf(name, sizeof name, "m4face-deform-%016llx.bin", static_cast<unsigned long long>(key));
+  return (std::filesystem::path(dir) / name).string();
+}
+
+Status save_coefficients(const std::string& path, uint64_t key, std::span<const RegionPlan> plans,
+                         std::span<const RegionCoefficients> coefficients) {
+  Writer w;
+  w.bytes.insert(w.bytes.end(), kMagic, kMagic + sizeof kMagic);
+  w.put(key);
+  w.put(static_cast<uint32_t>(plans.size()));
+  for (size_t i = 0; i < plans.size(); ++i) {
+    w.put(static_cast<uint32_t>(plans[i].region));
+    put_rows(w, coefficients[i].vertex_rows);
+    put_rows(w, coefficients[i].passive_rows);
+  }
+  uint64_t h = kFnvOffset;
+  fnv(h, w.bytes.data(), w.bytes.size());
+  w.put(h);
+
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(w.bytes.data()), static_cast<std::streamsize>(w.bytes.size()));
+    if (!out.good()) {
+      out.close();
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      Location where;
+      where.file = path;
+      return make_error(ErrorKind::kIo, "cannot write the coefficient cache", std::move(where));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    Location where;
+    where.file = path;
+    return make_error(ErrorKind::kIo, "cannot rename the coefficient cache into place", std::move(where));
+  }
+  return {};
+}
+
+Result<std::vector<RegionCoefficients>> parse_coefficients(std::span<const uint8_t> bytes,
+                                                           uint64_t key,
+                                                           std::span<const RegionPlan> plans,
+                                                           const ControlPointDesign& design) {
+  if (bytes.size() < sizeof kMagic + 8 + 4 + 8) return bad("file too short", bytes.size());
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return bad("bad magic", 0);
+  uint64_t stored = 0, h = kFnvOffset;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  fnv(h, bytes.data(), bytes.size() - 8);
+  if (h != stored) return bad("checksum mismatch", bytes.size() - 8);
+  Reader r(bytes.first(bytes.size() - 8));
+  char magic[8];
+  uint64_t file_key = 0;
+  uint32_t nregions = 0;
+  if (!r.get(magic) || !r.get(file_key) || !r.get(nregions)) return bad("truncated header", 0);
+  if (file_key != key) return bad("key does not match the face and design", 8);
+  if (nregions != plans.size()) return bad("region count does not match", 16);
+  std::vector<RegionCoefficients> out(plans.size());
+  std::vector<uint8_t> allowed(design.points.size(), 0);
+  for (size_t i = 0; i < plans.size(); ++i) {
+    uint32_t region = 0;
+    if (!r.get(region)) return bad("truncated region", r.pos());
+    if (region != static_cast<uint32_t>(plans[i].region)) return bad("region does not match", r.pos() - 4);
+    std::fill(allowed.begin(), allowed.end(), 0);
+    for (uint32_t c : plans[i].sites) allowed[c] = design.points[c].role != CpRole::kBorder;
+    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].vertices.size()), allowed, out[i].vertex_rows); !s) {
+      return s.error();
+    }
+    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].outgoing.size()), allowed, out[i].passive_rows); !s) {
+      return s.error();
+    }
+  }
+  if (r.pos() != bytes.size() - 8) return bad("trailing bytes", r.pos());
+  return out;
+}
+
+Result<std::vector<RegionCoefficients>> load_coefficients(const std::string& path, uint64_t key,
+                                                          std::span<const RegionPlan> plans,
+                                                          const ControlPointDesign& design) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Location where;
+    where.file = path;
+    return make_error(ErrorKind::kIo, "cannot open the coefficient cache", std::move(where));
+  }
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto result = parse_coefficients(bytes, key, plans, design);
+  if (!result.ok()) {
+    Error e = result.error();
+    e.where.file = path;
+    return e;
+  }
+  return result;
+}
+
+}  // namespace m4face::deform

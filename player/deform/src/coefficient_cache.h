@@ -1,0 +1,48 @@
+// The coefficient cache: every region's DFFD coefficients in one binary file, keyed by a
+// hash of the face geometry, its regions and the control-point design, so that a large
+// face opens fast the second time.
+//
+// File layout (host byte order; the key covers the layout version): "M4FDFFD1", u64 key,
+// u32 region count, then per region: u32 region, and for the vertex rows and the passive
+// rows: u32 rows, u32 entries, u32 offsets[rows + 1], u32 indices[entries], f64
+// weights[entries]; finally u64 FNV-1a of every byte before it.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "m4face/deform/control_points.h"
+#include "region_plan.h"
+
+namespace m4face::deform {
+
+struct RegionCoefficients {
+  SparseRows vertex_rows;   // one row per RegionPlan::vertices entry
+  SparseRows passive_rows;  // one row per RegionPlan::outgoing entry
+};
+
+// FNV-1a 64 over the positions, triangles, regions, the design and `global`.
+uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design, bool global);
+
+// "<dir>/m4face-deform-<key as 16 hex digits>.bin".
+std::string cache_path(const std::string& dir, uint64_t key);
+
+// Writes atomically (temporary file in the same folder, then rename). kIo on failure.
+Status save_coefficients(const std::string& path, uint64_t key, std::span<const RegionPlan> plans,
+                         std::span<const RegionCoefficients> coefficients);
+
+// Reads and verifies a cache file against the plans: magic, key, checksum, row counts,
+// monotonic offsets, column indices within the region's moving sites, finite weights.
+// Safe on untrusted bytes; any mismatch is an error (the caller recomputes).
+Result<std::vector<RegionCoefficients>> load_coefficients(const std::string& path, uint64_t key,
+                                                          std::span<const RegionPlan> plans,
+                                                          const ControlPointDesign& design);
+// The same check on bytes in memory (the fuzz target's entry point).
+Result<std::vector<RegionCoefficients>> parse_coefficients(std::span<const uint8_t> bytes,
+                                                           uint64_t key,
+                                                           std::span<const RegionPlan> plans,
+                                                           const ControlPointDesign& design);
+
+}  // namespace m4face::deform

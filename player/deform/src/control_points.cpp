@@ -1,0 +1,518 @@
+// The control-point design (METHOD.md §5), computed from the feature points and regions
+// of any face. The rules are the tables at the top of this file; the result is data.
+#include "m4face/deform/control_points.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "design_internal.h"
+#include "geometry.h"
+
+namespace m4face::deform {
+namespace {
+
+using face::Region;
+
+// Feature points that become control points of the region their vertex lies in.
+struct FeaturePointRule {
+  std::string_view fp;
+  CpRole role;
+};
+constexpr FeaturePointRule kFeaturePointRules[] = {
+    // Jaw and chin: 2.1 (open/thrust/shift_jaw), 2.10 (depress_chin); 2.11-2.14 ride the jaw.
+    {"2.1", CpRole::kActive}, {"2.10", CpRole::kActive}, {"2.11", CpRole::kActive},
+    {"2.12", CpRole::kActive}, {"2.13", CpRole::kActive}, {"2.14", CpRole::kActive},
+    // Inner lip keys.
+    {"2.2", CpRole::kActive}, {"2.3", CpRole::kActive}, {"2.4", CpRole::kActive},
+    {"2.5", CpRole::kActive}, {"2.6", CpRole::kActive}, {"2.7", CpRole::kActive},
+    {"2.8", CpRole::kActive}, {"2.9", CpRole::kActive},
+    // Eyelids: 3.1-3.4 (close_*_eyelid); outer lid centres ride the lid rotation; the eye
+    // corners stay.
+    {"3.1", CpRole::kActive}, {"3.2", CpRole::kActive}, {"3.3", CpRole::kActive},
+    {"3.4", CpRole::kActive}, {"3.9", CpRole::kActive}, {"3.10", CpRole::kActive},
+    {"3.13", CpRole::kActive}, {"3.14", CpRole::kActive}, {"3.7", CpRole::kBorder},
+    {"3.8", CpRole::kBorder}, {"3.11", CpRole::kBorder}, {"3.12", CpRole::kBorder},
+    // Eyebrows, cheeks, tongue.
+    {"4.1", CpRole::kActive}, {"4.2", CpRole::kActive}, {"4.3", CpRole::kActive},
+    {"4.4", CpRole::kActive}, {"4.5", CpRole::kActive}, {"4.6", CpRole::kActive},
+    {"5.1", CpRole::kActive}, {"5.2", CpRole::kActive}, {"5.3", CpRole::kActive},
+    {"5.4", CpRole::kActive}, {"6.1", CpRole::kActive}, {"6.2", CpRole::kActive},
+    {"6.3", CpRole::kActive}, {"6.4", CpRole::kActive},
+    // Outer lip keys.
+    {"8.1", CpRole::kActive}, {"8.2", CpRole::kActive}, {"8.3", CpRole::kActive},
+    {"8.4", CpRole::kActive}, {"8.5", CpRole::kActive}, {"8.6", CpRole::kActive},
+    {"8.7", CpRole::kActive}, {"8.8", CpRole::kActive},
+    // Nose, ears, hairline.
+    {"9.1", CpRole::kActive}, {"9.2", CpRole::kActive}, {"9.3", CpRole::kActive},
+    {"10.1", CpRole::kActive}, {"10.2", CpRole::kActive}, {"10.3", CpRole::kActive},
+    {"10.4", CpRole::kActive}, {"10.7", CpRole::kBorder}, {"10.8", CpRole::kBorder},
+    {"10.9", CpRole::kBorder}, {"10.10", CpRole::kBorder}, {"11.1", CpRole::kBorder},
+    {"11.2", CpRole::kBorder}, {"11.3", CpRole::kBorder},
+};
+
+// Lip lines, right corner to left corner: five keys each. `fixed` names feature points
+// that are the dependent point of a segment (the Cupid's bow), "" for a generated point.
+struct LipLine {
+  std::string_view name;
+  std::array<std::string_view, 5> keys;
+  std::array<std::string_view, 4> fixed;
+};
+constexpr LipLine kLipLines[] = {
+    {"inner_upper", {"2.5", "2.7", "2.2", "2.6", "2.4"}, {"", "", "", ""}},
+    {"inner_lower", {"2.5", "2.9", "2.3", "2.8", "2.4"}, {"", "", "", ""}},
+    {"outer_upper", {"8.4", "8.6", "8.1", "8.5", "8.3"}, {"", "8.9", "8.10", ""}},
+    {"outer_lower", {"8.4", "8.8", "8.2", "8.7", "8.3"}, {"", "", "", ""}},
+};
+
+// Passive (intercrossed) points at lerp(a, b, t): driven by the region of a's vertex, they
+// control the region of b's vertex. Indirect points stay at the chord point (inside the
+// skin, for smoothness); direct ones snap to the nearest free vertex of the driven region.
+struct PassiveRule {
+  std::string_view name;
+  std::string_view a, b;
+  double t;
+  bool indirect;
+};
+constexpr PassiveRule kPassiveRules[] = {
+    {"passive.cheek_left.lip", "8.3", "5.1", 0.35, true},
+    {"passive.cheek_right.lip", "8.4", "5.2", 0.35, true},
+    {"passive.cheek_left.chin", "2.11", "5.1", 0.35, true},
+    {"passive.cheek_right.chin", "2.12", "5.2", 0.35, true},
+    {"passive.eyelid_left.brow", "4.3", "3.13", 0.6, false},
+    {"passive.eyelid_right.brow", "4.4", "3.14", 0.6, false},
+    {"passive.eyelid_left.cheek", "5.3", "3.9", 0.6, false},
+    {"passive.eyelid_right.cheek", "5.4", "3.10", 0.6, false},
+    {"passive.nose.lip", "8.1", "9.15", 0.6, false},
+};
+
+constexpr double kPassiveWeight = 0.75;
+constexpr int kMaxBorderPointsPerRegion = 16;
+
+Vec3 vertex_position(const face::FaceModel& f, size_t v) {
+  return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+}
+
+class Designer {
+ public:
+  explicit Designer(const face::FaceModel& f) : f_(f), used_(f.vertex_count(), 0) {
+    for (size_t v = 0; v < f.vertex_count(); ++v) {
+      by_region_[static_cast<size_t>(f.vertex_region[v])].push_back(static_cast<uint32_t>(v));
+    }
+  }
+
+  ControlPointDesign run() {
+    add_feature_points();
+    add_lip_lines();
+    add_passive_points();
+    for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
+    return std::move(d_);
+  }
+
+ private:
+  // The feature point's vertex and region, when it is a vertex of a DFFD region.
+  std::optional<std::pair<int32_t, Region>> fp_vertex(std::string_view name) const {
+    const auto idx = fapu::feature_point_index(name);
+    if (!idx) return std::nullopt;
+    const face::FeaturePoint& fp = f_.feature_points[static_cast<size_t>(*idx)];
+    if (!fp.present || fp.vertex < 0 || static_cast<size_t>(fp.vertex) >= f_.vertex_count()) {
+      return std::nullopt;
+    }
+    const Region r = f_.vertex_region[static_cast<size_t>(fp.vertex)];
+    if (!is_dffd_region(r)) return std::nullopt;
+    return std::make_pair(fp.vertex, r);
+  }
+
+  int add(ControlPoint cp) {
+    if (cp.vertex >= 0) used_[static_cast<size_t>(cp.vertex)] = 1;
+    d_.points.push_back(std::move(cp));
+    return static_cast<int>(d_.points.size()) - 1;
+  }
+
+  void add_feature_points() {
+    for (const FeaturePointRule& rule : kFeaturePointRules) {
+      const auto fv = fp_vertex(rule.fp);
+      if (!fv) continue;
+      ControlPoint cp;
+      cp.name = std::string(rule.fp);
+      cp.region = fv->second;
+      cp.role = rule.role;
+      cp.vertex = fv->first;
+      cp.position = vertex_position(f_, static_cast<size_t>(fv->first));
+      cp.feature_point = *fapu::feature_point_index(rule.fp);
+      add(std::move(cp));
+    }
+  }
+
+  // Nearest vertex of `region` to p that no control point uses yet, or -1.
+  int32_t nearest_free_vertex(Region region, const Vec3& p) const {
+    int32_t best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (uint32_t v : by_region_[static_cast<size_t>(region)]) {
+      if (used_[v]) continue;
+      const Vec3 q = vertex_position(f_, v);
+      const double dd = dot(q - p, q - p);
+      if (dd < best_d) {
+        best_d = dd;
+        best = static_cast<int32_t>(v);
+      }
+    }
+    return best;
+  }
+
+  void add_lip_lines() {
+    for (const LipLine& line : kLipLines) {
+      std::array<int, 5> key{};
+      int present = 0;
+      for (size_t i = 0; i < 5; ++i) {
+        key[i] = d_.find(line.keys[i]);
+        if (key[i] >= 0 && d_.points[static_cast<size_t>(key[i])].role == CpRole::kActive) {
+          ++present;
+        } else {
+          key[i] = -1;
+        }
+      }
+      if (present < 5) continue;  // a partial lip line is left to the keys alone
+      const Region region = d_.points[static_cast<size_t>(key[2])].region;
+      for (int seg = 0; seg < 4; ++seg) {
+        ControlPoint cp;
+        cp.role = CpRole::kDependent;
+        cp.region = region;
+        const std::array<int, 4> idx = {key[static_cast<size_t>(std::max(seg - 1, 0))],
+                                        key[static_cast<size_t>(seg)],
+                                        key[static_cast<size_t>(seg + 1)],
+                                        key[static_cast<size_t>(std::min(seg + 2, 4))]};
+        const std::array<double, 4> w = catmull_rom_weights(0.5);
+        int slots = 0;
+        Vec3 p{};
+        for (size_t j = 0; j < 4; ++j) {
+          p = p + w[j] * d_.points[static_cast<size_t>(idx[j])].position;
+          int s = 0;
+          while (s < slots && cp.bezier_keys[static_cast<size_t>(s)] != idx[j]) ++s;
+          if (s == slots) {
+            cp.bezier_keys[static_cast<size_t>(s)] = idx[j];
+            ++slots;
+          }
+          cp.bezier_weights[static_cast<size_t>(s)] += w[j];
+        }
+        const std::string_view fixed = line.fixed[static_cast<size_t>(seg)];
+        const auto fv = fixed.empty() ? std::nullopt : fp_vertex(fixed);
+        if (fv && fv->second == region && d_.find(fixed) < 0) {
+          cp.name = std::string(fixed);
+          cp.vertex = fv->first;
+          cp.feature_point = *fapu::feature_point_index(fixed);
+        } else {
+          cp.name = "lip." + std::string(line.name) + "." + std::to_string(seg + 1);
+          cp.vertex = nearest_free_vertex(region, p);
+          if (cp.vertex < 0) continue;
+        }
+        cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
+        add(std::move(cp));
+      }
+    }
+  }
+
+  void add_passive_points() {
+    for (const PassiveRule& rule : kPassiveRules) {
+      const auto a = fp_vertex(rule.a);
+      const auto b = fp_vertex(rule.b);
+      if (!a || !b || a->second == b->second) continue;
+      const Vec3 pa = vertex_position(f_, static_cast<size_t>(a->first));
+      const Vec3 pb = vertex_position(f_, static_cast<size_t>(b->first));
+      ControlPoint cp;
+      cp.name = std::string(rule.name);
+      cp.region = b->second;
+      cp.driver = a->second;
+      cp.role = CpRole::kPassive;
+      cp.weight = kPassiveWeight;
+      const Vec3 p = pa + rule.t * (pb - pa);
+      if (rule.indirect) {
+        cp.position = p;
+      } else {
+        cp.vertex = nearest_free_vertex(cp.region, p);
+        if (cp.vertex < 0) continue;
+        cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
+      }
+      add(std::move(cp));
+    }
+  }
+
+  void add_border_points(Region region) {
+    const auto& verts = by_region_[static_cast<size_t>(region)];
+    if (!is_dffd_region(region) || verts.empty()) return;
+    std::vector<Vec3> moving;
+    for (const ControlPoint& cp : d_.points) {
+      if (cp.region == region && cp.role != CpRole::kBorder) moving.push_back(cp.position);
+    }
+    if (moving.empty()) return;  // a region that never moves needs no border
+    // Border vertices: on a triangle shared with another deformable region, except across
+    // the lip line (the two lips move together at the corners).
+    std::vector<uint8_t> border(f_.vertex_count(), 0);
+    for (size_t t = 0; t < f_.triangle_count(); ++t) {
+      const uint32_t* tri = &f_.triangles[3 * t];
+      for (int i = 0; i < 3; ++i) {
+        const Region ri = f_.vertex_region[tri[i]];
+        if (ri != region) continue;
+        for (int j = 0; j < 3; ++j) {
+          const Region rj = f_.vertex_region[tri[j]];
+          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj)) border[tri[i]] = 1;
+        }
+      }
+    }
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (uint32_t v : verts) {
+      const Vec3 p = vertex_position(f_, v);
+      for (int k = 0; k < 3; ++k) {
+        lo[static_cast<size_t>(k)] = std::min(lo[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
+        hi[static_cast<size_t>(k)] = std::max(hi[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
+      }
+    }
+    const double spacing = norm(hi - lo) / 6;
+    // Distance of every candidate to the nearest moving or already chosen point.
+    std::vector<uint32_t> cand;
+    std::vector<double> dist;
+    for (uint32_t v : verts) {
+      if (!border[v] || used_[v]) continue;
+      const Vec3 p = vertex_position(f_, v);
+      double dmin = std::numeric_limits<double>::infinity();
+      for (const Vec3& m : moving) dmin = std::min(dmin, norm(p - m));
+      cand.push_back(v);
+      dist.push_back(dmin);
+    }
+    int sampled = 0;
+    while (sampled < kMaxBorderPointsPerRegion && !cand.empty()) {
+      const size_t best = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
+      if (!(dist[best] >= spacing / 2)) break;
+      ControlPoint cp;
+      cp.name = "border." + std::string(face::region_name(region)) + "." + std::to_string(sampled + 1);
+      cp.region = region;
+      cp.role = CpRole::kBorder;
+      cp.vertex = static_cast<int32_t>(cand[best]);
+      cp.position = vertex_position(f_, cand[best]);
+      for (size_t i = 0; i < cand.size(); ++i) {
+        dist[i] = std::min(dist[i], norm(vertex_position(f_, cand[i]) - cp.position));
+      }
+      add(std::move(cp));
+      ++sampled;
+    }
+  }
+
+  static bool lip_pair(Region a, Region b) {
+    return (a == Region::kUpperMouth && b == Region::kLowerMouth) ||
+           (a == Region::kLowerMouth && b == Region::kUpperMouth);
+  }
+
+  const face::FaceModel& f_;
+  std::vector<uint8_t> used_;
+  std::array<std::vector<uint32_t>, face::kNumRegions> by_region_;
+  ControlPointDesign d_;
+};
+
+std::optional<Region> parse_region(std::string_view s) {
+  for (int r = 0; r < face::kNumRegions; ++r) {
+    if (face::region_name(static_cast<Region>(r)) == s) return static_cast<Region>(r);
+  }
+  return std::nullopt;
+}
+
+Error override_error(ErrorKind kind, const std::string& name, std::string message) {
+  Location where;
+  where.item = name;
+  return make_error(kind, "control_points override: " + std::move(message), std::move(where));
+}
+
+}  // namespace
+
+std::array<double, 4> catmull_rom_weights(double t) {
+  const double s = 1 - t;
+  const double b0 = s * s * s, b1 = 3 * s * s * t, b2 = 3 * s * t * t, b3 = t * t * t;
+  return {-b1 / 6, b0 + b1 + b2 / 6, b1 / 6 + b2 + b3, -b2 / 6};
+}
+
+bool is_dffd_region(face::Region r) {
+  return r != Region::kEyeballLeft && r != Region::kEyeballRight && r != Region::kTeethUpper &&
+         r != Region::kTeethLower && r != Region::kCount;
+}
+
+std::string_view role_name(CpRole r) {
+  switch (r) {
+    case CpRole::kActive: return "active";
+    case CpRole::kDependent: return "dependent";
+    case CpRole::kBorder: return "border";
+    case CpRole::kPassive: return "passive";
+  }
+  return "unknown";
+}
+
+int ControlPointDesign::find(std::string_view name) const {
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int ControlPointDesign::find_active_feature_point(int fp) const {
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points[i].feature_point == fp && points[i].role == CpRole::kActive) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Status apply_control_point_overrides(std::string_view json_text, const face::FaceModel& face,
+                                     ControlPointDesign& design) {
+  if (json_text.find_first_not_of(" \t\r\n") == std::string_view::npos) return {};
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(json_text);
+  } catch (const nlohmann::json::parse_error& e) {
+    Location where;
+    where.item = "control_points";
+    where.bit = static_cast<int64_t>(e.byte) * 8;
+    return make_error(ErrorKind::kSyntax, std::string("control_points override: ") + e.what(),
+                      std::move(where));
+  }
+  if (!doc.is_array()) {
+    return override_error(ErrorKind::kSyntax, "", "expected an array of items");
+  }
+  std::vector<uint8_t> removed;
+  for (size_t n = 0; n < doc.size(); ++n) {
+    const nlohmann::json& item = doc[n];
+    const std::string where_n = "item " + std::to_string(n);
+    if (!item.is_object()) return override_error(ErrorKind::kSyntax, where_n, "expected an object");
+    const auto name_it = item.find("name");
+    if (name_it == item.end() || !name_it->is_string() || name_it->get_ref<const std::string&>().empty()) {
+      return override_error(ErrorKind::kSyntax, where_n, "expected a non-empty string \"name\"");
+    }
+    const std::string name = name_it->get<std::string>();
+    for (const auto& [key, value] : item.items()) {
+      if (key != "name" && key != "remove" && key != "region" && key != "role" && key != "driver" &&
+          key != "vertex" && key != "position" && key != "weight") {
+        return override_error(ErrorKind::kSyntax, name, "unknown field \"" + key + "\"");
+      }
+      (void)value;
+    }
+    int idx = design.find(name);
+    if (idx >= 0 && static_cast<size_t>(idx) < removed.size() && removed[static_cast<size_t>(idx)]) idx = -1;
+    if (const auto it = item.find("remove"); it != item.end()) {
+      if (!it->is_boolean()) return override_error(ErrorKind::kSyntax, name, "\"remove\" must be a boolean");
+      if (it->get<bool>()) {
+        if (idx < 0) return override_error(ErrorKind::kMissing, name, "no such control point to remove");
+        removed.resize(design.points.size(), 0);
+        removed[static_cast<size_t>(idx)] = 1;
+        continue;
+      }
+    }
+    ControlPoint cp;
+    const bool is_new = idx < 0;
+    if (!is_new) cp = design.points[static_cast<size_t>(idx)];
+    cp.name = name;
+    if (is_new && (!item.contains("region") || !item.contains("role"))) {
+      return override_error(ErrorKind::kMissing, name, "a new point needs \"region\" and \"role\"");
+    }
+    if (const auto it = item.find("region"); it != item.end()) {
+      const auto r = it->is_string() ? parse_region(it->get<std::string>()) : std::nullopt;
+      if (!r || !is_dffd_region(*r)) {
+        return override_error(ErrorKind::kInvalid, name, "\"region\" must name a deformable region");
+      }
+      cp.region = *r;
+    }
+    if (const auto it = item.find("role"); it != item.end()) {
+      const std::string role = it->is_string() ? it->get<std::string>() : "";
+      if (role == "active") cp.role = CpRole::kActive;
+      else if (role == "border") cp.role = CpRole::kBorder;
+      else if (role == "passive") cp.role = CpRole::kPassive;
+      else return override_error(ErrorKind::kInvalid, name, "\"role\" must be active, border or passive");
+    }
+    if (const auto it = item.find("driver"); it != item.end()) {
+      const auto r = it->is_string() ? parse_region(it->get<std::string>()) : std::nullopt;
+      if (!r || !is_dffd_region(*r)) {
+        return override_error(ErrorKind::kInvalid, name, "\"driver\" must name a deformable region");
+      }
+      cp.driver = *r;
+    }
+    if (cp.role == CpRole::kPassive && (cp.driver == Region::kCount || cp.driver == cp.region)) {
+      return override_error(ErrorKind::kInvalid, name, "a passive point needs a \"driver\" other than its region");
+    }
+    if (cp.role != CpRole::kPassive) cp.driver = Region::kCount;
+    if (const auto it = item.find("vertex"); it != item.end()) {
+      if (!it->is_number_integer() || it->get<int64_t>() < -1 ||
+          it->get<int64_t>() >= static_cast<int64_t>(face.vertex_count())) {
+        return override_error(ErrorKind::kOutOfRange, name,
+                              "\"vertex\" must be -1 or below " + std::to_string(face.vertex_count()));
+      }
+      cp.vertex = static_cast<int32_t>(it->get<int64_t>());
+      if (cp.vertex >= 0) cp.position = vertex_position(face, static_cast<size_t>(cp.vertex));
+    }
+    if (const auto it = item.find("position"); it != item.end()) {
+      if (!it->is_array() || it->size() != 3) {
+        return override_error(ErrorKind::kSyntax, name, "\"position\" must be [x, y, z]");
+      }
+      for (size_t k = 0; k < 3; ++k) {
+        if (!(*it)[k].is_number() || !std::isfinite((*it)[k].get<double>())) {
+          return override_error(ErrorKind::kInvalid, name, "\"position\" must hold finite numbers");
+        }
+        cp.position[k] = (*it)[k].get<double>();
+      }
+    } else if (is_new && !item.contains("vertex")) {
+      return override_error(ErrorKind::kMissing, name, "a new point needs \"vertex\" or \"position\"");
+    }
+    if (const auto it = item.find("weight"); it != item.end()) {
+      if (!it->is_number() || !(it->get<double>() > 0) || !std::isfinite(it->get<double>())) {
+        return override_error(ErrorKind::kOutOfRange, name, "\"weight\" must be a finite number > 0");
+      }
+      cp.weight = it->get<double>();
+    }
+    if (is_new) {
+      design.points.push_back(std::move(cp));
+    } else {
+      if (cp.role != CpRole::kDependent) {
+        cp.bezier_keys = {-1, -1, -1, -1};
+        cp.bezier_weights = {};
+      }
+      design.points[static_cast<size_t>(idx)] = std::move(cp);
+    }
+  }
+  removed.resize(design.points.size(), 0);
+  // Dependents of a removed key, and keys that stopped being active, go too.
+  for (size_t i = 0; i < design.points.size(); ++i) {
+    for (int32_t k : design.points[i].bezier_keys) {
+      if (k >= 0 && (removed[static_cast<size_t>(k)] ||
+                     design.points[static_cast<size_t>(k)].role != CpRole::kActive)) {
+        removed[i] = 1;
+      }
+    }
+  }
+  std::vector<int32_t> remap(design.points.size(), -1);
+  std::vector<ControlPoint> kept;
+  for (size_t i = 0; i < design.points.size(); ++i) {
+    if (removed[i]) continue;
+    remap[i] = static_cast<int32_t>(kept.size());
+    kept.push_back(std::move(design.points[i]));
+  }
+  for (ControlPoint& cp : kept) {
+    for (int32_t& k : cp.bezier_keys) {
+      if (k >= 0) k = remap[static_cast<size_t>(k)];
+    }
+  }
+  design.points = std::move(kept);
+  return {};
+}
+
+Result<ControlPointDesign> design_control_points(const face::FaceModel& face) {
+  if (face.vertex_region.size() != face.vertex_count()) {
+    return make_error(ErrorKind::kInvalid, "the face has " + std::to_string(face.vertex_region.size()) +
+                                               " region entries for " + std::to_string(face.vertex_count()) +
+                                               " vertices");
+  }
+  ControlPointDesign design = Designer(face).run();
+  if (Status s = apply_control_point_overrides(face.control_point_overrides, face, design); !s) {
+    return s.error();
+  }
+  return design;
+}
+
+}  // namespace m4face::deform

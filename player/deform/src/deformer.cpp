@@ -1,0 +1,441 @@
+// The deformation engine. Per frame (METHOD.md §3-§4):
+//  1. control-point displacements D (#C by 3): active points take the caller's values;
+//     hybrid points then ride a rigid motion (lower-mouth points the jaw rotation, eyelid
+//     points a rotation about the eyeball centre); dependent lip points take the Bezier
+//     blend of their keys;
+//  2. regions in their fixed order (drivers first): the passive points a region drives
+//     take its DFFD, D_p = sum_k c_pk D_k; then its vertices v' = v + sum_k c_vk D_k, with
+//     the precomputed weighted DFFD coefficients c_k = w_k u_k / sum_j w_j u_j (Sibson u
+//     over the region's points and its 8 fixed box corners);
+//  3. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
+//     (pupil dilation on the iris), then the head about the pivot with the neck fade;
+//  4. normals from the deformed triangles.
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "coefficient_cache.h"
+#include "design_internal.h"
+#include "m4face/deform/deformer.h"
+#include "normals.h"
+#include "region_plan.h"
+#include "rigid.h"
+
+namespace m4face::deform {
+namespace {
+
+using face::Region;
+
+enum class Hybrid : uint8_t { kNone, kJaw, kUpperLidLeft, kLowerLidLeft, kUpperLidRight, kLowerLidRight };
+
+// The rigid transforms of one frame.
+struct FrameRigid {
+  Mat3 head = kIdentity;
+  bool head_moves = false;
+  Mat3 jaw = kIdentity;
+  Vec3 jaw_offset{};
+  std::array<Mat3, 2> eye{kIdentity, kIdentity};
+  std::array<Vec3, 2> eye_offset{};
+  std::array<double, 2> pupil{1, 1};
+  std::array<Mat3, 4> lid{kIdentity, kIdentity, kIdentity, kIdentity};  // upper L, lower L, upper R, lower R
+};
+
+void split_rows(const SparseRows& all, size_t first_rows, RegionCoefficients& out) {
+  out.vertex_rows.clear();
+  out.passive_rows.clear();
+  for (size_t q = 0; q < all.rows(); ++q) {
+    SparseRows& dst = q < first_rows ? out.vertex_rows : out.passive_rows;
+    for (uint32_t e = all.offsets[q]; e < all.offsets[q + 1]; ++e) {
+      dst.indices.push_back(all.indices[e]);
+      dst.weights.push_back(all.weights[e]);
+    }
+    dst.offsets.push_back(static_cast<uint32_t>(dst.indices.size()));
+  }
+}
+
+Status check_face(const face::FaceModel& f) {
+  const size_t nv = f.vertex_count();
+  if (f.positions.size() % 3 != 0 || f.vertex_region.size() != nv || f.triangles.size() % 3 != 0) {
+    return make_error(ErrorKind::kInvalid, "the face's arrays have inconsistent sizes");
+  }
+  for (uint32_t i : f.triangles) {
+    if (i >= nv) return make_error(ErrorKind::kInvalid, "a triangle refers to vertex " + std::to_string(i));
+  }
+  for (float x : f.positions) {
+    if (!std::isfinite(x)) return make_error(ErrorKind::kInvalid, "the face has a non-finite position");
+  }
+  for (Region r : f.vertex_region) {
+    if (static_cast<int>(r) >= face::kNumRegions) return make_error(ErrorKind::kInvalid, "bad vertex region");
+  }
+  return {};
+}
+
+class DeformerImpl final : public Deformer {
+ public:
+  DeformerImpl(const face::FaceModel& f, ControlPointDesign d, const DeformSettings& s)
+      : design_(std::move(d)), settings_(s), nv_(f.vertex_count()), nc_(design_.points.size()),
+        neutral_(f.positions), triangles_(f.triangles) {}
+
+  Status init(const face::FaceModel& f) {
+    auto plans = plan_regions(f, design_, settings_.global_dffd);
+    if (!plans.ok()) return plans.error();
+    plans_ = std::move(plans.value());
+    cp_neutral_.resize(3 * nc_);
+    for (size_t c = 0; c < nc_; ++c) {
+      for (size_t k = 0; k < 3; ++k) cp_neutral_[3 * c + k] = design_.points[c].position[k];
+    }
+    if (Status s = load_or_compute(f); !s) return s;
+
+    std::array<bool, face::kNumRegions> has_plan{};
+    for (const RegionPlan& p : plans_) {
+      if (p.region == Region::kCount) {
+        has_plan.fill(true);
+      } else {
+        has_plan[static_cast<size_t>(p.region)] = true;
+      }
+    }
+    rigid_ = make_rigid_setup(f, has_plan);
+
+    hybrid_.assign(nc_, Hybrid::kNone);
+    for (size_t c = 0; c < nc_; ++c) {
+      const ControlPoint& cp = design_.points[c];
+      if (cp.role == CpRole::kActive) active_.push_back(static_cast<uint32_t>(c));
+      if (cp.role == CpRole::kDependent) dependent_.push_back(static_cast<uint32_t>(c));
+      if (cp.role != CpRole::kActive) continue;
+      if (cp.region == Region::kLowerMouth) hybrid_[c] = Hybrid::kJaw;
+      for (size_t e = 0; e < 2; ++e) {
+        if (cp.region != (e == 0 ? Region::kEyelidLeft : Region::kEyelidRight)) continue;
+        const bool upper = cp.position[1] >= rigid_.lid_split_y[e];
+        hybrid_[c] = e == 0 ? (upper ? Hybrid::kUpperLidLeft : Hybrid::kLowerLidLeft)
+                            : (upper ? Hybrid::kUpperLidRight : Hybrid::kLowerLidRight);
+      }
+    }
+
+    disp_.assign(3 * nc_, 0.0);
+    ref_disp_.assign(3 * nc_, 0.0);
+    dffd_.resize(3 * nv_);
+    for (size_t i = 0; i < 3 * nv_; ++i) dffd_[i] = neutral_[i];
+    ref_vertex_.resize(plans_.size());
+    ref_out_.resize(plans_.size());
+    thresholds_.resize(plans_.size());
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      for (uint32_t v : plans_[i].vertices) {
+        for (size_t k = 0; k < 3; ++k) ref_vertex_[i].push_back(neutral_[3 * v + k]);
+      }
+      ref_out_[i].assign(3 * plans_[i].outgoing.size(), 0.0);
+      thresholds_[i] = settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
+    }
+    build_fast_layout();
+    return {};
+  }
+
+  const ControlPointDesign& design() const override { return design_; }
+  bool loaded_from_cache() const override { return from_cache_; }
+  int64_t recomputations() const override { return recomputations_; }
+
+  void apply(std::span<const double> displacements, const RigidMotion& rigid,
+             std::span<float> positions_out, std::span<float> normals_out) override {
+    if (displacements.size() != 3 * nc_ || positions_out.size() != 3 * nv_ ||
+        (!normals_out.empty() && normals_out.size() != 3 * nv_)) {
+      return;
+    }
+    const FrameRigid fr = frame_rigid(rigid);
+    control_displacements(displacements, fr);
+    if (settings_.realtime || settings_.scalar_reference) {
+      apply_reference(fr, positions_out);
+    } else {
+      apply_fast(fr, positions_out);
+    }
+    apply_iris(fr, positions_out);
+    if (!normals_out.empty()) compute_normals(positions_out, triangles_, normals_out);
+  }
+
+ private:
+  Status load_or_compute(const face::FaceModel& f) {
+    const uint64_t key = coefficient_key(f, design_, settings_.global_dffd);
+    std::string path;
+    if (!settings_.cache_dir.empty()) {
+      path = cache_path(settings_.cache_dir, key);
+      auto loaded = load_coefficients(path, key, plans_, design_);
+      if (loaded.ok()) {
+        coef_ = std::move(loaded.value());
+        from_cache_ = true;
+        return {};
+      }
+    }
+    coef_.resize(plans_.size());
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      const RegionPlan& p = plans_[i];
+      std::vector<double> queries;
+      queries.reserve(3 * (p.vertices.size() + p.outgoing.size()));
+      for (uint32_t v : p.vertices) queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
+      for (uint32_t c : p.outgoing) queries.insert(queries.end(), &cp_neutral_[3 * c], &cp_neutral_[3 * c] + 3);
+      SparseRows all;
+      if (Status s = region_coefficients(p, design_, cp_neutral_, queries, p.box_lo, p.box_hi, all); !s) {
+        Error e = s.error();
+        e.message = "region " + std::string(p.region == Region::kCount ? "global" : face::region_name(p.region)) +
+                    ": " + e.message;
+        return e;
+      }
+      split_rows(all, p.vertices.size(), coef_[i]);
+    }
+    // The cache only saves time: failing to write it does not fail the deformer.
+    if (!path.empty()) (void)save_coefficients(path, key, plans_, coef_);
+    return {};
+  }
+
+  FrameRigid frame_rigid(const RigidMotion& m) const {
+    FrameRigid fr;
+    fr.head = mul(rotation_y(m.head_yaw), mul(rotation_x(m.head_pitch), rotation_z(m.head_roll)));
+    fr.head_moves = m.head_yaw != 0 || m.head_pitch != 0 || m.head_roll != 0;
+    fr.jaw = rotation_x(x_rotation_for_dy(rigid_.hinge, rigid_.chin, -m.jaw_open));
+    fr.jaw_offset = {m.jaw_shift, 0, m.jaw_thrust};
+    for (size_t e = 0; e < 2; ++e) {
+      fr.eye[e] = mul(rotation_y(m.eye_yaw[e]), rotation_x(m.eye_pitch[e]));
+      fr.eye_offset[e] = {0, 0, m.eye_thrust[e]};
+      fr.pupil[e] = m.pupil_scale[e];
+      const Vec3& c = rigid_.eye_centre[e];
+      fr.lid[2 * e] = rotation_x(x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]));
+      fr.lid[2 * e + 1] = rotation_x(x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]));
+    }
+    return fr;
+  }
+
+  Vec3 jaw(const FrameRigid& fr, const Vec3& x) const {
+    return rigid_.hinge + mul(fr.jaw, x - rigid_.hinge) + fr.jaw_offset;
+  }
+  Vec3 eye(const FrameRigid& fr, size_t e, const Vec3& x) const {
+    return rigid_.eye_centre[e] + mul(fr.eye[e], x - rigid_.eye_centre[e]) + fr.eye_offset[e];
+  }
+  Vec3 head(const FrameRigid& fr, uint32_t v, const Vec3& x) const {
+    const double h = rigid_.head_weight[v];
+    if (!fr.head_moves || h == 0) return x;
+    const Vec3 rotated = rigid_.pivot + mul(fr.head, x - rigid_.pivot);
+    return h == 1 ? rotated : x + h * (rotated - x);
+  }
+
+  void control_displacements(std::span<const double> in, const FrameRigid& fr) {
+    std::fill(disp_.begin(), disp_.end(), 0.0);
+    for (uint32_t c : active_) {
+      const Vec3 p{cp_neutral_[3 * c], cp_neutral_[3 * c + 1], cp_neutral_[3 * c + 2]};
+      const Vec3 moved = p + Vec3{in[3 * c], in[3 * c + 1], in[3 * c + 2]};
+      Vec3 out = moved;
+      switch (hybrid_[c]) {
+        case Hybrid::kNone: break;
+        case Hybrid::kJaw: out = jaw(fr, moved); break;
+        default: {
+          const size_t lid = static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft);
+          const Vec3& centre = rigid_.eye_centre[lid / 2];
+          out = centre + mul(fr.lid[lid], moved - centre);
+          break;
+        }
+      }
+      for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] = out[k] - p[k];
+    }
+    for (uint32_t c : dependent_) {
+      const ControlPoint& cp = design_.points[c];
+      for (size_t j = 0; j < 4; ++j) {
+        if (cp.bezier_keys[j] < 0) continue;
+        const size_t key = static_cast<size_t>(cp.bezier_keys[j]);
+        for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] += cp.bezier_weights[j] * disp_[3 * key + k];
+      }
+    }
+  }
+
+  // out = base + sum over the row of w * (D - D_ref), for one row of a region's rows.
+  void dffd_row(const SparseRows& rows, size_t r, const double* base, double* out) const {
+    double x = base[0], y = base[1], z = base[2];
+    for (uint32_t e = rows.offsets[r]; e < rows.offsets[r + 1]; ++e) {
+      const size_t c = 3 * rows.indices[e];
+      const double w = rows.weights[e];
+      x += w * (disp_[c] - ref_disp_[c]);
+      y += w * (disp_[c + 1] - ref_disp_[c + 1]);
+      z += w * (disp_[c + 2] - ref_disp_[c + 2]);
+    }
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+  }
+
+  // Real-time mode: recomputes region i's coefficients about the current state when one
+  // of its points moved more than the threshold since the last computation.
+  void maybe_recompute(size_t i) {
+    const RegionPlan& p = plans_[i];
+    bool moved = false;
+    for (uint32_t c : p.sites) {
+      const Vec3 d{disp_[3 * c] - ref_disp_[3 * c], disp_[3 * c + 1] - ref_disp_[3 * c + 1],
+                   disp_[3 * c + 2] - ref_disp_[3 * c + 2]};
+      if (norm(d) > thresholds_[i]) moved = true;
+    }
+    if (!moved) return;
+    const RegionCoefficients& old = coef_[i];
+    std::vector<double> cur_v(3 * p.vertices.size()), cur_out(3 * p.outgoing.size());
+    for (size_t j = 0; j < p.vertices.size(); ++j) dffd_row(old.vertex_rows, j, &ref_vertex_[i][3 * j], &cur_v[3 * j]);
+    for (size_t j = 0; j < p.outgoing.size(); ++j) dffd_row(old.passive_rows, j, &ref_out_[i][3 * j], &cur_out[3 * j]);
+    std::vector<double> cp_now(cp_neutral_);
+    for (size_t k = 0; k < cp_now.size(); ++k) cp_now[k] += disp_[k];
+    std::vector<double> queries(cur_v);
+    for (size_t j = 0; j < p.outgoing.size(); ++j) {
+      for (size_t k = 0; k < 3; ++k) queries.push_back(cp_neutral_[3 * p.outgoing[j] + k] + cur_out[3 * j + k]);
+    }
+    Vec3 lo = p.box_lo, hi = p.box_hi;
+    enclose(queries, lo, hi);
+    for (uint32_t c : p.sites) enclose({&cp_now[3 * c], 3}, lo, hi);
+    enlarge_box(lo, hi);
+    SparseRows all;
+    if (!region_coefficients(p, design_, cp_now, queries, lo, hi, all).ok()) return;
+    split_rows(all, p.vertices.size(), coef_[i]);
+    ref_vertex_[i] = std::move(cur_v);
+    ref_out_[i] = std::move(cur_out);
+    for (uint32_t c : p.sites) {
+      for (size_t k = 0; k < 3; ++k) ref_disp_[3 * c + k] = disp_[3 * c + k];
+    }
+    ++recomputations_;
+  }
+
+  // Passive points of region i from its DFFD.
+  void passives(size_t i) {
+    const RegionPlan& p = plans_[i];
+    for (size_t j = 0; j < p.outgoing.size(); ++j) {
+      dffd_row(coef_[i].passive_rows, j, &ref_out_[i][3 * j], &disp_[3 * p.outgoing[j]]);
+    }
+  }
+
+  // The plain scalar reference: region by region in double, then rigid motion vertex by
+  // vertex.
+  void apply_reference(const FrameRigid& fr, std::span<float> out) {
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      if (settings_.realtime) maybe_recompute(i);
+      passives(i);
+      const RegionPlan& p = plans_[i];
+      for (size_t j = 0; j < p.vertices.size(); ++j) {
+        dffd_row(coef_[i].vertex_rows, j, &ref_vertex_[i][3 * j], &dffd_[3 * p.vertices[j]]);
+      }
+    }
+    for (uint32_t v = 0; v < nv_; ++v) {
+      Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
+      x = rigid_vertex(fr, v, x);
+      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(x[k]);
+    }
+  }
+
+  Vec3 rigid_vertex(const FrameRigid& fr, uint32_t v, Vec3 x) const {
+    switch (rigid_.motion[v]) {
+      case VertexMotion::kJaw:
+      case VertexMotion::kDffdJaw: x = jaw(fr, x); break;
+      case VertexMotion::kEyeLeft: x = eye(fr, 0, x); break;
+      case VertexMotion::kEyeRight: x = eye(fr, 1, x); break;
+      case VertexMotion::kStill:
+      case VertexMotion::kDffd: break;
+    }
+    return head(fr, v, x);
+  }
+
+  // The fast path: the regions' vertex rows merged into one vertex-ordered table of
+  // (3 * column, float weight) entries, evaluated in one fused pass with the rigid motion.
+  void build_fast_layout() {
+    std::vector<uint32_t> count(nv_ + 1, 0);
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      const SparseRows& rows = coef_[i].vertex_rows;
+      for (size_t j = 0; j < plans_[i].vertices.size(); ++j) {
+        count[plans_[i].vertices[j] + 1] = rows.offsets[j + 1] - rows.offsets[j];
+      }
+    }
+    fast_offsets_.assign(nv_ + 1, 0);
+    for (size_t v = 0; v < nv_; ++v) fast_offsets_[v + 1] = fast_offsets_[v] + count[v + 1];
+    fast_entries_.resize(fast_offsets_[nv_]);
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      const SparseRows& rows = coef_[i].vertex_rows;
+      for (size_t j = 0; j < plans_[i].vertices.size(); ++j) {
+        uint32_t dst = fast_offsets_[plans_[i].vertices[j]];
+        for (uint32_t e = rows.offsets[j]; e < rows.offsets[j + 1]; ++e) {
+          fast_entries_[dst++] = {3 * rows.indices[e], static_cast<float>(rows.weights[e])};
+        }
+      }
+    }
+  }
+
+  void apply_fast(const FrameRigid& fr, std::span<float> out) {
+    for (size_t i = 0; i < plans_.size(); ++i) passives(i);
+    const double* d = disp_.data();
+    const bool rigid_moves = fr.head_moves || fr.jaw != kIdentity || fr.jaw_offset != Vec3{} ||
+                             fr.eye[0] != kIdentity || fr.eye[1] != kIdentity ||
+                             fr.eye_offset[0] != Vec3{} || fr.eye_offset[1] != Vec3{};
+    for (uint32_t v = 0; v < nv_; ++v) {
+      double x = neutral_[3 * v], y = neutral_[3 * v + 1], z = neutral_[3 * v + 2];
+      for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) {
+        const Entry en = fast_entries_[e];
+        x += en.w * d[en.col];
+        y += en.w * d[en.col + 1];
+        z += en.w * d[en.col + 2];
+      }
+      if (rigid_moves) {
+        const Vec3 r = rigid_vertex(fr, v, {x, y, z});
+        x = r[0];
+        y = r[1];
+        z = r[2];
+      }
+      out[3 * v] = static_cast<float>(x);
+      out[3 * v + 1] = static_cast<float>(y);
+      out[3 * v + 2] = static_cast<float>(z);
+    }
+  }
+
+  // Pupil dilation: iris vertices move along the eyeball, away from (or towards) the gaze
+  // axis, by the scale at the pupil fading to none at the iris border.
+  void apply_iris(const FrameRigid& fr, std::span<float> out) const {
+    for (size_t e = 0; e < 2; ++e) {
+      const double s = fr.pupil[e];
+      if (s == 1 || !(s > 0)) continue;
+      const Vec3& a = rigid_.eye_axis[e];
+      const double limit = rigid_.iris_angle[e];
+      for (const IrisVertex& iv : rigid_.iris[e]) {
+        const double b = iv.angle;
+        const double b2 = b * (s + (1 - s) * b / limit);
+        const Vec3 x = rigid_.eye_centre[e] +
+                       static_cast<double>(iv.radius) * (std::cos(b2) * a + std::sin(b2) * iv.tangent);
+        const Vec3 r = head(fr, iv.vertex, eye(fr, e, x));
+        for (size_t k = 0; k < 3; ++k) out[3 * iv.vertex + k] = static_cast<float>(r[k]);
+      }
+    }
+  }
+
+  struct Entry {
+    uint32_t col;
+    float w;
+  };
+
+  ControlPointDesign design_;
+  DeformSettings settings_;
+  size_t nv_, nc_;
+  std::vector<float> neutral_;
+  std::vector<uint32_t> triangles_;
+  std::vector<RegionPlan> plans_;
+  std::vector<RegionCoefficients> coef_;
+  std::vector<double> cp_neutral_;
+  std::vector<Hybrid> hybrid_;
+  std::vector<uint32_t> active_, dependent_;
+  RigidSetup rigid_;
+  std::vector<double> disp_, ref_disp_, dffd_, thresholds_;
+  std::vector<std::vector<double>> ref_vertex_, ref_out_;
+  std::vector<uint32_t> fast_offsets_;
+  std::vector<Entry> fast_entries_;
+  bool from_cache_ = false;
+  int64_t recomputations_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Deformer>> Deformer::create(const face::FaceModel& face,
+                                                   const ControlPointDesign& design,
+                                                   const DeformSettings& settings) {
+  if (Status s = check_face(face); !s) return s.error();
+  if (!(settings.realtime_threshold >= 0) || !std::isfinite(settings.realtime_threshold)) {
+    return make_error(ErrorKind::kUsage, "realtime_threshold must be a finite number >= 0");
+  }
+  auto impl = std::make_unique<DeformerImpl>(face, design, settings);
+  if (Status s = impl->init(face); !s) return s.error();
+  return std::unique_ptr<Deformer>(std::move(impl));
+}
+
+}  // namespace m4face::deform

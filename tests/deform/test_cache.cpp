@@ -1,0 +1,106 @@
+// The coefficient cache: saved, reused, verified.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "coefficient_cache.h"
+#include "test_helpers.h"
+
+namespace m4face::deform {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const char* name) {
+  const fs::path dir = fs::path(M4FACE_BINARY_DIR) / "tests" / "deform" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<float> frame(Deformer& def, const ControlPointDesign& d) {
+  std::mt19937 rng(2);
+  const std::vector<double> disp = test::random_displacements(d, 3, rng);
+  std::vector<float> out(test::procedural_head().positions.size());
+  def.apply(disp, {}, out, {});
+  return out;
+}
+
+TEST(Cache, SavedThenReusedWithIdenticalResults) {
+  const fs::path dir = fresh_dir("cache_reuse");
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  DeformSettings s;
+  s.cache_dir = dir.string();
+  auto first = test::make_deformer(f, d, s);
+  EXPECT_FALSE(first->loaded_from_cache());
+  const fs::path file = cache_path(s.cache_dir, coefficient_key(f, d, false));
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  auto second = test::make_deformer(f, d, s);
+  EXPECT_TRUE(second->loaded_from_cache());
+  EXPECT_EQ(frame(*first, d), frame(*second, d));
+}
+
+TEST(Cache, KeyChangesWithTheFaceAndTheDesign) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  const uint64_t k = coefficient_key(f, d, false);
+  EXPECT_EQ(k, coefficient_key(f, d, false));
+  EXPECT_NE(k, coefficient_key(f, d, true));
+  ControlPointDesign d2 = d;
+  d2.points[3].weight *= 1.5;
+  EXPECT_NE(k, coefficient_key(f, d2, false));
+  face::FaceModel g = f;
+  g.positions[10] += 0.01f;
+  EXPECT_NE(k, coefficient_key(g, d, false));
+}
+
+TEST(Cache, CorruptOrForeignFilesAreRecomputed) {
+  const fs::path dir = fresh_dir("cache_corrupt");
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  DeformSettings s;
+  s.cache_dir = dir.string();
+  auto clean = test::make_deformer(f, d, s);
+  const std::vector<float> expected = frame(*clean, d);
+  const fs::path file = cache_path(s.cache_dir, coefficient_key(f, d, false));
+  std::vector<char> bytes(fs::file_size(file));
+  std::ifstream(file, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  auto plans = plan_regions(f, d, false);
+  ASSERT_TRUE(plans.ok());
+  const uint64_t key = coefficient_key(f, d, false);
+  const std::span<const uint8_t> good(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  ASSERT_TRUE(parse_coefficients(good, key, plans.value(), d).ok());
+  // Every truncation, a flipped byte in the middle, another key: all rejected.
+  for (size_t n = 0; n < bytes.size(); n += std::max<size_t>(1, bytes.size() / 97)) {
+    ASSERT_FALSE(parse_coefficients(good.first(n), key, plans.value(), d).ok()) << n;
+  }
+  std::vector<uint8_t> flipped(good.begin(), good.end());
+  flipped[flipped.size() / 2] ^= 0x40;
+  EXPECT_FALSE(parse_coefficients(flipped, key, plans.value(), d).ok());
+  EXPECT_FALSE(parse_coefficients(good, key + 1, plans.value(), d).ok());
+  // A corrupted file on disk: create() recomputes, rewrites, and gives the same frame.
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(flipped.data()), static_cast<std::streamsize>(flipped.size()));
+  }
+  auto again = test::make_deformer(f, d, s);
+  EXPECT_FALSE(again->loaded_from_cache());
+  EXPECT_EQ(frame(*again, d), expected);
+  auto third = test::make_deformer(f, d, s);
+  EXPECT_TRUE(third->loaded_from_cache());
+}
+
+TEST(Cache, UnwritableFolderStillWorks) {
+  DeformSettings s;
+  s.cache_dir = "/nonexistent/m4face/cache";
+  auto def = test::make_deformer(test::procedural_head(), test::procedural_design(), s);
+  ASSERT_NE(def, nullptr);
+  EXPECT_FALSE(def->loaded_from_cache());
+}
+
+}  // namespace
+}  // namespace m4face::deform
