@@ -14,6 +14,7 @@
 #include "m4face/render/image.h"
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
+#include "alloc_counter.h"
 #include "test_meshes.h"
 
 namespace m4face::render {
@@ -252,6 +253,31 @@ TEST_F(RenderTest, Deterministic) {
   auto still = render_still(sphere, {}, o, kWidth, kHeight);
   ASSERT_TRUE(still.ok()) << still.error().to_string();
   EXPECT_EQ(still->rgba, first.rgba);
+}
+
+TEST_F(RenderTest, FrameLoopDoesNotAllocate) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  ASSERT_TRUE(renderer_->set_face(sphere).ok());
+  std::vector<float> positions = sphere.positions;
+  std::vector<uint8_t> frame(size_t{kWidth} * kHeight * 4);
+  const std::vector<Marker> markers = {{{0.0f, 0.0f, 0.1f}, {255, 0, 0, 255}, "2.1"},
+                                       {{0.0f, 0.05f, 0.08f}, {0, 255, 0, 255}, "3.5"}};
+  DrawOptions o;
+  o.markers = markers;
+  // The first frame sizes the buffers; later frames must reuse them.
+  ASSERT_TRUE(renderer_->draw(positions, {}, o, context_->target()).ok());
+  ASSERT_TRUE(context_->read_pixels(frame).ok());
+  testing::start_counting_allocations();
+  for (int i = 0; i < 5; ++i) {
+    positions[1] += 0.001f;
+    o.camera.yaw_deg = float(i);
+    const bool drawn = renderer_->draw(positions, {}, o, context_->target()).ok() &&
+                       context_->read_pixels(frame).ok();
+    if (!drawn) {
+      break;
+    }
+  }
+  EXPECT_EQ(testing::stop_counting_allocations(), 0);
 }
 
 TEST_F(RenderTest, ReadPixelsIntoCallerBuffer) {
