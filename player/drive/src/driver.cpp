@@ -30,6 +30,13 @@ Driver::Driver(const face::FaceModel& face, std::unique_ptr<deform::Deformer> de
               settings.routing),
       displacements_(deformer_->control_point_count() * 3, 0.0) {}
 
+void Driver::set_routing(const RoutingTable& routing) {
+  mapper_ = MotionMapper(face_, feature_point_controls(deformer_->design()),
+                         deformer_->control_point_count(), routing);
+  warned_ignored_.reset();
+  warned_clamped_.reset();
+}
+
 void Driver::apply(const codec::FapFrame& frame, std::span<float> positions_out,
                    std::span<float> normals_out) {
   resolver_.resolve(frame, values_);

@@ -49,6 +49,8 @@ class Driver {
              std::span<float> normals_out);
   // Forgets held FAP values (after a seek).
   void reset() { resolver_.reset(); }
+  // Replaces the routing table (load-time call: rebuilds the mapper, forgets warnings).
+  void set_routing(const RoutingTable& routing);
 
   const face::FaceModel& face() const { return face_; }
   const deform::Deformer& deformer() const { return *deformer_; }

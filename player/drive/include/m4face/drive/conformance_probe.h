@@ -1,0 +1,72 @@
+// The conformance property of the FAP driver (METHOD.md §7, issue 6), as measuring code
+// shared by the tests and the conformance tool: drive one low-level FAP alone at a value
+// and check what the face does.
+//
+// The expectation comes from the standard's definition (standard_routing(), built from
+// fapu::fap_table(), and the face's FAPUs), never from the driver's own routing, so a
+// driver with a wrong sign or a wrong FAPU fails.
+//
+// Checks for FAP f at value v (FAP units):
+// 1. Feature-point motion. Translations (FP moves v x FAPU along the FAP's axis): the
+//    displacement vector matches within max(2% of its length, 0.02 x FAPU x 1024) for
+//    points moved directly; jaw opening and the eyelids (realised as rotations about a
+//    hinge or the eyeball centre) are checked along the axis only. Unidirectional FAPs
+//    at v < 0 expect no motion. Rotations (eyeballs, head): a vector between two points
+//    of the rotating part turns by v x 1e-5 rad about the FAP's axis, within 1% of the
+//    angle. Tongue roll: 6.3 and 6.4 turn by +-angle about +z through their midpoint,
+//    within 1% of the angle. Pupil dilation: the pupil centre (3.5 / 3.6) stays put.
+// 2. Locality: no vertex outside the FAP's regions moves more than 1% of the expected
+//    feature-point displacement. The FAP's regions: its control point's region (both
+//    mouth regions for the lip corners 2.4, 2.5, 8.3, 8.4, which belong to both lips), or
+//    the regions a rigid motion carries (jaw: lower mouth, lower teeth, tongue; eyelid,
+//    eyeball: that side's), plus every region reached through passive control points.
+// 3. Sanity: every position is finite and no triangle of a skin part flips: its normal
+//    turns by 90 degrees or more (under a head rotation: from the neutral normal turned by
+//    every fraction of the head's angle, since the neck turns partly).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "m4face/drive/driver.h"
+
+namespace m4face::drive {
+
+struct ConformanceSettings {
+  // Values tried, as fractions of conformance_range(fap).
+  std::vector<double> fractions = {-1, -0.5, -0.125, -1.0 / 64, 1.0 / 64, 0.125, 0.5, 1};
+  double displacement_tolerance = 0.02;  // relative, translations
+  double near_zero_fapu0 = 0.02;         // absolute floor, in FAPU x 1024 (FAPU0)
+  double rotation_tolerance = 0.01;      // relative to the angle
+  double leak_tolerance = 0.01;          // relative to the feature point's displacement
+};
+
+// The largest |value| (FAP units) the conformance property drives FAP `fap` (3..68) to:
+// the table's intra range i_max for translations (the values real streams use; spec §1.2);
+// for rotations i_max x QP, the representable amplitude (eyeballs +-1.536 rad as in Greta,
+// head +-3.16 rad); tongue roll 300 x QP 512 = 1.536 rad (the [M] range 0..300 of spec
+// §1.3b, in quantised units).
+double conformance_range(int fap);
+
+struct ProbeResult {
+  int fap = 0;
+  double value = 0;          // FAP units
+  bool passed = true;
+  bool skipped = false;      // the face cannot show this FAP (reason in `failure`)
+  std::string failure;       // what failed, with numbers; empty when passed
+  double expected = 0;       // |expected feature-point displacement|, model units
+  double error = 0;          // |measured - expected| (translations) or angle error (rad)
+  double max_leak = 0;       // largest displacement outside the allowed regions
+  int flipped = 0;           // skin triangles flipped
+};
+
+// Drives `fap` alone at `value` through driver.apply(FapValues) and checks it. Reuses the
+// driver's deformer; allocates scratch arrays per call.
+ProbeResult probe_fap(Driver& driver, int fap, double value,
+                      const ConformanceSettings& settings = {});
+
+// Every FAP 3..68 at every fraction of its range, in FAP order. Scratch
+// arrays are allocated once.
+std::vector<ProbeResult> probe_all(Driver& driver, const ConformanceSettings& settings = {});
+
+}  // namespace m4face::drive

@@ -1,0 +1,339 @@
+#include "m4face/drive/conformance_probe.h"
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+namespace m4face::drive {
+namespace {
+
+using V3 = std::array<double, 3>;
+
+V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm(const V3& a) { return std::sqrt(dot(a, a)); }
+V3 scale(const V3& a, double k) { return {a[0] * k, a[1] * k, a[2] * k}; }
+V3 cross(const V3& a, const V3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+V3 at(std::span<const float> p, size_t v) { return {p[v * 3], p[v * 3 + 1], p[v * 3 + 2]}; }
+
+using RegionMask = std::bitset<face::kNumRegions>;
+constexpr int kRotationSteps = 16;
+
+std::string fmt(const char* f, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+bool is_head(Target t) {
+  return t == Target::kHeadPitch || t == Target::kHeadYaw || t == Target::kHeadRoll;
+}
+
+class Prober {
+ public:
+  Prober(Driver& driver, const ConformanceSettings& settings)
+      : driver_(driver),
+        face_(driver.face()),
+        settings_(settings),
+        neutral_(face_.positions),
+        out_(face_.positions.size()) {
+    face_size_ = 0;
+    for (size_t v = 0; v + 1 < face_.vertex_count(); v += 97)
+      face_size_ = std::max(face_size_, norm(sub(at(neutral_, v), at(neutral_, 0))));
+    face_size_ = std::max(face_size_, 1e-9);
+    for (size_t t = 0; t < face_.triangle_count(); ++t) {
+      const uint32_t v0 = face_.triangles[t * 3];
+      if (v0 < face_.vertex_part.size() &&
+          face_.parts[face_.vertex_part[v0]].kind == face::PartKind::kSkin)
+        skin_triangles_.push_back(static_cast<uint32_t>(t));
+    }
+  }
+
+  ProbeResult probe(int fap, double value) {
+    ProbeResult r;
+    r.fap = fap;
+    r.value = value;
+    const Route& route = standard_routing()[fap - 1];
+    const MotionMapper& mapper = driver_.mapper();
+    if (!mapper.routable(fap)) {
+      r.skipped = true;
+      r.failure = mapper.unroutable_reason(fap);
+      return r;
+    }
+    FapValues values;
+    values.at(fap) = value;
+    driver_.apply(values, out_, {});
+
+    for (float x : out_)
+      if (!std::isfinite(x)) {
+        fail(r, "a position is not finite");
+        return r;
+      }
+
+    const double amount = physical_amount(route, value, face_.fapus);
+    const double floor = settings_.near_zero_fapu0 * face_.fapus.get(route.unit) * 1024;
+    std::optional<V3> head_axis;
+    double head_angle = 0;
+    if (is_head(route.target)) {
+      head_axis = route.axis;
+      head_angle = amount;
+    }
+
+    switch (route.target) {
+      case Target::kPoint: case Target::kJawThrust: case Target::kJawShift:
+      case Target::kEyeThrust:
+        check_translation(r, route, amount, floor, true);
+        break;
+      case Target::kJawOpen: case Target::kUpperLid: case Target::kLowerLid:
+        check_translation(r, route, amount, floor, false);
+        break;
+      case Target::kEyeYaw: case Target::kEyePitch: case Target::kHeadPitch:
+      case Target::kHeadYaw: case Target::kHeadRoll:
+        check_rotation(r, route, amount);
+        break;
+      case Target::kTongueRoll:
+        check_tongue_roll(r, route, amount);
+        break;
+      case Target::kPupil:
+        check_still(r, route.feature_point, floor);
+        r.expected = std::abs(amount) / 2;  // change of the pupil's radius
+        break;
+    }
+    if (!is_head(route.target)) check_locality(r, route);
+    check_flips(r, head_axis, head_angle);
+    return r;
+  }
+
+ private:
+  void fail(ProbeResult& r, const std::string& why) {
+    r.passed = false;
+    if (!r.failure.empty()) r.failure += "; ";
+    r.failure += why;
+  }
+
+  // Neutral and deformed position of feature point `fp`, if it is a vertex.
+  std::optional<std::pair<V3, V3>> fp_motion(int fp) const {
+    const face::FeaturePoint& p = face_.feature_points[fp];
+    if (!p.present || p.vertex < 0 || static_cast<size_t>(p.vertex) >= face_.vertex_count())
+      return std::nullopt;
+    const size_t v = static_cast<size_t>(p.vertex);
+    return std::make_pair(at(neutral_, v), at(out_, v));
+  }
+
+  void check_translation(ProbeResult& r, const Route& route, double amount, double floor,
+                         bool full_vector) {
+    auto m = fp_motion(route.feature_point);
+    if (!m) {
+      fail(r, "its feature point is not a vertex");
+      return;
+    }
+    const V3 moved = sub(m->second, m->first);
+    const V3 expected = scale(route.axis, amount);
+    r.expected = std::abs(amount);
+    const double tol = std::max(settings_.displacement_tolerance * std::abs(amount), floor);
+    r.error = full_vector ? norm(sub(moved, expected)) : std::abs(dot(moved, route.axis) - amount);
+    if (r.error > tol)
+      fail(r, fmt("feature point moved %.6g along the axis, expected %.6g", dot(moved, route.axis),
+                  amount) +
+                  fmt(" (error %.3g > tolerance %.3g)", r.error, tol));
+  }
+
+  void check_still(ProbeResult& r, int fp, double floor) {
+    auto m = fp_motion(fp);
+    if (!m) return;
+    r.error = norm(sub(m->second, m->first));
+    if (r.error > floor) fail(r, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
+  }
+
+  // A second point on the same rigid body as `fp`, far from it.
+  std::optional<size_t> partner(const Route& route) const {
+    if (is_head(route.target)) {
+      for (const char* name : {"11.4", "11.6", "10.1", "10.2"}) {
+        const face::FeaturePoint* p = face_.feature_point(name);
+        if (p && p->present && p->vertex >= 0) return static_cast<size_t>(p->vertex);
+      }
+      return std::nullopt;
+    }
+    const face::FeaturePoint& p = face_.feature_points[route.feature_point];
+    if (!p.present || p.vertex < 0) return std::nullopt;
+    const face::Part& part = face_.parts[face_.vertex_part[static_cast<size_t>(p.vertex)]];
+    const V3 a = at(neutral_, static_cast<size_t>(p.vertex));
+    size_t best = part.first_vertex;
+    double best_d = -1;
+    for (size_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
+      double d = norm(sub(at(neutral_, v), a));
+      if (d > best_d) best_d = d, best = v;
+    }
+    return best;
+  }
+
+  void check_rotation(ProbeResult& r, const Route& route, double angle) {
+    const int fp = is_head(route.target) ? *fapu::feature_point_index("9.3") : route.feature_point;
+    auto m = fp_motion(fp);
+    std::optional<size_t> other = partner(route);
+    if (!m || !other) {
+      fail(r, "no pair of vertices to measure the rotation on");
+      return;
+    }
+    const V3 d0 = sub(m->first, at(neutral_, *other));
+    const V3 d1 = sub(m->second, at(out_, *other));
+    const V3 want = rotate(d0, route.axis, angle);
+    const double perp = norm(sub(d0, scale(route.axis, dot(d0, route.axis))));
+    const double err = norm(sub(d1, want));
+    const double tol = settings_.rotation_tolerance * std::abs(angle) * perp + 4e-6 * norm(d0);
+    r.expected = std::abs(angle) * perp;
+    r.error = perp > 0 ? err / perp : err;
+    if (err > tol)
+      fail(r, fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
+  }
+
+  void check_tongue_roll(ProbeResult& r, const Route& route, double angle) {
+    const int fps[2] = {route.feature_point, route.feature_point + 1};
+    auto a = fp_motion(fps[0]);
+    auto b = fp_motion(fps[1]);
+    if (!a || !b) {
+      fail(r, "6.3 or 6.4 is not a vertex");
+      return;
+    }
+    const V3 c = scale(V3{a->first[0] + b->first[0], a->first[1] + b->first[1],
+                          a->first[2] + b->first[2]},
+                       0.5);
+    const std::pair<V3, V3>* m[2] = {&*a, &*b};
+    for (int i = 0; i < 2; ++i) {
+      const V3 rel = sub(m[i]->first, c);
+      const V3 want = sub(rotate(rel, route.axis, i == 0 ? angle : -angle), rel);
+      const V3 got = sub(m[i]->second, m[i]->first);
+      const double radius = norm(rel);
+      const double err = norm(sub(got, want));
+      r.expected = std::max(r.expected, norm(want));
+      r.error = std::max(r.error, radius > 0 ? err / radius : err);
+      const double tol = settings_.rotation_tolerance * std::abs(angle) * radius + 1e-6 * face_size_;
+      if (err > tol)
+        fail(r, fmt("tongue border off by %.3g rad for a roll of %.6g rad", err / radius, angle));
+    }
+  }
+
+  RegionMask allowed_regions(const Route& route) const {
+    RegionMask m;
+    auto add = [&](face::Region reg) { m.set(static_cast<size_t>(reg)); };
+    const bool left = route.side != 1;
+    switch (route.target) {
+      case Target::kPoint: case Target::kTongueRoll: {
+        const auto& points = driver_.deformer().design().points;
+        int32_t cp = driver_.mapper().control_of(route.feature_point);
+        if (cp >= 0) add(points[static_cast<size_t>(cp)].region);
+        if (route.target == Target::kTongueRoll) {
+          int32_t cp2 = driver_.mapper().control_of(route.feature_point + 1);
+          if (cp2 >= 0) add(points[static_cast<size_t>(cp2)].region);
+        }
+        // The lip corners belong to both lips.
+        const std::string_view name = fapu::feature_points()[route.feature_point].name;
+        if (name == "2.4" || name == "2.5" || name == "8.3" || name == "8.4") {
+          add(face::Region::kUpperMouth);
+          add(face::Region::kLowerMouth);
+        }
+        break;
+      }
+      case Target::kJawOpen: case Target::kJawThrust: case Target::kJawShift:
+        add(face::Region::kLowerMouth);
+        add(face::Region::kTeethLower);
+        add(face::Region::kTongue);
+        break;
+      case Target::kUpperLid: case Target::kLowerLid:
+        add(left ? face::Region::kEyelidLeft : face::Region::kEyelidRight);
+        break;
+      case Target::kEyeYaw: case Target::kEyePitch: case Target::kEyeThrust: case Target::kPupil:
+        add(left ? face::Region::kEyeballLeft : face::Region::kEyeballRight);
+        break;
+      default:
+        m.set();
+    }
+    // Regions reached through passive control points, transitively.
+    const auto& points = driver_.deformer().design().points;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (const deform::ControlPoint& p : points) {
+        if (p.role != deform::CpRole::kPassive || p.driver == face::Region::kCount) continue;
+        const size_t from = static_cast<size_t>(p.driver), to = static_cast<size_t>(p.region);
+        if (from < m.size() && to < m.size() && m.test(from) && !m.test(to)) {
+          m.set(to);
+          grew = true;
+        }
+      }
+    }
+    return m;
+  }
+
+  void check_locality(ProbeResult& r, const Route& route) {
+    const RegionMask allowed = allowed_regions(route);
+    const double limit = settings_.leak_tolerance * r.expected + 1e-6 * face_size_;
+    size_t worst = 0;
+    for (size_t v = 0; v < face_.vertex_count(); ++v) {
+      if (allowed.test(static_cast<size_t>(face_.vertex_region[v]))) continue;
+      const double d = norm(sub(at(out_, v), at(neutral_, v)));
+      if (d > r.max_leak) r.max_leak = d, worst = v;
+    }
+    if (r.max_leak > limit) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "vertex %zu in region %s moved %.3g (> %.3g)", worst,
+                    std::string(face::region_name(face_.vertex_region[worst])).c_str(), r.max_leak,
+                    limit);
+      fail(r, buf);
+    }
+  }
+
+  void check_flips(ProbeResult& r, const std::optional<V3>& axis, double angle) {
+    for (uint32_t t : skin_triangles_) {
+      const uint32_t* tri = &face_.triangles[static_cast<size_t>(t) * 3];
+      V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
+                    sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
+      const double a0 = norm(n0);
+      if (a0 < 1e-12 * face_size_ * face_size_) continue;
+      const V3 n1 = cross(sub(at(out_, tri[1]), at(out_, tri[0])),
+                          sub(at(out_, tri[2]), at(out_, tri[0])));
+      bool ok = dot(n0, n1) > 0;
+      // Under a head rotation the neck may turn by any fraction of the angle: a triangle
+      // is flipped only if no fraction of the rotation keeps it facing the same way.
+      for (int k = 1; axis && !ok && k <= kRotationSteps; ++k)
+        ok = dot(rotate(n0, *axis, angle * k / kRotationSteps), n1) > 0;
+      if (!ok) ++r.flipped;
+    }
+    if (r.flipped > 0) fail(r, std::to_string(r.flipped) + " skin triangles flipped");
+  }
+
+  Driver& driver_;
+  const face::FaceModel& face_;
+  ConformanceSettings settings_;
+  std::span<const float> neutral_;
+  std::vector<float> out_;
+  std::vector<uint32_t> skin_triangles_;
+  double face_size_ = 1;
+};
+
+}  // namespace
+
+double conformance_range(int fap) {
+  const fapu::FapInfo& info = fapu::fap(fap);
+  if (fap == 47) return 300.0 * info.qp;
+  if (info.motion == fapu::Motion::kRotate) return static_cast<double>(info.i_max) * info.qp;
+  return info.i_max;
+}
+
+ProbeResult probe_fap(Driver& driver, int fap, double value, const ConformanceSettings& settings) {
+  Prober p(driver, settings);
+  return p.probe(fap, value);
+}
+
+std::vector<ProbeResult> probe_all(Driver& driver, const ConformanceSettings& settings) {
+  Prober p(driver, settings);
+  std::vector<ProbeResult> results;
+  for (int f = 3; f <= fapu::kNumFaps; ++f)
+    for (double k : settings.fractions) results.push_back(p.probe(f, k * conformance_range(f)));
+  return results;
+}
+
+}  // namespace m4face::drive

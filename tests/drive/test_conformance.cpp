@@ -1,0 +1,105 @@
+// The conformance property of the FAP driver on the procedural head (and on the default
+// head when it is built), and proof that the probe catches a broken driver.
+#include "m4face/drive/conformance_probe.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "engine_fixture.h"
+
+namespace m4face::drive {
+namespace {
+
+using testing::procedural;
+
+std::string summary(const std::vector<ProbeResult>& results, int* failures, int* skipped) {
+  std::ostringstream out;
+  *failures = *skipped = 0;
+  for (const ProbeResult& r : results) {
+    if (r.skipped) ++*skipped;
+    if (r.passed) continue;
+    ++*failures;
+    if (*failures <= 400)
+      out << "FAP " << r.fap << " (" << fapu::fap(r.fap).name << ") at " << r.value << ": "
+          << r.failure << "\n";
+  }
+  return out.str();
+}
+
+void expect_conformant(Driver& driver) {
+  std::vector<ProbeResult> results = probe_all(driver);
+  int failures = 0, skipped = 0;
+  std::string text = summary(results, &failures, &skipped);
+  EXPECT_EQ(failures, 0) << text;
+  EXPECT_EQ(skipped, 0);
+  EXPECT_EQ(results.size(), 66u * ConformanceSettings{}.fractions.size());
+}
+
+TEST(Conformance, ProceduralHeadEveryFapAcrossItsRange) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  s.driver->set_routing(standard_routing());
+  expect_conformant(*s.driver);
+}
+
+TEST(Conformance, UnidirectionalNegativesStayAtNeutral) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  for (int f : {3, 14, 41, 42, 47}) {
+    ProbeResult r = probe_fap(*s.driver, f, -conformance_range(f));
+    EXPECT_TRUE(r.passed) << f << ": " << r.failure;
+    EXPECT_EQ(r.expected, 0) << f;
+  }
+}
+
+TEST(Conformance, RangesFollowTheTable) {
+  EXPECT_EQ(conformance_range(3), 1080);
+  EXPECT_EQ(conformance_range(5), 1860);
+  EXPECT_EQ(conformance_range(23), 1200 * 128);
+  EXPECT_EQ(conformance_range(48), 1860 * 170);
+  EXPECT_EQ(conformance_range(47), 300 * 512);
+}
+
+// A driver broken on purpose (through a custom routing table) must fail the probe.
+struct Breakage {
+  const char* what;
+  int fap;
+  void (*apply)(Route&);
+};
+
+TEST(Conformance, ABrokenDriverFails) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  const Breakage cases[] = {
+      {"wrong sign, lip", 5, [](Route& r) { r.axis[1] = -r.axis[1]; }},
+      {"wrong sign, corner", 6, [](Route& r) { r.axis[0] = -r.axis[0]; }},
+      {"wrong FAPU, eyebrow", 31, [](Route& r) { r.unit = fapu::Unit::kMW; }},
+      {"wrong FAPU, jaw", 3, [](Route& r) { r.unit = fapu::Unit::kMW; }},
+      {"wrong sign, eyelid", 19, [](Route& r) { r.axis[1] = -r.axis[1]; }},
+      {"wrong sign, eyeball yaw", 23, [](Route& r) { r.axis[1] = -r.axis[1]; }},
+      {"wrong axis, head", 49, [](Route& r) { r.axis = {1, 0, 0}; }},
+      {"wrong sign, head roll", 50, [](Route& r) { r.axis[2] = -r.axis[2]; }},
+      {"wrong sign, tongue roll", 47, [](Route& r) { r.axis[2] = -r.axis[2]; }},
+      {"wrong FAPU, nose", 63, [](Route& r) { r.unit = fapu::Unit::kIRISD; }},
+      {"wrong sign, jaw shift", 15, [](Route& r) { r.axis[0] = -r.axis[0]; }},
+      {"wrong point, ear", 65, [](Route& r) { r.feature_point = *fapu::feature_point_index("10.2"); }},
+  };
+  for (const Breakage& b : cases) {
+    RoutingTable broken = standard_routing();
+    b.apply(broken[b.fap - 1]);
+    s.driver->set_routing(broken);
+    int failed = 0;
+    for (double k : {0.5, 1.0}) {
+      ProbeResult r = probe_fap(*s.driver, b.fap, k * conformance_range(b.fap));
+      if (!r.passed) ++failed;
+    }
+    EXPECT_EQ(failed, 2) << b.what;
+  }
+  s.driver->set_routing(standard_routing());
+  ProbeResult ok = probe_fap(*s.driver, 5, 500);
+  EXPECT_TRUE(ok.passed) << ok.failure;
+}
+
+}  // namespace
+}  // namespace m4face::drive
