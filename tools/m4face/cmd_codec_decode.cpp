@@ -1,0 +1,47 @@
+// m4face decode IN -o OUT.fap|- [--strict]: decodes an FBA bitstream (or reads a .fap;
+// the format is told apart by content) and writes canonical .fap text through the .fap
+// writer, which writes a temporary file and renames it at the end.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "command.h"
+#include "m4face/codec/fap_text.h"
+#include "m4face/codec/stream.h"
+
+namespace m4face::cli {
+namespace {
+
+RunFn add_decode(CLI::App& sub) {
+  struct Options {
+    std::string in, out;
+    bool strict = false;
+  };
+  auto o = std::make_shared<Options>();
+  sub.add_option("input", o->in, "FBA bitstream (or .fap text), - for stdin")->required();
+  sub.add_option("-o,--output", o->out, ".fap file to write, - for stdout")->required();
+  sub.add_flag("--strict", o->strict, "reject what the lenient decoder tolerates");
+  return [o]() -> int {
+    codec::ReadSettings rs;
+    rs.strict = o->strict;
+    auto stream = codec::open_fap_stream(o->in, rs);
+    if (!stream) return fail("decode", stream.error().to_string());
+    auto writer = codec::FapTextWriter::open(o->out, (*stream)->info());
+    if (!writer) return fail("decode", writer.error().to_string());
+    codec::FapFrame f;
+    for (;;) {
+      Result<bool> more = (*stream)->next(f);
+      if (!more) return fail("decode", more.error().to_string());
+      if (!*more) break;
+      if (Status s = (*writer)->write(f); !s) return fail("decode", s.error().to_string());
+    }
+    if (Status s = (*writer)->commit(); !s) return fail("decode", s.error().to_string());
+    for (const std::string& w : (*stream)->warnings()) std::cerr << "m4face decode: warning: " << w << "\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace
+}  // namespace m4face::cli
+
+M4FACE_COMMAND(decode, 50, "Decode an FBA bitstream into .fap text", m4face::cli::add_decode)

@@ -1,0 +1,115 @@
+// m4face encode IN -o OUT.fba [--quant N] [--intra-every N] [--fps F] [--time-codes]:
+// encodes a FAP stream of either format (told apart by content) into the binary FBA
+// bitstream. The output is written to a temporary file in the destination folder and
+// renamed at the end, so a failed run leaves no partial file.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+#include "command.h"
+#include "m4face/codec/fba.h"
+#include "m4face/codec/stream.h"
+
+namespace m4face::cli {
+namespace {
+
+// Writes to a temporary file next to `path` (or to stdout for "-"); commit() renames it.
+class TempFileSink final : public codec::OutputSink {
+ public:
+  ~TempFileSink() override {
+    if (file_ && file_ != stdout) {
+      std::fclose(file_);
+      std::remove(tmp_.c_str());
+    }
+  }
+  Status open(const std::string& path) {
+    path_ = path;
+    if (path == "-") {
+      file_ = stdout;
+      return {};
+    }
+    const std::filesystem::path p(path);
+    tmp_ = (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
+               .string();
+    file_ = std::fopen(tmp_.c_str(), "wb");
+    if (!file_) return make_error(ErrorKind::kIo, "cannot create " + tmp_, Location{path, -1, -1, -1, {}});
+    return {};
+  }
+  Status write(std::span<const uint8_t> bytes) override {
+    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+      return make_error(ErrorKind::kIo, "write error", Location{path_, -1, -1, -1, {}});
+    return {};
+  }
+  Status commit() {
+    if (file_ == stdout) return std::fflush(stdout) == 0 ? Status{} : Status(make_error(ErrorKind::kIo, "write error on stdout"));
+    const bool ok = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+      std::remove(tmp_.c_str());
+      return make_error(ErrorKind::kIo, "cannot write", Location{path_, -1, -1, -1, {}});
+    }
+    return {};
+  }
+
+ private:
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+RunFn add_encode(CLI::App& sub) {
+  struct Options {
+    std::string in, out;
+    int quant = 1;
+    int intra_every = 250;
+    double fps = 0;
+    bool time_codes = false;
+    bool strict = false;
+  };
+  auto o = std::make_shared<Options>();
+  sub.add_option("input", o->in, "FAP stream (.fap text or .fba), - for stdin")->required();
+  sub.add_option("-o,--output", o->out, "FBA bitstream to write, - for stdout")->required();
+  sub.add_option("--quant", o->quant, "fap_quant: quantiser scale 0..31 (0 = lossless)")
+      ->check(CLI::Range(0, 31))
+      ->capture_default_str();
+  sub.add_option("--intra-every", o->intra_every, "at most this many frames between intra planes")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  sub.add_option("--fps", o->fps, "frame rate to write (default: the input's)")
+      ->check(CLI::Range(0.0001, 255.9375));
+  sub.add_flag("--time-codes", o->time_codes, "write a time code in every intra plane header");
+  sub.add_flag("--strict", o->strict, "read the input strictly");
+  return [o]() -> int {
+    codec::ReadSettings rs;
+    rs.strict = o->strict;
+    auto stream = codec::open_fap_stream(o->in, rs);
+    if (!stream) return fail("encode", stream.error().to_string());
+    codec::FbaEncoderSettings es;
+    es.fap_quant = o->quant;
+    es.intra_every = o->intra_every;
+    es.fps = o->fps > 0 ? o->fps : (*stream)->info().fps;
+    es.time_codes = o->time_codes;
+    TempFileSink sink;
+    if (Status s = sink.open(o->out); !s) return fail("encode", s.error().to_string());
+    auto enc = codec::FbaEncoder::create(es, sink);
+    if (!enc) return fail("encode", enc.error().to_string());
+    codec::FapFrame f;
+    for (;;) {
+      Result<bool> more = (*stream)->next(f);
+      if (!more) return fail("encode", more.error().to_string());
+      if (!*more) break;
+      if (Status s = (*enc)->encode(f); !s)
+        return fail("encode", o->in + ": " + s.error().to_string());
+    }
+    if (Status s = (*enc)->finish(); !s) return fail("encode", s.error().to_string());
+    if (Status s = sink.commit(); !s) return fail("encode", s.error().to_string());
+    for (const std::string& w : (*stream)->warnings()) std::cerr << "m4face encode: warning: " << w << "\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace
+}  // namespace m4face::cli
+
+M4FACE_COMMAND(encode, 40, "Encode a FAP stream into the binary MPEG-4 FBA bitstream", m4face::cli::add_encode)
