@@ -5,6 +5,7 @@
 //   BM_deform/<face>                  one frame, precomputed coefficients (the product):
 //                                     random active displacements + head/jaw/eye/lid
 //                                     motion, positions and normals
+//   BM_deform_positions_only/<face>   the same frame without recomputing normals
 //   BM_deform_reference/<face>        the same frame with the scalar reference path
 //   BM_deform_realtime_all/<face>     the same frame in real-time mode with every region
 //                                     recomputed every frame
@@ -118,7 +119,8 @@ Frames make_frames(const Case& c) {
   return fr;
 }
 
-void frame_loop(benchmark::State& state, const std::string& face_name, const DeformSettings& settings) {
+void frame_loop(benchmark::State& state, const std::string& face_name, const DeformSettings& settings,
+                bool normals = true) {
   const Case& c = get_case(face_name);
   if (!c.error.empty()) {
     state.SkipWithError(c.error.c_str());
@@ -130,7 +132,7 @@ void frame_loop(benchmark::State& state, const std::string& face_name, const Def
     return;
   }
   const Frames fr = make_frames(c);
-  std::vector<float> pos(c.face.positions.size()), nrm(c.face.positions.size());
+  std::vector<float> pos(c.face.positions.size()), nrm(normals ? c.face.positions.size() : 0);
   size_t i = 0;
   for (auto _ : state) {
     (*def)->apply(fr.disp[i % 16], fr.rigid[i % 16], pos, nrm);
@@ -173,11 +175,14 @@ void coefficients(benchmark::State& state, const std::string& face_name) {
 
 void register_all() {
   for (const std::string face : {"procedural", "default", "default_100k"}) {
-    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, DeformSettings{})
+    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, DeformSettings{}, true)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face,
+                                 DeformSettings{}, false)
         ->Unit(benchmark::kMicrosecond);
     DeformSettings ref;
     ref.scalar_reference = true;
-    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref)
+    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref, true)
         ->Unit(benchmark::kMicrosecond);
     if (face == "default_100k") {
       benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
@@ -186,14 +191,14 @@ void register_all() {
       continue;
     }
     benchmark::RegisterBenchmark(("BM_deform_realtime_all/" + face).c_str(), frame_loop, face,
-                                 realtime_every_frame(false))
+                                 realtime_every_frame(false), true)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("BM_deform_global/" + face).c_str(), frame_loop, face,
-                                 realtime_every_frame(true))
+                                 realtime_every_frame(true), true)
         ->Unit(benchmark::kMillisecond);
     DeformSettings global;
     global.global_dffd = true;
-    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global)
+    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global, true)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
         ->Unit(benchmark::kMillisecond);

@@ -126,6 +126,7 @@ class DeformerImpl final : public Deformer {
       thresholds_[i] = settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
     }
     build_fast_layout();
+    normal_builder_ = NormalBuilder(nv_, triangles_);
     return {};
   }
 
@@ -147,7 +148,13 @@ class DeformerImpl final : public Deformer {
       apply_fast(fr, positions_out);
     }
     apply_iris(fr, positions_out);
-    if (!normals_out.empty()) compute_normals(positions_out, triangles_, normals_out);
+    if (!normals_out.empty()) {
+      if (settings_.realtime || settings_.scalar_reference) {
+        compute_normals(positions_out, triangles_, normals_out);
+      } else {
+        normal_builder_.compute(positions_out, normals_out);
+      }
+    }
   }
 
  private:
@@ -420,6 +427,7 @@ class DeformerImpl final : public Deformer {
   std::vector<std::vector<double>> ref_vertex_, ref_out_;
   std::vector<uint32_t> fast_offsets_;
   std::vector<Entry> fast_entries_;
+  NormalBuilder normal_builder_;
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };
