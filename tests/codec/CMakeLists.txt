@@ -13,3 +13,7 @@ m4face_benchmark(bench_fap_text SOURCES bench_fap_text.cpp DEPS m4face_codec)
 m4face_test(test_fba
   SOURCES test_fba_bits.cpp test_fba_roundtrip.cpp test_fba_streams.cpp
   DEPS m4face_codec)
+m4face_fuzz(fuzz_fba_decode SOURCES fuzz_fba_decode.cpp DEPS m4face_codec
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_decode)
+m4face_fuzz(fuzz_fba_roundtrip SOURCES fuzz_fba_roundtrip.cpp DEPS m4face_codec
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_roundtrip)
