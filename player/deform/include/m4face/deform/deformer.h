@@ -4,6 +4,23 @@
 //
 // Create once per face (coefficients are computed at load, or read from the cache), then
 // call apply() once per frame: it writes into the caller's arrays and allocates nothing.
+//
+// The weighted DFFD implemented (METHOD.md §4, rational form): for a vertex v of region R
+// with Sibson coordinates u_k (CGAL, natural neighbours among R's control points and 8
+// fixed box corners enclosing R, pushed outwards by slightly different amounts),
+//     v' = v + sum_k w_k u_k dp_k / sum_k w_k u_k,
+// w_k = ControlPoint::weight (1 for the box corners). The normalised coefficients
+// c_k = w_k u_k / sum_j w_j u_j are computed once per region and stored as compressed
+// sparse rows (box and border points, which never move, are dropped). A vertex that is a
+// direct control point has u = 1 on it and follows it exactly. Each vertex moves only by
+// its own region's points; motion crosses regions only through passive points, which
+// take their driver region's DFFD first (regions run in a fixed order, drivers first).
+// Then the rigid motion: lower teeth and tongue with the jaw (rotation about an x axis
+// through the hinge near the ears, 10.7/10.8), eyeballs about their sphere-fit centres,
+// and the whole head about 7.1, faded smoothly to nothing from the chin down to the
+// lowest vertex (the neck base stays).
+//
+// Thread safety: one Deformer per thread (apply() uses internal scratch arrays).
 #pragma once
 
 #include <array>

@@ -1,0 +1,66 @@
+// The default head (built from the MakeHuman mesh at build time): the design covers it,
+// random large motions give finite positions, and the fast path matches the reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "m4face/face/face_loader.h"
+#include "test_helpers.h"
+
+namespace m4face::deform {
+namespace {
+
+TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
+  auto f = face::load_default_face();
+  if (!f.ok() && f.error().kind == ErrorKind::kMissing &&
+      f.error().message.find("not built") != std::string::npos) {
+    GTEST_SKIP() << f.error().to_string();
+  }
+  ASSERT_TRUE(f.ok()) << f.error().to_string();
+  auto d = design_control_points(f.value());
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  EXPECT_GE(d->find_active_feature_point(*fapu::feature_point_index("2.2")), 0);
+  EXPECT_GE(d->find_active_feature_point(*fapu::feature_point_index("4.3")), 0);
+  auto fast = test::make_deformer(f.value(), d.value());
+  auto ref = test::make_deformer(f.value(), d.value(),
+                                 test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  ASSERT_NE(fast, nullptr);
+  ASSERT_NE(ref, nullptr);
+  const fapu::Fapus& u = f->fapus;
+  const double fapu = std::max({u.mns, u.mw, u.ens, u.es, u.irisd});
+  const double tol = 1e-5 * test::head_size(f.value());
+  std::mt19937 rng(9);
+  std::vector<float> p1(f->positions.size()), n1(p1.size()), p2(p1.size()), n2(p1.size());
+  for (int trial = 0; trial < 10; ++trial) {
+    const std::vector<double> disp = test::random_displacements(d.value(), 2000 * fapu, rng);
+    RigidMotion rigid;
+    std::uniform_real_distribution<double> a(-3, 3);
+    rigid.head_pitch = a(rng);
+    rigid.head_yaw = a(rng);
+    rigid.head_roll = a(rng);
+    rigid.eye_yaw = {a(rng), a(rng)};
+    rigid.eye_pitch = {a(rng), a(rng)};
+    rigid.jaw_open = 2000 * u.mns * a(rng) / 3;
+    rigid.upper_lid_close = {2000 * u.irisd * a(rng) / 3, 2000 * u.irisd};
+    rigid.lower_lid_close = {2000 * u.irisd, -2000 * u.irisd};
+    rigid.pupil_scale = {2.5, 0.2};
+    fast->apply(disp, rigid, p1, n1);
+    ref->apply(disp, rigid, p2, n2);
+    for (size_t i = 0; i < p1.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(p1[i]) && std::isfinite(n1[i])) << i;
+      ASSERT_NEAR(p1[i], p2[i], tol) << i;
+    }
+  }
+  // A direct feature point follows its displacement exactly.
+  const int c = d->find("2.3");
+  ASSERT_GE(c, 0);
+  std::vector<double> disp(3 * d->points.size(), 0.0);
+  disp[3 * static_cast<size_t>(c) + 1] = 0.3 * 1024 * u.mns;
+  fast->apply(disp, {}, p1, {});
+  const size_t v = static_cast<size_t>(d->points[static_cast<size_t>(c)].vertex);
+  EXPECT_EQ(p1[3 * v + 1], static_cast<float>(f->positions[3 * v + 1] + disp[3 * static_cast<size_t>(c) + 1]));
+}
+
+}  // namespace
+}  // namespace m4face::deform
