@@ -225,6 +225,35 @@ BENCHMARK(BM_PipelineWithSimulatedRender)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// `--png-dir` alone: PngSequenceWriter at its default zlib level.
+void BM_PngSequence(benchmark::State& state) {
+  PngSequenceSettings ps;
+  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  const auto frames = frames_for(ps.frame);
+  testing::TempDir dir("bench_png");
+  CpuMeter cpu;
+  for (auto _ : state) {
+    Result<std::unique_ptr<PngSequenceWriter>> w = PngSequenceWriter::open(dir.file("png"), ps);
+    if (!w) {
+      state.SkipWithError(w.error().to_string().c_str());
+      return;
+    }
+    for (int i = 0; i < kFrames; ++i) {
+      if (!(*w)->write_frame(frames[static_cast<size_t>(i % kDistinct)].data()).ok()) {
+        state.SkipWithError("PNG write failed");
+        return;
+      }
+    }
+    if (!(*w)->finish().ok()) {
+      state.SkipWithError("PNG finish failed");
+      return;
+    }
+  }
+  cpu.report(state, state.iterations() * kFrames);
+  state.SetItemsProcessed(state.iterations() * kFrames);
+}
+BENCHMARK(BM_PngSequence)->Args({640, 480})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The RGBA (bottom-up) to YUV 4:2:0 conversion alone, as Mp4Writer configures it.
 void BM_ColourConversion(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));

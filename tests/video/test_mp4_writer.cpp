@@ -185,6 +185,22 @@ TEST(Mp4Writer, OddAndOversizedFramesAreRejectedUpFront) {
   EXPECT_TRUE(check_frame_size(1920, 1080).ok());
 }
 
+TEST(FrameSize, ParsesWidthByHeight) {
+  Result<FrameFormat> f = parse_frame_size("1280x720");
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f->width, 1280);
+  EXPECT_EQ(f->height, 720);
+  EXPECT_EQ(f->rows, RowOrder::kTopDown);
+  for (const char* bad : {"", "x", "640", "640x", "x480", "640x480x2", "-640x480", "640 x480",
+                          "640x48o", "99999999999999x2"}) {
+    Result<FrameFormat> r = parse_frame_size(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().kind, ErrorKind::kSyntax) << bad;
+  }
+  EXPECT_EQ(parse_frame_size("641x480").error().kind, ErrorKind::kUsage);
+  EXPECT_EQ(parse_frame_size("3840x2160").error().kind, ErrorKind::kUsage);
+}
+
 TEST(Mp4Writer, BadSettingsAreRejected) {
   TempDir dir("mp4_settings");
   Mp4Settings s = small_settings();

@@ -1,6 +1,7 @@
 #include "m4face/video/frame_sink.h"
 
 #include <algorithm>
+#include <charconv>
 #include <string>
 
 namespace m4face::video {
@@ -21,6 +22,30 @@ Status check_frame_size(int width, int height) {
                           "height");
   }
   return {};
+}
+
+Result<FrameFormat> parse_frame_size(const std::string& text) {
+  const size_t x = text.find_first_of("xX");
+  int w = 0;
+  int h = 0;
+  const char* const begin = text.data();
+  const char* const end = begin + text.size();
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size() &&
+            text[0] >= '0' && text[0] <= '9' && text[x + 1] >= '0' && text[x + 1] <= '9';
+  if (ok) {
+    auto [pw, ew] = std::from_chars(begin, begin + x, w);
+    auto [ph, eh] = std::from_chars(begin + x + 1, end, h);
+    ok = ew == std::errc() && pw == begin + x && eh == std::errc() && ph == end;
+  }
+  if (!ok) {
+    return make_error(ErrorKind::kSyntax,
+                      "frame size '" + text + "' is not WIDTHxHEIGHT (e.g. 640x480)");
+  }
+  if (Status s = check_frame_size(w, h); !s) return s.error();
+  FrameFormat f;
+  f.width = w;
+  f.height = h;
+  return f;
 }
 
 }  // namespace m4face::video

@@ -49,6 +49,7 @@ bool write_png_file(std::FILE* file, const FrameFormat& f, int compression,
   }
   png_init_io(png, file);
   png_set_compression_level(png, compression);
+  png_set_filter(png, 0, PNG_FILTER_SUB);  // adaptive filtering costs as much as zlib itself
   png_set_IHDR(png, info, static_cast<png_uint_32>(f.width), static_cast<png_uint_32>(f.height),
                8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);

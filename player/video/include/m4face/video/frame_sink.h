@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "m4face/fapu/result.h"
 
@@ -27,6 +28,10 @@ struct FrameFormat {
 // Checks that a size can be encoded: both dimensions even and at least 16, and at most
 // 1920x1080 (either orientation). Errors are kUsage and name the size.
 Status check_frame_size(int width, int height);
+
+// Parses "WxH" (e.g. the CLI's --size 1280x720) and checks it with check_frame_size.
+// kSyntax when the text is not two decimal numbers around an 'x'; safe on any text.
+Result<FrameFormat> parse_frame_size(const std::string& text);
 
 // A frame consumer. write_frame may be called from any one thread at a time (the frame
 // pipeline calls it from its encoder thread). Output is written to a temporary file next

@@ -12,8 +12,9 @@ namespace m4face::video {
 
 struct PngSequenceSettings {
   FrameFormat frame;
-  // zlib level 0..9. 1 writes several times faster than libpng's default (6) for files
-  // about 10-20% larger.
+  // zlib level 0..9. Rows are filtered with PNG's Sub filter only (good on rendered,
+  // smoothly shaded pictures); with level 1 that writes about twice as fast as libpng's
+  // adaptive filtering at its default level 6.
   int compression = 1;
   std::string prefix = "frame_";  // file name: <prefix><6-digit index>.png
 };
