@@ -38,7 +38,16 @@ struct FrameRigid {
   std::array<Vec3, 2> eye_offset{};
   std::array<double, 2> pupil{1, 1};
   std::array<Mat3, 4> lid{kIdentity, kIdentity, kIdentity, kIdentity};  // upper L, lower L, upper R, lower R
+  // The fast path's composed transforms x' = m x + t per transform class (skin, jaw,
+  // left eye, right eye), head rotation included; `head_affine` is the head alone.
+  std::array<Mat3, 4> class_m{kIdentity, kIdentity, kIdentity, kIdentity};
+  std::array<Vec3, 4> class_t{};
+  Mat3 head_m = kIdentity;
+  Vec3 head_t{};
 };
+
+// Transform classes of the fast path.
+enum : uint8_t { kClassSkin, kClassJaw, kClassEyeLeft, kClassEyeRight };
 
 void split_rows(const SparseRows& all, size_t first_rows, RegionCoefficients& out) {
   out.vertex_rows.clear();
@@ -205,6 +214,21 @@ class DeformerImpl final : public Deformer {
       fr.lid[2 * e] = rotation_x(x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]));
       fr.lid[2 * e + 1] = rotation_x(x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]));
     }
+    // x' = R (x - c) + c + o  is  R x + (c + o - R c); the head then composes on the left.
+    auto affine = [](const Mat3& r, const Vec3& centre, const Vec3& offset) {
+      return std::make_pair(r, centre + offset - mul(r, centre));
+    };
+    const auto head_a = fr.head_moves ? affine(fr.head, rigid_.pivot, {}) : std::make_pair(kIdentity, Vec3{});
+    fr.head_m = head_a.first;
+    fr.head_t = head_a.second;
+    const std::array<std::pair<Mat3, Vec3>, 4> local = {
+        std::make_pair(kIdentity, Vec3{}), affine(fr.jaw, rigid_.hinge, fr.jaw_offset),
+        affine(fr.eye[0], rigid_.eye_centre[0], fr.eye_offset[0]),
+        affine(fr.eye[1], rigid_.eye_centre[1], fr.eye_offset[1])};
+    for (size_t k = 0; k < 4; ++k) {
+      fr.class_m[k] = mul(fr.head_m, local[k].first);
+      fr.class_t[k] = mul(fr.head_m, local[k].second) + fr.head_t;
+    }
     return fr;
   }
 
@@ -351,6 +375,17 @@ class DeformerImpl final : public Deformer {
     fast_offsets_.assign(nv_ + 1, 0);
     for (size_t v = 0; v < nv_; ++v) fast_offsets_[v + 1] = fast_offsets_[v] + count[v + 1];
     fast_entries_.resize(fast_offsets_[nv_]);
+    fast_class_.resize(nv_);
+    for (size_t v = 0; v < nv_; ++v) {
+      switch (rigid_.motion[v]) {
+        case VertexMotion::kJaw:
+        case VertexMotion::kDffdJaw: fast_class_[v] = kClassJaw; break;
+        case VertexMotion::kEyeLeft: fast_class_[v] = kClassEyeLeft; break;
+        case VertexMotion::kEyeRight: fast_class_[v] = kClassEyeRight; break;
+        case VertexMotion::kStill:
+        case VertexMotion::kDffd: fast_class_[v] = kClassSkin; break;
+      }
+    }
     for (size_t i = 0; i < plans_.size(); ++i) {
       const SparseRows& rows = coef_[i].vertex_rows;
       for (size_t j = 0; j < plans_[i].vertices.size(); ++j) {
@@ -365,9 +400,9 @@ class DeformerImpl final : public Deformer {
   void apply_fast(const FrameRigid& fr, std::span<float> out) {
     for (size_t i = 0; i < plans_.size(); ++i) passives(i);
     const double* d = disp_.data();
-    const bool rigid_moves = fr.head_moves || fr.jaw != kIdentity || fr.jaw_offset != Vec3{} ||
-                             fr.eye[0] != kIdentity || fr.eye[1] != kIdentity ||
-                             fr.eye_offset[0] != Vec3{} || fr.eye_offset[1] != Vec3{};
+    bool moves = fr.head_moves;
+    for (size_t k = 1; k < 4; ++k) moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
+    const float* h = rigid_.head_weight.data();
     for (uint32_t v = 0; v < nv_; ++v) {
       double x = neutral_[3 * v], y = neutral_[3 * v + 1], z = neutral_[3 * v + 2];
       for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) {
@@ -376,11 +411,25 @@ class DeformerImpl final : public Deformer {
         y += en.w * d[en.col + 1];
         z += en.w * d[en.col + 2];
       }
-      if (rigid_moves) {
-        const Vec3 r = rigid_vertex(fr, v, {x, y, z});
-        x = r[0];
-        y = r[1];
-        z = r[2];
+      if (moves) {
+        const bool rigid_head = h[v] == 1.0f;
+        const size_t k = rigid_head ? fast_class_[v] : size_t{kClassSkin};
+        const Mat3& m = rigid_head ? fr.class_m[k] : fr.head_m;
+        const Vec3& t = rigid_head ? fr.class_t[k] : fr.head_t;
+        const double rx = m[0] * x + m[1] * y + m[2] * z + t[0];
+        const double ry = m[3] * x + m[4] * y + m[5] * z + t[1];
+        const double rz = m[6] * x + m[7] * y + m[8] * z + t[2];
+        if (rigid_head) {
+          x = rx;
+          y = ry;
+          z = rz;
+        } else {
+          // The neck fade (skin only): a blend towards the head-rotated position.
+          const double w = h[v];
+          x += w * (rx - x);
+          y += w * (ry - y);
+          z += w * (rz - z);
+        }
       }
       out[3 * v] = static_cast<float>(x);
       out[3 * v + 1] = static_cast<float>(y);
@@ -427,6 +476,7 @@ class DeformerImpl final : public Deformer {
   std::vector<std::vector<double>> ref_vertex_, ref_out_;
   std::vector<uint32_t> fast_offsets_;
   std::vector<Entry> fast_entries_;
+  std::vector<uint8_t> fast_class_;
   NormalBuilder normal_builder_;
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
