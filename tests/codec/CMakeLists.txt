@@ -17,3 +17,4 @@ m4face_fuzz(fuzz_fba_decode SOURCES fuzz_fba_decode.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_decode)
 m4face_fuzz(fuzz_fba_roundtrip SOURCES fuzz_fba_roundtrip.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_roundtrip)
+m4face_benchmark(bench_fba SOURCES bench_fba.cpp DEPS m4face_codec)
