@@ -1,17 +1,19 @@
 #include "byte_source.h"
 
+#include <sys/stat.h>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
-#include <sys/stat.h>
 
 namespace m4face::codec {
 namespace {
 constexpr size_t kChunk = 64 * 1024;
 }
 
-void ByteSource::FileCloser::operator()(std::FILE* f) const { std::fclose(f); }
+void ByteSource::FileCloser::operator()(std::FILE* f) const {
+  std::fclose(f);
+}
 
 Result<ByteSource> ByteSource::open_file(const std::string& path) {
   ByteSource s;
@@ -23,10 +25,12 @@ Result<ByteSource> ByteSource::open_file(const std::string& path) {
   } else {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
-      return make_error(ErrorKind::kIo, "is a directory, expected a FAP stream file", file_location(path));
+      return make_error(ErrorKind::kIo, "is a directory, expected a FAP stream file",
+                        file_location(path));
     s.file_.reset(std::fopen(path.c_str(), "rb"));
     if (!s.file_)
-      return make_error(ErrorKind::kIo, std::string("cannot open: ") + std::strerror(errno), file_location(path));
+      return make_error(ErrorKind::kIo, std::string("cannot open: ") + std::strerror(errno),
+                        file_location(path));
     s.stream_ = s.file_.get();
     if (std::filesystem::is_regular_file(path, ec)) {
       auto size = std::filesystem::file_size(path, ec);
@@ -59,7 +63,8 @@ Result<bool> ByteSource::fill() {
   end_ += n;
   if (n == 0) {
     if (std::ferror(stream_))
-      return make_error(ErrorKind::kIo, std::string("read error: ") + std::strerror(errno), file_location(name_));
+      return make_error(ErrorKind::kIo, std::string("read error: ") + std::strerror(errno),
+                        file_location(name_));
     eof_ = true;
     return false;
   }

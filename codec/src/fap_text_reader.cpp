@@ -42,7 +42,9 @@ struct Token {
   int64_t column = 0;  // 1-based
 };
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t';
+}
 
 // A token as it can be shown in a message: printable ASCII, at most 24 bytes.
 std::string show(std::string_view t) {
@@ -232,8 +234,8 @@ Result<bool> FapTextReader::next_line() {
       ++ntok_;
     }
     if (!comment && n > 0 && is_blank(text_[n - 1])) {
-      if (Status s = deviation(kTrailingBlank, ErrorKind::kSyntax, line_no_, static_cast<int64_t>(n),
-                               "blank at the end of the line");
+      if (Status s = deviation(kTrailingBlank, ErrorKind::kSyntax, line_no_,
+                               static_cast<int64_t>(n), "blank at the end of the line");
           !s.ok())
         return s.error();
     }
@@ -245,9 +247,10 @@ Status FapTextReader::read_header() {
   auto got = next_line();
   if (!got.ok()) return got.error();
   if (!*got)
-    return error(ErrorKind::kTruncated, 1,
-                 "empty input; expected a .fap header line \"<version> <name> <frame_rate> "
-                 "<number_of_frames>\"");
+    return make_error(ErrorKind::kTruncated,
+                      "empty input; expected a .fap header line \"<version> <name> <frame_rate> "
+                      "<number_of_frames>\"",
+                      Location{src_.name(), line_no_ + 1, 1, -1, {}});
   // A first line of 68 or 69 integers is a mask line: the file has no header.
   bool all_int = ntok_ == 68 || ntok_ == 69;
   for (size_t i = 0; all_int && i < ntok_; ++i) {
@@ -312,17 +315,19 @@ Status FapTextReader::read_header() {
 
 Status FapTextReader::check_frame_count() {
   if (info_.declared_frames < 0 || frames_ == info_.declared_frames) return {};
-  return deviation(kFrameCount, frames_ < info_.declared_frames ? ErrorKind::kTruncated : ErrorKind::kTrailingData,
-                   header_line_, frames_column_,
-                   "the header declares " + std::to_string(info_.declared_frames) +
-                       " frames, the file has " + std::to_string(frames_));
+  return deviation(
+      kFrameCount,
+      frames_ < info_.declared_frames ? ErrorKind::kTruncated : ErrorKind::kTrailingData,
+      header_line_, frames_column_,
+      "the header declares " + std::to_string(info_.declared_frames) + " frames, the file has " +
+          std::to_string(frames_));
 }
 
 Status FapTextReader::parse_mask(std::array<bool, fapu::kNumFaps>& mask) {
   if (ntok_ != 68 && ntok_ != 69)
-    return error(ErrorKind::kSyntax, ntok_ > 69 ? toks_[69].column : end_column(),
-                 "expected a mask line of 68 values (0 or 1), found " + std::to_string(ntok_) +
-                     " tokens");
+    return error(
+        ErrorKind::kSyntax, ntok_ > 69 ? toks_[69].column : end_column(),
+        "expected a mask line of 68 values (0 or 1), found " + std::to_string(ntok_) + " tokens");
   if (ntok_ == 69) {
     const Token& extra = toks_[68];
     if (extra.text != "0")
@@ -344,8 +349,9 @@ Status FapTextReader::parse_mask(std::array<bool, fapu::kNumFaps>& mask) {
       return error(ErrorKind::kSyntax, t.column,
                    "expected a mask value (0 or 1) for FAP " + std::to_string(i + 1) + ", found " +
                        show(t.text));
-    if (Status s = deviation(kMaskValue, ErrorKind::kSyntax, line_no_, t.column,
-                             "mask value " + show(t.text) + ", expected 0 or 1 (non-zero read as 1)");
+    if (Status s =
+            deviation(kMaskValue, ErrorKind::kSyntax, line_no_, t.column,
+                      "mask value " + show(t.text) + ", expected 0 or 1 (non-zero read as 1)");
         !s.ok())
       return s;
     mask[i] = v != 0;
@@ -357,7 +363,8 @@ Result<int32_t> FapTextReader::value(const Token& t) {
   int32_t v = 0;
   double f = 0;
   switch (parse_value(t.text, v, f)) {
-    case Num::kInt: return v;
+    case Num::kInt:
+      return v;
     case Num::kFloat:
       if (Status s = deviation(kFloatValue, ErrorKind::kSyntax, line_no_, t.column,
                                "value " + show(t.text) + " is not an integer (rounded to " +
@@ -368,7 +375,8 @@ Result<int32_t> FapTextReader::value(const Token& t) {
     case Num::kRange:
       return error(ErrorKind::kOutOfRange, t.column,
                    "value " + show(t.text) + " is outside the 32-bit integer range");
-    case Num::kBad: break;
+    case Num::kBad:
+      break;
   }
   return error(ErrorKind::kSyntax, t.column, "expected an integer value, found " + show(t.text));
 }
@@ -377,9 +385,9 @@ Result<int32_t> FapTextReader::sub_value(const Token& t, const char* field, int3
   auto v = value(t);
   if (!v.ok()) return v;
   if (*v < 0 || *v > max)
-    return error(ErrorKind::kOutOfRange, t.column,
-                 std::string(field) + " must be 0.." + std::to_string(max) + ", found " +
-                     show(t.text));
+    return error(
+        ErrorKind::kOutOfRange, t.column,
+        std::string(field) + " must be 0.." + std::to_string(max) + ", found " + show(t.text));
   return v;
 }
 
@@ -421,7 +429,8 @@ Result<bool> FapTextReader::next(FapFrame& frame) {
                  "expected a frame number (an integer >= 0), found " + show(toks_[0].text));
   if (number <= last_frame_number_)
     return error(ErrorKind::kInvalid, toks_[0].column,
-                 "frame number " + std::to_string(number) + " does not increase (the previous frame is " +
+                 "frame number " + std::to_string(number) +
+                     " does not increase (the previous frame is " +
                      std::to_string(last_frame_number_) + ")");
 
   // The value count decides between 4/6 sub-values and a single value for FAP 1/FAP 2.
@@ -440,10 +449,10 @@ Result<bool> FapTextReader::next(FapFrame& frame) {
           n2 = b;
         }
     if (!matched) {
-      std::string what = "frame " + std::to_string(number) + ": expected " + std::to_string(expected) +
-                         " values for the FAPs set in the mask at line " +
-                         std::to_string(mask_line) + " (4 for FAP 1, 6 for FAP 2, one per other FAP), found " +
-                         std::to_string(found);
+      std::string what =
+          "frame " + std::to_string(number) + ": expected " + std::to_string(expected) +
+          " values for the FAPs set in the mask at line " + std::to_string(mask_line) +
+          " (4 for FAP 1, 6 for FAP 2, one per other FAP), found " + std::to_string(found);
       if (found < expected)
         return error(newline_ ? ErrorKind::kSyntax : ErrorKind::kTruncated, end_column(), what);
       return error(ErrorKind::kSyntax, toks_[expected + 1].column, what);  // expected <= 76
@@ -535,7 +544,8 @@ Result<std::unique_ptr<FapStream>> open_fap_text(ByteSource source, const ReadSe
   return std::unique_ptr<FapStream>(std::move(reader));
 }
 
-Result<std::unique_ptr<FapStream>> open_fap_text(const std::string& path, const ReadSettings& settings) {
+Result<std::unique_ptr<FapStream>> open_fap_text(const std::string& path,
+                                                 const ReadSettings& settings) {
   auto src = ByteSource::open_file(path);
   if (!src.ok()) return src.error();
   return open_fap_text(std::move(*src), settings);

@@ -1,11 +1,11 @@
 // The canonical version 2.1 .fap writer (spec §5.1): single spaces, LF, 68-entry masks,
 // 4/6 sub-values for FAP 1/FAP 2.
+#include <unistd.h>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
-#include <unistd.h>
 
 #include "byte_source.h"
 #include "m4face/codec/fap_text.h"
@@ -56,9 +56,9 @@ std::string fap_text_header(const StreamInfo& info, int64_t frame_count) {
 
 Status append_fap_text_frame(const FapFrame& frame, std::string& out) {
   auto bad = [&](const std::string& what, int32_t v, int32_t max) -> Status {
-    return make_error(ErrorKind::kInvalid,
-                      "frame " + std::to_string(frame.frame_number) + ": " + what + " = " +
-                          std::to_string(v) + ", expected 0.." + std::to_string(max));
+    return make_error(ErrorKind::kInvalid, "frame " + std::to_string(frame.frame_number) + ": " +
+                                               what + " = " + std::to_string(v) + ", expected 0.." +
+                                               std::to_string(max));
   };
   if (frame.frame_number < 0)
     return make_error(ErrorKind::kInvalid,
@@ -73,9 +73,11 @@ Status append_fap_text_frame(const FapFrame& frame, std::string& out) {
   if (e) {
     const Expression& x = frame.expression;
     if (x.select1 < 0 || x.select1 > 6) return bad("expression_select1", x.select1, 6);
-    if (x.intensity1 < 0 || x.intensity1 > 63) return bad("expression_intensity1", x.intensity1, 63);
+    if (x.intensity1 < 0 || x.intensity1 > 63)
+      return bad("expression_intensity1", x.intensity1, 63);
     if (x.select2 < 0 || x.select2 > 6) return bad("expression_select2", x.select2, 6);
-    if (x.intensity2 < 0 || x.intensity2 > 63) return bad("expression_intensity2", x.intensity2, 63);
+    if (x.intensity2 < 0 || x.intensity2 > 63)
+      return bad("expression_intensity2", x.intensity2, 63);
   }
   for (int i = 0; i < fapu::kNumFaps; ++i) {
     out += frame.mask[static_cast<size_t>(i)] == FapMask::kPresent ? '1' : '0';
@@ -101,7 +103,8 @@ Status append_fap_text_frame(const FapFrame& frame, std::string& out) {
   return {};
 }
 
-Result<std::unique_ptr<FapTextWriter>> FapTextWriter::open(const std::string& path, StreamInfo info) {
+Result<std::unique_ptr<FapTextWriter>> FapTextWriter::open(const std::string& path,
+                                                           StreamInfo info) {
   std::unique_ptr<FapTextWriter> w(new FapTextWriter());
   w->path_ = path;
   w->info_ = std::move(info);
@@ -115,7 +118,9 @@ Result<std::unique_ptr<FapTextWriter>> FapTextWriter::open(const std::string& pa
   return w;
 }
 
-FapTextWriter::~FapTextWriter() { discard(); }
+FapTextWriter::~FapTextWriter() {
+  discard();
+}
 
 void FapTextWriter::discard() {
   if (body_) std::fclose(body_);
@@ -188,7 +193,8 @@ Status FapTextWriter::commit() {
     std::error_code ec;
     std::filesystem::rename(final_path, path_, ec);
     if (ec) {
-      result = make_error(ErrorKind::kIo, "cannot rename " + final_path + ": " + ec.message(), file_location(path_));
+      result = make_error(ErrorKind::kIo, "cannot rename " + final_path + ": " + ec.message(),
+                          file_location(path_));
       std::remove(final_path.c_str());
     }
   }

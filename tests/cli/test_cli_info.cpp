@@ -41,8 +41,8 @@ class CliInfo : public ::testing::Test {
   // stdin_file is redirected to stdin, or piped through cat with `pipe`.
   Ran run(const std::string& args, const std::string& stdin_file = "", bool pipe = false) {
     const auto out = dir_ / "stdout", err = dir_ / "stderr";
-    std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' " + args + " >'" + out.string() + "' 2>'" +
-                      err.string() + "'";
+    std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' " + args + " >'" + out.string() +
+                      "' 2>'" + err.string() + "'";
     if (!stdin_file.empty() && pipe) cmd = "cat '" + stdin_file + "' | " + cmd;
     if (!stdin_file.empty() && !pipe) cmd += " <'" + stdin_file + "'";
     Ran r;
@@ -76,14 +76,14 @@ TEST_F(CliInfo, TextReport) {
   Ran r = run("info '" + file("talk.fap", talk()) + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
-  for (const char* want : {"format:     fap (version 2.1)\n", "name:       talk\n", "fps:        10\n",
-                           "frames:     4 (header declares 4), numbered 1..4, contiguous\n",
-                           "duration:   0.500 s\n", "FAPs used:  1,3,19-20 (4)\n",
-                           "masks:      3 distinct\n", "  3,19-20: 2 frames\n", "  3: 1 frame\n",
-                           "  1,3: 1 frame\n", "visemes:    1 PP 2 FF\n",
-                           "FAP  3 open_jaw               min     -50  max     300\n",
-                           "FAP 19 close_t_l_eyelid       min     -20  max       0\n",
-                           "warnings:   1\n", "talk.fap:7:6: tab separator"})
+  for (const char* want :
+       {"format:     fap (version 2.1)\n", "name:       talk\n", "fps:        10\n",
+        "frames:     4 (header declares 4), numbered 1..4, contiguous\n", "duration:   0.500 s\n",
+        "FAPs used:  1,3,19-20 (4)\n", "masks:      3 distinct\n", "  3,19-20: 2 frames\n",
+        "  3: 1 frame\n", "  1,3: 1 frame\n", "visemes:    1 PP 2 FF\n",
+        "FAP  3 open_jaw               min     -50  max     300\n",
+        "FAP 19 close_t_l_eyelid       min     -20  max       0\n", "warnings:   1\n",
+        "talk.fap:7:6: tab separator"})
     EXPECT_NE(r.out.find(want), std::string::npos) << "missing: " << want << "\n" << r.out;
 }
 
@@ -104,7 +104,8 @@ TEST_F(CliInfo, JsonReport) {
   ASSERT_EQ(j["warnings"].size(), 1u);
   EXPECT_NE(j["warnings"][0].get<std::string>().find("tab separator"), std::string::npos);
   ASSERT_EQ(j["ranges"].size(), 3u);
-  EXPECT_EQ(j["ranges"][0], (nlohmann::json{{"fap", 3}, {"name", "open_jaw"}, {"min", -50}, {"max", 300}}));
+  EXPECT_EQ(j["ranges"][0],
+            (nlohmann::json{{"fap", 3}, {"name", "open_jaw"}, {"min", -50}, {"max", 300}}));
   ASSERT_EQ(j["masks"].size(), 3u);
   EXPECT_EQ(j["masks"][0], (nlohmann::json{{"faps", {3, 19, 20}}, {"frames", 2}}));
   EXPECT_EQ(j["visemes_used"], (std::vector<int>{1, 2}));
@@ -119,7 +120,8 @@ TEST_F(CliInfo, StdinGivesTheSameReport) {
   auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
   EXPECT_EQ(jb["byte_size"], static_cast<int64_t>(talk().size()));  // stdin redirected from a file
   // Warnings name the input: the path, or "-".
-  EXPECT_NE(jb["warnings"][0].get<std::string>().find("-:7:6: tab"), std::string::npos) << jb["warnings"];
+  EXPECT_NE(jb["warnings"][0].get<std::string>().find("-:7:6: tab"), std::string::npos)
+      << jb["warnings"];
   ja.erase("warnings");
   jb.erase("warnings");
   EXPECT_EQ(ja, jb);
@@ -145,7 +147,8 @@ TEST_F(CliInfo, BadInputExitsOneWithTheErrorOnStderr) {
   Ran r = run("info --json '" + file("bad.fap", bad) + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_NE(r.err.find("bad.fap:5:3: expected an integer value, found '-5x'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.fap:5:3: expected an integer value, found '-5x'"), std::string::npos)
+      << r.err;
 
   Ran missing = run("info '" + (dir_ / "nope.fap").string() + "'");
   EXPECT_EQ(missing.code, 1);
@@ -153,7 +156,8 @@ TEST_F(CliInfo, BadInputExitsOneWithTheErrorOnStderr) {
 
   Ran version = run("info '" + file("v3.fap", "3.0 x 25 0\n") + "'");
   EXPECT_EQ(version.code, 1);
-  EXPECT_NE(version.err.find("v3.fap:1:1: unknown .fap version '3.0'"), std::string::npos) << version.err;
+  EXPECT_NE(version.err.find("v3.fap:1:1: unknown .fap version '3.0'"), std::string::npos)
+      << version.err;
 }
 
 TEST_F(CliInfo, UsageErrorsExitTwo) {

@@ -16,7 +16,7 @@ struct Expected {
   double fps;
   const char* version;
   int64_t first_frame;
-  size_t warnings;     // distinct tolerated deviations in lenient mode
+  size_t warnings;      // distinct tolerated deviations in lenient mode
   int64_t strict_line;  // the line strict mode rejects
 };
 
@@ -24,14 +24,22 @@ struct Expected {
 // has CRLF (from line 1) and tabs.
 const std::map<std::string, Expected>& expected() {
   static const std::map<std::string, Expected> e = {
-      {"vreng/anger.fap", {23, 10, "2.1", 0, 1, 2}},   {"vreng/eyes.fap", {52, 2, "2.0", 1, 1, 3}},
-      {"vreng/fear.fap", {14, 10, "2.1", 0, 1, 2}},    {"vreng/jag.fap", {169, 5, "2.0", 0, 3, 1}},
-      {"vreng/joy.fap", {20, 10, "2.1", 0, 1, 2}},     {"vreng/sad.fap", {14, 10, "2.1", 0, 1, 2}},
-      {"vreng/surp.fap", {15, 10, "2.1", 0, 1, 2}},    {"xface/anger.fap", {108, 25, "2.1", 0, 1, 2}},
-      {"xface/beg.fap", {107, 25, "2.1", 0, 1, 2}},    {"xface/disgust.fap", {107, 25, "2.1", 0, 1, 2}},
-      {"xface/fear.fap", {107, 25, "2.1", 0, 1, 2}},   {"xface/happy-for.fap", {107, 25, "2.1", 0, 1, 2}},
-      {"xface/hate.fap", {107, 25, "2.1", 0, 1, 2}},   {"xface/joy.fap", {108, 25, "2.1", 0, 1, 2}},
-      {"xface/pride.fap", {107, 25, "2.1", 0, 1, 2}},  {"xface/test.fap", {43, 25, "2.1", 0, 1, 2}},
+      {"vreng/anger.fap", {23, 10, "2.1", 0, 1, 2}},
+      {"vreng/eyes.fap", {52, 2, "2.0", 1, 1, 3}},
+      {"vreng/fear.fap", {14, 10, "2.1", 0, 1, 2}},
+      {"vreng/jag.fap", {169, 5, "2.0", 0, 3, 1}},
+      {"vreng/joy.fap", {20, 10, "2.1", 0, 1, 2}},
+      {"vreng/sad.fap", {14, 10, "2.1", 0, 1, 2}},
+      {"vreng/surp.fap", {15, 10, "2.1", 0, 1, 2}},
+      {"xface/anger.fap", {108, 25, "2.1", 0, 1, 2}},
+      {"xface/beg.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/disgust.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/fear.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/happy-for.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/hate.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/joy.fap", {108, 25, "2.1", 0, 1, 2}},
+      {"xface/pride.fap", {107, 25, "2.1", 0, 1, 2}},
+      {"xface/test.fap", {43, 25, "2.1", 0, 1, 2}},
   };
   return e;
 }
@@ -73,7 +81,8 @@ TEST(FapSamples, EverySharedSampleReads) {
     ASSERT_EQ(static_cast<int64_t>(frames.size()), x.frames);
     EXPECT_EQ(frames.front().frame_number, x.first_frame);
     EXPECT_EQ(frames.back().frame_number, x.first_frame + x.frames - 1);
-    EXPECT_DOUBLE_EQ(frames.back().time_s, static_cast<double>(x.first_frame + x.frames - 1) / x.fps);
+    EXPECT_DOUBLE_EQ(frames.back().time_s,
+                     static_cast<double>(x.first_frame + x.frames - 1) / x.fps);
     EXPECT_EQ((*s)->warnings().size(), x.warnings);
 
     // Strict mode rejects them, on the first line with a deviation.

@@ -119,11 +119,13 @@ std::vector<DeviationCase> deviation_cases() {
   v.push_back({"tabs", replace_all(c, "1 130 -1024", "1\t130\t-1024"), 5, 2, "tab"});
   v.push_back({"trailing blanks", replace_all(c, "\n", " \n"), 1, 14, "blank at the end"});
   v.push_back({"no final newline", c.substr(0, c.size() - 1), 7, 2, "no newline"});
-  v.push_back({"name with spaces", replace_all(c, "2.1 talk 25", "2.1 AU Interpolation_1111.fap 25"),
-               1, 5, "name contains spaces"});
+  v.push_back({"name with spaces",
+               replace_all(c, "2.1 talk 25", "2.1 AU Interpolation_1111.fap 25"), 1, 5,
+               "name contains spaces"});
   v.push_back({"trailing comment", replace_all(c, "1 130 -1024 -1024", "1 130 -1024 -1024 # blink"),
                5, 19, "comment after"});
-  v.push_back({"float value", replace_all(c, "1 130 -1024", "1 129.6 -1024"), 5, 3, "not an integer"});
+  v.push_back(
+      {"float value", replace_all(c, "1 130 -1024", "1 129.6 -1024"), 5, 3, "not an integer"});
   return v;
 }
 
@@ -150,7 +152,8 @@ TEST(FapTextReader, StrictRejectsEachDeviationAtItsPlace) {
 }
 
 TEST(FapTextReader, NameWithSpacesKeepsItsSpaces) {
-  auto r = read_all(replace_all(canonical_file(), "2.1 talk 25", "2.1 AU  Interpolation_1111.fap 25"));
+  auto r =
+      read_all(replace_all(canonical_file(), "2.1 talk 25", "2.1 AU  Interpolation_1111.fap 25"));
   ASSERT_FALSE(r.error);
   EXPECT_EQ(r.info.name, "AU  Interpolation_1111.fap");
   EXPECT_EQ(r.info.fps, 25.0);
@@ -171,7 +174,8 @@ TEST(FapTextReader, WarningsAreReportedOncePerKind) {
 
 TEST(FapTextReader, Mask69Entries) {
   std::string c = canonical_file();
-  std::string text = replace_all(c, mask_line({3, 19, 20}), mask_line({3, 19, 20}).substr(0, 135) + " 0\n");
+  std::string text =
+      replace_all(c, mask_line({3, 19, 20}), mask_line({3, 19, 20}).substr(0, 135) + " 0\n");
   auto r = read_all(text);
   ASSERT_FALSE(r.error) << r.error->to_string();
   expect_canonical_frames(r.frames);
@@ -184,7 +188,8 @@ TEST(FapTextReader, Mask69Entries) {
   EXPECT_EQ(s.error->where.column, 137);
 
   // A 69th entry of 1 would announce a FAP 69: an error in both modes.
-  std::string one = replace_all(c, mask_line({3, 19, 20}), mask_line({3, 19, 20}).substr(0, 135) + " 1\n");
+  std::string one =
+      replace_all(c, mask_line({3, 19, 20}), mask_line({3, 19, 20}).substr(0, 135) + " 1\n");
   auto e = read_all(one);
   ASSERT_TRUE(e.error);
   EXPECT_EQ(e.error->kind, ErrorKind::kSyntax);
@@ -219,8 +224,10 @@ TEST(FapTextReader, SubFieldRangesAreChecked) {
     const char* data;
     const char* field;
     int64_t column;
-  } cases[] = {{"0 15 0 0 0", "viseme_select1", 3},  {"0 0 15 0 0", "viseme_select2", 5},
-               {"0 0 0 64 0", "viseme_blend", 7},    {"0 0 0 0 2", "viseme_def", 9},
+  } cases[] = {{"0 15 0 0 0", "viseme_select1", 3},
+               {"0 0 15 0 0", "viseme_select2", 5},
+               {"0 0 0 64 0", "viseme_blend", 7},
+               {"0 0 0 0 2", "viseme_def", 9},
                {"0 -1 0 0 0", "viseme_select1", 3}};
   for (const Case& c : cases) {
     auto r = read_all("2.1 g 25 1\n" + mask_line({1}) + c.data + "\n");
@@ -383,10 +390,11 @@ TEST(FapTextReader, HeaderErrors) {
     const char* header;
     ErrorKind kind;
     int64_t column;
-  } cases[] = {{"2.1 t 25", ErrorKind::kBadHeader, 9},      {"2.1 t 0 3", ErrorKind::kBadHeader, 7},
-               {"2.1 t -25 3", ErrorKind::kBadHeader, 7},   {"2.1 t abc 3", ErrorKind::kBadHeader, 7},
-               {"2.1 t 25 -1", ErrorKind::kBadHeader, 10},  {"2.1 t 25 3.5", ErrorKind::kBadHeader, 10},
-               {"v2.1 t 25 3", ErrorKind::kBadHeader, 1},   {"2.1 t 5000 3", ErrorKind::kBadHeader, 7}};
+  } cases[] = {
+      {"2.1 t 25", ErrorKind::kBadHeader, 9},     {"2.1 t 0 3", ErrorKind::kBadHeader, 7},
+      {"2.1 t -25 3", ErrorKind::kBadHeader, 7},  {"2.1 t abc 3", ErrorKind::kBadHeader, 7},
+      {"2.1 t 25 -1", ErrorKind::kBadHeader, 10}, {"2.1 t 25 3.5", ErrorKind::kBadHeader, 10},
+      {"v2.1 t 25 3", ErrorKind::kBadHeader, 1},  {"2.1 t 5000 3", ErrorKind::kBadHeader, 7}};
   for (const Case& c : cases) {
     auto r = read_all(std::string(c.header) + "\n" + mask_line({}) + "0\n");
     ASSERT_TRUE(r.error) << c.header;
@@ -419,12 +427,14 @@ TEST(FapTextReader, Limits) {
 TEST(FapTextReader, ErrorStringNamesFileLineAndColumn) {
   auto r = read_all("2.1 t 25 1\n" + mask_line({3}) + "0 abc\n");
   ASSERT_TRUE(r.error);
-  EXPECT_TRUE(std::regex_search(r.error->to_string(), std::regex("^t\\.fap:3:3: expected an integer value, found 'abc'$")))
+  EXPECT_TRUE(std::regex_search(
+      r.error->to_string(), std::regex("^t\\.fap:3:3: expected an integer value, found 'abc'$")))
       << r.error->to_string();
 }
 
 TEST(FapTextReader, ReadsFromAFile) {
-  auto path = std::filesystem::temp_directory_path() / ("m4face_reader_" + std::to_string(getpid()) + ".fap");
+  auto path = std::filesystem::temp_directory_path() /
+              ("m4face_reader_" + std::to_string(getpid()) + ".fap");
   { std::ofstream(path, std::ios::binary) << canonical_file(); }
   auto s = open_fap_text(path.string());
   ASSERT_TRUE(s.ok()) << s.error().to_string();
@@ -454,8 +464,10 @@ long max_rss_kib() {
 
 // Streaming: a 40 MB file is read with a peak memory growth far below its size.
 TEST(FapTextReader, MemoryStaysConstantOnALargeFile) {
-  auto path = std::filesystem::temp_directory_path() / ("m4face_large_" + std::to_string(getpid()) + ".fap");
-  std::string mask = mask_line({3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 19, 20, 31, 32, 33, 34, 48, 49, 50});
+  auto path = std::filesystem::temp_directory_path() /
+              ("m4face_large_" + std::to_string(getpid()) + ".fap");
+  std::string mask =
+      mask_line({3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 19, 20, 31, 32, 33, 34, 48, 49, 50});
   const int frames = 100000;
   {
     std::FILE* out = std::fopen(path.c_str(), "wb");

@@ -48,9 +48,10 @@ TEST(FapTextWriter, WritesTheCanonicalBytes) {
 TEST(FapTextWriter, RoundTripsWhatTheLenientReaderRead) {
   // Every tolerance at once; what the reader returns is written back canonically and
   // reads back identically, in strict mode, with no warnings.
-  std::string text = "# from a producer\r\n2.0 AU Interpolation 10 4\r\n" + mask_line({1, 2, 3, 68}) +
-                     "1\t5 3 77 -4\r\n" + mask_line({19, 20}).substr(0, 135) + " 0\r\n" +
-                     "4 -100.4 -100 # blink\r\n" + mask_line({}) + "9 \r\n" + mask_line({1, 2, 50}) +
+  std::string text = "# from a producer\r\n2.0 AU Interpolation 10 4\r\n" +
+                     mask_line({1, 2, 3, 68}) + "1\t5 3 77 -4\r\n" +
+                     mask_line({19, 20}).substr(0, 135) + " 0\r\n" + "4 -100.4 -100 # blink\r\n" +
+                     mask_line({}) + "9 \r\n" + mask_line({1, 2, 50}) +
                      "12 14 0 63 1 6 63 5 0 1 1 -2147483648";
   auto r = read_all(text);
   ASSERT_FALSE(r.error) << r.error->to_string();
@@ -86,9 +87,12 @@ TEST(FapTextWriter, RoundTripsRandomFrames) {
     }
     if (rng() % 2) {
       f.mask[1] = FapMask::kPresent;
-      f.expression = {static_cast<int32_t>(rng() % 7), static_cast<int32_t>(rng() % 64),
-                      static_cast<int32_t>(rng() % 7), static_cast<int32_t>(rng() % 64),
-                      rng() % 2 == 1, rng() % 2 == 1};
+      f.expression = {static_cast<int32_t>(rng() % 7),
+                      static_cast<int32_t>(rng() % 64),
+                      static_cast<int32_t>(rng() % 7),
+                      static_cast<int32_t>(rng() % 64),
+                      rng() % 2 == 1,
+                      rng() % 2 == 1};
     }
     frames.push_back(f);
   }

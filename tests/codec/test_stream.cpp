@@ -47,7 +47,8 @@ TEST(OpenFapStream, FbaStartCodeIsNotText) {
 }
 
 TEST(OpenFapStream, ShortAndEmptyInputsAreText) {
-  for (std::string bytes : {std::string(), std::string("\x00\x00", 2), std::string("\x00\x00\x01", 3)}) {
+  for (std::string bytes :
+       {std::string(), std::string("\x00\x00", 2), std::string("\x00\x00\x01", 3)}) {
     auto p = temp_file("short.fap", bytes);
     auto s = open_fap_stream(p.string());
     std::filesystem::remove(p);

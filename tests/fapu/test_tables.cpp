@@ -25,9 +25,9 @@ TEST(FapTable, NumbersAreOneBasedAndInOrder) {
 // Spec §1.2, "QP array in code order (FAP 1...68)", [V-enc] fba_cooondef_QP.
 TEST(FapTable, QuantiserStepsAreTheReferenceArray) {
   const std::vector<int> expected = {
-      1, 1, 4,   2,   2,   2,   2,   2, 2, 2, 2, 2, 2, 1, 1, 1, 1,   1,   1,   1,   1,   1, 128,
-      128, 128, 128, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 2, 2, 2, 2, 1, 1, 1, 1, 512, 170, 170,
-      170, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1};
+      1,   1,   4,   2,   2, 2, 2, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 128,
+      128, 128, 128, 1,   1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 2, 2, 2, 2, 1, 1, 1, 1,
+      512, 170, 170, 170, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1};
   ASSERT_EQ(expected.size(), 68u);
   for (int f = 1; f <= kNumFaps; ++f)
     EXPECT_EQ(fap(f).qp, expected[static_cast<size_t>(f - 1)]) << "FAP " << f;
@@ -109,10 +109,14 @@ TEST(FapTable, FeaturePointsExistInTheFapsGroup) {
 std::string swap_left_right(const std::string& name) {
   std::string out, word;
   auto flush = [&] {
-    if (word == "l") word = "r";
-    else if (word == "r") word = "l";
-    else if (word == "lm") word = "rm";
-    else if (word == "rm") word = "lm";
+    if (word == "l")
+      word = "r";
+    else if (word == "r")
+      word = "l";
+    else if (word == "lm")
+      word = "rm";
+    else if (word == "rm")
+      word = "lm";
     out += word;
     word.clear();
   };

@@ -65,8 +65,10 @@ struct Stats {
         ++count;
         return;
       }
-    if (masks.size() < kMaxMasks) masks.emplace_back(m, 1);
-    else more_masks = true;
+    if (masks.size() < kMaxMasks)
+      masks.emplace_back(m, 1);
+    else
+      more_masks = true;
   }
 };
 
@@ -135,13 +137,15 @@ RunFn add_info(CLI::App& sub) {
       j["name"] = info.name;
       j["fps"] = info.fps;
       j["frames"] = st.frames;
-      j["declared_frames"] = info.declared_frames >= 0 ? nlohmann::json(info.declared_frames) : nlohmann::json();
+      j["declared_frames"] =
+          info.declared_frames >= 0 ? nlohmann::json(info.declared_frames) : nlohmann::json();
       j["first_frame_number"] = st.frames ? nlohmann::json(st.first_number) : nlohmann::json();
       j["last_frame_number"] = st.frames ? nlohmann::json(st.last_number) : nlohmann::json();
       j["sparse_frame_numbers"] = st.sparse;
       j["duration_s"] = duration;
       j["byte_size"] = info.byte_size >= 0 ? nlohmann::json(info.byte_size) : nlohmann::json();
-      if (info.format == "fba") j["bitrate_kbps"] = has_bitrate ? nlohmann::json(kbps) : nlohmann::json();
+      if (info.format == "fba")
+        j["bitrate_kbps"] = has_bitrate ? nlohmann::json(kbps) : nlohmann::json();
       j["faps_used"] = used;
       nlohmann::json rj = nlohmann::json::array();
       for (int f : used) {
@@ -160,7 +164,8 @@ RunFn add_info(CLI::App& sub) {
       j["visemes_used"] = vis;
       j["expressions_used"] = expr;
       nlohmann::json mj = nlohmann::json::array();
-      for (const auto& [bits, count] : st.masks) mj.push_back({{"faps", numbers(bits)}, {"frames", count}});
+      for (const auto& [bits, count] : st.masks)
+        mj.push_back({{"faps", numbers(bits)}, {"frames", count}});
       j["masks"] = mj;
       j["masks_truncated"] = st.more_masks;
       j["warnings"] = stream.warnings();
@@ -199,8 +204,10 @@ RunFn add_info(CLI::App& sub) {
     }
     std::cout << "masks:      " << st.masks.size() << (st.more_masks ? "+" : "") << " distinct\n";
     for (const auto& [bits, count] : st.masks)
-      std::cout << "  " << ranges(numbers(bits)) << ": " << count << " frame" << (count == 1 ? "" : "s") << "\n";
-    if (st.more_masks) std::cout << "  (only the first " << kMaxMasks << " distinct masks are listed)\n";
+      std::cout << "  " << ranges(numbers(bits)) << ": " << count << " frame"
+                << (count == 1 ? "" : "s") << "\n";
+    if (st.more_masks)
+      std::cout << "  (only the first " << kMaxMasks << " distinct masks are listed)\n";
     std::cout << "ranges:\n";
     for (int f : used) {
       if (f <= 2) continue;
@@ -210,7 +217,10 @@ RunFn add_info(CLI::App& sub) {
                     st.max[static_cast<size_t>(f - 1)]);
       std::cout << line;
     }
-    std::cout << "warnings:   " << (stream.warnings().empty() ? std::string("none") : std::to_string(stream.warnings().size())) << "\n";
+    std::cout << "warnings:   "
+              << (stream.warnings().empty() ? std::string("none")
+                                            : std::to_string(stream.warnings().size()))
+              << "\n";
     for (const std::string& w : stream.warnings()) std::cout << "  " << w << "\n";
     return kExitOk;
   };
@@ -218,7 +228,9 @@ RunFn add_info(CLI::App& sub) {
 
 }  // namespace
 
-M4FACE_COMMAND(info, 10, "Print a FAP stream's header, frames, duration, FAPs used and their ranges, masks and warnings",
-               add_info)
+M4FACE_COMMAND(
+    info, 10,
+    "Print a FAP stream's header, frames, duration, FAPs used and their ranges, masks and warnings",
+    add_info)
 
 }  // namespace m4face::cli
