@@ -1,0 +1,59 @@
+// Reading triangle meshes and textures into flat arrays: OBJ, PLY, OFF, STL through
+// OpenMesh; glTF/GLB, DAE/ZAE, FBX (and the rest Assimp knows) through Assimp; PNG
+// textures through libpng. Used at load time only; nothing here runs per frame.
+//
+// Every function here is safe on untrusted files in the sense of the project: a bad file
+// is an Error naming the file (never an exception or abort from this code); the parsing
+// itself is OpenMesh's, Assimp's and libpng's.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "m4face/face/face_model.h"
+#include "m4face/fapu/result.h"
+
+namespace m4face::face {
+
+// Receives warnings about tolerated problems (dropped degenerate triangles, an unsupported
+// embedded texture, ...). May be empty.
+using WarnFn = std::function<void(const std::string&)>;
+
+// One mesh as flat arrays, in the file's own coordinates and units.
+struct MeshData {
+  std::string name;                 // the mesh's name in the file (Assimp), else empty
+  std::vector<float> positions;     // #V by 3
+  std::vector<float> colors;        // #V by 4 RGBA in [0, 1], or empty
+  std::vector<float> uvs;           // #V by 2, or empty
+  std::vector<uint32_t> triangles;  // #T by 3, indices < #V
+  Texture texture;                  // the material's diffuse texture, width 0 when none
+  size_t vertex_count() const { return positions.size() / 3; }
+};
+
+struct MeshReadOptions {
+  size_t max_vertices = 4'000'000;  // per file; more is kLimitExceeded
+  WarnFn warn;
+};
+
+// Reads every triangle mesh of the file (one for OpenMesh formats; Assimp files may hold
+// several, each with its node transform applied), choosing the reader by extension
+// (case-insensitive). Polygons are triangulated. Errors: kIo (missing or unreadable),
+// kUnsupported (unknown extension), kSyntax (the reader rejected the file), kInvalid (no
+// triangles, non-finite coordinates, non-manifold faces that OpenMesh had to split off),
+// kLimitExceeded.
+Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options = {});
+
+// Decodes a PNG image (any bit depth and colour type) to RGBA8. `name` is used in errors.
+Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name);
+Result<Texture> read_png_file(const std::string& path);
+
+// Checks that every edge of the triangles is used by at most two triangles (kInvalid
+// naming `what` and the edge's vertices otherwise); warns once when an edge is used twice
+// in the same direction (inconsistent winding). Indices must be < vertex_count.
+Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
+                      const WarnFn& warn);
+
+}  // namespace m4face::face

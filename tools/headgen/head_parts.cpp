@@ -1,0 +1,334 @@
+// Procedural parts of the default head, fitted to its feature points. Units: metres.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+#include "head_source.h"
+
+namespace m4face::headgen {
+
+double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+Vec3 normalize(Vec3 a) {
+  const double l = length(a);
+  return l > 0 ? a * (1 / l) : Vec3{0, 0, 1};
+}
+
+uint32_t Mesh::add(Vec3 p, std::array<float, 4> c) {
+  positions.push_back(p);
+  colors.push_back(c);
+  return static_cast<uint32_t>(positions.size() - 1);
+}
+
+void Mesh::triangle(uint32_t a, uint32_t b, uint32_t c, Vec3 outward) {
+  if (a == b || b == c || a == c) return;
+  const Vec3 n = cross(positions[b] - positions[a], positions[c] - positions[a]);
+  if (dot(n, outward) < 0) std::swap(b, c);
+  triangles.push_back({a, b, c});
+}
+
+void Mesh::quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, Vec3 outward) {
+  triangle(a, b, c, outward);
+  triangle(a, c, d, outward);
+}
+
+std::vector<Vec3> Mesh::vertex_normals() const {
+  std::vector<Vec3> n(positions.size());
+  for (const auto& t : triangles) {
+    const Vec3 fn = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
+    for (uint32_t v : t) n[v] = n[v] + fn;
+  }
+  for (Vec3& v : n) v = normalize(v);
+  return n;
+}
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using Rgba = std::array<float, 4>;
+constexpr Rgba kTeeth{0.93f, 0.91f, 0.84f, 1}, kGum{0.78f, 0.42f, 0.44f, 1}, kTongue{0.74f, 0.38f, 0.40f, 1},
+    kBrow{0.20f, 0.14f, 0.10f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
+
+// Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
+double jitter(uint32_t i) {
+  uint32_t h = i * 2654435761u;
+  h ^= h >> 15;
+  h *= 2246822519u;
+  h ^= h >> 13;
+  return (h & 0xffff) / 32767.5 - 1.0;
+}
+Rgba shade(Rgba c, double f) {
+  return {static_cast<float>(std::clamp(c[0] * f, 0.0, 1.0)), static_cast<float>(std::clamp(c[1] * f, 0.0, 1.0)),
+          static_cast<float>(std::clamp(c[2] * f, 0.0, 1.0)), c[3]};
+}
+Rgba mix(Rgba a, Rgba b, double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return {static_cast<float>(a[0] + (b[0] - a[0]) * t), static_cast<float>(a[1] + (b[1] - a[1]) * t),
+          static_cast<float>(a[2] + (b[2] - a[2]) * t), 1};
+}
+
+// The first intersection of the ray o + t d (t > 0) with the mesh, if any.
+bool raycast(const Mesh& m, Vec3 o, Vec3 d, Vec3& hit, Vec3& normal) {
+  double best = std::numeric_limits<double>::max();
+  for (const auto& t : m.triangles) {
+    const Vec3 a = m.positions[t[0]], e1 = m.positions[t[1]] - a, e2 = m.positions[t[2]] - a;
+    const Vec3 p = cross(d, e2);
+    const double det = dot(e1, p);
+    if (std::abs(det) < 1e-14) continue;
+    const Vec3 s = o - a;
+    const double u = dot(s, p) / det;
+    if (u < 0 || u > 1) continue;
+    const Vec3 q = cross(s, e1);
+    const double v = dot(d, q) / det;
+    if (v < 0 || u + v > 1) continue;
+    const double dist = dot(e2, q) / det;
+    if (dist > 0 && dist < best) {
+      best = dist;
+      normal = normalize(cross(e1, e2));
+    }
+  }
+  if (best == std::numeric_limits<double>::max()) return false;
+  hit = o + d * best;
+  if (dot(normal, d) > 0) normal = normal * -1;
+  return true;
+}
+
+// Quadratic Bezier through p0, p1 (at t = 0.5) and p2.
+Vec3 through3(Vec3 p0, Vec3 p1, Vec3 p2, double t) {
+  const Vec3 c = p1 * 2 - (p0 + p2) * 0.5;
+  return p0 * ((1 - t) * (1 - t)) + c * (2 * t * (1 - t)) + p2 * (t * t);
+}
+
+}  // namespace
+
+Teeth make_teeth(const Anchors& a, bool upper) {
+  Teeth out;
+  Mesh& m = out.mesh;
+  const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
+  const double half_w = 0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008;
+  const double depth = 0.030;  // arch depth from the incisors back to the last molar
+  const double z_front = a.lip_upper_inner.z - (upper ? 0.0045 : 0.0060);
+  const double k = depth / (half_w * half_w);
+  const double y_top = upper ? y_slit + 0.0100 : y_slit - 0.0004;
+  const double y_bot = upper ? y_slit + 0.0002 : y_slit - 0.0095;
+  constexpr int kHalf = 8;
+  struct Sample {
+    uint32_t ft, fb, bt, bb;
+    Vec3 n, t;
+  };
+  std::vector<Sample> s;
+  for (int i = -kHalf; i <= kHalf; ++i) {
+    const double x = half_w * i / kHalf;
+    const double z = z_front - k * x * x;
+    const Vec3 n = normalize({2 * k * x, 0, 1});
+    const Vec3 t = normalize({1, 0, -2 * k * x});
+    // Incisors thin, molars thick; the gum-side edge is gum coloured.
+    const double thick = 0.0055 + 0.0045 * std::abs(static_cast<double>(i)) / kHalf;
+    // Scalloped biting edge: each tooth slightly shorter at its sides.
+    const double scallop = 0.0004 * (1 - std::cos(2 * kPi * (i + kHalf) / 2.0)) * 0.5;
+    const Vec3 front{x, 0, z}, back = front - n * thick;
+    const double edge = upper ? y_bot + scallop : y_top - scallop;
+    const double root = upper ? y_top : y_bot;
+    s.push_back({m.add(front + Vec3{0, upper ? root : edge, 0}, upper ? kGum : kTeeth),
+                 m.add(front + Vec3{0, upper ? edge : root, 0}, upper ? kTeeth : kGum),
+                 m.add(back + Vec3{0, upper ? root : edge, 0}, upper ? kGum : kTeeth),
+                 m.add(back + Vec3{0, upper ? edge : root, 0}, upper ? kTeeth : kGum), n, t});
+  }
+  for (size_t i = 0; i + 1 < s.size(); ++i) {
+    const Sample &p = s[i], &q = s[i + 1];
+    const Vec3 n = p.n + q.n;
+    m.quad(p.ft, q.ft, q.fb, p.fb, n);
+    m.quad(p.bt, q.bt, q.bb, p.bb, n * -1);
+    m.quad(p.ft, q.ft, q.bt, p.bt, {0, 1, 0});
+    m.quad(p.fb, q.fb, q.bb, p.bb, {0, -1, 0});
+  }
+  m.quad(s.front().ft, s.front().fb, s.front().bb, s.front().bt, s.front().t * -1);
+  m.quad(s.back().ft, s.back().fb, s.back().bb, s.back().bt, s.back().t);
+  out.mid_top = s[kHalf].ft;
+  out.mid_bottom = s[kHalf].fb;
+  return out;
+}
+
+Tongue make_tongue(const Anchors& a) {
+  Tongue out;
+  Mesh& m = out.mesh;
+  const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
+  const double half_w = 0.5 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x);
+  const Vec3 c{0, y_slit - 0.0120, a.lip_upper_inner.z - 0.0400};
+  const Vec3 r{0.72 * half_w, 0.0065, 0.0280};
+  constexpr int kRings = 12, kSeg = 16;
+  // Poles on the z axis: the front pole is the tip. The lower half is flattened.
+  out.tip = m.add(c + Vec3{0, 0, r.z}, kTongue);
+  const uint32_t back = m.add(c - Vec3{0, 0, r.z}, kTongue);
+  std::vector<uint32_t> ring;
+  for (int i = 1; i < kRings; ++i)
+    for (int k = 0; k < kSeg; ++k) {
+      const double al = kPi * i / kRings, be = 2 * kPi * k / kSeg;
+      const double y = std::sin(al) * std::sin(be);
+      // A shallow groove along the top midline.
+      const double groove = y > 0 ? 0.0012 * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
+      const Vec3 p = c + Vec3{r.x * std::sin(al) * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
+                              r.z * std::cos(al)};
+      ring.push_back(m.add(p, shade(kTongue, 0.9 + 0.1 * std::cos(al))));
+    }
+  const auto at = [&](int i, int k) { return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))]; };
+  const auto out_dir = [&](uint32_t v) { return m.positions[v] - c; };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(out.tip, at(1, k), at(1, k + 1), {0, 0, 1});
+    for (int i = 1; i + 1 < kRings; ++i) m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out_dir(at(i, k)));
+    m.triangle(back, at(kRings - 1, k), at(kRings - 1, k + 1), {0, 0, -1});
+  }
+  out.body = at(kRings / 2, kSeg / 4);
+  out.left = at(kRings / 2, 0);
+  out.right = at(kRings / 2, kSeg / 2);
+  return out;
+}
+
+Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
+  Mesh m;
+  constexpr int kAlong = 16, kAcross = 4;
+  for (const auto* brow : {&a.brow_left, &a.brow_right}) {
+    const Vec3 inner = (*brow)[0], top = (*brow)[1], outer = (*brow)[2];
+    std::vector<uint32_t> grid;
+    for (int i = 0; i <= kAlong; ++i) {
+      const double t = static_cast<double>(i) / kAlong;
+      const Vec3 c = through3(inner, top, outer, t);
+      // Thick at the head of the brow, thin at its tail; the lower edge follows the curve.
+      const double width = 0.0085 * (1 - 0.55 * t) + 0.001;
+      for (int j = 0; j <= kAcross; ++j) {
+        const double u = static_cast<double>(j) / kAcross;
+        const Vec3 target = c + Vec3{0, (u - 0.25) * width, 0};
+        Vec3 hit, n;
+        if (!raycast(skin, target + Vec3{0, 0, 0.08}, {0, 0, -1}, hit, n)) hit = target, n = {0, 0, 1};
+        const double lift = 0.0006 + 0.0005 * std::sin(kPi * u);
+        const uint32_t id = m.add(hit + n * lift, shade(kBrow, 1.0 + 0.18 * jitter(static_cast<uint32_t>(m.positions.size()))));
+        grid.push_back(id);
+      }
+    }
+    const auto g = [&](int i, int j) { return grid[static_cast<size_t>(i * (kAcross + 1) + j)]; };
+    for (int i = 0; i < kAlong; ++i)
+      for (int j = 0; j < kAcross; ++j) {
+        const Vec3 n = normalize(cross(m.positions[g(i + 1, j)] - m.positions[g(i, j)],
+                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]));
+        // The ribbon faces forward (away from the skull).
+        const Vec3 outward = n.z >= 0 ? n : n * -1;
+        m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), outward);
+      }
+  }
+  return m;
+}
+
+Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
+  Hair out;
+  Mesh& m = out.mesh;
+  const std::vector<Vec3> normals = skin.vertex_normals();
+  // The hairline: in front through 11.3, 11.1, 11.2; at the sides just above the ears;
+  // at the back low on the nape. A vertex is under hair when it is above the line for
+  // its depth (interpolated front to back) by `d`; the cap thins to nothing at the line.
+  const double y_front = a.hairline_mid.y, z_front = a.hairline_mid.z;
+  const double y_side = 0.5 * (a.ear_top_left.y + a.ear_top_right.y) + 0.006;
+  const double z_side = 0.5 * (a.ear_top_left.z + a.ear_top_right.z);
+  const double y_back = a.skull_back.y - 0.045, z_back = a.skull_back.z;
+  const double half_front = std::abs(a.hairline_left.x - a.hairline_right.x) * 0.5;
+  const auto line_y = [&](Vec3 p) {
+    double y;
+    if (p.z >= z_side) {
+      const double t = std::clamp((z_front - p.z) / (z_front - z_side), 0.0, 1.0);
+      // Across the forehead the line is flat to 11.2/11.3, then sweeps down to the temples.
+      const double lateral = std::clamp((std::abs(p.x) - half_front) / half_front, 0.0, 1.0);
+      y = y_front + (y_side - y_front) * std::max(t * t, lateral * 0.6);
+    } else {
+      const double t = std::clamp((z_side - p.z) / (z_side - z_back), 0.0, 1.0);
+      y = y_side + (y_back - y_side) * t;
+    }
+    return y;
+  };
+  std::vector<int64_t> map(skin.positions.size(), -1);
+  for (size_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    const double d = p.y - line_y(p);
+    if (d < -0.004) continue;
+    const double thick = 0.0009 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
+    const double f = 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)) - 0.15 * std::clamp(-d / 0.004, 0.0, 1.0);
+    map[v] = m.add(p + normals[v] * thick, shade(kHair, f));
+  }
+  for (const auto& t : skin.triangles) {
+    if (map[t[0]] < 0 || map[t[1]] < 0 || map[t[2]] < 0) continue;
+    const Vec3 n = normals[t[0]] + normals[t[1]] + normals[t[2]];
+    m.triangle(static_cast<uint32_t>(map[t[0]]), static_cast<uint32_t>(map[t[1]]), static_cast<uint32_t>(map[t[2]]), n);
+  }
+  double best = std::numeric_limits<double>::max();
+  for (uint32_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3 d = m.positions[v] - (skull_top + Vec3{0, 0.01, 0});
+    if (length(d) < best) {
+      best = length(d);
+      out.top = v;
+    }
+  }
+  return out;
+}
+
+void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
+                const std::array<Vec3, 2>& cheeks) {
+  const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1}, cheek{0.86f, 0.55f, 0.48f, 1},
+      inside{0.42f, 0.14f, 0.15f, 1};
+  const std::vector<Vec3> normals = skin.vertex_normals();
+  // y of a contour (left to right points) at x, or nothing outside it.
+  const auto contour_y = [](const std::vector<Vec3>& c, double x, double& y, double& z) {
+    for (size_t i = 0; i + 1 < c.size(); ++i) {
+      const double x0 = c[i].x, x1 = c[i + 1].x;
+      if ((x - x0) * (x - x1) <= 0 && x0 != x1) {
+        const double t = (x - x0) / (x1 - x0);
+        y = c[i].y + t * (c[i + 1].y - c[i].y);
+        z = c[i].z + t * (c[i + 1].z - c[i].z);
+        return true;
+      }
+    }
+    return false;
+  };
+  for (size_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    Rgba c = base;
+    for (const Vec3& ch : cheeks) c = mix(c, cheek, 0.45 * std::exp(-std::pow(length(p - ch) / 0.022, 2)));
+    double yo = 0, yi = 0, zo = 0, zi = 0, lip_t = 0;
+    // Upper lip: between the outer contour and the inner one; lower lip likewise. A soft
+    // edge of 1.2 mm outside the outer contour.
+    if (contour_y(lips.upper_outer, p.x, yo, zo) && contour_y(lips.upper_inner, p.x, yi, zi) && p.y >= yi - 0.0005 &&
+        p.z > zi - 0.006)
+      lip_t = std::clamp((yo + 0.0012 - p.y) / 0.0012, 0.0, 1.0);
+    if (contour_y(lips.lower_outer, p.x, yo, zo) && contour_y(lips.lower_inner, p.x, yi, zi) && p.y <= yi + 0.0005 &&
+        p.z > zi - 0.006)
+      lip_t = std::max(lip_t, std::clamp((p.y - (yo - 0.0012)) / 0.0012, 0.0, 1.0));
+    c = mix(c, lip, lip_t);
+    skin.colors[v] = c;
+  }
+  // The mouth interior: vertices reachable from the seed over inward-facing vertices.
+  std::vector<std::vector<uint32_t>> adj(skin.positions.size());
+  for (const auto& t : skin.triangles)
+    for (int k = 0; k < 3; ++k) adj[t[k]].push_back(t[(k + 1) % 3]), adj[t[(k + 1) % 3]].push_back(t[k]);
+  std::vector<char> seen(skin.positions.size(), 0);
+  std::queue<uint32_t> q;
+  q.push(mouth_seed);
+  seen[mouth_seed] = 1;
+  const double z_lips = lips.upper_inner[lips.upper_inner.size() / 2].z;
+  while (!q.empty()) {
+    const uint32_t v = q.front();
+    q.pop();
+    const Vec3 p = skin.positions[v];
+    // Darker further in, lip-coloured at the lips' inner edge.
+    const double depth = std::clamp((z_lips - p.z) / 0.03, 0.0, 1.0);
+    skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 3, 0.0, 1.0)), shade(inside, 0.55), depth);
+    for (uint32_t w : adj[v]) {
+      if (seen[w]) continue;
+      const Vec3 pw = skin.positions[w];
+      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) continue;
+      seen[w] = 1;
+      q.push(w);
+    }
+  }
+}
+
+}  // namespace m4face::headgen

@@ -1,0 +1,82 @@
+// The default head's builder, shared pieces: a simple indexed mesh and the procedural
+// parts added to the MakeHuman head (teeth, tongue, eyebrows, hair cap, colours).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace m4face::headgen {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator*(Vec3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+double dot(Vec3 a, Vec3 b);
+Vec3 cross(Vec3 a, Vec3 b);
+double length(Vec3 a);
+Vec3 normalize(Vec3 a);
+
+// One part of the head: positions in metres (MPEG-4 frame), RGBA colours, optional UVs.
+struct Mesh {
+  std::vector<Vec3> positions;
+  std::vector<std::array<float, 4>> colors;
+  std::vector<std::array<float, 2>> uvs;  // empty or one per vertex
+  std::vector<std::array<uint32_t, 3>> triangles;
+
+  uint32_t add(Vec3 p, std::array<float, 4> c);
+  // Adds a triangle wound so that its normal points along `outward`.
+  void triangle(uint32_t a, uint32_t b, uint32_t c, Vec3 outward);
+  void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, Vec3 outward);
+  std::vector<Vec3> vertex_normals() const;
+};
+
+// The feature-point positions the procedural parts are fitted to (metres).
+struct Anchors {
+  Vec3 lip_upper_inner, lip_lower_inner;      // 2.2, 2.3
+  Vec3 lip_corner_left, lip_corner_right;     // 2.4, 2.5
+  std::array<Vec3, 3> brow_left, brow_right;  // 4.1 4.3 4.5 / 4.2 4.4 4.6 (inner, top, outer)
+  Vec3 hairline_mid, hairline_left, hairline_right;  // 11.1, 11.3, 11.2
+  Vec3 ear_top_left, ear_top_right;                  // 10.1, 10.2
+  Vec3 skull_back;                                   // 11.6
+};
+
+// Upper or lower teeth along a parabolic dental arch behind the lips. The midline front
+// vertices are returned for the feature points: top and bottom edge.
+struct Teeth {
+  Mesh mesh;
+  uint32_t mid_top = 0, mid_bottom = 0;
+};
+Teeth make_teeth(const Anchors& a, bool upper);
+
+// The tongue lying on the floor of the mouth. Feature-point vertices: tip, centre of the
+// body (top), left and right border.
+struct Tongue {
+  Mesh mesh;
+  uint32_t tip = 0, body = 0, left = 0, right = 0;
+};
+Tongue make_tongue(const Anchors& a);
+
+// Eyebrow ribbons just above the skin along 4.1-4.3-4.5 and mirror.
+Mesh make_eyebrows(const Anchors& a, const Mesh& skin);
+
+// A hair cap: the skin above the hairline, offset outward, thickest on top. `top` is the
+// hair vertex over the top of the skull (feature point 11.5).
+struct Hair {
+  Mesh mesh;
+  uint32_t top = 0;
+};
+Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top);
+
+// Skin colours: skin tone, lips (between the inner and outer lip contours), the mouth
+// interior (found by flood fill from `mouth_seed` over inward-facing vertices), cheeks.
+struct LipContours {
+  std::vector<Vec3> upper_outer, upper_inner, lower_inner, lower_outer;  // left to right
+};
+void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
+                const std::array<Vec3, 2>& cheeks);
+
+}  // namespace m4face::headgen

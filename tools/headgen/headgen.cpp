@@ -1,0 +1,377 @@
+// m4face_headgen: builds the default head at build time.
+//
+//   m4face_headgen --source human.zae --table feature_points.json --out DIR
+//
+// Reads the MakeHuman base mesh (human.zae from Debian's assimp-testmodels, CC0) through
+// Assimp, welds its vertices by position (file order), cuts out the head and neck above
+// the collar (y > 1.42 m), keeps the two eyeballs (drops the corneas, which only map the
+// texture's highlight), adds procedural teeth, tongue, eyebrows and a hair cap, colours the
+// skin, lips and mouth interior, and writes DIR/face.json with binary PLY meshes and the
+// eye texture. The feature points come from the project's hand-checked table
+// (feature_points.json: vertex indices of the welded base mesh for the skin, of the
+// parts for the rest). Exit code 0 on success, 1 with a message on any problem.
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <set>
+#include <string>
+
+#include "head_source.h"
+#include "m4face/fapu/tables.h"
+
+namespace m4face::headgen {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double kCollarY = 1.42;  // metres; the cut leaves ~4.2k vertices of head and neck
+
+struct Failure {
+  std::string message;
+};
+
+struct OmTraits : OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3f;
+  using Color = OpenMesh::Vec4f;
+};
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<OmTraits>;
+
+
+// Binary PLY with colours (and UVs when present), written to a temporary name and renamed.
+void write_ply(const fs::path& path, const Mesh& m) {
+  OmMesh om;
+  om.request_vertex_colors();
+  if (!m.uvs.empty()) om.request_vertex_texcoords2D();
+  std::vector<OmMesh::VertexHandle> vh;
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const Vec3 p = m.positions[i];
+    vh.push_back(om.add_vertex({static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}));
+    const auto& c = m.colors[i];
+    om.set_color(vh.back(), {c[0], c[1], c[2], c[3]});
+    if (!m.uvs.empty()) om.set_texcoord2D(vh.back(), {m.uvs[i][0], m.uvs[i][1]});
+  }
+  for (const auto& t : m.triangles)
+    if (!om.add_face(vh[t[0]], vh[t[1]], vh[t[2]]).is_valid())
+      throw Failure{path.string() + ": a triangle could not be added (non-manifold)"};
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::Binary | OpenMesh::IO::Options::VertexColor |
+                              OpenMesh::IO::Options::ColorAlpha;
+  if (!m.uvs.empty()) opt += OpenMesh::IO::Options::VertexTexCoord;
+  const fs::path tmp = path.string() + ".tmp.ply";
+  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt)) throw Failure{tmp.string() + ": cannot be written"};
+  fs::rename(tmp, path);
+}
+
+void write_file(const fs::path& path, const void* data, size_t size) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+    if (!f) throw Failure{tmp.string() + ": cannot be written"};
+  }
+  fs::rename(tmp, path);
+}
+
+struct Source {
+  Mesh body;                     // welded base mesh, all 13,380 vertices
+  std::array<Mesh, 2> eyes;      // left (+x), right
+  std::vector<uint8_t> eye_png;  // the embedded texture, as stored
+};
+
+Source read_source(const std::string& path) {
+  if (!fs::exists(path))
+    throw Failure{path + " is missing. It is the MakeHuman head from Debian's assimp-testmodels: "
+                         "apt-get install assimp-testmodels"};
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  if (!scene) throw Failure{path + ": " + importer.GetErrorString()};
+  Source s;
+  const aiMesh* body = nullptr;
+  const aiMesh* eyes = nullptr;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const std::string name = scene->mMeshes[i]->mName.C_Str();
+    if (name == "human-baseMesh") body = scene->mMeshes[i];
+    if (name == "human-highpolyeyesMesh") eyes = scene->mMeshes[i];
+  }
+  if (!body || !eyes) throw Failure{path + ": expected meshes human-baseMesh and human-highpolyeyesMesh"};
+
+  // The body: weld by exact position, in order of first appearance.
+  std::map<std::array<float, 3>, uint32_t> weld;
+  std::vector<uint32_t> id(body->mNumVertices);
+  for (unsigned v = 0; v < body->mNumVertices; ++v) {
+    const aiVector3D& p = body->mVertices[v];
+    auto [it, inserted] = weld.try_emplace({p.x, p.y, p.z}, static_cast<uint32_t>(s.body.positions.size()));
+    if (inserted) s.body.add({p.x, p.y, p.z}, {1, 1, 1, 1});
+    id[v] = it->second;
+  }
+  for (unsigned f = 0; f < body->mNumFaces; ++f) {
+    const aiFace& face = body->mFaces[f];
+    if (face.mNumIndices == 3)
+      s.body.triangles.push_back({id[face.mIndices[0]], id[face.mIndices[1]], id[face.mIndices[2]]});
+  }
+
+  // The eyes: connected components; the corneas map the small highlight disc at the
+  // texture's lower right corner (u > 0.8, v < 0.2) and are dropped.
+  std::vector<uint32_t> parent(eyes->mNumVertices);
+  std::iota(parent.begin(), parent.end(), 0u);
+  const std::function<uint32_t(uint32_t)> find = [&](uint32_t x) {
+    return parent[x] == x ? x : parent[x] = find(parent[x]);
+  };
+  for (unsigned f = 0; f < eyes->mNumFaces; ++f) {
+    const aiFace& face = eyes->mFaces[f];
+    for (unsigned k = 1; k < face.mNumIndices; ++k) parent[find(face.mIndices[k])] = find(face.mIndices[0]);
+  }
+  std::map<uint32_t, std::pair<double, int>> comp_u;  // root -> (sum of u, count)
+  std::map<uint32_t, double> comp_v;
+  for (unsigned v = 0; v < eyes->mNumVertices; ++v) {
+    auto& c = comp_u[find(v)];
+    c.first += eyes->mTextureCoords[0][v].x;
+    ++c.second;
+    comp_v[find(v)] += eyes->mTextureCoords[0][v].y;
+  }
+  std::vector<int64_t> map(eyes->mNumVertices, -1);
+  for (unsigned v = 0; v < eyes->mNumVertices; ++v) {
+    const uint32_t r = find(v);
+    const double u = comp_u[r].first / comp_u[r].second, vv = comp_v[r] / comp_u[r].second;
+    if (u > 0.8 && vv < 0.2) continue;
+    const aiVector3D& p = eyes->mVertices[v];
+    Mesh& e = s.eyes[p.x > 0 ? 0 : 1];
+    map[v] = e.add({p.x, p.y, p.z}, {1, 1, 1, 1});
+    e.uvs.push_back({eyes->mTextureCoords[0][v].x, eyes->mTextureCoords[0][v].y});
+  }
+  for (unsigned f = 0; f < eyes->mNumFaces; ++f) {
+    const aiFace& face = eyes->mFaces[f];
+    if (face.mNumIndices != 3 || map[face.mIndices[0]] < 0) continue;
+    Mesh& e = s.eyes[eyes->mVertices[face.mIndices[0]].x > 0 ? 0 : 1];
+    e.triangles.push_back({static_cast<uint32_t>(map[face.mIndices[0]]), static_cast<uint32_t>(map[face.mIndices[1]]),
+                           static_cast<uint32_t>(map[face.mIndices[2]])});
+  }
+  if (s.eyes[0].triangles.empty() || s.eyes[1].triangles.empty()) throw Failure{path + ": the eyeballs were not found"};
+
+  aiString tex;
+  if (eyes->mMaterialIndex < scene->mNumMaterials) {
+    const aiMaterial* mat = scene->mMaterials[eyes->mMaterialIndex];
+    if (mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS) {
+      const aiTexture* t = scene->GetEmbeddedTexture(tex.C_Str());
+      if (t && t->mHeight == 0) {
+        const auto* b = reinterpret_cast<const uint8_t*>(t->pcData);
+        s.eye_png.assign(b, b + t->mWidth);
+      }
+    }
+  }
+  if (s.eye_png.size() < 8 || std::memcmp(s.eye_png.data(), "\x89PNG", 4) != 0)
+    throw Failure{path + ": the eye texture (embedded PNG) was not found"};
+  return s;
+}
+
+// The head: body vertices above the collar and the triangles among them; old_to_new maps
+// welded body indices to head indices (-1 when cut away).
+Mesh cut_head(const Mesh& body, std::vector<int64_t>& old_to_new) {
+  Mesh head;
+  old_to_new.assign(body.positions.size(), -1);
+  for (size_t v = 0; v < body.positions.size(); ++v)
+    if (body.positions[v].y > kCollarY) old_to_new[v] = head.add(body.positions[v], {1, 1, 1, 1});
+  for (const auto& t : body.triangles)
+    if (old_to_new[t[0]] >= 0 && old_to_new[t[1]] >= 0 && old_to_new[t[2]] >= 0)
+      head.triangles.push_back({static_cast<uint32_t>(old_to_new[t[0]]), static_cast<uint32_t>(old_to_new[t[1]]),
+                                static_cast<uint32_t>(old_to_new[t[2]])});
+  return head;
+}
+
+struct TableEntry {
+  std::string part;
+  int64_t vertex = -1;
+  std::optional<Vec3> position;
+};
+
+std::map<std::string, TableEntry> read_table(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Failure{path + ": cannot be read"};
+  json j;
+  try {
+    j = json::parse(f);
+  } catch (const std::exception& e) {
+    throw Failure{path + ": " + e.what()};
+  }
+  std::map<std::string, TableEntry> out;
+  if (!j.contains("points") || !j["points"].is_object()) throw Failure{path + ": no \"points\" object"};
+  for (auto it = j["points"].begin(); it != j["points"].end(); ++it) {
+    if (!fapu::feature_point_index(it.key())) throw Failure{path + ": " + it.key() + " is not a feature point"};
+    const json& e = it.value();
+    TableEntry t;
+    if (e.contains("position")) {
+      const auto& p = e["position"];
+      t.position = Vec3{p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
+    } else {
+      t.part = e.at("part").get<std::string>();
+      t.vertex = e.at("vertex").get<int64_t>();
+    }
+    out[it.key()] = t;
+  }
+  for (const auto& fp : fapu::feature_points())
+    if (!out.count(std::string(fp.name))) throw Failure{path + ": feature point " + std::string(fp.name) + " is missing"};
+  return out;
+}
+
+int run(int argc, char** argv) {
+  std::string source, table_path, out_dir;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--source") source = argv[i + 1];
+    else if (a == "--table") table_path = argv[i + 1];
+    else if (a == "--out") out_dir = argv[i + 1];
+  }
+  if (source.empty() || table_path.empty() || out_dir.empty()) {
+    std::cerr << "usage: m4face_headgen --source human.zae --table feature_points.json --out DIR\n";
+    return 2;
+  }
+  const Source src = read_source(source);
+  std::vector<int64_t> old_to_new;
+  Mesh skin = cut_head(src.body, old_to_new);
+  const auto table = read_table(table_path);
+
+  // Skin feature points first (the procedural parts are fitted to them).
+  const auto skin_point = [&](const std::string& name) -> uint32_t {
+    const TableEntry& t = table.at(name);
+    if (t.part != "skin") throw Failure{table_path + ": " + name + " must be on the skin"};
+    if (t.vertex < 0 || static_cast<size_t>(t.vertex) >= old_to_new.size() || old_to_new[t.vertex] < 0)
+      throw Failure{table_path + ": " + name + ": body vertex " + std::to_string(t.vertex) + " is not in the head"};
+    return static_cast<uint32_t>(old_to_new[static_cast<size_t>(t.vertex)]);
+  };
+  const auto P = [&](const char* name) { return skin.positions[skin_point(name)]; };
+  Anchors a;
+  a.lip_upper_inner = P("2.2");
+  a.lip_lower_inner = P("2.3");
+  a.lip_corner_left = P("2.4");
+  a.lip_corner_right = P("2.5");
+  a.brow_left = {P("4.1"), P("4.3"), P("4.5")};
+  a.brow_right = {P("4.2"), P("4.4"), P("4.6")};
+  a.hairline_mid = P("11.1");
+  a.hairline_left = P("11.3");
+  a.hairline_right = P("11.2");
+  a.ear_top_left = P("10.1");
+  a.ear_top_right = P("10.2");
+  a.skull_back = P("11.6");
+
+  LipContours lips;
+  lips.upper_outer = {P("8.4"), P("8.6"), P("8.9"), P("8.1"), P("8.10"), P("8.5"), P("8.3")};
+  lips.upper_inner = {P("2.5"), P("2.7"), P("2.2"), P("2.6"), P("2.4")};
+  lips.lower_inner = {P("2.5"), P("2.9"), P("2.3"), P("2.8"), P("2.4")};
+  lips.lower_outer = {P("8.4"), P("8.8"), P("8.2"), P("8.7"), P("8.3")};
+  for (auto* c : {&lips.upper_outer, &lips.upper_inner, &lips.lower_inner, &lips.lower_outer})
+    std::sort(c->begin(), c->end(), [](Vec3 p, Vec3 q) { return p.x < q.x; });
+  // The mouth interior seed: the skin vertex deepest behind the lips on the midline.
+  uint32_t mouth_seed = 0;
+  double deepest = 1e9;
+  for (uint32_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    if (std::abs(p.x) < 1e-4 && std::abs(p.y - a.lip_upper_inner.y) < 0.02 && p.z > 0.02 && p.z < deepest) {
+      deepest = p.z;
+      mouth_seed = v;
+    }
+  }
+  color_skin(skin, lips, mouth_seed, {0, a.lip_upper_inner.y + 0.06, 0.03}, {P("5.1"), P("5.2")});
+
+  const Teeth upper = make_teeth(a, true), lower = make_teeth(a, false);
+  const Tongue tongue = make_tongue(a);
+  const Mesh brows = make_eyebrows(a, skin);
+  const Hair hair = make_hair(a, skin, P("11.4"));
+
+  struct OutPart {
+    const char* name;
+    const char* kind;
+    const Mesh* mesh;
+    bool textured;
+  };
+  const OutPart parts[] = {
+      {"skin", "skin", &skin, false},
+      {"eye_left", "eye_left", &src.eyes[0], true},
+      {"eye_right", "eye_right", &src.eyes[1], true},
+      {"teeth_upper", "teeth_upper", &upper.mesh, false},
+      {"teeth_lower", "teeth_lower", &lower.mesh, false},
+      {"tongue", "tongue", &tongue.mesh, false},
+      {"eyebrows", "other", &brows, false},
+      {"hair", "other", &hair.mesh, false},
+  };
+  // Feature points of the procedural parts are known by construction; the table must
+  // agree with them, so that it stays the one list of all 84.
+  const std::map<std::string, std::pair<std::string, uint32_t>> constructed = {
+      {"9.8", {"teeth_upper", upper.mid_top}},     {"9.10", {"teeth_upper", upper.mid_bottom}},
+      {"9.11", {"teeth_lower", lower.mid_top}},    {"9.9", {"teeth_lower", lower.mid_bottom}},
+      {"6.1", {"tongue", tongue.tip}},             {"6.2", {"tongue", tongue.body}},
+      {"6.3", {"tongue", tongue.left}},            {"6.4", {"tongue", tongue.right}},
+      {"11.5", {"hair", hair.top}},
+  };
+
+  fs::create_directories(out_dir);
+  json desc;
+  desc["version"] = 1;
+  desc["name"] = "default head (MakeHuman base mesh, CC0)";
+  desc["unit_mm"] = 1000;
+  desc["up"] = "+y";
+  desc["forward"] = "+z";
+  json jparts = json::array();
+  for (const OutPart& p : parts) {
+    const std::string file = std::string(p.name) + ".ply";
+    write_ply(fs::path(out_dir) / file, *p.mesh);
+    json jp{{"name", p.name}, {"kind", p.kind}, {"mesh", file}};
+    if (p.textured) jp["texture"] = "eye.png";
+    jparts.push_back(jp);
+  }
+  desc["parts"] = jparts;
+  write_file(fs::path(out_dir) / "eye.png", src.eye_png.data(), src.eye_png.size());
+
+  json fps = json::object();
+  for (const auto& [name, t] : table) {
+    if (t.position) {
+      fps[name] = {{"position", {t.position->x, t.position->y, t.position->z}}};
+      continue;
+    }
+    if (t.part == "skin") {
+      fps[name] = {{"part", "skin"}, {"vertex", skin_point(name)}};
+      continue;
+    }
+    if (auto c = constructed.find(name); c != constructed.end()) {
+      if (t.part != c->second.first || t.vertex != c->second.second)
+        throw Failure{table_path + ": " + name + " must be " + c->second.first + " vertex " +
+                      std::to_string(c->second.second) + " (built by headgen)"};
+    }
+    const Mesh* m = nullptr;
+    for (const OutPart& p : parts)
+      if (t.part == p.name) m = p.mesh;
+    if (!m || t.vertex < 0 || static_cast<size_t>(t.vertex) >= m->positions.size())
+      throw Failure{table_path + ": " + name + ": no vertex " + std::to_string(t.vertex) + " in part " + t.part};
+    fps[name] = {{"part", t.part}, {"vertex", t.vertex}};
+  }
+  desc["feature_points"] = fps;
+  const std::string text = desc.dump(1) + "\n";
+  write_file(fs::path(out_dir) / "face.json", text.data(), text.size());
+  return 0;
+}
+
+}  // namespace
+}  // namespace m4face::headgen
+
+int main(int argc, char** argv) {
+  try {
+    return m4face::headgen::run(argc, argv);
+  } catch (const m4face::headgen::Failure& f) {
+    std::cerr << "m4face_headgen: " << f.message << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "m4face_headgen: " << e.what() << "\n";
+  }
+  return 1;
+}
