@@ -30,8 +30,8 @@ inline face::FaceModel make_sphere(int rings, int segments, bool colored = true)
         f.normals.push_back(c);
       }
       if (colored) {
-        f.colors.insert(f.colors.end(), {0.55f + 0.45f * n[0], 0.55f + 0.45f * n[1],
-                                         0.55f + 0.45f * n[2], 1.0f});
+        f.colors.insert(f.colors.end(),
+                        {0.55f + 0.45f * n[0], 0.55f + 0.45f * n[1], 0.55f + 0.45f * n[2], 1.0f});
       } else {
         f.colors.insert(f.colors.end(), {1, 1, 1, 1});
       }

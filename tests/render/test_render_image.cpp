@@ -61,7 +61,8 @@ TEST_F(PngTest, RowsAreTopToBottom) {
   im.rgba[3] = 255;
   ASSERT_TRUE(write_png(path("b.png"), im).ok());
   std::ifstream in(path("b.png"), std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   auto back = decode_png(bytes);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->pixel(0, 0)[0], 255);
@@ -95,7 +96,8 @@ TEST_F(PngTest, ReadErrorsAreClear) {
 
   ASSERT_TRUE(write_png(path("c.png"), gradient(64, 64)).ok());
   std::ifstream in(path("c.png"), std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   // Every truncation before the end of the image data fails cleanly (libpng tolerates a
   // missing 12-byte IEND chunk), none crashes.
   for (size_t n = 0; n + 12 < bytes.size(); n += 7) {
@@ -109,8 +111,8 @@ TEST_F(PngTest, ReadErrorsAreClear) {
 
 TEST(CompareImages, CountsPixelsOverTolerance) {
   Image a(4, 2), b(4, 2);
-  b.rgba[0] = 10;   // pixel 0 differs by 10 in red
-  b.rgba[7] = 3;    // pixel 1 differs by 3 in alpha
+  b.rgba[0] = 10;    // pixel 0 differs by 10 in red
+  b.rgba[7] = 3;     // pixel 1 differs by 3 in alpha
   b.rgba[30] = 200;  // pixel 7 differs by 200 in blue
   ImageDiff d = compare_images(a, b, 5);
   EXPECT_TRUE(d.same_size);

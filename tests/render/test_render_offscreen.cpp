@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "alloc_counter.h"
 #include "m4face/render/image.h"
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
-#include "alloc_counter.h"
 #include "test_meshes.h"
 
 namespace m4face::render {
@@ -41,8 +41,8 @@ void expect_golden(const Image& actual, const std::string& name) {
   auto golden = read_png(path);
   ASSERT_TRUE(golden.ok()) << golden.error().to_string();
   const ImageDiff d = compare_images(actual, *golden, kTolerance);
-  const bool ok = d.same_size && double(d.pixels_over) <=
-                                     kMaxPixelsOverFraction * actual.width * actual.height;
+  const bool ok =
+      d.same_size && double(d.pixels_over) <= kMaxPixelsOverFraction * actual.width * actual.height;
   if (!ok) {
     const std::string out = std::string(M4FACE_BINARY_DIR) + "/render-actual-" + name + ".png";
     (void)write_png(out, actual);
@@ -165,8 +165,8 @@ TEST_F(RenderTest, TexturedQuadGoldenAndOrientation) {
 TEST_F(RenderTest, MarkersAndLabelsAppear) {
   const face::FaceModel sphere = testing::make_sphere(24, 48, false);
   const std::vector<Marker> markers = {
-      {{0.0f, 0.0f, 0.1f}, {255, 0, 255, 255}, "2.1"},     // front centre: visible
-      {{0.0f, 0.0f, -0.1f}, {0, 255, 255, 255}, "9.99"},   // back: hidden by the sphere
+      {{0.0f, 0.0f, 0.1f}, {255, 0, 255, 255}, "2.1"},       // front centre: visible
+      {{0.0f, 0.0f, -0.1f}, {0, 255, 255, 255}, "9.99"},     // back: hidden by the sphere
       {{0.0707f, 0.0707f, 0.0f}, {255, 255, 0, 255}, "ab"},  // upper right rim
   };
   DrawOptions o;
@@ -379,7 +379,8 @@ TEST(DistinctColor, SixteenDifferentOpaqueColorsThatCycle) {
     EXPECT_EQ(distinct_color(i), distinct_color(i - 16));
     for (int j = 0; j < i; ++j) {
       const auto a = distinct_color(i), b = distinct_color(j);
-      EXPECT_GT(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]), 40) << i << " " << j;
+      EXPECT_GT(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]), 40)
+          << i << " " << j;
     }
   }
 }

@@ -10,8 +10,12 @@ using Vec3 = std::array<float, 3>;
 
 constexpr float kPi = 3.14159265358979f;
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-float dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+float dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
@@ -22,9 +26,12 @@ Vec3 normalized(const Vec3& a) {
 
 float base_yaw_deg(View v) {
   switch (v) {
-    case View::kFront: return 0.0f;
-    case View::kSide: return 90.0f;
-    case View::kThreeQuarter: return 35.0f;
+    case View::kFront:
+      return 0.0f;
+    case View::kSide:
+      return 90.0f;
+    case View::kThreeQuarter:
+      return 35.0f;
   }
   return 0.0f;
 }
@@ -54,8 +61,8 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
                     corner & 4 ? half[2] : -half[2]};
-    const float need = dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h,
-                                                std::fabs(dot(c, up)) / tan_v);
+    const float need =
+        dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
     distance = std::max(distance, need);
   }
   distance /= std::max(camera.zoom, 1e-3f);
@@ -87,8 +94,8 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   return m;
 }
 
-ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
-                    int width, int height) {
+ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias, int width,
+                    int height) {
   const auto& v = cam.view;
   Vec3 q = {v[0] * p[0] + v[4] * p[1] + v[8] * p[2] + v[12],
             v[1] * p[0] + v[5] * p[1] + v[9] * p[2] + v[13],

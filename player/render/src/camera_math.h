@@ -14,8 +14,8 @@ struct CameraMatrices {
   std::array<float, 16> view{};  // model units -> view space (camera at the origin, -z ahead)
   std::array<float, 16> proj{};  // view space -> clip space, y flipped when flip_y
   bool flip_y = false;
-  float box_diagonal = 0;               // model units
-  std::array<float, 3> eye{0, 0, 0};    // the camera's position, model units
+  float box_diagonal = 0;             // model units
+  std::array<float, 3> eye{0, 0, 0};  // the camera's position, model units
 };
 
 // Frames `box` as seen from the camera's view and orbit: the distance is the smallest at
@@ -29,8 +29,8 @@ struct ScreenPoint {
   bool in_front = false;
 };
 // Where a point lands on the picture, after moving it `bias` model units toward the camera.
-ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
-                    int width, int height);
+ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias, int width,
+                    int height);
 
 // True when a triangle of the mesh (positions #V by 3, triangles #T by 3, indices < #V)
 // crosses the segment from the camera to p moved `bias` model units toward the camera.

@@ -7,11 +7,11 @@ Status load_gl(GetProcAddressFn get_proc, GlApi& gl) {
     return make_error(ErrorKind::kUsage, "no get-proc-address function for the GL context");
   }
   gl = GlApi{};
-#define M4FACE_GL_LOAD(name)                                                                  \
-  gl.name = reinterpret_cast<decltype(gl.name)>(get_proc("gl" #name));                        \
-  if (gl.name == nullptr) {                                                                   \
-    return make_error(ErrorKind::kUnsupported,                                                \
-                      "the GL context does not provide gl" #name " (needs OpenGL 3.3)");     \
+#define M4FACE_GL_LOAD(name)                                                             \
+  gl.name = reinterpret_cast<decltype(gl.name)>(get_proc("gl" #name));                   \
+  if (gl.name == nullptr) {                                                              \
+    return make_error(ErrorKind::kUnsupported,                                           \
+                      "the GL context does not provide gl" #name " (needs OpenGL 3.3)"); \
   }
   M4FACE_GL_FUNCTIONS(M4FACE_GL_LOAD)
 #undef M4FACE_GL_LOAD

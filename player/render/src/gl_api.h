@@ -16,22 +16,73 @@
 namespace m4face::render::detail {
 
 // Only the functions the renderer, the offscreen context and the window use.
-#define M4FACE_GL_FUNCTIONS(X)                                                               \
-  X(ActiveTexture) X(AttachShader) X(BindAttribLocation) X(BindBuffer) X(BindFramebuffer)    \
-  X(BindRenderbuffer) X(BindTexture) X(BindVertexArray) X(BlendFuncSeparate) X(BlitFramebuffer)      \
-  X(BufferData) X(BufferSubData) X(CheckFramebufferStatus) X(Clear) X(ClearColor)            \
-  X(CompileShader) X(CreateProgram) X(CreateShader) X(DeleteBuffers) X(DeleteFramebuffers)   \
-  X(DeleteProgram) X(DeleteRenderbuffers) X(DeleteShader) X(DeleteTextures)                  \
-  X(DeleteVertexArrays) X(DepthFunc) X(DepthMask) X(Disable) X(DisableVertexAttribArray)     \
-  X(DrawArrays) X(DrawElements) X(Enable) X(EnableVertexAttribArray) X(Finish)               \
-  X(FramebufferRenderbuffer) X(FrontFace) X(GenBuffers) X(GenFramebuffers)                   \
-  X(GenRenderbuffers) X(GenTextures) X(GenVertexArrays) X(GenerateMipmap) X(GetError)        \
-  X(GetIntegerv) X(GetProgramInfoLog) X(GetProgramiv) X(GetShaderInfoLog) X(GetShaderiv)     \
-  X(GetString) X(GetUniformLocation) X(LinkProgram) X(PixelStorei) X(ReadBuffer)             \
-  X(ReadPixels) X(RenderbufferStorage) X(RenderbufferStorageMultisample) X(ShaderSource)     \
-  X(TexImage2D) X(TexParameteri) X(Uniform1f) X(Uniform1i) X(Uniform2f) X(Uniform3fv)        \
-  X(Uniform4fv) X(UniformMatrix3fv) X(UniformMatrix4fv) X(UseProgram) X(VertexAttrib4f)      \
-  X(VertexAttribPointer) X(Viewport)
+// clang-format off
+#define M4FACE_GL_FUNCTIONS(X) \
+  X(ActiveTexture) \
+  X(AttachShader) \
+  X(BindBuffer) \
+  X(BindFramebuffer) \
+  X(BindRenderbuffer) \
+  X(BindTexture) \
+  X(BindVertexArray) \
+  X(BlendFuncSeparate) \
+  X(BlitFramebuffer) \
+  X(BufferData) \
+  X(BufferSubData) \
+  X(CheckFramebufferStatus) \
+  X(Clear) \
+  X(ClearColor) \
+  X(CompileShader) \
+  X(CreateProgram) \
+  X(CreateShader) \
+  X(DeleteBuffers) \
+  X(DeleteFramebuffers) \
+  X(DeleteProgram) \
+  X(DeleteRenderbuffers) \
+  X(DeleteShader) \
+  X(DeleteTextures) \
+  X(DeleteVertexArrays) \
+  X(DepthFunc) \
+  X(DepthMask) \
+  X(Disable) \
+  X(DrawArrays) \
+  X(DrawElements) \
+  X(Enable) \
+  X(EnableVertexAttribArray) \
+  X(FramebufferRenderbuffer) \
+  X(FrontFace) \
+  X(GenBuffers) \
+  X(GenFramebuffers) \
+  X(GenRenderbuffers) \
+  X(GenTextures) \
+  X(GenVertexArrays) \
+  X(GenerateMipmap) \
+  X(GetError) \
+  X(GetIntegerv) \
+  X(GetProgramInfoLog) \
+  X(GetProgramiv) \
+  X(GetShaderInfoLog) \
+  X(GetShaderiv) \
+  X(GetString) \
+  X(GetUniformLocation) \
+  X(LinkProgram) \
+  X(PixelStorei) \
+  X(ReadBuffer) \
+  X(ReadPixels) \
+  X(RenderbufferStorage) \
+  X(RenderbufferStorageMultisample) \
+  X(ShaderSource) \
+  X(TexImage2D) \
+  X(TexParameteri) \
+  X(Uniform1f) \
+  X(Uniform1i) \
+  X(Uniform2f) \
+  X(Uniform4fv) \
+  X(UniformMatrix4fv) \
+  X(UseProgram) \
+  X(VertexAttribPointer) \
+  X(Viewport)
+// clang-format on
 
 struct GlApi {
 #define M4FACE_GL_MEMBER(name) decltype(&::gl##name) name = nullptr;

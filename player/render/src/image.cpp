@@ -24,10 +24,10 @@ Location in_file(const std::string& file) {
 Status write_png(const std::string& path, const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != static_cast<size_t>(image.width) * image.height * 4) {
-    return make_error(ErrorKind::kUsage, "image size " + std::to_string(image.width) + "x" +
-                                             std::to_string(image.height) +
-                                             " does not match its " +
-                                             std::to_string(image.rgba.size()) + " bytes",
+    return make_error(ErrorKind::kUsage,
+                      "image size " + std::to_string(image.width) + "x" +
+                          std::to_string(image.height) + " does not match its " +
+                          std::to_string(image.rgba.size()) + " bytes",
                       in_file(path));
   }
   const std::string tmp = path + ".tmp-" + std::to_string(getpid());
@@ -46,7 +46,8 @@ Status write_png(const std::string& path, const Image& image) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
-    return make_error(ErrorKind::kIo, "cannot rename " + tmp + " to the PNG: " + why, in_file(path));
+    return make_error(ErrorKind::kIo, "cannot rename " + tmp + " to the PNG: " + why,
+                      in_file(path));
   }
   return {};
 }
@@ -81,9 +82,11 @@ Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name
 Result<Image> read_png(const std::string& path, int max_side) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return make_error(ErrorKind::kIo, std::string("cannot open: ") + std::strerror(errno), in_file(path));
+    return make_error(ErrorKind::kIo, std::string("cannot open: ") + std::strerror(errno),
+                      in_file(path));
   }
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   if (in.bad()) {
     return make_error(ErrorKind::kIo, "read error", in_file(path));
   }

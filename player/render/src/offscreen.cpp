@@ -146,8 +146,7 @@ struct OffscreenContext::Impl {
       if (!osmesa_lib().make_current(osmesa, osmesa_buffer, GL_UNSIGNED_BYTE, 1, 1)) {
         return unsupported("OSMesaMakeCurrent failed");
       }
-    } else if (!egl_lib().make_current(egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE,
-                                       egl_context)) {
+    } else if (!egl_lib().make_current(egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_context)) {
       return unsupported("eglMakeCurrent failed (EGL error " +
                          std::to_string(egl_lib().get_error()) + ")");
     }
@@ -159,9 +158,18 @@ struct OffscreenContext::Impl {
     if (!lib.error.empty()) {
       return unsupported(lib.error);
     }
-    const int attribs[] = {kOsmesaFormat,  kOsmesaRgba,        kOsmesaDepthBits, 24,
-                           kOsmesaStencilBits, 0,              kOsmesaProfile,   kOsmesaCoreProfile,
-                           kOsmesaMajor,   3,                  kOsmesaMinor,     3,
+    const int attribs[] = {kOsmesaFormat,
+                           kOsmesaRgba,
+                           kOsmesaDepthBits,
+                           24,
+                           kOsmesaStencilBits,
+                           0,
+                           kOsmesaProfile,
+                           kOsmesaCoreProfile,
+                           kOsmesaMajor,
+                           3,
+                           kOsmesaMinor,
+                           3,
                            0};
     osmesa = lib.create_context_attribs(attribs, nullptr);
     if (osmesa == nullptr) {
@@ -175,8 +183,8 @@ struct OffscreenContext::Impl {
     if (!lib.error.empty()) {
       return unsupported(lib.error);
     }
-    egl_display = lib.get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                           nullptr);
+    egl_display =
+        lib.get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     EGLint major = 0, minor = 0;
     if (egl_display == EGL_NO_DISPLAY || !lib.initialize(egl_display, &major, &minor)) {
       return unsupported("EGL: no surfaceless Mesa display (EGL error " +
@@ -192,9 +200,13 @@ struct OffscreenContext::Impl {
     if (!lib.choose_config(egl_display, config_attribs, &config, 1, &n) || n < 1) {
       return unsupported("EGL: no config for a surfaceless OpenGL context");
     }
-    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                      3,
+                                      EGL_CONTEXT_MINOR_VERSION,
+                                      3,
                                       EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                      EGL_NONE};
     egl_context = lib.create_context(egl_display, config, EGL_NO_CONTEXT, context_attribs);
     if (egl_context == EGL_NO_CONTEXT) {
       return unsupported("EGL: eglCreateContext failed for OpenGL 3.3 core (EGL error " +
@@ -213,15 +225,14 @@ struct OffscreenContext::Impl {
     const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     if (status != GL_FRAMEBUFFER_COMPLETE || gl.GetError() != GL_NO_ERROR) {
-      return unsupported("cannot create a " + std::to_string(width) + "x" +
-                         std::to_string(height) + " RGBA8 framebuffer");
+      return unsupported("cannot create a " + std::to_string(width) + "x" + std::to_string(height) +
+                         " RGBA8 framebuffer");
     }
     return {};
   }
 };
 
-Result<OffscreenContext> OffscreenContext::create(int width, int height,
-                                                  OffscreenBackend backend) {
+Result<OffscreenContext> OffscreenContext::create(int width, int height, OffscreenBackend backend) {
   if (width < 1 || height < 1 || width > kMaxOffscreenSide || height > kMaxOffscreenSide) {
     return make_error(ErrorKind::kUsage, "offscreen size " + std::to_string(width) + "x" +
                                              std::to_string(height) + " is outside 1x1.." +
@@ -254,7 +265,9 @@ OffscreenContext::OffscreenContext(OffscreenContext&&) noexcept = default;
 OffscreenContext& OffscreenContext::operator=(OffscreenContext&&) noexcept = default;
 OffscreenContext::~OffscreenContext() = default;
 
-Status OffscreenContext::make_current() { return impl_->make_current(); }
+Status OffscreenContext::make_current() {
+  return impl_->make_current();
+}
 
 GetProcAddressFn OffscreenContext::get_proc_address() const {
   return impl_->backend == OffscreenBackend::kOsMesa ? osmesa_get_proc : egl_get_proc;
@@ -263,12 +276,18 @@ GetProcAddressFn OffscreenContext::get_proc_address() const {
 Target OffscreenContext::target() const {
   return Target{impl_->fbo, impl_->width, impl_->height, true};
 }
-int OffscreenContext::width() const { return impl_->width; }
-int OffscreenContext::height() const { return impl_->height; }
+int OffscreenContext::width() const {
+  return impl_->width;
+}
+int OffscreenContext::height() const {
+  return impl_->height;
+}
 const char* OffscreenContext::backend_name() const {
   return impl_->backend == OffscreenBackend::kOsMesa ? "osmesa" : "egl";
 }
-std::string OffscreenContext::gl_description() const { return detail::gl_description(impl_->gl); }
+std::string OffscreenContext::gl_description() const {
+  return detail::gl_description(impl_->gl);
+}
 
 Status OffscreenContext::read_pixels(std::span<uint8_t> rgba) {
   const size_t need = static_cast<size_t>(impl_->width) * impl_->height * 4;
@@ -283,7 +302,8 @@ Status OffscreenContext::read_pixels(std::span<uint8_t> rgba) {
   gl.ReadPixels(0, 0, impl_->width, impl_->height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
-    return make_error(ErrorKind::kInvalid, "glReadPixels failed (GL error " + std::to_string(e) + ")");
+    return make_error(ErrorKind::kInvalid,
+                      "glReadPixels failed (GL error " + std::to_string(e) + ")");
   }
   return {};
 }

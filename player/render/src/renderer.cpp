@@ -15,9 +15,12 @@ namespace m4face::render {
 
 std::string_view view_name(View v) {
   switch (v) {
-    case View::kFront: return "front";
-    case View::kSide: return "side";
-    case View::kThreeQuarter: return "three-quarter";
+    case View::kFront:
+      return "front";
+    case View::kSide:
+      return "side";
+    case View::kThreeQuarter:
+      return "three-quarter";
   }
   return "front";
 }
@@ -34,10 +37,10 @@ std::optional<View> parse_view(std::string_view name) {
 std::array<uint8_t, 4> distinct_color(int index) {
   // Mostly Kelly's colours of maximum contrast, without black, white and near-duplicates.
   static constexpr uint8_t kPalette[16][3] = {
-      {141, 182, 0},   {243, 195, 0},  {135, 86, 146}, {243, 132, 0},  {161, 202, 241},
-      {190, 0, 50},    {194, 178, 128}, {132, 132, 130}, {0, 136, 86},  {230, 143, 172},
-      {0, 103, 165},   {249, 147, 121}, {96, 78, 151},  {136, 45, 23},  {179, 68, 108},
-      {0, 170, 170}};
+      {141, 182, 0},   {243, 195, 0},   {135, 86, 146},  {243, 132, 0},
+      {161, 202, 241}, {190, 0, 50},    {194, 178, 128}, {132, 132, 130},
+      {0, 136, 86},    {230, 143, 172}, {0, 103, 165},   {249, 147, 121},
+      {96, 78, 151},   {136, 45, 23},   {179, 68, 108},  {0, 170, 170}};
   const uint8_t* c = kPalette[((index % 16) + 16) % 16];
   return {c[0], c[1], c[2], 255};
 }
@@ -336,7 +339,7 @@ struct Renderer::Impl {
     gl.DeleteProgram(text_program);
     const GLuint vaos[] = {mesh_vao, marker_vao, text_vao};
     gl.DeleteVertexArrays(3, vaos);
-    const GLuint buffers[] = {vbo_position, vbo_normal, vbo_color, vbo_override,
+    const GLuint buffers[] = {vbo_position, vbo_normal, vbo_color,  vbo_override,
                               vbo_uv,       ebo,        vbo_marker, vbo_text};
     gl.DeleteBuffers(8, buffers);
     gl.DeleteTextures(1, &white_texture);
@@ -517,9 +520,10 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   }
   const size_t nv = face.positions.size() / 3;
   if (nv > kMaxVertices) {
-    return make_error(ErrorKind::kLimitExceeded, std::to_string(nv) + " vertices, at most " +
-                                                     std::to_string(kMaxVertices) + " supported",
-                      in_file(face.source));
+    return make_error(
+        ErrorKind::kLimitExceeded,
+        std::to_string(nv) + " vertices, at most " + std::to_string(kMaxVertices) + " supported",
+        in_file(face.source));
   }
   for (float p : face.positions) {
     if (!std::isfinite(p)) {
@@ -540,9 +544,10 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   }
   const size_t nt = face.triangles.size() / 3;
   if (nt > kMaxTriangles) {
-    return make_error(ErrorKind::kLimitExceeded, std::to_string(nt) + " triangles, at most " +
-                                                     std::to_string(kMaxTriangles) + " supported",
-                      in_file(face.source));
+    return make_error(
+        ErrorKind::kLimitExceeded,
+        std::to_string(nt) + " triangles, at most " + std::to_string(kMaxTriangles) + " supported",
+        in_file(face.source));
   }
   for (size_t i = 0; i < face.triangles.size(); ++i) {
     if (face.triangles[i] >= nv) {
@@ -567,15 +572,17 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   for (const face::Part& p : face.parts) {
     if (uint64_t{p.first_vertex} + p.vertex_count > nv ||
         uint64_t{p.first_triangle} + p.triangle_count > nt) {
-      return invalid_face(face, "part range (vertices " + std::to_string(p.first_vertex) + "+" +
-                                    std::to_string(p.vertex_count) + ", triangles " +
-                                    std::to_string(p.first_triangle) + "+" +
-                                    std::to_string(p.triangle_count) + ") is outside the mesh",
+      return invalid_face(face,
+                          "part range (vertices " + std::to_string(p.first_vertex) + "+" +
+                              std::to_string(p.vertex_count) + ", triangles " +
+                              std::to_string(p.first_triangle) + "+" +
+                              std::to_string(p.triangle_count) + ") is outside the mesh",
                           p.name);
     }
     if (p.texture < -1 || p.texture >= static_cast<int>(face.textures.size())) {
-      return invalid_face(face, "texture index " + std::to_string(p.texture) + " but there are " +
-                                    std::to_string(face.textures.size()) + " textures",
+      return invalid_face(face,
+                          "texture index " + std::to_string(p.texture) + " but there are " +
+                              std::to_string(face.textures.size()) + " textures",
                           p.name);
     }
   }
@@ -619,10 +626,12 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   const auto bytes = [](const auto& v) { return static_cast<GLsizeiptr>(v.size() * sizeof(v[0])); };
   gl.BindVertexArray(0);
   gl.BindBuffer(GL_ARRAY_BUFFER, vbo_position);
-  gl.BufferData(GL_ARRAY_BUFFER, bytes(neutral_positions), neutral_positions.data(), GL_DYNAMIC_DRAW);
+  gl.BufferData(GL_ARRAY_BUFFER, bytes(neutral_positions), neutral_positions.data(),
+                GL_DYNAMIC_DRAW);
   gl.BindBuffer(GL_ARRAY_BUFFER, vbo_normal);
   gl.BufferData(GL_ARRAY_BUFFER, bytes(neutral_normals), neutral_normals.data(), GL_DYNAMIC_DRAW);
-  const std::vector<float> colors = face.colors.empty() ? std::vector<float>(4 * nv, 1.0f) : face.colors;
+  const std::vector<float> colors =
+      face.colors.empty() ? std::vector<float>(4 * nv, 1.0f) : face.colors;
   gl.BindBuffer(GL_ARRAY_BUFFER, vbo_color);
   gl.BufferData(GL_ARRAY_BUFFER, bytes(colors), colors.data(), GL_STATIC_DRAW);
   const std::vector<float> uvs = face.uvs.empty() ? std::vector<float>(2 * nv, 0.0f) : face.uvs;
@@ -690,16 +699,17 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   const bool override_colors = !options.vertex_colors.empty();
   if (override_colors) {
     gl.BindBuffer(GL_ARRAY_BUFFER, vbo_override);
-    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(4 * nv), options.vertex_colors.data());
+    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(4 * nv),
+                     options.vertex_colors.data());
     gl.VertexAttribPointer(kAttrColor, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
   } else {
     gl.BindBuffer(GL_ARRAY_BUFFER, vbo_color);
     gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
   }
 
-  const detail::CameraMatrices cam = detail::camera_matrices(
-      options.camera, options.camera.frame.value_or(box), target.width, target.height,
-      target.top_row_first);
+  const detail::CameraMatrices cam =
+      detail::camera_matrices(options.camera, options.camera.frame.value_or(box), target.width,
+                              target.height, target.top_row_first);
 
   gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
   gl.Viewport(0, 0, target.width, target.height);
@@ -749,9 +759,9 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
 
 void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::CameraMatrices& cam,
                                   const Target& target, std::span<const float> positions) {
-  const float radius =
-      options.marker_radius_px > 0 ? options.marker_radius_px
-                                   : std::max(3.0f, static_cast<float>(target.height) / 120.0f);
+  const float radius = options.marker_radius_px > 0
+                           ? options.marker_radius_px
+                           : std::max(3.0f, static_cast<float>(target.height) / 120.0f);
   const int scale = options.label_scale > 0 ? options.label_scale : (target.height < 400 ? 1 : 2);
   // A marker on the surface must not hide behind the surface it marks.
   const float bias = 0.015f * cam.box_diagonal;
@@ -763,7 +773,8 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
     const float corners[6][4] = {{x0, y0, u0, 0}, {x1, y0, u1, 0}, {x1, y1, u1, 1},
                                  {x0, y0, u0, 0}, {x1, y1, u1, 1}, {x0, y1, u0, 1}};
     for (const auto& k : corners) {
-      text_vertices.insert(text_vertices.end(), {k[0], k[1], z, c[0], c[1], c[2], c[3], k[2], k[3]});
+      text_vertices.insert(text_vertices.end(),
+                           {k[0], k[1], z, c[0], c[1], c[2], c[3], k[2], k[3]});
     }
   };
   const float cell_u = 1.0f / kFontCells;
@@ -782,7 +793,8 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
     if (m.label.empty()) {
       continue;
     }
-    const detail::ScreenPoint s = detail::project(cam, m.position, bias, target.width, target.height);
+    const detail::ScreenPoint s =
+        detail::project(cam, m.position, bias, target.width, target.height);
     if (!s.in_front) {
       continue;
     }
@@ -795,7 +807,8 @@ void Renderer::Impl::draw_markers(const DrawOptions& options, const detail::Came
          (kSolidCell + 1) * cell_u);
     for (size_t i = 0; i < m.label.size(); ++i) {
       const int c = static_cast<unsigned char>(m.label[i]);
-      const int cell = (c >= detail::kFirstGlyph && c <= detail::kLastGlyph ? c : '?') - detail::kFirstGlyph;
+      const int cell =
+          (c >= detail::kFirstGlyph && c <= detail::kLastGlyph ? c : '?') - detail::kFirstGlyph;
       const float x0 = x + float(i) * (gw + pad);
       quad(x0, y, x0 + gw, y + gh, s.z, label_ink, cell * cell_u, (cell + 1) * cell_u);
     }
@@ -859,15 +872,21 @@ Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 Renderer::~Renderer() = default;
 
-Status Renderer::set_face(const face::FaceModel& face) { return impl_->set_face(face); }
+Status Renderer::set_face(const face::FaceModel& face) {
+  return impl_->set_face(face);
+}
 
 Status Renderer::draw(std::span<const float> positions, std::span<const float> normals,
                       const DrawOptions& options, const Target& target) {
   return impl_->draw(positions, normals, options, target);
 }
 
-Box Renderer::face_box() const { return impl_->box; }
-std::string Renderer::gl_description() const { return detail::gl_description(impl_->gl); }
+Box Renderer::face_box() const {
+  return impl_->box;
+}
+std::string Renderer::gl_description() const {
+  return detail::gl_description(impl_->gl);
+}
 
 Result<Image> render_still(const face::FaceModel& face, std::span<const float> positions,
                            const DrawOptions& options, int width, int height) {

@@ -170,7 +170,9 @@ Status Window::make_current() {
   return {};
 }
 
-GetProcAddressFn Window::get_proc_address() const { return glfw_get_proc; }
+GetProcAddressFn Window::get_proc_address() const {
+  return glfw_get_proc;
+}
 
 Target Window::target() const {
   Target t;
@@ -178,9 +180,13 @@ Target Window::target() const {
   return t;
 }
 
-std::string Window::gl_description() const { return detail::gl_description(impl_->gl); }
+std::string Window::gl_description() const {
+  return detail::gl_description(impl_->gl);
+}
 
-void Window::poll_events() { glfwPollEvents(); }
+void Window::poll_events() {
+  glfwPollEvents();
+}
 
 bool Window::next_event(WindowEvent& event) {
   if (impl_->count == 0) {
@@ -192,10 +198,18 @@ bool Window::next_event(WindowEvent& event) {
   return true;
 }
 
-bool Window::should_close() const { return glfwWindowShouldClose(impl_->window) != 0; }
-void Window::request_close() { glfwSetWindowShouldClose(impl_->window, GLFW_TRUE); }
-void Window::set_size(int width, int height) { glfwSetWindowSize(impl_->window, width, height); }
-void Window::swap_buffers() { glfwSwapBuffers(impl_->window); }
+bool Window::should_close() const {
+  return glfwWindowShouldClose(impl_->window) != 0;
+}
+void Window::request_close() {
+  glfwSetWindowShouldClose(impl_->window, GLFW_TRUE);
+}
+void Window::set_size(int width, int height) {
+  glfwSetWindowSize(impl_->window, width, height);
+}
+void Window::swap_buffers() {
+  glfwSwapBuffers(impl_->window);
+}
 
 Result<Image> Window::read_pixels() {
   const Target t = target();
@@ -209,7 +223,8 @@ Result<Image> Window::read_pixels() {
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.ReadPixels(0, 0, t.width, t.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
   if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
-    return make_error(ErrorKind::kInvalid, "glReadPixels failed (GL error " + std::to_string(e) + ")");
+    return make_error(ErrorKind::kInvalid,
+                      "glReadPixels failed (GL error " + std::to_string(e) + ")");
   }
   // GL rows are bottom to top; screenshots are not on the frame path, so swap in place.
   const size_t row = size_t(t.width) * 4;

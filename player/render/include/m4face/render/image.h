@@ -18,7 +18,9 @@ struct Image {
 
   Image() = default;
   Image(int w, int h) : width(w), height(h), rgba(static_cast<size_t>(w) * h * 4, 0) {}
-  const uint8_t* pixel(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
+  const uint8_t* pixel(int x, int y) const {
+    return &rgba[(static_cast<size_t>(y) * width + x) * 4];
+  }
 };
 
 // Writes an 8-bit RGBA PNG. The file is written to "<path>.tmp-<pid>" in the same folder
@@ -41,9 +43,9 @@ Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name
 // How two images of the same size differ, channel by channel (alpha included).
 struct ImageDiff {
   bool same_size = false;
-  int max_abs_diff = 0;       // largest |a - b| over all channels of all pixels, 0..255
-  int64_t pixels_over = 0;    // pixels with some channel differing by more than tolerance
-  double mean_abs_diff = 0;   // mean |a - b| over all channels
+  int max_abs_diff = 0;      // largest |a - b| over all channels of all pixels, 0..255
+  int64_t pixels_over = 0;   // pixels with some channel differing by more than tolerance
+  double mean_abs_diff = 0;  // mean |a - b| over all channels
 };
 ImageDiff compare_images(const Image& a, const Image& b, int tolerance);
 

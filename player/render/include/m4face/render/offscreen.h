@@ -53,7 +53,7 @@ class OffscreenContext {
   Target target() const;
   int width() const;
   int height() const;
-  const char* backend_name() const;  // "osmesa" or "egl"
+  const char* backend_name() const;    // "osmesa" or "egl"
   std::string gl_description() const;  // "4.5 (Core Profile) Mesa 22.3.6 / llvmpipe (...)"
 
   // Waits for the frame and copies it into `rgba` (width * height * 4 bytes, rows top to
