@@ -1,5 +1,6 @@
 // The canonical 2.1 writer: exact bytes, read(write(x)) == x, atomic files.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -170,6 +171,30 @@ TEST(FapTextWriter, AbandonedWriterLeavesNothing) {
   }
   EXPECT_EQ(slurp(path), "old");
   EXPECT_EQ(dir.entries(), 1u);
+}
+
+// "-" writes to stdout at commit(); run in a child process whose stdout is a file.
+TEST(FapTextWriter, WritesToStdout) {
+  TempDir dir;
+  const auto out = dir.path / "stdout.fap";
+  auto r = read_all(canonical_file());
+  ASSERT_FALSE(r.error);
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (!std::freopen(out.c_str(), "wb", stdout)) _exit(2);
+    auto w = FapTextWriter::open("-", r.info);
+    if (!w.ok()) _exit(3);
+    for (const FapFrame& f : r.frames)
+      if (!(*w)->write(f).ok()) _exit(4);
+    _exit((*w)->commit().ok() ? 0 : 5);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(slurp(out), canonical_file());
 }
 
 TEST(FapTextWriter, UnwritableFolderIsAnIoError) {
