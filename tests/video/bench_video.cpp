@@ -62,14 +62,21 @@ class CpuMeter {
 
 const char* const kPresetNames[] = {"ultrafast", "superfast", "veryfast", "faster", "medium"};
 
-std::vector<std::vector<uint8_t>> frames_for(const FrameFormat& f) {
+// Content 0: the textured scrolling gradient (worst case); 1: the head-like picture.
+std::vector<std::vector<uint8_t>> frames_for(const FrameFormat& f, int64_t content = 0) {
   std::vector<std::vector<uint8_t>> v;
   for (int i = 0; i < kDistinct; ++i) {
     v.emplace_back(f.bytes());
-    testing::make_textured_frame(f, i, v.back().data());
+    if (content == 0) {
+      testing::make_textured_frame(f, i, v.back().data());
+    } else {
+      testing::make_head_like_frame(f, i, v.back().data());
+    }
   }
   return v;
 }
+
+const char* content_name(int64_t content) { return content == 0 ? "textured" : "head-like"; }
 
 // Encodes kFrames frames; returns false (and reports) on error.
 bool encode(benchmark::State& state, const std::string& out, const Mp4Settings& s,
@@ -96,7 +103,8 @@ bool encode(benchmark::State& state, const std::string& out, const Mp4Settings& 
 void BM_EncodeDefault(benchmark::State& state) {
   Mp4Settings s;
   s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
-  const auto frames = frames_for(s.frame);
+  const auto frames = frames_for(s.frame, state.range(2));
+  state.SetLabel(content_name(state.range(2)));
   testing::TempDir dir("bench_default");
   CpuMeter cpu;
   for (auto _ : state) {
@@ -107,7 +115,7 @@ void BM_EncodeDefault(benchmark::State& state) {
   state.counters["kB_per_frame"] =
       static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
 }
-BENCHMARK(BM_EncodeDefault)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EncodeDefault)->ArgsProduct({{640}, {480}, {0, 1}})->ArgsProduct({{1280}, {720}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The choice of defaults: speed, size and PSNR (decoded frames against the input) per preset.
 void BM_EncodePreset(benchmark::State& state) {
@@ -115,7 +123,7 @@ void BM_EncodePreset(benchmark::State& state) {
   s.frame = {640, 480, RowOrder::kTopDown};
   s.preset = kPresetNames[state.range(0)];
   s.crf = static_cast<int>(state.range(1));
-  const auto frames = frames_for(s.frame);
+  const auto frames = frames_for(s.frame, state.range(2));
   testing::TempDir dir("bench_preset");
   CpuMeter cpu;
   for (auto _ : state) {
@@ -123,7 +131,7 @@ void BM_EncodePreset(benchmark::State& state) {
   }
   cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
-  state.SetLabel(s.preset + " crf " + std::to_string(s.crf));
+  state.SetLabel(s.preset + " crf " + std::to_string(s.crf) + " " + content_name(state.range(2)));
   state.counters["kB_per_frame"] =
       static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
   testing::MediaCheck mc = testing::check_media(dir.file("out.mp4"), {10, 60, 99});
@@ -138,10 +146,8 @@ void BM_EncodePreset(benchmark::State& state) {
   state.counters["min_psnr_db"] = worst;
 }
 BENCHMARK(BM_EncodePreset)
-    ->ArgsProduct({{0, 1, 2, 3, 4}, {20}})
-    ->Args({2, 18})
-    ->Args({2, 23})
-    ->Args({1, 23})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {20}, {0, 1}})
+    ->ArgsProduct({{2}, {18, 23}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -154,7 +160,7 @@ void BM_PngPlusFfmpegCli(benchmark::State& state) {
   }
   PngSequenceSettings ps;
   ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
-  const auto frames = frames_for(ps.frame);
+  const auto frames = frames_for(ps.frame, 1);
   testing::TempDir dir("bench_cli");
   const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i " +
                           dir.file("png/frame_%06d.png") +
@@ -185,10 +191,12 @@ BENCHMARK(BM_PngPlusFfmpegCli)->Args({640, 480})->Args({1280, 720})->Unit(benchm
 // The whole frame pipeline with a stand-in renderer that keeps the render thread busy
 // for `range(2)` microseconds per frame (the GL renderer's measured 2-4 ms at 640x480),
 // then copies a frame: what `m4face render` can reach when encoding overlaps rendering.
+// Arguments: width, height, busy microseconds, content.
 void BM_PipelineWithSimulatedRender(benchmark::State& state) {
   Mp4Settings s;
   s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
-  const auto frames = frames_for(s.frame);
+  const auto frames = frames_for(s.frame, state.range(3));
+  state.SetLabel(content_name(state.range(3)));
   const auto busy = std::chrono::microseconds(state.range(2));
   testing::TempDir dir("bench_pipeline");
   PipelineSettings ps;
@@ -219,9 +227,10 @@ void BM_PipelineWithSimulatedRender(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kFrames);
 }
 BENCHMARK(BM_PipelineWithSimulatedRender)
-    ->Args({640, 480, 0})
-    ->Args({640, 480, 3000})
-    ->Args({1280, 720, 3000})
+    ->Args({640, 480, 0, 1})
+    ->Args({640, 480, 3000, 1})
+    ->Args({640, 480, 3000, 0})
+    ->Args({1280, 720, 3000, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -117,6 +117,43 @@ void make_textured_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
   }
 }
 
+void make_head_like_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
+  const double t = static_cast<double>(index) / 25.0;
+  const double cx = f.width * (0.5 + 0.02 * std::sin(2 * M_PI * 0.3 * t));
+  const double cy = f.height * 0.5;
+  const double rx = f.width * 0.22;
+  const double ry = f.height * 0.38;
+  const double mouth_h = f.height * (0.01 + 0.04 * (0.5 + 0.5 * std::sin(2 * M_PI * 3.0 * t)));
+  for (int y = 0; y < f.height; ++y) {
+    const int mem_row = f.rows == RowOrder::kTopDown ? y : f.height - 1 - y;
+    uint8_t* row = rgba + mem_row * f.stride();
+    for (int x = 0; x < f.width; ++x) {
+      uint8_t* p = row + 4 * x;
+      const double u = (x - cx) / rx;
+      const double v = (y - cy) / ry;
+      const double r2 = u * u + v * v;
+      double r = 40 + 30.0 * y / f.height, g = 50 + 30.0 * y / f.height, b = 70 + 40.0 * y / f.height;
+      if (r2 < 1) {
+        const double shade = 0.55 + 0.45 * std::sqrt(1 - r2) * (0.8 - 0.2 * u - 0.1 * v);
+        r = 235 * shade;
+        g = 180 * shade;
+        b = 150 * shade;
+        const double mu = (x - cx) / (rx * 0.35);
+        const double mv = (y - (cy + ry * 0.45)) / mouth_h;
+        if (mu * mu + mv * mv < 1) {
+          r = 90;
+          g = 30;
+          b = 35;
+        }
+      }
+      p[0] = static_cast<uint8_t>(std::clamp(r, 0.0, 255.0));
+      p[1] = static_cast<uint8_t>(std::clamp(g, 0.0, 255.0));
+      p[2] = static_cast<uint8_t>(std::clamp(b, 0.0, 255.0));
+      p[3] = 255;
+    }
+  }
+}
+
 std::vector<uint8_t> yuv420_round_trip(const uint8_t* rgba, int width, int height) {
   SwsContext* to = sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
                                   SWS_BILINEAR, nullptr, nullptr, nullptr);

@@ -41,6 +41,10 @@ std::vector<uint8_t> make_frame(const FrameFormat& f, int64_t index);
 // gradient: closer to a textured face than the clean frame, and harder for x264.
 void make_textured_frame(const FrameFormat& f, int64_t index, uint8_t* rgba);
 
+// A stand-in for a rendered talking head: a still background, a smoothly shaded skin
+// ellipse swaying slightly, and a dark mouth opening and closing with `index`.
+void make_head_like_frame(const FrameFormat& f, int64_t index, uint8_t* rgba);
+
 // The frame after a lossless trip through YUV 4:2:0 (RGBA -> YUV420P -> RGBA with
 // libswscale, as the writer and check_media convert): the best an H.264 4:2:0 file can
 // give back, to measure the encoder's own loss against. `rgba` is top-down.

@@ -185,6 +185,38 @@ TEST(FramePipeline, SigtermLeavesNoOutput) {
   clear_interrupt();
 }
 
+TEST(InterruptGuard, FirstSignalSetsTheFlagSecondOneKills) {
+  EXPECT_EXIT(
+      {
+        InterruptGuard guard;
+        std::raise(SIGTERM);
+        if (interrupt_signal() != SIGTERM) std::_Exit(3);
+        std::raise(SIGTERM);
+        std::_Exit(4);
+      },
+      ::testing::KilledBySignal(SIGTERM), "");
+}
+
+TEST(InterruptGuard, RestoresThePreviousHandlers) {
+  struct sigaction before = {};
+  sigaction(SIGINT, nullptr, &before);
+  {
+    InterruptGuard outer;
+    InterruptGuard inner;
+    struct sigaction during = {};
+    sigaction(SIGINT, nullptr, &during);
+    EXPECT_NE(during.sa_handler, before.sa_handler);
+  }
+  struct sigaction after = {};
+  sigaction(SIGINT, nullptr, &after);
+  EXPECT_EQ(after.sa_handler, before.sa_handler);
+  request_interrupt(SIGINT);
+  EXPECT_TRUE(interrupt_requested());
+  EXPECT_NE(interrupted_error().message.find("SIGINT"), std::string::npos);
+  clear_interrupt();
+  EXPECT_FALSE(interrupt_requested());
+}
+
 TEST(FramePipeline, RenderErrorStopsTheRun) {
   OutputRun run;
   Status st = run.run([&](int64_t i, uint8_t* p) {
