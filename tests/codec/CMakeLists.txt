@@ -4,6 +4,7 @@ m4face_test(test_fap_text
   SOURCES test_fap_text_reader.cpp test_fap_text_writer.cpp test_fap_adversarial.cpp
           test_fap_samples.cpp test_stream.cpp test_interpolate.cpp
   DEPS m4face_codec)
+m4face_test(test_fap_text_alloc SOURCES test_fap_text_alloc.cpp DEPS m4face_codec)
 m4face_fuzz(fuzz_fap_text SOURCES fuzz_fap_text.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fap_text)
 m4face_benchmark(bench_fap_text SOURCES bench_fap_text.cpp DEPS m4face_codec)
@@ -18,3 +19,6 @@ m4face_fuzz(fuzz_fba_decode SOURCES fuzz_fba_decode.cpp DEPS m4face_codec
 m4face_fuzz(fuzz_fba_roundtrip SOURCES fuzz_fba_roundtrip.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_roundtrip)
 m4face_benchmark(bench_fba SOURCES bench_fba.cpp DEPS m4face_codec)
+m4face_test(test_fba_cli SOURCES test_fba_cli.cpp DEPS m4face_codec)
+target_compile_definitions(test_fba_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+add_dependencies(test_fba_cli m4face)
