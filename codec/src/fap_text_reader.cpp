@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -128,8 +129,23 @@ class FapTextReader final : public FapStream {
     return make_error(kind, std::move(message), Location{src_.name(), line_no_, column, -1, {}});
   }
   // Lenient: records the warning the first time this kind is seen. Strict: the error.
-  Status deviation(Deviation d, ErrorKind strict_kind, int64_t line, int64_t column,
-                   const std::string& what);
+  // `what` is a string literal, or a callable building the message: messages are only
+  // built when reported, so that tolerated deviations cost no allocation per line.
+  template <class What>
+  Status deviation(Deviation d, ErrorKind strict_kind, int64_t line, int64_t column, What&& what) {
+    if (!settings_.strict && warned_[d]) return {};
+    std::string message;
+    if constexpr (std::is_invocable_v<What>)
+      message = what();
+    else
+      message = what;
+    Location where{src_.name(), line, column, -1, {}};
+    if (settings_.strict)
+      return make_error(strict_kind, message + " (rejected in strict mode)", where);
+    warned_[d] = true;
+    warnings_.push_back(make_error(strict_kind, message + " (tolerated)", where).to_string());
+    return {};
+  }
   // Reads the next line that holds tokens into toks_ (blank and whole-line comment lines
   // are skipped). False at the end of the input.
   Result<bool> next_line();
@@ -159,17 +175,6 @@ class FapTextReader final : public FapStream {
   int64_t frames_ = 0;
   int64_t last_frame_number_ = -1;
 };
-
-Status FapTextReader::deviation(Deviation d, ErrorKind strict_kind, int64_t line, int64_t column,
-                                const std::string& what) {
-  Location where{src_.name(), line, column, -1, {}};
-  if (settings_.strict) return make_error(strict_kind, what + " (rejected in strict mode)", where);
-  if (!warned_[d]) {
-    warned_[d] = true;
-    warnings_.push_back(make_error(strict_kind, what + " (tolerated)", where).to_string());
-  }
-  return {};
-}
 
 Result<bool> FapTextReader::next_line() {
   for (;;) {
@@ -349,9 +354,11 @@ Status FapTextReader::parse_mask(std::array<bool, fapu::kNumFaps>& mask) {
       return error(ErrorKind::kSyntax, t.column,
                    "expected a mask value (0 or 1) for FAP " + std::to_string(i + 1) + ", found " +
                        show(t.text));
-    if (Status s =
-            deviation(kMaskValue, ErrorKind::kSyntax, line_no_, t.column,
-                      "mask value " + show(t.text) + ", expected 0 or 1 (non-zero read as 1)");
+    if (Status s = deviation(kMaskValue, ErrorKind::kSyntax, line_no_, t.column,
+                             [&] {
+                               return "mask value " + show(t.text) +
+                                      ", expected 0 or 1 (non-zero read as 1)";
+                             });
         !s.ok())
       return s;
     mask[i] = v != 0;
@@ -367,8 +374,10 @@ Result<int32_t> FapTextReader::value(const Token& t) {
       return v;
     case Num::kFloat:
       if (Status s = deviation(kFloatValue, ErrorKind::kSyntax, line_no_, t.column,
-                               "value " + show(t.text) + " is not an integer (rounded to " +
-                                   std::to_string(v) + ")");
+                               [&] {
+                                 return "value " + show(t.text) +
+                                        " is not an integer (rounded to " + std::to_string(v) + ")";
+                               });
           !s.ok())
         return s.error();
       return v;
