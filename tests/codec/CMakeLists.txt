@@ -3,6 +3,7 @@
 m4face_test(test_fap_text
   SOURCES test_fap_text_reader.cpp test_fap_text_writer.cpp test_fap_adversarial.cpp
           test_fap_samples.cpp test_stream.cpp test_interpolate.cpp
+          test_fap_header_fap_text.cpp test_fap_header_interpolate.cpp
   DEPS m4face_codec)
 m4face_test(test_fap_text_alloc SOURCES test_fap_text_alloc.cpp alloc_counter.cpp DEPS m4face_codec)
 m4face_fuzz(fuzz_fap_text SOURCES fuzz_fap_text.cpp DEPS m4face_codec
