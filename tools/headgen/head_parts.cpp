@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <queue>
 
@@ -50,7 +51,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
 constexpr Rgba kTeeth{0.93f, 0.91f, 0.84f, 1}, kGum{0.78f, 0.42f, 0.44f, 1}, kTongue{0.74f, 0.38f, 0.40f, 1},
-    kBrow{0.20f, 0.14f, 0.10f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
+    kBrow{0.24f, 0.17f, 0.12f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
 
 // Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
 double jitter(uint32_t i) {
@@ -103,6 +104,43 @@ Vec3 through3(Vec3 p0, Vec3 p1, Vec3 p2, double t) {
 }
 
 }  // namespace
+
+Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>* kept) {
+  Mesh out;
+  std::vector<int64_t> map(m.positions.size(), -1);
+  for (size_t v = 0; v < m.positions.size(); ++v)
+    if (field[v] >= 0) map[v] = out.add(m.positions[v], m.colors[v]);
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> cut;  // edge -> new vertex
+  const auto edge_point = [&](uint32_t a, uint32_t b) {
+    const auto key = std::minmax(a, b);
+    auto it = cut.find({key.first, key.second});
+    if (it != cut.end()) return it->second;
+    const double t = field[a] / (field[a] - field[b]);
+    const Vec3 p = m.positions[a] + (m.positions[b] - m.positions[a]) * t;
+    const auto& ca = m.colors[a];
+    const auto& cb = m.colors[b];
+    std::array<float, 4> c{};
+    for (int k = 0; k < 4; ++k) c[k] = static_cast<float>(ca[k] + (cb[k] - ca[k]) * t);
+    const uint32_t id = out.add(p, c);
+    cut.emplace(std::pair{key.first, key.second}, id);
+    return id;
+  };
+  for (const auto& t : m.triangles) {
+    // Sutherland-Hodgman against field >= 0, keeping the winding.
+    std::vector<uint32_t> poly;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[k], b = t[(k + 1) % 3];
+      const bool ia = field[a] >= 0, ib = field[b] >= 0;
+      if (ia) poly.push_back(static_cast<uint32_t>(map[a]));
+      if (ia != ib) poly.push_back(edge_point(a, b));
+    }
+    for (size_t k = 2; k < poly.size(); ++k)
+      if (poly[0] != poly[k - 1] && poly[k - 1] != poly[k] && poly[0] != poly[k])
+        out.triangles.push_back({poly[0], poly[k - 1], poly[k]});
+  }
+  if (kept) *kept = std::move(map);
+  return out;
+}
 
 Teeth make_teeth(const Anchors& a, bool upper) {
   Teeth out;
@@ -197,7 +235,7 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
       const double t = static_cast<double>(i) / kAlong;
       const Vec3 c = through3(inner, top, outer, t);
       // Thick at the head of the brow, thin at its tail; the lower edge follows the curve.
-      const double width = 0.0085 * (1 - 0.55 * t) + 0.001;
+      const double width = 0.0072 * (1 - 0.6 * t) + 0.0012;
       for (int j = 0; j <= kAcross; ++j) {
         const double u = static_cast<double>(j) / kAcross;
         const Vec3 target = c + Vec3{0, (u - 0.25) * width, 0};
@@ -224,41 +262,43 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
 Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
   Hair out;
   Mesh& m = out.mesh;
-  const std::vector<Vec3> normals = skin.vertex_normals();
-  // The hairline: in front through 11.3, 11.1, 11.2; at the sides just above the ears;
-  // at the back low on the nape. A vertex is under hair when it is above the line for
-  // its depth (interpolated front to back) by `d`; the cap thins to nothing at the line.
-  const double y_front = a.hairline_mid.y, z_front = a.hairline_mid.z;
-  const double y_side = 0.5 * (a.ear_top_left.y + a.ear_top_right.y) + 0.006;
-  const double z_side = 0.5 * (a.ear_top_left.z + a.ear_top_right.z);
-  const double y_back = a.skull_back.y - 0.045, z_back = a.skull_back.z;
-  const double half_front = std::abs(a.hairline_left.x - a.hairline_right.x) * 0.5;
+  // The hairline as a height over the azimuth around the head's vertical axis: in front
+  // through 11.1 and flat to 11.2/11.3, receding at the temples, just over the ears, and
+  // down to the nape at the back. A vertex above the line is under hair.
+  const double zc = 0.5 * (a.ear_top_left.z + a.ear_top_right.z);
+  const double ear_y = 0.5 * (a.ear_top_left.y + a.ear_top_right.y);
+  const double th_front = std::atan2(std::abs(a.hairline_left.x - a.hairline_right.x) * 0.5,
+                                     0.5 * (a.hairline_left.z + a.hairline_right.z) - zc);
+  const double y_corner = 0.5 * (a.hairline_left.y + a.hairline_right.y);
+  const std::array<std::pair<double, double>, 7> table = {{
+      {0.0, a.hairline_mid.y},
+      {th_front, y_corner},
+      {70 * kPi / 180, 0.5 * (y_corner + ear_y) - 0.004},
+      {95 * kPi / 180, ear_y + 0.004},
+      {125 * kPi / 180, ear_y - 0.030},
+      {155 * kPi / 180, a.skull_back.y - 0.085},
+      {kPi, a.skull_back.y - 0.095},
+  }};
   const auto line_y = [&](Vec3 p) {
-    double y;
-    if (p.z >= z_side) {
-      const double t = std::clamp((z_front - p.z) / (z_front - z_side), 0.0, 1.0);
-      // Across the forehead the line is flat to 11.2/11.3, then sweeps down to the temples.
-      const double lateral = std::clamp((std::abs(p.x) - half_front) / half_front, 0.0, 1.0);
-      y = y_front + (y_side - y_front) * std::max(t * t, lateral * 0.6);
-    } else {
-      const double t = std::clamp((z_side - p.z) / (z_side - z_back), 0.0, 1.0);
-      y = y_side + (y_back - y_side) * t;
-    }
-    return y;
+    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    for (size_t i = 1; i < table.size(); ++i)
+      if (th <= table[i].first) {
+        const double t = (th - table[i - 1].first) / (table[i].first - table[i - 1].first);
+        const double s = 0.5 - 0.5 * std::cos(kPi * t);  // smooth at the table's points
+        return table[i - 1].second + s * (table[i].second - table[i - 1].second);
+      }
+    return table.back().second;
   };
-  std::vector<int64_t> map(skin.positions.size(), -1);
-  for (size_t v = 0; v < skin.positions.size(); ++v) {
-    const Vec3 p = skin.positions[v];
+  std::vector<double> field(skin.positions.size());
+  for (size_t v = 0; v < skin.positions.size(); ++v) field[v] = skin.positions[v].y - line_y(skin.positions[v]);
+  m = clip(skin, field);
+  const std::vector<Vec3> normals = m.vertex_normals();
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3 p = m.positions[v];
     const double d = p.y - line_y(p);
-    if (d < -0.004) continue;
-    const double thick = 0.0009 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
-    const double f = 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)) - 0.15 * std::clamp(-d / 0.004, 0.0, 1.0);
-    map[v] = m.add(p + normals[v] * thick, shade(kHair, f));
-  }
-  for (const auto& t : skin.triangles) {
-    if (map[t[0]] < 0 || map[t[1]] < 0 || map[t[2]] < 0) continue;
-    const Vec3 n = normals[t[0]] + normals[t[1]] + normals[t[2]];
-    m.triangle(static_cast<uint32_t>(map[t[0]]), static_cast<uint32_t>(map[t[1]]), static_cast<uint32_t>(map[t[2]]), n);
+    const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
+    m.positions[v] = p + normals[v] * thick;
+    m.colors[v] = shade(kHair, 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)));
   }
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {

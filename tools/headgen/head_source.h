@@ -44,6 +44,12 @@ struct Anchors {
   Vec3 skull_back;                                   // 11.6
 };
 
+// Keeps the part of the mesh where field >= 0 (one value per vertex), cutting triangles
+// along the field's zero line so that the border is smooth. Kept vertices keep their
+// order and come first (kept[v] is v's new index or -1); new vertices on cut edges follow,
+// with positions and colours interpolated.
+Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>* kept = nullptr);
+
 // Upper or lower teeth along a parabolic dental arch behind the lips. The midline front
 // vertices are returned for the feature points: top and bottom edge.
 struct Teeth {

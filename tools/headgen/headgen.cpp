@@ -179,16 +179,11 @@ Source read_source(const std::string& path) {
 
 // The head: body vertices above the collar and the triangles among them; old_to_new maps
 // welded body indices to head indices (-1 when cut away).
+// The cut is a plane, with the triangles across it clipped, so the neck ends cleanly.
 Mesh cut_head(const Mesh& body, std::vector<int64_t>& old_to_new) {
-  Mesh head;
-  old_to_new.assign(body.positions.size(), -1);
-  for (size_t v = 0; v < body.positions.size(); ++v)
-    if (body.positions[v].y > kCollarY) old_to_new[v] = head.add(body.positions[v], {1, 1, 1, 1});
-  for (const auto& t : body.triangles)
-    if (old_to_new[t[0]] >= 0 && old_to_new[t[1]] >= 0 && old_to_new[t[2]] >= 0)
-      head.triangles.push_back({static_cast<uint32_t>(old_to_new[t[0]]), static_cast<uint32_t>(old_to_new[t[1]]),
-                                static_cast<uint32_t>(old_to_new[t[2]])});
-  return head;
+  std::vector<double> field(body.positions.size());
+  for (size_t v = 0; v < body.positions.size(); ++v) field[v] = body.positions[v].y - kCollarY;
+  return clip(body, field, &old_to_new);
 }
 
 struct TableEntry {

@@ -36,7 +36,7 @@ constexpr std::array<std::array<uint8_t, 3>, face::kNumRegions> kRegionColors = 
     {160, 70, 220},   // eyelid_left
     {230, 90, 200},   // eyelid_right
     {70, 190, 80},    // cheek_left
-    {30, 120, 60},    // cheek_right
+    {190, 230, 60},   // cheek_right
     {250, 150, 40},   // upper_mouth
     {150, 80, 30},    // lower_mouth
     {250, 250, 250},  // teeth_upper

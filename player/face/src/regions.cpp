@@ -85,6 +85,7 @@ class Classifier {
     nose_w_bottom_ = 0.62 * std::abs(p("9.1").x - p("9.2").x);
     nose_zmin_ = p("9.15").z - 0.6 * mns_;
     forehead_low_ = 0.5 * (eyes_[0].top + eyes_[1].top);
+    inner_eye_x_ = std::min(std::abs(p("3.11").x), std::abs(p("3.8").x));
     const FeaturePoint* hair = f_.feature_point("11.1");
     const FeaturePoint* top = f_.feature_point("11.4");
     forehead_high_ = hair->present && top->present
@@ -127,7 +128,9 @@ class Classifier {
     } else if (q.y < jaw_line(q.x, lip_y)) {
       return Region::kLowerMouth;
     }
-    if (q.y > forehead_low_) return q.y < forehead_high_ ? Region::kForehead : Region::kRemainder;
+    // Above the eyelids, and between the eyes above the nose, is forehead (up to the hair).
+    if (q.y > forehead_low_ || (std::abs(q.x) < inner_eye_x_ && q.y > nose_top_))
+      return q.y < forehead_high_ ? Region::kForehead : Region::kRemainder;
     return side == 0 ? Region::kCheekLeft : Region::kCheekRight;
   }
 
@@ -205,7 +208,7 @@ class Classifier {
   std::vector<std::pair<double, double>> lip_line_;
   double nose_top_ = 0, nose_mid_ = 0, nose_nostril_ = 0, nose_bottom_ = 0;
   double nose_w_top_ = 0, nose_w_mid_ = 0, nose_w_bottom_ = 0, nose_zmin_ = 0;
-  double forehead_low_ = 0, forehead_high_ = 0;
+  double forehead_low_ = 0, forehead_high_ = 0, inner_eye_x_ = 0;
   P chin_;
   std::array<P, 2> jaw_{};
 };
