@@ -72,6 +72,11 @@ TEST(Mp4Writer, VideoAndAudioStreamsInSync) {
         << "frame " << index;
   }
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.wav", "out.mp4"}));
+  // The temporary file's private mode does not stick to the output.
+  const auto perms = std::filesystem::status(out).permissions();
+  EXPECT_NE(perms & std::filesystem::perms::owner_read, std::filesystem::perms::none);
+  EXPECT_EQ(perms & std::filesystem::perms::others_read,
+            std::filesystem::status(dir.file("a.wav")).permissions() & std::filesystem::perms::others_read);
 }
 
 // A 20 ms tone burst at exactly 1.000 s must decode at 1.000 s: the encoder's priming

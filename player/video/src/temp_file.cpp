@@ -2,6 +2,7 @@
 
 #include "file_location.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -30,6 +31,11 @@ Result<std::string> create_temp_beside(const std::string& target) {
                       std::string("cannot create a file in the output folder: ") +
                           std::strerror(errno), file_location(target));
   }
+  // mkstemps creates the file 0600; the finished output should get the usual mode
+  // (0666 minus the umask), like any file the user's shell would create.
+  const mode_t mask = umask(0);
+  umask(mask);
+  fchmod(fd, 0666 & ~mask);
   close(fd);
   return std::string(buf.data());
 }

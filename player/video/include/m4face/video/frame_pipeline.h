@@ -24,7 +24,9 @@ struct PipelineSettings {
 };
 
 // Fills `rgba` (frame.bytes() bytes, FrameFormat layout) with frame `index`
-// (0..frame_count-1, called in order). A failed Status stops the run.
+// (0..frame_count-1, called in order, always on the thread that called the pipeline, so
+// it may use a GL context current there). A failed Status stops the run; it must not
+// throw.
 using RenderFn = std::function<Status(int64_t index, uint8_t* rgba)>;
 
 // Renders frame_count frames, writes each to every sink in order, then finishes the

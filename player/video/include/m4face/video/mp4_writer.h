@@ -30,9 +30,12 @@ struct Mp4Settings {
   FrameFormat frame;           // input frame layout; output is frame.width x frame.height
   int fps_num = 25;            // frame rate as a fraction, frames per second
   int fps_den = 1;
-  // x264 constant rate factor (0 lossless .. 51 worst; 18 is visually lossless for these
-  // flat-shaded faces, 23 is x264's default). The default was chosen by
-  // tests/video/bench_video.cpp: see the defaults' rationale in the module's report.
+  // x264 constant rate factor (0 lossless .. 51 worst; x264's own default is 23).
+  // Defaults measured with tests/video/bench_video.cpp (BM_EncodePreset, 640x480 head-like
+  // frames, 2 cores): veryfast/20 costs about 3 ms of CPU per frame including the colour
+  // conversion, writes about 0.5 kB per frame, and the decoded frames are within 45 dB
+  // PSNR of their lossless 4:2:0 version. superfast saves a quarter of the CPU for files
+  // almost 3 times larger; ultrafast half the CPU for 5 times larger.
   int crf = 20;
   // x264 preset (ultrafast, superfast, veryfast, faster, fast, medium, slow, ...).
   std::string preset = "veryfast";
