@@ -281,6 +281,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
       } else {
         r.get_bits(length);
         ended_ = true;
+        // Any other start code also ends the object: [M] choice 3 in fba_syntax.h.
         if (code != kFbaEndCode) {
           char hex[16];
           std::snprintf(hex, sizeof hex, "%08X", code);
@@ -328,6 +329,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
 
 Status DecoderImpl::check_marker(BitReader& r, const char* where) {
   const int64_t at = r.bit_pos();
+  // A '0' marker is an error in strict mode only: [M] choice 8 in fba_syntax.h.
   if (!r.get_bit() && !r.failed())
     return tolerate(ErrorKind::kSyntax, std::string("marker bit is 0 in ") + where, at);
   return {};
@@ -420,7 +422,8 @@ Status DecoderImpl::parse_frame_rate_and_time_code(BitReader& r) {
   return {};
 }
 
-// skip_frames, number_of_frames_to_skip (spec §6.2; choice 2 in fba_syntax.h).
+// skip_frames, number_of_frames_to_skip (spec §6.2). Relies on [M] choice 2 in
+// fba_syntax.h: the count is of frames skipped after this one.
 Status DecoderImpl::parse_skip_frames(BitReader& r, int64_t& skip) {
   skip = 0;
   const int64_t at = r.bit_pos();
@@ -452,6 +455,7 @@ Status DecoderImpl::parse_intra_plane_data(BitReader& r) {
       if (type == 3) {
         m = FapMask::kPresent;
       } else if (type == 1 || type == 2) {
+        // Type 2's '0' = interpolate: [M] choice 6 in fba_syntax.h.
         if (r.get_bit())
           m = FapMask::kPresent;
         else if (type == 2)
@@ -462,7 +466,7 @@ Status DecoderImpl::parse_intra_plane_data(BitReader& r) {
   }
   r.get_bit();  // fba_suggested_gender: no use in FapFrame (polarity [M])
   const int64_t coding_at = r.bit_pos();
-  const bool dct = r.get_bit();
+  const bool dct = r.get_bit();  // 1 bit: relies on [M] choice 1 in fba_syntax.h
   if (r.failed()) return truncated(r, "an intra plane header");
   if (dct) {
     return error(ErrorKind::kUnsupported,

@@ -346,6 +346,7 @@ void EncoderImpl::write_plane_header(const Planned& p, bool intra, int64_t skip)
       w_.put_bits(static_cast<uint32_t>(t % 60), 6);
     }
   }
+  // Frames skipped after this one: [M] choice 2 in fba_syntax.h.
   w_.put_bit(skip > 0);
   if (skip > 0) {
     int64_t left = skip;
@@ -377,7 +378,7 @@ void EncoderImpl::write_intra_plane_data() {
     }
   }
   w_.put_bit(settings_.gender);
-  w_.put_bit(false);  // fba_object_coding_type 0: predictive
+  w_.put_bit(false);  // fba_object_coding_type 0: predictive (1 bit: [M] choice 1)
   w_.put_bits(0xF, 4);  // is_i_new_max, is_i_new_min, is_p_new_max, is_p_new_min
 }
 

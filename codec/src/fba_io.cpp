@@ -191,13 +191,14 @@ Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
 
 Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
                                                         const ReadSettings& settings) {
-  if (source.name() != "-") return open_fba_stream(source.name(), settings);
+  std::string name = source.name();
+  if (name != "-") return open_fba_stream(name, settings);
   auto stream = std::make_unique<FbaStream>(std::make_unique<LineSourceInput>(std::move(source)),
                                             -1);
   FbaDecoderSettings ds;
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;
-  ds.file_name = "-";
+  ds.file_name = std::move(name);
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));
 }
