@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "m4face/video/audio_reader.h"
 #include "media_check.h"
 
 namespace m4face::video {
@@ -265,6 +266,40 @@ TEST(Mp4Writer, FinishWithoutFramesFails) {
   EXPECT_FALSE((*w)->finish().ok());
   w = Mp4Writer::open(dir.file("out2.mp4"), small_settings());
   EXPECT_TRUE(dir.entries().size() == 1u);
+}
+
+TEST(Mp4Writer, FullHdAndSurroundAudio) {
+  TempDir dir("mp4_fullhd");
+  write_wav(dir.file("six.wav"), 48000, 6, 0.2);
+  Mp4Settings s;
+  s.frame = {1920, 1080, RowOrder::kBottomUp};
+  s.audio_path = dir.file("six.wav");
+  s.preset = "ultrafast";
+  encode(dir.file("out.mp4"), s, 5);
+  testing::MediaCheck mc = check_media(dir.file("out.mp4"));
+  ASSERT_EQ(mc.error, "");
+  EXPECT_EQ(mc.video.width, 1920);
+  EXPECT_EQ(mc.video.height, 1080);
+  EXPECT_EQ(mc.video.decoded_frames, 5);
+  EXPECT_EQ(mc.audio.channels, 2);  // downmixed
+  EXPECT_NEAR(mc.audio.duration, 0.2, 1e-3);
+}
+
+TEST(Mp4Writer, SharedSampleSpeech) {
+  const std::string wav = std::string(M4FACE_SHARED_DIR) + "/samples/xface/sample.wav";
+  if (!std::filesystem::exists(wav)) GTEST_SKIP() << "no shared samples at " << wav;
+  TempDir dir("mp4_sample");
+  Result<AudioInfo> info = probe_audio(wav);
+  ASSERT_TRUE(info.ok()) << info.error().to_string();
+  encode(dir.file("out.mp4"), small_settings(wav), 100);  // 4.0 s of video, 4.29 s of speech
+  testing::MediaCheck mc = check_media(dir.file("out.mp4"));
+  ASSERT_EQ(mc.error, "");
+  const auto frames = static_cast<int64_t>(std::ceil(info->duration * 25 - 1e-9));
+  EXPECT_EQ(mc.video.decoded_frames, frames);
+  EXPECT_NEAR(mc.video.duration, static_cast<double>(frames) / 25, 1e-6);
+  EXPECT_NEAR(mc.audio.duration, mc.video.duration, 1e-3);
+  EXPECT_EQ(mc.audio.sample_rate, 48000);
+  EXPECT_EQ(mc.audio.channels, 1);
 }
 
 TEST(Mp4Writer, FractionalFrameRate) {
