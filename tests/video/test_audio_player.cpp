@@ -16,7 +16,11 @@ namespace {
 using namespace std::chrono_literals;
 using testing::TempDir;
 
+// CTest sets SDL_AUDIODRIVER=dummy; this keeps a direct run of the binary working too.
+void use_dummy_driver() { setenv("SDL_AUDIODRIVER", "dummy", 0); }
+
 TEST(AudioPlayer, ClockFollowsPlayback) {
+  use_dummy_driver();
   TempDir dir("player_clock");
   testing::write_wav(dir.file("a.wav"), 22050, 1, 1.0);
   Result<std::unique_ptr<AudioPlayer>> p = AudioPlayer::open(dir.file("a.wav"));
@@ -51,6 +55,7 @@ TEST(AudioPlayer, ClockFollowsPlayback) {
 }
 
 TEST(AudioPlayer, SeekClamps) {
+  use_dummy_driver();
   TempDir dir("player_seek");
   testing::write_wav(dir.file("a.wav"), 48000, 2, 0.5);
   Result<std::unique_ptr<AudioPlayer>> p = AudioPlayer::open(dir.file("a.wav"));
