@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
 #include "m4face/video/audio_reader.h"
+#include "m4face/video/interrupt.h"
 #include "media_check.h"
 
 namespace m4face::video {
@@ -153,6 +155,23 @@ TEST(Mp4Writer, LongerAudioHoldsTheLastFrame) {
   std::vector<uint8_t> last = make_frame(s.frame, 49);
   EXPECT_GT(psnr_rgb(last.data(), mc.frames[0].data(), 320, 240), 35.0);
   EXPECT_GT(psnr_rgb(last.data(), mc.frames[1].data(), 320, 240), 35.0);
+}
+
+TEST(Mp4Writer, InterruptWhileHoldingTheLastFrame) {
+  TempDir dir("mp4_hold_interrupt");
+  write_wav(dir.file("a.wav"), 48000, 2, 30.0);
+  {
+    Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(dir.file("out.mp4"), small_settings(dir.file("a.wav")));
+    ASSERT_TRUE(w.ok());
+    std::vector<uint8_t> f = make_frame((*w)->format(), 0);
+    ASSERT_TRUE((*w)->write_frame(f.data()).ok());
+    request_interrupt(SIGINT);
+    Status st = (*w)->finish();
+    clear_interrupt();
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().message.find("interrupted"), std::string::npos);
+  }
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.wav"});
 }
 
 TEST(Mp4Writer, LongerAudioCanBeCut) {
