@@ -94,6 +94,15 @@ TEST(Cache, CorruptOrForeignFilesAreRecomputed) {
   EXPECT_TRUE(third->loaded_from_cache());
 }
 
+TEST(Cache, FolderNextToTheFace) {
+  face::FaceModel f;
+  EXPECT_EQ(cache_dir_next_to(f), "");
+  f.source = "/data/faces/anna.json";
+  EXPECT_EQ(cache_dir_next_to(f), "/data/faces");
+  f.source = "anna.json";
+  EXPECT_EQ(cache_dir_next_to(f), ".");
+}
+
 TEST(Cache, UnwritableFolderStillWorks) {
   DeformSettings s;
   s.cache_dir = "/nonexistent/m4face/cache";

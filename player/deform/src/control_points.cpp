@@ -69,6 +69,18 @@ constexpr LipLine kLipLines[] = {
     {"outer_lower", {"8.4", "8.8", "8.2", "8.7", "8.3"}, {"", "", "", ""}},
 };
 
+// Lid margins: the corners and the centre of each lid.
+struct LidRule {
+  std::string_view name;
+  std::string_view corner_a, centre, corner_b;
+};
+constexpr LidRule kLidRules[] = {
+    {"lid.upper_left", "3.7", "3.1", "3.11"},
+    {"lid.lower_left", "3.7", "3.3", "3.11"},
+    {"lid.upper_right", "3.8", "3.2", "3.12"},
+    {"lid.lower_right", "3.8", "3.4", "3.12"},
+};
+
 // Passive (intercrossed) points at lerp(a, b, t): driven by the region of a's vertex, they
 // control the region of b's vertex. Indirect points stay at the chord point (inside the
 // skin, for smoothness); direct ones snap to the nearest free vertex of the driven region.
@@ -91,7 +103,7 @@ constexpr PassiveRule kPassiveRules[] = {
 };
 
 constexpr double kPassiveWeight = 0.75;
-constexpr int kMaxBorderPointsPerRegion = 16;
+constexpr int kMaxBorderPointsPerRegion = 48;
 
 Vec3 vertex_position(const face::FaceModel& f, size_t v) {
   return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
@@ -108,6 +120,7 @@ class Designer {
   ControlPointDesign run() {
     add_feature_points();
     add_lip_lines();
+    add_lid_margins();
     add_passive_points();
     for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
     return std::move(d_);
@@ -216,6 +229,35 @@ class Designer {
     }
   }
 
+  // Lid margins: between the eye corners and the lid centre (3.1-3.4), two more points
+  // on each lid at t = 1/4 and 3/4 of the parabola through corner, centre, corner,
+  // snapped to the nearest free vertex of the lid. They are active, so they take the
+  // lid's rotation.
+  void add_lid_margins() {
+    for (const LidRule& lid : kLidRules) {
+      const auto a = fp_vertex(lid.corner_a);
+      const auto m = fp_vertex(lid.centre);
+      const auto b = fp_vertex(lid.corner_b);
+      if (!a || !m || !b || (m->second != Region::kEyelidLeft && m->second != Region::kEyelidRight)) continue;
+      const Vec3 pa = vertex_position(f_, static_cast<size_t>(a->first));
+      const Vec3 pm = vertex_position(f_, static_cast<size_t>(m->first));
+      const Vec3 pb = vertex_position(f_, static_cast<size_t>(b->first));
+      const Vec3 ctrl = 2.0 * pm - 0.5 * (pa + pb);  // the parabola passes through pm at t = 1/2
+      for (int i = 0; i < 2; ++i) {
+        const double t = i == 0 ? 0.25 : 0.75;
+        const Vec3 p = (1 - t) * (1 - t) * pa + 2 * t * (1 - t) * ctrl + t * t * pb;
+        ControlPoint cp;
+        cp.name = std::string(lid.name) + "." + std::to_string(i + 1);
+        cp.region = m->second;
+        cp.role = CpRole::kActive;
+        cp.vertex = nearest_free_vertex(cp.region, p);
+        if (cp.vertex < 0) continue;
+        cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
+        add(std::move(cp));
+      }
+    }
+  }
+
   void add_passive_points() {
     for (const PassiveRule& rule : kPassiveRules) {
       const auto a = fp_vertex(rule.a);
@@ -259,7 +301,7 @@ class Designer {
         if (ri != region) continue;
         for (int j = 0; j < 3; ++j) {
           const Region rj = f_.vertex_region[tri[j]];
-          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj)) border[tri[i]] = 1;
+          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj) && !linked(ri, rj)) border[tri[i]] = 1;
         }
       }
     }
@@ -271,7 +313,7 @@ class Designer {
         hi[static_cast<size_t>(k)] = std::max(hi[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
       }
     }
-    const double spacing = norm(hi - lo) / 6;
+    const double spacing = norm(hi - lo) / 12;
     // Distance of every candidate to the nearest moving or already chosen point.
     std::vector<uint32_t> cand;
     std::vector<double> dist;
@@ -299,6 +341,17 @@ class Designer {
       add(std::move(cp));
       ++sampled;
     }
+  }
+
+  // Regions joined by a passive point: motion is meant to cross their border.
+  bool linked(Region a, Region b) const {
+    for (const ControlPoint& cp : d_.points) {
+      if (cp.role == CpRole::kPassive &&
+          ((cp.region == a && cp.driver == b) || (cp.region == b && cp.driver == a))) {
+        return true;
+      }
+    }
+    return false;
   }
 
   static bool lip_pair(Region a, Region b) {

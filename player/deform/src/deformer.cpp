@@ -1,17 +1,20 @@
 // The deformation engine. Per frame (METHOD.md §3-§4):
 //  1. control-point displacements D (#C by 3): active points take the caller's values;
-//     hybrid points then ride a rigid motion (lower-mouth points the jaw rotation, eyelid
-//     points a rotation about the eyeball centre); dependent lip points take the Bezier
-//     blend of their keys;
+//     lower-mouth points then ride the jaw rotation; eyelid points get the lid's rotation
+//     angle a_k about the eyeball centre; dependent lip points take the Bezier blend of
+//     their keys;
 //  2. regions in their fixed order (drivers first): the passive points a region drives
 //     take its DFFD, D_p = sum_k c_pk D_k; then its vertices v' = v + sum_k c_vk D_k, with
 //     the precomputed weighted DFFD coefficients c_k = w_k u_k / sum_j w_j u_j (Sibson u
-//     over the region's points and its 8 fixed box corners);
+//     over the region's points and its 8 fixed box corners); eyelid vertices then rotate
+//     about the eyeball centre by sum_k c_vk a_k (hybrid: the rotation spreads over the
+//     lid by the same coefficients, so the lid slides over the eyeball);
 //  3. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
 //     (pupil dilation on the iris), then the head about the pivot with the neck fade;
 //  4. normals from the deformed triangles.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <utility>
 
 #include "coefficient_cache.h"
@@ -37,7 +40,9 @@ struct FrameRigid {
   std::array<Mat3, 2> eye{kIdentity, kIdentity};
   std::array<Vec3, 2> eye_offset{};
   std::array<double, 2> pupil{1, 1};
-  std::array<Mat3, 4> lid{kIdentity, kIdentity, kIdentity, kIdentity};  // upper L, lower L, upper R, lower R
+  // Lid rotation angles about an x axis through the eyeball centre: upper L, lower L,
+  // upper R, lower R.
+  std::array<double, 4> lid_angle{};
   // The fast path's composed transforms x' = m x + t per transform class (skin, jaw,
   // left eye, right eye), head rotation included; `head_affine` is the head alone.
   std::array<Mat3, 4> class_m{kIdentity, kIdentity, kIdentity, kIdentity};
@@ -121,6 +126,7 @@ class DeformerImpl final : public Deformer {
     }
 
     disp_.assign(3 * nc_, 0.0);
+    angle_.assign(nc_, 0.0);
     ref_disp_.assign(3 * nc_, 0.0);
     dffd_.resize(3 * nv_);
     for (size_t i = 0; i < 3 * nv_; ++i) dffd_[i] = neutral_[i];
@@ -211,8 +217,8 @@ class DeformerImpl final : public Deformer {
       fr.eye_offset[e] = {0, 0, m.eye_thrust[e]};
       fr.pupil[e] = m.pupil_scale[e];
       const Vec3& c = rigid_.eye_centre[e];
-      fr.lid[2 * e] = rotation_x(x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]));
-      fr.lid[2 * e + 1] = rotation_x(x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]));
+      fr.lid_angle[2 * e] = x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]);
+      fr.lid_angle[2 * e + 1] = x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]);
     }
     // x' = R (x - c) + c + o  is  R x + (c + o - R c); the head then composes on the left.
     auto affine = [](const Mat3& r, const Vec3& centre, const Vec3& offset) {
@@ -245,8 +251,13 @@ class DeformerImpl final : public Deformer {
     return h == 1 ? rotated : x + h * (rotated - x);
   }
 
+  static int lid_eye(Region r) {
+    return r == Region::kEyelidLeft ? 0 : r == Region::kEyelidRight ? 1 : -1;
+  }
+
   void control_displacements(std::span<const double> in, const FrameRigid& fr) {
     std::fill(disp_.begin(), disp_.end(), 0.0);
+    std::fill(angle_.begin(), angle_.end(), 0.0);
     for (uint32_t c : active_) {
       const Vec3 p{cp_neutral_[3 * c], cp_neutral_[3 * c + 1], cp_neutral_[3 * c + 2]};
       const Vec3 moved = p + Vec3{in[3 * c], in[3 * c + 1], in[3 * c + 2]};
@@ -254,12 +265,10 @@ class DeformerImpl final : public Deformer {
       switch (hybrid_[c]) {
         case Hybrid::kNone: break;
         case Hybrid::kJaw: out = jaw(fr, moved); break;
-        default: {
-          const size_t lid = static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft);
-          const Vec3& centre = rigid_.eye_centre[lid / 2];
-          out = centre + mul(fr.lid[lid], moved - centre);
+        default:
+          // Lid points keep their translation here; their rotation is the angle field below.
+          angle_[c] = fr.lid_angle[static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft)];
           break;
-        }
       }
       for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] = out[k] - p[k];
     }
@@ -286,6 +295,24 @@ class DeformerImpl final : public Deformer {
     out[0] = x;
     out[1] = y;
     out[2] = z;
+  }
+
+  // The eyelid's hybrid motion: the lid points' rotation angles spread over the lid by
+  // the same coefficients (an angle field), and each lid vertex rotates by its angle
+  // about the eyeball centre, so that the lid skin slides over the eyeball instead of
+  // cutting through it.
+  double angle_row(const SparseRows& rows, size_t r) const {
+    double a = 0;
+    for (uint32_t e = rows.offsets[r]; e < rows.offsets[r + 1]; ++e) a += rows.weights[e] * angle_[rows.indices[e]];
+    return a;
+  }
+  void rotate_lid(size_t eye, double angle, double* x) const {
+    if (angle == 0) return;
+    const Vec3& c = rigid_.eye_centre[eye];
+    const double cs = std::cos(angle), sn = std::sin(angle);
+    const double y = x[1] - c[1], z = x[2] - c[2];
+    x[1] = c[1] + cs * y - sn * z;
+    x[2] = c[2] + sn * y + cs * z;
   }
 
   // Real-time mode: recomputes region i's coefficients about the current state when one
@@ -339,8 +366,11 @@ class DeformerImpl final : public Deformer {
       if (settings_.realtime) maybe_recompute(i);
       passives(i);
       const RegionPlan& p = plans_[i];
+      const int eye = lid_eye(p.region);
       for (size_t j = 0; j < p.vertices.size(); ++j) {
-        dffd_row(coef_[i].vertex_rows, j, &ref_vertex_[i][3 * j], &dffd_[3 * p.vertices[j]]);
+        double* x = &dffd_[3 * p.vertices[j]];
+        dffd_row(coef_[i].vertex_rows, j, &ref_vertex_[i][3 * j], x);
+        if (eye >= 0) rotate_lid(static_cast<size_t>(eye), angle_row(coef_[i].vertex_rows, j), x);
       }
     }
     for (uint32_t v = 0; v < nv_; ++v) {
@@ -376,6 +406,10 @@ class DeformerImpl final : public Deformer {
     for (size_t v = 0; v < nv_; ++v) fast_offsets_[v + 1] = fast_offsets_[v] + count[v + 1];
     fast_entries_.resize(fast_offsets_[nv_]);
     fast_class_.resize(nv_);
+    fast_lid_.assign(nv_, -1);
+    for (const RegionPlan& p : plans_) {
+      for (uint32_t v : p.vertices) fast_lid_[v] = static_cast<int8_t>(lid_eye(p.region));
+    }
     for (size_t v = 0; v < nv_; ++v) {
       switch (rigid_.motion[v]) {
         case VertexMotion::kJaw:
@@ -410,6 +444,16 @@ class DeformerImpl final : public Deformer {
         x += en.w * d[en.col];
         y += en.w * d[en.col + 1];
         z += en.w * d[en.col + 2];
+      }
+      if (fast_lid_[v] >= 0) {
+        double a = 0;
+        for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) {
+          a += fast_entries_[e].w * angle_[fast_entries_[e].col / 3];
+        }
+        double p[3] = {x, y, z};
+        rotate_lid(static_cast<size_t>(fast_lid_[v]), a, p);
+        y = p[1];
+        z = p[2];
       }
       if (moves) {
         const bool rigid_head = h[v] == 1.0f;
@@ -473,16 +517,24 @@ class DeformerImpl final : public Deformer {
   std::vector<uint32_t> active_, dependent_;
   RigidSetup rigid_;
   std::vector<double> disp_, ref_disp_, dffd_, thresholds_;
+  std::vector<double> angle_;  // #C: lid rotation angle of each control point this frame
   std::vector<std::vector<double>> ref_vertex_, ref_out_;
   std::vector<uint32_t> fast_offsets_;
   std::vector<Entry> fast_entries_;
   std::vector<uint8_t> fast_class_;
+  std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };
 
 }  // namespace
+
+std::string cache_dir_next_to(const face::FaceModel& face) {
+  if (face.source.empty() || face.source == "-") return {};
+  const std::filesystem::path parent = std::filesystem::path(face.source).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
 
 Result<std::unique_ptr<Deformer>> Deformer::create(const face::FaceModel& face,
                                                    const ControlPointDesign& design,

@@ -60,11 +60,13 @@ struct ControlPointDesign {
 // - kActive, direct: every feature point a FAP translates (2.1-2.10, 3.1-3.4, 4.x, 5.x,
 //   6.x, 8.1-8.8, 9.1-9.3, 10.1-10.4) plus the points that ride a rigid motion (chin and
 //   jaw corners 2.11-2.14 ride the jaw, outer lid centres 3.9/3.10/3.13/3.14 the lids).
-//   The region is the region of the feature point's vertex.
+//   The region is the region of the feature point's vertex. Also on each lid margin, two
+//   points ("lid.upper_left.1", ...) at 1/4 and 3/4 of the parabola corner-centre-corner,
+//   which take the lid's rotation.
 // - kBorder, direct: eye corners (3.7, 3.8, 3.11, 3.12), hairline (11.1-11.3), ear
-//   contacts (10.7-10.10), and vertices on the region's border with other regions or the
-//   mesh boundary, sampled farthest-first at about 1/6 of the region size, away from the
-//   moving points.
+//   contacts (10.7-10.10), and vertices on the region's border with other regions (not
+//   across the lip line, nor between regions joined by passive points), sampled
+//   farthest-first at about 1/12 of the region size, away from the moving points.
 // - kDependent, direct: between consecutive keys of the four lip lines (inner/outer,
 //   upper/lower, from the right corner to the left), one point at the curve midpoint,
 //   snapped to the nearest free vertex of the line's region; the Cupid's bow points 8.9

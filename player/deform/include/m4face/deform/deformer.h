@@ -75,6 +75,11 @@ struct DeformSettings {
   bool global_dffd = false;
 };
 
+// The folder next to the face file (FaceModel::source), where the player keeps the
+// coefficient cache: pass it as DeformSettings::cache_dir. Empty when the face has no
+// source file (a procedural face).
+std::string cache_dir_next_to(const face::FaceModel& face);
+
 class Deformer {
  public:
   // Computes (or loads from the cache) every region's Sibson coefficients.
