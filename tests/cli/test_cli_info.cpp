@@ -180,6 +180,28 @@ TEST_F(CliInfo, HelpAndVersion) {
   EXPECT_EQ(v.out.rfind("m4face ", 0), 0u) << v.out;
 }
 
+// info reads any FapStream: an FBA bitstream written by `m4face encode` reports its
+// bitrate, byte_size * 8 / duration / 1000.
+TEST_F(CliInfo, FbaBitstreamReportsItsBitrate) {
+  const std::string fap = file("talk.fap", talk()), fba = (dir_ / "talk.fba").string();
+  Ran e = run("encode '" + fap + "' -o '" + fba + "'");
+  ASSERT_EQ(e.code, 0) << e.err;
+  Ran r = run("info --json '" + fba + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["format"], "fba");
+  EXPECT_EQ(j["frames"], 4);
+  const double bytes = static_cast<double>(std::filesystem::file_size(fba));
+  EXPECT_EQ(j["byte_size"], static_cast<int64_t>(bytes));
+  const double duration = j["duration_s"].get<double>();
+  ASSERT_GT(duration, 0);
+  EXPECT_DOUBLE_EQ(j["bitrate_kbps"].get<double>(), bytes * 8 / duration / 1000);
+  Ran t = run("info '" + fba + "'");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("format:     fba\n"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("bitrate:    "), std::string::npos) << t.out;
+}
+
 TEST_F(CliInfo, SharedSampleAsAUserRunsIt) {
   const auto sample = std::filesystem::path(M4FACE_SHARED_DIR) / "samples/xface/anger.fap";
   if (!std::filesystem::exists(sample)) GTEST_SKIP() << sample << " is absent";
