@@ -75,7 +75,7 @@ bool parse_int(std::string_view t, int64_t& out) {
   for (; i < t.size(); ++i) {
     unsigned d = static_cast<unsigned char>(t[i]) - '0';
     if (d > 9) return false;
-    if (v > (uint64_t{1} << 62)) return false;  // far beyond any value we accept
+    if (v >= UINT64_C(100000000000000000)) return false;  // 1e17: far beyond any accepted value
     v = v * 10 + d;
   }
   out = neg ? -static_cast<int64_t>(v) : static_cast<int64_t>(v);

@@ -256,7 +256,7 @@ TEST(FapTextReader, FrameNumbersFromOneOrSparse) {
 }
 
 TEST(FapTextReader, FrameNumbersMustIncrease) {
-  for (const char* second : {"0", "-1", "x"}) {
+  for (const char* second : {"0", "-1", "x", "9223372036854775808", "18446744073709551616"}) {
     std::string text = "2.1 t 25 2\n" + mask_line({}) + "0\n" + mask_line({}) + second + "\n";
     auto r = read_all(text);
     ASSERT_TRUE(r.error) << second;
@@ -297,7 +297,8 @@ TEST(FapTextReader, FloatsAreRoundedInLenientMode) {
     EXPECT_EQ(e.error->where.column, 3) << bad;
     EXPECT_NE(e.error->message.find("expected an integer"), std::string::npos);
   }
-  for (const char* big : {"2147483648", "-2147483649", "1e12", "99999999999999999999999"}) {
+  for (const char* big : {"2147483648", "-2147483649", "1e12", "99999999999999999999999",
+                          "9223372036854775808", "-9223372036854775808", "18446744073709551617"}) {
     auto e = read_all("2.1 t 25 1\n" + mask_line({3}) + "0 " + big + "\n");
     ASSERT_TRUE(e.error) << big;
     EXPECT_EQ(e.error->kind, ErrorKind::kOutOfRange) << big;
