@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "m4face/video/audio_reader.h"
 #include "m4face/video/interrupt.h"
@@ -75,6 +76,11 @@ TEST(Mp4Writer, VideoAndAudioStreamsInSync) {
         << "frame " << index;
   }
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.wav", "out.mp4"}));
+  // +faststart: the index (moov) comes before the media data (mdat).
+  std::ifstream in(out, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_NE(bytes.find("mdat"), std::string::npos);
+  EXPECT_LT(bytes.find("moov"), bytes.find("mdat"));
   // The temporary file's private mode does not stick to the output.
   const auto perms = std::filesystem::status(out).permissions();
   EXPECT_NE(perms & std::filesystem::perms::owner_read, std::filesystem::perms::none);
