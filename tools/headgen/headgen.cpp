@@ -15,6 +15,7 @@
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <png.h>
 
 #include <cstdio>
 #include <cstring>
@@ -81,6 +82,35 @@ void write_file(const fs::path& path, const void* data, size_t size) {
     f.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
     if (!f) throw Failure{tmp.string() + ": cannot be written"};
   }
+  fs::rename(tmp, path);
+}
+
+// The eye texture at half size (512 x 512 is plenty for eyes ~30 pixels wide in a 640 x
+// 480 frame, and decodes four times faster at load), box-filtered, as a PNG file.
+void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) {
+  png_image in{};
+  in.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&in, png.data(), png.size())) throw Failure{"eye texture: " + std::string(in.message)};
+  in.format = PNG_FORMAT_RGBA;
+  std::vector<uint8_t> full(PNG_IMAGE_SIZE(in));
+  if (!png_image_finish_read(&in, nullptr, full.data(), 0, nullptr)) throw Failure{"eye texture: " + std::string(in.message)};
+  const uint32_t w = in.width / 2, h = in.height / 2;
+  std::vector<uint8_t> half(static_cast<size_t>(w) * h * 4);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x)
+      for (int c = 0; c < 4; ++c) {
+        const auto at = [&](uint32_t xx, uint32_t yy) { return full[(static_cast<size_t>(yy) * in.width + xx) * 4 + c]; };
+        half[(static_cast<size_t>(y) * w + x) * 4 + c] = static_cast<uint8_t>(
+            (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1) + 2) / 4);
+      }
+  png_image out{};
+  out.version = PNG_IMAGE_VERSION;
+  out.width = w;
+  out.height = h;
+  out.format = PNG_FORMAT_RGBA;
+  const fs::path tmp = path.string() + ".tmp.png";
+  if (!png_image_write_to_file(&out, tmp.c_str(), 0, half.data(), 0, nullptr))
+    throw Failure{tmp.string() + ": " + out.message};
   fs::rename(tmp, path);
 }
 
@@ -327,7 +357,7 @@ int run(int argc, char** argv) {
     jparts.push_back(jp);
   }
   desc["parts"] = jparts;
-  write_file(fs::path(out_dir) / "eye.png", src.eye_png.data(), src.eye_png.size());
+  write_half_size_png(src.eye_png, fs::path(out_dir) / "eye.png");
 
   json fps = json::object();
   for (const auto& [name, t] : table) {

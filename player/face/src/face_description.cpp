@@ -440,8 +440,15 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     for (uint32_t idx : tris) f.triangles.push_back(idx + part.first_vertex);
     part.triangle_count = static_cast<uint32_t>(tris.size() / 3);
     if (m.texture.width > 0 && m.texture.height > 0 && !m.uvs.empty()) {
-      part.texture = static_cast<int>(f.textures.size());
-      f.textures.push_back(std::move(m.texture));
+      // Parts sharing one image (both eyes, usually) share one texture.
+      for (size_t ti = 0; ti < f.textures.size() && part.texture < 0; ++ti)
+        if (f.textures[ti].width == m.texture.width && f.textures[ti].height == m.texture.height &&
+            f.textures[ti].rgba == m.texture.rgba)
+          part.texture = static_cast<int>(ti);
+      if (part.texture < 0) {
+        part.texture = static_cast<int>(f.textures.size());
+        f.textures.push_back(std::move(m.texture));
+      }
     }
     f.vertex_part.insert(f.vertex_part.end(), nv, static_cast<uint16_t>(pi));
     f.parts.push_back(std::move(part));
@@ -486,6 +493,20 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
   update_feature_point_positions(f);
   compute_normals(f);
 
+  std::vector<RegionOverride> overrides;
+  for (size_t i = 0; i < desc.regions.size(); ++i) {
+    const RegionOverrideDescription& o = desc.regions[i];
+    if (o.part < 0 || o.part >= static_cast<int>(f.parts.size()))
+      return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].part", "part index out of range");
+    const Part& part = f.parts[static_cast<size_t>(o.part)];
+    for (uint32_t v : o.vertices) {
+      if (v >= part.vertex_count)
+        return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].vertices",
+                          "vertex " + std::to_string(v) + " is out of range: part \"" + part.name + "\" has " +
+                              std::to_string(part.vertex_count) + " vertices");
+      overrides.push_back({part.first_vertex + v, o.region});
+    }
+  }
   auto fapus = fapu::compute_fapus(feature_point_set(f));
   if (fapus.ok()) {
     f.fapus = fapus.value();
@@ -503,20 +524,6 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     options.warn(file + ": no FAPUs: " + fapus.error().message);
   }
 
-  std::vector<RegionOverride> overrides;
-  for (size_t i = 0; i < desc.regions.size(); ++i) {
-    const RegionOverrideDescription& o = desc.regions[i];
-    if (o.part < 0 || o.part >= static_cast<int>(f.parts.size()))
-      return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].part", "part index out of range");
-    const Part& part = f.parts[static_cast<size_t>(o.part)];
-    for (uint32_t v : o.vertices) {
-      if (v >= part.vertex_count)
-        return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].vertices",
-                          "vertex " + std::to_string(v) + " is out of range: part \"" + part.name + "\" has " +
-                              std::to_string(part.vertex_count) + " vertices");
-      overrides.push_back({part.first_vertex + v, o.region});
-    }
-  }
   if (Status st = compute_regions(f, overrides); !st.ok()) {
     if (options.require_feature_points) return st.error();
     if (options.warn) options.warn(file + ": regions by part only: " + st.error().message);

@@ -94,6 +94,7 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
   if (!desc.ok()) return desc.error();
   const fs::path dir = fs::path(path).parent_path();
   std::map<std::string, std::vector<MeshData>> files;  // each file read once
+  std::map<std::string, Result<Texture>> textures;     // each texture decoded once
   std::vector<MeshData> parts;
   for (size_t i = 0; i < desc->parts.size(); ++i) {
     const PartDescription& pd = desc->parts[i];
@@ -103,9 +104,10 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
     if (it == files.end()) {
       auto meshes = read_mesh_file(mesh_path, mesh_opt);
       if (!meshes.ok()) {
+        // Named by the description and the item; the mesh file's own error follows.
         Error e = meshes.error();
-        e.message = "part \"" + pd.name + "\": " + e.message;
-        if (e.where.item.empty()) e.where.item = item + ".mesh";
+        e.message = "part \"" + pd.name + "\": " + e.to_string();
+        e.where = Location{path, -1, -1, -1, item + ".mesh"};
         return e;
       }
       it = files.emplace(mesh_path, std::move(meshes).value()).first;
@@ -118,14 +120,17 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
                         Location{path, -1, -1, -1, item + ".mesh_name"});
     MeshData m = merge(chosen);
     if (!pd.texture.empty()) {
-      auto tex = read_png_file((dir / pd.texture).string());
+      const std::string tex_path = (dir / pd.texture).string();
+      auto cached = textures.find(tex_path);
+      if (cached == textures.end()) cached = textures.emplace(tex_path, read_png_file(tex_path)).first;
+      const Result<Texture>& tex = cached->second;
       if (!tex.ok()) {
         Error e = tex.error();
-        e.message = "part \"" + pd.name + "\" texture: " + e.message;
-        e.where.item = item + ".texture";
+        e.message = "part \"" + pd.name + "\" texture: " + e.to_string();
+        e.where = Location{path, -1, -1, -1, item + ".texture"};
         return e;
       }
-      m.texture = std::move(tex).value();
+      m.texture = tex.value();
       if (m.uvs.empty() && options.warn) options.warn(path + ": part \"" + pd.name + "\" has a texture but no UVs");
     }
     parts.push_back(std::move(m));

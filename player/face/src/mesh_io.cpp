@@ -13,7 +13,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -305,27 +304,35 @@ Result<Texture> read_png_file(const std::string& path) {
 Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
                       const WarnFn& warn) {
   (void)vertex_count;
-  // Per undirected edge: uses, and uses in the direction low -> high.
-  std::map<std::pair<uint32_t, uint32_t>, std::pair<int, int>> edges;
+  // Directed edges as (low << 32 | high) << 1 | (low -> high); sorted, equal undirected
+  // edges are adjacent.
+  std::vector<uint64_t> edges;
+  edges.reserve(triangles.size());
   for (size_t t = 0; t + 2 < triangles.size(); t += 3)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = triangles[t + k], b = triangles[t + (k + 1) % 3];
-      auto& e = edges[{std::min(a, b), std::max(a, b)}];
-      ++e.first;
-      e.second += a < b;
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      edges.push_back(key << 1 | (a < b ? 1u : 0u));
     }
+  std::sort(edges.begin(), edges.end());
   bool warned = false;
-  for (const auto& [e, n] : edges) {
-    if (n.first > 2)
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    int forward = 0;
+    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) forward += static_cast<int>(edges[j++] & 1);
+    const size_t uses = j - i;
+    const auto lo = static_cast<uint32_t>(edges[i] >> 33), hi = static_cast<uint32_t>((edges[i] >> 1) & 0xffffffffu);
+    if (uses > 2)
       return make_error(ErrorKind::kInvalid,
-                        "the mesh is not manifold: edge " + std::to_string(e.first) + "-" +
-                            std::to_string(e.second) + " is used by " + std::to_string(n.first) + " triangles",
+                        "the mesh is not manifold: edge " + std::to_string(lo) + "-" + std::to_string(hi) +
+                            " is used by " + std::to_string(uses) + " triangles",
                         Location{what, -1, -1, -1, {}});
-    if (n.first == 2 && n.second != 1 && !warned && warn) {
-      warn(what + ": triangles around edge " + std::to_string(e.first) + "-" + std::to_string(e.second) +
+    if (uses == 2 && forward != 1 && !warned && warn) {
+      warn(what + ": triangles around edge " + std::to_string(lo) + "-" + std::to_string(hi) +
            " are wound inconsistently (some faces point inward)");
       warned = true;
     }
+    i = j;
   }
   return {};
 }

@@ -159,6 +159,21 @@ class Builder {
     if (dot(n, outward) < 0) std::swap(b, c);
     f_.triangles.insert(f_.triangles.end(), {a, b, c});
   }
+  // A triangle wound a-b-c, or a-c-b when flip.
+  void triangle_wound(uint32_t a, uint32_t b, uint32_t c, bool flip) {
+    if (a == b || b == c || a == c) return;
+    if (flip) std::swap(b, c);
+    f_.triangles.insert(f_.triangles.end(), {a, b, c});
+  }
+  void quad_wound(uint32_t a, uint32_t b, uint32_t c, uint32_t d, bool flip) {
+    if (length(pos(a) - pos(c)) <= length(pos(b) - pos(d))) {
+      triangle_wound(a, b, c, flip);
+      triangle_wound(a, c, d, flip);
+    } else {
+      triangle_wound(a, b, d, flip);
+      triangle_wound(b, c, d, flip);
+    }
+  }
   // Quad a-b-c-d (a ring order), split along the shorter diagonal.
   void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, V3 outward) {
     if (length(pos(a) - pos(c)) <= length(pos(b) - pos(d))) {
@@ -303,29 +318,33 @@ void build_skin(FaceModel& f, Builder& b) {
   const uint32_t pole = b.vertex(surface_on_ray({0, 1, 0}), kSkin);
   const auto up = [&](int i, int j) { return upper[static_cast<size_t>(i * nc + (j % nc))]; };
   const auto lo = [&](int i, int j) { return lower[static_cast<size_t>(i * nc + (j % nc))]; };
+  // One winding for the whole grid (fixed by a quad on the face), so that folds of the
+  // surface cannot flip single triangles.
+  const V3 outward_at_mid = cross(b.pos(up(mouth_row - 1, s.mid + 1)) - b.pos(up(mouth_row - 1, s.mid)),
+                                  b.pos(lo(mouth_row, s.mid)) - b.pos(up(mouth_row - 1, s.mid)));
+  const bool flip = outward_at_mid.z < 0;
   for (int i = 0; i + 1 < nr; ++i) {
     for (int j = 0; j < nc; ++j) {
       // Below a slit row the quads use its lower copies, above it the upper copies.
       const uint32_t a = up(i, j), bb = up(i, j + 1), c = lo(i + 1, j + 1), d = lo(i + 1, j);
-      const V3 centre = (b.pos(a) + b.pos(c)) * 0.5;
-      b.quad(a, bb, c, d, centre - kRayCentre);
+      b.quad_wound(a, bb, c, d, flip);
     }
   }
-  for (int j = 0; j < nc; ++j) b.triangle(up(nr - 1, j), up(nr - 1, j + 1), pole, {0, 1, 0});
+  for (int j = 0; j < nc; ++j) b.triangle_wound(up(nr - 1, j), up(nr - 1, j + 1), pole, flip);
 
   // The lips roll into the mouth: two rings of vertices behind each inner lip line.
   std::vector<uint32_t> base_u, base_l, ring_u[2], ring_l[2];
   for (int j = mouth.lo; j <= mouth.hi; ++j) {
-    const bool corner = j == mouth.lo || j == mouth.hi;
     const uint32_t bu = up(mouth_row, j), bl = lo(mouth_row, j);
     base_u.push_back(bu);
     base_l.push_back(bl);
     const double w = std::sqrt(almond(b.pos(bu).x, mx0, mx1));
     for (int r = 0; r < 2; ++r) {
       const double depth = r == 0 ? 3.5 : 9.0, rise = r == 0 ? 1.5 : 4.0;
-      const uint32_t u = b.vertex(b.pos(bu) + V3{0, rise * w, -depth}, kLipInner);
-      ring_u[r].push_back(u);
-      ring_l[r].push_back(corner ? u : b.vertex(b.pos(bl) + V3{0, -rise * w, -depth}, kLipInner));
+      // At the corners the two lips' rings start at the same place but stay separate
+      // vertices, so that the corner vertex keeps one fan of triangles (manifold).
+      ring_u[r].push_back(b.vertex(b.pos(bu) + V3{0, rise * w, -depth}, kLipInner));
+      ring_l[r].push_back(b.vertex(b.pos(bl) + V3{0, -rise * w, -depth}, kLipInner));
     }
   }
   for (size_t j = 0; j + 1 < base_u.size(); ++j) {

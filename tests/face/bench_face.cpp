@@ -1,0 +1,40 @@
+// Load-time figures of the face module:
+//   build/bench/bench_face --benchmark_repetitions=20 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "m4face/face/face_loader.h"
+#include "m4face/face/procedural_head.h"
+#include "m4face/face/regions.h"
+
+namespace {
+
+void BM_LoadDefaultHead(benchmark::State& state) {
+  if (!m4face::face::load_default_face().ok()) {
+    state.SkipWithError("default head not built (assimp-testmodels missing?)");
+    return;
+  }
+  for (auto _ : state) {
+    auto f = m4face::face::load_default_face();
+    benchmark::DoNotOptimize(f.ok());
+  }
+}
+BENCHMARK(BM_LoadDefaultHead)->Unit(benchmark::kMillisecond);
+
+void BM_MakeProceduralHead(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(m4face::face::make_procedural_head().vertex_count());
+}
+BENCHMARK(BM_MakeProceduralHead)->Unit(benchmark::kMillisecond);
+
+void BM_ComputeRegionsDefaultHead(benchmark::State& state) {
+  auto f = m4face::face::load_default_face();
+  if (!f.ok()) {
+    state.SkipWithError("default head not built");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(m4face::face::compute_regions(f.value()).ok());
+}
+BENCHMARK(BM_ComputeRegionsDefaultHead)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,158 @@
+// The default head (built from human.zae by tools/headgen) and its feature-point table.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "face_checks.h"
+#include "m4face/face/face_loader.h"
+#include "m4face/face/symmetry.h"
+
+namespace m4face::face {
+namespace {
+
+const FaceModel* default_head() {
+  static const Result<FaceModel> f = [] {
+    LoadOptions o;
+    return load_default_face(o);
+  }();
+  return f.ok() ? &f.value() : nullptr;
+}
+
+#define REQUIRE_DEFAULT_HEAD()                                                                    \
+  if (!default_head()) {                                                                          \
+    GTEST_SKIP() << "default head not built (needs /usr/share/assimp/models/Collada/human.zae from " \
+                    "assimp-testmodels): "                                                       \
+                 << load_default_face().error().to_string();                                      \
+  }
+
+double mm(const FaceModel& f, double v) { return v * f.unit_mm; }
+
+TEST(DefaultHead, LoadsStrictlyAndIsWellFormed) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  testing::expect_well_formed(f);
+  EXPECT_EQ(f.unit_mm, 1000);
+  const int skin = f.find_part(PartKind::kSkin);
+  ASSERT_GE(skin, 0);
+  // The head and neck above the collar: about 4.2k vertices of the 13,380.
+  EXPECT_GT(f.parts[static_cast<size_t>(skin)].vertex_count, 4000u);
+  EXPECT_LT(f.parts[static_cast<size_t>(skin)].vertex_count, 4600u);
+  for (PartKind k : {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper, PartKind::kTeethLower,
+                     PartKind::kTongue, PartKind::kOther})
+    EXPECT_GE(f.find_part(k), 0) << part_kind_name(k);
+  EXPECT_GE(f.parts[static_cast<size_t>(f.find_part(PartKind::kEyeLeft))].texture, 0);
+  for (const FeaturePoint& fp : f.feature_points) EXPECT_TRUE(fp.present);
+}
+
+TEST(DefaultHead, FapusAreHuman) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const double k = 1024 * f.unit_mm;
+  EXPECT_GE(f.fapus.irisd * k, 8);
+  EXPECT_LE(f.fapus.irisd * k, 14);
+  EXPECT_GE(f.fapus.es * k, 50);
+  EXPECT_LE(f.fapus.es * k, 70);
+  EXPECT_GE(f.fapus.ens * k, 35);
+  EXPECT_LE(f.fapus.ens * k, 55);
+  EXPECT_GE(f.fapus.mns * k, 12);
+  EXPECT_LE(f.fapus.mns * k, 25);
+  EXPECT_GE(f.fapus.mw * k, 40);
+  EXPECT_LE(f.fapus.mw * k, 60);
+}
+
+TEST(DefaultHead, MidlinePointsAreOnTheMidline) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  for (const auto& info : fapu::feature_points()) {
+    if (is_midline_feature_point(info.name)) {
+      EXPECT_LT(std::abs(mm(f, f.feature_point(info.name)->position.x)), 2.0) << info.name;
+    }
+  }
+}
+
+TEST(DefaultHead, LeftRightPairsMirror) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  for (const auto& info : fapu::feature_points()) {
+    if (is_midline_feature_point(info.name)) continue;
+    const auto& p = f.feature_point(info.name)->position;
+    const auto& q = f.feature_point(mirror_feature_point(info.name))->position;
+    const double d = std::sqrt(std::pow(p.x + q.x, 2) + std::pow(p.y - q.y, 2) + std::pow(p.z - q.z, 2));
+    EXPECT_LT(mm(f, d), 3.0) << info.name << " / " << mirror_feature_point(info.name);
+  }
+  // The face's left is +x.
+  EXPECT_GT(f.feature_point("3.5")->position.x, 0);
+  EXPECT_GT(f.feature_point("3.7")->position.x, f.feature_point("3.11")->position.x);
+  EXPECT_GT(f.feature_point("10.1")->position.x, 0);
+}
+
+TEST(DefaultHead, FeaturePointsOnTheirParts) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto kind = [&](const char* n) {
+    return f.parts[f.vertex_part[static_cast<size_t>(f.feature_point(n)->vertex)]].kind;
+  };
+  EXPECT_EQ(kind("3.5"), PartKind::kEyeLeft);
+  EXPECT_EQ(kind("3.6"), PartKind::kEyeRight);
+  EXPECT_EQ(kind("9.8"), PartKind::kTeethUpper);
+  EXPECT_EQ(kind("9.9"), PartKind::kTeethLower);
+  EXPECT_EQ(kind("6.1"), PartKind::kTongue);
+  EXPECT_EQ(f.feature_point("7.1")->vertex, -1);
+  for (const char* n : {"2.1", "2.2", "3.1", "8.3", "9.15", "10.5", "11.1"}) EXPECT_EQ(kind(n), PartKind::kSkin) << n;
+  // Anatomical order along the face.
+  const auto y = [&](const char* n) { return f.feature_point(n)->position.y; };
+  EXPECT_GT(y("11.4"), y("11.1"));
+  EXPECT_GT(y("11.1"), y("4.3"));
+  EXPECT_GT(y("4.3"), y("3.1"));
+  EXPECT_GT(y("3.1"), y("3.3"));
+  EXPECT_GT(y("3.3"), y("9.3"));
+  EXPECT_GT(y("9.3"), y("9.15"));
+  EXPECT_GT(y("9.15"), y("8.1"));
+  EXPECT_GT(y("8.1"), y("2.2"));
+  EXPECT_GE(y("2.2"), y("2.3"));
+  EXPECT_GT(y("2.3"), y("8.2"));
+  EXPECT_GT(y("8.2"), y("2.10"));
+  EXPECT_GT(y("2.10"), y("2.1"));
+  EXPECT_GT(y("9.8"), y("9.10"));
+  EXPECT_GT(y("9.11"), y("9.9"));
+  EXPECT_GT(f.feature_point("9.3")->position.z, f.feature_point("9.15")->position.z);
+}
+
+TEST(DefaultHead, RegionsOfKeyPoints) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto region = [&](const char* n) { return f.vertex_region[static_cast<size_t>(f.feature_point(n)->vertex)]; };
+  EXPECT_EQ(region("3.5"), Region::kEyeballLeft);
+  EXPECT_EQ(region("3.1"), Region::kEyelidLeft);
+  EXPECT_EQ(region("3.4"), Region::kEyelidRight);
+  EXPECT_EQ(region("9.3"), Region::kNose);
+  EXPECT_EQ(region("2.2"), Region::kUpperMouth);
+  EXPECT_EQ(region("8.1"), Region::kUpperMouth);
+  EXPECT_EQ(region("2.3"), Region::kLowerMouth);
+  EXPECT_EQ(region("2.1"), Region::kLowerMouth);
+  EXPECT_EQ(region("4.3"), Region::kForehead);
+  EXPECT_EQ(region("5.1"), Region::kCheekLeft);
+  EXPECT_EQ(region("5.2"), Region::kCheekRight);
+  EXPECT_EQ(region("10.1"), Region::kEars);
+  EXPECT_EQ(region("11.6"), Region::kRemainder);
+}
+
+// The committed table itself: all 84 points, each a vertex of a named part or a position.
+TEST(DefaultHeadTable, HasAll84) {
+  std::ifstream in(std::string(M4FACE_SOURCE_DIR) + "/tools/headgen/feature_points.json");
+  ASSERT_TRUE(in);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("points"));
+  EXPECT_EQ(j["points"].size(), 84u);
+  for (const auto& info : fapu::feature_points()) {
+    ASSERT_TRUE(j["points"].contains(std::string(info.name))) << info.name;
+    const auto& e = j["points"][std::string(info.name)];
+    EXPECT_TRUE(e.contains("position") || (e.contains("part") && e.contains("vertex"))) << info.name;
+  }
+}
+
+}  // namespace
+}  // namespace m4face::face

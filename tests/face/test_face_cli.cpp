@@ -1,0 +1,110 @@
+// `m4face face` through the program: the report, the JSON keys, pictures, errors.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "m4face/face/face_loader.h"
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  Run r;
+  const std::string cmd = std::string(M4FACE_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+bool have_default_head() { return m4face::face::load_default_face().ok(); }
+
+TEST(FaceCli, JsonReportOfTheDefaultHead) {
+  if (!have_default_head()) GTEST_SKIP() << "default head not built";
+  const Run r = run("face --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"vertices", "triangles", "parts", "unit_mm", "fapu0_mm", "feature_points",
+                        "feature_points_missing", "regions"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["unit_mm"].get<double>(), 1000);
+  EXPECT_EQ(j["feature_points"].size(), 84u);
+  EXPECT_TRUE(j["feature_points_missing"].empty());
+  for (const char* u : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"}) EXPECT_GT(j["fapu0_mm"][u].get<double>(), 5) << u;
+  const auto& fp = j["feature_points"]["3.5"];
+  EXPECT_EQ(fp["part"], "eye_left");
+  EXPECT_TRUE(fp["vertex"].is_number_integer());
+  EXPECT_EQ(fp["position"].size(), 3u);
+  EXPECT_TRUE(j["feature_points"]["7.1"]["vertex"].is_null());
+  size_t total = 0;
+  for (const auto& [name, n] : j["regions"].items()) total += n.get<size_t>();
+  EXPECT_EQ(total, j["vertices"].get<size_t>());
+  size_t in_parts = 0;
+  for (const auto& [name, n] : j["parts"].items()) in_parts += n.get<size_t>();
+  EXPECT_EQ(in_parts, j["vertices"].get<size_t>());
+}
+
+TEST(FaceCli, TextReportAndMissingPointsOfABareMesh) {
+  const auto dir = std::filesystem::temp_directory_path() / ("m4face_cli_face_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto obj = (dir / "q.obj").string();
+  FILE* f = fopen(obj.c_str(), "w");
+  fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", f);
+  fclose(f);
+  const Run r = run("face --face " + obj + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto brace = r.out.find('{');
+  ASSERT_NE(brace, std::string::npos);
+  const auto j = nlohmann::json::parse(r.out.substr(brace));
+  EXPECT_EQ(j["feature_points_missing"].size(), 84u);
+  EXPECT_EQ(j["vertices"], 3);
+  const Run t = run("face --face " + obj);
+  EXPECT_EQ(t.code, 0);
+  EXPECT_NE(t.out.find("missing: 2.1"), std::string::npos) << t.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FaceCli, Pictures) {
+  if (!have_default_head()) GTEST_SKIP() << "default head not built";
+  const auto dir = std::filesystem::temp_directory_path() / ("m4face_cli_png_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* show : {"neutral", "feature-points", "regions"}) {
+    const std::string out = (dir / (std::string(show) + ".png")).string();
+    const Run r = run(std::string("face --png ") + out + " --show " + show + " --size 160x120 --view three-quarter");
+    if (r.code != 0 && r.out.find("GL") != std::string::npos) GTEST_SKIP() << "no headless GL: " << r.out;
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_GT(std::filesystem::file_size(out), 1000u) << show;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FaceCli, Errors) {
+  Run r = run("face --face /nonexistent/face.json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("/nonexistent/face.json"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no such file"), std::string::npos) << r.out;
+  if (!have_default_head()) return;
+  r = run("face --png /tmp/x.png --size 12by3");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /tmp/x.png --show sideways");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /tmp/x.png --view top");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /nonexistent-dir/x.png --size 64x48");
+  EXPECT_EQ(r.code, 1) << r.out;
+}
+
+}  // namespace
