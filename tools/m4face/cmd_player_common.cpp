@@ -1,0 +1,129 @@
+// Stream input, duration and frame rate helpers of `m4face render` and `m4face play`.
+#include "cmd_player_common.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+
+#include "m4face/codec/stream.h"
+#include "m4face/drive/timing.h"
+
+namespace m4face::cli {
+
+Result<StreamInput> StreamInput::open(const std::string& name) {
+  if (name != "-") return StreamInput(name, name, false);
+  const char* dir = std::getenv("TMPDIR");
+  std::string templ = std::string(dir && *dir ? dir : "/tmp") + "/m4face-stdin-XXXXXX";
+  const int fd = mkstemp(templ.data());
+  if (fd < 0) {
+    return make_error(ErrorKind::kIo, templ + ": cannot create a temporary file for stdin: " +
+                                          std::strerror(errno));
+  }
+  StreamInput input(name, templ, true);  // removes the file from here on
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      return make_error(ErrorKind::kIo, "-: cannot read stdin: " + why);
+    }
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(fd, buf + done, static_cast<size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) {
+        const std::string why = std::strerror(errno);
+        ::close(fd);
+        return make_error(ErrorKind::kIo, templ + ": cannot write the copy of stdin: " + why);
+      }
+      done += w;
+    }
+  }
+  if (::close(fd) != 0) {
+    return make_error(ErrorKind::kIo,
+                      templ + ": cannot write the copy of stdin: " + std::strerror(errno));
+  }
+  return input;
+}
+
+StreamInput::StreamInput(StreamInput&& other) noexcept
+    : name_(std::move(other.name_)), path_(std::move(other.path_)), temporary_(other.temporary_) {
+  other.temporary_ = false;
+}
+
+StreamInput& StreamInput::operator=(StreamInput&& other) noexcept {
+  if (this != &other) {
+    if (temporary_) std::remove(path_.c_str());
+    name_ = std::move(other.name_);
+    path_ = std::move(other.path_);
+    temporary_ = other.temporary_;
+    other.temporary_ = false;
+  }
+  return *this;
+}
+
+StreamInput::~StreamInput() {
+  if (temporary_) std::remove(path_.c_str());
+}
+
+Error StreamInput::rename(Error error) const {
+  if (!temporary_) return error;
+  if (error.where.file == path_) error.where.file = name_;
+  for (size_t at = error.message.find(path_); at != std::string::npos;
+       at = error.message.find(path_, at + name_.size())) {
+    error.message.replace(at, path_.size(), name_);
+  }
+  return error;
+}
+
+Result<StreamLength> measure_stream(const std::string& path) {
+  auto stream = codec::open_fap_stream(path);
+  if (!stream.ok()) return stream.error();
+  drive::FrameClock clock((*stream)->info().fps);
+  codec::FapFrame frame;
+  StreamLength length;
+  double last = 0;
+  for (;;) {
+    auto more = (*stream)->next(frame);
+    if (!more.ok()) return more.error();
+    if (!*more) break;
+    last = clock.time_of(frame);
+    ++length.frames;
+  }
+  if (length.frames == 0) {
+    return make_error(ErrorKind::kInvalid, "the stream holds no frame", Location{path, -1, -1, -1, {}});
+  }
+  length.stream_fps = clock.fps();
+  length.duration_s = last + 1 / clock.fps();
+  return length;
+}
+
+int64_t output_frame_count(double duration_s, double fps) {
+  // The same test as FapSampler::sample: frame k exists while k / fps < end - 1e-9.
+  const double end = duration_s - 1e-9;
+  int64_t k = static_cast<int64_t>(std::ceil(end * fps));
+  while (k > 1 && static_cast<double>(k - 1) / fps >= end) --k;
+  while (static_cast<double>(k) / fps < end) ++k;
+  return k < 1 ? 1 : k;
+}
+
+FrameRate frame_rate_fraction(double fps) {
+  const double rounded = std::round(fps);
+  if (std::fabs(fps - rounded) < 1e-9 && rounded >= 1) return {static_cast<int>(rounded), 1};
+  const double ntsc = std::round(fps * 1001 / 1000);
+  if (std::fabs(fps - ntsc * 1000 / 1001) < 1e-3) return {static_cast<int>(ntsc) * 1000, 1001};
+  int num = static_cast<int>(std::lround(fps * 1000));
+  int den = 1000;
+  const int g = std::gcd(num, den);
+  return {num / g, den / g};
+}
+
+}  // namespace m4face::cli

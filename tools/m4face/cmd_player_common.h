@@ -1,0 +1,62 @@
+// Helpers shared by `m4face render` and `m4face play`: a FAP stream input that can be read
+// more than once (stdin is copied to a temporary file first), the stream's duration from
+// a cheap first pass, and the output frame count and rate that follow from it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "m4face/fapu/result.h"
+
+namespace m4face::cli {
+
+// A stream named on the command line, readable several times by path. For "-" the whole
+// of stdin is copied into a temporary file (in $TMPDIR, else /tmp) that the destructor
+// removes; a regular file is used in place. Movable, not copyable.
+class StreamInput {
+ public:
+  // kIo when stdin cannot be read or the temporary file cannot be written. A file that
+  // does not exist is left for open_fap_stream to report.
+  static Result<StreamInput> open(const std::string& name);
+  StreamInput(StreamInput&& other) noexcept;
+  StreamInput& operator=(StreamInput&& other) noexcept;
+  StreamInput(const StreamInput&) = delete;
+  StreamInput& operator=(const StreamInput&) = delete;
+  ~StreamInput();
+
+  const std::string& path() const { return path_; }  // what to pass to open_fap_stream
+  // Replaces the temporary file's name in an error by "-", so messages name stdin.
+  Error rename(Error error) const;
+
+ private:
+  StreamInput(std::string name, std::string path, bool temporary)
+      : name_(std::move(name)), path_(std::move(path)), temporary_(temporary) {}
+  std::string name_;
+  std::string path_;
+  bool temporary_ = false;
+};
+
+struct StreamLength {
+  int64_t frames = 0;      // stream frames read
+  double stream_fps = 25;  // the header's rate (25 when it is not positive and finite)
+  // Seconds: the last frame's time + 1 / stream_fps (drive::FrameClock's times, the end
+  // time drive::FapSampler uses).
+  double duration_s = 0;
+};
+
+// Reads the whole stream once (lenient, as render and play read it). The stream's error
+// when it does not read; kInvalid when it holds no frame.
+Result<StreamLength> measure_stream(const std::string& path);
+
+// Output frames k = 0, 1, ... with k / fps < duration_s (at least 1).
+int64_t output_frame_count(double duration_s, double fps);
+
+// `fps` as a fraction for the MP4 time base: integers exactly, NTSC rates (29.97, 23.976,
+// 59.94) as N*1000/1001, anything else to the nearest 1/1000.
+struct FrameRate {
+  int num = 25;
+  int den = 1;
+};
+FrameRate frame_rate_fraction(double fps);
+
+}  // namespace m4face::cli

@@ -1,0 +1,216 @@
+// m4face render STREAM [-o out.mp4] [--audio A] [--face F] [--size WxH] [--fps N] [--crf N]
+//               [--preset P] [--audio-tail hold|cut] [--png-dir DIR] [--quiet]
+// Renders a FAP stream on a face to an H.264/AAC MP4 (and/or numbered PNG frames).
+//
+// Order of work, so that bad input fails before any frame is rendered: the size and rate
+// are checked; the stream is read once in full (stdin is first copied to a temporary file)
+// to know its duration and so the frame count; the face is loaded; the MP4 writer opens
+// (probing the audio file, creating the temporary output beside -o) and the PNG folder
+// is created; only then the driver, the GL context and the frame pipeline start.
+// Output frame k shows the stream at t = k / fps (interpolated between stream frames), for
+// every k with t < the stream's duration (last frame time + 1 / stream fps).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "cmd_player_common.h"
+#include "m4face/codec/stream.h"
+#include "m4face/drive/driver.h"
+#include "m4face/drive/timing.h"
+#include "m4face/face/face_loader.h"
+#include "m4face/render/offscreen.h"
+#include "m4face/render/renderer.h"
+#include "m4face/video/frame_pipeline.h"
+#include "m4face/video/frame_sink.h"
+#include "m4face/video/interrupt.h"
+#include "m4face/video/mp4_writer.h"
+#include "m4face/video/png_sequence_writer.h"
+#include "m4face/video/progress_bar.h"
+
+namespace m4face::cli {
+namespace {
+
+constexpr const char* kCmd = "render";
+
+struct Options {
+  std::string stream;
+  std::string out;
+  std::string audio;
+  std::string face;
+  std::string size = "640x480";
+  double fps = 0;
+  int crf = video::Mp4Settings{}.crf;
+  std::string preset = video::Mp4Settings{}.preset;
+  std::string audio_tail = "hold";
+  std::string png_dir;
+  int samples = render::RendererSettings{}.samples;
+  bool quiet = false;
+};
+
+int usage(const std::string& message) {
+  fail(kCmd, message);
+  return kExitUsage;
+}
+
+int run(const Options& o) {
+  if (o.out.empty() && o.png_dir.empty()) return usage("give -o out.mp4, --png-dir DIR or both");
+  if (o.fps < 0 || !std::isfinite(o.fps) || o.fps > 1000)
+    return usage("--fps must be a positive frame rate up to 1000");
+  auto size = video::parse_frame_size(o.size);
+  if (!size.ok()) return usage("--size: " + size.error().to_string());
+  video::AudioTail tail;
+  if (o.audio_tail == "hold")
+    tail = video::AudioTail::kHoldLastFrame;
+  else if (o.audio_tail == "cut")
+    tail = video::AudioTail::kCut;
+  else
+    return usage("--audio-tail must be hold or cut");
+  if (!o.audio.empty() && o.out.empty()) return usage("--audio needs an MP4 output (-o)");
+  if (!o.out.empty() && std::filesystem::is_directory(o.out))
+    return fail(kCmd, o.out + ": is a folder; -o names the MP4 file to write");
+
+  video::InterruptGuard guard;
+  video::clear_interrupt();
+
+  auto input = StreamInput::open(o.stream);
+  if (!input.ok()) return fail(kCmd, input.error().to_string());
+  auto length = measure_stream(input->path());
+  if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
+  const double fps = o.fps > 0 ? o.fps : length->stream_fps;
+  const int64_t frame_count = output_frame_count(length->duration_s, fps);
+
+  face::LoadOptions lo;
+  lo.warn = [](const std::string& w) { std::fprintf(stderr, "m4face render: warning: %s\n", w.c_str()); };
+  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  if (!face.ok()) return fail(kCmd, face.error().to_string());
+
+  // The renderer flips the picture so that readback is top row first (Target::top_row_first).
+  video::FrameFormat format = *size;
+  format.rows = video::RowOrder::kTopDown;
+  std::vector<video::FrameSink*> sinks;
+  std::unique_ptr<video::Mp4Writer> mp4;
+  if (!o.out.empty()) {
+    video::Mp4Settings ms;
+    ms.frame = format;
+    const FrameRate rate = frame_rate_fraction(fps);
+    ms.fps_num = rate.num;
+    ms.fps_den = rate.den;
+    ms.crf = o.crf;
+    ms.preset = o.preset;
+    ms.audio_path = o.audio;
+    ms.audio_tail = tail;
+    auto w = video::Mp4Writer::open(o.out, ms);
+    // kUsage: a setting given on the command line (CRF, preset) is out of range.
+    if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(w.error().to_string());
+    if (!w.ok()) return fail(kCmd, w.error().to_string());
+    mp4 = std::move(*w);
+    sinks.push_back(mp4.get());
+  }
+  std::unique_ptr<video::PngSequenceWriter> png;
+  if (!o.png_dir.empty()) {
+    video::PngSequenceSettings ps;
+    ps.frame = format;
+    auto w = video::PngSequenceWriter::open(o.png_dir, ps);
+    if (!w.ok()) return fail(kCmd, w.error().to_string());
+    png = std::move(*w);
+    sinks.push_back(png.get());
+  }
+
+  drive::DriverSettings settings;
+  settings.warn = lo.warn;
+  auto driver = drive::Driver::create(*face, settings);
+  if (!driver.ok()) return fail(kCmd, driver.error().to_string());
+  auto stream = codec::open_fap_stream(input->path());
+  if (!stream.ok()) return fail(kCmd, input->rename(stream.error()).to_string());
+  drive::SamplerSettings ss;
+  ss.resolve = settings.resolve;
+  drive::FapSampler sampler(**stream, ss);
+
+  auto ctx = render::OffscreenContext::create(format.width, format.height);
+  if (!ctx.ok()) return fail(kCmd, ctx.error().to_string());
+  render::RendererSettings rs;
+  rs.samples = o.samples;
+  auto renderer = render::Renderer::create(ctx->get_proc_address(), rs);
+  if (!renderer.ok()) return fail(kCmd, renderer.error().to_string());
+  if (Status st = renderer->set_face(*face); !st.ok()) return fail(kCmd, st.error().to_string());
+  const render::Target target = ctx->target();
+  render::DrawOptions draw;
+
+  std::vector<float> positions(face->positions.size());
+  drive::FapValues values;
+  const auto render_frame = [&](int64_t index, uint8_t* rgba) -> Status {
+    auto more = sampler.sample(static_cast<double>(index) / fps, values);
+    if (!more.ok()) return input->rename(more.error());
+    (*driver)->apply(values, positions, {});
+    if (Status st = renderer->draw(positions, {}, draw, target); !st.ok()) return st;
+    return ctx->read_pixels({rgba, format.bytes()});
+  };
+
+  video::ProgressBar bar(frame_count, "render",
+                         o.quiet ? video::ProgressMode::kNever : video::ProgressMode::kAuto);
+  video::PipelineSettings pipe;
+  pipe.frame = format;
+  pipe.frame_count = frame_count;
+  pipe.progress = &bar;
+  Status st = video::run_frame_pipeline(pipe, render_frame, sinks);
+  if (!st.ok()) {
+    bar.finish();
+    const std::string what = o.out.empty() ? o.png_dir : o.out;
+    return fail(kCmd, st.error().to_string() + " (no output written to " + what + ")");
+  }
+  bar.finish();
+  if (!o.quiet) {
+    std::fprintf(stderr, "m4face render: %lld frames at %g fps (%.2f s)",
+                 static_cast<long long>(frame_count), fps, static_cast<double>(frame_count) / fps);
+    if (mp4) {
+      std::fprintf(stderr, " -> %s", o.out.c_str());
+      if (mp4->frames_written() > frame_count)
+        std::fprintf(stderr, " (last frame held %lld more frames for the audio)",
+                     static_cast<long long>(mp4->frames_written() - frame_count));
+    }
+    if (png) std::fprintf(stderr, " -> %s/", o.png_dir.c_str());
+    std::fprintf(stderr, "\n");
+  }
+  return kExitOk;
+}
+
+RunFn add_render(CLI::App& sub) {
+  auto o = std::make_shared<Options>();
+  sub.add_option("stream", o->stream, "FAP stream (.fap or .fba, told apart by content; - for stdin)")
+      ->required();
+  sub.add_option("-o,--output", o->out, "Output MP4 file (H.264 + AAC), written via a temporary file");
+  sub.add_option("--audio", o->audio,
+                 "Audio file to mux (anything FFmpeg decodes: WAV, MP3, AAC, FLAC, ...); its "
+                 "first sample plays with the first frame");
+  sub.add_option("--audio-tail", o->audio_tail,
+                 "Audio longer than the stream: hold (repeat the last frame until the audio "
+                 "ends) or cut (stop the audio at the stream's end). Shorter audio is padded "
+                 "with silence")
+      ->capture_default_str();
+  sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
+  sub.add_option("--size", o->size, "Frame size WxH, even, 16x16 up to 1920x1080")
+      ->capture_default_str();
+  sub.add_option("--fps", o->fps, "Output frame rate; default: the stream's own");
+  sub.add_option("--crf", o->crf, "x264 constant rate factor, 0 (lossless) .. 51")
+      ->capture_default_str();
+  sub.add_option("--preset", o->preset, "x264 preset (ultrafast .. veryslow)")
+      ->capture_default_str();
+  sub.add_option("--png-dir", o->png_dir,
+                 "Also (or, without -o, only) write frame_000000.png, ... into this folder");
+  sub.add_option("--samples", o->samples, "Multisampling: 1 (off), 2, 4 or 8")
+      ->capture_default_str();
+  sub.add_flag("-q,--quiet", o->quiet, "No progress bar and no summary line");
+  return [o]() -> int { return run(*o); };
+}
+
+}  // namespace
+
+M4FACE_COMMAND(render, 70, "Render a FAP stream on a face to MP4 (H.264 + AAC) or PNG frames",
+               add_render)
+
+}  // namespace m4face::cli
