@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "media_check.h"
@@ -132,6 +133,44 @@ TEST(AudioReader, ReadsMp3AndFlacMadeByTheFfmpegTool) {
     EXPECT_NEAR(static_cast<double>(s.size() / 2) / 48000, 2.0, 0.06) << ext;
     EXPECT_NEAR(zero_crossings_per_second(s, 2, 1, 48000), 880, 30) << ext;
   }
+}
+
+// Damaged frames in the middle of an MP3: skipped and counted by default, an error with
+// the byte position when strict.
+TEST(AudioReader, CorruptPacketsAreSkippedOrRejected) {
+  if (!testing::have_ffmpeg_cli()) GTEST_SKIP() << "the ffmpeg command-line tool is not installed";
+  TempDir dir("audio_corrupt");
+  write_wav(dir.file("a.wav"), 44100, 1, 2.0);
+  const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -i " + dir.file("a.wav") +
+                          " -b:a 64k " + dir.file("a.mp3");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::vector<char> bytes;
+  {
+    std::ifstream in(dir.file("a.mp3"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t from = bytes.size() / 2;
+  for (size_t i = from; i < from + 2000 && i < bytes.size(); ++i) bytes[i] = static_cast<char>(0xff);
+  std::ofstream(dir.file("bad.mp3"), std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+
+  Result<std::unique_ptr<AudioReader>> lenient = AudioReader::open(dir.file("bad.mp3"));
+  ASSERT_TRUE(lenient.ok()) << lenient.error().to_string();
+  std::vector<float> s = read_all(**lenient);
+  EXPECT_GT((*lenient)->corrupt_packets(), 0);
+  EXPECT_GT(static_cast<double>(s.size()) / 44100, 1.5);
+
+  AudioReaderSettings strict;
+  strict.max_corrupt_packets = 0;
+  Result<std::unique_ptr<AudioReader>> r = AudioReader::open(dir.file("bad.mp3"), strict);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  std::vector<float> buf(4096);
+  Result<int> got = 0;
+  while ((got = (*r)->read(buf.data(), 4096)).ok() && *got > 0) {
+  }
+  ASSERT_FALSE(got.ok());
+  EXPECT_EQ(got.error().kind, ErrorKind::kSyntax);
+  EXPECT_GT(got.error().where.bit, static_cast<int64_t>(from) * 8 - 8 * 4096);
+  EXPECT_NE(got.error().to_string().find("bad.mp3"), std::string::npos);
 }
 
 TEST(AudioReader, BadFilesFailClearly) {

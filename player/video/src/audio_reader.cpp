@@ -45,6 +45,8 @@ struct AudioReader::Impl {
   bool demux_eof = false;
   bool pending_frame = false;  // `frame` holds decoded samples not yet resampled
   bool finished = false;       // decoder and resampler drained
+  int corrupt_packets = 0;
+  int max_corrupt_packets = 0;  // probing is strict until setup_output says otherwise
 
   // Output side.
   SampleFormat format = SampleFormat::kFloatInterleaved;
@@ -157,6 +159,7 @@ struct AudioReader::Impl {
       int r = avcodec_receive_frame(dec.get(), frame.get());
       if (r == 0) return true;
       if (r == AVERROR_EOF) return false;
+      if (r == AVERROR_INVALIDDATA && tolerate_corrupt_packet()) continue;
       if (r != AVERROR(EAGAIN)) return fail(ErrorKind::kSyntax, "audio decoding failed", r);
       if (demux_eof) return false;
       r = av_read_frame(fmt.get(), pkt.get());
@@ -176,10 +179,21 @@ struct AudioReader::Impl {
       last_packet_pos = pkt->pos;
       r = avcodec_send_packet(dec.get(), pkt.get());
       av_packet_unref(pkt.get());
+      if (r == AVERROR_INVALIDDATA && tolerate_corrupt_packet()) continue;
       if (r < 0 && r != AVERROR(EAGAIN)) {
-        return fail(ErrorKind::kSyntax, "corrupt audio packet", r);
+        return fail(ErrorKind::kSyntax,
+                    "corrupt audio packet (" + std::to_string(corrupt_packets) +
+                        " skipped before it, at most " + std::to_string(max_corrupt_packets) +
+                        " allowed)",
+                    r);
       }
     }
+  }
+
+  bool tolerate_corrupt_packet() {
+    if (corrupt_packets >= max_corrupt_packets) return false;
+    ++corrupt_packets;
+    return true;
   }
 
   Status setup_output(const AudioReaderSettings& s) {
@@ -191,7 +205,11 @@ struct AudioReader::Impl {
       return make_error(ErrorKind::kUsage,
                         "audio output channels must be 1..8, got " + std::to_string(s.channels));
     }
+    if (s.max_corrupt_packets < 0) {
+      return make_error(ErrorKind::kUsage, "max_corrupt_packets must not be negative");
+    }
     format = s.format;
+    max_corrupt_packets = s.max_corrupt_packets;
     out_rate = s.sample_rate ? s.sample_rate : info.sample_rate;
     out_channels = s.channels ? s.channels : std::min(info.channels, 8);
     av_channel_layout_default(&out_layout, out_channels);
@@ -300,6 +318,7 @@ Result<std::unique_ptr<AudioReader>> AudioReader::open(const std::string& path,
 }
 
 const AudioInfo& AudioReader::info() const { return impl_->info; }
+int AudioReader::corrupt_packets() const { return impl_->corrupt_packets; }
 int AudioReader::sample_rate() const { return impl_->out_rate; }
 int AudioReader::channels() const { return impl_->out_channels; }
 SampleFormat AudioReader::format() const { return impl_->format; }

@@ -380,5 +380,8 @@ Status Mp4Writer::write_frame(const uint8_t* rgba) { return impl_->write_frame(r
 Status Mp4Writer::finish() { return impl_->finish(); }
 const FrameFormat& Mp4Writer::format() const { return impl_->settings.frame; }
 int64_t Mp4Writer::frames_written() const { return impl_->frames; }
+int Mp4Writer::audio_corrupt_packets() const {
+  return impl_->audio ? impl_->audio->corrupt_packets() : 0;
+}
 
 }  // namespace m4face::video

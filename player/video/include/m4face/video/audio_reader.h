@@ -43,6 +43,9 @@ struct AudioReaderSettings {
   int sample_rate = 0;  // output rate in Hz; 0 keeps the file's rate
   int channels = 0;     // output channels (1..8); 0 keeps the file's (mixed per FFmpeg's rules)
   SampleFormat format = SampleFormat::kFloatInterleaved;
+  // Packets the decoder rejects (a damaged MP3 frame, say) are skipped, as players do,
+  // up to this many; one more is an Error. 0 makes the reader strict.
+  int max_corrupt_packets = 100;
 };
 
 // Streams a file's first audio stream as PCM in the requested rate, channel count and
@@ -64,12 +67,15 @@ class AudioReader {
   // Reads up to max_frames sample frames (one sample per channel each). planes[0] is the
   // interleaved buffer (frames * channels samples), or planes[0..channels-1] the planar
   // ones (frames samples each); the caller owns them. Returns the frames written: fewer
-  // than max_frames only at the end of the stream, then 0. A decode error mid-stream is
-  // an Error (kSyntax) with the byte position of the failing packet.
+  // than max_frames only at the end of the stream, then 0. Corrupt packets beyond
+  // max_corrupt_packets are an Error (kSyntax) with the byte position of the last one.
   Result<int> read(void* const* planes, int max_frames);
 
   // Convenience for interleaved formats: read(&out, max_frames).
   Result<int> read(void* interleaved, int max_frames);
+
+  // Corrupt packets skipped so far (see max_corrupt_packets), for a warning.
+  int corrupt_packets() const;
 
  private:
   struct Impl;

@@ -64,6 +64,9 @@ class Mp4Writer final : public FrameSink {
   const FrameFormat& format() const override;
   // Video frames encoded so far, held frames included.
   int64_t frames_written() const override;
+  // Damaged audio packets skipped so far (AudioReaderSettings::max_corrupt_packets, at
+  // its default), for the caller's warning; 0 without audio.
+  int audio_corrupt_packets() const;
 
   Mp4Writer(const Mp4Writer&) = delete;
   Mp4Writer& operator=(const Mp4Writer&) = delete;
