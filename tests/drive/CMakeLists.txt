@@ -8,3 +8,12 @@ if(M4FACE_DRIVE_HAS_ENGINE)
     SOURCES test_driver.cpp test_conformance.cpp test_export.cpp
     DEPS m4face_drive TIMEOUT 600)
 endif()
+if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)
+  m4face_test(test_drive_pictures SOURCES test_pictures.cpp DEPS m4face_drive m4face_render
+    TIMEOUT 600)
+endif()
+if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face)
+  m4face_test(test_drive_cli SOURCES test_export_cli.cpp DEPS m4face_face TIMEOUT 600)
+  target_compile_definitions(test_drive_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+  add_dependencies(test_drive_cli m4face)
+endif()
