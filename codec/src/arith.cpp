@@ -2,7 +2,24 @@
 // only the segment re-synchronisation differs (exact position tracking, see finish()).
 #include "m4face/codec/arith.h"
 
+#include <algorithm>
+
 namespace m4face::codec {
+
+int arith_find_symbol(const int32_t* cumul, int n, int64_t cum) {
+  // cumul is descending, so "cumul[s] > cum" holds on a prefix of 1..n-1.
+  const int32_t* first = cumul + 1;
+  const int32_t* last = cumul + (n > 1 ? n : 1);
+  return 1 + static_cast<int>(std::partition_point(first, last, [cum](int32_t c) {
+                                return c > cum;
+                              }) - first);
+}
+
+int arith_find_symbol_reference(const int32_t* cumul, int n, int64_t cum) {
+  int s = 1;
+  while (s < n && cumul[s] > cum) ++s;
+  return s;
+}
 
 void ArithModel::reset() {
   for (int j = 0; j <= n_; ++j) cumul_[j] = n_ - j;
@@ -110,8 +127,7 @@ int ArithDecoder::decode(const ArithModel& model, BitReader& in) {
   const int n = model.size();
   const int64_t len = static_cast<int64_t>(high_) - low_ + 1;
   const int64_t cum = ((static_cast<int64_t>(code_) - low_ + 1) * cumul[0] - 1) / len;
-  int s = 1;
-  while (s < n && cumul[s] > cum) ++s;
+  const int s = arith_find_symbol(cumul, n, cum);
   high_ = static_cast<int32_t>(low_ - 1 + len * cumul[s - 1] / cumul[0]);
   low_ = static_cast<int32_t>(low_ + len * cumul[s] / cumul[0]);
   for (;;) {

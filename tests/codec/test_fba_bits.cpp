@@ -150,6 +150,23 @@ TEST(ArithModel, HalvesAtMaxFrequency) {
   EXPECT_EQ(store, (std::vector<int32_t>{8193, 8191, 8190, 0}));
 }
 
+TEST(Arith, SymbolSearchMatchesTheReference) {
+  std::mt19937 rng(21);
+  std::vector<int32_t> store(3722);
+  for (int trial = 0; trial < 300; ++trial) {
+    ArithModel m;
+    const int n = 1 + static_cast<int>(rng() % (trial % 3 == 0 ? 4 : 3721));
+    m.bind(store.data(), n);
+    const int updates = static_cast<int>(rng() % 20000);
+    for (int u = 0; u < updates; ++u) m.update(static_cast<int>(rng() % static_cast<unsigned>(n)) / (1 + u % 3));
+    for (int q = 0; q < 200; ++q) {
+      const int64_t cum = static_cast<int64_t>(rng() % static_cast<unsigned>(m.cumul()[0] + 4)) - 2;
+      ASSERT_EQ(arith_find_symbol(m.cumul(), n, cum), arith_find_symbol_reference(m.cumul(), n, cum))
+          << "n " << n << " cum " << cum;
+    }
+  }
+}
+
 TEST(Arith, DecoderIsSafeOnGarbage) {
   std::mt19937 rng(5);
   std::vector<int32_t> store(100);

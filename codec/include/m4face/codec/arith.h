@@ -46,6 +46,13 @@ class ArithModel {
   int n_ = 0;
 };
 
+// The symbol search of ArithDecoder::decode over a model's cumul[0..n]: the smallest s in
+// 1..n-1 with cumul[s] <= cum, else n (the decoded symbol is s - 1). The binary search is
+// what the decoder uses; the linear scan is the reference pseudo-code (spec §6.5), kept
+// and tested against it on random models.
+int arith_find_symbol(const int32_t* cumul, int n, int64_t cum);
+int arith_find_symbol_reference(const int32_t* cumul, int n, int64_t cum);
+
 class ArithEncoder {
  public:
   // Starts a segment.
