@@ -142,6 +142,7 @@ class DeformerImpl final : public Deformer {
     }
     build_fast_layout();
     normal_builder_ = NormalBuilder(nv_, triangles_);
+    plan_fast_normals();
     return {};
   }
 
@@ -167,7 +168,7 @@ class DeformerImpl final : public Deformer {
       if (settings_.realtime || settings_.scalar_reference) {
         compute_normals(positions_out, triangles_, normals_out);
       } else {
-        normal_builder_.compute(positions_out, normals_out);
+        fast_normals(fr, positions_out, normals_out);
       }
     }
   }
@@ -481,6 +482,51 @@ class DeformerImpl final : public Deformer {
     }
   }
 
+  // Normals in the fast path: a vertex whose triangles all move rigidly with one transform
+  // (no DFFD, no neck fade, no iris, one transform class) keeps its neutral normal turned
+  // by that transform; the others are recomputed from their triangles.
+  void plan_fast_normals() {
+    std::vector<uint8_t> shape(nv_, 0);
+    for (uint32_t v = 0; v < nv_; ++v) {
+      shape[v] = fast_offsets_[v + 1] > fast_offsets_[v] || rigid_.head_weight[v] != 1.0f || fast_lid_[v] >= 0;
+    }
+    for (const auto& iris : rigid_.iris) {
+      for (const IrisVertex& iv : iris) shape[iv.vertex] = 1;
+    }
+    std::vector<uint8_t> recompute(nv_, 0);
+    for (size_t t = 0; t + 2 < triangles_.size(); t += 3) {
+      const uint32_t a = triangles_[t], b = triangles_[t + 1], c = triangles_[t + 2];
+      if (shape[a] || shape[b] || shape[c] || fast_class_[a] != fast_class_[b] || fast_class_[a] != fast_class_[c]) {
+        recompute[a] = recompute[b] = recompute[c] = 1;
+      }
+    }
+    std::vector<uint8_t> tri_needed(triangles_.size() / 3, 0);
+    for (uint32_t v = 0; v < nv_; ++v) {
+      if (!recompute[v]) {
+        rigid_normal_vertices_.push_back(v);
+        continue;
+      }
+      normal_vertices_.push_back(v);
+      for (uint32_t t : normal_builder_.triangles_of(v)) tri_needed[t] = 1;
+    }
+    for (uint32_t t = 0; t < tri_needed.size(); ++t) {
+      if (tri_needed[t]) normal_triangles_.push_back(t);
+    }
+    neutral_normals_.resize(3 * nv_);
+    normal_builder_.compute(neutral_, neutral_normals_);
+  }
+
+  void fast_normals(const FrameRigid& fr, std::span<const float> positions, std::span<float> normals) {
+    normal_builder_.compute_subset(positions, normals, normal_triangles_, normal_vertices_);
+    for (uint32_t v : rigid_normal_vertices_) {
+      const Mat3& m = fr.class_m[fast_class_[v]];
+      const float* n = &neutral_normals_[3 * v];
+      for (size_t k = 0; k < 3; ++k) {
+        normals[3 * v + k] = static_cast<float>(m[3 * k] * n[0] + m[3 * k + 1] * n[1] + m[3 * k + 2] * n[2]);
+      }
+    }
+  }
+
   // Pupil dilation: iris vertices move along the eyeball, away from (or towards) the gaze
   // axis, by the scale at the pupil fading to none at the iris border.
   void apply_iris(const FrameRigid& fr, std::span<float> out) const {
@@ -524,6 +570,8 @@ class DeformerImpl final : public Deformer {
   std::vector<uint8_t> fast_class_;
   std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;
+  std::vector<uint32_t> normal_triangles_, normal_vertices_, rigid_normal_vertices_;
+  std::vector<float> neutral_normals_;
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

@@ -53,41 +53,58 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
   for (size_t c = 0; c < triangles.size(); ++c) corner_tris_[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
 }
 
+namespace {
+
+inline void triangle_normal(const float* p, const uint32_t* tri, float* out) {
+  const float* a = p + 3 * tri[0];
+  const float* b = p + 3 * tri[1];
+  const float* c = p + 3 * tri[2];
+  const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+  const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+  out[0] = e1y * e2z - e1z * e2y;
+  out[1] = e1z * e2x - e1x * e2z;
+  out[2] = e1x * e2y - e1y * e2x;
+}
+
+inline void vertex_normal(const float* fn, const uint32_t* tris, uint32_t count, float* out) {
+  float x = 0, y = 0, z = 0;
+  for (uint32_t e = 0; e < count; ++e) {
+    const float* n = fn + 3 * tris[e];
+    x += n[0];
+    y += n[1];
+    z += n[2];
+  }
+  const float len2 = x * x + y * y + z * z;
+  if (len2 > 0 && len2 < 3.0e38f) {
+    const float inv = 1.0f / std::sqrt(len2);
+    out[0] = x * inv;
+    out[1] = y * inv;
+    out[2] = z * inv;
+  } else {
+    out[0] = 0;
+    out[1] = 0;
+    out[2] = 1;
+  }
+}
+
+}  // namespace
+
 void NormalBuilder::compute(std::span<const float> positions, std::span<float> normals) {
   const size_t nt = triangles_.size() / 3;
-  const uint32_t* tri = triangles_.data();
-  const float* p = positions.data();
-  float* fn = face_normals_.data();
-  for (size_t t = 0; t < nt; ++t) {
-    const float* a = p + 3 * tri[3 * t];
-    const float* b = p + 3 * tri[3 * t + 1];
-    const float* c = p + 3 * tri[3 * t + 2];
-    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
-    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
-    fn[3 * t] = e1y * e2z - e1z * e2y;
-    fn[3 * t + 1] = e1z * e2x - e1x * e2z;
-    fn[3 * t + 2] = e1x * e2y - e1y * e2x;
-  }
+  for (size_t t = 0; t < nt; ++t) triangle_normal(positions.data(), &triangles_[3 * t], &face_normals_[3 * t]);
   const size_t nv = offsets_.size() - 1;
   for (size_t v = 0; v < nv; ++v) {
-    float x = 0, y = 0, z = 0;
-    for (uint32_t e = offsets_[v]; e < offsets_[v + 1]; ++e) {
-      const float* n = fn + 3 * corner_tris_[e];
-      x += n[0];
-      y += n[1];
-      z += n[2];
-    }
-    const float len2 = x * x + y * y + z * z;
-    if (len2 > 0 && len2 < 3.0e38f) {
-      const float inv = 1.0f / std::sqrt(len2);
-      normals[3 * v] = x * inv;
-      normals[3 * v + 1] = y * inv;
-      normals[3 * v + 2] = z * inv;
-    } else {
-      normals[3 * v] = 0;
-      normals[3 * v + 1] = 0;
-      normals[3 * v + 2] = 1;
-    }
+    vertex_normal(face_normals_.data(), corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v],
+                  &normals[3 * v]);
+  }
+}
+
+void NormalBuilder::compute_subset(std::span<const float> positions, std::span<float> normals,
+                                   std::span<const uint32_t> triangles, std::span<const uint32_t> vertices) {
+  for (uint32_t t : triangles) triangle_normal(positions.data(), &triangles_[3 * t], &face_normals_[3 * t]);
+  for (uint32_t v : vertices) {
+    vertex_normal(face_normals_.data(), corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v],
+                  &normals[3 * v]);
   }
 }
 

@@ -19,9 +19,18 @@ void compute_normals(std::span<const float> positions, std::span<const uint32_t>
 // are no read-modify-write chains through memory. compute() allocates nothing.
 class NormalBuilder {
  public:
+  // `triangles` is #T by 3, indices < vertex_count.
   NormalBuilder() = default;
   NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles);
   void compute(std::span<const float> positions, std::span<float> normals);
+  // The same for a subset: the triangle normals of `triangles` (triangle indices), then the
+  // vertex normals of `vertices`, whose triangles must all be in `triangles`.
+  void compute_subset(std::span<const float> positions, std::span<float> normals,
+                      std::span<const uint32_t> triangles, std::span<const uint32_t> vertices);
+  // Vertex v's triangles (indices).
+  std::span<const uint32_t> triangles_of(size_t v) const {
+    return {corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v]};
+  }
 
  private:
   std::vector<uint32_t> triangles_;
