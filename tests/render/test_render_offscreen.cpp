@@ -162,6 +162,31 @@ TEST_F(RenderTest, TexturedQuadGoldenAndOrientation) {
   EXPECT_GT(right[1], right[0] + 40);
 }
 
+TEST_F(RenderTest, CameraFramesTheBoxWithAMargin) {
+  // The quad is square and flat, so its height limits the fit: it spans 1 / 1.1 of the
+  // picture's height, centred; zoom 0.5 doubles the distance and halves it.
+  const face::FaceModel quad = testing::make_textured_quad();
+  auto rows_covered = [&](const Image& im) {
+    int first = -1, last = -1;
+    for (int y = 0; y < im.height; ++y) {
+      const uint8_t* p = im.pixel(kWidth / 2 - 20, y);
+      if (p[0] > 120 || p[1] > 120) {
+        first = first < 0 ? y : first;
+        last = y;
+      }
+    }
+    return std::pair{first, last};
+  };
+  const auto [first, last] = rows_covered(render(quad, DrawOptions{}));
+  const double expected = kHeight / 1.1;
+  EXPECT_NEAR(last - first + 1, expected, 2.0);
+  EXPECT_NEAR((first + last) / 2.0, kHeight / 2.0, 1.0);
+  DrawOptions zoomed;
+  zoomed.camera.zoom = 0.5f;
+  const auto [zf, zl] = rows_covered(render(quad, zoomed));
+  EXPECT_NEAR(zl - zf + 1, expected / 2, 2.0);
+}
+
 TEST_F(RenderTest, MarkersAndLabelsAppear) {
   const face::FaceModel sphere = testing::make_sphere(24, 48, false);
   const std::vector<Marker> markers = {
