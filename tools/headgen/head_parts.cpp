@@ -234,8 +234,9 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
     for (int i = 0; i <= kAlong; ++i) {
       const double t = static_cast<double>(i) / kAlong;
       const Vec3 c = through3(inner, top, outer, t);
-      // Thick at the head of the brow, thin at its tail; the lower edge follows the curve.
-      const double width = 0.0072 * (1 - 0.6 * t) + 0.0012;
+      // Thick near the head of the brow (rounded off at its very start), thin at its tail;
+      // the lower edge follows the curve.
+      const double width = (0.0068 * (1 - 0.6 * t) + 0.0012) * std::min(1.0, 0.6 + 5 * t);
       for (int j = 0; j <= kAcross; ++j) {
         const double u = static_cast<double>(j) / kAcross;
         const Vec3 target = c + Vec3{0, (u - 0.25) * width, 0};

@@ -303,7 +303,11 @@ Result<Texture> read_png_file(const std::string& path) {
 
 Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
                       const WarnFn& warn) {
-  (void)vertex_count;
+  for (uint32_t i : triangles)
+    if (i >= vertex_count)
+      return make_error(ErrorKind::kOutOfRange,
+                        "a triangle uses vertex " + std::to_string(i) + " of " + std::to_string(vertex_count),
+                        Location{what, -1, -1, -1, {}});
   // Directed edges as (low << 32 | high) << 1 | (low -> high); sorted, equal undirected
   // edges are adjacent.
   std::vector<uint64_t> edges;

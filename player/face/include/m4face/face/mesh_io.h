@@ -50,9 +50,10 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
 Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name);
 Result<Texture> read_png_file(const std::string& path);
 
-// Checks that every edge of the triangles is used by at most two triangles (kInvalid
-// naming `what` and the edge's vertices otherwise); warns once when an edge is used twice
-// in the same direction (inconsistent winding). Indices must be < vertex_count.
+// Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
+// triangles is used by at most two triangles (kInvalid naming `what` and the edge's
+// vertices otherwise); warns once when an edge is used twice in the same direction
+// (inconsistent winding).
 Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
                       const WarnFn& warn);
 
