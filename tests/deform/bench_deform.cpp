@@ -1,6 +1,6 @@
 // Deformation benchmarks (one core). Faces: "procedural" (the test head), "default" (the
-// default head, ~4.2k vertices) and "default_100k" (the default head subdivided three
-// times by splitting every triangle at its centroid, ~110k vertices).
+// default head: ~4.2k skin vertices, 5.8k with eyes, teeth, tongue, brows and hair) and
+// "default_100k" (the default head subdivided twice at the edge midpoints, ~90k vertices).
 //
 //   BM_deform/<face>                  one frame, precomputed coefficients (the product):
 //                                     random active displacements + head/jaw/eye/lid
@@ -18,7 +18,9 @@
 // Run: build-<x>/bench/bench_deform --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <map>
+#include <unordered_map>
 #include <memory>
 #include <random>
 #include <string>
@@ -32,24 +34,34 @@
 namespace m4face::deform {
 namespace {
 
-// Splits every triangle into three at its centroid; the new vertex takes the region and
-// part of the triangle's first vertex. Parts keep their original vertex ranges (the new
-// vertices are appended), which the deformer only reads for the eyeball fit.
+// Splits every triangle into four at its edge midpoints (shared between the two
+// triangles of an edge); a new vertex takes the region and part of the edge's first
+// vertex. Parts keep their original vertex ranges (the new vertices are appended), which
+// the deformer only reads for the eyeball fit.
 face::FaceModel subdivide(const face::FaceModel& in) {
   face::FaceModel out = in;
   out.triangles.clear();
-  for (size_t t = 0; t < in.triangle_count(); ++t) {
-    const uint32_t a = in.triangles[3 * t], b = in.triangles[3 * t + 1], c = in.triangles[3 * t + 2];
+  std::unordered_map<uint64_t, uint32_t> midpoint;
+  auto mid = [&](uint32_t a, uint32_t b) {
+    const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+    const auto it = midpoint.find(key);
+    if (it != midpoint.end()) return it->second;
     const auto m = static_cast<uint32_t>(out.vertex_count());
     for (size_t k = 0; k < 3; ++k) {
-      out.positions.push_back((in.positions[3 * a + k] + in.positions[3 * b + k] + in.positions[3 * c + k]) / 3);
+      out.positions.push_back(0.5f * (in.positions[3 * a + k] + in.positions[3 * b + k]));
       out.normals.push_back(in.normals.empty() ? 0.0f : in.normals[3 * a + k]);
     }
     for (size_t k = 0; k < 4 && !in.colors.empty(); ++k) out.colors.push_back(in.colors[4 * a + k]);
-    for (size_t k = 0; k < 2 && !in.uvs.empty(); ++k) out.uvs.push_back(in.uvs[2 * a + k]);
+    for (size_t k = 0; k < 2 && !in.uvs.empty(); ++k) out.uvs.push_back(0.5f * (in.uvs[2 * a + k] + in.uvs[2 * b + k]));
     out.vertex_part.push_back(in.vertex_part.empty() ? 0 : in.vertex_part[a]);
     out.vertex_region.push_back(in.vertex_region[a]);
-    out.triangles.insert(out.triangles.end(), {a, b, m, b, c, m, c, a, m});
+    midpoint.emplace(key, m);
+    return m;
+  };
+  for (size_t t = 0; t < in.triangle_count(); ++t) {
+    const uint32_t a = in.triangles[3 * t], b = in.triangles[3 * t + 1], c = in.triangles[3 * t + 2];
+    const uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+    out.triangles.insert(out.triangles.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
   }
   return out;
 }
@@ -74,7 +86,7 @@ const Case& get_case(const std::string& name) {
     } else {
       c.face = std::move(f.value());
       if (name == "default_100k") {
-        for (int i = 0; i < 3; ++i) c.face = subdivide(c.face);
+        for (int i = 0; i < 2; ++i) c.face = subdivide(c.face);
       }
     }
   }
