@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <sstream>
 
 #include "engine_fixture.h"
+#include "m4face/face/face_loader.h"
 
 namespace m4face::drive {
 namespace {
@@ -41,6 +43,16 @@ TEST(Conformance, ProceduralHeadEveryFapAcrossItsRange) {
   ASSERT_TRUE(s.driver);
   s.driver->set_routing(standard_routing());
   expect_conformant(*s.driver);
+}
+
+TEST(Conformance, DefaultHeadEveryFapAcrossItsRange) {
+  // M4FACE_TEST_FACE names another face file (e.g. a default head built elsewhere).
+  const char* other = std::getenv("M4FACE_TEST_FACE");
+  auto f = other ? face::load_face(other) : face::load_default_face();
+  if (!f.ok()) GTEST_SKIP() << "default head not built: " << f.error().to_string();
+  auto d = Driver::create(*f);
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  expect_conformant(**d);
 }
 
 TEST(Conformance, UnidirectionalNegativesStayAtNeutral) {

@@ -74,9 +74,12 @@ render::Image tile(const FapValues& values, const std::string& label) {
   h.driver->apply(values, pos, {});
   render::DrawOptions opt;
   opt.camera.frame = h.frame;
+  opt.camera.zoom = 1.1f;
   opt.hide_occluded_markers = false;
   render::Marker m;
-  m.position = {h.frame.max[0], h.frame.max[1], h.frame.max[2]};
+  // Top left of the picture: towards the face's right (-x), at the top, in front.
+  m.position = {h.frame.min[0], 0.1f * h.frame.min[1] + 0.9f * h.frame.max[1],
+                h.frame.max[2]};
   m.color = {255, 220, 80, 255};
   m.label = label;
   opt.markers = std::span<const render::Marker>(&m, 1);
@@ -90,6 +93,12 @@ render::Image tile(const FapValues& values, const std::string& label) {
 render::Image sheet(const std::vector<render::Image>& tiles, int columns) {
   const int rows = (static_cast<int>(tiles.size()) + columns - 1) / columns;
   render::Image s(columns * kTile, rows * kTile);
+  for (size_t i = 0; i < s.rgba.size(); i += 4) {
+    s.rgba[i] = 51;
+    s.rgba[i + 1] = 54;
+    s.rgba[i + 2] = 59;
+    s.rgba[i + 3] = 255;
+  }
   for (size_t i = 0; i < tiles.size(); ++i) {
     const int ox = static_cast<int>(i % columns) * kTile, oy = static_cast<int>(i / columns) * kTile;
     for (int y = 0; y < kTile; ++y)

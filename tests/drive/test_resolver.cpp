@@ -9,7 +9,9 @@ using codec::FapFrame;
 using codec::FapMask;
 
 TEST(Resolver, HoldsUntransmittedFapsByDefault) {
-  FapResolver r;
+  ResolveSettings s;
+  s.fill_absent = false;
+  FapResolver r(s);
   FapFrame a;
   a.set(4, 100);
   a.set(31, -50);
@@ -25,6 +27,23 @@ TEST(Resolver, HoldsUntransmittedFapsByDefault) {
   r.reset();
   r.resolve(FapFrame{}, out);
   EXPECT_EQ(out, FapValues{});
+}
+
+TEST(Resolver, AbsentFapsAreFilledFromTransmittedCounterpartsFirst) {
+  FapResolver r;
+  FapFrame a;
+  a.set(51, 100);  // outer upper midlip only (as VREng writes)
+  a.set(31, -50);  // left inner brow only
+  FapValues out;
+  r.resolve(a, out);
+  EXPECT_EQ(out.get(4), 100);   // inner from outer
+  EXPECT_EQ(out.get(32), -50);  // right from left
+  FapFrame b;
+  b.set(4, 20);
+  r.resolve(b, out);
+  EXPECT_EQ(out.get(51), 20);   // outer from inner, this frame
+  EXPECT_EQ(out.get(31), -50);  // held
+  EXPECT_EQ(out.get(32), -50);  // held (it was filled, so it counts as transmitted)
 }
 
 TEST(Resolver, ReturnsToNeutralWhenAsked) {

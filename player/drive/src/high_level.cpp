@@ -153,7 +153,7 @@ HighLevelTable build() {
   // 3 anger: "inner eyebrows pulled downward and together, eyes wide open, lips pressed".
   // Brows lowered and drawn together (AU4), upper lids raised (AU5), lower lids tensed
   // (AU7), lips pressed (AU24), nostrils flared.
-  t.expressions[3] = make({{"raise_l_i_eyebrow", -300}, {"raise_r_i_eyebrow", -300},
+  t.expressions[3] = make({{"raise_l_i_eyebrow", -250}, {"raise_r_i_eyebrow", -250},
                            {"raise_l_m_eyebrow", -150}, {"raise_r_m_eyebrow", -150},
                            {"raise_l_o_eyebrow", -50}, {"raise_r_o_eyebrow", -50},
                            {"squeeze_l_eyebrow", 200}, {"squeeze_r_eyebrow", 200},
@@ -190,9 +190,9 @@ HighLevelTable build() {
                            {"raise_l_i_eyebrow", -100}, {"raise_r_i_eyebrow", -100}});
   // 6 surprise: "eyebrows raised, upper eyelids wide open, the lower relaxed, jaw opened".
   // AU1+2, AU5, AU26 (jaw drop with relaxed lips).
-  t.expressions[6] = make({{"raise_l_i_eyebrow", 400}, {"raise_r_i_eyebrow", 400},
-                           {"raise_l_m_eyebrow", 350}, {"raise_r_m_eyebrow", 350},
-                           {"raise_l_o_eyebrow", 300}, {"raise_r_o_eyebrow", 300},
+  t.expressions[6] = make({{"raise_l_i_eyebrow", 300}, {"raise_r_i_eyebrow", 300},
+                           {"raise_l_m_eyebrow", 280}, {"raise_r_m_eyebrow", 280},
+                           {"raise_l_o_eyebrow", 220}, {"raise_r_o_eyebrow", 220},
                            {"close_t_l_eyelid", -300}, {"close_t_r_eyelid", -300},
                            {"open_jaw", 600}, {"lower_t_midlip", -60}, {"lower_t_midlip_o", -60},
                            {"stretch_l_cornerlip", -50}, {"stretch_r_cornerlip", -50},

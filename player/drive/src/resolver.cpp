@@ -6,10 +6,12 @@
 namespace m4face::drive {
 
 void FapResolver::resolve(const codec::FapFrame& input, FapValues& out) {
-  // Rule 2 is the codec's default interpolation (kInterpolate only; filled FAPs become
-  // kPresent). The copy lives on the stack.
+  // Rule 2 is the codec's interpolation (filled FAPs become kPresent). The copy lives on
+  // the stack.
   codec::FapFrame frame = input;
-  codec::interpolate_faps(frame);
+  codec::InterpolationSettings fill;
+  fill.fill_absent = settings_.fill_absent;
+  codec::interpolate_faps(frame, fill);
   const bool hold = settings_.untransmitted == Untransmitted::kHold;
   std::array<double, fapu::kNumFaps> low{};
   for (int f = 3; f <= fapu::kNumFaps; ++f) {

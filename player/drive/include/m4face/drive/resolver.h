@@ -21,6 +21,11 @@ enum class Untransmitted : uint8_t {
 
 struct ResolveSettings {
   Untransmitted untransmitted = Untransmitted::kHold;
+  // Also fill FAPs the frame does not transmit at all (kAbsent) from a transmitted
+  // counterpart (rule 2) before rule 3, as the reference decoder does for left/right pairs
+  // and Xface for inner/outer lips: a stream that sends only the outer lips (VREng's) then
+  // moves the inner lips with them. Off: only kInterpolate FAPs are filled.
+  bool fill_absent = true;
   const HighLevelTable* table = &HighLevelTable::standard();  // not owned; must outlive
 };
 
@@ -32,8 +37,8 @@ struct ResolveSettings {
 //    the left/right counterpart first (the pairs' positive directions mirror, so the
 //    value is copied), then the inner/outer lip counterpart (both ways, except the
 //    lip-corner raises, copied inner to outer only: 12 -> 59, 13 -> 60, as Xface does),
-//    repeated until nothing changes. A filled FAP counts as transmitted. With no
-//    transmitted counterpart it is treated as untransmitted.
+//    repeated until nothing changes; with `fill_absent`, kAbsent FAPs too. A filled FAP
+//    counts as transmitted. With no transmitted counterpart it is untransmitted.
 // 3. Untransmitted FAPs follow the setting: hold the last transmitted (or interpolated)
 //    value, or 0.
 // 4. FAP 1 and FAP 2 follow the same rule (a frame without FAP 1 holds the last viseme, or
