@@ -12,13 +12,13 @@
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
 };
 
-Run run(const std::string& args) {
-  Run r;
+CliRun run(const std::string& args) {
+  CliRun r;
   const std::string cmd = std::string(M4FACE_CLI) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -34,7 +34,7 @@ bool have_default_head() { return m4face::face::load_default_face().ok(); }
 
 TEST(FaceCli, JsonReportOfTheDefaultHead) {
   if (!have_default_head()) GTEST_SKIP() << "default head not built";
-  const Run r = run("face --json");
+  const CliRun r = run("face --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"vertices", "triangles", "parts", "unit_mm", "fapu0_mm", "feature_points",
@@ -64,14 +64,14 @@ TEST(FaceCli, TextReportAndMissingPointsOfABareMesh) {
   FILE* f = fopen(obj.c_str(), "w");
   fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", f);
   fclose(f);
-  const Run r = run("face --face " + obj + " --json");
+  const CliRun r = run("face --face " + obj + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto brace = r.out.find('{');
   ASSERT_NE(brace, std::string::npos);
   const auto j = nlohmann::json::parse(r.out.substr(brace));
   EXPECT_EQ(j["feature_points_missing"].size(), 84u);
   EXPECT_EQ(j["vertices"], 3);
-  const Run t = run("face --face " + obj);
+  const CliRun t = run("face --face " + obj);
   EXPECT_EQ(t.code, 0);
   EXPECT_NE(t.out.find("missing: 2.1"), std::string::npos) << t.out;
   std::filesystem::remove_all(dir);
@@ -83,7 +83,7 @@ TEST(FaceCli, Pictures) {
   std::filesystem::create_directories(dir);
   for (const char* show : {"neutral", "feature-points", "regions"}) {
     const std::string out = (dir / (std::string(show) + ".png")).string();
-    const Run r = run(std::string("face --png ") + out + " --show " + show + " --size 160x120 --view three-quarter");
+    const CliRun r = run(std::string("face --png ") + out + " --show " + show + " --size 160x120 --view three-quarter");
     if (r.code != 0 && r.out.find("GL") != std::string::npos) GTEST_SKIP() << "no headless GL: " << r.out;
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_GT(std::filesystem::file_size(out), 1000u) << show;
@@ -92,7 +92,7 @@ TEST(FaceCli, Pictures) {
 }
 
 TEST(FaceCli, Errors) {
-  Run r = run("face --face /nonexistent/face.json");
+  CliRun r = run("face --face /nonexistent/face.json");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("/nonexistent/face.json"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("no such file"), std::string::npos) << r.out;
