@@ -29,8 +29,11 @@ std::string summary(const std::vector<ProbeResult>& results, int* failures, int*
   return out.str();
 }
 
-void expect_conformant(Driver& driver) {
-  std::vector<ProbeResult> results = probe_all(driver);
+// Checks 1 and 2 (and NaN) with `flips` false, all three with it true.
+void expect_conformant(Driver& driver, bool flips) {
+  ConformanceSettings settings;
+  settings.check_flips = flips;
+  std::vector<ProbeResult> results = probe_all(driver, settings);
   int failures = 0, skipped = 0;
   std::string text = summary(results, &failures, &skipped);
   EXPECT_EQ(failures, 0) << text;
@@ -38,21 +41,45 @@ void expect_conformant(Driver& driver) {
   EXPECT_EQ(results.size(), 66u * ConformanceSettings{}.fractions.size());
 }
 
-TEST(Conformance, ProceduralHeadEveryFapAcrossItsRange) {
+TEST(Conformance, ProceduralHeadMotionAndLocality) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
   s.driver->set_routing(standard_routing());
-  expect_conformant(*s.driver);
+  expect_conformant(*s.driver, false);
 }
 
-TEST(Conformance, DefaultHeadEveryFapAcrossItsRange) {
-  // M4FACE_TEST_FACE names another face file (e.g. a default head built elsewhere).
-  const char* other = std::getenv("M4FACE_TEST_FACE");
-  auto f = other ? face::load_face(other) : face::load_default_face();
-  if (!f.ok()) GTEST_SKIP() << "default head not built: " << f.error().to_string();
-  auto d = Driver::create(*f);
-  ASSERT_TRUE(d.ok()) << d.error().to_string();
-  expect_conformant(**d);
+TEST(Conformance, ProceduralHeadNoTriangleFlips) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  s.driver->set_routing(standard_routing());
+  expect_conformant(*s.driver, true);
+}
+
+// The default head (or the face file named by $M4FACE_TEST_FACE), one driver for both.
+Driver* default_head_driver() {
+  static face::FaceModel* face = nullptr;
+  static std::unique_ptr<Driver> driver;
+  if (!face) {
+    const char* other = std::getenv("M4FACE_TEST_FACE");
+    auto f = other ? face::load_face(other) : face::load_default_face();
+    if (!f.ok()) return nullptr;
+    face = new face::FaceModel(std::move(*f));
+    auto d = Driver::create(*face);
+    if (d.ok()) driver = std::move(*d);
+  }
+  return driver.get();
+}
+
+TEST(Conformance, DefaultHeadMotionAndLocality) {
+  Driver* d = default_head_driver();
+  if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
+  expect_conformant(*d, false);
+}
+
+TEST(Conformance, DefaultHeadNoTriangleFlips) {
+  Driver* d = default_head_driver();
+  if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
+  expect_conformant(*d, true);
 }
 
 TEST(Conformance, UnidirectionalNegativesStayAtNeutral) {

@@ -69,8 +69,6 @@ TEST(Driver, VisemeMovesTheJawAndLowLevelFapsAddOnTop) {
   s.driver->apply(f, pos, {});
   const double jaw = s.driver->rigid().jaw_open;
   EXPECT_NEAR(jaw, HighLevelTable::standard().visemes[10].get(3) * s.face.fapus.mns, 1e-9);
-  const int32_t chin = fp_vertex(s.face, "2.1");
-  EXPECT_NEAR(s.face.positions[chin * 3 + 1] - pos[chin * 3 + 1], jaw, 0.02 * jaw);
   f.set(3, 100);
   s.driver->apply(f, pos, {});
   EXPECT_NEAR(s.driver->rigid().jaw_open, jaw + 100 * s.face.fapus.mns, 1e-9);

@@ -13,8 +13,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The default head, or the face file named by $M4FACE_TEST_FACE.
+const char* test_face() { return std::getenv("M4FACE_TEST_FACE"); }
+
 int run(const std::string& args) {
-  const std::string cmd = std::string(M4FACE_CLI_PATH) + " export " + args + " 2>/dev/null";
+  const std::string face = test_face() ? std::string(" --face ") + test_face() : "";
+  const std::string cmd = std::string(M4FACE_CLI_PATH) + " export " + args + face + " 2>/dev/null";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -33,7 +37,7 @@ class ExportCli : public ::testing::Test {
   void SetUp() override {
     sample_ = fs::path(M4FACE_SHARED_DIR) / "samples" / "vreng" / "sad.fap";
     if (!fs::exists(sample_)) GTEST_SKIP() << "no " << sample_;
-    auto f = m4face::face::load_default_face();
+    auto f = test_face() ? m4face::face::load_face(test_face()) : m4face::face::load_default_face();
     if (!f.ok()) GTEST_SKIP() << "default head not built: " << f.error().to_string();
     vertices_ = f->vertex_count();
     parts_ = f->parts.size();

@@ -104,7 +104,7 @@ class Prober {
         break;
     }
     if (!is_head(route.target)) check_locality(r, route);
-    check_flips(r, head_axis, head_angle);
+    if (settings_.check_flips) check_flips(r, head_axis, head_angle);
     return r;
   }
 

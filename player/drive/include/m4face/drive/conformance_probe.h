@@ -39,6 +39,7 @@ struct ConformanceSettings {
   double near_zero_fapu0 = 0.02;         // absolute floor, in FAPU x 1024 (FAPU0)
   double rotation_tolerance = 0.01;      // relative to the angle
   double leak_tolerance = 0.01;          // relative to the feature point's displacement
+  bool check_flips = true;               // check 3's triangle flips (NaN is always checked)
 };
 
 // The largest |value| (FAP units) the conformance property drives FAP `fap` (3..68) to:
