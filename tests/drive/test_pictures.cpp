@@ -162,7 +162,7 @@ TEST(Pictures, SamplesAtTheirMostExpressiveFrame) {
       if (total > best_total) best_total = total, best = v, best_index = index;
     }
     const std::string label = file.parent_path().filename().string() + "/" +
-                              file.stem().string() + " #" + std::to_string(best_index);
+                              file.stem().string() + " frame " + std::to_string(best_index);
     tiles.push_back(tile(best, label));
     EXPECT_GT(difference(neutral, tiles.back()), 0.001) << file;
   }
