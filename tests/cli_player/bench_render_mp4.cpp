@@ -1,0 +1,253 @@
+// Throughput of `m4face render` on the default head, 25 fps stream, by stage and whole,
+// side by side with the PNG + ffmpeg workaround:
+//   BM_RenderOnly    sample + drive + deform + GL draw + readback (one thread, the GL one)
+//   BM_EncodeOnly    Mp4Writer on frames rendered beforehand (colour conversion + x264)
+//   BM_M4faceRender  the whole `m4face render STREAM -o out.mp4 --quiet` (process run)
+//   BM_PngFfmpeg     `m4face render --png-dir` then `ffmpeg -i frame_%06d.png` (same CRF and
+//                    preset as m4face's defaults)
+//
+//   build/bench/bench_render_mp4 --benchmark_repetitions=5
+//       --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+// or tools/bench_render.sh. items_per_second is frames per second of wall time;
+// cpu_ms_per_frame is the CPU of this process and its children per frame.
+#include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "m4face/codec/stream.h"
+#include "m4face/drive/driver.h"
+#include "m4face/drive/timing.h"
+#include "m4face/face/face_loader.h"
+#include "m4face/render/offscreen.h"
+#include "m4face/render/renderer.h"
+#include "m4face/video/mp4_writer.h"
+#include "media_check.h"
+
+namespace m4face {
+namespace {
+
+constexpr int kStreamFrames = 250;  // 10 s at 25 fps
+constexpr double kFps = 25;
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  rusage ru{};
+  getrusage(RUSAGE_CHILDREN, &ru);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9 +
+         static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
+
+// A scratch folder in the build tree for the benchmark's files, removed at exit.
+struct WorkDir {
+  std::filesystem::path path = std::filesystem::path(M4FACE_BINARY_DIR) / "bench_tmp" /
+                               ("render_mp4_" + std::to_string(getpid()));
+  WorkDir() { std::filesystem::create_directories(path); }
+  ~WorkDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+const WorkDir g_work;
+const std::filesystem::path& work_dir() { return g_work.path; }
+
+// A talking-head-like stream: jaw, lip corners, lip raise and a slow head turn on sines.
+const std::string& stream_path() {
+  static const std::string path = [] {
+    const std::string p = (work_dir() / "talk.fap").string();
+    std::ofstream f(p);
+    f << "2.1 bench " << kFps << " " << kStreamFrames << "\n";
+    for (int k = 0; k < kStreamFrames; ++k) {
+      for (int fap = 1; fap <= 68; ++fap)
+        f << (fap == 3 || fap == 5 || fap == 6 || fap == 7 || fap == 49 ? 1 : 0)
+          << (fap < 68 ? " " : "\n");
+      const double s = std::sin(2 * M_PI * k / 11.0), h = std::sin(2 * M_PI * k / 90.0);
+      f << k << " " << std::lround(500 * (0.5 + 0.5 * s)) << " " << std::lround(-150 * s) << " "
+        << std::lround(200 * s) << " " << std::lround(200 * s) << " " << std::lround(30000 * h)
+        << "\n";
+    }
+    return p;
+  }();
+  return path;
+}
+
+const face::FaceModel& default_face() {
+  static const face::FaceModel face = [] {
+    auto f = face::load_default_face();
+    if (!f.ok()) {
+      std::fprintf(stderr, "bench_render_mp4: %s\n", f.error().to_string().c_str());
+      std::exit(1);
+    }
+    return std::move(*f);
+  }();
+  return face;
+}
+
+// Renders frames of the stream at kFps, as `m4face render` does.
+class FrameSource {
+ public:
+  static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state) {
+    auto src = std::unique_ptr<FrameSource>(new FrameSource());
+    auto ctx = render::OffscreenContext::create(w, h);
+    if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
+    src->ctx_ = std::make_unique<render::OffscreenContext>(std::move(*ctx));
+    auto r = render::Renderer::create(src->ctx_->get_proc_address());
+    if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
+    src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
+    if (Status st = src->renderer_->set_face(default_face()); !st.ok())
+      return state.SkipWithError(st.error().to_string().c_str()), nullptr;
+    auto d = drive::Driver::create(default_face());
+    if (!d.ok()) return state.SkipWithError(d.error().to_string().c_str()), nullptr;
+    src->driver_ = std::move(*d);
+    src->positions_.resize(default_face().positions.size());
+    src->rewind();
+    return src;
+  }
+  void rewind() {
+    auto s = codec::open_fap_stream(stream_path());
+    stream_ = std::move(*s);
+    sampler_ = std::make_unique<drive::FapSampler>(*stream_);
+    next_ = 0;
+  }
+  // The next frame into rgba (w * h * 4 bytes), cycling through the stream.
+  void render(uint8_t* rgba, size_t bytes) {
+    if (next_ == kStreamFrames) rewind();
+    (void)sampler_->sample(static_cast<double>(next_++) / kFps, values_);
+    driver_->apply(values_, positions_, {});
+    (void)renderer_->draw(positions_, {}, options_, ctx_->target());
+    (void)ctx_->read_pixels({rgba, bytes});
+  }
+
+ private:
+  FrameSource() = default;
+  std::unique_ptr<render::OffscreenContext> ctx_;
+  std::unique_ptr<render::Renderer> renderer_;
+  std::unique_ptr<drive::Driver> driver_;
+  std::unique_ptr<codec::FapStream> stream_;
+  std::unique_ptr<drive::FapSampler> sampler_;
+  drive::FapValues values_;
+  render::DrawOptions options_;
+  std::vector<float> positions_;
+  int next_ = 0;
+};
+
+void BM_RenderOnly(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  auto src = FrameSource::create(w, h, state);
+  if (!src) return;
+  std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    src->render(rgba.data(), rgba.size());
+    benchmark::DoNotOptimize(rgba.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+
+// Encodes kStreamFrames rendered frames (100 distinct ones, cycled) per iteration, open
+// to finish, with the defaults of `m4face render`.
+void BM_EncodeOnly(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  const size_t bytes = static_cast<size_t>(w) * h * 4;
+  constexpr int kDistinct = 100;
+  std::vector<uint8_t> frames(bytes * kDistinct);
+  {
+    auto src = FrameSource::create(w, h, state);
+    if (!src) return;
+    for (int i = 0; i < kDistinct; ++i) src->render(frames.data() + bytes * i, bytes);
+  }
+  video::Mp4Settings ms;
+  ms.frame.width = w;
+  ms.frame.height = h;
+  const std::string out = (work_dir() / "encode.mp4").string();
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    auto writer = video::Mp4Writer::open(out, ms);
+    if (!writer.ok()) return state.SkipWithError(writer.error().to_string().c_str());
+    for (int i = 0; i < kStreamFrames; ++i)
+      (void)(*writer)->write_frame(frames.data() + bytes * (i % kDistinct));
+    if (Status st = (*writer)->finish(); !st.ok())
+      return state.SkipWithError(st.error().to_string().c_str());
+  }
+  state.SetItemsProcessed(state.iterations() * kStreamFrames);
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
+}
+
+bool run_command(const std::string& cmd, benchmark::State& state) {
+  if (std::system(cmd.c_str()) != 0) {
+    state.SkipWithError(("failed: " + cmd).c_str());
+    return false;
+  }
+  return true;
+}
+
+std::string size_arg(benchmark::State& state) {
+  return std::to_string(state.range(0)) + "x" + std::to_string(state.range(1));
+}
+
+// The whole command, as a user runs it.
+void BM_M4faceRender(benchmark::State& state) {
+  default_face();  // fails early when the head is not built
+  const std::string out = (work_dir() / "render.mp4").string();
+  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
+                          "' --quiet --size " + size_arg(state) + " -o '" + out + "'";
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    if (!run_command(cmd, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations() * kStreamFrames);
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
+}
+
+// The workaround: PNG frames from m4face, then the ffmpeg tool with the same x264 settings.
+void BM_PngFfmpeg(benchmark::State& state) {
+  if (!video::testing::have_ffmpeg_cli())
+    return state.SkipWithError("the ffmpeg command-line tool is not installed");
+  default_face();
+  const auto png = work_dir() / "png";
+  const std::string out = (work_dir() / "workaround.mp4").string();
+  const video::Mp4Settings defaults;
+  const std::string render = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
+                             "' --quiet --size " + size_arg(state) + " --png-dir '" +
+                             png.string() + "'";
+  const std::string encode = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i '" +
+                             png.string() + "/frame_%06d.png' -c:v libx264 -preset " +
+                             defaults.preset + " -crf " + std::to_string(defaults.crf) +
+                             " -pix_fmt yuv420p -movflags +faststart '" + out + "'";
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    std::filesystem::remove_all(png);
+    if (!run_command(render, state) || !run_command(encode, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations() * kStreamFrames);
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  b->Args({640, 480})->Args({1280, 720})->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
+BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
+BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
+
+}  // namespace
+}  // namespace m4face
+
+BENCHMARK_MAIN();
