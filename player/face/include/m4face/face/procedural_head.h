@@ -5,7 +5,7 @@
 
 namespace m4face::face {
 
-// Builds the procedural test head: about 2,000 vertices, in millimetres (unit_mm = 1),
+// Builds the procedural test head: about 2,400 vertices, in millimetres (unit_mm = 1),
 // MPEG-4 frame (y up, looking along +z, its left on +x), the pupils at y = 0.
 //
 // Parts, in this order: "skin" (kSkin: head, neck stump, ears, eyelids, separate upper
@@ -16,7 +16,7 @@ namespace m4face::face {
 // All 84 feature points are present: every one is a vertex except 7.1 (top of the spine,
 // inside the neck) and 11.5 (hair thickness over 11.4; the head has no hair), which are
 // positions. Regions are computed with compute_regions, FAPUs with fapu::compute_fapus;
-// FAPU0s come out near IRISD0 11, ES0 62, ENS0 45, MNS0 18, MW0 51 mm.
+// FAPU0s come out near IRISD0 10, ES0 62, ENS0 45, MNS0 18, MW0 51 mm.
 // Deterministic: every call returns the same model, bit for bit.
 FaceModel make_procedural_head();
 
