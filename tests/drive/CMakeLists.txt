@@ -30,3 +30,5 @@ endforeach()
 add_library(test_drive_headers OBJECT ${M4FACE_DRIVE_HEADER_TUS})
 target_link_libraries(test_drive_headers PRIVATE m4face_drive)
 m4face_target_options(test_drive_headers)
+m4face_fuzz(fuzz_drive_overrides SOURCES fuzz_overrides.cpp DEPS m4face_drive
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_drive_overrides)

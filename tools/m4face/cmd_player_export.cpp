@@ -74,6 +74,7 @@ int run(const Options& o) {
     std::filesystem::create_directories(o.out, ec);
     if (ec) return fail(cmd, o.out + ": cannot create the folder: " + ec.message());
   }
+  settings.deform.cache_dir = deform::cache_dir_next_to(*face);  // coefficients reused
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
 
