@@ -32,3 +32,6 @@ target_link_libraries(test_drive_headers PRIVATE m4face_drive)
 m4face_target_options(test_drive_headers)
 m4face_fuzz(fuzz_drive_overrides SOURCES fuzz_overrides.cpp DEPS m4face_drive
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_drive_overrides)
+if(M4FACE_DRIVE_HAS_ENGINE)
+  m4face_benchmark(bench_drive SOURCES bench_drive.cpp DEPS m4face_drive)
+endif()
