@@ -35,6 +35,7 @@ class Writer {
   }
   template <class T>
   void put_array(const std::vector<T>& v) {
+    if (v.empty()) return;
     const auto* p = reinterpret_cast<const uint8_t*>(v.data());
     bytes.insert(bytes.end(), p, p + v.size() * sizeof(T));
   }
@@ -55,7 +56,7 @@ class Reader {
   bool get_array(std::vector<T>& v, size_t n) {
     if ((b_.size() - pos_) / sizeof(T) < n) return false;
     v.resize(n);
-    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return true;
   }
