@@ -97,12 +97,15 @@ const face::FaceModel& default_face() {
 // Renders frames of the stream at kFps, as `m4face render` does.
 class FrameSource {
  public:
-  static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state) {
+  static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
+                                             int samples = render::RendererSettings{}.samples) {
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
     src->ctx_ = std::make_unique<render::OffscreenContext>(std::move(*ctx));
-    auto r = render::Renderer::create(src->ctx_->get_proc_address());
+    render::RendererSettings rs;
+    rs.samples = samples;
+    auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
     if (Status st = src->renderer_->set_face(default_face()); !st.ok())
@@ -122,12 +125,17 @@ class FrameSource {
   }
   // The next frame into rgba (w * h * 4 bytes), cycling through the stream.
   void render(uint8_t* rgba, size_t bytes) {
+    drive();
+    draw();
+    (void)ctx_->read_pixels({rgba, bytes});
+  }
+  // The stages: sample + drive + deform (CPU), then GL drawing (finished by the readback).
+  void drive() {
     if (next_ == kStreamFrames) rewind();
     (void)sampler_->sample(static_cast<double>(next_++) / kFps, values_);
     driver_->apply(values_, positions_, {});
-    (void)renderer_->draw(positions_, {}, options_, ctx_->target());
-    (void)ctx_->read_pixels({rgba, bytes});
   }
+  void draw() { (void)renderer_->draw(positions_, {}, options_, ctx_->target()); }
 
  private:
   FrameSource() = default;
@@ -147,6 +155,29 @@ void BM_RenderOnly(benchmark::State& state) {
   auto src = FrameSource::create(w, h, state);
   if (!src) return;
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    src->render(rgba.data(), rgba.size());
+    benchmark::DoNotOptimize(rgba.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+
+// Sample + drive + deform only (no GL).
+void BM_DriveOnly(benchmark::State& state) {
+  auto src = FrameSource::create(64, 64, state);
+  if (!src) return;
+  for (auto _ : state) src->drive();
+  state.SetItemsProcessed(state.iterations());
+}
+
+// Render only at 640x480 with multisampling `samples` = range(0) (1 = off; 4 = default).
+void BM_RenderSamples(benchmark::State& state) {
+  auto src = FrameSource::create(640, 480, state, static_cast<int>(state.range(0)));
+  if (!src) return;
+  std::vector<uint8_t> rgba(640 * 480 * 4);
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
     src->render(rgba.data(), rgba.size());
@@ -243,6 +274,8 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Args({640, 480})->Args({1280, 720})->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderSamples)->Arg(1)->Arg(2)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);

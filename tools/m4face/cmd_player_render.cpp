@@ -48,7 +48,10 @@ struct Options {
   std::string preset = video::Mp4Settings{}.preset;
   std::string audio_tail = "hold";
   std::string png_dir;
-  int samples = render::RendererSettings{}.samples;
+  // No multisampling by default: on Mesa's llvmpipe 4x (or 2x) MSAA triples the GL cost of
+  // a 640x480 frame (about 20 ms of CPU instead of 7, bench_render_mp4 BM_RenderSamples),
+  // which would make the renderer, not the encoder, the limit by far.
+  int samples = 1;
   bool quiet = false;
 };
 
@@ -202,7 +205,8 @@ RunFn add_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--png-dir", o->png_dir,
                  "Also (or, without -o, only) write frame_000000.png, ... into this folder");
-  sub.add_option("--samples", o->samples, "Multisampling: 1 (off), 2, 4 or 8")
+  sub.add_option("--samples", o->samples,
+                 "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
       ->capture_default_str();
   sub.add_flag("-q,--quiet", o->quiet, "No progress bar and no summary line");
   return [o]() -> int { return run(*o); };
