@@ -4,12 +4,15 @@
 m4face_test(test_face_model
   SOURCES test_procedural_head.cpp test_regions.cpp test_symmetry.cpp
   DEPS m4face_face)
+set(face_lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 m4face_test(test_face_loader
   SOURCES test_face_loader.cpp
-  DEPS m4face_face)
+  DEPS m4face_face
+  ENV ${face_lsan})
 m4face_test(test_face_default_head
   SOURCES test_default_head.cpp
-  DEPS m4face_face nlohmann_json::nlohmann_json)
+  DEPS m4face_face nlohmann_json::nlohmann_json
+  ENV ${face_lsan})
 if(TARGET m4face_default_head)
   add_dependencies(test_face_default_head m4face_default_head)
 endif()

@@ -10,6 +10,11 @@
 // eye texture. The feature points come from the project's hand-checked table
 // (feature_points.json: vertex indices of the welded base mesh for the skin, of the
 // parts for the rest). Exit code 0 on success, 1 with a message on any problem.
+// GCC 12 reports a false maybe-uninitialized inside OpenMesh's VectorT copies (seen with
+// -O2 and the sanitizers); it is OpenMesh's code, not this file's.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <assimp/Importer.hpp>

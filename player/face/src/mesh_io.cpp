@@ -1,5 +1,10 @@
 // Mesh and texture reading. OpenMesh for OBJ/PLY/OFF/STL, Assimp for the rest, libpng for
 // PNG. OpenMesh's MeshIO.hh must come before any mesh header.
+// GCC 12 reports a false maybe-uninitialized inside OpenMesh's VectorT copies (seen with
+// -O2 and the sanitizers); it is OpenMesh's code, not this file's.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <assimp/Importer.hpp>
@@ -45,11 +50,23 @@ bool all_finite(const std::vector<float>& v) {
   return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
 }
 
-// OpenMesh reports through its global omerr() stream; it is captured per read so that its
-// messages become part of the error (and never reach the user's terminal unasked).
+// OpenMesh reports through its global omerr() stream. It is redirected once, for the
+// program's life, into a buffer that each read (under the mutex) clears and collects, so
+// that its messages become part of the error and never reach the terminal unasked.
+// (Connecting per read would leak: OpenMesh's disconnect does not free the target.)
 std::mutex& openmesh_mutex() {
   static std::mutex m;
   return m;
+}
+std::ostringstream& openmesh_log() {
+  static std::ostringstream* log = [] {
+    auto* s = new std::ostringstream;  // immortal: omerr() keeps a pointer to it
+    omerr().connect(*s);
+    omerr().disconnect(std::cerr);
+    omlog().disable();
+    return s;
+  }();
+  return *log;
 }
 
 Result<std::vector<MeshData>> read_with_openmesh(const std::string& path, const MeshReadOptions& opt) {
@@ -57,18 +74,16 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path, const 
   mesh.request_vertex_colors();
   mesh.request_vertex_texcoords2D();
   OpenMesh::IO::Options io_opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::VertexTexCoord;
-  std::ostringstream log;
   bool ok = false;
+  std::string om_message;
   {
     std::lock_guard lock(openmesh_mutex());
-    omerr().connect(log);
-    omerr().disconnect(std::cerr);
-    omlog().disable();
+    std::ostringstream& log = openmesh_log();
+    log.str("");
     ok = OpenMesh::IO::read_mesh(mesh, path, io_opt);
     omerr().flush();
-    omerr().disconnect(log);
+    om_message = log.str();
   }
-  std::string om_message = log.str();
   while (!om_message.empty() && std::isspace(static_cast<unsigned char>(om_message.back()))) om_message.pop_back();
   if (!ok)
     return file_error(ErrorKind::kSyntax, path,
