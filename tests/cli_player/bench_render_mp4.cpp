@@ -60,7 +60,9 @@ struct WorkDir {
   }
 };
 const WorkDir g_work;
-const std::filesystem::path& work_dir() { return g_work.path; }
+const std::filesystem::path& work_dir() {
+  return g_work.path;
+}
 
 // A talking-head-like stream: jaw, lip corners, lip raise and a slow head turn on sines.
 const std::string& stream_path() {
@@ -254,8 +256,8 @@ void BM_PngFfmpeg(benchmark::State& state) {
   const std::string out = (work_dir() / "workaround.mp4").string();
   const video::Mp4Settings defaults;
   const std::string render = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
-                             "' --quiet --size " + size_arg(state) + " --png-dir '" +
-                             png.string() + "'";
+                             "' --quiet --size " + size_arg(state) + " --png-dir '" + png.string() +
+                             "'";
   const std::string encode = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i '" +
                              png.string() + "/frame_%06d.png' -c:v libx264 -preset " +
                              defaults.preset + " -crf " + std::to_string(defaults.crf) +
@@ -275,7 +277,12 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderSamples)->Arg(1)->Arg(2)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderSamples)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->MinTime(2.0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);

@@ -76,9 +76,9 @@ TEST_F(CliPlay, FollowsTheAudioClock) {
   auto shot = render::read_png(path("shot.png"));
   ASSERT_TRUE(shot.ok()) << shot.error().to_string();
   EXPECT_GT(covered(*shot), 0.05);
-  Ran bad = run("play " + quote(path("talk.fap")) + " --audio " + quote(path("talk.fap")) +
-                    " --frames 1",
-                "", prefix);
+  Ran bad =
+      run("play " + quote(path("talk.fap")) + " --audio " + quote(path("talk.fap")) + " --frames 1",
+          "", prefix);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("talk.fap"), std::string::npos) << bad.err;
 }

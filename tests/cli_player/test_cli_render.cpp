@@ -135,8 +135,10 @@ TEST_F(CliRender, VideoFrameMatchesTheStillOfTheSameFrame) {
   auto face = face::load_default_face();
   if (!face.ok()) GTEST_SKIP() << "default head not built: " << face.error().to_string();
   write_synthetic_fap(path("talk.fap"), 20);
-  Ran r = run("render " + quote(path("talk.fap")) + " --size 320x240 --quiet --png-dir " +
-              quote(path("png")) + " -o " + quote(path("talk.mp4")));
+  // --samples 4: render_still draws with the renderer's default multisampling.
+  Ran r =
+      run("render " + quote(path("talk.fap")) + " --size 320x240 --samples 4 --quiet --png-dir " +
+          quote(path("png")) + " -o " + quote(path("talk.mp4")));
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_EQ(entries("png").size(), 20u);
   const int k = 5;  // the jaw is opening fast here (sine, period 20 frames)
@@ -183,7 +185,8 @@ TEST_F(CliRender, VideoFrameMatchesTheStillOfTheSameFrame) {
 
 TEST_F(CliRender, PngOnly) {
   write_synthetic_fap(path("talk.fap"), 4);
-  Ran r = run("render " + quote(path("talk.fap")) + " --size 64x48 --png-dir " + quote(path("png")));
+  Ran r =
+      run("render " + quote(path("talk.fap")) + " --size 64x48 --png-dir " + quote(path("png")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(entries("png"), (std::vector<std::string>{"frame_000000.png", "frame_000001.png",
                                                       "frame_000002.png", "frame_000003.png"}));

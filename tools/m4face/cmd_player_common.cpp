@@ -99,7 +99,8 @@ Result<StreamLength> measure_stream(const std::string& path) {
     ++length.frames;
   }
   if (length.frames == 0) {
-    return make_error(ErrorKind::kInvalid, "the stream holds no frame", Location{path, -1, -1, -1, {}});
+    return make_error(ErrorKind::kInvalid, "the stream holds no frame",
+                      Location{path, -1, -1, -1, {}});
   }
   length.stream_fps = clock.fps();
   length.duration_s = last + 1 / clock.fps();

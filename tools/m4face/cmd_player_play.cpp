@@ -134,7 +134,9 @@ int run(const Options& o) {
   if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
 
   face::LoadOptions lo;
-  lo.warn = [](const std::string& w) { std::fprintf(stderr, "m4face play: warning: %s\n", w.c_str()); };
+  lo.warn = [](const std::string& w) {
+    std::fprintf(stderr, "m4face play: warning: %s\n", w.c_str());
+  };
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
   if (!face.ok()) return fail(kCmd, face.error().to_string());
 
@@ -142,7 +144,8 @@ int run(const Options& o) {
   if (!o.audio.empty()) {
     auto a = video::AudioPlayer::open(o.audio);
     if (!a.ok()) {
-      if (a.error().kind != ErrorKind::kIo || a.error().message.find("audio device") == std::string::npos)
+      if (a.error().kind != ErrorKind::kIo ||
+          a.error().message.find("audio device") == std::string::npos)
         return fail(kCmd, a.error().to_string());
       std::fprintf(stderr, "m4face play: warning: %s; playing without sound on the wall clock\n",
                    a.error().to_string().c_str());
@@ -157,7 +160,8 @@ int run(const Options& o) {
   if (!win.ok()) {
     return fail(kCmd, win.error().to_string() +
                           "\nm4face play needs a window on an X display; without one, render to a "
-                          "file instead: m4face render " + o.stream + " -o out.mp4");
+                          "file instead: m4face render " +
+                          o.stream + " -o out.mp4");
   }
   auto renderer = render::Renderer::create(win->get_proc_address());
   if (!renderer.ok()) return fail(kCmd, renderer.error().to_string());
@@ -220,14 +224,14 @@ int run(const Options& o) {
       }
       if (e.type == T::kCursor && dragging) {
         draw.camera.yaw_deg += static_cast<float>(e.x - drag_x) * 0.4f;
-        draw.camera.pitch_deg =
-            std::clamp(draw.camera.pitch_deg + static_cast<float>(e.y - drag_y) * 0.4f, -89.f, 89.f);
+        draw.camera.pitch_deg = std::clamp(
+            draw.camera.pitch_deg + static_cast<float>(e.y - drag_y) * 0.4f, -89.f, 89.f);
         drag_x = e.x;
         drag_y = e.y;
       }
       if (e.type == T::kScroll) {
-        draw.camera.zoom = std::clamp(draw.camera.zoom * std::pow(1.1f, static_cast<float>(e.y)),
-                                      0.2f, 20.f);
+        draw.camera.zoom =
+            std::clamp(draw.camera.zoom * std::pow(1.1f, static_cast<float>(e.y)), 0.2f, 20.f);
       }
     }
     if (clock.playing() && clock.at_end()) {
@@ -260,7 +264,8 @@ int run(const Options& o) {
 
 RunFn add_play(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("stream", o->stream, "FAP stream (.fap or .fba, told apart by content; - for stdin)")
+  sub.add_option("stream", o->stream,
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin)")
       ->required();
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--audio", o->audio,

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "command.h"
 #include "cmd_player_common.h"
+#include "command.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/timing.h"
@@ -88,7 +88,9 @@ int run(const Options& o) {
   const int64_t frame_count = output_frame_count(length->duration_s, fps);
 
   face::LoadOptions lo;
-  lo.warn = [](const std::string& w) { std::fprintf(stderr, "m4face render: warning: %s\n", w.c_str()); };
+  lo.warn = [](const std::string& w) {
+    std::fprintf(stderr, "m4face render: warning: %s\n", w.c_str());
+  };
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
   if (!face.ok()) return fail(kCmd, face.error().to_string());
 
@@ -184,9 +186,11 @@ int run(const Options& o) {
 
 RunFn add_render(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("stream", o->stream, "FAP stream (.fap or .fba, told apart by content; - for stdin)")
+  sub.add_option("stream", o->stream,
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin)")
       ->required();
-  sub.add_option("-o,--output", o->out, "Output MP4 file (H.264 + AAC), written via a temporary file");
+  sub.add_option("-o,--output", o->out,
+                 "Output MP4 file (H.264 + AAC), written via a temporary file");
   sub.add_option("--audio", o->audio,
                  "Audio file to mux (anything FFmpeg decodes: WAV, MP3, AAC, FLAC, ...); its "
                  "first sample plays with the first frame");
