@@ -29,6 +29,9 @@ namespace {
 
 using face::Region;
 
+// The widest rotation of the jaw about its hinge, radians (about 23 degrees).
+constexpr double kMaxJawAngle = 0.4;
+
 enum class Hybrid : uint8_t { kNone, kJaw, kUpperLidLeft, kLowerLidLeft, kUpperLidRight, kLowerLidRight };
 
 // The rigid transforms of one frame.
@@ -43,6 +46,9 @@ struct FrameRigid {
   // Lid rotation angles about an x axis through the eyeball centre: upper L, lower L,
   // upper R, lower R.
   std::array<double, 4> lid_angle{};
+  // The part of each lid's motion along y that its rotation cannot reach (a lid point
+  // raised past the top of the eyeball's circle): a translation of the lid's points.
+  std::array<double, 4> lid_residual{};
   // The fast path's composed transforms x' = m x + t per transform class (skin, jaw,
   // left eye, right eye), head rotation included; `head_affine` is the head alone.
   std::array<Mat3, 4> class_m{kIdentity, kIdentity, kIdentity, kIdentity};
@@ -211,8 +217,14 @@ class DeformerImpl final : public Deformer {
     FrameRigid fr;
     fr.head = mul(rotation_y(m.head_yaw), mul(rotation_x(m.head_pitch), rotation_z(m.head_roll)));
     fr.head_moves = m.head_yaw != 0 || m.head_pitch != 0 || m.head_roll != 0;
-    fr.jaw = rotation_x(x_rotation_for_dy(rigid_.hinge, rigid_.chin, -m.jaw_open));
-    fr.jaw_offset = {m.jaw_shift, 0, m.jaw_thrust};
+    // The jaw turns about the hinge up to kMaxJawAngle; the rest of the chin's descent
+    // (and whatever the rotation cannot reach) is a downward slide of the jaw, as the
+    // condyles glide forward and down in a wide opening.
+    const double jaw_angle = std::clamp(x_rotation_for_dy(rigid_.hinge, rigid_.chin, -m.jaw_open),
+                                        -kMaxJawAngle, kMaxJawAngle);
+    fr.jaw = rotation_x(jaw_angle);
+    const double jaw_slide = -m.jaw_open - x_rotation_dy(rigid_.hinge, rigid_.chin, jaw_angle);
+    fr.jaw_offset = {m.jaw_shift, jaw_slide, m.jaw_thrust};
     for (size_t e = 0; e < 2; ++e) {
       fr.eye[e] = mul(rotation_y(m.eye_yaw[e]), rotation_x(m.eye_pitch[e]));
       fr.eye_offset[e] = {0, 0, m.eye_thrust[e]};
@@ -220,6 +232,9 @@ class DeformerImpl final : public Deformer {
       const Vec3& c = rigid_.eye_centre[e];
       fr.lid_angle[2 * e] = x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]);
       fr.lid_angle[2 * e + 1] = x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]);
+      fr.lid_residual[2 * e] = -m.upper_lid_close[e] - x_rotation_dy(c, rigid_.upper_lid[e], fr.lid_angle[2 * e]);
+      fr.lid_residual[2 * e + 1] =
+          m.lower_lid_close[e] - x_rotation_dy(c, rigid_.lower_lid[e], fr.lid_angle[2 * e + 1]);
     }
     // x' = R (x - c) + c + o  is  R x + (c + o - R c); the head then composes on the left.
     auto affine = [](const Mat3& r, const Vec3& centre, const Vec3& offset) {
@@ -266,10 +281,16 @@ class DeformerImpl final : public Deformer {
       switch (hybrid_[c]) {
         case Hybrid::kNone: break;
         case Hybrid::kJaw: out = jaw(fr, moved); break;
-        default:
+        default: {
           // Lid points keep their translation here; their rotation is the angle field below.
-          angle_[c] = fr.lid_angle[static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft)];
+          // The unreachable rest of the lid's motion is a translation along y after the
+          // rotation by a, so before it: R(-a) (0, r, 0).
+          const size_t lid = static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft);
+          const double a = fr.lid_angle[lid], r = fr.lid_residual[lid];
+          angle_[c] = a;
+          out = out + Vec3{0, std::cos(a) * r, -std::sin(a) * r};
           break;
+        }
       }
       for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] = out[k] - p[k];
     }

@@ -66,4 +66,11 @@ inline double x_rotation_for_dy(const Vec3& centre, const Vec3& point, double dy
   return std::fabs(w1) <= std::fabs(w2) ? w1 : w2;
 }
 
+// The change of `point`'s y under a rotation by `angle` about an x-parallel axis through
+// `centre` (the forward map of x_rotation_for_dy).
+inline double x_rotation_dy(const Vec3& centre, const Vec3& point, double angle) {
+  const double y = point[1] - centre[1], z = point[2] - centre[2];
+  return y * std::cos(angle) - z * std::sin(angle) - y;
+}
+
 }  // namespace m4face::deform
