@@ -100,7 +100,7 @@ const face::FaceModel& default_face() {
 class FrameSource {
  public:
   static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
-                                             int samples = render::RendererSettings{}.samples) {
+                                             int samples = 1) {  // m4face render's default
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
@@ -175,7 +175,8 @@ void BM_DriveOnly(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// Render only at 640x480 with multisampling `samples` = range(0) (1 = off; 4 = default).
+// Render only at 640x480 with multisampling `samples` = range(0) (m4face render: 1, off;
+// the renderer's own default and m4face play: 4).
 void BM_RenderSamples(benchmark::State& state) {
   auto src = FrameSource::create(640, 480, state, static_cast<int>(state.range(0)));
   if (!src) return;
