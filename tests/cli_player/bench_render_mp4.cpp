@@ -279,8 +279,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
-    ->Arg(1)
     ->Arg(2)
+    ->Arg(4)
     ->UseRealTime()
     ->MinTime(2.0)
     ->Unit(benchmark::kMillisecond);
