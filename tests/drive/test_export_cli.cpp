@@ -41,7 +41,9 @@ class ExportCli : public ::testing::Test {
     if (!f.ok()) GTEST_SKIP() << "default head not built: " << f.error().to_string();
     vertices_ = f->vertex_count();
     parts_ = f->parts.size();
-    dir_ = fs::path(M4FACE_BINARY_DIR) / "test_drive_export_cli";
+    // One folder per test: ctest runs the tests of this fixture in parallel.
+    dir_ = fs::path(M4FACE_BINARY_DIR) / "test_drive_export_cli" /
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
