@@ -86,7 +86,6 @@ class DecoderImpl final : public FbaDecoder {
   ModelSet models_;
   ArithDecoder ac_;
   std::array<int64_t, kNumSlots> prev_{};  // reconstructed values, unclamped
-  bool viseme_def_ = false, init_face_ = false, expression_def_ = false;
 
   // Timing (spec §6.2): frames count planes and skipped frames.
   double rate_ = kDefaultFrameRate;
