@@ -82,6 +82,7 @@ class DecoderImpl final : public FbaDecoder {
   FapFrame pending_;
   int fap_quant_ = 0;
   std::array<FapMask, fapu::kNumFaps> mask_{};
+  bool any_interpolate_ = false;  // some FAP of mask_ is kInterpolate
   Ranges ranges_;
   ModelSet models_;
   ArithDecoder ac_;
@@ -365,6 +366,7 @@ Status DecoderImpl::parse_fba_object_plane(BitReader& r, FapFrame& frame) {
     if (Status s = parse_intra_plane_data(r); !s) return s;
   }
   if (Status s = decode_segments(r, is_intra, frame); !s) return s;
+  if (settings_.interpolate && any_interpolate_) fill_interpolated(frame);
 
   // Timing: PTS = time code, else NEXT_PTS (spec §6.2).
   const int64_t number = next_frame_;
@@ -463,6 +465,7 @@ Status DecoderImpl::parse_intra_plane_data(BitReader& r) {
       mask_[static_cast<size_t>(fap - 1)] = m;
     }
   }
+  any_interpolate_ = std::find(mask_.begin(), mask_.end(), FapMask::kInterpolate) != mask_.end();
   r.get_bit();  // fba_suggested_gender: no use in FapFrame (polarity [M])
   const int64_t coding_at = r.bit_pos();
   const bool dct = r.get_bit();  // 1 bit: relies on [M] choice 1 in fba_syntax.h

@@ -7,6 +7,16 @@
 // min/max from every closed-loop difference of the buffered segment, so nothing can fall
 // outside them. A frame whose difference would not fit even the widest predictive range
 // (k = 31, i.e. 1860 / fap_quant levels) is coded as a new intra plane instead.
+//
+// Interpolated pairs (FbaEncoderSettings::interpolate_pairs): when a segment is emitted,
+// FAPs 68 down to 3 are tried (so the right FAP of a pair and the outer lip go); a FAP is left out
+// (fap_mask_type 2, bit '0') when the decoder's §7.1 fill (fba_syntax.h choice 12), simulated on
+// the segment's mask, copies into it a counterpart whose reconstructed value is within its
+// tolerance in every frame of the segment, and the fill changes nothing else: every other
+// untransmitted FAP is filled exactly when fba_decoded_frame fills it, from a value within its
+// tolerance. The fill depends on the mask only, so one simulation per candidate decides for all
+// frames. Leaving a FAP out saves its four 5-bit min/max fields (20 bits) and its symbols, more
+// than the mask bits a type 3 group then needs (at most 16).
 #include <cmath>
 
 #include "fba_syntax.h"
@@ -52,6 +62,7 @@ Result<FrameRateCode> code_frame_rate(double fps) {
 // every transmitted slot.
 struct Planned {
   std::array<int32_t, kNumSlots> level{};
+  std::array<int32_t, fapu::kNumFaps> value{};  // the input values (FAP units)
   bool viseme_def = false, init_face = false, expression_def = false;
   int64_t frame_number = 0;
   double time_s = 0;
@@ -62,6 +73,7 @@ class EncoderImpl final : public FbaEncoder {
   EncoderImpl(const FbaEncoderSettings& settings, OutputSink& sink, FrameRateCode rate)
       : settings_(settings), sink_(sink), rate_(rate) {
     segment_.reserve(static_cast<size_t>(settings.intra_every));
+    recon_.reserve(static_cast<size_t>(settings.intra_every));
     w_.put_bits(kFbaObjectStartCode, 32);
   }
   Status encode(const FapFrame& frame) override;
@@ -76,6 +88,9 @@ class EncoderImpl final : public FbaEncoder {
   Status plan_intra(const FapFrame& f, Planned& p);
   bool plan_predictive(const FapFrame& f, Planned& p);
   Status emit_segment(int64_t next_frame_number);
+  void choose_interpolated();
+  bool fill_matches(const std::array<FapMask, fapu::kNumFaps>& coded,
+                    const std::array<int, fapu::kNumFaps>& base) const;
   void write_next_start_code();
   void write_plane_header(const Planned& p, bool intra, int64_t skip);
   void write_intra_plane_data();
@@ -89,8 +104,12 @@ class EncoderImpl final : public FbaEncoder {
   ArithEncoder ac_;
   ModelSet models_;
   std::vector<Planned> segment_;
-  std::array<FapMask, fapu::kNumFaps> mask_{};
+  std::array<FapMask, fapu::kNumFaps> mask_{};  // the input's coded mask (fba_coded_mask)
   std::array<bool, kNumSlots> sent_{};
+  // The emitted segment's mask (interpolated pairs marked kInterpolate) and its slots.
+  std::array<FapMask, fapu::kNumFaps> seg_mask_{};
+  std::array<bool, kNumSlots> seg_sent_{};
+  std::vector<std::array<int32_t, fapu::kNumFaps>> recon_;  // per segment frame, FAP units
   std::array<int64_t, kNumSlots> rec_{};  // reconstructed values while planning
   std::array<int64_t, kNumSlots> value_{};  // scratch: this frame's values per slot
   bool have_last_ = false;
@@ -156,6 +175,7 @@ void load_values(const FapFrame& f, std::array<int64_t, kNumSlots>& v) {
 }
 
 void copy_flags(const FapFrame& f, Planned& p) {
+  p.value = f.value;
   p.viseme_def = f.viseme.def;
   p.init_face = f.expression.init_face;
   p.expression_def = f.expression.def;
@@ -266,6 +286,7 @@ int range_k(int64_t need, int fq) {
 
 Status EncoderImpl::emit_segment(int64_t next_frame_number) {
   const int fq = settings_.fap_quant;
+  choose_interpolated();
   Ranges r;
   std::array<int, kNumSlots> k_imax{}, k_imin{}, k_pmax{}, k_pmin{};
   for (int s = 0; s < kNumSlots; ++s) {
@@ -278,7 +299,7 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
       r.pmax[i] = m;
       continue;
     }
-    if (!sent_[i]) continue;
+    if (!seg_sent_[i]) continue;
     int64_t pmax = 0, pmin = 0;
     for (size_t f = 1; f < segment_.size(); ++f) {
       pmax = std::max<int64_t>(pmax, segment_[f].level[i]);
@@ -316,7 +337,7 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
           for (int fap = kGroupFirst[g]; fap < kGroupFirst[g + 1]; ++fap) {
             if (((fap - kGroupFirst[g]) & 3) == 0) w_.put_bit(true);
             const size_t i = static_cast<size_t>(slot_of_fap(fap));
-            if (sent_[i]) w_.put_bits(static_cast<uint32_t>((*ks)[i]), 5);
+            if (seg_sent_[i]) w_.put_bits(static_cast<uint32_t>((*ks)[i]), 5);
           }
         }
       }
@@ -326,6 +347,73 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
   }
   segment_.clear();
   return {};
+}
+
+// For each FAP 3..68 not kPresent in `mask`, the FAP whose value the decoder's §7.1 fill
+// copies into it (following chains), or 0 when it stays untransmitted.
+std::array<int, fapu::kNumFaps> fill_sources(const std::array<FapMask, fapu::kNumFaps>& mask) {
+  FapFrame sim;
+  sim.mask = mask;
+  for (int fap = 3; fap <= fapu::kNumFaps; ++fap) sim.value[static_cast<size_t>(fap - 1)] = fap;
+  fill_interpolated(sim);
+  std::array<int, fapu::kNumFaps> src{};
+  for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+    const size_t i = static_cast<size_t>(fap - 1);
+    if (mask[i] != FapMask::kPresent && sim.mask[i] == FapMask::kPresent) src[i] = sim.value[i];
+  }
+  return src;
+}
+
+// True when decoding the segment with mask `coded` gives back what fba_decoded_frame
+// promises: a left-out FAP (kPresent in mask_) within its tolerance of its input value;
+// any other untransmitted FAP filled exactly where `base` (the fill under mask_) fills
+// it, within tolerance of the value that fill copies.
+bool EncoderImpl::fill_matches(const std::array<FapMask, fapu::kNumFaps>& coded,
+                               const std::array<int, fapu::kNumFaps>& base) const {
+  const std::array<int, fapu::kNumFaps> src = fill_sources(coded);
+  for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+    const size_t i = static_cast<size_t>(fap - 1);
+    if (coded[i] == FapMask::kPresent) continue;
+    const int want = mask_[i] == FapMask::kPresent ? fap : base[i];
+    if ((src[i] != 0) != (want != 0)) return false;
+    if (want == 0) continue;
+    const int64_t tol = fba_tolerance(fap, settings_.fap_quant);
+    const size_t from = static_cast<size_t>(src[i] - 1), expect = static_cast<size_t>(want - 1);
+    for (size_t t = 0; t < segment_.size(); ++t)
+      if (std::abs(int64_t{recon_[t][from]} - segment_[t].value[expect]) > tol) return false;
+  }
+  return true;
+}
+
+// Sets seg_mask_ and seg_sent_: mask_ with the interpolated pairs left out (see the top).
+void EncoderImpl::choose_interpolated() {
+  seg_mask_ = mask_;
+  seg_sent_ = sent_;
+  if (!settings_.interpolate_pairs) return;
+  // Reconstructed values, as the decoder computes them (closed loop).
+  recon_.resize(segment_.size());
+  for (size_t t = 0; t < segment_.size(); ++t) {
+    for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+      const size_t s = static_cast<size_t>(slot_of_fap(fap)), i = static_cast<size_t>(fap - 1);
+      if (!sent_[s]) continue;
+      const int64_t d =
+          dequantise(segment_[t].level[s], slot_step(static_cast<int>(s), settings_.fap_quant));
+      recon_[t][i] = static_cast<int32_t>(t == 0 ? d : recon_[t - 1][i] + d);
+    }
+  }
+  const std::array<int, fapu::kNumFaps> base = fill_sources(mask_);
+  std::array<FapMask, fapu::kNumFaps> drop = mask_;
+  for (int fap = fapu::kNumFaps; fap >= 3; --fap) {
+    const size_t i = static_cast<size_t>(fap - 1);
+    if (mask_[i] != FapMask::kPresent ||
+        (fapu::lr_counterpart(fap) == 0 && fapu::lip_counterpart(fap) == 0))
+      continue;
+    std::array<FapMask, fapu::kNumFaps> trial = drop;
+    trial[i] = FapMask::kInterpolate;
+    if (fill_matches(fba_coded_mask(trial), base)) drop = trial;
+  }
+  seg_mask_ = fba_coded_mask(drop);
+  seg_sent_ = transmitted(seg_mask_);
 }
 
 // fba_object_plane_header (spec §6.2); FAP part only (paramset mask 01).
@@ -364,7 +452,7 @@ void EncoderImpl::write_intra_plane_data() {
   for (int g = 0; g < fapu::kNumGroups; ++g) {
     bool all = true, none = true, interpolate = false;
     for (int fap = kGroupFirst[g]; fap < kGroupFirst[g + 1]; ++fap) {
-      const FapMask m = mask_[static_cast<size_t>(fap - 1)];
+      const FapMask m = seg_mask_[static_cast<size_t>(fap - 1)];
       all = all && m == FapMask::kPresent;
       none = none && m == FapMask::kAbsent;
       interpolate = interpolate || m == FapMask::kInterpolate;
@@ -374,7 +462,7 @@ void EncoderImpl::write_intra_plane_data() {
     w_.put_bits(type, 2);
     if (type == 1 || type == 2) {
       for (int fap = kGroupFirst[g]; fap < kGroupFirst[g + 1]; ++fap)
-        w_.put_bit(mask_[static_cast<size_t>(fap - 1)] == FapMask::kPresent);
+        w_.put_bit(seg_mask_[static_cast<size_t>(fap - 1)] == FapMask::kPresent);
     }
   }
   w_.put_bit(settings_.gender);
@@ -391,13 +479,13 @@ void EncoderImpl::write_segments(const Planned& p, bool intra, const Ranges& r) 
     ac_.encode(sym, model, w_);
     if (!intra) model.update(sym);
   };
-  if (mask_[0] == FapMask::kPresent) {
+  if (seg_mask_[0] == FapMask::kPresent) {
     ac_.reset();
     for (int s : {kSlotVisemeSelect1, kSlotVisemeSelect2, kSlotVisemeBlend}) code_slot(s);
     ac_.flush(w_);
     w_.put_bit(p.viseme_def);
   }
-  if (mask_[1] == FapMask::kPresent) {
+  if (seg_mask_[1] == FapMask::kPresent) {
     ac_.reset();
     for (int s : {kSlotExprSelect1, kSlotExprIntensity1, kSlotExprSelect2, kSlotExprIntensity2})
       code_slot(s);
@@ -407,7 +495,7 @@ void EncoderImpl::write_segments(const Planned& p, bool intra, const Ranges& r) 
   }
   ac_.reset();
   for (int fap = 3; fap <= fapu::kNumFaps; ++fap)
-    if (sent_[static_cast<size_t>(slot_of_fap(fap))]) code_slot(slot_of_fap(fap));
+    if (seg_sent_[static_cast<size_t>(slot_of_fap(fap))]) code_slot(slot_of_fap(fap));
   ac_.flush(w_);
 }
 

@@ -139,6 +139,17 @@ std::array<FapMask, fapu::kNumFaps> fba_coded_mask(
   return out;
 }
 
+FapFrame fba_decoded_frame(const FapFrame& frame) {
+  FapFrame out = frame;
+  out.mask = fba_coded_mask(frame.mask);
+  for (size_t i = 0; i < out.value.size(); ++i)
+    if (out.mask[i] != FapMask::kPresent) out.value[i] = 0;
+  if (!out.has(1)) out.viseme = {};
+  if (!out.has(2)) out.expression = {};
+  fba::fill_interpolated(out);
+  return out;
+}
+
 int32_t fba_tolerance(int fap, int fap_quant) {
   return fapu::fap(fap).qp * fap_quant / 2;
 }

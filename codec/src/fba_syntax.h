@@ -25,6 +25,9 @@
 //     0..63 by less than fap_quant/2; the decoder clamps its output to 0..63 and keeps the
 //     unclamped value as the prediction (closed loop, as the encoder).
 // 11. Time codes carry whole seconds (hours 5, minutes 6, marker, seconds 6 bits).
+// 12. A '0' mask bit in a type 2 group ("interpolate", choice 6) is filled by the §7.1
+//     default rules (fill_interpolated below) when a counterpart is transmitted; the
+//     encoder relies on exactly this fill when it leaves out an interpolated pair FAP.
 #pragma once
 
 #include <array>
@@ -33,6 +36,8 @@
 #include <vector>
 
 #include "m4face/codec/arith.h"
+#include "m4face/codec/fap_frame.h"
+#include "m4face/codec/interpolate.h"
 #include "m4face/fapu/tables.h"
 
 namespace m4face::codec::fba {
@@ -110,6 +115,11 @@ inline int32_t sub_field_max(int slot, int fap_quant) {
     case kSlotExprSelect2: return kExpressionSelectMax;
     default: return high_level_range(fap_quant);
   }
+}
+
+// The decoder's fill of kInterpolate FAPs (choice 12); the encoder simulates it.
+inline void fill_interpolated(FapFrame& frame) {
+  interpolate_faps(frame, InterpolationSettings{});
 }
 
 struct Ranges {

@@ -122,4 +122,49 @@ inline std::vector<FapFrame> random_walk_frames(int count, unsigned seed, int fa
   return frames;
 }
 
+// Mostly symmetric faces, for interpolated pairs: a random walk on the left FAPs of the
+// left/right pairs and on the inner lips; the right FAPs follow (exactly up to FAP 30,
+// within the coding tolerance after) and the outer lips copy the inner ones, except in every
+// `asymmetric_every`-th frame (0: never), where FAP 20 and FAP 56 break away. FAP 7 is
+// absent while its counterpart 6 is present, so FAP 9 (a pair in FAP 7's group) must
+// still be coded: leaving it out would make FAP 7 "interpolate" and filled from 6.
+inline std::vector<FapFrame> symmetric_frames(int count, unsigned seed, int fap_quant,
+                                              int asymmetric_every) {
+  std::mt19937 rng(seed);
+  std::vector<FapFrame> frames;
+  std::vector<int64_t> v(69, 0);
+  for (int n = 0; n < count; ++n) {
+    FapFrame f = frame_with(n);
+    for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+      const int right = fapu::lr_counterpart(fap);
+      if ((right != 0 && right < fap) || (fap >= 51 && fap <= 60) || fap == 7) continue;
+      const int64_t lim = range_limit(fap, fap_quant) / 2;
+      const int64_t qp = fapu::fap(fap).qp;
+      const int64_t step = static_cast<int64_t>(rng() % 41) - 20;
+      const size_t i = static_cast<size_t>(fap);
+      v[i] = std::clamp<int64_t>(v[i] + step * qp, -lim, lim);
+      f.set(fap, static_cast<int32_t>(v[i]));
+      const int32_t tol = fba_tolerance(fap, fap_quant);
+      if (right != 0 && right != 7) {
+        // Pairs from FAP 31 on: off by up to a tolerance, so whether the right FAP can be
+        // left out depends on how its counterpart was quantised.
+        const int32_t off =
+            tol == 0 || fap < 31 ? 0 : static_cast<int32_t>(rng() % (2 * tol + 1)) - tol;
+        f.set(right, static_cast<int32_t>(v[i]) + off);
+      }
+    }
+    for (int inner = 4; inner <= 13; ++inner) {
+      const int outer = fapu::lip_counterpart(inner);
+      if (outer != 0 && inner != 7) f.set(outer, f.get(inner));
+    }
+    f.set(54, f.get(53));
+    if (asymmetric_every > 0 && n % asymmetric_every == asymmetric_every - 1) {
+      f.set(20, f.get(19) + 200);
+      f.set(56, f.get(9) - 100);
+    }
+    frames.push_back(f);
+  }
+  return frames;
+}
+
 }  // namespace m4face::codec::fba_test

@@ -28,10 +28,13 @@ TEST_P(FbaRoundTrip, HighLevelSelectsAndBlends) {
 
 TEST_P(FbaRoundTrip, ChangingMasksAndSkippedFrames) {
   const int fq = GetParam();
-  FbaEncoderSettings s;
-  s.fap_quant = fq;
-  const std::vector<FapFrame> in = changing_mask_frames();
-  expect_round_trip(in, encode_decode(in, s), fq, 25.0, "masks");
+  for (bool pairs : {true, false}) {
+    FbaEncoderSettings s;
+    s.fap_quant = fq;
+    s.interpolate_pairs = pairs;
+    const std::vector<FapFrame> in = changing_mask_frames();
+    expect_round_trip(in, encode_decode(in, s), fq, 25.0, "masks", !pairs);
+  }
 }
 
 TEST_P(FbaRoundTrip, RandomWalkWithIntraEvery) {
@@ -43,6 +46,27 @@ TEST_P(FbaRoundTrip, RandomWalkWithIntraEvery) {
     const std::vector<FapFrame> in = random_walk_frames(300, 17u + static_cast<unsigned>(every), fq);
     expect_round_trip(in, encode_decode(in, s), fq, 25.0,
                       "random walk, intra every " + std::to_string(every));
+  }
+}
+
+TEST_P(FbaRoundTrip, SymmetricFacesWithInterpolatedPairs) {
+  const int fq = GetParam();
+  for (int every : {1, 10, 250}) {
+    for (int asym : {0, 7}) {
+      for (bool pairs : {true, false}) {
+        FbaEncoderSettings s;
+        s.fap_quant = fq;
+        s.intra_every = every;
+        s.interpolate_pairs = pairs;
+        const std::vector<FapFrame> in =
+            symmetric_frames(120, 3u + static_cast<unsigned>(every), fq, asym);
+        expect_round_trip(in, encode_decode(in, s), fq, 25.0,
+                          "symmetric, intra every " + std::to_string(every) +
+                              ", asymmetric every " + std::to_string(asym) +
+                              (pairs ? "" : ", no interpolated pairs"),
+                          !pairs);
+      }
+    }
   }
 }
 
@@ -119,6 +143,102 @@ TEST(FbaRoundTrip, EmptyStream) {
   Result<std::vector<FapFrame>> out = decode_fba(*bytes, strict);
   ASSERT_TRUE(out.ok()) << out.error().to_string();
   EXPECT_TRUE(out->empty());
+}
+
+// The raw masks (decoder interpolate off) of a stream encoded with default settings.
+std::vector<FapFrame> decode_raw(const std::vector<FapFrame>& in, const FbaEncoderSettings& s) {
+  Result<std::vector<uint8_t>> bytes = encode_fba(in, s);
+  EXPECT_TRUE(bytes.ok());
+  if (!bytes.ok()) return {};
+  FbaDecoderSettings ds;
+  ds.strict = true;
+  ds.interpolate = false;
+  Result<std::vector<FapFrame>> out = decode_fba(*bytes, ds);
+  EXPECT_TRUE(out.ok()) << (out.ok() ? "" : out.error().to_string());
+  return out.ok() ? *out : std::vector<FapFrame>{};
+}
+
+FapMask raw_mask(const FapFrame& f, int fap) {
+  return f.mask[static_cast<size_t>(fap - 1)];
+}
+
+TEST(FbaPairs, EqualCounterpartsAreLeftOutAndFilledBack) {
+  FbaEncoderSettings s;
+  s.fap_quant = 1;
+  const std::vector<FapFrame> in = symmetric_frames(60, 11, 1, 0);
+  const std::vector<FapFrame> raw = decode_raw(in, s);
+  ASSERT_EQ(raw.size(), in.size());
+  // Exact copies (QP 1 eyelids) are left out as "interpolate", value 0 in the raw output.
+  for (int fap : {20, 22}) {
+    EXPECT_EQ(raw_mask(raw[5], fap), FapMask::kInterpolate) << fap;
+    EXPECT_EQ(raw[5].get(fap), 0) << fap;
+  }
+  // FAP 7 is absent while 6 is present: nothing of group 2 may be left out, or the
+  // decoder would fill FAP 7.
+  for (int fap = 3; fap <= 18; ++fap)
+    EXPECT_EQ(raw_mask(raw[5], fap), fap == 7 ? FapMask::kAbsent : FapMask::kPresent) << fap;
+  // Outer lips equal to the inner ones (lip rule); 54 equal to its pair 53.
+  for (int fap : {51, 52, 55, 56, 57, 58})
+    EXPECT_EQ(raw_mask(raw[5], fap), FapMask::kInterpolate) << fap;
+  // The default decoder gives every input FAP back, present, with its value.
+  Result<std::vector<FapFrame>> full = decode_fba(encode_fba(in, s).value());
+  ASSERT_TRUE(full.ok());
+  for (size_t k = 0; k < in.size(); ++k) {
+    for (int fap : {20, 22, 51, 56}) {
+      ASSERT_TRUE((*full)[k].has(fap)) << k << " " << fap;
+      ASSERT_EQ((*full)[k].get(fap), in[k].get(fap)) << k << " " << fap;
+    }
+    ASSERT_FALSE((*full)[k].has(7)) << k;
+  }
+  // And the stream is smaller than with every FAP coded.
+  FbaEncoderSettings all = s;
+  all.interpolate_pairs = false;
+  const size_t with = encode_fba(in, s)->size(), without = encode_fba(in, all)->size();
+  EXPECT_LT(with, without * 3 / 4) << with << " vs " << without;
+  for (const FapFrame& f : decode_raw(in, all)) EXPECT_EQ(f.mask, fba_coded_mask(in[0].mask));
+}
+
+TEST(FbaPairs, ACounterpartThatDiffersOnceIsCoded) {
+  FbaEncoderSettings s;
+  s.fap_quant = 1;
+  s.intra_every = 10;
+  std::vector<FapFrame> in = symmetric_frames(40, 5, 1, 0);
+  in[13].set(20, in[13].get(19) + 1);  // one frame, one unit off, in the second segment
+  const std::vector<FapFrame> raw = decode_raw(in, s);
+  ASSERT_EQ(raw.size(), in.size());
+  for (size_t k = 0; k < raw.size(); ++k) {
+    EXPECT_EQ(raw_mask(raw[k], 20), k >= 10 && k < 20 ? FapMask::kPresent : FapMask::kInterpolate)
+        << k;
+    if (k >= 10 && k < 20) {
+      EXPECT_EQ(raw[k].get(20), in[k].get(20)) << k;
+    }
+  }
+}
+
+TEST(FbaPairs, DecoderFillsInterpolateBitsFromTheInput) {
+  // An input FAP marked kInterpolate whose counterpart is present comes back filled.
+  std::vector<FapFrame> in;
+  for (int n = 0; n < 4; ++n) {
+    FapFrame f = frame_with(n);
+    f.set(31, 20 * n);
+    f.mask[32 - 1] = FapMask::kInterpolate;
+    f.mask[33 - 1] = FapMask::kInterpolate;  // its counterpart 34 is absent: stays unfilled
+    in.push_back(f);
+  }
+  for (bool pairs : {true, false}) {
+    FbaEncoderSettings s;
+    s.fap_quant = 0;
+    s.interpolate_pairs = pairs;
+    Result<std::vector<FapFrame>> out = decode_fba(encode_fba(in, s).value());
+    ASSERT_TRUE(out.ok());
+    for (int n = 0; n < 4; ++n) {
+      const FapFrame& f = (*out)[static_cast<size_t>(n)];
+      EXPECT_TRUE(f.has(32));
+      EXPECT_EQ(f.get(32), 20 * n);
+      EXPECT_EQ(raw_mask(f, 33), FapMask::kInterpolate);
+      EXPECT_EQ(raw_mask(f, 34), FapMask::kInterpolate);
+    }
+  }
 }
 
 TEST(FbaEncoder, RejectsUncodableValuesAndBadFrames) {

@@ -318,7 +318,8 @@ TEST(FbaDecoder, StreamsLongInputInChunksAndFlushResyncs) {
 }
 
 // Every sample file: round trip at fap_quant 1, 2, 4, 8, 31 (and 0 where every value is
-// codable unquantised), and the bitstream at fap_quant 1 is smaller than xz -9 of the text.
+// codable unquantised), with and without interpolated pairs, and the bitstream at
+// fap_quant 1 (default settings) is smaller than xz -9 of the text.
 std::vector<std::filesystem::path> sample_files() {
   std::vector<std::filesystem::path> files;
   const std::filesystem::path dir = std::filesystem::path(M4FACE_SHARED_DIR) / "samples";
@@ -354,23 +355,30 @@ TEST(FbaSamples, RoundTripEverySample) {
     const std::vector<FapFrame> in = read_frames(path.string(), info);
     ASSERT_FALSE(in.empty()) << path;
     for (int fq : {0, 1, 2, 4, 8, 31}) {
-      FbaEncoderSettings s;
-      s.fap_quant = fq;
-      s.fps = info.fps;
-      Result<std::vector<uint8_t>> bytes = encode_fba(in, s);
-      if (fq == 0 && !bytes.ok()) {
-        // Unquantised values above 1860 cannot be coded (5-bit min/max, spec §6.3).
-        EXPECT_EQ(bytes.error().kind, ErrorKind::kOutOfRange) << bytes.error().to_string();
-        bool big = false;
-        for (const FapFrame& f : in)
-          for (int fap = 3; fap <= 68; ++fap) big = big || (f.has(fap) && std::abs(f.get(fap)) > 1860);
-        EXPECT_TRUE(big) << path;
-        continue;
+      for (bool pairs : {true, false}) {
+        FbaEncoderSettings s;
+        s.fap_quant = fq;
+        s.fps = info.fps;
+        s.interpolate_pairs = pairs;
+        Result<std::vector<uint8_t>> bytes = encode_fba(in, s);
+        if (fq == 0 && !bytes.ok()) {
+          // Unquantised values above 1860 cannot be coded (5-bit min/max, spec §6.3).
+          EXPECT_EQ(bytes.error().kind, ErrorKind::kOutOfRange) << bytes.error().to_string();
+          bool big = false;
+          for (const FapFrame& f : in)
+            for (int fap = 3; fap <= 68; ++fap)
+              big = big || (f.has(fap) && std::abs(f.get(fap)) > 1860);
+          EXPECT_TRUE(big) << path;
+          continue;
+        }
+        ASSERT_TRUE(bytes.ok()) << path << " fq " << fq << ": " << bytes.error().to_string();
+        Result<std::vector<FapFrame>> out = decode_fba(*bytes, strict_settings());
+        ASSERT_TRUE(out.ok()) << out.error().to_string();
+        expect_round_trip(in, *out, fq, info.fps,
+                          path.filename().string() + " fq " + std::to_string(fq) +
+                              (pairs ? "" : ", no interpolated pairs"),
+                          !pairs);
       }
-      ASSERT_TRUE(bytes.ok()) << path << " fq " << fq << ": " << bytes.error().to_string();
-      Result<std::vector<FapFrame>> out = decode_fba(*bytes, strict_settings());
-      ASSERT_TRUE(out.ok()) << out.error().to_string();
-      expect_round_trip(in, *out, fq, info.fps, path.filename().string() + " fq " + std::to_string(fq));
     }
   }
 }
@@ -421,16 +429,7 @@ TEST(FbaSamples, SmallerThanXzOfTheText) {
     const size_t fba = encode_fba(in, s)->size();
     const int64_t xz = command_output_size("xz -9 -c '" + path.string() + "'");
     ASSERT_GT(xz, 0);
-    // Known exception: vreng/eyes.fap (52 frames at 2 fps, eyelids jumping 0 <-> 1080 at
-    // QP 1) needs predictive alphabets of 2161 symbols; the standard's adaptive models
-    // start uniform and learn by +1 per symbol, which 51 frames cannot amortise (the ideal
-    // code length of its symbols alone is ~2700 bits, xz -9 needs 2688 bits). Checked
-    // to stay within 20 % of xz; every other sample must be smaller than xz.
-    if (path.filename() == "eyes.fap" && path.parent_path().filename() == "vreng") {
-      EXPECT_LT(static_cast<double>(fba), 1.2 * static_cast<double>(xz)) << path;
-    } else {
-      EXPECT_LT(static_cast<int64_t>(fba), xz) << path;
-    }
+    EXPECT_LT(static_cast<int64_t>(fba), xz) << path;
   }
 }
 

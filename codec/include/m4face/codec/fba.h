@@ -68,6 +68,14 @@ struct FbaEncoderSettings {
   bool time_codes = false;  // write a time code (whole seconds of FapFrame::time_s) in
                             // every intra plane header
   bool gender = false;      // fba_suggested_gender bit (polarity not established, [M])
+  // Interpolated pairs (spec §6.2 fap_mask_type 2, §7.1): a FAP with a left/right or
+  // inner/outer lip counterpart that, in every frame from one intra plane to the next, is
+  // within its tolerance of the counterpart's reconstructed value is not coded; its group
+  // is sent with fap_mask_type 2 and the bit '0' (interpolate), and a decoder that applies
+  // the §7.1 rules (FbaDecoderSettings::interpolate) restores it. Only chosen when the
+  // decoder's fill gives back every frame as fba_decoded_frame describes (no untransmitted
+  // FAP gets filled that the input did not transmit). Off: every transmitted FAP is coded.
+  bool interpolate_pairs = true;
 };
 
 // Encodes FapFrames into an FBA object. Frames are buffered from one intra plane to the
@@ -95,6 +103,12 @@ struct FbaDecoderSettings {
   int64_t max_frames = INT64_C(1) << 40;  // decoded planes
   int64_t max_skip_frames = 1 << 16;      // number_of_frames_to_skip total per plane
   std::string file_name;         // for error locations and warnings
+  // Fill FAPs marked kInterpolate (fap_mask_type 2) by the §7.1 default rules
+  // (interpolate_faps with default InterpolationSettings: left/right pairs, then
+  // inner/outer lips) after each plane, as the reference decoder fills left/right pairs
+  // after every frame [V-dec]; filled FAPs are reported kPresent. Off: kInterpolate FAPs
+  // are reported as such, with value 0.
+  bool interpolate = true;
 };
 
 // Decodes an FBA object plane by plane, pulling the input from a InputSource in chunks
@@ -110,8 +124,8 @@ class FbaDecoder {
   virtual ~FbaDecoder() = default;
   // The next frame: true when one was decoded, false at the end code. Frame numbers count
   // planes and skipped frames from 0; time_s follows the frame rate and any time code.
-  // Untransmitted FAPs have mask kAbsent (group mask type 0/1) or kInterpolate (type 2)
-  // and value 0.
+  // Untransmitted FAPs have mask kAbsent (group mask type 0/1) or kInterpolate (type 2,
+  // when the interpolate setting is off or no counterpart was transmitted) and value 0.
   virtual Result<bool> decode(FapFrame& frame) = 0;
   // Drops the prediction state and all buffered input (for seeking: reposition the
   // source, then call decode()). The next decode() scans forward from the source's
@@ -127,9 +141,18 @@ class FbaDecoder {
 
 // The mask as an FBA stream can carry it: a group's mask type says whether its
 // untransmitted FAPs are absent (type 1) or to be interpolated (type 2), so in a group
-// with any kInterpolate FAP every untransmitted FAP becomes kInterpolate. The encoder
-// codes this mask; decode(encode(x)) returns it.
+// with any kInterpolate FAP every untransmitted FAP becomes kInterpolate. With
+// interpolate_pairs off the encoder codes this mask, and a decoder with interpolate off
+// returns it.
 std::array<FapMask, fapu::kNumFaps> fba_coded_mask(const std::array<FapMask, fapu::kNumFaps>& mask);
+
+// What the default decoder returns for a frame the default encoder was given: the frame
+// with fba_coded_mask applied and its kInterpolate FAPs filled by the §7.1 rules (as
+// FbaDecoderSettings::interpolate does), values within fba_tolerance of it. The one
+// freedom left to the encoder (interpolate_pairs): a FAP that is kAbsent here may come
+// back kInterpolate (value 0, still untransmitted) when its group carries an
+// interpolated pair. Allocates nothing; safe on any frame.
+FapFrame fba_decoded_frame(const FapFrame& frame);
 
 // The coding tolerance for low-level FAP `fap` (3..68): floor(QP * fap_quant / 2); for
 // FAP 1/2 blends and intensities use fap = 1 (QP 1).
