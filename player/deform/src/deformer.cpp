@@ -23,6 +23,7 @@
 #include "normals.h"
 #include "region_plan.h"
 #include "rigid.h"
+#include "simd.h"
 
 namespace m4face::deform {
 namespace {
@@ -147,7 +148,6 @@ class DeformerImpl final : public Deformer {
       thresholds_[i] = settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
     }
     build_fast_layout();
-    normal_builder_ = NormalBuilder(nv_, triangles_);
     plan_fast_normals();
     return {};
   }
@@ -415,7 +415,7 @@ class DeformerImpl final : public Deformer {
   }
 
   // The fast path: the regions' vertex rows merged into one vertex-ordered table of
-  // (3 * column, float weight) entries, evaluated in one fused pass with the rigid motion.
+  // (column, float weight) entries, evaluated in one fused pass with the rigid motion.
   void build_fast_layout() {
     std::vector<uint32_t> count(nv_ + 1, 0);
     for (size_t i = 0; i < plans_.size(); ++i) {
@@ -447,59 +447,90 @@ class DeformerImpl final : public Deformer {
       for (size_t j = 0; j < plans_[i].vertices.size(); ++j) {
         uint32_t dst = fast_offsets_[plans_[i].vertices[j]];
         for (uint32_t e = rows.offsets[j]; e < rows.offsets[j + 1]; ++e) {
-          fast_entries_[dst++] = {3 * rows.indices[e], static_cast<float>(rows.weights[e])};
+          fast_entries_[dst++] = {rows.indices[e], static_cast<float>(rows.weights[e])};
         }
+      }
+    }
+    neutral4_.resize(nv_);
+    for (size_t v = 0; v < nv_; ++v) neutral4_[v] = V4f{neutral_[3 * v], neutral_[3 * v + 1], neutral_[3 * v + 2], 0};
+    pos4_ = neutral4_;
+    d4_.assign(nc_, V4f{0, 0, 0, 0});
+    for (uint32_t v = 0; v < nv_; ++v) {
+      if (fast_offsets_[v + 1] == fast_offsets_[v] + 1 && fast_entries_[fast_offsets_[v]].w == 1.0f) {
+        direct_vertices_.push_back(v);
       }
     }
   }
 
+  // One pass over the vertices in float, one 4-lane vector per vertex: the DFFD sum over
+  // each control point's (dx, dy, dz, lid angle) (d4_, packed once per frame), the lid
+  // rotation, then the vertex's composed rigid transform. Writes `out` and the padded copy
+  // the normals read. Then the direct vertices again, in double as in the reference, so
+  // that they follow their control point exactly (a float sum would round twice).
   void apply_fast(const FrameRigid& fr, std::span<float> out) {
     for (size_t i = 0; i < plans_.size(); ++i) passives(i);
-    const double* d = disp_.data();
+    for (size_t c = 0; c < nc_; ++c) {
+      d4_[c] = V4f{static_cast<float>(disp_[3 * c]), static_cast<float>(disp_[3 * c + 1]),
+                   static_cast<float>(disp_[3 * c + 2]), static_cast<float>(angle_[c])};
+    }
     bool moves = fr.head_moves;
     for (size_t k = 1; k < 4; ++k) moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
+    // The transform of each class as four columns (m's three, then t).
+    std::array<std::array<V4f, 4>, 4> cols;
+    for (size_t k = 0; k < 4; ++k) {
+      const Mat3& m = fr.class_m[k];
+      const Vec3& t = fr.class_t[k];
+      for (size_t j = 0; j < 3; ++j) {
+        cols[k][j] = V4f{static_cast<float>(m[j]), static_cast<float>(m[3 + j]), static_cast<float>(m[6 + j]), 0};
+      }
+      cols[k][3] = V4f{static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2]), 0};
+    }
+    std::array<V4f, 2> lid_centre;
+    for (size_t e = 0; e < 2; ++e) {
+      const Vec3& c = rigid_.eye_centre[e];
+      lid_centre[e] = V4f{static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), 0};
+    }
+    // Locals, so that the stores into the float outputs need not reload the members.
+    const V4f* d4 = d4_.data();
+    const V4f* neutral = neutral4_.data();
     const float* h = rigid_.head_weight.data();
-    for (uint32_t v = 0; v < nv_; ++v) {
-      double x = neutral_[3 * v], y = neutral_[3 * v + 1], z = neutral_[3 * v + 2];
-      for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) {
-        const Entry en = fast_entries_[e];
-        x += en.w * d[en.col];
-        y += en.w * d[en.col + 1];
-        z += en.w * d[en.col + 2];
+    const uint32_t* offsets = fast_offsets_.data();
+    const Entry* entries = fast_entries_.data();
+    const int8_t* lid = fast_lid_.data();
+    const uint8_t* cls = fast_class_.data();
+    float* o = out.data();
+    V4f* o4 = pos4_.data();
+    const size_t nv = nv_;
+    for (size_t v = 0; v < nv; ++v) {
+      V4f p = neutral[v];
+      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) p += entries[e].w * d4[entries[e].col];
+      if (lid[v] >= 0 && p[3] != 0) {
+        const V4f& c = lid_centre[static_cast<size_t>(lid[v])];
+        const float cs = std::cos(p[3]), sn = std::sin(p[3]);
+        const float ry = p[1] - c[1], rz = p[2] - c[2];
+        p[1] = c[1] + cs * ry - sn * rz;
+        p[2] = c[2] + sn * ry + cs * rz;
       }
-      if (fast_lid_[v] >= 0) {
-        double a = 0;
-        for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) {
-          a += fast_entries_[e].w * angle_[fast_entries_[e].col / 3];
-        }
-        double p[3] = {x, y, z};
-        rotate_lid(static_cast<size_t>(fast_lid_[v]), a, p);
-        y = p[1];
-        z = p[2];
-      }
+      p[3] = 0;
       if (moves) {
-        const bool rigid_head = h[v] == 1.0f;
-        const size_t k = rigid_head ? fast_class_[v] : size_t{kClassSkin};
-        const Mat3& m = rigid_head ? fr.class_m[k] : fr.head_m;
-        const Vec3& t = rigid_head ? fr.class_t[k] : fr.head_t;
-        const double rx = m[0] * x + m[1] * y + m[2] * z + t[0];
-        const double ry = m[3] * x + m[4] * y + m[5] * z + t[1];
-        const double rz = m[6] * x + m[7] * y + m[8] * z + t[2];
-        if (rigid_head) {
-          x = rx;
-          y = ry;
-          z = rz;
-        } else {
-          // The neck fade (skin only): a blend towards the head-rotated position.
-          const double w = h[v];
-          x += w * (rx - x);
-          y += w * (ry - y);
-          z += w * (rz - z);
-        }
+        // Neck-fade vertices are skin, whose class transform is the head's alone.
+        const std::array<V4f, 4>& m = cols[cls[v]];
+        const V4f r = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+        p = h[v] == 1.0f ? r : p + h[v] * (r - p);
       }
-      out[3 * v] = static_cast<float>(x);
-      out[3 * v + 1] = static_cast<float>(y);
-      out[3 * v + 2] = static_cast<float>(z);
+      o4[v] = p;
+      o[3 * v] = p[0];
+      o[3 * v + 1] = p[1];
+      o[3 * v + 2] = p[2];
+    }
+    for (uint32_t v : direct_vertices_) {
+      const uint32_t c = fast_entries_[fast_offsets_[v]].col;
+      double x[3];
+      for (size_t k = 0; k < 3; ++k) x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
+      if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
+      const Vec3 r = rigid_vertex(fr, v, {x[0], x[1], x[2]});
+      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(r[k]);
+      o4[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
     }
   }
 
@@ -521,24 +552,24 @@ class DeformerImpl final : public Deformer {
         recompute[a] = recompute[b] = recompute[c] = 1;
       }
     }
-    std::vector<uint8_t> tri_needed(triangles_.size() / 3, 0);
+    std::vector<uint32_t> changing, all(nv_);
     for (uint32_t v = 0; v < nv_; ++v) {
-      if (!recompute[v]) {
-        rigid_normal_vertices_.push_back(v);
-        continue;
-      }
-      normal_vertices_.push_back(v);
-      for (uint32_t t : normal_builder_.triangles_of(v)) tri_needed[t] = 1;
+      all[v] = v;
+      (recompute[v] ? changing : rigid_normal_vertices_).push_back(v);
     }
-    for (uint32_t t = 0; t < tri_needed.size(); ++t) {
-      if (tri_needed[t]) normal_triangles_.push_back(t);
-    }
+    normal_builder_ = NormalBuilder(nv_, triangles_, changing);
     neutral_normals_.resize(3 * nv_);
-    normal_builder_.compute(neutral_, neutral_normals_);
+    NormalBuilder(nv_, triangles_, all).compute(neutral4_, neutral_normals_);
   }
 
   void fast_normals(const FrameRigid& fr, std::span<const float> positions, std::span<float> normals) {
-    normal_builder_.compute_subset(positions, normals, normal_triangles_, normal_vertices_);
+    // Pupil dilation moved the iris vertices after the vertex pass.
+    for (const auto& iris : rigid_.iris) {
+      for (const IrisVertex& iv : iris) {
+        for (size_t k = 0; k < 3; ++k) pos4_[iv.vertex][k] = positions[3 * iv.vertex + k];
+      }
+    }
+    normal_builder_.compute(pos4_, normals);
     for (uint32_t v : rigid_normal_vertices_) {
       const Mat3& m = fr.class_m[fast_class_[v]];
       const float* n = &neutral_normals_[3 * v];
@@ -591,8 +622,11 @@ class DeformerImpl final : public Deformer {
   std::vector<uint8_t> fast_class_;
   std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;
-  std::vector<uint32_t> normal_triangles_, normal_vertices_, rigid_normal_vertices_;
+  std::vector<uint32_t> rigid_normal_vertices_;
   std::vector<float> neutral_normals_;
+  std::vector<V4f> neutral4_, pos4_;  // #V: neutral and this frame's positions, padded
+  std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame
+  std::vector<uint32_t> direct_vertices_;  // vertices whose row is one entry of weight 1
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

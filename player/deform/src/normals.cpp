@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace m4face::deform {
 
@@ -43,68 +44,66 @@ void compute_normals(std::span<const float> positions, std::span<const uint32_t>
 
 namespace m4face::deform {
 
-NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles)
-    : triangles_(triangles.begin(), triangles.end()), offsets_(vertex_count + 1, 0),
-      face_normals_(triangles.size()) {
-  for (uint32_t v : triangles) ++offsets_[v + 1];
-  for (size_t v = 0; v < vertex_count; ++v) offsets_[v + 1] += offsets_[v];
-  corner_tris_.resize(triangles.size());
-  std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
-  for (size_t c = 0; c < triangles.size(); ++c) corner_tris_[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
-}
-
-namespace {
-
-inline void triangle_normal(const float* p, const uint32_t* tri, float* out) {
-  const float* a = p + 3 * tri[0];
-  const float* b = p + 3 * tri[1];
-  const float* c = p + 3 * tri[2];
-  const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
-  const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
-  out[0] = e1y * e2z - e1z * e2y;
-  out[1] = e1z * e2x - e1x * e2z;
-  out[2] = e1x * e2y - e1y * e2x;
-}
-
-inline void vertex_normal(const float* fn, const uint32_t* tris, uint32_t count, float* out) {
-  float x = 0, y = 0, z = 0;
-  for (uint32_t e = 0; e < count; ++e) {
-    const float* n = fn + 3 * tris[e];
-    x += n[0];
-    y += n[1];
-    z += n[2];
+NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
+                             std::span<const uint32_t> vertices)
+    : vertices_(vertices.begin(), vertices.end()) {
+  std::vector<uint32_t> offsets(vertex_count + 1, 0);
+  for (uint32_t v : triangles) ++offsets[v + 1];
+  for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+  std::vector<uint32_t> corner_tris(triangles.size());
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (size_t c = 0; c < triangles.size(); ++c) corner_tris[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
+  // The triangles needed, in mesh order (for locality), and their compact numbers.
+  constexpr uint32_t kUnused = UINT32_MAX;
+  std::vector<uint32_t> slot(triangles.size() / 3, kUnused);
+  for (uint32_t v : vertices_) {
+    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) slot[corner_tris[e]] = 0;
   }
-  const float len2 = x * x + y * y + z * z;
-  if (len2 > 0 && len2 < 3.0e38f) {
-    const float inv = 1.0f / std::sqrt(len2);
-    out[0] = x * inv;
-    out[1] = y * inv;
-    out[2] = z * inv;
-  } else {
-    out[0] = 0;
-    out[1] = 0;
-    out[2] = 1;
+  uint32_t used = 0;
+  for (size_t t = 0; t < slot.size(); ++t) {
+    if (slot[t] == kUnused) continue;
+    slot[t] = used++;
+    for (size_t k = 0; k < 3; ++k) corners_.push_back(triangles[3 * t + k]);
   }
+  vertex_offsets_.reserve(vertices_.size() + 1);
+  vertex_offsets_.push_back(0);
+  for (uint32_t v : vertices_) {
+    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) vertex_tris_.push_back(slot[corner_tris[e]]);
+    vertex_offsets_.push_back(static_cast<uint32_t>(vertex_tris_.size()));
+  }
+  face_normals_.assign(used, V4f{0, 0, 0, 0});
 }
 
-}  // namespace
-
-void NormalBuilder::compute(std::span<const float> positions, std::span<float> normals) {
-  const size_t nt = triangles_.size() / 3;
-  for (size_t t = 0; t < nt; ++t) triangle_normal(positions.data(), &triangles_[3 * t], &face_normals_[3 * t]);
-  const size_t nv = offsets_.size() - 1;
-  for (size_t v = 0; v < nv; ++v) {
-    vertex_normal(face_normals_.data(), corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v],
-                  &normals[3 * v]);
+void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals) {
+  const V4f* p = positions.data();
+  V4f* fn = face_normals_.data();
+  const uint32_t* corner = corners_.data();
+  const size_t nt = corners_.size() / 3;
+  for (size_t t = 0; t < nt; ++t) {
+    const V4f a = p[corner[3 * t]];
+    const V4f e1 = p[corner[3 * t + 1]] - a;
+    const V4f e2 = p[corner[3 * t + 2]] - a;
+    // cross(e1, e2) = (e1 * e2.yzx - e1.yzx * e2).yzx; the fourth lane stays 0. Its
+    // length is twice the area: area weighting for free.
+    const V4f c = e1 * __builtin_shufflevector(e2, e2, 1, 2, 0, 3) - __builtin_shufflevector(e1, e1, 1, 2, 0, 3) * e2;
+    fn[t] = __builtin_shufflevector(c, c, 1, 2, 0, 3);
   }
-}
-
-void NormalBuilder::compute_subset(std::span<const float> positions, std::span<float> normals,
-                                   std::span<const uint32_t> triangles, std::span<const uint32_t> vertices) {
-  for (uint32_t t : triangles) triangle_normal(positions.data(), &triangles_[3 * t], &face_normals_[3 * t]);
-  for (uint32_t v : vertices) {
-    vertex_normal(face_normals_.data(), corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v],
-                  &normals[3 * v]);
+  const uint32_t* tris = vertex_tris_.data();
+  for (size_t j = 0; j < vertices_.size(); ++j) {
+    V4f s = {0, 0, 0, 0};
+    for (uint32_t e = vertex_offsets_[j]; e < vertex_offsets_[j + 1]; ++e) s += fn[tris[e]];
+    const float len2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+    float* out = &normals[3 * size_t{vertices_[j]}];
+    if (len2 > 0 && len2 < 3.0e38f) {
+      const float inv = 1.0f / std::sqrt(len2);
+      out[0] = s[0] * inv;
+      out[1] = s[1] * inv;
+      out[2] = s[2] * inv;
+    } else {
+      out[0] = 0;
+      out[1] = 0;
+      out[2] = 1;
+    }
   }
 }
 

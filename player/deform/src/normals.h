@@ -5,6 +5,8 @@
 #include <span>
 #include <vector>
 
+#include "simd.h"
+
 namespace m4face::deform {
 
 // The reference: scatters every triangle's area-weighted normal to its corners, then
@@ -14,28 +16,26 @@ namespace m4face::deform {
 void compute_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
                      std::span<float> normals);
 
-// The fast path, same result up to rounding: triangle normals into a scratch array, then
-// a gather per vertex over its triangles (vertex-to-triangle CSR built once), so there
-// are no read-modify-write chains through memory. compute() allocates nothing.
+// The fast path for a fixed set of vertices, same result up to rounding: the normals of
+// the triangles around those vertices (renumbered into one compact scratch array, 4 floats
+// each), then a gather per vertex over its triangles, so there are no read-modify-write
+// chains through memory and every load is one 4-float vector.
 class NormalBuilder {
  public:
-  // `triangles` is #T by 3, indices < vertex_count.
   NormalBuilder() = default;
-  NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles);
-  void compute(std::span<const float> positions, std::span<float> normals);
-  // The same for a subset: the triangle normals of `triangles` (triangle indices), then the
-  // vertex normals of `vertices`, whose triangles must all be in `triangles`.
-  void compute_subset(std::span<const float> positions, std::span<float> normals,
-                      std::span<const uint32_t> triangles, std::span<const uint32_t> vertices);
-  // Vertex v's triangles (indices).
-  std::span<const uint32_t> triangles_of(size_t v) const {
-    return {corner_tris_.data() + offsets_[v], offsets_[v + 1] - offsets_[v]};
-  }
+  // `triangles` is #T by 3 with indices < vertex_count; `vertices` are the vertices whose
+  // normals compute() writes (distinct, < vertex_count).
+  NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles, std::span<const uint32_t> vertices);
+  // `positions` is #V (the fourth lane must be 0), `normals` #V by 3; only the builder's
+  // vertices are written. Allocates nothing.
+  void compute(std::span<const V4f> positions, std::span<float> normals);
 
  private:
-  std::vector<uint32_t> triangles_;
-  std::vector<uint32_t> offsets_, corner_tris_;  // vertex -> its triangles
-  std::vector<float> face_normals_;              // #T by 3 scratch
+  std::vector<uint32_t> corners_;         // #T' by 3: the vertices of each triangle used
+  std::vector<uint32_t> vertices_;        // the vertices written
+  std::vector<uint32_t> vertex_offsets_;  // #vertices + 1, into vertex_tris_
+  std::vector<uint32_t> vertex_tris_;     // compact triangle numbers
+  std::vector<V4f> face_normals_;         // #T' scratch
 };
 
 }  // namespace m4face::deform
