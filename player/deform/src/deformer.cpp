@@ -174,7 +174,7 @@ class DeformerImpl final : public Deformer {
       if (settings_.realtime || settings_.scalar_reference) {
         compute_normals(positions_out, triangles_, normals_out);
       } else {
-        fast_normals(fr, positions_out, normals_out);
+        fast_normals(positions_out, normals_out);
       }
     }
   }
@@ -476,7 +476,7 @@ class DeformerImpl final : public Deformer {
     bool moves = fr.head_moves;
     for (size_t k = 1; k < 4; ++k) moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
     // The transform of each class as four columns (m's three, then t).
-    std::array<std::array<V4f, 4>, 4> cols;
+    std::array<std::array<V4f, 4>, 4>& cols = class_cols_;
     for (size_t k = 0; k < 4; ++k) {
       const Mat3& m = fr.class_m[k];
       const Vec3& t = fr.class_t[k];
@@ -558,11 +558,16 @@ class DeformerImpl final : public Deformer {
       (recompute[v] ? changing : rigid_normal_vertices_).push_back(v);
     }
     normal_builder_ = NormalBuilder(nv_, triangles_, changing);
-    neutral_normals_.resize(3 * nv_);
-    NormalBuilder(nv_, triangles_, all).compute(neutral4_, neutral_normals_);
+    std::vector<float> neutral_normals(3 * nv_);
+    NormalBuilder(nv_, triangles_, all).compute(neutral4_, neutral_normals);
+    for (uint32_t v : rigid_normal_vertices_) {
+      const float* n = &neutral_normals[3 * v];
+      rigid_normals_.push_back(V4f{n[0], n[1], n[2], 0});
+    }
   }
 
-  void fast_normals(const FrameRigid& fr, std::span<const float> positions, std::span<float> normals) {
+  // After apply_fast (which leaves this frame's class transforms in class_cols_).
+  void fast_normals(std::span<const float> positions, std::span<float> normals) {
     // Pupil dilation moved the iris vertices after the vertex pass.
     for (const auto& iris : rigid_.iris) {
       for (const IrisVertex& iv : iris) {
@@ -570,12 +575,15 @@ class DeformerImpl final : public Deformer {
       }
     }
     normal_builder_.compute(pos4_, normals);
-    for (uint32_t v : rigid_normal_vertices_) {
-      const Mat3& m = fr.class_m[fast_class_[v]];
-      const float* n = &neutral_normals_[3 * v];
-      for (size_t k = 0; k < 3; ++k) {
-        normals[3 * v + k] = static_cast<float>(m[3 * k] * n[0] + m[3 * k + 1] * n[1] + m[3 * k + 2] * n[2]);
-      }
+    float* o = normals.data();
+    for (size_t j = 0; j < rigid_normal_vertices_.size(); ++j) {
+      const uint32_t v = rigid_normal_vertices_[j];
+      const std::array<V4f, 4>& m = class_cols_[fast_class_[v]];
+      const V4f n = rigid_normals_[j];
+      const V4f r = m[0] * n[0] + m[1] * n[1] + m[2] * n[2];
+      o[3 * v] = r[0];
+      o[3 * v + 1] = r[1];
+      o[3 * v + 2] = r[2];
     }
   }
 
@@ -623,7 +631,8 @@ class DeformerImpl final : public Deformer {
   std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;
   std::vector<uint32_t> rigid_normal_vertices_;
-  std::vector<float> neutral_normals_;
+  std::vector<V4f> rigid_normals_;  // the neutral normals of rigid_normal_vertices_
+  std::array<std::array<V4f, 4>, 4> class_cols_{};  // this frame's transform per class: m's columns, t
   std::vector<V4f> neutral4_, pos4_;  // #V: neutral and this frame's positions, padded
   std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame
   std::vector<uint32_t> direct_vertices_;  // vertices whose row is one entry of weight 1

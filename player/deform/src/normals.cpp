@@ -89,21 +89,18 @@ void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> nor
     fn[t] = __builtin_shufflevector(c, c, 1, 2, 0, 3);
   }
   const uint32_t* tris = vertex_tris_.data();
+  const uint32_t* offsets = vertex_offsets_.data();
+  float* o = normals.data();
   for (size_t j = 0; j < vertices_.size(); ++j) {
     V4f s = {0, 0, 0, 0};
-    for (uint32_t e = vertex_offsets_[j]; e < vertex_offsets_[j + 1]; ++e) s += fn[tris[e]];
-    const float len2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-    float* out = &normals[3 * size_t{vertices_[j]}];
-    if (len2 > 0 && len2 < 3.0e38f) {
-      const float inv = 1.0f / std::sqrt(len2);
-      out[0] = s[0] * inv;
-      out[1] = s[1] * inv;
-      out[2] = s[2] * inv;
-    } else {
-      out[0] = 0;
-      out[1] = 0;
-      out[2] = 1;
-    }
+    for (uint32_t e = offsets[j]; e < offsets[j + 1]; ++e) s += fn[tris[e]];
+    const V4f s2 = s * s;
+    const float len2 = s2[0] + s2[1] + s2[2];
+    const V4f n = len2 > 0 && len2 < 3.0e38f ? s * (1.0f / std::sqrt(len2)) : V4f{0, 0, 1, 0};
+    float* out = o + 3 * size_t{vertices_[j]};
+    out[0] = n[0];
+    out[1] = n[1];
+    out[2] = n[2];
   }
 }
 
