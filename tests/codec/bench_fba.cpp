@@ -1,6 +1,8 @@
-// FBA codec benchmark: encode and decode speed (frames/s) per sample file and on a long
-// synthetic stream, and the bitrate (kbit/s) at fap_quant 1 and 4 beside the size of the
-// same .fap text compressed with xz -9 and gzip -9 (counters; -1 when the tool is absent).
+// FBA codec benchmark: encode and decode speed (frames/s) per sample file and on two long
+// synthetic streams (a random walk; a symmetric face whose pairs are interpolated), and
+// the bitrate (kbit/s) at fap_quant 1 and 4 beside the size of the same .fap text
+// compressed with xz -9 and gzip -9 (counters; -1 when the tool is absent), and the
+// fap_quant 1 size without interpolated pairs (fba_q1_all_bytes).
 //   build-*/bench/bench_fba --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -41,10 +43,11 @@ int64_t command_output_size(const std::string& cmd) {
   return pclose(p) == 0 ? n : -1;
 }
 
-std::vector<uint8_t> encode(const Sample& s, int fq) {
+std::vector<uint8_t> encode(const Sample& s, int fq, bool pairs = true) {
   FbaEncoderSettings es;
   es.fap_quant = fq;
   es.fps = s.fps;
+  es.interpolate_pairs = pairs;
   return encode_fba(s.frames, es).value();
 }
 
@@ -64,6 +67,7 @@ void bm_encode(benchmark::State& state, const Sample* s) {
   const std::vector<uint8_t> q4 = encode(*s, 4);
   state.counters["fba_q1_bytes"] = static_cast<double>(bytes);
   state.counters["fba_q4_bytes"] = static_cast<double>(q4.size());
+  state.counters["fba_q1_all_bytes"] = static_cast<double>(encode(*s, 1, false).size());
   state.counters["kbps_q1"] = d > 0 ? static_cast<double>(bytes) * 8 / d / 1000 : 0;
   state.counters["kbps_q4"] = d > 0 ? static_cast<double>(q4.size()) * 8 / d / 1000 : 0;
   state.counters["text_bytes"] = static_cast<double>(std::filesystem::file_size(s->path));
@@ -101,6 +105,10 @@ int main(int argc, char** argv) {
   synthetic.name = "synthetic_66faps_10000";
   synthetic.frames = fba_test::random_walk_frames(10000, 1, 1);
   all.push_back(std::move(synthetic));
+  Sample symmetric;
+  symmetric.name = "synthetic_symmetric_10000";
+  symmetric.frames = fba_test::symmetric_frames(10000, 1, 1, 0);
+  all.push_back(std::move(symmetric));
   const std::filesystem::path dir = std::filesystem::path(M4FACE_SHARED_DIR) / "samples";
   std::error_code ec;
   std::vector<std::filesystem::path> files;

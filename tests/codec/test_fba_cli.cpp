@@ -115,6 +115,32 @@ TEST_F(FbaCli, EncodeDecodeInfo) {
   EXPECT_EQ(d2.out.rfind("2.1 ", 0), 0u) << d2.out.substr(0, 80);
 }
 
+TEST_F(FbaCli, InterpolatedPairs) {
+  // Equal left/right eyelids: the default leaves FAP 20 out and the decoder fills it
+  // back; --no-interpolated-pairs codes it, in a larger stream.
+  std::vector<FapFrame> in;
+  for (int n = 0; n < 40; ++n) {
+    FapFrame f = frame_with(n);
+    f.set(19, (n % 5) * 100);
+    f.set(20, (n % 5) * 100);
+    f.set(3, n * 3);
+    in.push_back(f);
+  }
+  write_fap(path("in.fap"), in);
+  ASSERT_EQ(run("encode " + path("in.fap") + " -o " + path("pairs.fba")).code, 0);
+  CliRun e =
+      run("encode " + path("in.fap") + " -o " + path("all.fba") + " --no-interpolated-pairs");
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_LT(fs::file_size(path("pairs.fba")), fs::file_size(path("all.fba")));
+  ASSERT_EQ(run("decode " + path("pairs.fba") + " -o " + path("pairs.fap")).code, 0);
+  ASSERT_EQ(run("decode " + path("all.fba") + " -o " + path("all.fap")).code, 0);
+  const std::vector<FapFrame> a = read(path("pairs.fap")), b = read(path("all.fap"));
+  expect_round_trip(in, a, 1, 25.0, "cli pairs");
+  expect_round_trip(in, b, 1, 25.0, "cli all", true);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << k;
+}
+
 TEST_F(FbaCli, FailuresLeaveNoOutput) {
   FapFrame big = frame_with(0);
   big.set(48, -7716);  // head_pitch beyond the unquantised limit of 1860

@@ -51,6 +51,21 @@ std::vector<FapFrame> golden3_frames() {
   return v;
 }
 
+// Interpolated pairs: FAP 20 equals FAP 19 and outer lip 51 equals inner 4, so both are
+// sent as "interpolate" (fap_mask_type 2).
+std::vector<FapFrame> golden4_frames() {
+  std::vector<FapFrame> v;
+  for (int i = 0; i < 3; ++i) {
+    FapFrame f = frame_with(i);
+    f.set(4, 30 * i - 20);
+    f.set(19, 200 * i);
+    f.set(20, 200 * i);
+    f.set(51, 30 * i - 20);
+    v.push_back(f);
+  }
+  return v;
+}
+
 FbaEncoderSettings golden2_settings() {
   FbaEncoderSettings s;
   s.fap_quant = 2;
@@ -90,6 +105,13 @@ const std::vector<uint8_t> kGolden3 = {
     0x0F, 0xF0, 0x83, 0xFF, 0x07, 0xF8, 0x03, 0xFF, 0x86, 0xA4, 0xF8, 0xA9,
     0x69, 0x43, 0x37, 0x00, 0x00, 0x01, 0xB1};
 
+// Three frames, FAPs 4 and 19 coded, 20 and 51 sent as "interpolate" (groups 2, 3 and 8
+// with fap_mask_type 2), fap_quant 1, 25 fps.
+const std::vector<uint8_t> kGolden4 = {0x00, 0x00, 0x01, 0xBA, 0xB1, 0x90, 0x01, 0x95, 0x00, 0x03,
+                                       0x40, 0x04, 0x92, 0x60, 0x02, 0x43, 0xE0, 0xF0, 0x7F, 0xFE,
+                                       0x1F, 0x07, 0xFF, 0xE1, 0xF2, 0x7F, 0xFE, 0x0F, 0x07, 0xFF,
+                                       0xCA, 0x95, 0xEC, 0x72, 0xBB, 0x33, 0x00, 0x00, 0x01, 0xB1};
+
 FbaDecoderSettings strict_settings() {
   FbaDecoderSettings s;
   s.strict = true;
@@ -101,6 +123,7 @@ TEST(FbaGolden, EncoderOutputIsPinned) {
   EXPECT_EQ(encode_fba(golden1_frames(), {}).value(), kGolden1);
   EXPECT_EQ(encode_fba(golden2_frames(), golden2_settings()).value(), kGolden2);
   EXPECT_EQ(encode_fba(golden3_frames(), golden3_settings()).value(), kGolden3);
+  EXPECT_EQ(encode_fba(golden4_frames(), {}).value(), kGolden4);
 }
 
 TEST(FbaGolden, DecoderReadsThePinnedBytes) {
@@ -120,6 +143,22 @@ TEST(FbaGolden, DecoderReadsThePinnedBytes) {
   EXPECT_EQ((*c)[3].get(65), 897);
   EXPECT_NEAR((*c)[2].time_s, 61.0, 1e-9);  // time code: whole seconds
   EXPECT_NEAR((*c)[3].time_s, 61.1, 1e-9);
+  Result<std::vector<FapFrame>> d = decode_fba(kGolden4, strict_settings());
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  expect_round_trip(golden4_frames(), *d, 1, 25.0, "golden 4");
+  EXPECT_EQ((*d)[2].get(20), 400);
+  EXPECT_EQ((*d)[2].get(51), 40);
+  FbaDecoderSettings raw = strict_settings();
+  raw.interpolate = false;
+  Result<std::vector<FapFrame>> e = decode_fba(kGolden4, raw);
+  ASSERT_TRUE(e.ok()) << e.error().to_string();
+  for (const FapFrame& f : *e) {
+    EXPECT_EQ(f.mask[20 - 1], FapMask::kInterpolate);
+    EXPECT_EQ(f.mask[51 - 1], FapMask::kInterpolate);
+    EXPECT_EQ(f.mask[21 - 1], FapMask::kInterpolate);  // untransmitted in a type 2 group
+    EXPECT_EQ(f.mask[31 - 1], FapMask::kAbsent);       // group 4: type 0
+    EXPECT_EQ(f.get(20), 0);
+  }
 }
 
 std::vector<uint8_t> adversarial_stream() {

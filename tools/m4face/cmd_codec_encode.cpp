@@ -1,4 +1,5 @@
-// m4face encode IN -o OUT.fba [--quant N] [--intra-every N] [--fps F] [--time-codes]:
+// m4face encode IN -o OUT.fba [--quant N] [--intra-every N] [--fps F] [--time-codes]
+// [--no-interpolated-pairs]:
 // encodes a FAP stream of either format (told apart by content) into the binary FBA
 // bitstream. The output is written to a temporary file in the destination folder and
 // renamed at the end, so a failed run leaves no partial file.
@@ -66,6 +67,7 @@ RunFn add_encode(CLI::App& sub) {
     double fps = 0;
     bool time_codes = false;
     bool strict = false;
+    bool no_pairs = false;
   };
   auto o = std::make_shared<Options>();
   sub.add_option("input", o->in, "FAP stream (.fap text or .fba), - for stdin")->required();
@@ -79,6 +81,9 @@ RunFn add_encode(CLI::App& sub) {
   sub.add_option("--fps", o->fps, "frame rate to write (default: the input's)")
       ->check(CLI::Range(0.0001, 255.9375));
   sub.add_flag("--time-codes", o->time_codes, "write a time code in every intra plane header");
+  sub.add_flag("--no-interpolated-pairs", o->no_pairs,
+               "code every FAP, also those equal to their left/right or inner/outer lip "
+               "counterpart (by default those are sent as 'interpolate', spec 7.1)");
   sub.add_flag("--strict", o->strict, "read the input strictly");
   return [o]() -> int {
     codec::ReadSettings rs;
@@ -90,6 +95,7 @@ RunFn add_encode(CLI::App& sub) {
     es.intra_every = o->intra_every;
     es.fps = o->fps > 0 ? o->fps : (*stream)->info().fps;
     es.time_codes = o->time_codes;
+    es.interpolate_pairs = !o->no_pairs;
     TempFileSink sink;
     if (Status s = sink.open(o->out); !s) return fail("encode", s.error().to_string());
     auto enc = codec::FbaEncoder::create(es, sink);
