@@ -154,5 +154,30 @@ TEST(DefaultHeadTable, HasAll84) {
   }
 }
 
+// Where the lips touch, the default head's upper-lip contact row lies below the split
+// height between 2.2 and 2.3; the lips are told apart along the mesh, so every mouth
+// vertex next to 2.2 is upper lip and every one next to 2.3 is lower lip.
+TEST(DefaultHead, LipsAreSplitAlongTheMeshWhereTheyTouch) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto is_mouth = [&](uint32_t v) {
+    return f.vertex_region[v] == Region::kUpperMouth || f.vertex_region[v] == Region::kLowerMouth;
+  };
+  int checked = 0;
+  for (const auto& [fp, lip] : {std::pair{"2.2", Region::kUpperMouth}, std::pair{"2.3", Region::kLowerMouth}}) {
+    const auto centre = static_cast<uint32_t>(f.feature_point(fp)->vertex);
+    for (size_t t = 0; t < f.triangle_count(); ++t) {
+      const uint32_t* tri = &f.triangles[3 * t];
+      if (tri[0] != centre && tri[1] != centre && tri[2] != centre) continue;
+      for (int i = 0; i < 3; ++i) {
+        if (!is_mouth(tri[i])) continue;
+        EXPECT_EQ(region_name(f.vertex_region[tri[i]]), region_name(lip)) << "vertex " << tri[i] << " next to " << fp;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 8);
+}
+
 }  // namespace
 }  // namespace m4face::face

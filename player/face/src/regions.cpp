@@ -7,7 +7,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace m4face::face {
@@ -212,6 +214,76 @@ class Classifier {
   std::array<P, 2> jaw_{};
 };
 
+// The mouth's vertices, split between the lips along the mesh rather than by height:
+// where the lips touch, the upper lip's innermost row can lie below the lower lip's
+// (closed-mouth meshes), and a vertex is on the lip whose feature points it is
+// geodesically nearer, walking only through mouth vertices. The two lips join only at
+// the corners and through the mouth's inside, so the walk from the other lip is long.
+// Vertices that no walk reaches keep their label.
+void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
+  const auto is_mouth = [&](uint32_t v) {
+    return regions[v] == Region::kUpperMouth || regions[v] == Region::kLowerMouth;
+  };
+  const size_t nv = f.vertex_count();
+  std::vector<uint32_t> offsets(nv + 1, 0), adjacent;
+  for (size_t c = 0; c < f.triangles.size(); ++c) {
+    const uint32_t v = f.triangles[c];
+    if (is_mouth(v)) offsets[v + 1] += 2;
+  }
+  for (size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  adjacent.resize(offsets[nv]);
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (size_t t = 0; t + 2 < f.triangles.size(); t += 3) {
+    for (size_t i = 0; i < 3; ++i) {
+      const uint32_t v = f.triangles[t + i];
+      if (!is_mouth(v)) continue;
+      adjacent[fill[v]++] = f.triangles[t + (i + 1) % 3];
+      adjacent[fill[v]++] = f.triangles[t + (i + 2) % 3];
+    }
+  }
+  constexpr std::array<std::string_view, 8> kUpper = {"2.2", "2.6", "2.7", "8.1", "8.5", "8.6", "8.9", "8.10"};
+  constexpr std::array<std::string_view, 6> kLower = {"2.3", "2.8", "2.9", "8.2", "8.7", "8.8"};
+  std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
+  std::vector<uint8_t> lip(nv, 0);  // 1 upper, 2 lower
+  using Item = std::pair<double, uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  const auto seed = [&](std::string_view name, uint8_t which) {
+    const FeaturePoint* fp = f.feature_point(name);
+    if (!fp || !fp->present || fp->vertex < 0 || static_cast<size_t>(fp->vertex) >= nv) return;
+    const auto v = static_cast<uint32_t>(fp->vertex);
+    if (!is_mouth(v)) return;
+    dist[v] = 0;
+    lip[v] = which;
+    queue.push({0.0, v});
+  };
+  for (std::string_view n : kUpper) seed(n, 1);
+  for (std::string_view n : kLower) seed(n, 2);
+  const auto at = [&](uint32_t v) {
+    return std::array<double, 3>{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+  };
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    const auto a = at(v);
+    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+      const uint32_t w = adjacent[e];
+      if (!is_mouth(w)) continue;
+      const auto b = at(w);
+      const double nd = d + std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        lip[w] = lip[v];
+        queue.push({nd, w});
+      }
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    if (lip[v] == 1) regions[v] = Region::kUpperMouth;
+    if (lip[v] == 2) regions[v] = Region::kLowerMouth;
+  }
+}
+
 }  // namespace
 
 std::optional<Region> region_from_name(std::string_view name) {
@@ -240,6 +312,7 @@ Status compute_regions(FaceModel& face, std::span<const RegionOverride> override
   c.prepare();
   std::vector<Region> regions(nv);
   for (size_t v = 0; v < nv; ++v) regions[v] = c.classify(static_cast<uint32_t>(v));
+  split_lips_along_mesh(face, regions);
   for (const RegionOverride& o : overrides) regions[o.vertex] = o.region;
   face.vertex_region = std::move(regions);
   return {};

@@ -30,7 +30,9 @@ struct RegionOverride {
 // (ellipse around each eye from its corners, 3.13/3.9 and the brows), nose (trapezoid
 // from 9.6/9.7, 9.13/9.14, 9.1/9.2, 9.15), upper and lower mouth (split along the middle
 // of the inner lip contour 2.2-2.9, the lower mouth taking the chin and jaw down to the
-// line mouth corner -> jaw corner 2.13/2.14), forehead (above the eyelids up to the
+// line mouth corner -> jaw corner 2.13/2.14; then every mouth vertex goes to the lip
+// whose feature points it is nearer along the mesh, so the rows where closed lips touch
+// land on their own lip), forehead (above the eyelids up to the
 // hairline 11.1, when 11.1 and 11.4 exist), cheeks (the rest of the front, by side), and
 // the remainder.
 //
