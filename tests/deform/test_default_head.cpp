@@ -62,5 +62,31 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   EXPECT_EQ(p1[3 * v + 1], static_cast<float>(f->positions[3 * v + 1] + disp[3 * static_cast<size_t>(c) + 1]));
 }
 
+// The default head is cut off 2.6 cm below the chin: too short a neck to bend, so a head
+// rotation turns every vertex rigidly (a fade squeezed into the stub folds its skin).
+TEST(DefaultHead, AShortNeckTurnsWithTheHead) {
+  auto f = face::load_default_face();
+  if (!f.ok()) GTEST_SKIP() << f.error().to_string();
+  auto d = design_control_points(f.value());
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  auto deformer = test::make_deformer(f.value(), d.value());
+  ASSERT_NE(deformer, nullptr);
+  RigidMotion rigid;
+  rigid.head_pitch = 0.4;
+  rigid.head_yaw = -0.3;
+  std::vector<float> out(f->positions.size());
+  deformer->apply(std::vector<double>(3 * d->points.size(), 0.0), rigid, out, {});
+  const size_t nose = static_cast<size_t>(f->feature_point("9.3")->vertex);
+  const auto dist = [](const float* a, const float* b) {
+    return std::sqrt(double(a[0] - b[0]) * (a[0] - b[0]) + double(a[1] - b[1]) * (a[1] - b[1]) +
+                     double(a[2] - b[2]) * (a[2] - b[2]));
+  };
+  const double tol = 1e-5 * test::head_size(f.value());
+  for (size_t v = 0; v < f->vertex_count(); ++v) {
+    ASSERT_NEAR(dist(&out[3 * v], &out[3 * nose]), dist(&f->positions[3 * v], &f->positions[3 * nose]), tol)
+        << "vertex " << v;
+  }
+}
+
 }  // namespace
 }  // namespace m4face::deform

@@ -176,10 +176,13 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
   s.chin = chin ? pos(*chin) : Vec3{s.hinge[0], lo[1], hi[2]};
 
   // Neck fade: full head rotation above the chin (and the pivot), fading smoothly to none
-  // at the lowest vertices, so the base of the neck stays.
+  // at the lowest vertices, so the base of the neck stays. Only a neck long enough to
+  // bend gets it (at least 30% of the head's height above the chin): squeezing the
+  // rotation into a short stub below the chin folds its skin, so a head cut off just
+  // below the chin turns as one rigid body.
   const double y_top = std::min(s.chin[1], s.pivot[1]);
   const double y_base = lo[1];
-  const bool has_neck = y_top - y_base > 0.05 * (hi[1] - lo[1]);
+  const bool has_neck = y_top - y_base >= 0.3 * (hi[1] - y_top);
   s.head_weight.assign(nv, 1.0f);
   s.motion.assign(nv, VertexMotion::kStill);
   for (size_t v = 0; v < nv; ++v) {

@@ -18,7 +18,8 @@
 // Then the rigid motion: lower teeth and tongue with the jaw (rotation about an x axis
 // through the hinge near the ears, 10.7/10.8), eyeballs about their sphere-fit centres,
 // and the whole head about 7.1, faded smoothly to nothing from the chin down to the
-// lowest vertex (the neck base stays).
+// lowest vertex (the neck base stays) when the face has a neck long enough to bend (at
+// least 30% of the head's height above the chin); a shorter stub turns with the head.
 //
 // Thread safety: one Deformer per thread (apply() uses internal scratch arrays).
 #pragma once
