@@ -61,6 +61,13 @@ struct FrameRigid {
 // Transform classes of the fast path.
 enum : uint8_t { kClassSkin, kClassJaw, kClassEyeLeft, kClassEyeRight };
 
+// What a fast-path normal depends on, as bits of a mask: bit i for plan i's DFFD (a plan
+// per region, at most kNumRegions), then the neck fade (the head turns), each eye's pupil
+// dilation, and triangles spanning transform classes (the classes move apart).
+constexpr int kNeckBit = 60, kIrisBit = 61, kClassMixBit = 63;
+static_assert(face::kNumRegions <= kNeckBit);
+constexpr uint64_t bit(int i) { return uint64_t{1} << i; }
+
 void split_rows(const SparseRows& all, size_t first_rows, RegionCoefficients& out) {
   out.vertex_rows.clear();
   out.passive_rows.clear();
@@ -460,6 +467,21 @@ class DeformerImpl final : public Deformer {
         direct_vertices_.push_back(v);
       }
     }
+    // Per plan, the columns its vertex rows read: when none of them moved this frame, its
+    // vertices keep their neutral place (before the rigid motion) and their sums are skipped.
+    fast_plan_.assign(nv_, -1);
+    plan_cols_.assign(plans_.size(), {});
+    plan_moved_.assign(plans_.size(), 0);
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      std::vector<uint8_t> used(nc_, 0);
+      for (uint32_t v : plans_[i].vertices) {
+        fast_plan_[v] = static_cast<int8_t>(i);
+        for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) used[fast_entries_[e].col] = 1;
+      }
+      for (uint32_t c = 0; c < nc_; ++c) {
+        if (used[c]) plan_cols_[i].push_back(c);
+      }
+    }
   }
 
   // One pass over the vertices in float, one 4-lane vector per vertex: the DFFD sum over
@@ -473,8 +495,24 @@ class DeformerImpl final : public Deformer {
       d4_[c] = V4f{static_cast<float>(disp_[3 * c]), static_cast<float>(disp_[3 * c + 1]),
                    static_cast<float>(disp_[3 * c + 2]), static_cast<float>(angle_[c])};
     }
-    bool moves = fr.head_moves;
-    for (size_t k = 1; k < 4; ++k) moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
+    bool moves = fr.head_moves, classes_apart = false;
+    for (size_t k = 1; k < 4; ++k) {
+      moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
+      classes_apart = classes_apart || fr.class_m[k] != fr.class_m[0] || fr.class_t[k] != fr.class_t[0];
+    }
+    frame_moved_ = (fr.head_moves ? bit(kNeckBit) : 0) | (classes_apart ? bit(kClassMixBit) : 0);
+    for (size_t e = 0; e < 2; ++e) {
+      if (fr.pupil[e] != 1 && fr.pupil[e] > 0) frame_moved_ |= bit(kIrisBit + static_cast<int>(e));
+    }
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      bool m = false;
+      for (uint32_t c : plan_cols_[i]) {
+        const V4f d = d4_[c];
+        m = m || d[0] != 0 || d[1] != 0 || d[2] != 0 || d[3] != 0;
+      }
+      plan_moved_[i] = m;
+      if (m) frame_moved_ |= bit(static_cast<int>(i));
+    }
     // The transform of each class as four columns (m's three, then t).
     std::array<std::array<V4f, 4>, 4>& cols = class_cols_;
     for (size_t k = 0; k < 4; ++k) {
@@ -497,13 +535,17 @@ class DeformerImpl final : public Deformer {
     const uint32_t* offsets = fast_offsets_.data();
     const Entry* entries = fast_entries_.data();
     const int8_t* lid = fast_lid_.data();
+    const int8_t* plan = fast_plan_.data();
+    const uint8_t* plan_moved = plan_moved_.data();
     const uint8_t* cls = fast_class_.data();
     float* o = out.data();
     V4f* o4 = pos4_.data();
     const size_t nv = nv_;
     for (size_t v = 0; v < nv; ++v) {
       V4f p = neutral[v];
-      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) p += entries[e].w * d4[entries[e].col];
+      if (plan[v] >= 0 && plan_moved[plan[v]]) {
+        for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) p += entries[e].w * d4[entries[e].col];
+      }
       if (lid[v] >= 0 && p[3] != 0) {
         const V4f& c = lid_centre[static_cast<size_t>(lid[v])];
         const float cs = std::cos(p[3]), sn = std::sin(p[3]);
@@ -534,39 +576,49 @@ class DeformerImpl final : public Deformer {
     }
   }
 
-  // Normals in the fast path: a vertex whose triangles all move rigidly with one transform
-  // (no DFFD, no neck fade, no iris, one transform class) keeps its neutral normal turned
-  // by that transform; the others are recomputed from their triangles.
+  // Normals in the fast path: a vertex's normal changes shape only through the DFFD of its
+  // one-ring's plans, the neck fade, pupil dilation, or its triangles' corners moving with
+  // different transform classes (normal_deps_). Each frame, a vertex none of whose sources
+  // moved keeps its neutral normal turned by its class transform; the others are
+  // recomputed from their triangles.
   void plan_fast_normals() {
-    std::vector<uint8_t> shape(nv_, 0);
+    std::vector<uint64_t> source(nv_, 0);
     for (uint32_t v = 0; v < nv_; ++v) {
-      shape[v] = fast_offsets_[v + 1] > fast_offsets_[v] || rigid_.head_weight[v] != 1.0f || fast_lid_[v] >= 0;
+      if (fast_plan_[v] >= 0) source[v] |= bit(fast_plan_[v]);
+      if (rigid_.head_weight[v] != 1.0f) source[v] |= bit(kNeckBit);
     }
-    for (const auto& iris : rigid_.iris) {
-      for (const IrisVertex& iv : iris) shape[iv.vertex] = 1;
+    for (size_t e = 0; e < 2; ++e) {
+      for (const IrisVertex& iv : rigid_.iris[e]) source[iv.vertex] |= bit(kIrisBit + static_cast<int>(e));
     }
-    std::vector<uint8_t> recompute(nv_, 0);
+    normal_deps_.assign(nv_, 0);
     for (size_t t = 0; t + 2 < triangles_.size(); t += 3) {
       const uint32_t a = triangles_[t], b = triangles_[t + 1], c = triangles_[t + 2];
-      if (shape[a] || shape[b] || shape[c] || fast_class_[a] != fast_class_[b] || fast_class_[a] != fast_class_[c]) {
-        recompute[a] = recompute[b] = recompute[c] = 1;
-      }
+      const bool mixed = fast_class_[a] != fast_class_[b] || fast_class_[a] != fast_class_[c];
+      const uint64_t deps = source[a] | source[b] | source[c] | (mixed ? bit(kClassMixBit) : 0);
+      normal_deps_[a] |= deps;
+      normal_deps_[b] |= deps;
+      normal_deps_[c] |= deps;
     }
     std::vector<uint32_t> changing, all(nv_);
+    std::vector<uint64_t> changing_deps;
     for (uint32_t v = 0; v < nv_; ++v) {
       all[v] = v;
-      (recompute[v] ? changing : rigid_normal_vertices_).push_back(v);
+      if (normal_deps_[v] == 0) continue;
+      changing.push_back(v);
+      changing_deps.push_back(normal_deps_[v]);
     }
-    normal_builder_ = NormalBuilder(nv_, triangles_, changing);
+    normal_builder_ = NormalBuilder(nv_, triangles_, changing, changing_deps);
     std::vector<float> neutral_normals(3 * nv_);
     NormalBuilder(nv_, triangles_, all).compute(neutral4_, neutral_normals);
-    for (uint32_t v : rigid_normal_vertices_) {
+    neutral_normals4_.resize(nv_);
+    for (size_t v = 0; v < nv_; ++v) {
       const float* n = &neutral_normals[3 * v];
-      rigid_normals_.push_back(V4f{n[0], n[1], n[2], 0});
+      neutral_normals4_[v] = V4f{n[0], n[1], n[2], 0};
     }
   }
 
-  // After apply_fast (which leaves this frame's class transforms in class_cols_).
+  // After apply_fast (which leaves this frame's class transforms in class_cols_ and what
+  // moved in frame_moved_).
   void fast_normals(std::span<const float> positions, std::span<float> normals) {
     // Pupil dilation moved the iris vertices after the vertex pass.
     for (const auto& iris : rigid_.iris) {
@@ -574,12 +626,16 @@ class DeformerImpl final : public Deformer {
         for (size_t k = 0; k < 3; ++k) pos4_[iv.vertex][k] = positions[3 * iv.vertex + k];
       }
     }
-    normal_builder_.compute(pos4_, normals);
+    const uint64_t moved = frame_moved_;
+    normal_builder_.compute(pos4_, normals, moved);
     float* o = normals.data();
-    for (size_t j = 0; j < rigid_normal_vertices_.size(); ++j) {
-      const uint32_t v = rigid_normal_vertices_[j];
-      const std::array<V4f, 4>& m = class_cols_[fast_class_[v]];
-      const V4f n = rigid_normals_[j];
+    const uint64_t* deps = normal_deps_.data();
+    const uint8_t* cls = fast_class_.data();
+    const V4f* neutral = neutral_normals4_.data();
+    for (size_t v = 0; v < nv_; ++v) {
+      if (deps[v] & moved) continue;
+      const std::array<V4f, 4>& m = class_cols_[cls[v]];
+      const V4f n = neutral[v];
       const V4f r = m[0] * n[0] + m[1] * n[1] + m[2] * n[2];
       o[3 * v] = r[0];
       o[3 * v + 1] = r[1];
@@ -630,8 +686,12 @@ class DeformerImpl final : public Deformer {
   std::vector<uint8_t> fast_class_;
   std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;
-  std::vector<uint32_t> rigid_normal_vertices_;
-  std::vector<V4f> rigid_normals_;  // the neutral normals of rigid_normal_vertices_
+  std::vector<int8_t> fast_plan_;                 // #V: the plan whose DFFD moves the vertex, or -1
+  std::vector<std::vector<uint32_t>> plan_cols_;  // per plan: the columns its vertex rows read
+  std::vector<uint8_t> plan_moved_;               // per plan: a column moved this frame
+  uint64_t frame_moved_ = 0;                      // this frame's moved sources (see kNeckBit)
+  std::vector<uint64_t> normal_deps_;             // #V: what the vertex's normal depends on
+  std::vector<V4f> neutral_normals4_;             // #V
   std::array<std::array<V4f, 4>, 4> class_cols_{};  // this frame's transform per class: m's columns, t
   std::vector<V4f> neutral4_, pos4_;  // #V: neutral and this frame's positions, padded
   std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame

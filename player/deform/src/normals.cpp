@@ -45,8 +45,9 @@ void compute_normals(std::span<const float> positions, std::span<const uint32_t>
 namespace m4face::deform {
 
 NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
-                             std::span<const uint32_t> vertices)
-    : vertices_(vertices.begin(), vertices.end()) {
+                             std::span<const uint32_t> vertices, std::span<const uint64_t> deps)
+    : vertices_(vertices.begin(), vertices.end()), deps_(vertices.size(), ~uint64_t{0}) {
+  if (!deps.empty()) deps_.assign(deps.begin(), deps.end());
   std::vector<uint32_t> offsets(vertex_count + 1, 0);
   for (uint32_t v : triangles) ++offsets[v + 1];
   for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
@@ -72,14 +73,19 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
     vertex_offsets_.push_back(static_cast<uint32_t>(vertex_tris_.size()));
   }
   face_normals_.assign(used, V4f{0, 0, 0, 0});
+  tri_deps_.assign(used, 0);
+  for (size_t j = 0; j < vertices_.size(); ++j) {
+    for (uint32_t e = vertex_offsets_[j]; e < vertex_offsets_[j + 1]; ++e) tri_deps_[vertex_tris_[e]] |= deps_[j];
+  }
 }
 
-void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals) {
+void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals, uint64_t moved) {
   const V4f* p = positions.data();
   V4f* fn = face_normals_.data();
   const uint32_t* corner = corners_.data();
   const size_t nt = corners_.size() / 3;
   for (size_t t = 0; t < nt; ++t) {
+    if (!(tri_deps_[t] & moved)) continue;
     const V4f a = p[corner[3 * t]];
     const V4f e1 = p[corner[3 * t + 1]] - a;
     const V4f e2 = p[corner[3 * t + 2]] - a;
@@ -92,6 +98,7 @@ void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> nor
   const uint32_t* offsets = vertex_offsets_.data();
   float* o = normals.data();
   for (size_t j = 0; j < vertices_.size(); ++j) {
+    if (!(deps_[j] & moved)) continue;
     V4f s = {0, 0, 0, 0};
     for (uint32_t e = offsets[j]; e < offsets[j + 1]; ++e) s += fn[tris[e]];
     const V4f s2 = s * s;

@@ -1,0 +1,151 @@
+// The fast path's sparse frames: it skips the DFFD sums of regions none of whose control
+// points moved and recomputes only the normals whose sources moved (regions, neck fade,
+// pupils, transform classes apart), turning the others' neutral normals. One deformer
+// runs a sequence of frames where one region moves, then another, then none, then single
+// rigid motions, and must match the scalar reference every frame, positions and normals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+#include <string>
+
+#include "m4face/face/face_loader.h"
+#include "test_helpers.h"
+
+namespace m4face::deform {
+namespace {
+
+using face::Region;
+
+struct SparseFrame {
+  std::string what;
+  std::vector<double> disp;
+  RigidMotion rigid;
+};
+
+// Frames for `f` and `d`: still; each region's active points alone (random, within
+// `amp`), with a still frame after every second one; single rigid motions; all at once.
+std::vector<SparseFrame> sparse_frames(const face::FaceModel& f, const ControlPointDesign& d, double amp) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-amp, amp);
+  const std::vector<double> zero(3 * d.points.size(), 0.0);
+  std::vector<SparseFrame> frames{{"still", zero, {}}};
+  std::set<Region> regions;
+  for (const ControlPoint& cp : d.points) {
+    if (cp.role == CpRole::kActive) regions.insert(cp.region);
+  }
+  int n = 0;
+  for (Region r : regions) {
+    SparseFrame fr{std::string("only ") + std::string(face::region_name(r)), zero, {}};
+    for (size_t c = 0; c < d.points.size(); ++c) {
+      if (d.points[c].role != CpRole::kActive || d.points[c].region != r) continue;
+      for (size_t k = 0; k < 3; ++k) fr.disp[3 * c + k] = u(rng);
+    }
+    frames.push_back(fr);
+    if (++n % 2 == 0) frames.push_back({"still again", zero, {}});
+  }
+  const double unit = f.fapus.mns * 1024;
+  RigidMotion m;
+  m.head_yaw = 0.3;
+  frames.push_back({"head yaw", zero, m});
+  m = {};
+  m.eye_yaw = {0.2, 0};
+  frames.push_back({"left eye yaw", zero, m});
+  m = {};
+  m.pupil_scale = {1, 1.4};
+  frames.push_back({"right pupil", zero, m});
+  m = {};
+  m.jaw_open = 0.5 * unit;
+  frames.push_back({"jaw", zero, m});
+  m = {};
+  m.upper_lid_close = {0.3 * unit, 0};
+  frames.push_back({"left upper lid", zero, m});
+  frames.push_back({"still at the end", zero, {}});
+  m.head_pitch = -0.2;
+  m.eye_pitch = {0.1, -0.1};
+  m.pupil_scale = {0.7, 1.2};
+  m.jaw_open = 0.3 * unit;
+  frames.push_back({"everything", test::random_displacements(d, amp, rng), m});
+  return frames;
+}
+
+void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp) {
+  auto fast = test::make_deformer(f, d);
+  auto ref = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  ASSERT_NE(fast, nullptr);
+  ASSERT_NE(ref, nullptr);
+  const double tol = 1e-5 * test::head_size(f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // The fast path's buffers are reused from frame to frame, and poisoned before each, so
+  // an entry it skipped writing shows.
+  std::vector<float> p1(f.positions.size()), n1(p1.size()), p2(p1.size()), n2(p1.size());
+  for (const SparseFrame& fr : sparse_frames(f, d, amp)) {
+    std::fill(p1.begin(), p1.end(), nan);
+    std::fill(n1.begin(), n1.end(), nan);
+    fast->apply(fr.disp, fr.rigid, p1, n1);
+    ref->apply(fr.disp, fr.rigid, p2, n2);
+    for (size_t i = 0; i < p1.size(); ++i) {
+      ASSERT_NEAR(p1[i], p2[i], tol) << fr.what << ", coordinate " << i;
+      ASSERT_NEAR(n1[i], n2[i], 1e-3) << fr.what << ", normal coordinate " << i;
+    }
+    if (fr.what.starts_with("still")) {
+      for (size_t i = 0; i < p1.size(); ++i) ASSERT_EQ(p1[i], f.positions[i]) << fr.what << ", coordinate " << i;
+    }
+  }
+}
+
+TEST(FastPath, SparseFramesMatchTheReferenceOnTheProceduralHead) {
+  const face::FaceModel& f = test::procedural_head();
+  expect_sequence_matches(f, test::procedural_design(), 300 * f.fapus.mns);
+}
+
+TEST(FastPath, SparseFramesMatchTheReferenceOnTheDefaultHead) {
+  auto f = face::load_default_face();
+  if (!f.ok() && f.error().kind == ErrorKind::kMissing && f.error().message.find("not built") != std::string::npos) {
+    GTEST_SKIP() << f.error().to_string();
+  }
+  ASSERT_TRUE(f.ok()) << f.error().to_string();
+  auto d = design_control_points(f.value());
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  expect_sequence_matches(f.value(), d.value(), 300 * f->fapus.mns);
+}
+
+// Motion carried through passive points moves the neighbouring region's vertices and
+// normals even though none of that region's own active points moved.
+TEST(FastPath, MotionCarriedByPassivePointsIsNotSkipped) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  auto fast = test::make_deformer(f, d);
+  auto ref = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  ASSERT_NE(fast, nullptr);
+  ASSERT_NE(ref, nullptr);
+  int carried = 0;
+  for (const ControlPoint& driver : d.points) {
+    if (driver.role != CpRole::kPassive) continue;
+    std::vector<double> disp(3 * d.points.size(), 0.0);
+    for (size_t c = 0; c < d.points.size(); ++c) {
+      if (d.points[c].role == CpRole::kActive && d.points[c].region == driver.driver) {
+        disp[3 * c] = 0.2 * f.fapus.mw * 1024;
+        disp[3 * c + 1] = 0.2 * f.fapus.mns * 1024;
+      }
+    }
+    std::vector<float> p1(f.positions.size()), n1(p1.size()), p2(p1.size()), n2(p1.size());
+    fast->apply(disp, {}, p1, n1);
+    ref->apply(disp, {}, p2, n2);
+    bool moved_there = false;
+    for (size_t v = 0; v < f.vertex_count(); ++v) {
+      for (size_t k = 0; k < 3; ++k) {
+        ASSERT_NEAR(p1[3 * v + k], p2[3 * v + k], 1e-5 * test::head_size(f)) << driver.name << " vertex " << v;
+        ASSERT_NEAR(n1[3 * v + k], n2[3 * v + k], 1e-3) << driver.name << " vertex " << v;
+        if (f.vertex_region[v] == driver.region && p1[3 * v + k] != f.positions[3 * v + k]) moved_there = true;
+      }
+    }
+    carried += moved_there;
+  }
+  EXPECT_GT(carried, 0);
+}
+
+}  // namespace
+}  // namespace m4face::deform
