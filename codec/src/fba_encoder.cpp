@@ -73,7 +73,7 @@ class EncoderImpl final : public FbaEncoder {
   EncoderImpl(const FbaEncoderSettings& settings, OutputSink& sink, FrameRateCode rate)
       : settings_(settings), sink_(sink), rate_(rate) {
     segment_.reserve(static_cast<size_t>(settings.intra_every));
-    recon_.reserve(static_cast<size_t>(settings.intra_every));
+    if (settings.interpolate_pairs) recon_.reserve(static_cast<size_t>(settings.intra_every));
     w_.put_bits(kFbaObjectStartCode, 32);
   }
   Status encode(const FapFrame& frame) override;
