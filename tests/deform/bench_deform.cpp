@@ -6,6 +6,10 @@
 //                                     random active displacements + head/jaw/eye/lid
 //                                     motion, positions and normals
 //   BM_deform_positions_only/<face>   the same frame without recomputing normals
+//   BM_deform_speech/<face>           a sparse frame as in speech: only the lips' and
+//                                     chin's active points, the jaw and the head move
+//                                     (the fast path skips the still regions' sums and
+//                                     normals)
 //   BM_deform_reference/<face>        the same frame with the scalar reference path
 //   BM_deform_realtime_all/<face>     the same frame in real-time mode with every region
 //                                     recomputed every frame
@@ -101,12 +105,13 @@ const Case& get_case(const std::string& name) {
   return cases.emplace(name, std::move(c)).first->second;
 }
 
-// 16 frames of random active displacements (within 200 FAPU) and rigid motion.
+// 16 frames of random active displacements (within 200 FAPU) and rigid motion; `speech`:
+// only the mouth regions' points, the jaw and the head.
 struct Frames {
   std::vector<std::vector<double>> disp;
   std::vector<RigidMotion> rigid;
 };
-Frames make_frames(const Case& c) {
+Frames make_frames(const Case& c, bool speech) {
   Frames fr;
   std::mt19937 rng(1);
   const double unit = 200 * c.face.fapus.mns;
@@ -114,7 +119,9 @@ Frames make_frames(const Case& c) {
   for (int i = 0; i < 16; ++i) {
     std::vector<double> d(3 * c.design.points.size(), 0.0);
     for (size_t p = 0; p < c.design.points.size(); ++p) {
-      if (c.design.points[p].role != CpRole::kActive) continue;
+      const ControlPoint& cp = c.design.points[p];
+      if (cp.role != CpRole::kActive) continue;
+      if (speech && cp.region != face::Region::kUpperMouth && cp.region != face::Region::kLowerMouth) continue;
       for (size_t k = 0; k < 3; ++k) d[3 * p + k] = unit * u(rng);
     }
     fr.disp.push_back(std::move(d));
@@ -126,13 +133,17 @@ Frames make_frames(const Case& c) {
     m.eye_pitch = {0.1 * u(rng), 0.1 * u(rng)};
     m.jaw_open = unit * (1 + u(rng));
     m.upper_lid_close = {0.3 * unit * (1 + u(rng)), 0.3 * unit * (1 + u(rng))};
+    if (speech) {
+      m.eye_yaw = m.eye_pitch = {0, 0};
+      m.upper_lid_close = {0, 0};
+    }
     fr.rigid.push_back(m);
   }
   return fr;
 }
 
 void frame_loop(benchmark::State& state, const std::string& face_name, const DeformSettings& settings,
-                bool normals = true) {
+                bool normals, bool speech) {
   const Case& c = get_case(face_name);
   if (!c.error.empty()) {
     state.SkipWithError(c.error.c_str());
@@ -143,7 +154,7 @@ void frame_loop(benchmark::State& state, const std::string& face_name, const Def
     state.SkipWithError(def.error().to_string().c_str());
     return;
   }
-  const Frames fr = make_frames(c);
+  const Frames fr = make_frames(c, speech);
   std::vector<float> pos(c.face.positions.size()), nrm(normals ? c.face.positions.size() : 0);
   size_t i = 0;
   for (auto _ : state) {
@@ -187,14 +198,16 @@ void coefficients(benchmark::State& state, const std::string& face_name) {
 
 void register_all() {
   for (const std::string face : {"procedural", "default", "default_100k"}) {
-    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, DeformSettings{}, true)
+    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, DeformSettings{}, true, false)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face,
-                                 DeformSettings{}, false)
+                                 DeformSettings{}, false, false)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_deform_speech/" + face).c_str(), frame_loop, face, DeformSettings{}, true, true)
         ->Unit(benchmark::kMicrosecond);
     DeformSettings ref;
     ref.scalar_reference = true;
-    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref, true)
+    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref, true, false)
         ->Unit(benchmark::kMicrosecond);
     if (face == "default_100k") {
       benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
@@ -203,14 +216,14 @@ void register_all() {
       continue;
     }
     benchmark::RegisterBenchmark(("BM_deform_realtime_all/" + face).c_str(), frame_loop, face,
-                                 realtime_every_frame(false), true)
+                                 realtime_every_frame(false), true, false)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("BM_deform_global/" + face).c_str(), frame_loop, face,
-                                 realtime_every_frame(true), true)
+                                 realtime_every_frame(true), true, false)
         ->Unit(benchmark::kMillisecond);
     DeformSettings global;
     global.global_dffd = true;
-    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global, true)
+    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global, true, false)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
         ->Unit(benchmark::kMillisecond);
