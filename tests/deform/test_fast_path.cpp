@@ -12,6 +12,7 @@
 #include <string>
 
 #include "m4face/face/face_loader.h"
+#include "simd.h"
 #include "test_helpers.h"
 
 namespace m4face::deform {
@@ -145,6 +146,62 @@ TEST(FastPath, MotionCarriedByPassivePointsIsNotSkipped) {
     carried += moved_there;
   }
   EXPECT_GT(carried, 0);
+}
+
+// A triangle whose corners move with different rigid transforms (here one that joins a
+// lower tooth to two forehead vertices) changes the forehead normals when the jaw opens,
+// though no forehead point moved.
+TEST(FastPath, TrianglesAcrossTransformClassesAreRecomputed) {
+  face::FaceModel f = test::procedural_head();
+  uint32_t tooth = UINT32_MAX;
+  std::vector<uint32_t> brow;
+  for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+    if (f.vertex_region[v] == Region::kTeethLower && tooth == UINT32_MAX) tooth = v;
+    if (f.vertex_region[v] == Region::kForehead && brow.size() < 2) brow.push_back(v);
+  }
+  ASSERT_NE(tooth, UINT32_MAX);
+  ASSERT_EQ(brow.size(), 2u);
+  f.triangles.insert(f.triangles.end(), {tooth, brow[0], brow[1]});
+  auto d = design_control_points(f);
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  expect_sequence_matches(f, d.value(), 300 * f.fapus.mns);
+}
+
+// The hot loops exist as a baseline and an AVX2 build of one body: both must match the
+// reference (the baseline is forced by capping the level, whatever this CPU has) and each
+// other up to rounding.
+TEST(FastPath, BaselineAndAvx2LoopsMatchTheReferenceAndEachOther) {
+  struct RestoreCap {
+    ~RestoreCap() { set_simd_level_cap(SimdLevel::kAvx2); }
+  } restore;
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  std::mt19937 rng(21);
+  const std::vector<double> disp = test::random_displacements(d, 200 * f.fapus.mns, rng);
+  RigidMotion rigid;
+  rigid.head_yaw = 0.2;
+  rigid.eye_pitch = {0.1, -0.1};
+  rigid.jaw_open = 0.4 * f.fapus.mns * 1024;
+  rigid.upper_lid_close = {0.2 * f.fapus.irisd * 1024, 0};
+  std::vector<float> pos[2], nrm[2];
+  for (SimdLevel level : {SimdLevel::kBaseline, SimdLevel::kAvx2}) {
+    set_simd_level_cap(level);
+    if (level == SimdLevel::kBaseline) {
+      ASSERT_EQ(simd_level(), SimdLevel::kBaseline);
+    }
+    expect_sequence_matches(f, d, 300 * f.fapus.mns);
+    auto fast = test::make_deformer(f, d);
+    ASSERT_NE(fast, nullptr);
+    const size_t i = static_cast<size_t>(level);
+    pos[i].resize(f.positions.size());
+    nrm[i].resize(f.positions.size());
+    fast->apply(disp, rigid, pos[i], nrm[i]);
+  }
+  if (simd_level() == SimdLevel::kBaseline) GTEST_SKIP() << "this CPU has no AVX2: only the baseline loops ran";
+  for (size_t k = 0; k < pos[0].size(); ++k) {
+    ASSERT_NEAR(pos[0][k], pos[1][k], 1e-6 * test::head_size(f)) << k;
+    ASSERT_NEAR(nrm[0][k], nrm[1][k], 1e-4) << k;
+  }
 }
 
 }  // namespace

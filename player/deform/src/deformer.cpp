@@ -68,6 +68,69 @@ constexpr int kNeckBit = 60, kIrisBit = 61, kClassMixBit = 63;
 static_assert(face::kNumRegions <= kNeckBit);
 constexpr uint64_t bit(int i) { return uint64_t{1} << i; }
 
+// One entry of the fast path's vertex-ordered coefficient table.
+struct FastEntry {
+  uint32_t col;  // control point
+  float w;
+};
+
+// The fast vertex pass's flat inputs and outputs for one frame (#V entries unless said).
+struct VertexPass {
+  size_t nv = 0;
+  const V4f* neutral = nullptr;      // neutral positions, fourth lane 0
+  const uint32_t* offsets = nullptr;  // #V + 1, into entries
+  const FastEntry* entries = nullptr;
+  const V4f* d4 = nullptr;             // #C: (dx, dy, dz, lid angle) this frame
+  const int8_t* plan = nullptr;        // the vertex's plan, or -1
+  const uint8_t* plan_moved = nullptr;  // per plan
+  const int8_t* lid = nullptr;          // the eye whose lid the vertex is on, or -1
+  const V4f* lid_centre = nullptr;      // 2: the eyeball centres
+  const uint8_t* cls = nullptr;         // transform class
+  const std::array<V4f, 4>* cols = nullptr;  // 4 classes: m's columns, then t
+  const float* h = nullptr;                  // neck fade weight
+  bool moves = false;                        // any rigid motion this frame
+  float* out = nullptr;                      // #V by 3
+  V4f* out4 = nullptr;
+};
+
+// In float, one 4-lane vector per vertex: the DFFD sum (skipped when the vertex's plan did
+// not move), the lid rotation, then the vertex's class transform with the neck fade.
+[[gnu::always_inline]] inline void vertex_pass_body(const VertexPass& a) {
+  for (size_t v = 0; v < a.nv; ++v) {
+    V4f p = a.neutral[v];
+    if (a.plan[v] >= 0 && a.plan_moved[a.plan[v]]) {
+      for (uint32_t e = a.offsets[v]; e < a.offsets[v + 1]; ++e) p += a.entries[e].w * a.d4[a.entries[e].col];
+    }
+    if (a.lid[v] >= 0 && p[3] != 0) {
+      const V4f& c = a.lid_centre[static_cast<size_t>(a.lid[v])];
+      const float cs = std::cos(p[3]), sn = std::sin(p[3]);
+      const float ry = p[1] - c[1], rz = p[2] - c[2];
+      p[1] = c[1] + cs * ry - sn * rz;
+      p[2] = c[2] + sn * ry + cs * rz;
+    }
+    p[3] = 0;
+    if (a.moves) {
+      // Neck-fade vertices are skin, whose class transform is the head's alone.
+      const std::array<V4f, 4>& m = a.cols[a.cls[v]];
+      const V4f r = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+      p = a.h[v] == 1.0f ? r : p + a.h[v] * (r - p);
+    }
+    a.out4[v] = p;
+    a.out[3 * v] = p[0];
+    a.out[3 * v + 1] = p[1];
+    a.out[3 * v + 2] = p[2];
+  }
+}
+void vertex_pass_baseline(const VertexPass& a) { vertex_pass_body(a); }
+M4FACE_TARGET_AVX2 void vertex_pass_avx2(const VertexPass& a) { vertex_pass_body(a); }
+void vertex_pass(const VertexPass& a) {
+  if (simd_level() == SimdLevel::kAvx2) {
+    vertex_pass_avx2(a);
+  } else {
+    vertex_pass_baseline(a);
+  }
+}
+
 void split_rows(const SparseRows& all, size_t first_rows, RegionCoefficients& out) {
   out.vertex_rows.clear();
   out.passive_rows.clear();
@@ -528,43 +591,23 @@ class DeformerImpl final : public Deformer {
       const Vec3& c = rigid_.eye_centre[e];
       lid_centre[e] = V4f{static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), 0};
     }
-    // Locals, so that the stores into the float outputs need not reload the members.
-    const V4f* d4 = d4_.data();
-    const V4f* neutral = neutral4_.data();
-    const float* h = rigid_.head_weight.data();
-    const uint32_t* offsets = fast_offsets_.data();
-    const Entry* entries = fast_entries_.data();
-    const int8_t* lid = fast_lid_.data();
-    const int8_t* plan = fast_plan_.data();
-    const uint8_t* plan_moved = plan_moved_.data();
-    const uint8_t* cls = fast_class_.data();
-    float* o = out.data();
-    V4f* o4 = pos4_.data();
-    const size_t nv = nv_;
-    for (size_t v = 0; v < nv; ++v) {
-      V4f p = neutral[v];
-      if (plan[v] >= 0 && plan_moved[plan[v]]) {
-        for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) p += entries[e].w * d4[entries[e].col];
-      }
-      if (lid[v] >= 0 && p[3] != 0) {
-        const V4f& c = lid_centre[static_cast<size_t>(lid[v])];
-        const float cs = std::cos(p[3]), sn = std::sin(p[3]);
-        const float ry = p[1] - c[1], rz = p[2] - c[2];
-        p[1] = c[1] + cs * ry - sn * rz;
-        p[2] = c[2] + sn * ry + cs * rz;
-      }
-      p[3] = 0;
-      if (moves) {
-        // Neck-fade vertices are skin, whose class transform is the head's alone.
-        const std::array<V4f, 4>& m = cols[cls[v]];
-        const V4f r = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-        p = h[v] == 1.0f ? r : p + h[v] * (r - p);
-      }
-      o4[v] = p;
-      o[3 * v] = p[0];
-      o[3 * v + 1] = p[1];
-      o[3 * v + 2] = p[2];
-    }
+    VertexPass pass;
+    pass.nv = nv_;
+    pass.neutral = neutral4_.data();
+    pass.offsets = fast_offsets_.data();
+    pass.entries = fast_entries_.data();
+    pass.d4 = d4_.data();
+    pass.plan = fast_plan_.data();
+    pass.plan_moved = plan_moved_.data();
+    pass.lid = fast_lid_.data();
+    pass.lid_centre = lid_centre.data();
+    pass.cls = fast_class_.data();
+    pass.cols = cols.data();
+    pass.h = rigid_.head_weight.data();
+    pass.moves = moves;
+    pass.out = out.data();
+    pass.out4 = pos4_.data();
+    vertex_pass(pass);
     for (uint32_t v : direct_vertices_) {
       const uint32_t c = fast_entries_[fast_offsets_[v]].col;
       double x[3];
@@ -572,7 +615,7 @@ class DeformerImpl final : public Deformer {
       if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
       const Vec3 r = rigid_vertex(fr, v, {x[0], x[1], x[2]});
       for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(r[k]);
-      o4[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
+      pos4_[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
     }
   }
 
@@ -662,11 +705,6 @@ class DeformerImpl final : public Deformer {
     }
   }
 
-  struct Entry {
-    uint32_t col;
-    float w;
-  };
-
   ControlPointDesign design_;
   DeformSettings settings_;
   size_t nv_, nc_;
@@ -682,7 +720,7 @@ class DeformerImpl final : public Deformer {
   std::vector<double> angle_;  // #C: lid rotation angle of each control point this frame
   std::vector<std::vector<double>> ref_vertex_, ref_out_;
   std::vector<uint32_t> fast_offsets_;
-  std::vector<Entry> fast_entries_;
+  std::vector<FastEntry> fast_entries_;
   std::vector<uint8_t> fast_class_;
   std::vector<int8_t> fast_lid_;  // #V: the eye whose lid the vertex is on, or -1
   NormalBuilder normal_builder_;

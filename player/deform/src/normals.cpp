@@ -79,35 +79,63 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
   }
 }
 
-void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals, uint64_t moved) {
-  const V4f* p = positions.data();
-  V4f* fn = face_normals_.data();
-  const uint32_t* corner = corners_.data();
-  const size_t nt = corners_.size() / 3;
-  for (size_t t = 0; t < nt; ++t) {
-    if (!(tri_deps_[t] & moved)) continue;
-    const V4f a = p[corner[3 * t]];
-    const V4f e1 = p[corner[3 * t + 1]] - a;
-    const V4f e2 = p[corner[3 * t + 2]] - a;
+namespace {
+
+struct NormalPass {
+  const V4f* positions;
+  const uint32_t* corners;
+  size_t triangles;
+  const uint64_t* tri_deps;
+  V4f* face_normals;
+  const uint32_t* vertices;
+  size_t vertex_count;
+  const uint32_t* offsets;
+  const uint32_t* vertex_tris;
+  const uint64_t* deps;
+  uint64_t moved;
+  float* normals;
+};
+
+[[gnu::always_inline]] inline void normal_pass_body(const NormalPass& a) {
+  const V4f* p = a.positions;
+  V4f* fn = a.face_normals;
+  for (size_t t = 0; t < a.triangles; ++t) {
+    if (!(a.tri_deps[t] & a.moved)) continue;
+    const uint32_t* corner = a.corners + 3 * t;
+    const V4f c0 = p[corner[0]];
+    const V4f e1 = p[corner[1]] - c0;
+    const V4f e2 = p[corner[2]] - c0;
     // cross(e1, e2) = (e1 * e2.yzx - e1.yzx * e2).yzx; the fourth lane stays 0. Its
     // length is twice the area: area weighting for free.
     const V4f c = e1 * __builtin_shufflevector(e2, e2, 1, 2, 0, 3) - __builtin_shufflevector(e1, e1, 1, 2, 0, 3) * e2;
     fn[t] = __builtin_shufflevector(c, c, 1, 2, 0, 3);
   }
-  const uint32_t* tris = vertex_tris_.data();
-  const uint32_t* offsets = vertex_offsets_.data();
-  float* o = normals.data();
-  for (size_t j = 0; j < vertices_.size(); ++j) {
-    if (!(deps_[j] & moved)) continue;
+  for (size_t j = 0; j < a.vertex_count; ++j) {
+    if (!(a.deps[j] & a.moved)) continue;
     V4f s = {0, 0, 0, 0};
-    for (uint32_t e = offsets[j]; e < offsets[j + 1]; ++e) s += fn[tris[e]];
+    for (uint32_t e = a.offsets[j]; e < a.offsets[j + 1]; ++e) s += fn[a.vertex_tris[e]];
     const V4f s2 = s * s;
     const float len2 = s2[0] + s2[1] + s2[2];
     const V4f n = len2 > 0 && len2 < 3.0e38f ? s * (1.0f / std::sqrt(len2)) : V4f{0, 0, 1, 0};
-    float* out = o + 3 * size_t{vertices_[j]};
+    float* out = a.normals + 3 * size_t{a.vertices[j]};
     out[0] = n[0];
     out[1] = n[1];
     out[2] = n[2];
+  }
+}
+void normal_pass_baseline(const NormalPass& a) { normal_pass_body(a); }
+M4FACE_TARGET_AVX2 void normal_pass_avx2(const NormalPass& a) { normal_pass_body(a); }
+
+}  // namespace
+
+void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals, uint64_t moved) {
+  const NormalPass pass{positions.data(), corners_.data(), corners_.size() / 3, tri_deps_.data(),
+                        face_normals_.data(), vertices_.data(), vertices_.size(), vertex_offsets_.data(),
+                        vertex_tris_.data(), deps_.data(), moved, normals.data()};
+  if (simd_level() == SimdLevel::kAvx2) {
+    normal_pass_avx2(pass);
+  } else {
+    normal_pass_baseline(pass);
   }
 }
 
