@@ -49,6 +49,13 @@ double cpu_seconds() {
          static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
 }
 
+// The same process settings as `m4face render` (allocator, llvmpipe on the drawing
+// thread), made before main starts any thread.
+[[maybe_unused]] const bool g_tuned = [] {
+  render::tune_process_for_offscreen_frames(0);
+  return true;
+}();
+
 // A scratch folder in the build tree for the benchmark's files, removed at exit.
 struct WorkDir {
   std::filesystem::path path = std::filesystem::path(M4FACE_BINARY_DIR) / "bench_tmp" /
@@ -100,13 +107,15 @@ const face::FaceModel& default_face() {
 class FrameSource {
  public:
   static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
-                                             int samples = 1) {  // m4face render's default
+                                             int samples = 1,  // m4face render's default
+                                             bool front_faces_first = true) {
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
     src->ctx_ = std::make_unique<render::OffscreenContext>(std::move(*ctx));
     render::RendererSettings rs;
     rs.samples = samples;
+    rs.front_faces_first = front_faces_first;
     auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
@@ -157,6 +166,22 @@ void BM_RenderOnly(benchmark::State& state) {
   auto src = FrameSource::create(w, h, state);
   if (!src) return;
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
+  const double cpu0 = cpu_seconds();
+  for (auto _ : state) {
+    src->render(rgba.data(), rgba.size());
+    benchmark::DoNotOptimize(rgba.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["cpu_ms_per_frame"] =
+      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+
+// Render only at 640x480 in the renderer's plain reference order (one pass, part order;
+// RendererSettings::front_faces_first false), to compare with BM_RenderOnly/640/480.
+void BM_RenderOnePass(benchmark::State& state) {
+  auto src = FrameSource::create(640, 480, state, 1, false);
+  if (!src) return;
+  std::vector<uint8_t> rgba(640 * 480 * 4);
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
     src->render(rgba.data(), rgba.size());
@@ -277,6 +302,7 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Args({640, 480})->Args({1280, 720})->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderOnePass)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
     ->Arg(2)

@@ -305,6 +305,110 @@ TEST_F(RenderTest, FrameLoopDoesNotAllocate) {
   EXPECT_EQ(testing::stop_counting_allocations(), 0);
 }
 
+// A front-facing quad at z = 0 and, nearer the camera and overlapping it, a quad turned
+// away from the camera (a back face), as two parts; the back face is drawn first.
+face::FaceModel back_face_in_front() {
+  face::FaceModel f = testing::make_textured_quad();
+  // Part 0 (vertices 0..3): move it forward and reverse its winding.
+  for (int v = 0; v < 4; ++v) {
+    f.positions[3 * v + 0] += 0.05f;
+    f.positions[3 * v + 2] = 0.05f;
+  }
+  f.triangles = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7};
+  return f;
+}
+
+// RendererSettings::front_faces_first (two passes, the default) against the one-pass
+// reference: the same picture, bit for bit, with and without multisampling, for a closed
+// mesh from several sides, a mesh seen from behind and a back face in front of a front
+// face.
+TEST(RendererPasses, FrontFacesFirstMatchesOnePassReference) {
+  auto ctx = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kOsMesa);
+  ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  const face::FaceModel quad = testing::make_textured_quad();
+  const face::FaceModel mixed = back_face_in_front();
+  struct Case {
+    const face::FaceModel* face;
+    float yaw;
+  };
+  const Case cases[] = {{&sphere, 0}, {&sphere, 70}, {&sphere, 200}, {&quad, 180},
+                        {&quad, 30},  {&mixed, 0},   {&mixed, 25}};
+  for (int samples : {1, 4}) {
+    std::vector<Image> pictures[2];
+    for (bool two_pass : {false, true}) {
+      RendererSettings rs;
+      rs.samples = samples;
+      rs.front_faces_first = two_pass;
+      auto r = Renderer::create(ctx->get_proc_address(), rs);
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      for (const Case& c : cases) {
+        ASSERT_TRUE(r->set_face(*c.face).ok());
+        DrawOptions o;
+        o.camera.yaw_deg = c.yaw;
+        ASSERT_TRUE(r->draw({}, {}, o, ctx->target()).ok());
+        auto im = ctx->read_image();
+        ASSERT_TRUE(im.ok());
+        pictures[two_pass].push_back(std::move(*im));
+      }
+    }
+    for (size_t i = 0; i < std::size(cases); ++i) {
+      const ImageDiff d = compare_images(pictures[1][i], pictures[0][i], 0);
+      EXPECT_EQ(d.pixels_over, 0) << "case " << i << ", " << samples << " samples: max diff "
+                                  << d.max_abs_diff;
+    }
+  }
+  // The mixed case really shows both quads: the back face's grey and the front quad's
+  // green part colour.
+  RendererSettings rs;
+  rs.samples = 1;
+  auto r = Renderer::create(ctx->get_proc_address(), rs);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->set_face(mixed).ok());
+  ASSERT_TRUE(r->draw({}, {}, DrawOptions{}, ctx->target()).ok());
+  auto im = ctx->read_image();
+  ASSERT_TRUE(im.ok());
+  int greenish = 0, light = 0;
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      const uint8_t* p = im->pixel(x, y);
+      greenish += p[1] > p[0] + 40 && p[1] > p[2] + 40;
+      light += p[0] > 150 && p[1] > 150 && p[2] > 150;
+    }
+  }
+  EXPECT_GT(greenish, 100);
+  EXPECT_GT(light, 100);
+}
+
+// Without multisampling the renderer draws straight into a target that has a depth buffer
+// (OffscreenContext's); the picture equals the one drawn into the renderer's own buffer and
+// copied over (a target without a depth buffer).
+TEST(RendererPasses, DirectDrawMatchesCopiedFrame) {
+  auto ctx = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kOsMesa);
+  ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
+  ASSERT_TRUE(ctx->target().has_depth);
+  RendererSettings rs;
+  rs.samples = 1;
+  auto r = Renderer::create(ctx->get_proc_address(), rs);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  ASSERT_TRUE(r->set_face(sphere).ok());
+  const std::vector<Marker> markers = {{{0.0f, 0.05f, 0.09f}, {255, 0, 0, 255}, "3.5"}};
+  DrawOptions o;
+  o.markers = markers;
+  o.camera.view = View::kThreeQuarter;
+  ASSERT_TRUE(r->draw({}, {}, o, ctx->target()).ok());
+  auto direct = ctx->read_image();
+  ASSERT_TRUE(direct.ok());
+  Target copied = ctx->target();
+  copied.has_depth = false;
+  ASSERT_TRUE(r->draw({}, {}, DrawOptions{}, ctx->target()).ok());  // something else first
+  ASSERT_TRUE(r->draw({}, {}, o, copied).ok());
+  auto via_copy = ctx->read_image();
+  ASSERT_TRUE(via_copy.ok());
+  EXPECT_EQ(direct->rgba, via_copy->rgba);
+}
+
 TEST_F(RenderTest, ReadPixelsIntoCallerBuffer) {
   const face::FaceModel sphere = testing::make_sphere(12, 24);
   ASSERT_TRUE(renderer_->set_face(sphere).ok());

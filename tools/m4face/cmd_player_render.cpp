@@ -20,6 +20,7 @@
 #include "cmd_player_common.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
+#include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
@@ -77,6 +78,9 @@ int run(const Options& o) {
   if (!o.out.empty() && std::filesystem::is_directory(o.out))
     return fail(kCmd, o.out + ": is a folder; -o names the MP4 file to write");
 
+  // Before any GL context exists: the frames are read back synchronously and the
+  // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
+  render::tune_process_for_offscreen_frames(0);
   video::InterruptGuard guard;
   video::clear_interrupt();
 
@@ -128,6 +132,8 @@ int run(const Options& o) {
 
   drive::DriverSettings settings;
   settings.warn = lo.warn;
+  // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
+  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(kCmd, driver.error().to_string());
   auto stream = codec::open_fap_stream(input->path());

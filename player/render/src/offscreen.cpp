@@ -1,12 +1,16 @@
 #include "m4face/render/offscreen.h"
 
 #include <dlfcn.h>
+#include <malloc.h>
 
 #define EGL_NO_X11 1
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <mutex>
+#include <string>
 #include <utility>
 
 #include "gl_api.h"
@@ -122,7 +126,7 @@ struct OffscreenContext::Impl {
   EGLDisplay egl_display = EGL_NO_DISPLAY;
   EGLContext egl_context = EGL_NO_CONTEXT;
   detail::GlApi gl;
-  GLuint fbo = 0, color = 0;
+  GLuint fbo = 0, color = 0, depth = 0;
 
   ~Impl() {
     if (osmesa == nullptr && egl_context == EGL_NO_CONTEXT) {
@@ -131,6 +135,7 @@ struct OffscreenContext::Impl {
     if (fbo != 0 && make_current().ok()) {
       gl.DeleteFramebuffers(1, &fbo);
       gl.DeleteRenderbuffers(1, &color);
+      gl.DeleteRenderbuffers(1, &depth);
     }
     if (osmesa != nullptr) {
       osmesa_lib().destroy_context(osmesa);
@@ -220,17 +225,27 @@ struct OffscreenContext::Impl {
     gl.GenRenderbuffers(1, &color);
     gl.BindRenderbuffer(GL_RENDERBUFFER, color);
     gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    gl.GenRenderbuffers(1, &depth);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, depth);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
     gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
     const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     if (status != GL_FRAMEBUFFER_COMPLETE || gl.GetError() != GL_NO_ERROR) {
       return unsupported("cannot create a " + std::to_string(width) + "x" + std::to_string(height) +
-                         " RGBA8 framebuffer");
+                         " RGBA8 framebuffer with a depth buffer");
     }
     return {};
   }
 };
+
+void tune_process_for_offscreen_frames(int raster_threads) {
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  setenv("LP_NUM_THREADS", std::to_string(std::max(raster_threads, 0)).c_str(), 0);
+}
 
 Result<OffscreenContext> OffscreenContext::create(int width, int height, OffscreenBackend backend) {
   if (width < 1 || height < 1 || width > kMaxOffscreenSide || height > kMaxOffscreenSide) {
@@ -274,7 +289,7 @@ GetProcAddressFn OffscreenContext::get_proc_address() const {
 }
 
 Target OffscreenContext::target() const {
-  return Target{impl_->fbo, impl_->width, impl_->height, true};
+  return Target{impl_->fbo, impl_->width, impl_->height, true, true};
 }
 int OffscreenContext::width() const {
   return impl_->width;

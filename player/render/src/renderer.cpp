@@ -314,6 +314,7 @@ struct Renderer::Impl {
 
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   int msaa_width = 0, msaa_height = 0, samples = 1;
+  bool front_faces_first = true;
 
   bool has_face = false;
   size_t vertex_count = 0;
@@ -454,6 +455,7 @@ struct Renderer::Impl {
     GLint max_samples = 1;
     gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
     samples = std::clamp(settings.samples, 1, std::max(1, max_samples));
+    front_faces_first = settings.front_faces_first;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
       return gl_failure("renderer setup", e);
     }
@@ -675,9 +677,15 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     return make_error(ErrorKind::kUsage, "target size " + std::to_string(target.width) + "x" +
                                              std::to_string(target.height) + " is empty");
   }
-  if (Status s = ensure_msaa(target.width, target.height); !s) {
-    return s;
+  // Without multisampling a target with its own depth buffer is drawn into directly: the
+  // copy from the renderer's buffer would be an exact one, a full frame per frame.
+  const bool direct = samples == 1 && target.has_depth;
+  if (!direct) {
+    if (Status s = ensure_msaa(target.width, target.height); !s) {
+      return s;
+    }
   }
+  const GLuint draw_fbo = direct ? target.framebuffer : msaa_fbo;
 
   const float* pos = positions.empty() ? neutral_positions.data() : positions.data();
   const float* nrm = normals.data();
@@ -711,7 +719,7 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
       detail::camera_matrices(options.camera, options.camera.frame.value_or(box), target.width,
                               target.height, target.top_row_first);
 
-  gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, draw_fbo);
   gl.Viewport(0, 0, target.width, target.height);
   gl.ClearColor(options.background[0], options.background[1], options.background[2],
                 options.background[3]);
@@ -720,7 +728,6 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.Enable(GL_DEPTH_TEST);
   gl.DepthFunc(GL_LESS);
   gl.Disable(GL_BLEND);
-  gl.Disable(GL_CULL_FACE);
   gl.Enable(GL_MULTISAMPLE);
   // Flipping y mirrors the winding, so what faces the camera stays "front facing".
   gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
@@ -730,15 +737,30 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.UniformMatrix4fv(u_mesh_proj, 1, GL_FALSE, cam.proj.data());
   gl.Uniform1i(u_mesh_texture, 0);
   gl.ActiveTexture(GL_TEXTURE0);
-  for (const PartDraw& p : parts) {
-    if (p.triangle_count == 0) {
-      continue;
+  const auto draw_parts = [&] {
+    for (const PartDraw& p : parts) {
+      if (p.triangle_count == 0) {
+        continue;
+      }
+      const std::array<float, 4> white{1, 1, 1, 1};
+      gl.Uniform4fv(u_mesh_part_color, 1, override_colors ? white.data() : p.color.data());
+      gl.BindTexture(GL_TEXTURE_2D, override_colors ? white_texture : p.texture);
+      gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
+                      reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
     }
-    const std::array<float, 4> white{1, 1, 1, 1};
-    gl.Uniform4fv(u_mesh_part_color, 1, override_colors ? white.data() : p.color.data());
-    gl.BindTexture(GL_TEXTURE_2D, override_colors ? white_texture : p.texture);
-    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
-                    reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
+  };
+  if (front_faces_first) {
+    // Both sides are drawn, but every front face before any back face: back faces behind
+    // the front ones then fail the depth test before they are shaded.
+    gl.Enable(GL_CULL_FACE);
+    gl.CullFace(GL_BACK);
+    draw_parts();
+    gl.CullFace(GL_FRONT);
+    draw_parts();
+  }
+  gl.Disable(GL_CULL_FACE);
+  if (!front_faces_first) {
+    draw_parts();
   }
   gl.BindVertexArray(0);
 
@@ -746,10 +768,12 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     draw_markers(options, cam, target, {pos, 3 * nv});
   }
 
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
-  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target.framebuffer);
-  gl.BlitFramebuffer(0, 0, target.width, target.height, 0, 0, target.width, target.height,
-                     GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  if (!direct) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target.framebuffer);
+    gl.BlitFramebuffer(0, 0, target.width, target.height, 0, 0, target.width, target.height,
+                       GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
   gl.BindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
   if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
     return gl_failure("drawing the frame", e);

@@ -28,11 +28,24 @@ enum class OffscreenBackend : uint8_t {
   kEgl,     // libEGL.so.1, EGL_PLATFORM_SURFACELESS_MESA, OpenGL 3.3 core
 };
 
+// Process-wide settings for a program that renders many frames headless (m4face render,
+// benchmarks). Call once, before the first OffscreenContext and before starting threads
+// (it calls setenv):
+//  * glibc keeps freed memory for reuse (M_TRIM_THRESHOLD 512 MiB, M_MMAP_THRESHOLD
+//    32 MiB). llvmpipe frees and reallocates its vertex and binning buffers on every draw;
+//    with glibc's defaults each frame then shrinks the heap and faults the pages back in,
+//    zeroed by the kernel, which doubled the CPU time of a 640x480 frame. The cost is that
+//    the heap stays at its peak size.
+//  * llvmpipe's rasteriser threads (LP_NUM_THREADS) = raster_threads, 0 for rasterising
+//    on the drawing thread, unless the environment already sets LP_NUM_THREADS.
+void tune_process_for_offscreen_frames(int raster_threads);
+
 // Largest width or height of an offscreen target.
 inline constexpr int kMaxOffscreenSide = 8192;
 
-// Owns a GL context and a single-sample RGBA8 framebuffer of width x height that the
-// renderer resolves into (top row first). Movable, not copyable. Use it from one thread at
+// Owns a GL context and a single-sample RGBA8 + 24-bit depth framebuffer of width x height
+// that the renderer resolves into (with multisampling) or draws straight into (without),
+// top row first. Movable, not copyable. Use it from one thread at
 // a time, and call make_current() before drawing on a thread other than the creator's.
 class OffscreenContext {
  public:

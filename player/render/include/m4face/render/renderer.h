@@ -86,6 +86,13 @@ std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
 
 struct RendererSettings {
   int samples = 4;  // multisampling: 1 (off), 2, 4 or 8, clamped to what GL offers
+  // Triangles are lit on both sides and the nearest fragment wins. true: every part's
+  // front-facing triangles are drawn first, then the back-facing ones, so that back faces
+  // hidden behind front faces fail the depth test before they are shaded (about a third
+  // less GL time for a head on llvmpipe). false: one pass in part order, the plain
+  // reference. The pictures are the same except where a front and a back face lie at
+  // exactly the same depth (then the front face wins instead of the one drawn first).
+  bool front_faces_first = true;
 };
 
 // Draws a face. Create it with a GL context current, use it only while that context is
