@@ -192,7 +192,7 @@ class Classifier {
   // with a margin.
   bool below_neck_line(const P& q) const {
     const P& jc = q.x >= 0 ? jaw_[0] : jaw_[1];
-    const double margin = 0.25 * mns_;
+    const double margin = 1.0 * mns_;
     double y_line = chin_.y;
     if (q.z < chin_.z) {
       const double t = std::clamp((chin_.z - q.z) / std::max(chin_.z - jc.z, 1e-9), 0.0, 1.0);
