@@ -100,9 +100,18 @@ constexpr PassiveRule kPassiveRules[] = {
     {"passive.eyelid_left.cheek", "5.3", "3.9", 0.6, false},
     {"passive.eyelid_right.cheek", "5.4", "3.10", 0.6, false},
     {"passive.nose.lip", "8.1", "9.15", 0.6, false},
+    // The lip corners belong to the upper lip; the lower lip takes them as passive points
+    // on the corner itself, so that at the corners the two lips move together (a jaw
+    // shift or a lower-lip FAP no longer tears the corner's sub-millimetre triangles, and
+    // a corner FAP carries the lower lip's corner along).
+    {"passive.lower_mouth.inner_corner_left", "2.4", "2.8", 0.0, true},
+    {"passive.lower_mouth.inner_corner_right", "2.5", "2.9", 0.0, true},
+    {"passive.lower_mouth.outer_corner_left", "8.3", "8.7", 0.0, true},
+    {"passive.lower_mouth.outer_corner_right", "8.4", "8.8", 0.0, true},
 };
 
 constexpr double kPassiveWeight = 0.75;
+constexpr double kCrossingReach = 0.25;  // x MNS0: see add_border_crossings
 constexpr int kMaxBorderPointsPerRegion = 48;
 
 Vec3 vertex_position(const face::FaceModel& f, size_t v) {
@@ -122,6 +131,7 @@ class Designer {
     add_lip_lines();
     add_lid_margins();
     add_passive_points();
+    add_border_crossings();
     for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
     return std::move(d_);
   }
@@ -281,6 +291,61 @@ class Designer {
       }
       add(std::move(cp));
     }
+  }
+
+  // A feature point that a FAP moves, lying within kCrossingReach x MNS0 of another
+  // deformable region, would tear the skin at that border: the other region takes a
+  // passive point on it (indirect, at the feature point), so its skin follows. Skipped
+  // when the other region already drives this one (directly or through others: the
+  // regions' order must stay a chain), never between the lips (they touch along their
+  // whole length but move apart; their corners are joined above), and never into the
+  // remainder, whose far skin (the back of the head, the neck) has no points to hold it.
+  void add_border_crossings() {
+    const double reach = kCrossingReach * f_.fapus.mns * 1024;
+    if (!(reach > 0)) return;
+    const size_t count = d_.points.size();
+    for (size_t i = 0; i < count; ++i) {
+      const ControlPoint fp = d_.points[i];
+      if (fp.role != CpRole::kActive || fp.feature_point < 0 || fp.vertex < 0) continue;
+      std::array<double, face::kNumRegions> nearest;
+      nearest.fill(std::numeric_limits<double>::infinity());
+      for (size_t v = 0; v < f_.vertex_count(); ++v) {
+        const Region r = f_.vertex_region[v];
+        if (r == fp.region || r == Region::kRemainder || !is_dffd_region(r)) continue;
+        nearest[static_cast<size_t>(r)] = std::min(nearest[static_cast<size_t>(r)], norm(vertex_position(f_, v) - fp.position));
+      }
+      for (int r = 0; r < face::kNumRegions; ++r) {
+        const auto other = static_cast<Region>(r);
+        if (!(nearest[static_cast<size_t>(r)] < reach) || lip_pair(fp.region, other) || drives(other, fp.region)) {
+          continue;
+        }
+        ControlPoint cp;
+        cp.name = "passive." + std::string(face::region_name(other)) + "." + fp.name;
+        cp.region = other;
+        cp.driver = fp.region;
+        cp.role = CpRole::kPassive;
+        cp.weight = kPassiveWeight;
+        cp.position = fp.position;
+        add(std::move(cp));
+      }
+    }
+  }
+
+  // True when region `a` moves region `b` through passive points, directly or not.
+  bool drives(Region a, Region b) const {
+    std::array<bool, face::kNumRegions> reached{};
+    reached[static_cast<size_t>(a)] = true;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (const ControlPoint& cp : d_.points) {
+        if (cp.role != CpRole::kPassive || cp.driver == Region::kCount) continue;
+        if (reached[static_cast<size_t>(cp.driver)] && !reached[static_cast<size_t>(cp.region)]) {
+          reached[static_cast<size_t>(cp.region)] = true;
+          grew = true;
+        }
+      }
+    }
+    return a == b || reached[static_cast<size_t>(b)];
   }
 
   void add_border_points(Region region) {
