@@ -59,6 +59,29 @@ TEST(Design, HasEveryKindOfPoint) {
   EXPECT_GE(indirect, 1);
 }
 
+// Motion crosses region borders only where the design says: the lower lip holds the lip
+// corners (passive points on the upper lip's corner points), nothing drives the
+// remainder, the lips never drive each other both ways, and the region order is a chain
+// (the deformer accepts the design).
+TEST(Design, PassivePointsJoinTheLipCornersAndNeverReachTheRemainder) {
+  const ControlPointDesign& d = test::procedural_design();
+  for (const char* corner : {"2.4", "2.5", "8.3", "8.4"}) {
+    const ControlPoint& key = d.points[static_cast<size_t>(d.find(corner))];
+    bool held = false;
+    for (const ControlPoint& cp : d.points) {
+      if (cp.role != CpRole::kPassive || cp.region != face::Region::kLowerMouth) continue;
+      held = held || (cp.driver == key.region && cp.vertex < 0 && cp.position == key.position);
+    }
+    EXPECT_TRUE(held) << corner;
+  }
+  for (const ControlPoint& cp : d.points) {
+    if (cp.role != CpRole::kPassive) continue;
+    EXPECT_NE(cp.region, face::Region::kRemainder) << cp.name;
+    EXPECT_FALSE(cp.region == face::Region::kUpperMouth && cp.driver == face::Region::kLowerMouth) << cp.name;
+  }
+  EXPECT_NE(test::make_deformer(test::procedural_head(), d), nullptr);
+}
+
 TEST(Design, DependentLipPointsBlendTheirKeys) {
   const ControlPointDesign& d = test::procedural_design();
   int dependents = 0;
