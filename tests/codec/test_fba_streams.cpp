@@ -469,6 +469,9 @@ TEST(FbaSamples, SmallerThanXzOfTheText) {
     const int64_t xz = command_output_size("xz -9 -c '" + path.string() + "'");
     ASSERT_GT(xz, 0);
     EXPECT_LT(static_cast<int64_t>(fba), xz) << path;
+    // Interpolated pairs never cost bits.
+    s.interpolate_pairs = false;
+    EXPECT_LE(fba, encode_fba(in, s)->size()) << path;
   }
 }
 
