@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include "engine_fixture.h"
@@ -48,11 +49,36 @@ TEST(Conformance, ProceduralHeadMotionAndLocality) {
   expect_conformant(*s.driver, false);
 }
 
+// Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs), a ratchet
+// until the range-limit tests below pass: none on the procedural head; on the default
+// head only the commissures' sub-millimetre triangles under shift_jaw and
+// stretch_cornerlip_o, at most as many as today. Returns "" when within the ratchet.
+std::string ordinary_flips(Driver& driver, const std::map<int, int>& allowed) {
+  ConformanceSettings settings;
+  std::ostringstream out;
+  for (int f = 3; f <= fapu::kNumFaps; ++f) {
+    for (double k : {-0.125, -1.0 / 64, 1.0 / 64, 0.125}) {
+      ProbeResult r = probe_fap(driver, f, k * conformance_range(f), settings);
+      const auto it = allowed.find(f);
+      if (r.flipped > (it == allowed.end() ? 0 : it->second))
+        out << "FAP " << f << " at " << r.value << ": " << r.flipped << " flipped\n";
+    }
+  }
+  return out.str();
+}
+
+TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  s.driver->set_routing(standard_routing());
+  EXPECT_EQ(ordinary_flips(*s.driver, {}), "");
+}
+
 // KNOWN FAILING, disabled so that CI can land the rest (issues 5 and 6 stay open for it):
-// skin triangles still fold for many mouth, jaw, cheek, brow and head FAPs driven alone,
-// at ordinary values as well as at the range limits (e.g. head pitch 0.395 rad folds 51
-// triangles of the neck fade on the default head). Run them with
-// --gtest_also_run_disabled_tests; re-enable them with the fix.
+// at the range limits skin triangles still fold for many lip, jaw, cheek, brow, nose
+// and ear FAPs driven alone (e.g. stretch_cornerlip_o at -600 MW, pull_ear at -900
+// ENS), and the procedural head's long neck folds at 90 and 180 degree pitch and roll.
+// Run them with --gtest_also_run_disabled_tests; re-enable them with the fix.
 TEST(Conformance, DISABLED_ProceduralHeadNoTriangleFlips) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
@@ -79,6 +105,12 @@ TEST(Conformance, DefaultHeadMotionAndLocality) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
   expect_conformant(*d, false);
+}
+
+TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyAtTheCommissures) {
+  Driver* d = default_head_driver();
+  if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
+  EXPECT_EQ(ordinary_flips(*d, {{15, 11}, {53, 1}, {54, 1}}), "");
 }
 
 // KNOWN FAILING: see DISABLED_ProceduralHeadNoTriangleFlips.
