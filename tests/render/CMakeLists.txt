@@ -22,3 +22,5 @@ foreach(header ${M4FACE_RENDER_HEADERS})
   configure_file(${tu}.in ${tu} COPYONLY)
   target_sources(test_render_image PRIVATE ${tu})
 endforeach()
+# The renderer's private helpers (CPU mip levels) are tested directly.
+target_include_directories(test_render_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/src)

@@ -1,4 +1,4 @@
-// PNG writing and reading, and the golden-image comparison.
+// PNG writing and reading, the golden-image comparison and the CPU mip levels.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "m4face/render/image.h"
+#include "mipmap.h"
 
 namespace m4face::render {
 namespace {
@@ -107,6 +108,47 @@ TEST_F(PngTest, ReadErrorsAreClear) {
   auto limited = decode_png(bytes, "big", 32);
   ASSERT_FALSE(limited.ok());
   EXPECT_EQ(limited.error().kind, ErrorKind::kLimitExceeded);
+}
+
+// The renderer's CPU mip levels: sizes as GL floors them, 2x2 means rounded to nearest,
+// a side of 1 averaging a pixel with itself, an odd last row and column left out.
+TEST(Mipmap, HalvesWithRoundedBoxMeans) {
+  // 3 by 2 pixels; channel c of pixel (x, y) is 10 * (y * 3 + x) + c, except pixel (1, 0).
+  std::vector<uint8_t> src;
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 3; ++x) {
+      for (int c = 0; c < 4; ++c) {
+        src.push_back(uint8_t(10 * (y * 3 + x) + c));
+      }
+    }
+  }
+  src[4] = 255;  // pixel (1, 0), red
+  std::vector<uint8_t> dst;
+  detail::halve_rgba8(src, 3, 2, dst);
+  ASSERT_EQ(dst.size(), 4u);  // 1 by 1
+  // Pixels (0,0) (1,0) (0,1) (1,1): red 0 + 255 + 30 + 40 = 325 -> 81.25 -> 81.
+  EXPECT_EQ(dst[0], 81);
+  EXPECT_EQ(dst[1], (1 + 11 + 31 + 41 + 2) / 4);
+  EXPECT_EQ(dst[3], (3 + 13 + 33 + 43 + 2) / 4);
+
+  // A column (1 by 4) halves to 1 by 2, each pixel the mean of two.
+  const std::vector<uint8_t> column = {0,   0,   0,   0,   1,   1,   1,   1,
+                                       100, 100, 100, 100, 200, 201, 202, 203};
+  detail::halve_rgba8(column, 1, 4, dst);
+  EXPECT_EQ(dst, (std::vector<uint8_t>{1, 1, 1, 1, 150, 151, 151, 152}));
+
+  // A 512 by 512 texture goes down to 1 by 1 in 9 steps, keeping a uniform colour.
+  std::vector<uint8_t> level(512 * 512 * 4, 77);
+  int w = 512, h = 512, steps = 0;
+  while (w > 1 || h > 1) {
+    detail::halve_rgba8(level, w, h, dst);
+    w = std::max(w / 2, 1);
+    h = std::max(h / 2, 1);
+    level.swap(dst);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 9);
+  EXPECT_EQ(level, std::vector<uint8_t>(4, 77));
 }
 
 TEST(CompareImages, CountsPixelsOverTolerance) {

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cmd_player_common.h"
@@ -81,6 +82,8 @@ int run(const Options& o) {
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
   render::tune_process_for_offscreen_frames(0);
+  // The GL library loads while the stream, the face and the encoder are being opened.
+  const std::jthread preload([] { render::preload_offscreen_library(); });
   video::InterruptGuard guard;
   video::clear_interrupt();
 

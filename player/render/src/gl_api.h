@@ -57,7 +57,6 @@ namespace m4face::render::detail {
   X(GenRenderbuffers) \
   X(GenTextures) \
   X(GenVertexArrays) \
-  X(GenerateMipmap) \
   X(GetError) \
   X(GetIntegerv) \
   X(GetProgramInfoLog) \

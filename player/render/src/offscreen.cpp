@@ -241,6 +241,12 @@ struct OffscreenContext::Impl {
   }
 };
 
+void preload_offscreen_library() {
+  if (!osmesa_lib().error.empty()) {
+    (void)egl_lib();
+  }
+}
+
 void tune_process_for_offscreen_frames(int raster_threads) {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);

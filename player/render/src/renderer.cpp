@@ -10,6 +10,7 @@
 #include "font5x7.h"
 #include "gl_api.h"
 #include "m4face/render/offscreen.h"
+#include "mipmap.h"
 
 namespace m4face::render {
 
@@ -469,7 +470,17 @@ struct Renderer::Impl {
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
     if (mipmaps) {
-      gl.GenerateMipmap(GL_TEXTURE_2D);
+      // Made here rather than by glGenerateMipmap, which on llvmpipe first compiles a blit
+      // shader: about 70 ms of every `m4face render` start.
+      std::vector<uint8_t> level(rgba, rgba + size_t(w) * size_t(h) * 4);
+      std::vector<uint8_t> next;
+      for (int k = 1; w > 1 || h > 1; ++k) {
+        detail::halve_rgba8(level, w, h, next);
+        w = std::max(w / 2, 1);
+        h = std::max(h / 2, 1);
+        level.swap(next);
+        gl.TexImage2D(GL_TEXTURE_2D, k, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, level.data());
+      }
     }
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
                      mipmaps ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST);

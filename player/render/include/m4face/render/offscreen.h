@@ -40,6 +40,12 @@ enum class OffscreenBackend : uint8_t {
 //    on the drawing thread, unless the environment already sets LP_NUM_THREADS.
 void tune_process_for_offscreen_frames(int raster_threads);
 
+// Loads the library of the kAuto backend (libOSMesa, else libEGL) now; about 0.1 s, most
+// of it relocating libLLVM. Safe to call from any thread, any number of times: run it on
+// a helper thread while the program does other start-up work, and the first
+// OffscreenContext::create waits for it instead of loading the library itself.
+void preload_offscreen_library();
+
 // Largest width or height of an offscreen target.
 inline constexpr int kMaxOffscreenSide = 8192;
 
