@@ -318,10 +318,10 @@ face::FaceModel back_face_in_front() {
   return f;
 }
 
-// RendererSettings::front_faces_first (two passes, the default) against the one-pass
-// reference: the same picture, bit for bit, with and without multisampling, for a closed
-// mesh from several sides, a mesh seen from behind and a back face in front of a front
-// face.
+// RendererSettings::front_faces_first (front-facing triangles first, the default) against
+// the face's own order: the same picture, bit for bit, with and without multisampling, for
+// a closed mesh from several sides, a mesh seen from behind and a back face in front of a
+// front face.
 TEST(RendererPasses, FrontFacesFirstMatchesOnePassReference) {
   auto ctx = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kOsMesa);
   ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
@@ -378,6 +378,27 @@ TEST(RendererPasses, FrontFacesFirstMatchesOnePassReference) {
   }
   EXPECT_GT(greenish, 100);
   EXPECT_GT(light, 100);
+}
+
+// A part without a texture is drawn by the shader without the texture lookup; the picture
+// equals the one of the same part with a white 1x1 texture, drawn with the lookup.
+TEST_F(RenderTest, UntexturedPartMatchesWhiteTexture) {
+  const face::FaceModel plain = testing::make_sphere(24, 48);
+  face::FaceModel white = plain;
+  face::Texture t;
+  t.width = 1;
+  t.height = 1;
+  t.rgba = {255, 255, 255, 255};
+  white.textures = {t};
+  for (face::Part& p : white.parts) {
+    p.texture = 0;
+  }
+  ASSERT_FALSE(white.parts.empty());
+  DrawOptions o;
+  o.camera.view = View::kThreeQuarter;
+  const Image a = render(plain, o);
+  const Image b = render(white, o);
+  EXPECT_EQ(a.rgba, b.rgba);
 }
 
 // Without multisampling the renderer draws straight into a target that has a depth buffer

@@ -35,7 +35,6 @@ namespace m4face::render::detail {
   X(CompileShader) \
   X(CreateProgram) \
   X(CreateShader) \
-  X(CullFace) \
   X(DeleteBuffers) \
   X(DeleteFramebuffers) \
   X(DeleteProgram) \

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -154,7 +156,9 @@ void main() {
 
 // Blinn-Phong in view space: a warm key light from the upper left of the camera, a cool
 // weaker fill from the right, a little ambient. Both sides of a triangle are lit.
-constexpr const char* kMeshFs = R"(#version 330 core
+// Compiled twice, after "#version 330 core" with and without "#define TEXTURED": the
+// second for parts without a texture, whose lookup would return white.
+constexpr const char* kMeshFs = R"(
 in vec3 v_position;
 in vec3 v_normal;
 in vec4 v_color;
@@ -171,7 +175,11 @@ void main() {
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
   vec3 to_eye = normalize(-v_position);
+#ifdef TEXTURED
   vec4 albedo = v_color * u_part_color * texture(u_texture, vec2(v_uv.x, 1.0 - v_uv.y));
+#else
+  vec4 albedo = v_color * u_part_color;
+#endif
   vec3 key = normalize(kKeyDir);
   vec3 fill = normalize(kFillDir);
   float kd = max(dot(n, key), 0.0);
@@ -279,6 +287,28 @@ Result<GLuint> compile_program(const GlApi& gl, const char* name, const char* vs
   return p;
 }
 
+struct MeshProgram {
+  GLuint program = 0;
+  GLint u_view = -1, u_proj = -1, u_part_color = -1, u_texture = -1;
+};
+
+// Reorders triangles [first, first + count) of `order` (#T by 3 vertex indices) so that
+// those facing +z (counter-clockwise seen from the front camera, in `positions`, #V by 3)
+// come first, each group keeping its order.
+void order_front_facing_first(const std::vector<float>& positions, uint32_t first, uint32_t count,
+                              std::vector<uint32_t>& order) {
+  using Triangle = std::array<uint32_t, 3>;
+  std::vector<Triangle> tris(count);
+  std::memcpy(tris.data(), order.data() + size_t{first} * 3, sizeof(Triangle) * count);
+  std::stable_partition(tris.begin(), tris.end(), [&](const Triangle& t) {
+    const float* a = &positions[3 * size_t{t[0]}];
+    const float* b = &positions[3 * size_t{t[1]}];
+    const float* c = &positions[3 * size_t{t[2]}];
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0;
+  });
+  std::memcpy(order.data() + size_t{first} * 3, tris.data(), sizeof(Triangle) * count);
+}
+
 struct PartDraw {
   uint32_t first_triangle = 0;
   uint32_t triangle_count = 0;
@@ -301,8 +331,8 @@ Error invalid_face(const face::FaceModel& face, std::string message, std::string
 
 struct Renderer::Impl {
   GlApi gl;
-  GLuint mesh_program = 0, marker_program = 0, text_program = 0;
-  GLint u_mesh_view = -1, u_mesh_proj = -1, u_mesh_part_color = -1, u_mesh_texture = -1;
+  MeshProgram textured, plain;  // the mesh shader with and without the texture lookup
+  GLuint marker_program = 0, text_program = 0;
   GLint u_marker_view = -1, u_marker_proj = -1, u_marker_size = -1;
   GLint u_text_size = -1, u_text_flip = -1, u_text_font = -1;
 
@@ -336,7 +366,8 @@ struct Renderer::Impl {
     if (gl.DeleteProgram == nullptr) {
       return;
     }
-    gl.DeleteProgram(mesh_program);
+    gl.DeleteProgram(textured.program);
+    gl.DeleteProgram(plain.program);
     gl.DeleteProgram(marker_program);
     gl.DeleteProgram(text_program);
     const GLuint vaos[] = {mesh_vao, marker_vao, text_vao};
@@ -356,11 +387,20 @@ struct Renderer::Impl {
   }
 
   Status init(const RendererSettings& settings) {
-    auto mesh = compile_program(gl, "mesh", kMeshVs, kMeshFs);
-    if (!mesh) {
-      return mesh.error();
+    for (MeshProgram* m : {&textured, &plain}) {
+      const std::string fs = std::string("#version 330 core\n") +
+                             (m == &textured ? "#define TEXTURED\n" : "") + kMeshFs;
+      auto mesh =
+          compile_program(gl, m == &textured ? "mesh" : "untextured mesh", kMeshVs, fs.c_str());
+      if (!mesh) {
+        return mesh.error();
+      }
+      m->program = *mesh;
+      m->u_view = gl.GetUniformLocation(m->program, "u_view");
+      m->u_proj = gl.GetUniformLocation(m->program, "u_proj");
+      m->u_part_color = gl.GetUniformLocation(m->program, "u_part_color");
+      m->u_texture = gl.GetUniformLocation(m->program, "u_texture");
     }
-    mesh_program = *mesh;
     auto marker = compile_program(gl, "marker", kMarkerVs, kMarkerFs);
     if (!marker) {
       return marker.error();
@@ -371,10 +411,6 @@ struct Renderer::Impl {
       return text.error();
     }
     text_program = *text;
-    u_mesh_view = gl.GetUniformLocation(mesh_program, "u_view");
-    u_mesh_proj = gl.GetUniformLocation(mesh_program, "u_proj");
-    u_mesh_part_color = gl.GetUniformLocation(mesh_program, "u_part_color");
-    u_mesh_texture = gl.GetUniformLocation(mesh_program, "u_texture");
     u_marker_view = gl.GetUniformLocation(marker_program, "u_view");
     u_marker_proj = gl.GetUniformLocation(marker_program, "u_proj");
     u_marker_size = gl.GetUniformLocation(marker_program, "u_size");
@@ -654,7 +690,17 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(4 * nv), nullptr, GL_DYNAMIC_DRAW);
   gl.BindVertexArray(mesh_vao);
   gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(triangles), triangles.data(), GL_STATIC_DRAW);
+  // The order the triangles are drawn in: within each part, first those facing the front
+  // camera in the neutral pose (unchanged order otherwise), so that most of the ones
+  // behind them fail the depth test before they are shaded. The normals are computed in
+  // the face's own order.
+  std::vector<uint32_t> draw_order = triangles;
+  if (front_faces_first) {
+    for (const PartDraw& p : parts) {
+      order_front_facing_first(neutral_positions, p.first_triangle, p.triangle_count, draw_order);
+    }
+  }
+  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(draw_order), draw_order.data(), GL_STATIC_DRAW);
   gl.BindVertexArray(0);
   if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
     return gl_failure("uploading the face", e);
@@ -743,35 +789,29 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   // Flipping y mirrors the winding, so what faces the camera stays "front facing".
   gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
 
-  gl.UseProgram(mesh_program);
-  gl.UniformMatrix4fv(u_mesh_view, 1, GL_FALSE, cam.view.data());
-  gl.UniformMatrix4fv(u_mesh_proj, 1, GL_FALSE, cam.proj.data());
-  gl.Uniform1i(u_mesh_texture, 0);
-  gl.ActiveTexture(GL_TEXTURE0);
-  const auto draw_parts = [&] {
-    for (const PartDraw& p : parts) {
-      if (p.triangle_count == 0) {
-        continue;
-      }
-      const std::array<float, 4> white{1, 1, 1, 1};
-      gl.Uniform4fv(u_mesh_part_color, 1, override_colors ? white.data() : p.color.data());
-      gl.BindTexture(GL_TEXTURE_2D, override_colors ? white_texture : p.texture);
-      gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
-                      reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
-    }
-  };
-  if (front_faces_first) {
-    // Both sides are drawn, but every front face before any back face: back faces behind
-    // the front ones then fail the depth test before they are shaded.
-    gl.Enable(GL_CULL_FACE);
-    gl.CullFace(GL_BACK);
-    draw_parts();
-    gl.CullFace(GL_FRONT);
-    draw_parts();
+  for (const MeshProgram& m : {textured, plain}) {
+    gl.UseProgram(m.program);
+    gl.UniformMatrix4fv(m.u_view, 1, GL_FALSE, cam.view.data());
+    gl.UniformMatrix4fv(m.u_proj, 1, GL_FALSE, cam.proj.data());
+    gl.Uniform1i(m.u_texture, 0);  // a location of -1 (plain) is ignored
   }
+  gl.ActiveTexture(GL_TEXTURE0);
   gl.Disable(GL_CULL_FACE);
-  if (!front_faces_first) {
-    draw_parts();
+  for (const PartDraw& p : parts) {
+    if (p.triangle_count == 0) {
+      continue;
+    }
+    // A part without a texture samples none (its texture is white: the same colours).
+    const bool sampled = !override_colors && p.texture != white_texture;
+    const MeshProgram& m = sampled ? textured : plain;
+    gl.UseProgram(m.program);
+    const std::array<float, 4> white{1, 1, 1, 1};
+    gl.Uniform4fv(m.u_part_color, 1, override_colors ? white.data() : p.color.data());
+    if (sampled) {
+      gl.BindTexture(GL_TEXTURE_2D, p.texture);
+    }
+    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
+                    reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
   }
   gl.BindVertexArray(0);
 

@@ -86,12 +86,12 @@ std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
 
 struct RendererSettings {
   int samples = 4;  // multisampling: 1 (off), 2, 4 or 8, clamped to what GL offers
-  // Triangles are lit on both sides and the nearest fragment wins. true: every part's
-  // front-facing triangles are drawn first, then the back-facing ones, so that back faces
-  // hidden behind front faces fail the depth test before they are shaded (about a third
-  // less GL time for a head on llvmpipe). false: one pass in part order, the plain
-  // reference. The pictures are the same except where a front and a back face lie at
-  // exactly the same depth (then the front face wins instead of the one drawn first).
+  // Triangles are lit on both sides and the nearest fragment wins. true: within each
+  // part, the triangles that face the front camera in the neutral pose are drawn before
+  // the others, so that most back faces behind them fail the depth test before they are
+  // shaded (about 10% less GL time for the default head at 640x480 on llvmpipe). false:
+  // the face's own order, the plain reference. The pictures are the same except where two
+  // triangles of a part lie at exactly the same depth (then the other one is drawn).
   bool front_faces_first = true;
 };
 
