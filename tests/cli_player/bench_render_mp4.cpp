@@ -16,12 +16,14 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "m4face/codec/stream.h"
@@ -217,7 +219,7 @@ void BM_RenderSamples(benchmark::State& state) {
 }
 
 // Encodes kStreamFrames rendered frames (100 distinct ones, cycled) per iteration, open
-// to finish, with the defaults of `m4face render`.
+// to finish, with the settings of `m4face render` (defaults, one x264 thread per core).
 void BM_EncodeOnly(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const size_t bytes = static_cast<size_t>(w) * h * 4;
@@ -231,6 +233,7 @@ void BM_EncodeOnly(benchmark::State& state) {
   video::Mp4Settings ms;
   ms.frame.width = w;
   ms.frame.height = h;
+  ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
   const std::string out = (work_dir() / "encode.mp4").string();
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {

@@ -9,6 +9,7 @@
 // is created; only then the driver, the GL context and the frame pipeline start.
 // Output frame k shows the stream at t = k / fps (interpolated between stream frames), for
 // every k with t < the stream's duration (last frame time + 1 / stream fps).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -114,6 +115,9 @@ int run(const Options& o) {
     ms.fps_den = rate.den;
     ms.crf = o.crf;
     ms.preset = o.preset;
+    // One x264 frame thread per core rather than x264's own 1.5 per core: the render
+    // thread keeps a core busy already, and fewer encoder threads preempt it less.
+    ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
     ms.audio_path = o.audio;
     ms.audio_tail = tail;
     auto w = video::Mp4Writer::open(o.out, ms);
