@@ -401,22 +401,6 @@ struct Renderer::Impl {
       m->u_part_color = gl.GetUniformLocation(m->program, "u_part_color");
       m->u_texture = gl.GetUniformLocation(m->program, "u_texture");
     }
-    auto marker = compile_program(gl, "marker", kMarkerVs, kMarkerFs);
-    if (!marker) {
-      return marker.error();
-    }
-    marker_program = *marker;
-    auto text = compile_program(gl, "text", kTextVs, kTextFs);
-    if (!text) {
-      return text.error();
-    }
-    text_program = *text;
-    u_marker_view = gl.GetUniformLocation(marker_program, "u_view");
-    u_marker_proj = gl.GetUniformLocation(marker_program, "u_proj");
-    u_marker_size = gl.GetUniformLocation(marker_program, "u_size");
-    u_text_size = gl.GetUniformLocation(text_program, "u_size");
-    u_text_flip = gl.GetUniformLocation(text_program, "u_flip");
-    u_text_font = gl.GetUniformLocation(text_program, "u_font");
 
     GLuint vaos[3];
     gl.GenVertexArrays(3, vaos);
@@ -496,6 +480,32 @@ struct Renderer::Impl {
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
       return gl_failure("renderer setup", e);
     }
+    return {};
+  }
+
+  // The marker and label shaders, compiled for the first frame with markers: `m4face
+  // render` draws none, and llvmpipe spends milliseconds on every program.
+  Status ensure_marker_programs() {
+    if (marker_program != 0) {
+      return {};
+    }
+    auto marker = compile_program(gl, "marker", kMarkerVs, kMarkerFs);
+    if (!marker) {
+      return marker.error();
+    }
+    auto text = compile_program(gl, "text", kTextVs, kTextFs);
+    if (!text) {
+      gl.DeleteProgram(*marker);
+      return text.error();
+    }
+    marker_program = *marker;
+    text_program = *text;
+    u_marker_view = gl.GetUniformLocation(marker_program, "u_view");
+    u_marker_proj = gl.GetUniformLocation(marker_program, "u_proj");
+    u_marker_size = gl.GetUniformLocation(marker_program, "u_size");
+    u_text_size = gl.GetUniformLocation(text_program, "u_size");
+    u_text_flip = gl.GetUniformLocation(text_program, "u_flip");
+    u_text_font = gl.GetUniformLocation(text_program, "u_font");
     return {};
   }
 
@@ -816,6 +826,9 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.BindVertexArray(0);
 
   if (!options.markers.empty()) {
+    if (Status s = ensure_marker_programs(); !s) {
+      return s;
+    }
     draw_markers(options, cam, target, {pos, 3 * nv});
   }
 

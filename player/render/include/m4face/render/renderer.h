@@ -99,8 +99,9 @@ struct RendererSettings {
 // current (one thread), and destroy it before the context. Movable, not copyable.
 class Renderer {
  public:
-  // Loads GL through get_proc and compiles the shaders. kUnsupported when the context lacks
-  // OpenGL 3.3 or glGetString(GL_VERSION) is null.
+  // Loads GL through get_proc and compiles the mesh shaders (the marker and label ones at
+  // the first draw with markers). kUnsupported when the context lacks OpenGL 3.3 or
+  // glGetString(GL_VERSION) is null.
   static Result<Renderer> create(GetProcAddressFn get_proc, const RendererSettings& settings = {});
 
   Renderer(Renderer&&) noexcept;
@@ -117,8 +118,9 @@ class Renderer {
 
   // Renders one frame into target. positions: #V by 3 model units, or empty for the neutral
   // face. normals: #V by 3, or empty to compute smooth normals from the positions. kUsage
-  // for wrong sizes or no face. Allocates nothing in steady state (marker and label buffers
-  // grow to the largest count seen).
+  // for wrong sizes or no face; kUnsupported when the marker shaders, compiled for the
+  // first frame with markers, fail. Allocates nothing in steady state (marker and label
+  // buffers grow to the largest count seen).
   Status draw(std::span<const float> positions, std::span<const float> normals,
               const DrawOptions& options, const Target& target);
 
