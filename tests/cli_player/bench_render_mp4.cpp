@@ -1,6 +1,9 @@
 // Throughput of `m4face render` on the default head, 25 fps stream, by stage and whole,
 // side by side with the PNG + ffmpeg workaround:
-//   BM_RenderOnly    sample + drive + deform + GL draw + readback (one thread, the GL one)
+//   BM_RenderOnly    sample + drive + deform + GL draw + readback (one thread, the GL one;
+//                    llvmpipe rasterises on it, as in `m4face render`)
+//   BM_RenderOnePass the same at 640x480 with the renderer's triangles in the face's own
+//                    order (RendererSettings::front_faces_first off)
 //   BM_EncodeOnly    Mp4Writer on frames rendered beforehand (colour conversion + x264)
 //   BM_M4faceRender  the whole `m4face render STREAM -o out.mp4 --quiet` (process run)
 //   BM_PngFfmpeg     `m4face render --png-dir` then `ffmpeg -i frame_%06d.png` (same CRF and
