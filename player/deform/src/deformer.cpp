@@ -96,29 +96,45 @@ struct VertexPass {
 // In float, one 4-lane vector per vertex: the DFFD sum (skipped when the vertex's plan did
 // not move), the lid rotation, then the vertex's class transform with the neck fade.
 [[gnu::always_inline]] inline void vertex_pass_body(const VertexPass& a) {
-  for (size_t v = 0; v < a.nv; ++v) {
-    V4f p = a.neutral[v];
-    if (a.plan[v] >= 0 && a.plan_moved[a.plan[v]]) {
-      for (uint32_t e = a.offsets[v]; e < a.offsets[v + 1]; ++e) p += a.entries[e].w * a.d4[a.entries[e].col];
+  // Locals: the lid's sine and cosine are a library call, after which fields read through
+  // `a` would have to be loaded again.
+  const V4f* neutral = a.neutral;
+  const uint32_t* offsets = a.offsets;
+  const FastEntry* entries = a.entries;
+  const V4f* d4 = a.d4;
+  const int8_t* plan = a.plan;
+  const uint8_t* plan_moved = a.plan_moved;
+  const int8_t* lid = a.lid;
+  const V4f* lid_centre = a.lid_centre;
+  const uint8_t* cls = a.cls;
+  const std::array<V4f, 4>* cols = a.cols;
+  const float* h = a.h;
+  const bool moves = a.moves;
+  float* out = a.out;
+  V4f* out4 = a.out4;
+  for (size_t v = 0, nv = a.nv; v < nv; ++v) {
+    V4f p = neutral[v];
+    if (plan[v] >= 0 && plan_moved[plan[v]]) {
+      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) p += entries[e].w * d4[entries[e].col];
     }
-    if (a.lid[v] >= 0 && p[3] != 0) {
-      const V4f& c = a.lid_centre[static_cast<size_t>(a.lid[v])];
+    if (lid[v] >= 0 && p[3] != 0) {
+      const V4f& c = lid_centre[static_cast<size_t>(lid[v])];
       const float cs = std::cos(p[3]), sn = std::sin(p[3]);
       const float ry = p[1] - c[1], rz = p[2] - c[2];
       p[1] = c[1] + cs * ry - sn * rz;
       p[2] = c[2] + sn * ry + cs * rz;
     }
     p[3] = 0;
-    if (a.moves) {
+    if (moves) {
       // Neck-fade vertices are skin, whose class transform is the head's alone.
-      const std::array<V4f, 4>& m = a.cols[a.cls[v]];
+      const std::array<V4f, 4>& m = cols[cls[v]];
       const V4f r = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-      p = a.h[v] == 1.0f ? r : p + a.h[v] * (r - p);
+      p = h[v] == 1.0f ? r : p + h[v] * (r - p);
     }
-    a.out4[v] = p;
-    a.out[3 * v] = p[0];
-    a.out[3 * v + 1] = p[1];
-    a.out[3 * v + 2] = p[2];
+    out4[v] = p;
+    out[3 * v] = p[0];
+    out[3 * v + 1] = p[1];
+    out[3 * v + 2] = p[2];
   }
 }
 void vertex_pass_baseline(const VertexPass& a) { vertex_pass_body(a); }
