@@ -139,10 +139,14 @@ TEST_F(DeformerTest, LipCornerStretchIsCarriedIntoTheCheek) {
     }
   }
   EXPECT_GT(cheek_motion, 1e-3 * f().fapus.mw * 1024);
-  // Without the passive point the cheek stays.
+  // Without its passive points (the rules' and the seam's along the lips) the cheek stays.
   face::FaceModel g = f();
-  g.control_point_overrides =
-      R"([{"name": "passive.cheek_left.lip", "remove": true}, {"name": "passive.cheek_left.chin", "remove": true}])";
+  std::string removed;
+  for (const ControlPoint& cp : d().points) {
+    if (cp.role != CpRole::kPassive || cp.region != Region::kCheekLeft) continue;
+    removed += (removed.empty() ? "" : ", ") + std::string(R"({"name": ")") + cp.name + R"(", "remove": true})";
+  }
+  g.control_point_overrides = "[" + removed + "]";
   auto d2 = design_control_points(g);
   ASSERT_TRUE(d2.ok());
   auto def2 = test::make_deformer(g, d2.value());

@@ -82,6 +82,31 @@ TEST(Design, PassivePointsJoinTheLipCornersAndNeverReachTheRemainder) {
   EXPECT_NE(test::make_deformer(test::procedural_head(), d), nullptr);
 }
 
+// A driven region's edge along its driver is a seam of passive points on its own
+// vertices, each on a triangle it shares with the driver.
+TEST(Design, SeamsLieOnTheBorderWithTheirDriver) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  int seams = 0;
+  for (const ControlPoint& cp : d.points) {
+    if (cp.name.rfind("seam.", 0) != 0) continue;
+    ++seams;
+    ASSERT_EQ(cp.role, CpRole::kPassive) << cp.name;
+    ASSERT_GE(cp.vertex, 0) << cp.name;
+    bool touches = false;
+    for (size_t t = 0; t < f.triangle_count() && !touches; ++t) {
+      const uint32_t* tri = &f.triangles[3 * t];
+      if (tri[0] != static_cast<uint32_t>(cp.vertex) && tri[1] != static_cast<uint32_t>(cp.vertex) &&
+          tri[2] != static_cast<uint32_t>(cp.vertex)) {
+        continue;
+      }
+      for (int i = 0; i < 3; ++i) touches = touches || f.vertex_region[tri[i]] == cp.driver;
+    }
+    EXPECT_TRUE(touches) << cp.name;
+  }
+  EXPECT_GT(seams, 10);
+}
+
 TEST(Design, DependentLipPointsBlendTheirKeys) {
   const ControlPointDesign& d = test::procedural_design();
   int dependents = 0;

@@ -111,7 +111,7 @@ constexpr PassiveRule kPassiveRules[] = {
 };
 
 constexpr double kPassiveWeight = 0.75;
-constexpr double kCrossingReach = 0.25;  // x MNS0: see add_border_crossings
+constexpr double kCrossingReach = 0.25;  // x MNS0: see add_border_crossings and add_seams
 constexpr int kMaxBorderPointsPerRegion = 48;
 
 Vec3 vertex_position(const face::FaceModel& f, size_t v) {
@@ -132,6 +132,7 @@ class Designer {
     add_lid_margins();
     add_passive_points();
     add_border_crossings();
+    add_seams();
     for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
     return std::move(d_);
   }
@@ -328,6 +329,59 @@ class Designer {
         cp.position = fp.position;
         add(std::move(cp));
       }
+    }
+  }
+
+  // Where region a drives region b (b has a passive point that a moves), every vertex of
+  // b on a triangle shared with a becomes a passive point of b driven by a: b's edge
+  // then moves with a's field and the skin stays whole across the border, however the
+  // two regions' own points move. The lips are left out (they touch along their whole
+  // length and must part; only their corners are joined).
+  void add_seams() {
+    std::array<std::array<bool, face::kNumRegions>, face::kNumRegions> drives_directly{};
+    for (const ControlPoint& cp : d_.points) {
+      if (cp.role == CpRole::kPassive && cp.driver != Region::kCount && !lip_pair(cp.driver, cp.region)) {
+        drives_directly[static_cast<size_t>(cp.driver)][static_cast<size_t>(cp.region)] = true;
+      }
+    }
+    std::vector<int8_t> driver_of(f_.vertex_count(), -1);
+    for (size_t t = 0; t < f_.triangle_count(); ++t) {
+      const uint32_t* tri = &f_.triangles[3 * t];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          const Region b = f_.vertex_region[tri[i]], a = f_.vertex_region[tri[j]];
+          if (a != b && drives_directly[static_cast<size_t>(a)][static_cast<size_t>(b)] && driver_of[tri[i]] < 0) {
+            driver_of[tri[i]] = static_cast<int8_t>(a);
+          }
+        }
+      }
+    }
+    // Not next to a feature point of b's own that a FAP moves: pinned there, the seam
+    // would fold the skin between them.
+    const double reach = kCrossingReach * f_.fapus.mns * 1024;
+    const auto near_own_point = [&](size_t v) {
+      for (const ControlPoint& cp : d_.points) {
+        if (cp.role == CpRole::kActive && cp.feature_point >= 0 && cp.region == f_.vertex_region[v] &&
+            norm(cp.position - vertex_position(f_, v)) < reach) {
+          return true;
+        }
+      }
+      return false;
+    };
+    std::array<int, face::kNumRegions> count{};
+    for (size_t v = 0; v < f_.vertex_count(); ++v) {
+      if (driver_of[v] < 0 || used_[v] || near_own_point(v)) continue;
+      const auto a = static_cast<Region>(driver_of[v]);
+      ControlPoint cp;
+      cp.region = f_.vertex_region[v];
+      cp.name = "seam." + std::string(face::region_name(cp.region)) + "." + std::string(face::region_name(a)) + "." +
+                std::to_string(++count[static_cast<size_t>(a)]);
+      cp.driver = a;
+      cp.role = CpRole::kPassive;
+      cp.weight = kPassiveWeight;
+      cp.vertex = static_cast<int32_t>(v);
+      cp.position = vertex_position(f_, v);
+      add(std::move(cp));
     }
   }
 
