@@ -16,6 +16,7 @@
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
+#include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
 #include "media_check.h"
 
@@ -131,6 +132,48 @@ TEST_F(CliRender, StdinIsReadInFull) {
 // the --png-dir frame matches a still rendered through the API (driver + render_still)
 // and is clearly closer to it than its neighbours are, and the decoded video frame is
 // within the encoder's loss of the still and closer to it than the neighbouring frames.
+// The renderer settings of `m4face render` on the default head, through a talking
+// stream: front-facing triangles first (the default) gives the picture of the face's own
+// triangle order bit for bit (only exact depth ties could differ; the head has none).
+TEST_F(CliRender, HeadPictureDoesNotDependOnTriangleOrder) {
+  auto face = face::load_default_face();
+  if (!face.ok()) GTEST_SKIP() << "default head not built: " << face.error().to_string();
+  write_synthetic_fap(path("talk.fap"), 20);
+  auto stream = codec::open_fap_stream(path("talk.fap"));
+  ASSERT_TRUE(stream.ok());
+  auto driver = drive::Driver::create(*face);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  auto ctx = render::OffscreenContext::create(640, 480);
+  ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
+  std::vector<render::Renderer> renderers;
+  for (bool front_first : {false, true}) {
+    render::RendererSettings rs;
+    rs.samples = 1;
+    rs.front_faces_first = front_first;
+    auto r = render::Renderer::create(ctx->get_proc_address(), rs);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    ASSERT_TRUE(r->set_face(*face).ok());
+    renderers.push_back(std::move(*r));
+  }
+  drive::FapSampler sampler(**stream);
+  drive::FapValues values;
+  std::vector<float> pos(face->positions.size());
+  for (int i = 0; i < 20; i += 3) {
+    auto more = sampler.sample(i / 25.0, values);
+    ASSERT_TRUE(more.ok() && *more);
+    (*driver)->apply(values, pos, {});
+    render::Image pictures[2];
+    for (int k = 0; k < 2; ++k) {
+      ASSERT_TRUE(renderers[k].draw(pos, {}, {}, ctx->target()).ok());
+      auto im = ctx->read_image();
+      ASSERT_TRUE(im.ok());
+      pictures[k] = std::move(*im);
+    }
+    const render::ImageDiff d = render::compare_images(pictures[1], pictures[0], 0);
+    EXPECT_EQ(d.pixels_over, 0) << "frame " << i << ": max diff " << d.max_abs_diff;
+  }
+}
+
 TEST_F(CliRender, VideoFrameMatchesTheStillOfTheSameFrame) {
   auto face = face::load_default_face();
   if (!face.ok()) GTEST_SKIP() << "default head not built: " << face.error().to_string();
