@@ -566,8 +566,9 @@ class DeformerImpl final : public Deformer {
   // One pass over the vertices in float, one 4-lane vector per vertex: the DFFD sum over
   // each control point's (dx, dy, dz, lid angle) (d4_, packed once per frame), the lid
   // rotation, then the vertex's composed rigid transform. Writes `out` and the padded copy
-  // the normals read. Then the direct vertices again, in double as in the reference, so
-  // that they follow their control point exactly (a float sum would round twice).
+  // the normals read. In a frame without rigid motion, the direct vertices are then done
+  // again in double as in the reference, so that they follow their control point exactly
+  // (a float sum would round twice); with rigid motion the float transform rounds anyway.
   void apply_fast(const FrameRigid& fr, std::span<float> out) {
     for (size_t i = 0; i < plans_.size(); ++i) passives(i);
     for (size_t c = 0; c < nc_; ++c) {
@@ -624,13 +625,13 @@ class DeformerImpl final : public Deformer {
     pass.out = out.data();
     pass.out4 = pos4_.data();
     vertex_pass(pass);
+    if (moves) return;
     for (uint32_t v : direct_vertices_) {
       const uint32_t c = fast_entries_[fast_offsets_[v]].col;
       double x[3];
       for (size_t k = 0; k < 3; ++k) x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
       if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
-      const Vec3 r = rigid_vertex(fr, v, {x[0], x[1], x[2]});
-      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(r[k]);
+      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(x[k]);
       pos4_[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
     }
   }
