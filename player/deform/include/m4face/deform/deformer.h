@@ -69,7 +69,11 @@ struct DeformSettings {
   // checksum, is ignored and rewritten. The player passes the face file's folder.
   std::string cache_dir;
   // Use the plain scalar reference implementation of apply() (per region, in double)
-  // instead of the fused fast path. Real-time mode always uses it. For tests.
+  // instead of the fast path. Real-time mode always uses it. For tests. The fast path
+  // computes in float, 4 lanes per vertex (baseline SSE2 or AVX2, chosen per CPU), skips
+  // the sums of regions none of whose points moved and the normals none of whose sources
+  // moved; it matches the reference within 1e-5 of the head's size in positions and 1e-3
+  // in normals (tests/deform), and without rigid motion a direct point's vertex exactly.
   bool scalar_reference = false;
   // One global DFFD over every deformable vertex, with all active, dependent and border
   // points and no regions (passive points are dropped). For comparison benchmarks only.
