@@ -15,9 +15,10 @@ const Counterparts& counterparts() {
     Counterparts t;
     for (int f = 1; f <= fapu::kNumFaps; ++f) {
       t.lr[static_cast<size_t>(f)] = fapu::lr_counterpart(f);
-      // Xface copies 12 -> 59 and 13 -> 60 but not back (spec §7.1).
-      const int lip = fapu::lip_counterpart(f);
-      t.lip[static_cast<size_t>(f)] = (f == 12 || f == 13) ? 0 : lip;
+      // Both directions for every inner/outer pair, as the standard recommends (spec
+      // §7.1, [M]); Xface copies 12 -> 59 and 13 -> 60 but not back, which leaves the
+      // inner corners behind when a stream sends only the outer lip (vreng's samples).
+      t.lip[static_cast<size_t>(f)] = fapu::lip_counterpart(f);
     }
     return t;
   }();

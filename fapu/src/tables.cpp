@@ -239,7 +239,8 @@ constexpr std::array<std::array<int, 2>, 23> kLrPairs = {{
 
 // Spec §7.1: [X] FAPFile::adjustFAPs inner <-> outer lip rules. 12->59 and 13->60 are
 // one-directional in Xface (inner to outer only); lip_counterpart() reports them both
-// ways and the caller decides (codec/ interpolation applies Xface's direction).
+// ways and the caller decides (codec/ interpolation fills both ways, as the standard
+// recommends).
 constexpr std::array<std::array<int, 2>, 10> kLipPairs = {{
     {4, 51}, {5, 52}, {8, 55}, {9, 56}, {10, 57}, {11, 58}, {6, 53}, {7, 54}, {12, 59}, {13, 60},
 }};

@@ -46,8 +46,10 @@ TEST(Interpolate, AbsentFapsOnlyWithTheOption) {
     }
 }
 
-TEST(Interpolate, LipRulesFollowXface) {
-  const int both[][2] = {{4, 51}, {5, 52}, {8, 55}, {9, 56}, {10, 57}, {11, 58}, {6, 53}, {7, 54}};
+// Every inner/outer pair fills both ways (the standard's recommendation; Xface leaves out
+// 59 -> 12 and 60 -> 13).
+TEST(Interpolate, LipRulesFillBothWays) {
+  const int both[][2] = {{4, 51}, {5, 52}, {8, 55}, {9, 56}, {10, 57}, {11, 58}, {6, 53}, {7, 54}, {12, 59}, {13, 60}};
   for (auto [inner, outer] : both) {
     for (int dir = 0; dir < 2; ++dir) {
       const int from = dir ? outer : inner, to = dir ? inner : outer;
@@ -57,19 +59,6 @@ TEST(Interpolate, LipRulesFollowXface) {
       EXPECT_EQ(interpolate_faps(f, {false, false, true}), 1) << from << "->" << to;
       EXPECT_EQ(f.get(to), -7);
     }
-  }
-  // 12 -> 59 and 13 -> 60 only.
-  for (auto [inner, outer] : {std::pair{12, 59}, std::pair{13, 60}}) {
-    FapFrame f = all(FapMask::kAbsent);
-    f.set(inner, 3);
-    f.mask[static_cast<size_t>(outer - 1)] = FapMask::kInterpolate;
-    EXPECT_EQ(interpolate_faps(f, {false, false, true}), 1);
-    EXPECT_EQ(f.get(outer), 3);
-    FapFrame g = all(FapMask::kAbsent);
-    g.set(outer, 3);
-    g.mask[static_cast<size_t>(inner - 1)] = FapMask::kInterpolate;
-    EXPECT_EQ(interpolate_faps(g, {false, false, true}), 0) << outer << " must not fill " << inner;
-    EXPECT_FALSE(g.has(inner));
   }
 }
 

@@ -80,7 +80,8 @@ TEST(Resolver, InterpolatesFromLeftRightThenLipCounterparts) {
   EXPECT_EQ(out.get(13), 15);
   EXPECT_EQ(out.get(31), 0);
 
-  // L/R comes before inner/outer; outer -> inner corner raises are not copied.
+  // L/R comes before inner/outer; outer -> inner corner raises are copied too (13 from
+  // 60 directly, or from 59 after its L/R fill).
   FapFrame g;
   g.set(60, 9);
   g.mask[59 - 1] = FapMask::kInterpolate;
@@ -88,7 +89,7 @@ TEST(Resolver, InterpolatesFromLeftRightThenLipCounterparts) {
   r.reset();
   r.resolve(g, out);
   EXPECT_EQ(out.get(59), 9);
-  EXPECT_EQ(out.get(13), 0);
+  EXPECT_EQ(out.get(13), 9);
 }
 
 TEST(Resolver, HighLevelFirstThenLowLevelAddedOnTop) {

@@ -35,9 +35,9 @@ struct ResolveSettings {
 // 2. FAPs marked kInterpolate (fap_mask_type 2, spec §7.1) are filled from a counterpart
 //    transmitted in this frame by codec::interpolate_faps with its default settings:
 //    the left/right counterpart first (the pairs' positive directions mirror, so the
-//    value is copied), then the inner/outer lip counterpart (both ways, except the
-//    lip-corner raises, copied inner to outer only: 12 -> 59, 13 -> 60, as Xface does),
-//    repeated until nothing changes; with `fill_absent`, kAbsent FAPs too. A filled FAP
+//    value is copied), then the inner/outer lip counterpart (both ways, the lip-corner
+//    raises 12/59 and 13/60 included, as the standard recommends; Xface copies those
+//    two inner to outer only), repeated until nothing changes; with `fill_absent`, kAbsent FAPs too. A filled FAP
 //    counts as transmitted. With no transmitted counterpart it is untransmitted.
 // 3. Untransmitted FAPs follow the setting: hold the last transmitted (or interpolated)
 //    value, or 0.
