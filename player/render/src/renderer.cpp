@@ -184,7 +184,15 @@ void main() {
   vec3 fill = normalize(kFillDir);
   float kd = max(dot(n, key), 0.0);
   float fd = max(dot(n, fill), 0.0);
-  float ks = kd > 0.0 ? pow(max(dot(n, normalize(key + to_eye)), 0.0), 40.0) : 0.0;
+  // s^40 as six products: llvmpipe evaluates pow() as exp2(40 * log2(s)), two polynomial
+  // approximations that cost more per pixel (the result differs in rounding only).
+  float s = max(dot(n, normalize(key + to_eye)), 0.0);
+  float s5 = s * s;
+  s5 = s5 * s5 * s;
+  float s40 = s5 * s5;
+  s40 = s40 * s40;
+  s40 = s40 * s40;
+  float ks = kd > 0.0 ? s40 : 0.0;
   vec3 c = albedo.rgb * (kAmbient + kd * kKeyColor + fd * kFillColor) + 0.18 * ks * kKeyColor;
   o_color = vec4(min(c, vec3(1.0)), 1.0);
 }
