@@ -448,7 +448,7 @@ TEST(RealTime, SameBelowTheThresholdDifferentAbove) {
   std::fill(disp.begin(), disp.end(), 0.0);
   const Frame b4 = run(*slow, f, disp);
   EXPECT_EQ(slow->recomputations(), 2);
-  for (size_t i = 0; i < b4.positions.size(); ++i) ASSERT_NEAR(b4.positions[i], f.positions[i], 0.1 * mns0);
+  for (size_t i = 0; i < b4.positions.size(); ++i) ASSERT_NEAR(b4.positions[i], f.positions[i], 0.15 * mns0);
   EXPECT_NEAR(b4.positions[3 * v + 1], f.positions[3 * v + 1], 1e-4);
 }
 

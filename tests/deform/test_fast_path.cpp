@@ -89,7 +89,9 @@ void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign&
     ref->apply(fr.disp, fr.rigid, p2, n2);
     for (size_t i = 0; i < p1.size(); ++i) {
       ASSERT_NEAR(p1[i], p2[i], tol) << fr.what << ", coordinate " << i;
-      ASSERT_NEAR(n1[i], n2[i], 1e-3) << fr.what << ", normal coordinate " << i;
+      // Float normals: the default head's commissure triangles are under a millimetre at
+      // coordinates near 1.5 m, so single precision leaves about 1e-3 in their normals.
+      ASSERT_NEAR(n1[i], n2[i], 2e-3) << fr.what << ", normal coordinate " << i;
     }
     if (fr.what.starts_with("still")) {
       for (size_t i = 0; i < p1.size(); ++i) ASSERT_EQ(p1[i], f.positions[i]) << fr.what << ", coordinate " << i;

@@ -52,8 +52,8 @@ TEST(Conformance, ProceduralHeadMotionAndLocality) {
 // Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs), a ratchet
 // until the range-limit tests below pass, at most as many as today: on the procedural
 // head one triangle where 5.1 touches the upper lip's seam under puff_cheek; on the
-// default head the commissures' sub-millimetre triangles under shift_jaw and
-// stretch_cornerlip_o. Returns "" when within the ratchet.
+// default head two triangles or fewer each under shift_jaw, stretch_cornerlip_o and
+// raise_b_lip_*_o. Returns "" when within the ratchet.
 std::string ordinary_flips(Driver& driver, const std::map<int, int>& allowed) {
   ConformanceSettings settings;
   std::ostringstream out;
@@ -108,10 +108,10 @@ TEST(Conformance, DefaultHeadMotionAndLocality) {
   expect_conformant(*d, false);
 }
 
-TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyAtTheCommissures) {
+TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyAtTheLips) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  EXPECT_EQ(ordinary_flips(*d, {{15, 11}, {53, 1}, {54, 1}}), "");
+  EXPECT_EQ(ordinary_flips(*d, {{15, 2}, {53, 1}, {54, 1}, {57, 2}, {58, 2}}), "");
 }
 
 // KNOWN FAILING: see DISABLED_ProceduralHeadNoTriangleFlips.

@@ -220,6 +220,8 @@ class Classifier {
 // geodesically nearer, walking only through mouth vertices. The two lips join only at
 // the corners and through the mouth's inside, so the walk from the other lip is long.
 // Vertices that no walk reaches keep their label.
+constexpr double kCornerRadius = 0.12;  // x the mouth's width (8.3 to 8.4)
+
 void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
   const auto is_mouth = [&](uint32_t v) {
     return regions[v] == Region::kUpperMouth || regions[v] == Region::kLowerMouth;
@@ -278,9 +280,24 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
       }
     }
   }
+  // The corners (commissures) belong to the upper lip with the skin around them, so
+  // that their sub-millimetre triangles move as one.
+  std::vector<std::array<double, 3>> corners;
+  for (std::string_view n : {"2.4", "2.5", "8.3", "8.4"}) {
+    const FeaturePoint* fp = f.feature_point(n);
+    if (fp && fp->present) corners.push_back({fp->position.x, fp->position.y, fp->position.z});
+  }
+  const FeaturePoint* l = f.feature_point("8.3");
+  const FeaturePoint* r = f.feature_point("8.4");
+  const double radius = l && r && l->present && r->present ? kCornerRadius * std::abs(l->position.x - r->position.x) : 0;
   for (size_t v = 0; v < nv; ++v) {
     if (lip[v] == 1) regions[v] = Region::kUpperMouth;
     if (lip[v] == 2) regions[v] = Region::kLowerMouth;
+    if (lip[v] == 0) continue;
+    const auto a = at(static_cast<uint32_t>(v));
+    for (const auto& c : corners) {
+      if (std::hypot(a[0] - c[0], a[1] - c[1], a[2] - c[2]) < radius) regions[v] = Region::kUpperMouth;
+    }
   }
 }
 
