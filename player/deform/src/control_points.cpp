@@ -112,6 +112,7 @@ constexpr PassiveRule kPassiveRules[] = {
 
 constexpr double kPassiveWeight = 0.75;
 constexpr double kCrossingReach = 0.25;  // x MNS0: see add_border_crossings and add_seams
+constexpr double kSeamSpacing = 0.08;    // x MNS0: see add_seams
 constexpr int kMaxBorderPointsPerRegion = 48;
 
 Vec3 vertex_position(const face::FaceModel& f, size_t v) {
@@ -368,9 +369,21 @@ class Designer {
       }
       return false;
     };
+    // At most one seam point per kSeamSpacing x MNS0 along the border, so that a finely
+    // tessellated face does not multiply them.
+    const double spacing = kSeamSpacing * f_.fapus.mns * 1024;
+    std::vector<Vec3> chosen;
+    const auto crowded = [&](size_t v) {
+      const Vec3 p = vertex_position(f_, v);
+      for (const Vec3& q : chosen) {
+        if (norm(p - q) < spacing) return true;
+      }
+      return false;
+    };
     std::array<int, face::kNumRegions> count{};
     for (size_t v = 0; v < f_.vertex_count(); ++v) {
-      if (driver_of[v] < 0 || used_[v] || near_own_point(v)) continue;
+      if (driver_of[v] < 0 || used_[v] || near_own_point(v) || crowded(v)) continue;
+      chosen.push_back(vertex_position(f_, v));
       const auto a = static_cast<Region>(driver_of[v]);
       ControlPoint cp;
       cp.region = f_.vertex_region[v];
