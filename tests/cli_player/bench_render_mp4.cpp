@@ -166,14 +166,12 @@ class FrameSource {
   int next_ = 0;
 };
 
-void BM_RenderOnly(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
-  auto src = FrameSource::create(w, h, state);
-  if (!src) return;
+// Renders and reads back one w x h frame per iteration; reports CPU ms per frame.
+void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
-    src->render(rgba.data(), rgba.size());
+    src.render(rgba.data(), rgba.size());
     benchmark::DoNotOptimize(rgba.data());
   }
   state.SetItemsProcessed(state.iterations());
@@ -181,20 +179,17 @@ void BM_RenderOnly(benchmark::State& state) {
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
 }
 
+void BM_RenderOnly(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  auto src = FrameSource::create(w, h, state);
+  if (src) time_renders(state, *src, w, h);
+}
+
 // Render only at 640x480 in the renderer's plain reference order (one pass, part order;
 // RendererSettings::front_faces_first false), to compare with BM_RenderOnly/640/480.
 void BM_RenderOnePass(benchmark::State& state) {
   auto src = FrameSource::create(640, 480, state, 1, false);
-  if (!src) return;
-  std::vector<uint8_t> rgba(640 * 480 * 4);
-  const double cpu0 = cpu_seconds();
-  for (auto _ : state) {
-    src->render(rgba.data(), rgba.size());
-    benchmark::DoNotOptimize(rgba.data());
-  }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["cpu_ms_per_frame"] =
-      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+  if (src) time_renders(state, *src, 640, 480);
 }
 
 // Sample + drive + deform only (no GL).
@@ -209,16 +204,7 @@ void BM_DriveOnly(benchmark::State& state) {
 // the renderer's own default and m4face play: 4).
 void BM_RenderSamples(benchmark::State& state) {
   auto src = FrameSource::create(640, 480, state, static_cast<int>(state.range(0)));
-  if (!src) return;
-  std::vector<uint8_t> rgba(640 * 480 * 4);
-  const double cpu0 = cpu_seconds();
-  for (auto _ : state) {
-    src->render(rgba.data(), rgba.size());
-    benchmark::DoNotOptimize(rgba.data());
-  }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["cpu_ms_per_frame"] =
-      1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+  if (src) time_renders(state, *src, 640, 480);
 }
 
 // Encodes kStreamFrames rendered frames (100 distinct ones, cycled) per iteration, open
