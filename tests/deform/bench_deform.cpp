@@ -18,6 +18,12 @@
 //   BM_deform_global_precomputed/<face>  the global DFFD with precomputed coefficients
 //   BM_deform_coefficients/<face>     Deformer::create: every region's Sibson
 //                                     coefficients (no cache)
+//   BM_deform_guarded/<face>          BM_deform with the fold guard on
+//
+// The random frames fold the skin all over (every point moves on its own by up to 200
+// FAPU), so all but BM_deform_guarded run with the fold guard off: they measure the
+// DFFD engine. BM_deform_guarded is the guard's cost on such a frame, near its worst
+// case; tests/drive/bench_drive measures it on real streams.
 //
 // Run: build-<x>/bench/bench_deform --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -173,6 +179,7 @@ void frame_loop(benchmark::State& state, const std::string& face_name, const Def
 
 DeformSettings realtime_every_frame(bool global) {
   DeformSettings s;
+  s.fold_guard = false;
   s.realtime = true;
   s.realtime_threshold = 1e-12;  // any motion since the last frame recomputes
   s.global_dffd = global;
@@ -197,15 +204,18 @@ void coefficients(benchmark::State& state, const std::string& face_name) {
 }
 
 void register_all() {
+  DeformSettings plain;
+  plain.fold_guard = false;
   for (const std::string face : {"procedural", "default", "default_100k"}) {
-    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, DeformSettings{}, true, false)
+    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, plain, true, false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face,
-                                 DeformSettings{}, false, false)
+    benchmark::RegisterBenchmark(("BM_deform_guarded/" + face).c_str(), frame_loop, face, DeformSettings{}, true, false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_deform_speech/" + face).c_str(), frame_loop, face, DeformSettings{}, true, true)
+    benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face, plain, false, false)
         ->Unit(benchmark::kMicrosecond);
-    DeformSettings ref;
+    benchmark::RegisterBenchmark(("BM_deform_speech/" + face).c_str(), frame_loop, face, plain, true, true)
+        ->Unit(benchmark::kMicrosecond);
+    DeformSettings ref = plain;
     ref.scalar_reference = true;
     benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref, true, false)
         ->Unit(benchmark::kMicrosecond);
@@ -221,7 +231,7 @@ void register_all() {
     benchmark::RegisterBenchmark(("BM_deform_global/" + face).c_str(), frame_loop, face,
                                  realtime_every_frame(true), true, false)
         ->Unit(benchmark::kMillisecond);
-    DeformSettings global;
+    DeformSettings global = plain;
     global.global_dffd = true;
     benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global, true, false)
         ->Unit(benchmark::kMicrosecond);

@@ -89,7 +89,13 @@ TEST(Cache, CorruptOrForeignFilesAreRecomputed) {
   }
   auto again = test::make_deformer(f, d, s);
   EXPECT_FALSE(again->loaded_from_cache());
-  EXPECT_EQ(frame(*again, d), expected);
+  // Recomputed coefficients agree to rounding, not bit for bit: CGAL's natural-neighbour
+  // code sums the Voronoi volumes over a std::set of cells ordered by address, so the
+  // heap's state decides the order of the additions.
+  const std::vector<float> recomputed = frame(*again, d);
+  ASSERT_EQ(recomputed.size(), expected.size());
+  const double tol = 1e-6 * test::head_size(f);
+  for (size_t i = 0; i < expected.size(); ++i) ASSERT_NEAR(recomputed[i], expected[i], tol) << i;
   auto third = test::make_deformer(f, d, s);
   EXPECT_TRUE(third->loaded_from_cache());
 }

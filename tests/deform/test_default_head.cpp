@@ -22,9 +22,17 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   ASSERT_TRUE(d.ok()) << d.error().to_string();
   EXPECT_GE(d->find_active_feature_point(*fapu::feature_point_index("2.2")), 0);
   EXPECT_GE(d->find_active_feature_point(*fapu::feature_point_index("4.3")), 0);
-  auto fast = test::make_deformer(f.value(), d.value());
-  auto ref = test::make_deformer(f.value(), d.value(),
-                                 test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  // The fold guard runs the same scalar code after either path, but its choices (which
+  // triangle is squeezed, how far its patch grows) are thresholds, and at these extremes
+  // the paths' float and double rounding lands on both sides of them: compared without
+  // it, and checked finite with it below.
+  auto fast = test::make_deformer(f.value(), d.value(), test::settings([](DeformSettings& s) { s.fold_guard = false; }));
+  auto ref = test::make_deformer(f.value(), d.value(), test::settings([](DeformSettings& s) {
+    s.scalar_reference = true;
+    s.fold_guard = false;
+  }));
+  auto guarded = test::make_deformer(f.value(), d.value());
+  ASSERT_NE(guarded, nullptr);
   ASSERT_NE(fast, nullptr);
   ASSERT_NE(ref, nullptr);
   const fapu::Fapus& u = f->fapus;
@@ -51,6 +59,8 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
       ASSERT_TRUE(std::isfinite(p1[i]) && std::isfinite(n1[i])) << i;
       ASSERT_NEAR(p1[i], p2[i], tol) << i;
     }
+    guarded->apply(disp, rigid, p1, n1);
+    for (size_t i = 0; i < p1.size(); ++i) ASSERT_TRUE(std::isfinite(p1[i]) && std::isfinite(n1[i])) << i;
   }
   // A direct feature point follows its displacement exactly.
   const int c = d->find("2.3");

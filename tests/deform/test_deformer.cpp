@@ -278,6 +278,27 @@ TEST_F(DeformerTest, HeadRotationIsRigidAboveTheNeckAndTheNeckBaseStays) {
   EXPECT_NEAR(dist(&out.positions[3 * nose], pivot), dist(&f().positions[3 * nose], pivot), tol);
 }
 
+// The neck turns by a fraction of the head's angle about the same axis, so every neck
+// vertex keeps its distance to the pivot, even at a half turn (a blend of positions
+// would pull the neck through the axis and fold it flat).
+TEST_F(DeformerTest, TheNeckTurnsAlongArcsEvenAtAHalfTurn) {
+  const auto* p71 = f().feature_point("7.1");
+  const float pivot[3] = {static_cast<float>(p71->position.x), static_cast<float>(p71->position.y),
+                          static_cast<float>(p71->position.z)};
+  const double tol = 1e-5 * test::head_size(f());
+  for (Deformer* def : {deformer_, reference_}) {
+    for (double roll : {0.4, 3.14159}) {
+      RigidMotion rigid;
+      rigid.head_roll = roll;
+      rigid.head_pitch = roll / 3;
+      const Frame out = run(*def, f(), zero(), rigid);
+      for (size_t v = 0; v < f().vertex_count(); ++v) {
+        ASSERT_NEAR(dist(&out.positions[3 * v], pivot), dist(&f().positions[3 * v], pivot), tol) << v;
+      }
+    }
+  }
+}
+
 TEST_F(DeformerTest, EyeballsRotateAboutTheirCentres) {
   RigidMotion rigid;
   rigid.eye_yaw = {0.3, -0.2};

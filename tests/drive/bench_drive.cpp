@@ -2,12 +2,16 @@
 //   build/bench/bench_drive --benchmark_repetitions=5 --benchmark_report_aggregates_only
 // BM_drive/procedural and BM_drive/default (the default head, or $M4FACE_TEST_FACE);
 // BM_drive_route_only/default measures the driver's own part without the deformer.
+// BM_drive_stream/<sample>/guard and .../no_guard: every frame of a sample stream from
+// ../shared/samples on the default head, with and without the fold guard (skipped when
+// the samples are absent); the time is per stream frame.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <memory>
 #include <vector>
 
+#include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
@@ -21,7 +25,7 @@ struct Setup {
   std::unique_ptr<drive::Driver> driver;
 };
 
-Setup* make(bool procedural) {
+Setup* make(bool procedural, bool guard = true) {
   auto* s = new Setup;
   if (procedural) {
     s->face = face::make_procedural_head();
@@ -31,7 +35,9 @@ Setup* make(bool procedural) {
     if (!f.ok()) return s;
     s->face = std::move(*f);
   }
-  auto d = drive::Driver::create(s->face);
+  drive::DriverSettings settings;
+  settings.deform.fold_guard = guard;
+  auto d = drive::Driver::create(s->face, settings);
   if (d.ok()) s->driver = std::move(*d);
   return s;
 }
@@ -89,7 +95,47 @@ void BM_drive_route_only_default(benchmark::State& state) {
   static Setup* s = make(false);
   run(state, s, false);
 }
+void stream(benchmark::State& state, const std::string& sample, bool guard) {
+  static Setup* guarded = make(false, true);
+  static Setup* unguarded = make(false, false);
+  Setup* s = guard ? guarded : unguarded;
+  const std::string path = std::string(M4FACE_SHARED_DIR) + "/samples/" + sample;
+  auto opened = codec::open_fap_stream(path);
+  if (!s->driver || !opened.ok()) {
+    state.SkipWithError("default head or sample not available");
+    return;
+  }
+  std::vector<codec::FapFrame> frames;
+  for (codec::FapFrame f;;) {
+    auto more = (*opened)->next(f);
+    if (!more.ok() || !*more) break;
+    frames.push_back(f);
+  }
+  if (frames.empty()) {
+    state.SkipWithError("empty stream");
+    return;
+  }
+  std::vector<float> pos(s->face.positions.size()), nrm(pos.size());
+  size_t i = 0;
+  for (auto _ : state) {
+    if (i % frames.size() == 0) s->driver->reset();
+    s->driver->apply(frames[i++ % frames.size()], pos, nrm);
+    benchmark::DoNotOptimize(pos.data());
+  }
+}
+
 BENCHMARK(BM_drive_procedural)->Name("BM_drive/procedural");
+[[maybe_unused]] const bool registered = [] {
+  for (const char* sample : {"xface/fear.fap", "vreng/jag.fap", "xface/joy.fap"}) {
+    for (bool guard : {true, false}) {
+      benchmark::RegisterBenchmark(
+          ("BM_drive_stream/" + std::string(sample) + (guard ? "/guard" : "/no_guard")).c_str(),
+          [sample, guard](benchmark::State& st) { stream(st, sample, guard); })
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
+  return true;
+}();
 BENCHMARK(BM_drive_default)->Name("BM_drive/default");
 BENCHMARK(BM_drive_route_only_default)->Name("BM_drive_route_only/default");
 

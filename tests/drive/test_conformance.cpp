@@ -50,10 +50,11 @@ TEST(Conformance, ProceduralHeadMotionAndLocality) {
 }
 
 // Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs), a ratchet
-// until the range-limit tests below pass, at most as many as today: on the procedural
-// head one triangle where 5.1 touches the upper lip's seam under puff_cheek; on the
-// default head two triangles or fewer each under shift_jaw, stretch_cornerlip_o and
-// raise_b_lip_*_o. Returns "" when within the ratchet.
+// until the range-limit tests below pass, at most as many as today: none on the
+// procedural head; on the default head one triangle under shift_jaw at +-135 MW, which
+// spans both lips near a corner and is sheared over as the lower lip slides under the
+// still upper lip.
+// Returns "" when within the ratchet.
 std::string ordinary_flips(Driver& driver, const std::map<int, int>& allowed) {
   ConformanceSettings settings;
   std::ostringstream out;
@@ -68,11 +69,11 @@ std::string ordinary_flips(Driver& driver, const std::map<int, int>& allowed) {
   return out.str();
 }
 
-TEST(Conformance, ProceduralHeadOrdinaryAmplitudesFoldOnlyUnderPuffCheek) {
+TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
   s.driver->set_routing(standard_routing());
-  EXPECT_EQ(ordinary_flips(*s.driver, {{39, 1}, {40, 1}}), "");
+  EXPECT_EQ(ordinary_flips(*s.driver, {}), "");
 }
 
 // KNOWN FAILING, disabled so that CI can land the rest (issues 5 and 6 stay open for it):
@@ -108,10 +109,10 @@ TEST(Conformance, DefaultHeadMotionAndLocality) {
   expect_conformant(*d, false);
 }
 
-TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyAtTheLips) {
+TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyUnderShiftJaw) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  EXPECT_EQ(ordinary_flips(*d, {{15, 2}, {53, 1}, {54, 1}, {57, 2}, {58, 2}}), "");
+  EXPECT_EQ(ordinary_flips(*d, {{15, 1}}), "");
 }
 
 // KNOWN FAILING: see DISABLED_ProceduralHeadNoTriangleFlips.

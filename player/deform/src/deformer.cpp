@@ -9,9 +9,11 @@
 //     over the region's points and its 8 fixed box corners); eyelid vertices then rotate
 //     about the eyeball centre by sum_k c_vk a_k (hybrid: the rotation spreads over the
 //     lid by the same coefficients, so the lid slides over the eyeball);
-//  3. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
-//     (pupil dilation on the iris), then the head about the pivot with the neck fade;
-//  4. normals from the deformed triangles.
+//  3. the fold guard (fold_guard.h) relaxes skin this frame squeezed flat or folded;
+//  4. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
+//     (pupil dilation on the iris), then the head about the pivot, the neck turning by
+//     a fraction of the head's angle that fades from 1 at the chin to 0 at its base;
+//  5. normals from the deformed triangles.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +21,7 @@
 
 #include "coefficient_cache.h"
 #include "design_internal.h"
+#include "fold_guard.h"
 #include "m4face/deform/deformer.h"
 #include "normals.h"
 #include "region_plan.h"
@@ -39,6 +42,9 @@ enum class Hybrid : uint8_t { kNone, kJaw, kUpperLidLeft, kLowerLidLeft, kUpperL
 struct FrameRigid {
   Mat3 head = kIdentity;
   bool head_moves = false;
+  // The head's rotation as an axis and angle: the neck turns by a fraction of the angle.
+  Vec3 head_axis{1, 0, 0};
+  double head_angle = 0;
   Mat3 jaw = kIdentity;
   Vec3 jaw_offset{};
   std::array<Mat3, 2> eye{kIdentity, kIdentity};
@@ -68,6 +74,19 @@ constexpr int kNeckBit = 60, kIrisBit = 61, kClassMixBit = 63;
 static_assert(face::kNumRegions <= kNeckBit);
 constexpr uint64_t bit(int i) { return uint64_t{1} << i; }
 
+// The neck's turn in the fast path: a vertex with fade weight 0 < h < 1 turns by h times
+// the head's angle about its axis through the pivot (in double, out of the hot loop: the
+// neck is a small part of the head).
+struct Neck {
+  Vec3 pivot{}, axis{1, 0, 0};
+  double angle = 0;
+};
+[[gnu::noinline]] V4f neck_turn(const Neck& n, const V4f& p, float h) {
+  const Vec3 x{double(p[0]) - n.pivot[0], double(p[1]) - n.pivot[1], double(p[2]) - n.pivot[2]};
+  const Vec3 r = n.pivot + rotate_about(n.axis, double(h) * n.angle, x);
+  return V4f{float(r[0]), float(r[1]), float(r[2]), 0};
+}
+
 // One entry of the fast path's vertex-ordered coefficient table.
 struct FastEntry {
   uint32_t col;  // control point
@@ -88,9 +107,11 @@ struct VertexPass {
   const uint8_t* cls = nullptr;         // transform class
   const std::array<V4f, 4>* cols = nullptr;  // 4 classes: m's columns, then t
   const float* h = nullptr;                  // neck fade weight
+  const Neck* neck = nullptr;                // the head's axis and angle, for 0 < h < 1
   bool moves = false;                        // any rigid motion this frame
   float* out = nullptr;                      // #V by 3
   V4f* out4 = nullptr;
+  V4f* local4 = nullptr;  // #V: with rigid motion, the positions before it (fold guard)
 };
 
 // In float, one 4-lane vector per vertex: the DFFD sum (skipped when the vertex's plan did
@@ -112,6 +133,7 @@ struct VertexPass {
   const bool moves = a.moves;
   float* out = a.out;
   V4f* out4 = a.out4;
+  V4f* local4 = a.local4;
   for (size_t v = 0, nv = a.nv; v < nv; ++v) {
     V4f p = neutral[v];
     if (plan[v] >= 0 && plan_moved[plan[v]]) {
@@ -126,10 +148,15 @@ struct VertexPass {
     }
     p[3] = 0;
     if (moves) {
+      local4[v] = p;
       // Neck-fade vertices are skin, whose class transform is the head's alone.
-      const std::array<V4f, 4>& m = cols[cls[v]];
-      const V4f r = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-      p = h[v] == 1.0f ? r : p + h[v] * (r - p);
+      const float hv = h[v];
+      if (hv == 1.0f) {
+        const std::array<V4f, 4>& m = cols[cls[v]];
+        p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+      } else if (hv != 0.0f) {
+        p = neck_turn(*a.neck, p, hv);
+      }
     }
     out4[v] = p;
     out[3 * v] = p[0];
@@ -235,6 +262,7 @@ class DeformerImpl final : public Deformer {
     }
     build_fast_layout();
     plan_fast_normals();
+    build_fold_guard(f);
     return {};
   }
 
@@ -303,6 +331,7 @@ class DeformerImpl final : public Deformer {
     FrameRigid fr;
     fr.head = mul(rotation_y(m.head_yaw), mul(rotation_x(m.head_pitch), rotation_z(m.head_roll)));
     fr.head_moves = m.head_yaw != 0 || m.head_pitch != 0 || m.head_roll != 0;
+    head_axis_angle(m.head_yaw, m.head_pitch, m.head_roll, &fr.head_axis, &fr.head_angle);
     // The jaw turns about the hinge up to kMaxJawAngle; the rest of the chin's descent
     // (and whatever the rotation cannot reach) is a downward slide of the jaw, as the
     // condyles glide forward and down in a wide opening.
@@ -349,8 +378,10 @@ class DeformerImpl final : public Deformer {
   Vec3 head(const FrameRigid& fr, uint32_t v, const Vec3& x) const {
     const double h = rigid_.head_weight[v];
     if (!fr.head_moves || h == 0) return x;
-    const Vec3 rotated = rigid_.pivot + mul(fr.head, x - rigid_.pivot);
-    return h == 1 ? rotated : x + h * (rotated - x);
+    if (h == 1) return rigid_.pivot + mul(fr.head, x - rigid_.pivot);
+    // The neck turns by the fraction h of the head's angle about the same axis: a blend
+    // of positions would cut across the arc and, at a half turn, squash the neck flat.
+    return rigid_.pivot + rotate_about(fr.head_axis, h * fr.head_angle, x - rigid_.pivot);
   }
 
   static int lid_eye(Region r) {
@@ -481,6 +512,17 @@ class DeformerImpl final : public Deformer {
         if (eye >= 0) rotate_lid(static_cast<size_t>(eye), angle_row(coef_[i].vertex_rows, j), x);
       }
     }
+    uint64_t moved = 0;
+    for (size_t i = 0; i < plans_.size(); ++i) {
+      for (uint32_t v : plans_[i].vertices) {
+        if (dffd_[3 * v] != neutral_[3 * v] || dffd_[3 * v + 1] != neutral_[3 * v + 1] ||
+            dffd_[3 * v + 2] != neutral_[3 * v + 2]) {
+          moved |= bit(static_cast<int>(i));
+          break;
+        }
+      }
+    }
+    if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
     for (uint32_t v = 0; v < nv_; ++v) {
       Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
       x = rigid_vertex(fr, v, x);
@@ -621,19 +663,76 @@ class DeformerImpl final : public Deformer {
     pass.cls = fast_class_.data();
     pass.cols = cols.data();
     pass.h = rigid_.head_weight.data();
+    neck_ = Neck{rigid_.pivot, fr.head_axis, fr.head_moves ? fr.head_angle : 0.0};
+    pass.neck = &neck_;
     pass.moves = moves;
     pass.out = out.data();
     pass.out4 = pos4_.data();
+    pass.local4 = local4_.data();
     vertex_pass(pass);
-    if (moves) return;
-    for (uint32_t v : direct_vertices_) {
-      const uint32_t c = fast_entries_[fast_offsets_[v]].col;
-      double x[3];
-      for (size_t k = 0; k < 3; ++k) x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
-      if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
-      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(x[k]);
-      pos4_[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
+    if (!moves) {
+      for (uint32_t v : direct_vertices_) {
+        const uint32_t c = fast_entries_[fast_offsets_[v]].col;
+        double x[3];
+        for (size_t k = 0; k < 3; ++k) x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
+        if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
+        for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(x[k]);
+        pos4_[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
+      }
     }
+    const uint64_t plans_moved = frame_moved_ & (bit(static_cast<int>(plans_.size())) - 1);
+    if (!settings_.fold_guard || plans_moved == 0) return;
+    // The guard works before the rigid motion: on pos4_ itself in a frame without one.
+    V4f* local = moves ? local4_.data() : pos4_.data();
+    if (guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold()) == 0) return;
+    for (uint32_t v : guard_.changed()) {
+      V4f p = local[v];
+      if (moves) {  // guarded vertices are skin: the head's transform, faded on the neck
+        const float h = rigid_.head_weight[v];
+        if (h == 1.0f) {
+          const std::array<V4f, 4>& m = cols[kClassSkin];
+          p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+        } else if (h != 0.0f) {
+          p = neck_turn(neck_, p, h);
+        }
+        pos4_[v] = p;
+      }
+      for (size_t k = 0; k < 3; ++k) out[3 * v + k] = p[k];
+    }
+  }
+
+  // The vertices of the active control points that move this frame (their FAPs' feature
+  // points), for the fold guard.
+  const uint8_t* hold() {
+    for (uint32_t c : active_) {
+      const int32_t v = design_.points[c].vertex;
+      if (v < 0) continue;
+      held_[static_cast<size_t>(v)] =
+          disp_[3 * c] != 0 || disp_[3 * c + 1] != 0 || disp_[3 * c + 2] != 0 || angle_[c] != 0;
+    }
+    return held_.data();
+  }
+
+  // The fold guard over the skin: movable are the DFFD skin vertices that no border
+  // control point sits on; each frame, hold() holds the active points that move.
+  void build_fold_guard(const face::FaceModel& f) {
+    std::vector<uint8_t> skin(nv_, 0), movable(nv_, 0);
+    for (size_t v = 0; v < nv_; ++v) {
+      skin[v] = v < f.vertex_part.size() && f.parts[f.vertex_part[v]].kind == face::PartKind::kSkin;
+      movable[v] = skin[v] && rigid_.motion[v] == VertexMotion::kDffd && fast_plan_[v] >= 0;
+    }
+    for (const ControlPoint& cp : design_.points) {
+      if (cp.vertex >= 0 && cp.role == CpRole::kBorder) movable[static_cast<size_t>(cp.vertex)] = 0;
+    }
+    held_.assign(nv_, 0);
+    std::vector<uint32_t> skin_triangles;
+    for (size_t t = 0; t + 2 < triangles_.size(); t += 3) {
+      if (skin[triangles_[t]] && skin[triangles_[t + 1]] && skin[triangles_[t + 2]]) {
+        skin_triangles.insert(skin_triangles.end(), &triangles_[t], &triangles_[t] + 3);
+      }
+    }
+    guard_ = FoldGuard(neutral_, skin_triangles, movable, fast_plan_);
+    local4_ = neutral4_;
   }
 
   // Normals in the fast path: a vertex's normal changes shape only through the DFFD of its
@@ -751,6 +850,10 @@ class DeformerImpl final : public Deformer {
   std::vector<V4f> neutral4_, pos4_;  // #V: neutral and this frame's positions, padded
   std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame
   std::vector<uint32_t> direct_vertices_;  // vertices whose row is one entry of weight 1
+  FoldGuard guard_;
+  Neck neck_;  // this frame's
+  std::vector<uint8_t> held_;  // #V: see hold()
+  std::vector<V4f> local4_;  // #V: this frame's positions before the rigid motion
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

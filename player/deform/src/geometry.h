@@ -50,6 +50,33 @@ inline Mat3 rotation_z(double a) {
   return {c, -s, 0, s, c, 0, 0, 0, 1};
 }
 
+// The rotation R_y(yaw) R_x(pitch) R_z(roll) as a unit axis and an angle in [0, pi]
+// (through quaternions, so that a half turn has a well-defined axis too).
+inline void head_axis_angle(double yaw, double pitch, double roll, Vec3* axis, double* angle) {
+  using Q = std::array<double, 4>;  // w, x, y, z
+  auto mulq = [](const Q& a, const Q& b) {
+    return Q{a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+             a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+  };
+  const Q qy{std::cos(yaw / 2), 0, std::sin(yaw / 2), 0};
+  const Q qx{std::cos(pitch / 2), std::sin(pitch / 2), 0, 0};
+  const Q qz{std::cos(roll / 2), 0, 0, std::sin(roll / 2)};
+  Q q = mulq(qy, mulq(qx, qz));
+  if (q[0] < 0) q = {-q[0], -q[1], -q[2], -q[3]};
+  const double s = std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  *angle = 2 * std::atan2(s, q[0]);
+  *axis = s > 0 ? Vec3{q[1] / s, q[2] / s, q[3] / s} : Vec3{1, 0, 0};
+}
+
+// Rodrigues: `v` turned by `angle` about the unit `axis`.
+inline Vec3 rotate_about(const Vec3& axis, double angle, const Vec3& v) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const Vec3 kxv = cross(axis, v);
+  const double kv = dot(axis, v);
+  return {v[0] * c + kxv[0] * s + axis[0] * kv * (1 - c), v[1] * c + kxv[1] * s + axis[1] * kv * (1 - c),
+          v[2] * c + kxv[2] * s + axis[2] * kv * (1 - c)};
+}
+
 // The angle of a rotation about an x-parallel axis through `centre` that moves `point`'s
 // y by `dy`, the solution nearest to zero; clamped to the reachable range.
 inline double x_rotation_for_dy(const Vec3& centre, const Vec3& point, double dy) {

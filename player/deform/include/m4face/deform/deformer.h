@@ -20,6 +20,16 @@
 // and the whole head about 7.1, faded smoothly to nothing from the chin down to the
 // lowest vertex (the neck base stays) when the face has a neck long enough to bend (at
 // least 30% of the head's height above the chin); a shorter stub turns with the head.
+// A neck vertex turns by its fraction of the head's angle about the head's axis, along an
+// arc (so a half turn twists the neck instead of squashing it).
+//
+// Between the DFFD and the rigid motion, the fold guard (src/fold_guard.h) relaxes the
+// skin where the frame squeezed triangles flat or turned them over (a lip corner pulled
+// past its neighbour, an ear or a brow at the range limit): a thin-plate fill of the
+// displacement over a patch around them, within the regions that moved, the moving
+// feature points held. It fades in continuously with the squeeze, undoes itself where it
+// would fold more than the DFFD did, and is bounded (at most 1500 vertices, four fills
+// of at most 250 conjugate-gradient steps). DeformSettings::fold_guard turns it off.
 //
 // Thread safety: one Deformer per thread (apply() uses internal scratch arrays).
 #pragma once
@@ -78,6 +88,9 @@ struct DeformSettings {
   // One global DFFD over every deformable vertex, with all active, dependent and border
   // points and no regions (passive points are dropped). For comparison benchmarks only.
   bool global_dffd = false;
+  // The fold guard (fold_guard.h): relaxes skin that a frame squeezes flat or folds over,
+  // before the rigid head motion. Off only to measure what the DFFD alone does.
+  bool fold_guard = true;
 };
 
 // The folder next to the face file (FaceModel::source), where the player keeps the

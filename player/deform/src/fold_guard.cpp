@@ -1,0 +1,497 @@
+#include "fold_guard.h"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+namespace m4face::deform {
+namespace {
+
+// Rings around the squeezed vertices that the fill spans.
+constexpr int kRings = 4;
+// A triangle still below this ratio after the fill makes the patch grow around it (rings
+// x2 each round, at full strength), at most kRounds times.
+constexpr double kStillBad = 0.02;
+constexpr int kRounds = 3;
+// The float screen's margin over kSqueeze (its rounding is far below).
+constexpr float kScreenMargin = 0.01f;
+// The patch's size limit, in vertices (a bound on the guard's time per frame).
+constexpr size_t kMaxPatch = 1500;
+// Conjugate gradients until the residual is kTolerance of the right-hand side.
+constexpr int kMaxIterations = 250;
+constexpr double kTolerance = 1e-4;
+
+// How far the fill replaces the DFFD: 0 at kSqueeze, 1 from half of it down.
+double strength(double r) {
+  return std::clamp((FoldGuard::kSqueeze - r) / (0.5 * FoldGuard::kSqueeze), 0.0, 1.0);
+}
+
+// Compressed sparse rows from (row, value) pairs.
+void build_rows(size_t rows, const std::vector<std::pair<uint32_t, uint32_t>>& pairs,
+                std::vector<uint32_t>& offsets, std::vector<uint32_t>& values) {
+  offsets.assign(rows + 1, 0);
+  for (const auto& p : pairs) ++offsets[p.first + 1];
+  for (size_t i = 0; i < rows; ++i) offsets[i + 1] += offsets[i];
+  values.resize(pairs.size());
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (const auto& p : pairs) values[fill[p.first]++] = p.second;
+}
+
+}  // namespace
+
+FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
+                     std::span<const uint8_t> movable, std::span<const int8_t> plan)
+    : neutral_(neutral.begin(), neutral.end()),
+      movable_(movable.begin(), movable.end()),
+      plan_(plan.begin(), plan.end()) {
+  const size_t nv = movable.size();
+  for (size_t v = 0; v < nv; ++v) {
+    if (plan_[v] < 0) movable_[v] = 0;
+  }
+  double mean_area = 0;
+  size_t counted = 0;
+  std::vector<double> n0;
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
+    if (!movable_[a] && !movable_[b] && !movable_[c]) continue;
+    const double* pa = &neutral_[3 * a];
+    const double* pb = &neutral_[3 * b];
+    const double* pc = &neutral_[3 * c];
+    const double e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    const double e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    tris_.insert(tris_.end(), {a, b, c});
+    n0.insert(n0.end(), n, n + 3);
+    mean_area += std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    ++counted;
+  }
+  mean_area /= std::max<size_t>(counted, 1);
+  // Degenerate neutral triangles (and their corners' normals) say nothing about folding.
+  const size_t nt = tris_.size() / 3;
+  tri_scale_.assign(3 * nt, 0.0);
+  tri_plans_.assign(nt, 0);
+  tri_scale4_.assign(nt, V4f{0, 0, 0, 0});
+  std::vector<std::pair<uint32_t, uint32_t>> vt, adj;
+  for (size_t t = 0; t < nt; ++t) {
+    const double* n = &n0[3 * t];
+    const double a2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    if (a2 > 1e-12 * mean_area * mean_area) {
+      for (size_t k = 0; k < 3; ++k) tri_scale_[3 * t + k] = n[k] / a2;
+      tri_scale4_[t] = V4f{float(n[0] / a2), float(n[1] / a2), float(n[2] / a2), 0};
+    } else {
+      tri_scale4_[t] = V4f{0, 0, 0, 0};  // never squeezed: the screen says 0, the exact ratio 1
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = tris_[3 * t + k];
+      if (plan_[v] >= 0) tri_plans_[t] |= uint64_t{1} << plan_[v];
+      vt.emplace_back(v, static_cast<uint32_t>(t));
+    }
+  }
+  // One-rings over every skin triangle (the fixed neighbours of a movable vertex are the
+  // patch's boundary values).
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = triangles[t + k], w = triangles[t + (k + 1) % 3];
+      adj.emplace_back(v, w);
+      adj.emplace_back(w, v);
+    }
+  }
+  std::sort(adj.begin(), adj.end());
+  adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+  build_rows(nv, adj, adj_offsets_, adj_);
+  build_rows(nv, vt, vt_offsets_, vt_);
+  laplacian_weights(triangles);
+
+  stamp_.assign(nv, 0);
+  slot_.assign(nv, 0);
+  tri_stamp_.assign(nt, 0);
+  ring_stamp_.assign(nv, 0);
+  patch_.resize(nv);
+  front_.resize(nv);
+  next_.resize(nv);
+  u0_.resize(3 * nv);
+  u_.resize(3 * nv);
+  frozen_.resize(nv);
+  b_.resize(3 * nv);
+  res_.resize(3 * nv);
+  dir_.resize(3 * nv);
+  ap_.resize(3 * nv);
+  row_ptr_.resize(nv + 1);
+  self_.resize(nv);
+  q0_.resize(3 * nv);
+  col_.resize(adj_.size());
+  val_.resize(adj_.size());
+}
+
+// Mean-value weights (Floater): w_vm = (tan(a1 / 2) + tan(a2 / 2)) / |x_m - x_v|, a1 and a2
+// the angles at v of the two triangles on edge vm, normalised to sum 1 over v's ring.
+// Positive, and exact for linear fields on a flat ring, so that the fill leaves a rigid
+// motion or an even stretch alone however unevenly the mesh is tessellated (uniform
+// weights would not: on the lips' fine corners they bend a linear field into folds).
+void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
+  const size_t nv = movable_.size();
+  w_out_.assign(adj_.size(), 0.0);
+  auto entry = [&](uint32_t v, uint32_t m) {
+    const auto begin = adj_.begin() + adj_offsets_[v], end = adj_.begin() + adj_offsets_[v + 1];
+    return static_cast<size_t>(std::lower_bound(begin, end, m) - adj_.begin());
+  };
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3], c = triangles[t + (k + 2) % 3];
+      double e1[3], e2[3];
+      for (size_t j = 0; j < 3; ++j) {
+        e1[j] = neutral_[3 * b + j] - neutral_[3 * v + j];
+        e2[j] = neutral_[3 * c + j] - neutral_[3 * v + j];
+      }
+      const double l1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+      const double l2 = std::sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
+      if (!(l1 > 0) || !(l2 > 0)) continue;
+      const double cosine = std::clamp((e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / (l1 * l2), -1.0, 1.0);
+      const double half_tan = std::sqrt((1 - cosine) / (1 + cosine + 1e-12));  // tan(a / 2)
+      w_out_[entry(v, b)] += half_tan / l1;
+      w_out_[entry(v, c)] += half_tan / l2;
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    double sum = 0;
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) sum += w_out_[e];
+    const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      w_out_[e] = sum > 0 && std::isfinite(sum) ? w_out_[e] / sum : 1.0 / degree;
+    }
+  }
+  w_in_.resize(adj_.size());
+  for (size_t v = 0; v < nv; ++v) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
+  }
+}
+
+float FoldGuard::quick_ratio(const float* x, size_t t) const {
+  using V4i = int __attribute__((vector_size(16)));
+  const V4f* p = reinterpret_cast<const V4f*>(x);
+  const V4f a = p[tris_[3 * t]], e1 = p[tris_[3 * t + 1]] - a, e2 = p[tris_[3 * t + 2]] - a;
+  const V4f n = __builtin_shuffle(e1, V4i{1, 2, 0, 3}) * __builtin_shuffle(e2, V4i{2, 0, 1, 3}) -
+                __builtin_shuffle(e1, V4i{2, 0, 1, 3}) * __builtin_shuffle(e2, V4i{1, 2, 0, 3});
+  const V4f r = tri_scale4_[t] * n;
+  return r[0] + r[1] + r[2];
+}
+
+double FoldGuard::ratio_of(const double* a, const double* b, const double* c, size_t t) const {
+  const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double* q = &tri_scale_[3 * t];
+  if (q[0] == 0 && q[1] == 0 && q[2] == 0) return 1;
+  return q[0] * (e1[1] * e2[2] - e1[2] * e2[1]) + q[1] * (e1[2] * e2[0] - e1[0] * e2[2]) +
+         q[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
+}
+
+template <class T>
+double FoldGuard::ratio(const T* x, size_t stride, size_t t) const {
+  double p[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    const T* q = x + stride * tris_[3 * t + c];
+    for (size_t k = 0; k < 3; ++k) p[c][k] = double(q[k]);
+  }
+  return ratio_of(p[0], p[1], p[2], t);
+}
+
+uint32_t FoldGuard::next_mark() {
+  if (++ring_mark_ == 0) {
+    std::fill(ring_stamp_.begin(), ring_stamp_.end(), 0);
+    ring_mark_ = 1;
+  }
+  return ring_mark_;
+}
+
+void FoldGuard::add(uint32_t v) {
+  if (stamp_[v] == frame_) return;
+  stamp_[v] = frame_;
+  slot_[v] = static_cast<uint32_t>(patch_size_);
+  patch_[patch_size_] = v;
+  frozen_[patch_size_] = 0;
+  ++patch_size_;
+}
+
+template <class T>
+void FoldGuard::load(const T* x, size_t stride, size_t from) {
+  for (size_t i = from; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k) u_[3 * i + k] = u0_[3 * i + k] = double(x[stride * v + k]) - neutral_[3 * v + k];
+  }
+}
+
+// Breadth-first from front_[0, front_size), `rings` rings over movable vertices (through
+// those already in the patch too), adding each to the patch.
+void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
+  const uint32_t seen = next_mark();
+  for (size_t i = 0; i < front_size; ++i) ring_stamp_[front_[i]] = seen;
+  for (int ring = 0; ring < rings && front_size > 0; ++ring) {
+    size_t next_size = 0;
+    for (size_t i = 0; i < front_size; ++i) {
+      const uint32_t p = front_[i];
+      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
+        const uint32_t n = adj_[e];
+        if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
+        if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
+        ring_stamp_[n] = seen;
+        add(n);
+        next_[next_size++] = n;
+      }
+    }
+    std::swap(front_, next_);
+    front_size = next_size;
+  }
+}
+
+// Minimises  sum_r |(L u)_r|^2  over the patch's displacements u (the others fixed), L the
+// uniform Laplacian of the skin, the rows r the patch and its one-ring: a thin-plate
+// (biharmonic) fill, which bends smoothly around a feature point that moves far past its
+// one-ring (a harmonic fill would spike there) and meets the fixed skin around the patch
+// without a crease. Conjugate gradients, matrix-free, on the normal equations
+// (A = L_F^T L_F, positive definite as long as the patch touches a fixed vertex).
+template <class T>
+void FoldGuard::relax(const T* x, size_t stride) {
+  // The rows as a compact sparse matrix over the patch's slots: row j is
+  // (L u)_r = sum_e val[e] u[col[e]] - u[self[j]] + fixed_j, free columns only.
+  const uint32_t rows = next_mark();
+  size_t nr = 0, ne = 0;
+  row_ptr_[0] = 0;
+  auto add_row = [&](uint32_t r) {
+    if (ring_stamp_[r] == rows) return;
+    ring_stamp_[r] = rows;
+    double fixed[3] = {0, 0, 0};
+    for (uint32_t e = adj_offsets_[r]; e < adj_offsets_[r + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      if (is_free(m)) {
+        col_[ne] = slot_[m];
+        val_[ne++] = w_out_[e];
+      } else {
+        for (size_t k = 0; k < 3; ++k) fixed[k] += w_out_[e] * (double(x[stride * m + k]) - neutral_[3 * m + k]);
+      }
+    }
+    const bool free_row = is_free(r);
+    self_[nr] = free_row ? static_cast<int32_t>(slot_[r]) : -1;
+    for (size_t k = 0; k < 3; ++k) {
+      q0_[3 * nr + k] = fixed[k] - (free_row ? 0.0 : double(x[stride * r + k]) - neutral_[3 * r + k]);
+    }
+    row_ptr_[++nr] = static_cast<uint32_t>(ne);
+  };
+  // Rows: the free vertices, and the held feature points next to them (so that the fill
+  // bends smoothly around a held point instead of meeting it in a cone). The patch's
+  // outer edge has no rows: the fill may meet the still skin at an angle.
+  for (size_t i = 0; i < patch_size_; ++i) {
+    if (frozen_[i]) continue;
+    const uint32_t v = patch_[i];
+    add_row(v);
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      if (held_ && held_[adj_[e]]) add_row(adj_[e]);
+    }
+  }
+  const size_t n = 3 * patch_size_;
+  // out = L_F^T (L_F in + q0 * with_fixed), frozen slots the identity.
+  auto normal = [&](const std::vector<double>& in, std::vector<double>& out, bool with_fixed) {
+    std::fill_n(out.begin(), n, 0.0);
+    for (size_t j = 0; j < nr; ++j) {
+      double q[3] = {0, 0, 0};
+      if (with_fixed) q[0] = q0_[3 * j], q[1] = q0_[3 * j + 1], q[2] = q0_[3 * j + 2];
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        const double* p = &in[3 * col_[e]];
+        q[0] += val_[e] * p[0], q[1] += val_[e] * p[1], q[2] += val_[e] * p[2];
+      }
+      const int32_t self = self_[j];
+      if (self >= 0) {
+        const double* p = &in[3 * static_cast<size_t>(self)];
+        q[0] -= p[0], q[1] -= p[1], q[2] -= p[2];
+        double* o = &out[3 * static_cast<size_t>(self)];
+        o[0] -= q[0], o[1] -= q[1], o[2] -= q[2];
+      }
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        double* o = &out[3 * col_[e]];
+        o[0] += val_[e] * q[0], o[1] += val_[e] * q[1], o[2] += val_[e] * q[2];
+      }
+    }
+    for (size_t i = 0; i < patch_size_; ++i) {
+      if (!frozen_[i]) continue;
+      for (size_t k = 0; k < 3; ++k) out[3 * i + k] = with_fixed ? 0.0 : in[3 * i + k];
+    }
+  };
+  // b = -L_F^T q0 (frozen: their DFFD place).
+  std::fill_n(dir_.begin(), n, 0.0);
+  normal(dir_, b_, true);
+  double bnorm = 0;
+  for (size_t i = 0; i < n; ++i) {
+    b_[i] = frozen_[i / 3] ? u0_[i] : -b_[i];
+    bnorm += b_[i] * b_[i];
+  }
+  normal(u_, ap_, false);
+  double rr = 0;
+  for (size_t i = 0; i < n; ++i) {
+    res_[i] = b_[i] - ap_[i];
+    dir_[i] = res_[i];
+    rr += res_[i] * res_[i];
+  }
+  const double stop = kTolerance * kTolerance * bnorm;
+  int it = 0;
+  for (; it < kMaxIterations && rr > stop; ++it) {
+    normal(dir_, ap_, false);
+    double pap = 0;
+    for (size_t i = 0; i < n; ++i) pap += dir_[i] * ap_[i];
+    if (!(pap > 0)) break;
+    const double alpha = rr / pap;
+    double next = 0;
+    for (size_t i = 0; i < n; ++i) {
+      u_[i] += alpha * dir_[i];
+      res_[i] -= alpha * ap_[i];
+      next += res_[i] * res_[i];
+    }
+    const double beta = next / rr;
+    rr = next;
+    for (size_t i = 0; i < n; ++i) dir_[i] = res_[i] + beta * dir_[i];
+  }
+}
+
+// The signed projected area ratio of triangle t with the patch at its DFFD place.
+template <class T>
+double FoldGuard::ratio_before(const T* x, size_t stride, size_t t) const {
+  double p[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    const uint32_t v = tris_[3 * t + c];
+    for (size_t k = 0; k < 3; ++k) {
+      p[c][k] = stamp_[v] == frame_ ? neutral_[3 * v + k] + u0_[3 * slot_[v] + k] : double(x[stride * v + k]);
+    }
+  }
+  return ratio_of(p[0], p[1], p[2], t);
+}
+
+// Looks at the guard's triangles around the patch after a fill: the movable corners of
+// each one below kStillBad go into front_ (returns how many); `made` counts those the fill
+// itself pushed below (they were not before). With `freeze`, those corners of the made
+// ones that are in the patch are held at their DFFD place instead. Counts the triangles
+// turned over before and after into `flipped_before` / `flipped_after`.
+template <class T>
+size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made,
+                         size_t* flipped_before, size_t* flipped_after) {
+  const uint32_t mark = next_mark();
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  size_t count = 0;
+  *made = *flipped_before = *flipped_after = 0;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      const double after = ratio(x, stride, t);
+      const double before = ratio_before(x, stride, t);
+      *flipped_before += before <= 0;
+      *flipped_after += after <= 0;
+      if (after >= kStillBad) continue;
+      const bool made_here = before >= kStillBad;
+      *made += made_here;
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t w = tris_[3 * t + k];
+        if (freeze && made_here && stamp_[w] == frame_) {
+          const uint32_t j = slot_[w];
+          frozen_[j] = 1;
+          for (size_t c = 0; c < 3; ++c) {
+            u_[3 * j + c] = u0_[3 * j + c];
+            x[stride * w + c] = static_cast<T>(neutral_[3 * w + c] + u0_[3 * j + c]);
+          }
+        }
+        if (!movable_now(w, moved) || ring_stamp_[w] == mark) continue;
+        ring_stamp_[w] = mark;
+        front_[count++] = w;
+      }
+    }
+  }
+  return count;
+}
+
+template <class T>
+size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) {
+  patch_size_ = 0;
+  held_ = held;
+  if (tris_.empty()) return 0;
+  if (++frame_ == 0) {  // the stamps wrapped: start again
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
+  }
+  double sigma = 0;
+  const size_t nt = tri_plans_.size();
+  for (size_t t = 0; t < nt; ++t) {
+    if (!(tri_plans_[t] & moved)) continue;
+    // A float screen first (the fast path's padded positions, 4 lanes), the exact ratio
+    // only near the threshold: most frames squeeze nothing, and this loop is their cost.
+    if constexpr (std::is_same_v<T, float>) {
+      if (stride == 4 && quick_ratio(x, t) >= kSqueeze + kScreenMargin) continue;
+    }
+    const double r = ratio(x, stride, t);
+    if (r >= kSqueeze) continue;
+    sigma = std::max(sigma, strength(r));
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = tris_[3 * t + k];
+      if (movable_now(v, moved)) add(v);
+    }
+  }
+  if (patch_size_ == 0) {
+    held_ = nullptr;
+    return 0;
+  }
+  const size_t seeds = patch_size_;
+  std::copy_n(patch_.begin(), seeds, front_.begin());
+  grow(seeds, kRings, moved);
+  load(x, stride, 0);
+  int rings = kRings;
+  size_t flipped_before = 0, flipped_after = 0;
+  bool freeze = false;
+  size_t last_bad = 0;
+  for (int round = 0; round <= kRounds; ++round) {
+    relax(x, stride);
+    // The fill fades in with the squeeze (sigma), so that over an animation the guard
+    // takes over gradually; a triangle still turned over takes it fully.
+    for (size_t i = 0; i < patch_size_; ++i) {
+      const uint32_t v = patch_[i];
+      for (size_t k = 0; k < 3; ++k) {
+        const double u = u0_[3 * i + k] + sigma * (u_[3 * i + k] - u0_[3 * i + k]);
+        x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u);
+      }
+    }
+    size_t made = 0;
+    const size_t bad = review(x, stride, moved, freeze, &made, &flipped_before, &flipped_after);
+    if (bad == 0 || freeze) break;
+    // No progress since the last round (the fold is not the patch's size): stop.
+    if (round > 0 && bad >= last_bad) break;
+    last_bad = bad;
+    // Too little room: the patch grows around what is still squeezed. When it cannot
+    // grow any more, what the fill itself squeezed goes back to the DFFD for one last fill.
+    sigma = 1;
+    rings *= 2;
+    const size_t before = patch_size_;
+    for (size_t i = 0; i < bad; ++i) add(front_[i]);
+    grow(bad, rings, moved);
+    load(x, stride, before);
+    if (patch_size_ == before) {
+      if (made == 0) break;
+      freeze = true;
+      review(x, stride, moved, true, &made, &flipped_before, &flipped_after);
+    }
+  }
+  // Do no harm: a fill that leaves more skin turned over than the DFFD did is undone.
+  if (flipped_after > flipped_before) {
+    for (size_t i = 0; i < patch_size_; ++i) {
+      const uint32_t v = patch_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+    }
+  }
+  held_ = nullptr;
+  return patch_size_;
+}
+
+template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);
+template size_t FoldGuard::run<double>(double*, size_t, uint64_t, const uint8_t*);
+
+}  // namespace m4face::deform

@@ -1,0 +1,122 @@
+// The fold guard: keeps the skin from folding over itself where a frame's DFFD squeezes
+// it harder than its control points are spaced (a lip corner pulled past its neighbour,
+// a brow or an ear at the range limit). Not part of METHOD.md: this player's answer to
+// the folds the weighted DFFD alone produces at large amplitudes.
+//
+// Runs after the regions' DFFD and the lid rotation, before the rigid head motion, on
+// the skin of the regions that moved this frame. A triangle whose signed area, projected
+// on its neutral normal, falls below kSqueeze of its neutral area is squeezed. Its
+// movable corners and kRings rings around them form a patch, whose displacements u are
+// replaced by a thin-plate fill: the minimum of sum_r |(L u)_r|^2 over the rows r (the
+// patch's vertices and the held feature points next to them), L the mean-value-weighted
+// Laplacian of the neutral skin, the skin around the patch fixed (conjugate gradients,
+// matrix-free). Mean-value weights reproduce linear fields on flat rings, so rigid and
+// evenly stretching motion passes through the fill unchanged however unevenly the mesh
+// is tessellated. The fill is blended with the DFFD by sigma, 0 at kSqueeze and 1 at
+// half of it, so that over an animation the guard fades in instead of popping.
+//
+// Then each triangle around the patch is reviewed: one still squeezed makes the patch
+// grow around it (rings doubling, at full strength, a few rounds, while the count of such
+// triangles falls); where the patch cannot grow, vertices of triangles the fill itself
+// squeezed go back to the DFFD for a last fill; and if in the end more triangles are
+// turned over than the DFFD left, the patch is undone (do no harm).
+//
+// Never moved: the feature points a FAP moves this frame (they keep its displacement
+// exactly: `held`), border control points, vertices of regions that did not move this
+// frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
+// are neutral is skin like any other here: at the range limits one FAP's point can pass
+// another's (raise_ear pulls the top of the ear below its lobe, 10.3, which pull_ear
+// moves), and the skin between them can only stay unfolded if the second point gives way.
+//
+// One instance per Deformer; apply() allocates nothing. Its time is bounded by the patch
+// size limit and the solver's iteration limit (fold_guard.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "simd.h"
+
+namespace m4face::deform {
+
+class FoldGuard {
+ public:
+  // A triangle counts as squeezed below this signed projected area ratio.
+  static constexpr double kSqueeze = 0.1;
+
+  FoldGuard() = default;
+  // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
+  // guard may move the vertex. `plan`: #V, the index (< 64) of the region plan whose DFFD
+  // moves the vertex, or -1.
+  FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
+            std::span<const uint8_t> movable, std::span<const int8_t> plan);
+
+  // Relaxes the squeezed skin of the plans in `moved_plans` (bit i: plan i moved) in
+  // `x` (#V positions, `stride` values apart, the first three x y z). `held`: #V, or
+  // null; a movable vertex with held[v] != 0 stays this frame (the deformer holds the
+  // feature points its FAPs move). Returns how many vertices it changed; changed() lists
+  // them.
+  size_t apply(float* x, size_t stride, uint64_t moved_plans, const uint8_t* held = nullptr) {
+    return run(x, stride, moved_plans, held);
+  }
+  size_t apply(double* x, size_t stride, uint64_t moved_plans, const uint8_t* held = nullptr) {
+    return run(x, stride, moved_plans, held);
+  }
+  std::span<const uint32_t> changed() const { return {patch_.data(), patch_size_}; }
+
+ private:
+  template <class T>
+  size_t run(T* x, size_t stride, uint64_t moved_plans, const uint8_t* held);
+  double ratio_of(const double* a, const double* b, const double* c, size_t t) const;
+  float quick_ratio(const float* x, size_t t) const;  // x: 4 floats per vertex, 16-byte aligned
+  template <class T>
+  double ratio(const T* x, size_t stride, size_t t) const;
+  bool movable_now(uint32_t v, uint64_t moved) const {
+    return movable_[v] && !(held_ && held_[v]) && ((moved >> plan_[v]) & 1);
+  }
+  void add(uint32_t v);
+  void laplacian_weights(std::span<const uint32_t> triangles);
+  uint32_t next_mark();
+  template <class T>
+  void load(const T* x, size_t stride, size_t from);
+  void grow(size_t front_size, int rings, uint64_t moved);
+  template <class T>
+  void relax(const T* x, size_t stride);
+  template <class T>
+  double ratio_before(const T* x, size_t stride, size_t t) const;
+  template <class T>
+  size_t review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made, size_t* flipped_before,
+                size_t* flipped_after);
+  bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
+
+  std::vector<double> neutral_;         // #V by 3
+  std::vector<uint32_t> tris_;          // #T by 3, the skin triangles with a movable vertex
+  std::vector<double> tri_scale_;       // #T by 3: neutral normal / its squared length
+  std::vector<V4f> tri_scale4_;         // #T: the same in float, padded
+  std::vector<uint64_t> tri_plans_;     // #T: plans of the triangle's vertices
+  std::vector<uint32_t> adj_offsets_, adj_;  // #V + 1, the skin one-ring of each vertex
+  std::vector<uint32_t> vt_offsets_, vt_;    // #V + 1, the guard's triangles around each vertex
+  std::vector<uint8_t> movable_;
+  std::vector<int8_t> plan_;
+
+  // Per-frame scratch, sized at construction.
+  std::vector<uint32_t> stamp_, slot_, tri_stamp_, ring_stamp_;
+  uint32_t frame_ = 0, ring_mark_ = 0, tri_mark_ = 0;
+  const uint8_t* held_ = nullptr;  // this frame's
+  std::vector<uint32_t> patch_;  // vertices in the patch, in order of entry
+  std::vector<uint32_t> front_, next_;  // breadth-first frontiers
+  size_t patch_size_ = 0;
+  std::vector<double> u0_, u_;  // per slot: the DFFD's displacement, the fill's
+  std::vector<uint8_t> frozen_;  // per slot: held at the DFFD's place (the fill folded it)
+  std::vector<double> b_, res_, dir_, ap_;  // per slot, the solver's vectors
+  // The solve's rows as a compact sparse matrix over slots (see relax()).
+  std::vector<uint32_t> row_ptr_, col_;
+  std::vector<int32_t> self_;
+  std::vector<double> val_, q0_;
+  // Per entry of adj_ (v -> m): the weight of m in v's Laplacian row, and of v in m's.
+  std::vector<double> w_out_, w_in_;
+};
+
+}  // namespace m4face::deform

@@ -1,0 +1,127 @@
+// The fold guard on small synthetic sheets: it unfolds what a spike of displacement or
+// a squeeze folds, never moves pinned or unmoved vertices, and leaves a mild frame alone.
+#include "fold_guard.h"
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.h"
+
+#include <cmath>
+#include <vector>
+
+namespace m4face::deform {
+namespace {
+
+// An n x n grid of unit spacing in the xy plane, facing +z.
+struct Sheet {
+  int n;
+  std::vector<float> neutral;
+  std::vector<uint32_t> triangles;
+  std::vector<uint8_t> movable;
+  std::vector<int8_t> plan;
+
+  explicit Sheet(int size) : n(size) {
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) neutral.insert(neutral.end(), {float(i), float(j), 0.0f});
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+        triangles.insert(triangles.end(), {a, b, c, a, c, d});
+      }
+    movable.assign(n * n, 1);
+    plan.assign(n * n, 0);
+    for (int k = 0; k < n; ++k) {  // the rim never moves
+      movable[id(k, 0)] = movable[id(k, n - 1)] = movable[id(0, k)] = movable[id(n - 1, k)] = 0;
+    }
+  }
+  uint32_t id(int i, int j) const { return static_cast<uint32_t>(j * n + i); }
+
+  int flipped(const std::vector<float>& x) const {
+    int count = 0;
+    for (size_t t = 0; t < triangles.size(); t += 3) {
+      const float* a = &x[3 * triangles[t]];
+      const float* b = &x[3 * triangles[t + 1]];
+      const float* c = &x[3 * triangles[t + 2]];
+      const double z = double(b[0] - a[0]) * (c[1] - a[1]) - double(b[1] - a[1]) * (c[0] - a[0]);
+      if (z <= 0) ++count;
+    }
+    return count;
+  }
+};
+
+TEST(FoldGuard, UnfoldsASpikeAndKeepsThePinnedPoint) {
+  Sheet s(31);
+  const uint32_t centre = s.id(15, 15);
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  held[centre] = 1;  // a feature point its FAP moves
+  std::vector<float> x = s.neutral;
+  x[3 * centre] += 4.0f;  // moves 4 spacings past its one-ring, which stays
+  ASSERT_GT(s.flipped(x), 0);
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);
+  EXPECT_EQ(s.flipped(x), 0);
+  EXPECT_FLOAT_EQ(x[3 * centre], 19.0f);
+  for (int k = 0; k < s.n; ++k) EXPECT_FLOAT_EQ(x[3 * s.id(k, 0)], float(k));
+}
+
+TEST(FoldGuard, UnfoldsAStepSqueezedAgainstTheRim) {
+  Sheet s(31);
+  std::vector<float> x = s.neutral;
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  for (int j = 10; j <= 20; ++j)
+    for (int i = 14; i <= 16; ++i) {
+      held[s.id(i, j)] = 1;
+      x[3 * s.id(i, j)] += 8.0f;  // a held bar pushed 8 spacings right, 14 from the rim
+    }
+  ASSERT_GT(s.flipped(x), 0);
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  guard.apply(x.data(), 3, 1, held.data());
+  EXPECT_EQ(s.flipped(x), 0);
+}
+
+TEST(FoldGuard, LeavesMildFramesAndUnmovedPlansAlone) {
+  Sheet s(21);
+  const uint32_t centre = s.id(10, 10);
+  s.movable[centre] = 0;
+  std::vector<float> x = s.neutral;
+  x[3 * centre] += 0.3f;  // squeezes nothing below the threshold
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  EXPECT_EQ(guard.apply(x.data(), 3, 1), 0u);
+  EXPECT_FLOAT_EQ(x[3 * centre], 10.3f);
+  x[3 * centre] += 4.0f;  // folds, but plan 0 did not move this frame
+  const std::vector<float> before = x;
+  EXPECT_EQ(guard.apply(x.data(), 3, 2), 0u);
+  EXPECT_EQ(x, before);
+}
+
+TEST(FoldGuard, DoublesMatchFloatsAndNothingIsAllocated) {
+  Sheet s(21);
+  const uint32_t centre = s.id(10, 10);
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  held[centre] = 1;
+  std::vector<float> x = s.neutral;
+  x[3 * centre + 1] += 3.0f;
+  std::vector<double> xd(x.begin(), x.end());
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  const long before = test::allocation_count();
+  EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);
+  EXPECT_GT(guard.apply(xd.data(), 3, 1, held.data()), 0u);
+  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_EQ(s.flipped(x), 0);
+  for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], xd[i], 1e-4) << i;
+}
+
+// A patch that touches no fixed vertex at all (a free-floating sheet) has no unique fill:
+// the guard must still end, finite.
+TEST(FoldGuard, AFreeSheetStaysFinite) {
+  Sheet s(9);
+  s.movable.assign(s.movable.size(), 1);
+  std::vector<float> x = s.neutral;
+  x[3 * s.id(4, 4)] += 5.0f;
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  guard.apply(x.data(), 3, 1);
+  for (float v : x) EXPECT_TRUE(std::isfinite(v));
+}
+
+}  // namespace
+}  // namespace m4face::deform
