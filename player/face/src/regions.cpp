@@ -189,10 +189,12 @@ class Classifier {
   }
 
   // The neck: below the line from the chin bottom 2.1 back to the jaw corners (side view),
-  // with a margin.
+  // with a margin of 2 MNS: the lower mouth takes the skin under the chin, so that a jaw
+  // opened to its range limit (about 1 MNS at the chin) has room to stretch it without
+  // folding it against the still neck.
   bool below_neck_line(const P& q) const {
     const P& jc = q.x >= 0 ? jaw_[0] : jaw_[1];
-    const double margin = 1.0 * mns_;
+    const double margin = 2.0 * mns_;
     double y_line = chin_.y;
     if (q.z < chin_.z) {
       const double t = std::clamp((chin_.z - q.z) / std::max(chin_.z - jc.z, 1e-9), 0.0, 1.0);
