@@ -43,8 +43,11 @@ namespace m4face::deform {
 
 class FoldGuard {
  public:
-  // A triangle counts as squeezed below this signed projected area ratio.
-  static constexpr double kSqueeze = 0.1;
+  // A triangle counts as squeezed below this signed projected area ratio: nearly turned
+  // over. (At 0.1 or 0.25 the guard also reshaped skin that was only strongly foreshortened,
+  // such as a lip rolling in, and streams that never folded, xface/joy.fap, disgust.fap,
+  // gained jumps of up to 1 cm; at 0.02 they are left exactly as the DFFD has them.)
+  static constexpr double kSqueeze = 0.02;
 
   FoldGuard() = default;
   // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
