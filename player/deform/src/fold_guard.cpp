@@ -13,6 +13,9 @@ constexpr int kRings = 4;
 // x2 each round, at full strength), at most kRounds times.
 constexpr double kStillBad = 0.02;
 constexpr int kRounds = 3;
+// The second fill's membrane weight (against the thin plate's, whose rows are normalised):
+// mostly a membrane, which spreads a squeeze without overshooting.
+constexpr double kMembrane = 10;
 // The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
 // The patch's size limit, in vertices (a bound on the guard's time per frame).
@@ -113,6 +116,9 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   u0_.resize(3 * nv);
   u_.resize(3 * nv);
   frozen_.resize(nv);
+  seeds_.resize(nv);
+  saved_v_.resize(nv);
+  saved_x_.resize(3 * nv);
   b_.resize(3 * nv);
   res_.resize(3 * nv);
   dir_.resize(3 * nv);
@@ -289,6 +295,7 @@ void FoldGuard::relax(const T* x, size_t stride) {
     }
   }
   const size_t n = 3 * patch_size_;
+  const double mu = membrane_;
   // out = L_F^T (L_F in + q0 * with_fixed), frozen slots the identity.
   auto normal = [&](const std::vector<double>& in, std::vector<double>& out, bool with_fixed) {
     std::fill_n(out.begin(), n, 0.0);
@@ -309,6 +316,23 @@ void FoldGuard::relax(const T* x, size_t stride) {
       for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
         double* o = &out[3 * col_[e]];
         o[0] += val_[e] * q[0], o[1] += val_[e] * q[1], o[2] += val_[e] * q[2];
+      }
+    }
+    if (mu > 0) {
+      // + mu K: the membrane (Dirichlet) energy over the patch's edges, uniform weights.
+      for (size_t i = 0; i < patch_size_; ++i) {
+        if (frozen_[i]) continue;
+        const uint32_t v = patch_[i];
+        double acc[3] = {0, 0, 0};
+        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+          const uint32_t m = adj_[e];
+          const bool mf = is_free(m);
+          for (size_t k = 0; k < 3; ++k) {
+            const double um = mf ? in[3 * slot_[m] + k] : (with_fixed ? double(x[stride * m + k]) - neutral_[3 * m + k] : 0.0);
+            acc[k] += (with_fixed ? 0.0 : in[3 * i + k]) - um;
+          }
+        }
+        for (size_t k = 0; k < 3; ++k) out[3 * i + k] += mu * acc[k];
       }
     }
     for (size_t i = 0; i < patch_size_; ++i) {
@@ -416,11 +440,9 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   patch_size_ = 0;
   held_ = held;
   if (tris_.empty()) return 0;
-  if (++frame_ == 0) {  // the stamps wrapped: start again
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    frame_ = 1;
-  }
   double sigma = 0;
+  size_t seeds = 0;
+  const uint32_t mark = next_mark();
   const size_t nt = tri_plans_.size();
   for (size_t t = 0; t < nt; ++t) {
     if (!(tri_plans_[t] & moved)) continue;
@@ -434,15 +456,65 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     sigma = std::max(sigma, strength(r));
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
-      if (movable_now(v, moved)) add(v);
+      if (!movable_now(v, moved) || ring_stamp_[v] == mark) continue;
+      ring_stamp_[v] = mark;
+      seeds_[seeds++] = v;
     }
   }
-  if (patch_size_ == 0) {
+  if (seeds == 0) {
     held_ = nullptr;
     return 0;
   }
-  const size_t seeds = patch_size_;
-  std::copy_n(patch_.begin(), seeds, front_.begin());
+  // First a thin-plate fill, which mends a fold around a feature point exactly; if skin
+  // is still turned over, a second one from the DFFD with a membrane term that spreads a
+  // wide squeeze further (a thin plate overshoots there); the one that leaves fewer
+  // triangles turned over stays.
+  const long first = attempt(x, stride, moved, seeds, sigma, 0.0);
+  if (remaining_ == 0) {
+    held_ = nullptr;
+    return patch_size_;
+  }
+  const size_t kept = patch_size_;
+  for (size_t i = 0; i < kept; ++i) {
+    const uint32_t v = patch_[i];
+    saved_v_[i] = v;
+    for (size_t k = 0; k < 3; ++k) {
+      saved_x_[3 * i + k] = double(x[stride * v + k]);
+      x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+    }
+  }
+  const long second = attempt(x, stride, moved, seeds, sigma, kMembrane);
+  if (second >= first) {
+    for (size_t i = 0; i < patch_size_; ++i) {
+      const uint32_t v = patch_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+    }
+    // The vertices either fill touched (both are listed by changed()).
+    for (size_t i = 0; i < kept; ++i) {
+      const uint32_t v = saved_v_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
+      add(v);
+    }
+  }
+  held_ = nullptr;
+  return patch_size_;
+}
+
+// One fill from the DFFD's displacements in x: a patch around `seeds` (in seeds_), grown
+// while triangles stay squeezed, then kept or undone. Returns the change in the count of
+// triangles turned over (0 when undone) and leaves the count after it in remaining_.
+template <class T>
+long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane) {
+  if (++frame_ == 0) {  // the stamps wrapped: start again
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
+  }
+  patch_size_ = 0;
+  membrane_ = membrane;
+  for (size_t i = 0; i < seeds; ++i) {
+    add(seeds_[i]);
+    front_[i] = seeds_[i];
+  }
   grow(seeds, kRings, moved);
   load(x, stride, 0);
   int rings = kRings;
@@ -486,9 +558,11 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
       const uint32_t v = patch_[i];
       for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
     }
+    remaining_ = flipped_before;
+    return 0;
   }
-  held_ = nullptr;
-  return patch_size_;
+  remaining_ = flipped_after;
+  return static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
 }
 
 template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);

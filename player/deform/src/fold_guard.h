@@ -21,6 +21,11 @@
 // squeezed go back to the DFFD for a last fill; and if in the end more triangles are
 // turned over than the DFFD left, the patch is undone (do no harm).
 //
+// A thin plate mends a fold around a held point exactly but overshoots where a squeeze
+// has to spread wide (a brow pushed down onto the lid); so when skin is still turned over
+// after it, the whole procedure runs again from the DFFD with a membrane term added,
+// mu sum_edges |u_i - u_j|^2, and the fill that leaves fewer triangles turned over stays.
+//
 // Never moved: the feature points a FAP moves this frame (they keep its displacement
 // exactly: `held`), border control points, vertices of regions that did not move this
 // frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
@@ -29,7 +34,8 @@
 // moves), and the skin between them can only stay unfolded if the second point gives way.
 //
 // One instance per Deformer; apply() allocates nothing. Its time is bounded by the patch
-// size limit and the solver's iteration limit (fold_guard.cpp).
+// size limit and the solver's iteration limit (fold_guard.cpp): at most two fills of four
+// rounds of 250 conjugate-gradient steps over 1500 vertices.
 #pragma once
 
 #include <cstddef>
@@ -72,6 +78,8 @@ class FoldGuard {
  private:
   template <class T>
   size_t run(T* x, size_t stride, uint64_t moved_plans, const uint8_t* held);
+  template <class T>
+  long attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane);
   double ratio_of(const double* a, const double* b, const double* c, size_t t) const;
   float quick_ratio(const float* x, size_t t) const;  // x: 4 floats per vertex, 16-byte aligned
   template <class T>
@@ -108,6 +116,10 @@ class FoldGuard {
   std::vector<uint32_t> stamp_, slot_, tri_stamp_, ring_stamp_;
   uint32_t frame_ = 0, ring_mark_ = 0, tri_mark_ = 0;
   const uint8_t* held_ = nullptr;  // this frame's
+  double membrane_ = 0;            // this fill's membrane weight
+  size_t remaining_ = 0;           // triangles turned over after the last attempt
+  std::vector<uint32_t> seeds_, saved_v_;  // the squeezed corners; the first fill's patch
+  std::vector<double> saved_x_;            // and its positions
   std::vector<uint32_t> patch_;  // vertices in the patch, in order of entry
   std::vector<uint32_t> front_, next_;  // breadth-first frontiers
   size_t patch_size_ = 0;

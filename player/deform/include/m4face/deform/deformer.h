@@ -28,8 +28,9 @@
 // past its neighbour, an ear or a brow at the range limit): a thin-plate fill of the
 // displacement over a patch around them, within the regions that moved, the moving
 // feature points held. It fades in continuously with the squeeze, undoes itself where it
-// would fold more than the DFFD did, and is bounded (at most 1500 vertices, four fills
-// of at most 250 conjugate-gradient steps). DeformSettings::fold_guard turns it off.
+// would fold more than the DFFD did, and is bounded (at most 1500 vertices, two tries of
+// four fills of at most 250 conjugate-gradient steps). DeformSettings::fold_guard turns
+// it off.
 //
 // Thread safety: one Deformer per thread (apply() uses internal scratch arrays).
 #pragma once
