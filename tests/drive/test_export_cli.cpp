@@ -81,3 +81,30 @@ TEST_F(ExportCli, FailuresLeaveNoOutput) {
 }
 
 }  // namespace
+
+// --no-fold-guard leaves the DFFD's folds: on a cheek lifted to its range limit (which
+// folds the lower lid's skin) the two exports differ, and only in vertex positions and
+// normals.
+TEST_F(ExportCli, NoFoldGuardLeavesTheDffdAlone) {
+  const fs::path stream = dir_ / "lift.fap";
+  {
+    std::ofstream out(stream);
+    out << "2.1 lift 25 1\n";
+    for (int f = 1; f <= 68; ++f) out << (f == 41 ? '1' : '0') << (f < 68 ? ' ' : '\n');
+    out << "0 600\n";
+  }
+  const fs::path guarded = dir_ / "guarded.obj", plain = dir_ / "plain.obj";
+  ASSERT_EQ(run(stream.string() + " --frame 0 -o " + guarded.string()), 0);
+  ASSERT_EQ(run(stream.string() + " --frame 0 --no-fold-guard -o " + plain.string()), 0);
+  std::ifstream a(guarded), b(plain);
+  std::string la, lb;
+  size_t differ = 0, lines = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    ++lines;
+    if (la == lb) continue;
+    ++differ;
+    EXPECT_TRUE(la.rfind("v ", 0) == 0 || la.rfind("vn ", 0) == 0) << la;
+  }
+  EXPECT_EQ(count_lines(guarded, ""), count_lines(plain, ""));
+  EXPECT_GT(differ, 0u) << lines << " lines";
+}

@@ -29,6 +29,7 @@ struct Options {
   std::string out;
   std::string untransmitted = "hold";
   std::string visemes;
+  bool no_fold_guard = false;
 };
 
 std::string frame_path(const std::string& dir, int64_t k) {
@@ -48,6 +49,7 @@ int run(const Options& o) {
   if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
   if (o.fps > 0 && !o.all) return usage("--fps goes with --all");
   drive::DriverSettings settings;
+  settings.deform.fold_guard = !o.no_fold_guard;
   if (o.untransmitted == "hold")
     settings.resolve.untransmitted = drive::Untransmitted::kHold;
   else if (o.untransmitted == "neutral")
@@ -126,6 +128,8 @@ RunFn add_export(CLI::App& sub) {
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
   sub.add_flag("--all", o->all, "Export every frame into the folder given with -o");
+  sub.add_flag("--no-fold-guard", o->no_fold_guard,
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
   sub.add_option("--fps", o->fps, "With --all: resample the stream at this rate (interpolated)");
   sub.add_option("-o,--output", o->out, "Output OBJ file (--frame) or folder (--all)")->required();
   sub.add_option("--untransmitted", o->untransmitted,

@@ -41,6 +41,7 @@ struct Options {
   std::string size = "640x480";
   bool loop = false;
   bool quiet = false;
+  bool no_fold_guard = false;
   int64_t frames = 0;
   std::string screenshot;
 };
@@ -168,6 +169,7 @@ int run(const Options& o) {
   if (Status st = renderer->set_face(*face); !st.ok()) return fail(kCmd, st.error().to_string());
 
   drive::DriverSettings settings;
+  settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(kCmd, driver.error().to_string());
@@ -273,6 +275,8 @@ RunFn add_play(CLI::App& sub) {
   sub.add_option("--size", o->size, "Window size WxH")->capture_default_str();
   sub.add_flag("--loop", o->loop, "Start with looping on (L toggles it)");
   sub.add_flag("-q,--quiet", o->quiet, "No key help line");
+  sub.add_flag("--no-fold-guard", o->no_fold_guard,
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
       ->group("");

@@ -56,6 +56,7 @@ struct Options {
   // which would make the renderer, not the encoder, the limit by far.
   int samples = 1;
   bool quiet = false;
+  bool no_fold_guard = false;
 };
 
 int usage(const std::string& message) {
@@ -138,6 +139,7 @@ int run(const Options& o) {
   }
 
   drive::DriverSettings settings;
+  settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
   // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
@@ -226,6 +228,8 @@ RunFn add_render(CLI::App& sub) {
                  "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
       ->capture_default_str();
   sub.add_flag("-q,--quiet", o->quiet, "No progress bar and no summary line");
+  sub.add_flag("--no-fold-guard", o->no_fold_guard,
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
   return [o]() -> int { return run(*o); };
 }
 
