@@ -76,10 +76,15 @@ TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
   EXPECT_EQ(ordinary_flips(*s.driver, {}), "");
 }
 
-// KNOWN FAILING, disabled so that CI can land the rest (issues 5 and 6 stay open for it):
-// at the range limits skin triangles still fold for many lip, jaw, cheek, brow, nose
-// and ear FAPs driven alone (e.g. stretch_cornerlip_o at -600 MW, pull_ear at -900
-// ENS), and the procedural head's long neck folds at 90 and 180 degree pitch and roll.
+// KNOWN FAILING, disabled so that CI can land the rest (issue 6 stays open for it). With
+// the fold guard, of the 132 values at each fraction: at half range 27 (procedural) and
+// 28 (default head) still fold a few triangles, at the range limits 54 and 64. Most of
+// the range-limit cases cannot be unfolded while the regions a FAP may not touch stay
+// still: the lower lip's middle passes its corners (which the upper lip holds) under
+// shift_jaw +-1080 MW, the top of the ear passes its attachment (raise_ear -900 ENS) and
+// the lobe goes into the head (pull_ear -900), the nose tip passes the upper lip
+// (raise_nose -680) and a brow the eye (raise_i_eyebrow -900); the procedural head's neck
+// at 180 degrees of pitch or roll.
 // Run them with --gtest_also_run_disabled_tests; re-enable them with the fix.
 TEST(Conformance, DISABLED_ProceduralHeadNoTriangleFlips) {
   auto& s = procedural();
