@@ -111,6 +111,34 @@ TEST(FoldGuard, DoublesMatchFloatsAndNothingIsAllocated) {
   for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], xd[i], 1e-4) << i;
 }
 
+// The fast path's padded float positions (4 per vertex) go through a float screen before
+// the exact ratio: same result as the double reference on a sheet with folds of every
+// size, and the screen lets no squeezed triangle through.
+TEST(FoldGuard, PaddedFloatsMatchDoubles) {
+  Sheet s(25);
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  std::vector<float> x = s.neutral;
+  const int spots[4][2] = {{6, 6}, {18, 7}, {8, 17}, {16, 16}};
+  for (int k = 0; k < 4; ++k) {
+    const uint32_t v = s.id(spots[k][0], spots[k][1]);
+    held[v] = 1;
+    x[3 * v] += 0.5f + 1.2f * k;  // from a mild squeeze to a fold
+    x[3 * v + 1] -= 0.3f * k;
+  }
+  std::vector<double> xd(x.begin(), x.end());
+  std::vector<V4f> x4(x.size() / 3);
+  for (size_t v = 0; v < x4.size(); ++v) x4[v] = V4f{x[3 * v], x[3 * v + 1], x[3 * v + 2], 0};
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  guard.apply(xd.data(), 3, 1, held.data());
+  EXPECT_GT(guard.apply(reinterpret_cast<float*>(x4.data()), 4, 1, held.data()), 0u);
+  for (size_t v = 0; v < x4.size(); ++v)
+    for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(x4[v][k], xd[3 * v + k], 1e-4) << v;
+  std::vector<float> flat(x.size());
+  for (size_t v = 0; v < x4.size(); ++v)
+    for (size_t k = 0; k < 3; ++k) flat[3 * v + k] = x4[v][k];
+  EXPECT_EQ(s.flipped(flat), 0);
+}
+
 // A patch that touches no fixed vertex at all (a free-floating sheet) has no unique fill:
 // the guard must still end, finite.
 TEST(FoldGuard, AFreeSheetStaysFinite) {
