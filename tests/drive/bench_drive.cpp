@@ -96,9 +96,12 @@ void BM_drive_route_only_default(benchmark::State& state) {
   run(state, s, false);
 }
 void stream(benchmark::State& state, const std::string& sample, bool guard) {
-  static Setup* guarded = make(false, true);
-  static Setup* unguarded = make(false, false);
-  Setup* s = guard ? guarded : unguarded;
+  // Each made on first use only: a run of one kind does not build the other's head.
+  static Setup* guarded = nullptr;
+  static Setup* unguarded = nullptr;
+  Setup*& slot = guard ? guarded : unguarded;
+  if (!slot) slot = make(false, guard);
+  Setup* s = slot;
   const std::string path = std::string(M4FACE_SHARED_DIR) + "/samples/" + sample;
   auto opened = codec::open_fap_stream(path);
   if (!s->driver || !opened.ok()) {
