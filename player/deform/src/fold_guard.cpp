@@ -13,9 +13,9 @@ constexpr int kRings = 4;
 // x2 each round, at full strength), at most kRounds times.
 constexpr double kStillBad = 0.02;
 constexpr int kRounds = 3;
-// The second fill's membrane weight (against the thin plate's, whose rows are normalised):
-// mostly a membrane, which spreads a squeeze without overshooting.
-constexpr double kMembrane = 10;
+// The tries' membrane (Dirichlet) weights against the thin plate's (whose rows are
+// normalised), in order: a thin plate, then mostly a membrane.
+constexpr double kMembranes[] = {0, 10};
 // The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
 // The patch's size limit, in vertices (a bound on the guard's time per frame).
@@ -119,6 +119,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   seeds_.resize(nv);
   saved_v_.resize(nv);
   saved_x_.resize(3 * nv);
+  best_v_.resize(nv);
+  best_x_.resize(3 * nv);
   b_.resize(3 * nv);
   res_.resize(3 * nv);
   dir_.resize(3 * nv);
@@ -465,36 +467,44 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     held_ = nullptr;
     return 0;
   }
-  // First a thin-plate fill, which mends a fold around a feature point exactly; if skin
-  // is still turned over, a second one from the DFFD with a membrane term that spreads a
-  // wide squeeze further (a thin plate overshoots there); the one that leaves fewer
+  // First a thin-plate fill, which mends a fold around a feature point exactly; while
+  // skin is still turned over, more from the DFFD with a membrane term, which spreads a
+  // wide squeeze further (a thin plate overshoots there); the fill that leaves the fewest
   // triangles turned over stays.
-  const long first = attempt(x, stride, moved, seeds, sigma, 0.0);
-  if (remaining_ == 0) {
-    held_ = nullptr;
-    return patch_size_;
-  }
-  const size_t kept = patch_size_;
-  for (size_t i = 0; i < kept; ++i) {
-    const uint32_t v = patch_[i];
-    saved_v_[i] = v;
-    for (size_t k = 0; k < 3; ++k) {
-      saved_x_[3 * i + k] = double(x[stride * v + k]);
-      x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+  long best = 0;
+  size_t kept = 0;
+  for (size_t m = 0; m < std::size(kMembranes); ++m) {
+    const long net = attempt(x, stride, moved, seeds, sigma, kMembranes[m]);
+    if (remaining_ == 0 && m == 0) {
+      held_ = nullptr;
+      return patch_size_;
     }
-  }
-  const long second = attempt(x, stride, moved, seeds, sigma, kMembrane);
-  if (second >= first) {
+    if (net < best) {
+      best = net;
+      kept = patch_size_;
+      for (size_t i = 0; i < kept; ++i) {
+        const uint32_t v = patch_[i];
+        saved_v_[i] = v;
+        for (size_t k = 0; k < 3; ++k) saved_x_[3 * i + k] = double(x[stride * v + k]);
+      }
+    }
+    // Back to the DFFD for the next try (or for the best one's positions below).
     for (size_t i = 0; i < patch_size_; ++i) {
       const uint32_t v = patch_[i];
       for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
     }
-    // The vertices either fill touched (both are listed by changed()).
-    for (size_t i = 0; i < kept; ++i) {
-      const uint32_t v = saved_v_[i];
-      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
-      add(v);
-    }
+    if (remaining_ == 0) break;
+  }
+  // changed() lists the best fill's patch; every other vertex is back at its DFFD place.
+  if (++frame_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
+  }
+  patch_size_ = 0;
+  for (size_t i = 0; i < kept; ++i) {
+    const uint32_t v = saved_v_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
+    add(v);
   }
   held_ = nullptr;
   return patch_size_;
@@ -521,6 +531,13 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
   size_t flipped_before = 0, flipped_after = 0;
   bool freeze = false;
   size_t last_bad = 0;
+  // The best round so far, by the change in the count of turned-over triangles (the
+  // counts cover the triangles around the patch, outside which nothing changes): 0 with
+  // nothing kept is the DFFD itself.
+  long best = 0;
+  size_t best_size = 0;
+  size_t best_remaining = 0;
+  bool first_review = true;
   for (int round = 0; round <= kRounds; ++round) {
     relax(x, stride);
     // The fill fades in with the squeeze (sigma), so that over an animation the guard
@@ -534,6 +551,19 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
     }
     size_t made = 0;
     const size_t bad = review(x, stride, moved, freeze, &made, &flipped_before, &flipped_after);
+    if (first_review) best_remaining = flipped_before;
+    first_review = false;
+    const long net = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+    if (net < best) {
+      best = net;
+      best_remaining = flipped_after;
+      best_size = patch_size_;
+      for (size_t i = 0; i < patch_size_; ++i) {
+        const uint32_t v = patch_[i];
+        best_v_[i] = v;
+        for (size_t k = 0; k < 3; ++k) best_x_[3 * i + k] = double(x[stride * v + k]);
+      }
+    }
     if (bad == 0 || freeze) break;
     // No progress since the last round (the fold is not the patch's size): stop.
     if (round > 0 && bad >= last_bad) break;
@@ -552,17 +582,21 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
       review(x, stride, moved, true, &made, &flipped_before, &flipped_after);
     }
   }
-  // Do no harm: a fill that leaves more skin turned over than the DFFD did is undone.
-  if (flipped_after > flipped_before) {
+  // The best round stays (the DFFD, undone, when no fill leaves fewer triangles turned
+  // over: do no harm). The patch only grows, so the best round's vertices are in it.
+  const long last = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+  if (last > best || best_size == 0) {
     for (size_t i = 0; i < patch_size_; ++i) {
       const uint32_t v = patch_[i];
       for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
     }
-    remaining_ = flipped_before;
-    return 0;
+    for (size_t i = 0; i < best_size; ++i) {
+      const uint32_t v = best_v_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(best_x_[3 * i + k]);
+    }
   }
-  remaining_ = flipped_after;
-  return static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+  remaining_ = best_remaining;
+  return best;
 }
 
 template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);

@@ -18,8 +18,8 @@
 // Then each triangle around the patch is reviewed: one still squeezed makes the patch
 // grow around it (rings doubling, at full strength, a few rounds, while the count of such
 // triangles falls); where the patch cannot grow, vertices of triangles the fill itself
-// squeezed go back to the DFFD for a last fill; and if in the end more triangles are
-// turned over than the DFFD left, the patch is undone (do no harm).
+// squeezed go back to the DFFD for a last fill. The round that leaves the fewest
+// triangles turned over stays, and none if none leaves fewer than the DFFD (do no harm).
 //
 // A thin plate mends a fold around a held point exactly but overshoots where a squeeze
 // has to spread wide (a brow pushed down onto the lid); so when skin is still turned over
@@ -120,6 +120,8 @@ class FoldGuard {
   size_t remaining_ = 0;           // triangles turned over after the last attempt
   std::vector<uint32_t> seeds_, saved_v_;  // the squeezed corners; the first fill's patch
   std::vector<double> saved_x_;            // and its positions
+  std::vector<uint32_t> best_v_;           // an attempt's best round: its patch
+  std::vector<double> best_x_;             // and positions
   std::vector<uint32_t> patch_;  // vertices in the patch, in order of entry
   std::vector<uint32_t> front_, next_;  // breadth-first frontiers
   size_t patch_size_ = 0;
