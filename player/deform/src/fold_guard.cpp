@@ -437,6 +437,26 @@ size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_
   return count;
 }
 
+// Copies the patch's vertices and positions into (v, p); returns how many.
+template <class T>
+size_t FoldGuard::snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    v[i] = patch_[i];
+    for (size_t k = 0; k < 3; ++k) p[3 * i + k] = double(x[stride * patch_[i] + k]);
+  }
+  return patch_size_;
+}
+
+// Puts the patch's vertices back at their DFFD place (exactly: u0 is x - neutral in
+// double, so neutral + u0 rounds back to the same float).
+template <class T>
+void FoldGuard::undo(T* x, size_t stride) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+  }
+}
+
 template <class T>
 size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) {
   patch_size_ = 0;
@@ -481,18 +501,9 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     }
     if (net < best) {
       best = net;
-      kept = patch_size_;
-      for (size_t i = 0; i < kept; ++i) {
-        const uint32_t v = patch_[i];
-        saved_v_[i] = v;
-        for (size_t k = 0; k < 3; ++k) saved_x_[3 * i + k] = double(x[stride * v + k]);
-      }
+      kept = snapshot(x, stride, saved_v_, saved_x_);
     }
-    // Back to the DFFD for the next try (or for the best one's positions below).
-    for (size_t i = 0; i < patch_size_; ++i) {
-      const uint32_t v = patch_[i];
-      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
-    }
+    undo(x, stride);  // back to the DFFD for the next try (or the best one's positions below)
     if (remaining_ == 0) break;
   }
   // changed() lists the best fill's patch; every other vertex is back at its DFFD place.
@@ -557,12 +568,7 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
     if (net < best) {
       best = net;
       best_remaining = flipped_after;
-      best_size = patch_size_;
-      for (size_t i = 0; i < patch_size_; ++i) {
-        const uint32_t v = patch_[i];
-        best_v_[i] = v;
-        for (size_t k = 0; k < 3; ++k) best_x_[3 * i + k] = double(x[stride * v + k]);
-      }
+      best_size = snapshot(x, stride, best_v_, best_x_);
     }
     if (bad == 0 || freeze) break;
     // No progress since the last round (the fold is not the patch's size): stop.
@@ -586,10 +592,7 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
   // over: do no harm). The patch only grows, so the best round's vertices are in it.
   const long last = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
   if (last > best || best_size == 0) {
-    for (size_t i = 0; i < patch_size_; ++i) {
-      const uint32_t v = patch_[i];
-      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
-    }
+    undo(x, stride);
     for (size_t i = 0; i < best_size; ++i) {
       const uint32_t v = best_v_[i];
       for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(best_x_[3 * i + k]);

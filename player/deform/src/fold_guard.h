@@ -100,6 +100,10 @@ class FoldGuard {
   template <class T>
   size_t review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made, size_t* flipped_before,
                 size_t* flipped_after);
+  template <class T>
+  size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const;
+  template <class T>
+  void undo(T* x, size_t stride) const;
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
 
   std::vector<double> neutral_;         // #V by 3
