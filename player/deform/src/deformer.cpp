@@ -154,7 +154,7 @@ struct VertexPass {
       if (hv == 1.0f) {
         const std::array<V4f, 4>& m = cols[cls[v]];
         p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-      } else if (hv != 0.0f) {
+      } else if (hv != 0.0f && a.neck->angle != 0) {  // the neck turns only with the head
         p = neck_turn(*a.neck, p, hv);
       }
     }
@@ -692,7 +692,7 @@ class DeformerImpl final : public Deformer {
         if (h == 1.0f) {
           const std::array<V4f, 4>& m = cols[kClassSkin];
           p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-        } else if (h != 0.0f) {
+        } else if (h != 0.0f && neck_.angle != 0) {
           p = neck_turn(neck_, p, h);
         }
         pos4_[v] = p;
