@@ -36,14 +36,24 @@ struct Sheet {
   }
   uint32_t id(int i, int j) const { return static_cast<uint32_t>(j * n + i); }
 
+  // Triangles turned over: deformed normal against the neutral one.
   int flipped(const std::vector<float>& x) const {
     int count = 0;
+    auto normal = [&](const std::vector<float>& p, size_t t, double nrm[3]) {
+      const float* a = &p[3 * triangles[t]];
+      const float* b = &p[3 * triangles[t + 1]];
+      const float* c = &p[3 * triangles[t + 2]];
+      const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+      const double w[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+      nrm[0] = u[1] * w[2] - u[2] * w[1];
+      nrm[1] = u[2] * w[0] - u[0] * w[2];
+      nrm[2] = u[0] * w[1] - u[1] * w[0];
+    };
     for (size_t t = 0; t < triangles.size(); t += 3) {
-      const float* a = &x[3 * triangles[t]];
-      const float* b = &x[3 * triangles[t + 1]];
-      const float* c = &x[3 * triangles[t + 2]];
-      const double z = double(b[0] - a[0]) * (c[1] - a[1]) - double(b[1] - a[1]) * (c[0] - a[0]);
-      if (z <= 0) ++count;
+      double n0[3], n1[3];
+      normal(neutral, t, n0);
+      normal(x, t, n1);
+      if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0) ++count;
     }
     return count;
   }
@@ -149,6 +159,67 @@ TEST(FoldGuard, AFreeSheetStaysFinite) {
   FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
   guard.apply(x.data(), 3, 1);
   for (float v : x) EXPECT_TRUE(std::isfinite(v));
+}
+
+// A held bar pushed 11 spacings towards the rim, 3 short of it: every linear fill folds
+// the skin in front of it (the fills give up and leave the DFFD), the untangler does not,
+// on a flat sheet and on a curved one; the bar stays where it was put, the rim still,
+// and nothing is allocated.
+TEST(FoldGuard, UntanglesWhatNoFillCan) {
+  for (float bump : {0.0f, 0.05f}) {
+    Sheet s(31);
+    for (size_t v = 0; v < s.neutral.size() / 3; ++v) {
+      const float dx = s.neutral[3 * v] - 15, dy = s.neutral[3 * v + 1] - 15;
+      s.neutral[3 * v + 2] = -bump * (dx * dx + dy * dy) / 15;
+    }
+    std::vector<float> x = s.neutral;
+    std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+    for (int j = 12; j <= 18; ++j) {
+      held[s.id(15, j)] = 1;
+      x[3 * s.id(15, j)] += 11.0f;
+    }
+    const std::vector<float> start = x;
+    ASSERT_GT(s.flipped(x), 0);
+    FoldGuard fills_only(s.neutral, s.triangles, s.movable, s.plan);
+    fills_only.set_untangle(false);
+    fills_only.apply(x.data(), 3, 1, held.data());
+    EXPECT_GT(s.flipped(x), 0) << bump;
+
+    x = start;
+    FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+    const long before = test::allocation_count();
+    EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);
+    EXPECT_EQ(test::allocation_count(), before);
+    EXPECT_EQ(s.flipped(x), 0) << bump;
+    for (int j = 12; j <= 18; ++j)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * s.id(15, j) + k], start[3 * s.id(15, j) + k]);
+    for (size_t v = 0; v < x.size() / 3; ++v) {
+      if (s.movable[v]) continue;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * v + k], start[3 * v + k]) << v;
+    }
+  }
+}
+
+// Skin of a plan that did not move this frame stays exactly where it is, even where the
+// moving plan cannot unfold without it (the bar is pushed into the still half).
+TEST(FoldGuard, TheUntanglerLeavesStillPlansAlone) {
+  Sheet s(31);
+  for (int j = 0; j < s.n; ++j)
+    for (int i = 20; i < s.n; ++i) s.plan[s.id(i, j)] = 1;
+  std::vector<float> x = s.neutral;
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  for (int j = 12; j <= 18; ++j) {
+    held[s.id(15, j)] = 1;
+    x[3 * s.id(15, j)] += 7.0f;  // 2 spacings into plan 1
+  }
+  const std::vector<float> start = x;
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
+  guard.apply(x.data(), 3, 1, held.data());
+  for (size_t v = 0; v < x.size() / 3; ++v) {
+    EXPECT_TRUE(std::isfinite(x[3 * v]) && std::isfinite(x[3 * v + 1]) && std::isfinite(x[3 * v + 2]));
+    if (s.plan[v] != 1 && !held[v]) continue;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * v + k], start[3 * v + k]) << v;
+  }
 }
 
 }  // namespace

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <map>
 #include <sstream>
 
 #include "engine_fixture.h"
@@ -49,20 +48,16 @@ TEST(Conformance, ProceduralHeadMotionAndLocality) {
   expect_conformant(*s.driver, false);
 }
 
-// Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs), a ratchet
-// until the range-limit tests below pass, at most as many as today: none on the
-// procedural head; on the default head one triangle under shift_jaw at +-135 MW, which
-// spans both lips near a corner and is sheared over as the lower lip slides under the
-// still upper lip.
+// Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs): none on
+// either head. A ratchet until the range-limit tests below pass.
 // Returns "" when within the ratchet.
-std::string ordinary_flips(Driver& driver, const std::map<int, int>& allowed) {
+std::string ordinary_flips(Driver& driver) {
   ConformanceSettings settings;
   std::ostringstream out;
   for (int f = 3; f <= fapu::kNumFaps; ++f) {
     for (double k : {-0.125, -1.0 / 64, 1.0 / 64, 0.125}) {
       ProbeResult r = probe_fap(driver, f, k * conformance_range(f), settings);
-      const auto it = allowed.find(f);
-      if (r.flipped > (it == allowed.end() ? 0 : it->second))
+      if (r.flipped > 0)
         out << "FAP " << f << " at " << r.value << ": " << r.flipped << " flipped\n";
     }
   }
@@ -73,18 +68,15 @@ TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
   s.driver->set_routing(standard_routing());
-  EXPECT_EQ(ordinary_flips(*s.driver, {}), "");
+  EXPECT_EQ(ordinary_flips(*s.driver), "");
 }
 
 // KNOWN FAILING, disabled so that CI can land the rest (issue 6 stays open for it). With
-// the fold guard, of the 132 values at each fraction: at half range 27 (procedural) and
-// 28 (default head) still fold a few triangles, at the range limits 54 and 64. Most of
-// the range-limit cases cannot be unfolded while the regions a FAP may not touch stay
-// still: the lower lip's middle passes its corners (which the upper lip holds) under
-// shift_jaw +-1080 MW, the top of the ear passes its attachment (raise_ear -900 ENS) and
-// the lobe goes into the head (pull_ear -900), the nose tip passes the upper lip
-// (raise_nose -680) and a brow the eye (raise_i_eyebrow -900); the procedural head's neck
-// at 180 degrees of pitch or roll.
+// the fold guard's untangler, what still folds (of 528 values per head): on the default
+// head one triangle under close_b_l/r_eyelid at -600 IRISD; on the procedural head the
+// neck at 180 degrees of pitch and roll (and 90 of roll), and, where the coarse mesh puts
+// a FAP's feature point next to skin that its locality holds still (raise_ear at every
+// half range, stretch_nose at 540, puff_cheek at -900), one to four triangles.
 // Run them with --gtest_also_run_disabled_tests; re-enable them with the fix.
 TEST(Conformance, DISABLED_ProceduralHeadNoTriangleFlips) {
   auto& s = procedural();
@@ -114,10 +106,10 @@ TEST(Conformance, DefaultHeadMotionAndLocality) {
   expect_conformant(*d, false);
 }
 
-TEST(Conformance, DefaultHeadOrdinaryAmplitudesFoldOnlyUnderShiftJaw) {
+TEST(Conformance, DefaultHeadOrdinaryAmplitudesDoNotFold) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  EXPECT_EQ(ordinary_flips(*d, {{15, 1}}), "");
+  EXPECT_EQ(ordinary_flips(*d), "");
 }
 
 // KNOWN FAILING: see DISABLED_ProceduralHeadNoTriangleFlips.

@@ -128,6 +128,23 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   row_ptr_.resize(nv + 1);
   self_.resize(nv);
   q0_.resize(3 * nv);
+  un_stamp_.assign(nv, 0);
+  un_slot_.assign(nv, 0);
+  un_v_.resize(nv);
+  un_best_v_.resize(nv);
+  un_tris_.resize(nt);
+  un_active_.resize(nt);
+  for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
+  un_diag_.resize(nv);
+  un_edge_w_.resize(adj_.size());
+  for (size_t v = 0; v < nv; ++v) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      double l2 = 0;
+      for (size_t k = 0; k < 3; ++k) l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) * (neutral_[3 * v + k] - neutral_[3 * m + k]);
+      un_edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
+    }
+  }
   col_.resize(adj_.size());
   val_.resize(adj_.size());
 }
@@ -496,6 +513,8 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   for (size_t m = 0; m < std::size(kMembranes); ++m) {
     const long net = attempt(x, stride, moved, seeds, sigma, kMembranes[m]);
     if (remaining_ == 0 && m == 0) {
+      // Nothing turned over; the untangler lifts what the fill left barely above it.
+      if (untangle_on_) untangle(x, stride, moved);
       held_ = nullptr;
       return patch_size_;
     }
@@ -517,6 +536,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
     add(v);
   }
+  if (untangle_on_) untangle(x, stride, moved);
   held_ = nullptr;
   return patch_size_;
 }

@@ -26,6 +26,11 @@
 // after it, the whole procedure runs again from the DFFD with a membrane term added,
 // mu sum_edges |u_i - u_j|^2, and the fill that leaves fewer triangles turned over stays.
 //
+// Last, the untangler (fold_untangle.cpp): a fill is linear in the displacements, so
+// where a point travels further than the skin ahead of it is wide, every fill folds that
+// skin. What is still turned over (or nearly) after the fills is lifted by a penalty on
+// the triangles' ratios, Gauss-Newton, with the skin free to bulge out of its surface.
+//
 // Never moved: the feature points a FAP moves this frame (they keep its displacement
 // exactly: `held`), border control points, vertices of regions that did not move this
 // frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
@@ -34,8 +39,9 @@
 // moves), and the skin between them can only stay unfolded if the second point gives way.
 //
 // One instance per Deformer; apply() allocates nothing. Its time is bounded by the patch
-// size limit and the solver's iteration limit (fold_guard.cpp): at most two fills of four
-// rounds of 250 conjugate-gradient steps over 1500 vertices.
+// size limit and the solvers' iteration limits: at most two fills of four rounds of 250
+// conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then two untangling
+// passes of at most 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
 #pragma once
 
 #include <cstddef>
@@ -74,6 +80,9 @@ class FoldGuard {
     return run(x, stride, moved_plans, held);
   }
   std::span<const uint32_t> changed() const { return {patch_.data(), patch_size_}; }
+  // The untangling stage (fold_untangle.cpp) on or off; on by default. Off only to show
+  // what the fills alone leave.
+  void set_untangle(bool on) { untangle_on_ = on; }
 
  private:
   template <class T>
@@ -104,7 +113,21 @@ class FoldGuard {
   size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const;
   template <class T>
   void undo(T* x, size_t stride) const;
+  // The last stage (fold_untangle.cpp): returns how many vertices it moved.
+  template <class T>
+  size_t untangle(T* x, size_t stride, uint64_t moved);
+  template <class T>
+  long un_pass(const T* x, size_t stride, uint64_t moved, int rings);
+  template <class T>
+  const double* un_pos(const T* x, size_t stride, uint32_t v, double* tmp) const;
+  template <class T>
+  double un_ratio(const T* x, size_t stride, size_t t) const;
+  template <class T>
+  void un_grow(const T* x, size_t stride, uint64_t moved, bool first, int rings);
+  template <class T>
+  double un_energy(const T* x, size_t stride, size_t* flipped, size_t* low) const;
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
+  bool untangle_on_ = true;
 
   std::vector<double> neutral_;         // #V by 3
   std::vector<uint32_t> tris_;          // #T by 3, the skin triangles with a movable vertex
@@ -138,6 +161,15 @@ class FoldGuard {
   std::vector<double> val_, q0_;
   // Per entry of adj_ (v -> m): the weight of m in v's Laplacian row, and of v in m's.
   std::vector<double> w_out_, w_in_;
+  // The untangler's: free vertices (un_stamp_[v] == un_mark_) and their slots, positions,
+  // the fills' positions, the solver's vectors; the triangles with a free corner; per
+  // entry of adj_, 1 / the edge's squared neutral length.
+  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_;
+  uint32_t un_mark_ = 0;
+  size_t un_free_ = 0, un_tri_count_ = 0;
+  std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;
+  std::vector<uint8_t> un_active_;
+  std::vector<double> un_edge_w_;
 };
 
 }  // namespace m4face::deform
