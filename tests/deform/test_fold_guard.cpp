@@ -222,5 +222,50 @@ TEST(FoldGuard, TheUntanglerLeavesStillPlansAlone) {
   }
 }
 
+// A held point pushed across a line of vertices that may not move (border points): the
+// triangles between it and them cannot turn back unless the line gives way, and only the
+// point's one-ring may (give_way); nothing else on the line moves.
+TEST(FoldGuard, TheHeldPointsOneRingGivesWay) {
+  Sheet s(21);
+  std::vector<uint8_t> give_way(s.movable);
+  for (int j = 1; j + 1 < s.n; ++j) {
+    s.movable[s.id(12, j)] = 0;  // a border line
+    give_way[s.id(12, j)] = 1;
+  }
+  const uint32_t p = s.id(11, 10);
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  held[p] = 1;
+  std::vector<float> x = s.neutral;
+  x[3 * p] += 1.6f;  // past the line
+  const std::vector<float> start = x;
+  ASSERT_GT(s.flipped(x), 0);
+
+  FoldGuard stuck(s.neutral, s.triangles, s.movable, s.plan);
+  stuck.apply(x.data(), 3, 1, held.data());
+  EXPECT_GT(s.flipped(x), 0);
+  EXPECT_EQ(stuck.gave_way(), 0u);
+
+  x = start;
+  s.plan.assign(s.plan.size(), 0);
+  for (int j = 1; j + 1 < s.n; ++j) s.plan[s.id(12, j)] = 1;  // the line: a still plan
+  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan, give_way);
+  const long before = test::allocation_count();
+  guard.apply(x.data(), 3, 1, held.data());
+  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_EQ(s.flipped(x), 0);
+  EXPECT_EQ(guard.gave_way(), 2u);  // plan 1
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * p + k], start[3 * p + k]);
+  std::vector<uint8_t> ring(held.size(), 0);
+  for (size_t t = 0; t < s.triangles.size(); t += 3)
+    for (int k = 0; k < 3; ++k)
+      if (s.triangles[t + k] == p)
+        for (int m = 0; m < 3; ++m) ring[s.triangles[t + m]] = 1;
+  for (int j = 1; j + 1 < s.n; ++j) {
+    const uint32_t v = s.id(12, j);
+    if (ring[v]) continue;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * v + k], start[3 * v + k]) << j;
+  }
+}
+
 }  // namespace
 }  // namespace m4face::deform

@@ -71,13 +71,10 @@ TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
   EXPECT_EQ(ordinary_flips(*s.driver), "");
 }
 
-// KNOWN FAILING, disabled so that CI can land the rest (issue 6 stays open for it). With
-// the fold guard's untangler, what still folds (of 528 values per head): on the default
-// head one triangle under close_b_l/r_eyelid at -600 IRISD; on the procedural head the
-// neck at 180 degrees of pitch and roll (and 90 of roll), and, where the coarse mesh puts
-// a FAP's feature point next to skin that its locality holds still (raise_ear at every
-// half range, stretch_nose at 540, puff_cheek at -900), one to four triangles.
-// Run them with --gtest_also_run_disabled_tests; re-enable them with the fix.
+// KNOWN FAILING, disabled so that CI can land the rest (issue 6 stays open for it): the
+// procedural head's neck folds at 180 degrees of head pitch and roll (34-36 triangles),
+// 90 of roll (3) and 180 of yaw (1). Everything else passes at every value.
+// Run it with --gtest_also_run_disabled_tests; re-enable it with the fix.
 TEST(Conformance, DISABLED_ProceduralHeadNoTriangleFlips) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
@@ -112,11 +109,38 @@ TEST(Conformance, DefaultHeadOrdinaryAmplitudesDoNotFold) {
   EXPECT_EQ(ordinary_flips(*d), "");
 }
 
-// KNOWN FAILING: see DISABLED_ProceduralHeadNoTriangleFlips.
-TEST(Conformance, DISABLED_DefaultHeadNoTriangleFlips) {
+// All three checks, at every value up to the range limits.
+TEST(Conformance, DefaultHeadNoTriangleFlips) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
   expect_conformant(*d, true);
+}
+
+// Where the fold guard makes skin give way next to a held point (the procedural ear's
+// top, 10.1, sits next to two border points of the forehead that do not move), the fast
+// path gives what the scalar reference does, normals included (a plan that gave way has
+// its normals recomputed although its DFFD did not move).
+TEST(Conformance, GivingWayIsTheSameOnTheFastPathAndTheReference) {
+  auto& s = procedural();
+  ASSERT_TRUE(s.driver);
+  DriverSettings settings;
+  settings.deform.scalar_reference = true;
+  auto reference = Driver::create(s.face, settings);
+  ASSERT_TRUE(reference.ok()) << reference.error().message;
+  const size_t n = s.face.positions.size();
+  std::vector<float> fast(n), fast_normals(n), ref(n), ref_normals(n);
+  for (double value : {450.0, 900.0, -900.0}) {
+    FapValues values;
+    values.at(65) = value;  // raise_l_ear
+    s.driver->apply(values, fast, fast_normals);
+    (*reference)->apply(values, ref, ref_normals);
+    double size = 0;
+    for (size_t i = 0; i < n; ++i) size = std::max(size, double(std::abs(s.face.positions[i])));
+    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast[i], ref[i], 1e-4 * size) << value << " " << i;
+    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast_normals[i], ref_normals[i], 2e-3) << value << " " << i;
+    ProbeResult r = probe_fap(*s.driver, 65, value);
+    EXPECT_TRUE(r.passed) << value << ": " << r.failure;
+  }
 }
 
 TEST(Conformance, UnidirectionalNegativesStayAtNeutral) {

@@ -685,6 +685,7 @@ class DeformerImpl final : public Deformer {
     // The guard works before the rigid motion: on pos4_ itself in a frame without one.
     V4f* local = moves ? local4_.data() : pos4_.data();
     if (guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold()) == 0) return;
+    frame_moved_ |= guard_.gave_way();  // their normals change too
     for (uint32_t v : guard_.changed()) {
       V4f p = local[v];
       if (moves) {  // guarded vertices are skin: the head's transform, faded on the neck
@@ -716,10 +717,10 @@ class DeformerImpl final : public Deformer {
   // The fold guard over the skin: movable are the DFFD skin vertices that no border
   // control point sits on; each frame, hold() holds the active points that move.
   void build_fold_guard(const face::FaceModel& f) {
-    std::vector<uint8_t> skin(nv_, 0), movable(nv_, 0);
+    std::vector<uint8_t> skin(nv_, 0), movable(nv_, 0), give_way(nv_, 0);
     for (size_t v = 0; v < nv_; ++v) {
       skin[v] = v < f.vertex_part.size() && f.parts[f.vertex_part[v]].kind == face::PartKind::kSkin;
-      movable[v] = skin[v] && rigid_.motion[v] == VertexMotion::kDffd && fast_plan_[v] >= 0;
+      movable[v] = give_way[v] = skin[v] && rigid_.motion[v] == VertexMotion::kDffd && fast_plan_[v] >= 0;
     }
     for (const ControlPoint& cp : design_.points) {
       if (cp.vertex >= 0 && cp.role == CpRole::kBorder) movable[static_cast<size_t>(cp.vertex)] = 0;
@@ -731,7 +732,7 @@ class DeformerImpl final : public Deformer {
         skin_triangles.insert(skin_triangles.end(), &triangles_[t], &triangles_[t] + 3);
       }
     }
-    guard_ = FoldGuard(neutral_, skin_triangles, movable, fast_plan_);
+    guard_ = FoldGuard(neutral_, skin_triangles, movable, fast_plan_, give_way);
     local4_ = neutral4_;
   }
 

@@ -43,20 +43,23 @@ void build_rows(size_t rows, const std::vector<std::pair<uint32_t, uint32_t>>& p
 }  // namespace
 
 FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
-                     std::span<const uint8_t> movable, std::span<const int8_t> plan)
+                     std::span<const uint8_t> movable, std::span<const int8_t> plan,
+                     std::span<const uint8_t> give_way)
     : neutral_(neutral.begin(), neutral.end()),
       movable_(movable.begin(), movable.end()),
+      give_way_(give_way.begin(), give_way.end()),
       plan_(plan.begin(), plan.end()) {
   const size_t nv = movable.size();
+  if (give_way_.size() != nv) give_way_.assign(nv, 0);
   for (size_t v = 0; v < nv; ++v) {
-    if (plan_[v] < 0) movable_[v] = 0;
+    if (plan_[v] < 0) movable_[v] = give_way_[v] = 0;
   }
   double mean_area = 0;
   size_t counted = 0;
   std::vector<double> n0;
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-    if (!movable_[a] && !movable_[b] && !movable_[c]) continue;
+    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] && !give_way_[c]) continue;
     const double* pa = &neutral_[3 * a];
     const double* pb = &neutral_[3 * b];
     const double* pc = &neutral_[3 * c];
@@ -131,6 +134,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_stamp_.assign(nv, 0);
   un_slot_.assign(nv, 0);
   un_v_.resize(nv);
+  un_near_.assign(nv, 0);
   un_best_v_.resize(nv);
   un_tris_.resize(nt);
   un_active_.resize(nt);
@@ -477,10 +481,12 @@ void FoldGuard::undo(T* x, size_t stride) const {
 template <class T>
 size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) {
   patch_size_ = 0;
+  gave_way_ = 0;
   held_ = held;
   if (tris_.empty()) return 0;
   double sigma = 0;
   size_t seeds = 0;
+  bool stuck = false;  // a triangle turned over with no corner the fills may move
   const uint32_t mark = next_mark();
   const size_t nt = tri_plans_.size();
   for (size_t t = 0; t < nt; ++t) {
@@ -493,16 +499,27 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     const double r = ratio(x, stride, t);
     if (r >= kSqueeze) continue;
     sigma = std::max(sigma, strength(r));
+    bool any = false;
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
-      if (!movable_now(v, moved) || ring_stamp_[v] == mark) continue;
+      if (!movable_now(v, moved)) continue;
+      any = true;
+      if (ring_stamp_[v] == mark) continue;
       ring_stamp_[v] = mark;
       seeds_[seeds++] = v;
     }
+    stuck = stuck || (!any && r <= 0);
   }
   if (seeds == 0) {
+    if (stuck && untangle_on_) {  // only giving way can help
+      if (++frame_ == 0) {  // a fresh, empty patch for changed()
+        std::fill(stamp_.begin(), stamp_.end(), 0);
+        frame_ = 1;
+      }
+      untangle(x, stride, moved);
+    }
     held_ = nullptr;
-    return 0;
+    return patch_size_;
   }
   // First a thin-plate fill, which mends a fold around a feature point exactly; while
   // skin is still turned over, more from the DFFD with a membrane term, which spreads a

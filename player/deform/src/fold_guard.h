@@ -31,9 +31,14 @@
 // skin. What is still turned over (or nearly) after the fills is lifted by a penalty on
 // the triangles' ratios, Gauss-Newton, with the skin free to bulge out of its surface.
 //
-// Never moved: the feature points a FAP moves this frame (they keep its displacement
-// exactly: `held`), border control points, vertices of regions that did not move this
-// frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
+// Where a triangle between a held point and vertices that may not move stays turned over,
+// the untangler's last pass lets the held point's one-ring give way (border points and
+// regions that did not move included; gave_way() says which plans): the triangles around
+// a moving feature point are its FAP's (the conformance probe's locality says the same).
+//
+// Otherwise never moved: the feature points a FAP moves this frame (they keep its
+// displacement exactly: `held`), border control points, vertices of regions that did not
+// move this frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
 // are neutral is skin like any other here: at the range limits one FAP's point can pass
 // another's (raise_ear pulls the top of the ear below its lobe, 10.3, which pull_ear
 // moves), and the skin between them can only stay unfolded if the second point gives way.
@@ -65,8 +70,11 @@ class FoldGuard {
   // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
   // guard may move the vertex. `plan`: #V, the index (< 64) of the region plan whose DFFD
   // moves the vertex, or -1.
+  // `give_way`: #V or empty, 1 where the untangler may move a vertex next to a held one
+  // although `movable` or this frame's plans do not let it (border points, still regions).
   FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
-            std::span<const uint8_t> movable, std::span<const int8_t> plan);
+            std::span<const uint8_t> movable, std::span<const int8_t> plan,
+            std::span<const uint8_t> give_way = {});
 
   // Relaxes the squeezed skin of the plans in `moved_plans` (bit i: plan i moved) in
   // `x` (#V positions, `stride` values apart, the first three x y z). `held`: #V, or
@@ -80,6 +88,9 @@ class FoldGuard {
     return run(x, stride, moved_plans, held);
   }
   std::span<const uint32_t> changed() const { return {patch_.data(), patch_size_}; }
+  // The plans (bit i: plan i) of the changed vertices that are outside `moved_plans`: the
+  // ones that gave way next to a held point this frame.
+  uint64_t gave_way() const { return gave_way_; }
   // The untangling stage (fold_untangle.cpp) on or off; on by default. Off only to show
   // what the fills alone leave.
   void set_untangle(bool on) { untangle_on_ = on; }
@@ -95,6 +106,11 @@ class FoldGuard {
   double ratio(const T* x, size_t stride, size_t t) const;
   bool movable_now(uint32_t v, uint64_t moved) const {
     return movable_[v] && !(held_ && held_[v]) && ((moved >> plan_[v]) & 1);
+  }
+  // The untangler's: movable_now, or next to a held point and allowed to give way.
+  bool untangle_movable(uint32_t v, uint64_t moved) const {
+    return movable_now(v, moved) ||
+           (un_give_way_ && un_near_[v] == un_mark_ && give_way_[v] && !(held_ && held_[v]));
   }
   void add(uint32_t v);
   void laplacian_weights(std::span<const uint32_t> triangles);
@@ -136,8 +152,10 @@ class FoldGuard {
   std::vector<uint64_t> tri_plans_;     // #T: plans of the triangle's vertices
   std::vector<uint32_t> adj_offsets_, adj_;  // #V + 1, the skin one-ring of each vertex
   std::vector<uint32_t> vt_offsets_, vt_;    // #V + 1, the guard's triangles around each vertex
-  std::vector<uint8_t> movable_;
+  std::vector<uint8_t> movable_, give_way_;
   std::vector<int8_t> plan_;
+  uint64_t gave_way_ = 0;  // this frame's
+  bool un_give_way_ = false;  // this untangling pass may use give_way_
 
   // Per-frame scratch, sized at construction.
   std::vector<uint32_t> stamp_, slot_, tri_stamp_, ring_stamp_;
@@ -164,9 +182,9 @@ class FoldGuard {
   // The untangler's: free vertices (un_stamp_[v] == un_mark_) and their slots, positions,
   // the fills' positions, the solver's vectors; the triangles with a free corner; per
   // entry of adj_, 1 / the edge's squared neutral length.
-  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_;
+  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_, un_near_;
   uint32_t un_mark_ = 0;
-  size_t un_free_ = 0, un_tri_count_ = 0;
+  size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
   std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;
   std::vector<uint8_t> un_active_;
   std::vector<double> un_edge_w_;

@@ -82,7 +82,7 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
   size_t front = 0;
   // Frees v (at its place in x) if it may move; true if it was added.
   auto free = [&](uint32_t v) {
-    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !movable_now(v, moved)) return false;
+    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !untangle_movable(v, moved)) return false;
     un_stamp_[v] = un_mark_;
     un_slot_[v] = static_cast<uint32_t>(un_free_);
     un_v_[un_free_] = v;
@@ -97,8 +97,14 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
     // rings < 0: as many rings as the furthest-moved corner of a bad triangle has moved,
     // in edge lengths: the skin ahead of a point has to make room for all its travel.
     double reach = 0;
+    un_stuck_ = 0;
     for (size_t t = 0; t < tri_plans_.size(); ++t) {
-      if (!(tri_plans_[t] & moved) || ratio(x, stride, t) >= kTrigger) continue;
+      if (!(tri_plans_[t] & moved)) continue;
+      const double r = ratio(x, stride, t);
+      if (r >= kTrigger) continue;
+      bool stuck = true;
+      for (size_t k = 0; k < 3; ++k) stuck = stuck && !untangle_movable(tris_[3 * t + k], moved);
+      un_stuck_ += stuck && r <= 0;  // turned over, and no corner may move
       for (size_t k = 0; k < 3; ++k) {
         const uint32_t v = tris_[3 * t + k];
         take(v);
@@ -188,7 +194,16 @@ template <class T>
 long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   if (++un_mark_ == 0) {
     std::fill(un_stamp_.begin(), un_stamp_.end(), 0);
+    std::fill(un_near_.begin(), un_near_.end(), 0);
     un_mark_ = 1;
+  }
+  // The one-ring of every held point may give way (see give_way_): a triangle between a
+  // held point and two vertices that may not move cannot turn back otherwise.
+  if (held_) {
+    for (size_t v = 0; v < un_near_.size(); ++v) {
+      if (!held_[v]) continue;
+      for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) un_near_[adj_[e]] = un_mark_;
+    }
   }
   un_free_ = 0;
   un_tri_count_ = 0;
@@ -330,33 +345,34 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   return static_cast<long>(flipped) - start;
 }
 
-// Two passes when the first leaves skin turned over: a few rings around the bad
-// triangles, then as many as their corners travelled (un_grow); the better stays.
+// Up to three passes while skin stays turned over: a few rings around the bad triangles;
+// as many as their corners travelled (un_grow); that again with the one-ring of the held
+// points free to give way (a triangle between a held point and two vertices that may not
+// move cannot turn back otherwise). The pass that turns the most triangles back stays.
 template <class T>
 size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved) {
-  long best = un_pass(x, stride, moved, kRings);
+  long best = 0;
   size_t kept = 0;
-  if (best < 0 || (best == 0 && un_free_ > 0)) {
-    kept = un_free_;
-    std::copy_n(un_v_.begin(), kept, un_best_v_.begin());
-    std::copy_n(un_p_.begin(), 3 * kept, un_best_p_.begin());
-  }
-  size_t flipped = 0, low = 0;
-  if (un_free_ > 0) un_energy(x, stride, &flipped, &low);
-  if (flipped > 0) {
-    const long wide = un_pass(x, stride, moved, -1);
-    if (wide < best) {
-      best = wide;
+  for (int pass = 0; pass < 3; ++pass) {
+    un_give_way_ = pass == 2;
+    const long net = un_pass(x, stride, moved, pass == 0 ? kRings : -1);
+    size_t flipped = 0, low = 0;
+    if (un_free_ > 0) un_energy(x, stride, &flipped, &low);
+    flipped += un_stuck_;
+    if (un_free_ > 0 && (net < best || (pass == 0 && net == 0))) {
+      best = net;
       kept = un_free_;
       std::copy_n(un_v_.begin(), kept, un_best_v_.begin());
       std::copy_n(un_p_.begin(), 3 * kept, un_best_p_.begin());
     }
+    if (flipped == 0) break;
   }
-  if (best > 0) return 0;  // do no harm
+  un_give_way_ = false;
   for (size_t i = 0; i < kept; ++i) {
     const uint32_t v = un_best_v_[i];
     for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(un_best_p_[3 * i + k]);
     add(v);
+    if (!((moved >> plan_[v]) & 1)) gave_way_ |= uint64_t{1} << plan_[v];
   }
   return kept;
 }

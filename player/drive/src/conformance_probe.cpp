@@ -51,6 +51,24 @@ class Prober {
           face_.parts[face_.vertex_part[v0]].kind == face::PartKind::kSkin)
         skin_triangles_.push_back(static_cast<uint32_t>(t));
     }
+    // The skin one-ring of every vertex.
+    const size_t nv = face_.vertex_count();
+    ring_offsets_.assign(nv + 1, 0);
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    for (uint32_t t : skin_triangles_) {
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t a = face_.triangles[t * 3 + k], b = face_.triangles[t * 3 + (k + 1) % 3];
+        edges.emplace_back(a, b);
+        edges.emplace_back(b, a);
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (const auto& e : edges) ++ring_offsets_[e.first + 1];
+    for (size_t v = 0; v < nv; ++v) ring_offsets_[v + 1] += ring_offsets_[v];
+    ring_.resize(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i) ring_[i] = edges[i].second;  // sorted by first
+    near_.assign(nv, 0);
   }
 
   ProbeResult probe(int fap, double value) {
@@ -271,9 +289,21 @@ class Prober {
   void check_locality(ProbeResult& r, const Route& route) {
     const RegionMask allowed = allowed_regions(route);
     const double limit = settings_.leak_tolerance * r.expected + 1e-6 * face_size_;
+    // The skin triangles around a control point that moves are the FAP's too: its
+    // one-ring may move (the fold guard makes it give way where a triangle between the
+    // point and two still vertices would turn over).
+    const uint32_t mark = ++near_mark_;
+    for (const deform::ControlPoint& cp : driver_.deformer().design().points) {
+      if (cp.role != deform::CpRole::kActive || cp.vertex < 0 ||
+          !allowed.test(static_cast<size_t>(cp.region)))
+        continue;
+      const size_t v = static_cast<size_t>(cp.vertex);
+      if (norm(sub(at(out_, v), at(neutral_, v))) == 0) continue;
+      for (uint32_t e = ring_offsets_[v]; e < ring_offsets_[v + 1]; ++e) near_[ring_[e]] = mark;
+    }
     size_t worst = 0;
     for (size_t v = 0; v < face_.vertex_count(); ++v) {
-      if (allowed.test(static_cast<size_t>(face_.vertex_region[v]))) continue;
+      if (allowed.test(static_cast<size_t>(face_.vertex_region[v])) || near_[v] == mark) continue;
       const double d = norm(sub(at(out_, v), at(neutral_, v)));
       if (d > r.max_leak) r.max_leak = d, worst = v;
     }
@@ -311,6 +341,8 @@ class Prober {
   std::span<const float> neutral_;
   std::vector<float> out_;
   std::vector<uint32_t> skin_triangles_;
+  std::vector<uint32_t> ring_offsets_, ring_, near_;  // skin one-rings; near_: marks
+  uint32_t near_mark_ = 0;
   double face_size_ = 1;
 };
 

@@ -19,7 +19,11 @@
 //    feature-point displacement. The FAP's regions: its control point's region (both
 //    mouth regions for the lip corners 2.4, 2.5, 8.3, 8.4, which belong to both lips), or
 //    the regions a rigid motion carries (jaw: lower mouth, lower teeth, tongue; eyelid,
-//    eyeball: that side's), plus every region reached through passive control points.
+//    eyeball: that side's), plus every region reached through passive control points,
+//    plus the skin one-ring of every active control point of those regions that moves:
+//    the triangles around a moving point are its FAP's (where one of them lies between
+//    the point and two vertices of a still region, the fold guard makes them give way
+//    rather than let it turn over).
 // 3. Sanity: every position is finite and no triangle of a skin part flips: its normal
 //    turns by 90 degrees or more (under a head rotation: from the neutral normal turned by
 //    every fraction of the head's angle, since the neck turns partly).
