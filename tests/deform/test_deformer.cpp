@@ -299,6 +299,48 @@ TEST_F(DeformerTest, TheNeckTurnsAlongArcsEvenAtAHalfTurn) {
   }
 }
 
+// A head turned further than the neck can bend without folding its inner side turns the
+// neck's base too, by the excess: over a sweep to a half turn of pitch and of roll no
+// vertex jumps (each step moves a vertex at most as far as the step's rotation does), the
+// base stays at small angles and turns at a half turn, keeping its distance to the pivot.
+TEST_F(DeformerTest, BeyondItsBendTheNeckTurnsWholeWithoutJumps) {
+  const auto* p71 = f().feature_point("7.1");
+  const float pivot[3] = {static_cast<float>(p71->position.x), static_cast<float>(p71->position.y),
+                          static_cast<float>(p71->position.z)};
+  double lowest = 1e300, reach = 0;
+  for (size_t v = 0; v < f().vertex_count(); ++v) {
+    lowest = std::min(lowest, static_cast<double>(f().positions[3 * v + 1]));
+    reach = std::max(reach, dist(&f().positions[3 * v], pivot));
+  }
+  const double tol = 1e-5 * test::head_size(f());
+  for (Deformer* def : {deformer_, reference_}) {
+    for (int axis = 0; axis < 2; ++axis) {
+      constexpr int kSteps = 64;
+      std::vector<float> prev = f().positions;
+      for (int i = 1; i <= kSteps; ++i) {
+        RigidMotion rigid;
+        (axis == 0 ? rigid.head_pitch : rigid.head_roll) = 3.14159 * i / kSteps;
+        const Frame out = run(*def, f(), zero(), rigid);
+        double jump = 0;
+        for (size_t k = 0; k < prev.size(); k += 3) jump = std::max(jump, dist(&out.positions[k], &prev[k]));
+        EXPECT_LE(jump, 3.14159 / kSteps * reach * 1.05) << axis << " " << i;
+        prev = out.positions;
+        for (size_t v = 0; v < f().vertex_count(); ++v) {
+          if (f().positions[3 * v + 1] != lowest) continue;
+          const double moved = dist(&out.positions[3 * v], &f().positions[3 * v]);
+          if (i <= kSteps / 8) {
+            EXPECT_EQ(moved, 0) << axis << " " << i;
+          }
+          if (i == kSteps) {
+            EXPECT_GT(moved, 0.1 * reach) << axis;
+          }
+          EXPECT_NEAR(dist(&out.positions[3 * v], pivot), dist(&f().positions[3 * v], pivot), tol);
+        }
+      }
+    }
+  }
+}
+
 TEST_F(DeformerTest, EyeballsRotateAboutTheirCentres) {
   RigidMotion rigid;
   rigid.eye_yaw = {0.3, -0.2};

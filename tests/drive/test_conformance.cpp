@@ -29,10 +29,8 @@ std::string summary(const std::vector<ProbeResult>& results, int* failures, int*
   return out.str();
 }
 
-// Checks 1 and 2 (and NaN) with `flips` false, all three with it true.
-void expect_conformant(Driver& driver, bool flips) {
+void expect_conformant(Driver& driver) {
   ConformanceSettings settings;
-  settings.check_flips = flips;
   std::vector<ProbeResult> results = probe_all(driver, settings);
   int failures = 0, skipped = 0;
   std::string text = summary(results, &failures, &skipped);
@@ -41,48 +39,16 @@ void expect_conformant(Driver& driver, bool flips) {
   EXPECT_EQ(results.size(), 66u * ConformanceSettings{}.fractions.size());
 }
 
-TEST(Conformance, ProceduralHeadMotionAndLocality) {
+// All three checks (motion, locality, no flip and no NaN), for every FAP 3-68 at every
+// value up to the range limits.
+TEST(Conformance, ProceduralHeadConformsUpToTheRangeLimits) {
   auto& s = procedural();
   ASSERT_TRUE(s.driver);
   s.driver->set_routing(standard_routing());
-  expect_conformant(*s.driver, false);
+  expect_conformant(*s.driver);
 }
 
-// Flips at ordinary amplitudes (up to 1/8 of each FAP's range, both signs): none on
-// either head. A ratchet until the range-limit tests below pass.
-// Returns "" when within the ratchet.
-std::string ordinary_flips(Driver& driver) {
-  ConformanceSettings settings;
-  std::ostringstream out;
-  for (int f = 3; f <= fapu::kNumFaps; ++f) {
-    for (double k : {-0.125, -1.0 / 64, 1.0 / 64, 0.125}) {
-      ProbeResult r = probe_fap(driver, f, k * conformance_range(f), settings);
-      if (r.flipped > 0)
-        out << "FAP " << f << " at " << r.value << ": " << r.flipped << " flipped\n";
-    }
-  }
-  return out.str();
-}
-
-TEST(Conformance, ProceduralHeadOrdinaryAmplitudesDoNotFold) {
-  auto& s = procedural();
-  ASSERT_TRUE(s.driver);
-  s.driver->set_routing(standard_routing());
-  EXPECT_EQ(ordinary_flips(*s.driver), "");
-}
-
-// KNOWN FAILING, disabled so that CI can land the rest (issue 6 stays open for it): the
-// procedural head's neck folds at 180 degrees of head pitch and roll (34-36 triangles),
-// 90 of roll (3) and 180 of yaw (1). Everything else passes at every value.
-// Run it with --gtest_also_run_disabled_tests; re-enable it with the fix.
-TEST(Conformance, DISABLED_ProceduralHeadNoTriangleFlips) {
-  auto& s = procedural();
-  ASSERT_TRUE(s.driver);
-  s.driver->set_routing(standard_routing());
-  expect_conformant(*s.driver, true);
-}
-
-// The default head (or the face file named by $M4FACE_TEST_FACE), one driver for both.
+// The default head (or the face file named by $M4FACE_TEST_FACE), built once.
 Driver* default_head_driver() {
   static face::FaceModel* face = nullptr;
   static std::unique_ptr<Driver> driver;
@@ -97,23 +63,11 @@ Driver* default_head_driver() {
   return driver.get();
 }
 
-TEST(Conformance, DefaultHeadMotionAndLocality) {
+// The same on the default head.
+TEST(Conformance, DefaultHeadConformsUpToTheRangeLimits) {
   Driver* d = default_head_driver();
   if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  expect_conformant(*d, false);
-}
-
-TEST(Conformance, DefaultHeadOrdinaryAmplitudesDoNotFold) {
-  Driver* d = default_head_driver();
-  if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  EXPECT_EQ(ordinary_flips(*d), "");
-}
-
-// All three checks, at every value up to the range limits.
-TEST(Conformance, DefaultHeadNoTriangleFlips) {
-  Driver* d = default_head_driver();
-  if (!d) GTEST_SKIP() << "default head not built (or its driver failed)";
-  expect_conformant(*d, true);
+  expect_conformant(*d);
 }
 
 // Where the fold guard makes skin give way next to a held point (the procedural ear's

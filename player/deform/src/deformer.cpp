@@ -16,6 +16,7 @@
 //  5. normals from the deformed triangles.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <utility>
 
@@ -42,9 +43,12 @@ enum class Hybrid : uint8_t { kNone, kJaw, kUpperLidLeft, kLowerLidLeft, kUpperL
 struct FrameRigid {
   Mat3 head = kIdentity;
   bool head_moves = false;
-  // The head's rotation as an axis and angle: the neck turns by a fraction of the angle.
+  // The head's rotation as an axis and angle. A neck vertex of fade weight h turns by
+  // neck_base + h neck_bend about the axis: the neck bends by at most
+  // RigidSetup::neck_bend (over the axis's horizontal part), and the rest of a larger
+  // turn (neck_base) takes all of it, base included.
   Vec3 head_axis{1, 0, 0};
-  double head_angle = 0;
+  double head_angle = 0, neck_base = 0, neck_bend = 0;
   Mat3 jaw = kIdentity;
   Vec3 jaw_offset{};
   std::array<Mat3, 2> eye{kIdentity, kIdentity};
@@ -79,11 +83,12 @@ constexpr uint64_t bit(int i) { return uint64_t{1} << i; }
 // neck is a small part of the head).
 struct Neck {
   Vec3 pivot{}, axis{1, 0, 0};
-  double angle = 0;
+  double base = 0, bend = 0;  // FrameRigid::neck_base, neck_bend; both 0: the neck stays
+  bool turns() const { return base != 0 || bend != 0; }
 };
 [[gnu::noinline]] V4f neck_turn(const Neck& n, const V4f& p, float h) {
   const Vec3 x{double(p[0]) - n.pivot[0], double(p[1]) - n.pivot[1], double(p[2]) - n.pivot[2]};
-  const Vec3 r = n.pivot + rotate_about(n.axis, double(h) * n.angle, x);
+  const Vec3 r = n.pivot + rotate_about(n.axis, n.base + double(h) * n.bend, x);
   return V4f{float(r[0]), float(r[1]), float(r[2]), 0};
 }
 
@@ -154,7 +159,7 @@ struct VertexPass {
       if (hv == 1.0f) {
         const std::array<V4f, 4>& m = cols[cls[v]];
         p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-      } else if (hv != 0.0f && a.neck->angle != 0) {  // the neck turns only with the head
+      } else if (a.neck->turns() && (hv != 0.0f || a.neck->base != 0)) {  // only with the head
         p = neck_turn(*a.neck, p, hv);
       }
     }
@@ -332,6 +337,14 @@ class DeformerImpl final : public Deformer {
     fr.head = mul(rotation_y(m.head_yaw), mul(rotation_x(m.head_pitch), rotation_z(m.head_roll)));
     fr.head_moves = m.head_yaw != 0 || m.head_pitch != 0 || m.head_roll != 0;
     head_axis_angle(m.head_yaw, m.head_pitch, m.head_roll, &fr.head_axis, &fr.head_angle);
+    // The limit is on bending, the horizontal part of the axis; twisting (the vertical
+    // part) only shears the skin, by atan(twist / neck_bend), kept within 60 degrees.
+    const double tilt = std::hypot(fr.head_axis[0], fr.head_axis[2]), twist = std::abs(fr.head_axis[1]);
+    double most = std::numeric_limits<double>::infinity();
+    if (tilt > 0) most = rigid_.neck_bend / tilt;
+    if (twist > 0) most = std::min(most, std::sqrt(3.0) * rigid_.neck_bend / twist);
+    fr.neck_bend = std::abs(fr.head_angle) <= most ? fr.head_angle : std::copysign(most, fr.head_angle);
+    fr.neck_base = fr.head_angle - fr.neck_bend;
     // The jaw turns about the hinge up to kMaxJawAngle; the rest of the chin's descent
     // (and whatever the rotation cannot reach) is a downward slide of the jaw, as the
     // condyles glide forward and down in a wide opening.
@@ -377,11 +390,13 @@ class DeformerImpl final : public Deformer {
   }
   Vec3 head(const FrameRigid& fr, uint32_t v, const Vec3& x) const {
     const double h = rigid_.head_weight[v];
-    if (!fr.head_moves || h == 0) return x;
+    if (!fr.head_moves) return x;
     if (h == 1) return rigid_.pivot + mul(fr.head, x - rigid_.pivot);
-    // The neck turns by the fraction h of the head's angle about the same axis: a blend
-    // of positions would cut across the arc and, at a half turn, squash the neck flat.
-    return rigid_.pivot + rotate_about(fr.head_axis, h * fr.head_angle, x - rigid_.pivot);
+    // The neck turns along arcs about the same axis (a blend of positions would cut across
+    // them and, at a half turn, squash the neck flat), by its share of the angle.
+    const double angle = fr.neck_base + h * fr.neck_bend;
+    if (angle == 0) return x;
+    return rigid_.pivot + rotate_about(fr.head_axis, angle, x - rigid_.pivot);
   }
 
   static int lid_eye(Region r) {
@@ -663,7 +678,7 @@ class DeformerImpl final : public Deformer {
     pass.cls = fast_class_.data();
     pass.cols = cols.data();
     pass.h = rigid_.head_weight.data();
-    neck_ = Neck{rigid_.pivot, fr.head_axis, fr.head_moves ? fr.head_angle : 0.0};
+    neck_ = fr.head_moves ? Neck{rigid_.pivot, fr.head_axis, fr.neck_base, fr.neck_bend} : Neck{};
     pass.neck = &neck_;
     pass.moves = moves;
     pass.out = out.data();
@@ -693,7 +708,7 @@ class DeformerImpl final : public Deformer {
         if (h == 1.0f) {
           const std::array<V4f, 4>& m = cols[kClassSkin];
           p = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
-        } else if (h != 0.0f && neck_.angle != 0) {
+        } else if (neck_.turns() && (h != 0.0f || neck_.base != 0)) {
           p = neck_turn(neck_, p, h);
         }
         pos4_[v] = p;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace m4face::deform {
 namespace {
@@ -201,6 +202,23 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
         }
         break;
     }
+  }
+  // A tube of radius r bent by an angle that grows as h(y) does folds its inner side where
+  // angle x h'(y) x r > 1; h' peaks at 1.5 / (y_top - y_base) (smoothstep) in the middle of
+  // the fade. So the neck bends by at most (y_top - y_base) / (1.5 r), r the neck's
+  // widest reach from the pivot's vertical line where the fade is steep (0.25 < h <
+  // 0.75), and a larger head angle turns the base too. (Twisting, the vertical part of
+  // the axis, shears the neck without folding it: deformer.cpp applies the limit to the
+  // horizontal part.)
+  s.neck_bend = std::numeric_limits<double>::infinity();
+  if (has_neck) {
+    double r = 0;
+    for (size_t v = 0; v < nv; ++v) {
+      if (s.head_weight[v] <= 0.25f || s.head_weight[v] >= 0.75f) continue;
+      const double dx = f.positions[3 * v] - s.pivot[0], dz = f.positions[3 * v + 2] - s.pivot[2];
+      r = std::max(r, std::sqrt(dx * dx + dz * dz));
+    }
+    if (r > 0) s.neck_bend = (y_top - y_base) / (1.5 * r);
   }
   return s;
 }

@@ -39,6 +39,9 @@ struct RigidSetup {
   std::array<Vec3, 2> upper_lid{}, lower_lid{};  // FP 3.1/3.2 and 3.3/3.4
   std::array<double, 2> lid_split_y{};            // above: upper lid, below: lower lid
   std::vector<float> head_weight;  // #V: 1 rotates fully with the head, 0 stays (neck base)
+  // The largest head angle (rad) the neck takes by bending: beyond it the neck would fold
+  // its inner side, and the rest of the turn takes the whole neck, base included.
+  double neck_bend = 0;
   std::vector<VertexMotion> motion;  // #V
 };
 
