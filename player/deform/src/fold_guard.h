@@ -45,8 +45,8 @@
 //
 // One instance per Deformer; apply() allocates nothing. Its time is bounded by the patch
 // size limit and the solvers' iteration limits: at most two fills of four rounds of 250
-// conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then two untangling
-// passes of at most 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
+// conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
+// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
 #pragma once
 
 #include <cstddef>

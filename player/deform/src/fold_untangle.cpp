@@ -19,10 +19,11 @@
 // by kRings rings, at most kGrowths times. When that pass leaves skin turned over, a
 // second one starts again with as many rings as the bad triangles' corners travelled
 // (the skin ahead of a point has to make room for all of its travel; when the fills gave
-// up, the untangler starts from the DFFD itself). The pass that turns the most triangles
-// back stays, none if neither helps. Nothing that the fills hold moves (held feature
-// points, border control points, regions that did not move), so the FAP's locality is
-// kept. Bounded: two passes of at most 3 x 40 steps of 40 CG iterations over at most
+// up, the untangler starts from the DFFD itself), and a third lets the held points'
+// one-ring give way (see untangle()). The pass that turns the most triangles back stays,
+// none if none helps. Otherwise nothing that the fills hold moves (held feature points,
+// border control points, regions that did not move), so the FAP's locality is kept.
+// Bounded: three passes of at most 3 x 40 steps of 40 CG iterations over at most
 // kMaxFree vertices; allocation-free (the buffers are the guard's, sized at construction).
 #include <algorithm>
 #include <cmath>
