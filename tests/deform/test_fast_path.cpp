@@ -72,12 +72,29 @@ std::vector<SparseFrame> sparse_frames(const face::FaceModel& f, const ControlPo
   return frames;
 }
 
+void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp, bool guard,
+                             double tol);
+
+// Without the fold guard the two paths agree to float rounding. With it, where its
+// untangler runs (a nonconvex solve whose steps and stops are decisions), float and double
+// input, or coefficients that differ in their last bits, can end in nearby but different
+// shapes: a looser bound there (1e-3 of the head, 0.05 on normals; seen: 3e-5 and 0.02).
 void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp) {
-  auto fast = test::make_deformer(f, d);
-  auto ref = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  for (bool guard : {false, true}) {
+    SCOPED_TRACE(guard ? "fold guard on" : "fold guard off");
+    expect_sequence_matches(f, d, amp, guard, (guard ? 1e-3 : 1e-5) * test::head_size(f));
+  }
+}
+
+void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp, bool guard,
+                             double tol) {
+  auto fast = test::make_deformer(f, d, test::settings([&](DeformSettings& s) { s.fold_guard = guard; }));
+  auto ref = test::make_deformer(f, d, test::settings([&](DeformSettings& s) {
+    s.scalar_reference = true;
+    s.fold_guard = guard;
+  }));
   ASSERT_NE(fast, nullptr);
   ASSERT_NE(ref, nullptr);
-  const double tol = 1e-5 * test::head_size(f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   // The fast path's buffers are reused from frame to frame, and poisoned before each, so
   // an entry it skipped writing shows.
@@ -91,7 +108,7 @@ void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign&
       ASSERT_NEAR(p1[i], p2[i], tol) << fr.what << ", coordinate " << i;
       // Float normals: the default head's commissure triangles are under a millimetre at
       // coordinates near 1.5 m, so single precision leaves about 1e-3 in their normals.
-      ASSERT_NEAR(n1[i], n2[i], 2e-3) << fr.what << ", normal coordinate " << i;
+      ASSERT_NEAR(n1[i], n2[i], guard ? 5e-2 : 2e-3) << fr.what << ", normal coordinate " << i;
     }
     if (fr.what.starts_with("still")) {
       for (size_t i = 0; i < p1.size(); ++i) ASSERT_EQ(p1[i], f.positions[i]) << fr.what << ", coordinate " << i;
@@ -192,7 +209,9 @@ TEST(FastPath, BaselineAndAvx2LoopsMatchTheReferenceAndEachOther) {
       ASSERT_EQ(simd_level(), SimdLevel::kBaseline);
     }
     expect_sequence_matches(f, d, 300 * f.fapus.mns);
-    auto fast = test::make_deformer(f, d);
+    // The loops themselves (the fold guard's nonlinear stage could amplify the last bits
+    // in which two deformers' coefficients differ).
+    auto fast = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.fold_guard = false; }));
     ASSERT_NE(fast, nullptr);
     const size_t i = static_cast<size_t>(level);
     pos[i].resize(f.positions.size());

@@ -90,8 +90,8 @@ TEST(Conformance, GivingWayIsTheSameOnTheFastPathAndTheReference) {
     (*reference)->apply(values, ref, ref_normals);
     double size = 0;
     for (size_t i = 0; i < n; ++i) size = std::max(size, double(std::abs(s.face.positions[i])));
-    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast[i], ref[i], 1e-4 * size) << value << " " << i;
-    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast_normals[i], ref_normals[i], 2e-3) << value << " " << i;
+    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast[i], ref[i], 1e-3 * size) << value << " " << i;
+    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast_normals[i], ref_normals[i], 5e-2) << value << " " << i;
     ProbeResult r = probe_fap(*s.driver, 65, value);
     EXPECT_TRUE(r.passed) << value << ": " << r.failure;
   }

@@ -521,6 +521,23 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     held_ = nullptr;
     return patch_size_;
   }
+  // The untangler first, from the DFFD: where it unfolds everything, it changes the least
+  // (a fill reshapes its whole patch; on the samples its corrections were up to 17 mm, the
+  // untangler's under 2 mm, and ten times faster). Squeezes that turn nothing over (or
+  // nearly) are the fills' alone, which fade in with the squeeze.
+  if (untangle_on_) {
+    if (++frame_ == 0) {
+      std::fill(stamp_.begin(), stamp_.end(), 0);
+      frame_ = 1;
+    }
+    patch_size_ = 0;
+    bool clean = false;
+    untangle(x, stride, moved, true, &clean);
+    if (clean) {
+      held_ = nullptr;
+      return patch_size_;
+    }
+  }
   // First a thin-plate fill, which mends a fold around a feature point exactly; while
   // skin is still turned over, more from the DFFD with a membrane term, which spreads a
   // wide squeeze further (a thin plate overshoots there); the fill that leaves the fewest

@@ -26,10 +26,12 @@
 // after it, the whole procedure runs again from the DFFD with a membrane term added,
 // mu sum_edges |u_i - u_j|^2, and the fill that leaves fewer triangles turned over stays.
 //
-// Last, the untangler (fold_untangle.cpp): a fill is linear in the displacements, so
-// where a point travels further than the skin ahead of it is wide, every fill folds that
-// skin. What is still turned over (or nearly) after the fills is lifted by a penalty on
-// the triangles' ratios, Gauss-Newton, with the skin free to bulge out of its surface.
+// The untangler (fold_untangle.cpp) lifts turned-over (or nearly) triangles by a penalty
+// on their ratios, Gauss-Newton, the skin free to bulge out of its surface, changing the
+// rest as little as it can. It runs first, from the DFFD; only where it leaves skin turned
+// over do the fills above run, and then the untangler again after them (a fill is linear
+// in the displacements: where a point travels further than the skin ahead of it is wide,
+// every fill folds that skin, however large its patch).
 //
 // Where a triangle between a held point and vertices that may not move stays turned over,
 // the untangler's last pass lets the held point's one-ring give way (border points and
@@ -131,7 +133,7 @@ class FoldGuard {
   void undo(T* x, size_t stride) const;
   // The last stage (fold_untangle.cpp): returns how many vertices it moved.
   template <class T>
-  size_t untangle(T* x, size_t stride, uint64_t moved);
+  size_t untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean = false, bool* clean = nullptr);
   template <class T>
   long un_pass(const T* x, size_t stride, uint64_t moved, int rings);
   template <class T>

@@ -319,7 +319,6 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
       }
       // Backtracking: the step stays when F falls.
       const double f0 = un_energy(x, stride, &flipped, &low);
-      if (low == 0) break;
       for (size_t i = 0; i < n; ++i) un_hs_[i] = un_p_[i];  // the step's start
       bool fell = false;
       double s = 1;
@@ -331,6 +330,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i];
         break;
       }
+      if (low == 0) break;  // every triangle above kDone
     }
     un_energy(x, stride, &flipped, &low);
     if (flipped == 0 || growth == kGrowths || un_free_ >= kMaxFree) break;
@@ -351,9 +351,9 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
 // points free to give way (a triangle between a held point and two vertices that may not
 // move cannot turn back otherwise). The pass that turns the most triangles back stays.
 template <class T>
-size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved) {
+size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean, bool* clean) {
   long best = 0;
-  size_t kept = 0;
+  size_t kept = 0, kept_flipped = 0;
   for (int pass = 0; pass < 3; ++pass) {
     un_give_way_ = pass == 2;
     const long net = un_pass(x, stride, moved, pass == 0 ? kRings : -1);
@@ -365,10 +365,14 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved) {
       kept = un_free_;
       std::copy_n(un_v_.begin(), kept, un_best_v_.begin());
       std::copy_n(un_p_.begin(), 3 * kept, un_best_p_.begin());
+      kept_flipped = flipped;
     }
     if (flipped == 0) break;
   }
   un_give_way_ = false;
+  const bool done = kept > 0 && kept_flipped == 0;
+  if (clean) *clean = done;
+  if (only_if_clean && !done) return 0;
   for (size_t i = 0; i < kept; ++i) {
     const uint32_t v = un_best_v_[i];
     for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(un_best_p_[3 * i + k]);
@@ -378,8 +382,8 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved) {
   return kept;
 }
 
-template size_t FoldGuard::untangle<float>(float*, size_t, uint64_t);
-template size_t FoldGuard::untangle<double>(double*, size_t, uint64_t);
+template size_t FoldGuard::untangle<float>(float*, size_t, uint64_t, bool, bool*);
+template size_t FoldGuard::untangle<double>(double*, size_t, uint64_t, bool, bool*);
 template long FoldGuard::un_pass<float>(const float*, size_t, uint64_t, int);
 template long FoldGuard::un_pass<double>(const double*, size_t, uint64_t, int);
 
