@@ -131,7 +131,9 @@ class FoldGuard {
   size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const;
   template <class T>
   void undo(T* x, size_t stride) const;
-  // The last stage (fold_untangle.cpp): returns how many vertices it moved.
+  // The untangler (fold_untangle.cpp): returns how many vertices it moved. With
+  // `only_if_clean` (the first try, before the fills) it keeps its result only if nothing
+  // is left turned over, and does not let skin give way; `clean` says which it was.
   template <class T>
   size_t untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean = false, bool* clean = nullptr);
   template <class T>

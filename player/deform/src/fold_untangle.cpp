@@ -354,7 +354,8 @@ template <class T>
 size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean, bool* clean) {
   long best = 0;
   size_t kept = 0, kept_flipped = 0;
-  for (int pass = 0; pass < 3; ++pass) {
+  // Giving way is the last resort: not before the fills have had their try.
+  for (int pass = 0; pass < (only_if_clean ? 2 : 3); ++pass) {
     un_give_way_ = pass == 2;
     const long net = un_pass(x, stride, moved, pass == 0 ? kRings : -1);
     size_t flipped = 0, low = 0;
