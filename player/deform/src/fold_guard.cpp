@@ -233,6 +233,14 @@ uint32_t FoldGuard::next_mark() {
   return ring_mark_;
 }
 
+void FoldGuard::new_patch() {
+  if (++frame_ == 0) {  // the stamps wrapped: start again
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
+  }
+  patch_size_ = 0;
+}
+
 void FoldGuard::add(uint32_t v) {
   if (stamp_[v] == frame_) return;
   stamp_[v] = frame_;
@@ -512,10 +520,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   }
   if (seeds == 0) {
     if (stuck && untangle_on_) {  // only giving way can help
-      if (++frame_ == 0) {  // a fresh, empty patch for changed()
-        std::fill(stamp_.begin(), stamp_.end(), 0);
-        frame_ = 1;
-      }
+      new_patch();
       untangle(x, stride, moved);
     }
     held_ = nullptr;
@@ -526,11 +531,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   // untangler's under 2 mm, and ten times faster). Squeezes that turn nothing over (or
   // nearly) are the fills' alone, which fade in with the squeeze.
   if (untangle_on_) {
-    if (++frame_ == 0) {
-      std::fill(stamp_.begin(), stamp_.end(), 0);
-      frame_ = 1;
-    }
-    patch_size_ = 0;
+    new_patch();
     bool clean = false;
     untangle(x, stride, moved, true, &clean);
     if (clean) {
@@ -560,11 +561,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     if (remaining_ == 0) break;
   }
   // changed() lists the best fill's patch; every other vertex is back at its DFFD place.
-  if (++frame_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    frame_ = 1;
-  }
-  patch_size_ = 0;
+  new_patch();
   for (size_t i = 0; i < kept; ++i) {
     const uint32_t v = saved_v_[i];
     for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
@@ -580,11 +577,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
 // triangles turned over (0 when undone) and leaves the count after it in remaining_.
 template <class T>
 long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane) {
-  if (++frame_ == 0) {  // the stamps wrapped: start again
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    frame_ = 1;
-  }
-  patch_size_ = 0;
+  new_patch();
   membrane_ = membrane;
   for (size_t i = 0; i < seeds; ++i) {
     add(seeds_[i]);

@@ -114,6 +114,7 @@ class FoldGuard {
     return movable_now(v, moved) ||
            (un_give_way_ && un_near_[v] == un_mark_ && give_way_[v] && !(held_ && held_[v]));
   }
+  void new_patch();  // an empty patch (changed() lists nothing until add())
   void add(uint32_t v);
   void laplacian_weights(std::span<const uint32_t> triangles);
   uint32_t next_mark();
