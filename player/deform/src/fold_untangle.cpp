@@ -200,7 +200,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   }
   // The one-ring of every held point may give way (see give_way_): a triangle between a
   // held point and two vertices that may not move cannot turn back otherwise.
-  if (held_) {
+  if (held_ && un_give_way_) {
     for (size_t v = 0; v < un_near_.size(); ++v) {
       if (!held_[v]) continue;
       for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) un_near_[adj_[e]] = un_mark_;
@@ -216,6 +216,8 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   for (int growth = 0; growth <= kGrowths; ++growth) {
     const size_t n = 3 * un_free_;
     for (int step = 0; step < kSteps; ++step) {
+      const double f0 = un_energy(x, stride, &flipped, &low);
+      if (low == 0) break;  // every triangle above kDone
       // Gradient and the Gauss-Newton system's diagonal (for the preconditioner).
       std::fill_n(un_g_.begin(), n, 0.0);
       std::fill_n(un_diag_.begin(), un_free_, 0.0);
@@ -318,7 +320,6 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         for (size_t i = 0; i < n; ++i) un_s_[i] = un_z_[i] + beta * un_s_[i];
       }
       // Backtracking: the step stays when F falls.
-      const double f0 = un_energy(x, stride, &flipped, &low);
       for (size_t i = 0; i < n; ++i) un_hs_[i] = un_p_[i];  // the step's start
       bool fell = false;
       double s = 1;
