@@ -1,0 +1,136 @@
+#include "m4face/conformance/report.h"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+namespace m4face::conformance {
+namespace {
+
+struct GroupCount {
+  std::string group;
+  int passed = 0, failed = 0, na = 0;
+};
+
+std::vector<GroupCount> group_counts(const Report& r) {
+  std::vector<GroupCount> groups;
+  for (const Check& c : r.checks) {
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const GroupCount& g) { return g.group == c.group; });
+    if (it == groups.end()) it = groups.insert(groups.end(), GroupCount{c.group});
+    if (!c.applicable)
+      ++it->na;
+    else if (c.pass)
+      ++it->passed;
+    else
+      ++it->failed;
+  }
+  return groups;
+}
+
+std::string number(double v) {
+  if (std::isnan(v)) return "-";
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+nlohmann::json json_number(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+
+}  // namespace
+
+int Report::passed() const {
+  return static_cast<int>(
+      std::count_if(checks.begin(), checks.end(), [](const Check& c) { return c.applicable && c.pass; }));
+}
+int Report::failed() const {
+  return static_cast<int>(
+      std::count_if(checks.begin(), checks.end(), [](const Check& c) { return c.applicable && !c.pass; }));
+}
+int Report::not_applicable() const {
+  return static_cast<int>(
+      std::count_if(checks.begin(), checks.end(), [](const Check& c) { return !c.applicable; }));
+}
+void Report::append(const Report& other) {
+  checks.insert(checks.end(), other.checks.begin(), other.checks.end());
+  notes.insert(notes.end(), other.notes.begin(), other.notes.end());
+}
+
+void print_summary(const Report& r, std::ostream& out, size_t max_failures) {
+  out << "m4face check: " << r.subject << " (" << r.kind << "): " << (r.ok() ? "PASS" : "FAIL")
+      << ", " << r.passed() << " passed, " << r.failed() << " failed";
+  if (r.not_applicable() > 0) out << ", " << r.not_applicable() << " not applicable";
+  out << "\n";
+  size_t width = 0;
+  const std::vector<GroupCount> groups = group_counts(r);
+  for (const GroupCount& g : groups) width = std::max(width, g.group.size());
+  for (const GroupCount& g : groups) {
+    out << "  " << g.group << std::string(width - g.group.size() + 2, ' ')
+        << (g.failed ? "FAIL" : "pass") << "  " << g.passed << " passed, " << g.failed
+        << " failed";
+    if (g.na) out << ", " << g.na << " not applicable";
+    out << "\n";
+  }
+  for (const std::string& n : r.notes) out << "  " << n << "\n";
+  size_t shown = 0, total = static_cast<size_t>(r.failed());
+  for (const Check& c : r.checks) {
+    if (!c.applicable || c.pass) continue;
+    if (max_failures && shown == max_failures) {
+      out << "  ... and " << (total - shown) << " more failures (--json lists them all)\n";
+      break;
+    }
+    ++shown;
+    out << "FAIL " << c.id << ": ";
+    if (!c.location.empty()) out << c.location << ": ";
+    out << c.item;
+    if (!c.message.empty()) out << ": " << c.message;
+    if (!std::isnan(c.expected) || !std::isnan(c.measured)) {
+      out << " (expected " << number(c.expected) << c.unit;
+      if (!std::isnan(c.tolerance)) out << " +- " << number(c.tolerance) << c.unit;
+      out << ", measured " << number(c.measured) << c.unit << ")";
+    }
+    out << "\n";
+  }
+}
+
+std::string to_json(const Report& r, int indent) {
+  nlohmann::json j;
+  j["subject"] = r.subject;
+  j["kind"] = r.kind;
+  j["pass"] = r.ok();
+  j["totals"] = {{"checks", r.checks.size()},
+                 {"passed", r.passed()},
+                 {"failed", r.failed()},
+                 {"not_applicable", r.not_applicable()}};
+  nlohmann::json groups = nlohmann::json::array();
+  for (const GroupCount& g : group_counts(r))
+    groups.push_back({{"group", g.group}, {"passed", g.passed}, {"failed", g.failed},
+                      {"not_applicable", g.na}});
+  j["groups"] = std::move(groups);
+  j["notes"] = r.notes;
+  nlohmann::json checks = nlohmann::json::array();
+  for (const Check& c : r.checks) {
+    checks.push_back({{"id", c.id},
+                      {"group", c.group},
+                      {"item", c.item},
+                      {"fap", c.fap ? nlohmann::json(c.fap) : nlohmann::json(nullptr)},
+                      {"value", json_number(c.value)},
+                      {"expected", json_number(c.expected)},
+                      {"measured", json_number(c.measured)},
+                      {"tolerance", json_number(c.tolerance)},
+                      {"unit", c.unit},
+                      {"pass", c.pass},
+                      {"applicable", c.applicable},
+                      {"location", c.location},
+                      {"message", c.message}});
+  }
+  j["checks"] = std::move(checks);
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace m4face::conformance

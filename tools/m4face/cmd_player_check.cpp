@@ -1,0 +1,75 @@
+// m4face check STREAM | --face F [STREAM]: conformance of FAP streams, FBA bitstreams and
+// faces (conformance/README.md defines every check). Exit 0 when every check passes, 1
+// when one fails or the input cannot be read, 2 on a usage error.
+#include <iostream>
+#include <sstream>
+
+#include "cmd_player_check.h"
+#include "command.h"
+
+namespace m4face::cli {
+namespace {
+
+RunFn add_check(CLI::App& sub) {
+  auto o = std::make_shared<CheckOptions>();
+  auto fap_list = std::make_shared<std::string>();
+  sub.add_option("stream", o->stream, "FAP stream (.fap or .fba), - for stdin");
+  sub.add_option("--face", o->face, "check this face (a face JSON, a mesh, or 'default')");
+  sub.add_flag("--json", o->json, "print one JSON object instead of the summary");
+  sub.add_option("--report", o->report_dir, "write an HTML report (index.html) into DIR");
+  sub.add_option("--fap", *fap_list, "only these FAPs, e.g. 3,19,48 (face checks)");
+  sub.add_flag("--quick", o->quick, "fewer values per FAP (face checks)");
+  sub.add_flag("--no-fold-guard", o->no_fold_guard,
+               "judge the face without the fold guard (the report shows both)");
+  sub.add_option("--verify", o->verify_md5, "fail unless the decoded frames' MD5 is this");
+  sub.add_flag("--hash", o->hash, "print the MD5 of the decoded frames");
+  sub.add_flag("--framecrc", o->framecrc, "print one CRC-32 per decoded frame");
+  sub.add_option("--tolerance-displacement", o->displacement_tolerance,
+                 "relative feature-point displacement tolerance (default 0.02)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--tolerance-rotation", o->rotation_tolerance,
+                 "relative rotation-angle tolerance (default 0.01)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--tolerance-leak", o->leak_tolerance,
+                 "locality: allowed motion outside the FAP's regions, relative (default 0.01)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_flag("--quiet", o->quiet, "no progress output");
+  return [o, fap_list]() -> int {
+    if (o->stream.empty() && o->face.empty()) {
+      std::cerr << "m4face check: give a STREAM, --face F, or both (see --help)\n";
+      return kExitUsage;
+    }
+    if (!fap_list->empty()) {
+      std::stringstream s(*fap_list);
+      std::string tok;
+      while (std::getline(s, tok, ',')) {
+        try {
+          size_t used = 0;
+          const int f = std::stoi(tok, &used);
+          if (used != tok.size() || f < 1 || f > 68) throw std::out_of_range(tok);
+          o->faps.push_back(f);
+        } catch (const std::exception&) {
+          std::cerr << "m4face check: --fap: '" << tok << "' is not a FAP number 1..68\n";
+          return kExitUsage;
+        }
+      }
+    }
+    conformance::Report report;
+    const int rc = o->face.empty() ? check_stream(*o, report) : check_face(*o, report);
+    if (rc != kExitOk) return rc;
+    if (o->json)
+      std::cout << conformance::to_json(report) << "\n";
+    else
+      conformance::print_summary(report, std::cout);
+    std::cout.flush();
+    if (!std::cout) return fail("check", "cannot write to standard output");
+    return report.ok() ? kExitOk : kExitFailure;
+  };
+}
+
+}  // namespace
+
+M4FACE_COMMAND(check, 25, "Check the conformance of a FAP stream, an FBA bitstream or a face",
+               add_check)
+
+}  // namespace m4face::cli

@@ -1,0 +1,39 @@
+// m4face check: the options shared by its two halves, stream checks
+// (cmd_player_check_stream.cpp) and face checks (cmd_player_check_face.cpp), which each
+// fill a conformance::Report; cmd_player_check.cpp parses the options and prints.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "m4face/conformance/report.h"
+
+namespace m4face::cli {
+
+struct CheckOptions {
+  std::string stream;            // STREAM (.fap/.fba, "-" = stdin), or empty
+  std::string face;              // --face F ("default" = the default head), or empty
+  bool json = false;             // --json
+  std::string report_dir;        // --report DIR
+  std::vector<int> faps;         // --fap N,M (empty: all)
+  bool quick = false;            // --quick
+  bool no_fold_guard = false;    // --no-fold-guard: the unguarded fold counts are the verdict
+  std::string verify_md5;        // --verify MD5 (32 hex digits)
+  bool hash = false;             // --hash
+  bool framecrc = false;         // --framecrc
+  double displacement_tolerance = 0.02;  // --tolerance-displacement
+  double rotation_tolerance = 0.01;      // --tolerance-rotation
+  double leak_tolerance = 0.01;          // --tolerance-leak
+  bool quiet = false;
+};
+
+// Stream conformance of opts.stream into `report` (and what --hash/--framecrc print to
+// stdout). Returns kExitOk when the checks could run (pass or fail is in the report),
+// another exit code (after printing the error) when they could not.
+int check_stream(const CheckOptions& opts, conformance::Report& report);
+
+// Face conformance of opts.face, with opts.stream played on it when given; writes the
+// HTML report when opts.report_dir is set. Same return convention.
+int check_face(const CheckOptions& opts, conformance::Report& report);
+
+}  // namespace m4face::cli
