@@ -651,5 +651,9 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
 
 template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);
 template size_t FoldGuard::run<double>(double*, size_t, uint64_t, const uint8_t*);
+// Used from fold_untangle.cpp: without these, only the inlining of an -O2 build hides the
+// missing definitions (a Release build fails to link).
+template double FoldGuard::ratio<float>(const float*, size_t, size_t) const;
+template double FoldGuard::ratio<double>(const double*, size_t, size_t) const;
 
 }  // namespace m4face::deform
