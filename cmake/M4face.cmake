@@ -1,6 +1,8 @@
 # Project-wide helpers. Warnings and sanitizers are scoped to the project's own targets;
 # the global CMAKE_CXX_FLAGS are never edited.
 
+include(GNUInstallDirs)
+
 function(m4face_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -17,14 +19,79 @@ function(m4face_target_options target)
 endfunction()
 
 # m4face_library(NAME m4face_codec SOURCES ... DEPS ...): a module library with its public
-# header folder <dir>/include.
+# header folder <dir>/include. It is installed and exported as m4face::<name without
+# m4face_> (m4face_install_module), and every public header is compiled on its own
+# (m4face_header_check) when the tests are built.
 function(m4face_library name)
   cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} STATIC ${A_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS})
   m4face_target_options(${name})
+  m4face_install_module(${name})
+  m4face_header_check(${name})
+endfunction()
+
+# m4face_header_library(NAME m4face_base [DEPS ...]): a header-only module (<dir>/include),
+# installed and checked like m4face_library's.
+function(m4face_header_library name)
+  cmake_parse_arguments(A "" "" "DEPS" ${ARGN})
+  add_library(${name} INTERFACE)
+  target_include_directories(${name} INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_compile_features(${name} INTERFACE cxx_std_20)
+  target_link_libraries(${name} INTERFACE ${A_DEPS})
+  m4face_install_module(${name})
+  m4face_header_check(${name})
+endfunction()
+
+# m4face_install_module(target): installs a module's library and its include/ folder, and
+# adds it to the export set m4face-targets as m4face::<target without m4face_> (also an
+# alias in the build tree, so that code reads the same in and out of the project).
+# Modules under player/ also join the interface target m4face::player (top CMakeLists).
+# cmake/m4faceConfig.cmake.in finds the third-party packages the modules link.
+function(m4face_install_module target)
+  string(REGEX REPLACE "^m4face_" "" short ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${short})
+  add_library(m4face::${short} ALIAS ${target})
+  install(TARGETS ${target} EXPORT m4face-targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+            FILES_MATCHING PATTERN "*.h")
+  endif()
+  set_property(GLOBAL APPEND PROPERTY M4FACE_MODULES ${target})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  if(rel MATCHES "^player/")
+    set_property(GLOBAL APPEND PROPERTY M4FACE_PLAYER_MODULES ${target})
+  endif()
+endfunction()
+
+# m4face_header_check(target): one translation unit per public header of the target
+# (<dir>/include/**/*.h), each including its header twice and nothing else, compiled
+# against the target alone: a header that misses an include, or is not guarded, fails the
+# build. An object library <target>_headers, built with the tests (M4FACE_TESTS).
+function(m4face_header_check target)
+  if(NOT M4FACE_TESTS)
+    return()
+  endif()
+  set(inc ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  file(GLOB_RECURSE headers CONFIGURE_DEPENDS RELATIVE ${inc} ${inc}/*.h)
+  if(NOT headers)
+    return()
+  endif()
+  set(sources)
+  foreach(h ${headers})
+    string(MAKE_C_IDENTIFIER ${h} id)
+    set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+    file(GENERATE OUTPUT ${src} CONTENT "#include \"${h}\"\n#include \"${h}\"\n")
+    list(APPEND sources ${src})
+  endforeach()
+  add_library(${target}_headers OBJECT ${sources})
+  target_link_libraries(${target}_headers PRIVATE ${target})
+  m4face_target_options(${target}_headers)
 endfunction()
 
 # m4face_test(NAME test_x SOURCES ... DEPS ... [LABELS ...] [ENV ...]): one GoogleTest

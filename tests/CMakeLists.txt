@@ -2,7 +2,10 @@
 # integration tests through the CLI, fuzz targets (m4face_fuzz) and benchmarks
 # (m4face_benchmark). Tests that read ../shared skip when it is absent.
 set(M4FACE_CLI $<TARGET_FILE:m4face>)
-foreach(d fapu codec cli)
+foreach(d fapu codec cli install)
+  if(d STREQUAL "cli" AND NOT TARGET m4face)
+    continue()  # a codec-only build without CLI11 has no command
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()

@@ -1,5 +1,11 @@
 # The m4face command-line program. Subcommands live in m4face/cmd_*.cpp and register
-# themselves; cmd_player_*.cpp need the player modules.
+# themselves; cmd_player_*.cpp need the player modules. It needs CLI11 and nlohmann_json,
+# which a codec-only build may lack: then only the libraries are built.
+if(NOT CLI11_FOUND OR NOT nlohmann_json_FOUND)
+  message(WARNING "CLI11 or nlohmann_json not found (Debian: libcli11-dev nlohmann-json3-dev): "
+                  "the m4face command is not built, only the libraries")
+  return()
+endif()
 file(GLOB M4FACE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/m4face/*.cpp)
 if(NOT M4FACE_PLAYER)
   list(FILTER M4FACE_CLI_SOURCES EXCLUDE REGEX "cmd_player_[^/]*\\.cpp$")
@@ -16,7 +22,7 @@ endif()
 target_compile_definitions(m4face PRIVATE M4FACE_VERSION="${PROJECT_VERSION}")
 m4face_target_options(m4face)
 set_target_properties(m4face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-install(TARGETS m4face RUNTIME DESTINATION bin)
+install(TARGETS m4face RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(M4FACE_PLAYER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/headgen/CMakeLists.txt)
   add_subdirectory(headgen)

@@ -22,7 +22,8 @@ if(M4FACE_DRIVE_HAS_ENGINE)
   target_link_libraries(m4face_drive PUBLIC m4face_deform m4face_face)
 else()
   # The engine's contracts (header-only structs) are enough for the core.
-  target_include_directories(m4face_drive PUBLIC ${PROJECT_SOURCE_DIR}/player/deform/include
-                                                 ${PROJECT_SOURCE_DIR}/player/face/include)
+  target_include_directories(m4face_drive PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/player/deform/include>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/player/face/include>)
 endif()
 set(M4FACE_DRIVE_HAS_ENGINE ${M4FACE_DRIVE_HAS_ENGINE} PARENT_SCOPE)

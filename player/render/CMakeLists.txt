@@ -11,5 +11,5 @@ m4face_library(m4face_render
   PRIVATE_DEPS PNG::PNG glfw ${CMAKE_DL_LIBS})
 if(NOT TARGET m4face_face)
   # Only FaceModel's fields are used, so its header suffices until m4face_face exists.
-  target_include_directories(m4face_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../face/include)
+  target_include_directories(m4face_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../face/include>)
 endif()

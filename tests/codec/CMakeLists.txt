@@ -3,7 +3,6 @@
 m4face_test(test_fap_text
   SOURCES test_fap_text_reader.cpp test_fap_text_writer.cpp test_fap_adversarial.cpp
           test_fap_samples.cpp test_stream.cpp test_interpolate.cpp
-          test_fap_header_fap_text.cpp test_fap_header_interpolate.cpp
   DEPS m4face_codec)
 m4face_test(test_fap_text_alloc SOURCES test_fap_text_alloc.cpp alloc_counter.cpp DEPS m4face_codec)
 m4face_fuzz(fuzz_fap_text SOURCES fuzz_fap_text.cpp DEPS m4face_codec
@@ -14,13 +13,14 @@ m4face_benchmark(bench_fap_text SOURCES bench_fap_text.cpp DEPS m4face_codec)
 # golden bytes, adversarial tests, the shared samples; fuzz targets; codec benchmark.
 m4face_test(test_fba
   SOURCES test_fba_bits.cpp test_fba_roundtrip.cpp test_fba_streams.cpp
-          test_fba_header_fba.cpp test_fba_header_arith.cpp test_fba_header_bit_reader.cpp
   DEPS m4face_codec)
 m4face_fuzz(fuzz_fba_decode SOURCES fuzz_fba_decode.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_decode)
 m4face_fuzz(fuzz_fba_roundtrip SOURCES fuzz_fba_roundtrip.cpp DEPS m4face_codec
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_fba_roundtrip)
 m4face_benchmark(bench_fba SOURCES bench_fba.cpp DEPS m4face_codec)
-m4face_test(test_fba_cli SOURCES test_fba_cli.cpp DEPS m4face_codec)
-target_compile_definitions(test_fba_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
-add_dependencies(test_fba_cli m4face)
+if(TARGET m4face)
+  m4face_test(test_fba_cli SOURCES test_fba_cli.cpp DEPS m4face_codec)
+  target_compile_definitions(test_fba_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+  add_dependencies(test_fba_cli m4face)
+endif()

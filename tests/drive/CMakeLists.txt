@@ -17,19 +17,7 @@ if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face)
   target_compile_definitions(test_drive_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(test_drive_cli m4face)
 endif()
-# Each public header compiles on its own (one translation unit per header).
-file(GLOB M4FACE_DRIVE_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/player/drive/include
-     CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/player/drive/include/m4face/drive/*.h)
-set(M4FACE_DRIVE_HEADER_TUS)
-foreach(h ${M4FACE_DRIVE_HEADERS})
-  string(MAKE_C_IDENTIFIER ${h} id)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_${id}.cpp)
-  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${h}\"\n")
-  list(APPEND M4FACE_DRIVE_HEADER_TUS ${tu})
-endforeach()
-add_library(test_drive_headers OBJECT ${M4FACE_DRIVE_HEADER_TUS})
-target_link_libraries(test_drive_headers PRIVATE m4face_drive)
-m4face_target_options(test_drive_headers)
+# Each public header compiles on its own: m4face_header_check (cmake/M4face.cmake).
 m4face_fuzz(fuzz_drive_overrides SOURCES fuzz_overrides.cpp DEPS m4face_drive
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_drive_overrides)
 if(M4FACE_DRIVE_HAS_ENGINE)

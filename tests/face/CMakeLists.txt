@@ -41,15 +41,4 @@ m4face_benchmark(bench_face
   SOURCES bench_face.cpp
   DEPS m4face_face)
 
-# Every public header compiles on its own.
-file(GLOB M4FACE_FACE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/player/face/include/m4face/face/*.h)
-set(face_header_sources)
-foreach(h ${M4FACE_FACE_HEADERS})
-  get_filename_component(n ${h} NAME_WE)
-  set(src ${CMAKE_CURRENT_BINARY_DIR}/face_header_${n}.cpp)
-  file(GENERATE OUTPUT ${src} CONTENT "#include \"m4face/face/${n}.h\"\n")
-  list(APPEND face_header_sources ${src})
-endforeach()
-add_library(test_face_headers OBJECT ${face_header_sources})
-target_link_libraries(test_face_headers PRIVATE m4face_face)
-m4face_target_options(test_face_headers)
+# Every public header compiles on its own: m4face_header_check (cmake/M4face.cmake).

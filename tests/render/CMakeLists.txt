@@ -12,15 +12,6 @@ m4face_test(test_render_window SOURCES test_render_window.cpp DEPS m4face_render
 m4face_benchmark(bench_render SOURCES bench_render.cpp DEPS m4face_render)
 m4face_fuzz(fuzz_png SOURCES fuzz_png.cpp DEPS m4face_render
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_png)
-# Each public header compiles on its own: one generated file per header, built into a test.
-file(GLOB M4FACE_RENDER_HEADERS CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/include/m4face/render/*.h)
-foreach(header ${M4FACE_RENDER_HEADERS})
-  get_filename_component(stem ${header} NAME_WE)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_check_${stem}.cpp)
-  file(WRITE ${tu}.in "#include \"m4face/render/${stem}.h\"\n")
-  configure_file(${tu}.in ${tu} COPYONLY)
-  target_sources(test_render_image PRIVATE ${tu})
-endforeach()
+# Each public header compiles on its own: m4face_header_check (cmake/M4face.cmake).
 # The renderer's private helpers (CPU mip levels) are tested directly.
 target_include_directories(test_render_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/src)

@@ -25,4 +25,4 @@ add_custom_command(
   COMMENT "Building the default head from ${M4FACE_HUMAN_ZAE}"
   VERBATIM)
 add_custom_target(m4face_default_head ALL DEPENDS ${out}/face.json)
-install(DIRECTORY ${out} DESTINATION share/m4face)
+install(DIRECTORY ${out} DESTINATION ${CMAKE_INSTALL_DATADIR}/m4face)

@@ -147,6 +147,8 @@ std::string default_face_path() {
     const fs::path installed = dir / ".." / "share" / "m4face" / "default_head" / "face.json";
     if (fs::exists(installed, ec)) return installed.lexically_normal().string();
   }
+  const fs::path prefix = fs::path(M4FACE_INSTALL_DEFAULT_HEAD_DIR) / "face.json";
+  if (fs::exists(prefix, ec)) return prefix.string();
   return build.string();
 }
 

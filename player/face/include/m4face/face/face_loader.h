@@ -23,7 +23,10 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options 
 
 // The default head's description file: the build tree's copy (compiled-in path) when it
 // exists, else ../share/m4face/default_head/face.json next to the running executable (an
-// installed program), else the build path (so that errors name where it was looked for).
+// installed program), else <prefix>/share/m4face/default_head/face.json under the
+// configured install prefix (a program linking the installed library; a tree installed
+// elsewhere with --prefix is found through find_package's m4face_DEFAULT_HEAD_DIR), else
+// the build path (so that errors name where it was looked for).
 std::string default_face_path();
 
 // load_face(default_face_path()); when the file is missing the error says how to build it
