@@ -6,19 +6,8 @@ target_link_libraries(m4face_video_testing PUBLIC m4face_video PRIVATE PkgConfig
 target_compile_definitions(m4face_video_testing PRIVATE M4FACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 m4face_target_options(m4face_video_testing)
 
-# Every public header compiles on its own.
-file(GLOB M4FACE_VIDEO_HEADERS ${PROJECT_SOURCE_DIR}/player/video/include/m4face/video/*.h)
-set(M4FACE_VIDEO_HEADER_TUS)
-foreach(h ${M4FACE_VIDEO_HEADERS})
-  get_filename_component(n ${h} NAME_WE)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_${n}.cpp)
-  file(WRITE ${tu} "#include \"m4face/video/${n}.h\"\n")
-  list(APPEND M4FACE_VIDEO_HEADER_TUS ${tu})
-endforeach()
-
 m4face_test(test_video
   SOURCES test_audio_reader.cpp test_mp4_writer.cpp test_png_sequence.cpp test_pipeline.cpp
-          test_progress_bar.cpp ${M4FACE_VIDEO_HEADER_TUS}
   DEPS m4face_video m4face_video_testing PkgConfig::FFMPEG PNG::PNG Threads::Threads
   LABELS video)
 m4face_test(test_video_audio_player

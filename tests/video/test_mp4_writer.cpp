@@ -6,13 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <csignal>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
 #include "m4face/video/audio_reader.h"
-#include "m4face/video/interrupt.h"
 #include "media_check.h"
 
 namespace m4face::video {
@@ -163,19 +162,21 @@ TEST(Mp4Writer, LongerAudioHoldsTheLastFrame) {
   EXPECT_GT(psnr_rgb(last.data(), mc.frames[1].data(), 320, 240), 35.0);
 }
 
-TEST(Mp4Writer, InterruptWhileHoldingTheLastFrame) {
+TEST(Mp4Writer, CancelWhileHoldingTheLastFrame) {
   TempDir dir("mp4_hold_interrupt");
   write_wav(dir.file("a.wav"), 48000, 2, 30.0);
   {
-    Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(dir.file("out.mp4"), small_settings(dir.file("a.wav")));
+    std::atomic<bool> cancel{false};
+    Mp4Settings ms = small_settings(dir.file("a.wav"));
+    ms.cancel = &cancel;
+    Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(dir.file("out.mp4"), ms);
     ASSERT_TRUE(w.ok());
     std::vector<uint8_t> f = make_frame((*w)->format(), 0);
     ASSERT_TRUE((*w)->write_frame(f.data()).ok());
-    request_interrupt(SIGINT);
+    cancel = true;
     Status st = (*w)->finish();
-    clear_interrupt();
     ASSERT_FALSE(st.ok());
-    EXPECT_NE(st.error().message.find("interrupted"), std::string::npos);
+    EXPECT_NE(st.error().message.find("cancelled"), std::string::npos);
   }
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.wav"});
 }

@@ -1,15 +1,13 @@
-// run_frame_pipeline against the sequential reference, cancellation, interrupts and
-// errors from either side; failed runs leave no output.
+// run_frame_pipeline against the sequential reference, cancellation, progress and errors
+// from either side; failed runs leave no output. (Signals are the command's: tests/cli.)
 #include "m4face/video/frame_pipeline.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <csignal>
 #include <random>
 #include <thread>
 
-#include "m4face/video/interrupt.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
 #include "media_check.h"
@@ -84,18 +82,21 @@ TEST(FramePipeline, MatchesTheSequentialReference) {
 }
 
 TEST(FramePipeline, ReportsProgress) {
-  PipelineSettings s = settings(12);
-  std::FILE* out = std::tmpfile();
-  ProgressBar bar(12, "test", ProgressMode::kAlways, out);
-  s.progress = &bar;
-  RecordingSink sink(s.frame);
-  FrameSink* sinks[] = {&sink};
-  ASSERT_TRUE(run_frame_pipeline(s, [&](int64_t i, uint8_t* p) { make_frame(s.frame, i, p); return Status{}; }, sinks).ok());
-  std::rewind(out);
-  char buf[4096] = {};
-  std::fread(buf, 1, sizeof buf - 1, out);
-  std::fclose(out);
-  EXPECT_NE(std::string(buf).find("12/12 frames"), std::string::npos) << buf;
+  for (bool threaded : {true, false}) {
+    PipelineSettings s = settings(12);
+    std::vector<int64_t> seen;  // on the encoder thread, read after the run has joined it
+    s.progress = [&](int64_t done) { seen.push_back(done); };
+    RecordingSink sink(s.frame);
+    FrameSink* sinks[] = {&sink};
+    const auto fill = [&](int64_t i, uint8_t* p) {
+      make_frame(s.frame, i, p);
+      return Status{};
+    };
+    ASSERT_TRUE((threaded ? run_frame_pipeline(s, fill, sinks) : run_frames_sequential(s, fill, sinks)).ok());
+    std::vector<int64_t> expected(12);
+    for (int64_t i = 0; i < 12; ++i) expected[static_cast<size_t>(i)] = i + 1;
+    EXPECT_EQ(seen, expected) << (threaded ? "threaded" : "sequential");
+  }
 }
 
 struct OutputRun {
@@ -155,66 +156,6 @@ TEST(FramePipeline, CancelMidwayLeavesNoOutput) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().message.find("cancelled"), std::string::npos);
   EXPECT_TRUE(run.clean());
-}
-
-TEST(FramePipeline, SigintLeavesNoOutput) {
-  OutputRun run;
-  InterruptGuard guard;
-  Status st = run.run([&](int64_t i, uint8_t* p) {
-    if (i == 20) std::raise(SIGINT);
-    make_frame(run.mp4.frame, i, p);
-    return Status{};
-  });
-  ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("SIGINT"), std::string::npos) << st.error().message;
-  EXPECT_TRUE(run.clean());
-  clear_interrupt();
-}
-
-TEST(FramePipeline, SigtermLeavesNoOutput) {
-  OutputRun run;
-  InterruptGuard guard;
-  Status st = run.run([&](int64_t i, uint8_t* p) {
-    if (i == 60) std::raise(SIGTERM);
-    make_frame(run.mp4.frame, i, p);
-    return Status{};
-  });
-  ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("SIGTERM"), std::string::npos);
-  EXPECT_TRUE(run.clean());
-  clear_interrupt();
-}
-
-TEST(InterruptGuard, FirstSignalSetsTheFlagSecondOneKills) {
-  EXPECT_EXIT(
-      {
-        InterruptGuard guard;
-        std::raise(SIGTERM);
-        if (interrupt_signal() != SIGTERM) std::_Exit(3);
-        std::raise(SIGTERM);
-        std::_Exit(4);
-      },
-      ::testing::KilledBySignal(SIGTERM), "");
-}
-
-TEST(InterruptGuard, RestoresThePreviousHandlers) {
-  struct sigaction before = {};
-  sigaction(SIGINT, nullptr, &before);
-  {
-    InterruptGuard outer;
-    InterruptGuard inner;
-    struct sigaction during = {};
-    sigaction(SIGINT, nullptr, &during);
-    EXPECT_NE(during.sa_handler, before.sa_handler);
-  }
-  struct sigaction after = {};
-  sigaction(SIGINT, nullptr, &after);
-  EXPECT_EQ(after.sa_handler, before.sa_handler);
-  request_interrupt(SIGINT);
-  EXPECT_TRUE(interrupt_requested());
-  EXPECT_NE(interrupted_error().message.find("SIGINT"), std::string::npos);
-  clear_interrupt();
-  EXPECT_FALSE(interrupt_requested());
 }
 
 TEST(FramePipeline, RenderErrorStopsTheRun) {

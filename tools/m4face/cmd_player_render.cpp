@@ -21,6 +21,7 @@
 
 #include "cmd_player_common.h"
 #include "command.h"
+#include "interrupt.h"
 #include "m4face/codec/stream.h"
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
@@ -30,10 +31,9 @@
 #include "m4face/render/renderer.h"
 #include "m4face/video/frame_pipeline.h"
 #include "m4face/video/frame_sink.h"
-#include "m4face/video/interrupt.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
-#include "m4face/video/progress_bar.h"
+#include "progress_bar.h"
 
 namespace m4face::cli {
 namespace {
@@ -86,8 +86,8 @@ int run(const Options& o) {
   render::tune_process_for_offscreen_frames(0);
   // The GL library loads while the stream, the face and the encoder are being opened.
   const std::jthread preload([] { render::preload_offscreen_library(); });
-  video::InterruptGuard guard;
-  video::clear_interrupt();
+  InterruptGuard guard;
+  clear_interrupt();
 
   auto input = StreamInput::open(o.stream);
   if (!input.ok()) return fail(kCmd, input.error().to_string());
@@ -121,6 +121,7 @@ int run(const Options& o) {
     ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
     ms.audio_path = o.audio;
     ms.audio_tail = tail;
+    ms.cancel = interrupt_flag();
     auto w = video::Mp4Writer::open(o.out, ms);
     // kUsage: a setting given on the command line (CRF, preset) is out of range.
     if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(w.error().to_string());
@@ -171,17 +172,17 @@ int run(const Options& o) {
     return ctx->read_pixels({rgba, format.bytes()});
   };
 
-  video::ProgressBar bar(frame_count, "render",
-                         o.quiet ? video::ProgressMode::kNever : video::ProgressMode::kAuto);
+  ProgressBar bar(frame_count, "render", o.quiet ? ProgressMode::kNever : ProgressMode::kAuto);
   video::PipelineSettings pipe;
   pipe.frame = format;
   pipe.frame_count = frame_count;
-  pipe.progress = &bar;
+  pipe.progress = [&bar](int64_t done) { bar.update(done); };
+  pipe.cancel = interrupt_flag();
   Status st = video::run_frame_pipeline(pipe, render_frame, sinks);
   if (!st.ok()) {
     bar.finish();
     const std::string what = o.out.empty() ? o.png_dir : o.out;
-    return fail(kCmd, st.error().to_string() + " (no output written to " + what + ")");
+    return fail(kCmd, explain_interrupt(st.error()).to_string() + " (no output written to " + what + ")");
   }
   bar.finish();
   if (!o.quiet) {

@@ -7,7 +7,6 @@
 #include <thread>
 #include <vector>
 
-#include "m4face/video/interrupt.h"
 
 namespace m4face::video {
 
@@ -34,11 +33,10 @@ Status check(const PipelineSettings& s, std::span<FrameSink* const> sinks) {
 }
 
 bool stop_requested(const PipelineSettings& s) {
-  return interrupt_requested() || (s.cancel && s.cancel->load(std::memory_order_relaxed));
+  return s.cancel && s.cancel->load(std::memory_order_relaxed);
 }
 
 Error stopped_error() {
-  if (interrupt_requested()) return interrupted_error();
   return make_error(ErrorKind::kIo, "cancelled; the partial output was removed");
 }
 
@@ -54,7 +52,6 @@ Status finish_sinks(const PipelineSettings& s, std::span<FrameSink* const> sinks
     if (stop_requested(s)) return stopped_error();
     if (Status st = sink->finish(); !st) return st;
   }
-  if (s.progress) s.progress->finish();
   return {};
 }
 
@@ -68,7 +65,7 @@ Status run_frames_sequential(const PipelineSettings& s, const RenderFn& render,
     if (stop_requested(s)) return stopped_error();
     if (Status st = render(i, frame.data()); !st) return st;
     if (Status st = write_to_sinks(sinks, frame.data()); !st) return st;
-    if (s.progress) s.progress->update(i + 1);
+    if (s.progress) s.progress(i + 1);
   }
   return finish_sinks(s, sinks);
 }
@@ -115,7 +112,7 @@ Status run_frame_pipeline(const PipelineSettings& s, const RenderFn& render,
         done = ++consumed;
         slot_free.notify_one();
       }
-      if (s.progress) s.progress->update(done);
+      if (s.progress) s.progress(done);
     }
   });
 

@@ -7,7 +7,6 @@
 
 #include "ffmpeg_util.h"
 #include "m4face/video/audio_reader.h"
-#include "m4face/video/interrupt.h"
 #include "temp_file.h"
 #include "file_location.h"
 
@@ -326,9 +325,9 @@ struct Mp4Writer::Impl {
         // The frame buffer still holds the last picture: repeat it while audio remains.
         // Reading one sample past the video's end tells whether any remains.
         for (;;) {
-          if (interrupt_requested()) {
+          if (settings.cancel && settings.cancel->load(std::memory_order_relaxed)) {
             failed = true;
-            return interrupted_error();
+            return make_error(ErrorKind::kIo, "cancelled; the partial output was removed");
           }
           if (Status s = feed_audio(video_end_samples() + 1); !s) return s;
           if (audio_pos <= video_end_samples()) break;

@@ -11,7 +11,6 @@
 
 #include "m4face/fapu/result.h"
 #include "m4face/video/frame_sink.h"
-#include "m4face/video/progress_bar.h"
 
 namespace m4face::video {
 
@@ -19,8 +18,13 @@ struct PipelineSettings {
   FrameFormat frame;              // the layout the renderer writes; every sink must match it
   int64_t frame_count = 0;        // frames to render, >= 1
   int queue_frames = 4;           // ring slots, 2..64; memory = queue_frames * frame.bytes()
-  ProgressBar* progress = nullptr;             // optional, not owned; updated per encoded frame
-  const std::atomic<bool>* cancel = nullptr;   // optional extra stop flag, polled per frame
+  // Optional: called with the number of frames written so far after each frame, on the
+  // encoder thread (run_frame_pipeline) or the calling thread (run_frames_sequential).
+  // A progress bar is the caller's business; the library draws nothing.
+  std::function<void(int64_t frames_done)> progress;
+  // Optional stop flag (not owned), polled per frame, e.g. set by the program's signal
+  // handler: the run stops and returns a "cancelled" kIo error.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Fills `rgba` (frame.bytes() bytes, FrameFormat layout) with frame `index`
@@ -30,10 +34,10 @@ struct PipelineSettings {
 using RenderFn = std::function<Status(int64_t index, uint8_t* rgba)>;
 
 // Renders frame_count frames, writes each to every sink in order, then finishes the
-// sinks. Stops early, without finishing any sink, when the renderer or a sink fails,
-// when `cancel` is set or when interrupt_requested() (SIGINT/SIGTERM under an
-// InterruptGuard): then it returns that error (interrupted_error() for the last two) and
-// the caller destroys the sinks, which removes their partial output. The per-frame loop
+// sinks. Stops early, without finishing any sink, when the renderer or a sink fails or
+// when `cancel` is set: then it returns that error (kIo "cancelled; the partial output
+// was removed" for the last) and the caller destroys the sinks, which removes their
+// partial output. The per-frame loop
 // allocates nothing. kUsage for bad settings or a sink whose format differs.
 Status run_frame_pipeline(const PipelineSettings& settings, const RenderFn& render,
                           std::span<FrameSink* const> sinks);

@@ -16,6 +16,7 @@
 // 48 kHz (44.1 kHz files stay at 44.1 kHz), mono or stereo (more channels are downmixed).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -43,6 +44,9 @@ struct Mp4Settings {
   std::string audio_path;      // empty: no audio track
   AudioTail audio_tail = AudioTail::kHoldLastFrame;
   int audio_bitrate = 128000;  // AAC bits per second
+  // Optional stop flag (not owned), polled while finish() holds the last frame for the
+  // audio (which can take long): finish() then fails with kIo "cancelled".
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 class Mp4Writer final : public FrameSink {

@@ -1,11 +1,11 @@
 // ProgressBar: the line's content, and silence when not on a terminal or when quiet.
-#include "m4face/video/progress_bar.h"
+#include "progress_bar.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-namespace m4face::video {
+namespace m4face::cli {
 namespace {
 
 std::string contents(std::FILE* f) {
@@ -58,4 +58,4 @@ TEST(ProgressBar, QuietOffTerminalOrWhenAsked) {
 }
 
 }  // namespace
-}  // namespace m4face::video
+}  // namespace m4face::cli

@@ -1,15 +1,17 @@
-#include "m4face/video/interrupt.h"
+#include "interrupt.h"
 
 #include <atomic>
 #include <csignal>
 #include <string>
 
-namespace m4face::video {
+namespace m4face::cli {
 
 namespace {
 
 std::atomic<int> g_signal{0};
+std::atomic<bool> g_flag{false};
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
 struct sigaction g_old_int;
 struct sigaction g_old_term;
@@ -21,6 +23,7 @@ extern "C" void on_signal(int sig) {
     std::signal(sig, SIG_DFL);
     std::raise(sig);
   }
+  g_flag.store(true);
 }
 
 }  // namespace
@@ -42,9 +45,22 @@ InterruptGuard::~InterruptGuard() {
 
 int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }
 
-void request_interrupt(int signal_number) { g_signal.store(signal_number); }
+const std::atomic<bool>* interrupt_flag() { return &g_flag; }
 
-void clear_interrupt() { g_signal.store(0); }
+void request_interrupt(int signal_number) {
+  g_signal.store(signal_number);
+  g_flag.store(true);
+}
+
+void clear_interrupt() {
+  g_flag.store(false);
+  g_signal.store(0);
+}
+
+Error explain_interrupt(Error e) {
+  if (!interrupt_requested()) return e;
+  return interrupted_error();
+}
 
 Error interrupted_error() {
   const int sig = interrupt_signal();
@@ -55,4 +71,4 @@ Error interrupted_error() {
                     "interrupted by " + name + "; the partial output was removed");
 }
 
-}  // namespace m4face::video
+}  // namespace m4face::cli

@@ -1,6 +1,8 @@
 // A one-line terminal progress bar for long renders: frames done, frames per second and
 // time left, redrawn in place with '\r'. Quiet unless the stream is a terminal (or the
-// caller forces it on or off).
+// caller forces it on or off). Process state (a terminal), so it lives in the command,
+// not in a library: the libraries report progress through callbacks
+// (video::PipelineSettings::progress).
 #pragma once
 
 #include <chrono>
@@ -9,7 +11,7 @@
 #include <mutex>
 #include <string>
 
-namespace m4face::video {
+namespace m4face::cli {
 
 enum class ProgressMode : uint8_t {
   kAuto,    // draw only when the output stream is a terminal
@@ -54,4 +56,4 @@ class ProgressBar {
   std::mutex mutex_;
 };
 
-}  // namespace m4face::video
+}  // namespace m4face::cli

@@ -1,4 +1,4 @@
-#include "m4face/video/progress_bar.h"
+#include "progress_bar.h"
 
 #include <unistd.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <utility>
 
-namespace m4face::video {
+namespace m4face::cli {
 
 ProgressBar::ProgressBar(int64_t total, std::string label, ProgressMode mode, std::FILE* out)
     : total_(total),
@@ -77,4 +77,4 @@ void ProgressBar::finish() {
   finished_ = true;
 }
 
-}  // namespace m4face::video
+}  // namespace m4face::cli
