@@ -35,6 +35,12 @@ enum Deviation : int {
   kNumDeviations
 };
 
+// The deviations' names for ReadObserver::deviation, in Deviation order.
+constexpr const char* kDeviationNames[kNumDeviations] = {
+    "crlf",        "tab",         "trailing-blank", "no-final-newline", "name-with-spaces",
+    "mask-69",     "mask-value",  "fap1-single",    "fap2-single",      "trailing-comment",
+    "no-header",   "float-value", "frame-count"};
+
 // A data line holds at most 1 + 4 + 6 + 66 = 77 tokens; one more shows the excess.
 constexpr size_t kMaxTokens = 78;
 
@@ -133,7 +139,7 @@ class FapTextReader final : public FapStream {
   // built when reported, so that tolerated deviations cost no allocation per line.
   template <class What>
   Status deviation(Deviation d, ErrorKind strict_kind, int64_t line, int64_t column, What&& what) {
-    if (!settings_.strict && warned_[d]) return {};
+    if (!settings_.strict && warned_[d] && !settings_.observer) return {};
     std::string message;
     if constexpr (std::is_invocable_v<What>)
       message = what();
@@ -142,6 +148,9 @@ class FapTextReader final : public FapStream {
     Location where{src_.name(), line, column, -1, {}};
     if (settings_.strict)
       return make_error(strict_kind, message + " (rejected in strict mode)", where);
+    if (settings_.observer)
+      settings_.observer->deviation(kDeviationNames[d], make_error(strict_kind, message, where));
+    if (warned_[d]) return {};
     warned_[d] = true;
     warnings_.push_back(make_error(strict_kind, message + " (tolerated)", where).to_string());
     return {};
@@ -539,6 +548,16 @@ Result<bool> FapTextReader::next(FapFrame& frame) {
     if (!v.ok()) return v.error();
     frame.mask[i] = FapMask::kPresent;
     frame.value[i] = *v;
+  }
+  if (settings_.observer) {
+    std::array<int64_t, fapu::kNumFaps> column{};
+    size_t t = 1;
+    for (size_t i = 0; i < static_cast<size_t>(fapu::kNumFaps); ++i) {
+      if (!mask[i]) continue;
+      column[i] = toks_[t].column;
+      t += i == 0 ? n1 : i == 1 ? n2 : 1;
+    }
+    settings_.observer->text_frame(mask_line, line_no_, column);
   }
   last_frame_number_ = number;
   ++frames_;

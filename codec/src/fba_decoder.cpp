@@ -44,8 +44,9 @@ class DecoderImpl final : public FbaDecoder {
     return error(ErrorKind::kTruncated, std::string("the stream ends inside ") + what,
                  r.bit_pos());
   }
-  // Lenient: records a warning and returns ok; strict: returns the error.
-  Status tolerate(ErrorKind kind, const std::string& message, int64_t bit);
+  // Lenient: records a warning (and tells the observer) and returns ok; strict: returns
+  // the error. `name` is the deviation's kind for ReadObserver::deviation.
+  Status tolerate(const char* name, ErrorKind kind, const std::string& message, int64_t bit);
   bool peek_start_code(const BitReader& r, uint32_t& code, int& length,
                        bool& zero_stuffed) const;
   bool inside_start_code(const BitReader& r) const;
@@ -96,10 +97,13 @@ class DecoderImpl final : public FbaDecoder {
   bool have_time_code_ = false;
   double time_code_s_ = 0;
   int64_t planes_ = 0;
+  FbaPlaneInfo plane_;  // for the observer
 };
 
-Status DecoderImpl::tolerate(ErrorKind kind, const std::string& message, int64_t bit) {
+Status DecoderImpl::tolerate(const char* name, ErrorKind kind, const std::string& message,
+                             int64_t bit) {
   if (settings_.strict) return error(kind, message, bit);
+  if (settings_.observer) settings_.observer->deviation(name, error(kind, message, bit));
   if (warned_.insert(message).second) {
     Error e = error(kind, message, bit);
     warnings_.push_back(e.to_string());
@@ -189,7 +193,7 @@ Status DecoderImpl::open() {
                  0);
   }
   if (code == 0x00000101u) {
-    if (Status s = tolerate(ErrorKind::kBadHeader, "legacy face_object start code 00 00 01 01", 0);
+    if (Status s = tolerate("legacy-start-code", ErrorKind::kBadHeader, "legacy face_object start code 00 00 01 01", 0);
         !s)
       return s;
   }
@@ -257,8 +261,10 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
   }
   if (Status s = fill(); !s) return s.error();
   BitReader r = reader();
+  int64_t plane_start_code_bit = -1;
   if (need_resync_) {
     if (Status s = resync_after_flush(r); !s) return s.error();
+    plane_start_code_bit = r.bit_pos() - 32;
     need_resync_ = false;
   } else {
     uint32_t code = 0;
@@ -267,13 +273,14 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
     if (peek_start_code(r, code, length, zero_stuffed)) {
       const int64_t at = r.bit_pos() + length - 32;
       if (zero_stuffed) {
-        if (Status s = tolerate(ErrorKind::kSyntax, "zero stuffing bits before a start code", at);
+        if (Status s = tolerate("zero-stuffing", ErrorKind::kSyntax, "zero stuffing bits before a start code", at);
             !s)
           return s.error();
       }
       if (code == kFbaPlaneStartCode || code == 0x00000103u) {
+        plane_start_code_bit = at;
         if (code != kFbaPlaneStartCode) {
-          if (Status s = tolerate(ErrorKind::kSyntax, "legacy plane start code 00 00 01 03", at);
+          if (Status s = tolerate("legacy-plane-start-code", ErrorKind::kSyntax, "legacy plane start code 00 00 01 03", at);
               !s)
             return s.error();
         }
@@ -285,7 +292,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
         if (code != kFbaEndCode) {
           char hex[16];
           std::snprintf(hex, sizeof hex, "%08X", code);
-          if (Status s = tolerate(ErrorKind::kSyntax,
+          if (Status s = tolerate("end-start-code", ErrorKind::kSyntax,
                                   std::string("the object ends at start code ") + hex +
                                       " instead of the end code 000001B1",
                                   at);
@@ -297,7 +304,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
         if (Status s = fill(); !s) return s.error();
         BitReader rest = reader();
         if (rest.bits_left() > 0) {
-          if (Status s = tolerate(ErrorKind::kTrailingData, "data after the end code", pos_); !s)
+          if (Status s = tolerate("trailing-data", ErrorKind::kTrailingData, "data after the end code", pos_); !s)
             return s.error();
         }
         return false;
@@ -306,7 +313,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
       return error(ErrorKind::kTruncated, "the stream ends inside a start code", r.bit_pos());
     } else if (eof_ && r.bits_left() < 8) {
       ended_ = true;
-      if (Status s = tolerate(ErrorKind::kTruncated,
+      if (Status s = tolerate("missing-end-code", ErrorKind::kTruncated,
                               "the stream ends without the end code 00 00 01 B1", r.bit_pos());
           !s)
         return s.error();
@@ -314,6 +321,9 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
     }
   }
   const int64_t plane_start = r.bit_pos();
+  plane_ = FbaPlaneInfo{};
+  plane_.bit = plane_start;
+  plane_.start_code_bit = plane_start_code_bit;
   if (Status s = parse_fba_object_plane(r, frame); !s) {
     if (r.failed() && !eof_ && s.error().kind == ErrorKind::kTruncated) {
       return error(ErrorKind::kLimitExceeded,
@@ -324,6 +334,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
   }
   pos_ = r.bit_pos();
   ++planes_;
+  if (settings_.observer) settings_.observer->fba_plane(plane_);
   return true;
 }
 
@@ -331,7 +342,7 @@ Status DecoderImpl::check_marker(BitReader& r, const char* where) {
   const int64_t at = r.bit_pos();
   // A '0' marker is an error in strict mode only: [M] choice 8 in fba_syntax.h.
   if (!r.get_bit() && !r.failed())
-    return tolerate(ErrorKind::kSyntax, std::string("marker bit is 0 in ") + where, at);
+    return tolerate("marker-bit", ErrorKind::kSyntax, std::string("marker bit is 0 in ") + where, at);
   return {};
 }
 
@@ -355,6 +366,7 @@ Status DecoderImpl::parse_fba_object_plane(BitReader& r, FapFrame& frame) {
     return error(ErrorKind::kSyntax, "a predictive plane comes before any intra plane", start);
   }
   have_time_code_ = false;
+  plane_.intra = is_intra;
   if (is_intra) {
     if (Status s = parse_frame_rate_and_time_code(r); !s) return s;
   }
@@ -367,6 +379,13 @@ Status DecoderImpl::parse_fba_object_plane(BitReader& r, FapFrame& frame) {
   }
   if (Status s = decode_segments(r, is_intra, frame); !s) return s;
   if (settings_.interpolate && any_interpolate_) fill_interpolated(frame);
+  if (settings_.fill_absent_pairs) {
+    // What the reference decoders do after every frame (fba_syntax.h choice 13).
+    InterpolationSettings lr;
+    lr.fill_absent = true;
+    lr.inner_outer_lips = false;
+    interpolate_faps(frame, lr);
+  }
 
   // Timing: PTS = time code, else NEXT_PTS (spec §6.2).
   const int64_t number = next_frame_;
@@ -391,8 +410,10 @@ Status DecoderImpl::parse_frame_rate_and_time_code(BitReader& r) {
     // frequency_offset: multiply by 1000/1001 in floating point (the reference decoder's
     // integer 1000/1001 is 0, spec §6.2).
     double rate = (frame_rate + seconds / 16.0) * (offset ? 1000.0 / 1001.0 : 1.0);
+    plane_.has_frame_rate = true;
+    plane_.fps = rate;
     if (rate <= 0) {
-      if (Status s = tolerate(ErrorKind::kOutOfRange, "frame rate 0; using 30 fps", at); !s)
+      if (Status s = tolerate("frame-rate-0", ErrorKind::kOutOfRange, "frame rate 0; using 30 fps", at); !s)
         return s;
       rate = kDefaultFrameRate;
     }
@@ -411,12 +432,13 @@ Status DecoderImpl::parse_frame_rate_and_time_code(BitReader& r) {
     const uint32_t seconds = r.get_bits(6);
     if (r.failed()) return truncated(r, "the time code");
     if (minutes > 59 || seconds > 59) {
-      if (Status s = tolerate(ErrorKind::kOutOfRange,
+      if (Status s = tolerate("time-code-range", ErrorKind::kOutOfRange,
                               "time code minutes or seconds above 59", tc_at);
           !s)
         return s;
     }
     have_time_code_ = true;
+    plane_.has_time_code = true;
     time_code_s_ = 3600.0 * hours + 60.0 * minutes + seconds;
   }
   if (r.failed()) return truncated(r, "a plane header");
@@ -451,6 +473,7 @@ Status DecoderImpl::parse_intra_plane_data(BitReader& r) {
   for (int g = 0; g < fapu::kNumGroups; ++g) {
     if (Status s = check_marker(r, "a group mask"); !s) return s;
     const uint32_t type = r.get_bits(2);
+    plane_.mask_type[static_cast<size_t>(g)] = static_cast<uint8_t>(type);
     for (int fap = kGroupFirst[g]; fap < kGroupFirst[g + 1]; ++fap) {
       FapMask m = FapMask::kAbsent;
       if (type == 3) {
@@ -465,6 +488,8 @@ Status DecoderImpl::parse_intra_plane_data(BitReader& r) {
       mask_[static_cast<size_t>(fap - 1)] = m;
     }
   }
+  plane_.fap_quant = fap_quant_;
+  plane_.mask = mask_;
   any_interpolate_ = std::find(mask_.begin(), mask_.end(), FapMask::kInterpolate) != mask_.end();
   r.get_bit();  // fba_suggested_gender: no use in FapFrame (polarity [M])
   const int64_t coding_at = r.bit_pos();

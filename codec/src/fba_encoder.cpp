@@ -9,7 +9,9 @@
 // (k = 31, i.e. 1860 / fap_quant levels) is coded as a new intra plane instead.
 //
 // Interpolated pairs (FbaEncoderSettings::interpolate_pairs): when a segment is emitted,
-// FAPs 68 down to 3 are tried (so the right FAP of a pair and the outer lip go); a FAP is left out
+// FAPs 68 down to 3 with a left/right counterpart (and, with interpolate_inner_outer, an
+// inner/outer lip counterpart) are tried (so the right FAP of a pair and the outer lip
+// go); a FAP is left out
 // (fap_mask_type 2, bit '0') when the decoder's §7.1 fill (fba_syntax.h choice 12), simulated on
 // the segment's mask, copies into it a counterpart whose reconstructed value is within its
 // tolerance in every frame of the segment, and the fill changes nothing else: every other
@@ -90,7 +92,7 @@ class EncoderImpl final : public FbaEncoder {
   Status emit_segment(int64_t next_frame_number);
   void choose_interpolated();
   bool fill_matches(const std::array<FapMask, fapu::kNumFaps>& coded,
-                    const std::array<int, fapu::kNumFaps>& base) const;
+                    const std::array<int, fapu::kNumFaps>& base, bool lr_only) const;
   void write_next_start_code();
   void write_plane_header(const Planned& p, bool intra, int64_t skip);
   void write_intra_plane_data();
@@ -321,9 +323,9 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
     const int64_t next = f + 1 < segment_.size() ? segment_[f + 1].frame_number : next_frame_number;
     const int64_t skip = next < 0 ? 0 : next - p.frame_number - 1;
     const bool intra = f == 0;
-    // The plane start code marks intra planes for seeking; the first plane needs none
-    // (it follows the object start code).
-    if (intra && planes_ > 0) {
+    // With seek_points, a plane start code marks intra planes for seeking; the first
+    // plane needs none (it follows the object start code).
+    if (intra && planes_ > 0 && settings_.seek_points) {
       write_next_start_code();
       w_.put_bits(kFbaPlaneStartCode, 32);
     }
@@ -351,11 +353,20 @@ Status EncoderImpl::emit_segment(int64_t next_frame_number) {
 
 // For each FAP 3..68 not kPresent in `mask`, the FAP whose value the decoder's §7.1 fill
 // copies into it (following chains), or 0 when it stays untransmitted.
-std::array<int, fapu::kNumFaps> fill_sources(const std::array<FapMask, fapu::kNumFaps>& mask) {
+// With lr_only, the fill of a reference decoder instead (left/right pairs only, spec §7.1
+// [V-faps] interpolateLR), restricted to kInterpolate FAPs as the m4face decoder's.
+std::array<int, fapu::kNumFaps> fill_sources(const std::array<FapMask, fapu::kNumFaps>& mask,
+                                             bool lr_only = false) {
   FapFrame sim;
   sim.mask = mask;
   for (int fap = 3; fap <= fapu::kNumFaps; ++fap) sim.value[static_cast<size_t>(fap - 1)] = fap;
-  fill_interpolated(sim);
+  if (lr_only) {
+    InterpolationSettings lr;
+    lr.inner_outer_lips = false;
+    interpolate_faps(sim, lr);
+  } else {
+    fill_interpolated(sim);
+  }
   std::array<int, fapu::kNumFaps> src{};
   for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
     const size_t i = static_cast<size_t>(fap - 1);
@@ -369,8 +380,8 @@ std::array<int, fapu::kNumFaps> fill_sources(const std::array<FapMask, fapu::kNu
 // any other untransmitted FAP filled exactly where `base` (the fill under mask_) fills
 // it, within tolerance of the value that fill copies.
 bool EncoderImpl::fill_matches(const std::array<FapMask, fapu::kNumFaps>& coded,
-                               const std::array<int, fapu::kNumFaps>& base) const {
-  const std::array<int, fapu::kNumFaps> src = fill_sources(coded);
+                               const std::array<int, fapu::kNumFaps>& base, bool lr_only) const {
+  const std::array<int, fapu::kNumFaps> src = fill_sources(coded, lr_only);
   for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
     const size_t i = static_cast<size_t>(fap - 1);
     if (coded[i] == FapMask::kPresent) continue;
@@ -402,15 +413,22 @@ void EncoderImpl::choose_interpolated() {
     }
   }
   const std::array<int, fapu::kNumFaps> base = fill_sources(mask_);
+  // Without interpolate_inner_outer, a left-out FAP must also come back in a reference
+  // decoder, which fills left/right pairs only (not 53 from inner 6 when 54 is left out).
+  const bool lr_too = !settings_.interpolate_inner_outer;
+  const std::array<int, fapu::kNumFaps> base_lr = fill_sources(mask_, true);
   std::array<FapMask, fapu::kNumFaps> drop = mask_;
   for (int fap = fapu::kNumFaps; fap >= 3; --fap) {
     const size_t i = static_cast<size_t>(fap - 1);
-    if (mask_[i] != FapMask::kPresent ||
-        (fapu::lr_counterpart(fap) == 0 && fapu::lip_counterpart(fap) == 0))
-      continue;
+    // Reference decoders fill left/right pairs only; inner/outer lips are opt-in.
+    const bool candidate = fapu::lr_counterpart(fap) != 0 ||
+                           (settings_.interpolate_inner_outer && fapu::lip_counterpart(fap) != 0);
+    if (mask_[i] != FapMask::kPresent || !candidate) continue;
     std::array<FapMask, fapu::kNumFaps> trial = drop;
     trial[i] = FapMask::kInterpolate;
-    if (fill_matches(fba_coded_mask(trial), base)) drop = trial;
+    const std::array<FapMask, fapu::kNumFaps> coded = fba_coded_mask(trial);
+    if (fill_matches(coded, base, false) && (!lr_too || fill_matches(coded, base_lr, true)))
+      drop = trial;
   }
   seg_mask_ = fba_coded_mask(drop);
   seg_sent_ = transmitted(seg_mask_);
@@ -510,6 +528,11 @@ Result<std::unique_ptr<FbaEncoder>> FbaEncoder::create(const FbaEncoderSettings&
   if (settings.intra_every < 1 || settings.intra_every > 4096) {
     return make_error(ErrorKind::kUsage, "intra_every " + std::to_string(settings.intra_every) +
                                              " is outside 1..4096");
+  }
+  if (settings.interpolate_inner_outer && !settings.interpolate_pairs) {
+    return make_error(ErrorKind::kUsage,
+                      "interpolate_inner_outer needs interpolate_pairs (inner/outer lip pairs "
+                      "are interpolated pairs)");
   }
   Result<FrameRateCode> rate = code_frame_rate(settings.fps);
   if (!rate) return rate.error();

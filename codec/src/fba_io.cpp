@@ -195,6 +195,8 @@ Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
   FbaDecoderSettings ds;
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;
+  ds.fill_absent_pairs = settings.fill_absent_pairs;
+  ds.observer = settings.observer;
   ds.file_name = path;
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));
@@ -209,6 +211,8 @@ Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
   FbaDecoderSettings ds;
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;
+  ds.fill_absent_pairs = settings.fill_absent_pairs;
+  ds.observer = settings.observer;
   ds.file_name = std::move(name);
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));

@@ -10,7 +10,8 @@
 //     also ends the object ([M] reading, §6.2); lenient accepts it with a warning,
 //     strict rejects it. Bytes after the end code: strict kTrailingData, lenient warning.
 //  4. Plane start codes are optional before any plane ([V-dec]); the encoder writes one
-//     before every intra plane so a decoder can seek and re-synchronise there.
+//     before every intra plane but the first only with seek_points (the reference
+//     encoder never writes one, and reference decoders mishandle some).
 //  5. next_start_code() stuffing is '0' then '1's to the byte boundary, 0x7F when already
 //     aligned ([V-enc]). The decoder also accepts an aligned start code without stuffing;
 //     lenient also accepts all-zero stuffing bits.
@@ -27,7 +28,12 @@
 // 11. Time codes carry whole seconds (hours 5, minutes 6, marker, seconds 6 bits).
 // 12. A '0' mask bit in a type 2 group ("interpolate", choice 6) is filled by the §7.1
 //     default rules (fill_interpolated below) when a counterpart is transmitted; the
-//     encoder relies on exactly this fill when it leaves out an interpolated pair FAP.
+//     encoder relies on exactly this fill when it leaves out an interpolated pair FAP
+//     (by default only left/right pairs, the ones reference decoders fill too).
+// 13. A '0' mask bit in a type 1 group is "not transmitted": the FAP stays kAbsent even
+//     when its left/right counterpart is transmitted. Reference decoders fill it from the
+//     counterpart; FbaDecoderSettings::fill_absent_pairs does the same (spec §6.8 item 5
+//     leaves the rule open; the default and its reason are in fba.h).
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // Fuzz target: encode -> decode round trip. The input bytes choose the settings
-// (fap_quant, intra_every, interpolate_pairs) and the frames (gaps, masks with
+// (fap_quant, intra_every, interpolate_pairs, interpolate_inner_outer, seek_points) and the frames (gaps, masks with
 // kInterpolate, values near the codable limits, FAP 1/2 sub-fields, counterparts copied
 // so that pairs can be left out). When the encoder accepts the frames, the strict decoder
 // must give back fba_decoded_frame of each within +-QP * fap_quant / 2 (with exact masks
@@ -37,6 +37,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint32_t flags = in.next(1);
   s.intra_every = 1 + static_cast<int>(flags % 16);
   s.interpolate_pairs = (flags & 16u) == 0;
+  s.interpolate_inner_outer = s.interpolate_pairs && (flags & 64u) != 0;
+  s.seek_points = (flags & 128u) != 0;
   // Copy each FAP with a counterpart from it (left to right, inner to outer lips) so
   // interpolated pairs are found; the copy may be off by a byte's worth.
   const bool symmetric = (flags & 32u) != 0;

@@ -177,9 +177,24 @@ TEST(FbaPairs, EqualCounterpartsAreLeftOutAndFilledBack) {
   // decoder would fill FAP 7.
   for (int fap = 3; fap <= 18; ++fap)
     EXPECT_EQ(raw_mask(raw[5], fap), fap == 7 ? FapMask::kAbsent : FapMask::kPresent) << fap;
-  // Outer lips equal to the inner ones (lip rule); 54 equal to its pair 53.
+  // By default only left/right pairs are left out (reference decoders fill only those):
+  // every FAP sent as "interpolate" has its left/right counterpart transmitted, and the
+  // outer lips 51 and 52 (equal to the inner 4 and 5, no left/right pair) are coded.
+  for (int fap = 3; fap <= 68; ++fap) {
+    if (raw_mask(raw[5], fap) != FapMask::kInterpolate || !in[5].has(fap)) continue;
+    ASSERT_NE(fapu::lr_counterpart(fap), 0) << fap;
+    EXPECT_EQ(raw_mask(raw[5], fapu::lr_counterpart(fap)), FapMask::kPresent) << fap;
+  }
+  for (int fap : {51, 52}) EXPECT_EQ(raw_mask(raw[5], fap), FapMask::kPresent) << fap;
+  EXPECT_EQ(raw_mask(raw[5], 54), FapMask::kInterpolate);  // equal to its pair 53
+  // With interpolate_inner_outer, the outer lips equal to the inner ones go too.
+  FbaEncoderSettings lips = s;
+  lips.interpolate_inner_outer = true;
+  const std::vector<FapFrame> raw_lips = decode_raw(in, lips);
+  ASSERT_EQ(raw_lips.size(), in.size());
   for (int fap : {51, 52, 55, 56, 57, 58})
-    EXPECT_EQ(raw_mask(raw[5], fap), FapMask::kInterpolate) << fap;
+    EXPECT_EQ(raw_mask(raw_lips[5], fap), FapMask::kInterpolate) << fap;
+  EXPECT_LT(encode_fba(in, lips)->size(), encode_fba(in, s)->size());
   // The default decoder gives every input FAP back, present, with its value.
   Result<std::vector<FapFrame>> full = decode_fba(encode_fba(in, s).value());
   ASSERT_TRUE(full.ok());
@@ -265,6 +280,70 @@ TEST(FbaEncoder, RejectsUncodableValuesAndBadFrames) {
   VectorSink sink;
   EXPECT_FALSE(FbaEncoder::create({.fap_quant = 32}, sink).ok());
   EXPECT_FALSE(FbaEncoder::create({.intra_every = 0}, sink).ok());
+}
+
+}  // namespace
+}  // namespace m4face::codec
+
+namespace m4face::codec {
+namespace {
+
+TEST(FbaInterop, FillAbsentPairsIsOptIn) {
+  // FAP 19 sent, 20 not (a mask-type-1 group): m4face leaves 20 absent by default; with
+  // fill_absent_pairs it copies 19, as reference decoders do after every frame.
+  std::vector<FapFrame> in;
+  for (int n = 0; n < 5; ++n) {
+    FapFrame f;
+    f.frame_number = n;
+    f.set(19, 100 * n);
+    f.set(6, 10 * n);
+    in.push_back(f);
+  }
+  const std::vector<uint8_t> bytes = encode_fba(in, {}).value();
+  const std::vector<FapFrame> plain = decode_fba(bytes).value();
+  FbaDecoderSettings ref;
+  ref.fill_absent_pairs = true;
+  const std::vector<FapFrame> filled = decode_fba(bytes, ref).value();
+  for (size_t k = 0; k < in.size(); ++k) {
+    EXPECT_FALSE(plain[k].has(20));
+    EXPECT_FALSE(plain[k].has(7));
+    ASSERT_TRUE(filled[k].has(20));
+    EXPECT_EQ(filled[k].get(20), in[k].get(19));
+    EXPECT_EQ(filled[k].get(7), in[k].get(6));
+    EXPECT_FALSE(filled[k].has(53));  // not the inner/outer rule
+  }
+}
+
+TEST(FbaInterop, InnerOuterNeedsPairsAndSeekPointsAreOptIn) {
+  FbaEncoderSettings s;
+  s.interpolate_pairs = false;
+  s.interpolate_inner_outer = true;
+  VectorSink sink;
+  auto enc = FbaEncoder::create(s, sink);
+  ASSERT_FALSE(enc.ok());
+  EXPECT_EQ(enc.error().kind, ErrorKind::kUsage);
+  // 30 frames, intra every 10: plane start codes only with seek_points.
+  std::vector<FapFrame> in;
+  for (int n = 0; n < 30; ++n) {
+    FapFrame f;
+    f.frame_number = n;
+    f.set(3, 7 * n);
+    in.push_back(f);
+  }
+  FbaEncoderSettings d;
+  d.intra_every = 10;
+  auto count_codes = [](const std::vector<uint8_t>& b) {
+    int n = 0;
+    for (size_t i = 0; i + 3 < b.size(); ++i)
+      n += b[i] == 0 && b[i + 1] == 0 && b[i + 2] == 1 && b[i + 3] == 0xBB;
+    return n;
+  };
+  const std::vector<uint8_t> plain = encode_fba(in, d).value();
+  d.seek_points = true;
+  const std::vector<uint8_t> seek = encode_fba(in, d).value();
+  EXPECT_EQ(count_codes(plain), 0);
+  EXPECT_EQ(count_codes(seek), 2);
+  EXPECT_EQ(decode_fba(plain).value(), decode_fba(seek).value());
 }
 
 }  // namespace

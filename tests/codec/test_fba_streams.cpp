@@ -79,6 +79,15 @@ FbaEncoderSettings golden3_settings() {
   s.intra_every = 2;
   s.fps = 10;
   s.time_codes = true;
+  s.seek_points = true;  // kGolden3 has the plane start code of --seek-points
+  return s;
+}
+
+// kGolden4 leaves out an inner/outer lip FAP: opt-in since reference decoders do not
+// fill those (issue 13).
+FbaEncoderSettings golden4_settings() {
+  FbaEncoderSettings s;
+  s.interpolate_inner_outer = true;
   return s;
 }
 
@@ -95,7 +104,7 @@ const std::vector<uint8_t> kGolden2 = {
     0xFE, 0xFF, 0x9B, 0xB9, 0x87, 0x43, 0xF3, 0x54, 0x1D, 0xDB, 0x62, 0x86,
     0x15, 0x25, 0x5B, 0x8D, 0xE4, 0x42, 0x2D, 0x00, 0x00, 0x01, 0xB1};
 // Four frames, intra every 2, a mask change with fap_mask_type 2 (kInterpolate),
-// fap_quant 0, 10 fps, time codes.
+// fap_quant 0, 10 fps, time codes, seek points (the plane start code 00 00 01 BB).
 const std::vector<uint8_t> kGolden3 = {
     0x00, 0x00, 0x01, 0xBA, 0xB0, 0xA0, 0x40, 0x0C, 0x10, 0x24, 0x97, 0x02,
     0x49, 0x25, 0x83, 0xFF, 0xC0, 0x0F, 0xFD, 0xFF, 0xE0, 0x07, 0xFE, 0x0F,
@@ -106,7 +115,7 @@ const std::vector<uint8_t> kGolden3 = {
     0x69, 0x43, 0x37, 0x00, 0x00, 0x01, 0xB1};
 
 // Three frames, FAPs 4 and 19 coded, 20 and 51 sent as "interpolate" (groups 2, 3 and 8
-// with fap_mask_type 2), fap_quant 1, 25 fps.
+// with fap_mask_type 2), fap_quant 1, 25 fps, interpolate_inner_outer.
 const std::vector<uint8_t> kGolden4 = {0x00, 0x00, 0x01, 0xBA, 0xB1, 0x90, 0x01, 0x95, 0x00, 0x03,
                                        0x40, 0x04, 0x92, 0x60, 0x02, 0x43, 0xE0, 0xF0, 0x7F, 0xFE,
                                        0x1F, 0x07, 0xFF, 0xE1, 0xF2, 0x7F, 0xFE, 0x0F, 0x07, 0xFF,
@@ -123,7 +132,7 @@ TEST(FbaGolden, EncoderOutputIsPinned) {
   EXPECT_EQ(encode_fba(golden1_frames(), {}).value(), kGolden1);
   EXPECT_EQ(encode_fba(golden2_frames(), golden2_settings()).value(), kGolden2);
   EXPECT_EQ(encode_fba(golden3_frames(), golden3_settings()).value(), kGolden3);
-  EXPECT_EQ(encode_fba(golden4_frames(), {}).value(), kGolden4);
+  EXPECT_EQ(encode_fba(golden4_frames(), golden4_settings()).value(), kGolden4);
 }
 
 TEST(FbaGolden, DecoderReadsThePinnedBytes) {
@@ -172,6 +181,11 @@ std::vector<uint8_t> adversarial_stream() {
   FbaEncoderSettings s;
   s.fap_quant = 2;
   s.intra_every = 5;
+  // The layout these tests were written on. Without seek points, the prefix of 964 bytes
+  // decodes frame 17's last FAP one step off instead of failing: the decoder's last
+  // symbol of a segment cut at its very end can depend on the bits after it (seen for a
+  // few prefixes with seek points too; reported in issue 13's notes).
+  s.seek_points = true;
   return encode_fba(frames, s).value();
 }
 
@@ -326,6 +340,7 @@ TEST(FbaDecoder, StreamsLongInputInChunksAndFlushResyncs) {
   FbaEncoderSettings s;
   s.fap_quant = 0;
   s.intra_every = 50;
+  s.seek_points = true;  // flush() resumes at a plane start code
   const std::vector<FapFrame> in = random_walk_frames(6000, 9, 0);
   const std::vector<uint8_t> bytes = encode_fba(in, s).value();
   ASSERT_GT(bytes.size(), 200000u);

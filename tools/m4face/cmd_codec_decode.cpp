@@ -1,4 +1,4 @@
-// m4face decode IN -o OUT.fap|- [--strict]: decodes an FBA bitstream (or reads a .fap;
+// m4face decode IN -o OUT.fap|- [--strict] [--fill-absent-pairs]: decodes an FBA bitstream (or reads a .fap;
 // the format is told apart by content) and writes canonical .fap text through the .fap
 // writer, which writes a temporary file and renames it at the end.
 #include <iostream>
@@ -16,14 +16,20 @@ RunFn add_decode(CLI::App& sub) {
   struct Options {
     std::string in, out;
     bool strict = false;
+    bool fill_absent_pairs = false;
   };
   auto o = std::make_shared<Options>();
   sub.add_option("input", o->in, "FBA bitstream (or .fap text), - for stdin")->required();
   sub.add_option("-o,--output", o->out, ".fap file to write, - for stdout")->required();
   sub.add_flag("--strict", o->strict, "reject what the lenient decoder tolerates");
+  sub.add_flag("--fill-absent-pairs", o->fill_absent_pairs,
+               "FBA: fill an untransmitted FAP from its transmitted left/right counterpart, "
+               "as reference decoders do (by default it stays absent, as in the .fap it "
+               "came from)");
   return [o]() -> int {
     codec::ReadSettings rs;
     rs.strict = o->strict;
+    rs.fill_absent_pairs = o->fill_absent_pairs;
     auto stream = codec::open_fap_stream(o->in, rs);
     if (!stream) return fail("decode", stream.error().to_string());
     auto writer = codec::FapTextWriter::open(o->out, (*stream)->info());

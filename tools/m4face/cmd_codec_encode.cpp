@@ -1,5 +1,5 @@
 // m4face encode IN -o OUT.fba [--quant N] [--intra-every N] [--fps F] [--time-codes]
-// [--no-interpolated-pairs]:
+// [--no-interpolated-pairs | --interpolate-inner-outer] [--seek-points]:
 // encodes a FAP stream of either format (told apart by content) into the binary FBA
 // bitstream. The output is written to a temporary file in the destination folder and
 // renamed at the end, so a failed run leaves no partial file.
@@ -68,6 +68,8 @@ RunFn add_encode(CLI::App& sub) {
     bool time_codes = false;
     bool strict = false;
     bool no_pairs = false;
+    bool inner_outer = false;
+    bool seek_points = false;
   };
   auto o = std::make_shared<Options>();
   sub.add_option("input", o->in, "FAP stream (.fap text or .fba), - for stdin")->required();
@@ -81,9 +83,20 @@ RunFn add_encode(CLI::App& sub) {
   sub.add_option("--fps", o->fps, "frame rate to write (default: the input's)")
       ->check(CLI::Range(0.0001, 255.9375));
   sub.add_flag("--time-codes", o->time_codes, "write a time code in every intra plane header");
-  sub.add_flag("--no-interpolated-pairs", o->no_pairs,
-               "code every FAP, also those equal to their left/right or inner/outer lip "
-               "counterpart (by default those are sent as 'interpolate', spec 7.1)");
+  auto* no_pairs = sub.add_flag(
+      "--no-interpolated-pairs", o->no_pairs,
+      "code every FAP, also those equal to their left/right counterpart (by default those "
+      "are sent as 'interpolate', spec 7.1, which every decoder fills)");
+  sub.add_flag("--interpolate-inner-outer", o->inner_outer,
+               "also send inner/outer lip FAPs equal to their counterpart as 'interpolate': "
+               "smaller, but reference decoders fill only left/right pairs and leave those "
+               "FAPs stale (warns)")
+      ->excludes(no_pairs);
+  sub.add_flag("--seek-points", o->seek_points,
+               "write a plane start code before every intra plane but the first, so players "
+               "can seek and resynchronise there; costs 5 bytes per intra plane, and "
+               "reference decoders lose or stop on frames next to such start codes in some "
+               "streams");
   sub.add_flag("--strict", o->strict, "read the input strictly");
   return [o]() -> int {
     codec::ReadSettings rs;
@@ -96,6 +109,12 @@ RunFn add_encode(CLI::App& sub) {
     es.fps = o->fps > 0 ? o->fps : (*stream)->info().fps;
     es.time_codes = o->time_codes;
     es.interpolate_pairs = !o->no_pairs;
+    es.interpolate_inner_outer = o->inner_outer;
+    es.seek_points = o->seek_points;
+    if (o->inner_outer)
+      std::cerr << "m4face encode: warning: --interpolate-inner-outer: reference MPEG-4 "
+                   "decoders fill only left/right pairs; inner/outer lip FAPs sent as "
+                   "'interpolate' stay stale there\n";
     TempFileSink sink;
     if (Status s = sink.open(o->out); !s) return fail("encode", s.error().to_string());
     auto enc = codec::FbaEncoder::create(es, sink);

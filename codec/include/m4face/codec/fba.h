@@ -4,10 +4,16 @@
 // codec/src/fba_syntax.h.
 //
 // Stream layout written by the encoder:
-//   0x000001BA, then planes; every intra plane but the first is preceded by
-//   next_start_code() stuffing and the plane start code 0x000001BB (optional in the
-//   syntax, written for seeking and re-synchronisation); after the last plane
+//   0x000001BA, then planes; with seek_points, every intra plane but the first is
+//   preceded by next_start_code() stuffing and the plane start code 0x000001BB (optional
+//   in the syntax; the reference encoder never writes one); after the last plane
 //   next_start_code() and the end code 0x000001B1.
+// Interoperability (measured against a port of the MPEG-4 reference FBA codec, issue 13):
+// with the default settings every FAP the encoder transmits or leaves to interpolation
+// decodes the same in reference decoders. The two opt-in settings trade that away:
+// interpolate_inner_outer (reference decoders fill only left/right pairs, so they leave
+// the inner/outer lip FAPs it leaves out stale) and seek_points (reference decoders lose
+// or stop on frames next to a plane start code in some streams).
 // Values: FapFrame values are FAP units; each FAP i is coded with step QP[i] * fap_quant,
 // so it comes back within +-floor(QP[i] * fap_quant / 2) (exactly when fap_quant is 0).
 // The largest codable magnitude is about 1860 * QP[i] (1860 when fap_quant is 0).
@@ -68,14 +74,24 @@ struct FbaEncoderSettings {
   bool time_codes = false;  // write a time code (whole seconds of FapFrame::time_s) in
                             // every intra plane header
   bool gender = false;      // fba_suggested_gender bit (polarity not established, [M])
-  // Interpolated pairs (spec §6.2 fap_mask_type 2, §7.1): a FAP with a left/right or
-  // inner/outer lip counterpart that, in every frame from one intra plane to the next, is
-  // within its tolerance of the counterpart's reconstructed value is not coded; its group
-  // is sent with fap_mask_type 2 and the bit '0' (interpolate), and a decoder that applies
-  // the §7.1 rules (FbaDecoderSettings::interpolate) restores it. Only chosen when the
-  // decoder's fill gives back every frame as fba_decoded_frame describes (no untransmitted
-  // FAP gets filled that the input did not transmit). Off: every transmitted FAP is coded.
+  // Interpolated pairs (spec §6.2 fap_mask_type 2, §7.1): a FAP with a left/right
+  // counterpart that, in every frame from one intra plane to the next, is within its
+  // tolerance of the counterpart's reconstructed value is not coded; its group is sent
+  // with fap_mask_type 2 and the bit '0' (interpolate), and a decoder that applies the
+  // §7.1 rules (FbaDecoderSettings::interpolate, and every reference decoder, which fills
+  // the 23 left/right pairs after each frame) restores it. Only chosen when the decoder's
+  // fill gives back every frame as fba_decoded_frame describes (no untransmitted FAP gets
+  // filled that the input did not transmit). Off: every transmitted FAP is coded.
   bool interpolate_pairs = true;
+  // Also leave out inner/outer lip FAPs equal to their counterpart (4<->51 ... 13->60).
+  // m4face's decoder restores them; reference decoders do not (they fill left/right pairs
+  // only), so those FAPs come out stale there. Needs interpolate_pairs.
+  bool interpolate_inner_outer = false;
+  // Write next_start_code() and the plane start code 0x000001BB before every intra plane
+  // but the first, so a decoder can seek and re-synchronise there (FbaDecoder::flush).
+  // Costs 5 bytes per intra plane, and reference decoders lose or stop on frames next to
+  // such a start code in some streams (at fap_quant >= 2 with short intra_every).
+  bool seek_points = false;
 };
 
 // Encodes FapFrames into an FBA object. Frames are buffered from one intra plane to the
@@ -109,6 +125,15 @@ struct FbaDecoderSettings {
   // after every frame [V-dec]; filled FAPs are reported kPresent. Off: kInterpolate FAPs
   // are reported as such, with value 0.
   bool interpolate = true;
+  // Also fill an untransmitted FAP (kAbsent or kInterpolate) whose left/right counterpart
+  // was transmitted, by a straight copy, as the reference decoders do after every frame
+  // whatever the group's mask type ([V-faps] FAPs::interpolateLR). Off by default: in
+  // m4face a '0' bit of a fap_mask_type 1 group means "not transmitted" (the player holds
+  // or resets the FAP, as for a .fap file), which keeps types 1 and 2 distinct and an
+  // .fba decoding to the frames of the .fap it was encoded from. `m4face check` reports
+  // the FAPs a reference decoder would fill (portability).
+  bool fill_absent_pairs = false;
+  ReadObserver* observer = nullptr;  // not owned (see stream.h)
 };
 
 // Decodes an FBA object plane by plane, pulling the input from a InputSource in chunks
@@ -129,7 +154,8 @@ class FbaDecoder {
   virtual Result<bool> decode(FapFrame& frame) = 0;
   // Drops the prediction state and all buffered input (for seeking: reposition the
   // source, then call decode()). The next decode() scans forward from the source's
-  // position for a byte-aligned intra plane with a plane start code. Frame numbers and
+  // position for a byte-aligned intra plane with a plane start code (streams written
+  // with FbaEncoderSettings::seek_points have one before every intra plane but the first). Frame numbers and
   // times then count on from the last decoded frame (only time codes say where a stream
   // position lies in time).
   virtual void flush() = 0;
