@@ -59,6 +59,7 @@ int Report::not_applicable() const {
 void Report::append(const Report& other) {
   checks.insert(checks.end(), other.checks.begin(), other.checks.end());
   notes.insert(notes.end(), other.notes.begin(), other.notes.end());
+  json_members.insert(json_members.end(), other.json_members.begin(), other.json_members.end());
 }
 
 void print_summary(const Report& r, std::ostream& out, size_t max_failures) {
@@ -130,6 +131,10 @@ std::string to_json(const Report& r, int indent) {
                       {"message", c.message}});
   }
   j["checks"] = std::move(checks);
+  for (const auto& [key, value] : r.json_members) {
+    nlohmann::json v = nlohmann::json::parse(value, nullptr, false);
+    j[key] = v.is_discarded() ? nlohmann::json(value) : std::move(v);  // not JSON: a string
+  }
   return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

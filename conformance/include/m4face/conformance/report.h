@@ -7,6 +7,7 @@
 #include <iosfwd>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace m4face::conformance {
@@ -35,6 +36,9 @@ struct Report {
   std::string kind;     // "stream", "bitstream" or "face"
   std::vector<Check> checks;
   std::vector<std::string> notes;  // lines shown under the summary (hashes, settings, ...)
+  // Extra top-level members of the JSON object: (key, value as JSON text), e.g. the
+  // stream checks' "md5" and "framecrc". print_summary does not show them.
+  std::vector<std::pair<std::string, std::string>> json_members;
 
   Check& add(Check c) { return checks.emplace_back(std::move(c)); }
   int passed() const;
@@ -53,7 +57,8 @@ void print_summary(const Report& report, std::ostream& out, size_t max_failures 
 // One JSON object: {"subject", "kind", "pass", "totals": {"checks", "passed", "failed",
 // "not_applicable"}, "groups": [{"group", "passed", "failed"}], "notes": [...],
 // "checks": [{"id", "group", "item", "fap", "value", "expected", "measured", "tolerance",
-// "unit", "pass", "applicable", "location", "message"}]}. NaN numbers are null.
+// "unit", "pass", "applicable", "location", "message"}], then the json_members}. NaN
+// numbers are null.
 std::string to_json(const Report& report, int indent = 2);
 
 }  // namespace m4face::conformance
