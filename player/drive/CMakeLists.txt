@@ -1,8 +1,8 @@
 # player/drive: the FAP driver (METHOD.md §6). The routing table, visemes and expressions,
 # untransmitted-FAP rules, timing and sampling build on fapu/ and codec/ alone; the Driver
-# object, the conformance probe and OBJ export need the face and deformation engine.
+# object and OBJ export need the face and deformation engine.
 set(M4FACE_DRIVE_CORE routing.cpp high_level.cpp resolver.cpp timing.cpp motion.cpp)
-set(M4FACE_DRIVE_ENGINE driver.cpp conformance_probe.cpp obj_export.cpp)
+set(M4FACE_DRIVE_ENGINE driver.cpp obj_export.cpp)
 set(M4FACE_DRIVE_HAS_ENGINE OFF)
 if(TARGET m4face_deform AND TARGET m4face_face)
   set(M4FACE_DRIVE_HAS_ENGINE ON)

@@ -1,19 +1,21 @@
 // The conformance property of the FAP driver on the procedural head (and on the default
 // head when it is built), and proof that the probe catches a broken driver.
-#include "m4face/drive/conformance_probe.h"
+#include "m4face/conformance/probe.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <sstream>
 
-#include "engine_fixture.h"
+#include "../drive/engine_fixture.h"
 #include "m4face/face/face_loader.h"
 
-namespace m4face::drive {
+namespace m4face::conformance {
 namespace {
 
-using testing::procedural;
+using namespace drive;
+
+using drive::testing::procedural;
 
 std::string summary(const std::vector<ProbeResult>& results, int* failures, int* skipped) {
   std::ostringstream out;
@@ -156,4 +158,4 @@ TEST(Conformance, ABrokenDriverFails) {
 }
 
 }  // namespace
-}  // namespace m4face::drive
+}  // namespace m4face::conformance

@@ -1,4 +1,4 @@
-#include "m4face/drive/conformance_probe.h"
+#include "m4face/conformance/probe.h"
 
 #include <algorithm>
 #include <bitset>
@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <optional>
 
-namespace m4face::drive {
+namespace m4face::conformance {
 namespace {
+
+using namespace drive;
 
 using V3 = std::array<double, 3>;
 
@@ -368,4 +370,4 @@ std::vector<ProbeResult> probe_all(Driver& driver, const ConformanceSettings& se
   return results;
 }
 
-}  // namespace m4face::drive
+}  // namespace m4face::conformance

@@ -1,5 +1,5 @@
 // The conformance property of the FAP driver (METHOD.md §7, issue 6), as measuring code
-// shared by the tests and the conformance tool: drive one low-level FAP alone at a value
+// shared by the tests and `m4face check --face` (face.h builds on it): drive one low-level FAP alone at a value
 // and check what the face does.
 //
 // The expectation comes from the standard's definition (standard_routing(), built from
@@ -34,7 +34,9 @@
 
 #include "m4face/drive/driver.h"
 
-namespace m4face::drive {
+namespace m4face::conformance {
+
+using drive::Driver;
 
 struct ConformanceSettings {
   // Values tried, as fractions of conformance_range(fap).
@@ -74,4 +76,4 @@ ProbeResult probe_fap(Driver& driver, int fap, double value,
 // arrays are allocated once.
 std::vector<ProbeResult> probe_all(Driver& driver, const ConformanceSettings& settings = {});
 
-}  // namespace m4face::drive
+}  // namespace m4face::conformance
