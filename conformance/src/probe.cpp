@@ -35,6 +35,14 @@ bool is_head(Target t) {
   return t == Target::kHeadPitch || t == Target::kHeadYaw || t == Target::kHeadRoll;
 }
 
+enum class Part { kFinite, kMotion, kLocality, kFlips };
+
+// The signed angle from a to b about the unit `axis` (their components across it).
+double signed_angle(const V3& a, const V3& b, const V3& axis) {
+  const V3 pa = sub(a, scale(axis, dot(a, axis))), pb = sub(b, scale(axis, dot(b, axis)));
+  return std::atan2(dot(axis, cross(pa, pb)), dot(pa, pb));
+}
+
 class Prober {
  public:
   Prober(Driver& driver, const ConformanceSettings& settings)
@@ -71,7 +79,11 @@ class Prober {
     ring_.resize(edges.size());
     for (size_t i = 0; i < edges.size(); ++i) ring_[i] = edges[i].second;  // sorted by first
     near_.assign(nv, 0);
+    if (settings_.reference_regions.size() != nv)
+      settings_.reference_regions = face_.vertex_region;
   }
+
+  std::span<const float> positions() const { return out_; }
 
   ProbeResult probe(int fap, double value) {
     ProbeResult r;
@@ -90,7 +102,7 @@ class Prober {
 
     for (float x : out_)
       if (!std::isfinite(x)) {
-        fail(r, "a position is not finite");
+        fail(r, Part::kFinite, "a position is not finite");
         return r;
       }
 
@@ -128,9 +140,33 @@ class Prober {
     return r;
   }
 
+  int count_flips(std::span<const float> positions, const std::optional<V3>& axis,
+                  double angle) const {
+    int flipped = 0;
+    for (uint32_t t : skin_triangles_) {
+      const uint32_t* tri = &face_.triangles[static_cast<size_t>(t) * 3];
+      V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
+                    sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
+      const double a0 = norm(n0);
+      if (a0 < 1e-12 * face_size_ * face_size_) continue;
+      const V3 n1 = cross(sub(at(positions, tri[1]), at(positions, tri[0])),
+                          sub(at(positions, tri[2]), at(positions, tri[0])));
+      bool ok = dot(n0, n1) > 0;
+      // Under a head rotation the neck may turn by any fraction of the angle: a triangle
+      // is flipped only if no fraction of the rotation keeps it facing the same way.
+      for (int k = 1; axis && !ok && k <= kRotationSteps; ++k)
+        ok = dot(rotate(n0, *axis, angle * k / kRotationSteps), n1) > 0;
+      if (!ok) ++flipped;
+    }
+    return flipped;
+  }
+
  private:
-  void fail(ProbeResult& r, const std::string& why) {
+  void fail(ProbeResult& r, Part part, const std::string& why) {
     r.passed = false;
+    if (part == Part::kFinite) r.finite = false;
+    if (part == Part::kMotion) r.motion_ok = false;
+    if (part == Part::kLocality) r.locality_ok = false;
     if (!r.failure.empty()) r.failure += "; ";
     r.failure += why;
   }
@@ -148,7 +184,7 @@ class Prober {
                          bool full_vector) {
     auto m = fp_motion(route.feature_point);
     if (!m) {
-      fail(r, "its feature point is not a vertex");
+      fail(r, Part::kMotion, "its feature point is not a vertex");
       return;
     }
     const V3 moved = sub(m->second, m->first);
@@ -156,8 +192,12 @@ class Prober {
     r.expected = std::abs(amount);
     const double tol = std::max(settings_.displacement_tolerance * std::abs(amount), floor);
     r.error = full_vector ? norm(sub(moved, expected)) : std::abs(dot(moved, route.axis) - amount);
+    r.along_expected = amount;
+    r.along_measured = dot(moved, route.axis);
+    r.tolerance = tol;
+    r.fp_displacement = moved;
     if (r.error > tol)
-      fail(r, fmt("feature point moved %.6g along the axis, expected %.6g", dot(moved, route.axis),
+      fail(r, Part::kMotion, fmt("feature point moved %.6g along the axis, expected %.6g", dot(moved, route.axis),
                   amount) +
                   fmt(" (error %.3g > tolerance %.3g)", r.error, tol));
   }
@@ -166,7 +206,10 @@ class Prober {
     auto m = fp_motion(fp);
     if (!m) return;
     r.error = norm(sub(m->second, m->first));
-    if (r.error > floor) fail(r, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
+    r.along_measured = r.error;
+    r.tolerance = floor;
+    r.fp_displacement = sub(m->second, m->first);
+    if (r.error > floor) fail(r, Part::kMotion, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
   }
 
   // A second point on the same rigid body as `fp`, far from it.
@@ -196,7 +239,7 @@ class Prober {
     auto m = fp_motion(fp);
     std::optional<size_t> other = partner(route);
     if (!m || !other) {
-      fail(r, "no pair of vertices to measure the rotation on");
+      fail(r, Part::kMotion, "no pair of vertices to measure the rotation on");
       return;
     }
     const V3 d0 = sub(m->first, at(neutral_, *other));
@@ -207,8 +250,12 @@ class Prober {
     const double tol = settings_.rotation_tolerance * std::abs(angle) * perp + 4e-6 * norm(d0);
     r.expected = std::abs(angle) * perp;
     r.error = perp > 0 ? err / perp : err;
+    r.along_expected = angle;
+    r.along_measured = signed_angle(d0, d1, route.axis);
+    r.tolerance = perp > 0 ? tol / perp : tol;
+    r.fp_displacement = sub(m->second, m->first);
     if (err > tol)
-      fail(r, fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
+      fail(r, Part::kMotion, fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
   }
 
   void check_tongue_roll(ProbeResult& r, const Route& route, double angle) {
@@ -216,7 +263,7 @@ class Prober {
     auto a = fp_motion(fps[0]);
     auto b = fp_motion(fps[1]);
     if (!a || !b) {
-      fail(r, "6.3 or 6.4 is not a vertex");
+      fail(r, Part::kMotion, "6.3 or 6.4 is not a vertex");
       return;
     }
     const V3 c = scale(V3{a->first[0] + b->first[0], a->first[1] + b->first[1],
@@ -232,8 +279,14 @@ class Prober {
       r.expected = std::max(r.expected, norm(want));
       r.error = std::max(r.error, radius > 0 ? err / radius : err);
       const double tol = settings_.rotation_tolerance * std::abs(angle) * radius + 1e-6 * face_size_;
+      if (i == 0) {
+        r.along_expected = angle;
+        r.along_measured = signed_angle(rel, sub(m[i]->second, c), route.axis);
+        r.tolerance = radius > 0 ? tol / radius : tol;
+        r.fp_displacement = got;
+      }
       if (err > tol)
-        fail(r, fmt("tongue border off by %.3g rad for a roll of %.6g rad", err / radius, angle));
+        fail(r, Part::kMotion, fmt("tongue border off by %.3g rad for a roll of %.6g rad", err / radius, angle));
     }
   }
 
@@ -291,6 +344,8 @@ class Prober {
   void check_locality(ProbeResult& r, const Route& route) {
     const RegionMask allowed = allowed_regions(route);
     const double limit = settings_.leak_tolerance * r.expected + 1e-6 * face_size_;
+    r.leak_limit = limit;
+    const std::vector<face::Region>& regions = settings_.reference_regions;
     // The skin triangles around a control point that moves are the FAP's too: its
     // one-ring may move (the fold guard makes it give way where a triangle between the
     // point and two still vertices would turn over).
@@ -305,36 +360,21 @@ class Prober {
     }
     size_t worst = 0;
     for (size_t v = 0; v < face_.vertex_count(); ++v) {
-      if (allowed.test(static_cast<size_t>(face_.vertex_region[v])) || near_[v] == mark) continue;
+      if (allowed.test(static_cast<size_t>(regions[v])) || near_[v] == mark) continue;
       const double d = norm(sub(at(out_, v), at(neutral_, v)));
       if (d > r.max_leak) r.max_leak = d, worst = v;
     }
     if (r.max_leak > limit) {
       char buf[200];
       std::snprintf(buf, sizeof buf, "vertex %zu in region %s moved %.3g (> %.3g)", worst,
-                    std::string(face::region_name(face_.vertex_region[worst])).c_str(), r.max_leak,
-                    limit);
-      fail(r, buf);
+                    std::string(face::region_name(regions[worst])).c_str(), r.max_leak, limit);
+      fail(r, Part::kLocality, buf);
     }
   }
 
   void check_flips(ProbeResult& r, const std::optional<V3>& axis, double angle) {
-    for (uint32_t t : skin_triangles_) {
-      const uint32_t* tri = &face_.triangles[static_cast<size_t>(t) * 3];
-      V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
-                    sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
-      const double a0 = norm(n0);
-      if (a0 < 1e-12 * face_size_ * face_size_) continue;
-      const V3 n1 = cross(sub(at(out_, tri[1]), at(out_, tri[0])),
-                          sub(at(out_, tri[2]), at(out_, tri[0])));
-      bool ok = dot(n0, n1) > 0;
-      // Under a head rotation the neck may turn by any fraction of the angle: a triangle
-      // is flipped only if no fraction of the rotation keeps it facing the same way.
-      for (int k = 1; axis && !ok && k <= kRotationSteps; ++k)
-        ok = dot(rotate(n0, *axis, angle * k / kRotationSteps), n1) > 0;
-      if (!ok) ++r.flipped;
-    }
-    if (r.flipped > 0) fail(r, std::to_string(r.flipped) + " skin triangles flipped");
+    r.flipped = count_flips(out_, axis, angle);
+    if (r.flipped > 0) fail(r, Part::kFlips, std::to_string(r.flipped) + " skin triangles flipped");
   }
 
   Driver& driver_;
@@ -355,6 +395,23 @@ double conformance_range(int fap) {
   if (fap == 47) return 300.0 * info.qp;
   if (info.motion == fapu::Motion::kRotate) return static_cast<double>(info.i_max) * info.qp;
   return info.i_max;
+}
+
+class FapProber::Impl : public Prober {
+ public:
+  using Prober::Prober;
+};
+
+FapProber::FapProber(Driver& driver, const ConformanceSettings& settings)
+    : impl_(std::make_unique<Impl>(driver, settings)) {}
+FapProber::~FapProber() = default;
+ProbeResult FapProber::probe(int fap, double value) { return impl_->probe(fap, value); }
+std::span<const float> FapProber::positions() const { return impl_->positions(); }
+int FapProber::count_flips(std::span<const float> positions, const std::array<double, 3>& head_axis,
+                           double head_angle) const {
+  std::optional<V3> axis;
+  if (head_angle != 0 && norm(head_axis) > 0) axis = head_axis;
+  return impl_->count_flips(positions, axis, head_angle);
 }
 
 ProbeResult probe_fap(Driver& driver, int fap, double value, const ConformanceSettings& settings) {

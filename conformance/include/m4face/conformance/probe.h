@@ -29,6 +29,9 @@
 //    every fraction of the head's angle, since the neck turns partly).
 #pragma once
 
+#include <array>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -46,6 +49,10 @@ struct ConformanceSettings {
   double rotation_tolerance = 0.01;      // relative to the angle
   double leak_tolerance = 0.01;          // relative to the feature point's displacement
   bool check_flips = true;               // check 3's triangle flips (NaN is always checked)
+  // Check 2's regions of each vertex; empty: the face's own (FaceModel::vertex_region).
+  // The face checks pass the regions the rules give without the face file's overrides,
+  // so that an override moving skin into a region that a FAP moves shows as a leak.
+  std::vector<face::Region> reference_regions;
 };
 
 // The largest |value| (FAP units) the conformance property drives FAP `fap` (3..68) to:
@@ -65,6 +72,40 @@ struct ProbeResult {
   double error = 0;          // |measured - expected| (translations) or angle error (rad)
   double max_leak = 0;       // largest displacement outside the allowed regions
   int flipped = 0;           // skin triangles flipped
+  // The same, check by check (passed is their conjunction).
+  bool finite = true;        // check 3, NaN: every position finite
+  bool motion_ok = true;     // check 1
+  bool locality_ok = true;   // check 2
+  // Check 1 signed, for plots: the feature point's displacement along the FAP's axis
+  // (translations, model units; the pupil: how far its centre moved) or the angle turned
+  // about the axis (rotations, rad), as the definition expects it and as measured, and
+  // the tolerance on `error`.
+  double along_expected = 0;
+  double along_measured = 0;
+  double tolerance = 0;
+  double leak_limit = 0;                  // check 2's bound on max_leak
+  std::array<double, 3> fp_displacement{};  // the measured feature point's motion
+};
+
+// probe_fap() for many calls on one driver: the scratch arrays and the skin's one-rings
+// are built once. positions() are the last probe's vertex positions.
+class FapProber {
+ public:
+  FapProber(Driver& driver, const ConformanceSettings& settings = {});
+  ~FapProber();
+  FapProber(const FapProber&) = delete;
+  FapProber& operator=(const FapProber&) = delete;
+  ProbeResult probe(int fap, double value);
+  std::span<const float> positions() const;
+  // Check 3's flips on `positions` (#V by 3) against the neutral face: skin triangles
+  // turned by 90 degrees or more, allowing any fraction of a head rotation by `head_angle`
+  // (rad) about the unit `head_axis` (none when the angle is 0).
+  int count_flips(std::span<const float> positions, const std::array<double, 3>& head_axis = {},
+                  double head_angle = 0) const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Drives `fap` alone at `value` through driver.apply(FapValues) and checks it. Reuses the
