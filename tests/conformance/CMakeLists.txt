@@ -1,4 +1,8 @@
-# Tests of conformance/: the FAP probe (moved from player/drive).
+# Tests of conformance/: the FAP probe (moved from player/drive) and the face checks, on
+# the procedural and default heads and on faces generated as files (test_faces.h).
 if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AND TARGET m4face_face)
   m4face_test(test_conformance_probe SOURCES test_probe.cpp DEPS m4face_conformance TIMEOUT 600)
+  m4face_test(test_conformance_face SOURCES test_face.cpp
+    DEPS m4face_conformance OpenMeshCore OpenMeshTools TIMEOUT 900)
+  m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
 endif()

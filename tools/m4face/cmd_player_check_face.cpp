@@ -1,12 +1,89 @@
-// m4face check --face F [STREAM]: face conformance (scaffold; filled in by the face half
-// of issue 13).
+// m4face check --face F [STREAM]: face conformance (conformance/face.h; every check is
+// defined in conformance/README.md, "Face checks").
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
 #include "cmd_player_check.h"
+#include "cmd_player_check_face_report.h"
+#include "cmd_player_common.h"
 #include "command.h"
+#include "m4face/codec/stream.h"
+#include "m4face/conformance/face.h"
 
 namespace m4face::cli {
 
-int check_face(const CheckOptions&, conformance::Report&) {
-  return fail("check", "face checks are not built yet");
+// The HTML report's own definition (the report half of issue 13) replaces this one; until
+// it is merged, --report says it is not there rather than writing nothing.
+[[gnu::weak]] int write_face_report(const CheckOptions& opts, const conformance::FaceCheck&,
+                                    const face::FaceModel&, const drive::DriverSettings&) {
+  return fail("check", "--report " + opts.report_dir + ": the HTML report is not in this build");
+}
+
+int check_face(const CheckOptions& opts, conformance::Report& report) {
+  constexpr const char* kCmd = "check";
+  const auto warn = [&opts](const std::string& w) {
+    if (!opts.quiet) std::fprintf(stderr, "m4face check: warning: %s\n", w.c_str());
+  };
+  auto loaded = conformance::load_face_for_check(opts.face, warn);
+  if (!loaded.ok()) return fail(kCmd, loaded.error().to_string());
+  const face::FaceModel& face = loaded->face;
+
+  conformance::FaceCheckSettings s;
+  s.faps = opts.faps;
+  s.quick = opts.quick;
+  s.fold_guard_verdict = !opts.no_fold_guard;
+  s.displacement_tolerance = opts.displacement_tolerance;
+  s.rotation_tolerance = opts.rotation_tolerance;
+  s.leak_tolerance = opts.leak_tolerance;
+  // What the face cannot show is reported as "not applicable"; no driver warnings.
+  s.driver.warn = {};
+  const bool show_progress = !opts.quiet && isatty(STDERR_FILENO);
+  if (show_progress)
+    s.progress = [](const std::string& what) {
+      std::fprintf(stderr, "\r\033[Km4face check: %s", what.c_str());
+    };
+
+  conformance::FaceCheck check;
+  check.report = loaded->report;
+  check.report.subject = opts.face;
+  if (!loaded->drivable) {
+    conformance::check_feature_points(face, s, check.report);
+    check.report.notes.push_back(
+        "the FAP, viseme and expression checks did not run: the face loader refuses the face");
+  } else {
+    auto r = conformance::check_face(face, s);
+    if (show_progress) std::fprintf(stderr, "\r\033[K");
+    if (!r.ok()) return fail(kCmd, r.error().to_string());
+    check.faps = std::move(r->faps);
+    check.poses = std::move(r->poses);
+    check.report.append(r->report);
+  }
+
+  if (!opts.stream.empty()) {
+    if (!loaded->drivable)
+      return fail(kCmd,
+                  opts.face + ": cannot play " + opts.stream + " on a face the loader refuses");
+    auto input = StreamInput::open(opts.stream);
+    if (!input.ok()) return fail(kCmd, input.error().to_string());
+    auto stream = codec::open_fap_stream(input->path());
+    if (!stream.ok()) return fail(kCmd, input->rename(stream.error()).to_string());
+    if (Status st = conformance::check_face_stream(face, **stream, s, check); !st.ok())
+      return fail(kCmd, input->rename(st.error()).to_string());
+    check.report.notes.push_back("stream " + opts.stream + ": " +
+                                 std::to_string(check.frames_checked) +
+                                 " frames played on the face");
+  }
+
+  if (!opts.report_dir.empty()) {
+    drive::DriverSettings ds = s.driver;
+    ds.deform.fold_guard = s.fold_guard_verdict;
+    const int rc = write_face_report(opts, check, face, ds);
+    if (rc != kExitOk) return rc;
+  }
+  report = std::move(check.report);
+  return kExitOk;
 }
 
 }  // namespace m4face::cli

@@ -1,0 +1,1084 @@
+// Face conformance: feature points, FAPUs, every low-level FAP, visemes and expressions,
+// and a stream played on the face (face.h; definitions in conformance/README.md).
+#include "m4face/conformance/face.h"
+
+#include <unistd.h>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "m4face/conformance/probe.h"
+#include "m4face/drive/high_level.h"
+#include "m4face/face/face_loader.h"
+#include "m4face/face/regions.h"
+#include "m4face/face/symmetry.h"
+
+namespace m4face::conformance {
+namespace {
+
+using V3 = std::array<double, 3>;
+using drive::Route;
+using drive::Target;
+
+V3 sub(const V3& a, const V3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+double dot(const V3& a, const V3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double norm(const V3& a) {
+  return std::sqrt(dot(a, a));
+}
+
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+
+// Group names, in the order the summary lists them.
+constexpr const char* kGroupLoad = "Face file";
+constexpr const char* kGroupFp = "Feature points";
+constexpr const char* kGroupFapu = "FAPUs";
+constexpr const char* kGroupApplicable = "FAPs not applicable";
+constexpr const char* kGroupMotion = "FAP motion";
+constexpr const char* kGroupUni = "FAP unidirectional negatives";
+constexpr const char* kGroupLocality = "FAP locality";
+constexpr const char* kGroupSymmetry = "FAP left/right symmetry";
+constexpr const char* kGroupFolds = "FAP folds at the limits";
+constexpr const char* kGroupFinite = "FAP finite at the limits";
+constexpr const char* kGroupContinuity = "FAP continuity";
+constexpr const char* kGroupViseme = "Visemes";
+constexpr const char* kGroupExpression = "Expressions";
+constexpr const char* kGroupStream = "Stream on the face";
+
+// The face's left point of each left/right pair (player/face/src/symmetry.cpp's pairs).
+constexpr std::string_view kLeftPoints[] = {
+    "2.4",  "2.6", "2.8", "2.11", "2.13", "3.1",  "3.3",  "3.5",  "3.7",  "3.11", "3.9",
+    "3.13", "4.1", "4.3", "4.5",  "5.1",  "5.3",  "6.3",  "8.3",  "8.5",  "8.7",  "8.10",
+    "9.1",  "9.5", "9.7", "9.13", "10.1", "10.3", "10.5", "10.7", "10.9", "11.3"};
+
+// The points the FAPUs are measured between (fapu::compute_fapus).
+constexpr std::string_view kFapuPoints[] = {"3.1", "3.2",  "3.3", "3.4", "3.5",
+                                            "3.6", "9.15", "2.2", "8.3", "8.4"};
+
+bool required_point(std::string_view name) {
+  for (std::string_view n : kFapuPoints)
+    if (n == name) return true;
+  for (std::string_view n : face::region_feature_points())
+    if (n == name) return true;
+  return false;
+}
+
+int fp_index(std::string_view name) {
+  return *fapu::feature_point_index(name);
+}
+
+const face::FeaturePoint& fp(const face::FaceModel& f, std::string_view name) {
+  return f.feature_points[static_cast<size_t>(fp_index(name))];
+}
+
+V3 fp_neutral(const face::FaceModel& f, std::string_view name) {
+  const fapu::Point3& p = fp(f, name).position;
+  return {p.x, p.y, p.z};
+}
+
+std::string fp_item(std::string_view name) {
+  const auto& info = fapu::feature_points()[static_cast<size_t>(fp_index(name))];
+  return "feature point " + std::string(name) + " (" + std::string(info.description) + ")";
+}
+
+std::string fap_item(int fap) {
+  return "FAP " + std::to_string(fap) + " " + std::string(fapu::fap(fap).name);
+}
+
+// ES0 in model units: the face's FAPU when it has one, else from the pupils, else NaN.
+double es0_of(const face::FaceModel& f) {
+  if (f.fapus.es > 0) return f.fapus.es * 1024;
+  const auto& l = fp(f, "3.5");
+  const auto& r = fp(f, "3.6");
+  if (l.present && r.present) {
+    const double d = std::abs(l.position.x - r.position.x);
+    if (d > 0) return d;
+  }
+  return kNone;
+}
+
+// The midline's x: the median x of the midline feature points present (0 when none).
+double midline_x(const face::FaceModel& f) {
+  std::vector<double> xs;
+  for (const auto& info : fapu::feature_points()) {
+    if (!face::is_midline_feature_point(info.name)) continue;
+    const auto& p = fp(f, info.name);
+    if (p.present) xs.push_back(p.position.x);
+  }
+  if (xs.empty()) return 0;
+  std::sort(xs.begin(), xs.end());
+  return xs.size() % 2 ? xs[xs.size() / 2] : 0.5 * (xs[xs.size() / 2 - 1] + xs[xs.size() / 2]);
+}
+
+bool is_rotation(Target t) {
+  return t == Target::kEyeYaw || t == Target::kEyePitch || t == Target::kHeadPitch ||
+         t == Target::kHeadYaw || t == Target::kHeadRoll || t == Target::kTongueRoll;
+}
+
+bool is_head(Target t) {
+  return t == Target::kHeadPitch || t == Target::kHeadYaw || t == Target::kHeadRoll;
+}
+
+// The FAPU bands (FAPU0 / ES0) of adult human faces, wide enough for every adult face of
+// the anthropometric tables (Farkas 1994: palpebral fissure height 8-12 mm, pupil to
+// subnasale 40-50 mm, subnasale to stomion 18-25 mm, mouth width 45-60 mm, interpupillary
+// distance 54-74 mm), so that only a misplaced or swapped point falls outside.
+struct Band {
+  const char* name;
+  fapu::Unit unit;
+  double lo, hi;
+};
+constexpr Band kBands[] = {{"IRISD0/ES0", fapu::Unit::kIRISD, 0.08, 0.35},
+                           {"ENS0/ES0", fapu::Unit::kENS, 0.35, 1.0},
+                           {"MNS0/ES0", fapu::Unit::kMNS, 0.12, 0.6},
+                           {"MW0/ES0", fapu::Unit::kMW, 0.5, 1.2}};
+constexpr double kEsMinMm = 40, kEsMaxMm = 90;  // fapu.scale: ES0 in millimetres
+
+// ---- the FAP checks, per FAP, on one worker's drivers --------------------------------
+
+struct Worker {
+  std::unique_ptr<drive::Driver> verdict, other;  // verdict: the guard as judged
+  std::unique_ptr<FapProber> verdict_probe, other_probe;
+  std::vector<float> prev, cur;
+  std::vector<double> path, max_step;
+  std::vector<int> max_at;
+};
+
+struct FapOutcome {
+  FapCurve curve;
+  std::vector<Check> checks;
+  std::vector<ProbeResult> results;  // in value order (the verdict driver)
+  std::vector<Pose> poses;
+};
+
+std::vector<double> fractions(const FaceCheckSettings& s) {
+  if (s.quick) return {-1, -0.5, 0.5, 1};
+  return ConformanceSettings{}.fractions;
+}
+
+// Continuity over a ramp 0 -> limit: the worst ratio of a vertex's largest step to its
+// mean step, among vertices that move more than `eps` in all.
+Check ramp_check(const face::FaceModel& face, drive::Driver& driver, Worker& w, int fap,
+                 double limit, double eps, const FaceCheckSettings& s) {
+  const size_t nv = face.vertex_count();
+  const int steps = std::max(2, s.ramp_steps);
+  w.prev.assign(face.positions.begin(), face.positions.end());
+  w.cur.resize(face.positions.size());
+  w.path.assign(nv, 0);
+  w.max_step.assign(nv, 0);
+  w.max_at.assign(nv, 0);
+  Check c;
+  c.id = kFapContinuityId;
+  c.group = kGroupContinuity;
+  c.item = fap_item(fap);
+  c.fap = fap;
+  c.value = limit;
+  c.tolerance = s.jump_factor;
+  c.unit = "x mean step";
+  bool finite = true;
+  for (int k = 0; k <= steps; ++k) {
+    drive::FapValues values;
+    values.at(fap) = limit * k / steps;
+    driver.apply(values, w.cur, {});
+    for (size_t v = 0; v < nv; ++v) {
+      const float* a = &w.prev[v * 3];
+      const float* b = &w.cur[v * 3];
+      const double d =
+          std::sqrt(double(b[0] - a[0]) * (b[0] - a[0]) + double(b[1] - a[1]) * (b[1] - a[1]) +
+                    double(b[2] - a[2]) * (b[2] - a[2]));
+      if (!std::isfinite(d)) finite = false;
+      if (k == 0) continue;  // value 0 against the neutral face: not a step of the ramp
+      w.path[v] += d;
+      if (d > w.max_step[v]) w.max_step[v] = d, w.max_at[v] = k;
+    }
+    std::swap(w.prev, w.cur);
+  }
+  if (!finite) {
+    c.pass = false;
+    c.message = "a position is not finite on the ramp";
+    return c;
+  }
+  double worst = 0;
+  size_t worst_v = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    if (w.path[v] <= eps) continue;
+    const double ratio = w.max_step[v] / (w.path[v] / steps);
+    if (ratio > worst) worst = ratio, worst_v = v;
+  }
+  c.measured = worst;
+  c.pass = worst <= s.jump_factor;
+  if (!c.pass)
+    c.message =
+        fmt("vertex %zu (%s) jumps %.3g mm at step %d of %d from 0 to %g, %.3g times its "
+            "mean step of %.3g mm",
+            worst_v, std::string(face::region_name(face.vertex_region[worst_v])).c_str(),
+            w.max_step[worst_v] * face.unit_mm, w.max_at[worst_v], steps, limit, worst,
+            w.path[worst_v] / steps * face.unit_mm);
+  return c;
+}
+
+FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
+                         const FaceCheckSettings& s) {
+  FapOutcome out;
+  FapCurve& curve = out.curve;
+  const Route& route = drive::standard_routing()[fap - 1];
+  curve.fap = fap;
+  curve.name = std::string(fapu::fap(fap).name);
+  const bool rotation = is_rotation(route.target);
+  curve.unit = rotation ? "rad" : "mm";
+  const double k = rotation ? 1 : face.unit_mm;  // model units -> the curve's unit
+  const drive::MotionMapper& mapper = w.verdict->mapper();
+  if (!mapper.routable(fap)) {
+    curve.applicable = false;
+    curve.reason = mapper.unroutable_reason(fap);
+    Check c;
+    c.id = kFapApplicableId;
+    c.group = kGroupApplicable;
+    c.item = fap_item(fap);
+    c.fap = fap;
+    c.applicable = false;
+    c.message = curve.reason;
+    out.checks.push_back(c);
+    return out;
+  }
+  const double range = face_check_range(fap);
+  const bool uni = fapu::fap(fap).unidirectional;
+  double limit_expected = 0;  // |expected FP displacement| at +range, model units
+  for (double f : fractions(s)) {
+    const double value = f * range;
+    ProbeResult r = w.verdict_probe->probe(fap, value);
+    out.results.push_back(r);
+    const bool at_limit = std::abs(f) == 1;
+    if (f == 1) limit_expected = r.expected;
+    FapSample sample;
+    sample.value = value;
+    sample.expected = r.along_expected * k;
+    sample.measured = r.along_measured * k;
+    sample.folds = r.flipped;
+
+    Check m;
+    m.id = uni && value < 0 ? kFapUnidirectionalId : kFapMotionId;
+    m.group = uni && value < 0 ? kGroupUni : kGroupMotion;
+    m.item = fap_item(fap);
+    m.fap = fap;
+    m.value = value;
+    m.expected = r.along_expected * k;
+    m.measured = r.along_measured * k;
+    m.tolerance = r.tolerance * k;
+    m.unit = curve.unit;
+    m.pass = r.motion_ok && r.finite;
+    if (!m.pass) m.message = r.failure;
+    out.checks.push_back(m);
+
+    bool pass = m.pass;
+    if (!is_head(route.target)) {
+      Check l;
+      l.id = kFapLocalityId;
+      l.group = kGroupLocality;
+      l.item = fap_item(fap);
+      l.fap = fap;
+      l.value = value;
+      l.expected = 0;
+      l.measured = r.max_leak * face.unit_mm;
+      l.tolerance = r.leak_limit * face.unit_mm;
+      l.unit = "mm";
+      l.pass = r.locality_ok && r.finite;
+      if (!l.pass) l.message = r.finite ? r.failure : "a position is not finite";
+      pass = pass && l.pass;
+      out.checks.push_back(l);
+    }
+    if (at_limit) {
+      Check nan;
+      nan.id = kFapFiniteId;
+      nan.group = kGroupFinite;
+      nan.item = fap_item(fap);
+      nan.fap = fap;
+      nan.value = value;
+      nan.pass = r.finite;
+      if (!nan.pass) nan.message = "a vertex position is NaN or infinite";
+      out.checks.push_back(nan);
+      ProbeResult u = w.other_probe->probe(fap, value);
+      const int guarded = s.fold_guard_verdict ? r.flipped : u.flipped;
+      const int unguarded = s.fold_guard_verdict ? u.flipped : r.flipped;
+      sample.folds = guarded;
+      sample.folds_unguarded = unguarded;
+      Check fo;
+      fo.id = kFapFoldsId;
+      fo.group = kGroupFolds;
+      fo.item = fap_item(fap);
+      fo.fap = fap;
+      fo.value = value;
+      fo.expected = 0;
+      fo.measured = s.fold_guard_verdict ? guarded : unguarded;
+      fo.tolerance = 0;
+      fo.unit = "triangles";
+      fo.pass = fo.measured == 0 && r.finite;
+      fo.message = fmt("flipped skin triangles: %d with the fold guard, %d without%s", guarded,
+                       unguarded, s.fold_guard_verdict ? "" : " (the verdict: without)");
+      out.checks.push_back(fo);
+      pass = pass && fo.pass && nan.pass;
+      Pose pose;
+      pose.label = fap_item(fap) + " = " + fmt("%g", value);
+      pose.kind = "fap";
+      pose.fap = fap;
+      pose.value = value;
+      pose.values.at(fap) = value;
+      pose.pass = pass;
+      out.poses.push_back(pose);
+    }
+    sample.pass = pass;
+    curve.samples.push_back(sample);
+  }
+  // Continuity, each direction the FAP has.
+  const double eps = std::max(s.leak_tolerance * limit_expected, 1e-9);
+  for (double sign : {1.0, -1.0}) {
+    if (sign < 0 && uni) continue;
+    Check c = ramp_check(face, *w.verdict, w, fap, sign * range, eps, s);
+    out.checks.push_back(c);
+  }
+  std::sort(curve.samples.begin(), curve.samples.end(),
+            [](const FapSample& a, const FapSample& b) { return a.value < b.value; });
+  for (const Check& c : out.checks) curve.pass = curve.pass && c.pass;
+  return out;
+}
+
+// Left/right symmetry of FAP `fap` and its mirrored counterpart: at every value tried,
+// the feature point's measured motion mirrors the counterpart's at the mirrored value.
+void symmetry_checks(const face::FaceModel& face, int fap, int other,
+                     const std::vector<ProbeResult>& a, const std::vector<ProbeResult>& b,
+                     const FaceCheckSettings& s, std::vector<Check>& out) {
+  const Route& ra = drive::standard_routing()[fap - 1];
+  const Route& rb = drive::standard_routing()[other - 1];
+  // The mirror M: x -> -x. A translation axis maps to M axis; a rotation axis (a pseudo
+  // vector) to -M axis. `sign`: the counterpart's value that mirrors `fap` at +v.
+  const bool rot = is_rotation(ra.target);
+  const V3 mb = {-rb.axis[0], rb.axis[1], rb.axis[2]};
+  double sign = dot(mb, ra.axis);
+  if (rot) sign = -sign;
+  if (std::abs(std::abs(sign) - 1) > 1e-9) return;  // not mirror images of each other
+  const double floor = ConformanceSettings{}.near_zero_fapu0 * face.fapus.get(ra.unit) * 1024;
+  for (const ProbeResult& pa : a) {
+    const ProbeResult* pb = nullptr;
+    for (const ProbeResult& q : b)
+      if (q.value == sign * pa.value) pb = &q;
+    if (!pb) continue;
+    Check c;
+    c.id = kFapSymmetryId;
+    c.group = kGroupSymmetry;
+    c.item = fap_item(fap) + " / " + std::to_string(other);
+    c.fap = fap;
+    c.value = pa.value;
+    c.expected = 0;
+    if (rot) {
+      // Rotations: the angles turned (the partner's mirrored into this FAP's axis).
+      const double err = std::abs(pa.along_measured - sign * pb->along_measured);
+      c.measured = err;
+      c.tolerance = s.rotation_tolerance * std::abs(pa.along_expected) + 1e-9;
+      c.unit = "rad";
+      c.pass = std::isfinite(err) && err <= c.tolerance;
+      if (!c.pass)
+        c.message = fmt("turned %.5g rad; the mirror of FAP %d at %g turned %.5g rad",
+                        pa.along_measured, other, pb->value, sign * pb->along_measured);
+    } else {
+      // Translations: the feature point's motion against the partner's, mirrored.
+      const V3 mirrored = {-pb->fp_displacement[0], pb->fp_displacement[1], pb->fp_displacement[2]};
+      const double err = norm(sub(pa.fp_displacement, mirrored));
+      const double size = std::max(norm(pa.fp_displacement), norm(mirrored));
+      c.measured = err * face.unit_mm;
+      c.tolerance = std::max(s.displacement_tolerance * size, floor) * face.unit_mm;
+      c.unit = "mm";
+      c.pass = std::isfinite(err) && c.measured <= c.tolerance;
+      if (!c.pass)
+        c.message =
+            fmt("feature point motion %.4g mm vs the mirror of FAP %d at %g: differs by %.4g mm",
+                norm(pa.fp_displacement) * face.unit_mm, other, pb->value, err * face.unit_mm);
+    }
+    out.push_back(c);
+  }
+}
+
+// ---- visemes and expressions ---------------------------------------------------------
+
+struct PoseMeasure {
+  const face::FaceModel& face;
+  std::span<const float> out;
+  V3 neutral(std::string_view n) const { return fp_neutral(face, n); }
+  V3 moved(std::string_view n) const {
+    const auto& p = fp(face, n);
+    const size_t v = static_cast<size_t>(p.vertex);
+    return {out[v * 3], out[v * 3 + 1], out[v * 3 + 2]};
+  }
+  V3 d(std::string_view n) const { return sub(moved(n), neutral(n)); }
+  bool has(std::string_view n) const {
+    const auto& p = fp(face, n);
+    return p.present && p.vertex >= 0;
+  }
+};
+
+struct Criterion {
+  const char* what;
+  std::vector<std::string_view> needs;    // feature points (vertices) it measures
+  bool at_least;                          // measured >= threshold, else <=
+  double threshold_es;                    // threshold, fraction of ES0
+  double (*measure)(const PoseMeasure&);  // model units
+  bool tongue = false;                    // needs the tongue part
+};
+
+double jaw_open(const PoseMeasure& m) {
+  return -m.d("2.1")[1];
+}
+double inner_gap(const PoseMeasure& m) {
+  return m.moved("2.2")[1] - m.moved("2.3")[1];
+}
+double gap_change(const PoseMeasure& m) {
+  return inner_gap(m) - (m.neutral("2.2")[1] - m.neutral("2.3")[1]);
+}
+double width_change(const PoseMeasure& m) {
+  return m.d("8.3")[0] - m.d("8.4")[0];
+}
+// The lips' forward motion where push_t_lip / push_b_lip (FAPs 17, 16) act: 2.2 and 2.3.
+double protrusion(const PoseMeasure& m) {
+  return 0.5 * (m.d("2.2")[2] + m.d("2.3")[2]);
+}
+double lower_lip_rise(const PoseMeasure& m) {
+  return m.d("8.2")[1] - m.d("2.1")[1];
+}
+double inner_lower_lip_rise(const PoseMeasure& m) {
+  return m.d("2.3")[1] - m.d("2.1")[1];
+}
+double tip_rise(const PoseMeasure& m) {
+  return m.d("6.1")[1] - m.d("9.11")[1];
+}
+double tip_forward(const PoseMeasure& m) {
+  return m.d("6.1")[2] - m.d("9.11")[2];
+}
+double body_rise(const PoseMeasure& m) {
+  return m.d("6.2")[1] - m.d("9.11")[1];
+}
+double corners_up(const PoseMeasure& m) {
+  return std::min(m.d("8.3")[1], m.d("8.4")[1]);
+}
+double inner_brows_up(const PoseMeasure& m) {
+  return std::min(m.d("4.1")[1], m.d("4.2")[1]);
+}
+double inner_brows_down(const PoseMeasure& m) {
+  return std::max(m.d("4.1")[1], m.d("4.2")[1]);
+}
+double brows_together(const PoseMeasure& m) {
+  return m.d("4.1")[0] - m.d("4.2")[0];
+}
+double brows_up(const PoseMeasure& m) {
+  return std::min(m.d("4.3")[1], m.d("4.4")[1]);
+}
+double upper_lip_up(const PoseMeasure& m) {
+  return m.d("8.1")[1];
+}
+double largest_motion(const PoseMeasure& m) {
+  double worst = 0;
+  for (const auto& info : fapu::feature_points())
+    if (m.has(info.name)) worst = std::max(worst, norm(m.d(info.name)));
+  return worst;
+}
+
+constexpr double kMoves = 0.01;  // "moves": 1% of ES0 (about 0.6 mm) in the right direction
+
+const Criterion kInnerLipsOpen{"inner lips open", {"2.2", "2.3"}, true, kMoves, gap_change};
+const Criterion kLipsSpread{"lip corners spread", {"8.3", "8.4"}, true, kMoves, width_change};
+const Criterion kLipsRounded{
+    "lips rounded (corners in)", {"8.3", "8.4"}, false, -kMoves, width_change};
+const Criterion kLipsForward{"lips protruded (2.2, 2.3)", {"2.2", "2.3"}, true, kMoves, protrusion};
+const Criterion kTipUp{
+    "tongue tip raised (against the lower teeth)", {"6.1", "9.11"}, true, kMoves, tip_rise, true};
+
+std::vector<Criterion> viseme_criteria(int v) {
+  switch (v) {
+    case 0:
+      return {{"nothing moves", {}, false, 0.001, largest_motion}};
+    case 1:
+      return {{"inner lips closed", {"2.2", "2.3"}, false, 0.02, inner_gap}};
+    case 2:
+      return {{"inner lower lip 2.3 raised toward the upper teeth (against the chin)",
+               {"2.3", "2.1"},
+               true,
+               kMoves,
+               inner_lower_lip_rise},
+              {"outer lower lip 8.2 raised toward the upper teeth (against the chin)",
+               {"8.2", "2.1"},
+               true,
+               kMoves,
+               lower_lip_rise}};
+    case 3:
+      return {{"tongue tip forward", {"6.1", "9.11"}, true, kMoves, tip_forward, true}};
+    case 4:
+      return {kTipUp};
+    case 5:
+      return {{"tongue body raised", {"6.2", "9.11"}, true, kMoves, body_rise, true}};
+    case 6:
+      return {kLipsForward};
+    case 7:
+      return {{"jaw nearly closed", {"2.1"}, false, 0.05, jaw_open}, kLipsSpread};
+    case 8:
+      return {kTipUp};
+    case 9:
+      return {kLipsRounded};
+    case 10:
+      return {{"jaw open", {"2.1"}, true, 0.1, jaw_open}, kInnerLipsOpen};
+    case 11:
+      return {kInnerLipsOpen, kLipsSpread};
+    case 12:
+      return {kLipsSpread};
+    case 13:
+      return {kLipsRounded, kInnerLipsOpen};
+    case 14:
+      return {kLipsRounded, kLipsForward};
+  }
+  return {};
+}
+
+std::vector<Criterion> expression_criteria(int e) {
+  switch (e) {
+    case 1:
+      return {
+          {"lip corners raised", {"8.3", "8.4"}, true, kMoves, corners_up},
+          {"lip corners pulled back toward the ears", {"8.3", "8.4"}, true, kMoves, width_change}};
+    case 2:
+      return {{"inner eyebrows raised", {"4.1", "4.2"}, true, kMoves, inner_brows_up}};
+    case 3:
+      return {{"inner eyebrows lowered", {"4.1", "4.2"}, false, -kMoves, inner_brows_down},
+              {"eyebrows drawn together", {"4.1", "4.2"}, false, -kMoves, brows_together}};
+    case 4:
+      return {{"inner eyebrows raised", {"4.1", "4.2"}, true, kMoves, inner_brows_up},
+              {"eyebrows raised", {"4.3", "4.4"}, true, kMoves, brows_up}};
+    case 5:
+      return {{"upper lip raised", {"8.1"}, true, kMoves, upper_lip_up}};
+    case 6:
+      return {{"eyebrows raised", {"4.3", "4.4"}, true, kMoves, brows_up},
+              {"jaw open", {"2.1"}, true, kMoves, jaw_open}};
+  }
+  return {};
+}
+
+void high_level_checks(const face::FaceModel& face, drive::Driver& driver,
+                       const FaceCheckSettings& s, FaceCheck& out) {
+  const drive::HighLevelTable& table =
+      s.driver.resolve.table ? *s.driver.resolve.table : drive::HighLevelTable::standard();
+  const double es0 = es0_of(face);
+  std::vector<float> positions(face.positions.size());
+  const bool has_tongue = face.find_part(face::PartKind::kTongue) >= 0;
+  for (int kind = 0; kind < 2; ++kind) {
+    const int count = kind == 0 ? fapu::kNumVisemes : fapu::kNumExpressions;
+    for (int n = kind == 0 ? 0 : 1; n < count; ++n) {
+      const drive::FapValues& values = kind == 0 ? table.visemes[static_cast<size_t>(n)]
+                                                 : table.expressions[static_cast<size_t>(n)];
+      driver.apply(values, positions, {});
+      bool finite = true;
+      for (float x : positions) finite = finite && std::isfinite(x);
+      const std::string name(kind == 0 ? fapu::visemes()[static_cast<size_t>(n)].name
+                                       : fapu::expressions()[static_cast<size_t>(n)].name);
+      Pose pose;
+      pose.kind = kind == 0 ? "viseme" : "expression";
+      pose.number = n;
+      pose.label = pose.kind + " " + std::to_string(n) + " " + name;
+      pose.values = values;
+      const PoseMeasure m{face, positions};
+      for (const Criterion& cr : kind == 0 ? viseme_criteria(n) : expression_criteria(n)) {
+        Check c;
+        c.id = kind == 0 ? kVisemeId : kExpressionId;
+        c.group = kind == 0 ? kGroupViseme : kGroupExpression;
+        c.item = pose.label + ": " + cr.what;
+        c.value = n;
+        c.unit = "mm";
+        std::string missing;
+        for (std::string_view p : cr.needs)
+          if (!m.has(p)) missing += (missing.empty() ? "" : ", ") + std::string(p);
+        if (cr.tongue && !has_tongue) {
+          c.applicable = false;
+          c.message = "the face has no tongue part";
+        } else if (!missing.empty()) {
+          c.applicable = false;
+          c.message = "the face lacks feature point " + missing;
+        } else if (!std::isfinite(es0)) {
+          c.pass = false;
+          c.message = "no ES0 to scale the criterion";
+        } else if (!finite) {
+          c.pass = false;
+          c.message = "a vertex position is NaN or infinite";
+        } else {
+          const double measured = cr.measure(m);
+          c.measured = measured * face.unit_mm;
+          c.expected = cr.threshold_es * es0 * face.unit_mm;
+          c.pass =
+              cr.at_least ? measured >= cr.threshold_es * es0 : measured <= cr.threshold_es * es0;
+          c.message = fmt("must be %s %.3g mm (%g ES0)", cr.at_least ? ">=" : "<=", c.expected,
+                          cr.threshold_es);
+          if (!c.pass) c.message = fmt("measured %.3g mm; ", c.measured) + c.message;
+        }
+        pose.pass = pose.pass && c.pass;
+        out.report.add(c);
+      }
+      out.poses.push_back(pose);
+    }
+  }
+}
+
+// A temporary folder for the coefficient cache of a face without a source file, removed
+// when the check ends (so the workers' drivers load what the first one computed).
+struct TempDir {
+  std::string path;
+  TempDir() {
+    std::error_code ec;
+    std::string tmpl = (std::filesystem::temp_directory_path(ec) / "m4face-check-XXXXXX").string();
+    if (ec) tmpl = "/tmp/m4face-check-XXXXXX";
+    if (mkdtemp(tmpl.data())) path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path.empty()) std::filesystem::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+drive::DriverSettings driver_settings(const face::FaceModel& face, const FaceCheckSettings& s,
+                                      bool guard, const std::string& temp_cache) {
+  drive::DriverSettings ds = s.driver;
+  ds.deform.fold_guard = guard;
+  if (ds.deform.cache_dir.empty()) ds.deform.cache_dir = deform::cache_dir_next_to(face);
+  if (ds.deform.cache_dir.empty()) ds.deform.cache_dir = temp_cache;
+  return ds;
+}
+
+// The rule regions of `face` (compute_regions without the face file's overrides).
+std::vector<face::Region> rule_regions(const face::FaceModel& face) {
+  face::FaceModel copy;
+  copy.positions = face.positions;
+  copy.triangles = face.triangles;
+  copy.vertex_part = face.vertex_part;
+  copy.parts = face.parts;
+  copy.feature_points = face.feature_points;
+  copy.fapus = face.fapus;
+  copy.unit_mm = face.unit_mm;
+  copy.vertex_region = face.vertex_region;
+  if (!face::compute_regions(copy).ok()) return face.vertex_region;
+  return copy.vertex_region;
+}
+
+// Axis and angle of the head rotation Ry(yaw) Rx(pitch) Rz(roll) (the deformer's order).
+void head_axis_angle(const deform::RigidMotion& m, V3& axis, double& angle) {
+  auto rx = [](double a) {
+    return std::array<V3, 3>{V3{1, 0, 0}, V3{0, std::cos(a), -std::sin(a)},
+                             V3{0, std::sin(a), std::cos(a)}};
+  };
+  auto ry = [](double a) {
+    return std::array<V3, 3>{V3{std::cos(a), 0, std::sin(a)}, V3{0, 1, 0},
+                             V3{-std::sin(a), 0, std::cos(a)}};
+  };
+  auto rz = [](double a) {
+    return std::array<V3, 3>{V3{std::cos(a), -std::sin(a), 0}, V3{std::sin(a), std::cos(a), 0},
+                             V3{0, 0, 1}};
+  };
+  auto mul = [](const std::array<V3, 3>& a, const std::array<V3, 3>& b) {
+    std::array<V3, 3> r{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) r[i][j] += a[i][k] * b[k][j];
+    return r;
+  };
+  const auto r = mul(ry(m.head_yaw), mul(rx(m.head_pitch), rz(m.head_roll)));
+  const double c = std::clamp((r[0][0] + r[1][1] + r[2][2] - 1) / 2, -1.0, 1.0);
+  angle = std::acos(c);
+  axis = {r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]};
+  const double n = norm(axis);
+  if (n < 1e-12) {
+    angle = 0;  // no rotation (or exactly half a turn, which no FAP range reaches)
+    axis = {0, 0, 0};
+    return;
+  }
+  axis = {axis[0] / n, axis[1] / n, axis[2] / n};
+}
+
+}  // namespace
+
+double face_check_range(int fap) {
+  return conformance_range(fap);
+}
+
+void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& s, Report& report) {
+  const double mm = face.unit_mm;
+  // Presence: every point, then one line listing every missing one.
+  std::string missing_required, missing_optional;
+  for (const auto& info : fapu::feature_points()) {
+    const bool required = required_point(info.name);
+    const bool present = fp(face, info.name).present;
+    Check c;
+    c.id = kFpPresentId;
+    c.group = kGroupFp;
+    c.item = fp_item(info.name);
+    c.pass = present || !required;
+    if (!present) {
+      std::string& list = required ? missing_required : missing_optional;
+      list += (list.empty() ? "" : " ") + std::string(info.name);
+      if (required) {
+        c.message = "missing (required: the FAPUs or the regions need it)";
+      } else {
+        c.applicable = false;
+        c.message = "missing (optional: the FAPs that move it are not applicable)";
+      }
+    }
+    report.add(c);
+  }
+  Check all;
+  all.id = kFpPresentId;
+  all.group = kGroupFp;
+  all.item = "every required feature point";
+  all.pass = missing_required.empty();
+  all.message =
+      missing_required.empty() && missing_optional.empty()
+          ? "all 84 present"
+          : "missing: required [" + missing_required + "], optional [" + missing_optional + "]";
+  report.add(all);
+
+  const double es0 = es0_of(face);
+  const double x0 = midline_x(face);
+  const double tol = s.mirror_tolerance * es0;
+  for (std::string_view left : kLeftPoints) {
+    const std::string_view right = face::mirror_feature_point(left);
+    const auto& pl = fp(face, left);
+    const auto& pr = fp(face, right);
+    for (int side = 0; side < 2; ++side) {
+      const auto& p = side == 0 ? pl : pr;
+      if (!p.present) continue;
+      Check c;
+      c.id = kFpSideId;
+      c.group = kGroupFp;
+      c.item = fp_item(side == 0 ? left : right) +
+               (side == 0 ? ", the face's left" : ", the face's right");
+      const double off = p.position.x - x0;
+      c.measured = off * mm;
+      c.unit = "mm";
+      c.pass = side == 0 ? off > 0 : off < 0;
+      c.message = side == 0 ? "must lie on +x of the midline" : "must lie on -x of the midline";
+      if (!c.pass)
+        c.message += fmt(" (%.3g mm from it): swapped with %s, or the mesh mirrored", off * mm,
+                         std::string(side == 0 ? right : left).c_str());
+      report.add(c);
+    }
+    if (!pl.present || !pr.present) continue;
+    Check c;
+    c.id = kFpMirrorId;
+    c.group = kGroupFp;
+    c.item = "feature points " + std::string(left) + " / " + std::string(right);
+    const V3 a = fp_neutral(face, left);
+    V3 b = fp_neutral(face, right);
+    b[0] = 2 * x0 - b[0];
+    c.expected = 0;
+    c.unit = "mm";
+    if (!std::isfinite(es0)) {
+      c.applicable = false;
+      c.message = "no ES0 (the pupils 3.5 / 3.6) to scale the tolerance";
+    } else {
+      c.measured = norm(sub(a, b)) * mm;
+      c.tolerance = tol * mm;
+      c.pass = norm(sub(a, b)) <= tol;
+      if (!c.pass)
+        c.message = fmt("%s is %.3g mm from the mirror image of %s (> %.3g mm = %g ES0)",
+                        std::string(left).c_str(), c.measured, std::string(right).c_str(),
+                        c.tolerance, s.mirror_tolerance);
+    }
+    report.add(c);
+  }
+  for (const auto& info : fapu::feature_points()) {
+    if (!face::is_midline_feature_point(info.name) || !fp(face, info.name).present) continue;
+    Check c;
+    c.id = kFpMidlineId;
+    c.group = kGroupFp;
+    c.item = fp_item(info.name);
+    c.expected = 0;
+    c.unit = "mm";
+    if (!std::isfinite(es0)) {
+      c.applicable = false;
+      c.message = "no ES0 (the pupils 3.5 / 3.6) to scale the tolerance";
+    } else {
+      const double off = fp(face, info.name).position.x - x0;
+      c.measured = off * mm;
+      c.tolerance = tol * mm;
+      c.pass = std::abs(off) <= tol;
+      if (!c.pass)
+        c.message = fmt("%.3g mm off the midline (> %.3g mm = %g ES0)", c.measured, c.tolerance,
+                        s.mirror_tolerance);
+    }
+    report.add(c);
+  }
+
+  // FAPUs.
+  fapu::FeaturePointSet set;
+  for (size_t i = 0; i < set.size(); ++i)
+    if (face.feature_points[i].present) set[i] = face.feature_points[i].position;
+  auto fapus = fapu::compute_fapus(set);
+  for (const Band& b : kBands) {
+    Check c;
+    c.id = kFapuRatioId;
+    c.group = kGroupFapu;
+    c.item = b.name;
+    c.expected = 0.5 * (b.lo + b.hi);
+    c.tolerance = 0.5 * (b.hi - b.lo);
+    if (!fapus.ok()) {
+      c.pass = false;
+      c.message = "no FAPUs: " + fapus.error().message;
+    } else {
+      c.measured = fapus->get(b.unit) / fapus->es;
+      c.pass = c.measured >= b.lo && c.measured <= b.hi;
+      c.message = fmt("human band %g..%g", b.lo, b.hi);
+      if (!c.pass) c.message = "outside the " + c.message + ": a misplaced or swapped point?";
+    }
+    report.add(c);
+  }
+  Check c;
+  c.id = kFapuScaleId;
+  c.group = kGroupFapu;
+  c.item = "ES0 in millimetres (unit_mm)";
+  c.expected = 0.5 * (kEsMinMm + kEsMaxMm);
+  c.tolerance = 0.5 * (kEsMaxMm - kEsMinMm);
+  c.unit = "mm";
+  if (!fapus.ok()) {
+    c.pass = false;
+    c.message = "no FAPUs: " + fapus.error().message;
+  } else {
+    c.measured = fapus->es * 1024 * mm;
+    c.pass = c.measured >= kEsMinMm && c.measured <= kEsMaxMm;
+    c.message = fmt("human eye separation %g..%g mm", kEsMinMm, kEsMaxMm);
+    if (!c.pass) c.message = "outside the " + c.message + fmt(": is unit_mm (%g) right?", mm);
+  }
+  report.add(c);
+}
+
+Result<LoadedFace> load_face_for_check(const std::string& path,
+                                       const std::function<void(const std::string&)>& warn) {
+  face::LoadOptions lo;
+  lo.warn = warn;
+  const bool is_default = path == "default";
+  auto f = is_default ? face::load_default_face(lo) : face::load_face(path, lo);
+  LoadedFace out;
+  out.report.kind = "face";
+  Check c;
+  c.id = kFaceLoadId;
+  c.group = kGroupLoad;
+  c.item = is_default ? face::default_face_path() : path;
+  if (f.ok()) {
+    out.face = std::move(*f);
+    c.message = fmt("%zu vertices, %zu triangles, %zu parts", out.face.vertex_count(),
+                    out.face.triangle_count(), out.face.parts.size());
+    out.report.add(c);
+    return out;
+  }
+  const ErrorKind kind = f.error().kind;
+  if (kind != ErrorKind::kMissing && kind != ErrorKind::kInvalid) return f.error();
+  // Refused for its feature points or FAPUs: load without them, to list every problem.
+  lo.require_feature_points = false;
+  lo.warn = {};
+  auto g = is_default ? face::load_default_face(lo) : face::load_face(path, lo);
+  if (!g.ok()) return f.error();
+  out.face = std::move(*g);
+  out.drivable = false;
+  c.pass = false;
+  c.message = "the face loader refuses it: " + f.error().to_string() +
+              " (the FAP checks cannot run; the feature point checks say why)";
+  out.report.add(c);
+  return out;
+}
+
+Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSettings& s) {
+  const auto start = std::chrono::steady_clock::now();
+  FaceCheck out;
+  out.report.kind = "face";
+  out.report.subject = face.source.empty() ? face.name : face.source;
+  check_feature_points(face, s, out.report);
+
+  std::vector<int> faps = s.faps;
+  if (faps.empty())
+    for (int f = 3; f <= fapu::kNumFaps; ++f) faps.push_back(f);
+  std::erase_if(faps, [](int f) { return f < 3 || f > fapu::kNumFaps; });
+  std::sort(faps.begin(), faps.end());
+  faps.erase(std::unique(faps.begin(), faps.end()), faps.end());
+
+  unsigned threads = s.threads > 0 ? static_cast<unsigned>(s.threads)
+                                   : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1u, static_cast<unsigned>(std::max<size_t>(1, faps.size())));
+
+  TempDir temp;
+  ConformanceSettings cs;
+  cs.fractions = fractions(s);
+  cs.displacement_tolerance = s.displacement_tolerance;
+  cs.rotation_tolerance = s.rotation_tolerance;
+  cs.leak_tolerance = s.leak_tolerance;
+  cs.reference_regions = rule_regions(face);
+
+  std::vector<Worker> workers(threads);
+  for (Worker& w : workers) {
+    auto v = drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+    if (!v.ok()) return v.error();
+    auto o =
+        drive::Driver::create(face, driver_settings(face, s, !s.fold_guard_verdict, temp.path));
+    if (!o.ok()) return o.error();
+    w.verdict = std::move(*v);
+    w.other = std::move(*o);
+    w.verdict_probe = std::make_unique<FapProber>(*w.verdict, cs);
+    w.other_probe = std::make_unique<FapProber>(*w.other, cs);
+  }
+
+  std::vector<FapOutcome> outcomes(faps.size());
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  auto run = [&](Worker& w) {
+    for (size_t i = next++; i < faps.size(); i = next++) {
+      if (s.progress) {
+        std::lock_guard lock(progress_mutex);
+        s.progress(fap_item(faps[i]));
+      }
+      outcomes[i] = check_one_fap(face, w, faps[i], s);
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (size_t t = 1; t < workers.size(); ++t) pool.emplace_back(run, std::ref(workers[t]));
+    run(workers[0]);
+  }
+
+  std::vector<Check> symmetry;
+  for (size_t i = 0; i < faps.size(); ++i) {
+    const int other = fapu::lr_counterpart(faps[i]);
+    if (other <= faps[i]) continue;
+    auto it = std::find(faps.begin(), faps.end(), other);
+    if (it == faps.end()) continue;
+    const FapOutcome& b = outcomes[static_cast<size_t>(it - faps.begin())];
+    if (!outcomes[i].curve.applicable || !b.curve.applicable) continue;
+    symmetry_checks(face, faps[i], other, outcomes[i].results, b.results, s, symmetry);
+  }
+
+  // Checks in group order (the summary lists groups in order of first appearance).
+  for (const char* group : {kGroupApplicable, kGroupMotion, kGroupUni, kGroupLocality}) {
+    for (const FapOutcome& o : outcomes)
+      for (const Check& c : o.checks)
+        if (c.group == group) out.report.add(c);
+    (void)group;
+  }
+  for (const Check& c : symmetry) out.report.add(c);
+  for (const char* group : {kGroupFolds, kGroupFinite, kGroupContinuity})
+    for (const FapOutcome& o : outcomes)
+      for (const Check& c : o.checks)
+        if (c.group == group) out.report.add(c);
+
+  // Symmetry failures fail both FAPs' curves.
+  for (FapOutcome& o : outcomes) {
+    for (const Check& c : symmetry)
+      if (!c.pass && (c.fap == o.curve.fap || fapu::lr_counterpart(c.fap) == o.curve.fap))
+        o.curve.pass = false;
+    out.faps.push_back(o.curve);
+  }
+  std::vector<Pose> fail_poses, pass_poses;
+  for (const FapOutcome& o : outcomes)
+    for (const Pose& p : o.poses) (p.pass ? pass_poses : fail_poses).push_back(p);
+  out.poses = fail_poses;
+  out.poses.insert(out.poses.end(), pass_poses.begin(), pass_poses.end());
+
+  high_level_checks(face, *workers[0].verdict, s, out);
+
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int applicable = 0;
+  for (const FapCurve& c : out.faps) applicable += c.applicable;
+  out.report.notes.push_back(fmt("face: %zu vertices, %zu triangles, %zu parts; ES0 %.4g mm",
+                                 face.vertex_count(), face.triangle_count(), face.parts.size(),
+                                 es0_of(face) * face.unit_mm));
+  out.report.notes.push_back(fmt(
+      "FAPs: %zu checked, %d applicable, %zu values each, ramps of %d steps; verdict with the fold "
+      "guard %s (the fold counts of the other way are in each fap.folds message)",
+      faps.size(), applicable, fractions(s).size(), std::max(2, s.ramp_steps),
+      s.fold_guard_verdict ? "on" : "off"));
+  out.report.notes.push_back(fmt("checked in %.2f s on %u threads", seconds, threads));
+  return out;
+}
+
+Status check_face_stream(const face::FaceModel& face, codec::FapStream& stream,
+                         const FaceCheckSettings& s, FaceCheck& out) {
+  TempDir temp;
+  auto driver =
+      drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+  if (!driver.ok()) return driver.error();
+  FapProber prober(**driver);
+  std::vector<float> positions(face.positions.size());
+  codec::FapFrame frame{};
+  constexpr size_t kListed = 50;
+  size_t listed = 0;
+  for (int64_t index = 0;; ++index) {
+    auto more = stream.next(frame);
+    if (!more.ok()) return more.error();
+    if (!*more) break;
+    (*driver)->apply(frame, positions, {});
+    ++out.frames_checked;
+    bool finite = true;
+    for (float x : positions) finite = finite && std::isfinite(x);
+    V3 axis;
+    double angle = 0;
+    head_axis_angle((*driver)->rigid(), axis, angle);
+    const int flips = finite ? prober.count_flips(positions, axis, angle) : 0;
+    if (finite && flips == 0) continue;
+    out.failing_frames.push_back(index);
+    if (listed++ >= kListed) continue;
+    Check c;
+    c.id = kStreamFramesId;
+    c.group = kGroupStream;
+    c.item = fmt("frame %lld", static_cast<long long>(index));
+    c.value = static_cast<double>(index);
+    c.expected = 0;
+    c.measured = flips;
+    c.tolerance = 0;
+    c.unit = "triangles";
+    c.pass = false;
+    c.message = finite ? fmt("%d skin triangles flipped (fold guard %s)", flips,
+                             s.fold_guard_verdict ? "on" : "off")
+                       : "a vertex position is NaN or infinite";
+    out.report.add(c);
+  }
+  Check all;
+  all.id = kStreamFramesId;
+  all.group = kGroupStream;
+  all.item = "every frame";
+  all.value = static_cast<double>(out.frames_checked);
+  all.expected = 0;
+  all.measured = static_cast<double>(out.failing_frames.size());
+  all.tolerance = 0;
+  all.unit = "frames";
+  all.pass = out.failing_frames.empty() && out.frames_checked > 0;
+  if (out.frames_checked == 0) {
+    all.message = "the stream has no frame";
+  } else {
+    all.message = fmt("%zu of %lld frames fold or are not finite", out.failing_frames.size(),
+                      static_cast<long long>(out.frames_checked));
+    if (out.failing_frames.size() > kListed)
+      all.message += fmt(" (the first %zu are listed)", kListed);
+  }
+  out.report.add(all);
+  return Status{};
+}
+
+}  // namespace m4face::conformance

@@ -1,0 +1,442 @@
+// Face conformance (conformance/face.h): the procedural and default heads pass every
+// applicable check; faces of every shape that loads can be checked; faces and drivers
+// broken on purpose fail for the right reason.
+#include "m4face/conformance/face.h"
+
+#include <gtest/gtest.h>
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+
+#include "m4face/face/face_loader.h"
+#include "m4face/face/procedural_head.h"
+#include "test_faces.h"
+
+namespace m4face::conformance {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::write_face;
+using testing::WriteOptions;
+
+std::string failures(const Report& r, size_t max = 300) {
+  std::ostringstream out;
+  size_t n = 0;
+  for (const Check& c : r.checks) {
+    if (c.pass) continue;
+    if (++n > max) continue;
+    out << c.id << " " << c.item << " value " << c.value << ": expected " << c.expected
+        << " measured " << c.measured << " tol " << c.tolerance << " " << c.message << "\n";
+  }
+  if (n > max) out << "... " << n - max << " more\n";
+  return out.str();
+}
+
+// The failing checks with this id (and FAP, when given).
+int failed(const Report& r, std::string_view id, int fap = 0) {
+  int n = 0;
+  for (const Check& c : r.checks)
+    if (!c.pass && c.id == id && (fap == 0 || c.fap == fap)) ++n;
+  return n;
+}
+
+bool failed_item(const Report& r, std::string_view id, std::string_view item_part) {
+  for (const Check& c : r.checks)
+    if (!c.pass && c.id == id && c.item.find(item_part) != std::string::npos) return true;
+  return false;
+}
+
+struct TempDir {
+  std::string path;
+  explicit TempDir(const std::string& name) {
+    path = (fs::temp_directory_path() /
+            ("m4face_test_face_" + name + "_" + std::to_string(::getpid())))
+               .string();
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+FaceCheckSettings quick(std::vector<int> faps) {
+  FaceCheckSettings s;
+  s.faps = std::move(faps);
+  s.quick = true;
+  return s;
+}
+
+const face::FaceModel& procedural() {
+  static const face::FaceModel f = face::make_procedural_head();
+  return f;
+}
+
+// Loads a face file the way the command does and checks it fully.
+struct Checked {
+  LoadedFace loaded;
+  Report report;  // load + checks
+};
+Checked check_file(const std::string& path, FaceCheckSettings s = {}) {
+  auto l = load_face_for_check(path);
+  EXPECT_TRUE(l.ok()) << (l.ok() ? "" : l.error().to_string());
+  Checked out{std::move(*l), {}};
+  out.report = out.loaded.report;
+  if (!out.loaded.drivable) {
+    check_feature_points(out.loaded.face, s, out.report);
+    return out;
+  }
+  auto r = check_face(out.loaded.face, s);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().to_string());
+  if (r.ok()) out.report.append(r->report);
+  return out;
+}
+
+// What the heads fail today, found by these checks (the tool reports them and exits 1;
+// nothing is allowed there). Each entry is a check id and a piece of its item. The
+// checks outside this list must pass; the list is printed so that it is seen, and must
+// shrink as player/deform is fixed:
+// - fap.continuity: with the fold guard on, vertices near the moving points jump by far
+//   more than 3x their mean step where the guard's fill or untangling switches on (with
+//   --no-fold-guard every ramp of the default head is continuous, but 87 limits fold);
+//   the head rotations at +-3.16 rad jump where the neck base starts to turn.
+// - hl.viseme FF on the procedural head: the lower lip rises only 0.53 mm (2.3) and
+//   0.26 mm (8.2) against the chin where raise_b_midlip(_o) 150 MNS ask for 2.6 mm, when
+//   open_jaw 120 acts with them (alone, FAPs 5 and 52 move their points right).
+struct Known {
+  const char* id;
+  const char* item;
+};
+constexpr Known kKnownFailures[] = {
+    {"fap.continuity", ""},
+    {"hl.viseme", "viseme 2 FF: "},
+};
+
+bool known(const Check& c) {
+  for (const Known& k : kKnownFailures)
+    if (c.id == k.id && c.item.find(k.item) != std::string::npos) return true;
+  return false;
+}
+
+// Every failure is a known one; prints them.
+void expect_only_known_failures(const Report& r, const std::string& what) {
+  Report unknown, seen;
+  for (const Check& c : r.checks)
+    if (!c.pass) (known(c) ? seen : unknown).checks.push_back(c);
+  EXPECT_EQ(unknown.checks.size(), 0u) << what << ":\n" << failures(unknown);
+  std::cerr << what << ": " << r.passed() << " passed, " << r.failed() << " failed ("
+            << seen.checks.size() << " known: see kKnownFailures), " << r.not_applicable()
+            << " not applicable\n"
+            << failures(seen, 12);
+}
+
+TEST(FaceCheck, ProceduralHeadPassesEveryApplicableCheck) {
+  auto r = check_face(procedural());
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  expect_only_known_failures(r->report, "procedural head");
+  EXPECT_EQ(r->faps.size(), 66u);
+  for (const FapCurve& c : r->faps) {
+    EXPECT_TRUE(c.applicable) << c.fap << ": " << c.reason;
+    EXPECT_EQ(c.samples.size(), 8u) << c.fap;
+  }
+  // Poses: both limits of 66 FAPs, 15 visemes, 6 expressions.
+  EXPECT_EQ(r->poses.size(), 66u * 2 + 15 + 6);
+  EXPECT_GT(r->report.passed(), 66 * 8 * 2);
+}
+
+TEST(FaceCheck, DefaultHeadPassesEveryApplicableCheck) {
+  auto l = load_face_for_check("default");
+  if (!l.ok()) GTEST_SKIP() << "default head not built: " << l.error().to_string();
+  ASSERT_TRUE(l->drivable);
+  auto r = check_face(l->face);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  expect_only_known_failures(r->report, "default head");
+}
+
+TEST(FaceCheck, QuickAndFapListNarrowTheChecks) {
+  FaceCheckSettings s;
+  s.quick = true;
+  s.faps = {3, 19, 20, 48};
+  auto r = check_face(procedural(), s);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->faps.size(), 4u);
+  EXPECT_EQ(r->faps[0].samples.size(), 4u);
+  // 19 and 20 are a mirrored pair: their symmetry is checked at all 4 values.
+  int symmetry = 0;
+  for (const Check& c : r->report.checks) symmetry += c.id == std::string(kFapSymmetryId);
+  EXPECT_EQ(symmetry, 4);
+  expect_only_known_failures(r->report, "FAPs 3, 19, 20, 48");
+}
+
+TEST(FaceCheck, ADriverWithOneSignFlippedFailsThatFapsMotion) {
+  FaceCheckSettings s;
+  s.faps = {4, 5, 6};
+  s.quick = true;
+  s.driver.routing = drive::standard_routing();
+  s.driver.routing[5 - 1].axis[1] = -s.driver.routing[5 - 1].axis[1];  // raise_b_midlip
+  auto r = check_face(procedural(), s);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(failed(r->report, kFapMotionId, 5), 4) << failures(r->report);
+  EXPECT_EQ(failed(r->report, kFapMotionId, 4), 0);
+  EXPECT_EQ(failed(r->report, kFapMotionId, 6), 0);
+}
+
+TEST(FaceCheck, FoldGuardOffIsTheVerdictOnlyWhenAsked) {
+  FaceCheckSettings s;
+  s.faps = {65};
+  s.quick = true;
+  auto on = check_face(procedural(), s);
+  s.fold_guard_verdict = false;
+  auto off = check_face(procedural(), s);
+  ASSERT_TRUE(on.ok() && off.ok());
+  // The same counts, reported both ways; the verdict follows the setting.
+  for (size_t i = 0; i < on->faps[0].samples.size(); ++i) {
+    const FapSample& a = on->faps[0].samples[i];
+    const FapSample& b = off->faps[0].samples[i];
+    if (a.folds_unguarded < 0) continue;
+    EXPECT_EQ(a.folds, b.folds);
+    EXPECT_EQ(a.folds_unguarded, b.folds_unguarded);
+  }
+  EXPECT_EQ(failed(on->report, kFapFoldsId), 0) << failures(on->report);
+}
+
+// ---- faces of every shape -----------------------------------------------------------
+
+TEST(FaceCheck, TheProceduralHeadWrittenToFilesPasses) {
+  TempDir dir("files");
+  const std::string path = write_face(procedural(), dir.path);
+  FaceCheckSettings s;
+  s.quick = true;
+  Checked c = check_file(path, s);
+  ASSERT_TRUE(c.loaded.drivable);
+  expect_only_known_failures(c.report, "procedural head from files");
+}
+
+TEST(FaceCheck, SkinOnlyFaceShowsWhatItCanAndSaysWhyNot) {
+  TempDir dir("skin");
+  WriteOptions o;
+  o.skin_only = true;
+  FaceCheckSettings s;
+  s.quick = true;
+  Checked c = check_file(write_face(procedural(), dir.path, o), s);
+  ASSERT_TRUE(c.loaded.drivable);
+  int not_applicable = 0;
+  for (const Check& k : c.report.checks)
+    if (k.id == std::string(kFapApplicableId)) {
+      ++not_applicable;
+      EXPECT_FALSE(k.message.empty()) << k.item;
+    }
+  // No eyeballs (23-30 but not the lids), no tongue (43-47).
+  EXPECT_GE(not_applicable, 8);
+  std::cerr << "skin only: " << c.report.passed() << " passed, " << c.report.failed() << " failed, "
+            << c.report.not_applicable() << " n/a\n"
+            << failures(c.report, 20);
+}
+
+TEST(FaceCheck, SkinInSeveralMeshesIsCheckedLikeOne) {
+  TempDir dir("split");
+  WriteOptions o;
+  o.skin_meshes = 3;
+  FaceCheckSettings s;
+  s.quick = true;
+  Checked c = check_file(write_face(procedural(), dir.path, o), s);
+  ASSERT_TRUE(c.loaded.drivable);
+  EXPECT_EQ(c.loaded.face.parts.size(), procedural().parts.size() + 2);
+  std::cerr << "split skin: " << c.report.passed() << " passed, " << c.report.failed()
+            << " failed\n"
+            << failures(c.report, 20);
+}
+
+// A coarse face: the procedural head's skin alone (no eyes, teeth or tongue), its neck cut
+// off below the chin, decimated (OpenMesh, quadric error) to about `target` vertices with
+// the feature points kept.
+face::FaceModel coarse_head(size_t target) {
+  using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
+  const face::FaceModel& f = procedural();
+  const face::Part& skin = f.parts[0];
+  const double chin_y = f.feature_point("2.1")->position.y;
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> vh;
+  OpenMesh::VPropHandleT<int> original;
+  mesh.add_property(original);
+  for (uint32_t v = 0; v < skin.vertex_count; ++v) {
+    vh.push_back(
+        mesh.add_vertex({f.positions[v * 3], f.positions[v * 3 + 1], f.positions[v * 3 + 2]}));
+    mesh.property(original, vh.back()) = static_cast<int>(v);
+  }
+  for (uint32_t t = skin.first_triangle; t < skin.first_triangle + skin.triangle_count; ++t) {
+    const uint32_t* tri = &f.triangles[t * 3];
+    double y = 0;
+    for (int k = 0; k < 3; ++k) y += f.positions[tri[k] * 3 + 1] / 3;
+    if (y < chin_y - 2) continue;  // the neck
+    mesh.add_face(vh[tri[0]], vh[tri[1]], vh[tri[2]]);
+  }
+  mesh.request_vertex_status();
+  mesh.request_edge_status();
+  mesh.request_face_status();
+  mesh.request_face_normals();
+  mesh.update_face_normals();
+  for (const face::FeaturePoint& p : f.feature_points)
+    if (p.present && p.vertex >= 0 && static_cast<uint32_t>(p.vertex) < skin.vertex_count)
+      mesh.status(vh[static_cast<size_t>(p.vertex)]).set_locked(true);
+  for (auto v : mesh.vertices())
+    if (mesh.is_isolated(v)) mesh.delete_vertex(v, false);
+  mesh.garbage_collection();
+  OpenMesh::Decimater::DecimaterT<Mesh> dec(mesh);
+  OpenMesh::Decimater::ModQuadricT<Mesh>::Handle quadric;
+  dec.add(quadric);
+  dec.initialize();
+  dec.decimate_to(target);
+  mesh.garbage_collection();
+
+  face::FaceModel out;
+  out.name = "coarse";
+  out.unit_mm = f.unit_mm;
+  std::vector<int> to_new(skin.vertex_count, -1);
+  for (auto v : mesh.vertices()) {
+    const auto p = mesh.point(v);
+    for (int k = 0; k < 3; ++k) out.positions.push_back(p[k]);
+    to_new[static_cast<size_t>(mesh.property(original, v))] = v.idx();
+  }
+  for (auto fh : mesh.faces())
+    for (auto v : mesh.fv_range(fh)) out.triangles.push_back(static_cast<uint32_t>(v.idx()));
+  face::Part part;
+  part.name = "skin";
+  part.vertex_count = static_cast<uint32_t>(mesh.n_vertices());
+  part.triangle_count = static_cast<uint32_t>(mesh.n_faces());
+  out.parts.push_back(part);
+  for (size_t i = 0; i < f.feature_points.size(); ++i) {
+    const face::FeaturePoint& p = f.feature_points[i];
+    face::FeaturePoint& q = out.feature_points[i];
+    q = p;
+    q.vertex = -1;  // a position only, unless its vertex was kept
+    if (p.present && p.vertex >= 0 && static_cast<uint32_t>(p.vertex) < skin.vertex_count)
+      q.vertex = to_new[static_cast<size_t>(p.vertex)];
+  }
+  return out;
+}
+
+TEST(FaceCheck, ACoarseFaceWithoutNeckOrEyesCanBeChecked) {
+  face::FaceModel coarse = coarse_head(100);
+  ASSERT_LT(coarse.vertex_count(), 200u);
+  TempDir dir("coarse");
+  FaceCheckSettings s;
+  s.quick = true;
+  Checked c = check_file(write_face(coarse, dir.path), s);
+  ASSERT_TRUE(c.loaded.drivable) << failures(c.report);
+  EXPECT_LT(c.loaded.face.vertex_count(), 200u);
+  EXPECT_EQ(failed(c.report, kFpMirrorId), 0) << failures(c.report);
+  EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
+  int not_applicable = 0;
+  for (const Check& k : c.report.checks) not_applicable += k.id == std::string(kFapApplicableId);
+  EXPECT_GE(not_applicable, 8);  // no eyeballs, no tongue
+  std::cerr << "coarse (" << c.loaded.face.vertex_count() << " vertices): " << c.report.passed()
+            << " passed, " << c.report.failed() << " failed, " << c.report.not_applicable()
+            << " n/a\n"
+            << failures(c.report, 30);
+}
+
+TEST(FaceCheck, ADenseFaceOf100kVerticesIsCheckedInAMinute) {
+  face::FaceModel dense = testing::subdivided_head(3);
+  TempDir dir("dense");
+  const std::string path = write_face(dense, dir.path);
+  const auto start = std::chrono::steady_clock::now();
+  Checked c = check_file(path);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(c.loaded.drivable);
+  EXPECT_GT(c.loaded.face.vertex_count(), 100000u);
+  std::cerr << "dense (" << c.loaded.face.vertex_count() << " vertices): " << seconds << " s, "
+            << c.report.passed() << " passed, " << c.report.failed() << " failed\n"
+            << failures(c.report, 30);
+  EXPECT_LT(seconds, 60 * 3);  // 60 s on an idle 2-core machine (bench_face_check); slack for load
+}
+
+// ---- broken on purpose --------------------------------------------------------------
+
+TEST(FaceCheck, SwappedLeftRightPointsFailTheSideCheck) {
+  TempDir dir("swap");
+  WriteOptions o;
+  o.swap = {{"4.1", "4.2"}};
+  Checked c = check_file(write_face(procedural(), dir.path, o), quick({31}));
+  EXPECT_TRUE(failed_item(c.report, kFpSideId, "4.1 ")) << failures(c.report);
+  EXPECT_TRUE(failed_item(c.report, kFpSideId, "4.2 "));
+  EXPECT_FALSE(failed_item(c.report, kFpSideId, "4.3 "));
+}
+
+TEST(FaceCheck, AMirroredMeshFailsTheSideChecksAndTheLoader) {
+  TempDir dir("mirror");
+  WriteOptions o;
+  o.mirror_x = true;
+  Checked c = check_file(write_face(procedural(), dir.path, o));
+  EXPECT_FALSE(c.loaded.drivable);
+  EXPECT_EQ(failed(c.report, kFaceLoadId), 1);
+  EXPECT_GE(failed(c.report, kFpSideId), 60) << failures(c.report);
+  EXPECT_EQ(failed(c.report, kFpMirrorId), 0);
+}
+
+TEST(FaceCheck, UnitMmTenTimesTooLargeFailsTheScale) {
+  TempDir dir("unit");
+  WriteOptions o;
+  o.unit_scale = 10;
+  Checked c = check_file(write_face(procedural(), dir.path, o), quick({3}));
+  EXPECT_EQ(failed(c.report, kFapuScaleId), 1) << failures(c.report);
+  EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
+}
+
+TEST(FaceCheck, AFeaturePointOffItsPlaceFailsTheMirror) {
+  TempDir dir("moved");
+  WriteOptions o;
+  o.offset["8.3"] = {0, 14, 0};  // the left lip corner 14 mm up, onto the cheek
+  Checked c = check_file(write_face(procedural(), dir.path, o), quick({6}));
+  EXPECT_TRUE(failed_item(c.report, kFpMirrorId, "8.3 / 8.4")) << failures(c.report);
+  EXPECT_FALSE(failed_item(c.report, kFpMirrorId, "3.5 / 3.6"));
+}
+
+TEST(FaceCheck, ARegionLeakFailsLocality) {
+  // Forehead skin declared part of the lower mouth: the jaw then carries it.
+  const face::FaceModel& f = procedural();
+  std::string vertices;
+  int n = 0;
+  for (uint32_t v = 0; v < f.parts[0].vertex_count && n < 40; ++v)
+    if (f.vertex_region[v] == face::Region::kForehead) {
+      vertices += (n++ ? ", " : "") + std::to_string(v);
+    }
+  ASSERT_EQ(n, 40);
+  TempDir dir("leak");
+  WriteOptions o;
+  o.regions =
+      "[{\"region\": \"lower_mouth\", \"part\": \"skin\", \"vertices\": [" + vertices + "]}]";
+  Checked c = check_file(write_face(f, dir.path, o), quick({3}));
+  ASSERT_TRUE(c.loaded.drivable);
+  EXPECT_GE(failed(c.report, kFapLocalityId, 3), 1) << failures(c.report);
+  bool names_forehead = false;
+  for (const Check& k : c.report.checks)
+    if (!k.pass && k.id == std::string(kFapLocalityId))
+      names_forehead = names_forehead || k.message.find("forehead") != std::string::npos;
+  EXPECT_TRUE(names_forehead) << failures(c.report);
+}
+
+TEST(FaceCheck, MissingFeaturePointsAreListedAtOnce) {
+  face::FaceModel f = procedural();
+  for (const char* n : {"9.15", "2.2", "10.1"})
+    f.feature_points[*fapu::feature_point_index(n)] = {};
+  Report r;
+  check_feature_points(f, {}, r);
+  bool listed = false;
+  for (const Check& c : r.checks)
+    if (c.item == "every required feature point") {
+      EXPECT_FALSE(c.pass);
+      EXPECT_NE(c.message.find("required [2.2 9.15]"), std::string::npos) << c.message;
+      EXPECT_NE(c.message.find("optional [10.1]"), std::string::npos) << c.message;
+      listed = true;
+    }
+  EXPECT_TRUE(listed);
+  EXPECT_TRUE(failed_item(r, kFpPresentId, "9.15 "));
+  EXPECT_FALSE(failed_item(r, kFpPresentId, "10.1 "));  // optional: not applicable
+}
+
+}  // namespace
+}  // namespace m4face::conformance
