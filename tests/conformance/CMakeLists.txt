@@ -4,5 +4,11 @@ if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AN
   m4face_test(test_conformance_probe SOURCES test_probe.cpp DEPS m4face_conformance TIMEOUT 600)
   m4face_test(test_conformance_face SOURCES test_face.cpp
     DEPS m4face_conformance OpenMeshCore OpenMeshTools TIMEOUT 900)
+  if(TARGET m4face)
+    m4face_test(test_check_face_cli SOURCES test_check_face_cli.cpp
+      DEPS m4face_face nlohmann_json::nlohmann_json TIMEOUT 600)
+    target_compile_definitions(test_check_face_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+    add_dependencies(test_check_face_cli m4face)
+  endif()
   m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
 endif()

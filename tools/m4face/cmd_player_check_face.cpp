@@ -26,6 +26,14 @@ int check_face(const CheckOptions& opts, conformance::Report& report) {
   const auto warn = [&opts](const std::string& w) {
     if (!opts.quiet) std::fprintf(stderr, "m4face check: warning: %s\n", w.c_str());
   };
+  for (int f : opts.faps)
+    if (f < 3) {
+      std::fprintf(stderr,
+                   "m4face check: --fap %d: the face checks drive the low-level FAPs 3-68 (the "
+                   "visemes and expressions of FAPs 1 and 2 are always checked)\n",
+                   f);
+      return kExitUsage;
+    }
   auto loaded = conformance::load_face_for_check(opts.face, warn);
   if (!loaded.ok()) return fail(kCmd, loaded.error().to_string());
   const face::FaceModel& face = loaded->face;
