@@ -9,3 +9,17 @@ target_compile_definitions(test_cli_check_stream PRIVATE M4FACE_CLI_PATH="${M4FA
 add_dependencies(test_cli_check_stream m4face)
 m4face_fuzz(fuzz_check_stream SOURCES fuzz_check_stream.cpp DEPS m4face_conformance
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_check_stream)
+# Tests of conformance/: the FAP probe (moved from player/drive) and the face checks, on
+# the procedural and default heads and on faces generated as files (test_faces.h).
+if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AND TARGET m4face_face)
+  m4face_test(test_conformance_probe SOURCES test_probe.cpp DEPS m4face_conformance TIMEOUT 600)
+  m4face_test(test_conformance_face SOURCES test_face.cpp
+    DEPS m4face_conformance OpenMeshCore OpenMeshTools TIMEOUT 900)
+  if(TARGET m4face)
+    m4face_test(test_check_face_cli SOURCES test_check_face_cli.cpp
+      DEPS m4face_face nlohmann_json::nlohmann_json TIMEOUT 600)
+    target_compile_definitions(test_check_face_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+    add_dependencies(test_check_face_cli m4face)
+  endif()
+  m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
+endif()
