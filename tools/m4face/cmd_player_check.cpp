@@ -57,6 +57,10 @@ RunFn add_check(CLI::App& sub) {
     conformance::Report report;
     const int rc = o->face.empty() ? check_stream(*o, report) : check_face(*o, report);
     if (rc != kExitOk) return rc;
+    // A face check writes its report itself (it has the driver that poses the pictures).
+    if (!o->report_dir.empty() && o->face.empty()) {
+      if (const int wr = write_report(*o, report, nullptr); wr != kExitOk) return wr;
+    }
     if (o->json)
       std::cout << conformance::to_json(report) << "\n";
     else

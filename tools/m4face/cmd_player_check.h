@@ -8,6 +8,10 @@
 
 #include "m4face/conformance/report.h"
 
+namespace m4face::drive {
+class Driver;
+}
+
 namespace m4face::cli {
 
 struct CheckOptions {
@@ -35,5 +39,16 @@ int check_stream(const CheckOptions& opts, conformance::Report& report);
 // Face conformance of opts.face, with opts.stream played on it when given; writes the
 // HTML report when opts.report_dir is set. Same return convention.
 int check_face(const CheckOptions& opts, conformance::Report& report);
+
+// --report DIR (cmd_player_check_report.cpp): writes opts.report_dir/index.html for
+// `report` (conformance/html_report.h) and, when `driver` is given, img/ with the pictures
+// report_poses() asks for: the neutral face and the face at each plotted FAP's two limits,
+// posed through driver->apply() with that FAP alone (the driver's own settings, so the
+// fold guard as the verdict has it), drawn headless. The folder is built under a hidden
+// temporary name next to DIR and renamed into place: a failure leaves DIR as it was. DIR
+// is replaced only when it is absent, empty, or a former report (holds index.html).
+// Returns kExitOk, or kExitFailure after printing the error.
+int write_report(const CheckOptions& opts, const conformance::Report& report,
+                 drive::Driver* driver);
 
 }  // namespace m4face::cli

@@ -1,0 +1,299 @@
+// `m4face check --report DIR` for a small face, opened in a real browser: the report of a
+// few FAPs of the procedural head (one of them driven with its sign flipped, so there are
+// failures to show) is written by the command's write_report(), with its pictures, and
+// headless chromium loads index.html from disk and takes a screenshot, which must show
+// the page, the verdict and the pictures. Skips only when chromium is not installed.
+//
+// The checks here are built from the driver's probe (drive/conformance_probe.h) and a
+// feature-point measure of this test's own, standing in for the face checks of
+// conformance/face.h: what is tested is the report, not the checks.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cmd_player_check.h"
+#include "command.h"
+#include "m4face/conformance/html_report.h"
+#include "m4face/drive/conformance_probe.h"
+#include "m4face/drive/driver.h"
+#include "m4face/face/procedural_head.h"
+#include "m4face/render/image.h"
+
+namespace m4face::cli {
+// The program's main.cpp defines this; the test links the report's source file alone.
+int fail(const std::string& command, const std::string& message) {
+  std::cerr << "m4face " << command << ": " << message << "\n";
+  return kExitFailure;
+}
+}  // namespace m4face::cli
+
+namespace m4face {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFlippedFap = 31;  // raise_l_i_eyebrow, driven the wrong way
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Fixture {
+  face::FaceModel face = face::make_procedural_head();
+  std::unique_ptr<drive::Driver> driver;
+};
+
+Fixture& fixture() {
+  static Fixture* f = [] {
+    auto* x = new Fixture;
+    drive::DriverSettings settings;
+    auto& r = settings.routing[kFlippedFap - 1];
+    for (double& a : r.axis) a = -a;
+    auto d = drive::Driver::create(x->face, settings);
+    if (d.ok()) x->driver = std::move(*d);
+    return x;
+  }();
+  return *f;
+}
+
+// FAPs 3, 19 and 31 at the probe's eight values: the feature point's displacement along
+// the FAP's standard axis against value x FAPU (mm), and the probe's verdict.
+conformance::Report sample_report(drive::Driver& driver) {
+  const face::FaceModel& f = driver.face();
+  conformance::Report report;
+  report.subject = "procedural head";
+  report.kind = "face";
+  report.notes.push_back("fold guard on (the verdict); FAP " + std::to_string(kFlippedFap) +
+                         " driven with its sign flipped on purpose");
+  std::vector<float> pos(f.positions.size());
+  const drive::ConformanceSettings cs;
+  for (int fap : {3, 19, kFlippedFap}) {
+    const drive::Route& route = drive::standard_routing()[static_cast<size_t>(fap - 1)];
+    const face::FeaturePoint& fp = f.feature_points[static_cast<size_t>(route.feature_point)];
+    const double fapu_mm = f.fapus.get(route.unit) * f.unit_mm;
+    const std::string item = "FAP " + std::to_string(fap) + " " + std::string(fapu::fap(fap).name);
+    for (double frac : cs.fractions) {
+      const double v = frac * drive::conformance_range(fap);
+      drive::FapValues values;
+      values.at(fap) = v;
+      driver.apply(values, pos, {});
+      const size_t k = static_cast<size_t>(fp.vertex);
+      double along = 0;
+      bool finite = true;
+      for (size_t a = 0; a < 3; ++a)
+        along += (pos[3 * k + a] - f.positions[3 * k + a]) * route.axis[a];
+      for (float p : pos) finite = finite && std::isfinite(p);
+      conformance::Check m;
+      m.id = "fap.motion";
+      m.group = "FAP motion";
+      m.item = item;
+      m.fap = fap;
+      m.value = v;
+      m.expected = route.unidirectional && v < 0 ? 0 : v * fapu_mm;
+      m.measured = along * f.unit_mm;
+      m.tolerance = std::max(0.02 * std::abs(m.expected), 0.02 * 1024 * fapu_mm);
+      m.unit = "mm";
+      m.pass = std::abs(m.measured - m.expected) <= m.tolerance;
+      if (!m.pass)
+        m.message = "feature point moved " + std::to_string(m.measured) + " mm along the axis";
+      report.add(m);
+      const drive::ProbeResult r = drive::probe_fap(driver, fap, v);
+      conformance::Check p;
+      p.id = "fap.probe";
+      p.group = "FAP probe (motion, locality, flips)";
+      p.item = item;
+      p.fap = fap;
+      p.value = v;
+      p.expected = r.expected * f.unit_mm;
+      p.measured = r.max_leak * f.unit_mm;
+      p.unit = "mm";
+      p.pass = r.passed;
+      p.message = r.failure;
+      report.add(p);
+      conformance::Check n;
+      n.id = "fap.finite";
+      n.group = "No NaN";
+      n.item = item;
+      n.fap = fap;
+      n.value = v;
+      n.pass = finite;
+      report.add(n);
+    }
+  }
+  conformance::Check na;
+  na.id = "fap.motion";
+  na.group = "FAP motion";
+  na.item = "FAP 2 expression";
+  na.fap = 2;
+  na.applicable = false;
+  na.message = "high-level FAP: checked through the expressions";
+  report.add(na);
+  return report;
+}
+
+class ReportFolder : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::path(M4FACE_BINARY_DIR) / "test_output" / "conformance_report" / info->name();
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  // Nothing but `expected` is left in the folder: no temporary folders.
+  void expect_only(const std::set<std::string>& expected) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(root_)) names.insert(e.path().filename().string());
+    EXPECT_EQ(names, expected);
+  }
+  fs::path root_;
+};
+
+bool has_chromium() {
+  return std::system("command -v chromium > /dev/null 2>&1") == 0;
+}
+
+TEST_F(ReportFolder, WritesThePageAndEveryPicture) {
+  Fixture& fx = fixture();
+  ASSERT_TRUE(fx.driver);
+  const conformance::Report report = sample_report(*fx.driver);
+  ASSERT_GT(report.failed(), 0);  // the flipped FAP
+  cli::CheckOptions opts;
+  opts.report_dir = (root_ / "report").string();
+  opts.quiet = true;
+  ASSERT_EQ(cli::write_report(opts, report, fx.driver.get()), cli::kExitOk);
+  expect_only({"report"});
+  const fs::path dir = root_ / "report";
+  const std::string html = slurp(dir / "index.html");
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+  const std::vector<conformance::Pose> poses = conformance::report_poses(report);
+  ASSERT_EQ(poses.size(), 7u);  // neutral + 3 FAPs x 2 limits
+  auto neutral = render::read_png((dir / "img/neutral.png").string());
+  ASSERT_TRUE(neutral.ok()) << neutral.error().to_string();
+  for (const conformance::Pose& p : poses) {
+    auto full = render::read_png((dir / p.file).string());
+    auto small = render::read_png((dir / p.thumbnail).string());
+    ASSERT_TRUE(full.ok()) << p.file;
+    ASSERT_TRUE(small.ok()) << p.thumbnail;
+    EXPECT_EQ(full->width, 480);
+    EXPECT_EQ(small->width, 120);
+    EXPECT_EQ(small->height, 120);
+    EXPECT_NE(html.find("src=\"" + p.thumbnail + "\""), std::string::npos);
+    if (p.fap == 0) continue;
+    // Posed and framed on what moves: not the neutral picture.
+    EXPECT_GT(render::compare_images(*neutral, *full, 8).pixels_over, 1000) << p.file;
+  }
+  // The two limits of a FAP differ (the jaw opened, the jaw at rest for its negative).
+  auto lo = render::read_png((dir / "img/fap19_min.png").string());
+  auto hi = render::read_png((dir / "img/fap19_max.png").string());
+  ASSERT_TRUE(lo.ok() && hi.ok());
+  EXPECT_GT(render::compare_images(*lo, *hi, 8).pixels_over, 200);
+}
+
+TEST_F(ReportFolder, ReplacesAFormerReportWhole) {
+  conformance::Report report;
+  report.subject = "s";
+  report.kind = "stream";
+  conformance::Check c;
+  c.group = "g";
+  report.add(c);
+  cli::CheckOptions opts;
+  opts.report_dir = (root_ / "report").string() + "/";
+  opts.quiet = true;
+  ASSERT_EQ(cli::write_report(opts, report, nullptr), cli::kExitOk);
+  std::ofstream(root_ / "report" / "img" / "stale.png") << "x";
+  ASSERT_EQ(cli::write_report(opts, report, nullptr), cli::kExitOk);
+  EXPECT_TRUE(fs::exists(root_ / "report" / "index.html"));
+  EXPECT_FALSE(fs::exists(root_ / "report" / "img" / "stale.png"));
+  expect_only({"report"});
+}
+
+TEST_F(ReportFolder, NeverReplacesAnythingElse) {
+  conformance::Report report;
+  report.subject = "s";
+  report.kind = "stream";
+  cli::CheckOptions opts;
+  opts.quiet = true;
+  fs::create_directories(root_ / "mine");
+  std::ofstream(root_ / "mine" / "notes.txt") << "keep me";
+  std::ofstream(root_ / "file") << "keep me too";
+  opts.report_dir = (root_ / "mine").string();
+  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  opts.report_dir = (root_ / "file").string();
+  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  opts.report_dir = ".";
+  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  EXPECT_EQ(slurp(root_ / "mine" / "notes.txt"), "keep me");
+  EXPECT_EQ(slurp(root_ / "file"), "keep me too");
+  expect_only({"mine", "file"});
+}
+
+// The screenshot is kept in the build tree (test_output/conformance_report/...) to look at.
+TEST_F(ReportFolder, OpensInHeadlessChromium) {
+  if (!has_chromium()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
+  Fixture& fx = fixture();
+  ASSERT_TRUE(fx.driver);
+  const conformance::Report report = sample_report(*fx.driver);
+  cli::CheckOptions opts;
+  opts.report_dir = (root_ / "report").string();
+  opts.quiet = true;
+  ASSERT_EQ(cli::write_report(opts, report, fx.driver.get()), cli::kExitOk);
+  const fs::path index = fs::absolute(root_ / "report" / "index.html");
+  const fs::path shot = root_ / "screenshot.png";
+  const fs::path profile = root_ / "profile";
+  fs::create_directories(profile);
+  const std::string cmd =
+      "timeout 180 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--disable-dev-shm-usage --hide-scrollbars --user-data-dir=" +
+      quote(profile.string()) + " --screenshot=" + quote(shot.string()) +
+      " --window-size=1200,1600 " + quote("file://" + index.string()) + " > " +
+      quote((root_ / "chromium.log").string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_EQ(rc, 0) << cmd << "\n" << slurp(root_ / "chromium.log");
+  auto img = render::read_png(shot.string());
+  ASSERT_TRUE(img.ok()) << slurp(root_ / "chromium.log");
+  EXPECT_EQ(img->width, 1200);
+  EXPECT_EQ(img->height, 1600);
+  // Not blank: many colours, text and boxes on most rows; the red FAIL verdict; and the
+  // pictures loaded (the renderer's dark grey background, which nothing else in the page
+  // uses: a missing picture shows as a small broken-image icon).
+  std::set<uint32_t> colours;
+  int64_t ink = 0, red = 0, picture = 0;
+  const auto near = [](const uint8_t* p, int r, int g, int b, int tol) {
+    return std::abs(p[0] - r) <= tol && std::abs(p[1] - g) <= tol && std::abs(p[2] - b) <= tol;
+  };
+  for (int y = 0; y < img->height; ++y)
+    for (int x = 0; x < img->width; ++x) {
+      const uint8_t* p = img->pixel(x, y);
+      colours.insert(static_cast<uint32_t>(p[0] >> 3) << 10 |
+                     static_cast<uint32_t>(p[1] >> 3) << 5 | (p[2] >> 3));
+      if (!near(p, 255, 255, 255, 6)) ++ink;
+      if (near(p, 0xcf, 0x22, 0x2e, 24)) ++red;
+      if (near(p, 51, 54, 59, 3)) ++picture;
+    }
+  const double pixels = static_cast<double>(img->width) * img->height;
+  EXPECT_GT(colours.size(), 200u);
+  EXPECT_GT(ink / pixels, 0.05);
+  EXPECT_GT(red, 500);
+  EXPECT_GT(picture, 20000);
+  std::cout << "screenshot: " << fs::absolute(shot).string() << "\n";
+}
+
+}  // namespace
+}  // namespace m4face
