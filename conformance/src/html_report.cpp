@@ -111,7 +111,7 @@ std::string tick_label(double v, double step) {
 struct Point {
   double x, e, m, t;
   bool pass;
-  const Check* check;
+  int folds, folds_unguarded;
 };
 
 }  // namespace
@@ -146,12 +146,9 @@ std::string html_escape(std::string_view s) {
         break;
     }
     const size_t n = utf8_length(s, i);
-    if (n == 0) {
-      out += "\xEF\xBF\xBD";  // U+FFFD
-      ++i;
-    } else if (n == 1 && static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t' &&
-               c != '\r') {
-      out += "\xEF\xBF\xBD";  // control characters are not allowed in HTML text
+    if (n == 0 ||
+        (n == 1 && static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t' && c != '\r')) {
+      out += "\xEF\xBF\xBD";  // U+FFFD: invalid UTF-8, or a control character HTML forbids
       ++i;
     } else {
       out.append(s.substr(i, n));
@@ -161,15 +158,16 @@ std::string html_escape(std::string_view s) {
   return out;
 }
 
-std::string svg_plot(std::span<const Check> checks, std::string_view title) {
+std::string svg_plot(const FapPlot& plot, std::string_view title) {
   std::vector<Point> pts;
-  for (const Check& c : checks)
-    if (c.applicable && std::isfinite(c.value) && std::isfinite(c.expected))
-      pts.push_back({c.value, c.expected, c.measured, c.tolerance, c.pass, &c});
+  for (const PlotPoint& p : plot.points)
+    if (std::isfinite(p.value) && std::isfinite(p.expected))
+      pts.push_back(
+          {p.value, p.expected, p.measured, p.tolerance, p.pass, p.folds, p.folds_unguarded});
   if (pts.empty()) return {};
   std::stable_sort(pts.begin(), pts.end(),
                    [](const Point& a, const Point& b) { return a.x < b.x; });
-  const std::string unit = pts.front().check->unit;
+  const std::string& unit = plot.unit;
 
   constexpr double W = 400, H = 236, ml = 58, mr = 14, mt = 26, mb = 40;
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
@@ -189,10 +187,26 @@ std::string svg_plot(std::span<const Check> checks, std::string_view title) {
     y0 = std::min(y0, std::max(p.m, lim0));
     y1 = std::max(y1, std::min(p.m, lim1));
   }
+  // The data, padded by 5%; ticks at round numbers inside it.
+  if (!(x1 > x0)) {
+    x0 -= 1;
+    x1 += 1;
+  }
+  if (!(y1 > y0)) {
+    const double m = std::max(1e-9, std::abs(y0));
+    y0 -= m;
+    y1 += m;
+  }
+  const double xp = 0.05 * (x1 - x0), yp = 0.07 * (y1 - y0);
+  x0 -= xp;
+  x1 += xp;
+  y0 -= yp;
+  y1 += yp;
   const Ticks xt = nice_ticks(x0, x1, 6), yt = nice_ticks(y0, y1, 5);
   const double pw = W - ml - mr, ph = H - mt - mb;
-  const auto sx = [&](double x) { return ml + (x - xt.lo) / (xt.hi - xt.lo) * pw; };
-  const auto sy = [&](double y) { return mt + (yt.hi - y) / (yt.hi - yt.lo) * ph; };
+  const auto sx = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
+  const auto sy = [&](double y) { return mt + (y1 - y) / (y1 - y0) * ph; };
+  const auto pt = [&](double x, double y) { return fixed(sx(x)) + "," + fixed(sy(y)) + " "; };
 
   std::string s;
   s += "<svg class=\"plot\" viewBox=\"0 0 " + fixed(W, 0) + " " + fixed(H, 0) + "\" width=\"" +
@@ -201,43 +215,49 @@ std::string svg_plot(std::span<const Check> checks, std::string_view title) {
   s += "<rect x=\"" + fixed(ml) + "\" y=\"" + fixed(mt) + "\" width=\"" + fixed(pw) +
        "\" height=\"" + fixed(ph) + "\" class=\"bg\"/>";
   // Grid and tick labels.
-  for (int i = 0;; ++i) {
-    const double v = xt.lo + i * xt.step;
-    if (v > xt.hi + xt.step * 1e-6) break;
+  for (double v = xt.lo; v <= xt.hi + xt.step * 1e-6; v += xt.step) {
+    if (v < x0 || v > x1) continue;
     const std::string x = fixed(sx(v));
     s += "<line class=\"grid\" x1=\"" + x + "\" x2=\"" + x + "\" y1=\"" + fixed(mt) + "\" y2=\"" +
-         fixed(mt + ph) + "\"/>";
-    s += "<text class=\"tick\" x=\"" + x + "\" y=\"" + fixed(mt + ph + 14) +
+         fixed(mt + ph) + "\"/><text class=\"tick\" x=\"" + x + "\" y=\"" + fixed(mt + ph + 14) +
          "\" text-anchor=\"middle\">" + tick_label(v, xt.step) + "</text>";
   }
-  for (int i = 0;; ++i) {
-    const double v = yt.lo + i * yt.step;
-    if (v > yt.hi + yt.step * 1e-6) break;
+  for (double v = yt.lo; v <= yt.hi + yt.step * 1e-6; v += yt.step) {
+    if (v < y0 || v > y1) continue;
     const std::string y = fixed(sy(v));
     s += "<line class=\"grid\" x1=\"" + fixed(ml) + "\" x2=\"" + fixed(ml + pw) + "\" y1=\"" + y +
-         "\" y2=\"" + y + "\"/>";
-    s += "<text class=\"tick\" x=\"" + fixed(ml - 5) + "\" y=\"" + fixed(sy(v) + 4) +
-         "\" text-anchor=\"end\">" + tick_label(v, yt.step) + "</text>";
+         "\" y2=\"" + y + "\"/><text class=\"tick\" x=\"" + fixed(ml - 5) + "\" y=\"" +
+         fixed(sy(v) + 4) + "\" text-anchor=\"end\">" + tick_label(v, yt.step) + "</text>";
   }
   // Zero axes.
-  if (xt.lo <= 0 && xt.hi >= 0)
+  if (x0 <= 0 && x1 >= 0)
     s += "<line class=\"axis\" x1=\"" + fixed(sx(0)) + "\" x2=\"" + fixed(sx(0)) + "\" y1=\"" +
          fixed(mt) + "\" y2=\"" + fixed(mt + ph) + "\"/>";
-  if (yt.lo <= 0 && yt.hi >= 0)
+  if (y0 <= 0 && y1 >= 0)
     s += "<line class=\"axis\" x1=\"" + fixed(ml) + "\" x2=\"" + fixed(ml + pw) + "\" y1=\"" +
          fixed(sy(0)) + "\" y2=\"" + fixed(sy(0)) + "\"/>";
-  // Tolerance band: upper edge left to right, lower edge back.
-  std::string band;
-  bool has_band = true;
-  for (const Point& p : pts) has_band = has_band && std::isfinite(p.t);
-  if (has_band) {
-    for (const Point& p : pts) band += fixed(sx(p.x)) + "," + fixed(sy(p.e + std::abs(p.t))) + " ";
-    for (auto it = pts.rbegin(); it != pts.rend(); ++it)
-      band += fixed(sx(it->x)) + "," + fixed(sy(it->e - std::abs(it->t))) + " ";
-    s += "<polygon class=\"band\" points=\"" + band + "\"/>";
+  // Tolerance band over each run of points that have a tolerance: upper edge left to
+  // right, lower edge back (a lone point gets a short bar).
+  for (size_t i = 0; i < pts.size();) {
+    if (!std::isfinite(pts[i].t)) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < pts.size() && std::isfinite(pts[j].t)) ++j;
+    std::string band;
+    for (size_t k = i; k < j; ++k) band += pt(pts[k].x, pts[k].e + std::abs(pts[k].t));
+    for (size_t k = j; k-- > i;) band += pt(pts[k].x, pts[k].e - std::abs(pts[k].t));
+    if (j - i == 1)
+      s += "<line class=\"bandbar\" x1=\"" + fixed(sx(pts[i].x)) + "\" x2=\"" +
+           fixed(sx(pts[i].x)) + "\" y1=\"" + fixed(sy(pts[i].e + std::abs(pts[i].t))) +
+           "\" y2=\"" + fixed(sy(pts[i].e - std::abs(pts[i].t))) + "\"/>";
+    else
+      s += "<polygon class=\"band\" points=\"" + band + "\"/>";
+    i = j;
   }
   std::string line;
-  for (const Point& p : pts) line += fixed(sx(p.x)) + "," + fixed(sy(p.e)) + " ";
+  for (const Point& p : pts) line += pt(p.x, p.e);
   s += "<polyline class=\"expected\" points=\"" + line + "\"/>";
   for (const Point& p : pts)
     s += "<circle class=\"edot\" cx=\"" + fixed(sx(p.x)) + "\" cy=\"" + fixed(sy(p.e)) +
@@ -247,39 +267,33 @@ std::string svg_plot(std::span<const Check> checks, std::string_view title) {
   for (const Point& p : pts) order.push_back(&p);
   std::stable_partition(order.begin(), order.end(), [](const Point* p) { return p->pass; });
   for (const Point* p : order) {
-    const Check& c = *p->check;
-    std::string tip =
-        "value " + num(c.value) + ": expected " + num(c.expected) + ", measured " + num(c.measured);
-    if (std::isfinite(c.tolerance)) tip += " \xC2\xB1 " + num(c.tolerance);
-    if (!c.unit.empty()) tip += " " + c.unit;
+    std::string tip = "value " + num(p->x) + ": expected " + num(p->e) + ", measured " + num(p->m);
+    if (std::isfinite(p->t)) tip += " \xC2\xB1 " + num(p->t);
+    if (!unit.empty()) tip += " " + unit;
     tip += p->pass ? " (pass)" : " (FAIL)";
-    if (!c.message.empty()) tip += "\n" + c.message;
     const double cx = sx(p->x);
+    const auto cross = [&](double cy, double r) {
+      return "<path class=\"fail\" d=\"M" + fixed(cx - r) + "," + fixed(cy - r) + "L" +
+             fixed(cx + r) + "," + fixed(cy + r) + "M" + fixed(cx - r) + "," + fixed(cy + r) + "L" +
+             fixed(cx + r) + "," + fixed(cy - r) + "\"/>";
+    };
     std::string mark;
     if (!std::isfinite(p->m)) {
       const double cy = mt + 6;
-      mark = "<path class=\"fail\" d=\"M" + fixed(cx - 5) + "," + fixed(cy - 5) + "L" +
-             fixed(cx + 5) + "," + fixed(cy + 5) + "M" + fixed(cx - 5) + "," + fixed(cy + 5) + "L" +
-             fixed(cx + 5) + "," + fixed(cy - 5) + "\"/><text class=\"nan\" x=\"" + fixed(cx + 7) +
-             "\" y=\"" + fixed(cy + 4) + "\">" + num(p->m) + "</text>";
+      mark = cross(cy, 5) + "<text class=\"nan\" x=\"" + fixed(cx + 7) + "\" y=\"" + fixed(cy + 4) +
+             "\">" + num(p->m) + "</text>";
     } else if (p->m > lim1 || p->m < lim0) {
-      const bool up = p->m > lim1;
       const double cy = sy(std::clamp(p->m, lim0, lim1));
-      const double d = up ? -7 : 7;
+      const double d = p->m > lim1 ? -7 : 7;
       mark = "<path class=\"" + std::string(p->pass ? "offpass" : "fail off") + "\" d=\"M" +
              fixed(cx) + "," + fixed(cy + d) + "L" + fixed(cx - 5) + "," + fixed(cy) + "L" +
              fixed(cx + 5) + "," + fixed(cy) + "Z\"/>";
+    } else if (p->pass) {
+      mark = "<circle class=\"measured\" cx=\"" + fixed(cx) + "\" cy=\"" + fixed(sy(p->m)) +
+             "\" r=\"3.5\"/>";
     } else {
-      const double cy = sy(p->m);
-      if (p->pass) {
-        mark = "<circle class=\"measured\" cx=\"" + fixed(cx) + "\" cy=\"" + fixed(cy) +
-               "\" r=\"3.5\"/>";
-      } else {
-        mark = "<circle class=\"fail\" cx=\"" + fixed(cx) + "\" cy=\"" + fixed(cy) +
-               "\" r=\"5\"/><path class=\"fail\" d=\"M" + fixed(cx - 4) + "," + fixed(cy - 4) +
-               "L" + fixed(cx + 4) + "," + fixed(cy + 4) + "M" + fixed(cx - 4) + "," +
-               fixed(cy + 4) + "L" + fixed(cx + 4) + "," + fixed(cy - 4) + "\"/>";
-      }
+      mark = "<circle class=\"fail\" cx=\"" + fixed(cx) + "\" cy=\"" + fixed(sy(p->m)) +
+             "\" r=\"5\"/>" + cross(sy(p->m), 4);
     }
     s += "<g><title>" + esc(tip) + "</title>" + mark + "</g>";
   }
@@ -341,7 +355,9 @@ th{background:var(--bg);position:sticky;top:0;user-select:none}
 table.sort th{cursor:pointer}table.sort th:hover{background:#eaeef2}
 th[data-dir=asc]::after{content:" \25B2";font-size:10px}th[data-dir=desc]::after{content:" \25BC";font-size:10px}
 td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
-td.msg{max-width:520px}
+td.msg{max-width:520px}td.item{white-space:nowrap}
+.scroll{max-height:420px;overflow:auto;border:1px solid var(--line);border-radius:6px;display:inline-block;max-width:100%}
+.scroll table{margin:0}
 tr.fail td{background:#ffebe9}tr.na td{color:var(--na)}
 .st{font-weight:700;white-space:nowrap}.st.pass{color:var(--pass)}.st.fail{color:var(--fail)}.st.na{color:var(--na);font-weight:400}
 .cards{display:grid;grid-template-columns:repeat(auto-fill,minmax(400px,1fr));gap:14px}
@@ -363,7 +379,7 @@ svg.plot{display:block;max-width:100%;height:auto;font:11px system-ui,"DejaVu Sa
 svg.plot .bg{fill:#fff}svg.plot .frame{fill:none;stroke:#8c959f}
 svg.plot .grid{stroke:#eaeef2}svg.plot .axis{stroke:#8c959f;stroke-dasharray:3 3}
 svg.plot .tick{fill:var(--mute)}svg.plot .label,svg.plot .legend{fill:var(--ink)}
-svg.plot .band{fill:#2da44e;fill-opacity:.18;stroke:none}
+svg.plot .band{fill:#2da44e;fill-opacity:.18;stroke:none}svg.plot .bandbar{stroke:#2da44e;stroke-opacity:.35;stroke-width:6}
 svg.plot .expected{fill:none;stroke:#2da44e;stroke-width:1.5}
 svg.plot .edot{fill:#2da44e}
 svg.plot .measured{fill:#0969da;stroke:#fff;stroke-width:1}
@@ -374,6 +390,12 @@ svg.plot path.fail.off{fill:var(--fail)}
 svg.plot .nan{fill:var(--fail);font-weight:700}
 details>summary{cursor:pointer;color:var(--mute);margin:4px 0}
 .na-list{font-size:13px;color:var(--mute)}
+.folds{font-size:12px;margin-top:6px}.folds td,.folds th{padding:1px 6px}
+.gallery{display:flex;flex-wrap:wrap;gap:12px}
+.gallery figure{margin:0;text-align:center;font-size:12px;width:124px}
+.gallery img{display:block;width:120px;height:120px;border:1px solid var(--line);border-radius:4px}
+.gallery figure.fail img{border:2px solid var(--fail)}
+.gallery figure.fail figcaption{color:var(--fail);font-weight:600}
 footer{margin-top:30px;color:var(--mute);font-size:12px;border-top:1px solid var(--line);padding-top:8px}
 )css";
 
@@ -422,26 +444,34 @@ std::string group_anchor(size_t index) {
   return "g" + std::to_string(index + 1);
 }
 
-std::string check_row(const Check& c, bool with_group) {
-  std::string r = "<tr class=\"" + std::string(status_class(c)) + "\">";
-  r += "<td class=\"st " + std::string(status_class(c)) + "\" data-v=\"" +
-       std::to_string(status_rank(c)) + "\">" + status_text(c) + "</td>";
-  if (with_group) r += "<td>" + esc(c.group) + "</td>";
-  r += "<td>" + esc(c.item) + "</td>";
-  for (double v : {c.value, c.expected, c.measured, c.tolerance})
-    r += "<td class=\"n\" data-v=\"" + sort_key(v) + "\">" + num(v) + "</td>";
-  r += "<td>" + esc(c.unit) + "</td>";
-  r += "<td>" + esc(c.location) + "</td>";
-  r += "<td class=\"msg\">" + esc(c.message) + "</td></tr>\n";
-  return r;
-}
-
+// A table of checks; the unit, location and message columns only when some row has one.
 std::string check_table(const std::vector<const Check*>& rows, bool with_group) {
+  bool unit = false, location = false, message = false;
+  for (const Check* c : rows) {
+    unit = unit || !c->unit.empty();
+    location = location || !c->location.empty();
+    message = message || !c->message.empty();
+  }
   std::string s = "<table class=\"sort\"><thead><tr><th>status</th>";
   if (with_group) s += "<th>group</th>";
-  s += "<th>item</th><th>value</th><th>expected</th><th>measured</th><th>tolerance</th>"
-       "<th>unit</th><th>location</th><th>message</th></tr></thead><tbody>\n";
-  for (const Check* c : rows) s += check_row(*c, with_group);
+  s += "<th>item</th><th>value</th><th>expected</th><th>measured</th><th>tolerance</th>";
+  if (unit) s += "<th>unit</th>";
+  if (location) s += "<th>location</th>";
+  if (message) s += "<th>message</th>";
+  s += "</tr></thead><tbody>\n";
+  for (const Check* cp : rows) {
+    const Check& c = *cp;
+    s += "<tr class=\"" + std::string(status_class(c)) + "\"><td class=\"st " + status_class(c) +
+         "\" data-v=\"" + std::to_string(status_rank(c)) + "\">" + status_text(c) + "</td>";
+    if (with_group) s += "<td>" + esc(c.group) + "</td>";
+    s += "<td class=\"item\">" + esc(c.item) + "</td>";
+    for (double v : {c.value, c.expected, c.measured, c.tolerance})
+      s += "<td class=\"n\" data-v=\"" + sort_key(v) + "\">" + num(v) + "</td>";
+    if (unit) s += "<td>" + esc(c.unit) + "</td>";
+    if (location) s += "<td>" + esc(c.location) + "</td>";
+    if (message) s += "<td class=\"msg\">" + esc(c.message) + "</td>";
+    s += "</tr>\n";
+  }
   s += "</tbody></table>\n";
   return s;
 }
@@ -454,45 +484,83 @@ std::vector<const Check*> failures_first(std::vector<const Check*> v) {
   return v;
 }
 
-std::string picture(const Pose& p, const std::string& caption, const std::string& css_class) {
-  std::string s = "<figure class=\"" + css_class + "\"><a href=\"" + esc(p.file) +
-                  "\"><img src=\"" + esc(p.thumbnail.empty() ? p.file : p.thumbnail) + "\" alt=\"" +
-                  esc(caption) + "\" loading=\"lazy\"></a><figcaption>" + esc(caption) +
-                  "</figcaption></figure>";
-  return s;
+std::string figure(const Picture& p, const std::string& caption, const std::string& css_class) {
+  return "<figure" + (css_class.empty() ? std::string() : " class=\"" + css_class + "\"") +
+         "><a href=\"" + esc(p.file) + "\"><img src=\"" +
+         esc(p.thumbnail.empty() ? p.file : p.thumbnail) + "\" alt=\"" + esc(caption) +
+         "\" loading=\"lazy\"></a><figcaption>" + esc(caption) + "</figcaption></figure>";
 }
 
 std::string signed_value(double v) {
   return (v > 0 ? "+" : "") + num(v);
 }
 
-}  // namespace
-
-std::vector<Pose> report_poses(const Report& report, const HtmlSettings& settings) {
-  std::vector<Pose> poses;
-  poses.push_back({0, 0, "img/neutral.png", "img/neutral_small.png"});
-  std::map<int, std::pair<double, double>> range;
-  for (const Check& c : report.checks) {
-    if (!plotted(settings, c)) continue;
-    auto [it, fresh] = range.try_emplace(c.fap, c.value, c.value);
-    if (!fresh) {
-      it->second.first = std::min(it->second.first, c.value);
-      it->second.second = std::max(it->second.second, c.value);
-    }
-  }
-  for (const auto& [fap, mm] : range) {
-    const std::string base = "img/fap" + std::to_string(fap);
-    if (mm.first < mm.second)
-      poses.push_back({fap, mm.first, base + "_min.png", base + "_min_small.png"});
-    const bool single_min = mm.first == mm.second && mm.second < 0;
-    const std::string tag = single_min ? "_min" : "_max";
-    poses.push_back({fap, mm.second, base + tag + ".png", base + tag + "_small.png"});
-  }
-  return poses;
+std::string folds_text(int n) {
+  return n < 0 ? "\xE2\x80\x93" : std::to_string(n);
 }
 
-std::string report_html(const Report& report, std::span<const Pose> poses,
-                        const HtmlSettings& settings) {
+}  // namespace
+
+void assign_picture_files(std::vector<Picture>& pictures) {
+  std::map<int, std::vector<size_t>> fap_pictures;
+  for (size_t i = 0; i < pictures.size(); ++i)
+    if (pictures[i].kind == "fap") fap_pictures[pictures[i].fap].push_back(i);
+  std::vector<std::string> base(pictures.size());
+  for (auto& [fap, idx] : fap_pictures) {
+    std::stable_sort(idx.begin(), idx.end(),
+                     [&](size_t a, size_t b) { return pictures[a].value < pictures[b].value; });
+    for (size_t k = 0; k < idx.size(); ++k) {
+      std::string tag = idx.size() > 2              ? std::to_string(k + 1)
+                        : k == 0 && idx.size() == 2 ? "min"
+                                                    : "max";
+      if (idx.size() == 1 && pictures[idx[0]].value < 0) tag = "min";
+      base[idx[k]] = "fap" + std::to_string(fap) + "_" + tag;
+    }
+  }
+  std::set<std::string> taken;
+  for (size_t i = 0; i < pictures.size(); ++i) {
+    Picture& p = pictures[i];
+    std::string b = base[i];
+    if (b.empty()) {
+      if (p.kind == "viseme" || p.kind == "expression")
+        b = p.kind + std::to_string(p.number);
+      else if (p.kind == "neutral")
+        b = "neutral";
+      else
+        b = "picture";
+    }
+    std::string name = b;
+    for (int k = 2; !taken.insert(name).second; ++k) name = b + "_" + std::to_string(k);
+    p.file = "img/" + name + ".png";
+    p.thumbnail = "img/" + name + "_small.png";
+  }
+}
+
+std::vector<FapPlot> plots_from_checks(const Report& report, const HtmlSettings& settings) {
+  std::map<int, FapPlot> by_fap;
+  for (const Check& c : report.checks) {
+    if (!plotted(settings, c) || !std::isfinite(c.expected)) continue;
+    FapPlot& p = by_fap[c.fap];
+    if (p.points.empty()) {
+      p.fap = c.fap;
+      p.unit = c.unit;
+    }
+    p.pass = p.pass && c.pass;
+    PlotPoint q;
+    q.value = c.value;
+    q.expected = c.expected;
+    q.measured = c.measured;
+    q.tolerance = c.tolerance;
+    q.pass = c.pass;
+    p.points.push_back(q);
+  }
+  std::vector<FapPlot> out;
+  for (auto& [fap, p] : by_fap) out.push_back(std::move(p));
+  return out;
+}
+
+std::string report_html(const Report& report, std::span<const FapPlot> given_plots,
+                        std::span<const Picture> pictures, const HtmlSettings& settings) {
   const std::string title =
       settings.title.empty() ? "m4face check: " + report.subject : settings.title;
   // Groups in order of first appearance; failing groups first.
@@ -508,6 +576,24 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     return (a.failed > 0) > (b.failed > 0);
   });
 
+  // Plots: the given ones, their missing tolerances from the report's checks.
+  std::vector<FapPlot> plots(given_plots.begin(), given_plots.end());
+  if (plots.empty()) plots = plots_from_checks(report, settings);
+  for (FapPlot& p : plots)
+    for (PlotPoint& q : p.points) {
+      if (std::isfinite(q.tolerance)) continue;
+      for (const Check& c : report.checks)
+        if (plotted(settings, c) && c.fap == p.fap &&
+            std::abs(c.value - q.value) <= 1e-9 * (1 + std::abs(q.value)) &&
+            std::isfinite(c.tolerance)) {
+          q.tolerance = c.tolerance;
+          break;
+        }
+    }
+  std::map<int, const FapPlot*> plot_of;
+  for (const FapPlot& p : plots)
+    if (p.fap >= 1 && p.fap <= fapu::kNumFaps) plot_of[p.fap] = &p;
+
   // Checks per FAP.
   std::map<int, std::vector<const Check*>> by_fap;
   for (const Check& c : report.checks)
@@ -517,8 +603,7 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
   std::string h;
   h.reserve(64 * 1024 + report.checks.size() * 400);
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-       "<meta name=\"viewport\" content=\"width=device-width,initial-scale=1\">"
-       "<title>" +
+       "<meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>" +
        esc(title) + "</title><style>" + kStyle + "</style></head><body><main>\n";
 
   // Summary.
@@ -536,9 +621,9 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     h += "</ul>";
   }
   h += "</div>";
-  for (const Pose& p : poses)
-    if (p.fap == 0) {
-      h += picture(p, "neutral", "neutral");
+  for (const Picture& p : pictures)
+    if (p.kind == "neutral") {
+      h += figure(p, p.label.empty() ? "neutral" : p.label, "neutral");
       break;
     }
   h += "</div>\n";
@@ -558,37 +643,54 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
   }
   h += "</tbody></table>\n";
 
-  // Every failure.
+  // Every failure (scrolls when long, so that the plots stay near the top).
   if (!ok) {
     std::vector<const Check*> fails;
     for (const Check& c : report.checks)
       if (c.applicable && !c.pass) fails.push_back(&c);
-    h += "<h2 id=\"failures\">Failures (" + std::to_string(fails.size()) + ")</h2>\n";
+    h += "<h2 id=\"failures\">Failures (" + std::to_string(fails.size()) +
+         ")</h2>\n<div class=\"scroll\">";
     h += check_table(fails, true);
+    h += "</div>\n";
   }
 
-  // One card per FAP with applicable checks; failing FAPs first.
+  // One card per FAP with applicable checks or a plot; failing FAPs first.
+  std::set<int> faps;
+  for (const auto& [fap, list] : by_fap) faps.insert(fap);
+  for (const auto& [fap, p] : plot_of) faps.insert(fap);
   std::vector<int> card_faps, na_faps;
-  for (const auto& [fap, list] : by_fap) {
-    const bool any_applicable =
-        std::any_of(list.begin(), list.end(), [](const Check* c) { return c->applicable; });
-    (any_applicable ? card_faps : na_faps).push_back(fap);
-  }
   const auto fap_failed = [&](int fap) {
-    const auto& l = by_fap[fap];
-    return std::any_of(l.begin(), l.end(),
-                       [](const Check* c) { return c->applicable && !c->pass; });
+    const auto it = by_fap.find(fap);
+    const bool check_failed =
+        it != by_fap.end() && std::any_of(it->second.begin(), it->second.end(),
+                                          [](const Check* c) { return c->applicable && !c->pass; });
+    const auto pit = plot_of.find(fap);
+    return check_failed || (pit != plot_of.end() && pit->second->applicable && !pit->second->pass);
   };
+  for (int fap : faps) {
+    const auto it = by_fap.find(fap);
+    const auto pit = plot_of.find(fap);
+    const bool applicable_check =
+        it != by_fap.end() && std::any_of(it->second.begin(), it->second.end(),
+                                          [](const Check* c) { return c->applicable; });
+    const bool applicable_plot = pit != plot_of.end() && pit->second->applicable;
+    const bool card = applicable_check || applicable_plot;
+    (card ? card_faps : na_faps).push_back(fap);
+  }
   std::stable_sort(card_faps.begin(), card_faps.end(),
                    [&](int a, int b) { return fap_failed(a) > fap_failed(b); });
   if (!card_faps.empty()) {
     int nfail = 0;
     for (int f : card_faps) nfail += fap_failed(f) ? 1 : 0;
-    h += "<h2 id=\"faps\">FAPs (" + std::to_string(card_faps.size()) + ", " +
+    h += "<h2 id=\"faps\">FAPs (" + std::to_string(card_faps.size()) + " checked, " +
          std::to_string(nfail) + " failing)</h2><div class=\"cards\">\n";
   }
+  static const std::vector<const Check*> kNoChecks;
   for (int fap : card_faps) {
-    const auto& list = by_fap[fap];
+    const auto bit = by_fap.find(fap);
+    const std::vector<const Check*>& list = bit == by_fap.end() ? kNoChecks : bit->second;
+    const auto pit = plot_of.find(fap);
+    const FapPlot* plot = pit == plot_of.end() ? nullptr : pit->second;
     const bool failed = fap_failed(fap);
     h += std::string("<div class=\"card") + (failed ? " fail" : "") + "\" id=\"fap" +
          std::to_string(fap) + "\">";
@@ -599,7 +701,7 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     if (!info.feature_point.empty())
       desc += " \xC2\xB7 feature point " + std::string(info.feature_point);
     h += "<div class=\"desc\">" + esc(desc) + "</div>";
-    // Counts per group for this FAP, and its failures.
+    // Counts per group for this FAP, and its first failures.
     std::vector<std::pair<std::string, std::pair<int, int>>> counts;
     for (const Check* c : list) {
       if (!c->applicable) continue;
@@ -621,7 +723,7 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     int shown = 0, total_fail = 0;
     for (const Check* c : list) {
       if (!c->applicable || c->pass) continue;
-      if (++total_fail > 4) continue;
+      if (++total_fail > 3) continue;
       ++shown;
       std::string line = c->group + " at " + num(c->value) + ": ";
       line += c->message.empty() ? "expected " + num(c->expected) + ", measured " +
@@ -631,29 +733,39 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     }
     if (total_fail > shown)
       h += "<li class=\"fail\">and " + std::to_string(total_fail - shown) +
-           " more failures (see the tables)</li>";
+           " more (<a href=\"#failures\">failures</a>)</li>";
     h += "</ul>";
-    for (const std::string& id : settings.plot_ids) {
-      std::vector<Check> sel;
-      for (const Check* c : list)
-        if (c->id == id) sel.push_back(*c);
-      if (sel.empty()) continue;
-      const std::string plot = svg_plot(sel, fap_title(fap) + ": " + sel.front().group);
-      if (plot.empty()) continue;
-      h += "<div class=\"ptitle\">" + esc(sel.front().group) + " (" + esc(id) + ")</div>" + plot;
+    if (plot) {
+      const std::string svg = svg_plot(*plot, fap_title(fap) + ": expected and measured");
+      if (!svg.empty())
+        h += "<div class=\"ptitle\">expected and measured across the range</div>" + svg;
+      // Fold counts where they were counted, with and without the guard.
+      std::string rows;
+      std::vector<PlotPoint> pts = plot->points;
+      std::stable_sort(pts.begin(), pts.end(),
+                       [](const PlotPoint& a, const PlotPoint& b) { return a.value < b.value; });
+      for (const PlotPoint& q : pts)
+        if (q.folds >= 0 || q.folds_unguarded >= 0)
+          rows += "<tr" + std::string(q.folds > 0 ? " class=\"fail\"" : "") + "><td class=\"n\">" +
+                  signed_value(q.value) + "</td><td class=\"n\">" + folds_text(q.folds) +
+                  "</td><td class=\"n\">" + folds_text(q.folds_unguarded) + "</td></tr>";
+      if (!rows.empty())
+        h += "<table class=\"folds\"><thead><tr><th>value</th><th>folded triangles</th><th>without "
+             "the fold "
+             "guard</th></tr></thead><tbody>" +
+             rows + "</tbody></table>";
     }
-    std::vector<const Pose*> shots;
-    for (const Pose& p : poses)
-      if (p.fap == fap) shots.push_back(&p);
+    std::vector<const Picture*> shots;
+    for (const Picture& p : pictures)
+      if (p.kind == "fap" && p.fap == fap) shots.push_back(&p);
     std::stable_sort(shots.begin(), shots.end(),
-                     [](const Pose* a, const Pose* b) { return a->value < b->value; });
-    bool wants_pictures = false;
-    for (const Check* c : list) wants_pictures = wants_pictures || plotted(settings, *c);
+                     [](const Picture* a, const Picture* b) { return a->value < b->value; });
     if (!shots.empty()) {
       h += "<div class=\"shots\">";
-      for (const Pose* p : shots) h += picture(*p, "at " + signed_value(p->value), "");
+      for (const Picture* p : shots)
+        h += figure(*p, "at " + signed_value(p->value), p->pass ? "" : "fail");
       h += "</div>";
-    } else if (wants_pictures && !poses.empty()) {
+    } else if (plot && !plot->points.empty() && !pictures.empty()) {
       h += "<div class=\"shots\"><div class=\"none\">no picture</div></div>";
     }
     h += "</div>\n";
@@ -663,14 +775,30 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
     h += "<h3>Not applicable to this face</h3><ul class=\"na-list\">";
     for (int fap : na_faps) {
       std::set<std::string> reasons;
-      for (const Check* c : by_fap[fap])
-        if (!c->message.empty()) reasons.insert(c->message);
+      if (const auto it = by_fap.find(fap); it != by_fap.end())
+        for (const Check* c : it->second)
+          if (!c->message.empty()) reasons.insert(c->message);
+      if (const auto pit = plot_of.find(fap); pit != plot_of.end() && !pit->second->reason.empty())
+        reasons.insert(pit->second->reason);
       std::string why;
       for (const std::string& r : reasons) why += (why.empty() ? "" : "; ") + r;
       h +=
           "<li><b>" + esc(fap_title(fap)) + "</b>" + (why.empty() ? "" : ": " + esc(why)) + "</li>";
     }
     h += "</ul>\n";
+  }
+
+  // Visemes and expressions, failures first.
+  std::vector<const Picture*> high;
+  for (const Picture& p : pictures)
+    if (p.kind == "viseme" || p.kind == "expression") high.push_back(&p);
+  std::stable_sort(high.begin(), high.end(),
+                   [](const Picture* a, const Picture* b) { return !a->pass && b->pass; });
+  if (!high.empty()) {
+    h += "<h2 id=\"high-level\">Visemes and expressions</h2><div class=\"gallery\">";
+    for (const Picture* p : high)
+      h += figure(*p, p->label + (p->pass ? "" : " (FAIL)"), p->pass ? "" : "fail");
+    h += "</div>\n";
   }
 
   // A table per group.
@@ -693,8 +821,8 @@ std::string report_html(const Report& report, std::span<const Pose> poses,
 
   h += "<footer>Made by m4face check";
   if (!settings.footer.empty()) h += " \xC2\xB7 " + esc(settings.footer);
-  h += ". The pictures are drawn with the FAP alone at the value shown; click one for the full "
-       "size.</footer>\n";
+  h += ". Each picture shows the face with that FAP alone at the value shown (or the viseme or "
+       "expression at full intensity); click one for the full size.</footer>\n";
   h += "</main><script>";
   h += kScript;
   h += "</script></body></html>\n";

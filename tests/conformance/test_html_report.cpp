@@ -85,6 +85,40 @@ Report sample() {
   return r;
 }
 
+// The neutral face and the two limits of every plotted FAP, named.
+std::vector<Picture> pictures(const Report& r) {
+  std::vector<Picture> out;
+  Picture n;
+  n.kind = "neutral";
+  out.push_back(n);
+  for (const FapPlot& p : plots_from_checks(r)) {
+    double lo = p.points.front().value, hi = lo;
+    for (const PlotPoint& q : p.points) {
+      lo = std::min(lo, q.value);
+      hi = std::max(hi, q.value);
+    }
+    for (double v : {lo, hi}) {
+      Picture f;
+      f.kind = "fap";
+      f.fap = p.fap;
+      f.value = v;
+      f.pass = p.pass;
+      out.push_back(f);
+    }
+  }
+  assign_picture_files(out);
+  return out;
+}
+
+FapPlot plot_of(const std::vector<Check>& checks) {
+  FapPlot p;
+  p.fap = checks.empty() ? 5 : checks.front().fap;
+  p.unit = "mm";
+  for (const Check& c : checks)
+    p.points.push_back({c.value, c.expected, c.measured, c.tolerance, c.pass, -1, -1});
+  return p;
+}
+
 TEST(HtmlEscape, EscapesTheFiveSpecialCharacters) {
   EXPECT_EQ(html_escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
   EXPECT_EQ(html_escape("plain text 12.5 mm"), "plain text 12.5 mm");
@@ -107,7 +141,7 @@ TEST(HtmlEscape, KeepsValidUtf8AndReplacesInvalidSequences) {
 
 TEST(HtmlReport, EscapesEveryTextFromTheReport) {
   const Report r = sample();
-  const std::string h = report_html(r, report_poses(r));
+  const std::string h = report_html(r, {}, pictures(r));
   EXPECT_EQ(h.find("<script>alert"), std::string::npos);
   EXPECT_NE(h.find("&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt;"), std::string::npos);
   EXPECT_EQ(h.find("\xff"), std::string::npos);
@@ -120,8 +154,7 @@ TEST(HtmlReport, EscapesEveryTextFromTheReport) {
 
 TEST(HtmlReport, IsSelfContained) {
   const Report r = sample();
-  const std::vector<Pose> poses = report_poses(r);
-  const std::string h = report_html(r, poses);
+  const std::string h = report_html(r, {}, pictures(r));
   for (const char* banned : {"http://", "https://", "ftp://", "//cdn", "<script src", "<link",
                              "@import", "url(", "<iframe", "<object", "<embed"})
     EXPECT_EQ(h.find(banned), std::string::npos) << banned;
@@ -139,7 +172,7 @@ TEST(HtmlReport, IsSelfContained) {
 
 TEST(HtmlReport, HasOnePlotPerPlottedFapInItsCard) {
   const Report r = sample();
-  const std::string h = report_html(r, report_poses(r));
+  const std::string h = report_html(r, {}, pictures(r));
   EXPECT_EQ(count(h, "<svg"), 2u);  // FAPs 3 and 19; 44 is not applicable
   EXPECT_EQ(count(h, "<svg"), count(h, "</svg>"));
   EXPECT_EQ(count(h, "<g>"), count(h, "</g>"));
@@ -162,7 +195,7 @@ TEST(HtmlReport, HasOnePlotPerPlottedFapInItsCard) {
 
 TEST(HtmlReport, PutsFailuresFirst) {
   const Report r = sample();
-  const std::string h = report_html(r, report_poses(r));
+  const std::string h = report_html(r, {}, pictures(r));
   EXPECT_LT(pos(h, "class=\"verdict fail\">FAIL"), pos(h, "<h2>Summary"));
   // The list of failures precedes the cards; the failing FAP's card comes first; in a
   // group's table, failures, then passes, then the not applicable.
@@ -189,7 +222,7 @@ TEST(HtmlReport, SortsFailingGroupsFirstInTheSummary) {
   b.id = "b";
   b.pass = false;
   r.add(b);
-  const std::string h = report_html(r, {});
+  const std::string h = report_html(r, {}, {});
   const size_t summary = pos(h, "<h2>Summary");
   EXPECT_LT(h.find(">Beta</a>", summary), h.find(">Alpha</a>", summary));
   EXPECT_LT(h.find("<h3>Beta", summary), h.find("<h3>Alpha", summary));
@@ -202,41 +235,101 @@ TEST(HtmlReport, AllPassingSaysPass) {
   r.subject = "s";
   r.kind = "face";
   r.add(motion(5, 100, 1, 1, true));
-  const std::string h = report_html(r, {});
+  const std::string h = report_html(r, {}, {});
   EXPECT_NE(h.find("class=\"verdict pass\">PASS"), std::string::npos);
   EXPECT_EQ(h.find("id=\"failures\""), std::string::npos);
 }
 
-TEST(ReportPoses, NeutralThenEachFapsTwoLimits) {
-  const Report r = sample();
-  const std::vector<Pose> p = report_poses(r);
-  ASSERT_EQ(p.size(), 5u);
-  EXPECT_EQ(p[0].fap, 0);
+TEST(AssignPictureFiles, NamesByKindAndNumbersOnly) {
+  std::vector<Picture> p(7);
+  p[0].kind = "neutral";
+  p[1].kind = "fap";
+  p[1].fap = 3;
+  p[1].value = 1080;
+  p[2].kind = "fap";
+  p[2].fap = 3;
+  p[2].value = -1080;
+  p[3].kind = "fap";
+  p[3].fap = 41;
+  p[3].value = -300;
+  p[4].kind = "viseme";
+  p[4].number = 1;
+  p[4].label = "viseme 1 PP / ../../etc";
+  p[5].kind = "expression";
+  p[5].number = 6;
+  p[6].kind = "expression";
+  p[6].number = 6;
+  assign_picture_files(p);
   EXPECT_EQ(p[0].file, "img/neutral.png");
-  EXPECT_EQ(p[1].fap, 3);
-  EXPECT_EQ(p[1].value, -1080);
-  EXPECT_EQ(p[1].file, "img/fap3_min.png");
-  EXPECT_EQ(p[1].thumbnail, "img/fap3_min_small.png");
-  EXPECT_EQ(p[2].value, 1080);
-  EXPECT_EQ(p[2].file, "img/fap3_max.png");
-  EXPECT_EQ(p[3].fap, 19);
-  EXPECT_EQ(p[4].fap, 19);
+  EXPECT_EQ(p[0].thumbnail, "img/neutral_small.png");
+  EXPECT_EQ(p[1].file, "img/fap3_max.png");
+  EXPECT_EQ(p[2].file, "img/fap3_min.png");
+  EXPECT_EQ(p[2].thumbnail, "img/fap3_min_small.png");
+  EXPECT_EQ(p[3].file, "img/fap41_min.png");
+  EXPECT_EQ(p[4].file, "img/viseme1.png");
+  EXPECT_EQ(p[5].file, "img/expression6.png");
+  EXPECT_EQ(p[6].file, "img/expression6_2.png");
 }
 
 TEST(HtmlReport, ShowsThePicturesItIsGivenAndSaysWhichAreMissing) {
   const Report r = sample();
-  std::vector<Pose> poses = report_poses(r);
-  std::string h = report_html(r, poses);
-  for (const Pose& p : poses) {
+  std::vector<Picture> poses = pictures(r);
+  ASSERT_EQ(poses.size(), 5u);
+  std::string h = report_html(r, {}, poses);
+  for (const Picture& p : poses) {
     EXPECT_NE(h.find("href=\"" + p.file + "\""), std::string::npos) << p.file;
     EXPECT_NE(h.find("src=\"" + p.thumbnail + "\""), std::string::npos) << p.thumbnail;
   }
   EXPECT_EQ(h.find("no picture"), std::string::npos);
   poses.erase(poses.begin() + 3, poses.end());  // FAP 19's could not be drawn
-  h = report_html(r, poses);
+  h = report_html(r, {}, poses);
   const size_t card = pos(h, "id=\"fap19\"");
   EXPECT_LT(h.find("no picture", card), h.find("</div>\n", card));
   EXPECT_EQ(h.find("fap19_max"), std::string::npos);
+}
+
+// The face check's own curves: plotted, tolerances filled from the report's checks, fold
+// counts shown, a FAP the face cannot show listed with its reason; the visemes and
+// expressions shown failures first.
+TEST(HtmlReport, UsesTheFaceChecksCurvesAndPictures) {
+  Report r;
+  r.subject = "face";
+  r.kind = "face";
+  r.add(motion(5, -200, -2, -2, true));
+  r.add(motion(5, 200, 2, 2, true));
+  std::vector<FapPlot> plots(2);
+  plots[0].fap = 5;
+  plots[0].unit = "mm";
+  plots[0].points = {{-200, -2, -2, kNone, true, 0, 3},
+                     {0, 0, 0, kNone, true, -1, -1},
+                     {200, 2, 2, kNone, true, 0, 0}};
+  plots[1].fap = 44;
+  plots[1].applicable = false;
+  plots[1].reason = "the face has no tongue";
+  std::vector<Picture> pics(3);
+  pics[0].kind = "viseme";
+  pics[0].number = 1;
+  pics[0].label = "viseme 1 PP";
+  pics[1].kind = "expression";
+  pics[1].number = 6;
+  pics[1].label = "expression 6 surprise";
+  pics[1].pass = false;
+  pics[2].kind = "expression";
+  pics[2].number = 1;
+  pics[2].label = "expression 1 joy";
+  assign_picture_files(pics);
+  const std::string h = report_html(r, plots, pics);
+  EXPECT_EQ(count(h, "<svg"), 1u);
+  EXPECT_EQ(count(h, "<circle class=\"edot\""), 3u);  // the curve's points, not the checks'
+  EXPECT_EQ(count(h, "class=\"bandbar\""), 2u);  // tolerances from the checks, at -200 and 200 only
+  EXPECT_NE(h.find("without the fold guard"), std::string::npos);
+  EXPECT_NE(h.find("<td class=\"n\">-200</td><td class=\"n\">0</td><td class=\"n\">3</td>"),
+            std::string::npos);
+  EXPECT_NE(h.find("FAP 44 raise_tongue_tip</b>: the face has no tongue"), std::string::npos);
+  EXPECT_EQ(h.find("id=\"fap44\""), std::string::npos);
+  const size_t gallery = pos(h, "id=\"high-level\"");
+  EXPECT_LT(h.find("expression 6 surprise (FAIL)", gallery), h.find("viseme 1 PP", gallery));
+  EXPECT_LT(h.find("viseme 1 PP", gallery), h.find("expression 1 joy", gallery));
 }
 
 // Points sit where their numbers say: y grows upward, a measured point equal to its
@@ -246,7 +339,7 @@ TEST(SvgPlot, PlacesPointsByTheirNumbers) {
   checks.push_back(motion(5, -100, -1, -1, true));
   checks.push_back(motion(5, 100, 1, 1, true));
   checks.push_back(motion(5, 50, 0.5, 0.9, false));
-  const std::string s = svg_plot(checks, "t");
+  const std::string s = svg_plot(plot_of(checks), "t");
   ASSERT_FALSE(s.empty());
   const std::regex dot(R"re(class="(edot|measured)" cx="([-0-9.]+)" cy="([-0-9.]+)")re");
   std::vector<std::array<double, 2>> e, m;
@@ -275,26 +368,25 @@ TEST(SvgPlot, DrawsNanAndWildValuesAtTheEdge) {
   checks.push_back(motion(5, 0, 0, 0, true));
   checks.push_back(motion(5, 100, 1, std::nan(""), false));
   checks.push_back(motion(5, 200, 2, 1e9, false));
-  const std::string s = svg_plot(checks, "t");
+  const std::string s = svg_plot(plot_of(checks), "t");
   EXPECT_NE(s.find("class=\"nan\""), std::string::npos);
   EXPECT_NE(s.find("class=\"fail off\""), std::string::npos);
   // The wild value does not flatten the scale: the y ticks stay near the expected 0..2
   // (the tooltip still says 1e+09).
   const std::regex tick(R"re(class="tick" x="[-0-9.]+" y="[-0-9.]+" text-anchor="end">([^<]*)<)re");
   int n = 0;
-  for (auto it = std::sregex_iterator(s.begin(), s.end(), tick); it != std::sregex_iterator(); ++it, ++n)
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), tick); it != std::sregex_iterator();
+       ++it, ++n)
     EXPECT_LE(std::abs(std::stod((*it)[1])), 10) << (*it)[1];
   EXPECT_GE(n, 3);
   EXPECT_NE(s.find("measured 1e+09"), std::string::npos);
 }
 
 TEST(SvgPlot, EmptyWithoutNumbers) {
-  std::vector<Check> checks;
-  Check c;
-  c.fap = 5;
-  checks.push_back(c);  // value and expected NaN
-  EXPECT_TRUE(svg_plot(checks, "t").empty());
-  EXPECT_TRUE(svg_plot({}, "t").empty());
+  FapPlot p;
+  p.points.push_back({5, kNone, 1, 1, true, -1, -1});  // no expected value
+  EXPECT_TRUE(svg_plot(p, "t").empty());
+  EXPECT_TRUE(svg_plot(FapPlot{}, "t").empty());
 }
 
 }  // namespace

@@ -4,9 +4,9 @@
 // headless chromium loads index.html from disk and takes a screenshot, which must show
 // the page, the verdict and the pictures. Skips only when chromium is not installed.
 //
-// The checks here are built from the driver's probe (drive/conformance_probe.h) and a
-// feature-point measure of this test's own, standing in for the face checks of
-// conformance/face.h: what is tested is the report, not the checks.
+// The FaceCheck here is built from the driver's probe (drive/conformance_probe.h) and a
+// feature-point measure of this test's own, standing in for conformance::check_face
+// (conformance/face.h): what is tested is the report, not the checks.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,15 +16,18 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <regex>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "cmd_player_check.h"
+#include "cmd_player_check_face_report.h"
 #include "command.h"
 #include "m4face/conformance/html_report.h"
 #include "m4face/drive/conformance_probe.h"
 #include "m4face/drive/driver.h"
+#include "m4face/drive/high_level.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/render/image.h"
 
@@ -54,6 +57,12 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
+drive::DriverSettings flipped_settings() {
+  drive::DriverSettings settings;
+  for (double& a : settings.routing[kFlippedFap - 1].axis) a = -a;
+  return settings;
+}
+
 struct Fixture {
   face::FaceModel face = face::make_procedural_head();
   std::unique_ptr<drive::Driver> driver;
@@ -62,10 +71,7 @@ struct Fixture {
 Fixture& fixture() {
   static Fixture* f = [] {
     auto* x = new Fixture;
-    drive::DriverSettings settings;
-    auto& r = settings.routing[kFlippedFap - 1];
-    for (double& a : r.axis) a = -a;
-    auto d = drive::Driver::create(x->face, settings);
+    auto d = drive::Driver::create(x->face, flipped_settings());
     if (d.ok()) x->driver = std::move(*d);
     return x;
   }();
@@ -73,21 +79,30 @@ Fixture& fixture() {
 }
 
 // FAPs 3, 19 and 31 at the probe's eight values: the feature point's displacement along
-// the FAP's standard axis against value x FAPU (mm), and the probe's verdict.
-conformance::Report sample_report(drive::Driver& driver) {
+// the FAP's standard axis against value x FAPU (mm), the probe's verdict, NaN; the curves
+// and the poses (each FAP at its two limits, failing first, then a viseme and two
+// expressions at full intensity) as conformance/face.h's check_face gives them.
+conformance::FaceCheck sample_check(drive::Driver& driver) {
   const face::FaceModel& f = driver.face();
-  conformance::Report report;
+  conformance::FaceCheck check;
+  conformance::Report& report = check.report;
   report.subject = "procedural head";
   report.kind = "face";
   report.notes.push_back("fold guard on (the verdict); FAP " + std::to_string(kFlippedFap) +
                          " driven with its sign flipped on purpose");
   std::vector<float> pos(f.positions.size());
   const drive::ConformanceSettings cs;
+  std::vector<conformance::Pose> fap_poses;
   for (int fap : {3, 19, kFlippedFap}) {
     const drive::Route& route = drive::standard_routing()[static_cast<size_t>(fap - 1)];
     const face::FeaturePoint& fp = f.feature_points[static_cast<size_t>(route.feature_point)];
     const double fapu_mm = f.fapus.get(route.unit) * f.unit_mm;
-    const std::string item = "FAP " + std::to_string(fap) + " " + std::string(fapu::fap(fap).name);
+    const std::string name(fapu::fap(fap).name);
+    const std::string item = "FAP " + std::to_string(fap) + " " + name;
+    conformance::FapCurve curve;
+    curve.fap = fap;
+    curve.name = name;
+    curve.unit = "mm";
     for (double frac : cs.fractions) {
       const double v = frac * drive::conformance_range(fap);
       drive::FapValues values;
@@ -134,17 +149,60 @@ conformance::Report sample_report(drive::Driver& driver) {
       n.value = v;
       n.pass = finite;
       report.add(n);
+      conformance::FapSample sample;
+      sample.value = v;
+      sample.expected = m.expected;
+      sample.measured = m.measured;
+      sample.pass = m.pass && p.pass && n.pass;
+      if (std::abs(frac) == 1) sample.folds = r.flipped;
+      curve.pass = curve.pass && sample.pass;
+      curve.samples.push_back(sample);
+      if (std::abs(frac) == 1) {
+        conformance::Pose pose;
+        pose.kind = "fap";
+        pose.fap = fap;
+        pose.value = v;
+        pose.values = values;
+        pose.pass = sample.pass;
+        pose.label = item + " = " + std::to_string(static_cast<int>(v));
+        fap_poses.push_back(pose);
+      }
     }
+    check.faps.push_back(curve);
+  }
+  std::stable_partition(fap_poses.begin(), fap_poses.end(),
+                        [](const conformance::Pose& p) { return !p.pass; });
+  check.poses = fap_poses;
+  conformance::Pose viseme;
+  viseme.kind = "viseme";
+  viseme.number = 1;
+  viseme.label = "viseme 1 PP";
+  codec::Viseme vis;
+  vis.select1 = 1;
+  vis.blend = 63;
+  drive::add_viseme(drive::HighLevelTable::standard(), vis, viseme.values);
+  check.poses.push_back(viseme);
+  for (int e : {1, 6}) {
+    conformance::Pose expr;
+    expr.kind = "expression";
+    expr.number = e;
+    expr.label = "expression " + std::to_string(e) + " " +
+                 std::string(fapu::expressions()[static_cast<size_t>(e)].name);
+    codec::Expression ex;
+    ex.select1 = e;
+    ex.intensity1 = 63;
+    drive::add_expression(drive::HighLevelTable::standard(), ex, expr.values);
+    check.poses.push_back(expr);
   }
   conformance::Check na;
-  na.id = "fap.motion";
-  na.group = "FAP motion";
+  na.id = "fap.applicable";
+  na.group = "FAPs applicable";
   na.item = "FAP 2 expression";
   na.fap = 2;
   na.applicable = false;
   na.message = "high-level FAP: checked through the expressions";
   report.add(na);
-  return report;
+  return check;
 }
 
 class ReportFolder : public ::testing::Test {
@@ -171,38 +229,56 @@ bool has_chromium() {
 TEST_F(ReportFolder, WritesThePageAndEveryPicture) {
   Fixture& fx = fixture();
   ASSERT_TRUE(fx.driver);
-  const conformance::Report report = sample_report(*fx.driver);
-  ASSERT_GT(report.failed(), 0);  // the flipped FAP
+  const conformance::FaceCheck check = sample_check(*fx.driver);
+  ASSERT_GT(check.report.failed(), 0);  // the flipped FAP
   cli::CheckOptions opts;
   opts.report_dir = (root_ / "report").string();
   opts.quiet = true;
-  ASSERT_EQ(cli::write_report(opts, report, fx.driver.get()), cli::kExitOk);
+  ASSERT_EQ(cli::write_face_report(opts, check, fx.face, flipped_settings()), cli::kExitOk);
   expect_only({"report"});
   const fs::path dir = root_ / "report";
   const std::string html = slurp(dir / "index.html");
   EXPECT_NE(html.find("</html>"), std::string::npos);
-  const std::vector<conformance::Pose> poses = conformance::report_poses(report);
-  ASSERT_EQ(poses.size(), 7u);  // neutral + 3 FAPs x 2 limits
-  auto neutral = render::read_png((dir / "img/neutral.png").string());
-  ASSERT_TRUE(neutral.ok()) << neutral.error().to_string();
-  for (const conformance::Pose& p : poses) {
-    auto full = render::read_png((dir / p.file).string());
-    auto small = render::read_png((dir / p.thumbnail).string());
-    ASSERT_TRUE(full.ok()) << p.file;
-    ASSERT_TRUE(small.ok()) << p.thumbnail;
-    EXPECT_EQ(full->width, 480);
-    EXPECT_EQ(small->width, 120);
-    EXPECT_EQ(small->height, 120);
-    EXPECT_NE(html.find("src=\"" + p.thumbnail + "\""), std::string::npos);
-    if (p.fap == 0) continue;
-    // Posed and framed on what moves: not the neutral picture.
-    EXPECT_GT(render::compare_images(*neutral, *full, 8).pixels_over, 1000) << p.file;
+  // Every picture the page shows exists, full size and thumbnail: the neutral face, 3
+  // FAPs x 2 limits, a viseme and two expressions.
+  const std::regex src(
+      R"re(<a href="(img/[a-z0-9_]+\.png)"><img src="(img/[a-z0-9_]+_small\.png)")re");
+  std::set<std::string> files;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator();
+       ++it) {
+    const std::string full = (*it)[1], small = (*it)[2];
+    files.insert(full);
+    auto a = render::read_png((dir / full).string());
+    auto b = render::read_png((dir / small).string());
+    ASSERT_TRUE(a.ok()) << full;
+    ASSERT_TRUE(b.ok()) << small;
+    EXPECT_EQ(a->width, 480);
+    EXPECT_EQ(b->width, 120);
+    EXPECT_EQ(b->height, 120);
   }
-  // The two limits of a FAP differ (the jaw opened, the jaw at rest for its negative).
+  EXPECT_EQ(files,
+            (std::set<std::string>{"img/neutral.png", "img/fap3_min.png", "img/fap3_max.png",
+                                   "img/fap19_min.png", "img/fap19_max.png", "img/fap31_min.png",
+                                   "img/fap31_max.png", "img/viseme1.png", "img/expression1.png",
+                                   "img/expression6.png"}));
+  size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir / "img")) n += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(n, 2 * files.size());  // nothing else
+  auto neutral = render::read_png((dir / "img/neutral.png").string());
+  ASSERT_TRUE(neutral.ok());
+  for (const std::string& f : files) {
+    if (f == "img/neutral.png") continue;
+    auto img = render::read_png((dir / f).string());
+    // Posed (and framed on what moves): not the neutral picture.
+    EXPECT_GT(render::compare_images(*neutral, *img, 8).pixels_over, 1000) << f;
+  }
+  // The eyelid's two limits differ: wide open and closed.
   auto lo = render::read_png((dir / "img/fap19_min.png").string());
   auto hi = render::read_png((dir / "img/fap19_max.png").string());
   ASSERT_TRUE(lo.ok() && hi.ok());
   EXPECT_GT(render::compare_images(*lo, *hi, 8).pixels_over, 200);
+  // The failing FAP comes first.
+  EXPECT_LT(html.find("id=\"fap31\""), html.find("id=\"fap3\""));
 }
 
 TEST_F(ReportFolder, ReplacesAFormerReportWhole) {
@@ -215,9 +291,10 @@ TEST_F(ReportFolder, ReplacesAFormerReportWhole) {
   cli::CheckOptions opts;
   opts.report_dir = (root_ / "report").string() + "/";
   opts.quiet = true;
-  ASSERT_EQ(cli::write_report(opts, report, nullptr), cli::kExitOk);
+  ASSERT_EQ(cli::write_report(opts, report), cli::kExitOk);
+  fs::create_directories(root_ / "report" / "img");
   std::ofstream(root_ / "report" / "img" / "stale.png") << "x";
-  ASSERT_EQ(cli::write_report(opts, report, nullptr), cli::kExitOk);
+  ASSERT_EQ(cli::write_report(opts, report), cli::kExitOk);
   EXPECT_TRUE(fs::exists(root_ / "report" / "index.html"));
   EXPECT_FALSE(fs::exists(root_ / "report" / "img" / "stale.png"));
   expect_only({"report"});
@@ -233,11 +310,11 @@ TEST_F(ReportFolder, NeverReplacesAnythingElse) {
   std::ofstream(root_ / "mine" / "notes.txt") << "keep me";
   std::ofstream(root_ / "file") << "keep me too";
   opts.report_dir = (root_ / "mine").string();
-  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  EXPECT_EQ(cli::write_report(opts, report), cli::kExitFailure);
   opts.report_dir = (root_ / "file").string();
-  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  EXPECT_EQ(cli::write_report(opts, report), cli::kExitFailure);
   opts.report_dir = ".";
-  EXPECT_EQ(cli::write_report(opts, report, nullptr), cli::kExitFailure);
+  EXPECT_EQ(cli::write_report(opts, report), cli::kExitFailure);
   EXPECT_EQ(slurp(root_ / "mine" / "notes.txt"), "keep me");
   EXPECT_EQ(slurp(root_ / "file"), "keep me too");
   expect_only({"mine", "file"});
@@ -248,11 +325,11 @@ TEST_F(ReportFolder, OpensInHeadlessChromium) {
   if (!has_chromium()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
   Fixture& fx = fixture();
   ASSERT_TRUE(fx.driver);
-  const conformance::Report report = sample_report(*fx.driver);
+  const conformance::FaceCheck check = sample_check(*fx.driver);
   cli::CheckOptions opts;
   opts.report_dir = (root_ / "report").string();
   opts.quiet = true;
-  ASSERT_EQ(cli::write_report(opts, report, fx.driver.get()), cli::kExitOk);
+  ASSERT_EQ(cli::write_face_report(opts, check, fx.face, flipped_settings()), cli::kExitOk);
   const fs::path index = fs::absolute(root_ / "report" / "index.html");
   const fs::path shot = root_ / "screenshot.png";
   const fs::path profile = root_ / "profile";

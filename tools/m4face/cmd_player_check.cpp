@@ -59,7 +59,7 @@ RunFn add_check(CLI::App& sub) {
     if (rc != kExitOk) return rc;
     // A face check writes its report itself (it has the driver that poses the pictures).
     if (!o->report_dir.empty() && o->face.empty()) {
-      if (const int wr = write_report(*o, report, nullptr); wr != kExitOk) return wr;
+      if (const int wr = write_report(*o, report); wr != kExitOk) return wr;
     }
     if (o->json)
       std::cout << conformance::to_json(report) << "\n";

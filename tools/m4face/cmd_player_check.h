@@ -8,10 +8,6 @@
 
 #include "m4face/conformance/report.h"
 
-namespace m4face::drive {
-class Driver;
-}
-
 namespace m4face::cli {
 
 struct CheckOptions {
@@ -40,15 +36,12 @@ int check_stream(const CheckOptions& opts, conformance::Report& report);
 // HTML report when opts.report_dir is set. Same return convention.
 int check_face(const CheckOptions& opts, conformance::Report& report);
 
-// --report DIR (cmd_player_check_report.cpp): writes opts.report_dir/index.html for
-// `report` (conformance/html_report.h) and, when `driver` is given, img/ with the pictures
-// report_poses() asks for: the neutral face and the face at each plotted FAP's two limits,
-// posed through driver->apply() with that FAP alone (the driver's own settings, so the
-// fold guard as the verdict has it), drawn headless. The folder is built under a hidden
-// temporary name next to DIR and renamed into place: a failure leaves DIR as it was. DIR
-// is replaced only when it is absent, empty, or a former report (holds index.html).
-// Returns kExitOk, or kExitFailure after printing the error.
-int write_report(const CheckOptions& opts, const conformance::Report& report,
-                 drive::Driver* driver);
+// --report DIR without a face (cmd_player_check_report.cpp): opts.report_dir/index.html
+// for `report` (conformance/html_report.h), no pictures. A face check writes its report
+// with write_face_report (cmd_player_check_face_report.h), which poses the pictures. The
+// folder is built under a hidden temporary name next to DIR and renamed into place: a
+// failure leaves DIR as it was. DIR is replaced only when it is absent, empty, or a former
+// report (holds index.html). Returns kExitOk, or kExitFailure after printing the error.
+int write_report(const CheckOptions& opts, const conformance::Report& report);
 
 }  // namespace m4face::cli

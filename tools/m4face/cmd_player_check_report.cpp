@@ -11,9 +11,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <span>
 #include <vector>
 
 #include "cmd_player_check.h"
+#include "cmd_player_check_face_report.h"
 #include "command.h"
 #include "m4face/conformance/html_report.h"
 #include "m4face/drive/driver.h"
@@ -124,7 +126,7 @@ class StagedFolder {
   std::string create() {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
-    fs::create_directories(tmp_ / "img", ec);
+    fs::create_directories(tmp_, ec);
     if (ec) return tmp_.string() + ": cannot create folder: " + ec.message();
     return {};
   }
@@ -155,11 +157,18 @@ class StagedFolder {
   bool committed_ = false;
 };
 
-// Draws every pose into folder/<pose.file> and its thumbnail; returns the poses drawn, or
-// an error message.
-Result<std::vector<conformance::Pose>> draw_poses(drive::Driver& driver,
-                                                  const std::vector<conformance::Pose>& poses,
-                                                  const fs::path& folder) {
+// One picture to draw: the values to drive, and the framing it shares (a FAP's two limits
+// are framed alike, so that they compare).
+struct Shot {
+  conformance::Picture picture;
+  drive::FapValues values;
+  std::string frame_key;
+};
+
+// Draws every shot into folder/<picture.file> and its thumbnail; the pictures drawn.
+Result<std::vector<conformance::Picture>> draw_shots(drive::Driver& driver,
+                                                     const std::vector<Shot>& shots,
+                                                     const fs::path& folder) {
   const face::FaceModel& face = driver.face();
   auto ctx = render::OffscreenContext::create(kPictureSide, kPictureSide);
   if (!ctx.ok()) return ctx.error();
@@ -168,42 +177,39 @@ Result<std::vector<conformance::Pose>> draw_poses(drive::Driver& driver,
   if (Status st = renderer->set_face(face); !st.ok()) return st.error();
   const render::Box face_box = renderer->face_box();
 
-  std::map<int, std::vector<size_t>> by_fap;  // pose indices per FAP
-  for (size_t i = 0; i < poses.size(); ++i) by_fap[poses[i].fap].push_back(i);
-
+  std::map<std::string, std::vector<size_t>> groups;  // shot indices per framing
+  std::vector<std::string> order;
+  for (size_t i = 0; i < shots.size(); ++i) {
+    auto [it, fresh] = groups.try_emplace(shots[i].frame_key);
+    if (fresh) order.push_back(shots[i].frame_key);
+    it->second.push_back(i);
+  }
   std::vector<std::vector<float>> positions;
-  std::vector<conformance::Pose> drawn;
-  for (const auto& [fap, indices] : by_fap) {
+  std::vector<conformance::Picture> drawn;
+  for (const std::string& key : order) {
+    const std::vector<size_t>& indices = groups[key];
     positions.assign(indices.size(), std::vector<float>(face.positions.size()));
     std::vector<const std::vector<float>*> ptrs;
     for (size_t j = 0; j < indices.size(); ++j) {
-      const conformance::Pose& p = poses[indices[j]];
-      if (fap >= 3 && fap <= fapu::kNumFaps) {
-        drive::FapValues values;
-        values.at(fap) = p.value;
-        driver.apply(values, positions[j], {});
-      } else {
-        positions[j] = face.positions;  // the neutral face (FAPs 1 and 2 are not posed alone)
-      }
+      driver.apply(shots[indices[j]].values, positions[j], {});
       ptrs.push_back(&positions[j]);
     }
     render::DrawOptions opt;
     opt.camera = framing(face, face_box, ptrs);
-    // The FAP's feature point, where the pose has carried it.
-    const face::FeaturePoint* fp = nullptr;
-    if (fap >= 1 && fap <= fapu::kNumFaps && !fapu::fap(fap).feature_point.empty())
-      fp = face.feature_point(fapu::fap(fap).feature_point);
     for (size_t j = 0; j < indices.size(); ++j) {
-      const conformance::Pose& p = poses[indices[j]];
+      const conformance::Picture& p = shots[indices[j]].picture;
+      // A FAP's feature point, where the pose has carried it.
       std::array<render::Marker, 1> marker;
-      if (fp && fp->present && fp->vertex >= 0) {
-        const size_t v = static_cast<size_t>(fp->vertex);
-        marker[0].position = {positions[j][3 * v], positions[j][3 * v + 1],
-                              positions[j][3 * v + 2]};
-        marker[0].color = {255, 200, 0, 255};
-        opt.markers = marker;
-      } else {
-        opt.markers = {};
+      opt.markers = {};
+      if (p.kind == "fap" && fapu::is_valid_fap(p.fap) && !fapu::fap(p.fap).feature_point.empty()) {
+        const face::FeaturePoint* fp = face.feature_point(fapu::fap(p.fap).feature_point);
+        if (fp && fp->present && fp->vertex >= 0) {
+          const size_t v = static_cast<size_t>(fp->vertex);
+          marker[0].position = {positions[j][3 * v], positions[j][3 * v + 1],
+                                positions[j][3 * v + 2]};
+          marker[0].color = {255, 200, 0, 255};
+          opt.markers = marker;
+        }
       }
       if (Status st = renderer->draw(positions[j], {}, opt, ctx->target()); !st.ok())
         return st.error();
@@ -221,10 +227,11 @@ Result<std::vector<conformance::Pose>> draw_poses(drive::Driver& driver,
   return drawn;
 }
 
-}  // namespace
-
-int write_report(const CheckOptions& opts, const conformance::Report& report,
-                 drive::Driver* driver) {
+// The folder: pictures (when `face` is given, posed through a driver made with
+// `driver_settings`), then index.html, then the rename.
+int write_folder(const CheckOptions& opts, const conformance::Report& report,
+                 std::span<const conformance::FapPlot> plots, std::vector<Shot> shots,
+                 const face::FaceModel* face, const drive::DriverSettings* driver_settings) {
   const char* cmd = "check";
   fs::path target = fs::path(opts.report_dir).lexically_normal();
   if (target.filename().empty()) target = target.parent_path();  // "out/" -> "out"
@@ -240,19 +247,31 @@ int write_report(const CheckOptions& opts, const conformance::Report& report,
   if (std::string e = staged.check_target(); !e.empty()) return fail(cmd, e);
   if (std::string e = staged.create(); !e.empty()) return fail(cmd, e);
 
+  std::vector<conformance::Picture> drawn;
+  if (face && !shots.empty()) {
+    std::vector<conformance::Picture> pictures;
+    for (const Shot& s : shots) pictures.push_back(s.picture);
+    conformance::assign_picture_files(pictures);
+    for (size_t i = 0; i < shots.size(); ++i) shots[i].picture = pictures[i];
+    std::error_code ec;
+    fs::create_directories(staged.path() / "img", ec);
+    if (ec)
+      return fail(cmd,
+                  (staged.path() / "img").string() + ": cannot create folder: " + ec.message());
+    auto driver = drive::Driver::create(*face, *driver_settings);
+    if (!driver.ok())
+      return fail(cmd, "--report: cannot pose the face: " + driver.error().to_string());
+    auto d = draw_shots(**driver, shots, staged.path());
+    if (!d.ok()) return fail(cmd, "--report: cannot draw the pictures: " + d.error().to_string());
+    drawn = std::move(*d);
+  }
   conformance::HtmlSettings settings;
   char tol[160];
   std::snprintf(tol, sizeof tol, "tolerances: displacement %g%%, rotation %g%%, locality %g%%",
                 100 * opts.displacement_tolerance, 100 * opts.rotation_tolerance,
                 100 * opts.leak_tolerance);
   settings.footer = tol;
-  std::vector<conformance::Pose> drawn;
-  if (driver) {
-    auto d = draw_poses(*driver, conformance::report_poses(report, settings), staged.path());
-    if (!d.ok()) return fail(cmd, "--report: cannot draw the pictures: " + d.error().to_string());
-    drawn = std::move(*d);
-  }
-  const std::string html = conformance::report_html(report, drawn, settings);
+  const std::string html = conformance::report_html(report, plots, drawn, settings);
   {
     std::ofstream out(staged.path() / "index.html", std::ios::binary);
     out.write(html.data(), static_cast<std::streamsize>(html.size()));
@@ -264,6 +283,55 @@ int write_report(const CheckOptions& opts, const conformance::Report& report,
     std::cerr << "m4face check: report written to " << (target / "index.html").string() << " ("
               << drawn.size() << " pictures)\n";
   return kExitOk;
+}
+
+}  // namespace
+
+int write_report(const CheckOptions& opts, const conformance::Report& report) {
+  return write_folder(opts, report, {}, {}, nullptr, nullptr);
+}
+
+int write_face_report(const CheckOptions& opts, const conformance::FaceCheck& check,
+                      const face::FaceModel& face, const drive::DriverSettings& driver) {
+  std::vector<conformance::FapPlot> plots;
+  for (const conformance::FapCurve& c : check.faps) {
+    conformance::FapPlot p;
+    p.fap = c.fap;
+    p.unit = c.unit;
+    p.applicable = c.applicable;
+    p.reason = c.reason;
+    p.pass = c.pass;
+    for (const conformance::FapSample& s : c.samples) {
+      conformance::PlotPoint q;
+      q.value = s.value;
+      q.expected = s.expected;
+      q.measured = s.measured;
+      q.pass = s.pass;
+      q.folds = s.folds;
+      q.folds_unguarded = s.folds_unguarded;
+      p.points.push_back(q);
+    }
+    plots.push_back(std::move(p));
+  }
+  std::vector<Shot> shots;
+  Shot neutral;
+  neutral.picture.kind = "neutral";
+  neutral.picture.label = "neutral";
+  neutral.frame_key = "neutral";
+  shots.push_back(neutral);
+  for (const conformance::Pose& pose : check.poses) {
+    Shot s;
+    s.picture.kind = pose.kind;
+    s.picture.label = pose.label;
+    s.picture.fap = pose.fap;
+    s.picture.number = pose.number;
+    s.picture.value = pose.value;
+    s.picture.pass = pose.pass;
+    s.values = pose.values;
+    s.frame_key = pose.kind == "fap" ? "fap" + std::to_string(pose.fap) : pose.label;
+    shots.push_back(std::move(s));
+  }
+  return write_folder(opts, check.report, plots, std::move(shots), &face, &driver);
 }
 
 }  // namespace m4face::cli
