@@ -45,11 +45,12 @@ render::Image downscale(const render::Image& in, int f) {
   return out;
 }
 
-// How to look at one FAP's two poses: the box around the skin that moves (at least a
-// third of the face's size, so the picture keeps its context), from the side when the
-// motion is mostly along z (pushing the lips, thrusting the jaw), else from the front.
+// How to look at one FAP's two poses (or a viseme, an expression): the box around the
+// skin that moves (at least a third of the face's size, so the picture keeps its
+// context), from the side when `side_allowed` and the motion is mostly along z (pushing
+// the lips, thrusting the jaw), else from the front.
 render::Camera framing(const face::FaceModel& face, const render::Box& face_box,
-                       const std::vector<const std::vector<float>*>& poses) {
+                       const std::vector<const std::vector<float>*>& poses, bool side_allowed) {
   const std::vector<float>& neutral = face.positions;
   const size_t nv = face.vertex_count();
   double max_d = 0;
@@ -66,8 +67,9 @@ render::Camera framing(const face::FaceModel& face, const render::Box& face_box,
     }
   render::Camera cam;
   if (!(max_d > 0)) return cam;  // nothing moves: the whole face
-  cam.view =
-      axis_sum[2] > std::max(axis_sum[0], axis_sum[1]) ? render::View::kSide : render::View::kFront;
+  cam.view = side_allowed && axis_sum[2] > std::max(axis_sum[0], axis_sum[1])
+                 ? render::View::kSide
+                 : render::View::kFront;
   render::Box box{{1e30f, 1e30f, 1e30f}, {-1e30f, -1e30f, -1e30f}};
   for (const auto* p : poses)
     for (size_t v = 0; v < nv; ++v) {
@@ -195,7 +197,7 @@ Result<std::vector<conformance::Picture>> draw_shots(drive::Driver& driver,
       ptrs.push_back(&positions[j]);
     }
     render::DrawOptions opt;
-    opt.camera = framing(face, face_box, ptrs);
+    opt.camera = framing(face, face_box, ptrs, shots[indices.front()].picture.kind == "fap");
     for (size_t j = 0; j < indices.size(); ++j) {
       const conformance::Picture& p = shots[indices[j]].picture;
       // A FAP's feature point, where the pose has carried it.
