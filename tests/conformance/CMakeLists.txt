@@ -10,3 +10,11 @@ if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)
     ENV ASAN_OPTIONS=detect_leaks=0)
   target_include_directories(test_conformance_report PRIVATE ${PROJECT_SOURCE_DIR}/tools/m4face)
 endif()
+if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)
+  m4face_benchmark(bench_report
+    SOURCES bench_report.cpp ${PROJECT_SOURCE_DIR}/tools/m4face/cmd_player_check_report.cpp
+    DEPS m4face_conformance m4face_render m4face_drive m4face_face CLI11::CLI11)
+  if(TARGET bench_report)
+    target_include_directories(bench_report PRIVATE ${PROJECT_SOURCE_DIR}/tools/m4face)
+  endif()
+endif()

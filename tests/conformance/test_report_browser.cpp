@@ -252,7 +252,7 @@ TEST_F(ReportFolder, WritesThePageAndEveryPicture) {
     auto b = render::read_png((dir / small).string());
     ASSERT_TRUE(a.ok()) << full;
     ASSERT_TRUE(b.ok()) << small;
-    EXPECT_EQ(a->width, 480);
+    EXPECT_EQ(a->width, 360);
     EXPECT_EQ(b->width, 120);
     EXPECT_EQ(b->height, 120);
   }

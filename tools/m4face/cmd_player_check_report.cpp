@@ -27,8 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kPictureSide = 480;  // full pictures, square
-constexpr int kThumbFactor = 4;    // thumbnails: 120 x 120
+constexpr int kPictureSide = 360;  // full pictures, square (PNG encoding is most of the time)
+constexpr int kThumbFactor = 3;    // thumbnails: 120 x 120
 
 // Box-filter reduction by an integer factor (the picture's sides are multiples of it).
 render::Image downscale(const render::Image& in, int f) {
