@@ -390,7 +390,7 @@ svg.plot path.fail.off{fill:var(--fail)}
 svg.plot .nan{fill:var(--fail);font-weight:700}
 details>summary{cursor:pointer;color:var(--mute);margin:4px 0}
 .na-list{font-size:13px;color:var(--mute)}
-.folds{font-size:12px;margin-top:6px}.folds td,.folds th{padding:1px 6px}
+.folds{font-size:12px;margin-top:6px;color:var(--mute);overflow-x:auto}.folds table{font-size:12px}.folds td,.folds th{padding:1px 6px}.folds td.bad{color:var(--fail);font-weight:700}
 .gallery{display:flex;flex-wrap:wrap;gap:12px}
 .gallery figure{margin:0;text-align:center;font-size:12px;width:124px}
 .gallery img{display:block;width:120px;height:120px;border:1px solid var(--line);border-radius:4px}
@@ -739,21 +739,31 @@ std::string report_html(const Report& report, std::span<const FapPlot> given_plo
       const std::string svg = svg_plot(*plot, fap_title(fap) + ": expected and measured");
       if (!svg.empty())
         h += "<div class=\"ptitle\">expected and measured across the range</div>" + svg;
-      // Fold counts where they were counted, with and without the guard.
-      std::string rows;
-      std::vector<PlotPoint> pts = plot->points;
+      // Fold counts where they were counted, with and without the guard: one line when
+      // there are none, else a row per setting and a column per value.
+      std::vector<PlotPoint> pts;
+      for (const PlotPoint& q : plot->points)
+        if (q.folds >= 0 || q.folds_unguarded >= 0) pts.push_back(q);
       std::stable_sort(pts.begin(), pts.end(),
                        [](const PlotPoint& a, const PlotPoint& b) { return a.value < b.value; });
-      for (const PlotPoint& q : pts)
-        if (q.folds >= 0 || q.folds_unguarded >= 0)
-          rows += "<tr" + std::string(q.folds > 0 ? " class=\"fail\"" : "") + "><td class=\"n\">" +
-                  signed_value(q.value) + "</td><td class=\"n\">" + folds_text(q.folds) +
-                  "</td><td class=\"n\">" + folds_text(q.folds_unguarded) + "</td></tr>";
-      if (!rows.empty())
-        h += "<table class=\"folds\"><thead><tr><th>value</th><th>folded triangles</th><th>without "
-             "the fold "
-             "guard</th></tr></thead><tbody>" +
-             rows + "</tbody></table>";
+      const bool any = std::any_of(pts.begin(), pts.end(), [](const PlotPoint& q) {
+        return q.folds > 0 || q.folds_unguarded > 0;
+      });
+      if (!pts.empty() && !any) {
+        h += "<div class=\"folds\">No folded skin triangle at the " + std::to_string(pts.size()) +
+             " values counted, with or without the fold guard.</div>";
+      } else if (any) {
+        std::string head = "<tr><th>value</th>", on = "<tr><th>folded triangles</th>",
+                    off = "<tr><th>without the fold guard</th>";
+        for (const PlotPoint& q : pts) {
+          head += "<th class=\"n\">" + signed_value(q.value) + "</th>";
+          on += std::string("<td class=\"n") + (q.folds > 0 ? " bad" : "") + "\">" +
+                folds_text(q.folds) + "</td>";
+          off += "<td class=\"n\">" + folds_text(q.folds_unguarded) + "</td>";
+        }
+        h += "<div class=\"folds\"><table><thead>" + head + "</tr></thead><tbody>" + on + "</tr>" +
+             off + "</tr></tbody></table></div>";
+      }
     }
     std::vector<const Picture*> shots;
     for (const Picture& p : pictures)

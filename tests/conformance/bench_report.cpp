@@ -5,7 +5,8 @@
 //   build/bench/bench_report --benchmark_repetitions=3 --benchmark_report_aggregates_only
 // BM_report/procedural and BM_report/default (the default head, or $M4FACE_TEST_FACE; the
 // deformer's coefficients come from the cache next to the face, as in the command).
-// BM_report_page: report_html() alone for the same report.
+// BM_report_page: report_html() alone for the same report. $M4FACE_BENCH_REPORT_DIR keeps
+// the reports (DIR/procedural/report, DIR/default/report).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -111,8 +112,11 @@ void BM_report(benchmark::State& state, bool procedural) {
   drive::DriverSettings settings;
   if (!procedural) settings.deform.cache_dir = deform::cache_dir_next_to(face);
   const conformance::FaceCheck check = full_check();
+  // $M4FACE_BENCH_REPORT_DIR keeps the report there, to look at.
+  const char* keep = std::getenv("M4FACE_BENCH_REPORT_DIR");
   const fs::path dir =
-      fs::temp_directory_path() / ("m4face_bench_report_" + std::to_string(::getpid()));
+      keep ? fs::path(keep) / (procedural ? "procedural" : "default")
+           : fs::temp_directory_path() / ("m4face_bench_report_" + std::to_string(::getpid()));
   cli::CheckOptions opts;
   opts.report_dir = (dir / "report").string();
   opts.quiet = true;
@@ -124,7 +128,7 @@ void BM_report(benchmark::State& state, bool procedural) {
   }
   state.counters["pictures"] = static_cast<double>(check.poses.size() + 1);
   std::error_code ec;
-  fs::remove_all(dir, ec);
+  if (!keep) fs::remove_all(dir, ec);
 }
 
 void BM_report_page(benchmark::State& state) {

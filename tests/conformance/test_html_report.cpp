@@ -322,8 +322,14 @@ TEST(HtmlReport, UsesTheFaceChecksCurvesAndPictures) {
   EXPECT_EQ(count(h, "<svg"), 1u);
   EXPECT_EQ(count(h, "<circle class=\"edot\""), 3u);  // the curve's points, not the checks'
   EXPECT_EQ(count(h, "class=\"bandbar\""), 2u);  // tolerances from the checks, at -200 and 200 only
-  EXPECT_NE(h.find("without the fold guard"), std::string::npos);
-  EXPECT_NE(h.find("<td class=\"n\">-200</td><td class=\"n\">0</td><td class=\"n\">3</td>"),
+  EXPECT_NE(h.find("<th>value</th><th class=\"n\">-200</th><th class=\"n\">+200</th></tr>"),
+            std::string::npos);
+  EXPECT_NE(h.find("<th>folded triangles</th><td class=\"n\">0</td><td class=\"n\">0</td>"),
+            std::string::npos);
+  EXPECT_NE(h.find("<th>without the fold guard</th><td class=\"n\">3</td><td class=\"n\">0</td>"),
+            std::string::npos);
+  plots[0].points[0].folds_unguarded = 0;
+  EXPECT_NE(report_html(r, plots, pics).find("No folded skin triangle at the 2 values counted"),
             std::string::npos);
   EXPECT_NE(h.find("FAP 44 raise_tongue_tip</b>: the face has no tongue"), std::string::npos);
   EXPECT_EQ(h.find("id=\"fap44\""), std::string::npos);
