@@ -19,7 +19,6 @@
 #include "command.h"
 #include "m4face/conformance/html_report.h"
 #include "m4face/deform/deformer.h"
-#include "m4face/drive/conformance_probe.h"
 #include "m4face/drive/high_level.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
@@ -36,24 +35,30 @@ namespace {
 using namespace m4face;
 namespace fs = std::filesystem;
 
+// The largest value pictured: the intra range (rotations: times the quantiser step).
+double range(int fap) {
+  const fapu::FapInfo& f = fapu::fap(fap);
+  return f.motion == fapu::Motion::kTranslate ? f.i_max : static_cast<double>(f.i_max) * f.qp;
+}
+
 // A face check's shape without its measures: expected = measured = value x 0.01 mm.
 conformance::FaceCheck full_check() {
   conformance::FaceCheck c;
   c.report.subject = "bench";
   c.report.kind = "face";
-  const drive::ConformanceSettings cs;
+  const double fractions[] = {-1, -0.5, -0.125, -1.0 / 64, 1.0 / 64, 0.125, 0.5, 1};
   for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
     conformance::FapCurve curve;
     curve.fap = fap;
     curve.unit = "mm";
-    const double range = drive::conformance_range(fap);
-    for (double f : cs.fractions) {
+    const double r = range(fap);
+    for (double f : fractions) {
       conformance::Check k;
       k.id = "fap.motion";
       k.group = "FAP motion";
       k.item = "FAP " + std::to_string(fap);
       k.fap = fap;
-      k.value = f * range;
+      k.value = f * r;
       k.expected = k.measured = 0.01 * k.value;
       k.tolerance = 0.02 * std::abs(k.expected) + 0.1;
       k.unit = "mm";
@@ -61,7 +66,7 @@ conformance::FaceCheck full_check() {
       curve.samples.push_back({k.value, k.expected, k.measured, true, 0, 0});
     }
     c.faps.push_back(curve);
-    for (double v : {-range, range}) {
+    for (double v : {-r, r}) {
       conformance::Pose p;
       p.kind = "fap";
       p.fap = fap;

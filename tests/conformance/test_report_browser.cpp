@@ -4,12 +4,14 @@
 // headless chromium loads index.html from disk and takes a screenshot, which must show
 // the page, the verdict and the pictures. Skips only when chromium is not installed.
 //
-// The FaceCheck here is built from the driver's probe (drive/conformance_probe.h) and a
-// feature-point measure of this test's own, standing in for conformance::check_face
-// (conformance/face.h): what is tested is the report, not the checks.
+// The FaceCheck here is built from measures of this test's own (the feature point along
+// the FAP's axis, NaN, flipped skin triangles with and without the fold guard), standing
+// in for conformance::check_face (conformance/face.h): what is tested is the report, not
+// the checks.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -25,7 +27,6 @@
 #include "cmd_player_check_face_report.h"
 #include "command.h"
 #include "m4face/conformance/html_report.h"
-#include "m4face/drive/conformance_probe.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/high_level.h"
 #include "m4face/face/procedural_head.h"
@@ -65,24 +66,50 @@ drive::DriverSettings flipped_settings() {
 
 struct Fixture {
   face::FaceModel face = face::make_procedural_head();
-  std::unique_ptr<drive::Driver> driver;
+  std::unique_ptr<drive::Driver> driver, unguarded;
 };
 
 Fixture& fixture() {
   static Fixture* f = [] {
     auto* x = new Fixture;
-    auto d = drive::Driver::create(x->face, flipped_settings());
-    if (d.ok()) x->driver = std::move(*d);
+    drive::DriverSettings settings = flipped_settings();
+    if (auto d = drive::Driver::create(x->face, settings); d.ok()) x->driver = std::move(*d);
+    settings.deform.fold_guard = false;
+    if (auto d = drive::Driver::create(x->face, settings); d.ok()) x->unguarded = std::move(*d);
     return x;
   }();
   return *f;
 }
 
-// FAPs 3, 19 and 31 at the probe's eight values: the feature point's displacement along
-// the FAP's standard axis against value x FAPU (mm), the probe's verdict, NaN; the curves
-// and the poses (each FAP at its two limits, failing first, then a viseme and two
+// Skin triangles whose normal turned by 90 degrees or more from the neutral one.
+int flipped_triangles(const face::FaceModel& f, const std::vector<float>& pos) {
+  const auto normal = [](const float* p, const uint32_t* t) {
+    std::array<double, 3> a{}, b{};
+    for (size_t k = 0; k < 3; ++k) {
+      a[k] = p[3 * t[1] + k] - p[3 * t[0] + k];
+      b[k] = p[3 * t[2] + k] - p[3 * t[0] + k];
+    }
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                 a[0] * b[1] - a[1] * b[0]};
+  };
+  int n = 0;
+  for (const face::Part& part : f.parts) {
+    if (part.kind != face::PartKind::kSkin) continue;
+    for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
+      const uint32_t* tri = &f.triangles[3 * t];
+      const auto n0 = normal(f.positions.data(), tri), n1 = normal(pos.data(), tri);
+      n += n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0 ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+// FAPs 3, 19 and 31 at eight values up to their range (i_max): the feature point's
+// displacement along the FAP's standard axis against value x FAPU (mm), NaN, and at the
+// limits the flipped skin triangles (with the fold guard, the verdict, and without); the
+// curves and the poses (each FAP at its two limits, failing first, then a viseme and two
 // expressions at full intensity) as conformance/face.h's check_face gives them.
-conformance::FaceCheck sample_check(drive::Driver& driver) {
+conformance::FaceCheck sample_check(drive::Driver& driver, drive::Driver& unguarded) {
   const face::FaceModel& f = driver.face();
   conformance::FaceCheck check;
   conformance::Report& report = check.report;
@@ -91,7 +118,7 @@ conformance::FaceCheck sample_check(drive::Driver& driver) {
   report.notes.push_back("fold guard on (the verdict); FAP " + std::to_string(kFlippedFap) +
                          " driven with its sign flipped on purpose");
   std::vector<float> pos(f.positions.size());
-  const drive::ConformanceSettings cs;
+  const double fractions[] = {-1, -0.5, -0.125, -1.0 / 64, 1.0 / 64, 0.125, 0.5, 1};
   std::vector<conformance::Pose> fap_poses;
   for (int fap : {3, 19, kFlippedFap}) {
     const drive::Route& route = drive::standard_routing()[static_cast<size_t>(fap - 1)];
@@ -103,8 +130,8 @@ conformance::FaceCheck sample_check(drive::Driver& driver) {
     curve.fap = fap;
     curve.name = name;
     curve.unit = "mm";
-    for (double frac : cs.fractions) {
-      const double v = frac * drive::conformance_range(fap);
+    for (double frac : fractions) {
+      const double v = frac * fapu::fap(fap).i_max;
       drive::FapValues values;
       values.at(fap) = v;
       driver.apply(values, pos, {});
@@ -128,19 +155,20 @@ conformance::FaceCheck sample_check(drive::Driver& driver) {
       if (!m.pass)
         m.message = "feature point moved " + std::to_string(m.measured) + " mm along the axis";
       report.add(m);
-      const drive::ProbeResult r = drive::probe_fap(driver, fap, v);
-      conformance::Check p;
-      p.id = "fap.probe";
-      p.group = "FAP probe (motion, locality, flips)";
-      p.item = item;
-      p.fap = fap;
-      p.value = v;
-      p.expected = r.expected * f.unit_mm;
-      p.measured = r.max_leak * f.unit_mm;
-      p.unit = "mm";
-      p.pass = r.passed;
-      p.message = r.failure;
-      report.add(p);
+      const bool limit = std::abs(frac) == 1;
+      conformance::Check fold;
+      if (limit) {
+        fold.id = "fap.folds";
+        fold.group = "No folded skin at the limits";
+        fold.item = item;
+        fold.fap = fap;
+        fold.value = v;
+        fold.expected = 0;
+        fold.measured = flipped_triangles(f, pos);
+        fold.tolerance = 0;
+        fold.pass = fold.measured == 0;
+        report.add(fold);
+      }
       conformance::Check n;
       n.id = "fap.finite";
       n.group = "No NaN";
@@ -153,11 +181,16 @@ conformance::FaceCheck sample_check(drive::Driver& driver) {
       sample.value = v;
       sample.expected = m.expected;
       sample.measured = m.measured;
-      sample.pass = m.pass && p.pass && n.pass;
-      if (std::abs(frac) == 1) sample.folds = r.flipped;
+      sample.pass = m.pass && n.pass && (!limit || fold.pass);
+      if (limit) {
+        sample.folds = static_cast<int>(fold.measured);
+        std::vector<float> raw(pos.size());
+        unguarded.apply(values, raw, {});
+        sample.folds_unguarded = flipped_triangles(f, raw);
+      }
       curve.pass = curve.pass && sample.pass;
       curve.samples.push_back(sample);
-      if (std::abs(frac) == 1) {
+      if (limit) {
         conformance::Pose pose;
         pose.kind = "fap";
         pose.fap = fap;
@@ -228,8 +261,8 @@ bool has_chromium() {
 
 TEST_F(ReportFolder, WritesThePageAndEveryPicture) {
   Fixture& fx = fixture();
-  ASSERT_TRUE(fx.driver);
-  const conformance::FaceCheck check = sample_check(*fx.driver);
+  ASSERT_TRUE(fx.driver && fx.unguarded);
+  const conformance::FaceCheck check = sample_check(*fx.driver, *fx.unguarded);
   ASSERT_GT(check.report.failed(), 0);  // the flipped FAP
   cli::CheckOptions opts;
   opts.report_dir = (root_ / "report").string();
@@ -324,8 +357,8 @@ TEST_F(ReportFolder, NeverReplacesAnythingElse) {
 TEST_F(ReportFolder, OpensInHeadlessChromium) {
   if (!has_chromium()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
   Fixture& fx = fixture();
-  ASSERT_TRUE(fx.driver);
-  const conformance::FaceCheck check = sample_check(*fx.driver);
+  ASSERT_TRUE(fx.driver && fx.unguarded);
+  const conformance::FaceCheck check = sample_check(*fx.driver, *fx.unguarded);
   cli::CheckOptions opts;
   opts.report_dir = (root_ / "report").string();
   opts.quiet = true;
