@@ -353,6 +353,34 @@ TEST_F(ReportFolder, NeverReplacesAnythingElse) {
   expect_only({"mine", "file"});
 }
 
+// When the pictures cannot be made (here: a part names a texture the face does not have,
+// which the renderer refuses), the command fails, leaves no temporary folder and keeps
+// the former report.
+TEST_F(ReportFolder, AFailureLeavesTheFormerReportAlone) {
+  conformance::Report report;
+  report.subject = "s";
+  report.kind = "face";
+  cli::CheckOptions opts;
+  opts.report_dir = (root_ / "report").string();
+  opts.quiet = true;
+  ASSERT_EQ(cli::write_report(opts, report), cli::kExitOk);
+  const std::string before = slurp(root_ / "report" / "index.html");
+  conformance::FaceCheck check;
+  check.report = report;
+  check.report.subject = "broken";
+  conformance::Pose pose;
+  pose.kind = "fap";
+  pose.fap = 3;
+  pose.value = 100;
+  pose.values.at(3) = 100;
+  check.poses.push_back(pose);
+  face::FaceModel broken = face::make_procedural_head();
+  broken.parts[0].texture = 7;
+  EXPECT_EQ(cli::write_face_report(opts, check, broken, {}), cli::kExitFailure);
+  EXPECT_EQ(slurp(root_ / "report" / "index.html"), before);
+  expect_only({"report"});
+}
+
 // The screenshot is kept in the build tree (test_output/conformance_report/...) to look at.
 TEST_F(ReportFolder, OpensInHeadlessChromium) {
   if (!has_chromium()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
