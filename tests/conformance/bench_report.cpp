@@ -5,6 +5,7 @@
 //   build/bench/bench_report --benchmark_repetitions=3 --benchmark_report_aggregates_only
 // BM_report/procedural and BM_report/default (the default head, or $M4FACE_TEST_FACE; the
 // deformer's coefficients come from the cache next to the face, as in the command).
+// CPU time is the whole process's (the PNG writer thread and llvmpipe's included).
 // BM_report_page: report_html() alone for the same report. $M4FACE_BENCH_REPORT_DIR keeps
 // the reports (DIR/procedural/report, DIR/default/report).
 #include <benchmark/benchmark.h>
@@ -148,8 +149,16 @@ void BM_report_page(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(bytes);
 }
 
-BENCHMARK_CAPTURE(BM_report, procedural, true)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_report, default, false)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_report, procedural, true)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_report, default, false)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK(BM_report_page)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -6,12 +6,17 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <span>
+#include <thread>
 #include <vector>
 
 #include "cmd_player_check.h"
@@ -167,6 +172,70 @@ struct Shot {
   std::string frame_key;
 };
 
+// Writes pictures (full PNG and thumbnail) on a thread of its own while the next ones
+// are drawn: PNG encoding takes more time than drawing. At most kDepth pictures wait.
+class PngWriter {
+ public:
+  PngWriter() : thread_([this] { run(); }) {}
+  PngWriter(const PngWriter&) = delete;
+  PngWriter& operator=(const PngWriter&) = delete;
+  ~PngWriter() { (void)finish(); }  // after an early return: the error is moot
+
+  void push(render::Image image, std::string full, std::string thumbnail) {
+    std::unique_lock lock(mutex_);
+    room_.wait(lock, [&] { return queue_.size() < kDepth; });
+    queue_.push_back({std::move(image), std::move(full), std::move(thumbnail)});
+    ready_.notify_one();
+  }
+  // Waits for every picture; the first error, if any.
+  Status finish() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+      ready_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+    return error_ ? Status(*error_) : Status();
+  }
+  bool failed() {
+    std::lock_guard lock(mutex_);
+    return error_.has_value();
+  }
+
+ private:
+  static constexpr size_t kDepth = 3;
+  struct Job {
+    render::Image image;
+    std::string full, thumbnail;
+  };
+  void run() {
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        job = std::move(queue_.front());
+        queue_.pop_front();
+        room_.notify_one();
+        if (error_) continue;  // after a failure, drop the rest
+      }
+      Status st = render::write_png(job.full, job.image);
+      if (st.ok()) st = render::write_png(job.thumbnail, downscale(job.image, kThumbFactor));
+      if (!st.ok()) {
+        std::lock_guard lock(mutex_);
+        if (!error_) error_ = st.error();
+      }
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable ready_, room_;
+  std::deque<Job> queue_;
+  bool done_ = false;
+  std::optional<Error> error_;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
 // Draws every shot into folder/<picture.file> and its thumbnail; the pictures drawn.
 Result<std::vector<conformance::Picture>> draw_shots(drive::Driver& driver,
                                                      const std::vector<Shot>& shots,
@@ -188,6 +257,7 @@ Result<std::vector<conformance::Picture>> draw_shots(drive::Driver& driver,
   }
   std::vector<std::vector<float>> positions;
   std::vector<conformance::Picture> drawn;
+  PngWriter writer;
   for (const std::string& key : order) {
     const std::vector<size_t>& indices = groups[key];
     positions.assign(indices.size(), std::vector<float>(face.positions.size()));
@@ -217,15 +287,12 @@ Result<std::vector<conformance::Picture>> draw_shots(drive::Driver& driver,
         return st.error();
       auto image = ctx->read_image();
       if (!image.ok()) return image.error();
-      if (Status st = render::write_png((folder / p.file).string(), *image); !st.ok())
-        return st.error();
-      if (Status st =
-              render::write_png((folder / p.thumbnail).string(), downscale(*image, kThumbFactor));
-          !st.ok())
-        return st.error();
+      if (writer.failed()) break;
+      writer.push(std::move(*image), (folder / p.file).string(), (folder / p.thumbnail).string());
       drawn.push_back(p);
     }
   }
+  if (Status st = writer.finish(); !st.ok()) return st.error();
   return drawn;
 }
 
