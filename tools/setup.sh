@@ -21,6 +21,7 @@ packages=(
   xvfb xauth ffmpeg xz-utils
   clang libclang-rt-14-dev
   zlib1g-dev
+  chromium
 )
 
 missing=()
