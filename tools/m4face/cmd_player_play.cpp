@@ -5,6 +5,9 @@
 // mouse drag orbits, the wheel zooms. The same Renderer as `m4face render` draws the
 // frames. With no X display it fails and points at `m4face render`.
 //
+// With --say "TEXT" (and --voice, --rate, --still, --expression) the stream and its audio
+// come from `m4face say`'s synthesis instead of a file.
+//
 // Hidden test options: --frames N quits after N frames; --screenshot out.png saves the
 // last of them (read back before the swap).
 #include <algorithm>
@@ -12,11 +15,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "cmd_player_common.h"
+#include "cmd_player_speech.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
@@ -25,6 +30,7 @@
 #include "m4face/render/image.h"
 #include "m4face/render/renderer.h"
 #include "m4face/render/window.h"
+#include "m4face/speech/audio_io.h"
 #include "m4face/video/audio_player.h"
 #include "m4face/video/frame_sink.h"
 
@@ -44,6 +50,9 @@ struct Options {
   bool no_fold_guard = false;
   int64_t frames = 0;
   std::string screenshot;
+  std::string say;
+  VoiceOptions voice;
+  AnimateOptions animate;
 };
 
 int usage(const std::string& message) {
@@ -123,7 +132,26 @@ class MediaClock {
   bool playing_ = false;
 };
 
-int run(const Options& o) {
+int run(Options o) {
+  if (o.stream.empty() == o.say.empty()) return usage("give a stream or --say \"TEXT\" (one of them)");
+  std::optional<TempDir> said;
+  if (!o.say.empty()) {
+    if (!o.audio.empty()) return usage("--say makes its own audio: no --audio with it");
+    auto settings = animation_settings(o.animate, 25);
+    if (!settings.ok()) return fail_with(kCmd, settings.error());
+    auto spoken = speak(o.say, o.voice, *settings);
+    if (!spoken.ok()) return fail_with(kCmd, spoken.error());
+    auto tmp = TempDir::create();
+    if (!tmp.ok()) return fail_with(kCmd, tmp.error());
+    said.emplace(std::move(*tmp));
+    o.stream = said->file("say.fap");
+    o.audio = said->file("say.wav");
+    if (Status st = speech::write_fap_file(o.stream, spoken->frames, 25, "m4face_say"); !st.ok())
+      return fail_with(kCmd, st.error());
+    if (Status st = speech::write_wav(o.audio, spoken->speech.samples, spoken->speech.sample_rate);
+        !st.ok())
+      return fail_with(kCmd, st.error());
+  }
   auto size = video::parse_frame_size(o.size);
   if (!size.ok()) return usage("--size: " + size.error().to_string());
   if (o.frames < 0) return usage("--frames must be positive");
@@ -267,11 +295,13 @@ int run(const Options& o) {
 RunFn add_play(CLI::App& sub) {
   auto o = std::make_shared<Options>();
   sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin)")
-      ->required();
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin)");
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--audio", o->audio,
                  "Audio file played with the animation (SDL2); the animation follows its clock");
+  sub.add_option("--say", o->say, "Say this text (espeak-ng, as `m4face say`) instead of a stream");
+  add_voice_options(sub, o->voice);
+  add_animate_options(sub, o->animate);
   sub.add_option("--size", o->size, "Window size WxH")->capture_default_str();
   sub.add_flag("--loop", o->loop, "Start with looping on (L toggles it)");
   sub.add_flag("-q,--quiet", o->quiet, "No key help line");

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cmd_player_common.h"
+#include "cmd_player_render.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
 #include "m4face/deform/deformer.h"
@@ -38,48 +39,31 @@
 namespace m4face::cli {
 namespace {
 
-constexpr const char* kCmd = "render";
+constexpr const char* kRenderCmd = "render";
 
-struct Options {
-  std::string stream;
-  std::string out;
-  std::string audio;
-  std::string face;
-  std::string size = "640x480";
-  double fps = 0;
-  int crf = video::Mp4Settings{}.crf;
-  std::string preset = video::Mp4Settings{}.preset;
-  std::string audio_tail = "hold";
-  std::string png_dir;
-  // No multisampling by default: on Mesa's llvmpipe 4x (or 2x) MSAA triples the GL cost of
-  // a 640x480 frame (about 20 ms of CPU instead of 7, bench_render_mp4 BM_RenderSamples),
-  // which would make the renderer, not the encoder, the limit by far.
-  int samples = 1;
-  bool quiet = false;
-  bool no_fold_guard = false;
-};
-
-int usage(const std::string& message) {
-  fail(kCmd, message);
+int usage(const char* cmd, const std::string& message) {
+  fail(cmd, message);
   return kExitUsage;
 }
 
-int run(const Options& o) {
-  if (o.out.empty() && o.png_dir.empty()) return usage("give -o out.mp4, --png-dir DIR or both");
+}  // namespace
+
+int run_render(const RenderOptions& o, const char* cmd) {
+  if (o.out.empty() && o.png_dir.empty()) return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
   if (o.fps < 0 || !std::isfinite(o.fps) || o.fps > 1000)
-    return usage("--fps must be a positive frame rate up to 1000");
+    return usage(cmd, "--fps must be a positive frame rate up to 1000");
   auto size = video::parse_frame_size(o.size);
-  if (!size.ok()) return usage("--size: " + size.error().to_string());
+  if (!size.ok()) return usage(cmd, "--size: " + size.error().to_string());
   video::AudioTail tail;
   if (o.audio_tail == "hold")
     tail = video::AudioTail::kHoldLastFrame;
   else if (o.audio_tail == "cut")
     tail = video::AudioTail::kCut;
   else
-    return usage("--audio-tail must be hold or cut");
-  if (!o.audio.empty() && o.out.empty()) return usage("--audio needs an MP4 output (-o)");
+    return usage(cmd, "--audio-tail must be hold or cut");
+  if (!o.audio.empty() && o.out.empty()) return usage(cmd, "--audio needs an MP4 output (-o)");
   if (!o.out.empty() && std::filesystem::is_directory(o.out))
-    return fail(kCmd, o.out + ": is a folder; -o names the MP4 file to write");
+    return fail(cmd, o.out + ": is a folder; -o names the MP4 file to write");
 
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
@@ -90,18 +74,18 @@ int run(const Options& o) {
   video::clear_interrupt();
 
   auto input = StreamInput::open(o.stream);
-  if (!input.ok()) return fail(kCmd, input.error().to_string());
+  if (!input.ok()) return fail(cmd, input.error().to_string());
   auto length = measure_stream(input->path());
-  if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
+  if (!length.ok()) return fail(cmd, input->rename(length.error()).to_string());
   const double fps = o.fps > 0 ? o.fps : length->stream_fps;
   const int64_t frame_count = output_frame_count(length->duration_s, fps);
 
   face::LoadOptions lo;
-  lo.warn = [](const std::string& w) {
-    std::fprintf(stderr, "m4face render: warning: %s\n", w.c_str());
+  lo.warn = [cmd](const std::string& w) {
+    std::fprintf(stderr, "m4face %s: warning: %s\n", cmd, w.c_str());
   };
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
-  if (!face.ok()) return fail(kCmd, face.error().to_string());
+  if (!face.ok()) return fail(cmd, face.error().to_string());
 
   // The renderer flips the picture so that readback is top row first (Target::top_row_first).
   video::FrameFormat format = *size;
@@ -123,8 +107,8 @@ int run(const Options& o) {
     ms.audio_tail = tail;
     auto w = video::Mp4Writer::open(o.out, ms);
     // kUsage: a setting given on the command line (CRF, preset) is out of range.
-    if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(w.error().to_string());
-    if (!w.ok()) return fail(kCmd, w.error().to_string());
+    if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(cmd, w.error().to_string());
+    if (!w.ok()) return fail(cmd, w.error().to_string());
     mp4 = std::move(*w);
     sinks.push_back(mp4.get());
   }
@@ -133,7 +117,7 @@ int run(const Options& o) {
     video::PngSequenceSettings ps;
     ps.frame = format;
     auto w = video::PngSequenceWriter::open(o.png_dir, ps);
-    if (!w.ok()) return fail(kCmd, w.error().to_string());
+    if (!w.ok()) return fail(cmd, w.error().to_string());
     png = std::move(*w);
     sinks.push_back(png.get());
   }
@@ -144,20 +128,20 @@ int run(const Options& o) {
   // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
   auto driver = drive::Driver::create(*face, settings);
-  if (!driver.ok()) return fail(kCmd, driver.error().to_string());
+  if (!driver.ok()) return fail(cmd, driver.error().to_string());
   auto stream = codec::open_fap_stream(input->path());
-  if (!stream.ok()) return fail(kCmd, input->rename(stream.error()).to_string());
+  if (!stream.ok()) return fail(cmd, input->rename(stream.error()).to_string());
   drive::SamplerSettings ss;
   ss.resolve = settings.resolve;
   drive::FapSampler sampler(**stream, ss);
 
   auto ctx = render::OffscreenContext::create(format.width, format.height);
-  if (!ctx.ok()) return fail(kCmd, ctx.error().to_string());
+  if (!ctx.ok()) return fail(cmd, ctx.error().to_string());
   render::RendererSettings rs;
   rs.samples = o.samples;
   auto renderer = render::Renderer::create(ctx->get_proc_address(), rs);
-  if (!renderer.ok()) return fail(kCmd, renderer.error().to_string());
-  if (Status st = renderer->set_face(*face); !st.ok()) return fail(kCmd, st.error().to_string());
+  if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
+  if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());
   const render::Target target = ctx->target();
   render::DrawOptions draw;
 
@@ -171,7 +155,7 @@ int run(const Options& o) {
     return ctx->read_pixels({rgba, format.bytes()});
   };
 
-  video::ProgressBar bar(frame_count, "render",
+  video::ProgressBar bar(frame_count, cmd,
                          o.quiet ? video::ProgressMode::kNever : video::ProgressMode::kAuto);
   video::PipelineSettings pipe;
   pipe.frame = format;
@@ -181,11 +165,11 @@ int run(const Options& o) {
   if (!st.ok()) {
     bar.finish();
     const std::string what = o.out.empty() ? o.png_dir : o.out;
-    return fail(kCmd, st.error().to_string() + " (no output written to " + what + ")");
+    return fail(cmd, st.error().to_string() + " (no output written to " + what + ")");
   }
   bar.finish();
   if (!o.quiet) {
-    std::fprintf(stderr, "m4face render: %lld frames at %g fps (%.2f s)",
+    std::fprintf(stderr, "m4face %s: %lld frames at %g fps (%.2f s)", cmd,
                  static_cast<long long>(frame_count), fps, static_cast<double>(frame_count) / fps);
     if (mp4) {
       std::fprintf(stderr, " -> %s", o.out.c_str());
@@ -199,8 +183,30 @@ int run(const Options& o) {
   return kExitOk;
 }
 
+void add_render_options(CLI::App& sub, RenderOptions& o) {
+  RenderOptions* p = &o;
+  sub.add_option("--face", p->face, "Face description (.json) or mesh; default: the default head");
+  sub.add_option("--size", p->size, "Frame size WxH, even, 16x16 up to 1920x1080")
+      ->capture_default_str();
+  sub.add_option("--fps", p->fps, "Output frame rate; default: the stream's own");
+  sub.add_option("--crf", p->crf, "x264 constant rate factor, 0 (lossless) .. 51")
+      ->capture_default_str();
+  sub.add_option("--preset", p->preset, "x264 preset (ultrafast .. veryslow)")
+      ->capture_default_str();
+  sub.add_option("--png-dir", p->png_dir,
+                 "Also (or, without -o, only) write frame_000000.png, ... into this folder");
+  sub.add_option("--samples", p->samples,
+                 "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
+      ->capture_default_str();
+  sub.add_flag("-q,--quiet", p->quiet, "No progress bar and no summary line");
+  sub.add_flag("--no-fold-guard", p->no_fold_guard,
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
+}
+
+namespace {
+
 RunFn add_render(CLI::App& sub) {
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<RenderOptions>();
   sub.add_option("stream", o->stream,
                  "FAP stream (.fap or .fba, told apart by content; - for stdin)")
       ->required();
@@ -214,23 +220,8 @@ RunFn add_render(CLI::App& sub) {
                  "ends) or cut (stop the audio at the stream's end). Shorter audio is padded "
                  "with silence")
       ->capture_default_str();
-  sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
-  sub.add_option("--size", o->size, "Frame size WxH, even, 16x16 up to 1920x1080")
-      ->capture_default_str();
-  sub.add_option("--fps", o->fps, "Output frame rate; default: the stream's own");
-  sub.add_option("--crf", o->crf, "x264 constant rate factor, 0 (lossless) .. 51")
-      ->capture_default_str();
-  sub.add_option("--preset", o->preset, "x264 preset (ultrafast .. veryslow)")
-      ->capture_default_str();
-  sub.add_option("--png-dir", o->png_dir,
-                 "Also (or, without -o, only) write frame_000000.png, ... into this folder");
-  sub.add_option("--samples", o->samples,
-                 "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
-      ->capture_default_str();
-  sub.add_flag("-q,--quiet", o->quiet, "No progress bar and no summary line");
-  sub.add_flag("--no-fold-guard", o->no_fold_guard,
-               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
-  return [o]() -> int { return run(*o); };
+  add_render_options(sub, *o);
+  return [o]() -> int { return run_render(*o, kRenderCmd); };
 }
 
 }  // namespace

@@ -1,0 +1,40 @@
+// The rendering of `m4face render`, shared with the commands that make a FAP stream and
+// render it the same way (`m4face say`, `m4face lipsync`).
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "m4face/video/mp4_writer.h"
+
+namespace m4face::cli {
+
+struct RenderOptions {
+  std::string stream;  // FAP stream path ("-" for stdin)
+  std::string out;     // MP4 output, or empty
+  std::string audio;   // audio to mux, or empty
+  std::string face;
+  std::string size = "640x480";
+  double fps = 0;  // 0: the stream's own
+  int crf = video::Mp4Settings{}.crf;
+  std::string preset = video::Mp4Settings{}.preset;
+  std::string audio_tail = "hold";
+  std::string png_dir;
+  // No multisampling by default: on Mesa's llvmpipe 4x (or 2x) MSAA triples the GL cost of
+  // a 640x480 frame (about 20 ms of CPU instead of 7, bench_render_mp4 BM_RenderSamples),
+  // which would make the renderer, not the encoder, the limit by far.
+  int samples = 1;
+  bool quiet = false;
+  bool no_fold_guard = false;
+};
+
+// Adds the options that say how to render (--face, --size, --fps, --crf, --preset,
+// --png-dir, --samples, --quiet, --no-fold-guard) to `sub`; `o` must outlive it.
+void add_render_options(CLI::App& sub, RenderOptions& o);
+
+// Renders o.stream on the face to o.out (MP4, with o.audio) and/or o.png_dir exactly as
+// `m4face render` does; messages name `cmd` ("m4face <cmd>: ..."). Returns the exit code.
+int run_render(const RenderOptions& o, const char* cmd);
+
+}  // namespace m4face::cli

@@ -1,0 +1,78 @@
+#include "cmd_player_speech.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "command.h"
+
+namespace m4face::cli {
+
+Result<TempDir> TempDir::create() {
+  const char* dir = std::getenv("TMPDIR");
+  std::string templ = std::string(dir && *dir ? dir : "/tmp") + "/m4face-speech-XXXXXX";
+  if (!mkdtemp(templ.data()))
+    return make_error(ErrorKind::kIo, templ + ": cannot create a temporary folder");
+  return TempDir(templ);
+}
+
+TempDir::~TempDir() {
+  if (path_.empty()) return;
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+void add_animate_options(CLI::App& sub, AnimateOptions& o) {
+  sub.add_flag("--still", o.still,
+               "Only the mouth (and --expression) move: no blinks, head motion or eye saccades");
+  sub.add_option("--expression", o.expression,
+                 "Hold an expression under the speech: NAME[:WEIGHT], NAME one of joy, sadness, "
+                 "anger, fear, disgust, surprise, WEIGHT 0..1 (default 1), e.g. joy:0.6");
+  sub.add_option("--seed", o.seed, "Seed of the blinks', head motion's and saccades' randomness")
+      ->capture_default_str();
+}
+
+Result<speech::AnimationSettings> animation_settings(const AnimateOptions& o, double fps) {
+  speech::AnimationSettings s;
+  s.fps = fps;
+  s.alive = !o.still;
+  s.seed = o.seed;
+  if (!o.expression.empty()) {
+    auto e = speech::parse_expression(o.expression);
+    if (!e.ok()) {
+      Error err = e.error();
+      err.message = "--expression: " + err.message;
+      return err;
+    }
+    s.expression = e->expression;
+    s.expression_weight = e->weight;
+  }
+  return s;
+}
+
+void add_voice_options(CLI::App& sub, VoiceOptions& o) {
+  sub.add_option("--voice", o.voice,
+                 "espeak-ng voice: a language (en, en-us, en-gb, de, fr, ...) with an optional "
+                 "variant (en-us+f3)")
+      ->capture_default_str();
+  sub.add_option("--rate", o.rate, "Speech rate in words per minute, 80..450")
+      ->capture_default_str();
+}
+
+Result<Spoken> speak(const std::string& text, const VoiceOptions& voice,
+                     const speech::AnimationSettings& animation) {
+  speech::SynthSettings ss;
+  ss.voice = voice.voice;
+  ss.rate_wpm = voice.rate;
+  auto sp = speech::synthesize(text, ss);
+  if (!sp.ok()) return sp.error();
+  auto frames = speech::animate(sp->phonemes, sp->duration_s(), animation);
+  if (!frames.ok()) return frames.error();
+  return Spoken{std::move(*sp), std::move(*frames)};
+}
+
+int fail_with(const char* cmd, const Error& e) {
+  fail(cmd, e.to_string());
+  return e.kind == ErrorKind::kUsage ? kExitUsage : kExitFailure;
+}
+
+}  // namespace m4face::cli

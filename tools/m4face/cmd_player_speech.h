@@ -1,0 +1,63 @@
+// Helpers shared by `m4face say`, `m4face lipsync` and `m4face play --say`: the options
+// that shape the animation, speaking a text into a FAP stream and a WAV file in a
+// temporary folder, and a temporary folder that removes itself.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "m4face/codec/fap_frame.h"
+#include "m4face/fapu/result.h"
+#include "m4face/speech/animation.h"
+#include "m4face/speech/espeak_synth.h"
+
+namespace m4face::cli {
+
+// A fresh folder in $TMPDIR (else /tmp), removed with its contents by the destructor.
+class TempDir {
+ public:
+  static Result<TempDir> create();
+  TempDir(TempDir&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  TempDir& operator=(TempDir&&) = delete;
+  ~TempDir();
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  explicit TempDir(std::string path) : path_(std::move(path)) {}
+  std::string path_;
+};
+
+struct AnimateOptions {
+  bool still = false;
+  std::string expression;  // "NAME:W", or empty
+  uint32_t seed = 1;
+};
+// --still, --expression, --seed.
+void add_animate_options(CLI::App& sub, AnimateOptions& o);
+// The settings they give, at `fps`; kUsage for a bad --expression.
+Result<speech::AnimationSettings> animation_settings(const AnimateOptions& o, double fps);
+
+struct VoiceOptions {
+  std::string voice = speech::SynthSettings{}.voice;
+  int rate = speech::SynthSettings{}.rate_wpm;
+};
+// --voice, --rate.
+void add_voice_options(CLI::App& sub, VoiceOptions& o);
+
+struct Spoken {
+  speech::Speech speech;
+  std::vector<codec::FapFrame> frames;
+};
+// Speaks `text` and animates it at `fps`.
+Result<Spoken> speak(const std::string& text, const VoiceOptions& voice,
+                     const speech::AnimationSettings& animation);
+
+// Exit code for an error: kExitUsage for kUsage, else kExitFailure; prints it.
+int fail_with(const char* cmd, const Error& e);
+
+}  // namespace m4face::cli
