@@ -55,12 +55,15 @@ inline std::vector<PhonemeTable> read_phontab(const std::string& path) {
 }
 
 // A table's phonemes with those of the tables it includes (later ones override earlier).
+// The root table "base" only reserves codes (every entry of type 0, pause, including
+// placeholders such as "1" and "t#" that other tables define): it is left out.
 inline std::map<int, std::pair<uint8_t, std::string>> full_table(
     const std::vector<PhonemeTable>& tables, int index) {
   std::map<int, std::pair<uint8_t, std::string>> out;
   if (index < 0 || index >= static_cast<int>(tables.size())) return out;
   if (tables[static_cast<size_t>(index)].includes >= 0 && tables[static_cast<size_t>(index)].includes < index)
     out = full_table(tables, tables[static_cast<size_t>(index)].includes);
+  if (tables[static_cast<size_t>(index)].name == "base") return out;
   for (const auto& [code, v] : tables[static_cast<size_t>(index)].phonemes) out[code] = v;
   return out;
 }

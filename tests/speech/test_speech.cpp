@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <cstdio>
 #include <set>
 
 #include "m4face/speech/animation.h"
@@ -72,6 +73,7 @@ TEST(PhonemeVisemes, EnglishTableAgreesWithEspeakNgsPhonemeTypes) {
     }
     if (type == speech_test::kStop || type == speech_test::kVStop || type == speech_test::kNasal) {
       EXPECT_LT(v.first, kAA) << m;
+      EXPECT_NE(v.first, 0) << m;
     }
   }
   for (const char* m : {"p", "b", "m"}) EXPECT_EQ(find_espeak_english(m)->first, kPP) << m;
@@ -109,6 +111,7 @@ TEST(PhonemeVisemes, RuleGivesOtherLanguagesPhonemesAViseme) {
   size_t vowels = 0, vowel_misses = 0;
   std::string misses;
   for (size_t i = 0; i < tables.size(); ++i) {
+    if (tables[i].name == "base") continue;  // placeholders only (see full_table)
     for (const auto& [code, tv] : tables[i].phonemes) {
       const auto& [type, m] = tv;
       if (!spoken_type(type, m)) continue;
@@ -369,7 +372,10 @@ TEST(Recognizer, AlignmentFindsTheBilabialsWhereEspeakNgSpokeThem) {
   ASSERT_EQ(truth.size(), 10u);
   ASSERT_EQ(found.size(), truth.size());
   int close = 0;
-  for (size_t i = 0; i < truth.size(); ++i) close += std::abs(truth[i] - found[i]) < 0.06;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    close += std::abs(truth[i] - found[i]) < 0.06;
+    std::printf("bilabial %zu: espeak-ng %.3f s, aligned %.3f s\n", i, truth[i], found[i]);
+  }
   EXPECT_GE(close, 8);
   // The lead silence is silence.
   EXPECT_EQ(aligned->front().visemes.first, 0);

@@ -8,23 +8,24 @@ namespace m4face::speech {
 namespace {
 
 // alpha (lips and jaw, tongue) and theta per viseme. Lips: PP must close the lips and FF
-// must bring the lower lip to the teeth, whatever the vowels around them (30 and 10 times
+// must bring the lower lip to the teeth, whatever the vowels around them: 30 and 10 times
 // a vowel's insistence, so a neighbouring open vowel moves the jaw by a few percent of
-// its opening at the consonant's centre); CH, SS and RR round or spread the lips and set
-// the teeth, less firmly; t d k g n l leave lips and jaw to the vowels (0.3). Tongue:
-// the consonants that are made with it insist, vowels much less. theta: consonants are
-// short and crisp (20/s: down to 1/e 50 ms past the plateau), vowels and pauses softer.
+// its opening at the consonant's centre. CH, SS and RR round or spread the lips and set
+// the teeth, less firmly; t d k g n l leave lips and jaw to the vowels (0.3). Tongue: the
+// consonants made with it insist, vowels much less. theta: a strong consonant must also
+// let go quickly, or its insistence would reach into the middle of the next vowel (30 at
+// 60/s falls to a vowel's 1 about 55 ms past its plateau); vowels and pauses are soft.
 constexpr std::array<Dominance, fapu::kNumVisemes> kDominance = {{
     {{1.0, 1.0}, 10},   // 0 sil
-    {{30.0, 0.3}, 20},  // 1 PP
-    {{10.0, 0.3}, 20},  // 2 FF
-    {{1.5, 8.0}, 15},   // 3 TH
-    {{0.3, 8.0}, 15},   // 4 DD
-    {{0.3, 5.0}, 15},   // 5 kk
-    {{4.0, 5.0}, 15},   // 6 CH
-    {{2.0, 6.0}, 15},   // 7 SS
-    {{0.3, 6.0}, 15},   // 8 nn
-    {{2.0, 3.0}, 15},   // 9 RR
+    {{30.0, 0.3}, 60},  // 1 PP
+    {{10.0, 0.3}, 50},  // 2 FF
+    {{1.5, 8.0}, 30},   // 3 TH
+    {{0.3, 8.0}, 30},   // 4 DD
+    {{0.3, 5.0}, 30},   // 5 kk
+    {{4.0, 5.0}, 30},   // 6 CH
+    {{2.0, 6.0}, 30},   // 7 SS
+    {{0.3, 6.0}, 30},   // 8 nn
+    {{2.0, 3.0}, 25},   // 9 RR
     {{1.2, 1.0}, 12},   // 10 aa
     {{1.0, 1.0}, 12},   // 11 E
     {{1.0, 1.0}, 12},   // 12 ih

@@ -79,6 +79,7 @@ constexpr PhonemeEntry kEspeakEnglish[] = {
     {"a#2", {E}, "reduced a, variant"},
     {"a2", {aa}, "trap, variant"},
     {"aI", {aa, ih}, "price"},
+    {"aI2", {aa, ih}, "price (Scottish)"},
     {"aI3", {aa, RR}, "fire (US)"},
     {"aI@", {aa, E}, "fire"},
     {"aU", {aa, ou}, "mouth"},
@@ -226,7 +227,7 @@ std::optional<VisemePair> find_espeak_english(std::string_view mnemonic) {
 
 VisemePair rule_viseme(std::string_view m) {
   if (m.empty()) return {T_};
-  if (m[0] == '_' || starts(m, "||")) return {sil};
+  if (m[0] == '_' || m[0] == '!' || starts(m, "||")) return {sil};
   // Consonants, longest spellings first.
   if (starts(m, "tS") || starts(m, "dZ") || starts(m, "ts") || starts(m, "dz")) return {CH};
   switch (m[0]) {

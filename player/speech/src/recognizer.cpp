@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -118,6 +119,31 @@ PhonemeTimeline segments(ps_decoder_t* ps, double duration_s) {
   return out;
 }
 
+// Silence keeps the mouth closed whatever the recogniser made of it (on digital silence
+// or faint noise it may find phones): a segment whose RMS level is more than 40 dB below
+// the loudest 10 ms of the recording, or below -60 dBFS, becomes SIL.
+void gate_silence(std::span<const int16_t> samples, PhonemeTimeline& timeline) {
+  const auto rms = [&](size_t a, size_t b) {
+    b = std::min(b, samples.size());
+    if (b <= a) return 0.0;
+    double sum = 0;
+    for (size_t i = a; i < b; ++i) sum += static_cast<double>(samples[i]) * samples[i];
+    return std::sqrt(sum / static_cast<double>(b - a));
+  };
+  const size_t frame = kRecognizerRate / 100;
+  double peak = 0;
+  for (size_t i = 0; i < samples.size(); i += frame) peak = std::max(peak, rms(i, i + frame));
+  const double threshold = std::max(32768 * 1e-3, peak * 1e-2);
+  for (PhonemeSegment& p : timeline) {
+    const auto a = static_cast<size_t>(p.start_s * kRecognizerRate);
+    const auto b = static_cast<size_t>(p.end_s * kRecognizerRate);
+    if (p.phoneme != "SIL" && rms(a, b) < threshold) {
+      p.phoneme = "SIL";
+      p.visemes = arpabet_viseme("SIL");
+    }
+  }
+}
+
 Status check_audio(std::span<const int16_t> samples) {
   if (samples.size() < kRecognizerRate / 10)
     return make_error(ErrorKind::kInvalid, "the audio is shorter than 0.1 s: there is no speech to find");
@@ -164,7 +190,7 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
   // the default beams, for about the same phone accuracy (bench_speech measures it).
   auto ps = make_decoder({"-hmm", dir + "/en-us", "-allphone", dir + "/en-us-phone.lm.bin",
                           "-allphone_ci", "yes", "-backtrace", "yes", "-beam", "1e-20", "-pbeam",
-                          "1e-20", "-lw", "2.0", "-logfn", "/dev/null"});
+                          "1e-20", "-lw", "2.0", "-remove_silence", "no", "-logfn", "/dev/null"});
   if (!ps.ok()) return ps.error();
   const double duration = static_cast<double>(samples.size()) / kRecognizerRate;
   if (!decode(ps->get(), samples)) {
@@ -172,7 +198,9 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
     PhonemeSegment sil{"SIL", {0}, 0, duration};
     return PhonemeTimeline{sil};
   }
-  return segments(ps->get(), duration);
+  PhonemeTimeline out = segments(ps->get(), duration);
+  gate_silence(samples, out);
+  return out;
 }
 
 Result<TranscriptGrammar> transcript_grammar(std::string_view transcript,
@@ -244,9 +272,14 @@ Result<PhonemeTimeline> align_transcript(std::span<const int16_t> samples,
   // even these lose it, a wider one is tried before giving up.
   for (const char* beam : {"1e-80", "1e-150"}) {
     auto ps = make_decoder({"-hmm", dir + "/en-us", "-dict", dict->path(), "-jsgf", jsgf->path(),
-                            "-beam", beam, "-pbeam", beam, "-wbeam", beam, "-logfn", "/dev/null"});
+                            "-beam", beam, "-pbeam", beam, "-wbeam", beam, "-remove_silence", "no",
+                            "-logfn", "/dev/null"});
     if (!ps.ok()) return ps.error();
-    if (decode(ps->get(), samples)) return segments(ps->get(), duration);
+    if (decode(ps->get(), samples)) {
+      PhonemeTimeline out = segments(ps->get(), duration);
+      gate_silence(samples, out);
+      return out;
+    }
   }
   if (settings.warn)
     settings.warn("the transcript could not be aligned to the audio (does it match the speech?); "

@@ -45,7 +45,7 @@ std::span<const PhonemeEntry> arpabet_table();
 // The English table's entry, if it has one.
 std::optional<VisemePair> find_espeak_english(std::string_view mnemonic);
 // The rule for a mnemonic the English table does not list (any language's): pauses
-// ("_...", "||") are sil; otherwise by leading letters: p b m B -> PP; f v -> FF;
+// ("_...", "!", "||") are sil; otherwise by leading letters: p b m B -> PP; f v -> FF;
 // T D -> TH; tS dZ S Z C -> CH; t d -> DD; s z -> SS; k g q c J x X G Q N -> kk;
 // n l L -> nn; r R -> RR; w -> ou; j -> ih; h ? -> transparent; vowels by their first
 // letter: a A & -> aa; e E @ 3 V -> E; i I -> ih; o O 0 W -> oh; u U y Y -> ou; a second

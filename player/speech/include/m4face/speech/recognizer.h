@@ -7,7 +7,9 @@
 //   free sequence of phones. The phones are the words of a grammar (JSGF) that the
 //   finite-state search aligns to the audio, with optional silences and fillers between
 //   them, so every phone gets its own start and end.
-// The audio is one utterance at 16 kHz, mono (kSampleRate): a 10 ms frame resolution.
+// The audio is one utterance at 16 kHz, mono (kRecognizerRate): a 10 ms frame resolution.
+// Silence keeps the mouth closed: a segment more than 40 dB below the recording's loudest
+// 10 ms (or below -60 dBFS) is silence, whatever the recogniser made of it.
 // Safe on any audio; the transcript is untrusted text.
 #pragma once
 
