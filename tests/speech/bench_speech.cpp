@@ -98,11 +98,21 @@ int viseme_at(const std::vector<VisemeTarget>& t, double time) {
 
 int mouth_class(int v) {
   switch (v) {
-    case 1: return 0;
-    case 2: return 1;
-    case 6: case 9: case 13: case 14: return 2;
-    case 10: case 11: case 12: return 3;
-    default: return 4;
+    case 1:
+      return 0;
+    case 2:
+      return 1;
+    case 6:
+    case 9:
+    case 13:
+    case 14:
+      return 2;
+    case 10:
+    case 11:
+    case 12:
+      return 3;
+    default:
+      return 4;
   }
 }
 
@@ -132,8 +142,8 @@ void accuracy(benchmark::State& state, bool with_transcript) {
   for (auto _ : state) {
     for (const Sample& s : all) {
       const auto t0 = std::chrono::steady_clock::now();
-      auto found = with_transcript ? align_transcript(s.audio16k, s.text)
-                                   : recognize_phonemes(s.audio16k);
+      auto found =
+          with_transcript ? align_transcript(s.audio16k, s.text) : recognize_phonemes(s.audio16k);
       busy_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!found.ok()) {
         state.SkipWithError(found.error().to_string().c_str());
@@ -152,8 +162,10 @@ void accuracy(benchmark::State& state, bool with_transcript) {
       for (double c : tc) {
         truth_closures += 1;
         const double e = nearest(gc, c);
-        if (e <= 0.2) errors.push_back(e * 1000);
-        else missed += 1;
+        if (e <= 0.2)
+          errors.push_back(e * 1000);
+        else
+          missed += 1;
       }
       for (double c : gc) {
         found_closures += 1;
@@ -171,8 +183,12 @@ void accuracy(benchmark::State& state, bool with_transcript) {
   state.counters["x_realtime"] = audio_s / busy_s;
 }
 
-void BM_LipsyncAccuracyAligned(benchmark::State& state) { accuracy(state, true); }
-void BM_LipsyncAccuracyRecognised(benchmark::State& state) { accuracy(state, false); }
+void BM_LipsyncAccuracyAligned(benchmark::State& state) {
+  accuracy(state, true);
+}
+void BM_LipsyncAccuracyRecognised(benchmark::State& state) {
+  accuracy(state, false);
+}
 BENCHMARK(BM_LipsyncAccuracyAligned)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_LipsyncAccuracyRecognised)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
@@ -211,19 +227,23 @@ void cli(benchmark::State& state, const std::string& args) {
     wall += s;
   }
   state.counters["speech_s"] = ten_second_duration();
-  state.counters["x_realtime"] = ten_second_duration() * static_cast<double>(state.iterations()) / wall;
+  state.counters["x_realtime"] =
+      ten_second_duration() * static_cast<double>(state.iterations()) / wall;
 }
 
 void BM_SayMp4(benchmark::State& state) {
-  cli(state, "say " + quote(kTenSeconds) + " --quiet -o " + quote((scratch() / "say.mp4").string()));
+  cli(state,
+      "say " + quote(kTenSeconds) + " --quiet -o " + quote((scratch() / "say.mp4").string()));
 }
 void BM_SayFapWav(benchmark::State& state) {
-  cli(state, "say " + quote(kTenSeconds) + " --quiet --fap " + quote((scratch() / "say.fap").string()) +
-                 " --wav " + quote((scratch() / "say.wav").string()));
+  cli(state, "say " + quote(kTenSeconds) + " --quiet --fap " +
+                 quote((scratch() / "say.fap").string()) + " --wav " +
+                 quote((scratch() / "say.wav").string()));
 }
 void BM_LipsyncFap(benchmark::State& state, bool transcript) {
   const std::string wav = (scratch() / "speech.wav").string();
-  if (!std::filesystem::exists(wav) && run_cli("say " + quote(kTenSeconds) + " --wav " + quote(wav)) < 0) {
+  if (!std::filesystem::exists(wav) &&
+      run_cli("say " + quote(kTenSeconds) + " --wav " + quote(wav)) < 0) {
     state.SkipWithError("cannot make the speech");
     return;
   }
@@ -232,7 +252,8 @@ void BM_LipsyncFap(benchmark::State& state, bool transcript) {
 }
 void BM_LipsyncMp4(benchmark::State& state) {
   const std::string wav = (scratch() / "speech.wav").string();
-  if (!std::filesystem::exists(wav) && run_cli("say " + quote(kTenSeconds) + " --wav " + quote(wav)) < 0) {
+  if (!std::filesystem::exists(wav) &&
+      run_cli("say " + quote(kTenSeconds) + " --wav " + quote(wav)) < 0) {
     state.SkipWithError("cannot make the speech");
     return;
   }
@@ -241,8 +262,14 @@ void BM_LipsyncMp4(benchmark::State& state) {
 }
 BENCHMARK(BM_SayMp4)->Iterations(1)->Unit(benchmark::kSecond)->UseManualTime();
 BENCHMARK(BM_SayFapWav)->Iterations(1)->Unit(benchmark::kSecond)->UseManualTime();
-BENCHMARK_CAPTURE(BM_LipsyncFap, aligned, true)->Iterations(1)->Unit(benchmark::kSecond)->UseManualTime();
-BENCHMARK_CAPTURE(BM_LipsyncFap, recognised, false)->Iterations(1)->Unit(benchmark::kSecond)->UseManualTime();
+BENCHMARK_CAPTURE(BM_LipsyncFap, aligned, true)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime();
+BENCHMARK_CAPTURE(BM_LipsyncFap, recognised, false)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime();
 BENCHMARK(BM_LipsyncMp4)->Iterations(1)->Unit(benchmark::kSecond)->UseManualTime();
 
 }  // namespace

@@ -19,8 +19,16 @@ namespace m4face::speech_test {
 
 // espeak-ng phoneme types (phoneme.h).
 enum PhonemeType : uint8_t {
-  kPause = 0, kStress = 1, kVowel = 2, kLiquid = 3, kStop = 4, kVStop = 5, kFricative = 6,
-  kVFricative = 7, kNasal = 8, kVirtual = 9,
+  kPause = 0,
+  kStress = 1,
+  kVowel = 2,
+  kLiquid = 3,
+  kStop = 4,
+  kVStop = 5,
+  kFricative = 6,
+  kVFricative = 7,
+  kNasal = 8,
+  kVirtual = 9,
 };
 
 struct PhonemeTable {
@@ -61,7 +69,8 @@ inline std::map<int, std::pair<uint8_t, std::string>> full_table(
     const std::vector<PhonemeTable>& tables, int index) {
   std::map<int, std::pair<uint8_t, std::string>> out;
   if (index < 0 || index >= static_cast<int>(tables.size())) return out;
-  if (tables[static_cast<size_t>(index)].includes >= 0 && tables[static_cast<size_t>(index)].includes < index)
+  if (tables[static_cast<size_t>(index)].includes >= 0 &&
+      tables[static_cast<size_t>(index)].includes < index)
     out = full_table(tables, tables[static_cast<size_t>(index)].includes);
   if (tables[static_cast<size_t>(index)].name == "base") return out;
   for (const auto& [code, v] : tables[static_cast<size_t>(index)].phonemes) out[code] = v;

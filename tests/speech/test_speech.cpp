@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <cstdio>
 #include <set>
 
 #include "m4face/speech/animation.h"
@@ -223,9 +223,9 @@ TEST(Coarticulation, TargetsCoverTheTimeAndSplitDiphthongs) {
 
 TEST(Coarticulation, BilabialClosesBetweenOpenVowelsAndMotionIsSmooth) {
   const auto& table = drive::HighLevelTable::standard();
-  const Coarticulation c(viseme_targets(timeline({{kAA, 0.3, 0.45}, {kPP, 0.45, 0.52},
-                                                  {kAA, 0.52, 0.7}}), 1.0),
-                         table);
+  const Coarticulation c(
+      viseme_targets(timeline({{kAA, 0.3, 0.45}, {kPP, 0.45, 0.52}, {kAA, 0.52, 0.7}}), 1.0),
+      table);
   drive::FapValues v;
   c.evaluate(0.485, v);
   const double jaw_aa = table.visemes[kAA].get(3);
@@ -281,8 +281,8 @@ TEST(Animation, FirstAndLastFramesAreNeutralAndTheFaceBlinks) {
     head_max = std::max({head_max, std::abs(f.get(48)), std::abs(f.get(49)), std::abs(f.get(50))});
     eye_max = std::max(eye_max, std::abs(f.get(23)));
   }
-  EXPECT_GT(head_max, 1000);   // > 0.6 degree
-  EXPECT_LT(head_max, 5300);   // < 3 degrees
+  EXPECT_GT(head_max, 1000);  // > 0.6 degree
+  EXPECT_LT(head_max, 5300);  // < 3 degrees
   EXPECT_GT(eye_max, 2000);
   // --still: none of it.
   a.alive = false;

@@ -3,7 +3,9 @@
 // the first and last frames are the neutral face.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "m4face/drive/driver.h"
 #include "m4face/face/face_loader.h"
@@ -70,6 +72,7 @@ TEST_F(SpokenOnDefaultHead, BilabialsCloseTheLipsAndOpenVowelsOpenTheJaw) {
   const double neutral_gap = distance_mm(neutral, "2.2", "2.3");
   const double neutral_chin = y_mm(neutral, "2.1");
   int bilabials = 0, open_vowels = 0;
+  double worst_closure = 0, least_opening = 1e9;
   for (const PhonemeSegment& p : sp->phonemes) {
     const double t = 0.5 * (p.start_s + p.end_s);
     const auto k = static_cast<size_t>(std::lround(t * a.fps));
@@ -78,6 +81,7 @@ TEST_F(SpokenOnDefaultHead, BilabialsCloseTheLipsAndOpenVowelsOpenTheJaw) {
     const double gap = distance_mm(pos, "2.2", "2.3");
     if (p.visemes.first == 1) {
       ++bilabials;
+      worst_closure = std::max(worst_closure, gap);
       // Met: the inner lips within 1 mm (the neutral mouth of the default head is closed:
       // the gap at rest is printed for reference).
       EXPECT_LT(gap, 1.0) << p.phoneme << " at " << t << " s (neutral gap " << neutral_gap
@@ -85,10 +89,15 @@ TEST_F(SpokenOnDefaultHead, BilabialsCloseTheLipsAndOpenVowelsOpenTheJaw) {
     }
     if (p.visemes.first == 10 && p.end_s - p.start_s > 0.08) {
       ++open_vowels;
+      least_opening = std::min(least_opening, gap);
       EXPECT_GT(gap, neutral_gap + 4.0) << p.phoneme << " at " << t << " s";
       EXPECT_LT(y_mm(pos, "2.1"), neutral_chin - 3.0) << p.phoneme << " at " << t << " s";
     }
   }
+  std::printf(
+      "inner lips 2.2-2.3: %.2f mm at rest, at most %.2f mm on %d bilabials, at least "
+      "%.2f mm on %d open vowels\n",
+      neutral_gap, worst_closure, bilabials, least_opening, open_vowels);
   EXPECT_GE(bilabials, 12);
   EXPECT_GE(open_vowels, 4);
 }

@@ -73,9 +73,11 @@ std::string seconds(double s) {
 int run(const Options& o) {
   if (o.render.out.empty()) return usage("give -o out.fap (the stream) or -o out.mp4 (the video)");
   if (!o.text.empty() && !o.text_file.empty()) return usage("give --text or --text-file, not both");
-  if (o.render.fps < 0 || o.render.fps > 1000) return usage("--fps must be a positive frame rate up to 1000");
+  if (o.render.fps < 0 || o.render.fps > 1000)
+    return usage("--fps must be a positive frame rate up to 1000");
   const bool fap_out = ends_with_fap(o.render.out);
-  if (fap_out && !o.render.png_dir.empty()) return usage("--png-dir needs a video output (-o out.mp4)");
+  if (fap_out && !o.render.png_dir.empty())
+    return usage("--png-dir needs a video output (-o out.mp4)");
   const double fps = o.render.fps > 0 ? o.render.fps : kDefaultFps;
   auto settings = animation_settings(o.animate, fps);
   if (!settings.ok()) return fail_with(kCmd, settings.error());
@@ -97,7 +99,9 @@ int run(const Options& o) {
   }
   const double duration = static_cast<double>(samples->size()) / speech::kRecognizerRate;
   speech::RecognizerSettings rs;
-  rs.warn = [](const std::string& w) { std::fprintf(stderr, "\nm4face lipsync: warning: %s\n", w.c_str()); };
+  rs.warn = [](const std::string& w) {
+    std::fprintf(stderr, "\nm4face lipsync: warning: %s\n", w.c_str());
+  };
   status.show(std::string(aligned ? "aligning the transcript to " : "recognising phonemes in ") +
               seconds(duration) + " of audio...");
   const auto t0 = Clock::now();
@@ -113,28 +117,15 @@ int run(const Options& o) {
   auto frames = speech::animate(*phonemes, duration, *settings);
   if (!frames.ok()) return fail_with(kCmd, frames.error());
 
-  if (!o.phonemes_out.empty()) {
-    std::string text;
-    for (const speech::PhonemeSegment& p : *phonemes) {
-      char line[96];
-      std::snprintf(line, sizeof line, "%.3f %.3f %s\n", p.start_s, p.end_s, p.phoneme.c_str());
-      text += line;
-    }
-    const std::string tmp = o.phonemes_out + ".m4face-tmp";
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f || std::rename(tmp.c_str(), o.phonemes_out.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      return fail(kCmd, o.phonemes_out + ": cannot write the phonemes");
-    }
-  }
+  if (!o.phonemes_out.empty())
+    if (Status st = write_phonemes(o.phonemes_out, *phonemes); !st.ok())
+      return fail_with(kCmd, st.error());
   if (fap_out) {
     if (Status st = speech::write_fap_file(o.render.out, *frames, fps, "m4face_lipsync"); !st.ok())
       return fail_with(kCmd, st.error());
     if (!o.render.quiet)
-      std::fprintf(stderr, "m4face lipsync: %zu frames at %g fps (%.2f s) -> %s\n", frames->size(), fps,
-                   duration, o.render.out.c_str());
+      std::fprintf(stderr, "m4face lipsync: %zu frames at %g fps (%.2f s) -> %s\n", frames->size(),
+                   fps, duration, o.render.out.c_str());
     return kExitOk;
   }
   auto tmp = TempDir::create();
@@ -158,8 +149,9 @@ RunFn add_lipsync(CLI::App& sub) {
   sub.add_option("-o,--output", o->render.out,
                  "out.fap (the FAP stream; - for stdout) or out.mp4 (the video with the speech)")
       ->required();
-  sub.add_option("--phonemes", o->phonemes_out,
-                 "Also write the phonemes found, one \"START END PHONE\" line each (seconds)");
+  sub.add_option(
+      "--phonemes", o->phonemes_out,
+      "Also write the phonemes found, one \"START END PHONE VISEME\" line each (seconds)");
   add_animate_options(sub, o->animate);
   add_render_options(sub, o->render);
   return [o]() -> int { return run(*o); };

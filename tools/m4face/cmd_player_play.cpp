@@ -51,6 +51,7 @@ struct Options {
   int64_t frames = 0;
   std::string screenshot;
   std::string say;
+  bool say_given = false;  // --say "" is an (empty) text to say
   VoiceOptions voice;
   AnimateOptions animate;
 };
@@ -133,9 +134,9 @@ class MediaClock {
 };
 
 int run(Options o) {
-  if (o.stream.empty() == o.say.empty()) return usage("give a stream or --say \"TEXT\" (one of them)");
+  if (o.stream.empty() == !o.say_given) return usage("give a stream or --say \"TEXT\" (one of them)");
   std::optional<TempDir> said;
-  if (!o.say.empty()) {
+  if (o.say_given) {
     if (!o.audio.empty()) return usage("--say makes its own audio: no --audio with it");
     auto settings = animation_settings(o.animate, 25);
     if (!settings.ok()) return fail_with(kCmd, settings.error());
@@ -299,7 +300,7 @@ RunFn add_play(CLI::App& sub) {
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--audio", o->audio,
                  "Audio file played with the animation (SDL2); the animation follows its clock");
-  sub.add_option("--say", o->say, "Say this text (espeak-ng, as `m4face say`) instead of a stream");
+  CLI::Option* say = sub.add_option("--say", o->say, "Say this text (espeak-ng, as `m4face say`) instead of a stream");
   add_voice_options(sub, o->voice);
   add_animate_options(sub, o->animate);
   sub.add_option("--size", o->size, "Window size WxH")->capture_default_str();
@@ -310,7 +311,10 @@ RunFn add_play(CLI::App& sub) {
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
       ->group("");
-  return [o]() -> int { return run(*o); };
+  return [o, say]() -> int {
+    o->say_given = say->count() > 0;
+    return run(*o);
+  };
 }
 
 }  // namespace

@@ -24,9 +24,11 @@ constexpr double kDefaultFps = 25;
 
 struct Options {
   std::string text;
+  bool text_given = false;  // an empty "" is given text (and an error), not a missing one
   std::string text_file;
   std::string fap;
   std::string wav;
+  std::string phonemes;
   bool list_voices = false;
   VoiceOptions voice;
   AnimateOptions animate;
@@ -45,9 +47,11 @@ Result<std::string> read_text_file(const std::string& path) {
     return text;
   }
   std::ifstream f(path, std::ios::binary);
-  if (!f) return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
+  if (!f)
+    return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
   text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  if (f.bad()) return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
+  if (f.bad())
+    return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
   return text;
 }
 
@@ -56,11 +60,15 @@ int run(Options o) {
     for (const std::string& v : speech::list_voices()) std::printf("%s\n", v.c_str());
     return kExitOk;
   }
-  if (!o.text.empty() && !o.text_file.empty()) return usage("give the text or --text-file, not both");
-  if (o.text.empty() && o.text_file.empty()) return usage("give the text to say (or --text-file F)");
+  if (o.text_given && !o.text_file.empty()) return usage("give the text or --text-file, not both");
+  if (!o.text_given && o.text_file.empty()) return usage("give the text to say (or --text-file F)");
   if (o.render.out.empty() && o.render.png_dir.empty() && o.fap.empty() && o.wav.empty())
     return usage("give -o out.mp4, --png-dir DIR, --fap out.fap or --wav out.wav");
-  if (o.render.fps < 0 || o.render.fps > 1000) return usage("--fps must be a positive frame rate up to 1000");
+  if (!o.phonemes.empty() && o.render.out.empty() && o.render.png_dir.empty() && o.fap.empty() &&
+      o.wav.empty())
+    return usage("--phonemes goes with an output");
+  if (o.render.fps < 0 || o.render.fps > 1000)
+    return usage("--fps must be a positive frame rate up to 1000");
   const double fps = o.render.fps > 0 ? o.render.fps : kDefaultFps;
   std::string text = o.text;
   if (!o.text_file.empty()) {
@@ -95,6 +103,9 @@ int run(Options o) {
   if (!o.wav.empty())
     if (Status st = speech::write_wav(o.wav, sp.samples, sp.sample_rate); !st.ok())
       return fail_with(kCmd, st.error());
+  if (!o.phonemes.empty())
+    if (Status st = write_phonemes(o.phonemes, sp.phonemes); !st.ok())
+      return fail_with(kCmd, st.error());
   if (!o.render.quiet)
     std::fprintf(stderr, "m4face say: %.2f s of speech, %zu phonemes, %zu frames at %g fps\n",
                  sp.duration_s(), sp.phonemes.size(), spoken->frames.size(), fps);
@@ -103,17 +114,23 @@ int run(Options o) {
 
 RunFn add_say(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("text", o->text, "The text to say (UTF-8)");
+  CLI::Option* text = sub.add_option("text", o->text, "The text to say (UTF-8)");
   sub.add_option("--text-file", o->text_file, "Read the text from this file (- for stdin)");
   sub.add_option("-o,--output", o->render.out,
                  "Output MP4 file (H.264 + AAC), written via a temporary file");
   sub.add_option("--fap", o->fap, "Also (or only) write the FAP stream (.fap text; - for stdout)");
   sub.add_option("--wav", o->wav, "Also (or only) write the speech (16-bit PCM WAV)");
+  sub.add_option(
+      "--phonemes", o->phonemes,
+      "Also write espeak-ng's phonemes, one \"START END PHONEME VISEME\" line each (seconds)");
   sub.add_flag("--list-voices", o->list_voices, "List espeak-ng's voices and exit");
   add_voice_options(sub, o->voice);
   add_animate_options(sub, o->animate);
   add_render_options(sub, o->render);
-  return [o]() -> int { return run(*o); };
+  return [o, text]() -> int {
+    o->text_given = text->count() > 0;
+    return run(*o);
+  };
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 #include "cmd_player_speech.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "command.h"
+#include "m4face/fapu/tables.h"
 
 namespace m4face::cli {
 
@@ -68,6 +71,29 @@ Result<Spoken> speak(const std::string& text, const VoiceOptions& voice,
   auto frames = speech::animate(sp->phonemes, sp->duration_s(), animation);
   if (!frames.ok()) return frames.error();
   return Spoken{std::move(*sp), std::move(*frames)};
+}
+
+Status write_phonemes(const std::string& path, const speech::PhonemeTimeline& phonemes) {
+  const auto name = [](int v) {
+    return v < 0 ? std::string("-") : std::string(fapu::visemes()[static_cast<size_t>(v)].name);
+  };
+  std::string text;
+  for (const speech::PhonemeSegment& p : phonemes) {
+    char times[48];
+    std::snprintf(times, sizeof times, "%.3f %.3f ", p.start_s, p.end_s);
+    text += times + p.phoneme + " " + name(p.visemes.first);
+    if (p.visemes.second >= 0) text += "+" + name(p.visemes.second);
+    text += "\n";
+  }
+  const std::string tmp = path + ".m4face-tmp";
+  std::ofstream f(tmp, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return make_error(ErrorKind::kIo, "cannot write the phonemes", Location{path, -1, -1, -1, ""});
+  }
+  return {};
 }
 
 int fail_with(const char* cmd, const Error& e) {

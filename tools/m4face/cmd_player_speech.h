@@ -57,6 +57,10 @@ struct Spoken {
 Result<Spoken> speak(const std::string& text, const VoiceOptions& voice,
                      const speech::AnimationSettings& animation);
 
+// Writes "START END PHONEME VISEME" lines (seconds; the viseme's name, "-" for a
+// transparent phoneme, "a+b" for a diphthong) through a temporary file. Errors: kIo.
+Status write_phonemes(const std::string& path, const speech::PhonemeTimeline& phonemes);
+
 // Exit code for an error: kExitUsage for kUsage, else kExitFailure; prints it.
 int fail_with(const char* cmd, const Error& e);
 

@@ -69,11 +69,12 @@ void add_alive(const Alive& a, double t, double envelope, drive::FapValues& v) {
   for (double b : a.blinks) lid = std::max(lid, blink_shape(t - b));
   v.at(19) += 1024 * lid * envelope;  // close_t_l_eyelid, IRISD: 1024 closes the eye
   v.at(20) += 1024 * lid * envelope;
-  v.at(21) += 100 * lid * envelope;   // the lower lids rise a little
+  v.at(21) += 100 * lid * envelope;  // the lower lids rise a little
   v.at(22) += 100 * lid * envelope;
   double yaw = 0, pitch = 0;
   for (size_t i = 0; i < a.gazes.size() && a.gazes[i].t <= t; ++i) {
-    const double from_yaw = i > 0 ? a.gazes[i - 1].yaw : 0, from_pitch = i > 0 ? a.gazes[i - 1].pitch : 0;
+    const double from_yaw = i > 0 ? a.gazes[i - 1].yaw : 0,
+                 from_pitch = i > 0 ? a.gazes[i - 1].pitch : 0;
     const double s = smoothstep((t - a.gazes[i].t) / 0.04);  // a saccade takes about 40 ms
     yaw = from_yaw + s * (a.gazes[i].yaw - from_yaw);
     pitch = from_pitch + s * (a.gazes[i].pitch - from_pitch);
@@ -92,8 +93,19 @@ void add_alive(const Alive& a, double t, double envelope, drive::FapValues& v) {
 // The FAPs of an expression that open the mouth: they yield to a bilabial closure.
 bool opens_mouth(int fap) {
   switch (fap) {
-    case 3: case 4: case 5: case 8: case 9: case 10: case 11:
-    case 51: case 52: case 55: case 56: case 57: case 58:
+    case 3:
+    case 4:
+    case 5:
+    case 8:
+    case 9:
+    case 10:
+    case 11:
+    case 51:
+    case 52:
+    case 55:
+    case 56:
+    case 57:
+    case 58:
       return true;
     default:
       return false;
@@ -116,7 +128,8 @@ Result<std::vector<codec::FapFrame>> animate(std::span<const PhonemeSegment> pho
   const Alive alive = plan_alive(duration_s, s.edge_s, s.seed);
   const drive::FapValues& expression = table.expressions[static_cast<size_t>(s.expression)];
 
-  const auto count = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(duration_s * s.fps - 1e-9)));
+  const auto count =
+      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(duration_s * s.fps - 1e-9)));
   const double edge_frames = std::max(1.0, s.edge_s * s.fps);
   std::vector<drive::FapValues> values(static_cast<size_t>(count));
   for (int64_t k = 0; k < count; ++k) {
@@ -129,7 +142,8 @@ Result<std::vector<codec::FapFrame>> animate(std::span<const PhonemeSegment> pho
     if (s.expression_weight > 0) {
       const double closed = mouth.closure(t);
       for (int f = 3; f <= fapu::kNumFaps; ++f)
-        v.at(f) += expression.get(f) * s.expression_weight * envelope * (opens_mouth(f) ? 1 - closed : 1);
+        v.at(f) +=
+            expression.get(f) * s.expression_weight * envelope * (opens_mouth(f) ? 1 - closed : 1);
     }
     if (s.alive) add_alive(alive, t, envelope, v);
   }
@@ -162,16 +176,18 @@ Result<ExpressionChoice> parse_expression(const std::string& text) {
       found = true;
     }
   if (!found)
-    return make_error(ErrorKind::kUsage,
-                      "unknown expression \"" + name +
-                          "\" (expected joy, sadness, anger, fear, disgust, surprise, neutral or 0..6)");
+    return make_error(
+        ErrorKind::kUsage,
+        "unknown expression \"" + name +
+            "\" (expected joy, sadness, anger, fear, disgust, surprise, neutral or 0..6)");
   c.weight = 1;
   if (colon != std::string::npos) {
     const std::string w = text.substr(colon + 1);
     double x = -1;
     auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
     if (ec != std::errc() || p != w.data() + w.size() || !(x >= 0 && x <= 1))
-      return make_error(ErrorKind::kUsage, "the expression's weight must be a number in 0..1, not \"" + w + "\"");
+      return make_error(ErrorKind::kUsage,
+                        "the expression's weight must be a number in 0..1, not \"" + w + "\"");
     c.weight = x;
   }
   return c;

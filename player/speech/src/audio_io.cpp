@@ -70,7 +70,8 @@ Status write_wav(const std::string& path, std::span<const int16_t> samples, int 
                     "/." + dest.filename().string() + ".m4face-XXXXXX";
   const int fd = mkstemp(tmp.data());
   if (fd < 0)
-    return make_error(ErrorKind::kIo, std::string("cannot create the file: ") + std::strerror(errno),
+    return make_error(ErrorKind::kIo,
+                      std::string("cannot create the file: ") + std::strerror(errno),
                       Location{path, -1, -1, -1, ""});
   std::FILE* f = fdopen(fd, "wb");
   bool ok = f != nullptr;
@@ -82,7 +83,8 @@ Status write_wav(const std::string& path, std::span<const int16_t> samples, int 
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
-    return make_error(ErrorKind::kIo, "cannot write the file: " + why, Location{path, -1, -1, -1, ""});
+    return make_error(ErrorKind::kIo, "cannot write the file: " + why,
+                      Location{path, -1, -1, -1, ""});
   }
   return {};
 }

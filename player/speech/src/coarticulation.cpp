@@ -78,8 +78,10 @@ std::vector<VisemeTarget> viseme_targets(std::span<const PhonemeSegment> phoneme
     if (v.end_s <= v.start_s) continue;
     if (v.start_s > t) {
       if (out.empty() || out.back().viseme == 0) {
-        if (!out.empty()) out.back().end_s = v.start_s;
-        else out.push_back({0, t, v.start_s});
+        if (!out.empty())
+          out.back().end_s = v.start_s;
+        else
+          out.push_back({0, t, v.start_s});
       } else if (v.viseme == 0) {
         v.start_s = t;
       } else {
@@ -109,13 +111,14 @@ Coarticulation::Coarticulation(std::vector<VisemeTarget> targets,
 
 std::pair<size_t, size_t> Coarticulation::window(double t) const {
   // Targets are in time order and do not overlap, so both ends are monotone.
-  const auto first = std::partition_point(targets_.begin(), targets_.end(), [&](const VisemeTarget& v) {
-    return v.end_s + kDominanceSupport <= t;
-  });
+  const auto first =
+      std::partition_point(targets_.begin(), targets_.end(),
+                           [&](const VisemeTarget& v) { return v.end_s + kDominanceSupport <= t; });
   const auto last = std::partition_point(first, targets_.end(), [&](const VisemeTarget& v) {
     return v.start_s - kDominanceSupport < t;
   });
-  return {static_cast<size_t>(first - targets_.begin()), static_cast<size_t>(last - targets_.begin())};
+  return {static_cast<size_t>(first - targets_.begin()),
+          static_cast<size_t>(last - targets_.begin())};
 }
 
 double Coarticulation::dominance(size_t i, Articulator g, double t) const {
@@ -136,7 +139,8 @@ void Coarticulation::evaluate(double t, drive::FapValues& out) const {
   double sum[2] = {0, 0};
   std::array<double, fapu::kNumFaps> acc{};
   for (size_t i = first; i < last; ++i) {
-    const double d[2] = {dominance(i, Articulator::kLipsJaw, t), dominance(i, Articulator::kTongue, t)};
+    const double d[2] = {dominance(i, Articulator::kLipsJaw, t),
+                         dominance(i, Articulator::kTongue, t)};
     if (d[0] == 0 && d[1] == 0) continue;
     sum[0] += d[0];
     sum[1] += d[1];

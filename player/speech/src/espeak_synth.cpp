@@ -19,9 +19,9 @@ std::mutex& espeak_lock() {
 
 // espeak-ng's sample rate once initialised, or <= 0 when it cannot start (no data).
 int espeak_rate_locked() {
-  static const int rate = espeak_Initialize(
-      AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
-      espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
+  static const int rate =
+      espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
+                        espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
   return rate;
 }
 
@@ -98,8 +98,8 @@ Result<Speech> synthesize(std::string_view text, const SynthSettings& settings,
                                              std::to_string(settings.rate_wpm));
   if (!(settings.lead_s >= 0) || !(settings.tail_s >= 0))
     return make_error(ErrorKind::kUsage, "the lead and tail silences cannot be negative");
-  const bool unknown_voice = settings.voice.empty() ||
-                             settings.voice.find_first_of(" \t\n/") != std::string::npos;
+  const bool unknown_voice =
+      settings.voice.empty() || settings.voice.find_first_of(" \t\n/") != std::string::npos;
   std::string voices_hint;
   {
     std::unique_lock lock(espeak_lock());
@@ -141,9 +141,9 @@ Result<Speech> synthesize(std::string_view text, const SynthSettings& settings,
     bool any_sound = false;
     for (size_t i = 0; i < cap.events.size(); ++i) {
       const int64_t start = std::clamp<int64_t>(cap.events[i].sample, 0, spoken);
-      const int64_t end =
-          i + 1 < cap.events.size() ? std::clamp<int64_t>(cap.events[i + 1].sample, 0, spoken)
-                                    : spoken;
+      const int64_t end = i + 1 < cap.events.size()
+                              ? std::clamp<int64_t>(cap.events[i + 1].sample, 0, spoken)
+                              : spoken;
       if (end <= start) continue;  // espeak-ng marks some phonemes at the same sample
       PhonemeSegment seg;
       seg.phoneme = cap.events[i].phoneme;

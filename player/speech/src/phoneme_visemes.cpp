@@ -185,39 +185,64 @@ constexpr PhonemeEntry kEspeakEnglish[] = {
 };
 
 constexpr PhonemeEntry kArpabet[] = {
-    {"AA", {aa}, "odd"},      {"AE", {aa}, "at"},        {"AH", {E}, "hut"},
-    {"AO", {oh}, "ought"},    {"AW", {aa, ou}, "cow"},   {"AY", {aa, ih}, "hide"},
-    {"B", {PP}, "be"},        {"CH", {CH}, "cheese"},    {"D", {DD}, "dee"},
-    {"DH", {TH}, "thee"},     {"EH", {E}, "Ed"},         {"ER", {RR}, "hurt"},
-    {"EY", {E, ih}, "ate"},   {"F", {FF}, "fee"},        {"G", {kk}, "green"},
-    {"HH", {T_}, "he"},       {"IH", {ih}, "it"},        {"IY", {ih}, "eat"},
-    {"JH", {CH}, "gee"},      {"K", {kk}, "key"},        {"L", {nn}, "lee"},
-    {"M", {PP}, "me"},        {"N", {nn}, "knee"},       {"NG", {kk}, "ping"},
-    {"OW", {oh, ou}, "oat"},  {"OY", {oh, ih}, "toy"},   {"P", {PP}, "pee"},
-    {"R", {RR}, "read"},      {"S", {SS}, "sea"},        {"SH", {CH}, "she"},
-    {"T", {DD}, "tea"},       {"TH", {TH}, "theta"},     {"UH", {ou}, "hood"},
-    {"UW", {ou}, "two"},      {"V", {FF}, "vee"},        {"W", {ou}, "we"},
-    {"Y", {ih}, "yield"},     {"Z", {SS}, "zee"},        {"ZH", {CH}, "seizure"},
+    {"AA", {aa}, "odd"},       {"AE", {aa}, "at"},      {"AH", {E}, "hut"},
+    {"AO", {oh}, "ought"},     {"AW", {aa, ou}, "cow"}, {"AY", {aa, ih}, "hide"},
+    {"B", {PP}, "be"},         {"CH", {CH}, "cheese"},  {"D", {DD}, "dee"},
+    {"DH", {TH}, "thee"},      {"EH", {E}, "Ed"},       {"ER", {RR}, "hurt"},
+    {"EY", {E, ih}, "ate"},    {"F", {FF}, "fee"},      {"G", {kk}, "green"},
+    {"HH", {T_}, "he"},        {"IH", {ih}, "it"},      {"IY", {ih}, "eat"},
+    {"JH", {CH}, "gee"},       {"K", {kk}, "key"},      {"L", {nn}, "lee"},
+    {"M", {PP}, "me"},         {"N", {nn}, "knee"},     {"NG", {kk}, "ping"},
+    {"OW", {oh, ou}, "oat"},   {"OY", {oh, ih}, "toy"}, {"P", {PP}, "pee"},
+    {"R", {RR}, "read"},       {"S", {SS}, "sea"},      {"SH", {CH}, "she"},
+    {"T", {DD}, "tea"},        {"TH", {TH}, "theta"},   {"UH", {ou}, "hood"},
+    {"UW", {ou}, "two"},       {"V", {FF}, "vee"},      {"W", {ou}, "we"},
+    {"Y", {ih}, "yield"},      {"Z", {SS}, "zee"},      {"ZH", {CH}, "seizure"},
     {"SIL", {sil}, "silence"},
 };
 
-bool starts(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
+bool starts(std::string_view s, std::string_view prefix) {
+  return s.substr(0, prefix.size()) == prefix;
+}
 
 int vowel_letter(char c) {
   switch (c) {
-    case 'a': case 'A': case '&': return aa;
-    case 'e': case 'E': case '@': case '3': case 'V': return E;
-    case 'i': case 'I': return ih;
-    case 'o': case 'O': case '0': case 'W': return oh;
-    case 'u': case 'U': case 'y': case 'Y': return ou;
-    default: return T_;
+    case 'a':
+    case 'A':
+    case '&':
+      return aa;
+    case 'e':
+    case 'E':
+    case '@':
+    case '3':
+    case 'V':
+      return E;
+    case 'i':
+    case 'I':
+      return ih;
+    case 'o':
+    case 'O':
+    case '0':
+    case 'W':
+      return oh;
+    case 'u':
+    case 'U':
+    case 'y':
+    case 'Y':
+      return ou;
+    default:
+      return T_;
   }
 }
 
 }  // namespace
 
-std::span<const PhonemeEntry> espeak_english_table() { return kEspeakEnglish; }
-std::span<const PhonemeEntry> arpabet_table() { return kArpabet; }
+std::span<const PhonemeEntry> espeak_english_table() {
+  return kEspeakEnglish;
+}
+std::span<const PhonemeEntry> arpabet_table() {
+  return kArpabet;
+}
 
 std::optional<VisemePair> find_espeak_english(std::string_view mnemonic) {
   for (const PhonemeEntry& e : kEspeakEnglish)
@@ -231,21 +256,55 @@ VisemePair rule_viseme(std::string_view m) {
   // Consonants, longest spellings first.
   if (starts(m, "tS") || starts(m, "dZ") || starts(m, "ts") || starts(m, "dz")) return {CH};
   switch (m[0]) {
-    case 'p': case 'b': case 'm': case 'B': return {PP};
-    case 'f': case 'v': return {FF};
-    case 'T': case 'D': return {TH};
-    case 'S': case 'Z': case 'C': return {CH};
-    case 't': case 'd': case '*': return {DD};
-    case 's': case 'z': return {SS};
-    case 'k': case 'g': case 'q': case 'c': case 'J': case 'x': case 'X': case 'G': case 'Q':
+    case 'p':
+    case 'b':
+    case 'm':
+    case 'B':
+      return {PP};
+    case 'f':
+    case 'v':
+      return {FF};
+    case 'T':
+    case 'D':
+      return {TH};
+    case 'S':
+    case 'Z':
+    case 'C':
+      return {CH};
+    case 't':
+    case 'd':
+    case '*':
+      return {DD};
+    case 's':
+    case 'z':
+      return {SS};
+    case 'k':
+    case 'g':
+    case 'q':
+    case 'c':
+    case 'J':
+    case 'x':
+    case 'X':
+    case 'G':
+    case 'Q':
     case 'N':
       return {kk};
-    case 'n': case 'l': case 'L': return {nn};
-    case 'r': case 'R': return {RR};
-    case 'w': return {ou};
-    case 'j': return {ih};
-    case 'h': case '?': return {T_};
-    default: break;
+    case 'n':
+    case 'l':
+    case 'L':
+      return {nn};
+    case 'r':
+    case 'R':
+      return {RR};
+    case 'w':
+      return {ou};
+    case 'j':
+      return {ih};
+    case 'h':
+    case '?':
+      return {T_};
+    default:
+      break;
   }
   const int first = vowel_letter(m[0]);
   if (first == T_) return {T_};

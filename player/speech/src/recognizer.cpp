@@ -41,7 +41,8 @@ class TempFile {
     std::string path = std::string(dir && *dir ? dir : "/tmp") + "/m4face-sphinx-XXXXXX";
     const int fd = mkstemp(path.data());
     if (fd < 0) return make_error(ErrorKind::kIo, path + ": cannot create a temporary file");
-    const bool ok = write(fd, contents.data(), contents.size()) == static_cast<ssize_t>(contents.size());
+    const bool ok =
+        write(fd, contents.data(), contents.size()) == static_cast<ssize_t>(contents.size());
     close(fd);
     TempFile t(path);
     if (!ok) return make_error(ErrorKind::kIo, path + ": cannot write a temporary file");
@@ -82,7 +83,8 @@ Result<Decoder> make_decoder(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   std::vector<std::string> copy = args;
   for (std::string& a : copy) argv.push_back(a.data());
-  cmd_ln_t* config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE);
+  cmd_ln_t* config =
+      cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE);
   if (!config) return make_error(ErrorKind::kInvalid, "PocketSphinx rejected its configuration");
   ps_decoder_t* ps = ps_init(config);
   cmd_ln_free_r(config);
@@ -146,7 +148,8 @@ void gate_silence(std::span<const int16_t> samples, PhonemeTimeline& timeline) {
 
 Status check_audio(std::span<const int16_t> samples) {
   if (samples.size() < kRecognizerRate / 10)
-    return make_error(ErrorKind::kInvalid, "the audio is shorter than 0.1 s: there is no speech to find");
+    return make_error(ErrorKind::kInvalid,
+                      "the audio is shorter than 0.1 s: there is no speech to find");
   return {};
 }
 
@@ -206,12 +209,12 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
 Result<TranscriptGrammar> transcript_grammar(std::string_view transcript,
                                              const RecognizerSettings& settings) {
   const std::vector<std::string> words = split_words(transcript);
-  if (words.empty())
-    return make_error(ErrorKind::kInvalid, "the transcript has no word to align");
+  if (words.empty()) return make_error(ErrorKind::kInvalid, "the transcript has no word to align");
   const std::string dict_path = resolve_model_dir(settings) + "/cmudict-en-us.dict";
   std::ifstream dict(dict_path);
   if (!dict)
-    return make_error(ErrorKind::kMissing, dict_path + ": cannot read the pronunciation dictionary");
+    return make_error(ErrorKind::kMissing,
+                      dict_path + ": cannot read the pronunciation dictionary");
   const std::set<std::string> wanted(words.begin(), words.end());
   std::map<std::string, std::vector<std::string>> prons;
   std::string line;
@@ -282,8 +285,9 @@ Result<PhonemeTimeline> align_transcript(std::span<const int16_t> samples,
     }
   }
   if (settings.warn)
-    settings.warn("the transcript could not be aligned to the audio (does it match the speech?); "
-                  "recognising phonemes without it");
+    settings.warn(
+        "the transcript could not be aligned to the audio (does it match the speech?); "
+        "recognising phonemes without it");
   return recognize_phonemes(samples, settings);
 }
 

@@ -22,8 +22,8 @@ struct AnimationSettings {
   // (a new gaze within about 4 degrees every 0.6-3 s). false: only the mouth and the
   // expression move.
   bool alive = true;
-  uint32_t seed = 1;  // the blinks', sway's and saccades' random draws (reproducible)
-  int expression = 0;           // 0..6 (fapu::expressions()), held under the speech
+  uint32_t seed = 1;             // the blinks', sway's and saccades' random draws (reproducible)
+  int expression = 0;            // 0..6 (fapu::expressions()), held under the speech
   double expression_weight = 0;  // 0..1
   // Everything eases in from the neutral face over the first `edge_s` seconds and out
   // to it over the last, so the first and last frames are neutral.
@@ -48,7 +48,7 @@ struct ExpressionChoice {
 Result<ExpressionChoice> parse_expression(const std::string& text);
 
 // Writes frames as a canonical .fap file (temporary file and rename; "-" for stdout).
-Status write_fap_file(const std::string& path, std::span<const codec::FapFrame> frames,
-                      double fps, const std::string& name);
+Status write_fap_file(const std::string& path, std::span<const codec::FapFrame> frames, double fps,
+                      const std::string& name);
 
 }  // namespace m4face::speech

@@ -12,8 +12,8 @@ namespace m4face::speech {
 struct PhonemeSegment {
   std::string phoneme;  // as its source names it (espeak-ng mnemonic or ARPAbet phone)
   VisemePair visemes;
-  double start_s = 0;   // seconds from the first audio sample
-  double end_s = 0;     // > start_s
+  double start_s = 0;  // seconds from the first audio sample
+  double end_s = 0;    // > start_s
 };
 
 using PhonemeTimeline = std::vector<PhonemeSegment>;
