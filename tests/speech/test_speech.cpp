@@ -381,6 +381,26 @@ TEST(Recognizer, AlignmentFindsTheBilabialsWhereEspeakNgSpokeThem) {
   EXPECT_EQ(aligned->front().visemes.first, 0);
 }
 
+TEST(Recognizer, LongSpeechWithDigitalSilenceAlignsWithoutFallingBack) {
+  // Five sentences with pauses of exact zeros: without dither this alignment fails.
+  const std::string text =
+      "The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background. "
+      "It's easy to tell the depth of a well. These days a chicken leg is a rare dish. "
+      "Rice is often served in round bowls.";
+  const Spoken16k s = speak_16k(text);
+  RecognizerSettings rs;
+  std::string warnings;
+  rs.warn = [&](const std::string& w) { warnings += w + "\n"; };
+  auto aligned = align_transcript(s.samples, text, rs);
+  ASSERT_TRUE(aligned.ok()) << aligned.error().to_string();
+  EXPECT_EQ(warnings, "");
+  const auto truth = bilabial_centres(s.speech.phonemes), found = bilabial_centres(*aligned);
+  ASSERT_EQ(found.size(), truth.size());
+  int close = 0;
+  for (size_t i = 0; i < truth.size(); ++i) close += std::abs(truth[i] - found[i]) < 0.06;
+  EXPECT_GE(close, static_cast<int>(truth.size()) - 1);
+}
+
 TEST(Recognizer, RecognitionWithoutTranscriptGivesPhonesAndSilences) {
   const Spoken16k s = speak_16k("My mother made a warm apple pie.");
   auto found = recognize_phonemes(s.samples);

@@ -1,7 +1,12 @@
 // PocketSphinx 5prealpha: a decoder is configured by a cmd_ln argument list, fed the whole
 // utterance at once (full_utt: the model's batch cepstral mean normalisation sees all of
 // it) and read back segment by segment (ps_seg_iter: word, start and end frame; with the
-// allphone search and with the phone grammar the "words" are phones).
+// allphone search and with the phone grammar the "words" are phones). Two settings matter
+// beyond the model's own: -remove_silence no (its voice activity detector drops silent
+// frames, and the segments' frame numbers then no longer match the audio's time), and
+// -dither yes with a fixed seed (digital silence, exact zeros, gives cepstra that derail
+// long alignments: "Final result does not match the grammar"; 1 LSB of reproducible
+// noise does not).
 #include "m4face/speech/recognizer.h"
 
 #include <pocketsphinx.h>
@@ -191,9 +196,13 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
   if (Status st = check_model(dir); !st.ok()) return st.error();
   // Context-independent phones and narrow beams: 10-30 times faster than triphones with
   // the default beams, for about the same phone accuracy (bench_speech measures it).
-  auto ps = make_decoder({"-hmm", dir + "/en-us", "-allphone", dir + "/en-us-phone.lm.bin",
-                          "-allphone_ci", "yes", "-backtrace", "yes", "-beam", "1e-20", "-pbeam",
-                          "1e-20", "-lw", "2.0", "-remove_silence", "no", "-logfn", "/dev/null"});
+  auto ps =
+      make_decoder({"-hmm",         dir + "/en-us", "-allphone",       dir + "/en-us-phone.lm.bin",
+                    "-allphone_ci", "yes",          "-backtrace",      "yes",
+                    "-beam",        "1e-20",        "-pbeam",          "1e-20",
+                    "-lw",          "2.0",          "-remove_silence", "no",
+                    "-dither",      "yes",          "-seed",           "1",
+                    "-logfn",       "/dev/null"});
   if (!ps.ok()) return ps.error();
   const double duration = static_cast<double>(samples.size()) / kRecognizerRate;
   if (!decode(ps->get(), samples)) {
@@ -274,9 +283,10 @@ Result<PhonemeTimeline> align_transcript(std::span<const int16_t> samples,
   // Wide beams: a forced alignment must not prune the one path the grammar allows. When
   // even these lose it, a wider one is tried before giving up.
   for (const char* beam : {"1e-80", "1e-150"}) {
-    auto ps = make_decoder({"-hmm", dir + "/en-us", "-dict", dict->path(), "-jsgf", jsgf->path(),
-                            "-beam", beam, "-pbeam", beam, "-wbeam", beam, "-remove_silence", "no",
-                            "-logfn", "/dev/null"});
+    auto ps = make_decoder(
+        {"-hmm",    dir + "/en-us", "-dict", dict->path(), "-jsgf",  jsgf->path(),      "-beam",
+         beam,      "-pbeam",       beam,    "-wbeam",     beam,     "-remove_silence", "no",
+         "-dither", "yes",          "-seed", "1",          "-logfn", "/dev/null"});
     if (!ps.ok()) return ps.error();
     if (decode(ps->get(), samples)) {
       PhonemeTimeline out = segments(ps->get(), duration);
