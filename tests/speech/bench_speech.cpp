@@ -13,6 +13,7 @@
 //   missed_pct  true closures with no found closure within 200 ms
 //   false_pct   found closures with no true one within 200 ms (share of found ones)
 //   x_realtime  seconds of audio recognised per second of processing
+//   warnings    the recogniser's warnings (an alignment that fell back to recognition)
 // Speed: `m4face say` of a ~10 s text to a 640x480 MP4, and `m4face lipsync` of the
 // speech to .fap and to MP4, end to end through the program (x_realtime: seconds of
 // speech per second of wall time). The machine's load changes these; run with
@@ -139,6 +140,9 @@ void accuracy(benchmark::State& state, bool with_transcript) {
   double frames = 0, same = 0, same_class = 0, audio_s = 0, busy_s = 0;
   double truth_closures = 0, missed = 0, found_closures = 0, false_closures = 0;
   std::vector<double> errors;
+  double warnings = 0;  // alignments that fell back to recognition, unknown words
+  RecognizerSettings rs;
+  rs.warn = [&](const std::string&) { warnings += 1; };
   for (auto _ : state) {
     for (const Sample& s : all) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -181,6 +185,7 @@ void accuracy(benchmark::State& state, bool with_transcript) {
   state.counters["false_pct"] = 100 * false_closures / std::max(1.0, found_closures);
   state.counters["closures"] = truth_closures / static_cast<double>(state.iterations());
   state.counters["x_realtime"] = audio_s / busy_s;
+  state.counters["warnings"] = warnings;
 }
 
 void BM_LipsyncAccuracyAligned(benchmark::State& state) {

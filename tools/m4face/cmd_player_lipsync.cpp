@@ -54,14 +54,19 @@ class StatusLine {
  public:
   explicit StatusLine(bool quiet) : on_(!quiet && isatty(fileno(stderr))) {}
   void show(const std::string& s) {
-    if (on_) std::fprintf(stderr, "\rm4face lipsync: %-60s", s.c_str());
+    if (!on_) return;
+    std::fprintf(stderr, "\rm4face lipsync: %-60s", s.c_str());
+    drawn_ = true;
   }
+  // Ends the line if one is drawn (before a warning, and at the end).
   void done() {
-    if (on_) std::fprintf(stderr, "\n");
+    if (drawn_) std::fprintf(stderr, "\n");
+    drawn_ = false;
   }
 
  private:
   bool on_;
+  bool drawn_ = false;
 };
 
 std::string seconds(double s) {
@@ -99,8 +104,9 @@ int run(const Options& o) {
   }
   const double duration = static_cast<double>(samples->size()) / speech::kRecognizerRate;
   speech::RecognizerSettings rs;
-  rs.warn = [](const std::string& w) {
-    std::fprintf(stderr, "\nm4face lipsync: warning: %s\n", w.c_str());
+  rs.warn = [&status](const std::string& w) {
+    status.done();
+    std::fprintf(stderr, "m4face lipsync: warning: %s\n", w.c_str());
   };
   status.show(std::string(aligned ? "aligning the transcript to " : "recognising phonemes in ") +
               seconds(duration) + " of audio...");
