@@ -22,6 +22,7 @@ packages=(
   clang libclang-rt-14-dev
   zlib1g-dev
   chromium
+  libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
 )
 
 missing=()
