@@ -7,7 +7,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 m4face_library(m4face_interop SOURCES ${M4FACE_INTEROP_SOURCES}
   PUBLIC_DEPS m4face_codec m4face_fapu
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
 if(M4FACE_DRIVE_HAS_ENGINE)
-  target_link_libraries(m4face_interop PUBLIC m4face_drive PRIVATE Eigen3::Eigen PNG::PNG)
+  target_link_libraries(m4face_interop PUBLIC m4face_drive PRIVATE PNG::PNG)
 endif()

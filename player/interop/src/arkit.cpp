@@ -1,6 +1,7 @@
 // ARKit captures: the CSV and JSON readers, the CSV writer and the FAP conversions.
 #include "m4face/interop/arkit.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -176,7 +177,10 @@ double unit_mm(int fap) {
 }
 
 std::optional<int> fap_key(std::string_view key) {
-  if (auto n = fapu::fap_by_name(key)) return *n;
+  if (auto n = fapu::fap_by_name(key)) {
+    if (*n >= 3) return *n;
+    return std::nullopt;  // visemes and expressions are not low-level FAPs
+  }
   int v = 0;
   auto [p, ec] = std::from_chars(key.data(), key.data() + key.size(), v);
   if (ec == std::errc() && p == key.data() + key.size() && v >= 3 && v <= fapu::kNumFaps) return v;
@@ -524,20 +528,71 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
     }
     b[j] = s;
   }
-  // Projected coordinate descent on the normal equations, box [0, 1].
-  for (int sweep = 0; sweep < 500; ++sweep) {
-    double change = 0;
-    for (size_t j = 0; j < kNumArkitShapes; ++j) {
-      const double gjj = gram_[j * kNumArkitShapes + j];
-      if (gjj <= 0) continue;
-      double gw = 0;
-      for (size_t k = 0; k < kNumArkitShapes; ++k) gw += gram_[j * kNumArkitShapes + k] * w[k];
-      const double next = std::clamp(w[j] + (b[j] - gw) / gjj, 0.0, 1.0);
-      change = std::max(change, std::fabs(next - w[j]));
-      w[j] = next;
+  // Box-constrained least squares (0 <= w <= 1) on the normal equations by an active set
+  // (Lawson-Hanson, with upper bounds): free the variable that most violates its bound's
+  // optimality condition, solve for the free ones, step back to the box when the solution
+  // leaves it, until no bound is violated. Finite; at most a few dozen solves of <= 52.
+  using Vec = Eigen::Matrix<double, kNumArkitShapes, 1>;
+  const Eigen::Map<const Eigen::Matrix<double, kNumArkitShapes, kNumArkitShapes, Eigen::RowMajor>> g(gram_.data());
+  const Eigen::Map<const Vec> bv(b.data());
+  Vec x = Vec::Zero();
+  std::array<bool, kNumArkitShapes> free{};
+  const double tol = 1e-10 * (g.diagonal().maxCoeff() + 1e-300);
+  for (int outer = 0; outer < 4 * kNumArkitShapes; ++outer) {
+    const Vec grad = g * x - bv;
+    int pick = -1;
+    double worst = tol;
+    for (int j = 0; j < kNumArkitShapes; ++j) {
+      if (free[static_cast<size_t>(j)] || g(j, j) <= 0) continue;
+      const double v = x[j] <= 0 ? -grad[j] : grad[j];  // at 0 wants to grow, at 1 to shrink
+      if (v > worst) {
+        worst = v;
+        pick = j;
+      }
     }
-    if (change < 1e-7) break;
+    if (pick < 0) break;
+    free[static_cast<size_t>(pick)] = true;
+    for (int inner = 0; inner < kNumArkitShapes + 1; ++inner) {
+      std::vector<int> f;
+      for (int j = 0; j < kNumArkitShapes; ++j)
+        if (free[static_cast<size_t>(j)]) f.push_back(j);
+      const auto nf = static_cast<Eigen::Index>(f.size());
+      Eigen::MatrixXd gf(nf, nf);
+      Eigen::VectorXd rhs(nf);
+      for (Eigen::Index r = 0; r < nf; ++r) {
+        double v = bv[f[static_cast<size_t>(r)]];
+        for (int j = 0; j < kNumArkitShapes; ++j)
+          if (!free[static_cast<size_t>(j)]) v -= g(f[static_cast<size_t>(r)], j) * x[j];
+        rhs[r] = v;
+        for (Eigen::Index c = 0; c < nf; ++c) gf(r, c) = g(f[static_cast<size_t>(r)], f[static_cast<size_t>(c)]);
+        gf(r, r) += 1e-12 * g(f[static_cast<size_t>(r)], f[static_cast<size_t>(r)]);  // dependent shapes
+      }
+      const Eigen::VectorXd z = gf.ldlt().solve(rhs);
+      double alpha = 1;
+      for (Eigen::Index r = 0; r < nf; ++r) {
+        const double xo = x[f[static_cast<size_t>(r)]];
+        if (z[r] < 0 && xo - z[r] > 0) alpha = std::min(alpha, xo / (xo - z[r]));
+        if (z[r] > 1 && z[r] - xo > 0) alpha = std::min(alpha, (1 - xo) / (z[r] - xo));
+      }
+      for (Eigen::Index r = 0; r < nf; ++r) {
+        double& xv = x[f[static_cast<size_t>(r)]];
+        xv += alpha * (z[r] - xv);
+      }
+      if (alpha >= 1) break;
+      // Variables that reached a bound leave the free set.
+      for (Eigen::Index r = 0; r < nf; ++r) {
+        double& xv = x[f[static_cast<size_t>(r)]];
+        if (xv <= 1e-12) {
+          xv = 0;
+          free[static_cast<size_t>(f[static_cast<size_t>(r)])] = false;
+        } else if (xv >= 1 - 1e-12) {
+          xv = 1;
+          free[static_cast<size_t>(f[static_cast<size_t>(r)])] = false;
+        }
+      }
+    }
   }
+  for (size_t j = 0; j < kNumArkitShapes; ++j) w[j] = std::clamp(x[static_cast<Eigen::Index>(j)], 0.0, 1.0);
   out.time_s = in.time_s;
   for (size_t j = 0; j < kNumArkitShapes; ++j) out.weights[j] = static_cast<float>(w[j]);
   for (size_t r = 0; r < kNumArkitRotations; ++r) {

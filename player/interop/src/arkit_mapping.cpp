@@ -97,9 +97,11 @@ ArkitMapping ArkitMapping::standard() {
   pair("MouthSmileLeft", "MouthSmileRight",
        row({{12, 300}, {59, 320}, {6, 150}, {53, 160}, {41, 150}}));
   // Frown (depressor anguli oris): the corner pulled down.
-  pair("MouthFrownLeft", "MouthFrownRight", row({{12, -280}, {59, -300}, {6, 30}, {53, 30}}));
-  // Dimple (buccinator): the corner drawn back and out, barely up.
-  pair("MouthDimpleLeft", "MouthDimpleRight", row({{6, 150}, {53, 160}, {12, 40}, {59, 40}}));
+  pair("MouthFrownLeft", "MouthFrownRight", row({{12, -280}, {59, -300}}));
+  // Dimple (buccinator): the corner drawn back and out, barely up, the cheek drawn in
+  // against the teeth.
+  pair("MouthDimpleLeft", "MouthDimpleRight",
+       row({{6, 150}, {53, 160}, {12, 40}, {59, 40}, {39, -120}}));
   // Stretch (risorius, platysma): the corner pulled out and down, the lower lip with it.
   pair("MouthStretchLeft", "MouthStretchRight",
        row({{6, 200}, {53, 220}, {12, -120}, {59, -130}, {10, -100}, {57, -120}}));
