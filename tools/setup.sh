@@ -20,6 +20,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth ffmpeg xz-utils
   clang libclang-rt-14-dev
+  nodejs npm chromium
 )
 
 missing=()
@@ -35,6 +36,12 @@ if [ ${#missing[@]} -gt 0 ]; then
     --no-install-recommends "${missing[@]}"
 else
   echo "setup: all Debian packages present"
+fi
+
+# npm test tools (the Khronos glTF validator, three.js for the headless viewer), under the
+# project from the committed lock file: tools/node/node_modules (not committed).
+if [ ! -d tools/node/node_modules ] || [ tools/node/package-lock.json -nt tools/node/node_modules ]; then
+  (cd tools/node && npm ci --no-audit --no-fund)
 fi
 
 build=${M4FACE_BUILD_DIR:-build}

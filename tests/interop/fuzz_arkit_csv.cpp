@@ -27,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!(w >= 0 && w <= 1)) std::abort();
   }
   if (!(r->fps > 0) || !std::isfinite(r->fps)) std::abort();
-  auto stream = m4face::interop::capture_stream(*r, m4face::interop::ArkitMapping::standard(), "fuzz.csv");
+  auto stream =
+      m4face::interop::capture_stream(*r, m4face::interop::ArkitMapping::standard(), "fuzz.csv");
   m4face::codec::FapFrame frame;
   int64_t previous = -1;
   for (;;) {

@@ -23,8 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } else if (r.error().where.file != "fuzz.json") {
     std::abort();
   }
-  auto m = m4face::interop::ArkitMapping::parse_overrides(text, "fuzz.json",
-                                                          m4face::interop::ArkitMapping::standard());
+  auto m = m4face::interop::ArkitMapping::parse_overrides(
+      text, "fuzz.json", m4face::interop::ArkitMapping::standard());
   if (m.ok()) {
     m4face::interop::ArkitFrame f;
     f.weights.fill(1.0f);

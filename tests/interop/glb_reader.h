@@ -21,14 +21,16 @@ struct Glb {
 
   static Glb read(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    std::vector<uint8_t> all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<uint8_t> all((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
     auto u32 = [&](size_t at) {
       if (at + 4 > all.size()) throw std::runtime_error("truncated");
       uint32_t v;
       std::memcpy(&v, &all[at], 4);
       return v;
     };
-    if (u32(0) != 0x46546C67 || u32(4) != 2 || u32(8) != all.size()) throw std::runtime_error("bad header");
+    if (u32(0) != 0x46546C67 || u32(4) != 2 || u32(8) != all.size())
+      throw std::runtime_error("bad header");
     const uint32_t jl = u32(12);
     if (u32(16) != 0x4E4F534A) throw std::runtime_error("no JSON chunk");
     Glb g;
@@ -36,7 +38,8 @@ struct Glb {
     const size_t b = 20 + jl;
     const uint32_t bl = u32(b);
     if (u32(b + 4) != 0x004E4942) throw std::runtime_error("no BIN chunk");
-    g.bin.assign(all.begin() + static_cast<long>(b + 8), all.begin() + static_cast<long>(b + 8 + bl));
+    g.bin.assign(all.begin() + static_cast<long>(b + 8),
+                 all.begin() + static_cast<long>(b + 8 + bl));
     return g;
   }
 
@@ -62,15 +65,20 @@ struct Glb {
   // exporter gives part p material p): material -> #V by 3.
   std::map<int, std::vector<double>> pose(size_t k) const {
     const auto& nodes = doc["nodes"];
-    std::vector<Eigen::Vector3d> t(nodes.size(), Eigen::Vector3d::Zero()), s(nodes.size(), Eigen::Vector3d::Ones());
+    std::vector<Eigen::Vector3d> t(nodes.size(), Eigen::Vector3d::Zero()),
+        s(nodes.size(), Eigen::Vector3d::Ones());
     std::vector<Eigen::Quaterniond> r(nodes.size(), Eigen::Quaterniond::Identity());
     std::map<size_t, std::vector<float>> weights;
     for (size_t i = 0; i < nodes.size(); ++i) {
       const auto& n = nodes[i];
-      if (n.contains("translation")) t[i] = {n["translation"][0], n["translation"][1], n["translation"][2]};
-      if (n.contains("scale")) s[i] = {n["scale"][0], n["scale"][1], n["scale"][2]};
+      auto vec = [](const nlohmann::json& a) {
+        return Eigen::Vector3d(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+      };
+      if (n.contains("translation")) t[i] = vec(n["translation"]);
+      if (n.contains("scale")) s[i] = vec(n["scale"]);
       if (n.contains("rotation"))
-        r[i] = Eigen::Quaterniond(n["rotation"][3], n["rotation"][0], n["rotation"][1], n["rotation"][2]);
+        r[i] = Eigen::Quaterniond(n["rotation"][3].get<double>(), n["rotation"][0].get<double>(),
+                                  n["rotation"][1].get<double>(), n["rotation"][2].get<double>());
       if (n.contains("mesh") && doc["meshes"][n["mesh"].get<size_t>()].contains("weights"))
         weights[i] = doc["meshes"][n["mesh"].get<size_t>()]["weights"].get<std::vector<float>>();
     }
@@ -84,7 +92,7 @@ struct Glb {
         const size_t nk = floats(smp["input"]).size();
         const size_t per = out.size() / nk;
         const float* v = &out[k * per];
-        if (path == "translation") t[node] = {v[0], v[1], v[2]};
+        if (path == "translation") t[node] = Eigen::Vector3d(v[0], v[1], v[2]);
         if (path == "rotation") r[node] = Eigen::Quaterniond(v[3], v[0], v[1], v[2]).normalized();
         if (path == "weights") weights[node].assign(v, v + per);
       }
@@ -118,7 +126,9 @@ struct Glb {
         std::vector<double>& o = out[prim["material"].get<int>()];
         for (size_t q = 0; q + 2 < p.size(); q += 3) {
           const Eigen::Vector3d x = m * Eigen::Vector3d(p[q], p[q + 1], p[q + 2]);
-          o.insert(o.end(), {x.x(), x.y(), x.z()});
+          o.push_back(x.x());
+          o.push_back(x.y());
+          o.push_back(x.z());
         }
       }
     }

@@ -22,7 +22,9 @@ std::string header() {
   return h + "\n";
 }
 
-int shape(std::string_view n) { return *arkit_channel(n); }
+int shape(std::string_view n) {
+  return *arkit_channel(n);
+}
 
 TEST(ArkitNames, FiftyTwoShapesAndNineRotations) {
   EXPECT_EQ(arkit_shape_names().size(), 52u);
@@ -74,7 +76,8 @@ TEST(ArkitCsv, ReadsLiveLinkFaceRowsAndTimecodes) {
   std::string text = header();
   for (int k = 0; k < 90; ++k) {
     const int f = k % 60, sec = 10 + k / 60;
-    text += "17:52:" + std::to_string(sec) + ":" + (f < 10 ? "0" : "") + std::to_string(f) + ".250,61";
+    text +=
+        "17:52:" + std::to_string(sec) + ":" + (f < 10 ? "0" : "") + std::to_string(f) + ".250,61";
     for (int s = 0; s < kNumArkitShapes; ++s) text += s == 17 ? ",0.5" : ",0";
     for (int r = 0; r < kNumArkitRotations; ++r) text += r == 0 ? ",0.1" : ",0";
     text += "\n";
@@ -109,21 +112,24 @@ TEST(ArkitCsv, UnknownColumnsAreWarningsAndColumnsGoInAnyOrder) {
   auto cap = parse_arkit_csv(text, "c.csv", s);
   ASSERT_TRUE(cap.ok()) << cap.error().to_string();
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("c.csv:1:18: unknown column \"Sparkle\""), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("c.csv:1:18: unknown column \"Sparkle\""), std::string::npos)
+      << warnings[0];
   EXPECT_FLOAT_EQ(cap->frames[1].weights[17], 0.4f);
   EXPECT_EQ(cap->fps, 2);  // plain seconds, 0.5 s apart
 }
 
 TEST(ArkitCsv, MalformedNumbersAreErrorsWithLineAndColumn) {
-  const std::string text = "Timecode,BlendShapeCount,JawOpen,EyeBlinkLeft\n"
-                           "00:00:00:00.000,2,0.1,0.2\n"
-                           "00:00:00:01.000,2,0.1,0.2x\n";
+  const std::string text =
+      "Timecode,BlendShapeCount,JawOpen,EyeBlinkLeft\n"
+      "00:00:00:00.000,2,0.1,0.2\n"
+      "00:00:00:01.000,2,0.1,0.2x\n";
   auto cap = parse_arkit_csv(text, "bad.csv");
   ASSERT_FALSE(cap.ok());
   EXPECT_EQ(cap.error().kind, ErrorKind::kSyntax);
   EXPECT_EQ(cap.error().where.line, 3);
   EXPECT_EQ(cap.error().where.column, 23);
-  EXPECT_NE(cap.error().to_string().find("bad.csv:3:23: expected a number for EyeBlinkLeft, found \"0.2x\""),
+  EXPECT_NE(cap.error().to_string().find(
+                "bad.csv:3:23: expected a number for EyeBlinkLeft, found \"0.2x\""),
             std::string::npos)
       << cap.error().to_string();
   // nan and inf are not numbers here.
@@ -163,7 +169,8 @@ TEST(ArkitJson, ReadsFramesAndReportsItems) {
   auto bad = parse_arkit_json(R"({"frames": [{"weights": {"JawOpen": "x"}}]})", "b.json");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().to_string(), "b.json: frames[0].weights.JawOpen: expected a number");
-  auto syntax = parse_arkit_json("{\"frames\": [\n  {\"weights\": {\"JawOpen\": 0.5,}}]}", "s.json");
+  auto syntax =
+      parse_arkit_json("{\"frames\": [\n  {\"weights\": {\"JawOpen\": 0.5,}}]}", "s.json");
   ASSERT_FALSE(syntax.ok());
   EXPECT_EQ(syntax.error().where.line, 2);
 }
@@ -181,13 +188,13 @@ TEST(ArkitMapping, ToFapSumsTheShapesAndMapsRotations) {
   ArkitFrame f;
   f.weights[static_cast<size_t>(shape("JawOpen"))] = 0.5f;
   f.weights[static_cast<size_t>(shape("EyeLookOutLeft"))] = 1.0f;
-  f.rotations[0] = 0.1f;   // HeadYaw, radians
+  f.rotations[0] = 0.1f;  // HeadYaw, radians
   codec::FapFrame out;
   m.to_fap(f, false, out);
   EXPECT_EQ(out.get(3), 500);
   EXPECT_EQ(out.get(23), 44000);
   EXPECT_EQ(out.get(49), 10000);
-  EXPECT_TRUE(out.has(5));   // every used FAP is present
+  EXPECT_TRUE(out.has(5));  // every used FAP is present
   EXPECT_FALSE(out.has(1));
   // With eye columns, a non-zero eye column replaces the look shapes' gaze.
   f.rotations[3] = -0.2f;  // LeftEyeYaw
@@ -204,7 +211,8 @@ TEST(ArkitMapping, OverridesReplaceRowsAndRejectUnknowns) {
   EXPECT_EQ(m->shape(shape("JawOpen"))[4], -10);
   EXPECT_EQ(m->rotation(0).fap, 49);
   EXPECT_EQ(m->rotation(0).scale, -57295.8);
-  auto bad = ArkitMapping::parse_overrides(R"({"shapes": {"Smile": {}}})", "o.json", ArkitMapping::standard());
+  auto bad = ArkitMapping::parse_overrides(R"({"shapes": {"Smile": {}}})", "o.json",
+                                           ArkitMapping::standard());
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().where.item, "shapes.Smile");
   auto badfap = ArkitMapping::parse_overrides(R"({"shapes": {"JawOpen": {"viseme": 1}}})", "o.json",
@@ -231,10 +239,11 @@ ArkitCapture random_capture(bool sparse, unsigned seed) {
       {"EyeBlinkRight", "EyeLookDownRight", "EyeLookInRight", "EyeLookOutRight", "EyeLookUpRight",
        "EyeSquintRight", "EyeWideRight"},
       {"JawForward", "JawRight", "JawLeft", "JawOpen"},
-      {"MouthClose", "MouthFunnel", "MouthPucker", "MouthRight", "MouthLeft", "MouthSmileLeft",
-       "MouthSmileRight", "MouthFrownLeft", "MouthFrownRight", "MouthDimpleLeft", "MouthDimpleRight",
-       "MouthStretchLeft", "MouthStretchRight", "MouthRollLower", "MouthRollUpper", "MouthShrugLower",
-       "MouthShrugUpper", "MouthPressLeft", "MouthPressRight", "MouthLowerDownLeft",
+      {"MouthClose",          "MouthFunnel",      "MouthPucker",      "MouthRight",
+       "MouthLeft",           "MouthSmileLeft",   "MouthSmileRight",  "MouthFrownLeft",
+       "MouthFrownRight",     "MouthDimpleLeft",  "MouthDimpleRight", "MouthStretchLeft",
+       "MouthStretchRight",   "MouthRollLower",   "MouthRollUpper",   "MouthShrugLower",
+       "MouthShrugUpper",     "MouthPressLeft",   "MouthPressRight",  "MouthLowerDownLeft",
        "MouthLowerDownRight", "MouthUpperUpLeft", "MouthUpperUpRight"},
       {"BrowDownLeft", "BrowDownRight", "BrowInnerUp", "BrowOuterUpLeft", "BrowOuterUpRight"},
       {"CheekPuff", "CheekSquintLeft", "CheekSquintRight", "NoseSneerLeft", "NoseSneerRight",
@@ -249,7 +258,8 @@ ArkitCapture random_capture(bool sparse, unsigned seed) {
     f.time_s = k / 60.0;
     if (sparse) {
       for (const auto& g : groups)
-        if (u(rng) < 0.7f) f.weights[static_cast<size_t>(shape(g[rng() % g.size()]))] = 0.1f + 0.9f * u(rng);
+        if (u(rng) < 0.7f)
+          f.weights[static_cast<size_t>(shape(g[rng() % g.size()]))] = 0.1f + 0.9f * u(rng);
     } else {
       for (float& w : f.weights) w = u(rng) < 0.5f ? u(rng) : 0.0f;
     }
@@ -294,13 +304,15 @@ void round_trip(const ArkitCapture& cap, bool weights_back) {
       }
     }
     for (size_t r = 0; r < 3; ++r)
-      worst_r = std::max(worst_r, static_cast<double>(std::fabs(a.rotations[r] - cap.frames[k].rotations[r])));
+      worst_r = std::max(
+          worst_r, static_cast<double>(std::fabs(a.rotations[r] - cap.frames[k].rotations[r])));
     codec::FapFrame again;
     m.to_fap(a, true, again);
     for (int f = 3; f <= fapu::kNumFaps; ++f) {
       // Angles in units of 100 AU (1e-3 rad, 0.06 degrees), distances in FAP units.
       const double unit = fapu::fap(f).unit == fapu::Unit::kAU ? 100 : 1;
-      worst_fap = std::max(worst_fap, std::fabs(static_cast<double>(again.get(f) - g.get(f))) / unit);
+      worst_fap =
+          std::max(worst_fap, std::fabs(static_cast<double>(again.get(f) - g.get(f))) / unit);
     }
   }
   EXPECT_LE(worst_fap, 2);
@@ -310,8 +322,12 @@ void round_trip(const ArkitCapture& cap, bool weights_back) {
   EXPECT_LT(worst_r, 1e-4);
 }
 
-TEST(ArkitRoundTrip, SparseCapturesComeBackWeightForWeight) { round_trip(random_capture(true, 7), true); }
-TEST(ArkitRoundTrip, DenseCapturesComeBackFapForFap) { round_trip(random_capture(false, 11), false); }
+TEST(ArkitRoundTrip, SparseCapturesComeBackWeightForWeight) {
+  round_trip(random_capture(true, 7), true);
+}
+TEST(ArkitRoundTrip, DenseCapturesComeBackFapForFap) {
+  round_trip(random_capture(false, 11), false);
+}
 
 TEST(ArkitStream, DropsRowsCloserThanAFrame) {
   ArkitCapture cap;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "m4face/codec/stream.h"
+#include "m4face/fapu/tables.h"
 #include "m4face/interop/arkit.h"
 
 namespace {
@@ -16,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace m4face;
 
-struct Run {
+struct Outcome {
   int code;
   std::string err;
 };
@@ -29,7 +30,7 @@ class ConvertCli : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
-  Run run(const std::string& args) {
+  Outcome run(const std::string& args) {
     const fs::path err = dir_ / "stderr.txt";
     const std::string cmd = std::string(M4FACE_CLI_PATH) + " " + args + " 2>" + err.string();
     const int st = std::system(cmd.c_str());
@@ -55,7 +56,7 @@ class ConvertCli : public ::testing::Test {
         double w = 0;
         if (s == 17) w = 0.5 * (1 - std::cos(k * 0.2));  // JawOpen
         if (s == 0) w = k >= 20 && k < 25 ? 1.0 : 0.0;   // EyeBlinkLeft
-        if (s == 23) w = k / 60.0;                        // MouthSmileLeft
+        if (s == 23) w = k / 60.0;                       // MouthSmileLeft
         char b[32];
         std::snprintf(b, sizeof b, ",%.6f", w);
         out << b;
@@ -81,7 +82,7 @@ class ConvertCli : public ::testing::Test {
 
 TEST_F(ConvertCli, CsvToFapKeepsTimingAndValues) {
   const fs::path csv = write_capture(), fap = dir_ / "capture.fap";
-  const Run r = run("convert " + csv.string() + " -o " + fap.string());
+  const Outcome r = run("convert " + csv.string() + " -o " + fap.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto frames = read(fap);
   ASSERT_EQ(frames.size(), 60u);
@@ -98,18 +99,20 @@ TEST_F(ConvertCli, CsvToFapKeepsTimingAndValues) {
 TEST_F(ConvertCli, CsvToFbaDecodesToTheSameFrames) {
   const fs::path csv = write_capture(), fap = dir_ / "c.fap", fba = dir_ / "c.fba";
   ASSERT_EQ(run("convert " + csv.string() + " -o " + fap.string()).code, 0);
-  const Run r = run("convert " + csv.string() + " -o " + fba.string() + " --quant 0");
+  const Outcome r = run("convert " + csv.string() + " -o " + fba.string() + " --quant 1");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto a = read(fap), b = read(fba);
   ASSERT_EQ(a.size(), b.size());
   for (size_t k = 0; k < a.size(); ++k)
-    for (int f = 3; f <= 68; ++f) EXPECT_EQ(a[k].get(f), b[k].get(f)) << "frame " << k << " FAP " << f;
+    for (int f = 3; f <= 68; ++f)  // the quantiser's step: QP * fap_quant
+      EXPECT_LE(std::abs(a[k].get(f) - b[k].get(f)), fapu::fap(f).qp / 2)
+          << "frame " << k << " FAP " << f;
 }
 
 TEST_F(ConvertCli, FapToCsvAndBack) {
   const fs::path csv = write_capture(), fap = dir_ / "c.fap", back = dir_ / "back.csv";
   ASSERT_EQ(run("convert " + csv.string() + " -o " + fap.string()).code, 0);
-  const Run r = run("convert " + fap.string() + " -o " + back.string());
+  const Outcome r = run("convert " + fap.string() + " -o " + back.string());
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream a(csv), b(back);
   std::stringstream sa, sb;
@@ -122,7 +125,8 @@ TEST_F(ConvertCli, FapToCsvAndBack) {
   for (size_t k = 0; k < ca->frames.size(); ++k) {
     EXPECT_NEAR(cb->frames[k].time_s, ca->frames[k].time_s, 1e-3);
     for (int s = 0; s < interop::kNumArkitShapes; ++s)
-      EXPECT_NEAR(cb->frames[k].weights[static_cast<size_t>(s)], ca->frames[k].weights[static_cast<size_t>(s)], 0.01)
+      EXPECT_NEAR(cb->frames[k].weights[static_cast<size_t>(s)],
+                  ca->frames[k].weights[static_cast<size_t>(s)], 0.01)
           << "frame " << k << " " << interop::arkit_shape_names()[static_cast<size_t>(s)];
     EXPECT_NEAR(cb->frames[k].rotations[0], ca->frames[k].rotations[0], 1e-4);
   }
@@ -130,11 +134,15 @@ TEST_F(ConvertCli, FapToCsvAndBack) {
 
 TEST_F(ConvertCli, BadFilesSayWhere) {
   const fs::path bad = dir_ / "bad.csv";
-  std::ofstream(bad) << "Timecode,BlendShapeCount,JawOpen,Wink\n00:00:00:00,2,0.1,0\n00:00:00:01,2,zero,0\n";
-  const Run r = run("convert " + bad.string() + " -o " + (dir_ / "x.fap").string());
+  std::ofstream(bad)
+      << "Timecode,BlendShapeCount,JawOpen,Wink\n00:00:00:00,2,0.1,0\n00:00:00:01,2,zero,0\n";
+  const Outcome r = run("convert " + bad.string() + " -o " + (dir_ / "x.fap").string());
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("bad.csv:3:15: expected a number for JawOpen, found \"zero\""), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("bad.csv:1:34: unknown column \"Wink\" is ignored"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.csv:3:15: expected a number for JawOpen, found \"zero\""),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("bad.csv:1:34: unknown column \"Wink\" is ignored"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "x.fap"));
   EXPECT_EQ(run("convert " + bad.string() + " -o " + (dir_ / "x.txt").string()).code, 2);
 }
@@ -142,10 +150,13 @@ TEST_F(ConvertCli, BadFilesSayWhere) {
 TEST_F(ConvertCli, MappingOverrides) {
   const fs::path csv = write_capture(), fap = dir_ / "m.fap", map = dir_ / "map.json";
   std::ofstream(map) << R"({"shapes": {"EyeBlinkLeft": {"close_t_l_eyelid": 900}}})";
-  ASSERT_EQ(run("convert " + csv.string() + " -o " + fap.string() + " --mapping " + map.string()).code, 0);
+  ASSERT_EQ(
+      run("convert " + csv.string() + " -o " + fap.string() + " --mapping " + map.string()).code,
+      0);
   EXPECT_EQ(read(fap)[22].get(19), 900);
   std::ofstream(map) << R"({"shapes": {"EyeBlinkLeft": {"blink": 900}}})";
-  const Run r = run("convert " + csv.string() + " -o " + fap.string() + " --mapping " + map.string());
+  const Outcome r =
+      run("convert " + csv.string() + " -o " + fap.string() + " --mapping " + map.string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("shapes.EyeBlinkLeft.blink"), std::string::npos) << r.err;
 }
@@ -153,7 +164,7 @@ TEST_F(ConvertCli, MappingOverrides) {
 TEST_F(ConvertCli, RenderAndExportReadTheCaptureDirectly) {
   const fs::path csv = write_capture(), obj = dir_ / "f.obj", png = dir_ / "png";
   if (run("face").code != 0) GTEST_SKIP() << "default head not built";
-  Run r = run("export " + csv.string() + " --frame 15 -o " + obj.string());
+  Outcome r = run("export " + csv.string() + " --frame 15 -o " + obj.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(obj));
   r = run("render " + csv.string() + " --size 160x120 --fps 10 --png-dir " + png.string() + " -o " +

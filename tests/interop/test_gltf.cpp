@@ -57,7 +57,8 @@ class Gltf : public ::testing::Test {
     fs::create_directories(dir_);
   }
   // Exports `stream` in-process (the same code the CLI runs).
-  interop::GltfReport export_to(const fs::path& stream, const fs::path& out, interop::GltfSettings gs = {}) {
+  interop::GltfReport export_to(const fs::path& stream, const fs::path& out,
+                                interop::GltfSettings gs = {}) {
     drive::DriverSettings ds;
     ds.deform.cache_dir = deform::cache_dir_next_to(*face_);
     auto driver = drive::Driver::create(*face_, ds);
@@ -72,7 +73,9 @@ class Gltf : public ::testing::Test {
   // The largest distance (mm) between the glTF pose at key k and the OBJ of frame k.
   double pose_error_mm(const test::Glb& g, int64_t k) {
     const fs::path obj = dir_ / ("f" + std::to_string(k) + ".obj");
-    EXPECT_EQ(cli("export " + sample_.string() + " --frame " + std::to_string(k) + " -o " + obj.string()), 0);
+    EXPECT_EQ(
+        cli("export " + sample_.string() + " --frame " + std::to_string(k) + " -o " + obj.string()),
+        0);
     const std::vector<double> ref = obj_vertices(obj);
     EXPECT_EQ(ref.size(), face_->vertex_count() * 3);
     const auto pose = g.pose(static_cast<size_t>(k));
@@ -104,7 +107,12 @@ TEST_F(Gltf, PosesMatchTheObjExportWithinTheBound) {
   EXPECT_LE(rep.max_error_mm, 0.5);
   EXPECT_EQ(rep.frames, 108);
   const test::Glb g = test::Glb::read(out.string());
-  for (int64_t k : {0, 30, 60, 107}) EXPECT_LE(pose_error_mm(g, k), 0.5 + 1e-3) << "frame " << k;
+  for (int64_t k : {0, 30, 60, 107}) {
+    const double e = pose_error_mm(g, k);
+    std::printf("frame %lld: largest coordinate difference from the OBJ %.4f mm\n",
+                static_cast<long long>(k), e);
+    EXPECT_LE(e, 0.5 + 1e-3) << "frame " << k;
+  }
   // Eyeballs and teeth are nodes of their own.
   EXPECT_FALSE(rep.rigid_parts.empty());
 }
@@ -126,7 +134,8 @@ TEST_F(Gltf, KeysAreTheFrameTimesAndTheDurationIsKept) {
   EXPECT_NEAR(keys.back(), duration, 1e-6);
   EXPECT_NEAR(rep.duration_s, duration, 1e-9);
   // Every sampler of the animation shares those keys.
-  for (const auto& smp : g.doc["animations"][0]["samplers"]) EXPECT_EQ(smp["input"], g.doc["animations"][0]["samplers"][0]["input"]);
+  for (const auto& smp : g.doc["animations"][0]["samplers"])
+    EXPECT_EQ(smp["input"], g.doc["animations"][0]["samplers"][0]["input"]);
 }
 
 TEST_F(Gltf, ResampledAtAnotherRate) {
@@ -185,7 +194,8 @@ TEST_F(Gltf, LoadsThroughAssimpWithTheSameVertexCount) {
   EXPECT_GE(scene->mNumAnimations, 1u);
   // The morphing mesh carries its targets.
   unsigned with_targets = 0;
-  for (unsigned i = 0; i < scene->mNumMeshes; ++i) with_targets += scene->mMeshes[i]->mNumAnimMeshes > 0;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i)
+    with_targets += scene->mMeshes[i]->mNumAnimMeshes > 0;
   EXPECT_GT(with_targets, 0u);
 }
 
@@ -195,7 +205,8 @@ TEST_F(Gltf, CliWritesAndRejectsBadUsage) {
   EXPECT_TRUE(fs::exists(out));
   EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
   EXPECT_EQ(cli("export " + sample_.string() + " --gltf " + out.string() + " -o x.obj"), 2);
-  EXPECT_EQ(cli("export " + sample_.string() + " --gltf " + out.string() + " --gltf-max-error 0"), 2);
+  EXPECT_EQ(cli("export " + sample_.string() + " --gltf " + out.string() + " --gltf-max-error 0"),
+            2);
   // A bound that cannot be met with one target fails and leaves nothing behind.
   const fs::path no = dir_ / "no.glb";
   EXPECT_EQ(cli("export " + sample_.string() + " --gltf " + no.string() +

@@ -12,6 +12,7 @@
 #include <numeric>
 
 #include "m4face/codec/stream.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/drive/timing.h"
 
 namespace m4face::cli {
@@ -85,7 +86,7 @@ Error StreamInput::rename(Error error) const {
 }
 
 Result<StreamLength> measure_stream(const std::string& path) {
-  auto stream = codec::open_fap_stream(path);
+  auto stream = interop::open_any_stream(path);
   if (!stream.ok()) return stream.error();
   drive::FrameClock clock((*stream)->info().fps);
   codec::FapFrame frame;

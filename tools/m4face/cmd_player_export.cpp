@@ -1,6 +1,8 @@
-// m4face export STREAM [--face F] (--frame N -o pose.obj | --all -o DIR [--fps R])
+// m4face export STREAM [--face F] (--frame N -o pose.obj | --all -o DIR [--fps R] |
+//                                  --gltf out.glb [--fps R] [--gltf-targets])
 // Writes the face as the FAP stream deforms it, as Wavefront OBJ: one object per part,
-// vertices in FaceModel order (the numbering `m4face face --json` reports), model units.
+// vertices in FaceModel order (the numbering `m4face face --json` reports), model units;
+// or the whole animation as one binary glTF 2.0 file (player/interop/gltf_export.h).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +18,8 @@
 #include "m4face/drive/obj_export.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/interop/capture_stream.h"
+#include "m4face/interop/gltf_export.h"
 
 namespace m4face::cli {
 namespace {
@@ -30,6 +34,10 @@ struct Options {
   std::string untransmitted = "hold";
   std::string visemes;
   bool no_fold_guard = false;
+  std::string gltf;
+  bool gltf_targets = false;
+  double gltf_max_error = 0.5;
+  int gltf_max_targets = 128;
 };
 
 std::string frame_path(const std::string& dir, int64_t k) {
@@ -45,9 +53,14 @@ int usage(const std::string& message) {
 
 int run(const Options& o) {
   const char* cmd = "export";
-  if ((o.frame >= 0) == o.all) return usage("give exactly one of --frame N and --all");
+  const bool gltf = !o.gltf.empty();
+  if ((o.frame >= 0) + o.all + gltf != 1)
+    return usage("give exactly one of --frame N, --all and --gltf FILE");
+  if (gltf == !o.out.empty()) return usage(gltf ? "--gltf takes no -o" : "-o is required");
   if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
-  if (o.fps > 0 && !o.all) return usage("--fps goes with --all");
+  if (o.fps > 0 && o.frame >= 0) return usage("--fps goes with --all or --gltf");
+  if (!(o.gltf_max_error > 0)) return usage("--gltf-max-error must be positive");
+  if (o.gltf_max_targets < 1) return usage("--gltf-max-targets must be positive");
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
   if (o.untransmitted == "hold")
@@ -65,7 +78,7 @@ int run(const Options& o) {
   settings.resolve.table = &table;
   settings.warn = [](const std::string& w) { std::cerr << "m4face export: warning: " << w << "\n"; };
 
-  auto stream = codec::open_fap_stream(o.stream);
+  auto stream = interop::open_any_stream(o.stream);
   if (!stream.ok()) return fail(cmd, stream.error().to_string());
   face::LoadOptions lo;
   lo.warn = settings.warn;
@@ -80,6 +93,30 @@ int run(const Options& o) {
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
 
+  if (gltf) {
+    interop::GltfSettings gs;
+    gs.per_fap_targets = o.gltf_targets;
+    gs.max_error_mm = o.gltf_max_error;
+    gs.max_targets = o.gltf_max_targets;
+    gs.fps = o.fps;
+    gs.resolve = settings.resolve;
+    interop::GltfReport rep;
+    if (Status st = interop::export_gltf(**driver, **stream, gs, o.gltf, &rep); !st.ok())
+      return fail(cmd, st.error().to_string());
+    std::fprintf(stderr,
+                 "m4face export: wrote %s: %lld frames, %.3f s, %d %s morph targets on %lld "
+                 "vertices, rigid nodes: %zu, error max %.4f mm rms %.4f mm%s, %lld bytes\n",
+                 o.gltf.c_str(), static_cast<long long>(rep.frames), rep.duration_s, rep.targets,
+                 o.gltf_targets ? "per-FAP" : "principal-component",
+                 static_cast<long long>(rep.morph_vertices), rep.rigid_parts.size(),
+                 rep.max_error_mm, rep.rms_error_mm,
+                 o.gltf_targets ? "" : (" (bound " + std::to_string(o.gltf_max_error) + " mm)").c_str(),
+                 static_cast<long long>(rep.bytes));
+    if (rep.dropped_frames > 0)
+      std::fprintf(stderr, "m4face export: warning: %lld frames at or before their predecessor's time were dropped\n",
+                   static_cast<long long>(rep.dropped_frames));
+    return kExitOk;
+  }
   std::vector<float> pos(face->positions.size()), nrm(pos.size());
   int64_t written = 0;
   if (o.all && o.fps > 0) {
@@ -130,8 +167,22 @@ RunFn add_export(CLI::App& sub) {
   sub.add_flag("--all", o->all, "Export every frame into the folder given with -o");
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
-  sub.add_option("--fps", o->fps, "With --all: resample the stream at this rate (interpolated)");
-  sub.add_option("-o,--output", o->out, "Output OBJ file (--frame) or folder (--all)")->required();
+  sub.add_option("--fps", o->fps,
+                 "With --all or --gltf: resample the stream at this rate (interpolated)");
+  sub.add_option("-o,--output", o->out, "Output OBJ file (--frame) or folder (--all)");
+  sub.add_option("--gltf", o->gltf,
+                 "Write the whole animation as one binary glTF 2.0 file (.glb): parts, "
+                 "materials, textures, morph targets and node rotations");
+  sub.add_flag("--gltf-targets", o->gltf_targets,
+               "With --gltf: one morph target per FAP (per FAP unit) driven by the FAP values, "
+               "instead of the smallest principal-component basis");
+  sub.add_option("--gltf-max-error", o->gltf_max_error,
+                 "With --gltf: largest distance (mm) of any vertex from the player's position "
+                 "that the principal-component basis may leave")
+      ->capture_default_str();
+  sub.add_option("--gltf-max-targets", o->gltf_max_targets,
+                 "With --gltf: most principal-component targets (more needed is an error)")
+      ->capture_default_str();
   sub.add_option("--untransmitted", o->untransmitted,
                  "FAPs a frame does not send: hold (last value) or neutral")
       ->capture_default_str();
@@ -141,7 +192,8 @@ RunFn add_export(CLI::App& sub) {
 
 }  // namespace
 
-M4FACE_COMMAND(export, 60, "Write the face deformed by a FAP stream as OBJ (one frame or all)",
+M4FACE_COMMAND(export, 60,
+               "Write the face deformed by a FAP stream as OBJ (one frame or all) or glTF",
                add_export)
 
 }  // namespace m4face::cli

@@ -19,6 +19,7 @@
 #include "cmd_player_common.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/drive/driver.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
@@ -60,7 +61,7 @@ class StreamCursor {
 
   Status sample(double t, drive::FapValues& out) {
     if (!sampler_ || t < last_) {
-      auto s = codec::open_fap_stream(input_.path());
+      auto s = interop::open_any_stream(input_.path());
       if (!s.ok()) return input_.rename(s.error());
       sampler_.reset();
       stream_ = std::move(*s);

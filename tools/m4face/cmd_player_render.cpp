@@ -22,6 +22,7 @@
 #include "cmd_player_common.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/timing.h"
@@ -145,7 +146,7 @@ int run(const Options& o) {
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(kCmd, driver.error().to_string());
-  auto stream = codec::open_fap_stream(input->path());
+  auto stream = interop::open_any_stream(input->path());
   if (!stream.ok()) return fail(kCmd, input->rename(stream.error()).to_string());
   drive::SamplerSettings ss;
   ss.resolve = settings.resolve;

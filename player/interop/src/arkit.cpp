@@ -14,37 +14,78 @@ namespace m4face::interop {
 namespace {
 
 constexpr std::array<std::string_view, kNumArkitShapes> kShapes = {
-    "EyeBlinkLeft",      "EyeLookDownLeft",    "EyeLookInLeft",      "EyeLookOutLeft",
-    "EyeLookUpLeft",     "EyeSquintLeft",      "EyeWideLeft",        "EyeBlinkRight",
-    "EyeLookDownRight",  "EyeLookInRight",     "EyeLookOutRight",    "EyeLookUpRight",
-    "EyeSquintRight",    "EyeWideRight",       "JawForward",         "JawRight",
-    "JawLeft",           "JawOpen",            "MouthClose",         "MouthFunnel",
-    "MouthPucker",       "MouthRight",         "MouthLeft",          "MouthSmileLeft",
-    "MouthSmileRight",   "MouthFrownLeft",     "MouthFrownRight",    "MouthDimpleLeft",
-    "MouthDimpleRight",  "MouthStretchLeft",   "MouthStretchRight",  "MouthRollLower",
-    "MouthRollUpper",    "MouthShrugLower",    "MouthShrugUpper",    "MouthPressLeft",
-    "MouthPressRight",   "MouthLowerDownLeft", "MouthLowerDownRight", "MouthUpperUpLeft",
-    "MouthUpperUpRight", "BrowDownLeft",       "BrowDownRight",      "BrowInnerUp",
-    "BrowOuterUpLeft",   "BrowOuterUpRight",   "CheekPuff",          "CheekSquintLeft",
-    "CheekSquintRight",  "NoseSneerLeft",      "NoseSneerRight",     "TongueOut",
+    "EyeBlinkLeft",
+    "EyeLookDownLeft",
+    "EyeLookInLeft",
+    "EyeLookOutLeft",
+    "EyeLookUpLeft",
+    "EyeSquintLeft",
+    "EyeWideLeft",
+    "EyeBlinkRight",
+    "EyeLookDownRight",
+    "EyeLookInRight",
+    "EyeLookOutRight",
+    "EyeLookUpRight",
+    "EyeSquintRight",
+    "EyeWideRight",
+    "JawForward",
+    "JawRight",
+    "JawLeft",
+    "JawOpen",
+    "MouthClose",
+    "MouthFunnel",
+    "MouthPucker",
+    "MouthRight",
+    "MouthLeft",
+    "MouthSmileLeft",
+    "MouthSmileRight",
+    "MouthFrownLeft",
+    "MouthFrownRight",
+    "MouthDimpleLeft",
+    "MouthDimpleRight",
+    "MouthStretchLeft",
+    "MouthStretchRight",
+    "MouthRollLower",
+    "MouthRollUpper",
+    "MouthShrugLower",
+    "MouthShrugUpper",
+    "MouthPressLeft",
+    "MouthPressRight",
+    "MouthLowerDownLeft",
+    "MouthLowerDownRight",
+    "MouthUpperUpLeft",
+    "MouthUpperUpRight",
+    "BrowDownLeft",
+    "BrowDownRight",
+    "BrowInnerUp",
+    "BrowOuterUpLeft",
+    "BrowOuterUpRight",
+    "CheekPuff",
+    "CheekSquintLeft",
+    "CheekSquintRight",
+    "NoseSneerLeft",
+    "NoseSneerRight",
+    "TongueOut",
 };
 constexpr std::array<std::string_view, kNumArkitRotations> kRotations = {
-    "HeadYaw",     "HeadPitch",    "HeadRoll",      "LeftEyeYaw",   "LeftEyePitch",
-    "LeftEyeRoll", "RightEyeYaw",  "RightEyePitch", "RightEyeRoll",
+    "HeadYaw",     "HeadPitch",   "HeadRoll",      "LeftEyeYaw",   "LeftEyePitch",
+    "LeftEyeRoll", "RightEyeYaw", "RightEyePitch", "RightEyeRoll",
 };
 
 bool iequal(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i) {
-    const auto l = [](char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; };
+    const auto l = [](char c) {
+      return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+    };
     if (l(a[i]) != l(b[i])) return false;
   }
   return true;
 }
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' ||
-                        s.front() == '"'))
+  while (!s.empty() &&
+         (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '"'))
     s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '"'))
     s.remove_suffix(1);
@@ -129,8 +170,10 @@ double infer_fps(const std::vector<Timecode>& tcs, const CaptureReadSettings& s)
     for (double r : {24.0, 25.0, 30.0, 48.0, 50.0, 60.0, 100.0, 120.0, 240.0})
       if (max_frame < r && (second_boundary || r == 60.0 || max_frame >= 60)) {
         if (!second_boundary && s.warn)
-          s.warn("the capture is shorter than a second: its rate cannot be read from the "
-                 "timecodes; assuming " + std::to_string(static_cast<int>(r)) + " fps (give --fps)");
+          s.warn(
+              "the capture is shorter than a second: its rate cannot be read from the "
+              "timecodes; assuming " +
+              std::to_string(static_cast<int>(r)) + " fps (give --fps)");
         return r;
       }
     return max_frame + 1;
@@ -165,13 +208,20 @@ void clamp_weights(ArkitFrame& f, bool& warned, const CaptureReadSettings& s) {
 // Typical size of one FAP unit in millimetres (see arkit_mapping.cpp).
 double unit_mm(int fap) {
   switch (fapu::fap(fap).unit) {
-    case fapu::Unit::kIRISD: return 11.0 / 1024;
-    case fapu::Unit::kES: return 62.0 / 1024;
-    case fapu::Unit::kENS: return 30.0 / 1024;
-    case fapu::Unit::kMNS: return 18.0 / 1024;
-    case fapu::Unit::kMW: return 50.0 / 1024;
-    case fapu::Unit::kAU: return 12e-5;  // an arc on the eyeball's radius
-    case fapu::Unit::kNone: return 0;
+    case fapu::Unit::kIRISD:
+      return 11.0 / 1024;
+    case fapu::Unit::kES:
+      return 62.0 / 1024;
+    case fapu::Unit::kENS:
+      return 30.0 / 1024;
+    case fapu::Unit::kMNS:
+      return 18.0 / 1024;
+    case fapu::Unit::kMW:
+      return 50.0 / 1024;
+    case fapu::Unit::kAU:
+      return 12e-5;  // an arc on the eyeball's radius
+    case fapu::Unit::kNone:
+      return 0;
   }
   return 0;
 }
@@ -189,7 +239,9 @@ std::optional<int> fap_key(std::string_view key) {
 
 }  // namespace
 
-const std::array<std::string_view, kNumArkitShapes>& arkit_shape_names() { return kShapes; }
+const std::array<std::string_view, kNumArkitShapes>& arkit_shape_names() {
+  return kShapes;
+}
 const std::array<std::string_view, kNumArkitRotations>& arkit_rotation_names() {
   return kRotations;
 }
@@ -205,7 +257,8 @@ std::optional<int> arkit_channel(std::string_view name) {
 CaptureFormat sniff_capture(std::string_view head) {
   if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
   size_t i = 0;
-  while (i < head.size() && (head[i] == ' ' || head[i] == '\t' || head[i] == '\r' || head[i] == '\n'))
+  while (i < head.size() &&
+         (head[i] == ' ' || head[i] == '\t' || head[i] == '\r' || head[i] == '\n'))
     ++i;
   if (i < head.size() && (head[i] == '{' || head[i] == '[')) return CaptureFormat::kJson;
   std::string_view line = head.substr(0, head.find('\n'));
@@ -267,8 +320,10 @@ Result<ArkitCapture> parse_arkit_csv(std::string_view text, const std::string& n
             return at(ErrorKind::kBadHeader, name, line_no, col,
                       "column " + std::string(n) + " appears twice");
           column.push_back(*ch);
-          if (*ch >= kNumArkitShapes + 3) cap.has_eye_rotations = true;
-          else if (*ch >= kNumArkitShapes) cap.has_head_rotations = true;
+          if (*ch >= kNumArkitShapes + 3)
+            cap.has_eye_rotations = true;
+          else if (*ch >= kNumArkitShapes)
+            cap.has_head_rotations = true;
         } else {
           if (settings.warn)
             settings.warn(name + ":" + std::to_string(line_no) + ":" + std::to_string(col) +
@@ -315,8 +370,9 @@ Result<ArkitCapture> parse_arkit_csv(std::string_view text, const std::string& n
       } else if (!parse_double(f, v)) {
         return at(ErrorKind::kSyntax, name, line_no, fields[k].second,
                   "expected a number for " +
-                      std::string(ch < kNumArkitShapes ? kShapes[static_cast<size_t>(ch)]
-                                                       : kRotations[static_cast<size_t>(ch - kNumArkitShapes)]) +
+                      std::string(ch < kNumArkitShapes
+                                      ? kShapes[static_cast<size_t>(ch)]
+                                      : kRotations[static_cast<size_t>(ch - kNumArkitShapes)]) +
                       ", found \"" + std::string(f) + "\"");
       }
       if (ch < kNumArkitShapes)
@@ -422,8 +478,8 @@ Result<ArkitCapture> parse_arkit_json(std::string_view text, const std::string& 
         for (auto w = it->begin(); w != it->end(); ++w) {
           auto ch = arkit_channel(w.key());
           if (!ch) {
-            if (settings.warn &&
-                std::find(warned_names.begin(), warned_names.end(), w.key()) == warned_names.end()) {
+            if (settings.warn && std::find(warned_names.begin(), warned_names.end(), w.key()) ==
+                                     warned_names.end()) {
               warned_names.push_back(w.key());
               settings.warn(name + ": " + where + ".weights: unknown blendshape \"" + w.key() +
                             "\" is ignored");
@@ -438,8 +494,10 @@ Result<ArkitCapture> parse_arkit_json(std::string_view text, const std::string& 
             fr.weights[static_cast<size_t>(*ch)] = v;
           } else {
             fr.rotations[static_cast<size_t>(*ch - kNumArkitShapes)] = v;
-            if (*ch >= kNumArkitShapes + 3) cap.has_eye_rotations = true;
-            else cap.has_head_rotations = true;
+            if (*ch >= kNumArkitShapes + 3)
+              cap.has_eye_rotations = true;
+            else
+              cap.has_head_rotations = true;
           }
         }
       } else if (settings.warn && std::find(warned_names.begin(), warned_names.end(),
@@ -479,7 +537,8 @@ void ArkitMapping::prepare() {
   for (size_t j = 0; j < kNumArkitShapes; ++j)
     for (size_t k = 0; k < kNumArkitShapes; ++k) {
       double g = 0;
-      for (size_t i = 0; i < fapu::kNumFaps; ++i) g += fap_weight_[i] * shapes_[j][i] * shapes_[k][i];
+      for (size_t i = 0; i < fapu::kNumFaps; ++i)
+        g += fap_weight_[i] * shapes_[j][i] * shapes_[k][i];
       gram_[j * kNumArkitShapes + k] = g;
     }
 }
@@ -533,7 +592,8 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
   // optimality condition, solve for the free ones, step back to the box when the solution
   // leaves it, until no bound is violated. Finite; at most a few dozen solves of <= 52.
   using Vec = Eigen::Matrix<double, kNumArkitShapes, 1>;
-  const Eigen::Map<const Eigen::Matrix<double, kNumArkitShapes, kNumArkitShapes, Eigen::RowMajor>> g(gram_.data());
+  const Eigen::Map<const Eigen::Matrix<double, kNumArkitShapes, kNumArkitShapes, Eigen::RowMajor>>
+      g(gram_.data());
   const Eigen::Map<const Vec> bv(b.data());
   Vec x = Vec::Zero();
   std::array<bool, kNumArkitShapes> free{};
@@ -564,8 +624,10 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
         for (int j = 0; j < kNumArkitShapes; ++j)
           if (!free[static_cast<size_t>(j)]) v -= g(f[static_cast<size_t>(r)], j) * x[j];
         rhs[r] = v;
-        for (Eigen::Index c = 0; c < nf; ++c) gf(r, c) = g(f[static_cast<size_t>(r)], f[static_cast<size_t>(c)]);
-        gf(r, r) += 1e-12 * g(f[static_cast<size_t>(r)], f[static_cast<size_t>(r)]);  // dependent shapes
+        for (Eigen::Index c = 0; c < nf; ++c)
+          gf(r, c) = g(f[static_cast<size_t>(r)], f[static_cast<size_t>(c)]);
+        gf(r, r) +=
+            1e-12 * g(f[static_cast<size_t>(r)], f[static_cast<size_t>(r)]);  // dependent shapes
       }
       const Eigen::VectorXd z = gf.ldlt().solve(rhs);
       double alpha = 1;
@@ -592,7 +654,8 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
       }
     }
   }
-  for (size_t j = 0; j < kNumArkitShapes; ++j) w[j] = std::clamp(x[static_cast<Eigen::Index>(j)], 0.0, 1.0);
+  for (size_t j = 0; j < kNumArkitShapes; ++j)
+    w[j] = std::clamp(x[static_cast<Eigen::Index>(j)], 0.0, 1.0);
   out.time_s = in.time_s;
   for (size_t j = 0; j < kNumArkitShapes; ++j) out.weights[j] = static_cast<float>(w[j]);
   for (size_t r = 0; r < kNumArkitRotations; ++r) {
@@ -600,7 +663,8 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
     out.rotations[r] = 0;
     if (m.fap <= 0 || m.scale == 0) continue;
     const size_t i = static_cast<size_t>(m.fap - 1);
-    if (in.mask[i] == codec::FapMask::kPresent) out.rotations[r] = static_cast<float>(in.value[i] / m.scale);
+    if (in.mask[i] == codec::FapMask::kPresent)
+      out.rotations[r] = static_cast<float>(in.value[i] / m.scale);
   }
 }
 
@@ -627,12 +691,14 @@ Result<ArkitMapping> ArkitMapping::parse_overrides(std::string_view text, const 
   ArkitMapping m = base;
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     if (it.key() == "shapes") {
-      if (!it->is_object()) return item_error(ErrorKind::kSyntax, name, "shapes", "expected an object");
+      if (!it->is_object())
+        return item_error(ErrorKind::kSyntax, name, "shapes", "expected an object");
       for (auto s = it->begin(); s != it->end(); ++s) {
         auto ch = arkit_channel(s.key());
         const std::string where = "shapes." + s.key();
         if (!ch || *ch >= kNumArkitShapes)
-          return item_error(ErrorKind::kInvalid, name, where, "not one of the 52 ARKit blendshapes");
+          return item_error(ErrorKind::kInvalid, name, where,
+                            "not one of the 52 ARKit blendshapes");
         if (!s->is_object())
           return item_error(ErrorKind::kSyntax, name, where, "expected an object of FAP: value");
         std::array<double, fapu::kNumFaps> r{};
@@ -657,16 +723,19 @@ Result<ArkitMapping> ArkitMapping::parse_overrides(std::string_view text, const 
         const std::string where = "rotations." + s.key();
         if (!ch || *ch < kNumArkitShapes)
           return item_error(ErrorKind::kInvalid, name, where, "not a rotation column");
-        if (!s->is_object()) return item_error(ErrorKind::kSyntax, name, where, "expected an object");
+        if (!s->is_object())
+          return item_error(ErrorKind::kSyntax, name, where, "expected an object");
         RotationMap r = m.rotations_[static_cast<size_t>(*ch - kNumArkitShapes)];
         for (auto f = s->begin(); f != s->end(); ++f) {
           if (f.key() == "fap") {
-            if (!f->is_number_integer() || (f->get<int64_t>() != 0 && !fap_key(std::to_string(f->get<int64_t>()))))
+            if (!f->is_number_integer() ||
+                (f->get<int64_t>() != 0 && !fap_key(std::to_string(f->get<int64_t>()))))
               return item_error(ErrorKind::kInvalid, name, where + ".fap",
                                 "expected 0 (ignored) or a FAP number 3..68");
             r.fap = static_cast<int>(f->get<int64_t>());
           } else if (f.key() == "scale") {
-            if (!f->is_number() || !std::isfinite(f->get<double>()) || std::fabs(f->get<double>()) > 1e9)
+            if (!f->is_number() || !std::isfinite(f->get<double>()) ||
+                std::fabs(f->get<double>()) > 1e9)
               return item_error(ErrorKind::kSyntax, name, where + ".scale",
                                 "expected a number (FAP units per unit of the column)");
             r.scale = f->get<double>();
@@ -686,7 +755,8 @@ Result<ArkitMapping> ArkitMapping::parse_overrides(std::string_view text, const 
   return m;
 }
 
-Result<ArkitMapping> ArkitMapping::load_overrides(const std::string& path, const ArkitMapping& base) {
+Result<ArkitMapping> ArkitMapping::load_overrides(const std::string& path,
+                                                  const ArkitMapping& base) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return at(ErrorKind::kIo, path, -1, -1, "cannot open the mapping file");
   std::stringstream ss;
@@ -714,9 +784,9 @@ std::string write_arkit_csv(const ArkitCapture& capture) {
     const auto s = static_cast<int64_t>(whole);
     const double ff = std::floor(frame + 5e-4);
     const long ms = std::clamp(std::lround((frame - ff) * 1000), 0L, 999L);
-    std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld:%02d.%03ld", static_cast<long long>(s / 3600),
-                  static_cast<long long>(s / 60 % 60), static_cast<long long>(s % 60),
-                  static_cast<int>(ff), ms);
+    std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld:%02d.%03ld",
+                  static_cast<long long>(s / 3600), static_cast<long long>(s / 60 % 60),
+                  static_cast<long long>(s % 60), static_cast<int>(ff), ms);
     out += buf;
     out += ",61";
     for (float w : f.weights) {

@@ -82,15 +82,33 @@ ArkitMapping ArkitMapping::standard() {
   // --- Mouth ------------------------------------------------------------------------
   // Close: the lips meet while the jaw is open (used with JawOpen): the upper lip comes
   // down and the lower lip rises against the open jaw.
-  set("MouthClose", row({{4, 250}, {5, 650}, {8, 200}, {9, 200}, {10, 500}, {11, 500},
-                         {51, 200}, {52, 600}, {55, 150}, {56, 150}, {57, 450}, {58, 450}}));
+  set("MouthClose", row({{4, 250},
+                         {5, 650},
+                         {8, 200},
+                         {9, 200},
+                         {10, 500},
+                         {11, 500},
+                         {51, 200},
+                         {52, 600},
+                         {55, 150},
+                         {56, 150},
+                         {57, 450},
+                         {58, 450}}));
   // Funnel ("oo" with open lips): orbicularis oris draws the corners in, the lips flare
   // forward and part a little.
-  set("MouthFunnel", row({{6, -220}, {7, -220}, {53, -250}, {54, -250}, {16, 300}, {17, 300},
-                          {4, -120}, {5, -150}, {51, -100}, {52, -120}}));
+  set("MouthFunnel", row({{6, -220},
+                          {7, -220},
+                          {53, -250},
+                          {54, -250},
+                          {16, 300},
+                          {17, 300},
+                          {4, -120},
+                          {5, -150},
+                          {51, -100},
+                          {52, -120}}));
   // Pucker (kiss): the corners further in, the lips pushed forward and closed.
-  set("MouthPucker", row({{6, -330}, {7, -330}, {53, -380}, {54, -380}, {16, 420}, {17, 420},
-                          {4, 40}, {5, 40}}));
+  set("MouthPucker",
+      row({{6, -330}, {7, -330}, {53, -380}, {54, -380}, {16, 420}, {17, 420}, {4, 40}, {5, 40}}));
   // The whole mouth shifted towards the face's left: the left corner out, the right in.
   pair("MouthLeft", "MouthRight", row({{6, 200}, {7, -200}, {53, 200}, {54, -200}}));
   // Smile (zygomaticus major): the corner up and out, the cheek lifted.
@@ -107,11 +125,11 @@ ArkitMapping ArkitMapping::standard() {
        row({{6, 200}, {53, 220}, {12, -120}, {59, -130}, {10, -100}, {57, -120}}));
   // Roll lower: the lower lip turns in over the teeth: its outer contour rises and goes
   // back.
-  set("MouthRollLower", row({{52, 320}, {57, 260}, {58, 260}, {5, 120}, {10, 120}, {11, 120},
-                             {16, -300}}));
+  set("MouthRollLower",
+      row({{52, 320}, {57, 260}, {58, 260}, {5, 120}, {10, 120}, {11, 120}, {16, -300}}));
   // Roll upper: the same for the upper lip.
-  set("MouthRollUpper", row({{51, 300}, {55, 240}, {56, 240}, {4, 100}, {8, 100}, {9, 100},
-                             {17, -300}}));
+  set("MouthRollUpper",
+      row({{51, 300}, {55, 240}, {56, 240}, {4, 100}, {8, 100}, {9, 100}, {17, -300}}));
   // Shrug lower (mentalis): the chin boss rises and pushes the lower lip up and out.
   set("MouthShrugLower", row({{18, 300}, {52, 250}, {5, 150}, {16, 150}}));
   // Shrug upper: the upper lip raised and pushed out.
@@ -149,9 +167,15 @@ ArkitMapping ArkitMapping::standard() {
   // positive tilts the top of the head to its right (FAP 50), the eyes as FAPs 23-26.
   // MPEG-4 has no eye roll: those columns are ignored.
   const std::array<RotationMap, kNumArkitRotations> rot = {{
-      {49, 1e5}, {48, 1e5}, {50, 1e5},  // head yaw, pitch, roll
-      {23, 1e5}, {25, 1e5}, {0, 1e5},   // left eye yaw, pitch, roll
-      {24, 1e5}, {26, 1e5}, {0, 1e5},   // right eye
+      {49, 1e5},
+      {48, 1e5},
+      {50, 1e5},  // head yaw, pitch, roll
+      {23, 1e5},
+      {25, 1e5},
+      {0, 1e5},  // left eye yaw, pitch, roll
+      {24, 1e5},
+      {26, 1e5},
+      {0, 1e5},  // right eye
   }};
   m.rotations_ = rot;
   m.prepare();

@@ -82,7 +82,8 @@ Result<ArkitCapture> read_capture(const std::string& path, const CaptureReadSett
     text = ss.str();
   }
   CaptureFormat f = sniff_capture(std::string_view(text).substr(0, 4096));
-  if (f == CaptureFormat::kNone) f = extension(path) == ".json" ? CaptureFormat::kJson : CaptureFormat::kCsv;
+  if (f == CaptureFormat::kNone)
+    f = extension(path) == ".json" ? CaptureFormat::kJson : CaptureFormat::kCsv;
   return f == CaptureFormat::kJson ? parse_arkit_json(text, path, settings)
                                    : parse_arkit_csv(text, path, settings);
 }
@@ -95,7 +96,8 @@ bool is_capture_file(const std::string& path) {
   if (!in) return false;
   char buf[4096];
   in.read(buf, sizeof buf);
-  return sniff_capture(std::string_view(buf, static_cast<size_t>(in.gcount()))) != CaptureFormat::kNone;
+  return sniff_capture(std::string_view(buf, static_cast<size_t>(in.gcount()))) !=
+         CaptureFormat::kNone;
 }
 
 std::unique_ptr<codec::FapStream> capture_stream(ArkitCapture capture, const ArkitMapping& mapping,

@@ -38,11 +38,12 @@ class GlbBuilder {
     return static_cast<int>(views_.size()) - 1;
   }
   // A float accessor of `count` elements of `comps` components, with min/max.
-  int floats(const std::vector<float>& data, int comps, const char* type, int target,
-             bool bounds) {
+  int floats(const std::vector<float>& data, int comps, const char* type, int target, bool bounds) {
     const int v = view(data.data(), data.size() * sizeof(float), target);
-    json a = {{"bufferView", v}, {"componentType", kFloat},
-              {"count", data.size() / static_cast<size_t>(comps)}, {"type", type}};
+    json a = {{"bufferView", v},
+              {"componentType", kFloat},
+              {"count", data.size() / static_cast<size_t>(comps)},
+              {"type", type}};
     if (bounds) {
       std::vector<float> lo(static_cast<size_t>(comps), std::numeric_limits<float>::infinity());
       std::vector<float> hi(static_cast<size_t>(comps), -std::numeric_limits<float>::infinity());
@@ -155,7 +156,8 @@ Status write_file(const std::string& path, const std::vector<uint8_t>& bytes) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return io_error(path, "cannot create " + tmp);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     out.flush();
     if (!out) {
       std::error_code ec;
@@ -193,7 +195,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   if (const face::FeaturePoint* p = face.feature_point("7.1"); p && p->present) {
     pivot = {p->position.x, p->position.y, p->position.z};
     head_node = true;
-  } else if (const face::FeaturePoint *a = face.feature_point("2.13"), *b = face.feature_point("2.14");
+  } else if (const face::FeaturePoint* a = face.feature_point("2.13"),
+             *b = face.feature_point("2.14");
              a && b && a->present && b->present) {
     pivot = 0.5 * Eigen::Vector3d(a->position.x + b->position.x, a->position.y + b->position.y,
                                   a->position.z + b->position.z);
@@ -215,8 +218,9 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     }
     if (static_cast<int64_t>((times.size() + 1) * n * 6) > s.max_floats)
       return make_error(ErrorKind::kLimitExceeded,
-                        "the animation is too long to export at once (" + std::to_string(times.size()) +
-                            " frames of " + std::to_string(n) + " vertices); resample it with a lower --fps");
+                        "the animation is too long to export at once (" +
+                            std::to_string(times.size()) + " frames of " + std::to_string(n) +
+                            " vertices); resample it with a lower --fps");
     const deform::RigidMotion& m = driver.rigid();
     Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
     if (head_node)
@@ -231,7 +235,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     values.push_back(v);
     const Eigen::Matrix3d rt = r.transpose();
     for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d p = rt * (Eigen::Vector3d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) - pivot) + pivot;
+      const Eigen::Vector3d p =
+          rt * (Eigen::Vector3d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) - pivot) + pivot;
       const Eigen::Vector3d nn = rt * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
       for (int c = 0; c < 3; ++c) {
         qpos.push_back(static_cast<float>(p[c]));
@@ -280,9 +285,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   double worst_rigid = 0;
   for (size_t p = 0; p < np; ++p) {
     const face::Part& part = face.parts[p];
-    const bool candidate = part.kind == face::PartKind::kEyeLeft || part.kind == face::PartKind::kEyeRight ||
-                           (!s.per_fap_targets && (part.kind == face::PartKind::kTeethUpper ||
-                                                    part.kind == face::PartKind::kTeethLower));
+    const bool candidate =
+        part.kind == face::PartKind::kEyeLeft || part.kind == face::PartKind::kEyeRight ||
+        (!s.per_fap_targets &&
+         (part.kind == face::PartKind::kTeethUpper || part.kind == face::PartKind::kTeethLower));
     if (!candidate || part.vertex_count < 3) continue;
     double worst = 0;
     fits[p].reserve(nf);
@@ -306,7 +312,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   for (size_t p = 0; p < np; ++p) {
     if (role[p] != Role::kMorph) continue;
     part_morph_offset[p] = morph_vertices.size();
-    for (uint32_t v = 0; v < face.parts[p].vertex_count; ++v) morph_vertices.push_back(face.parts[p].first_vertex + v);
+    for (uint32_t v = 0; v < face.parts[p].vertex_count; ++v)
+      morph_vertices.push_back(face.parts[p].first_vertex + v);
   }
   const size_t m = morph_vertices.size();
   RowMat d(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(3 * m));
@@ -317,7 +324,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
         const size_t g = morph_vertices[j] * 3 + static_cast<size_t>(c);
         d(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(3 * j + static_cast<size_t>(c))) =
             qpos[k * n * 3 + g] - face.positions[g];
-        dn(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(3 * j + static_cast<size_t>(c))) =
+        dn(static_cast<Eigen::Index>(k),
+           static_cast<Eigen::Index>(3 * j + static_cast<size_t>(c))) =
             qnrm[k * n * 3 + g] - face.normals[g];
       }
   // A part whose vertices never move is static.
@@ -369,8 +377,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
       for (size_t j = 0; j < m; ++j)
         for (size_t c = 0; c < 3; ++c) {
           const size_t g = morph_vertices[j] * 3 + c;
-          r[static_cast<Eigen::Index>(3 * j + c)] = static_cast<float>((pos[g] - base_p[g]) / probe);
-          nr[static_cast<Eigen::Index>(3 * j + c)] = static_cast<float>((nrm[g] - base_n[g]) / probe);
+          r[static_cast<Eigen::Index>(3 * j + c)] =
+              static_cast<float>((pos[g] - base_p[g]) / probe);
+          nr[static_cast<Eigen::Index>(3 * j + c)] =
+              static_cast<float>((nrm[g] - base_n[g]) / probe);
         }
       if (r.cwiseAbs().maxCoeff() * probe <= 1e-6 * bound) continue;  // the face ignores it
       rows.push_back(r);
@@ -386,7 +396,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
       basis.row(i) = rows[static_cast<size_t>(i)];
       nbasis.row(i) = nrows[static_cast<size_t>(i)];
       for (size_t f = 0; f < nf; ++f)
-        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(values[f].get(faps[static_cast<size_t>(i)]));
+        w(static_cast<Eigen::Index>(f), i) =
+            static_cast<float>(values[f].get(faps[static_cast<size_t>(i)]));
     }
     const RowMat e = d - w * basis;
     vertex_error(e, &max_err, &rms_err);
@@ -395,7 +406,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     // on at most 1500 evenly spaced frames, then every frame projected on them.
     const size_t sub = std::min<size_t>(nf, 1500);
     RowMat ds(static_cast<Eigen::Index>(sub), d.cols());
-    for (size_t i = 0; i < sub; ++i) ds.row(static_cast<Eigen::Index>(i)) = d.row(static_cast<Eigen::Index>(i * nf / sub));
+    for (size_t i = 0; i < sub; ++i)
+      ds.row(static_cast<Eigen::Index>(i)) = d.row(static_cast<Eigen::Index>(i * nf / sub));
     const Eigen::MatrixXd g = (ds * ds.transpose()).cast<double>();
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(g);
     const Eigen::VectorXd ev = eig.eigenvalues();
@@ -408,7 +420,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     for (Eigen::Index i = ev.size() - 1; i >= 0 && cur_max > bound; --i) {
       if (static_cast<int>(comps.size()) >= s.max_targets) break;
       if (!(ev[i] > 1e-12 * top) || ev[i] <= 0) break;
-      Eigen::VectorXf v = (ds.transpose() * u.col(i).cast<float>()) / static_cast<float>(std::sqrt(ev[i]));
+      Eigen::VectorXf v =
+          (ds.transpose() * u.col(i).cast<float>()) / static_cast<float>(std::sqrt(ev[i]));
       // Re-orthogonalise against the kept components (float round-off).
       for (const auto& c : comps) v -= c * c.dot(v);
       const float len = v.norm();
@@ -422,8 +435,9 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     if (cur_max > bound)
       return make_error(ErrorKind::kLimitExceeded,
                         "the morph basis needs more than " + std::to_string(comps.size()) +
-                            " targets to keep every vertex within " + std::to_string(s.max_error_mm) +
-                            " mm (reached " + std::to_string(cur_max * scale_mm) +
+                            " targets to keep every vertex within " +
+                            std::to_string(s.max_error_mm) + " mm (reached " +
+                            std::to_string(cur_max * scale_mm) +
                             " mm): raise --gltf-max-targets or --gltf-max-error");
     const auto k = static_cast<Eigen::Index>(comps.size());
     basis.resize(k, d.cols());
@@ -433,6 +447,15 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     if (k > 0) {
       const Eigen::MatrixXf wtw = w.transpose() * w;
       nbasis = wtw.ldlt().solve(w.transpose() * dn);
+    }
+    // Scale each target to its largest use, so the weights run within -1..1 (what
+    // sliders in Blender and most engines expect) and a target is a real extreme pose.
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const float top_w = w.col(i).cwiseAbs().maxCoeff();
+      if (!(top_w > 0)) continue;
+      basis.row(i) *= top_w;
+      nbasis.row(i) *= top_w;
+      w.col(i) /= top_w;
     }
     max_err = cur_max;
     rms_err = cur_rms;
@@ -448,9 +471,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   std::vector<int> texture_of(face.textures.size(), -1);
   for (size_t p = 0; p < np; ++p) {
     const face::Part& part = face.parts[p];
-    json mat = {{"name", part.name},
-                {"pbrMetallicRoughness",
-                 {{"baseColorFactor", part.color}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.7}}}};
+    json mat = {
+        {"name", part.name},
+        {"pbrMetallicRoughness",
+         {{"baseColorFactor", part.color}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.7}}}};
     if (part.color[3] < 1) mat["alphaMode"] = "BLEND";
     if (part.texture >= 0 && static_cast<size_t>(part.texture) < face.textures.size()) {
       int& t = texture_of[static_cast<size_t>(part.texture)];
@@ -473,7 +497,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     std::vector<float> vp(face.positions.begin() + 3 * a, face.positions.begin() + 3 * (a + c));
     std::vector<float> vn(c * 3);
     for (uint32_t i = 0; i < c; ++i) {
-      Eigen::Vector3f x(face.normals[3 * (a + i)], face.normals[3 * (a + i) + 1], face.normals[3 * (a + i) + 2]);
+      Eigen::Vector3f x(face.normals[3 * (a + i)], face.normals[3 * (a + i) + 1],
+                        face.normals[3 * (a + i) + 2]);
       if (!(x.norm() > 1e-12f)) x = Eigen::Vector3f::UnitZ();
       x.normalize();
       for (int k = 0; k < 3; ++k) vn[3 * i + static_cast<uint32_t>(k)] = x[k];
@@ -502,7 +527,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     std::vector<uint32_t> idx;
     idx.reserve(part.triangle_count * 3);
     for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t)
-      for (int k = 0; k < 3; ++k) idx.push_back(face.triangles[3 * t + static_cast<uint32_t>(k)] - a);
+      for (int k = 0; k < 3; ++k)
+        idx.push_back(face.triangles[3 * t + static_cast<uint32_t>(k)] - a);
     json prim = {{"attributes", attr}, {"material", p}, {"mode", 4}};
     if (!idx.empty()) prim["indices"] = b.indices(idx, c);
     if (role[p] == Role::kMorph && nk > 0) {
@@ -564,7 +590,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
                    {"translation", {-pivot.x(), -pivot.y(), -pivot.z()}},
                    {"children", head_children}});
   const int head_local = static_cast<int>(nodes.size()) - 1;
-  nodes.push_back({{"name", "head"}, {"translation", {pivot.x(), pivot.y(), pivot.z()}},
+  nodes.push_back({{"name", "head"},
+                   {"translation", {pivot.x(), pivot.y(), pivot.z()}},
                    {"children", json::array({head_local})}});
   const int head = static_cast<int>(nodes.size()) - 1;
   const double metres = scale_mm / 1000;
@@ -580,10 +607,13 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   for (size_t i = 1; i < keys.size(); ++i)  // float rounding must not make equal keys
     if (!(keys[i] > keys[i - 1])) keys[i] = std::nextafter(keys[i - 1], 1e30f);
   const int input = b.floats(keys, 1, "SCALAR", -1, true);
-  auto channel = [&](int node, const char* what, const std::vector<float>& out, int comps, const char* type) {
-    samplers.push_back({{"input", input}, {"output", b.floats(out, comps, type, -1, false)},
+  auto channel = [&](int node, const char* what, const std::vector<float>& out, int comps,
+                     const char* type) {
+    samplers.push_back({{"input", input},
+                        {"output", b.floats(out, comps, type, -1, false)},
                         {"interpolation", "LINEAR"}});
-    channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"node", node}, {"path", what}}}});
+    channels.push_back(
+        {{"sampler", samplers.size() - 1}, {"target", {{"node", node}, {"path", what}}}});
   };
   auto quats = [&](const std::vector<Eigen::Quaterniond>& qs) {
     std::vector<float> out;
@@ -607,7 +637,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     }
     for (size_t k = 0; k <= nf; ++k) {
       const Eigen::Vector3d& t = fits[p][std::min(k, nf - 1)].t;
-      tr.insert(tr.end(), {static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z())});
+      tr.insert(tr.end(),
+                {static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z())});
     }
     channel(node, "rotation", quats(qs), 4, "VEC4");
     channel(node, "translation", tr, 3, "VEC3");
@@ -616,7 +647,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     std::vector<float> out;
     out.reserve((nf + 1) * static_cast<size_t>(nk));
     for (size_t k = 0; k <= nf; ++k)
-      for (int i = 0; i < nk; ++i) out.push_back(w(static_cast<Eigen::Index>(std::min(k, nf - 1)), i));
+      for (int i = 0; i < nk; ++i)
+        out.push_back(w(static_cast<Eigen::Index>(std::min(k, nf - 1)), i));
     channel(morph_node, "weights", out, 1, "SCALAR");
   }
 
@@ -633,9 +665,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
         {json{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
   }
   if (!channels.empty())
-    doc["animations"] = json::array({json{{"name", stream.info().name.empty() ? "fap" : stream.info().name},
-                                          {"samplers", samplers},
-                                          {"channels", channels}}});
+    doc["animations"] =
+        json::array({json{{"name", stream.info().name.empty() ? "fap" : stream.info().name},
+                          {"samplers", samplers},
+                          {"channels", channels}}});
   while (b.bin().size() % 4) b.bin().push_back(0);
   doc["buffers"] = json::array({json{{"byteLength", b.bin().size()}}});
   doc["bufferViews"] = b.views();
@@ -644,7 +677,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   while (text.size() % 4) text.push_back(' ');
   std::vector<uint8_t> glb;
   const uint64_t total = 12 + 8 + text.size() + 8 + b.bin().size();
-  if (total > 0xFFFFFFFFull) return make_error(ErrorKind::kLimitExceeded, "the file would exceed 4 GiB");
+  if (total > 0xFFFFFFFFull)
+    return make_error(ErrorKind::kLimitExceeded, "the file would exceed 4 GiB");
   append_u32(glb, 0x46546C67);  // "glTF"
   append_u32(glb, 2);
   append_u32(glb, static_cast<uint32_t>(total));

@@ -67,7 +67,7 @@ struct ArkitFrame {
 };
 
 struct ArkitCapture {
-  double fps = 60;          // the capture rate (given, or inferred from the timecodes)
+  double fps = 60;                 // the capture rate (given, or inferred from the timecodes)
   bool has_eye_rotations = false;  // the input has eye rotation columns
   bool has_head_rotations = false;
   std::vector<ArkitFrame> frames;  // times from 0 (the first frame's time subtracted)
@@ -100,8 +100,8 @@ CaptureFormat sniff_capture(std::string_view head);
 
 // One shape's or rotation's contribution.
 struct RotationMap {
-  int fap = 0;          // 0: ignored
-  double scale = 1e5;   // FAP units (AU) per unit of the column
+  int fap = 0;         // 0: ignored
+  double scale = 1e5;  // FAP units (AU) per unit of the column
 };
 
 class ArkitMapping {

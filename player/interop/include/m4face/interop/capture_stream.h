@@ -13,7 +13,8 @@ namespace m4face::interop {
 
 // Reads a capture file ("-" for stdin), CSV or JSON told apart by content (sniff_capture),
 // with the file's extension (.csv, .json) deciding when the content says neither.
-Result<ArkitCapture> read_capture(const std::string& path, const CaptureReadSettings& settings = {});
+Result<ArkitCapture> read_capture(const std::string& path,
+                                  const CaptureReadSettings& settings = {});
 
 // True when `path` holds (or, by its extension, claims to hold) an ARKit capture rather
 // than a .fap or .fba stream. Reads at most the first 4 KiB; false for "-".

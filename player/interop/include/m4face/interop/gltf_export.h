@@ -17,11 +17,11 @@
 //   weights channel. Default: a truncated principal component basis of the frames'
 //   displacements in the head's frame (uncentred, so the first component carries the
 //   mean), as few targets as keep every vertex of every frame within `max_error_mm` of the
-//   driver's position. per_fap_targets: one target per low-level FAP the face responds
-//   to, the displacement per FAP unit (measured at a moderate value, so the jaw's arc
-//   and the fold guard are linearised), named by FAP in mesh.extras.targetNames, and the
-//   weights animation is the resolved FAP values: any FAP-aware engine can drive the
-//   face from FAPs; its error is reported, not bounded.
+//   driver's position, each scaled to its largest use so that the weights stay in -1..1.
+//   per_fap_targets: one target per low-level FAP the face responds to, the displacement per FAP
+//   unit (measured at a moderate value, so the jaw's arc and the fold guard are linearised), named
+//   by FAP in mesh.extras.targetNames, and the weights animation is the resolved FAP values: any
+//   FAP-aware engine can drive the face from FAPs; its error is reported, not bounded.
 // - Keyframes at the frames' times (the stream's own, or k / fps when resampled), with
 //   one more key at the stream's end time (the last frame's time + 1 / fps) holding the
 //   last pose, so the animation lasts as long as the stream. LINEAR interpolation.
@@ -43,9 +43,9 @@ namespace m4face::interop {
 
 struct GltfSettings {
   bool per_fap_targets = false;
-  double max_error_mm = 0.5;  // the bound of the principal component basis (> 0)
-  int max_targets = 128;      // more needed than this is an error naming the error reached
-  double fps = 0;             // > 0: resample the stream at this rate (FapSampler)
+  double max_error_mm = 0.5;       // the bound of the principal component basis (> 0)
+  int max_targets = 128;           // more needed than this is an error naming the error reached
+  double fps = 0;                  // > 0: resample the stream at this rate (FapSampler)
   drive::ResolveSettings resolve;  // for the sampler when fps > 0
   int64_t max_floats = int64_t{1} << 28;
   // The probe value of per-FAP targets: FAP units for distance FAPs, AU for angles.
