@@ -19,7 +19,7 @@ fap=$work/xface400.fap
   done | awk 'BEGIN { n = 0; line = 0 }
     /^[ \t]*#/ || /^[ \t]*$/ { next }
     { sub(/\r$/, "") }
-    line == 0 && NF == 4 && $1 ~ /^2\./ { next }                      # a header
+    NF == 4 && $1 ~ /^2\.[0-9]+$/ { next }                   # a file header
     { line++ }
     line % 2 == 1 { mask = $0; next }
     n < 400 { print mask; $1 = n; print; n++ }'
@@ -27,7 +27,7 @@ fap=$work/xface400.fap
 frames=$(grep -c . "$fap")
 echo "input: $(( (frames - 1) / 2 )) frames" >&2
 t0=$(date +%s.%N)
-"$cli" export "$fap" --gltf "$work/pca.glb" 2> "$work/pca.log"
+"$cli" export "$fap" --gltf "$work/pca.glb" 2> "$work/pca.log" || { cat "$work/pca.log" >&2; exit 1; }
 t1=$(date +%s.%N)
 "$cli" export "$fap" --gltf "$work/faps.glb" --gltf-targets 2> "$work/faps.log"
 t2=$(date +%s.%N)
