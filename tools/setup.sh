@@ -24,6 +24,9 @@ packages=(
   chromium
   libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
 )
+# Node.js and npm for the npm test tools below: Debian's, unless the machine already has
+# them (a Node.js from elsewhere bundles npm and conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -38,6 +41,12 @@ if [ ${#missing[@]} -gt 0 ]; then
     --no-install-recommends "${missing[@]}"
 else
   echo "setup: all Debian packages present"
+fi
+
+# npm test tools (the Khronos glTF validator, three.js for the headless viewer), under the
+# project from the committed lock file: tools/node/node_modules (not committed).
+if [ ! -d tools/node/node_modules ] || [ tools/node/package-lock.json -nt tools/node/node_modules ]; then
+  (cd tools/node && npm ci --no-audit --no-fund)
 fi
 
 build=${M4FACE_BUILD_DIR:-build}

@@ -24,6 +24,7 @@
 #include "command.h"
 #include "interrupt.h"
 #include "m4face/codec/stream.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/timing.h"
@@ -130,7 +131,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
-  auto stream = codec::open_fap_stream(input->path());
+  auto stream = interop::open_any_stream(input->path());
   if (!stream.ok()) return fail(cmd, input->rename(stream.error()).to_string());
   drive::SamplerSettings ss;
   ss.resolve = settings.resolve;
