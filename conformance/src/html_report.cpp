@@ -215,14 +215,19 @@ std::string svg_plot(const FapPlot& plot, std::string_view title) {
   s += "<rect x=\"" + fixed(ml) + "\" y=\"" + fixed(mt) + "\" width=\"" + fixed(pw) +
        "\" height=\"" + fixed(ph) + "\" class=\"bg\"/>";
   // Grid and tick labels.
-  for (double v = xt.lo; v <= xt.hi + xt.step * 1e-6; v += xt.step) {
+  // (The domains hold 0, so lo + i x step advances; the count bounds it anyway.)
+  for (int i = 0; i <= 64; ++i) {
+    const double v = xt.lo + i * xt.step;
+    if (v > xt.hi + xt.step * 1e-6) break;
     if (v < x0 || v > x1) continue;
     const std::string x = fixed(sx(v));
     s += "<line class=\"grid\" x1=\"" + x + "\" x2=\"" + x + "\" y1=\"" + fixed(mt) + "\" y2=\"" +
          fixed(mt + ph) + "\"/><text class=\"tick\" x=\"" + x + "\" y=\"" + fixed(mt + ph + 14) +
          "\" text-anchor=\"middle\">" + tick_label(v, xt.step) + "</text>";
   }
-  for (double v = yt.lo; v <= yt.hi + yt.step * 1e-6; v += yt.step) {
+  for (int i = 0; i <= 64; ++i) {
+    const double v = yt.lo + i * yt.step;
+    if (v > yt.hi + yt.step * 1e-6) break;
     if (v < y0 || v > y1) continue;
     const std::string y = fixed(sy(v));
     s += "<line class=\"grid\" x1=\"" + fixed(ml) + "\" x2=\"" + fixed(ml + pw) + "\" y1=\"" + y +
