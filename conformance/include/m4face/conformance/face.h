@@ -10,8 +10,8 @@
 // For the HTML report (the command renders the pictures; this library never renders):
 // FaceCheck::faps holds, per FAP, the values tried with expected and measured
 // displacement (one SVG plot per FAP), and FaceCheck::poses the FAP values to picture
-// (each applicable FAP at its two range limits, each viseme and expression), failures
-// first within each kind.
+// (each applicable FAP at its two range limits, failures first; then each viseme and
+// expression in order).
 #pragma once
 
 #include <cstdint>
@@ -29,29 +29,29 @@
 namespace m4face::conformance {
 
 // Check ids (Check::id) of the face checks, in the order the report lists their groups.
-inline constexpr const char* kFaceLoadId = "face.load";             // the loader's verdict
-inline constexpr const char* kFpPresentId = "fp.present";           // one per feature point
-inline constexpr const char* kFpSideId = "fp.side";                 // left points on +x
-inline constexpr const char* kFpMirrorId = "fp.mirror";             // L/R pairs mirror
-inline constexpr const char* kFpMidlineId = "fp.midline";           // midline points on it
-inline constexpr const char* kFapuRatioId = "fapu.ratio";           // IRISD0/ES0, ...
-inline constexpr const char* kFapuScaleId = "fapu.scale";           // ES0 in mm
-inline constexpr const char* kFapApplicableId = "fap.applicable";   // n/a FAPs, with why
-inline constexpr const char* kFapMotionId = "fap.motion";           // value x FAPU
+inline constexpr const char* kFaceLoadId = "face.load";                    // the loader's verdict
+inline constexpr const char* kFpPresentId = "fp.present";                  // one per feature point
+inline constexpr const char* kFpSideId = "fp.side";                        // left points on +x
+inline constexpr const char* kFpMirrorId = "fp.mirror";                    // L/R pairs mirror
+inline constexpr const char* kFpMidlineId = "fp.midline";                  // midline points on it
+inline constexpr const char* kFapuRatioId = "fapu.ratio";                  // IRISD0/ES0, ...
+inline constexpr const char* kFapuScaleId = "fapu.scale";                  // ES0 in mm
+inline constexpr const char* kFapApplicableId = "fap.applicable";          // n/a FAPs, with why
+inline constexpr const char* kFapMotionId = "fap.motion";                  // value x FAPU
 inline constexpr const char* kFapUnidirectionalId = "fap.unidirectional";  // negatives: still
-inline constexpr const char* kFapLocalityId = "fap.locality";       // nothing else moves
-inline constexpr const char* kFapSymmetryId = "fap.symmetry";       // mirrored FAP pairs
-inline constexpr const char* kFapFoldsId = "fap.folds";             // no folded skin, limits
-inline constexpr const char* kFapFiniteId = "fap.finite";           // no NaN, limits
-inline constexpr const char* kFapContinuityId = "fap.continuity";   // ramp without jumps
-inline constexpr const char* kVisemeId = "hl.viseme";               // 15 visemes
-inline constexpr const char* kExpressionId = "hl.expression";       // 6 expressions
-inline constexpr const char* kStreamFramesId = "stream.frames";     // STREAM on the face
+inline constexpr const char* kFapLocalityId = "fap.locality";              // nothing else moves
+inline constexpr const char* kFapSymmetryId = "fap.symmetry";              // mirrored FAP pairs
+inline constexpr const char* kFapFoldsId = "fap.folds";                    // no folded skin, limits
+inline constexpr const char* kFapFiniteId = "fap.finite";                  // no NaN, limits
+inline constexpr const char* kFapContinuityId = "fap.continuity";          // ramp without jumps
+inline constexpr const char* kVisemeId = "hl.viseme";                      // 15 visemes
+inline constexpr const char* kExpressionId = "hl.expression";              // 6 expressions
+inline constexpr const char* kStreamFramesId = "stream.frames";            // STREAM on the face
 
 struct FaceCheckSettings {
-  std::vector<int> faps;            // low-level FAPs to check (3..68); empty: all
-  bool quick = false;               // 4 values per FAP instead of 8 (same ramp)
-  bool fold_guard_verdict = true;   // false: the folds without the guard decide fap.folds
+  std::vector<int> faps;                 // low-level FAPs to check (3..68); empty: all
+  bool quick = false;                    // 4 values per FAP instead of 8 (same ramp)
+  bool fold_guard_verdict = true;        // false: the folds without the guard decide fap.folds
   double displacement_tolerance = 0.02;  // fap.motion, translations, relative
   double rotation_tolerance = 0.01;      // fap.motion, rotations, relative to the angle
   double leak_tolerance = 0.01;          // fap.locality, relative to the FP's displacement
@@ -67,41 +67,41 @@ struct FaceCheckSettings {
 
 // One value tried of one FAP (report: one point of its plot).
 struct FapSample {
-  double value = 0;     // FAP units
+  double value = 0;  // FAP units
   // The feature point's displacement along the FAP's axis (translations, mm) or the
   // rotation angle (rotations, rad): what the standard says and what the face did.
   double expected = 0;
   double measured = 0;
-  bool pass = true;     // every check of this value passed (motion, locality, ...)
-  int folds = -1;       // folded skin triangles, guard on (-1: not counted at this value)
+  bool pass = true;          // every check of this value passed (motion, locality, ...)
+  int folds = -1;            // folded skin triangles, guard on (-1: not counted at this value)
   int folds_unguarded = -1;  // the same with the guard off (counted at the limits)
 };
 
 struct FapCurve {
-  int fap = 0;              // 3..68
-  std::string name;         // "open_jaw"
-  std::string unit;         // of expected/measured: "mm" or "rad"
-  bool applicable = true;   // false: the face cannot show it (why in `reason`)
+  int fap = 0;             // 3..68
+  std::string name;        // "open_jaw"
+  std::string unit;        // of expected/measured: "mm" or "rad"
+  bool applicable = true;  // false: the face cannot show it (why in `reason`)
   std::string reason;
-  bool pass = true;         // every check of this FAP passed
+  bool pass = true;                // every check of this FAP passed
   std::vector<FapSample> samples;  // in increasing value, both limits included
 };
 
 // A pose to picture in the report: drive `values` (through Driver::apply(FapValues)).
 struct Pose {
-  std::string label;     // "FAP 3 open_jaw = 1080", "viseme 1 PP", "expression 6 surprise"
-  std::string kind;      // "fap", "viseme" or "expression"
-  int fap = 0;           // the FAP for kind "fap", else 0
-  int number = 0;        // the viseme (0..14) or expression (1..6) number, else 0
-  double value = 0;      // the FAP's value for kind "fap"
+  std::string label;  // "FAP 3 open_jaw = 1080", "viseme 1 PP", "expression 6 surprise"
+  std::string kind;   // "fap", "viseme" or "expression"
+  int fap = 0;        // the FAP for kind "fap", else 0
+  int number = 0;     // the viseme (0..14) or expression (1..6) number, else 0
+  double value = 0;   // the FAP's value for kind "fap"
   drive::FapValues values;
-  bool pass = true;      // its checks passed
+  bool pass = true;  // its checks passed
 };
 
 struct FaceCheck {
   Report report;               // kind "face"
   std::vector<FapCurve> faps;  // FAPs checked, in FAP order
-  std::vector<Pose> poses;     // fap poses (failing first), then visemes, expressions
+  std::vector<Pose> poses;     // fap poses (failing first), visemes 0-14, expressions 1-6
   // With a stream: frames played and the (0-based) frames that folded or had NaN.
   int64_t frames_checked = 0;
   std::vector<int64_t> failing_frames;
