@@ -2,7 +2,8 @@
 # untransmitted-FAP rules, timing and sampling build on fapu/ and codec/ alone; the Driver
 # object, the conformance probe and OBJ export need the face and deformation engine.
 set(M4FACE_DRIVE_CORE routing.cpp high_level.cpp resolver.cpp timing.cpp motion.cpp)
-set(M4FACE_DRIVE_ENGINE driver.cpp conformance_probe.cpp obj_export.cpp)
+set(M4FACE_DRIVE_ENGINE driver.cpp conformance_probe.cpp obj_export.cpp muscles.cpp muscle_default.cpp
+    muscle_files.cpp)
 set(M4FACE_DRIVE_HAS_ENGINE OFF)
 if(TARGET m4face_deform AND TARGET m4face_face)
   set(M4FACE_DRIVE_HAS_ENGINE ON)

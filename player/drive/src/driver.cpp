@@ -50,6 +50,17 @@ void Driver::apply(const FapValues& values, std::span<float> positions_out,
   report();
 }
 
+void Driver::apply(const FapValues& values, std::span<const double> extra, double extra_jaw_open,
+                   std::span<float> positions_out, std::span<float> normals_out) {
+  mapper_.map(values, displacements_, rigid_);
+  if (extra.size() == displacements_.size()) {
+    for (size_t i = 0; i < extra.size(); ++i) displacements_[i] += extra[i];
+  }
+  rigid_.jaw_open += extra_jaw_open;
+  deformer_->apply(displacements_, rigid_, positions_out, normals_out);
+  report();
+}
+
 void Driver::report() {
   std::bitset<fapu::kNumFaps> ignored = mapper_.ignored_seen() & ~warned_ignored_;
   std::bitset<fapu::kNumFaps> clamped = mapper_.clamped_seen() & ~warned_clamped_;

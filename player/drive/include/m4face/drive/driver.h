@@ -47,6 +47,11 @@ class Driver {
   // Already-resolved values (e.g. from a FapSampler). Does not touch the resolver.
   void apply(const FapValues& values, std::span<float> positions_out,
              std::span<float> normals_out);
+  // The same plus motion from the muscle driver (muscles.h): `extra` (#C by 3, model
+  // units) is added to the FAPs' active control-point displacements and `extra_jaw_open`
+  // (model units of chin descent) to their jaw opening, before the deformer runs.
+  void apply(const FapValues& values, std::span<const double> extra, double extra_jaw_open,
+             std::span<float> positions_out, std::span<float> normals_out);
   // Forgets held FAP values (after a seek).
   void reset() { resolver_.reset(); }
   // Replaces the routing table (load-time call: rebuilds the mapper, forgets warnings).
