@@ -1,0 +1,264 @@
+// The muscle driver on real faces: neutral, zones, mirror symmetry, the sphincter, the
+// built-in expressions' directions, no folded skin, FAPs and muscles together, and no
+// allocation per frame.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alloc_counter.h"
+#include "muscle_fixture.h"
+
+namespace m4face::drive {
+namespace {
+
+using testing::MuscleFace;
+
+std::vector<double> expression(const MuscleFace& h, const std::string& name, double w = 1) {
+  std::vector<double> c = h.zero();
+  const MuscleExpressions& e = builtin_expressions();
+  const int i = e.find(name);
+  EXPECT_GE(i, 0) << name;
+  if (i >= 0) {
+    EXPECT_TRUE(add_muscle_expression(h.set, e.expressions[static_cast<size_t>(i)], w, c).ok());
+  }
+  return c;
+}
+
+// Skin triangles whose normal turned by 90 degrees or more from the neutral one.
+int flipped_skin_triangles(const face::FaceModel& f, const std::vector<float>& pos) {
+  int n = 0;
+  for (size_t t = 0; t < f.triangle_count(); ++t) {
+    const uint32_t* tri = &f.triangles[3 * t];
+    if (f.parts[f.vertex_part[tri[0]]].kind != face::PartKind::kSkin) continue;
+    const auto normal = [&](const std::vector<float>& p) {
+      const float* a = &p[3 * size_t{tri[0]}];
+      const float* b = &p[3 * size_t{tri[1]}];
+      const float* c = &p[3 * size_t{tri[2]}];
+      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      return std::array<double, 3>{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                                   u[0] * v[1] - u[1] * v[0]};
+    };
+    const auto n0 = normal(f.positions), n1 = normal(pos);
+    const double l0 = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+    if (l0 == 0) continue;
+    if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0) ++n;
+  }
+  return n;
+}
+
+TEST(MuscleDriver, ZeroContractionIsTheNeutralFaceExactly) {
+  for (MuscleFace* h : {&testing::procedural(), testing::default_head()}) {
+    if (!h) continue;
+    ASSERT_TRUE(h->error.empty()) << h->error;
+    for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
+      const std::vector<float> pos = h->pose(*d, h->zero());
+      ASSERT_EQ(pos.size(), h->face.positions.size());
+      for (size_t i = 0; i < pos.size(); ++i) ASSERT_EQ(pos[i], h->face.positions[i]) << i;
+    }
+  }
+}
+
+TEST(MuscleDriver, ALinearMuscleMovesOnlyItsZone) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const int zm = h->set.find("Left_Zygomatic_Major");
+  const Muscle& m = h->set.muscles[static_cast<size_t>(zm)];
+  // Control-point mode: only active control points in the zone get a displacement.
+  h->pose(*h->cp, h->one(m.name, 1));
+  const auto& design = h->cp->fap_driver().deformer().design();
+  const auto disp = h->cp->muscle_displacements();
+  int moved = 0;
+  for (size_t c = 0; c < design.points.size(); ++c) {
+    const double l =
+        std::fabs(disp[3 * c]) + std::fabs(disp[3 * c + 1]) + std::fabs(disp[3 * c + 2]);
+    if (l > 0) {
+      ++moved;
+      EXPECT_EQ(design.points[c].role, deform::CpRole::kActive) << design.points[c].name;
+      EXPECT_TRUE(in_muscle_zone(m, design.points[c].position)) << design.points[c].name;
+    }
+  }
+  EXPECT_GT(moved, 2);
+  // The lip corner (the insertion) moves towards the attachment.
+  const std::vector<float> pos = h->pose(*h->cp, h->one(m.name, 1));
+  const auto d = h->moved(pos, "8.3");
+  const face::FeaturePoint* fp = h->face.feature_point("8.3");
+  const double to_o[3] = {m.attachment[0] - fp->position.x, m.attachment[1] - fp->position.y,
+                          m.attachment[2] - fp->position.z};
+  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const double on = std::sqrt(to_o[0] * to_o[0] + to_o[1] * to_o[1] + to_o[2] * to_o[2]);
+  EXPECT_GT((d[0] * to_o[0] + d[1] * to_o[1] + d[2] * to_o[2]) / (dn * on), 0.99);
+  EXPECT_NEAR(dn, kStrain * on, 0.05 * kStrain * on);
+  // The right lip corner stays.
+  const auto r = h->moved(pos, "8.4");
+  EXPECT_LT(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), 1e-3 * dn);
+  // Classic mode: no vertex outside the zone moves at all.
+  const std::vector<float> cl = h->pose(*h->classic, h->one(m.name, 1));
+  int inside = 0;
+  for (size_t v = 0; v < h->face.vertex_count(); ++v) {
+    const Vec3 p = {h->face.positions[3 * v], h->face.positions[3 * v + 1],
+                    h->face.positions[3 * v + 2]};
+    const bool same = cl[3 * v] == h->face.positions[3 * v] &&
+                      cl[3 * v + 1] == h->face.positions[3 * v + 1] &&
+                      cl[3 * v + 2] == h->face.positions[3 * v + 2];
+    if (!in_muscle_zone(m, p)) {
+      ASSERT_TRUE(same) << "vertex " << v << " outside the zone moved";
+    } else {
+      inside += !same;
+    }
+  }
+  EXPECT_GT(inside, 20);
+}
+
+TEST(MuscleDriver, MirroredMusclesGiveMirroredMotion) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const std::pair<const char*, const char*> pairs[] = {{"8.3", "8.4"}, {"4.1", "4.2"},
+                                                       {"4.3", "4.4"}, {"8.5", "8.6"},
+                                                       {"8.7", "8.8"}, {"5.1", "5.2"}};
+  for (const char* base : {"Zygomatic_Major", "Frontalis_Inner", "Angular_Depressor",
+                           "Lateral_Corigator", "Risorius", "Labi_Nasi"}) {
+    const std::vector<float> l = h->pose(*h->cp, h->one(std::string("Left_") + base, 1));
+    const std::vector<float> r = h->pose(*h->cp, h->one(std::string("Right_") + base, 1));
+    for (const auto& [a, b] : pairs) {
+      const auto dl = h->moved(l, a), dr = h->moved(r, b);
+      const double scale = std::max({std::fabs(dl[0]), std::fabs(dl[1]), std::fabs(dl[2]), 1e-4});
+      // The default head is symmetric to within its modelling: 15% of the motion.
+      EXPECT_NEAR(dl[0], -dr[0], 0.15 * scale) << base << " " << a;
+      EXPECT_NEAR(dl[1], dr[1], 0.15 * scale) << base << " " << a;
+      EXPECT_NEAR(dl[2], dr[2], 0.15 * scale) << base << " " << a;
+    }
+  }
+}
+
+TEST(MuscleDriver, OrbicularisOrisPursesTheLips) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
+    const std::vector<float> pos = h->pose(*d, h->one("Orbicularis_Oris", 1));
+    const auto l = h->moved(pos, "8.3"), r = h->moved(pos, "8.4");
+    EXPECT_LT(l[0], -1e-3 * 1);  // the corners come in (model units: metres here)
+    EXPECT_GT(r[0], 1e-3);
+    for (const char* fp : {"8.1", "8.2"}) EXPECT_GT(h->moved(pos, fp)[2], 1e-3) << fp;  // forward
+    EXPECT_LT(h->moved(pos, "8.1")[1], 0);  // the lips close towards the centre
+    EXPECT_GT(h->moved(pos, "8.2")[1], 0);
+  }
+}
+
+TEST(MuscleDriver, OrbicularisOculiSquints) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const std::vector<float> pos = h->pose(*h->cp, h->one("Left_Orbicularis_Oculi", 1.5));
+  EXPECT_GT(h->moved(pos, "3.3")[1], 0);  // the lower lid rises
+  EXPECT_LT(h->moved(pos, "3.1")[1], 0);  // the upper lid comes down
+  EXPECT_NEAR(h->moved(pos, "3.4")[1], 0, 1e-6);
+}
+
+TEST(MuscleDriver, TheJawChannelOpensTheJaw) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const std::vector<float> pos = h->pose(*h->cp, h->one("Jaw", 0.5));
+  EXPECT_NEAR(-h->moved(pos, "2.1")[1], 0.5 * h->face.fapus.mns * 1024,
+              0.1 * 0.5 * h->face.fapus.mns * 1024);
+}
+
+TEST(MuscleDriver, BuiltinExpressionsMoveTheirFeaturePointsTheRightWay) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const double mm = 1e-3 / h->face.unit_mm;  // one millimetre in model units
+  for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
+    const std::string mode = d == h->cp.get() ? "control points" : "classic";
+    {  // happiness lifts and widens the lip corners
+      const auto pos = h->pose(*d, expression(*h, "happiness"));
+      const auto l = h->moved(pos, "8.3"), r = h->moved(pos, "8.4");
+      EXPECT_GT(l[1], 2 * mm) << mode;
+      EXPECT_GT(r[1], 2 * mm) << mode;
+      EXPECT_GT(l[0], 1 * mm) << mode;
+      EXPECT_LT(r[0], -1 * mm) << mode;
+    }
+    {  // surprise raises the eyebrows
+      const auto pos = h->pose(*d, expression(*h, "surprise"));
+      for (const char* fp : {"4.1", "4.2", "4.3", "4.4", "4.5", "4.6"})
+        EXPECT_GT(h->moved(pos, fp)[1], 2 * mm) << mode << fp;
+      EXPECT_LT(h->moved(pos, "2.1")[1], -2 * mm) << mode;  // the jaw drops
+    }
+    {  // sadness raises the inner brows and lowers the lip corners
+      const auto pos = h->pose(*d, expression(*h, "sadness"));
+      EXPECT_GT(h->moved(pos, "4.1")[1], 1 * mm) << mode;
+      EXPECT_GT(h->moved(pos, "4.2")[1], 1 * mm) << mode;
+      EXPECT_LT(h->moved(pos, "8.3")[1], -1 * mm) << mode;
+      EXPECT_LT(h->moved(pos, "8.4")[1], -1 * mm) << mode;
+    }
+    {  // anger lowers the inner brows and draws them together
+      const auto pos = h->pose(*d, expression(*h, "anger"));
+      const auto l = h->moved(pos, "4.1"), r = h->moved(pos, "4.2");
+      EXPECT_LT(l[1], -1 * mm) << mode;
+      EXPECT_LT(r[1], -1 * mm) << mode;
+      EXPECT_LT(l[0], -1 * mm) << mode;
+      EXPECT_GT(r[0], 1 * mm) << mode;
+    }
+    {  // fear raises the inner brows and stretches the lips
+      const auto pos = h->pose(*d, expression(*h, "fear"));
+      EXPECT_GT(h->moved(pos, "4.1")[1], 1 * mm) << mode;
+      EXPECT_GT(h->moved(pos, "8.3")[0], 1 * mm) << mode;
+      EXPECT_LT(h->moved(pos, "8.4")[0], -1 * mm) << mode;
+    }
+    {  // disgust raises the upper lip
+      const auto pos = h->pose(*d, expression(*h, "disgust"));
+      EXPECT_GT(h->moved(pos, "8.5")[1], 1 * mm) << mode;
+      EXPECT_GT(h->moved(pos, "8.6")[1], 1 * mm) << mode;
+      EXPECT_GT(h->moved(pos, "8.1")[1], 0.5 * mm) << mode;
+    }
+  }
+}
+
+TEST(MuscleDriver, BuiltinExpressionsFoldNoSkinTriangle) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  for (const MuscleExpression& e : builtin_expressions().expressions) {
+    for (double w : {0.5, 1.0, 1.5}) {
+      const auto pos = h->pose(*h->cp, expression(*h, e.name, w));
+      for (float x : pos) ASSERT_TRUE(std::isfinite(x));
+      EXPECT_EQ(flipped_skin_triangles(h->face, pos), 0) << e.name << " at " << w;
+    }
+  }
+}
+
+TEST(MuscleDriver, FapsAndMusclesAdd) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  // A FAP on one point and a muscle elsewhere: each control point's displacement is the
+  // sum of the two.
+  FapValues faps;
+  faps.at(31) = 200;  // raise_l_i_eyebrow
+  std::vector<float> pos(h->face.positions.size());
+  const auto c = h->one("Left_Zygomatic_Major", 1);
+  h->cp->apply(c, faps, pos, {});
+  const auto both = h->cp->fap_driver().displacements();
+  std::vector<double> sum(both.begin(), both.end());
+  h->cp->apply(h->zero(), faps, pos, {});
+  const std::vector<double> fap_only(h->cp->fap_driver().displacements().begin(),
+                                     h->cp->fap_driver().displacements().end());
+  h->cp->apply(c, FapValues{}, pos, {});
+  const auto mus = h->cp->muscle_displacements();
+  for (size_t i = 0; i < sum.size(); ++i) EXPECT_NEAR(sum[i], fap_only[i] + mus[i], 1e-12) << i;
+}
+
+TEST(MuscleDriver, TheFrameLoopAllocatesNothing) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  std::vector<float> pos(h->face.positions.size()), nrm(pos.size());
+  const auto c = expression(*h, "happiness");
+  for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
+    d->apply(c, FapValues{}, pos, nrm);  // warm up
+    const long before = deform::test::allocation_count();
+    for (int i = 0; i < 5; ++i) d->apply(c, FapValues{}, pos, nrm);
+    EXPECT_EQ(deform::test::allocation_count(), before);
+  }
+}
+
+TEST(MuscleDriver, RejectsABadSet) {
+  MuscleFace& p = testing::procedural();
+  MuscleSet s = p.set;
+  s.muscles.push_back(s.muscles[0]);
+  auto d = MuscleDriver::create(p.face, s);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("two muscles"), std::string::npos);
+  s = p.set;
+  s.muscles[0].zone_angle_deg = 0;
+  EXPECT_FALSE(MuscleDriver::create(p.face, s).ok());
+}
+
+}  // namespace
+}  // namespace m4face::drive
