@@ -1,6 +1,12 @@
 // m4face export STREAM [--face F] (--frame N -o pose.obj | --all -o DIR [--fps R])
-// Writes the face as the FAP stream deforms it, as Wavefront OBJ: one object per part,
-// vertices in FaceModel order (the numbering `m4face face --json` reports), model units.
+// m4face export [STREAM] (--muscles ANIM | --expression NAME:W ...) [--frame N | --all]
+//               [-o OUT] [--write-fap out.fap]
+// Writes the face as the FAP stream (and/or the muscles) deforms it, as Wavefront OBJ: one
+// object per part, vertices in FaceModel order (the numbering `m4face face --json`
+// reports), model units. With muscles and no stream, no --frame and no --all it writes the
+// one pose at t = 0. --write-fap writes the FAP stream that reproduces the muscle-driven
+// feature points best (MuscleDriver::fit_faps, rounded to integer FAP units), one frame per
+// exported frame, and reports how close it comes by driving it back.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "cmd_player_muscle_options.h"
 #include "command.h"
+#include "m4face/codec/fap_text.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/high_level.h"
@@ -30,6 +38,8 @@ struct Options {
   std::string untransmitted = "hold";
   std::string visemes;
   bool no_fold_guard = false;
+  MuscleOptions muscles;
+  std::string write_fap;
 };
 
 std::string frame_path(const std::string& dir, int64_t k) {
@@ -43,8 +53,19 @@ int usage(const std::string& message) {
   return kExitUsage;
 }
 
+int run_muscles(const Options& o, drive::DriverSettings settings);
+
 int run(const Options& o) {
   const char* cmd = "export";
+  if (o.muscles.active() || !o.write_fap.empty()) {
+    if (!o.muscles.active()) return usage("--write-fap needs --muscles or --expression");
+    drive::DriverSettings settings;
+    settings.deform.fold_guard = !o.no_fold_guard;
+    settings.warn = [](const std::string& w) { std::cerr << "m4face export: warning: " << w << "\n"; };
+    return run_muscles(o, settings);
+  }
+  if (o.stream.empty()) return usage("give a FAP stream, or --muscles / --expression");
+  if (o.out.empty()) return usage("give -o (an OBJ file with --frame, a folder with --all)");
   if ((o.frame >= 0) == o.all) return usage("give exactly one of --frame N and --all");
   if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
   if (o.fps > 0 && !o.all) return usage("--fps goes with --all");
@@ -121,21 +142,163 @@ int run(const Options& o) {
   return kExitOk;
 }
 
+// The muscle path: muscles (and a stream's FAPs, when given) at t = k / fps.
+int run_muscles(const Options& o, drive::DriverSettings settings) {
+  const char* cmd = "export";
+  if (o.frame >= 0 && o.all) return usage("give at most one of --frame N and --all");
+  if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
+  if (o.out.empty() && o.write_fap.empty()) return usage("give -o, --write-fap or both");
+  if (o.untransmitted == "neutral") settings.resolve.untransmitted = drive::Untransmitted::kNeutral;
+  else if (o.untransmitted != "hold") return usage("--untransmitted must be hold or neutral");
+  drive::HighLevelTable table = drive::HighLevelTable::standard();
+  if (!o.visemes.empty()) {
+    auto t = drive::load_high_level_overrides(o.visemes, table);
+    if (!t.ok()) return fail(cmd, t.error().to_string());
+    table = *t;
+  }
+  settings.resolve.table = &table;
+  face::LoadOptions lo;
+  lo.warn = settings.warn;
+  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  if (!face.ok()) return fail(cmd, face.error().to_string());
+  std::unique_ptr<codec::FapStream> stream;
+  double fps = o.fps;
+  if (!o.stream.empty()) {
+    auto s = codec::open_fap_stream(o.stream);
+    if (!s.ok()) return fail(cmd, s.error().to_string());
+    stream = std::move(*s);
+    if (fps == 0) fps = stream->info().fps > 0 ? stream->info().fps : 25;
+  }
+  if (fps == 0) fps = 25;
+  auto inputs = load_muscle_inputs(o.muscles, *face, fps);
+  if (!inputs.ok()) {
+    if (inputs.error().kind == ErrorKind::kUsage) return usage(inputs.error().message);
+    return fail(cmd, inputs.error().to_string());
+  }
+  if (o.all && !o.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (ec) return fail(cmd, o.out + ": cannot create the folder: " + ec.message());
+  }
+  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
+  auto md = drive::MuscleDriver::create(*face, inputs->set, settings, inputs->mode);
+  if (!md.ok()) return fail(cmd, md.error().to_string());
+  drive::MuscleDriver& driver = **md;
+  std::unique_ptr<drive::FapSampler> sampler;
+  if (stream) {
+    drive::SamplerSettings ss;
+    ss.resolve = settings.resolve;
+    sampler = std::make_unique<drive::FapSampler>(*stream, ss);
+  }
+  std::unique_ptr<codec::FapTextWriter> fap_out;
+  if (!o.write_fap.empty()) {
+    codec::StreamInfo info;
+    info.fps = fps;
+    info.name = "m4face_muscles";
+    auto w = codec::FapTextWriter::open(o.write_fap, info);
+    if (!w.ok()) return fail(cmd, w.error().to_string());
+    fap_out = std::move(*w);
+  }
+  // Frames: one pose (frame N, default 0), or all while t < the longer of the muscles' and
+  // the stream's duration.
+  const double muscle_end = inputs->duration(fps, 0);
+  const int64_t first = o.all ? 0 : std::max<int64_t>(o.frame, 0);
+  std::vector<double> c(inputs->set.size());
+  std::vector<float> pos(face->positions.size()), nrm(pos.size()), back(pos.size());
+  drive::FapValues values, fitted;
+  double err2 = 0, err_max = 0, motion_max = 0;
+  int64_t err_n = 0, written = 0;
+  for (int64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) / fps;
+    bool stream_more = false;
+    values = drive::FapValues{};
+    if (sampler) {
+      auto more = sampler->sample(t, values);
+      if (!more.ok()) return fail(cmd, more.error().to_string());
+      stream_more = *more;
+    }
+    if (o.all && k > 0 && !stream_more && t >= muscle_end - 1e-9) break;
+    if (!o.all && k > first) break;
+    if (!o.all && k < first) {
+      if (sampler && !stream_more && t >= muscle_end - 1e-9)
+        return fail(cmd, "the animation has fewer than " + std::to_string(first + 1) + " frames at " +
+                             std::to_string(fps) + " fps");
+      continue;
+    }
+    inputs->at(t, c);
+    driver.apply(c, values, pos, nrm);
+    if (!o.out.empty()) {
+      const std::string path = o.all ? frame_path(o.out, k) : o.out;
+      if (Status st = drive::write_obj(*face, pos, nrm, path); !st.ok()) return fail(cmd, st.error().to_string());
+      ++written;
+    }
+    if (fap_out) {
+      driver.fit_faps(fitted);
+      codec::FapFrame frame;
+      frame.frame_number = k;
+      for (int f = 3; f <= fapu::kNumFaps; ++f) {
+        const double v = std::clamp(std::round(values.get(f) + fitted.get(f)), -1e9, 1e9);
+        frame.set(f, static_cast<int32_t>(v));
+        fitted.at(f) = v;
+      }
+      if (Status st = fap_out->write(frame); !st.ok()) return fail(cmd, st.error().to_string());
+      // How close: the written FAPs driven back, against the muscle-driven feature points.
+      std::vector<double> zero(c.size(), 0.0);
+      driver.apply(zero, fitted, back, {});
+      for (const face::FeaturePoint& fp : face->feature_points) {
+        if (!fp.present || fp.vertex < 0) continue;
+        const size_t v = static_cast<size_t>(fp.vertex);
+        if (face->parts[face->vertex_part[v]].kind != face::PartKind::kSkin) continue;
+        double e = 0, m = 0;
+        for (size_t a = 0; a < 3; ++a) {
+          const double d = static_cast<double>(back[3 * v + a]) - pos[3 * v + a];
+          const double mv = static_cast<double>(pos[3 * v + a]) - face->positions[3 * v + a];
+          e += d * d;
+          m += mv * mv;
+        }
+        err2 += e;
+        err_max = std::max(err_max, std::sqrt(e));
+        motion_max = std::max(motion_max, std::sqrt(m));
+        ++err_n;
+      }
+    }
+    if (!o.all) break;
+  }
+  if (fap_out) {
+    const int64_t frames = fap_out->frames_written();
+    if (Status st = fap_out->commit(); !st.ok()) return fail(cmd, st.error().to_string());
+    const double mm = face->unit_mm;  // model units -> mm
+    std::fprintf(stderr,
+                 "m4face export: wrote %lld FAP frames to %s; driven back, the skin feature points lie "
+                 "within %.3f mm RMS, %.3f mm at most, of the muscle-driven ones (largest feature-point "
+                 "motion %.3f mm)\n",
+                 static_cast<long long>(frames), o.write_fap.c_str(),
+                 err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm, motion_max * mm);
+  }
+  if (o.all && !o.out.empty())
+    std::cerr << "m4face export: wrote " << written << " OBJ files to " << o.out << "\n";
+  return kExitOk;
+}
+
 RunFn add_export(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("stream", o->stream, "FAP stream (.fap or .fba, told apart by content; - for stdin)")
-      ->required();
+  sub.add_option("stream", o->stream,
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
   sub.add_flag("--all", o->all, "Export every frame into the folder given with -o");
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
   sub.add_option("--fps", o->fps, "With --all: resample the stream at this rate (interpolated)");
-  sub.add_option("-o,--output", o->out, "Output OBJ file (--frame) or folder (--all)")->required();
+  sub.add_option("-o,--output", o->out, "Output OBJ file (--frame, or one muscle pose) or folder (--all)");
   sub.add_option("--untransmitted", o->untransmitted,
                  "FAPs a frame does not send: hold (last value) or neutral")
       ->capture_default_str();
   sub.add_option("--visemes", o->visemes, "JSON file overriding the viseme/expression table");
+  add_muscle_options(sub, o->muscles);
+  sub.add_option("--write-fap", o->write_fap,
+                 "With muscles: write the FAP stream (.fap) that reproduces the muscle-driven feature "
+                 "points best (least squares per frame), and report how close it comes");
   return [o]() -> int { return run(*o); };
 }
 

@@ -5,6 +5,9 @@
 // mouse drag orbits, the wheel zooms. The same Renderer as `m4face render` draws the
 // frames. With no X display it fails and points at `m4face render`.
 //
+// With --muscles ANIM and/or --expression NAME:W the muscle driver adds its motion to the
+// stream's (or drives the face alone, for the animation's length or a still's 1 s).
+//
 // Hidden test options: --frames N quits after N frames; --screenshot out.png saves the
 // last of them (read back before the swap).
 #include <algorithm>
@@ -12,14 +15,17 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "cmd_player_common.h"
+#include "cmd_player_muscle_options.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
+#include "m4face/drive/muscles.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
@@ -44,6 +50,7 @@ struct Options {
   bool no_fold_guard = false;
   int64_t frames = 0;
   std::string screenshot;
+  MuscleOptions muscles;
 };
 
 int usage(const std::string& message) {
@@ -129,10 +136,19 @@ int run(const Options& o) {
   if (o.frames < 0) return usage("--frames must be positive");
   if (!o.screenshot.empty() && o.frames == 0) return usage("--screenshot goes with --frames");
 
-  auto input = StreamInput::open(o.stream);
-  if (!input.ok()) return fail(kCmd, input.error().to_string());
-  auto length = measure_stream(input->path());
-  if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
+  if (o.stream.empty() && !o.muscles.active())
+    return usage("give a FAP stream, or --muscles / --expression");
+  std::optional<StreamInput> input;
+  StreamLength length_value;
+  if (!o.stream.empty()) {
+    auto in = StreamInput::open(o.stream);
+    if (!in.ok()) return fail(kCmd, in.error().to_string());
+    input.emplace(std::move(*in));
+    auto l = measure_stream(input->path());
+    if (!l.ok()) return fail(kCmd, input->rename(l.error()).to_string());
+    length_value = *l;
+  }
+  StreamLength* length = &length_value;
 
   face::LoadOptions lo;
   lo.warn = [](const std::string& w) {
@@ -140,6 +156,15 @@ int run(const Options& o) {
   };
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
   if (!face.ok()) return fail(kCmd, face.error().to_string());
+  std::optional<MuscleInputs> muscles;
+  if (o.muscles.active()) {
+    auto m = load_muscle_inputs(o.muscles, *face, length->stream_fps);
+    if (!m.ok() && m.error().kind == ErrorKind::kUsage) return usage(m.error().message);
+    if (!m.ok()) return fail(kCmd, m.error().to_string());
+    muscles.emplace(std::move(*m));
+    length->duration_s = std::max(input ? length->duration_s : 0.0,
+                                  muscles->duration(length->stream_fps, input ? 0.0 : 1.0));
+  }
 
   std::unique_ptr<video::AudioPlayer> audio;
   if (!o.audio.empty()) {
@@ -157,7 +182,7 @@ int run(const Options& o) {
 
   render::WindowOptions wo;
   wo.vsync = o.frames == 0;
-  auto win = render::Window::create(size->width, size->height, "m4face play: " + o.stream, wo);
+  auto win = render::Window::create(size->width, size->height, "m4face play: " + (o.stream.empty() ? std::string("muscles") : o.stream), wo);
   if (!win.ok()) {
     return fail(kCmd, win.error().to_string() +
                           "\nm4face play needs a window on an X display; without one, render to a "
@@ -171,11 +196,22 @@ int run(const Options& o) {
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
-  auto driver = drive::Driver::create(*face, settings);
-  if (!driver.ok()) return fail(kCmd, driver.error().to_string());
+  std::unique_ptr<drive::Driver> driver;
+  std::unique_ptr<drive::MuscleDriver> muscle_driver;
+  if (muscles) {
+    auto d = drive::MuscleDriver::create(*face, muscles->set, settings, muscles->mode);
+    if (!d.ok()) return fail(kCmd, d.error().to_string());
+    muscle_driver = std::move(*d);
+  } else {
+    auto d = drive::Driver::create(*face, settings);
+    if (!d.ok()) return fail(kCmd, d.error().to_string());
+    driver = std::move(*d);
+  }
   drive::SamplerSettings ss;
   ss.resolve = settings.resolve;
-  StreamCursor cursor(*input, ss);
+  std::optional<StreamCursor> cursor;
+  if (input) cursor.emplace(*input, ss);
+  std::vector<double> contractions(muscles ? muscles->set.size() : 0);
 
   const double media_length = std::max(length->duration_s, audio ? audio->duration() : 0.0);
   const double last_frame_t = std::max(0.0, length->duration_s - 0.5 / length->stream_fps);
@@ -244,8 +280,15 @@ int run(const Options& o) {
       }
     }
     const double t = std::min(clock.now(), last_frame_t);
-    if (Status st = cursor.sample(t, values); !st.ok()) return fail(kCmd, st.error().to_string());
-    (*driver)->apply(values, positions, {});
+    if (cursor) {
+      if (Status st = cursor->sample(t, values); !st.ok()) return fail(kCmd, st.error().to_string());
+    }
+    if (muscle_driver) {
+      muscles->at(t, contractions);
+      muscle_driver->apply(contractions, values, positions, {});
+    } else {
+      driver->apply(values, positions, {});
+    }
     if (Status st = renderer->draw(positions, {}, draw, win->target()); !st.ok())
       return fail(kCmd, st.error().to_string());
     if (o.frames > 0 && frame + 1 >= o.frames) {
@@ -267,8 +310,8 @@ int run(const Options& o) {
 RunFn add_play(CLI::App& sub) {
   auto o = std::make_shared<Options>();
   sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin)")
-      ->required();
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
+  add_muscle_options(sub, o->muscles);
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--audio", o->audio,
                  "Audio file played with the animation (SDL2); the animation follows its clock");

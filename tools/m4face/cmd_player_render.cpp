@@ -1,6 +1,9 @@
 // m4face render STREAM [-o out.mp4] [--audio A] [--face F] [--size WxH] [--fps N] [--crf N]
 //               [--preset P] [--audio-tail hold|cut] [--png-dir DIR] [--quiet]
 // Renders a FAP stream on a face to an H.264/AAC MP4 (and/or numbered PNG frames).
+// With --muscles ANIM and/or --expression NAME:W the muscle driver adds its motion to the
+// stream's (or, with no stream, drives the face alone: for the animation's length, or one
+// second of a still expression).
 //
 // Order of work, so that bad input fails before any frame is rendered: the size and rate
 // are checked; the stream is read once in full (stdin is first copied to a temporary file)
@@ -15,15 +18,18 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "cmd_player_common.h"
+#include "cmd_player_muscle_options.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
+#include "m4face/drive/muscles.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/offscreen.h"
@@ -57,6 +63,7 @@ struct Options {
   int samples = 1;
   bool quiet = false;
   bool no_fold_guard = false;
+  MuscleOptions muscles;
 };
 
 int usage(const std::string& message) {
@@ -89,12 +96,19 @@ int run(const Options& o) {
   video::InterruptGuard guard;
   video::clear_interrupt();
 
-  auto input = StreamInput::open(o.stream);
-  if (!input.ok()) return fail(kCmd, input.error().to_string());
-  auto length = measure_stream(input->path());
-  if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
-  const double fps = o.fps > 0 ? o.fps : length->stream_fps;
-  const int64_t frame_count = output_frame_count(length->duration_s, fps);
+  if (o.stream.empty() && !o.muscles.active())
+    return usage("give a FAP stream, or --muscles / --expression");
+  std::optional<StreamInput> input;
+  StreamLength length;
+  if (!o.stream.empty()) {
+    auto in = StreamInput::open(o.stream);
+    if (!in.ok()) return fail(kCmd, in.error().to_string());
+    input.emplace(std::move(*in));
+    auto l = measure_stream(input->path());
+    if (!l.ok()) return fail(kCmd, input->rename(l.error()).to_string());
+    length = *l;
+  }
+  const double fps = o.fps > 0 ? o.fps : input ? length.stream_fps : 25;
 
   face::LoadOptions lo;
   lo.warn = [](const std::string& w) {
@@ -102,6 +116,17 @@ int run(const Options& o) {
   };
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
   if (!face.ok()) return fail(kCmd, face.error().to_string());
+  std::optional<MuscleInputs> muscles;
+  if (o.muscles.active()) {
+    auto m = load_muscle_inputs(o.muscles, *face, fps);
+    if (!m.ok() && m.error().kind == ErrorKind::kUsage) return usage(m.error().message);
+    if (!m.ok()) return fail(kCmd, m.error().to_string());
+    muscles.emplace(std::move(*m));
+  }
+  // Without a stream a still expression shows for a second.
+  const double duration = std::max(input ? length.duration_s : 0.0,
+                                    muscles ? muscles->duration(fps, input ? 0.0 : 1.0) : 0.0);
+  const int64_t frame_count = output_frame_count(duration, fps);
 
   // The renderer flips the picture so that readback is top row first (Target::top_row_first).
   video::FrameFormat format = *size;
@@ -143,13 +168,28 @@ int run(const Options& o) {
   settings.warn = lo.warn;
   // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
-  auto driver = drive::Driver::create(*face, settings);
-  if (!driver.ok()) return fail(kCmd, driver.error().to_string());
-  auto stream = codec::open_fap_stream(input->path());
-  if (!stream.ok()) return fail(kCmd, input->rename(stream.error()).to_string());
-  drive::SamplerSettings ss;
-  ss.resolve = settings.resolve;
-  drive::FapSampler sampler(**stream, ss);
+  std::unique_ptr<drive::Driver> driver;
+  std::unique_ptr<drive::MuscleDriver> muscle_driver;
+  if (muscles) {
+    auto d = drive::MuscleDriver::create(*face, muscles->set, settings, muscles->mode);
+    if (!d.ok()) return fail(kCmd, d.error().to_string());
+    muscle_driver = std::move(*d);
+  } else {
+    auto d = drive::Driver::create(*face, settings);
+    if (!d.ok()) return fail(kCmd, d.error().to_string());
+    driver = std::move(*d);
+  }
+  std::unique_ptr<codec::FapStream> stream;
+  std::unique_ptr<drive::FapSampler> sampler;
+  if (input) {
+    auto s = codec::open_fap_stream(input->path());
+    if (!s.ok()) return fail(kCmd, input->rename(s.error()).to_string());
+    stream = std::move(*s);
+    drive::SamplerSettings ss;
+    ss.resolve = settings.resolve;
+    sampler = std::make_unique<drive::FapSampler>(*stream, ss);
+  }
+  std::vector<double> contractions(muscles ? muscles->set.size() : 0);
 
   auto ctx = render::OffscreenContext::create(format.width, format.height);
   if (!ctx.ok()) return fail(kCmd, ctx.error().to_string());
@@ -164,9 +204,17 @@ int run(const Options& o) {
   std::vector<float> positions(face->positions.size());
   drive::FapValues values;
   const auto render_frame = [&](int64_t index, uint8_t* rgba) -> Status {
-    auto more = sampler.sample(static_cast<double>(index) / fps, values);
-    if (!more.ok()) return input->rename(more.error());
-    (*driver)->apply(values, positions, {});
+    const double t = static_cast<double>(index) / fps;
+    if (sampler) {
+      auto more = sampler->sample(t, values);
+      if (!more.ok()) return input->rename(more.error());
+    }
+    if (muscle_driver) {
+      muscles->at(t, contractions);
+      muscle_driver->apply(contractions, values, positions, {});
+    } else {
+      driver->apply(values, positions, {});
+    }
     if (Status st = renderer->draw(positions, {}, draw, target); !st.ok()) return st;
     return ctx->read_pixels({rgba, format.bytes()});
   };
@@ -202,10 +250,10 @@ int run(const Options& o) {
 RunFn add_render(CLI::App& sub) {
   auto o = std::make_shared<Options>();
   sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin)")
-      ->required();
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
   sub.add_option("-o,--output", o->out,
                  "Output MP4 file (H.264 + AAC), written via a temporary file");
+  add_muscle_options(sub, o->muscles);
   sub.add_option("--audio", o->audio,
                  "Audio file to mux (anything FFmpeg decodes: WAV, MP3, AAC, FLAC, ...); its "
                  "first sample plays with the first frame");
