@@ -18,19 +18,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const fs::path dir = fs::temp_directory_path();
   const fs::path out = dir / ("m4face_muscles_cli_out_" + std::to_string(::getpid()));
   const fs::path err = dir / ("m4face_muscles_cli_err_" + std::to_string(::getpid()));
   const std::string cmd =
       std::string(M4FACE_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream o(out), e(err);
   std::stringstream so, se;
@@ -63,7 +63,7 @@ class MusclesCli : public ::testing::Test {
 };
 
 TEST_F(MusclesCli, ListsTheSetAsJson) {
-  Run r = run("muscles --json");
+  CliRun r = run("muscles --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_GE(j["muscles"].size(), 30u);
@@ -78,14 +78,14 @@ TEST_F(MusclesCli, ListsTheSetAsJson) {
     }
   }
   EXPECT_TRUE(found);
-  Run t = run("muscles");
+  CliRun t = run("muscles");
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("Orbicularis_Oris"), std::string::npos);
 }
 
 TEST_F(MusclesCli, DrawsTheMuscles) {
   const std::string png = (dir_ / "m.png").string();
-  Run r = run("muscles --png " + png + " --show muscles --size 200x200");
+  CliRun r = run("muscles --png " + png + " --show muscles --size 200x200");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(fs::file_size(png), 1000u);
   EXPECT_EQ(run("muscles --png " + png + " --show nothing").code, 2);
@@ -93,10 +93,10 @@ TEST_F(MusclesCli, DrawsTheMuscles) {
 
 TEST_F(MusclesCli, ExportsAStillExpression) {
   const std::string obj = (dir_ / "pose.obj").string();
-  Run r = run("export --expression HAPPINESS:1 -o " + obj);
+  CliRun r = run("export --expression HAPPINESS:1 -o " + obj);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(fs::file_size(obj), 10000u);
-  Run bad = run("export --expression glee:1 -o " + obj);
+  CliRun bad = run("export --expression glee:1 -o " + obj);
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("glee"), std::string::npos) << bad.err;
   EXPECT_EQ(run("export -o " + obj).code, 2);  // neither a stream nor muscles
@@ -105,22 +105,22 @@ TEST_F(MusclesCli, ExportsAStillExpression) {
 TEST_F(MusclesCli, ExportsAnAnimationAndWritesFap) {
   const std::string csv = write("a.csv", "time,happiness,Jaw\n0,0,0\n0.2,1,0.3\n");
   const std::string fap = (dir_ / "out.fap").string();
-  Run r = run("export --muscles " + csv + " --all --fps 10 -o " + (dir_ / "frames").string() +
-              " --write-fap " + fap);
+  CliRun r = run("export --muscles " + csv + " --all --fps 10 -o " + (dir_ / "frames").string() +
+                 " --write-fap " + fap);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "frames" / "frame_000002.obj"));
   EXPECT_FALSE(fs::exists(dir_ / "frames" / "frame_000003.obj"));
   ASSERT_TRUE(fs::exists(fap));
   EXPECT_NE(r.err.find("mm RMS"), std::string::npos) << r.err;
   // The written stream reads back.
-  Run info = run("info " + fap);
+  CliRun info = run("info " + fap);
   EXPECT_EQ(info.code, 0) << info.err;
 }
 
 TEST_F(MusclesCli, BadFilesFailWithTheirPlace) {
   const std::string obj = (dir_ / "pose.obj").string();
   const std::string csv = write("bad.csv", "time,Jaw\n0,0\n1,nan\n");
-  Run r = run("export --muscles " + csv + " --all -o " + (dir_ / "f").string());
+  CliRun r = run("export --muscles " + csv + " --all -o " + (dir_ / "f").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("bad.csv:3:3"), std::string::npos) << r.err;
   const std::string set = write("set.txt", "1\nM\n0 0 0\n1 0 0\n1 0.5 30 1\n");
@@ -137,7 +137,7 @@ TEST_F(MusclesCli, BadFilesFailWithTheirPlace) {
 TEST_F(MusclesCli, UsesFileExpressionsByName) {
   const std::string ex = write("ex.txt", "1\nsmirk\nLeft_Zygomatic_Major 1.2\n");
   const std::string obj = (dir_ / "smirk.obj").string();
-  Run r = run("export --expression Smirk:0.5 --muscle-expressions " + ex + " -o " + obj);
+  CliRun r = run("export --expression Smirk:0.5 --muscle-expressions " + ex + " -o " + obj);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(obj));
 }

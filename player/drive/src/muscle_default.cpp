@@ -96,8 +96,8 @@ const LinearSpec kLinear[] = {
     {"Angular_Depressor",
      {"2.11", "2.12", nullptr, nullptr, {0.25, -0.15, -0.1}},
      {"8.3", "8.4", nullptr, nullptr, {}},
-     30,
-     0.25,
+     22,
+     0.2,
      1},
     // Frontalis, medial part: from the galea aponeurotica at the hairline to the skin
     // above the inner brow; raises the inner brow (sadness, fear, surprise).
@@ -126,14 +126,14 @@ const LinearSpec kLinear[] = {
     // flares the nostril (disgust).
     {"Labi_Nasi",
      {"9.7", "9.6", nullptr, nullptr, {0.1, -0.15, -0.15}},
-     {"8.5", "8.6", nullptr, nullptr, {0, 0.06, 0}},
+     {"8.5", "8.6", "2.6", "2.7", {0, 0.06, 0}},
      20,
      0.25,
      1},
     // Its medial slip, to the upper lip beside the philtrum.
     {"Inner_Labi_Nasi",
      {"9.7", "9.6", nullptr, nullptr, {-0.02, -0.2, -0.1}},
-     {"8.1", "", "8.5", "8.6", {0, 0.06, 0}},
+     {"8.1", "", "2.2", "", {0.12, 0.06, 0}},
      20,
      0.2,
      1},
@@ -166,7 +166,7 @@ const LinearSpec kLinear[] = {
     // foramen to the lower lip; draws the lower lip down and out (fear, disgust).
     {"Depressor_Labii_Inferioris",
      {"2.11", "2.12", nullptr, nullptr, {0.05, -0.05, -0.05}},
-     {"8.7", "8.8", nullptr, nullptr, {}},
+     {"8.7", "8.8", "2.8", "2.9", {}},
      25,
      0.2,
      1},
@@ -174,7 +174,7 @@ const LinearSpec kLinear[] = {
     // foramen to the upper lip between its middle and the corner (disgust, sneer).
     {"Levator_Labii_Superioris",
      {"3.3", "3.4", nullptr, nullptr, {-0.02, -0.28, -0.05}},
-     {"8.5", "8.6", "8.3", "8.4", {0, 0.05, 0}},
+     {"8.5", "8.6", "2.4", "2.5", {0, 0.05, 0}},
      20,
      0.2,
      1},
@@ -300,8 +300,8 @@ const MuscleExpressions& builtin_expressions() {
         {{"Zygomatic_Major", 1.0}, {"Risorius", 0.3}, {"Orbicularis_Oculi", 0.4}, {"Jaw", 0.08}}));
     // AU 4 + 5 + 7 + 23: brow lowerer (corrugator, the brow depressors), lids tightened,
     // lips pressed (orbicularis oris), a little nasal flare.
-    t.expressions.push_back(both("anger", {{"Lateral_Corigator", 1.2},
-                                           {"Secondary_Frontalis", 1.0},
+    t.expressions.push_back(both("anger", {{"Lateral_Corigator", 2.0},
+                                           {"Secondary_Frontalis", 1.8},
                                            {"Orbicularis_Oris", 0.5},
                                            {"Orbicularis_Oculi", 0.3},
                                            {"Labi_Nasi", 0.2}}));
@@ -312,10 +312,10 @@ const MuscleExpressions& builtin_expressions() {
                                               {"Jaw", 0.6}}));
     // AU 1 + 4 + 15 + 17: inner brow raiser with the corrugator (the oblique brow), lip
     // corner depressor, chin raiser (mentalis).
-    t.expressions.push_back(both("sadness", {{"Frontalis_Inner", 0.9},
-                                             {"Lateral_Corigator", 0.5},
-                                             {"Angular_Depressor", 1.0},
-                                             {"Mentalis", 0.5}}));
+    t.expressions.push_back(both("sadness", {{"Frontalis_Inner", 1.4},
+                                             {"Lateral_Corigator", 0.6},
+                                             {"Angular_Depressor", 0.7},
+                                             {"Mentalis", 0.4}}));
     // AU 1 + 2 + 4 + 20 + 26: brows raised and drawn together, lips stretched (risorius),
     // lower lip down, jaw a little open.
     t.expressions.push_back(both("fear", {{"Frontalis_Inner", 1.0},
@@ -326,11 +326,12 @@ const MuscleExpressions& builtin_expressions() {
                                           {"Jaw", 0.25}}));
     // AU 9 + 10 + 15/16 + 17: nose wrinkler and upper lip raisers (the levators), brow
     // lowered, lower lip down, chin raised.
-    t.expressions.push_back(both("disgust", {{"Labi_Nasi", 0.9},
-                                             {"Inner_Labi_Nasi", 0.7},
-                                             {"Levator_Labii_Superioris", 0.6},
-                                             {"Secondary_Frontalis", 0.5},
-                                             {"Depressor_Labii_Inferioris", 0.4},
+    t.expressions.push_back(both("disgust", {{"Labi_Nasi", 0.35},
+                                             {"Inner_Labi_Nasi", 0.25},
+                                             {"Levator_Labii_Superioris", 0.25},
+                                             {"Secondary_Frontalis", 0.8},
+                                             {"Lateral_Corigator", 0.4},
+                                             {"Depressor_Labii_Inferioris", 0.3},
                                              {"Mentalis", 0.3}}));
     return t;
   }();
