@@ -4,6 +4,7 @@
 //                                   the weighted DFFD moves the skin (whole frame)
 //   BM_Frame/<face>/classic         Waters' way: muscles move every skin vertex in their
 //                                   zone (zones found at load), jaw through the engine
+//   BM_Frame/<face>/control_points_no_fold_guard  the same without the engine's fold guard
 //   BM_ClassicFullScan/<face>       Waters' code as written: every muscle tests every skin
 //                                   vertex each frame
 //   BM_Muscles/<face>/<mode>        the muscle driver's own part (MuscleDriver::evaluate)
@@ -58,7 +59,7 @@ face::FaceModel subdivide(const face::FaceModel& in) {
 struct Case {
   face::FaceModel face;
   MuscleSet set;
-  std::unique_ptr<MuscleDriver> cp, classic;
+  std::unique_ptr<MuscleDriver> cp, classic, cp_nofold;
   std::vector<double> contractions;
   std::string error;
 };
@@ -90,6 +91,14 @@ Case& get_case(const std::string& name) {
     return c;
   }
   c.cp = std::move(*cp);
+  DriverSettings nofold;
+  nofold.deform.fold_guard = false;
+  auto nf = MuscleDriver::create(c.face, c.set, nofold, MuscleMode::kControlPoints);
+  if (!nf.ok()) {
+    c.error = nf.error().to_string();
+    return c;
+  }
+  c.cp_nofold = std::move(*nf);
   c.classic = std::move(*cl);
   c.contractions.assign(c.set.size(), 0.0);
   const MuscleExpressions& e = builtin_expressions();
@@ -100,13 +109,13 @@ Case& get_case(const std::string& name) {
   return c;
 }
 
-void BM_Frame(benchmark::State& state, std::string face, bool classic) {
+void BM_Frame(benchmark::State& state, std::string face, int mode) {
   Case& c = get_case(face);
   if (!c.error.empty()) {
     state.SkipWithError(c.error.c_str());
     return;
   }
-  MuscleDriver& d = classic ? *c.classic : *c.cp;
+  MuscleDriver& d = mode == 1 ? *c.classic : mode == 2 ? *c.cp_nofold : *c.cp;
   std::vector<float> pos(c.face.positions.size());
   for (auto _ : state) {
     d.apply(c.contractions, FapValues{}, pos, {});
@@ -163,7 +172,10 @@ const bool registered = [] {
     benchmark::RegisterBenchmark(("BM_Frame/" + face + "/control_points").c_str(), BM_Frame, face,
                                  false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_Frame/" + face + "/classic").c_str(), BM_Frame, face, true)
+    benchmark::RegisterBenchmark(("BM_Frame/" + face + "/classic").c_str(), BM_Frame, face, 1)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_Frame/" + face + "/control_points_no_fold_guard").c_str(),
+                                 BM_Frame, face, 2)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_ClassicFullScan/" + face).c_str(), BM_ClassicFullScan, face)
         ->Unit(benchmark::kMicrosecond);
@@ -179,3 +191,4 @@ const bool registered = [] {
 
 }  // namespace
 }  // namespace m4face::drive
+BENCHMARK_MAIN();
