@@ -206,7 +206,7 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
   std::vector<double> c(inputs->set.size());
   std::vector<float> pos(face->positions.size()), nrm(pos.size()), back(pos.size());
   drive::FapValues values, fitted;
-  double err2 = 0, err_max = 0, motion_max = 0;
+  double err2 = 0, err_max = 0, motion_max = 0, depth2 = 0;
   int64_t err_n = 0, written = 0;
   for (int64_t k = 0;; ++k) {
     const double t = static_cast<double>(k) / fps;
@@ -255,6 +255,7 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
           const double mv = static_cast<double>(pos[3 * v + a]) - face->positions[3 * v + a];
           e += d * d;
           m += mv * mv;
+          if (a == 2) depth2 += d * d;
         }
         err2 += e;
         err_max = std::max(err_max, std::sqrt(e));
@@ -271,9 +272,10 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     std::fprintf(stderr,
                  "m4face export: wrote %lld FAP frames to %s; driven back, the skin feature points lie "
                  "within %.3f mm RMS, %.3f mm at most, of the muscle-driven ones (largest feature-point "
-                 "motion %.3f mm)\n",
+                 "motion %.3f mm); %.3f mm RMS of it is depth, which no FAP of most points moves\n",
                  static_cast<long long>(frames), o.write_fap.c_str(),
-                 err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm, motion_max * mm);
+                 err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm, motion_max * mm,
+                 err_n ? std::sqrt(depth2 / static_cast<double>(err_n)) * mm : 0.0);
   }
   if (o.all && !o.out.empty())
     std::cerr << "m4face export: wrote " << written << " OBJ files to " << o.out << "\n";

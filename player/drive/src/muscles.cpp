@@ -287,7 +287,10 @@ void MuscleDriver::fit_faps(FapValues& out) const {
       out.at(f) = jaw_open_ * -r.axis[1] / unit;
       continue;
     }
-    if (r.target != Target::kPoint || r.feature_point < 0) continue;
+    // Points and the eyelids (whose FAPs move the lid's feature point along y by a
+    // rotation about the eyeball centre): the projection of the point's motion.
+    const bool lid = r.target == Target::kUpperLid || r.target == Target::kLowerLid;
+    if ((r.target != Target::kPoint && !lid) || r.feature_point < 0) continue;
     const double* d = nullptr;
     if (classic) {
       const int32_t v = face_->feature_points[static_cast<size_t>(r.feature_point)].vertex;

@@ -163,7 +163,8 @@ class MuscleDriver {
   double muscle_jaw_open() const { return jaw_open_; }
   // The low-level FAP values that best reproduce the last apply()'s muscle motion of the
   // feature points, for --write-fap: least squares per frame over every FAP that
-  // translates a feature point (standard_routing()), plus open_jaw for the jaw channel.
+  // translates a feature point (standard_routing()), the eyelid FAPs 19-22 (along y),
+  // and open_jaw for the jaw channel.
   // The FAPs of one point move it along orthogonal axes, so the least-squares values are
   // the projections of the point's muscle displacement (pre-rigid: of its active control
   // point, or of its vertex in classic mode) on the FAP axes, divided by the FAPU; what
