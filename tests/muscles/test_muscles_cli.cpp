@@ -2,6 +2,7 @@
 // not built): `m4face muscles`, `export --expression`, `--muscles`, `--write-fap`, and the
 // exit codes and messages for bad files and options.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>

@@ -203,7 +203,7 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
   // the stream's duration.
   const double muscle_end = inputs->duration(fps, 0);
   const int64_t first = o.all ? 0 : std::max<int64_t>(o.frame, 0);
-  std::vector<double> c(inputs->set.size());
+  std::vector<double> c(inputs->set.size()), zero(c.size(), 0.0);
   std::vector<float> pos(face->positions.size()), nrm(pos.size()), back(pos.size());
   drive::FapValues values, fitted;
   double err2 = 0, err_max = 0, motion_max = 0, depth2 = 0;
@@ -243,7 +243,6 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
       }
       if (Status st = fap_out->write(frame); !st.ok()) return fail(cmd, st.error().to_string());
       // How close: the written FAPs driven back, against the muscle-driven feature points.
-      std::vector<double> zero(c.size(), 0.0);
       driver.apply(zero, fitted, back, {});
       for (const face::FeaturePoint& fp : face->feature_points) {
         if (!fp.present || fp.vertex < 0) continue;
