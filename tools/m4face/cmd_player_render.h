@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_player_muscle_options.h"
 #include "m4face/video/mp4_writer.h"
 
 namespace m4face::cli {
@@ -27,6 +28,9 @@ struct RenderOptions {
   int samples = 1;
   bool quiet = false;
   bool no_fold_guard = false;
+  // Muscles (render --muscles / --expression): added to the stream's motion, or alone when
+  // there is no stream. `say` and `lipsync` leave them inactive.
+  MuscleOptions muscles;
 };
 
 // Adds the options that say how to render (--face, --size, --fps, --crf, --preset,

@@ -24,12 +24,13 @@ TempDir::~TempDir() {
   std::filesystem::remove_all(path_, ec);
 }
 
-void add_animate_options(CLI::App& sub, AnimateOptions& o) {
+void add_animate_options(CLI::App& sub, AnimateOptions& o, bool expression) {
   sub.add_flag("--still", o.still,
                "Only the mouth (and --expression) move: no blinks, head motion or eye saccades");
-  sub.add_option("--expression", o.expression,
-                 "Hold an expression under the speech: NAME[:WEIGHT], NAME one of joy, sadness, "
-                 "anger, fear, disgust, surprise, WEIGHT 0..1 (default 1), e.g. joy:0.6");
+  if (expression)
+    sub.add_option("--expression", o.expression,
+                   "Hold an expression under the speech: NAME[:WEIGHT], NAME one of joy, sadness, "
+                   "anger, fear, disgust, surprise, WEIGHT 0..1 (default 1), e.g. joy:0.6");
   sub.add_option("--seed", o.seed, "Seed of the blinks', head motion's and saccades' randomness")
       ->capture_default_str();
 }

@@ -38,7 +38,10 @@ struct AnimateOptions {
   uint32_t seed = 1;
 };
 // --still, --expression, --seed.
-void add_animate_options(CLI::App& sub, AnimateOptions& o);
+// `expression`: also --expression (FAP 2 under the speech). `play` leaves it out: there
+// --expression is the muscle driver's (cmd_player_muscle_options.h), which works with --say
+// as with a stream.
+void add_animate_options(CLI::App& sub, AnimateOptions& o, bool expression = true);
 // The settings they give, at `fps`; kUsage for a bad --expression.
 Result<speech::AnimationSettings> animation_settings(const AnimateOptions& o, double fps);
 
