@@ -111,9 +111,10 @@ ArkitMapping ArkitMapping::standard() {
       row({{6, -330}, {7, -330}, {53, -380}, {54, -380}, {16, 420}, {17, 420}, {4, 40}, {5, 40}}));
   // The whole mouth shifted towards the face's left: the left corner out, the right in.
   pair("MouthLeft", "MouthRight", row({{6, 200}, {7, -200}, {53, 200}, {54, -200}}));
-  // Smile (zygomaticus major): the corner up and out, the cheek lifted.
+  // Smile (zygomaticus major): the corner up and out, about 8 mm each way in a full
+  // smile, the cheek lifted.
   pair("MouthSmileLeft", "MouthSmileRight",
-       row({{12, 300}, {59, 320}, {6, 150}, {53, 160}, {41, 150}}));
+       row({{12, 440}, {59, 470}, {6, 170}, {53, 180}, {41, 200}}));
   // Frown (depressor anguli oris): the corner pulled down.
   pair("MouthFrownLeft", "MouthFrownRight", row({{12, -280}, {59, -300}}));
   // Dimple (buccinator): the corner drawn back and out, barely up, the cheek drawn in
