@@ -338,20 +338,23 @@ TEST(FaceCheck, ACoarseFaceWithoutNeckOrEyesCanBeChecked) {
             << failures(c.report, 30);
 }
 
-TEST(FaceCheck, ADenseFaceOf100kVerticesIsCheckedInAMinute) {
+// The whole check of a 100k face is timed by bench_face_check (BM_CheckDense100k); here a
+// few FAPs show that such a face loads, drives and is measured like the others.
+TEST(FaceCheck, ADenseFaceOf100kVerticesCanBeChecked) {
   face::FaceModel dense = testing::subdivided_head(3);
   TempDir dir("dense");
-  const std::string path = write_face(dense, dir.path);
-  const auto start = std::chrono::steady_clock::now();
-  Checked c = check_file(path);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  FaceCheckSettings s = quick({3});
+  s.ramp_steps = 50;
+  Checked c = check_file(write_face(dense, dir.path), s);
   ASSERT_TRUE(c.loaded.drivable);
   EXPECT_GT(c.loaded.face.vertex_count(), 100000u);
-  std::cerr << "dense (" << c.loaded.face.vertex_count() << " vertices): " << seconds << " s, "
-            << c.report.passed() << " passed, " << c.report.failed() << " failed\n"
+  EXPECT_EQ(failed(c.report, kFpMirrorId), 0) << failures(c.report);
+  EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
+  EXPECT_EQ(failed(c.report, kFapMotionId), 0) << failures(c.report);
+  EXPECT_EQ(failed(c.report, kFapLocalityId), 0) << failures(c.report);
+  std::cerr << "dense (" << c.loaded.face.vertex_count() << " vertices): " << c.report.passed()
+            << " passed, " << c.report.failed() << " failed\n"
             << failures(c.report, 30);
-  EXPECT_LT(seconds, 60 * 3);  // 60 s on an idle 2-core machine (bench_face_check); slack for load
 }
 
 // ---- broken on purpose --------------------------------------------------------------
