@@ -7,6 +7,16 @@ set(M4FACE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/m4face CACHE STRING
     "Where the package config is installed, relative to the prefix")
 set(M4FACE_INSTALL_DEFAULT_HEAD_DIR ${CMAKE_INSTALL_DATADIR}/m4face/default_head)
 
+# The optional modules whose third-party packages the config must find again.
+set(M4FACE_HAS_SPEECH OFF)
+set(M4FACE_HAS_INTEROP OFF)
+if(TARGET m4face_speech)
+  set(M4FACE_HAS_SPEECH ON)
+endif()
+if(TARGET m4face_interop)
+  set(M4FACE_HAS_INTEROP ON)
+endif()
+
 install(EXPORT m4face-targets NAMESPACE m4face:: DESTINATION ${M4FACE_INSTALL_CMAKEDIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/m4faceConfig.cmake.in
   ${PROJECT_BINARY_DIR}/cmake/m4faceConfig.cmake
