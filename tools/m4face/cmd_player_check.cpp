@@ -64,7 +64,9 @@ RunFn add_check(CLI::App& sub) {
     if (o->json)
       std::cout << conformance::to_json(report) << "\n";
     else
-      conformance::print_summary(report, std::cout);
+      // The first 50 failures (a stream with a blank at the end of every line has hundreds);
+      // --json lists them all.
+      conformance::print_summary(report, std::cout, 50);
     std::cout.flush();
     if (!std::cout) return fail("check", "cannot write to standard output");
     return report.ok() ? kExitOk : kExitFailure;
