@@ -73,18 +73,35 @@ struct Error {
   Location where;
 
   // "file:line:col: message", "file: byte 12 (bit 99): message", "file: 2.1: message".
+  // Built by appending only: GCC 12 at -O3 reports a false -Wrestrict on
+  // `const char* + std::string&&` once this is inlined (GCC bug 105329).
   std::string to_string() const {
     std::string s = where.file;
+    const auto separate = [&s] {
+      if (!s.empty()) s += ": ";
+    };
     if (where.line >= 0) {
-      s += ":" + std::to_string(where.line);
-      if (where.column >= 0) s += ":" + std::to_string(where.column);
+      s += ':';
+      s += std::to_string(where.line);
+      if (where.column >= 0) {
+        s += ':';
+        s += std::to_string(where.column);
+      }
     } else if (where.bit >= 0) {
-      s += (s.empty() ? "" : ": ") + std::string("byte ") + std::to_string(where.bit / 8) +
-           " (bit " + std::to_string(where.bit) + ")";
+      separate();
+      s += "byte ";
+      s += std::to_string(where.bit / 8);
+      s += " (bit ";
+      s += std::to_string(where.bit);
+      s += ')';
     }
-    if (!where.item.empty()) s += (s.empty() ? "" : ": ") + where.item;
-    if (!s.empty()) s += ": ";
-    return s + message;
+    if (!where.item.empty()) {
+      separate();
+      s += where.item;
+    }
+    separate();
+    s += message;
+    return s;
   }
 };
 
