@@ -215,16 +215,6 @@ double FoldGuard::ratio_of(const double* a, const double* b, const double* c, si
          q[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
 }
 
-template <class T>
-double FoldGuard::ratio(const T* x, size_t stride, size_t t) const {
-  double p[3][3];
-  for (size_t c = 0; c < 3; ++c) {
-    const T* q = x + stride * tris_[3 * t + c];
-    for (size_t k = 0; k < 3; ++k) p[c][k] = double(q[k]);
-  }
-  return ratio_of(p[0], p[1], p[2], t);
-}
-
 uint32_t FoldGuard::next_mark() {
   if (++ring_mark_ == 0) {
     std::fill(ring_stamp_.begin(), ring_stamp_.end(), 0);

@@ -195,4 +195,17 @@ class FoldGuard {
   std::vector<double> un_edge_w_;
 };
 
+// Defined here, not in fold_guard.cpp: fold_untangle.cpp uses it too, and a template
+// defined in one file links from another only while that file happens to emit a copy
+// (RelWithDebInfo's -O2 does; Release's -O3 inlines every use and emits none).
+template <class T>
+double FoldGuard::ratio(const T* x, size_t stride, size_t t) const {
+  double p[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    const T* q = x + stride * tris_[3 * t + c];
+    for (size_t k = 0; k < 3; ++k) p[c][k] = double(q[k]);
+  }
+  return ratio_of(p[0], p[1], p[2], t);
+}
+
 }  // namespace m4face::deform
