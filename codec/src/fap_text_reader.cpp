@@ -30,6 +30,7 @@ enum Deviation : int {
   kFap2Single,
   kTrailingComment,
   kNoHeader,
+  kNumberHeader,
   kFloatValue,
   kFrameCount,
   kNumDeviations
@@ -151,6 +152,15 @@ class FapTextReader final : public FapStream {
   Result<bool> next_line();
   int64_t end_column() const { return static_cast<int64_t>(text_.size()) + 1; }
   Status check_frame_count();
+  // The current line has 68 or 69 integer tokens.
+  bool is_mask_line() const {
+    bool all_int = ntok_ == 68 || ntok_ == 69;
+    for (size_t i = 0; all_int && i < ntok_; ++i) {
+      int64_t v;
+      all_int = parse_int(toks_[i].text, v);
+    }
+    return all_int;
+  }
   Status parse_mask(std::array<bool, fapu::kNumFaps>& mask);
   Result<int32_t> value(const Token& t);
   Result<int32_t> sub_value(const Token& t, const char* field, int32_t max);
@@ -257,12 +267,7 @@ Status FapTextReader::read_header() {
                       "<number_of_frames>\"",
                       Location{src_.name(), line_no_ + 1, 1, -1, {}});
   // A first line of 68 or 69 integers is a mask line: the file has no header.
-  bool all_int = ntok_ == 68 || ntok_ == 69;
-  for (size_t i = 0; all_int && i < ntok_; ++i) {
-    int64_t v;
-    all_int = parse_int(toks_[i].text, v);
-  }
-  if (all_int) {
+  if (is_mask_line()) {
     if (Status s = deviation(kNoHeader, ErrorKind::kBadHeader, line_no_, 1,
                              "no header line, expected \"<version> <name> <frame_rate> "
                              "<number_of_frames>\"; assuming version 2.1 at 25 fps");
@@ -272,6 +277,33 @@ Status FapTextReader::read_header() {
     info_.fps = 25.0;
     pending_mask_ = true;
     return {};
+  }
+  // A first line of one number and nothing else, followed by a mask line (one producer
+  // writes that): what the number means is not known, so it is set aside and the frames
+  // read as in a file without a header.
+  double lone = 0;
+  if (ntok_ == 1 && parse_float(toks_[0].text, lone)) {
+    const std::string number = show(toks_[0].text);
+    const int64_t number_line = line_no_, number_end = end_column();
+    auto mask = next_line();
+    if (!mask.ok()) return mask.error();
+    if (*mask && is_mask_line()) {
+      if (Status s = deviation(kNumberHeader, ErrorKind::kBadHeader, number_line, 1,
+                               "first line is the single number " + number +
+                                   ", expected a header \"<version> <name> <frame_rate> "
+                                   "<number_of_frames>\"; ignored, assuming version 2.1 at "
+                                   "25 fps");
+          !s.ok())
+        return s;
+      info_.version = "2.1";
+      info_.fps = 25.0;
+      pending_mask_ = true;
+      return {};
+    }
+    return make_error(ErrorKind::kBadHeader,
+                      "header has 1 token, expected \"<version> <name> <frame_rate> "
+                      "<number_of_frames>\"",
+                      Location{src_.name(), number_line, number_end, -1, {}});
   }
   if (ntok_ < 4)
     return error(ErrorKind::kBadHeader, end_column(),

@@ -284,6 +284,37 @@ TEST(FapTextReader, NoHeaderLine) {
   EXPECT_EQ(s.error->where.line, 1);
 }
 
+TEST(FapTextReader, SingleNumberFirstLine) {
+  // One producer writes a lone number where the header belongs: a warning, then the frames.
+  std::string c = canonical_file();
+  std::string body = c.substr(c.find('\n') + 1);
+  for (const char* first : {"25", "108", "2.1"}) {
+    auto r = read_all(std::string(first) + "\n" + body);
+    ASSERT_FALSE(r.error) << first << ": " << r.error->to_string();
+    expect_canonical_frames(r.frames);
+    EXPECT_EQ(r.info.version, "2.1");
+    EXPECT_EQ(r.info.fps, 25.0);
+    EXPECT_EQ(r.info.declared_frames, -1);
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_NE(r.warnings[0].find(":1:1: first line is the single number '" + std::string(first)),
+              std::string::npos)
+        << r.warnings[0];
+
+    auto s = read_all(std::string(first) + "\n" + body, true);
+    ASSERT_TRUE(s.error) << first;
+    EXPECT_EQ(s.error->kind, ErrorKind::kBadHeader);
+    EXPECT_EQ(s.error->where.line, 1);
+  }
+  // A lone number not followed by a mask line is still a bad header, at line 1.
+  for (const std::string& bad : {std::string("25\n"), std::string("25\n0 1 2\n"), std::string("25")}) {
+    auto r = read_all(bad);
+    ASSERT_TRUE(r.error) << bad;
+    EXPECT_EQ(r.error->kind, ErrorKind::kBadHeader) << bad;
+    EXPECT_EQ(r.error->where.line, 1) << bad;
+    EXPECT_NE(r.error->message.find("header has 1 token"), std::string::npos) << r.error->message;
+  }
+}
+
 TEST(FapTextReader, FloatsAreRoundedInLenientMode) {
   auto r = read_all("2.1 t 25 1\n" + mask_line({3, 4, 5}) + "0 12.6 -3.4 1e2\n");
   ASSERT_FALSE(r.error) << r.error->to_string();

@@ -20,7 +20,9 @@
 // and VREng), FAP 1 or FAP 2 written as a single value (told apart by the data line's
 // token count; read as select1 = v with blend / intensity1 = 63, our choice: no source
 // says what such producers mean), a '#' comment after the tokens of a line, no header
-// line (version "2.1", name "", 25 fps are assumed), floats in value positions (rounded
+// line (version "2.1", name "", 25 fps are assumed), a first line holding one number and
+// nothing else before the first mask line (one producer writes that; the number is ignored
+// and the file read as one without a header), floats in value positions (rounded
 // to the nearest integer), and a frame count that differs from the header's.
 // Strict mode rejects each of these with an error.
 //
@@ -39,6 +41,7 @@
 // ReadSettings::max_line_length whatever the input's length.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -93,12 +96,15 @@ class FapTextWriter {
   // Errors: kIo. After commit() (successful or not) the writer accepts nothing more.
   Status commit();
   int64_t frames_written() const { return frames_; }
+  // The temporary files the writer uses (unique names, some not created yet), for a
+  // caller that removes them when a signal ends the process.
+  std::array<std::string, 2> temporary_paths() const { return {body_path_, tmp_path_}; }
 
  private:
   FapTextWriter() = default;
   void discard();
 
-  std::string path_, body_path_;
+  std::string path_, body_path_, tmp_path_;
   StreamInfo info_;
   std::FILE* body_ = nullptr;
   std::string line_;  // reused per frame
