@@ -203,9 +203,13 @@ Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
 Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
                                                         const ReadSettings& settings) {
   std::string name = source.name();
-  if (name != "-") return open_fba_stream(name, settings);
+  // A regular file is opened again for the decoder's own buffered reads; anything else
+  // (stdin, a FIFO, a character device, /dev/fd/N) can be read only once, so the bytes
+  // already read into the source are passed on.
+  if (name != "-" && source.byte_size() >= 0) return open_fba_stream(name, settings);
+  const int64_t size = source.byte_size();
   auto stream = std::make_unique<FbaStream>(std::make_unique<LineSourceInput>(std::move(source)),
-                                            -1);
+                                            size);
   FbaDecoderSettings ds;
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;
