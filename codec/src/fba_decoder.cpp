@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <set>
@@ -264,6 +265,41 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
     uint32_t code = 0;
     int length = 0;
     bool zero_stuffed = false;
+    // User data (any number, before a plane or the end code): skipped; m4face's own
+    // "m4face frame_rate=R" gives the rate of a stream without planes.
+    while (peek_start_code(r, code, length, zero_stuffed) && code == kUserDataStartCode) {
+      const int64_t at = r.bit_pos() + length - 32;
+      r.get_bits(length);
+      std::string text;
+      for (;;) {
+        if (r.bits_left() >= 24 && r.peek_bits(24) == 0x000001u) break;
+        if (r.bits_left() >= 32 && r.peek_bits(8) == 0x7Fu) {
+          BitReader after = r;
+          after.get_bits(8);
+          if (after.peek_bits(24) == 0x000001u) break;  // stuffing before the next start code
+        }
+        if (r.bits_left() < 32) {
+          if (eof_) return error(ErrorKind::kTruncated, "the stream ends inside user data", at);
+          return error(ErrorKind::kLimitExceeded,
+                       "user data longer than " + std::to_string(kPlaneBytes) + " bytes", at);
+        }
+        const char c = static_cast<char>(r.get_bits(8));
+        if (text.size() < 64) text += c;
+      }
+      constexpr std::string_view kRate = "m4face frame_rate=";
+      if (text.rfind(kRate, 0) == 0) {
+        const std::string value = text.substr(kRate.size());
+        char* end = nullptr;
+        const double rate = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() + value.size() && rate > 0 && rate <= 256) {
+          rate_ = rate;
+          info_.fps = rate;
+        }
+      }
+      pos_ = r.bit_pos();
+      if (Status s = fill(); !s) return s.error();
+      r = reader();
+    }
     if (peek_start_code(r, code, length, zero_stuffed)) {
       const int64_t at = r.bit_pos() + length - 32;
       if (zero_stuffed) {

@@ -18,6 +18,7 @@
 // frames. Leaving a FAP out saves its four 5-bit min/max fields (20 bits) and its symbols, more
 // than the mask bits a type 3 group then needs (at most 16).
 #include <cmath>
+#include <cstdio>
 
 #include "fba_syntax.h"
 #include "m4face/codec/fba.h"
@@ -254,6 +255,13 @@ Status EncoderImpl::finish() {
   finished_ = true;
   if (!segment_.empty()) {
     if (Status s = emit_segment(-1); !s) return s;
+  }
+  if (!have_last_) {
+    // No plane carries the frame rate: say it in user data, so an empty stream keeps it.
+    char text[64];
+    std::snprintf(text, sizeof text, "m4face frame_rate=%.17g", rate_.rate);
+    w_.put_bits(kUserDataStartCode, 32);  // byte aligned: right after the object start code
+    for (const char* c = text; *c; ++c) w_.put_bits(static_cast<uint8_t>(*c), 8);
   }
   write_next_start_code();
   w_.put_bits(kFbaEndCode, 32);

@@ -29,6 +29,10 @@ namespace m4face::codec {
 inline constexpr uint32_t kFbaObjectStartCode = 0x000001BA;
 inline constexpr uint32_t kFbaPlaneStartCode = 0x000001BB;
 inline constexpr uint32_t kFbaEndCode = 0x000001B1;
+// MPEG-4 Visual user_data_start_code: bytes up to the next start code, which decoders
+// skip. The encoder writes "m4face frame_rate=<fps>" there for a stream of no frames
+// (whose rate no plane header carries); the decoder reads it back.
+inline constexpr uint32_t kUserDataStartCode = 0x000001B2;
 
 // Where the decoder pulls bytes from.
 class InputSource {
