@@ -1,6 +1,7 @@
 // The canonical version 2.1 .fap writer (spec §5.1): single spaces, LF, 68-entry masks,
 // 4/6 sub-values for FAP 1/FAP 2.
 #include <unistd.h>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -26,7 +27,7 @@ Error io_error(const std::string& path, const std::string& what) {
 // A temporary file name next to `target`, unique per process and writer.
 std::string temp_name(const std::filesystem::path& folder, const std::string& stem,
                       const char* kind) {
-  static int counter = 0;
+  static std::atomic<int> counter{0};
   return (folder / ("." + stem + "." + kind + "-" + std::to_string(getpid()) + "-" +
                     std::to_string(++counter)))
       .string();
@@ -113,6 +114,10 @@ Result<std::unique_ptr<FapTextWriter>> FapTextWriter::open(const std::string& pa
       path == "-" ? std::filesystem::temp_directory_path() : target.parent_path();
   std::string stem = path == "-" ? "m4face-stdout" : target.filename().string();
   w->body_path_ = temp_name(folder.empty() ? "." : folder, stem, "body");
+  if (path != "-") {
+    const std::filesystem::path out_folder = target.parent_path();
+    w->tmp_path_ = temp_name(out_folder.empty() ? "." : out_folder, target.filename().string(), "tmp");
+  }
   w->body_ = std::fopen(w->body_path_.c_str(), "wb");
   if (!w->body_) return io_error(w->body_path_, "cannot create a temporary file");
   return w;
@@ -166,9 +171,7 @@ Status FapTextWriter::commit() {
   std::string final_path;
   std::FILE* out = stdout;
   if (!to_stdout) {
-    std::filesystem::path target(path_);
-    std::filesystem::path folder = target.parent_path();
-    final_path = temp_name(folder.empty() ? "." : folder, target.filename().string(), "tmp");
+    final_path = tmp_path_;
     out = std::fopen(final_path.c_str(), "wb");
     if (!out) {
       std::fclose(in);

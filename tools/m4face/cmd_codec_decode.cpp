@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_output.h"
 #include "command.h"
 #include "m4face/codec/fap_text.h"
 #include "m4face/codec/stream.h"
@@ -22,12 +23,20 @@ RunFn add_decode(CLI::App& sub) {
   sub.add_option("-o,--output", o->out, ".fap file to write, - for stdout")->required();
   sub.add_flag("--strict", o->strict, "reject what the lenient decoder tolerates");
   return [o]() -> int {
+    auto target = resolve_output(o->out, {o->in});
+    if (!target) {
+      fail("decode", target.error().to_string());
+      return kExitUsage;
+    }
+    if (Status s = use_stdout_for(*target); !s) return fail("decode", s.error().to_string());
+    RemoveOnSignal cleanup;  // the writer's temporary files, if a signal ends the run
     codec::ReadSettings rs;
     rs.strict = o->strict;
     auto stream = codec::open_fap_stream(o->in, rs);
     if (!stream) return fail("decode", stream.error().to_string());
-    auto writer = codec::FapTextWriter::open(o->out, (*stream)->info());
+    auto writer = codec::FapTextWriter::open(target->writer_path(), (*stream)->info());
     if (!writer) return fail("decode", writer.error().to_string());
+    for (const std::string& t : (*writer)->temporary_paths()) cleanup.add(t);
     codec::FapFrame f;
     for (;;) {
       Result<bool> more = (*stream)->next(f);

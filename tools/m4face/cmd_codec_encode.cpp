@@ -3,12 +3,17 @@
 // encodes a FAP stream of either format (told apart by content) into the binary FBA
 // bitstream. The output is written to a temporary file in the destination folder and
 // renamed at the end, so a failed run leaves no partial file.
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <unistd.h>
 
+#include "cli_output.h"
 #include "command.h"
 #include "m4face/codec/fba.h"
 #include "m4face/codec/stream.h"
@@ -17,6 +22,7 @@ namespace m4face::cli {
 namespace {
 
 // Writes to a temporary file next to `path` (or to stdout for "-"); commit() renames it.
+// The temporary name is unique (mkstemp), so concurrent runs never share one.
 class TempFileSink final : public codec::OutputSink {
  public:
   ~TempFileSink() override {
@@ -32,24 +38,50 @@ class TempFileSink final : public codec::OutputSink {
       return {};
     }
     const std::filesystem::path p(path);
-    tmp_ = (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
-               .string();
-    file_ = std::fopen(tmp_.c_str(), "wb");
-    if (!file_) return make_error(ErrorKind::kIo, "cannot create " + tmp_, Location{path, -1, -1, -1, {}});
+    const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
+    std::string templ = (dir / ("." + p.filename().string() + ".XXXXXX.tmp")).string();
+    const int fd = mkstemps(templ.data(), 4);
+    if (fd < 0)
+      return make_error(ErrorKind::kIo,
+                        std::string("cannot create a temporary file in its folder: ") + std::strerror(errno),
+                        Location{path, -1, -1, -1, {}});
+    const mode_t mask = umask(0);  // the usual mode of a new file, not mkstemp's 0600
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    tmp_ = templ;
+    file_ = fdopen(fd, "wb");
+    if (!file_) {
+      ::close(fd);
+      std::remove(tmp_.c_str());
+      return make_error(ErrorKind::kIo, "cannot open " + tmp_, Location{path, -1, -1, -1, {}});
+    }
     return {};
   }
+  const std::string& temporary_path() const { return tmp_; }
   Status write(std::span<const uint8_t> bytes) override {
     if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
-      return make_error(ErrorKind::kIo, "write error", Location{path_, -1, -1, -1, {}});
+      return make_error(ErrorKind::kIo, std::string("write error: ") + std::strerror(errno),
+                        Location{path_, -1, -1, -1, {}});
     return {};
   }
   Status commit() {
-    if (file_ == stdout) return std::fflush(stdout) == 0 ? Status{} : Status(make_error(ErrorKind::kIo, "write error on stdout"));
-    const bool ok = std::fclose(file_) == 0;
+    if (file_ == stdout) {
+      if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return {};
+      return make_error(ErrorKind::kIo, std::string("cannot write to stdout: ") + std::strerror(errno));
+    }
+    errno = 0;
+    const bool ok = !std::ferror(file_) && std::fclose(file_) == 0;
     file_ = nullptr;
-    if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    if (!ok) {
+      const std::string why = errno ? std::strerror(errno) : "write error";
       std::remove(tmp_.c_str());
-      return make_error(ErrorKind::kIo, "cannot write", Location{path_, -1, -1, -1, {}});
+      return make_error(ErrorKind::kIo, "cannot write: " + why, Location{path_, -1, -1, -1, {}});
+    }
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
+      std::remove(tmp_.c_str());
+      return make_error(ErrorKind::kIo, "cannot rename " + tmp_ + " into place: " + why,
+                        Location{path_, -1, -1, -1, {}});
     }
     return {};
   }
@@ -58,6 +90,11 @@ class TempFileSink final : public codec::OutputSink {
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;
 };
+
+int usage(const std::string& message) {
+  fail("encode", message);
+  return kExitUsage;
+}
 
 RunFn add_encode(CLI::App& sub) {
   struct Options {
@@ -78,14 +115,32 @@ RunFn add_encode(CLI::App& sub) {
   sub.add_option("--intra-every", o->intra_every, "at most this many frames between intra planes")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
-  sub.add_option("--fps", o->fps, "frame rate to write (default: the input's)")
-      ->check(CLI::Range(0.0001, 255.9375));
+  sub.add_option("--fps", o->fps, "frame rate to write, 0.0001..255.9375 (default: the input's)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            double x = 0;
+            try {
+              size_t used = 0;
+              x = std::stod(v, &used);
+              if (used != v.size()) return "--fps must be a number, not " + v;
+            } catch (const std::exception&) {
+              return "--fps must be a number, not " + v;
+            }
+            if (!(x >= 0.0001 && x <= 255.9375))
+              return "--fps must be a frame rate from 0.0001 to 255.9375, not " + v;
+            return {};
+          },
+          "0.0001..255.9375"));
   sub.add_flag("--time-codes", o->time_codes, "write a time code in every intra plane header");
   sub.add_flag("--no-interpolated-pairs", o->no_pairs,
                "code every FAP, also those equal to their left/right or inner/outer lip "
                "counterpart (by default those are sent as 'interpolate', spec 7.1)");
   sub.add_flag("--strict", o->strict, "read the input strictly");
   return [o]() -> int {
+    auto target = resolve_output(o->out, {o->in});
+    if (!target) return usage(target.error().to_string());
+    if (Status s = use_stdout_for(*target); !s) return fail("encode", s.error().to_string());
+    RemoveOnSignal cleanup;  // the temporary output, if a signal ends the run
     codec::ReadSettings rs;
     rs.strict = o->strict;
     auto stream = codec::open_fap_stream(o->in, rs);
@@ -97,7 +152,8 @@ RunFn add_encode(CLI::App& sub) {
     es.time_codes = o->time_codes;
     es.interpolate_pairs = !o->no_pairs;
     TempFileSink sink;
-    if (Status s = sink.open(o->out); !s) return fail("encode", s.error().to_string());
+    if (Status s = sink.open(target->writer_path()); !s) return fail("encode", s.error().to_string());
+    cleanup.add(sink.temporary_path());
     auto enc = codec::FbaEncoder::create(es, sink);
     if (!enc) return fail("encode", enc.error().to_string());
     codec::FapFrame f;

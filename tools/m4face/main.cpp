@@ -5,6 +5,7 @@
 #include <iostream>
 #include <vector>
 
+#include "cli_output.h"
 #include "command.h"
 
 namespace m4face::cli {
@@ -52,11 +53,18 @@ int main(int argc, char** argv) {
   }
   for (auto& [sub, run] : commands) {
     if (sub->parsed()) {
+      int code = kExitFailure;
       try {
-        return run();
+        code = run();
       } catch (const std::exception& e) {
-        return fail(sub->get_name(), std::string("internal error: ") + e.what());
+        code = fail(sub->get_name(), std::string("internal error: ") + e.what());
       }
+      // A report that did not reach stdout (a full disk, /dev/full) is a failure.
+      if (m4face::Status st = flush_stdout(); !st.ok()) {
+        fail(sub->get_name(), st.error().to_string());
+        if (code == kExitOk) code = kExitFailure;
+      }
+      return code;
     }
   }
   return kExitUsage;
