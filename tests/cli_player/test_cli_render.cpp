@@ -253,7 +253,7 @@ TEST_F(CliRender, BadInputFailsEarlyAndLeavesNothing) {
       {"render " + fap + " --size 641x480" + out, 2, "641"},
       {"render " + fap + " --size 3840x2160" + out, 2, "1920x1080"},
       {"render " + fap + " --size big" + out, 2, "--size"},
-      {"render " + fap + " --fps 0" + out, 0, ""},  // 0 means the stream's own rate
+      {"render " + fap + " --fps 0" + out, 2, "--fps"},  // leave --fps out for the stream's rate
       {"render " + fap + " --fps -3" + out, 2, "--fps"},
       {"render " + quote(path("missing.fap")) + out, 1, "missing.fap"},
       {"render " + fap + " --crf 80" + out, 2, "CRF"},
@@ -307,11 +307,8 @@ TEST_F(CliRender, InterruptedRunLeavesNoFile) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   const std::string message = slurp(err);
   EXPECT_NE(message.find("interrupted by SIGINT"), std::string::npos) << message;
-  // The PNG writer removes the frames it wrote; the folder it created may stay, empty.
-  for (const std::string& name : entries("out")) EXPECT_EQ(name, "png");
-  if (std::filesystem::exists(path("out/png"))) {
-    EXPECT_TRUE(entries("out/png").empty());
-  }
+  // The PNG writer removes the frames it wrote and the folder it created.
+  EXPECT_TRUE(entries("out").empty());
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <iterator>
 #include <string>
 
 namespace m4face::video {
@@ -11,8 +12,10 @@ namespace {
 std::atomic<int> g_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
-struct sigaction g_old_int;
-struct sigaction g_old_term;
+// Every signal that ends a process by default and can be caught (SIGPIPE aside: a write
+// to a closed pipe is an error the writer reports).
+constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+struct sigaction g_old[std::size(kSignals)];
 int g_guards = 0;
 
 extern "C" void on_signal(int sig) {
@@ -30,14 +33,12 @@ InterruptGuard::InterruptGuard() {
   struct sigaction sa = {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
+  for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &sa, &g_old[i]);
 }
 
 InterruptGuard::~InterruptGuard() {
   if (--g_guards > 0) return;
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
+  for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &g_old[i], nullptr);
 }
 
 int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }
@@ -50,6 +51,8 @@ Error interrupted_error() {
   const int sig = interrupt_signal();
   std::string name = sig == SIGINT    ? "SIGINT"
                      : sig == SIGTERM ? "SIGTERM"
+                     : sig == SIGHUP  ? "SIGHUP"
+                     : sig == SIGQUIT ? "SIGQUIT"
                                       : "signal " + std::to_string(sig);
   return make_error(ErrorKind::kIo,
                     "interrupted by " + name + "; the partial output was removed");

@@ -70,10 +70,13 @@ struct PngSequenceWriter::Impl {
   int64_t frames = 0;
   bool finished = false;
   bool failed = false;
+  std::vector<std::filesystem::path> created;  // folders open() made, the deepest first
 
   ~Impl() {
     if (finished) return;
     for (int64_t i = 0; i < frames; ++i) remove_quietly(frame_path(i));
+    std::error_code ec;
+    for (const auto& d : created) std::filesystem::remove(d, ec);  // only when left empty
   }
 
   std::string frame_path(int64_t index) const {
@@ -138,6 +141,17 @@ Result<std::unique_ptr<PngSequenceWriter>> PngSequenceWriter::open(
     return make_error(ErrorKind::kUsage, "the PNG file prefix must not contain '/'", file_location(dir));
   }
   std::error_code ec;
+  // The folders that do not exist yet, removed again if the run does not finish.
+  std::vector<std::filesystem::path> created;
+  for (std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+       !p.empty() && !std::filesystem::exists(p, ec); p = p.parent_path()) {
+    if (p.filename().empty()) {  // "a/b/": the same folder once more
+      if (p.parent_path() == p) break;
+      continue;
+    }
+    created.push_back(p);
+    if (p.parent_path() == p) break;
+  }
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
     return make_error(ErrorKind::kIo, "cannot create the PNG folder" +
@@ -147,6 +161,7 @@ Result<std::unique_ptr<PngSequenceWriter>> PngSequenceWriter::open(
   impl->dir = dir;
   impl->settings = settings;
   impl->rows.resize(static_cast<size_t>(f.height));
+  impl->created = std::move(created);
   return std::unique_ptr<PngSequenceWriter>(new PngSequenceWriter(std::move(impl)));
 }
 

@@ -1,14 +1,14 @@
-// Ctrl-C and SIGTERM for long runs: a handler that only sets a flag, which the frame
-// pipeline and the writers poll, so an interrupted render removes its temporary files
-// and returns an Error instead of dying with a half-written output.
+// Ctrl-C, SIGTERM, SIGHUP and SIGQUIT for long runs: a handler that only sets a flag,
+// which the frame pipeline and the writers poll, so an interrupted render removes its
+// temporary files and returns an Error instead of dying with a half-written output.
 #pragma once
 
 #include "m4face/fapu/result.h"
 
 namespace m4face::video {
 
-// Installs SIGINT and SIGTERM handlers for its lifetime and restores the previous ones
-// on destruction. The handler records the signal; a second signal while the first is
+// Installs SIGINT, SIGTERM, SIGHUP and SIGQUIT handlers for its lifetime and restores the
+// previous ones on destruction. The handler records the signal; a second signal while the first is
 // pending restores the default action and re-raises it (a user pressing Ctrl-C twice
 // means "now"). Guards nest; only one should be alive per process at a time.
 class InterruptGuard {

@@ -25,7 +25,8 @@ class PngSequenceWriter final : public FrameSink {
   // folder cannot be created or written.
   static Result<std::unique_ptr<PngSequenceWriter>> open(const std::string& dir,
                                                          const PngSequenceSettings& settings);
-  // Without a successful finish(): removes every frame this writer wrote.
+  // Without a successful finish(): removes every frame this writer wrote, and the folders
+  // open() created when they are left empty.
   ~PngSequenceWriter() override;
 
   // Writes the next frame to a temporary name and renames it to its numbered name.
