@@ -358,6 +358,34 @@ Result<FaceDescription> parse_face_description(std::string_view text, const std:
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
     const size_t colon = what.find(": ");
     return make_error(ErrorKind::kSyntax, "JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)), loc);
+  } catch (const json::out_of_range&) {
+    // A number out of range (1e400): the DOM parser loses the position, the SAX one has it.
+    struct Locate : json::json_sax_t {
+      size_t byte = 0;
+      std::string message;
+      bool null() override { return true; }
+      bool boolean(bool) override { return true; }
+      bool number_integer(number_integer_t) override { return true; }
+      bool number_unsigned(number_unsigned_t) override { return true; }
+      bool number_float(number_float_t, const string_t&) override { return true; }
+      bool string(string_t&) override { return true; }
+      bool binary(binary_t&) override { return true; }
+      bool start_object(std::size_t) override { return true; }
+      bool key(string_t&) override { return true; }
+      bool end_object() override { return true; }
+      bool start_array(std::size_t) override { return true; }
+      bool end_array() override { return true; }
+      bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) override {
+        byte = position;
+        message = ex.what();
+        return false;
+      }
+    } locate;
+    json::sax_parse(text.begin(), text.end(), &locate);
+    const size_t colon = locate.message.find("] ");
+    return make_error(ErrorKind::kSyntax,
+                      "JSON: " + (colon == std::string::npos ? locate.message : locate.message.substr(colon + 2)),
+                      text_location(text, locate.byte > 0 ? locate.byte - 1 : 0, file));
   } catch (const std::exception& e) {
     return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(), Location{file, -1, -1, -1, {}});
   }
@@ -505,6 +533,28 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
                           "vertex " + std::to_string(v) + " is out of range: part \"" + part.name + "\" has " +
                               std::to_string(part.vertex_count) + " vertices");
       overrides.push_back({part.first_vertex + v, o.region});
+    }
+  }
+  if (options.require_feature_points) {
+    // Every missing point in one error: those the functional regions need, and an upper
+    // and lower eyelid pair (3.1/3.3 or 3.2/3.4) for IRISD0.
+    std::vector<std::string_view> missing;
+    auto absent = [&](std::string_view n) { return !f.feature_point(n)->present; };
+    const bool lids = (!absent("3.1") && !absent("3.3")) || (!absent("3.2") && !absent("3.4"));
+    for (const fapu::FeaturePointInfo& info : fapu::feature_points()) {
+      const std::string_view n = info.name;
+      const bool lid = n == "3.1" || n == "3.2" || n == "3.3" || n == "3.4";
+      const auto req = region_feature_points();
+      const bool needed = (lid && !lids) || std::find(req.begin(), req.end(), n) != req.end();
+      if (needed && absent(n)) missing.push_back(n);
+    }
+    if (!missing.empty()) {
+      std::string list;
+      for (std::string_view n : missing) list += (list.empty() ? "" : ", ") + std::string(n);
+      return item_error(ErrorKind::kMissing, file, "feature_points",
+                        std::to_string(missing.size()) + " required feature point" +
+                            (missing.size() == 1 ? " is" : "s are") + " missing: " + list +
+                            " (the FAPUs and the functional regions need them; see README.md, \"Face files\")");
     }
   }
   auto fapus = fapu::compute_fapus(feature_point_set(f));

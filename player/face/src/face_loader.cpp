@@ -67,7 +67,8 @@ fs::path executable_dir() {
 }  // namespace
 
 Result<FaceModel> load_face(const std::string& path, const LoadOptions& options) {
-  MeshReadOptions mesh_opt{options.max_vertices, options.warn};
+  MeshReadOptions mesh_opt{options.max_vertices, options.warn, options.max_file_bytes,
+                           options.max_texture_bytes};
   AssembleOptions asm_opt{options.require_feature_points, options.warn};
   if (lower(fs::path(path).extension().string()) != ".json") {
     // A bare mesh: one skin part, MPEG-4 frame, millimetres, no feature points.
@@ -122,7 +123,7 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
     if (!pd.texture.empty()) {
       const std::string tex_path = (dir / pd.texture).string();
       auto cached = textures.find(tex_path);
-      if (cached == textures.end()) cached = textures.emplace(tex_path, read_png_file(tex_path)).first;
+      if (cached == textures.end()) cached = textures.emplace(tex_path, read_png_file(tex_path, options.max_texture_bytes)).first;
       const Result<Texture>& tex = cached->second;
       if (!tex.ok()) {
         Error e = tex.error();

@@ -12,8 +12,12 @@
 #include <assimp/scene.h>
 #include <png.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -162,18 +166,87 @@ Result<Texture> texture_from_embedded(const aiTexture& t, const std::string& nam
 // The diffuse texture of a material: embedded ("*N" or by file name) or a file next to the
 // mesh. Problems are warnings: the part is then drawn with its colours only.
 Texture material_texture(const aiScene& scene, const aiMaterial& mat, const std::string& path,
-                         const WarnFn& warn) {
+                         const WarnFn& warn, uint64_t max_texture_bytes) {
   aiString tex_path;
   if (mat.GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) != AI_SUCCESS || tex_path.length == 0) return {};
   const std::string name = tex_path.C_Str();
   const aiTexture* embedded = scene.GetEmbeddedTexture(tex_path.C_Str());
   Result<Texture> t = embedded ? texture_from_embedded(*embedded, name)
-                               : read_png_file((fs::path(path).parent_path() / name).string());
+                               : read_png_file((fs::path(path).parent_path() / name).string(), max_texture_bytes);
   if (!t.ok()) {
     if (warn) warn(path + ": texture '" + name + "' not used: " + t.error().to_string());
     return {};
   }
   return std::move(t).value();
+}
+
+// The JSON of a .gltf file or of a .glb's first chunk; empty when it is neither.
+std::string gltf_json(const std::string& path, const std::string& ext) {
+  std::ifstream f(path, std::ios::binary);
+  if (ext == ".gltf") return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+  unsigned char h[20];
+  if (ext != ".glb" || !f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0 ||
+      std::memcmp(h + 16, "JSON", 4) != 0)
+    return {};
+  const size_t length = size_t{h[12]} | size_t{h[13]} << 8 | size_t{h[14]} << 16 | size_t{h[15]} << 24;
+  std::string json(length, '\0');  // within the file: check_glb ran first
+  f.read(json.data(), static_cast<std::streamsize>(length));
+  json.resize(static_cast<size_t>(f.gcount()));
+  return json;
+}
+
+// Assimp's glTF 2 importer drops, without a word, every triangle with an index past its
+// primitive's vertices. Each primitive becomes one mesh of an import without
+// post-processing, in order, so its face count is compared with what the accessors say.
+Status check_gltf_triangles(const std::string& path, const std::string& ext) {
+  const nlohmann::json doc = nlohmann::json::parse(gltf_json(path, ext), nullptr, false);
+  if (!doc.is_object() || !doc.contains("meshes") || !doc["meshes"].is_array()) return {};
+  const nlohmann::json* accessors = doc.contains("accessors") && doc["accessors"].is_array() ? &doc["accessors"] : nullptr;
+  auto count_of = [&](const nlohmann::json& index) -> int64_t {
+    if (!accessors || !index.is_number_unsigned() || index.get<size_t>() >= accessors->size()) return -1;
+    const nlohmann::json& a = (*accessors)[index.get<size_t>()];
+    return a.contains("count") && a["count"].is_number_unsigned() ? a["count"].get<int64_t>() : -1;
+  };
+  struct Expected {
+    size_t mesh, primitive;
+    int64_t triangles;  // -1: not a triangle primitive, or unknown
+  };
+  std::vector<Expected> expected;
+  for (size_t m = 0; m < doc["meshes"].size(); ++m) {
+    const nlohmann::json& mesh = doc["meshes"][m];
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) return {};
+    for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+      const nlohmann::json& prim = mesh["primitives"][p];
+      if (!prim.is_object()) return {};
+      const int mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int>() : 4;
+      int64_t n = -1;
+      if (prim.contains("indices")) {
+        n = count_of(prim["indices"]);
+      } else if (prim.contains("attributes") && prim["attributes"].is_object() && prim["attributes"].contains("POSITION")) {
+        n = count_of(prim["attributes"]["POSITION"]);
+      }
+      int64_t tris = -1;
+      if (n >= 0 && mode == 4) tris = n / 3;
+      if (n >= 0 && (mode == 5 || mode == 6)) tris = std::max<int64_t>(n - 2, 0);
+      expected.push_back({m, p, tris});
+    }
+  }
+  Assimp::Importer importer;
+  const aiScene* raw = importer.ReadFile(path, 0);
+  if (!raw || raw->mNumMeshes != expected.size()) return {};  // not one mesh per primitive: no verdict
+  for (size_t i = 0; i < expected.size(); ++i) {
+    const Expected& e = expected[i];
+    const int64_t got = raw->mMeshes[i]->mNumFaces;
+    if (e.triangles > 0 && got < e.triangles)
+      return make_error(ErrorKind::kOutOfRange,
+                        std::to_string(e.triangles - got) + " of " + std::to_string(e.triangles) +
+                            " triangles use a vertex index past the primitive's " +
+                            std::to_string(raw->mMeshes[i]->mNumVertices) + " vertices",
+                        Location{path, -1, -1, -1,
+                                 "meshes[" + std::to_string(e.mesh) + "].primitives[" + std::to_string(e.primitive) +
+                                     "].indices"});
+  }
+  return {};
 }
 
 Result<std::vector<MeshData>> read_with_assimp(const std::string& path, const MeshReadOptions& opt) {
@@ -185,6 +258,9 @@ Result<std::vector<MeshData>> read_with_assimp(const std::string& path, const Me
   if (!scene || !scene->mRootNode)
     return file_error(ErrorKind::kSyntax, path, std::string("the mesh reader rejected the file: ") +
                                                     importer.GetErrorString());
+  const std::string ext = lower_extension(path);
+  if (ext == ".gltf" || ext == ".glb")
+    if (Status s = check_gltf_triangles(path, ext); !s.ok()) return s.error();
   std::vector<MeshData> out;
   size_t total = 0;
   for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
@@ -212,7 +288,8 @@ Result<std::vector<MeshData>> read_with_assimp(const std::string& path, const Me
       m.triangles.insert(m.triangles.end(), {face.mIndices[0], face.mIndices[1], face.mIndices[2]});
     }
     if (am.mMaterialIndex < scene->mNumMaterials)
-      m.texture = material_texture(*scene, *scene->mMaterials[am.mMaterialIndex], path, opt.warn);
+      m.texture = material_texture(*scene, *scene->mMaterials[am.mMaterialIndex], path, opt.warn,
+                                   opt.max_texture_bytes);
     out.push_back(std::move(m));
   }
   return out;
@@ -236,14 +313,140 @@ void png_read_fn(png_structp png, png_bytep out, png_size_t n) {
   src->pos += n;
 }
 
+// A GLB's chunks must lie inside the file: Assimp allocates what a chunk header claims
+// (a 160 KB file claiming a 2 GB JSON chunk would take 2 GB).
+Status check_glb(const std::string& path, uint64_t file_size) {
+  std::ifstream f(path, std::ios::binary);
+  unsigned char h[12];
+  if (!f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0) return {};  // Assimp says
+  auto u32 = [](const unsigned char* b) {
+    return uint64_t{b[0]} | uint64_t{b[1]} << 8 | uint64_t{b[2]} << 16 | uint64_t{b[3]} << 24;
+  };
+  const uint64_t declared = u32(h + 8);
+  if (declared > file_size)
+    return make_error(ErrorKind::kLimitExceeded,
+                      "the GLB header declares " + std::to_string(declared) + " bytes, the file has " +
+                          std::to_string(file_size),
+                      Location{path, -1, -1, 8, {}});
+  uint64_t at = 12;
+  for (int chunk = 0; at + 8 <= declared; ++chunk) {
+    unsigned char c[8];
+    f.seekg(static_cast<std::streamoff>(at));
+    if (!f.read(reinterpret_cast<char*>(c), sizeof c)) break;
+    const uint64_t length = u32(c);
+    if (length > declared - at - 8)
+      return make_error(ErrorKind::kLimitExceeded,
+                        std::string(chunk == 0 ? "the JSON chunk" : "chunk " + std::to_string(chunk)) + " claims " +
+                            std::to_string(length) + " bytes, only " + std::to_string(declared - at - 8) +
+                            " follow in the file",
+                        Location{path, -1, -1, static_cast<int64_t>(at), {}});
+    at += 8 + length;
+  }
+  return {};
+}
+
+// OBJ, line by line, before OpenMesh reads it: every "v" coordinate is a finite number
+// and every face index names a vertex (and texture coordinate, normal) of the file.
+Status check_obj(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  std::string line;
+  int64_t counts[3] = {0, 0, 0};  // v, vt, vn so far
+  struct Forward {
+    int64_t index = 0, line = 0, column = 0;
+  } forward[3];  // the largest positive index of each kind, checked at the end
+  const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
+  for (int64_t line_no = 1; std::getline(f, line); ++line_no) {
+    size_t i = 0;
+    auto blank = [&](size_t k) { return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r'); };
+    while (blank(i)) ++i;
+    size_t word_end = i;
+    while (word_end < line.size() && !blank(word_end)) ++word_end;
+    const std::string_view word(line.data() + i, word_end - i);
+    auto at = [&](size_t col, ErrorKind kind, const std::string& what) {
+      return make_error(kind, what, Location{path, line_no, static_cast<int64_t>(col) + 1, -1, {}});
+    };
+    if (word == "v" || word == "vt" || word == "vn") {
+      const int kind = word == "v" ? 0 : word == "vt" ? 1 : 2;
+      ++counts[kind];
+      size_t k = word_end;
+      for (int c = 0; c < (kind == 1 ? 2 : 3); ++c) {
+        while (blank(k)) ++k;
+        if (k >= line.size()) {
+          if (kind == 1 && c == 1) break;  // "vt u" alone is allowed
+          return at(k, ErrorKind::kSyntax, "expected " + std::string(kind == 1 ? "2" : "3") + " numbers after '" +
+                                               std::string(word) + "'");
+        }
+        const size_t start = k;
+        while (k < line.size() && !blank(k)) ++k;
+        const std::string token = line.substr(start, k - start);
+        char* end = nullptr;
+        const double x = std::strtod(token.c_str(), &end);
+        if (end != token.c_str() + token.size())
+          return at(start, ErrorKind::kSyntax, "expected a number, found '" + token.substr(0, 24) + "'");
+        if (!std::isfinite(x))
+          return at(start, ErrorKind::kInvalid, std::string(kind == 0 ? "vertex" : kinds[kind]) + " coordinate '" +
+                                                    token.substr(0, 24) + "' is not finite");
+      }
+    } else if (word == "f" || word == "l" || word == "p") {
+      for (size_t k = word_end;;) {
+        while (blank(k)) ++k;
+        if (k >= line.size()) break;
+        const size_t start = k;
+        while (k < line.size() && !blank(k)) ++k;
+        // i, i/t, i//n, i/t/n
+        size_t p = start;
+        for (int kind = 0; kind < 3 && p < k; ++kind) {
+          const size_t slash = std::min(line.find('/', p), k);
+          if (slash > p) {
+            const std::string token = line.substr(p, slash - p);
+            char* end = nullptr;
+            errno = 0;
+            const long long v = std::strtoll(token.c_str(), &end, 10);
+            if (end != token.c_str() + token.size() || errno == ERANGE)
+              return at(p, ErrorKind::kSyntax, "expected a " + std::string(kinds[kind]) + " index, found '" +
+                                                   token.substr(0, 24) + "'");
+            if (v == 0)
+              return at(p, ErrorKind::kOutOfRange, std::string(kinds[kind]) + " index 0: OBJ indices start at 1");
+            if (v < 0 && -v > counts[kind])
+              return at(p, ErrorKind::kOutOfRange,
+                        std::string(kinds[kind]) + " index " + token + " reaches before the first " + kinds[kind] +
+                            " (" + std::to_string(counts[kind]) + " so far)");
+            if (v > forward[kind].index) forward[kind] = {v, line_no, static_cast<int64_t>(p) + 1};
+          }
+          p = slash + 1;
+        }
+      }
+    }
+  }
+  if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+  for (int kind = 0; kind < 3; ++kind)
+    if (forward[kind].index > counts[kind])
+      return make_error(ErrorKind::kOutOfRange,
+                        std::string(kinds[kind]) + " index " + std::to_string(forward[kind].index) +
+                            " is past the last " + kinds[kind] + " (the file has " + std::to_string(counts[kind]) + ")",
+                        Location{path, forward[kind].line, forward[kind].column, -1, {}});
+  return {};
+}
+
 }  // namespace
 
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     return file_error(ErrorKind::kIo, path, fs::exists(path, ec) ? "not a regular file" : "no such file");
+  const auto file_size = fs::file_size(path, ec);
+  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
+  if (file_size > options.max_file_bytes)
+    return file_error(ErrorKind::kLimitExceeded, path,
+                      std::to_string(file_size) + " bytes, more than the limit of " +
+                          std::to_string(options.max_file_bytes));
   if (!std::ifstream(path, std::ios::binary)) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   const std::string ext = lower_extension(path);
+  if (ext == ".glb")
+    if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
+  if (ext == ".obj")
+    if (Status s = check_obj(path); !s.ok()) return s.error();
   Result<std::vector<MeshData>> meshes = std::vector<MeshData>{};
   try {
     if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
@@ -271,7 +474,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
   return meshes;
 }
 
-Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name) {
+Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name, int max_side) {
   if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0)
     return make_error(ErrorKind::kBadHeader, "not a PNG file", Location{name, -1, -1, 0, {}});
   std::string err;
@@ -288,7 +491,8 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
     return make_error(ErrorKind::kSyntax, "bad PNG data: " + err, Location{name, -1, -1, -1, {}});
   }
   png_set_read_fn(png, &src, png_read_fn);
-  png_set_user_limits(png, 16384, 16384);
+  const auto side = static_cast<png_uint_32>(std::clamp(max_side, 1, 16384));
+  png_set_user_limits(png, side, side);
   png_read_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
   const int color_type = png_get_color_type(png, info);
@@ -309,7 +513,15 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
   return out;
 }
 
-Result<Texture> read_png_file(const std::string& path) {
+Result<Texture> read_png_file(const std::string& path, uint64_t max_bytes) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    return file_error(ErrorKind::kIo, path, fs::exists(path, ec) ? "not a regular file" : "no such file");
+  const auto size = fs::file_size(path, ec);
+  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
+  if (size > max_bytes)
+    return file_error(ErrorKind::kLimitExceeded, path,
+                      std::to_string(size) + " bytes, more than the texture limit of " + std::to_string(max_bytes));
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -1,6 +1,10 @@
 #include "m4face/render/image.h"
 
+#include "m4face/face/mesh_io.h"
+
 #include <png.h>
+
+#include <algorithm>
 #include <unistd.h>
 
 #include <cerrno>
@@ -53,29 +57,21 @@ Status write_png(const std::string& path, const Image& image) {
 }
 
 Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name, int max_side) {
-  png_image png;
-  std::memset(&png, 0, sizeof png);
-  png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_memory(&png, bytes.data(), bytes.size())) {
-    std::string why = png.message;
-    png_image_free(&png);
-    return make_error(ErrorKind::kBadHeader, "not a readable PNG: " + why, in_file(name));
+  // The face module's decoder: one PNG reader for everything, the fuzzed one.
+  auto t = face::decode_png(bytes, name, std::max(max_side, 1));
+  if (!t.ok()) {
+    Error e = t.error();
+    // libpng's "Image width/height exceeds user limit": say it as this function always has.
+    if (e.message.find("exceeds user limit") != std::string::npos) {
+      e.kind = ErrorKind::kLimitExceeded;
+      e.message = "PNG is too large, expected sides of 1 to " + std::to_string(max_side) + " (" + e.message + ")";
+    }
+    return e;
   }
-  if (png.width == 0 || png.height == 0 || png.width > static_cast<png_uint_32>(max_side) ||
-      png.height > static_cast<png_uint_32>(max_side)) {
-    std::string size = std::to_string(png.width) + "x" + std::to_string(png.height);
-    png_image_free(&png);
-    return make_error(ErrorKind::kLimitExceeded,
-                      "PNG is " + size + ", expected sides of 1 to " + std::to_string(max_side),
-                      in_file(name));
-  }
-  png.format = PNG_FORMAT_RGBA;
-  Image image(static_cast<int>(png.width), static_cast<int>(png.height));
-  if (!png_image_finish_read(&png, nullptr, image.rgba.data(), 0, nullptr)) {
-    std::string why = png.message;
-    png_image_free(&png);
-    return make_error(ErrorKind::kSyntax, "corrupt PNG data: " + why, in_file(name));
-  }
+  Image image;
+  image.width = t->width;
+  image.height = t->height;
+  image.rgba = std::move(t->rgba);
   return image;
 }
 

@@ -5,6 +5,7 @@
 
 #include "m4face/face/face_description.h"
 #include "m4face/face/face_model.h"
+#include "m4face/face/mesh_io.h"
 #include "m4face/fapu/result.h"
 
 namespace m4face::face {
@@ -13,6 +14,9 @@ struct LoadOptions {
   bool require_feature_points = true;  // see AssembleOptions
   size_t max_vertices = 4'000'000;     // per mesh file
   WarnFn warn;                         // tolerated problems; may be empty
+  // Checked before reading each file (see MeshReadOptions).
+  uint64_t max_file_bytes = MeshReadOptions{}.max_file_bytes;
+  uint64_t max_texture_bytes = MeshReadOptions{}.max_texture_bytes;
 };
 
 // Loads a face: a face description (.json) with the meshes it names, or a bare mesh file

@@ -36,19 +36,31 @@ struct MeshData {
 struct MeshReadOptions {
   size_t max_vertices = 4'000'000;  // per file; more is kLimitExceeded
   WarnFn warn;
+  // Checked before reading (kLimitExceeded): the mesh file's size, and each PNG texture
+  // file's (a texture embedded in a mesh is bounded by the mesh's size).
+  uint64_t max_file_bytes = uint64_t{1} << 30;
+  uint64_t max_texture_bytes = uint64_t{256} << 20;
 };
 
 // Reads every triangle mesh of the file (one for OpenMesh formats; Assimp files may hold
 // several, each with its node transform applied), choosing the reader by extension
-// (case-insensitive). Polygons are triangulated. Errors: kIo (missing or unreadable),
-// kUnsupported (unknown extension), kSyntax (the reader rejected the file), kInvalid (no
-// triangles, non-finite coordinates, non-manifold faces that OpenMesh had to split off),
-// kLimitExceeded.
+// (case-insensitive). Polygons are triangulated. Errors: kIo (missing, unreadable or not
+// a regular file), kUnsupported (unknown extension), kSyntax (the reader rejected the
+// file), kInvalid (no triangles, non-finite coordinates, non-manifold faces that OpenMesh
+// had to split off), kOutOfRange (a face index that names no vertex), kLimitExceeded (the
+// file's size, checked first; a GLB chunk longer than the file; the vertex count). OBJ
+// files are checked line by line first, so that a non-finite coordinate or a bad face
+// index is an error naming the line and column (OpenMesh would skip the line and shift
+// the vertex numbering, or drop the face).
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options = {});
 
 // Decodes a PNG image (any bit depth and colour type) to RGBA8. `name` is used in errors.
-Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name);
-Result<Texture> read_png_file(const std::string& path);
+// The project's one PNG decoder for what users give (textures, embedded or not; the
+// renderer's read_png too), fuzzed by fuzz_png. kLimitExceeded for a side over max_side.
+Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name, int max_side = 16384);
+// A regular file of at most `max_bytes` (kIo / kLimitExceeded before anything is read).
+Result<Texture> read_png_file(const std::string& path,
+                              uint64_t max_bytes = MeshReadOptions{}.max_texture_bytes);
 
 // Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
