@@ -13,6 +13,7 @@
 #include <cassert>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
@@ -268,12 +269,62 @@ const HighLevelTable& HighLevelTable::standard() {
   return table;
 }
 
+namespace {
+
+// Where a JSON text stops parsing and why: nlohmann's DOM parser loses the position of a
+// number out of range (1e400), its SAX parser does not.
+struct JsonFailure : nlohmann::json_sax<nlohmann::json> {
+  size_t byte = 0;
+  std::string message = "not valid JSON";
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& ex) override {
+    byte = position;
+    message = ex.what();
+    const size_t colon = message.find(": ");  // "[json.exception...] parse error at ...: why"
+    if (message.rfind("[json.exception", 0) == 0 && colon != std::string::npos)
+      message = message.substr(colon + 2);
+    return false;
+  }
+};
+
+Error json_syntax_error(const std::string& text, const std::string& file) {
+  JsonFailure f;
+  nlohmann::json::sax_parse(text, &f);
+  Location where;
+  where.file = file;
+  where.line = 1;
+  where.column = 1;
+  const size_t end = std::min(f.byte > 0 ? f.byte - 1 : 0, text.size());
+  for (size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++where.line;
+      where.column = 1;
+    } else {
+      ++where.column;
+    }
+  }
+  return make_error(ErrorKind::kSyntax, "JSON: " + f.message, std::move(where));
+}
+
+}  // namespace
+
 Result<HighLevelTable> parse_high_level_overrides(const std::string& json_text,
                                                   const HighLevelTable& base,
                                                   const std::string& file) {
   nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, false);
-  if (doc.is_discarded())
-    return json_error(ErrorKind::kSyntax, "not valid JSON", file, "");
+  if (doc.is_discarded()) return json_syntax_error(json_text, file);
   if (!doc.is_object())
     return json_error(ErrorKind::kSyntax, "expected a JSON object at the top level", file, "");
   HighLevelTable table = base;
@@ -293,12 +344,23 @@ Result<HighLevelTable> parse_high_level_overrides(const std::string& json_text,
 
 Result<HighLevelTable> load_high_level_overrides(const std::string& path,
                                                  const HighLevelTable& base) {
+  // Checked before reading: a regular file (not /dev/zero or a FIFO) of bounded size.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return json_error(ErrorKind::kIo,
+                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
+                      path, "");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxOverridesBytes)
+    return json_error(ErrorKind::kLimitExceeded,
+                      "larger than " + std::to_string(kMaxOverridesBytes) + " bytes", path, "");
   std::ifstream in(path, std::ios::binary);
   if (!in) return json_error(ErrorKind::kIo, "cannot open the file", path, "");
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
   if (in.bad()) return json_error(ErrorKind::kIo, "cannot read the file", path, "");
-  return parse_high_level_overrides(text.str(), base, path);
+  text.resize(static_cast<size_t>(in.gcount()));
+  return parse_high_level_overrides(text, base, path);
 }
 
 namespace {

@@ -6,6 +6,7 @@
 // the values and reasons in src/high_level.cpp. A JSON file can override any entry.
 #pragma once
 
+#include <cstddef>
 #include <array>
 #include <string>
 
@@ -37,7 +38,11 @@ struct HighLevelTable {
 Result<HighLevelTable> parse_high_level_overrides(const std::string& json_text,
                                                   const HighLevelTable& base,
                                                   const std::string& file = "");
-// The same, reading the file at `path`.
+// The most bytes load_high_level_overrides reads.
+inline constexpr size_t kMaxOverridesBytes = size_t{4} << 20;
+// The same, reading the file at `path`: a regular file of at most kMaxOverridesBytes
+// (kIo / kLimitExceeded before anything is read); JSON syntax errors and numbers out of
+// range (1e400) are kSyntax with the line and column.
 Result<HighLevelTable> load_high_level_overrides(const std::string& path,
                                                  const HighLevelTable& base);
 

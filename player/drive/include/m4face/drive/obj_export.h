@@ -14,8 +14,9 @@ namespace m4face::drive {
 // part, in part order; the vertices in FaceModel order, so OBJ vertex k (1-based) is
 // FaceModel vertex k - 1 and the numbering matches `m4face face --json`; UVs when the
 // face has them; each part's triangles as faces. Coordinates in model units with 9
-// significant digits. Written to a temporary file in the same folder and renamed, so a
-// failure leaves no partial file. kUsage for arrays of the wrong size, kIo on write errors.
+// significant digits. Written to a temporary file in the same folder (a unique name per
+// call) and renamed, so a failure leaves no partial file; "-" writes to stdout. kUsage for
+// arrays of the wrong size, kIo on write errors (with the system's reason).
 Status write_obj(const face::FaceModel& face, std::span<const float> positions,
                  std::span<const float> normals, const std::string& path);
 
