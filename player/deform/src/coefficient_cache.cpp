@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <atomic>
+#include <unistd.h>
 #include <fstream>
 #include <iterator>
 
@@ -148,7 +150,15 @@ Status save_coefficients(const std::string& path, uint64_t key, std::span<const 
   fnv(h, w.bytes.data(), w.bytes.size());
   w.put(h);
 
-  const std::string tmp = path + ".tmp";
+  // The folder may not exist yet (a fresh user cache); a unique temporary name per
+  // process and call, so that concurrent runs never write one file together.
+  std::error_code dir_ec;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent, dir_ec);
+  static std::atomic<unsigned> counter{0};
+  char suffix[48];
+  std::snprintf(suffix, sizeof suffix, ".tmp-%ld-%u", static_cast<long>(getpid()), ++counter);
+  const std::string tmp = path + suffix;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(w.bytes.data()), static_cast<std::streamsize>(w.bytes.size()));

@@ -77,7 +77,8 @@ struct DeformSettings {
   double realtime_threshold = 0;
   // Folder for the coefficient cache (keyed by a hash of the face and the design);
   // empty: no cache. A cache file that does not match the face and design, or fails its
-  // checksum, is ignored and rewritten. The player passes the face file's folder.
+  // checksum, is ignored and rewritten; a missing folder is created. The m4face commands
+  // pass the user's cache folder ($XDG_CACHE_HOME/m4face, ~/.cache/m4face, --cache-dir).
   std::string cache_dir;
   // Use the plain scalar reference implementation of apply() (per region, in double)
   // instead of the fast path. Real-time mode always uses it. For tests. The fast path
@@ -94,9 +95,9 @@ struct DeformSettings {
   bool fold_guard = true;
 };
 
-// The folder next to the face file (FaceModel::source), where the player keeps the
-// coefficient cache: pass it as DeformSettings::cache_dir. Empty when the face has no
-// source file (a procedural face).
+// The folder next to the face file (FaceModel::source). Empty when the face has no
+// source file (a procedural face). The m4face commands no longer keep the coefficient
+// cache there (the folder may be read-only or shared); they use the user's cache folder.
 std::string cache_dir_next_to(const face::FaceModel& face);
 
 class Deformer {
