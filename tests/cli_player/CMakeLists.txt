@@ -27,3 +27,12 @@ if(TARGET bench_render_mp4)
   target_compile_definitions(bench_render_mp4 PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(bench_render_mp4 m4face)
 endif()
+m4face_test(test_cli_hostile_player
+  SOURCES test_cli_hostile_player.cpp
+  LABELS "cli;player;gl"
+  ENV ASAN_OPTIONS=detect_leaks=0)
+target_compile_definitions(test_cli_hostile_player PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+add_dependencies(test_cli_hostile_player m4face)
+if(TARGET m4face_default_head)
+  add_dependencies(test_cli_hostile_player m4face_default_head)
+endif()

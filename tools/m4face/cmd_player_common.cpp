@@ -1,6 +1,8 @@
 // Stream input, duration and frame rate helpers of `m4face render` and `m4face play`.
 #include "cmd_player_common.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -13,28 +15,58 @@
 
 #include "m4face/codec/stream.h"
 #include "m4face/drive/timing.h"
+#include "m4face/video/interrupt.h"
 
 namespace m4face::cli {
 
-Result<StreamInput> StreamInput::open(const std::string& name) {
-  if (name != "-") return StreamInput(name, name, false);
+Result<StreamInput> StreamInput::open(const std::string& name, int64_t max_bytes) {
+  int in = STDIN_FILENO;
+  if (name != "-") {
+    // A regular file (or a missing one, left for open_fap_stream to report) is read in
+    // place; a FIFO, a device or a /dev/fd/N can be read only once, so it is copied.
+    struct stat st {};
+    if (::stat(name.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode))
+      return StreamInput(name, name, false);
+    in = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
+    if (in < 0)
+      return make_error(ErrorKind::kIo, name + ": cannot open: " + std::strerror(errno));
+  }
+  struct InClose {
+    int fd;
+    ~InClose() {
+      if (fd != STDIN_FILENO) ::close(fd);
+    }
+  } in_close{in};
+  const std::string shown = name == "-" ? std::string("stdin") : name;
   const char* dir = std::getenv("TMPDIR");
   std::string templ = std::string(dir && *dir ? dir : "/tmp") + "/m4face-stdin-XXXXXX";
   const int fd = mkstemp(templ.data());
   if (fd < 0) {
-    return make_error(ErrorKind::kIo, templ + ": cannot create a temporary file for stdin: " +
-                                          std::strerror(errno));
+    return make_error(ErrorKind::kIo, templ + ": cannot create a temporary file for " + shown +
+                                          ": " + std::strerror(errno));
   }
   StreamInput input(name, templ, true);  // removes the file from here on
   char buf[1 << 16];
+  int64_t total = 0;
   for (;;) {
-    const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+    if (video::interrupt_requested()) {
+      ::close(fd);
+      return video::interrupted_error();
+    }
+    const ssize_t n = ::read(in, buf, sizeof buf);
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
       const std::string why = std::strerror(errno);
       ::close(fd);
-      return make_error(ErrorKind::kIo, "-: cannot read stdin: " + why);
+      return make_error(ErrorKind::kIo, name + ": cannot read " + shown + ": " + why);
+    }
+    total += n;
+    if (total > max_bytes) {
+      ::close(fd);
+      return make_error(ErrorKind::kLimitExceeded,
+                        name + ": more than " + std::to_string(max_bytes) +
+                            " bytes, the limit of a stream read from a pipe or device");
     }
     for (ssize_t done = 0; done < n;) {
       const ssize_t w = ::write(fd, buf + done, static_cast<size_t>(n - done));
@@ -42,14 +74,14 @@ Result<StreamInput> StreamInput::open(const std::string& name) {
       if (w < 0) {
         const std::string why = std::strerror(errno);
         ::close(fd);
-        return make_error(ErrorKind::kIo, templ + ": cannot write the copy of stdin: " + why);
+        return make_error(ErrorKind::kIo, templ + ": cannot write the copy of " + shown + ": " + why);
       }
       done += w;
     }
   }
   if (::close(fd) != 0) {
     return make_error(ErrorKind::kIo,
-                      templ + ": cannot write the copy of stdin: " + std::strerror(errno));
+                      templ + ": cannot write the copy of " + shown + ": " + std::strerror(errno));
   }
   return input;
 }
@@ -82,6 +114,19 @@ Error StreamInput::rename(Error error) const {
     error.message.replace(at, path_.size(), name_);
   }
   return error;
+}
+
+std::string coefficient_cache_dir(const std::string& option) {
+  if (!option.empty()) return option;
+  auto env = [](const char* name) {
+    const char* v = std::getenv(name);
+    return std::string(v ? v : "");
+  };
+  if (std::string d = env("M4FACE_CACHE_DIR"); !d.empty()) return d;
+  if (std::string x = env("XDG_CACHE_HOME"); !x.empty() && x[0] == '/')
+    return (std::filesystem::path(x) / "m4face").string();
+  if (std::string h = env("HOME"); !h.empty()) return (std::filesystem::path(h) / ".cache" / "m4face").string();
+  return {};
 }
 
 Result<StreamLength> measure_stream(const std::string& path) {

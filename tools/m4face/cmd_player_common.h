@@ -12,12 +12,17 @@ namespace m4face::cli {
 
 // A stream named on the command line, readable several times by path. For "-" the whole
 // of stdin is copied into a temporary file (in $TMPDIR, else /tmp) that the destructor
-// removes; a regular file is used in place. Movable, not copyable.
+// removes, and so is anything else that can be read only once (a FIFO, a device,
+// /dev/fd/N); a regular file is used in place. Movable, not copyable.
 class StreamInput {
  public:
-  // kIo when stdin cannot be read or the temporary file cannot be written. A file that
+  // The most bytes copied from stdin, a FIFO or a device (a 25 fps .fap of an hour is
+  // about 30 MB).
+  static constexpr int64_t kMaxCopyBytes = int64_t{1} << 30;
+  // kIo when the input cannot be read or the temporary file cannot be written,
+  // kLimitExceeded past max_bytes, the interruption's error on SIGINT etc. A file that
   // does not exist is left for open_fap_stream to report.
-  static Result<StreamInput> open(const std::string& name);
+  static Result<StreamInput> open(const std::string& name, int64_t max_bytes = kMaxCopyBytes);
   StreamInput(StreamInput&& other) noexcept;
   StreamInput& operator=(StreamInput&& other) noexcept;
   StreamInput(const StreamInput&) = delete;
@@ -35,6 +40,18 @@ class StreamInput {
   std::string path_;
   bool temporary_ = false;
 };
+
+// Where the deformer's coefficient cache goes (deform::DeformSettings::cache_dir):
+// `option` (--cache-dir) when given, else $M4FACE_CACHE_DIR, else $XDG_CACHE_HOME/m4face
+// (when absolute, as the XDG spec says), else $HOME/.cache/m4face; empty (no cache) when
+// none is known. Never the face file's folder, which may be read-only or shared.
+std::string coefficient_cache_dir(const std::string& option);
+inline constexpr const char* kCacheDirHelp =
+    "Folder for the cached deformation coefficients; default: $M4FACE_CACHE_DIR, else "
+    "$XDG_CACHE_HOME/m4face, else ~/.cache/m4face";
+
+// The highest output frame rate of render and export --all --fps (the MP4 writer's limit).
+inline constexpr double kMaxOutputFps = 240;
 
 struct StreamLength {
   int64_t frames = 0;      // stream frames read

@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_output.h"
 #include "cmd_player_common.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
@@ -29,6 +30,7 @@
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
 #include "m4face/video/frame_pipeline.h"
+#include "m4face/video/audio_reader.h"
 #include "m4face/video/frame_sink.h"
 #include "m4face/video/interrupt.h"
 #include "m4face/video/mp4_writer.h"
@@ -39,6 +41,9 @@ namespace m4face::cli {
 namespace {
 
 constexpr const char* kCmd = "render";
+// --audio-tail hold warns when the audio outlasts the stream by more than this (and
+// is more than twice as long).
+constexpr double kHoldWarnSeconds = 10;
 
 struct Options {
   std::string stream;
@@ -57,6 +62,8 @@ struct Options {
   int samples = 1;
   bool quiet = false;
   bool no_fold_guard = false;
+  std::string cache_dir;
+  bool out_given = false, fps_given = false;  // -o '' and --fps 0 are usage errors
 };
 
 int usage(const std::string& message) {
@@ -65,9 +72,26 @@ int usage(const std::string& message) {
 }
 
 int run(const Options& o) {
+  if (o.out_given && o.out.empty()) return usage("-o names no file (an empty path)");
   if (o.out.empty() && o.png_dir.empty()) return usage("give -o out.mp4, --png-dir DIR or both");
-  if (o.fps < 0 || !std::isfinite(o.fps) || o.fps > 1000)
-    return usage("--fps must be a positive frame rate up to 1000");
+  if (o.fps_given && !(o.fps > 0 && o.fps <= kMaxOutputFps))
+    return usage("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
+  if (o.samples != 1 && o.samples != 2 && o.samples != 4 && o.samples != 8)
+    return usage("--samples must be 1, 2, 4 or 8, not " + std::to_string(o.samples));
+  // MP4 needs a seekable file (its index is written at the front once the frames are known).
+  if (o.out == "-")
+    return usage("-o -: an MP4 cannot be written to stdout (its index is written at the front "
+                 "once every frame is known); write it to a file, or use --png-dir");
+  OutputTarget out_target;
+  if (!o.out.empty()) {
+    auto t = resolve_output(o.out, {o.stream, o.audio, o.face});
+    if (!t.ok()) return usage(t.error().to_string());
+    if (t->direct)
+      return usage(o.out + ": is not a regular file; an MP4 is written to a regular file "
+                   "(its index is written at the front once every frame is known)");
+    out_target = *t;
+  }
+  if (!o.png_dir.empty() && o.png_dir == o.out) return usage("-o and --png-dir name the same path");
   auto size = video::parse_frame_size(o.size);
   if (!size.ok()) return usage("--size: " + size.error().to_string());
   video::AudioTail tail;
@@ -78,8 +102,6 @@ int run(const Options& o) {
   else
     return usage("--audio-tail must be hold or cut");
   if (!o.audio.empty() && o.out.empty()) return usage("--audio needs an MP4 output (-o)");
-  if (!o.out.empty() && std::filesystem::is_directory(o.out))
-    return fail(kCmd, o.out + ": is a folder; -o names the MP4 file to write");
 
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
@@ -93,8 +115,23 @@ int run(const Options& o) {
   if (!input.ok()) return fail(kCmd, input.error().to_string());
   auto length = measure_stream(input->path());
   if (!length.ok()) return fail(kCmd, input->rename(length.error()).to_string());
-  const double fps = o.fps > 0 ? o.fps : length->stream_fps;
+  const double fps = o.fps > 0 ? o.fps : std::min(length->stream_fps, kMaxOutputFps);
   const int64_t frame_count = output_frame_count(length->duration_s, fps);
+  // Holding the last frame for audio much longer than the stream costs an encoded frame
+  // per frame of audio: said before the work starts.
+  if (!o.audio.empty() && tail == video::AudioTail::kHoldLastFrame) {
+    auto audio = video::probe_audio(o.audio);
+    if (audio.ok() && audio->duration > 2 * length->duration_s &&
+        audio->duration > length->duration_s + kHoldWarnSeconds) {
+      std::fprintf(stderr,
+                   "m4face render: warning: %s lasts %.1f s, the stream %.1f s: --audio-tail "
+                   "hold repeats the last frame for %.1f s more (%lld frames to encode); "
+                   "--audio-tail cut stops the audio at the stream's end\n",
+                   o.audio.c_str(), audio->duration, length->duration_s,
+                   audio->duration - length->duration_s,
+                   static_cast<long long>(std::ceil((audio->duration - length->duration_s) * fps)));
+    }
+  }
 
   face::LoadOptions lo;
   lo.warn = [](const std::string& w) {
@@ -121,7 +158,7 @@ int run(const Options& o) {
     ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
     ms.audio_path = o.audio;
     ms.audio_tail = tail;
-    auto w = video::Mp4Writer::open(o.out, ms);
+    auto w = video::Mp4Writer::open(out_target.path, ms);
     // kUsage: a setting given on the command line (CRF, preset) is out of range.
     if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(w.error().to_string());
     if (!w.ok()) return fail(kCmd, w.error().to_string());
@@ -142,7 +179,7 @@ int run(const Options& o) {
   settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
   // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
-  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(kCmd, driver.error().to_string());
   auto stream = codec::open_fap_stream(input->path());
@@ -204,20 +241,23 @@ RunFn add_render(CLI::App& sub) {
   sub.add_option("stream", o->stream,
                  "FAP stream (.fap or .fba, told apart by content; - for stdin)")
       ->required();
-  sub.add_option("-o,--output", o->out,
-                 "Output MP4 file (H.264 + AAC), written via a temporary file");
+  auto* out = sub.add_option("-o,--output", o->out,
+                             "Output MP4 file (H.264 + AAC), written via a temporary file (a "
+                             "regular file: an MP4 cannot stream to stdout)");
   sub.add_option("--audio", o->audio,
                  "Audio file to mux (anything FFmpeg decodes: WAV, MP3, AAC, FLAC, ...); its "
                  "first sample plays with the first frame");
   sub.add_option("--audio-tail", o->audio_tail,
                  "Audio longer than the stream: hold (repeat the last frame until the audio "
-                 "ends) or cut (stop the audio at the stream's end). Shorter audio is padded "
-                 "with silence")
+                 "ends; each held frame is encoded, so an hour of audio on a short stream "
+                 "costs an hour of video, and a warning says so up front) or cut (stop the "
+                 "audio at the stream's end). Shorter audio is padded with silence")
       ->capture_default_str();
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--size", o->size, "Frame size WxH, even, 16x16 up to 1920x1080")
       ->capture_default_str();
-  sub.add_option("--fps", o->fps, "Output frame rate; default: the stream's own");
+  auto* fps = sub.add_option("--fps", o->fps,
+                             "Output frame rate, above 0 and up to 240; default: the stream's own");
   sub.add_option("--crf", o->crf, "x264 constant rate factor, 0 (lossless) .. 51")
       ->capture_default_str();
   sub.add_option("--preset", o->preset, "x264 preset (ultrafast .. veryslow)")
@@ -228,9 +268,14 @@ RunFn add_render(CLI::App& sub) {
                  "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
       ->capture_default_str();
   sub.add_flag("-q,--quiet", o->quiet, "No progress bar and no summary line");
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
-  return [o]() -> int { return run(*o); };
+  return [o, out, fps]() -> int {
+    o->out_given = out->count() > 0;
+    o->fps_given = fps->count() > 0;
+    return run(*o);
+  };
 }
 
 }  // namespace
