@@ -1,10 +1,19 @@
 // Replay driver for fuzz targets when libFuzzer is not available (gcc builds, CI).
 //   <target>_replay [--mutations N] [--seed S] PATH...
-// Runs LLVMFuzzerTestOneInput on every file of each PATH (a file or a folder), then on N
-// random mutations (bit flips, byte changes, truncations, splices, insertions) of those
-// inputs. Each input is copied into an exact-size heap buffer so that over-reads are seen
-// by AddressSanitizer builds. Exits 0 when every input ran to completion.
+// Runs LLVMFuzzerTestOneInput on every file of each PATH (a file or a folder, its files in
+// sorted order, so a run is reproducible), then on N random mutations (bit flips, byte
+// changes, truncations, splices, insertions of tokens) of those inputs. Each input is
+// copied into an exact-size heap buffer so that over-reads are seen by AddressSanitizer
+// builds, and written to "<crash dir>/current-input" before it runs: when an input
+// crashes the process (an abort, a sanitizer report, a signal), that file holds it, and
+// the driver says where. The crash dir is $M4FACE_FUZZ_CRASH_DIR, else the system's
+// temporary folder. Exits 0 when every input ran to completion.
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
 #include <cstddef>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -14,12 +23,43 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+// Present in sanitizer builds: called when a sanitizer ends the process after a report.
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
 
 namespace {
+
+// Where the input now running is kept (see the header comment), and a message the crash
+// handler prints without allocating.
+std::string g_current_path;
+char g_crash_message[4200] = "";
+
+extern "C" void on_crash(int sig) {
+  const ssize_t n = ::write(STDERR_FILENO, g_crash_message, std::strlen(g_crash_message));
+  (void)n;
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+extern "C" void on_sanitizer_death() {
+  const ssize_t n = ::write(STDERR_FILENO, g_crash_message, std::strlen(g_crash_message));
+  (void)n;
+}
+
+// Saves `input` as the current input (overwritten by the next one; left on a crash).
+void save_current(const std::vector<uint8_t>& input) {
+  if (g_current_path.empty()) return;
+  if (std::FILE* f = std::fopen(g_current_path.c_str(), "wb")) {
+    std::fwrite(input.data(), 1, input.size(), f);
+    std::fclose(f);
+  }
+}
+
 void run_one(const std::vector<uint8_t>& input) {
+  save_current(input);
   std::unique_ptr<uint8_t[]> buf(new uint8_t[input.size() ? input.size() : 1]);
   std::copy(input.begin(), input.end(), buf.get());
   LLVMFuzzerTestOneInput(buf.get(), input.size());
@@ -56,9 +96,14 @@ std::vector<uint8_t> mutate(std::vector<uint8_t> in, const std::vector<std::vect
         break;
       }
       case 4: {
-        static const char* tokens[] = {"0", "-1", "99999999999", "\n", "\r\n", " ", "#", "\t",
-                                       "2.1", "1e9", "nan", "\x00\x00\x01\xba"};
-        std::string t = tokens[pick(std::size(tokens))];
+        // string_views with explicit sizes: a token holding NUL bytes (the FBA start code)
+        // is not cut at its first NUL.
+        using namespace std::string_view_literals;
+        static constexpr std::string_view tokens[] = {
+            "0"sv,   "-1"sv,  "99999999999"sv, "\n"sv, "\r\n"sv, " "sv, "#"sv, "\t"sv,
+            "2.1"sv, "1e9"sv, "nan"sv,          "\x00\x00\x01\xba"sv, "\x00\x00\x01\xbb"sv,
+            "\x00\x00\x01\xb1"sv};
+        const std::string_view t = tokens[pick(std::size(tokens))];
         in.insert(in.begin() + static_cast<std::ptrdiff_t>(pick(in.size() + 1)), t.begin(),
                   t.end());
         break;
@@ -87,16 +132,31 @@ int main(int argc, char** argv) {
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (std::filesystem::is_directory(a)) {
+      std::vector<std::filesystem::path> files;
       for (const auto& e : std::filesystem::recursive_directory_iterator(a))
-        if (e.is_regular_file()) inputs.push_back(read_file(e.path()));
+        if (e.is_regular_file()) files.push_back(e.path());
+      std::sort(files.begin(), files.end());  // directory order is the file system's whim
+      for (const auto& f : files) inputs.push_back(read_file(f));
     } else {
       inputs.push_back(read_file(a));
     }
   }
   if (inputs.empty()) inputs.emplace_back();
+  const char* crash_dir = std::getenv("M4FACE_FUZZ_CRASH_DIR");
+  const std::filesystem::path dir =
+      crash_dir && *crash_dir ? std::filesystem::path(crash_dir) : std::filesystem::temp_directory_path();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const std::string target = std::filesystem::path(argv[0]).filename().string();
+  g_current_path = (dir / (target + "-" + std::to_string(getpid()) + "-current-input")).string();
+  std::snprintf(g_crash_message, sizeof g_crash_message,
+                "\n%s: the input that crashed is saved in %s\n", target.c_str(), g_current_path.c_str());
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGTRAP}) std::signal(sig, on_crash);
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(on_sanitizer_death);
   for (const auto& in : inputs) run_one(in);
   std::mt19937_64 rng(seed);
   for (long m = 0; m < mutations; ++m) run_one(mutate(inputs[m % inputs.size()], inputs, rng));
+  std::remove(g_current_path.c_str());  // nothing crashed
   std::printf("replayed %zu inputs and %ld mutations\n", inputs.size(), mutations);
   return 0;
 }

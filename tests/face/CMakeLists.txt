@@ -37,6 +37,10 @@ m4face_fuzz(fuzz_face_description
   SOURCES fuzz_face_description.cpp
   DEPS m4face_face
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_face_description)
+m4face_fuzz(fuzz_mesh_loader
+  SOURCES fuzz_mesh_loader.cpp
+  DEPS m4face_face
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_mesh_loader)
 m4face_benchmark(bench_face
   SOURCES bench_face.cpp
   DEPS m4face_face)
