@@ -287,7 +287,8 @@ TEST_F(FaceFiles, BadDescriptionsNameTheItem) {
        ErrorKind::kSyntax, "regions[0].region", "region name"},
       {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"missing.obj"}]})", ErrorKind::kIo, "parts[0].mesh",
        "no such file"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}]})", ErrorKind::kMissing, "3.1", "missing"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}]})", ErrorKind::kMissing, "feature_points",
+       "40 required feature points are missing: 2.1, 2.2,"},
       {R"([1,2])", ErrorKind::kSyntax, "", "JSON object"},
   };
   for (const BadCase& c : cases) {

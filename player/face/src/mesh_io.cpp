@@ -429,6 +429,50 @@ Status check_obj(const std::string& path) {
   return {};
 }
 
+// A PLY header, before OpenMesh reads it: OpenMesh 9.0 crashes on a "property" line
+// before any "element" line (found by fuzz_mesh_loader), so the header's structure is
+// checked first: "ply", a format line, elements with counts, properties after an element,
+// "end_header" within the first 64 KiB.
+Status check_ply(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  std::string line;
+  size_t bytes = 0;
+  bool element = false, format = false;
+  for (int64_t line_no = 1; std::getline(f, line); ++line_no) {
+    bytes += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto at = [&](const std::string& what) {
+      return make_error(ErrorKind::kSyntax, "PLY header: " + what, Location{path, line_no, 1, -1, {}});
+    };
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (line_no == 1) {
+      if (word != "ply") return at("expected \"ply\" on the first line");
+      continue;
+    }
+    if (word == "end_header") {
+      if (!format) return at("end_header before the format line");
+      return {};
+    }
+    if (word == "format") {
+      format = true;
+    } else if (word == "element") {
+      std::string name;
+      long long count = -1;
+      if (!(words >> name >> count) || count < 0) return at("expected \"element <name> <count>\"");
+      element = true;
+    } else if (word == "property") {
+      if (!element) return at("a property before any element");
+    } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+      return at("unknown header line '" + word.substr(0, 24) + "'");
+    }
+    if (bytes > 64 * 1024) break;
+  }
+  return make_error(ErrorKind::kSyntax, "PLY header: no end_header within the first 64 KiB", Location{path, -1, -1, -1, {}});
+}
+
 }  // namespace
 
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options) {
@@ -447,6 +491,8 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
   if (ext == ".obj")
     if (Status s = check_obj(path); !s.ok()) return s.error();
+  if (ext == ".ply")
+    if (Status s = check_ply(path); !s.ok()) return s.error();
   Result<std::vector<MeshData>> meshes = std::vector<MeshData>{};
   try {
     if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
@@ -492,9 +538,16 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
   }
   png_set_read_fn(png, &src, png_read_fn);
   const auto side = static_cast<png_uint_32>(std::clamp(max_side, 1, 16384));
-  png_set_user_limits(png, side, side);
+  png_set_user_limits(png, 16384, 16384);
   png_read_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+  if (w > side || h > side) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return make_error(ErrorKind::kLimitExceeded,
+                      "PNG is " + std::to_string(w) + "x" + std::to_string(h) + ", expected sides of 1 to " +
+                          std::to_string(side),
+                      Location{name, -1, -1, -1, {}});
+  }
   const int color_type = png_get_color_type(png, info);
   png_set_expand(png);
   png_set_strip_16(png);

@@ -59,15 +59,7 @@ Status write_png(const std::string& path, const Image& image) {
 Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name, int max_side) {
   // The face module's decoder: one PNG reader for everything, the fuzzed one.
   auto t = face::decode_png(bytes, name, std::max(max_side, 1));
-  if (!t.ok()) {
-    Error e = t.error();
-    // libpng's "Image width/height exceeds user limit": say it as this function always has.
-    if (e.message.find("exceeds user limit") != std::string::npos) {
-      e.kind = ErrorKind::kLimitExceeded;
-      e.message = "PNG is too large, expected sides of 1 to " + std::to_string(max_side) + " (" + e.message + ")";
-    }
-    return e;
-  }
+  if (!t.ok()) return t.error();
   Image image;
   image.width = t->width;
   image.height = t->height;
