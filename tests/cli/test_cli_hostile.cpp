@@ -51,15 +51,17 @@ std::string mask(std::initializer_list<int> faps) {
 
 std::string talk(int frames = 4) {
   std::string s = "2.1 talk 25 " + std::to_string(frames) + "\n";
-  for (int k = 0; k < frames; ++k) s += mask({3, 19}) + std::to_string(k) + " " + std::to_string(10 * k) + " -5\n";
+  for (int k = 0; k < frames; ++k)
+    s += mask({3, 19}) + std::to_string(k) + " " + std::to_string(10 * k) + " -5\n";
   return s;
 }
 
 class CliHostile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("m4face_hostile_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("m4face_hostile_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -71,7 +73,8 @@ class CliHostile : public ::testing::Test {
   }
   std::vector<std::string> entries() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -126,8 +129,9 @@ TEST_F(CliHostile, FifoInputsAreReadOnce) {
 TEST_F(CliHostile, WriteErrorsOnStdoutFail) {
   const std::string fap = file("talk.fap", talk());
   ASSERT_EQ(run("encode " + q(fap) + " -o " + q(path("talk.fba"))).code, 0);
-  for (const std::string& args : {"info " + q(fap), "info --json " + q(fap), "decode " + q(path("talk.fba")) + " -o -",
-                                  "encode " + q(fap) + " -o -"}) {
+  for (const std::string& args :
+       {"info " + q(fap), "info --json " + q(fap), "decode " + q(path("talk.fba")) + " -o -",
+        "encode " + q(fap) + " -o -"}) {
     SCOPED_TRACE(args);
     Ran r = run(args + " >/dev/full", false);
     EXPECT_EQ(r.code, 1) << r.err;
@@ -145,7 +149,8 @@ TEST_F(CliHostile, OutputThatIsAnInputIsRefused) {
   fs::create_hard_link(path("in.fba"), path("hard.fba"));
   for (const std::string& args :
        {"encode " + q(fap) + " -o " + q(fap), "encode " + q(fap) + " -o " + q(path("link.fap")),
-        "decode " + q(path("in.fba")) + " -o " + q(path("hard.fba")), "decode " + q(fap) + " -o " + q(fap)}) {
+        "decode " + q(path("in.fba")) + " -o " + q(path("hard.fba")),
+        "decode " + q(fap) + " -o " + q(fap)}) {
     SCOPED_TRACE(args);
     Ran r = run(args);
     EXPECT_EQ(r.code, 2) << r.err;
@@ -166,7 +171,8 @@ TEST_F(CliHostile, NonRegularOutputsAreWrittenInPlace) {
   EXPECT_GT(fs::file_size(path("real.fba")), 0u);
 
   ASSERT_EQ(mkfifo(path("out.fifo").c_str(), 0600), 0);
-  const std::string reader = "(timeout 30 cat " + q(path("out.fifo")) + " >" + q(path("got.fap")) + " &)";
+  const std::string reader =
+      "(timeout 30 cat " + q(path("out.fifo")) + " >" + q(path("got.fap")) + " &)";
   ASSERT_EQ(std::system(reader.c_str()), 0);
   r = run("decode " + q(path("real.fba")) + " -o " + q(path("out.fifo")));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -217,20 +223,25 @@ TEST_F(CliHostile, SignalsLeaveNoTemporaryFiles) {
     std::string command, input, output;
     int sig;
   };
-  const std::vector<Case> cases = {{"encode", fap, "out.fba", SIGINT},  {"encode", fap, "out.fba", SIGTERM},
-                                   {"decode", fap, "out.fap", SIGHUP},  {"decode", fap, "out.fap", SIGQUIT},
+  const std::vector<Case> cases = {{"encode", fap, "out.fba", SIGINT},
+                                   {"encode", fap, "out.fba", SIGTERM},
+                                   {"decode", fap, "out.fap", SIGHUP},
+                                   {"decode", fap, "out.fap", SIGQUIT},
                                    {"decode", fap, "-", SIGTERM}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.command + " " + c.output + " signal " + std::to_string(c.sig));
     ASSERT_EQ(mkfifo(path("in.fifo").c_str(), 0600), 0);
     // The writer sends the frames, then keeps the FIFO open.
     const std::string feed = "(cat " + q(c.input) + "; sleep 30) >" + q(path("in.fifo"));
-    const std::string cmd = "ulimit -c 0; exec " + q(M4FACE_CLI_PATH) + " " + c.command + " " + q(path("in.fifo")) + " -o " +
-                            (c.output == "-" ? std::string("-") : q(path(c.output))) + " >/dev/null 2>/dev/null";
+    const std::string cmd = "ulimit -c 0; exec " + q(M4FACE_CLI_PATH) + " " + c.command + " " +
+                            q(path("in.fifo")) + " -o " +
+                            (c.output == "-" ? std::string("-") : q(path(c.output))) +
+                            " >/dev/null 2>/dev/null";
     pid_t feeder = 0, pid = 0;
     const char* fargv[] = {"/bin/sh", "-c", feed.c_str(), nullptr};
     const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
-    ASSERT_EQ(posix_spawn(&feeder, "/bin/sh", nullptr, nullptr, const_cast<char**>(fargv), environ), 0);
+    ASSERT_EQ(posix_spawn(&feeder, "/bin/sh", nullptr, nullptr, const_cast<char**>(fargv), environ),
+              0);
     ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
     // Wait until the run has made its temporary file (or give it a second).
     for (int i = 0; i < 100 && entries().size() <= before.size() + 1; ++i)
@@ -245,10 +256,12 @@ TEST_F(CliHostile, SignalsLeaveNoTemporaryFiles) {
     fs::remove(path("in.fifo"));
     EXPECT_EQ(entries(), before);
     for (const std::string& e : entries())
-      if (e.find("tmp") != std::string::npos || e.find("body") != std::string::npos) ADD_FAILURE() << e;
+      if (e.find("tmp") != std::string::npos || e.find("body") != std::string::npos)
+        ADD_FAILURE() << e;
     // The body of a decode to stdout goes to the system's temporary folder.
     for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
-      if (e.path().filename().string().find("m4face-stdout.body-" + std::to_string(pid)) != std::string::npos)
+      if (e.path().filename().string().find("m4face-stdout.body-" + std::to_string(pid)) !=
+          std::string::npos)
         ADD_FAILURE() << e.path();
   }
 }

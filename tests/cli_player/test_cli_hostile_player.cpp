@@ -27,12 +27,15 @@ class CliHostilePlayer : public CliPlayerTest {
   // A FIFO fed with the bytes of `source` by a background writer (gives up after 60 s).
   std::string fifo(const std::string& name, const std::string& source) {
     EXPECT_EQ(mkfifo(path(name).c_str(), 0600), 0);
-    EXPECT_EQ(std::system(("(timeout 60 cat " + quote(source) + " >" + quote(path(name)) + " &)").c_str()), 0);
+    EXPECT_EQ(std::system(
+                  ("(timeout 60 cat " + quote(source) + " >" + quote(path(name)) + " &)").c_str()),
+              0);
     return path(name);
   }
   // Starts `m4face <args>` (already quoted) in the background; stderr to `err`.
   pid_t spawn(const std::string& args, const std::string& err) {
-    const std::string cmd = "ulimit -c 0; exec " + quote(M4FACE_CLI_PATH) + " " + args + " 2>" + quote(err);
+    const std::string cmd =
+        "ulimit -c 0; exec " + quote(M4FACE_CLI_PATH) + " " + args + " 2>" + quote(err);
     const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
     pid_t pid = 0;
     EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
@@ -47,7 +50,8 @@ class CliHostilePlayer : public CliPlayerTest {
   std::vector<std::string> find(const std::string& part) const {
     std::vector<std::string> found;
     for (const auto& e : fs::recursive_directory_iterator(dir_))
-      if (e.path().filename().string().find(part) != std::string::npos) found.push_back(e.path().string());
+      if (e.path().filename().string().find(part) != std::string::npos)
+        found.push_back(e.path().string());
     return found;
   }
 };
@@ -60,8 +64,8 @@ std::string octahedron(const std::string& extra = "") {
 
 // A face file with one part whose texture is `texture`.
 std::string face_with_texture(const std::string& texture) {
-  return R"({"version": 1, "unit_mm": 1, "parts": [{"name": "skin", "mesh": "head.obj", "texture": ")" + texture +
-         R"("}], "feature_points": {}})";
+  return R"({"version": 1, "unit_mm": 1, "parts": [{"name": "skin", "mesh": "head.obj", "texture": ")" +
+         texture + R"("}], "feature_points": {}})";
 }
 
 // A .wav of `seconds` of silence, 8 kHz mono 16-bit.
@@ -98,8 +102,9 @@ TEST_F(CliHostilePlayer, FifoInputsAreReadOnce) {
               quote(path("b.mp4")),
           "", "timeout 60");
   EXPECT_EQ(r.code, 0) << r.err;
-  r = run("export " + quote(fifo("c.fifo", path("talk.fba"))) + " --frame 3 -o " + quote(path("pose.obj")), "",
-          "timeout 60");
+  r = run("export " + quote(fifo("c.fifo", path("talk.fba"))) + " --frame 3 -o " +
+              quote(path("pose.obj")),
+          "", "timeout 60");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(path("pose.obj")));
 }
@@ -133,13 +138,14 @@ TEST_F(CliHostilePlayer, SizeLimitsAreCheckedBeforeReading) {
   EXPECT_NE(r.err.find("the JSON chunk claims 2147483648 bytes"), std::string::npos) << r.err;
 
   write_synthetic_fap(path("talk.fap"), 3);
-  r = run("export " + quote(path("talk.fap")) + " --visemes /dev/zero --frame 0 -o " + quote(path("p.obj")), "",
-          limit);
+  r = run("export " + quote(path("talk.fap")) + " --visemes /dev/zero --frame 0 -o " +
+              quote(path("p.obj")),
+          "", limit);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("/dev/zero: not a regular file"), std::string::npos) << r.err;
   fs::resize_file(file("big.json", ""), uintmax_t{3} << 30);
-  r = run("export " + quote(path("talk.fap")) + " --visemes " + quote(path("big.json")) + " --frame 0 -o " +
-              quote(path("p.obj")),
+  r = run("export " + quote(path("talk.fap")) + " --visemes " + quote(path("big.json")) +
+              " --frame 0 -o " + quote(path("p.obj")),
           "", limit);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("larger than"), std::string::npos) << r.err;
@@ -158,8 +164,10 @@ TEST_F(CliHostilePlayer, BadObjVerticesAndIndicesAreErrors) {
       {octahedron("v 0 inf 0\n"), "bad.obj:7:5: vertex coordinate 'inf' is not finite"},
       {octahedron("v 0 0 -1e999\n"), "bad.obj:7:7: vertex coordinate '-1e999' is not finite"},
       {octahedron("f 0 1 2\n"), "bad.obj:7:3: vertex index 0: OBJ indices start at 1"},
-      {octahedron("f 1 2 999999\n"), "bad.obj:7:7: vertex index 999999 is past the last vertex (the file has 6)"},
-      {octahedron("f 1 -999999 2\n"), "bad.obj:7:5: vertex index -999999 reaches before the first vertex"},
+      {octahedron("f 1 2 999999\n"),
+       "bad.obj:7:7: vertex index 999999 is past the last vertex (the file has 6)"},
+      {octahedron("f 1 -999999 2\n"),
+       "bad.obj:7:5: vertex index -999999 reaches before the first vertex"},
       {octahedron("f 1/9 2/1 3/1\n"), "bad.obj:7:5: texture coordinate index 9 is past the last"},
   };
   for (const Case& c : cases) {
@@ -181,7 +189,8 @@ TEST_F(CliHostilePlayer, BadGltfIndicesAreErrors) {
   for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) f32(v);
   for (uint16_t i : {0, 1, 2, 0, 2, 7}) u16(i);
   std::ofstream(path("mesh.bin"), std::ios::binary) << bin;
-  const std::string gltf = R"({"asset": {"version": "2.0"}, "buffers": [{"uri": "mesh.bin", "byteLength": 48}],
+  const std::string gltf =
+      R"({"asset": {"version": "2.0"}, "buffers": [{"uri": "mesh.bin", "byteLength": 48}],
  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
                {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}],
@@ -200,7 +209,8 @@ TEST_F(CliHostilePlayer, OutputThatIsAnInputIsRefused) {
   const std::string fap = quote(path("in.fap"));
   for (const std::string& args :
        {"render " + fap + " --size 64x48 -o " + fap, "export " + fap + " --frame 0 -o " + fap,
-        "export " + fap + " --face " + quote(path("head.obj")) + " --frame 0 -o " + quote(path("head.obj"))}) {
+        "export " + fap + " --face " + quote(path("head.obj")) + " --frame 0 -o " +
+            quote(path("head.obj"))}) {
     SCOPED_TRACE(args);
     Ran r = run(args);
     EXPECT_EQ(r.code, 2) << r.err;
@@ -234,16 +244,18 @@ TEST_F(CliHostilePlayer, SignalsDuringRenderLeaveNothing) {
   for (int sig : {SIGHUP, SIGQUIT, SIGTERM}) {
     SCOPED_TRACE(sig);
     fs::create_directories(path("out"));
-    const pid_t pid = spawn("render " + quote(path("long.fap")) + " --size 64x48 --quiet --png-dir " +
-                                quote(path("out/png")) + " -o " + quote(path("out/long.mp4")),
-                            path("err.txt"));
+    const pid_t pid =
+        spawn("render " + quote(path("long.fap")) + " --size 64x48 --quiet --png-dir " +
+                  quote(path("out/png")) + " -o " + quote(path("out/long.mp4")),
+              path("err.txt"));
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (std::chrono::steady_clock::now() < deadline &&
            !(fs::exists(path("out/png")) && entries("out/png").size() >= 5))
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     ASSERT_EQ(kill(pid, sig), 0);
     EXPECT_EQ(wait_status(pid), 1);
-    EXPECT_NE(slurp(path("err.txt")).find("interrupted by SIG"), std::string::npos) << slurp(path("err.txt"));
+    EXPECT_NE(slurp(path("err.txt")).find("interrupted by SIG"), std::string::npos)
+        << slurp(path("err.txt"));
     EXPECT_TRUE(entries("out").empty()) << entries("out").size();
     fs::remove_all(path("out"));
   }
@@ -267,17 +279,20 @@ TEST_F(CliHostilePlayer, ExportAllLeavesNothingBehind) {
   EXPECT_EQ(entries("frames"), std::vector<std::string>{"keep.txt"});
   r = run("export " + quote(path("good.fap")) + " --all -o " + quote(path("frames")));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(entries("frames"), (std::vector<std::string>{"frame_000000.obj", "frame_000001.obj", "frame_000002.obj",
-                                                         "frame_000003.obj", "keep.txt"}));
+  EXPECT_EQ(entries("frames"),
+            (std::vector<std::string>{"frame_000000.obj", "frame_000001.obj", "frame_000002.obj",
+                                      "frame_000003.obj", "keep.txt"}));
   // Interrupted.
   write_synthetic_fap(path("long.fap"), 3000);
-  const pid_t pid = spawn("export " + quote(path("long.fap")) + " --all -o " + quote(path("many")), path("err.txt"));
+  const pid_t pid = spawn("export " + quote(path("long.fap")) + " --all -o " + quote(path("many")),
+                          path("err.txt"));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < deadline && find("frame_0000").size() < 4 + 3)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_EQ(kill(pid, SIGTERM), 0);
   EXPECT_EQ(wait_status(pid), 1);
-  EXPECT_NE(slurp(path("err.txt")).find("interrupted by SIGTERM"), std::string::npos) << slurp(path("err.txt"));
+  EXPECT_NE(slurp(path("err.txt")).find("interrupted by SIGTERM"), std::string::npos)
+      << slurp(path("err.txt"));
   EXPECT_FALSE(fs::exists(path("many")));
   EXPECT_TRUE(find(".export-").empty());
 }
@@ -286,12 +301,15 @@ TEST_F(CliHostilePlayer, ExportAllLeavesNothingBehind) {
 // the file is whole.
 TEST_F(CliHostilePlayer, ConcurrentExportsDoNotMix) {
   write_synthetic_fap(path("in.fap"), 3);
-  ASSERT_EQ(run("export " + quote(path("in.fap")) + " --frame 2 -o " + quote(path("ref.obj"))).code, 0);
+  ASSERT_EQ(run("export " + quote(path("in.fap")) + " --frame 2 -o " + quote(path("ref.obj"))).code,
+            0);
   std::vector<pid_t> pids;
   for (int i = 0; i < 4; ++i)
-    pids.push_back(spawn("export " + quote(path("in.fap")) + " --frame 2 -o " + quote(path("pose.obj")),
-                         path("err" + std::to_string(i) + ".txt")));
-  for (size_t i = 0; i < pids.size(); ++i) EXPECT_EQ(wait_status(pids[i]), 0) << slurp(path("err" + std::to_string(i) + ".txt"));
+    pids.push_back(
+        spawn("export " + quote(path("in.fap")) + " --frame 2 -o " + quote(path("pose.obj")),
+              path("err" + std::to_string(i) + ".txt")));
+  for (size_t i = 0; i < pids.size(); ++i)
+    EXPECT_EQ(wait_status(pids[i]), 0) << slurp(path("err" + std::to_string(i) + ".txt"));
   EXPECT_EQ(slurp(path("pose.obj")), slurp(path("ref.obj")));
   EXPECT_TRUE(find(".tmp").empty());
 }
@@ -305,7 +323,8 @@ TEST_F(CliHostilePlayer, OptionValuesAreChecked) {
     std::string args, message;
   };
   const std::vector<Case> cases = {
-      {"export " + fap + " --frame 1 -o " + quote(path("dir")), "with --frame, -o names the OBJ file"},
+      {"export " + fap + " --frame 1 -o " + quote(path("dir")),
+       "with --frame, -o names the OBJ file"},
       {"export " + fap + " --frame -1 -o " + quote(path("p.obj")), "--frame must be"},
       {"export " + fap + " --all --fps 1e9 -o " + quote(path("frames")), "up to 240"},
       {"export " + fap + " --all --fps 0 -o " + quote(path("frames")), "--fps must be"},
@@ -313,7 +332,8 @@ TEST_F(CliHostilePlayer, OptionValuesAreChecked) {
       {"render " + fap + " -o ''", "empty"},
       {"render " + fap + " --fps 0 -o " + quote(path("o.mp4")), "--fps must be"},
       {"render " + fap + " --fps 1000 -o " + quote(path("o.mp4")), "up to 240"},
-      {"render " + fap + " --samples 0 -o " + quote(path("o.mp4")), "--samples must be 1, 2, 4 or 8"},
+      {"render " + fap + " --samples 0 -o " + quote(path("o.mp4")),
+       "--samples must be 1, 2, 4 or 8"},
       {"render " + fap + " --samples -1 -o " + quote(path("o.mp4")), "--samples"},
       {"render " + fap + " --samples 3 -o " + quote(path("o.mp4")), "--samples"},
       {"render " + fap + " --samples 16 -o " + quote(path("o.mp4")), "--samples"},
@@ -334,16 +354,20 @@ TEST_F(CliHostilePlayer, JsonErrorsHaveLineAndColumn) {
   write_synthetic_fap(path("in.fap"), 3);
   const std::string fap = quote(path("in.fap"));
   file("bad.json", "{\"visemes\": {\n  \"aa\": {\"open_jaw\": 7,,}}}\n");
-  Ran r = run("export " + fap + " --visemes " + quote(path("bad.json")) + " --frame 0 -o " + quote(path("p.obj")));
+  Ran r = run("export " + fap + " --visemes " + quote(path("bad.json")) + " --frame 0 -o " +
+              quote(path("p.obj")));
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("bad.json:2:"), std::string::npos) << r.err;
   file("big.json", "{\"visemes\": {\n  \"aa\": {\"open_jaw\": 1e400}}}\n");
-  r = run("export " + fap + " --visemes " + quote(path("big.json")) + " --frame 0 -o " + quote(path("p.obj")));
+  r = run("export " + fap + " --visemes " + quote(path("big.json")) + " --frame 0 -o " +
+          quote(path("p.obj")));
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("big.json:2:"), std::string::npos) << r.err;
   file("head.obj", octahedron());
-  file("face.json", "{\"version\": 1, \"unit_mm\": 1,\n \"parts\": [{\"name\": \"skin\", \"mesh\": \"head.obj\"}],\n"
-                    " \"feature_points\": {\"2.1\": {\"position\": [0, 1e400, 0]}}}\n");
+  file("face.json",
+       "{\"version\": 1, \"unit_mm\": 1,\n \"parts\": [{\"name\": \"skin\", \"mesh\": "
+       "\"head.obj\"}],\n"
+       " \"feature_points\": {\"2.1\": {\"position\": [0, 1e400, 0]}}}\n");
   r = run("face --face " + quote(path("face.json")));
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("face.json:3:"), std::string::npos) << r.err;
@@ -354,14 +378,14 @@ TEST_F(CliHostilePlayer, JsonErrorsHaveLineAndColumn) {
 TEST_F(CliHostilePlayer, HoldingForLongAudioWarnsUpFront) {
   write_synthetic_fap(path("in.fap"), 4);
   write_wav(path("long.wav"), 12);
-  Ran r = run("render " + quote(path("in.fap")) + " --size 64x48 --quiet --audio " + quote(path("long.wav")) +
-              " -o " + quote(path("o.mp4")));
+  Ran r = run("render " + quote(path("in.fap")) + " --size 64x48 --quiet --audio " +
+              quote(path("long.wav")) + " -o " + quote(path("o.mp4")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--audio-tail hold repeats the last frame"), std::string::npos) << r.err;
   write_wav(path("short.wav"), 0.1);
-  r = run("render " + quote(path("in.fap")) + " --size 64x48 --quiet --audio " + quote(path("short.wav")) + " -o " +
-          quote(path("o.mp4")));
+  r = run("render " + quote(path("in.fap")) + " --size 64x48 --quiet --audio " +
+          quote(path("short.wav")) + " -o " + quote(path("o.mp4")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   Ran help = run("render --help");
@@ -376,19 +400,22 @@ TEST_F(CliHostilePlayer, CoefficientCacheGoesToTheUserCacheFolder) {
   if (!fs::exists(head / "face.json")) GTEST_SKIP() << "the default head is not built";
   fs::copy(head, path("face"), fs::copy_options::recursive);
   for (const auto& e : fs::recursive_directory_iterator(path("face")))
-    fs::permissions(e.path(), fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+    fs::permissions(e.path(),
+                    fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
                     fs::perm_options::remove);
-  fs::permissions(path("face"), fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+  fs::permissions(path("face"),
+                  fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
                   fs::perm_options::remove);
   const std::vector<std::string> face_files = entries("face");
   write_synthetic_fap(path("in.fap"), 2);
-  const std::string args = "export " + quote(path("in.fap")) + " --face " + quote(path("face/face.json")) +
-                           " --frame 1 -o " + quote(path("p.obj"));
+  const std::string args = "export " + quote(path("in.fap")) + " --face " +
+                           quote(path("face/face.json")) + " --frame 1 -o " + quote(path("p.obj"));
   auto cache_files = [&](const std::string& sub) {
     std::vector<std::string> names;
     if (!fs::exists(path(sub))) return names;
     for (const auto& e : fs::recursive_directory_iterator(path(sub)))
-      if (e.path().filename().string().rfind("m4face-deform-", 0) == 0) names.push_back(e.path().string());
+      if (e.path().filename().string().rfind("m4face-deform-", 0) == 0)
+        names.push_back(e.path().string());
     return names;
   };
   const std::string env = "env -u M4FACE_CACHE_DIR -u XDG_CACHE_HOME HOME=" + quote(path("home"));
@@ -402,7 +429,8 @@ TEST_F(CliHostilePlayer, CoefficientCacheGoesToTheUserCacheFolder) {
   r = run(args, "", env + " M4FACE_CACHE_DIR=" + quote(path("envcache")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(cache_files("envcache").size(), 1u);
-  r = run(args + " --cache-dir " + quote(path("opt")), "", env + " M4FACE_CACHE_DIR=" + quote(path("envcache2")));
+  r = run(args + " --cache-dir " + quote(path("opt")), "",
+          env + " M4FACE_CACHE_DIR=" + quote(path("envcache2")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(cache_files("opt").size(), 1u);
   EXPECT_TRUE(cache_files("envcache2").empty());
@@ -417,10 +445,11 @@ TEST_F(CliHostilePlayer, MissingFeaturePointsAreListedInOneError) {
  "feature_points": {"2.1": {"part": "skin", "vertex": 3}, "3.1": {"part": "skin", "vertex": 2},
                     "3.3": {"part": "skin", "vertex": 0}}})");
   write_synthetic_fap(path("in.fap"), 2);
-  Ran r = run("export " + quote(path("in.fap")) + " --face " + quote(path("face.json")) + " --frame 0 -o " +
-              quote(path("p.obj")));
+  Ran r = run("export " + quote(path("in.fap")) + " --face " + quote(path("face.json")) +
+              " --frame 0 -o " + quote(path("p.obj")));
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("35 required feature points are missing: 2.2, 2.3, 2.4,"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("35 required feature points are missing: 2.2, 2.3, 2.4,"), std::string::npos)
+      << r.err;
   for (const char* fp : {"2.14", "3.5", "3.14", "4.6", "8.3", "8.4", "9.1", "9.15"})
     EXPECT_NE(r.err.find(std::string(" ") + fp), std::string::npos) << fp << ": " << r.err;
   EXPECT_EQ(r.err.find("3.2"), std::string::npos) << r.err;  // one eyelid pair is enough

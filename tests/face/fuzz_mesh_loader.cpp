@@ -17,16 +17,28 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const char* ext = ".obj";
   switch (data[0]) {
-    case 'p': ext = ".ply"; break;
-    case 'f': ext = ".off"; break;
-    case 's': ext = ".stl"; break;
-    case 'g': ext = ".gltf"; break;
-    case 'b': ext = ".glb"; break;
-    default: break;
+    case 'p':
+      ext = ".ply";
+      break;
+    case 'f':
+      ext = ".off";
+      break;
+    case 's':
+      ext = ".stl";
+      break;
+    case 'g':
+      ext = ".gltf";
+      break;
+    case 'b':
+      ext = ".glb";
+      break;
+    default:
+      break;
   }
   static const std::string base = [] {
     const char* tmp = std::getenv("TMPDIR");
-    return std::string(tmp && *tmp ? tmp : "/tmp") + "/m4face_fuzz_mesh_" + std::to_string(getpid());
+    return std::string(tmp && *tmp ? tmp : "/tmp") + "/m4face_fuzz_mesh_" +
+           std::to_string(getpid());
   }();
   const std::string path = base + ext;
   std::FILE* f = std::fopen(path.c_str(), "wb");

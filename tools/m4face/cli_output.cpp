@@ -26,12 +26,14 @@ Error usage_error(const std::string& message) {
 }  // namespace
 
 bool same_file(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
+  struct stat sa {
+  }, sb{};
   if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
-Result<OutputTarget> resolve_output(const std::string& given, const std::vector<std::string>& inputs) {
+Result<OutputTarget> resolve_output(const std::string& given,
+                                    const std::vector<std::string>& inputs) {
   OutputTarget t;
   t.given = given;
   if (given.empty()) return usage_error("-o names no file (an empty path)");
@@ -55,7 +57,8 @@ Result<OutputTarget> resolve_output(const std::string& given, const std::vector<
   t.path = p.string();
   struct stat st {};
   if (::stat(t.path.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return usage_error(given + ": is a folder; -o names the file to write");
+    if (S_ISDIR(st.st_mode))
+      return usage_error(given + ": is a folder; -o names the file to write");
     t.direct = !S_ISREG(st.st_mode);
   }
   for (const std::string& in : inputs) {
@@ -71,7 +74,8 @@ Status use_stdout_for(const OutputTarget& target) {
   if (!target.direct) return {};
   const int fd = ::open(target.path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0)
-    return make_error(ErrorKind::kIo, std::string("cannot open for writing: ") + std::strerror(errno),
+    return make_error(ErrorKind::kIo,
+                      std::string("cannot open for writing: ") + std::strerror(errno),
                       Location{target.given, -1, -1, -1, {}});
   std::fflush(stdout);
   std::cout.flush();
@@ -136,8 +140,9 @@ Status flush_stdout() {
     if (why == 0 && ::write(STDOUT_FILENO, "\n", 1) < 0) why = errno;  // the report is lost anyway
   }
   if (cpp_ok && c_ok) return {};
-  return make_error(ErrorKind::kIo, std::string("cannot write to stdout") +
-                                        (why != 0 ? std::string(": ") + std::strerror(why) : std::string()));
+  return make_error(ErrorKind::kIo,
+                    std::string("cannot write to stdout") +
+                        (why != 0 ? std::string(": ") + std::strerror(why) : std::string()));
 }
 
 }  // namespace m4face::cli

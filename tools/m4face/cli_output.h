@@ -27,7 +27,8 @@ struct OutputTarget {
 // Checks an output file named by -o against the command's inputs (paths as given; "-"
 // and empty ones are skipped). kUsage errors: an empty name, an existing folder, a name
 // that is one of the inputs (the same file, also through links), more than 40 links.
-Result<OutputTarget> resolve_output(const std::string& given, const std::vector<std::string>& inputs);
+Result<OutputTarget> resolve_output(const std::string& given,
+                                    const std::vector<std::string>& inputs);
 
 // For a direct target: opens it for writing and makes it the process's stdout, so that
 // a writer given "-" writes into it. Nothing for other targets. kIo when it cannot be
