@@ -10,3 +10,6 @@ m4face_test(test_cli_process
           ${PROJECT_SOURCE_DIR}/tools/m4face/interrupt.cpp
   DEPS m4face_base)
 target_include_directories(test_cli_process PRIVATE ${PROJECT_SOURCE_DIR}/tools/m4face)
+m4face_test(test_cli_hostile SOURCES test_cli_hostile.cpp)
+target_compile_definitions(test_cli_hostile PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
+add_dependencies(test_cli_hostile m4face)

@@ -47,6 +47,7 @@ int check_face(const CheckOptions& opts, conformance::Report& report) {
   s.leak_tolerance = opts.leak_tolerance;
   // What the face cannot show is reported as "not applicable"; no driver warnings.
   s.driver.warn = {};
+  s.driver.deform.cache_dir = coefficient_cache_dir("");  // the user's cache folder
   const bool show_progress = !opts.quiet && isatty(STDERR_FILENO);
   if (show_progress)
     s.progress = [](const std::string& what) {

@@ -10,13 +10,18 @@
 // feature points best (MuscleDriver::fit_faps, rounded to integer FAP units), one frame per
 // exported frame, and reports how close it comes by driving it back.
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cli_output.h"
+#include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "command.h"
 #include "m4face/codec/fap_text.h"
@@ -28,6 +33,7 @@
 #include "m4face/face/face_loader.h"
 #include "m4face/interop/capture_stream.h"
 #include "m4face/interop/gltf_export.h"
+#include "interrupt.h"
 
 namespace m4face::cli {
 namespace {
@@ -48,6 +54,8 @@ struct Options {
   int gltf_max_targets = 128;
   MuscleOptions muscles;
   std::string write_fap;
+  std::string cache_dir;
+  bool frame_given = false, fps_given = false, out_given = false;
 };
 
 std::string frame_path(const std::string& dir, int64_t k) {
@@ -59,6 +67,58 @@ std::string frame_path(const std::string& dir, int64_t k) {
 int usage(const std::string& message) {
   fail("export", message);
   return kExitUsage;
+}
+
+// --all writes into a fresh folder beside -o (".<name>.export-XXXXXX") and moves the
+// frames into -o only once every frame is written, so a failure or a signal leaves
+// -o as it was: the folder is removed by the destructor unless commit() succeeded.
+class StagingFolder {
+ public:
+  ~StagingFolder() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  Status open(const std::string& out) {
+    out_ = out;
+    std::filesystem::path o = std::filesystem::path(out).lexically_normal();
+    if (o.filename().empty()) o = o.parent_path();
+    const std::filesystem::path parent = o.has_parent_path() ? o.parent_path() : ".";
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec) return io(parent.string(), "cannot create the folder: " + ec.message());
+    std::string templ = (parent / ("." + o.filename().string() + ".export-XXXXXX")).string();
+    if (!mkdtemp(templ.data()))
+      return io(out, std::string("cannot create a folder beside it: ") + std::strerror(errno));
+    path_ = templ;
+    return {};
+  }
+  const std::string& path() const { return path_; }
+  // Moves the frames into -o (created when missing, renamed into place when it is new).
+  Status commit() {
+    std::error_code ec;
+    if (!std::filesystem::exists(out_, ec)) {
+      std::filesystem::rename(path_, out_, ec);
+      if (ec) return io(out_, "cannot move the frames into place: " + ec.message());
+      path_.clear();
+      return {};
+    }
+    for (const auto& e : std::filesystem::directory_iterator(path_, ec)) {
+      std::filesystem::rename(e.path(), std::filesystem::path(out_) / e.path().filename(), ec);
+      if (ec) return io(out_, "cannot move " + e.path().filename().string() + " into place: " + ec.message());
+    }
+    if (ec) return io(out_, "cannot move the frames into place: " + ec.message());
+    return {};
+  }
+
+ private:
+  static Error io(const std::string& where, const std::string& what) {
+    return make_error(ErrorKind::kIo, what, Location{where, -1, -1, -1, {}});
+  }
+  std::string out_, path_;
+};
+
+int interrupted() {
+  return fail("export", interrupted_error().to_string());
 }
 
 int run_muscles(const Options& o, drive::DriverSettings settings);
@@ -75,13 +135,37 @@ int run(const Options& o) {
     return run_muscles(o, settings);
   }
   if (o.stream.empty()) return usage("give a FAP stream, or --muscles / --expression");
-  if ((o.frame >= 0) + o.all + gltf != 1)
+  if (o.out_given && o.out.empty()) return usage("-o names no file (an empty path)");
+  if (o.frame_given && o.frame < 0) return usage("--frame must be a frame number, 0 or more");
+  if (o.frame_given + o.all + gltf != 1)
     return usage("give exactly one of --frame N, --all and --gltf FILE");
   if (gltf == !o.out.empty()) return usage(gltf ? "--gltf takes no -o" : "-o is required");
-  if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
-  if (o.fps > 0 && o.frame >= 0) return usage("--fps goes with --all or --gltf");
+  if (o.fps_given && o.frame_given) return usage("--fps goes with --all or --gltf");
+  if (o.fps_given && !(o.fps > 0 && o.fps <= kMaxOutputFps))
+    return usage("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
   if (!(o.gltf_max_error > 0)) return usage("--gltf-max-error must be positive");
   if (o.gltf_max_targets < 1) return usage("--gltf-max-targets must be positive");
+  OutputTarget target;
+  if (o.all) {
+    if (o.out == "-") return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
+    std::error_code ec;
+    if (std::filesystem::exists(o.out, ec) && !std::filesystem::is_directory(o.out, ec))
+      return usage(o.out + ": is not a folder; with --all, -o names the folder to write");
+  } else if (!gltf) {
+    auto t = resolve_output(o.out, {o.stream, o.face, o.visemes});
+    if (!t.ok()) {
+      std::string m = t.error().to_string();
+      if (std::filesystem::is_directory(o.out)) m += " (with --frame, -o names the OBJ file; --all writes a folder)";
+      return usage(m);
+    }
+    target = *t;
+  } else {
+    auto t = resolve_output(o.gltf, {o.stream, o.face, o.visemes});
+    if (!t.ok()) return usage(t.error().to_string());
+    if (t->to_stdout || t->direct)
+      return usage(o.gltf + ": --gltf writes a regular file (the GLB is written whole, then renamed into place)");
+    target = *t;
+  }
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
   if (o.untransmitted == "hold")
@@ -90,6 +174,8 @@ int run(const Options& o) {
     settings.resolve.untransmitted = drive::Untransmitted::kNeutral;
   else
     return usage("--untransmitted must be hold or neutral");
+  InterruptGuard guard;
+  clear_interrupt();
   drive::HighLevelTable table = drive::HighLevelTable::standard();
   if (!o.visemes.empty()) {
     auto t = drive::load_high_level_overrides(o.visemes, table);
@@ -105,14 +191,15 @@ int run(const Options& o) {
   lo.warn = settings.warn;
   auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
   if (!face.ok()) return fail(cmd, face.error().to_string());
-  if (o.all) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (ec) return fail(cmd, o.out + ": cannot create the folder: " + ec.message());
-  }
-  settings.deform.cache_dir = deform::cache_dir_next_to(*face);  // coefficients reused
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);  // coefficients reused
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
+  StagingFolder staging;
+  if (o.all) {
+    if (Status st = staging.open(o.out); !st.ok()) return fail(cmd, st.error().to_string());
+  } else if (!gltf) {
+    if (Status st = use_stdout_for(target); !st.ok()) return fail(cmd, st.error().to_string());
+  }
 
   if (gltf) {
     interop::GltfSettings gs;
@@ -122,7 +209,7 @@ int run(const Options& o) {
     gs.fps = o.fps;
     gs.resolve = settings.resolve;
     interop::GltfReport rep;
-    if (Status st = interop::export_gltf(**driver, **stream, gs, o.gltf, &rep); !st.ok())
+    if (Status st = interop::export_gltf(**driver, **stream, gs, target.path, &rep); !st.ok())
       return fail(cmd, st.error().to_string());
     std::fprintf(stderr,
                  "m4face export: wrote %s: %lld frames, %.3f s, %d %s morph targets on %lld "
@@ -140,7 +227,7 @@ int run(const Options& o) {
   }
   std::vector<float> pos(face->positions.size()), nrm(pos.size());
   int64_t written = 0;
-  if (o.all && o.fps > 0) {
+  if (o.all && o.fps_given) {
     drive::SamplerSettings ss;
     ss.resolve = settings.resolve;
     drive::FapSampler sampler(**stream, ss);
@@ -149,8 +236,9 @@ int run(const Options& o) {
       auto more = sampler.sample(static_cast<double>(k) / o.fps, values);
       if (!more.ok()) return fail(cmd, more.error().to_string());
       if (!*more) break;
+      if (interrupt_requested()) return interrupted();
       (*driver)->apply(values, pos, nrm);
-      if (Status st = drive::write_obj(*face, pos, nrm, frame_path(o.out, k)); !st.ok())
+      if (Status st = drive::write_obj(*face, pos, nrm, frame_path(staging.path(), k)); !st.ok())
         return fail(cmd, st.error().to_string());
       ++written;
     }
@@ -160,13 +248,14 @@ int run(const Options& o) {
       auto more = (*stream)->next(frame);
       if (!more.ok()) return fail(cmd, more.error().to_string());
       if (!*more) break;
+      if (interrupt_requested()) return interrupted();
       (*driver)->apply(frame, pos, nrm);  // every frame, so held FAPs are right at N
       if (o.all) {
-        if (Status st = drive::write_obj(*face, pos, nrm, frame_path(o.out, k)); !st.ok())
+        if (Status st = drive::write_obj(*face, pos, nrm, frame_path(staging.path(), k)); !st.ok())
           return fail(cmd, st.error().to_string());
         ++written;
       } else if (k == o.frame) {
-        if (Status st = drive::write_obj(*face, pos, nrm, o.out); !st.ok())
+        if (Status st = drive::write_obj(*face, pos, nrm, target.writer_path()); !st.ok())
           return fail(cmd, st.error().to_string());
         return kExitOk;
       }
@@ -175,6 +264,8 @@ int run(const Options& o) {
       return fail(cmd, o.stream + ": the stream has fewer than " + std::to_string(o.frame + 1) +
                            " frames");
   }
+  if (interrupt_requested()) return interrupted();
+  if (Status st = staging.commit(); !st.ok()) return fail(cmd, st.error().to_string());
   std::cerr << "m4face export: wrote " << written << " OBJ files to " << o.out << "\n";
   return kExitOk;
 }
@@ -182,8 +273,18 @@ int run(const Options& o) {
 // The muscle path: muscles (and a stream's FAPs, when given) at t = k / fps.
 int run_muscles(const Options& o, drive::DriverSettings settings) {
   const char* cmd = "export";
-  if (o.frame >= 0 && o.all) return usage("give at most one of --frame N and --all");
-  if (o.fps < 0 || !std::isfinite(o.fps)) return usage("--fps must be positive");
+  if (o.out_given && o.out.empty()) return usage("-o names no file (an empty path)");
+  if (o.frame_given && o.frame < 0) return usage("--frame must be a frame number, 0 or more");
+  if (o.frame_given && o.all) return usage("give at most one of --frame N and --all");
+  if (o.fps_given && !(o.fps > 0 && o.fps <= kMaxOutputFps))
+    return usage("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
+  if (o.all && o.out == "-") return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
+  OutputTarget target;
+  if (!o.out.empty() && !o.all) {
+    auto t = resolve_output(o.out, {o.stream, o.face, o.visemes, o.write_fap});
+    if (!t.ok()) return usage(t.error().to_string());
+    target = *t;
+  }
   if (o.out.empty() && o.write_fap.empty()) return usage("give -o, --write-fap or both");
   if (o.untransmitted == "neutral") settings.resolve.untransmitted = drive::Untransmitted::kNeutral;
   else if (o.untransmitted != "hold") return usage("--untransmitted must be hold or neutral");
@@ -212,12 +313,15 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     if (inputs.error().kind == ErrorKind::kUsage) return usage(inputs.error().message);
     return fail(cmd, inputs.error().to_string());
   }
+  InterruptGuard guard;
+  clear_interrupt();
+  StagingFolder staging;
   if (o.all && !o.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (ec) return fail(cmd, o.out + ": cannot create the folder: " + ec.message());
+    if (Status st = staging.open(o.out); !st.ok()) return fail(cmd, st.error().to_string());
+  } else if (!o.out.empty()) {
+    if (Status st = use_stdout_for(target); !st.ok()) return fail(cmd, st.error().to_string());
   }
-  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);
   auto md = drive::MuscleDriver::create(*face, inputs->set, settings, inputs->mode);
   if (!md.ok()) return fail(cmd, md.error().to_string());
   drive::MuscleDriver& driver = **md;
@@ -265,7 +369,8 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     inputs->at(t, c);
     driver.apply(c, values, pos, nrm);
     if (!o.out.empty()) {
-      const std::string path = o.all ? frame_path(o.out, k) : o.out;
+      if (interrupt_requested()) return interrupted();
+      const std::string path = o.all ? frame_path(staging.path(), k) : target.writer_path();
       if (Status st = drive::write_obj(*face, pos, nrm, path); !st.ok()) return fail(cmd, st.error().to_string());
       ++written;
     }
@@ -313,6 +418,10 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
                  err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm, motion_max * mm,
                  err_n ? std::sqrt(depth2 / static_cast<double>(err_n)) * mm : 0.0);
   }
+  if (interrupt_requested()) return interrupted();
+  if (o.all && !o.out.empty()) {
+    if (Status st = staging.commit(); !st.ok()) return fail(cmd, st.error().to_string());
+  }
   if (o.all && !o.out.empty())
     std::cerr << "m4face export: wrote " << written << " OBJ files to " << o.out << "\n";
   return kExitOk;
@@ -323,13 +432,19 @@ RunFn add_export(CLI::App& sub) {
   sub.add_option("stream", o->stream,
                  "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
-  sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
-  sub.add_flag("--all", o->all, "Export every frame into the folder given with -o");
+  auto* frame = sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
+  sub.add_flag("--all", o->all,
+               "Export every frame into the folder given with -o (written beside it first, so a "
+               "failure or Ctrl-C leaves the folder as it was)");
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
-  sub.add_option("--fps", o->fps,
-                 "With --all or --gltf: resample the stream at this rate (interpolated)");
-  sub.add_option("-o,--output", o->out, "Output OBJ file (--frame, or one muscle pose) or folder (--all)");
+  auto* fps = sub.add_option("--fps", o->fps,
+                             "With --all or --gltf: resample the stream at this rate "
+                             "(interpolated), above 0 and up to 240 (as render)");
+  auto* out = sub.add_option("-o,--output", o->out,
+                             "Output OBJ file (--frame, or one muscle pose; - for stdout) or "
+                             "folder (--all)");
   sub.add_option("--gltf", o->gltf,
                  "Write the whole animation as one binary glTF 2.0 file (.glb): parts, "
                  "materials, textures, morph targets and node rotations");
@@ -351,7 +466,12 @@ RunFn add_export(CLI::App& sub) {
   sub.add_option("--write-fap", o->write_fap,
                  "With muscles: write the FAP stream (.fap) that reproduces the muscle-driven feature "
                  "points best (least squares per frame), and report how close it comes");
-  return [o]() -> int { return run(*o); };
+  return [o, frame, fps, out]() -> int {
+    o->frame_given = frame->count() > 0;
+    o->fps_given = fps->count() > 0;
+    o->out_given = out->count() > 0;
+    return run(*o);
+  };
 }
 
 }  // namespace

@@ -225,6 +225,7 @@ int run(Options o) {
 
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
+  settings.deform.cache_dir = coefficient_cache_dir("");  // the user's cache folder
   settings.warn = lo.warn;
   std::unique_ptr<drive::Driver> driver;
   std::unique_ptr<drive::MuscleDriver> muscle_driver;

@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_output.h"
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_render.h"
@@ -38,6 +39,7 @@
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
 #include "m4face/video/frame_pipeline.h"
+#include "m4face/video/audio_reader.h"
 #include "m4face/video/frame_sink.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
@@ -47,6 +49,9 @@ namespace m4face::cli {
 namespace {
 
 constexpr const char* kRenderCmd = "render";
+// --audio-tail hold warns when the audio outlasts the stream by more than this (and
+// is more than twice as long).
+constexpr double kHoldWarnSeconds = 10;
 
 int usage(const char* cmd, const std::string& message) {
   fail(cmd, message);
@@ -56,9 +61,28 @@ int usage(const char* cmd, const std::string& message) {
 }  // namespace
 
 int run_render(const RenderOptions& o, const char* cmd) {
+  if (o.out_given && o.out.empty()) return usage(cmd, "-o names no file (an empty path)");
   if (o.out.empty() && o.png_dir.empty()) return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
-  if (o.fps < 0 || !std::isfinite(o.fps) || o.fps > 1000)
-    return usage(cmd, "--fps must be a positive frame rate up to 1000");
+  if ((o.fps_given || o.fps != 0) && !(o.fps > 0 && o.fps <= kMaxOutputFps))
+    return usage(cmd, "--fps must be a frame rate above 0 and up to " +
+                          std::to_string(int(kMaxOutputFps)));
+  if (o.samples != 1 && o.samples != 2 && o.samples != 4 && o.samples != 8)
+    return usage(cmd, "--samples must be 1, 2, 4 or 8, not " + std::to_string(o.samples));
+  // MP4 needs a seekable file (its index is written at the front once the frames are known).
+  if (o.out == "-")
+    return usage(cmd, "-o -: an MP4 cannot be written to stdout (its index is written at the "
+                      "front once every frame is known); write it to a file, or use --png-dir");
+  OutputTarget out_target;
+  if (!o.out.empty()) {
+    auto t = resolve_output(o.out, {o.stream, o.audio, o.face});
+    if (!t.ok()) return usage(cmd, t.error().to_string());
+    if (t->direct)
+      return usage(cmd, o.out + ": is not a regular file; an MP4 is written to a regular file "
+                        "(its index is written at the front once every frame is known)");
+    out_target = *t;
+  }
+  if (!o.png_dir.empty() && o.png_dir == o.out)
+    return usage(cmd, "-o and --png-dir name the same path");
   auto size = video::parse_frame_size(o.size);
   if (!size.ok()) return usage(cmd, "--size: " + size.error().to_string());
   video::AudioTail tail;
@@ -69,8 +93,6 @@ int run_render(const RenderOptions& o, const char* cmd) {
   else
     return usage(cmd, "--audio-tail must be hold or cut");
   if (!o.audio.empty() && o.out.empty()) return usage(cmd, "--audio needs an MP4 output (-o)");
-  if (!o.out.empty() && std::filesystem::is_directory(o.out))
-    return fail(cmd, o.out + ": is a folder; -o names the MP4 file to write");
 
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
@@ -92,7 +114,22 @@ int run_render(const RenderOptions& o, const char* cmd) {
     if (!l.ok()) return fail(cmd, input->rename(l.error()).to_string());
     length = *l;
   }
-  const double fps = o.fps > 0 ? o.fps : input ? length.stream_fps : 25;
+  const double fps = o.fps > 0 ? o.fps : input ? std::min(length.stream_fps, kMaxOutputFps) : 25;
+  // Holding the last frame for audio much longer than the stream costs an encoded frame
+  // per frame of audio: said before the work starts.
+  if (input && !o.audio.empty() && tail == video::AudioTail::kHoldLastFrame) {
+    auto audio = video::probe_audio(o.audio);
+    if (audio.ok() && audio->duration > 2 * length.duration_s &&
+        audio->duration > length.duration_s + kHoldWarnSeconds) {
+      std::fprintf(stderr,
+                   "m4face %s: warning: %s lasts %.1f s, the stream %.1f s: --audio-tail "
+                   "hold repeats the last frame for %.1f s more (%lld frames to encode); "
+                   "--audio-tail cut stops the audio at the stream's end\n",
+                   cmd, o.audio.c_str(), audio->duration, length.duration_s,
+                   audio->duration - length.duration_s,
+                   static_cast<long long>(std::ceil((audio->duration - length.duration_s) * fps)));
+    }
+  }
 
   face::LoadOptions lo;
   lo.warn = [cmd](const std::string& w) {
@@ -131,7 +168,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
     ms.audio_path = o.audio;
     ms.audio_tail = tail;
     ms.cancel = interrupt_flag();
-    auto w = video::Mp4Writer::open(o.out, ms);
+    auto w = video::Mp4Writer::open(out_target.path, ms);
     // kUsage: a setting given on the command line (CRF, preset) is out of range.
     if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(cmd, w.error().to_string());
     if (!w.ok()) return fail(cmd, w.error().to_string());
@@ -152,7 +189,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
   // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
-  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);
   std::unique_ptr<drive::Driver> driver;
   std::unique_ptr<drive::MuscleDriver> muscle_driver;
   if (muscles) {
@@ -237,7 +274,8 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
   sub.add_option("--face", p->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--size", p->size, "Frame size WxH, even, 16x16 up to 1920x1080")
       ->capture_default_str();
-  sub.add_option("--fps", p->fps, "Output frame rate; default: the stream's own");
+  sub.add_option("--fps", p->fps, "Output frame rate, above 0 and up to 240; default: the stream's own")
+      ->each([p](const std::string&) { p->fps_given = true; });
   sub.add_option("--crf", p->crf, "x264 constant rate factor, 0 (lossless) .. 51")
       ->capture_default_str();
   sub.add_option("--preset", p->preset, "x264 preset (ultrafast .. veryslow)")
@@ -248,6 +286,7 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
                  "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
       ->capture_default_str();
   sub.add_flag("-q,--quiet", p->quiet, "No progress bar and no summary line");
+  sub.add_option("--cache-dir", p->cache_dir, kCacheDirHelp);
   sub.add_flag("--no-fold-guard", p->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
 }
@@ -259,15 +298,18 @@ RunFn add_render(CLI::App& sub) {
   sub.add_option("stream", o->stream,
                  "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
   sub.add_option("-o,--output", o->out,
-                 "Output MP4 file (H.264 + AAC), written via a temporary file");
+                 "Output MP4 file (H.264 + AAC), written via a temporary file (a regular file: "
+                 "an MP4 cannot stream to stdout)")
+      ->each([p = o.get()](const std::string&) { p->out_given = true; });
   add_muscle_options(sub, o->muscles);
   sub.add_option("--audio", o->audio,
                  "Audio file to mux (anything FFmpeg decodes: WAV, MP3, AAC, FLAC, ...); its "
                  "first sample plays with the first frame");
   sub.add_option("--audio-tail", o->audio_tail,
                  "Audio longer than the stream: hold (repeat the last frame until the audio "
-                 "ends) or cut (stop the audio at the stream's end). Shorter audio is padded "
-                 "with silence")
+                 "ends; each held frame is encoded, so an hour of audio on a short stream "
+                 "costs an hour of video, and a warning says so up front) or cut (stop the "
+                 "audio at the stream's end). Shorter audio is padded with silence")
       ->capture_default_str();
   add_render_options(sub, *o);
   return [o]() -> int { return run_render(*o, kRenderCmd); };

@@ -28,13 +28,15 @@ struct RenderOptions {
   int samples = 1;
   bool quiet = false;
   bool no_fold_guard = false;
+  std::string cache_dir;  // --cache-dir: where the deformer's coefficients are kept
+  bool out_given = false, fps_given = false;  // -o '' and --fps 0 are usage errors
   // Muscles (render --muscles / --expression): added to the stream's motion, or alone when
   // there is no stream. `say` and `lipsync` leave them inactive.
   MuscleOptions muscles;
 };
 
 // Adds the options that say how to render (--face, --size, --fps, --crf, --preset,
-// --png-dir, --samples, --quiet, --no-fold-guard) to `sub`; `o` must outlive it.
+// --png-dir, --samples, --quiet, --cache-dir, --no-fold-guard) to `sub`; `o` must outlive it.
 void add_render_options(CLI::App& sub, RenderOptions& o);
 
 // Renders o.stream on the face to o.out (MP4, with o.audio) and/or o.png_dir exactly as

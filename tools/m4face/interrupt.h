@@ -1,5 +1,5 @@
-// Ctrl-C and SIGTERM for long runs: a handler that only sets a flag, which the command
-// hands to the libraries as their cancel flag (video::PipelineSettings::cancel,
+// Ctrl-C, SIGTERM, SIGHUP and SIGQUIT for long runs: a handler that only sets a flag, which
+// the command hands to the libraries as their cancel flag (video::PipelineSettings::cancel,
 // video::Mp4Settings::cancel), so an interrupted render removes its temporary files and
 // returns an Error instead of dying with a half-written output. Signals are process state:
 // they live in the command, never in a library.
@@ -11,8 +11,8 @@
 
 namespace m4face::cli {
 
-// Installs SIGINT and SIGTERM handlers for its lifetime and restores the previous ones
-// on destruction. The handler records the signal; a second signal while the first is
+// Installs SIGINT, SIGTERM, SIGHUP and SIGQUIT handlers for its lifetime and restores the
+// previous ones on destruction. The handler records the signal; a second signal while the first is
 // pending restores the default action and re-raises it (a user pressing Ctrl-C twice
 // means "now"). Guards nest; only one should be alive per process at a time.
 class InterruptGuard {

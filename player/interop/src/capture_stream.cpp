@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -92,6 +93,10 @@ bool is_capture_file(const std::string& path) {
   if (path == "-") return false;
   const std::string e = extension(path);
   if (e == ".csv" || e == ".json") return true;
+  // Only a regular file is sniffed: reading a FIFO or a device here would take bytes the
+  // FAP reader never sees (it reads such inputs once, through its own sniffing source).
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   char buf[4096];

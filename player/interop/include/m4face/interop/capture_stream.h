@@ -17,7 +17,8 @@ Result<ArkitCapture> read_capture(const std::string& path,
                                   const CaptureReadSettings& settings = {});
 
 // True when `path` holds (or, by its extension, claims to hold) an ARKit capture rather
-// than a .fap or .fba stream. Reads at most the first 4 KiB; false for "-".
+// than a .fap or .fba stream. Reads at most the first 4 KiB of a regular file; false for
+// "-" and for a FIFO or device without a .csv/.json extension (never read twice).
 bool is_capture_file(const std::string& path);
 
 // The capture as a FapStream: frame k of the capture becomes frame number
