@@ -22,6 +22,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "m4face/base/json_error.h"
+
 namespace m4face::drive {
 namespace {
 
@@ -271,51 +273,8 @@ const HighLevelTable& HighLevelTable::standard() {
 
 namespace {
 
-// Where a JSON text stops parsing and why: nlohmann's DOM parser loses the position of a
-// number out of range (1e400), its SAX parser does not.
-struct JsonFailure : nlohmann::json_sax<nlohmann::json> {
-  size_t byte = 0;
-  std::string message = "not valid JSON";
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
-  bool parse_error(std::size_t position, const std::string&,
-                   const nlohmann::detail::exception& ex) override {
-    byte = position;
-    message = ex.what();
-    const size_t colon = message.find(": ");  // "[json.exception...] parse error at ...: why"
-    if (message.rfind("[json.exception", 0) == 0 && colon != std::string::npos)
-      message = message.substr(colon + 2);
-    return false;
-  }
-};
-
 Error json_syntax_error(const std::string& text, const std::string& file) {
-  JsonFailure f;
-  nlohmann::json::sax_parse(text, &f);
-  Location where;
-  where.file = file;
-  where.line = 1;
-  where.column = 1;
-  const size_t end = std::min(f.byte > 0 ? f.byte - 1 : 0, text.size());
-  for (size_t i = 0; i < end; ++i) {
-    if (text[i] == '\n') {
-      ++where.line;
-      where.column = 1;
-    } else {
-      ++where.column;
-    }
-  }
-  return make_error(ErrorKind::kSyntax, "JSON: " + f.message, std::move(where));
+  return m4face::json_syntax_error<nlohmann::json>(text, file);  // base/json_error.h
 }
 
 }  // namespace

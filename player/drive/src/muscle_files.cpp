@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "m4face/base/json_error.h"
+
 namespace m4face::drive {
 namespace {
 
@@ -47,15 +49,11 @@ Error error_at(ErrorKind kind, const std::string& text, const std::string& file,
 }
 
 Result<json> parse_json(const std::string& text, const std::string& file) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    const size_t byte = e.byte > 0 ? e.byte - 1 : 0;
-    std::string what = e.what();
-    const size_t cut = what.find("syntax error");
-    if (cut != std::string::npos) what = what.substr(cut);
-    return error_at(ErrorKind::kSyntax, text, file, byte, "invalid JSON: " + what);
-  }
+  json doc = json::parse(text, nullptr, false);  // no exceptions: 1e400 is an error too
+  if (!doc.is_discarded()) return doc;
+  Error e = json_syntax_error<json>(text, file);
+  e.message = "invalid JSON: " + e.message.substr(6);  // after "JSON: "
+  return e;
 }
 
 bool iequal(std::string_view a, std::string_view b) {

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "m4face/base/json_error.h"
+
 namespace m4face::interop {
 namespace {
 
@@ -413,25 +415,9 @@ Result<ArkitCapture> parse_arkit_json(std::string_view text, const std::string& 
   using nlohmann::json;
   if (static_cast<int64_t>(text.size()) > settings.max_bytes)
     return at(ErrorKind::kLimitExceeded, name, -1, -1, "the capture is larger than the limit");
-  json doc;
-  try {
-    doc = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    // Byte offset -> line:column.
-    const size_t off = std::min(e.byte == 0 ? 0 : e.byte - 1, text.size());
-    int64_t line = 1, col = 1;
-    for (size_t i = 0; i < off; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    std::string msg = e.what();
-    if (auto p = msg.find("]: "); p != std::string::npos) msg = msg.substr(p + 3);
-    return at(ErrorKind::kSyntax, name, line, col, msg);
-  }
+  // No exceptions: a number out of range (1e400) is a syntax error with its place too.
+  json doc = json::parse(text.begin(), text.end(), nullptr, false);
+  if (doc.is_discarded()) return json_syntax_error<json>(text, name);
   ArkitCapture cap;
   const json* frames = &doc;
   double fps = settings.fps;
@@ -671,22 +657,8 @@ void ArkitMapping::to_arkit(const codec::FapFrame& in, ArkitFrame& out) const {
 Result<ArkitMapping> ArkitMapping::parse_overrides(std::string_view text, const std::string& name,
                                                    const ArkitMapping& base) {
   using nlohmann::json;
-  json doc;
-  try {
-    doc = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    const size_t off = std::min(e.byte == 0 ? 0 : e.byte - 1, text.size());
-    int64_t line = 1, col = 1;
-    for (size_t i = 0; i < off; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    return at(ErrorKind::kSyntax, name, line, col, "not valid JSON");
-  }
+  json doc = json::parse(text.begin(), text.end(), nullptr, false);  // no exceptions
+  if (doc.is_discarded()) return json_syntax_error<json>(text, name);
   if (!doc.is_object()) return item_error(ErrorKind::kSyntax, name, "", "expected an object");
   ArkitMapping m = base;
   for (auto it = doc.begin(); it != doc.end(); ++it) {
