@@ -126,11 +126,8 @@ struct OutputRun {
     }
     return st;
   }
-  // Everything but the input is gone.
-  bool clean() const {
-    return dir.entries() == std::vector<std::string>{"a.wav", "png"} &&
-           TempDir::entries_of(dir.file("png")).empty();
-  }
+  // Everything but the input is gone, the PNG folder the writer created included.
+  bool clean() const { return dir.entries() == std::vector<std::string>{"a.wav"}; }
 };
 
 TEST(FramePipeline, CompleteRunWritesBothOutputs) {

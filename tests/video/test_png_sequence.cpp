@@ -3,6 +3,8 @@
 #include "m4face/video/png_sequence_writer.h"
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <png.h>
 
 #include "media_check.h"
@@ -66,6 +68,22 @@ TEST(PngSequenceWriter, UnfinishedSequenceIsRemoved) {
     ASSERT_TRUE((*w)->write_frame(f.data()).ok());
     EXPECT_EQ(testing::TempDir::entries_of(dir.file("f")).size(), 2u);
   }
+  // The folder open() created goes with the frames.
+  EXPECT_FALSE(std::filesystem::exists(dir.file("f")));
+}
+
+TEST(PngSequenceWriter, UnfinishedSequenceKeepsAFolderThatExisted) {
+  TempDir dir("png_unfinished_existing");
+  std::filesystem::create_directories(dir.file("f"));
+  PngSequenceSettings s;
+  s.frame = {32, 32, RowOrder::kTopDown};
+  {
+    Result<std::unique_ptr<PngSequenceWriter>> w = PngSequenceWriter::open(dir.file("f"), s);
+    ASSERT_TRUE(w.ok());
+    std::vector<uint8_t> f = make_frame(s.frame, 0);
+    ASSERT_TRUE((*w)->write_frame(f.data()).ok());
+  }
+  EXPECT_TRUE(std::filesystem::is_directory(dir.file("f")));
   EXPECT_TRUE(testing::TempDir::entries_of(dir.file("f")).empty());
 }
 
