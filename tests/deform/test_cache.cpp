@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <string>
+
+#include <unistd.h>
 
 #include "coefficient_cache.h"
 #include "test_helpers.h"
@@ -110,11 +113,20 @@ TEST(Cache, FolderNextToTheFace) {
 }
 
 TEST(Cache, UnwritableFolderStillWorks) {
+  // A folder under a regular file cannot be created by anyone, root included (a path such
+  // as /nonexistent/... can be, and then holds a cache from the last run as root).
+  const std::filesystem::path blocker = std::filesystem::temp_directory_path() /
+                                        ("m4face_cache_blocker_" + std::to_string(::getpid()));
+  std::ofstream(blocker) << "not a folder\n";
   DeformSettings s;
-  s.cache_dir = "/nonexistent/m4face/cache";
-  auto def = test::make_deformer(test::procedural_head(), test::procedural_design(), s);
-  ASSERT_NE(def, nullptr);
-  EXPECT_FALSE(def->loaded_from_cache());
+  s.cache_dir = (blocker / "m4face" / "cache").string();
+  for (int run = 0; run < 2; ++run) {  // the second run finds no cache either
+    auto def = test::make_deformer(test::procedural_head(), test::procedural_design(), s);
+    ASSERT_NE(def, nullptr);
+    EXPECT_FALSE(def->loaded_from_cache());
+  }
+  EXPECT_TRUE(std::filesystem::is_regular_file(blocker));
+  std::filesystem::remove(blocker);
 }
 
 }  // namespace
