@@ -321,8 +321,14 @@ TEST_F(FaceFiles, BadMeshes) {
   const std::string junk = write("junk.ply", "this is not a ply file\n");
   const std::string nan = write("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const std::string unknown = write("x.xyz", "1 2 3\n");
+  // OpenMesh 9.0 loops forever on an OFF file that ends after its keyword (fuzz_mesh_loader).
+  const std::string off_only = write("only.off", "OFF\n");
+  const std::string off_junk = write("junk.off", "OFF\nthree four\n");
+  const std::string off_huge = write("huge.off", "OFF 2000000000 1 0\n");
   for (const auto& [path, kind] : {std::pair{nonmanifold, ErrorKind::kInvalid}, {empty, ErrorKind::kInvalid},
                                    {junk, ErrorKind::kSyntax}, {nan, ErrorKind::kInvalid},
+                                   {off_only, ErrorKind::kSyntax}, {off_junk, ErrorKind::kSyntax},
+                                   {off_huge, ErrorKind::kLimitExceeded},
                                    {unknown, ErrorKind::kUnsupported}, {(dir_ / "none.obj").string(), ErrorKind::kIo}}) {
     auto m = read_mesh_file(path);
     ASSERT_FALSE(m.ok()) << path;

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "m4face/face/mesh_io.h"
@@ -456,7 +457,18 @@ Status check_ply(const std::string& path) {
       if (!format) return at("end_header before the format line");
       return {};
     }
+    // OpenMesh 9.0 also loops forever on a format or property line it cannot parse
+    // ("Unsupported entry type" without end), so both are checked word by word.
+    static const std::set<std::string> kTypes = {
+        "char",  "uchar",  "short",  "ushort",  "int",    "uint",   "float",   "double",
+        "int8",  "uint8",  "int16",  "uint16",  "int32",  "uint32", "float32", "float64"};
+    std::string extra;
     if (word == "format") {
+      std::string kind, version;
+      if (!(words >> kind >> version) || (words >> extra) ||
+          (kind != "ascii" && kind != "binary_little_endian" && kind != "binary_big_endian") ||
+          version != "1.0")
+        return at("expected \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
       format = true;
     } else if (word == "element") {
       std::string name;
@@ -465,12 +477,104 @@ Status check_ply(const std::string& path) {
       element = true;
     } else if (word == "property") {
       if (!element) return at("a property before any element");
+      std::string type, name;
+      if (!(words >> type)) return at("expected \"property <type> <name>\"");
+      if (type == "list") {
+        std::string count_type, item_type;
+        if (!(words >> count_type >> item_type >> name) || (words >> extra) ||
+            !kTypes.count(count_type) || !kTypes.count(item_type))
+          return at("expected \"property list <count type> <item type> <name>\" with types "
+                    "char, uchar, short, ushort, int, uint, float, double or their sized names");
+      } else if (!(words >> name) || (words >> extra) || !kTypes.count(type)) {
+        return at("expected \"property <type> <name>\" with a type char, uchar, short, "
+                  "ushort, int, uint, float, double or their sized names");
+      }
     } else if (word != "comment" && word != "obj_info" && !word.empty()) {
       return at("unknown header line '" + word.substr(0, 24) + "'");
     }
     if (bytes > 64 * 1024) break;
   }
   return make_error(ErrorKind::kSyntax, "PLY header: no end_header within the first 64 KiB", Location{path, -1, -1, -1, {}});
+}
+
+// An OFF header, before OpenMesh reads it: OpenMesh 9.0's ASCII reader loops forever on a
+// file that ends after its "OFF" line (found by fuzz_mesh_loader) and loops over whatever
+// counts the file claims, so the header is checked first: "[ST][C][N][4][n]OFF" (binary
+// OFF is left to OpenMesh), then, past comments and blank lines, "<vertices> <faces>
+// [<edges>]" within the limits.
+Status check_off(const std::string& path, const MeshReadOptions& options) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  std::string line;
+  int64_t line_no = 0;
+  auto at = [&](const std::string& what) {
+    return make_error(ErrorKind::kSyntax, "OFF header: " + what, Location{path, line_no, 1, -1, {}});
+  };
+  auto next = [&]() -> bool {  // the next line that is neither blank nor a comment
+    while (std::getline(f, line)) {
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      const size_t first = line.find_first_not_of(" \t");
+      if (first != std::string::npos && line[first] != '#') return true;
+      if (line_no > 4096) return false;
+    }
+    return false;
+  };
+  if (!next()) return at("the file ends before its header");
+  std::istringstream words(line);
+  std::string magic;
+  words >> magic;
+  const size_t off = magic.size() >= 3 ? magic.size() - 3 : std::string::npos;
+  if (off == std::string::npos || magic.compare(off, 3, "OFF") != 0 ||
+      magic.substr(0, off).find_first_not_of("STCN4n") != std::string::npos)
+    return at("expected \"OFF\" (or COFF, NOFF, STOFF, 4OFF, ...) on the first line");
+  std::string rest;
+  if (words >> rest && rest == "BINARY") return {};
+  // The counts may follow the keyword on its line.
+  long long v = -1, fc = -1;
+  if (!rest.empty()) {
+    std::istringstream counts(line.substr(line.find(rest)));
+    if (!(counts >> v >> fc)) return at("expected \"<vertices> <faces> <edges>\" after OFF");
+  } else {
+    if (!next()) return at("the file ends before the vertex and face counts");
+    std::istringstream counts(line);
+    if (!(counts >> v >> fc)) return at("expected \"<vertices> <faces> <edges>\"");
+  }
+  if (v < 0 || fc < 0) return at("negative vertex or face count");
+  const auto limit = static_cast<unsigned long long>(options.max_vertices);
+  if (static_cast<unsigned long long>(v) > limit || static_cast<unsigned long long>(fc) > 4 * limit + 16)
+    return make_error(ErrorKind::kLimitExceeded,
+                      "OFF header: " + std::to_string(v) + " vertices and " + std::to_string(fc) +
+                          " faces, more than the limit of " + std::to_string(options.max_vertices) +
+                          " vertices",
+                      Location{path, line_no, 1, -1, {}});
+  // The body, line by line, as OpenMesh reads it: it trusts each face's vertex count (a
+  // face of 999999999993 vertices loops for ever), so every vertex line holds three
+  // numbers and every face line a count of 3 to 1024 followed by that many indices below
+  // the vertex count.
+  auto body_at = [&](const std::string& what) {
+    return make_error(ErrorKind::kSyntax, "OFF: " + what, Location{path, line_no, 1, -1, {}});
+  };
+  for (long long i = 0; i < v; ++i) {
+    if (!next()) return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(v) + " vertices");
+    std::istringstream xyz(line);
+    double x, y, z;
+    if (!(xyz >> x >> y >> z)) return body_at("expected a vertex \"<x> <y> <z>\"");
+  }
+  for (long long i = 0; i < fc; ++i) {
+    if (!next()) return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(fc) + " faces");
+    std::istringstream face(line);
+    long long n = 0;
+    if (!(face >> n) || n < 3 || n > 1024)
+      return body_at("expected a face \"<n> <index> ...\" with n from 3 to 1024");
+    for (long long k = 0; k < n; ++k) {
+      long long index = -1;
+      if (!(face >> index) || index < 0 || index >= v)
+        return body_at("face index " + std::to_string(k + 1) + " of " + std::to_string(n) +
+                       " missing or not below the vertex count " + std::to_string(v));
+    }
+  }
+  return {};
 }
 
 }  // namespace
@@ -493,6 +597,8 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
     if (Status s = check_obj(path); !s.ok()) return s.error();
   if (ext == ".ply")
     if (Status s = check_ply(path); !s.ok()) return s.error();
+  if (ext == ".off")
+    if (Status s = check_off(path, options); !s.ok()) return s.error();
   Result<std::vector<MeshData>> meshes = std::vector<MeshData>{};
   try {
     if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
