@@ -94,7 +94,7 @@ void ArithEncoder::flush(BitWriter& out) {
 bool ArithDecoder::raw_bit(BitReader& in) {
   if (in.bits_left() > 0) return in.get_bit();
   ++virtual_bits_;
-  return false;
+  return past_end_bit_;
 }
 
 bool ArithDecoder::bit_in(BitReader& in) {

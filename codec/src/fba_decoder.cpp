@@ -88,6 +88,7 @@ class DecoderImpl final : public FbaDecoder {
   ModelSet models_;
   ArithDecoder ac_;
   std::array<int64_t, kNumSlots> prev_{};  // reconstructed values, unclamped
+  std::vector<int32_t> saved_models_;  // a segment's models, near the end of the data
 
   // Timing (spec §6.2): frames count planes and skipped frames.
   double rate_ = kDefaultFrameRate;
@@ -591,11 +592,73 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
     return static_cast<int32_t>(std::clamp<int64_t>(prev_[static_cast<size_t>(s)], 0, 63));
   };
 
+  // A segment's look-ahead reads up to 14 bits past its flush bits; past the end of the
+  // data they read as 0. A segment that really ends there decodes the same whatever those
+  // bits are, but a segment cut short can decode other symbols that end exactly at the
+  // cut (a FAP one quant step off, and no error). So near the end of the data a segment
+  // that read past it is decoded again with ones there: the values and the end must agree
+  // (every continuation lies between the two, and the decoded intervals are contiguous).
+  auto segment = [&](const char* what, std::span<const int> slots, auto&& body) -> Status {
+    // No segment of up to kNumSlots symbols reads more than this (<= 16 renormalisation
+    // shifts per symbol, one stuffing bit per 22, the 16-bit register): far from the end
+    // nothing is saved.
+    constexpr int64_t kNear = 20 * (kNumSlots + 2);
+    const bool near_end = r.bits_left() < kNear;
+    const BitReader start = r;
+    const std::array<int64_t, kNumSlots> prev_start = prev_;
+    if (near_end && !intra) {  // the predictive models adapt: keep those of `slots`
+      saved_models_.clear();
+      for (int slot : slots) {
+        const std::span<int32_t> c = models_.pred_counts(slot);
+        saved_models_.insert(saved_models_.end(), c.begin(), c.end());
+      }
+    }
+    ac_.set_past_end_bit(false);
+    if (Status st = body(); !st) return st;
+    if (!ac_.read_past_end()) return {};
+    auto cut = [&]() -> Status {
+      if (!eof_) {
+        return error(ErrorKind::kLimitExceeded,
+                     "a plane is longer than " + std::to_string(kPlaneBytes) + " bytes",
+                     plane_.bit);
+      }
+      return error(ErrorKind::kTruncated,
+                   std::string("the stream ends inside ") + what +
+                       " (its last values depend on bits past the end of the data)",
+                   r.bit_pos());
+    };
+    if (!near_end) return cut();  // cannot happen (see kNear); never guess
+    const int64_t end_zeros = r.bit_pos();
+    const std::array<int64_t, kNumSlots> prev_zeros = prev_;
+    r = start;
+    prev_ = prev_start;
+    if (!intra) {
+      auto from = saved_models_.begin();
+      for (int slot : slots) {
+        const std::span<int32_t> c = models_.pred_counts(slot);
+        std::copy(from, from + static_cast<std::ptrdiff_t>(c.size()), c.begin());
+        from += static_cast<std::ptrdiff_t>(c.size());
+      }
+    }
+    ac_.set_past_end_bit(true);
+    const Status again = body();
+    ac_.set_past_end_bit(false);
+    if (!again || r.bit_pos() != end_zeros || prev_ != prev_zeros) return cut();
+    return {};
+  };
+
   if (mask_[0] == FapMask::kPresent) {
-    ac_.reset(r);
-    for (int s : {kSlotVisemeSelect1, kSlotVisemeSelect2, kSlotVisemeBlend})
-      if (Status st = code_slot(s); !st) return st;
-    if (Status st = end_segment("the viseme segment"); !st) return st;
+    constexpr std::array<int, 3> kSlots{kSlotVisemeSelect1, kSlotVisemeSelect2,
+                                        kSlotVisemeBlend};
+    if (Status st = segment("the viseme segment", kSlots,
+                            [&]() -> Status {
+                              ac_.reset(r);
+                              for (int s : kSlots)
+                                if (Status e = code_slot(s); !e) return e;
+                              return end_segment("the viseme segment");
+                            });
+        !st)
+      return st;
     frame.viseme.def = r.get_bit();
     if (r.failed()) return truncated(r, "viseme_def");
     Result<int32_t> s1 = select(kSlotVisemeSelect1, kVisemeSelectMax, "viseme_select1");
@@ -607,10 +670,17 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
     frame.viseme.blend = level63(kSlotVisemeBlend);
   }
   if (mask_[1] == FapMask::kPresent) {
-    ac_.reset(r);
-    for (int s : {kSlotExprSelect1, kSlotExprIntensity1, kSlotExprSelect2, kSlotExprIntensity2})
-      if (Status st = code_slot(s); !st) return st;
-    if (Status st = end_segment("the expression segment"); !st) return st;
+    constexpr std::array<int, 4> kSlots{kSlotExprSelect1, kSlotExprIntensity1,
+                                        kSlotExprSelect2, kSlotExprIntensity2};
+    if (Status st = segment("the expression segment", kSlots,
+                            [&]() -> Status {
+                              ac_.reset(r);
+                              for (int s : kSlots)
+                                if (Status e = code_slot(s); !e) return e;
+                              return end_segment("the expression segment");
+                            });
+        !st)
+      return st;
     frame.expression.init_face = r.get_bit();
     frame.expression.def = r.get_bit();
     if (r.failed()) return truncated(r, "init_face/expression_def");
@@ -623,14 +693,22 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
     frame.expression.intensity1 = level63(kSlotExprIntensity1);
     frame.expression.intensity2 = level63(kSlotExprIntensity2);
   }
-  ac_.reset(r);
-  for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
-    if (mask_[static_cast<size_t>(fap - 1)] != FapMask::kPresent) continue;
-    if (Status st = code_slot(slot_of_fap(fap)); !st) return st;
-    frame.value[static_cast<size_t>(fap - 1)] =
-        static_cast<int32_t>(prev_[static_cast<size_t>(slot_of_fap(fap))]);
-  }
-  return end_segment("the FAP segment");
+  std::array<int, kNumSlots> fap_slots{};
+  size_t n_fap_slots = 0;
+  for (int fap = 3; fap <= fapu::kNumFaps; ++fap)
+    if (mask_[static_cast<size_t>(fap - 1)] == FapMask::kPresent)
+      fap_slots[n_fap_slots++] = slot_of_fap(fap);
+  return segment("the FAP segment", std::span<const int>(fap_slots.data(), n_fap_slots),
+                 [&]() -> Status {
+    ac_.reset(r);
+    for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+      if (mask_[static_cast<size_t>(fap - 1)] != FapMask::kPresent) continue;
+      if (Status st = code_slot(slot_of_fap(fap)); !st) return st;
+      frame.value[static_cast<size_t>(fap - 1)] =
+          static_cast<int32_t>(prev_[static_cast<size_t>(slot_of_fap(fap))]);
+    }
+    return end_segment("the FAP segment");
+  });
 }
 
 }  // namespace

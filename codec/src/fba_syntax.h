@@ -36,9 +36,11 @@
 //     leaves the rule open; the default and its reason are in fba.h).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdlib>
+#include <span>
 #include <vector>
 
 #include "m4face/codec/arith.h"
@@ -151,6 +153,12 @@ class ModelSet {
       pred[static_cast<size_t>(s)].bind(p, np);
       p += np + 1;
     }
+  }
+  // The predictive model of `slot` as n + 1 cumulative counts, to save and restore it.
+  std::span<int32_t> pred_counts(int slot) {
+    ArithModel& m = pred[static_cast<size_t>(slot)];
+    const auto at = static_cast<size_t>(m.cumul() - arena_.data());
+    return std::span<int32_t>(arena_).subspan(at, static_cast<size_t>(m.size()) + 1);
   }
   std::array<ArithModel, kNumSlots> intra, pred;
 

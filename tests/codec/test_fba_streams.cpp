@@ -205,7 +205,7 @@ TEST(FbaGolden, DecoderReadsThePinnedBytes) {
   }
 }
 
-std::vector<uint8_t> adversarial_stream() {
+std::vector<uint8_t> adversarial_stream(bool seek_points = false) {
   std::vector<FapFrame> frames = high_level_frames();
   frames.resize(12);
   std::vector<FapFrame> more = changing_mask_frames();
@@ -216,14 +216,9 @@ std::vector<uint8_t> adversarial_stream() {
   FbaEncoderSettings s;
   s.fap_quant = 2;
   s.intra_every = 5;
-  // The layout these tests were written on. Without seek points, the prefix of 964 bytes
-  // decodes frame 17's last FAP one step off instead of failing: the decoder's last
-  // symbol of a segment cut at its very end can depend on the bits after it (seen for a
-  // few prefixes with seek points too; reported in issue 13's notes).
-  s.seek_points = true;
+  s.seek_points = seek_points;
   return encode_fba(frames, s).value();
 }
-
 struct Decoded {
   std::vector<FapFrame> frames;
   std::optional<Error> error;
@@ -252,11 +247,16 @@ Decoded decode_all(std::span<const uint8_t> bytes, const FbaDecoderSettings& set
   return d;
 }
 
-TEST(FbaAdversarial, EveryPrefix) {
-  const std::vector<uint8_t> full = adversarial_stream();
+// Every cut of the stream fails in strict mode, and neither mode returns a frame that
+// differs from the whole stream's. Without seek points the prefix of 964 bytes ends one
+// bit before the end of frame 17's FAP segment: the look-ahead's zeros past the end made
+// the decoder take another last symbol whose flush bits end exactly at the cut (FAP 26
+// one quant step off, no error) until segments near the end were checked against ones.
+void expect_every_prefix_fails_cleanly(const std::vector<uint8_t>& full, bool some_past_end) {
   const Decoded whole = decode_all(full, strict_settings());
   ASSERT_FALSE(whole.error) << whole.error->to_string();
   FbaDecoderSettings lenient;
+  int past_end = 0;
   for (size_t n = 0; n < full.size(); ++n) {
     SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
     const std::span<const uint8_t> prefix(full.data(), n);
@@ -265,6 +265,7 @@ TEST(FbaAdversarial, EveryPrefix) {
     EXPECT_TRUE(s.error->kind == ErrorKind::kTruncated || s.error->kind == ErrorKind::kBadHeader)
         << s.error->to_string();
     EXPECT_GE(s.error->where.bit, 0);
+    if (s.error->message.find("bits past the end of the data") != std::string::npos) ++past_end;
     ASSERT_LE(s.frames.size(), whole.frames.size());
     for (size_t k = 0; k < s.frames.size(); ++k) ASSERT_EQ(s.frames[k], whole.frames[k]);
     // Lenient: the same frames; it may end cleanly with a warning when the cut falls
@@ -276,6 +277,18 @@ TEST(FbaAdversarial, EveryPrefix) {
     ASSERT_LE(l.frames.size(), whole.frames.size());
     for (size_t k = 0; k < l.frames.size(); ++k) ASSERT_EQ(l.frames[k], whole.frames[k]);
   }
+  // Cuts just after a segment's last bits: the second decode says so.
+  if (some_past_end) {
+    EXPECT_GT(past_end, 0);
+  }
+}
+
+TEST(FbaAdversarial, EveryPrefix) {
+  expect_every_prefix_fails_cleanly(adversarial_stream(), true);
+}
+
+TEST(FbaAdversarial, EveryPrefixWithSeekPoints) {
+  expect_every_prefix_fails_cleanly(adversarial_stream(true), false);
 }
 
 TEST(FbaAdversarial, ExtraByteInStrictMode) {

@@ -74,7 +74,8 @@ class ArithEncoder {
 class ArithDecoder {
  public:
   // Starts a segment at the reader's position: reads the 16-bit code register. Bits past
-  // the end of the reader's data read as 0 (the look-ahead may run past the last segment).
+  // the end of the reader's data read as 0, or as set_past_end_bit() says (the look-ahead
+  // may run past the last segment).
   void reset(BitReader& in);
   // Decodes one symbol of `model`. Safe on any input: the result is in 0..size-1.
   int decode(const ArithModel& model, BitReader& in);
@@ -83,6 +84,14 @@ class ArithDecoder {
   // bits inside the look-ahead are accounted for). Returns false when that position is
   // past the end of the reader's data (a truncated segment).
   bool finish(BitReader& in);
+  // The value look-ahead bits past the end of the data read as (0 by default). A segment
+  // that really ends at the end of the data decodes the same whatever follows it (the
+  // flush bits select a sub-interval of the last symbol's), so a caller that sees
+  // read_past_end() can decode the segment again with ones: different symbols mean the
+  // data is cut inside the segment.
+  void set_past_end_bit(bool one) { past_end_bit_ = one; }
+  // Whether the current segment (since reset) read a bit past the end of the data.
+  bool read_past_end() const { return virtual_bits_ > 0; }
 
  private:
   bool raw_bit(BitReader& in);
@@ -90,7 +99,8 @@ class ArithDecoder {
   int32_t low_ = 0, high_ = kArithTop, code_ = 0;
   int zero_run_ = 0;
   int64_t payload_bits_ = 0;
-  int64_t virtual_bits_ = 0;  // look-ahead bits past the end of the data, read as 0
+  int64_t virtual_bits_ = 0;  // look-ahead bits past the end of the data
+  bool past_end_bit_ = false;  // what they read as
   // Stream bit position after payload bit k is kept at after_[k % 32]; the look-ahead
   // is 14 bits, so 32 entries are plenty.
   std::array<int64_t, 32> after_{};
