@@ -42,6 +42,22 @@ nlohmann::json json_number(double v) {
   return v;
 }
 
+// " (expected E +- T, measured M)" for a failure. A check with no expected value and a
+// tolerance has a bound (fap.continuity: the largest step is at most 3 x the mean step);
+// one with neither shows what was measured alone.
+std::string figures(const Check& c) {
+  const std::string measured = "measured " + number(c.measured) + c.unit;
+  if (!std::isnan(c.expected)) {
+    std::string s = " (expected " + number(c.expected) + c.unit;
+    if (!std::isnan(c.tolerance)) s += " +- " + number(c.tolerance) + c.unit;
+    return s + ", " + measured + ")";
+  }
+  if (std::isnan(c.measured)) return "";
+  if (!std::isnan(c.tolerance))
+    return " (at most " + number(c.tolerance) + c.unit + ", " + measured + ")";
+  return " (" + measured + ")";
+}
+
 }  // namespace
 
 int Report::passed() const {
@@ -90,12 +106,7 @@ void print_summary(const Report& r, std::ostream& out, size_t max_failures) {
     if (!c.location.empty()) out << c.location << ": ";
     out << c.item;
     if (!c.message.empty()) out << ": " << c.message;
-    if (!std::isnan(c.expected) || !std::isnan(c.measured)) {
-      out << " (expected " << number(c.expected) << c.unit;
-      if (!std::isnan(c.tolerance)) out << " +- " << number(c.tolerance) << c.unit;
-      out << ", measured " << number(c.measured) << c.unit << ")";
-    }
-    out << "\n";
+    out << figures(c) << "\n";
   }
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "m4face/codec/fba.h"
 #include "m4face/codec/stream.h"
 #include "m4face/conformance/hash.h"
+#include "m4face/conformance/report.h"
 #include "m4face/conformance/stream.h"
 
 namespace m4face::conformance {
@@ -296,6 +298,49 @@ TEST(BitstreamCheck, DefaultEncodedStreamPassesEverything) {
     if (c.id == "stability.reencode") {
       EXPECT_EQ(c.measured, 0);
     }
+}
+
+// A failure's figures say only what is true: a bound without an expected value (as
+// fap.continuity's) is "at most", never "expected -".
+TEST(Summary, FiguresOfAFailureWithAndWithoutAnExpectedValue) {
+  Report r;
+  r.subject = "face";
+  r.kind = "face";
+  Check bound;
+  bound.id = "fap.continuity";
+  bound.group = "continuity";
+  bound.item = "FAP 3 open_jaw";
+  bound.measured = 4.5;
+  bound.tolerance = 3;
+  bound.unit = "x mean step";
+  bound.pass = false;
+  Check value = bound;
+  value.id = "fap.motion";
+  value.expected = 2;
+  value.measured = 1;
+  value.tolerance = 0.04;
+  value.unit = "mm";
+  Check bare = bound;
+  bare.id = "frames.count";
+  bare.tolerance = kNone;
+  bare.unit = "";
+  Check none = bare;
+  none.id = "decode.complete";
+  none.measured = kNone;
+  r.checks = {bound, value, bare, none};
+  std::ostringstream out;
+  print_summary(r, out, 0);
+  const std::string s = out.str();
+  EXPECT_EQ(s.find("expected -"), std::string::npos) << s;
+  EXPECT_NE(s.find("FAIL fap.continuity: FAP 3 open_jaw (at most 3x mean step, measured "
+                   "4.5x mean step)\n"),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("FAIL fap.motion: FAP 3 open_jaw (expected 2mm +- 0.04mm, measured 1mm)\n"),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("FAIL frames.count: FAP 3 open_jaw (measured 4.5)\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("FAIL decode.complete: FAP 3 open_jaw\n"), std::string::npos) << s;
 }
 
 TEST(BitstreamCheck, OptInFlagsAreReportedAsPortabilityFindings) {
