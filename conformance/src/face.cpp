@@ -17,6 +17,7 @@
 
 #include "m4face/conformance/probe.h"
 #include "m4face/drive/high_level.h"
+#include "m4face/drive/muscles.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/regions.h"
 #include "m4face/face/symmetry.h"
@@ -63,6 +64,8 @@ constexpr const char* kGroupContinuity = "FAP continuity";
 constexpr const char* kGroupViseme = "Visemes";
 constexpr const char* kGroupExpression = "Expressions";
 constexpr const char* kGroupStream = "Stream on the face";
+constexpr const char* kGroupMuscleFolds = "Muscle expressions: folds";
+constexpr const char* kGroupMuscleMotion = "Muscle expressions: feature points";
 
 // The face's left point of each left/right pair (player/face/src/symmetry.cpp's pairs).
 constexpr std::string_view kLeftPoints[] = {
@@ -667,6 +670,195 @@ drive::DriverSettings driver_settings(const face::FaceModel& face, const FaceChe
   return ds;
 }
 
+// ---- muscle expressions ----------------------------------------------------------------
+
+// The built-in muscle expressions (drive::builtin_expressions) on the face's default
+// muscle set, through the muscle driver in its default mode (control points, then the
+// DFFD), at weight 1 and s.muscle_overfull: muscle.folds counts the flipped skin triangles
+// (fold guard as judged; the other way in the message) and NaN; muscle.motion applies the
+// criteria of the FAP 2 expression it stands for (as hl.expression), and bounds every
+// feature point's motion: kMuscleMaxMotionEs of ES0 at weight 1; over-full at weight w,
+// kMuscleOverfullGrowth x w its motion at weight 1 (+ 1% ES0), and each criterion's motion
+// at least what weight 1 gave (a muscle pulled harder does not move the point back). The
+// linear muscles and sphincters are linear in c below their strain cap, but the jaw
+// channel drives the chin's descent, and a lip point turning about the jaw hinge moves
+// faster than the chin (8.2 and 6.1 by 1.1 x on the default head at x2): 1.25 x allows that and
+// catches a fold guard or a strain cap that amplifies motion.
+constexpr double kMuscleMaxMotionEs = 0.5;
+constexpr double kMuscleOverfullGrowth = 1.25;
+
+void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
+                   const std::string& temp_cache, FaceCheck& out) {
+  auto not_applicable = [&](const std::string& why) {
+    for (const char* id : {kMuscleFoldsId, kMuscleMotionId}) {
+      Check c;
+      c.id = id;
+      c.group = id == kMuscleFoldsId ? kGroupMuscleFolds : kGroupMuscleMotion;
+      c.item = "muscle expressions";
+      c.applicable = false;
+      c.message = why;
+      out.report.add(c);
+    }
+  };
+  auto set = drive::default_muscle_set(face);
+  if (!set.ok()) return not_applicable("no default muscle set: " + set.error().to_string());
+  auto verdict = drive::MuscleDriver::create(
+      face, *set, driver_settings(face, s, s.fold_guard_verdict, temp_cache));
+  if (!verdict.ok()) return not_applicable("no muscle driver: " + verdict.error().to_string());
+  auto other = drive::MuscleDriver::create(
+      face, *set, driver_settings(face, s, !s.fold_guard_verdict, temp_cache));
+  if (!other.ok()) return not_applicable("no muscle driver: " + other.error().to_string());
+  const FapProber prober((*verdict)->fap_driver());
+  const double es0 = es0_of(face);
+  const double mm = face.unit_mm;
+  std::vector<float> pos(face.positions.size()), pos_other(face.positions.size());
+  std::vector<double> c(set->size());
+  for (const drive::MuscleExpression& e : drive::builtin_expressions().expressions) {
+    const int number = drive::fap_expression_number(e.name);
+    std::vector<double> at_full;  // each criterion's motion at weight 1
+    std::vector<double> fp_full;  // each feature point's motion at weight 1
+    for (double w : {1.0, s.muscle_overfull}) {
+      std::fill(c.begin(), c.end(), 0.0);
+      const std::string item = fmt("muscle expression %s x%g", e.name.c_str(), w);
+      if (Status st = drive::add_muscle_expression(*set, e, w, c); !st.ok()) {
+        Check f;
+        f.id = kMuscleFoldsId;
+        f.group = kGroupMuscleFolds;
+        f.item = item;
+        f.pass = false;
+        f.message = st.error().to_string();
+        out.report.add(f);
+        continue;
+      }
+      (*verdict)->apply(c, drive::FapValues{}, pos, {});
+      (*other)->apply(c, drive::FapValues{}, pos_other, {});
+      bool finite = true;
+      for (float x : pos) finite = finite && std::isfinite(x);
+      const int flips = finite ? prober.count_flips(pos) : 0;
+      const int flips_other = prober.count_flips(pos_other);
+      Check f;
+      f.id = kMuscleFoldsId;
+      f.group = kGroupMuscleFolds;
+      f.item = item;
+      f.value = w;
+      f.expected = 0;
+      f.measured = flips;
+      f.tolerance = 0;
+      f.unit = "triangles";
+      f.pass = finite && flips == 0;
+      f.message = finite ? fmt("flipped skin triangles: %d with the fold guard, %d without%s",
+                               s.fold_guard_verdict ? flips : flips_other,
+                               s.fold_guard_verdict ? flips_other : flips,
+                               s.fold_guard_verdict ? "" : " (the verdict: without)")
+                         : "a vertex position is NaN or infinite";
+      out.report.add(f);
+
+      const PoseMeasure m{face, pos};
+      // Weight 1: every feature point within kMuscleMaxMotionEs of ES0. Over-full: none
+      // moves more than the weight times its motion at weight 1 (the muscles are linear in
+      // the contraction up to their strain cap; nothing downstream may amplify them).
+      Check b;
+      b.id = kMuscleMotionId;
+      b.group = kGroupMuscleMotion;
+      b.value = w;
+      b.unit = "mm";
+      b.item = item + (w == 1.0 ? fmt(": every feature point within %g ES0", kMuscleMaxMotionEs)
+                                : fmt(": every feature point within %g x %g its motion at 1",
+                                      kMuscleOverfullGrowth, w));
+      if (!finite || !std::isfinite(es0)) {
+        b.pass = false;
+        b.message = finite ? "no ES0 to scale the bound" : "a vertex position is NaN or infinite";
+      } else if (w == 1.0) {
+        fp_full.clear();
+        for (const auto& info : fapu::feature_points())
+          fp_full.push_back(m.has(info.name) ? norm(m.d(info.name)) : 0.0);
+        std::string largest;
+        double most = -1;
+        for (const auto& info : fapu::feature_points())
+          if (m.has(info.name) && norm(m.d(info.name)) > most)
+            most = norm(m.d(info.name)), largest = std::string(info.name);
+        b.measured = most * mm;
+        b.tolerance = kMuscleMaxMotionEs * es0 * mm;
+        b.pass = b.measured <= b.tolerance;
+        b.message = fmt("largest feature point motion: %s, %.3g mm", largest.c_str(), b.measured);
+      } else {
+        double worst = -1e300, worst_ratio = 0, beyond_moved = 0, beyond_full = 0;
+        std::string worst_name, beyond;
+        size_t k = 0;
+        for (const auto& info : fapu::feature_points()) {
+          const double full = k < fp_full.size() ? fp_full[k] : 0.0;
+          ++k;
+          if (!m.has(info.name)) continue;
+          const double moved = norm(m.d(info.name));
+          if (moved - kMuscleOverfullGrowth * w * full > worst)
+            worst = moved - kMuscleOverfullGrowth * w * full, beyond = std::string(info.name),
+            beyond_moved = moved, beyond_full = full;
+          if (full > kMoves * es0 && moved / (w * full) > worst_ratio)
+            worst_ratio = moved / (w * full), worst_name = std::string(info.name);
+        }
+        b.expected = 0;
+        b.measured = std::max(0.0, worst) * mm;
+        b.tolerance = kMoves * es0 * mm;
+        b.pass = b.measured <= b.tolerance;
+        b.message =
+            fmt("the most beyond %g x: %s, %.3g mm at %g, %.3g mm at 1; fastest "
+                "growing of the points moving 1%% ES0 at 1: %s, %.3g x %g its motion",
+                kMuscleOverfullGrowth, beyond.c_str(), beyond_moved * mm, w, beyond_full * mm,
+                worst_name.c_str(), worst_ratio, w);
+      }
+      out.report.add(b);
+      const std::vector<Criterion> criteria = expression_criteria(number);
+      for (size_t k = 0; k < criteria.size(); ++k) {
+        const Criterion& cr = criteria[k];
+        Check d;
+        d.id = kMuscleMotionId;
+        d.group = kGroupMuscleMotion;
+        d.item = item + ": " + cr.what;
+        d.value = w;
+        d.unit = "mm";
+        std::string missing;
+        for (std::string_view p : cr.needs)
+          if (!m.has(p)) missing += (missing.empty() ? "" : ", ") + std::string(p);
+        if (!missing.empty()) {
+          d.applicable = false;
+          d.message = "the face lacks feature point " + missing;
+          out.report.add(d);
+          continue;
+        }
+        if (!finite || !std::isfinite(es0)) {
+          d.pass = false;
+          d.message = finite ? "no ES0 to scale the criterion" : "a vertex position is NaN";
+          out.report.add(d);
+          continue;
+        }
+        const double measured = cr.measure(m);
+        d.measured = measured * mm;
+        d.expected = cr.threshold_es * es0 * mm;
+        d.pass =
+            cr.at_least ? measured >= cr.threshold_es * es0 : measured <= cr.threshold_es * es0;
+        d.message = fmt("must be %s %.3g mm (%g ES0)", cr.at_least ? ">=" : "<=", d.expected,
+                        cr.threshold_es);
+        if (w == 1.0) {
+          at_full.push_back(measured);
+        } else if (k < at_full.size()) {
+          // Over-full: no less motion the right way than at weight 1 (1% of ES0 slack).
+          const double full = at_full[k];
+          const bool more =
+              cr.at_least ? measured >= full - kMoves * es0 : measured <= full + kMoves * es0;
+          if (!more) {
+            d.pass = false;
+            d.message += fmt(", and at least the %.3g mm of weight 1", full * mm);
+          } else {
+            d.message += fmt(", and at least the %.3g mm of weight 1", full * mm);
+          }
+        }
+        if (!d.pass) d.message = fmt("measured %.3g mm; ", d.measured) + d.message;
+        out.report.add(d);
+      }
+    }
+  }
+}
+
 // The rule regions of `face` (compute_regions without the face file's overrides).
 std::vector<face::Region> rule_regions(const face::FaceModel& face) {
   face::FaceModel copy;
@@ -1001,6 +1193,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   out.poses.insert(out.poses.end(), pass_poses.begin(), pass_poses.end());
 
   high_level_checks(face, *workers[0].verdict, s, out);
+  if (s.muscles) muscle_checks(face, s, temp.path, out);
 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -47,6 +47,8 @@ inline constexpr const char* kFapContinuityId = "fap.continuity";          // ra
 inline constexpr const char* kVisemeId = "hl.viseme";                      // 15 visemes
 inline constexpr const char* kExpressionId = "hl.expression";              // 6 expressions
 inline constexpr const char* kStreamFramesId = "stream.frames";            // STREAM on the face
+inline constexpr const char* kMuscleFoldsId = "muscle.folds";              // muscle expressions
+inline constexpr const char* kMuscleMotionId = "muscle.motion";            // their feature points
 
 struct FaceCheckSettings {
   std::vector<int> faps;                 // low-level FAPs to check (3..68); empty: all
@@ -58,6 +60,10 @@ struct FaceCheckSettings {
   double mirror_tolerance = 0.1;         // fp.mirror / fp.midline, fraction of ES0
   int ramp_steps = 50;                   // fap.continuity
   double jump_factor = 3;                // fap.continuity: max step <= factor x mean step
+  // muscle.folds / muscle.motion: the built-in muscle expressions (drive::MuscleDriver with
+  // the face's default muscle set) at weight 1 and at this over-full weight.
+  bool muscles = true;
+  double muscle_overfull = 2;
   // The driver under test: routing (tests break it on purpose), high-level table, cache.
   // deform.fold_guard is set by the check itself (both ways).
   drive::DriverSettings driver;
