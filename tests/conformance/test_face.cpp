@@ -111,15 +111,11 @@ struct Known {
 };
 // - muscle.motion on the procedural head (the default head passes them all, see
 //   MuscleExpressionsFoldNoSkinOnTheHeads): surprise moves the chin corner 2.11 35.5 mm
-//   at weight 1 (over 0.5 ES0, linearly in the weight); at x2, fear moves 2.11 29.4 mm
-//   (11.3 mm at 1) and disgust moves the nose tip 9.3 2.27 mm where weight 1 moved it
-//   none: motion that grows faster than the contraction.
+//   at weight 1 (over 0.5 ES0, linearly in the weight).
 constexpr Known kKnownFailures[] = {
     {"fap.continuity", ""},
     {"hl.viseme", "viseme 2 FF: "},
     {"muscle.motion", "muscle expression surprise x1: every feature point"},
-    {"muscle.motion", "muscle expression fear x2: every feature point"},
-    {"muscle.motion", "muscle expression disgust x2: every feature point"},
 };
 
 bool known(const Check& c) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "alloc_counter.h"
 #include "muscle_fixture.h"
@@ -159,7 +160,7 @@ TEST(MuscleDriver, TheJawChannelOpensTheJaw) {
 
 TEST(MuscleDriver, BuiltinExpressionsMoveTheirFeaturePointsTheRightWay) {
   M4FACE_NEED_DEFAULT_HEAD(h);
-  const double mm = 1e-3 / h->face.unit_mm;  // one millimetre in model units
+  const double mm = 1 / h->face.unit_mm;  // one millimetre in model units (unit_mm: mm per unit)
   for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
     const std::string mode = d == h->cp.get() ? "control points" : "classic";
     {  // happiness lifts and widens the lip corners
@@ -213,6 +214,58 @@ TEST(MuscleDriver, BuiltinExpressionsFoldNoSkinTriangle) {
       const auto pos = h->pose(*h->cp, expression(*h, e.name, w));
       for (float x : pos) ASSERT_TRUE(std::isfinite(x));
       EXPECT_EQ(flipped_skin_triangles(h->face, pos), 0) << e.name << " at " << w;
+    }
+  }
+}
+
+// The lips as the contact sheet shows them: the lip heights (outer to inner contour,
+// 8.1-2.2 above and 2.3-8.2 below), the lower lip's forward motion (a pout) and the gap
+// between the inner lips (teeth showing). The first sheet showed swollen lips (happiness
+// and disgust: the lower lip 17.7 and 17.2 mm high against 11.5 at rest, as the upper-lip
+// muscles pulled the inner lower lip up with them), disgust's lower lip pushed up into a
+// pout, and fear baring the teeth (inner lips 7.1 mm apart).
+struct Lips {
+  double upper_height = 0, lower_height = 0, pout = 0, gap = 0;  // mm
+};
+Lips lips(const MuscleFace& h, const std::vector<float>& pos) {
+  const double mm = 1 / h.face.unit_mm;  // one millimetre in model units
+  const auto at = [&](const char* fp) {
+    const face::FeaturePoint* p = h.face.feature_point(fp);
+    const size_t v = static_cast<size_t>(p->vertex);
+    return std::array<double, 3>{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]};
+  };
+  Lips l;
+  l.upper_height = (at("8.1")[1] - at("2.2")[1]) / mm;
+  l.lower_height = (at("2.3")[1] - at("8.2")[1]) / mm;
+  l.pout = (at("8.2")[2] - h.face.feature_point("8.2")->position.z) / mm;
+  l.gap = (at("2.2")[1] - at("2.3")[1]) / mm;
+  return l;
+}
+
+TEST(MuscleDriver, BuiltinExpressionsNeitherPoutNorSwellTheLipsNorBareTheTeeth) {
+  M4FACE_NEED_DEFAULT_HEAD(h);
+  const Lips rest = lips(*h, h->face.positions);
+  for (const MuscleExpression& e : builtin_expressions().expressions) {
+    const Lips l = lips(*h, h->pose(*h->cp, expression(*h, e.name)));
+    std::printf(
+        "%-9s upper lip %.1f mm (rest %.1f), lower lip %.1f mm (rest %.1f), pout %.1f mm, "
+        "inner lip gap %.1f mm (rest %.1f)\n",
+        e.name.c_str(), l.upper_height, rest.upper_height, l.lower_height, rest.lower_height,
+        l.pout, l.gap, rest.gap);
+    // Swelling: a lip that grows by more than a third of its height at rest. The lip
+    // muscles move their own lip (MuscleLip), so a lip can thin as it is pulled, not
+    // thicken.
+    EXPECT_LT(l.upper_height, rest.upper_height * 4 / 3) << e.name;
+    EXPECT_LT(l.lower_height, rest.lower_height * 4 / 3) << e.name;
+    // A pout: the lower lip pushed forward by more than 2 mm (the sphincter's purse does
+    // that; none of the six basic expressions is a pout).
+    EXPECT_LT(l.pout, 2.0) << e.name;
+    // Teeth: anger presses the lips together (FACS AU 23/24), sadness and fear keep them
+    // nearly closed (fear's AU 20 stretches them sideways): they part by less than 4 mm.
+    // Happiness, surprise and disgust may show the teeth (AU 25/26, and AU 10 lifts the
+    // upper lip off them).
+    if (e.name == "anger" || e.name == "sadness" || e.name == "fear") {
+      EXPECT_LT(l.gap - rest.gap, 4.0) << e.name;
     }
   }
 }

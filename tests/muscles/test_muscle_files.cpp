@@ -120,8 +120,9 @@ TEST(WatersExpressions, BadFiles) {
 TEST(MuscleSetJson, OverridesAndExtends) {
   const MuscleFace& p = proc();
   const std::string text = R"({"muscles": [
-    {"name": "Left_Zygomatic_Major", "tension": 1.5},
+    {"name": "Left_Zygomatic_Major", "tension": 1.5, "lip": "both"},
     {"name": "Left_Mentalis", "remove": true},
+    {"name": "Left_Risorius", "lip": "lower"},
     {"name": "My_Muscle", "attachment": {"feature_point": "5.3", "offset_fapu": [0.1, 0, -0.2]},
      "insertion": {"feature_point": "8.3"}, "zone_angle": 25},
     {"name": "Lips2", "kind": "sphincter", "centre": {"feature_point": "8.1", "offset": [0, -0.01, 0]},
@@ -129,6 +130,11 @@ TEST(MuscleSetJson, OverridesAndExtends) {
   auto s = parse_muscle_set_json(text, p.set, p.face, "f");
   ASSERT_TRUE(s.ok()) << s.error().to_string();
   EXPECT_EQ(s->muscles[static_cast<size_t>(s->find("Left_Zygomatic_Major"))].tension, 1.5);
+  // The default set's lip muscles act on their own lip; "lip" overrides it.
+  EXPECT_EQ(p.set.muscles[static_cast<size_t>(p.set.find("Left_Zygomatic_Major"))].lip,
+            MuscleLip::kUpper);
+  EXPECT_EQ(s->muscles[static_cast<size_t>(s->find("Left_Zygomatic_Major"))].lip, MuscleLip::kBoth);
+  EXPECT_EQ(s->muscles[static_cast<size_t>(s->find("Left_Risorius"))].lip, MuscleLip::kLower);
   EXPECT_LT(s->find("Left_Mentalis"), 0);
   const int mm = s->find("my_muscle");
   ASSERT_GE(mm, 0);
@@ -168,6 +174,10 @@ TEST(MuscleSetJson, BadFiles) {
           "\"insertion\": [0,0,0]}]}",
           p.set, p.face, "f"),
       2, 16, "feature point");
+  expect_error(parse_muscle_set_json(
+                   "{\"muscles\": [\n {\"name\": \"Left_Risorius\", \"lip\": \"middle\"}]}", p.set,
+                   p.face, "f"),
+               2, 28, "lip must be");
   expect_error(parse_muscle_set_json("{\"muscles\": [\n {\"name\": \"Nope\", \"remove\": true}]}",
                                      p.set, p.face, "f"),
                2, 11, "cannot remove");

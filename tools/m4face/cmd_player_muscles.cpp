@@ -53,6 +53,7 @@ nlohmann::json to_json(const drive::MuscleSet& set, const std::vector<size_t>& z
     nlohmann::json j;
     j["name"] = m.name;
     j["kind"] = drive::muscle_kind_name(m.kind);
+    if (m.lip != drive::MuscleLip::kBoth) j["lip"] = drive::muscle_lip_name(m.lip);
     j["side"] = side_of(m);
     j["tension"] = m.tension;
     if (m.kind == drive::MuscleKind::kLinear) {

@@ -40,6 +40,7 @@ struct LinearSpec {
   double alpha_deg;
   double reach;  // Rf - Rs, in ES0
   double tension;
+  MuscleLip lip = MuscleLip::kBoth;  // the lip muscles act on their own lip only
 };
 
 class Builder {
@@ -90,7 +91,8 @@ const LinearSpec kLinear[] = {
      {"8.3", "8.4", nullptr, nullptr, {}},
      30,
      0.4,
-     1},
+     1,
+     MuscleLip::kUpper},
     // Depressor anguli oris: from the oblique line of the mandible, below and lateral to
     // the chin corner, to the modiolus; draws the lip corner down (sadness).
     {"Angular_Depressor",
@@ -129,14 +131,16 @@ const LinearSpec kLinear[] = {
      {"8.5", "8.6", "2.6", "2.7", {0, 0.06, 0}},
      20,
      0.25,
-     1},
+     1,
+     MuscleLip::kUpper},
     // Its medial slip, to the upper lip beside the philtrum.
     {"Inner_Labi_Nasi",
      {"9.7", "9.6", nullptr, nullptr, {-0.02, -0.2, -0.1}},
      {"8.1", "", "2.2", "", {0.12, 0.06, 0}},
      20,
      0.2,
-     1},
+     1,
+     MuscleLip::kUpper},
     // Corrugator supercilii: from the medial end of the superciliary arch (near the
     // glabella) to the skin above the middle of the brow; draws the brow medially and
     // down (anger, the frown).
@@ -169,7 +173,8 @@ const LinearSpec kLinear[] = {
      {"8.7", "8.8", "2.8", "2.9", {}},
      25,
      0.2,
-     1},
+     1,
+     MuscleLip::kLower},
     // Levator labii superioris: from the infraorbital margin above the infraorbital
     // foramen to the upper lip between its middle and the corner (disgust, sneer).
     {"Levator_Labii_Superioris",
@@ -177,7 +182,8 @@ const LinearSpec kLinear[] = {
      {"8.5", "8.6", "2.4", "2.5", {0, 0.05, 0}},
      20,
      0.2,
-     1},
+     1,
+     MuscleLip::kUpper},
     // Mentalis: from the incisive fossa of the mandible to the skin of the chin; raises
     // and wrinkles the chin and pushes the lower lip up (sadness, doubt).
     {"Mentalis",
@@ -185,7 +191,8 @@ const LinearSpec kLinear[] = {
      {"2.10", "", nullptr, nullptr, {0.06, -0.05, 0}},
      40,
      0.15,
-     1},
+     1,
+     MuscleLip::kLower},
 };
 
 }  // namespace
@@ -213,6 +220,7 @@ Result<MuscleSet> default_muscle_set(const face::FaceModel& face) {
       m.falloff_start = std::sqrt(len);
       m.falloff_finish = m.falloff_start + s.reach * b.es();
       m.tension = s.tension;
+      m.lip = s.lip;
       set.muscles.push_back(m);
     }
   }
@@ -302,9 +310,9 @@ const MuscleExpressions& builtin_expressions() {
     // lips pressed (orbicularis oris), a little nasal flare.
     t.expressions.push_back(both("anger", {{"Lateral_Corigator", 2.0},
                                            {"Secondary_Frontalis", 1.8},
-                                           {"Orbicularis_Oris", 0.5},
+                                           {"Orbicularis_Oris", 0.2},
                                            {"Orbicularis_Oculi", 0.3},
-                                           {"Labi_Nasi", 0.2}}));
+                                           {"Labi_Nasi", 0.1}}));
     // AU 1 + 2 + 5 + 26: inner and outer brow raisers (frontalis), jaw drop.
     t.expressions.push_back(both("surprise", {{"Frontalis_Inner", 1.0},
                                               {"Frontalis_Major", 1.0},
@@ -322,13 +330,13 @@ const MuscleExpressions& builtin_expressions() {
                                           {"Frontalis_Major", 0.6},
                                           {"Lateral_Corigator", 0.6},
                                           {"Risorius", 0.8},
-                                          {"Depressor_Labii_Inferioris", 0.5},
-                                          {"Jaw", 0.25}}));
+                                          {"Depressor_Labii_Inferioris", 0.2},
+                                          {"Jaw", 0.1}}));
     // AU 9 + 10 + 15/16 + 17: nose wrinkler and upper lip raisers (the levators), brow
     // lowered, lower lip down, chin raised.
-    t.expressions.push_back(both("disgust", {{"Labi_Nasi", 0.35},
-                                             {"Inner_Labi_Nasi", 0.25},
-                                             {"Levator_Labii_Superioris", 0.25},
+    t.expressions.push_back(both("disgust", {{"Labi_Nasi", 0.2},
+                                             {"Inner_Labi_Nasi", 0.12},
+                                             {"Levator_Labii_Superioris", 0.15},
                                              {"Secondary_Frontalis", 0.8},
                                              {"Lateral_Corigator", 0.4},
                                              {"Depressor_Labii_Inferioris", 0.3},

@@ -265,9 +265,10 @@ Result<MuscleSet> parse_muscle_set_json(const std::string& text, const MuscleSet
                       key.empty() ? at : find_quoted(text, key, at), "muscle " + name + ": " + m,
                       name);
     };
-    static const char* kKeys[] = {"name",           "kind",    "remove",     "attachment",
-                                  "insertion",      "centre",  "zone_angle", "falloff_start",
-                                  "falloff_finish", "tension", "semi_axes",  "purse"};
+    static const char* kKeys[] = {
+        "name",       "kind",          "remove",         "attachment", "insertion", "centre",
+        "zone_angle", "falloff_start", "falloff_finish", "tension",    "semi_axes", "purse",
+        "lip"};
     for (auto it = item.begin(); it != item.end(); ++it) {
       if (std::find_if(std::begin(kKeys), std::end(kKeys),
                        [&](const char* k) { return it.key() == k; }) == std::end(kKeys))
@@ -297,6 +298,18 @@ Result<MuscleSet> parse_muscle_set_json(const std::string& text, const MuscleSet
         m.kind = MuscleKind::kJaw;
       else
         return bad("kind", "kind must be \"linear\", \"sphincter\" or \"jaw\"");
+    }
+    if (item.contains("lip")) {
+      const json& l = item["lip"];
+      const std::string ls = l.is_string() ? l.get<std::string>() : "";
+      if (ls == "both")
+        m.lip = MuscleLip::kBoth;
+      else if (ls == "upper")
+        m.lip = MuscleLip::kUpper;
+      else if (ls == "lower")
+        m.lip = MuscleLip::kLower;
+      else
+        return bad("lip", "lip must be \"both\", \"upper\" or \"lower\"");
     }
     const auto number = [&](const char* key, double& out) -> Status {
       if (!item.contains(key)) return {};

@@ -65,6 +65,18 @@ std::string_view muscle_kind_name(MuscleKind k) {
   return "?";
 }
 
+std::string_view muscle_lip_name(MuscleLip l) {
+  switch (l) {
+    case MuscleLip::kBoth:
+      return "both";
+    case MuscleLip::kUpper:
+      return "upper";
+    case MuscleLip::kLower:
+      return "lower";
+  }
+  return "?";
+}
+
 Status validate_muscle(const Muscle& m) {
   const auto bad = [&](const std::string& what) -> Status {
     return make_error(ErrorKind::kOutOfRange, "muscle " + m.name + ": " + what,
@@ -200,6 +212,7 @@ Result<std::unique_ptr<MuscleDriver>> MuscleDriver::create(const face::FaceModel
       if (design.points[c].role != deform::CpRole::kActive) continue;
       md->points_.push_back(design.points[c].position);
       md->point_index_.push_back(static_cast<uint32_t>(c));
+      md->point_region_.push_back(design.points[c].region);
     }
   } else {
     const size_t nv = face.vertex_count();
@@ -209,13 +222,19 @@ Result<std::unique_ptr<MuscleDriver>> MuscleDriver::create(const face::FaceModel
       md->points_.push_back(
           {face.positions[3 * v], face.positions[3 * v + 1], face.positions[3 * v + 2]});
       md->point_index_.push_back(static_cast<uint32_t>(v));
+      md->point_region_.push_back(face.vertex_region[v]);
     }
     md->vertex_disp_.assign(nv * 3, 0.0);
   }
   md->zone_start_.push_back(0);
   for (const Muscle& m : md->set_.muscles) {
+    // A muscle of one lip leaves the other lip's region alone (MuscleLip).
+    const face::Region other_lip = m.lip == MuscleLip::kUpper   ? face::Region::kLowerMouth
+                                   : m.lip == MuscleLip::kLower ? face::Region::kUpperMouth
+                                                                : face::Region::kCount;
     for (size_t i = 0; i < md->points_.size(); ++i)
-      if (in_muscle_zone(m, md->points_[i])) md->zone_.push_back(static_cast<uint32_t>(i));
+      if (md->point_region_[i] != other_lip && in_muscle_zone(m, md->points_[i]))
+        md->zone_.push_back(static_cast<uint32_t>(i));
     md->zone_start_.push_back(static_cast<uint32_t>(md->zone_.size()));
   }
   return md;

@@ -19,7 +19,8 @@
 // angle, degrees, in (0, 180)); falloff_start/falloff_finish (Rs < Rf, model units; for a
 // new linear muscle they default to |I - O| and 1.4 |I - O|; for a sphincter the start is
 // the fraction of the zone where the fall-off starts, the finish 1); tension > 0;
-// sphincters: semi_axes [a, b, d] and purse in model units.
+// sphincters: semi_axes [a, b, d] and purse in model units; lip "upper", "lower" or
+// "both" (default): the lip a muscle acts on (MuscleLip in muscles.h).
 //
 // Waters' muscle file: a count, then per muscle a name line, the head (attachment)
 // "x y z", the tail (insertion) "x y z", then "fall-off-start fall-off-finish zone-angle

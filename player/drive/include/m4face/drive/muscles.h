@@ -69,18 +69,27 @@ inline constexpr double kMaxContraction = 3;
 enum class MuscleKind : uint8_t { kLinear, kSphincter, kJaw };
 std::string_view muscle_kind_name(MuscleKind k);  // "linear", "sphincter", "jaw"
 
+// Which lip a muscle acts on. The lips touch at rest, so a zone around an upper-lip
+// insertion also holds the inner lower lip (2.3 lies about 1 mm below 2.2): pulled up with
+// the upper lip while its outer contour stays, the lower lip grew by half its height (the
+// swollen lips of the first contact sheet). A muscle of one lip moves no point of the other
+// lip's region (face::Region kUpperMouth, or kLowerMouth: lower lip, chin and jaw).
+enum class MuscleLip : uint8_t { kBoth, kUpper, kLower };
+std::string_view muscle_lip_name(MuscleLip l);  // "both", "upper", "lower"
+
 struct Muscle {
   std::string name;
   MuscleKind kind = MuscleKind::kLinear;
   // Linear: O and I. Sphincter: attachment is the centre C, insertion unused (= C).
   Vec3 attachment{};
   Vec3 insertion{};
-  double zone_angle_deg = 40;  // linear: alpha, in (0, 180)
-  double falloff_start = 0;    // linear: Rs; sphincter: s x Rf with Rf = 1
-  double falloff_finish = 1;   // linear: Rf
-  double tension = 1;          // gain tau > 0; the jaw: chin descent at c = 1
-  Vec3 semi_axes{1, 1, 1};     // sphincter: (a, b, d), model units
-  double purse = 0;            // sphincter: forward push at c = 1, model units
+  double zone_angle_deg = 40;        // linear: alpha, in (0, 180)
+  double falloff_start = 0;          // linear: Rs; sphincter: s x Rf with Rf = 1
+  double falloff_finish = 1;         // linear: Rf
+  double tension = 1;                // gain tau > 0; the jaw: chin descent at c = 1
+  Vec3 semi_axes{1, 1, 1};           // sphincter: (a, b, d), model units
+  double purse = 0;                  // sphincter: forward push at c = 1, model units
+  MuscleLip lip = MuscleLip::kBoth;  // the lip it acts on (JSON "lip")
 };
 
 // Checks one muscle's geometry (finite numbers, alpha in (0, 180), 0 < Rs < Rf,
@@ -183,6 +192,7 @@ class MuscleDriver {
   std::vector<Vec3> points_;                 // neutral positions of the candidate points
   std::vector<uint32_t> zone_start_, zone_;  // CSR: muscle -> members (indices into points_)
   std::vector<uint32_t> point_index_;        // points_ -> control point or vertex index
+  std::vector<face::Region> point_region_;   // points_ -> the region it lies in
   std::vector<double> muscle_cp_;            // #C by 3
   std::vector<double> vertex_disp_;          // classic: #V by 3 of the last apply()
   double jaw_open_ = 0;
