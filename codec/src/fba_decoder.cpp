@@ -1,4 +1,4 @@
-// FBA object decoder, predictive mode: ../shared/spec/mpeg4-fba.md §6.1-§6.5. One parse_*
+// FBA object decoder, predictive mode: docs/formats.md §6. One parse_*
 // function per syntax structure, in the spec's order. Choices on [M] items: fba_syntax.h.
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// FBA object encoder, predictive mode: ../shared/spec/mpeg4-fba.md §6.1-§6.5, the mirror
+// FBA object encoder, predictive mode: docs/formats.md §6, the mirror
 // of fba_decoder.cpp (write_* for parse_*). Choices on [M] items: fba_syntax.h.
 //
 // Min/max choice (issue: look ahead, or force intra frames): both, in this order. Frames

@@ -1,7 +1,9 @@
 // Private to codec/: what the FBA encoder and decoder share (spec §6). The syntax itself
 // lives in fba_decoder.cpp (parse_*) and fba_encoder.cpp (write_*), which mirror each other.
 //
-// Choices where ../shared/spec/mpeg4-fba.md §6 is marked [M] or uncertain:
+// Choices where the standard's FBA syntax (docs/formats.md §6) is ambiguous ([M]: marked
+// uncertain in the notes the codec was rebuilt from; [V-dec], [V-enc], [V-faps]: what the
+// reference decoder, encoder and FAP code do; [V]: both):
 //  1. fba_object_coding_type is 1 bit ([V-dec] "changed from 2 to 1 -edp"; a 2-bit v1
 //     field is [M], spec §6.8 item 1). Value 1 (DCT, §6.7) is rejected as kUnsupported.
 //  2. number_of_frames_to_skip in plane k counts the frames skipped after frame k, as the

@@ -1,5 +1,5 @@
-// The standard's tables (ISO/IEC 14496-2 Annex C), as rebuilt in
-// ../shared/spec/mpeg4-fba.md. Where sources disagree the choice is noted at the row.
+// The standard's tables (ISO/IEC 14496-2 Annex C; docs/formats.md §1-§4). Where sources
+// disagree the choice is noted at the row.
 #include "m4face/fapu/tables.h"
 
 #include <array>

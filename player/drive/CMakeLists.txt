@@ -1,4 +1,4 @@
-# player/drive: the FAP driver (METHOD.md §6). The routing table, visemes and expressions,
+# player/drive: the FAP driver (docs/method.md §6). The routing table, visemes and expressions,
 # untransmitted-FAP rules, timing and sampling build on fapu/ and codec/ alone; the Driver
 # object and OBJ export need the face and deformation engine.
 set(M4FACE_DRIVE_CORE routing.cpp high_level.cpp resolver.cpp timing.cpp motion.cpp)

@@ -1,5 +1,5 @@
 # player/render/: the GL face renderer, the headless context (OSMesa or EGL, both opened
-# with dlopen) and the GLFW window. Neither libGL nor libOSMesa is linked (TOOLCHAIN.md §4):
+# with dlopen) and the GLFW window. Neither libGL nor libOSMesa is linked (docs/design.md §4):
 # every GL function is loaded through the current context.
 file(GLOB M4FACE_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(TARGET m4face_face)

@@ -1,4 +1,4 @@
-// The four adversarial tests for the .fap reader (STYLE.md §7): every prefix of a valid
+// The four adversarial tests for the .fap reader (docs/design.md §11): every prefix of a valid
 // file, one extra garbage line, a corrupted header, an unknown version.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 # Tests of player/render/. GL tests run without leak detection: Mesa leaks by design
-# (TOOLCHAIN.md §4, §6). One label per test: m4face_test passes LABELS through
+# (docs/design.md §4, §5). One label per test: m4face_test passes LABELS through
 # gtest_discover_tests PROPERTIES, where a list would swallow the ENV that follows.
 m4face_test(test_render_image SOURCES test_render_image.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_normals SOURCES test_render_normals.cpp DEPS m4face_render LABELS render)

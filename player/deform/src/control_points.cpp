@@ -1,4 +1,4 @@
-// The control-point design (METHOD.md §5), computed from the feature points and regions
+// The control-point design (docs/method.md §5), computed from the feature points and regions
 // of any face. The rules are the tables at the top of this file; the result is data.
 #include "m4face/deform/control_points.h"
 

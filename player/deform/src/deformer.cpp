@@ -1,4 +1,4 @@
-// The deformation engine. Per frame (METHOD.md §3-§4):
+// The deformation engine. Per frame (docs/method.md §3-§4):
 //  1. control-point displacements D (#C by 3): active points take the caller's values;
 //     lower-mouth points then ride the jaw rotation; eyelid points get the lid's rotation
 //     angle a_k about the eyeball centre; dependent lip points take the Bezier blend of

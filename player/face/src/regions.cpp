@@ -1,4 +1,4 @@
-// Functional regions from feature points (METHOD.md §2): a fixed sequence of geometric
+// Functional regions from feature points (docs/method.md §2): a fixed sequence of geometric
 // tests in the face's own frame, scaled by the face's own distances, so the same rules fit
 // any face. See regions.h for the rules in order.
 #include "m4face/face/regions.h"

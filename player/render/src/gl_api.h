@@ -1,7 +1,7 @@
 // The GL entry points the renderer uses, loaded through the current context's
 // get-proc-address (OSMesaGetProcAddress, eglGetProcAddress, glfwGetProcAddress). Nothing
 // here links libGL or libOSMesa: if libGL's symbols won over OSMesa's, every GL call would
-// silently do nothing (TOOLCHAIN.md §4). The prototypes from glcorearb.h are only used in
+// silently do nothing (docs/design.md §4). The prototypes from glcorearb.h are only used in
 // decltype, so a direct call to ::glXxx fails at link time instead of misbehaving.
 #pragma once
 

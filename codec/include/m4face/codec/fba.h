@@ -1,6 +1,6 @@
 // The binary MPEG-4 FBA bitstream (ISO/IEC 14496-2 fba_object, predictive coding mode):
-// encoder and streaming decoder. Rebuilt from ../shared/spec/mpeg4-fba.md §6; the
-// choices made where the description is marked [M] or uncertain are listed at the top of
+// encoder and streaming decoder (docs/formats.md §6); the choices made where the
+// standard's description is ambiguous ([M] in the notes it was rebuilt from) are listed at the top of
 // codec/src/fba_syntax.h.
 //
 // Stream layout written by the encoder:

@@ -1,4 +1,4 @@
-// The conformance property of the FAP driver (METHOD.md §7, issue 6), as measuring code
+// The conformance property of the FAP driver (docs/method.md §7, issue 6), as measuring code
 // shared by the tests and `m4face check --face` (face.h builds on it): drive one low-level FAP alone at a value
 // and check what the face does.
 //

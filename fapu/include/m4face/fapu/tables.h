@@ -1,6 +1,6 @@
 // The standard's tables as data: the 68 FAPs, the 84 feature points, the 15 visemes and
-// the 7 expressions (ISO/IEC 14496-2 Annex C, rebuilt in ../shared/spec/mpeg4-fba.md §1,
-// §3, §4). Read-only, constexpr-constructed, safe to use from any thread.
+// the 7 expressions (ISO/IEC 14496-2 Annex C; what they mean: docs/formats.md §1, §2,
+// §4). Read-only, constexpr-constructed, safe to use from any thread.
 //
 // Numbering: FAPs are 1-based everywhere in this API (FAP 1 = viseme ... FAP 68 =
 // pull_r_ear), as in the standard; arrays indexed by FAP use index fap - 1.

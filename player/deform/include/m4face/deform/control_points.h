@@ -1,4 +1,4 @@
-// The control-point design of a face (METHOD.md §5): which points drive each functional
+// The control-point design of a face (docs/method.md §5): which points drive each functional
 // region's weighted DFFD. Computed from the feature points and regions for any face, then
 // adjusted by the face file's overrides. Pure data: inspectable (`m4face face --json` can
 // list it) and built once at load.
@@ -56,7 +56,7 @@ struct ControlPointDesign {
 // FaceModel::control_point_overrides. Errors name the missing feature point or the bad
 // override item. Safe on any FaceModel that passed the face loader's validation.
 //
-// The design (per region; METHOD.md §5):
+// The design (per region; docs/method.md §5):
 // - kActive, direct: every feature point a FAP translates (2.1-2.10, 3.1-3.4, 4.x, 5.x,
 //   6.x, 8.1-8.8, 9.1-9.3, 10.1-10.4) plus the points that ride a rigid motion (chin and
 //   jaw corners 2.11-2.14 ride the jaw, outer lid centres 3.9/3.10/3.13/3.14 the lids).

@@ -1,11 +1,11 @@
-// The deformation engine (METHOD.md §3-§4): per functional region, weighted Dirichlet
+// The deformation engine (docs/method.md §3-§4): per functional region, weighted Dirichlet
 // free-form deformation with Sibson coordinates, mixed with rigid motion of the head,
 // eyeballs, jaw and teeth, and hybrid motion of eyelids and lower lip.
 //
 // Create once per face (coefficients are computed at load, or read from the cache), then
 // call apply() once per frame: it writes into the caller's arrays and allocates nothing.
 //
-// The weighted DFFD implemented (METHOD.md §4, rational form): for a vertex v of region R
+// The weighted DFFD implemented (docs/method.md §4, rational form): for a vertex v of region R
 // with Sibson coordinates u_k (CGAL, natural neighbours among R's control points and 8
 // fixed box corners enclosing R, pushed outwards by slightly different amounts),
 //     v' = v + sum_k w_k u_k dp_k / sum_k w_k u_k,
@@ -23,14 +23,14 @@
 // A neck vertex turns by its fraction of the head's angle about the head's axis, along an
 // arc (so a half turn twists the neck instead of squashing it).
 //
-// Between the DFFD and the rigid motion, the fold guard (src/fold_guard.h) relaxes the
-// skin where the frame squeezed triangles flat or turned them over (a lip corner pulled
-// past its neighbour, an ear or a brow at the range limit): a thin-plate fill of the
-// displacement over a patch around them, within the regions that moved, the moving
-// feature points held. It fades in continuously with the squeeze, undoes itself where it
-// would fold more than the DFFD did, and is bounded (at most 1500 vertices, two tries of
-// four fills of at most 250 conjugate-gradient steps). DeformSettings::fold_guard turns
-// it off.
+// Between the DFFD and the rigid motion, the fold guard relaxes the skin where the frame
+// squeezed triangles flat or turned them over (a lip corner pulled past its neighbour, an
+// ear or a brow at the range limit), within the regions that moved, the moving feature
+// points held; it keeps nothing that folds more than the DFFD did, and its time is
+// bounded. Its steps (an untangling pass first, then smooth fills of the displacement
+// where skin stays turned over, then the untangler again) and limits are described in
+// src/fold_guard.h, the authority as it changes; docs/method.md §4 in brief.
+// DeformSettings::fold_guard turns it off.
 //
 // Thread safety: one Deformer per thread (apply() uses internal scratch arrays).
 #pragma once

@@ -1,4 +1,4 @@
-// The FAP driver (METHOD.md §6): created once per face, then one call per frame turns a
+// The FAP driver (docs/method.md §6): created once per face, then one call per frame turns a
 // FAP frame into vertex positions (and normals) through the deformation engine.
 #pragma once
 

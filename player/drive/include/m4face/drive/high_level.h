@@ -1,5 +1,5 @@
-// FAP 1 (viseme) and FAP 2 (expression) as low-level FAP values (METHOD.md §6 step 2,
-// ../shared/spec/mpeg4-fba.md §4). The standard names the 15 visemes and 7 expressions
+// FAP 1 (viseme) and FAP 2 (expression) as low-level FAP values (docs/method.md §6 step 2,
+// docs/formats.md §4). The standard names the 15 visemes and 7 expressions
 // but leaves their shapes to the decoder; the table here is the project's own, written
 // from articulatory phonetics (jaw height, lip rounding and spreading, tongue tip and
 // body) and the facial anatomy of the six basic expressions (FACS action units), with

@@ -1,5 +1,5 @@
 // Resolved FAP values -> control-point displacements and rigid motion, for one face
-// (METHOD.md §6 step 3-4). The physical side of the routing table: FAPUs, the face's
+// (docs/method.md §6 step 3-4). The physical side of the routing table: FAPUs, the face's
 // control points and parts.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The muscle driver (METHOD.md §6, the seed paper §4.2): Waters' linear muscles, two
+// The muscle driver (docs/method.md §6, the seed paper §4.2): Waters' linear muscles, two
 // sphincters and the jaw, as a second high-level driver beside FAP streams.
 //
 // The model. Every muscle acts on points at their neutral positions, and the displacements

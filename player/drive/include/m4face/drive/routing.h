@@ -1,8 +1,8 @@
-// The FAP -> motion routing table (METHOD.md §6 step 3-4): for every low-level FAP 3-68,
+// The FAP -> motion routing table (docs/method.md §6 step 3-4): for every low-level FAP 3-68,
 // what it moves (a feature point's active control point, or a field of
 // deform::RigidMotion), along which axis, in which unit, and how its negative values are
 // treated. Derived from the FAP table (fapu::fap_table(): feature point, positive
-// direction, unit, uni/bidirectional, ../shared/spec/mpeg4-fba.md §1), so nothing is
+// direction, unit, uni/bidirectional, docs/formats.md §1), so nothing is
 // retyped. Pure data: read-only after construction, safe from any thread.
 //
 // Frame: MPEG-4's, y up, the face looks along +z, the face's own left is +x. "Left" and

@@ -27,7 +27,7 @@ enum class PartKind : uint8_t {
 };
 std::string_view part_kind_name(PartKind k);
 
-// Functional regions (METHOD.md §2). Every vertex belongs to exactly one.
+// Functional regions (docs/method.md §2). Every vertex belongs to exactly one.
 enum class Region : uint8_t {
   kForehead,
   kNose,

@@ -1,4 +1,4 @@
-// Functional regions (METHOD.md §2) computed from the feature points, for any face.
+// Functional regions (docs/method.md §2) computed from the feature points, for any face.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,7 @@
 // A headless GL context: no display, no window system. The OSMesa backend (llvmpipe) is the
 // default; EGL on Mesa's surfaceless platform is the second backend behind the same
 // interface (OSMesa is gone from the newest upstream Mesa). Both libraries are opened with
-// dlopen at run time, so no program links libGL or libOSMesa (TOOLCHAIN.md §4).
+// dlopen at run time, so no program links libGL or libOSMesa (docs/design.md §4).
 //
 // Typical use (see also render_still in renderer.h):
 //   auto ctx = OffscreenContext::create(640, 480);          // current on this thread

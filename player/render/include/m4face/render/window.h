@@ -1,6 +1,6 @@
 // A GLFW window with an OpenGL 3.3 core context, for `m4face play`. It is a thin shell:
 // the same Renderer draws into it (target() is the back buffer). GLFW 3.3 needs an X
-// display even for its OSMesa backend (TOOLCHAIN.md §6), so create() fails with a clear
+// display even for its OSMesa backend (docs/design.md §5), so create() fails with a clear
 // error when there is none; tests run under xvfb-run.
 //
 //   auto win = Window::create(640, 480, "m4face");
