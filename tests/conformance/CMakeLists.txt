@@ -22,6 +22,9 @@ if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AN
     add_dependencies(test_check_face_cli m4face)
   endif()
   m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
+  # Fold counts of every single FAP at 1/8 .. the limits, guard on and off (issue 15).
+  m4face_benchmark(fold_table SOURCES fold_table.cpp
+    DEPS m4face_conformance OpenMeshCore OpenMeshTools)
 endif()
 # Tests of conformance/: the HTML report's text, and the report `m4face check --report`
 # writes (the command's cmd_player_check_report.cpp, linked into the test alone) opened
