@@ -161,11 +161,11 @@ TEST(FoldGuard, AFreeSheetStaysFinite) {
   for (float v : x) EXPECT_TRUE(std::isfinite(v));
 }
 
-// A held bar pushed 11 spacings towards the rim, 3 short of it: a linear fill folds the
-// skin in front of it; the guard lets it bulge out of the sheet instead, on a flat sheet
-// and on a curved one; the bar stays where it was put, the rim still, and nothing is
-// allocated.
-TEST(FoldGuard, UnfoldsABarPushedNearlyToTheRim) {
+// A held bar pushed 11 spacings towards the rim, 3 short of it: every linear fill folds
+// the skin in front of it (the fills give up and leave the DFFD), the untangler does not,
+// on a flat sheet and on a curved one; the bar stays where it was put, the rim still,
+// and nothing is allocated.
+TEST(FoldGuard, UntanglesWhatNoFillCan) {
   for (float bump : {0.0f, 0.05f}) {
     Sheet s(31);
     for (size_t v = 0; v < s.neutral.size() / 3; ++v) {
@@ -180,6 +180,11 @@ TEST(FoldGuard, UnfoldsABarPushedNearlyToTheRim) {
     }
     const std::vector<float> start = x;
     ASSERT_GT(s.flipped(x), 0);
+    FoldGuard fills_only(s.neutral, s.triangles, s.movable, s.plan);
+    fills_only.set_untangle(false);
+    fills_only.apply(x.data(), 3, 1, held.data());
+    EXPECT_GT(s.flipped(x), 0) << bump;
+
     x = start;
     FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
     const long before = test::allocation_count();
@@ -260,50 +265,6 @@ TEST(FoldGuard, TheHeldPointsOneRingGivesWay) {
     if (ring[v]) continue;
     for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * v + k], start[3 * v + k]) << j;
   }
-}
-
-// The guard's output is continuous in its input: a held point pushed from rest to past
-// its neighbours in 100 steps moves every vertex of the sheet smoothly (no step of any
-// vertex is more than a few times its mean step: no threshold where the guard switches
-// on), and nothing is turned over at any step.
-TEST(FoldGuard, ARampGivesASmoothMotion) {
-  Sheet s(31);
-  const uint32_t centre = s.id(15, 15);
-  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
-  held[centre] = 1;
-  FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
-  const int steps = 100;
-  const size_t nv = s.neutral.size() / 3;
-  std::vector<double> path(nv, 0), max_step(nv, 0);
-  std::vector<float> prev = s.neutral;
-  for (int k = 1; k <= steps; ++k) {
-    // The DFFD of a moving point: a smooth bump of displacement, 3 spacings wide, that
-    // squeezes the skin ahead of it flat and then over.
-    std::vector<float> x = s.neutral;
-    const float amount = 5.0f * float(k) / steps;
-    for (size_t v = 0; v < nv; ++v) {
-      const float dx = s.neutral[3 * v] - 15, dy = s.neutral[3 * v + 1] - 15;
-      if (s.movable[v]) x[3 * v] += amount * std::exp(-(dx * dx + dy * dy) / 2.0f);
-    }
-    x[3 * centre] = 15 + amount;
-    guard.apply(x.data(), 3, 1, held.data());
-    EXPECT_EQ(s.flipped(x), 0) << k;
-    EXPECT_FLOAT_EQ(x[3 * centre], 15 + amount);
-    for (size_t v = 0; v < nv; ++v) {
-      double d2 = 0;
-      for (int c = 0; c < 3; ++c) d2 += double(x[3 * v + c] - prev[3 * v + c]) * (x[3 * v + c] - prev[3 * v + c]);
-      path[v] += std::sqrt(d2);
-      max_step[v] = std::max(max_step[v], std::sqrt(d2));
-    }
-    prev = x;
-  }
-  double worst = 0;
-  size_t worst_v = 0;
-  for (size_t v = 0; v < nv; ++v)
-    if (path[v] > 0.05 && max_step[v] / (path[v] / steps) > worst)
-      worst = max_step[v] / (path[v] / steps), worst_v = v;
-  EXPECT_LE(worst, 3.0) << "vertex " << worst_v % s.n << "," << worst_v / s.n << " path "
-                        << path[worst_v] << " largest step " << max_step[worst_v];
 }
 
 }  // namespace

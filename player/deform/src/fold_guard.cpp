@@ -1,4 +1,3 @@
-// The fold guard's one solver (see fold_guard.h for what it minimises and why).
 #include "fold_guard.h"
 
 #include <algorithm>
@@ -8,43 +7,26 @@
 namespace m4face::deform {
 namespace {
 
-// The edge term's weight against the penalty's: how much the skin resists leaving the
-// DFFD's shape. Small, so that a turned-over triangle is lifted back above 0.
-constexpr double kStiffness = 0.003;
-// A tiny pull of every free vertex to its DFFD place (relative to its edges' weight), so
-// that a patch touching no fixed vertex still has one minimum.
-constexpr double kAnchor = 1e-6;
-// The pull of a partly free vertex (freedom rho in (0, 1), fold_guard.h) to its DFFD place:
-// kPartial (1 / rho - 1) times its edges' weight, infinite (fixed) at rho = 0.
-constexpr double kPartial = 1.0;
-// The patch: as many rings around the seeds' corners as they travelled (x kReach, in edge
-// lengths), within [kMinRings, kMaxRings], at most kMaxFree vertices.
-constexpr double kReach = 1.5;
-constexpr int kMinRings = 2;
-constexpr int kMaxRings = 24;
-constexpr size_t kMaxFree = 1500;
-// Gauss-Newton steps and CG iterations per step; a step that lowers F by less than
-// kConverged of it ends the solve.
-constexpr int kSteps = 16;
-constexpr int kCgSteps = 40;
-constexpr double kConverged = 1e-5;
-// CG iterations of the membrane fill the solve starts from.
-constexpr int kFillSteps = 200;
-// The float screen's margin over kOnset (its rounding is far below).
+// Rings around the squeezed vertices that the fill spans.
+constexpr int kRings = 4;
+// A triangle still below this ratio after the fill makes the patch grow around it (rings
+// x2 each round, at full strength), at most kRounds times.
+constexpr double kStillBad = 0.02;
+constexpr int kRounds = 3;
+// The tries' membrane (Dirichlet) weights against the thin plate's (whose rows are
+// normalised), in order: a thin plate, then mostly a membrane.
+constexpr double kMembranes[] = {0, 10};
+// The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
+// The patch's size limit, in vertices (a bound on the guard's time per frame).
+constexpr size_t kMaxPatch = 1500;
+// Conjugate gradients until the residual is kTolerance of the right-hand side.
+constexpr int kMaxIterations = 250;
+constexpr double kTolerance = 1e-4;
 
-// d r / d corner, for the corners a, b, c of a triangle with scaled normal q:
-// r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
-void ratio_gradient(const double* a, const double* b, const double* c, const double* q, double* g) {
-  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  g[3] = w[1] * q[2] - w[2] * q[1];
-  g[4] = w[2] * q[0] - w[0] * q[2];
-  g[5] = w[0] * q[1] - w[1] * q[0];
-  g[6] = q[1] * u[2] - q[2] * u[1];
-  g[7] = q[2] * u[0] - q[0] * u[2];
-  g[8] = q[0] * u[1] - q[1] * u[0];
-  for (size_t k = 0; k < 3; ++k) g[k] = -g[3 + k] - g[6 + k];
+// How far the fill replaces the DFFD: 0 at kSqueeze, 1 from half of it down.
+double strength(double r) {
+  return std::clamp((FoldGuard::kSqueeze - r) / (0.5 * FoldGuard::kSqueeze), 0.0, 1.0);
 }
 
 // Compressed sparse rows from (row, value) pairs.
@@ -77,9 +59,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   std::vector<double> n0;
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] &&
-        !give_way_[c])
-      continue;
+    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] && !give_way_[c]) continue;
     const double* pa = &neutral_[3 * a];
     const double* pb = &neutral_[3 * b];
     const double* pc = &neutral_[3 * c];
@@ -93,7 +73,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     ++counted;
   }
   mean_area /= std::max<size_t>(counted, 1);
-  // Degenerate neutral triangles say nothing about folding: ratio 1 always.
+  // Degenerate neutral triangles (and their corners' normals) say nothing about folding.
   const size_t nt = tris_.size() / 3;
   tri_scale_.assign(3 * nt, 0.0);
   tri_plans_.assign(nt, 0);
@@ -105,6 +85,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     if (a2 > 1e-12 * mean_area * mean_area) {
       for (size_t k = 0; k < 3; ++k) tri_scale_[3 * t + k] = n[k] / a2;
       tri_scale4_[t] = V4f{float(n[0] / a2), float(n[1] / a2), float(n[2] / a2), 0};
+    } else {
+      tri_scale4_[t] = V4f{0, 0, 0, 0};  // never squeezed: the screen says 0, the exact ratio 1
     }
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
@@ -112,7 +94,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
       vt.emplace_back(v, static_cast<uint32_t>(t));
     }
   }
-  // One-rings over every skin triangle (a free vertex's fixed neighbours hold the patch).
+  // One-rings over every skin triangle (the fixed neighbours of a movable vertex are the
+  // patch's boundary values).
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = triangles[t + k], w = triangles[t + (k + 1) % 3];
@@ -124,44 +107,93 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
   build_rows(nv, adj, adj_offsets_, adj_);
   build_rows(nv, vt, vt_offsets_, vt_);
-  edge_w_.resize(adj_.size());
-  size_t max_degree = 1, max_vt = 1;
-  for (size_t v = 0; v < nv; ++v) {
-    max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
-    max_vt = std::max<size_t>(max_vt, vt_offsets_[v + 1] - vt_offsets_[v]);
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const uint32_t m = adj_[e];
-      double l2 = 0;
-      for (size_t k = 0; k < 3; ++k)
-        l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) *
-              (neutral_[3 * v + k] - neutral_[3 * m + k]);
-      edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
-    }
-  }
+  laplacian_weights(triangles);
 
-  max_free_ = std::min(nv, kMaxFree);
-  max_tris_ = std::min(nt, max_free_ * max_vt);
-  const size_t max_slots = std::min(nv, max_free_ * (1 + max_degree + 2 * max_vt));
   stamp_.assign(nv, 0);
   slot_.assign(nv, 0);
   tri_stamp_.assign(nt, 0);
-  seeds_.resize(max_free_);
-  seed_r_.resize(max_free_);
-  front_.resize(8 * max_free_);  // a vertex re-enters when its freedom rises
-  rho_.resize(max_free_);
-  anchor_.resize(max_free_);
-  free_v_.resize(max_slots);
-  p_.resize(3 * max_slots);
-  ref_.resize(3 * max_slots);
-  ptri_.resize(max_tris_);
-  pcorner_.resize(3 * max_tris_);
-  grad_r_.resize(9 * max_tris_);
-  resid_.resize(max_tris_);
-  pedge_offsets_.resize(max_free_ + 1);
-  pedge_.resize(max_free_ * max_degree);
-  pedge_w_.resize(max_free_ * max_degree);
-  for (auto* b : {&g_, &d_, &r_, &z_, &s_, &hs_, &start_}) b->resize(3 * max_free_);
-  diag_.resize(max_free_);
+  ring_stamp_.assign(nv, 0);
+  patch_.resize(nv);
+  front_.resize(nv);
+  next_.resize(nv);
+  u0_.resize(3 * nv);
+  u_.resize(3 * nv);
+  frozen_.resize(nv);
+  seeds_.resize(nv);
+  saved_v_.resize(nv);
+  saved_x_.resize(3 * nv);
+  best_v_.resize(nv);
+  best_x_.resize(3 * nv);
+  b_.resize(3 * nv);
+  res_.resize(3 * nv);
+  dir_.resize(3 * nv);
+  ap_.resize(3 * nv);
+  row_ptr_.resize(nv + 1);
+  self_.resize(nv);
+  q0_.resize(3 * nv);
+  un_stamp_.assign(nv, 0);
+  un_slot_.assign(nv, 0);
+  un_v_.resize(nv);
+  un_near_.assign(nv, 0);
+  un_best_v_.resize(nv);
+  un_tris_.resize(nt);
+  un_active_.resize(nt);
+  for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
+  un_diag_.resize(nv);
+  un_edge_w_.resize(adj_.size());
+  for (size_t v = 0; v < nv; ++v) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      double l2 = 0;
+      for (size_t k = 0; k < 3; ++k) l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) * (neutral_[3 * v + k] - neutral_[3 * m + k]);
+      un_edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
+    }
+  }
+  col_.resize(adj_.size());
+  val_.resize(adj_.size());
+}
+
+// Mean-value weights (Floater): w_vm = (tan(a1 / 2) + tan(a2 / 2)) / |x_m - x_v|, a1 and a2
+// the angles at v of the two triangles on edge vm, normalised to sum 1 over v's ring.
+// Positive, and exact for linear fields on a flat ring, so that the fill leaves a rigid
+// motion or an even stretch alone however unevenly the mesh is tessellated (uniform
+// weights would not: on the lips' fine corners they bend a linear field into folds).
+void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
+  const size_t nv = movable_.size();
+  w_out_.assign(adj_.size(), 0.0);
+  auto entry = [&](uint32_t v, uint32_t m) {
+    const auto begin = adj_.begin() + adj_offsets_[v], end = adj_.begin() + adj_offsets_[v + 1];
+    return static_cast<size_t>(std::lower_bound(begin, end, m) - adj_.begin());
+  };
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3], c = triangles[t + (k + 2) % 3];
+      double e1[3], e2[3];
+      for (size_t j = 0; j < 3; ++j) {
+        e1[j] = neutral_[3 * b + j] - neutral_[3 * v + j];
+        e2[j] = neutral_[3 * c + j] - neutral_[3 * v + j];
+      }
+      const double l1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+      const double l2 = std::sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
+      if (!(l1 > 0) || !(l2 > 0)) continue;
+      const double cosine = std::clamp((e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / (l1 * l2), -1.0, 1.0);
+      const double half_tan = std::sqrt((1 - cosine) / (1 + cosine + 1e-12));  // tan(a / 2)
+      w_out_[entry(v, b)] += half_tan / l1;
+      w_out_[entry(v, c)] += half_tan / l2;
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    double sum = 0;
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) sum += w_out_[e];
+    const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      w_out_[e] = sum > 0 && std::isfinite(sum) ? w_out_[e] / sum : 1.0 / degree;
+    }
+  }
+  w_in_.resize(adj_.size());
+  for (size_t v = 0; v < nv; ++v) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
+  }
 }
 
 float FoldGuard::quick_ratio(const float* x, size_t t) const {
@@ -193,417 +225,435 @@ double FoldGuard::ratio(const T* x, size_t stride, size_t t) const {
   return ratio_of(p[0], p[1], p[2], t);
 }
 
-uint32_t FoldGuard::next_mark(std::vector<uint32_t>& stamps, uint32_t& mark) {
-  if (++mark == 0) {  // wrapped: start again (once in 4 billion frames)
-    std::fill(stamps.begin(), stamps.end(), 0);
-    mark = 1;
+uint32_t FoldGuard::next_mark() {
+  if (++ring_mark_ == 0) {
+    std::fill(ring_stamp_.begin(), ring_stamp_.end(), 0);
+    ring_mark_ = 1;
   }
-  return mark;
+  return ring_mark_;
 }
 
-bool FoldGuard::next_to_held(uint32_t v) const {
-  if (!held_) return false;
-  for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
-    if (held_[adj_[e]]) return true;
-  return false;
-}
-
-bool FoldGuard::may_move(uint32_t v, uint64_t moved) const {
-  if (held_ && held_[v]) return false;
-  if (movable_[v] && ((moved >> plan_[v]) & 1)) return true;
-  return give_way_[v] && next_to_held(v);
-}
-
-// The seeds: the moved plans' triangles below kOnset (at most max_free_ of them).
-template <class T>
-size_t FoldGuard::screen(const T* x, size_t stride, uint64_t moved) {
-  size_t seeds = 0;
-  r_min_ = kOnset;
-  const size_t nt = tri_plans_.size();
-  for (size_t t = 0; t < nt && seeds < max_free_; ++t) {
-    if (!(tri_plans_[t] & moved)) continue;
-    // A float screen first (the fast path's padded positions): most frames squeeze
-    // nothing, and this loop is their whole cost.
-    if constexpr (std::is_same_v<T, float>) {
-      if (stride == 4 && quick_ratio(x, t) >= float(kOnset) + kScreenMargin) continue;
-    }
-    const double r = ratio(x, stride, t);
-    if (r < kOnset) {
-      seed_r_[seeds] = r;
-      seeds_[seeds++] = static_cast<uint32_t>(t);
-      r_min_ = std::min(r_min_, r);
-    }
+void FoldGuard::new_patch() {
+  if (++frame_ == 0) {  // the stamps wrapped: start again
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
   }
-  return seeds;
+  patch_size_ = 0;
 }
 
-// Adds v to the free set if it may move and there is room; true if added.
-template <class T>
-bool FoldGuard::free_vertex(const T* x, size_t stride, uint32_t v, uint64_t moved) {
-  if (stamp_[v] == mark_ || free_ >= max_free_ || !may_move(v, moved)) return false;
-  stamp_[v] = mark_;
-  slot_[v] = static_cast<uint32_t>(free_);
-  free_v_[free_] = v;
-  for (size_t k = 0; k < 3; ++k)
-    p_[3 * free_ + k] = ref_[3 * free_ + k] = double(x[stride * v + k]);
-  ++free_;
-  return true;
+void FoldGuard::add(uint32_t v) {
+  if (stamp_[v] == frame_) return;
+  stamp_[v] = frame_;
+  slot_[v] = static_cast<uint32_t>(patch_size_);
+  patch_[patch_size_] = v;
+  frozen_[patch_size_] = 0;
+  ++patch_size_;
 }
 
 template <class T>
-void FoldGuard::build_patch(const T* x, size_t stride, uint64_t moved, size_t seeds) {
-  next_mark(stamp_, mark_);
-  free_ = slots_ = ptri_count_ = 0;
-  // Each seed's corners get a freedom rho_t = w_t R_t: w_t = smoothstep of its squeeze
-  // (0 at kOnset, 1 turned over), R_t = kReach x how far its corners travelled, in edge
-  // lengths (at least kMinRings). Freedom spreads over the skin that may move, one less
-  // per ring (rho_i = max over neighbours of rho_j - 1); vertices with rho > 0 are free,
-  // pulled to their DFFD place the more the closer rho is to 0 (anchor_). Every step is
-  // continuous in the positions, so a vertex joins the patch with no motion at all.
-  size_t queue = 0;
-  auto raise = [&](uint32_t v, double rho) {
-    if (rho <= 0) return;
-    if (stamp_[v] == mark_) {
-      const uint32_t i = slot_[v];
-      if (rho <= rho_[i]) return;
-      rho_[i] = rho;
-    } else {
-      if (!free_vertex(x, stride, v, moved)) return;
-      rho_[free_ - 1] = rho;
-    }
-    if (queue < front_.size()) front_[queue++] = v;
-  };
-  for (size_t i = 0; i < seeds; ++i) {
-    const uint32_t t = seeds_[i];
-    const double q = std::clamp((kOnset - seed_r_[i]) / kOnset, 0.0, 1.0);
-    const double w = q * q * (3 - 2 * q);
-    double reach = 0;
-    for (size_t k = 0; k < 3; ++k) {
-      const uint32_t v = tris_[3 * t + k];
-      double d2 = 0, ew = 0;
-      for (size_t j = 0; j < 3; ++j) {
-        const double d = double(x[stride * v + j]) - neutral_[3 * v + j];
-        d2 += d * d;
+void FoldGuard::load(const T* x, size_t stride, size_t from) {
+  for (size_t i = from; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k) u_[3 * i + k] = u0_[3 * i + k] = double(x[stride * v + k]) - neutral_[3 * v + k];
+  }
+}
+
+// Breadth-first from front_[0, front_size), `rings` rings over movable vertices (through
+// those already in the patch too), adding each to the patch.
+void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
+  const uint32_t seen = next_mark();
+  for (size_t i = 0; i < front_size; ++i) ring_stamp_[front_[i]] = seen;
+  for (int ring = 0; ring < rings && front_size > 0; ++ring) {
+    size_t next_size = 0;
+    for (size_t i = 0; i < front_size; ++i) {
+      const uint32_t p = front_[i];
+      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
+        const uint32_t n = adj_[e];
+        if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
+        if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
+        ring_stamp_[n] = seen;
+        add(n);
+        next_[next_size++] = n;
       }
-      const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
-      for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) ew += edge_w_[e];
-      if (degree > 0) reach = std::max(reach, std::sqrt(d2 * ew / degree));
     }
-    const double rho = w * std::clamp(kReach * reach, double(kMinRings), double(kMaxRings));
-    for (size_t k = 0; k < 3; ++k) raise(tris_[3 * t + k], rho);
+    std::swap(front_, next_);
+    front_size = next_size;
   }
-  // Label-correcting spread (a vertex whose freedom rose spreads again), bounded by the
-  // queue's size and kMaxFree.
-  for (size_t head = 0; head < queue; ++head) {
-    const uint32_t v = front_[head];
-    const double rho = rho_[slot_[v]] - 1;
-    if (rho <= 0) continue;
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) raise(adj_[e], rho);
-  }
-  for (size_t i = 0; i < free_; ++i) {
-    double wsum = 0;
-    const uint32_t v = free_v_[i];
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
-      wsum += kStiffness * edge_w_[e];
-    anchor_[i] = wsum * (kAnchor + kPartial * (1 / std::min(1.0, rho_[i]) - 1));
-  }
-  // Fixed slots for the free vertices' other neighbours: their positions stay.
-  slots_ = free_;
-  auto slot_of = [&](uint32_t v) -> int32_t {
-    if (stamp_[v] != mark_) {
-      if (slots_ >= free_v_.size()) return -1;
-      stamp_[v] = mark_;
-      slot_[v] = static_cast<uint32_t>(slots_);
-      free_v_[slots_] = v;
-      for (size_t k = 0; k < 3; ++k)
-        p_[3 * slots_ + k] = ref_[3 * slots_ + k] = double(x[stride * v + k]);
-      ++slots_;
+}
+
+// Minimises  sum_r |(L u)_r|^2  over the patch's displacements u (the others fixed), L the
+// uniform Laplacian of the skin, the rows r the patch and its one-ring: a thin-plate
+// (biharmonic) fill, which bends smoothly around a feature point that moves far past its
+// one-ring (a harmonic fill would spike there) and meets the fixed skin around the patch
+// without a crease. Conjugate gradients, matrix-free, on the normal equations
+// (A = L_F^T L_F, positive definite as long as the patch touches a fixed vertex).
+template <class T>
+void FoldGuard::relax(const T* x, size_t stride) {
+  // The rows as a compact sparse matrix over the patch's slots: row j is
+  // (L u)_r = sum_e val[e] u[col[e]] - u[self[j]] + fixed_j, free columns only.
+  const uint32_t rows = next_mark();
+  size_t nr = 0, ne = 0;
+  row_ptr_[0] = 0;
+  auto add_row = [&](uint32_t r) {
+    if (ring_stamp_[r] == rows) return;
+    ring_stamp_[r] = rows;
+    double fixed[3] = {0, 0, 0};
+    for (uint32_t e = adj_offsets_[r]; e < adj_offsets_[r + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      if (is_free(m)) {
+        col_[ne] = slot_[m];
+        val_[ne++] = w_out_[e];
+      } else {
+        for (size_t k = 0; k < 3; ++k) fixed[k] += w_out_[e] * (double(x[stride * m + k]) - neutral_[3 * m + k]);
+      }
     }
-    return static_cast<int32_t>(slot_[v]);
+    const bool free_row = is_free(r);
+    self_[nr] = free_row ? static_cast<int32_t>(slot_[r]) : -1;
+    for (size_t k = 0; k < 3; ++k) {
+      q0_[3 * nr + k] = fixed[k] - (free_row ? 0.0 : double(x[stride * r + k]) - neutral_[3 * r + k]);
+    }
+    row_ptr_[++nr] = static_cast<uint32_t>(ne);
   };
-  // The patch's triangles (those with a free corner) and the free vertices' edges.
-  next_mark(tri_stamp_, tri_mark_);
-  size_t ne = 0;
-  pedge_offsets_[0] = 0;
-  for (size_t i = 0; i < free_; ++i) {
-    const uint32_t v = free_v_[i];
+  // Rows: the free vertices, and the held feature points next to them (so that the fill
+  // bends smoothly around a held point instead of meeting it in a cone). The patch's
+  // outer edge has no rows: the fill may meet the still skin at an angle.
+  for (size_t i = 0; i < patch_size_; ++i) {
+    if (frozen_[i]) continue;
+    const uint32_t v = patch_[i];
+    add_row(v);
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      if (held_ && held_[adj_[e]]) add_row(adj_[e]);
+    }
+  }
+  const size_t n = 3 * patch_size_;
+  const double mu = membrane_;
+  // out = L_F^T (L_F in + q0 * with_fixed), frozen slots the identity.
+  auto normal = [&](const std::vector<double>& in, std::vector<double>& out, bool with_fixed) {
+    std::fill_n(out.begin(), n, 0.0);
+    for (size_t j = 0; j < nr; ++j) {
+      double q[3] = {0, 0, 0};
+      if (with_fixed) q[0] = q0_[3 * j], q[1] = q0_[3 * j + 1], q[2] = q0_[3 * j + 2];
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        const double* p = &in[3 * col_[e]];
+        q[0] += val_[e] * p[0], q[1] += val_[e] * p[1], q[2] += val_[e] * p[2];
+      }
+      const int32_t self = self_[j];
+      if (self >= 0) {
+        const double* p = &in[3 * static_cast<size_t>(self)];
+        q[0] -= p[0], q[1] -= p[1], q[2] -= p[2];
+        double* o = &out[3 * static_cast<size_t>(self)];
+        o[0] -= q[0], o[1] -= q[1], o[2] -= q[2];
+      }
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        double* o = &out[3 * col_[e]];
+        o[0] += val_[e] * q[0], o[1] += val_[e] * q[1], o[2] += val_[e] * q[2];
+      }
+    }
+    if (mu > 0) {
+      // + mu K: the membrane (Dirichlet) energy over the patch's edges, uniform weights.
+      for (size_t i = 0; i < patch_size_; ++i) {
+        if (frozen_[i]) continue;
+        const uint32_t v = patch_[i];
+        double acc[3] = {0, 0, 0};
+        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+          const uint32_t m = adj_[e];
+          const bool mf = is_free(m);
+          for (size_t k = 0; k < 3; ++k) {
+            const double um = mf ? in[3 * slot_[m] + k] : (with_fixed ? double(x[stride * m + k]) - neutral_[3 * m + k] : 0.0);
+            acc[k] += (with_fixed ? 0.0 : in[3 * i + k]) - um;
+          }
+        }
+        for (size_t k = 0; k < 3; ++k) out[3 * i + k] += mu * acc[k];
+      }
+    }
+    for (size_t i = 0; i < patch_size_; ++i) {
+      if (!frozen_[i]) continue;
+      for (size_t k = 0; k < 3; ++k) out[3 * i + k] = with_fixed ? 0.0 : in[3 * i + k];
+    }
+  };
+  // b = -L_F^T q0 (frozen: their DFFD place).
+  std::fill_n(dir_.begin(), n, 0.0);
+  normal(dir_, b_, true);
+  double bnorm = 0;
+  for (size_t i = 0; i < n; ++i) {
+    b_[i] = frozen_[i / 3] ? u0_[i] : -b_[i];
+    bnorm += b_[i] * b_[i];
+  }
+  normal(u_, ap_, false);
+  double rr = 0;
+  for (size_t i = 0; i < n; ++i) {
+    res_[i] = b_[i] - ap_[i];
+    dir_[i] = res_[i];
+    rr += res_[i] * res_[i];
+  }
+  const double stop = kTolerance * kTolerance * bnorm;
+  int it = 0;
+  for (; it < kMaxIterations && rr > stop; ++it) {
+    normal(dir_, ap_, false);
+    double pap = 0;
+    for (size_t i = 0; i < n; ++i) pap += dir_[i] * ap_[i];
+    if (!(pap > 0)) break;
+    const double alpha = rr / pap;
+    double next = 0;
+    for (size_t i = 0; i < n; ++i) {
+      u_[i] += alpha * dir_[i];
+      res_[i] -= alpha * ap_[i];
+      next += res_[i] * res_[i];
+    }
+    const double beta = next / rr;
+    rr = next;
+    for (size_t i = 0; i < n; ++i) dir_[i] = res_[i] + beta * dir_[i];
+  }
+}
+
+// The signed projected area ratio of triangle t with the patch at its DFFD place.
+template <class T>
+double FoldGuard::ratio_before(const T* x, size_t stride, size_t t) const {
+  double p[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    const uint32_t v = tris_[3 * t + c];
+    for (size_t k = 0; k < 3; ++k) {
+      p[c][k] = stamp_[v] == frame_ ? neutral_[3 * v + k] + u0_[3 * slot_[v] + k] : double(x[stride * v + k]);
+    }
+  }
+  return ratio_of(p[0], p[1], p[2], t);
+}
+
+// Looks at the guard's triangles around the patch after a fill: the movable corners of
+// each one below kStillBad go into front_ (returns how many); `made` counts those the fill
+// itself pushed below (they were not before). With `freeze`, those corners of the made
+// ones that are in the patch are held at their DFFD place instead. Counts the triangles
+// turned over before and after into `flipped_before` / `flipped_after`.
+template <class T>
+size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made,
+                         size_t* flipped_before, size_t* flipped_after) {
+  const uint32_t mark = next_mark();
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  size_t count = 0;
+  *made = *flipped_before = *flipped_after = 0;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
     for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
       const uint32_t t = vt_[e];
-      if (tri_stamp_[t] == tri_mark_ || ptri_count_ >= max_tris_) continue;
+      if (tri_stamp_[t] == tri_mark_) continue;
       tri_stamp_[t] = tri_mark_;
-      int32_t c[3];
-      for (size_t k = 0; k < 3; ++k) c[k] = slot_of(tris_[3 * t + k]);
-      if (c[0] < 0 || c[1] < 0 || c[2] < 0) continue;
-      ptri_[ptri_count_] = t;
-      for (size_t k = 0; k < 3; ++k) pcorner_[3 * ptri_count_ + k] = c[k];
-      ++ptri_count_;
-    }
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const int32_t m = slot_of(adj_[e]);
-      if (m < 0 || ne >= pedge_.size()) continue;
-      pedge_[ne] = m;
-      pedge_w_[ne++] = kStiffness * edge_w_[e];
-    }
-    pedge_offsets_[i + 1] = static_cast<uint32_t>(ne);
-  }
-}
-
-// F at the current positions (fold_guard.h).
-double FoldGuard::energy() {
-  double f = 0;
-  for (size_t i = 0; i < ptri_count_; ++i) {
-    const int32_t* c = &pcorner_[3 * i];
-    const double r = ratio_of(&p_[3 * c[0]], &p_[3 * c[1]], &p_[3 * c[2]], ptri_[i]);
-    if (r < kOnset) f += 0.5 * (kOnset - r) * (kOnset - r);
-  }
-  for (size_t i = 0; i < free_; ++i) {
-    double wsum = 0;
-    for (uint32_t e = pedge_offsets_[i]; e < pedge_offsets_[i + 1]; ++e) {
-      const size_t m = static_cast<size_t>(pedge_[e]);
-      if (m < free_ && m < i) continue;  // each free-free edge once
-      double d2 = 0;
+      const double after = ratio(x, stride, t);
+      const double before = ratio_before(x, stride, t);
+      *flipped_before += before <= 0;
+      *flipped_after += after <= 0;
+      if (after >= kStillBad) continue;
+      const bool made_here = before >= kStillBad;
+      *made += made_here;
       for (size_t k = 0; k < 3; ++k) {
-        const double um = m < free_ ? p_[3 * m + k] - ref_[3 * m + k] : 0.0;
-        const double d = (p_[3 * i + k] - ref_[3 * i + k]) - um;
-        d2 += d * d;
+        const uint32_t w = tris_[3 * t + k];
+        if (freeze && made_here && stamp_[w] == frame_) {
+          const uint32_t j = slot_[w];
+          frozen_[j] = 1;
+          for (size_t c = 0; c < 3; ++c) {
+            u_[3 * j + c] = u0_[3 * j + c];
+            x[stride * w + c] = static_cast<T>(neutral_[3 * w + c] + u0_[3 * j + c]);
+          }
+        }
+        if (!movable_now(w, moved) || ring_stamp_[w] == mark) continue;
+        ring_stamp_[w] = mark;
+        front_[count++] = w;
       }
-      f += 0.5 * pedge_w_[e] * d2;
-      wsum += pedge_w_[e];
     }
-    double u2 = 0;
-    for (size_t k = 0; k < 3; ++k)
-      u2 += (p_[3 * i + k] - ref_[3 * i + k]) * (p_[3 * i + k] - ref_[3 * i + k]);
-    (void)wsum;
-    f += 0.5 * anchor_[i] * u2;
   }
-  return f;
+  return count;
 }
 
-// The start of the solve: the DFFD blended towards a membrane fill of the displacements
-// (the free vertices' displacement the edge-weighted mean of their neighbours', the
-// fixed ones, held points included, as they are), by beta = (kOnset - r_min) / kOnset
-// clamped to [0, 1], r_min the deepest seed: the DFFD itself at the onset, the fill once
-// a triangle is turned over. A fill drags the skin ahead of a far-travelled point along,
-// which the solve alone, from the DFFD, cannot always do (it stops with the triangles
-// ahead still turned over); the blend keeps the start, and so the result, continuous.
-void FoldGuard::start_from_fill() {
-  const double beta = std::clamp((kOnset - r_min_) / kOnset, 0.0, 1.0);
-  if (beta == 0) return;
-  const size_t n = 3 * free_;
-  auto u_of = [&](size_t s, size_t k) { return p_[3 * s + k] - neutral_[3 * free_v_[s] + k]; };
-  // L u = b over the free slots, by Jacobi-preconditioned CG from the DFFD's u (in d_).
-  for (size_t i = 0; i < free_; ++i) {
-    double wsum = 0, b[3] = {0, 0, 0};
-    for (uint32_t e = pedge_offsets_[i]; e < pedge_offsets_[i + 1]; ++e) {
-      const size_t m = static_cast<size_t>(pedge_[e]);
-      wsum += pedge_w_[e];
-      if (m >= free_)
-        for (size_t k = 0; k < 3; ++k) b[k] += pedge_w_[e] * u_of(m, k);
-    }
-    diag_[i] = wsum + anchor_[i];
-    for (size_t k = 0; k < 3; ++k) {
-      g_[3 * i + k] = b[k] + anchor_[i] * u_of(i, k);  // b (the anchor: to the DFFD's u)
-      d_[3 * i + k] = u_of(i, k);
-    }
+// Copies the patch's vertices and positions into (v, p); returns how many.
+template <class T>
+size_t FoldGuard::snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    v[i] = patch_[i];
+    for (size_t k = 0; k < 3; ++k) p[3 * i + k] = double(x[stride * patch_[i] + k]);
   }
-  auto apply_l = [&](const std::vector<double>& in, std::vector<double>& out) {
-    for (size_t i = 0; i < free_; ++i) {
-      double acc[3] = {0, 0, 0};
-      for (uint32_t e = pedge_offsets_[i]; e < pedge_offsets_[i + 1]; ++e) {
-        const size_t m = static_cast<size_t>(pedge_[e]);
-        if (m < free_)
-          for (size_t k = 0; k < 3; ++k) acc[k] += pedge_w_[e] * in[3 * m + k];
-      }
-      for (size_t k = 0; k < 3; ++k) out[3 * i + k] = diag_[i] * in[3 * i + k] - acc[k];
-    }
-  };
-  apply_l(d_, hs_);
-  double rz = 0, bnorm = 0;
-  for (size_t i = 0; i < n; ++i) {
-    r_[i] = g_[i] - hs_[i];
-    z_[i] = r_[i] / std::max(diag_[i / 3], 1e-30);
-    s_[i] = z_[i];
-    rz += r_[i] * z_[i];
-    bnorm += g_[i] * g_[i];
-  }
-  for (int it = 0; it < kFillSteps && rz > 0; ++it) {
-    apply_l(s_, hs_);
-    double shs = 0;
-    for (size_t i = 0; i < n; ++i) shs += s_[i] * hs_[i];
-    if (!(shs > 0)) break;
-    const double alpha = rz / shs;
-    double rr = 0, next = 0;
-    for (size_t i = 0; i < n; ++i) {
-      d_[i] += alpha * s_[i];
-      r_[i] -= alpha * hs_[i];
-      rr += r_[i] * r_[i];
-      z_[i] = r_[i] / std::max(diag_[i / 3], 1e-30);
-      next += r_[i] * z_[i];
-    }
-    if (rr < 1e-12 * bnorm) break;
-    const double beta_cg = next / rz;
-    rz = next;
-    for (size_t i = 0; i < n; ++i) s_[i] = z_[i] + beta_cg * s_[i];
-  }
-  for (size_t i = 0; i < free_; ++i) {
-    const double* q = &neutral_[3 * free_v_[i]];
-    for (size_t k = 0; k < 3; ++k) {
-      const double filled = q[k] + d_[3 * i + k];
-      if (std::isfinite(filled))
-        p_[3 * i + k] = ref_[3 * i + k] + beta * (filled - ref_[3 * i + k]);
-    }
-  }
+  return patch_size_;
 }
 
-void FoldGuard::solve() {
-  const size_t n = 3 * free_;
-  start_from_fill();
-  double f0 = energy();
-  for (int step = 0; step < kSteps && f0 > 0; ++step) {
-    // The residuals and gradients of the active triangles, once per step.
-    std::fill_n(g_.begin(), n, 0.0);
-    std::fill_n(diag_.begin(), free_, 0.0);
-    for (size_t i = 0; i < ptri_count_; ++i) {
-      const int32_t* c = &pcorner_[3 * i];
-      const double* a = &p_[3 * c[0]];
-      const double* b = &p_[3 * c[1]];
-      const double* cc = &p_[3 * c[2]];
-      const double r = ratio_of(a, b, cc, ptri_[i]);
-      resid_[i] = r < kOnset ? kOnset - r : 0.0;
-      if (resid_[i] == 0) continue;
-      double* gr = &grad_r_[9 * i];
-      ratio_gradient(a, b, cc, &tri_scale_[3 * ptri_[i]], gr);
-      for (size_t k = 0; k < 3; ++k) {
-        const size_t s = static_cast<size_t>(c[k]);
-        if (s >= free_) continue;
-        for (size_t j = 0; j < 3; ++j) g_[3 * s + j] -= resid_[i] * gr[3 * k + j];
-        diag_[s] +=
-            gr[3 * k] * gr[3 * k] + gr[3 * k + 1] * gr[3 * k + 1] + gr[3 * k + 2] * gr[3 * k + 2];
-      }
-    }
-    for (size_t i = 0; i < free_; ++i) {
-      double wsum = 0;
-      for (uint32_t e = pedge_offsets_[i]; e < pedge_offsets_[i + 1]; ++e) {
-        const size_t m = static_cast<size_t>(pedge_[e]);
-        const double w = pedge_w_[e];
-        for (size_t k = 0; k < 3; ++k) {
-          const double um = m < free_ ? p_[3 * m + k] - ref_[3 * m + k] : 0.0;
-          g_[3 * i + k] += w * ((p_[3 * i + k] - ref_[3 * i + k]) - um);
-        }
-        wsum += w;
-      }
-      for (size_t k = 0; k < 3; ++k)
-        g_[3 * i + k] += anchor_[i] * (p_[3 * i + k] - ref_[3 * i + k]);
-      diag_[i] += wsum + anchor_[i];
-    }
-    // H d = -g, H = sum over the active triangles of grad r grad r^T + the edge Laplacian.
-    auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
-      std::fill_n(out.begin(), n, 0.0);
-      for (size_t i = 0; i < ptri_count_; ++i) {
-        if (resid_[i] == 0) continue;
-        const int32_t* c = &pcorner_[3 * i];
-        const double* gr = &grad_r_[9 * i];
-        double dot = 0;
-        for (size_t k = 0; k < 3; ++k) {
-          const size_t s = static_cast<size_t>(c[k]);
-          if (s < free_)
-            dot += gr[3 * k] * in[3 * s] + gr[3 * k + 1] * in[3 * s + 1] +
-                   gr[3 * k + 2] * in[3 * s + 2];
-        }
-        for (size_t k = 0; k < 3; ++k) {
-          const size_t s = static_cast<size_t>(c[k]);
-          if (s >= free_) continue;
-          for (size_t j = 0; j < 3; ++j) out[3 * s + j] += dot * gr[3 * k + j];
-        }
-      }
-      for (size_t i = 0; i < free_; ++i) {
-        double wsum = 0;
-        for (uint32_t e = pedge_offsets_[i]; e < pedge_offsets_[i + 1]; ++e) {
-          const size_t m = static_cast<size_t>(pedge_[e]);
-          const double w = pedge_w_[e];
-          for (size_t k = 0; k < 3; ++k)
-            out[3 * i + k] += w * (in[3 * i + k] - (m < free_ ? in[3 * m + k] : 0.0));
-          wsum += w;
-        }
-        for (size_t k = 0; k < 3; ++k) out[3 * i + k] += kAnchor * wsum * in[3 * i + k];
-      }
-    };
-    std::fill_n(d_.begin(), n, 0.0);
-    double rz = 0, bnorm = 0;
-    for (size_t i = 0; i < n; ++i) {
-      r_[i] = -g_[i];
-      z_[i] = r_[i] / std::max(diag_[i / 3], 1e-30);
-      s_[i] = z_[i];
-      rz += r_[i] * z_[i];
-      bnorm += r_[i] * r_[i];
-    }
-    if (!(bnorm > 0)) break;
-    for (int it = 0; it < kCgSteps; ++it) {
-      apply_h(s_, hs_);
-      double shs = 0;
-      for (size_t i = 0; i < n; ++i) shs += s_[i] * hs_[i];
-      if (!(shs > 0)) break;
-      const double alpha = rz / shs;
-      double rr = 0, next = 0;
-      for (size_t i = 0; i < n; ++i) {
-        d_[i] += alpha * s_[i];
-        r_[i] -= alpha * hs_[i];
-        rr += r_[i] * r_[i];
-        z_[i] = r_[i] / std::max(diag_[i / 3], 1e-30);
-        next += r_[i] * z_[i];
-      }
-      if (rr < 1e-10 * bnorm) break;
-      const double beta = next / rz;
-      rz = next;
-      for (size_t i = 0; i < n; ++i) s_[i] = z_[i] + beta * s_[i];
-    }
-    // Backtracking: the step stays when F falls.
-    std::copy_n(p_.begin(), n, start_.begin());
-    double f = f0, s = 1;
-    bool fell = false;
-    for (int tries = 0; tries < 10 && !fell; ++tries, s *= 0.5) {
-      for (size_t i = 0; i < n; ++i) p_[i] = start_[i] + s * d_[i];
-      f = energy();
-      fell = f < f0;
-    }
-    if (!fell) {
-      std::copy_n(start_.begin(), n, p_.begin());
-      break;
-    }
-    const bool converged = f0 - f <= kConverged * f0;
-    f0 = f;
-    if (converged) break;
+// Puts the patch's vertices back at their DFFD place (exactly: u0 is x - neutral in
+// double, so neutral + u0 rounds back to the same float).
+template <class T>
+void FoldGuard::undo(T* x, size_t stride) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
   }
 }
 
 template <class T>
 size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) {
-  changed_ = 0;
+  patch_size_ = 0;
   gave_way_ = 0;
   held_ = held;
   if (tris_.empty()) return 0;
-  const size_t seeds = screen(x, stride, moved);
-  if (seeds > 0) build_patch(x, stride, moved, seeds);
-  if (seeds == 0 || free_ == 0) {
-    held_ = nullptr;
-    return 0;
-  }
-  solve();
-  bool finite = true;
-  for (size_t i = 0; i < 3 * free_; ++i) finite = finite && std::isfinite(p_[i]);
-  if (finite) {
-    for (size_t i = 0; i < free_; ++i) {
-      const uint32_t v = free_v_[i];
-      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(p_[3 * i + k]);
-      if (!((moved >> plan_[v]) & 1)) gave_way_ |= uint64_t{1} << plan_[v];
+  double sigma = 0;
+  size_t seeds = 0;
+  bool stuck = false;  // a triangle turned over with no corner the fills may move
+  const uint32_t mark = next_mark();
+  const size_t nt = tri_plans_.size();
+  for (size_t t = 0; t < nt; ++t) {
+    if (!(tri_plans_[t] & moved)) continue;
+    // A float screen first (the fast path's padded positions, 4 lanes), the exact ratio
+    // only near the threshold: most frames squeeze nothing, and this loop is their cost.
+    if constexpr (std::is_same_v<T, float>) {
+      if (stride == 4 && quick_ratio(x, t) >= kSqueeze + kScreenMargin) continue;
     }
-    changed_ = free_;
+    const double r = ratio(x, stride, t);
+    if (r >= kSqueeze) continue;
+    sigma = std::max(sigma, strength(r));
+    bool any = false;
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = tris_[3 * t + k];
+      if (!movable_now(v, moved)) continue;
+      any = true;
+      if (ring_stamp_[v] == mark) continue;
+      ring_stamp_[v] = mark;
+      seeds_[seeds++] = v;
+    }
+    stuck = stuck || (!any && r <= 0);
   }
+  if (seeds == 0) {
+    if (stuck && untangle_on_) {  // only giving way can help
+      new_patch();
+      untangle(x, stride, moved);
+    }
+    held_ = nullptr;
+    return patch_size_;
+  }
+  // The untangler first, from the DFFD: where it unfolds everything, it changes the least
+  // (a fill reshapes its whole patch; on the samples its corrections were up to 17 mm, the
+  // untangler's under 2 mm, and ten times faster). Squeezes that turn nothing over (or
+  // nearly) are the fills' alone, which fade in with the squeeze.
+  if (untangle_on_) {
+    new_patch();
+    bool clean = false;
+    untangle(x, stride, moved, true, &clean);
+    if (clean) {
+      held_ = nullptr;
+      return patch_size_;
+    }
+  }
+  // First a thin-plate fill, which mends a fold around a feature point exactly; while
+  // skin is still turned over, more from the DFFD with a membrane term, which spreads a
+  // wide squeeze further (a thin plate overshoots there); the fill that leaves the fewest
+  // triangles turned over stays.
+  long best = 0;
+  size_t kept = 0;
+  for (size_t m = 0; m < std::size(kMembranes); ++m) {
+    const long net = attempt(x, stride, moved, seeds, sigma, kMembranes[m]);
+    if (remaining_ == 0 && m == 0) {
+      // Nothing turned over; the untangler lifts what the fill left barely above it.
+      if (untangle_on_) untangle(x, stride, moved);
+      held_ = nullptr;
+      return patch_size_;
+    }
+    if (net < best) {
+      best = net;
+      kept = snapshot(x, stride, saved_v_, saved_x_);
+    }
+    undo(x, stride);  // back to the DFFD for the next try (or the best one's positions below)
+    if (remaining_ == 0) break;
+  }
+  // changed() lists the best fill's patch; every other vertex is back at its DFFD place.
+  new_patch();
+  for (size_t i = 0; i < kept; ++i) {
+    const uint32_t v = saved_v_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
+    add(v);
+  }
+  if (untangle_on_) untangle(x, stride, moved);
   held_ = nullptr;
-  return changed_;
+  return patch_size_;
+}
+
+// One fill from the DFFD's displacements in x: a patch around `seeds` (in seeds_), grown
+// while triangles stay squeezed, then kept or undone. Returns the change in the count of
+// triangles turned over (0 when undone) and leaves the count after it in remaining_.
+template <class T>
+long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane) {
+  new_patch();
+  membrane_ = membrane;
+  for (size_t i = 0; i < seeds; ++i) {
+    add(seeds_[i]);
+    front_[i] = seeds_[i];
+  }
+  grow(seeds, kRings, moved);
+  load(x, stride, 0);
+  int rings = kRings;
+  size_t flipped_before = 0, flipped_after = 0;
+  bool freeze = false;
+  size_t last_bad = 0;
+  // The best round so far, by the change in the count of turned-over triangles (the
+  // counts cover the triangles around the patch, outside which nothing changes): 0 with
+  // nothing kept is the DFFD itself.
+  long best = 0;
+  size_t best_size = 0;
+  size_t best_remaining = 0;
+  bool first_review = true;
+  for (int round = 0; round <= kRounds; ++round) {
+    relax(x, stride);
+    // The fill fades in with the squeeze (sigma), so that over an animation the guard
+    // takes over gradually; a triangle still turned over takes it fully.
+    for (size_t i = 0; i < patch_size_; ++i) {
+      const uint32_t v = patch_[i];
+      for (size_t k = 0; k < 3; ++k) {
+        const double u = u0_[3 * i + k] + sigma * (u_[3 * i + k] - u0_[3 * i + k]);
+        x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u);
+      }
+    }
+    size_t made = 0;
+    const size_t bad = review(x, stride, moved, freeze, &made, &flipped_before, &flipped_after);
+    if (first_review) best_remaining = flipped_before;
+    first_review = false;
+    const long net = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+    if (net < best) {
+      best = net;
+      best_remaining = flipped_after;
+      best_size = snapshot(x, stride, best_v_, best_x_);
+    }
+    if (bad == 0 || freeze) break;
+    // No progress since the last round (the fold is not the patch's size): stop.
+    if (round > 0 && bad >= last_bad) break;
+    last_bad = bad;
+    // Too little room: the patch grows around what is still squeezed. When it cannot
+    // grow any more, what the fill itself squeezed goes back to the DFFD for one last fill.
+    sigma = 1;
+    rings *= 2;
+    const size_t before = patch_size_;
+    for (size_t i = 0; i < bad; ++i) add(front_[i]);
+    grow(bad, rings, moved);
+    load(x, stride, before);
+    if (patch_size_ == before) {
+      if (made == 0) break;
+      freeze = true;
+      review(x, stride, moved, true, &made, &flipped_before, &flipped_after);
+    }
+  }
+  // The best round stays (the DFFD, undone, when no fill leaves fewer triangles turned
+  // over: do no harm). The patch only grows, so the best round's vertices are in it.
+  const long last = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+  if (last > best || best_size == 0) {
+    undo(x, stride);
+    for (size_t i = 0; i < best_size; ++i) {
+      const uint32_t v = best_v_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(best_x_[3 * i + k]);
+    }
+  }
+  remaining_ = best_remaining;
+  return best;
 }
 
 template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);
 template size_t FoldGuard::run<double>(double*, size_t, uint64_t, const uint8_t*);
+// Used from fold_untangle.cpp: without these, only the inlining of an -O2 build hides the
+// missing definitions (a Release build fails to link).
+template double FoldGuard::ratio<float>(const float*, size_t, size_t) const;
+template double FoldGuard::ratio<double>(const double*, size_t, size_t) const;
 
 }  // namespace m4face::deform
