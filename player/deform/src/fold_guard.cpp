@@ -134,7 +134,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_stamp_.assign(nv, 0);
   un_slot_.assign(nv, 0);
   un_v_.resize(nv);
-  un_near_.assign(nv, 0);
+  low_.resize(nt);
+  cand_.resize(nt);
   un_best_v_.resize(nv);
   un_tris_.resize(nt);
   un_active_.resize(nt);
@@ -495,6 +496,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   double sigma = 0;
   size_t seeds = 0;
   bool stuck = false;  // a triangle turned over with no corner the fills may move
+  low_count_ = 0;
   const uint32_t mark = next_mark();
   const size_t nt = tri_plans_.size();
   for (size_t t = 0; t < nt; ++t) {
@@ -506,6 +508,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     }
     const double r = ratio(x, stride, t);
     if (r >= kSqueeze) continue;
+    low_[low_count_++] = static_cast<uint32_t>(t);
     sigma = std::max(sigma, strength(r));
     bool any = false;
     for (size_t k = 0; k < 3; ++k) {

@@ -45,7 +45,9 @@
 // another's (raise_ear pulls the top of the ear below its lobe, 10.3, which pull_ear
 // moves), and the skin between them can only stay unfolded if the second point gives way.
 //
-// One instance per Deformer; apply() allocates nothing. Its time is bounded by the patch
+// One instance per Deformer; apply() allocates nothing. Only the screen looks at every
+// triangle of the moved plans (a float test each); everything after it works on the
+// squeezed triangles it found and the patches around them. Its time is bounded by the patch
 // size limit and the solvers' iteration limits: at most two fills of four rounds of 250
 // conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
 // untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
@@ -112,8 +114,16 @@ class FoldGuard {
   // The untangler's: movable_now, or next to a held point and allowed to give way.
   bool untangle_movable(uint32_t v, uint64_t moved) const {
     return movable_now(v, moved) ||
-           (un_give_way_ && un_near_[v] == un_mark_ && give_way_[v] && !(held_ && held_[v]));
+           (un_give_way_ && held_ && give_way_[v] && !held_[v] && next_to_held(v));
   }
+  bool next_to_held(uint32_t v) const {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
+      if (held_[adj_[e]]) return true;
+    return false;
+  }
+  // The untangler's candidate triangles (cand_): the screen's squeezed ones (low_) and
+  // those around the vertices changed since (patch_), in triangle order.
+  void untangle_candidates();
   void new_patch();  // an empty patch (changed() lists nothing until add())
   void add(uint32_t v);
   void laplacian_weights(std::span<const uint32_t> triangles);
@@ -187,7 +197,11 @@ class FoldGuard {
   // The untangler's: free vertices (un_stamp_[v] == un_mark_) and their slots, positions,
   // the fills' positions, the solver's vectors; the triangles with a free corner; per
   // entry of adj_, 1 / the edge's squared neutral length.
-  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_, un_near_;
+  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_;
+  // This frame's triangles below kSqueeze at the screen (in order), and the untangler's
+  // candidates: nothing else can be below its trigger, so it never scans the whole mesh.
+  std::vector<uint32_t> low_, cand_;
+  size_t low_count_ = 0, cand_count_ = 0;
   uint32_t un_mark_ = 0;
   size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
   std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;

@@ -99,7 +99,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
     // in edge lengths: the skin ahead of a point has to make room for all its travel.
     double reach = 0;
     un_stuck_ = 0;
-    for (size_t t = 0; t < tri_plans_.size(); ++t) {
+    for (size_t i = 0; i < cand_count_; ++i) {
+      const uint32_t t = cand_[i];
       if (!(tri_plans_[t] & moved)) continue;
       const double r = ratio(x, stride, t);
       if (r >= kTrigger) continue;
@@ -195,17 +196,11 @@ template <class T>
 long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   if (++un_mark_ == 0) {
     std::fill(un_stamp_.begin(), un_stamp_.end(), 0);
-    std::fill(un_near_.begin(), un_near_.end(), 0);
     un_mark_ = 1;
   }
-  // The one-ring of every held point may give way (see give_way_): a triangle between a
-  // held point and two vertices that may not move cannot turn back otherwise.
-  if (held_ && un_give_way_) {
-    for (size_t v = 0; v < un_near_.size(); ++v) {
-      if (!held_[v]) continue;
-      for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) un_near_[adj_[e]] = un_mark_;
-    }
-  }
+  // The one-ring of every held point may give way (see give_way_, untangle_movable): a
+  // triangle between a held point and two vertices that may not move cannot turn back
+  // otherwise.
   un_free_ = 0;
   un_tri_count_ = 0;
   un_grow(x, stride, moved, true, rings);
@@ -351,8 +346,35 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
 // as many as their corners travelled (un_grow); that again with the one-ring of the held
 // points free to give way (a triangle between a held point and two vertices that may not
 // move cannot turn back otherwise). The pass that turns the most triangles back stays.
+// The screen's squeezed triangles, and every triangle around a vertex changed since (a
+// fill's patch), sorted and without repeats: a triangle outside both is as the screen saw
+// it, at or above kSqueeze, so not below the untangler's trigger.
+void FoldGuard::untangle_candidates() {
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  cand_count_ = 0;
+  for (size_t i = 0; i < low_count_; ++i) {
+    tri_stamp_[low_[i]] = tri_mark_;
+    cand_[cand_count_++] = low_[i];
+  }
+  const size_t sorted = cand_count_;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      cand_[cand_count_++] = t;
+    }
+  }
+  if (cand_count_ > sorted) std::sort(cand_.begin(), cand_.begin() + static_cast<long>(cand_count_));
+}
+
 template <class T>
 size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean, bool* clean) {
+  untangle_candidates();
   long best = 0;
   size_t kept = 0, kept_flipped = 0;
   // Giving way is the last resort: not before the fills have had their try.
