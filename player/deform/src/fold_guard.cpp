@@ -139,6 +139,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_best_v_.resize(nv);
   un_tris_.resize(nt);
   un_active_.resize(nt);
+  un_grad_.resize(9 * nt);
   for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
   un_diag_.resize(nv);
   un_edge_w_.resize(adj_.size());

@@ -206,6 +206,7 @@ class FoldGuard {
   size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
   std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;
   std::vector<uint8_t> un_active_;
+  std::vector<double> un_grad_;  // per entry of un_tris_, 9: d r / d corners, once per step
   std::vector<double> un_edge_w_;
 };
 

@@ -226,6 +226,8 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         un_active_[i] = r < kTarget;
         if (!un_active_[i]) continue;
         ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
+        for (size_t k = 0; k < 3; ++k)
+          for (size_t j = 0; j < 3; ++j) un_grad_[9 * i + 3 * k + j] = g[k][j];  // for apply_h
         for (size_t k = 0; k < 3; ++k) {
           const uint32_t v = tris_[3 * t + k];
           if (un_stamp_[v] != un_mark_) continue;
@@ -255,10 +257,10 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         std::fill_n(out.begin(), n, 0.0);
         for (size_t i = 0; i < un_tri_count_; ++i) {
           if (!un_active_[i]) continue;
+          // The step's gradients (the positions do not change during the solve).
           const uint32_t t = un_tris_[i];
-          double ta[3], tb[3], tc[3], g[3][3];
-          ratio_gradient(un_pos(x, stride, tris_[3 * t], ta), un_pos(x, stride, tris_[3 * t + 1], tb),
-                         un_pos(x, stride, tris_[3 * t + 2], tc), &tri_scale_[3 * t], g);
+          double g[3][3];
+          for (size_t k = 0; k < 9; ++k) g[k / 3][k % 3] = un_grad_[9 * i + k];
           double dot = 0;
           for (size_t k = 0; k < 3; ++k) {
             const uint32_t v = tris_[3 * t + k];
