@@ -140,6 +140,16 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_tris_.resize(nt);
   un_active_.resize(nt);
   un_grad_.resize(9 * nt);
+  {
+    size_t max_degree = 0;
+    for (size_t v = 0; v < nv; ++v) max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
+    const size_t free_cap = std::min(nv, kUntangleMaxFree);
+    un_e_off_.resize(free_cap + 1);
+    un_e_m_.resize(free_cap * max_degree);
+    un_e_slot_.resize(free_cap * max_degree);
+    un_e_w_.resize(free_cap * max_degree);
+    un_e_pos_.resize(3 * free_cap * max_degree);
+  }
   for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
   un_diag_.resize(nv);
   un_edge_w_.resize(adj_.size());

@@ -69,6 +69,8 @@ class FoldGuard {
   // such as a lip rolling in, and streams that never folded, xface/joy.fap, disgust.fap,
   // gained jumps of up to 1 cm; at 0.02 they are left exactly as the DFFD has them.)
   static constexpr double kSqueeze = 0.02;
+  // The untangler's free set's size limit (fold_untangle.cpp), in vertices.
+  static constexpr size_t kUntangleMaxFree = 1200;
 
   FoldGuard() = default;
   // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
@@ -206,6 +208,11 @@ class FoldGuard {
   size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
   std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;
   std::vector<uint8_t> un_active_;
+  // The free vertices' edges (un_grow): per free slot its range, the neighbour, its slot
+  // (-1: fixed) and position when fixed, 1 / the edge's squared neutral length.
+  std::vector<uint32_t> un_e_off_, un_e_m_;
+  std::vector<int32_t> un_e_slot_;
+  std::vector<double> un_e_pos_, un_e_w_;
   std::vector<double> un_grad_;  // per entry of un_tris_, 9: d r / d corners, once per step
   std::vector<double> un_edge_w_;
 };

@@ -42,7 +42,7 @@ constexpr int kMaxRings = 24;
 constexpr int kGrowths = 2;
 constexpr int kSteps = 40;
 constexpr int kCgSteps = 40;
-constexpr size_t kMaxFree = 1200;
+constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 
 // d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
 // r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
@@ -159,6 +159,26 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
       un_tris_[un_tri_count_++] = t;
     }
   }
+  // The free vertices' edges, with the neighbour's slot (-1: fixed, with its position), so
+  // that the solver's edge loops read flat arrays instead of stamps over every vertex.
+  size_t ne = 0;
+  un_e_off_[0] = 0;
+  for (size_t i = 0; i < un_free_; ++i) {
+    const uint32_t v = un_v_[i];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      un_e_m_[ne] = m;
+      un_e_w_[ne] = un_edge_w_[e];
+      if (un_stamp_[m] == un_mark_) {
+        un_e_slot_[ne] = static_cast<int32_t>(un_slot_[m]);
+      } else {
+        un_e_slot_[ne] = -1;
+        for (size_t k = 0; k < 3; ++k) un_e_pos_[3 * ne + k] = double(x[stride * m + k]);
+      }
+      ++ne;
+    }
+    un_e_off_[i + 1] = static_cast<uint32_t>(ne);
+  }
 }
 
 // F at the current free positions; counts the triangles at or below 0 and below kDone.
@@ -174,19 +194,18 @@ double FoldGuard::un_energy(const T* x, size_t stride, size_t* flipped, size_t* 
   }
   for (size_t i = 0; i < un_free_; ++i) {
     const uint32_t v = un_v_[i];
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const uint32_t m = adj_[e];
-      const bool mfree = un_stamp_[m] == un_mark_;
-      if (mfree && m < v) continue;  // each free-free edge once
-      double tmp[3];
-      const double* pm = un_pos(x, stride, m, tmp);
+    for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+      const int32_t ms = un_e_slot_[e];
+      const bool mfree = ms >= 0;
+      if (mfree && un_e_m_[e] < v) continue;  // each free-free edge once
+      const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
       double d2 = 0;
       for (size_t k = 0; k < 3; ++k) {
-        const double refm = mfree ? un_ref_[3 * un_slot_[m] + k] : pm[k];
+        const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
         const double d = (un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm);
         d2 += d * d;
       }
-      f += 0.5 * kStiffness * d2 * un_edge_w_[e];
+      f += 0.5 * kStiffness * d2 * un_e_w_[e];
     }
   }
   return f;
@@ -237,15 +256,13 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         }
       }
       for (size_t i = 0; i < un_free_; ++i) {
-        const uint32_t v = un_v_[i];
-        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-          const uint32_t m = adj_[e];
-          const bool mfree = un_stamp_[m] == un_mark_;
-          double tmp[3];
-          const double* pm = un_pos(x, stride, m, tmp);
-          const double w = kStiffness * un_edge_w_[e];
+        for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+          const int32_t ms = un_e_slot_[e];
+          const bool mfree = ms >= 0;
+          const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
+          const double w = kStiffness * un_e_w_[e];
           for (size_t k = 0; k < 3; ++k) {
-            const double refm = mfree ? un_ref_[3 * un_slot_[m] + k] : pm[k];
+            const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
             un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
           }
           un_diag_[i] += w;
@@ -276,13 +293,11 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
           }
         }
         for (size_t i = 0; i < un_free_; ++i) {
-          const uint32_t v = un_v_[i];
-          for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-            const uint32_t m = adj_[e];
-            const bool mfree = un_stamp_[m] == un_mark_;
-            const double w = kStiffness * un_edge_w_[e];
+          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+            const int32_t ms = un_e_slot_[e];
+            const double w = kStiffness * un_e_w_[e];
             for (size_t k = 0; k < 3; ++k) {
-              out[3 * i + k] += w * (in[3 * i + k] - (mfree ? in[3 * un_slot_[m] + k] : 0.0));
+              out[3 * i + k] += w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
             }
           }
         }
