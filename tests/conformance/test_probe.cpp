@@ -157,5 +157,37 @@ TEST(Conformance, ABrokenDriverFails) {
   EXPECT_TRUE(ok.passed) << ok.failure;
 }
 
+// The lip-corner rule (deformer.cpp, keep_lip_corners_apart): an outer lip corner pulled
+// inward past its inner corner carries it along instead of folding the skin between them,
+// and the other way round; the driven point still moves exactly by its FAP. On the default
+// head the outer corner sits 1.5 mm outside the inner one and FAP 53/54 at a quarter of
+// their range pull it 6.5 mm inward: the DFFD alone, guard off, folded 25 triangles there
+// (and FAP 6/7 at half their range, pushing the inner corner out past the outer, 23).
+TEST(Conformance, LipCornersNeverPassEachOther) {
+  std::vector<face::FaceModel> faces;
+  faces.push_back(face::make_procedural_head());
+  if (auto f = face::load_default_face(); f.ok()) faces.push_back(std::move(*f));
+  for (const face::FaceModel& f : faces) {
+    DriverSettings settings;
+    settings.deform.fold_guard = false;  // the DFFD alone: the rule, not the guard
+    auto d = Driver::create(f, settings);
+    ASSERT_TRUE(d.ok()) << d.error().to_string();
+    FapProber prober(**d);
+    // The outer corners pulled inward, the inner ones pushed outward (the other ways
+    // open the gap; what folds there has other causes).
+    const std::pair<int, double> cases[] = {{53, -0.125}, {53, -0.25}, {54, -0.125}, {54, -0.25},
+                                            {6, 0.125},   {6, 0.25},   {6, 0.5},     {7, 0.125},
+                                            {7, 0.25},    {7, 0.5}};
+    for (const auto& [fap, k] : cases) {
+      {
+        const double value = k * conformance_range(fap);
+        ProbeResult r = prober.probe(fap, value);
+        EXPECT_TRUE(r.motion_ok) << f.name << " FAP " << fap << " at " << value << ": " << r.failure;
+        EXPECT_EQ(r.flipped, 0) << f.name << " FAP " << fap << " at " << value;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace m4face::conformance

@@ -250,6 +250,17 @@ class DeformerImpl final : public Deformer {
       }
     }
 
+    for (const auto& [outer, inner] : {std::pair{"8.3", "2.4"}, std::pair{"8.4", "2.5"}}) {
+      const int o = design_.find(outer), i = design_.find(inner);
+      if (o < 0 || i < 0) continue;
+      const ControlPoint& po = design_.points[static_cast<size_t>(o)];
+      const ControlPoint& pi = design_.points[static_cast<size_t>(i)];
+      if (po.role != CpRole::kActive || pi.role != CpRole::kActive) continue;
+      // Outward: from the inner corner towards the outer one (+x on the face's left).
+      const double side = po.position[0] >= pi.position[0] ? 1.0 : -1.0;
+      const double gap = side * (po.position[0] - pi.position[0]);
+      if (gap > 0) lip_corners_.push_back({static_cast<uint32_t>(o), static_cast<uint32_t>(i), side, gap});
+    }
     disp_.assign(3 * nc_, 0.0);
     angle_.assign(nc_, 0.0);
     ref_disp_.assign(3 * nc_, 0.0);
@@ -426,6 +437,7 @@ class DeformerImpl final : public Deformer {
       }
       for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] = out[k] - p[k];
     }
+    keep_lip_corners_apart();
     for (uint32_t c : dependent_) {
       const ControlPoint& cp = design_.points[c];
       for (size_t j = 0; j < 4; ++j) {
@@ -433,6 +445,35 @@ class DeformerImpl final : public Deformer {
         const size_t key = static_cast<size_t>(cp.bezier_keys[j]);
         for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] += cp.bezier_weights[j] * disp_[3 * key + k];
       }
+    }
+  }
+
+  // Rule (issue 15, lip corners): an outer lip corner (8.3 / 8.4) never passes its inner
+  // corner (2.4 / 2.5) sideways. On most faces the outer corner sits only a millimetre or
+  // two outside the inner one (the default head: 1.5 mm), while stretch_*_cornerlip_o
+  // pulls it inward by up to 26 mm (600 MW units) and stretch_*_cornerlip moves the inner
+  // one as far: once one passes the other, the skin between them folds (25 triangles at a
+  // quarter of FAP 53's range on the default head, whatever the DFFD weights). So when
+  // their sideways gap closes below half its neutral width, the corner that is not being
+  // driven into the other gives way, by a smooth ramp (C1, no switch: the conformance
+  // ramp stays continuous), in proportion to how much each one's own motion closes the
+  // gap. The driven feature point keeps its FAP's displacement exactly; the other one
+  // moves only as far as the gap needs.
+  void keep_lip_corners_apart() {
+    for (const LipCornerPair& pair : lip_corners_) {
+      double* o = &disp_[3 * pair.outer];
+      double* i = &disp_[3 * pair.inner];
+      const double s = pair.side;  // +1: the face's left (+x), -1: its right
+      const double gap = pair.gap + s * (o[0] - i[0]);
+      const double deficit = 0.5 * pair.gap - gap;
+      const double h = 0.25 * pair.gap;  // the ramp's half width
+      if (deficit <= -h) continue;
+      const double push = deficit >= h ? deficit : (deficit + h) * (deficit + h) / (4 * h);
+      const double outer_in = std::max(0.0, -s * o[0]), inner_out = std::max(0.0, s * i[0]);
+      const double cause = outer_in + inner_out;
+      if (!(cause > 0)) continue;
+      i[0] -= s * push * outer_in / cause;  // the inner corner moves inward
+      o[0] += s * push * inner_out / cause;  // the outer corner moves outward
     }
   }
 
@@ -867,6 +908,12 @@ class DeformerImpl final : public Deformer {
   std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame
   std::vector<uint32_t> direct_vertices_;  // vertices whose row is one entry of weight 1
   FoldGuard guard_;
+  struct LipCornerPair {
+    uint32_t outer, inner;  // control points 8.3 / 2.4 or 8.4 / 2.5
+    double side;            // +1 when outward is +x
+    double gap;             // neutral sideways gap, model units (> 0)
+  };
+  std::vector<LipCornerPair> lip_corners_;  // keep_lip_corners_apart()
   Neck neck_;  // this frame's
   std::vector<uint8_t> held_;  // #V: see hold()
   std::vector<V4f> local4_;  // #V: this frame's positions before the rigid motion
