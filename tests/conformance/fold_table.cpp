@@ -4,12 +4,15 @@
 // with the fold guard on and off. Folded = a skin triangle turned by 90 degrees or more
 // against the neutral face (the conformance probe's count, `fap.folds`).
 //
-// Run: build/bench/fold_table [--faces default,procedural,coarse] [--detail]
+// Run: build/bench/fold_table [--faces default,procedural,coarse,dense] [--detail]
+//        [--keep DIR]   (dense: the procedural head subdivided three times, ~100k vertices,
+//        not in the default list: minutes; --keep leaves the generated faces' files there)
 // Prints, per face and fraction: the FAP values (sign included) that fold and the
 // triangles they fold, guarded and unguarded; the motion checks (2%, 1%) that fail with the
 // guard; with --detail every FAP value that folds.
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -60,14 +63,19 @@ int table(const std::string& name, const face::FaceModel& f, bool detail) {
   conformance::FapProber p_on(**d_on, cs), p_off(**d_off, cs);
   std::map<double, Row> rows;
   int applicable = 0;
+  double guarded_s = 0, unguarded_s = 0;  // CPU time of the probes
   for (int fap = 3; fap <= 68; ++fap) {
     if (!(*d_on)->mapper().routable(fap)) continue;
     ++applicable;
     for (double fr : kFractions) {
       for (double sign : {-1.0, 1.0}) {
         const double value = sign * fr * conformance::conformance_range(fap);
+        const std::clock_t c0 = std::clock();
         const conformance::ProbeResult g = p_on.probe(fap, value);
+        const std::clock_t c1 = std::clock();
         const conformance::ProbeResult u = p_off.probe(fap, value);
+        guarded_s += double(c1 - c0) / CLOCKS_PER_SEC;
+        unguarded_s += double(std::clock() - c1) / CLOCKS_PER_SEC;
         Row& r = rows[fr];
         r.values += g.flipped > 0;
         r.triangles += g.flipped;
@@ -81,8 +89,10 @@ int table(const std::string& name, const face::FaceModel& f, bool detail) {
       }
     }
   }
-  std::printf("%s (%zu vertices, %d applicable FAPs)\n", name.c_str(), f.vertex_count(),
-              applicable);
+  std::printf(
+      "%s (%zu vertices, %d applicable FAPs; probes' CPU time %.2f s guarded, %.2f s "
+      "unguarded)\n",
+      name.c_str(), f.vertex_count(), applicable, guarded_s, unguarded_s);
   std::printf("  %-9s %26s %26s %10s\n", "fraction", "guarded: values / tris",
               "unguarded: values / tris", "motion");
   for (double fr : kFractions) {
@@ -101,14 +111,19 @@ int table(const std::string& name, const face::FaceModel& f, bool detail) {
 int main(int argc, char** argv) {
   std::string faces = "default,procedural,coarse";
   bool detail = false;
+  std::string keep;  // where to leave the generated faces' files (m4face check --face ...)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--detail") {
       detail = true;
     } else if (a == "--faces" && i + 1 < argc) {
       faces = argv[++i];
+    } else if (a == "--keep" && i + 1 < argc) {
+      keep = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: %s [--faces default,procedural,coarse] [--detail]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--faces default,procedural,coarse,dense] [--detail] [--keep DIR]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -128,24 +143,28 @@ int main(int argc, char** argv) {
       status |= table(name, *f, detail);
     } else if (name == "procedural") {
       status |= table(name, face::make_procedural_head(), detail);
-    } else if (name == "coarse") {
+    } else if (name == "coarse" || name == "dense") {
       // Written as files and loaded as a user's face (the loader computes its regions).
-      const std::string dir = (std::filesystem::temp_directory_path() /
-                               ("m4face_fold_table_coarse_" + std::to_string(::getpid())))
-                                  .string();
+      const std::string dir =
+          keep.empty() ? (std::filesystem::temp_directory_path() /
+                          ("m4face_fold_table_" + name + "_" + std::to_string(::getpid())))
+                             .string()
+                       : keep + "/" + name;
       std::filesystem::create_directories(dir);
-      auto l = conformance::load_face_for_check(
-          conformance::testing::write_face(conformance::testing::coarse_head(100), dir));
-      std::filesystem::remove_all(dir);
+      auto l = conformance::load_face_for_check(conformance::testing::write_face(
+          name == "coarse" ? conformance::testing::coarse_head(100)
+                           : conformance::testing::subdivided_head(3),
+          dir));
+      if (keep.empty()) std::filesystem::remove_all(dir);
       if (!l.ok() || !l->drivable) {
-        std::fprintf(stderr, "coarse face: %s\n",
+        std::fprintf(stderr, "%s face: %s\n", name.c_str(),
                      l.ok() ? "not drivable" : l.error().to_string().c_str());
         status = 1;
         continue;
       }
       status |= table(name, l->face, detail);
     } else if (!name.empty()) {
-      std::fprintf(stderr, "unknown face %s (default, procedural, coarse)\n", name.c_str());
+      std::fprintf(stderr, "unknown face %s (default, procedural, coarse, dense)\n", name.c_str());
       return 2;
     }
   }
