@@ -134,10 +134,22 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_stamp_.assign(nv, 0);
   un_slot_.assign(nv, 0);
   un_v_.resize(nv);
-  un_near_.assign(nv, 0);
+  low_.resize(nt);
+  cand_.resize(nt);
   un_best_v_.resize(nv);
   un_tris_.resize(nt);
   un_active_.resize(nt);
+  un_grad_.resize(9 * nt);
+  {
+    size_t max_degree = 0;
+    for (size_t v = 0; v < nv; ++v) max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
+    const size_t free_cap = std::min(nv, kUntangleMaxFree);
+    un_e_off_.resize(free_cap + 1);
+    un_e_m_.resize(free_cap * max_degree);
+    un_e_slot_.resize(free_cap * max_degree);
+    un_e_w_.resize(free_cap * max_degree);
+    un_e_pos_.resize(3 * free_cap * max_degree);
+  }
   for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
   un_diag_.resize(nv);
   un_edge_w_.resize(adj_.size());
@@ -485,6 +497,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   double sigma = 0;
   size_t seeds = 0;
   bool stuck = false;  // a triangle turned over with no corner the fills may move
+  low_count_ = 0;
   const uint32_t mark = next_mark();
   const size_t nt = tri_plans_.size();
   for (size_t t = 0; t < nt; ++t) {
@@ -496,6 +509,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     }
     const double r = ratio(x, stride, t);
     if (r >= kSqueeze) continue;
+    low_[low_count_++] = static_cast<uint32_t>(t);
     sigma = std::max(sigma, strength(r));
     bool any = false;
     for (size_t k = 0; k < 3; ++k) {

@@ -42,7 +42,7 @@ constexpr int kMaxRings = 24;
 constexpr int kGrowths = 2;
 constexpr int kSteps = 40;
 constexpr int kCgSteps = 40;
-constexpr size_t kMaxFree = 1200;
+constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 
 // d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
 // r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
@@ -99,7 +99,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
     // in edge lengths: the skin ahead of a point has to make room for all its travel.
     double reach = 0;
     un_stuck_ = 0;
-    for (size_t t = 0; t < tri_plans_.size(); ++t) {
+    for (size_t i = 0; i < cand_count_; ++i) {
+      const uint32_t t = cand_[i];
       if (!(tri_plans_[t] & moved)) continue;
       const double r = ratio(x, stride, t);
       if (r >= kTrigger) continue;
@@ -158,6 +159,26 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
       un_tris_[un_tri_count_++] = t;
     }
   }
+  // The free vertices' edges, with the neighbour's slot (-1: fixed, with its position), so
+  // that the solver's edge loops read flat arrays instead of stamps over every vertex.
+  size_t ne = 0;
+  un_e_off_[0] = 0;
+  for (size_t i = 0; i < un_free_; ++i) {
+    const uint32_t v = un_v_[i];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      un_e_m_[ne] = m;
+      un_e_w_[ne] = un_edge_w_[e];
+      if (un_stamp_[m] == un_mark_) {
+        un_e_slot_[ne] = static_cast<int32_t>(un_slot_[m]);
+      } else {
+        un_e_slot_[ne] = -1;
+        for (size_t k = 0; k < 3; ++k) un_e_pos_[3 * ne + k] = double(x[stride * m + k]);
+      }
+      ++ne;
+    }
+    un_e_off_[i + 1] = static_cast<uint32_t>(ne);
+  }
 }
 
 // F at the current free positions; counts the triangles at or below 0 and below kDone.
@@ -173,19 +194,18 @@ double FoldGuard::un_energy(const T* x, size_t stride, size_t* flipped, size_t* 
   }
   for (size_t i = 0; i < un_free_; ++i) {
     const uint32_t v = un_v_[i];
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const uint32_t m = adj_[e];
-      const bool mfree = un_stamp_[m] == un_mark_;
-      if (mfree && m < v) continue;  // each free-free edge once
-      double tmp[3];
-      const double* pm = un_pos(x, stride, m, tmp);
+    for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+      const int32_t ms = un_e_slot_[e];
+      const bool mfree = ms >= 0;
+      if (mfree && un_e_m_[e] < v) continue;  // each free-free edge once
+      const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
       double d2 = 0;
       for (size_t k = 0; k < 3; ++k) {
-        const double refm = mfree ? un_ref_[3 * un_slot_[m] + k] : pm[k];
+        const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
         const double d = (un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm);
         d2 += d * d;
       }
-      f += 0.5 * kStiffness * d2 * un_edge_w_[e];
+      f += 0.5 * kStiffness * d2 * un_e_w_[e];
     }
   }
   return f;
@@ -195,17 +215,11 @@ template <class T>
 long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   if (++un_mark_ == 0) {
     std::fill(un_stamp_.begin(), un_stamp_.end(), 0);
-    std::fill(un_near_.begin(), un_near_.end(), 0);
     un_mark_ = 1;
   }
-  // The one-ring of every held point may give way (see give_way_): a triangle between a
-  // held point and two vertices that may not move cannot turn back otherwise.
-  if (held_ && un_give_way_) {
-    for (size_t v = 0; v < un_near_.size(); ++v) {
-      if (!held_[v]) continue;
-      for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) un_near_[adj_[e]] = un_mark_;
-    }
-  }
+  // The one-ring of every held point may give way (see give_way_, untangle_movable): a
+  // triangle between a held point and two vertices that may not move cannot turn back
+  // otherwise.
   un_free_ = 0;
   un_tri_count_ = 0;
   un_grow(x, stride, moved, true, rings);
@@ -231,6 +245,8 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         un_active_[i] = r < kTarget;
         if (!un_active_[i]) continue;
         ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
+        for (size_t k = 0; k < 3; ++k)
+          for (size_t j = 0; j < 3; ++j) un_grad_[9 * i + 3 * k + j] = g[k][j];  // for apply_h
         for (size_t k = 0; k < 3; ++k) {
           const uint32_t v = tris_[3 * t + k];
           if (un_stamp_[v] != un_mark_) continue;
@@ -240,15 +256,13 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         }
       }
       for (size_t i = 0; i < un_free_; ++i) {
-        const uint32_t v = un_v_[i];
-        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-          const uint32_t m = adj_[e];
-          const bool mfree = un_stamp_[m] == un_mark_;
-          double tmp[3];
-          const double* pm = un_pos(x, stride, m, tmp);
-          const double w = kStiffness * un_edge_w_[e];
+        for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+          const int32_t ms = un_e_slot_[e];
+          const bool mfree = ms >= 0;
+          const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
+          const double w = kStiffness * un_e_w_[e];
           for (size_t k = 0; k < 3; ++k) {
-            const double refm = mfree ? un_ref_[3 * un_slot_[m] + k] : pm[k];
+            const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
             un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
           }
           un_diag_[i] += w;
@@ -260,10 +274,10 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         std::fill_n(out.begin(), n, 0.0);
         for (size_t i = 0; i < un_tri_count_; ++i) {
           if (!un_active_[i]) continue;
+          // The step's gradients (the positions do not change during the solve).
           const uint32_t t = un_tris_[i];
-          double ta[3], tb[3], tc[3], g[3][3];
-          ratio_gradient(un_pos(x, stride, tris_[3 * t], ta), un_pos(x, stride, tris_[3 * t + 1], tb),
-                         un_pos(x, stride, tris_[3 * t + 2], tc), &tri_scale_[3 * t], g);
+          double g[3][3];
+          for (size_t k = 0; k < 9; ++k) g[k / 3][k % 3] = un_grad_[9 * i + k];
           double dot = 0;
           for (size_t k = 0; k < 3; ++k) {
             const uint32_t v = tris_[3 * t + k];
@@ -279,13 +293,11 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
           }
         }
         for (size_t i = 0; i < un_free_; ++i) {
-          const uint32_t v = un_v_[i];
-          for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-            const uint32_t m = adj_[e];
-            const bool mfree = un_stamp_[m] == un_mark_;
-            const double w = kStiffness * un_edge_w_[e];
+          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+            const int32_t ms = un_e_slot_[e];
+            const double w = kStiffness * un_e_w_[e];
             for (size_t k = 0; k < 3; ++k) {
-              out[3 * i + k] += w * (in[3 * i + k] - (mfree ? in[3 * un_slot_[m] + k] : 0.0));
+              out[3 * i + k] += w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
             }
           }
         }
@@ -351,8 +363,35 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
 // as many as their corners travelled (un_grow); that again with the one-ring of the held
 // points free to give way (a triangle between a held point and two vertices that may not
 // move cannot turn back otherwise). The pass that turns the most triangles back stays.
+// The screen's squeezed triangles, and every triangle around a vertex changed since (a
+// fill's patch), sorted and without repeats: a triangle outside both is as the screen saw
+// it, at or above kSqueeze, so not below the untangler's trigger.
+void FoldGuard::untangle_candidates() {
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  cand_count_ = 0;
+  for (size_t i = 0; i < low_count_; ++i) {
+    tri_stamp_[low_[i]] = tri_mark_;
+    cand_[cand_count_++] = low_[i];
+  }
+  const size_t sorted = cand_count_;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      cand_[cand_count_++] = t;
+    }
+  }
+  if (cand_count_ > sorted) std::sort(cand_.begin(), cand_.begin() + static_cast<long>(cand_count_));
+}
+
 template <class T>
 size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean, bool* clean) {
+  untangle_candidates();
   long best = 0;
   size_t kept = 0, kept_flipped = 0;
   // Giving way is the last resort: not before the fills have had their try.
