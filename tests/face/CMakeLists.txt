@@ -28,7 +28,7 @@ if(TARGET m4face_render)
 endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp
-  DEPS m4face_face nlohmann_json::nlohmann_json
+  DEPS m4face_face m4face_render nlohmann_json::nlohmann_json
   LABELS cli
   ENV "ASAN_OPTIONS=detect_leaks=0")
 target_compile_definitions(test_face_cli PRIVATE M4FACE_CLI="$<TARGET_FILE:m4face>")

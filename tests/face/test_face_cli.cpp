@@ -9,6 +9,7 @@
 #include <string>
 
 #include "m4face/face/face_loader.h"
+#include "m4face/render/image.h"
 
 namespace {
 
@@ -88,6 +89,15 @@ TEST(FaceCli, Pictures) {
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_GT(std::filesystem::file_size(out), 1000u) << show;
   }
+  // The camera options and a background colour: the corner is the colour.
+  const std::string bust = (dir / "bust.png").string();
+  const CliRun b = run("face --png " + bust + " --size 160x120 --camera bust --yaw 10 --pitch 5 --background '#20a040'");
+  ASSERT_EQ(b.code, 0) << b.out;
+  auto im = m4face::render::read_png(bust);
+  ASSERT_TRUE(im.ok());
+  EXPECT_EQ(im->pixel(0, 0)[0], 0x20);
+  EXPECT_EQ(im->pixel(0, 0)[1], 0xa0);
+  EXPECT_EQ(im->pixel(0, 0)[2], 0x40);
   std::filesystem::remove_all(dir);
 }
 
@@ -103,6 +113,16 @@ TEST(FaceCli, Errors) {
   EXPECT_EQ(r.code, 2) << r.out;
   r = run("face --png /tmp/x.png --view top");
   EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /tmp/x.png --camera top");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--camera must be front, three-quarter, side or bust"), std::string::npos) << r.out;
+  r = run("face --png /tmp/x.png --pitch 120");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /tmp/x.png --background '#12345'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run("face --png /tmp/x.png --background /nonexistent/bg.png");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/bg.png"), std::string::npos) << r.out;
   r = run("face --png /nonexistent-dir/x.png --size 64x48");
   EXPECT_EQ(r.code, 1) << r.out;
 }

@@ -5,6 +5,7 @@ m4face_test(test_render_image SOURCES test_render_image.cpp DEPS m4face_render L
 m4face_test(test_render_normals SOURCES test_render_normals.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_offscreen SOURCES test_render_offscreen.cpp alloc_counter.cpp DEPS m4face_render
   LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+target_include_directories(test_render_offscreen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/src)
 target_compile_definitions(test_render_offscreen PRIVATE
   M4FACE_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 m4face_test(test_render_window SOURCES test_render_window.cpp DEPS m4face_render

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "alloc_counter.h"
+#include "camera_math.h"
 #include "m4face/render/image.h"
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
@@ -185,6 +186,90 @@ TEST_F(RenderTest, CameraFramesTheBoxWithAMargin) {
   zoomed.camera.zoom = 0.5f;
   const auto [zf, zl] = rows_covered(render(quad, zoomed));
   EXPECT_NEAR(zl - zf + 1, expected / 2, 2.0);
+}
+
+// A face with a chin, pupils and hairline (feature points) is framed as a talking head:
+// chin to hairline 3/4 of the height, the eyes 44% from the top, at any picture size;
+// a bust shows chin to hairline at half the height.
+TEST(CameraFraming, TalkingHeadFromFeaturePoints) {
+  face::FaceModel f = testing::make_sphere(20, 40);
+  for (float& p : f.positions) {
+    p *= 8;  // radius 0.8, wider than the 0.6 a head of this chin-to-eyes size is allowed
+  }
+  const auto set = [&](const char* name, float x, float y, float z) {
+    const size_t i = *fapu::feature_point_index(name);
+    f.feature_points[i].present = true;
+    f.feature_points[i].position = {x, y, z};
+  };
+  set("2.1", 0.0f, -0.7f, 0.7f);
+  set("3.5", 0.3f, 0.1f, 0.9f);
+  set("3.6", -0.3f, 0.1f, 0.9f);
+  set("11.1", 0.0f, 0.75f, 0.6f);
+  const auto frame = face_frame(f);
+  ASSERT_TRUE(frame.has_value());
+  Box box;
+  box.min = {-1, -1, -1};
+  box.max = {1, 1, 1};
+  for (const auto& [w, h] : {std::pair{640, 480}, std::pair{320, 240}, std::pair{1280, 720}}) {
+    Camera cam;
+    const detail::CameraMatrices m = detail::camera_matrices(cam, box, w, h, true, &*frame);
+    const auto y_of = [&](float x, float y, float z) {
+      return detail::project(m, {x, y, z}, 0, w, h).y / float(h);
+    };
+    // The eyes land 44% from the top; chin and hairline about 3/4 apart (they lie a little
+    // in front of and behind the eyes, hence the tolerance).
+    EXPECT_NEAR(y_of(0.0f, 0.1f, 0.9f), 0.44, 0.005) << w << "x" << h;
+    EXPECT_NEAR(y_of(0.0f, -0.7f, 0.9f) - y_of(0.0f, 0.75f, 0.9f), 0.75, 0.005) << w << "x" << h;
+    cam.view = View::kBust;
+    const detail::CameraMatrices b = detail::camera_matrices(cam, box, w, h, true, &*frame);
+    const float bust_span = detail::project(b, {0.0f, -0.7f, 0.9f}, 0, w, h).y -
+                            detail::project(b, {0.0f, 0.75f, 0.9f}, 0, w, h).y;
+    EXPECT_NEAR(bust_span / float(h), 0.5, 0.005);
+    // fit_box goes back to framing the box.
+    cam.view = View::kFront;
+    cam.fit_box = true;
+    const detail::CameraMatrices fb = detail::camera_matrices(cam, box, w, h, true, &*frame);
+    EXPECT_NEAR(detail::project(fb, {0, 0, 0}, 0, w, h).y / float(h), 0.5, 1e-3);
+  }
+  // A tall narrow picture: the head's width decides, the eyes stay 44% from the top.
+  Camera cam;
+  const detail::CameraMatrices m = detail::camera_matrices(cam, box, 200, 600, true, &*frame);
+  EXPECT_FLOAT_EQ(frame->half_width, 0.75f * 0.8f);
+  const auto left = detail::project(m, {frame->half_width, 0.1f, 0.9f}, 0, 200, 600);
+  EXPECT_GE(left.x, 200 * 0.95);
+  EXPECT_LE(left.x, 200.0f);
+  EXPECT_NEAR(detail::project(m, {0.0f, 0.1f, 0.9f}, 0, 200, 600).y / 600, 0.44, 0.005);
+  // Without the chin there is no face frame.
+  f.feature_points[*fapu::feature_point_index("2.1")].present = false;
+  EXPECT_FALSE(face_frame(f).has_value());
+}
+
+// A background picture covers the frame the right way up, behind the mesh.
+TEST_F(RenderTest, BackgroundPictureIsUprightAndBehind) {
+  Image bg(8, 8);
+  for (int y = 0; y < 8; ++y) {
+    for (int x = 0; x < 8; ++x) {
+      uint8_t* p = &bg.rgba[(size_t(y) * 8 + x) * 4];
+      p[0] = y < 4 ? 255 : 0;
+      p[2] = y < 4 ? 0 : 255;
+      p[3] = 255;
+    }
+  }
+  DrawOptions o;
+  o.background_image = &bg;
+  const Image im = render(testing::make_sphere(20, 40), o);
+  const uint8_t* top = im.pixel(2, 2);
+  const uint8_t* bottom = im.pixel(2, kHeight - 3);
+  EXPECT_GT(top[0], 200);
+  EXPECT_LT(top[2], 50);
+  EXPECT_GT(bottom[2], 200);
+  EXPECT_LT(bottom[0], 50);
+  const uint8_t* centre = im.pixel(kWidth / 2, kHeight / 2);  // the sphere, lit grey-white
+  EXPECT_GT(centre[1], 60);
+  // A picture with no pixels is a usage error.
+  Image empty;
+  o.background_image = &empty;
+  EXPECT_FALSE(renderer_->draw({}, {}, o, context_->target()).ok());
 }
 
 TEST_F(RenderTest, MarkersAndLabelsAppear) {
@@ -536,7 +621,7 @@ TEST(DistinctColor, SixteenDifferentOpaqueColorsThatCycle) {
 }
 
 TEST(ViewNames, RoundTrip) {
-  for (View v : {View::kFront, View::kSide, View::kThreeQuarter}) {
+  for (View v : {View::kFront, View::kSide, View::kThreeQuarter, View::kBust}) {
     EXPECT_EQ(parse_view(view_name(v)), v);
   }
   EXPECT_FALSE(parse_view("top").has_value());

@@ -1,5 +1,6 @@
 // m4face face [--face F] [--json] [--png OUT --show neutral|feature-points|regions
-//             [--size WxH] [--view front|side|three-quarter]]
+//             [--size WxH] [--camera front|three-quarter|side|bust] [--yaw D] [--pitch D]
+//             [--background #RRGGBB|PNG]]
 // Loads a face (the default head without --face) and reports its parts, vertex and
 // triangle counts, FAPUs, regions and feature points, or draws it headless.
 #include <array>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd_player_camera_options.h"
 #include "command.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
@@ -24,7 +26,7 @@ struct Options {
   std::string png;
   std::string show = "neutral";
   std::string size = "640x480";
-  std::string view = "front";
+  CameraOptions camera;  // --camera (or its older name --view), --yaw, --pitch, --background
 };
 
 // Distinct colours for the 15 regions, in Region order.
@@ -133,13 +135,15 @@ int draw(const face::FaceModel& f, const Options& o) {
     std::cerr << "m4face face: --size must be WxH with sides 16..8192, got '" << o.size << "'\n";
     return kExitUsage;
   }
-  const auto view = render::parse_view(o.view);
-  if (!view) {
-    std::cerr << "m4face face: --view must be front, side or three-quarter\n";
-    return kExitUsage;
-  }
   render::DrawOptions opt;
-  opt.camera.view = *view;
+  render::Image background;
+  if (Status st = apply_camera_options(o.camera, opt, background); !st.ok()) {
+    if (st.error().kind == ErrorKind::kUsage) {
+      std::cerr << "m4face face: " << st.error().message << "\n";
+      return kExitUsage;
+    }
+    return fail("face", st.error().to_string());
+  }
   std::vector<render::Marker> markers;
   std::vector<uint8_t> colors;
   if (o.show == "feature-points") {
@@ -180,7 +184,7 @@ RunFn add_face(CLI::App& sub) {
   sub.add_option("--png", o->png, "Draw the face into this PNG file instead of reporting");
   sub.add_option("--show", o->show, "With --png: neutral, feature-points or regions")->capture_default_str();
   sub.add_option("--size", o->size, "With --png: picture size WxH")->capture_default_str();
-  sub.add_option("--view", o->view, "With --png: front, side or three-quarter")->capture_default_str();
+  add_camera_options(sub, o->camera, "--camera,--view");
   return [o]() -> int {
     face::LoadOptions lo;
     lo.require_feature_points = false;  // this command reports what is missing

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "cmd_player_camera_options.h"
 #include "cmd_player_common.h"
 #include "cmd_player_speech.h"
 #include "cmd_player_muscle_options.h"
@@ -60,6 +61,7 @@ struct Options {
   VoiceOptions voice;
   AnimateOptions animate;
   MuscleOptions muscles;
+  CameraOptions camera;
 };
 
 int usage(const std::string& message) {
@@ -165,6 +167,12 @@ int run(Options o) {
   if (!size.ok()) return usage("--size: " + size.error().to_string());
   if (o.frames < 0) return usage("--frames must be positive");
   if (!o.screenshot.empty() && o.frames == 0) return usage("--screenshot goes with --frames");
+  render::DrawOptions draw;
+  render::Image background;  // a --background picture, which `draw` points at
+  if (Status st = apply_camera_options(o.camera, draw, background); !st.ok()) {
+    if (st.error().kind == ErrorKind::kUsage) return usage(st.error().message);
+    return fail(kCmd, st.error().to_string());
+  }
 
   if (o.stream.empty() && !o.muscles.active())
     return usage("give a FAP stream, or --muscles / --expression");
@@ -247,7 +255,6 @@ int run(Options o) {
   const double last_frame_t = std::max(0.0, length->duration_s - 0.5 / length->stream_fps);
   MediaClock clock(audio.get(), media_length);
   bool loop = o.loop;
-  render::DrawOptions draw;
   const render::Camera home = draw.camera;
   bool dragging = false;
   double drag_x = 0, drag_y = 0;
@@ -350,6 +357,7 @@ RunFn add_play(CLI::App& sub) {
   add_voice_options(sub, o->voice);
   add_animate_options(sub, o->animate, /*expression=*/false);
   sub.add_option("--size", o->size, "Window size WxH")->capture_default_str();
+  add_camera_options(sub, o->camera);
   sub.add_flag("--loop", o->loop, "Start with looping on (L toggles it)");
   sub.add_flag("-q,--quiet", o->quiet, "No key help line");
   sub.add_flag("--no-fold-guard", o->no_fold_guard,

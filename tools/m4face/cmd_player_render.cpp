@@ -1,5 +1,7 @@
 // m4face render STREAM [-o out.mp4] [--audio A] [--face F] [--size WxH] [--fps N] [--crf N]
 //               [--preset P] [--audio-tail hold|cut] [--png-dir DIR] [--quiet]
+//               [--camera front|three-quarter|side|bust] [--yaw D] [--pitch D]
+//               [--background #RRGGBB|PNG]
 // Renders a FAP stream on a face to an H.264/AAC MP4 (and/or numbered PNG frames).
 // With --muscles ANIM and/or --expression NAME:W the muscle driver adds its motion to the
 // stream's (or, with no stream, drives the face alone: for the animation's length, or one
@@ -71,6 +73,12 @@ int run_render(const RenderOptions& o, const char* cmd) {
   if (!o.audio.empty() && o.out.empty()) return usage(cmd, "--audio needs an MP4 output (-o)");
   if (!o.out.empty() && std::filesystem::is_directory(o.out))
     return fail(cmd, o.out + ": is a folder; -o names the MP4 file to write");
+  render::DrawOptions draw;
+  render::Image background;  // a --background picture, which `draw` points at
+  if (Status st = apply_camera_options(o.camera, draw, background); !st.ok()) {
+    if (st.error().kind == ErrorKind::kUsage) return usage(cmd, st.error().message);
+    return fail(cmd, st.error().to_string());
+  }
 
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
@@ -184,7 +192,6 @@ int run_render(const RenderOptions& o, const char* cmd) {
   if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
   if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());
   const render::Target target = ctx->target();
-  render::DrawOptions draw;
 
   std::vector<float> positions(face->positions.size());
   drive::FapValues values;
@@ -247,6 +254,7 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
   sub.add_option("--samples", p->samples,
                  "Multisampling: 1 (off), 2, 4 or 8 (smoother edges, about 3x the GL time)")
       ->capture_default_str();
+  add_camera_options(sub, p->camera);
   sub.add_flag("-q,--quiet", p->quiet, "No progress bar and no summary line");
   sub.add_flag("--no-fold-guard", p->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_player_camera_options.h"
 #include "cmd_player_muscle_options.h"
 #include "m4face/video/mp4_writer.h"
 
@@ -31,10 +32,12 @@ struct RenderOptions {
   // Muscles (render --muscles / --expression): added to the stream's motion, or alone when
   // there is no stream. `say` and `lipsync` leave them inactive.
   MuscleOptions muscles;
+  CameraOptions camera;  // --camera, --yaw, --pitch, --background
 };
 
 // Adds the options that say how to render (--face, --size, --fps, --crf, --preset,
-// --png-dir, --samples, --quiet, --no-fold-guard) to `sub`; `o` must outlive it.
+// --png-dir, --samples, --quiet, --no-fold-guard, --camera, --yaw, --pitch, --background)
+// to `sub`; `o` must outlive it.
 void add_render_options(CLI::App& sub, RenderOptions& o);
 
 // Renders o.stream on the face to o.out (MP4, with o.audio) and/or o.png_dir exactly as

@@ -32,6 +32,8 @@ float base_yaw_deg(View v) {
       return 90.0f;
     case View::kThreeQuarter:
       return 35.0f;
+    case View::kBust:
+      return 0.0f;
   }
   return 0.0f;
 }
@@ -39,10 +41,11 @@ float base_yaw_deg(View v) {
 }  // namespace
 
 CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, int height,
-                               bool flip_y) {
-  const Vec3 center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
-                       (box.min[2] + box.max[2]) / 2};
-  const Vec3 half = sub(box.max, center);
+                               bool flip_y, const FaceFrame* face) {
+  const Vec3 box_center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
+                           (box.min[2] + box.max[2]) / 2};
+  Vec3 center = box_center;
+  const Vec3 half = sub(box.max, box_center);
   const float radius = std::max(std::sqrt(dot(half, half)), 1e-6f);
 
   const float yaw = (base_yaw_deg(camera.view) + camera.yaw_deg) * kPi / 180.0f;
@@ -58,12 +61,29 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   const float tan_v = std::tan(fov / 2) / 1.1f;
   const float tan_h = tan_v * aspect;
   float distance = 0;
-  for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
-                    corner & 4 ? half[2] : -half[2]};
-    const float need =
-        dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
-    distance = std::max(distance, need);
+  const bool talking_head = face != nullptr && !camera.frame && !camera.fit_box &&
+                            face->hairline_y > face->chin_y;
+  if (talking_head) {
+    // The picture's half height at the face, in model units: chin to hairline is `fill`
+    // of the height, unless the head's width needs more.
+    const bool bust = camera.view == View::kBust;
+    const float fill = bust ? 0.5f : 0.75f;
+    const float eyes_from_top = bust ? 0.36f : 0.44f;
+    const float tan_full = std::tan(fov / 2);
+    float half_h = (face->hairline_y - face->chin_y) / fill / 2;
+    half_h = std::max(half_h, 1.08f * face->half_width / aspect);
+    // The eyes' height on the picture, in normalised device units (+1 the top).
+    const float eyes_ndc = 1 - 2 * eyes_from_top;
+    center = {face->eyes[0], face->eyes[1] - eyes_ndc * half_h, face->centre_z};
+    distance = std::max(face->eyes[2] - face->centre_z, 0.0f) + half_h / tan_full;
+  } else {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
+                      corner & 4 ? half[2] : -half[2]};
+      const float need = dot(c, back) +
+                         std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
+      distance = std::max(distance, need);
+    }
   }
   distance /= std::max(camera.zoom, 1e-3f);
   const Vec3 eye = {center[0] + back[0] * distance, center[1] + back[1] * distance,
@@ -83,8 +103,11 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   }
   m.view[15] = 1;
 
-  const float near_plane = std::max(distance - 1.5f * radius, 0.01f * distance);
-  const float far_plane = distance + 2.0f * radius;
+  // The box about the orbit's centre: the near and far planes hold all of it.
+  const Vec3 off = sub(box_center, center);
+  const float reach = radius + std::sqrt(dot(off, off));
+  const float near_plane = std::max(distance - 1.5f * reach, 0.01f * distance);
+  const float far_plane = distance + 2.0f * reach;
   const float f = 1.0f / std::tan(fov / 2);
   m.proj[0] = f / aspect;
   m.proj[5] = flip_y ? -f : f;

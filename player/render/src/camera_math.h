@@ -19,9 +19,11 @@ struct CameraMatrices {
 };
 
 // Frames `box` as seen from the camera's view and orbit: the distance is the smallest at
-// which all eight corners fit the field of view with a 10% margin, divided by zoom.
+// which all eight corners fit the field of view with a 10% margin, divided by zoom. With
+// a face frame (and neither camera.frame nor camera.fit_box), frames the face as Camera
+// describes instead; the box then only sets the near and far planes.
 CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, int height,
-                               bool flip_y);
+                               bool flip_y, const FaceFrame* face = nullptr);
 
 struct ScreenPoint {
   float x = 0, y = 0;  // pixels from the top left of the picture

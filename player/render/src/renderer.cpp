@@ -24,17 +24,60 @@ std::string_view view_name(View v) {
       return "side";
     case View::kThreeQuarter:
       return "three-quarter";
+    case View::kBust:
+      return "bust";
   }
   return "front";
 }
 
 std::optional<View> parse_view(std::string_view name) {
-  for (View v : {View::kFront, View::kSide, View::kThreeQuarter}) {
+  for (View v : {View::kFront, View::kSide, View::kThreeQuarter, View::kBust}) {
     if (view_name(v) == name) {
       return v;
     }
   }
   return std::nullopt;
+}
+
+std::optional<FaceFrame> face_frame(const face::FaceModel& face) {
+  const face::FeaturePoint* chin = face.feature_point("2.1");
+  const face::FeaturePoint* left = face.feature_point("3.5");
+  const face::FeaturePoint* right = face.feature_point("3.6");
+  const face::FeaturePoint* hair = face.feature_point("11.1");
+  const size_t nv = face.positions.size() / 3;
+  if (!chin || !left || !right || !chin->present || !left->present || !right->present ||
+      nv == 0) {
+    return std::nullopt;
+  }
+  FaceFrame f;
+  f.eyes = {static_cast<float>(0.5 * (left->position.x + right->position.x)),
+            static_cast<float>(0.5 * (left->position.y + right->position.y)),
+            static_cast<float>(0.5 * (left->position.z + right->position.z))};
+  f.chin_y = static_cast<float>(chin->position.y);
+  const float eyes_to_chin = f.eyes[1] - f.chin_y;
+  if (!(eyes_to_chin > 0) || !std::isfinite(eyes_to_chin)) {
+    return std::nullopt;
+  }
+  // Without 11.1: a face's thirds (hairline-brows, brows-nose, nose-chin) put the hairline
+  // about 0.62 of the eyes-to-chin distance above the eyes.
+  const bool has_hair = hair && hair->present && hair->position.y > f.eyes[1];
+  f.hairline_y = has_hair ? static_cast<float>(hair->position.y) : f.eyes[1] + 0.62f * eyes_to_chin;
+  float lo[3] = {face.positions[0], face.positions[1], face.positions[2]};
+  float hi[3] = {lo[0], lo[1], lo[2]};
+  for (size_t v = 0; v < nv; ++v) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], face.positions[3 * v + k]);
+      hi[k] = std::max(hi[k], face.positions[3 * v + k]);
+    }
+  }
+  // A head is about 1.3 eyes-to-chin distances wide: a wider box (a body, a hat) does not
+  // widen the picture beyond that.
+  f.half_width = std::min(0.5f * (hi[0] - lo[0]), 0.75f * eyes_to_chin);
+  f.centre_z = 0.5f * (lo[2] + hi[2]);
+  // A whole body's box would put the orbit far behind the head: keep it within the head,
+  // about one eyes-to-chin distance behind the eyes at most.
+  f.centre_z = std::clamp(f.centre_z, f.eyes[2] - 1.2f * eyes_to_chin, f.eyes[2]);
+  return f;
 }
 
 std::array<uint8_t, 4> distinct_color(int index) {
@@ -196,6 +239,26 @@ void main() {
   vec3 c = albedo.rgb * (kAmbient + kd * kKeyColor + fd * kFillColor) + 0.18 * ks * kKeyColor;
   o_color = vec4(min(c, vec3(1.0)), 1.0);
 }
+)";
+
+// The background picture: one triangle covering the frame, the picture scaled to cover it.
+constexpr const char* kBackgroundVs = R"(#version 330 core
+uniform vec4 u_uv;  // u = u_uv.x + s * u_uv.y, v = u_uv.z + t * u_uv.w, (s, t) in [0, 1]
+uniform float u_flip;
+out vec2 v_uv;
+void main() {
+  vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+  vec2 st = vec2(p.x * 0.5 + 0.5, u_flip > 0.0 ? p.y * 0.5 + 0.5 : 0.5 - p.y * 0.5);
+  v_uv = vec2(u_uv.x + st.x * u_uv.y, u_uv.z + st.y * u_uv.w);
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kBackgroundFs = R"(#version 330 core
+in vec2 v_uv;
+uniform sampler2D u_image;
+out vec4 o_color;
+void main() { o_color = vec4(texture(u_image, v_uv).rgb, 1.0); }
 )";
 
 constexpr const char* kMarkerVs = R"(#version 330 core
@@ -364,6 +427,12 @@ struct Renderer::Impl {
   std::vector<float> normals_scratch;
   std::vector<PartDraw> parts;
   Box box;
+  std::optional<FaceFrame> frame_info;  // the face's, for the talking-head framing
+  // The background picture's program, empty VAO and texture, and what was uploaded.
+  GLuint background_program = 0, background_vao = 0, background_texture = 0;
+  GLint u_background_uv = -1, u_background_flip = -1, u_background_image = -1;
+  const Image* background_uploaded = nullptr;
+  int background_width = 0, background_height = 0;
 
   std::vector<float> marker_vertices;
   std::vector<float> text_vertices;
@@ -387,6 +456,11 @@ struct Renderer::Impl {
     gl.DeleteTextures(1, &font_texture);
     if (!face_textures.empty()) {
       gl.DeleteTextures(static_cast<GLsizei>(face_textures.size()), face_textures.data());
+    }
+    if (background_program != 0) {
+      gl.DeleteProgram(background_program);
+      gl.DeleteVertexArrays(1, &background_vao);
+      gl.DeleteTextures(1, &background_texture);
     }
     gl.DeleteFramebuffers(1, &msaa_fbo);
     gl.DeleteRenderbuffers(1, &msaa_color);
@@ -514,6 +588,63 @@ struct Renderer::Impl {
     u_text_size = gl.GetUniformLocation(text_program, "u_size");
     u_text_flip = gl.GetUniformLocation(text_program, "u_flip");
     u_text_font = gl.GetUniformLocation(text_program, "u_font");
+    return {};
+  }
+
+  // Draws options.background_image over the whole frame (compiling its program and
+  // uploading the picture when needed); depth is left untouched.
+  Status draw_background(const Image& image, const Target& target) {
+    if (image.width < 1 || image.height < 1 ||
+        image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
+      return make_error(ErrorKind::kUsage, "background_image has no pixels or a wrong size");
+    }
+    if (background_program == 0) {
+      auto p = compile_program(gl, "background", kBackgroundVs, kBackgroundFs);
+      if (!p) {
+        return p.error();
+      }
+      background_program = *p;
+      u_background_uv = gl.GetUniformLocation(background_program, "u_uv");
+      u_background_flip = gl.GetUniformLocation(background_program, "u_flip");
+      u_background_image = gl.GetUniformLocation(background_program, "u_image");
+      gl.GenVertexArrays(1, &background_vao);
+    }
+    if (background_uploaded != &image || background_width != image.width ||
+        background_height != image.height) {
+      if (background_texture != 0) {
+        gl.DeleteTextures(1, &background_texture);
+      }
+      background_texture = make_texture(image.width, image.height, image.rgba.data(), true);
+      gl.BindTexture(GL_TEXTURE_2D, background_texture);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      background_uploaded = &image;
+      background_width = image.width;
+      background_height = image.height;
+    }
+    // Cover: the picture's excess along one axis is cropped evenly from both sides.
+    const float frame_aspect = float(target.width) / float(target.height);
+    const float image_aspect = float(image.width) / float(image.height);
+    std::array<float, 4> uv{0, 1, 0, 1};
+    if (image_aspect > frame_aspect) {
+      uv[1] = frame_aspect / image_aspect;
+      uv[0] = 0.5f - uv[1] / 2;
+    } else {
+      uv[3] = image_aspect / frame_aspect;
+      uv[2] = 0.5f - uv[3] / 2;
+    }
+    gl.Disable(GL_DEPTH_TEST);
+    gl.DepthMask(GL_FALSE);
+    gl.UseProgram(background_program);
+    gl.Uniform4fv(u_background_uv, 1, uv.data());
+    gl.Uniform1f(u_background_flip, target.top_row_first ? 1.0f : 0.0f);
+    gl.Uniform1i(u_background_image, 0);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, background_texture);
+    gl.BindVertexArray(background_vao);
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl.DepthMask(GL_TRUE);
+    gl.Enable(GL_DEPTH_TEST);
     return {};
   }
 
@@ -681,6 +812,7 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   neutral_normals.assign(3 * nv, 0.0f);
   compute_smooth_normals(neutral_positions, triangles, neutral_normals, weld);
   normals_scratch.assign(3 * nv, 0.0f);
+  frame_info = face_frame(face);
   box.min = {face.positions[0], face.positions[1], face.positions[2]};
   box.max = box.min;
   for (size_t v = 0; v < nv; ++v) {
@@ -792,7 +924,8 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
 
   const detail::CameraMatrices cam =
       detail::camera_matrices(options.camera, options.camera.frame.value_or(box), target.width,
-                              target.height, target.top_row_first);
+                              target.height, target.top_row_first,
+                              frame_info ? &*frame_info : nullptr);
 
   gl.BindFramebuffer(GL_FRAMEBUFFER, draw_fbo);
   gl.Viewport(0, 0, target.width, target.height);
@@ -804,6 +937,12 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.DepthFunc(GL_LESS);
   gl.Disable(GL_BLEND);
   gl.Enable(GL_MULTISAMPLE);
+  if (options.background_image != nullptr) {
+    if (Status s = draw_background(*options.background_image, target); !s) {
+      return s;
+    }
+    gl.BindVertexArray(mesh_vao);
+  }
   // Flipping y mirrors the winding, so what faces the camera stays "front facing".
   gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
 

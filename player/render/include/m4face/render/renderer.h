@@ -21,10 +21,10 @@
 namespace m4face::render {
 
 // Where the camera stands before the orbit: in front of the face (on +z), at its left side
-// (+x, so the profile looks to the left of the picture), or 35 degrees from the front
-// toward the face's left.
-enum class View : uint8_t { kFront, kSide, kThreeQuarter };
-std::string_view view_name(View v);                     // "front", "side", "three-quarter"
+// (+x, so the profile looks to the left of the picture), 35 degrees from the front toward
+// the face's left, or in front and further back (head, neck and shoulders' start: a bust).
+enum class View : uint8_t { kFront, kSide, kThreeQuarter, kBust };
+std::string_view view_name(View v);  // "front", "side", "three-quarter", "bust"
 std::optional<View> parse_view(std::string_view name);  // the inverse; nullopt if unknown
 
 // An axis-aligned box in model units.
@@ -33,8 +33,25 @@ struct Box {
   std::array<float, 3> max{0, 0, 0};
 };
 
-// A perspective camera that frames a box (by default the face's neutral bounding box, the
-// whole head for a face file with a whole head), looking at the box's centre.
+// Where a face's features are, for framing it as a talking-head video does (model units,
+// neutral pose): from the feature points.
+struct FaceFrame {
+  std::array<float, 3> eyes{0, 0, 0};  // between the pupils (3.5, 3.6)
+  float chin_y = 0;                    // 2.1
+  float hairline_y = 0;                // 11.1, else estimated from the eyes and the chin
+  float half_width = 0;                // half the face's bounding box width
+  float centre_z = 0;                  // the bounding box's centre depth: the orbit's centre
+};
+// The face's frame, or nullopt when it lacks the chin (2.1) or a pupil (3.5, 3.6), or the
+// chin is not below the eyes.
+std::optional<FaceFrame> face_frame(const face::FaceModel& face);
+
+// A perspective camera. By default it frames the face like a talking-head video when the
+// face has the feature points for it (see FaceFrame): chin to hairline fill 3/4 of the
+// picture's height (a bust: 1/2), the eyes a little above the middle (44% from the top;
+// a bust: 36%), widened when the picture is too narrow for the head, orbiting about the
+// head's centre. Otherwise (or with fit_box, or a frame box) it frames a box: the face's
+// neutral bounding box, looking at its centre.
 struct Camera {
   View view = View::kFront;
   float yaw_deg = 0;    // orbit about the vertical axis; positive turns toward the face's left
@@ -42,6 +59,7 @@ struct Camera {
   float zoom = 1;       // > 1 moves closer; 1 fits the box with a small margin
   float fov_y_deg = 30;
   std::optional<Box> frame;  // box to frame instead of the face's bounding box
+  bool fit_box = false;      // frame the bounding box even when the face has a FaceFrame
 };
 
 // A marked 3-D point: a disc of the colour with a dark rim, and an optional label to its
@@ -59,6 +77,10 @@ std::array<uint8_t, 4> distinct_color(int index);
 struct DrawOptions {
   Camera camera;
   std::array<float, 4> background{0.20f, 0.21f, 0.23f, 1.0f};  // RGBA in [0, 1]
+  // A picture behind the face instead of the plain background (nullptr: none), scaled to
+  // cover the frame and centred. Uploaded when its address or size changes: keep it alive
+  // and unchanged between frames.
+  const Image* background_image = nullptr;
   std::span<const Marker> markers;
   float marker_radius_px = 0;  // 0: height / 120, at least 3
   int label_scale = 0;         // screen pixels per font pixel; 0: 1 below 400 lines, else 2
