@@ -50,7 +50,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
-constexpr Rgba kTeeth{0.93f, 0.91f, 0.84f, 1}, kGum{0.78f, 0.42f, 0.44f, 1}, kTongue{0.74f, 0.38f, 0.40f, 1},
+constexpr Rgba kTeeth{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1}, kTongue{0.62f, 0.29f, 0.31f, 1},
     kBrow{0.24f, 0.17f, 0.12f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
 
 // Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
@@ -142,51 +142,163 @@ Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>*
   return out;
 }
 
+namespace {
+
+// One crown: a superellipsoid (rounded box) of width w along the arch's tangent t,
+// thickness th along its outward normal n (the labial face at +th / 2, thinning toward the
+// biting edge by `taper`), height h from the biting edge `edge` toward the root (+up or
+// -up). Coloured enamel, creamier toward the root, greyer at the edge, darker `shade_f`.
+void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
+               double taper, double shade_f) {
+  constexpr int kRings = 6, kSeg = 10;
+  constexpr double e1 = 0.45, e2 = 0.35;
+  const auto pw = [](double c, double e) { return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e); };
+  const Vec3 up{0, upper ? 1.0 : -1.0, 0};  // from the edge toward the root
+  const Vec3 centre = edge_mid + up * (0.5 * h);
+  const auto point = [&](double eta, double om) {
+    const double a = pw(std::cos(eta), e1) * pw(std::cos(om), e2);  // -1..1 along t
+    const double b = pw(std::cos(eta), e1) * pw(std::sin(om), e2);  // -1..1, +1 labial
+    const double c = pw(std::sin(eta), e1);                          // -1 edge .. +1 root
+    const double k = 1 - (1 - taper) * (1 - c) * 0.5;  // thickness factor: taper at the edge
+    const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
+    const Vec3 p = edge_mid + t * (0.5 * w * a) + n * across + up * (0.5 * h * (c + 1));
+    const double cc = (c + 1) * 0.5;
+    Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kTeeth, std::min(1.0, cc * 4));
+    col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
+    return m.add(p, shade(col, shade_f));
+  };
+  const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
+  std::vector<uint32_t> ring;
+  for (int i = 1; i < kRings; ++i)
+    for (int k = 0; k < kSeg; ++k) ring.push_back(point(-kPi / 2 + kPi * i / kRings, 2 * kPi * k / kSeg));
+  const auto at = [&](int i, int k) { return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))]; };
+  const auto out = [&](uint32_t v) { return m.positions[v] - centre; };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(bottom, at(1, k), at(1, k + 1), up * -1);
+    for (int i = 1; i + 1 < kRings; ++i) m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
+    m.triangle(top, at(kRings - 1, k), at(kRings - 1, k + 1), up);
+  }
+}
+
+}  // namespace
+
 Teeth make_teeth(const Anchors& a, bool upper) {
   Teeth out;
   Mesh& m = out.mesh;
   const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
-  const double half_w = 0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008;
+  const double half_w = (0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008) * (upper ? 1.0 : 0.95);
   const double depth = 0.030;  // arch depth from the incisors back to the last molar
-  const double z_front = a.lip_upper_inner.z - (upper ? 0.0045 : 0.0060);
+  // The upper incisors' labial faces 4.5 mm behind the inner lips; the lower ones behind
+  // the upper ones' edges (an overjet), their edges 1 mm above the upper edges (overbite).
+  const double z_front = a.lip_upper_inner.z - (upper ? 0.0045 : 0.0072);
   const double k = depth / (half_w * half_w);
-  const double y_top = upper ? y_slit + 0.0100 : y_slit - 0.0004;
-  const double y_bot = upper ? y_slit + 0.0002 : y_slit - 0.0095;
+  // The upper edges 2.5 mm below the lips' slit, showing under a relaxed open upper lip;
+  // the lower ones 1 mm above them (overbite), behind them and under the lower lip.
+  const double y_edge = upper ? y_slit - 0.0025 : y_slit - 0.0015;
+  // Crowns from the midline back: central and lateral incisor, canine, two premolars, the
+  // first molar (mm: width, height, thickness, taper of the thickness at the edge).
+  struct Tooth {
+    double w, h, th, taper;
+  };
+  const std::array<Tooth, 6> upper_set{{{8.6, 10.0, 6.5, 0.35},
+                                        {6.6, 8.6, 6.0, 0.35},
+                                        {7.6, 9.6, 7.5, 0.45},
+                                        {7.0, 8.0, 8.5, 0.8},
+                                        {6.6, 7.6, 8.5, 0.8},
+                                        {10.2, 7.0, 10.0, 0.9}}};
+  const std::array<Tooth, 6> lower_set{{{5.4, 8.6, 5.8, 0.35},
+                                        {5.9, 8.6, 6.0, 0.35},
+                                        {6.9, 9.8, 7.0, 0.45},
+                                        {7.0, 8.0, 7.5, 0.8},
+                                        {7.1, 7.6, 8.0, 0.8},
+                                        {11.2, 7.0, 10.0, 0.9}}};
+  const auto& set = upper ? upper_set : lower_set;
+  // The arch's arc length from the midline (x >= 0), tabulated to place the crowns.
+  constexpr int kSteps = 400;
+  std::vector<double> arc(kSteps + 1, 0.0);
+  for (int i = 1; i <= kSteps; ++i) {
+    const double x0 = half_w * (i - 1) / kSteps, x1 = half_w * i / kSteps;
+    arc[i] = arc[i - 1] + std::hypot(x1 - x0, k * (x1 * x1 - x0 * x0));
+  }
+  double total = 0;
+  for (const Tooth& t : set) total += t.w * 0.001;
+  // The crowns fill the arch: their widths scale with the mouth, and so, half as much,
+  // their heights and thicknesses.
+  const double scale = arc[kSteps] / total;
+  const double soft = std::sqrt(scale);
+  const auto x_at = [&](double s) {
+    const auto it = std::lower_bound(arc.begin(), arc.end(), s);
+    const size_t i = std::clamp<size_t>(static_cast<size_t>(it - arc.begin()), 1, kSteps);
+    const double f = (s - arc[i - 1]) / std::max(arc[i] - arc[i - 1], 1e-12);
+    return half_w * (static_cast<double>(i - 1) + std::clamp(f, 0.0, 1.0)) / kSteps;
+  };
+
+  // The gum: a ribbon along the arch over the crowns' roots (its first vertices are the
+  // feature points' midline ones, as before the crowns).
+  const double root_h = set[0].h * 0.001 * soft;
+  const double gum_lo = upper ? y_edge + root_h - 0.0018 : y_edge - root_h - 0.0040;
+  const double gum_hi = upper ? y_edge + root_h + 0.0040 : y_edge - root_h + 0.0018;
   constexpr int kHalf = 8;
   struct Sample {
     uint32_t ft, fb, bt, bb;
     Vec3 n, t;
   };
-  std::vector<Sample> s;
+  std::vector<Sample> gum;
   for (int i = -kHalf; i <= kHalf; ++i) {
     const double x = half_w * i / kHalf;
     const double z = z_front - k * x * x;
     const Vec3 n = normalize({2 * k * x, 0, 1});
     const Vec3 t = normalize({1, 0, -2 * k * x});
-    // Incisors thin, molars thick; the gum-side edge is gum coloured.
-    const double thick = 0.0055 + 0.0045 * std::abs(static_cast<double>(i)) / kHalf;
-    // Scalloped biting edge: each tooth slightly shorter at its sides.
-    const double scallop = 0.0004 * (1 - std::cos(2 * kPi * (i + kHalf) / 2.0)) * 0.5;
-    const Vec3 front{x, 0, z}, back = front - n * thick;
-    const double edge = upper ? y_bot + scallop : y_top - scallop;
-    const double root = upper ? y_top : y_bot;
-    s.push_back({m.add(front + Vec3{0, upper ? root : edge, 0}, upper ? kGum : kTeeth),
-                 m.add(front + Vec3{0, upper ? edge : root, 0}, upper ? kTeeth : kGum),
-                 m.add(back + Vec3{0, upper ? root : edge, 0}, upper ? kGum : kTeeth),
-                 m.add(back + Vec3{0, upper ? edge : root, 0}, upper ? kTeeth : kGum), n, t});
+    const double thick = (0.0075 + 0.0035 * std::abs(static_cast<double>(i)) / kHalf) * soft;
+    const Vec3 front = Vec3{x, 0, z} + n * 0.0006, back = front - n * thick;
+    const Rgba g = shade(kGum, 1.0 - 0.4 * std::abs(static_cast<double>(i)) / kHalf);
+    // Upper: ft is the top (root side); lower: ft is the top (crown side).
+    gum.push_back({m.add(front + Vec3{0, gum_hi, 0}, g), m.add(front + Vec3{0, gum_lo, 0}, g),
+                   m.add(back + Vec3{0, gum_hi, 0}, g), m.add(back + Vec3{0, gum_lo, 0}, g), n, t});
   }
-  for (size_t i = 0; i + 1 < s.size(); ++i) {
-    const Sample &p = s[i], &q = s[i + 1];
+  for (size_t i = 0; i + 1 < gum.size(); ++i) {
+    const Sample &p = gum[i], &q = gum[i + 1];
     const Vec3 n = p.n + q.n;
     m.quad(p.ft, q.ft, q.fb, p.fb, n);
     m.quad(p.bt, q.bt, q.bb, p.bb, n * -1);
     m.quad(p.ft, q.ft, q.bt, p.bt, {0, 1, 0});
     m.quad(p.fb, q.fb, q.bb, p.bb, {0, -1, 0});
   }
-  m.quad(s.front().ft, s.front().fb, s.front().bb, s.front().bt, s.front().t * -1);
-  m.quad(s.back().ft, s.back().fb, s.back().bb, s.back().bt, s.back().t);
-  out.mid_top = s[kHalf].ft;
-  out.mid_bottom = s[kHalf].fb;
+  m.quad(gum.front().ft, gum.front().fb, gum.front().bb, gum.front().bt, gum.front().t * -1);
+  m.quad(gum.back().ft, gum.back().fb, gum.back().bb, gum.back().bt, gum.back().t);
+  // Upper: 9.8 is the gum's top at the midline; lower: 9.9 is its bottom.
+  out.mid_top = gum[kHalf].ft;
+  out.mid_bottom = gum[kHalf].fb;
+
+  double best = 1e9;
+  uint32_t edge_vertex = 0;
+  for (int side : {1, -1}) {
+    double s = 0;
+    for (size_t i = 0; i < set.size(); ++i) {
+      const Tooth& tooth = set[i];
+      const double w = tooth.w * 0.001 * scale;
+      const double xc = side * x_at(s + 0.5 * w);
+      s += w;
+      const double z = z_front - k * xc * xc;
+      const Vec3 n = normalize({2 * k * xc, 0, 1});
+      const Vec3 t = normalize({1, 0, -2 * k * xc});
+      // Darker further back in the mouth (less light reaches there).
+      const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
+      const uint32_t first = static_cast<uint32_t>(m.positions.size());
+      add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * tooth.th * 0.001 * soft), t, n, w * 0.97,
+                tooth.th * 0.001 * soft, tooth.h * 0.001 * soft, upper, tooth.taper, shade_f);
+      if (i == 0 && side == 1) {
+        // The central incisor's front edge vertex nearest the midline: 9.10 / 9.11.
+        for (uint32_t v = first; v < m.positions.size(); ++v) {
+          const Vec3 p = m.positions[v];
+          const double d = std::abs(p.x) + 4 * std::abs(p.y - y_edge) + std::abs(p.z - z);
+          if (d < best) best = d, edge_vertex = v;
+        }
+      }
+    }
+  }
+  if (upper) out.mid_bottom = edge_vertex;
+  else out.mid_top = edge_vertex;
   return out;
 }
 
@@ -210,7 +322,8 @@ Tongue make_tongue(const Anchors& a) {
       const double groove = y > 0 ? 0.0012 * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
       const Vec3 p = c + Vec3{r.x * std::sin(al) * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
                               r.z * std::cos(al)};
-      ring.push_back(m.add(p, shade(kTongue, 0.9 + 0.1 * std::cos(al))));
+      // Darker toward the back, where little light reaches.
+      ring.push_back(m.add(p, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
     }
   const auto at = [&](int i, int k) { return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))]; };
   const auto out_dir = [&](uint32_t v) { return m.positions[v] - c; };
@@ -315,7 +428,7 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks) {
   const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1}, cheek{0.86f, 0.55f, 0.48f, 1},
-      inside{0.42f, 0.14f, 0.15f, 1};
+      inside{0.30f, 0.09f, 0.10f, 1}, deep{0.05f, 0.015f, 0.02f, 1};
   const std::vector<Vec3> normals = skin.vertex_normals();
   // y of a contour (left to right points) at x, or nothing outside it.
   const auto contour_y = [](const std::vector<Vec3>& c, double x, double& y, double& z) {
@@ -359,9 +472,10 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     const uint32_t v = q.front();
     q.pop();
     const Vec3 p = skin.positions[v];
-    // Darker further in, lip-coloured at the lips' inner edge.
-    const double depth = std::clamp((z_lips - p.z) / 0.03, 0.0, 1.0);
-    skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 3, 0.0, 1.0)), shade(inside, 0.55), depth);
+    // Lip-coloured at the lips' inner edge, dark red within 5 mm, nearly black 2 cm in: a
+    // cavity that stays dark when the jaw opens.
+    const double depth = std::clamp((z_lips - p.z) / 0.02, 0.0, 1.0);
+    skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth);
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];

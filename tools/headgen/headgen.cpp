@@ -22,6 +22,8 @@
 #include <assimp/scene.h>
 #include <png.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -30,6 +32,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <numeric>
 #include <set>
 #include <string>
@@ -90,6 +93,89 @@ void write_file(const fs::path& path, const void* data, size_t size) {
   fs::rename(tmp, path);
 }
 
+double smoothstep(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+// Deterministic noise in [0, 1] for an integer.
+double hash01(uint32_t i) {
+  uint32_t h = i * 2654435761u + 0x9e3779b9u;
+  h ^= h >> 15;
+  h *= 2246822519u;
+  h ^= h >> 13;
+  h *= 3266489917u;
+  h ^= h >> 16;
+  return (h & 0xffffff) / 16777215.0;
+}
+
+// Smooth periodic noise over the angle: `bins` values around the circle, interpolated.
+double angular_noise(double theta, int bins, uint32_t seed) {
+  const double u = (theta / (2 * std::numbers::pi) + 1.0) * bins;
+  const int i = static_cast<int>(std::floor(u));
+  const double f = u - i, s = f * f * (3 - 2 * f);
+  const auto at = [&](int k) { return hash01(seed * 7919u + static_cast<uint32_t>(((k % bins) + bins) % bins)); };
+  return at(i) + (at(i + 1) - at(i)) * s;
+}
+
+// Repaints the two irises of the MakeHuman eye texture (red-brown, which reads as red at
+// video size): a grey-green iris with an amber collarette, radial fibres, a darker limbal
+// ring and a black pupil, blended into the sclera at the rim. The pupils are found as the
+// dark pixels on either side of the texture's diagonal (one eye's disc on each side).
+void repaint_irises(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
+  for (int side = 0; side < 2; ++side) {
+    double sx = 0, sy = 0, n = 0, red = 0;
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        if ((x * h > y * w) != (side == 0)) continue;
+        const uint8_t* p = &rgba[(static_cast<size_t>(y) * w + x) * 4];
+        if (p[0] + p[1] + p[2] < 45) {
+          sx += x, sy += y, n += 1;
+        } else if (p[0] > 1.5 * p[1] && p[0] > p[2] + 30) {
+          red += 1;  // the red-brown iris (and a few vein pixels)
+        }
+      }
+    if (n < 20) throw Failure{"eye texture: no pupil found on side " + std::to_string(side)};
+    const double cx = sx / n, cy = sy / n;
+    // The iris: the red pixels and the pupil's, as a disc; the pupil a third of it across.
+    const double ri = std::sqrt((n + red) / std::numbers::pi);
+    const double rp = 0.33 * ri;
+    if (ri < 8) throw Failure{"eye texture: no iris found on side " + std::to_string(side)};
+    const uint32_t seed = 11u + static_cast<uint32_t>(side);
+    const int x0 = std::max(0, static_cast<int>(cx - 1.2 * ri)), x1 = std::min(static_cast<int>(w) - 1, static_cast<int>(cx + 1.2 * ri));
+    const int y0 = std::max(0, static_cast<int>(cy - 1.2 * ri)), y1 = std::min(static_cast<int>(h) - 1, static_cast<int>(cy + 1.2 * ri));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x + 0.5 - cx, dy = y + 0.5 - cy, r = std::hypot(dx, dy), rho = r / ri;
+        if (rho > 1.08) continue;
+        uint8_t* p = &rgba[(static_cast<size_t>(y) * w + static_cast<size_t>(x)) * 4];
+        const double th = std::atan2(dy, dx);
+        // Base colour: amber collarette around the pupil into grey-green.
+        const double outer[3] = {0.30, 0.42, 0.40}, inner[3] = {0.55, 0.42, 0.20};
+        const double t = smoothstep(0.36, 0.62, rho);
+        // Radial fibres: fine streaks whose phase drifts with the radius, and patches.
+        const double fibre = 0.5 + 0.5 * std::sin(th * 96 + 3.0 * angular_noise(th, 24, seed) + 2.0 * rho);
+        const double patch = angular_noise(th + 0.3 * rho, 40, seed + 5);
+        const double bright = (0.72 + 0.28 * fibre) * (0.8 + 0.4 * patch) * (0.85 + 0.3 * angular_noise(th, 160, seed + 9));
+        double c[3];
+        for (int k = 0; k < 3; ++k) c[k] = (inner[k] + (outer[k] - inner[k]) * t) * bright;
+        // The limbal ring: darker toward the iris's rim.
+        const double limb = 0.85 * smoothstep(0.74, 1.0, rho);
+        const double ring[3] = {0.07, 0.08, 0.09};
+        for (int k = 0; k < 3; ++k) c[k] += (ring[k] - c[k]) * limb;
+        // The pupil, round and black with a one-pixel soft edge.
+        const double pupil = std::clamp(rp - r + 0.5, 0.0, 1.0);
+        for (int k = 0; k < 3; ++k) c[k] += (0.012 - c[k]) * pupil;
+        // Into the sclera over the outer 8%.
+        const double keep = smoothstep(1.0, 1.08, rho);
+        for (int k = 0; k < 3; ++k) {
+          const double v = std::clamp(c[k], 0.0, 1.0) * 255.0;
+          p[k] = static_cast<uint8_t>(std::lround(v + (p[k] - v) * keep));
+        }
+      }
+  }
+}
+
 // The eye texture at half size (512 x 512 is plenty for eyes ~30 pixels wide in a 640 x
 // 480 frame, and decodes four times faster at load), box-filtered, as a PNG file.
 void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) {
@@ -108,6 +194,7 @@ void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) 
         half[(static_cast<size_t>(y) * w + x) * 4 + c] = static_cast<uint8_t>(
             (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1) + 2) / 4);
       }
+  repaint_irises(half, w, h);
   png_image out{};
   out.version = PNG_IMAGE_VERSION;
   out.width = w;
