@@ -483,7 +483,12 @@ TEST_F(RenderTest, UntexturedPartMatchesWhiteTexture) {
   o.camera.view = View::kThreeQuarter;
   const Image a = render(plain, o);
   const Image b = render(white, o);
-  EXPECT_EQ(a.rgba, b.rgba);
+  // The same colours up to rounding: an untextured matte part is lit per vertex
+  // (colour x light interpolated), a textured one per pixel (each interpolated).
+  const ImageDiff d = compare_images(a, b, 4);
+  EXPECT_TRUE(d.same_size);
+  EXPECT_LE(d.pixels_over, kWidth * kHeight / 1000) << "max " << d.max_abs_diff;
+  EXPECT_LT(d.mean_abs_diff, 0.5);
 }
 
 // Without multisampling the renderer draws straight into a target that has a depth buffer

@@ -176,72 +176,168 @@ constexpr int kSolidCell = kFontCells - 1;
 // Attribute locations shared by the shaders.
 enum : GLuint { kAttrPosition = 0, kAttrNormal = 1, kAttrColor = 2, kAttrUv = 3 };
 
-constexpr const char* kMeshVs = R"(#version 330 core
+// Lighting in view space, in linear light: a warm soft key from the upper left of the
+// camera, a cool fill from the right, a rim toward the silhouette, and a sky/ground
+// ambient. Diffuse light wraps past the terminator by the material's wrap, warmed there
+// as light scattered under skin is. The diffuse light is computed per vertex for both
+// sides of the surface (the fragment picks the side it sees: both sides of a triangle are
+// lit); the specular highlight of glossy parts per pixel, of matte ones (skin, hair: a
+// broad sheen) per vertex. The albedo (stored as sRGB) is squared into
+// linear light and the result square-rooted back (gamma 2, close to sRGB: multiplies and
+// a square root rather than pow(), which llvmpipe evaluates as exp2(log2) polynomials per
+// pixel). u_material: specular strength, gloss (0: exponent 40, 1: 160, for a cornea's
+// highlight), wrap, rim strength.
+// Compiled four times, after "#version 330 core" and the defines TEXTURED (the part has a
+// texture) and GLOSSY (per-pixel highlight), into vertex and fragment shader alike. A
+// matte untextured part (skin, hair) is lit wholly per vertex: two colours, one per side,
+// are all the fragment shader reads.
+constexpr const char* kMeshVs = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_color;
 layout(location = 3) in vec2 a_uv;
 uniform mat4 u_view;
 uniform mat4 u_proj;
+uniform vec4 u_part_color;
+uniform vec4 u_material;
+#if defined(TEXTURED) || defined(GLOSSY)
+out vec4 v_color;
+out vec3 v_light_front;
+out vec3 v_light_back;
+#endif
+#ifdef TEXTURED
+out vec2 v_uv;
+#endif
+#ifdef GLOSSY
 out vec3 v_position;
 out vec3 v_normal;
-out vec4 v_color;
-out vec2 v_uv;
+#else
+out vec2 v_spec;  // the broad per-vertex highlight of matte parts: front and back side
+#endif
+#if !defined(TEXTURED) && !defined(GLOSSY)
+out vec3 v_front;  // the lit colour (linear light) of each side
+out vec3 v_back;
+#endif
+const vec3 kKeyDir = vec3(-0.70, 0.45, 0.55);
+const vec3 kKeyColor = vec3(1.10, 1.03, 0.94);
+const vec3 kFillDir = vec3(0.75, 0.0, 0.65);
+const vec3 kFillColor = vec3(0.10, 0.12, 0.15);
+const vec3 kRimColor = vec3(0.35, 0.40, 0.50);
+const vec3 kSky = vec3(0.055, 0.06, 0.07);
+const vec3 kGround = vec3(0.02, 0.017, 0.016);
+const vec3 kScatter = vec3(0.55, 0.16, 0.08);
+vec3 diffuse(vec3 n, vec3 to_eye) {
+  float w = u_material.z;
+  float nk = dot(n, normalize(kKeyDir));
+  float lambert = max(nk, 0.0);
+  float kd = max((nk + w) / (1.0 + w), 0.0);
+  float fd = max((dot(n, normalize(kFillDir)) + w) / (1.0 + w), 0.0);
+  float f = 1.0 - max(dot(n, to_eye), 0.0);
+  float rim = f * f * f * u_material.w * max(n.y * 0.5 + 0.5, 0.0);
+  vec3 ambient = mix(kGround, kSky, n.y * 0.5 + 0.5);
+  return ambient + kd * kKeyColor + (kd - lambert) * kScatter + fd * kFillColor + rim * kRimColor;
+}
 void main() {
   vec4 p = u_view * vec4(a_position, 1.0);
+  vec3 n = normalize(mat3(u_view) * a_normal);  // the view is a rotation plus a translation
+  vec3 to_eye = normalize(-p.xyz);
+  vec3 light_front = diffuse(n, to_eye);
+  vec3 light_back = diffuse(-n, to_eye);
+#ifdef GLOSSY
   v_position = p.xyz;
-  v_normal = mat3(u_view) * a_normal;  // the view is a rotation plus a translation
+  v_normal = n;
+#else
+  // s^16 per vertex: a broad sheen, smooth enough to interpolate.
+  vec3 key = normalize(kKeyDir);
+  float sh = dot(n, normalize(key + to_eye));
+  vec2 s2 = max(vec2(sh, -sh), 0.0);
+  s2 = s2 * s2;
+  s2 = s2 * s2;
+  s2 = s2 * s2;
+  s2 = s2 * s2;
+  float nk = dot(n, key);
+  vec2 spec = vec2(nk > 0.0 ? s2.x : 0.0, nk < 0.0 ? s2.y : 0.0) * (0.5 * u_material.x);
+#endif
+#if defined(TEXTURED) || defined(GLOSSY)
   v_color = a_color;
+  v_light_front = light_front;
+  v_light_back = light_back;
+#endif
+#ifdef TEXTURED
   v_uv = a_uv;
+#endif
+#if !defined(GLOSSY)
+  v_spec = spec;
+#endif
+#if !defined(TEXTURED) && !defined(GLOSSY)
+  vec3 albedo = a_color.rgb * u_part_color.rgb;
+  vec3 a = albedo * albedo;
+  v_front = a * light_front + spec.x * kKeyColor;
+  v_back = a * light_back + spec.y * kKeyColor;
+#endif
   gl_Position = u_proj * p;
 }
 )";
 
-// Blinn-Phong in view space: a warm key light from the upper left of the camera, a cool
-// weaker fill from the right, a little ambient. Both sides of a triangle are lit.
-// Compiled twice, after "#version 330 core" with and without "#define TEXTURED": the
-// second for parts without a texture, whose lookup would return white.
 constexpr const char* kMeshFs = R"(
+#if defined(TEXTURED) || defined(GLOSSY)
+in vec4 v_color;
+in vec3 v_light_front;
+in vec3 v_light_back;
+#endif
+#ifdef TEXTURED
+in vec2 v_uv;
+#endif
+#ifdef GLOSSY
 in vec3 v_position;
 in vec3 v_normal;
-in vec4 v_color;
-in vec2 v_uv;
+#else
+in vec2 v_spec;
+#endif
+#if !defined(TEXTURED) && !defined(GLOSSY)
+in vec3 v_front;
+in vec3 v_back;
+#endif
 uniform sampler2D u_texture;
 uniform vec4 u_part_color;
+uniform vec4 u_material;
 out vec4 o_color;
-const vec3 kKeyDir = vec3(-0.42, 0.50, 0.76);
-const vec3 kKeyColor = vec3(1.00, 0.97, 0.92);
-const vec3 kFillDir = vec3(0.62, -0.05, 0.78);
-const vec3 kFillColor = vec3(0.34, 0.37, 0.42);
-const vec3 kAmbient = vec3(0.20, 0.20, 0.22);
+const vec3 kKeyDir = vec3(-0.70, 0.45, 0.55);
+const vec3 kKeyColor = vec3(1.10, 1.03, 0.94);
 void main() {
-  vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;
-  vec3 to_eye = normalize(-v_position);
+  bool front = gl_FrontFacing;
+#if !defined(TEXTURED) && !defined(GLOSSY)
+  vec3 c = front ? v_front : v_back;
+#else
+  vec3 light = front ? v_light_front : v_light_back;
 #ifdef TEXTURED
   vec4 albedo = v_color * u_part_color * texture(u_texture, vec2(v_uv.x, 1.0 - v_uv.y));
 #else
   vec4 albedo = v_color * u_part_color;
 #endif
+#ifdef GLOSSY
+  // The sharp highlight per pixel: s^40 as six products and s^160 as two more.
+  vec3 n = normalize(v_normal);
+  if (!front) n = -n;
   vec3 key = normalize(kKeyDir);
-  vec3 fill = normalize(kFillDir);
-  float kd = max(dot(n, key), 0.0);
-  float fd = max(dot(n, fill), 0.0);
-  // s^40 as six products: llvmpipe evaluates pow() as exp2(40 * log2(s)), two polynomial
-  // approximations that cost more per pixel (the result differs in rounding only).
-  float s = max(dot(n, normalize(key + to_eye)), 0.0);
+  float s = max(dot(n, normalize(key - normalize(v_position))), 0.0);
   float s5 = s * s;
   s5 = s5 * s5 * s;
   float s40 = s5 * s5;
   s40 = s40 * s40;
   s40 = s40 * s40;
-  float ks = kd > 0.0 ? s40 : 0.0;
-  vec3 c = albedo.rgb * (kAmbient + kd * kKeyColor + fd * kFillColor) + 0.18 * ks * kKeyColor;
-  o_color = vec4(min(c, vec3(1.0)), 1.0);
+  float s160 = s40 * s40;
+  s160 = s160 * s160;
+  float ks = dot(n, key) > 0.0 ? mix(s40, 8.0 * s160, u_material.y) * u_material.x : 0.0;
+#else
+  float ks = front ? v_spec.x : v_spec.y;
+#endif
+  vec3 c = albedo.rgb * albedo.rgb * light + ks * kKeyColor;
+#endif
+  o_color = vec4(sqrt(min(c, vec3(1.0))), 1.0);
 }
 )";
 
-// The background picture: one triangle covering the frame, the picture scaled to cover it.
 constexpr const char* kBackgroundVs = R"(#version 330 core
 uniform vec4 u_uv;  // u = u_uv.x + s * u_uv.y, v = u_uv.z + t * u_uv.w, (s, t) in [0, 1]
 uniform float u_flip;
@@ -360,7 +456,7 @@ Result<GLuint> compile_program(const GlApi& gl, const char* name, const char* vs
 
 struct MeshProgram {
   GLuint program = 0;
-  GLint u_view = -1, u_proj = -1, u_part_color = -1, u_texture = -1;
+  GLint u_view = -1, u_proj = -1, u_part_color = -1, u_texture = -1, u_material = -1;
 };
 
 // Reorders triangles [first, first + count) of `order` (#T by 3 vertex indices) so that
@@ -385,7 +481,28 @@ struct PartDraw {
   uint32_t triangle_count = 0;
   GLuint texture = 0;
   std::array<float, 4> color{1, 1, 1, 1};
+  std::array<float, 4> material{0.12f, 0, 0.3f, 0.3f};  // see kMeshFs: u_material
 };
+
+// The shading of each kind of part (kMeshFs's u_material): skin wraps the light and
+// catches a rim, eyes have the cornea's sharp highlight, teeth and tongue are wet.
+std::array<float, 4> part_material(face::PartKind kind) {
+  switch (kind) {
+    case face::PartKind::kSkin:
+      return {0.10f, 0.0f, 0.30f, 0.30f};
+    case face::PartKind::kEyeLeft:
+    case face::PartKind::kEyeRight:
+      return {1.0f, 1.0f, 0.0f, 0.0f};
+    case face::PartKind::kTeethUpper:
+    case face::PartKind::kTeethLower:
+      return {0.25f, 0.5f, 0.15f, 0.0f};
+    case face::PartKind::kTongue:
+      return {0.35f, 0.3f, 0.30f, 0.0f};
+    case face::PartKind::kOther:
+      return {0.04f, 0.0f, 0.25f, 0.20f};
+  }
+  return {0.10f, 0.0f, 0.30f, 0.30f};
+}
 
 Location in_file(const std::string& file, std::string item = {}) {
   Location where;
@@ -402,7 +519,8 @@ Error invalid_face(const face::FaceModel& face, std::string message, std::string
 
 struct Renderer::Impl {
   GlApi gl;
-  MeshProgram textured, plain;  // the mesh shader with and without the texture lookup
+  // The mesh shader with and without the texture lookup, matte and glossy (kMeshVs).
+  MeshProgram textured, plain, textured_glossy, plain_glossy;
   GLuint marker_program = 0, text_program = 0;
   GLint u_marker_view = -1, u_marker_proj = -1, u_marker_size = -1;
   GLint u_text_size = -1, u_text_flip = -1, u_text_font = -1;
@@ -445,6 +563,8 @@ struct Renderer::Impl {
     }
     gl.DeleteProgram(textured.program);
     gl.DeleteProgram(plain.program);
+    gl.DeleteProgram(textured_glossy.program);
+    gl.DeleteProgram(plain_glossy.program);
     gl.DeleteProgram(marker_program);
     gl.DeleteProgram(text_program);
     const GLuint vaos[] = {mesh_vao, marker_vao, text_vao};
@@ -469,11 +589,15 @@ struct Renderer::Impl {
   }
 
   Status init(const RendererSettings& settings) {
-    for (MeshProgram* m : {&textured, &plain}) {
-      const std::string fs = std::string("#version 330 core\n") +
-                             (m == &textured ? "#define TEXTURED\n" : "") + kMeshFs;
-      auto mesh =
-          compile_program(gl, m == &textured ? "mesh" : "untextured mesh", kMeshVs, fs.c_str());
+    for (MeshProgram* m : {&textured, &plain, &textured_glossy, &plain_glossy}) {
+      const bool tex = m == &textured || m == &textured_glossy;
+      const bool glossy = m == &textured_glossy || m == &plain_glossy;
+      const std::string defines = std::string("#version 330 core\n") +
+                                  (tex ? "#define TEXTURED\n" : "") +
+                                  (glossy ? "#define GLOSSY\n" : "");
+      const std::string vs = defines + kMeshVs;
+      const std::string fs = defines + kMeshFs;
+      auto mesh = compile_program(gl, tex ? "mesh" : "untextured mesh", vs.c_str(), fs.c_str());
       if (!mesh) {
         return mesh.error();
       }
@@ -482,6 +606,7 @@ struct Renderer::Impl {
       m->u_proj = gl.GetUniformLocation(m->program, "u_proj");
       m->u_part_color = gl.GetUniformLocation(m->program, "u_part_color");
       m->u_texture = gl.GetUniformLocation(m->program, "u_texture");
+      m->u_material = gl.GetUniformLocation(m->program, "u_material");
     }
 
     GLuint vaos[3];
@@ -799,6 +924,7 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     d.triangle_count = p.triangle_count;
     d.texture = p.texture >= 0 ? face_textures[p.texture] : white_texture;
     d.color = p.color;
+    d.material = part_material(p.kind);
     parts.push_back(d);
   }
   if (parts.empty()) {
@@ -946,7 +1072,7 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   // Flipping y mirrors the winding, so what faces the camera stays "front facing".
   gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
 
-  for (const MeshProgram& m : {textured, plain}) {
+  for (const MeshProgram& m : {textured, plain, textured_glossy, plain_glossy}) {
     gl.UseProgram(m.program);
     gl.UniformMatrix4fv(m.u_view, 1, GL_FALSE, cam.view.data());
     gl.UniformMatrix4fv(m.u_proj, 1, GL_FALSE, cam.proj.data());
@@ -960,10 +1086,13 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     }
     // A part without a texture samples none (its texture is white: the same colours).
     const bool sampled = !override_colors && p.texture != white_texture;
-    const MeshProgram& m = sampled ? textured : plain;
+    const bool glossy = p.material[1] > 0;
+    const MeshProgram& m = sampled ? (glossy ? textured_glossy : textured)
+                                   : (glossy ? plain_glossy : plain);
     gl.UseProgram(m.program);
     const std::array<float, 4> white{1, 1, 1, 1};
     gl.Uniform4fv(m.u_part_color, 1, override_colors ? white.data() : p.color.data());
+    gl.Uniform4fv(m.u_material, 1, p.material.data());
     if (sampled) {
       gl.BindTexture(GL_TEXTURE_2D, p.texture);
     }
