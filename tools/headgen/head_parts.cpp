@@ -150,7 +150,7 @@ namespace {
 // -up). Coloured enamel, creamier toward the root, greyer at the edge, darker `shade_f`.
 void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
                double taper, double shade_f) {
-  constexpr int kRings = 6, kSeg = 10;
+  constexpr int kRings = 5, kSeg = 8;
   constexpr double e1 = 0.45, e2 = 0.35;
   const auto pw = [](double c, double e) { return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e); };
   const Vec3 up{0, upper ? 1.0 : -1.0, 0};  // from the edge toward the root
