@@ -7,13 +7,18 @@ namespace m4face::cli {
 
 void add_camera_options(CLI::App& sub, CameraOptions& o, const std::string& camera_name) {
   CameraOptions* p = &o;
-  sub.add_option(camera_name, p->camera,
-                 "Camera: front, three-quarter, side or bust; framed from the face's feature points")
+  sub.add_option(
+         camera_name, p->camera,
+         "Camera: front, three-quarter, side or bust; framed from the face's feature points")
       ->capture_default_str();
-  sub.add_option("--yaw", p->yaw, "Turn the camera about the head by this many degrees (positive: toward the face's left)")
+  sub.add_option(
+         "--yaw", p->yaw,
+         "Turn the camera about the head by this many degrees (positive: toward the face's left)")
       ->capture_default_str();
-  sub.add_option("--pitch", p->pitch, "Raise the camera by this many degrees (-89 .. 89)")->capture_default_str();
-  sub.add_option("--background", p->background, "Background: #RRGGBB or a PNG picture (scaled to cover the frame)");
+  sub.add_option("--pitch", p->pitch, "Raise the camera by this many degrees (-89 .. 89)")
+      ->capture_default_str();
+  sub.add_option("--background", p->background,
+                 "Background: #RRGGBB or a PNG picture (scaled to cover the frame)");
 }
 
 std::optional<std::array<float, 4>> parse_background_color(const std::string& text) {
@@ -25,10 +30,14 @@ std::optional<std::array<float, 4>> parse_background_color(const std::string& te
     for (int d = 0; d < 2; ++d) {
       const char ch = hex[static_cast<size_t>(2 * k + d)];
       int digit = 0;
-      if (ch >= '0' && ch <= '9') digit = ch - '0';
-      else if (ch >= 'a' && ch <= 'f') digit = ch - 'a' + 10;
-      else if (ch >= 'A' && ch <= 'F') digit = ch - 'A' + 10;
-      else return std::nullopt;
+      if (ch >= '0' && ch <= '9')
+        digit = ch - '0';
+      else if (ch >= 'a' && ch <= 'f')
+        digit = ch - 'a' + 10;
+      else if (ch >= 'A' && ch <= 'F')
+        digit = ch - 'A' + 10;
+      else
+        return std::nullopt;
       v = v * 16 + digit;
     }
     c[static_cast<size_t>(k)] = static_cast<float>(v) / 255.0f;
@@ -36,10 +45,13 @@ std::optional<std::array<float, 4>> parse_background_color(const std::string& te
   return c;
 }
 
-Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw, render::Image& picture) {
+Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw,
+                            render::Image& picture) {
   const auto view = render::parse_view(o.camera);
   if (!view)
-    return make_error(ErrorKind::kUsage, "--camera must be front, three-quarter, side or bust, got '" + o.camera + "'");
+    return make_error(
+        ErrorKind::kUsage,
+        "--camera must be front, three-quarter, side or bust, got '" + o.camera + "'");
   if (!std::isfinite(o.yaw) || std::fabs(o.yaw) > 360)
     return make_error(ErrorKind::kUsage, "--yaw must be degrees in -360 .. 360");
   if (!std::isfinite(o.pitch) || std::fabs(o.pitch) > 89)
@@ -55,7 +67,8 @@ Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw, r
   // Not a colour: a picture. A text that looks like a colour but is not one is a usage
   // error rather than a missing file.
   if (o.background[0] == '#')
-    return make_error(ErrorKind::kUsage, "--background: '" + o.background + "' is not a #RRGGBB colour");
+    return make_error(ErrorKind::kUsage,
+                      "--background: '" + o.background + "' is not a #RRGGBB colour");
   auto image = render::read_png(o.background);
   if (!image.ok()) return image.error();
   picture = std::move(*image);

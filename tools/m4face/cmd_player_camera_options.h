@@ -21,7 +21,8 @@ struct CameraOptions {
 
 // Adds --camera, --yaw, --pitch and --background to `sub`; `o` must outlive it.
 // `camera_name` is the option's name ("--camera"; `face` also accepts its older --view).
-void add_camera_options(CLI::App& sub, CameraOptions& o, const std::string& camera_name = "--camera");
+void add_camera_options(CLI::App& sub, CameraOptions& o,
+                        const std::string& camera_name = "--camera");
 
 // A --background colour: "#RRGGBB" (or "RRGGBB"), hex digits of either case. nullopt when
 // the text is not one.
@@ -31,6 +32,7 @@ std::optional<std::array<float, 4>> parse_background_color(const std::string& te
 // into `picture` and draw.background_image points at it. kUsage for a bad --camera,
 // --yaw/--pitch out of -360..360 / -89..89; the PNG's own error (file and what is wrong)
 // when it does not read.
-Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw, render::Image& picture);
+Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw,
+                            render::Image& picture);
 
 }  // namespace m4face::cli
