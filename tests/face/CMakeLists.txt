@@ -25,6 +25,16 @@ if(TARGET m4face_render)
   if(TARGET m4face_default_head)
     add_dependencies(test_face_golden m4face_default_head)
   endif()
+  if(TARGET m4face_drive)
+    m4face_test(test_face_looks
+      SOURCES test_face_looks.cpp
+      DEPS m4face_face m4face_render m4face_drive m4face_codec
+      LABELS gl
+      ENV "ASAN_OPTIONS=detect_leaks=0")
+    if(TARGET m4face_default_head)
+      add_dependencies(test_face_looks m4face_default_head)
+    endif()
+  endif()
 endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp

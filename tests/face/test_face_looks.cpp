@@ -1,0 +1,86 @@
+// Golden images of the default head as a user sees it (the talking-head camera, small
+// pictures): neutral, an open-mouth viseme and three expressions, front and three-quarter,
+// driven through the FAP driver. M4FACE_UPDATE_GOLDEN=1 rewrites the PNGs under
+// tests/face/golden/ instead of comparing; LOOK at them before committing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "m4face/codec/fap_frame.h"
+#include "m4face/drive/driver.h"
+#include "m4face/face/face_loader.h"
+#include "m4face/render/image.h"
+#include "m4face/render/renderer.h"
+
+namespace m4face::face {
+namespace {
+
+constexpr int kW = 160, kH = 120;
+constexpr int kTolerance = 12;            // per channel, for rasteriser differences
+constexpr double kMaxPixelsOver = 0.004;  // fraction of pixels allowed beyond the tolerance
+
+std::string golden_path(const std::string& name) {
+  return std::string(M4FACE_SOURCE_DIR) + "/tests/face/golden/" + name + ".png";
+}
+
+struct Pose {
+  const char* name;
+  int viseme;      // FAP 1 select1, 0: none
+  int expression;  // FAP 2 select1 (1 joy, 3 anger, 6 surprise), 0: none
+};
+
+class FaceLooks : public ::testing::TestWithParam<Pose> {};
+
+TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
+  auto f = load_default_face();
+  if (!f.ok()) GTEST_SKIP() << f.error().to_string();
+  auto driver = drive::Driver::create(*f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  const Pose pose = GetParam();
+  if (pose.viseme > 0) {
+    frame.mask[0] = codec::FapMask::kPresent;
+    frame.viseme.select1 = pose.viseme;
+    frame.viseme.select2 = pose.viseme;
+    frame.viseme.blend = 63;
+  }
+  if (pose.expression > 0) {
+    frame.mask[1] = codec::FapMask::kPresent;
+    frame.expression.select1 = pose.expression;
+    frame.expression.intensity1 = 63;
+    frame.expression.select2 = pose.expression;
+    frame.expression.intensity2 = 63;
+  }
+  std::vector<float> positions(f->positions.size());
+  (*driver)->apply(frame, positions, {});
+  for (render::View view : {render::View::kFront, render::View::kThreeQuarter}) {
+    render::DrawOptions o;
+    o.camera.view = view;
+    const std::string name =
+        std::string("looks_") + pose.name + (view == render::View::kFront ? "_front" : "_tq");
+    auto img = render::render_still(*f, positions, o, kW, kH);
+    if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
+    if (std::getenv("M4FACE_UPDATE_GOLDEN")) {
+      ASSERT_TRUE(render::write_png(golden_path(name), img.value()).ok());
+      continue;
+    }
+    auto want = render::read_png(golden_path(name));
+    ASSERT_TRUE(want.ok()) << want.error().to_string();
+    const render::ImageDiff d = render::compare_images(img.value(), want.value(), kTolerance);
+    ASSERT_TRUE(d.same_size);
+    EXPECT_LE(d.pixels_over, static_cast<int64_t>(kMaxPixelsOver * kW * kH))
+        << name << ": max diff " << d.max_abs_diff << ", mean " << d.mean_abs_diff;
+  }
+}
+
+// Viseme 10 is "A:" (the open vowel of "car").
+INSTANTIATE_TEST_SUITE_P(Poses, FaceLooks,
+                         ::testing::Values(Pose{"neutral", 0, 0}, Pose{"viseme_aa", 10, 0},
+                                           Pose{"joy", 0, 1}, Pose{"anger", 0, 3},
+                                           Pose{"surprise", 0, 6}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+}  // namespace
+}  // namespace m4face::face
