@@ -235,6 +235,25 @@ TEST_F(CliRender, PngOnly) {
                                                       "frame_000002.png", "frame_000003.png"}));
 }
 
+// The camera options and a background colour reach the frames: the corners are the
+// colour, and the three-quarter camera moves the head off the picture's centre line.
+TEST_F(CliRender, CameraAndBackground) {
+  write_synthetic_fap(path("talk.fap"), 1);
+  Ran r = run("render " + quote(path("talk.fap")) + " --size 96x72 --png-dir " + quote(path("a")) +
+              " --background '#4080c0' --camera bust --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto a = render::read_png(path("a/frame_000000.png"));
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->pixel(0, 0)[0], 0x40);
+  EXPECT_EQ(a->pixel(95, 71)[2], 0xc0);
+  r = run("render " + quote(path("talk.fap")) + " --size 96x72 --png-dir " + quote(path("b")) +
+          " --camera three-quarter --yaw 10 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto b = render::read_png(path("b/frame_000000.png"));
+  ASSERT_TRUE(b.ok());
+  EXPECT_NE(a->rgba, b->rgba);
+}
+
 // Bad input fails before any frame is rendered, with a message naming the problem, and
 // leaves the folder as it was.
 TEST_F(CliRender, BadInputFailsEarlyAndLeavesNothing) {
@@ -261,6 +280,11 @@ TEST_F(CliRender, BadInputFailsEarlyAndLeavesNothing) {
       {"render " + fap + " -o " + quote(path("no/such/folder/out.mp4")), 1, "no/such/folder"},
       {"render " + fap + " -o " + quote(dir_.string()), 1, "folder"},
       {"render " + fap, 2, "-o"},
+      {"render " + fap + " --camera top" + out, 2, "--camera"},
+      {"render " + fap + " --yaw 400" + out, 2, "--yaw"},
+      {"render " + fap + " --background '#12'" + out, 2, "#12"},
+      {"render " + fap + " --background " + quote(path("missing.png")) + out, 1, "missing.png"},
+      {"render " + fap + " --background " + quote(path("talk.fap")) + out, 1, "talk.fap"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
