@@ -25,10 +25,20 @@ if(TARGET m4face_render)
   if(TARGET m4face_default_head)
     add_dependencies(test_face_golden m4face_default_head)
   endif()
+  if(TARGET m4face_drive)
+    m4face_test(test_face_looks
+      SOURCES test_face_looks.cpp
+      DEPS m4face_face m4face_render m4face_drive m4face_codec
+      LABELS gl
+      ENV "ASAN_OPTIONS=detect_leaks=0")
+    if(TARGET m4face_default_head)
+      add_dependencies(test_face_looks m4face_default_head)
+    endif()
+  endif()
 endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp
-  DEPS m4face_face nlohmann_json::nlohmann_json
+  DEPS m4face_face m4face_render nlohmann_json::nlohmann_json
   LABELS cli
   ENV "ASAN_OPTIONS=detect_leaks=0")
 target_compile_definitions(test_face_cli PRIVATE M4FACE_CLI="$<TARGET_FILE:m4face>")
