@@ -1,35 +1,68 @@
 #!/usr/bin/env bash
-# Runs the `m4face render` benchmark (tests/cli_player/bench_render_mp4.cpp): render only,
-# encode only, the whole command and the PNG + ffmpeg workaround, at 640x480 and 1280x720,
-# interleaved at random so that a noisy shared machine affects all of them alike; prints
-# the medians, then the whole command's speed as a multiple of real time (25 fps stream)
-# and of the workaround's. Usage: tools/bench_render.sh [build-dir] [extra benchmark flags]
+# Runs the `m4face render` benchmark (tests/cli_player/bench_render_mp4.cpp), interleaved at
+# random so that a noisy shared machine affects all of them alike, and prints the medians,
+# then the figures of issue 18 at 640x480 and 1280x720:
+#   - the whole command (400-frame 25 fps stream with its audio, start to exit) in fps, as a
+#     multiple of real time and as a ratio to the encoder alone (colour conversion + x264,
+#     same size and preset, measured in the same run: the ratio means the same on a busy
+#     machine; 1.0 would be the encoder's own speed);
+#   - the start-up: the whole command on a one-frame stream, and the library loading alone;
+#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms).
+# Usage: tools/bench_render.sh [build-dir] [extra benchmark flags]
+#   REPS=5 (repetitions), FILTER=regex (default: the benchmarks above; '.' for all,
+#   including the PNG + ffmpeg workaround and the multisampling cost).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 shift || true
+filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|Startup|StartupLibraries|RenderStages)(/|$)'}
 cmake --build "$build" --target bench_render_mp4 m4face m4face_default_head >/dev/null
 out=$("$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
+  --benchmark_filter="$filter" \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
   --benchmark_counters_tabular=true "$@" 2>&1 | grep -E 'Benchmark|median|---')
 echo "$out"
 echo "$out" | awk '
+  function num(v) {
+    sub(/\/s$/, "", v)
+    if (v ~ /k$/) { sub(/k$/, "", v); v *= 1000 }
+    return v + 0
+  }
+  /^-+$/ { next }
+  /^Benchmark/ { ncol = NF; for (i = 1; i <= NF; ++i) col[i] = $i; next }
   /_median/ {
-    fps = ""
-    for (i = 1; i <= NF; ++i) if ($i ~ /\/s$/) fps = $i
-    sub(/\/s$/, "", fps)
-    if (fps ~ /k$/) { sub(/k$/, "", fps); fps *= 1000 }
     split($1, name, "/")
-    rate[name[1] "/" name[2] "x" name[3]] = fps
+    key = name[1] "/" name[2] "x" name[3]
+    # The items_per_second column ends in /s; the counters follow Time, CPU, Iterations.
+    for (i = 1; i <= NF; ++i) if ($i ~ /\/s$/) rate[key] = num($i)
+    # Counter columns: the header names the last (ncol - 4) fields (after name, time, cpu, iterations).
+    first = NF - (ncol - 4) + 1
+    for (i = first; i <= NF; ++i) val[key, col[i - NF + ncol]] = $i
+    wall[key] = $2
   }
   END {
     n = split("640x480 1280x720", sizes, " ")
     for (j = 1; j <= n; ++j) {
-      m = rate["BM_M4faceRender/" sizes[j]]
-      p = rate["BM_PngFfmpeg/" sizes[j]]
-      if (m == "") continue
-      printf "m4face render %s: %.1f fps = %.2f x real time (25 fps stream)", sizes[j], m, m / 25
-      if (p != "" && p > 0) printf ", %.2f x the PNG + ffmpeg workaround (%.1f fps)", m / p, p
-      printf "\n"
+      s = sizes[j]
+      m = rate["BM_M4faceRender/" s]; e = rate["BM_EncodeOnly/" s]
+      if (m != "") {
+        printf "m4face render %s (400 frames + audio, whole command): %.1f fps = %.2f x real time", s, m, m / 25
+        if (e != "" && e > 0) printf " = %.2f x the encoder alone (%.1f fps)", m / e, e
+        printf "\n"
+      }
+      p = rate["BM_PngFfmpeg/" s]
+      if (m != "" && p != "" && p > 0) printf "  %.2f x the PNG + ffmpeg workaround (%.1f fps)\n", m / p, p
+      u = rate["BM_Startup/" s]
+      if (u != "" && u > 0) {
+        printf "start-up %s (one-frame render, whole command): %.0f ms", s, 1000 / u
+        if (e != "" && e > 0) printf " = %.1f encoder frame times", e / u
+        printf "\n"
+      }
+      k = "BM_RenderStages/" s
+      if (rate[k] != "")
+        printf "GL thread CPU per frame %s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
     }
+    l = rate["BM_StartupLibraries/"]
+    if (l == "") for (k in rate) if (k ~ /^BM_StartupLibraries/) l = rate[k]
+    if (l != "" && l > 0) printf "library loading (m4face --version, whole process): %.0f ms\n", 1000 / l
   }'

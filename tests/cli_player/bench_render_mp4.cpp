@@ -41,7 +41,7 @@
 namespace m4face {
 namespace {
 
-constexpr int kStreamFrames = 250;  // 10 s at 25 fps
+constexpr int kStreamFrames = 400;  // 16 s at 25 fps, as in issue 18
 constexpr double kFps = 25;
 
 double cpu_seconds() {
@@ -91,6 +91,48 @@ const std::string& stream_path() {
         << std::lround(200 * s) << " " << std::lround(200 * s) << " " << std::lround(30000 * h)
         << "\n";
     }
+    return p;
+  }();
+  return path;
+}
+
+// 16 s of a 220 Hz tone, 16 kHz mono 16-bit PCM WAV: the stream's length, so that the
+// whole command muxes audio as a user's run does (no frames held for the audio).
+const std::string& audio_path() {
+  static const std::string path = [] {
+    const std::string p = (work_dir() / "talk.wav").string();
+    constexpr int kRate = 16000;
+    const auto samples = static_cast<uint32_t>(kRate * kStreamFrames / kFps);
+    std::ofstream f(p, std::ios::binary);
+    auto u32 = [&f](uint32_t v) { f.write(reinterpret_cast<const char*>(&v), 4); };
+    auto u16 = [&f](uint16_t v) { f.write(reinterpret_cast<const char*>(&v), 2); };
+    f.write("RIFF", 4);
+    u32(36 + 2 * samples);
+    f.write("WAVEfmt ", 8);
+    u32(16);
+    u16(1);  // PCM
+    u16(1);  // mono
+    u32(kRate);
+    u32(2 * kRate);
+    u16(2);
+    u16(16);
+    f.write("data", 4);
+    u32(2 * samples);
+    for (uint32_t i = 0; i < samples; ++i)
+      u16(static_cast<uint16_t>(static_cast<int16_t>(8000 * std::sin(2 * M_PI * 220 * i / kRate))));
+    return p;
+  }();
+  return path;
+}
+
+// A one-frame stream: its whole command is the start-up (and the end) of `m4face render`.
+const std::string& one_frame_path() {
+  static const std::string path = [] {
+    const std::string p = (work_dir() / "one.fap").string();
+    std::ofstream f(p);
+    f << "2.1 one " << kFps << " 1\n";
+    for (int fap = 1; fap <= 68; ++fap) f << (fap == 3 ? 1 : 0) << (fap < 68 ? " " : "\n");
+    f << "0 300\n";
     return p;
   }();
   return path;
@@ -152,6 +194,7 @@ class FrameSource {
     driver_->apply(values_, positions_, {});
   }
   void draw() { (void)renderer_->draw(positions_, {}, options_, ctx_->target()); }
+  Status read(uint8_t* rgba, size_t bytes) { return ctx_->read_pixels({rgba, bytes}); }
 
  private:
   FrameSource() = default;
@@ -177,6 +220,47 @@ void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
   state.SetItemsProcessed(state.iterations());
   state.counters["cpu_ms_per_frame"] =
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);  // llvmpipe runs on this thread
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// Where a rendered frame's time goes, on the GL thread (llvmpipe with LP_NUM_THREADS=0,
+// as in `m4face render`): drive_ms (sample + drive + deform), submit_ms (Renderer::draw:
+// normals, upload, and llvmpipe's vertex shading, clipping and binning, which run inside
+// the draw calls), raster_ms (the first readback: rasterising and shading the bins, then
+// the copy) and copy_ms (a second readback of the same frame: the copy alone).
+void BM_RenderStages(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  auto src = FrameSource::create(w, h, state);
+  if (!src) return;
+  std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
+  double drive = 0, submit = 0, raster = 0, copy = 0;
+  for (auto _ : state) {
+    const double t0 = thread_cpu_s();
+    src->drive();
+    const double t1 = thread_cpu_s();
+    src->draw();
+    const double t2 = thread_cpu_s();
+    (void)src->read(rgba.data(), rgba.size());
+    const double t3 = thread_cpu_s();
+    (void)src->read(rgba.data(), rgba.size());
+    const double t4 = thread_cpu_s();
+    drive += t1 - t0;
+    submit += t2 - t1;
+    raster += t3 - t2;
+    copy += t4 - t3;
+    benchmark::DoNotOptimize(rgba.data());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["drive_ms"] = 1000 * drive / n;
+  state.counters["submit_ms"] = 1000 * submit / n;
+  state.counters["raster_ms"] = 1000 * raster / n;
+  state.counters["copy_ms"] = 1000 * copy / n;
+  state.SetItemsProcessed(state.iterations());
 }
 
 void BM_RenderOnly(benchmark::State& state) {
@@ -250,12 +334,13 @@ std::string size_arg(benchmark::State& state) {
   return std::to_string(state.range(0)) + "x" + std::to_string(state.range(1));
 }
 
-// The whole command, as a user runs it.
+// The whole command, as a user runs it: the 400-frame stream with its audio.
 void BM_M4faceRender(benchmark::State& state) {
   default_face();  // fails early when the head is not built
   const std::string out = (work_dir() / "render.mp4").string();
   const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
-                          "' --quiet --size " + size_arg(state) + " -o '" + out + "'";
+                          "' --audio '" + audio_path() + "' --quiet --size " + size_arg(state) +
+                          " -o '" + out + "'";
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
     if (!run_command(cmd, state)) return;
@@ -263,6 +348,31 @@ void BM_M4faceRender(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kStreamFrames);
   state.counters["cpu_ms_per_frame"] =
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
+}
+
+// Start-up: the whole command on a one-frame stream (library loading, stream, face and
+// coefficient cache, encoder and audio probe, GL context, shaders, one frame, finish).
+// items_per_second is runs per second; ms_per_run is the figure.
+void BM_Startup(benchmark::State& state) {
+  default_face();
+  const std::string out = (work_dir() / "one.mp4").string();
+  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + one_frame_path() +
+                          "' --audio '" + audio_path() + "' --audio-tail cut --quiet --size " +
+                          size_arg(state) + " -o '" + out + "'";
+  for (auto _ : state) {
+    if (!run_command(cmd, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// Library loading alone: `m4face --version` (the program and every library it links,
+// before main; not libOSMesa and LLVM, which `render` loads on a thread of its own).
+void BM_StartupLibraries(benchmark::State& state) {
+  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' --version >/dev/null";
+  for (auto _ : state) {
+    if (!run_command(cmd, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations());
 }
 
 // The workaround: PNG frames from m4face, then the ffmpeg tool with the same x264 settings.
@@ -294,6 +404,7 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Args({640, 480})->Args({1280, 720})->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderOnePass)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
@@ -304,6 +415,8 @@ BENCHMARK(BM_RenderSamples)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
+BENCHMARK(BM_Startup)->Apply(sizes)->Iterations(5);
+BENCHMARK(BM_StartupLibraries)->UseRealTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
 
 }  // namespace

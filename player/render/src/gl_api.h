@@ -35,6 +35,7 @@ namespace m4face::render::detail {
   X(CompileShader) \
   X(CreateProgram) \
   X(CreateShader) \
+  X(CullFace) \
   X(DeleteBuffers) \
   X(DeleteFramebuffers) \
   X(DeleteProgram) \
