@@ -26,6 +26,7 @@
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_render.h"
+#include "cmd_player_render_batch.h"
 #include "command.h"
 #include "interrupt.h"
 #include "m4face/codec/stream.h"
@@ -256,8 +257,10 @@ namespace {
 
 RunFn add_render(CLI::App& sub) {
   auto o = std::make_shared<RenderOptions>();
-  sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
+  auto batch = std::make_shared<BatchOptions>();
+  sub.add_option("stream", batch->streams,
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with "
+                 "muscles. Several streams with --out-dir");
   sub.add_option("-o,--output", o->out,
                  "Output MP4 file (H.264 + AAC), written via a temporary file");
   add_muscle_options(sub, o->muscles);
@@ -270,7 +273,12 @@ RunFn add_render(CLI::App& sub) {
                  "with silence")
       ->capture_default_str();
   add_render_options(sub, *o);
-  return [o]() -> int { return run_render(*o, kRenderCmd); };
+  add_batch_options(sub, *batch);
+  return [o, batch]() -> int {
+    if (batch->active()) return run_render_batch(*o, *batch, kRenderCmd);
+    if (!batch->streams.empty()) o->stream = batch->streams.front();
+    return run_render(*o, kRenderCmd);
+  };
 }
 
 }  // namespace
