@@ -7,7 +7,8 @@
 #     same size and preset, measured in the same run: the ratio means the same on a busy
 #     machine; 1.0 would be the encoder's own speed);
 #   - the start-up: the whole command on a one-frame stream, and the library loading alone;
-#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms).
+#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms);
+#   - with FILTER=Batch: 50 short streams, one process each against one batch process.
 # Usage: tools/bench_render.sh [build-dir] [extra benchmark flags]
 #   REPS=5 (repetitions), FILTER=regex (default: the benchmarks above; '.' for all,
 #   including the PNG + ffmpeg workaround and the multisampling cost).
@@ -15,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 shift || true
-filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|Startup|StartupLibraries|RenderStages)(/|$)'}
+filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|Startup|StartupLibraries|RenderStages|RenderStagesNoCull)(/|$)'}
 cmake --build "$build" --target bench_render_mp4 m4face m4face_default_head >/dev/null
 out=$("$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
   --benchmark_filter="$filter" \
@@ -58,10 +59,17 @@ echo "$out" | awk '
         if (e != "" && e > 0) printf " = %.1f encoder frame times", e / u
         printf "\n"
       }
-      k = "BM_RenderStages/" s
-      if (rate[k] != "")
-        printf "GL thread CPU per frame %s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
+      split("BM_RenderStages BM_RenderStagesNoCull", kinds, " ")
+      for (q = 1; q <= 2; ++q) {
+        k = kinds[q] "/" s
+        if (rate[k] != "")
+          printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, q == 2 ? " (no culling)" : "", val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
+      }
     }
+    one = rate["BM_Batch50/batchx"]; bat = ""
+    for (k in rate) { if (k ~ /^BM_Batch50\/batch:0/) one = rate[k]; if (k ~ /^BM_Batch50\/batch:1/) bat = rate[k] }
+    if (one != "" && bat != "" && one > 0)
+      printf "50 short streams (10 frames, 640x480): one process each %.1f s, one batch process %.1f s (%.2f x faster)\n", 50 / one, 50 / bat, bat / one
     l = rate["BM_StartupLibraries/"]
     if (l == "") for (k in rate) if (k ~ /^BM_StartupLibraries/) l = rate[k]
     if (l != "" && l > 0) printf "library loading (m4face --version, whole process): %.0f ms\n", 1000 / l

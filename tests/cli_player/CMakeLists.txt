@@ -11,12 +11,17 @@ m4face_test(test_cli_render_batch
   DEPS m4face_video_testing
   LABELS "cli;player;gl"
   ENV ASAN_OPTIONS=detect_leaks=0)
+m4face_test(test_cli_render_same
+  SOURCES test_cli_render_same.cpp
+  DEPS m4face_video_testing m4face_render m4face_drive m4face_face m4face_codec
+  LABELS "cli;player;gl"
+  ENV ASAN_OPTIONS=detect_leaks=0)
 m4face_test(test_cli_play
   SOURCES test_cli_play.cpp
   DEPS m4face_render
   LABELS "cli;player;window"
   ENV ASAN_OPTIONS=detect_leaks=0 SDL_AUDIODRIVER=dummy)
-foreach(t test_cli_render test_cli_render_batch test_cli_play)
+foreach(t test_cli_render test_cli_render_batch test_cli_render_same test_cli_play)
   target_compile_definitions(${t} PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(${t} m4face)
 endforeach()
@@ -27,6 +32,7 @@ m4face_benchmark(bench_render_mp4
 if(TARGET m4face_default_head)
   add_dependencies(test_cli_render m4face_default_head)
   add_dependencies(test_cli_render_batch m4face_default_head)
+  add_dependencies(test_cli_render_same m4face_default_head)
   add_dependencies(test_cli_play m4face_default_head)
 endif()
 if(TARGET bench_render_mp4)

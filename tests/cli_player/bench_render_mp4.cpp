@@ -155,7 +155,8 @@ class FrameSource {
  public:
   static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
                                              int samples = 1,  // m4face render's default
-                                             bool front_faces_first = true) {
+                                             bool front_faces_first = true,
+                                             bool cull = true) {  // as `m4face render`
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
@@ -163,6 +164,7 @@ class FrameSource {
     render::RendererSettings rs;
     rs.samples = samples;
     rs.front_faces_first = front_faces_first;
+    rs.cull_back_faces = cull;
     auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
@@ -222,6 +224,8 @@ void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
 }
 
+bool g_no_cull = false;  // BM_RenderStagesNoCull
+
 double thread_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);  // llvmpipe runs on this thread
@@ -235,7 +239,7 @@ double thread_cpu_s() {
 // the copy) and copy_ms (a second readback of the same frame: the copy alone).
 void BM_RenderStages(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
-  auto src = FrameSource::create(w, h, state);
+  auto src = FrameSource::create(w, h, state, 1, true, !g_no_cull);
   if (!src) return;
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
   double drive = 0, submit = 0, raster = 0, copy = 0;
@@ -261,6 +265,14 @@ void BM_RenderStages(benchmark::State& state) {
   state.counters["raster_ms"] = 1000 * raster / n;
   state.counters["copy_ms"] = 1000 * copy / n;
   state.SetItemsProcessed(state.iterations());
+}
+
+// BM_RenderStages/640/480 with every back face drawn (RendererSettings::cull_back_faces
+// off, the renderer's default; `m4face render` culls those of the outward shells).
+void BM_RenderStagesNoCull(benchmark::State& state) {
+  g_no_cull = true;
+  BM_RenderStages(state);
+  g_no_cull = false;
 }
 
 void BM_RenderOnly(benchmark::State& state) {
@@ -375,6 +387,42 @@ void BM_StartupLibraries(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// 50 short streams (10 frames each, 0.4 s at 25 fps, 640x480): range(0) = 0 renders them
+// with one `m4face render` process each (a shell loop), 1 with one batch process
+// (`m4face render *.fap --out-dir DIR`). items_per_second is streams per second.
+constexpr int kBatchStreams = 50, kBatchFrames = 10;
+void BM_Batch50(benchmark::State& state) {
+  default_face();
+  const auto in = work_dir() / "batch_in";
+  const auto out = work_dir() / "batch_out";
+  std::filesystem::create_directories(in);
+  for (int i = 0; i < kBatchStreams; ++i) {
+    std::ofstream f(in / ("s" + std::to_string(100 + i) + ".fap"));
+    f << "2.1 short " << kFps << " " << kBatchFrames << "\n";
+    for (int k = 0; k < kBatchFrames; ++k) {
+      for (int fap = 1; fap <= 68; ++fap) f << (fap == 3 ? 1 : 0) << (fap < 68 ? " " : "\n");
+      f << k << " " << (37 * (i + k)) % 600 << "\n";
+    }
+  }
+  const std::string cli = std::string("'") + M4FACE_CLI_PATH + "'";
+  const std::string cmd =
+      state.range(0) == 0
+          ? "for f in '" + in.string() + "'/*.fap; do b=${f##*/}; " + cli +
+                " render \"$f\" --quiet -o '" + out.string() + "'/${b%.fap}.mp4 || exit 1; done"
+          : cli + " render '" + in.string() + "'/*.fap --quiet --out-dir '" + out.string() + "'";
+  for (auto _ : state) {
+    std::filesystem::remove_all(out);
+    std::filesystem::create_directories(out);
+    if (!run_command("bash -c " + [&] {
+          std::string q = "'";
+          for (char c : cmd) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+          return q + "'";
+        }(), state))
+      return;
+  }
+  state.SetItemsProcessed(state.iterations() * kBatchStreams);
+}
+
 // The workaround: PNG frames from m4face, then the ffmpeg tool with the same x264 settings.
 void BM_PngFfmpeg(benchmark::State& state) {
   if (!video::testing::have_ffmpeg_cli())
@@ -405,6 +453,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderStagesNoCull)->Args({640, 480})->UseRealTime()->MinTime(2.0)->Unit(
+    benchmark::kMillisecond);
 BENCHMARK(BM_RenderOnePass)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
@@ -416,6 +466,8 @@ BENCHMARK(BM_RenderSamples)
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_Startup)->Apply(sizes)->Iterations(5);
+BENCHMARK(BM_Batch50)->ArgName("batch")->Arg(0)->Arg(1)->UseRealTime()->Iterations(1)->Unit(
+    benchmark::kMillisecond);
 BENCHMARK(BM_StartupLibraries)->UseRealTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
 

@@ -181,6 +181,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   if (!ctx.ok()) return fail(cmd, ctx.error().to_string());
   render::RendererSettings rs;
   rs.samples = o.samples;
+  rs.cull_back_faces = true;  // a few silhouette pixels for a quarter of the GL time
   auto renderer = render::Renderer::create(ctx->get_proc_address(), rs);
   if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
   if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());

@@ -121,6 +121,72 @@ std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,
   return weld;
 }
 
+bool part_is_outward_shell(std::span<const float> positions, std::span<const uint32_t> triangles,
+                           uint32_t first, uint32_t count) {
+  const size_t nv = positions.size() / 3;
+  if (count == 0 || (size_t{first} + count) * 3 > triangles.size()) {
+    return false;
+  }
+  const std::span<const uint32_t> tris = triangles.subspan(size_t{first} * 3, size_t{count} * 3);
+  // Consistent winding: every directed edge at most once.
+  std::vector<uint64_t> edges;
+  edges.reserve(tris.size());
+  for (size_t t = 0; t < tris.size(); t += 3) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = tris[t + k], b = tris[t + (k + 1) % 3];
+      if (a >= nv || b >= nv) {
+        return false;
+      }
+      edges.push_back(uint64_t{a} << 32 | b);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) {
+    return false;
+  }
+  // Outward: normals (twice the area) against the direction from the centroid.
+  double centroid[3] = {0, 0, 0};
+  for (uint32_t v : tris) {
+    for (int k = 0; k < 3; ++k) {
+      centroid[k] += positions[3 * size_t{v} + k];
+    }
+  }
+  for (double& c : centroid) {
+    c /= static_cast<double>(tris.size());
+  }
+  double outward = 0, inward = 0;
+  for (size_t t = 0; t < tris.size(); t += 3) {
+    const float* a = &positions[3 * size_t{tris[t]}];
+    const float* b = &positions[3 * size_t{tris[t + 1]}];
+    const float* c = &positions[3 * size_t{tris[t + 2]}];
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    const double area = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(area > 0)) {
+      continue;
+    }
+    double d[3], dl = 0;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = (a[k] + b[k] + c[k]) / 3.0 - centroid[k];
+      dl += d[k] * d[k];
+    }
+    dl = std::sqrt(dl);
+    const double cosine = dl > 0 ? (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) / (area * dl) : 0;
+    // A triangle nearly edge-on to the centroid direction (a flat sheet) counts for neither.
+    if (cosine > 0.1) {
+      outward += area;
+    } else if (cosine < -0.1) {
+      inward += area;
+    } else {
+      inward += 0.5 * area;
+      outward += 0.5 * area;
+    }
+  }
+  return outward > 0 && outward >= 0.75 * (outward + inward);
+}
+
 namespace {
 
 using detail::GlApi;
@@ -320,6 +386,7 @@ void order_front_facing_first(const std::vector<float>& positions, uint32_t firs
 struct PartDraw {
   uint32_t first_triangle = 0;
   uint32_t triangle_count = 0;
+  bool cull = false;  // back faces culled (RendererSettings::cull_back_faces, an outward shell)
   GLuint texture = 0;
   std::array<float, 4> color{1, 1, 1, 1};
 };
@@ -354,6 +421,7 @@ struct Renderer::Impl {
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   int msaa_width = 0, msaa_height = 0, samples = 1;
   bool front_faces_first = true;
+  bool cull_back_faces = false;
 
   bool has_face = false;
   size_t vertex_count = 0;
@@ -485,6 +553,7 @@ struct Renderer::Impl {
     gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
     samples = std::clamp(settings.samples, 1, std::max(1, max_samples));
     front_faces_first = settings.front_faces_first;
+    cull_back_faces = settings.cull_back_faces;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
       return gl_failure("renderer setup", e);
     }
@@ -671,7 +740,11 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     parts.push_back(d);
   }
   if (parts.empty()) {
-    parts.push_back(PartDraw{0, static_cast<uint32_t>(nt), white_texture, {1, 1, 1, 1}});
+    parts.push_back(PartDraw{0, static_cast<uint32_t>(nt), false, white_texture, {1, 1, 1, 1}});
+  }
+  for (PartDraw& d : parts) {
+    d.cull = cull_back_faces &&
+             part_is_outward_shell(face.positions, face.triangles, d.first_triangle, d.triangle_count);
   }
 
   vertex_count = nv;
@@ -815,9 +888,19 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   }
   gl.ActiveTexture(GL_TEXTURE0);
   gl.Disable(GL_CULL_FACE);
+  gl.CullFace(GL_BACK);
+  bool culling = false;
   for (const PartDraw& p : parts) {
     if (p.triangle_count == 0) {
       continue;
+    }
+    if (p.cull != culling) {
+      culling = p.cull;
+      if (culling) {
+        gl.Enable(GL_CULL_FACE);
+      } else {
+        gl.Disable(GL_CULL_FACE);
+      }
     }
     // A part without a texture samples none (its texture is white: the same colours).
     const bool sampled = !override_colors && p.texture != white_texture;
@@ -831,6 +914,7 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * p.triangle_count), GL_UNSIGNED_INT,
                     reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
   }
+  gl.Disable(GL_CULL_FACE);
   gl.BindVertexArray(0);
 
   if (!options.markers.empty()) {

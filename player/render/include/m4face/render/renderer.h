@@ -93,7 +93,26 @@ struct RendererSettings {
   // the face's own order, the plain reference. The pictures are the same except where two
   // triangles of a part lie at exactly the same depth (then the other one is drawn).
   bool front_faces_first = true;
+  // true: back faces are culled in the parts that are outward shells (see
+  // part_is_outward_shell; on the default head every part), which llvmpipe then neither
+  // sets up nor rasterises: about a quarter less GL time per frame at 640x480
+  // (bench_render_mp4 BM_RenderStages against BM_RenderStagesNoCull). A back face of such
+  // a part shows only at a silhouette edge, a hole or a deep fold: a few pixels of a frame,
+  // within the golden-image tolerance (test_render_cull; test_cli_render_same for the
+  // default head). Other parts (a flat sheet, a mesh wound inconsistently or inside out)
+  // stay two-sided. `m4face render` turns it on; the default keeps every back face.
+  bool cull_back_faces = false;
 };
+
+// Whether the triangles [first, first + count) of `triangles` (#T by 3 indices into
+// `positions`, #V by 3) wind consistently (no edge used twice in one direction) and face
+// outward: the normals point away from the part's centroid for at least 75% of the area
+// (the default head's skin: 81%, with its mouth, nostrils and ears; a sphere: 100%; a flat
+// sheet: 50%; inside out: 0%). Such a part hides its own back faces except at its
+// silhouette, its holes and deep folds, so culling them changes a few pixels of a frame.
+// Allocates; for load time.
+bool part_is_outward_shell(std::span<const float> positions, std::span<const uint32_t> triangles,
+                           uint32_t first, uint32_t count);
 
 // Draws a face. Create it with a GL context current, use it only while that context is
 // current (one thread), and destroy it before the context. Movable, not copyable.
