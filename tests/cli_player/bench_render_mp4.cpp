@@ -391,6 +391,11 @@ void BM_StartupLibraries(benchmark::State& state) {
 // with one `m4face render` process each (a shell loop), 1 with one batch process
 // (`m4face render *.fap --out-dir DIR`). items_per_second is streams per second.
 constexpr int kBatchStreams = 50, kBatchFrames = 10;
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
 void BM_Batch50(benchmark::State& state) {
   default_face();
   const auto in = work_dir() / "batch_in";
@@ -413,12 +418,7 @@ void BM_Batch50(benchmark::State& state) {
   for (auto _ : state) {
     std::filesystem::remove_all(out);
     std::filesystem::create_directories(out);
-    if (!run_command("bash -c " + [&] {
-          std::string q = "'";
-          for (char c : cmd) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-          return q + "'";
-        }(), state))
-      return;
+    if (!run_command("bash -c " + shell_quote(cmd), state)) return;
   }
   state.SetItemsProcessed(state.iterations() * kBatchStreams);
 }
@@ -453,8 +453,11 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
-BENCHMARK(BM_RenderStagesNoCull)->Args({640, 480})->UseRealTime()->MinTime(2.0)->Unit(
-    benchmark::kMillisecond);
+BENCHMARK(BM_RenderStagesNoCull)
+    ->Args({640, 480})
+    ->UseRealTime()
+    ->MinTime(2.0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderOnePass)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
@@ -466,8 +469,13 @@ BENCHMARK(BM_RenderSamples)
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_Startup)->Apply(sizes)->Iterations(5);
-BENCHMARK(BM_Batch50)->ArgName("batch")->Arg(0)->Arg(1)->UseRealTime()->Iterations(1)->Unit(
-    benchmark::kMillisecond);
+BENCHMARK(BM_Batch50)
+    ->ArgName("batch")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StartupLibraries)->UseRealTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
 

@@ -743,8 +743,8 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     parts.push_back(PartDraw{0, static_cast<uint32_t>(nt), false, white_texture, {1, 1, 1, 1}});
   }
   for (PartDraw& d : parts) {
-    d.cull = cull_back_faces &&
-             part_is_outward_shell(face.positions, face.triangles, d.first_triangle, d.triangle_count);
+    d.cull = cull_back_faces && part_is_outward_shell(face.positions, face.triangles,
+                                                      d.first_triangle, d.triangle_count);
   }
 
   vertex_count = nv;
