@@ -23,7 +23,7 @@ packages=(
   zlib1g-dev
   chromium
   libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
-  parallel
+  parallel libyuv-dev
 )
 # Node.js and npm for the npm test tools below: Debian's, unless the machine already has
 # them (a Node.js from elsewhere bundles npm and conflicts with Debian's npm package).

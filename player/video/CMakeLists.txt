@@ -8,3 +8,19 @@ m4face_library(m4face_video
   SOURCES ${M4FACE_VIDEO_SOURCES}
   PUBLIC_DEPS m4face_fapu
   PRIVATE_DEPS PkgConfig::FFMPEG PkgConfig::SDL2 PNG::PNG Threads::Threads)
+
+# libyuv (Debian libyuv-dev) for the RGBA to YUV 4:2:0 conversion of Mp4Writer, about 15x
+# faster than libswscale, which stays the reference and the fallback (color_convert.h).
+# No CMake or pkg-config file ships with it; linked by path, so the exported static
+# library names it for consumers too.
+if(TARGET m4face_video)
+  find_path(M4FACE_LIBYUV_INCLUDE_DIR libyuv/convert.h)
+  find_library(M4FACE_LIBYUV_LIBRARY yuv)
+  if(M4FACE_LIBYUV_INCLUDE_DIR AND M4FACE_LIBYUV_LIBRARY)
+    target_include_directories(m4face_video SYSTEM PRIVATE ${M4FACE_LIBYUV_INCLUDE_DIR})
+    target_link_libraries(m4face_video PRIVATE ${M4FACE_LIBYUV_LIBRARY})
+    target_compile_definitions(m4face_video PRIVATE M4FACE_HAVE_LIBYUV=1)
+  else()
+    message(STATUS "libyuv not found (Debian: libyuv-dev): MP4 colour conversion by libswscale")
+  endif()
+endif()

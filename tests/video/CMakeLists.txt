@@ -10,6 +10,16 @@ m4face_test(test_video
   SOURCES test_audio_reader.cpp test_mp4_writer.cpp test_png_sequence.cpp test_pipeline.cpp
   DEPS m4face_video m4face_video_testing PkgConfig::FFMPEG PNG::PNG Threads::Threads
   LABELS video)
+# The colour conversion is private to player/video (the static library holds it): tested
+# through its header in the source folder.
+m4face_test(test_color_convert
+  SOURCES test_color_convert.cpp
+  DEPS m4face_video m4face_video_testing PkgConfig::FFMPEG
+  LABELS video)
+target_include_directories(test_color_convert PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/video/src)
+if(M4FACE_LIBYUV_INCLUDE_DIR AND M4FACE_LIBYUV_LIBRARY)
+  target_compile_definitions(test_color_convert PRIVATE M4FACE_HAVE_LIBYUV=1)
+endif()
 m4face_test(test_video_audio_player
   SOURCES test_audio_player.cpp
   DEPS m4face_video m4face_video_testing

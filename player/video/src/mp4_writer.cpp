@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <optional>
 #include <utility>
 
+#include "color_convert.h"
 #include "ffmpeg_util.h"
 #include "m4face/video/audio_reader.h"
 #include "temp_file.h"
@@ -71,7 +73,7 @@ struct Mp4Writer::Impl {
   CodecContextPtr aenc;
   AVStream* vst = nullptr;
   AVStream* ast = nullptr;
-  SwsPtr sws;
+  std::optional<detail::RgbaToYuv420> to_yuv;
   FramePtr yuv{av_frame_alloc()};
   FramePtr aframe{av_frame_alloc()};
   PacketPtr pkt{av_packet_alloc()};
@@ -150,7 +152,7 @@ struct Mp4Writer::Impl {
     c->framerate = AVRational{settings.fps_num, settings.fps_den};
     c->sample_aspect_ratio = AVRational{1, 1};
     c->thread_count = settings.x264_threads;
-    // sws_scale below converts with BT.601 coefficients into limited range: say so, or
+    // The colour conversion (color_convert.h) is BT.601 into limited range: say so, or
     // players assume BT.709 for HD sizes and shift the colours.
     c->colorspace = AVCOL_SPC_SMPTE170M;
     c->color_primaries = AVCOL_PRI_SMPTE170M;
@@ -173,11 +175,9 @@ struct Mp4Writer::Impl {
     yuv->height = f.height;
     r = av_frame_get_buffer(yuv.get(), 0);
     if (r < 0) return fail(ErrorKind::kIo, "out of memory", r);
-    sws.reset(sws_getContext(f.width, f.height, AV_PIX_FMT_RGBA, f.width, f.height,
-                             AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
-    if (!sws) return fail(ErrorKind::kUnsupported, "cannot set up the RGBA to YUV conversion");
-    const int* coeffs = sws_getCoefficients(SWS_CS_ITU601);
-    sws_setColorspaceDetails(sws.get(), coeffs, 1, coeffs, 0, 0, 1 << 16, 1 << 16);
+    auto conv = detail::RgbaToYuv420::create(f);
+    if (!conv) return fail(ErrorKind::kUnsupported, conv.error().message);
+    to_yuv.emplace(std::move(*conv));
     return {};
   }
 
@@ -301,17 +301,7 @@ struct Mp4Writer::Impl {
     if (finished || failed) return fail(ErrorKind::kUsage, "write_frame after finish or an error");
     int r = av_frame_make_writable(yuv.get());
     if (r < 0) return fail(ErrorKind::kIo, "out of memory", r);
-    const FrameFormat& f = settings.frame;
-    const uint8_t* src = rgba;
-    int stride = static_cast<int>(f.stride());
-    if (f.rows == RowOrder::kBottomUp) {
-      // Start at the picture's top row (last in memory) and walk memory backwards.
-      src = rgba + static_cast<ptrdiff_t>(f.height - 1) * f.stride();
-      stride = -stride;
-    }
-    const uint8_t* const src_planes[1] = {src};
-    const int src_strides[1] = {stride};
-    sws_scale(sws.get(), src_planes, src_strides, 0, f.height, yuv->data, yuv->linesize);
+    to_yuv->convert(rgba, yuv->data, yuv->linesize);
     if (Status s = send_video(); !s) return s;
     if (audio) return feed_audio(video_end_samples());
     return {};
