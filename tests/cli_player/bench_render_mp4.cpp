@@ -41,7 +41,7 @@
 namespace m4face {
 namespace {
 
-constexpr int kStreamFrames = 250;  // 10 s at 25 fps
+constexpr int kStreamFrames = 400;  // 16 s at 25 fps, as in issue 18
 constexpr double kFps = 25;
 
 double cpu_seconds() {
@@ -96,6 +96,48 @@ const std::string& stream_path() {
   return path;
 }
 
+// 16 s of a 220 Hz tone, 16 kHz mono 16-bit PCM WAV: the stream's length, so that the
+// whole command muxes audio as a user's run does (no frames held for the audio).
+const std::string& audio_path() {
+  static const std::string path = [] {
+    const std::string p = (work_dir() / "talk.wav").string();
+    constexpr int kRate = 16000;
+    const auto samples = static_cast<uint32_t>(kRate * kStreamFrames / kFps);
+    std::ofstream f(p, std::ios::binary);
+    auto u32 = [&f](uint32_t v) { f.write(reinterpret_cast<const char*>(&v), 4); };
+    auto u16 = [&f](uint16_t v) { f.write(reinterpret_cast<const char*>(&v), 2); };
+    f.write("RIFF", 4);
+    u32(36 + 2 * samples);
+    f.write("WAVEfmt ", 8);
+    u32(16);
+    u16(1);  // PCM
+    u16(1);  // mono
+    u32(kRate);
+    u32(2 * kRate);
+    u16(2);
+    u16(16);
+    f.write("data", 4);
+    u32(2 * samples);
+    for (uint32_t i = 0; i < samples; ++i)
+      u16(static_cast<uint16_t>(static_cast<int16_t>(8000 * std::sin(2 * M_PI * 220 * i / kRate))));
+    return p;
+  }();
+  return path;
+}
+
+// A one-frame stream: its whole command is the start-up (and the end) of `m4face render`.
+const std::string& one_frame_path() {
+  static const std::string path = [] {
+    const std::string p = (work_dir() / "one.fap").string();
+    std::ofstream f(p);
+    f << "2.1 one " << kFps << " 1\n";
+    for (int fap = 1; fap <= 68; ++fap) f << (fap == 3 ? 1 : 0) << (fap < 68 ? " " : "\n");
+    f << "0 300\n";
+    return p;
+  }();
+  return path;
+}
+
 const face::FaceModel& default_face() {
   static const face::FaceModel face = [] {
     auto f = face::load_default_face();
@@ -113,7 +155,8 @@ class FrameSource {
  public:
   static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
                                              int samples = 1,  // m4face render's default
-                                             bool front_faces_first = true) {
+                                             bool front_faces_first = true,
+                                             bool cull = true) {  // as `m4face render`
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
@@ -121,6 +164,7 @@ class FrameSource {
     render::RendererSettings rs;
     rs.samples = samples;
     rs.front_faces_first = front_faces_first;
+    rs.cull_back_faces = cull;
     auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
@@ -152,6 +196,7 @@ class FrameSource {
     driver_->apply(values_, positions_, {});
   }
   void draw() { (void)renderer_->draw(positions_, {}, options_, ctx_->target()); }
+  Status read(uint8_t* rgba, size_t bytes) { return ctx_->read_pixels({rgba, bytes}); }
 
  private:
   FrameSource() = default;
@@ -177,6 +222,57 @@ void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
   state.SetItemsProcessed(state.iterations());
   state.counters["cpu_ms_per_frame"] =
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+
+bool g_no_cull = false;  // BM_RenderStagesNoCull
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);  // llvmpipe runs on this thread
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// Where a rendered frame's time goes, on the GL thread (llvmpipe with LP_NUM_THREADS=0,
+// as in `m4face render`): drive_ms (sample + drive + deform), submit_ms (Renderer::draw:
+// normals, upload, and llvmpipe's vertex shading, clipping and binning, which run inside
+// the draw calls), raster_ms (the first readback: rasterising and shading the bins, then
+// the copy) and copy_ms (a second readback of the same frame: the copy alone).
+void BM_RenderStages(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  auto src = FrameSource::create(w, h, state, 1, true, !g_no_cull);
+  if (!src) return;
+  std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
+  double drive = 0, submit = 0, raster = 0, copy = 0;
+  for (auto _ : state) {
+    const double t0 = thread_cpu_s();
+    src->drive();
+    const double t1 = thread_cpu_s();
+    src->draw();
+    const double t2 = thread_cpu_s();
+    (void)src->read(rgba.data(), rgba.size());
+    const double t3 = thread_cpu_s();
+    (void)src->read(rgba.data(), rgba.size());
+    const double t4 = thread_cpu_s();
+    drive += t1 - t0;
+    submit += t2 - t1;
+    raster += t3 - t2;
+    copy += t4 - t3;
+    benchmark::DoNotOptimize(rgba.data());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["drive_ms"] = 1000 * drive / n;
+  state.counters["submit_ms"] = 1000 * submit / n;
+  state.counters["raster_ms"] = 1000 * raster / n;
+  state.counters["copy_ms"] = 1000 * copy / n;
+  state.SetItemsProcessed(state.iterations());
+}
+
+// BM_RenderStages/640/480 with every back face drawn (RendererSettings::cull_back_faces
+// off, the renderer's default; `m4face render` culls those of the outward shells).
+void BM_RenderStagesNoCull(benchmark::State& state) {
+  g_no_cull = true;
+  BM_RenderStages(state);
+  g_no_cull = false;
 }
 
 void BM_RenderOnly(benchmark::State& state) {
@@ -250,12 +346,13 @@ std::string size_arg(benchmark::State& state) {
   return std::to_string(state.range(0)) + "x" + std::to_string(state.range(1));
 }
 
-// The whole command, as a user runs it.
+// The whole command, as a user runs it: the 400-frame stream with its audio.
 void BM_M4faceRender(benchmark::State& state) {
   default_face();  // fails early when the head is not built
   const std::string out = (work_dir() / "render.mp4").string();
   const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
-                          "' --quiet --size " + size_arg(state) + " -o '" + out + "'";
+                          "' --audio '" + audio_path() + "' --quiet --size " + size_arg(state) +
+                          " -o '" + out + "'";
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
     if (!run_command(cmd, state)) return;
@@ -263,6 +360,67 @@ void BM_M4faceRender(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kStreamFrames);
   state.counters["cpu_ms_per_frame"] =
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
+}
+
+// Start-up: the whole command on a one-frame stream (library loading, stream, face and
+// coefficient cache, encoder and audio probe, GL context, shaders, one frame, finish).
+// items_per_second is runs per second; ms_per_run is the figure.
+void BM_Startup(benchmark::State& state) {
+  default_face();
+  const std::string out = (work_dir() / "one.mp4").string();
+  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + one_frame_path() +
+                          "' --audio '" + audio_path() + "' --audio-tail cut --quiet --size " +
+                          size_arg(state) + " -o '" + out + "'";
+  for (auto _ : state) {
+    if (!run_command(cmd, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// Library loading alone: `m4face --version` (the program and every library it links,
+// before main; not libOSMesa and LLVM, which `render` loads on a thread of its own).
+void BM_StartupLibraries(benchmark::State& state) {
+  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' --version >/dev/null";
+  for (auto _ : state) {
+    if (!run_command(cmd, state)) return;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// 50 short streams (10 frames each, 0.4 s at 25 fps, 640x480): range(0) = 0 renders them
+// with one `m4face render` process each (a shell loop), 1 with one batch process
+// (`m4face render *.fap --out-dir DIR`). items_per_second is streams per second.
+constexpr int kBatchStreams = 50, kBatchFrames = 10;
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+void BM_Batch50(benchmark::State& state) {
+  default_face();
+  const auto in = work_dir() / "batch_in";
+  const auto out = work_dir() / "batch_out";
+  std::filesystem::create_directories(in);
+  for (int i = 0; i < kBatchStreams; ++i) {
+    std::ofstream f(in / ("s" + std::to_string(100 + i) + ".fap"));
+    f << "2.1 short " << kFps << " " << kBatchFrames << "\n";
+    for (int k = 0; k < kBatchFrames; ++k) {
+      for (int fap = 1; fap <= 68; ++fap) f << (fap == 3 ? 1 : 0) << (fap < 68 ? " " : "\n");
+      f << k << " " << (37 * (i + k)) % 600 << "\n";
+    }
+  }
+  const std::string cli = std::string("'") + M4FACE_CLI_PATH + "'";
+  const std::string cmd =
+      state.range(0) == 0
+          ? "for f in '" + in.string() + "'/*.fap; do b=${f##*/}; " + cli +
+                " render \"$f\" --quiet -o '" + out.string() + "'/${b%.fap}.mp4 || exit 1; done"
+          : cli + " render '" + in.string() + "'/*.fap --quiet --out-dir '" + out.string() + "'";
+  for (auto _ : state) {
+    std::filesystem::remove_all(out);
+    std::filesystem::create_directories(out);
+    if (!run_command("bash -c " + shell_quote(cmd), state)) return;
+  }
+  state.SetItemsProcessed(state.iterations() * kBatchStreams);
 }
 
 // The workaround: PNG frames from m4face, then the ffmpeg tool with the same x264 settings.
@@ -294,6 +452,12 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Args({640, 480})->Args({1280, 720})->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderStagesNoCull)
+    ->Args({640, 480})
+    ->UseRealTime()
+    ->MinTime(2.0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderOnePass)->UseRealTime()->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DriveOnly)->UseRealTime()->MinTime(1.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSamples)
@@ -304,6 +468,15 @@ BENCHMARK(BM_RenderSamples)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EncodeOnly)->Apply(sizes)->Iterations(2);
 BENCHMARK(BM_M4faceRender)->Apply(sizes)->Iterations(2);
+BENCHMARK(BM_Startup)->Apply(sizes)->Iterations(5);
+BENCHMARK(BM_Batch50)
+    ->ArgName("batch")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StartupLibraries)->UseRealTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_render.h"
+#include "cmd_player_render_batch.h"
 #include "command.h"
 #include "interrupt.h"
 #include "m4face/codec/stream.h"
@@ -225,6 +226,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   if (!ctx.ok()) return fail(cmd, ctx.error().to_string());
   render::RendererSettings rs;
   rs.samples = o.samples;
+  rs.cull_back_faces = true;  // a few silhouette pixels for a quarter of the GL time
   auto renderer = render::Renderer::create(ctx->get_proc_address(), rs);
   if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
   if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());
@@ -303,8 +305,10 @@ namespace {
 
 RunFn add_render(CLI::App& sub) {
   auto o = std::make_shared<RenderOptions>();
-  sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
+  auto batch = std::make_shared<BatchOptions>();
+  sub.add_option("stream", batch->streams,
+                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with "
+                 "muscles. Several streams with --out-dir");
   sub.add_option("-o,--output", o->out,
                  "Output MP4 file (H.264 + AAC), written via a temporary file (a regular file: "
                  "an MP4 cannot stream to stdout)")
@@ -320,7 +324,12 @@ RunFn add_render(CLI::App& sub) {
                  "audio at the stream's end). Shorter audio is padded with silence")
       ->capture_default_str();
   add_render_options(sub, *o);
-  return [o]() -> int { return run_render(*o, kRenderCmd); };
+  add_batch_options(sub, *batch);
+  return [o, batch]() -> int {
+    if (batch->active()) return run_render_batch(*o, *batch, kRenderCmd);
+    if (!batch->streams.empty()) o->stream = batch->streams.front();
+    return run_render(*o, kRenderCmd);
+  };
 }
 
 }  // namespace
