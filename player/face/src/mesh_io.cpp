@@ -319,7 +319,11 @@ void png_read_fn(png_structp png, png_bytep out, png_size_t n) {
 Status check_glb(const std::string& path, uint64_t file_size) {
   std::ifstream f(path, std::ios::binary);
   unsigned char h[12];
-  if (!f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0) return {};  // Assimp says
+  // Without the magic Assimp would look for another importer by content and may find
+  // one (its PLY reader crashed on a .glb holding PLY text; fuzz_mesh_loader).
+  if (!f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0)
+    return make_error(ErrorKind::kSyntax, "not a binary glTF file: expected the 12-byte header starting \"glTF\"",
+                      Location{path, -1, -1, 0, {}});
   auto u32 = [](const unsigned char* b) {
     return uint64_t{b[0]} | uint64_t{b[1]} << 8 | uint64_t{b[2]} << 16 | uint64_t{b[3]} << 24;
   };
@@ -595,6 +599,20 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
   if (ext == ".obj")
     if (Status s = check_obj(path); !s.ok()) return s.error();
+  // Text formats read by Assimp start as their format says, so that Assimp never picks
+  // another importer by content (see check_glb).
+  if (ext == ".gltf" || ext == ".dae") {
+    std::ifstream f(path, std::ios::binary);
+    char c = 0;
+    while (f.get(c) && (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\xef' || c == '\xbb' || c == '\xbf')) {
+    }
+    const char want = ext == ".gltf" ? '{' : '<';
+    if (!f || c != want)
+      return make_error(ErrorKind::kSyntax,
+                        std::string(ext == ".gltf" ? "not a glTF file: expected a JSON object ('{')"
+                                                   : "not a COLLADA file: expected XML ('<')"),
+                        Location{path, 1, 1, -1, {}});
+  }
   if (ext == ".ply")
     if (Status s = check_ply(path); !s.ok()) return s.error();
   if (ext == ".off")
