@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "m4face/base/json_error.h"
 #include "m4face/face/geometry.h"
 
 namespace m4face::face {
@@ -360,32 +361,7 @@ Result<FaceDescription> parse_face_description(std::string_view text, const std:
     return make_error(ErrorKind::kSyntax, "JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)), loc);
   } catch (const json::out_of_range&) {
     // A number out of range (1e400): the DOM parser loses the position, the SAX one has it.
-    struct Locate : json::json_sax_t {
-      size_t byte = 0;
-      std::string message;
-      bool null() override { return true; }
-      bool boolean(bool) override { return true; }
-      bool number_integer(number_integer_t) override { return true; }
-      bool number_unsigned(number_unsigned_t) override { return true; }
-      bool number_float(number_float_t, const string_t&) override { return true; }
-      bool string(string_t&) override { return true; }
-      bool binary(binary_t&) override { return true; }
-      bool start_object(std::size_t) override { return true; }
-      bool key(string_t&) override { return true; }
-      bool end_object() override { return true; }
-      bool start_array(std::size_t) override { return true; }
-      bool end_array() override { return true; }
-      bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) override {
-        byte = position;
-        message = ex.what();
-        return false;
-      }
-    } locate;
-    json::sax_parse(text.begin(), text.end(), &locate);
-    const size_t colon = locate.message.find("] ");
-    return make_error(ErrorKind::kSyntax,
-                      "JSON: " + (colon == std::string::npos ? locate.message : locate.message.substr(colon + 2)),
-                      text_location(text, locate.byte > 0 ? locate.byte - 1 : 0, file));
+    return json_syntax_error<json>(text, file);
   } catch (const std::exception& e) {
     return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(), Location{file, -1, -1, -1, {}});
   }
