@@ -138,6 +138,10 @@ TEST_F(CliRenderBatch, UsageErrors) {
       {ab + " --out-dir " + quote(path("out")) + " --audio-dir " + quote(path("nowhere")),
        "not a folder"},
       {"- " + quote(path("in/a.fap")) + " --out-dir " + quote(path("out")), "stdin"},
+      // The same settings rules as one stream's render (check_render_settings).
+      {ab + " --out-dir " + quote(path("out")) + " --fps 500", "up to 240"},
+      {ab + " --out-dir " + quote(path("out")) + " --fps 0", "above 0"},
+      {ab + " --out-dir " + quote(path("out")) + " --samples 3", "--samples must be 1, 2, 4 or 8"},
   };
   for (const Case& c : cases) {
     Ran r = run("render " + c.args);

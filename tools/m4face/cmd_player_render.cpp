@@ -63,14 +63,28 @@ int usage(const char* cmd, const std::string& message) {
 
 }  // namespace
 
+Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o) {
+  auto bad = [](std::string m) { return make_error(ErrorKind::kUsage, std::move(m)); };
+  if ((o.fps_given || o.fps != 0) && !(o.fps > 0 && o.fps <= kMaxOutputFps))
+    return bad("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
+  if (o.samples != 1 && o.samples != 2 && o.samples != 4 && o.samples != 8)
+    return bad("--samples must be 1, 2, 4 or 8, not " + std::to_string(o.samples));
+  auto size = video::parse_frame_size(o.size);
+  if (!size.ok()) return bad("--size: " + size.error().to_string());
+  RenderSettingsChecked c;
+  c.size = *size;
+  if (o.audio_tail == "hold")
+    c.tail = video::AudioTail::kHoldLastFrame;
+  else if (o.audio_tail == "cut")
+    c.tail = video::AudioTail::kCut;
+  else
+    return bad("--audio-tail must be hold or cut");
+  return c;
+}
+
 int run_render(const RenderOptions& o, const char* cmd) {
   if (o.out_given && o.out.empty()) return usage(cmd, "-o names no file (an empty path)");
   if (o.out.empty() && o.png_dir.empty()) return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
-  if ((o.fps_given || o.fps != 0) && !(o.fps > 0 && o.fps <= kMaxOutputFps))
-    return usage(cmd, "--fps must be a frame rate above 0 and up to " +
-                          std::to_string(int(kMaxOutputFps)));
-  if (o.samples != 1 && o.samples != 2 && o.samples != 4 && o.samples != 8)
-    return usage(cmd, "--samples must be 1, 2, 4 or 8, not " + std::to_string(o.samples));
   // MP4 needs a seekable file (its index is written at the front once the frames are known).
   if (o.out == "-")
     return usage(cmd, "-o -: an MP4 cannot be written to stdout (its index is written at the "
@@ -86,15 +100,10 @@ int run_render(const RenderOptions& o, const char* cmd) {
   }
   if (!o.png_dir.empty() && o.png_dir == o.out)
     return usage(cmd, "-o and --png-dir name the same path");
-  auto size = video::parse_frame_size(o.size);
-  if (!size.ok()) return usage(cmd, "--size: " + size.error().to_string());
-  video::AudioTail tail;
-  if (o.audio_tail == "hold")
-    tail = video::AudioTail::kHoldLastFrame;
-  else if (o.audio_tail == "cut")
-    tail = video::AudioTail::kCut;
-  else
-    return usage(cmd, "--audio-tail must be hold or cut");
+  auto checked = check_render_settings(o);
+  if (!checked.ok()) return usage(cmd, checked.error().message);
+  const video::FrameFormat size = checked->size;
+  const video::AudioTail tail = checked->tail;
   if (!o.audio.empty() && o.out.empty()) return usage(cmd, "--audio needs an MP4 output (-o)");
   render::DrawOptions draw;
   render::Image background;  // a --background picture, which `draw` points at
@@ -159,7 +168,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   const int64_t frame_count = output_frame_count(duration, fps);
 
   // The renderer flips the picture so that readback is top row first (Target::top_row_first).
-  video::FrameFormat format = *size;
+  video::FrameFormat format = size;
   format.rows = video::RowOrder::kTopDown;
   std::vector<video::FrameSink*> sinks;
   std::unique_ptr<video::Mp4Writer> mp4;

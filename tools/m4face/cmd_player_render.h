@@ -8,6 +8,8 @@
 
 #include "cmd_player_camera_options.h"
 #include "cmd_player_muscle_options.h"
+#include "m4face/base/result.h"
+#include "m4face/video/frame_sink.h"
 #include "m4face/video/mp4_writer.h"
 
 namespace m4face::cli {
@@ -36,6 +38,14 @@ struct RenderOptions {
   MuscleOptions muscles;
   CameraOptions camera;  // --camera, --yaw, --pitch, --background
 };
+
+// The settings both the one-stream and the batch render check before any work: --fps
+// (above 0, at most 240), --samples (1, 2, 4, 8), --size, --audio-tail. kUsage errors.
+struct RenderSettingsChecked {
+  video::FrameFormat size;
+  video::AudioTail tail = video::AudioTail::kHoldLastFrame;
+};
+Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o);
 
 // Adds the options that say how to render (--face, --size, --fps, --crf, --preset,
 // --png-dir, --samples, --quiet, --cache-dir, --no-fold-guard, --camera, --yaw, --pitch,

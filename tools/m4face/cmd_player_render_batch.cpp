@@ -94,17 +94,10 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
     return usage(cmd, "--muscles and --expression render one stream; not with --out-dir");
   if (!b.audio_dir.empty() && !fs::is_directory(b.audio_dir))
     return usage(cmd, "--audio-dir " + b.audio_dir + ": not a folder");
-  if (o.fps < 0 || !std::isfinite(o.fps) || o.fps > 1000)
-    return usage(cmd, "--fps must be a positive frame rate up to 1000");
-  auto size = video::parse_frame_size(o.size);
-  if (!size.ok()) return usage(cmd, "--size: " + size.error().to_string());
-  video::AudioTail tail;
-  if (o.audio_tail == "hold")
-    tail = video::AudioTail::kHoldLastFrame;
-  else if (o.audio_tail == "cut")
-    tail = video::AudioTail::kCut;
-  else
-    return usage(cmd, "--audio-tail must be hold or cut");
+  auto checked = check_render_settings(o);  // the same rules as one stream's render
+  if (!checked.ok()) return usage(cmd, checked.error().message);
+  const video::FrameFormat size = checked->size;
+  const video::AudioTail tail = checked->tail;
   // Two streams with one base name would write one file.
   std::map<std::string, std::string> by_stem;
   for (const std::string& s : b.streams) {
@@ -182,7 +175,7 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
   settings.deform.cache_dir = deform::cache_dir_next_to(*face);
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
-  video::FrameFormat format = *size;
+  video::FrameFormat format = size;
   format.rows = video::RowOrder::kTopDown;
   auto ctx = render::OffscreenContext::create(format.width, format.height);
   if (!ctx.ok()) return fail(cmd, ctx.error().to_string());
