@@ -13,10 +13,10 @@
 #include <algorithm>
 #include <csignal>
 #include <cstddef>
-#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -99,10 +99,20 @@ std::vector<uint8_t> mutate(std::vector<uint8_t> in, const std::vector<std::vect
         // string_views with explicit sizes: a token holding NUL bytes (the FBA start code)
         // is not cut at its first NUL.
         using namespace std::string_view_literals;
-        static constexpr std::string_view tokens[] = {
-            "0"sv,   "-1"sv,  "99999999999"sv, "\n"sv, "\r\n"sv, " "sv, "#"sv, "\t"sv,
-            "2.1"sv, "1e9"sv, "nan"sv,          "\x00\x00\x01\xba"sv, "\x00\x00\x01\xbb"sv,
-            "\x00\x00\x01\xb1"sv};
+        static constexpr std::string_view tokens[] = {"0"sv,
+                                                      "-1"sv,
+                                                      "99999999999"sv,
+                                                      "\n"sv,
+                                                      "\r\n"sv,
+                                                      " "sv,
+                                                      "#"sv,
+                                                      "\t"sv,
+                                                      "2.1"sv,
+                                                      "1e9"sv,
+                                                      "nan"sv,
+                                                      "\x00\x00\x01\xba"sv,
+                                                      "\x00\x00\x01\xbb"sv,
+                                                      "\x00\x00\x01\xb1"sv};
         const std::string_view t = tokens[pick(std::size(tokens))];
         in.insert(in.begin() + static_cast<std::ptrdiff_t>(pick(in.size() + 1)), t.begin(),
                   t.end());
@@ -143,14 +153,16 @@ int main(int argc, char** argv) {
   }
   if (inputs.empty()) inputs.emplace_back();
   const char* crash_dir = std::getenv("M4FACE_FUZZ_CRASH_DIR");
-  const std::filesystem::path dir =
-      crash_dir && *crash_dir ? std::filesystem::path(crash_dir) : std::filesystem::temp_directory_path();
+  const std::filesystem::path dir = crash_dir && *crash_dir
+                                        ? std::filesystem::path(crash_dir)
+                                        : std::filesystem::temp_directory_path();
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   const std::string target = std::filesystem::path(argv[0]).filename().string();
   g_current_path = (dir / (target + "-" + std::to_string(getpid()) + "-current-input")).string();
   std::snprintf(g_crash_message, sizeof g_crash_message,
-                "\n%s: the input that crashed is saved in %s\n", target.c_str(), g_current_path.c_str());
+                "\n%s: the input that crashed is saved in %s\n", target.c_str(),
+                g_current_path.c_str());
   for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGTRAP}) std::signal(sig, on_crash);
   if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(on_sanitizer_death);
   for (const auto& in : inputs) run_one(in);

@@ -19,7 +19,7 @@ packages=(
   libpng-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth ffmpeg xz-utils
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
   zlib1g-dev
   chromium
   libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us

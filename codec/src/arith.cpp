@@ -10,9 +10,8 @@ int arith_find_symbol(const int32_t* cumul, int n, int64_t cum) {
   // cumul is descending, so "cumul[s] > cum" holds on a prefix of 1..n-1.
   const int32_t* first = cumul + 1;
   const int32_t* last = cumul + (n > 1 ? n : 1);
-  return 1 + static_cast<int>(std::partition_point(first, last, [cum](int32_t c) {
-                                return c > cum;
-                              }) - first);
+  return 1 + static_cast<int>(
+                 std::partition_point(first, last, [cum](int32_t c) { return c > cum; }) - first);
 }
 
 int arith_find_symbol_reference(const int32_t* cumul, int n, int64_t cum) {

@@ -2,10 +2,10 @@
 // One line at a time: a line is split into token views in a fixed array, parsed, and
 // forgotten; nothing grows with the file.
 #include <array>
-#include <iterator>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -41,9 +41,9 @@ enum Deviation : int {
 // Sized by its initialisers and checked, so a new Deviation without its name does not compile
 // (a missing one shifted the names and left the last null).
 constexpr const char* kDeviationNames[] = {
-    "crlf",        "tab",           "trailing-blank", "no-final-newline", "name-with-spaces",
-    "mask-69",     "mask-value",    "fap1-single",    "fap2-single",      "trailing-comment",
-    "no-header",   "number-header", "float-value",    "frame-count"};
+    "crlf",      "tab",           "trailing-blank", "no-final-newline", "name-with-spaces",
+    "mask-69",   "mask-value",    "fap1-single",    "fap2-single",      "trailing-comment",
+    "no-header", "number-header", "float-value",    "frame-count"};
 static_assert(std::size(kDeviationNames) == kNumDeviations);
 
 // A data line holds at most 1 + 4 + 6 + 66 = 77 tokens; one more shows the excess.

@@ -116,7 +116,8 @@ Result<std::unique_ptr<FapTextWriter>> FapTextWriter::open(const std::string& pa
   w->body_path_ = temp_name(folder.empty() ? "." : folder, stem, "body");
   if (path != "-") {
     const std::filesystem::path out_folder = target.parent_path();
-    w->tmp_path_ = temp_name(out_folder.empty() ? "." : out_folder, target.filename().string(), "tmp");
+    w->tmp_path_ =
+        temp_name(out_folder.empty() ? "." : out_folder, target.filename().string(), "tmp");
   }
   w->body_ = std::fopen(w->body_path_.c_str(), "wb");
   if (!w->body_) return io_error(w->body_path_, "cannot create a temporary file");

@@ -42,14 +42,12 @@ class DecoderImpl final : public FbaDecoder {
     return make_error(kind, message, Location{settings_.file_name, -1, -1, bit, {}});
   }
   Error truncated(const BitReader& r, const char* what) const {
-    return error(ErrorKind::kTruncated, std::string("the stream ends inside ") + what,
-                 r.bit_pos());
+    return error(ErrorKind::kTruncated, std::string("the stream ends inside ") + what, r.bit_pos());
   }
   // Lenient: records a warning (and tells the observer) and returns ok; strict: returns
   // the error. `name` is the deviation's kind for ReadObserver::deviation.
   Status tolerate(const char* name, ErrorKind kind, const std::string& message, int64_t bit);
-  bool peek_start_code(const BitReader& r, uint32_t& code, int& length,
-                       bool& zero_stuffed) const;
+  bool peek_start_code(const BitReader& r, uint32_t& code, int& length, bool& zero_stuffed) const;
   bool inside_start_code(const BitReader& r) const;
   Result<bool> next_plane(FapFrame& frame);
   Result<bool> next_plane_unchecked(FapFrame& frame);
@@ -89,7 +87,7 @@ class DecoderImpl final : public FbaDecoder {
   ModelSet models_;
   ArithDecoder ac_;
   std::array<int64_t, kNumSlots> prev_{};  // reconstructed values, unclamped
-  std::vector<int32_t> saved_models_;  // a segment's models, near the end of the data
+  std::vector<int32_t> saved_models_;      // a segment's models, near the end of the data
 
   // Timing (spec §6.2): frames count planes and skipped frames.
   double rate_ = kDefaultFrameRate;
@@ -114,8 +112,7 @@ Status DecoderImpl::tolerate(const char* name, ErrorKind kind, const std::string
 }
 
 Status DecoderImpl::fill() {
-  const size_t consumed =
-      std::min(buf_len_, static_cast<size_t>(pos_ / 8 - buf_start_));
+  const size_t consumed = std::min(buf_len_, static_cast<size_t>(pos_ / 8 - buf_start_));
   if (eof_ || buf_len_ - consumed >= kPlaneBytes) return {};
   std::memmove(buf_.data(), buf_.data() + consumed, buf_len_ - consumed);
   buf_len_ -= consumed;
@@ -163,8 +160,7 @@ bool DecoderImpl::peek_start_code(const BitReader& r, uint32_t& code, int& lengt
     if (!proper && (settings_.strict || stuffing != 0)) return false;
     zero_stuffed = !proper;
   }
-  if (probe.failed() || probe.bits_left() < 32 || !is_start_code(probe.peek_bits(32)))
-    return false;
+  if (probe.failed() || probe.bits_left() < 32 || !is_start_code(probe.peek_bits(32))) return false;
   code = probe.peek_bits(32);
   length = pad + 32;
   return true;
@@ -191,11 +187,11 @@ Status DecoderImpl::open() {
   const uint32_t code = r.get_bits(32);
   if (r.failed() || (code != kFbaObjectStartCode && code != 0x00000101u)) {
     return error(ErrorKind::kBadHeader,
-                 "expected the fba_object start code 00 00 01 BA at the start of the stream",
-                 0);
+                 "expected the fba_object start code 00 00 01 BA at the start of the stream", 0);
   }
   if (code == 0x00000101u) {
-    if (Status s = tolerate("legacy-start-code", ErrorKind::kBadHeader, "legacy face_object start code 00 00 01 01", 0);
+    if (Status s = tolerate("legacy-start-code", ErrorKind::kBadHeader,
+                            "legacy face_object start code 00 00 01 01", 0);
         !s)
       return s;
   }
@@ -310,14 +306,16 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
     if (peek_start_code(r, code, length, zero_stuffed)) {
       const int64_t at = r.bit_pos() + length - 32;
       if (zero_stuffed) {
-        if (Status s = tolerate("zero-stuffing", ErrorKind::kSyntax, "zero stuffing bits before a start code", at);
+        if (Status s = tolerate("zero-stuffing", ErrorKind::kSyntax,
+                                "zero stuffing bits before a start code", at);
             !s)
           return s.error();
       }
       if (code == kFbaPlaneStartCode || code == 0x00000103u) {
         plane_start_code_bit = at;
         if (code != kFbaPlaneStartCode) {
-          if (Status s = tolerate("legacy-plane-start-code", ErrorKind::kSyntax, "legacy plane start code 00 00 01 03", at);
+          if (Status s = tolerate("legacy-plane-start-code", ErrorKind::kSyntax,
+                                  "legacy plane start code 00 00 01 03", at);
               !s)
             return s.error();
         }
@@ -341,7 +339,9 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
         if (Status s = fill(); !s) return s.error();
         BitReader rest = reader();
         if (rest.bits_left() > 0) {
-          if (Status s = tolerate("trailing-data", ErrorKind::kTrailingData, "data after the end code", pos_); !s)
+          if (Status s = tolerate("trailing-data", ErrorKind::kTrailingData,
+                                  "data after the end code", pos_);
+              !s)
             return s.error();
         }
         return false;
@@ -364,8 +364,7 @@ Result<bool> DecoderImpl::next_plane_unchecked(FapFrame& frame) {
   if (Status s = parse_fba_object_plane(r, frame); !s) {
     if (r.failed() && !eof_ && s.error().kind == ErrorKind::kTruncated) {
       return error(ErrorKind::kLimitExceeded,
-                   "a plane is longer than " + std::to_string(kPlaneBytes) + " bytes",
-                   plane_start);
+                   "a plane is longer than " + std::to_string(kPlaneBytes) + " bytes", plane_start);
     }
     return s.error();
   }
@@ -379,7 +378,8 @@ Status DecoderImpl::check_marker(BitReader& r, const char* where) {
   const int64_t at = r.bit_pos();
   // A '0' marker is an error in strict mode only: [M] choice 8 in fba_syntax.h.
   if (!r.get_bit() && !r.failed())
-    return tolerate("marker-bit", ErrorKind::kSyntax, std::string("marker bit is 0 in ") + where, at);
+    return tolerate("marker-bit", ErrorKind::kSyntax, std::string("marker bit is 0 in ") + where,
+                    at);
   return {};
 }
 
@@ -396,8 +396,7 @@ Status DecoderImpl::parse_fba_object_plane(BitReader& r, FapFrame& frame) {
                  start + 1);
   }
   if (paramset == 0) {
-    return error(ErrorKind::kSyntax, "fba_paramset_mask is 0 (neither FAPs nor BAPs)",
-                 start + 1);
+    return error(ErrorKind::kSyntax, "fba_paramset_mask is 0 (neither FAPs nor BAPs)", start + 1);
   }
   if (!is_intra && !have_intra_) {
     return error(ErrorKind::kSyntax, "a predictive plane comes before any intra plane", start);
@@ -450,7 +449,9 @@ Status DecoderImpl::parse_frame_rate_and_time_code(BitReader& r) {
     plane_.has_frame_rate = true;
     plane_.fps = rate;
     if (rate <= 0) {
-      if (Status s = tolerate("frame-rate-0", ErrorKind::kOutOfRange, "frame rate 0; using 30 fps", at); !s)
+      if (Status s =
+              tolerate("frame-rate-0", ErrorKind::kOutOfRange, "frame rate 0; using 30 fps", at);
+          !s)
         return s;
       rate = kDefaultFrameRate;
     }
@@ -567,10 +568,18 @@ Status DecoderImpl::parse_new_minmax(BitReader& r, const std::array<bool, 4>& fl
         const int32_t v = range_from_k(static_cast<int>(r.get_bits(5)), fap_quant_);
         const int s = slot_of_fap(fap);
         switch (f) {
-          case 0: ranges_.imax[s] = v; break;
-          case 1: ranges_.imin[s] = -v; break;
-          case 2: ranges_.pmax[s] = v; break;
-          default: ranges_.pmin[s] = -v; break;
+          case 0:
+            ranges_.imax[s] = v;
+            break;
+          case 1:
+            ranges_.imin[s] = -v;
+            break;
+          case 2:
+            ranges_.pmax[s] = v;
+            break;
+          default:
+            ranges_.pmin[s] = -v;
+            break;
         }
       }
     }
@@ -604,8 +613,7 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
       v = prev_[i] + delta;
     }
     if (v > INT32_MAX || v < INT32_MIN) {
-      return error(ErrorKind::kOutOfRange, "a decoded FAP value overflows 32 bits",
-                   r.bit_pos());
+      return error(ErrorKind::kOutOfRange, "a decoded FAP value overflows 32 bits", r.bit_pos());
     }
     prev_[i] = v;
     return {};
@@ -617,10 +625,10 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
   auto select = [&](int s, int max, const char* name) -> Result<int32_t> {
     const int64_t v = prev_[static_cast<size_t>(s)];
     if (v < 0 || v > max) {
-      return error(ErrorKind::kOutOfRange,
-                   std::string(name) + " " + std::to_string(v) + " is outside 0.." +
-                       std::to_string(max),
-                   r.bit_pos());
+      return error(
+          ErrorKind::kOutOfRange,
+          std::string(name) + " " + std::to_string(v) + " is outside 0.." + std::to_string(max),
+          r.bit_pos());
     }
     return static_cast<int32_t>(v);
   };
@@ -684,8 +692,7 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
   };
 
   if (mask_[0] == FapMask::kPresent) {
-    constexpr std::array<int, 3> kSlots{kSlotVisemeSelect1, kSlotVisemeSelect2,
-                                        kSlotVisemeBlend};
+    constexpr std::array<int, 3> kSlots{kSlotVisemeSelect1, kSlotVisemeSelect2, kSlotVisemeBlend};
     if (Status st = segment("the viseme segment", kSlots,
                             [&]() -> Status {
                               ac_.reset(r);
@@ -706,8 +713,8 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
     frame.viseme.blend = level63(kSlotVisemeBlend);
   }
   if (mask_[1] == FapMask::kPresent) {
-    constexpr std::array<int, 4> kSlots{kSlotExprSelect1, kSlotExprIntensity1,
-                                        kSlotExprSelect2, kSlotExprIntensity2};
+    constexpr std::array<int, 4> kSlots{kSlotExprSelect1, kSlotExprIntensity1, kSlotExprSelect2,
+                                        kSlotExprIntensity2};
     if (Status st = segment("the expression segment", kSlots,
                             [&]() -> Status {
                               ac_.reset(r);
@@ -736,15 +743,15 @@ Status DecoderImpl::decode_segments(BitReader& r, bool intra, FapFrame& frame) {
       fap_slots[n_fap_slots++] = slot_of_fap(fap);
   return segment("the FAP segment", std::span<const int>(fap_slots.data(), n_fap_slots),
                  [&]() -> Status {
-    ac_.reset(r);
-    for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
-      if (mask_[static_cast<size_t>(fap - 1)] != FapMask::kPresent) continue;
-      if (Status st = code_slot(slot_of_fap(fap)); !st) return st;
-      frame.value[static_cast<size_t>(fap - 1)] =
-          static_cast<int32_t>(prev_[static_cast<size_t>(slot_of_fap(fap))]);
-    }
-    return end_segment("the FAP segment");
-  });
+                   ac_.reset(r);
+                   for (int fap = 3; fap <= fapu::kNumFaps; ++fap) {
+                     if (mask_[static_cast<size_t>(fap - 1)] != FapMask::kPresent) continue;
+                     if (Status st = code_slot(slot_of_fap(fap)); !st) return st;
+                     frame.value[static_cast<size_t>(fap - 1)] =
+                         static_cast<int32_t>(prev_[static_cast<size_t>(slot_of_fap(fap))]);
+                   }
+                   return end_segment("the FAP segment");
+                 });
 }
 
 }  // namespace

@@ -113,8 +113,8 @@ class EncoderImpl final : public FbaEncoder {
   std::array<FapMask, fapu::kNumFaps> seg_mask_{};
   std::array<bool, kNumSlots> seg_sent_{};
   std::vector<std::array<int32_t, fapu::kNumFaps>> recon_;  // per segment frame, FAP units
-  std::array<int64_t, kNumSlots> rec_{};  // reconstructed values while planning
-  std::array<int64_t, kNumSlots> value_{};  // scratch: this frame's values per slot
+  std::array<int64_t, kNumSlots> rec_{};                    // reconstructed values while planning
+  std::array<int64_t, kNumSlots> value_{};                  // scratch: this frame's values per slot
   bool have_last_ = false;
   int64_t last_frame_number_ = 0;
   bool finished_ = false;
@@ -123,15 +123,15 @@ class EncoderImpl final : public FbaEncoder {
 
 Status EncoderImpl::validate(const FapFrame& f) const {
   if (have_last_ && f.frame_number <= last_frame_number_) {
-    return frame_error(ErrorKind::kInvalid, f,
-                       "frame numbers must increase (previous " +
-                           std::to_string(last_frame_number_) + ")");
+    return frame_error(
+        ErrorKind::kInvalid, f,
+        "frame numbers must increase (previous " + std::to_string(last_frame_number_) + ")");
   }
   auto check = [&](int32_t v, int max, const char* name) -> Status {
     if (v < 0 || v > max) {
-      return frame_error(ErrorKind::kOutOfRange, f,
-                         std::string(name) + " " + std::to_string(v) + " is outside 0.." +
-                             std::to_string(max));
+      return frame_error(
+          ErrorKind::kOutOfRange, f,
+          std::string(name) + " " + std::to_string(v) + " is outside 0.." + std::to_string(max));
     }
     return {};
   };
@@ -148,9 +148,9 @@ Status EncoderImpl::validate(const FapFrame& f) const {
     if (Status s = check(e.intensity2, kHighLevelMax, "expression_intensity2"); !s) return s;
   }
   if (settings_.time_codes && !(f.time_s >= 0 && f.time_s < 32 * 3600.0)) {
-    return frame_error(ErrorKind::kOutOfRange, f,
-                       "time " + std::to_string(f.time_s) +
-                           " s cannot be written as a time code (0 .. 31:59:59)");
+    return frame_error(
+        ErrorKind::kOutOfRange, f,
+        "time " + std::to_string(f.time_s) + " s cannot be written as a time code (0 .. 31:59:59)");
   }
   return {};
 }
@@ -233,8 +233,8 @@ Status EncoderImpl::encode(const FapFrame& f) {
   if (finished_) return make_error(ErrorKind::kUsage, "encode() after finish()");
   if (Status s = validate(f); !s) return s;
   const std::array<FapMask, fapu::kNumFaps> mask = fba_coded_mask(f.mask);
-  if (!segment_.empty() && (mask != mask_ ||
-                            static_cast<int>(segment_.size()) >= settings_.intra_every)) {
+  if (!segment_.empty() &&
+      (mask != mask_ || static_cast<int>(segment_.size()) >= settings_.intra_every)) {
     if (Status s = emit_segment(f.frame_number); !s) return s;
   }
   Planned p;
@@ -492,7 +492,7 @@ void EncoderImpl::write_intra_plane_data() {
     }
   }
   w_.put_bit(settings_.gender);
-  w_.put_bit(false);  // fba_object_coding_type 0: predictive (1 bit: [M] choice 1)
+  w_.put_bit(false);    // fba_object_coding_type 0: predictive (1 bit: [M] choice 1)
   w_.put_bits(0xF, 4);  // is_i_new_max, is_i_new_min, is_p_new_max, is_p_new_min
 }
 
@@ -530,8 +530,8 @@ void EncoderImpl::write_segments(const Planned& p, bool intra, const Ranges& r) 
 Result<std::unique_ptr<FbaEncoder>> FbaEncoder::create(const FbaEncoderSettings& settings,
                                                        OutputSink& sink) {
   if (settings.fap_quant < 0 || settings.fap_quant > kMaxQuant) {
-    return make_error(ErrorKind::kUsage, "fap_quant " + std::to_string(settings.fap_quant) +
-                                             " is outside 0..31");
+    return make_error(ErrorKind::kUsage,
+                      "fap_quant " + std::to_string(settings.fap_quant) + " is outside 0..31");
   }
   if (settings.intra_every < 1 || settings.intra_every > 4096) {
     return make_error(ErrorKind::kUsage, "intra_every " + std::to_string(settings.intra_every) +

@@ -27,7 +27,8 @@ class MemoryInput final : public InputSource {
 
 class FileInput final : public InputSource {
  public:
-  FileInput(std::FILE* f, bool owned, std::string name) : f_(f), owned_(owned), name_(std::move(name)) {}
+  FileInput(std::FILE* f, bool owned, std::string name)
+      : f_(f), owned_(owned), name_(std::move(name)) {}
   ~FileInput() override {
     if (owned_) std::fclose(f_);
   }
@@ -118,8 +119,7 @@ Result<std::unique_ptr<InputSource>> file_input(const std::string& path) {
   if (path == "-") return std::unique_ptr<InputSource>(new FileInput(stdin, false, path));
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
-    return make_error(ErrorKind::kIo, "cannot open for reading",
-                      Location{path, -1, -1, -1, {}});
+    return make_error(ErrorKind::kIo, "cannot open for reading", Location{path, -1, -1, -1, {}});
   }
   return std::unique_ptr<InputSource>(new FileInput(f, true, path));
 }
@@ -210,8 +210,8 @@ Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
   // already read into the source are passed on.
   if (name != "-" && source.byte_size() >= 0) return open_fba_stream(name, settings);
   const int64_t size = source.byte_size();
-  auto stream = std::make_unique<FbaStream>(std::make_unique<LineSourceInput>(std::move(source)),
-                                            size);
+  auto stream =
+      std::make_unique<FbaStream>(std::make_unique<LineSourceInput>(std::move(source)), size);
   FbaDecoderSettings ds;
   ds.strict = settings.strict;
   ds.max_frames = settings.max_frames;

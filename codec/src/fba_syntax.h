@@ -57,13 +57,13 @@ inline constexpr int kMaxRangeK = 31;   // 5-bit min/max field
 inline constexpr int kMaxQuant = 31;    // 5-bit fap_quant
 inline constexpr int kVisemeSelectMax = 14;
 inline constexpr int kExpressionSelectMax = 6;
-inline constexpr int kHighLevelMax = 63;  // blend and intensities
+inline constexpr int kHighLevelMax = 63;               // blend and intensities
 inline constexpr int kMaxFrameRate16 = 255 * 16 + 15;  // frame_rate 8 bits + seconds/16 4 bits
 inline constexpr double kDefaultFrameRate = 30.0;      // DEF_FRAME_RATE [V-com]
 
 // First FAP of groups 1..10, and one past the last FAP (spec §1.1 mask_index).
 inline constexpr std::array<int, fapu::kNumGroups + 1> kGroupFirst = {1,  3,  19, 31, 39, 43,
-                                                                     48, 51, 61, 65, 69};
+                                                                      48, 51, 61, 65, 69};
 
 // Coding slots, one model pair (intra, predictive) each: the seven FAP 1/2 sub-fields,
 // then FAPs 3..68.
@@ -75,9 +75,13 @@ inline constexpr int kSlotExprIntensity1 = 4;
 inline constexpr int kSlotExprSelect2 = 5;
 inline constexpr int kSlotExprIntensity2 = 6;
 inline constexpr int kNumSlots = 7 + fapu::kNumFaps - 2;
-constexpr int slot_of_fap(int fap) { return fap + 4; }  // FAP 3 -> slot 7
+constexpr int slot_of_fap(int fap) {
+  return fap + 4;
+}  // FAP 3 -> slot 7
 
-inline int quant_divisor(int fap_quant) { return fap_quant == 0 ? 1 : fap_quant; }
+inline int quant_divisor(int fap_quant) {
+  return fap_quant == 0 ? 1 : fap_quant;
+}
 // Range in quantised units coded by a 5-bit min/max value k (spec §6.3).
 inline int32_t range_from_k(int k, int fap_quant) {
   return k * kRangeDelta / quant_divisor(fap_quant);
@@ -104,7 +108,9 @@ inline int64_t quantise(int64_t x, int64_t q) {
   const int64_t level = a <= q / 2 ? 0 : (a + q / 2) / q;
   return x < 0 ? -level : level;
 }
-inline int64_t dequantise(int64_t level, int64_t q) { return q == 0 ? level : level * q; }
+inline int64_t dequantise(int64_t level, int64_t q) {
+  return q == 0 ? level : level * q;
+}
 // The level for x with step q inside [lo, hi]: the quantiser's level, clamped when that
 // still reconstructs x within q/2 (e.g. x = 3720, q = 16, hi = 1860 / 8 = 232). False when
 // x cannot be coded within the tolerance.
@@ -120,10 +126,13 @@ inline bool quantise_into(int64_t x, int64_t q, int64_t lo, int64_t hi, int64_t&
 inline int32_t sub_field_max(int slot, int fap_quant) {
   switch (slot) {
     case kSlotVisemeSelect1:
-    case kSlotVisemeSelect2: return kVisemeSelectMax;
+    case kSlotVisemeSelect2:
+      return kVisemeSelectMax;
     case kSlotExprSelect1:
-    case kSlotExprSelect2: return kExpressionSelectMax;
-    default: return high_level_range(fap_quant);
+    case kSlotExprSelect2:
+      return kExpressionSelectMax;
+    default:
+      return high_level_range(fap_quant);
   }
 }
 

@@ -13,14 +13,24 @@ using namespace drive;
 
 using V3 = std::array<double, 3>;
 
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const V3& a) { return std::sqrt(dot(a, a)); }
-V3 scale(const V3& a, double k) { return {a[0] * k, a[1] * k, a[2] * k}; }
+V3 sub(const V3& a, const V3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+double dot(const V3& a, const V3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double norm(const V3& a) {
+  return std::sqrt(dot(a, a));
+}
+V3 scale(const V3& a, double k) {
+  return {a[0] * k, a[1] * k, a[2] * k};
+}
 V3 cross(const V3& a, const V3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-V3 at(std::span<const float> p, size_t v) { return {p[v * 3], p[v * 3 + 1], p[v * 3 + 2]}; }
+V3 at(std::span<const float> p, size_t v) {
+  return {p[v * 3], p[v * 3 + 1], p[v * 3 + 2]};
+}
 
 using RegionMask = std::bitset<face::kNumRegions>;
 constexpr int kRotationSteps = 16;
@@ -79,8 +89,7 @@ class Prober {
     ring_.resize(edges.size());
     for (size_t i = 0; i < edges.size(); ++i) ring_[i] = edges[i].second;  // sorted by first
     near_.assign(nv, 0);
-    if (settings_.reference_regions.size() != nv)
-      settings_.reference_regions = face_.vertex_region;
+    if (settings_.reference_regions.size() != nv) settings_.reference_regions = face_.vertex_region;
   }
 
   std::span<const float> positions() const { return out_; }
@@ -116,15 +125,22 @@ class Prober {
     }
 
     switch (route.target) {
-      case Target::kPoint: case Target::kJawThrust: case Target::kJawShift:
+      case Target::kPoint:
+      case Target::kJawThrust:
+      case Target::kJawShift:
       case Target::kEyeThrust:
         check_translation(r, route, amount, floor, true);
         break;
-      case Target::kJawOpen: case Target::kUpperLid: case Target::kLowerLid:
+      case Target::kJawOpen:
+      case Target::kUpperLid:
+      case Target::kLowerLid:
         check_translation(r, route, amount, floor, false);
         break;
-      case Target::kEyeYaw: case Target::kEyePitch: case Target::kHeadPitch:
-      case Target::kHeadYaw: case Target::kHeadRoll:
+      case Target::kEyeYaw:
+      case Target::kEyePitch:
+      case Target::kHeadPitch:
+      case Target::kHeadYaw:
+      case Target::kHeadRoll:
         check_rotation(r, route, amount);
         break;
       case Target::kTongueRoll:
@@ -197,9 +213,10 @@ class Prober {
     r.tolerance = tol;
     r.fp_displacement = moved;
     if (r.error > tol)
-      fail(r, Part::kMotion, fmt("feature point moved %.6g along the axis, expected %.6g", dot(moved, route.axis),
-                  amount) +
-                  fmt(" (error %.3g > tolerance %.3g)", r.error, tol));
+      fail(r, Part::kMotion,
+           fmt("feature point moved %.6g along the axis, expected %.6g", dot(moved, route.axis),
+               amount) +
+               fmt(" (error %.3g > tolerance %.3g)", r.error, tol));
   }
 
   void check_still(ProbeResult& r, int fp, double floor) {
@@ -209,7 +226,8 @@ class Prober {
     r.along_measured = r.error;
     r.tolerance = floor;
     r.fp_displacement = sub(m->second, m->first);
-    if (r.error > floor) fail(r, Part::kMotion, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
+    if (r.error > floor)
+      fail(r, Part::kMotion, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
   }
 
   // A second point on the same rigid body as `fp`, far from it.
@@ -255,7 +273,8 @@ class Prober {
     r.tolerance = perp > 0 ? tol / perp : tol;
     r.fp_displacement = sub(m->second, m->first);
     if (err > tol)
-      fail(r, Part::kMotion, fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
+      fail(r, Part::kMotion,
+           fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
   }
 
   void check_tongue_roll(ProbeResult& r, const Route& route, double angle) {
@@ -266,9 +285,8 @@ class Prober {
       fail(r, Part::kMotion, "6.3 or 6.4 is not a vertex");
       return;
     }
-    const V3 c = scale(V3{a->first[0] + b->first[0], a->first[1] + b->first[1],
-                          a->first[2] + b->first[2]},
-                       0.5);
+    const V3 c = scale(
+        V3{a->first[0] + b->first[0], a->first[1] + b->first[1], a->first[2] + b->first[2]}, 0.5);
     const std::pair<V3, V3>* m[2] = {&*a, &*b};
     for (int i = 0; i < 2; ++i) {
       const V3 rel = sub(m[i]->first, c);
@@ -278,7 +296,8 @@ class Prober {
       const double err = norm(sub(got, want));
       r.expected = std::max(r.expected, norm(want));
       r.error = std::max(r.error, radius > 0 ? err / radius : err);
-      const double tol = settings_.rotation_tolerance * std::abs(angle) * radius + 1e-6 * face_size_;
+      const double tol =
+          settings_.rotation_tolerance * std::abs(angle) * radius + 1e-6 * face_size_;
       if (i == 0) {
         r.along_expected = angle;
         r.along_measured = signed_angle(rel, sub(m[i]->second, c), route.axis);
@@ -286,7 +305,8 @@ class Prober {
         r.fp_displacement = got;
       }
       if (err > tol)
-        fail(r, Part::kMotion, fmt("tongue border off by %.3g rad for a roll of %.6g rad", err / radius, angle));
+        fail(r, Part::kMotion,
+             fmt("tongue border off by %.3g rad for a roll of %.6g rad", err / radius, angle));
     }
   }
 
@@ -295,7 +315,8 @@ class Prober {
     auto add = [&](face::Region reg) { m.set(static_cast<size_t>(reg)); };
     const bool left = route.side != 1;
     switch (route.target) {
-      case Target::kPoint: case Target::kTongueRoll: {
+      case Target::kPoint:
+      case Target::kTongueRoll: {
         const auto& points = driver_.deformer().design().points;
         int32_t cp = driver_.mapper().control_of(route.feature_point);
         if (cp >= 0) add(points[static_cast<size_t>(cp)].region);
@@ -311,15 +332,21 @@ class Prober {
         }
         break;
       }
-      case Target::kJawOpen: case Target::kJawThrust: case Target::kJawShift:
+      case Target::kJawOpen:
+      case Target::kJawThrust:
+      case Target::kJawShift:
         add(face::Region::kLowerMouth);
         add(face::Region::kTeethLower);
         add(face::Region::kTongue);
         break;
-      case Target::kUpperLid: case Target::kLowerLid:
+      case Target::kUpperLid:
+      case Target::kLowerLid:
         add(left ? face::Region::kEyelidLeft : face::Region::kEyelidRight);
         break;
-      case Target::kEyeYaw: case Target::kEyePitch: case Target::kEyeThrust: case Target::kPupil:
+      case Target::kEyeYaw:
+      case Target::kEyePitch:
+      case Target::kEyeThrust:
+      case Target::kPupil:
         add(left ? face::Region::kEyeballLeft : face::Region::kEyeballRight);
         break;
       default:
@@ -405,8 +432,12 @@ class FapProber::Impl : public Prober {
 FapProber::FapProber(Driver& driver, const ConformanceSettings& settings)
     : impl_(std::make_unique<Impl>(driver, settings)) {}
 FapProber::~FapProber() = default;
-ProbeResult FapProber::probe(int fap, double value) { return impl_->probe(fap, value); }
-std::span<const float> FapProber::positions() const { return impl_->positions(); }
+ProbeResult FapProber::probe(int fap, double value) {
+  return impl_->probe(fap, value);
+}
+std::span<const float> FapProber::positions() const {
+  return impl_->positions();
+}
 int FapProber::count_flips(std::span<const float> positions, const std::array<double, 3>& head_axis,
                            double head_angle) const {
   std::optional<V3> axis;

@@ -61,12 +61,12 @@ std::string figures(const Check& c) {
 }  // namespace
 
 int Report::passed() const {
-  return static_cast<int>(
-      std::count_if(checks.begin(), checks.end(), [](const Check& c) { return c.applicable && c.pass; }));
+  return static_cast<int>(std::count_if(checks.begin(), checks.end(),
+                                        [](const Check& c) { return c.applicable && c.pass; }));
 }
 int Report::failed() const {
-  return static_cast<int>(
-      std::count_if(checks.begin(), checks.end(), [](const Check& c) { return c.applicable && !c.pass; }));
+  return static_cast<int>(std::count_if(checks.begin(), checks.end(),
+                                        [](const Check& c) { return c.applicable && !c.pass; }));
 }
 int Report::not_applicable() const {
   return static_cast<int>(
@@ -88,8 +88,7 @@ void print_summary(const Report& r, std::ostream& out, size_t max_failures) {
   for (const GroupCount& g : groups) width = std::max(width, g.group.size());
   for (const GroupCount& g : groups) {
     out << "  " << g.group << std::string(width - g.group.size() + 2, ' ')
-        << (g.failed ? "FAIL" : "pass") << "  " << g.passed << " passed, " << g.failed
-        << " failed";
+        << (g.failed ? "FAIL" : "pass") << "  " << g.passed << " passed, " << g.failed << " failed";
     if (g.na) out << ", " << g.na << " not applicable";
     out << "\n";
   }
@@ -121,8 +120,8 @@ std::string to_json(const Report& r, int indent) {
                  {"not_applicable", r.not_applicable()}};
   nlohmann::json groups = nlohmann::json::array();
   for (const GroupCount& g : group_counts(r))
-    groups.push_back({{"group", g.group}, {"passed", g.passed}, {"failed", g.failed},
-                      {"not_applicable", g.na}});
+    groups.push_back(
+        {{"group", g.group}, {"passed", g.passed}, {"failed", g.failed}, {"not_applicable", g.na}});
   j["groups"] = std::move(groups);
   j["notes"] = r.notes;
   nlohmann::json checks = nlohmann::json::array();

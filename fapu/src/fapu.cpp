@@ -15,8 +15,8 @@ struct Lookup {
     auto i = feature_point_index(name);
     if (i && points[static_cast<size_t>(*i)]) return &*points[static_cast<size_t>(*i)];
     if (missing.empty())
-      missing = std::string("feature point ") + name + " is missing; FAPU " + fapu_name +
-                " needs it";
+      missing =
+          std::string("feature point ") + name + " is missing; FAPU " + fapu_name + " needs it";
     return nullptr;
   }
 };
@@ -25,13 +25,20 @@ struct Lookup {
 
 double Fapus::get(Unit u) const {
   switch (u) {
-    case Unit::kIRISD: return irisd;
-    case Unit::kES: return es;
-    case Unit::kENS: return ens;
-    case Unit::kMNS: return mns;
-    case Unit::kMW: return mw;
-    case Unit::kAU: return au;
-    case Unit::kNone: return 0;
+    case Unit::kIRISD:
+      return irisd;
+    case Unit::kES:
+      return es;
+    case Unit::kENS:
+      return ens;
+    case Unit::kMNS:
+      return mns;
+    case Unit::kMW:
+      return mw;
+    case Unit::kAU:
+      return au;
+    case Unit::kNone:
+      return 0;
   }
   return 0;
 }
@@ -72,12 +79,14 @@ Result<Fapus> compute_fapus(const FeaturePointSet& points) {
     const char* def;
     double v;
   };
-  for (const Named& n : {Named{"IRISD0", "3.1.y - 3.3.y", irisd0}, Named{"ES0", "3.5.x - 3.6.x", es0},
-                         Named{"ENS0", "3.5.y - 9.15.y", ens0}, Named{"MNS0", "9.15.y - 2.2.y", mns0},
-                         Named{"MW0", "8.3.x - 8.4.x", mw0}}) {
+  for (const Named& n :
+       {Named{"IRISD0", "3.1.y - 3.3.y", irisd0}, Named{"ES0", "3.5.x - 3.6.x", es0},
+        Named{"ENS0", "3.5.y - 9.15.y", ens0}, Named{"MNS0", "9.15.y - 2.2.y", mns0},
+        Named{"MW0", "8.3.x - 8.4.x", mw0}}) {
     if (!(n.v > 0))
       return make_error(ErrorKind::kInvalid,
-                        std::string("FAPU ") + n.name + " = " + n.def + " = " + std::to_string(n.v) +
+                        std::string("FAPU ") + n.name + " = " + n.def + " = " +
+                            std::to_string(n.v) +
                             " is not positive; is the face in MPEG-4's frame (y up, looking "
                             "along +z, its left on +x)?");
   }

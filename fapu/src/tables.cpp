@@ -21,6 +21,8 @@ namespace {
 //   FAP 47 (tongue_roll) range: [V] +-1080/+-420; Greta uses +-300 and the standard is
 //   recalled [M] as +300 (I) / +100 (P) unidirectional (spec §1.3b).
 // - FAPs 1 and 2 carry sub-fields; their "ranges" are the select ranges (0..14, 0..6).
+// The standard's tables, one row per entry.
+// clang-format off
 constexpr std::array<FapInfo, kNumFaps> kFaps = {{
     {1, "viseme", "Blend of two visemes (sub-fields select1, select2, blend, def)", 1, Unit::kNone, false, Direction::kNone, Motion::kHighLevel, "", 1, 14, 14},
     {2, "expression", "Blend of two expressions (sub-fields select1, intensity1, select2, intensity2, init_face, def)", 1, Unit::kNone, false, Direction::kNone, Motion::kHighLevel, "", 1, 6, 6},
@@ -244,6 +246,7 @@ constexpr std::array<std::array<int, 2>, 23> kLrPairs = {{
 constexpr std::array<std::array<int, 2>, 10> kLipPairs = {{
     {4, 51}, {5, 52}, {8, 55}, {9, 56}, {10, 57}, {11, 58}, {6, 53}, {7, 54}, {12, 59}, {13, 60},
 }};
+// clang-format on
 
 constexpr bool check_tables() {
   for (int i = 0; i < kNumFaps; ++i)
@@ -263,32 +266,49 @@ static_assert(check_tables(), "FAP table out of order or groups inconsistent");
 
 std::string_view unit_name(Unit u) {
   switch (u) {
-    case Unit::kIRISD: return "IRISD";
-    case Unit::kES: return "ES";
-    case Unit::kENS: return "ENS";
-    case Unit::kMNS: return "MNS";
-    case Unit::kMW: return "MW";
-    case Unit::kAU: return "AU";
-    case Unit::kNone: return "na";
+    case Unit::kIRISD:
+      return "IRISD";
+    case Unit::kES:
+      return "ES";
+    case Unit::kENS:
+      return "ENS";
+    case Unit::kMNS:
+      return "MNS";
+    case Unit::kMW:
+      return "MW";
+    case Unit::kAU:
+      return "AU";
+    case Unit::kNone:
+      return "na";
   }
   return "na";
 }
 
 std::string_view direction_name(Direction d) {
   switch (d) {
-    case Direction::kUp: return "up";
-    case Direction::kDown: return "down";
-    case Direction::kLeft: return "left";
-    case Direction::kRight: return "right";
-    case Direction::kForward: return "forward";
-    case Direction::kGrow: return "growing";
-    case Direction::kRollUp: return "concave upward";
-    case Direction::kNone: return "na";
+    case Direction::kUp:
+      return "up";
+    case Direction::kDown:
+      return "down";
+    case Direction::kLeft:
+      return "left";
+    case Direction::kRight:
+      return "right";
+    case Direction::kForward:
+      return "forward";
+    case Direction::kGrow:
+      return "growing";
+    case Direction::kRollUp:
+      return "concave upward";
+    case Direction::kNone:
+      return "na";
   }
   return "na";
 }
 
-std::span<const FapInfo, kNumFaps> fap_table() { return kFaps; }
+std::span<const FapInfo, kNumFaps> fap_table() {
+  return kFaps;
+}
 
 const FapInfo& fap(int number) {
   assert(is_valid_fap(number));
@@ -301,7 +321,9 @@ std::optional<int> fap_by_name(std::string_view name) {
   return std::nullopt;
 }
 
-std::span<const FapGroup, kNumGroups> fap_groups() { return kGroups; }
+std::span<const FapGroup, kNumGroups> fap_groups() {
+  return kGroups;
+}
 
 const FapGroup& fap_group(int number) {
   assert(number >= 1 && number <= kNumGroups);
@@ -324,7 +346,9 @@ int lip_counterpart(int f) {
   return 0;
 }
 
-std::span<const FeaturePointInfo, kNumFeaturePoints> feature_points() { return kFeaturePoints; }
+std::span<const FeaturePointInfo, kNumFeaturePoints> feature_points() {
+  return kFeaturePoints;
+}
 
 std::optional<int> feature_point_index(int group, int index) {
   for (size_t i = 0; i < kFeaturePoints.size(); ++i)
@@ -339,7 +363,11 @@ std::optional<int> feature_point_index(std::string_view name) {
   return std::nullopt;
 }
 
-std::span<const VisemeInfo, kNumVisemes> visemes() { return kVisemes; }
-std::span<const ExpressionInfo, kNumExpressions> expressions() { return kExpressions; }
+std::span<const VisemeInfo, kNumVisemes> visemes() {
+  return kVisemes;
+}
+std::span<const ExpressionInfo, kNumExpressions> expressions() {
+  return kExpressions;
+}
 
 }  // namespace m4face::fapu

@@ -22,7 +22,8 @@ TEST(ProgressBar, FormatsFramesRateAndTimeLeft) {
             "render [####] 200/200 frames  50.0 fps  0:00 left");
   EXPECT_EQ(ProgressBar::format_line("r", 7, 0, 0.0, 4), "r 7 frames  0.0 fps");
   EXPECT_EQ(ProgressBar::format_line("r", 0, 9000, 0.0, 2), "r [..] 0/9000 frames  0.0 fps");
-  EXPECT_EQ(ProgressBar::format_line("r", 10, 9010, 1.0, 2), "r [..] 10/9010 frames  10.0 fps  15:00 left");
+  EXPECT_EQ(ProgressBar::format_line("r", 10, 9010, 1.0, 2),
+            "r [..] 10/9010 frames  10.0 fps  15:00 left");
 }
 
 TEST(ProgressBar, DrawsInPlaceWhenForced) {

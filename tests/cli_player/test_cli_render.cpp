@@ -278,7 +278,8 @@ TEST_F(CliRender, BadInputFailsEarlyAndLeavesNothing) {
       {"render " + fap + " --crf 80" + out, 2, "CRF"},
       {"render " + fap + " --preset warp" + out, 2, "warp"},
       {"render " + fap + " -o " + quote(path("no/such/folder/out.mp4")), 1, "no/such/folder"},
-      {"render " + fap + " -o " + quote(dir_.string()), 2, "folder"},  // a usage error, as for export
+      {"render " + fap + " -o " + quote(dir_.string()), 2,
+       "folder"},  // a usage error, as for export
       {"render " + fap, 2, "-o"},
       {"render " + fap + " --camera top" + out, 2, "--camera"},
       {"render " + fap + " --yaw 400" + out, 2, "--yaw"},

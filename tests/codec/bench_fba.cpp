@@ -71,7 +71,8 @@ void bm_encode(benchmark::State& state, const Sample* s) {
   state.counters["kbps_q1"] = d > 0 ? static_cast<double>(bytes) * 8 / d / 1000 : 0;
   state.counters["kbps_q4"] = d > 0 ? static_cast<double>(q4.size()) * 8 / d / 1000 : 0;
   state.counters["text_bytes"] = static_cast<double>(std::filesystem::file_size(s->path));
-  state.counters["xz9_bytes"] = static_cast<double>(command_output_size("xz -9 -c '" + s->path + "'"));
+  state.counters["xz9_bytes"] =
+      static_cast<double>(command_output_size("xz -9 -c '" + s->path + "'"));
   state.counters["gzip9_bytes"] =
       static_cast<double>(command_output_size("gzip -9 -c '" + s->path + "'"));
 }

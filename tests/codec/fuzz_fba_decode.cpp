@@ -15,10 +15,10 @@ void check(const FapFrame& f) {
   if (f.has(1) && (f.viseme.select1 < 0 || f.viseme.select1 > 14 || f.viseme.select2 < 0 ||
                    f.viseme.select2 > 14 || f.viseme.blend < 0 || f.viseme.blend > 63))
     std::abort();
-  if (f.has(2) && (f.expression.select1 < 0 || f.expression.select1 > 6 ||
-                   f.expression.select2 < 0 || f.expression.select2 > 6 ||
-                   f.expression.intensity1 < 0 || f.expression.intensity1 > 63 ||
-                   f.expression.intensity2 < 0 || f.expression.intensity2 > 63))
+  if (f.has(2) &&
+      (f.expression.select1 < 0 || f.expression.select1 > 6 || f.expression.select2 < 0 ||
+       f.expression.select2 > 6 || f.expression.intensity1 < 0 || f.expression.intensity1 > 63 ||
+       f.expression.intensity2 < 0 || f.expression.intensity2 > 63))
     std::abort();
 }
 

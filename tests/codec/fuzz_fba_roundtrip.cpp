@@ -1,7 +1,7 @@
 // Fuzz target: encode -> decode round trip. The input bytes choose the settings
-// (fap_quant, intra_every, interpolate_pairs, interpolate_inner_outer, seek_points) and the frames (gaps, masks with
-// kInterpolate, values near the codable limits, FAP 1/2 sub-fields, counterparts copied
-// so that pairs can be left out). When the encoder accepts the frames, the strict decoder
+// (fap_quant, intra_every, interpolate_pairs, interpolate_inner_outer, seek_points) and the frames
+// (gaps, masks with kInterpolate, values near the codable limits, FAP 1/2 sub-fields, counterparts
+// copied so that pairs can be left out). When the encoder accepts the frames, the strict decoder
 // must give back fba_decoded_frame of each within +-QP * fap_quant / 2 (with exact masks
 // when interpolate_pairs is off); anything else aborts.
 #include <algorithm>
@@ -69,9 +69,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         f.viseme = {static_cast<int32_t>(in.next(1) % 15), static_cast<int32_t>(in.next(1) % 15),
                     static_cast<int32_t>(in.next(1) % 64), (in.next(1) & 1) != 0};
       } else if (fap == 2) {
-        f.expression = {static_cast<int32_t>(in.next(1) % 7), static_cast<int32_t>(in.next(1) % 64),
-                        static_cast<int32_t>(in.next(1) % 7), static_cast<int32_t>(in.next(1) % 64),
-                        (in.next(1) & 1) != 0, (in.next(1) & 2) != 0};
+        f.expression = {static_cast<int32_t>(in.next(1) % 7),
+                        static_cast<int32_t>(in.next(1) % 64),
+                        static_cast<int32_t>(in.next(1) % 7),
+                        static_cast<int32_t>(in.next(1) % 64),
+                        (in.next(1) & 1) != 0,
+                        (in.next(1) & 2) != 0};
       } else {
         const int64_t raw = static_cast<int16_t>(in.next(2));
         f.value[i] = static_cast<int32_t>(raw * limit_of(fap) / 32768);
@@ -110,18 +113,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         continue;
       }
       if (bm != FapMask::kPresent) std::abort();
-      if (std::abs(int64_t{a.get(fap)} - b.get(fap)) > fba_tolerance(fap, s.fap_quant)) std::abort();
+      if (std::abs(int64_t{a.get(fap)} - b.get(fap)) > fba_tolerance(fap, s.fap_quant))
+        std::abort();
     }
     const int tol = s.fap_quant / 2;
-    if (a.has(1) && (a.viseme.select1 != b.viseme.select1 || a.viseme.select2 != b.viseme.select2 ||
-                     a.viseme.def != b.viseme.def || std::abs(a.viseme.blend - b.viseme.blend) > tol))
+    if (a.has(1) &&
+        (a.viseme.select1 != b.viseme.select1 || a.viseme.select2 != b.viseme.select2 ||
+         a.viseme.def != b.viseme.def || std::abs(a.viseme.blend - b.viseme.blend) > tol))
       std::abort();
-    if (a.has(2) && (a.expression.select1 != b.expression.select1 ||
-                     a.expression.select2 != b.expression.select2 ||
-                     a.expression.init_face != b.expression.init_face ||
-                     a.expression.def != b.expression.def ||
-                     std::abs(a.expression.intensity1 - b.expression.intensity1) > tol ||
-                     std::abs(a.expression.intensity2 - b.expression.intensity2) > tol))
+    if (a.has(2) &&
+        (a.expression.select1 != b.expression.select1 ||
+         a.expression.select2 != b.expression.select2 ||
+         a.expression.init_face != b.expression.init_face || a.expression.def != b.expression.def ||
+         std::abs(a.expression.intensity1 - b.expression.intensity1) > tol ||
+         std::abs(a.expression.intensity2 - b.expression.intensity2) > tol))
       std::abort();
   }
   return 0;

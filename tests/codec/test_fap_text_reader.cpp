@@ -306,7 +306,8 @@ TEST(FapTextReader, SingleNumberFirstLine) {
     EXPECT_EQ(s.error->where.line, 1);
   }
   // A lone number not followed by a mask line is still a bad header, at line 1.
-  for (const std::string& bad : {std::string("25\n"), std::string("25\n0 1 2\n"), std::string("25")}) {
+  for (const std::string& bad :
+       {std::string("25\n"), std::string("25\n0 1 2\n"), std::string("25")}) {
     auto r = read_all(bad);
     ASSERT_TRUE(r.error) << bad;
     EXPECT_EQ(r.error->kind, ErrorKind::kBadHeader) << bad;

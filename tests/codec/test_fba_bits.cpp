@@ -40,7 +40,8 @@ TEST(BitWriter, RoundTripsWithTheReader) {
   std::vector<std::pair<uint32_t, int>> items;
   for (int i = 0; i < 1000; ++i) {
     const int n = static_cast<int>(rng() % 33);
-    const uint32_t v = n == 32 ? static_cast<uint32_t>(rng()) : static_cast<uint32_t>(rng()) & ((1u << n) - 1);
+    const uint32_t v =
+        n == 32 ? static_cast<uint32_t>(rng()) : static_cast<uint32_t>(rng()) & ((1u << n) - 1);
     items.emplace_back(v, n);
     w.put_bits(v, n);
   }
@@ -158,10 +159,12 @@ TEST(Arith, SymbolSearchMatchesTheReference) {
     const int n = 1 + static_cast<int>(rng() % (trial % 3 == 0 ? 4 : 3721));
     m.bind(store.data(), n);
     const int updates = static_cast<int>(rng() % 20000);
-    for (int u = 0; u < updates; ++u) m.update(static_cast<int>(rng() % static_cast<unsigned>(n)) / (1 + u % 3));
+    for (int u = 0; u < updates; ++u)
+      m.update(static_cast<int>(rng() % static_cast<unsigned>(n)) / (1 + u % 3));
     for (int q = 0; q < 200; ++q) {
       const int64_t cum = static_cast<int64_t>(rng() % static_cast<unsigned>(m.cumul()[0] + 4)) - 2;
-      ASSERT_EQ(arith_find_symbol(m.cumul(), n, cum), arith_find_symbol_reference(m.cumul(), n, cum))
+      ASSERT_EQ(arith_find_symbol(m.cumul(), n, cum),
+                arith_find_symbol_reference(m.cumul(), n, cum))
           << "n " << n << " cum " << cum;
     }
   }

@@ -68,7 +68,8 @@ class FbaCli : public ::testing::Test {
     return frames;
   }
   size_t files_in_dir() const {
-    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+    return static_cast<size_t>(
+        std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
   }
   fs::path dir_;
 };
@@ -86,7 +87,8 @@ std::vector<FapFrame> text_frames() {
 TEST_F(FbaCli, EncodeDecodeInfo) {
   const std::vector<FapFrame> in = text_frames();
   write_fap(path("in.fap"), in);
-  CliRun e = run("encode " + path("in.fap") + " -o " + path("out.fba") + " --quant 4 --intra-every 8");
+  CliRun e =
+      run("encode " + path("in.fap") + " -o " + path("out.fba") + " --quant 4 --intra-every 8");
   ASSERT_EQ(e.code, 0) << e.out;
   StreamInfo info;
   const std::vector<FapFrame> back = read(path("out.fba"), &info);
@@ -156,7 +158,8 @@ TEST_F(FbaCli, FailuresLeaveNoOutput) {
   bytes[4] = 0x7F;  // is_intra 0, fba_paramset_mask 11 (BAP)
   {
     std::ofstream o(path("bad.fba"), std::ios::binary);
-    o.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    o.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   }
   CliRun d = run("decode " + path("bad.fba") + " -o " + path("bad.fap"));
   EXPECT_EQ(d.code, 1);

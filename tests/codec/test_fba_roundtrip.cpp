@@ -43,7 +43,8 @@ TEST_P(FbaRoundTrip, RandomWalkWithIntraEvery) {
     FbaEncoderSettings s;
     s.fap_quant = fq;
     s.intra_every = every;
-    const std::vector<FapFrame> in = random_walk_frames(300, 17u + static_cast<unsigned>(every), fq);
+    const std::vector<FapFrame> in =
+        random_walk_frames(300, 17u + static_cast<unsigned>(every), fq);
     expect_round_trip(in, encode_decode(in, s), fq, 25.0,
                       "random walk, intra every " + std::to_string(every));
   }
@@ -132,7 +133,8 @@ TEST(FbaRoundTrip, TimeCodes) {
   Result<std::vector<FapFrame>> out = decode_fba(*bytes);
   ASSERT_TRUE(out.ok()) << out.error().to_string();
   ASSERT_EQ(out->size(), 30u);
-  for (int n = 0; n < 30; ++n) EXPECT_NEAR((*out)[static_cast<size_t>(n)].time_s, 3725.0 + n / 10.0, 1e-9);
+  for (int n = 0; n < 30; ++n)
+    EXPECT_NEAR((*out)[static_cast<size_t>(n)].time_s, 3725.0 + n / 10.0, 1e-9);
 }
 
 TEST(FbaRoundTrip, EmptyStream) {

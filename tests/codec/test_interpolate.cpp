@@ -49,7 +49,8 @@ TEST(Interpolate, AbsentFapsOnlyWithTheOption) {
 // Every inner/outer pair fills both ways (the standard's recommendation; Xface leaves out
 // 59 -> 12 and 60 -> 13).
 TEST(Interpolate, LipRulesFillBothWays) {
-  const int both[][2] = {{4, 51}, {5, 52}, {8, 55}, {9, 56}, {10, 57}, {11, 58}, {6, 53}, {7, 54}, {12, 59}, {13, 60}};
+  const int both[][2] = {{4, 51},  {5, 52}, {8, 55}, {9, 56},  {10, 57},
+                         {11, 58}, {6, 53}, {7, 54}, {12, 59}, {13, 60}};
   for (auto [inner, outer] : both) {
     for (int dir = 0; dir < 2; ++dir) {
       const int from = dir ? outer : inner, to = dir ? inner : outer;

@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <sstream>
 
+#include "coarse_face.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
-#include "coarse_face.h"
 #include "test_faces.h"
 
 namespace m4face::conformance {

@@ -93,7 +93,8 @@ TEST(Conformance, GivingWayIsTheSameOnTheFastPathAndTheReference) {
     double size = 0;
     for (size_t i = 0; i < n; ++i) size = std::max(size, double(std::abs(s.face.positions[i])));
     for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast[i], ref[i], 1e-3 * size) << value << " " << i;
-    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(fast_normals[i], ref_normals[i], 5e-2) << value << " " << i;
+    for (size_t i = 0; i < n; ++i)
+      ASSERT_NEAR(fast_normals[i], ref_normals[i], 5e-2) << value << " " << i;
     ProbeResult r = probe_fap(*s.driver, 65, value);
     EXPECT_TRUE(r.passed) << value << ": " << r.failure;
   }
@@ -134,12 +135,16 @@ TEST(Conformance, ABrokenDriverFails) {
       {"wrong FAPU, jaw", 3, [](Route& r) { r.unit = fapu::Unit::kMW; }},
       {"wrong sign, eyelid", 19, [](Route& r) { r.axis[1] = -r.axis[1]; }},
       {"wrong sign, eyeball yaw", 23, [](Route& r) { r.axis[1] = -r.axis[1]; }},
-      {"wrong axis, head", 49, [](Route& r) { r.axis = {1, 0, 0}; }},
+      {"wrong axis, head", 49,
+       [](Route& r) {
+         r.axis = {1, 0, 0};
+       }},
       {"wrong sign, head roll", 50, [](Route& r) { r.axis[2] = -r.axis[2]; }},
       {"wrong sign, tongue roll", 47, [](Route& r) { r.axis[2] = -r.axis[2]; }},
       {"wrong FAPU, nose", 63, [](Route& r) { r.unit = fapu::Unit::kIRISD; }},
       {"wrong sign, jaw shift", 15, [](Route& r) { r.axis[0] = -r.axis[0]; }},
-      {"wrong point, ear", 65, [](Route& r) { r.feature_point = *fapu::feature_point_index("10.2"); }},
+      {"wrong point, ear", 65,
+       [](Route& r) { r.feature_point = *fapu::feature_point_index("10.2"); }},
   };
   for (const Breakage& b : cases) {
     RoutingTable broken = standard_routing();
@@ -182,7 +187,8 @@ TEST(Conformance, LipCornersNeverPassEachOther) {
       {
         const double value = k * conformance_range(fap);
         ProbeResult r = prober.probe(fap, value);
-        EXPECT_TRUE(r.motion_ok) << f.name << " FAP " << fap << " at " << value << ": " << r.failure;
+        EXPECT_TRUE(r.motion_ok) << f.name << " FAP " << fap << " at " << value << ": "
+                                 << r.failure;
         EXPECT_EQ(r.flipped, 0) << f.name << " FAP " << fap << " at " << value;
       }
     }

@@ -13,9 +13,15 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace m4face::deform::test {
-long allocation_count() { return g_allocations.load(); }
+long allocation_count() {
+  return g_allocations.load();
+}
 }  // namespace m4face::deform::test

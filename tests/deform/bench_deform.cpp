@@ -25,15 +25,16 @@
 // DFFD engine. BM_deform_guarded is the guard's cost on such a frame, near its worst
 // case; tests/drive/bench_drive measures it on real streams.
 //
-// Run: build-<x>/bench/bench_deform --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build-<x>/bench/bench_deform --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <map>
-#include <unordered_map>
 #include <memory>
 #include <random>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "m4face/deform/control_points.h"
@@ -62,14 +63,16 @@ face::FaceModel subdivide(const face::FaceModel& in) {
       out.normals.push_back(in.normals.empty() ? 0.0f : in.normals[3 * a + k]);
     }
     for (size_t k = 0; k < 4 && !in.colors.empty(); ++k) out.colors.push_back(in.colors[4 * a + k]);
-    for (size_t k = 0; k < 2 && !in.uvs.empty(); ++k) out.uvs.push_back(0.5f * (in.uvs[2 * a + k] + in.uvs[2 * b + k]));
+    for (size_t k = 0; k < 2 && !in.uvs.empty(); ++k)
+      out.uvs.push_back(0.5f * (in.uvs[2 * a + k] + in.uvs[2 * b + k]));
     out.vertex_part.push_back(in.vertex_part.empty() ? 0 : in.vertex_part[a]);
     out.vertex_region.push_back(in.vertex_region[a]);
     midpoint.emplace(key, m);
     return m;
   };
   for (size_t t = 0; t < in.triangle_count(); ++t) {
-    const uint32_t a = in.triangles[3 * t], b = in.triangles[3 * t + 1], c = in.triangles[3 * t + 2];
+    const uint32_t a = in.triangles[3 * t], b = in.triangles[3 * t + 1],
+                   c = in.triangles[3 * t + 2];
     const uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
     out.triangles.insert(out.triangles.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
   }
@@ -127,7 +130,9 @@ Frames make_frames(const Case& c, bool speech) {
     for (size_t p = 0; p < c.design.points.size(); ++p) {
       const ControlPoint& cp = c.design.points[p];
       if (cp.role != CpRole::kActive) continue;
-      if (speech && cp.region != face::Region::kUpperMouth && cp.region != face::Region::kLowerMouth) continue;
+      if (speech && cp.region != face::Region::kUpperMouth &&
+          cp.region != face::Region::kLowerMouth)
+        continue;
       for (size_t k = 0; k < 3; ++k) d[3 * p + k] = unit * u(rng);
     }
     fr.disp.push_back(std::move(d));
@@ -148,8 +153,8 @@ Frames make_frames(const Case& c, bool speech) {
   return fr;
 }
 
-void frame_loop(benchmark::State& state, const std::string& face_name, const DeformSettings& settings,
-                bool normals, bool speech) {
+void frame_loop(benchmark::State& state, const std::string& face_name,
+                const DeformSettings& settings, bool normals, bool speech) {
   const Case& c = get_case(face_name);
   if (!c.error.empty()) {
     state.SkipWithError(c.error.c_str());
@@ -207,17 +212,22 @@ void register_all() {
   DeformSettings plain;
   plain.fold_guard = false;
   for (const std::string face : {"procedural", "default", "default_100k"}) {
-    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, plain, true, false)
+    benchmark::RegisterBenchmark(("BM_deform/" + face).c_str(), frame_loop, face, plain, true,
+                                 false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_deform_guarded/" + face).c_str(), frame_loop, face, DeformSettings{}, true, false)
+    benchmark::RegisterBenchmark(("BM_deform_guarded/" + face).c_str(), frame_loop, face,
+                                 DeformSettings{}, true, false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face, plain, false, false)
+    benchmark::RegisterBenchmark(("BM_deform_positions_only/" + face).c_str(), frame_loop, face,
+                                 plain, false, false)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_deform_speech/" + face).c_str(), frame_loop, face, plain, true, true)
+    benchmark::RegisterBenchmark(("BM_deform_speech/" + face).c_str(), frame_loop, face, plain,
+                                 true, true)
         ->Unit(benchmark::kMicrosecond);
     DeformSettings ref = plain;
     ref.scalar_reference = true;
-    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref, true, false)
+    benchmark::RegisterBenchmark(("BM_deform_reference/" + face).c_str(), frame_loop, face, ref,
+                                 true, false)
         ->Unit(benchmark::kMicrosecond);
     if (face == "default_100k") {
       benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
@@ -233,7 +243,8 @@ void register_all() {
         ->Unit(benchmark::kMillisecond);
     DeformSettings global = plain;
     global.global_dffd = true;
-    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face, global, true, false)
+    benchmark::RegisterBenchmark(("BM_deform_global_precomputed/" + face).c_str(), frame_loop, face,
+                                 global, true, false)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_deform_coefficients/" + face).c_str(), coefficients, face)
         ->Unit(benchmark::kMillisecond);

@@ -33,7 +33,8 @@ Setup make_setup() {
     cp.region = face::Region::kNose;
     cp.role = v == 0 ? deform::CpRole::kActive : deform::CpRole::kBorder;
     cp.vertex = v;
-    cp.position = {s.face.positions[3 * v], s.face.positions[3 * v + 1], s.face.positions[3 * v + 2]};
+    cp.position = {s.face.positions[3 * v], s.face.positions[3 * v + 1],
+                   s.face.positions[3 * v + 2]};
     s.design.points.push_back(cp);
   }
   auto plans = deform::plan_regions(s.face, s.design, false);

@@ -71,7 +71,8 @@ TEST(Cache, CorruptOrForeignFilesAreRecomputed) {
   const std::vector<float> expected = frame(*clean, d);
   const fs::path file = cache_path(s.cache_dir, coefficient_key(f, d, false));
   std::vector<char> bytes(fs::file_size(file));
-  std::ifstream(file, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ifstream(file, std::ios::binary)
+      .read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   auto plans = plan_regions(f, d, false);
   ASSERT_TRUE(plans.ok());
   const uint64_t key = coefficient_key(f, d, false);
@@ -88,7 +89,8 @@ TEST(Cache, CorruptOrForeignFilesAreRecomputed) {
   // A corrupted file on disk: create() recomputes, rewrites, and gives the same frame.
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(flipped.data()), static_cast<std::streamsize>(flipped.size()));
+    out.write(reinterpret_cast<const char*>(flipped.data()),
+              static_cast<std::streamsize>(flipped.size()));
   }
   auto again = test::make_deformer(f, d, s);
   EXPECT_FALSE(again->loaded_from_cache());

@@ -26,11 +26,12 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   // triangle is squeezed, how far its patch grows) are thresholds, and at these extremes
   // the paths' float and double rounding lands on both sides of them: compared without
   // it, and checked finite with it below.
-  auto fast = test::make_deformer(f.value(), d.value(), test::settings([](DeformSettings& s) { s.fold_guard = false; }));
+  auto fast = test::make_deformer(f.value(), d.value(),
+                                  test::settings([](DeformSettings& s) { s.fold_guard = false; }));
   auto ref = test::make_deformer(f.value(), d.value(), test::settings([](DeformSettings& s) {
-    s.scalar_reference = true;
-    s.fold_guard = false;
-  }));
+                                   s.scalar_reference = true;
+                                   s.fold_guard = false;
+                                 }));
   auto guarded = test::make_deformer(f.value(), d.value());
   ASSERT_NE(guarded, nullptr);
   ASSERT_NE(fast, nullptr);
@@ -60,7 +61,8 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
       ASSERT_NEAR(p1[i], p2[i], tol) << i;
     }
     guarded->apply(disp, rigid, p1, n1);
-    for (size_t i = 0; i < p1.size(); ++i) ASSERT_TRUE(std::isfinite(p1[i]) && std::isfinite(n1[i])) << i;
+    for (size_t i = 0; i < p1.size(); ++i)
+      ASSERT_TRUE(std::isfinite(p1[i]) && std::isfinite(n1[i])) << i;
   }
   // A direct feature point follows its displacement exactly.
   const int c = d->find("2.3");
@@ -69,7 +71,8 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   disp[3 * static_cast<size_t>(c) + 1] = 0.3 * 1024 * u.mns;
   fast->apply(disp, {}, p1, {});
   const size_t v = static_cast<size_t>(d->points[static_cast<size_t>(c)].vertex);
-  EXPECT_EQ(p1[3 * v + 1], static_cast<float>(f->positions[3 * v + 1] + disp[3 * static_cast<size_t>(c) + 1]));
+  EXPECT_EQ(p1[3 * v + 1],
+            static_cast<float>(f->positions[3 * v + 1] + disp[3 * static_cast<size_t>(c) + 1]));
 }
 
 // The default head is cut off 2.6 cm below the chin: too short a neck to bend, so a head
@@ -93,7 +96,8 @@ TEST(DefaultHead, AShortNeckTurnsWithTheHead) {
   };
   const double tol = 1e-5 * test::head_size(f.value());
   for (size_t v = 0; v < f->vertex_count(); ++v) {
-    ASSERT_NEAR(dist(&out[3 * v], &out[3 * nose]), dist(&f->positions[3 * v], &f->positions[3 * nose]), tol)
+    ASSERT_NEAR(dist(&out[3 * v], &out[3 * nose]),
+                dist(&f->positions[3 * v], &f->positions[3 * nose]), tol)
         << "vertex " << v;
   }
 }

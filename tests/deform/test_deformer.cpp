@@ -14,7 +14,6 @@
 #include "rigid.h"
 #include "test_helpers.h"
 
-
 namespace m4face::deform {
 namespace {
 
@@ -22,10 +21,12 @@ using face::Region;
 
 struct Frame {
   std::vector<float> positions, normals;
-  explicit Frame(const face::FaceModel& f) : positions(f.positions.size()), normals(f.positions.size()) {}
+  explicit Frame(const face::FaceModel& f)
+      : positions(f.positions.size()), normals(f.positions.size()) {}
 };
 
-Frame run(Deformer& d, const face::FaceModel& f, const std::vector<double>& disp, const RigidMotion& rigid = {}) {
+Frame run(Deformer& d, const face::FaceModel& f, const std::vector<double>& disp,
+          const RigidMotion& rigid = {}) {
   Frame out(f);
   d.apply(disp, rigid, out.positions, out.normals);
   return out;
@@ -40,9 +41,10 @@ class DeformerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     deformer_ = test::make_deformer(test::procedural_head(), test::procedural_design()).release();
-    reference_ = test::make_deformer(test::procedural_head(), test::procedural_design(),
-                                     test::settings([](DeformSettings& s) { s.scalar_reference = true; }))
-                     .release();
+    reference_ =
+        test::make_deformer(test::procedural_head(), test::procedural_design(),
+                            test::settings([](DeformSettings& s) { s.scalar_reference = true; }))
+            .release();
   }
   static void TearDownTestSuite() {
     delete deformer_;
@@ -60,7 +62,8 @@ Deformer* DeformerTest::reference_ = nullptr;
 TEST_F(DeformerTest, AllStillMovesNothing) {
   for (Deformer* def : {deformer_, reference_}) {
     const Frame out = run(*def, f(), zero());
-    for (size_t i = 0; i < f().positions.size(); ++i) ASSERT_EQ(out.positions[i], f().positions[i]) << i;
+    for (size_t i = 0; i < f().positions.size(); ++i)
+      ASSERT_EQ(out.positions[i], f().positions[i]) << i;
   }
 }
 
@@ -78,7 +81,8 @@ TEST_F(DeformerTest, DirectControlPointVertexMovesExactlyWithIt) {
       const Frame out = run(*def, f(), disp);
       const size_t v = static_cast<size_t>(cp.vertex);
       for (size_t k = 0; k < 3; ++k) {
-        EXPECT_EQ(out.positions[3 * v + k], static_cast<float>(f().positions[3 * v + k] + delta[k])) << name;
+        EXPECT_EQ(out.positions[3 * v + k], static_cast<float>(f().positions[3 * v + k] + delta[k]))
+            << name;
       }
     }
   }
@@ -115,7 +119,8 @@ TEST_F(DeformerTest, OtherRegionsMoveOnlyThroughPassivePoints) {
       const bool moves = dist(&out.positions[3 * v], &f().positions[3 * v]) > 0;
       if (moves) moved.insert(f().vertex_region[v]);
       if (!reach.count(f().vertex_region[v])) {
-        ASSERT_FALSE(moves) << name << " moved vertex " << v << " of " << face::region_name(f().vertex_region[v]);
+        ASSERT_FALSE(moves) << name << " moved vertex " << v << " of "
+                            << face::region_name(f().vertex_region[v]);
       }
     }
     EXPECT_TRUE(moved.count(home)) << name;
@@ -144,7 +149,8 @@ TEST_F(DeformerTest, LipCornerStretchIsCarriedIntoTheCheek) {
   std::string removed;
   for (const ControlPoint& cp : d().points) {
     if (cp.role != CpRole::kPassive || cp.region != Region::kCheekLeft) continue;
-    removed += (removed.empty() ? "" : ", ") + std::string(R"({"name": ")") + cp.name + R"(", "remove": true})";
+    removed += (removed.empty() ? "" : ", ") + std::string(R"({"name": ")") + cp.name +
+               R"(", "remove": true})";
   }
   g.control_point_overrides = "[" + removed + "]";
   auto d2 = design_control_points(g);
@@ -164,7 +170,8 @@ TEST_F(DeformerTest, DependentLipPointsFollowTheirKeys) {
   // Moving every key of a lip line by the same amount moves its dependents by it too.
   std::vector<double> disp = zero();
   const double dy = -0.1 * f().fapus.mns * 1024;
-  for (const char* key : {"2.5", "2.7", "2.2", "2.6", "2.4"}) disp[3 * static_cast<size_t>(d().find(key)) + 1] = dy;
+  for (const char* key : {"2.5", "2.7", "2.2", "2.6", "2.4"})
+    disp[3 * static_cast<size_t>(d().find(key)) + 1] = dy;
   const Frame out = run(*deformer_, f(), disp);
   int checked = 0;
   for (const ControlPoint& cp : d().points) {
@@ -195,8 +202,10 @@ TEST_F(DeformerTest, FastPathMatchesTheScalarReference) {
     rigid.pupil_scale = {1.2, 0.8};
     const Frame fast = run(*deformer_, f(), disp, rigid);
     const Frame ref = run(*reference_, f(), disp, rigid);
-    for (size_t i = 0; i < fast.positions.size(); ++i) ASSERT_NEAR(fast.positions[i], ref.positions[i], tol) << i;
-    for (size_t i = 0; i < fast.normals.size(); ++i) ASSERT_NEAR(fast.normals[i], ref.normals[i], 1e-3) << i;
+    for (size_t i = 0; i < fast.positions.size(); ++i)
+      ASSERT_NEAR(fast.positions[i], ref.positions[i], tol) << i;
+    for (size_t i = 0; i < fast.normals.size(); ++i)
+      ASSERT_NEAR(fast.normals[i], ref.normals[i], 1e-3) << i;
   }
 }
 
@@ -236,7 +245,8 @@ std::vector<size_t> part_vertices(const face::FaceModel& f, face::PartKind kind)
   return out;
 }
 
-void expect_rigid(const face::FaceModel& f, const Frame& out, const std::vector<size_t>& verts, double tol) {
+void expect_rigid(const face::FaceModel& f, const Frame& out, const std::vector<size_t>& verts,
+                  double tol) {
   ASSERT_GE(verts.size(), 4u);
   for (size_t i = 0; i < verts.size(); i += 7) {
     for (size_t j = i + 1; j < verts.size(); j += 13) {
@@ -293,7 +303,8 @@ TEST_F(DeformerTest, TheNeckTurnsAlongArcsEvenAtAHalfTurn) {
       rigid.head_pitch = roll / 3;
       const Frame out = run(*def, f(), zero(), rigid);
       for (size_t v = 0; v < f().vertex_count(); ++v) {
-        ASSERT_NEAR(dist(&out.positions[3 * v], pivot), dist(&f().positions[3 * v], pivot), tol) << v;
+        ASSERT_NEAR(dist(&out.positions[3 * v], pivot), dist(&f().positions[3 * v], pivot), tol)
+            << v;
       }
     }
   }
@@ -322,7 +333,8 @@ TEST_F(DeformerTest, BeyondItsBendTheNeckTurnsWholeWithoutJumps) {
         (axis == 0 ? rigid.head_pitch : rigid.head_roll) = 3.14159 * i / kSteps;
         const Frame out = run(*def, f(), zero(), rigid);
         double jump = 0;
-        for (size_t k = 0; k < prev.size(); k += 3) jump = std::max(jump, dist(&out.positions[k], &prev[k]));
+        for (size_t k = 0; k < prev.size(); k += 3)
+          jump = std::max(jump, dist(&out.positions[k], &prev[k]));
         EXPECT_LE(jump, 3.14159 / kSteps * reach * 1.05) << axis << " " << i;
         prev = out.positions;
         for (size_t v = 0; v < f().vertex_count(); ++v) {
@@ -386,13 +398,16 @@ TEST_F(DeformerTest, JawOpensAboutTheHingeCarryingLowerTeethAndTongue) {
   expect_rigid(f(), out, tongue, tol);
   const std::vector<size_t> teeth = part_vertices(f(), face::PartKind::kTeethLower);
   double teeth_drop = 0;
-  for (size_t v : teeth) teeth_drop = std::max(teeth_drop, static_cast<double>(f().positions[3 * v + 1] - out.positions[3 * v + 1]));
+  for (size_t v : teeth)
+    teeth_drop = std::max(teeth_drop,
+                          static_cast<double>(f().positions[3 * v + 1] - out.positions[3 * v + 1]));
   EXPECT_GT(teeth_drop, 0.3 * open);
   // The chin rides the jaw: 2.1 moves down by exactly jaw_open.
   const size_t chin = static_cast<size_t>(f().feature_point("2.1")->vertex);
   EXPECT_NEAR(out.positions[3 * chin + 1], f().positions[3 * chin + 1] - open, 1e-4);
   // Upper teeth stay.
-  for (size_t v : part_vertices(f(), face::PartKind::kTeethUpper)) ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1]);
+  for (size_t v : part_vertices(f(), face::PartKind::kTeethUpper))
+    ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1]);
 }
 
 TEST_F(DeformerTest, EyelidClosesByRotationAboutTheEyeball) {
@@ -416,7 +431,8 @@ TEST_F(DeformerTest, EyelidClosesByRotationAboutTheEyeball) {
   // Only the left eyelid region (and what it carries) moved; the right eye is untouched.
   for (size_t v = 0; v < f().vertex_count(); ++v) {
     if (f().vertex_region[v] == Region::kEyelidLeft) continue;
-    ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1]) << face::region_name(f().vertex_region[v]);
+    ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1])
+        << face::region_name(f().vertex_region[v]);
   }
 }
 
@@ -426,7 +442,8 @@ TEST_F(DeformerTest, PupilDilationStaysOnTheEyeball) {
   const Frame out = run(*deformer_, f(), zero(), rigid);
   std::vector<Vec3> eye;
   const std::vector<size_t> verts = part_vertices(f(), face::PartKind::kEyeLeft);
-  for (size_t v : verts) eye.push_back({f().positions[3 * v], f().positions[3 * v + 1], f().positions[3 * v + 2]});
+  for (size_t v : verts)
+    eye.push_back({f().positions[3 * v], f().positions[3 * v + 1], f().positions[3 * v + 2]});
   Vec3 c;
   double r = 0;
   ASSERT_TRUE(fit_sphere(eye, c, r));
@@ -442,7 +459,8 @@ TEST_F(DeformerTest, PupilDilationStaysOnTheEyeball) {
 
 TEST_F(DeformerTest, NoNanForLargeRandomMotions) {
   std::mt19937 rng(5);
-  const double fapu = std::max({f().fapus.mns, f().fapus.mw, f().fapus.ens, f().fapus.es, f().fapus.irisd});
+  const double fapu =
+      std::max({f().fapus.mns, f().fapus.mw, f().fapus.ens, f().fapus.es, f().fapus.irisd});
   for (int trial = 0; trial < 20; ++trial) {
     const std::vector<double> disp = test::random_displacements(d(), 2000 * fapu, rng);
     RigidMotion rigid;
@@ -476,11 +494,12 @@ TEST(RealTime, SameBelowTheThresholdDifferentAbove) {
   const face::FaceModel& f = test::procedural_head();
   const ControlPointDesign& d = test::procedural_design();
   const double mns0 = f.fapus.mns * 1024;
-  auto fixed = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  auto fixed = test::make_deformer(
+      f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
   auto slow = test::make_deformer(f, d, test::settings([&](DeformSettings& s) {
-    s.realtime = true;
-    s.realtime_threshold = 0.5 * mns0;
-  }));
+                                    s.realtime = true;
+                                    s.realtime_threshold = 0.5 * mns0;
+                                  }));
   std::vector<double> disp(3 * d.points.size(), 0.0);
   const size_t c = static_cast<size_t>(d.find("2.2"));
   disp[3 * c + 1] = -0.4 * mns0;  // below T
@@ -492,16 +511,19 @@ TEST(RealTime, SameBelowTheThresholdDifferentAbove) {
   const Frame a2 = run(*fixed, f, disp), b2 = run(*slow, f, disp);
   EXPECT_EQ(slow->recomputations(), 1);
   double diff = 0;
-  for (size_t i = 0; i < a2.positions.size(); ++i) diff = std::max(diff, std::fabs(static_cast<double>(a2.positions[i]) - b2.positions[i]));
+  for (size_t i = 0; i < a2.positions.size(); ++i)
+    diff = std::max(diff, std::fabs(static_cast<double>(a2.positions[i]) - b2.positions[i]));
   // The recomputation happens about the current state, so this frame is continuous.
   EXPECT_LT(diff, 1e-4 * mns0);
   // The next frames use the new coefficients and differ.
   disp[3 * c + 1] = -1.1 * mns0;
   disp[3 * c] = 0.2 * mns0;
   const Frame a3 = run(*fixed, f, disp), b3 = run(*slow, f, disp);
-  EXPECT_EQ(slow->recomputations(), 1) << "the point moved 0.36 MNS0 since the last computation: not above T";
+  EXPECT_EQ(slow->recomputations(), 1)
+      << "the point moved 0.36 MNS0 since the last computation: not above T";
   diff = 0;
-  for (size_t i = 0; i < a3.positions.size(); ++i) diff = std::max(diff, std::fabs(static_cast<double>(a3.positions[i]) - b3.positions[i]));
+  for (size_t i = 0; i < a3.positions.size(); ++i)
+    diff = std::max(diff, std::fabs(static_cast<double>(a3.positions[i]) - b3.positions[i]));
   EXPECT_GT(diff, 1e-3 * mns0);
   // The direct point's vertex still follows exactly.
   const size_t v = static_cast<size_t>(d.points[c].vertex);
@@ -511,14 +533,19 @@ TEST(RealTime, SameBelowTheThresholdDifferentAbove) {
   std::fill(disp.begin(), disp.end(), 0.0);
   const Frame b4 = run(*slow, f, disp);
   EXPECT_EQ(slow->recomputations(), 2);
-  for (size_t i = 0; i < b4.positions.size(); ++i) ASSERT_NEAR(b4.positions[i], f.positions[i], 0.15 * mns0);
+  for (size_t i = 0; i < b4.positions.size(); ++i)
+    ASSERT_NEAR(b4.positions[i], f.positions[i], 0.15 * mns0);
   EXPECT_NEAR(b4.positions[3 * v + 1], f.positions[3 * v + 1], 1e-4);
 }
 
 TEST(Deformer, RejectsBadInput) {
   face::FaceModel f = test::procedural_head();
   ControlPointDesign d = test::procedural_design();
-  EXPECT_EQ(Deformer::create(f, d, test::settings([](DeformSettings& s) { s.realtime_threshold = -1; })).error().kind, ErrorKind::kUsage);
+  EXPECT_EQ(
+      Deformer::create(f, d, test::settings([](DeformSettings& s) { s.realtime_threshold = -1; }))
+          .error()
+          .kind,
+      ErrorKind::kUsage);
   d.points[0].weight = 0;
   auto r = Deformer::create(f, d);
   ASSERT_FALSE(r.ok());
@@ -532,7 +559,8 @@ TEST(Deformer, RejectsBadInput) {
 TEST(Deformer, GlobalDffdMovesTheFace) {
   const face::FaceModel& f = test::procedural_head();
   const ControlPointDesign& d = test::procedural_design();
-  auto global = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.global_dffd = true; }));
+  auto global =
+      test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.global_dffd = true; }));
   std::vector<double> disp(3 * d.points.size(), 0.0);
   const size_t c = static_cast<size_t>(d.find("2.2"));
   disp[3 * c + 1] = -2;

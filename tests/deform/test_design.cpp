@@ -41,7 +41,8 @@ TEST(Design, HasEveryKindOfPoint) {
     EXPECT_GT(cp.weight, 0);
     if (cp.vertex >= 0) {
       ++direct;
-      for (size_t k = 0; k < 3; ++k) EXPECT_EQ(cp.position[k], f.positions[3 * static_cast<size_t>(cp.vertex) + k]);
+      for (size_t k = 0; k < 3; ++k)
+        EXPECT_EQ(cp.position[k], f.positions[3 * static_cast<size_t>(cp.vertex) + k]);
       EXPECT_EQ(f.vertex_region[static_cast<size_t>(cp.vertex)], cp.region) << cp.name;
     } else {
       ++indirect;
@@ -77,7 +78,8 @@ TEST(Design, PassivePointsJoinTheLipCornersAndNeverReachTheRemainder) {
   for (const ControlPoint& cp : d.points) {
     if (cp.role != CpRole::kPassive) continue;
     EXPECT_NE(cp.region, face::Region::kRemainder) << cp.name;
-    EXPECT_FALSE(cp.region == face::Region::kUpperMouth && cp.driver == face::Region::kLowerMouth) << cp.name;
+    EXPECT_FALSE(cp.region == face::Region::kUpperMouth && cp.driver == face::Region::kLowerMouth)
+        << cp.name;
   }
   EXPECT_NE(test::make_deformer(test::procedural_head(), d), nullptr);
 }
@@ -96,7 +98,8 @@ TEST(Design, SeamsLieOnTheBorderWithTheirDriver) {
     bool touches = false;
     for (size_t t = 0; t < f.triangle_count() && !touches; ++t) {
       const uint32_t* tri = &f.triangles[3 * t];
-      if (tri[0] != static_cast<uint32_t>(cp.vertex) && tri[1] != static_cast<uint32_t>(cp.vertex) &&
+      if (tri[0] != static_cast<uint32_t>(cp.vertex) &&
+          tri[1] != static_cast<uint32_t>(cp.vertex) &&
           tri[2] != static_cast<uint32_t>(cp.vertex)) {
         continue;
       }
@@ -120,7 +123,8 @@ TEST(Design, DependentLipPointsBlendTheirKeys) {
       sum += cp.bezier_weights[j];
     }
     EXPECT_NEAR(sum, 1.0, 1e-12) << cp.name;
-    EXPECT_TRUE(cp.region == face::Region::kUpperMouth || cp.region == face::Region::kLowerMouth) << cp.name;
+    EXPECT_TRUE(cp.region == face::Region::kUpperMouth || cp.region == face::Region::kLowerMouth)
+        << cp.name;
   }
   EXPECT_GE(dependents, 12);
   EXPECT_GE(d.find("8.9"), 0) << "Cupid's bow points are dependents of the outer upper lip";
@@ -205,11 +209,16 @@ TEST(Overrides, Errors) {
       {"[{\"name\": \"2.2\", \"weight\": 0}]", ErrorKind::kOutOfRange, "2.2"},
       {"[{\"name\": \"2.2\", \"colour\": 1}]", ErrorKind::kSyntax, "2.2"},
       {"[{\"name\": \"new\", \"vertex\": 1}]", ErrorKind::kMissing, "new"},
-      {"[{\"name\": \"new\", \"region\": \"nowhere\", \"role\": \"border\", \"vertex\": 1}]", ErrorKind::kInvalid, "new"},
-      {"[{\"name\": \"new\", \"region\": \"eyeball_left\", \"role\": \"border\", \"vertex\": 1}]", ErrorKind::kInvalid, "new"},
-      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"border\", \"vertex\": 99999999}]", ErrorKind::kOutOfRange, "new"},
-      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"passive\", \"vertex\": 1}]", ErrorKind::kInvalid, "new"},
-      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"border\", \"position\": [1, 2]}]", ErrorKind::kSyntax, "new"},
+      {"[{\"name\": \"new\", \"region\": \"nowhere\", \"role\": \"border\", \"vertex\": 1}]",
+       ErrorKind::kInvalid, "new"},
+      {"[{\"name\": \"new\", \"region\": \"eyeball_left\", \"role\": \"border\", \"vertex\": 1}]",
+       ErrorKind::kInvalid, "new"},
+      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"border\", \"vertex\": 99999999}]",
+       ErrorKind::kOutOfRange, "new"},
+      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"passive\", \"vertex\": 1}]",
+       ErrorKind::kInvalid, "new"},
+      {"[{\"name\": \"new\", \"region\": \"nose\", \"role\": \"border\", \"position\": [1, 2]}]",
+       ErrorKind::kSyntax, "new"},
       {"[{\"name\": \"gone\", \"remove\": true}]", ErrorKind::kMissing, "gone"},
       {"[{\"weight\": 1}]", ErrorKind::kSyntax, "item 0"},
       {"{\"name\": \"2.2\"}", ErrorKind::kSyntax, ""},

@@ -28,7 +28,8 @@ struct SparseFrame {
 
 // Frames for `f` and `d`: still; each region's active points alone (random, within
 // `amp`), with a still frame after every second one; single rigid motions; all at once.
-std::vector<SparseFrame> sparse_frames(const face::FaceModel& f, const ControlPointDesign& d, double amp) {
+std::vector<SparseFrame> sparse_frames(const face::FaceModel& f, const ControlPointDesign& d,
+                                       double amp) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-amp, amp);
   const std::vector<double> zero(3 * d.points.size(), 0.0);
@@ -72,8 +73,8 @@ std::vector<SparseFrame> sparse_frames(const face::FaceModel& f, const ControlPo
   return frames;
 }
 
-void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp, bool guard,
-                             double tol);
+void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp,
+                             bool guard, double tol);
 
 // Without the fold guard the two paths agree to float rounding. With it, where its
 // untangler runs (a nonconvex solve whose steps and stops are decisions), float and double
@@ -86,13 +87,14 @@ void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign&
   }
 }
 
-void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp, bool guard,
-                             double tol) {
-  auto fast = test::make_deformer(f, d, test::settings([&](DeformSettings& s) { s.fold_guard = guard; }));
+void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign& d, double amp,
+                             bool guard, double tol) {
+  auto fast =
+      test::make_deformer(f, d, test::settings([&](DeformSettings& s) { s.fold_guard = guard; }));
   auto ref = test::make_deformer(f, d, test::settings([&](DeformSettings& s) {
-    s.scalar_reference = true;
-    s.fold_guard = guard;
-  }));
+                                   s.scalar_reference = true;
+                                   s.fold_guard = guard;
+                                 }));
   ASSERT_NE(fast, nullptr);
   ASSERT_NE(ref, nullptr);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -111,7 +113,8 @@ void expect_sequence_matches(const face::FaceModel& f, const ControlPointDesign&
       ASSERT_NEAR(n1[i], n2[i], guard ? 5e-2 : 2e-3) << fr.what << ", normal coordinate " << i;
     }
     if (fr.what.starts_with("still")) {
-      for (size_t i = 0; i < p1.size(); ++i) ASSERT_EQ(p1[i], f.positions[i]) << fr.what << ", coordinate " << i;
+      for (size_t i = 0; i < p1.size(); ++i)
+        ASSERT_EQ(p1[i], f.positions[i]) << fr.what << ", coordinate " << i;
     }
   }
 }
@@ -123,7 +126,8 @@ TEST(FastPath, SparseFramesMatchTheReferenceOnTheProceduralHead) {
 
 TEST(FastPath, SparseFramesMatchTheReferenceOnTheDefaultHead) {
   auto f = face::load_default_face();
-  if (!f.ok() && f.error().kind == ErrorKind::kMissing && f.error().message.find("not built") != std::string::npos) {
+  if (!f.ok() && f.error().kind == ErrorKind::kMissing &&
+      f.error().message.find("not built") != std::string::npos) {
     GTEST_SKIP() << f.error().to_string();
   }
   ASSERT_TRUE(f.ok()) << f.error().to_string();
@@ -138,7 +142,8 @@ TEST(FastPath, MotionCarriedByPassivePointsIsNotSkipped) {
   const face::FaceModel& f = test::procedural_head();
   const ControlPointDesign& d = test::procedural_design();
   auto fast = test::make_deformer(f, d);
-  auto ref = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
+  auto ref = test::make_deformer(
+      f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
   ASSERT_NE(fast, nullptr);
   ASSERT_NE(ref, nullptr);
   int carried = 0;
@@ -157,9 +162,11 @@ TEST(FastPath, MotionCarriedByPassivePointsIsNotSkipped) {
     bool moved_there = false;
     for (size_t v = 0; v < f.vertex_count(); ++v) {
       for (size_t k = 0; k < 3; ++k) {
-        ASSERT_NEAR(p1[3 * v + k], p2[3 * v + k], 1e-5 * test::head_size(f)) << driver.name << " vertex " << v;
+        ASSERT_NEAR(p1[3 * v + k], p2[3 * v + k], 1e-5 * test::head_size(f))
+            << driver.name << " vertex " << v;
         ASSERT_NEAR(n1[3 * v + k], n2[3 * v + k], 1e-3) << driver.name << " vertex " << v;
-        if (f.vertex_region[v] == driver.region && p1[3 * v + k] != f.positions[3 * v + k]) moved_there = true;
+        if (f.vertex_region[v] == driver.region && p1[3 * v + k] != f.positions[3 * v + k])
+          moved_there = true;
       }
     }
     carried += moved_there;
@@ -211,14 +218,16 @@ TEST(FastPath, BaselineAndAvx2LoopsMatchTheReferenceAndEachOther) {
     expect_sequence_matches(f, d, 300 * f.fapus.mns);
     // The loops themselves (the fold guard's nonlinear stage could amplify the last bits
     // in which two deformers' coefficients differ).
-    auto fast = test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.fold_guard = false; }));
+    auto fast =
+        test::make_deformer(f, d, test::settings([](DeformSettings& s) { s.fold_guard = false; }));
     ASSERT_NE(fast, nullptr);
     const size_t i = static_cast<size_t>(level);
     pos[i].resize(f.positions.size());
     nrm[i].resize(f.positions.size());
     fast->apply(disp, rigid, pos[i], nrm[i]);
   }
-  if (simd_level() == SimdLevel::kBaseline) GTEST_SKIP() << "this CPU has no AVX2: only the baseline loops ran";
+  if (simd_level() == SimdLevel::kBaseline)
+    GTEST_SKIP() << "this CPU has no AVX2: only the baseline loops ran";
   for (size_t k = 0; k < pos[0].size(); ++k) {
     ASSERT_NEAR(pos[0][k], pos[1][k], 1e-6 * test::head_size(f)) << k;
     ASSERT_NEAR(nrm[0][k], nrm[1][k], 1e-4) << k;

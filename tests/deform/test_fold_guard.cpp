@@ -216,7 +216,8 @@ TEST(FoldGuard, TheUntanglerLeavesStillPlansAlone) {
   FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
   guard.apply(x.data(), 3, 1, held.data());
   for (size_t v = 0; v < x.size() / 3; ++v) {
-    EXPECT_TRUE(std::isfinite(x[3 * v]) && std::isfinite(x[3 * v + 1]) && std::isfinite(x[3 * v + 2]));
+    EXPECT_TRUE(std::isfinite(x[3 * v]) && std::isfinite(x[3 * v + 1]) &&
+                std::isfinite(x[3 * v + 2]));
     if (s.plan[v] != 1 && !held[v]) continue;
     for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * v + k], start[3 * v + k]) << v;
   }

@@ -39,7 +39,8 @@ double head_size(const face::FaceModel& f) {
                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
-std::vector<double> random_displacements(const ControlPointDesign& d, double amplitude, std::mt19937& rng) {
+std::vector<double> random_displacements(const ControlPointDesign& d, double amplitude,
+                                         std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-amplitude, amplitude);
   std::vector<double> disp(3 * d.points.size(), 0.0);
   for (size_t c = 0; c < d.points.size(); ++c) {

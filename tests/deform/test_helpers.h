@@ -30,6 +30,7 @@ DeformSettings settings(F edit) {
 double head_size(const face::FaceModel& f);
 
 // Random displacements of the active points within +-amplitude per axis (others 0).
-std::vector<double> random_displacements(const ControlPointDesign& d, double amplitude, std::mt19937& rng);
+std::vector<double> random_displacements(const ControlPointDesign& d, double amplitude,
+                                         std::mt19937& rng);
 
 }  // namespace m4face::deform::test

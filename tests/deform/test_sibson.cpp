@@ -26,7 +26,8 @@ void expect_sibson_properties(const std::vector<double>& sites, const std::vecto
       rz += w * sites[3 * u.indices[e] + 2];
     }
     ASSERT_NEAR(sum, 1.0, 1e-12) << "query " << q;
-    const double err = std::hypot(rx - queries[3 * q], ry - queries[3 * q + 1], rz - queries[3 * q + 2]);
+    const double err =
+        std::hypot(rx - queries[3 * q], ry - queries[3 * q + 1], rz - queries[3 * q + 2]);
     ASSERT_LE(err, tol) << "query " << q;
   }
 }
@@ -108,7 +109,8 @@ TEST(Sibson, ProceduralHeadRegionsHaveLinearPrecision) {
     SCOPED_TRACE(std::string(face::region_name(p.region)));
     const std::vector<double> sites = sibson_sites(p, cp, p.box_lo, p.box_hi);
     std::vector<double> queries;
-    for (uint32_t v : p.vertices) queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
+    for (uint32_t v : p.vertices)
+      queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
     for (uint32_t c : p.outgoing) queries.insert(queries.end(), &cp[3 * c], &cp[3 * c] + 3);
     SparseRows u;
     ASSERT_TRUE(sibson_coordinates(sites, queries, u).ok());
@@ -137,10 +139,12 @@ TEST(RegionCoefficients, WeightedRowsSumToAtMostOneAndBoxCornersStay) {
     }
     SparseRows rows;
     ASSERT_TRUE(region_coefficients(p, d, cp, corners, p.box_lo, p.box_hi, rows).ok());
-    for (size_t q = 0; q < 8; ++q) EXPECT_EQ(rows.offsets[q + 1], rows.offsets[q]) << "corner " << q;
+    for (size_t q = 0; q < 8; ++q)
+      EXPECT_EQ(rows.offsets[q + 1], rows.offsets[q]) << "corner " << q;
     // Weighted coefficients of the vertices: in [0, 1], summing to at most 1.
     std::vector<double> queries;
-    for (uint32_t v : p.vertices) queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
+    for (uint32_t v : p.vertices)
+      queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
     ASSERT_TRUE(region_coefficients(p, d, cp, queries, p.box_lo, p.box_hi, rows).ok());
     for (size_t q = 0; q < rows.rows(); ++q) {
       double sum = 0;
@@ -160,14 +164,16 @@ TEST(RegionPlan, DriversComeBeforeTheRegionsTheyDrive) {
   auto plans = plan_regions(f, d, false);
   ASSERT_TRUE(plans.ok());
   std::vector<int> position(face::kNumRegions, -1);
-  for (size_t i = 0; i < plans->size(); ++i) position[static_cast<size_t>((*plans)[i].region)] = static_cast<int>(i);
+  for (size_t i = 0; i < plans->size(); ++i)
+    position[static_cast<size_t>((*plans)[i].region)] = static_cast<int>(i);
   int passives = 0;
   for (const ControlPoint& cp : d.points) {
     if (cp.role != CpRole::kPassive) continue;
     ++passives;
     ASSERT_GE(position[static_cast<size_t>(cp.driver)], 0) << cp.name;
     ASSERT_GE(position[static_cast<size_t>(cp.region)], 0) << cp.name;
-    EXPECT_LT(position[static_cast<size_t>(cp.driver)], position[static_cast<size_t>(cp.region)]) << cp.name;
+    EXPECT_LT(position[static_cast<size_t>(cp.driver)], position[static_cast<size_t>(cp.region)])
+        << cp.name;
   }
   EXPECT_GE(passives, 4);
 }

@@ -9,8 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto r = m4face::drive::parse_high_level_overrides(text, m4face::drive::HighLevelTable::standard(),
-                                                     "fuzz.json");
+  auto r = m4face::drive::parse_high_level_overrides(
+      text, m4face::drive::HighLevelTable::standard(), "fuzz.json");
   if (r.ok()) {
     for (const auto& v : r->visemes)
       for (double x : v.value)

@@ -21,15 +21,21 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace m4face::drive {
 namespace {
 
 using testing::procedural;
 
-int32_t fp_vertex(const face::FaceModel& f, const char* name) { return f.feature_point(name)->vertex; }
+int32_t fp_vertex(const face::FaceModel& f, const char* name) {
+  return f.feature_point(name)->vertex;
+}
 
 TEST(Driver, NeutralFrameGivesTheNeutralFace) {
   auto& s = procedural();

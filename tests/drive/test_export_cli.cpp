@@ -14,7 +14,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // The default head, or the face file named by $M4FACE_TEST_FACE.
-const char* test_face() { return std::getenv("M4FACE_TEST_FACE"); }
+const char* test_face() {
+  return std::getenv("M4FACE_TEST_FACE");
+}
 
 int run(const std::string& args) {
   const std::string face = test_face() ? std::string(" --face ") + test_face() : "";

@@ -8,7 +8,9 @@
 namespace m4face::drive {
 namespace {
 
-int fap_n(const char* name) { return *fapu::fap_by_name(name); }
+int fap_n(const char* name) {
+  return *fapu::fap_by_name(name);
+}
 
 TEST(HighLevel, NeutralEntriesAreZeroAndTheOthersAreNot) {
   const HighLevelTable& t = HighLevelTable::standard();
@@ -119,20 +121,18 @@ TEST(HighLevel, BadOverridesNameTheFileAndItem) {
     ErrorKind kind;
     const char* item;
   };
-  for (const Case& c : {Case{"{", ErrorKind::kSyntax, ""},
-                        Case{"[]", ErrorKind::kSyntax, ""},
-                        Case{R"({"colour": {}})", ErrorKind::kInvalid, "colour"},
-                        Case{R"({"visemes": {"zz": {}}})", ErrorKind::kInvalid, "visemes.zz"},
-                        Case{R"({"visemes": {"15": {}}})", ErrorKind::kInvalid, "visemes.15"},
-                        Case{R"({"visemes": {"aa": 3}})", ErrorKind::kSyntax, "visemes.aa"},
-                        Case{R"({"visemes": {"aa": {"viseme": 1}}})", ErrorKind::kInvalid,
-                             "visemes.aa.viseme"},
-                        Case{R"({"visemes": {"aa": {"69": 1}}})", ErrorKind::kInvalid,
-                             "visemes.aa.69"},
-                        Case{R"({"expressions": {"joy": {"open_jaw": "x"}}})", ErrorKind::kSyntax,
-                             "expressions.joy.open_jaw"},
-                        Case{R"({"expressions": {"joy": {"open_jaw": 1e9}}})",
-                             ErrorKind::kOutOfRange, "expressions.joy.open_jaw"}}) {
+  for (const Case& c :
+       {Case{"{", ErrorKind::kSyntax, ""}, Case{"[]", ErrorKind::kSyntax, ""},
+        Case{R"({"colour": {}})", ErrorKind::kInvalid, "colour"},
+        Case{R"({"visemes": {"zz": {}}})", ErrorKind::kInvalid, "visemes.zz"},
+        Case{R"({"visemes": {"15": {}}})", ErrorKind::kInvalid, "visemes.15"},
+        Case{R"({"visemes": {"aa": 3}})", ErrorKind::kSyntax, "visemes.aa"},
+        Case{R"({"visemes": {"aa": {"viseme": 1}}})", ErrorKind::kInvalid, "visemes.aa.viseme"},
+        Case{R"({"visemes": {"aa": {"69": 1}}})", ErrorKind::kInvalid, "visemes.aa.69"},
+        Case{R"({"expressions": {"joy": {"open_jaw": "x"}}})", ErrorKind::kSyntax,
+             "expressions.joy.open_jaw"},
+        Case{R"({"expressions": {"joy": {"open_jaw": 1e9}}})", ErrorKind::kOutOfRange,
+             "expressions.joy.open_jaw"}}) {
     auto r = parse_high_level_overrides(c.json, base, "bad.json");
     ASSERT_FALSE(r.ok()) << c.json;
     EXPECT_EQ(r.error().kind, c.kind) << c.json;

@@ -8,7 +8,9 @@
 namespace m4face::drive {
 namespace {
 
-int fp(const char* name) { return *fapu::feature_point_index(name); }
+int fp(const char* name) {
+  return *fapu::feature_point_index(name);
+}
 
 // A face reduced to what the mapper reads: FAPUs, feature points, parts. Control point k
 // sits on feature point k.
@@ -140,7 +142,8 @@ TEST(Motion, WhatTheFaceLacksIsIgnoredAndFlagged) {
   EXPECT_TRUE(m.ignored_seen().test(44 - 1));
   EXPECT_FALSE(m.ignored_seen().test(65 - 1));
   for (int t = 3; t <= 68; ++t) {
-    const bool lacking = (t >= 43 && t <= 47) || t == 65 || t == 24 || t == 26 || t == 28 || t == 30;
+    const bool lacking =
+        (t >= 43 && t <= 47) || t == 65 || t == 24 || t == 26 || t == 28 || t == 30;
     EXPECT_EQ(m.routable(t), !lacking) << t;
   }
 }

@@ -1,7 +1,7 @@
 // Pictures of the driver at work, rendered headless into the build folder:
 //   <build>/drive_pictures/visemes_expressions.png: the default head (or the face file
-//     named by $M4FACE_TEST_FACE; the procedural head when neither loads) showing the 15 visemes and 7 expressions at full
-//     intensity, labelled;
+//     named by $M4FACE_TEST_FACE; the procedural head when neither loads) showing the 15 visemes
+//     and 7 expressions at full intensity, labelled;
 //   <build>/drive_pictures/samples.png: every sample in ../shared/samples at its most
 //     expressive frame (largest total |FAP| of the resolved values), labelled.
 // The checks are coarse (every picture differs from the neutral one around the face);
@@ -78,8 +78,7 @@ render::Image tile(const FapValues& values, const std::string& label) {
   opt.hide_occluded_markers = false;
   render::Marker m;
   // Top left of the picture: towards the face's right (-x), at the top, in front.
-  m.position = {h.frame.min[0], 0.1f * h.frame.min[1] + 0.9f * h.frame.max[1],
-                h.frame.max[2]};
+  m.position = {h.frame.min[0], 0.1f * h.frame.min[1] + 0.9f * h.frame.max[1], h.frame.max[2]};
   m.color = {255, 220, 80, 255};
   m.label = label;
   opt.markers = std::span<const render::Marker>(&m, 1);
@@ -100,7 +99,8 @@ render::Image sheet(const std::vector<render::Image>& tiles, int columns) {
     s.rgba[i + 3] = 255;
   }
   for (size_t i = 0; i < tiles.size(); ++i) {
-    const int ox = static_cast<int>(i % columns) * kTile, oy = static_cast<int>(i / columns) * kTile;
+    const int ox = static_cast<int>(i % columns) * kTile,
+              oy = static_cast<int>(i / columns) * kTile;
     for (int y = 0; y < kTile; ++y)
       std::copy_n(&tiles[i].rgba[static_cast<size_t>(y) * kTile * 4], kTile * 4,
                   &s.rgba[(static_cast<size_t>(oy + y) * s.width + ox) * 4]);
@@ -119,8 +119,8 @@ TEST(Pictures, VisemesAndExpressionsContactSheet) {
   const HighLevelTable& t = HighLevelTable::standard();
   std::vector<render::Image> tiles;
   for (const fapu::VisemeInfo& v : fapu::visemes())
-    tiles.push_back(tile(t.visemes[v.number], "viseme " + std::to_string(v.number) + " " +
-                                                  std::string(v.name)));
+    tiles.push_back(tile(t.visemes[v.number],
+                         "viseme " + std::to_string(v.number) + " " + std::string(v.name)));
   for (const fapu::ExpressionInfo& e : fapu::expressions())
     tiles.push_back(tile(t.expressions[e.number], std::string(e.name)));
   const fs::path path = out_dir() / "visemes_expressions.png";
@@ -161,8 +161,8 @@ TEST(Pictures, SamplesAtTheirMostExpressiveFrame) {
       for (double x : v.value) total += std::abs(x);
       if (total > best_total) best_total = total, best = v, best_index = index;
     }
-    const std::string label = file.parent_path().filename().string() + "/" +
-                              file.stem().string() + " frame " + std::to_string(best_index);
+    const std::string label = file.parent_path().filename().string() + "/" + file.stem().string() +
+                              " frame " + std::to_string(best_index);
     tiles.push_back(tile(best, label));
     EXPECT_GT(difference(neutral, tiles.back()), 0.001) << file;
   }

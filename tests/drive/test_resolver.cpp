@@ -64,11 +64,11 @@ TEST(Resolver, ReturnsToNeutralWhenAsked) {
 TEST(Resolver, InterpolatesFromLeftRightThenLipCounterparts) {
   FapResolver r;
   FapFrame f;
-  f.set(6, 70);                          // stretch_l_cornerlip
-  f.mask[7 - 1] = FapMask::kInterpolate;  // stretch_r_cornerlip <- 6
-  f.set(51, 33);                          // lower_t_midlip_o
-  f.mask[4 - 1] = FapMask::kInterpolate;  // lower_t_midlip <- 51 (no L/R pair)
-  f.set(12, 15);                          // raise_l_cornerlip
+  f.set(6, 70);                            // stretch_l_cornerlip
+  f.mask[7 - 1] = FapMask::kInterpolate;   // stretch_r_cornerlip <- 6
+  f.set(51, 33);                           // lower_t_midlip_o
+  f.mask[4 - 1] = FapMask::kInterpolate;   // lower_t_midlip <- 51 (no L/R pair)
+  f.set(12, 15);                           // raise_l_cornerlip
   f.mask[59 - 1] = FapMask::kInterpolate;  // raise_l_cornerlip_o <- 12 (inner -> outer)
   f.mask[13 - 1] = FapMask::kInterpolate;  // raise_r_cornerlip <- 12 (L/R)
   f.mask[31 - 1] = FapMask::kInterpolate;  // no counterpart transmitted: held (0)

@@ -77,10 +77,10 @@ TEST(Routing, PhysicalAmountScalesByTheFapuAndClampsUnidirectionalNegatives) {
   u.irisd = 0.25;
   const RoutingTable& t = standard_routing();
   EXPECT_DOUBLE_EQ(physical_amount(t[4 - 1], 100, u), 50);
-  EXPECT_DOUBLE_EQ(physical_amount(t[4 - 1], -100, u), -50);   // bidirectional
-  EXPECT_DOUBLE_EQ(physical_amount(t[6 - 1], 10, u), 20);      // MW
-  EXPECT_DOUBLE_EQ(physical_amount(t[3 - 1], 100, u), 50);     // open_jaw, MNS
-  EXPECT_DOUBLE_EQ(physical_amount(t[3 - 1], -100, u), 0);     // unidirectional
+  EXPECT_DOUBLE_EQ(physical_amount(t[4 - 1], -100, u), -50);  // bidirectional
+  EXPECT_DOUBLE_EQ(physical_amount(t[6 - 1], 10, u), 20);     // MW
+  EXPECT_DOUBLE_EQ(physical_amount(t[3 - 1], 100, u), 50);    // open_jaw, MNS
+  EXPECT_DOUBLE_EQ(physical_amount(t[3 - 1], -100, u), 0);    // unidirectional
   EXPECT_DOUBLE_EQ(physical_amount(t[14 - 1], -5, u), 0);
   EXPECT_DOUBLE_EQ(physical_amount(t[47 - 1], -5, u), 0);
   EXPECT_DOUBLE_EQ(physical_amount(t[41 - 1], -5, u), 0);

@@ -21,7 +21,8 @@ void BM_LoadDefaultHead(benchmark::State& state) {
 BENCHMARK(BM_LoadDefaultHead)->Unit(benchmark::kMillisecond);
 
 void BM_MakeProceduralHead(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(m4face::face::make_procedural_head().vertex_count());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(m4face::face::make_procedural_head().vertex_count());
 }
 BENCHMARK(BM_MakeProceduralHead)->Unit(benchmark::kMillisecond);
 

@@ -40,7 +40,8 @@ inline void expect_well_formed(const FaceModel& f) {
         ++edges[{std::min(a, b), std::max(a, b)}];
       }
     }
-    for (const auto& [e, n] : edges) EXPECT_LE(n, 2) << p.name << " edge " << e.first << "-" << e.second;
+    for (const auto& [e, n] : edges)
+      EXPECT_LE(n, 2) << p.name << " edge " << e.first << "-" << e.second;
     for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v)
       ASSERT_EQ(f.vertex_part[v], pi);
   }

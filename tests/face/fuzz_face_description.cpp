@@ -33,8 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   limits.max_bytes = 1 << 16;
   limits.max_parts = 16;
   limits.max_override_vertices = 1 << 14;
-  auto d = m4face::face::parse_face_description(std::string_view(reinterpret_cast<const char*>(data), size),
-                                                "fuzz.json", limits);
+  auto d = m4face::face::parse_face_description(
+      std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.json", limits);
   if (!d.ok()) return 0;
   std::vector<m4face::face::MeshData> meshes;
   for (size_t i = 0; i < d->parts.size(); ++i) meshes.push_back(parts[i % parts.size()]);

@@ -21,14 +21,17 @@ const FaceModel* default_head() {
   return f.ok() ? &f.value() : nullptr;
 }
 
-#define REQUIRE_DEFAULT_HEAD()                                                                    \
-  if (!default_head()) {                                                                          \
-    GTEST_SKIP() << "default head not built (needs /usr/share/assimp/models/Collada/human.zae from " \
-                    "assimp-testmodels): "                                                       \
-                 << load_default_face().error().to_string();                                      \
+#define REQUIRE_DEFAULT_HEAD()                                                              \
+  if (!default_head()) {                                                                    \
+    GTEST_SKIP()                                                                            \
+        << "default head not built (needs /usr/share/assimp/models/Collada/human.zae from " \
+           "assimp-testmodels): "                                                           \
+        << load_default_face().error().to_string();                                         \
   }
 
-double mm(const FaceModel& f, double v) { return v * f.unit_mm; }
+double mm(const FaceModel& f, double v) {
+  return v * f.unit_mm;
+}
 
 TEST(DefaultHead, LoadsStrictlyAndIsWellFormed) {
   REQUIRE_DEFAULT_HEAD();
@@ -40,8 +43,8 @@ TEST(DefaultHead, LoadsStrictlyAndIsWellFormed) {
   // The head and neck above the collar: about 4.2k vertices of the 13,380.
   EXPECT_GT(f.parts[static_cast<size_t>(skin)].vertex_count, 4000u);
   EXPECT_LT(f.parts[static_cast<size_t>(skin)].vertex_count, 4600u);
-  for (PartKind k : {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper, PartKind::kTeethLower,
-                     PartKind::kTongue, PartKind::kOther})
+  for (PartKind k : {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
+                     PartKind::kTeethLower, PartKind::kTongue, PartKind::kOther})
     EXPECT_GE(f.find_part(k), 0) << part_kind_name(k);
   EXPECT_GE(f.parts[static_cast<size_t>(f.find_part(PartKind::kEyeLeft))].texture, 0);
   for (const FeaturePoint& fp : f.feature_points) EXPECT_TRUE(fp.present);
@@ -80,7 +83,8 @@ TEST(DefaultHead, LeftRightPairsMirror) {
     if (is_midline_feature_point(info.name)) continue;
     const auto& p = f.feature_point(info.name)->position;
     const auto& q = f.feature_point(mirror_feature_point(info.name))->position;
-    const double d = std::sqrt(std::pow(p.x + q.x, 2) + std::pow(p.y - q.y, 2) + std::pow(p.z - q.z, 2));
+    const double d =
+        std::sqrt(std::pow(p.x + q.x, 2) + std::pow(p.y - q.y, 2) + std::pow(p.z - q.z, 2));
     EXPECT_LT(mm(f, d), 3.0) << info.name << " / " << mirror_feature_point(info.name);
   }
   // The face's left is +x.
@@ -101,7 +105,8 @@ TEST(DefaultHead, FeaturePointsOnTheirParts) {
   EXPECT_EQ(kind("9.9"), PartKind::kTeethLower);
   EXPECT_EQ(kind("6.1"), PartKind::kTongue);
   EXPECT_EQ(f.feature_point("7.1")->vertex, -1);
-  for (const char* n : {"2.1", "2.2", "3.1", "8.3", "9.15", "10.5", "11.1"}) EXPECT_EQ(kind(n), PartKind::kSkin) << n;
+  for (const char* n : {"2.1", "2.2", "3.1", "8.3", "9.15", "10.5", "11.1"})
+    EXPECT_EQ(kind(n), PartKind::kSkin) << n;
   // Anatomical order along the face.
   const auto y = [&](const char* n) { return f.feature_point(n)->position.y; };
   EXPECT_GT(y("11.4"), y("11.1"));
@@ -124,7 +129,9 @@ TEST(DefaultHead, FeaturePointsOnTheirParts) {
 TEST(DefaultHead, RegionsOfKeyPoints) {
   REQUIRE_DEFAULT_HEAD();
   const FaceModel& f = *default_head();
-  const auto region = [&](const char* n) { return f.vertex_region[static_cast<size_t>(f.feature_point(n)->vertex)]; };
+  const auto region = [&](const char* n) {
+    return f.vertex_region[static_cast<size_t>(f.feature_point(n)->vertex)];
+  };
   EXPECT_EQ(region("3.5"), Region::kEyeballLeft);
   EXPECT_EQ(region("3.1"), Region::kEyelidLeft);
   EXPECT_EQ(region("3.4"), Region::kEyelidRight);
@@ -150,7 +157,8 @@ TEST(DefaultHeadTable, HasAll84) {
   for (const auto& info : fapu::feature_points()) {
     ASSERT_TRUE(j["points"].contains(std::string(info.name))) << info.name;
     const auto& e = j["points"][std::string(info.name)];
-    EXPECT_TRUE(e.contains("position") || (e.contains("part") && e.contains("vertex"))) << info.name;
+    EXPECT_TRUE(e.contains("position") || (e.contains("part") && e.contains("vertex")))
+        << info.name;
   }
 }
 
@@ -164,14 +172,16 @@ TEST(DefaultHead, LipsAreSplitAlongTheMeshWhereTheyTouch) {
     return f.vertex_region[v] == Region::kUpperMouth || f.vertex_region[v] == Region::kLowerMouth;
   };
   int checked = 0;
-  for (const auto& [fp, lip] : {std::pair{"2.2", Region::kUpperMouth}, std::pair{"2.3", Region::kLowerMouth}}) {
+  for (const auto& [fp, lip] :
+       {std::pair{"2.2", Region::kUpperMouth}, std::pair{"2.3", Region::kLowerMouth}}) {
     const auto centre = static_cast<uint32_t>(f.feature_point(fp)->vertex);
     for (size_t t = 0; t < f.triangle_count(); ++t) {
       const uint32_t* tri = &f.triangles[3 * t];
       if (tri[0] != centre && tri[1] != centre && tri[2] != centre) continue;
       for (int i = 0; i < 3; ++i) {
         if (!is_mouth(tri[i])) continue;
-        EXPECT_EQ(region_name(f.vertex_region[tri[i]]), region_name(lip)) << "vertex " << tri[i] << " next to " << fp;
+        EXPECT_EQ(region_name(f.vertex_region[tri[i]]), region_name(lip))
+            << "vertex " << tri[i] << " next to " << fp;
         ++checked;
       }
     }

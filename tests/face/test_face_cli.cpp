@@ -31,7 +31,9 @@ CliRun run(const std::string& args) {
   return r;
 }
 
-bool have_default_head() { return m4face::face::load_default_face().ok(); }
+bool have_default_head() {
+  return m4face::face::load_default_face().ok();
+}
 
 TEST(FaceCli, JsonReportOfTheDefaultHead) {
   if (!have_default_head()) GTEST_SKIP() << "default head not built";
@@ -44,7 +46,8 @@ TEST(FaceCli, JsonReportOfTheDefaultHead) {
   EXPECT_EQ(j["unit_mm"].get<double>(), 1000);
   EXPECT_EQ(j["feature_points"].size(), 84u);
   EXPECT_TRUE(j["feature_points_missing"].empty());
-  for (const char* u : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"}) EXPECT_GT(j["fapu0_mm"][u].get<double>(), 5) << u;
+  for (const char* u : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"})
+    EXPECT_GT(j["fapu0_mm"][u].get<double>(), 5) << u;
   const auto& fp = j["feature_points"]["3.5"];
   EXPECT_EQ(fp["part"], "eye_left");
   EXPECT_TRUE(fp["vertex"].is_number_integer());
@@ -59,7 +62,8 @@ TEST(FaceCli, JsonReportOfTheDefaultHead) {
 }
 
 TEST(FaceCli, TextReportAndMissingPointsOfABareMesh) {
-  const auto dir = std::filesystem::temp_directory_path() / ("m4face_cli_face_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("m4face_cli_face_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto obj = (dir / "q.obj").string();
   FILE* f = fopen(obj.c_str(), "w");
@@ -80,18 +84,22 @@ TEST(FaceCli, TextReportAndMissingPointsOfABareMesh) {
 
 TEST(FaceCli, Pictures) {
   if (!have_default_head()) GTEST_SKIP() << "default head not built";
-  const auto dir = std::filesystem::temp_directory_path() / ("m4face_cli_png_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("m4face_cli_png_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   for (const char* show : {"neutral", "feature-points", "regions"}) {
     const std::string out = (dir / (std::string(show) + ".png")).string();
-    const CliRun r = run(std::string("face --png ") + out + " --show " + show + " --size 160x120 --view three-quarter");
-    if (r.code != 0 && r.out.find("GL") != std::string::npos) GTEST_SKIP() << "no headless GL: " << r.out;
+    const CliRun r = run(std::string("face --png ") + out + " --show " + show +
+                         " --size 160x120 --view three-quarter");
+    if (r.code != 0 && r.out.find("GL") != std::string::npos)
+      GTEST_SKIP() << "no headless GL: " << r.out;
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_GT(std::filesystem::file_size(out), 1000u) << show;
   }
   // The camera options and a background colour: the corner is the colour.
   const std::string bust = (dir / "bust.png").string();
-  const CliRun b = run("face --png " + bust + " --size 160x120 --camera bust --yaw 10 --pitch 5 --background '#20a040'");
+  const CliRun b = run("face --png " + bust +
+                       " --size 160x120 --camera bust --yaw 10 --pitch 5 --background '#20a040'");
   ASSERT_EQ(b.code, 0) << b.out;
   auto im = m4face::render::read_png(bust);
   ASSERT_TRUE(im.ok());
@@ -115,7 +123,8 @@ TEST(FaceCli, Errors) {
   EXPECT_EQ(r.code, 2) << r.out;
   r = run("face --png /tmp/x.png --camera top");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--camera must be front, three-quarter, side or bust"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--camera must be front, three-quarter, side or bust"), std::string::npos)
+      << r.out;
   r = run("face --png /tmp/x.png --pitch 120");
   EXPECT_EQ(r.code, 2) << r.out;
   r = run("face --png /tmp/x.png --background '#12345'");

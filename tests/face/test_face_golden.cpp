@@ -16,7 +16,7 @@ namespace m4face::face {
 namespace {
 
 constexpr int kW = 320, kH = 240;
-constexpr int kTolerance = 12;          // per channel, for rasteriser differences
+constexpr int kTolerance = 12;            // per channel, for rasteriser differences
 constexpr double kMaxPixelsOver = 0.002;  // fraction of pixels allowed beyond the tolerance
 
 std::string golden_path(const std::string& name) {

@@ -28,8 +28,9 @@ const unsigned char kRedPng[] = {
 class FaceFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("m4face_face_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("m4face_face_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -43,8 +44,9 @@ class FaceFiles : public ::testing::Test {
   // The procedural head's parts as OBJ files (one per part), and a description naming
   // them with every feature point as a vertex of its part; `transform` maps MPEG-4
   // coordinates to the file's.
-  std::string write_head(const std::string& axes_json, double (*fx)(const float*), double (*fy)(const float*),
-                         double (*fz)(const float*), bool flip_winding = false) {
+  std::string write_head(const std::string& axes_json, double (*fx)(const float*),
+                         double (*fy)(const float*), double (*fz)(const float*),
+                         bool flip_winding = false) {
     const FaceModel h = make_procedural_head();
     std::string parts = "[";
     for (size_t pi = 0; pi < h.parts.size(); ++pi) {
@@ -52,10 +54,12 @@ class FaceFiles : public ::testing::Test {
       std::string obj;
       for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
         const float* q = &h.positions[3 * v];
-        obj += "v " + std::to_string(fx(q)) + " " + std::to_string(fy(q)) + " " + std::to_string(fz(q)) + "\n";
+        obj += "v " + std::to_string(fx(q)) + " " + std::to_string(fy(q)) + " " +
+               std::to_string(fz(q)) + "\n";
       }
       for (uint32_t t = p.first_triangle; t < p.first_triangle + p.triangle_count; ++t) {
-        const uint32_t a = h.triangles[3 * t] - p.first_vertex + 1, b = h.triangles[3 * t + 1] - p.first_vertex + 1,
+        const uint32_t a = h.triangles[3 * t] - p.first_vertex + 1,
+                       b = h.triangles[3 * t + 1] - p.first_vertex + 1,
                        c = h.triangles[3 * t + 2] - p.first_vertex + 1;
         obj += "f " + std::to_string(a) + " " + std::to_string(flip_winding ? c : b) + " " +
                std::to_string(flip_winding ? b : c) + "\n";
@@ -75,8 +79,8 @@ class FaceFiles : public ::testing::Test {
       if (fp.vertex < 0) {
         const float q[3] = {static_cast<float>(fp.position.x), static_cast<float>(fp.position.y),
                             static_cast<float>(fp.position.z)};
-        fps += "\"" + name + "\":{\"position\":[" + std::to_string(fx(q)) + "," + std::to_string(fy(q)) + "," +
-               std::to_string(fz(q)) + "]}";
+        fps += "\"" + name + "\":{\"position\":[" + std::to_string(fx(q)) + "," +
+               std::to_string(fy(q)) + "," + std::to_string(fz(q)) + "]}";
       } else {
         const Part& p = h.parts[h.vertex_part[static_cast<size_t>(fp.vertex)]];
         fps += "\"" + name + "\":{\"part\":\"" + p.name + "\",\"vertex\":" +
@@ -84,21 +88,30 @@ class FaceFiles : public ::testing::Test {
       }
     }
     fps += "}";
-    return write("face.json", "{\"version\":1,\"name\":\"t\",\"unit_mm\":1," + axes_json + "\"parts\":" + parts +
-                                  ",\"feature_points\":" + fps + "}");
+    return write("face.json", "{\"version\":1,\"name\":\"t\",\"unit_mm\":1," + axes_json +
+                                  "\"parts\":" + parts + ",\"feature_points\":" + fps + "}");
   }
 
   fs::path dir_;
 };
 
-double px(const float* q) { return q[0]; }
-double py(const float* q) { return q[1]; }
-double pz(const float* q) { return q[2]; }
-double neg_px(const float* q) { return -q[0]; }
+double px(const float* q) {
+  return q[0];
+}
+double py(const float* q) {
+  return q[1];
+}
+double pz(const float* q) {
+  return q[2];
+}
+double neg_px(const float* q) {
+  return -q[0];
+}
 
 void expect_same_geometry(const FaceModel& a, const FaceModel& b, double tol) {
   ASSERT_EQ(a.vertex_count(), b.vertex_count());
-  for (size_t i = 0; i < a.positions.size(); ++i) ASSERT_NEAR(a.positions[i], b.positions[i], tol) << i;
+  for (size_t i = 0; i < a.positions.size(); ++i)
+    ASSERT_NEAR(a.positions[i], b.positions[i], tol) << i;
   EXPECT_NEAR(a.fapus.es, b.fapus.es, tol);
   EXPECT_NEAR(a.fapus.mw, b.fapus.mw, tol);
   EXPECT_NEAR(a.fapus.irisd, b.fapus.irisd, tol);
@@ -120,16 +133,18 @@ TEST_F(FaceFiles, DescriptionWithObjPartsRoundTripsTheProceduralHead) {
   size_t differ = 0;
   for (size_t v = 0; v < h.vertex_count(); ++v) differ += f->vertex_region[v] != h.vertex_region[v];
   EXPECT_LE(differ, h.vertex_count() / 200);
-  for (size_t i = 0; i < h.feature_points.size(); ++i) EXPECT_EQ(f->feature_points[i].vertex, h.feature_points[i].vertex);
+  for (size_t i = 0; i < h.feature_points.size(); ++i)
+    EXPECT_EQ(f->feature_points[i].vertex, h.feature_points[i].vertex);
   EXPECT_TRUE(warnings.empty()) << warnings.front();
 }
 
 // A file with z up and the face looking along -y is turned into MPEG-4's frame.
 TEST_F(FaceFiles, ConvertsTheCoordinateConvention) {
   // MPEG-4 (x, y, z) written as file (x, -z, y): up = +z, forward = -y.
-  const std::string path = write_head("\"up\":\"+z\",\"forward\":\"-y\",", px,
-                                      [](const float* q) { return -static_cast<double>(q[2]); },
-                                      [](const float* q) { return static_cast<double>(q[1]); });
+  const std::string path = write_head(
+      "\"up\":\"+z\",\"forward\":\"-y\",", px,
+      [](const float* q) { return -static_cast<double>(q[2]); },
+      [](const float* q) { return static_cast<double>(q[1]); });
   auto f = load_face(path);
   ASSERT_TRUE(f.ok()) << f.error().to_string();
   expect_same_geometry(f.value(), make_procedural_head(), 1e-3);
@@ -148,7 +163,8 @@ TEST_F(FaceFiles, ConvertsAMirroredFile) {
 
 TEST_F(FaceFiles, PositionsAreSnappedWithAWarning) {
   write("tri.obj", "v 0 0 0\nv 10 0 0\nv 0 10 0\nv 10 10 0\nf 1 2 3\nf 2 4 3\n");
-  const std::string path = write("face.json", R"({"version":1,"unit_mm":1,"parts":[{"name":"skin","mesh":"tri.obj"}],
+  const std::string path =
+      write("face.json", R"({"version":1,"unit_mm":1,"parts":[{"name":"skin","mesh":"tri.obj"}],
     "feature_points":{"9.3":{"part":"skin","position":[9,9.5,1]},"7.1":{"position":[1,2,3]}}})");
   std::vector<std::string> warnings;
   LoadOptions o;
@@ -161,22 +177,26 @@ TEST_F(FaceFiles, PositionsAreSnappedWithAWarning) {
   EXPECT_EQ(f->feature_point("7.1")->vertex, -1);
   EXPECT_EQ(f->feature_point("7.1")->position.z, 3);
   bool snapped = false;
-  for (const auto& w : warnings) snapped |= w.find("9.3: position snapped to vertex 3") != std::string::npos;
+  for (const auto& w : warnings)
+    snapped |= w.find("9.3: position snapped to vertex 3") != std::string::npos;
   EXPECT_TRUE(snapped);
 }
 
 TEST_F(FaceFiles, MeshFormatsThroughOpenMesh) {
   const std::string obj = write("q.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n");
-  const std::string off = write("q.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n");
-  const std::string ply = write("q.ply",
-                                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
-                                "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                                "0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n");
-  const std::string stl = write("q.stl",
-                                "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
-                                "endloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\n"
-                                "vertex 0 1 0\nendloop\nendfacet\nendsolid q\n");
+  const std::string off =
+      write("q.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n");
+  const std::string ply =
+      write("q.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n");
+  const std::string stl =
+      write("q.stl",
+            "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+            "endloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\n"
+            "vertex 0 1 0\nendloop\nendfacet\nendsolid q\n");
   for (const auto& [path, tris] : {std::pair{obj, 2u}, {off, 2u}, {ply, 1u}, {stl, 2u}}) {
     auto m = read_mesh_file(path);
     ASSERT_TRUE(m.ok()) << path << ": " << m.error().to_string();
@@ -187,13 +207,14 @@ TEST_F(FaceFiles, MeshFormatsThroughOpenMesh) {
   ASSERT_EQ(p->front().colors.size(), 12u);
   EXPECT_FLOAT_EQ(p->front().colors[0], 1.0f);
   EXPECT_FLOAT_EQ(p->front().colors[5], 1.0f);
-  EXPECT_FLOAT_EQ(p->front().colors[3], 1.0f);  // alpha
+  EXPECT_FLOAT_EQ(p->front().colors[3], 1.0f);                 // alpha
   EXPECT_EQ(read_mesh_file(stl)->front().vertex_count(), 4u);  // STL corners are merged
 }
 
 TEST_F(FaceFiles, GltfThroughAssimpWithVertexColoursAndUvs) {
   // One triangle: positions, COLOR_0, TEXCOORD_0 in one base64 buffer (3*12 + 3*16 + 3*8 bytes).
-  std::vector<float> data = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 1};
+  std::vector<float> data = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 0,
+                             1, 0, 1, 0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 1};
   std::string bytes(reinterpret_cast<const char*>(data.data()), data.size() * 4);
   static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string enc;
@@ -206,9 +227,11 @@ TEST_F(FaceFiles, GltfThroughAssimpWithVertexColoursAndUvs) {
     enc += i + 1 < bytes.size() ? b64[(n >> 6) & 63] : '=';
     enc += i + 2 < bytes.size() ? b64[n & 63] : '=';
   }
-  const std::string gltf = write("t.gltf", R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+  const std::string gltf =
+      write("t.gltf", R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
     "nodes":[{"mesh":0,"name":"tri"}],"meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"COLOR_0":1,"TEXCOORD_0":2}}]}],
-    "buffers":[{"byteLength":112,"uri":"data:application/octet-stream;base64,)" + enc + R"("}],
+    "buffers":[{"byteLength":112,"uri":"data:application/octet-stream;base64,)" +
+                          enc + R"("}],
     "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":48},{"buffer":0,"byteOffset":84,"byteLength":24}],
     "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
                  {"bufferView":1,"componentType":5126,"count":3,"type":"VEC4"},
@@ -255,7 +278,7 @@ TEST_F(FaceFiles, TextureFromTheDescriptionNeedsUvs) {
 struct BadCase {
   const char* json;
   ErrorKind kind;
-  const char* item;       // expected Location::item, "" for none
+  const char* item;  // expected Location::item, "" for none
   const char* in_message;
 };
 
@@ -264,17 +287,20 @@ TEST_F(FaceFiles, BadDescriptionsNameTheItem) {
   const BadCase cases[] = {
       {R"({"unit_mm":1,"parts":[]})", ErrorKind::kSyntax, "version", "missing"},
       {R"({"version":2,"unit_mm":1})", ErrorKind::kUnsupported, "version", "not supported"},
-      {R"({"version":1,"parts":[{"name":"skin","mesh":"tri.obj"}]})", ErrorKind::kMissing, "unit_mm", "millimetres"},
+      {R"({"version":1,"parts":[{"name":"skin","mesh":"tri.obj"}]})", ErrorKind::kMissing,
+       "unit_mm", "millimetres"},
       {R"({"version":1,"unit_mm":-1})", ErrorKind::kSyntax, "unit_mm", "positive"},
-      {R"({"version":1,"unit_mm":1,"up":"+y","forward":"-y"})", ErrorKind::kSyntax, "forward", "different"},
+      {R"({"version":1,"unit_mm":1,"up":"+y","forward":"-y"})", ErrorKind::kSyntax, "forward",
+       "different"},
       {R"({"version":1,"unit_mm":1,"up":"y"})", ErrorKind::kSyntax, "up", "+x"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"skin"}]})", ErrorKind::kMissing, "parts[0].mesh", "missing"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"skin","mesh":"tri.obj","kind":"nose"}]})", ErrorKind::kSyntax,
-       "parts[0].kind", "eye_left"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"skin"}]})", ErrorKind::kMissing,
+       "parts[0].mesh", "missing"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"skin","mesh":"tri.obj","kind":"nose"}]})",
+       ErrorKind::kSyntax, "parts[0].kind", "eye_left"},
       {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"},{"name":"a","mesh":"tri.obj"}]})",
        ErrorKind::kSyntax, "parts[1].name", "twice"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj","colour":[1,1,1]}]})", ErrorKind::kSyntax,
-       "parts[0].colour", "unknown key"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj","colour":[1,1,1]}]})",
+       ErrorKind::kSyntax, "parts[0].colour", "unknown key"},
       {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}],"feature_points":{"12.1":{"position":[0,0,0]}}})",
        ErrorKind::kSyntax, "feature_points.12.1", "not an MPEG-4 feature point"},
       {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}],"feature_points":{"2.1":{"part":"b","vertex":0}}})",
@@ -285,19 +311,22 @@ TEST_F(FaceFiles, BadDescriptionsNameTheItem) {
        ErrorKind::kOutOfRange, "regions[0].vertices", "vertex 5"},
       {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}],"regions":[{"region":"chin","part":"a","vertices":[0]}]})",
        ErrorKind::kSyntax, "regions[0].region", "region name"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"missing.obj"}]})", ErrorKind::kIo, "parts[0].mesh",
-       "no such file"},
-      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}]})", ErrorKind::kMissing, "feature_points",
-       "40 required feature points are missing: 2.1, 2.2,"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"missing.obj"}]})", ErrorKind::kIo,
+       "parts[0].mesh", "no such file"},
+      {R"({"version":1,"unit_mm":1,"parts":[{"name":"a","mesh":"tri.obj"}]})", ErrorKind::kMissing,
+       "feature_points", "40 required feature points are missing: 2.1, 2.2,"},
       {R"([1,2])", ErrorKind::kSyntax, "", "JSON object"},
   };
   for (const BadCase& c : cases) {
     const std::string path = write("bad.json", c.json);
     auto f = load_face(path);
     ASSERT_FALSE(f.ok()) << c.json;
-    EXPECT_EQ(error_kind_name(f.error().kind), std::string(error_kind_name(c.kind))) << c.json << "\n" << f.error().to_string();
+    EXPECT_EQ(error_kind_name(f.error().kind), std::string(error_kind_name(c.kind)))
+        << c.json << "\n"
+        << f.error().to_string();
     EXPECT_EQ(f.error().where.item, c.item) << c.json;
-    EXPECT_NE(f.error().message.find(c.in_message), std::string::npos) << c.json << "\n" << f.error().to_string();
+    EXPECT_NE(f.error().message.find(c.in_message), std::string::npos) << c.json << "\n"
+                                                                       << f.error().to_string();
     EXPECT_EQ(f.error().where.file, path) << c.json;
   }
 }
@@ -315,8 +344,9 @@ TEST_F(FaceFiles, JsonSyntaxErrorsHaveLineAndColumn) {
 }
 
 TEST_F(FaceFiles, BadMeshes) {
-  const std::string nonmanifold = write("nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n"
-                                                  "f 1 2 3\nf 2 1 4\nf 1 2 5\n");
+  const std::string nonmanifold = write("nm.obj",
+                                        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n"
+                                        "f 1 2 3\nf 2 1 4\nf 1 2 5\n");
   const std::string empty = write("empty.obj", "# nothing\n");
   const std::string junk = write("junk.ply", "this is not a ply file\n");
   const std::string nan = write("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
@@ -325,14 +355,19 @@ TEST_F(FaceFiles, BadMeshes) {
   const std::string off_only = write("only.off", "OFF\n");
   const std::string off_junk = write("junk.off", "OFF\nthree four\n");
   const std::string off_huge = write("huge.off", "OFF 2000000000 1 0\n");
-  for (const auto& [path, kind] : {std::pair{nonmanifold, ErrorKind::kInvalid}, {empty, ErrorKind::kInvalid},
-                                   {junk, ErrorKind::kSyntax}, {nan, ErrorKind::kInvalid},
-                                   {off_only, ErrorKind::kSyntax}, {off_junk, ErrorKind::kSyntax},
+  for (const auto& [path, kind] : {std::pair{nonmanifold, ErrorKind::kInvalid},
+                                   {empty, ErrorKind::kInvalid},
+                                   {junk, ErrorKind::kSyntax},
+                                   {nan, ErrorKind::kInvalid},
+                                   {off_only, ErrorKind::kSyntax},
+                                   {off_junk, ErrorKind::kSyntax},
                                    {off_huge, ErrorKind::kLimitExceeded},
-                                   {unknown, ErrorKind::kUnsupported}, {(dir_ / "none.obj").string(), ErrorKind::kIo}}) {
+                                   {unknown, ErrorKind::kUnsupported},
+                                   {(dir_ / "none.obj").string(), ErrorKind::kIo}}) {
     auto m = read_mesh_file(path);
     ASSERT_FALSE(m.ok()) << path;
-    EXPECT_EQ(error_kind_name(m.error().kind), std::string(error_kind_name(kind))) << path << ": " << m.error().to_string();
+    EXPECT_EQ(error_kind_name(m.error().kind), std::string(error_kind_name(kind)))
+        << path << ": " << m.error().to_string();
     EXPECT_EQ(m.error().where.file, path);
   }
 }

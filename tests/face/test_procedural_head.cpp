@@ -25,9 +25,11 @@ TEST(ProceduralHead, WellFormedAndSmall) {
 }
 
 TEST(ProceduralHead, PartsInOrder) {
-  const char* names[] = {"skin", "eye_left", "eye_right", "teeth_upper", "teeth_lower", "tongue", "mouth"};
-  const PartKind kinds[] = {PartKind::kSkin, PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
-                            PartKind::kTeethLower, PartKind::kTongue, PartKind::kOther};
+  const char* names[] = {"skin",        "eye_left", "eye_right", "teeth_upper",
+                         "teeth_lower", "tongue",   "mouth"};
+  const PartKind kinds[] = {PartKind::kSkin,       PartKind::kEyeLeft,    PartKind::kEyeRight,
+                            PartKind::kTeethUpper, PartKind::kTeethLower, PartKind::kTongue,
+                            PartKind::kOther};
   ASSERT_EQ(head().parts.size(), std::size(names));
   for (size_t i = 0; i < std::size(names); ++i) {
     EXPECT_EQ(head().parts[i].name, names[i]);
@@ -57,7 +59,9 @@ TEST(ProceduralHead, All84FeaturePointsPresentAndOnTheirVertex) {
 
 TEST(ProceduralHead, FeaturePointsOnTheRightPart) {
   const auto part_of = [](const char* n) {
-    return head().parts[head().vertex_part[static_cast<size_t>(head().feature_point(n)->vertex)]].kind;
+    return head()
+        .parts[head().vertex_part[static_cast<size_t>(head().feature_point(n)->vertex)]]
+        .kind;
   };
   EXPECT_EQ(part_of("3.5"), PartKind::kEyeLeft);
   EXPECT_EQ(part_of("3.6"), PartKind::kEyeRight);
@@ -134,7 +138,8 @@ TEST(ProceduralHead, MouthAndEyesAreOpenSlits) {
     const auto va = static_cast<uint32_t>(head().feature_point(a)->vertex);
     const auto vb = static_cast<uint32_t>(head().feature_point(b)->vertex);
     for (size_t t = 0; t < head().triangle_count(); ++t) {
-      std::set<uint32_t> tri(head().triangles.begin() + 3 * t, head().triangles.begin() + 3 * t + 3);
+      std::set<uint32_t> tri(head().triangles.begin() + 3 * t,
+                             head().triangles.begin() + 3 * t + 3);
       if (tri.count(va) && tri.count(vb)) return true;
     }
     return false;
@@ -153,8 +158,10 @@ TEST(ProceduralHead, NormalsAreUnitAndFaceOutOnTheFace) {
     ASSERT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0, 1e-4) << v;
   }
   for (const char* fp : {"9.3", "2.10", "4.3", "11.1", "3.5"})
-    EXPECT_GT(head().normals[3 * static_cast<size_t>(head().feature_point(fp)->vertex) + 2], 0.3f) << fp;
-  EXPECT_LT(head().normals[3 * static_cast<size_t>(head().feature_point("11.6")->vertex) + 2], -0.5f);
+    EXPECT_GT(head().normals[3 * static_cast<size_t>(head().feature_point(fp)->vertex) + 2], 0.3f)
+        << fp;
+  EXPECT_LT(head().normals[3 * static_cast<size_t>(head().feature_point("11.6")->vertex) + 2],
+            -0.5f);
 }
 
 TEST(ProceduralHead, Deterministic) {
@@ -172,7 +179,8 @@ TEST(FaceModel, Helpers) {
   EXPECT_EQ(head().feature_point("99.1"), nullptr);
   EXPECT_EQ(head().feature_point(""), nullptr);
   ASSERT_NE(head().feature_point("10.10"), nullptr);
-  EXPECT_EQ(head().feature_point("10.10"), &head().feature_points[*fapu::feature_point_index("10.10")]);
+  EXPECT_EQ(head().feature_point("10.10"),
+            &head().feature_points[*fapu::feature_point_index("10.10")]);
   FaceModel empty;
   EXPECT_EQ(empty.find_part(PartKind::kSkin), -1);
 }

@@ -25,23 +25,24 @@ TEST(Regions, EveryRegionIsUsedOnTheProceduralHead) {
   const FaceModel f = make_procedural_head();
   std::array<int, kNumRegions> count{};
   for (Region r : f.vertex_region) ++count[static_cast<size_t>(r)];
-  for (int i = 0; i < kNumRegions; ++i) EXPECT_GT(count[static_cast<size_t>(i)], 0) << region_name(static_cast<Region>(i));
+  for (int i = 0; i < kNumRegions; ++i)
+    EXPECT_GT(count[static_cast<size_t>(i)], 0) << region_name(static_cast<Region>(i));
 }
 
 TEST(Regions, FeaturePointsFallInTheirRegion) {
   const FaceModel f = make_procedural_head();
   const std::pair<const char*, Region> expect[] = {
-      {"3.5", Region::kEyeballLeft},   {"3.6", Region::kEyeballRight}, {"3.1", Region::kEyelidLeft},
-      {"3.3", Region::kEyelidLeft},    {"3.2", Region::kEyelidRight},  {"3.13", Region::kEyelidLeft},
-      {"3.7", Region::kEyelidLeft},    {"3.12", Region::kEyelidRight}, {"4.3", Region::kForehead},
-      {"4.1", Region::kForehead},      {"4.6", Region::kForehead},     {"9.3", Region::kNose},
-      {"9.1", Region::kNose},          {"9.12", Region::kNose},        {"2.2", Region::kUpperMouth},
-      {"2.6", Region::kUpperMouth},    {"8.1", Region::kUpperMouth},   {"8.10", Region::kUpperMouth},
-      {"2.3", Region::kLowerMouth},    {"2.8", Region::kLowerMouth},   {"8.2", Region::kLowerMouth},
-      {"2.10", Region::kLowerMouth},   {"2.1", Region::kLowerMouth},   {"2.11", Region::kLowerMouth},
-      {"5.1", Region::kCheekLeft},     {"5.2", Region::kCheekRight},   {"5.3", Region::kCheekLeft},
-      {"9.8", Region::kTeethUpper},    {"9.9", Region::kTeethLower},   {"6.1", Region::kTongue},
-      {"10.1", Region::kEars},         {"10.4", Region::kEars},        {"11.6", Region::kRemainder},
+      {"3.5", Region::kEyeballLeft}, {"3.6", Region::kEyeballRight}, {"3.1", Region::kEyelidLeft},
+      {"3.3", Region::kEyelidLeft},  {"3.2", Region::kEyelidRight},  {"3.13", Region::kEyelidLeft},
+      {"3.7", Region::kEyelidLeft},  {"3.12", Region::kEyelidRight}, {"4.3", Region::kForehead},
+      {"4.1", Region::kForehead},    {"4.6", Region::kForehead},     {"9.3", Region::kNose},
+      {"9.1", Region::kNose},        {"9.12", Region::kNose},        {"2.2", Region::kUpperMouth},
+      {"2.6", Region::kUpperMouth},  {"8.1", Region::kUpperMouth},   {"8.10", Region::kUpperMouth},
+      {"2.3", Region::kLowerMouth},  {"2.8", Region::kLowerMouth},   {"8.2", Region::kLowerMouth},
+      {"2.10", Region::kLowerMouth}, {"2.1", Region::kLowerMouth},   {"2.11", Region::kLowerMouth},
+      {"5.1", Region::kCheekLeft},   {"5.2", Region::kCheekRight},   {"5.3", Region::kCheekLeft},
+      {"9.8", Region::kTeethUpper},  {"9.9", Region::kTeethLower},   {"6.1", Region::kTongue},
+      {"10.1", Region::kEars},       {"10.4", Region::kEars},        {"11.6", Region::kRemainder},
       {"11.4", Region::kRemainder},
   };
   for (const auto& [fp, r] : expect) EXPECT_EQ(region_name(region_of(f, fp)), region_name(r)) << fp;
@@ -58,7 +59,8 @@ TEST(Regions, OverridesApplyInOrder) {
 TEST(Regions, OverrideOutOfRangeIsAnErrorAndChangesNothing) {
   FaceModel f = make_procedural_head();
   const auto before = f.vertex_region;
-  const RegionOverride o[] = {{5, Region::kNose}, {static_cast<uint32_t>(f.vertex_count()), Region::kNose}};
+  const RegionOverride o[] = {{5, Region::kNose},
+                              {static_cast<uint32_t>(f.vertex_count()), Region::kNose}};
   const Status st = compute_regions(f, o);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().kind, ErrorKind::kOutOfRange);
@@ -79,7 +81,8 @@ TEST(Regions, MissingFeaturePointIsNamed) {
 
 TEST(Regions, EarsAreOptional) {
   FaceModel f = make_procedural_head();
-  for (const char* n : {"10.1", "10.2", "10.3", "10.4", "10.5", "10.6", "10.7", "10.8", "10.9", "10.10"})
+  for (const char* n :
+       {"10.1", "10.2", "10.3", "10.4", "10.5", "10.6", "10.7", "10.8", "10.9", "10.10"})
     f.feature_points[*fapu::feature_point_index(n)].present = false;
   ASSERT_TRUE(compute_regions(f).ok());
   for (Region r : f.vertex_region) EXPECT_NE(r, Region::kEars);

@@ -1,7 +1,7 @@
 // Encode throughput of the media layer on synthetic frames (a scrolling, finely textured
 // gradient with a moving box: every pixel changes every frame, harder for x264 than a
-// talking head on a still background), side by side with the usual workaround of writing PNG frames and
-// running the ffmpeg command-line tool on them.
+// talking head on a still background), side by side with the usual workaround of writing PNG frames
+// and running the ffmpeg command-line tool on them.
 //
 //   build/bench/bench_video --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
@@ -76,7 +76,9 @@ std::vector<std::vector<uint8_t>> frames_for(const FrameFormat& f, int64_t conte
   return v;
 }
 
-const char* content_name(int64_t content) { return content == 0 ? "textured" : "head-like"; }
+const char* content_name(int64_t content) {
+  return content == 0 ? "textured" : "head-like";
+}
 
 // Encodes kFrames frames; returns false (and reports) on error.
 bool encode(benchmark::State& state, const std::string& out, const Mp4Settings& s,
@@ -102,7 +104,8 @@ bool encode(benchmark::State& state, const std::string& out, const Mp4Settings& 
 // Encode only, default settings: Mp4Writer::write_frame (RGBA -> YUV, x264) and finish.
 void BM_EncodeDefault(benchmark::State& state) {
   Mp4Settings s;
-  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+             RowOrder::kBottomUp};
   const auto frames = frames_for(s.frame, state.range(2));
   state.SetLabel(content_name(state.range(2)));
   testing::TempDir dir("bench_default");
@@ -115,7 +118,11 @@ void BM_EncodeDefault(benchmark::State& state) {
   state.counters["kB_per_frame"] =
       static_cast<double>(std::filesystem::file_size(dir.file("out.mp4"))) / 1024.0 / kFrames;
 }
-BENCHMARK(BM_EncodeDefault)->ArgsProduct({{640}, {480}, {0, 1}})->ArgsProduct({{1280}, {720}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EncodeDefault)
+    ->ArgsProduct({{640}, {480}, {0, 1}})
+    ->ArgsProduct({{1280}, {720}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The choice of defaults: speed, size and PSNR (decoded frames against the input) per preset.
 void BM_EncodePreset(benchmark::State& state) {
@@ -159,12 +166,13 @@ void BM_PngPlusFfmpegCli(benchmark::State& state) {
     return;
   }
   PngSequenceSettings ps;
-  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+              RowOrder::kBottomUp};
   const auto frames = frames_for(ps.frame, 1);
   testing::TempDir dir("bench_cli");
   const std::string cmd = "ffmpeg -hide_banner -loglevel error -y -framerate 25 -i " +
-                          dir.file("png/frame_%06d.png") +
-                          " -c:v libx264 -pix_fmt yuv420p " + dir.file("out.mp4");
+                          dir.file("png/frame_%06d.png") + " -c:v libx264 -pix_fmt yuv420p " +
+                          dir.file("out.mp4");
   CpuMeter cpu;
   for (auto _ : state) {
     Result<std::unique_ptr<PngSequenceWriter>> w = PngSequenceWriter::open(dir.file("png"), ps);
@@ -186,7 +194,11 @@ void BM_PngPlusFfmpegCli(benchmark::State& state) {
   cpu.report(state, state.iterations() * kFrames);
   state.SetItemsProcessed(state.iterations() * kFrames);
 }
-BENCHMARK(BM_PngPlusFfmpegCli)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PngPlusFfmpegCli)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The whole frame pipeline with a stand-in renderer that keeps the render thread busy
 // for `range(2)` microseconds per frame (the GL renderer's measured 2-4 ms at 640x480),
@@ -194,7 +206,8 @@ BENCHMARK(BM_PngPlusFfmpegCli)->Args({640, 480})->Args({1280, 720})->Unit(benchm
 // Arguments: width, height, busy microseconds, content.
 void BM_PipelineWithSimulatedRender(benchmark::State& state) {
   Mp4Settings s;
-  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  s.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+             RowOrder::kBottomUp};
   const auto frames = frames_for(s.frame, state.range(3));
   state.SetLabel(content_name(state.range(3)));
   const auto busy = std::chrono::microseconds(state.range(2));
@@ -237,7 +250,8 @@ BENCHMARK(BM_PipelineWithSimulatedRender)
 // `--png-dir` alone: PngSequenceWriter at its default zlib level.
 void BM_PngSequence(benchmark::State& state) {
   PngSequenceSettings ps;
-  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), RowOrder::kBottomUp};
+  ps.frame = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+              RowOrder::kBottomUp};
   const auto frames = frames_for(ps.frame);
   testing::TempDir dir("bench_png");
   CpuMeter cpu;

@@ -31,11 +31,14 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ec);
 }
 
-std::vector<std::string> TempDir::entries() const { return entries_of(path_.string()); }
+std::vector<std::string> TempDir::entries() const {
+  return entries_of(path_.string());
+}
 
 std::vector<std::string> TempDir::entries_of(const std::string& folder) {
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(folder)) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(folder))
+    names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -78,7 +81,8 @@ void write_wav(const std::string& path, int rate, int channels, double seconds, 
   samples.reserve(frames * static_cast<size_t>(channels));
   for (size_t i = 0; i < frames; ++i) {
     const double v = 0.5 * std::sin(2 * M_PI * hz * static_cast<double>(i) / rate);
-    for (int c = 0; c < channels; ++c) samples.push_back(static_cast<int16_t>(std::lround(v * 32767)));
+    for (int c = 0; c < channels; ++c)
+      samples.push_back(static_cast<int16_t>(std::lround(v * 32767)));
   }
   write_wav_pcm(path, rate, channels, samples);
 }
@@ -107,7 +111,8 @@ void make_textured_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
     const int mem_row = f.rows == RowOrder::kTopDown ? y : f.height - 1 - y;
     uint8_t* row = rgba + mem_row * f.stride();
     for (int x = 0; x < f.width; ++x) {
-      auto h = static_cast<uint32_t>((x + index * 4) * 73856093) ^ static_cast<uint32_t>(y * 19349663);
+      auto h =
+          static_cast<uint32_t>((x + index * 4) * 73856093) ^ static_cast<uint32_t>(y * 19349663);
       h = (h ^ (h >> 13)) * 0x5bd1e995u;
       const int noise = static_cast<int>((h >> 24) & 31) - 16;
       for (int c = 0; c < 3; ++c) {
@@ -132,7 +137,8 @@ void make_head_like_frame(const FrameFormat& f, int64_t index, uint8_t* rgba) {
       const double u = (x - cx) / rx;
       const double v = (y - cy) / ry;
       const double r2 = u * u + v * v;
-      double r = 40 + 30.0 * y / f.height, g = 50 + 30.0 * y / f.height, b = 70 + 40.0 * y / f.height;
+      double r = 40 + 30.0 * y / f.height, g = 50 + 30.0 * y / f.height,
+             b = 70 + 40.0 * y / f.height;
       if (r2 < 1) {
         const double shade = 0.55 + 0.45 * std::sqrt(1 - r2) * (0.8 - 0.2 * u - 0.1 * v);
         r = 235 * shade;
@@ -160,7 +166,8 @@ std::vector<uint8_t> yuv420_round_trip(const uint8_t* rgba, int width, int heigh
   SwsContext* back = sws_getContext(width, height, AV_PIX_FMT_YUV420P, width, height,
                                     AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr);
   std::vector<uint8_t> yuv(static_cast<size_t>(width) * height * 3 / 2);
-  uint8_t* planes[3] = {yuv.data(), yuv.data() + width * height, yuv.data() + width * height * 5 / 4};
+  uint8_t* planes[3] = {yuv.data(), yuv.data() + width * height,
+                        yuv.data() + width * height * 5 / 4};
   const int strides[3] = {width, width / 2, width / 2};
   const uint8_t* src[1] = {rgba};
   const int src_stride[1] = {width * 4};
@@ -193,7 +200,9 @@ double psnr_rgb(const uint8_t* a, const uint8_t* b, int width, int height) {
   return mse == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse);
 }
 
-bool have_ffmpeg_cli() { return std::system("ffmpeg -hide_banner -version >/dev/null 2>&1") == 0; }
+bool have_ffmpeg_cli() {
+  return std::system("ffmpeg -hide_banner -version >/dev/null 2>&1") == 0;
+}
 
 namespace {
 
@@ -214,8 +223,12 @@ bool open_decoder(AVFormatContext* fmt, AVMediaType type, Decoder& d, StreamChec
   sc.height = st->codecpar->height;
   sc.sample_rate = st->codecpar->sample_rate;
   sc.channels = st->codecpar->ch_layout.nb_channels;
-  sc.duration = st->duration == AV_NOPTS_VALUE ? -1 : static_cast<double>(st->duration) * av_q2d(st->time_base);
-  sc.start = st->start_time == AV_NOPTS_VALUE ? 0 : static_cast<double>(st->start_time) * av_q2d(st->time_base);
+  sc.duration = st->duration == AV_NOPTS_VALUE
+                    ? -1
+                    : static_cast<double>(st->duration) * av_q2d(st->time_base);
+  sc.start = st->start_time == AV_NOPTS_VALUE
+                 ? 0
+                 : static_cast<double>(st->start_time) * av_q2d(st->time_base);
   d.ctx = avcodec_alloc_context3(codec);
   avcodec_parameters_to_context(d.ctx, st->codecpar);
   d.ctx->pkt_timebase = st->time_base;
@@ -253,8 +266,8 @@ MediaCheck check_media(const std::string& path, const std::vector<int64_t>& keep
           if (keep_frames[k] != mc.video.decoded_frames) continue;
           sws = sws_getCachedContext(sws, frame->width, frame->height,
                                      static_cast<AVPixelFormat>(frame->format), frame->width,
-                                     frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr,
-                                     nullptr, nullptr);
+                                     frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr,
+                                     nullptr);
           std::vector<uint8_t>& out = mc.frames[k];
           out.assign(static_cast<size_t>(frame->width) * frame->height * 4, 0);
           uint8_t* dst[1] = {out.data()};
@@ -273,7 +286,9 @@ MediaCheck check_media(const std::string& path, const std::vector<int64_t>& keep
     }
   };
   while (av_read_frame(fmt, pkt) >= 0) {
-    Decoder* d = pkt->stream_index == vd.index ? &vd : pkt->stream_index == ad.index ? &ad : nullptr;
+    Decoder* d = pkt->stream_index == vd.index   ? &vd
+                 : pkt->stream_index == ad.index ? &ad
+                                                 : nullptr;
     if (d) {
       avcodec_send_packet(d->ctx, pkt);
       take(*d, d == &vd);

@@ -29,7 +29,8 @@ class TempDir {
 void write_wav(const std::string& path, int rate, int channels, double seconds, double hz = 440);
 
 // Writes interleaved 16-bit samples as a PCM WAV.
-void write_wav_pcm(const std::string& path, int rate, int channels, const std::vector<int16_t>& samples);
+void write_wav_pcm(const std::string& path, int rate, int channels,
+                   const std::vector<int16_t>& samples);
 
 // Fills a frame: a horizontal gradient scrolling with `index`, a vertical gradient in
 // green and a bright box moving diagonally, in the format's row order (so that the

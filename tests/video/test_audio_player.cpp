@@ -17,7 +17,9 @@ using namespace std::chrono_literals;
 using testing::TempDir;
 
 // CTest sets SDL_AUDIODRIVER=dummy; this keeps a direct run of the binary working too.
-void use_dummy_driver() { setenv("SDL_AUDIODRIVER", "dummy", 0); }
+void use_dummy_driver() {
+  setenv("SDL_AUDIODRIVER", "dummy", 0);
+}
 
 TEST(AudioPlayer, ClockFollowsPlayback) {
   use_dummy_driver();
@@ -35,7 +37,8 @@ TEST(AudioPlayer, ClockFollowsPlayback) {
   const auto start = std::chrono::steady_clock::now();
   player.play();
   std::this_thread::sleep_for(400ms);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double t = player.clock();
   EXPECT_GT(t, wall - 0.15);
   EXPECT_LT(t, wall + 0.05);

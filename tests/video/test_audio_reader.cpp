@@ -33,7 +33,8 @@ std::vector<float> read_all(AudioReader& r) {
 // Sign changes per second of channel `ch` of interleaved samples: twice the frequency.
 double zero_crossings_per_second(const std::vector<float>& s, int channels, int ch, int rate) {
   int n = 0;
-  for (size_t i = static_cast<size_t>(channels + ch); i < s.size(); i += static_cast<size_t>(channels)) {
+  for (size_t i = static_cast<size_t>(channels + ch); i < s.size();
+       i += static_cast<size_t>(channels)) {
     if ((s[i] >= 0) != (s[i - static_cast<size_t>(channels)] >= 0)) ++n;
   }
   return n / (static_cast<double>(s.size() / static_cast<size_t>(channels)) / rate);
@@ -150,8 +151,10 @@ TEST(AudioReader, CorruptPacketsAreSkippedOrRejected) {
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
   const size_t from = bytes.size() / 2;
-  for (size_t i = from; i < from + 2000 && i < bytes.size(); ++i) bytes[i] = static_cast<char>(0xff);
-  std::ofstream(dir.file("bad.mp3"), std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  for (size_t i = from; i < from + 2000 && i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>(0xff);
+  std::ofstream(dir.file("bad.mp3"), std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 
   Result<std::unique_ptr<AudioReader>> lenient = AudioReader::open(dir.file("bad.mp3"));
   ASSERT_TRUE(lenient.ok()) << lenient.error().to_string();

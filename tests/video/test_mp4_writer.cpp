@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -84,7 +84,8 @@ TEST(Mp4Writer, VideoAndAudioStreamsInSync) {
   const auto perms = std::filesystem::status(out).permissions();
   EXPECT_NE(perms & std::filesystem::perms::owner_read, std::filesystem::perms::none);
   EXPECT_EQ(perms & std::filesystem::perms::others_read,
-            std::filesystem::status(dir.file("a.wav")).permissions() & std::filesystem::perms::others_read);
+            std::filesystem::status(dir.file("a.wav")).permissions() &
+                std::filesystem::perms::others_read);
 }
 
 // A 20 ms tone burst at exactly 1.000 s must decode at 1.000 s: the encoder's priming
@@ -93,7 +94,8 @@ TEST(Mp4Writer, AudioStartsWithTheFirstFrame) {
   TempDir dir("mp4_burst");
   std::vector<int16_t> pcm(48000 * 2, 0);
   for (int i = 48000; i < 48000 + 960; ++i) {
-    pcm[static_cast<size_t>(i)] = static_cast<int16_t>(26000 * std::sin(2 * M_PI * 1000.0 * i / 48000));
+    pcm[static_cast<size_t>(i)] =
+        static_cast<int16_t>(26000 * std::sin(2 * M_PI * 1000.0 * i / 48000));
   }
   testing::write_wav_pcm(dir.file("burst.wav"), 48000, 1, pcm);
   encode(dir.file("out.mp4"), small_settings(dir.file("burst.wav")), 50);
@@ -139,7 +141,8 @@ TEST(Mp4Writer, ShorterAudioIsPaddedWithSilence) {
   EXPECT_EQ(mc.audio.channels, 1);
   ASSERT_GT(mc.audio_samples.size(), 96000u - 2048u);
   double loud = 0, tail = 0;
-  for (size_t i = 4800; i < 43200; ++i) loud = std::max(loud, std::fabs(double{mc.audio_samples[i]}));
+  for (size_t i = 4800; i < 43200; ++i)
+    loud = std::max(loud, std::fabs(double{mc.audio_samples[i]}));
   for (size_t i = 52800; i < mc.audio_samples.size(); ++i) {
     tail = std::max(tail, std::fabs(double{mc.audio_samples[i]}));
   }
@@ -249,9 +252,7 @@ TEST(Mp4Writer, BadSettingsAreRejected) {
 
 TEST(Mp4Writer, BadAudioFailsBeforeAnyWork) {
   TempDir dir("mp4_badaudio");
-  {
-    std::ofstream(dir.file("notes.wav")) << "these are not samples\n";
-  }
+  { std::ofstream(dir.file("notes.wav")) << "these are not samples\n"; }
   Result<std::unique_ptr<Mp4Writer>> w =
       Mp4Writer::open(dir.file("out.mp4"), small_settings(dir.file("notes.wav")));
   ASSERT_FALSE(w.ok());

@@ -92,7 +92,9 @@ TEST(FramePipeline, ReportsProgress) {
       make_frame(s.frame, i, p);
       return Status{};
     };
-    ASSERT_TRUE((threaded ? run_frame_pipeline(s, fill, sinks) : run_frames_sequential(s, fill, sinks)).ok());
+    ASSERT_TRUE(
+        (threaded ? run_frame_pipeline(s, fill, sinks) : run_frames_sequential(s, fill, sinks))
+            .ok());
     std::vector<int64_t> expected(12);
     for (int64_t i = 0; i < 12; ++i) expected[static_cast<size_t>(i)] = i + 1;
     EXPECT_EQ(seen, expected) << (threaded ? "threaded" : "sequential");
@@ -132,7 +134,10 @@ struct OutputRun {
 
 TEST(FramePipeline, CompleteRunWritesBothOutputs) {
   OutputRun run;
-  Status st = run.run([&](int64_t i, uint8_t* p) { make_frame(run.mp4.frame, i, p); return Status{}; });
+  Status st = run.run([&](int64_t i, uint8_t* p) {
+    make_frame(run.mp4.frame, i, p);
+    return Status{};
+  });
   ASSERT_TRUE(st.ok()) << st.error().to_string();
   EXPECT_EQ(TempDir::entries_of(run.dir.file("png")).size(), 100u);
   testing::MediaCheck mc = testing::check_media(run.dir.file("out.mp4"));

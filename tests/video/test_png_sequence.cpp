@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <png.h>
+#include <filesystem>
 
 #include "media_check.h"
 
@@ -51,8 +51,9 @@ TEST(PngSequenceWriter, WritesNumberedFramesThatReadBack) {
       EXPECT_EQ(px, make_frame(top, i)) << "frame " << i;
     }
     w->reset();  // finished: the frames stay
-    EXPECT_EQ(TempDir::entries_of(dir.file("frames/sub")),
-              (std::vector<std::string>{"frame_000000.png", "frame_000001.png", "frame_000002.png"}));
+    EXPECT_EQ(
+        TempDir::entries_of(dir.file("frames/sub")),
+        (std::vector<std::string>{"frame_000000.png", "frame_000001.png", "frame_000002.png"}));
   }
 }
 

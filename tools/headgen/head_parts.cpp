@@ -10,9 +10,15 @@
 
 namespace m4face::headgen {
 
-double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+double dot(Vec3 a, Vec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Vec3 cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double length(Vec3 a) {
+  return std::sqrt(dot(a, a));
+}
 Vec3 normalize(Vec3 a) {
   const double l = length(a);
   return l > 0 ? a * (1 / l) : Vec3{0, 0, 1};
@@ -50,8 +56,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
-constexpr Rgba kTeeth{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1}, kTongue{0.62f, 0.29f, 0.31f, 1},
-    kBrow{0.24f, 0.17f, 0.12f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
+constexpr Rgba kTeeth{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
+    kTongue{0.62f, 0.29f, 0.31f, 1}, kBrow{0.24f, 0.17f, 0.12f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
 
 // Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
 double jitter(uint32_t i) {
@@ -62,12 +68,14 @@ double jitter(uint32_t i) {
   return (h & 0xffff) / 32767.5 - 1.0;
 }
 Rgba shade(Rgba c, double f) {
-  return {static_cast<float>(std::clamp(c[0] * f, 0.0, 1.0)), static_cast<float>(std::clamp(c[1] * f, 0.0, 1.0)),
+  return {static_cast<float>(std::clamp(c[0] * f, 0.0, 1.0)),
+          static_cast<float>(std::clamp(c[1] * f, 0.0, 1.0)),
           static_cast<float>(std::clamp(c[2] * f, 0.0, 1.0)), c[3]};
 }
 Rgba mix(Rgba a, Rgba b, double t) {
   t = std::clamp(t, 0.0, 1.0);
-  return {static_cast<float>(a[0] + (b[0] - a[0]) * t), static_cast<float>(a[1] + (b[1] - a[1]) * t),
+  return {static_cast<float>(a[0] + (b[0] - a[0]) * t),
+          static_cast<float>(a[1] + (b[1] - a[1]) * t),
           static_cast<float>(a[2] + (b[2] - a[2]) * t), 1};
 }
 
@@ -152,13 +160,15 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
                double taper, double shade_f) {
   constexpr int kRings = 5, kSeg = 8;
   constexpr double e1 = 0.45, e2 = 0.35;
-  const auto pw = [](double c, double e) { return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e); };
+  const auto pw = [](double c, double e) {
+    return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e);
+  };
   const Vec3 up{0, upper ? 1.0 : -1.0, 0};  // from the edge toward the root
   const Vec3 centre = edge_mid + up * (0.5 * h);
   const auto point = [&](double eta, double om) {
     const double a = pw(std::cos(eta), e1) * pw(std::cos(om), e2);  // -1..1 along t
     const double b = pw(std::cos(eta), e1) * pw(std::sin(om), e2);  // -1..1, +1 labial
-    const double c = pw(std::sin(eta), e1);                          // -1 edge .. +1 root
+    const double c = pw(std::sin(eta), e1);                         // -1 edge .. +1 root
     const double k = 1 - (1 - taper) * (1 - c) * 0.5;  // thickness factor: taper at the edge
     const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
     const Vec3 p = edge_mid + t * (0.5 * w * a) + n * across + up * (0.5 * h * (c + 1));
@@ -170,12 +180,16 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
   const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
   std::vector<uint32_t> ring;
   for (int i = 1; i < kRings; ++i)
-    for (int k = 0; k < kSeg; ++k) ring.push_back(point(-kPi / 2 + kPi * i / kRings, 2 * kPi * k / kSeg));
-  const auto at = [&](int i, int k) { return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))]; };
+    for (int k = 0; k < kSeg; ++k)
+      ring.push_back(point(-kPi / 2 + kPi * i / kRings, 2 * kPi * k / kSeg));
+  const auto at = [&](int i, int k) {
+    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
+  };
   const auto out = [&](uint32_t v) { return m.positions[v] - centre; };
   for (int k = 0; k < kSeg; ++k) {
     m.triangle(bottom, at(1, k), at(1, k + 1), up * -1);
-    for (int i = 1; i + 1 < kRings; ++i) m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
+    for (int i = 1; i + 1 < kRings; ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
     m.triangle(top, at(kRings - 1, k), at(kRings - 1, k + 1), up);
   }
 }
@@ -186,7 +200,9 @@ Teeth make_teeth(const Anchors& a, bool upper) {
   Teeth out;
   Mesh& m = out.mesh;
   const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
-  const double half_w = (0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008) * (upper ? 1.0 : 0.95);
+  const double half_w =
+      (0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008) *
+      (upper ? 1.0 : 0.95);
   const double depth = 0.030;  // arch depth from the incisors back to the last molar
   // The upper incisors' labial faces 4.5 mm behind the inner lips; the lower ones behind
   // the upper ones' edges (an overjet), their edges 1 mm above the upper edges (overbite).
@@ -297,8 +313,10 @@ Teeth make_teeth(const Anchors& a, bool upper) {
       }
     }
   }
-  if (upper) out.mid_bottom = edge_vertex;
-  else out.mid_top = edge_vertex;
+  if (upper)
+    out.mid_bottom = edge_vertex;
+  else
+    out.mid_top = edge_vertex;
   return out;
 }
 
@@ -320,16 +338,19 @@ Tongue make_tongue(const Anchors& a) {
       const double y = std::sin(al) * std::sin(be);
       // A shallow groove along the top midline.
       const double groove = y > 0 ? 0.0012 * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
-      const Vec3 p = c + Vec3{r.x * std::sin(al) * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
-                              r.z * std::cos(al)};
+      const Vec3 p = c + Vec3{r.x * std::sin(al) * std::cos(be),
+                              r.y * y * (y < 0 ? 0.45 : 1.0) - groove, r.z * std::cos(al)};
       // Darker toward the back, where little light reaches.
       ring.push_back(m.add(p, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
     }
-  const auto at = [&](int i, int k) { return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))]; };
+  const auto at = [&](int i, int k) {
+    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
+  };
   const auto out_dir = [&](uint32_t v) { return m.positions[v] - c; };
   for (int k = 0; k < kSeg; ++k) {
     m.triangle(out.tip, at(1, k), at(1, k + 1), {0, 0, 1});
-    for (int i = 1; i + 1 < kRings; ++i) m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out_dir(at(i, k)));
+    for (int i = 1; i + 1 < kRings; ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out_dir(at(i, k)));
     m.triangle(back, at(kRings - 1, k), at(kRings - 1, k + 1), {0, 0, -1});
   }
   out.body = at(kRings / 2, kSeg / 4);
@@ -354,9 +375,12 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
         const double u = static_cast<double>(j) / kAcross;
         const Vec3 target = c + Vec3{0, (u - 0.25) * width, 0};
         Vec3 hit, n;
-        if (!raycast(skin, target + Vec3{0, 0, 0.08}, {0, 0, -1}, hit, n)) hit = target, n = {0, 0, 1};
+        if (!raycast(skin, target + Vec3{0, 0, 0.08}, {0, 0, -1}, hit, n))
+          hit = target, n = {0, 0, 1};
         const double lift = 0.0006 + 0.0005 * std::sin(kPi * u);
-        const uint32_t id = m.add(hit + n * lift, shade(kBrow, 1.0 + 0.18 * jitter(static_cast<uint32_t>(m.positions.size()))));
+        const uint32_t id =
+            m.add(hit + n * lift,
+                  shade(kBrow, 1.0 + 0.18 * jitter(static_cast<uint32_t>(m.positions.size()))));
         grid.push_back(id);
       }
     }
@@ -404,7 +428,8 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
     return table.back().second;
   };
   std::vector<double> field(skin.positions.size());
-  for (size_t v = 0; v < skin.positions.size(); ++v) field[v] = skin.positions[v].y - line_y(skin.positions[v]);
+  for (size_t v = 0; v < skin.positions.size(); ++v)
+    field[v] = skin.positions[v].y - line_y(skin.positions[v]);
   m = clip(skin, field);
   const std::vector<Vec3> normals = m.vertex_normals();
   for (size_t v = 0; v < m.positions.size(); ++v) {
@@ -427,8 +452,8 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
 
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks) {
-  const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1}, cheek{0.86f, 0.55f, 0.48f, 1},
-      inside{0.30f, 0.09f, 0.10f, 1}, deep{0.05f, 0.015f, 0.02f, 1};
+  const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1},
+      cheek{0.86f, 0.55f, 0.48f, 1}, inside{0.30f, 0.09f, 0.10f, 1}, deep{0.05f, 0.015f, 0.02f, 1};
   const std::vector<Vec3> normals = skin.vertex_normals();
   // y of a contour (left to right points) at x, or nothing outside it.
   const auto contour_y = [](const std::vector<Vec3>& c, double x, double& y, double& z) {
@@ -446,15 +471,16 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   for (size_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
     Rgba c = base;
-    for (const Vec3& ch : cheeks) c = mix(c, cheek, 0.45 * std::exp(-std::pow(length(p - ch) / 0.022, 2)));
+    for (const Vec3& ch : cheeks)
+      c = mix(c, cheek, 0.45 * std::exp(-std::pow(length(p - ch) / 0.022, 2)));
     double yo = 0, yi = 0, zo = 0, zi = 0, lip_t = 0;
     // Upper lip: between the outer contour and the inner one; lower lip likewise. A soft
     // edge of 1.2 mm outside the outer contour.
-    if (contour_y(lips.upper_outer, p.x, yo, zo) && contour_y(lips.upper_inner, p.x, yi, zi) && p.y >= yi - 0.0005 &&
-        p.z > zi - 0.006)
+    if (contour_y(lips.upper_outer, p.x, yo, zo) && contour_y(lips.upper_inner, p.x, yi, zi) &&
+        p.y >= yi - 0.0005 && p.z > zi - 0.006)
       lip_t = std::clamp((yo + 0.0012 - p.y) / 0.0012, 0.0, 1.0);
-    if (contour_y(lips.lower_outer, p.x, yo, zo) && contour_y(lips.lower_inner, p.x, yi, zi) && p.y <= yi + 0.0005 &&
-        p.z > zi - 0.006)
+    if (contour_y(lips.lower_outer, p.x, yo, zo) && contour_y(lips.lower_inner, p.x, yi, zi) &&
+        p.y <= yi + 0.0005 && p.z > zi - 0.006)
       lip_t = std::max(lip_t, std::clamp((p.y - (yo - 0.0012)) / 0.0012, 0.0, 1.0));
     c = mix(c, lip, lip_t);
     skin.colors[v] = c;
@@ -462,7 +488,8 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // The mouth interior: vertices reachable from the seed over inward-facing vertices.
   std::vector<std::vector<uint32_t>> adj(skin.positions.size());
   for (const auto& t : skin.triangles)
-    for (int k = 0; k < 3; ++k) adj[t[k]].push_back(t[(k + 1) % 3]), adj[t[(k + 1) % 3]].push_back(t[k]);
+    for (int k = 0; k < 3; ++k)
+      adj[t[k]].push_back(t[(k + 1) % 3]), adj[t[(k + 1) % 3]].push_back(t[k]);
   std::vector<char> seen(skin.positions.size(), 0);
   std::queue<uint32_t> q;
   q.push(mouth_seed);

@@ -15,20 +15,20 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <png.h>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -58,7 +58,6 @@ struct OmTraits : OpenMesh::DefaultTraits {
 };
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<OmTraits>;
 
-
 // Binary PLY with colours (and UVs when present), written to a temporary name and renamed.
 void write_ply(const fs::path& path, const Mesh& m) {
   OmMesh om;
@@ -67,7 +66,8 @@ void write_ply(const fs::path& path, const Mesh& m) {
   std::vector<OmMesh::VertexHandle> vh;
   for (size_t i = 0; i < m.positions.size(); ++i) {
     const Vec3 p = m.positions[i];
-    vh.push_back(om.add_vertex({static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}));
+    vh.push_back(
+        om.add_vertex({static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}));
     const auto& c = m.colors[i];
     om.set_color(vh.back(), {c[0], c[1], c[2], c[3]});
     if (!m.uvs.empty()) om.set_texcoord2D(vh.back(), {m.uvs[i][0], m.uvs[i][1]});
@@ -79,7 +79,8 @@ void write_ply(const fs::path& path, const Mesh& m) {
                               OpenMesh::IO::Options::ColorAlpha;
   if (!m.uvs.empty()) opt += OpenMesh::IO::Options::VertexTexCoord;
   const fs::path tmp = path.string() + ".tmp.ply";
-  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt)) throw Failure{tmp.string() + ": cannot be written"};
+  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt))
+    throw Failure{tmp.string() + ": cannot be written"};
   fs::rename(tmp, path);
 }
 
@@ -114,7 +115,9 @@ double angular_noise(double theta, int bins, uint32_t seed) {
   const double u = (theta / (2 * std::numbers::pi) + 1.0) * bins;
   const int i = static_cast<int>(std::floor(u));
   const double f = u - i, s = f * f * (3 - 2 * f);
-  const auto at = [&](int k) { return hash01(seed * 7919u + static_cast<uint32_t>(((k % bins) + bins) % bins)); };
+  const auto at = [&](int k) {
+    return hash01(seed * 7919u + static_cast<uint32_t>(((k % bins) + bins) % bins));
+  };
   return at(i) + (at(i + 1) - at(i)) * s;
 }
 
@@ -142,8 +145,10 @@ void repaint_irises(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
     const double rp = 0.33 * ri;
     if (ri < 8) throw Failure{"eye texture: no iris found on side " + std::to_string(side)};
     const uint32_t seed = 11u + static_cast<uint32_t>(side);
-    const int x0 = std::max(0, static_cast<int>(cx - 1.2 * ri)), x1 = std::min(static_cast<int>(w) - 1, static_cast<int>(cx + 1.2 * ri));
-    const int y0 = std::max(0, static_cast<int>(cy - 1.2 * ri)), y1 = std::min(static_cast<int>(h) - 1, static_cast<int>(cy + 1.2 * ri));
+    const int x0 = std::max(0, static_cast<int>(cx - 1.2 * ri)),
+              x1 = std::min(static_cast<int>(w) - 1, static_cast<int>(cx + 1.2 * ri));
+    const int y0 = std::max(0, static_cast<int>(cy - 1.2 * ri)),
+              y1 = std::min(static_cast<int>(h) - 1, static_cast<int>(cy + 1.2 * ri));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const double dx = x + 0.5 - cx, dy = y + 0.5 - cy, r = std::hypot(dx, dy), rho = r / ri;
@@ -154,9 +159,11 @@ void repaint_irises(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
         const double outer[3] = {0.30, 0.42, 0.40}, inner[3] = {0.55, 0.42, 0.20};
         const double t = smoothstep(0.36, 0.62, rho);
         // Radial fibres: fine streaks whose phase drifts with the radius, and patches.
-        const double fibre = 0.5 + 0.5 * std::sin(th * 96 + 3.0 * angular_noise(th, 24, seed) + 2.0 * rho);
+        const double fibre =
+            0.5 + 0.5 * std::sin(th * 96 + 3.0 * angular_noise(th, 24, seed) + 2.0 * rho);
         const double patch = angular_noise(th + 0.3 * rho, 40, seed + 5);
-        const double bright = (0.72 + 0.28 * fibre) * (0.8 + 0.4 * patch) * (0.85 + 0.3 * angular_noise(th, 160, seed + 9));
+        const double bright = (0.72 + 0.28 * fibre) * (0.8 + 0.4 * patch) *
+                              (0.85 + 0.3 * angular_noise(th, 160, seed + 9));
         double c[3];
         for (int k = 0; k < 3; ++k) c[k] = (inner[k] + (outer[k] - inner[k]) * t) * bright;
         // The limbal ring: darker toward the iris's rim.
@@ -181,18 +188,24 @@ void repaint_irises(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
 void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) {
   png_image in{};
   in.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_memory(&in, png.data(), png.size())) throw Failure{"eye texture: " + std::string(in.message)};
+  if (!png_image_begin_read_from_memory(&in, png.data(), png.size()))
+    throw Failure{"eye texture: " + std::string(in.message)};
   in.format = PNG_FORMAT_RGBA;
   std::vector<uint8_t> full(PNG_IMAGE_SIZE(in));
-  if (!png_image_finish_read(&in, nullptr, full.data(), 0, nullptr)) throw Failure{"eye texture: " + std::string(in.message)};
+  if (!png_image_finish_read(&in, nullptr, full.data(), 0, nullptr))
+    throw Failure{"eye texture: " + std::string(in.message)};
   const uint32_t w = in.width / 2, h = in.height / 2;
   std::vector<uint8_t> half(static_cast<size_t>(w) * h * 4);
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x)
       for (int c = 0; c < 4; ++c) {
-        const auto at = [&](uint32_t xx, uint32_t yy) { return full[(static_cast<size_t>(yy) * in.width + xx) * 4 + c]; };
-        half[(static_cast<size_t>(y) * w + x) * 4 + c] = static_cast<uint8_t>(
-            (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1) + 2) / 4);
+        const auto at = [&](uint32_t xx, uint32_t yy) {
+          return full[(static_cast<size_t>(yy) * in.width + xx) * 4 + c];
+        };
+        half[(static_cast<size_t>(y) * w + x) * 4 + c] =
+            static_cast<uint8_t>((at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) +
+                                  at(2 * x + 1, 2 * y + 1) + 2) /
+                                 4);
       }
   repaint_irises(half, w, h);
   png_image out{};
@@ -214,11 +227,13 @@ struct Source {
 
 Source read_source(const std::string& path) {
   if (!fs::exists(path))
-    throw Failure{path + " is missing. It is the MakeHuman head from Debian's assimp-testmodels: "
-                         "apt-get install assimp-testmodels"};
+    throw Failure{path +
+                  " is missing. It is the MakeHuman head from Debian's assimp-testmodels: "
+                  "apt-get install assimp-testmodels"};
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_PreTransformVertices);
   if (!scene) throw Failure{path + ": " + importer.GetErrorString()};
   Source s;
   const aiMesh* body = nullptr;
@@ -228,21 +243,24 @@ Source read_source(const std::string& path) {
     if (name == "human-baseMesh") body = scene->mMeshes[i];
     if (name == "human-highpolyeyesMesh") eyes = scene->mMeshes[i];
   }
-  if (!body || !eyes) throw Failure{path + ": expected meshes human-baseMesh and human-highpolyeyesMesh"};
+  if (!body || !eyes)
+    throw Failure{path + ": expected meshes human-baseMesh and human-highpolyeyesMesh"};
 
   // The body: weld by exact position, in order of first appearance.
   std::map<std::array<float, 3>, uint32_t> weld;
   std::vector<uint32_t> id(body->mNumVertices);
   for (unsigned v = 0; v < body->mNumVertices; ++v) {
     const aiVector3D& p = body->mVertices[v];
-    auto [it, inserted] = weld.try_emplace({p.x, p.y, p.z}, static_cast<uint32_t>(s.body.positions.size()));
+    auto [it, inserted] =
+        weld.try_emplace({p.x, p.y, p.z}, static_cast<uint32_t>(s.body.positions.size()));
     if (inserted) s.body.add({p.x, p.y, p.z}, {1, 1, 1, 1});
     id[v] = it->second;
   }
   for (unsigned f = 0; f < body->mNumFaces; ++f) {
     const aiFace& face = body->mFaces[f];
     if (face.mNumIndices == 3)
-      s.body.triangles.push_back({id[face.mIndices[0]], id[face.mIndices[1]], id[face.mIndices[2]]});
+      s.body.triangles.push_back(
+          {id[face.mIndices[0]], id[face.mIndices[1]], id[face.mIndices[2]]});
   }
 
   // The eyes: connected components; the corneas map the small highlight disc at the
@@ -254,7 +272,8 @@ Source read_source(const std::string& path) {
   };
   for (unsigned f = 0; f < eyes->mNumFaces; ++f) {
     const aiFace& face = eyes->mFaces[f];
-    for (unsigned k = 1; k < face.mNumIndices; ++k) parent[find(face.mIndices[k])] = find(face.mIndices[0]);
+    for (unsigned k = 1; k < face.mNumIndices; ++k)
+      parent[find(face.mIndices[k])] = find(face.mIndices[0]);
   }
   std::map<uint32_t, std::pair<double, int>> comp_u;  // root -> (sum of u, count)
   std::map<uint32_t, double> comp_v;
@@ -278,10 +297,12 @@ Source read_source(const std::string& path) {
     const aiFace& face = eyes->mFaces[f];
     if (face.mNumIndices != 3 || map[face.mIndices[0]] < 0) continue;
     Mesh& e = s.eyes[eyes->mVertices[face.mIndices[0]].x > 0 ? 0 : 1];
-    e.triangles.push_back({static_cast<uint32_t>(map[face.mIndices[0]]), static_cast<uint32_t>(map[face.mIndices[1]]),
+    e.triangles.push_back({static_cast<uint32_t>(map[face.mIndices[0]]),
+                           static_cast<uint32_t>(map[face.mIndices[1]]),
                            static_cast<uint32_t>(map[face.mIndices[2]])});
   }
-  if (s.eyes[0].triangles.empty() || s.eyes[1].triangles.empty()) throw Failure{path + ": the eyeballs were not found"};
+  if (s.eyes[0].triangles.empty() || s.eyes[1].triangles.empty())
+    throw Failure{path + ": the eyeballs were not found"};
 
   aiString tex;
   if (eyes->mMaterialIndex < scene->mNumMaterials) {
@@ -324,9 +345,11 @@ std::map<std::string, TableEntry> read_table(const std::string& path) {
     throw Failure{path + ": " + e.what()};
   }
   std::map<std::string, TableEntry> out;
-  if (!j.contains("points") || !j["points"].is_object()) throw Failure{path + ": no \"points\" object"};
+  if (!j.contains("points") || !j["points"].is_object())
+    throw Failure{path + ": no \"points\" object"};
   for (auto it = j["points"].begin(); it != j["points"].end(); ++it) {
-    if (!fapu::feature_point_index(it.key())) throw Failure{path + ": " + it.key() + " is not a feature point"};
+    if (!fapu::feature_point_index(it.key()))
+      throw Failure{path + ": " + it.key() + " is not a feature point"};
     const json& e = it.value();
     TableEntry t;
     if (e.contains("position")) {
@@ -339,7 +362,8 @@ std::map<std::string, TableEntry> read_table(const std::string& path) {
     out[it.key()] = t;
   }
   for (const auto& fp : fapu::feature_points())
-    if (!out.count(std::string(fp.name))) throw Failure{path + ": feature point " + std::string(fp.name) + " is missing"};
+    if (!out.count(std::string(fp.name)))
+      throw Failure{path + ": feature point " + std::string(fp.name) + " is missing"};
   return out;
 }
 
@@ -347,9 +371,12 @@ int run(int argc, char** argv) {
   std::string source, table_path, out_dir;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--source") source = argv[i + 1];
-    else if (a == "--table") table_path = argv[i + 1];
-    else if (a == "--out") out_dir = argv[i + 1];
+    if (a == "--source")
+      source = argv[i + 1];
+    else if (a == "--table")
+      table_path = argv[i + 1];
+    else if (a == "--out")
+      out_dir = argv[i + 1];
   }
   if (source.empty() || table_path.empty() || out_dir.empty()) {
     std::cerr << "usage: m4face_headgen --source human.zae --table feature_points.json --out DIR\n";
@@ -364,8 +391,10 @@ int run(int argc, char** argv) {
   const auto skin_point = [&](const std::string& name) -> uint32_t {
     const TableEntry& t = table.at(name);
     if (t.part != "skin") throw Failure{table_path + ": " + name + " must be on the skin"};
-    if (t.vertex < 0 || static_cast<size_t>(t.vertex) >= old_to_new.size() || old_to_new[t.vertex] < 0)
-      throw Failure{table_path + ": " + name + ": body vertex " + std::to_string(t.vertex) + " is not in the head"};
+    if (t.vertex < 0 || static_cast<size_t>(t.vertex) >= old_to_new.size() ||
+        old_to_new[t.vertex] < 0)
+      throw Failure{table_path + ": " + name + ": body vertex " + std::to_string(t.vertex) +
+                    " is not in the head"};
     return static_cast<uint32_t>(old_to_new[static_cast<size_t>(t.vertex)]);
   };
   const auto P = [&](const char* name) { return skin.positions[skin_point(name)]; };
@@ -395,7 +424,8 @@ int run(int argc, char** argv) {
   double deepest = 1e9;
   for (uint32_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
-    if (std::abs(p.x) < 1e-4 && std::abs(p.y - a.lip_upper_inner.y) < 0.02 && p.z > 0.02 && p.z < deepest) {
+    if (std::abs(p.x) < 1e-4 && std::abs(p.y - a.lip_upper_inner.y) < 0.02 && p.z > 0.02 &&
+        p.z < deepest) {
       deepest = p.z;
       mouth_seed = v;
     }
@@ -426,10 +456,14 @@ int run(int argc, char** argv) {
   // Feature points of the procedural parts are known by construction; the table must
   // agree with them, so that it stays the one list of all 84.
   const std::map<std::string, std::pair<std::string, uint32_t>> constructed = {
-      {"9.8", {"teeth_upper", upper.mid_top}},     {"9.10", {"teeth_upper", upper.mid_bottom}},
-      {"9.11", {"teeth_lower", lower.mid_top}},    {"9.9", {"teeth_lower", lower.mid_bottom}},
-      {"6.1", {"tongue", tongue.tip}},             {"6.2", {"tongue", tongue.body}},
-      {"6.3", {"tongue", tongue.left}},            {"6.4", {"tongue", tongue.right}},
+      {"9.8", {"teeth_upper", upper.mid_top}},
+      {"9.10", {"teeth_upper", upper.mid_bottom}},
+      {"9.11", {"teeth_lower", lower.mid_top}},
+      {"9.9", {"teeth_lower", lower.mid_bottom}},
+      {"6.1", {"tongue", tongue.tip}},
+      {"6.2", {"tongue", tongue.body}},
+      {"6.3", {"tongue", tongue.left}},
+      {"6.4", {"tongue", tongue.right}},
       {"11.5", {"hair", hair.top}},
   };
 
@@ -470,7 +504,8 @@ int run(int argc, char** argv) {
     for (const OutPart& p : parts)
       if (t.part == p.name) m = p.mesh;
     if (!m || t.vertex < 0 || static_cast<size_t>(t.vertex) >= m->positions.size())
-      throw Failure{table_path + ": " + name + ": no vertex " + std::to_string(t.vertex) + " in part " + t.part};
+      throw Failure{table_path + ": " + name + ": no vertex " + std::to_string(t.vertex) +
+                    " in part " + t.part};
     fps[name] = {{"part", t.part}, {"vertex", t.vertex}};
   }
   desc["feature_points"] = fps;

@@ -1,6 +1,6 @@
-// m4face decode IN -o OUT.fap|- [--strict] [--fill-absent-pairs]: decodes an FBA bitstream (or reads a .fap;
-// the format is told apart by content) and writes canonical .fap text through the .fap
-// writer, which writes a temporary file and renames it at the end.
+// m4face decode IN -o OUT.fap|- [--strict] [--fill-absent-pairs]: decodes an FBA bitstream (or
+// reads a .fap; the format is told apart by content) and writes canonical .fap text through the
+// .fap writer, which writes a temporary file and renames it at the end.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -51,7 +51,8 @@ RunFn add_decode(CLI::App& sub) {
       if (Status s = (*writer)->write(f); !s) return fail("decode", s.error().to_string());
     }
     if (Status s = (*writer)->commit(); !s) return fail("decode", s.error().to_string());
-    for (const std::string& w : (*stream)->warnings()) std::cerr << "m4face decode: warning: " << w << "\n";
+    for (const std::string& w : (*stream)->warnings())
+      std::cerr << "m4face decode: warning: " << w << "\n";
     return kExitOk;
   };
 }

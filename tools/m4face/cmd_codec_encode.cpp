@@ -5,13 +5,13 @@
 // renamed at the end, so a failed run leaves no partial file.
 #include <sys/stat.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
-#include <unistd.h>
 
 #include "cli_output.h"
 #include "command.h"
@@ -42,9 +42,10 @@ class TempFileSink final : public codec::OutputSink {
     std::string templ = (dir / ("." + p.filename().string() + ".XXXXXX.tmp")).string();
     const int fd = mkstemps(templ.data(), 4);
     if (fd < 0)
-      return make_error(ErrorKind::kIo,
-                        std::string("cannot create a temporary file in its folder: ") + std::strerror(errno),
-                        Location{path, -1, -1, -1, {}});
+      return make_error(
+          ErrorKind::kIo,
+          std::string("cannot create a temporary file in its folder: ") + std::strerror(errno),
+          Location{path, -1, -1, -1, {}});
     const mode_t mask = umask(0);  // the usual mode of a new file, not mkstemp's 0600
     umask(mask);
     fchmod(fd, 0666 & ~mask);
@@ -67,7 +68,8 @@ class TempFileSink final : public codec::OutputSink {
   Status commit() {
     if (file_ == stdout) {
       if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return {};
-      return make_error(ErrorKind::kIo, std::string("cannot write to stdout: ") + std::strerror(errno));
+      return make_error(ErrorKind::kIo,
+                        std::string("cannot write to stdout: ") + std::strerror(errno));
     }
     errno = 0;
     const bool ok = !std::ferror(file_) && std::fclose(file_) == 0;
@@ -171,7 +173,8 @@ RunFn add_encode(CLI::App& sub) {
                    "decoders fill only left/right pairs; inner/outer lip FAPs sent as "
                    "'interpolate' stay stale there\n";
     TempFileSink sink;
-    if (Status s = sink.open(target->writer_path()); !s) return fail("encode", s.error().to_string());
+    if (Status s = sink.open(target->writer_path()); !s)
+      return fail("encode", s.error().to_string());
     cleanup.add(sink.temporary_path());
     auto enc = codec::FbaEncoder::create(es, sink);
     if (!enc) return fail("encode", enc.error().to_string());
@@ -185,7 +188,8 @@ RunFn add_encode(CLI::App& sub) {
     }
     if (Status s = (*enc)->finish(); !s) return fail("encode", s.error().to_string());
     if (Status s = sink.commit(); !s) return fail("encode", s.error().to_string());
-    for (const std::string& w : (*stream)->warnings()) std::cerr << "m4face encode: warning: " << w << "\n";
+    for (const std::string& w : (*stream)->warnings())
+      std::cerr << "m4face encode: warning: " << w << "\n";
     return kExitOk;
   };
 }
@@ -193,4 +197,5 @@ RunFn add_encode(CLI::App& sub) {
 }  // namespace
 }  // namespace m4face::cli
 
-M4FACE_COMMAND(encode, 40, "Encode a FAP stream into the binary MPEG-4 FBA bitstream", m4face::cli::add_encode)
+M4FACE_COMMAND(encode, 40, "Encode a FAP stream into the binary MPEG-4 FBA bitstream",
+               m4face::cli::add_encode)

@@ -11,16 +11,16 @@
 namespace m4face::cli {
 
 struct CheckOptions {
-  std::string stream;            // STREAM (.fap/.fba, "-" = stdin), or empty
-  std::string face;              // --face F ("default" = the default head), or empty
-  bool json = false;             // --json
-  std::string report_dir;        // --report DIR
-  std::vector<int> faps;         // --fap N,M (empty: all)
-  bool quick = false;            // --quick
-  bool no_fold_guard = false;    // --no-fold-guard: the unguarded fold counts are the verdict
-  std::string verify_md5;        // --verify MD5 (32 hex digits)
-  bool hash = false;             // --hash
-  bool framecrc = false;         // --framecrc
+  std::string stream;          // STREAM (.fap/.fba, "-" = stdin), or empty
+  std::string face;            // --face F ("default" = the default head), or empty
+  bool json = false;           // --json
+  std::string report_dir;      // --report DIR
+  std::vector<int> faps;       // --fap N,M (empty: all)
+  bool quick = false;          // --quick
+  bool no_fold_guard = false;  // --no-fold-guard: the unguarded fold counts are the verdict
+  std::string verify_md5;      // --verify MD5 (32 hex digits)
+  bool hash = false;           // --hash
+  bool framecrc = false;       // --framecrc
   double displacement_tolerance = 0.02;  // --tolerance-displacement
   double rotation_tolerance = 0.01;      // --tolerance-rotation
   double leak_tolerance = 0.01;          // --tolerance-leak

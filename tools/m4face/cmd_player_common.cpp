@@ -13,10 +13,10 @@
 #include <filesystem>
 #include <numeric>
 
-#include "m4face/codec/stream.h"
-#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
-#include "m4face/drive/timing.h"
 #include "interrupt.h"
+#include "m4face/codec/stream.h"
+#include "m4face/drive/timing.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 
 namespace m4face::cli {
 
@@ -29,8 +29,7 @@ Result<StreamInput> StreamInput::open(const std::string& name, int64_t max_bytes
     if (::stat(name.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode))
       return StreamInput(name, name, false);
     in = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
-    if (in < 0)
-      return make_error(ErrorKind::kIo, name + ": cannot open: " + std::strerror(errno));
+    if (in < 0) return make_error(ErrorKind::kIo, name + ": cannot open: " + std::strerror(errno));
   }
   struct InClose {
     int fd;
@@ -75,7 +74,8 @@ Result<StreamInput> StreamInput::open(const std::string& name, int64_t max_bytes
       if (w < 0) {
         const std::string why = std::strerror(errno);
         ::close(fd);
-        return make_error(ErrorKind::kIo, templ + ": cannot write the copy of " + shown + ": " + why);
+        return make_error(ErrorKind::kIo,
+                          templ + ": cannot write the copy of " + shown + ": " + why);
       }
       done += w;
     }
@@ -126,7 +126,8 @@ std::string coefficient_cache_dir(const std::string& option) {
   if (std::string d = env("M4FACE_CACHE_DIR"); !d.empty()) return d;
   if (std::string x = env("XDG_CACHE_HOME"); !x.empty() && x[0] == '/')
     return (std::filesystem::path(x) / "m4face").string();
-  if (std::string h = env("HOME"); !h.empty()) return (std::filesystem::path(h) / ".cache" / "m4face").string();
+  if (std::string h = env("HOME"); !h.empty())
+    return (std::filesystem::path(h) / ".cache" / "m4face").string();
   return {};
 }
 

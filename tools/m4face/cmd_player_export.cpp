@@ -9,8 +9,8 @@
 // one pose at t = 0. --write-fap writes the FAP stream that reproduces the muscle-driven
 // feature points best (MuscleDriver::fit_faps, rounded to integer FAP units), one frame per
 // exported frame, and reports how close it comes by driving it back.
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -24,6 +24,7 @@
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "command.h"
+#include "interrupt.h"
 #include "m4face/codec/fap_text.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/driver.h"
@@ -33,7 +34,6 @@
 #include "m4face/face/face_loader.h"
 #include "m4face/interop/capture_stream.h"
 #include "m4face/interop/gltf_export.h"
-#include "interrupt.h"
 
 namespace m4face::cli {
 namespace {
@@ -104,7 +104,9 @@ class StagingFolder {
     }
     for (const auto& e : std::filesystem::directory_iterator(path_, ec)) {
       std::filesystem::rename(e.path(), std::filesystem::path(out_) / e.path().filename(), ec);
-      if (ec) return io(out_, "cannot move " + e.path().filename().string() + " into place: " + ec.message());
+      if (ec)
+        return io(out_,
+                  "cannot move " + e.path().filename().string() + " into place: " + ec.message());
     }
     if (ec) return io(out_, "cannot move the frames into place: " + ec.message());
     return {};
@@ -131,7 +133,9 @@ int run(const Options& o) {
     if (gltf) return usage("--gltf does not take muscles yet");
     drive::DriverSettings settings;
     settings.deform.fold_guard = !o.no_fold_guard;
-    settings.warn = [](const std::string& w) { std::cerr << "m4face export: warning: " << w << "\n"; };
+    settings.warn = [](const std::string& w) {
+      std::cerr << "m4face export: warning: " << w << "\n";
+    };
     return run_muscles(o, settings);
   }
   if (o.stream.empty()) return usage("give a FAP stream, or --muscles / --expression");
@@ -142,12 +146,14 @@ int run(const Options& o) {
   if (gltf == !o.out.empty()) return usage(gltf ? "--gltf takes no -o" : "-o is required");
   if (o.fps_given && o.frame_given) return usage("--fps goes with --all or --gltf");
   if (o.fps_given && !(o.fps > 0 && o.fps <= kMaxOutputFps))
-    return usage("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
+    return usage("--fps must be a frame rate above 0 and up to " +
+                 std::to_string(int(kMaxOutputFps)));
   if (!(o.gltf_max_error > 0)) return usage("--gltf-max-error must be positive");
   if (o.gltf_max_targets < 1) return usage("--gltf-max-targets must be positive");
   OutputTarget target;
   if (o.all) {
-    if (o.out == "-") return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
+    if (o.out == "-")
+      return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
     std::error_code ec;
     if (std::filesystem::exists(o.out, ec) && !std::filesystem::is_directory(o.out, ec))
       return usage(o.out + ": is not a folder; with --all, -o names the folder to write");
@@ -155,7 +161,8 @@ int run(const Options& o) {
     auto t = resolve_output(o.out, {o.stream, o.face, o.visemes});
     if (!t.ok()) {
       std::string m = t.error().to_string();
-      if (std::filesystem::is_directory(o.out)) m += " (with --frame, -o names the OBJ file; --all writes a folder)";
+      if (std::filesystem::is_directory(o.out))
+        m += " (with --frame, -o names the OBJ file; --all writes a folder)";
       return usage(m);
     }
     target = *t;
@@ -163,7 +170,9 @@ int run(const Options& o) {
     auto t = resolve_output(o.gltf, {o.stream, o.face, o.visemes});
     if (!t.ok()) return usage(t.error().to_string());
     if (t->to_stdout || t->direct)
-      return usage(o.gltf + ": --gltf writes a regular file (the GLB is written whole, then renamed into place)");
+      return usage(
+          o.gltf +
+          ": --gltf writes a regular file (the GLB is written whole, then renamed into place)");
     target = *t;
   }
   drive::DriverSettings settings;
@@ -183,7 +192,9 @@ int run(const Options& o) {
     table = *t;
   }
   settings.resolve.table = &table;
-  settings.warn = [](const std::string& w) { std::cerr << "m4face export: warning: " << w << "\n"; };
+  settings.warn = [](const std::string& w) {
+    std::cerr << "m4face export: warning: " << w << "\n";
+  };
 
   auto stream = interop::open_any_stream(o.stream);
   if (!stream.ok()) return fail(cmd, stream.error().to_string());
@@ -211,17 +222,20 @@ int run(const Options& o) {
     interop::GltfReport rep;
     if (Status st = interop::export_gltf(**driver, **stream, gs, target.path, &rep); !st.ok())
       return fail(cmd, st.error().to_string());
-    std::fprintf(stderr,
-                 "m4face export: wrote %s: %lld frames, %.3f s, %d %s morph targets on %lld "
-                 "vertices, rigid nodes: %zu, error max %.4f mm rms %.4f mm%s, %lld bytes\n",
-                 o.gltf.c_str(), static_cast<long long>(rep.frames), rep.duration_s, rep.targets,
-                 o.gltf_targets ? "per-FAP" : "principal-component",
-                 static_cast<long long>(rep.morph_vertices), rep.rigid_parts.size(),
-                 rep.max_error_mm, rep.rms_error_mm,
-                 o.gltf_targets ? "" : (" (bound " + std::to_string(o.gltf_max_error) + " mm)").c_str(),
-                 static_cast<long long>(rep.bytes));
+    std::fprintf(
+        stderr,
+        "m4face export: wrote %s: %lld frames, %.3f s, %d %s morph targets on %lld "
+        "vertices, rigid nodes: %zu, error max %.4f mm rms %.4f mm%s, %lld bytes\n",
+        o.gltf.c_str(), static_cast<long long>(rep.frames), rep.duration_s, rep.targets,
+        o.gltf_targets ? "per-FAP" : "principal-component",
+        static_cast<long long>(rep.morph_vertices), rep.rigid_parts.size(), rep.max_error_mm,
+        rep.rms_error_mm,
+        o.gltf_targets ? "" : (" (bound " + std::to_string(o.gltf_max_error) + " mm)").c_str(),
+        static_cast<long long>(rep.bytes));
     if (rep.dropped_frames > 0)
-      std::fprintf(stderr, "m4face export: warning: %lld frames at or before their predecessor's time were dropped\n",
+      std::fprintf(stderr,
+                   "m4face export: warning: %lld frames at or before their predecessor's time were "
+                   "dropped\n",
                    static_cast<long long>(rep.dropped_frames));
     return kExitOk;
   }
@@ -261,8 +275,8 @@ int run(const Options& o) {
       }
     }
     if (!o.all)
-      return fail(cmd, o.stream + ": the stream has fewer than " + std::to_string(o.frame + 1) +
-                           " frames");
+      return fail(
+          cmd, o.stream + ": the stream has fewer than " + std::to_string(o.frame + 1) + " frames");
   }
   if (interrupt_requested()) return interrupted();
   if (Status st = staging.commit(); !st.ok()) return fail(cmd, st.error().to_string());
@@ -277,8 +291,10 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
   if (o.frame_given && o.frame < 0) return usage("--frame must be a frame number, 0 or more");
   if (o.frame_given && o.all) return usage("give at most one of --frame N and --all");
   if (o.fps_given && !(o.fps > 0 && o.fps <= kMaxOutputFps))
-    return usage("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
-  if (o.all && o.out == "-") return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
+    return usage("--fps must be a frame rate above 0 and up to " +
+                 std::to_string(int(kMaxOutputFps)));
+  if (o.all && o.out == "-")
+    return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
   OutputTarget target;
   if (!o.out.empty() && !o.all) {
     auto t = resolve_output(o.out, {o.stream, o.face, o.visemes, o.write_fap});
@@ -286,8 +302,10 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     target = *t;
   }
   if (o.out.empty() && o.write_fap.empty()) return usage("give -o, --write-fap or both");
-  if (o.untransmitted == "neutral") settings.resolve.untransmitted = drive::Untransmitted::kNeutral;
-  else if (o.untransmitted != "hold") return usage("--untransmitted must be hold or neutral");
+  if (o.untransmitted == "neutral")
+    settings.resolve.untransmitted = drive::Untransmitted::kNeutral;
+  else if (o.untransmitted != "hold")
+    return usage("--untransmitted must be hold or neutral");
   drive::HighLevelTable table = drive::HighLevelTable::standard();
   if (!o.visemes.empty()) {
     auto t = drive::load_high_level_overrides(o.visemes, table);
@@ -362,8 +380,8 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     if (!o.all && k > first) break;
     if (!o.all && k < first) {
       if (sampler && !stream_more && t >= muscle_end - 1e-9)
-        return fail(cmd, "the animation has fewer than " + std::to_string(first + 1) + " frames at " +
-                             std::to_string(fps) + " fps");
+        return fail(cmd, "the animation has fewer than " + std::to_string(first + 1) +
+                             " frames at " + std::to_string(fps) + " fps");
       continue;
     }
     inputs->at(t, c);
@@ -371,7 +389,8 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     if (!o.out.empty()) {
       if (interrupt_requested()) return interrupted();
       const std::string path = o.all ? frame_path(staging.path(), k) : target.writer_path();
-      if (Status st = drive::write_obj(*face, pos, nrm, path); !st.ok()) return fail(cmd, st.error().to_string());
+      if (Status st = drive::write_obj(*face, pos, nrm, path); !st.ok())
+        return fail(cmd, st.error().to_string());
       ++written;
     }
     if (fap_out) {
@@ -410,13 +429,14 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
     const int64_t frames = fap_out->frames_written();
     if (Status st = fap_out->commit(); !st.ok()) return fail(cmd, st.error().to_string());
     const double mm = face->unit_mm;  // model units -> mm
-    std::fprintf(stderr,
-                 "m4face export: wrote %lld FAP frames to %s; driven back, the skin feature points lie "
-                 "within %.3f mm RMS, %.3f mm at most, of the muscle-driven ones (largest feature-point "
-                 "motion %.3f mm); %.3f mm RMS of it is depth, which no FAP of most points moves\n",
-                 static_cast<long long>(frames), o.write_fap.c_str(),
-                 err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm, motion_max * mm,
-                 err_n ? std::sqrt(depth2 / static_cast<double>(err_n)) * mm : 0.0);
+    std::fprintf(
+        stderr,
+        "m4face export: wrote %lld FAP frames to %s; driven back, the skin feature points lie "
+        "within %.3f mm RMS, %.3f mm at most, of the muscle-driven ones (largest feature-point "
+        "motion %.3f mm); %.3f mm RMS of it is depth, which no FAP of most points moves\n",
+        static_cast<long long>(frames), o.write_fap.c_str(),
+        err_n ? std::sqrt(err2 / static_cast<double>(err_n)) * mm : 0.0, err_max * mm,
+        motion_max * mm, err_n ? std::sqrt(depth2 / static_cast<double>(err_n)) * mm : 0.0);
   }
   if (interrupt_requested()) return interrupted();
   if (o.all && !o.out.empty()) {
@@ -429,16 +449,19 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
 
 RunFn add_export(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("stream", o->stream,
-                 "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
+  sub.add_option(
+      "stream", o->stream,
+      "FAP stream (.fap or .fba, told apart by content; - for stdin); optional with muscles");
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
-  auto* frame = sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
+  auto* frame =
+      sub.add_option("--frame", o->frame, "Export stream frame N (0-based, in stream order)");
   sub.add_flag("--all", o->all,
                "Export every frame into the folder given with -o (written beside it first, so a "
                "failure or Ctrl-C leaves the folder as it was)");
   sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
-               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
+               "face where it misbehaves)");
   auto* fps = sub.add_option("--fps", o->fps,
                              "With --all or --gltf: resample the stream at this rate "
                              "(interpolated), above 0 and up to 240 (as render)");
@@ -463,9 +486,10 @@ RunFn add_export(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--visemes", o->visemes, "JSON file overriding the viseme/expression table");
   add_muscle_options(sub, o->muscles);
-  sub.add_option("--write-fap", o->write_fap,
-                 "With muscles: write the FAP stream (.fap) that reproduces the muscle-driven feature "
-                 "points best (least squares per frame), and report how close it comes");
+  sub.add_option(
+      "--write-fap", o->write_fap,
+      "With muscles: write the FAP stream (.fap) that reproduces the muscle-driven feature "
+      "points best (least squares per frame), and report how close it comes");
   return [o, frame, fps, out]() -> int {
     o->frame_given = frame->count() > 0;
     o->fps_given = fps->count() > 0;

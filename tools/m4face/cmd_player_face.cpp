@@ -50,7 +50,8 @@ constexpr std::array<std::array<uint8_t, 3>, face::kNumRegions> kRegionColors = 
 
 bool parse_size(const std::string& s, int& w, int& h) {
   int n = 0;
-  if (std::sscanf(s.c_str(), "%dx%d%n", &w, &h, &n) != 2 || n != static_cast<int>(s.size())) return false;
+  if (std::sscanf(s.c_str(), "%dx%d%n", &w, &h, &n) != 2 || n != static_cast<int>(s.size()))
+    return false;
   return w >= 16 && h >= 16 && w <= 8192 && h <= 8192;
 }
 
@@ -68,8 +69,11 @@ nlohmann::json report_json(const face::FaceModel& f) {
   for (const face::Part& p : f.parts) kinds[p.name] = face::part_kind_name(p.kind);
   j["part_kinds"] = kinds;
   const double k = 1024 * f.unit_mm;
-  j["fapu0_mm"] = {{"IRISD0", f.fapus.irisd * k}, {"ES0", f.fapus.es * k}, {"ENS0", f.fapus.ens * k},
-                   {"MNS0", f.fapus.mns * k},     {"MW0", f.fapus.mw * k}};
+  j["fapu0_mm"] = {{"IRISD0", f.fapus.irisd * k},
+                   {"ES0", f.fapus.es * k},
+                   {"ENS0", f.fapus.ens * k},
+                   {"MNS0", f.fapus.mns * k},
+                   {"MW0", f.fapus.mw * k}};
   nlohmann::json fps = nlohmann::json::object();
   nlohmann::json missing = nlohmann::json::array();
   for (size_t i = 0; i < f.feature_points.size(); ++i) {
@@ -97,7 +101,8 @@ nlohmann::json report_json(const face::FaceModel& f) {
   for (face::Region r : f.vertex_region) ++count[static_cast<size_t>(r)];
   nlohmann::json regions = nlohmann::json::object();
   for (int r = 0; r < face::kNumRegions; ++r)
-    regions[std::string(face::region_name(static_cast<face::Region>(r)))] = count[static_cast<size_t>(r)];
+    regions[std::string(face::region_name(static_cast<face::Region>(r)))] =
+        count[static_cast<size_t>(r)];
   j["regions"] = regions;
   return j;
 }
@@ -105,21 +110,24 @@ nlohmann::json report_json(const face::FaceModel& f) {
 void report_text(const face::FaceModel& f) {
   const nlohmann::json j = report_json(f);
   std::printf("face %s (%s)\n", f.name.c_str(), f.source.c_str());
-  std::printf("%zu vertices, %zu triangles, %g mm per model unit\n", f.vertex_count(), f.triangle_count(), f.unit_mm);
+  std::printf("%zu vertices, %zu triangles, %g mm per model unit\n", f.vertex_count(),
+              f.triangle_count(), f.unit_mm);
   std::printf("parts:\n");
   for (const face::Part& p : f.parts)
     std::printf("  %-14s %-12s %7u vertices %7u triangles%s\n", p.name.c_str(),
                 std::string(face::part_kind_name(p.kind)).c_str(), p.vertex_count, p.triangle_count,
                 p.texture >= 0 ? "  textured" : "");
   std::printf("FAPU0 (mm):");
-  for (const char* n : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"}) std::printf(" %s %.2f", n, j["fapu0_mm"][n].get<double>());
+  for (const char* n : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"})
+    std::printf(" %s %.2f", n, j["fapu0_mm"][n].get<double>());
   std::printf("\nregions (vertices):\n");
   for (int r = 0; r < face::kNumRegions; ++r) {
     const std::string name(face::region_name(static_cast<face::Region>(r)));
     std::printf("  %-14s %zu\n", name.c_str(), j["regions"][name].get<size_t>());
   }
   const auto& missing = j["feature_points_missing"];
-  std::printf("feature points: %zu of %d present", j["feature_points"].size(), fapu::kNumFeaturePoints);
+  std::printf("feature points: %zu of %d present", j["feature_points"].size(),
+              fapu::kNumFeaturePoints);
   if (missing.empty()) {
     std::printf(", none missing\n");
   } else {
@@ -173,16 +181,19 @@ int draw(const face::FaceModel& f, const Options& o) {
   }
   auto image = render::render_still(f, {}, opt, w, h);
   if (!image.ok()) return fail("face", image.error().to_string());
-  if (Status st = render::write_png(o.png, image.value()); !st.ok()) return fail("face", st.error().to_string());
+  if (Status st = render::write_png(o.png, image.value()); !st.ok())
+    return fail("face", st.error().to_string());
   return kExitOk;
 }
 
 RunFn add_face(CLI::App& sub) {
   auto o = std::make_shared<Options>();
-  sub.add_option("--face", o->face, "Face description (.json) or bare mesh; default: the default head");
+  sub.add_option("--face", o->face,
+                 "Face description (.json) or bare mesh; default: the default head");
   sub.add_flag("--json", o->json, "Print one JSON object instead of text");
   sub.add_option("--png", o->png, "Draw the face into this PNG file instead of reporting");
-  sub.add_option("--show", o->show, "With --png: neutral, feature-points or regions")->capture_default_str();
+  sub.add_option("--show", o->show, "With --png: neutral, feature-points or regions")
+      ->capture_default_str();
   sub.add_option("--size", o->size, "With --png: picture size WxH")->capture_default_str();
   add_camera_options(sub, o->camera, "--camera,--view");
   return [o]() -> int {
@@ -192,14 +203,18 @@ RunFn add_face(CLI::App& sub) {
     auto f = o->face.empty() ? face::load_default_face(lo) : face::load_face(o->face, lo);
     if (!f.ok()) return fail("face", f.error().to_string());
     if (!o->png.empty()) return draw(f.value(), *o);
-    if (o->json) std::cout << report_json(f.value()).dump(2) << "\n";
-    else report_text(f.value());
+    if (o->json)
+      std::cout << report_json(f.value()).dump(2) << "\n";
+    else
+      report_text(f.value());
     return kExitOk;
   };
 }
 
 }  // namespace
 
-M4FACE_COMMAND(face, 40, "Report a face's parts, FAPUs, regions and feature points, or draw it (--png)", add_face)
+M4FACE_COMMAND(face, 40,
+               "Report a face's parts, FAPUs, regions and feature points, or draw it (--png)",
+               add_face)
 
 }  // namespace m4face::cli

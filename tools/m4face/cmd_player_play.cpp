@@ -24,15 +24,15 @@
 
 #include "cmd_player_camera_options.h"
 #include "cmd_player_common.h"
-#include "cmd_player_speech.h"
 #include "cmd_player_muscle_options.h"
+#include "cmd_player_speech.h"
 #include "command.h"
 #include "m4face/codec/stream.h"
-#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/drive/driver.h"
 #include "m4face/drive/muscles.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/render/image.h"
 #include "m4face/render/renderer.h"
 #include "m4face/render/window.h"
@@ -220,7 +220,9 @@ int run(Options o) {
 
   render::WindowOptions wo;
   wo.vsync = o.frames == 0;
-  auto win = render::Window::create(size->width, size->height, "m4face play: " + (o.stream.empty() ? std::string("muscles") : o.stream), wo);
+  auto win = render::Window::create(
+      size->width, size->height,
+      "m4face play: " + (o.stream.empty() ? std::string("muscles") : o.stream), wo);
   if (!win.ok()) {
     return fail(kCmd, win.error().to_string() +
                           "\nm4face play needs a window on an X display; without one, render to a "
@@ -319,7 +321,8 @@ int run(Options o) {
     }
     const double t = std::min(clock.now(), last_frame_t);
     if (cursor) {
-      if (Status st = cursor->sample(t, values); !st.ok()) return fail(kCmd, st.error().to_string());
+      if (Status st = cursor->sample(t, values); !st.ok())
+        return fail(kCmd, st.error().to_string());
     }
     if (muscle_driver) {
       muscles->at(t, contractions);
@@ -354,7 +357,8 @@ RunFn add_play(CLI::App& sub) {
   sub.add_option("--face", o->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--audio", o->audio,
                  "Audio file played with the animation (SDL2); the animation follows its clock");
-  CLI::Option* say = sub.add_option("--say", o->say, "Say this text (espeak-ng, as `m4face say`) instead of a stream");
+  CLI::Option* say = sub.add_option(
+      "--say", o->say, "Say this text (espeak-ng, as `m4face say`) instead of a stream");
   add_voice_options(sub, o->voice);
   add_animate_options(sub, o->animate, /*expression=*/false);
   sub.add_option("--size", o->size, "Window size WxH")->capture_default_str();
@@ -362,7 +366,8 @@ RunFn add_play(CLI::App& sub) {
   sub.add_flag("--loop", o->loop, "Start with looping on (L toggles it)");
   sub.add_flag("-q,--quiet", o->quiet, "No key help line");
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
-               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
+               "face where it misbehaves)");
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
       ->group("");

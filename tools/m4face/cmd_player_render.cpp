@@ -33,16 +33,16 @@
 #include "command.h"
 #include "interrupt.h"
 #include "m4face/codec/stream.h"
-#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/driver.h"
 #include "m4face/drive/muscles.h"
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
-#include "m4face/video/frame_pipeline.h"
 #include "m4face/video/audio_reader.h"
+#include "m4face/video/frame_pipeline.h"
 #include "m4face/video/frame_sink.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
@@ -66,7 +66,8 @@ int usage(const char* cmd, const std::string& message) {
 Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o) {
   auto bad = [](std::string m) { return make_error(ErrorKind::kUsage, std::move(m)); };
   if ((o.fps_given || o.fps != 0) && !(o.fps > 0 && o.fps <= kMaxOutputFps))
-    return bad("--fps must be a frame rate above 0 and up to " + std::to_string(int(kMaxOutputFps)));
+    return bad("--fps must be a frame rate above 0 and up to " +
+               std::to_string(int(kMaxOutputFps)));
   if (o.samples != 1 && o.samples != 2 && o.samples != 4 && o.samples != 8)
     return bad("--samples must be 1, 2, 4 or 8, not " + std::to_string(o.samples));
   auto size = video::parse_frame_size(o.size);
@@ -84,18 +85,21 @@ Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o) {
 
 int run_render(const RenderOptions& o, const char* cmd) {
   if (o.out_given && o.out.empty()) return usage(cmd, "-o names no file (an empty path)");
-  if (o.out.empty() && o.png_dir.empty()) return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
+  if (o.out.empty() && o.png_dir.empty())
+    return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
   // MP4 needs a seekable file (its index is written at the front once the frames are known).
   if (o.out == "-")
-    return usage(cmd, "-o -: an MP4 cannot be written to stdout (its index is written at the "
-                      "front once every frame is known); write it to a file, or use --png-dir");
+    return usage(cmd,
+                 "-o -: an MP4 cannot be written to stdout (its index is written at the "
+                 "front once every frame is known); write it to a file, or use --png-dir");
   OutputTarget out_target;
   if (!o.out.empty()) {
     auto t = resolve_output(o.out, {o.stream, o.audio, o.face});
     if (!t.ok()) return usage(cmd, t.error().to_string());
     if (t->direct)
-      return usage(cmd, o.out + ": is not a regular file; an MP4 is written to a regular file "
-                        "(its index is written at the front once every frame is known)");
+      return usage(cmd, o.out +
+                            ": is not a regular file; an MP4 is written to a regular file "
+                            "(its index is written at the front once every frame is known)");
     out_target = *t;
   }
   if (!o.png_dir.empty() && o.png_dir == o.out)
@@ -164,7 +168,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   }
   // Without a stream a still expression shows for a second.
   const double duration = std::max(input ? length.duration_s : 0.0,
-                                    muscles ? muscles->duration(fps, input ? 0.0 : 1.0) : 0.0);
+                                   muscles ? muscles->duration(fps, input ? 0.0 : 1.0) : 0.0);
   const int64_t frame_count = output_frame_count(duration, fps);
 
   // The renderer flips the picture so that readback is top row first (Target::top_row_first).
@@ -269,7 +273,8 @@ int run_render(const RenderOptions& o, const char* cmd) {
   if (!st.ok()) {
     bar.finish();
     const std::string what = o.out.empty() ? o.png_dir : o.out;
-    return fail(cmd, explain_interrupt(st.error()).to_string() + " (no output written to " + what + ")");
+    return fail(cmd,
+                explain_interrupt(st.error()).to_string() + " (no output written to " + what + ")");
   }
   bar.finish();
   if (!o.quiet) {
@@ -292,7 +297,8 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
   sub.add_option("--face", p->face, "Face description (.json) or mesh; default: the default head");
   sub.add_option("--size", p->size, "Frame size WxH, even, 16x16 up to 1920x1080")
       ->capture_default_str();
-  sub.add_option("--fps", p->fps, "Output frame rate, above 0 and up to 240; default: the stream's own")
+  sub.add_option("--fps", p->fps,
+                 "Output frame rate, above 0 and up to 240; default: the stream's own")
       ->each([p](const std::string&) { p->fps_given = true; });
   sub.add_option("--crf", p->crf, "x264 constant rate factor, 0 (lossless) .. 51")
       ->capture_default_str();
@@ -307,7 +313,8 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
   sub.add_flag("-q,--quiet", p->quiet, "No progress bar and no summary line");
   sub.add_option("--cache-dir", p->cache_dir, kCacheDirHelp);
   sub.add_flag("--no-fold-guard", p->no_fold_guard,
-               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a face where it misbehaves)");
+               "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
+               "face where it misbehaves)");
 }
 
 namespace {

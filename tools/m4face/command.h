@@ -34,6 +34,6 @@ int fail(const std::string& command, const std::string& message);
 
 }  // namespace m4face::cli
 
-#define M4FACE_COMMAND(name, order, description, add_fn)                                    \
-  [[maybe_unused]] static const bool m4face_command_registered_##name =                      \
+#define M4FACE_COMMAND(name, order, description, add_fn)                \
+  [[maybe_unused]] static const bool m4face_command_registered_##name = \
       ::m4face::cli::register_command({#name, order, description, add_fn});

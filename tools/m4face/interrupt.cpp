@@ -44,9 +44,13 @@ InterruptGuard::~InterruptGuard() {
   for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &g_old[i], nullptr);
 }
 
-int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }
+int interrupt_signal() {
+  return g_signal.load(std::memory_order_relaxed);
+}
 
-const std::atomic<bool>* interrupt_flag() { return &g_flag; }
+const std::atomic<bool>* interrupt_flag() {
+  return &g_flag;
+}
 
 void request_interrupt(int signal_number) {
   g_signal.store(signal_number);
@@ -70,8 +74,7 @@ Error interrupted_error() {
                      : sig == SIGHUP  ? "SIGHUP"
                      : sig == SIGQUIT ? "SIGQUIT"
                                       : "signal " + std::to_string(sig);
-  return make_error(ErrorKind::kIo,
-                    "interrupted by " + name + "; the partial output was removed");
+  return make_error(ErrorKind::kIo, "interrupted by " + name + "; the partial output was removed");
 }
 
 }  // namespace m4face::cli

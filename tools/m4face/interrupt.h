@@ -25,7 +25,9 @@ class InterruptGuard {
 
 // The pending signal number, or 0. Async-signal-safe, cheap enough to poll per frame.
 int interrupt_signal();
-inline bool interrupt_requested() { return interrupt_signal() != 0; }
+inline bool interrupt_requested() {
+  return interrupt_signal() != 0;
+}
 // The same as a flag for the libraries' cancel settings: true once a signal is pending.
 const std::atomic<bool>* interrupt_flag();
 

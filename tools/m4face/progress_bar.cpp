@@ -12,9 +12,8 @@ ProgressBar::ProgressBar(int64_t total, std::string label, ProgressMode mode, st
     : total_(total),
       label_(std::move(label)),
       out_(out),
-      enabled_(out != nullptr &&
-               (mode == ProgressMode::kAlways ||
-                (mode == ProgressMode::kAuto && isatty(fileno(out)) == 1))),
+      enabled_(out != nullptr && (mode == ProgressMode::kAlways ||
+                                  (mode == ProgressMode::kAuto && isatty(fileno(out)) == 1))),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
@@ -27,7 +26,8 @@ std::string ProgressBar::format_line(const std::string& label, int64_t done, int
   std::string line = label;
   char buf[96];
   if (total > 0) {
-    const double fraction = std::clamp(static_cast<double>(done) / static_cast<double>(total), 0.0, 1.0);
+    const double fraction =
+        std::clamp(static_cast<double>(done) / static_cast<double>(total), 0.0, 1.0);
     const int filled = static_cast<int>(std::lround(fraction * bar_width));
     line += " [" + std::string(static_cast<size_t>(filled), '#') +
             std::string(static_cast<size_t>(bar_width - filled), '.') + "]";

@@ -1,11 +1,11 @@
 #include "coefficient_cache.h"
 
+#include <unistd.h>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <atomic>
-#include <unistd.h>
 #include <fstream>
 #include <iterator>
 
@@ -98,7 +98,8 @@ Status get_rows(Reader& r, uint32_t rows, const std::vector<uint8_t>& allowed, S
     if (out.offsets[i] > out.offsets[i + 1]) return bad("row offsets decrease", at);
   }
   for (uint32_t e = 0; e < nnz; ++e) {
-    if (out.indices[e] >= allowed.size() || !allowed[out.indices[e]]) return bad("bad column index", at);
+    if (out.indices[e] >= allowed.size() || !allowed[out.indices[e]])
+      return bad("bad column index", at);
     if (!std::isfinite(out.weights[e])) return bad("weight is not finite", at);
   }
   return {};
@@ -106,7 +107,8 @@ Status get_rows(Reader& r, uint32_t rows, const std::vector<uint8_t>& allowed, S
 
 }  // namespace
 
-uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design, bool global) {
+uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design,
+                         bool global) {
   uint64_t h = kFnvOffset;
   fnv(h, kMagic, sizeof kMagic);
   fnv_value(h, static_cast<uint8_t>(global));
@@ -131,7 +133,8 @@ uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& 
 
 std::string cache_path(const std::string& dir, uint64_t key) {
   char name[64];
-  std::snprintf(name, sizeof name, "m4face-deform-%016llx.bin", static_cast<unsigned long long>(key));
+  std::snprintf(name, sizeof name, "m4face-deform-%016llx.bin",
+                static_cast<unsigned long long>(key));
   return (std::filesystem::path(dir) / name).string();
 }
 
@@ -161,7 +164,8 @@ Status save_coefficients(const std::string& path, uint64_t key, std::span<const 
   const std::string tmp = path + suffix;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(w.bytes.data()), static_cast<std::streamsize>(w.bytes.size()));
+    out.write(reinterpret_cast<const char*>(w.bytes.data()),
+              static_cast<std::streamsize>(w.bytes.size()));
     if (!out.good()) {
       out.close();
       std::error_code ec;
@@ -177,7 +181,8 @@ Status save_coefficients(const std::string& path, uint64_t key, std::span<const 
     std::filesystem::remove(tmp, ec);
     Location where;
     where.file = path;
-    return make_error(ErrorKind::kIo, "cannot rename the coefficient cache into place", std::move(where));
+    return make_error(ErrorKind::kIo, "cannot rename the coefficient cache into place",
+                      std::move(where));
   }
   return {};
 }
@@ -204,13 +209,18 @@ Result<std::vector<RegionCoefficients>> parse_coefficients(std::span<const uint8
   for (size_t i = 0; i < plans.size(); ++i) {
     uint32_t region = 0;
     if (!r.get(region)) return bad("truncated region", r.pos());
-    if (region != static_cast<uint32_t>(plans[i].region)) return bad("region does not match", r.pos() - 4);
+    if (region != static_cast<uint32_t>(plans[i].region))
+      return bad("region does not match", r.pos() - 4);
     std::fill(allowed.begin(), allowed.end(), 0);
     for (uint32_t c : plans[i].sites) allowed[c] = design.points[c].role != CpRole::kBorder;
-    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].vertices.size()), allowed, out[i].vertex_rows); !s) {
+    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].vertices.size()), allowed,
+                            out[i].vertex_rows);
+        !s) {
       return s.error();
     }
-    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].outgoing.size()), allowed, out[i].passive_rows); !s) {
+    if (Status s = get_rows(r, static_cast<uint32_t>(plans[i].outgoing.size()), allowed,
+                            out[i].passive_rows);
+        !s) {
       return s.error();
     }
   }
@@ -227,7 +237,8 @@ Result<std::vector<RegionCoefficients>> load_coefficients(const std::string& pat
     where.file = path;
     return make_error(ErrorKind::kIo, "cannot open the coefficient cache", std::move(where));
   }
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
   auto result = parse_coefficients(bytes, key, plans, design);
   if (!result.ok()) {
     Error e = result.error();

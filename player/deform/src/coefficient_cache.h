@@ -24,7 +24,8 @@ struct RegionCoefficients {
 };
 
 // FNV-1a 64 over the positions, triangles, regions, the design and `global`.
-uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design, bool global);
+uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& design,
+                         bool global);
 
 // "<dir>/m4face-deform-<key as 16 hex digits>.bin".
 std::string cache_path(const std::string& dir, uint64_t key);

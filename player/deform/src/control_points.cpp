@@ -25,34 +25,74 @@ struct FeaturePointRule {
 };
 constexpr FeaturePointRule kFeaturePointRules[] = {
     // Jaw and chin: 2.1 (open/thrust/shift_jaw), 2.10 (depress_chin); 2.11-2.14 ride the jaw.
-    {"2.1", CpRole::kActive}, {"2.10", CpRole::kActive}, {"2.11", CpRole::kActive},
-    {"2.12", CpRole::kActive}, {"2.13", CpRole::kActive}, {"2.14", CpRole::kActive},
+    {"2.1", CpRole::kActive},
+    {"2.10", CpRole::kActive},
+    {"2.11", CpRole::kActive},
+    {"2.12", CpRole::kActive},
+    {"2.13", CpRole::kActive},
+    {"2.14", CpRole::kActive},
     // Inner lip keys.
-    {"2.2", CpRole::kActive}, {"2.3", CpRole::kActive}, {"2.4", CpRole::kActive},
-    {"2.5", CpRole::kActive}, {"2.6", CpRole::kActive}, {"2.7", CpRole::kActive},
-    {"2.8", CpRole::kActive}, {"2.9", CpRole::kActive},
+    {"2.2", CpRole::kActive},
+    {"2.3", CpRole::kActive},
+    {"2.4", CpRole::kActive},
+    {"2.5", CpRole::kActive},
+    {"2.6", CpRole::kActive},
+    {"2.7", CpRole::kActive},
+    {"2.8", CpRole::kActive},
+    {"2.9", CpRole::kActive},
     // Eyelids: 3.1-3.4 (close_*_eyelid); outer lid centres ride the lid rotation; the eye
     // corners stay.
-    {"3.1", CpRole::kActive}, {"3.2", CpRole::kActive}, {"3.3", CpRole::kActive},
-    {"3.4", CpRole::kActive}, {"3.9", CpRole::kActive}, {"3.10", CpRole::kActive},
-    {"3.13", CpRole::kActive}, {"3.14", CpRole::kActive}, {"3.7", CpRole::kBorder},
-    {"3.8", CpRole::kBorder}, {"3.11", CpRole::kBorder}, {"3.12", CpRole::kBorder},
+    {"3.1", CpRole::kActive},
+    {"3.2", CpRole::kActive},
+    {"3.3", CpRole::kActive},
+    {"3.4", CpRole::kActive},
+    {"3.9", CpRole::kActive},
+    {"3.10", CpRole::kActive},
+    {"3.13", CpRole::kActive},
+    {"3.14", CpRole::kActive},
+    {"3.7", CpRole::kBorder},
+    {"3.8", CpRole::kBorder},
+    {"3.11", CpRole::kBorder},
+    {"3.12", CpRole::kBorder},
     // Eyebrows, cheeks, tongue.
-    {"4.1", CpRole::kActive}, {"4.2", CpRole::kActive}, {"4.3", CpRole::kActive},
-    {"4.4", CpRole::kActive}, {"4.5", CpRole::kActive}, {"4.6", CpRole::kActive},
-    {"5.1", CpRole::kActive}, {"5.2", CpRole::kActive}, {"5.3", CpRole::kActive},
-    {"5.4", CpRole::kActive}, {"6.1", CpRole::kActive}, {"6.2", CpRole::kActive},
-    {"6.3", CpRole::kActive}, {"6.4", CpRole::kActive},
+    {"4.1", CpRole::kActive},
+    {"4.2", CpRole::kActive},
+    {"4.3", CpRole::kActive},
+    {"4.4", CpRole::kActive},
+    {"4.5", CpRole::kActive},
+    {"4.6", CpRole::kActive},
+    {"5.1", CpRole::kActive},
+    {"5.2", CpRole::kActive},
+    {"5.3", CpRole::kActive},
+    {"5.4", CpRole::kActive},
+    {"6.1", CpRole::kActive},
+    {"6.2", CpRole::kActive},
+    {"6.3", CpRole::kActive},
+    {"6.4", CpRole::kActive},
     // Outer lip keys.
-    {"8.1", CpRole::kActive}, {"8.2", CpRole::kActive}, {"8.3", CpRole::kActive},
-    {"8.4", CpRole::kActive}, {"8.5", CpRole::kActive}, {"8.6", CpRole::kActive},
-    {"8.7", CpRole::kActive}, {"8.8", CpRole::kActive},
+    {"8.1", CpRole::kActive},
+    {"8.2", CpRole::kActive},
+    {"8.3", CpRole::kActive},
+    {"8.4", CpRole::kActive},
+    {"8.5", CpRole::kActive},
+    {"8.6", CpRole::kActive},
+    {"8.7", CpRole::kActive},
+    {"8.8", CpRole::kActive},
     // Nose, ears, hairline.
-    {"9.1", CpRole::kActive}, {"9.2", CpRole::kActive}, {"9.3", CpRole::kActive},
-    {"10.1", CpRole::kActive}, {"10.2", CpRole::kActive}, {"10.3", CpRole::kActive},
-    {"10.4", CpRole::kActive}, {"10.7", CpRole::kBorder}, {"10.8", CpRole::kBorder},
-    {"10.9", CpRole::kBorder}, {"10.10", CpRole::kBorder}, {"11.1", CpRole::kBorder},
-    {"11.2", CpRole::kBorder}, {"11.3", CpRole::kBorder},
+    {"9.1", CpRole::kActive},
+    {"9.2", CpRole::kActive},
+    {"9.3", CpRole::kActive},
+    {"10.1", CpRole::kActive},
+    {"10.2", CpRole::kActive},
+    {"10.3", CpRole::kActive},
+    {"10.4", CpRole::kActive},
+    {"10.7", CpRole::kBorder},
+    {"10.8", CpRole::kBorder},
+    {"10.9", CpRole::kBorder},
+    {"10.10", CpRole::kBorder},
+    {"11.1", CpRole::kBorder},
+    {"11.2", CpRole::kBorder},
+    {"11.3", CpRole::kBorder},
 };
 
 // Lip lines, right corner to left corner: five keys each. `fixed` names feature points
@@ -207,10 +247,9 @@ class Designer {
         ControlPoint cp;
         cp.role = CpRole::kDependent;
         cp.region = region;
-        const std::array<int, 4> idx = {key[static_cast<size_t>(std::max(seg - 1, 0))],
-                                        key[static_cast<size_t>(seg)],
-                                        key[static_cast<size_t>(seg + 1)],
-                                        key[static_cast<size_t>(std::min(seg + 2, 4))]};
+        const std::array<int, 4> idx = {
+            key[static_cast<size_t>(std::max(seg - 1, 0))], key[static_cast<size_t>(seg)],
+            key[static_cast<size_t>(seg + 1)], key[static_cast<size_t>(std::min(seg + 2, 4))]};
         const std::array<double, 4> w = catmull_rom_weights(0.5);
         int slots = 0;
         Vec3 p{};
@@ -250,7 +289,8 @@ class Designer {
       const auto a = fp_vertex(lid.corner_a);
       const auto m = fp_vertex(lid.centre);
       const auto b = fp_vertex(lid.corner_b);
-      if (!a || !m || !b || (m->second != Region::kEyelidLeft && m->second != Region::kEyelidRight)) continue;
+      if (!a || !m || !b || (m->second != Region::kEyelidLeft && m->second != Region::kEyelidRight))
+        continue;
       const Vec3 pa = vertex_position(f_, static_cast<size_t>(a->first));
       const Vec3 pm = vertex_position(f_, static_cast<size_t>(m->first));
       const Vec3 pb = vertex_position(f_, static_cast<size_t>(b->first));
@@ -314,11 +354,13 @@ class Designer {
       for (size_t v = 0; v < f_.vertex_count(); ++v) {
         const Region r = f_.vertex_region[v];
         if (r == fp.region || r == Region::kRemainder || !is_dffd_region(r)) continue;
-        nearest[static_cast<size_t>(r)] = std::min(nearest[static_cast<size_t>(r)], norm(vertex_position(f_, v) - fp.position));
+        nearest[static_cast<size_t>(r)] =
+            std::min(nearest[static_cast<size_t>(r)], norm(vertex_position(f_, v) - fp.position));
       }
       for (int r = 0; r < face::kNumRegions; ++r) {
         const auto other = static_cast<Region>(r);
-        if (!(nearest[static_cast<size_t>(r)] < reach) || lip_pair(fp.region, other) || drives(other, fp.region)) {
+        if (!(nearest[static_cast<size_t>(r)] < reach) || lip_pair(fp.region, other) ||
+            drives(other, fp.region)) {
           continue;
         }
         ControlPoint cp;
@@ -341,7 +383,8 @@ class Designer {
   void add_seams() {
     std::array<std::array<bool, face::kNumRegions>, face::kNumRegions> drives_directly{};
     for (const ControlPoint& cp : d_.points) {
-      if (cp.role == CpRole::kPassive && cp.driver != Region::kCount && !lip_pair(cp.driver, cp.region)) {
+      if (cp.role == CpRole::kPassive && cp.driver != Region::kCount &&
+          !lip_pair(cp.driver, cp.region)) {
         drives_directly[static_cast<size_t>(cp.driver)][static_cast<size_t>(cp.region)] = true;
       }
     }
@@ -351,7 +394,8 @@ class Designer {
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
           const Region b = f_.vertex_region[tri[i]], a = f_.vertex_region[tri[j]];
-          if (a != b && drives_directly[static_cast<size_t>(a)][static_cast<size_t>(b)] && driver_of[tri[i]] < 0) {
+          if (a != b && drives_directly[static_cast<size_t>(a)][static_cast<size_t>(b)] &&
+              driver_of[tri[i]] < 0) {
             driver_of[tri[i]] = static_cast<int8_t>(a);
           }
         }
@@ -362,7 +406,8 @@ class Designer {
     const double reach = kCrossingReach * f_.fapus.mns * 1024;
     const auto near_own_point = [&](size_t v) {
       for (const ControlPoint& cp : d_.points) {
-        if (cp.role == CpRole::kActive && cp.feature_point >= 0 && cp.region == f_.vertex_region[v] &&
+        if (cp.role == CpRole::kActive && cp.feature_point >= 0 &&
+            cp.region == f_.vertex_region[v] &&
             norm(cp.position - vertex_position(f_, v)) < reach) {
           return true;
         }
@@ -387,7 +432,8 @@ class Designer {
       const auto a = static_cast<Region>(driver_of[v]);
       ControlPoint cp;
       cp.region = f_.vertex_region[v];
-      cp.name = "seam." + std::string(face::region_name(cp.region)) + "." + std::string(face::region_name(a)) + "." +
+      cp.name = "seam." + std::string(face::region_name(cp.region)) + "." +
+                std::string(face::region_name(a)) + "." +
                 std::to_string(++count[static_cast<size_t>(a)]);
       cp.driver = a;
       cp.role = CpRole::kPassive;
@@ -433,7 +479,8 @@ class Designer {
         if (ri != region) continue;
         for (int j = 0; j < 3; ++j) {
           const Region rj = f_.vertex_region[tri[j]];
-          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj) && !linked(ri, rj)) border[tri[i]] = 1;
+          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj) && !linked(ri, rj))
+            border[tri[i]] = 1;
         }
       }
     }
@@ -441,8 +488,10 @@ class Designer {
     for (uint32_t v : verts) {
       const Vec3 p = vertex_position(f_, v);
       for (int k = 0; k < 3; ++k) {
-        lo[static_cast<size_t>(k)] = std::min(lo[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
-        hi[static_cast<size_t>(k)] = std::max(hi[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
+        lo[static_cast<size_t>(k)] =
+            std::min(lo[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
+        hi[static_cast<size_t>(k)] =
+            std::max(hi[static_cast<size_t>(k)], p[static_cast<size_t>(k)]);
       }
     }
     const double spacing = norm(hi - lo) / 12;
@@ -459,10 +508,12 @@ class Designer {
     }
     int sampled = 0;
     while (sampled < kMaxBorderPointsPerRegion && !cand.empty()) {
-      const size_t best = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
+      const size_t best =
+          static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
       if (!(dist[best] >= spacing / 2)) break;
       ControlPoint cp;
-      cp.name = "border." + std::string(face::region_name(region)) + "." + std::to_string(sampled + 1);
+      cp.name =
+          "border." + std::string(face::region_name(region)) + "." + std::to_string(sampled + 1);
       cp.region = region;
       cp.role = CpRole::kBorder;
       cp.vertex = static_cast<int32_t>(cand[best]);
@@ -525,10 +576,14 @@ bool is_dffd_region(face::Region r) {
 
 std::string_view role_name(CpRole r) {
   switch (r) {
-    case CpRole::kActive: return "active";
-    case CpRole::kDependent: return "dependent";
-    case CpRole::kBorder: return "border";
-    case CpRole::kPassive: return "passive";
+    case CpRole::kActive:
+      return "active";
+    case CpRole::kDependent:
+      return "dependent";
+    case CpRole::kBorder:
+      return "border";
+    case CpRole::kPassive:
+      return "passive";
   }
   return "unknown";
 }
@@ -542,7 +597,8 @@ int ControlPointDesign::find(std::string_view name) const {
 
 int ControlPointDesign::find_active_feature_point(int fp) const {
   for (size_t i = 0; i < points.size(); ++i) {
-    if (points[i].feature_point == fp && points[i].role == CpRole::kActive) return static_cast<int>(i);
+    if (points[i].feature_point == fp && points[i].role == CpRole::kActive)
+      return static_cast<int>(i);
   }
   return -1;
 }
@@ -569,7 +625,8 @@ Status apply_control_point_overrides(std::string_view json_text, const face::Fac
     const std::string where_n = "item " + std::to_string(n);
     if (!item.is_object()) return override_error(ErrorKind::kSyntax, where_n, "expected an object");
     const auto name_it = item.find("name");
-    if (name_it == item.end() || !name_it->is_string() || name_it->get_ref<const std::string&>().empty()) {
+    if (name_it == item.end() || !name_it->is_string() ||
+        name_it->get_ref<const std::string&>().empty()) {
       return override_error(ErrorKind::kSyntax, where_n, "expected a non-empty string \"name\"");
     }
     const std::string name = name_it->get<std::string>();
@@ -581,11 +638,14 @@ Status apply_control_point_overrides(std::string_view json_text, const face::Fac
       (void)value;
     }
     int idx = design.find(name);
-    if (idx >= 0 && static_cast<size_t>(idx) < removed.size() && removed[static_cast<size_t>(idx)]) idx = -1;
+    if (idx >= 0 && static_cast<size_t>(idx) < removed.size() && removed[static_cast<size_t>(idx)])
+      idx = -1;
     if (const auto it = item.find("remove"); it != item.end()) {
-      if (!it->is_boolean()) return override_error(ErrorKind::kSyntax, name, "\"remove\" must be a boolean");
+      if (!it->is_boolean())
+        return override_error(ErrorKind::kSyntax, name, "\"remove\" must be a boolean");
       if (it->get<bool>()) {
-        if (idx < 0) return override_error(ErrorKind::kMissing, name, "no such control point to remove");
+        if (idx < 0)
+          return override_error(ErrorKind::kMissing, name, "no such control point to remove");
         removed.resize(design.points.size(), 0);
         removed[static_cast<size_t>(idx)] = 1;
         continue;
@@ -601,33 +661,42 @@ Status apply_control_point_overrides(std::string_view json_text, const face::Fac
     if (const auto it = item.find("region"); it != item.end()) {
       const auto r = it->is_string() ? parse_region(it->get<std::string>()) : std::nullopt;
       if (!r || !is_dffd_region(*r)) {
-        return override_error(ErrorKind::kInvalid, name, "\"region\" must name a deformable region");
+        return override_error(ErrorKind::kInvalid, name,
+                              "\"region\" must name a deformable region");
       }
       cp.region = *r;
     }
     if (const auto it = item.find("role"); it != item.end()) {
       const std::string role = it->is_string() ? it->get<std::string>() : "";
-      if (role == "active") cp.role = CpRole::kActive;
-      else if (role == "border") cp.role = CpRole::kBorder;
-      else if (role == "passive") cp.role = CpRole::kPassive;
-      else return override_error(ErrorKind::kInvalid, name, "\"role\" must be active, border or passive");
+      if (role == "active")
+        cp.role = CpRole::kActive;
+      else if (role == "border")
+        cp.role = CpRole::kBorder;
+      else if (role == "passive")
+        cp.role = CpRole::kPassive;
+      else
+        return override_error(ErrorKind::kInvalid, name,
+                              "\"role\" must be active, border or passive");
     }
     if (const auto it = item.find("driver"); it != item.end()) {
       const auto r = it->is_string() ? parse_region(it->get<std::string>()) : std::nullopt;
       if (!r || !is_dffd_region(*r)) {
-        return override_error(ErrorKind::kInvalid, name, "\"driver\" must name a deformable region");
+        return override_error(ErrorKind::kInvalid, name,
+                              "\"driver\" must name a deformable region");
       }
       cp.driver = *r;
     }
     if (cp.role == CpRole::kPassive && (cp.driver == Region::kCount || cp.driver == cp.region)) {
-      return override_error(ErrorKind::kInvalid, name, "a passive point needs a \"driver\" other than its region");
+      return override_error(ErrorKind::kInvalid, name,
+                            "a passive point needs a \"driver\" other than its region");
     }
     if (cp.role != CpRole::kPassive) cp.driver = Region::kCount;
     if (const auto it = item.find("vertex"); it != item.end()) {
       if (!it->is_number_integer() || it->get<int64_t>() < -1 ||
           it->get<int64_t>() >= static_cast<int64_t>(face.vertex_count())) {
-        return override_error(ErrorKind::kOutOfRange, name,
-                              "\"vertex\" must be -1 or below " + std::to_string(face.vertex_count()));
+        return override_error(
+            ErrorKind::kOutOfRange, name,
+            "\"vertex\" must be -1 or below " + std::to_string(face.vertex_count()));
       }
       cp.vertex = static_cast<int32_t>(it->get<int64_t>());
       if (cp.vertex >= 0) cp.position = vertex_position(face, static_cast<size_t>(cp.vertex));
@@ -643,11 +712,13 @@ Status apply_control_point_overrides(std::string_view json_text, const face::Fac
         cp.position[k] = (*it)[k].get<double>();
       }
     } else if (is_new && !item.contains("vertex")) {
-      return override_error(ErrorKind::kMissing, name, "a new point needs \"vertex\" or \"position\"");
+      return override_error(ErrorKind::kMissing, name,
+                            "a new point needs \"vertex\" or \"position\"");
     }
     if (const auto it = item.find("weight"); it != item.end()) {
       if (!it->is_number() || !(it->get<double>() > 0) || !std::isfinite(it->get<double>())) {
-        return override_error(ErrorKind::kOutOfRange, name, "\"weight\" must be a finite number > 0");
+        return override_error(ErrorKind::kOutOfRange, name,
+                              "\"weight\" must be a finite number > 0");
       }
       cp.weight = it->get<double>();
     }
@@ -689,9 +760,10 @@ Status apply_control_point_overrides(std::string_view json_text, const face::Fac
 
 Result<ControlPointDesign> design_control_points(const face::FaceModel& face) {
   if (face.vertex_region.size() != face.vertex_count()) {
-    return make_error(ErrorKind::kInvalid, "the face has " + std::to_string(face.vertex_region.size()) +
-                                               " region entries for " + std::to_string(face.vertex_count()) +
-                                               " vertices");
+    return make_error(ErrorKind::kInvalid, "the face has " +
+                                               std::to_string(face.vertex_region.size()) +
+                                               " region entries for " +
+                                               std::to_string(face.vertex_count()) + " vertices");
   }
   ControlPointDesign design = Designer(face).run();
   if (Status s = apply_control_point_overrides(face.control_point_overrides, face, design); !s) {

@@ -16,8 +16,8 @@
 //  5. normals from the deformed triangles.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <utility>
 
 #include "coefficient_cache.h"
@@ -37,7 +37,14 @@ using face::Region;
 // The widest rotation of the jaw about its hinge, radians (about 23 degrees).
 constexpr double kMaxJawAngle = 0.4;
 
-enum class Hybrid : uint8_t { kNone, kJaw, kUpperLidLeft, kLowerLidLeft, kUpperLidRight, kLowerLidRight };
+enum class Hybrid : uint8_t {
+  kNone,
+  kJaw,
+  kUpperLidLeft,
+  kLowerLidLeft,
+  kUpperLidRight,
+  kLowerLidRight
+};
 
 // The rigid transforms of one frame.
 struct FrameRigid {
@@ -76,7 +83,9 @@ enum : uint8_t { kClassSkin, kClassJaw, kClassEyeLeft, kClassEyeRight };
 // dilation, and triangles spanning transform classes (the classes move apart).
 constexpr int kNeckBit = 60, kIrisBit = 61, kClassMixBit = 63;
 static_assert(face::kNumRegions <= kNeckBit);
-constexpr uint64_t bit(int i) { return uint64_t{1} << i; }
+constexpr uint64_t bit(int i) {
+  return uint64_t{1} << i;
+}
 
 // The neck's turn in the fast path: a vertex with fade weight 0 < h < 1 turns by h times
 // the head's angle about its axis through the pivot (in double, out of the hot loop: the
@@ -101,15 +110,15 @@ struct FastEntry {
 // The fast vertex pass's flat inputs and outputs for one frame (#V entries unless said).
 struct VertexPass {
   size_t nv = 0;
-  const V4f* neutral = nullptr;      // neutral positions, fourth lane 0
+  const V4f* neutral = nullptr;       // neutral positions, fourth lane 0
   const uint32_t* offsets = nullptr;  // #V + 1, into entries
   const FastEntry* entries = nullptr;
-  const V4f* d4 = nullptr;             // #C: (dx, dy, dz, lid angle) this frame
-  const int8_t* plan = nullptr;        // the vertex's plan, or -1
-  const uint8_t* plan_moved = nullptr;  // per plan
-  const int8_t* lid = nullptr;          // the eye whose lid the vertex is on, or -1
-  const V4f* lid_centre = nullptr;      // 2: the eyeball centres
-  const uint8_t* cls = nullptr;         // transform class
+  const V4f* d4 = nullptr;                   // #C: (dx, dy, dz, lid angle) this frame
+  const int8_t* plan = nullptr;              // the vertex's plan, or -1
+  const uint8_t* plan_moved = nullptr;       // per plan
+  const int8_t* lid = nullptr;               // the eye whose lid the vertex is on, or -1
+  const V4f* lid_centre = nullptr;           // 2: the eyeball centres
+  const uint8_t* cls = nullptr;              // transform class
   const std::array<V4f, 4>* cols = nullptr;  // 4 classes: m's columns, then t
   const float* h = nullptr;                  // neck fade weight
   const Neck* neck = nullptr;                // the head's axis and angle, for 0 < h < 1
@@ -169,8 +178,12 @@ struct VertexPass {
     out[3 * v + 2] = p[2];
   }
 }
-void vertex_pass_baseline(const VertexPass& a) { vertex_pass_body(a); }
-M4FACE_TARGET_AVX2 void vertex_pass_avx2(const VertexPass& a) { vertex_pass_body(a); }
+void vertex_pass_baseline(const VertexPass& a) {
+  vertex_pass_body(a);
+}
+M4FACE_TARGET_AVX2 void vertex_pass_avx2(const VertexPass& a) {
+  vertex_pass_body(a);
+}
 void vertex_pass(const VertexPass& a) {
   if (simd_level() == SimdLevel::kAvx2) {
     vertex_pass_avx2(a);
@@ -198,13 +211,16 @@ Status check_face(const face::FaceModel& f) {
     return make_error(ErrorKind::kInvalid, "the face's arrays have inconsistent sizes");
   }
   for (uint32_t i : f.triangles) {
-    if (i >= nv) return make_error(ErrorKind::kInvalid, "a triangle refers to vertex " + std::to_string(i));
+    if (i >= nv)
+      return make_error(ErrorKind::kInvalid, "a triangle refers to vertex " + std::to_string(i));
   }
   for (float x : f.positions) {
-    if (!std::isfinite(x)) return make_error(ErrorKind::kInvalid, "the face has a non-finite position");
+    if (!std::isfinite(x))
+      return make_error(ErrorKind::kInvalid, "the face has a non-finite position");
   }
   for (Region r : f.vertex_region) {
-    if (static_cast<int>(r) >= face::kNumRegions) return make_error(ErrorKind::kInvalid, "bad vertex region");
+    if (static_cast<int>(r) >= face::kNumRegions)
+      return make_error(ErrorKind::kInvalid, "bad vertex region");
   }
   return {};
 }
@@ -212,8 +228,12 @@ Status check_face(const face::FaceModel& f) {
 class DeformerImpl final : public Deformer {
  public:
   DeformerImpl(const face::FaceModel& f, ControlPointDesign d, const DeformSettings& s)
-      : design_(std::move(d)), settings_(s), nv_(f.vertex_count()), nc_(design_.points.size()),
-        neutral_(f.positions), triangles_(f.triangles) {}
+      : design_(std::move(d)),
+        settings_(s),
+        nv_(f.vertex_count()),
+        nc_(design_.points.size()),
+        neutral_(f.positions),
+        triangles_(f.triangles) {}
 
   Status init(const face::FaceModel& f) {
     auto plans = plan_regions(f, design_, settings_.global_dffd);
@@ -259,7 +279,8 @@ class DeformerImpl final : public Deformer {
       // Outward: from the inner corner towards the outer one (+x on the face's left).
       const double side = po.position[0] >= pi.position[0] ? 1.0 : -1.0;
       const double gap = side * (po.position[0] - pi.position[0]);
-      if (gap > 0) lip_corners_.push_back({static_cast<uint32_t>(o), static_cast<uint32_t>(i), side, gap});
+      if (gap > 0)
+        lip_corners_.push_back({static_cast<uint32_t>(o), static_cast<uint32_t>(i), side, gap});
     }
     disp_.assign(3 * nc_, 0.0);
     angle_.assign(nc_, 0.0);
@@ -274,7 +295,8 @@ class DeformerImpl final : public Deformer {
         for (size_t k = 0; k < 3; ++k) ref_vertex_[i].push_back(neutral_[3 * v + k]);
       }
       ref_out_[i].assign(3 * plans_[i].outgoing.size(), 0.0);
-      thresholds_[i] = settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
+      thresholds_[i] =
+          settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
     }
     build_fast_layout();
     plan_fast_normals();
@@ -327,13 +349,18 @@ class DeformerImpl final : public Deformer {
       const RegionPlan& p = plans_[i];
       std::vector<double> queries;
       queries.reserve(3 * (p.vertices.size() + p.outgoing.size()));
-      for (uint32_t v : p.vertices) queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
-      for (uint32_t c : p.outgoing) queries.insert(queries.end(), &cp_neutral_[3 * c], &cp_neutral_[3 * c] + 3);
+      for (uint32_t v : p.vertices)
+        queries.insert(queries.end(), &f.positions[3 * v], &f.positions[3 * v] + 3);
+      for (uint32_t c : p.outgoing)
+        queries.insert(queries.end(), &cp_neutral_[3 * c], &cp_neutral_[3 * c] + 3);
       SparseRows all;
-      if (Status s = region_coefficients(p, design_, cp_neutral_, queries, p.box_lo, p.box_hi, all); !s) {
+      if (Status s = region_coefficients(p, design_, cp_neutral_, queries, p.box_lo, p.box_hi, all);
+          !s) {
         Error e = s.error();
-        e.message = "region " + std::string(p.region == Region::kCount ? "global" : face::region_name(p.region)) +
-                    ": " + e.message;
+        e.message =
+            "region " +
+            std::string(p.region == Region::kCount ? "global" : face::region_name(p.region)) +
+            ": " + e.message;
         return e;
       }
       split_rows(all, p.vertices.size(), coef_[i]);
@@ -350,11 +377,13 @@ class DeformerImpl final : public Deformer {
     head_axis_angle(m.head_yaw, m.head_pitch, m.head_roll, &fr.head_axis, &fr.head_angle);
     // The limit is on bending, the horizontal part of the axis; twisting (the vertical
     // part) only shears the skin, by atan(twist / neck_bend), kept within 60 degrees.
-    const double tilt = std::hypot(fr.head_axis[0], fr.head_axis[2]), twist = std::abs(fr.head_axis[1]);
+    const double tilt = std::hypot(fr.head_axis[0], fr.head_axis[2]),
+                 twist = std::abs(fr.head_axis[1]);
     double most = std::numeric_limits<double>::infinity();
     if (tilt > 0) most = rigid_.neck_bend / tilt;
     if (twist > 0) most = std::min(most, std::sqrt(3.0) * rigid_.neck_bend / twist);
-    fr.neck_bend = std::abs(fr.head_angle) <= most ? fr.head_angle : std::copysign(most, fr.head_angle);
+    fr.neck_bend =
+        std::abs(fr.head_angle) <= most ? fr.head_angle : std::copysign(most, fr.head_angle);
     fr.neck_base = fr.head_angle - fr.neck_bend;
     // The jaw turns about the hinge up to kMaxJawAngle; the rest of the chin's descent
     // (and whatever the rotation cannot reach) is a downward slide of the jaw, as the
@@ -371,7 +400,8 @@ class DeformerImpl final : public Deformer {
       const Vec3& c = rigid_.eye_centre[e];
       fr.lid_angle[2 * e] = x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]);
       fr.lid_angle[2 * e + 1] = x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]);
-      fr.lid_residual[2 * e] = -m.upper_lid_close[e] - x_rotation_dy(c, rigid_.upper_lid[e], fr.lid_angle[2 * e]);
+      fr.lid_residual[2 * e] =
+          -m.upper_lid_close[e] - x_rotation_dy(c, rigid_.upper_lid[e], fr.lid_angle[2 * e]);
       fr.lid_residual[2 * e + 1] =
           m.lower_lid_close[e] - x_rotation_dy(c, rigid_.lower_lid[e], fr.lid_angle[2 * e + 1]);
     }
@@ -379,7 +409,8 @@ class DeformerImpl final : public Deformer {
     auto affine = [](const Mat3& r, const Vec3& centre, const Vec3& offset) {
       return std::make_pair(r, centre + offset - mul(r, centre));
     };
-    const auto head_a = fr.head_moves ? affine(fr.head, rigid_.pivot, {}) : std::make_pair(kIdentity, Vec3{});
+    const auto head_a =
+        fr.head_moves ? affine(fr.head, rigid_.pivot, {}) : std::make_pair(kIdentity, Vec3{});
     fr.head_m = head_a.first;
     fr.head_t = head_a.second;
     const std::array<std::pair<Mat3, Vec3>, 4> local = {
@@ -422,13 +453,17 @@ class DeformerImpl final : public Deformer {
       const Vec3 moved = p + Vec3{in[3 * c], in[3 * c + 1], in[3 * c + 2]};
       Vec3 out = moved;
       switch (hybrid_[c]) {
-        case Hybrid::kNone: break;
-        case Hybrid::kJaw: out = jaw(fr, moved); break;
+        case Hybrid::kNone:
+          break;
+        case Hybrid::kJaw:
+          out = jaw(fr, moved);
+          break;
         default: {
           // Lid points keep their translation here; their rotation is the angle field below.
           // The unreachable rest of the lid's motion is a translation along y after the
           // rotation by a, so before it: R(-a) (0, r, 0).
-          const size_t lid = static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft);
+          const size_t lid =
+              static_cast<size_t>(hybrid_[c]) - static_cast<size_t>(Hybrid::kUpperLidLeft);
           const double a = fr.lid_angle[lid], r = fr.lid_residual[lid];
           angle_[c] = a;
           out = out + Vec3{0, std::cos(a) * r, -std::sin(a) * r};
@@ -443,7 +478,8 @@ class DeformerImpl final : public Deformer {
       for (size_t j = 0; j < 4; ++j) {
         if (cp.bezier_keys[j] < 0) continue;
         const size_t key = static_cast<size_t>(cp.bezier_keys[j]);
-        for (size_t k = 0; k < 3; ++k) disp_[3 * c + k] += cp.bezier_weights[j] * disp_[3 * key + k];
+        for (size_t k = 0; k < 3; ++k)
+          disp_[3 * c + k] += cp.bezier_weights[j] * disp_[3 * key + k];
       }
     }
   }
@@ -472,7 +508,7 @@ class DeformerImpl final : public Deformer {
       const double outer_in = std::max(0.0, -s * o[0]), inner_out = std::max(0.0, s * i[0]);
       const double cause = outer_in + inner_out;
       if (!(cause > 0)) continue;
-      i[0] -= s * push * outer_in / cause;  // the inner corner moves inward
+      i[0] -= s * push * outer_in / cause;   // the inner corner moves inward
       o[0] += s * push * inner_out / cause;  // the outer corner moves outward
     }
   }
@@ -498,7 +534,8 @@ class DeformerImpl final : public Deformer {
   // cutting through it.
   double angle_row(const SparseRows& rows, size_t r) const {
     double a = 0;
-    for (uint32_t e = rows.offsets[r]; e < rows.offsets[r + 1]; ++e) a += rows.weights[e] * angle_[rows.indices[e]];
+    for (uint32_t e = rows.offsets[r]; e < rows.offsets[r + 1]; ++e)
+      a += rows.weights[e] * angle_[rows.indices[e]];
     return a;
   }
   void rotate_lid(size_t eye, double angle, double* x) const {
@@ -523,13 +560,16 @@ class DeformerImpl final : public Deformer {
     if (!moved) return;
     const RegionCoefficients& old = coef_[i];
     std::vector<double> cur_v(3 * p.vertices.size()), cur_out(3 * p.outgoing.size());
-    for (size_t j = 0; j < p.vertices.size(); ++j) dffd_row(old.vertex_rows, j, &ref_vertex_[i][3 * j], &cur_v[3 * j]);
-    for (size_t j = 0; j < p.outgoing.size(); ++j) dffd_row(old.passive_rows, j, &ref_out_[i][3 * j], &cur_out[3 * j]);
+    for (size_t j = 0; j < p.vertices.size(); ++j)
+      dffd_row(old.vertex_rows, j, &ref_vertex_[i][3 * j], &cur_v[3 * j]);
+    for (size_t j = 0; j < p.outgoing.size(); ++j)
+      dffd_row(old.passive_rows, j, &ref_out_[i][3 * j], &cur_out[3 * j]);
     std::vector<double> cp_now(cp_neutral_);
     for (size_t k = 0; k < cp_now.size(); ++k) cp_now[k] += disp_[k];
     std::vector<double> queries(cur_v);
     for (size_t j = 0; j < p.outgoing.size(); ++j) {
-      for (size_t k = 0; k < 3; ++k) queries.push_back(cp_neutral_[3 * p.outgoing[j] + k] + cur_out[3 * j + k]);
+      for (size_t k = 0; k < 3; ++k)
+        queries.push_back(cp_neutral_[3 * p.outgoing[j] + k] + cur_out[3 * j + k]);
     }
     Vec3 lo = p.box_lo, hi = p.box_hi;
     enclose(queries, lo, hi);
@@ -589,11 +629,18 @@ class DeformerImpl final : public Deformer {
   Vec3 rigid_vertex(const FrameRigid& fr, uint32_t v, Vec3 x) const {
     switch (rigid_.motion[v]) {
       case VertexMotion::kJaw:
-      case VertexMotion::kDffdJaw: x = jaw(fr, x); break;
-      case VertexMotion::kEyeLeft: x = eye(fr, 0, x); break;
-      case VertexMotion::kEyeRight: x = eye(fr, 1, x); break;
+      case VertexMotion::kDffdJaw:
+        x = jaw(fr, x);
+        break;
+      case VertexMotion::kEyeLeft:
+        x = eye(fr, 0, x);
+        break;
+      case VertexMotion::kEyeRight:
+        x = eye(fr, 1, x);
+        break;
       case VertexMotion::kStill:
-      case VertexMotion::kDffd: break;
+      case VertexMotion::kDffd:
+        break;
     }
     return head(fr, v, x);
   }
@@ -619,11 +666,19 @@ class DeformerImpl final : public Deformer {
     for (size_t v = 0; v < nv_; ++v) {
       switch (rigid_.motion[v]) {
         case VertexMotion::kJaw:
-        case VertexMotion::kDffdJaw: fast_class_[v] = kClassJaw; break;
-        case VertexMotion::kEyeLeft: fast_class_[v] = kClassEyeLeft; break;
-        case VertexMotion::kEyeRight: fast_class_[v] = kClassEyeRight; break;
+        case VertexMotion::kDffdJaw:
+          fast_class_[v] = kClassJaw;
+          break;
+        case VertexMotion::kEyeLeft:
+          fast_class_[v] = kClassEyeLeft;
+          break;
+        case VertexMotion::kEyeRight:
+          fast_class_[v] = kClassEyeRight;
+          break;
         case VertexMotion::kStill:
-        case VertexMotion::kDffd: fast_class_[v] = kClassSkin; break;
+        case VertexMotion::kDffd:
+          fast_class_[v] = kClassSkin;
+          break;
       }
     }
     for (size_t i = 0; i < plans_.size(); ++i) {
@@ -636,11 +691,13 @@ class DeformerImpl final : public Deformer {
       }
     }
     neutral4_.resize(nv_);
-    for (size_t v = 0; v < nv_; ++v) neutral4_[v] = V4f{neutral_[3 * v], neutral_[3 * v + 1], neutral_[3 * v + 2], 0};
+    for (size_t v = 0; v < nv_; ++v)
+      neutral4_[v] = V4f{neutral_[3 * v], neutral_[3 * v + 1], neutral_[3 * v + 2], 0};
     pos4_ = neutral4_;
     d4_.assign(nc_, V4f{0, 0, 0, 0});
     for (uint32_t v = 0; v < nv_; ++v) {
-      if (fast_offsets_[v + 1] == fast_offsets_[v] + 1 && fast_entries_[fast_offsets_[v]].w == 1.0f) {
+      if (fast_offsets_[v + 1] == fast_offsets_[v] + 1 &&
+          fast_entries_[fast_offsets_[v]].w == 1.0f) {
         direct_vertices_.push_back(v);
       }
     }
@@ -653,7 +710,8 @@ class DeformerImpl final : public Deformer {
       std::vector<uint8_t> used(nc_, 0);
       for (uint32_t v : plans_[i].vertices) {
         fast_plan_[v] = static_cast<int8_t>(i);
-        for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e) used[fast_entries_[e].col] = 1;
+        for (uint32_t e = fast_offsets_[v]; e < fast_offsets_[v + 1]; ++e)
+          used[fast_entries_[e].col] = 1;
       }
       for (uint32_t c = 0; c < nc_; ++c) {
         if (used[c]) plan_cols_[i].push_back(c);
@@ -676,7 +734,8 @@ class DeformerImpl final : public Deformer {
     bool moves = fr.head_moves, classes_apart = false;
     for (size_t k = 1; k < 4; ++k) {
       moves = moves || fr.class_m[k] != kIdentity || fr.class_t[k] != Vec3{};
-      classes_apart = classes_apart || fr.class_m[k] != fr.class_m[0] || fr.class_t[k] != fr.class_t[0];
+      classes_apart =
+          classes_apart || fr.class_m[k] != fr.class_m[0] || fr.class_t[k] != fr.class_t[0];
     }
     frame_moved_ = (fr.head_moves ? bit(kNeckBit) : 0) | (classes_apart ? bit(kClassMixBit) : 0);
     for (size_t e = 0; e < 2; ++e) {
@@ -697,14 +756,17 @@ class DeformerImpl final : public Deformer {
       const Mat3& m = fr.class_m[k];
       const Vec3& t = fr.class_t[k];
       for (size_t j = 0; j < 3; ++j) {
-        cols[k][j] = V4f{static_cast<float>(m[j]), static_cast<float>(m[3 + j]), static_cast<float>(m[6 + j]), 0};
+        cols[k][j] = V4f{static_cast<float>(m[j]), static_cast<float>(m[3 + j]),
+                         static_cast<float>(m[6 + j]), 0};
       }
-      cols[k][3] = V4f{static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2]), 0};
+      cols[k][3] =
+          V4f{static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2]), 0};
     }
     std::array<V4f, 2> lid_centre;
     for (size_t e = 0; e < 2; ++e) {
       const Vec3& c = rigid_.eye_centre[e];
-      lid_centre[e] = V4f{static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), 0};
+      lid_centre[e] =
+          V4f{static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), 0};
     }
     VertexPass pass;
     pass.nv = nv_;
@@ -730,7 +792,8 @@ class DeformerImpl final : public Deformer {
       for (uint32_t v : direct_vertices_) {
         const uint32_t c = fast_entries_[fast_offsets_[v]].col;
         double x[3];
-        for (size_t k = 0; k < 3; ++k) x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
+        for (size_t k = 0; k < 3; ++k)
+          x[k] = static_cast<double>(neutral_[3 * v + k]) + disp_[3 * c + k];
         if (fast_lid_[v] >= 0) rotate_lid(static_cast<size_t>(fast_lid_[v]), angle_[c], x);
         for (size_t k = 0; k < 3; ++k) out[3 * v + k] = static_cast<float>(x[k]);
         pos4_[v] = V4f{out[3 * v], out[3 * v + 1], out[3 * v + 2], 0};
@@ -776,7 +839,8 @@ class DeformerImpl final : public Deformer {
     std::vector<uint8_t> skin(nv_, 0), movable(nv_, 0), give_way(nv_, 0);
     for (size_t v = 0; v < nv_; ++v) {
       skin[v] = v < f.vertex_part.size() && f.parts[f.vertex_part[v]].kind == face::PartKind::kSkin;
-      movable[v] = give_way[v] = skin[v] && rigid_.motion[v] == VertexMotion::kDffd && fast_plan_[v] >= 0;
+      movable[v] = give_way[v] =
+          skin[v] && rigid_.motion[v] == VertexMotion::kDffd && fast_plan_[v] >= 0;
     }
     for (const ControlPoint& cp : design_.points) {
       if (cp.vertex >= 0 && cp.role == CpRole::kBorder) movable[static_cast<size_t>(cp.vertex)] = 0;
@@ -804,7 +868,8 @@ class DeformerImpl final : public Deformer {
       if (rigid_.head_weight[v] != 1.0f) source[v] |= bit(kNeckBit);
     }
     for (size_t e = 0; e < 2; ++e) {
-      for (const IrisVertex& iv : rigid_.iris[e]) source[iv.vertex] |= bit(kIrisBit + static_cast<int>(e));
+      for (const IrisVertex& iv : rigid_.iris[e])
+        source[iv.vertex] |= bit(kIrisBit + static_cast<int>(e));
     }
     normal_deps_.assign(nv_, 0);
     for (size_t t = 0; t + 2 < triangles_.size(); t += 3) {
@@ -870,8 +935,8 @@ class DeformerImpl final : public Deformer {
       for (const IrisVertex& iv : rigid_.iris[e]) {
         const double b = iv.angle;
         const double b2 = b * (s + (1 - s) * b / limit);
-        const Vec3 x = rigid_.eye_centre[e] +
-                       static_cast<double>(iv.radius) * (std::cos(b2) * a + std::sin(b2) * iv.tangent);
+        const Vec3 x = rigid_.eye_centre[e] + static_cast<double>(iv.radius) *
+                                                  (std::cos(b2) * a + std::sin(b2) * iv.tangent);
         const Vec3 r = head(fr, iv.vertex, eye(fr, e, x));
         for (size_t k = 0; k < 3; ++k) out[3 * iv.vertex + k] = static_cast<float>(r[k]);
       }
@@ -903,9 +968,10 @@ class DeformerImpl final : public Deformer {
   uint64_t frame_moved_ = 0;                      // this frame's moved sources (see kNeckBit)
   std::vector<uint64_t> normal_deps_;             // #V: what the vertex's normal depends on
   std::vector<V4f> neutral_normals4_;             // #V
-  std::array<std::array<V4f, 4>, 4> class_cols_{};  // this frame's transform per class: m's columns, t
-  std::vector<V4f> neutral4_, pos4_;  // #V: neutral and this frame's positions, padded
-  std::vector<V4f> d4_;               // #C: (dx, dy, dz, lid angle) this frame
+  std::array<std::array<V4f, 4>, 4>
+      class_cols_{};                       // this frame's transform per class: m's columns, t
+  std::vector<V4f> neutral4_, pos4_;       // #V: neutral and this frame's positions, padded
+  std::vector<V4f> d4_;                    // #C: (dx, dy, dz, lid angle) this frame
   std::vector<uint32_t> direct_vertices_;  // vertices whose row is one entry of weight 1
   FoldGuard guard_;
   struct LipCornerPair {
@@ -914,9 +980,9 @@ class DeformerImpl final : public Deformer {
     double gap;             // neutral sideways gap, model units (> 0)
   };
   std::vector<LipCornerPair> lip_corners_;  // keep_lip_corners_apart()
-  Neck neck_;  // this frame's
-  std::vector<uint8_t> held_;  // #V: see hold()
-  std::vector<V4f> local4_;  // #V: this frame's positions before the rigid motion
+  Neck neck_;                               // this frame's
+  std::vector<uint8_t> held_;               // #V: see hold()
+  std::vector<V4f> local4_;                 // #V: this frame's positions before the rigid motion
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

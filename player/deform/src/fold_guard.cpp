@@ -59,7 +59,9 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   std::vector<double> n0;
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] && !give_way_[c]) continue;
+    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] &&
+        !give_way_[c])
+      continue;
     const double* pa = &neutral_[3 * a];
     const double* pb = &neutral_[3 * b];
     const double* pc = &neutral_[3 * c];
@@ -142,7 +144,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   un_grad_.resize(9 * nt);
   {
     size_t max_degree = 0;
-    for (size_t v = 0; v < nv; ++v) max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
+    for (size_t v = 0; v < nv; ++v)
+      max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
     const size_t free_cap = std::min(nv, kUntangleMaxFree);
     un_e_off_.resize(free_cap + 1);
     un_e_m_.resize(free_cap * max_degree);
@@ -150,14 +153,17 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     un_e_w_.resize(free_cap * max_degree);
     un_e_pos_.resize(3 * free_cap * max_degree);
   }
-  for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_}) v->resize(3 * nv);
+  for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_})
+    v->resize(3 * nv);
   un_diag_.resize(nv);
   un_edge_w_.resize(adj_.size());
   for (size_t v = 0; v < nv; ++v) {
     for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
       const uint32_t m = adj_[e];
       double l2 = 0;
-      for (size_t k = 0; k < 3; ++k) l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) * (neutral_[3 * v + k] - neutral_[3 * m + k]);
+      for (size_t k = 0; k < 3; ++k)
+        l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) *
+              (neutral_[3 * v + k] - neutral_[3 * m + k]);
       un_edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
     }
   }
@@ -179,7 +185,8 @@ void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
   };
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     for (size_t k = 0; k < 3; ++k) {
-      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3], c = triangles[t + (k + 2) % 3];
+      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3],
+                     c = triangles[t + (k + 2) % 3];
       double e1[3], e2[3];
       for (size_t j = 0; j < 3; ++j) {
         e1[j] = neutral_[3 * b + j] - neutral_[3 * v + j];
@@ -188,7 +195,8 @@ void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
       const double l1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
       const double l2 = std::sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
       if (!(l1 > 0) || !(l2 > 0)) continue;
-      const double cosine = std::clamp((e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / (l1 * l2), -1.0, 1.0);
+      const double cosine =
+          std::clamp((e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / (l1 * l2), -1.0, 1.0);
       const double half_tan = std::sqrt((1 - cosine) / (1 + cosine + 1e-12));  // tan(a / 2)
       w_out_[entry(v, b)] += half_tan / l1;
       w_out_[entry(v, c)] += half_tan / l2;
@@ -204,7 +212,8 @@ void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
   }
   w_in_.resize(adj_.size());
   for (size_t v = 0; v < nv; ++v) {
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
+      w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
   }
 }
 
@@ -256,7 +265,8 @@ template <class T>
 void FoldGuard::load(const T* x, size_t stride, size_t from) {
   for (size_t i = from; i < patch_size_; ++i) {
     const uint32_t v = patch_[i];
-    for (size_t k = 0; k < 3; ++k) u_[3 * i + k] = u0_[3 * i + k] = double(x[stride * v + k]) - neutral_[3 * v + k];
+    for (size_t k = 0; k < 3; ++k)
+      u_[3 * i + k] = u0_[3 * i + k] = double(x[stride * v + k]) - neutral_[3 * v + k];
   }
 }
 
@@ -306,13 +316,15 @@ void FoldGuard::relax(const T* x, size_t stride) {
         col_[ne] = slot_[m];
         val_[ne++] = w_out_[e];
       } else {
-        for (size_t k = 0; k < 3; ++k) fixed[k] += w_out_[e] * (double(x[stride * m + k]) - neutral_[3 * m + k]);
+        for (size_t k = 0; k < 3; ++k)
+          fixed[k] += w_out_[e] * (double(x[stride * m + k]) - neutral_[3 * m + k]);
       }
     }
     const bool free_row = is_free(r);
     self_[nr] = free_row ? static_cast<int32_t>(slot_[r]) : -1;
     for (size_t k = 0; k < 3; ++k) {
-      q0_[3 * nr + k] = fixed[k] - (free_row ? 0.0 : double(x[stride * r + k]) - neutral_[3 * r + k]);
+      q0_[3 * nr + k] =
+          fixed[k] - (free_row ? 0.0 : double(x[stride * r + k]) - neutral_[3 * r + k]);
     }
     row_ptr_[++nr] = static_cast<uint32_t>(ne);
   };
@@ -361,7 +373,9 @@ void FoldGuard::relax(const T* x, size_t stride) {
           const uint32_t m = adj_[e];
           const bool mf = is_free(m);
           for (size_t k = 0; k < 3; ++k) {
-            const double um = mf ? in[3 * slot_[m] + k] : (with_fixed ? double(x[stride * m + k]) - neutral_[3 * m + k] : 0.0);
+            const double um =
+                mf ? in[3 * slot_[m] + k]
+                   : (with_fixed ? double(x[stride * m + k]) - neutral_[3 * m + k] : 0.0);
             acc[k] += (with_fixed ? 0.0 : in[3 * i + k]) - um;
           }
         }
@@ -415,7 +429,8 @@ double FoldGuard::ratio_before(const T* x, size_t stride, size_t t) const {
   for (size_t c = 0; c < 3; ++c) {
     const uint32_t v = tris_[3 * t + c];
     for (size_t k = 0; k < 3; ++k) {
-      p[c][k] = stamp_[v] == frame_ ? neutral_[3 * v + k] + u0_[3 * slot_[v] + k] : double(x[stride * v + k]);
+      p[c][k] = stamp_[v] == frame_ ? neutral_[3 * v + k] + u0_[3 * slot_[v] + k]
+                                    : double(x[stride * v + k]);
     }
   }
   return ratio_of(p[0], p[1], p[2], t);
@@ -470,7 +485,8 @@ size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_
 
 // Copies the patch's vertices and positions into (v, p); returns how many.
 template <class T>
-size_t FoldGuard::snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const {
+size_t FoldGuard::snapshot(const T* x, size_t stride, std::vector<uint32_t>& v,
+                           std::vector<double>& p) const {
   for (size_t i = 0; i < patch_size_; ++i) {
     v[i] = patch_[i];
     for (size_t k = 0; k < 3; ++k) p[3 * i + k] = double(x[stride * patch_[i] + k]);
@@ -484,7 +500,8 @@ template <class T>
 void FoldGuard::undo(T* x, size_t stride) const {
   for (size_t i = 0; i < patch_size_; ++i) {
     const uint32_t v = patch_[i];
-    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+    for (size_t k = 0; k < 3; ++k)
+      x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
   }
 }
 
@@ -580,7 +597,8 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
 // while triangles stay squeezed, then kept or undone. Returns the change in the count of
 // triangles turned over (0 when undone) and leaves the count after it in remaining_.
 template <class T>
-long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane) {
+long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma,
+                        double membrane) {
   new_patch();
   membrane_ = membrane;
   for (size_t i = 0; i < seeds; ++i) {

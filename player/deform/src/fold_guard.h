@@ -138,17 +138,19 @@ class FoldGuard {
   template <class T>
   double ratio_before(const T* x, size_t stride, size_t t) const;
   template <class T>
-  size_t review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made, size_t* flipped_before,
-                size_t* flipped_after);
+  size_t review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made,
+                size_t* flipped_before, size_t* flipped_after);
   template <class T>
-  size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v, std::vector<double>& p) const;
+  size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v,
+                  std::vector<double>& p) const;
   template <class T>
   void undo(T* x, size_t stride) const;
   // The untangler (fold_untangle.cpp): returns how many vertices it moved. With
   // `only_if_clean` (the first try, before the fills) it keeps its result only if nothing
   // is left turned over, and does not let skin give way; `clean` says which it was.
   template <class T>
-  size_t untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean = false, bool* clean = nullptr);
+  size_t untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean = false,
+                  bool* clean = nullptr);
   template <class T>
   long un_pass(const T* x, size_t stride, uint64_t moved, int rings);
   template <class T>
@@ -162,32 +164,32 @@ class FoldGuard {
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
   bool untangle_on_ = true;
 
-  std::vector<double> neutral_;         // #V by 3
-  std::vector<uint32_t> tris_;          // #T by 3, the skin triangles with a movable vertex
-  std::vector<double> tri_scale_;       // #T by 3: neutral normal / its squared length
-  std::vector<V4f> tri_scale4_;         // #T: the same in float, padded
-  std::vector<uint64_t> tri_plans_;     // #T: plans of the triangle's vertices
+  std::vector<double> neutral_;              // #V by 3
+  std::vector<uint32_t> tris_;               // #T by 3, the skin triangles with a movable vertex
+  std::vector<double> tri_scale_;            // #T by 3: neutral normal / its squared length
+  std::vector<V4f> tri_scale4_;              // #T: the same in float, padded
+  std::vector<uint64_t> tri_plans_;          // #T: plans of the triangle's vertices
   std::vector<uint32_t> adj_offsets_, adj_;  // #V + 1, the skin one-ring of each vertex
   std::vector<uint32_t> vt_offsets_, vt_;    // #V + 1, the guard's triangles around each vertex
   std::vector<uint8_t> movable_, give_way_;
   std::vector<int8_t> plan_;
-  uint64_t gave_way_ = 0;  // this frame's
+  uint64_t gave_way_ = 0;     // this frame's
   bool un_give_way_ = false;  // this untangling pass may use give_way_
 
   // Per-frame scratch, sized at construction.
   std::vector<uint32_t> stamp_, slot_, tri_stamp_, ring_stamp_;
   uint32_t frame_ = 0, ring_mark_ = 0, tri_mark_ = 0;
-  const uint8_t* held_ = nullptr;  // this frame's
-  double membrane_ = 0;            // this fill's membrane weight
-  size_t remaining_ = 0;           // triangles turned over after the last attempt
+  const uint8_t* held_ = nullptr;          // this frame's
+  double membrane_ = 0;                    // this fill's membrane weight
+  size_t remaining_ = 0;                   // triangles turned over after the last attempt
   std::vector<uint32_t> seeds_, saved_v_;  // the squeezed corners; the first fill's patch
   std::vector<double> saved_x_;            // and its positions
   std::vector<uint32_t> best_v_;           // an attempt's best round: its patch
   std::vector<double> best_x_;             // and positions
-  std::vector<uint32_t> patch_;  // vertices in the patch, in order of entry
-  std::vector<uint32_t> front_, next_;  // breadth-first frontiers
+  std::vector<uint32_t> patch_;            // vertices in the patch, in order of entry
+  std::vector<uint32_t> front_, next_;     // breadth-first frontiers
   size_t patch_size_ = 0;
-  std::vector<double> u0_, u_;  // per slot: the DFFD's displacement, the fill's
+  std::vector<double> u0_, u_;   // per slot: the DFFD's displacement, the fill's
   std::vector<uint8_t> frozen_;  // per slot: held at the DFFD's place (the fill folded it)
   std::vector<double> b_, res_, dir_, ap_;  // per slot, the solver's vectors
   // The solve's rows as a compact sparse matrix over slots (see relax()).
@@ -206,7 +208,8 @@ class FoldGuard {
   size_t low_count_ = 0, cand_count_ = 0;
   uint32_t un_mark_ = 0;
   size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
-  std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_, un_best_p_;
+  std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_,
+      un_best_p_;
   std::vector<uint8_t> un_active_;
   // The free vertices' edges (un_grow): per free slot its range, the neighbour, its slot
   // (-1: fixed) and position when fixed, 1 / the edge's squared neutral length.

@@ -33,9 +33,9 @@
 namespace m4face::deform {
 namespace {
 
-constexpr double kTrigger = 0.005;   // untangle when a triangle is below this ratio
-constexpr double kTarget = 0.2;      // the penalty pushes triangles up to this ratio
-constexpr double kDone = 0.02;       // done when every triangle is above this
+constexpr double kTrigger = 0.005;    // untangle when a triangle is below this ratio
+constexpr double kTarget = 0.2;       // the penalty pushes triangles up to this ratio
+constexpr double kDone = 0.02;        // done when every triangle is above this
 constexpr double kStiffness = 0.003;  // the edge term's weight against the penalty's
 constexpr int kRings = 3;
 constexpr int kMaxRings = 24;
@@ -46,7 +46,8 @@ constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 
 // d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
 // r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
-void ratio_gradient(const double* a, const double* b, const double* c, const double* q, double g[3][3]) {
+void ratio_gradient(const double* a, const double* b, const double* c, const double* q,
+                    double g[3][3]) {
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   g[1][0] = w[1] * q[2] - w[2] * q[1];
@@ -83,11 +84,13 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
   size_t front = 0;
   // Frees v (at its place in x) if it may move; true if it was added.
   auto free = [&](uint32_t v) {
-    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !untangle_movable(v, moved)) return false;
+    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !untangle_movable(v, moved))
+      return false;
     un_stamp_[v] = un_mark_;
     un_slot_[v] = static_cast<uint32_t>(un_free_);
     un_v_[un_free_] = v;
-    for (size_t k = 0; k < 3; ++k) un_p_[3 * un_free_ + k] = un_ref_[3 * un_free_ + k] = double(x[stride * v + k]);
+    for (size_t k = 0; k < 3; ++k)
+      un_p_[3 * un_free_ + k] = un_ref_[3 * un_free_ + k] = double(x[stride * v + k]);
     ++un_free_;
     return true;
   };
@@ -111,7 +114,9 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
         const uint32_t v = tris_[3 * t + k];
         take(v);
         double d2 = 0, edges = 0;
-        for (size_t j = 0; j < 3; ++j) d2 += (double(x[stride * v + j]) - neutral_[3 * v + j]) * (double(x[stride * v + j]) - neutral_[3 * v + j]);
+        for (size_t j = 0; j < 3; ++j)
+          d2 += (double(x[stride * v + j]) - neutral_[3 * v + j]) *
+                (double(x[stride * v + j]) - neutral_[3 * v + j]);
         for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) edges += un_edge_w_[e];
         const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
         if (degree > 0 && edges > 0) reach = std::max(reach, std::sqrt(d2 * edges / degree));
@@ -127,8 +132,10 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
         const uint32_t v = tris_[3 * t + k];
         if (ring_stamp_[v] == seen) continue;
         ring_stamp_[v] = seen;
-        if (un_stamp_[v] == un_mark_) front_[front++] = v;  // grow from it again
-        else take(v);
+        if (un_stamp_[v] == un_mark_)
+          front_[front++] = v;  // grow from it again
+        else
+          take(v);
       }
     }
   }
@@ -297,7 +304,8 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
             const int32_t ms = un_e_slot_[e];
             const double w = kStiffness * un_e_w_[e];
             for (size_t k = 0; k < 3; ++k) {
-              out[3 * i + k] += w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
+              out[3 * i + k] +=
+                  w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
             }
           }
         }
@@ -386,7 +394,8 @@ void FoldGuard::untangle_candidates() {
       cand_[cand_count_++] = t;
     }
   }
-  if (cand_count_ > sorted) std::sort(cand_.begin(), cand_.begin() + static_cast<long>(cand_count_));
+  if (cand_count_ > sorted)
+    std::sort(cand_.begin(), cand_.begin() + static_cast<long>(cand_count_));
 }
 
 template <class T>

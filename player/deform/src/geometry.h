@@ -10,14 +10,24 @@ namespace m4face::deform {
 using Vec3 = std::array<double, 3>;
 using Mat3 = std::array<double, 9>;  // row-major
 
-inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline Vec3 operator*(double s, const Vec3& a) { return {s * a[0], s * a[1], s * a[2]}; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline Vec3 operator+(const Vec3& a, const Vec3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+inline Vec3 operator-(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+inline Vec3 operator*(double s, const Vec3& a) {
+  return {s * a[0], s * a[1], s * a[2]};
+}
+inline double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 inline Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline double norm(const Vec3& a) {
+  return std::sqrt(dot(a, a));
+}
 
 inline Vec3 mul(const Mat3& m, const Vec3& v) {
   return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
@@ -55,8 +65,10 @@ inline Mat3 rotation_z(double a) {
 inline void head_axis_angle(double yaw, double pitch, double roll, Vec3* axis, double* angle) {
   using Q = std::array<double, 4>;  // w, x, y, z
   auto mulq = [](const Q& a, const Q& b) {
-    return Q{a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-             a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+    return Q{a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+             a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+             a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+             a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
   };
   const Q qy{std::cos(yaw / 2), 0, std::sin(yaw / 2), 0};
   const Q qx{std::cos(pitch / 2), std::sin(pitch / 2), 0, 0};
@@ -73,7 +85,8 @@ inline Vec3 rotate_about(const Vec3& axis, double angle, const Vec3& v) {
   const double c = std::cos(angle), s = std::sin(angle);
   const Vec3 kxv = cross(axis, v);
   const double kv = dot(axis, v);
-  return {v[0] * c + kxv[0] * s + axis[0] * kv * (1 - c), v[1] * c + kxv[1] * s + axis[1] * kv * (1 - c),
+  return {v[0] * c + kxv[0] * s + axis[0] * kv * (1 - c),
+          v[1] * c + kxv[1] * s + axis[1] * kv * (1 - c),
           v[2] * c + kxv[2] * s + axis[2] * kv * (1 - c)};
 }
 

@@ -53,7 +53,8 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
   for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
   std::vector<uint32_t> corner_tris(triangles.size());
   std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (size_t c = 0; c < triangles.size(); ++c) corner_tris[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
+  for (size_t c = 0; c < triangles.size(); ++c)
+    corner_tris[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
   // The triangles needed, in mesh order (for locality), and their compact numbers.
   constexpr uint32_t kUnused = UINT32_MAX;
   std::vector<uint32_t> slot(triangles.size() / 3, kUnused);
@@ -69,13 +70,15 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
   vertex_offsets_.reserve(vertices_.size() + 1);
   vertex_offsets_.push_back(0);
   for (uint32_t v : vertices_) {
-    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) vertex_tris_.push_back(slot[corner_tris[e]]);
+    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e)
+      vertex_tris_.push_back(slot[corner_tris[e]]);
     vertex_offsets_.push_back(static_cast<uint32_t>(vertex_tris_.size()));
   }
   face_normals_.assign(used, V4f{0, 0, 0, 0});
   tri_deps_.assign(used, 0);
   for (size_t j = 0; j < vertices_.size(); ++j) {
-    for (uint32_t e = vertex_offsets_[j]; e < vertex_offsets_[j + 1]; ++e) tri_deps_[vertex_tris_[e]] |= deps_[j];
+    for (uint32_t e = vertex_offsets_[j]; e < vertex_offsets_[j + 1]; ++e)
+      tri_deps_[vertex_tris_[e]] |= deps_[j];
   }
 }
 
@@ -107,7 +110,8 @@ struct NormalPass {
     const V4f e2 = p[corner[2]] - c0;
     // cross(e1, e2) = (e1 * e2.yzx - e1.yzx * e2).yzx; the fourth lane stays 0. Its
     // length is twice the area: area weighting for free.
-    const V4f c = e1 * __builtin_shufflevector(e2, e2, 1, 2, 0, 3) - __builtin_shufflevector(e1, e1, 1, 2, 0, 3) * e2;
+    const V4f c = e1 * __builtin_shufflevector(e2, e2, 1, 2, 0, 3) -
+                  __builtin_shufflevector(e1, e1, 1, 2, 0, 3) * e2;
     fn[t] = __builtin_shufflevector(c, c, 1, 2, 0, 3);
   }
   for (size_t j = 0; j < a.vertex_count; ++j) {
@@ -123,15 +127,29 @@ struct NormalPass {
     out[2] = n[2];
   }
 }
-void normal_pass_baseline(const NormalPass& a) { normal_pass_body(a); }
-M4FACE_TARGET_AVX2 void normal_pass_avx2(const NormalPass& a) { normal_pass_body(a); }
+void normal_pass_baseline(const NormalPass& a) {
+  normal_pass_body(a);
+}
+M4FACE_TARGET_AVX2 void normal_pass_avx2(const NormalPass& a) {
+  normal_pass_body(a);
+}
 
 }  // namespace
 
-void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals, uint64_t moved) {
-  const NormalPass pass{positions.data(), corners_.data(), corners_.size() / 3, tri_deps_.data(),
-                        face_normals_.data(), vertices_.data(), vertices_.size(), vertex_offsets_.data(),
-                        vertex_tris_.data(), deps_.data(), moved, normals.data()};
+void NormalBuilder::compute(std::span<const V4f> positions, std::span<float> normals,
+                            uint64_t moved) {
+  const NormalPass pass{positions.data(),
+                        corners_.data(),
+                        corners_.size() / 3,
+                        tri_deps_.data(),
+                        face_normals_.data(),
+                        vertices_.data(),
+                        vertices_.size(),
+                        vertex_offsets_.data(),
+                        vertex_tris_.data(),
+                        deps_.data(),
+                        moved,
+                        normals.data()};
   if (simd_level() == SimdLevel::kAvx2) {
     normal_pass_avx2(pass);
   } else {

@@ -30,12 +30,13 @@ class NormalBuilder {
   // `triangles` is #T by 3 with indices < vertex_count; `vertices` are the vertices whose
   // normals compute() writes (distinct, < vertex_count); `deps` is empty (every vertex is
   // always recomputed) or one mask per entry of `vertices`.
-  NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles, std::span<const uint32_t> vertices,
-                std::span<const uint64_t> deps = {});
+  NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
+                std::span<const uint32_t> vertices, std::span<const uint64_t> deps = {});
   // `positions` is #V (the fourth lane must be 0), `normals` #V by 3; writes the builder's
   // vertices whose mask meets `moved` and leaves every other entry as it was. Allocates
   // nothing.
-  void compute(std::span<const V4f> positions, std::span<float> normals, uint64_t moved = ~uint64_t{0});
+  void compute(std::span<const V4f> positions, std::span<float> normals,
+               uint64_t moved = ~uint64_t{0});
 
  private:
   std::vector<uint32_t> corners_;         // #T' by 3: the vertices of each triangle used

@@ -12,24 +12,27 @@ namespace {
 Error point_error(const ControlPoint& cp, const std::string& message) {
   Location where;
   where.item = cp.name;
-  return make_error(ErrorKind::kInvalid, "control point " + cp.name + ": " + message, std::move(where));
+  return make_error(ErrorKind::kInvalid, "control point " + cp.name + ": " + message,
+                    std::move(where));
 }
 
 bool finite_position(const ControlPoint& cp) {
-  return std::isfinite(cp.position[0]) && std::isfinite(cp.position[1]) && std::isfinite(cp.position[2]);
+  return std::isfinite(cp.position[0]) && std::isfinite(cp.position[1]) &&
+         std::isfinite(cp.position[2]);
 }
 
 Status check_design(const face::FaceModel& face, const ControlPointDesign& design) {
   const size_t nc = design.points.size();
   for (const ControlPoint& cp : design.points) {
     if (!is_dffd_region(cp.region)) return point_error(cp, "its region is not deformable");
-    if (cp.vertex < -1 || (cp.vertex >= 0 && static_cast<size_t>(cp.vertex) >= face.vertex_count())) {
+    if (cp.vertex < -1 ||
+        (cp.vertex >= 0 && static_cast<size_t>(cp.vertex) >= face.vertex_count())) {
       return point_error(cp, "vertex " + std::to_string(cp.vertex) + " is not in the face");
     }
     if (!finite_position(cp)) return point_error(cp, "its position is not finite");
-    if (!(cp.weight > 0) || !std::isfinite(cp.weight)) return point_error(cp, "its weight must be > 0");
-    if (cp.role == CpRole::kPassive &&
-        (!is_dffd_region(cp.driver) || cp.driver == cp.region)) {
+    if (!(cp.weight > 0) || !std::isfinite(cp.weight))
+      return point_error(cp, "its weight must be > 0");
+    if (cp.role == CpRole::kPassive && (!is_dffd_region(cp.driver) || cp.driver == cp.region)) {
       return point_error(cp, "a passive point needs a deformable driver region other than its own");
     }
     if (cp.role == CpRole::kDependent) {
@@ -38,10 +41,12 @@ Status check_design(const face::FaceModel& face, const ControlPointDesign& desig
       for (size_t j = 0; j < 4; ++j) {
         const int32_t k = cp.bezier_keys[j];
         if (k < 0) continue;
-        if (static_cast<size_t>(k) >= nc || design.points[static_cast<size_t>(k)].role != CpRole::kActive) {
+        if (static_cast<size_t>(k) >= nc ||
+            design.points[static_cast<size_t>(k)].role != CpRole::kActive) {
           return point_error(cp, "its Bezier keys must be active points");
         }
-        if (!std::isfinite(cp.bezier_weights[j])) return point_error(cp, "its Bezier weights are not finite");
+        if (!std::isfinite(cp.bezier_weights[j]))
+          return point_error(cp, "its Bezier weights are not finite");
         sum += cp.bezier_weights[j];
         ++keys;
       }
@@ -83,7 +88,9 @@ Result<std::vector<RegionPlan>> plan_regions(const face::FaceModel& face,
   for (size_t r = 0; r < all.size(); ++r) {
     all[r].region = global ? face::Region::kCount : static_cast<face::Region>(r);
   }
-  auto slot = [&](face::Region r) -> RegionPlan& { return global ? all[0] : all[static_cast<size_t>(r)]; };
+  auto slot = [&](face::Region r) -> RegionPlan& {
+    return global ? all[0] : all[static_cast<size_t>(r)];
+  };
   for (size_t v = 0; v < face.vertex_count(); ++v) {
     if (is_dffd_region(face.vertex_region[v])) {
       slot(face.vertex_region[v]).vertices.push_back(static_cast<uint32_t>(v));
@@ -93,14 +100,16 @@ Result<std::vector<RegionPlan>> plan_regions(const face::FaceModel& face,
     const ControlPoint& cp = design.points[c];
     if (global && cp.role == CpRole::kPassive) continue;
     slot(cp.region).sites.push_back(static_cast<uint32_t>(c));
-    if (!global && cp.role == CpRole::kPassive) slot(cp.driver).outgoing.push_back(static_cast<uint32_t>(c));
+    if (!global && cp.role == CpRole::kPassive)
+      slot(cp.driver).outgoing.push_back(static_cast<uint32_t>(c));
   }
 
   // Kahn's algorithm on driver -> driven edges; the lowest-numbered ready region first.
   const size_t nr = all.size();
   std::vector<int> indegree(nr, 0);
   for (size_t c = 0; c < nc && !global; ++c) {
-    if (design.points[c].role == CpRole::kPassive) ++indegree[static_cast<size_t>(design.points[c].region)];
+    if (design.points[c].role == CpRole::kPassive)
+      ++indegree[static_cast<size_t>(design.points[c].region)];
   }
   std::vector<uint8_t> done(nr, 0);
   std::vector<RegionPlan> order;
@@ -143,7 +152,8 @@ std::vector<double> sibson_sites(const RegionPlan& plan, std::span<const double>
                                  const Vec3& lo, const Vec3& hi) {
   std::vector<double> sites;
   sites.reserve(3 * (plan.sites.size() + 8));
-  for (uint32_t c : plan.sites) sites.insert(sites.end(), &cp_positions[3 * c], &cp_positions[3 * c] + 3);
+  for (uint32_t c : plan.sites)
+    sites.insert(sites.end(), &cp_positions[3 * c], &cp_positions[3 * c] + 3);
   // Each corner is pushed outwards by its own small amount (up to 2% of the diagonal): a
   // perfect box's 8 cospherical corners, together with a symmetric face, make degenerate
   // Voronoi diagrams on which the inexact Sibson volumes lose precision.
@@ -152,7 +162,8 @@ std::vector<double> sibson_sites(const RegionPlan& plan, std::span<const double>
     for (int k = 0; k < 3; ++k) {
       const bool high = (corner >> k) & 1;
       const double jitter = 0.02 * d * static_cast<double>((corner * 5 + k * 3) % 7 + 1) / 7;
-      sites.push_back(high ? hi[static_cast<size_t>(k)] + jitter : lo[static_cast<size_t>(k)] - jitter);
+      sites.push_back(high ? hi[static_cast<size_t>(k)] + jitter
+                           : lo[static_cast<size_t>(k)] - jitter);
     }
   }
   return sites;

@@ -16,11 +16,11 @@ inline constexpr double kBoxWeight = 1.0;
 
 struct RegionPlan {
   face::Region region = face::Region::kCount;  // kCount: the global DFFD
-  std::vector<uint32_t> vertices;  // global vertex indices, ascending
-  std::vector<uint32_t> sites;     // design indices of the points controlling it
-  std::vector<uint32_t> outgoing;  // design indices of the passive points it drives
-  Vec3 box_lo{}, box_hi{};         // the 8 fixed box points (enclosing, enlarged)
-  double size = 0;                 // diagonal of the region's vertex bounding box
+  std::vector<uint32_t> vertices;              // global vertex indices, ascending
+  std::vector<uint32_t> sites;                 // design indices of the points controlling it
+  std::vector<uint32_t> outgoing;              // design indices of the passive points it drives
+  Vec3 box_lo{}, box_hi{};                     // the 8 fixed box points (enclosing, enlarged)
+  double size = 0;                             // diagonal of the region's vertex bounding box
 };
 
 // Regions with something to move, drivers before the regions they drive (a fixed order

@@ -15,7 +15,9 @@ const face::FeaturePoint* fp(const face::FaceModel& f, std::string_view name) {
   const face::FeaturePoint& p = f.feature_points[static_cast<size_t>(*idx)];
   return p.present ? &p : nullptr;
 }
-Vec3 pos(const face::FeaturePoint& p) { return {p.position.x, p.position.y, p.position.z}; }
+Vec3 pos(const face::FeaturePoint& p) {
+  return {p.position.x, p.position.y, p.position.z};
+}
 Vec3 vpos(const face::FaceModel& f, size_t v) {
   return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
 }
@@ -27,20 +29,25 @@ bool solve4(std::array<double, 16> a, std::array<double, 4> b, std::array<double
   for (int c = 0; c < 4; ++c) {
     int p = c;
     for (int r = c + 1; r < 4; ++r) {
-      if (std::fabs(a[static_cast<size_t>(4 * r + c)]) > std::fabs(a[static_cast<size_t>(4 * p + c)])) p = r;
+      if (std::fabs(a[static_cast<size_t>(4 * r + c)]) >
+          std::fabs(a[static_cast<size_t>(4 * p + c)]))
+        p = r;
     }
     if (!(std::fabs(a[static_cast<size_t>(4 * p + c)]) > 1e-12 * scale)) return false;
-    for (int k = 0; k < 4; ++k) std::swap(a[static_cast<size_t>(4 * c + k)], a[static_cast<size_t>(4 * p + k)]);
+    for (int k = 0; k < 4; ++k)
+      std::swap(a[static_cast<size_t>(4 * c + k)], a[static_cast<size_t>(4 * p + k)]);
     std::swap(b[static_cast<size_t>(c)], b[static_cast<size_t>(p)]);
     for (int r = c + 1; r < 4; ++r) {
       const double m = a[static_cast<size_t>(4 * r + c)] / a[static_cast<size_t>(4 * c + c)];
-      for (int k = c; k < 4; ++k) a[static_cast<size_t>(4 * r + k)] -= m * a[static_cast<size_t>(4 * c + k)];
+      for (int k = c; k < 4; ++k)
+        a[static_cast<size_t>(4 * r + k)] -= m * a[static_cast<size_t>(4 * c + k)];
       b[static_cast<size_t>(r)] -= m * b[static_cast<size_t>(c)];
     }
   }
   for (int r = 3; r >= 0; --r) {
     double s = b[static_cast<size_t>(r)];
-    for (int k = r + 1; k < 4; ++k) s -= a[static_cast<size_t>(4 * r + k)] * x[static_cast<size_t>(k)];
+    for (int k = r + 1; k < 4; ++k)
+      s -= a[static_cast<size_t>(4 * r + k)] * x[static_cast<size_t>(k)];
     x[static_cast<size_t>(r)] = s / a[static_cast<size_t>(4 * r + r)];
   }
   return true;
@@ -84,7 +91,8 @@ bool fit_sphere(const std::vector<Vec3>& points, Vec3& centre, double& radius) {
   return true;
 }
 
-RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, face::kNumRegions>& dffd_region) {
+RigidSetup make_rigid_setup(const face::FaceModel& f,
+                            const std::array<bool, face::kNumRegions>& dffd_region) {
   RigidSetup s;
   const size_t nv = f.vertex_count();
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -110,7 +118,8 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
     std::vector<uint32_t> verts;
     for (const face::Part& part : f.parts) {
       if (part.kind != eye_kind[e]) continue;
-      for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count && v < nv; ++v) {
+      for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count && v < nv;
+           ++v) {
         pts.push_back(vpos(f, v));
       }
       break;
@@ -132,7 +141,8 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
       if (norm(d) > 0) s.eye_axis[e] = (1 / norm(d)) * d;
     }
     const double iris_radius = irisd0 > 0 ? 0.5 * irisd0 : 0.45 * s.eye_radius[e];
-    s.iris_angle[e] = s.eye_radius[e] > 0 ? std::asin(std::min(0.95, iris_radius / s.eye_radius[e])) : 0;
+    s.iris_angle[e] =
+        s.eye_radius[e] > 0 ? std::asin(std::min(0.95, iris_radius / s.eye_radius[e])) : 0;
     for (uint32_t v : verts) {
       const Vec3 r = vpos(f, v) - s.eye_centre[e];
       const double len = norm(r);
@@ -141,13 +151,15 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
       const double angle = std::acos(c);
       const Vec3 t = r - dot(r, s.eye_axis[e]) * s.eye_axis[e];
       if (angle >= s.iris_angle[e] || norm(t) <= 1e-9 * len) continue;
-      s.iris[e].push_back({v, static_cast<float>(len), static_cast<float>(angle), (1 / norm(t)) * t});
+      s.iris[e].push_back(
+          {v, static_cast<float>(len), static_cast<float>(angle), (1 / norm(t)) * t});
     }
     const face::FeaturePoint* up = fp(f, upper[e]);
     const face::FeaturePoint* lp = fp(f, lower[e]);
     s.upper_lid[e] = up ? pos(*up) : s.eye_centre[e];
     s.lower_lid[e] = lp ? pos(*lp) : s.eye_centre[e];
-    s.lid_split_y[e] = up && lp ? 0.5 * (s.upper_lid[e][1] + s.lower_lid[e][1]) : s.eye_centre[e][1];
+    s.lid_split_y[e] =
+        up && lp ? 0.5 * (s.upper_lid[e][1] + s.lower_lid[e][1]) : s.eye_centre[e][1];
   }
 
   // Head pivot: the top of the spine, else between the jaw corners at the ears' depth.
@@ -189,15 +201,27 @@ RigidSetup make_rigid_setup(const face::FaceModel& f, const std::array<bool, fac
   for (size_t v = 0; v < nv; ++v) {
     const Region r = f.vertex_region[v];
     switch (r) {
-      case Region::kEyeballLeft: s.motion[v] = VertexMotion::kEyeLeft; break;
-      case Region::kEyeballRight: s.motion[v] = VertexMotion::kEyeRight; break;
-      case Region::kTeethUpper: s.motion[v] = VertexMotion::kStill; break;
-      case Region::kTeethLower: s.motion[v] = VertexMotion::kJaw; break;
-      case Region::kTongue: s.motion[v] = VertexMotion::kDffdJaw; break;
+      case Region::kEyeballLeft:
+        s.motion[v] = VertexMotion::kEyeLeft;
+        break;
+      case Region::kEyeballRight:
+        s.motion[v] = VertexMotion::kEyeRight;
+        break;
+      case Region::kTeethUpper:
+        s.motion[v] = VertexMotion::kStill;
+        break;
+      case Region::kTeethLower:
+        s.motion[v] = VertexMotion::kJaw;
+        break;
+      case Region::kTongue:
+        s.motion[v] = VertexMotion::kDffdJaw;
+        break;
       default:
-        s.motion[v] = dffd_region[static_cast<size_t>(r)] ? VertexMotion::kDffd : VertexMotion::kStill;
+        s.motion[v] =
+            dffd_region[static_cast<size_t>(r)] ? VertexMotion::kDffd : VertexMotion::kStill;
         if (has_neck) {
-          const double t = std::clamp((f.positions[3 * v + 1] - y_base) / (y_top - y_base), 0.0, 1.0);
+          const double t =
+              std::clamp((f.positions[3 * v + 1] - y_base) / (y_top - y_base), 0.0, 1.0);
           s.head_weight[v] = static_cast<float>(t * t * (3 - 2 * t));
         }
         break;

@@ -12,32 +12,32 @@
 namespace m4face::deform {
 
 enum class VertexMotion : uint8_t {
-  kStill,     // no DFFD, no rigid motion of its own (upper teeth, undriven regions)
-  kDffd,      // skin: weighted DFFD
-  kJaw,       // lower teeth: rigid with the jaw
-  kDffdJaw,   // tongue: its own DFFD, then carried by the jaw
-  kEyeLeft,   // eyeballs: rotation about their centres
+  kStill,    // no DFFD, no rigid motion of its own (upper teeth, undriven regions)
+  kDffd,     // skin: weighted DFFD
+  kJaw,      // lower teeth: rigid with the jaw
+  kDffdJaw,  // tongue: its own DFFD, then carried by the jaw
+  kEyeLeft,  // eyeballs: rotation about their centres
   kEyeRight,
 };
 
 struct IrisVertex {
   uint32_t vertex = 0;
-  float radius = 0;      // distance from the eye centre
-  float angle = 0;       // angle from the eye's forward axis, radians
-  Vec3 tangent{};        // unit direction away from the axis, perpendicular to it
+  float radius = 0;  // distance from the eye centre
+  float angle = 0;   // angle from the eye's forward axis, radians
+  Vec3 tangent{};    // unit direction away from the axis, perpendicular to it
 };
 
 struct RigidSetup {
-  std::array<Vec3, 2> eye_centre{};   // [0] the face's left eye
+  std::array<Vec3, 2> eye_centre{};  // [0] the face's left eye
   std::array<double, 2> eye_radius{};
-  std::array<Vec3, 2> eye_axis{};     // forward (gaze) direction in the neutral pose
+  std::array<Vec3, 2> eye_axis{};      // forward (gaze) direction in the neutral pose
   std::array<double, 2> iris_angle{};  // half-angle of the iris seen from the centre
   std::vector<IrisVertex> iris[2];
   Vec3 pivot{};  // head rotation centre (7.1)
   Vec3 hinge{};  // jaw hinge (an x-parallel axis through this point)
   Vec3 chin{};   // FP 2.1, whose downward displacement is jaw_open
   std::array<Vec3, 2> upper_lid{}, lower_lid{};  // FP 3.1/3.2 and 3.3/3.4
-  std::array<double, 2> lid_split_y{};            // above: upper lid, below: lower lid
+  std::array<double, 2> lid_split_y{};           // above: upper lid, below: lower lid
   std::vector<float> head_weight;  // #V: 1 rotates fully with the head, 0 stays (neck base)
   // The largest head angle (rad) the neck takes by bending: beyond it the neck would fold
   // its inner side, and the rest of the turn takes the whole neck, base included.
@@ -50,6 +50,7 @@ struct RigidSetup {
 bool fit_sphere(const std::vector<Vec3>& points, Vec3& centre, double& radius);
 
 // `dffd_region[r]` tells which regions have a DFFD plan.
-RigidSetup make_rigid_setup(const face::FaceModel& face, const std::array<bool, face::kNumRegions>& dffd_region);
+RigidSetup make_rigid_setup(const face::FaceModel& face,
+                            const std::array<bool, face::kNumRegions>& dffd_region);
 
 }  // namespace m4face::deform

@@ -23,6 +23,8 @@ SimdLevel simd_level() {
   return static_cast<int>(detected) < static_cast<int>(cap()) ? detected : cap();
 }
 
-void set_simd_level_cap(SimdLevel c) { cap() = c; }
+void set_simd_level_cap(SimdLevel c) {
+  cap() = c;
+}
 
 }  // namespace m4face::deform

@@ -41,6 +41,8 @@ FapValues make(Entry entry) {
 
 HighLevelTable build() {
   HighLevelTable t;
+  // The table is aligned by hand, one FAP group per row.
+  // clang-format off
   // Visemes (spec §4.1). 0 sil: neutral, mouth at rest.
   // 1 PP (p, b, m): bilabial closure. Jaw at rest, both lips pressed together and slightly
   // rolled in (compression of orbicularis oris).
@@ -200,6 +202,7 @@ HighLevelTable build() {
                            {"open_jaw", 600}, {"lower_t_midlip", -60}, {"lower_t_midlip_o", -60},
                            {"stretch_l_cornerlip", -50}, {"stretch_r_cornerlip", -50},
                            {"stretch_l_cornerlip_o", -50}, {"stretch_r_cornerlip_o", -50}});
+  // clang-format on
   return t;
 }
 
@@ -249,14 +252,13 @@ Status apply_section(const nlohmann::json& section, const char* section_name, co
       std::optional<int> f = fapu::fap_by_name(fap_key);
       if (!f) f = parse_int(fap_key);
       if (!f || *f < 3 || *f > fapu::kNumFaps)
-        return json_error(ErrorKind::kInvalid, "unknown FAP (expected a FAP name or 3..68)",
-                          file, fap_item);
+        return json_error(ErrorKind::kInvalid, "unknown FAP (expected a FAP name or 3..68)", file,
+                          fap_item);
       if (!value.is_number())
         return json_error(ErrorKind::kSyntax, "expected a number (FAP units)", file, fap_item);
       double v = value.template get<double>();
       if (!std::isfinite(v) || std::abs(v) > 100000)
-        return json_error(ErrorKind::kOutOfRange, "value outside -100000..100000", file,
-                          fap_item);
+        return json_error(ErrorKind::kOutOfRange, "value outside -100000..100000", file, fap_item);
       values.at(*f) = v;
     }
     entries[static_cast<size_t>(*index)] = values;

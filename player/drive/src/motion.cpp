@@ -10,7 +10,9 @@ double dot(const std::array<double, 3>& a, const std::array<double, 3>& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-std::string fp_name(int fp) { return std::string(fapu::feature_points()[fp].name); }
+std::string fp_name(int fp) {
+  return std::string(fapu::feature_points()[fp].name);
+}
 
 bool has_part(const face::FaceModel& face, face::PartKind kind) {
   for (const face::Part& p : face.parts)
@@ -53,7 +55,8 @@ MotionMapper::MotionMapper(const face::FaceModel& face, const FeaturePointContro
       continue;
     }
     if (!(fapus_.get(r.unit) > 0)) {
-      why = std::string("the face's ") + std::string(fapu::unit_name(r.unit)) + " FAPU is not positive";
+      why = std::string("the face's ") + std::string(fapu::unit_name(r.unit)) +
+            " FAPU is not positive";
       continue;
     }
     const bool tongue_fap = fapu::fap(f).group == 6;
@@ -71,15 +74,24 @@ MotionMapper::MotionMapper(const face::FaceModel& face, const FeaturePointContro
           why = "no active control points on feature points 6.3 and 6.4";
         break;
       }
-      case Target::kEyeYaw: case Target::kEyePitch: case Target::kEyeThrust: case Target::kPupil:
-        if (!has_eye[r.side]) why = r.side == 0 ? "the face has no left eyeball part"
-                                                : "the face has no right eyeball part";
+      case Target::kEyeYaw:
+      case Target::kEyePitch:
+      case Target::kEyeThrust:
+      case Target::kPupil:
+        if (!has_eye[r.side])
+          why = r.side == 0 ? "the face has no left eyeball part"
+                            : "the face has no right eyeball part";
         break;
-      case Target::kJawOpen: case Target::kJawThrust: case Target::kJawShift:
-      case Target::kUpperLid: case Target::kLowerLid:
+      case Target::kJawOpen:
+      case Target::kJawThrust:
+      case Target::kJawShift:
+      case Target::kUpperLid:
+      case Target::kLowerLid:
         if (!face.feature_points[fp].present) why = "the face lacks feature point " + fp_name(fp);
         break;
-      case Target::kHeadPitch: case Target::kHeadYaw: case Target::kHeadRoll:
+      case Target::kHeadPitch:
+      case Target::kHeadYaw:
+      case Target::kHeadRoll:
         break;
     }
   }
@@ -122,20 +134,42 @@ void MotionMapper::map(const FapValues& values, std::span<double> displacements,
         }
         break;
       }
-      case Target::kJawOpen: rigid.jaw_open += along; break;
-      case Target::kJawThrust: rigid.jaw_thrust += along; break;
-      case Target::kJawShift: rigid.jaw_shift += along; break;
-      case Target::kUpperLid: rigid.upper_lid_close[s] += along; break;
-      case Target::kLowerLid: rigid.lower_lid_close[s] += along; break;
-      case Target::kEyeYaw: rigid.eye_yaw[s] += along; break;
-      case Target::kEyePitch: rigid.eye_pitch[s] += along; break;
-      case Target::kEyeThrust: rigid.eye_thrust[s] += along; break;
+      case Target::kJawOpen:
+        rigid.jaw_open += along;
+        break;
+      case Target::kJawThrust:
+        rigid.jaw_thrust += along;
+        break;
+      case Target::kJawShift:
+        rigid.jaw_shift += along;
+        break;
+      case Target::kUpperLid:
+        rigid.upper_lid_close[s] += along;
+        break;
+      case Target::kLowerLid:
+        rigid.lower_lid_close[s] += along;
+        break;
+      case Target::kEyeYaw:
+        rigid.eye_yaw[s] += along;
+        break;
+      case Target::kEyePitch:
+        rigid.eye_pitch[s] += along;
+        break;
+      case Target::kEyeThrust:
+        rigid.eye_thrust[s] += along;
+        break;
       case Target::kPupil:
         rigid.pupil_scale[s] = std::max(kMinPupilScale, 1 + amount / pupil_diameter_);
         break;
-      case Target::kHeadPitch: rigid.head_pitch += along; break;
-      case Target::kHeadYaw: rigid.head_yaw += along; break;
-      case Target::kHeadRoll: rigid.head_roll += along; break;
+      case Target::kHeadPitch:
+        rigid.head_pitch += along;
+        break;
+      case Target::kHeadYaw:
+        rigid.head_yaw += along;
+        break;
+      case Target::kHeadRoll:
+        rigid.head_roll += along;
+        break;
     }
   }
 }

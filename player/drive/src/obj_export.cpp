@@ -58,7 +58,9 @@ bool put_obj(const face::FaceModel& face, std::span<const float> positions,
   return std::fflush(out) == 0 && !std::ferror(out);
 }
 
-std::string why(int err) { return err ? std::strerror(err) : "unknown error"; }
+std::string why(int err) {
+  return err ? std::strerror(err) : "unknown error";
+}
 
 }  // namespace
 

@@ -12,32 +12,58 @@ using fapu::Direction;
 
 std::array<double, 3> translation_axis(Direction d) {
   switch (d) {
-    case Direction::kUp: return {0, 1, 0};
-    case Direction::kDown: return {0, -1, 0};
-    case Direction::kLeft: return {1, 0, 0};
-    case Direction::kRight: return {-1, 0, 0};
-    case Direction::kForward: return {0, 0, 1};
-    default: return {0, 0, 0};
+    case Direction::kUp:
+      return {0, 1, 0};
+    case Direction::kDown:
+      return {0, -1, 0};
+    case Direction::kLeft:
+      return {1, 0, 0};
+    case Direction::kRight:
+      return {-1, 0, 0};
+    case Direction::kForward:
+      return {0, 0, 1};
+    default:
+      return {0, 0, 0};
   }
 }
 
 // The rigid or special target of a FAP, or kPoint.
 Target target_of(int f) {
   switch (f) {
-    case 3: return Target::kJawOpen;
-    case 14: return Target::kJawThrust;
-    case 15: return Target::kJawShift;
-    case 19: case 20: return Target::kUpperLid;
-    case 21: case 22: return Target::kLowerLid;
-    case 23: case 24: return Target::kEyeYaw;
-    case 25: case 26: return Target::kEyePitch;
-    case 27: case 28: return Target::kEyeThrust;
-    case 29: case 30: return Target::kPupil;
-    case 47: return Target::kTongueRoll;
-    case 48: return Target::kHeadPitch;
-    case 49: return Target::kHeadYaw;
-    case 50: return Target::kHeadRoll;
-    default: return Target::kPoint;
+    case 3:
+      return Target::kJawOpen;
+    case 14:
+      return Target::kJawThrust;
+    case 15:
+      return Target::kJawShift;
+    case 19:
+    case 20:
+      return Target::kUpperLid;
+    case 21:
+    case 22:
+      return Target::kLowerLid;
+    case 23:
+    case 24:
+      return Target::kEyeYaw;
+    case 25:
+    case 26:
+      return Target::kEyePitch;
+    case 27:
+    case 28:
+      return Target::kEyeThrust;
+    case 29:
+    case 30:
+      return Target::kPupil;
+    case 47:
+      return Target::kTongueRoll;
+    case 48:
+      return Target::kHeadPitch;
+    case 49:
+      return Target::kHeadYaw;
+    case 50:
+      return Target::kHeadRoll;
+    default:
+      return Target::kPoint;
   }
 }
 
@@ -45,26 +71,35 @@ Target target_of(int f) {
 // 21 close_b_l, 23 yaw_l, ...).
 int side_of(int f, Target t) {
   switch (t) {
-    case Target::kUpperLid: case Target::kLowerLid: case Target::kEyeYaw:
-    case Target::kEyePitch: case Target::kEyeThrust: case Target::kPupil:
+    case Target::kUpperLid:
+    case Target::kLowerLid:
+    case Target::kEyeYaw:
+    case Target::kEyePitch:
+    case Target::kEyeThrust:
+    case Target::kPupil:
       return (f % 2 == 1) ? 0 : 1;
-    default: return -1;
+    default:
+      return -1;
   }
 }
 
 std::array<double, 3> rotation_axis(const fapu::FapInfo& info, Target t) {
   switch (t) {
-    case Target::kEyeYaw: case Target::kHeadYaw:
+    case Target::kEyeYaw:
+    case Target::kHeadYaw:
       return info.positive == Direction::kLeft ? std::array<double, 3>{0, 1, 0}
                                                : std::array<double, 3>{0, -1, 0};
-    case Target::kEyePitch: case Target::kHeadPitch:
+    case Target::kEyePitch:
+    case Target::kHeadPitch:
       return info.positive == Direction::kDown ? std::array<double, 3>{1, 0, 0}
                                                : std::array<double, 3>{-1, 0, 0};
     case Target::kHeadRoll:
       return info.positive == Direction::kRight ? std::array<double, 3>{0, 0, 1}
                                                 : std::array<double, 3>{0, 0, -1};
-    case Target::kTongueRoll: return {0, 0, 1};
-    default: return {0, 0, 0};
+    case Target::kTongueRoll:
+      return {0, 0, 1};
+    default:
+      return {0, 0, 0};
   }
 }
 
@@ -82,9 +117,15 @@ RoutingTable build() {
                           ? -1
                           : fapu::feature_point_index(info.feature_point).value_or(-1);
     switch (info.motion) {
-      case fapu::Motion::kRotate: r.axis = rotation_axis(info, r.target); break;
-      case fapu::Motion::kScale: r.axis = {0, 0, 0}; break;
-      default: r.axis = translation_axis(info.positive); break;
+      case fapu::Motion::kRotate:
+        r.axis = rotation_axis(info, r.target);
+        break;
+      case fapu::Motion::kScale:
+        r.axis = {0, 0, 0};
+        break;
+      default:
+        r.axis = translation_axis(info.positive);
+        break;
     }
     assert(r.feature_point >= 0);
   }
@@ -95,34 +136,61 @@ RoutingTable build() {
 
 std::string_view target_name(Target t) {
   switch (t) {
-    case Target::kPoint: return "point";
-    case Target::kJawOpen: return "jaw_open";
-    case Target::kJawThrust: return "jaw_thrust";
-    case Target::kJawShift: return "jaw_shift";
-    case Target::kUpperLid: return "upper_lid_close";
-    case Target::kLowerLid: return "lower_lid_close";
-    case Target::kEyeYaw: return "eye_yaw";
-    case Target::kEyePitch: return "eye_pitch";
-    case Target::kEyeThrust: return "eye_thrust";
-    case Target::kPupil: return "pupil_scale";
-    case Target::kHeadPitch: return "head_pitch";
-    case Target::kHeadYaw: return "head_yaw";
-    case Target::kHeadRoll: return "head_roll";
-    case Target::kTongueRoll: return "tongue_roll";
+    case Target::kPoint:
+      return "point";
+    case Target::kJawOpen:
+      return "jaw_open";
+    case Target::kJawThrust:
+      return "jaw_thrust";
+    case Target::kJawShift:
+      return "jaw_shift";
+    case Target::kUpperLid:
+      return "upper_lid_close";
+    case Target::kLowerLid:
+      return "lower_lid_close";
+    case Target::kEyeYaw:
+      return "eye_yaw";
+    case Target::kEyePitch:
+      return "eye_pitch";
+    case Target::kEyeThrust:
+      return "eye_thrust";
+    case Target::kPupil:
+      return "pupil_scale";
+    case Target::kHeadPitch:
+      return "head_pitch";
+    case Target::kHeadYaw:
+      return "head_yaw";
+    case Target::kHeadRoll:
+      return "head_roll";
+    case Target::kTongueRoll:
+      return "tongue_roll";
   }
   return "?";
 }
 
 std::array<double, 3> target_field_axis(Target t) {
   switch (t) {
-    case Target::kJawOpen: case Target::kUpperLid: return {0, -1, 0};
-    case Target::kLowerLid: return {0, 1, 0};
-    case Target::kJawThrust: case Target::kEyeThrust: return {0, 0, 1};
-    case Target::kJawShift: return {1, 0, 0};
-    case Target::kEyeYaw: case Target::kHeadYaw: return {0, 1, 0};
-    case Target::kEyePitch: case Target::kHeadPitch: return {1, 0, 0};
-    case Target::kHeadRoll: case Target::kTongueRoll: return {0, 0, 1};
-    default: return {0, 0, 0};
+    case Target::kJawOpen:
+    case Target::kUpperLid:
+      return {0, -1, 0};
+    case Target::kLowerLid:
+      return {0, 1, 0};
+    case Target::kJawThrust:
+    case Target::kEyeThrust:
+      return {0, 0, 1};
+    case Target::kJawShift:
+      return {1, 0, 0};
+    case Target::kEyeYaw:
+    case Target::kHeadYaw:
+      return {0, 1, 0};
+    case Target::kEyePitch:
+    case Target::kHeadPitch:
+      return {1, 0, 0};
+    case Target::kHeadRoll:
+    case Target::kTongueRoll:
+      return {0, 0, 1};
+    default:
+      return {0, 0, 0};
   }
 }
 

@@ -55,8 +55,7 @@ Result<bool> FapSampler::read_next() {
 }
 
 Result<bool> FapSampler::sample(double t_s, FapValues& out) {
-  if (t_s < last_query_)
-    return make_error(ErrorKind::kUsage, "sample times must not decrease");
+  if (t_s < last_query_) return make_error(ErrorKind::kUsage, "sample times must not decrease");
   last_query_ = t_s;
   // Keep next_ as the first frame after t_s (or the last frame at the end).
   while (!eof_ && (!have_next_ || next_t_ <= t_s)) {

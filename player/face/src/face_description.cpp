@@ -16,7 +16,8 @@ namespace {
 
 using nlohmann::json;
 
-Error item_error(ErrorKind kind, const std::string& file, const std::string& item, std::string message) {
+Error item_error(ErrorKind kind, const std::string& file, const std::string& item,
+                 std::string message) {
   return make_error(kind, std::move(message), Location{file, -1, -1, -1, item});
 }
 
@@ -42,12 +43,16 @@ size_t nesting_depth(std::string_view text, size_t limit, size_t* where) {
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
+    if (c == '"')
+      in_string = true;
     else if (c == '[' || c == '{') {
       max_depth = std::max(max_depth, ++depth);
       if (max_depth > limit) {
@@ -71,8 +76,9 @@ std::optional<Axis> parse_axis(const std::string& s) {
 }
 
 std::optional<PartKind> parse_kind(const std::string& s) {
-  for (PartKind k : {PartKind::kSkin, PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
-                     PartKind::kTeethLower, PartKind::kTongue, PartKind::kOther})
+  for (PartKind k :
+       {PartKind::kSkin, PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
+        PartKind::kTeethLower, PartKind::kTongue, PartKind::kOther})
     if (part_kind_name(k) == s) return k;
   return std::nullopt;
 }
@@ -82,17 +88,27 @@ struct Vec {
 };
 Vec axis_vector(Axis a) {
   switch (a) {
-    case Axis::kPosX: return {1, 0, 0};
-    case Axis::kNegX: return {-1, 0, 0};
-    case Axis::kPosY: return {0, 1, 0};
-    case Axis::kNegY: return {0, -1, 0};
-    case Axis::kPosZ: return {0, 0, 1};
-    case Axis::kNegZ: return {0, 0, -1};
+    case Axis::kPosX:
+      return {1, 0, 0};
+    case Axis::kNegX:
+      return {-1, 0, 0};
+    case Axis::kPosY:
+      return {0, 1, 0};
+    case Axis::kNegY:
+      return {0, -1, 0};
+    case Axis::kPosZ:
+      return {0, 0, 1};
+    case Axis::kNegZ:
+      return {0, 0, -1};
   }
   return {0, 0, 0};
 }
-Vec cross(Vec a, Vec b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec cross(Vec a, Vec b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double dot(Vec a, Vec b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 
 // Reads the members of one JSON object with type checks; every error names the item.
 class Reader {
@@ -102,21 +118,25 @@ class Reader {
   Result<FaceDescription> read(const json& root) {
     FaceDescription d;
     if (!root.is_object()) return err("", "the face description must be a JSON object");
-    static const std::set<std::string> kKeys = {"version", "name", "unit_mm", "up", "forward", "left",
-                                                "parts", "feature_points", "regions", "control_points"};
+    static const std::set<std::string> kKeys = {
+        "version", "name",  "unit_mm",        "up",      "forward",
+        "left",    "parts", "feature_points", "regions", "control_points"};
     if (auto e = unknown_keys(root, "", kKeys)) return *e;
     const json* version = root.contains("version") ? &root["version"] : nullptr;
     if (!version) return err("version", "\"version\" is missing (this program reads version 1)");
     if (!version->is_number_integer() || version->get<int64_t>() != 1)
-      return make_error(ErrorKind::kUnsupported, "version " + version->dump() + " is not supported (expected 1)",
+      return make_error(ErrorKind::kUnsupported,
+                        "version " + version->dump() + " is not supported (expected 1)",
                         Location{file_, -1, -1, -1, "version"});
     if (root.contains("name")) {
       if (!root["name"].is_string()) return err("name", "must be a string");
       d.name = root["name"].get<std::string>();
     }
     if (!root.contains("unit_mm"))
-      return err("unit_mm", "\"unit_mm\" is missing: declare the millimetres per model unit (1 for a mesh in "
-                            "millimetres, 1000 for metres)", ErrorKind::kMissing);
+      return err("unit_mm",
+                 "\"unit_mm\" is missing: declare the millimetres per model unit (1 for a mesh in "
+                 "millimetres, 1000 for metres)",
+                 ErrorKind::kMissing);
     if (!root["unit_mm"].is_number() || !(root["unit_mm"].get<double>() > 0) ||
         !std::isfinite(root["unit_mm"].get<double>()))
       return err("unit_mm", "must be a positive number (millimetres per model unit)");
@@ -125,10 +145,15 @@ class Reader {
       if (!root.contains(key)) continue;
       std::optional<Axis> a;
       if (root[key].is_string()) a = parse_axis(root[key].get<std::string>());
-      if (!a) return err(key, std::string("must be one of \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", \"-z\""));
-      if (std::string_view(key) == "up") d.up = *a;
-      else if (std::string_view(key) == "forward") d.forward = *a;
-      else d.left = *a;
+      if (!a)
+        return err(key,
+                   std::string("must be one of \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", \"-z\""));
+      if (std::string_view(key) == "up")
+        d.up = *a;
+      else if (std::string_view(key) == "forward")
+        d.forward = *a;
+      else
+        d.left = *a;
     }
     const Vec u = axis_vector(d.up), f = axis_vector(d.forward);
     if (dot(u, f) != 0) return err("forward", "\"up\" and \"forward\" must be different axes");
@@ -147,14 +172,17 @@ class Reader {
   }
 
  private:
-  Error err(const std::string& item, std::string message, ErrorKind kind = ErrorKind::kSyntax) const {
+  Error err(const std::string& item, std::string message,
+            ErrorKind kind = ErrorKind::kSyntax) const {
     return item_error(kind, file_, item, std::move(message));
   }
 
-  std::optional<Error> unknown_keys(const json& obj, const std::string& where, const std::set<std::string>& keys) {
+  std::optional<Error> unknown_keys(const json& obj, const std::string& where,
+                                    const std::set<std::string>& keys) {
     for (auto it = obj.begin(); it != obj.end(); ++it)
       if (!keys.count(it.key()))
-        return err(where.empty() ? it.key() : where + "." + it.key(), "unknown key \"" + it.key() + "\"");
+        return err(where.empty() ? it.key() : where + "." + it.key(),
+                   "unknown key \"" + it.key() + "\"");
     return std::nullopt;
   }
 
@@ -165,12 +193,16 @@ class Reader {
   }
 
   std::optional<Error> read_parts(const json& root, FaceDescription& d) {
-    if (!root.contains("parts")) return err("parts", "\"parts\" is missing: list the meshes of the face", ErrorKind::kMissing);
+    if (!root.contains("parts"))
+      return err("parts", "\"parts\" is missing: list the meshes of the face", ErrorKind::kMissing);
     const json& parts = root["parts"];
-    if (!parts.is_array() || parts.empty()) return err("parts", "must be a non-empty array of parts");
+    if (!parts.is_array() || parts.empty())
+      return err("parts", "must be a non-empty array of parts");
     if (parts.size() > limits_.max_parts)
-      return err("parts", "more than " + std::to_string(limits_.max_parts) + " parts", ErrorKind::kLimitExceeded);
-    static const std::set<std::string> kKeys = {"name", "kind", "mesh", "mesh_name", "texture", "color"};
+      return err("parts", "more than " + std::to_string(limits_.max_parts) + " parts",
+                 ErrorKind::kLimitExceeded);
+    static const std::set<std::string> kKeys = {"name",      "kind",    "mesh",
+                                                "mesh_name", "texture", "color"};
     for (size_t i = 0; i < parts.size(); ++i) {
       const std::string item = "parts[" + std::to_string(i) + "]";
       const json& p = parts[i];
@@ -178,25 +210,30 @@ class Reader {
       if (auto e = unknown_keys(p, item, kKeys)) return e;
       PartDescription pd;
       for (const char* key : {"name", "mesh"}) {
-        if (!p.contains(key)) return err(item + "." + key, std::string("\"") + key + "\" is missing", ErrorKind::kMissing);
+        if (!p.contains(key))
+          return err(item + "." + key, std::string("\"") + key + "\" is missing",
+                     ErrorKind::kMissing);
         if (!p[key].is_string() || p[key].get<std::string>().empty())
           return err(item + "." + key, "must be a non-empty string");
       }
       pd.name = p["name"].get<std::string>();
       pd.mesh = p["mesh"].get<std::string>();
-      if (part_index(d, pd.name) >= 0) return err(item + ".name", "part \"" + pd.name + "\" is named twice");
+      if (part_index(d, pd.name) >= 0)
+        return err(item + ".name", "part \"" + pd.name + "\" is named twice");
       if (p.contains("kind")) {
         std::optional<PartKind> k;
         if (p["kind"].is_string()) k = parse_kind(p["kind"].get<std::string>());
         if (!k)
-          return err(item + ".kind", "must be one of \"skin\", \"eye_left\", \"eye_right\", \"teeth_upper\", "
-                                     "\"teeth_lower\", \"tongue\", \"other\"");
+          return err(item + ".kind",
+                     "must be one of \"skin\", \"eye_left\", \"eye_right\", \"teeth_upper\", "
+                     "\"teeth_lower\", \"tongue\", \"other\"");
         pd.kind = *k;
       }
       for (const char* key : {"mesh_name", "texture"}) {
         if (!p.contains(key)) continue;
         if (!p[key].is_string()) return err(item + "." + key, "must be a string");
-        (std::string_view(key) == "texture" ? pd.texture : pd.mesh_name) = p[key].get<std::string>();
+        (std::string_view(key) == "texture" ? pd.texture : pd.mesh_name) =
+            p[key].get<std::string>();
       }
       if (p.contains("color")) {
         const json& c = p["color"];
@@ -212,17 +249,21 @@ class Reader {
       }
       d.parts.push_back(std::move(pd));
     }
-    for (PartKind k : {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper, PartKind::kTeethLower,
-                       PartKind::kTongue})
-      if (std::count_if(d.parts.begin(), d.parts.end(), [&](const PartDescription& p) { return p.kind == k; }) > 1)
-        return err("parts", "more than one part of kind \"" + std::string(part_kind_name(k)) + "\"");
+    for (PartKind k : {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
+                       PartKind::kTeethLower, PartKind::kTongue})
+      if (std::count_if(d.parts.begin(), d.parts.end(),
+                        [&](const PartDescription& p) { return p.kind == k; }) > 1)
+        return err("parts",
+                   "more than one part of kind \"" + std::string(part_kind_name(k)) + "\"");
     return std::nullopt;
   }
 
-  std::optional<Error> read_position(const json& v, const std::string& item, std::array<double, 3>& out) {
+  std::optional<Error> read_position(const json& v, const std::string& item,
+                                     std::array<double, 3>& out) {
     if (!v.is_array() || v.size() != 3) return err(item, "must be [x, y, z]");
     for (size_t k = 0; k < 3; ++k) {
-      if (!v[k].is_number() || !std::isfinite(v[k].get<double>())) return err(item, "must be [x, y, z] of finite numbers");
+      if (!v[k].is_number() || !std::isfinite(v[k].get<double>()))
+        return err(item, "must be [x, y, z] of finite numbers");
       out[k] = v[k].get<double>();
     }
     return std::nullopt;
@@ -237,34 +278,40 @@ class Reader {
       if (!index)
         return err(item, "\"" + it.key() + "\" is not an MPEG-4 feature point (2.1 ... 11.6)");
       const json& v = it.value();
-      if (!v.is_object()) return err(item, "must be an object {\"part\", \"vertex\"} or {\"position\"}");
+      if (!v.is_object())
+        return err(item, "must be an object {\"part\", \"vertex\"} or {\"position\"}");
       if (auto e = unknown_keys(v, item, kKeys)) return e;
       FeaturePointDescription fp;
       if (v.contains("part")) {
         if (!v["part"].is_string()) return err(item + ".part", "must be a part name");
         fp.part = part_index(d, v["part"].get<std::string>());
-        if (fp.part < 0) return err(item + ".part", "no part is named \"" + v["part"].get<std::string>() + "\"");
+        if (fp.part < 0)
+          return err(item + ".part", "no part is named \"" + v["part"].get<std::string>() + "\"");
       }
       if (v.contains("vertex")) {
         if (!v["vertex"].is_number_integer() || v["vertex"].get<int64_t>() < 0)
           return err(item + ".vertex", "must be a vertex index (an integer >= 0)");
         fp.vertex = v["vertex"].get<int64_t>();
-        if (fp.part < 0) return err(item + ".part", "a vertex index needs \"part\"", ErrorKind::kMissing);
+        if (fp.part < 0)
+          return err(item + ".part", "a vertex index needs \"part\"", ErrorKind::kMissing);
       }
       if (v.contains("position")) {
         std::array<double, 3> p{};
         if (auto e = read_position(v["position"], item + ".position", p)) return e;
         fp.position = p;
       }
-      if (fp.vertex >= 0 && fp.position) return err(item, "give \"vertex\" or \"position\", not both");
-      if (fp.vertex < 0 && !fp.position) return err(item, "needs \"vertex\" (with \"part\") or \"position\"", ErrorKind::kMissing);
+      if (fp.vertex >= 0 && fp.position)
+        return err(item, "give \"vertex\" or \"position\", not both");
+      if (fp.vertex < 0 && !fp.position)
+        return err(item, "needs \"vertex\" (with \"part\") or \"position\"", ErrorKind::kMissing);
       d.feature_points[static_cast<size_t>(*index)] = fp;
     }
     return std::nullopt;
   }
 
   std::optional<Error> read_regions(const json& regions, FaceDescription& d) {
-    if (!regions.is_array()) return err("regions", "must be an array of {\"region\", \"part\", \"vertices\"}");
+    if (!regions.is_array())
+      return err("regions", "must be an array of {\"region\", \"part\", \"vertices\"}");
     static const std::set<std::string> kKeys = {"region", "part", "vertices"};
     size_t total = 0;
     for (size_t i = 0; i < regions.size(); ++i) {
@@ -274,18 +321,24 @@ class Reader {
       if (auto e = unknown_keys(r, item, kKeys)) return e;
       RegionOverrideDescription o;
       std::optional<Region> region;
-      if (r.contains("region") && r["region"].is_string()) region = region_from_name(r["region"].get<std::string>());
-      if (!region || *region == Region::kCount) return err(item + ".region", "must be a region name (forehead, nose, ...)");
+      if (r.contains("region") && r["region"].is_string())
+        region = region_from_name(r["region"].get<std::string>());
+      if (!region || *region == Region::kCount)
+        return err(item + ".region", "must be a region name (forehead, nose, ...)");
       o.region = *region;
-      if (!r.contains("part") || !r["part"].is_string()) return err(item + ".part", "must be a part name");
+      if (!r.contains("part") || !r["part"].is_string())
+        return err(item + ".part", "must be a part name");
       o.part = part_index(d, r["part"].get<std::string>());
-      if (o.part < 0) return err(item + ".part", "no part is named \"" + r["part"].get<std::string>() + "\"");
-      if (!r.contains("vertices") || !r["vertices"].is_array()) return err(item + ".vertices", "must be an array of vertex indices");
+      if (o.part < 0)
+        return err(item + ".part", "no part is named \"" + r["part"].get<std::string>() + "\"");
+      if (!r.contains("vertices") || !r["vertices"].is_array())
+        return err(item + ".vertices", "must be an array of vertex indices");
       total += r["vertices"].size();
       if (total > limits_.max_override_vertices)
         return err(item + ".vertices", "too many override vertices", ErrorKind::kLimitExceeded);
       for (const json& v : r["vertices"]) {
-        if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > std::numeric_limits<uint32_t>::max())
+        if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
+            v.get<int64_t>() > std::numeric_limits<uint32_t>::max())
           return err(item + ".vertices", "must be an array of vertex indices");
         o.vertices.push_back(static_cast<uint32_t>(v.get<int64_t>()));
       }
@@ -300,13 +353,18 @@ class Reader {
 
 std::array<float, 4> default_color(PartKind k) {
   switch (k) {
-    case PartKind::kSkin: return {0.86f, 0.67f, 0.56f, 1};
+    case PartKind::kSkin:
+      return {0.86f, 0.67f, 0.56f, 1};
     case PartKind::kEyeLeft:
-    case PartKind::kEyeRight: return {0.93f, 0.91f, 0.88f, 1};
+    case PartKind::kEyeRight:
+      return {0.93f, 0.91f, 0.88f, 1};
     case PartKind::kTeethUpper:
-    case PartKind::kTeethLower: return {0.95f, 0.93f, 0.85f, 1};
-    case PartKind::kTongue: return {0.78f, 0.40f, 0.42f, 1};
-    case PartKind::kOther: return {0.8f, 0.8f, 0.8f, 1};
+    case PartKind::kTeethLower:
+      return {0.95f, 0.93f, 0.85f, 1};
+    case PartKind::kTongue:
+      return {0.78f, 0.40f, 0.42f, 1};
+    case PartKind::kOther:
+      return {0.8f, 0.8f, 0.8f, 1};
   }
   return {1, 1, 1, 1};
 }
@@ -316,12 +374,23 @@ void regions_by_part(FaceModel& f) {
   f.vertex_region.assign(f.vertex_count(), Region::kRemainder);
   for (size_t v = 0; v < f.vertex_count(); ++v) {
     switch (f.parts[f.vertex_part[v]].kind) {
-      case PartKind::kEyeLeft: f.vertex_region[v] = Region::kEyeballLeft; break;
-      case PartKind::kEyeRight: f.vertex_region[v] = Region::kEyeballRight; break;
-      case PartKind::kTeethUpper: f.vertex_region[v] = Region::kTeethUpper; break;
-      case PartKind::kTeethLower: f.vertex_region[v] = Region::kTeethLower; break;
-      case PartKind::kTongue: f.vertex_region[v] = Region::kTongue; break;
-      default: break;
+      case PartKind::kEyeLeft:
+        f.vertex_region[v] = Region::kEyeballLeft;
+        break;
+      case PartKind::kEyeRight:
+        f.vertex_region[v] = Region::kEyeballRight;
+        break;
+      case PartKind::kTeethUpper:
+        f.vertex_region[v] = Region::kTeethUpper;
+        break;
+      case PartKind::kTeethLower:
+        f.vertex_region[v] = Region::kTeethLower;
+        break;
+      case PartKind::kTongue:
+        f.vertex_region[v] = Region::kTongue;
+        break;
+      default:
+        break;
     }
   }
 }
@@ -330,12 +399,18 @@ void regions_by_part(FaceModel& f) {
 
 std::string_view axis_name(Axis a) {
   switch (a) {
-    case Axis::kPosX: return "+x";
-    case Axis::kNegX: return "-x";
-    case Axis::kPosY: return "+y";
-    case Axis::kNegY: return "-y";
-    case Axis::kPosZ: return "+z";
-    case Axis::kNegZ: return "-z";
+    case Axis::kPosX:
+      return "+x";
+    case Axis::kNegX:
+      return "-x";
+    case Axis::kPosY:
+      return "+y";
+    case Axis::kNegY:
+      return "-y";
+    case Axis::kPosZ:
+      return "+z";
+    case Axis::kNegZ:
+      return "-z";
   }
   return "?";
 }
@@ -343,8 +418,10 @@ std::string_view axis_name(Axis a) {
 Result<FaceDescription> parse_face_description(std::string_view text, const std::string& file,
                                                const DescriptionLimits& limits) {
   if (text.size() > limits.max_bytes)
-    return make_error(ErrorKind::kLimitExceeded, "the description is larger than " + std::to_string(limits.max_bytes) + " bytes",
-                      Location{file, -1, -1, -1, {}});
+    return make_error(
+        ErrorKind::kLimitExceeded,
+        "the description is larger than " + std::to_string(limits.max_bytes) + " bytes",
+        Location{file, -1, -1, -1, {}});
   size_t deep_at = 0;
   if (nesting_depth(text, 32, &deep_at) > 32) {
     Location loc = text_location(text, deep_at, file);
@@ -358,24 +435,28 @@ Result<FaceDescription> parse_face_description(std::string_view text, const std:
     std::string what = e.what();
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
     const size_t colon = what.find(": ");
-    return make_error(ErrorKind::kSyntax, "JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)), loc);
+    return make_error(ErrorKind::kSyntax,
+                      "JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)), loc);
   } catch (const json::out_of_range&) {
     // A number out of range (1e400): the DOM parser loses the position, the SAX one has it.
     return json_syntax_error<json>(text, file);
   } catch (const std::exception& e) {
-    return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(), Location{file, -1, -1, -1, {}});
+    return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(),
+                      Location{file, -1, -1, -1, {}});
   }
   try {
     return Reader(file, limits).read(root);
   } catch (const std::exception& e) {
-    return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(), Location{file, -1, -1, -1, {}});
+    return make_error(ErrorKind::kSyntax, std::string("JSON: ") + e.what(),
+                      Location{file, -1, -1, -1, {}});
   }
 }
 
-Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshData> meshes, const std::string& file,
-                                const AssembleOptions& options) {
+Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshData> meshes,
+                                const std::string& file, const AssembleOptions& options) {
   if (meshes.size() != desc.parts.size())
-    return make_error(ErrorKind::kUsage, "assemble_face: one mesh per part is needed", Location{file, -1, -1, -1, {}});
+    return make_error(ErrorKind::kUsage, "assemble_face: one mesh per part is needed",
+                      Location{file, -1, -1, -1, {}});
   FaceModel f;
   f.name = desc.name;
   f.source = file;
@@ -398,9 +479,11 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     const size_t nv = m.vertex_count();
     if (m.positions.size() != 3 * nv || (!m.colors.empty() && m.colors.size() != 4 * nv) ||
         (!m.uvs.empty() && m.uvs.size() != 2 * nv) || m.triangles.size() % 3 != 0)
-      return item_error(ErrorKind::kInvalid, file, "parts[" + std::to_string(pi) + "]", "mesh arrays have inconsistent sizes");
+      return item_error(ErrorKind::kInvalid, file, "parts[" + std::to_string(pi) + "]",
+                        "mesh arrays have inconsistent sizes");
     if (f.vertex_count() + nv > std::numeric_limits<uint32_t>::max() / 2)
-      return item_error(ErrorKind::kLimitExceeded, file, "parts[" + std::to_string(pi) + "]", "too many vertices");
+      return item_error(ErrorKind::kLimitExceeded, file, "parts[" + std::to_string(pi) + "]",
+                        "too many vertices");
     Part part;
     part.name = pd.name;
     part.kind = pd.kind;
@@ -408,7 +491,8 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     part.first_triangle = static_cast<uint32_t>(f.triangle_count());
     part.vertex_count = static_cast<uint32_t>(nv);
     const bool has_look = !m.colors.empty() || m.texture.width > 0;
-    part.color = pd.color ? *pd.color : (has_look ? std::array<float, 4>{1, 1, 1, 1} : default_color(pd.kind));
+    part.color = pd.color ? *pd.color
+                          : (has_look ? std::array<float, 4>{1, 1, 1, 1} : default_color(pd.kind));
     std::vector<uint32_t> tris;
     tris.reserve(m.triangles.size());
     size_t degenerate = 0;
@@ -435,12 +519,17 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         return item_error(ErrorKind::kInvalid, file, "parts[" + std::to_string(pi) + "].mesh",
                           "vertex " + std::to_string(v) + " is not finite");
-      f.positions.insert(f.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+      f.positions.insert(f.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                             static_cast<float>(p.z)});
     }
-    if (m.colors.empty()) f.colors.insert(f.colors.end(), 4 * nv, 1.0f);
-    else f.colors.insert(f.colors.end(), m.colors.begin(), m.colors.end());
-    if (m.uvs.empty()) f.uvs.insert(f.uvs.end(), 2 * nv, 0.0f);
-    else f.uvs.insert(f.uvs.end(), m.uvs.begin(), m.uvs.end());
+    if (m.colors.empty())
+      f.colors.insert(f.colors.end(), 4 * nv, 1.0f);
+    else
+      f.colors.insert(f.colors.end(), m.colors.begin(), m.colors.end());
+    if (m.uvs.empty())
+      f.uvs.insert(f.uvs.end(), 2 * nv, 0.0f);
+    else
+      f.uvs.insert(f.uvs.end(), m.uvs.begin(), m.uvs.end());
     for (uint32_t idx : tris) f.triangles.push_back(idx + part.first_vertex);
     part.triangle_count = static_cast<uint32_t>(tris.size() / 3);
     if (m.texture.width > 0 && m.texture.height > 0 && !m.uvs.empty()) {
@@ -471,8 +560,9 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
       const Part& part = f.parts[static_cast<size_t>(fd->part)];
       if (fd->vertex >= static_cast<int64_t>(part.vertex_count))
         return item_error(ErrorKind::kOutOfRange, file, item + ".vertex",
-                          "vertex " + std::to_string(fd->vertex) + " is out of range: part \"" + part.name +
-                              "\" has " + std::to_string(part.vertex_count) + " vertices");
+                          "vertex " + std::to_string(fd->vertex) + " is out of range: part \"" +
+                              part.name + "\" has " + std::to_string(part.vertex_count) +
+                              " vertices");
       fp.vertex = static_cast<int32_t>(part.first_vertex + fd->vertex);
       continue;
     }
@@ -482,7 +572,8 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     const Part& part = f.parts[static_cast<size_t>(fd->part)];
     double best = std::numeric_limits<double>::max();
     for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
-      const double dx = f.positions[3 * v] - p.x, dy = f.positions[3 * v + 1] - p.y, dz = f.positions[3 * v + 2] - p.z;
+      const double dx = f.positions[3 * v] - p.x, dy = f.positions[3 * v + 1] - p.y,
+                   dz = f.positions[3 * v + 2] - p.z;
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 < best) {
         best = d2;
@@ -491,8 +582,9 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     }
     if (options.warn)
       options.warn(file + ": feature point " + name + ": position snapped to vertex " +
-                   std::to_string(static_cast<uint32_t>(fp.vertex) - part.first_vertex) + " of part \"" + part.name +
-                   "\", " + std::to_string(std::sqrt(best)) + " model units away");
+                   std::to_string(static_cast<uint32_t>(fp.vertex) - part.first_vertex) +
+                   " of part \"" + part.name + "\", " + std::to_string(std::sqrt(best)) +
+                   " model units away");
   }
   update_feature_point_positions(f);
   compute_normals(f);
@@ -501,13 +593,15 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
   for (size_t i = 0; i < desc.regions.size(); ++i) {
     const RegionOverrideDescription& o = desc.regions[i];
     if (o.part < 0 || o.part >= static_cast<int>(f.parts.size()))
-      return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].part", "part index out of range");
+      return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].part",
+                        "part index out of range");
     const Part& part = f.parts[static_cast<size_t>(o.part)];
     for (uint32_t v : o.vertices) {
       if (v >= part.vertex_count)
-        return item_error(ErrorKind::kOutOfRange, file, "regions[" + std::to_string(i) + "].vertices",
-                          "vertex " + std::to_string(v) + " is out of range: part \"" + part.name + "\" has " +
-                              std::to_string(part.vertex_count) + " vertices");
+        return item_error(ErrorKind::kOutOfRange, file,
+                          "regions[" + std::to_string(i) + "].vertices",
+                          "vertex " + std::to_string(v) + " is out of range: part \"" + part.name +
+                              "\" has " + std::to_string(part.vertex_count) + " vertices");
       overrides.push_back({part.first_vertex + v, o.region});
     }
   }
@@ -527,10 +621,11 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     if (!missing.empty()) {
       std::string list;
       for (std::string_view n : missing) list += (list.empty() ? "" : ", ") + std::string(n);
-      return item_error(ErrorKind::kMissing, file, "feature_points",
-                        std::to_string(missing.size()) + " required feature point" +
-                            (missing.size() == 1 ? " is" : "s are") + " missing: " + list +
-                            " (the FAPUs and the functional regions need them; see README.md, \"Face files\")");
+      return item_error(
+          ErrorKind::kMissing, file, "feature_points",
+          std::to_string(missing.size()) + " required feature point" +
+              (missing.size() == 1 ? " is" : "s are") + " missing: " + list +
+              " (the FAPUs and the functional regions need them; see README.md, \"Face files\")");
     }
   }
   auto fapus = fapu::compute_fapus(feature_point_set(f));
@@ -544,7 +639,8 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
     Error e = fapus.error();
     e.where.file = file;
     const size_t fp_at = e.message.find("feature point ");
-    if (fp_at != std::string::npos) e.where.item = e.message.substr(fp_at + 14, e.message.find(' ', fp_at + 14) - fp_at - 14);
+    if (fp_at != std::string::npos)
+      e.where.item = e.message.substr(fp_at + 14, e.message.find(' ', fp_at + 14) - fp_at - 14);
     return e;
   } else if (options.warn) {
     options.warn(file + ": no FAPUs: " + fapus.error().message);

@@ -26,7 +26,9 @@ Result<std::string> read_text(const std::string& path) {
     return make_error(ErrorKind::kLimitExceeded, "the face description is larger than 64 MiB",
                       Location{path, -1, -1, -1, {}});
   std::ifstream f(path, std::ios::binary);
-  if (!f) return make_error(ErrorKind::kIo, "cannot be opened for reading", Location{path, -1, -1, -1, {}});
+  if (!f)
+    return make_error(ErrorKind::kIo, "cannot be opened for reading",
+                      Location{path, -1, -1, -1, {}});
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
@@ -34,18 +36,24 @@ Result<std::string> read_text(const std::string& path) {
 MeshData merge(std::vector<MeshData>& meshes) {
   if (meshes.size() == 1) return std::move(meshes.front());
   MeshData out;
-  const bool colors = std::any_of(meshes.begin(), meshes.end(), [](const MeshData& m) { return !m.colors.empty(); });
-  const bool uvs = std::any_of(meshes.begin(), meshes.end(), [](const MeshData& m) { return !m.uvs.empty(); });
+  const bool colors = std::any_of(meshes.begin(), meshes.end(),
+                                  [](const MeshData& m) { return !m.colors.empty(); });
+  const bool uvs =
+      std::any_of(meshes.begin(), meshes.end(), [](const MeshData& m) { return !m.uvs.empty(); });
   for (MeshData& m : meshes) {
     const auto base = static_cast<uint32_t>(out.vertex_count());
     out.positions.insert(out.positions.end(), m.positions.begin(), m.positions.end());
     if (colors) {
-      if (m.colors.empty()) out.colors.insert(out.colors.end(), 4 * m.vertex_count(), 1.0f);
-      else out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
+      if (m.colors.empty())
+        out.colors.insert(out.colors.end(), 4 * m.vertex_count(), 1.0f);
+      else
+        out.colors.insert(out.colors.end(), m.colors.begin(), m.colors.end());
     }
     if (uvs) {
-      if (m.uvs.empty()) out.uvs.insert(out.uvs.end(), 2 * m.vertex_count(), 0.0f);
-      else out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
+      if (m.uvs.empty())
+        out.uvs.insert(out.uvs.end(), 2 * m.vertex_count(), 0.0f);
+      else
+        out.uvs.insert(out.uvs.end(), m.uvs.begin(), m.uvs.end());
     }
     for (uint32_t i : m.triangles) out.triangles.push_back(i + base);
     if (out.texture.width == 0 && m.texture.width > 0) out.texture = std::move(m.texture);
@@ -76,16 +84,21 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
     if (!meshes.ok()) return meshes.error();
     if (options.require_feature_points)
       return make_error(ErrorKind::kMissing,
-                        "a bare mesh has no feature points; describe the face in a JSON face file (see README.md, "
+                        "a bare mesh has no feature points; describe the face in a JSON face file "
+                        "(see README.md, "
                         "\"Face files\")",
                         Location{path, -1, -1, -1, "feature_points"});
     FaceDescription d;
     d.name = fs::path(path).stem().string();
     d.unit_mm = 1;
-    d.parts.push_back({"skin", PartKind::kSkin, fs::path(path).filename().string(), {}, {}, std::nullopt});
+    d.parts.push_back(
+        {"skin", PartKind::kSkin, fs::path(path).filename().string(), {}, {}, std::nullopt});
     std::vector<MeshData> parts;
     parts.push_back(merge(meshes.value()));
-    if (options.warn) options.warn(path + ": a bare mesh: taken as skin in millimetres, MPEG-4 frame (y up, looking along +z)");
+    if (options.warn)
+      options.warn(
+          path +
+          ": a bare mesh: taken as skin in millimetres, MPEG-4 frame (y up, looking along +z)");
     return assemble_face(d, std::move(parts), path, asm_opt);
   }
 
@@ -117,13 +130,17 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
     for (const MeshData& m : it->second)
       if (pd.mesh_name.empty() || m.name == pd.mesh_name) chosen.push_back(m);
     if (chosen.empty())
-      return make_error(ErrorKind::kMissing, "part \"" + pd.name + "\": " + mesh_path + " has no mesh named \"" + pd.mesh_name + "\"",
-                        Location{path, -1, -1, -1, item + ".mesh_name"});
+      return make_error(
+          ErrorKind::kMissing,
+          "part \"" + pd.name + "\": " + mesh_path + " has no mesh named \"" + pd.mesh_name + "\"",
+          Location{path, -1, -1, -1, item + ".mesh_name"});
     MeshData m = merge(chosen);
     if (!pd.texture.empty()) {
       const std::string tex_path = (dir / pd.texture).string();
       auto cached = textures.find(tex_path);
-      if (cached == textures.end()) cached = textures.emplace(tex_path, read_png_file(tex_path, options.max_texture_bytes)).first;
+      if (cached == textures.end())
+        cached =
+            textures.emplace(tex_path, read_png_file(tex_path, options.max_texture_bytes)).first;
       const Result<Texture>& tex = cached->second;
       if (!tex.ok()) {
         Error e = tex.error();
@@ -132,7 +149,8 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
         return e;
       }
       m.texture = tex.value();
-      if (m.uvs.empty() && options.warn) options.warn(path + ": part \"" + pd.name + "\" has a texture but no UVs");
+      if (m.uvs.empty() && options.warn)
+        options.warn(path + ": part \"" + pd.name + "\" has a texture but no UVs");
     }
     parts.push_back(std::move(m));
   }
@@ -157,11 +175,12 @@ Result<FaceModel> load_default_face(const LoadOptions& options) {
   const std::string path = default_face_path();
   std::error_code ec;
   if (!fs::exists(path, ec))
-    return make_error(ErrorKind::kMissing,
-                      "the default head is not built. It is made at build time from "
-                      "/usr/share/assimp/models/Collada/human.zae: install it with 'apt-get install "
-                      "assimp-testmodels' and rebuild (target m4face_default_head)",
-                      Location{path, -1, -1, -1, {}});
+    return make_error(
+        ErrorKind::kMissing,
+        "the default head is not built. It is made at build time from "
+        "/usr/share/assimp/models/Collada/human.zae: install it with 'apt-get install "
+        "assimp-testmodels' and rebuild (target m4face_default_head)",
+        Location{path, -1, -1, -1, {}});
   return load_face(path, options);
 }
 

@@ -10,8 +10,10 @@ void compute_normals(FaceModel& face) {
   const float* p = face.positions.data();
   for (size_t t = 0; t + 2 < face.triangles.size(); t += 3) {
     const uint32_t a = face.triangles[t], b = face.triangles[t + 1], c = face.triangles[t + 2];
-    const double e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1], p[3 * b + 2] - p[3 * a + 2]};
-    const double e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1], p[3 * c + 2] - p[3 * a + 2]};
+    const double e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1],
+                          p[3 * b + 2] - p[3 * a + 2]};
+    const double e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1],
+                          p[3 * c + 2] - p[3 * a + 2]};
     // The cross product's length is twice the area: area weighting for free.
     const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
                          e1[0] * e2[1] - e1[1] * e2[0]};
@@ -23,7 +25,8 @@ void compute_normals(FaceModel& face) {
     const double len = std::sqrt(acc[3 * v] * acc[3 * v] + acc[3 * v + 1] * acc[3 * v + 1] +
                                  acc[3 * v + 2] * acc[3 * v + 2]);
     if (len > 1e-300 && std::isfinite(len)) {
-      for (int k = 0; k < 3; ++k) face.normals[3 * v + k] = static_cast<float>(acc[3 * v + k] / len);
+      for (int k = 0; k < 3; ++k)
+        face.normals[3 * v + k] = static_cast<float>(acc[3 * v + k] / len);
     } else {
       face.normals[3 * v + 2] = 1.0f;
     }

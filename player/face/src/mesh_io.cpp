@@ -5,20 +5,20 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <png.h>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <assimp/Importer.hpp>
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -47,7 +47,8 @@ Error file_error(ErrorKind kind, const std::string& path, std::string message) {
 
 std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -74,11 +75,13 @@ std::ostringstream& openmesh_log() {
   return *log;
 }
 
-Result<std::vector<MeshData>> read_with_openmesh(const std::string& path, const MeshReadOptions& opt) {
+Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
+                                                 const MeshReadOptions& opt) {
   OmMesh mesh;
   mesh.request_vertex_colors();
   mesh.request_vertex_texcoords2D();
-  OpenMesh::IO::Options io_opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::VertexTexCoord;
+  OpenMesh::IO::Options io_opt =
+      OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::VertexTexCoord;
   bool ok = false;
   std::string om_message;
   {
@@ -89,10 +92,12 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path, const 
     omerr().flush();
     om_message = log.str();
   }
-  while (!om_message.empty() && std::isspace(static_cast<unsigned char>(om_message.back()))) om_message.pop_back();
+  while (!om_message.empty() && std::isspace(static_cast<unsigned char>(om_message.back())))
+    om_message.pop_back();
   if (!ok)
-    return file_error(ErrorKind::kSyntax, path,
-                      "the mesh reader rejected the file" + (om_message.empty() ? "" : ": " + om_message));
+    return file_error(
+        ErrorKind::kSyntax, path,
+        "the mesh reader rejected the file" + (om_message.empty() ? "" : ": " + om_message));
   if (mesh.n_vertices() > opt.max_vertices)
     return file_error(ErrorKind::kLimitExceeded, path,
                       std::to_string(mesh.n_vertices()) + " vertices, more than the limit of " +
@@ -169,11 +174,13 @@ Result<Texture> texture_from_embedded(const aiTexture& t, const std::string& nam
 Texture material_texture(const aiScene& scene, const aiMaterial& mat, const std::string& path,
                          const WarnFn& warn, uint64_t max_texture_bytes) {
   aiString tex_path;
-  if (mat.GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) != AI_SUCCESS || tex_path.length == 0) return {};
+  if (mat.GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) != AI_SUCCESS || tex_path.length == 0)
+    return {};
   const std::string name = tex_path.C_Str();
   const aiTexture* embedded = scene.GetEmbeddedTexture(tex_path.C_Str());
-  Result<Texture> t = embedded ? texture_from_embedded(*embedded, name)
-                               : read_png_file((fs::path(path).parent_path() / name).string(), max_texture_bytes);
+  Result<Texture> t =
+      embedded ? texture_from_embedded(*embedded, name)
+               : read_png_file((fs::path(path).parent_path() / name).string(), max_texture_bytes);
   if (!t.ok()) {
     if (warn) warn(path + ": texture '" + name + "' not used: " + t.error().to_string());
     return {};
@@ -186,10 +193,11 @@ std::string gltf_json(const std::string& path, const std::string& ext) {
   std::ifstream f(path, std::ios::binary);
   if (ext == ".gltf") return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
   unsigned char h[20];
-  if (ext != ".glb" || !f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0 ||
-      std::memcmp(h + 16, "JSON", 4) != 0)
+  if (ext != ".glb" || !f.read(reinterpret_cast<char*>(h), sizeof h) ||
+      std::memcmp(h, "glTF", 4) != 0 || std::memcmp(h + 16, "JSON", 4) != 0)
     return {};
-  const size_t length = size_t{h[12]} | size_t{h[13]} << 8 | size_t{h[14]} << 16 | size_t{h[15]} << 24;
+  const size_t length =
+      size_t{h[12]} | size_t{h[13]} << 8 | size_t{h[14]} << 16 | size_t{h[15]} << 24;
   std::string json(length, '\0');  // within the file: check_glb ran first
   f.read(json.data(), static_cast<std::streamsize>(length));
   json.resize(static_cast<size_t>(f.gcount()));
@@ -202,9 +210,11 @@ std::string gltf_json(const std::string& path, const std::string& ext) {
 Status check_gltf_triangles(const std::string& path, const std::string& ext) {
   const nlohmann::json doc = nlohmann::json::parse(gltf_json(path, ext), nullptr, false);
   if (!doc.is_object() || !doc.contains("meshes") || !doc["meshes"].is_array()) return {};
-  const nlohmann::json* accessors = doc.contains("accessors") && doc["accessors"].is_array() ? &doc["accessors"] : nullptr;
+  const nlohmann::json* accessors =
+      doc.contains("accessors") && doc["accessors"].is_array() ? &doc["accessors"] : nullptr;
   auto count_of = [&](const nlohmann::json& index) -> int64_t {
-    if (!accessors || !index.is_number_unsigned() || index.get<size_t>() >= accessors->size()) return -1;
+    if (!accessors || !index.is_number_unsigned() || index.get<size_t>() >= accessors->size())
+      return -1;
     const nlohmann::json& a = (*accessors)[index.get<size_t>()];
     return a.contains("count") && a["count"].is_number_unsigned() ? a["count"].get<int64_t>() : -1;
   };
@@ -215,15 +225,18 @@ Status check_gltf_triangles(const std::string& path, const std::string& ext) {
   std::vector<Expected> expected;
   for (size_t m = 0; m < doc["meshes"].size(); ++m) {
     const nlohmann::json& mesh = doc["meshes"][m];
-    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) return {};
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array())
+      return {};
     for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
       const nlohmann::json& prim = mesh["primitives"][p];
       if (!prim.is_object()) return {};
-      const int mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int>() : 4;
+      const int mode =
+          prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int>() : 4;
       int64_t n = -1;
       if (prim.contains("indices")) {
         n = count_of(prim["indices"]);
-      } else if (prim.contains("attributes") && prim["attributes"].is_object() && prim["attributes"].contains("POSITION")) {
+      } else if (prim.contains("attributes") && prim["attributes"].is_object() &&
+                 prim["attributes"].contains("POSITION")) {
         n = count_of(prim["attributes"]["POSITION"]);
       }
       int64_t tris = -1;
@@ -234,7 +247,8 @@ Status check_gltf_triangles(const std::string& path, const std::string& ext) {
   }
   Assimp::Importer importer;
   const aiScene* raw = importer.ReadFile(path, 0);
-  if (!raw || raw->mNumMeshes != expected.size()) return {};  // not one mesh per primitive: no verdict
+  if (!raw || raw->mNumMeshes != expected.size())
+    return {};  // not one mesh per primitive: no verdict
   for (size_t i = 0; i < expected.size(); ++i) {
     const Expected& e = expected[i];
     const int64_t got = raw->mMeshes[i]->mNumFaces;
@@ -244,21 +258,24 @@ Status check_gltf_triangles(const std::string& path, const std::string& ext) {
                             " triangles use a vertex index past the primitive's " +
                             std::to_string(raw->mMeshes[i]->mNumVertices) + " vertices",
                         Location{path, -1, -1, -1,
-                                 "meshes[" + std::to_string(e.mesh) + "].primitives[" + std::to_string(e.primitive) +
-                                     "].indices"});
+                                 "meshes[" + std::to_string(e.mesh) + "].primitives[" +
+                                     std::to_string(e.primitive) + "].indices"});
   }
   return {};
 }
 
-Result<std::vector<MeshData>> read_with_assimp(const std::string& path, const MeshReadOptions& opt) {
+Result<std::vector<MeshData>> read_with_assimp(const std::string& path,
+                                               const MeshReadOptions& opt) {
   Assimp::Importer importer;
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                                  aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure);
   if (!scene || !scene->mRootNode)
-    return file_error(ErrorKind::kSyntax, path, std::string("the mesh reader rejected the file: ") +
-                                                    importer.GetErrorString());
+    return file_error(
+        ErrorKind::kSyntax, path,
+        std::string("the mesh reader rejected the file: ") + importer.GetErrorString());
   const std::string ext = lower_extension(path);
   if (ext == ".gltf" || ext == ".glb")
     if (Status s = check_gltf_triangles(path, ext); !s.ok()) return s.error();
@@ -274,7 +291,8 @@ Result<std::vector<MeshData>> read_with_assimp(const std::string& path, const Me
     MeshData m;
     m.name = am.mName.C_Str();
     for (unsigned v = 0; v < am.mNumVertices; ++v)
-      m.positions.insert(m.positions.end(), {am.mVertices[v].x, am.mVertices[v].y, am.mVertices[v].z});
+      m.positions.insert(m.positions.end(),
+                         {am.mVertices[v].x, am.mVertices[v].y, am.mVertices[v].z});
     if (am.HasVertexColors(0))
       for (unsigned v = 0; v < am.mNumVertices; ++v) {
         const aiColor4D& c = am.mColors[0][v];
@@ -322,7 +340,8 @@ Status check_glb(const std::string& path, uint64_t file_size) {
   // Without the magic Assimp would look for another importer by content and may find
   // one (its PLY reader crashed on a .glb holding PLY text; fuzz_mesh_loader).
   if (!f.read(reinterpret_cast<char*>(h), sizeof h) || std::memcmp(h, "glTF", 4) != 0)
-    return make_error(ErrorKind::kSyntax, "not a binary glTF file: expected the 12-byte header starting \"glTF\"",
+    return make_error(ErrorKind::kSyntax,
+                      "not a binary glTF file: expected the 12-byte header starting \"glTF\"",
                       Location{path, -1, -1, 0, {}});
   auto u32 = [](const unsigned char* b) {
     return uint64_t{b[0]} | uint64_t{b[1]} << 8 | uint64_t{b[2]} << 16 | uint64_t{b[3]} << 24;
@@ -330,8 +349,8 @@ Status check_glb(const std::string& path, uint64_t file_size) {
   const uint64_t declared = u32(h + 8);
   if (declared > file_size)
     return make_error(ErrorKind::kLimitExceeded,
-                      "the GLB header declares " + std::to_string(declared) + " bytes, the file has " +
-                          std::to_string(file_size),
+                      "the GLB header declares " + std::to_string(declared) +
+                          " bytes, the file has " + std::to_string(file_size),
                       Location{path, -1, -1, 8, {}});
   uint64_t at = 12;
   for (int chunk = 0; at + 8 <= declared; ++chunk) {
@@ -340,11 +359,12 @@ Status check_glb(const std::string& path, uint64_t file_size) {
     if (!f.read(reinterpret_cast<char*>(c), sizeof c)) break;
     const uint64_t length = u32(c);
     if (length > declared - at - 8)
-      return make_error(ErrorKind::kLimitExceeded,
-                        std::string(chunk == 0 ? "the JSON chunk" : "chunk " + std::to_string(chunk)) + " claims " +
-                            std::to_string(length) + " bytes, only " + std::to_string(declared - at - 8) +
-                            " follow in the file",
-                        Location{path, -1, -1, static_cast<int64_t>(at), {}});
+      return make_error(
+          ErrorKind::kLimitExceeded,
+          std::string(chunk == 0 ? "the JSON chunk" : "chunk " + std::to_string(chunk)) +
+              " claims " + std::to_string(length) + " bytes, only " +
+              std::to_string(declared - at - 8) + " follow in the file",
+          Location{path, -1, -1, static_cast<int64_t>(at), {}});
     at += 8 + length;
   }
   return {};
@@ -363,7 +383,9 @@ Status check_obj(const std::string& path) {
   const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
   for (int64_t line_no = 1; std::getline(f, line); ++line_no) {
     size_t i = 0;
-    auto blank = [&](size_t k) { return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r'); };
+    auto blank = [&](size_t k) {
+      return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r');
+    };
     while (blank(i)) ++i;
     size_t word_end = i;
     while (word_end < line.size() && !blank(word_end)) ++word_end;
@@ -379,8 +401,9 @@ Status check_obj(const std::string& path) {
         while (blank(k)) ++k;
         if (k >= line.size()) {
           if (kind == 1 && c == 1) break;  // "vt u" alone is allowed
-          return at(k, ErrorKind::kSyntax, "expected " + std::string(kind == 1 ? "2" : "3") + " numbers after '" +
-                                               std::string(word) + "'");
+          return at(k, ErrorKind::kSyntax,
+                    "expected " + std::string(kind == 1 ? "2" : "3") + " numbers after '" +
+                        std::string(word) + "'");
         }
         const size_t start = k;
         while (k < line.size() && !blank(k)) ++k;
@@ -388,10 +411,12 @@ Status check_obj(const std::string& path) {
         char* end = nullptr;
         const double x = std::strtod(token.c_str(), &end);
         if (end != token.c_str() + token.size())
-          return at(start, ErrorKind::kSyntax, "expected a number, found '" + token.substr(0, 24) + "'");
+          return at(start, ErrorKind::kSyntax,
+                    "expected a number, found '" + token.substr(0, 24) + "'");
         if (!std::isfinite(x))
-          return at(start, ErrorKind::kInvalid, std::string(kind == 0 ? "vertex" : kinds[kind]) + " coordinate '" +
-                                                    token.substr(0, 24) + "' is not finite");
+          return at(start, ErrorKind::kInvalid,
+                    std::string(kind == 0 ? "vertex" : kinds[kind]) + " coordinate '" +
+                        token.substr(0, 24) + "' is not finite");
       }
     } else if (word == "f" || word == "l" || word == "p") {
       for (size_t k = word_end;;) {
@@ -409,14 +434,17 @@ Status check_obj(const std::string& path) {
             errno = 0;
             const long long v = std::strtoll(token.c_str(), &end, 10);
             if (end != token.c_str() + token.size() || errno == ERANGE)
-              return at(p, ErrorKind::kSyntax, "expected a " + std::string(kinds[kind]) + " index, found '" +
-                                                   token.substr(0, 24) + "'");
+              return at(p, ErrorKind::kSyntax,
+                        "expected a " + std::string(kinds[kind]) + " index, found '" +
+                            token.substr(0, 24) + "'");
             if (v == 0)
-              return at(p, ErrorKind::kOutOfRange, std::string(kinds[kind]) + " index 0: OBJ indices start at 1");
+              return at(p, ErrorKind::kOutOfRange,
+                        std::string(kinds[kind]) + " index 0: OBJ indices start at 1");
             if (v < 0 && -v > counts[kind])
               return at(p, ErrorKind::kOutOfRange,
-                        std::string(kinds[kind]) + " index " + token + " reaches before the first " + kinds[kind] +
-                            " (" + std::to_string(counts[kind]) + " so far)");
+                        std::string(kinds[kind]) + " index " + token +
+                            " reaches before the first " + kinds[kind] + " (" +
+                            std::to_string(counts[kind]) + " so far)");
             if (v > forward[kind].index) forward[kind] = {v, line_no, static_cast<int64_t>(p) + 1};
           }
           p = slash + 1;
@@ -429,7 +457,8 @@ Status check_obj(const std::string& path) {
     if (forward[kind].index > counts[kind])
       return make_error(ErrorKind::kOutOfRange,
                         std::string(kinds[kind]) + " index " + std::to_string(forward[kind].index) +
-                            " is past the last " + kinds[kind] + " (the file has " + std::to_string(counts[kind]) + ")",
+                            " is past the last " + kinds[kind] + " (the file has " +
+                            std::to_string(counts[kind]) + ")",
                         Location{path, forward[kind].line, forward[kind].column, -1, {}});
   return {};
 }
@@ -448,7 +477,8 @@ Status check_ply(const std::string& path) {
     bytes += line.size() + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     auto at = [&](const std::string& what) {
-      return make_error(ErrorKind::kSyntax, "PLY header: " + what, Location{path, line_no, 1, -1, {}});
+      return make_error(ErrorKind::kSyntax, "PLY header: " + what,
+                        Location{path, line_no, 1, -1, {}});
     };
     std::istringstream words(line);
     std::string word;
@@ -464,8 +494,8 @@ Status check_ply(const std::string& path) {
     // OpenMesh 9.0 also loops forever on a format or property line it cannot parse
     // ("Unsupported entry type" without end), so both are checked word by word.
     static const std::set<std::string> kTypes = {
-        "char",  "uchar",  "short",  "ushort",  "int",    "uint",   "float",   "double",
-        "int8",  "uint8",  "int16",  "uint16",  "int32",  "uint32", "float32", "float64"};
+        "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+        "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
     std::string extra;
     if (word == "format") {
       std::string kind, version;
@@ -487,18 +517,21 @@ Status check_ply(const std::string& path) {
         std::string count_type, item_type;
         if (!(words >> count_type >> item_type >> name) || (words >> extra) ||
             !kTypes.count(count_type) || !kTypes.count(item_type))
-          return at("expected \"property list <count type> <item type> <name>\" with types "
-                    "char, uchar, short, ushort, int, uint, float, double or their sized names");
+          return at(
+              "expected \"property list <count type> <item type> <name>\" with types "
+              "char, uchar, short, ushort, int, uint, float, double or their sized names");
       } else if (!(words >> name) || (words >> extra) || !kTypes.count(type)) {
-        return at("expected \"property <type> <name>\" with a type char, uchar, short, "
-                  "ushort, int, uint, float, double or their sized names");
+        return at(
+            "expected \"property <type> <name>\" with a type char, uchar, short, "
+            "ushort, int, uint, float, double or their sized names");
       }
     } else if (word != "comment" && word != "obj_info" && !word.empty()) {
       return at("unknown header line '" + word.substr(0, 24) + "'");
     }
     if (bytes > 64 * 1024) break;
   }
-  return make_error(ErrorKind::kSyntax, "PLY header: no end_header within the first 64 KiB", Location{path, -1, -1, -1, {}});
+  return make_error(ErrorKind::kSyntax, "PLY header: no end_header within the first 64 KiB",
+                    Location{path, -1, -1, -1, {}});
 }
 
 // An OFF header, before OpenMesh reads it: OpenMesh 9.0's ASCII reader loops forever on a
@@ -512,7 +545,8 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
   std::string line;
   int64_t line_no = 0;
   auto at = [&](const std::string& what) {
-    return make_error(ErrorKind::kSyntax, "OFF header: " + what, Location{path, line_no, 1, -1, {}});
+    return make_error(ErrorKind::kSyntax, "OFF header: " + what,
+                      Location{path, line_no, 1, -1, {}});
   };
   auto next = [&]() -> bool {  // the next line that is neither blank nor a comment
     while (std::getline(f, line)) {
@@ -546,7 +580,8 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
   }
   if (v < 0 || fc < 0) return at("negative vertex or face count");
   const auto limit = static_cast<unsigned long long>(options.max_vertices);
-  if (static_cast<unsigned long long>(v) > limit || static_cast<unsigned long long>(fc) > 4 * limit + 16)
+  if (static_cast<unsigned long long>(v) > limit ||
+      static_cast<unsigned long long>(fc) > 4 * limit + 16)
     return make_error(ErrorKind::kLimitExceeded,
                       "OFF header: " + std::to_string(v) + " vertices and " + std::to_string(fc) +
                           " faces, more than the limit of " + std::to_string(options.max_vertices) +
@@ -560,13 +595,17 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
     return make_error(ErrorKind::kSyntax, "OFF: " + what, Location{path, line_no, 1, -1, {}});
   };
   for (long long i = 0; i < v; ++i) {
-    if (!next()) return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(v) + " vertices");
+    if (!next())
+      return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(v) +
+                     " vertices");
     std::istringstream xyz(line);
     double x, y, z;
     if (!(xyz >> x >> y >> z)) return body_at("expected a vertex \"<x> <y> <z>\"");
   }
   for (long long i = 0; i < fc; ++i) {
-    if (!next()) return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(fc) + " faces");
+    if (!next())
+      return body_at("the file ends after " + std::to_string(i) + " of " + std::to_string(fc) +
+                     " faces");
     std::istringstream face(line);
     long long n = 0;
     if (!(face >> n) || n < 3 || n > 1024)
@@ -583,17 +622,20 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
 
 }  // namespace
 
-Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options) {
+Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
+                                             const MeshReadOptions& options) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    return file_error(ErrorKind::kIo, path, fs::exists(path, ec) ? "not a regular file" : "no such file");
+    return file_error(ErrorKind::kIo, path,
+                      fs::exists(path, ec) ? "not a regular file" : "no such file");
   const auto file_size = fs::file_size(path, ec);
   if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
   if (file_size > options.max_file_bytes)
     return file_error(ErrorKind::kLimitExceeded, path,
                       std::to_string(file_size) + " bytes, more than the limit of " +
                           std::to_string(options.max_file_bytes));
-  if (!std::ifstream(path, std::ios::binary)) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  if (!std::ifstream(path, std::ios::binary))
+    return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   const std::string ext = lower_extension(path);
   if (ext == ".glb")
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
@@ -604,7 +646,8 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
   if (ext == ".gltf" || ext == ".dae") {
     std::ifstream f(path, std::ios::binary);
     char c = 0;
-    while (f.get(c) && (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\xef' || c == '\xbb' || c == '\xbf')) {
+    while (f.get(c) && (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\xef' ||
+                        c == '\xbb' || c == '\xbf')) {
     }
     const char want = ext == ".gltf" ? '{' : '<';
     if (!f || c != want)
@@ -625,10 +668,11 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
                ext == ".3ds" || ext == ".x3d" || ext == ".blend") {
       meshes = read_with_assimp(path, options);
     } else {
-      return file_error(ErrorKind::kUnsupported, path,
-                        "unknown mesh format '" + ext +
-                            "'; expected .obj, .ply, .off, .stl (OpenMesh) or .gltf, .glb, .dae, .zae, .fbx "
-                            "(Assimp)");
+      return file_error(
+          ErrorKind::kUnsupported, path,
+          "unknown mesh format '" + ext +
+              "'; expected .obj, .ply, .off, .stl (OpenMesh) or .gltf, .glb, .dae, .zae, .fbx "
+              "(Assimp)");
     }
   } catch (const std::exception& e) {
     return file_error(ErrorKind::kSyntax, path, std::string("the mesh reader failed: ") + e.what());
@@ -636,11 +680,13 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const Mesh
   if (!meshes.ok()) return meshes;
   size_t triangles = 0;
   for (MeshData& m : meshes.value()) {
-    if (!all_finite(m.positions)) return file_error(ErrorKind::kInvalid, path, "a vertex coordinate is not finite");
+    if (!all_finite(m.positions))
+      return file_error(ErrorKind::kInvalid, path, "a vertex coordinate is not finite");
     if (!all_finite(m.uvs)) m.uvs.clear();
     triangles += m.triangles.size() / 3;
   }
-  if (triangles == 0) return file_error(ErrorKind::kInvalid, path, "the file holds no triangles (empty mesh)");
+  if (triangles == 0)
+    return file_error(ErrorKind::kInvalid, path, "the file holds no triangles (empty mesh)");
   return meshes;
 }
 
@@ -648,7 +694,8 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
   if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0)
     return make_error(ErrorKind::kBadHeader, "not a PNG file", Location{name, -1, -1, 0, {}});
   std::string err;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, png_error_fn, png_warning_fn);
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, png_error_fn, png_warning_fn);
   if (!png) return make_error(ErrorKind::kIo, "out of memory", Location{name, -1, -1, -1, {}});
   png_infop info = png_create_info_struct(png);
   PngSource src{bytes, 0};
@@ -668,14 +715,15 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
   if (w > side || h > side) {
     png_destroy_read_struct(&png, &info, nullptr);
     return make_error(ErrorKind::kLimitExceeded,
-                      "PNG is " + std::to_string(w) + "x" + std::to_string(h) + ", expected sides of 1 to " +
-                          std::to_string(side),
+                      "PNG is " + std::to_string(w) + "x" + std::to_string(h) +
+                          ", expected sides of 1 to " + std::to_string(side),
                       Location{name, -1, -1, -1, {}});
   }
   const int color_type = png_get_color_type(png, info);
   png_set_expand(png);
   png_set_strip_16(png);
-  if (color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+  if (color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA)
+    png_set_gray_to_rgb(png);
   png_set_add_alpha(png, 0xff, PNG_FILLER_AFTER);
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
@@ -693,25 +741,28 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
 Result<Texture> read_png_file(const std::string& path, uint64_t max_bytes) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    return file_error(ErrorKind::kIo, path, fs::exists(path, ec) ? "not a regular file" : "no such file");
+    return file_error(ErrorKind::kIo, path,
+                      fs::exists(path, ec) ? "not a regular file" : "no such file");
   const auto size = fs::file_size(path, ec);
   if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
   if (size > max_bytes)
     return file_error(ErrorKind::kLimitExceeded, path,
-                      std::to_string(size) + " bytes, more than the texture limit of " + std::to_string(max_bytes));
+                      std::to_string(size) + " bytes, more than the texture limit of " +
+                          std::to_string(max_bytes));
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   return decode_png(bytes, path);
 }
 
-Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
-                      const WarnFn& warn) {
+Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,
+                      const std::string& what, const WarnFn& warn) {
   for (uint32_t i : triangles)
     if (i >= vertex_count)
-      return make_error(ErrorKind::kOutOfRange,
-                        "a triangle uses vertex " + std::to_string(i) + " of " + std::to_string(vertex_count),
-                        Location{what, -1, -1, -1, {}});
+      return make_error(
+          ErrorKind::kOutOfRange,
+          "a triangle uses vertex " + std::to_string(i) + " of " + std::to_string(vertex_count),
+          Location{what, -1, -1, -1, {}});
   // Directed edges as (low << 32 | high) << 1 | (low -> high); sorted, equal undirected
   // edges are adjacent.
   std::vector<uint64_t> edges;
@@ -727,13 +778,16 @@ Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, 
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     int forward = 0;
-    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) forward += static_cast<int>(edges[j++] & 1);
+    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1))
+      forward += static_cast<int>(edges[j++] & 1);
     const size_t uses = j - i;
-    const auto lo = static_cast<uint32_t>(edges[i] >> 33), hi = static_cast<uint32_t>((edges[i] >> 1) & 0xffffffffu);
+    const auto lo = static_cast<uint32_t>(edges[i] >> 33),
+               hi = static_cast<uint32_t>((edges[i] >> 1) & 0xffffffffu);
     if (uses > 2)
       return make_error(ErrorKind::kInvalid,
-                        "the mesh is not manifold: edge " + std::to_string(lo) + "-" + std::to_string(hi) +
-                            " is used by " + std::to_string(uses) + " triangles",
+                        "the mesh is not manifold: edge " + std::to_string(lo) + "-" +
+                            std::to_string(hi) + " is used by " + std::to_string(uses) +
+                            " triangles",
                         Location{what, -1, -1, -1, {}});
     if (uses == 2 && forward != 1 && !warned && warn) {
       warn(what + ": triangles around edge " + std::to_string(lo) + "-" + std::to_string(hi) +

@@ -25,21 +25,35 @@ constexpr double kPi = std::numbers::pi;
 struct V3 {
   double x = 0, y = 0, z = 0;
 };
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double length(V3 a) { return std::sqrt(dot(a, a)); }
-V3 normalize(V3 a) { return a * (1.0 / length(a)); }
+V3 operator+(V3 a, V3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+V3 operator-(V3 a, V3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V3 operator*(V3 a, double s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+double dot(V3 a, V3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double length(V3 a) {
+  return std::sqrt(dot(a, a));
+}
+V3 normalize(V3 a) {
+  return a * (1.0 / length(a));
+}
 
 // Geometry of the design, millimetres.
 constexpr V3 kRayCentre{0, -40, 0};
 constexpr double kEyeX = 31, kEyeY = 0, kEyeZ = 68, kEyeRadius = 12, kLidRadius = 13.3;
-constexpr double kMouthCornerX = 22;     // inner lip corners 2.4 / 2.5
+constexpr double kMouthCornerX = 22;                  // inner lip corners 2.4 / 2.5
 constexpr double kEyeInnerX = 18.5, kEyeOuterX = 44;  // 3.11 and 3.7
-constexpr int kRowsBelowMouth = 15;  // rows from the neck stump up to the mouth
-constexpr double kLipGap = 1.4;          // neutral opening between the inner lip lines
+constexpr int kRowsBelowMouth = 15;                   // rows from the neck stump up to the mouth
+constexpr double kLipGap = 1.4;                       // neutral opening between the inner lip lines
 constexpr double kUpperLidAngle = 27 * kPi / 180, kLowerLidAngle = 22 * kPi / 180;
 
 // Approximate ellipsoid distance (Quilez): exact on the surface, good enough near it.
@@ -55,24 +69,26 @@ double smin(double a, double b, double k) {
   const double h = std::clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);
   return b + (a - b) * h - k * h * (1.0 - h);
 }
-double smax(double a, double b, double k) { return -smin(-a, -b, k); }
+double smax(double a, double b, double k) {
+  return -smin(-a, -b, k);
+}
 
 double head_sdf(V3 p) {
-  double d = ellipsoid(p, {0, 18, -12}, {74, 92, 98});                  // cranium
-  d = smin(d, ellipsoid(p, {0, -28, 20}, {62, 66, 68}), 18);           // face
-  d = smin(d, ellipsoid(p, {0, -72, 22}, {53, 42, 58}), 16);           // jaw
-  d = smin(d, ellipsoid(p, {0, -101, 60}, {21, 16, 18}), 10);          // chin
-  d = smin(d, ellipsoid(p, {0, -150, -15}, {50, 85, 54}), 20);         // neck
-  d = smin(d, ellipsoid(p, {0, 17, 70}, {54, 12, 20}), 14);            // brow ridge
-  d = smin(d, ellipsoid(p, {0, -18, 86}, {8.5, 26, 11}), 6);           // nose bridge
-  d = smin(d, ellipsoid(p, {0, -37, 97}, {10, 9, 9}), 6);              // nose tip
-  d = smin(d, ellipsoid(p, {0, -58.5, 84}, {25, 6.5, 8}), 4);          // upper lip
-  d = smin(d, ellipsoid(p, {0, -70, 82}, {23, 7, 8}), 4);              // lower lip
+  double d = ellipsoid(p, {0, 18, -12}, {74, 92, 98});          // cranium
+  d = smin(d, ellipsoid(p, {0, -28, 20}, {62, 66, 68}), 18);    // face
+  d = smin(d, ellipsoid(p, {0, -72, 22}, {53, 42, 58}), 16);    // jaw
+  d = smin(d, ellipsoid(p, {0, -101, 60}, {21, 16, 18}), 10);   // chin
+  d = smin(d, ellipsoid(p, {0, -150, -15}, {50, 85, 54}), 20);  // neck
+  d = smin(d, ellipsoid(p, {0, 17, 70}, {54, 12, 20}), 14);     // brow ridge
+  d = smin(d, ellipsoid(p, {0, -18, 86}, {8.5, 26, 11}), 6);    // nose bridge
+  d = smin(d, ellipsoid(p, {0, -37, 97}, {10, 9, 9}), 6);       // nose tip
+  d = smin(d, ellipsoid(p, {0, -58.5, 84}, {25, 6.5, 8}), 4);   // upper lip
+  d = smin(d, ellipsoid(p, {0, -70, 82}, {23, 7, 8}), 4);       // lower lip
   for (double s : {-1.0, 1.0}) {
-    d = smin(d, ellipsoid(p, {s * 44, -20, 56}, {20, 13, 18}), 10);    // cheekbone
-    d = smin(d, ellipsoid(p, {s * 72, -18, -8}, {9, 30, 16}), 6);      // ear
-    d = smin(d, ellipsoid(p, {s * 11, -40, 88}, {7, 6, 7}), 4);        // nostril wing
-    d = smax(d, -ellipsoid(p, {s * kEyeX, 2, 86}, {15, 11, 11}), 8);   // eye socket
+    d = smin(d, ellipsoid(p, {s * 44, -20, 56}, {20, 13, 18}), 10);          // cheekbone
+    d = smin(d, ellipsoid(p, {s * 72, -18, -8}, {9, 30, 16}), 6);            // ear
+    d = smin(d, ellipsoid(p, {s * 11, -40, 88}, {7, 6, 7}), 4);              // nostril wing
+    d = smax(d, -ellipsoid(p, {s * kEyeX, 2, 86}, {15, 11, 11}), 8);         // eye socket
     d = smin(d, length(p - V3{s * kEyeX, kEyeY, kEyeZ}) - kLidRadius, 2.5);  // eyelids
   }
   return d;
@@ -94,7 +110,9 @@ V3 surface_on_ray(V3 dir) {
   }
   return kRayCentre + dir * (0.5 * (t_in + t_out));
 }
-V3 surface_toward(V3 p) { return surface_on_ray(normalize(p - kRayCentre)); }
+V3 surface_toward(V3 p) {
+  return surface_on_ray(normalize(p - kRayCentre));
+}
 
 // 1 at t = 0.5, falling to 0 at the corners t = 0 and 1; 0 outside.
 double almond(double x, double x0, double x1) {
@@ -211,7 +229,9 @@ struct Skin {
   std::vector<double> cols;  // azimuths in (-pi, pi], ascending
   std::vector<V3> grid;      // rows x cols surface points before the openings
   int mid = 0;               // the column of azimuth 0 (the midline)
-  V3 at(int i, int j) const { return grid[static_cast<size_t>(i) * cols.size() + static_cast<size_t>(j)]; }
+  V3 at(int i, int j) const {
+    return grid[static_cast<size_t>(i) * cols.size() + static_cast<size_t>(j)];
+  }
 };
 
 Skin sample_skin() {
@@ -237,8 +257,8 @@ Skin sample_skin() {
   s.cols.insert(s.cols.end(), half.begin(), half.end());  // ends with pi
   for (double phi : s.rows)
     for (double th : s.cols)
-      s.grid.push_back(surface_on_ray({std::cos(phi) * std::sin(th), std::sin(phi),
-                                       std::cos(phi) * std::cos(th)}));
+      s.grid.push_back(surface_on_ray(
+          {std::cos(phi) * std::sin(th), std::sin(phi), std::cos(phi) * std::cos(th)}));
   return s;
 }
 
@@ -246,7 +266,8 @@ Skin sample_skin() {
 int nearest_col(const Skin& s, int row, double x) {
   int best = s.mid;
   for (int j = 0; j < static_cast<int>(s.cols.size()); ++j)
-    if (s.at(row, j).z > 0 && std::abs(s.at(row, j).x - x) < std::abs(s.at(row, best).x - x)) best = j;
+    if (s.at(row, j).z > 0 && std::abs(s.at(row, j).x - x) < std::abs(s.at(row, best).x - x))
+      best = j;
   return best;
 }
 
@@ -270,8 +291,10 @@ void build_skin(FaceModel& f, Builder& b) {
   const int mouth_row = kRowsBelowMouth, eye_row = kRowsBelowMouth + 10;
   const Slit mouth{mouth_row, nearest_col(s, mouth_row, -kMouthCornerX),
                    nearest_col(s, mouth_row, kMouthCornerX)};
-  const Slit eye_l{eye_row, nearest_col(s, eye_row, kEyeInnerX), nearest_col(s, eye_row, kEyeOuterX)};
-  const Slit eye_r{eye_row, nearest_col(s, eye_row, -kEyeOuterX), nearest_col(s, eye_row, -kEyeInnerX)};
+  const Slit eye_l{eye_row, nearest_col(s, eye_row, kEyeInnerX),
+                   nearest_col(s, eye_row, kEyeOuterX)};
+  const Slit eye_r{eye_row, nearest_col(s, eye_row, -kEyeOuterX),
+                   nearest_col(s, eye_row, -kEyeInnerX)};
   const Slit* slits[] = {&mouth, &eye_l, &eye_r};
   const auto in_slit = [&](int i, int j) {
     for (const Slit* sl : slits)
@@ -294,7 +317,9 @@ void build_skin(FaceModel& f, Builder& b) {
     }
     return p;
   };
-  const auto side_of = [&](int i, int slit_row) { return i > slit_row ? 1 : (i < slit_row ? -1 : 0); };
+  const auto side_of = [&](int i, int slit_row) {
+    return i > slit_row ? 1 : (i < slit_row ? -1 : 0);
+  };
 
   b.begin_part("skin", PartKind::kSkin);
   std::vector<uint32_t> upper(static_cast<size_t>(nr * nc)), lower(static_cast<size_t>(nr * nc));
@@ -303,7 +328,8 @@ void build_skin(FaceModel& f, Builder& b) {
       const size_t k = static_cast<size_t>(i * nc + j);
       // Rows between the mouth and the eyes open both ways: above the mouth, below the eyes.
       int side = 0;
-      if (std::abs(s.at(i, j).y - s.at(mouth_row, j).y) < std::abs(s.at(i, j).y - s.at(eye_row, j).y))
+      if (std::abs(s.at(i, j).y - s.at(mouth_row, j).y) <
+          std::abs(s.at(i, j).y - s.at(eye_row, j).y))
         side = side_of(i, mouth_row);
       else
         side = side_of(i, eye_row);
@@ -320,8 +346,9 @@ void build_skin(FaceModel& f, Builder& b) {
   const auto lo = [&](int i, int j) { return lower[static_cast<size_t>(i * nc + (j % nc))]; };
   // One winding for the whole grid (fixed by a quad on the face), so that folds of the
   // surface cannot flip single triangles.
-  const V3 outward_at_mid = cross(b.pos(up(mouth_row - 1, s.mid + 1)) - b.pos(up(mouth_row - 1, s.mid)),
-                                  b.pos(lo(mouth_row, s.mid)) - b.pos(up(mouth_row - 1, s.mid)));
+  const V3 outward_at_mid =
+      cross(b.pos(up(mouth_row - 1, s.mid + 1)) - b.pos(up(mouth_row - 1, s.mid)),
+            b.pos(lo(mouth_row, s.mid)) - b.pos(up(mouth_row - 1, s.mid)));
   const bool flip = outward_at_mid.z < 0;
   for (int i = 0; i + 1 < nr; ++i) {
     for (int j = 0; j < nc; ++j) {
@@ -403,22 +430,38 @@ void build_skin(FaceModel& f, Builder& b) {
   };
   const double y_up = b.pos(up(eye_row, pupil_l)).y, y_lo = b.pos(lo(eye_row, pupil_l)).y;
   const Target targets[] = {
-      {"2.1", nullptr, {0, -118, 55}},     {"2.10", nullptr, {0, -104, 80}},
-      {"2.11", "2.12", {14, -108, 70}},   {"2.13", "2.14", {50, -88, -5}},
-      {"3.13", "3.14", {kEyeX, y_up + 5, 85}}, {"3.9", "3.10", {kEyeX, y_lo - 4, 85}},
-      {"4.1", "4.2", {14, 19, 90}},       {"4.3", "4.4", {30, 25, 90}},
-      {"4.5", "4.6", {46, 18, 80}},       {"5.1", "5.2", {40, -40, 80}},
-      {"5.3", "5.4", {50, -18, 75}},      {"8.1", nullptr, {0, -56, 95}},
-      {"8.2", nullptr, {0, -75, 95}},     {"8.5", "8.6", {12, -57, 95}},
-      {"8.7", "8.8", {11, -73, 95}},      {"8.10", "8.9", {5, -55.5, 95}},
-      {"9.1", "9.2", {13, -41, 90}},      {"9.3", nullptr, {0, -37, 110}},
-      {"9.5", "9.4", {7, -45, 95}},       {"9.7", "9.6", {7, 6, 90}},
-      {"9.12", nullptr, {0, -14, 100}},   {"9.13", "9.14", {8, -17, 95}},
-      {"9.15", nullptr, {0, -46.5, 89}, false},    {"10.1", "10.2", {78, 12, -10}},
-      {"10.3", "10.4", {82, -18, -26}},   {"10.5", "10.6", {76, -47, -6}},
-      {"10.7", "10.8", {70, -44, 4}},     {"10.9", "10.10", {70, 9, 4}},
-      {"11.1", nullptr, {0, 66, 95}},     {"11.3", "11.2", {40, 56, 80}},
-      {"11.4", nullptr, {0, 200, -12}},   {"11.6", nullptr, {0, 10, -200}},
+      {"2.1", nullptr, {0, -118, 55}},
+      {"2.10", nullptr, {0, -104, 80}},
+      {"2.11", "2.12", {14, -108, 70}},
+      {"2.13", "2.14", {50, -88, -5}},
+      {"3.13", "3.14", {kEyeX, y_up + 5, 85}},
+      {"3.9", "3.10", {kEyeX, y_lo - 4, 85}},
+      {"4.1", "4.2", {14, 19, 90}},
+      {"4.3", "4.4", {30, 25, 90}},
+      {"4.5", "4.6", {46, 18, 80}},
+      {"5.1", "5.2", {40, -40, 80}},
+      {"5.3", "5.4", {50, -18, 75}},
+      {"8.1", nullptr, {0, -56, 95}},
+      {"8.2", nullptr, {0, -75, 95}},
+      {"8.5", "8.6", {12, -57, 95}},
+      {"8.7", "8.8", {11, -73, 95}},
+      {"8.10", "8.9", {5, -55.5, 95}},
+      {"9.1", "9.2", {13, -41, 90}},
+      {"9.3", nullptr, {0, -37, 110}},
+      {"9.5", "9.4", {7, -45, 95}},
+      {"9.7", "9.6", {7, 6, 90}},
+      {"9.12", nullptr, {0, -14, 100}},
+      {"9.13", "9.14", {8, -17, 95}},
+      {"9.15", nullptr, {0, -46.5, 89}, false},
+      {"10.1", "10.2", {78, 12, -10}},
+      {"10.3", "10.4", {82, -18, -26}},
+      {"10.5", "10.6", {76, -47, -6}},
+      {"10.7", "10.8", {70, -44, 4}},
+      {"10.9", "10.10", {70, 9, 4}},
+      {"11.1", nullptr, {0, 66, 95}},
+      {"11.3", "11.2", {40, 56, 80}},
+      {"11.4", nullptr, {0, 200, -12}},
+      {"11.6", nullptr, {0, 10, -200}},
   };
   for (const Target& t : targets) {
     const V3 m{-t.p.x, t.p.y, t.p.z};
@@ -429,7 +472,8 @@ void build_skin(FaceModel& f, Builder& b) {
 
 void build_eye(FaceModel& f, Builder& b, double side) {
   const V3 c{side * kEyeX, kEyeY, kEyeZ};
-  b.begin_part(side > 0 ? "eye_left" : "eye_right", side > 0 ? PartKind::kEyeLeft : PartKind::kEyeRight);
+  b.begin_part(side > 0 ? "eye_left" : "eye_right",
+               side > 0 ? PartKind::kEyeLeft : PartKind::kEyeRight);
   const double rings_deg[] = {8, 18, 26, 32, 45, 65, 90, 115, 140, 160};
   constexpr int kSeg = 16;
   const uint32_t front = b.vertex(c + V3{0, 0, kEyeRadius}, kPupil);
@@ -439,9 +483,9 @@ void build_eye(FaceModel& f, Builder& b, double side) {
     const Rgb col = deg < 12 ? kPupil : deg < 29 ? kIris : deg < 40 ? kLimbus : kSclera;
     for (int k = 0; k < kSeg; ++k) {
       const double t = 2 * kPi * k / kSeg;
-      ring.push_back(b.vertex(c + V3{std::sin(a) * std::cos(t), std::sin(a) * std::sin(t), std::cos(a)} *
-                                      kEyeRadius,
-                              col));
+      ring.push_back(b.vertex(
+          c + V3{std::sin(a) * std::cos(t), std::sin(a) * std::sin(t), std::cos(a)} * kEyeRadius,
+          col));
     }
   }
   const uint32_t back = b.vertex(c + V3{0, 0, -kEyeRadius}, kSclera);
@@ -451,7 +495,8 @@ void build_eye(FaceModel& f, Builder& b, double side) {
   for (int k = 0; k < kSeg; ++k) {
     b.triangle(front, r(0, k), r(0, k + 1), {0, 0, 1});
     for (size_t i = 0; i + 1 < nr; ++i)
-      b.quad(r(i, k), r(i, k + 1), r(i + 1, k + 1), r(i + 1, k), out(r(i, k)) + out(r(i + 1, k + 1)));
+      b.quad(r(i, k), r(i, k + 1), r(i + 1, k + 1), r(i + 1, k),
+             out(r(i, k)) + out(r(i + 1, k + 1)));
     b.triangle(r(nr - 1, k), back, r(nr - 1, k + 1), {0, 0, -1});
   }
   b.end_part();
@@ -461,7 +506,8 @@ void build_eye(FaceModel& f, Builder& b, double side) {
 // A band of teeth along the dental arch z = z_front - k x^2, from y_bottom to y_top.
 void build_teeth(FaceModel& f, Builder& b, bool upper_jaw, double z_front, double y_bottom,
                  double y_top) {
-  b.begin_part(upper_jaw ? "teeth_upper" : "teeth_lower", upper_jaw ? PartKind::kTeethUpper : PartKind::kTeethLower);
+  b.begin_part(upper_jaw ? "teeth_upper" : "teeth_lower",
+               upper_jaw ? PartKind::kTeethUpper : PartKind::kTeethLower);
   constexpr int kHalf = 6;
   constexpr double kHalfWidth = 22, kThickness = 6;
   const double k_arch = 22.0 / (kHalfWidth * kHalfWidth);
@@ -476,8 +522,10 @@ void build_teeth(FaceModel& f, Builder& b, bool upper_jaw, double z_front, doubl
     const V3 n = normalize({2 * k_arch * x, 0, 1});
     const V3 t = normalize({1, 0, -2 * k_arch * x});
     const V3 front{x, 0, z}, back = front - n * kThickness;
-    s.push_back({b.vertex(front + V3{0, y_top, 0}, kTeeth), b.vertex(front + V3{0, y_bottom, 0}, kTeeth),
-                 b.vertex(back + V3{0, y_top, 0}, kTeeth), b.vertex(back + V3{0, y_bottom, 0}, kTeeth), n, t});
+    s.push_back({b.vertex(front + V3{0, y_top, 0}, kTeeth),
+                 b.vertex(front + V3{0, y_bottom, 0}, kTeeth),
+                 b.vertex(back + V3{0, y_top, 0}, kTeeth),
+                 b.vertex(back + V3{0, y_bottom, 0}, kTeeth), n, t});
   }
   for (size_t i = 0; i + 1 < s.size(); ++i) {
     const Sample &a = s[i], &c = s[i + 1];
@@ -522,7 +570,9 @@ std::vector<uint32_t> build_ellipsoid(Builder& b, const Ellipsoid& e, int rings,
       const V3 p = point(kPi * i / rings, 2 * kPi * k / seg);
       idx.push_back(p.z <= z_cut ? b.vertex(p, col) : kNone);
     }
-  const auto r = [&](int i, int k) { return idx[2 + static_cast<size_t>((i - 1) * seg + k % seg)]; };
+  const auto r = [&](int i, int k) {
+    return idx[2 + static_cast<size_t>((i - 1) * seg + k % seg)];
+  };
   const auto tri = [&](uint32_t a, uint32_t c, uint32_t d) {
     if (a == kNone || c == kNone || d == kNone) return;
     const V3 m = (b.pos(a) + b.pos(c) + b.pos(d)) * (1.0 / 3);
@@ -562,7 +612,9 @@ FaceModel make_procedural_head() {
   const Ellipsoid tongue{{0, y_slit - 7, z_front - 26}, {16, 4.5, 18}, 0.6};
   const auto t = build_ellipsoid(b, tongue, kTongueRings, kTongueSeg, kTongue, 1, 1e9);
   b.end_part();
-  const auto ring = [&](int i, int k) { return t[2 + static_cast<size_t>((i - 1) * kTongueSeg + k)]; };
+  const auto ring = [&](int i, int k) {
+    return t[2 + static_cast<size_t>((i - 1) * kTongueSeg + k)];
+  };
   set_fp(f, "6.1", t[0]);
   set_fp(f, "6.2", ring(kTongueRings / 2, kTongueSeg / 4));
   set_fp(f, "6.3", ring(kTongueRings / 2, 0));

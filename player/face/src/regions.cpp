@@ -18,9 +18,9 @@ namespace {
 using P = fapu::Point3;
 
 constexpr std::array<std::string_view, 36> kRequired = {
-    "2.1",  "2.2",  "2.3",  "2.4",  "2.5",  "2.6",  "2.7",  "2.8",  "2.9",  "2.13", "2.14", "3.5",
-    "3.6",  "3.7",  "3.8",  "3.9",  "3.10", "3.11", "3.12", "3.13", "3.14", "4.1",  "4.2",  "4.3",
-    "4.4",  "4.5",  "4.6",  "8.3",  "8.4",  "9.1",  "9.2",  "9.6",  "9.7",  "9.13", "9.14", "9.15"};
+    "2.1", "2.2", "2.3", "2.4", "2.5",  "2.6",  "2.7",  "2.8",  "2.9",  "2.13", "2.14", "3.5",
+    "3.6", "3.7", "3.8", "3.9", "3.10", "3.11", "3.12", "3.13", "3.14", "4.1",  "4.2",  "4.3",
+    "4.4", "4.5", "4.6", "8.3", "8.4",  "9.1",  "9.2",  "9.6",  "9.7",  "9.13", "9.14", "9.15"};
 constexpr std::array<std::string_view, 10> kEarPoints = {"10.1", "10.2", "10.3", "10.4", "10.5",
                                                          "10.6", "10.7", "10.8", "10.9", "10.10"};
 
@@ -73,7 +73,8 @@ class Classifier {
     const auto mid = [&](const char* u, const char* l) {
       return std::pair{0.5 * (p(u).x + p(l).x), 0.5 * (p(u).y + p(l).y)};
     };
-    lip_line_ = {mid("2.5", "2.5"), mid("2.7", "2.9"), mid("2.2", "2.3"), mid("2.6", "2.8"), mid("2.4", "2.4")};
+    lip_line_ = {mid("2.5", "2.5"), mid("2.7", "2.9"), mid("2.2", "2.3"), mid("2.6", "2.8"),
+                 mid("2.4", "2.4")};
     std::sort(lip_line_.begin(), lip_line_.end());
     mouth_half_ = 0.5 * std::abs(p("8.3").x - p("8.4").x);
     mns_ = std::abs(p("9.15").y - p("2.2").y);
@@ -100,13 +101,19 @@ class Classifier {
   Region classify(uint32_t v) const {
     const Part& part = f_.parts[f_.vertex_part[v]];
     switch (part.kind) {
-      case PartKind::kEyeLeft: return Region::kEyeballLeft;
-      case PartKind::kEyeRight: return Region::kEyeballRight;
-      case PartKind::kTeethUpper: return Region::kTeethUpper;
-      case PartKind::kTeethLower: return Region::kTeethLower;
-      case PartKind::kTongue: return Region::kTongue;
+      case PartKind::kEyeLeft:
+        return Region::kEyeballLeft;
+      case PartKind::kEyeRight:
+        return Region::kEyeballRight;
+      case PartKind::kTeethUpper:
+        return Region::kTeethUpper;
+      case PartKind::kTeethLower:
+        return Region::kTeethLower;
+      case PartKind::kTongue:
+        return Region::kTongue;
       case PartKind::kSkin:
-      case PartKind::kOther: break;
+      case PartKind::kOther:
+        break;
     }
     const P q{f_.positions[3 * v], f_.positions[3 * v + 1], f_.positions[3 * v + 2]};
     const int side = q.x >= 0 ? 0 : 1;  // 0: the face's left (+x)
@@ -120,12 +127,14 @@ class Classifier {
       const Eye& e = eyes_[s];
       const double ry = q.y > e.cy ? e.top - e.cy : e.cy - e.bottom;
       const double u = (q.x - e.cx) / e.a, w = (q.y - e.cy) / ry;
-      if (q.z > e.zmin && u * u + w * w <= 1) return s == 0 ? Region::kEyelidLeft : Region::kEyelidRight;
+      if (q.z > e.zmin && u * u + w * w <= 1)
+        return s == 0 ? Region::kEyelidLeft : Region::kEyelidRight;
     }
     if (in_nose(q)) return Region::kNose;
     const double lip_y = interp(lip_line_, q.x);
     if (q.y >= lip_y) {
-      if (std::abs(q.x) < 1.25 * mouth_half_ && q.y < p("9.15").y + 0.1 * mns_) return Region::kUpperMouth;
+      if (std::abs(q.x) < 1.25 * mouth_half_ && q.y < p("9.15").y + 0.1 * mns_)
+        return Region::kUpperMouth;
     } else if (q.y < jaw_line(q.x, lip_y)) {
       return Region::kLowerMouth;
     }
@@ -138,8 +147,8 @@ class Classifier {
  private:
   const P& p(std::string_view name) const { return f_.feature_point(name)->position; }
 
-  Eye eye(const char* outer, const char* inner, const char* upper, const char* lower, const char* pupil,
-          const char* brow_in, const char* brow_out) const {
+  Eye eye(const char* outer, const char* inner, const char* upper, const char* lower,
+          const char* pupil, const char* brow_in, const char* brow_out) const {
     Eye e{};
     e.cx = 0.5 * (p(outer).x + p(inner).x);
     const double hw = 0.5 * std::abs(p(outer).x - p(inner).x);
@@ -169,7 +178,8 @@ class Classifier {
     if (q.y > nose_top_ || q.y < nose_bottom_ || q.z < nose_zmin_) return false;
     double w = nose_w_bottom_;
     if (q.y > nose_mid_) {
-      w = nose_w_top_ + (nose_w_mid_ - nose_w_top_) * (nose_top_ - q.y) / std::max(nose_top_ - nose_mid_, 1e-9);
+      w = nose_w_top_ +
+          (nose_w_mid_ - nose_w_top_) * (nose_top_ - q.y) / std::max(nose_top_ - nose_mid_, 1e-9);
     } else if (q.y > nose_nostril_) {
       w = nose_w_mid_ + (nose_w_bottom_ - nose_w_mid_) * (nose_mid_ - q.y) /
                             std::max(nose_mid_ - nose_nostril_, 1e-9);
@@ -245,7 +255,8 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
       adjacent[fill[v]++] = f.triangles[t + (i + 2) % 3];
     }
   }
-  constexpr std::array<std::string_view, 8> kUpper = {"2.2", "2.6", "2.7", "8.1", "8.5", "8.6", "8.9", "8.10"};
+  constexpr std::array<std::string_view, 8> kUpper = {"2.2", "2.6", "2.7", "8.1",
+                                                      "8.5", "8.6", "8.9", "8.10"};
   constexpr std::array<std::string_view, 6> kLower = {"2.3", "2.8", "2.9", "8.2", "8.7", "8.8"};
   std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
   std::vector<uint8_t> lip(nv, 0);  // 1 upper, 2 lower
@@ -263,7 +274,8 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
   for (std::string_view n : kUpper) seed(n, 1);
   for (std::string_view n : kLower) seed(n, 2);
   const auto at = [&](uint32_t v) {
-    return std::array<double, 3>{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+    return std::array<double, 3>{f.positions[3 * v], f.positions[3 * v + 1],
+                                 f.positions[3 * v + 2]};
   };
   while (!queue.empty()) {
     const auto [d, v] = queue.top();
@@ -291,14 +303,17 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
   }
   const FeaturePoint* l = f.feature_point("8.3");
   const FeaturePoint* r = f.feature_point("8.4");
-  const double radius = l && r && l->present && r->present ? kCornerRadius * std::abs(l->position.x - r->position.x) : 0;
+  const double radius = l && r && l->present && r->present
+                            ? kCornerRadius * std::abs(l->position.x - r->position.x)
+                            : 0;
   for (size_t v = 0; v < nv; ++v) {
     if (lip[v] == 1) regions[v] = Region::kUpperMouth;
     if (lip[v] == 2) regions[v] = Region::kLowerMouth;
     if (lip[v] == 0) continue;
     const auto a = at(static_cast<uint32_t>(v));
     for (const auto& c : corners) {
-      if (std::hypot(a[0] - c[0], a[1] - c[1], a[2] - c[2]) < radius) regions[v] = Region::kUpperMouth;
+      if (std::hypot(a[0] - c[0], a[1] - c[1], a[2] - c[2]) < radius)
+        regions[v] = Region::kUpperMouth;
     }
   }
 }
@@ -311,7 +326,9 @@ std::optional<Region> region_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-std::span<const std::string_view> region_feature_points() { return kRequired; }
+std::span<const std::string_view> region_feature_points() {
+  return kRequired;
+}
 
 Status compute_regions(FaceModel& face, std::span<const RegionOverride> overrides) {
   Classifier c(face);

@@ -61,8 +61,8 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   const float tan_v = std::tan(fov / 2) / 1.1f;
   const float tan_h = tan_v * aspect;
   float distance = 0;
-  const bool talking_head = face != nullptr && !camera.frame && !camera.fit_box &&
-                            face->hairline_y > face->chin_y;
+  const bool talking_head =
+      face != nullptr && !camera.frame && !camera.fit_box && face->hairline_y > face->chin_y;
   if (talking_head) {
     // The picture's half height at the face, in model units: chin to hairline is `fill`
     // of the height, unless the head's width needs more.
@@ -80,8 +80,8 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
     for (int corner = 0; corner < 8; ++corner) {
       const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
                       corner & 4 ? half[2] : -half[2]};
-      const float need = dot(c, back) +
-                         std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
+      const float need =
+          dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
       distance = std::max(distance, need);
     }
   }

@@ -4,8 +4,8 @@
 
 #include <png.h>
 
-#include <algorithm>
 #include <unistd.h>
+#include <algorithm>
 
 #include <cerrno>
 #include <cstdio>

@@ -45,8 +45,7 @@ std::optional<FaceFrame> face_frame(const face::FaceModel& face) {
   const face::FeaturePoint* right = face.feature_point("3.6");
   const face::FeaturePoint* hair = face.feature_point("11.1");
   const size_t nv = face.positions.size() / 3;
-  if (!chin || !left || !right || !chin->present || !left->present || !right->present ||
-      nv == 0) {
+  if (!chin || !left || !right || !chin->present || !left->present || !right->present || nv == 0) {
     return std::nullopt;
   }
   FaceFrame f;
@@ -1121,10 +1120,9 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
   }
 
-  const detail::CameraMatrices cam =
-      detail::camera_matrices(options.camera, options.camera.frame.value_or(box), target.width,
-                              target.height, target.top_row_first,
-                              frame_info ? &*frame_info : nullptr);
+  const detail::CameraMatrices cam = detail::camera_matrices(
+      options.camera, options.camera.frame.value_or(box), target.width, target.height,
+      target.top_row_first, frame_info ? &*frame_info : nullptr);
 
   gl.BindFramebuffer(GL_FRAMEBUFFER, draw_fbo);
   gl.Viewport(0, 0, target.width, target.height);
@@ -1170,8 +1168,8 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     // A part without a texture samples none (its texture is white: the same colours).
     const bool sampled = !override_colors && p.texture != white_texture;
     const bool glossy = p.material[1] > 0;
-    const MeshProgram& m = sampled ? (glossy ? textured_glossy : textured)
-                                   : (glossy ? plain_glossy : plain);
+    const MeshProgram& m =
+        sampled ? (glossy ? textured_glossy : textured) : (glossy ? plain_glossy : plain);
     gl.UseProgram(m.program);
     const std::array<float, 4> white{1, 1, 1, 1};
     gl.Uniform4fv(m.u_part_color, 1, override_colors ? white.data() : p.color.data());

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "m4face/video/audio_reader.h"
 #include "file_location.h"
+#include "m4face/video/audio_reader.h"
 
 namespace m4face::video {
 
@@ -26,8 +26,8 @@ struct AudioPlayer::Impl {
   std::vector<float> samples;  // interleaved, frames * channels
   int64_t total_frames = 0;
   // Written by the audio callback, read by the player's thread.
-  std::atomic<int64_t> position{0};  // frames handed to the device
-  std::atomic<int64_t> callback_ns{0};  // steady-clock time of the last callback with samples
+  std::atomic<int64_t> position{0};      // frames handed to the device
+  std::atomic<int64_t> callback_ns{0};   // steady-clock time of the last callback with samples
   std::atomic<double> floor_seconds{0};  // the clock never reads less (the last seek target)
   std::atomic<bool> playing{false};
 
@@ -44,7 +44,8 @@ struct AudioPlayer::Impl {
 
   static void callback(void* user, Uint8* stream, int len) {
     auto* self = static_cast<Impl*>(user);
-    const int64_t frames = len / static_cast<int>(sizeof(float) * static_cast<size_t>(self->channels));
+    const int64_t frames =
+        len / static_cast<int>(sizeof(float) * static_cast<size_t>(self->channels));
     const int64_t pos = self->position.load(std::memory_order_relaxed);
     const int64_t n = std::clamp<int64_t>(self->total_frames - pos, 0, frames);
     const size_t copy = static_cast<size_t>(n * self->channels) * sizeof(float);
@@ -70,13 +71,15 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
   if (info->duration > settings.max_seconds) {
     return make_error(ErrorKind::kLimitExceeded,
                       "the audio lasts " + std::to_string(info->duration) + " s, more than the " +
-                          std::to_string(settings.max_seconds) + " s the player keeps in memory", file_location(path));
+                          std::to_string(settings.max_seconds) + " s the player keeps in memory",
+                      file_location(path));
   }
   auto impl = std::make_unique<Impl>();
   if (SDL_InitSubSystem(SDL_INIT_AUDIO) != 0) {
     return make_error(ErrorKind::kIo,
                       std::string("no audio device: SDL cannot start audio (") + SDL_GetError() +
-                          "); play without --audio, or set SDL_AUDIODRIVER=dummy to play silently", file_location(path));
+                          "); play without --audio, or set SDL_AUDIODRIVER=dummy to play silently",
+                      file_location(path));
   }
   impl->sdl_audio = true;
   SDL_AudioSpec want = {};
@@ -87,12 +90,13 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
   want.callback = &Impl::callback;
   want.userdata = impl.get();
   SDL_AudioSpec have = {};
-  impl->device = SDL_OpenAudioDevice(nullptr, 0, &want, &have,
-                                     SDL_AUDIO_ALLOW_FREQUENCY_CHANGE | SDL_AUDIO_ALLOW_CHANNELS_CHANGE);
+  impl->device = SDL_OpenAudioDevice(
+      nullptr, 0, &want, &have, SDL_AUDIO_ALLOW_FREQUENCY_CHANGE | SDL_AUDIO_ALLOW_CHANNELS_CHANGE);
   if (impl->device == 0) {
     return make_error(ErrorKind::kIo,
                       std::string("no audio device: ") + SDL_GetError() +
-                          "; play without --audio, or set SDL_AUDIODRIVER=dummy to play silently", file_location(path));
+                          "; play without --audio, or set SDL_AUDIODRIVER=dummy to play silently",
+                      file_location(path));
   }
   impl->rate = have.freq;
   impl->channels = have.channels;
@@ -116,7 +120,8 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
     if (static_cast<int64_t>(impl->samples.size()) / have.channels > limit) {
       return make_error(ErrorKind::kLimitExceeded,
                         "the audio lasts more than the " + std::to_string(settings.max_seconds) +
-                            " s the player keeps in memory", file_location(path));
+                            " s the player keeps in memory",
+                        file_location(path));
     }
   }
   impl->samples.shrink_to_fit();
@@ -135,13 +140,16 @@ void AudioPlayer::pause() {
   impl_->playing = false;
 }
 
-bool AudioPlayer::playing() const { return impl_->playing; }
+bool AudioPlayer::playing() const {
+  return impl_->playing;
+}
 
 void AudioPlayer::seek(double seconds) {
   const double t = std::clamp(seconds, 0.0, duration());
   // The callback holds the device lock; taking it makes the jump atomic for the callback.
   SDL_LockAudioDevice(impl_->device);
-  const auto frame = std::min(impl_->total_frames, static_cast<int64_t>(std::llround(t * impl_->rate)));
+  const auto frame =
+      std::min(impl_->total_frames, static_cast<int64_t>(std::llround(t * impl_->rate)));
   impl_->position.store(frame);
   impl_->floor_seconds.store(static_cast<double>(frame) / impl_->rate);
   impl_->callback_ns.store(Impl::now_ns());
@@ -168,7 +176,11 @@ bool AudioPlayer::finished() const {
   return impl_->position.load() >= impl_->total_frames;
 }
 
-int AudioPlayer::sample_rate() const { return impl_->rate; }
-int AudioPlayer::channels() const { return impl_->channels; }
+int AudioPlayer::sample_rate() const {
+  return impl_->rate;
+}
+int AudioPlayer::channels() const {
+  return impl_->channels;
+}
 
 }  // namespace m4face::video

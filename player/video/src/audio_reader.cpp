@@ -25,9 +25,12 @@ namespace {
 
 AVSampleFormat to_av(SampleFormat f) {
   switch (f) {
-    case SampleFormat::kFloatPlanar: return AV_SAMPLE_FMT_FLTP;
-    case SampleFormat::kS16Interleaved: return AV_SAMPLE_FMT_S16;
-    case SampleFormat::kFloatInterleaved: break;
+    case SampleFormat::kFloatPlanar:
+      return AV_SAMPLE_FMT_FLTP;
+    case SampleFormat::kS16Interleaved:
+      return AV_SAMPLE_FMT_S16;
+    case SampleFormat::kFloatInterleaved:
+      break;
   }
   return AV_SAMPLE_FMT_FLT;
 }
@@ -103,8 +106,7 @@ struct AudioReader::Impl {
     const AVCodec* codec = nullptr;
     r = av_find_best_stream(fmt.get(), AVMEDIA_TYPE_AUDIO, -1, -1, &codec, 0);
     if (r == AVERROR_STREAM_NOT_FOUND) {
-      return fail(ErrorKind::kMissing,
-                  "no audio stream in this " + info.container + " file");
+      return fail(ErrorKind::kMissing, "no audio stream in this " + info.container + " file");
     }
     if (r == AVERROR_DECODER_NOT_FOUND || !codec) {
       AVCodecID id = AV_CODEC_ID_NONE;
@@ -317,11 +319,21 @@ Result<std::unique_ptr<AudioReader>> AudioReader::open(const std::string& path,
   return std::unique_ptr<AudioReader>(new AudioReader(std::move(impl)));
 }
 
-const AudioInfo& AudioReader::info() const { return impl_->info; }
-int AudioReader::corrupt_packets() const { return impl_->corrupt_packets; }
-int AudioReader::sample_rate() const { return impl_->out_rate; }
-int AudioReader::channels() const { return impl_->out_channels; }
-SampleFormat AudioReader::format() const { return impl_->format; }
+const AudioInfo& AudioReader::info() const {
+  return impl_->info;
+}
+int AudioReader::corrupt_packets() const {
+  return impl_->corrupt_packets;
+}
+int AudioReader::sample_rate() const {
+  return impl_->out_rate;
+}
+int AudioReader::channels() const {
+  return impl_->out_channels;
+}
+SampleFormat AudioReader::format() const {
+  return impl_->format;
+}
 
 Result<int> AudioReader::read(void* const* planes, int max_frames) {
   return impl_->read(planes, max_frames);

@@ -7,7 +7,6 @@
 #include <thread>
 #include <vector>
 
-
 namespace m4face::video {
 
 namespace {
@@ -17,8 +16,8 @@ Status check(const PipelineSettings& s, std::span<FrameSink* const> sinks) {
     return make_error(ErrorKind::kUsage, "the pipeline's frame size is empty");
   }
   if (s.frame_count < 1) {
-    return make_error(ErrorKind::kUsage, "nothing to render: the frame count is " +
-                                             std::to_string(s.frame_count));
+    return make_error(ErrorKind::kUsage,
+                      "nothing to render: the frame count is " + std::to_string(s.frame_count));
   }
   if (s.queue_frames < 2 || s.queue_frames > 64) {
     return make_error(ErrorKind::kUsage, "the frame queue must hold 2..64 frames");
@@ -97,9 +96,10 @@ Status run_frame_pipeline(const PipelineSettings& s, const RenderFn& render,
         if (abort || consumed == produced) return;
         index = consumed;
       }
-      Status st = stop_requested(s)
-                      ? Status(stopped_error())
-                      : write_to_sinks(sinks, ring.data() + bytes * static_cast<size_t>(index % slots));
+      Status st =
+          stop_requested(s)
+              ? Status(stopped_error())
+              : write_to_sinks(sinks, ring.data() + bytes * static_cast<size_t>(index % slots));
       int64_t done = 0;
       {
         std::lock_guard lock(mutex);

@@ -30,8 +30,8 @@ Result<FrameFormat> parse_frame_size(const std::string& text) {
   int h = 0;
   const char* const begin = text.data();
   const char* const end = begin + text.size();
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size() &&
-            text[0] >= '0' && text[0] <= '9' && text[x + 1] >= '0' && text[x + 1] <= '9';
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size() && text[0] >= '0' &&
+            text[0] <= '9' && text[x + 1] >= '0' && text[x + 1] <= '9';
   if (ok) {
     auto [pw, ew] = std::from_chars(begin, begin + x, w);
     auto [ph, eh] = std::from_chars(begin + x + 1, end, h);

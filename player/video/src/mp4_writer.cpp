@@ -8,9 +8,9 @@
 
 #include "color_convert.h"
 #include "ffmpeg_util.h"
+#include "file_location.h"
 #include "m4face/video/audio_reader.h"
 #include "temp_file.h"
-#include "file_location.h"
 
 extern "C" {
 #include <libavutil/channel_layout.h>
@@ -37,8 +37,7 @@ using OutputFormatPtr = std::unique_ptr<AVFormatContext, OutputFormatFreer>;
 
 Status check_settings(const Mp4Settings& s) {
   if (Status st = check_frame_size(s.frame.width, s.frame.height); !st) return st;
-  if (s.fps_num <= 0 || s.fps_den <= 0 ||
-      static_cast<double>(s.fps_num) / s.fps_den > 240.0 ||
+  if (s.fps_num <= 0 || s.fps_den <= 0 || static_cast<double>(s.fps_num) / s.fps_den > 240.0 ||
       static_cast<double>(s.fps_num) / s.fps_den < 0.1) {
     return make_error(ErrorKind::kUsage, "frame rate " + std::to_string(s.fps_num) + "/" +
                                              std::to_string(s.fps_den) +
@@ -78,10 +77,10 @@ struct Mp4Writer::Impl {
   FramePtr aframe{av_frame_alloc()};
   PacketPtr pkt{av_packet_alloc()};
   std::unique_ptr<AudioReader> audio;
-  int64_t frames = 0;          // video frames sent to the encoder
-  int64_t audio_pos = 0;       // audio samples placed in the stream (sent + staged)
-  int audio_fill = 0;          // samples staged in `aframe`
-  bool audio_eof = false;      // the audio file is exhausted
+  int64_t frames = 0;      // video frames sent to the encoder
+  int64_t audio_pos = 0;   // audio samples placed in the stream (sent + staged)
+  int audio_fill = 0;      // samples staged in `aframe`
+  bool audio_eof = false;  // the audio file is exhausted
   bool finished = false;
   bool failed = false;
 
@@ -283,7 +282,8 @@ struct Mp4Writer::Impl {
   Status pad_audio(int64_t target) {
     const int frame_size = aenc->frame_size;
     while (audio_pos < target) {
-      const int n = static_cast<int>(std::min<int64_t>(frame_size - audio_fill, target - audio_pos));
+      const int n =
+          static_cast<int>(std::min<int64_t>(frame_size - audio_fill, target - audio_pos));
       for (int ch = 0; ch < audio->channels(); ++ch) {
         std::memset(reinterpret_cast<float*>(aframe->data[ch]) + audio_fill, 0,
                     sizeof(float) * static_cast<size_t>(n));
@@ -365,10 +365,18 @@ Result<std::unique_ptr<Mp4Writer>> Mp4Writer::open(const std::string& path,
   return std::unique_ptr<Mp4Writer>(new Mp4Writer(std::move(impl)));
 }
 
-Status Mp4Writer::write_frame(const uint8_t* rgba) { return impl_->write_frame(rgba); }
-Status Mp4Writer::finish() { return impl_->finish(); }
-const FrameFormat& Mp4Writer::format() const { return impl_->settings.frame; }
-int64_t Mp4Writer::frames_written() const { return impl_->frames; }
+Status Mp4Writer::write_frame(const uint8_t* rgba) {
+  return impl_->write_frame(rgba);
+}
+Status Mp4Writer::finish() {
+  return impl_->finish();
+}
+const FrameFormat& Mp4Writer::format() const {
+  return impl_->settings.frame;
+}
+int64_t Mp4Writer::frames_written() const {
+  return impl_->frames;
+}
 int Mp4Writer::audio_corrupt_packets() const {
   return impl_->audio ? impl_->audio->corrupt_packets() : 0;
 }

@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "temp_file.h"
 #include "file_location.h"
+#include "temp_file.h"
 
 namespace m4face::video {
 
@@ -34,10 +34,10 @@ extern "C" void on_png_warning(png_structp, png_const_charp) {}
 
 // Plain C-style on purpose: setjmp/longjmp must not cross objects with destructors.
 // Returns true on success; otherwise `failure` says why.
-bool write_png_file(std::FILE* file, const FrameFormat& f, int compression,
-                    png_bytep* rows, PngFailure* failure) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, on_png_error,
-                                            on_png_warning);
+bool write_png_file(std::FILE* file, const FrameFormat& f, int compression, png_bytep* rows,
+                    PngFailure* failure) {
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, on_png_error, on_png_warning);
   if (!png) {
     std::snprintf(failure->message, sizeof failure->message, "out of memory");
     return false;
@@ -50,8 +50,8 @@ bool write_png_file(std::FILE* file, const FrameFormat& f, int compression,
   png_init_io(png, file);
   png_set_compression_level(png, compression);
   png_set_filter(png, 0, PNG_FILTER_SUB);  // adaptive filtering costs as much as zlib itself
-  png_set_IHDR(png, info, static_cast<png_uint_32>(f.width), static_cast<png_uint_32>(f.height),
-               8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+  png_set_IHDR(png, info, static_cast<png_uint_32>(f.width), static_cast<png_uint_32>(f.height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   png_set_filler(png, 0, PNG_FILLER_AFTER);  // the input rows carry alpha; drop it
@@ -87,7 +87,8 @@ struct PngSequenceWriter::Impl {
 
   Status write_frame(const uint8_t* rgba) {
     if (finished || failed) {
-      return make_error(ErrorKind::kUsage, "write_frame after finish or an error", file_location(dir));
+      return make_error(ErrorKind::kUsage, "write_frame after finish or an error",
+                        file_location(dir));
     }
     const FrameFormat& f = settings.frame;
     for (int y = 0; y < f.height; ++y) {
@@ -104,7 +105,8 @@ struct PngSequenceWriter::Impl {
     if (!file) {
       failed = true;
       remove_quietly(*tmp);
-      return make_error(ErrorKind::kIo, std::string("cannot write: ") + std::strerror(errno), file_location(target));
+      return make_error(ErrorKind::kIo, std::string("cannot write: ") + std::strerror(errno),
+                        file_location(target));
     }
     PngFailure failure;
     const bool ok = write_png_file(file, f, settings.compression, rows.data(), &failure);
@@ -113,7 +115,8 @@ struct PngSequenceWriter::Impl {
       failed = true;
       remove_quietly(*tmp);
       return make_error(ErrorKind::kIo,
-                        std::string("cannot write PNG: ") + (ok ? "close failed" : failure.message), file_location(target));
+                        std::string("cannot write PNG: ") + (ok ? "close failed" : failure.message),
+                        file_location(target));
     }
     if (Status s = rename_into_place(*tmp, target); !s) {
       failed = true;
@@ -132,13 +135,15 @@ Result<std::unique_ptr<PngSequenceWriter>> PngSequenceWriter::open(
     const std::string& dir, const PngSequenceSettings& settings) {
   const FrameFormat& f = settings.frame;
   if (f.width < 1 || f.height < 1 || f.width > 16384 || f.height > 16384) {
-    return make_error(ErrorKind::kUsage, "PNG frame size must be 1..16384 per side", file_location(dir));
+    return make_error(ErrorKind::kUsage, "PNG frame size must be 1..16384 per side",
+                      file_location(dir));
   }
   if (settings.compression < 0 || settings.compression > 9) {
     return make_error(ErrorKind::kUsage, "PNG compression must be 0..9", file_location(dir));
   }
   if (settings.prefix.find('/') != std::string::npos) {
-    return make_error(ErrorKind::kUsage, "the PNG file prefix must not contain '/'", file_location(dir));
+    return make_error(ErrorKind::kUsage, "the PNG file prefix must not contain '/'",
+                      file_location(dir));
   }
   std::error_code ec;
   // The folders that do not exist yet, removed again if the run does not finish.
@@ -154,8 +159,9 @@ Result<std::unique_ptr<PngSequenceWriter>> PngSequenceWriter::open(
   }
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
-    return make_error(ErrorKind::kIo, "cannot create the PNG folder" +
-                                          (ec ? ": " + ec.message() : std::string()), file_location(dir));
+    return make_error(ErrorKind::kIo,
+                      "cannot create the PNG folder" + (ec ? ": " + ec.message() : std::string()),
+                      file_location(dir));
   }
   auto impl = std::make_unique<Impl>();
   impl->dir = dir;
@@ -165,18 +171,25 @@ Result<std::unique_ptr<PngSequenceWriter>> PngSequenceWriter::open(
   return std::unique_ptr<PngSequenceWriter>(new PngSequenceWriter(std::move(impl)));
 }
 
-Status PngSequenceWriter::write_frame(const uint8_t* rgba) { return impl_->write_frame(rgba); }
+Status PngSequenceWriter::write_frame(const uint8_t* rgba) {
+  return impl_->write_frame(rgba);
+}
 
 Status PngSequenceWriter::finish() {
   if (impl_->finished || impl_->failed) {
-    return make_error(ErrorKind::kUsage, "finish after finish or an error", file_location(impl_->dir));
+    return make_error(ErrorKind::kUsage, "finish after finish or an error",
+                      file_location(impl_->dir));
   }
   impl_->finished = true;
   return {};
 }
 
-const FrameFormat& PngSequenceWriter::format() const { return impl_->settings.frame; }
-int64_t PngSequenceWriter::frames_written() const { return impl_->frames; }
+const FrameFormat& PngSequenceWriter::format() const {
+  return impl_->settings.frame;
+}
+int64_t PngSequenceWriter::frames_written() const {
+  return impl_->frames;
+}
 std::string PngSequenceWriter::frame_path(int64_t index) const {
   return impl_->frame_path(index);
 }

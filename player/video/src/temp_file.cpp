@@ -27,9 +27,10 @@ Result<std::string> create_temp_beside(const std::string& target) {
   buf.push_back('\0');
   const int fd = mkstemps(buf.data(), 5);
   if (fd < 0) {
-    return make_error(ErrorKind::kIo,
-                      std::string("cannot create a file in the output folder: ") +
-                          std::strerror(errno), file_location(target));
+    return make_error(
+        ErrorKind::kIo,
+        std::string("cannot create a file in the output folder: ") + std::strerror(errno),
+        file_location(target));
   }
   // mkstemps creates the file 0600; the finished output should get the usual mode
   // (0666 minus the umask), like any file the user's shell would create.
@@ -44,8 +45,9 @@ Status rename_into_place(const std::string& from, const std::string& to) {
   std::error_code ec;
   fs::rename(from, to, ec);
   if (ec) {
-    return make_error(ErrorKind::kIo, "cannot rename the finished output into place: " +
-                                          ec.message(), file_location(to));
+    return make_error(ErrorKind::kIo,
+                      "cannot rename the finished output into place: " + ec.message(),
+                      file_location(to));
   }
   return {};
 }

@@ -99,7 +99,7 @@ class ArithDecoder {
   int32_t low_ = 0, high_ = kArithTop, code_ = 0;
   int zero_run_ = 0;
   int64_t payload_bits_ = 0;
-  int64_t virtual_bits_ = 0;  // look-ahead bits past the end of the data
+  int64_t virtual_bits_ = 0;   // look-ahead bits past the end of the data
   bool past_end_bit_ = false;  // what they read as
   // Stream bit position after payload bit k is kept at after_[k % 32]; the look-ahead
   // is 14 bits, so 32 entries are plenty.

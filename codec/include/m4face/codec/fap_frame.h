@@ -27,7 +27,7 @@ struct Expression {
   int32_t select2 = 0;     // 0..6
   int32_t intensity2 = 0;  // 0..63
   bool init_face = false;
-  bool def = false;        // expression_def
+  bool def = false;  // expression_def
   friend bool operator==(const Expression&, const Expression&) = default;
 };
 
@@ -60,9 +60,9 @@ struct FapFrame {
 
 // Stream-level facts, from a .fap header or an FBA object's first plane header.
 struct StreamInfo {
-  std::string format = "fap";    // "fap" (text) or "fba" (binary bitstream)
-  std::string version;           // .fap: "2.0", "2.1", "2.2" as written; fba: ""
-  std::string name;              // .fap header name; fba: ""
+  std::string format = "fap";  // "fap" (text) or "fba" (binary bitstream)
+  std::string version;         // .fap: "2.0", "2.1", "2.2" as written; fba: ""
+  std::string name;            // .fap header name; fba: ""
   double fps = 25.0;
   int64_t declared_frames = -1;  // frame count the header declares, -1 if none
   int64_t byte_size = -1;        // size of the input in bytes when known (for bitrates)

@@ -1,7 +1,7 @@
 // The binary MPEG-4 FBA bitstream (ISO/IEC 14496-2 fba_object, predictive coding mode):
 // encoder and streaming decoder (docs/formats.md §6); the choices made where the
-// standard's description is ambiguous ([M] in the notes it was rebuilt from) are listed at the top of
-// codec/src/fba_syntax.h.
+// standard's description is ambiguous ([M] in the notes it was rebuilt from) are listed at the top
+// of codec/src/fba_syntax.h.
 //
 // Stream layout written by the encoder:
 //   0x000001BA, then planes; with seek_points, every intra plane but the first is
@@ -119,10 +119,10 @@ class FbaEncoder {
 };
 
 struct FbaDecoderSettings {
-  bool strict = false;           // reject what lenient mode tolerates (with a warning)
+  bool strict = false;                    // reject what lenient mode tolerates (with a warning)
   int64_t max_frames = INT64_C(1) << 40;  // decoded planes
   int64_t max_skip_frames = 1 << 16;      // number_of_frames_to_skip total per plane
-  std::string file_name;         // for error locations and warnings
+  std::string file_name;                  // for error locations and warnings
   // Fill FAPs marked kInterpolate (fap_mask_type 2) by the §7.1 default rules
   // (interpolate_faps with default InterpolationSettings: left/right pairs, then
   // inner/outer lips) after each plane, as the reference decoder fills left/right pairs
@@ -159,8 +159,8 @@ class FbaDecoder {
   // Drops the prediction state and all buffered input (for seeking: reposition the
   // source, then call decode()). The next decode() scans forward from the source's
   // position for a byte-aligned intra plane with a plane start code (streams written
-  // with FbaEncoderSettings::seek_points have one before every intra plane but the first). Frame numbers and
-  // times then count on from the last decoded frame (only time codes say where a stream
+  // with FbaEncoderSettings::seek_points have one before every intra plane but the first). Frame
+  // numbers and times then count on from the last decoded frame (only time codes say where a stream
   // position lies in time).
   virtual void flush() = 0;
   // fps from the first plane (30 if it has none, as the reference decoder), byte_size -1.

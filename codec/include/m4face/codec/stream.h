@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <string_view>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "m4face/codec/fap_frame.h"
@@ -25,7 +25,7 @@ struct FbaPlaneInfo {
   bool intra = false;
   // Intra planes only:
   bool has_frame_rate = false;
-  double fps = 0;               // as coded (0 when has_frame_rate is false)
+  double fps = 0;  // as coded (0 when has_frame_rate is false)
   bool has_time_code = false;
   int fap_quant = 0;
   std::array<uint8_t, fapu::kNumGroups> mask_type{};  // fap_mask_type of groups 1..10
@@ -57,13 +57,13 @@ class ReadObserver {
 // Settings shared by both readers. Defaults are for players (lenient); the conformance
 // checker and `--strict` use strict mode. Limits are settings so fuzzers can set them low.
 struct ReadSettings {
-  bool strict = false;                // reject what lenient mode tolerates with a warning
+  bool strict = false;  // reject what lenient mode tolerates with a warning
   int64_t max_frames = INT64_C(1) << 40;
   int64_t max_line_length = 1 << 20;  // .fap: bytes per line
   // FBA only: fill an untransmitted FAP whose left/right counterpart was transmitted, as
   // the reference decoders do after every frame (FbaDecoderSettings::fill_absent_pairs).
   bool fill_absent_pairs = false;
-  ReadObserver* observer = nullptr;   // not owned; must outlive the stream
+  ReadObserver* observer = nullptr;  // not owned; must outlive the stream
 };
 
 class FapStream {

@@ -1,6 +1,6 @@
 // The conformance property of the FAP driver (docs/method.md §7, issue 6), as measuring code
-// shared by the tests and `m4face check --face` (face.h builds on it): drive one low-level FAP alone at a value
-// and check what the face does.
+// shared by the tests and `m4face check --face` (face.h builds on it): drive one low-level FAP
+// alone at a value and check what the face does.
 //
 // The expectation comes from the standard's definition (standard_routing(), built from
 // fapu::fap_table(), and the face's FAPUs), never from the driver's own routing, so a
@@ -64,18 +64,18 @@ double conformance_range(int fap);
 
 struct ProbeResult {
   int fap = 0;
-  double value = 0;          // FAP units
+  double value = 0;  // FAP units
   bool passed = true;
-  bool skipped = false;      // the face cannot show this FAP (reason in `failure`)
-  std::string failure;       // what failed, with numbers; empty when passed
-  double expected = 0;       // |expected feature-point displacement|, model units
-  double error = 0;          // |measured - expected| (translations) or angle error (rad)
-  double max_leak = 0;       // largest displacement outside the allowed regions
-  int flipped = 0;           // skin triangles flipped
+  bool skipped = false;  // the face cannot show this FAP (reason in `failure`)
+  std::string failure;   // what failed, with numbers; empty when passed
+  double expected = 0;   // |expected feature-point displacement|, model units
+  double error = 0;      // |measured - expected| (translations) or angle error (rad)
+  double max_leak = 0;   // largest displacement outside the allowed regions
+  int flipped = 0;       // skin triangles flipped
   // The same, check by check (passed is their conjunction).
-  bool finite = true;        // check 3, NaN: every position finite
-  bool motion_ok = true;     // check 1
-  bool locality_ok = true;   // check 2
+  bool finite = true;       // check 3, NaN: every position finite
+  bool motion_ok = true;    // check 1
+  bool locality_ok = true;  // check 2
   // Check 1 signed, for plots: the feature point's displacement along the FAP's axis
   // (translations, model units; the pupil: how far its centre moved) or the angle turned
   // about the axis (rotations, rad), as the definition expects it and as measured, and
@@ -83,7 +83,7 @@ struct ProbeResult {
   double along_expected = 0;
   double along_measured = 0;
   double tolerance = 0;
-  double leak_limit = 0;                  // check 2's bound on max_leak
+  double leak_limit = 0;                    // check 2's bound on max_leak
   std::array<double, 3> fp_displacement{};  // the measured feature point's motion
 };
 

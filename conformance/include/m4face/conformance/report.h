@@ -16,19 +16,19 @@ inline constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
 
 // One check of one item. Numbers that do not apply stay NaN (JSON null).
 struct Check {
-  std::string id;     // the check's id in conformance/README.md, e.g. "fap.motion"
-  std::string group;  // the summary line it counts in, e.g. "FAP motion"
-  std::string item;   // what was checked: "FAP 19 close_t_l_eyelid", "feature point 2.1"
-  int fap = 0;        // 1..68 when the item is a FAP, else 0
+  std::string id;            // the check's id in conformance/README.md, e.g. "fap.motion"
+  std::string group;         // the summary line it counts in, e.g. "FAP motion"
+  std::string item;          // what was checked: "FAP 19 close_t_l_eyelid", "feature point 2.1"
+  int fap = 0;               // 1..68 when the item is a FAP, else 0
   double value = kNone;      // what was driven (FAP units), or the item's own value
   double expected = kNone;   // expected measure
   double measured = kNone;   // measured
   double tolerance = kNone;  // allowed |measured - expected| (or bound), same units
   bool pass = true;
-  bool applicable = true;    // false: listed as not applicable (reason in `message`)
-  std::string unit;          // unit of expected/measured/tolerance ("mm", "rad", "", ...)
-  std::string location;      // file:line:col, or "byte B (bit b)", when it applies
-  std::string message;       // what failed, or why it does not apply; may be empty
+  bool applicable = true;  // false: listed as not applicable (reason in `message`)
+  std::string unit;        // unit of expected/measured/tolerance ("mm", "rad", "", ...)
+  std::string location;    // file:line:col, or "byte B (bit b)", when it applies
+  std::string message;     // what failed, or why it does not apply; may be empty
 };
 
 struct Report {

@@ -38,7 +38,7 @@ struct FapInfo {
   std::string_view description;  // e.g. "Vertical jaw displacement (does not affect mouth opening)"
   int group;                     // 1..10
   Unit unit;
-  bool unidirectional;           // FAPs 3, 14, 41, 42, 47
+  bool unidirectional;  // FAPs 3, 14, 41, 42, 47
   Direction positive;
   Motion motion;
   std::string_view feature_point;  // "2.1"; "" for FAPs 1, 2 and rotations without an FP
@@ -51,7 +51,9 @@ struct FapInfo {
 std::span<const FapInfo, kNumFaps> fap_table();
 // FAP `number` (1..68); precondition checked by assert. Use is_valid_fap() on input.
 const FapInfo& fap(int number);
-constexpr bool is_valid_fap(int number) { return number >= 1 && number <= kNumFaps; }
+constexpr bool is_valid_fap(int number) {
+  return number >= 1 && number <= kNumFaps;
+}
 // The FAP with this name (e.g. "open_jaw"), if any.
 std::optional<int> fap_by_name(std::string_view name);
 
@@ -73,8 +75,8 @@ int lip_counterpart(int fap);
 
 // The 84 feature points, groups 2..11, in the standard's order (lower label first).
 struct FeaturePointInfo {
-  int group;  // 2..11
-  int index;  // 1-based within the group
+  int group;                     // 2..11
+  int index;                     // 1-based within the group
   std::string_view name;         // "2.1"
   std::string_view description;  // "Bottom of the chin"
 };
@@ -84,16 +86,16 @@ std::optional<int> feature_point_index(std::string_view name);
 std::optional<int> feature_point_index(int group, int index);
 
 struct VisemeInfo {
-  int number;                  // 0..14
-  std::string_view name;       // "sil", "PP", "FF", ...
-  std::string_view phonemes;   // "p, b, m"
-  std::string_view examples;   // "put, bed, mill"
+  int number;                 // 0..14
+  std::string_view name;      // "sil", "PP", "FF", ...
+  std::string_view phonemes;  // "p, b, m"
+  std::string_view examples;  // "put, bed, mill"
 };
 std::span<const VisemeInfo, kNumVisemes> visemes();
 
 struct ExpressionInfo {
-  int number;                   // 0..6
-  std::string_view name;        // "neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise"
+  int number;             // 0..6
+  std::string_view name;  // "neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise"
   std::string_view description;
 };
 std::span<const ExpressionInfo, kNumExpressions> expressions();

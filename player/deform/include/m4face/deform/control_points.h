@@ -30,7 +30,7 @@ struct ControlPoint {
   face::Region region = face::Region::kRemainder;  // the region whose DFFD it controls
   CpRole role = CpRole::kActive;
   face::Region driver = face::Region::kCount;  // kPassive only: the region that moves it
-  int32_t vertex = -1;  // direct point: the global vertex it sits on; -1: indirect
+  int32_t vertex = -1;               // direct point: the global vertex it sits on; -1: indirect
   std::array<double, 3> position{};  // neutral position, model units
   double weight = 1;                 // w_k > 0 in the weighted DFFD
   int feature_point = -1;            // index 0..83 into fapu::feature_points(), or -1

@@ -45,8 +45,7 @@ class Driver {
   void apply(const codec::FapFrame& frame, std::span<float> positions_out,
              std::span<float> normals_out);
   // Already-resolved values (e.g. from a FapSampler). Does not touch the resolver.
-  void apply(const FapValues& values, std::span<float> positions_out,
-             std::span<float> normals_out);
+  void apply(const FapValues& values, std::span<float> positions_out, std::span<float> normals_out);
   // The same plus motion from the muscle driver (muscles.h): `extra` (#C by 3, model
   // units) is added to the FAPs' active control-point displacements and `extra_jaw_open`
   // (model units of chin descent) to their jaw opening, before the deformer runs.

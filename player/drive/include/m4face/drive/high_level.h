@@ -6,8 +6,8 @@
 // the values and reasons in src/high_level.cpp. A JSON file can override any entry.
 #pragma once
 
-#include <cstddef>
 #include <array>
+#include <cstddef>
 #include <string>
 
 #include "m4face/codec/fap_frame.h"

@@ -37,8 +37,8 @@ struct ResolveSettings {
 //    the left/right counterpart first (the pairs' positive directions mirror, so the
 //    value is copied), then the inner/outer lip counterpart (both ways, the lip-corner
 //    raises 12/59 and 13/60 included, as the standard recommends; Xface copies those
-//    two inner to outer only), repeated until nothing changes; with `fill_absent`, kAbsent FAPs too. A filled FAP
-//    counts as transmitted. With no transmitted counterpart it is untransmitted.
+//    two inner to outer only), repeated until nothing changes; with `fill_absent`, kAbsent FAPs
+//    too. A filled FAP counts as transmitted. With no transmitted counterpart it is untransmitted.
 // 3. Untransmitted FAPs follow the setting: hold the last transmitted (or interpolated)
 //    value, or 0.
 // 4. FAP 1 and FAP 2 follow the same rule (a frame without FAP 1 holds the last viseme, or

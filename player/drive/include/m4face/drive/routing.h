@@ -49,7 +49,7 @@ std::string_view target_name(Target t);
 std::array<double, 3> target_field_axis(Target t);
 
 struct Route {
-  int fap = 0;            // 3..68
+  int fap = 0;  // 3..68
   Target target = Target::kPoint;
   int feature_point = -1;  // 0..83: the point that moves (and that conformance measures);
                            // for head rotations 7.1 (the pivot), for tongue roll 6.3

@@ -34,8 +34,8 @@ struct PartDescription {
 };
 
 struct FeaturePointDescription {
-  int part = -1;          // index into FaceDescription::parts, -1 for a position-only point
-  int64_t vertex = -1;    // vertex index within the part, or -1
+  int part = -1;        // index into FaceDescription::parts, -1 for a position-only point
+  int64_t vertex = -1;  // vertex index within the part, or -1
   std::optional<std::array<double, 3>> position;  // in the file's frame and units
 };
 
@@ -47,18 +47,18 @@ struct RegionOverrideDescription {
 
 struct FaceDescription {
   std::string name;
-  double unit_mm = 0;             // millimetres per model unit (required, > 0)
-  Axis up = Axis::kPosY;          // the face's up in the file's frame
-  Axis forward = Axis::kPosZ;     // the direction the face looks
-  std::optional<Axis> left;       // only to declare a mirrored file (left = forward x up)
+  double unit_mm = 0;          // millimetres per model unit (required, > 0)
+  Axis up = Axis::kPosY;       // the face's up in the file's frame
+  Axis forward = Axis::kPosZ;  // the direction the face looks
+  std::optional<Axis> left;    // only to declare a mirrored file (left = forward x up)
   std::vector<PartDescription> parts;
   std::array<std::optional<FeaturePointDescription>, fapu::kNumFeaturePoints> feature_points{};
   std::vector<RegionOverrideDescription> regions;
-  std::string control_points;     // raw JSON of "control_points", empty when absent
+  std::string control_points;  // raw JSON of "control_points", empty when absent
 };
 
 struct DescriptionLimits {
-  size_t max_bytes = 64u << 20;     // of the JSON text
+  size_t max_bytes = 64u << 20;  // of the JSON text
   size_t max_parts = 64;
   size_t max_override_vertices = 10'000'000;
 };
@@ -82,8 +82,8 @@ struct AssembleOptions {
 // degenerate triangles (warning), checks manifoldness per part, resolves feature points
 // (positions are snapped to the nearest vertex of their part, with a warning), computes
 // normals, FAPUs and regions. `file` names the description in errors.
-Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshData> meshes, const std::string& file,
-                                const AssembleOptions& options = {});
+Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshData> meshes,
+                                const std::string& file, const AssembleOptions& options = {});
 
 std::string_view axis_name(Axis a);  // "+x", "-x", ...
 

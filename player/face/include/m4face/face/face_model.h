@@ -17,13 +17,13 @@ namespace m4face::face {
 
 // What a part is, which decides how it moves.
 enum class PartKind : uint8_t {
-  kSkin,        // the deformable skin (one or more parts)
-  kEyeLeft,     // the face's left eyeball (+x), rigid
+  kSkin,     // the deformable skin (one or more parts)
+  kEyeLeft,  // the face's left eyeball (+x), rigid
   kEyeRight,
   kTeethUpper,  // rigid with the head
   kTeethLower,  // rigid with the jaw
   kTongue,
-  kOther,       // hair cap, eyebrows, ...: follows the skin region it sits on
+  kOther,  // hair cap, eyebrows, ...: follows the skin region it sits on
 };
 std::string_view part_kind_name(PartKind k);
 
@@ -63,15 +63,15 @@ struct Part {
   uint32_t vertex_count = 0;
   uint32_t first_triangle = 0;  // range in FaceModel::triangles (in triangles, not indices)
   uint32_t triangle_count = 0;
-  int texture = -1;                          // index into FaceModel::textures, -1 for none
-  std::array<float, 4> color{1, 1, 1, 1};    // base colour, multiplied with vertex colours
+  int texture = -1;                        // index into FaceModel::textures, -1 for none
+  std::array<float, 4> color{1, 1, 1, 1};  // base colour, multiplied with vertex colours
 };
 
 // A feature point: a vertex of the mesh (most), or a position only (7.1, the top of the
 // spine, lies inside the neck).
 struct FeaturePoint {
   bool present = false;
-  int32_t vertex = -1;  // global vertex index, -1 when the point is a position only
+  int32_t vertex = -1;    // global vertex index, -1 when the point is a position only
   fapu::Point3 position;  // neutral position, model units
 };
 

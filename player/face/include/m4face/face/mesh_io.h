@@ -52,12 +52,14 @@ struct MeshReadOptions {
 // files are checked line by line first, so that a non-finite coordinate or a bad face
 // index is an error naming the line and column (OpenMesh would skip the line and shift
 // the vertex numbering, or drop the face).
-Result<std::vector<MeshData>> read_mesh_file(const std::string& path, const MeshReadOptions& options = {});
+Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
+                                             const MeshReadOptions& options = {});
 
 // Decodes a PNG image (any bit depth and colour type) to RGBA8. `name` is used in errors.
 // The project's one PNG decoder for what users give (textures, embedded or not; the
 // renderer's read_png too), fuzzed by fuzz_png. kLimitExceeded for a side over max_side.
-Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name, int max_side = 16384);
+Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& name,
+                           int max_side = 16384);
 // A regular file of at most `max_bytes` (kIo / kLimitExceeded before anything is read).
 Result<Texture> read_png_file(const std::string& path,
                               uint64_t max_bytes = MeshReadOptions{}.max_texture_bytes);
@@ -66,7 +68,7 @@ Result<Texture> read_png_file(const std::string& path,
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
 // vertices otherwise); warns once when an edge is used twice in the same direction
 // (inconsistent winding).
-Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count, const std::string& what,
-                      const WarnFn& warn);
+Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,
+                      const std::string& what, const WarnFn& warn);
 
 }  // namespace m4face::face

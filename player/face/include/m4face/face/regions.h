@@ -33,9 +33,9 @@ struct RegionOverride {
 // line mouth corner -> jaw corner 2.13/2.14; then every mouth vertex goes to the lip
 // whose feature points it is nearer along the mesh, so the rows where closed lips touch
 // land on their own lip, and the skin within 12% of the mouth's width of a corner
-// 2.4/2.5/8.3/8.4 goes to the upper lip, so each commissure moves as one), forehead (above the eyelids up to the
-// hairline 11.1, when 11.1 and 11.4 exist), cheeks (the rest of the front, by side), and
-// the remainder.
+// 2.4/2.5/8.3/8.4 goes to the upper lip, so each commissure moves as one), forehead (above the
+// eyelids up to the hairline 11.1, when 11.1 and 11.4 exist), cheeks (the rest of the front, by
+// side), and the remainder.
 //
 // Errors: kMissing naming the first absent feature point that a rule needs (list:
 // region_feature_points()); kOutOfRange naming an override whose vertex is not in the

@@ -24,7 +24,7 @@ namespace m4face::render {
 // (+x, so the profile looks to the left of the picture), 35 degrees from the front toward
 // the face's left, or in front and further back (head, neck and shoulders' start: a bust).
 enum class View : uint8_t { kFront, kSide, kThreeQuarter, kBust };
-std::string_view view_name(View v);  // "front", "side", "three-quarter", "bust"
+std::string_view view_name(View v);                     // "front", "side", "three-quarter", "bust"
 std::optional<View> parse_view(std::string_view name);  // the inverse; nullopt if unknown
 
 // An axis-aligned box in model units.

@@ -18,9 +18,9 @@ namespace m4face::video {
 
 struct AudioInfo {
   std::string path;
-  std::string container;   // FFmpeg demuxer name, e.g. "wav", "mp3", "flac"
-  std::string codec;       // FFmpeg codec name, e.g. "pcm_s16le", "mp3float", "flac"
-  int sample_rate = 0;     // Hz
+  std::string container;  // FFmpeg demuxer name, e.g. "wav", "mp3", "flac"
+  std::string codec;      // FFmpeg codec name, e.g. "pcm_s16le", "mp3float", "flac"
+  int sample_rate = 0;    // Hz
   int channels = 0;
   // Seconds, from the container (exact for WAV/FLAC, an estimate for some MP3/ADTS
   // files); -1 when the container does not say.

@@ -15,9 +15,9 @@
 namespace m4face::video {
 
 struct PipelineSettings {
-  FrameFormat frame;              // the layout the renderer writes; every sink must match it
-  int64_t frame_count = 0;        // frames to render, >= 1
-  int queue_frames = 4;           // ring slots, 2..64; memory = queue_frames * frame.bytes()
+  FrameFormat frame;        // the layout the renderer writes; every sink must match it
+  int64_t frame_count = 0;  // frames to render, >= 1
+  int queue_frames = 4;     // ring slots, 2..64; memory = queue_frames * frame.bytes()
   // Optional: called with the number of frames written so far after each frame, on the
   // encoder thread (run_frame_pipeline) or the calling thread (run_frames_sequential).
   // A progress bar is the caller's business; the library draws nothing.

@@ -28,8 +28,8 @@ namespace m4face::video {
 enum class AudioTail : uint8_t { kHoldLastFrame, kCut };
 
 struct Mp4Settings {
-  FrameFormat frame;           // input frame layout; output is frame.width x frame.height
-  int fps_num = 25;            // frame rate as a fraction, frames per second
+  FrameFormat frame;  // input frame layout; output is frame.width x frame.height
+  int fps_num = 25;   // frame rate as a fraction, frames per second
   int fps_den = 1;
   // x264 constant rate factor (0 lossless .. 51 worst; x264's own default is 23).
   // Defaults measured with tests/video/bench_video.cpp (BM_EncodePreset, 640x480 head-like
@@ -40,8 +40,8 @@ struct Mp4Settings {
   int crf = 20;
   // x264 preset (ultrafast, superfast, veryfast, faster, fast, medium, slow, ...).
   std::string preset = "veryfast";
-  int x264_threads = 0;        // 0: libx264 chooses (about 1.5 x cores)
-  std::string audio_path;      // empty: no audio track
+  int x264_threads = 0;    // 0: libx264 chooses (about 1.5 x cores)
+  std::string audio_path;  // empty: no audio track
   AudioTail audio_tail = AudioTail::kHoldLastFrame;
   int audio_bitrate = 128000;  // AAC bits per second
   // Optional stop flag (not owned), polled while finish() holds the last frame for the
