@@ -158,6 +158,7 @@ class FapTextReader final : public FapStream {
     if (warned_[d]) return {};
     warned_[d] = true;
     warnings_.push_back(make_error(strict_kind, message + " (tolerated)", where).to_string());
+    if (settings_.warn) settings_.warn(warnings_.back());
     return {};
   }
   // Reads the next line that holds tokens into toks_ (blank and whole-line comment lines

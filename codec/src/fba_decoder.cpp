@@ -107,6 +107,7 @@ Status DecoderImpl::tolerate(const char* name, ErrorKind kind, const std::string
   if (warned_.insert(message).second) {
     Error e = error(kind, message, bit);
     warnings_.push_back(e.to_string());
+    if (settings_.warn) settings_.warn(warnings_.back());
   }
   return {};
 }

@@ -197,6 +197,7 @@ Result<std::unique_ptr<FapStream>> open_fba_stream(const std::string& path,
   ds.max_frames = settings.max_frames;
   ds.fill_absent_pairs = settings.fill_absent_pairs;
   ds.observer = settings.observer;
+  ds.warn = settings.warn;
   ds.file_name = path;
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));
@@ -217,6 +218,7 @@ Result<std::unique_ptr<FapStream>> open_fba_stream_from(ByteSource source,
   ds.max_frames = settings.max_frames;
   ds.fill_absent_pairs = settings.fill_absent_pairs;
   ds.observer = settings.observer;
+  ds.warn = settings.warn;
   ds.file_name = std::move(name);
   if (Status s = stream->open(ds); !s) return s.error();
   return std::unique_ptr<FapStream>(std::move(stream));

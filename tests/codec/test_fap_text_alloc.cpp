@@ -52,6 +52,29 @@ TEST(FapTextAllocations, LenientLoopOverDeviatingLines) {
   EXPECT_EQ((*s)->warnings().size(), 10u);  // every kind, once
 }
 
+// The logger callback hears each kind of deviation once, as it is read (on the first
+// line that has it, not at the end of the stream), with the text warnings() keeps.
+TEST(FapTextWarnings, CallbackHearsEachKindOnceAsItIsRead) {
+  const std::string text = deviating_file(50);
+  std::vector<std::string> heard;
+  FapFrame f;
+  ReadSettings settings;
+  settings.warn = [&](const std::string& m) { heard.push_back(m); };
+  auto s = open_fap_text_memory(text, "t.fap", settings);
+  ASSERT_TRUE(s.ok()) << s.error().to_string();
+  auto got = (*s)->next(f);
+  ASSERT_TRUE(got.ok() && *got);
+  EXPECT_FALSE(heard.empty());
+  EXPECT_EQ(heard, (*s)->warnings());  // told at once, not at the end
+  for (;;) {
+    auto more = (*s)->next(f);
+    ASSERT_TRUE(more.ok()) << more.error().to_string();
+    if (!*more) break;
+  }
+  EXPECT_EQ(heard.size(), 10u);  // every kind, once
+  EXPECT_EQ(heard, (*s)->warnings());
+}
+
 TEST(FapTextAllocations, CanonicalFileFromDisk) {
   auto path = std::filesystem::temp_directory_path() /
               ("m4face_alloc_" + std::to_string(getpid()) + ".fap");

@@ -288,6 +288,20 @@ TEST(FbaAdversarial, EveryPrefixWithSeekPoints) {
   expect_every_prefix_fails_cleanly(adversarial_stream(true), false);
 }
 
+// The settings' logger callback hears each warning as the decoder tolerates it, the same
+// text warnings() keeps, before the stream has ended.
+TEST(FbaAdversarial, WarnCallbackHearsEachWarningAsItHappens) {
+  std::vector<uint8_t> bytes = adversarial_stream();
+  bytes.push_back(0x00);
+  std::vector<std::string> heard;
+  FbaDecoderSettings settings;
+  settings.warn = [&](const std::string& m) { heard.push_back(m); };
+  const Decoded l = decode_all(bytes, settings);
+  EXPECT_FALSE(l.error.has_value());
+  EXPECT_EQ(heard, l.warnings);
+  ASSERT_EQ(heard.size(), 1u);
+}
+
 TEST(FbaAdversarial, ExtraByteInStrictMode) {
   std::vector<uint8_t> bytes = adversarial_stream();
   const size_t frames = decode_all(bytes, strict_settings()).frames.size();

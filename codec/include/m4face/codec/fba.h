@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/codec/stream.h"
 #include "m4face/fapu/result.h"
@@ -138,6 +139,7 @@ struct FbaDecoderSettings {
   // the FAPs a reference decoder would fill (portability).
   bool fill_absent_pairs = false;
   ReadObserver* observer = nullptr;  // not owned (see stream.h)
+  WarnFn warn;  // told each new warning as warnings() gets it; may be empty (base/log.h)
 };
 
 // Decodes an FBA object plane by plane, pulling the input from a InputSource in chunks

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/fapu/result.h"
 
@@ -64,6 +65,10 @@ struct ReadSettings {
   // the reference decoders do after every frame (FbaDecoderSettings::fill_absent_pairs).
   bool fill_absent_pairs = false;
   ReadObserver* observer = nullptr;  // not owned; must outlive the stream
+  // Told each tolerated deviation as it is read, the first time of each kind (the same
+  // messages warnings() collects), so a player can report it before the stream ends.
+  // May be empty. See m4face/base/log.h.
+  WarnFn warn;
 };
 
 class FapStream {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/deform/deformer.h"
 #include "m4face/drive/fap_values.h"
@@ -28,7 +29,7 @@ struct DriverSettings {
   RoutingTable routing = standard_routing();
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
-  std::function<void(const std::string&)> warn;
+  WarnFn warn;  // m4face/base/log.h
 };
 
 class Driver {
@@ -72,7 +73,7 @@ class Driver {
 
   const face::FaceModel& face_;
   std::unique_ptr<deform::Deformer> deformer_;
-  std::function<void(const std::string&)> warn_;
+  WarnFn warn_;
   FapResolver resolver_;
   MotionMapper mapper_;
   std::vector<double> displacements_;

@@ -13,14 +13,15 @@
 #include <string>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/face/face_model.h"
 #include "m4face/fapu/result.h"
 
 namespace m4face::face {
 
 // Receives warnings about tolerated problems (dropped degenerate triangles, an unsupported
-// embedded texture, ...). May be empty.
-using WarnFn = std::function<void(const std::string&)>;
+// embedded texture, ...). May be empty. The project's one logger type (m4face/base/log.h).
+using WarnFn = m4face::WarnFn;
 
 // One mesh as flat arrays, in the file's own coordinates and units.
 struct MeshData {

@@ -43,6 +43,7 @@
 #include <string_view>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/fapu/result.h"
 
@@ -78,7 +79,7 @@ struct CaptureReadSettings {
   int64_t max_frames = 1 << 22;
   int64_t max_bytes = int64_t{1} << 28;
   // Receives each kind of tolerated problem once. May be empty.
-  std::function<void(const std::string&)> warn;
+  WarnFn warn;  // m4face/base/log.h
 };
 
 // CSV in memory; `name` is used in errors ("capture.csv:12:7: ..."). Errors (kSyntax)

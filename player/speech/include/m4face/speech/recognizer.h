@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "m4face/base/log.h"
 #include "m4face/fapu/result.h"
 #include "m4face/speech/phoneme_timeline.h"
 
@@ -33,7 +34,7 @@ struct RecognizerSettings {
   std::string model_dir;
   // Receives what was tolerated (words not in the dictionary, a failed alignment that
   // fell back to recognition). May be empty.
-  std::function<void(const std::string&)> warn;
+  WarnFn warn;  // m4face/base/log.h
 };
 
 // Phoneme recognition. Segments carry ARPAbet phones ("SIL" for silence and fillers) and
