@@ -3,6 +3,7 @@
 // out, skin split into several meshes, subdivided, decimated, or broken on purpose).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
