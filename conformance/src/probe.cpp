@@ -68,8 +68,17 @@ class Prober {
     for (size_t t = 0; t < face_.triangle_count(); ++t) {
       const uint32_t v0 = face_.triangles[t * 3];
       if (v0 < face_.vertex_part.size() &&
-          face_.parts[face_.vertex_part[v0]].kind == face::PartKind::kSkin)
+          face_.parts[face_.vertex_part[v0]].kind == face::PartKind::kSkin) {
+        // The neutral normal, computed once (count_flips compares every pose with it);
+        // degenerate triangles are left out.
         skin_triangles_.push_back(static_cast<uint32_t>(t));
+        const uint32_t* tri = &face_.triangles[t * 3];
+        const V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
+                            sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
+        if (norm(n0) < 1e-12 * face_size_ * face_size_) continue;
+        flip_triangles_.push_back(static_cast<uint32_t>(t));
+        flip_normals_.push_back(n0);
+      }
     }
     // The skin one-ring of every vertex.
     const size_t nv = face_.vertex_count();
@@ -95,6 +104,22 @@ class Prober {
   std::span<const float> positions() const { return out_; }
 
   ProbeResult probe(int fap, double value) {
+    if (!driver_.mapper().routable(fap)) return measure(fap, value);
+    FapValues values;
+    values.at(fap) = value;
+    driver_.apply(values, out_, {});
+    return measure(fap, value);
+  }
+
+  // What probe(fap, value) finds when the driver's apply gave `positions`.
+  ProbeResult measure(int fap, double value, std::span<const float> positions) {
+    if (positions.size() == out_.size() && positions.data() != out_.data())
+      std::copy(positions.begin(), positions.end(), out_.begin());
+    return measure(fap, value);
+  }
+
+  // The checks of FAP `fap` at `value` on the positions in out_.
+  ProbeResult measure(int fap, double value) {
     ProbeResult r;
     r.fap = fap;
     r.value = value;
@@ -105,9 +130,6 @@ class Prober {
       r.failure = mapper.unroutable_reason(fap);
       return r;
     }
-    FapValues values;
-    values.at(fap) = value;
-    driver_.apply(values, out_, {});
 
     for (float x : out_)
       if (!std::isfinite(x)) {
@@ -159,12 +181,12 @@ class Prober {
   int count_flips(std::span<const float> positions, const std::optional<V3>& axis,
                   double angle) const {
     int flipped = 0;
-    for (uint32_t t : skin_triangles_) {
-      const uint32_t* tri = &face_.triangles[static_cast<size_t>(t) * 3];
-      V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
-                    sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
-      const double a0 = norm(n0);
-      if (a0 < 1e-12 * face_size_ * face_size_) continue;
+    for (size_t i = 0; i < flip_triangles_.size(); ++i) {
+      const uint32_t* tri = &face_.triangles[static_cast<size_t>(flip_triangles_[i]) * 3];
+      // A triangle none of whose corners moved keeps its neutral normal: not flipped.
+      if (still(positions, tri[0]) && still(positions, tri[1]) && still(positions, tri[2]))
+        continue;
+      const V3& n0 = flip_normals_[i];
       const V3 n1 = cross(sub(at(positions, tri[1]), at(positions, tri[0])),
                           sub(at(positions, tri[2]), at(positions, tri[0])));
       bool ok = dot(n0, n1) > 0;
@@ -178,6 +200,12 @@ class Prober {
   }
 
  private:
+  // Vertex v is where the neutral face has it (a NaN is not).
+  bool still(std::span<const float> p, size_t v) const {
+    return p[v * 3] == neutral_[v * 3] && p[v * 3 + 1] == neutral_[v * 3 + 1] &&
+           p[v * 3 + 2] == neutral_[v * 3 + 2];
+  }
+
   void fail(ProbeResult& r, Part part, const std::string& why) {
     r.passed = false;
     if (part == Part::kFinite) r.finite = false;
@@ -387,7 +415,8 @@ class Prober {
     }
     size_t worst = 0;
     for (size_t v = 0; v < face_.vertex_count(); ++v) {
-      if (allowed.test(static_cast<size_t>(regions[v])) || near_[v] == mark) continue;
+      if (allowed.test(static_cast<size_t>(regions[v])) || near_[v] == mark || still(out_, v))
+        continue;
       const double d = norm(sub(at(out_, v), at(neutral_, v)));
       if (d > r.max_leak) r.max_leak = d, worst = v;
     }
@@ -410,6 +439,8 @@ class Prober {
   std::span<const float> neutral_;
   std::vector<float> out_;
   std::vector<uint32_t> skin_triangles_;
+  std::vector<uint32_t> flip_triangles_;  // the skin's triangles that are not degenerate
+  std::vector<V3> flip_normals_;          // their neutral normals (not normalised)
   std::vector<uint32_t> ring_offsets_, ring_, near_;  // skin one-rings; near_: marks
   uint32_t near_mark_ = 0;
   double face_size_ = 1;
@@ -434,6 +465,9 @@ FapProber::FapProber(Driver& driver, const ConformanceSettings& settings)
 FapProber::~FapProber() = default;
 ProbeResult FapProber::probe(int fap, double value) {
   return impl_->probe(fap, value);
+}
+ProbeResult FapProber::measure(int fap, double value, std::span<const float> positions) {
+  return impl_->measure(fap, value, positions);
 }
 std::span<const float> FapProber::positions() const {
   return impl_->positions();

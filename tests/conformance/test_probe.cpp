@@ -9,6 +9,7 @@
 
 #include "../drive/engine_fixture.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/face/procedural_head.h"
 
 namespace m4face::conformance {
 namespace {
@@ -190,6 +191,52 @@ TEST(Conformance, LipCornersNeverPassEachOther) {
         EXPECT_TRUE(r.motion_ok) << f.name << " FAP " << fap << " at " << value << ": "
                                  << r.failure;
         EXPECT_EQ(r.flipped, 0) << f.name << " FAP " << fap << " at " << value;
+      }
+    }
+  }
+}
+
+// The face checks (face.cpp) deform each pose once and let every check of that pose read
+// it: the ramps start from one pose of all FAPs at 0, and a value tried is measured on the
+// ramp's step that drives it. That is exact only if a pose depends on the FAP values alone
+// (not on the poses before it) and a FAP at -0 is the neutral values' pose, bit for bit,
+// with the fold guard on and off; and if measure() on a pose finds what probe() does.
+TEST(Conformance, APoseDependsOnItsValuesAloneSoChecksCanShareIt) {
+  const face::FaceModel f = face::make_procedural_head();
+  for (bool guard : {true, false}) {
+    DriverSettings settings;
+    settings.deform.fold_guard = guard;
+    auto d = Driver::create(f, settings);
+    ASSERT_TRUE(d.ok()) << d.error().to_string();
+    FapProber prober(**d);
+    std::vector<float> zero(f.positions.size()), pose(f.positions.size()),
+        again(f.positions.size());
+    (*d)->apply(FapValues{}, zero, {});
+    for (int fap : {3, 6, 19, 31, 48, 53, 59, 65}) {
+      const double limit = conformance_range(fap);
+      FapValues values;
+      values.at(fap) = -limit * 0 / 50;  // the first step of the ramp to -limit: -0
+      (*d)->apply(values, pose, {});
+      EXPECT_EQ(pose, zero) << "guard " << guard << " FAP " << fap << " at -0";
+      values.at(fap) = limit;
+      (*d)->apply(values, pose, {});
+      FapValues before;
+      before.at(fap) = -limit;
+      before.at(fap == 3 ? 19 : 3) = 0.5 * conformance_range(fap == 3 ? 19 : 3);
+      (*d)->apply(before, again, {});
+      (*d)->apply(values, again, {});
+      EXPECT_EQ(pose, again) << "guard " << guard << " FAP " << fap << " at its limit";
+      const ProbeResult probed = prober.probe(fap, limit);
+      (*d)->apply(before, again, {});
+      const ProbeResult measured = prober.measure(fap, limit, pose);
+      EXPECT_EQ(measured.passed, probed.passed);
+      EXPECT_EQ(measured.failure, probed.failure);
+      EXPECT_EQ(measured.along_measured, probed.along_measured);
+      EXPECT_EQ(measured.error, probed.error);
+      EXPECT_EQ(measured.max_leak, probed.max_leak);
+      EXPECT_EQ(measured.flipped, probed.flipped);
+      if (fap != 48) {  // (a head rotation's flips allow for the neck's partial turn)
+        EXPECT_EQ(prober.count_flips(pose), probed.flipped) << "FAP " << fap;
       }
     }
   }

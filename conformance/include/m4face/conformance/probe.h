@@ -96,6 +96,9 @@ class FapProber {
   FapProber(const FapProber&) = delete;
   FapProber& operator=(const FapProber&) = delete;
   ProbeResult probe(int fap, double value);
+  // What probe(fap, value) returns when the driver's apply of `fap` alone at `value` gave
+  // `positions` (#V by 3): a pose computed once serves every check that drives that value.
+  ProbeResult measure(int fap, double value, std::span<const float> positions);
   std::span<const float> positions() const;
   // Check 3's flips on `positions` (#V by 3) against the neutral face: skin triangles
   // turned by 90 degrees or more, allowing any fraction of a head rotation by `head_angle`
