@@ -161,6 +161,9 @@ constexpr double kEsMinMm = 40, kEsMaxMm = 90;  // fapu.scale: ES0 in millimetre
 struct Worker {
   std::unique_ptr<drive::Driver> verdict, other;  // verdict: the guard as judged
   std::unique_ptr<FapProber> verdict_probe, other_probe;
+  // The pose of every FAP at 0 (the verdict driver): the first pose of every ramp.
+  std::vector<float> zero;
+  bool zero_finite = true;
   std::vector<float> prev, cur;
   std::vector<double> path, max_step;
   std::vector<int> max_at;
@@ -178,17 +181,64 @@ std::vector<double> fractions(const FaceCheckSettings& s) {
   return ConformanceSettings{}.fractions;
 }
 
-// Continuity over a ramp 0 -> limit: the worst ratio of a vertex's largest step to its
-// mean step, among vertices that move more than `eps` in all.
-Check ramp_check(const face::FaceModel& face, drive::Driver& driver, Worker& w, int fap,
-                 double limit, double eps, const FaceCheckSettings& s) {
+// A ramp's step from `a` to `b` (one vertex each), model units.
+double step(const float* a, const float* b) {
+  return std::sqrt(double(b[0] - a[0]) * (b[0] - a[0]) + double(b[1] - a[1]) * (b[1] - a[1]) +
+                   double(b[2] - a[2]) * (b[2] - a[2]));
+}
+
+// The verdict driver's pose of every FAP at 0, once per worker, and whether its step from
+// the neutral face is finite.
+void zero_pose(const face::FaceModel& face, Worker& w) {
+  if (!w.zero.empty()) return;
+  w.zero.resize(face.positions.size());
+  w.verdict->apply(drive::FapValues{}, w.zero, {});
+  for (size_t v = 0; v < face.vertex_count(); ++v)
+    w.zero_finite = w.zero_finite && std::isfinite(step(&face.positions[v * 3], &w.zero[v * 3]));
+}
+
+// Continuity over a ramp 0 -> limit in s.ramp_steps steps: each vertex's path, largest step
+// and where (w.path, w.max_step, w.max_at). `pose(value, positions)` sees every step's pose
+// (so that the values the other checks try can be read off the ramp). False when a
+// position is not finite on the ramp.
+template <class OnPose>
+bool run_ramp(const face::FaceModel& face, Worker& w, int fap, double limit,
+              const FaceCheckSettings& s, OnPose&& pose) {
   const size_t nv = face.vertex_count();
   const int steps = std::max(2, s.ramp_steps);
-  w.prev.assign(face.positions.begin(), face.positions.end());
+  zero_pose(face, w);  // step 0: value 0, the pose of every FAP there
+  w.prev = w.zero;
   w.cur.resize(face.positions.size());
   w.path.assign(nv, 0);
   w.max_step.assign(nv, 0);
   w.max_at.assign(nv, 0);
+  bool finite = w.zero_finite;
+  for (int k = 1; k <= steps; ++k) {
+    drive::FapValues values;
+    const double value = limit * k / steps;
+    values.at(fap) = value;
+    w.verdict->apply(values, w.cur, {});
+    pose(value, std::span<const float>(w.cur));
+    for (size_t v = 0; v < nv; ++v) {
+      const float* a = &w.prev[v * 3];
+      const float* b = &w.cur[v * 3];
+      if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) continue;  // no step (and finite)
+      const double d = step(a, b);
+      if (!std::isfinite(d)) finite = false;
+      w.path[v] += d;
+      if (d > w.max_step[v]) w.max_step[v] = d, w.max_at[v] = k;
+    }
+    std::swap(w.prev, w.cur);
+  }
+  return finite;
+}
+
+// The continuity check of the ramp run_ramp() just ran: the worst ratio of a vertex's
+// largest step to its mean step, among vertices that move more than `eps` in all.
+Check ramp_check(const face::FaceModel& face, const Worker& w, int fap, double limit, double eps,
+                 bool finite, const FaceCheckSettings& s) {
+  const size_t nv = face.vertex_count();
+  const int steps = std::max(2, s.ramp_steps);
   Check c;
   c.id = kFapContinuityId;
   c.group = kGroupContinuity;
@@ -197,24 +247,6 @@ Check ramp_check(const face::FaceModel& face, drive::Driver& driver, Worker& w, 
   c.value = limit;
   c.tolerance = s.jump_factor;
   c.unit = "x mean step";
-  bool finite = true;
-  for (int k = 0; k <= steps; ++k) {
-    drive::FapValues values;
-    values.at(fap) = limit * k / steps;
-    driver.apply(values, w.cur, {});
-    for (size_t v = 0; v < nv; ++v) {
-      const float* a = &w.prev[v * 3];
-      const float* b = &w.cur[v * 3];
-      const double d =
-          std::sqrt(double(b[0] - a[0]) * (b[0] - a[0]) + double(b[1] - a[1]) * (b[1] - a[1]) +
-                    double(b[2] - a[2]) * (b[2] - a[2]));
-      if (!std::isfinite(d)) finite = false;
-      if (k == 0) continue;  // value 0 against the neutral face: not a step of the ramp
-      w.path[v] += d;
-      if (d > w.max_step[v]) w.max_step[v] = d, w.max_at[v] = k;
-    }
-    std::swap(w.prev, w.cur);
-  }
   if (!finite) {
     c.pass = false;
     c.message = "a position is not finite on the ramp";
@@ -239,6 +271,9 @@ Check ramp_check(const face::FaceModel& face, drive::Driver& driver, Worker& w, 
   return c;
 }
 
+// Every check of one FAP. Each pose is deformed once: the ramps come first, and a value
+// the other checks try that is one of a ramp's steps (the limits and the halves, exactly)
+// is measured on the ramp's pose.
 FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
                          const FaceCheckSettings& s) {
   FapOutcome out;
@@ -265,13 +300,36 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
   }
   const double range = face_check_range(fap);
   const bool uni = fapu::fap(fap).unidirectional;
-  double limit_expected = 0;  // |expected FP displacement| at +range, model units
-  for (double f : fractions(s)) {
-    const double value = f * range;
-    ProbeResult r = w.verdict_probe->probe(fap, value);
+  const std::vector<double> fr = fractions(s);
+  std::vector<std::optional<ProbeResult>> probed(fr.size());
+  auto on_ramp = [&](double value, std::span<const float> positions) {
+    for (size_t i = 0; i < fr.size(); ++i)
+      if (!probed[i] && fr[i] * range == value)
+        probed[i] = w.verdict_probe->measure(fap, value, positions);
+  };
+  auto probe = [&](size_t i) -> const ProbeResult& {
+    if (!probed[i]) probed[i] = w.verdict_probe->probe(fap, fr[i] * range);
+    return *probed[i];
+  };
+
+  // Continuity, each direction the FAP has; its threshold scales with the feature point's
+  // expected displacement at +range.
+  std::vector<Check> continuity;
+  for (double sign : {1.0, -1.0}) {
+    if (sign < 0 && uni) continue;
+    const bool finite = run_ramp(face, w, fap, sign * range, s, on_ramp);
+    double limit_expected = 0;  // |expected FP displacement| at +range, model units
+    for (size_t i = 0; i < fr.size(); ++i)
+      if (fr[i] == 1) limit_expected = probe(i).expected;
+    const double eps = std::max(s.leak_tolerance * limit_expected, 1e-9);
+    continuity.push_back(ramp_check(face, w, fap, sign * range, eps, finite, s));
+  }
+
+  for (size_t i = 0; i < fr.size(); ++i) {
+    const double value = fr[i] * range;
+    const ProbeResult& r = probe(i);
     out.results.push_back(r);
-    const bool at_limit = std::abs(f) == 1;
-    if (f == 1) limit_expected = r.expected;
+    const bool at_limit = std::abs(fr[i]) == 1;
     FapSample sample;
     sample.value = value;
     sample.expected = r.along_expected * k;
@@ -351,13 +409,7 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
     sample.pass = pass;
     curve.samples.push_back(sample);
   }
-  // Continuity, each direction the FAP has.
-  const double eps = std::max(s.leak_tolerance * limit_expected, 1e-9);
-  for (double sign : {1.0, -1.0}) {
-    if (sign < 0 && uni) continue;
-    Check c = ramp_check(face, *w.verdict, w, fap, sign * range, eps, s);
-    out.checks.push_back(c);
-  }
+  out.checks.insert(out.checks.end(), continuity.begin(), continuity.end());
   std::sort(curve.samples.begin(), curve.samples.end(),
             [](const FapSample& a, const FapSample& b) { return a.value < b.value; });
   for (const Check& c : out.checks) curve.pass = curve.pass && c.pass;
@@ -1112,9 +1164,21 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   std::sort(faps.begin(), faps.end());
   faps.erase(std::unique(faps.begin(), faps.end()), faps.end());
 
+  // The tasks: every FAP, the visemes and expressions, the muscle expressions (on their
+  // own drivers: started first, as they start with building them).
+  enum class Task { kFap, kHighLevel, kMuscles };
+  struct Job {
+    Task task;
+    size_t fap_index = 0;
+  };
+  std::vector<Job> jobs;
+  if (s.muscles) jobs.push_back({Task::kMuscles});
+  for (size_t i = 0; i < faps.size(); ++i) jobs.push_back({Task::kFap, i});
+  jobs.push_back({Task::kHighLevel});
+
   unsigned threads = s.threads > 0 ? static_cast<unsigned>(s.threads)
                                    : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1u, static_cast<unsigned>(std::max<size_t>(1, faps.size())));
+  threads = std::clamp(threads, 1u, static_cast<unsigned>(jobs.size()));
 
   TempDir temp;
   ConformanceSettings cs;
@@ -1124,29 +1188,62 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   cs.leak_tolerance = s.leak_tolerance;
   cs.reference_regions = rule_regions(face);
 
+  // One worker per thread, each with its own drivers (a Deformer is for one thread). The
+  // first driver is built alone (it may compute the coefficients and fill the cache),
+  // the others in their threads (from the cache).
   std::vector<Worker> workers(threads);
-  for (Worker& w : workers) {
-    auto v = drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
-    if (!v.ok()) return v.error();
-    auto o =
-        drive::Driver::create(face, driver_settings(face, s, !s.fold_guard_verdict, temp.path));
-    if (!o.ok()) return o.error();
-    w.verdict = std::move(*v);
-    w.other = std::move(*o);
+  std::vector<Status> made(threads);
+  auto make = [&](size_t t) {
+    Worker& w = workers[t];
+    for (bool verdict : {true, false}) {
+      std::unique_ptr<drive::Driver>& d = verdict ? w.verdict : w.other;
+      if (d) continue;
+      const bool guard = verdict ? s.fold_guard_verdict : !s.fold_guard_verdict;
+      auto r = drive::Driver::create(face, driver_settings(face, s, guard, temp.path));
+      if (!r.ok()) {
+        made[t] = r.error();
+        return;
+      }
+      d = std::move(*r);
+    }
     w.verdict_probe = std::make_unique<FapProber>(*w.verdict, cs);
     w.other_probe = std::make_unique<FapProber>(*w.other, cs);
+  };
+  {
+    auto first =
+        drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+    if (!first.ok()) return first.error();
+    workers[0].verdict = std::move(*first);
+    std::vector<std::jthread> pool;
+    for (size_t t = 1; t < threads; ++t) pool.emplace_back(make, t);
+    make(0);
   }
+  for (const Status& st : made)
+    if (!st.ok()) return st.error();
 
   std::vector<FapOutcome> outcomes(faps.size());
+  FaceCheck high_level, muscles;
   std::atomic<size_t> next{0};
   std::mutex progress_mutex;
   auto run = [&](Worker& w) {
-    for (size_t i = next++; i < faps.size(); i = next++) {
-      if (s.progress) {
-        std::lock_guard lock(progress_mutex);
-        s.progress(fap_item(faps[i]));
+    for (size_t j = next++; j < jobs.size(); j = next++) {
+      switch (jobs[j].task) {
+        case Task::kFap: {
+          const size_t i = jobs[j].fap_index;
+          if (s.progress) {
+            std::lock_guard lock(progress_mutex);
+            s.progress(fap_item(faps[i]));
+          }
+          outcomes[i] = check_one_fap(face, w, faps[i], s);
+          break;
+        }
+        case Task::kHighLevel:
+          high_level_checks(face, *w.verdict, s, high_level);
+          break;
+        case Task::kMuscles:
+          muscle_checks(face, s, temp.path, muscles);
+          break;
       }
-      outcomes[i] = check_one_fap(face, w, faps[i], s);
     }
   };
   {
@@ -1192,8 +1289,10 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   out.poses = fail_poses;
   out.poses.insert(out.poses.end(), pass_poses.begin(), pass_poses.end());
 
-  high_level_checks(face, *workers[0].verdict, s, out);
-  if (s.muscles) muscle_checks(face, s, temp.path, out);
+  // Then the visemes and expressions, then the muscle expressions.
+  for (const Check& c : high_level.report.checks) out.report.add(c);
+  out.poses.insert(out.poses.end(), high_level.poses.begin(), high_level.poses.end());
+  for (const Check& c : muscles.report.checks) out.report.add(c);
 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
