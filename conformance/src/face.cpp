@@ -49,23 +49,48 @@ std::string fmt(const char* f, ...) {
   return buf;
 }
 
-// Group names, in the order the summary lists them.
-constexpr const char* kGroupLoad = "Face file";
-constexpr const char* kGroupFp = "Feature points";
-constexpr const char* kGroupFapu = "FAPUs";
-constexpr const char* kGroupApplicable = "FAPs not applicable";
-constexpr const char* kGroupMotion = "FAP motion";
-constexpr const char* kGroupUni = "FAP unidirectional negatives";
-constexpr const char* kGroupLocality = "FAP locality";
-constexpr const char* kGroupSymmetry = "FAP left/right symmetry";
-constexpr const char* kGroupFolds = "FAP folds at the limits";
-constexpr const char* kGroupFinite = "FAP finite at the limits";
-constexpr const char* kGroupContinuity = "FAP continuity";
-constexpr const char* kGroupViseme = "Visemes";
-constexpr const char* kGroupExpression = "Expressions";
-constexpr const char* kGroupStream = "Stream on the face";
-constexpr const char* kGroupMuscleFolds = "Muscle expressions: folds";
-constexpr const char* kGroupMuscleMotion = "Muscle expressions: feature points";
+// Every face check: its id (face.h; conformance/README.md "Face checks" defines what it
+// drives, measures and tolerates) and the summary group it counts in, in the order the
+// report lists them. check() makes a check of one of them; the FAP checks are emitted in
+// this order (check_face).
+struct CheckDef {
+  std::string_view id;
+  const char* group;
+};
+constexpr CheckDef kChecks[] = {
+    {kFaceLoadId, "Face file"},
+    {kFpPresentId, "Feature points"},
+    {kFpSideId, "Feature points"},
+    {kFpMirrorId, "Feature points"},
+    {kFpMidlineId, "Feature points"},
+    {kFapuRatioId, "FAPUs"},
+    {kFapuScaleId, "FAPUs"},
+    {kFapApplicableId, "FAPs not applicable"},
+    {kFapMotionId, "FAP motion"},
+    {kFapUnidirectionalId, "FAP unidirectional negatives"},
+    {kFapLocalityId, "FAP locality"},
+    {kFapSymmetryId, "FAP left/right symmetry"},
+    {kFapFoldsId, "FAP folds at the limits"},
+    {kFapFiniteId, "FAP finite at the limits"},
+    {kFapContinuityId, "FAP continuity"},
+    {kVisemeId, "Visemes"},
+    {kExpressionId, "Expressions"},
+    {kStreamFramesId, "Stream on the face"},
+    {kMuscleFoldsId, "Muscle expressions: folds"},
+    {kMuscleMotionId, "Muscle expressions: feature points"},
+};
+
+// A check of definition `id` (one of kChecks) on `item`; the rest is the measurement's.
+Check check(std::string_view id, std::string item, int fap = 0, double value = kNone) {
+  Check c;
+  c.id = std::string(id);
+  for (const CheckDef& d : kChecks)
+    if (d.id == id) c.group = d.group;
+  c.item = std::move(item);
+  c.fap = fap;
+  c.value = value;
+  return c;
+}
 
 // The face's left point of each left/right pair (player/face/src/symmetry.cpp's pairs).
 constexpr std::string_view kLeftPoints[] = {
@@ -181,6 +206,69 @@ std::vector<double> fractions(const FaceCheckSettings& s) {
   return ConformanceSettings{}.fractions;
 }
 
+// What the checks of one FAP value read: the verdict driver's probe at the value and, at
+// the range limits, the flipped skin triangles with the guard on and off.
+struct FapValueInput {
+  const face::FaceModel& face;
+  const FaceCheckSettings& s;
+  const std::string& unit;  // the FAP's curve's
+  double k;                 // model units -> unit
+  bool uni, head, at_limit;
+  const ProbeResult& r;
+  int guarded = -1, unguarded = -1;  // at the limits
+};
+
+// The checks made at each value of a FAP (conformance/README.md "Face checks"), in the
+// order each value's checks are made: which values each one judges, and how.
+struct FapValueCheckDef {
+  std::string_view id;
+  bool (*applies)(const FapValueInput&);
+  void (*measure)(const FapValueInput&, Check&);
+};
+
+void measure_motion(const FapValueInput& x, Check& c) {
+  c.expected = x.r.along_expected * x.k;
+  c.measured = x.r.along_measured * x.k;
+  c.tolerance = x.r.tolerance * x.k;
+  c.unit = x.unit;
+  c.pass = x.r.motion_ok && x.r.finite;
+  if (!c.pass) c.message = x.r.failure;
+}
+
+void measure_locality(const FapValueInput& x, Check& c) {
+  c.expected = 0;
+  c.measured = x.r.max_leak * x.face.unit_mm;
+  c.tolerance = x.r.leak_limit * x.face.unit_mm;
+  c.unit = "mm";
+  c.pass = x.r.locality_ok && x.r.finite;
+  if (!c.pass) c.message = x.r.finite ? x.r.failure : "a position is not finite";
+}
+
+void measure_finite(const FapValueInput& x, Check& c) {
+  c.pass = x.r.finite;
+  if (!c.pass) c.message = "a vertex position is NaN or infinite";
+}
+
+void measure_folds(const FapValueInput& x, Check& c) {
+  c.expected = 0;
+  c.measured = x.s.fold_guard_verdict ? x.guarded : x.unguarded;
+  c.tolerance = 0;
+  c.unit = "triangles";
+  c.pass = c.measured == 0 && x.r.finite;
+  c.message = fmt("flipped skin triangles: %d with the fold guard, %d without%s", x.guarded,
+                  x.unguarded, x.s.fold_guard_verdict ? "" : " (the verdict: without)");
+}
+
+constexpr FapValueCheckDef kFapValueChecks[] = {
+    {kFapMotionId, [](const FapValueInput& x) { return !(x.uni && x.r.value < 0); },
+     measure_motion},
+    {kFapUnidirectionalId, [](const FapValueInput& x) { return x.uni && x.r.value < 0; },
+     measure_motion},
+    {kFapLocalityId, [](const FapValueInput& x) { return !x.head; }, measure_locality},
+    {kFapFiniteId, [](const FapValueInput& x) { return x.at_limit; }, measure_finite},
+    {kFapFoldsId, [](const FapValueInput& x) { return x.at_limit; }, measure_folds},
+};
+
 // A ramp's step from `a` to `b` (one vertex each), model units.
 double step(const float* a, const float* b) {
   return std::sqrt(double(b[0] - a[0]) * (b[0] - a[0]) + double(b[1] - a[1]) * (b[1] - a[1]) +
@@ -239,12 +327,7 @@ Check ramp_check(const face::FaceModel& face, const Worker& w, int fap, double l
                  bool finite, const FaceCheckSettings& s) {
   const size_t nv = face.vertex_count();
   const int steps = std::max(2, s.ramp_steps);
-  Check c;
-  c.id = kFapContinuityId;
-  c.group = kGroupContinuity;
-  c.item = fap_item(fap);
-  c.fap = fap;
-  c.value = limit;
+  Check c = check(kFapContinuityId, fap_item(fap), fap, limit);
   c.tolerance = s.jump_factor;
   c.unit = "x mean step";
   if (!finite) {
@@ -288,11 +371,7 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
   if (!mapper.routable(fap)) {
     curve.applicable = false;
     curve.reason = mapper.unroutable_reason(fap);
-    Check c;
-    c.id = kFapApplicableId;
-    c.group = kGroupApplicable;
-    c.item = fap_item(fap);
-    c.fap = fap;
+    Check c = check(kFapApplicableId, fap_item(fap), fap);
     c.applicable = false;
     c.message = curve.reason;
     out.checks.push_back(c);
@@ -329,74 +408,28 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
     const double value = fr[i] * range;
     const ProbeResult& r = probe(i);
     out.results.push_back(r);
-    const bool at_limit = std::abs(fr[i]) == 1;
+    FapValueInput x{face, s, curve.unit, k, uni, is_head(route.target), std::abs(fr[i]) == 1, r};
     FapSample sample;
     sample.value = value;
     sample.expected = r.along_expected * k;
     sample.measured = r.along_measured * k;
     sample.folds = r.flipped;
-
-    Check m;
-    m.id = uni && value < 0 ? kFapUnidirectionalId : kFapMotionId;
-    m.group = uni && value < 0 ? kGroupUni : kGroupMotion;
-    m.item = fap_item(fap);
-    m.fap = fap;
-    m.value = value;
-    m.expected = r.along_expected * k;
-    m.measured = r.along_measured * k;
-    m.tolerance = r.tolerance * k;
-    m.unit = curve.unit;
-    m.pass = r.motion_ok && r.finite;
-    if (!m.pass) m.message = r.failure;
-    out.checks.push_back(m);
-
-    bool pass = m.pass;
-    if (!is_head(route.target)) {
-      Check l;
-      l.id = kFapLocalityId;
-      l.group = kGroupLocality;
-      l.item = fap_item(fap);
-      l.fap = fap;
-      l.value = value;
-      l.expected = 0;
-      l.measured = r.max_leak * face.unit_mm;
-      l.tolerance = r.leak_limit * face.unit_mm;
-      l.unit = "mm";
-      l.pass = r.locality_ok && r.finite;
-      if (!l.pass) l.message = r.finite ? r.failure : "a position is not finite";
-      pass = pass && l.pass;
-      out.checks.push_back(l);
+    if (x.at_limit) {
+      const ProbeResult u = w.other_probe->probe(fap, value);
+      x.guarded = s.fold_guard_verdict ? r.flipped : u.flipped;
+      x.unguarded = s.fold_guard_verdict ? u.flipped : r.flipped;
+      sample.folds = x.guarded;
+      sample.folds_unguarded = x.unguarded;
     }
-    if (at_limit) {
-      Check nan;
-      nan.id = kFapFiniteId;
-      nan.group = kGroupFinite;
-      nan.item = fap_item(fap);
-      nan.fap = fap;
-      nan.value = value;
-      nan.pass = r.finite;
-      if (!nan.pass) nan.message = "a vertex position is NaN or infinite";
-      out.checks.push_back(nan);
-      ProbeResult u = w.other_probe->probe(fap, value);
-      const int guarded = s.fold_guard_verdict ? r.flipped : u.flipped;
-      const int unguarded = s.fold_guard_verdict ? u.flipped : r.flipped;
-      sample.folds = guarded;
-      sample.folds_unguarded = unguarded;
-      Check fo;
-      fo.id = kFapFoldsId;
-      fo.group = kGroupFolds;
-      fo.item = fap_item(fap);
-      fo.fap = fap;
-      fo.value = value;
-      fo.expected = 0;
-      fo.measured = s.fold_guard_verdict ? guarded : unguarded;
-      fo.tolerance = 0;
-      fo.unit = "triangles";
-      fo.pass = fo.measured == 0 && r.finite;
-      fo.message = fmt("flipped skin triangles: %d with the fold guard, %d without%s", guarded,
-                       unguarded, s.fold_guard_verdict ? "" : " (the verdict: without)");
-      out.checks.push_back(fo);
-      pass = pass && fo.pass && nan.pass;
+    bool pass = true;
+    for (const FapValueCheckDef& d : kFapValueChecks) {
+      if (!d.applies(x)) continue;
+      Check c = check(d.id, fap_item(fap), fap, value);
+      d.measure(x, c);
+      pass = pass && c.pass;
+      out.checks.push_back(std::move(c));
+    }
+    if (x.at_limit) {
       Pose pose;
       pose.label = fap_item(fap) + " = " + fmt("%g", value);
       pose.kind = "fap";
@@ -436,12 +469,7 @@ void symmetry_checks(const face::FaceModel& face, int fap, int other,
     for (const ProbeResult& q : b)
       if (q.value == sign * pa.value) pb = &q;
     if (!pb) continue;
-    Check c;
-    c.id = kFapSymmetryId;
-    c.group = kGroupSymmetry;
-    c.item = fap_item(fap) + " / " + std::to_string(other);
-    c.fap = fap;
-    c.value = pa.value;
+    Check c = check(kFapSymmetryId, fap_item(fap) + " / " + std::to_string(other), fap, pa.value);
     c.expected = 0;
     if (rot) {
       // Rotations: the angles turned (the partner's mirrored into this FAP's axis).
@@ -632,6 +660,41 @@ std::vector<Criterion> expression_criteria(int e) {
   return {};
 }
 
+// Whether criterion `cr` can be judged on the face; if not, `c` is not applicable and says
+// why.
+bool criterion_applicable(const Criterion& cr, const PoseMeasure& m, bool has_tongue, Check& c) {
+  std::string missing;
+  for (std::string_view p : cr.needs)
+    if (!m.has(p)) missing += (missing.empty() ? "" : ", ") + std::string(p);
+  if (cr.tongue && !has_tongue) {
+    c.applicable = false;
+    c.message = "the face has no tongue part";
+  } else if (!missing.empty()) {
+    c.applicable = false;
+    c.message = "the face lacks feature point " + missing;
+  }
+  return c.applicable;
+}
+
+// Criterion `cr` judged on the pose (ES0 `es0`, model units) into `c`; returns what it
+// measured (model units).
+double judge_criterion(const Criterion& cr, const PoseMeasure& m, double es0, Check& c) {
+  const double measured = cr.measure(m);
+  const double mm = m.face.unit_mm;
+  c.measured = measured * mm;
+  c.expected = cr.threshold_es * es0 * mm;
+  c.pass = cr.at_least ? measured >= cr.threshold_es * es0 : measured <= cr.threshold_es * es0;
+  c.message =
+      fmt("must be %s %.3g mm (%g ES0)", cr.at_least ? ">=" : "<=", c.expected, cr.threshold_es);
+  return measured;
+}
+
+bool all_finite(std::span<const float> positions) {
+  bool finite = true;
+  for (float x : positions) finite = finite && std::isfinite(x);
+  return finite;
+}
+
 void high_level_checks(const face::FaceModel& face, drive::Driver& driver,
                        const FaceCheckSettings& s, FaceCheck& out) {
   const drive::HighLevelTable& table =
@@ -645,8 +708,7 @@ void high_level_checks(const face::FaceModel& face, drive::Driver& driver,
       const drive::FapValues& values = kind == 0 ? table.visemes[static_cast<size_t>(n)]
                                                  : table.expressions[static_cast<size_t>(n)];
       driver.apply(values, positions, {});
-      bool finite = true;
-      for (float x : positions) finite = finite && std::isfinite(x);
+      const bool finite = all_finite(positions);
       const std::string name(kind == 0 ? fapu::visemes()[static_cast<size_t>(n)].name
                                        : fapu::expressions()[static_cast<size_t>(n)].name);
       Pose pose;
@@ -656,21 +718,10 @@ void high_level_checks(const face::FaceModel& face, drive::Driver& driver,
       pose.values = values;
       const PoseMeasure m{face, positions};
       for (const Criterion& cr : kind == 0 ? viseme_criteria(n) : expression_criteria(n)) {
-        Check c;
-        c.id = kind == 0 ? kVisemeId : kExpressionId;
-        c.group = kind == 0 ? kGroupViseme : kGroupExpression;
-        c.item = pose.label + ": " + cr.what;
-        c.value = n;
+        Check c = check(kind == 0 ? kVisemeId : kExpressionId, pose.label + ": " + cr.what, 0, n);
         c.unit = "mm";
-        std::string missing;
-        for (std::string_view p : cr.needs)
-          if (!m.has(p)) missing += (missing.empty() ? "" : ", ") + std::string(p);
-        if (cr.tongue && !has_tongue) {
-          c.applicable = false;
-          c.message = "the face has no tongue part";
-        } else if (!missing.empty()) {
-          c.applicable = false;
-          c.message = "the face lacks feature point " + missing;
+        if (!criterion_applicable(cr, m, has_tongue, c)) {
+          // not applicable: c says why
         } else if (!std::isfinite(es0)) {
           c.pass = false;
           c.message = "no ES0 to scale the criterion";
@@ -678,13 +729,7 @@ void high_level_checks(const face::FaceModel& face, drive::Driver& driver,
           c.pass = false;
           c.message = "a vertex position is NaN or infinite";
         } else {
-          const double measured = cr.measure(m);
-          c.measured = measured * face.unit_mm;
-          c.expected = cr.threshold_es * es0 * face.unit_mm;
-          c.pass =
-              cr.at_least ? measured >= cr.threshold_es * es0 : measured <= cr.threshold_es * es0;
-          c.message = fmt("must be %s %.3g mm (%g ES0)", cr.at_least ? ">=" : "<=", c.expected,
-                          cr.threshold_es);
+          judge_criterion(cr, m, es0, c);
           if (!c.pass) c.message = fmt("measured %.3g mm; ", c.measured) + c.message;
         }
         pose.pass = pose.pass && c.pass;
@@ -743,10 +788,7 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
                    const std::string& temp_cache, FaceCheck& out) {
   auto not_applicable = [&](const std::string& why) {
     for (const char* id : {kMuscleFoldsId, kMuscleMotionId}) {
-      Check c;
-      c.id = id;
-      c.group = id == kMuscleFoldsId ? kGroupMuscleFolds : kGroupMuscleMotion;
-      c.item = "muscle expressions";
+      Check c = check(id, "muscle expressions");
       c.applicable = false;
       c.message = why;
       out.report.add(c);
@@ -773,10 +815,7 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
       std::fill(c.begin(), c.end(), 0.0);
       const std::string item = fmt("muscle expression %s x%g", e.name.c_str(), w);
       if (Status st = drive::add_muscle_expression(*set, e, w, c); !st.ok()) {
-        Check f;
-        f.id = kMuscleFoldsId;
-        f.group = kGroupMuscleFolds;
-        f.item = item;
+        Check f = check(kMuscleFoldsId, item);
         f.pass = false;
         f.message = st.error().to_string();
         out.report.add(f);
@@ -784,15 +823,10 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
       }
       (*verdict)->apply(c, drive::FapValues{}, pos, {});
       (*other)->apply(c, drive::FapValues{}, pos_other, {});
-      bool finite = true;
-      for (float x : pos) finite = finite && std::isfinite(x);
+      const bool finite = all_finite(pos);
       const int flips = finite ? prober.count_flips(pos) : 0;
       const int flips_other = prober.count_flips(pos_other);
-      Check f;
-      f.id = kMuscleFoldsId;
-      f.group = kGroupMuscleFolds;
-      f.item = item;
-      f.value = w;
+      Check f = check(kMuscleFoldsId, item, 0, w);
       f.expected = 0;
       f.measured = flips;
       f.tolerance = 0;
@@ -809,14 +843,13 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
       // Weight 1: every feature point within kMuscleMaxMotionEs of ES0. Over-full: none
       // moves more than the weight times its motion at weight 1 (the muscles are linear in
       // the contraction up to their strain cap; nothing downstream may amplify them).
-      Check b;
-      b.id = kMuscleMotionId;
-      b.group = kGroupMuscleMotion;
-      b.value = w;
+      Check b =
+          check(kMuscleMotionId,
+                item + (w == 1.0 ? fmt(": every feature point within %g ES0", kMuscleMaxMotionEs)
+                                 : fmt(": every feature point within %g x %g its motion at 1",
+                                       kMuscleOverfullGrowth, w)),
+                0, w);
       b.unit = "mm";
-      b.item = item + (w == 1.0 ? fmt(": every feature point within %g ES0", kMuscleMaxMotionEs)
-                                : fmt(": every feature point within %g x %g its motion at 1",
-                                      kMuscleOverfullGrowth, w));
       if (!finite || !std::isfinite(es0)) {
         b.pass = false;
         b.message = finite ? "no ES0 to scale the bound" : "a vertex position is NaN or infinite";
@@ -862,18 +895,9 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
       const std::vector<Criterion> criteria = expression_criteria(number);
       for (size_t k = 0; k < criteria.size(); ++k) {
         const Criterion& cr = criteria[k];
-        Check d;
-        d.id = kMuscleMotionId;
-        d.group = kGroupMuscleMotion;
-        d.item = item + ": " + cr.what;
-        d.value = w;
+        Check d = check(kMuscleMotionId, item + ": " + cr.what, 0, w);
         d.unit = "mm";
-        std::string missing;
-        for (std::string_view p : cr.needs)
-          if (!m.has(p)) missing += (missing.empty() ? "" : ", ") + std::string(p);
-        if (!missing.empty()) {
-          d.applicable = false;
-          d.message = "the face lacks feature point " + missing;
+        if (!criterion_applicable(cr, m, true, d)) {  // (no expression criterion is the tongue's)
           out.report.add(d);
           continue;
         }
@@ -883,13 +907,7 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
           out.report.add(d);
           continue;
         }
-        const double measured = cr.measure(m);
-        d.measured = measured * mm;
-        d.expected = cr.threshold_es * es0 * mm;
-        d.pass =
-            cr.at_least ? measured >= cr.threshold_es * es0 : measured <= cr.threshold_es * es0;
-        d.message = fmt("must be %s %.3g mm (%g ES0)", cr.at_least ? ">=" : "<=", d.expected,
-                        cr.threshold_es);
+        const double measured = judge_criterion(cr, m, es0, d);
         if (w == 1.0) {
           at_full.push_back(measured);
         } else if (k < at_full.size()) {
@@ -973,10 +991,7 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
   for (const auto& info : fapu::feature_points()) {
     const bool required = required_point(info.name);
     const bool present = fp(face, info.name).present;
-    Check c;
-    c.id = kFpPresentId;
-    c.group = kGroupFp;
-    c.item = fp_item(info.name);
+    Check c = check(kFpPresentId, fp_item(info.name));
     c.pass = present || !required;
     if (!present) {
       std::string& list = required ? missing_required : missing_optional;
@@ -990,10 +1005,7 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
     }
     report.add(c);
   }
-  Check all;
-  all.id = kFpPresentId;
-  all.group = kGroupFp;
-  all.item = "every required feature point";
+  Check all = check(kFpPresentId, "every required feature point");
   all.pass = missing_required.empty();
   all.message =
       missing_required.empty() && missing_optional.empty()
@@ -1011,11 +1023,8 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
     for (int side = 0; side < 2; ++side) {
       const auto& p = side == 0 ? pl : pr;
       if (!p.present) continue;
-      Check c;
-      c.id = kFpSideId;
-      c.group = kGroupFp;
-      c.item = fp_item(side == 0 ? left : right) +
-               (side == 0 ? ", the face's left" : ", the face's right");
+      Check c = check(kFpSideId, fp_item(side == 0 ? left : right) +
+                                     (side == 0 ? ", the face's left" : ", the face's right"));
       const double off = p.position.x - x0;
       c.measured = off * mm;
       c.unit = "mm";
@@ -1027,10 +1036,8 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
       report.add(c);
     }
     if (!pl.present || !pr.present) continue;
-    Check c;
-    c.id = kFpMirrorId;
-    c.group = kGroupFp;
-    c.item = "feature points " + std::string(left) + " / " + std::string(right);
+    Check c =
+        check(kFpMirrorId, "feature points " + std::string(left) + " / " + std::string(right));
     const V3 a = fp_neutral(face, left);
     V3 b = fp_neutral(face, right);
     b[0] = 2 * x0 - b[0];
@@ -1052,10 +1059,7 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
   }
   for (const auto& info : fapu::feature_points()) {
     if (!face::is_midline_feature_point(info.name) || !fp(face, info.name).present) continue;
-    Check c;
-    c.id = kFpMidlineId;
-    c.group = kGroupFp;
-    c.item = fp_item(info.name);
+    Check c = check(kFpMidlineId, fp_item(info.name));
     c.expected = 0;
     c.unit = "mm";
     if (!std::isfinite(es0)) {
@@ -1079,10 +1083,7 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
     if (face.feature_points[i].present) set[i] = face.feature_points[i].position;
   auto fapus = fapu::compute_fapus(set);
   for (const Band& b : kBands) {
-    Check c;
-    c.id = kFapuRatioId;
-    c.group = kGroupFapu;
-    c.item = b.name;
+    Check c = check(kFapuRatioId, b.name);
     c.expected = 0.5 * (b.lo + b.hi);
     c.tolerance = 0.5 * (b.hi - b.lo);
     if (!fapus.ok()) {
@@ -1096,10 +1097,7 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
     }
     report.add(c);
   }
-  Check c;
-  c.id = kFapuScaleId;
-  c.group = kGroupFapu;
-  c.item = "ES0 in millimetres (unit_mm)";
+  Check c = check(kFapuScaleId, "ES0 in millimetres (unit_mm)");
   c.expected = 0.5 * (kEsMinMm + kEsMaxMm);
   c.tolerance = 0.5 * (kEsMaxMm - kEsMinMm);
   c.unit = "mm";
@@ -1123,10 +1121,7 @@ Result<LoadedFace> load_face_for_check(const std::string& path,
   auto f = is_default ? face::load_default_face(lo) : face::load_face(path, lo);
   LoadedFace out;
   out.report.kind = "face";
-  Check c;
-  c.id = kFaceLoadId;
-  c.group = kGroupLoad;
-  c.item = is_default ? face::default_face_path() : path;
+  Check c = check(kFaceLoadId, is_default ? face::default_face_path() : path);
   if (f.ok()) {
     out.face = std::move(*f);
     c.message = fmt("%zu vertices, %zu triangles, %zu parts", out.face.vertex_count(),
@@ -1263,18 +1258,15 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
     symmetry_checks(face, faps[i], other, outcomes[i].results, b.results, s, symmetry);
   }
 
-  // Checks in group order (the summary lists groups in order of first appearance).
-  for (const char* group : {kGroupApplicable, kGroupMotion, kGroupUni, kGroupLocality}) {
+  // The FAP checks in the order of their definitions, each in FAP order (the summary
+  // lists groups in order of first appearance).
+  for (const CheckDef& d : kChecks) {
     for (const FapOutcome& o : outcomes)
       for (const Check& c : o.checks)
-        if (c.group == group) out.report.add(c);
-    (void)group;
+        if (c.id == d.id) out.report.add(c);
+    for (const Check& c : symmetry)
+      if (c.id == d.id) out.report.add(c);
   }
-  for (const Check& c : symmetry) out.report.add(c);
-  for (const char* group : {kGroupFolds, kGroupFinite, kGroupContinuity})
-    for (const FapOutcome& o : outcomes)
-      for (const Check& c : o.checks)
-        if (c.group == group) out.report.add(c);
 
   // Symmetry failures fail both FAPs' curves.
   for (FapOutcome& o : outcomes) {
@@ -1336,10 +1328,7 @@ Status check_face_stream(const face::FaceModel& face, codec::FapStream& stream,
     if (finite && flips == 0) continue;
     out.failing_frames.push_back(index);
     if (listed++ >= kListed) continue;
-    Check c;
-    c.id = kStreamFramesId;
-    c.group = kGroupStream;
-    c.item = fmt("frame %lld", static_cast<long long>(index));
+    Check c = check(kStreamFramesId, fmt("frame %lld", static_cast<long long>(index)));
     c.value = static_cast<double>(index);
     c.expected = 0;
     c.measured = flips;
@@ -1351,10 +1340,7 @@ Status check_face_stream(const face::FaceModel& face, codec::FapStream& stream,
                        : "a vertex position is NaN or infinite";
     out.report.add(c);
   }
-  Check all;
-  all.id = kStreamFramesId;
-  all.group = kGroupStream;
-  all.item = "every frame";
+  Check all = check(kStreamFramesId, "every frame");
   all.value = static_cast<double>(out.frames_checked);
   all.expected = 0;
   all.measured = static_cast<double>(out.failing_frames.size());
