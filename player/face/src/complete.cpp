@@ -1,0 +1,797 @@
+// Completing a face with procedural eyeballs, teeth, tongue and mouth cavity (complete.h).
+// Everything is fitted from the face's own feature points and FAPUs, in model units: a
+// "mm" below is a millimetre of a typical face, scaled by the face's MW0 (horizontal and
+// depth) or MNS0 (vertical), so the parts follow the face's proportions.
+#include "m4face/face/complete.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "m4face/face/geometry.h"
+
+namespace m4face::face {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using Rgba = std::array<float, 4>;
+
+struct V {
+  double x = 0, y = 0, z = 0;
+};
+V operator+(V a, V b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+V operator-(V a, V b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V operator*(V a, double s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+double dot(V a, V b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+V cross(V a, V b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double length(V a) {
+  return std::sqrt(dot(a, a));
+}
+V normalize(V a) {
+  const double l = length(a);
+  return l > 0 ? a * (1 / l) : V{0, 0, 1};
+}
+
+Rgba mix(Rgba a, Rgba b, double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  Rgba c{};
+  for (int k = 0; k < 4; ++k) c[k] = static_cast<float>(a[k] + (b[k] - a[k]) * t);
+  return c;
+}
+Rgba shade(Rgba c, double f) {
+  for (int k = 0; k < 3; ++k) c[k] = static_cast<float>(std::clamp(c[k] * f, 0.0, 1.0));
+  return c;
+}
+
+// One generated part, in model units.
+struct Mesh {
+  std::vector<V> p;
+  std::vector<Rgba> c;
+  std::vector<std::array<uint32_t, 3>> t;
+  uint32_t add(V q, Rgba col) {
+    p.push_back(q);
+    c.push_back(col);
+    return static_cast<uint32_t>(p.size() - 1);
+  }
+  // A triangle wound so that its normal points along `outward`.
+  void triangle(uint32_t a, uint32_t b, uint32_t d, V outward) {
+    if (a == b || b == d || a == d) return;
+    if (dot(cross(p[b] - p[a], p[d] - p[a]), outward) < 0) std::swap(b, d);
+    t.push_back({a, b, d});
+  }
+  void quad(uint32_t a, uint32_t b, uint32_t c2, uint32_t d, V outward) {
+    triangle(a, b, c2, outward);
+    triangle(a, c2, d, outward);
+  }
+};
+
+// The face's own surfaces (skin and other parts) near a box, as triangles for rays and
+// distances.
+struct Surface {
+  struct Tri {
+    V a, e1, e2;
+  };
+  std::vector<Tri> tris;
+
+  Surface(const FaceModel& f, V lo, V hi) {
+    for (size_t i = 0; i < f.parts.size(); ++i) {
+      const Part& part = f.parts[i];
+      if (part.kind != PartKind::kSkin && part.kind != PartKind::kOther) continue;
+      for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
+        V q[3];
+        V tlo{1e300, 1e300, 1e300}, thi{-1e300, -1e300, -1e300};
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t v = f.triangles[3 * t + k];
+          q[k] = {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+          tlo = {std::min(tlo.x, q[k].x), std::min(tlo.y, q[k].y), std::min(tlo.z, q[k].z)};
+          thi = {std::max(thi.x, q[k].x), std::max(thi.y, q[k].y), std::max(thi.z, q[k].z)};
+        }
+        if (thi.x < lo.x || thi.y < lo.y || thi.z < lo.z || tlo.x > hi.x || tlo.y > hi.y ||
+            tlo.z > hi.z)
+          continue;
+        tris.push_back({q[0], q[1] - q[0], q[2] - q[0]});
+      }
+    }
+  }
+
+  // The nearest hit of o + t d with 0 < t < t_max; `n` is the triangle's normal as wound
+  // (counter-clockwise = outside).
+  bool ray(V o, V d, double t_max, double& t_hit, V& n) const {
+    t_hit = t_max;
+    bool hit = false;
+    for (const Tri& tr : tris) {
+      const V pv = cross(d, tr.e2);
+      const double det = dot(tr.e1, pv);
+      if (std::abs(det) < 1e-30) continue;
+      const V s = o - tr.a;
+      const double u = dot(s, pv) / det;
+      if (u < 0 || u > 1) continue;
+      const V qv = cross(s, tr.e1);
+      const double v = dot(d, qv) / det;
+      if (v < 0 || u + v > 1) continue;
+      const double t = dot(tr.e2, qv) / det;
+      if (t > 0 && t < t_hit) {
+        t_hit = t;
+        n = cross(tr.e1, tr.e2);
+        hit = true;
+      }
+    }
+    return hit;
+  }
+
+  // Distance from p to the nearest triangle (Ericson's closest point on a triangle).
+  double distance(V p) const {
+    double best = std::numeric_limits<double>::max();
+    for (const Tri& tr : tris) {
+      const V a = tr.a, b = tr.a + tr.e1, c = tr.a + tr.e2;
+      const V ab = tr.e1, ac = tr.e2, ap = p - a;
+      const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+      V q;
+      if (d1 <= 0 && d2 <= 0) {
+        q = a;
+      } else {
+        const V bp = p - b;
+        const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+        const V cp = p - c;
+        const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+        const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+        if (d3 >= 0 && d4 <= d3) {
+          q = b;
+        } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+          q = a + ab * (d1 / (d1 - d3));
+        } else if (d6 >= 0 && d5 <= d6) {
+          q = c;
+        } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+          q = a + ac * (d2 / (d2 - d6));
+        } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+          q = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+        } else {
+          const double den = 1 / (va + vb + vc);
+          q = a + ab * (vb * den) + ac * (vc * den);
+        }
+      }
+      best = std::min(best, dot(p - q, p - q));
+    }
+    return std::sqrt(best);
+  }
+};
+
+V fp_pos(const FaceModel& f, std::string_view name) {
+  const FeaturePoint* p = f.feature_point(name);
+  return {p->position.x, p->position.y, p->position.z};
+}
+bool has_fp(const FaceModel& f, std::string_view name) {
+  const FeaturePoint* p = f.feature_point(name);
+  return p && p->present;
+}
+// The point is absent or a position only (no vertex of a part that exists).
+bool fp_free(const FaceModel& f, std::string_view name) {
+  const FeaturePoint* p = f.feature_point(name);
+  return !p->present || p->vertex < 0;
+}
+
+// The face's scale: model units per millimetre of a typical face, horizontally (from MW0,
+// 50 mm) and vertically (from MNS0, 18 mm).
+struct Scale {
+  double w = 1, h = 1;
+};
+
+// ---- eyes ----------------------------------------------------------------------------
+
+struct EyeFit {
+  V centre;
+  double radius = 0, iris = 0, pupil = 0;
+};
+
+constexpr Rgba kSclera{0.93f, 0.91f, 0.88f, 1}, kIrisIn{0.52f, 0.38f, 0.20f, 1},
+    kIrisOut{0.30f, 0.40f, 0.36f, 1}, kLimbus{0.10f, 0.11f, 0.12f, 1},
+    kPupil{0.015f, 0.015f, 0.02f, 1};
+
+Mesh make_eyeball(const EyeFit& e) {
+  Mesh m;
+  const double R = e.radius;
+  const double ap = std::asin(std::min(0.9, e.pupil / R)),
+               ai = std::asin(std::min(0.95, e.iris / R));
+  struct Ring {
+    double angle;
+    Rgba color;
+  };
+  std::vector<Ring> rings = {{0.5 * ap, kPupil},
+                             {ap, kPupil},
+                             {ap + 0.12 * (ai - ap), kIrisIn},
+                             {ap + 0.45 * (ai - ap), mix(kIrisIn, kIrisOut, 0.6)},
+                             {ap + 0.78 * (ai - ap), kIrisOut},
+                             {ai * 0.96, mix(kIrisOut, kLimbus, 0.7)},
+                             {ai, kLimbus},
+                             {ai + 0.07, kSclera}};
+  for (double deg : {45.0, 65.0, 90.0, 115.0, 140.0, 162.0})
+    rings.push_back({std::max(deg * kPi / 180, rings.back().angle + 0.05), kSclera});
+  constexpr int kSeg = 24;
+  const uint32_t front = m.add(e.centre + V{0, 0, R}, kPupil);
+  std::vector<uint32_t> ids;
+  for (const Ring& r : rings)
+    for (int k = 0; k < kSeg; ++k) {
+      const double th = 2 * kPi * k / kSeg;
+      const V d{std::sin(r.angle) * std::cos(th), std::sin(r.angle) * std::sin(th),
+                std::cos(r.angle)};
+      // Veins of a kind: the sclera a little pinker toward the back, where lids shade it.
+      const Rgba col = r.angle > kPi / 3 ? shade(r.color, 0.92) : r.color;
+      ids.push_back(m.add(e.centre + d * R, col));
+    }
+  const uint32_t back = m.add(e.centre - V{0, 0, R}, shade(kSclera, 0.9));
+  const auto at = [&](size_t i, int k) { return ids[i * kSeg + static_cast<size_t>(k % kSeg)]; };
+  const auto out = [&](uint32_t v) { return m.p[v] - e.centre; };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(front, at(0, k), at(0, k + 1), {0, 0, 1});
+    for (size_t i = 0; i + 1 < rings.size(); ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
+    m.triangle(back, at(rings.size() - 1, k), at(rings.size() - 1, k + 1), {0, 0, -1});
+  }
+  return m;
+}
+
+// side 0: the face's left eye (+x).
+bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::string& why) {
+  const char* pupil = side == 0 ? "3.5" : "3.6";
+  const char* up = side == 0 ? "3.1" : "3.2";
+  const char* lo = side == 0 ? "3.3" : "3.4";
+  const char* outer = side == 0 ? "3.7" : "3.8";
+  const char* inner = side == 0 ? "3.11" : "3.12";
+  for (const char* n : {up, lo, outer, inner})
+    if (!has_fp(f, n)) {
+      why = std::string("feature point ") + n + " is missing";
+      return false;
+    }
+  const double irisd = f.fapus.irisd * 1024;
+  if (!(irisd > 0)) {
+    why = "no IRISD0";
+    return false;
+  }
+  V p;
+  if (has_fp(f, pupil)) {
+    p = fp_pos(f, pupil);
+  } else {
+    // Between the corners, as far forward as the lids.
+    p = (fp_pos(f, outer) + fp_pos(f, inner)) * 0.5;
+    p.y = 0.5 * (fp_pos(f, up).y + fp_pos(f, lo).y);
+    p.z = std::max(fp_pos(f, up).z, fp_pos(f, lo).z);
+  }
+  const double width = length(fp_pos(f, outer) - fp_pos(f, inner));
+  const double r0 = std::max(1.2 * irisd, 0.5 * width);
+  // The lids and the skin around the opening stay outside the eyeball: a point at lateral
+  // distance l from the gaze axis and dz behind the pupil (dz < 0) is outside a sphere
+  // whose front pole is the pupil while R <= (l^2 + dz^2) / (-2 dz).
+  const double margin = 0.4 * s.w;
+  double r = r0;
+  for (const Part& part : f.parts) {
+    if (part.kind != PartKind::kSkin && part.kind != PartKind::kOther) continue;
+    for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
+      const V q{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+      const V d = q - p;
+      const double l2 = d.x * d.x + d.y * d.y;
+      if (d.z >= -1e-9 * r0 || d.z < -0.75 * r0 || l2 > 1.44 * r0 * r0) continue;
+      // Deep behind the opening near the axis: a socket wall meant to be behind the eye.
+      if (l2 < 0.25 * r0 * r0 && d.z < -0.3 * r0) continue;
+      r = std::min(r, (l2 + d.z * d.z) / (-2 * d.z) - margin);
+    }
+  }
+  r = std::max(r, 0.6 * r0);
+  e.radius = r;
+  e.centre = p - V{0, 0, r};
+  e.iris = std::clamp(0.5 * irisd, 0.3 * r, 0.6 * r);
+  e.pupil = e.iris / 3;
+  return true;
+}
+
+// The eye is a hole: looking back from just in front of the pupil, nothing of the skin or
+// the other parts faces the viewer within a short depth.
+bool eye_is_hole(const FaceModel& f, int side, const EyeFit& e) {
+  const V p = e.centre + V{0, 0, e.radius};
+  const double r = e.radius;
+  const Surface surf(f, p - V{r, r, 2 * r}, p + V{r, r, r});
+  const V dir{0, 0, -1};
+  double t = 0;
+  V n;
+  const V origin = p + V{0, 0, 0.2 * r};
+  (void)side;
+  if (surf.ray(origin, dir, 0.5 * r, t, n) && dot(n, dir) < 0) return false;
+  return true;
+}
+
+// ---- teeth ---------------------------------------------------------------------------
+
+struct MouthFit {
+  V upper_inner, lower_inner;  // 2.2, 2.3
+  double y_slit = 0, z_lips = 0;
+  double half_w = 0;  // half the inner lips' width (2.4-2.5)
+};
+
+struct Tooth {
+  double w, h, th, taper;  // mm: width, height, thickness, taper of the thickness at the edge
+};
+constexpr std::array<Tooth, 6> kUpperSet{{{8.6, 10.0, 6.5, 0.35},
+                                          {6.6, 8.6, 6.0, 0.35},
+                                          {7.6, 9.6, 7.5, 0.45},
+                                          {7.0, 8.0, 8.5, 0.8},
+                                          {6.6, 7.6, 8.5, 0.8},
+                                          {10.2, 7.0, 10.0, 0.9}}};
+constexpr std::array<Tooth, 6> kLowerSet{{{5.4, 8.6, 5.8, 0.35},
+                                          {5.9, 8.6, 6.0, 0.35},
+                                          {6.9, 9.8, 7.0, 0.45},
+                                          {7.0, 8.0, 7.5, 0.8},
+                                          {7.1, 7.6, 8.0, 0.8},
+                                          {11.2, 7.0, 10.0, 0.9}}};
+constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
+    kTongue{0.62f, 0.29f, 0.31f, 1};
+
+// One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
+// outward normal n, height h from the biting edge toward the root.
+void add_crown(Mesh& m, V edge_mid, V t, V n, double w, double th, double h, bool upper,
+               double taper, double shade_f) {
+  constexpr int kRings = 5, kSeg = 8;
+  constexpr double e1 = 0.45, e2 = 0.35;
+  const auto pw = [](double c, double e) {
+    return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e);
+  };
+  const V up{0, upper ? 1.0 : -1.0, 0};
+  const V centre = edge_mid + up * (0.5 * h);
+  const auto point = [&](double eta, double om) {
+    const double a = pw(std::cos(eta), e1) * pw(std::cos(om), e2);
+    const double b = pw(std::cos(eta), e1) * pw(std::sin(om), e2);
+    const double c = pw(std::sin(eta), e1);
+    const double k = 1 - (1 - taper) * (1 - c) * 0.5;
+    const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
+    const V q = edge_mid + t * (0.5 * w * a) + n * across + up * (0.5 * h * (c + 1));
+    const double cc = (c + 1) * 0.5;
+    Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
+    col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
+    return m.add(q, shade(col, shade_f));
+  };
+  const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
+  std::vector<uint32_t> ring;
+  for (int i = 1; i < kRings; ++i)
+    for (int k = 0; k < kSeg; ++k)
+      ring.push_back(point(-kPi / 2 + kPi * i / kRings, 2 * kPi * k / kSeg));
+  const auto at = [&](int i, int k) {
+    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
+  };
+  const auto out = [&](uint32_t v) { return m.p[v] - centre; };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(bottom, at(1, k), at(1, k + 1), up * -1);
+    for (int i = 1; i + 1 < kRings; ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
+    m.triangle(top, at(kRings - 1, k), at(kRings - 1, k + 1), up);
+  }
+}
+
+struct Teeth {
+  Mesh mesh;
+  uint32_t mid_top = 0, mid_bottom = 0;  // midline: gum top / incisor edge (upper) etc.
+};
+
+// `back`: extra depth behind the lips; `narrow`: factor on the arch's width.
+Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, double narrow) {
+  Teeth out;
+  Mesh& m = out.mesh;
+  const double half_w = (0.62 * a.half_w + 8 * s.w) * (upper ? 1.0 : 0.95) * narrow;
+  const double depth = 30 * s.w;
+  const double z_front = a.z_lips - (upper ? 4.5 : 7.2) * s.w - back;
+  const double k = depth / (half_w * half_w);
+  const double y_edge = upper ? a.y_slit - 2.5 * s.h : a.y_slit - 1.5 * s.h;
+  const auto& set = upper ? kUpperSet : kLowerSet;
+  constexpr int kSteps = 200;
+  std::vector<double> arc(kSteps + 1, 0.0);
+  for (int i = 1; i <= kSteps; ++i) {
+    const double x0 = half_w * (i - 1) / kSteps, x1 = half_w * i / kSteps;
+    arc[i] = arc[i - 1] + std::hypot(x1 - x0, k * (x1 * x1 - x0 * x0));
+  }
+  double total = 0;
+  for (const Tooth& t : set) total += t.w * s.w;
+  const double scale = arc[kSteps] / total, soft = std::sqrt(scale);
+  const auto x_at = [&](double sv) {
+    const auto it = std::lower_bound(arc.begin(), arc.end(), sv);
+    const size_t i = std::clamp<size_t>(static_cast<size_t>(it - arc.begin()), 1, kSteps);
+    const double fr = (sv - arc[i - 1]) / std::max(arc[i] - arc[i - 1], 1e-300);
+    return half_w * (static_cast<double>(i - 1) + std::clamp(fr, 0.0, 1.0)) / kSteps;
+  };
+  // The gum ribbon over the roots.
+  const double root_h = set[0].h * s.h * soft;
+  const double gum_lo = upper ? y_edge + root_h - 1.8 * s.h : y_edge - root_h - 4.0 * s.h;
+  const double gum_hi = upper ? y_edge + root_h + 4.0 * s.h : y_edge - root_h + 1.8 * s.h;
+  constexpr int kHalf = 8;
+  struct Sample {
+    uint32_t ft, fb, bt, bb;
+    V n, t;
+  };
+  std::vector<Sample> gum;
+  for (int i = -kHalf; i <= kHalf; ++i) {
+    const double x = half_w * i / kHalf, z = z_front - k * x * x;
+    const V n = normalize({2 * k * x, 0, 1}), t = normalize({1, 0, -2 * k * x});
+    const double fi = std::abs(static_cast<double>(i)) / kHalf;
+    const double thick = (7.5 + 3.5 * fi) * s.w * soft;
+    const V front = V{x, 0, z} + n * (0.6 * s.w), bk = front - n * thick;
+    const Rgba g = shade(kGum, 1.0 - 0.4 * fi);
+    gum.push_back({m.add(front + V{0, gum_hi, 0}, g), m.add(front + V{0, gum_lo, 0}, g),
+                   m.add(bk + V{0, gum_hi, 0}, g), m.add(bk + V{0, gum_lo, 0}, g), n, t});
+  }
+  for (size_t i = 0; i + 1 < gum.size(); ++i) {
+    const Sample &p = gum[i], &q = gum[i + 1];
+    const V n = p.n + q.n;
+    m.quad(p.ft, q.ft, q.fb, p.fb, n);
+    m.quad(p.bt, q.bt, q.bb, p.bb, n * -1);
+    m.quad(p.ft, q.ft, q.bt, p.bt, {0, 1, 0});
+    m.quad(p.fb, q.fb, q.bb, p.bb, {0, -1, 0});
+  }
+  m.quad(gum.front().ft, gum.front().fb, gum.front().bb, gum.front().bt, gum.front().t * -1);
+  m.quad(gum.back().ft, gum.back().fb, gum.back().bb, gum.back().bt, gum.back().t);
+  out.mid_top = gum[kHalf].ft;
+  out.mid_bottom = gum[kHalf].fb;
+
+  double best = std::numeric_limits<double>::max();
+  uint32_t edge_vertex = 0;
+  for (int side : {1, -1}) {
+    double sv = 0;
+    for (size_t i = 0; i < set.size(); ++i) {
+      const Tooth& tooth = set[i];
+      const double w = tooth.w * s.w * scale;
+      const double xc = side * x_at(sv + 0.5 * w);
+      sv += w;
+      const double z = z_front - k * xc * xc;
+      const V n = normalize({2 * k * xc, 0, 1}), t = normalize({1, 0, -2 * k * xc});
+      const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
+      const auto first = static_cast<uint32_t>(m.p.size());
+      const double th = tooth.th * s.w * soft;
+      add_crown(m, V{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
+                upper, tooth.taper, shade_f);
+      if (i == 0 && side == 1)
+        for (uint32_t v = first; v < m.p.size(); ++v) {
+          const V q = m.p[v];
+          const double d = std::abs(q.x) + 4 * std::abs(q.y - y_edge) + std::abs(q.z - z);
+          if (d < best) best = d, edge_vertex = v;
+        }
+    }
+  }
+  if (upper)
+    out.mid_bottom = edge_vertex;
+  else
+    out.mid_top = edge_vertex;
+  return out;
+}
+
+// The first vertex (of every `step`-th) that comes within `margin` of the surface or lies
+// beyond it seen from `inside`; -1 when none.
+int64_t first_collision(const Mesh& m, const Surface& surf, V inside, double margin, size_t step) {
+  for (size_t v = 0; v < m.p.size(); v += step) {
+    const V d = m.p[v] - inside;
+    const double len = length(d);
+    double t = 0;
+    V n;
+    if (len > 0 && surf.ray(inside, d * (1 / len), len + margin, t, n))
+      return static_cast<int64_t>(v);
+    if (surf.distance(m.p[v]) < margin) return static_cast<int64_t>(v);
+  }
+  return -1;
+}
+
+// ---- tongue --------------------------------------------------------------------------
+
+struct Tongue {
+  Mesh mesh;
+  uint32_t tip = 0, body = 0, left = 0, right = 0;
+};
+
+Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) {
+  Tongue out;
+  Mesh& m = out.mesh;
+  const V c{0, a.y_slit - 12 * s.h, a.z_lips - 40 * s.w - back};
+  const V r{0.72 * a.half_w * size, 6.5 * s.h * size, 28 * s.w * size};
+  constexpr int kRings = 12, kSeg = 16;
+  out.tip = m.add(c + V{0, 0, r.z}, kTongue);
+  const uint32_t bk = m.add(c - V{0, 0, r.z}, shade(kTongue, 0.55));
+  std::vector<uint32_t> ring;
+  for (int i = 1; i < kRings; ++i)
+    for (int k = 0; k < kSeg; ++k) {
+      const double al = kPi * i / kRings, be = 2 * kPi * k / kSeg;
+      const double y = std::sin(al) * std::sin(be);
+      const double groove =
+          y > 0 ? 1.2 * s.h * size * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
+      const V q = c + V{r.x * std::sin(al) * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
+                        r.z * std::cos(al)};
+      ring.push_back(m.add(q, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
+    }
+  const auto at = [&](int i, int k) {
+    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
+  };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(out.tip, at(1, k), at(1, k + 1), {0, 0, 1});
+    for (int i = 1; i + 1 < kRings; ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), m.p[at(i, k)] - c);
+    m.triangle(bk, at(kRings - 1, k), at(kRings - 1, k + 1), {0, 0, -1});
+  }
+  out.body = at(kRings / 2, kSeg / 4);
+  out.left = at(kRings / 2, 0);
+  out.right = at(kRings / 2, kSeg / 2);
+  return out;
+}
+
+// ---- mouth cavity --------------------------------------------------------------------
+
+constexpr Rgba kCavityLip{0.45f, 0.17f, 0.18f, 1}, kCavityIn{0.22f, 0.06f, 0.07f, 1},
+    kCavityDeep{0.04f, 0.012f, 0.015f, 1};
+
+// An inward-facing ellipsoid shell behind the lips, open in front, each vertex pulled in
+// toward the centre where the skin is nearer. `lower[v]`: below the lips' slit.
+Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::vector<char>& lower) {
+  Mesh m;
+  const V c{0, a.y_slit - 5 * s.h, a.z_lips - 24 * s.w};
+  const V r{a.half_w + 9 * s.w, 20 * s.h, 31 * s.w};
+  const double z_cut = a.z_lips - 1.5 * s.w;
+  const double margin = 0.8 * s.w;
+  constexpr int kRings = 14, kSeg = 20;
+  // Rings from the back pole forward, stopping at the cut.
+  const double a_cut = std::acos(std::clamp((z_cut - c.z) / r.z, -1.0, 1.0));
+  std::vector<uint32_t> ids;
+  const auto place = [&](V q) {
+    // Pulled in to stay `margin` inside the skin, seen from the centre.
+    const V d = q - c;
+    const double len = length(d);
+    double t = 0;
+    V n;
+    if (len > 0 && surf.ray(c, d * (1 / len), len + margin, t, n))
+      q = c + d * (std::max(t - margin, 0.3 * t) / len);
+    const double depth = std::clamp((a.z_lips - q.z) / (25 * s.w), 0.0, 1.0);
+    const Rgba col = mix(mix(kCavityLip, kCavityIn, depth * 3), kCavityDeep, depth);
+    lower.push_back(q.y < a.y_slit ? 1 : 0);
+    return m.add(q, col);
+  };
+  const uint32_t back_pole = place(c - V{0, 0, r.z});
+  for (int i = 1; i <= kRings; ++i) {
+    const double al = kPi - (kPi - a_cut) * i / kRings;  // polar angle from +z
+    for (int k = 0; k < kSeg; ++k) {
+      const double be = 2 * kPi * k / kSeg;
+      ids.push_back(place(c + V{r.x * std::sin(al) * std::cos(be),
+                                r.y * std::sin(al) * std::sin(be), r.z * std::cos(al)}));
+    }
+  }
+  const auto at = [&](int i, int k) {
+    return ids[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
+  };
+  // Facing inward: toward the centre (taken from the unclamped design, so that a pulled-in
+  // vertex keeps its triangles' winding).
+  const auto inward = [&](int i, int k) {
+    const double al = kPi - (kPi - a_cut) * i / kRings, be = 2 * kPi * k / kSeg;
+    return V{-std::sin(al) * std::cos(be) / r.x, -std::sin(al) * std::sin(be) / r.y,
+             -std::cos(al) / r.z};
+  };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(back_pole, at(1, k), at(1, k + 1), {0, 0, 1});
+    for (int i = 1; i < kRings; ++i)
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), inward(i, k));
+  }
+  return m;
+}
+
+// See-through: looking back through the lips' opening, the first skin or other surface
+// met is a back face (the inside of the head) or nothing.
+bool mouth_is_see_through(const MouthFit& a, const Scale& s, const Surface& surf) {
+  const V dir{0, 0, -1};
+  int open = 0, rays = 0;
+  for (double fx : {0.0, -0.3, 0.3}) {
+    const V o{fx * a.half_w, a.y_slit, a.z_lips - 3 * s.w};
+    double t = 0;
+    V n;
+    ++rays;
+    if (!surf.ray(o, dir, 1e300, t, n) || dot(n, dir) > 0) ++open;
+  }
+  return 2 * open > rays;
+}
+
+// ---- adding parts --------------------------------------------------------------------
+
+Status append_part(FaceModel& f, const std::string& name, PartKind kind, const Mesh& m,
+                   const std::vector<Region>& regions, std::vector<std::string>& added) {
+  if (f.parts.size() >= std::numeric_limits<uint16_t>::max())
+    return make_error(ErrorKind::kLimitExceeded, "too many parts to add \"" + name + "\"",
+                      Location{f.source, -1, -1, -1, {}});
+  if (f.vertex_count() + m.p.size() > std::numeric_limits<uint32_t>::max() / 2)
+    return make_error(ErrorKind::kLimitExceeded, "too many vertices to add \"" + name + "\"",
+                      Location{f.source, -1, -1, -1, {}});
+  // Unique among the parts: "mouth", else "mouth_completed", "mouth_completed2", ...
+  std::string unique = name;
+  for (int k = 1;; ++k) {
+    bool taken = false;
+    for (const Part& p : f.parts) taken |= p.name == unique;
+    if (!taken) break;
+    unique = name + "_completed" + (k > 1 ? std::to_string(k) : "");
+  }
+  Part part;
+  part.name = unique;
+  part.kind = kind;
+  part.first_vertex = static_cast<uint32_t>(f.vertex_count());
+  part.vertex_count = static_cast<uint32_t>(m.p.size());
+  part.first_triangle = static_cast<uint32_t>(f.triangle_count());
+  part.triangle_count = static_cast<uint32_t>(m.t.size());
+  const auto pi = static_cast<uint16_t>(f.parts.size());
+  for (size_t v = 0; v < m.p.size(); ++v) {
+    f.positions.insert(
+        f.positions.end(),
+        {static_cast<float>(m.p[v].x), static_cast<float>(m.p[v].y), static_cast<float>(m.p[v].z)});
+    f.colors.insert(f.colors.end(), m.c[v].begin(), m.c[v].end());
+    f.uvs.insert(f.uvs.end(), {0.0f, 0.0f});
+    f.vertex_part.push_back(pi);
+    f.vertex_region.push_back(regions[v]);
+  }
+  for (const auto& t : m.t)
+    for (uint32_t v : t) f.triangles.push_back(v + part.first_vertex);
+  added.push_back(unique);
+  f.parts.push_back(std::move(part));
+  return {};
+}
+
+void set_fp(FaceModel& f, std::string_view name, uint32_t global_vertex) {
+  FeaturePoint& p = f.feature_points[static_cast<size_t>(*fapu::feature_point_index(name))];
+  p.present = true;
+  p.vertex = static_cast<int32_t>(global_vertex);
+}
+
+}  // namespace
+
+Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptions& o) {
+  std::vector<std::string> added;
+  const auto warn = [&](const std::string& what, const std::string& why) {
+    if (o.warn) o.warn(f.source + ": not completed with " + what + ": " + why);
+  };
+  const bool want_mouth = o.teeth || o.tongue || o.mouth;
+  const bool fapus = f.fapus.mw > 0 && f.fapus.mns > 0 && f.fapus.irisd > 0;
+  if (f.vertex_region.size() != f.vertex_count() || f.vertex_part.size() != f.vertex_count() ||
+      f.colors.size() != 4 * f.vertex_count() || f.uvs.size() != 2 * f.vertex_count())
+    return make_error(ErrorKind::kInvalid, "complete_face: the face's arrays are inconsistent",
+                      Location{f.source, -1, -1, -1, {}});
+  if (!fapus) {
+    if (o.warn && (o.eyes || want_mouth))
+      o.warn(f.source + ": nothing completed: the face has no FAPUs (missing feature points)");
+    return added;
+  }
+  const Scale s{f.fapus.mw * 1024 / 50, f.fapus.mns * 1024 / 18};
+
+  // Eyes.
+  const PartKind eye_kind[2] = {PartKind::kEyeLeft, PartKind::kEyeRight};
+  const Region eye_region[2] = {Region::kEyeballLeft, Region::kEyeballRight};
+  for (int side = 0; side < 2 && o.eyes; ++side) {
+    if (f.find_part(eye_kind[side]) >= 0) continue;
+    const std::string name = side == 0 ? "eye_left" : "eye_right";
+    EyeFit e;
+    std::string why;
+    if (!fit_eye(f, side, s, e, why)) {
+      warn(name, why);
+      continue;
+    }
+    if (!eye_is_hole(f, side, e)) continue;  // painted or closed: nothing to fill
+    const Mesh m = make_eyeball(e);
+    const auto first = static_cast<uint32_t>(f.vertex_count());
+    if (Status st = append_part(f, name, eye_kind[side], m,
+                                std::vector<Region>(m.p.size(), eye_region[side]), added);
+        !st.ok())
+      return st.error();
+    set_fp(f, side == 0 ? "3.5" : "3.6", first);  // the front pole: the pupil
+  }
+
+  // The mouth: teeth, tongue and cavity share the fit.
+  MouthFit a;
+  bool mouth_ok = want_mouth;
+  if (want_mouth) {
+    for (const char* n : {"2.2", "2.3", "2.4", "2.5"})
+      if (!has_fp(f, n)) {
+        mouth_ok = false;
+        warn("the mouth's parts", std::string("feature point ") + n + " is missing");
+        break;
+      }
+  }
+  if (mouth_ok) {
+    a.upper_inner = fp_pos(f, "2.2");
+    a.lower_inner = fp_pos(f, "2.3");
+    a.y_slit = 0.5 * (a.upper_inner.y + a.lower_inner.y);
+    a.z_lips = std::max(a.upper_inner.z, a.lower_inner.z);
+    a.half_w = 0.5 * std::abs(fp_pos(f, "2.4").x - fp_pos(f, "2.5").x);
+    if (!(a.half_w > 0)) a.half_w = 0.5 * f.fapus.mw * 1024 * 0.8;
+    const V lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 75 * s.w};
+    const V hi{2.5 * a.half_w + 30 * s.w, a.y_slit + 35 * s.h, a.z_lips + 15 * s.w};
+    const Surface surf(f, lo, hi);
+    const V inside{0, a.y_slit, a.z_lips - 12 * s.w};
+    const double margin = 1.0 * s.w;
+    // Teeth: moved back and narrowed until no crown touches the skin.
+    const bool need_upper = o.teeth && f.find_part(PartKind::kTeethUpper) < 0;
+    const bool need_lower = o.teeth && f.find_part(PartKind::kTeethLower) < 0;
+    double back = 0, narrow = 1;
+    if (need_upper || need_lower) {
+      Teeth up, low;
+      bool fits = false;
+      for (int iter = 0; iter < 16; ++iter) {
+        up = make_teeth(a, s, true, back, narrow);
+        low = make_teeth(a, s, false, back, narrow);
+        int64_t hit = need_upper ? first_collision(up.mesh, surf, inside, margin, 3) : -1;
+        const Mesh* where = &up.mesh;
+        if (hit < 0 && need_lower) {
+          hit = first_collision(low.mesh, surf, inside, margin, 3);
+          where = &low.mesh;
+        }
+        if (hit < 0) {
+          fits = true;
+          break;
+        }
+        const V q = where->p[static_cast<size_t>(hit)];
+        if (std::abs(q.x) > 0.55 * a.half_w && narrow > 0.6)
+          narrow *= 0.93;
+        else
+          back += 1.5 * s.w;
+      }
+      if (!fits) warn("teeth", "no place behind the lips keeps them inside the skin; added anyway");
+      for (int u = 0; u < 2; ++u) {
+        if (!(u == 0 ? need_upper : need_lower)) continue;
+        const Teeth& t = u == 0 ? up : low;
+        const auto first = static_cast<uint32_t>(f.vertex_count());
+        if (Status st =
+                append_part(f, u == 0 ? "teeth_upper" : "teeth_lower",
+                            u == 0 ? PartKind::kTeethUpper : PartKind::kTeethLower, t.mesh,
+                            std::vector<Region>(t.mesh.p.size(),
+                                                u == 0 ? Region::kTeethUpper : Region::kTeethLower),
+                            added);
+            !st.ok())
+          return st.error();
+        const char* top = u == 0 ? "9.8" : "9.11";
+        const char* bottom = u == 0 ? "9.10" : "9.9";
+        if (fp_free(f, top)) set_fp(f, top, first + t.mid_top);
+        if (fp_free(f, bottom)) set_fp(f, bottom, first + t.mid_bottom);
+      }
+    }
+    // Tongue: shrunk until it stays inside.
+    if (o.tongue && f.find_part(PartKind::kTongue) < 0) {
+      Tongue t;
+      double size = 1;
+      for (int iter = 0; iter < 10; ++iter) {
+        t = make_tongue(a, s, back, size);
+        if (first_collision(t.mesh, surf, inside, margin, 2) < 0) break;
+        size *= 0.9;
+      }
+      const auto first = static_cast<uint32_t>(f.vertex_count());
+      if (Status st = append_part(f, "tongue", PartKind::kTongue, t.mesh,
+                                  std::vector<Region>(t.mesh.p.size(), Region::kTongue), added);
+          !st.ok())
+        return st.error();
+      if (fp_free(f, "6.1")) set_fp(f, "6.1", first + t.tip);
+      if (fp_free(f, "6.2")) set_fp(f, "6.2", first + t.body);
+      if (fp_free(f, "6.3")) set_fp(f, "6.3", first + t.left);
+      if (fp_free(f, "6.4")) set_fp(f, "6.4", first + t.right);
+    }
+    // The cavity.
+    if (o.mouth && mouth_is_see_through(a, s, surf)) {
+      std::vector<char> lower;
+      const Mesh m = make_cavity(a, s, surf, lower);
+      std::vector<Region> regions(m.p.size());
+      for (size_t v = 0; v < m.p.size(); ++v)
+        regions[v] = lower[v] ? Region::kTeethLower : Region::kTeethUpper;
+      if (Status st = append_part(f, "mouth", PartKind::kOther, m, regions, added); !st.ok())
+        return st.error();
+    }
+  }
+
+  if (!added.empty()) {
+    update_feature_point_positions(f);
+    compute_normals(f);
+  }
+  return added;
+}
+
+}  // namespace m4face::face
