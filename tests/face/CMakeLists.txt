@@ -36,6 +36,12 @@ if(TARGET m4face_render)
     endif()
   endif()
 endif()
+# complete_face on skin-only and coarse faces; the added parts driven by their FAPs.
+if(TARGET m4face_drive)
+  m4face_test(test_face_complete
+    SOURCES test_complete.cpp
+    DEPS m4face_face m4face_drive m4face_codec OpenMeshCore OpenMeshTools)
+endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp
   DEPS m4face_face m4face_render nlohmann_json::nlohmann_json

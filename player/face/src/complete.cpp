@@ -131,6 +131,24 @@ struct Surface {
     return hit;
   }
 
+  // Whether some triangle facing the origin (wound toward it) crosses o + t d, t0 < t < t1.
+  bool facing_hit(V o, V d, double t0, double t1) const {
+    for (const Tri& tr : tris) {
+      const V pv = cross(d, tr.e2);
+      const double det = dot(tr.e1, pv);
+      if (std::abs(det) < 1e-30) continue;
+      const V s = o - tr.a;
+      const double u = dot(s, pv) / det;
+      if (u < 0 || u > 1) continue;
+      const V qv = cross(s, tr.e1);
+      const double v = dot(d, qv) / det;
+      if (v < 0 || u + v > 1) continue;
+      const double t = dot(tr.e2, qv) / det;
+      if (t > t0 && t < t1 && dot(cross(tr.e1, tr.e2), d) < 0) return true;
+    }
+    return false;
+  }
+
   // Distance from p to the nearest triangle (Ericson's closest point on a triangle).
   double distance(V p) const {
     double best = std::numeric_limits<double>::max();
@@ -583,17 +601,16 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
   return m;
 }
 
-// See-through: looking back through the lips' opening, the first skin or other surface
-// met is a back face (the inside of the head) or nothing.
+// See-through: looking back through the lips' opening, no skin or other surface faces the
+// viewer from 5 to 70 mm behind the lips (a mouth interior, a cavity part or a throat
+// would): the first wall met is the inside of the back of the head, or nothing.
 bool mouth_is_see_through(const MouthFit& a, const Scale& s, const Surface& surf) {
   const V dir{0, 0, -1};
   int open = 0, rays = 0;
   for (double fx : {0.0, -0.3, 0.3}) {
-    const V o{fx * a.half_w, a.y_slit, a.z_lips - 3 * s.w};
-    double t = 0;
-    V n;
+    const V o{fx * a.half_w, a.y_slit, a.z_lips + 2 * s.w};
     ++rays;
-    if (!surf.ray(o, dir, 1e300, t, n) || dot(n, dir) > 0) ++open;
+    if (!surf.facing_hit(o, dir, 7 * s.w, 72 * s.w)) ++open;
   }
   return 2 * open > rays;
 }

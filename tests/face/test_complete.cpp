@@ -1,0 +1,459 @@
+// complete_face: procedural eyes, teeth, tongue and mouth cavity for faces that lack them
+// (skin-only variants of the procedural head, the coarse face of the conformance tests,
+// a face in metres), placed and sized from the face's own feature points and FAPUs, kept
+// out of the skin, and moved by the FAPs like the procedural head's own parts.
+#include "m4face/face/complete.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "../conformance/coarse_face.h"
+#include "face_checks.h"
+#include "m4face/codec/fap_frame.h"
+#include "m4face/drive/driver.h"
+#include "m4face/face/geometry.h"
+#include "m4face/face/procedural_head.h"
+#include "m4face/face/regions.h"
+
+namespace m4face::face {
+namespace {
+
+struct P {
+  double x, y, z;
+};
+P vpos(const FaceModel& f, size_t v) {
+  return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+}
+P fpp(const FaceModel& f, const char* n) {
+  const auto& p = f.feature_point(n)->position;
+  return {p.x, p.y, p.z};
+}
+double dist(P a, P b) {
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
+}
+
+// The face without the parts of the given kinds (and, with drop_other, without its kOther
+// parts): feature points on removed parts become positions only, as in a user's file.
+FaceModel without(const FaceModel& f, std::set<PartKind> drop, bool drop_other) {
+  if (drop_other) drop.insert(PartKind::kOther);
+  FaceModel out;
+  out.name = f.name;
+  out.unit_mm = f.unit_mm;
+  out.fapus = f.fapus;
+  std::vector<int64_t> map(f.vertex_count(), -1);
+  for (const Part& p : f.parts) {
+    if (drop.count(p.kind)) continue;
+    Part q = p;
+    q.first_vertex = static_cast<uint32_t>(out.vertex_count());
+    q.first_triangle = static_cast<uint32_t>(out.triangle_count());
+    for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
+      map[v] = static_cast<int64_t>(out.vertex_count());
+      for (int k = 0; k < 3; ++k) out.positions.push_back(f.positions[3 * v + k]);
+      for (int k = 0; k < 3; ++k) out.normals.push_back(f.normals[3 * v + k]);
+      for (int k = 0; k < 4; ++k) out.colors.push_back(f.colors[4 * v + k]);
+      for (int k = 0; k < 2; ++k) out.uvs.push_back(f.uvs[2 * v + k]);
+      out.vertex_part.push_back(static_cast<uint16_t>(out.parts.size()));
+      out.vertex_region.push_back(f.vertex_region[v]);
+    }
+    for (uint32_t t = p.first_triangle; t < p.first_triangle + p.triangle_count; ++t)
+      for (int k = 0; k < 3; ++k)
+        out.triangles.push_back(static_cast<uint32_t>(map[f.triangles[3 * t + k]]));
+    out.parts.push_back(q);
+  }
+  out.feature_points = f.feature_points;
+  for (FeaturePoint& fp : out.feature_points)
+    if (fp.vertex >= 0) fp.vertex = static_cast<int32_t>(map[static_cast<size_t>(fp.vertex)]);
+  return out;
+}
+
+const FaceModel& head() {
+  static const FaceModel h = make_procedural_head();
+  return h;
+}
+
+FaceModel skin_only() {
+  return without(head(),
+                 {PartKind::kEyeLeft, PartKind::kEyeRight, PartKind::kTeethUpper,
+                  PartKind::kTeethLower, PartKind::kTongue},
+                 true);
+}
+
+// The coarse face (~100 vertices) made whole as a loader would: regions, normals, FAPUs.
+FaceModel coarse() {
+  FaceModel f = conformance::testing::coarse_head(100);
+  const size_t nv = f.vertex_count();
+  f.vertex_part.assign(nv, 0);
+  f.colors.assign(4 * nv, 1.0f);
+  f.uvs.assign(2 * nv, 0.0f);
+  update_feature_point_positions(f);
+  compute_normals(f);
+  EXPECT_TRUE(compute_regions(f).ok());
+  auto fapus = fapu::compute_fapus(feature_point_set(f));
+  EXPECT_TRUE(fapus.ok());
+  if (fapus.ok()) f.fapus = fapus.value();
+  return f;
+}
+
+struct Box {
+  P lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+};
+Box box(const FaceModel& f, const Part& p) {
+  Box b;
+  for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
+    const P q = vpos(f, v);
+    b.lo = {std::min(b.lo.x, q.x), std::min(b.lo.y, q.y), std::min(b.lo.z, q.z)};
+    b.hi = {std::max(b.hi.x, q.x), std::max(b.hi.y, q.y), std::max(b.hi.z, q.z)};
+  }
+  return b;
+}
+const Part& part(const FaceModel& f, PartKind k) {
+  const int i = f.find_part(k);
+  EXPECT_GE(i, 0) << part_kind_name(k);
+  return f.parts[static_cast<size_t>(std::max(i, 0))];
+}
+const Part* named(const FaceModel& f, const std::string& n) {
+  for (const Part& p : f.parts)
+    if (p.name == n) return &p;
+  return nullptr;
+}
+
+// The nearest skin vertex to any vertex of the part.
+double clearance(const FaceModel& f, const Part& p) {
+  double best = 1e300;
+  const Part& skin = f.parts[0];
+  for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v)
+    for (uint32_t s = skin.first_vertex; s < skin.first_vertex + skin.vertex_count; ++s)
+      best = std::min(best, dist(vpos(f, v), vpos(f, s)));
+  return best;
+}
+
+// The eyeball: a sphere whose front pole is the pupil point, behind it, sized from IRISD0,
+// the lids outside it.
+void expect_eye_fitted(const FaceModel& f, PartKind kind, const char* pupil,
+                       std::initializer_list<const char*> lids, const P& pupil_given) {
+  const Part& e = part(f, kind);
+  ASSERT_GT(e.triangle_count, 100u);
+  const FeaturePoint* fp = f.feature_point(pupil);
+  ASSERT_GE(fp->vertex, 0);
+  EXPECT_EQ(f.vertex_part[static_cast<size_t>(fp->vertex)], &e - f.parts.data());
+  EXPECT_LT(dist(fpp(f, pupil), pupil_given), 1e-4 * f.fapus.irisd * 1024) << pupil;
+  const Box b = box(f, e);
+  const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), 0.5 * (b.lo.z + b.hi.z)};
+  const double r = 0.5 * (b.hi.y - b.lo.y);
+  EXPECT_NEAR(c.x, pupil_given.x, 1e-3 * r);
+  EXPECT_NEAR(c.y, pupil_given.y, 1e-3 * r);
+  EXPECT_NEAR(c.z + r, pupil_given.z, 1e-3 * r);  // the front pole on the pupil
+  for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v)
+    EXPECT_NEAR(dist(vpos(f, v), c), r, 1e-3 * r);
+  const double irisd = f.fapus.irisd * 1024;
+  EXPECT_GE(r, 0.6 * irisd);
+  EXPECT_LE(r, 1.7 * irisd);
+  for (const char* n : lids) EXPECT_GE(dist(fpp(f, n), c), r * 0.999) << n << " inside the eyeball";
+  for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v)
+    EXPECT_EQ(f.vertex_region[v],
+              kind == PartKind::kEyeLeft ? Region::kEyeballLeft : Region::kEyeballRight);
+}
+
+TEST(CompleteFace, SkinOnlyHeadGetsEyesTeethTongueAndMouth) {
+  FaceModel f = skin_only();
+  ASSERT_EQ(f.parts.size(), 1u);
+  const FaceModel before = f;
+  auto added = complete_face(f);
+  ASSERT_TRUE(added.ok()) << added.error().to_string();
+  EXPECT_EQ(added.value(), (std::vector<std::string>{"eye_left", "eye_right", "teeth_upper",
+                                                     "teeth_lower", "tongue", "mouth"}));
+  testing::expect_well_formed(f);
+  // The skin is as it was.
+  ASSERT_GE(f.vertex_count(), before.vertex_count());
+  EXPECT_TRUE(std::equal(before.positions.begin(), before.positions.end(), f.positions.begin()));
+  EXPECT_TRUE(std::equal(before.vertex_region.begin(), before.vertex_region.end(),
+                         f.vertex_region.begin()));
+  EXPECT_EQ(named(f, "mouth")->kind, PartKind::kOther);
+}
+
+TEST(CompleteFace, EyeballsSitBehindThePupilsUnderTheLids) {
+  FaceModel f = skin_only();
+  const P l = fpp(f, "3.5"), r = fpp(f, "3.6");
+  ASSERT_TRUE(complete_face(f).ok());
+  expect_eye_fitted(f, PartKind::kEyeLeft, "3.5", {"3.1", "3.3", "3.7", "3.11"}, l);
+  expect_eye_fitted(f, PartKind::kEyeRight, "3.6", {"3.2", "3.4", "3.8", "3.12"}, r);
+  // Near the procedural head's own eyeballs (radius 12 mm, centres 31 mm off the midline).
+  const Box b = box(f, part(f, PartKind::kEyeLeft));
+  EXPECT_NEAR(0.5 * (b.hi.y - b.lo.y), 12, 2.5);
+  EXPECT_NEAR(0.5 * (b.lo.x + b.hi.x), 31, 1);
+}
+
+TEST(CompleteFace, TeethAndTongueSitBehindTheLipsSizedByTheMouth) {
+  FaceModel f = skin_only();
+  ASSERT_TRUE(complete_face(f).ok());
+  const double mw = f.fapus.mw * 1024, mns = f.fapus.mns * 1024;
+  const P ui = fpp(f, "2.2"), li = fpp(f, "2.3");
+  const double y_slit = 0.5 * (ui.y + li.y), z_lips = std::max(ui.z, li.z);
+  const Box up = box(f, part(f, PartKind::kTeethUpper)),
+            lo = box(f, part(f, PartKind::kTeethLower));
+  // Behind the lips, upper in front of the lower.
+  EXPECT_LT(up.hi.z, z_lips);
+  EXPECT_LT(lo.hi.z, up.hi.z);
+  // As wide as the mouth, symmetric.
+  EXPECT_GT(up.hi.x, 0.35 * mw);
+  EXPECT_LT(up.hi.x, 0.75 * mw);
+  EXPECT_NEAR(up.hi.x, -up.lo.x, 0.02 * mw);
+  // The upper crowns' edges just below the slit, roots above it; the lower below.
+  EXPECT_LT(up.lo.y, y_slit);
+  EXPECT_GT(up.lo.y, y_slit - 0.3 * mns);
+  EXPECT_GT(up.hi.y, y_slit + 0.3 * mns);
+  EXPECT_LT(lo.hi.y, y_slit + 0.1 * mns);
+  EXPECT_LT(lo.lo.y, y_slit - 0.3 * mns);
+  // Feature points on them.
+  for (const char* n : {"9.8", "9.10"})
+    EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTeethUpper) << n;
+  for (const char* n : {"9.9", "9.11"})
+    EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTeethLower) << n;
+  EXPECT_GT(fpp(f, "9.8").y, fpp(f, "9.10").y);
+  EXPECT_GT(fpp(f, "9.11").y, fpp(f, "9.9").y);
+  // The tongue: behind the lower incisors, below the slit, narrower than the mouth.
+  const Box t = box(f, part(f, PartKind::kTongue));
+  EXPECT_LT(t.hi.z, lo.hi.z);
+  EXPECT_LT(t.hi.y, y_slit);
+  EXPECT_LT(t.hi.x, 0.5 * mw);
+  for (const char* n : {"6.1", "6.2", "6.3", "6.4"})
+    EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTongue) << n;
+  EXPECT_NEAR(fpp(f, "6.3").x, -fpp(f, "6.4").x, 1e-3 * mw);
+  // Nothing touches the skin.
+  for (PartKind k : {PartKind::kTeethUpper, PartKind::kTeethLower, PartKind::kTongue})
+    EXPECT_GT(clearance(f, part(f, k)), 0.5) << part_kind_name(k);
+}
+
+TEST(CompleteFace, TheCavityClosesTheMouthBehindTheLips) {
+  FaceModel f = skin_only();
+  ASSERT_TRUE(complete_face(f).ok());
+  const Part* m = named(f, "mouth");
+  ASSERT_NE(m, nullptr);
+  const P ui = fpp(f, "2.2"), li = fpp(f, "2.3");
+  const double y_slit = 0.5 * (ui.y + li.y);
+  const Box b = box(f, *m);
+  EXPECT_LT(b.hi.z, std::max(ui.z, li.z));
+  EXPECT_LT(b.lo.y, y_slit - 10);
+  EXPECT_GT(b.hi.y, y_slit + 5);
+  EXPECT_GT(clearance(f, *m), 0.3);
+  // Looking back through the slit's middle, the cavity is met (a triangle across x = 0,
+  // y = y_slit facing the viewer), its floor region goes with the jaw.
+  bool closes = false;
+  for (uint32_t t = m->first_triangle; t < m->first_triangle + m->triangle_count && !closes; ++t) {
+    const P a = vpos(f, f.triangles[3 * t]), c = vpos(f, f.triangles[3 * t + 1]),
+            d = vpos(f, f.triangles[3 * t + 2]);
+    // 2D point-in-triangle at (0, y_slit), and the normal toward +z.
+    const auto side = [&](P p, P q) {
+      return (q.x - p.x) * (y_slit - p.y) - (q.y - p.y) * (0 - p.x);
+    };
+    const double s1 = side(a, c), s2 = side(c, d), s3 = side(d, a);
+    const bool inside = (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+    const double nz = (c.x - a.x) * (d.y - a.y) - (c.y - a.y) * (d.x - a.x);
+    closes = inside && nz > 0 && a.z < ui.z - 10;
+  }
+  EXPECT_TRUE(closes);
+  int floor = 0, roof = 0;
+  for (uint32_t v = m->first_vertex; v < m->first_vertex + m->vertex_count; ++v) {
+    floor += f.vertex_region[v] == Region::kTeethLower;
+    roof += f.vertex_region[v] == Region::kTeethUpper;
+  }
+  EXPECT_GT(floor, 20);
+  EXPECT_GT(roof, 20);
+}
+
+TEST(CompleteFace, PartsPresentAreKept) {
+  FaceModel f = head();
+  auto added = complete_face(f);
+  ASSERT_TRUE(added.ok());
+  EXPECT_TRUE(added->empty());
+  EXPECT_EQ(f.positions, head().positions);
+  EXPECT_EQ(f.triangles, head().triangles);
+
+  // Without the eyes only: the eyes come back, nothing else is added.
+  FaceModel no_eyes = without(head(), {PartKind::kEyeLeft, PartKind::kEyeRight}, false);
+  added = complete_face(no_eyes);
+  ASSERT_TRUE(added.ok());
+  EXPECT_EQ(added.value(), (std::vector<std::string>{"eye_left", "eye_right"}));
+  testing::expect_well_formed(no_eyes);
+
+  // Without the lower teeth and the tongue: those two; the upper teeth and the cavity stay.
+  FaceModel partial = without(head(), {PartKind::kTeethLower, PartKind::kTongue}, false);
+  const Box up_before = box(partial, part(partial, PartKind::kTeethUpper));
+  added = complete_face(partial);
+  ASSERT_TRUE(added.ok());
+  EXPECT_EQ(added.value(), (std::vector<std::string>{"teeth_lower", "tongue"}));
+  const Box up_after = box(partial, part(partial, PartKind::kTeethUpper));
+  EXPECT_EQ(up_before.hi.z, up_after.hi.z);
+  EXPECT_EQ(partial.find_part(PartKind::kTeethUpper), 3);
+
+  // Options leave parts out.
+  FaceModel s = skin_only();
+  CompleteOptions o;
+  o.teeth = o.tongue = o.mouth = false;
+  added = complete_face(s, o);
+  ASSERT_TRUE(added.ok());
+  EXPECT_EQ(added.value(), (std::vector<std::string>{"eye_left", "eye_right"}));
+}
+
+TEST(CompleteFace, ACoarseFaceIsCompleted) {
+  FaceModel f = coarse();
+  ASSERT_LT(f.vertex_count(), 200u);
+  const P l = fpp(f, "3.5");
+  auto added = complete_face(f);
+  ASSERT_TRUE(added.ok()) << added.error().to_string();
+  EXPECT_EQ(added->size(), 6u);
+  testing::expect_well_formed(f);
+  expect_eye_fitted(f, PartKind::kEyeLeft, "3.5", {"3.1", "3.3", "3.7", "3.11"}, l);
+  const double mw = f.fapus.mw * 1024;
+  const Box up = box(f, part(f, PartKind::kTeethUpper));
+  EXPECT_GT(up.hi.x, 0.25 * mw);
+  EXPECT_LT(up.hi.z, fpp(f, "2.2").z);
+}
+
+TEST(CompleteFace, FollowsTheFacesUnits) {
+  // The skin-only head in metres: the same parts, a thousandth of the size.
+  FaceModel mm = skin_only(), m = skin_only();
+  for (float& x : m.positions) x *= 0.001f;
+  m.unit_mm = 1000;
+  for (FeaturePoint& p : m.feature_points) {
+    p.position.x *= 0.001;
+    p.position.y *= 0.001;
+    p.position.z *= 0.001;
+  }
+  auto fapus = fapu::compute_fapus(feature_point_set(m));
+  ASSERT_TRUE(fapus.ok());
+  m.fapus = fapus.value();
+  ASSERT_TRUE(complete_face(mm).ok());
+  ASSERT_TRUE(complete_face(m).ok());
+  ASSERT_EQ(mm.parts.size(), m.parts.size());
+  for (size_t i = 1; i < mm.parts.size(); ++i) {
+    const Box a = box(mm, mm.parts[i]), b = box(m, m.parts[i]);
+    EXPECT_NEAR(b.hi.x * 1000, a.hi.x, 0.05) << mm.parts[i].name;
+    EXPECT_NEAR(b.lo.y * 1000, a.lo.y, 0.05) << mm.parts[i].name;
+    EXPECT_NEAR(b.lo.z * 1000, a.lo.z, 0.05) << mm.parts[i].name;
+  }
+}
+
+TEST(CompleteFace, BareMeshWithoutFeaturePointsIsLeftAsItIs) {
+  FaceModel f = skin_only();
+  for (FeaturePoint& p : f.feature_points) p = {};
+  f.fapus = {};
+  std::vector<std::string> warnings;
+  CompleteOptions o;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const size_t nv = f.vertex_count();
+  auto added = complete_face(f, o);
+  ASSERT_TRUE(added.ok());
+  EXPECT_TRUE(added->empty());
+  EXPECT_EQ(f.vertex_count(), nv);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("no FAPUs"), std::string::npos) << warnings[0];
+}
+
+// ---- motion: the added parts move with their FAPs like the procedural head's ----------
+
+struct Moved {
+  double max = 0;  // largest displacement of the part's vertices
+  P mean{0, 0, 0};
+};
+Moved moved(const FaceModel& f, const Part& p, const std::vector<float>& pos) {
+  Moved m;
+  for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
+    const P a = vpos(f, v), b{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]};
+    m.max = std::max(m.max, dist(a, b));
+    m.mean = {m.mean.x + (b.x - a.x) / p.vertex_count, m.mean.y + (b.y - a.y) / p.vertex_count,
+              m.mean.z + (b.z - a.z) / p.vertex_count};
+  }
+  return m;
+}
+
+std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int, int>> faps) {
+  auto driver = drive::Driver::create(f);
+  EXPECT_TRUE(driver.ok()) << driver.error().to_string();
+  std::vector<float> pos(f.positions.size());
+  if (!driver.ok()) return f.positions;
+  codec::FapFrame frame;
+  for (auto [fap, value] : faps) frame.set(fap, value);
+  (*driver)->apply(frame, pos, {});
+  return pos;
+}
+
+TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
+  FaceModel f = skin_only();
+  ASSERT_TRUE(complete_face(f).ok());
+  const Part& eye_l = part(f, PartKind::kEyeLeft);
+  const Part& eye_r = part(f, PartKind::kEyeRight);
+  const Part& up = part(f, PartKind::kTeethUpper);
+  const Part& lo = part(f, PartKind::kTeethLower);
+  const Part& tongue = part(f, PartKind::kTongue);
+  const Part& mouth = *named(f, "mouth");
+
+  // FAP 23 yaw_l_eyeball: the left eye turns (its pupil moves sideways), the right stays.
+  {
+    const auto pos = apply(f, {{23, 20000}, {24, 0}});  // 0.2 rad; 24 sent as 0
+    const uint32_t pupil = static_cast<uint32_t>(f.feature_point("3.5")->vertex);
+    EXPECT_GT(std::abs(pos[3 * pupil] - f.positions[3 * pupil]), 1.0);
+    EXPECT_LT(moved(f, eye_r, pos).max, 1e-4);
+    EXPECT_LT(moved(f, up, pos).max, 1e-4);
+    // The eyeball turns about its centre: every vertex keeps its distance from it.
+    const Box b = box(f, eye_l);
+    const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), 0.5 * (b.lo.z + b.hi.z)};
+    for (uint32_t v = eye_l.first_vertex; v < eye_l.first_vertex + eye_l.vertex_count; ++v)
+      EXPECT_NEAR(dist({pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, c), dist(vpos(f, v), c), 0.02);
+  }
+  // FAP 26 pitch_r_eyeball: the right eye.
+  {
+    const auto pos = apply(f, {{26, 20000}, {25, 0}});
+    EXPECT_GT(moved(f, eye_r, pos).max, 1.0);
+    EXPECT_LT(moved(f, eye_l, pos).max, 1e-4);
+  }
+  // FAP 29 dilate_l_pupil: the iris rings of the left eye move, its back does not.
+  {
+    const auto pos = apply(f, {{29, 300}});
+    EXPECT_GT(moved(f, eye_l, pos).max, 0.1);
+    const uint32_t back = eye_l.first_vertex + eye_l.vertex_count - 1;
+    EXPECT_EQ(pos[3 * back + 2], f.positions[3 * back + 2]);
+  }
+  // FAP 3 open_jaw: the lower teeth, the tongue and the cavity's floor go down; the upper
+  // teeth and the cavity's roof stay.
+  {
+    const auto pos = apply(f, {{3, 600}});
+    EXPECT_LT(moved(f, lo, pos).mean.y, -2.0);
+    EXPECT_LT(moved(f, tongue, pos).mean.y, -2.0);
+    EXPECT_LT(moved(f, up, pos).max, 1e-4);
+    double floor_dy = 0, roof = 0;
+    int n = 0;
+    for (uint32_t v = mouth.first_vertex; v < mouth.first_vertex + mouth.vertex_count; ++v) {
+      const double dy = pos[3 * v + 1] - f.positions[3 * v + 1];
+      if (f.vertex_region[v] == Region::kTeethLower) {
+        floor_dy += dy;
+        ++n;
+      } else {
+        roof = std::max(roof, std::abs(dy));
+      }
+    }
+    EXPECT_LT(floor_dy / std::max(n, 1), -1.0);
+    EXPECT_LT(roof, 1e-4);
+  }
+  // FAP 14 thrust_jaw and 15 shift_jaw move the lower teeth forward and sideways.
+  {
+    const auto pos = apply(f, {{14, 300}});
+    EXPECT_GT(moved(f, lo, pos).mean.z, 0.5);
+    const auto pos2 = apply(f, {{15, 300}});
+    EXPECT_GT(std::abs(moved(f, lo, pos2).mean.x), 0.5);
+  }
+  // FAP 44 raise_tongue_tip (6.1 lifted) moves the tongue.
+  {
+    const auto pos = apply(f, {{44, 300}});
+    EXPECT_GT(moved(f, tongue, pos).max, 0.5);
+  }
+}
+
+}  // namespace
+}  // namespace m4face::face
