@@ -2,6 +2,8 @@
 // and a stream played on the face (face.h; definitions in conformance/README.md).
 #include "m4face/conformance/face.h"
 
+#include "m4face/face/complete.h"
+
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
@@ -1064,7 +1066,8 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
 }
 
 Result<LoadedFace> load_face_for_check(const std::string& path,
-                                       const std::function<void(const std::string&)>& warn) {
+                                       const std::function<void(const std::string&)>& warn,
+                                       bool complete) {
   face::LoadOptions lo;
   lo.warn = warn;
   const bool is_default = path == "default";
@@ -1075,10 +1078,22 @@ Result<LoadedFace> load_face_for_check(const std::string& path,
   c.id = kFaceLoadId;
   c.group = kGroupLoad;
   c.item = is_default ? face::default_face_path() : path;
+  std::vector<std::string> completed;
+  if (f.ok() && complete) {
+    face::CompleteOptions co;
+    co.warn = warn;
+    auto added = face::complete_face(*f, co);
+    if (!added.ok()) return added.error();
+    completed = std::move(added).value();
+  }
   if (f.ok()) {
     out.face = std::move(*f);
     c.message = fmt("%zu vertices, %zu triangles, %zu parts", out.face.vertex_count(),
                     out.face.triangle_count(), out.face.parts.size());
+    if (!completed.empty()) {
+      c.message += "; completed with";
+      for (const std::string& n : completed) c.message += " " + n;
+    }
     out.report.add(c);
     return out;
   }

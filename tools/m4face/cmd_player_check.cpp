@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cmd_player_check.h"
+#include "cmd_player_face_options.h"
 #include "command.h"
 
 namespace m4face::cli {
@@ -21,6 +22,7 @@ RunFn add_check(CLI::App& sub) {
   sub.add_flag("--quick", o->quick, "fewer values per FAP (face checks)");
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "judge the face without the fold guard (the report shows both)");
+  add_complete_flag(sub, o->no_complete);
   sub.add_option("--verify", o->verify_md5, "fail unless the decoded frames' MD5 is this");
   sub.add_flag("--hash", o->hash, "print the MD5 of the decoded frames");
   sub.add_flag("--framecrc", o->framecrc, "print one CRC-32 per decoded frame");

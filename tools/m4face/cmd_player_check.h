@@ -18,6 +18,7 @@ struct CheckOptions {
   std::vector<int> faps;       // --fap N,M (empty: all)
   bool quick = false;          // --quick
   bool no_fold_guard = false;  // --no-fold-guard: the unguarded fold counts are the verdict
+  bool no_complete = false;    // --no-complete: the face as its files are
   std::string verify_md5;      // --verify MD5 (32 hex digits)
   bool hash = false;           // --hash
   bool framecrc = false;       // --framecrc

@@ -34,7 +34,7 @@ int check_face(const CheckOptions& opts, conformance::Report& report) {
                    f);
       return kExitUsage;
     }
-  auto loaded = conformance::load_face_for_check(opts.face, warn);
+  auto loaded = conformance::load_face_for_check(opts.face, warn, !opts.no_complete);
   if (!loaded.ok()) return fail(kCmd, loaded.error().to_string());
   const face::FaceModel& face = loaded->face;
 

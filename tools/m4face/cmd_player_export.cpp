@@ -22,6 +22,7 @@
 
 #include "cli_output.h"
 #include "cmd_player_common.h"
+#include "cmd_player_face_options.h"
 #include "cmd_player_muscle_options.h"
 #include "command.h"
 #include "interrupt.h"
@@ -48,6 +49,7 @@ struct Options {
   std::string untransmitted = "hold";
   std::string visemes;
   bool no_fold_guard = false;
+  bool no_complete = false;
   std::string gltf;
   bool gltf_targets = false;
   double gltf_max_error = 0.5;
@@ -200,7 +202,7 @@ int run(const Options& o) {
   if (!stream.ok()) return fail(cmd, stream.error().to_string());
   face::LoadOptions lo;
   lo.warn = settings.warn;
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  auto face = load_command_face(o.face, lo, !o.no_complete);
   if (!face.ok()) return fail(cmd, face.error().to_string());
   settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);  // coefficients reused
   auto driver = drive::Driver::create(*face, settings);
@@ -315,7 +317,7 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
   settings.resolve.table = &table;
   face::LoadOptions lo;
   lo.warn = settings.warn;
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  auto face = load_command_face(o.face, lo, !o.no_complete);
   if (!face.ok()) return fail(cmd, face.error().to_string());
   std::unique_ptr<codec::FapStream> stream;
   double fps = o.fps;
@@ -459,6 +461,7 @@ RunFn add_export(CLI::App& sub) {
                "Export every frame into the folder given with -o (written beside it first, so a "
                "failure or Ctrl-C leaves the folder as it was)");
   sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
+  add_complete_flag(sub, o->no_complete);
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cmd_player_camera_options.h"
+#include "cmd_player_face_options.h"
 #include "command.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
@@ -26,6 +27,7 @@ struct Options {
   std::string png;
   std::string show = "neutral";
   std::string size = "640x480";
+  bool no_complete = false;
   CameraOptions camera;  // --camera (or its older name --view), --yaw, --pitch, --background
 };
 
@@ -55,7 +57,7 @@ bool parse_size(const std::string& s, int& w, int& h) {
   return w >= 16 && h >= 16 && w <= 8192 && h <= 8192;
 }
 
-nlohmann::json report_json(const face::FaceModel& f) {
+nlohmann::json report_json(const face::FaceModel& f, const std::vector<std::string>& completed) {
   nlohmann::json j;
   j["name"] = f.name;
   j["source"] = f.source;
@@ -68,6 +70,7 @@ nlohmann::json report_json(const face::FaceModel& f) {
   nlohmann::json kinds = nlohmann::json::object();
   for (const face::Part& p : f.parts) kinds[p.name] = face::part_kind_name(p.kind);
   j["part_kinds"] = kinds;
+  j["completed"] = completed;
   const double k = 1024 * f.unit_mm;
   j["fapu0_mm"] = {{"IRISD0", f.fapus.irisd * k},
                    {"ES0", f.fapus.es * k},
@@ -107,8 +110,8 @@ nlohmann::json report_json(const face::FaceModel& f) {
   return j;
 }
 
-void report_text(const face::FaceModel& f) {
-  const nlohmann::json j = report_json(f);
+void report_text(const face::FaceModel& f, const std::vector<std::string>& completed) {
+  const nlohmann::json j = report_json(f, completed);
   std::printf("face %s (%s)\n", f.name.c_str(), f.source.c_str());
   std::printf("%zu vertices, %zu triangles, %g mm per model unit\n", f.vertex_count(),
               f.triangle_count(), f.unit_mm);
@@ -117,6 +120,11 @@ void report_text(const face::FaceModel& f) {
     std::printf("  %-14s %-12s %7u vertices %7u triangles%s\n", p.name.c_str(),
                 std::string(face::part_kind_name(p.kind)).c_str(), p.vertex_count, p.triangle_count,
                 p.texture >= 0 ? "  textured" : "");
+  if (!completed.empty()) {
+    std::printf("completed (added procedurally):");
+    for (const std::string& c : completed) std::printf(" %s", c.c_str());
+    std::printf("\n");
+  }
   std::printf("FAPU0 (mm):");
   for (const char* n : {"IRISD0", "ES0", "ENS0", "MNS0", "MW0"})
     std::printf(" %s %.2f", n, j["fapu0_mm"][n].get<double>());
@@ -196,17 +204,19 @@ RunFn add_face(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--size", o->size, "With --png: picture size WxH")->capture_default_str();
   add_camera_options(sub, o->camera, "--camera,--view");
+  add_complete_flag(sub, o->no_complete);
   return [o]() -> int {
     face::LoadOptions lo;
     lo.require_feature_points = false;  // this command reports what is missing
     lo.warn = [](const std::string& w) { std::cerr << "m4face face: warning: " << w << "\n"; };
-    auto f = o->face.empty() ? face::load_default_face(lo) : face::load_face(o->face, lo);
+    std::vector<std::string> completed;
+    auto f = load_command_face(o->face, lo, !o->no_complete, &completed);
     if (!f.ok()) return fail("face", f.error().to_string());
     if (!o->png.empty()) return draw(f.value(), *o);
     if (o->json)
-      std::cout << report_json(f.value()).dump(2) << "\n";
+      std::cout << report_json(f.value(), completed).dump(2) << "\n";
     else
-      report_text(f.value());
+      report_text(f.value(), completed);
     return kExitOk;
   };
 }

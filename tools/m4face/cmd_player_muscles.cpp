@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd_player_face_options.h"
 #include "command.h"
 #include "m4face/drive/muscle_files.h"
 #include "m4face/drive/muscles.h"
@@ -34,6 +35,7 @@ struct Options {
   std::string show = "muscles";
   std::string size = "800x800";
   std::string view = "front";
+  bool no_complete = false;
 };
 
 const char* side_of(const drive::Muscle& m) {
@@ -183,10 +185,11 @@ RunFn add_muscles(CLI::App& sub) {
   sub.add_option("--size", o->size, "With --png: picture size WxH")->capture_default_str();
   sub.add_option("--view", o->view, "With --png: front, side or three-quarter")
       ->capture_default_str();
+  add_complete_flag(sub, o->no_complete);
   return [o]() -> int {
     face::LoadOptions lo;
     lo.warn = [](const std::string& w) { std::cerr << "m4face muscles: warning: " << w << "\n"; };
-    auto f = o->face.empty() ? face::load_default_face(lo) : face::load_face(o->face, lo);
+    auto f = load_command_face(o->face, lo, !o->no_complete);
     if (!f.ok()) return fail(kCmd, f.error().to_string());
     auto set = drive::default_muscle_set(*f);
     if (!set.ok()) return fail(kCmd, set.error().to_string());

@@ -24,6 +24,7 @@
 
 #include "cmd_player_camera_options.h"
 #include "cmd_player_common.h"
+#include "cmd_player_face_options.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_speech.h"
 #include "command.h"
@@ -54,6 +55,7 @@ struct Options {
   bool loop = false;
   bool quiet = false;
   bool no_fold_guard = false;
+  bool no_complete = false;
   int64_t frames = 0;
   std::string screenshot;
   std::string say;
@@ -192,7 +194,7 @@ int run(Options o) {
   lo.warn = [](const std::string& w) {
     std::fprintf(stderr, "m4face play: warning: %s\n", w.c_str());
   };
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  auto face = load_command_face(o.face, lo, !o.no_complete);
   if (!face.ok()) return fail(kCmd, face.error().to_string());
   std::optional<MuscleInputs> muscles;
   if (o.muscles.active()) {
@@ -368,6 +370,7 @@ RunFn add_play(CLI::App& sub) {
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");
+  add_complete_flag(sub, o->no_complete);
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
       ->group("");

@@ -29,6 +29,8 @@
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_render.h"
+
+#include "cmd_player_face_options.h"
 #include "cmd_player_render_batch.h"
 #include "command.h"
 #include "interrupt.h"
@@ -157,7 +159,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   lo.warn = [cmd](const std::string& w) {
     std::fprintf(stderr, "m4face %s: warning: %s\n", cmd, w.c_str());
   };
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  auto face = load_command_face(o.face, lo, !o.no_complete);
   if (!face.ok()) return fail(cmd, face.error().to_string());
   std::optional<MuscleInputs> muscles;
   if (o.muscles.active()) {
@@ -315,6 +317,7 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
   sub.add_flag("--no-fold-guard", p->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");
+  add_complete_flag(sub, p->no_complete);
 }
 
 namespace {

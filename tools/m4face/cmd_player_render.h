@@ -31,7 +31,8 @@ struct RenderOptions {
   int samples = 1;
   bool quiet = false;
   bool no_fold_guard = false;
-  std::string cache_dir;  // --cache-dir: where the deformer's coefficients are kept
+  bool no_complete = false;  // --no-complete: the face as its files are
+  std::string cache_dir;     // --cache-dir: where the deformer's coefficients are kept
   bool out_given = false, fps_given = false;  // -o '' and --fps 0 are usage errors
   // Muscles (render --muscles / --expression): added to the stream's motion, or alone when
   // there is no stream. `say` and `lipsync` leave them inactive.

@@ -8,6 +8,7 @@
 // any failed. Ctrl-C stops the whole batch (the stream being rendered leaves no output;
 // those already written stay).
 #include "cmd_player_render_batch.h"
+#include "cmd_player_face_options.h"
 
 #include <algorithm>
 #include <cmath>
@@ -167,7 +168,7 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
   lo.warn = [cmd](const std::string& w) {
     std::fprintf(stderr, "m4face %s: warning: %s\n", cmd, w.c_str());
   };
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  auto face = load_command_face(o.face, lo, !o.no_complete);
   if (!face.ok()) return fail(cmd, face.error().to_string());
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;

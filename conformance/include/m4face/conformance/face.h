@@ -123,8 +123,10 @@ struct LoadedFace {
 };
 // `path`: a face JSON or mesh; "default" is the default head. Error only when the file
 // cannot be loaded at all (missing, unreadable, not a face).
+// `complete`: add procedural parts the face lacks (face/complete.h), as the players do.
 Result<LoadedFace> load_face_for_check(const std::string& path,
-                                       const std::function<void(const std::string&)>& warn = {});
+                                       const std::function<void(const std::string&)>& warn = {},
+                                       bool complete = false);
 
 // The feature point and FAPU checks alone (no driver; safe on a face that is not drivable).
 void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& settings,
