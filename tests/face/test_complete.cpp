@@ -258,10 +258,12 @@ TEST(CompleteFace, TheCavityClosesTheMouthBehindTheLips) {
     closes = inside && nz > 0 && a.z < ui.z - 10;
   }
   EXPECT_TRUE(closes);
+  // Every vertex moves as the skin nearest to it: the floor with the lower mouth.
   int floor = 0, roof = 0;
   for (uint32_t v = m->first_vertex; v < m->first_vertex + m->vertex_count; ++v) {
-    floor += f.vertex_region[v] == Region::kTeethLower;
-    roof += f.vertex_region[v] == Region::kTeethUpper;
+    floor += f.vertex_region[v] == Region::kLowerMouth;
+    roof += f.vertex_region[v] != Region::kLowerMouth && vpos(f, v).y > y_slit;
+    EXPECT_NE(f.vertex_region[v], Region::kEyeballLeft);
   }
   EXPECT_GT(floor, 20);
   EXPECT_GT(roof, 20);
@@ -421,25 +423,26 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
     EXPECT_EQ(pos[3 * back + 2], f.positions[3 * back + 2]);
   }
   // FAP 3 open_jaw: the lower teeth, the tongue and the cavity's floor go down; the upper
-  // teeth and the cavity's roof stay.
+  // teeth stay, and the cavity's roof moves less than its floor.
   {
     const auto pos = apply(f, {{3, 600}});
     EXPECT_LT(moved(f, lo, pos).mean.y, -2.0);
     EXPECT_LT(moved(f, tongue, pos).mean.y, -2.0);
     EXPECT_LT(moved(f, up, pos).max, 1e-4);
-    double floor_dy = 0, roof = 0;
-    int n = 0;
+    double floor_dy = 0, roof_dy = 0;
+    int nf = 0, nr = 0;
     for (uint32_t v = mouth.first_vertex; v < mouth.first_vertex + mouth.vertex_count; ++v) {
       const double dy = pos[3 * v + 1] - f.positions[3 * v + 1];
-      if (f.vertex_region[v] == Region::kTeethLower) {
+      if (f.vertex_region[v] == Region::kLowerMouth) {
         floor_dy += dy;
-        ++n;
-      } else {
-        roof = std::max(roof, std::abs(dy));
+        ++nf;
+      } else if (f.positions[3 * v + 1] > fpp(f, "2.2").y) {
+        roof_dy += dy;
+        ++nr;
       }
     }
-    EXPECT_LT(floor_dy / std::max(n, 1), -1.0);
-    EXPECT_LT(roof, 1e-4);
+    EXPECT_LT(floor_dy / std::max(nf, 1), -1.0);
+    EXPECT_GT(roof_dy / std::max(nr, 1), 0.5 * floor_dy / std::max(nf, 1));
   }
   // FAP 14 thrust_jaw and 15 shift_jaw move the lower teeth forward and sideways.
   {

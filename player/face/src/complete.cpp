@@ -553,10 +553,12 @@ constexpr Rgba kCavityLip{0.45f, 0.17f, 0.18f, 1}, kCavityIn{0.22f, 0.06f, 0.07f
 // toward the centre where the skin is nearer. `lower[v]`: below the lips' slit.
 Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::vector<char>& lower) {
   Mesh m;
-  const V c{0, a.y_slit - 5 * s.h, a.z_lips - 24 * s.w};
-  const V r{a.half_w + 9 * s.w, 20 * s.h, 31 * s.w};
+  // From the upper gums to below the lower ones, no wider than the mouth's corners plus
+  // the cheeks' inner wall: kept well inside the jaw, which moves inward when it opens.
+  const V c{0, a.y_slit - 2 * s.h, a.z_lips - 24 * s.w};
+  const V r{a.half_w + 6 * s.w, 15 * s.h, 31 * s.w};
   const double z_cut = a.z_lips - 1.5 * s.w;
-  const double margin = 0.8 * s.w;
+  const double margin = 2.0 * s.w;
   constexpr int kRings = 14, kSeg = 20;
   // Rings from the back pole forward, stopping at the cut.
   const double a_cut = std::acos(std::clamp((z_cut - c.z) / r.z, -1.0, 1.0));
@@ -602,15 +604,16 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
 }
 
 // See-through: looking back through the lips' opening, no skin or other surface faces the
-// viewer from 5 to 70 mm behind the lips (a mouth interior, a cavity part or a throat
-// would): the first wall met is the inside of the back of the head, or nothing.
+// viewer from 5 to 148 mm behind the lips (a mouth interior, a cavity part or a throat
+// would; the default head's throat is 100 mm back): the first wall met is the inside of
+// the back of the head, or nothing.
 bool mouth_is_see_through(const MouthFit& a, const Scale& s, const Surface& surf) {
   const V dir{0, 0, -1};
   int open = 0, rays = 0;
   for (double fx : {0.0, -0.3, 0.3}) {
     const V o{fx * a.half_w, a.y_slit, a.z_lips + 2 * s.w};
     ++rays;
-    if (!surf.facing_hit(o, dir, 7 * s.w, 72 * s.w)) ++open;
+    if (!surf.facing_hit(o, dir, 7 * s.w, 150 * s.w)) ++open;
   }
   return 2 * open > rays;
 }
@@ -723,7 +726,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
     a.z_lips = std::max(a.upper_inner.z, a.lower_inner.z);
     a.half_w = 0.5 * std::abs(fp_pos(f, "2.4").x - fp_pos(f, "2.5").x);
     if (!(a.half_w > 0)) a.half_w = 0.5 * f.fapus.mw * 1024 * 0.8;
-    const V lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 75 * s.w};
+    const V lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 150 * s.w};
     const V hi{2.5 * a.half_w + 30 * s.w, a.y_slit + 35 * s.h, a.z_lips + 15 * s.w};
     const Surface surf(f, lo, hi);
     const V inside{0, a.y_slit, a.z_lips - 12 * s.w};
@@ -754,7 +757,11 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
         else
           back += 1.5 * s.w;
       }
-      if (!fits) warn("teeth", "no place behind the lips keeps them inside the skin; added anyway");
+      if (!fits)
+        if (o.warn)
+          o.warn(f.source +
+                 ": the completed teeth come within a millimetre of the skin: no place behind the "
+                 "lips clears it");
       for (int u = 0; u < 2; ++u) {
         if (!(u == 0 ? need_upper : need_lower)) continue;
         const Teeth& t = u == 0 ? up : low;
@@ -796,9 +803,21 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
     if (o.mouth && mouth_is_see_through(a, s, surf)) {
       std::vector<char> lower;
       const Mesh m = make_cavity(a, s, surf, lower);
-      std::vector<Region> regions(m.p.size());
-      for (size_t v = 0; v < m.p.size(); ++v)
-        regions[v] = lower[v] ? Region::kTeethLower : Region::kTeethUpper;
+      // Each vertex moves as the skin nearest to it does (its region's DFFD): the floor
+      // with the lower lip and chin, the walls with the cheeks. (Carried rigidly by the
+      // jaw, the floor came out through the cheeks below the mouth's corners.)
+      std::vector<Region> regions(m.p.size(), Region::kRemainder);
+      const Part& skin = f.parts[static_cast<size_t>(std::max(f.find_part(PartKind::kSkin), 0))];
+      for (size_t v = 0; v < m.p.size(); ++v) {
+        double best = std::numeric_limits<double>::max();
+        for (uint32_t w = skin.first_vertex; w < skin.first_vertex + skin.vertex_count; ++w) {
+          const V q{f.positions[3 * w], f.positions[3 * w + 1], f.positions[3 * w + 2]};
+          const double d = dot(q - m.p[v], q - m.p[v]);
+          if (d < best) best = d, regions[v] = f.vertex_region[w];
+        }
+        // Below the slit nothing of the mouth's floor may stay with the upper lip.
+        if (lower[v] && regions[v] == Region::kUpperMouth) regions[v] = Region::kLowerMouth;
+      }
       if (Status st = append_part(f, "mouth", PartKind::kOther, m, regions, added); !st.ok())
         return st.error();
     }

@@ -40,8 +40,9 @@ struct CompleteOptions {
 //     teeth, shrunk to stay inside the skin; 6.1-6.4 become its tip, body and borders.
 //   - mouth: looking back through the lips' opening (between 2.2 and 2.3) the first skin
 //     or other surface is a back face or nothing (the mouth is see-through). An inward-
-//     facing shell behind the lips, each vertex pulled in to stay inside the skin, its
-//     floor carried by the jaw (region teeth_lower), its roof still (teeth_upper).
+//     facing shell behind the lips, each vertex pulled in to stay inside the skin and
+//     given the region of the skin vertex nearest to it (so it moves as that skin does:
+//     the floor with the lower lip and chin when the jaw opens).
 // Needs the FAPUs and the eye and mouth feature points (2.2-2.5, 3.1-3.14, 8.3/8.4, 9.15):
 // a face without them (a bare mesh loaded for inspection) is left as it is, with a
 // warning per part. The added vertices get their parts' regions; the face's own vertices
