@@ -149,8 +149,10 @@ struct Surface {
     return false;
   }
 
-  // Distance from p to the nearest triangle (Ericson's closest point on a triangle).
-  double distance(V p) const {
+  // Distance from p to the nearest triangle (Ericson's closest point on a triangle);
+  // `accept` may rule points out (they count as infinitely far).
+  template <typename Accept>
+  double distance_if(V p, Accept accept) const {
     double best = std::numeric_limits<double>::max();
     for (const Tri& tr : tris) {
       const V a = tr.a, b = tr.a + tr.e1, c = tr.a + tr.e2;
@@ -180,9 +182,12 @@ struct Surface {
           q = a + ab * (vb * den) + ac * (vc * den);
         }
       }
-      best = std::min(best, dot(p - q, p - q));
+      if (accept(q)) best = std::min(best, dot(p - q, p - q));
     }
     return std::sqrt(best);
+  }
+  double distance(V p) const {
+    return distance_if(p, [](V) { return true; });
   }
 };
 
@@ -304,6 +309,19 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
       if (l2 < 0.25 * r0 * r0 && d.z < -0.3 * r0) continue;
       r = std::min(r, (l2 + d.z * d.z) / (-2 * d.z) - margin);
     }
+  }
+  // Between the vertices too: a coarse lid's triangles cut the sphere where its vertices
+  // do not. The nearest point of the skin near the opening stays outside.
+  const Surface surf(f, p - V{1.5 * r0, 1.5 * r0, 1.5 * r0}, p + V{1.5 * r0, 1.5 * r0, 0.5 * r0});
+  for (int iter = 0; iter < 16 && r > 0.6 * r0; ++iter) {
+    const V c = p - V{0, 0, r};
+    const double d = surf.distance_if(c, [&](V q) {
+      const V dq = q - p;
+      const double l2 = dq.x * dq.x + dq.y * dq.y;
+      return dq.z < -1e-9 * r0 && dq.z > -0.75 * r0 && !(l2 < 0.25 * r0 * r0 && dq.z < -0.3 * r0);
+    });
+    if (d >= r + 0.5 * margin) break;
+    r *= 0.96;
   }
   r = std::max(r, 0.6 * r0);
   e.radius = r;
@@ -571,6 +589,8 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
     V n;
     if (len > 0 && surf.ray(c, d * (1 / len), len + margin, t, n))
       q = c + d * (std::max(t - margin, 0.3 * t) / len);
+    // And `margin` from every skin triangle (a coarse face's chin is a few large ones).
+    for (int iter = 0; iter < 10 && surf.distance(q) < margin; ++iter) q = c + (q - c) * 0.92;
     const double depth = std::clamp((a.z_lips - q.z) / (25 * s.w), 0.0, 1.0);
     const Rgba col = mix(mix(kCavityLip, kCavityIn, depth * 3), kCavityDeep, depth);
     lower.push_back(q.y < a.y_slit ? 1 : 0);
