@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
+#include "../conformance/test_faces.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
 
@@ -134,6 +136,86 @@ TEST(FaceCli, Errors) {
   EXPECT_NE(r.out.find("/nonexistent/bg.png"), std::string::npos) << r.out;
   r = run("face --png /nonexistent-dir/x.png --size 64x48");
   EXPECT_EQ(r.code, 1) << r.out;
+}
+
+// A skin-only face file is completed by default and listed under `completed`;
+// --no-complete leaves it as its files are. The default head lacks nothing.
+TEST(FaceCli, CompletedPartsAreListedAndNoCompleteLeavesThemOut) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("m4face_cli_complete_" + std::to_string(::getpid()));
+  m4face::conformance::testing::WriteOptions o;
+  o.skin_only = true;
+  const std::string face = m4face::conformance::testing::write_face(
+      m4face::face::make_procedural_head(), dir.string(), o);
+  const auto json_of = [](const std::string& out) {
+    const auto brace = out.find('{');
+    return nlohmann::json::parse(out.substr(brace == std::string::npos ? 0 : brace));
+  };
+  CliRun r = run("face --face " + face + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = json_of(r.out);
+  EXPECT_EQ(j["completed"], nlohmann::json({"eye_left", "eye_right", "teeth_upper", "teeth_lower",
+                                            "tongue", "mouth"}));
+  EXPECT_EQ(j["part_kinds"]["eye_left"], "eye_left");
+  EXPECT_EQ(j["part_kinds"]["mouth"], "other");
+  EXPECT_EQ(j["feature_points"]["3.5"]["part"], "eye_left");
+  EXPECT_EQ(j["feature_points"]["9.10"]["part"], "teeth_upper");
+  r = run("face --face " + face);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("completed (added procedurally): eye_left eye_right"), std::string::npos)
+      << r.out;
+  r = run("face --face " + face + " --json --no-complete");
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = json_of(r.out);
+  EXPECT_TRUE(j["completed"].empty());
+  EXPECT_EQ(j["parts"].size(), 1u);
+  EXPECT_TRUE(j["feature_points"]["3.5"]["part"].is_null());
+  // Every command that loads a face takes the flag.
+  for (const char* cmd : {"render", "play", "export", "check", "muscles", "say", "lipsync"}) {
+    r = run(std::string(cmd) + " --help");
+    EXPECT_NE(r.out.find("--no-complete"), std::string::npos) << cmd;
+  }
+  if (have_default_head()) {
+    r = run("face --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(json_of(r.out)["completed"].empty()) << r.out.substr(0, 400);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// `m4face check --face` on a skin-only face: completed (the default), nothing fails that
+// did not fail on the face as its files are.
+TEST(FaceCli, CheckOfACompletedSkinOnlyFaceFailsNothingNew) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("m4face_cli_complete_check_" + std::to_string(::getpid()));
+  m4face::conformance::testing::WriteOptions o;
+  o.skin_only = true;
+  const std::string face = m4face::conformance::testing::write_face(
+      m4face::face::make_procedural_head(), dir.string(), o);
+  const auto failed = [](const std::string& out, size_t* total) {
+    const auto brace = out.find('{');
+    const auto j = nlohmann::json::parse(out.substr(brace == std::string::npos ? 0 : brace));
+    std::set<std::string> f;
+    *total = 0;
+    for (const auto& c : j["checks"]) {
+      ++*total;
+      if (c["applicable"].get<bool>() && !c["pass"].get<bool>())
+        f.insert(c["id"].get<std::string>() + " " + c["item"].get<std::string>());
+    }
+    return f;
+  };
+  const std::string args = "check --face " + face + " --quick --json --fap 3,14,19,23,26,29,44";
+  const CliRun plain = run(args + " --no-complete");
+  const CliRun done = run(args);
+  ASSERT_FALSE(plain.out.empty());
+  ASSERT_FALSE(done.out.empty());
+  size_t n_plain = 0, n_done = 0;
+  const auto f_plain = failed(plain.out, &n_plain), f_done = failed(done.out, &n_done);
+  for (const std::string& f : f_done)
+    EXPECT_TRUE(f_plain.count(f)) << "fails only when completed: " << f;
+  EXPECT_LE(done.code, plain.code);
+  EXPECT_GT(n_done, 0u);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
