@@ -1,21 +1,30 @@
 // m4face play STREAM [--face F] [--audio A] [--size WxH] [--loop]
 // Shows a FAP stream on a face in a GLFW window, in real time: the animation time follows
-// the wall clock, or with --audio the clock of the audio heard (SDL2). Keys: space pause,
-// left/right seek 2 s (shift: 10 s), L loop on/off, R reset the camera, Q/Esc quit; left
-// mouse drag orbits, the wheel zooms. The same Renderer as `m4face render` draws the
-// frames. With no X display it fails and points at `m4face render`.
+// the wall clock, or with --audio the clock of the audio heard (SDL2). The keys are
+// render::player_key_bindings() (space pause, left/right seek 2 s, shift 10 s, ',' '.' a
+// frame, Home/End, L loop, R reset the camera, H the overlay, ? the key help, Q/Esc quit);
+// left mouse drag orbits, the wheel zooms. An overlay (render/overlay.h, on unless
+// --no-overlay; H toggles it) shows time, frame of total, fps, paused/looping and a scrub
+// bar that seeks when clicked or dragged. The same Renderer as `m4face render` draws the
+// face; the overlay is drawn over it in the window only. With no X display it fails and
+// points at `m4face render`.
 //
 // With --say "TEXT" (and --voice, --rate, --still, --expression) the stream and its audio
 // come from `m4face say`'s synthesis instead of a file.
 // With --muscles ANIM and/or --expression NAME:W the muscle driver adds its motion to the
 // stream's (or drives the face alone, for the animation's length or a still's 1 s).
 //
-// Hidden test options: --frames N quits after N frames; --screenshot out.png saves the
-// last of them (read back before the swap).
+// Hidden test options: --frames N quits after N frames and prints the status line of the
+// last; --screenshot out.png saves that frame (read back before the swap, overlay
+// included); --events "F:WHAT;..." queues input events before frame F is drawn (see
+// parse_events).
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,6 +43,7 @@
 #include "m4face/face/face_loader.h"
 #include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 #include "m4face/render/image.h"
+#include "m4face/render/overlay.h"
 #include "m4face/render/renderer.h"
 #include "m4face/render/window.h"
 #include "m4face/speech/audio_io.h"
@@ -46,6 +56,83 @@ namespace {
 constexpr const char* kCmd = "play";
 using Clock = std::chrono::steady_clock;
 
+// An input event queued before a given frame (--events).
+struct ScriptedEvent {
+  int64_t frame = 0;
+  render::WindowEvent event;
+};
+
+// --events: items "F:key:NAME" (NAME a letter, digit, space, left, right, home, end, esc,
+// comma, period, with an optional "shift+"), "F:char:C", "F:press:X,Y", "F:move:X,Y",
+// "F:release:X,Y" (left button, window coordinates), separated by ';'.
+Result<std::vector<ScriptedEvent>> parse_events(const std::string& spec) {
+  std::vector<ScriptedEvent> out;
+  size_t start = 0;
+  while (start <= spec.size()) {
+    size_t end = spec.find(';', start);
+    if (end == std::string::npos) end = spec.size();
+    const std::string item = spec.substr(start, end - start);
+    start = end + 1;
+    if (item.empty()) continue;
+    const auto bad = [&](const std::string& why) {
+      return make_error(ErrorKind::kUsage, "--events: \"" + item + "\": " + why);
+    };
+    const size_t c1 = item.find(':');
+    const size_t c2 = c1 == std::string::npos ? c1 : item.find(':', c1 + 1);
+    if (c2 == std::string::npos) return bad("expected FRAME:KIND:ARGS");
+    ScriptedEvent se;
+    char* stop = nullptr;
+    se.frame = std::strtoll(item.c_str(), &stop, 10);
+    if (stop != item.c_str() + c1 || se.frame < 0) return bad("the frame is not a number >= 0");
+    const std::string kind = item.substr(c1 + 1, c2 - c1 - 1), arg = item.substr(c2 + 1);
+    using T = render::WindowEvent::Type;
+    if (kind == "key") {
+      std::string name = arg;
+      if (name.rfind("shift+", 0) == 0) {
+        se.event.mods = 1;
+        name = name.substr(6);
+      }
+      static const std::pair<const char*, int> kNames[] = {{"space", render::kKeySpace},
+                                                           {"left", render::kKeyLeft},
+                                                           {"right", render::kKeyRight},
+                                                           {"home", render::kKeyHome},
+                                                           {"end", render::kKeyEnd},
+                                                           {"esc", render::kKeyEscape},
+                                                           {"comma", 44},
+                                                           {"period", 46}};
+      int key = 0;
+      for (const auto& [n, k] : kNames)
+        if (name == n) key = k;
+      if (key == 0 && name.size() == 1 && std::isalnum(static_cast<unsigned char>(name[0])))
+        key = std::toupper(static_cast<unsigned char>(name[0]));
+      if (key == 0) return bad("unknown key name");
+      se.event.type = T::kKey;
+      se.event.key = key;
+      se.event.action = 1;
+      out.push_back(se);
+      se.event.action = 0;  // and its release
+    } else if (kind == "char") {
+      if (arg.size() != 1) return bad("expected one ASCII character");
+      se.event.type = T::kChar;
+      se.event.codepoint = static_cast<unsigned char>(arg[0]);
+    } else if (kind == "press" || kind == "release" || kind == "move") {
+      double x = 0, y = 0;
+      int n = 0;
+      if (std::sscanf(arg.c_str(), "%lf,%lf%n", &x, &y, &n) != 2 ||
+          n != static_cast<int>(arg.size()))
+        return bad("expected X,Y");
+      se.event.type = kind == "move" ? T::kCursor : T::kMouseButton;
+      se.event.action = kind == "press" ? 1 : 0;
+      se.event.x = x;
+      se.event.y = y;
+    } else {
+      return bad("KIND is key, char, press, move or release");
+    }
+    out.push_back(se);
+  }
+  return out;
+}
+
 struct Options {
   std::string stream;
   std::string face;
@@ -56,6 +143,9 @@ struct Options {
   bool no_fold_guard = false;
   int64_t frames = 0;
   std::string screenshot;
+  std::string events_spec;
+  std::vector<ScriptedEvent> events;
+  bool no_overlay = false;
   std::string say;
   bool say_given = false;  // --say "" is an (empty) text to say
   VoiceOptions voice;
@@ -167,6 +257,11 @@ int run(Options o) {
   if (!size.ok()) return usage("--size: " + size.error().to_string());
   if (o.frames < 0) return usage("--frames must be positive");
   if (!o.screenshot.empty() && o.frames == 0) return usage("--screenshot goes with --frames");
+  if (!o.events_spec.empty()) {
+    auto ev = parse_events(o.events_spec);
+    if (!ev.ok()) return usage(ev.error().message);
+    o.events = std::move(*ev);
+  }
   render::DrawOptions draw;
   render::Image background;  // a --background picture, which `draw` points at
   if (Status st = apply_camera_options(o.camera, draw, background); !st.ok()) {
@@ -255,52 +350,140 @@ int run(Options o) {
   std::vector<double> contractions(muscles ? muscles->set.size() : 0);
 
   const double media_length = std::max(length->duration_s, audio ? audio->duration() : 0.0);
-  const double last_frame_t = std::max(0.0, length->duration_s - 0.5 / length->stream_fps);
+  const double fps = length->stream_fps;
+  const double last_frame_t = std::max(0.0, length->duration_s - 0.5 / fps);
+  // Frames k = 0 .. total_frames - 1 at k / fps, as `m4face render` draws them.
+  const int64_t total_frames =
+      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(length->duration_s * fps - 1e-6)));
+  const auto frame_of = [&](double t) {
+    return std::clamp<int64_t>(static_cast<int64_t>(std::floor(t * fps + 1e-6)), 0,
+                               total_frames - 1);
+  };
   MediaClock clock(audio.get(), media_length);
   bool loop = o.loop;
   const render::Camera home = draw.camera;
-  bool dragging = false;
+  bool dragging = false, scrubbing = false;
   double drag_x = 0, drag_y = 0;
+
+  auto overlay = render::Overlay::create(win->get_proc_address());
+  if (!overlay.ok()) return fail(kCmd, overlay.error().to_string());
+  render::OverlayContent hud;
+  hud.show_status = !o.no_overlay;
 
   if (!o.quiet && o.frames == 0) {
     std::fprintf(stderr,
                  "m4face play: %.2f s at %g fps. space pause, left/right seek, L loop, R reset "
-                 "camera, Q/Esc quit; drag to orbit, wheel to zoom\n",
-                 length->duration_s, length->stream_fps);
+                 "camera, H overlay, ? keys, Q/Esc quit; drag to orbit, wheel to zoom, click "
+                 "the bar to seek\n",
+                 length->duration_s, fps);
   }
 
   std::vector<float> positions(face->positions.size());
   drive::FapValues values;
-  const auto period = std::chrono::duration<double>(1 / length->stream_fps);
+  const auto period = std::chrono::duration<double>(1 / fps);
+  auto last_tick = Clock::now();
   clock.play();
+  const auto seek_frame = [&](int64_t k) {
+    clock.seek(static_cast<double>(std::clamp<int64_t>(k, 0, total_frames - 1)) / fps);
+  };
   for (int64_t frame = 0; !win->should_close(); ++frame) {
     const auto tick = Clock::now();
+    if (frame > 0) {
+      const double dt = std::chrono::duration<double>(tick - last_tick).count();
+      if (dt > 0) {
+        hud.status.draw_fps =
+            hud.status.draw_fps > 0 ? 0.9 * hud.status.draw_fps + 0.1 / dt : 1 / dt;
+      }
+    }
+    last_tick = tick;
     win->poll_events();
+    for (const ScriptedEvent& s : o.events) {
+      if (s.frame == frame) win->push_event(s.event);
+    }
+    const render::Target target = win->target();
+    const render::OverlayLayout layout = render::overlay_layout(target.width, target.height);
+    const std::array<double, 2> scale = win->pixels_per_coordinate();
+    const int64_t shown = frame_of(std::min(clock.now(), last_frame_t));
     for (render::WindowEvent e; win->next_event(e);) {
       using T = render::WindowEvent::Type;
+      using A = render::PlayerAction;
       if (e.type == T::kClose) win->request_close();
+      std::optional<A> action;
       if (e.type == T::kKey && e.action != 0) {
-        const double step = (e.mods & 1) ? 10 : 2;
-        if (e.key == 'Q' || e.key == render::kKeyEscape) win->request_close();
-        if (e.key == render::kKeySpace && e.action == 1) {
-          if (clock.playing()) {
-            clock.pause();
-          } else {
-            if (clock.at_end()) clock.seek(0);
-            clock.play();
-          }
+        action = render::action_for_key(e.key, e.mods);
+        // Toggles act on the press only, not on the key's repeats.
+        if (action && e.action == 2 &&
+            (*action == A::kPlayPause || *action == A::kToggleLoop || *action == A::kResetCamera ||
+             *action == A::kToggleOverlay || *action == A::kQuit))
+          action.reset();
+      }
+      if (e.type == T::kChar) action = render::action_for_char(e.codepoint);
+      if (action) {
+        switch (*action) {
+          case A::kQuit:
+            win->request_close();
+            break;
+          case A::kPlayPause:
+            if (clock.playing()) {
+              clock.pause();
+            } else {
+              if (clock.at_end()) clock.seek(0);
+              clock.play();
+            }
+            break;
+          case A::kSeekBack:
+            clock.seek(clock.now() - 2);
+            break;
+          case A::kSeekForward:
+            clock.seek(clock.now() + 2);
+            break;
+          case A::kSeekBackFar:
+            clock.seek(clock.now() - 10);
+            break;
+          case A::kSeekForwardFar:
+            clock.seek(clock.now() + 10);
+            break;
+          case A::kFrameBack:
+          case A::kFrameForward:
+            if (clock.playing()) clock.pause();
+            seek_frame(shown + (*action == A::kFrameBack ? -1 : 1));
+            break;
+          case A::kToStart:
+            clock.seek(0);
+            break;
+          case A::kToEnd:
+            seek_frame(total_frames - 1);
+            break;
+          case A::kToggleLoop:
+            loop = !loop;
+            break;
+          case A::kResetCamera:
+            draw.camera = home;
+            break;
+          case A::kToggleOverlay:
+            hud.show_status = !hud.show_status;
+            break;
+          case A::kToggleHelp:
+            hud.show_help = !hud.show_help;
+            break;
         }
-        if (e.key == render::kKeyLeft) clock.seek(clock.now() - step);
-        if (e.key == render::kKeyRight) clock.seek(clock.now() + step);
-        if (e.key == 'L' && e.action == 1) loop = !loop;
-        if (e.key == 'R' && e.action == 1) draw.camera = home;
       }
       if (e.type == T::kMouseButton && e.button == 0) {
-        dragging = e.action == 1;
+        const double px = e.x * scale[0], py = e.y * scale[1];
+        if (e.action == 1 && hud.show_status && layout.bar_hit.contains(px, py)) {
+          scrubbing = true;
+          seek_frame(render::frame_at_x(layout, px, total_frames));
+        } else if (e.action == 1) {
+          dragging = true;
+        } else {
+          dragging = scrubbing = false;
+        }
         drag_x = e.x;
         drag_y = e.y;
       }
-      if (e.type == T::kCursor && dragging) {
+      if (e.type == T::kCursor && scrubbing) {
+        seek_frame(render::frame_at_x(layout, e.x * scale[0], total_frames));
+      } else if (e.type == T::kCursor && dragging) {
         draw.camera.yaw_deg += static_cast<float>(e.x - drag_x) * 0.4f;
         draw.camera.pitch_deg = std::clamp(
             draw.camera.pitch_deg + static_cast<float>(e.y - drag_y) * 0.4f, -89.f, 89.f);
@@ -330,8 +513,18 @@ int run(Options o) {
     } else {
       driver->apply(values, positions, {});
     }
-    if (Status st = renderer->draw(positions, {}, draw, win->target()); !st.ok())
+    if (Status st = renderer->draw(positions, {}, draw, target); !st.ok())
       return fail(kCmd, st.error().to_string());
+    hud.status.time_s = t;
+    hud.status.duration_s = length->duration_s;
+    hud.status.frame = frame_of(t);
+    hud.status.frames = total_frames;
+    hud.status.paused = !clock.playing();
+    hud.status.looping = loop;
+    if (hud.show_status || hud.show_help) {
+      if (Status st = overlay->draw(hud, target); !st.ok())
+        return fail(kCmd, st.error().to_string());
+    }
     if (o.frames > 0 && frame + 1 >= o.frames) {
       if (!o.screenshot.empty()) {
         auto shot = win->read_pixels();
@@ -339,6 +532,10 @@ int run(Options o) {
         if (Status st = render::write_png(o.screenshot, *shot); !st.ok())
           return fail(kCmd, st.error().to_string());
       }
+      // For tests: what the last frame showed.
+      std::string line;
+      render::format_status_line(hud.status, line);
+      std::printf("%s\n", line.c_str());
       win->swap_buffers();
       break;
     }
@@ -371,6 +568,10 @@ RunFn add_play(CLI::App& sub) {
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
       ->group("");
+  sub.add_option("--events", o->events_spec, "Queue input events: F:key:H;F:press:X,Y;... (tests)")
+      ->group("");
+  sub.add_flag("--no-overlay", o->no_overlay,
+               "Start with the overlay (time, frame, fps, scrub bar) hidden; H shows it");
   return [o, say]() -> int {
     o->say_given = say->count() > 0;
     return run(*o);

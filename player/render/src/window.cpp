@@ -89,6 +89,12 @@ struct Window::Impl {
       e.y = y;
       of(w).push(e);
     });
+    glfwSetCharCallback(window, [](GLFWwindow* w, unsigned int codepoint) {
+      WindowEvent e;
+      e.type = WindowEvent::Type::kChar;
+      e.codepoint = static_cast<char32_t>(codepoint);
+      of(w).push(e);
+    });
     glfwSetScrollCallback(window, [](GLFWwindow* w, double x, double y) {
       WindowEvent e;
       e.type = WindowEvent::Type::kScroll;
@@ -196,6 +202,17 @@ bool Window::next_event(WindowEvent& event) {
   impl_->head = (impl_->head + 1) % impl_->queue.size();
   --impl_->count;
   return true;
+}
+
+void Window::push_event(const WindowEvent& event) {
+  impl_->push(event);
+}
+
+std::array<double, 2> Window::pixels_per_coordinate() const {
+  int w = 0, h = 0, fw = 0, fh = 0;
+  glfwGetWindowSize(impl_->window, &w, &h);
+  glfwGetFramebufferSize(impl_->window, &fw, &fh);
+  return {w > 0 && fw > 0 ? double(fw) / w : 1.0, h > 0 && fh > 0 ? double(fh) / h : 1.0};
 }
 
 bool Window::should_close() const {

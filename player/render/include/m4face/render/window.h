@@ -13,6 +13,7 @@
 //   }
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -31,6 +32,8 @@ inline constexpr int kKeyRight = 262;
 inline constexpr int kKeyLeft = 263;
 inline constexpr int kKeyDown = 264;
 inline constexpr int kKeyUp = 265;
+inline constexpr int kKeyHome = 268;
+inline constexpr int kKeyEnd = 269;
 
 struct WindowEvent {
   enum class Type : uint8_t {
@@ -40,6 +43,7 @@ struct WindowEvent {
     kScroll,       // x, y: scroll offsets (y > 0: wheel up)
     kResize,       // width, height: new framebuffer size in pixels
     kClose,        // the user asked to close the window
+    kChar,         // codepoint: a character typed (after the keyboard layout), e.g. '?'
   };
   Type type = Type::kKey;
   int key = 0;
@@ -48,6 +52,7 @@ struct WindowEvent {
   int mods = 0;    // GLFW modifier bits: 1 shift, 2 control, 4 alt
   double x = 0, y = 0;
   int width = 0, height = 0;
+  char32_t codepoint = 0;
 };
 
 struct WindowOptions {
@@ -71,6 +76,9 @@ class Window {
   Status make_current();
   GetProcAddressFn get_proc_address() const;  // glfwGetProcAddress
   Target target() const;                      // the back buffer at the framebuffer size
+  // Framebuffer pixels per window coordinate (cursor positions are in window coordinates),
+  // horizontally and vertically; 1 where the two agree.
+  std::array<double, 2> pixels_per_coordinate() const;
   std::string gl_description() const;
 
   // Reads the events of the window system into the queue (at most kMaxQueuedEvents are
@@ -78,6 +86,8 @@ class Window {
   static constexpr int kMaxQueuedEvents = 256;
   void poll_events();
   bool next_event(WindowEvent& event);
+  // Queues an event as if the window system had sent it (scripted input, tests).
+  void push_event(const WindowEvent& event);
 
   bool should_close() const;
   void request_close();
