@@ -10,6 +10,8 @@ target_compile_definitions(test_render_offscreen PRIVATE
   M4FACE_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 m4face_test(test_render_cull SOURCES test_render_cull.cpp DEPS m4face_render
   LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+m4face_test(test_render_blend SOURCES test_render_blend.cpp DEPS m4face_render
+  LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
 m4face_test(test_render_overlay SOURCES test_render_overlay.cpp DEPS m4face_render
   LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
 m4face_test(test_render_window SOURCES test_render_window.cpp DEPS m4face_render

@@ -399,7 +399,13 @@ void main() {
 #endif
   vec3 c = albedo.rgb * albedo.rgb * light + ks * kKeyColor;
 #endif
+#ifdef TEXTURED
+  // The texture's alpha: 1 for opaque parts; a part whose texture has transparent texels
+  // (eyebrows, lashes) is blended over the rest (PartDraw::blend).
+  o_color = vec4(sqrt(min(c, vec3(1.0))), albedo.a);
+#else
   o_color = vec4(sqrt(min(c, vec3(1.0))), 1.0);
+#endif
 }
 )";
 
@@ -548,6 +554,9 @@ struct PartDraw {
   GLuint texture = 0;
   std::array<float, 4> color{1, 1, 1, 1};
   std::array<float, 4> material{0.12f, 0, 0.3f, 0.3f};  // see kMeshFs: u_material
+  // The texture has transparent texels: drawn after the opaque parts, alpha-blended, without
+  // writing depth (hair strands of eyebrows and lashes with soft edges).
+  bool blend = false;
 };
 
 // The shading of each kind of part (kMeshFs's u_material): skin wraps the light and
@@ -991,6 +1000,17 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     d.first_triangle = p.first_triangle;
     d.triangle_count = p.triangle_count;
     d.texture = p.texture >= 0 ? face_textures[p.texture] : white_texture;
+    if (p.texture >= 0) {
+      const std::vector<uint8_t>& rgba = face.textures[size_t(p.texture)].rgba;
+      for (size_t i = 3; i < rgba.size() && !d.blend; i += 4) d.blend = rgba[i] < 255;
+    }
+    if (d.blend) {
+      // A strand texture ends at its strip's edges: repeating it would bleed the roots'
+      // dark row into the tips once it is minified to a few texels.
+      gl.BindTexture(GL_TEXTURE_2D, d.texture);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
     d.color = p.color;
     d.material = part_material(p.kind);
     parts.push_back(d);
@@ -998,6 +1018,8 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   if (parts.empty()) {
     parts.push_back(PartDraw{0, static_cast<uint32_t>(nt), false, white_texture, {1, 1, 1, 1}});
   }
+  // Blended parts are drawn after all the opaque ones.
+  std::stable_partition(parts.begin(), parts.end(), [](const PartDraw& d) { return !d.blend; });
   for (PartDraw& d : parts) {
     d.cull = cull_back_faces && part_is_outward_shell(face.positions, face.triangles,
                                                       d.first_triangle, d.triangle_count);
@@ -1152,10 +1174,19 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   gl.ActiveTexture(GL_TEXTURE0);
   gl.Disable(GL_CULL_FACE);
   gl.CullFace(GL_BACK);
-  bool culling = false;
+  bool culling = false, blending = false;
   for (const PartDraw& p : parts) {
     if (p.triangle_count == 0) {
       continue;
+    }
+    if (p.blend && !blending) {
+      // The blended parts come last (set_face): over the opaque ones, testing depth
+      // without writing it (their overlaps are few and thin).
+      blending = true;
+      gl.Enable(GL_BLEND);
+      // Colour blends over the picture; destination alpha stays as it is.
+      gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+      gl.DepthMask(GL_FALSE);
     }
     if (p.cull != culling) {
       culling = p.cull;
@@ -1181,6 +1212,10 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
                     reinterpret_cast<void*>(size_t{p.first_triangle} * 3 * sizeof(uint32_t)));
   }
   gl.Disable(GL_CULL_FACE);
+  if (blending) {
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+  }
   gl.BindVertexArray(0);
 
   if (!options.markers.empty()) {
