@@ -140,7 +140,9 @@ const std::string& one_frame_path() {
 
 const face::FaceModel& default_face() {
   static const face::FaceModel face = [] {
-    auto f = face::load_default_face();
+    // M4FACE_BENCH_FACE=face.json: another face (an older default head, to compare).
+    const char* other = std::getenv("M4FACE_BENCH_FACE");
+    auto f = other && *other ? face::load_face(other) : face::load_default_face();
     if (!f.ok()) {
       std::fprintf(stderr, "bench_render_mp4: %s\n", f.error().to_string().c_str());
       std::exit(1);

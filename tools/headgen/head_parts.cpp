@@ -5,6 +5,7 @@
 #include <map>
 #include <numbers>
 #include <queue>
+#include <stdexcept>
 
 #include "head_source.h"
 
@@ -57,7 +58,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
 constexpr Rgba kTeeth{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
-    kTongue{0.62f, 0.29f, 0.31f, 1}, kBrow{0.24f, 0.17f, 0.12f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
+    kTongue{0.62f, 0.29f, 0.31f, 1}, kBrow{0.21f, 0.13f, 0.075f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
 
 // Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
 double jitter(uint32_t i) {
@@ -361,27 +362,26 @@ Tongue make_tongue(const Anchors& a) {
 
 Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
   Mesh m;
-  constexpr int kAlong = 16, kAcross = 4;
+  constexpr int kAlong = 20, kAcross = 4;
   for (const auto* brow : {&a.brow_left, &a.brow_right}) {
     const Vec3 inner = (*brow)[0], top = (*brow)[1], outer = (*brow)[2];
     std::vector<uint32_t> grid;
     for (int i = 0; i <= kAlong; ++i) {
       const double t = static_cast<double>(i) / kAlong;
       const Vec3 c = through3(inner, top, outer, t);
-      // Thick near the head of the brow (rounded off at its very start), thin at its tail;
-      // the lower edge follows the curve.
-      const double width = (0.0068 * (1 - 0.6 * t) + 0.0012) * std::min(1.0, 0.6 + 5 * t);
+      // Thick near the head of the brow, thin at its tail; the lower edge follows the
+      // curve. Wider than the hair itself: the texture's alpha draws the brow's outline
+      // with soft edges inside the ribbon.
+      const double width = 1.45 * (0.0068 * (1 - 0.55 * t) + 0.0014);
       for (int j = 0; j <= kAcross; ++j) {
         const double u = static_cast<double>(j) / kAcross;
-        const Vec3 target = c + Vec3{0, (u - 0.25) * width, 0};
+        const Vec3 target = c + Vec3{0, (u - 0.3) * width, 0};
         Vec3 hit, n;
         if (!raycast(skin, target + Vec3{0, 0, 0.08}, {0, 0, -1}, hit, n))
           hit = target, n = {0, 0, 1};
-        const double lift = 0.0006 + 0.0005 * std::sin(kPi * u);
-        const uint32_t id =
-            m.add(hit + n * lift,
-                  shade(kBrow, 1.0 + 0.18 * jitter(static_cast<uint32_t>(m.positions.size()))));
-        grid.push_back(id);
+        const double lift = 0.0005 + 0.0004 * std::sin(kPi * u);
+        grid.push_back(m.add(hit + n * lift, {1, 1, 1, 1}));
+        m.uvs.push_back({static_cast<float>(t), static_cast<float>(u)});
       }
     }
     const auto g = [&](int i, int j) { return grid[static_cast<size_t>(i * (kAcross + 1) + j)]; };
@@ -392,6 +392,314 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
         // The ribbon faces forward (away from the skull).
         const Vec3 outward = n.z >= 0 ? n : n * -1;
         m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), outward);
+      }
+  }
+  return m;
+}
+
+namespace {
+
+double hash_unit(uint32_t i) {
+  uint32_t h = i * 2654435761u + 0x7f4a7c15u;
+  h ^= h >> 16;
+  h *= 0x85ebca6bu;
+  h ^= h >> 13;
+  h *= 0xc2b2ae35u;
+  h ^= h >> 16;
+  return (h & 0xffffff) / 16777216.0;
+}
+
+double smooth01(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+// A straight-alpha RGBA canvas in floats, painted with anti-aliased tapered strokes.
+struct Canvas {
+  int w, h;
+  std::vector<float> rgba;
+  Canvas(int width, int height, Rgba fill) : w(width), h(height), rgba(size_t(width) * height * 4) {
+    for (size_t i = 0; i < rgba.size(); i += 4)
+      for (int k = 0; k < 3; ++k) rgba[i + k] = fill[k];
+    for (size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 0;
+  }
+  // Composites colour c with coverage a over pixel (x, y).
+  void over(int x, int y, Rgba c, double a) {
+    if (x < 0 || y < 0 || x >= w || y >= h || a <= 0) return;
+    float* p = &rgba[(size_t(y) * w + x) * 4];
+    const double out = a + p[3] * (1 - a);
+    for (int k = 0; k < 3; ++k) p[k] = static_cast<float>((c[k] * a + p[k] * p[3] * (1 - a)) / out);
+    p[3] = static_cast<float>(out);
+  }
+  // A segment from (x0, y0) to (x1, y1), widths and opacities interpolated along it.
+  void stroke(double x0, double y0, double x1, double y1, double w0, double w1, double a0,
+              double a1, Rgba c) {
+    const double r = 0.5 * std::max(w0, w1) + 1;
+    const int bx0 = static_cast<int>(std::floor(std::min(x0, x1) - r)),
+              bx1 = static_cast<int>(std::ceil(std::max(x0, x1) + r));
+    const int by0 = static_cast<int>(std::floor(std::min(y0, y1) - r)),
+              by1 = static_cast<int>(std::ceil(std::max(y0, y1) + r));
+    const double dx = x1 - x0, dy = y1 - y0, len2 = std::max(dx * dx + dy * dy, 1e-12);
+    for (int y = by0; y <= by1; ++y)
+      for (int x = bx0; x <= bx1; ++x) {
+        const double px = x + 0.5 - x0, py = y + 0.5 - y0;
+        const double t = std::clamp((px * dx + py * dy) / len2, 0.0, 1.0);
+        const double d = std::hypot(px - t * dx, py - t * dy);
+        const double width = w0 + (w1 - w0) * t;
+        // Thinner than a pixel: fainter rather than narrower.
+        const double cov =
+            std::clamp(0.5 * std::max(width, 1.0) + 0.5 - d, 0.0, 1.0) * std::min(width, 1.0);
+        over(x, y, c, cov * (a0 + (a1 - a0) * t));
+      }
+  }
+  // A curved strand: a quadratic Bezier from p0 through the control point to p2.
+  void strand(double x0, double y0, double cx, double cy, double x2, double y2, double w0,
+              double w1, double a0, double a1, Rgba c, int pieces = 4) {
+    double px = x0, py = y0;
+    for (int i = 1; i <= pieces; ++i) {
+      const double t = double(i) / pieces, t0 = double(i - 1) / pieces;
+      const double x = (1 - t) * (1 - t) * x0 + 2 * t * (1 - t) * cx + t * t * x2;
+      const double y = (1 - t) * (1 - t) * y0 + 2 * t * (1 - t) * cy + t * t * y2;
+      stroke(px, py, x, y, w0 + (w1 - w0) * t0, w0 + (w1 - w0) * t, a0 + (a1 - a0) * t0,
+             a0 + (a1 - a0) * t, c);
+      px = x, py = y;
+    }
+  }
+  Image8 to_image() const {
+    Image8 img{static_cast<uint32_t>(w), static_cast<uint32_t>(h),
+               std::vector<uint8_t>(rgba.size())};
+    for (size_t i = 0; i < rgba.size(); ++i)
+      img.rgba[i] = static_cast<uint8_t>(std::lround(std::clamp(rgba[i], 0.0f, 1.0f) * 255));
+    return img;
+  }
+};
+
+}  // namespace
+
+Image8 make_brow_texture() {
+  constexpr int W = 512, H = 96;
+  // The ribbon is about 48 mm long and 8 mm wide (make_eyebrows): pixels per mm.
+  const double su = W / 48.0, sv = H / 8.5;
+  const Rgba hair = kBrow;
+  Canvas c(W, H, hair);
+  // The brow's outline in (u, v): its lower and upper edge, fading in at the head and out
+  // at the tail. Inside it: how dense the hair is.
+  const auto lower = [](double u) { return 0.16 + 0.06 * smooth01(0.6, 1.0, u); };
+  const auto upper = [](double u) { return 0.86 - 0.28 * smooth01(0.35, 1.0, u); };
+  const auto density = [&](double u, double v) {
+    const double soft = 0.09;
+    const double across = smooth01(lower(u) - 0.02, lower(u) + soft, v) *
+                          (1 - smooth01(upper(u) - soft, upper(u) + 0.02, v));
+    // The head of the brow fades in over its first fifth, sparser toward the nose.
+    return across * smooth01(0.0, 0.2, u) * (1 - smooth01(0.86, 1.0, u));
+  };
+  // A faint base under the hairs: skin seen through a brow is darkened.
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double u = (x + 0.5) / W, v = 1 - (y + 0.5) / H;
+      c.over(x, y, hair, 0.5 * density(u, v));
+    }
+  uint32_t seed = 1;
+  for (int i = 0; i < 1500; ++i) {
+    const double u = hash_unit(seed++), v = hash_unit(seed++);
+    const double d = density(u, v);
+    if (hash_unit(seed++) > d) continue;  // roots where the brow is dense
+    // The hairs rise at the head of the brow and lie along it toward the tail, the upper
+    // ones slanting down a little, the lower ones up: they meet along the middle.
+    const double mid = 0.5 * (lower(u) + upper(u));
+    const double rise = 1 - smooth01(0.08, 0.38, u);
+    const double angle = (70 * rise + (1 - rise) * (8 - 26 * (v - mid))) * kPi / 180 +
+                         0.2 * (hash_unit(seed++) - 0.5);
+    const double len_mm = (3.2 + 2.6 * hash_unit(seed++)) * (0.75 + 0.25 * (1 - rise));
+    double ex = std::cos(angle) * len_mm * su, ey = -std::sin(angle) * len_mm * sv;
+    const double x0 = u * W, y0 = (1 - v) * H;
+    if (x0 + ex > W - 2) continue;  // no hair past the tail (cut off at the strip's end)
+    // Kept inside the ribbon: a hair cut off at its edge would show a hard line.
+    const double room = y0 - 0.05 * H;
+    if (-ey > room) {
+      const double f = std::max(room, 1.0) / -ey;
+      ex *= f;
+      ey *= f;
+    }
+    // Bent a little toward the tail.
+    const double bend = 0.12 * len_mm * sv;
+    const double shade_f = 0.75 + 0.5 * hash_unit(seed++);
+    c.strand(x0, y0, x0 + 0.5 * ex, y0 + 0.5 * ey - bend * (1 - rise) * 0.3, x0 + ex,
+             y0 + ey + bend * rise, 1.6, 0.5, 0.95, 0.55, shade(hair, shade_f));
+  }
+  return c.to_image();
+}
+
+Image8 make_lash_texture() {
+  constexpr int W = 256, H = 64;
+  const Rgba lash{0.045f, 0.035f, 0.03f, 1};
+  Canvas c(W, H, lash);
+  // The first and last rows and columns stay clear: the strip ends where its strands do
+  // (the renderer clamps a blended part's texture at its edges).
+  const double root_y = H - 3.0, top_y = 3.0, u0 = 0.03, u1 = 0.93;
+  // The lash line: roots close together read as a dark line along the lid.
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double u = (x + 0.5) / W, up = (root_y - (y + 0.5)) / (root_y - top_y);
+      const double along = smooth01(u0, u0 + 0.08, u) * (1 - smooth01(u1 - 0.02, u1 + 0.04, u));
+      const double band = smooth01(-0.04, 0.0, up) * (1 - smooth01(0.06, 0.16, up));
+      c.over(x, y, lash, 0.8 * along * band);
+    }
+  uint32_t seed = 7;
+  for (int i = 0; i < 160; ++i) {
+    const double u = u0 + (u1 - u0) * (i + hash_unit(seed++)) / 160.0;
+    // Short at the inner corner, longest two thirds out, a little shorter at the corner.
+    const double len = (0.42 + 0.58 * smooth01(0.0, 0.6, u) - 0.18 * smooth01(0.85, 1.0, u)) *
+                       (0.78 + 0.22 * hash_unit(seed++));
+    // Leaning toward the outer corner, the more so further out.
+    const double lean = (0.01 + 0.04 * u) * (0.7 + 0.6 * hash_unit(seed++));
+    const double x0 = u * W, y0 = root_y;
+    const double x2 = (u + lean) * W, y2 = root_y - len * (root_y - top_y);
+    c.strand(x0, y0, x0 + 0.2 * (x2 - x0), 0.5 * (y0 + y2), x2, y2, 2.2, 0.6, 1.0, 0.0, lash);
+  }
+  return c.to_image();
+}
+
+Vec3 smooth_cornea(Mesh& eye) {
+  // The sphere through the eyeball (least squares: |p|^2 = 2 p.c + k, linear in c and k).
+  double m[4][5] = {};
+  for (const Vec3& p : eye.positions) {
+    const double row[4] = {2 * p.x, 2 * p.y, 2 * p.z, 1}, rhs = dot(p, p);
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) m[i][j] += row[i] * row[j];
+      m[i][4] += row[i] * rhs;
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    int piv = i;
+    for (int r = i + 1; r < 4; ++r)
+      if (std::abs(m[r][i]) > std::abs(m[piv][i])) piv = r;
+    std::swap(m[i], m[piv]);
+    if (std::abs(m[i][i]) < 1e-18) throw std::runtime_error("eyeball: no sphere fits it");
+    for (int r = 0; r < 4; ++r)
+      if (r != i) {
+        const double f = m[r][i] / m[i][i];
+        for (int k = 0; k < 5; ++k) m[r][k] -= f * m[i][k];
+      }
+  }
+  const Vec3 c{m[0][4] / m[0][0], m[1][4] / m[1][1], m[2][4] / m[2][2]};
+  // The gaze: the mesh is the front of the ball, so its mean direction from the centre.
+  Vec3 g{0, 0, 0};
+  for (const Vec3& p : eye.positions) g = g + normalize(p - c);
+  g = normalize(g);
+  // The limbus ring (the iris's rim) and its distance from the centre.
+  const double limbus = 22 * kPi / 180;
+  double ring = 0;
+  int n = 0;
+  for (const Vec3& p : eye.positions) {
+    const double th = std::acos(std::clamp(dot(normalize(p - c), g), -1.0, 1.0));
+    if (th > limbus - 3 * kPi / 180 && th < limbus + 8 * kPi / 180) ring += length(p - c), ++n;
+  }
+  if (n == 0) throw std::runtime_error("eyeball: no vertices at the iris's rim");
+  ring /= n;
+  // The cornea over the iris instead of the MakeHuman bowl: a sphere of about half the
+  // ball's radius (as on a real eye, 7.8 mm against 12 mm) through the rim. Being more
+  // curved than the ball, it puts the key light's highlight on the iris, not on the white.
+  // Each vertex moves along its direction from the ball's centre (its UV stays apt).
+  const double rc = 0.53 * ring, rho = ring * std::sin(limbus);
+  const double zc = ring * std::cos(limbus) - std::sqrt(rc * rc - rho * rho);
+  for (Vec3& p : eye.positions) {
+    const Vec3 d = normalize(p - c);
+    const double w = dot(d, g);
+    if (std::acos(std::clamp(w, -1.0, 1.0)) >= limbus) continue;
+    p = c + d * (zc * w + std::sqrt(zc * zc * w * w - zc * zc + rc * rc));
+  }
+  return c;
+}
+
+namespace {
+
+// The upper lid's margin of one eye, seen from the front, from the inner to the outer
+// corner: in each direction from the eye's axis, the first point outward where a ray from
+// the front meets the skin before the eyeball. (The MakeHuman skin has no hole at the eye:
+// the lids fold in behind the eyeball, so the margin is where the eyeball disappears.)
+std::vector<Vec3> upper_margin(const Mesh& skin, const Lid& lid, int samples) {
+  const Vec3 c = lid.eye_centre;
+  const auto skin_first = [&](double x, double y, Vec3& hit) {
+    const Vec3 o{x, y, c.z + 0.1};
+    Vec3 hs, he, n;
+    const bool s = raycast(skin, o, {0, 0, -1}, hs, n);
+    const bool e = raycast(*lid.eye, o, {0, 0, -1}, he, n);
+    hit = hs;
+    return s && (!e || hs.z > he.z);
+  };
+  const auto angle = [&](Vec3 p) {
+    double a = std::atan2(p.y - c.y, p.x - c.x);
+    return a < -kPi / 2 ? a + 2 * kPi : a;  // in [-pi/2, 3pi/2): the top is pi/2
+  };
+  const double a0 = angle(lid.inner), a1 = angle(lid.outer);
+  std::vector<Vec3> arc;
+  for (int i = 0; i < samples; ++i) {
+    // Not quite into the corners, where the margin's direction turns.
+    const double t = 0.03 + 0.94 * double(i) / (samples - 1);
+    const double a = a0 + (a1 - a0) * t;
+    const double dx = std::cos(a), dy = std::sin(a);
+    double lo = 0, hi = 0;
+    Vec3 hit;
+    for (double r = 0.0002; r < 0.03; r += 0.00025)
+      if (skin_first(c.x + r * dx, c.y + r * dy, hit)) {
+        hi = r;
+        break;
+      }
+    if (hi == 0) throw std::runtime_error("eyelashes: no upper lid margin found above the eye");
+    lo = hi - 0.00025;
+    for (int k = 0; k < 8; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (skin_first(c.x + mid * dx, c.y + mid * dy, hit) ? hi : lo) = mid;
+    }
+    skin_first(c.x + (hi + 0.0001) * dx, c.y + (hi + 0.0001) * dy, hit);
+    arc.push_back(hit);
+  }
+  return arc;
+}
+
+}  // namespace
+
+Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
+  Mesh m;
+  constexpr int kAlong = 18, kRows = 3;
+  for (const Lid& lid : lids) {
+    const std::vector<Vec3> arc = upper_margin(skin, lid, 24);
+    std::vector<double> at{0};
+    for (size_t i = 1; i < arc.size(); ++i) at.push_back(at.back() + length(arc[i] - arc[i - 1]));
+    const auto point = [&](double s) {  // along the margin by arc length, 0..1
+      const double d = s * at.back();
+      size_t i = 1;
+      while (i + 1 < at.size() && at[i] < d) ++i;
+      const double t = (d - at[i - 1]) / std::max(at[i] - at[i - 1], 1e-12);
+      return arc[i - 1] + (arc[i] - arc[i - 1]) * std::clamp(t, 0.0, 1.0);
+    };
+    const Vec3 up{0, 1, 0};
+    std::vector<uint32_t> grid;
+    for (int i = 0; i <= kAlong; ++i) {
+      const double u = double(i) / kAlong;
+      const Vec3 root = point(u);
+      const Vec3 n = normalize(root - lid.eye_centre);
+      // Up more than forward: seen from the front the strip is not edge-on (it would
+      // alias into dots), and its tips stay low enough to move with the lid.
+      const Vec3 d = normalize(n * 0.75 + up * 0.65);
+      const double len = 0.0042;
+      for (int j = 0; j <= kRows; ++j) {
+        const double s = double(j) / kRows;
+        // The roots a little in front of the margin and just below its edge, so that the
+        // lid's rounded margin does not hide them; curling up toward the tips.
+        grid.push_back(
+            m.add(root + n * 0.0006 - up * 0.0002 + d * (len * s) + up * (0.3 * len * s * s),
+                  {1, 1, 1, 1}));
+        m.uvs.push_back({static_cast<float>(u), static_cast<float>(s)});
+      }
+    }
+    const auto g = [&](int i, int j) { return grid[static_cast<size_t>(i * (kRows + 1) + j)]; };
+    for (int i = 0; i < kAlong; ++i)
+      for (int j = 0; j < kRows; ++j) {
+        const Vec3 n = normalize(cross(m.positions[g(i + 1, j)] - m.positions[g(i, j)],
+                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]));
+        m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), n.z >= 0 ? n : n * -1);
       }
   }
   return m;

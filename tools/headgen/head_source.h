@@ -72,8 +72,41 @@ struct Tongue {
 };
 Tongue make_tongue(const Anchors& a);
 
-// Eyebrow ribbons just above the skin along 4.1-4.3-4.5 and mirror.
+// Eyebrow ribbons just above the skin along 4.1-4.3-4.5 and mirror, with UVs for
+// make_brow_texture (u along the brow from its inner end, v across from its lower edge)
+// and white vertex colours (the texture holds the colour).
 Mesh make_eyebrows(const Anchors& a, const Mesh& skin);
+
+// An RGBA8 picture, rows top to bottom (row 0 is v = 1).
+struct Image8 {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgba;
+};
+// Eyebrow hair: a few hundred strokes, rising at the brow's head and lying along it toward
+// the tail, with a faint base; alpha falls off softly at every edge.
+Image8 make_brow_texture();
+// Upper eyelashes: dark tapered strands from the root line (v = 0) curving outward, longest
+// toward the outer corner; transparent between them.
+Image8 make_lash_texture();
+
+// The eyeball's iris as a smooth corneal dome: the MakeHuman eye's iris is a bowl sunk
+// 2 mm into the ball, whose far wall caught the key light as a large white blob on one
+// eye. Over the iris (22 degrees from the gaze) the surface becomes a cornea, a sphere of
+// half the ball's radius through the iris's rim, so that each eye shows one small
+// highlight on its iris, at the same place on both. Returns the ball's centre (a least-squares
+// sphere fit).
+Vec3 smooth_cornea(Mesh& eye);
+
+// The upper lid of one eye: its corners and the middle of its margin (feature points), and
+// the eyeball's centre.
+struct Lid {
+  Vec3 inner, outer, upper, eye_centre;
+  const Mesh* eye = nullptr;  // the (rounded) eyeball
+};
+// Lash strips along the upper lid margins (where the skin hides the eyeball, seen from the
+// front, from the inner to the outer corner), curving forward and up, with UVs for
+// make_lash_texture (u along the lid from the inner corner, v from root to tip).
+Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids);
 
 // A hair cap: the skin above the hairline, offset outward, thickest on top. `top` is the
 // hair vertex over the top of the skull (feature point 11.5).

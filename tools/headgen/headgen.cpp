@@ -219,6 +219,19 @@ void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) 
   fs::rename(tmp, path);
 }
 
+// A procedural texture as a PNG file, written to a temporary name and renamed.
+void write_rgba_png(const Image8& img, const fs::path& path) {
+  png_image out{};
+  out.version = PNG_IMAGE_VERSION;
+  out.width = img.width;
+  out.height = img.height;
+  out.format = PNG_FORMAT_RGBA;
+  const fs::path tmp = path.string() + ".tmp.png";
+  if (!png_image_write_to_file(&out, tmp.c_str(), 0, img.rgba.data(), 0, nullptr))
+    throw Failure{tmp.string() + ": " + out.message};
+  fs::rename(tmp, path);
+}
+
 struct Source {
   Mesh body;                     // welded base mesh, all 13,380 vertices
   std::array<Mesh, 2> eyes;      // left (+x), right
@@ -382,7 +395,7 @@ int run(int argc, char** argv) {
     std::cerr << "usage: m4face_headgen --source human.zae --table feature_points.json --out DIR\n";
     return 2;
   }
-  const Source src = read_source(source);
+  Source src = read_source(source);
   std::vector<int64_t> old_to_new;
   Mesh skin = cut_head(src.body, old_to_new);
   const auto table = read_table(table_path);
@@ -435,23 +448,29 @@ int run(int argc, char** argv) {
   const Teeth upper = make_teeth(a, true), lower = make_teeth(a, false);
   const Tongue tongue = make_tongue(a);
   const Mesh brows = make_eyebrows(a, skin);
+  const Vec3 eye_centre_left = smooth_cornea(src.eyes[0]);
+  const Vec3 eye_centre_right = smooth_cornea(src.eyes[1]);
+  const Mesh lashes =
+      make_eyelashes(skin, {Lid{P("3.11"), P("3.7"), P("3.1"), eye_centre_left, &src.eyes[0]},
+                            Lid{P("3.8"), P("3.12"), P("3.2"), eye_centre_right, &src.eyes[1]}});
   const Hair hair = make_hair(a, skin, P("11.4"));
 
   struct OutPart {
     const char* name;
     const char* kind;
     const Mesh* mesh;
-    bool textured;
+    const char* texture;  // nullptr for none
   };
   const OutPart parts[] = {
-      {"skin", "skin", &skin, false},
-      {"eye_left", "eye_left", &src.eyes[0], true},
-      {"eye_right", "eye_right", &src.eyes[1], true},
-      {"teeth_upper", "teeth_upper", &upper.mesh, false},
-      {"teeth_lower", "teeth_lower", &lower.mesh, false},
-      {"tongue", "tongue", &tongue.mesh, false},
-      {"eyebrows", "other", &brows, false},
-      {"hair", "other", &hair.mesh, false},
+      {"skin", "skin", &skin, nullptr},
+      {"eye_left", "eye_left", &src.eyes[0], "eye.png"},
+      {"eye_right", "eye_right", &src.eyes[1], "eye.png"},
+      {"teeth_upper", "teeth_upper", &upper.mesh, nullptr},
+      {"teeth_lower", "teeth_lower", &lower.mesh, nullptr},
+      {"tongue", "tongue", &tongue.mesh, nullptr},
+      {"eyebrows", "other", &brows, "brow.png"},
+      {"eyelashes", "other", &lashes, "lash.png"},
+      {"hair", "other", &hair.mesh, nullptr},
   };
   // Feature points of the procedural parts are known by construction; the table must
   // agree with them, so that it stays the one list of all 84.
@@ -479,11 +498,13 @@ int run(int argc, char** argv) {
     const std::string file = std::string(p.name) + ".ply";
     write_ply(fs::path(out_dir) / file, *p.mesh);
     json jp{{"name", p.name}, {"kind", p.kind}, {"mesh", file}};
-    if (p.textured) jp["texture"] = "eye.png";
+    if (p.texture) jp["texture"] = p.texture;
     jparts.push_back(jp);
   }
   desc["parts"] = jparts;
   write_half_size_png(src.eye_png, fs::path(out_dir) / "eye.png");
+  write_rgba_png(make_brow_texture(), fs::path(out_dir) / "brow.png");
+  write_rgba_png(make_lash_texture(), fs::path(out_dir) / "lash.png");
 
   json fps = json::object();
   for (const auto& [name, t] : table) {
