@@ -1067,7 +1067,10 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   std::vector<uint32_t> draw_order = triangles;
   if (front_faces_first) {
     for (const PartDraw& p : parts) {
-      order_front_facing_first(neutral_positions, p.first_triangle, p.triangle_count, draw_order);
+      // A blended part keeps the face's order: blending is not order independent.
+      if (!p.blend) {
+        order_front_facing_first(neutral_positions, p.first_triangle, p.triangle_count, draw_order);
+      }
     }
   }
   gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(draw_order), draw_order.data(), GL_STATIC_DRAW);
