@@ -8,7 +8,12 @@
 #     machine; 1.0 would be the encoder's own speed);
 #   - the start-up: the whole command on a one-frame stream, and the library loading alone;
 #   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms);
-#   - with FILTER=Batch: 50 short streams, one process each against one batch process.
+#   - with FILTER=Batch: 50 short streams, one process each against one batch process;
+#   - each figure against its goal (issue 18: 640x480 >= 200 fps, 1280x720 >= 112 fps,
+#     start-up < 150 ms);
+#   - then (TIMINGS=3, 0 to skip) the same commands run with M4FACE_TIMINGS=1, that many
+#     times each, and the phases of the run of median length: where the start-up goes, and
+#     over the frame loop the CPU of each thread and how idle the cores were.
 # Usage: tools/bench_render.sh [build-dir] [extra benchmark flags]
 #   REPS=5 (repetitions), FILTER=regex (default: the benchmarks above; '.' for all,
 #   including the PNG + ffmpeg workaround and the multisampling cost).
@@ -53,11 +58,13 @@ echo "$out" | awk '
       }
       p = rate["BM_PngFfmpeg/" s]
       if (m != "" && p != "" && p > 0) printf "  %.2f x the PNG + ffmpeg workaround (%.1f fps)\n", m / p, p
+      goal = s == "640x480" ? 200 : 112
+      if (m != "") printf "  goal %d fps: %s\n", goal, m >= goal ? "met" : sprintf("not met (%.0f%% of it)", 100 * m / goal)
       u = rate["BM_Startup/" s]
       if (u != "" && u > 0) {
         printf "start-up %s (one-frame render, whole command): %.0f ms", s, 1000 / u
         if (e != "" && e > 0) printf " = %.1f encoder frame times", e / u
-        printf "\n"
+        printf "; goal 150 ms: %s\n", 1000 / u < 150 ? "met" : "not met"
       }
       split("BM_RenderStages BM_RenderStagesNoCull", kinds, " ")
       for (q = 1; q <= 2; ++q) {
@@ -74,3 +81,28 @@ echo "$out" | awk '
     if (l == "") for (k in rate) if (k ~ /^BM_StartupLibraries/) l = rate[k]
     if (l != "" && l > 0) printf "library loading (m4face --version, whole process): %.0f ms\n", 1000 / l
   }'
+
+# The phases of the same commands, from M4FACE_TIMINGS=1 (the run of median length of
+# TIMINGS runs each).
+runs=${TIMINGS:-3}
+[ "$runs" -gt 0 ] || exit 0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$build/bench/bench_render_mp4" --write-inputs="$tmp"
+for size in 640x480 1280x720; do
+  for stream in one talk; do
+    tail=()
+    [ "$stream" = one ] && tail=(--audio-tail cut)
+    for ((i = 0; i < runs; ++i)); do
+      t0=$(date +%s%N)
+      M4FACE_TIMINGS=1 "$build/bin/m4face" render "$tmp/$stream.fap" --audio "$tmp/talk.wav" \
+        "${tail[@]}" --quiet --size "$size" -o "$tmp/out.mp4" 2>"$tmp/timing.$i"
+      echo "$(( ($(date +%s%N) - t0) / 1000000 )) $i" >>"$tmp/walls"
+    done
+    median=$(sort -n "$tmp/walls" | sed -n "$(( (runs + 1) / 2 ))p")
+    rm -f "$tmp/walls"
+    echo "M4FACE_TIMINGS=1 m4face render ${stream}.fap --audio talk.wav ${tail[*]} --size $size" \
+      "(the median of $runs runs: ${median% *} ms):"
+    sed 's/^m4face render: timing: /  /' "$tmp/timing.${median#* }"
+  done
+done

@@ -482,4 +482,31 @@ BENCHMARK(BM_PngFfmpeg)->Apply(sizes)->Iterations(2);
 }  // namespace
 }  // namespace m4face
 
-BENCHMARK_MAIN();
+// --write-inputs=DIR: writes the benchmark's 400-frame stream (talk.fap), its audio
+// (talk.wav) and the one-frame stream (one.fap) into DIR and exits, for
+// tools/bench_render.sh's M4FACE_TIMINGS runs of the same command.
+int main(int argc, char** argv) {
+  const std::string flag = "--write-inputs=";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind(flag, 0) != 0) continue;
+    const std::filesystem::path dir = a.substr(flag.size());
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    for (const std::string* f :
+         {&m4face::stream_path(), &m4face::audio_path(), &m4face::one_frame_path()})
+      std::filesystem::copy_file(*f, dir / std::filesystem::path(*f).filename(),
+                                 std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) {
+      std::fprintf(stderr, "bench_render_mp4: cannot write into %s: %s\n", dir.c_str(),
+                   ec.message().c_str());
+      return 1;
+    }
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -96,6 +96,41 @@ TEST_F(CliRender, LongerAudioHoldsTheLastFrameOrIsCut) {
   EXPECT_NEAR(c.audio.duration, 0.4, 1.0 / 25);
 }
 
+// M4FACE_TIMINGS=1 says where the time went: every phase before the first frame, the
+// frame loop with each thread's CPU and the idle cores; without it, nothing is said.
+TEST_F(CliRender, TimingsNameEveryPhase) {
+  write_synthetic_fap(path("talk.fap"), 6);
+  write_wav(path("talk.wav"), 16000, 1, 6 / 25.0);
+  const std::string args = "render " + quote(path("talk.fap")) + " --audio " +
+                           quote(path("talk.wav")) + " --size 64x48 --quiet -o " +
+                           quote(path("t.mp4"));
+  Ran r = run(args, "", "M4FACE_TIMINGS=1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // This thread's phases in their order; the MP4 writer's and the GL thread's overlap them.
+  size_t at = 0;
+  for (const char* phase :
+       {"before main", "stream read", "face loaded", "waited for the MP4 writer", "driver",
+        "waited for the GL thread", "first frame: drawn", "first frame: rasterised",
+        "first frame encoded", "the other frames", "frame loop"}) {
+    const size_t found = r.err.find(phase, at);
+    EXPECT_NE(found, std::string::npos) << phase << " after byte " << at << " of\n" << r.err;
+    if (found != std::string::npos) at = found;
+  }
+  for (const char* phase : {"MP4 writer thread: audio input", "MP4 writer thread: video encoder",
+                            "MP4 writer thread: muxer", "GL thread: library load",
+                            "GL thread: shaders compiled", "GL thread: face upload, a first frame"})
+    EXPECT_NE(r.err.find(phase), std::string::npos) << phase << " in\n" << r.err;
+  EXPECT_NE(r.err.find(", CPU "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" cores (idle to it: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("  thread "), std::string::npos) << r.err;
+  EXPECT_EQ(check_media(path("t.mp4")).video.decoded_frames, 6);
+  for (const char* off : {"M4FACE_TIMINGS=0", "M4FACE_TIMINGS=", "env -u M4FACE_TIMINGS"}) {
+    Ran quiet = run(args, "", off);
+    ASSERT_EQ(quiet.code, 0) << quiet.err;
+    EXPECT_EQ(quiet.err, "") << off;
+  }
+}
+
 TEST_F(CliRender, OutputRateResamplesTheStream) {
   write_synthetic_fap(path("talk.fap"), 20);  // 0.8 s
   Ran r = run("render " + quote(path("talk.fap")) + " --fps 50 --size 64x48 -o " +

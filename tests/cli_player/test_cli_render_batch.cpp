@@ -118,6 +118,30 @@ TEST_F(CliRenderBatch, FailingStreamsAreReportedAndTheOthersRender) {
   EXPECT_EQ(check_media(path("out/z.mp4")).video.decoded_frames, 6);
 }
 
+// The coefficients go where one stream's render puts them (--cache-dir, else
+// M4FACE_CACHE_DIR, ...), never beside the face: the batch wrote them beside the face.
+TEST_F(CliRenderBatch, CoefficientsGoToTheCacheFolder) {
+  write_synthetic_fap(path("in/a.fap"), 3);
+  write_synthetic_fap(path("in/b.fap"), 3);
+  auto cache_files = [&](const std::string& sub) {
+    int n = 0;
+    if (!std::filesystem::exists(path(sub))) return n;
+    for (const auto& e : std::filesystem::directory_iterator(path(sub)))
+      n += e.path().filename().string().rfind("m4face-deform-", 0) == 0;
+    return n;
+  };
+  const std::string args = "render " + quote(path("in/a.fap")) + " " + quote(path("in/b.fap")) +
+                           " --size 64x48 --quiet --out-dir " + quote(path("out"));
+  Ran r = run(args + " --cache-dir " + quote(path("opt")), "",
+              "M4FACE_CACHE_DIR=" + quote(path("env")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(cache_files("opt"), 1);
+  EXPECT_EQ(cache_files("env"), 0);
+  r = run(args, "", "M4FACE_CACHE_DIR=" + quote(path("env")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(cache_files("env"), 1);
+}
+
 TEST_F(CliRenderBatch, UsageErrors) {
   write_synthetic_fap(path("in/a.fap"), 3);
   write_synthetic_fap(path("in/b.fap"), 3);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 #include <vector>
 
 #include "media_check.h"
@@ -72,6 +73,53 @@ TEST(AudioReader, ResamplesToTheRequestedRateAndChannels) {
   }
   EXPECT_GT(peak, 0.3f);
   EXPECT_LT(peak, 0.55f);
+}
+
+// AudioReaderSettings::choose sees the file as probed and picks the output from it (one
+// probe where probe_audio and open made two): the MP4 writer's 48 kHz / 44.1 kHz rule.
+TEST(AudioReader, ChooseSetsTheOutputFromTheProbedFile) {
+  TempDir dir("audio_choose");
+  write_wav(dir.file("a.wav"), 22050, 2, 0.5);
+  write_wav(dir.file("b.wav"), 44100, 1, 0.5);
+  for (const auto& [name, rate, channels] :
+       {std::tuple{"a.wav", 48000, 1}, std::tuple{"b.wav", 44100, 1}}) {
+    AudioReaderSettings rs;
+    rs.format = SampleFormat::kFloatPlanar;
+    int calls = 0;
+    AudioInfo seen;
+    rs.choose = [&](const AudioInfo& file, AudioReaderSettings& out) {
+      ++calls;
+      seen = file;
+      EXPECT_FALSE(out.choose);  // the copy handed over, not the caller's settings
+      EXPECT_EQ(out.format, SampleFormat::kFloatPlanar);
+      out.sample_rate = file.sample_rate == 44100 ? 44100 : 48000;
+      out.channels = 1;
+    };
+    Result<std::unique_ptr<AudioReader>> r = AudioReader::open(dir.file(name), rs);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(seen.sample_rate, std::string(name) == "a.wav" ? 22050 : 44100);
+    EXPECT_EQ(seen.channels, std::string(name) == "a.wav" ? 2 : 1);
+    EXPECT_EQ((*r)->info().sample_rate, seen.sample_rate);
+    EXPECT_EQ((*r)->sample_rate(), rate);
+    EXPECT_EQ((*r)->channels(), channels);
+    EXPECT_EQ((*r)->format(), SampleFormat::kFloatPlanar);
+    std::vector<float> mono(4096);
+    int total = 0;
+    for (;;) {
+      Result<int> got = (*r)->read(mono.data(), 4096);
+      ASSERT_TRUE(got.ok()) << got.error().to_string();
+      if (*got == 0) break;
+      total += *got;
+    }
+    EXPECT_NEAR(total, rate / 2, 64);
+  }
+  // A choice out of range is the same usage error as given directly.
+  AudioReaderSettings bad;
+  bad.choose = [](const AudioInfo&, AudioReaderSettings& out) { out.channels = 9; };
+  Result<std::unique_ptr<AudioReader>> r = AudioReader::open(dir.file("a.wav"), bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::kUsage);
 }
 
 TEST(AudioReader, FormatsAgree) {

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,6 +47,7 @@
 #include "m4face/video/frame_sink.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
+#include "phase_timings.h"
 #include "progress_bar.h"
 
 namespace m4face::cli {
@@ -60,6 +62,83 @@ int usage(const char* cmd, const std::string& message) {
   fail(cmd, message);
   return kExitUsage;
 }
+
+using FacePtr = std::shared_ptr<const face::FaceModel>;
+
+// What run_render's GL thread hands over: the context (current on no thread, for the
+// drawing thread to make current) and the renderer with the face uploaded, or the error.
+struct GlStart {
+  Status status;
+  std::optional<render::OffscreenContext> ctx;
+  std::optional<render::Renderer> renderer;
+};
+
+// The GL thread of run_render: context, shaders, then (once `face` arrives; nullptr when
+// the command stopped before) the face upload and one frame of it, drawn with the
+// command's options and read back, so that the frame loop's first frame finds llvmpipe's
+// shader variants built.
+GlStart start_gl(const video::FrameFormat& format, int samples, const render::DrawOptions& draw,
+                 std::future<FacePtr> face, PhaseTimings& timings) {
+  GlStart g;
+  double t0 = timings.now_ms(), cpu0 = PhaseTimings::thread_cpu_ms();
+  // Ends a phase of this thread.
+  const auto phase = [&](const char* name) {
+    const double t = timings.now_ms(), cpu = PhaseTimings::thread_cpu_ms();
+    timings.add_parallel(std::string("GL thread: ") + name, t0, t, cpu - cpu0);
+    t0 = t;
+    cpu0 = cpu;
+  };
+  auto ctx = render::OffscreenContext::create(format.width, format.height);
+  if (!ctx.ok()) {
+    g.status = ctx.error();
+    return g;
+  }
+  g.ctx.emplace(std::move(*ctx));
+  phase("library load (libOSMesa, LLVM), context");
+  render::RendererSettings rs;
+  rs.samples = samples;
+  rs.cull_back_faces = true;  // a few silhouette pixels for a quarter of the GL time
+  auto renderer = render::Renderer::create(g.ctx->get_proc_address(), rs);
+  if (renderer.ok()) {
+    g.renderer.emplace(std::move(*renderer));
+  } else {
+    g.status = renderer.error();
+  }
+  phase("shaders compiled");
+  if (g.status.ok()) {
+    const FacePtr f = face.get();
+    phase("waited for the face");
+    if (f) {
+      g.status = g.renderer->set_face(*f);
+      std::vector<uint8_t> scratch(format.bytes());
+      if (g.status.ok()) g.status = g.renderer->draw({}, {}, draw, g.ctx->target());
+      if (g.status.ok()) g.status = g.ctx->read_pixels(scratch);
+      phase("face upload, a first frame (shader variants)");
+    }
+  }
+  if (Status st = g.ctx->release_current(); !st.ok() && g.status.ok()) g.status = st;
+  return g;
+}
+
+// Gives the GL thread its face once, or nullptr when destroyed before (an early return),
+// so that the thread always ends.
+class FaceHandOver {
+ public:
+  explicit FaceHandOver(std::promise<FacePtr>& promise) : promise_(promise) {}
+  ~FaceHandOver() {
+    if (!given_) promise_.set_value(nullptr);
+  }
+  void give(FacePtr face) {
+    promise_.set_value(std::move(face));
+    given_ = true;
+  }
+  FaceHandOver(const FaceHandOver&) = delete;
+  FaceHandOver& operator=(const FaceHandOver&) = delete;
+
+ private:
+  std::promise<FacePtr>& promise_;
+  bool given_ = false;
+};
 
 }  // namespace
 
@@ -83,7 +162,20 @@ Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o) {
   return c;
 }
 
+int x264_thread_count() {
+  // M4FACE_X264_THREADS (1..64) overrides, to measure or for a machine with many cores.
+  if (const char* v = std::getenv("M4FACE_X264_THREADS"); v != nullptr && *v != '\0') {
+    char* end = nullptr;
+    const long n = std::strtol(v, &end, 10);
+    if (*end == '\0' && n >= 1 && n <= 64) return static_cast<int>(n);
+  }
+  // One x264 frame thread per core rather than x264's own 1.5 per core: the render
+  // thread keeps a core busy already, and fewer encoder threads preempt it less.
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
+}
+
 int run_render(const RenderOptions& o, const char* cmd) {
+  PhaseTimings timings;  // M4FACE_TIMINGS=1
   if (o.out_given && o.out.empty()) return usage(cmd, "-o names no file (an empty path)");
   if (o.out.empty() && o.png_dir.empty())
     return usage(cmd, "give -o out.mp4, --png-dir DIR or both");
@@ -116,16 +208,35 @@ int run_render(const RenderOptions& o, const char* cmd) {
     return fail(cmd, st.error().to_string());
   }
 
+  if (o.stream.empty() && !o.muscles.active())
+    return usage(cmd, "give a FAP stream, or --muscles / --expression");
+
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
   render::tune_process_for_offscreen_frames(0);
-  // The GL library loads while the stream, the face and the encoder are being opened.
-  const std::jthread preload([] { render::preload_offscreen_library(); });
+  // The renderer flips the picture so that readback is top row first (Target::top_row_first).
+  video::FrameFormat format = size;
+  format.rows = video::RowOrder::kTopDown;
+  // Start-up on three threads (M4FACE_TIMINGS=1 shows each phase). This one reads the
+  // stream, loads the face and makes the driver; a second opens the MP4 writer (audio
+  // probe and decoder, x264, the muxer); a third loads the GL library (libOSMesa and
+  // libLLVM: about 0.1 s), creates the context, compiles the shaders, uploads the face
+  // once it is loaded and draws a first frame of it, so that llvmpipe's shader variants
+  // are built (or fetched from Mesa's shader cache) while the driver is being made; it
+  // then hands the context over to this thread, which draws every frame. Errors are
+  // reported in the order of the work as before: stream, face, MP4 writer, PNG folder,
+  // driver, GL.
+  std::promise<FacePtr> face_for_gl;
+  std::future<GlStart> gl_start = std::async(
+      std::launch::async,
+      [&timings, &format, &draw, face = face_for_gl.get_future(), samples = o.samples]() mutable {
+        return start_gl(format, samples, draw, std::move(face), timings);
+      });
+  // Every return from here on hands the GL thread its face (or none), so that it ends.
+  FaceHandOver hand_over{face_for_gl};
   InterruptGuard guard;
   clear_interrupt();
 
-  if (o.stream.empty() && !o.muscles.active())
-    return usage(cmd, "give a FAP stream, or --muscles / --expression");
   std::optional<StreamInput> input;
   StreamLength length;
   if (!o.stream.empty()) {
@@ -136,29 +247,43 @@ int run_render(const RenderOptions& o, const char* cmd) {
     if (!l.ok()) return fail(cmd, input->rename(l.error()).to_string());
     length = *l;
   }
+  timings.mark("options, stream read and measured");
   const double fps = o.fps > 0 ? o.fps : input ? std::min(length.stream_fps, kMaxOutputFps) : 25;
-  // Holding the last frame for audio much longer than the stream costs an encoded frame
-  // per frame of audio: said before the work starts.
-  if (input && !o.audio.empty() && tail == video::AudioTail::kHoldLastFrame) {
-    auto audio = video::probe_audio(o.audio);
-    if (audio.ok() && audio->duration > 2 * length.duration_s &&
-        audio->duration > length.duration_s + kHoldWarnSeconds) {
-      std::fprintf(stderr,
-                   "m4face %s: warning: %s lasts %.1f s, the stream %.1f s: --audio-tail "
-                   "hold repeats the last frame for %.1f s more (%lld frames to encode); "
-                   "--audio-tail cut stops the audio at the stream's end\n",
-                   cmd, o.audio.c_str(), audio->duration, length.duration_s,
-                   audio->duration - length.duration_s,
-                   static_cast<long long>(std::ceil((audio->duration - length.duration_s) * fps)));
-    }
-  }
 
+  video::Mp4Settings ms;  // before the future: the writer's thread reads it
+  std::future<Result<std::unique_ptr<video::Mp4Writer>>> mp4_opening;
+  if (!o.out.empty()) {
+    ms.frame = format;
+    const FrameRate rate = frame_rate_fraction(fps);
+    ms.fps_num = rate.num;
+    ms.fps_den = rate.den;
+    ms.crf = o.crf;
+    ms.preset = o.preset;
+    ms.x264_threads = x264_thread_count();
+    ms.audio_path = o.audio;
+    ms.audio_tail = tail;
+    ms.cancel = interrupt_flag();
+    // On the writer's thread: its CPU counts from its start (steps before the first one).
+    ms.on_open_step = [&timings, last = timings.now_ms(),
+                       last_cpu = 0.0](const char* step) mutable {
+      const double now = timings.now_ms(), cpu = PhaseTimings::thread_cpu_ms();
+      timings.add_parallel(std::string("MP4 writer thread: ") + step, last, now, cpu - last_cpu);
+      last = now;
+      last_cpu = cpu;
+    };
+    mp4_opening = std::async(std::launch::async, [&ms, &out_target] {
+      return video::Mp4Writer::open(out_target.path, ms);
+    });
+  }
   face::LoadOptions lo;
   lo.warn = [cmd](const std::string& w) {
     std::fprintf(stderr, "m4face %s: warning: %s\n", cmd, w.c_str());
   };
-  auto face = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
-  if (!face.ok()) return fail(cmd, face.error().to_string());
+  auto loaded = o.face.empty() ? face::load_default_face(lo) : face::load_face(o.face, lo);
+  if (!loaded.ok()) return fail(cmd, loaded.error().to_string());
+  const auto face = std::make_shared<const face::FaceModel>(std::move(*loaded));
+  hand_over.give(face);
+  timings.mark("face loaded");
   std::optional<MuscleInputs> muscles;
   if (o.muscles.active()) {
     auto m = load_muscle_inputs(o.muscles, *face, fps);
@@ -171,31 +296,30 @@ int run_render(const RenderOptions& o, const char* cmd) {
                                    muscles ? muscles->duration(fps, input ? 0.0 : 1.0) : 0.0);
   const int64_t frame_count = output_frame_count(duration, fps);
 
-  // The renderer flips the picture so that readback is top row first (Target::top_row_first).
-  video::FrameFormat format = size;
-  format.rows = video::RowOrder::kTopDown;
   std::vector<video::FrameSink*> sinks;
   std::unique_ptr<video::Mp4Writer> mp4;
-  if (!o.out.empty()) {
-    video::Mp4Settings ms;
-    ms.frame = format;
-    const FrameRate rate = frame_rate_fraction(fps);
-    ms.fps_num = rate.num;
-    ms.fps_den = rate.den;
-    ms.crf = o.crf;
-    ms.preset = o.preset;
-    // One x264 frame thread per core rather than x264's own 1.5 per core: the render
-    // thread keeps a core busy already, and fewer encoder threads preempt it less.
-    ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
-    ms.audio_path = o.audio;
-    ms.audio_tail = tail;
-    ms.cancel = interrupt_flag();
-    auto w = video::Mp4Writer::open(out_target.path, ms);
+  if (mp4_opening.valid()) {
+    auto w = mp4_opening.get();
+    timings.mark("waited for the MP4 writer");
     // kUsage: a setting given on the command line (CRF, preset) is out of range.
     if (!w.ok() && w.error().kind == ErrorKind::kUsage) return usage(cmd, w.error().to_string());
     if (!w.ok()) return fail(cmd, w.error().to_string());
     mp4 = std::move(*w);
     sinks.push_back(mp4.get());
+    // Holding the last frame for audio much longer than the stream costs an encoded frame
+    // per frame of audio: said before the work starts.
+    const video::AudioInfo* audio = mp4->audio_info();
+    if (input && audio && tail == video::AudioTail::kHoldLastFrame &&
+        audio->duration > 2 * length.duration_s &&
+        audio->duration > length.duration_s + kHoldWarnSeconds) {
+      std::fprintf(stderr,
+                   "m4face %s: warning: %s lasts %.1f s, the stream %.1f s: --audio-tail "
+                   "hold repeats the last frame for %.1f s more (%lld frames to encode); "
+                   "--audio-tail cut stops the audio at the stream's end\n",
+                   cmd, o.audio.c_str(), audio->duration, length.duration_s,
+                   audio->duration - length.duration_s,
+                   static_cast<long long>(std::ceil((audio->duration - length.duration_s) * fps)));
+    }
   }
   std::unique_ptr<video::PngSequenceWriter> png;
   if (!o.png_dir.empty()) {
@@ -234,21 +358,21 @@ int run_render(const RenderOptions& o, const char* cmd) {
     sampler = std::make_unique<drive::FapSampler>(*stream, ss);
   }
   std::vector<double> contractions(muscles ? muscles->set.size() : 0);
+  timings.mark("driver: control points, coefficients, fold guard");
 
-  auto ctx = render::OffscreenContext::create(format.width, format.height);
-  if (!ctx.ok()) return fail(cmd, ctx.error().to_string());
-  render::RendererSettings rs;
-  rs.samples = o.samples;
-  rs.cull_back_faces = true;  // a few silhouette pixels for a quarter of the GL time
-  auto renderer = render::Renderer::create(ctx->get_proc_address(), rs);
-  if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
-  if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());
+  GlStart gl = gl_start.get();
+  timings.mark("waited for the GL thread");
+  if (!gl.status.ok()) return fail(cmd, gl.status.error().to_string());
+  if (Status st = gl.ctx->make_current(); !st.ok()) return fail(cmd, st.error().to_string());
+  render::OffscreenContext* ctx = &*gl.ctx;
+  render::Renderer* renderer = &*gl.renderer;
   const render::Target target = ctx->target();
 
   std::vector<float> positions(face->positions.size());
   drive::FapValues values;
   const auto render_frame = [&](int64_t index, uint8_t* rgba) -> Status {
     const double t = static_cast<double>(index) / fps;
+    if (index == 0) timings.mark("frame loop set up");
     if (sampler) {
       auto more = sampler->sample(t, values);
       if (!more.ok()) return input->rename(more.error());
@@ -259,17 +383,27 @@ int run_render(const RenderOptions& o, const char* cmd) {
     } else {
       driver->apply(values, positions, {});
     }
+    if (index == 0) timings.mark("first frame: stream sampled, face deformed");
     if (Status st = renderer->draw(positions, {}, draw, target); !st.ok()) return st;
-    return ctx->read_pixels({rgba, format.bytes()});
+    if (index == 0) timings.mark("first frame: drawn");
+    Status read = ctx->read_pixels({rgba, format.bytes()});
+    if (index == 0) timings.mark("first frame: rasterised and read back");
+    return read;
   };
 
   ProgressBar bar(frame_count, cmd, o.quiet ? ProgressMode::kNever : ProgressMode::kAuto);
   video::PipelineSettings pipe;
   pipe.frame = format;
   pipe.frame_count = frame_count;
-  pipe.progress = [&bar](int64_t done) { bar.update(done); };
+  pipe.progress = [&bar, &timings](int64_t done) {
+    if (done == 1) timings.mark("first frame encoded");
+    bar.update(done);
+  };
   pipe.cancel = interrupt_flag();
+  timings.begin_loop();
   Status st = video::run_frame_pipeline(pipe, render_frame, sinks);
+  timings.end_loop();
+  timings.mark("the other frames, then the finish (flush, index)");
   if (!st.ok()) {
     bar.finish();
     const std::string what = o.out.empty() ? o.png_dir : o.out;
@@ -289,6 +423,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
     if (png) std::fprintf(stderr, " -> %s/", o.png_dir.c_str());
     std::fprintf(stderr, "\n");
   }
+  timings.print(cmd);
   return kExitOk;
 }
 

@@ -52,6 +52,10 @@ Result<RenderSettingsChecked> check_render_settings(const RenderOptions& o);
 // --background) to `sub`; `o` must outlive it.
 void add_render_options(CLI::App& sub, RenderOptions& o);
 
+// The x264 thread count of `m4face render` (one and many streams): one per core, or
+// M4FACE_X264_THREADS (1..64) when set.
+int x264_thread_count();
+
 // Renders o.stream on the face to o.out (MP4, with o.audio) and/or o.png_dir exactly as
 // `m4face render` does; messages name `cmd` ("m4face <cmd>: ..."). Returns the exit code.
 int run_render(const RenderOptions& o, const char* cmd);

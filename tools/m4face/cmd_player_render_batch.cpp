@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cmd_player_common.h"
+#include "cmd_player_render.h"
 #include "command.h"
 #include "interrupt.h"
 #include "m4face/codec/stream.h"
@@ -172,7 +173,7 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
   settings.warn = lo.warn;
-  settings.deform.cache_dir = deform::cache_dir_next_to(*face);
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);  // as run_render
   auto driver = drive::Driver::create(*face, settings);
   if (!driver.ok()) return fail(cmd, driver.error().to_string());
   video::FrameFormat format = size;
@@ -205,7 +206,7 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
     ms.fps_den = rate.den;
     ms.crf = o.crf;
     ms.preset = o.preset;
-    ms.x264_threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
+    ms.x264_threads = x264_thread_count();
     ms.audio_path = j.audio;
     ms.audio_tail = tail;
     ms.cancel = interrupt_flag();

@@ -290,6 +290,19 @@ Status OffscreenContext::make_current() {
   return impl_->make_current();
 }
 
+Status OffscreenContext::release_current() {
+  if (impl_->backend == OffscreenBackend::kOsMesa) {
+    if (!osmesa_lib().make_current(nullptr, nullptr, 0, 0, 0)) {
+      return unsupported("OSMesaMakeCurrent(NULL) failed");
+    }
+  } else if (!egl_lib().make_current(impl_->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE,
+                                     EGL_NO_CONTEXT)) {
+    return unsupported("eglMakeCurrent(EGL_NO_CONTEXT) failed (EGL error " +
+                       std::to_string(egl_lib().get_error()) + ")");
+  }
+  return {};
+}
+
 GetProcAddressFn OffscreenContext::get_proc_address() const {
   return impl_->backend == OffscreenBackend::kOsMesa ? osmesa_get_proc : egl_get_proc;
 }

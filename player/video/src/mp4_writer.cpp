@@ -102,15 +102,16 @@ struct Mp4Writer::Impl {
     quiet_ffmpeg_logs();
     if (!yuv || !aframe || !pkt) return fail(ErrorKind::kIo, "out of memory");
     if (!settings.audio_path.empty()) {
-      Result<AudioInfo> info = probe_audio(settings.audio_path);
-      if (!info) return info.error();
       AudioReaderSettings as;
-      as.sample_rate = info->sample_rate == 44100 ? 44100 : 48000;
-      as.channels = std::min(info->channels, 2);
       as.format = SampleFormat::kFloatPlanar;
+      as.choose = [](const AudioInfo& file, AudioReaderSettings& out) {
+        out.sample_rate = file.sample_rate == 44100 ? 44100 : 48000;
+        out.channels = std::min(file.channels, 2);
+      };
       Result<std::unique_ptr<AudioReader>> reader = AudioReader::open(settings.audio_path, as);
       if (!reader) return reader.error();
       audio = std::move(*reader);
+      step("audio input");
     }
     Result<std::string> tmp = create_temp_beside(path);
     if (!tmp) return tmp.error();
@@ -121,8 +122,10 @@ struct Mp4Writer::Impl {
     if (r < 0 || !raw) return fail(ErrorKind::kIo, "cannot set up the MP4 muxer", r);
     oc.reset(raw);
     if (Status s = open_video(); !s) return s;
+    step("video encoder");
     if (audio) {
       if (Status s = open_audio(); !s) return s;
+      step("audio encoder");
     }
     AVDictionary* io_opts = nullptr;
     av_dict_set(&io_opts, "protocol_whitelist", "file", 0);
@@ -134,7 +137,12 @@ struct Mp4Writer::Impl {
     r = avformat_write_header(oc.get(), &mux_opts);
     av_dict_free(&mux_opts);
     if (r < 0) return fail(ErrorKind::kIo, "cannot write the MP4 header", r);
+    step("muxer");
     return {};
+  }
+
+  void step(const char* name) const {
+    if (settings.on_open_step) settings.on_open_step(name);
   }
 
   Status open_video() {
@@ -376,6 +384,9 @@ const FrameFormat& Mp4Writer::format() const {
 }
 int64_t Mp4Writer::frames_written() const {
   return impl_->frames;
+}
+const AudioInfo* Mp4Writer::audio_info() const {
+  return impl_->audio ? &impl_->audio->info() : nullptr;
 }
 int Mp4Writer::audio_corrupt_packets() const {
   return impl_->audio ? impl_->audio->corrupt_packets() : 0;

@@ -66,6 +66,10 @@ class OffscreenContext {
   ~OffscreenContext();
 
   Status make_current();
+  // Makes no context current on the calling thread, so that another thread may then
+  // make_current() this one (a context is current on one thread at most): a helper thread
+  // can create the context and compile the shaders, and the drawing thread take it over.
+  Status release_current();
   // For Renderer::create; valid for the life of the process.
   GetProcAddressFn get_proc_address() const;
   // The framebuffer to pass to Renderer::draw.

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -46,6 +47,10 @@ struct AudioReaderSettings {
   // Packets the decoder rejects (a damaged MP3 frame, say) are skipped, as players do,
   // up to this many; one more is an Error. 0 makes the reader strict.
   int max_corrupt_packets = 100;
+  // Optional: called once the file is probed, before the output is set up, to choose the
+  // output (rate, channels, format) from the file's own parameters: one probe where
+  // probe_audio followed by open would make two (each one a demuxer probe and a frame).
+  std::function<void(const AudioInfo& file, AudioReaderSettings& output)> choose;
 };
 
 // Streams a file's first audio stream as PCM in the requested rate, channel count and

@@ -17,10 +17,12 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "m4face/fapu/result.h"
+#include "m4face/video/audio_reader.h"
 #include "m4face/video/frame_sink.h"
 
 namespace m4face::video {
@@ -47,6 +49,9 @@ struct Mp4Settings {
   // Optional stop flag (not owned), polled while finish() holds the last frame for the
   // audio (which can take long): finish() then fails with kIo "cancelled".
   const std::atomic<bool>* cancel = nullptr;
+  // Optional: called as each step of open() ends, with its name ("audio input", "video
+  // encoder", "audio encoder", "muxer"), for a caller timing its start-up.
+  std::function<void(const char* step)> on_open_step;
 };
 
 class Mp4Writer final : public FrameSink {
@@ -71,6 +76,8 @@ class Mp4Writer final : public FrameSink {
   // Damaged audio packets skipped so far (AudioReaderSettings::max_corrupt_packets, at
   // its default), for the caller's warning; 0 without audio.
   int audio_corrupt_packets() const;
+  // The audio file as probed by open(), or nullptr without audio.
+  const AudioInfo* audio_info() const;
 
   Mp4Writer(const Mp4Writer&) = delete;
   Mp4Writer& operator=(const Mp4Writer&) = delete;
