@@ -395,14 +395,14 @@ int run_render(const RenderOptions& o, const char* cmd) {
   video::PipelineSettings pipe;
   pipe.frame = format;
   pipe.frame_count = frame_count;
-  pipe.progress = [&bar, &timings](int64_t done) {
+  pipe.progress = [&bar, &timings, frame_count](int64_t done) {
     if (done == 1) timings.mark("first frame encoded");
+    if (done == frame_count) timings.end_loop();  // while the encoder's threads still run
     bar.update(done);
   };
   pipe.cancel = interrupt_flag();
   timings.begin_loop();
   Status st = video::run_frame_pipeline(pipe, render_frame, sinks);
-  timings.end_loop();
   timings.mark("the other frames, then the finish (flush, index)");
   if (!st.ok()) {
     bar.finish();

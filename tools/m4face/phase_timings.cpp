@@ -96,8 +96,10 @@ PhaseTimings::CpuSample PhaseTimings::sample_cpu() {
   }
   std::error_code ec;
   for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const std::string tid = task.path().filename().string();
+    const bool main_thread = tid == std::to_string(getpid());
     const std::string name =
-        read_line(task.path() / "comm") + " (" + task.path().filename().string() + ")";
+        read_line(task.path() / "comm") + " (" + tid + (main_thread ? ", main: renders" : "") + ")";
     s.threads.emplace_back(name, stat_cpu_seconds(read_line(task.path() / "stat")));
   }
   return s;

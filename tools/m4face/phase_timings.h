@@ -35,7 +35,9 @@ class PhaseTimings {
   double now_ms() const;
 
   // The frame loop: starts sampling CPU (process, threads, machine) at begin_loop and
-  // ends at end_loop; the report shows the idle fractions and each thread's CPU.
+  // ends at end_loop (call it while the threads to report still run, e.g. as the last
+  // frame is written, from any thread); the report shows the idle fractions and each
+  // thread's CPU.
   void begin_loop();
   void end_loop();
 

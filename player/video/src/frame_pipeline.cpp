@@ -1,5 +1,7 @@
 #include "m4face/video/frame_pipeline.h"
 
+#include <pthread.h>
+
 #include <condition_variable>
 #include <mutex>
 #include <optional>
@@ -88,6 +90,8 @@ Status run_frame_pipeline(const PipelineSettings& s, const RenderFn& render,
   std::optional<Error> encode_error;
 
   std::thread encoder([&] {
+    // Named for top and M4FACE_TIMINGS (at most 15 characters).
+    pthread_setname_np(pthread_self(), "m4face-encode");
     for (;;) {
       int64_t index = 0;
       {
