@@ -26,7 +26,7 @@ cmake --build "$build" --target bench_render_mp4 m4face m4face_default_head >/de
 out=$("$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
   --benchmark_filter="$filter" \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
-  --benchmark_counters_tabular=true "$@" 2>&1 | grep -E 'Benchmark|median|---')
+  --benchmark_counters_tabular=true "$@" 2>&1 | grep -E 'Benchmark|median|---' || true)
 echo "$out"
 echo "$out" | awk '
   function num(v) {
@@ -58,13 +58,15 @@ echo "$out" | awk '
       }
       p = rate["BM_PngFfmpeg/" s]
       if (m != "" && p != "" && p > 0) printf "  %.2f x the PNG + ffmpeg workaround (%.1f fps)\n", m / p, p
-      goal = s == "640x480" ? 200 : 112
-      if (m != "") printf "  goal %d fps: %s\n", goal, m >= goal ? "met" : sprintf("not met (%.0f%% of it)", 100 * m / goal)
+      goal = 112
+      if (s == "640x480") goal = 200
+      if (m != "" && m >= goal) printf "  goal %d fps: met\n", goal
+      if (m != "" && m < goal) printf "  goal %d fps: not met (%.0f%% of it)\n", goal, 100 * m / goal
       u = rate["BM_Startup/" s]
       if (u != "" && u > 0) {
         printf "start-up %s (one-frame render, whole command): %.0f ms", s, 1000 / u
         if (e != "" && e > 0) printf " = %.1f encoder frame times", e / u
-        printf "; goal 150 ms: %s\n", 1000 / u < 150 ? "met" : "not met"
+        if (1000 / u < 150) printf "; goal 150 ms: met\n"; else printf "; goal 150 ms: not met\n"
       }
       split("BM_RenderStages BM_RenderStagesNoCull", kinds, " ")
       for (q = 1; q <= 2; ++q) {

@@ -8,7 +8,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "alloc_counter.h"
@@ -610,6 +612,36 @@ TEST(Offscreen, EglBackendMatchesOsMesa) {
   auto im = egl->read_image();
   ASSERT_TRUE(im.ok());
   expect_golden(*im, "sphere_front");
+}
+
+// A helper thread creates the context, compiles the shaders, uploads the face and draws
+// once, then releases it; the drawing thread takes it over (m4face render's start-up).
+// Both backends; the picture is the golden one.
+TEST(Offscreen, ContextHandedOverToAnotherThread) {
+  const face::FaceModel sphere = testing::make_sphere(24, 48);
+  for (OffscreenBackend backend : {OffscreenBackend::kOsMesa, OffscreenBackend::kEgl}) {
+    std::optional<OffscreenContext> ctx;
+    std::optional<Renderer> renderer;
+    std::thread helper([&] {
+      auto c = OffscreenContext::create(kWidth, kHeight, backend);
+      ASSERT_TRUE(c.ok()) << c.error().to_string();
+      ctx.emplace(std::move(*c));
+      auto r = Renderer::create(ctx->get_proc_address());
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      renderer.emplace(std::move(*r));
+      ASSERT_TRUE(renderer->set_face(sphere).ok());
+      ASSERT_TRUE(renderer->draw({}, {}, DrawOptions{}, ctx->target()).ok());
+      EXPECT_TRUE(ctx->read_image().ok());
+      ASSERT_TRUE(ctx->release_current().ok());
+    });
+    helper.join();
+    ASSERT_TRUE(ctx && renderer);
+    ASSERT_TRUE(ctx->make_current().ok());
+    ASSERT_TRUE(renderer->draw({}, {}, DrawOptions{}, ctx->target()).ok());
+    auto im = ctx->read_image();
+    ASSERT_TRUE(im.ok());
+    expect_golden(*im, "sphere_front");
+  }
 }
 
 TEST(DistinctColor, SixteenDifferentOpaqueColorsThatCycle) {
