@@ -180,6 +180,12 @@ TEST(FoldGuard, UntanglesWhatNoFillCan) {
     }
     const std::vector<float> start = x;
     ASSERT_GT(s.flipped(x), 0);
+    FoldGuard fills_only(s.neutral, s.triangles, s.movable, s.plan);
+    fills_only.set_untangle(false);
+    fills_only.apply(x.data(), 3, 1, held.data());
+    EXPECT_GT(s.flipped(x), 0) << bump;
+
+    x = start;
     FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
     const long before = test::allocation_count();
     EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);

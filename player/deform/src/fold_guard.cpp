@@ -1,85 +1,32 @@
-// The fold guard's one solver (fold_guard.h says what it minimises and why).
 #include "fold_guard.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <type_traits>
 
 namespace m4face::deform {
 namespace {
 
-// phi, a triangle's squeeze: a smoothstep from 0 at kOn to 1 at kFull.
-constexpr double kOn = FoldGuard::kOnset;
-constexpr double kFull = 0.1;
-// psi's curvature grows linearly from 0 at kOn to 1 at kOn - kSoft (C2 penalty:
-// a triangle entering the penalty changes neither the gradient nor the Gauss-Newton
-// matrix at once).
-constexpr double kSoft = 0.2;
-// Freedom lost per ring away from a squeezed triangle (so at most 1 / kFalloff rings).
-constexpr double kFalloff = 0.2;
-// The edge term's weight against the penalty's.
-constexpr double kStiffness = 0.003;
-// The anchor to the DFFD against a vertex's edge stiffness, at freedom 1/2.
-constexpr double kAnchor = 1.0;
-// Gauss-Newton steps, and conjugate-gradient iterations per step: fixed (see the rule).
-constexpr int kSteps = 20;
-constexpr int kCgSteps = 30;
-// A frame is corrected when its fold amplitude (fold_amplitude()) is below kHorizon
-// times its motion, fully from kFullHorizon; the solve is at kPast times the fold
-// amplitude (just past the fold). Triangles whose fold amplitude is above kKeep cannot be
-// below kOnset there.
-constexpr double kHorizon = 8;
-constexpr double kFullHorizon = 4;
-constexpr double kPast = 1.25;
-constexpr double kKeep = kHorizon * kPast / 0.6 + 1;
-// Passes (each on the last one's result); from pass kHomPasses on, a pass solves at the
-// frame itself when it is past kPast times its fold amplitude.
-constexpr int kPasses = 1;
-constexpr int kHomPasses = 1;
-// A step moves no vertex further than this many of its neutral edge lengths (a smooth
-// scale of the whole step, not a clamp per vertex).
-constexpr double kMaxStep = 0.25;
-// The patch's size limit, in vertices (the bound on the guard's time per frame).
-constexpr size_t kMaxFree = 1500;
-// The float screen's margin over kOn (its rounding is far below).
+// Rings around the squeezed vertices that the fill spans.
+constexpr int kRings = 4;
+// A triangle still below this ratio after the fill makes the patch grow around it (rings
+// x2 each round, at full strength), at most kRounds times.
+constexpr double kStillBad = 0.02;
+constexpr int kRounds = 3;
+// The tries' membrane (Dirichlet) weights against the thin plate's (whose rows are
+// normalised), in order: a thin plate, then mostly a membrane.
+constexpr double kMembranes[] = {0, 10};
+// The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
+// The patch's size limit, in vertices (a bound on the guard's time per frame).
+constexpr size_t kMaxPatch = 1500;
+// Conjugate gradients until the residual is kTolerance of the right-hand side.
+constexpr int kMaxIterations = 250;
+constexpr double kTolerance = 1e-4;
 
-double smooth(double a) {
-  a = std::clamp(a, 0.0, 1.0);
-  return a * a * (3 - 2 * a);
-}
-
-double phi(double r) {
-  const double a = std::clamp((kOn - r) / (kOn - kFull), 0.0, 1.0);
-  return a * a * (3 - 2 * a);
-}
-
-// psi'(delta) and psi''(delta), delta = kOn - r.
-void penalty(double delta, double* d1, double* d2) {
-  if (delta <= 0) {
-    *d1 = *d2 = 0;
-  } else if (delta < kSoft) {
-    *d1 = delta * delta / (2 * kSoft);
-    *d2 = delta / kSoft;
-  } else {
-    *d1 = delta - 0.5 * kSoft;
-    *d2 = 1;
-  }
-}
-
-// d r / d corner, for the corners a, b, c of a triangle with scaled normal q:
-// r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
-void ratio_gradient(const double* a, const double* b, const double* c, const double* q, double* g) {
-  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  g[3] = w[1] * q[2] - w[2] * q[1];
-  g[4] = w[2] * q[0] - w[0] * q[2];
-  g[5] = w[0] * q[1] - w[1] * q[0];
-  g[6] = q[1] * u[2] - q[2] * u[1];
-  g[7] = q[2] * u[0] - q[0] * u[2];
-  g[8] = q[0] * u[1] - q[1] * u[0];
-  for (size_t k = 0; k < 3; ++k) g[k] = -g[3 + k] - g[6 + k];
+// How far the fill replaces the DFFD: 0 at kSqueeze, 1 from half of it down.
+double strength(double r) {
+  return std::clamp((FoldGuard::kSqueeze - r) / (0.5 * FoldGuard::kSqueeze), 0.0, 1.0);
 }
 
 // Compressed sparse rows from (row, value) pairs.
@@ -91,14 +38,6 @@ void build_rows(size_t rows, const std::vector<std::pair<uint32_t, uint32_t>>& p
   values.resize(pairs.size());
   std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
   for (const auto& p : pairs) values[fill[p.first]++] = p.second;
-}
-
-uint32_t next(uint32_t& mark, std::vector<uint32_t>& stamps) {
-  if (++mark == 0) {  // wrapped: start again
-    std::fill(stamps.begin(), stamps.end(), 0);
-    mark = 1;
-  }
-  return mark;
 }
 
 }  // namespace
@@ -136,7 +75,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     ++counted;
   }
   mean_area /= std::max<size_t>(counted, 1);
-  // Degenerate neutral triangles say nothing about folding: ratio 1, never squeezed.
+  // Degenerate neutral triangles (and their corners' normals) say nothing about folding.
   const size_t nt = tris_.size() / 3;
   tri_scale_.assign(3 * nt, 0.0);
   tri_plans_.assign(nt, 0);
@@ -148,6 +87,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     if (a2 > 1e-12 * mean_area * mean_area) {
       for (size_t k = 0; k < 3; ++k) tri_scale_[3 * t + k] = n[k] / a2;
       tri_scale4_[t] = V4f{float(n[0] / a2), float(n[1] / a2), float(n[2] / a2), 0};
+    } else {
+      tri_scale4_[t] = V4f{0, 0, 0, 0};  // never squeezed: the screen says 0, the exact ratio 1
     }
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
@@ -155,7 +96,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
       vt.emplace_back(v, static_cast<uint32_t>(t));
     }
   }
-  // One-rings over every skin triangle (the fixed neighbours of a free vertex hold it).
+  // One-rings over every skin triangle (the fixed neighbours of a movable vertex are the
+  // patch's boundary values).
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = triangles[t + k], w = triangles[t + (k + 1) % 3];
@@ -165,50 +107,114 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   }
   std::sort(adj.begin(), adj.end());
   adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
-  build_rows(nv, adj, adj_off_, adj_);
-  build_rows(nv, vt, vt_off_, vt_);
-  edge_w_.assign(adj_.size(), 0.0);
-  step_len_.assign(nv, 1.0);
-  size_t max_degree = 0;
+  build_rows(nv, adj, adj_offsets_, adj_);
+  build_rows(nv, vt, vt_offsets_, vt_);
+  laplacian_weights(triangles);
+
+  stamp_.assign(nv, 0);
+  slot_.assign(nv, 0);
+  tri_stamp_.assign(nt, 0);
+  ring_stamp_.assign(nv, 0);
+  patch_.resize(nv);
+  front_.resize(nv);
+  next_.resize(nv);
+  u0_.resize(3 * nv);
+  u_.resize(3 * nv);
+  frozen_.resize(nv);
+  seeds_.resize(nv);
+  saved_v_.resize(nv);
+  saved_x_.resize(3 * nv);
+  best_v_.resize(nv);
+  best_x_.resize(3 * nv);
+  b_.resize(3 * nv);
+  res_.resize(3 * nv);
+  dir_.resize(3 * nv);
+  ap_.resize(3 * nv);
+  row_ptr_.resize(nv + 1);
+  self_.resize(nv);
+  q0_.resize(3 * nv);
+  un_stamp_.assign(nv, 0);
+  un_slot_.assign(nv, 0);
+  un_v_.resize(nv);
+  low_.resize(nt);
+  cand_.resize(nt);
+  un_best_v_.resize(nv);
+  un_tris_.resize(nt);
+  un_active_.resize(nt);
+  un_grad_.resize(9 * nt);
+  {
+    size_t max_degree = 0;
+    for (size_t v = 0; v < nv; ++v)
+      max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
+    const size_t free_cap = std::min(nv, kUntangleMaxFree);
+    un_e_off_.resize(free_cap + 1);
+    un_e_m_.resize(free_cap * max_degree);
+    un_e_slot_.resize(free_cap * max_degree);
+    un_e_w_.resize(free_cap * max_degree);
+    un_e_pos_.resize(3 * free_cap * max_degree);
+  }
+  for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_})
+    v->resize(3 * nv);
+  un_diag_.resize(nv);
+  un_edge_w_.resize(adj_.size());
   for (size_t v = 0; v < nv; ++v) {
-    double sum = 0;
-    for (uint32_t e = adj_off_[v]; e < adj_off_[v + 1]; ++e) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
       const uint32_t m = adj_[e];
       double l2 = 0;
       for (size_t k = 0; k < 3; ++k)
         l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) *
               (neutral_[3 * v + k] - neutral_[3 * m + k]);
-      edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
-      sum += std::sqrt(l2);
+      un_edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
     }
-    const uint32_t degree = adj_off_[v + 1] - adj_off_[v];
-    if (degree > 0 && sum > 0) step_len_[v] = sum / degree;
-    max_degree = std::max<size_t>(max_degree, degree);
   }
-  const size_t cap = std::min(nv, kMaxFree);
-  stamp_.assign(nv, 0);
-  slot_.assign(nv, 0);
-  ring_stamp_.assign(nv, 0);
-  tri_stamp_.assign(nt, 0);
-  free_v_.resize(cap);
-  changed_.resize(nv);
-  changed_stamp_.assign(nv, 0);
-  low_.resize(nt);
-  phi_.resize(nt);
-  phi2_.resize(nt);
-  front_.resize(nv);
-  next_.resize(nv);
-  ptris_.resize(nt);
-  tri_grad_.resize(9 * nt);
-  tri_c_.resize(nt);
-  rho_.resize(cap);
-  kappa_.resize(cap);
-  diag_.resize(cap);
-  for (auto* v : {&p_, &ref_, &g_, &d_, &r_, &z_, &s_, &hs_}) v->resize(3 * cap);
-  e_off_.resize(cap + 1);
-  e_slot_.resize(cap * max_degree);
-  e_w_.resize(cap * max_degree);
-  e_pos_.resize(3 * cap * max_degree);
+  col_.resize(adj_.size());
+  val_.resize(adj_.size());
+}
+
+// Mean-value weights (Floater): w_vm = (tan(a1 / 2) + tan(a2 / 2)) / |x_m - x_v|, a1 and a2
+// the angles at v of the two triangles on edge vm, normalised to sum 1 over v's ring.
+// Positive, and exact for linear fields on a flat ring, so that the fill leaves a rigid
+// motion or an even stretch alone however unevenly the mesh is tessellated (uniform
+// weights would not: on the lips' fine corners they bend a linear field into folds).
+void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
+  const size_t nv = movable_.size();
+  w_out_.assign(adj_.size(), 0.0);
+  auto entry = [&](uint32_t v, uint32_t m) {
+    const auto begin = adj_.begin() + adj_offsets_[v], end = adj_.begin() + adj_offsets_[v + 1];
+    return static_cast<size_t>(std::lower_bound(begin, end, m) - adj_.begin());
+  };
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3],
+                     c = triangles[t + (k + 2) % 3];
+      double e1[3], e2[3];
+      for (size_t j = 0; j < 3; ++j) {
+        e1[j] = neutral_[3 * b + j] - neutral_[3 * v + j];
+        e2[j] = neutral_[3 * c + j] - neutral_[3 * v + j];
+      }
+      const double l1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+      const double l2 = std::sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
+      if (!(l1 > 0) || !(l2 > 0)) continue;
+      const double cosine =
+          std::clamp((e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / (l1 * l2), -1.0, 1.0);
+      const double half_tan = std::sqrt((1 - cosine) / (1 + cosine + 1e-12));  // tan(a / 2)
+      w_out_[entry(v, b)] += half_tan / l1;
+      w_out_[entry(v, c)] += half_tan / l2;
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    double sum = 0;
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) sum += w_out_[e];
+    const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      w_out_[e] = sum > 0 && std::isfinite(sum) ? w_out_[e] / sum : 1.0 / degree;
+    }
+  }
+  w_in_.resize(adj_.size());
+  for (size_t v = 0; v < nv; ++v) {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
+      w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
+  }
 }
 
 float FoldGuard::quick_ratio(const float* x, size_t t) const {
@@ -230,313 +236,446 @@ double FoldGuard::ratio_of(const double* a, const double* b, const double* c, si
          q[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
 }
 
-bool FoldGuard::free_able(uint32_t v, uint64_t moved) const {
-  if (held_ && held_[v]) return false;
-  if (movable_[v] && ((moved >> plan_[v]) & 1)) return true;
-  if (!give_way_[v] || !held_) return false;
-  for (uint32_t e = adj_off_[v]; e < adj_off_[v + 1]; ++e)
-    if (held_[adj_[e]]) return true;
-  return false;
+uint32_t FoldGuard::next_mark() {
+  if (++ring_mark_ == 0) {
+    std::fill(ring_stamp_.begin(), ring_stamp_.end(), 0);
+    ring_mark_ = 1;
+  }
+  return ring_mark_;
 }
 
-// The patch: rho from the squeezed triangles (low_, phi_), spread ring by ring (a
-// max-minus-kFalloff propagation, so each vertex gets the largest phi_t - kFalloff d(v, t)
-// whatever the order), then the free vertices' edges, anchors and triangles.
-template <class T>
-void FoldGuard::build_patch(const T* x, size_t stride, uint64_t moved) {
-  auto enter = [&](uint32_t v, double rho) {
-    if (stamp_[v] == mark_) {
-      if (rho <= rho_[slot_[v]]) return false;
-      rho_[slot_[v]] = rho;
-      return true;
-    }
-    if (free_ >= kMaxFree) return false;
-    stamp_[v] = mark_;
-    slot_[v] = static_cast<uint32_t>(free_);
-    free_v_[free_] = v;
-    rho_[free_] = rho;
-    for (size_t k = 0; k < 3; ++k) p_[3 * free_ + k] = ref_[3 * free_ + k] = at(x, stride, v, k);
-    ++free_;
-    return true;
-  };
-  size_t front = 0;
-  uint32_t ring = next(ring_mark_, ring_stamp_);
-  for (size_t i = 0; i < low_count_; ++i) {
-    if (!(phi_[i] > 0)) continue;
-    for (size_t k = 0; k < 3; ++k) {
-      const uint32_t v = tris_[3 * low_[i] + k];
-      if (!free_able(v, moved) || !enter(v, phi_[i]) || ring_stamp_[v] == ring) continue;
-      ring_stamp_[v] = ring;
-      front_[front++] = v;
-    }
+void FoldGuard::new_patch() {
+  if (++frame_ == 0) {  // the stamps wrapped: start again
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    frame_ = 1;
   }
-  while (front > 0) {
-    ring = next(ring_mark_, ring_stamp_);
-    size_t count = 0;
-    for (size_t i = 0; i < front; ++i) {
+  patch_size_ = 0;
+}
+
+void FoldGuard::add(uint32_t v) {
+  if (stamp_[v] == frame_) return;
+  stamp_[v] = frame_;
+  slot_[v] = static_cast<uint32_t>(patch_size_);
+  patch_[patch_size_] = v;
+  frozen_[patch_size_] = 0;
+  ++patch_size_;
+}
+
+template <class T>
+void FoldGuard::load(const T* x, size_t stride, size_t from) {
+  for (size_t i = from; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k)
+      u_[3 * i + k] = u0_[3 * i + k] = double(x[stride * v + k]) - neutral_[3 * v + k];
+  }
+}
+
+// Breadth-first from front_[0, front_size), `rings` rings over movable vertices (through
+// those already in the patch too), adding each to the patch.
+void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
+  const uint32_t seen = next_mark();
+  for (size_t i = 0; i < front_size; ++i) ring_stamp_[front_[i]] = seen;
+  for (int ring = 0; ring < rings && front_size > 0; ++ring) {
+    size_t next_size = 0;
+    for (size_t i = 0; i < front_size; ++i) {
       const uint32_t p = front_[i];
-      const double rho = rho_[slot_[p]] - kFalloff;
-      if (!(rho > 0)) continue;
-      for (uint32_t e = adj_off_[p]; e < adj_off_[p + 1]; ++e) {
+      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
         const uint32_t n = adj_[e];
-        if (!free_able(n, moved) || !enter(n, rho) || ring_stamp_[n] == ring) continue;
-        ring_stamp_[n] = ring;
-        next_[count++] = n;
+        if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
+        if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
+        ring_stamp_[n] = seen;
+        add(n);
+        next_[next_size++] = n;
       }
     }
     std::swap(front_, next_);
-    front = count;
+    front_size = next_size;
   }
-  // Edges (the neighbour's slot, or -1 and its fixed position) and anchors.
-  size_t ne = 0;
-  e_off_[0] = 0;
-  for (size_t i = 0; i < free_; ++i) {
-    const uint32_t v = free_v_[i];
-    double stiffness = 0;
-    for (uint32_t e = adj_off_[v]; e < adj_off_[v + 1]; ++e) {
+}
+
+// Minimises  sum_r |(L u)_r|^2  over the patch's displacements u (the others fixed), L the
+// uniform Laplacian of the skin, the rows r the patch and its one-ring: a thin-plate
+// (biharmonic) fill, which bends smoothly around a feature point that moves far past its
+// one-ring (a harmonic fill would spike there) and meets the fixed skin around the patch
+// without a crease. Conjugate gradients, matrix-free, on the normal equations
+// (A = L_F^T L_F, positive definite as long as the patch touches a fixed vertex).
+template <class T>
+void FoldGuard::relax(const T* x, size_t stride) {
+  // The rows as a compact sparse matrix over the patch's slots: row j is
+  // (L u)_r = sum_e val[e] u[col[e]] - u[self[j]] + fixed_j, free columns only.
+  const uint32_t rows = next_mark();
+  size_t nr = 0, ne = 0;
+  row_ptr_[0] = 0;
+  auto add_row = [&](uint32_t r) {
+    if (ring_stamp_[r] == rows) return;
+    ring_stamp_[r] = rows;
+    double fixed[3] = {0, 0, 0};
+    for (uint32_t e = adj_offsets_[r]; e < adj_offsets_[r + 1]; ++e) {
       const uint32_t m = adj_[e];
-      e_w_[ne] = kStiffness * edge_w_[e];
-      stiffness += e_w_[ne];
-      if (stamp_[m] == mark_) {
-        e_slot_[ne] = static_cast<int32_t>(slot_[m]);
+      if (is_free(m)) {
+        col_[ne] = slot_[m];
+        val_[ne++] = w_out_[e];
       } else {
-        e_slot_[ne] = -1;
-        for (size_t k = 0; k < 3; ++k) e_pos_[3 * ne + k] = at(x, stride, m, k);
-      }
-      ++ne;
-    }
-    e_off_[i + 1] = static_cast<uint32_t>(ne);
-    kappa_[i] = kAnchor * stiffness * (1 - rho_[i]) / rho_[i];
-  }
-  // The triangles with a corner in the patch.
-  const uint32_t tm = next(tri_mark_, tri_stamp_);
-  tri_count_ = 0;
-  for (size_t i = 0; i < free_; ++i) {
-    const uint32_t v = free_v_[i];
-    for (uint32_t e = vt_off_[v]; e < vt_off_[v + 1]; ++e) {
-      const uint32_t t = vt_[e];
-      if (tri_stamp_[t] == tm) continue;
-      tri_stamp_[t] = tm;
-      ptris_[tri_count_++] = t;
-    }
-  }
-}
-
-// Gauss-Newton on F (fold_guard.h): kSteps steps, each H d = -g by kCgSteps iterations of
-// Jacobi-preconditioned conjugate gradients from d = 0, H the penalty's sum of
-// psi'' grad r grad r^T plus the edge term's Laplacian plus the anchors.
-template <class T>
-void FoldGuard::solve(const T* x, size_t stride) {
-  const size_t n = 3 * free_;
-  auto corner = [&](size_t t, size_t k, double* tmp) {
-    const uint32_t v = tris_[3 * t + k];
-    for (size_t j = 0; j < 3; ++j) tmp[j] = at(x, stride, v, j);
-    return pos(v, tmp);
-  };
-  auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
-    std::fill_n(out.begin(), n, 0.0);
-    for (size_t i = 0; i < tri_count_; ++i) {
-      if (!(tri_c_[i] > 0)) continue;
-      const uint32_t t = ptris_[i];
-      const double* g = &tri_grad_[9 * i];
-      double dot = 0;
-      for (size_t k = 0; k < 3; ++k) {
-        const uint32_t v = tris_[3 * t + k];
-        if (stamp_[v] != mark_) continue;
-        const double* d = &in[3 * slot_[v]];
-        dot += g[3 * k] * d[0] + g[3 * k + 1] * d[1] + g[3 * k + 2] * d[2];
-      }
-      dot *= tri_c_[i];
-      for (size_t k = 0; k < 3; ++k) {
-        const uint32_t v = tris_[3 * t + k];
-        if (stamp_[v] != mark_) continue;
-        double* o = &out[3 * slot_[v]];
-        for (size_t j = 0; j < 3; ++j) o[j] += dot * g[3 * k + j];
-      }
-    }
-    for (size_t i = 0; i < free_; ++i) {
-      double* o = &out[3 * i];
-      const double* a = &in[3 * i];
-      for (size_t k = 0; k < 3; ++k) o[k] += kappa_[i] * a[k];
-      for (uint32_t e = e_off_[i]; e < e_off_[i + 1]; ++e) {
-        const int32_t ms = e_slot_[e];
         for (size_t k = 0; k < 3; ++k)
-          o[k] += e_w_[e] * (a[k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
+          fixed[k] += w_out_[e] * (double(x[stride * m + k]) - neutral_[3 * m + k]);
       }
     }
-  };
-  for (int step = 0; step < kSteps; ++step) {
-    std::fill_n(g_.begin(), n, 0.0);
-    std::fill_n(diag_.begin(), free_, 0.0);
-    for (size_t i = 0; i < tri_count_; ++i) {
-      const uint32_t t = ptris_[i];
-      double ta[3], tb[3], tc[3];
-      const double* a = corner(t, 0, ta);
-      const double* b = corner(t, 1, tb);
-      const double* c = corner(t, 2, tc);
-      double d1 = 0, d2 = 0;
-      penalty(kOn - ratio_of(a, b, c, t), &d1, &d2);
-      tri_c_[i] = d2;
-      if (!(d2 > 0)) continue;
-      double* g = &tri_grad_[9 * i];
-      ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
-      for (size_t k = 0; k < 3; ++k) {
-        const uint32_t v = tris_[3 * t + k];
-        if (stamp_[v] != mark_) continue;
-        const size_t s = slot_[v];
-        for (size_t j = 0; j < 3; ++j) g_[3 * s + j] -= d1 * g[3 * k + j];
-        diag_[s] +=
-            d2 * (g[3 * k] * g[3 * k] + g[3 * k + 1] * g[3 * k + 1] + g[3 * k + 2] * g[3 * k + 2]);
-      }
-    }
-    for (size_t i = 0; i < free_; ++i) {
-      for (size_t k = 0; k < 3; ++k) g_[3 * i + k] += kappa_[i] * (p_[3 * i + k] - ref_[3 * i + k]);
-      diag_[i] += kappa_[i];
-      for (uint32_t e = e_off_[i]; e < e_off_[i + 1]; ++e) {
-        const int32_t ms = e_slot_[e];
-        for (size_t k = 0; k < 3; ++k) {
-          double d = p_[3 * i + k] - ref_[3 * i + k];
-          if (ms >= 0)
-            d -= p_[3 * static_cast<size_t>(ms) + k] - ref_[3 * static_cast<size_t>(ms) + k];
-          g_[3 * i + k] += e_w_[e] * d;
-        }
-        diag_[i] += e_w_[e];
-      }
-    }
-    double rz = 0;
-    for (size_t i = 0; i < n; ++i) {
-      d_[i] = 0;
-      r_[i] = -g_[i];
-      z_[i] = r_[i] / diag_[i / 3];
-      s_[i] = z_[i];
-      rz += r_[i] * z_[i];
-    }
-    if (!(rz > 0)) break;  // nothing pulls: the DFFD (or the last step) is the minimum
-    for (int it = 0; it < kCgSteps; ++it) {
-      apply_h(s_, hs_);
-      double shs = 0;
-      for (size_t i = 0; i < n; ++i) shs += s_[i] * hs_[i];
-      if (!(shs > 0)) break;
-      const double alpha = rz / shs;
-      double next_rz = 0;
-      for (size_t i = 0; i < n; ++i) {
-        d_[i] += alpha * s_[i];
-        r_[i] -= alpha * hs_[i];
-        z_[i] = r_[i] / diag_[i / 3];
-        next_rz += r_[i] * z_[i];
-      }
-      if (!(next_rz > 0)) break;  // solved exactly
-      const double beta = next_rz / rz;
-      rz = next_rz;
-      for (size_t i = 0; i < n; ++i) s_[i] = z_[i] + beta * s_[i];
-    }
-    double worst = 0;
-    for (size_t i = 0; i < free_; ++i) {
-      const double* d = &d_[3 * i];
-      worst = std::max(worst,
-                       std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / step_len_[free_v_[i]]);
-    }
-    const double scale = worst > kMaxStep ? kMaxStep / worst : 1.0;
-    for (size_t i = 0; i < n; ++i) p_[i] += scale * d_[i];
-  }
-}
-
-// The triangle's ratio along the frame's motion scaled by m, x0 + m (x - x0):
-// r(m) = 1 + m B + m^2 C (the DFFD is linear in the FAP values). Returns the amplitude
-// (in multiples of the frame's) by which a triangle compressing at the rates
-// s1 = max(-B, 0), s2^2 = max(-C, 0) would be flat: the root of 1 = m s1 + m^2 s2^2, a
-// lower bound of its fold (homogeneous of degree -1 in the motion, continuous).
-template <class T>
-double FoldGuard::fold_amplitude(const T* x, size_t stride, size_t t, double* b, double* c) const {
-  double e[2][3], f[2][3];
-  const uint32_t a = tris_[3 * t];
-  for (size_t j = 0; j < 2; ++j) {
-    const uint32_t v = tris_[3 * t + 1 + j];
+    const bool free_row = is_free(r);
+    self_[nr] = free_row ? static_cast<int32_t>(slot_[r]) : -1;
     for (size_t k = 0; k < 3; ++k) {
-      e[j][k] = neutral_[3 * v + k] - neutral_[3 * a + k];
-      f[j][k] = (double(x[stride * v + k]) - neutral_[3 * v + k]) -
-                (double(x[stride * a + k]) - neutral_[3 * a + k]);
+      q0_[3 * nr + k] =
+          fixed[k] - (free_row ? 0.0 : double(x[stride * r + k]) - neutral_[3 * r + k]);
+    }
+    row_ptr_[++nr] = static_cast<uint32_t>(ne);
+  };
+  // Rows: the free vertices, and the held feature points next to them (so that the fill
+  // bends smoothly around a held point instead of meeting it in a cone). The patch's
+  // outer edge has no rows: the fill may meet the still skin at an angle.
+  for (size_t i = 0; i < patch_size_; ++i) {
+    if (frozen_[i]) continue;
+    const uint32_t v = patch_[i];
+    add_row(v);
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      if (held_ && held_[adj_[e]]) add_row(adj_[e]);
     }
   }
-  auto triple = [&](const double* u, const double* w) {
-    const double* q = &tri_scale_[3 * t];
-    return q[0] * (u[1] * w[2] - u[2] * w[1]) + q[1] * (u[2] * w[0] - u[0] * w[2]) +
-           q[2] * (u[0] * w[1] - u[1] * w[0]);
+  const size_t n = 3 * patch_size_;
+  const double mu = membrane_;
+  // out = L_F^T (L_F in + q0 * with_fixed), frozen slots the identity.
+  auto normal = [&](const std::vector<double>& in, std::vector<double>& out, bool with_fixed) {
+    std::fill_n(out.begin(), n, 0.0);
+    for (size_t j = 0; j < nr; ++j) {
+      double q[3] = {0, 0, 0};
+      if (with_fixed) q[0] = q0_[3 * j], q[1] = q0_[3 * j + 1], q[2] = q0_[3 * j + 2];
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        const double* p = &in[3 * col_[e]];
+        q[0] += val_[e] * p[0], q[1] += val_[e] * p[1], q[2] += val_[e] * p[2];
+      }
+      const int32_t self = self_[j];
+      if (self >= 0) {
+        const double* p = &in[3 * static_cast<size_t>(self)];
+        q[0] -= p[0], q[1] -= p[1], q[2] -= p[2];
+        double* o = &out[3 * static_cast<size_t>(self)];
+        o[0] -= q[0], o[1] -= q[1], o[2] -= q[2];
+      }
+      for (uint32_t e = row_ptr_[j]; e < row_ptr_[j + 1]; ++e) {
+        double* o = &out[3 * col_[e]];
+        o[0] += val_[e] * q[0], o[1] += val_[e] * q[1], o[2] += val_[e] * q[2];
+      }
+    }
+    if (mu > 0) {
+      // + mu K: the membrane (Dirichlet) energy over the patch's edges, uniform weights.
+      for (size_t i = 0; i < patch_size_; ++i) {
+        if (frozen_[i]) continue;
+        const uint32_t v = patch_[i];
+        double acc[3] = {0, 0, 0};
+        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+          const uint32_t m = adj_[e];
+          const bool mf = is_free(m);
+          for (size_t k = 0; k < 3; ++k) {
+            const double um =
+                mf ? in[3 * slot_[m] + k]
+                   : (with_fixed ? double(x[stride * m + k]) - neutral_[3 * m + k] : 0.0);
+            acc[k] += (with_fixed ? 0.0 : in[3 * i + k]) - um;
+          }
+        }
+        for (size_t k = 0; k < 3; ++k) out[3 * i + k] += mu * acc[k];
+      }
+    }
+    for (size_t i = 0; i < patch_size_; ++i) {
+      if (!frozen_[i]) continue;
+      for (size_t k = 0; k < 3; ++k) out[3 * i + k] = with_fixed ? 0.0 : in[3 * i + k];
+    }
   };
-  *b = triple(e[0], f[1]) + triple(f[0], e[1]);
-  *c = triple(f[0], f[1]);
-  const double s1 = std::max(-*b, 0.0), s2 = std::max(-*c, 0.0);
-  const double den = s1 + std::sqrt(s1 * s1 + 4 * s2);
-  return den > 0 ? 2 / den : std::numeric_limits<double>::infinity();
+  // b = -L_F^T q0 (frozen: their DFFD place).
+  std::fill_n(dir_.begin(), n, 0.0);
+  normal(dir_, b_, true);
+  double bnorm = 0;
+  for (size_t i = 0; i < n; ++i) {
+    b_[i] = frozen_[i / 3] ? u0_[i] : -b_[i];
+    bnorm += b_[i] * b_[i];
+  }
+  normal(u_, ap_, false);
+  double rr = 0;
+  for (size_t i = 0; i < n; ++i) {
+    res_[i] = b_[i] - ap_[i];
+    dir_[i] = res_[i];
+    rr += res_[i] * res_[i];
+  }
+  const double stop = kTolerance * kTolerance * bnorm;
+  int it = 0;
+  for (; it < kMaxIterations && rr > stop; ++it) {
+    normal(dir_, ap_, false);
+    double pap = 0;
+    for (size_t i = 0; i < n; ++i) pap += dir_[i] * ap_[i];
+    if (!(pap > 0)) break;
+    const double alpha = rr / pap;
+    double next = 0;
+    for (size_t i = 0; i < n; ++i) {
+      u_[i] += alpha * dir_[i];
+      res_[i] -= alpha * ap_[i];
+      next += res_[i] * res_[i];
+    }
+    const double beta = next / rr;
+    rr = next;
+    for (size_t i = 0; i < n; ++i) dir_[i] = res_[i] + beta * dir_[i];
+  }
 }
 
-// One pass: the frame's motion u = x - x0, its fold amplitude L (the least over the moved
-// plans' triangles, fold_amplitude()), the patch solved at mu = kPast L times u (just past
-// the fold), and x += w (p - x*) / mu: the correction scaled back to the frame's motion,
-// faded in by w as L falls from kHorizon to kFullHorizon. Returns false when nothing
-// moved.
+// The signed projected area ratio of triangle t with the patch at its DFFD place.
 template <class T>
-bool FoldGuard::pass(T* x, size_t stride, uint64_t moved, bool at_frame) {
-  low_count_ = 0;
-  double fold = std::numeric_limits<double>::infinity();
-  const size_t nt = tri_plans_.size();
-  for (size_t t = 0; t < nt; ++t) {
-    if (!(tri_plans_[t] & moved)) continue;
-    double b = 0, c = 0;
-    const double m = fold_amplitude(x, stride, t, &b, &c);
-    if (!(m < kKeep)) continue;
-    fold = std::min(fold, m);
-    low_[low_count_] = static_cast<uint32_t>(t);
-    phi_[low_count_] = b;
-    phi2_[low_count_++] = c;
+double FoldGuard::ratio_before(const T* x, size_t stride, size_t t) const {
+  double p[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    const uint32_t v = tris_[3 * t + c];
+    for (size_t k = 0; k < 3; ++k) {
+      p[c][k] = stamp_[v] == frame_ ? neutral_[3 * v + k] + u0_[3 * slot_[v] + k]
+                                    : double(x[stride * v + k]);
+    }
   }
-  if (!(fold < kHorizon)) return false;
-  mu_ = at_frame ? std::max(1.0, kPast * fold) : kPast * fold;
-  const double w = smooth((kHorizon - fold) / (kHorizon - kFullHorizon));
-  size_t squeezed = 0;
-  for (size_t i = 0; i < low_count_; ++i) {
-    const double r = 1 + mu_ * phi_[i] + mu_ * mu_ * phi2_[i];
-    if (!(r < kOn)) continue;
-    low_[squeezed] = low_[i];
-    phi_[squeezed++] = phi(r);
+  return ratio_of(p[0], p[1], p[2], t);
+}
+
+// Looks at the guard's triangles around the patch after a fill: the movable corners of
+// each one below kStillBad go into front_ (returns how many); `made` counts those the fill
+// itself pushed below (they were not before). With `freeze`, those corners of the made
+// ones that are in the patch are held at their DFFD place instead. Counts the triangles
+// turned over before and after into `flipped_before` / `flipped_after`.
+template <class T>
+size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made,
+                         size_t* flipped_before, size_t* flipped_after) {
+  const uint32_t mark = next_mark();
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
   }
-  low_count_ = squeezed;
-  free_ = 0;
-  if (low_count_ > 0) {
-    next(mark_, stamp_);
-    build_patch(x, stride, moved);
-    if (free_ > 0) solve(x, stride);
-    for (size_t i = 0; i < free_; ++i) {
-      const uint32_t v = free_v_[i];
-      for (size_t k = 0; k < 3; ++k)
-        x[stride * v + k] =
-            static_cast<T>(double(x[stride * v + k]) + w * (p_[3 * i + k] - ref_[3 * i + k]) / mu_);
-      if (!((moved >> plan_[v]) & 1)) gave_way_ |= uint64_t{1} << plan_[v];
-      if (changed_stamp_[v] != changed_mark_) {
-        changed_stamp_[v] = changed_mark_;
-        changed_[changed_count_++] = v;
+  size_t count = 0;
+  *made = *flipped_before = *flipped_after = 0;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      const double after = ratio(x, stride, t);
+      const double before = ratio_before(x, stride, t);
+      *flipped_before += before <= 0;
+      *flipped_after += after <= 0;
+      if (after >= kStillBad) continue;
+      const bool made_here = before >= kStillBad;
+      *made += made_here;
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t w = tris_[3 * t + k];
+        if (freeze && made_here && stamp_[w] == frame_) {
+          const uint32_t j = slot_[w];
+          frozen_[j] = 1;
+          for (size_t c = 0; c < 3; ++c) {
+            u_[3 * j + c] = u0_[3 * j + c];
+            x[stride * w + c] = static_cast<T>(neutral_[3 * w + c] + u0_[3 * j + c]);
+          }
+        }
+        if (!movable_now(w, moved) || ring_stamp_[w] == mark) continue;
+        ring_stamp_[w] = mark;
+        front_[count++] = w;
       }
     }
   }
-  mu_ = 1;
-  return free_ > 0;
+  return count;
+}
+
+// Copies the patch's vertices and positions into (v, p); returns how many.
+template <class T>
+size_t FoldGuard::snapshot(const T* x, size_t stride, std::vector<uint32_t>& v,
+                           std::vector<double>& p) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    v[i] = patch_[i];
+    for (size_t k = 0; k < 3; ++k) p[3 * i + k] = double(x[stride * patch_[i] + k]);
+  }
+  return patch_size_;
+}
+
+// Puts the patch's vertices back at their DFFD place (exactly: u0 is x - neutral in
+// double, so neutral + u0 rounds back to the same float).
+template <class T>
+void FoldGuard::undo(T* x, size_t stride) const {
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (size_t k = 0; k < 3; ++k)
+      x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u0_[3 * i + k]);
+  }
 }
 
 template <class T>
 size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) {
-  changed_count_ = 0;
+  patch_size_ = 0;
   gave_way_ = 0;
-  if (tris_.empty()) return 0;
   held_ = held;
-  next(changed_mark_, changed_stamp_);
-  for (int i = 0; i < kPasses; ++i) {
-    if (!pass(x, stride, moved, i >= kHomPasses)) break;
+  if (tris_.empty()) return 0;
+  double sigma = 0;
+  size_t seeds = 0;
+  bool stuck = false;  // a triangle turned over with no corner the fills may move
+  low_count_ = 0;
+  const uint32_t mark = next_mark();
+  const size_t nt = tri_plans_.size();
+  for (size_t t = 0; t < nt; ++t) {
+    if (!(tri_plans_[t] & moved)) continue;
+    // A float screen first (the fast path's padded positions, 4 lanes), the exact ratio
+    // only near the threshold: most frames squeeze nothing, and this loop is their cost.
+    if constexpr (std::is_same_v<T, float>) {
+      if (stride == 4 && quick_ratio(x, t) >= kSqueeze + kScreenMargin) continue;
+    }
+    const double r = ratio(x, stride, t);
+    if (r >= kSqueeze) continue;
+    low_[low_count_++] = static_cast<uint32_t>(t);
+    sigma = std::max(sigma, strength(r));
+    bool any = false;
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t v = tris_[3 * t + k];
+      if (!movable_now(v, moved)) continue;
+      any = true;
+      if (ring_stamp_[v] == mark) continue;
+      ring_stamp_[v] = mark;
+      seeds_[seeds++] = v;
+    }
+    stuck = stuck || (!any && r <= 0);
   }
+  if (seeds == 0) {
+    if (stuck && untangle_on_) {  // only giving way can help
+      new_patch();
+      untangle(x, stride, moved);
+    }
+    held_ = nullptr;
+    return patch_size_;
+  }
+  // The untangler first, from the DFFD: where it unfolds everything, it changes the least
+  // (a fill reshapes its whole patch; on the samples its corrections were up to 17 mm, the
+  // untangler's under 2 mm, and ten times faster). Squeezes that turn nothing over (or
+  // nearly) are the fills' alone, which fade in with the squeeze.
+  if (untangle_on_) {
+    new_patch();
+    bool clean = false;
+    untangle(x, stride, moved, true, &clean);
+    if (clean) {
+      held_ = nullptr;
+      return patch_size_;
+    }
+  }
+  // First a thin-plate fill, which mends a fold around a feature point exactly; while
+  // skin is still turned over, more from the DFFD with a membrane term, which spreads a
+  // wide squeeze further (a thin plate overshoots there); the fill that leaves the fewest
+  // triangles turned over stays.
+  long best = 0;
+  size_t kept = 0;
+  for (size_t m = 0; m < std::size(kMembranes); ++m) {
+    const long net = attempt(x, stride, moved, seeds, sigma, kMembranes[m]);
+    if (remaining_ == 0 && m == 0) {
+      // Nothing turned over; the untangler lifts what the fill left barely above it.
+      if (untangle_on_) untangle(x, stride, moved);
+      held_ = nullptr;
+      return patch_size_;
+    }
+    if (net < best) {
+      best = net;
+      kept = snapshot(x, stride, saved_v_, saved_x_);
+    }
+    undo(x, stride);  // back to the DFFD for the next try (or the best one's positions below)
+    if (remaining_ == 0) break;
+  }
+  // changed() lists the best fill's patch; every other vertex is back at its DFFD place.
+  new_patch();
+  for (size_t i = 0; i < kept; ++i) {
+    const uint32_t v = saved_v_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(saved_x_[3 * i + k]);
+    add(v);
+  }
+  if (untangle_on_) untangle(x, stride, moved);
   held_ = nullptr;
-  return changed_count_;
+  return patch_size_;
+}
+
+// One fill from the DFFD's displacements in x: a patch around `seeds` (in seeds_), grown
+// while triangles stay squeezed, then kept or undone. Returns the change in the count of
+// triangles turned over (0 when undone) and leaves the count after it in remaining_.
+template <class T>
+long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma,
+                        double membrane) {
+  new_patch();
+  membrane_ = membrane;
+  for (size_t i = 0; i < seeds; ++i) {
+    add(seeds_[i]);
+    front_[i] = seeds_[i];
+  }
+  grow(seeds, kRings, moved);
+  load(x, stride, 0);
+  int rings = kRings;
+  size_t flipped_before = 0, flipped_after = 0;
+  bool freeze = false;
+  size_t last_bad = 0;
+  // The best round so far, by the change in the count of turned-over triangles (the
+  // counts cover the triangles around the patch, outside which nothing changes): 0 with
+  // nothing kept is the DFFD itself.
+  long best = 0;
+  size_t best_size = 0;
+  size_t best_remaining = 0;
+  bool first_review = true;
+  for (int round = 0; round <= kRounds; ++round) {
+    relax(x, stride);
+    // The fill fades in with the squeeze (sigma), so that over an animation the guard
+    // takes over gradually; a triangle still turned over takes it fully.
+    for (size_t i = 0; i < patch_size_; ++i) {
+      const uint32_t v = patch_[i];
+      for (size_t k = 0; k < 3; ++k) {
+        const double u = u0_[3 * i + k] + sigma * (u_[3 * i + k] - u0_[3 * i + k]);
+        x[stride * v + k] = static_cast<T>(neutral_[3 * v + k] + u);
+      }
+    }
+    size_t made = 0;
+    const size_t bad = review(x, stride, moved, freeze, &made, &flipped_before, &flipped_after);
+    if (first_review) best_remaining = flipped_before;
+    first_review = false;
+    const long net = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+    if (net < best) {
+      best = net;
+      best_remaining = flipped_after;
+      best_size = snapshot(x, stride, best_v_, best_x_);
+    }
+    if (bad == 0 || freeze) break;
+    // No progress since the last round (the fold is not the patch's size): stop.
+    if (round > 0 && bad >= last_bad) break;
+    last_bad = bad;
+    // Too little room: the patch grows around what is still squeezed. When it cannot
+    // grow any more, what the fill itself squeezed goes back to the DFFD for one last fill.
+    sigma = 1;
+    rings *= 2;
+    const size_t before = patch_size_;
+    for (size_t i = 0; i < bad; ++i) add(front_[i]);
+    grow(bad, rings, moved);
+    load(x, stride, before);
+    if (patch_size_ == before) {
+      if (made == 0) break;
+      freeze = true;
+      review(x, stride, moved, true, &made, &flipped_before, &flipped_after);
+    }
+  }
+  // The best round stays (the DFFD, undone, when no fill leaves fewer triangles turned
+  // over: do no harm). The patch only grows, so the best round's vertices are in it.
+  const long last = static_cast<long>(flipped_after) - static_cast<long>(flipped_before);
+  if (last > best || best_size == 0) {
+    undo(x, stride);
+    for (size_t i = 0; i < best_size; ++i) {
+      const uint32_t v = best_v_[i];
+      for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(best_x_[3 * i + k]);
+    }
+  }
+  remaining_ = best_remaining;
+  return best;
 }
 
 template size_t FoldGuard::run<float>(float*, size_t, uint64_t, const uint8_t*);
 template size_t FoldGuard::run<double>(double*, size_t, uint64_t, const uint8_t*);
+// Used from fold_untangle.cpp: without these, only the inlining of an -O2 build hides the
+// missing definitions (a Release build fails to link).
+template double FoldGuard::ratio<float>(const float*, size_t, size_t) const;
+template double FoldGuard::ratio<double>(const double*, size_t, size_t) const;
 
 }  // namespace m4face::deform

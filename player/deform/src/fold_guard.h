@@ -1,50 +1,56 @@
 // The fold guard: keeps the skin from folding over itself where a frame's DFFD squeezes
 // it harder than its control points are spaced (a lip corner pulled past its neighbour,
-// a brow or an ear at the range limit). Not part of docs/method.md's DFFD: this player's
-// answer to the folds the weighted DFFD alone produces at large amplitudes.
+// a brow or an ear at the range limit). Not part of METHOD.md: this player's answer to
+// the folds the weighted DFFD alone produces at large amplitudes.
 //
-// Runs after the regions' DFFD and the lid rotation, before the rigid head motion, on the
-// skin of the regions that moved this frame. One solver, on one patch, in one pass
-// (fold_guard.cpp has the formulas):
+// Runs after the regions' DFFD and the lid rotation, before the rigid head motion, on
+// the skin of the regions that moved this frame. A triangle whose signed area, projected
+// on its neutral normal, falls below kSqueeze of its neutral area is squeezed. Its
+// movable corners and kRings rings around them form a patch, whose displacements u are
+// replaced by a thin-plate fill: the minimum of sum_r |(L u)_r|^2 over the rows r (the
+// patch's vertices and the held feature points next to them), L the mean-value-weighted
+// Laplacian of the neutral skin, the skin around the patch fixed (conjugate gradients,
+// matrix-free). Mean-value weights reproduce linear fields on flat rings, so rigid and
+// evenly stretching motion passes through the fill unchanged however unevenly the mesh
+// is tessellated. The fill is blended with the DFFD by sigma, 0 at kSqueeze and 1 at
+// half of it, so that over an animation the guard fades in instead of popping.
 //
-//   r_t    a triangle's signed area projected on its neutral normal, over its neutral
-//          area: 1 at rest, 0 flat, < 0 turned over;
-//   phi_t  how squeezed it is: 0 at or above kOnset, rising smoothly to 1 at kFull;
-//   rho_v  a vertex's freedom: phi of its squeezed triangles, less kFalloff per ring away
-//          from them (the largest such value; 0 outside the patch);
+// Then each triangle around the patch is reviewed: one still squeezed makes the patch
+// grow around it (rings doubling, at full strength, a few rounds, while the count of such
+// triangles falls); where the patch cannot grow, vertices of triangles the fill itself
+// squeezed go back to the DFFD for a last fill. The round that leaves the fewest
+// triangles turned over stays, and none if none leaves fewer than the DFFD (do no harm).
 //
-//   the patch's positions p minimise
-//     F(p) = sum_t psi(kOnset - r_t)                            (lift squeezed triangles)
-//          + 1/2 kStiffness sum_e |d_e|^2 / l_e^2              (keep the DFFD's shape)
-//          + 1/2 sum_v kappa_v |p_v - x_v|^2,  kappa_v = kAnchor S_v (1 - rho_v) / rho_v
-//   psi a C2 penalty that is 0 above kOnset (its curvature grows from 0 over kSoft); d_e
-//   the change of edge e from the DFFD x, l_e its neutral length; S_v the edge term's
-//   stiffness at v. Gauss-Newton, a fixed number of steps of a fixed number of Jacobi-
-//   preconditioned conjugate-gradient iterations, each step scaled to at most kMaxStep
-//   edge lengths, from the DFFD.
+// A thin plate mends a fold around a held point exactly but overshoots where a squeeze
+// has to spread wide (a brow pushed down onto the lid); so when skin is still turned over
+// after it, the whole procedure runs again from the DFFD with a membrane term added,
+// mu sum_edges |u_i - u_j|^2, and the fill that leaves fewer triangles turned over stays.
 //
-// The rule this applies (the conformance check fap.continuity judges it): the guard's
-// result is a continuous function of the DFFD's positions, so a FAP ramp gives a
-// continuous motion, and it starts acting early. Every term fades in: a triangle
-// crossing kOnset adds no penalty, no curvature and frees no vertex (rho = 0 pins it:
-// kappa is infinite); a vertex enters the patch pinned and is freed gradually; no
-// threshold, retry, branch or iteration count depends on the frame's values (only which
-// plans moved). kOnset is far above the fold, so that on a ramp from 0 to a limit that
-// folds, the correction grows over most of the ramp: a vertex the DFFD barely moves and
-// the guard moves never takes its whole correction in the last few steps (the check
-// compares each vertex's largest step with its mean step).
+// The untangler (fold_untangle.cpp) lifts turned-over (or nearly) triangles by a penalty
+// on their ratios, Gauss-Newton, the skin free to bulge out of its surface, changing the
+// rest as little as it can. It runs first, from the DFFD; only where it leaves skin turned
+// over do the fills above run, and then the untangler again after them (a fill is linear
+// in the displacements: where a point travels further than the skin ahead of it is wide,
+// every fill folds that skin, however large its patch).
 //
-// Never moved: the feature points a FAP moves this frame (`held`: they keep its
-// displacement exactly), border control points, vertices of regions that did not move
-// this frame (the FAP's locality), and anything that is not skin, except where a vertex
-// may give way next to a held point (`give_way`: the triangles around a moving feature
-// point are its FAP's; a triangle between a held point and vertices that may not move
-// could not turn back otherwise). A feature point whose FAPs are neutral is skin like any
-// other here.
+// Where a triangle between a held point and vertices that may not move stays turned over,
+// the untangler's last pass lets the held point's one-ring give way (border points and
+// regions that did not move included; gave_way() says which plans): the triangles around
+// a moving feature point are its FAP's (the conformance probe's locality says the same).
+//
+// Otherwise never moved: the feature points a FAP moves this frame (they keep its
+// displacement exactly: `held`), border control points, vertices of regions that did not
+// move this frame (the FAP's locality), and anything that is not skin. A feature point whose FAPs
+// are neutral is skin like any other here: at the range limits one FAP's point can pass
+// another's (raise_ear pulls the top of the ear below its lobe, 10.3, which pull_ear
+// moves), and the skin between them can only stay unfolded if the second point gives way.
 //
 // One instance per Deformer; apply() allocates nothing. Only the screen looks at every
-// triangle of the moved plans (a float test each); the solver works on the patch. Its
-// time is bounded by the patch size (kMaxFree vertices) and the fixed iteration counts.
+// triangle of the moved plans (a float test each); everything after it works on the
+// squeezed triangles it found and the patches around them. Its time is bounded by the patch
+// size limit and the solvers' iteration limits: at most two fills of four rounds of 250
+// conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
+// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
 #pragma once
 
 #include <cstddef>
@@ -58,14 +64,19 @@ namespace m4face::deform {
 
 class FoldGuard {
  public:
-  // The ratio below which a triangle counts as squeezed (see above).
-  static constexpr double kOnset = 0.4;
+  // A triangle counts as squeezed below this signed projected area ratio: nearly turned
+  // over. (At 0.1 or 0.25 the guard also reshaped skin that was only strongly foreshortened,
+  // such as a lip rolling in, and streams that never folded, xface/joy.fap, disgust.fap,
+  // gained jumps of up to 1 cm; at 0.02 they are left exactly as the DFFD has them.)
+  static constexpr double kSqueeze = 0.02;
+  // The untangler's free set's size limit (fold_untangle.cpp), in vertices.
+  static constexpr size_t kUntangleMaxFree = 1200;
 
   FoldGuard() = default;
   // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
   // guard may move the vertex. `plan`: #V, the index (< 64) of the region plan whose DFFD
   // moves the vertex, or -1.
-  // `give_way`: #V or empty, 1 where the guard may move a vertex next to a held one
+  // `give_way`: #V or empty, 1 where the untangler may move a vertex next to a held one
   // although `movable` or this frame's plans do not let it (border points, still regions).
   FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
             std::span<const uint8_t> movable, std::span<const int8_t> plan,
@@ -74,82 +85,144 @@ class FoldGuard {
   // Relaxes the squeezed skin of the plans in `moved_plans` (bit i: plan i moved) in
   // `x` (#V positions, `stride` values apart, the first three x y z). `held`: #V, or
   // null; a movable vertex with held[v] != 0 stays this frame (the deformer holds the
-  // feature points its FAPs move). Returns how many vertices it may have changed;
-  // changed() lists them.
+  // feature points its FAPs move). Returns how many vertices it changed; changed() lists
+  // them.
   size_t apply(float* x, size_t stride, uint64_t moved_plans, const uint8_t* held = nullptr) {
     return run(x, stride, moved_plans, held);
   }
   size_t apply(double* x, size_t stride, uint64_t moved_plans, const uint8_t* held = nullptr) {
     return run(x, stride, moved_plans, held);
   }
-  std::span<const uint32_t> changed() const { return {changed_.data(), changed_count_}; }
+  std::span<const uint32_t> changed() const { return {patch_.data(), patch_size_}; }
   // The plans (bit i: plan i) of the changed vertices that are outside `moved_plans`: the
   // ones that gave way next to a held point this frame.
   uint64_t gave_way() const { return gave_way_; }
+  // The untangling stage (fold_untangle.cpp) on or off; on by default. Off only to show
+  // what the fills alone leave.
+  void set_untangle(bool on) { untangle_on_ = on; }
 
  private:
   template <class T>
-  size_t run(T* x, size_t stride, uint64_t moved, const uint8_t* held);
+  size_t run(T* x, size_t stride, uint64_t moved_plans, const uint8_t* held);
   template <class T>
-  double ratio(const T* x, size_t stride, size_t t) const;
+  long attempt(T* x, size_t stride, uint64_t moved, size_t seeds, double sigma, double membrane);
   double ratio_of(const double* a, const double* b, const double* c, size_t t) const;
   float quick_ratio(const float* x, size_t t) const;  // x: 4 floats per vertex, 16-byte aligned
-  // May the guard move v this frame?
-  bool free_able(uint32_t v, uint64_t moved) const;
   template <class T>
-  bool pass(T* x, size_t stride, uint64_t moved, bool at_frame);
-  template <class T>
-  void build_patch(const T* x, size_t stride, uint64_t moved);
-  template <class T>
-  void solve(const T* x, size_t stride);
-  template <class T>
-  double fold_amplitude(const T* x, size_t stride, size_t t, double* b, double* c) const;
-  // Vertex v's coordinate k at mu_ times the frame's motion.
-  template <class T>
-  double at(const T* x, size_t stride, uint32_t v, size_t k) const {
-    const double n = neutral_[3 * v + k];
-    return n + mu_ * (double(x[stride * v + k]) - n);
+  double ratio(const T* x, size_t stride, size_t t) const;
+  bool movable_now(uint32_t v, uint64_t moved) const {
+    return movable_[v] && !(held_ && held_[v]) && ((moved >> plan_[v]) & 1);
   }
-  double mu_ = 1;
-  const double* pos(uint32_t v, const double* fixed) const {
-    return stamp_[v] == mark_ ? &p_[3 * slot_[v]] : fixed;
+  // The untangler's: movable_now, or next to a held point and allowed to give way.
+  bool untangle_movable(uint32_t v, uint64_t moved) const {
+    return movable_now(v, moved) ||
+           (un_give_way_ && held_ && give_way_[v] && !held_[v] && next_to_held(v));
   }
+  bool next_to_held(uint32_t v) const {
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
+      if (held_[adj_[e]]) return true;
+    return false;
+  }
+  // The untangler's candidate triangles (cand_): the screen's squeezed ones (low_) and
+  // those around the vertices changed since (patch_), in triangle order.
+  void untangle_candidates();
+  void new_patch();  // an empty patch (changed() lists nothing until add())
+  void add(uint32_t v);
+  void laplacian_weights(std::span<const uint32_t> triangles);
+  uint32_t next_mark();
+  template <class T>
+  void load(const T* x, size_t stride, size_t from);
+  void grow(size_t front_size, int rings, uint64_t moved);
+  template <class T>
+  void relax(const T* x, size_t stride);
+  template <class T>
+  double ratio_before(const T* x, size_t stride, size_t t) const;
+  template <class T>
+  size_t review(T* x, size_t stride, uint64_t moved, bool freeze, size_t* made,
+                size_t* flipped_before, size_t* flipped_after);
+  template <class T>
+  size_t snapshot(const T* x, size_t stride, std::vector<uint32_t>& v,
+                  std::vector<double>& p) const;
+  template <class T>
+  void undo(T* x, size_t stride) const;
+  // The untangler (fold_untangle.cpp): returns how many vertices it moved. With
+  // `only_if_clean` (the first try, before the fills) it keeps its result only if nothing
+  // is left turned over, and does not let skin give way; `clean` says which it was.
+  template <class T>
+  size_t untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean = false,
+                  bool* clean = nullptr);
+  template <class T>
+  long un_pass(const T* x, size_t stride, uint64_t moved, int rings);
+  template <class T>
+  const double* un_pos(const T* x, size_t stride, uint32_t v, double* tmp) const;
+  template <class T>
+  double un_ratio(const T* x, size_t stride, size_t t) const;
+  template <class T>
+  void un_grow(const T* x, size_t stride, uint64_t moved, bool first, int rings);
+  template <class T>
+  double un_energy(const T* x, size_t stride, size_t* flipped, size_t* low) const;
+  bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
+  bool untangle_on_ = true;
 
-  std::vector<double> neutral_;          // #V by 3
-  std::vector<uint32_t> tris_;           // #T by 3, skin triangles with a vertex that may move
-  std::vector<double> tri_scale_;        // #T by 3: neutral normal / its squared length
-  std::vector<V4f> tri_scale4_;          // #T: the same in float, padded
-  std::vector<uint64_t> tri_plans_;      // #T: plans of the triangle's vertices
-  std::vector<uint32_t> adj_off_, adj_;  // #V + 1, the skin one-ring of each vertex (CSR)
-  std::vector<uint32_t> vt_off_, vt_;    // #V + 1, the guard's triangles around each vertex
-  std::vector<double> edge_w_;           // per entry of adj_: 1 / squared neutral length
-  std::vector<double> step_len_;         // #V: the mean neutral edge length at v
+  std::vector<double> neutral_;              // #V by 3
+  std::vector<uint32_t> tris_;               // #T by 3, the skin triangles with a movable vertex
+  std::vector<double> tri_scale_;            // #T by 3: neutral normal / its squared length
+  std::vector<V4f> tri_scale4_;              // #T: the same in float, padded
+  std::vector<uint64_t> tri_plans_;          // #T: plans of the triangle's vertices
+  std::vector<uint32_t> adj_offsets_, adj_;  // #V + 1, the skin one-ring of each vertex
+  std::vector<uint32_t> vt_offsets_, vt_;    // #V + 1, the guard's triangles around each vertex
   std::vector<uint8_t> movable_, give_way_;
   std::vector<int8_t> plan_;
+  uint64_t gave_way_ = 0;     // this frame's
+  bool un_give_way_ = false;  // this untangling pass may use give_way_
 
   // Per-frame scratch, sized at construction.
-  const uint8_t* held_ = nullptr;
-  uint64_t gave_way_ = 0;
-  uint32_t mark_ = 0, ring_mark_ = 0, tri_mark_ = 0;
-  std::vector<uint32_t> stamp_, slot_, ring_stamp_, tri_stamp_;
-  size_t free_ = 0, low_count_ = 0, tri_count_ = 0;
-  std::vector<uint32_t> changed_, changed_stamp_;  // the frame's changed vertices
-  uint32_t changed_mark_ = 0;
-  size_t changed_count_ = 0;
-  std::vector<uint32_t> free_v_;            // the patch's vertices, in order of entry
-  std::vector<uint32_t> low_;               // this frame's squeezed triangles
-  std::vector<double> phi_, phi2_;          // per entry of low_: its phi (first B, C)
-  std::vector<uint32_t> front_, next_;      // the freedom's breadth-first frontiers
-  std::vector<uint32_t> ptris_;             // the triangles with a corner in the patch
-  std::vector<double> rho_, kappa_;         // per slot
-  std::vector<double> p_, ref_, g_, diag_;  // per slot, 3 (diag_: 1)
-  std::vector<double> d_, r_, z_, s_, hs_;  // per slot, 3: the CG's vectors
-  std::vector<double> tri_grad_, tri_c_;    // per entry of ptris_: d r / d corners (9), psi''
-  std::vector<uint32_t> e_off_;             // per slot + 1: its edges in e_*
-  std::vector<int32_t> e_slot_;             // the neighbour's slot, -1 fixed
-  std::vector<double> e_w_, e_pos_;         // stiffness x 1 / l^2; a fixed neighbour's x
+  std::vector<uint32_t> stamp_, slot_, tri_stamp_, ring_stamp_;
+  uint32_t frame_ = 0, ring_mark_ = 0, tri_mark_ = 0;
+  const uint8_t* held_ = nullptr;          // this frame's
+  double membrane_ = 0;                    // this fill's membrane weight
+  size_t remaining_ = 0;                   // triangles turned over after the last attempt
+  std::vector<uint32_t> seeds_, saved_v_;  // the squeezed corners; the first fill's patch
+  std::vector<double> saved_x_;            // and its positions
+  std::vector<uint32_t> best_v_;           // an attempt's best round: its patch
+  std::vector<double> best_x_;             // and positions
+  std::vector<uint32_t> patch_;            // vertices in the patch, in order of entry
+  std::vector<uint32_t> front_, next_;     // breadth-first frontiers
+  size_t patch_size_ = 0;
+  std::vector<double> u0_, u_;   // per slot: the DFFD's displacement, the fill's
+  std::vector<uint8_t> frozen_;  // per slot: held at the DFFD's place (the fill folded it)
+  std::vector<double> b_, res_, dir_, ap_;  // per slot, the solver's vectors
+  // The solve's rows as a compact sparse matrix over slots (see relax()).
+  std::vector<uint32_t> row_ptr_, col_;
+  std::vector<int32_t> self_;
+  std::vector<double> val_, q0_;
+  // Per entry of adj_ (v -> m): the weight of m in v's Laplacian row, and of v in m's.
+  std::vector<double> w_out_, w_in_;
+  // The untangler's: free vertices (un_stamp_[v] == un_mark_) and their slots, positions,
+  // the fills' positions, the solver's vectors; the triangles with a free corner; per
+  // entry of adj_, 1 / the edge's squared neutral length.
+  std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_;
+  // This frame's triangles below kSqueeze at the screen (in order), and the untangler's
+  // candidates: nothing else can be below its trigger, so it never scans the whole mesh.
+  std::vector<uint32_t> low_, cand_;
+  size_t low_count_ = 0, cand_count_ = 0;
+  uint32_t un_mark_ = 0;
+  size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
+  std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_,
+      un_best_p_;
+  std::vector<uint8_t> un_active_;
+  // The free vertices' edges (un_grow): per free slot its range, the neighbour, its slot
+  // (-1: fixed) and position when fixed, 1 / the edge's squared neutral length.
+  std::vector<uint32_t> un_e_off_, un_e_m_;
+  std::vector<int32_t> un_e_slot_;
+  std::vector<double> un_e_pos_, un_e_w_;
+  std::vector<double> un_grad_;  // per entry of un_tris_, 9: d r / d corners, once per step
+  std::vector<double> un_edge_w_;
 };
 
+// Defined here, not in fold_guard.cpp: fold_untangle.cpp uses it too, and a template
+// defined in one file links from another only while that file happens to emit a copy
+// (RelWithDebInfo's -O2 does; Release's -O3 inlines every use and emits none).
 template <class T>
 double FoldGuard::ratio(const T* x, size_t stride, size_t t) const {
   double p[3][3];

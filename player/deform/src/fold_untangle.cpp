@@ -1,0 +1,440 @@
+// The fold guard's last stage: untangling what the linear fills leave turned over.
+//
+// A fill is linear in the displacements, so where a feature point moves further than the
+// skin ahead of it is wide (a brow pushed onto the lid, an ear pulled down past its
+// attachment) every smooth fill folds that skin, however large the patch. The folds can
+// still go: the skin can bulge out of its surface, the way real skin bunches. This stage
+// looks for such a shape directly. Over the turned-over (or nearly) triangles' movable
+// corners and a few rings around them it minimises
+//
+//   F(p) = 1/2 sum_t max(0, kTarget - r_t(p))^2 + 1/2 kStiffness sum_e |d_e|^2 / l_e^2
+//
+// r_t the triangle's signed area projected on its neutral normal, over its neutral area
+// (1 at rest, <= 0 turned over); d_e the change of edge e's vector from the fill's
+// result, l_e its neutral length (so that the skin keeps the fill's shape where nothing
+// folds). A quadratic penalty, not a barrier: it starts from skin that is already turned
+// over. Gauss-Newton: each step solves the linearised problem by preconditioned conjugate
+// gradients (matrix-free) and backtracks until F falls. It stops when every triangle is
+// above kDone, or after kSteps steps; while triangles stay turned over the free set grows
+// by kRings rings, at most kGrowths times. When that pass leaves skin turned over, a
+// second one starts again with as many rings as the bad triangles' corners travelled
+// (the skin ahead of a point has to make room for all of its travel; when the fills gave
+// up, the untangler starts from the DFFD itself), and a third lets the held points'
+// one-ring give way (see untangle()). The pass that turns the most triangles back stays,
+// none if none helps. Otherwise nothing that the fills hold moves (held feature points,
+// border control points, regions that did not move), so the FAP's locality is kept.
+// Bounded: three passes of at most 3 x 40 steps of 40 CG iterations over at most
+// kMaxFree vertices; allocation-free (the buffers are the guard's, sized at construction).
+#include <algorithm>
+#include <cmath>
+
+#include "fold_guard.h"
+
+namespace m4face::deform {
+namespace {
+
+constexpr double kTrigger = 0.005;    // untangle when a triangle is below this ratio
+constexpr double kTarget = 0.2;       // the penalty pushes triangles up to this ratio
+constexpr double kDone = 0.02;        // done when every triangle is above this
+constexpr double kStiffness = 0.003;  // the edge term's weight against the penalty's
+constexpr int kRings = 3;
+constexpr int kMaxRings = 24;
+constexpr int kGrowths = 2;
+constexpr int kSteps = 40;
+constexpr int kCgSteps = 40;
+constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
+
+// d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
+// r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
+void ratio_gradient(const double* a, const double* b, const double* c, const double* q,
+                    double g[3][3]) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  g[1][0] = w[1] * q[2] - w[2] * q[1];
+  g[1][1] = w[2] * q[0] - w[0] * q[2];
+  g[1][2] = w[0] * q[1] - w[1] * q[0];
+  g[2][0] = q[1] * u[2] - q[2] * u[1];
+  g[2][1] = q[2] * u[0] - q[0] * u[2];
+  g[2][2] = q[0] * u[1] - q[1] * u[0];
+  for (size_t k = 0; k < 3; ++k) g[0][k] = -g[1][k] - g[2][k];
+}
+
+}  // namespace
+
+// Positions of vertex v during the untangling: its free slot's, or x's.
+template <class T>
+const double* FoldGuard::un_pos(const T* x, size_t stride, uint32_t v, double* tmp) const {
+  if (un_stamp_[v] == un_mark_) return &un_p_[3 * un_slot_[v]];
+  for (size_t k = 0; k < 3; ++k) tmp[k] = double(x[stride * v + k]);
+  return tmp;
+}
+
+template <class T>
+double FoldGuard::un_ratio(const T* x, size_t stride, size_t t) const {
+  double ta[3], tb[3], tc[3];
+  return ratio_of(un_pos(x, stride, tris_[3 * t], ta), un_pos(x, stride, tris_[3 * t + 1], tb),
+                  un_pos(x, stride, tris_[3 * t + 2], tc), t);
+}
+
+// First (`first`): the movable corners of the moved plans' triangles below kTrigger, and
+// `rings` rings around them, make the free set. Later: the set grows by `rings` rings
+// around the corners of its triangles that are still turned over.
+template <class T>
+void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, int rings) {
+  size_t front = 0;
+  // Frees v (at its place in x) if it may move; true if it was added.
+  auto free = [&](uint32_t v) {
+    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !untangle_movable(v, moved))
+      return false;
+    un_stamp_[v] = un_mark_;
+    un_slot_[v] = static_cast<uint32_t>(un_free_);
+    un_v_[un_free_] = v;
+    for (size_t k = 0; k < 3; ++k)
+      un_p_[3 * un_free_ + k] = un_ref_[3 * un_free_ + k] = double(x[stride * v + k]);
+    ++un_free_;
+    return true;
+  };
+  auto take = [&](uint32_t v) {
+    if (free(v)) front_[front++] = v;
+  };
+  if (first) {
+    // rings < 0: as many rings as the furthest-moved corner of a bad triangle has moved,
+    // in edge lengths: the skin ahead of a point has to make room for all its travel.
+    double reach = 0;
+    un_stuck_ = 0;
+    for (size_t i = 0; i < cand_count_; ++i) {
+      const uint32_t t = cand_[i];
+      if (!(tri_plans_[t] & moved)) continue;
+      const double r = ratio(x, stride, t);
+      if (r >= kTrigger) continue;
+      bool stuck = true;
+      for (size_t k = 0; k < 3; ++k) stuck = stuck && !untangle_movable(tris_[3 * t + k], moved);
+      un_stuck_ += stuck && r <= 0;  // turned over, and no corner may move
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t v = tris_[3 * t + k];
+        take(v);
+        double d2 = 0, edges = 0;
+        for (size_t j = 0; j < 3; ++j)
+          d2 += (double(x[stride * v + j]) - neutral_[3 * v + j]) *
+                (double(x[stride * v + j]) - neutral_[3 * v + j]);
+        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) edges += un_edge_w_[e];
+        const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
+        if (degree > 0 && edges > 0) reach = std::max(reach, std::sqrt(d2 * edges / degree));
+      }
+    }
+    if (rings < 0) rings = std::clamp(static_cast<int>(std::ceil(1.5 * reach)), kRings, kMaxRings);
+  } else {
+    const uint32_t seen = next_mark();
+    for (size_t i = 0; i < un_tri_count_; ++i) {
+      const uint32_t t = un_tris_[i];
+      if (un_ratio(x, stride, t) > 0) continue;
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t v = tris_[3 * t + k];
+        if (ring_stamp_[v] == seen) continue;
+        ring_stamp_[v] = seen;
+        if (un_stamp_[v] == un_mark_)
+          front_[front++] = v;  // grow from it again
+        else
+          take(v);
+      }
+    }
+  }
+  for (int ring = 0; ring < rings && front > 0; ++ring) {
+    size_t next = 0;
+    for (size_t i = 0; i < front; ++i) {
+      const uint32_t p = front_[i];
+      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
+        const uint32_t n = adj_[e];
+        if (free(n)) next_[next++] = n;
+      }
+    }
+    std::swap(front_, next_);
+    front = next;
+  }
+  // The triangles with a free corner.
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  un_tri_count_ = 0;
+  for (size_t i = 0; i < un_free_; ++i) {
+    const uint32_t v = un_v_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      un_tris_[un_tri_count_++] = t;
+    }
+  }
+  // The free vertices' edges, with the neighbour's slot (-1: fixed, with its position), so
+  // that the solver's edge loops read flat arrays instead of stamps over every vertex.
+  size_t ne = 0;
+  un_e_off_[0] = 0;
+  for (size_t i = 0; i < un_free_; ++i) {
+    const uint32_t v = un_v_[i];
+    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+      const uint32_t m = adj_[e];
+      un_e_m_[ne] = m;
+      un_e_w_[ne] = un_edge_w_[e];
+      if (un_stamp_[m] == un_mark_) {
+        un_e_slot_[ne] = static_cast<int32_t>(un_slot_[m]);
+      } else {
+        un_e_slot_[ne] = -1;
+        for (size_t k = 0; k < 3; ++k) un_e_pos_[3 * ne + k] = double(x[stride * m + k]);
+      }
+      ++ne;
+    }
+    un_e_off_[i + 1] = static_cast<uint32_t>(ne);
+  }
+}
+
+// F at the current free positions; counts the triangles at or below 0 and below kDone.
+template <class T>
+double FoldGuard::un_energy(const T* x, size_t stride, size_t* flipped, size_t* low) const {
+  double f = 0;
+  *flipped = *low = 0;
+  for (size_t i = 0; i < un_tri_count_; ++i) {
+    const double r = un_ratio(x, stride, un_tris_[i]);
+    *flipped += r <= 0;
+    *low += r < kDone;
+    if (r < kTarget) f += 0.5 * (kTarget - r) * (kTarget - r);
+  }
+  for (size_t i = 0; i < un_free_; ++i) {
+    const uint32_t v = un_v_[i];
+    for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+      const int32_t ms = un_e_slot_[e];
+      const bool mfree = ms >= 0;
+      if (mfree && un_e_m_[e] < v) continue;  // each free-free edge once
+      const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
+      double d2 = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
+        const double d = (un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm);
+        d2 += d * d;
+      }
+      f += 0.5 * kStiffness * d2 * un_e_w_[e];
+    }
+  }
+  return f;
+}
+
+template <class T>
+long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
+  if (++un_mark_ == 0) {
+    std::fill(un_stamp_.begin(), un_stamp_.end(), 0);
+    un_mark_ = 1;
+  }
+  // The one-ring of every held point may give way (see give_way_, untangle_movable): a
+  // triangle between a held point and two vertices that may not move cannot turn back
+  // otherwise.
+  un_free_ = 0;
+  un_tri_count_ = 0;
+  un_grow(x, stride, moved, true, rings);
+  if (un_free_ == 0) return 0;
+  size_t flipped = 0, low = 0;
+  un_energy(x, stride, &flipped, &low);
+  if (flipped == 0 && low == 0) return 0;
+  for (int growth = 0; growth <= kGrowths; ++growth) {
+    const size_t n = 3 * un_free_;
+    for (int step = 0; step < kSteps; ++step) {
+      const double f0 = un_energy(x, stride, &flipped, &low);
+      if (low == 0) break;  // every triangle above kDone
+      // Gradient and the Gauss-Newton system's diagonal (for the preconditioner).
+      std::fill_n(un_g_.begin(), n, 0.0);
+      std::fill_n(un_diag_.begin(), un_free_, 0.0);
+      for (size_t i = 0; i < un_tri_count_; ++i) {
+        const uint32_t t = un_tris_[i];
+        double ta[3], tb[3], tc[3], g[3][3];
+        const double* a = un_pos(x, stride, tris_[3 * t], ta);
+        const double* b = un_pos(x, stride, tris_[3 * t + 1], tb);
+        const double* c = un_pos(x, stride, tris_[3 * t + 2], tc);
+        const double r = ratio_of(a, b, c, t);
+        un_active_[i] = r < kTarget;
+        if (!un_active_[i]) continue;
+        ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
+        for (size_t k = 0; k < 3; ++k)
+          for (size_t j = 0; j < 3; ++j) un_grad_[9 * i + 3 * k + j] = g[k][j];  // for apply_h
+        for (size_t k = 0; k < 3; ++k) {
+          const uint32_t v = tris_[3 * t + k];
+          if (un_stamp_[v] != un_mark_) continue;
+          const size_t s = un_slot_[v];
+          for (size_t j = 0; j < 3; ++j) un_g_[3 * s + j] -= (kTarget - r) * g[k][j];
+          un_diag_[s] += g[k][0] * g[k][0] + g[k][1] * g[k][1] + g[k][2] * g[k][2];
+        }
+      }
+      for (size_t i = 0; i < un_free_; ++i) {
+        for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+          const int32_t ms = un_e_slot_[e];
+          const bool mfree = ms >= 0;
+          const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
+          const double w = kStiffness * un_e_w_[e];
+          for (size_t k = 0; k < 3; ++k) {
+            const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
+            un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
+          }
+          un_diag_[i] += w;
+        }
+      }
+      // H d = -g by preconditioned conjugate gradients; H = sum over the active triangles
+      // of grad r grad r^T, plus the edge term's Laplacian.
+      auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
+        std::fill_n(out.begin(), n, 0.0);
+        for (size_t i = 0; i < un_tri_count_; ++i) {
+          if (!un_active_[i]) continue;
+          // The step's gradients (the positions do not change during the solve).
+          const uint32_t t = un_tris_[i];
+          double g[3][3];
+          for (size_t k = 0; k < 9; ++k) g[k / 3][k % 3] = un_grad_[9 * i + k];
+          double dot = 0;
+          for (size_t k = 0; k < 3; ++k) {
+            const uint32_t v = tris_[3 * t + k];
+            if (un_stamp_[v] != un_mark_) continue;
+            const double* d = &in[3 * un_slot_[v]];
+            dot += g[k][0] * d[0] + g[k][1] * d[1] + g[k][2] * d[2];
+          }
+          for (size_t k = 0; k < 3; ++k) {
+            const uint32_t v = tris_[3 * t + k];
+            if (un_stamp_[v] != un_mark_) continue;
+            double* o = &out[3 * un_slot_[v]];
+            for (size_t j = 0; j < 3; ++j) o[j] += dot * g[k][j];
+          }
+        }
+        for (size_t i = 0; i < un_free_; ++i) {
+          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+            const int32_t ms = un_e_slot_[e];
+            const double w = kStiffness * un_e_w_[e];
+            for (size_t k = 0; k < 3; ++k) {
+              out[3 * i + k] +=
+                  w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
+            }
+          }
+        }
+      };
+      std::fill_n(un_d_.begin(), n, 0.0);
+      double rz = 0, bnorm = 0;
+      for (size_t i = 0; i < n; ++i) {
+        un_r_[i] = -un_g_[i];
+        un_z_[i] = un_r_[i] / std::max(un_diag_[i / 3], 1e-30);
+        un_s_[i] = un_z_[i];
+        rz += un_r_[i] * un_z_[i];
+        bnorm += un_r_[i] * un_r_[i];
+      }
+      if (!(bnorm > 0)) break;
+      for (int it = 0; it < kCgSteps; ++it) {
+        apply_h(un_s_, un_hs_);
+        double shs = 0;
+        for (size_t i = 0; i < n; ++i) shs += un_s_[i] * un_hs_[i];
+        if (!(shs > 0)) break;
+        const double alpha = rz / shs;
+        double rr = 0, next = 0;
+        for (size_t i = 0; i < n; ++i) {
+          un_d_[i] += alpha * un_s_[i];
+          un_r_[i] -= alpha * un_hs_[i];
+          rr += un_r_[i] * un_r_[i];
+          un_z_[i] = un_r_[i] / std::max(un_diag_[i / 3], 1e-30);
+          next += un_r_[i] * un_z_[i];
+        }
+        if (rr < 1e-6 * bnorm) break;
+        const double beta = next / rz;
+        rz = next;
+        for (size_t i = 0; i < n; ++i) un_s_[i] = un_z_[i] + beta * un_s_[i];
+      }
+      // Backtracking: the step stays when F falls.
+      for (size_t i = 0; i < n; ++i) un_hs_[i] = un_p_[i];  // the step's start
+      bool fell = false;
+      double s = 1;
+      for (int tries = 0; tries < 8 && !fell; ++tries, s *= 0.5) {
+        for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i] + s * un_d_[i];
+        fell = un_energy(x, stride, &flipped, &low) < f0;
+      }
+      if (!fell) {
+        for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i];
+        break;
+      }
+      if (low == 0) break;  // every triangle above kDone
+    }
+    un_energy(x, stride, &flipped, &low);
+    if (flipped == 0 || growth == kGrowths || un_free_ >= kMaxFree) break;
+    // Still turned over: more room around what is.
+    const size_t before = un_free_;
+    un_grow(x, stride, moved, false, kRings);
+    if (un_free_ == before) break;
+  }
+  un_energy(x, stride, &flipped, &low);
+  // Against the same triangles as they were (the set only grew; nothing else changed).
+  long start = 0;
+  for (size_t i = 0; i < un_tri_count_; ++i) start += ratio(x, stride, un_tris_[i]) <= 0;
+  return static_cast<long>(flipped) - start;
+}
+
+// Up to three passes while skin stays turned over: a few rings around the bad triangles;
+// as many as their corners travelled (un_grow); that again with the one-ring of the held
+// points free to give way (a triangle between a held point and two vertices that may not
+// move cannot turn back otherwise). The pass that turns the most triangles back stays.
+// The screen's squeezed triangles, and every triangle around a vertex changed since (a
+// fill's patch), sorted and without repeats: a triangle outside both is as the screen saw
+// it, at or above kSqueeze, so not below the untangler's trigger.
+void FoldGuard::untangle_candidates() {
+  if (++tri_mark_ == 0) {
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    tri_mark_ = 1;
+  }
+  cand_count_ = 0;
+  for (size_t i = 0; i < low_count_; ++i) {
+    tri_stamp_[low_[i]] = tri_mark_;
+    cand_[cand_count_++] = low_[i];
+  }
+  const size_t sorted = cand_count_;
+  for (size_t i = 0; i < patch_size_; ++i) {
+    const uint32_t v = patch_[i];
+    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
+      const uint32_t t = vt_[e];
+      if (tri_stamp_[t] == tri_mark_) continue;
+      tri_stamp_[t] = tri_mark_;
+      cand_[cand_count_++] = t;
+    }
+  }
+  if (cand_count_ > sorted)
+    std::sort(cand_.begin(), cand_.begin() + static_cast<long>(cand_count_));
+}
+
+template <class T>
+size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_clean, bool* clean) {
+  untangle_candidates();
+  long best = 0;
+  size_t kept = 0, kept_flipped = 0;
+  // Giving way is the last resort: not before the fills have had their try.
+  for (int pass = 0; pass < (only_if_clean ? 2 : 3); ++pass) {
+    un_give_way_ = pass == 2;
+    const long net = un_pass(x, stride, moved, pass == 0 ? kRings : -1);
+    size_t flipped = 0, low = 0;
+    if (un_free_ > 0) un_energy(x, stride, &flipped, &low);
+    flipped += un_stuck_;
+    if (un_free_ > 0 && (net < best || (pass == 0 && net == 0))) {
+      best = net;
+      kept = un_free_;
+      std::copy_n(un_v_.begin(), kept, un_best_v_.begin());
+      std::copy_n(un_p_.begin(), 3 * kept, un_best_p_.begin());
+      kept_flipped = flipped;
+    }
+    if (flipped == 0) break;
+  }
+  un_give_way_ = false;
+  const bool done = kept > 0 && kept_flipped == 0;
+  if (clean) *clean = done;
+  if (only_if_clean && !done) return 0;
+  for (size_t i = 0; i < kept; ++i) {
+    const uint32_t v = un_best_v_[i];
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(un_best_p_[3 * i + k]);
+    add(v);
+    if (!((moved >> plan_[v]) & 1)) gave_way_ |= uint64_t{1} << plan_[v];
+  }
+  return kept;
+}
+
+template size_t FoldGuard::untangle<float>(float*, size_t, uint64_t, bool, bool*);
+template size_t FoldGuard::untangle<double>(double*, size_t, uint64_t, bool, bool*);
+template long FoldGuard::un_pass<float>(const float*, size_t, uint64_t, int);
+template long FoldGuard::un_pass<double>(const double*, size_t, uint64_t, int);
+
+}  // namespace m4face::deform
