@@ -90,6 +90,34 @@ TEST_F(CliRenderBatch, PicturesEqualOneRunPerStream) {
         << " dB";
 }
 
+// The camera options reach the batch's frames as they reach one stream's: the batch drew
+// with the default camera and background whatever was asked (found by the render-speed work).
+TEST_F(CliRenderBatch, CameraAndBackgroundAsForOneStream) {
+  write_synthetic_fap(path("in/a.fap"), 5);
+  const std::string view = " --quiet --size 160x120 --camera side --background '#C03020'";
+  Ran batch = run("render " + quote(path("in/a.fap")) + view + " --out-dir " + quote(path("out")));
+  ASSERT_EQ(batch.code, 0) << batch.err;
+  Ran one = run("render " + quote(path("in/a.fap")) + view + " -o " + quote(path("a_alone.mp4")));
+  ASSERT_EQ(one.code, 0) << one.err;
+  Ran plain = run("render " + quote(path("in/a.fap")) + " --quiet --size 160x120 -o " +
+                  quote(path("a_plain.mp4")));
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const auto x = check_media(path("out/a.mp4"), {2});
+  const auto y = check_media(path("a_alone.mp4"), {2});
+  const auto z = check_media(path("a_plain.mp4"), {2});
+  ASSERT_EQ(x.frames.size(), 1u);
+  ASSERT_EQ(y.frames.size(), 1u);
+  ASSERT_EQ(z.frames.size(), 1u);
+  EXPECT_EQ(x.frames[0], y.frames[0])
+      << psnr_rgb(x.frames[0].data(), y.frames[0].data(), 160, 120) << " dB";
+  EXPECT_NE(x.frames[0], z.frames[0]) << "the view options changed nothing";
+  // A bad option is a usage error before anything is rendered.
+  Ran bad =
+      run("render " + quote(path("in/a.fap")) + " --camera top --out-dir " + quote(path("out2")));
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(path("out2")));
+}
+
 TEST_F(CliRenderBatch, FailingStreamsAreReportedAndTheOthersRender) {
   write_synthetic_fap(path("in/a.fap"), 5);
   {

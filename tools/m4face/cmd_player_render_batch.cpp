@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "cmd_player_camera_options.h"
 #include "cmd_player_common.h"
 #include "cmd_player_render.h"
 #include "command.h"
@@ -100,6 +101,12 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
   if (!checked.ok()) return usage(cmd, checked.error().message);
   const video::FrameFormat size = checked->size;
   const video::AudioTail tail = checked->tail;
+  render::DrawOptions draw;  // --camera, --yaw, --pitch, --background, as run_render
+  render::Image background;  // a --background picture, which `draw` points at
+  if (Status st = apply_camera_options(o.camera, draw, background); !st.ok()) {
+    if (st.error().kind == ErrorKind::kUsage) return usage(cmd, st.error().message);
+    return fail(cmd, st.error().to_string());
+  }
   // Two streams with one base name would write one file.
   std::map<std::string, std::string> by_stem;
   for (const std::string& s : b.streams) {
@@ -188,7 +195,6 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
   if (!renderer.ok()) return fail(cmd, renderer.error().to_string());
   if (Status st = renderer->set_face(*face); !st.ok()) return fail(cmd, st.error().to_string());
   const render::Target target = ctx->target();
-  const render::DrawOptions draw;
   std::vector<float> positions(face->positions.size());
   drive::FapValues values;
 
