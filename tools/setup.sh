@@ -25,6 +25,7 @@ packages=(
   libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
   parallel libyuv-dev
   libstb-dev fonts-dejavu-core
+  nettle-dev
 )
 # Node.js and npm for the npm test tools below: Debian's, unless the machine already has
 # them (a Node.js from elsewhere bundles npm and conflicts with Debian's npm package).

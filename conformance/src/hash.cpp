@@ -5,10 +5,7 @@
 
 #include <zlib.h>
 
-extern "C" {
-#include <libavutil/md5.h>
-#include <libavutil/mem.h>
-}
+#include <nettle/md5.h>
 
 namespace m4face::conformance {
 namespace {
@@ -63,26 +60,22 @@ uint32_t crc32(std::span<const uint8_t> bytes) {
 }
 
 struct Md5::Impl {
-  AVMD5* ctx = nullptr;
+  md5_ctx ctx;
 };
 
 Md5::Md5() : impl_(std::make_unique<Impl>()) {
-  impl_->ctx = av_md5_alloc();
-  if (impl_->ctx) av_md5_init(impl_->ctx);
+  md5_init(&impl_->ctx);
 }
 
-Md5::~Md5() {
-  av_free(impl_->ctx);
-}
+Md5::~Md5() = default;
 
 void Md5::update(std::span<const uint8_t> bytes) {
-  if (impl_->ctx) av_md5_update(impl_->ctx, bytes.data(), bytes.size());
+  md5_update(&impl_->ctx, bytes.size(), bytes.data());
 }
 
 std::string Md5::hex() {
-  if (!impl_->ctx) return {};
-  uint8_t d[16];
-  av_md5_final(impl_->ctx, d);
+  uint8_t d[MD5_DIGEST_SIZE];
+  md5_digest(&impl_->ctx, sizeof d, d);
   static const char* digits = "0123456789abcdef";
   std::string s;
   for (uint8_t b : d) {

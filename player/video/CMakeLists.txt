@@ -24,3 +24,38 @@ if(TARGET m4face_video)
     message(STATUS "libyuv not found (Debian: libyuv-dev): MP4 colour conversion by libswscale")
   endif()
 endif()
+
+# The same library as a module the m4face program opens with dlopen (module/README.md):
+# libm4face_video.so, which exports one symbol, and m4face_video_shim, the program's
+# stand-ins for the module's free and static functions (with the frame-size helpers, which
+# need no FFmpeg, compiled in). Programs linking m4face::video are unaffected.
+if(TARGET m4face_video)
+  set_target_properties(m4face_video m4face_fapu PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  file(RELATIVE_PATH M4FACE_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_FULL_LIBDIR}/m4face)
+  set(M4FACE_MODULE_RELDIR ${M4FACE_MODULE_RELDIR} CACHE INTERNAL "")
+  add_library(m4face_video_module MODULE module/module_entry.cpp)
+  target_link_libraries(m4face_video_module PRIVATE m4face_video)
+  target_compile_definitions(m4face_video_module PRIVATE M4FACE_VERSION="${PROJECT_VERSION}")
+  target_link_options(m4face_video_module PRIVATE
+    LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/module/module.map
+    LINKER:--exclude-libs,ALL LINKER:-Bsymbolic LINKER:--no-undefined LINKER:--as-needed)
+  set_property(TARGET m4face_video_module APPEND PROPERTY LINK_DEPENDS
+               ${CMAKE_CURRENT_SOURCE_DIR}/module/module.map)
+  m4face_target_options(m4face_video_module)
+  # Where the program looks for it (next to bin/ as installed, the same in the build tree).
+  set_target_properties(m4face_video_module PROPERTIES
+    OUTPUT_NAME m4face_video PREFIX lib
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin/${M4FACE_MODULE_RELDIR})
+  install(TARGETS m4face_video_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/m4face)
+
+  add_library(m4face_video_shim OBJECT module/module_shim.cpp src/frame_sink.cpp)
+  target_include_directories(m4face_video_shim PUBLIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/module/include)
+  target_link_libraries(m4face_video_shim PUBLIC m4face_fapu ${CMAKE_DL_LIBS})
+  target_compile_definitions(m4face_video_shim PRIVATE
+    M4FACE_VERSION="${PROJECT_VERSION}" M4FACE_MODULE_RELDIR="${M4FACE_MODULE_RELDIR}"
+    M4FACE_VIDEO_MODULE_FILE="libm4face_video.so")
+  m4face_target_options(m4face_video_shim)
+  add_dependencies(m4face_video_shim m4face_video_module)
+endif()

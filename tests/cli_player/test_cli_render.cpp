@@ -116,9 +116,10 @@ TEST_F(CliRender, TimingsNameEveryPhase) {
     EXPECT_NE(found, std::string::npos) << phase << " after byte " << at << " of\n" << r.err;
     if (found != std::string::npos) at = found;
   }
-  for (const char* phase : {"MP4 writer thread: audio input", "MP4 writer thread: video encoder",
-                            "MP4 writer thread: muxer", "GL thread: library load",
-                            "GL thread: shaders compiled", "GL thread: face upload, a first frame"})
+  for (const char* phase :
+       {"MP4 writer thread: video module (FFmpeg) loaded", "MP4 writer thread: audio input",
+        "MP4 writer thread: video encoder", "MP4 writer thread: muxer", "GL thread: library load",
+        "GL thread: shaders compiled", "GL thread: face upload, a first frame"})
     EXPECT_NE(r.err.find(phase), std::string::npos) << phase << " in\n" << r.err;
   EXPECT_NE(r.err.find(", CPU "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(" cores (idle to it: "), std::string::npos) << r.err;
@@ -129,6 +130,42 @@ TEST_F(CliRender, TimingsNameEveryPhase) {
     ASSERT_EQ(quiet.code, 0) << quiet.err;
     EXPECT_EQ(quiet.err, "") << off;
   }
+}
+
+// The program opens FFmpeg through the video module (player/video/module) only when a
+// command needs it: not linked, and a missing module is a clear error naming the file that
+// leaves no output, while commands without media still work.
+TEST_F(CliRender, VideoModuleIsLoadedOnlyWhenNeeded) {
+  Ran ldd = run("", "", "ldd");  // `ldd m4face`
+  ASSERT_EQ(ldd.code, 0) << ldd.err;
+  ASSERT_NE(ldd.out.find("libstdc++"), std::string::npos) << ldd.out;
+  for (const char* lib :
+       {"libavcodec", "libavformat", "libavutil", "libswscale", "libSDL2", "libx264", "libyuv"})
+    EXPECT_EQ(ldd.out.find(lib), std::string::npos) << lib << " in\n" << ldd.out;
+
+  write_synthetic_fap(path("talk.fap"), 3);
+  const std::string missing = path("no_modules");
+  Ran r =
+      run("render " + quote(path("talk.fap")) + " --size 64x48 --quiet -o " + quote(path("t.mp4")),
+          "", "M4FACE_MODULE_DIR=" + quote(missing));
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find(missing + "/libm4face_video.so: cannot load the video module"),
+            std::string::npos)
+      << r.err;
+  Ran png = run("render " + quote(path("talk.fap")) + " --size 64x48 --quiet --png-dir " +
+                    quote(path("frames")),
+                "", "M4FACE_MODULE_DIR=" + quote(missing));
+  EXPECT_EQ(png.code, 1) << png.err;
+  EXPECT_NE(png.err.find("libm4face_video.so"), std::string::npos) << png.err;
+  EXPECT_EQ(entries(), (std::vector<std::string>{"talk.fap"}));
+  Ran info = run("info " + quote(path("talk.fap")), "", "M4FACE_MODULE_DIR=" + quote(missing));
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("3"), std::string::npos) << info.out;
+  // And with the module where the build puts it, the same render works.
+  Ran ok =
+      run("render " + quote(path("talk.fap")) + " --size 64x48 --quiet -o " + quote(path("t.mp4")));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(check_media(path("t.mp4")).video.decoded_frames, 3);
 }
 
 TEST_F(CliRender, OutputRateResamplesTheStream) {

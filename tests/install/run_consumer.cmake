@@ -18,11 +18,18 @@ file(MAKE_DIRECTORY ${WORK_DIR})
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 foreach(f lib/cmake/m4face/m4faceConfig.cmake lib/pkgconfig/m4face-codec.pc
           include/m4face/base/result.h include/m4face/codec/stream.h
-          share/m4face/default_head/face.json bin/m4face)
+          share/m4face/default_head/face.json bin/m4face lib/m4face/libm4face_video.so)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${prefix}/${f}")
   endif()
 endforeach()
+
+# The installed program opens its installed video module (player/video/module).
+run(${prefix}/bin/m4face render ${SOURCE_DIR}/smile.fap --size 64x48 --quiet
+    -o ${WORK_DIR}/installed.mp4)
+if(NOT EXISTS ${WORK_DIR}/installed.mp4)
+  message(FATAL_ERROR "the installed m4face wrote no ${WORK_DIR}/installed.mp4")
+endif()
 
 # Only the installed tree may be found: no package registry, no system m4face.
 set(ENV{PKG_CONFIG_PATH} ${prefix}/lib/pkgconfig)

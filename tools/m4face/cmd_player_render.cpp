@@ -47,6 +47,7 @@
 #include "m4face/video/audio_reader.h"
 #include "m4face/video/frame_pipeline.h"
 #include "m4face/video/frame_sink.h"
+#include "m4face/video/module.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
 #include "phase_timings.h"
@@ -274,6 +275,9 @@ int run_render(const RenderOptions& o, const char* cmd) {
       last_cpu = cpu;
     };
     mp4_opening = std::async(std::launch::async, [&ms, &out_target] {
+      // The video module (FFmpeg, x264: player/video/module) loads here, beside the GL
+      // library and the face; its error, if any, is Mp4Writer::open's.
+      if (video::load_video_module().ok()) ms.on_open_step("video module (FFmpeg) loaded");
       return video::Mp4Writer::open(out_target.path, ms);
     });
   }

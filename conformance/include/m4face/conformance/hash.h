@@ -1,6 +1,6 @@
 // The decoded frames' canonical serialisation, and the MD5 and CRC-32 over it that
 // `m4face check --hash`, `--verify` and `--framecrc` print (conformance/README.md "Frame
-// hashes" documents the layout). MD5 is libavutil's av_md5, CRC-32 zlib's crc32.
+// hashes" documents the layout). MD5 is Nettle's md5, CRC-32 zlib's crc32.
 #pragma once
 
 #include <array>

@@ -18,6 +18,8 @@ struct AudioPlayerSettings {
   int device_buffer = 1024;   // sample frames per SDL callback (latency: about 21 ms at 48 kHz)
 };
 
+// Its members are virtual so that a program that opens this module with dlopen (the m4face
+// program: player/video/module/README.md) reaches them through the object alone.
 class AudioPlayer {
  public:
   // Decodes the file and opens the default output device, paused at t = 0. Errors: the
@@ -27,21 +29,21 @@ class AudioPlayer {
   // time without playing it.
   static Result<std::unique_ptr<AudioPlayer>> open(const std::string& path,
                                                    const AudioPlayerSettings& settings = {});
-  ~AudioPlayer();  // stops playback and closes the device
+  virtual ~AudioPlayer();  // stops playback and closes the device
 
-  void play();
-  void pause();
-  bool playing() const;
+  virtual void play();
+  virtual void pause();
+  virtual bool playing() const;
   // Moves the playback position to `seconds` (clamped to 0..duration()).
-  void seek(double seconds);
+  virtual void seek(double seconds);
   // Seconds of the file heard so far: the position handed to the device minus the
   // device's buffer, smoothed with the wall clock between callbacks; never decreases
   // while playing, stops at duration().
-  double clock() const;
-  double duration() const;  // seconds
-  bool finished() const;    // the whole file has been handed to the device
-  int sample_rate() const;  // the device's, Hz
-  int channels() const;     // the device's
+  virtual double clock() const;
+  virtual double duration() const;  // seconds
+  virtual bool finished() const;    // the whole file has been handed to the device
+  virtual int sample_rate() const;  // the device's, Hz
+  virtual int channels() const;     // the device's
 
   AudioPlayer(const AudioPlayer&) = delete;
   AudioPlayer& operator=(const AudioPlayer&) = delete;

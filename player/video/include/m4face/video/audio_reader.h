@@ -55,32 +55,34 @@ struct AudioReaderSettings {
 
 // Streams a file's first audio stream as PCM in the requested rate, channel count and
 // layout (libswresample). Not thread-safe; one reader per thread.
+// Its members are virtual so that a program that opens this module with dlopen (the m4face
+// program: player/video/module/README.md) reaches them through the object alone.
 class AudioReader {
  public:
   // Fails like probe_audio, or with kUsage for settings out of range.
   static Result<std::unique_ptr<AudioReader>> open(const std::string& path,
                                                    const AudioReaderSettings& settings = {});
-  ~AudioReader();
+  virtual ~AudioReader();
   AudioReader(const AudioReader&) = delete;
   AudioReader& operator=(const AudioReader&) = delete;
 
-  const AudioInfo& info() const;  // the file as probed
-  int sample_rate() const;        // output rate, Hz
-  int channels() const;           // output channels
-  SampleFormat format() const;
+  virtual const AudioInfo& info() const;  // the file as probed
+  virtual int sample_rate() const;        // output rate, Hz
+  virtual int channels() const;           // output channels
+  virtual SampleFormat format() const;
 
   // Reads up to max_frames sample frames (one sample per channel each). planes[0] is the
   // interleaved buffer (frames * channels samples), or planes[0..channels-1] the planar
   // ones (frames samples each); the caller owns them. Returns the frames written: fewer
   // than max_frames only at the end of the stream, then 0. Corrupt packets beyond
   // max_corrupt_packets are an Error (kSyntax) with the byte position of the last one.
-  Result<int> read(void* const* planes, int max_frames);
+  virtual Result<int> read(void* const* planes, int max_frames);
 
   // Convenience for interleaved formats: read(&out, max_frames).
-  Result<int> read(void* interleaved, int max_frames);
+  virtual Result<int> read(void* interleaved, int max_frames);
 
   // Corrupt packets skipped so far (see max_corrupt_packets), for a warning.
-  int corrupt_packets() const;
+  virtual int corrupt_packets() const;
 
  private:
   struct Impl;

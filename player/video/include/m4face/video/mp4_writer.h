@@ -54,7 +54,9 @@ struct Mp4Settings {
   std::function<void(const char* step)> on_open_step;
 };
 
-class Mp4Writer final : public FrameSink {
+// Its members are virtual so that a program that opens this module with dlopen (the m4face
+// program: player/video/module/README.md) reaches them through the object alone.
+class Mp4Writer : public FrameSink {
  public:
   // Checks the settings (size, rate, CRF, preset), probes and opens the audio file, opens
   // the encoders and creates the temporary output next to `path`. Every failure happens
@@ -75,9 +77,9 @@ class Mp4Writer final : public FrameSink {
   int64_t frames_written() const override;
   // Damaged audio packets skipped so far (AudioReaderSettings::max_corrupt_packets, at
   // its default), for the caller's warning; 0 without audio.
-  int audio_corrupt_packets() const;
+  virtual int audio_corrupt_packets() const;
   // The audio file as probed by open(), or nullptr without audio.
-  const AudioInfo* audio_info() const;
+  virtual const AudioInfo* audio_info() const;
 
   Mp4Writer(const Mp4Writer&) = delete;
   Mp4Writer& operator=(const Mp4Writer&) = delete;

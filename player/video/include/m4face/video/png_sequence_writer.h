@@ -19,7 +19,9 @@ struct PngSequenceSettings {
   std::string prefix = "frame_";  // file name: <prefix><6-digit index>.png
 };
 
-class PngSequenceWriter final : public FrameSink {
+// Its members are virtual so that a program that opens this module with dlopen (the m4face
+// program: player/video/module/README.md) reaches them through the object alone.
+class PngSequenceWriter : public FrameSink {
  public:
   // Creates `dir` (and its parents) when missing. kUsage for bad settings, kIo when the
   // folder cannot be created or written.
@@ -35,7 +37,7 @@ class PngSequenceWriter final : public FrameSink {
   const FrameFormat& format() const override;
   int64_t frames_written() const override;
   // The file name of frame `index` inside the folder.
-  std::string frame_path(int64_t index) const;
+  virtual std::string frame_path(int64_t index) const;
 
   PngSequenceWriter(const PngSequenceWriter&) = delete;
   PngSequenceWriter& operator=(const PngSequenceWriter&) = delete;
