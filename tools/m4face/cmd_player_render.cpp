@@ -81,7 +81,8 @@ struct GlStart {
 // command's options and read back, so that the frame loop's first frame finds llvmpipe's
 // shader variants built.
 GlStart start_gl(const video::FrameFormat& format, int samples, const render::DrawOptions& draw,
-                 std::future<FacePtr> face, PhaseTimings& timings) {
+                 std::future<FacePtr> face, std::promise<void>& library_loaded,
+                 PhaseTimings& timings) {
   GlStart g;
   double t0 = timings.now_ms(), cpu0 = PhaseTimings::thread_cpu_ms();
   // Ends a phase of this thread.
@@ -92,6 +93,7 @@ GlStart start_gl(const video::FrameFormat& format, int samples, const render::Dr
     cpu0 = cpu;
   };
   auto ctx = render::OffscreenContext::create(format.width, format.height);
+  library_loaded.set_value();
   if (!ctx.ok()) {
     g.status = ctx.error();
     return g;
@@ -230,10 +232,14 @@ int run_render(const RenderOptions& o, const char* cmd) {
   // reported in the order of the work as before: stream, face, MP4 writer, PNG folder,
   // driver, GL.
   std::promise<FacePtr> face_for_gl;
+  // The dynamic loader loads one library at a time: the video module waits for the GL
+  // library, which the GL thread needs for more work after it (shaders, the first frame).
+  std::promise<void> gl_library_loaded;
+  std::shared_future<void> gl_library = gl_library_loaded.get_future().share();
   std::future<GlStart> gl_start = std::async(
-      std::launch::async,
-      [&timings, &format, &draw, face = face_for_gl.get_future(), samples = o.samples]() mutable {
-        return start_gl(format, samples, draw, std::move(face), timings);
+      std::launch::async, [&timings, &format, &draw, &gl_library_loaded,
+                           face = face_for_gl.get_future(), samples = o.samples]() mutable {
+        return start_gl(format, samples, draw, std::move(face), gl_library_loaded, timings);
       });
   // Every return from here on hands the GL thread its face (or none), so that it ends.
   FaceHandOver hand_over{face_for_gl};
@@ -274,9 +280,11 @@ int run_render(const RenderOptions& o, const char* cmd) {
       last = now;
       last_cpu = cpu;
     };
-    mp4_opening = std::async(std::launch::async, [&ms, &out_target] {
-      // The video module (FFmpeg, x264: player/video/module) loads here, beside the GL
-      // library and the face; its error, if any, is Mp4Writer::open's.
+    mp4_opening = std::async(std::launch::async, [&ms, &out_target, gl_library] {
+      // The video module (FFmpeg, x264: player/video/module) loads here, after the GL
+      // library and beside the face; its error, if any, is Mp4Writer::open's.
+      gl_library.wait();
+      ms.on_open_step("waited for the GL library load");
       if (video::load_video_module().ok()) ms.on_open_step("video module (FFmpeg) loaded");
       return video::Mp4Writer::open(out_target.path, ms);
     });
