@@ -13,14 +13,18 @@ endif()
 add_executable(m4face ${M4FACE_CLI_SOURCES})
 target_link_libraries(m4face PRIVATE m4face_codec m4face_fapu CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(M4FACE_PLAYER)
-  # The program takes player/video as a module it opens with dlopen (player/video/module/):
-  # the shim stands in for m4face_video, and --as-needed drops the FFmpeg libraries that
-  # m4face_speech's link line still names.
+  # The program takes player/video and the speech engines as modules it opens with dlopen
+  # (player/video/module/README.md): the shims stand in for them, and --as-needed drops the
+  # libraries that m4face_speech's link line still names.
   set(m4face_cli_video m4face_video)
   if(TARGET m4face_video_shim)
     set(m4face_cli_video m4face_video_shim)
     target_link_options(m4face PRIVATE LINKER:--as-needed)
     add_dependencies(m4face m4face_video_module)
+    if(TARGET m4face_speech_shim)  # espeak-ng and PocketSphinx: player/speech/module
+      list(APPEND m4face_cli_video m4face_speech_shim)
+      add_dependencies(m4face m4face_speech_module)
+    endif()
   endif()
   foreach(lib m4face_face m4face_render m4face_deform m4face_drive ${m4face_cli_video} m4face_conformance m4face_speech m4face_interop)
     if(TARGET ${lib})

@@ -22,3 +22,35 @@ m4face_library(m4face_speech
 target_include_directories(m4face_speech SYSTEM PRIVATE ${M4FACE_POCKETSPHINX_INCLUDES})
 target_compile_definitions(m4face_speech PRIVATE
   M4FACE_POCKETSPHINX_MODEL="${M4FACE_POCKETSPHINX_MODELDIR}/en-us")
+
+# The parts that need espeak-ng and PocketSphinx as a module the m4face program opens with
+# dlopen when a command speaks or listens (module/module_api.h; the same scheme as
+# player/video/module/README.md): libm4face_speech.so and m4face_speech_shim, the program's
+# stand-ins. Programs linking m4face::speech are unaffected.
+if(TARGET m4face_video_shim)
+  add_library(m4face_speech_module MODULE module/module_entry.cpp src/espeak_synth.cpp
+              src/recognizer.cpp src/phoneme_visemes.cpp)
+  target_include_directories(m4face_speech_module PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(m4face_speech_module SYSTEM PRIVATE ${M4FACE_POCKETSPHINX_INCLUDES})
+  target_link_libraries(m4face_speech_module PRIVATE m4face_fapu PkgConfig::ESPEAK_NG
+                        ${POCKETSPHINX_LINK_LIBRARIES})
+  target_compile_definitions(m4face_speech_module PRIVATE M4FACE_VERSION="${PROJECT_VERSION}"
+    M4FACE_POCKETSPHINX_MODEL="${M4FACE_POCKETSPHINX_MODELDIR}/en-us")
+  target_link_options(m4face_speech_module PRIVATE
+    LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/module/module.map
+    LINKER:--exclude-libs,ALL LINKER:-Bsymbolic LINKER:--no-undefined LINKER:--as-needed)
+  set_property(TARGET m4face_speech_module APPEND PROPERTY LINK_DEPENDS
+               ${CMAKE_CURRENT_SOURCE_DIR}/module/module.map)
+  m4face_target_options(m4face_speech_module)
+  set_target_properties(m4face_speech_module PROPERTIES
+    OUTPUT_NAME m4face_speech PREFIX lib
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin/${M4FACE_MODULE_RELDIR})
+  install(TARGETS m4face_speech_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/m4face)
+
+  add_library(m4face_speech_shim OBJECT module/module_shim.cpp)
+  target_link_libraries(m4face_speech_shim PUBLIC m4face_video_shim)
+  target_include_directories(m4face_speech_shim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_definitions(m4face_speech_shim PRIVATE M4FACE_VERSION="${PROJECT_VERSION}"
+    M4FACE_SPEECH_MODULE_FILE="libm4face_speech.so")
+  m4face_target_options(m4face_speech_shim)
+endif()

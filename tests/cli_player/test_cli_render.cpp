@@ -132,15 +132,16 @@ TEST_F(CliRender, TimingsNameEveryPhase) {
   }
 }
 
-// The program opens FFmpeg through the video module (player/video/module) only when a
-// command needs it: not linked, and a missing module is a clear error naming the file that
-// leaves no output, while commands without media still work.
+// The program opens FFmpeg and the speech engines through their modules
+// (player/video/module, player/speech/module) only when a command needs them: not linked, and a
+// missing module is a clear error naming the file that leaves no output, while commands without
+// media still work.
 TEST_F(CliRender, VideoModuleIsLoadedOnlyWhenNeeded) {
   Ran ldd = run("", "", "ldd");  // `ldd m4face`
   ASSERT_EQ(ldd.code, 0) << ldd.err;
   ASSERT_NE(ldd.out.find("libstdc++"), std::string::npos) << ldd.out;
-  for (const char* lib :
-       {"libavcodec", "libavformat", "libavutil", "libswscale", "libSDL2", "libx264", "libyuv"})
+  for (const char* lib : {"libavcodec", "libavformat", "libavutil", "libswscale", "libSDL2",
+                          "libx264", "libyuv", "libespeak-ng", "libpocketsphinx"})
     EXPECT_EQ(ldd.out.find(lib), std::string::npos) << lib << " in\n" << ldd.out;
 
   write_synthetic_fap(path("talk.fap"), 3);
@@ -161,6 +162,13 @@ TEST_F(CliRender, VideoModuleIsLoadedOnlyWhenNeeded) {
   Ran info = run("info " + quote(path("talk.fap")), "", "M4FACE_MODULE_DIR=" + quote(missing));
   EXPECT_EQ(info.code, 0) << info.err;
   EXPECT_NE(info.out.find("3"), std::string::npos) << info.out;
+  Ran say = run("say hello --size 64x48 --quiet -o " + quote(path("say.mp4")), "",
+                "M4FACE_MODULE_DIR=" + quote(missing));
+  EXPECT_EQ(say.code, 1) << say.err;
+  EXPECT_NE(say.err.find(missing + "/libm4face_speech.so: cannot load the speech module"),
+            std::string::npos)
+      << say.err;
+  EXPECT_EQ(entries(), (std::vector<std::string>{"talk.fap"}));
   // And with the module where the build puts it, the same render works.
   Ran ok =
       run("render " + quote(path("talk.fap")) + " --size 64x48 --quiet -o " + quote(path("t.mp4")));

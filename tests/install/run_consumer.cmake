@@ -18,7 +18,8 @@ file(MAKE_DIRECTORY ${WORK_DIR})
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 foreach(f lib/cmake/m4face/m4faceConfig.cmake lib/pkgconfig/m4face-codec.pc
           include/m4face/base/result.h include/m4face/codec/stream.h
-          share/m4face/default_head/face.json bin/m4face lib/m4face/libm4face_video.so)
+          share/m4face/default_head/face.json bin/m4face lib/m4face/libm4face_video.so
+          lib/m4face/libm4face_speech.so)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${prefix}/${f}")
   endif()

@@ -36,19 +36,16 @@ Loaded open_module() {
   const auto fail = [&](const std::string& why) {
     Location where;
     where.file = path;
-    r.status =
-        make_error(ErrorKind::kIo, "cannot load the video module (FFmpeg, audio and video): " + why,
-                   std::move(where));
+    r.status = make_error(ErrorKind::kIo, "cannot load the video module: " + why, std::move(where));
     return r;
   };
-  // Kept open for the life of the process (the OS unmaps it at exit). RTLD_LAZY: the
-  // functions of the ~160 libraries are bound when first called, not all at once (about
-  // 5 ms less); the module is linked with --no-undefined, so none is missing.
-  void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
-  if (handle == nullptr) {
-    const char* e = dlerror();
-    return fail(e ? e : "dlopen failed");
+  auto opened =
+      open_program_module(M4FACE_VIDEO_MODULE_FILE, "video module (FFmpeg, audio and video)");
+  if (!opened.ok()) {
+    r.status = opened.error();
+    return r;
   }
+  void* handle = *opened;
   auto entry = reinterpret_cast<M4faceVideoModuleEntry>(dlsym(handle, module::kVideoModuleEntry));
   if (entry == nullptr) return fail(std::string("no symbol ") + module::kVideoModuleEntry);
   const module::VideoModuleApi* api = entry();
@@ -72,11 +69,31 @@ const Loaded& loaded() {
 
 }  // namespace
 
-std::string video_module_path() {
+std::string program_module_path(const std::string& file_name) {
   const char* dir = std::getenv("M4FACE_MODULE_DIR");
   const std::string folder =
       dir != nullptr && *dir != '\0' ? std::string(dir) : program_dir() + "/" M4FACE_MODULE_RELDIR;
-  return folder + "/" M4FACE_VIDEO_MODULE_FILE;
+  return folder + "/" + file_name;
+}
+
+Result<void*> open_program_module(const std::string& file_name, const std::string& what) {
+  const std::string path = program_module_path(file_name);
+  // RTLD_LAZY: the functions of the libraries it pulls in (~160 for the video module) are
+  // bound when first called, not all at once (about 5 ms less); the modules are linked
+  // with --no-undefined, so none is missing.
+  void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* e = dlerror();
+    Location where;
+    where.file = path;
+    return make_error(ErrorKind::kIo, "cannot load the " + what + ": " + (e ? e : "dlopen failed"),
+                      std::move(where));
+  }
+  return handle;
+}
+
+std::string video_module_path() {
+  return program_module_path(M4FACE_VIDEO_MODULE_FILE);
 }
 
 Status load_video_module() {

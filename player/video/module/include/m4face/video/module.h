@@ -22,4 +22,10 @@ Status load_video_module();
 // and `cmake --install` put it in, relative to the running program.
 std::string video_module_path();
 
+// The same for any module of the program (the speech module uses it too): the path of
+// `file_name` in that folder, and dlopen of it (RTLD_LAZY | RTLD_LOCAL, kept open for the
+// life of the process), or an Error naming the file with dlopen's reason.
+std::string program_module_path(const std::string& file_name);
+Result<void*> open_program_module(const std::string& file_name, const std::string& what);
+
 }  // namespace m4face::video
