@@ -38,7 +38,10 @@ if(TARGET m4face_video_shim)
     M4FACE_POCKETSPHINX_MODEL="${M4FACE_POCKETSPHINX_MODELDIR}/en-us")
   target_link_options(m4face_speech_module PRIVATE
     LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/module/module.map
-    LINKER:--exclude-libs,ALL LINKER:-Bsymbolic LINKER:--no-undefined LINKER:--as-needed)
+    LINKER:--exclude-libs,ALL LINKER:-Bsymbolic LINKER:--as-needed
+    # Every symbol resolved at link time, except in sanitizer builds (whose runtime may be
+    # the program's alone).
+    $<$<NOT:$<BOOL:${M4FACE_SANITIZE}>>:LINKER:--no-undefined>)
   set_property(TARGET m4face_speech_module APPEND PROPERTY LINK_DEPENDS
                ${CMAKE_CURRENT_SOURCE_DIR}/module/module.map)
   m4face_target_options(m4face_speech_module)
