@@ -109,7 +109,7 @@ TEST_F(CliRender, TimingsNameEveryPhase) {
   // This thread's phases in their order; the MP4 writer's and the GL thread's overlap them.
   size_t at = 0;
   for (const char* phase :
-       {"before main", "stream read", "face loaded", "waited for the MP4 writer", "driver",
+       {"before main", "stream read", "face loaded", "driver", "waited for the MP4 writer",
         "waited for the GL thread", "first frame: drawn", "first frame: rasterised",
         "first frame encoded", "the other frames", "frame loop"}) {
     const size_t found = r.err.find(phase, at);

@@ -229,8 +229,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
   // once it is loaded and draws a first frame of it, so that llvmpipe's shader variants
   // are built (or fetched from Mesa's shader cache) while the driver is being made; it
   // then hands the context over to this thread, which draws every frame. Errors are
-  // reported in the order of the work as before: stream, face, MP4 writer, PNG folder,
-  // driver, GL.
+  // reported in this order: stream, face, driver, MP4 writer, PNG folder, GL.
   std::promise<FacePtr> face_for_gl;
   // The dynamic loader loads one library at a time: the video module waits for the GL
   // library, which the GL thread needs for more work after it (shaders, the first frame).
@@ -310,6 +309,37 @@ int run_render(const RenderOptions& o, const char* cmd) {
                                    muscles ? muscles->duration(fps, input ? 0.0 : 1.0) : 0.0);
   const int64_t frame_count = output_frame_count(duration, fps);
 
+  drive::DriverSettings settings;
+  settings.deform.fold_guard = !o.no_fold_guard;
+  settings.warn = lo.warn;
+  // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);
+  std::unique_ptr<drive::Driver> driver;
+  std::unique_ptr<drive::MuscleDriver> muscle_driver;
+  if (muscles) {
+    auto d = drive::MuscleDriver::create(*face, muscles->set, settings, muscles->mode);
+    if (!d.ok()) return fail(cmd, d.error().to_string());
+    muscle_driver = std::move(*d);
+  } else {
+    auto d = drive::Driver::create(*face, settings);
+    if (!d.ok()) return fail(cmd, d.error().to_string());
+    driver = std::move(*d);
+  }
+  std::unique_ptr<codec::FapStream> stream;
+  std::unique_ptr<drive::FapSampler> sampler;
+  if (input) {
+    auto s = interop::open_any_stream(input->path());
+    if (!s.ok()) return fail(cmd, input->rename(s.error()).to_string());
+    stream = std::move(*s);
+    drive::SamplerSettings ss;
+    ss.resolve = settings.resolve;
+    sampler = std::make_unique<drive::FapSampler>(*stream, ss);
+  }
+  std::vector<double> contractions(muscles ? muscles->set.size() : 0);
+  timings.mark("driver: control points, coefficients, fold guard");
+
+  // The MP4 writer (its thread loads the video module after the GL library) is waited for
+  // only now, after the driver, which needs it not.
   std::vector<video::FrameSink*> sinks;
   std::unique_ptr<video::Mp4Writer> mp4;
   if (mp4_opening.valid()) {
@@ -344,35 +374,6 @@ int run_render(const RenderOptions& o, const char* cmd) {
     png = std::move(*w);
     sinks.push_back(png.get());
   }
-
-  drive::DriverSettings settings;
-  settings.deform.fold_guard = !o.no_fold_guard;
-  settings.warn = lo.warn;
-  // The deformer's coefficients, computed once per face (about 0.1 s) and reused.
-  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);
-  std::unique_ptr<drive::Driver> driver;
-  std::unique_ptr<drive::MuscleDriver> muscle_driver;
-  if (muscles) {
-    auto d = drive::MuscleDriver::create(*face, muscles->set, settings, muscles->mode);
-    if (!d.ok()) return fail(cmd, d.error().to_string());
-    muscle_driver = std::move(*d);
-  } else {
-    auto d = drive::Driver::create(*face, settings);
-    if (!d.ok()) return fail(cmd, d.error().to_string());
-    driver = std::move(*d);
-  }
-  std::unique_ptr<codec::FapStream> stream;
-  std::unique_ptr<drive::FapSampler> sampler;
-  if (input) {
-    auto s = interop::open_any_stream(input->path());
-    if (!s.ok()) return fail(cmd, input->rename(s.error()).to_string());
-    stream = std::move(*s);
-    drive::SamplerSettings ss;
-    ss.resolve = settings.resolve;
-    sampler = std::make_unique<drive::FapSampler>(*stream, ss);
-  }
-  std::vector<double> contractions(muscles ? muscles->set.size() : 0);
-  timings.mark("driver: control points, coefficients, fold guard");
 
   GlStart gl = gl_start.get();
   timings.mark("waited for the GL thread");
