@@ -28,7 +28,7 @@ trap 'rm -rf "$tmp"' EXIT
 } >"$tmp/one.fap"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) ($(nproc) cores)"
 python3 - "$tmp" "$runs" "${PHASES:-1}" "${programs[@]}" <<'EOF'
-import os, re, statistics, subprocess, sys, time
+import os, re, resource, statistics, subprocess, sys, time
 tmp, runs, phases, programs = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1", sys.argv[4:]
 one = os.path.join(tmp, "one.fap")
 commands = {
@@ -37,15 +37,19 @@ commands = {
     "render one.fap (1 frame)": ["render", one, "-o", os.path.join(tmp, "out.mp4"), "--quiet"],
 }
 walls = {(p, c): [] for p in programs for c in commands}
+cpus = {(p, c): [] for p in programs for c in commands}
 phase_ms = {p: {} for p in programs}
 env_t = dict(os.environ, M4FACE_TIMINGS="1")
 line = re.compile(r"timing: (.*?)\s+([0-9.]+) ms.*?(?:at ([0-9.]+) ms\))?$")
 for _ in range(runs):
     for c, args in commands.items():
         for p in programs:
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             t = time.perf_counter()
             r = subprocess.run([p] + args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
             walls[(p, c)].append(1000 * (time.perf_counter() - t))
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpus[(p, c)].append(1000 * (r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime))
             if r.returncode != 0:
                 sys.exit(f"{p} {' '.join(args)} failed: {r.stderr.decode()}")
     if phases:
@@ -63,6 +67,10 @@ print(f"median wall of {runs} runs, ms (the whole process, start to exit):")
 print(" " * (width + 2) + "".join(f"{os.path.relpath(p):>28}" for p in programs))
 for c in commands:
     print(f"  {c:<{width}}" + "".join(f"{med(walls[(p, c)]):>28.1f}" for p in programs))
+print(f"median CPU (user + sys, all threads) of the same runs, ms: what a quiet machine's"
+      " cores would have to do")
+for c in commands:
+    print(f"  {c:<{width}}" + "".join(f"{med(cpus[(p, c)]):>28.1f}" for p in programs))
 goal = [med(walls[(p, "render one.fap (1 frame)")]) for p in programs]
 print("  one-frame render goal 150 ms: " +
       ", ".join(f"{os.path.relpath(p)} {'met' if g < 150 else 'not met'}" for p, g in zip(programs, goal)))
