@@ -41,6 +41,9 @@ if(TARGET m4face_drive)
   m4face_test(test_face_complete
     SOURCES test_complete.cpp
     DEPS m4face_face m4face_drive m4face_codec OpenMeshCore OpenMeshTools)
+  if(TARGET m4face_default_head)
+    add_dependencies(test_face_complete m4face_default_head)
+  endif()
 endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp

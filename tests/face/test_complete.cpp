@@ -16,6 +16,7 @@
 #include "face_checks.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/drive/driver.h"
+#include "m4face/face/face_loader.h"
 #include "m4face/face/geometry.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/regions.h"
@@ -301,6 +302,50 @@ TEST(CompleteFace, PartsPresentAreKept) {
   added = complete_face(s, o);
   ASSERT_TRUE(added.ok());
   EXPECT_EQ(added.value(), (std::vector<std::string>{"eye_left", "eye_right"}));
+}
+
+// The default head's teeth and tongue are complete_face's own (tools/headgen completes the
+// head without them): taking them away and completing the head gives them back, vertex
+// for vertex, with the same feature points.
+TEST(CompleteFace, TheDefaultHeadsTeethAndTongueAreTheCompletedOnes) {
+  auto loaded = load_default_face();
+  if (!loaded.ok()) GTEST_SKIP() << loaded.error().to_string();
+  const FaceModel& d = loaded.value();
+  const std::set<PartKind> mouth = {PartKind::kTeethUpper, PartKind::kTeethLower,
+                                    PartKind::kTongue};
+  FaceModel f = without(d, mouth, false);
+  CompleteOptions o;
+  o.eyes = o.mouth = false;
+  auto added = complete_face(f, o);
+  ASSERT_TRUE(added.ok()) << added.error().to_string();
+  ASSERT_EQ(added.value(), (std::vector<std::string>{"teeth_upper", "teeth_lower", "tongue"}));
+  for (PartKind k : mouth) {
+    const Part& want = part(d, k);
+    const Part& got = part(f, k);
+    ASSERT_EQ(got.vertex_count, want.vertex_count) << part_kind_name(k);
+    ASSERT_EQ(got.triangle_count, want.triangle_count) << part_kind_name(k);
+    double worst = 0;
+    for (uint32_t v = 0; v < want.vertex_count; ++v)
+      worst = std::max(worst, dist(vpos(d, want.first_vertex + v), vpos(f, got.first_vertex + v)));
+    // Float positions in the PLY files: a micrometre.
+    EXPECT_LT(worst, 1e-6) << part_kind_name(k);
+    for (uint32_t t = 0; t < want.triangle_count; ++t)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(d.triangles[3 * (want.first_triangle + t) + c] - want.first_vertex,
+                  f.triangles[3 * (got.first_triangle + t) + c] - got.first_vertex);
+  }
+  for (const char* n : {"9.8", "9.10", "9.11", "9.9", "6.1", "6.2", "6.3", "6.4"}) {
+    const FeaturePoint* w = d.feature_point(n);
+    const FeaturePoint* g = f.feature_point(n);
+    ASSERT_GE(w->vertex, 0) << n;
+    ASSERT_GE(g->vertex, 0) << n;
+    const Part& pw = d.parts[d.vertex_part[static_cast<size_t>(w->vertex)]];
+    const Part& pg = f.parts[f.vertex_part[static_cast<size_t>(g->vertex)]];
+    EXPECT_EQ(pw.kind, pg.kind) << n;
+    EXPECT_EQ(w->vertex - static_cast<int32_t>(pw.first_vertex),
+              g->vertex - static_cast<int32_t>(pg.first_vertex))
+        << n;
+  }
 }
 
 TEST(CompleteFace, ACoarseFaceIsCompleted) {

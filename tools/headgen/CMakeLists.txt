@@ -2,7 +2,7 @@
 # face at build time, into ${M4FACE_DEFAULT_HEAD_DIR}. The converted mesh is never
 # committed; the feature-point table (feature_points.json) is.
 add_executable(m4face_headgen headgen.cpp head_parts.cpp)
-target_link_libraries(m4face_headgen PRIVATE m4face_fapu OpenMeshCore assimp::assimp PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(m4face_headgen PRIVATE m4face_fapu m4face_face OpenMeshCore assimp::assimp PNG::PNG nlohmann_json::nlohmann_json)
 m4face_target_options(m4face_headgen)
 
 set(M4FACE_HUMAN_ZAE /usr/share/assimp/models/Collada/human.zae CACHE FILEPATH

@@ -1,5 +1,6 @@
 // The default head's builder, shared pieces: a simple indexed mesh and the procedural
-// parts added to the MakeHuman head (teeth, tongue, eyebrows, hair cap, colours).
+// parts added to the MakeHuman head (eyebrows, lashes, hair cap, colours; the teeth and
+// the tongue are complete_face's, player/face).
 #pragma once
 
 #include <array>
@@ -55,22 +56,6 @@ struct Anchors {
 // order and come first (kept[v] is v's new index or -1); new vertices on cut edges follow,
 // with positions and colours interpolated.
 Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>* kept = nullptr);
-
-// Upper or lower teeth along a parabolic dental arch behind the lips. The midline front
-// vertices are returned for the feature points: top and bottom edge.
-struct Teeth {
-  Mesh mesh;
-  uint32_t mid_top = 0, mid_bottom = 0;
-};
-Teeth make_teeth(const Anchors& a, bool upper);
-
-// The tongue lying on the floor of the mouth. Feature-point vertices: tip, centre of the
-// body (top), left and right border.
-struct Tongue {
-  Mesh mesh;
-  uint32_t tip = 0, body = 0, left = 0, right = 0;
-};
-Tongue make_tongue(const Anchors& a);
 
 // Eyebrow ribbons just above the skin along 4.1-4.3-4.5 and mirror, with UVs for
 // make_brow_texture (u along the brow from its inner end, v across from its lower edge)

@@ -5,9 +5,11 @@
 // Reads the MakeHuman base mesh (human.zae from Debian's assimp-testmodels, CC0) through
 // Assimp, welds its vertices by position (file order), cuts out the head and neck above
 // the collar (y > 1.42 m), keeps the two eyeballs (drops the corneas, which only map the
-// texture's highlight), adds procedural teeth, tongue, eyebrows and a hair cap, colours the
-// skin, lips and mouth interior, and writes DIR/face.json with binary PLY meshes and the
-// eye texture. The feature points come from the project's hand-checked table
+// texture's highlight), adds procedural eyebrows, lashes and a hair cap, colours the skin,
+// lips and mouth interior, and writes DIR/face.json with binary PLY meshes and the eye
+// texture. The teeth and the tongue are player/face's complete_face's (the head is written
+// without them, loaded back and completed), so that the default head and every completed
+// face share one generator. The feature points come from the project's hand-checked table
 // (feature_points.json: vertex indices of the welded base mesh for the skin, of the
 // parts for the rest). Exit code 0 on success, 1 with a message on any problem.
 // GCC 12 reports a false maybe-uninitialized inside OpenMesh's VectorT copies (seen with
@@ -38,6 +40,8 @@
 #include <string>
 
 #include "head_source.h"
+#include "m4face/face/complete.h"
+#include "m4face/face/face_loader.h"
 #include "m4face/fapu/tables.h"
 
 namespace m4face::headgen {
@@ -445,8 +449,6 @@ int run(int argc, char** argv) {
   }
   color_skin(skin, lips, mouth_seed, {0, a.lip_upper_inner.y + 0.06, 0.03}, {P("5.1"), P("5.2")});
 
-  const Teeth upper = make_teeth(a, true), lower = make_teeth(a, false);
-  const Tongue tongue = make_tongue(a);
   const Mesh brows = make_eyebrows(a, skin);
   const Vec3 eye_centre_left = smooth_cornea(src.eyes[0]);
   const Vec3 eye_centre_right = smooth_cornea(src.eyes[1]);
@@ -461,50 +463,122 @@ int run(int argc, char** argv) {
     const Mesh* mesh;
     const char* texture;  // nullptr for none
   };
-  const OutPart parts[] = {
+  fs::create_directories(out_dir);
+  const auto describe = [&](const std::vector<OutPart>& list) {
+    json desc;
+    desc["version"] = 1;
+    desc["name"] = "default head (MakeHuman base mesh, CC0)";
+    desc["unit_mm"] = 1000;
+    desc["up"] = "+y";
+    desc["forward"] = "+z";
+    json jparts = json::array();
+    for (const OutPart& p : list) {
+      const std::string file = std::string(p.name) + ".ply";
+      json jp{{"name", p.name}, {"kind", p.kind}, {"mesh", file}};
+      if (p.texture) jp["texture"] = p.texture;
+      jparts.push_back(jp);
+    }
+    desc["parts"] = jparts;
+    return desc;
+  };
+  // The teeth and the tongue are the ones every face lacking them gets (player/face's
+  // complete_face, one generator for both): the head without them is written first and
+  // loaded back, completed, and the parts it gained are written next to the others.
+  std::vector<OutPart> base = {
       {"skin", "skin", &skin, nullptr},
       {"eye_left", "eye_left", &src.eyes[0], "eye.png"},
       {"eye_right", "eye_right", &src.eyes[1], "eye.png"},
-      {"teeth_upper", "teeth_upper", &upper.mesh, nullptr},
-      {"teeth_lower", "teeth_lower", &lower.mesh, nullptr},
-      {"tongue", "tongue", &tongue.mesh, nullptr},
       {"eyebrows", "other", &brows, "brow.png"},
       {"eyelashes", "other", &lashes, "lash.png"},
       {"hair", "other", &hair.mesh, nullptr},
   };
-  // Feature points of the procedural parts are known by construction; the table must
-  // agree with them, so that it stays the one list of all 84.
-  const std::map<std::string, std::pair<std::string, uint32_t>> constructed = {
-      {"9.8", {"teeth_upper", upper.mid_top}},
-      {"9.10", {"teeth_upper", upper.mid_bottom}},
-      {"9.11", {"teeth_lower", lower.mid_top}},
-      {"9.9", {"teeth_lower", lower.mid_bottom}},
-      {"6.1", {"tongue", tongue.tip}},
-      {"6.2", {"tongue", tongue.body}},
-      {"6.3", {"tongue", tongue.left}},
-      {"6.4", {"tongue", tongue.right}},
-      {"11.5", {"hair", hair.top}},
-  };
-
-  fs::create_directories(out_dir);
-  json desc;
-  desc["version"] = 1;
-  desc["name"] = "default head (MakeHuman base mesh, CC0)";
-  desc["unit_mm"] = 1000;
-  desc["up"] = "+y";
-  desc["forward"] = "+z";
-  json jparts = json::array();
-  for (const OutPart& p : parts) {
-    const std::string file = std::string(p.name) + ".ply";
-    write_ply(fs::path(out_dir) / file, *p.mesh);
-    json jp{{"name", p.name}, {"kind", p.kind}, {"mesh", file}};
-    if (p.texture) jp["texture"] = p.texture;
-    jparts.push_back(jp);
-  }
-  desc["parts"] = jparts;
+  for (const OutPart& p : base)
+    write_ply(fs::path(out_dir) / (std::string(p.name) + ".ply"), *p.mesh);
   write_half_size_png(src.eye_png, fs::path(out_dir) / "eye.png");
   write_rgba_png(make_brow_texture(), fs::path(out_dir) / "brow.png");
   write_rgba_png(make_lash_texture(), fs::path(out_dir) / "lash.png");
+
+  static const char* const kCompletedPoints[] = {"9.8", "9.10", "9.11", "9.9",
+                                                 "6.1", "6.2",  "6.3",  "6.4"};
+  const auto skin_fps = [&] {
+    json fps = json::object();
+    for (const auto& [name, t] : table) {
+      if (t.position)
+        fps[name] = {{"position", {t.position->x, t.position->y, t.position->z}}};
+      else if (t.part == "skin")
+        fps[name] = {{"part", "skin"}, {"vertex", skin_point(name)}};
+      else if (t.part != "teeth_upper" && t.part != "teeth_lower" && t.part != "tongue")
+        fps[name] = {{"part", t.part}, {"vertex", t.vertex}};
+    }
+    return fps;
+  };
+  Mesh teeth_upper, teeth_lower, tongue;
+  std::map<std::string, std::pair<std::string, uint32_t>> constructed;
+  {
+    json incomplete = describe(base);
+    incomplete["feature_points"] = skin_fps();
+    const fs::path tmp = fs::path(out_dir) / "headgen_without_mouth_parts.json";
+    const std::string text = incomplete.dump(1) + "\n";
+    write_file(tmp, text.data(), text.size());
+    face::LoadOptions lo;
+    lo.warn = [](const std::string& w) { std::cerr << "m4face_headgen: " << w << "\n"; };
+    auto f = face::load_face(tmp.string(), lo);
+    fs::remove(tmp);
+    if (!f.ok()) throw Failure{"the head without teeth: " + f.error().to_string()};
+    face::CompleteOptions co;
+    co.eyes = false;
+    co.mouth = false;  // the skin has its own mouth interior (coloured by color_skin)
+    co.warn = lo.warn;
+    auto added = face::complete_face(*f, co);
+    if (!added.ok()) throw Failure{"completing the head: " + added.error().to_string()};
+    const auto take = [&](face::PartKind kind, Mesh& out) -> const face::Part& {
+      const int i = f->find_part(kind);
+      if (i < 0)
+        throw Failure{"completing the head added no " + std::string(face::part_kind_name(kind))};
+      const face::Part& p = f->parts[static_cast<size_t>(i)];
+      for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
+        out.add(
+            {f->positions[3 * v], f->positions[3 * v + 1], f->positions[3 * v + 2]},
+            {f->colors[4 * v], f->colors[4 * v + 1], f->colors[4 * v + 2], f->colors[4 * v + 3]});
+      }
+      for (uint32_t t = p.first_triangle; t < p.first_triangle + p.triangle_count; ++t)
+        out.triangles.push_back({f->triangles[3 * t] - p.first_vertex,
+                                 f->triangles[3 * t + 1] - p.first_vertex,
+                                 f->triangles[3 * t + 2] - p.first_vertex});
+      return p;
+    };
+    const face::Part& pu = take(face::PartKind::kTeethUpper, teeth_upper);
+    const face::Part& pl = take(face::PartKind::kTeethLower, teeth_lower);
+    const face::Part& pt = take(face::PartKind::kTongue, tongue);
+    for (const char* n : kCompletedPoints) {
+      const face::FeaturePoint* fp = f->feature_point(n);
+      const face::Part& p = n[0] == '6'                                             ? pt
+                            : (std::string(n) == "9.8" || std::string(n) == "9.10") ? pu
+                                                                                    : pl;
+      if (!fp->present || fp->vertex < static_cast<int32_t>(p.first_vertex) ||
+          fp->vertex >= static_cast<int32_t>(p.first_vertex + p.vertex_count))
+        throw Failure{std::string("completing the head: feature point ") + n + " is not on " +
+                      p.name};
+      constructed[n] = {p.name, static_cast<uint32_t>(fp->vertex) - p.first_vertex};
+    }
+  }
+  const std::vector<OutPart> parts = {
+      {"skin", "skin", &skin, nullptr},
+      {"eye_left", "eye_left", &src.eyes[0], "eye.png"},
+      {"eye_right", "eye_right", &src.eyes[1], "eye.png"},
+      {"teeth_upper", "teeth_upper", &teeth_upper, nullptr},
+      {"teeth_lower", "teeth_lower", &teeth_lower, nullptr},
+      {"tongue", "tongue", &tongue, nullptr},
+      {"eyebrows", "other", &brows, "brow.png"},
+      {"eyelashes", "other", &lashes, "lash.png"},
+      {"hair", "other", &hair.mesh, nullptr},
+  };
+  for (const char* n : {"teeth_upper", "teeth_lower", "tongue"})
+    for (const OutPart& p : parts)
+      if (std::string(p.name) == n)
+        write_ply(fs::path(out_dir) / (std::string(n) + ".ply"), *p.mesh);
+  constructed["11.5"] = {"hair", hair.top};
+  json desc = describe(parts);
 
   json fps = json::object();
   for (const auto& [name, t] : table) {
