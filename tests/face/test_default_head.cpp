@@ -1,6 +1,7 @@
 // The default head (built from human.zae by tools/headgen) and its feature-point table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -187,6 +188,36 @@ TEST(DefaultHead, LipsAreSplitAlongTheMeshWhereTheyTouch) {
     }
   }
   EXPECT_GT(checked, 8);
+}
+
+// The mouth's inside is dark wherever the open mouth shows it: every skin vertex more than
+// 2 cm behind the inner lips, within their width and 3 cm of the slit (the palate, the
+// gum ridges, the throat's back wall 10 cm in, which faces the mouth and caught the key
+// light as pale flesh between the teeth when it kept the skin's colour).
+TEST(DefaultHead, TheMouthsInsideIsDark) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto P = [&](const char* n) { return f.feature_point(n)->position; };
+  const double z_lips = std::max(P("2.2").z, P("2.3").z);
+  const double y_slit = 0.5 * (P("2.2").y + P("2.3").y);
+  const double half_w = 0.5 * std::abs(P("2.4").x - P("2.5").x);
+  const Part& skin = f.parts[static_cast<size_t>(f.find_part(PartKind::kSkin))];
+  int inside = 0, pale = 0;
+  for (uint32_t v = skin.first_vertex; v < skin.first_vertex + skin.vertex_count; ++v) {
+    const float* p = &f.positions[3 * v];
+    if (std::abs(p[0]) > half_w || std::abs(p[1] - y_slit) > 0.03 / f.unit_mm * 1000 ||
+        p[2] > z_lips - 0.02 / f.unit_mm * 1000 || p[2] < z_lips - 0.13 / f.unit_mm * 1000)
+      continue;
+    ++inside;
+    const float* c = &f.colors[4 * v];
+    if (std::max({c[0], c[1], c[2]}) > 0.15f) {
+      ++pale;
+      ADD_FAILURE() << "skin vertex " << v << " inside the mouth is pale: " << c[0] << " " << c[1]
+                    << " " << c[2] << " at " << mm(f, z_lips - p[2]) << " mm behind the lips";
+      if (pale > 5) break;
+    }
+  }
+  EXPECT_GT(inside, 50);
 }
 
 }  // namespace

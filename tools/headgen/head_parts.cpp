@@ -583,7 +583,9 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     c = mix(c, lip, lip_t);
     skin.colors[v] = c;
   }
-  // The mouth interior: vertices reachable from the seed over inward-facing vertices.
+  // The mouth interior: vertices reachable from the seed over vertices that face inward or
+  // are hidden from the front (the MakeHuman mouth's gum ridges face forward and down: left
+  // skin-coloured, they showed as pale flesh between the teeth when the jaw opened).
   std::vector<std::vector<uint32_t>> adj(skin.positions.size());
   for (const auto& t : skin.triangles)
     for (int k = 0; k < 3; ++k)
@@ -597,17 +599,38 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     const uint32_t v = q.front();
     q.pop();
     const Vec3 p = skin.positions[v];
-    // Lip-coloured at the lips' inner edge, dark red within 5 mm, nearly black 2 cm in: a
+    // Lip-coloured at the lips' inner edge, dark red within 3 mm, nearly black 1.2 cm in: a
     // cavity that stays dark when the jaw opens.
-    const double depth = std::clamp((z_lips - p.z) / 0.02, 0.0, 1.0);
+    const double depth = std::clamp((z_lips - p.z) / 0.012, 0.0, 1.0);
     skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth);
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
-      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) continue;
+      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) {
+        Vec3 hit, n;
+        if (!raycast(skin, pw + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n) || hit.z - pw.z > 0.14)
+          continue;
+      }
       seen[w] = 1;
       q.push(w);
     }
+  }
+  // The throat's back wall, 10 cm in, faces the open mouth and is reached over no inward-
+  // facing vertex: lit in skin colour, it showed pale between the teeth. Everything hidden
+  // from the front deep behind the lips, within the mouth's width, is the mouth's inside.
+  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
+  const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2].y +
+                               lips.lower_inner[lips.lower_inner.size() / 2].y);
+  for (uint32_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    if (seen[v] || std::abs(p.x) > half_w + 0.01 || std::abs(p.y - y_slit) > 0.03 ||
+        p.z > z_lips - 0.02 || p.z < z_lips - 0.13)
+      continue;
+    // (More than 4 cm in, so near the midline, only the inside can be: the cheeks' outside
+    // is 6 cm from it there. The throat sees the slit between the lips, so is not hidden.)
+    Vec3 hit, n;
+    if (p.z > z_lips - 0.04 && !raycast(skin, p + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n)) continue;
+    skin.colors[v] = deep;
   }
 }
 
