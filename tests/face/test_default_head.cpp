@@ -220,5 +220,18 @@ TEST(DefaultHead, TheMouthsInsideIsDark) {
   EXPECT_GT(inside, 50);
 }
 
+// The lower lip at neutral is no taller than the upper one by more than a tenth (the
+// MakeHuman one was 17% taller and fuller: heavy, headgen's slim_lower_lip), and sits
+// behind it.
+TEST(DefaultHead, TheLowerLipIsNotHeavy) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto P = [&](const char* n) { return f.feature_point(n)->position; };
+  const double upper = P("8.1").y - P("2.2").y, lower = P("2.3").y - P("8.2").y;
+  EXPECT_GT(lower / upper, 0.85);
+  EXPECT_LT(lower / upper, 1.1) << "upper lip " << mm(f, upper) << " mm, lower " << mm(f, lower);
+  EXPECT_GT(mm(f, P("8.1").z - P("8.2").z), 4.5);
+}
+
 }  // namespace
 }  // namespace m4face::face

@@ -548,6 +548,47 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
   return out;
 }
 
+namespace {
+
+// y and z of a contour (left to right points) at x; false outside it.
+bool contour_at(const std::vector<Vec3>& c, double x, double& y, double& z) {
+  for (size_t i = 0; i + 1 < c.size(); ++i) {
+    const double x0 = c[i].x, x1 = c[i + 1].x;
+    if ((x - x0) * (x - x1) <= 0 && x0 != x1) {
+      const double t = (x - x0) / (x1 - x0);
+      y = c[i].y + t * (c[i + 1].y - c[i].y);
+      z = c[i].z + t * (c[i + 1].z - c[i].z);
+      return true;
+    }
+  }
+  return false;
+}
+
+double smooth(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+}  // namespace
+
+void slim_lower_lip(Mesh& skin, const LipContours& lips) {
+  const double corner = 0.5 * (lips.lower_outer.back().x - lips.lower_outer.front().x);
+  for (Vec3& p : skin.positions) {
+    double yo = 0, zo = 0, yi = 0, zi = 0;
+    if (!contour_at(lips.lower_outer, p.x, yo, zo) || !contour_at(lips.lower_inner, p.x, yi, zi))
+      continue;
+    if (p.y > yi || p.z < zi - 0.006) continue;  // above the slit, or the mouth's inside
+    // Full on the lip, fading over 8 mm below it and toward the corners.
+    const double w =
+        (1 - smooth(0.0, 0.008, yo - p.y)) * (1 - smooth(0.55 * corner, corner, std::abs(p.x)));
+    if (w <= 0) continue;
+    // 15% closer to the slit, and back by up to 1.2 mm away from it.
+    const double back = smooth(0.0, 0.004, yi - p.y);
+    p.y += 0.15 * (yi - p.y) * w;
+    p.z -= 0.0012 * w * back;
+  }
+}
+
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks) {
   const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1},

@@ -106,6 +106,11 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top);
 struct LipContours {
   std::vector<Vec3> upper_outer, upper_inner, lower_inner, lower_outer;  // left to right
 };
+// The MakeHuman lower lip is heavy (11.5 mm tall against the upper lip's 9.8 mm, and full):
+// its vertices between the lower inner and outer contours come 15% closer to the slit and
+// up to 1.2 mm back, fading out over 8 mm below the lip and toward the corners; the slit
+// (the inner contour) stays where it is.
+void slim_lower_lip(Mesh& skin, const LipContours& lips);
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks);
 

@@ -429,13 +429,18 @@ int run(int argc, char** argv) {
   a.ear_top_right = P("10.2");
   a.skull_back = P("11.6");
 
-  LipContours lips;
-  lips.upper_outer = {P("8.4"), P("8.6"), P("8.9"), P("8.1"), P("8.10"), P("8.5"), P("8.3")};
-  lips.upper_inner = {P("2.5"), P("2.7"), P("2.2"), P("2.6"), P("2.4")};
-  lips.lower_inner = {P("2.5"), P("2.9"), P("2.3"), P("2.8"), P("2.4")};
-  lips.lower_outer = {P("8.4"), P("8.8"), P("8.2"), P("8.7"), P("8.3")};
-  for (auto* c : {&lips.upper_outer, &lips.upper_inner, &lips.lower_inner, &lips.lower_outer})
-    std::sort(c->begin(), c->end(), [](Vec3 p, Vec3 q) { return p.x < q.x; });
+  const auto lip_contours = [&] {
+    LipContours c;
+    c.upper_outer = {P("8.4"), P("8.6"), P("8.9"), P("8.1"), P("8.10"), P("8.5"), P("8.3")};
+    c.upper_inner = {P("2.5"), P("2.7"), P("2.2"), P("2.6"), P("2.4")};
+    c.lower_inner = {P("2.5"), P("2.9"), P("2.3"), P("2.8"), P("2.4")};
+    c.lower_outer = {P("8.4"), P("8.8"), P("8.2"), P("8.7"), P("8.3")};
+    for (auto* l : {&c.upper_outer, &c.upper_inner, &c.lower_inner, &c.lower_outer})
+      std::sort(l->begin(), l->end(), [](Vec3 p, Vec3 q) { return p.x < q.x; });
+    return c;
+  };
+  slim_lower_lip(skin, lip_contours());
+  const LipContours lips = lip_contours();  // 8.2, 8.7 and 8.8 moved with the lip
   // The mouth interior seed: the skin vertex deepest behind the lips on the midline.
   uint32_t mouth_seed = 0;
   double deepest = 1e9;
