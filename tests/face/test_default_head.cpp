@@ -233,5 +233,29 @@ TEST(DefaultHead, TheLowerLipIsNotHeavy) {
   EXPECT_GT(mm(f, P("8.1").z - P("8.2").z), 4.5);
 }
 
+// The hairline is soft: the skin within 12 mm below it (11.1) is darkened toward the hair (baked in
+// the vertex colours), the forehead further down is not.
+TEST(DefaultHead, TheHairlineIsSoft) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const fapu::Point3 h = f.feature_point("11.1")->position;
+  const Part& skin = f.parts[static_cast<size_t>(f.find_part(PartKind::kSkin))];
+  const double mm1 = 1 / f.unit_mm;
+  double near = 0, far = 0;
+  int n_near = 0, n_far = 0;
+  for (uint32_t v = skin.first_vertex; v < skin.first_vertex + skin.vertex_count; ++v) {
+    const float* p = &f.positions[3 * v];
+    if (std::abs(p[0] - h.x) > 25 * mm1 || p[2] < h.z - 20 * mm1) continue;
+    const float* c = &f.colors[4 * v];
+    const double lum = 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2];
+    const double below = h.y - p[1];
+    if (below > 1 * mm1 && below < 12 * mm1) near += lum, ++n_near;
+    if (below > 25 * mm1 && below < 40 * mm1) far += lum, ++n_far;
+  }
+  ASSERT_GT(n_near, 0);
+  ASSERT_GT(n_far, 0);
+  EXPECT_LT(near / n_near, 0.9 * far / n_far);
+}
+
 }  // namespace
 }  // namespace m4face::face

@@ -99,7 +99,8 @@ struct Hair {
   Mesh mesh;
   uint32_t top = 0;
 };
-Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top);
+// The skin just below the hairline is tinted toward the hair (a soft hairline).
+Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top);
 
 // Skin colours: skin tone, lips (between the inner and outer lip contours), the mouth
 // interior (found by flood fill from `mouth_seed` over inward-facing vertices), cheeks.
