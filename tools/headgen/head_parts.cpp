@@ -535,14 +535,17 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double d = p.y - line_y(p);
     const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
     m.positions[v] = p + normals[v] * thick;
-    // The cap's edge lets 30% of the skin through, the hairs being sparse there.
+    // The cap's edge lets 30% of the skin through on the forehead and temples, the hairs
+    // being sparse there.
     const Rgba hair = shade(kHair, 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)));
-    m.colors[v] = mix(m.colors[v], hair, 0.7 + 0.3 * std::clamp(d / 0.006, 0.0, 1.0));
+    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
+    m.colors[v] = mix(m.colors[v], hair, 1 - 0.3 * front * (1 - std::clamp(d / 0.006, 0.0, 1.0)));
     m.colors[v][3] = 1;
   }
   // Below the line, the first hairs over the skin: its colour darkens toward the hair's
-  // within 16 mm of it, a soft hairline in the vertex colours, at no cost to the frame
-  // (varied along the line it showed the forehead's triangles as dark spikes).
+  // within 16 mm of it on the forehead and temples, a soft hairline in the vertex colours, at no
+  // cost to the frame (varied along the line it showed the forehead's triangles as dark spikes).
   for (size_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
     const double below = line_y(p) - p.y;
@@ -553,8 +556,12 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     }
     if (below > 0.016) continue;
     const double reach = 0.016;
+    // On the forehead and the temples only: over and behind the ears the band read as a
+    // shadow (and would tint the ears).
+    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
-    skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * t * t * (3 - 2 * t));
+    skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
   }
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {
