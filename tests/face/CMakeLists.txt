@@ -34,6 +34,12 @@ if(TARGET m4face_render)
     if(TARGET m4face_default_head)
       add_dependencies(test_face_looks m4face_default_head)
     endif()
+    # complete_face on skin-only faces, as pictures (the coarse face needs OpenMeshTools).
+    m4face_test(test_face_complete_looks
+      SOURCES test_complete_looks.cpp
+      DEPS m4face_face m4face_render m4face_drive m4face_codec OpenMeshCore OpenMeshTools
+      LABELS gl
+      ENV "ASAN_OPTIONS=detect_leaks=0")
   endif()
 endif()
 # complete_face on skin-only and coarse faces; the added parts driven by their FAPs.
