@@ -431,6 +431,51 @@ std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int
   return pos;
 }
 
+// The coarse face's cavity stays inside its chin when the mouth opens (viseme aa): looking
+// forward from every cavity vertex below the lower lip, the deformed skin is in front of it
+// (with a 2 mm margin the chin's big triangles, bent by the jaw, cut the cavity's floor:
+// two dark slivers under the chin).
+TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
+  FaceModel f = coarse();
+  ASSERT_TRUE(complete_face(f).ok());
+  const Part* mouth = named(f, "mouth");
+  ASSERT_NE(mouth, nullptr);
+  auto driver = drive::Driver::create(f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  frame.mask[0] = codec::FapMask::kPresent;
+  frame.viseme.select1 = frame.viseme.select2 = 10;
+  frame.viseme.blend = 63;
+  std::vector<float> pos(f.positions.size());
+  (*driver)->apply(frame, pos, {});
+  const auto at = [&](uint32_t v) { return P{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}; };
+  const Part& skin = f.parts[0];
+  // Whether the ray o + t (0, 0, 1), t > 0, meets a skin triangle.
+  const auto skin_ahead = [&](P o) {
+    for (uint32_t t = skin.first_triangle; t < skin.first_triangle + skin.triangle_count; ++t) {
+      const P a = at(f.triangles[3 * t]), b = at(f.triangles[3 * t + 1]),
+              c = at(f.triangles[3 * t + 2]);
+      // Barycentric test in the xy plane, then the hit's z.
+      const double d = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+      if (std::abs(d) < 1e-12) continue;
+      const double l1 = ((b.y - c.y) * (o.x - c.x) + (c.x - b.x) * (o.y - c.y)) / d;
+      const double l2 = ((c.y - a.y) * (o.x - c.x) + (a.x - c.x) * (o.y - c.y)) / d;
+      const double l3 = 1 - l1 - l2;
+      if (l1 < 0 || l2 < 0 || l3 < 0) continue;
+      if (l1 * a.z + l2 * b.z + l3 * c.z > o.z) return true;
+    }
+    return false;
+  };
+  const double y_lip = fpp(f, "2.3").y - 5 * f.fapus.mns * 1024 / 18;
+  int checked = 0;
+  for (uint32_t v = mouth->first_vertex; v < mouth->first_vertex + mouth->vertex_count; ++v) {
+    if (f.positions[3 * v + 1] > y_lip) continue;
+    ++checked;
+    EXPECT_TRUE(skin_ahead(at(v))) << "cavity vertex " << v << " is in front of the chin";
+  }
+  EXPECT_GT(checked, 10);
+}
+
 TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
   FaceModel f = skin_only();
   ASSERT_TRUE(complete_face(f).ok());

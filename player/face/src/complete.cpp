@@ -576,7 +576,14 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
   const V c{0, a.y_slit - 2 * s.h, a.z_lips - 24 * s.w};
   const V r{a.half_w + 6 * s.w, 15 * s.h, 31 * s.w};
   const double z_cut = a.z_lips - 1.5 * s.w;
-  const double margin = 2.0 * s.w;
+  // Clear of the skin by 2 mm, or by a quarter of its mean edge near the mouth if more: the
+  // cavity moves as its nearest skin's region does, not as the skin's triangles, and a
+  // coarse face's big chin triangles, bent by the open jaw, cut a 2 mm margin (two dark
+  // slivers under the coarse face's chin at viseme aa).
+  double edges = 0;
+  for (const Surface::Tri& tr : surf.tris) edges += 0.5 * (length(tr.e1) + length(tr.e2));
+  const double mean_edge = surf.tris.empty() ? 0.0 : edges / static_cast<double>(surf.tris.size());
+  const double margin = std::max(2.0 * s.w, 0.25 * mean_edge);
   constexpr int kRings = 14, kSeg = 20;
   // Rings from the back pole forward, stopping at the cut.
   const double a_cut = std::acos(std::clamp((z_cut - c.z) / r.z, -1.0, 1.0));
