@@ -605,12 +605,12 @@ void slim_lower_lip(Mesh& skin, const LipContours& lips) {
       continue;
     if (p.y > yi || p.z < zi - 0.006) continue;  // above the slit, or the mouth's inside
     // Full on the lip, fading over 8 mm below it and toward the corners.
-    const double w =
-        (1 - smooth(0.0, 0.008, yo - p.y)) * (1 - smooth(0.55 * corner, corner, std::abs(p.x)));
+    const double w = (1 - smooth(0.0, 0.008, yo - p.y)) *
+                     (1 - smooth(0.3 * corner, 0.8 * corner, std::abs(p.x)));
     if (w <= 0) continue;
-    // 15% closer to the slit, and back by up to 1.2 mm away from it.
+    // 12% closer to the slit, and back by up to 1.2 mm away from it.
     const double back = smooth(0.0, 0.004, yi - p.y);
-    p.y += 0.15 * (yi - p.y) * w;
+    p.y += 0.12 * (yi - p.y) * w;
     p.z -= 0.0012 * w * back;
   }
 }

@@ -108,8 +108,9 @@ struct LipContours {
   std::vector<Vec3> upper_outer, upper_inner, lower_inner, lower_outer;  // left to right
 };
 // The MakeHuman lower lip is heavy (11.5 mm tall against the upper lip's 9.8 mm, and full):
-// its vertices between the lower inner and outer contours come 15% closer to the slit and
-// up to 1.2 mm back, fading out over 8 mm below the lip and toward the corners; the slit
+// its vertices between the lower inner and outer contours come 12% closer to the slit and
+// up to 1.2 mm back, fading out over 8 mm below the lip and from 30% of the way to the
+// corners (further out, shift_jaw folded two triangles there); the slit
 // (the inner contour) stays where it is.
 void slim_lower_lip(Mesh& skin, const LipContours& lips);
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
