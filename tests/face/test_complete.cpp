@@ -16,6 +16,7 @@
 #include "face_checks.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/drive/driver.h"
+#include "m4face/face/face_loader.h"
 #include "m4face/face/geometry.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/regions.h"
@@ -303,6 +304,50 @@ TEST(CompleteFace, PartsPresentAreKept) {
   EXPECT_EQ(added.value(), (std::vector<std::string>{"eye_left", "eye_right"}));
 }
 
+// The default head's teeth and tongue are complete_face's own (tools/headgen completes the
+// head without them): taking them away and completing the head gives them back, vertex
+// for vertex, with the same feature points.
+TEST(CompleteFace, TheDefaultHeadsTeethAndTongueAreTheCompletedOnes) {
+  auto loaded = load_default_face();
+  if (!loaded.ok()) GTEST_SKIP() << loaded.error().to_string();
+  const FaceModel& d = loaded.value();
+  const std::set<PartKind> mouth = {PartKind::kTeethUpper, PartKind::kTeethLower,
+                                    PartKind::kTongue};
+  FaceModel f = without(d, mouth, false);
+  CompleteOptions o;
+  o.eyes = o.mouth = false;
+  auto added = complete_face(f, o);
+  ASSERT_TRUE(added.ok()) << added.error().to_string();
+  ASSERT_EQ(added.value(), (std::vector<std::string>{"teeth_upper", "teeth_lower", "tongue"}));
+  for (PartKind k : mouth) {
+    const Part& want = part(d, k);
+    const Part& got = part(f, k);
+    ASSERT_EQ(got.vertex_count, want.vertex_count) << part_kind_name(k);
+    ASSERT_EQ(got.triangle_count, want.triangle_count) << part_kind_name(k);
+    double worst = 0;
+    for (uint32_t v = 0; v < want.vertex_count; ++v)
+      worst = std::max(worst, dist(vpos(d, want.first_vertex + v), vpos(f, got.first_vertex + v)));
+    // Float positions in the PLY files: a micrometre.
+    EXPECT_LT(worst, 1e-6) << part_kind_name(k);
+    for (uint32_t t = 0; t < want.triangle_count; ++t)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(d.triangles[3 * (want.first_triangle + t) + c] - want.first_vertex,
+                  f.triangles[3 * (got.first_triangle + t) + c] - got.first_vertex);
+  }
+  for (const char* n : {"9.8", "9.10", "9.11", "9.9", "6.1", "6.2", "6.3", "6.4"}) {
+    const FeaturePoint* w = d.feature_point(n);
+    const FeaturePoint* g = f.feature_point(n);
+    ASSERT_GE(w->vertex, 0) << n;
+    ASSERT_GE(g->vertex, 0) << n;
+    const Part& pw = d.parts[d.vertex_part[static_cast<size_t>(w->vertex)]];
+    const Part& pg = f.parts[f.vertex_part[static_cast<size_t>(g->vertex)]];
+    EXPECT_EQ(pw.kind, pg.kind) << n;
+    EXPECT_EQ(w->vertex - static_cast<int32_t>(pw.first_vertex),
+              g->vertex - static_cast<int32_t>(pg.first_vertex))
+        << n;
+  }
+}
+
 TEST(CompleteFace, ACoarseFaceIsCompleted) {
   FaceModel f = coarse();
   ASSERT_LT(f.vertex_count(), 200u);
@@ -384,6 +429,51 @@ std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int
   for (auto [fap, value] : faps) frame.set(fap, value);
   (*driver)->apply(frame, pos, {});
   return pos;
+}
+
+// The coarse face's cavity stays inside its chin when the mouth opens (viseme aa): looking
+// forward from every cavity vertex below the lower lip, the deformed skin is in front of it
+// (with a 2 mm margin the chin's big triangles, bent by the jaw, cut the cavity's floor:
+// two dark slivers under the chin).
+TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
+  FaceModel f = coarse();
+  ASSERT_TRUE(complete_face(f).ok());
+  const Part* mouth = named(f, "mouth");
+  ASSERT_NE(mouth, nullptr);
+  auto driver = drive::Driver::create(f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  frame.mask[0] = codec::FapMask::kPresent;
+  frame.viseme.select1 = frame.viseme.select2 = 10;
+  frame.viseme.blend = 63;
+  std::vector<float> pos(f.positions.size());
+  (*driver)->apply(frame, pos, {});
+  const auto at = [&](uint32_t v) { return P{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}; };
+  const Part& skin = f.parts[0];
+  // Whether the ray o + t (0, 0, 1), t > 0, meets a skin triangle.
+  const auto skin_ahead = [&](P o) {
+    for (uint32_t t = skin.first_triangle; t < skin.first_triangle + skin.triangle_count; ++t) {
+      const P a = at(f.triangles[3 * t]), b = at(f.triangles[3 * t + 1]),
+              c = at(f.triangles[3 * t + 2]);
+      // Barycentric test in the xy plane, then the hit's z.
+      const double d = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+      if (std::abs(d) < 1e-12) continue;
+      const double l1 = ((b.y - c.y) * (o.x - c.x) + (c.x - b.x) * (o.y - c.y)) / d;
+      const double l2 = ((c.y - a.y) * (o.x - c.x) + (a.x - c.x) * (o.y - c.y)) / d;
+      const double l3 = 1 - l1 - l2;
+      if (l1 < 0 || l2 < 0 || l3 < 0) continue;
+      if (l1 * a.z + l2 * b.z + l3 * c.z > o.z) return true;
+    }
+    return false;
+  };
+  const double y_lip = fpp(f, "2.3").y - 5 * f.fapus.mns * 1024 / 18;
+  int checked = 0;
+  for (uint32_t v = mouth->first_vertex; v < mouth->first_vertex + mouth->vertex_count; ++v) {
+    if (f.positions[3 * v + 1] > y_lip) continue;
+    ++checked;
+    EXPECT_TRUE(skin_ahead(at(v))) << "cavity vertex " << v << " is in front of the chin";
+  }
+  EXPECT_GT(checked, 10);
 }
 
 TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {

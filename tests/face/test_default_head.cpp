@@ -1,6 +1,7 @@
 // The default head (built from human.zae by tools/headgen) and its feature-point table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -187,6 +188,73 @@ TEST(DefaultHead, LipsAreSplitAlongTheMeshWhereTheyTouch) {
     }
   }
   EXPECT_GT(checked, 8);
+}
+
+// The mouth's inside is dark wherever the open mouth shows it: every skin vertex more than
+// 2 cm behind the inner lips, within their width and 3 cm of the slit (the palate, the
+// gum ridges, the throat's back wall 10 cm in, which faces the mouth and caught the key
+// light as pale flesh between the teeth when it kept the skin's colour).
+TEST(DefaultHead, TheMouthsInsideIsDark) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto P = [&](const char* n) { return f.feature_point(n)->position; };
+  const double z_lips = std::max(P("2.2").z, P("2.3").z);
+  const double y_slit = 0.5 * (P("2.2").y + P("2.3").y);
+  const double half_w = 0.5 * std::abs(P("2.4").x - P("2.5").x);
+  const Part& skin = f.parts[static_cast<size_t>(f.find_part(PartKind::kSkin))];
+  int inside = 0, pale = 0;
+  for (uint32_t v = skin.first_vertex; v < skin.first_vertex + skin.vertex_count; ++v) {
+    const float* p = &f.positions[3 * v];
+    if (std::abs(p[0]) > half_w || std::abs(p[1] - y_slit) > 0.03 / f.unit_mm * 1000 ||
+        p[2] > z_lips - 0.02 / f.unit_mm * 1000 || p[2] < z_lips - 0.13 / f.unit_mm * 1000)
+      continue;
+    ++inside;
+    const float* c = &f.colors[4 * v];
+    if (std::max({c[0], c[1], c[2]}) > 0.15f) {
+      ++pale;
+      ADD_FAILURE() << "skin vertex " << v << " inside the mouth is pale: " << c[0] << " " << c[1]
+                    << " " << c[2] << " at " << mm(f, z_lips - p[2]) << " mm behind the lips";
+      if (pale > 5) break;
+    }
+  }
+  EXPECT_GT(inside, 50);
+}
+
+// The lower lip at neutral is no taller than the upper one by more than a tenth (the
+// MakeHuman one was 17% taller and fuller: heavy, headgen's slim_lower_lip), and sits
+// behind it.
+TEST(DefaultHead, TheLowerLipIsNotHeavy) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const auto P = [&](const char* n) { return f.feature_point(n)->position; };
+  const double upper = P("8.1").y - P("2.2").y, lower = P("2.3").y - P("8.2").y;
+  EXPECT_GT(lower / upper, 0.85);
+  EXPECT_LT(lower / upper, 1.1) << "upper lip " << mm(f, upper) << " mm, lower " << mm(f, lower);
+  EXPECT_GT(mm(f, P("8.1").z - P("8.2").z), 4.5);
+}
+
+// The hairline is soft: the skin within 12 mm below it (11.1) is darkened toward the hair (baked in
+// the vertex colours), the forehead further down is not.
+TEST(DefaultHead, TheHairlineIsSoft) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  const fapu::Point3 h = f.feature_point("11.1")->position;
+  const Part& skin = f.parts[static_cast<size_t>(f.find_part(PartKind::kSkin))];
+  const double mm1 = 1 / f.unit_mm;
+  double near = 0, far = 0;
+  int n_near = 0, n_far = 0;
+  for (uint32_t v = skin.first_vertex; v < skin.first_vertex + skin.vertex_count; ++v) {
+    const float* p = &f.positions[3 * v];
+    if (std::abs(p[0] - h.x) > 25 * mm1 || p[2] < h.z - 20 * mm1) continue;
+    const float* c = &f.colors[4 * v];
+    const double lum = 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2];
+    const double below = h.y - p[1];
+    if (below > 1 * mm1 && below < 12 * mm1) near += lum, ++n_near;
+    if (below > 25 * mm1 && below < 40 * mm1) far += lum, ++n_far;
+  }
+  ASSERT_GT(n_near, 0);
+  ASSERT_GT(n_far, 0);
+  EXPECT_LT(near / n_near, 0.9 * far / n_far);
 }
 
 }  // namespace

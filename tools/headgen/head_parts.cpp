@@ -57,8 +57,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
-constexpr Rgba kTeeth{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
-    kTongue{0.62f, 0.29f, 0.31f, 1}, kBrow{0.21f, 0.13f, 0.075f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
+constexpr Rgba kBrow{0.21f, 0.13f, 0.075f, 1}, kHair{0.22f, 0.15f, 0.10f, 1};
 
 // Deterministic per-vertex jitter in [-1, 1] (hair and brow strands).
 double jitter(uint32_t i) {
@@ -148,215 +147,6 @@ Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>*
         out.triangles.push_back({poly[0], poly[k - 1], poly[k]});
   }
   if (kept) *kept = std::move(map);
-  return out;
-}
-
-namespace {
-
-// One crown: a superellipsoid (rounded box) of width w along the arch's tangent t,
-// thickness th along its outward normal n (the labial face at +th / 2, thinning toward the
-// biting edge by `taper`), height h from the biting edge `edge` toward the root (+up or
-// -up). Coloured enamel, creamier toward the root, greyer at the edge, darker `shade_f`.
-void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
-               double taper, double shade_f) {
-  constexpr int kRings = 5, kSeg = 8;
-  constexpr double e1 = 0.45, e2 = 0.35;
-  const auto pw = [](double c, double e) {
-    return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e);
-  };
-  const Vec3 up{0, upper ? 1.0 : -1.0, 0};  // from the edge toward the root
-  const Vec3 centre = edge_mid + up * (0.5 * h);
-  const auto point = [&](double eta, double om) {
-    const double a = pw(std::cos(eta), e1) * pw(std::cos(om), e2);  // -1..1 along t
-    const double b = pw(std::cos(eta), e1) * pw(std::sin(om), e2);  // -1..1, +1 labial
-    const double c = pw(std::sin(eta), e1);                         // -1 edge .. +1 root
-    const double k = 1 - (1 - taper) * (1 - c) * 0.5;  // thickness factor: taper at the edge
-    const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
-    const Vec3 p = edge_mid + t * (0.5 * w * a) + n * across + up * (0.5 * h * (c + 1));
-    const double cc = (c + 1) * 0.5;
-    Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kTeeth, std::min(1.0, cc * 4));
-    col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
-    return m.add(p, shade(col, shade_f));
-  };
-  const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
-  std::vector<uint32_t> ring;
-  for (int i = 1; i < kRings; ++i)
-    for (int k = 0; k < kSeg; ++k)
-      ring.push_back(point(-kPi / 2 + kPi * i / kRings, 2 * kPi * k / kSeg));
-  const auto at = [&](int i, int k) {
-    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
-  };
-  const auto out = [&](uint32_t v) { return m.positions[v] - centre; };
-  for (int k = 0; k < kSeg; ++k) {
-    m.triangle(bottom, at(1, k), at(1, k + 1), up * -1);
-    for (int i = 1; i + 1 < kRings; ++i)
-      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
-    m.triangle(top, at(kRings - 1, k), at(kRings - 1, k + 1), up);
-  }
-}
-
-}  // namespace
-
-Teeth make_teeth(const Anchors& a, bool upper) {
-  Teeth out;
-  Mesh& m = out.mesh;
-  const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
-  const double half_w =
-      (0.62 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x) * 0.5 + 0.008) *
-      (upper ? 1.0 : 0.95);
-  const double depth = 0.030;  // arch depth from the incisors back to the last molar
-  // The upper incisors' labial faces 4.5 mm behind the inner lips; the lower ones behind
-  // the upper ones' edges (an overjet), their edges 1 mm above the upper edges (overbite).
-  const double z_front = a.lip_upper_inner.z - (upper ? 0.0045 : 0.0072);
-  const double k = depth / (half_w * half_w);
-  // The upper edges 2.5 mm below the lips' slit, showing under a relaxed open upper lip;
-  // the lower ones 1 mm above them (overbite), behind them and under the lower lip.
-  const double y_edge = upper ? y_slit - 0.0025 : y_slit - 0.0015;
-  // Crowns from the midline back: central and lateral incisor, canine, two premolars, the
-  // first molar (mm: width, height, thickness, taper of the thickness at the edge).
-  struct Tooth {
-    double w, h, th, taper;
-  };
-  const std::array<Tooth, 6> upper_set{{{8.6, 10.0, 6.5, 0.35},
-                                        {6.6, 8.6, 6.0, 0.35},
-                                        {7.6, 9.6, 7.5, 0.45},
-                                        {7.0, 8.0, 8.5, 0.8},
-                                        {6.6, 7.6, 8.5, 0.8},
-                                        {10.2, 7.0, 10.0, 0.9}}};
-  const std::array<Tooth, 6> lower_set{{{5.4, 8.6, 5.8, 0.35},
-                                        {5.9, 8.6, 6.0, 0.35},
-                                        {6.9, 9.8, 7.0, 0.45},
-                                        {7.0, 8.0, 7.5, 0.8},
-                                        {7.1, 7.6, 8.0, 0.8},
-                                        {11.2, 7.0, 10.0, 0.9}}};
-  const auto& set = upper ? upper_set : lower_set;
-  // The arch's arc length from the midline (x >= 0), tabulated to place the crowns.
-  constexpr int kSteps = 400;
-  std::vector<double> arc(kSteps + 1, 0.0);
-  for (int i = 1; i <= kSteps; ++i) {
-    const double x0 = half_w * (i - 1) / kSteps, x1 = half_w * i / kSteps;
-    arc[i] = arc[i - 1] + std::hypot(x1 - x0, k * (x1 * x1 - x0 * x0));
-  }
-  double total = 0;
-  for (const Tooth& t : set) total += t.w * 0.001;
-  // The crowns fill the arch: their widths scale with the mouth, and so, half as much,
-  // their heights and thicknesses.
-  const double scale = arc[kSteps] / total;
-  const double soft = std::sqrt(scale);
-  const auto x_at = [&](double s) {
-    const auto it = std::lower_bound(arc.begin(), arc.end(), s);
-    const size_t i = std::clamp<size_t>(static_cast<size_t>(it - arc.begin()), 1, kSteps);
-    const double f = (s - arc[i - 1]) / std::max(arc[i] - arc[i - 1], 1e-12);
-    return half_w * (static_cast<double>(i - 1) + std::clamp(f, 0.0, 1.0)) / kSteps;
-  };
-
-  // The gum: a ribbon along the arch over the crowns' roots (its first vertices are the
-  // feature points' midline ones, as before the crowns).
-  const double root_h = set[0].h * 0.001 * soft;
-  const double gum_lo = upper ? y_edge + root_h - 0.0018 : y_edge - root_h - 0.0040;
-  const double gum_hi = upper ? y_edge + root_h + 0.0040 : y_edge - root_h + 0.0018;
-  constexpr int kHalf = 8;
-  struct Sample {
-    uint32_t ft, fb, bt, bb;
-    Vec3 n, t;
-  };
-  std::vector<Sample> gum;
-  for (int i = -kHalf; i <= kHalf; ++i) {
-    const double x = half_w * i / kHalf;
-    const double z = z_front - k * x * x;
-    const Vec3 n = normalize({2 * k * x, 0, 1});
-    const Vec3 t = normalize({1, 0, -2 * k * x});
-    const double thick = (0.0075 + 0.0035 * std::abs(static_cast<double>(i)) / kHalf) * soft;
-    const Vec3 front = Vec3{x, 0, z} + n * 0.0006, back = front - n * thick;
-    const Rgba g = shade(kGum, 1.0 - 0.4 * std::abs(static_cast<double>(i)) / kHalf);
-    // Upper: ft is the top (root side); lower: ft is the top (crown side).
-    gum.push_back({m.add(front + Vec3{0, gum_hi, 0}, g), m.add(front + Vec3{0, gum_lo, 0}, g),
-                   m.add(back + Vec3{0, gum_hi, 0}, g), m.add(back + Vec3{0, gum_lo, 0}, g), n, t});
-  }
-  for (size_t i = 0; i + 1 < gum.size(); ++i) {
-    const Sample &p = gum[i], &q = gum[i + 1];
-    const Vec3 n = p.n + q.n;
-    m.quad(p.ft, q.ft, q.fb, p.fb, n);
-    m.quad(p.bt, q.bt, q.bb, p.bb, n * -1);
-    m.quad(p.ft, q.ft, q.bt, p.bt, {0, 1, 0});
-    m.quad(p.fb, q.fb, q.bb, p.bb, {0, -1, 0});
-  }
-  m.quad(gum.front().ft, gum.front().fb, gum.front().bb, gum.front().bt, gum.front().t * -1);
-  m.quad(gum.back().ft, gum.back().fb, gum.back().bb, gum.back().bt, gum.back().t);
-  // Upper: 9.8 is the gum's top at the midline; lower: 9.9 is its bottom.
-  out.mid_top = gum[kHalf].ft;
-  out.mid_bottom = gum[kHalf].fb;
-
-  double best = 1e9;
-  uint32_t edge_vertex = 0;
-  for (int side : {1, -1}) {
-    double s = 0;
-    for (size_t i = 0; i < set.size(); ++i) {
-      const Tooth& tooth = set[i];
-      const double w = tooth.w * 0.001 * scale;
-      const double xc = side * x_at(s + 0.5 * w);
-      s += w;
-      const double z = z_front - k * xc * xc;
-      const Vec3 n = normalize({2 * k * xc, 0, 1});
-      const Vec3 t = normalize({1, 0, -2 * k * xc});
-      // Darker further back in the mouth (less light reaches there).
-      const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
-      const uint32_t first = static_cast<uint32_t>(m.positions.size());
-      add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * tooth.th * 0.001 * soft), t, n, w * 0.97,
-                tooth.th * 0.001 * soft, tooth.h * 0.001 * soft, upper, tooth.taper, shade_f);
-      if (i == 0 && side == 1) {
-        // The central incisor's front edge vertex nearest the midline: 9.10 / 9.11.
-        for (uint32_t v = first; v < m.positions.size(); ++v) {
-          const Vec3 p = m.positions[v];
-          const double d = std::abs(p.x) + 4 * std::abs(p.y - y_edge) + std::abs(p.z - z);
-          if (d < best) best = d, edge_vertex = v;
-        }
-      }
-    }
-  }
-  if (upper)
-    out.mid_bottom = edge_vertex;
-  else
-    out.mid_top = edge_vertex;
-  return out;
-}
-
-Tongue make_tongue(const Anchors& a) {
-  Tongue out;
-  Mesh& m = out.mesh;
-  const double y_slit = 0.5 * (a.lip_upper_inner.y + a.lip_lower_inner.y);
-  const double half_w = 0.5 * std::abs(a.lip_corner_left.x - a.lip_corner_right.x);
-  const Vec3 c{0, y_slit - 0.0120, a.lip_upper_inner.z - 0.0400};
-  const Vec3 r{0.72 * half_w, 0.0065, 0.0280};
-  constexpr int kRings = 12, kSeg = 16;
-  // Poles on the z axis: the front pole is the tip. The lower half is flattened.
-  out.tip = m.add(c + Vec3{0, 0, r.z}, kTongue);
-  const uint32_t back = m.add(c - Vec3{0, 0, r.z}, kTongue);
-  std::vector<uint32_t> ring;
-  for (int i = 1; i < kRings; ++i)
-    for (int k = 0; k < kSeg; ++k) {
-      const double al = kPi * i / kRings, be = 2 * kPi * k / kSeg;
-      const double y = std::sin(al) * std::sin(be);
-      // A shallow groove along the top midline.
-      const double groove = y > 0 ? 0.0012 * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
-      const Vec3 p = c + Vec3{r.x * std::sin(al) * std::cos(be),
-                              r.y * y * (y < 0 ? 0.45 : 1.0) - groove, r.z * std::cos(al)};
-      // Darker toward the back, where little light reaches.
-      ring.push_back(m.add(p, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
-    }
-  const auto at = [&](int i, int k) {
-    return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
-  };
-  const auto out_dir = [&](uint32_t v) { return m.positions[v] - c; };
-  for (int k = 0; k < kSeg; ++k) {
-    m.triangle(out.tip, at(1, k), at(1, k + 1), {0, 0, 1});
-    for (int i = 1; i + 1 < kRings; ++i)
-      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out_dir(at(i, k)));
-    m.triangle(back, at(kRings - 1, k), at(kRings - 1, k + 1), {0, 0, -1});
-  }
-  out.body = at(kRings / 2, kSeg / 4);
-  out.left = at(kRings / 2, 0);
-  out.right = at(kRings / 2, kSeg / 2);
   return out;
 }
 
@@ -705,7 +495,7 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
   return m;
 }
 
-Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
+Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   Hair out;
   Mesh& m = out.mesh;
   // The hairline as a height over the azimuth around the head's vertical axis: in front
@@ -745,7 +535,33 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
     const double d = p.y - line_y(p);
     const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
     m.positions[v] = p + normals[v] * thick;
-    m.colors[v] = shade(kHair, 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)));
+    // The cap's edge lets 30% of the skin through on the forehead and temples, the hairs
+    // being sparse there.
+    const Rgba hair = shade(kHair, 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)));
+    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
+    m.colors[v] = mix(m.colors[v], hair, 1 - 0.3 * front * (1 - std::clamp(d / 0.006, 0.0, 1.0)));
+    m.colors[v][3] = 1;
+  }
+  // Below the line, the first hairs over the skin: its colour darkens toward the hair's
+  // within 16 mm of it on the forehead and temples, a soft hairline in the vertex colours, at no
+  // cost to the frame (varied along the line it showed the forehead's triangles as dark spikes).
+  for (size_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    const double below = line_y(p) - p.y;
+    if (below < 0) {
+      // Under the cap, seen between its edge and the skin at a grazing angle: hair.
+      skin.colors[v] = mix(skin.colors[v], kHair, 0.8);
+      continue;
+    }
+    if (below > 0.016) continue;
+    const double reach = 0.016;
+    // On the forehead and the temples only: over and behind the ears the band read as a
+    // shadow (and would tint the ears).
+    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
+    const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
+    skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
   }
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {
@@ -756,6 +572,47 @@ Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top) {
     }
   }
   return out;
+}
+
+namespace {
+
+// y and z of a contour (left to right points) at x; false outside it.
+bool contour_at(const std::vector<Vec3>& c, double x, double& y, double& z) {
+  for (size_t i = 0; i + 1 < c.size(); ++i) {
+    const double x0 = c[i].x, x1 = c[i + 1].x;
+    if ((x - x0) * (x - x1) <= 0 && x0 != x1) {
+      const double t = (x - x0) / (x1 - x0);
+      y = c[i].y + t * (c[i + 1].y - c[i].y);
+      z = c[i].z + t * (c[i + 1].z - c[i].z);
+      return true;
+    }
+  }
+  return false;
+}
+
+double smooth(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+}  // namespace
+
+void slim_lower_lip(Mesh& skin, const LipContours& lips) {
+  const double corner = 0.5 * (lips.lower_outer.back().x - lips.lower_outer.front().x);
+  for (Vec3& p : skin.positions) {
+    double yo = 0, zo = 0, yi = 0, zi = 0;
+    if (!contour_at(lips.lower_outer, p.x, yo, zo) || !contour_at(lips.lower_inner, p.x, yi, zi))
+      continue;
+    if (p.y > yi || p.z < zi - 0.006) continue;  // above the slit, or the mouth's inside
+    // Full on the lip, fading over 8 mm below it and toward the corners.
+    const double w = (1 - smooth(0.0, 0.008, yo - p.y)) *
+                     (1 - smooth(0.3 * corner, 0.8 * corner, std::abs(p.x)));
+    if (w <= 0) continue;
+    // 12% closer to the slit, and back by up to 1.2 mm away from it.
+    const double back = smooth(0.0, 0.004, yi - p.y);
+    p.y += 0.12 * (yi - p.y) * w;
+    p.z -= 0.0012 * w * back;
+  }
 }
 
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
@@ -793,7 +650,9 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     c = mix(c, lip, lip_t);
     skin.colors[v] = c;
   }
-  // The mouth interior: vertices reachable from the seed over inward-facing vertices.
+  // The mouth interior: vertices reachable from the seed over vertices that face inward or
+  // are hidden from the front (the MakeHuman mouth's gum ridges face forward and down: left
+  // skin-coloured, they showed as pale flesh between the teeth when the jaw opened).
   std::vector<std::vector<uint32_t>> adj(skin.positions.size());
   for (const auto& t : skin.triangles)
     for (int k = 0; k < 3; ++k)
@@ -807,17 +666,38 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     const uint32_t v = q.front();
     q.pop();
     const Vec3 p = skin.positions[v];
-    // Lip-coloured at the lips' inner edge, dark red within 5 mm, nearly black 2 cm in: a
+    // Lip-coloured at the lips' inner edge, dark red within 3 mm, nearly black 1.2 cm in: a
     // cavity that stays dark when the jaw opens.
-    const double depth = std::clamp((z_lips - p.z) / 0.02, 0.0, 1.0);
+    const double depth = std::clamp((z_lips - p.z) / 0.012, 0.0, 1.0);
     skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth);
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
-      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) continue;
+      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) {
+        Vec3 hit, n;
+        if (!raycast(skin, pw + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n) || hit.z - pw.z > 0.14)
+          continue;
+      }
       seen[w] = 1;
       q.push(w);
     }
+  }
+  // The throat's back wall, 10 cm in, faces the open mouth and is reached over no inward-
+  // facing vertex: lit in skin colour, it showed pale between the teeth. Everything hidden
+  // from the front deep behind the lips, within the mouth's width, is the mouth's inside.
+  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
+  const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2].y +
+                               lips.lower_inner[lips.lower_inner.size() / 2].y);
+  for (uint32_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3 p = skin.positions[v];
+    if (seen[v] || std::abs(p.x) > half_w + 0.01 || std::abs(p.y - y_slit) > 0.03 ||
+        p.z > z_lips - 0.02 || p.z < z_lips - 0.13)
+      continue;
+    // (More than 4 cm in, so near the midline, only the inside can be: the cheeks' outside
+    // is 6 cm from it there. The throat sees the slit between the lips, so is not hidden.)
+    Vec3 hit, n;
+    if (p.z > z_lips - 0.04 && !raycast(skin, p + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n)) continue;
+    skin.colors[v] = deep;
   }
 }
 

@@ -1,5 +1,6 @@
 // The default head's builder, shared pieces: a simple indexed mesh and the procedural
-// parts added to the MakeHuman head (teeth, tongue, eyebrows, hair cap, colours).
+// parts added to the MakeHuman head (eyebrows, lashes, hair cap, colours; the teeth and
+// the tongue are complete_face's, player/face).
 #pragma once
 
 #include <array>
@@ -56,22 +57,6 @@ struct Anchors {
 // with positions and colours interpolated.
 Mesh clip(const Mesh& m, const std::vector<double>& field, std::vector<int64_t>* kept = nullptr);
 
-// Upper or lower teeth along a parabolic dental arch behind the lips. The midline front
-// vertices are returned for the feature points: top and bottom edge.
-struct Teeth {
-  Mesh mesh;
-  uint32_t mid_top = 0, mid_bottom = 0;
-};
-Teeth make_teeth(const Anchors& a, bool upper);
-
-// The tongue lying on the floor of the mouth. Feature-point vertices: tip, centre of the
-// body (top), left and right border.
-struct Tongue {
-  Mesh mesh;
-  uint32_t tip = 0, body = 0, left = 0, right = 0;
-};
-Tongue make_tongue(const Anchors& a);
-
 // Eyebrow ribbons just above the skin along 4.1-4.3-4.5 and mirror, with UVs for
 // make_brow_texture (u along the brow from its inner end, v across from its lower edge)
 // and white vertex colours (the texture holds the colour).
@@ -114,13 +99,20 @@ struct Hair {
   Mesh mesh;
   uint32_t top = 0;
 };
-Hair make_hair(const Anchors& a, const Mesh& skin, Vec3 skull_top);
+// The skin just below the hairline is tinted toward the hair (a soft hairline).
+Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top);
 
 // Skin colours: skin tone, lips (between the inner and outer lip contours), the mouth
 // interior (found by flood fill from `mouth_seed` over inward-facing vertices), cheeks.
 struct LipContours {
   std::vector<Vec3> upper_outer, upper_inner, lower_inner, lower_outer;  // left to right
 };
+// The MakeHuman lower lip is heavy (11.5 mm tall against the upper lip's 9.8 mm, and full):
+// its vertices between the lower inner and outer contours come 12% closer to the slit and
+// up to 1.2 mm back, fading out over 8 mm below the lip and from 30% of the way to the
+// corners (further out, shift_jaw folded two triangles there); the slit
+// (the inner contour) stays where it is.
+void slim_lower_lip(Mesh& skin, const LipContours& lips);
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks);
 
