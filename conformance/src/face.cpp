@@ -936,6 +936,7 @@ std::vector<face::Region> rule_regions(const face::FaceModel& face) {
   face::FaceModel copy;
   copy.positions = face.positions;
   copy.triangles = face.triangles;
+  copy.topology = face.topology;
   copy.vertex_part = face.vertex_part;
   copy.parts = face.parts;
   copy.feature_points = face.feature_points;

@@ -2,7 +2,7 @@
 # default head and its table, golden images, `m4face face`, the description fuzzer and the
 # load-time benchmark.
 m4face_test(test_face_model
-  SOURCES test_procedural_head.cpp test_regions.cpp test_symmetry.cpp
+  SOURCES test_procedural_head.cpp test_regions.cpp test_symmetry.cpp test_topology.cpp
   DEPS m4face_face)
 set(face_lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 m4face_test(test_face_loader

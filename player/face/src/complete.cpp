@@ -846,6 +846,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
   if (!added.empty()) {
     update_feature_point_positions(f);
     compute_normals(f);
+    update_topology(f);
   }
   return added;
 }

@@ -588,6 +588,7 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
   }
   update_feature_point_positions(f);
   compute_normals(f);
+  update_topology(f);
 
   std::vector<RegionOverride> overrides;
   for (size_t i = 0; i < desc.regions.size(); ++i) {

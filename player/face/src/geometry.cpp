@@ -33,6 +33,16 @@ void compute_normals(FaceModel& face) {
   }
 }
 
+void update_topology(FaceModel& face) {
+  face.topology = build_topology(face.triangles, face.vertex_count());
+}
+
+const Topology& current_topology(const FaceModel& face, Topology& scratch) {
+  if (face.topology.describes(face.triangles, face.vertex_count())) return face.topology;
+  scratch = build_topology(face.triangles, face.vertex_count());
+  return scratch;
+}
+
 void update_feature_point_positions(FaceModel& face) {
   for (FeaturePoint& fp : face.feature_points) {
     if (!fp.present || fp.vertex < 0) continue;

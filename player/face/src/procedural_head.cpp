@@ -634,6 +634,7 @@ FaceModel make_procedural_head() {
   set_fp_position(f, "11.5", {top.x, top.y + 8, top.z});
 
   compute_normals(f);
+  update_topology(f);
   // The design has every point the regions need; a failure here is a bug in this file.
   const Status st = compute_regions(f);
   if (!st.ok()) f.vertex_region.assign(f.vertex_count(), Region::kRemainder);

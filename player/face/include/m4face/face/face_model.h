@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "m4face/face/topology.h"
 #include "m4face/fapu/fapu.h"
 #include "m4face/fapu/tables.h"
 
@@ -91,6 +92,12 @@ struct FaceModel {
   // #V: the part index and the Region of each vertex.
   std::vector<uint16_t> vertex_part;
   std::vector<Region> vertex_region;
+  // The connectivity of `triangles` (topology.h): built once by whatever makes the face
+  // (the loader, the procedural head, completion) with update_topology (geometry.h). A
+  // plain value like the rest: code that edits `triangles` afterwards calls
+  // update_topology again, and readers go through current_topology, which builds a fresh
+  // one instead of using a stale one.
+  Topology topology;
 
   std::vector<Part> parts;
   std::vector<Texture> textures;

@@ -11,6 +11,13 @@ namespace m4face::face {
 // model whose triangle indices are < vertex_count() (check with validate_face first).
 void compute_normals(FaceModel& face);
 
+// Builds FaceModel::topology from the triangles (indices must be < vertex_count()).
+void update_topology(FaceModel& face);
+
+// face.topology when it describes face.triangles (Topology::describes), else `scratch`
+// rebuilt from them (a face edited after load: tests, tools). Indices must be valid.
+const Topology& current_topology(const FaceModel& face, Topology& scratch);
+
 // Fills FaceModel::feature_points[i].position from the vertex of every present point that
 // has one. Indices must be valid.
 void update_feature_point_positions(FaceModel& face);

@@ -1,0 +1,181 @@
+// face::Topology (topology.h): one-rings, corners, edges and flags of tiny meshes whose
+// answers are known by hand, and of the procedural head against a brute-force count.
+#include "m4face/face/topology.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <vector>
+
+#include "m4face/face/geometry.h"
+#include "m4face/face/procedural_head.h"
+
+namespace m4face::face {
+namespace {
+
+using V = std::vector<uint32_t>;
+
+V ring(const Topology& t, uint32_t v) {
+  const auto r = t.one_ring(v);
+  return V(r.begin(), r.end());
+}
+V corners(const Topology& t, uint32_t v) {
+  const auto c = t.vertex_corners(v);
+  return V(c.begin(), c.end());
+}
+// The uses of edge (a, b), 0 when there is no such edge.
+uint32_t uses(const Topology& t, uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  for (size_t e = 0; e < t.edge_count(); ++e)
+    if (t.edges[2 * e] == a && t.edges[2 * e + 1] == b) return t.edge_uses[e];
+  return 0;
+}
+
+TEST(Topology, OneTriangle) {
+  const V tris = {0, 1, 2};
+  const Topology t = build_topology(tris, 3);
+  EXPECT_EQ(t.vertex_count, 3u);
+  EXPECT_EQ(t.triangle_count, 1u);
+  EXPECT_EQ(ring(t, 0), (V{1, 2}));
+  EXPECT_EQ(ring(t, 1), (V{0, 2}));
+  EXPECT_EQ(ring(t, 2), (V{0, 1}));
+  EXPECT_EQ(corners(t, 0), (V{0}));
+  EXPECT_EQ(corners(t, 2), (V{2}));
+  EXPECT_EQ(t.edges, (V{0, 1, 0, 2, 1, 2}));
+  EXPECT_EQ(t.edge_uses, (V{1, 1, 1}));
+  for (uint32_t v = 0; v < 3; ++v) EXPECT_EQ(t.vertex_flags[v], Topology::kBoundary) << v;
+}
+
+TEST(Topology, ClosedTetrahedronHasNoBoundary) {
+  const V tris = {0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2};
+  const Topology t = build_topology(tris, 4);
+  EXPECT_EQ(t.edge_count(), 6u);
+  for (uint32_t u : t.edge_uses) EXPECT_EQ(u, 2u);
+  for (uint32_t v = 0; v < 4; ++v) {
+    EXPECT_EQ(t.vertex_flags[v], 0) << v;
+    EXPECT_EQ(t.one_ring(v).size(), 3u);
+    EXPECT_EQ(t.vertex_corners(v).size(), 3u);
+  }
+  EXPECT_EQ(ring(t, 3), (V{0, 1, 2}));
+  // Corners ascending: vertex 3 is corner 5 (triangle 1), 8 (triangle 2), 10 (triangle 3).
+  EXPECT_EQ(corners(t, 3), (V{5, 8, 10}));
+}
+
+// A hexagon fan around vertex 0: 0 is interior, the rim is boundary.
+TEST(Topology, FanInteriorAndRim) {
+  V tris;
+  for (uint32_t i = 0; i < 6; ++i) tris.insert(tris.end(), {0, 1 + i, 1 + (i + 1) % 6});
+  const Topology t = build_topology(tris, 7);
+  EXPECT_EQ(ring(t, 0), (V{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(ring(t, 1), (V{0, 2, 6}));
+  EXPECT_EQ(t.vertex_flags[0], 0);
+  for (uint32_t v = 1; v < 7; ++v) EXPECT_EQ(t.vertex_flags[v], Topology::kBoundary) << v;
+  EXPECT_EQ(uses(t, 0, 3), 2u);
+  EXPECT_EQ(uses(t, 3, 4), 1u);
+  EXPECT_EQ(uses(t, 1, 4), 0u);
+}
+
+TEST(Topology, EdgeOfThreeTrianglesIsNonManifold) {
+  const V tris = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+  const Topology t = build_topology(tris, 5);
+  EXPECT_EQ(uses(t, 0, 1), 3u);
+  EXPECT_TRUE(t.vertex_flags[0] & Topology::kNonManifold);
+  EXPECT_TRUE(t.vertex_flags[1] & Topology::kNonManifold);
+  EXPECT_EQ(t.vertex_flags[2], Topology::kBoundary);
+  EXPECT_EQ(ring(t, 0), (V{1, 2, 3, 4}));
+}
+
+// Two triangles that share vertex 0 only: two fans meet there.
+TEST(Topology, BowTieVertexIsNonManifold) {
+  const V tris = {0, 1, 2, 0, 3, 4};
+  const Topology t = build_topology(tris, 5);
+  EXPECT_EQ(t.vertex_flags[0], Topology::kBoundary | Topology::kNonManifold);
+  EXPECT_EQ(t.vertex_flags[1], Topology::kBoundary);
+  EXPECT_EQ(ring(t, 0), (V{1, 2, 3, 4}));
+}
+
+TEST(Topology, IsolatedVertexHasNothing) {
+  const V tris = {0, 1, 2};
+  const Topology t = build_topology(tris, 5);
+  for (uint32_t v : {3u, 4u}) {
+    EXPECT_TRUE(t.one_ring(v).empty());
+    EXPECT_TRUE(t.vertex_corners(v).empty());
+    EXPECT_EQ(t.vertex_flags[v], Topology::kIsolated);
+  }
+  EXPECT_EQ(t.ring_offsets.size(), 6u);
+  EXPECT_EQ(t.corner_offsets.back(), 3u);
+}
+
+// Two tetrahedra (vertices 0-3 and 4-7): no ring, corner or edge crosses between them.
+TEST(Topology, PartsStayApart) {
+  V tris = {0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2};
+  for (size_t i = 0; i < 12; ++i) tris.push_back(tris[i] + 4);
+  const Topology t = build_topology(tris, 8);
+  EXPECT_EQ(t.edge_count(), 12u);
+  for (uint32_t v = 0; v < 8; ++v) {
+    for (uint32_t w : t.one_ring(v)) EXPECT_EQ(w / 4, v / 4) << v << " " << w;
+    for (uint32_t c : t.vertex_corners(v)) EXPECT_EQ(c / 12, v / 4) << v << " " << c;
+    EXPECT_EQ(t.vertex_flags[v], 0);
+  }
+  EXPECT_EQ(ring(t, 5), (V{4, 6, 7}));
+}
+
+// A triangle naming a vertex twice: two corners, no edge to itself.
+TEST(Topology, DegenerateTriangle) {
+  const V tris = {0, 0, 1, 0, 1, 2};
+  const Topology t = build_topology(tris, 3);
+  EXPECT_EQ(corners(t, 0), (V{0, 1, 3}));
+  EXPECT_EQ(ring(t, 0), (V{1, 2}));
+  EXPECT_EQ(uses(t, 0, 0), 0u);
+  EXPECT_EQ(uses(t, 0, 1), 3u);  // two sides of the degenerate triangle, one of the other
+}
+
+TEST(Topology, TrianglesOutOfRangeAreLeftOut) {
+  const V tris = {0, 1, 2, 0, 2, 9, 2, 1};
+  const Topology t = build_topology(tris, 3);
+  EXPECT_EQ(t.triangle_count, 2u);
+  EXPECT_EQ(t.corners.size(), 3u);
+  EXPECT_EQ(ring(t, 2), (V{0, 1}));
+  EXPECT_EQ(t.edge_count(), 3u);
+}
+
+TEST(Topology, DescribesOnlyItsOwnTriangles) {
+  V tris = {0, 1, 2, 0, 2, 3};
+  const Topology t = build_topology(tris, 4);
+  EXPECT_TRUE(t.describes(tris, 4));
+  EXPECT_FALSE(t.describes(tris, 5));
+  tris[4] = 1;
+  EXPECT_FALSE(t.describes(tris, 4));
+  tris[4] = 2;
+  tris.insert(tris.end(), {1, 3, 2});
+  EXPECT_FALSE(t.describes(tris, 4));
+}
+
+// The head's topology is built when it is made, and agrees with a brute-force count.
+TEST(Topology, ProceduralHeadAgainstBruteForce) {
+  FaceModel f = make_procedural_head();
+  ASSERT_TRUE(f.topology.describes(f.triangles, f.vertex_count()));
+  const Topology& t = f.topology;
+  std::vector<std::set<uint32_t>> rings(f.vertex_count());
+  std::vector<V> around(f.vertex_count());
+  for (size_t c = 0; c < f.triangles.size(); ++c) {
+    const uint32_t v = f.triangles[c];
+    around[v].push_back(static_cast<uint32_t>(c));
+    for (size_t k = c - c % 3; k < c - c % 3 + 3; ++k)
+      if (f.triangles[k] != v) rings[v].insert(f.triangles[k]);
+  }
+  for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+    ASSERT_EQ(ring(t, v), V(rings[v].begin(), rings[v].end())) << v;
+    ASSERT_EQ(corners(t, v), around[v]) << v;
+  }
+  // current_topology: the face's own while it is current, a fresh one once edited.
+  Topology scratch;
+  EXPECT_EQ(&current_topology(f, scratch), &f.topology);
+  f.triangles.resize(f.triangles.size() - 3);
+  const Topology& fresh = current_topology(f, scratch);
+  EXPECT_EQ(&fresh, &scratch);
+  EXPECT_EQ(fresh.triangle_count + 1, f.topology.triangle_count);
+}
+
+}  // namespace
+}  // namespace m4face::face
