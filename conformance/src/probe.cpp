@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <optional>
 
+#include "m4face/face/geometry.h"
+
 namespace m4face::conformance {
 namespace {
 
@@ -71,7 +73,6 @@ class Prober {
           face_.parts[face_.vertex_part[v0]].kind == face::PartKind::kSkin) {
         // The neutral normal, computed once (count_flips compares every pose with it);
         // degenerate triangles are left out.
-        skin_triangles_.push_back(static_cast<uint32_t>(t));
         const uint32_t* tri = &face_.triangles[t * 3];
         const V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
                             sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
@@ -80,26 +81,16 @@ class Prober {
         flip_normals_.push_back(n0);
       }
     }
-    // The skin one-ring of every vertex.
+    // The skin one-rings: a skin vertex's ring in the face's topology (parts share no
+    // vertex, so every triangle around a skin vertex is skin); other vertices have none.
     const size_t nv = face_.vertex_count();
-    ring_offsets_.assign(nv + 1, 0);
-    std::vector<std::pair<uint32_t, uint32_t>> edges;
-    for (uint32_t t : skin_triangles_) {
-      for (size_t k = 0; k < 3; ++k) {
-        const uint32_t a = face_.triangles[t * 3 + k], b = face_.triangles[t * 3 + (k + 1) % 3];
-        edges.emplace_back(a, b);
-        edges.emplace_back(b, a);
-      }
-    }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    for (const auto& e : edges) ++ring_offsets_[e.first + 1];
-    for (size_t v = 0; v < nv; ++v) ring_offsets_[v + 1] += ring_offsets_[v];
-    ring_.resize(edges.size());
-    for (size_t i = 0; i < edges.size(); ++i) ring_[i] = edges[i].second;  // sorted by first
+    topology_ = &face::current_topology(face_, topology_scratch_);
     near_.assign(nv, 0);
     if (settings_.reference_regions.size() != nv) settings_.reference_regions = face_.vertex_region;
   }
+
+  Prober(const Prober&) = delete;  // topology_ may point into the object
+  Prober& operator=(const Prober&) = delete;
 
   std::span<const float> positions() const { return out_; }
 
@@ -411,7 +402,10 @@ class Prober {
         continue;
       const size_t v = static_cast<size_t>(cp.vertex);
       if (norm(sub(at(out_, v), at(neutral_, v))) == 0) continue;
-      for (uint32_t e = ring_offsets_[v]; e < ring_offsets_[v + 1]; ++e) near_[ring_[e]] = mark;
+      if (v >= face_.vertex_part.size() ||
+          face_.parts[face_.vertex_part[v]].kind != face::PartKind::kSkin)
+        continue;
+      for (const uint32_t w : topology_->one_ring(static_cast<uint32_t>(v))) near_[w] = mark;
     }
     size_t worst = 0;
     for (size_t v = 0; v < face_.vertex_count(); ++v) {
@@ -438,10 +432,11 @@ class Prober {
   ConformanceSettings settings_;
   std::span<const float> neutral_;
   std::vector<float> out_;
-  std::vector<uint32_t> skin_triangles_;
   std::vector<uint32_t> flip_triangles_;  // the skin's triangles that are not degenerate
   std::vector<V3> flip_normals_;          // their neutral normals (not normalised)
-  std::vector<uint32_t> ring_offsets_, ring_, near_;  // skin one-rings; near_: marks
+  face::Topology topology_scratch_;       // when the face's own is stale (face::current_topology)
+  const face::Topology* topology_ = nullptr;
+  std::vector<uint32_t> near_;  // marks
   uint32_t near_mark_ = 0;
   double face_size_ = 1;
 };

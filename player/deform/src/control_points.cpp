@@ -12,6 +12,7 @@
 
 #include "design_internal.h"
 #include "geometry.h"
+#include "m4face/face/geometry.h"
 
 namespace m4face::deform {
 namespace {
@@ -161,7 +162,8 @@ Vec3 vertex_position(const face::FaceModel& f, size_t v) {
 
 class Designer {
  public:
-  explicit Designer(const face::FaceModel& f) : f_(f), used_(f.vertex_count(), 0) {
+  explicit Designer(const face::FaceModel& f)
+      : f_(f), topo_(face::current_topology(f, topo_scratch_)), used_(f.vertex_count(), 0) {
     for (size_t v = 0; v < f.vertex_count(); ++v) {
       by_region_[static_cast<size_t>(f.vertex_region[v])].push_back(static_cast<uint32_t>(v));
     }
@@ -388,17 +390,19 @@ class Designer {
         drives_directly[static_cast<size_t>(cp.driver)][static_cast<size_t>(cp.region)] = true;
       }
     }
+    // The driver of a vertex: the region of the first corner, in triangle order, of its
+    // first triangle that holds one.
     std::vector<int8_t> driver_of(f_.vertex_count(), -1);
-    for (size_t t = 0; t < f_.triangle_count(); ++t) {
-      const uint32_t* tri = &f_.triangles[3 * t];
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-          const Region b = f_.vertex_region[tri[i]], a = f_.vertex_region[tri[j]];
-          if (a != b && drives_directly[static_cast<size_t>(a)][static_cast<size_t>(b)] &&
-              driver_of[tri[i]] < 0) {
-            driver_of[tri[i]] = static_cast<int8_t>(a);
-          }
+    for (uint32_t v = 0; v < f_.vertex_count(); ++v) {
+      const Region b = f_.vertex_region[v];
+      for (const uint32_t c : topo_.vertex_corners(v)) {
+        const uint32_t* tri = &f_.triangles[c - c % 3];
+        for (int j = 0; j < 3 && driver_of[v] < 0; ++j) {
+          const Region a = f_.vertex_region[tri[j]];
+          if (a != b && drives_directly[static_cast<size_t>(a)][static_cast<size_t>(b)])
+            driver_of[v] = static_cast<int8_t>(a);
         }
+        if (driver_of[v] >= 0) break;
       }
     }
     // Not next to a feature point of b's own that a FAP moves: pinned there, the seam
@@ -472,15 +476,12 @@ class Designer {
     // Border vertices: on a triangle shared with another deformable region, except across
     // the lip line (the two lips move together at the corners).
     std::vector<uint8_t> border(f_.vertex_count(), 0);
-    for (size_t t = 0; t < f_.triangle_count(); ++t) {
-      const uint32_t* tri = &f_.triangles[3 * t];
-      for (int i = 0; i < 3; ++i) {
-        const Region ri = f_.vertex_region[tri[i]];
-        if (ri != region) continue;
-        for (int j = 0; j < 3; ++j) {
-          const Region rj = f_.vertex_region[tri[j]];
-          if (rj != region && is_dffd_region(rj) && !lip_pair(ri, rj) && !linked(ri, rj))
-            border[tri[i]] = 1;
+    for (uint32_t v : verts) {
+      for (const uint32_t w : topo_.one_ring(v)) {
+        const Region rw = f_.vertex_region[w];
+        if (rw != region && is_dffd_region(rw) && !lip_pair(region, rw) && !linked(region, rw)) {
+          border[v] = 1;
+          break;
         }
       }
     }
@@ -543,6 +544,8 @@ class Designer {
   }
 
   const face::FaceModel& f_;
+  face::Topology topo_scratch_;  // when f_.topology is stale (face::current_topology)
+  const face::Topology& topo_;
   std::vector<uint8_t> used_;
   std::array<std::vector<uint32_t>, face::kNumRegions> by_region_;
   ControlPointDesign d_;

@@ -24,6 +24,7 @@
 #include "design_internal.h"
 #include "fold_guard.h"
 #include "m4face/deform/deformer.h"
+#include "m4face/face/geometry.h"
 #include "normals.h"
 #include "region_plan.h"
 #include "rigid.h"
@@ -299,7 +300,7 @@ class DeformerImpl final : public Deformer {
           settings_.realtime_threshold > 0 ? settings_.realtime_threshold : 0.05 * plans_[i].size;
     }
     build_fast_layout();
-    plan_fast_normals();
+    plan_fast_normals(f);
     build_fold_guard(f);
     return {};
   }
@@ -861,7 +862,7 @@ class DeformerImpl final : public Deformer {
   // different transform classes (normal_deps_). Each frame, a vertex none of whose sources
   // moved keeps its neutral normal turned by its class transform; the others are
   // recomputed from their triangles.
-  void plan_fast_normals() {
+  void plan_fast_normals(const face::FaceModel& f) {
     std::vector<uint64_t> source(nv_, 0);
     for (uint32_t v = 0; v < nv_; ++v) {
       if (fast_plan_[v] >= 0) source[v] |= bit(fast_plan_[v]);
@@ -888,9 +889,11 @@ class DeformerImpl final : public Deformer {
       changing.push_back(v);
       changing_deps.push_back(normal_deps_[v]);
     }
-    normal_builder_ = NormalBuilder(nv_, triangles_, changing, changing_deps);
+    face::Topology scratch;
+    const face::Topology& topology = face::current_topology(f, scratch);
+    normal_builder_ = NormalBuilder(topology, triangles_, changing, changing_deps);
     std::vector<float> neutral_normals(3 * nv_);
-    NormalBuilder(nv_, triangles_, all).compute(neutral4_, neutral_normals);
+    NormalBuilder(topology, triangles_, all).compute(neutral4_, neutral_normals);
     neutral_normals4_.resize(nv_);
     for (size_t v = 0; v < nv_; ++v) {
       const float* n = &neutral_normals[3 * v];

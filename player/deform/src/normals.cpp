@@ -46,20 +46,17 @@ namespace m4face::deform {
 
 NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
                              std::span<const uint32_t> vertices, std::span<const uint64_t> deps)
+    : NormalBuilder(face::build_topology(triangles, vertex_count), triangles, vertices, deps) {}
+
+NormalBuilder::NormalBuilder(const face::Topology& topology, std::span<const uint32_t> triangles,
+                             std::span<const uint32_t> vertices, std::span<const uint64_t> deps)
     : vertices_(vertices.begin(), vertices.end()), deps_(vertices.size(), ~uint64_t{0}) {
   if (!deps.empty()) deps_.assign(deps.begin(), deps.end());
-  std::vector<uint32_t> offsets(vertex_count + 1, 0);
-  for (uint32_t v : triangles) ++offsets[v + 1];
-  for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
-  std::vector<uint32_t> corner_tris(triangles.size());
-  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (size_t c = 0; c < triangles.size(); ++c)
-    corner_tris[fill[triangles[c]]++] = static_cast<uint32_t>(c / 3);
   // The triangles needed, in mesh order (for locality), and their compact numbers.
   constexpr uint32_t kUnused = UINT32_MAX;
   std::vector<uint32_t> slot(triangles.size() / 3, kUnused);
   for (uint32_t v : vertices_) {
-    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) slot[corner_tris[e]] = 0;
+    for (uint32_t c : topology.vertex_corners(v)) slot[c / 3] = 0;
   }
   uint32_t used = 0;
   for (size_t t = 0; t < slot.size(); ++t) {
@@ -70,8 +67,7 @@ NormalBuilder::NormalBuilder(size_t vertex_count, std::span<const uint32_t> tria
   vertex_offsets_.reserve(vertices_.size() + 1);
   vertex_offsets_.push_back(0);
   for (uint32_t v : vertices_) {
-    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e)
-      vertex_tris_.push_back(slot[corner_tris[e]]);
+    for (uint32_t c : topology.vertex_corners(v)) vertex_tris_.push_back(slot[c / 3]);
     vertex_offsets_.push_back(static_cast<uint32_t>(vertex_tris_.size()));
   }
   face_normals_.assign(used, V4f{0, 0, 0, 0});

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "m4face/face/topology.h"
 #include "simd.h"
 
 namespace m4face::deform {
@@ -31,6 +32,10 @@ class NormalBuilder {
   // normals compute() writes (distinct, < vertex_count); `deps` is empty (every vertex is
   // always recomputed) or one mask per entry of `vertices`.
   NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
+                std::span<const uint32_t> vertices, std::span<const uint64_t> deps = {});
+  // The same with the triangles' topology already built (face::FaceModel::topology):
+  // `topology` must describe `triangles` (Topology::describes).
+  NormalBuilder(const face::Topology& topology, std::span<const uint32_t> triangles,
                 std::span<const uint32_t> vertices, std::span<const uint64_t> deps = {});
   // `positions` is #V (the fourth lane must be 0), `normals` #V by 3; writes the builder's
   // vertices whose mask meets `moved` and leaves every other entry as it was. Allocates

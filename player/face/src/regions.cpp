@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "m4face/face/geometry.h"
+
 namespace m4face::face {
 namespace {
 
@@ -239,22 +241,8 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
     return regions[v] == Region::kUpperMouth || regions[v] == Region::kLowerMouth;
   };
   const size_t nv = f.vertex_count();
-  std::vector<uint32_t> offsets(nv + 1, 0), adjacent;
-  for (size_t c = 0; c < f.triangles.size(); ++c) {
-    const uint32_t v = f.triangles[c];
-    if (is_mouth(v)) offsets[v + 1] += 2;
-  }
-  for (size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-  adjacent.resize(offsets[nv]);
-  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (size_t t = 0; t + 2 < f.triangles.size(); t += 3) {
-    for (size_t i = 0; i < 3; ++i) {
-      const uint32_t v = f.triangles[t + i];
-      if (!is_mouth(v)) continue;
-      adjacent[fill[v]++] = f.triangles[t + (i + 1) % 3];
-      adjacent[fill[v]++] = f.triangles[t + (i + 2) % 3];
-    }
-  }
+  Topology scratch;
+  const Topology& topo = current_topology(f, scratch);
   constexpr std::array<std::string_view, 8> kUpper = {"2.2", "2.6", "2.7", "8.1",
                                                       "8.5", "8.6", "8.9", "8.10"};
   constexpr std::array<std::string_view, 6> kLower = {"2.3", "2.8", "2.9", "8.2", "8.7", "8.8"};
@@ -282,8 +270,7 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
     queue.pop();
     if (d > dist[v]) continue;
     const auto a = at(v);
-    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
-      const uint32_t w = adjacent[e];
+    for (const uint32_t w : topo.one_ring(v)) {
       if (!is_mouth(w)) continue;
       const auto b = at(w);
       const double nd = d + std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
