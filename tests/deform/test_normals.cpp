@@ -1,5 +1,5 @@
 // The fast vertex normals (NormalBuilder, normals.h) against the scalar reference
-// (compute_normals) on the procedural head in a jittered pose: every vertex, a subset, the
+// (face::smooth_normals) on the procedural head in a jittered pose: every vertex, a subset, the
 // sparse masks, and the builder made from the face's topology and from bare triangles.
 #include "normals.h"
 
@@ -18,7 +18,7 @@ namespace {
 struct Pose {
   std::vector<float> positions;  // #V by 3
   std::vector<V4f> positions4;   // #V, fourth lane 0
-  std::vector<float> reference;  // compute_normals
+  std::vector<float> reference;  // face::smooth_normals
 };
 
 Pose jittered(const face::FaceModel& f, unsigned seed) {
@@ -31,7 +31,7 @@ Pose jittered(const face::FaceModel& f, unsigned seed) {
     p.positions4.push_back(
         V4f{p.positions[3 * v], p.positions[3 * v + 1], p.positions[3 * v + 2], 0});
   p.reference.resize(p.positions.size());
-  compute_normals(p.positions, f.triangles, p.reference);
+  face::smooth_normals(p.positions, f.triangles, p.reference);
   return p;
 }
 
@@ -85,7 +85,7 @@ TEST(Normals, IsolatedAndDegenerateVertices) {
   const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5, 2, 2, 2};
   const std::vector<uint32_t> tris = {0, 1, 2, 4, 4, 4};
   std::vector<float> ref(pos.size());
-  compute_normals(pos, tris, ref);
+  face::smooth_normals(pos, tris, ref);
   std::vector<V4f> pos4;
   for (size_t v = 0; v < 5; ++v) pos4.push_back(V4f{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 0});
   const std::vector<uint32_t> all = {0, 1, 2, 3, 4};

@@ -325,7 +325,7 @@ class DeformerImpl final : public Deformer {
     apply_iris(fr, positions_out);
     if (!normals_out.empty()) {
       if (settings_.realtime || settings_.scalar_reference) {
-        compute_normals(positions_out, triangles_, normals_out);
+        face::smooth_normals(positions_out, triangles_, normals_out);
       } else {
         fast_normals(positions_out, normals_out);
       }

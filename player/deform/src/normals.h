@@ -10,14 +10,8 @@
 
 namespace m4face::deform {
 
-// The reference: scatters every triangle's area-weighted normal to its corners, then
-// normalises. `positions` and `normals` are #V by 3, `triangles` #T by 3 (indices < #V,
-// checked by the caller at load). Unit normals; a vertex on no (or only degenerate)
-// triangles gets (0, 0, 1). Allocates nothing.
-void compute_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
-                     std::span<float> normals);
-
-// The fast path for a fixed set of vertices, same result up to rounding: the normals of
+// The fast path for a fixed set of vertices, the reference face::smooth_normals
+// (m4face/face/geometry.h) up to rounding: the normals of
 // the triangles around those vertices (renumbered into one compact scratch array, 4 floats
 // each), then a gather per vertex over its triangles, so there are no read-modify-write
 // chains through memory and every load is one 4-float vector.

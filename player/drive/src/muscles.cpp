@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "m4face/face/geometry.h"
+
 namespace m4face::drive {
 namespace {
 
@@ -327,34 +329,7 @@ void MuscleDriver::fit_faps(FapValues& out) const {
 
 void recompute_normals(const face::FaceModel& face, std::span<const float> positions,
                        std::span<float> normals) {
-  std::fill(normals.begin(), normals.end(), 0.0f);
-  const size_t nt = face.triangle_count();
-  for (size_t t = 0; t < nt; ++t) {
-    const uint32_t a = face.triangles[3 * t], b = face.triangles[3 * t + 1],
-                   c = face.triangles[3 * t + 2];
-    const float* pa = &positions[3 * size_t{a}];
-    const float* pb = &positions[3 * size_t{b}];
-    const float* pc = &positions[3 * size_t{c}];
-    const float u[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-    const float w[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
-    const float n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                        u[0] * w[1] - u[1] * w[0]};
-    for (uint32_t v : {a, b, c})
-      for (size_t k = 0; k < 3; ++k) normals[3 * size_t{v} + k] += n[k];
-  }
-  for (size_t v = 0; v < normals.size() / 3; ++v) {
-    float* n = &normals[3 * v];
-    const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (l > 0) {
-      n[0] /= l;
-      n[1] /= l;
-      n[2] /= l;
-    } else {
-      n[0] = 0;
-      n[1] = 0;
-      n[2] = 1;
-    }
-  }
+  face::smooth_normals(positions, face.triangles, normals);
 }
 
 }  // namespace m4face::drive

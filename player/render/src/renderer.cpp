@@ -11,6 +11,7 @@
 #include "camera_math.h"
 #include "font5x7.h"
 #include "gl_api.h"
+#include "m4face/face/geometry.h"
 #include "m4face/render/offscreen.h"
 #include "mipmap.h"
 
@@ -92,50 +93,7 @@ std::array<uint8_t, 4> distinct_color(int index) {
 
 void compute_smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
                             std::span<float> normals, std::span<const uint32_t> weld) {
-  const size_t nv = std::min(positions.size(), normals.size()) / 3;
-  const bool welded = weld.size() >= nv;
-  std::fill(normals.begin(), normals.end(), 0.0f);
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-    if (a >= nv || b >= nv || c >= nv) {
-      continue;
-    }
-    const float* pa = &positions[3 * a];
-    const float* pb = &positions[3 * b];
-    const float* pc = &positions[3 * c];
-    const float e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-    const float e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
-    // The cross product's length is twice the area: larger triangles weigh more.
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                        e1[0] * e2[1] - e1[1] * e2[0]};
-    for (uint32_t v : {a, b, c}) {
-      const size_t r = welded && weld[v] < nv ? weld[v] : v;
-      normals[3 * r] += n[0];
-      normals[3 * r + 1] += n[1];
-      normals[3 * r + 2] += n[2];
-    }
-  }
-  for (size_t v = 0; v < nv; ++v) {
-    float* n = &normals[3 * v];
-    if (welded && weld[v] < v) {
-      // Its representative comes earlier and is already normalised.
-      const float* r = &normals[3 * size_t{weld[v]}];
-      n[0] = r[0];
-      n[1] = r[1];
-      n[2] = r[2];
-      continue;
-    }
-    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (len > 0.0f && std::isfinite(len)) {
-      n[0] /= len;
-      n[1] /= len;
-      n[2] /= len;
-    } else {
-      n[0] = 0.0f;
-      n[1] = 0.0f;
-      n[2] = 1.0f;
-    }
-  }
+  face::smooth_normals(positions, triangles, normals, weld);
 }
 
 std::vector<uint32_t> weld_coincident_vertices(std::span<const float> positions,

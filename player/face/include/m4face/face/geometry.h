@@ -1,6 +1,9 @@
 // Small geometric helpers on a FaceModel's flat arrays.
 #pragma once
 
+#include <cstdint>
+#include <span>
+
 #include "m4face/face/face_model.h"
 
 namespace m4face::face {
@@ -10,6 +13,19 @@ namespace m4face::face {
 // A vertex on no triangle, or whose triangles cancel out, gets (0, 0, 1). Safe on any
 // model whose triangle indices are < vertex_count() (check with validate_face first).
 void compute_normals(FaceModel& face);
+
+// The reference vertex normals of a posed mesh, in float, which every other normal
+// computation is tested against (the deformer's fast NormalBuilder) or is (the renderer's
+// compute_smooth_normals, the muscle engine's recompute_normals): each triangle's normal
+// weighted by its area (the cross product of two edges, twice the area) is added to its
+// corners in triangle order, then each sum is normalised. `positions` and `normals` are
+// #V by 3 (#V: the smaller of the two); a triangle with an index >= #V is skipped; a
+// vertex on no triangle, or whose sum is 0 or not finite, gets (0, 0, 1). `weld` is empty
+// or #V: weld[v] <= v is the vertex whose normal v shares (render's
+// weld_coincident_vertices), so that a mesh split along UV seams shades smoothly. Scalar,
+// allocates nothing.
+void smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
+                    std::span<float> normals, std::span<const uint32_t> weld = {});
 
 // Builds FaceModel::topology from the triangles (indices must be < vertex_count()).
 void update_topology(FaceModel& face);
