@@ -5,18 +5,13 @@
 #include <span>
 #include <vector>
 
+#include "m4face/face/topology.h"
 #include "simd.h"
 
 namespace m4face::deform {
 
-// The reference: scatters every triangle's area-weighted normal to its corners, then
-// normalises. `positions` and `normals` are #V by 3, `triangles` #T by 3 (indices < #V,
-// checked by the caller at load). Unit normals; a vertex on no (or only degenerate)
-// triangles gets (0, 0, 1). Allocates nothing.
-void compute_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
-                     std::span<float> normals);
-
-// The fast path for a fixed set of vertices, same result up to rounding: the normals of
+// The fast path for a fixed set of vertices, the reference face::smooth_normals
+// (m4face/face/geometry.h) up to rounding: the normals of
 // the triangles around those vertices (renumbered into one compact scratch array, 4 floats
 // each), then a gather per vertex over its triangles, so there are no read-modify-write
 // chains through memory and every load is one 4-float vector.
@@ -31,6 +26,10 @@ class NormalBuilder {
   // normals compute() writes (distinct, < vertex_count); `deps` is empty (every vertex is
   // always recomputed) or one mask per entry of `vertices`.
   NormalBuilder(size_t vertex_count, std::span<const uint32_t> triangles,
+                std::span<const uint32_t> vertices, std::span<const uint64_t> deps = {});
+  // The same with the triangles' topology already built (face::FaceModel::topology):
+  // `topology` must describe `triangles` (Topology::describes).
+  NormalBuilder(const face::Topology& topology, std::span<const uint32_t> triangles,
                 std::span<const uint32_t> vertices, std::span<const uint64_t> deps = {});
   // `positions` is #V (the fourth lane must be 0), `normals` #V by 3; writes the builder's
   // vertices whose mask meets `moved` and leaves every other entry as it was. Allocates
