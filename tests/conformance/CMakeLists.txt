@@ -13,6 +13,8 @@ m4face_fuzz(fuzz_check_stream SOURCES fuzz_check_stream.cpp DEPS m4face_conforma
 # the procedural and default heads and on faces generated as files (test_faces.h).
 if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AND TARGET m4face_face)
   m4face_test(test_conformance_probe SOURCES test_probe.cpp DEPS m4face_conformance TIMEOUT 600)
+  # Jaw and lower lip (issue 15): the rule on the default head, and the samples' figures.
+  m4face_test(test_jaw_lip SOURCES test_jaw_lip.cpp DEPS m4face_conformance m4face_codec)
   m4face_test(test_conformance_face SOURCES test_face.cpp
     DEPS m4face_conformance OpenMeshCore OpenMeshTools TIMEOUT 900)
   if(TARGET m4face)

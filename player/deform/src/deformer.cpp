@@ -1,6 +1,7 @@
 // The deformation engine. Per frame (docs/method.md §3-§4):
 //  1. control-point displacements D (#C by 3): active points take the caller's values;
-//     lower-mouth points then ride the jaw rotation; eyelid points get the lid's rotation
+//     lower-mouth points then ride the jaw rotation, a lip drop sharing the jaw's
+//     (lower_lip_on_jaw); eyelid points get the lid's rotation
 //     angle a_k about the eyeball centre; dependent lip points take the Bezier blend of
 //     their keys;
 //  2. regions in their fixed order (drivers first): the passive points a region drives
@@ -427,6 +428,30 @@ class DeformerImpl final : public Deformer {
   Vec3 jaw(const FrameRigid& fr, const Vec3& x) const {
     return rigid_.hinge + mul(fr.jaw, x - rigid_.hinge) + fr.jaw_offset;
   }
+  // Jaw and lower lip (docs/method.md §4 "Jaw and lower lip"). The standard defines
+  // open_jaw as "vertical jaw displacement (does not affect mouth opening)" and each lip
+  // FAP as the displacement of its feature point, so a lower-lip FAP that lowers the lip
+  // gives the lip's drop from the neutral face, the jaw's share included: real producers
+  // send both, the lip drop 1.1-1.3 times open_jaw (Xface) or 2.0 times (VREng jag.fap),
+  // and adding the two opened their mouths about twice as far and folded the lip. But a
+  // stream that sends open_jaw alone must still open the mouth, so the lower lip rests on
+  // the jaw. The rule, for an active lower-mouth point p with driver displacement d:
+  //  - its depth and sideways parts ride the jaw: carried = jaw(p + (dx, 0, dz));
+  //  - the jaw lowers it there by `carry`; the lip FAPs' drop (-dy, when dy < 0) shares
+  //    min(drop, carry) with it, so the point ends max(drop, carry) below its neutral
+  //    height: exactly the FAP's drop when the lip drops further than the jaw (the real
+  //    streams), the jaw's when no lip FAP lowers it, and on the jaw for a drop smaller
+  //    than the jaw's (the lip cannot stay behind the teeth it rests on);
+  //  - a raise (dy > 0) lifts it from where the jaw put it (a lip closing against an open
+  //    jaw: the project's visemes, ARKit MouthClose, depress_chin).
+  // Continuous in every input (piecewise linear), and the same as before for a closed jaw.
+  Vec3 lower_lip_on_jaw(const FrameRigid& fr, const Vec3& p, const Vec3& d) const {
+    const Vec3 base = p + Vec3{d[0], 0, d[2]};
+    const Vec3 carried = jaw(fr, base);
+    const double carry = base[1] - carried[1];
+    const double shared = std::min(std::max(-d[1], 0.0), std::max(carry, 0.0));
+    return carried + Vec3{0, d[1] + shared, 0};
+  }
   Vec3 eye(const FrameRigid& fr, size_t e, const Vec3& x) const {
     return rigid_.eye_centre[e] + mul(fr.eye[e], x - rigid_.eye_centre[e]) + fr.eye_offset[e];
   }
@@ -450,13 +475,14 @@ class DeformerImpl final : public Deformer {
     std::fill(angle_.begin(), angle_.end(), 0.0);
     for (uint32_t c : active_) {
       const Vec3 p{cp_neutral_[3 * c], cp_neutral_[3 * c + 1], cp_neutral_[3 * c + 2]};
-      const Vec3 moved = p + Vec3{in[3 * c], in[3 * c + 1], in[3 * c + 2]};
+      const Vec3 d{in[3 * c], in[3 * c + 1], in[3 * c + 2]};
+      const Vec3 moved = p + d;
       Vec3 out = moved;
       switch (hybrid_[c]) {
         case Hybrid::kNone:
           break;
         case Hybrid::kJaw:
-          out = jaw(fr, moved);
+          out = lower_lip_on_jaw(fr, p, d);
           break;
         default: {
           // Lid points keep their translation here; their rotation is the angle field below.

@@ -5,8 +5,11 @@
 // thrust in MW (1024 = the mouth width, about 50 mm), eyebrows, cheek lift and nose in ENS
 // (1024 = eye-nose distance, about 45 mm), eyelids in IRISD (1024 = iris diameter: a lid
 // travelling 1024 closes the eye), cheek puff and brow squeeze in ES (1024 = eye
-// separation, about 62 mm). The jaw FAP moves the chin; the lower lip rides the jaw, so the
-// inner and outer lower-lip FAPs below are the lips' own motion on top of it.
+// separation, about 62 mm). The jaw FAP moves the chin and the lower lip rests on the jaw
+// (docs/method.md §4, "Jaw and lower lip"): a lower-lip raise below lifts the lip from
+// where the jaw put it; a lower-lip drop is from the neutral face, the jaw's share
+// included, so it shows only where it goes further than the jaw carries the lip (about
+// 1.3 x open_jaw at 2.3 on the default head).
 #include "m4face/drive/high_level.h"
 
 #include <algorithm>

@@ -77,7 +77,9 @@ ArkitMapping ArkitMapping::standard() {
   // Lateral shift towards the face's left (FAP 15 is positive to the right).
   pair("JawLeft", "JawRight", row({{15, -300}}));
   // Open: the chin drops about one mouth-nose distance; the lower lip, chin and teeth
-  // follow the jaw in the player, so the lips need no FAPs of their own.
+  // follow the jaw in the player (a lip FAP that lowers the lip less than the jaw does
+  // leaves it there: docs/method.md §4, "Jaw and lower lip"), so the lips need no FAPs of
+  // their own.
   set("JawOpen", row({{3, 1000}}));
   // --- Mouth ------------------------------------------------------------------------
   // Close: the lips meet while the jaw is open (used with JawOpen): the upper lip comes
