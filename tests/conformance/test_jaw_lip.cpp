@@ -128,16 +128,12 @@ TEST_F(JawLip, RampAcrossTheJawsShareIsContinuous) {
 
 // Real-stream combinations: the lower lip ends max(lip drop, the jaw's carry) down, never
 // the sum (before the rule: Xface fear's widest frame put 2.3 1,820 MNS down for a lip FAP
-// of 870 and folded 32 triangles, VREng jag's 1,900 for 1,146 and folded 30).
-// The typical case, no folded skin triangle without the guard: the widest frames of 8 of
-// the 9 Xface files (open_jaw 315, the six lower-lip FAPs -368) and of pride.fap (363,
-// -420). The widest ones, Xface fear.fap (713, -870) and VREng jag.fap (573, inner lip
-// -1146/-961, outer -1150/-1005), add no fold to those of open_jaw alone.
-struct Combination {
-  std::map<int, double> values;
-  bool typical;
-};
-
+// of 870 and folded 32 triangles, VREng jag's 1,900 for 1,146 and folded 30), and no skin
+// triangle folds without the guard: the widest frames of 8 of the 9 Xface files (open_jaw
+// 315, the six lower-lip FAPs -368), of pride.fap (363, -420), of fear.fap (713, -870) and of
+// VREng jag.fap (573, inner lip -1146/-961, outer -1150/-1005). (The last two folded 2
+// triangles each, open_jaw's own at the commissures, until the lips' overlapping rows went
+// to the lower lip: face/regions.cpp.)
 TEST_F(JawLip, RealStreamCombinationsPutTheLipWhereTheRuleSaysAndDoNotFold) {
   const double mns = head().mns;
   const auto lips = [](double jaw, double inner, double inner_side, double outer,
@@ -145,25 +141,19 @@ TEST_F(JawLip, RealStreamCombinationsPutTheLipWhereTheRuleSaysAndDoNotFold) {
     return std::map<int, double>{{3, jaw},    {5, inner},       {10, inner_side}, {11, inner_side},
                                  {52, outer}, {57, outer_side}, {58, outer_side}};
   };
-  const Combination cases[] = {{lips(315, -368, -368, -368, -368), true},
-                               {lips(363, -420, -420, -420, -420), true},
-                               {lips(713, -870, -870, -870, -870), false},
-                               {lips(573, -1146, -961, -1150, -1005), false}};
-  for (const Combination& c : cases) {
-    const double jaw = c.values.at(3), lip = -c.values.at(5) * mns;
+  const std::map<int, double> cases[] = {
+      lips(315, -368, -368, -368, -368), lips(363, -420, -420, -420, -420),
+      lips(713, -870, -870, -870, -870), lips(573, -1146, -961, -1150, -1005)};
+  for (const auto& values : cases) {
+    const double jaw = values.at(3), lip = -values.at(5) * mns;
     const double carry = drops({{3, jaw}}).at("2.3");
-    const int jaw_flips = head().prober->count_flips(head().pos);
-    const auto d = drops(c.values);
+    EXPECT_EQ(head().prober->count_flips(head().pos), 0) << "open_jaw " << jaw << " alone";
+    const auto d = drops(values);
     const double expected = std::max(lip, carry);
     EXPECT_NEAR(d.at("2.3"), expected, 0.02 * expected)
         << "open_jaw " << jaw << ": 2.3 dropped " << d.at("2.3") / mns << " MNS, the lip FAP "
         << lip / mns << ", the jaw's carry " << carry / mns;
-    const int flips = head().prober->count_flips(head().pos);
-    if (c.typical) {
-      EXPECT_EQ(flips, 0) << "open_jaw " << jaw;
-    } else {
-      EXPECT_LE(flips, jaw_flips) << "open_jaw " << jaw << " alone folds " << jaw_flips;
-    }
+    EXPECT_EQ(head().prober->count_flips(head().pos), 0) << "open_jaw " << jaw;
   }
 }
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <vector>
 
 #include "m4face/face/procedural_head.h"
 
@@ -104,6 +106,56 @@ TEST(Regions, InvariantUnderScaleAndTranslation) {
   size_t differ = 0;
   for (size_t v = 0; v < a.vertex_count(); ++v) differ += a.vertex_region[v] != b.vertex_region[v];
   EXPECT_LE(differ, a.vertex_count() / 200);
+}
+
+// Overlapping rows (issue 15): an upper-lip vertex inside the mouth that lies below a
+// lower-lip vertex it shares a triangle with turns that triangle over as soon as the lower
+// lip drops, so it goes to the lower lip. A face built to break it: the procedural head
+// with one such vertex pushed below its lower-lip neighbour.
+TEST(Regions, AnUpperLipVertexUnderTheLowerLipInsideTheMouthGoesToTheLowerLip) {
+  FaceModel f = make_procedural_head();
+  double inside_z = 1e30;
+  for (const char* c : {"2.4", "2.5", "8.3", "8.4"})
+    inside_z = std::min(inside_z, static_cast<double>(f.feature_point(c)->position.z));
+  std::vector<bool> feature(f.vertex_count(), false);
+  for (const FeaturePoint& fp : f.feature_points)
+    if (fp.present && fp.vertex >= 0) feature[static_cast<size_t>(fp.vertex)] = true;
+  // An upper-lip vertex behind the corners with a lower-lip neighbour above which it can go.
+  int upper = -1, lower = -1;
+  for (size_t t = 0; t < f.triangle_count() && upper < 0; ++t) {
+    for (int i = 0; i < 3 && upper < 0; ++i) {
+      const uint32_t u = f.triangles[3 * t + i], l = f.triangles[3 * t + (i + 1) % 3];
+      if (f.vertex_region[u] == Region::kUpperMouth && f.vertex_region[l] == Region::kLowerMouth &&
+          !feature[u] && f.positions[3 * u + 2] < inside_z) {
+        upper = static_cast<int>(u);
+        lower = static_cast<int>(l);
+      }
+    }
+  }
+  ASSERT_GE(upper, 0) << "no upper-lip vertex inside the mouth next to the lower lip";
+  const size_t u = static_cast<size_t>(upper), l = static_cast<size_t>(lower);
+  ASSERT_TRUE(compute_regions(f).ok());
+  EXPECT_EQ(region_name(f.vertex_region[u]), region_name(Region::kUpperMouth))
+      << "as made, vertex " << u << " is upper lip";
+  f.positions[3 * u + 1] = f.positions[3 * l + 1] - 0.5f;  // 0.5 mm under its neighbour
+  ASSERT_TRUE(compute_regions(f).ok());
+  EXPECT_EQ(region_name(f.vertex_region[u]), region_name(Region::kLowerMouth));
+  // And nowhere inside the mouth does an upper-lip vertex stay under the lower lip.
+  for (size_t t = 0; t < f.triangle_count(); ++t) {
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = f.triangles[3 * t + i];
+      if (f.vertex_region[a] != Region::kUpperMouth || feature[a] ||
+          f.positions[3 * a + 2] >= inside_z)
+        continue;
+      for (int j = 1; j < 3; ++j) {
+        const uint32_t b = f.triangles[3 * t + (i + j) % 3];
+        if (f.vertex_region[b] == Region::kLowerMouth) {
+          EXPECT_LE(f.positions[3 * b + 1], f.positions[3 * a + 1])
+              << "upper-lip vertex " << a << " under lower-lip vertex " << b;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

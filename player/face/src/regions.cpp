@@ -316,6 +316,46 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
         regions[v] = Region::kUpperMouth;
     }
   }
+  // Overlapping rows (issue 15). Where closed lips touch, inside the mouth and at the
+  // commissures, the upper lip's innermost rows can lie below the lower lip's, and a
+  // triangle joining an upper-lip vertex to a lower-lip vertex above it turns over as soon
+  // as the lower lip drops (open_jaw, shift_jaw, a lower-lip FAP) or the upper lip rises by
+  // more than the overlap: on the default head 2.4 mm at the corners, so that open_jaw 573
+  // (VREng's widest frame) folded them. The rule: no upper-lip vertex lies below a lower-lip
+  // vertex it shares a triangle with; such a vertex goes to the lower lip, repeated until
+  // none does. It moves on with the lower lip it lies under; the upper lip's feature
+  // points and the corners stay. The lower lip takes the corners as passive points, so the
+  // moved vertices still follow a corner FAP near the corner.
+  std::vector<uint8_t> keep(nv, 0);
+  for (std::string_view n : kUpper) {
+    const FeaturePoint* fp = f.feature_point(n);
+    if (fp && fp->present && fp->vertex >= 0 && static_cast<size_t>(fp->vertex) < nv)
+      keep[static_cast<size_t>(fp->vertex)] = 1;
+  }
+  for (std::string_view n : {"2.4", "2.5", "8.3", "8.4"}) {
+    const FeaturePoint* fp = f.feature_point(n);
+    if (fp && fp->present && fp->vertex >= 0 && static_cast<size_t>(fp->vertex) < nv)
+      keep[static_cast<size_t>(fp->vertex)] = 1;
+  }
+  // Inside the mouth only: behind the commissures (the rows on the lips' faces stay).
+  double inside_z = std::numeric_limits<double>::infinity();
+  for (const auto& c : corners) inside_z = std::min(inside_z, c[2]);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t v = 0; v < nv; ++v) {
+      if (regions[v] != Region::kUpperMouth || keep[v] || f.positions[3 * v + 2] >= inside_z)
+        continue;
+      const float y = f.positions[3 * v + 1];
+      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+        const uint32_t w = adjacent[e];
+        if (regions[w] == Region::kLowerMouth && f.positions[3 * w + 1] > y) {
+          regions[v] = Region::kLowerMouth;
+          changed = true;
+          break;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -33,7 +33,10 @@ struct RegionOverride {
 // line mouth corner -> jaw corner 2.13/2.14; then every mouth vertex goes to the lip
 // whose feature points it is nearer along the mesh, so the rows where closed lips touch
 // land on their own lip, and the skin within 12% of the mouth's width of a corner
-// 2.4/2.5/8.3/8.4 goes to the upper lip, so each commissure moves as one), forehead (above the
+// 2.4/2.5/8.3/8.4 goes to the upper lip, so each commissure moves as one; last, inside the
+// mouth (behind the corners) an upper-lip vertex lying below a lower-lip vertex it shares a
+// triangle with goes to the lower lip, so no triangle joins the lips upside down and turns
+// over when the mouth opens), forehead (above the
 // eyelids up to the hairline 11.1, when 11.1 and 11.4 exist), cheeks (the rest of the front, by
 // side), and the remainder.
 //
