@@ -333,8 +333,7 @@ void split_lips_along_mesh(const FaceModel& f, std::vector<Region>& regions) {
       if (regions[v] != Region::kUpperMouth || keep[v] || f.positions[3 * v + 2] >= inside_z)
         continue;
       const float y = f.positions[3 * v + 1];
-      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
-        const uint32_t w = adjacent[e];
+      for (const uint32_t w : topo.one_ring(v)) {
         if (regions[w] == Region::kLowerMouth && f.positions[3 * w + 1] > y) {
           regions[v] = Region::kLowerMouth;
           changed = true;
