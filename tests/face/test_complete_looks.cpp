@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../conformance/coarse_face.h"
+#include "golden.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/drive/driver.h"
 #include "m4face/face/complete.h"
@@ -25,10 +26,6 @@ namespace {
 constexpr int kW = 160, kH = 120;
 constexpr int kTolerance = 12;            // per channel, for rasteriser differences
 constexpr double kMaxPixelsOver = 0.004;  // fraction of pixels allowed beyond the tolerance
-
-std::string golden_path(const std::string& name) {
-  return std::string(M4FACE_SOURCE_DIR) + "/tests/face/golden/" + name + ".png";
-}
 
 // The face's first part (its skin) alone, as a loader would make it: regions, normals and
 // FAPUs; feature points on the other parts become positions only.
@@ -113,17 +110,8 @@ TEST_P(CompletedLooks, MatchesGolden) {
   }
   auto img = render::render_still(f, positions, o, kW, kH);
   if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
-  const std::string name = std::string("completed_") + c.name;
-  if (std::getenv("M4FACE_UPDATE_GOLDEN")) {
-    ASSERT_TRUE(render::write_png(golden_path(name), img.value()).ok());
-    return;
-  }
-  auto want = render::read_png(golden_path(name));
-  ASSERT_TRUE(want.ok()) << want.error().to_string();
-  const render::ImageDiff d = render::compare_images(img.value(), want.value(), kTolerance);
-  ASSERT_TRUE(d.same_size);
-  EXPECT_LE(d.pixels_over, static_cast<int64_t>(kMaxPixelsOver * kW * kH))
-      << name << ": max diff " << d.max_abs_diff << ", mean " << d.mean_abs_diff;
+  test::expect_matches_golden(img.value(), std::string("completed_") + c.name, kTolerance,
+                              kMaxPixelsOver);
 }
 
 INSTANTIATE_TEST_SUITE_P(Faces, CompletedLooks,

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "golden.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/render/image.h"
@@ -19,23 +20,10 @@ constexpr int kW = 320, kH = 240;
 constexpr int kTolerance = 12;            // per channel, for rasteriser differences
 constexpr double kMaxPixelsOver = 0.002;  // fraction of pixels allowed beyond the tolerance
 
-std::string golden_path(const std::string& name) {
-  return std::string(M4FACE_SOURCE_DIR) + "/tests/face/golden/" + name + ".png";
-}
-
 void check(const FaceModel& f, const render::DrawOptions& opt, const std::string& name) {
   auto img = render::render_still(f, {}, opt, kW, kH);
   if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
-  if (std::getenv("M4FACE_UPDATE_GOLDEN")) {
-    ASSERT_TRUE(render::write_png(golden_path(name), img.value()).ok());
-    return;
-  }
-  auto want = render::read_png(golden_path(name));
-  ASSERT_TRUE(want.ok()) << want.error().to_string();
-  const render::ImageDiff d = render::compare_images(img.value(), want.value(), kTolerance);
-  ASSERT_TRUE(d.same_size);
-  EXPECT_LE(d.pixels_over, static_cast<int64_t>(kMaxPixelsOver * kW * kH))
-      << name << ": max diff " << d.max_abs_diff << ", mean " << d.mean_abs_diff;
+  test::expect_matches_golden(img.value(), name, kTolerance, kMaxPixelsOver);
 }
 
 std::vector<uint8_t> region_colors(const FaceModel& f) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "golden.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/drive/driver.h"
 #include "m4face/face/face_loader.h"
@@ -20,10 +21,6 @@ namespace {
 constexpr int kW = 160, kH = 120;
 constexpr int kTolerance = 12;            // per channel, for rasteriser differences
 constexpr double kMaxPixelsOver = 0.004;  // fraction of pixels allowed beyond the tolerance
-
-std::string golden_path(const std::string& name) {
-  return std::string(M4FACE_SOURCE_DIR) + "/tests/face/golden/" + name + ".png";
-}
 
 struct Pose {
   const char* name;
@@ -62,16 +59,7 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
         std::string("looks_") + pose.name + (view == render::View::kFront ? "_front" : "_tq");
     auto img = render::render_still(*f, positions, o, kW, kH);
     if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
-    if (std::getenv("M4FACE_UPDATE_GOLDEN")) {
-      ASSERT_TRUE(render::write_png(golden_path(name), img.value()).ok());
-      continue;
-    }
-    auto want = render::read_png(golden_path(name));
-    ASSERT_TRUE(want.ok()) << want.error().to_string();
-    const render::ImageDiff d = render::compare_images(img.value(), want.value(), kTolerance);
-    ASSERT_TRUE(d.same_size);
-    EXPECT_LE(d.pixels_over, static_cast<int64_t>(kMaxPixelsOver * kW * kH))
-        << name << ": max diff " << d.max_abs_diff << ", mean " << d.mean_abs_diff;
+    test::expect_matches_golden(img.value(), name, kTolerance, kMaxPixelsOver);
   }
 }
 
