@@ -198,14 +198,22 @@ TEST_F(CliPlay, ClickOnTheBarSeeksToThatFrame) {
   // The window and the video differ only where the video culls back faces (a few pixels).
   EXPECT_LT(same.pixels_over, 320 * 240 / 200) << "the window does not show frame 5";
   EXPECT_GT(other.pixels_over, 20 * same.pixels_over + 200) << "frame 5 looks like frame 0";
-  // Without the overlay the bar does not seek: the press orbits the camera instead.
+  // Without the overlay the bar does not seek: the press orbits the camera instead. The
+  // press is where the bar shows frame 30 (1.2 s in), which playback cannot reach on its
+  // own before the pause at the first frame, however slow the machine: frame 5 (0.2 s)
+  // could, and did once on a loaded machine (the pause came at 0.22 s).
+  const int64_t far = 30;
+  const double far_x = l.bar.x0 + l.bar.width() * double(far) / 39.0;
+  ASSERT_EQ(render::frame_at_x(l, far_x, 40), far);
+  const std::string far_at = std::to_string(far_x) + "," + std::to_string(y);
   Ran hidden =
       run("play " + quote(path("talk.fap")) +
-              " --no-overlay --size 320x240 --frames 4 --events '1:key:space;2:press:" + at +
-              ";2:release:" + at + "'",
+              " --no-overlay --size 320x240 --frames 4 --events '1:key:space;2:press:" + far_at +
+              ";2:release:" + far_at + "'",
           "", prefix);
   ASSERT_EQ(hidden.code, 0) << hidden.err;
-  EXPECT_EQ(hidden.out.find("frame 6/40"), std::string::npos) << hidden.out;
+  EXPECT_NE(hidden.out.find("paused"), std::string::npos) << hidden.out;
+  EXPECT_EQ(hidden.out.find("frame 31/40"), std::string::npos) << hidden.out;
 }
 
 TEST_F(CliPlay, WithoutADisplaySaysSoAndPointsAtRender) {
