@@ -124,6 +124,14 @@ const Part* named(const FaceModel& f, const std::string& n) {
   return nullptr;
 }
 
+// The centre of an eye part's ball: its back pole, one radius forward (the cornea bulges
+// in front of the ball).
+P ball_centre(const FaceModel& f, const Part& e) {
+  const Box b = box(f, e);
+  const double r = 0.5 * (b.hi.y - b.lo.y);
+  return {0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), b.lo.z + r};
+}
+
 // The nearest skin vertex to any vertex of the part.
 double clearance(const FaceModel& f, const Part& p) {
   double best = 1e300;
@@ -134,8 +142,9 @@ double clearance(const FaceModel& f, const Part& p) {
   return best;
 }
 
-// The eyeball: a sphere whose front pole is the pupil point, behind it, sized from IRISD0,
-// the lids outside it.
+// The eyeball: a sphere sized from IRISD0 behind the given pupil point, the lids outside
+// it; its iris a flat disc at the iris's plane with the pupil point at its centre, under a
+// clear cornea (colour alpha 0) whose apex is at the given pupil point or a little in front.
 void expect_eye_fitted(const FaceModel& f, PartKind kind, const char* pupil,
                        std::initializer_list<const char*> lids, const P& pupil_given) {
   const Part& e = part(f, kind);
@@ -143,15 +152,53 @@ void expect_eye_fitted(const FaceModel& f, PartKind kind, const char* pupil,
   const FeaturePoint* fp = f.feature_point(pupil);
   ASSERT_GE(fp->vertex, 0);
   EXPECT_EQ(f.vertex_part[static_cast<size_t>(fp->vertex)], &e - f.parts.data());
-  EXPECT_LT(dist(fpp(f, pupil), pupil_given), 1e-4 * f.fapus.irisd * 1024) << pupil;
-  const Box b = box(f, e);
-  const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), 0.5 * (b.lo.z + b.hi.z)};
+  const auto clear = [&](uint32_t v) { return f.colors[4 * size_t{v} + 3] < 0.5f; };
+  Box b;  // the opaque ball
+  double apex = -1e300;
+  size_t n_clear = 0;
+  for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v) {
+    const P q = vpos(f, v);
+    if (clear(v)) {
+      apex = std::max(apex, q.z);
+      ++n_clear;
+      continue;
+    }
+    b.lo = {std::min(b.lo.x, q.x), std::min(b.lo.y, q.y), std::min(b.lo.z, q.z)};
+    b.hi = {std::max(b.hi.x, q.x), std::max(b.hi.y, q.y), std::max(b.hi.z, q.z)};
+  }
   const double r = 0.5 * (b.hi.y - b.lo.y);
+  const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), b.lo.z + r};
   EXPECT_NEAR(c.x, pupil_given.x, 1e-3 * r);
   EXPECT_NEAR(c.y, pupil_given.y, 1e-3 * r);
-  EXPECT_NEAR(c.z + r, pupil_given.z, 1e-3 * r);  // the front pole on the pupil
-  for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v)
-    EXPECT_NEAR(dist(vpos(f, v), c), r, 1e-3 * r);
+  // The cornea's apex on the pupil point or up to 6% of the radius in front of it.
+  EXPECT_GT(n_clear, 100u);
+  EXPECT_GE(apex, pupil_given.z - 1e-3 * r);
+  EXPECT_LE(apex, pupil_given.z + 0.061 * r);
+  // The pupil point: the iris disc's centre, on the gaze axis, behind the cornea.
+  const P pp = fpp(f, pupil);
+  EXPECT_FALSE(clear(static_cast<uint32_t>(fp->vertex)));
+  EXPECT_NEAR(pp.x, pupil_given.x, 1e-3 * r);
+  EXPECT_NEAR(pp.y, pupil_given.y, 1e-3 * r);
+  EXPECT_LT(pp.z, c.z + 0.97 * r);
+  EXPECT_GT(pp.z, c.z + 0.7 * r);
+  // Every opaque vertex on the ball, or on the iris's plane inside the limbus.
+  size_t on_disc = 0;
+  for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v) {
+    const P q = vpos(f, v);
+    const double d = dist(q, c);
+    if (clear(v)) {
+      EXPECT_GE(d, r * 0.999) << "the cornea inside the ball";
+      EXPECT_GE(q.z, pp.z - 1e-4 * r) << "the cornea behind the iris";
+      continue;
+    }
+    if (std::abs(q.z - pp.z) < 1e-4 * r && d <= r * 1.0001) {
+      ++on_disc;
+      continue;
+    }
+    EXPECT_NEAR(d, r, 1e-3 * r);
+    EXPECT_LT(q.z, pp.z + 1e-4 * r) << "the ball in front of the iris";
+  }
+  EXPECT_GE(on_disc, 6u * 24u);  // the pupil's and the iris's rings
   const double irisd = f.fapus.irisd * 1024;
   EXPECT_GE(r, 0.6 * irisd);
   EXPECT_LE(r, 1.7 * irisd);
@@ -494,8 +541,7 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
     EXPECT_LT(moved(f, eye_r, pos).max, 1e-4);
     EXPECT_LT(moved(f, up, pos).max, 1e-4);
     // The eyeball turns about its centre: every vertex keeps its distance from it.
-    const Box b = box(f, eye_l);
-    const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), 0.5 * (b.lo.z + b.hi.z)};
+    const P c = ball_centre(f, eye_l);
     for (uint32_t v = eye_l.first_vertex; v < eye_l.first_vertex + eye_l.vertex_count; ++v)
       EXPECT_NEAR(dist({pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, c), dist(vpos(f, v), c), 0.02);
   }
@@ -509,7 +555,9 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
   {
     const auto pos = apply(f, {{29, 300}});
     EXPECT_GT(moved(f, eye_l, pos).max, 0.1);
-    const uint32_t back = eye_l.first_vertex + eye_l.vertex_count - 1;
+    uint32_t back = eye_l.first_vertex;
+    for (uint32_t v = eye_l.first_vertex; v < eye_l.first_vertex + eye_l.vertex_count; ++v)
+      if (f.positions[3 * v + 2] < f.positions[3 * back + 2]) back = v;
     EXPECT_EQ(pos[3 * back + 2], f.positions[3 * back + 2]);
   }
   // FAP 3 open_jaw: the lower teeth, the tongue and the cavity's floor go down; the upper

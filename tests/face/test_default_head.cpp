@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "face_checks.h"
 #include "m4face/face/face_loader.h"
@@ -125,6 +127,67 @@ TEST(DefaultHead, FeaturePointsOnTheirParts) {
   EXPECT_GT(y("9.8"), y("9.10"));
   EXPECT_GT(y("9.11"), y("9.9"));
   EXPECT_GT(f.feature_point("9.3")->position.z, f.feature_point("9.15")->position.z);
+}
+
+// Each eye's iris is a flat disc across the gaze with the pupil point at its centre, under
+// a clear cornea (colour alpha 0) that bulges 1 to 3 mm in front of it: the pupil is where
+// an iris is, so seen from the side it stays at the iris's centre (painted on the cornea,
+// 1.9 mm in front of the iris's plane, it slid across the iris: parallax).
+TEST(DefaultHead, TheIrisIsAFlatDiscBehindAClearCornea) {
+  REQUIRE_DEFAULT_HEAD();
+  const FaceModel& f = *default_head();
+  for (const char* pupil : {"3.5", "3.6"}) {
+    const FeaturePoint* fp = f.feature_point(pupil);
+    const Part& e = f.parts[f.vertex_part[static_cast<size_t>(fp->vertex)]];
+    const auto clear = [&](uint32_t v) { return f.colors[4 * size_t{v} + 3] < 0.5f; };
+    EXPECT_FALSE(clear(static_cast<uint32_t>(fp->vertex))) << pupil;
+    const auto p = [&](uint32_t v) {
+      return std::array<double, 3>{f.positions[3 * v], f.positions[3 * v + 1],
+                                   f.positions[3 * v + 2]};
+    };
+    const auto pc = p(static_cast<uint32_t>(fp->vertex));
+    // The opaque vertices within 4 mm of the gaze axis (the iris is about 5 mm across its
+    // radius): the plane through them (least squares, z = a x + b y + c).
+    std::vector<std::array<double, 3>> disc, cornea;
+    for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v) {
+      const auto q = p(v);
+      const std::array<double, 3> d{mm(f, q[0] - pc[0]), mm(f, q[1] - pc[1]), mm(f, q[2] - pc[2])};
+      if (std::hypot(d[0], d[1]) > 4.0) continue;
+      (clear(v) ? cornea : disc).push_back(d);
+    }
+    ASSERT_GT(disc.size(), 30u) << pupil;
+    ASSERT_GT(cornea.size(), 30u) << pupil;
+    double m[3][4] = {};
+    for (const auto& d : disc) {
+      const double row[3] = {d[0], d[1], 1};
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) m[i][j] += row[i] * row[j];
+        m[i][3] += row[i] * d[2];
+      }
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int r = 0; r < 3; ++r)
+        if (r != i) {
+          const double k = m[r][i] / m[i][i];
+          for (int c = 0; c < 4; ++c) m[r][c] -= k * m[i][c];
+        }
+    const double a = m[0][3] / m[0][0], b = m[1][3] / m[1][1], c = m[2][3] / m[2][2];
+    const auto height = [&](const std::array<double, 3>& d) {
+      return d[2] - (a * d[0] + b * d[1] + c);
+    };
+    // Flat within 0.05 mm, across the gaze within 10 degrees, through the pupil point.
+    double flat = 0;
+    for (const auto& d : disc) flat = std::max(flat, std::abs(height(d)));
+    EXPECT_LT(flat, 0.05) << pupil;
+    EXPECT_LT(std::hypot(a, b), std::tan(10 * std::acos(-1.0) / 180)) << pupil;
+    EXPECT_NEAR(c, 0, 0.05) << pupil;
+    // The cornea in front of it, 1 to 3 mm at the most.
+    double lo = 1e300, apex = -1e300;
+    for (const auto& d : cornea) lo = std::min(lo, height(d)), apex = std::max(apex, height(d));
+    EXPECT_GT(lo, 0.0) << pupil;
+    EXPECT_GT(apex, 1.0) << pupil;
+    EXPECT_LT(apex, 3.0) << pupil;
+  }
 }
 
 TEST(DefaultHead, RegionsOfKeyPoints) {

@@ -1,11 +1,13 @@
 // Golden images of the default head as a user sees it (the talking-head camera, small
 // pictures): neutral, an open-mouth viseme and three expressions, front and three-quarter,
 // driven through the FAP driver. M4FACE_UPDATE_GOLDEN=1 rewrites the PNGs under
-// tests/face/golden/ instead of comparing; LOOK at them before committing.
+// tests/face/golden/ instead of comparing; M4FACE_LOOK_DIR=DIR also writes 1280x960 pictures
+// there to look at (front, three-quarter and side). LOOK at them before committing.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "golden.h"
@@ -52,6 +54,20 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
   }
   std::vector<float> positions(f->positions.size());
   (*driver)->apply(frame, positions, {});
+  if (const char* dir = std::getenv("M4FACE_LOOK_DIR")) {
+    for (auto [view, suffix] :
+         {std::pair{render::View::kFront, "_front"}, std::pair{render::View::kThreeQuarter, "_tq"},
+          std::pair{render::View::kSide, "_side"}}) {
+      render::DrawOptions o;
+      o.camera.view = view;
+      auto big = render::render_still(*f, positions, o, 1280, 960);
+      if (big.ok()) {
+        ASSERT_TRUE(render::write_png(std::string(dir) + "/looks_" + pose.name + suffix + ".png",
+                                      big.value())
+                        .ok());
+      }
+    }
+  }
   for (render::View view : {render::View::kFront, render::View::kThreeQuarter}) {
     render::DrawOptions o;
     o.camera.view = view;

@@ -350,7 +350,7 @@ Image8 make_lash_texture() {
   return c.to_image();
 }
 
-Vec3 smooth_cornea(Mesh& eye) {
+Vec3 iris_under_cornea(Mesh& eye) {
   // The sphere through the eyeball (least squares: |p|^2 = 2 p.c + k, linear in c and k).
   double m[4][5] = {};
   for (const Vec3& p : eye.positions) {
@@ -390,14 +390,83 @@ Vec3 smooth_cornea(Mesh& eye) {
   // The cornea over the iris instead of the MakeHuman bowl: a sphere of about half the
   // ball's radius (as on a real eye, 7.8 mm against 12 mm) through the rim. Being more
   // curved than the ball, it puts the key light's highlight on the iris, not on the white.
-  // Each vertex moves along its direction from the ball's centre (its UV stays apt).
+  // It is clear (colour alpha 0: drawn blended, its highlight alone), a regular polar grid
+  // around the gaze (a copy of the MakeHuman triangles, irregular, shaded its highlight
+  // into streaks), each point along its direction from the ball's centre.
   const double rc = 0.53 * ring, rho = ring * std::sin(limbus);
   const double zc = ring * std::cos(limbus) - std::sqrt(rc * rc - rho * rho);
-  for (Vec3& p : eye.positions) {
-    const Vec3 d = normalize(p - c);
-    const double w = dot(d, g);
-    if (std::acos(std::clamp(w, -1.0, 1.0)) >= limbus) continue;
-    p = c + d * (zc * w + std::sqrt(zc * zc * w * w - zc * zc + rc * rc));
+  const size_t nv = eye.positions.size();
+  std::vector<char> inside(nv, 0);
+  for (size_t v = 0; v < nv; ++v)
+    inside[v] = std::acos(std::clamp(dot(normalize(eye.positions[v] - c), g), -1.0, 1.0)) < limbus;
+  {
+    const Vec3 t1 = normalize(cross(g, std::abs(g.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}));
+    const Vec3 t2 = cross(g, t1);
+    const auto on_cornea = [&](Vec3 d) {
+      const double w = dot(d, g);
+      return c + d * (zc * w + std::sqrt(zc * zc * w * w - zc * zc + rc * rc));
+    };
+    constexpr int kRings = 8, kSeg = 32;
+    const std::array<float, 4> clear{1, 1, 1, 0};
+    const uint32_t apex = eye.add(on_cornea(g), clear);
+    eye.uvs.push_back({0, 0});
+    std::vector<uint32_t> grid;
+    for (int i = 1; i <= kRings; ++i)
+      for (int k = 0; k < kSeg; ++k) {
+        const double th = limbus * i / kRings, ph = 2 * kPi * k / kSeg;
+        const Vec3 d = g * std::cos(th) + (t1 * std::cos(ph) + t2 * std::sin(ph)) * std::sin(th);
+        grid.push_back(eye.add(on_cornea(d), clear));
+        eye.uvs.push_back({0, 0});
+      }
+    const auto at = [&](int i, int k) { return grid[size_t((i - 1) * kSeg + k % kSeg)]; };
+    for (int k = 0; k < kSeg; ++k) {
+      eye.triangle(apex, at(1, k), at(1, k + 1), g);
+      for (int i = 1; i < kRings; ++i)
+        eye.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k),
+                 eye.positions[at(i, k)] - c);
+    }
+  }
+  // The iris itself: a flat disc at the limbus's plane, where an iris is, behind the
+  // cornea (painted on the cornea's bulge, about 2 mm in front of it, the pupil slid across
+  // the iris when the eye was seen from the side: parallax).
+  // Each vertex goes where its texture coordinates put it on the disc: the affine map from
+  // UV to the plane that the white just outside the limbus follows (least squares).
+  const Vec3 t1 = normalize(cross(g, std::abs(g.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}));
+  const Vec3 t2 = cross(g, t1);
+  double n3[3][5] = {};  // normal equations: [u v 1] -> (along t1, along t2)
+  for (size_t v = 0; v < nv; ++v) {
+    const Vec3 d = eye.positions[v] - c;
+    const double th = std::acos(std::clamp(dot(normalize(d), g), -1.0, 1.0));
+    // The rings at the limbus and the next ones out, on the ball (not sunk into the bowl).
+    if (th < limbus - 3 * kPi / 180 || th > limbus + 15 * kPi / 180 || length(d) < 0.98 * ring)
+      continue;
+    const double row[3] = {eye.uvs[v][0], eye.uvs[v][1], 1}, x = dot(d, t1), y = dot(d, t2);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) n3[i][j] += row[i] * row[j];
+      n3[i][3] += row[i] * x;
+      n3[i][4] += row[i] * y;
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(n3[i][i]) < 1e-18) throw std::runtime_error("eyeball: no UV map at the limbus");
+    for (int r = 0; r < 3; ++r)
+      if (r != i) {
+        const double f = n3[r][i] / n3[i][i];
+        for (int k = 0; k < 5; ++k) n3[r][k] -= f * n3[i][k];
+      }
+  }
+  const double plane = ring * std::cos(limbus), rim = ring * std::sin(limbus);
+  for (size_t v = 0; v < nv; ++v) {
+    if (!inside[v]) continue;
+    const double u = eye.uvs[v][0], w = eye.uvs[v][1];
+    double x = (n3[0][3] * u) / n3[0][0] + (n3[1][3] * w) / n3[1][1] + n3[2][3] / n3[2][2];
+    double y = (n3[0][4] * u) / n3[0][0] + (n3[1][4] * w) / n3[1][1] + n3[2][4] / n3[2][2];
+    const double l = std::hypot(x, y);
+    if (l > rim) x *= rim / l, y *= rim / l;
+    // A twentieth of the bowl's depth kept: where its UVs overlap (the wall's over the
+    // iris's), the surface in front stays in front instead of fighting for depth.
+    const double along = dot(eye.positions[v] - c, g);
+    eye.positions[v] = c + g * (plane + 0.05 * (along - plane)) + t1 * x + t2 * y;
   }
   return c;
 }

@@ -74,13 +74,15 @@ Image8 make_brow_texture();
 // toward the outer corner; transparent between them.
 Image8 make_lash_texture();
 
-// The eyeball's iris as a smooth corneal dome: the MakeHuman eye's iris is a bowl sunk
-// 2 mm into the ball, whose far wall caught the key light as a large white blob on one
-// eye. Over the iris (22 degrees from the gaze) the surface becomes a cornea, a sphere of
-// half the ball's radius through the iris's rim, so that each eye shows one small
-// highlight on its iris, at the same place on both. Returns the ball's centre (a least-squares
-// sphere fit).
-Vec3 smooth_cornea(Mesh& eye);
+// The eyeball's iris and cornea: the MakeHuman eye's iris is a bowl sunk 2 mm into the
+// ball, whose far wall caught the key light as a large white blob on one eye. Inside the
+// limbus (22 degrees from the gaze) the iris becomes a flat disc at the limbus's plane,
+// each vertex where its UV puts it (the affine map the white next to the limbus follows),
+// under a clear cornea added to the mesh (a polar grid on a sphere of half the ball's
+// radius through the iris's rim, colour alpha 0) that carries the highlight: one small
+// highlight on each iris, and a pupil that stays at the iris's centre seen from the side.
+// Returns the ball's centre (a least-squares sphere fit).
+Vec3 iris_under_cornea(Mesh& eye);
 
 // The upper lid of one eye: its corners and the middle of its margin (feature points), and
 // the eyeball's centre.

@@ -212,6 +212,10 @@ void write_half_size_png(const std::vector<uint8_t>& png, const fs::path& path) 
                                  4);
       }
   repaint_irises(half, w, h);
+  // Opaque: the MakeHuman texture's clear texels (its corneas' highlight disc, the corneas
+  // being dropped) made the renderer draw the whole eyeball blended, without writing depth,
+  // its hidden triangles over the iris (a grey streak across the pupil seen from the side).
+  for (size_t i = 3; i < half.size(); i += 4) half[i] = 255;
   png_image out{};
   out.version = PNG_IMAGE_VERSION;
   out.width = w;
@@ -455,8 +459,8 @@ int run(int argc, char** argv) {
   color_skin(skin, lips, mouth_seed, {0, a.lip_upper_inner.y + 0.06, 0.03}, {P("5.1"), P("5.2")});
 
   const Mesh brows = make_eyebrows(a, skin);
-  const Vec3 eye_centre_left = smooth_cornea(src.eyes[0]);
-  const Vec3 eye_centre_right = smooth_cornea(src.eyes[1]);
+  const Vec3 eye_centre_left = iris_under_cornea(src.eyes[0]);
+  const Vec3 eye_centre_right = iris_under_cornea(src.eyes[1]);
   const Mesh lashes =
       make_eyelashes(skin, {Lid{P("3.11"), P("3.7"), P("3.1"), eye_centre_left, &src.eyes[0]},
                             Lid{P("3.8"), P("3.12"), P("3.2"), eye_centre_right, &src.eyes[1]}});
@@ -567,17 +571,11 @@ int run(int argc, char** argv) {
       constructed[n] = {p.name, static_cast<uint32_t>(fp->vertex) - p.first_vertex};
     }
   }
-  const std::vector<OutPart> parts = {
-      {"skin", "skin", &skin, nullptr},
-      {"eye_left", "eye_left", &src.eyes[0], "eye.png"},
-      {"eye_right", "eye_right", &src.eyes[1], "eye.png"},
-      {"teeth_upper", "teeth_upper", &teeth_upper, nullptr},
-      {"teeth_lower", "teeth_lower", &teeth_lower, nullptr},
-      {"tongue", "tongue", &tongue, nullptr},
-      {"eyebrows", "other", &brows, "brow.png"},
-      {"eyelashes", "other", &lashes, "lash.png"},
-      {"hair", "other", &hair.mesh, nullptr},
-  };
+  // The parts of the head: the ones written first, with the completed ones after the eyes.
+  std::vector<OutPart> parts = base;
+  parts.insert(parts.begin() + 3, {{"teeth_upper", "teeth_upper", &teeth_upper, nullptr},
+                                   {"teeth_lower", "teeth_lower", &teeth_lower, nullptr},
+                                   {"tongue", "tongue", &tongue, nullptr}});
   for (const char* n : {"teeth_upper", "teeth_lower", "tongue"})
     for (const OutPart& p : parts)
       if (std::string(p.name) == n)

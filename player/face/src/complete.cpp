@@ -216,17 +216,31 @@ struct Scale {
 struct EyeFit {
   V centre;
   double radius = 0, iris = 0, pupil = 0;
+  double bulge = 0;  // the cornea's apex in front of the ball's front pole
 };
+
+// The cornea: the sphere through the limbus ring (at angle ai on the ball) and the apex,
+// `bulge` in front of the ball. Its centre's and radius, along the gaze from the ball's centre.
+void cornea_sphere(const EyeFit& e, double ai, double& z0, double& rc) {
+  const double R = e.radius, rho = R * std::sin(ai), zr = R * std::cos(ai), zt = R + e.bulge;
+  z0 = (rho * rho + zr * zr - zt * zt) / (2 * (zr - zt));
+  rc = zt - z0;
+}
 
 constexpr Rgba kSclera{0.93f, 0.91f, 0.88f, 1}, kIrisIn{0.52f, 0.38f, 0.20f, 1},
     kIrisOut{0.30f, 0.40f, 0.36f, 1}, kLimbus{0.10f, 0.11f, 0.12f, 1},
     kPupil{0.015f, 0.015f, 0.02f, 1};
 
+// The eyeball: a sphere whose iris is a flat disc at the iris's plane (the limbus ring's),
+// the pupil painted at its centre, under a clear cornea, the sphere's cap over the disc,
+// which carries only the highlight (colour alpha 0: the renderer draws it blended). Painted
+// on the cornea's bulge, the pupil slid across the iris when the eye was seen from the side.
 Mesh make_eyeball(const EyeFit& e) {
   Mesh m;
   const double R = e.radius;
   const double ap = std::asin(std::min(0.9, e.pupil / R)),
                ai = std::asin(std::min(0.95, e.iris / R));
+  const double plane = R * std::cos(ai);  // the iris's depth in front of the centre
   struct Ring {
     double angle;
     Rgba color;
@@ -239,19 +253,25 @@ Mesh make_eyeball(const EyeFit& e) {
                              {ai * 0.96, mix(kIrisOut, kLimbus, 0.7)},
                              {ai, kLimbus},
                              {ai + 0.07, kSclera}};
+  const size_t limbus = 6;  // rings[limbus].angle == ai
   for (double deg : {45.0, 65.0, 90.0, 115.0, 140.0, 162.0})
     rings.push_back({std::max(deg * kPi / 180, rings.back().angle + 0.05), kSclera});
   constexpr int kSeg = 24;
-  const uint32_t front = m.add(e.centre + V{0, 0, R}, kPupil);
+  const auto dir = [&](double angle, int k) {
+    const double th = 2 * kPi * k / kSeg;
+    return V{std::sin(angle) * std::cos(th), std::sin(angle) * std::sin(th), std::cos(angle)};
+  };
+  const uint32_t front = m.add(e.centre + V{0, 0, plane}, kPupil);
   std::vector<uint32_t> ids;
-  for (const Ring& r : rings)
+  for (size_t i = 0; i < rings.size(); ++i)
     for (int k = 0; k < kSeg; ++k) {
-      const double th = 2 * kPi * k / kSeg;
-      const V d{std::sin(r.angle) * std::cos(th), std::sin(r.angle) * std::sin(th),
-                std::cos(r.angle)};
+      const Ring& r = rings[i];
+      const V d = dir(r.angle, k);
+      // Inside the limbus: on the iris's plane, along the same direction from the centre.
+      const double dist = i < limbus ? plane / d.z : R;
       // Veins of a kind: the sclera a little pinker toward the back, where lids shade it.
       const Rgba col = r.angle > kPi / 3 ? shade(r.color, 0.92) : r.color;
-      ids.push_back(m.add(e.centre + d * R, col));
+      ids.push_back(m.add(e.centre + d * dist, col));
     }
   const uint32_t back = m.add(e.centre - V{0, 0, R}, shade(kSclera, 0.9));
   const auto at = [&](size_t i, int k) { return ids[i * kSeg + static_cast<size_t>(k % kSeg)]; };
@@ -259,8 +279,29 @@ Mesh make_eyeball(const EyeFit& e) {
   for (int k = 0; k < kSeg; ++k) {
     m.triangle(front, at(0, k), at(0, k + 1), {0, 0, 1});
     for (size_t i = 0; i + 1 < rings.size(); ++i)
-      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), out(at(i, k)));
+      m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k),
+             i < limbus ? V{0, 0, 1} : out(at(i, k)));
     m.triangle(back, at(rings.size() - 1, k), at(rings.size() - 1, k + 1), {0, 0, -1});
+  }
+  // The cornea, clear: from the apex to the limbus, more curved than the ball (so that the
+  // key light's highlight falls on the iris), each point along its direction from the
+  // ball's centre.
+  constexpr Rgba kClear{1, 1, 1, 0};
+  double z0 = 0, rc = R;
+  cornea_sphere(e, ai, z0, rc);
+  const auto on_cornea = [&](V d) {
+    return e.centre +
+           d * (z0 * d.z + std::sqrt(std::max(z0 * z0 * d.z * d.z - z0 * z0 + rc * rc, 0.0)));
+  };
+  const uint32_t apex = m.add(on_cornea({0, 0, 1}), kClear);
+  std::vector<uint32_t> dome;
+  for (size_t i = 0; i <= limbus; ++i)
+    for (int k = 0; k < kSeg; ++k) dome.push_back(m.add(on_cornea(dir(rings[i].angle, k)), kClear));
+  const auto cap = [&](size_t i, int k) { return dome[i * kSeg + static_cast<size_t>(k % kSeg)]; };
+  for (int k = 0; k < kSeg; ++k) {
+    m.triangle(apex, cap(0, k), cap(0, k + 1), {0, 0, 1});
+    for (size_t i = 0; i < limbus; ++i)
+      m.quad(cap(i, k), cap(i, k + 1), cap(i + 1, k + 1), cap(i + 1, k), out(cap(i, k)));
   }
   return m;
 }
@@ -328,6 +369,24 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
   e.centre = p - V{0, 0, r};
   e.iris = std::clamp(0.5 * irisd, 0.3 * r, 0.6 * r);
   e.pupil = e.iris / 3;
+  // The cornea bulges up to 6% of the ball's radius in front of it, less where the lids
+  // come nearer (they stay `margin` outside it).
+  const double ai = std::asin(std::min(0.95, e.iris / e.radius));
+  e.bulge = 0.06 * e.radius;
+  for (int iter = 0; iter < 12 && e.bulge > 0; ++iter) {
+    double z0 = 0, rc = 0;
+    cornea_sphere(e, ai, z0, rc);
+    const V cc = e.centre + V{0, 0, z0};
+    bool clear = true;
+    for (const Surface::Tri& tr : surf.tris)
+      for (const V q : {tr.a, tr.a + tr.e1, tr.a + tr.e2}) {
+        const V d = q - e.centre;
+        if (d.z <= 0 || length(d) <= 0 || d.z / length(d) < std::cos(ai)) continue;
+        if (length(q - cc) < rc + margin) clear = false;
+      }
+    if (clear) break;
+    e.bulge = iter == 11 ? 0.0 : 0.7 * e.bulge;
+  }
   return true;
 }
 
@@ -732,7 +791,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
                                 std::vector<Region>(m.p.size(), eye_region[side]), added);
         !st.ok())
       return st.error();
-    set_fp(f, side == 0 ? "3.5" : "3.6", first);  // the front pole: the pupil
+    set_fp(f, side == 0 ? "3.5" : "3.6", first);  // the iris disc's centre: the pupil
   }
 
   // The mouth: teeth, tongue and cavity share the fit.

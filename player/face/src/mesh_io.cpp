@@ -75,6 +75,23 @@ std::ostringstream& openmesh_log() {
   return *log;
 }
 
+// Whether a PLY file's vertices have an alpha property (OpenMesh 9.0 reads it but does not
+// report it: without this a clear vertex, a cornea's, came out opaque).
+bool ply_vertex_alpha(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string line;
+  bool vertex = false;
+  for (size_t bytes = 0; std::getline(f, line) && bytes < 65536; bytes += line.size() + 1) {
+    std::istringstream words(line);
+    std::string w0, w1, w2, w3;
+    words >> w0 >> w1 >> w2 >> w3;
+    if (w0 == "end_header") break;
+    if (w0 == "element") vertex = w1 == "vertex";
+    if (vertex && w0 == "property" && w1 != "list" && w2 == "alpha") return true;
+  }
+  return false;
+}
+
 Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
                                                  const MeshReadOptions& opt) {
   OmMesh mesh;
@@ -125,7 +142,8 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
       const auto& c = mesh.color(vh);
       for (int k = 0; k < 4; ++k) m.colors.push_back(std::clamp(c[k], 0.0f, 1.0f));
     }
-    if (!io_opt.check(OpenMesh::IO::Options::ColorAlpha))
+    if (!io_opt.check(OpenMesh::IO::Options::ColorAlpha) &&
+        !(lower_extension(path) == ".ply" && ply_vertex_alpha(path)))
       for (size_t v = 0; v < nv; ++v) m.colors[4 * v + 3] = 1.0f;
   }
   if (io_opt.check(OpenMesh::IO::Options::VertexTexCoord)) {

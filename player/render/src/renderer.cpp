@@ -357,7 +357,13 @@ void main() {
 #endif
   vec3 c = albedo.rgb * albedo.rgb * light + ks * kKeyColor;
 #endif
-#ifdef TEXTURED
+#ifdef GLOSSY
+  // A clear glossy surface (a cornea: alpha 0) shows its highlight alone: the lit colour,
+  // weighted by its alpha, plus the highlight, over the picture. Opaque: the same as c.
+  float alpha = min(albedo.a + ks, 1.0);
+  c = (albedo.rgb * albedo.rgb * light * albedo.a + ks * kKeyColor) / max(alpha, 1e-4);
+  o_color = vec4(sqrt(min(c, vec3(1.0))), alpha);
+#elif defined(TEXTURED)
   // The texture's alpha: 1 for opaque parts; a part whose texture has transparent texels
   // (eyebrows, lashes) is blended over the rest (PartDraw::blend).
   o_color = vec4(sqrt(min(c, vec3(1.0))), albedo.a);
@@ -953,6 +959,11 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     face_textures.push_back(make_texture(t.width, t.height, t.rgba.data(), true));
   }
   parts.clear();
+  // The order the triangles are drawn in (see below); within a part, its clear triangles
+  // (all three corners' colour alpha below one half: an eye's cornea over the iris) last.
+  std::vector<uint32_t> draw_order = face.triangles;
+  const bool has_alpha = face.colors.size() == 4 * nv;
+  const auto clear_corner = [&](uint32_t v) { return face.colors[4 * size_t{v} + 3] < 0.5f; };
   for (const face::Part& p : face.parts) {
     PartDraw d;
     d.first_triangle = p.first_triangle;
@@ -971,6 +982,33 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
     }
     d.color = p.color;
     d.material = part_material(p.kind);
+    // Clear triangles are drawn blended after the opaque parts: a cornea that only carries
+    // its highlight, over an iris at the iris's depth (painted on the cornea, the pupil
+    // slid across the iris seen from the side: parallax).
+    uint32_t clear = 0;
+    if (has_alpha && !d.blend) {
+      using Triangle = std::array<uint32_t, 3>;
+      std::vector<Triangle> tris(p.triangle_count);
+      std::memcpy(tris.data(), draw_order.data() + size_t{p.first_triangle} * 3,
+                  sizeof(Triangle) * tris.size());
+      const auto mid = std::stable_partition(tris.begin(), tris.end(), [&](const Triangle& t) {
+        return !(clear_corner(t[0]) && clear_corner(t[1]) && clear_corner(t[2]));
+      });
+      clear = static_cast<uint32_t>(tris.end() - mid);
+      std::memcpy(draw_order.data() + size_t{p.first_triangle} * 3, tris.data(),
+                  sizeof(Triangle) * tris.size());
+    }
+    if (clear > 0 && clear == d.triangle_count) {
+      d.blend = true;
+    } else if (clear > 0) {
+      d.triangle_count -= clear;
+      PartDraw c = d;
+      c.first_triangle = d.first_triangle + d.triangle_count;
+      c.triangle_count = clear;
+      c.blend = true;
+      parts.push_back(d);
+      d = c;
+    }
     parts.push_back(d);
   }
   if (parts.empty()) {
@@ -979,8 +1017,8 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   // Blended parts are drawn after all the opaque ones.
   std::stable_partition(parts.begin(), parts.end(), [](const PartDraw& d) { return !d.blend; });
   for (PartDraw& d : parts) {
-    d.cull = cull_back_faces && part_is_outward_shell(face.positions, face.triangles,
-                                                      d.first_triangle, d.triangle_count);
+    d.cull = cull_back_faces &&
+             part_is_outward_shell(face.positions, draw_order, d.first_triangle, d.triangle_count);
   }
 
   vertex_count = nv;
@@ -1022,7 +1060,6 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   // camera in the neutral pose (unchanged order otherwise), so that most of the ones
   // behind them fail the depth test before they are shaded. The normals are computed in
   // the face's own order.
-  std::vector<uint32_t> draw_order = triangles;
   if (front_faces_first) {
     for (const PartDraw& p : parts) {
       // A blended part keeps the face's order: blending is not order independent.
