@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <iostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,6 +77,44 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
     auto img = render::render_still(*f, positions, o, kW, kH);
     if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
     test::expect_matches_golden(img.value(), name, kTolerance, kMaxPixelsOver);
+  }
+}
+
+// The tongue shows in the open mouth (viseme 10 "A:") in three-quarter view, not only from
+// the front: drawn with the tongue green and everything else black, some of its pixels are
+// seen (green: not the background, nor a white highlight). (Lying 3 mm under the lower teeth's
+// edges, far back, it was hidden by the lower lip from the side.)
+TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
+  auto f = load_default_face();
+  if (!f.ok()) GTEST_SKIP() << f.error().to_string();
+  auto driver = drive::Driver::create(*f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  frame.mask[0] = codec::FapMask::kPresent;
+  frame.viseme.select1 = frame.viseme.select2 = 10;
+  frame.viseme.blend = 63;
+  std::vector<float> positions(f->positions.size());
+  (*driver)->apply(frame, positions, {});
+  const int tongue = f->find_part(PartKind::kTongue);
+  ASSERT_GE(tongue, 0);
+  std::vector<uint8_t> colors(4 * f->vertex_count(), 0);
+  for (size_t v = 0; v < f->vertex_count(); ++v) {
+    colors[4 * v + 1] = f->vertex_part[v] == tongue ? 255 : 0;
+    colors[4 * v + 3] = 255;
+  }
+  for (auto [view, at_least] :
+       {std::pair{render::View::kFront, 400}, std::pair{render::View::kThreeQuarter, 25}}) {
+    render::DrawOptions o;
+    o.camera.view = view;
+    o.vertex_colors = colors;
+    auto img = render::render_still(*f, positions, o, 640, 480);
+    if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
+    int seen = 0;
+    for (size_t i = 0; i < img->rgba.size(); i += 4)
+      seen += img->rgba[i + 1] > 60 && img->rgba[i + 1] > 2 * img->rgba[i] + 20 &&
+              img->rgba[i + 1] > 2 * img->rgba[i + 2] + 20;
+    EXPECT_GE(seen, at_least) << (view == render::View::kFront ? "front" : "three-quarter");
+    std::cout << "tongue pixels: " << seen << "\n";
   }
 }
 

@@ -587,11 +587,17 @@ struct Tongue {
   uint32_t tip = 0, body = 0, left = 0, right = 0;
 };
 
+// The tongue: a flattened ellipsoid lying in the jaw, its tip just behind the lower
+// incisors, its back under the soft palate. Its top is flat along its length (a
+// superellipse), its sides 1 mm over the lower teeth's edges, 0.6 mm under
+// the lips' slit: the open mouth shows it also from the side, over the near half of the
+// lower lip. (An ellipsoid 56 mm long centred 40 mm back sloped down to its tip, its top
+// 3 mm below the teeth 40 mm in: in three-quarter view the lower lip hid all of it.)
 Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) {
   Tongue out;
   Mesh& m = out.mesh;
-  const V c{0, a.y_slit - 12 * s.h, a.z_lips - 40 * s.w - back};
-  const V r{0.72 * a.half_w * size, 6.5 * s.h * size, 28 * s.w * size};
+  const V r{0.72 * a.half_w * size, 6.5 * s.h * size, 24 * s.w * size};
+  const V c{0, a.y_slit - (0.6 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r.z) - back};
   constexpr int kRings = 12, kSeg = 16;
   out.tip = m.add(c + V{0, 0, r.z}, kTongue);
   const uint32_t bk = m.add(c - V{0, 0, r.z}, shade(kTongue, 0.55));
@@ -599,11 +605,15 @@ Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) 
   for (int i = 1; i < kRings; ++i)
     for (int k = 0; k < kSeg; ++k) {
       const double al = kPi * i / kRings, be = 2 * kPi * k / kSeg;
-      const double y = std::sin(al) * std::sin(be);
+      // Along the length: a superellipse (exponent 0.6), the front narrower than the back.
+      const double ca = std::cos(al), sa = std::pow(std::sin(al), 0.6);
+      const double along = (ca < 0 ? -1.0 : 1.0) * std::pow(std::abs(ca), 0.6);
+      const double narrow = ca > 0 ? 1 - 0.3 * ca : 1.0;
+      const double y = sa * std::sin(be);
       const double groove =
           y > 0 ? 1.2 * s.h * size * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
-      const V q = c + V{r.x * std::sin(al) * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
-                        r.z * std::cos(al)};
+      const V q = c + V{r.x * narrow * sa * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
+                        r.z * along};
       ring.push_back(m.add(q, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
     }
   const auto at = [&](int i, int k) {
