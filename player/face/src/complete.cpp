@@ -484,7 +484,10 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
   const double depth = 30 * s.w;
   const double z_front = a.z_lips - (upper ? 4.5 : 7.2) * s.w - back;
   const double k = depth / (half_w * half_w);
-  const double y_edge = upper ? a.y_slit - 2.5 * s.h : a.y_slit - 1.5 * s.h;
+  // The lower edges 1.7 mm over the upper ones' (an overbite): still under the lower lip at
+  // neutral, over it when the jaw opens (1.5 mm under the slit, the lower lip hid all but
+  // the canines at viseme aa).
+  const double y_edge = upper ? a.y_slit - 2.5 * s.h : a.y_slit - 0.8 * s.h;
   const auto& set = upper ? kUpperSet : kLowerSet;
   constexpr int kSteps = 200;
   std::vector<double> arc(kSteps + 1, 0.0);
