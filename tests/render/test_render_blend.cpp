@@ -85,5 +85,40 @@ TEST(RenderBlend, TransparentTexelsShowWhatIsBehind) {
     for (size_t i = 3; i < im->rgba.size(); i += 4) ASSERT_EQ(im->rgba[i], 255) << i;
 }
 
+// Within one part, triangles whose corners all have colour alpha 0 (an eye's cornea over
+// its iris) are drawn blended after the opaque ones: listed first and in front, they show
+// what is behind them (away from their highlight), and the picture stays opaque.
+TEST(RenderBlend, ClearTrianglesOfAPartShowWhatIsBehind) {
+  const auto eye = [](bool with_cornea) {
+    face::FaceModel f;
+    f.name = "eye";
+    if (with_cornea) add_square(f, 0.02f, {1, 1, 1, 1}, -1);
+    add_square(f, 0.0f, {1, 1, 1, 1}, -1);
+    // One part of kind eye (glossy), the clear square's corners alpha 0, the other green.
+    const size_t nv = f.positions.size() / 3;
+    for (size_t v = 0; v < nv; ++v) {
+      const bool clear = with_cornea && v < 4;
+      const std::array<float, 4> c =
+          clear ? std::array<float, 4>{1, 1, 1, 0} : std::array<float, 4>{0.1f, 0.8f, 0.2f, 1};
+      std::copy(c.begin(), c.end(), f.colors.begin() + static_cast<long>(4 * v));
+    }
+    f.parts.resize(1);
+    f.parts[0].kind = face::PartKind::kEyeLeft;
+    f.parts[0].vertex_count = static_cast<uint32_t>(nv);
+    f.parts[0].triangle_count = static_cast<uint32_t>(f.triangles.size() / 3);
+    std::fill(f.vertex_part.begin(), f.vertex_part.end(), uint16_t{0});
+    return f;
+  };
+  const Image behind = draw(eye(false));
+  if (behind.width == 0) GTEST_SKIP() << "no headless GL";
+  const Image covered = draw(eye(true));
+  ASSERT_EQ(covered.width, kSide);
+  const int y = kSide / 2;
+  for (int x : {kSide / 2 - 14, kSide / 2 + 14})
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(covered.pixel(x, y)[k], behind.pixel(x, y)[k], 3) << k;
+  EXPECT_GT(behind.pixel(kSide / 2, y)[1], 100);  // the green is lit
+  for (size_t i = 3; i < covered.rgba.size(); i += 4) ASSERT_EQ(covered.rgba[i], 255) << i;
+}
+
 }  // namespace
 }  // namespace m4face::render
