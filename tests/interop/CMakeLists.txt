@@ -18,6 +18,8 @@ if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face)
     TIMEOUT 900)
   target_compile_definitions(test_interop_gltf PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(test_interop_gltf m4face)
+  m4face_test(test_interop_gltf_rig SOURCES test_gltf_rig.cpp
+    DEPS m4face_interop m4face_face Eigen3::Eigen nlohmann_json::nlohmann_json TIMEOUT 900)
   add_test(NAME interop_gltf_validator
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/validate_gltf.sh ${M4FACE_CLI} ${PROJECT_SOURCE_DIR}
             ${M4FACE_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validator)

@@ -13,6 +13,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "gltf_rig.h"
 #include "m4face/drive/timing.h"
 
 namespace m4face::interop {
@@ -347,6 +348,7 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   RowMat nbasis;  // K by 3m normal targets
   RowMat w;       // nf by K weights
   std::vector<std::string> target_names;
+  json target_weights = json::array();  // per-FAP rig: each target's weight function
   auto vertex_error = [&](const RowMat& e, double* mx, double* rms) {
     double worst = 0, sum = 0;
     for (Eigen::Index k = 0; k < e.rows(); ++k)
@@ -361,43 +363,24 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   };
   double max_err = 0, rms_err = 0;
   if (m > 0 && s.per_fap_targets) {
-    // One target per FAP: the displacement per FAP unit, from a probe at a moderate value.
-    drive::FapValues zero{};
-    driver.apply(zero, pos, nrm);
-    const std::vector<float> base_p = pos, base_n = nrm;
-    std::vector<Eigen::VectorXf> rows, nrows;
-    std::vector<int> faps;
-    for (int f = 3; f <= fapu::kNumFaps; ++f) {
-      if (f >= 48 && f <= 50) continue;  // the head node
-      const double probe = fapu::fap(f).unit == fapu::Unit::kAU ? s.probe_au : s.probe_units;
-      drive::FapValues v{};
-      v.at(f) = probe;
-      driver.apply(v, pos, nrm);
-      Eigen::VectorXf r(3 * m), nr(3 * m);
-      for (size_t j = 0; j < m; ++j)
-        for (size_t c = 0; c < 3; ++c) {
-          const size_t g = morph_vertices[j] * 3 + c;
-          r[static_cast<Eigen::Index>(3 * j + c)] =
-              static_cast<float>((pos[g] - base_p[g]) / probe);
-          nr[static_cast<Eigen::Index>(3 * j + c)] =
-              static_cast<float>((nrm[g] - base_n[g]) / probe);
-        }
-      if (r.cwiseAbs().maxCoeff() * probe <= 1e-6 * bound) continue;  // the face ignores it
-      rows.push_back(r);
-      nrows.push_back(nr);
-      faps.push_back(f);
-      target_names.emplace_back(fapu::fap(f).name);
-    }
-    const auto k = static_cast<Eigen::Index>(rows.size());
+    // The per-FAP rig (gltf_rig.h): one linear target per FAP, then the correctives, each
+    // target's weight a documented function of the frame's FAP values.
+    rig::Context ctx(driver, morph_vertices, s.probe_units, s.probe_au, 1e-6 * bound);
+    std::vector<rig::Target> targets;
+    rig::add_fap_targets(ctx, targets);
+    rig::add_jaw_lip_correctives(ctx, targets);
+    const auto k = static_cast<Eigen::Index>(targets.size());
     basis.resize(k, static_cast<Eigen::Index>(3 * m));
     nbasis.resize(k, static_cast<Eigen::Index>(3 * m));
     w.resize(static_cast<Eigen::Index>(nf), k);
     for (Eigen::Index i = 0; i < k; ++i) {
-      basis.row(i) = rows[static_cast<size_t>(i)];
-      nbasis.row(i) = nrows[static_cast<size_t>(i)];
+      const rig::Target& t = targets[static_cast<size_t>(i)];
+      basis.row(i) = t.shape;
+      nbasis.row(i) = t.nshape;
       for (size_t f = 0; f < nf; ++f)
-        w(static_cast<Eigen::Index>(f), i) =
-            static_cast<float>(values[f].get(faps[static_cast<size_t>(i)]));
+        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(t.weight(values[f]));
+      target_names.push_back(t.name);
+      target_weights.push_back(t.doc);
     }
     const RowMat e = d - w * basis;
     vertex_error(e, &max_err, &rms_err);
@@ -574,6 +557,7 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     if (nk > 0) {
       mesh["weights"] = std::vector<float>(static_cast<size_t>(nk), 0.0f);
       mesh["extras"] = {{"targetNames", target_names}};
+      if (!target_weights.empty()) mesh["extras"]["targetWeights"] = target_weights;
     }
     meshes.push_back(mesh);
     nodes.push_back({{"name", "face"}, {"mesh", meshes.size() - 1}});

@@ -1,0 +1,88 @@
+// The per-FAP glTF rig (`export --gltf-targets`, gltf_export.h): its morph targets, each
+// with the function of one frame's FAP values that is its weight. The exporter writes the
+// targets, the weights of every frame (the animation's weights channel) and, per target,
+// a description of its weight function in mesh.extras.targetWeights, so that a program
+// driving the rig by FAP values computes the same weights (README "glTF export").
+//
+// A rig is a list of targets that builders append to, in order:
+// - add_fap_targets: one linear target per FAP the face responds to (the displacement per
+//   FAP unit, probed at a moderate value), weight = the FAP's value;
+// - add_jaw_lip_correctives: the player's jaw and lower-lip rule (deformer.cpp
+//   lower_lip_on_jaw), which no linear target holds, as one corrective per lower-lip point.
+// A new corrective kind is one more builder: a shape (per unit of weight, in the head's
+// frame, as the player's positions before the head rotation) and a weight function with
+// its description ({"kind", "faps", its parameters, "formula"}).
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "m4face/drive/driver.h"
+
+namespace m4face::interop::rig {
+
+struct Target {
+  std::string name;               // mesh.extras.targetNames
+  int fap = 0;                    // add_fap_targets' FAP, else 0
+  Eigen::VectorXf shape, nshape;  // 3 x morph vertices: displacement, normal change per unit
+  nlohmann::json doc;             // mesh.extras.targetWeights: kind, faps, parameters, formula
+  std::function<double(const drive::FapValues&)> weight;
+};
+
+// What the builders measure with: the driver (probed with single FAPs and combinations),
+// the morph vertices (global indices, in target order) and the probe values.
+class Context {
+ public:
+  Context(drive::Driver& driver, const std::vector<uint32_t>& morph_vertices, double probe_units,
+          double probe_au, double still);
+  drive::Driver& driver() { return driver_; }
+  // The morph index of global vertex v, or -1.
+  int64_t morph_index(int64_t v) const {
+    return v >= 0 && static_cast<size_t>(v) < index_.size() ? index_[static_cast<size_t>(v)] : -1;
+  }
+  // The probe value of FAP f: probe_au for angles, probe_units for the rest.
+  double probe(int fap) const;
+  // The displacement and normal change of the morph vertices from the neutral face at
+  // `values`, divided by `per`.
+  void response(const drive::FapValues& values, double per, Eigen::VectorXf& shape,
+                Eigen::VectorXf& nshape);
+  // A shape whose largest coordinate times `scale` is at most this moves nothing.
+  double still() const { return still_; }
+
+ private:
+  drive::Driver& driver_;
+  const std::vector<uint32_t>& morph_;
+  std::vector<int64_t> index_;
+  double probe_units_, probe_au_, still_;
+  std::vector<float> pos_, nrm_, base_p_, base_n_;
+};
+
+// The target of FAP `fap` made by add_fap_targets, or nullptr.
+const Target* fap_target(const std::vector<Target>& targets, int fap);
+
+// One target per low-level FAP the face responds to, the head rotations (48-50) excepted
+// (the head is a node): the displacement per FAP unit at the probe value. Weight: the
+// FAP's value; for a unidirectional FAP (3 open_jaw, 14, 41, 42, 47) max(value, 0), as the
+// player treats a negative value as 0.
+void add_fap_targets(Context& ctx, std::vector<Target>& targets);
+
+// The jaw and lower-lip rule (docs/method.md §4, deformer.cpp lower_lip_on_jaw): an active
+// control point p of the lower mouth rides the jaw, which lowers it by `carry`; the lip
+// FAPs' drop (drop = max(-dy, 0), dy their displacement of p along y) shares min(drop,
+// carry) with it, so p ends max(drop, carry) below neutral, not drop + carry. The linear
+// targets give the sum; the corrective adds the shared part back: its shape is p's lift by
+// one unit (the lip FAP's own target per FAP unit: the deformation is linear in p's
+// displacement), its weight
+//     min(max(-(sum_i c_i fap_i), 0), k max(open_jaw, 0))
+// in units of the first lip FAP: c_i = dy per unit of fap_i / |dy per unit of fap_0|
+// (1 for a raise FAP alone), k = the open_jaw target's descent of p per unit / the same.
+// This is exact for the rig's own jaw (the open_jaw target, linear): the rig's p ends
+// max(drop, k open_jaw) below neutral as the player's ends max(drop, carry); what is left
+// is the jaw's arc against its linear target, as without the rule.
+void add_jaw_lip_correctives(Context& ctx, std::vector<Target>& targets);
+
+}  // namespace m4face::interop::rig
