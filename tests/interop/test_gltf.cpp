@@ -177,11 +177,11 @@ TEST_F(Gltf, PerFapTargetsAreNamedAndDrivenByTheFapValues) {
   EXPECT_NE(std::find(names.begin(), names.end(), "open_jaw"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "raise_l_cornerlip"), names.end());
   EXPECT_EQ(std::find(names.begin(), names.end(), "head_yaw"), names.end());  // a node
-  // The linear rig stays close to the player (its error is reported, not bounded). It
-  // cannot hold the player's jaw and lower lip rule (docs/method.md §4: a lip drop shares
-  // the jaw's, the lip ends at the larger of the two, not their sum): on this sample the
-  // rig's largest error went from 4.79 to 5.96 mm with that rule.
-  EXPECT_LT(rep.max_error_mm, 6.5);
+  // The rig stays close to the player (its error is reported, not bounded by the
+  // exporter). The player's jaw and lower-lip rule (docs/method.md §4) is held by the
+  // rig's corrective targets (test_gltf_rig.cpp), so the bound is 5 mm again (measured
+  // 4.79 mm on this sample).
+  EXPECT_LT(rep.max_error_mm, 5.0);
   EXPECT_GT(rep.max_error_mm, 0.0);
 }
 
