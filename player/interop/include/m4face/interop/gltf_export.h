@@ -18,10 +18,14 @@
 //   displacements in the head's frame (uncentred, so the first component carries the
 //   mean), as few targets as keep every vertex of every frame within `max_error_mm` of the
 //   driver's position, each scaled to its largest use so that the weights stay in -1..1.
-//   per_fap_targets: one target per low-level FAP the face responds to, the displacement per FAP
-//   unit (measured at a moderate value, so the jaw's arc and the fold guard are linearised), named
-//   by FAP in mesh.extras.targetNames, and the weights animation is the resolved FAP values: any
-//   FAP-aware engine can drive the face from FAPs; its error is reported, not bounded.
+//   per_fap_targets: a rig any FAP-aware engine can drive (src/gltf_rig.h): one target per
+//   low-level FAP the face responds to, the displacement per FAP unit (measured at a moderate
+//   value, so the jaw's arc and the fold guard are linearised), named by FAP in
+//   mesh.extras.targetNames and weighted by the resolved FAP value (max(value, 0) for a
+//   unidirectional FAP), plus corrective targets (the jaw and lower-lip rule) weighted by
+//   functions of the FAP values; mesh.extras.targetWeights describes every target's function
+//   (docs/formats.md §9). Its error is reported, not bounded. Only the eyeballs are nodes
+//   there: the teeth are targets too.
 // - Keyframes at the frames' times (the stream's own, or k / fps when resampled), with
 //   one more key at the stream's end time (the last frame's time + 1 / fps) holding the
 //   last pose, so the animation lasts as long as the stream. LINEAR interpolation.
