@@ -85,6 +85,24 @@ double documented_weight(const nlohmann::json& doc, const drive::FapValues& v) {
   };
   const std::string kind = doc["kind"];
   if (kind == "fap") return value(doc["faps"][0].get<int>());
+  if (kind == "lip_corner_push") {
+    // deformer.cpp keep_lip_corners_apart, in the corners' outward displacements.
+    auto sum = [&](const char* faps, const char* coefs) {
+      const auto f = doc[faps].get<std::vector<int>>();
+      const auto c = doc[coefs].get<std::vector<double>>();
+      EXPECT_EQ(f.size(), c.size());
+      double s = 0;
+      for (size_t i = 0; i < c.size(); ++i) s += c[i] * value(f[i]);
+      return s;
+    };
+    const double o = sum("outer_faps", "outer_coefficients");
+    const double i = sum("inner_faps", "inner_coefficients");
+    const double g = doc["gap"].get<double>(), d = i - o - g / 2, h = g / 4;
+    const double push = d <= -h ? 0 : d >= h ? d : (d + h) * (d + h) / (4 * h);
+    const double cause = std::max(-o, 0.0) + std::max(i, 0.0);
+    if (!(cause > 0)) return 0;
+    return push * (doc["moves"] == "outer" ? std::max(i, 0.0) : std::max(-o, 0.0)) / cause;
+  }
   if (kind == "jaw_lip_share") {
     const auto faps = doc["faps"].get<std::vector<int>>();
     const auto c = doc["coefficients"].get<std::vector<double>>();
@@ -120,10 +138,11 @@ TEST_F(GltfRig, EveryWeightFollowsItsDocumentedFunction) {
             g.floats(g.doc["animations"][0]["samplers"][c["sampler"].get<size_t>()]["output"]);
     const std::vector<drive::FapValues> values = resolved(stream);
     ASSERT_EQ(weights.size(), (values.size() + 1) * names.size());  // + the end key
-    int correctives = 0, active = 0;
+    int correctives = 0, corners = 0, active = 0;
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string kind = docs[i]["kind"];
       EXPECT_FALSE(docs[i]["formula"].get<std::string>().empty());
+      if (kind == "lip_corner_push") ++corners;
       if (kind == "jaw_lip_share") {
         ++correctives;
         EXPECT_EQ(names[i].rfind("open_jaw_x_", 0), 0u) << names[i];
@@ -141,8 +160,10 @@ TEST_F(GltfRig, EveryWeightFollowsItsDocumentedFunction) {
     // One corrective per lower-lip point a lip FAP moves (the default head: 2.3, 8.2, 8.7,
     // 8.8 inner and outer, 2.8, 2.9 and 2.10).
     EXPECT_EQ(correctives, 7) << name;
-    std::printf("%s: %zu targets, %d correctives, %d of them non-zero in some frame\n", name,
-                names.size(), correctives, active);
+    // Two per lip-corner pair (the outer corner's push outward, the inner one's inward).
+    EXPECT_EQ(corners, 4) << name;
+    std::printf("%s: %zu targets, %d + %d correctives, %d of them non-zero in some frame\n", name,
+                names.size(), correctives, corners, active);
     if (std::string(name) != "vreng/jag.fap") {
       EXPECT_GT(active, 0) << name;
     }
@@ -173,6 +194,30 @@ TEST_F(GltfRig, JawAndLowerLipRuleIsHeld) {
               rep.rms_error_mm);
   EXPECT_EQ(rep.frames, 21);
   EXPECT_LT(rep.max_error_mm, 2.5);
+}
+
+// The lip-corner rule: the inner corners stretched (6, 7: 30 k) with the outer ones now
+// as far (53, 54), now not at all (the inner corner passes the outer one, which gives way
+// outward), now pulled inward (-20 k: the outer passes the inner, which gives way inward).
+// Each stretch FAP's probe is pushed by the rule, so a sum of their targets gives way
+// twice when both stretch; the correctives hold it (23.5 mm without them, 0.79 with).
+TEST_F(GltfRig, LipCornerRuleIsHeld) {
+  const fs::path stream = dir_ / "corners.fap";
+  {
+    std::ofstream out(stream);
+    out << "2.1 corners 25 21\n";
+    for (int k = 0; k < 21; ++k) {
+      for (int f = 1; f <= 68; ++f)
+        out << (f == 6 || f == 7 || f == 53 || f == 54 ? 1 : 0) << (f < 68 ? " " : "\n");
+      const int outer = k % 3 == 0 ? 30 * k : k % 3 == 1 ? 0 : -20 * k;
+      out << k << " " << 30 * k << " " << 30 * k << " " << outer << " " << outer << "\n";
+    }
+  }
+  const auto rep = export_rig(stream, dir_ / "corners.glb");
+  std::printf("lip corner stream: largest error %.4f mm, rms %.4f mm\n", rep.max_error_mm,
+              rep.rms_error_mm);
+  EXPECT_EQ(rep.frames, 21);
+  EXPECT_LT(rep.max_error_mm, 1.0);
 }
 
 // The rig's error against the player on every sample: every vertex of every frame, the
@@ -233,6 +278,10 @@ TEST_F(GltfRig, ErrorOnEverySample) {
                 std::string(face::region_name(face_->vertex_region[worst_vertex])).c_str());
     // The exporter's own figure is the same measurement (float rounding apart).
     EXPECT_NEAR(mx, rep.max_error_mm, 0.01) << name;
+    // What is left (measured: 0.40-4.07 mm, rms 0.008-0.144 mm) is the eyelids' rotation,
+    // the jaw's arc and the fold guard against their linear targets.
+    EXPECT_LT(mx, 4.5) << name;
+    EXPECT_LT(rms, 0.2) << name;
     maxima.push_back(mx);
     rmss.push_back(rms);
   }

@@ -368,6 +368,7 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     rig::Context ctx(driver, morph_vertices, s.probe_units, s.probe_au, 1e-6 * bound);
     std::vector<rig::Target> targets;
     rig::add_fap_targets(ctx, targets);
+    rig::add_lip_corner_correctives(ctx, targets);
     rig::add_jaw_lip_correctives(ctx, targets);
     const auto k = static_cast<Eigen::Index>(targets.size());
     basis.resize(k, static_cast<Eigen::Index>(3 * m));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 #include <utility>
 
 #include "m4face/deform/control_points.h"
@@ -23,6 +24,42 @@ std::string num(double x) {
 
 std::string fap_name(int fap) {
   return std::string(fapu::fap(fap).name);
+}
+
+double fap_value(const drive::FapValues& x, int fap) {
+  const double v = x.get(fap);
+  return fapu::fap(fap).unidirectional ? std::max(v, 0.0) : v;
+}
+
+// The FAPs that translate active control point c, with its displacement per FAP unit
+// along `axis` (0 x, 1 y) times `sign`, among those the rig has a target for.
+std::vector<std::pair<int, double>> point_faps(Context& ctx, const std::vector<Target>& targets,
+                                               size_t c, int axis, double sign) {
+  const drive::MotionMapper& mapper = ctx.driver().mapper();
+  std::vector<std::pair<int, double>> out;
+  for (int f = 3; f <= fapu::kNumFaps; ++f) {
+    const drive::Route& r = mapper.routing()[static_cast<size_t>(f - 1)];
+    if (!mapper.routable(f) || r.target != drive::Target::kPoint || r.feature_point < 0 ||
+        mapper.control_of(r.feature_point) != static_cast<int32_t>(c))
+      continue;
+    const double a =
+        sign * drive::physical_amount(r, 1.0, mapper.fapus()) * r.axis[static_cast<size_t>(axis)];
+    if (std::fabs(a) > 0 && fap_target(targets, f)) out.emplace_back(f, a);
+  }
+  return out;
+}
+
+// deformer.cpp keep_lip_corners_apart in outward terms: the outer corner's and the inner
+// corner's outward displacements o and i (before the rule), the neutral gap g; returns how
+// far the rule moves the outer corner outward and the inner one inward.
+std::pair<double, double> corner_push(double o, double i, double g) {
+  const double deficit = i - o - 0.5 * g, h = 0.25 * g;
+  if (deficit <= -h) return {0, 0};
+  const double push = deficit >= h ? deficit : (deficit + h) * (deficit + h) / (4 * h);
+  const double outer_in = std::max(0.0, -o), inner_out = std::max(0.0, i);
+  const double cause = outer_in + inner_out;
+  if (!(cause > 0)) return {0, 0};
+  return {push * inner_out / cause, push * outer_in / cause};
 }
 
 }  // namespace
@@ -87,6 +124,145 @@ void add_fap_targets(Context& ctx, std::vector<Target>& targets) {
     };
     targets.push_back(std::move(t));
   }
+}
+
+void add_lip_corner_correctives(Context& ctx, std::vector<Target>& targets) {
+  const deform::ControlPointDesign& design = ctx.driver().deformer().design();
+  auto find = [&](int fap) -> Target* {
+    for (Target& t : targets)
+      if (t.fap == fap) return &t;
+    return nullptr;
+  };
+  std::vector<Target> out;
+  for (const auto& [outer, inner] : {std::pair{"8.3", "2.4"}, std::pair{"8.4", "2.5"}}) {
+    const int o = design.find(outer), i = design.find(inner);
+    if (o < 0 || i < 0) continue;
+    const deform::ControlPoint& po = design.points[static_cast<size_t>(o)];
+    const deform::ControlPoint& pi = design.points[static_cast<size_t>(i)];
+    if (po.role != deform::CpRole::kActive || pi.role != deform::CpRole::kActive) continue;
+    // A lower-mouth corner rides the jaw (its shift moves it sideways) before the rule.
+    if (po.region == face::Region::kLowerMouth || pi.region == face::Region::kLowerMouth) continue;
+    const double side = po.position[0] >= pi.position[0] ? 1.0 : -1.0;
+    const double gap = side * (po.position[0] - pi.position[0]);
+    if (!(gap > 0)) continue;
+    const auto of = point_faps(ctx, targets, static_cast<size_t>(o), 0, side);
+    const auto inf = point_faps(ctx, targets, static_cast<size_t>(i), 0, side);
+    if (of.empty() || inf.empty()) continue;
+    // What the rule did in each FAP's probe, per FAP unit (a FAP of one corner moves only
+    // the other): (fap, outer push, inner push).
+    std::vector<std::tuple<int, double, double>> baked;
+    for (const auto& [f, a] : of) {
+      const double p = ctx.probe(f);
+      baked.emplace_back(f, 0.0, corner_push(a * p, 0, gap).second / p);
+    }
+    for (const auto& [f, a] : inf) {
+      const double p = ctx.probe(f);
+      baked.emplace_back(f, corner_push(0, a * p, gap).first / p, 0.0);
+    }
+    // Each corner's response to one model unit of its own outward displacement: from a FAP
+    // whose probe the rule left alone, or the other corner's taken out of one it pushed.
+    Eigen::VectorXf so, sno, si, sni;
+    for (const auto& [f, po_, pi_] : baked) {
+      const bool is_outer =
+          std::any_of(of.begin(), of.end(), [&](auto& x) { return x.first == f; });
+      const double a =
+          is_outer
+              ? std::find_if(of.begin(), of.end(), [&](auto& x) { return x.first == f; })->second
+              : std::find_if(inf.begin(), inf.end(), [&](auto& x) { return x.first == f; })->second;
+      if (po_ != 0 || pi_ != 0) continue;
+      const Target* t = fap_target(targets, f);
+      if (is_outer && so.size() == 0) {
+        so = t->shape / static_cast<float>(a);
+        sno = t->nshape / static_cast<float>(a);
+      }
+      if (!is_outer && si.size() == 0) {
+        si = t->shape / static_cast<float>(a);
+        sni = t->nshape / static_cast<float>(a);
+      }
+    }
+    if (si.size() == 0 && so.size() > 0) {
+      for (const auto& [f, a] : inf) {
+        const Target* t = fap_target(targets, f);
+        const double po_ = std::get<1>(*std::find_if(baked.begin(), baked.end(),
+                                                     [&](auto& x) { return std::get<0>(x) == f; }));
+        si = (t->shape - static_cast<float>(po_) * so) / static_cast<float>(a);
+        sni = (t->nshape - static_cast<float>(po_) * sno) / static_cast<float>(a);
+        break;
+      }
+    }
+    if (so.size() == 0 && si.size() > 0) {
+      for (const auto& [f, a] : of) {
+        const Target* t = fap_target(targets, f);
+        const double pi_ = std::get<2>(*std::find_if(baked.begin(), baked.end(),
+                                                     [&](auto& x) { return std::get<0>(x) == f; }));
+        so = (t->shape + static_cast<float>(pi_) * si) / static_cast<float>(a);
+        sno = (t->nshape + static_cast<float>(pi_) * sni) / static_cast<float>(a);
+        break;
+      }
+    }
+    if (so.size() == 0 || si.size() == 0) continue;
+    // The FAP targets become the DFFD's linear response alone; the rule is the correctives'.
+    for (const auto& [f, po_, pi_] : baked) {
+      Target* t = find(f);
+      t->shape -= static_cast<float>(po_) * so - static_cast<float>(pi_) * si;
+      t->nshape -= static_cast<float>(po_) * sno - static_cast<float>(pi_) * sni;
+    }
+    // Weights in units of the first outer FAP's displacement.
+    const double u = std::fabs(of[0].second);
+    json ofaps = json::array(), ocs = json::array(), ifaps = json::array(), ics = json::array();
+    std::string osum, isum;
+    auto term = [](int f, double c) {
+      const std::string v =
+          fapu::fap(f).unidirectional ? "max(" + fap_name(f) + ", 0)" : fap_name(f);
+      return num(c) + " * " + v;
+    };
+    std::vector<std::pair<int, double>> oc, ic;
+    for (const auto& [f, a] : of) {
+      oc.emplace_back(f, a / u);
+      ofaps.push_back(f);
+      ocs.push_back(a / u);
+      osum += (osum.empty() ? "" : " + ") + term(f, a / u);
+    }
+    for (const auto& [f, a] : inf) {
+      ic.emplace_back(f, a / u);
+      ifaps.push_back(f);
+      ics.push_back(a / u);
+      isum += (isum.empty() ? "" : " + ") + term(f, a / u);
+    }
+    const double g = gap / u;
+    json faps = ofaps;
+    for (const auto& f : ifaps) faps.push_back(f);
+    for (const bool moves_outer : {true, false}) {
+      Target t;
+      t.shape = static_cast<float>(moves_outer ? u : -u) * (moves_outer ? so : si);
+      t.nshape = static_cast<float>(moves_outer ? u : -u) * (moves_outer ? sno : sni);
+      t.name = std::string("lip_corner_") + (moves_outer ? outer : inner) + "_push";
+      const std::string share = moves_outer ? "max(I, 0)" : "max(-O, 0)";
+      t.doc = {{"kind", "lip_corner_push"},
+               {"moves", moves_outer ? "outer" : "inner"},
+               {"points", {outer, inner}},
+               {"faps", faps},
+               {"outer_faps", ofaps},
+               {"outer_coefficients", ocs},
+               {"inner_faps", ifaps},
+               {"inner_coefficients", ics},
+               {"gap", g},
+               {"formula", "O = " + osum + "; I = " + isum + "; d = I - O - " + num(g / 2) +
+                               "; h = " + num(g / 4) +
+                               "; push = d <= -h ? 0 : d >= h ? d : (d + h)^2 / (4 h); weight = "
+                               "push * " +
+                               share + " / (max(-O, 0) + max(I, 0)), 0 when that is 0"}};
+      t.weight = [oc, ic, g, moves_outer](const drive::FapValues& x) {
+        double ov = 0, iv = 0;
+        for (const auto& [f, c] : oc) ov += c * fap_value(x, f);
+        for (const auto& [f, c] : ic) iv += c * fap_value(x, f);
+        const auto p = corner_push(ov, iv, g);
+        return moves_outer ? p.first : p.second;
+      };
+      out.push_back(std::move(t));
+    }
+  }
+  for (Target& t : out) targets.push_back(std::move(t));
 }
 
 void add_jaw_lip_correctives(Context& ctx, std::vector<Target>& targets) {

@@ -7,6 +7,8 @@
 // A rig is a list of targets that builders append to, in order:
 // - add_fap_targets: one linear target per FAP the face responds to (the displacement per
 //   FAP unit, probed at a moderate value), weight = the FAP's value;
+// - add_lip_corner_correctives: the lip-corner rule (deformer.cpp keep_lip_corners_apart),
+//   two correctives per mouth corner;
 // - add_jaw_lip_correctives: the player's jaw and lower-lip rule (deformer.cpp
 //   lower_lip_on_jaw), which no linear target holds, as one corrective per lower-lip point.
 // A new corrective kind is one more builder: a shape (per unit of weight, in the head's
@@ -84,5 +86,20 @@ void add_fap_targets(Context& ctx, std::vector<Target>& targets);
 // max(drop, k open_jaw) below neutral as the player's ends max(drop, carry); what is left
 // is the jaw's arc against its linear target, as without the rule.
 void add_jaw_lip_correctives(Context& ctx, std::vector<Target>& targets);
+
+// The lip-corner rule (deformer.cpp keep_lip_corners_apart): an outer lip corner (8.3 /
+// 8.4) and its inner one (2.4 / 2.5) that would pass each other sideways are kept apart,
+// the one not driven into the other giving way by a smooth ramp; stretching both corners
+// (stretch_*_cornerlip with stretch_*_cornerlip_o, as the streams that fill the inner
+// FAPs from the outer ones do) gives way only once, not once per FAP as a sum of targets
+// would. Per pair, two correctives: the outer corner's push outward and the inner one's
+// inward, each the corner's own response to one unit of its displacement, weighted by the
+// rule itself in the corners' outward displacements O and I (sums of their x FAPs; units
+// of the first outer FAP's displacement) and the neutral gap g:
+//     d = I - O - g/2, h = g/4, push = 0 (d <= -h), d (d >= h), (d + h)^2 / 4h between,
+//     outer: push max(I, 0) / (max(-O, 0) + max(I, 0)), inner: push max(-O, 0) / (...).
+// The stretch FAPs' own targets, whose probes the rule pushed, lose that push (they become
+// the deformation's linear response), so that the rig holds the rule exactly.
+void add_lip_corner_correctives(Context& ctx, std::vector<Target>& targets);
 
 }  // namespace m4face::interop::rig

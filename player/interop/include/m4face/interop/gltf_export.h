@@ -22,9 +22,9 @@
 //   low-level FAP the face responds to, the displacement per FAP unit (measured at a moderate
 //   value, so the jaw's arc and the fold guard are linearised), named by FAP in
 //   mesh.extras.targetNames and weighted by the resolved FAP value (max(value, 0) for a
-//   unidirectional FAP), plus corrective targets (the jaw and lower-lip rule) weighted by
-//   functions of the FAP values; mesh.extras.targetWeights describes every target's function
-//   (docs/formats.md §9). Its error is reported, not bounded. Only the eyeballs are nodes
+//   unidirectional FAP), plus corrective targets (the lip-corner and the jaw and lower-lip
+//   rules) weighted by functions of the FAP values; mesh.extras.targetWeights describes
+//   every target's function (docs/formats.md §9). Its error is reported, not bounded. Only the eyeballs are nodes
 //   there: the teeth are targets too.
 // - Keyframes at the frames' times (the stream's own, or k / fps when resampled), with
 //   one more key at the stream's end time (the last frame's time + 1 / fps) holding the
