@@ -178,10 +178,10 @@ TEST_F(Gltf, PerFapTargetsAreNamedAndDrivenByTheFapValues) {
   EXPECT_NE(std::find(names.begin(), names.end(), "raise_l_cornerlip"), names.end());
   EXPECT_EQ(std::find(names.begin(), names.end(), "head_yaw"), names.end());  // a node
   // The rig stays close to the player (its error is reported, not bounded by the
-  // exporter). The player's jaw and lower-lip rule (docs/method.md §4) is held by the
-  // rig's corrective targets (test_gltf_rig.cpp), so the bound is 5 mm again (measured
-  // 4.79 mm on this sample).
-  EXPECT_LT(rep.max_error_mm, 5.0);
+  // exporter). The player's jaw and lower-lip rule and its lip-corner rule (docs/method.md
+  // §4) are held by the rig's corrective targets (test_gltf_rig.cpp): measured 0.90 mm on
+  // this sample (4.79 with the jaw correctives alone, 5.96 with none).
+  EXPECT_LT(rep.max_error_mm, 1.5);
   EXPECT_GT(rep.max_error_mm, 0.0);
 }
 
