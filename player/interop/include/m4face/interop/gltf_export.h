@@ -24,8 +24,8 @@
 //   mesh.extras.targetNames and weighted by the resolved FAP value (max(value, 0) for a
 //   unidirectional FAP), plus corrective targets (the lip-corner and the jaw and lower-lip
 //   rules) weighted by functions of the FAP values; mesh.extras.targetWeights describes
-//   every target's function (docs/formats.md §9). Its error is reported, not bounded. Only the eyeballs are nodes
-//   there: the teeth are targets too.
+//   every target's function (docs/formats.md §9). Its error is reported, not bounded. Only the
+//   eyeballs are nodes there: the teeth are targets too.
 // - Keyframes at the frames' times (the stream's own, or k / fps when resampled), with
 //   one more key at the stream's end time (the last frame's time + 1 / fps) holding the
 //   last pose, so the animation lasts as long as the stream. LINEAR interpolation.
