@@ -17,3 +17,14 @@ if(M4FACE_PLAYER)
     endif()
   endforeach()
 endif()
+
+# The fuzz replay driver itself: a crashing input saved, a leak traced to its input.
+add_executable(fuzz_replay_selftest_replay fuzz_replay_selftest.cpp fuzz_replay_main.cpp)
+m4face_target_options(fuzz_replay_selftest_replay)
+set_target_properties(fuzz_replay_selftest_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${PROJECT_BINARY_DIR}/fuzz)
+add_test(NAME fuzz_replay_driver
+  COMMAND ${CMAKE_COMMAND} -DREPLAY=$<TARGET_FILE:fuzz_replay_selftest_replay>
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay_driver -DLEAKS=${M4FACE_SANITIZE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_replay_check.cmake)
+set_tests_properties(fuzz_replay_driver PROPERTIES TIMEOUT 60 LABELS fuzz)

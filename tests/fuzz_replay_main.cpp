@@ -1,5 +1,5 @@
 // Replay driver for fuzz targets when libFuzzer is not available (gcc builds, CI).
-//   <target>_replay [--mutations N] [--seed S] PATH...
+//   <target>_replay [--mutations N] [--seed S] [--leak-check-each] PATH...
 // Runs LLVMFuzzerTestOneInput on every file of each PATH (a file or a folder, its files in
 // sorted order, so a run is reproducible), then on N random mutations (bit flips, byte
 // changes, truncations, splices, insertions of tokens) of those inputs. Each input is
@@ -8,9 +8,17 @@
 // crashes the process (an abort, a sanitizer report, a signal), that file holds it, and
 // the driver says where. The crash dir is $M4FACE_FUZZ_CRASH_DIR, else the system's
 // temporary folder. Exits 0 when every input ran to completion.
+//
+// Leaks (LeakSanitizer builds) are not seen when an input runs but when the process ends,
+// so the current input then is not the one that leaked. The driver therefore runs
+// LeakSanitizer itself after the last input: when it reports a leak, the driver runs
+// itself again with --leak-check-each, which checks after every input, and stops at the
+// first input after which there is a leak, saved as "<crash dir>/<target>-<pid>-leak-input".
+// A leak that does not recur in that run is still a failure (exit 1).
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
@@ -29,6 +37,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 // Present in sanitizer builds: called when a sanitizer ends the process after a report.
 extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+// Present in LeakSanitizer builds: reports the leaks now (returns non-zero if any) without
+// ending the process.
+extern "C" int __lsan_do_recoverable_leak_check(void) __attribute__((weak));
 
 namespace {
 
@@ -63,6 +74,11 @@ void run_one(const std::vector<uint8_t>& input) {
   std::unique_ptr<uint8_t[]> buf(new uint8_t[input.size() ? input.size() : 1]);
   std::copy(input.begin(), input.end(), buf.get());
   LLVMFuzzerTestOneInput(buf.get(), input.size());
+}
+
+// True when LeakSanitizer is present and reports a leak now (the report is printed).
+bool leaks_now() {
+  return __lsan_do_recoverable_leak_check && __lsan_do_recoverable_leak_check();
 }
 
 std::vector<uint8_t> read_file(const std::filesystem::path& p) {
@@ -134,10 +150,15 @@ std::vector<uint8_t> mutate(std::vector<uint8_t> in, const std::vector<std::vect
 int main(int argc, char** argv) {
   long mutations = 0;
   unsigned long long seed = 1;
+  bool check_each = false, leak_seen = false;
   std::vector<std::vector<uint8_t>> inputs;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--mutations" && i + 1 < argc) {
+    if (a == "--leak-check-each") {
+      check_each = true;
+    } else if (a == "--leak-seen") {  // given by the driver to itself (see the header)
+      leak_seen = true;
+    } else if (a == "--mutations" && i + 1 < argc) {
       mutations = std::strtol(argv[++i], nullptr, 10);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
@@ -165,10 +186,55 @@ int main(int argc, char** argv) {
                 g_current_path.c_str());
   for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGTRAP}) std::signal(sig, on_crash);
   if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(on_sanitizer_death);
-  for (const auto& in : inputs) run_one(in);
+  // With --leak-check-each: after input `what`, a leak is that input's; saved, and the end.
+  auto check = [&](const std::vector<uint8_t>& input, const std::string& what) {
+    if (!check_each || !leaks_now()) return;
+    std::remove(g_current_path.c_str());
+    g_current_path = (dir / (target + "-" + std::to_string(getpid()) + "-leak-input")).string();
+    save_current(input);
+    std::fprintf(stderr, "\n%s: %s leaked (report above); it is saved in %s\n", target.c_str(),
+                 what.c_str(), g_current_path.c_str());
+    std::fflush(nullptr);
+    std::_Exit(1);
+  };
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    run_one(inputs[i]);
+    check(inputs[i], "corpus input " + std::to_string(i + 1));
+  }
   std::mt19937_64 rng(seed);
-  for (long m = 0; m < mutations; ++m) run_one(mutate(inputs[m % inputs.size()], inputs, rng));
+  for (long m = 0; m < mutations; ++m) {
+    std::vector<uint8_t> in = mutate(inputs[m % inputs.size()], inputs, rng);
+    run_one(in);
+    check(in, "mutation " + std::to_string(m + 1));
+  }
   std::remove(g_current_path.c_str());  // nothing crashed
+  // From here on no input is current: a sanitizer report is not about the file just removed.
+  std::snprintf(g_crash_message, sizeof g_crash_message,
+                "\n%s: the report above came after the last input, not from one input\n",
+                target.c_str());
+  if (!check_each && leaks_now()) {
+    // Find the input: the same run again (same inputs, seed and mutations), checking after
+    // each input. The report above is the whole process's; the run below names the input.
+    std::fprintf(stderr,
+                 "\n%s: leaks after the last input (report above); running again with "
+                 "--leak-check-each to find the input that leaks\n",
+                 target.c_str());
+    std::fflush(nullptr);
+    std::vector<char*> args(argv, argv + argc);
+    args.insert(args.begin() + 1,
+                {const_cast<char*>("--leak-check-each"), const_cast<char*>("--leak-seen")});
+    args.push_back(nullptr);
+    ::execv("/proc/self/exe", args.data());
+    std::fprintf(stderr, "%s: cannot run itself again: %s\n", target.c_str(), std::strerror(errno));
+    return 1;
+  }
+  if (leak_seen) {
+    std::fprintf(stderr,
+                 "%s: the leak of the first run did not recur with a check after each input: "
+                 "it is not tied to one input\n",
+                 target.c_str());
+    return 1;
+  }
   std::printf("replayed %zu inputs and %ld mutations\n", inputs.size(), mutations);
   return 0;
 }
