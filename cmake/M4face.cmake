@@ -14,6 +14,14 @@ function(m4face_target_options target)
       target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                -fno-sanitize-recover=undefined)
       target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+      # Every executable reads the project's LeakSanitizer suppressions (cmake/lsan.supp).
+      get_target_property(type ${target} TYPE)
+      if(type STREQUAL "EXECUTABLE")
+        target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp)
+        set_source_files_properties(${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp
+          TARGET_DIRECTORY ${target} PROPERTIES COMPILE_DEFINITIONS
+          M4FACE_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/cmake/lsan.supp")
+      endif()
     endif()
   endif()
 endfunction()

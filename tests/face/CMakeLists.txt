@@ -4,15 +4,12 @@
 m4face_test(test_face_model
   SOURCES test_procedural_head.cpp test_regions.cpp test_symmetry.cpp test_topology.cpp
   DEPS m4face_face)
-set(face_lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 m4face_test(test_face_loader
   SOURCES test_face_loader.cpp
-  DEPS m4face_face
-  ENV ${face_lsan})
+  DEPS m4face_face)
 m4face_test(test_face_default_head
   SOURCES test_default_head.cpp
-  DEPS m4face_face nlohmann_json::nlohmann_json
-  ENV ${face_lsan})
+  DEPS m4face_face nlohmann_json::nlohmann_json)
 if(TARGET m4face_default_head)
   add_dependencies(test_face_default_head m4face_default_head)
 endif()
