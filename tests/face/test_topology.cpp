@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "m4face/face/geometry.h"
+#include "m4face/face/mesh_io.h"
 #include "m4face/face/procedural_head.h"
 
 namespace m4face::face {
@@ -29,6 +30,19 @@ uint32_t uses(const Topology& t, uint32_t a, uint32_t b) {
   for (size_t e = 0; e < t.edge_count(); ++e)
     if (t.edges[2 * e] == a && t.edges[2 * e + 1] == b) return t.edge_uses[e];
   return 0;
+}
+
+// The sides of edge (a, b) that run from min(a, b) to max(a, b); -1 when there is no edge.
+int forward(const Topology& t, uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  for (size_t e = 0; e < t.edge_count(); ++e)
+    if (t.edges[2 * e] == a && t.edges[2 * e + 1] == b) return static_cast<int>(t.edge_forward[e]);
+  return -1;
+}
+bool all_wound_once(const Topology& t) {
+  for (size_t e = 0; e < t.edge_count(); ++e)
+    if (!t.is_wound_once(e)) return false;
+  return true;
 }
 
 TEST(Topology, OneTriangle) {
@@ -149,6 +163,68 @@ TEST(Topology, DescribesOnlyItsOwnTriangles) {
   tris[4] = 2;
   tris.insert(tris.end(), {1, 3, 2});
   EXPECT_FALSE(t.describes(tris, 4));
+}
+
+// Directions (edge_forward): an open boundary, a consistent pair, a flipped triangle, an edge
+// of three triangles.
+TEST(Topology, EdgeDirections) {
+  {  // One triangle (all boundary): 0->1 and 1->2 forward, 2->0 back.
+    const Topology t = build_topology(V{0, 1, 2}, 3);
+    EXPECT_EQ(forward(t, 0, 1), 1);
+    EXPECT_EQ(forward(t, 1, 2), 1);
+    EXPECT_EQ(forward(t, 0, 2), 0);
+    EXPECT_TRUE(all_wound_once(t));
+  }
+  {  // Two triangles wound alike cross edge 0-2 once each way.
+    const Topology t = build_topology(V{0, 1, 2, 0, 2, 3}, 4);
+    EXPECT_EQ(uses(t, 0, 2), 2u);
+    EXPECT_EQ(forward(t, 0, 2), 1);
+    EXPECT_TRUE(all_wound_once(t));
+  }
+  {  // The second triangle flipped: both sides of edge 0-2 run 2->0.
+    const Topology t = build_topology(V{0, 1, 2, 0, 3, 2}, 4);
+    EXPECT_EQ(uses(t, 0, 2), 2u);
+    EXPECT_EQ(forward(t, 0, 2), 0);
+    EXPECT_FALSE(all_wound_once(t));
+  }
+  {  // Edge 0-1 of three triangles: 0->1 twice, 1->0 once.
+    const Topology t = build_topology(V{0, 1, 2, 1, 0, 3, 0, 1, 4}, 5);
+    EXPECT_EQ(uses(t, 0, 1), 3u);
+    EXPECT_EQ(forward(t, 0, 1), 2);
+    EXPECT_FALSE(all_wound_once(t));
+  }
+  {  // A degenerate triangle (2, 2, 1): its side 2->2 is no edge; 2->1 and 1->2 both are.
+    const Topology t = build_topology(V{0, 1, 2, 2, 2, 1}, 3);
+    EXPECT_EQ(t.edge_count(), 3u);
+    EXPECT_EQ(uses(t, 1, 2), 3u);
+    EXPECT_EQ(forward(t, 1, 2), 2);  // 1->2 of both triangles
+  }
+}
+
+// check_manifold (mesh_io.h), which reads those directions: its error and its warning.
+TEST(CheckManifold, FlippedNonManifoldAndOpen) {
+  std::vector<std::string> warnings;
+  const WarnFn warn = [&](const std::string& w) { warnings.push_back(w); };
+  // An open boundary (one triangle, a consistent pair): fine, no warning.
+  EXPECT_TRUE(check_manifold(V{0, 1, 2}, 3, "m.obj", warn).ok());
+  EXPECT_TRUE(check_manifold(V{0, 1, 2, 0, 2, 3}, 4, "m.obj", warn).ok());
+  EXPECT_TRUE(warnings.empty());
+  // A flipped triangle: accepted with one warning naming the first such edge.
+  EXPECT_TRUE(check_manifold(V{0, 1, 2, 0, 3, 2, 0, 4, 3}, 5, "m.obj", warn).ok());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "m.obj: triangles around edge 0-2 are wound inconsistently (some faces point inward)");
+  // A non-manifold edge: the error names it and its uses.
+  const Status nm = check_manifold(V{0, 1, 2, 1, 0, 3, 0, 1, 4}, 5, "m.obj", warn);
+  ASSERT_FALSE(nm.ok());
+  EXPECT_EQ(nm.error().kind, ErrorKind::kInvalid);
+  EXPECT_EQ(nm.error().to_string(),
+            "m.obj: the mesh is not manifold: edge 0-1 is used by 3 triangles");
+  // An index out of range.
+  const Status oor = check_manifold(V{0, 1, 7}, 3, "m.obj", warn);
+  ASSERT_FALSE(oor.ok());
+  EXPECT_EQ(oor.error().kind, ErrorKind::kOutOfRange);
+  EXPECT_EQ(warnings.size(), 1u);
 }
 
 // The head's topology is built when it is made, and agrees with a brute-force count.

@@ -27,6 +27,7 @@
 #include <sstream>
 
 #include "m4face/face/mesh_io.h"
+#include "m4face/face/topology.h"
 
 namespace m4face::face {
 namespace {
@@ -763,38 +764,23 @@ Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,
           ErrorKind::kOutOfRange,
           "a triangle uses vertex " + std::to_string(i) + " of " + std::to_string(vertex_count),
           Location{what, -1, -1, -1, {}});
-  // Directed edges as (low << 32 | high) << 1 | (low -> high); sorted, equal undirected
-  // edges are adjacent.
-  std::vector<uint64_t> edges;
-  edges.reserve(triangles.size());
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = triangles[t + k], b = triangles[t + (k + 1) % 3];
-      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      edges.push_back(key << 1 | (a < b ? 1u : 0u));
-    }
-  std::sort(edges.begin(), edges.end());
+  // The edges and their directions (Topology's, sorted by vertex pair): the first edge of
+  // 3+ triangles is the error, the first edge crossed twice the same way the warning.
+  const Topology topo = build_topology(triangles, vertex_count);
   bool warned = false;
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    int forward = 0;
-    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1))
-      forward += static_cast<int>(edges[j++] & 1);
-    const size_t uses = j - i;
-    const auto lo = static_cast<uint32_t>(edges[i] >> 33),
-               hi = static_cast<uint32_t>((edges[i] >> 1) & 0xffffffffu);
+  for (size_t e = 0; e < topo.edge_count(); ++e) {
+    const uint32_t uses = topo.edge_uses[e], lo = topo.edges[2 * e], hi = topo.edges[2 * e + 1];
     if (uses > 2)
       return make_error(ErrorKind::kInvalid,
                         "the mesh is not manifold: edge " + std::to_string(lo) + "-" +
                             std::to_string(hi) + " is used by " + std::to_string(uses) +
                             " triangles",
                         Location{what, -1, -1, -1, {}});
-    if (uses == 2 && forward != 1 && !warned && warn) {
+    if (uses == 2 && !topo.is_wound_once(e) && !warned && warn) {
       warn(what + ": triangles around edge " + std::to_string(lo) + "-" + std::to_string(hi) +
            " are wound inconsistently (some faces point inward)");
       warned = true;
     }
-    i = j;
   }
   return {};
 }

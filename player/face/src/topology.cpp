@@ -64,21 +64,31 @@ Topology build_topology(std::span<const uint32_t> triangles, size_t vertex_count
   }
 
   // Edges: every triangle side between two different vertices, as (low << 32 | high),
-  // sorted; equal keys are sides on one edge.
+  // sorted; equal keys are sides on one edge. The keys of the sides that run low -> high
+  // are sorted too, and counted per edge alongside (edge_forward).
   std::vector<uint64_t> sides;
+  std::vector<uint64_t> forward_sides;  // the keys of the sides that run low -> high
   sides.reserve(nc);
+  forward_sides.reserve(nc / 2 + 1);
   for (size_t c = 0; c < nc; ++c) {
     const uint32_t a = triangles[c], b = triangles[c - c % 3 + (c + 1) % 3];
     if (a == b || skip(c)) continue;
-    sides.push_back(uint64_t{std::min(a, b)} << 32 | std::max(a, b));
+    const uint64_t key = uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+    sides.push_back(key);
+    if (a < b) forward_sides.push_back(key);
   }
   std::sort(sides.begin(), sides.end());
+  std::sort(forward_sides.begin(), forward_sides.end());
+  size_t f = 0;
   for (size_t i = 0; i < sides.size();) {
     size_t j = i;
     while (j < sides.size() && sides[j] == sides[i]) ++j;
+    uint32_t forward = 0;
+    for (; f < forward_sides.size() && forward_sides[f] == sides[i]; ++f) ++forward;
     t.edges.push_back(static_cast<uint32_t>(sides[i] >> 32));
     t.edges.push_back(static_cast<uint32_t>(sides[i]));
     t.edge_uses.push_back(static_cast<uint32_t>(j - i));
+    t.edge_forward.push_back(forward);
     i = j;
   }
 

@@ -68,7 +68,9 @@ Result<Texture> read_png_file(const std::string& path,
 // Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
 // vertices otherwise); warns once when an edge is used twice in the same direction
-// (inconsistent winding).
+// (inconsistent winding). Reads face::Topology's edges (edge_uses, edge_forward); a side
+// from a vertex to itself (a degenerate triangle, which the face loader drops first) is no
+// edge.
 Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,
                       const std::string& what, const WarnFn& warn);
 

@@ -15,6 +15,13 @@
 //                sorted; edge_uses[e] is the number of triangle sides on edge e (1: a
 //                boundary edge, 2: an interior edge, more: a non-manifold edge). A side
 //                from a vertex to itself (degenerate triangles) is no edge.
+//   directions   edge_forward[e]: how many of edge e's sides run from edges[2 e] to
+//                edges[2 e + 1] (side k of triangle t runs from corner k to corner k + 1
+//                mod 3); the other edge_uses[e] - edge_forward[e] run back. Two triangles
+//                wound alike cross their shared edge once each way (forward 1 of 2 uses);
+//                a flipped neighbour makes it 0 or 2. is_wound_once(e) says that no
+//                direction is used twice (a consistently wound, edge-manifold surface has
+//                that on every edge).
 //   vertex_flags per vertex, kIsolated | kBoundary | kNonManifold (below).
 // A vertex on no triangle has an empty ring and no corners. Parts that share no vertex
 // share no ring entry, corner or edge.
@@ -44,6 +51,7 @@ struct Topology {
   std::vector<uint32_t> corners;         // 3 #T in all (valid triangles)
   std::vector<uint32_t> edges;           // #E by 2
   std::vector<uint32_t> edge_uses;       // #E
+  std::vector<uint32_t> edge_forward;    // #E, sides from edges[2 e] to edges[2 e + 1]
   std::vector<uint8_t> vertex_flags;     // #V
 
   std::span<const uint32_t> one_ring(uint32_t v) const {
@@ -54,6 +62,10 @@ struct Topology {
   }
   size_t edge_count() const { return edge_uses.size(); }
   bool is_boundary(uint32_t v) const { return (vertex_flags[v] & kBoundary) != 0; }
+  // No side of edge e runs in the same direction as another (at most one each way).
+  bool is_wound_once(size_t e) const {
+    return edge_forward[e] <= 1 && edge_uses[e] - edge_forward[e] <= 1;
+  }
 
   // True when this was built from exactly these triangles over vertex_count vertices
   // (compares the counts and a hash of the indices: one pass, no allocation).
