@@ -47,6 +47,19 @@ TEST(PartIsOutwardShell, ClosedOutwardMeshOnly) {
   bowl.triangles.resize(bowl.triangles.size() / 2);
   EXPECT_TRUE(part_is_outward_shell(bowl.positions, bowl.triangles, 0, triangle_count(bowl)));
 
+  // A fin on one edge of the sphere (an edge of three triangles, one direction twice): no.
+  face::FaceModel fin = sphere;
+  const uint32_t a = fin.triangles[0], b = fin.triangles[1];
+  fin.positions.insert(fin.positions.end(), {0.0f, 0.0f, 0.0f});
+  fin.triangles.insert(fin.triangles.end(),
+                       {a, b, static_cast<uint32_t>(fin.positions.size() / 3 - 1)});
+  EXPECT_FALSE(part_is_outward_shell(fin.positions, fin.triangles, 0, triangle_count(fin)));
+
+  // A vertex index past the positions: no.
+  face::FaceModel past = sphere;
+  past.triangles[0] = static_cast<uint32_t>(past.positions.size() / 3);
+  EXPECT_FALSE(part_is_outward_shell(past.positions, past.triangles, 0, triangle_count(past)));
+
   // Out of range or empty: no.
   EXPECT_FALSE(part_is_outward_shell(sphere.positions, sphere.triangles, 0, 0));
   EXPECT_FALSE(

@@ -12,6 +12,7 @@
 #include "font5x7.h"
 #include "gl_api.h"
 #include "m4face/face/geometry.h"
+#include "m4face/face/topology.h"
 #include "m4face/render/offscreen.h"
 #include "mipmap.h"
 
@@ -128,21 +129,15 @@ bool part_is_outward_shell(std::span<const float> positions, std::span<const uin
     return false;
   }
   const std::span<const uint32_t> tris = triangles.subspan(size_t{first} * 3, size_t{count} * 3);
-  // Consistent winding: every directed edge at most once.
-  std::vector<uint64_t> edges;
-  edges.reserve(tris.size());
-  for (size_t t = 0; t < tris.size(); t += 3) {
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = tris[t + k], b = tris[t + (k + 1) % 3];
-      if (a >= nv || b >= nv) {
-        return false;
-      }
-      edges.push_back(uint64_t{a} << 32 | b);
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) {
+  // Consistent winding: every directed edge at most once (face::Topology's directions).
+  if (std::any_of(tris.begin(), tris.end(), [nv](uint32_t v) { return v >= nv; })) {
     return false;
+  }
+  const face::Topology topo = face::build_topology(tris, nv);
+  for (size_t e = 0; e < topo.edge_count(); ++e) {
+    if (!topo.is_wound_once(e)) {
+      return false;
+    }
   }
   // Outward: normals (twice the area) against the direction from the centroid.
   double centroid[3] = {0, 0, 0};
