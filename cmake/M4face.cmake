@@ -81,8 +81,10 @@ endfunction()
 # (<dir>/include/**/*.h), each including its header twice and nothing else, compiled
 # against the target alone: a header that misses an include, or is not guarded, fails the
 # build. An object library <target>_headers, built with the tests (M4FACE_TESTS).
+# Not in the sanitizer build: whether a header compiles alone does not depend on the
+# sanitizers, and the normal build checks it (63 compilations fewer there).
 function(m4face_header_check target)
-  if(NOT M4FACE_TESTS)
+  if(NOT M4FACE_TESTS OR M4FACE_SANITIZE)
     return()
   endif()
   set(inc ${CMAKE_CURRENT_SOURCE_DIR}/include)
