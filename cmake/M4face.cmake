@@ -14,6 +14,14 @@ function(m4face_target_options target)
       target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                -fno-sanitize-recover=undefined)
       target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+      # Every executable reads the project's LeakSanitizer suppressions (cmake/lsan.supp).
+      get_target_property(type ${target} TYPE)
+      if(type STREQUAL "EXECUTABLE")
+        target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp)
+        set_source_files_properties(${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp
+          TARGET_DIRECTORY ${target} PROPERTIES COMPILE_DEFINITIONS
+          M4FACE_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/cmake/lsan.supp")
+      endif()
     endif()
   endif()
 endfunction()
@@ -73,8 +81,10 @@ endfunction()
 # (<dir>/include/**/*.h), each including its header twice and nothing else, compiled
 # against the target alone: a header that misses an include, or is not guarded, fails the
 # build. An object library <target>_headers, built with the tests (M4FACE_TESTS).
+# Not in the sanitizer build: whether a header compiles alone does not depend on the
+# sanitizers, and the normal build checks it (63 compilations fewer there).
 function(m4face_header_check target)
-  if(NOT M4FACE_TESTS)
+  if(NOT M4FACE_TESTS OR M4FACE_SANITIZE)
     return()
   endif()
   set(inc ${CMAKE_CURRENT_SOURCE_DIR}/include)
