@@ -30,6 +30,9 @@ TEST_F(CliRenderSame, FramesWithinTheGoldenTolerance) {
                                       p.triangle_count))
       shells += p.name + " ";
   EXPECT_NE(shells.find("skin "), std::string::npos) << shells;
+  // The teeth too (closed solids; their arches face the centroid on the inside).
+  EXPECT_NE(shells.find("teeth_upper "), std::string::npos) << shells;
+  EXPECT_NE(shells.find("teeth_lower "), std::string::npos) << shells;
   RecordProperty("outward_shells", shells);
   constexpr int kW = 320, kH = 240, kFrames = 20;
   write_synthetic_fap(path("talk.fap"), kFrames);  // jaw, lip corners and a head turn

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "m4face/render/image.h"
@@ -20,6 +21,86 @@ constexpr int kHeight = 240;
 
 uint32_t triangle_count(const face::FaceModel& f) {
   return static_cast<uint32_t>(f.triangles.size() / 3);
+}
+
+// A closed torus about the y axis (ring radius 0.1, tube 0.025), without seams, wound
+// outward: its inner half faces the centroid, in the hole.
+face::FaceModel make_torus(int ring, int tube) {
+  face::FaceModel f = testing::make_sphere(2, 3);  // for the fields; geometry replaced
+  f.name = "torus";
+  f.positions.clear();
+  f.normals.clear();
+  f.colors.clear();
+  f.uvs.clear();
+  f.triangles.clear();
+  const float kPi = 3.14159265f;
+  for (int i = 0; i < ring; ++i) {
+    const float u = 2 * kPi * float(i) / float(ring);
+    for (int j = 0; j < tube; ++j) {
+      const float v = 2 * kPi * float(j) / float(tube);
+      const float n[3] = {std::cos(v) * std::sin(u), std::sin(v), std::cos(v) * std::cos(u)};
+      f.positions.insert(f.positions.end(),
+                         {(0.1f + 0.025f * std::cos(v)) * std::sin(u), 0.025f * std::sin(v),
+                          (0.1f + 0.025f * std::cos(v)) * std::cos(u)});
+      f.normals.insert(f.normals.end(), {n[0], n[1], n[2]});
+      f.colors.insert(f.colors.end(),
+                      {0.55f + 0.45f * n[0], 0.55f + 0.45f * n[1], 0.55f + 0.45f * n[2], 1.0f});
+      f.uvs.insert(f.uvs.end(), {float(i) / float(ring), float(j) / float(tube)});
+    }
+  }
+  const auto at = [&](int i, int j) { return uint32_t((i % ring) * tube + j % tube); };
+  for (int i = 0; i < ring; ++i) {
+    for (int j = 0; j < tube; ++j) {
+      const uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+      f.triangles.insert(f.triangles.end(), {a, b, c, a, c, d});
+    }
+  }
+  f.parts.clear();
+  f.vertex_part.assign(f.positions.size() / 3, 0);
+  f.vertex_region.assign(f.positions.size() / 3, face::Region::kRemainder);
+  face::Part p;
+  p.name = "torus";
+  p.vertex_count = static_cast<uint32_t>(f.positions.size() / 3);
+  p.triangle_count = static_cast<uint32_t>(f.triangles.size() / 3);
+  p.color = {0.9f, 0.8f, 0.75f, 1.0f};
+  f.parts.push_back(p);
+  return f;
+}
+
+// The torus's winding: outward when the cross product of its edges points away from the
+// tube's centre line.
+bool torus_winds_outward(const face::FaceModel& f) {
+  const float* a = &f.positions[3 * f.triangles[0]];
+  const float* b = &f.positions[3 * f.triangles[1]];
+  const float* c = &f.positions[3 * f.triangles[2]];
+  const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                      e1[0] * e2[1] - e1[1] * e2[0]};
+  return n[0] * f.normals[3 * f.triangles[0]] + n[1] * f.normals[3 * f.triangles[0] + 1] +
+             n[2] * f.normals[3 * f.triangles[0] + 2] >
+         0;
+}
+
+face::FaceModel reversed(face::FaceModel f) {
+  for (size_t t = 0; t < f.triangles.size(); t += 3)
+    std::swap(f.triangles[t + 1], f.triangles[t + 2]);
+  return f;
+}
+
+TEST(PartIsOutwardShell, ClosedSolidWhateverItsShape) {
+  face::FaceModel torus = make_torus(32, 16);
+  if (!torus_winds_outward(torus)) torus = reversed(torus);
+  ASSERT_TRUE(torus_winds_outward(torus));
+  // The inner half of the tube faces the centroid: the centroid rule finds 64% of the area
+  // outward (under its 75%), but this is a closed solid wound outward.
+  EXPECT_TRUE(part_is_outward_shell(torus.positions, torus.triangles, 0, triangle_count(torus)));
+  EXPECT_FALSE(
+      part_is_outward_shell(torus.positions, reversed(torus).triangles, 0, triangle_count(torus)));
+  // Open (a ring of the tube missing): the centroid rule again, which a torus fails.
+  face::FaceModel open = torus;
+  open.triangles.resize(open.triangles.size() - 6 * 16);
+  EXPECT_FALSE(part_is_outward_shell(open.positions, open.triangles, 0, triangle_count(open)));
 }
 
 TEST(PartIsOutwardShell, ClosedOutwardMeshOnly) {
@@ -80,6 +161,8 @@ TEST(CullBackFaces, SamePictureBitForBit) {
   for (size_t t = 0; t < inside_out.triangles.size(); t += 3)
     std::swap(inside_out.triangles[t + 1], inside_out.triangles[t + 2]);
   const face::FaceModel quad = testing::make_textured_quad();
+  face::FaceModel torus = make_torus(48, 24);
+  if (!torus_winds_outward(torus)) torus = reversed(torus);
   face::FaceModel mixed = testing::make_textured_quad();
   for (int v = 0; v < 4; ++v) {
     mixed.positions[3 * v + 0] += 0.05f;
@@ -91,7 +174,8 @@ TEST(CullBackFaces, SamePictureBitForBit) {
     float yaw;
   };
   const Case cases[] = {{&sphere, 0}, {&sphere, 70}, {&sphere, 200}, {&inside_out, 0},
-                        {&quad, 180}, {&quad, 30},   {&mixed, 0},    {&mixed, 25}};
+                        {&quad, 180}, {&quad, 30},   {&mixed, 0},    {&mixed, 25},
+                        {&torus, 0},  {&torus, 60},  {&torus, 90}};
   for (int samples : {1, 4}) {
     for (size_t i = 0; i < std::size(cases); ++i) {
       const Image a = draw(*ctx, *cases[i].face, false, cases[i].yaw, samples);
@@ -101,9 +185,11 @@ TEST(CullBackFaces, SamePictureBitForBit) {
         EXPECT_EQ(d.pixels_over, 0) << "case " << i << ": max diff " << d.max_abs_diff;
       } else {
         // Multisampled, a back face at the silhouette covers some samples of an edge pixel:
-        // a pixel or two of the outline change (the golden-image tolerance).
+        // a pixel or two of the outline change (the golden-image tolerance); the torus has
+        // two outlines, its rim and its hole's.
         const ImageDiff d = compare_images(a, b, 12);
-        EXPECT_LE(d.pixels_over, 3) << "case " << i << ", 4 samples: max diff " << d.max_abs_diff;
+        EXPECT_LE(d.pixels_over, cases[i].face == &torus ? 6 : 3)
+            << "case " << i << ", 4 samples: max diff " << d.max_abs_diff;
       }
       // Not an empty picture: the mesh is there.
       int lit = 0;

@@ -144,6 +144,26 @@ bool part_is_outward_shell(std::span<const float> positions, std::span<const uin
   if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) {
     return false;
   }
+  // Closed (every edge also used the other way) with a positive signed volume: a solid
+  // wound outward, whose back faces any camera outside it sees only behind its front faces,
+  // whatever its shape (the teeth's arches, whose inner sides face the centroid).
+  const bool closed = std::all_of(edges.begin(), edges.end(), [&](uint64_t e) {
+    return std::binary_search(edges.begin(), edges.end(), e << 32 | e >> 32);
+  });
+  if (closed) {
+    double volume6 = 0;  // six times the signed volume
+    for (size_t t = 0; t < tris.size(); t += 3) {
+      const float* a = &positions[3 * size_t{tris[t]}];
+      const float* b = &positions[3 * size_t{tris[t + 1]}];
+      const float* c = &positions[3 * size_t{tris[t + 2]}];
+      volume6 += double(a[0]) * (double(b[1]) * c[2] - double(b[2]) * c[1]) -
+                 double(a[1]) * (double(b[0]) * c[2] - double(b[2]) * c[0]) +
+                 double(a[2]) * (double(b[0]) * c[1] - double(b[1]) * c[0]);
+    }
+    if (volume6 > 0) {
+      return true;
+    }
+  }
   // Outward: normals (twice the area) against the direction from the centroid.
   double centroid[3] = {0, 0, 0};
   for (uint32_t v : tris) {

@@ -128,9 +128,12 @@ struct RendererSettings {
 
 // Whether the triangles [first, first + count) of `triangles` (#T by 3 indices into
 // `positions`, #V by 3) wind consistently (no edge used twice in one direction) and face
-// outward: the normals point away from the part's centroid for at least 75% of the area
-// (the default head's skin: 81%, with its mouth, nostrils and ears; a sphere: 100%; a flat
-// sheet: 50%; inside out: 0%). Such a part hides its own back faces except at its
+// outward: either they close (every edge is used both ways) around a positive signed
+// volume, a solid whose back faces hide behind its front faces from any camera outside it
+// (the default head's teeth and tongue, whose arches face their centroid on the inside;
+// a torus), or the normals point away from the part's centroid for at least 75% of the
+// area (the default head's skin: 81%, with its mouth, nostrils and ears; a sphere: 100%;
+// a flat sheet: 50%; inside out: 0%). Such a part hides its own back faces except at its
 // silhouette, its holes and deep folds, so culling them changes a few pixels of a frame.
 // Allocates; for load time.
 bool part_is_outward_shell(std::span<const float> positions, std::span<const uint32_t> triangles,
