@@ -14,16 +14,20 @@
 #   - then (TIMINGS=3, 0 to skip) the same commands run with M4FACE_TIMINGS=1, that many
 #     times each, and the phases of the run of median length: where the start-up goes, and
 #     over the frame loop the CPU of each thread and how idle the cores were.
+#   - with BEFORE=PATH (another m4face, e.g. a copy of main's build/bin/m4face with its
+#     lib/m4face beside it), that program's whole command and start-up too, interleaved with
+#     this build's in the same run, and this build's figures as multiples of its.
 # Usage: tools/bench_render.sh [build-dir] [extra benchmark flags]
 #   REPS=5 (repetitions), FILTER=regex (default: the benchmarks above; '.' for all,
-#   including the PNG + ffmpeg workaround and the multisampling cost).
+#   including the PNG + ffmpeg workaround and the multisampling cost), BEFORE=PATH.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 shift || true
-filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|Startup|StartupLibraries|RenderStages|RenderStagesNoCull)(/|$)'}
+filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|M4faceRenderBefore|Startup|StartupBefore|StartupLibraries|RenderStages|RenderStagesNoCull)(/|$)'}
 cmake --build "$build" --target bench_render_mp4 m4face m4face_default_head >/dev/null
-out=$("$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) ($(nproc) cores)"
+out=$(M4FACE_BENCH_BEFORE="${BEFORE:-}" "$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
   --benchmark_filter="$filter" \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
   --benchmark_counters_tabular=true "$@" 2>&1 | grep -E 'Benchmark|median|---' || true)
@@ -56,6 +60,12 @@ echo "$out" | awk '
         if (e != "" && e > 0) printf " = %.2f x the encoder alone (%.1f fps)", m / e, e
         printf "\n"
       }
+      b = rate["BM_M4faceRenderBefore/" s]
+      if (m != "" && b != "" && b > 0) {
+        printf "  before (BEFORE): %.1f fps = %.2f x real time", b, b / 25
+        if (e != "" && e > 0) printf " = %.2f x the encoder alone", b / e
+        printf "; now %.2f x as fast\n", m / b
+      }
       p = rate["BM_PngFfmpeg/" s]
       if (m != "" && p != "" && p > 0) printf "  %.2f x the PNG + ffmpeg workaround (%.1f fps)\n", m / p, p
       goal = 112
@@ -68,6 +78,8 @@ echo "$out" | awk '
         if (e != "" && e > 0) printf " = %.1f encoder frame times", e / u
         if (1000 / u < 150) printf "; goal 150 ms: met\n"; else printf "; goal 150 ms: not met\n"
       }
+      ub = rate["BM_StartupBefore/" s]
+      if (u != "" && ub != "" && ub > 0) printf "  before (BEFORE): %.0f ms\n", 1000 / ub
       split("BM_RenderStages BM_RenderStagesNoCull", kinds, " ")
       for (q = 1; q <= 2; ++q) {
         k = kinds[q] "/" s
@@ -83,6 +95,7 @@ echo "$out" | awk '
     if (l == "") for (k in rate) if (k ~ /^BM_StartupLibraries/) l = rate[k]
     if (l != "" && l > 0) printf "library loading (m4face --version, whole process): %.0f ms\n", 1000 / l
   }'
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 # The phases of the same commands, from M4FACE_TIMINGS=1 (the run of median length of
 # TIMINGS runs each).

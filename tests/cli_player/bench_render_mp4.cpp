@@ -5,7 +5,8 @@
 //   BM_RenderOnePass the same at 640x480 with the renderer's triangles in the face's own
 //                    order (RendererSettings::front_faces_first off)
 //   BM_EncodeOnly    Mp4Writer on frames rendered beforehand (colour conversion + x264)
-//   BM_M4faceRender  the whole `m4face render STREAM -o out.mp4 --quiet` (process run)
+//   BM_M4faceRender  the whole `m4face render STREAM -o out.mp4 --quiet` (process run);
+//                    BM_M4faceRenderBefore another build's (M4FACE_BENCH_BEFORE=PATH)
 //   BM_PngFfmpeg     `m4face render --png-dir` then `ffmpeg -i frame_%06d.png` (same CRF and
 //                    preset as m4face's defaults)
 //
@@ -27,6 +28,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "m4face/codec/stream.h"
@@ -348,13 +350,14 @@ std::string size_arg(benchmark::State& state) {
   return std::to_string(state.range(0)) + "x" + std::to_string(state.range(1));
 }
 
-// The whole command, as a user runs it: the 400-frame stream with its audio.
-void BM_M4faceRender(benchmark::State& state) {
+// The whole command, as a user runs it: the 400-frame stream with its audio; `cli` is
+// this build's m4face, or another (BM_M4faceRenderBefore).
+void render_whole_command(benchmark::State& state, const std::string& cli) {
   default_face();  // fails early when the head is not built
   const std::string out = (work_dir() / "render.mp4").string();
-  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + stream_path() +
-                          "' --audio '" + audio_path() + "' --quiet --size " + size_arg(state) +
-                          " -o '" + out + "'";
+  const std::string cmd = std::string("'") + cli + "' render '" + stream_path() + "' --audio '" +
+                          audio_path() + "' --quiet --size " + size_arg(state) + " -o '" + out +
+                          "'";
   const double cpu0 = cpu_seconds();
   for (auto _ : state) {
     if (!run_command(cmd, state)) return;
@@ -363,20 +366,26 @@ void BM_M4faceRender(benchmark::State& state) {
   state.counters["cpu_ms_per_frame"] =
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations() * kStreamFrames);
 }
+void BM_M4faceRender(benchmark::State& state) {
+  render_whole_command(state, M4FACE_CLI_PATH);
+}
 
 // Start-up: the whole command on a one-frame stream (library loading, stream, face and
 // coefficient cache, encoder and audio probe, GL context, shaders, one frame, finish).
 // items_per_second is runs per second; ms_per_run is the figure.
-void BM_Startup(benchmark::State& state) {
+void startup(benchmark::State& state, const std::string& cli) {
   default_face();
   const std::string out = (work_dir() / "one.mp4").string();
-  const std::string cmd = std::string("'") + M4FACE_CLI_PATH + "' render '" + one_frame_path() +
-                          "' --audio '" + audio_path() + "' --audio-tail cut --quiet --size " +
-                          size_arg(state) + " -o '" + out + "'";
+  const std::string cmd = std::string("'") + cli + "' render '" + one_frame_path() + "' --audio '" +
+                          audio_path() + "' --audio-tail cut --quiet --size " + size_arg(state) +
+                          " -o '" + out + "'";
   for (auto _ : state) {
     if (!run_command(cmd, state)) return;
   }
   state.SetItemsProcessed(state.iterations());
+}
+void BM_Startup(benchmark::State& state) {
+  startup(state, M4FACE_CLI_PATH);
 }
 
 // Library loading alone: `m4face --version` (the program and every library it links,
@@ -505,6 +514,21 @@ int main(int argc, char** argv) {
       return 1;
     }
     return 0;
+  }
+  // M4FACE_BENCH_BEFORE=PATH (another m4face, e.g. a copy of main's build/bin/m4face with
+  // its lib/m4face beside it): BM_M4faceRenderBefore and BM_StartupBefore run that program
+  // as BM_M4faceRender and BM_Startup run this build's, in the same run, interleaved.
+  if (const char* before = std::getenv("M4FACE_BENCH_BEFORE"); before && *before) {
+    const std::string cli = before;
+    benchmark::RegisterBenchmark(
+        "BM_M4faceRenderBefore",
+        [cli](benchmark::State& st) { m4face::render_whole_command(st, cli); })
+        ->Apply(m4face::sizes)
+        ->Iterations(2);
+    benchmark::RegisterBenchmark("BM_StartupBefore",
+                                 [cli](benchmark::State& st) { m4face::startup(st, cli); })
+        ->Apply(m4face::sizes)
+        ->Iterations(5);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
