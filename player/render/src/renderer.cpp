@@ -134,9 +134,28 @@ bool part_is_outward_shell(std::span<const float> positions, std::span<const uin
     return false;
   }
   const face::Topology topo = face::build_topology(tris, nv);
+  bool closed = true;  // every edge also used the other way
   for (size_t e = 0; e < topo.edge_count(); ++e) {
     if (!topo.is_wound_once(e)) {
       return false;
+    }
+    closed = closed && topo.edge_uses[e] == 2;
+  }
+  // Closed with a positive signed volume: a solid wound outward, whose back faces any
+  // camera outside it sees only behind its front faces, whatever its shape (the teeth's
+  // arches, whose inner sides face the centroid).
+  if (closed) {
+    double volume6 = 0;  // six times the signed volume
+    for (size_t t = 0; t < tris.size(); t += 3) {
+      const float* a = &positions[3 * size_t{tris[t]}];
+      const float* b = &positions[3 * size_t{tris[t + 1]}];
+      const float* c = &positions[3 * size_t{tris[t + 2]}];
+      volume6 += double(a[0]) * (double(b[1]) * c[2] - double(b[2]) * c[1]) -
+                 double(a[1]) * (double(b[0]) * c[2] - double(b[2]) * c[0]) +
+                 double(a[2]) * (double(b[0]) * c[1] - double(b[1]) * c[0]);
+    }
+    if (volume6 > 0) {
+      return true;
     }
   }
   // Outward: normals (twice the area) against the direction from the centroid.
