@@ -32,6 +32,16 @@ if(M4FACE_PLAYER)
     endif()
   endforeach()
 endif()
+# Sanitizer builds: UBSan's vptr check makes code that calls player/video's classes refer to
+# `typeinfo for video::AudioPlayer` (Mp4Writer, ...), which only libm4face_video.a's objects
+# define; the program takes player/video through m4face_video_shim, so the linker would pull
+# those objects in beside the shim's stand-ins and fail on the duplicate definitions. The
+# files that use those classes (and player/speech's audio_io.cpp) go without the vptr
+# check; the rest of UBSan stays on.
+if(M4FACE_SANITIZE AND TARGET m4face_video_shim)
+  set_source_files_properties(m4face/cmd_player_play.cpp m4face/cmd_player_render.cpp
+    m4face/cmd_player_render_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 target_compile_definitions(m4face PRIVATE M4FACE_VERSION="${PROJECT_VERSION}")
 m4face_target_options(m4face)
 set_target_properties(m4face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

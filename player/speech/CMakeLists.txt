@@ -22,6 +22,12 @@ m4face_library(m4face_speech
 target_include_directories(m4face_speech SYSTEM PRIVATE ${M4FACE_POCKETSPHINX_INCLUDES})
 target_compile_definitions(m4face_speech PRIVATE
   M4FACE_POCKETSPHINX_MODEL="${M4FACE_POCKETSPHINX_MODELDIR}/en-us")
+# Sanitizer builds: no vptr check in the one file that uses player/video's classes (see
+# tools/CMakeLists.txt: the m4face program would not link).
+if(M4FACE_SANITIZE)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/audio_io.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 
 # The parts that need espeak-ng and PocketSphinx as a module the m4face program opens with
 # dlopen when a command speaks or listens (module/module_api.h; the same scheme as
