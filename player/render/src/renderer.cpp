@@ -351,7 +351,11 @@ void main() {
   s40 = s40 * s40;
   float s160 = s40 * s40;
   s160 = s160 * s160;
-  float ks = dot(n, key) > 0.0 ? mix(s40, 8.0 * s160, u_material.y) * u_material.x : 0.0;
+  float lobe = mix(s40, 8.0 * s160, u_material.y);
+  // A clear cornea (alpha 0) is wet and smooth: a small crisp dot, 3 s^320 (one more
+  // product), rather than the broad saturated 8 s^160 of the opaque parts around it.
+  lobe = mix(3.0 * s160 * s160, lobe, albedo.a);
+  float ks = dot(n, key) > 0.0 ? lobe * u_material.x : 0.0;
 #else
   float ks = front ? v_spec.x : v_spec.y;
 #endif
