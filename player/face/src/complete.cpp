@@ -670,7 +670,12 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
       q = c + d * (std::max(t - margin, 0.3 * t) / len);
     // And `margin` from every skin triangle (a coarse face's chin is a few large ones).
     for (int iter = 0; iter < 10 && surf.distance(q) < margin; ++iter) q = c + (q - c) * 0.92;
-    const double depth = std::clamp((a.z_lips - q.z) / (25 * s.w), 0.0, 1.0);
+    // Darker with depth, and toward the mouth's corners and beyond: the walls there are
+    // the cheeks' insides, shadowed by the lips (the renderer has no shadows). Coloured by
+    // depth alone, the shallow front rim at the corners showed lit, as reddish slivers
+    // between the lips' inner skin and the dark cavity when the jaw opened.
+    const double side = std::clamp((std::abs(q.x) - 0.5 * a.half_w) / (0.4 * a.half_w), 0.0, 1.0);
+    const double depth = std::max(std::clamp((a.z_lips - q.z) / (25 * s.w), 0.0, 1.0), side);
     const Rgba col = mix(mix(kCavityLip, kCavityIn, depth * 3), kCavityDeep, depth);
     lower.push_back(q.y < a.y_slit ? 1 : 0);
     return m.add(q, col);
