@@ -25,7 +25,8 @@ if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AN
   endif()
   m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
   # The benchmark's faces as files, to time `m4face check --face` on them.
-  m4face_benchmark(write_check_faces SOURCES write_check_faces.cpp DEPS m4face_face)
+  m4face_benchmark(write_check_faces SOURCES write_check_faces.cpp
+    DEPS m4face_face OpenMeshCore OpenMeshTools)
   # Fold counts of every single FAP at 1/8 .. the limits, guard on and off (issue 15).
   m4face_benchmark(fold_table SOURCES fold_table.cpp
     DEPS m4face_conformance OpenMeshCore OpenMeshTools)

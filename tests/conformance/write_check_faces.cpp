@@ -3,10 +3,13 @@
 //   build/bench/write_check_faces DIR   ->  DIR/procedural/face.json (the procedural head)
 //                                           DIR/dense/face.json (its skin subdivided three
 //                                           times, about 100k vertices: BM_CheckDense100k)
+//                                           DIR/coarse/face.json (coarse_face.h: about 100
+//                                           vertices, no neck or eyes)
 //   time build/bin/m4face check --face DIR/dense/face.json --json --quiet
 #include <cstdio>
 #include <string>
 
+#include "coarse_face.h"
 #include "m4face/face/procedural_head.h"
 #include "test_faces.h"
 
@@ -20,7 +23,8 @@ int main(int argc, char** argv) {
   conformance::testing::write_face(face::make_procedural_head(), dir + "/procedural");
   const face::FaceModel dense = conformance::testing::subdivided_head(3);
   conformance::testing::write_face(dense, dir + "/dense");
-  std::printf("%s/procedural/face.json\n%s/dense/face.json (%zu vertices)\n", dir.c_str(),
-              dir.c_str(), dense.vertex_count());
+  conformance::testing::write_face(conformance::testing::coarse_head(100), dir + "/coarse");
+  std::printf("%s/procedural/face.json\n%s/dense/face.json (%zu vertices)\n%s/coarse/face.json\n",
+              dir.c_str(), dir.c_str(), dense.vertex_count(), dir.c_str());
   return 0;
 }
