@@ -161,6 +161,22 @@ TEST_F(JawLip, RealStreamCombinationsPutTheLipWhereTheRuleSaysAndDoNotFold) {
 // with the lower lip, the lip FAPs drop the lip with the jaw (negative correlation) by at
 // least as much (median ratio of -raise_b_midlip to open_jaw >= 1), as a producer writing
 // displacements from the neutral face does. Skipped without ../shared/samples.
+// Sideways (rigid.cpp, jaw_shift_shares): the lower lip's keys take the jaw's shift in
+// proportion to their room to the corner ahead, so it no longer folds the lip beside the
+// corners: before, 2 triangles at an eighth of shift_jaw's range, 14 at a quarter, 33 at
+// half. The chin 2.1 still moves exactly the FAP's amount. At half, one triangle on 2.8's
+// ring still turns (the key moves 24 mm, its neighbour 2 mm above it 18 mm: the cusp of
+// the DFFD at a direct point, the cause of raise_b_lip_lm's fold too, not yet fixed).
+TEST_F(JawLip, ShiftingTheJawFoldsNothingUpToAQuarterOfItsRange) {
+  Head& h = head();
+  for (const double k : {-0.5, -0.25, -0.125, 0.125, 0.25, 0.5}) {
+    const double value = k * conformance::conformance_range(15);
+    const conformance::ProbeResult r = h.prober->probe(15, value);
+    EXPECT_TRUE(r.motion_ok) << "shift_jaw " << value << ": " << r.failure;
+    EXPECT_LE(r.flipped, std::abs(k) <= 0.25 ? 0 : 1) << "shift_jaw " << value;
+  }
+}
+
 TEST(JawLipSamples, ProducersSendTheLipDropWithTheJaw) {
   const std::filesystem::path root = std::filesystem::path(M4FACE_SHARED_DIR) / "samples";
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "no ../shared/samples";

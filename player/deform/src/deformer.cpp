@@ -258,12 +258,16 @@ class DeformerImpl final : public Deformer {
     rigid_ = make_rigid_setup(f, has_plan);
 
     hybrid_.assign(nc_, Hybrid::kNone);
+    jaw_shift_share_.assign(nc_, {1.0, 1.0});
     for (size_t c = 0; c < nc_; ++c) {
       const ControlPoint& cp = design_.points[c];
       if (cp.role == CpRole::kActive) active_.push_back(static_cast<uint32_t>(c));
       if (cp.role == CpRole::kDependent) dependent_.push_back(static_cast<uint32_t>(c));
       if (cp.role != CpRole::kActive) continue;
-      if (cp.region == Region::kLowerMouth) hybrid_[c] = Hybrid::kJaw;
+      if (cp.region == Region::kLowerMouth) {
+        hybrid_[c] = Hybrid::kJaw;
+        jaw_shift_share_[c] = jaw_shift_shares(f, cp.feature_point, cp.position);
+      }
       for (size_t e = 0; e < 2; ++e) {
         if (cp.region != (e == 0 ? Region::kEyelidLeft : Region::kEyelidRight)) continue;
         const bool upper = cp.position[1] >= rigid_.lid_split_y[e];
@@ -484,6 +488,8 @@ class DeformerImpl final : public Deformer {
           break;
         case Hybrid::kJaw:
           out = lower_lip_on_jaw(fr, p, d);
+          // The jaw's sideways shift, in the key's share (rigid.cpp, jaw_shift_shares).
+          out[0] -= (1 - jaw_shift_share_[c][fr.jaw_offset[0] > 0 ? 0 : 1]) * fr.jaw_offset[0];
           break;
         default: {
           // Lid points keep their translation here; their rotation is the angle field below.
@@ -981,6 +987,7 @@ class DeformerImpl final : public Deformer {
   std::vector<RegionCoefficients> coef_;
   std::vector<double> cp_neutral_;
   std::vector<Hybrid> hybrid_;
+  std::vector<std::array<double, 2>> jaw_shift_share_;  // #C: rigid.h, jaw_shift_shares
   std::vector<uint32_t> active_, dependent_;
   RigidSetup rigid_;
   std::vector<double> disp_, ref_disp_, dffd_, thresholds_;

@@ -91,6 +91,47 @@ bool fit_sphere(const std::vector<Vec3>& points, Vec3& centre, double& radius) {
   return true;
 }
 
+// Rule (issue 15, jaw and lower lip, sideways). The lower lip hangs between the mouth's
+// corners, which belong to the upper lip and stay when the jaw shifts. Riding the jaw
+// whole, a lower-lip key passes the corner it moves toward once the shift exceeds its
+// distance to it: on the default head 2.9 sits 22 mm from the corner 2.5, and shift_jaw
+// at an eighth of its range (12 mm) already turned the lower-lip skin beside the corner
+// over onto the upper lip's (2 triangles; 14 at a quarter, 33 at half, 107 at the limits).
+// So a key of a lower lip line (inner: 2.3, 2.8, 2.9 between the corners 2.4 and 2.5;
+// outer: 8.2, 8.7, 8.8 between 8.3 and 8.4) rides the share
+//     k = min(1, 0.75 x room / (1080 MW))
+// of the shift, `room` its sideways distance to the corner it moves toward and 1080 MW
+// the standard's widest shift (FAP 15's range): at that shift every key has covered 3/4 of
+// its way to the corner ahead and none passes it; the lip between a key and the corner
+// behind it stretches instead (skin stretched does not fold). A constant share per
+// direction (linear in the FAP) keeps a shift ramp's motion even (fap.continuity). The
+// keys nearer the corner ahead ride less, so the lip ahead is squeezed evenly, to 1/4
+// of its width at the range limit. The chin and jaw points (2.1, 2.10-2.14) ride whole,
+// so 2.1 moves exactly its FAP's amount, and the chin's skin shears under the lip.
+// Returns {share for a shift toward +x, share toward -x}; {1, 1} for every other point.
+std::array<double, 2> jaw_shift_shares(const face::FaceModel& f, int fp_index, const Vec3& p) {
+  if (fp_index < 0) return {1, 1};
+  const std::string_view name = fapu::feature_points()[static_cast<size_t>(fp_index)].name;
+  const char* a = nullptr;
+  const char* b = nullptr;
+  if (name == "2.3" || name == "2.8" || name == "2.9") {
+    a = "2.4", b = "2.5";
+  } else if (name == "8.2" || name == "8.7" || name == "8.8") {
+    a = "8.3", b = "8.4";
+  } else {
+    return {1, 1};
+  }
+  const face::FeaturePoint* ca = fp(f, a);
+  const face::FeaturePoint* cb = fp(f, b);
+  const double range = 1080 * f.fapus.mw;
+  if (!ca || !cb || !(range > 0)) return {1, 1};
+  const double hi = std::max(ca->position.x, cb->position.x);
+  const double lo = std::min(ca->position.x, cb->position.x);
+  constexpr double kReach = 0.75;  // of the way to the corner ahead, at the widest shift
+  return {std::clamp(kReach * (hi - p[0]) / range, 0.0, 1.0),
+          std::clamp(kReach * (p[0] - lo) / range, 0.0, 1.0)};
+}
+
 RigidSetup make_rigid_setup(const face::FaceModel& f,
                             const std::array<bool, face::kNumRegions>& dffd_region) {
   RigidSetup s;

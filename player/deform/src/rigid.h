@@ -49,6 +49,13 @@ struct RigidSetup {
 // mean distance when the fit is ill-conditioned. Returns false for no points.
 bool fit_sphere(const std::vector<Vec3>& points, Vec3& centre, double& radius);
 
+// Rule (issue 15, jaw and lower lip, sideways): the shares {toward +x, toward -x} of the
+// jaw's sideways shift (shift_jaw) that the active point on feature point `fp` (index into
+// fapu::feature_points(), or -1) at neutral position `p` rides: less than 1 for the keys
+// of the lower lip lines, which must not pass the mouth's corners; {1, 1} for the chin and
+// jaw points. The rule is written at the definition.
+std::array<double, 2> jaw_shift_shares(const face::FaceModel& face, int fp, const Vec3& p);
+
 // `dffd_region[r]` tells which regions have a DFFD plan.
 RigidSetup make_rigid_setup(const face::FaceModel& face,
                             const std::array<bool, face::kNumRegions>& dffd_region);
