@@ -52,7 +52,10 @@ double len(P3 a) {
   return std::sqrt(dot(a, a));
 }
 
-int run(const face::FaceModel& f, int fap, double value, bool guard) {
+int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
+  // FOLD_CAUSE_OVERRIDES: a control_points override (JSON) to try on the face.
+  face::FaceModel f = face_in;
+  if (const char* o = std::getenv("FOLD_CAUSE_OVERRIDES")) f.control_point_overrides = o;
   const std::string cache =
       (std::filesystem::temp_directory_path() / ("m4face_fold_cause_" + std::to_string(::getpid())))
           .string();
