@@ -200,6 +200,8 @@ class FrameSource {
     driver_->apply(values_, positions_, {});
   }
   void draw() { (void)renderer_->draw(positions_, {}, options_, ctx_->target()); }
+  // A picture behind the face (DrawOptions::background_image; kept alive by the caller).
+  void set_background(const render::Image* image) { options_.background_image = image; }
   Status read(uint8_t* rgba, size_t bytes) { return ctx_->read_pixels({rgba, bytes}); }
 
  private:
@@ -228,7 +230,8 @@ void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
       1000 * (cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
 }
 
-bool g_no_cull = false;  // BM_RenderStagesNoCull
+bool g_no_cull = false;                       // BM_RenderStagesNoCull
+const render::Image* g_background = nullptr;  // BM_RenderStagesBackground
 
 double thread_cpu_s() {
   timespec ts{};
@@ -245,6 +248,7 @@ void BM_RenderStages(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   auto src = FrameSource::create(w, h, state, 1, true, !g_no_cull);
   if (!src) return;
+  src->set_background(g_background);
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
   double drive = 0, submit = 0, raster = 0, copy = 0;
   for (auto _ : state) {
@@ -277,6 +281,18 @@ void BM_RenderStagesNoCull(benchmark::State& state) {
   g_no_cull = true;
   BM_RenderStages(state);
   g_no_cull = false;
+}
+
+// BM_RenderStages with a picture of the frame's size behind the face: one more full-frame
+// pass on llvmpipe (a textured triangle over the whole frame), the least that a colour
+// conversion on the GL side would add to the render thread.
+void BM_RenderStagesBackground(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  render::Image image(w, h);
+  for (size_t i = 0; i < image.rgba.size(); ++i) image.rgba[i] = static_cast<uint8_t>(i * 7 % 251);
+  g_background = &image;
+  BM_RenderStages(state);
+  g_background = nullptr;
 }
 
 void BM_RenderOnly(benchmark::State& state) {
@@ -464,6 +480,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
+BENCHMARK(BM_RenderStagesBackground)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStagesNoCull)
     ->Args({640, 480})
     ->UseRealTime()

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "color_convert.h"  // player/video/src: private to the library
 #include "m4face/video/frame_pipeline.h"
 #include "m4face/video/mp4_writer.h"
 #include "m4face/video/png_sequence_writer.h"
@@ -298,6 +299,34 @@ void BM_ColourConversion(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ColourConversion)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
+
+// The conversion Mp4Writer runs (detail::RgbaToYuv420: libyuv's when the build has it,
+// else the libswscale one above), on the top-down frames `m4face render` reads back. It
+// runs on the encoder's thread, beside the render thread: what a conversion on the GL
+// side (a shader pass into Y, U and V planes, read back at 1.5 bytes a pixel) would take
+// off the encoder and put on the render thread (BM_RenderStagesBackground in
+// bench_render_mp4 times a full-frame pass on llvmpipe).
+void BM_ColourConversionUsed(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  const FrameFormat f{w, h, RowOrder::kTopDown};
+  const std::vector<uint8_t> rgba = testing::make_frame(f, 3);
+  auto conv = detail::RgbaToYuv420::create(f);
+  if (!conv.ok()) return state.SkipWithError(conv.error().to_string().c_str());
+  std::vector<uint8_t> yuv(static_cast<size_t>(w) * h * 3 / 2);
+  uint8_t* const dst[3] = {yuv.data(), yuv.data() + w * h, yuv.data() + w * h * 5 / 4};
+  const int dst_stride[3] = {w, w / 2, w / 2};
+  for (auto _ : state) {
+    conv->convert(rgba.data(), dst, dst_stride);
+    benchmark::DoNotOptimize(yuv.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(conv->uses_libyuv() ? "libyuv" : "libswscale");
+}
+BENCHMARK(BM_ColourConversionUsed)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace m4face::video
