@@ -7,7 +7,9 @@
 #     same size and preset, measured in the same run: the ratio means the same on a busy
 #     machine; 1.0 would be the encoder's own speed);
 #   - the start-up: the whole command on a one-frame stream, and the library loading alone;
-#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms);
+#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms; with
+#     FILTER including BM_RenderStagesBackground, the same with one full-frame pass more:
+#     what a colour conversion on the GL side would cost at least);
 #   - with FILTER=Batch: 50 short streams, one process each against one batch process;
 #   - each figure against its goal (issue 18: 640x480 >= 200 fps, 1280x720 >= 112 fps,
 #     start-up < 150 ms);
@@ -80,11 +82,12 @@ echo "$out" | awk '
       }
       ub = rate["BM_StartupBefore/" s]
       if (u != "" && ub != "" && ub > 0) printf "  before (BEFORE): %.0f ms\n", 1000 / ub
-      split("BM_RenderStages BM_RenderStagesNoCull", kinds, " ")
-      for (q = 1; q <= 2; ++q) {
+      split("BM_RenderStages BM_RenderStagesNoCull BM_RenderStagesBackground", kinds, " ")
+      split("| (no culling)| (a picture behind the face: one full-frame pass more)", labels, "|")
+      for (q = 1; q <= 3; ++q) {
         k = kinds[q] "/" s
         if (rate[k] != "")
-          printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, q == 2 ? " (no culling)" : "", val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
+          printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, labels[q], val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
       }
     }
     one = rate["BM_Batch50/batchx"]; bat = ""
