@@ -5,6 +5,7 @@
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/regions.h"
+#include "m4face/face/topology.h"
 
 namespace {
 
@@ -35,6 +36,19 @@ void BM_ComputeRegionsDefaultHead(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(m4face::face::compute_regions(f.value()).ok());
 }
 BENCHMARK(BM_ComputeRegionsDefaultHead)->Unit(benchmark::kMicrosecond);
+
+// One build of the connectivity (the loader builds it for each part and for the face).
+void BM_BuildTopologyDefaultHead(benchmark::State& state) {
+  auto f = m4face::face::load_default_face();
+  if (!f.ok()) {
+    state.SkipWithError("default head not built");
+    return;
+  }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        m4face::face::build_topology(f->triangles, f->vertex_count()).edge_count());
+}
+BENCHMARK(BM_BuildTopologyDefaultHead)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
