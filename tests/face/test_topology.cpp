@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -225,6 +227,82 @@ TEST(CheckManifold, FlippedNonManifoldAndOpen) {
   ASSERT_FALSE(oor.ok());
   EXPECT_EQ(oor.error().kind, ErrorKind::kOutOfRange);
   EXPECT_EQ(warnings.size(), 1u);
+}
+
+// The edges as build_topology made them before it bucketed the sides by their lower vertex
+// (the scalar reference): every side between two different vertices as (low << 32 | high),
+// sorted, and the keys of the sides that run low -> high sorted too, counted per edge.
+struct RefEdges {
+  V edges, uses, forward;
+};
+RefEdges reference_edges(const V& triangles, size_t nv) {
+  const size_t nc = triangles.size() - triangles.size() % 3;
+  std::vector<uint8_t> bad(nc / 3, 0);
+  for (size_t c = 0; c < nc; ++c)
+    if (triangles[c] >= nv) bad[c / 3] = 1;
+  std::vector<uint64_t> sides, forward_sides;
+  for (size_t c = 0; c < nc; ++c) {
+    const uint32_t a = triangles[c], b = triangles[c - c % 3 + (c + 1) % 3];
+    if (a == b || bad[c / 3]) continue;
+    const uint64_t key = uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+    sides.push_back(key);
+    if (a < b) forward_sides.push_back(key);
+  }
+  std::sort(sides.begin(), sides.end());
+  std::sort(forward_sides.begin(), forward_sides.end());
+  RefEdges r;
+  size_t f = 0;
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j] == sides[i]) ++j;
+    uint32_t fw = 0;
+    for (; f < forward_sides.size() && forward_sides[f] == sides[i]; ++f) ++fw;
+    r.edges.push_back(static_cast<uint32_t>(sides[i] >> 32));
+    r.edges.push_back(static_cast<uint32_t>(sides[i]));
+    r.uses.push_back(static_cast<uint32_t>(j - i));
+    r.forward.push_back(fw);
+    i = j;
+  }
+  return r;
+}
+
+void expect_reference_edges(const V& triangles, size_t nv) {
+  const Topology t = build_topology(triangles, nv);
+  const RefEdges r = reference_edges(triangles, nv);
+  ASSERT_EQ(t.edges, r.edges);
+  ASSERT_EQ(t.edge_uses, r.uses);
+  ASSERT_EQ(t.edge_forward, r.forward);
+  size_t ring_entries = 0;
+  for (uint32_t v = 0; v < nv; ++v) {
+    const V row = ring(t, v);
+    ASSERT_TRUE(std::is_sorted(row.begin(), row.end())) << v;
+    ring_entries += row.size();
+  }
+  EXPECT_EQ(ring_entries, 2 * t.edge_count());
+}
+
+// The edges (order, uses, directions) match the reference on the procedural head and on
+// random soups: degenerate and flipped triangles, indices out of range, edges of 3+
+// triangles, a vertex on many triangles (a bucket past the insertion sort's 32), a last
+// incomplete triple.
+TEST(Topology, EdgesMatchTheSortingReference) {
+  const FaceModel head = make_procedural_head();
+  expect_reference_edges(head.triangles, head.vertex_count());
+  std::mt19937 rng(18);
+  for (int round = 0; round < 200; ++round) {
+    const uint32_t nv = 3 + rng() % 60;
+    V tris;
+    const size_t nt = rng() % 120;
+    for (size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t r = rng() % 100;
+        // Mostly vertex 0 or few vertices (many uses per edge), some out of range.
+        tris.push_back(r < 20 ? 0 : r < 97 ? rng() % nv : nv + rng() % 3);
+      }
+    if (round % 5 == 0) tris.push_back(rng() % nv);  // an incomplete triple
+    expect_reference_edges(tris, nv);
+    if (HasFatalFailure()) return;
+  }
 }
 
 // The head's topology is built when it is made, and agrees with a brute-force count.

@@ -63,33 +63,53 @@ Topology build_topology(std::span<const uint32_t> triangles, size_t vertex_count
       if (!skip(c)) t.corners[fill[triangles[c]]++] = static_cast<uint32_t>(c);
   }
 
-  // Edges: every triangle side between two different vertices, as (low << 32 | high),
-  // sorted; equal keys are sides on one edge. The keys of the sides that run low -> high
-  // are sorted too, and counted per edge alongside (edge_forward).
-  std::vector<uint64_t> sides;
-  std::vector<uint64_t> forward_sides;  // the keys of the sides that run low -> high
-  sides.reserve(nc);
-  forward_sides.reserve(nc / 2 + 1);
+  // Edges: every triangle side between two different vertices, bucketed by its lower
+  // vertex (a counting sort) as (high << 1 | runs low -> high); each bucket, a few entries,
+  // sorted. Equal highs in a bucket are sides on one edge, and the edges come out in
+  // (low, high) order: what sorting all the keys (low << 32 | high) would give, without
+  // the sort of 3 #T keys, which was a third of a default head's load.
+  std::vector<uint32_t> side_offsets(nv + 1, 0);
   for (size_t c = 0; c < nc; ++c) {
     const uint32_t a = triangles[c], b = triangles[c - c % 3 + (c + 1) % 3];
     if (a == b || skip(c)) continue;
-    const uint64_t key = uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-    sides.push_back(key);
-    if (a < b) forward_sides.push_back(key);
+    ++side_offsets[std::min(a, b) + 1];
   }
-  std::sort(sides.begin(), sides.end());
-  std::sort(forward_sides.begin(), forward_sides.end());
-  size_t f = 0;
-  for (size_t i = 0; i < sides.size();) {
-    size_t j = i;
-    while (j < sides.size() && sides[j] == sides[i]) ++j;
-    uint32_t forward = 0;
-    for (; f < forward_sides.size() && forward_sides[f] == sides[i]; ++f) ++forward;
-    t.edges.push_back(static_cast<uint32_t>(sides[i] >> 32));
-    t.edges.push_back(static_cast<uint32_t>(sides[i]));
-    t.edge_uses.push_back(static_cast<uint32_t>(j - i));
-    t.edge_forward.push_back(forward);
-    i = j;
+  for (size_t v = 0; v < nv; ++v) side_offsets[v + 1] += side_offsets[v];
+  std::vector<uint64_t> sides(side_offsets[nv]);
+  {
+    std::vector<uint32_t> fill(side_offsets.begin(), side_offsets.end() - 1);
+    for (size_t c = 0; c < nc; ++c) {
+      const uint32_t a = triangles[c], b = triangles[c - c % 3 + (c + 1) % 3];
+      if (a == b || skip(c)) continue;
+      sides[fill[std::min(a, b)]++] = uint64_t{std::max(a, b)} << 1 | (a < b ? 1u : 0u);
+    }
+  }
+  t.edges.reserve(sides.size());
+  t.edge_uses.reserve(sides.size() / 2 + 1);
+  t.edge_forward.reserve(sides.size() / 2 + 1);
+  for (size_t lo = 0; lo < nv; ++lo) {
+    const auto first = sides.begin() + side_offsets[lo],
+               last = sides.begin() + side_offsets[lo + 1];
+    // A bucket holds the sides from one vertex to higher ones: about 6, where an insertion
+    // sort is quickest; a fan's centre can have many (std::sort, not quadratic).
+    if (last - first > 32) {
+      std::sort(first, last);
+    } else {
+      for (auto i = first; i != last; ++i)
+        for (auto j = i; j != first && *(j - 1) > *j; --j) std::iter_swap(j - 1, j);
+    }
+    for (auto i = first; i != last;) {
+      const uint64_t high = *i >> 1;
+      uint32_t uses = 0, forward = 0;
+      for (; i != last && (*i >> 1) == high; ++i) {
+        ++uses;
+        forward += static_cast<uint32_t>(*i & 1);
+      }
+      t.edges.push_back(static_cast<uint32_t>(lo));
+      t.edges.push_back(static_cast<uint32_t>(high));
+      t.edge_uses.push_back(uses);
+      t.edge_forward.push_back(forward);
+    }
   }
 
   // One-rings from the edges. In edge order, a vertex v first meets the edges (x, v) with

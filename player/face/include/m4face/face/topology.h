@@ -73,7 +73,7 @@ struct Topology {
 };
 
 // The topology of `triangles` (#T by 3 indices over vertex_count vertices). Linear in the
-// mesh size apart from one sort of the edges. A triangle with an index >= vertex_count is
+// mesh size apart from sorting each vertex's few edges. A triangle with an index >= vertex_count is
 // left out (the face loader refuses such meshes; a caller that did not check gets a
 // topology without them, never a write out of bounds), as is a last incomplete triple.
 Topology build_topology(std::span<const uint32_t> triangles, size_t vertex_count);
