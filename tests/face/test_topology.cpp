@@ -305,6 +305,32 @@ TEST(Topology, EdgesMatchTheSortingReference) {
   }
 }
 
+// hash_triangles is FNV-1a over the vertex count, the index count and every index, each
+// as 8 little-endian bytes (the scalar reference, a byte at a time).
+TEST(Topology, HashIsByteWiseFnv1a) {
+  const auto reference = [](const V& tris, size_t nv) {
+    uint64_t h = 1469598103934665603ull;
+    const auto mix = [&h](uint64_t x) {
+      for (int i = 0; i < 8; ++i) {
+        h ^= (x >> (8 * i)) & 0xff;
+        h *= 1099511628211ull;
+      }
+    };
+    mix(nv);
+    mix(tris.size());
+    for (uint32_t i : tris) mix(i);
+    return h;
+  };
+  std::mt19937 rng(7);
+  for (int round = 0; round < 50; ++round) {
+    V tris(rng() % 40);
+    for (uint32_t& i : tris) i = round % 2 ? static_cast<uint32_t>(rng()) : rng() % 300;
+    const size_t nv = rng() % 1000;
+    ASSERT_EQ(hash_triangles(tris, nv), reference(tris, nv)) << round;
+  }
+  EXPECT_EQ(hash_triangles({}, 0), reference({}, 0));
+}
+
 // The head's topology is built when it is made, and agrees with a brute-force count.
 TEST(Topology, ProceduralHeadAgainstBruteForce) {
   FaceModel f = make_procedural_head();

@@ -770,7 +770,13 @@ Result<Texture> read_png_file(const std::string& path, uint64_t max_bytes) {
                           std::to_string(max_bytes));
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // In one read of the size just measured (a byte at a time through istreambuf_iterator
+  // was a tenth of the PNG's cost), then whatever follows if the file grew meanwhile.
+  std::vector<uint8_t> bytes(size);
+  f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  bytes.resize(static_cast<size_t>(f.gcount()));
+  if (f)
+    bytes.insert(bytes.end(), std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   return decode_png(bytes, path);
 }
 

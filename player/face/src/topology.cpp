@@ -26,7 +26,18 @@ uint64_t hash_triangles(std::span<const uint32_t> triangles, size_t vertex_count
   };
   mix(vertex_count);
   mix(triangles.size());
-  for (uint32_t i : triangles) mix(i);
+  // Each index mixed as 8 bytes, the high 4 of them zero: FNV-1a's step for a zero byte
+  // is a multiply by the prime alone, so those four are one multiply by its 4th power
+  // (mod 2^64: the same hash, 5 multiplies an index instead of 8).
+  constexpr uint64_t prime4 =
+      1099511628211ull * 1099511628211ull * 1099511628211ull * 1099511628211ull;
+  for (uint32_t i : triangles) {
+    for (int k = 0; k < 4; ++k) {
+      h ^= (i >> (8 * k)) & 0xff;
+      h *= 1099511628211ull;
+    }
+    h *= prime4;
+  }
   return h;
 }
 
