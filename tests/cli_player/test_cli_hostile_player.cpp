@@ -237,6 +237,48 @@ TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
 }
 
+// An MP4 needs a regular file (its index goes at the front once every frame is known): a
+// device is refused up front as a usage error, and the device stays a device.
+TEST_F(CliHostilePlayer, RenderToADeviceIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  Ran r = run("render " + quote(path("in.fap")) + " --size 64x48 -o /dev/null");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("/dev/null: is not a regular file; an MP4 is written to a regular file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
+}
+
+// A full disk during export --all: the write error is reported and nothing is left, neither
+// the new folder nor the staging folder nor a partial frame. A full disk is made portably,
+// without root or a small file system, by a file size limit (RLIMIT_FSIZE, 32 KB; each OBJ
+// of the default head is about 1 MB) with SIGXFSZ ignored, so that write() fails with EFBIG
+// as it fails with ENOSPC on a full disk.
+TEST_F(CliHostilePlayer, ExportAllOnAFullDiskLeavesNothing) {
+  write_synthetic_fap(path("in.fap"), 4);
+  const std::string full_disk = "trap '' XFSZ; ulimit -f 64; timeout 60";
+  Ran r =
+      run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")), "", full_disk);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("write error: File too large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("frames")));
+  EXPECT_TRUE(find(".export-").empty());
+  EXPECT_TRUE(find(".obj").empty());
+  // An existing folder keeps what it held, and only that.
+  fs::create_directories(path("frames"));
+  file("frames/keep.txt", "mine");
+  r = run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")), "", full_disk);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(entries("frames"), std::vector<std::string>{"keep.txt"});
+  EXPECT_TRUE(find(".export-").empty());
+  // The same export without the limit writes every frame: the limit was the only failure.
+  r = run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(entries("frames").size(), 5u);
+}
+
 // SIGHUP, SIGQUIT and SIGTERM in the middle of a render leave nothing: no MP4, no
 // temporary file, no PNG frame and not the PNG folder it created.
 TEST_F(CliHostilePlayer, SignalsDuringRenderLeaveNothing) {
