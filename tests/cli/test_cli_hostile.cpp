@@ -125,7 +125,15 @@ TEST_F(CliHostile, FifoInputsAreReadOnce) {
   EXPECT_EQ(slurp(path("again.fba")), fba);
 }
 
-// A report or a stream that does not reach stdout is a failure, with a message.
+// How many times `needle` occurs in `text`.
+size_t count(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// A report or a stream that does not reach stdout is a failure, with a message, said once
+// (encode and decode said it twice: their own error, then main's check of stdout).
 TEST_F(CliHostile, WriteErrorsOnStdoutFail) {
   const std::string fap = file("talk.fap", talk());
   ASSERT_EQ(run("encode " + q(fap) + " -o " + q(path("talk.fba"))).code, 0);
@@ -135,7 +143,8 @@ TEST_F(CliHostile, WriteErrorsOnStdoutFail) {
     SCOPED_TRACE(args);
     Ran r = run(args + " >/dev/full", false);
     EXPECT_EQ(r.code, 1) << r.err;
-    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_EQ(count(r.err, "No space left on device"), 1u) << r.err;
+    EXPECT_EQ(count(r.err, "cannot write"), 1u) << r.err;
   }
 }
 

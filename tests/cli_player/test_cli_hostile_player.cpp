@@ -41,6 +41,18 @@ class CliHostilePlayer : public CliPlayerTest {
     EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
     return pid;
   }
+  // `m4face <args>` with stdout going to `out` (a device such as /dev/full), stderr captured.
+  Ran run_to(const std::string& args, const std::string& out) {
+    const std::string err = path("stderr.txt");
+    const int status = std::system(
+        ("timeout 60 " + quote(M4FACE_CLI_PATH) + " " + args + " >" + out + " 2>" + quote(err))
+            .c_str());
+    Ran r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err);
+    fs::remove(err);
+    return r;
+  }
   static int wait_status(pid_t pid) {
     int status = 0;
     EXPECT_EQ(waitpid(pid, &status, 0), pid);
@@ -247,6 +259,21 @@ TEST_F(CliHostilePlayer, RenderToADeviceIsRefused) {
             std::string::npos)
       << r.err;
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
+}
+
+// An OBJ on stdout that cannot be written (/dev/full) is a failure, said once.
+TEST_F(CliHostilePlayer, ExportToAFullStdoutFails) {
+  write_synthetic_fap(path("in.fap"), 3);
+  Ran r = run_to("export " + quote(path("in.fap")) + " --frame 2 -o -", "/dev/full");
+  EXPECT_EQ(r.code, 1) << r.err;
+  size_t said = 0;
+  for (size_t at = r.err.find("No space left on device"); at != std::string::npos;
+       at = r.err.find("No space left on device", at + 1))
+    ++said;
+  EXPECT_EQ(said, 1u) << r.err;  // twice before: export's own error, then main's check
+  EXPECT_NE(r.err.find("cannot write to stdout: No space left on device"), std::string::npos)
+      << r.err;
   EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
 }
 

@@ -59,10 +59,12 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         code = fail(sub->get_name(), std::string("internal error: ") + e.what());
       }
-      // A report that did not reach stdout (a full disk, /dev/full) is a failure.
-      if (m4face::Status st = flush_stdout(); !st.ok()) {
+      // A report that did not reach stdout (a full disk, /dev/full) is a failure. A command
+      // that failed has said why already (for a stream to stdout, that very write error), so
+      // only a success is checked here: the error is told once.
+      if (m4face::Status st = flush_stdout(); !st.ok() && code == kExitOk) {
         fail(sub->get_name(), st.error().to_string());
-        if (code == kExitOk) code = kExitFailure;
+        code = kExitFailure;
       }
       return code;
     }
