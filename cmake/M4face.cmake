@@ -21,6 +21,8 @@ function(m4face_target_options target)
         set_source_files_properties(${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp
           TARGET_DIRECTORY ${target} PROPERTIES COMPILE_DEFINITIONS
           M4FACE_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/cmake/lsan.supp")
+        # Its dlclose replaces libc's for the libraries loaded later (dlopen) as well.
+        target_link_options(${target} PRIVATE -Wl,--export-dynamic-symbol=dlclose)
       endif()
     endif()
   endif()

@@ -7,3 +7,15 @@ extern "C" const char* __lsan_default_options();
 extern "C" const char* __lsan_default_options() {
   return "suppressions=" M4FACE_LSAN_SUPPRESSIONS;
 }
+
+// dlclose does nothing in the sanitizer build. LeakSanitizer looks for pointers in the
+// globals of the loaded libraries and names the library of each leaked block when it
+// reports, at exit. glfwTerminate unloads libGL, and with it Mesa's GLX and driver
+// libraries: the blocks their globals held became leaks of "<unknown module>", which no
+// suppression can name (seen in test_render_window). Kept loaded to the end (the
+// executable's definition wins over libc's for every library; cmake/M4face.cmake exports
+// it), those blocks are reachable again and nothing of theirs is reported.
+extern "C" int dlclose(void* handle);
+extern "C" int dlclose(void* /*handle*/) {
+  return 0;
+}

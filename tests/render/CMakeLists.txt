@@ -1,21 +1,21 @@
-# Tests of player/render/. GL tests run without leak detection: Mesa leaks by design
-# (docs/design.md §4, §5). One label per test: m4face_test passes LABELS through
-# gtest_discover_tests PROPERTIES, where a list would swallow the ENV that follows.
+# Tests of player/render/. Mesa's leaks are suppressed by name (cmake/lsan.supp), with leak
+# detection on (docs/design.md §4, §5). One label per test: m4face_test passes LABELS
+# through gtest_discover_tests PROPERTIES, where a list would swallow the ENV that follows.
 m4face_test(test_render_image SOURCES test_render_image.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_normals SOURCES test_render_normals.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_offscreen SOURCES test_render_offscreen.cpp alloc_counter.cpp DEPS m4face_render
-  LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS render)
 target_include_directories(test_render_offscreen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/src)
 target_compile_definitions(test_render_offscreen PRIVATE
   M4FACE_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 m4face_test(test_render_cull SOURCES test_render_cull.cpp DEPS m4face_render
-  LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS render)
 m4face_test(test_render_blend SOURCES test_render_blend.cpp DEPS m4face_render
-  LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS render)
 m4face_test(test_render_overlay SOURCES test_render_overlay.cpp DEPS m4face_render
-  LABELS render ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS render)
 m4face_test(test_render_window SOURCES test_render_window.cpp DEPS m4face_render
-  LABELS window ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS window)
 m4face_benchmark(bench_render SOURCES bench_render.cpp DEPS m4face_render)
 m4face_fuzz(fuzz_png SOURCES fuzz_png.cpp DEPS m4face_render
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_png)
