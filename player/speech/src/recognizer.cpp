@@ -97,19 +97,23 @@ Result<Decoder> make_decoder(const std::vector<std::string>& args) {
   return Decoder(ps);
 }
 
-// Decodes the utterance; false when the search found no complete result.
-bool decode(ps_decoder_t* ps, std::span<const int16_t> samples) {
-  if (ps_start_utt(ps) < 0) return false;
+// Decodes the utterance: its first segment, nullptr when the search found no complete
+// result. The caller runs the iterator to its end (segments; ps_seg_next frees it there).
+// ps_seg_iter is called once per utterance: the allphone search builds a new segment list
+// on each call and drops the previous one unfreed (720 bytes per recording, seen by
+// LeakSanitizer in `m4face lipsync`).
+ps_seg_t* decode(ps_decoder_t* ps, std::span<const int16_t> samples) {
+  if (ps_start_utt(ps) < 0) return nullptr;
   ps_process_raw(ps, samples.data(), samples.size(), FALSE, TRUE);
   ps_end_utt(ps);
   int32 score = 0;
-  const char* hyp = ps_get_hyp(ps, &score);
-  return hyp != nullptr && ps_seg_iter(ps) != nullptr;
+  if (ps_get_hyp(ps, &score) == nullptr) return nullptr;
+  return ps_seg_iter(ps);
 }
 
-PhonemeTimeline segments(ps_decoder_t* ps, double duration_s) {
+PhonemeTimeline segments(ps_seg_t* first, double duration_s) {
   PhonemeTimeline out;
-  for (ps_seg_t* s = ps_seg_iter(ps); s; s = ps_seg_next(s)) {
+  for (ps_seg_t* s = first; s; s = ps_seg_next(s)) {
     int sf = 0, ef = 0;
     ps_seg_frames(s, &sf, &ef);
     const char* w = ps_seg_word(s);
@@ -205,12 +209,13 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
                     "-logfn",       "/dev/null"});
   if (!ps.ok()) return ps.error();
   const double duration = static_cast<double>(samples.size()) / kRecognizerRate;
-  if (!decode(ps->get(), samples)) {
+  ps_seg_t* first = decode(ps->get(), samples);
+  if (!first) {
     // Nothing recognised: the whole recording is silence as far as the model can tell.
     PhonemeSegment sil{"SIL", {0}, 0, duration};
     return PhonemeTimeline{sil};
   }
-  PhonemeTimeline out = segments(ps->get(), duration);
+  PhonemeTimeline out = segments(first, duration);
   gate_silence(samples, out);
   return out;
 }
@@ -288,8 +293,8 @@ Result<PhonemeTimeline> align_transcript(std::span<const int16_t> samples,
          beam,      "-pbeam",       beam,    "-wbeam",     beam,     "-remove_silence", "no",
          "-dither", "yes",          "-seed", "1",          "-logfn", "/dev/null"});
     if (!ps.ok()) return ps.error();
-    if (decode(ps->get(), samples)) {
-      PhonemeTimeline out = segments(ps->get(), duration);
+    if (ps_seg_t* first = decode(ps->get(), samples)) {
+      PhonemeTimeline out = segments(first, duration);
       gate_silence(samples, out);
       return out;
     }
