@@ -120,14 +120,26 @@ function(m4face_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
-  set(props TIMEOUT ${A_TIMEOUT})
-  if(A_LABELS)
-    list(APPEND props LABELS "${A_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${A_TIMEOUT})
+  # LABELS and ENV are set by a second CTest include file, run after gtest's (which sets
+  # ${name}_TESTS to the discovered tests): gtest_discover_tests flattens its PROPERTIES
+  # into one list of names and values, where a value that is itself a list ("cli;player",
+  # two variables) came apart; LABELS "cli;player;gl" gave a property named "player", and
+  # four labels swallowed the ENVIRONMENT that followed (SDL_AUDIODRIVER=dummy was lost).
+  if(A_LABELS OR A_ENV)
+    set(props "")
+    if(A_LABELS)
+      string(APPEND props " LABELS [==[${A_LABELS}]==]")
+    endif()
+    if(A_ENV)
+      string(APPEND props " ENVIRONMENT [==[${A_ENV}]==]")
+    endif()
+    set(file ${CMAKE_CURRENT_BINARY_DIR}/${name}_properties.cmake)
+    file(WRITE ${file} "if(${name}_TESTS)\n"
+                       "  set_tests_properties(\${${name}_TESTS} PROPERTIES${props})\n"
+                       "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
   endif()
-  if(A_ENV)
-    list(APPEND props ENVIRONMENT "${A_ENV}")
-  endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 # m4face_benchmark(NAME bench_x SOURCES ... DEPS ...): a Google Benchmark program (not a test).

@@ -2,10 +2,12 @@
 // the default LeakSanitizer options, read before LSAN_OPTIONS (which can add to or override
 // them). They name the project's suppressions file (cmake/lsan.supp), so that every test,
 // fuzz replay and the command itself run with the same suppressions however they are
-// started (ctest, a test that runs the command, by hand).
+// started (ctest, a test that runs the command, by hand). print_suppressions=0: the
+// statistics of the suppressions that matched are not printed at exit, where they would
+// join the command's own stderr that the CLI tests compare (FaceCli, CliRender).
 extern "C" const char* __lsan_default_options();
 extern "C" const char* __lsan_default_options() {
-  return "suppressions=" M4FACE_LSAN_SUPPRESSIONS;
+  return "suppressions=" M4FACE_LSAN_SUPPRESSIONS ":print_suppressions=0";
 }
 
 // dlclose does nothing in the sanitizer build. LeakSanitizer looks for pointers in the

@@ -4,23 +4,20 @@
 m4face_test(test_cli_render
   SOURCES test_cli_render.cpp
   DEPS m4face_video_testing m4face_render m4face_drive m4face_face m4face_codec
-  LABELS "cli;player;gl"
-  ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS "cli;player;gl")
 m4face_test(test_cli_render_batch
   SOURCES test_cli_render_batch.cpp
   DEPS m4face_video_testing
-  LABELS "cli;player;gl"
-  ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS "cli;player;gl")
 m4face_test(test_cli_render_same
   SOURCES test_cli_render_same.cpp
   DEPS m4face_video_testing m4face_render m4face_drive m4face_face m4face_codec
-  LABELS "cli;player;gl"
-  ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS "cli;player;gl")
 m4face_test(test_cli_play
   SOURCES test_cli_play.cpp
   DEPS m4face_render
   LABELS "cli;player;window"
-  ENV ASAN_OPTIONS=detect_leaks=0 SDL_AUDIODRIVER=dummy)
+  ENV SDL_AUDIODRIVER=dummy)
 foreach(t test_cli_render test_cli_render_batch test_cli_render_same test_cli_play)
   target_compile_definitions(${t} PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(${t} m4face)
@@ -41,8 +38,7 @@ if(TARGET bench_render_mp4)
 endif()
 m4face_test(test_cli_hostile_player
   SOURCES test_cli_hostile_player.cpp
-  LABELS "cli;player;gl"
-  ENV ASAN_OPTIONS=detect_leaks=0)
+  LABELS "cli;player;gl")
 target_compile_definitions(test_cli_hostile_player PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
 add_dependencies(test_cli_hostile_player m4face)
 if(TARGET m4face_default_head)

@@ -17,8 +17,7 @@ if(TARGET m4face_render)
   m4face_test(test_face_golden
     SOURCES test_face_golden.cpp
     DEPS m4face_face m4face_render
-    LABELS gl
-    ENV "ASAN_OPTIONS=detect_leaks=0")
+    LABELS gl)
   if(TARGET m4face_default_head)
     add_dependencies(test_face_golden m4face_default_head)
   endif()
@@ -26,8 +25,7 @@ if(TARGET m4face_render)
     m4face_test(test_face_looks
       SOURCES test_face_looks.cpp
       DEPS m4face_face m4face_render m4face_drive m4face_codec
-      LABELS gl
-      ENV "ASAN_OPTIONS=detect_leaks=0")
+      LABELS gl)
     if(TARGET m4face_default_head)
       add_dependencies(test_face_looks m4face_default_head)
     endif()
@@ -35,8 +33,7 @@ if(TARGET m4face_render)
     m4face_test(test_face_complete_looks
       SOURCES test_complete_looks.cpp
       DEPS m4face_face m4face_render m4face_drive m4face_codec OpenMeshCore OpenMeshTools
-      LABELS gl
-      ENV "ASAN_OPTIONS=detect_leaks=0")
+      LABELS gl)
   endif()
 endif()
 # complete_face on skin-only and coarse faces; the added parts driven by their FAPs.
@@ -51,8 +48,7 @@ endif()
 m4face_test(test_face_cli
   SOURCES test_face_cli.cpp
   DEPS m4face_face m4face_render nlohmann_json::nlohmann_json
-  LABELS cli
-  ENV "ASAN_OPTIONS=detect_leaks=0")
+  LABELS cli)
 target_compile_definitions(test_face_cli PRIVATE M4FACE_CLI="$<TARGET_FILE:m4face>")
 add_dependencies(test_face_cli m4face)
 m4face_fuzz(fuzz_face_description

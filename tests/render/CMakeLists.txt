@@ -1,6 +1,5 @@
 # Tests of player/render/. Mesa's leaks are suppressed by name (cmake/lsan.supp), with leak
-# detection on (docs/design.md §4, §5). One label per test: m4face_test passes LABELS
-# through gtest_discover_tests PROPERTIES, where a list would swallow the ENV that follows.
+# detection on (docs/design.md §4, §5).
 m4face_test(test_render_image SOURCES test_render_image.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_normals SOURCES test_render_normals.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_offscreen SOURCES test_render_offscreen.cpp alloc_counter.cpp DEPS m4face_render

@@ -10,6 +10,12 @@ m4face_test(test_speech_cli SOURCES test_speech_cli.cpp
   LABELS "speech;cli;player;gl"
   ENV ASAN_OPTIONS=detect_leaks=0 SDL_AUDIODRIVER=dummy
   TIMEOUT 600)
+# Leak detection is still off here: `m4face lipsync` without --text (PocketSphinx's
+# allphone search) leaks the segment list that ps_seg_iter builds, 720 bytes per recording,
+# though m4face calls ps_seg_iter once and runs it to its end. The default (fast) unwinder
+# shows only libsphinxbase's __ckd_calloc__ in that stack, so the only possible suppression
+# names every allocation of PocketSphinx, m4face's misuse included (the iterator that
+# decode() left unfreed, fixed in player/speech/src/recognizer.cpp, had the same stack).
 target_compile_definitions(test_speech_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
 add_dependencies(test_speech_cli m4face)
 if(TARGET m4face_default_head)
