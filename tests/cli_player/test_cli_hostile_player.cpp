@@ -41,6 +41,18 @@ class CliHostilePlayer : public CliPlayerTest {
     EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
     return pid;
   }
+  // `m4face <args>` with stdout going to `out` (a device such as /dev/full), stderr captured.
+  Ran run_to(const std::string& args, const std::string& out) {
+    const std::string err = path("stderr.txt");
+    const int status = std::system(
+        ("timeout 60 " + quote(M4FACE_CLI_PATH) + " " + args + " >" + out + " 2>" + quote(err))
+            .c_str());
+    Ran r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err);
+    fs::remove(err);
+    return r;
+  }
   static int wait_status(pid_t pid) {
     int status = 0;
     EXPECT_EQ(waitpid(pid, &status, 0), pid);
@@ -235,6 +247,63 @@ TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("cannot go to stdout"), std::string::npos) << r.err;
   EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
+}
+
+// An MP4 needs a regular file (its index goes at the front once every frame is known): a
+// device is refused up front as a usage error, and the device stays a device.
+TEST_F(CliHostilePlayer, RenderToADeviceIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  Ran r = run("render " + quote(path("in.fap")) + " --size 64x48 -o /dev/null");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("/dev/null: is not a regular file; an MP4 is written to a regular file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
+}
+
+// An OBJ on stdout that cannot be written (/dev/full) is a failure, said once.
+TEST_F(CliHostilePlayer, ExportToAFullStdoutFails) {
+  write_synthetic_fap(path("in.fap"), 3);
+  Ran r = run_to("export " + quote(path("in.fap")) + " --frame 2 -o -", "/dev/full");
+  EXPECT_EQ(r.code, 1) << r.err;
+  size_t said = 0;
+  for (size_t at = r.err.find("No space left on device"); at != std::string::npos;
+       at = r.err.find("No space left on device", at + 1))
+    ++said;
+  EXPECT_EQ(said, 1u) << r.err;  // twice before: export's own error, then main's check
+  EXPECT_NE(r.err.find("cannot write to stdout: No space left on device"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(entries(), std::vector<std::string>{"in.fap"});
+}
+
+// A full disk during export --all: the write error is reported and nothing is left, neither
+// the new folder nor the staging folder nor a partial frame. A full disk is made portably,
+// without root or a small file system, by a file size limit (RLIMIT_FSIZE, 32 KB; each OBJ
+// of the default head is about 1 MB) with SIGXFSZ ignored, so that write() fails with EFBIG
+// as it fails with ENOSPC on a full disk.
+TEST_F(CliHostilePlayer, ExportAllOnAFullDiskLeavesNothing) {
+  write_synthetic_fap(path("in.fap"), 4);
+  const std::string full_disk = "trap '' XFSZ; ulimit -f 64; timeout 60";
+  Ran r =
+      run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")), "", full_disk);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("write error: File too large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("frames")));
+  EXPECT_TRUE(find(".export-").empty());
+  EXPECT_TRUE(find(".obj").empty());
+  // An existing folder keeps what it held, and only that.
+  fs::create_directories(path("frames"));
+  file("frames/keep.txt", "mine");
+  r = run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")), "", full_disk);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(entries("frames"), std::vector<std::string>{"keep.txt"});
+  EXPECT_TRUE(find(".export-").empty());
+  // The same export without the limit writes every frame: the limit was the only failure.
+  r = run("export " + quote(path("in.fap")) + " --all -o " + quote(path("frames")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(entries("frames").size(), 5u);
 }
 
 // SIGHUP, SIGQUIT and SIGTERM in the middle of a render leave nothing: no MP4, no
