@@ -17,6 +17,8 @@
 #include <optional>
 #include <thread>
 
+#include <time.h>
+
 #include "m4face/conformance/probe.h"
 #include "m4face/drive/high_level.h"
 #include "m4face/drive/muscles.h"
@@ -185,6 +187,23 @@ constexpr double kEsMinMm = 40, kEsMaxMm = 90;  // fapu.scale: ES0 in millimetre
 
 // ---- the FAP checks, per FAP, on one worker's drivers --------------------------------
 
+// The calling thread's CPU time, seconds.
+double thread_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Adds the calling thread's CPU time from construction to destruction to `into`.
+struct CpuTimer {
+  double& into;
+  double start = thread_cpu();
+  explicit CpuTimer(double& t) : into(t) {}
+  ~CpuTimer() { into += thread_cpu() - start; }
+  CpuTimer(const CpuTimer&) = delete;
+  CpuTimer& operator=(const CpuTimer&) = delete;
+};
+
 struct Worker {
   std::unique_ptr<drive::Driver> verdict, other;  // verdict: the guard as judged
   std::unique_ptr<FapProber> verdict_probe, other_probe;
@@ -194,6 +213,7 @@ struct Worker {
   std::vector<float> prev, cur;
   std::vector<double> path, max_step;
   std::vector<int> max_at;
+  FaceCheckTimings timings;  // this worker's share
 };
 
 struct FapOutcome {
@@ -282,7 +302,11 @@ double step(const float* a, const float* b) {
 void zero_pose(const face::FaceModel& face, Worker& w) {
   if (!w.zero.empty()) return;
   w.zero.resize(face.positions.size());
-  w.verdict->apply(drive::FapValues{}, w.zero, {});
+  {
+    CpuTimer t(w.timings.ramp_apply);
+    w.verdict->apply(drive::FapValues{}, w.zero, {});
+  }
+  ++w.timings.ramp_applies;
   for (size_t v = 0; v < face.vertex_count(); ++v)
     w.zero_finite = w.zero_finite && std::isfinite(step(&face.positions[v * 3], &w.zero[v * 3]));
 }
@@ -307,8 +331,13 @@ bool run_ramp(const face::FaceModel& face, Worker& w, int fap, double limit,
     drive::FapValues values;
     const double value = limit * k / steps;
     values.at(fap) = value;
-    w.verdict->apply(values, w.cur, {});
+    {
+      CpuTimer t(w.timings.ramp_apply);
+      w.verdict->apply(values, w.cur, {});
+    }
+    ++w.timings.ramp_applies;
     pose(value, std::span<const float>(w.cur));
+    CpuTimer t(w.timings.ramp_steps);
     for (size_t v = 0; v < nv; ++v) {
       const float* a = &w.prev[v * 3];
       const float* b = &w.cur[v * 3];
@@ -385,11 +414,24 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
   std::vector<std::optional<ProbeResult>> probed(fr.size());
   auto on_ramp = [&](double value, std::span<const float> positions) {
     for (size_t i = 0; i < fr.size(); ++i)
-      if (!probed[i] && fr[i] * range == value)
+      if (!probed[i] && fr[i] * range == value) {
+        CpuTimer t(w.timings.probe_measure);
         probed[i] = w.verdict_probe->measure(fap, value, positions);
+      }
   };
   auto probe = [&](size_t i) -> const ProbeResult& {
-    if (!probed[i]) probed[i] = w.verdict_probe->probe(fap, fr[i] * range);
+    if (!probed[i]) {
+      // FapProber::probe is apply + measure: timed apart, as the ramps' are.
+      drive::FapValues values;
+      values.at(fap) = fr[i] * range;
+      {
+        CpuTimer t(w.timings.probe_apply);
+        w.verdict->apply(values, w.cur, {});
+      }
+      ++w.timings.probe_applies;
+      CpuTimer t(w.timings.probe_measure);
+      probed[i] = w.verdict_probe->measure(fap, fr[i] * range, w.cur);
+    }
     return *probed[i];
   };
 
@@ -417,7 +459,12 @@ FapOutcome check_one_fap(const face::FaceModel& face, Worker& w, int fap,
     sample.measured = r.along_measured * k;
     sample.folds = r.flipped;
     if (x.at_limit) {
-      const ProbeResult u = w.other_probe->probe(fap, value);
+      ProbeResult u;
+      {
+        CpuTimer t(w.timings.other_apply);
+        u = w.other_probe->probe(fap, value);
+      }
+      ++w.timings.other_applies;
       x.guarded = s.fold_guard_verdict ? r.flipped : u.flipped;
       x.unguarded = s.fold_guard_verdict ? u.flipped : r.flipped;
       sample.folds = x.guarded;
@@ -1206,6 +1253,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   std::vector<Status> made(threads);
   auto make = [&](size_t t) {
     Worker& w = workers[t];
+    CpuTimer timer(w.timings.drivers_workers);
     for (bool verdict : {true, false}) {
       std::unique_ptr<drive::Driver>& d = verdict ? w.verdict : w.other;
       if (d) continue;
@@ -1221,8 +1269,12 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
     w.other_probe = std::make_unique<FapProber>(*w.other, cs);
   };
   {
-    auto first =
-        drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+    Result<std::unique_ptr<drive::Driver>> first = Error{};
+    {
+      CpuTimer timer(workers[0].timings.drivers_first);
+      first =
+          drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+    }
     if (!first.ok()) return first.error();
     workers[0].verdict = std::move(*first);
     std::vector<std::jthread> pool;
@@ -1233,6 +1285,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
     if (!st.ok()) return st.error();
 
   std::vector<FapOutcome> outcomes(faps.size());
+  std::vector<double> fap_seconds(faps.size(), 0);
   FaceCheck high_level, muscles;
   std::atomic<size_t> next{0};
   std::mutex progress_mutex;
@@ -1245,15 +1298,20 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
             std::lock_guard lock(progress_mutex);
             s.progress(fap_item(faps[i]));
           }
+          CpuTimer timer(fap_seconds[i]);
           outcomes[i] = check_one_fap(face, w, faps[i], s);
           break;
         }
-        case Task::kHighLevel:
+        case Task::kHighLevel: {
+          CpuTimer timer(w.timings.high_level);
           high_level_checks(face, *w.verdict, s, high_level);
           break;
-        case Task::kMuscles:
+        }
+        case Task::kMuscles: {
+          CpuTimer timer(w.timings.muscles);
           muscle_checks(face, s, temp.path, muscles);
           break;
+        }
       }
     }
   };
@@ -1304,6 +1362,24 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  FaceCheckTimings& tm = out.timings;
+  for (const Worker& w : workers) {
+    const FaceCheckTimings& x = w.timings;
+    tm.drivers_first += x.drivers_first;
+    tm.drivers_workers += x.drivers_workers;
+    tm.ramp_apply += x.ramp_apply;
+    tm.ramp_steps += x.ramp_steps;
+    tm.probe_apply += x.probe_apply;
+    tm.probe_measure += x.probe_measure;
+    tm.other_apply += x.other_apply;
+    tm.high_level += x.high_level;
+    tm.muscles += x.muscles;
+    tm.ramp_applies += x.ramp_applies;
+    tm.probe_applies += x.probe_applies;
+    tm.other_applies += x.other_applies;
+  }
+  for (size_t i = 0; i < faps.size(); ++i) tm.per_fap.emplace_back(faps[i], fap_seconds[i]);
+  tm.wall = seconds;
   int applicable = 0;
   for (const FapCurve& c : out.faps) applicable += c.applicable;
   out.report.notes.push_back(fmt("face: %zu vertices, %zu triangles, %zu parts; ES0 %.4g mm",

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include "coarse_face.h"
+#include "m4face/conformance/probe.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
 #include "test_faces.h"
@@ -203,6 +205,49 @@ TEST(FaceCheck, FoldGuardOffIsTheVerdictOnlyWhenAsked) {
     EXPECT_EQ(a.folds_unguarded, b.folds_unguarded);
   }
   EXPECT_EQ(failed(on->report, kFapFoldsId), 0) << failures(on->report);
+}
+
+// check_face deforms each pose once and measures it (ramp steps and values off the ramps
+// alike): what it reports at every value is what the probe measures driving that value
+// alone (FapProber::probe, the plain way), and its timings count what it did.
+TEST(FaceCheck, EveryValueMeasuresWhatTheProbeMeasuresAlone) {
+  FaceCheckSettings s;
+  s.faps = {3, 19, 48};
+  s.muscles = false;
+  auto r = check_face(procedural(), s);
+  ASSERT_TRUE(r.ok());
+  auto driver = drive::Driver::create(procedural());
+  ASSERT_TRUE(driver.ok());
+  FapProber prober(**driver);
+  size_t values = 0;
+  for (const FapCurve& c : r->faps) {
+    ASSERT_TRUE(c.applicable) << c.fap;
+    ASSERT_EQ(c.samples.size(), ConformanceSettings{}.fractions.size());
+    const double k = c.unit == "rad" ? 1 : procedural().unit_mm;
+    for (const FapSample& x : c.samples) {
+      const ProbeResult p = prober.probe(c.fap, x.value);
+      EXPECT_NEAR(x.expected, p.along_expected * k, 1e-12 * (1 + std::abs(x.expected)))
+          << "FAP " << c.fap << " at " << x.value;
+      EXPECT_NEAR(x.measured, p.along_measured * k, 1e-9 * (1 + std::abs(x.measured)))
+          << "FAP " << c.fap << " at " << x.value;
+      EXPECT_EQ(x.folds, p.flipped) << "FAP " << c.fap << " at " << x.value;
+      ++values;
+    }
+  }
+  EXPECT_EQ(values, 24u);
+  const FaceCheckTimings& t = r->timings;
+  ASSERT_EQ(t.per_fap.size(), 3u);
+  EXPECT_EQ(t.per_fap[0].first, 3);
+  EXPECT_GT(t.per_fap[0].second, 0);
+  // FAP 3 is unidirectional: one ramp of 50 steps; 19 and 48 two each; a zero pose per worker.
+  EXPECT_GE(t.ramp_applies, 5 * 50 + 1);
+  EXPECT_LE(t.ramp_applies, 5 * 50 + 3);
+  // Off the ramps: 1/64 and 1/8 of each direction, and FAP 3's negatives -1 and -1/2.
+  EXPECT_EQ(t.probe_applies, 3 * 4 + 2);
+  EXPECT_EQ(t.other_applies, 3 * 2);  // at the two limits
+  EXPECT_GT(t.ramp_apply, 0);
+  EXPECT_GT(t.wall, 0);
+  EXPECT_EQ(t.muscles, 0);
 }
 
 // ---- faces of every shape -----------------------------------------------------------

@@ -2,8 +2,11 @@
 // defined in conformance/README.md, "Face checks").
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <string_view>
 
 #include "cmd_player_check.h"
 #include "cmd_player_check_face_report.h"
@@ -20,6 +23,47 @@ namespace m4face::cli {
                                     const face::FaceModel&, const drive::DriverSettings&) {
   return fail("check", "--report " + opts.report_dir + ": the HTML report is not in this build");
 }
+
+namespace {
+
+// M4FACE_TIMINGS=1: where the face checks' time went (conformance::FaceCheckTimings), on
+// stderr.
+void print_face_timings(const conformance::FaceCheckTimings& t) {
+  const char* env = std::getenv("M4FACE_TIMINGS");
+  if (!env || std::string_view(env).empty() || std::string_view(env) == "0") return;
+  const double cpu = t.drivers_first + t.drivers_workers + t.ramp_apply + t.ramp_steps +
+                     t.probe_apply + t.probe_measure + t.other_apply + t.high_level + t.muscles;
+  auto row = [&](const char* what, double sec, int64_t n) {
+    std::fprintf(stderr, "m4face check: timings: %-44s %8.2f s CPU %5.1f%%", what, sec,
+                 cpu > 0 ? 100 * sec / cpu : 0.0);
+    if (n > 0)
+      std::fprintf(stderr, "  (%lld, %.2f ms each)", static_cast<long long>(n),
+                   1e3 * sec / static_cast<double>(n));
+    std::fprintf(stderr, "\n");
+  };
+  row("first driver (coefficients or cache)", t.drivers_first, 0);
+  row("the workers' drivers", t.drivers_workers, 0);
+  row("ramps: the verdict driver's apply", t.ramp_apply, t.ramp_applies);
+  row("ramps: paths and steps", t.ramp_steps, 0);
+  row("values off the ramps: apply", t.probe_apply, t.probe_applies);
+  row("measuring the values (motion, locality, folds)", t.probe_measure, 0);
+  row("limits: the other driver (apply + measure)", t.other_apply, t.other_applies);
+  row("visemes and expressions", t.high_level, 0);
+  row("muscle expressions (their drivers too)", t.muscles, 0);
+  std::fprintf(stderr, "m4face check: timings: %.2f s CPU in all, %.2f s wall\n", cpu, t.wall);
+  std::vector<std::pair<int, double>> by = t.per_fap;
+  std::sort(by.begin(), by.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::string top;
+  for (size_t i = 0; i < by.size() && i < 10; ++i) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%sFAP %d %.1f s", i ? ", " : "", by[i].first, by[i].second);
+    top += buf;
+  }
+  if (!top.empty())
+    std::fprintf(stderr, "m4face check: timings: slowest FAPs (CPU): %s\n", top.c_str());
+}
+
+}  // namespace
 
 int check_face(const CheckOptions& opts, conformance::Report& report) {
   constexpr const char* kCmd = "check";
@@ -65,6 +109,7 @@ int check_face(const CheckOptions& opts, conformance::Report& report) {
     auto r = conformance::check_face(face, s);
     if (show_progress) std::fprintf(stderr, "\r\033[K");
     if (!r.ok()) return fail(kCmd, r.error().to_string());
+    print_face_timings(r->timings);
     check.faps = std::move(r->faps);
     check.poses = std::move(r->poses);
     check.report.append(r->report);

@@ -104,8 +104,27 @@ struct Pose {
   bool pass = true;  // its checks passed
 };
 
+// Where check_face()'s time went: CPU seconds of the threads that did each part (summed
+// over the workers; the machine's load does not inflate them as it does wall time), and
+// the wall time of the whole. `m4face check` prints them with M4FACE_TIMINGS=1.
+struct FaceCheckTimings {
+  double wall = 0;             // check_face, start to end
+  double drivers_first = 0;    // the first driver: control points, coefficients or the cache
+  double drivers_workers = 0;  // the workers' drivers (from the cache) and probes
+  double ramp_apply = 0;       // fap.continuity: the verdict driver's apply on the ramps
+  double ramp_steps = 0;       // fap.continuity: each vertex's path and largest step
+  double probe_apply = 0;      // the verdict driver's apply at values off the ramps
+  double probe_measure = 0;    // measuring each value (motion, locality, finite, folds)
+  double other_apply = 0;      // the other driver (guard the other way) at the limits
+  double high_level = 0;       // visemes and expressions
+  double muscles = 0;          // muscle expressions (their drivers included)
+  int64_t ramp_applies = 0, probe_applies = 0, other_applies = 0;
+  std::vector<std::pair<int, double>> per_fap;  // (FAP, CPU seconds of its job), FAP order
+};
+
 struct FaceCheck {
   Report report;               // kind "face"
+  FaceCheckTimings timings;    // check_face's
   std::vector<FapCurve> faps;  // FAPs checked, in FAP order
   std::vector<Pose> poses;     // fap poses (failing first), visemes 0-14, expressions 1-6
   // With a stream: frames played and the (0-based) frames that folded or had NaN.
