@@ -16,9 +16,13 @@
 //     a fraction of the head's angle that fades from 1 at the chin to 0 at its base;
 //  5. normals from the deformed triangles.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <limits>
+#include <numeric>
+#include <thread>
 #include <utility>
 
 #include "coefficient_cache.h"
@@ -347,7 +351,8 @@ class DeformerImpl final : public Deformer {
       }
     }
     coef_.resize(plans_.size());
-    for (size_t i = 0; i < plans_.size(); ++i) {
+    std::vector<Status> made(plans_.size());
+    auto region = [&](size_t i) -> Status {
       const RegionPlan& p = plans_[i];
       std::vector<double> queries;
       queries.reserve(3 * (p.vertices.size() + p.outgoing.size()));
@@ -366,7 +371,35 @@ class DeformerImpl final : public Deformer {
         return e;
       }
       split_rows(all, p.vertices.size(), coef_[i]);
+      return {};
+    };
+    // The regions are independent (each its own triangulation): they are computed on the
+    // machine's cores, largest first, each by one thread exactly as alone; the first
+    // region that fails (in plan order) is the error.
+    std::vector<size_t> order(plans_.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return plans_[a].vertices.size() > plans_[b].vertices.size();
+    });
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      for (size_t j = next++; j < order.size(); j = next++) {
+        try {
+          made[order[j]] = region(order[j]);
+        } catch (const std::exception& e) {
+          made[order[j]] = make_error(ErrorKind::kInvalid, std::string("region: ") + e.what());
+        }
+      }
+    };
+    {
+      const size_t threads =
+          std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), plans_.size());
+      std::vector<std::jthread> pool;
+      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+      work();
     }
+    for (Status& st : made)
+      if (!st) return st.error();
     // The cache only saves time: failing to write it does not fail the deformer.
     if (!path.empty()) (void)save_coefficients(path, key, plans_, coef_);
     return {};

@@ -90,6 +90,12 @@ Status sibson_coordinates(std::span<const double> sites, std::span<const double>
       const auto result = CGAL::sibson_natural_neighbor_coordinates_3(
           dt, point, std::back_inserter(coords), norm, start);
       if (!result.third || !(norm > 0)) continue;
+      // CGAL lists the neighbours in an order that follows the addresses of its vertices
+      // (which differ from process to process and thread to thread): in the order of the
+      // sites instead, so that the sums below, the retries they decide and the rows'
+      // order are the same in every run.
+      std::sort(coords.begin(), coords.end(),
+                [](const auto& a, const auto& b) { return a.first->info() < b.first->info(); });
       // Inexact constructions can leave weights of about -1e-17 on neighbours whose cell
       // barely touches the query's: clamp them and renormalise.
       double sum = 0;
