@@ -63,7 +63,9 @@ for run in range(runs):
                 sys.stderr.write(f"{os.path.relpath(p)} check --face {f}:\n" + "".join(
                     l + "\n" for l in r.stderr.splitlines() if "timings:" in l))
             checks = json.loads(r.stdout)["checks"]
-            verdicts.setdefault((p, f), [(c.get("id"), c.get("item"), c.get("value"), c.get("pass"))
+            # face.load's item is the face's path (the default head's is the build's).
+            verdicts.setdefault((p, f), [(c.get("id"), c.get("id") == "face.load" or c.get("item"),
+                                          c.get("value"), c.get("pass"), c.get("measured"))
                                          for c in checks])
 med = statistics.median
 names = [os.path.relpath(p) for p in programs]
@@ -77,7 +79,15 @@ for f in faces:
     print(f"  {f} goal {goals[f]} s wall: " + ", ".join(
         f"{n} {'met' if med(walls[(p, f)]) < goals[f] else 'not met'}" for p, n in zip(programs, names)))
     for p, n in zip(programs[1:], names[1:]):
-        same = verdicts[(p, f)] == verdicts[(programs[0], f)]
-        print(f"  {f}: {n}'s verdicts {'are the same as' if same else 'DIFFER from'} {names[0]}'s")
+        a, b = verdicts[(programs[0], f)], verdicts[(p, f)]
+        same = len(a) == len(b) and all(x[:4] == y[:4] for x, y in zip(a, b))
+        worst, what = 0.0, ""
+        for x, y in zip(a, b):
+            if isinstance(x[4], (int, float)) and isinstance(y[4], (int, float)) and x[4] != y[4]:
+                d = abs(x[4] - y[4]) / max(abs(x[4]), abs(y[4]))
+                if d > worst:
+                    worst, what = d, f" ({x[0]} {x[1]} at {x[2]}: {x[4]:.6g} vs {y[4]:.6g})"
+        print(f"  {f}: {n}'s verdicts {'are the same as' if same else 'DIFFER from'} {names[0]}'s;"
+              f" measured values differ by at most {worst:.3g} relative{what}")
 EOF
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
