@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "region_plan.h"
 #include "sibson.h"
@@ -45,6 +46,42 @@ TEST(Sibson, RandomSitesInABox) {
   SparseRows rows;
   ASSERT_TRUE(sibson_coordinates(sites, queries, rows).ok());
   expect_sibson_properties(sites, queries, rows, 1e-9 * 2 * std::sqrt(3.0));
+}
+
+// Each row lists its neighbours in the order of the sites (not in the order of CGAL's
+// vertex addresses, which changes from run to run and thread to thread), and the same
+// sites and queries give the same rows, also when computed on several threads at once.
+TEST(Sibson, RowsAreInSiteOrderAndTheSameOnEveryThread) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> sites;
+  for (int c = 0; c < 8; ++c) {
+    sites.insert(sites.end(), {c & 1 ? 1.0 : -1.0, c & 2 ? 1.0 : -1.0, c & 4 ? 1.0 : -1.0});
+  }
+  // A regular grid of sites (cospherical, degenerate) and random ones.
+  for (int i = 0; i < 27; ++i)
+    sites.insert(sites.end(), {0.5 * (i % 3 - 1), 0.5 * (i / 3 % 3 - 1), 0.5 * (i / 9 - 1)});
+  for (int i = 0; i < 3 * 20; ++i) sites.push_back(u(rng));
+  std::vector<double> queries;
+  for (int i = 0; i < 3 * 400; ++i) queries.push_back(0.99 * u(rng));
+  SparseRows a;
+  ASSERT_TRUE(sibson_coordinates(sites, queries, a).ok());
+  for (size_t q = 0; q < a.rows(); ++q)
+    for (uint32_t e = a.offsets[q] + 1; e < a.offsets[q + 1]; ++e)
+      ASSERT_LT(a.indices[e - 1], a.indices[e]) << "query " << q;
+  SparseRows b[2];
+  bool ok[2] = {false, false};
+  {
+    std::jthread t([&] { ok[1] = sibson_coordinates(sites, queries, b[1]).ok(); });
+    ok[0] = sibson_coordinates(sites, queries, b[0]).ok();
+  }
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(ok[k]);
+    EXPECT_EQ(b[k].offsets, a.offsets);
+    EXPECT_EQ(b[k].indices, a.indices);
+    ASSERT_EQ(b[k].weights.size(), a.weights.size());
+    for (size_t e = 0; e < a.weights.size(); ++e) ASSERT_NEAR(b[k].weights[e], a.weights[e], 1e-15);
+  }
 }
 
 TEST(Sibson, QueryOnASiteHasOneNeighbour) {
