@@ -252,11 +252,12 @@ TEST(CompleteFace, TeethAndTongueSitBehindTheLipsSizedByTheMouth) {
   EXPECT_GT(up.hi.x, 0.35 * mw);
   EXPECT_LT(up.hi.x, 0.75 * mw);
   EXPECT_NEAR(up.hi.x, -up.lo.x, 0.02 * mw);
-  // The upper crowns' edges just below the slit, roots above it; the lower below.
+  // The upper crowns' edges just below the slit, roots above it; the lower edges at most a
+  // quarter of MNS0 over it (behind the upper teeth: an overbite), the roots below.
   EXPECT_LT(up.lo.y, y_slit);
   EXPECT_GT(up.lo.y, y_slit - 0.3 * mns);
   EXPECT_GT(up.hi.y, y_slit + 0.3 * mns);
-  EXPECT_LT(lo.hi.y, y_slit + 0.1 * mns);
+  EXPECT_LT(lo.hi.y, y_slit + 0.25 * mns);
   EXPECT_LT(lo.lo.y, y_slit - 0.3 * mns);
   // Feature points on them.
   for (const char* n : {"9.8", "9.10"})
