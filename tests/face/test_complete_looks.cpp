@@ -2,11 +2,12 @@
 // procedural head's skin and the coarse ~100-vertex face), neutral and with the mouth open
 // (viseme 10 "A:"), front, driven through the FAP driver. M4FACE_UPDATE_GOLDEN=1 rewrites
 // the PNGs under tests/face/golden/ instead of comparing; M4FACE_LOOK_DIR=DIR also writes
-// 640x480 pictures there to look at. LOOK at them before committing.
+// 1280x960 pictures there to look at (front and three-quarter). LOOK at them before committing.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../conformance/coarse_face.h"
@@ -102,10 +103,16 @@ TEST_P(CompletedLooks, MatchesGolden) {
   (*driver)->apply(frame, positions, {});
   render::DrawOptions o;
   if (const char* dir = std::getenv("M4FACE_LOOK_DIR")) {
-    auto big = render::render_still(f, positions, o, 640, 480);
-    if (big.ok()) {
-      ASSERT_TRUE(
-          render::write_png(std::string(dir) + "/completed_" + c.name + ".png", big.value()).ok());
+    for (auto [view, suffix] :
+         {std::pair{render::View::kFront, ""}, std::pair{render::View::kThreeQuarter, "_tq"}}) {
+      render::DrawOptions look;
+      look.camera.view = view;
+      auto big = render::render_still(f, positions, look, 1280, 960);
+      if (big.ok()) {
+        ASSERT_TRUE(render::write_png(std::string(dir) + "/completed_" + c.name + suffix + ".png",
+                                      big.value())
+                        .ok());
+      }
     }
   }
   auto img = render::render_still(f, positions, o, kW, kH);

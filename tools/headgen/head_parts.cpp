@@ -731,14 +731,21 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   q.push(mouth_seed);
   seen[mouth_seed] = 1;
   const double z_lips = lips.upper_inner[lips.upper_inner.size() / 2].z;
+  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
   while (!q.empty()) {
     const uint32_t v = q.front();
     q.pop();
     const Vec3 p = skin.positions[v];
     // Lip-coloured at the lips' inner edge, dark red within 3 mm, nearly black 1.2 cm in: a
     // cavity that stays dark when the jaw opens.
+    // The cheeks' insides beyond the mouth's corners, up to 5 cm in, stay dark red (a quarter
+    // of the way to black): seen past the far teeth in three-quarter view, black there read
+    // as a hole in the face.
     const double depth = std::clamp((z_lips - p.z) / 0.012, 0.0, 1.0);
-    skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth);
+    const double side = std::clamp((std::abs(p.x) - 0.8 * half_w) / (0.5 * half_w), 0.0, 1.0) *
+                        std::clamp((p.z - (z_lips - 0.05)) / 0.015, 0.0, 1.0);
+    skin.colors[v] =
+        mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth * (1 - 0.75 * side));
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
@@ -754,7 +761,6 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // The throat's back wall, 10 cm in, faces the open mouth and is reached over no inward-
   // facing vertex: lit in skin colour, it showed pale between the teeth. Everything hidden
   // from the front deep behind the lips, within the mouth's width, is the mouth's inside.
-  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
   const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2].y +
                                lips.lower_inner[lips.lower_inner.size() / 2].y);
   for (uint32_t v = 0; v < skin.positions.size(); ++v) {

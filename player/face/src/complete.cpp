@@ -431,6 +431,8 @@ constexpr std::array<Tooth, 6> kLowerSet{{{5.4, 8.6, 5.8, 0.35},
 constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
     kTongue{0.62f, 0.29f, 0.31f, 1};
 
+constexpr double kLean = 0.35;
+
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
 // outward normal n, height h from the biting edge toward the root.
 void add_crown(Mesh& m, V edge_mid, V t, V n, double w, double th, double h, bool upper,
@@ -448,7 +450,10 @@ void add_crown(Mesh& m, V edge_mid, V t, V n, double w, double th, double h, boo
     const double c = pw(std::sin(eta), e1);
     const double k = 1 - (1 - taper) * (1 - c) * 0.5;
     const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
-    const V q = edge_mid + t * (0.5 * w * a) + n * across + up * (0.5 * h * (c + 1));
+    // Leaning back toward the root by kLean of the height (the incisors' labial tilt: the
+    // edge comes forward under the lip while the neck clears the lip's inside).
+    const V q = edge_mid + t * (0.5 * w * a) + n * (across - kLean * 0.5 * h * (c + 1)) +
+                up * (0.5 * h * (c + 1));
     const double cc = (c + 1) * 0.5;
     Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
     col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
@@ -480,24 +485,37 @@ struct Teeth {
 Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, double narrow) {
   Teeth out;
   Mesh& m = out.mesh;
-  const double half_w = (0.62 * a.half_w + 8 * s.w) * (upper ? 1.0 : 0.95) * narrow;
+  // As wide at the molars as a real arch (the MakeHuman mouth's 2.6 cm to the cheek's
+  // inside; 8 mm narrower, the far buccal corridor showed as a black void in three-quarter
+  // view).
+  const double half_w = (0.62 * a.half_w + 14 * s.w) * (upper ? 1.0 : 0.95) * narrow;
   const double depth = 30 * s.w;
   const double z_front = a.z_lips - (upper ? 4.5 : 7.2) * s.w - back;
-  const double k = depth / (half_w * half_w);
-  // The lower edges 1.7 mm over the upper ones' (an overbite): still under the lower lip at
-  // neutral, over it when the jaw opens (1.5 mm under the slit, the lower lip hid all but
-  // the canines at viseme aa).
-  const double y_edge = upper ? a.y_slit - 2.5 * s.h : a.y_slit - 0.8 * s.h;
+  // The arch: z = z_front - depth (|x| / half_w)^2.6, and its slope: flat across the
+  // incisors, the canines 8 mm back, as a real arch. (A parabola put the canines 12 mm
+  // back, so deep that in three-quarter view the near lip hid them and half the front.)
+  constexpr double power = 2.6;
+  const auto arch = [&](double x) { return depth * std::pow(std::abs(x) / half_w, power); };
+  const auto slope = [&](double x) {
+    return (x < 0 ? -1.0 : 1.0) * depth * power * std::pow(std::abs(x) / half_w, power - 1) /
+           half_w;
+  };
+  // The lower edges 5 mm over the upper ones' (an overbite): behind the upper teeth at
+  // neutral, 2 mm over the lower lip when the jaw opens (0.8 mm under the slit, the lower
+  // lip's rim hid the lower incisors at viseme aa, and the tongue showed over them). The
+  // upper edges 3 mm under the slit: the upper incisors show under the lip.
+  const double y_edge = upper ? a.y_slit - 3.0 * s.h : a.y_slit + 2.0 * s.h;
   const auto& set = upper ? kUpperSet : kLowerSet;
   constexpr int kSteps = 200;
   std::vector<double> arc(kSteps + 1, 0.0);
   for (int i = 1; i <= kSteps; ++i) {
     const double x0 = half_w * (i - 1) / kSteps, x1 = half_w * i / kSteps;
-    arc[i] = arc[i - 1] + std::hypot(x1 - x0, k * (x1 * x1 - x0 * x0));
+    arc[i] = arc[i - 1] + std::hypot(x1 - x0, arch(x1) - arch(x0));
   }
   double total = 0;
   for (const Tooth& t : set) total += t.w * s.w;
-  const double scale = arc[kSteps] / total, soft = std::sqrt(scale);
+  // Crowns no larger than a typical set (on a long arch the molars end before its end).
+  const double scale = std::min(arc[kSteps] / total, 1.0), soft = std::sqrt(scale);
   const auto x_at = [&](double sv) {
     const auto it = std::lower_bound(arc.begin(), arc.end(), sv);
     const size_t i = std::clamp<size_t>(static_cast<size_t>(it - arc.begin()), 1, kSteps);
@@ -515,11 +533,11 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
   };
   std::vector<Sample> gum;
   for (int i = -kHalf; i <= kHalf; ++i) {
-    const double x = half_w * i / kHalf, z = z_front - k * x * x;
-    const V n = normalize({2 * k * x, 0, 1}), t = normalize({1, 0, -2 * k * x});
+    const double x = half_w * i / kHalf, z = z_front - arch(x);
+    const V n = normalize({slope(x), 0, 1}), t = normalize({1, 0, -slope(x)});
     const double fi = std::abs(static_cast<double>(i)) / kHalf;
     const double thick = (7.5 + 3.5 * fi) * s.w * soft;
-    const V front = V{x, 0, z} + n * (0.6 * s.w), bk = front - n * thick;
+    const V front = V{x, 0, z} + n * (0.6 * s.w - kLean * root_h), bk = front - n * thick;
     const Rgba g = shade(kGum, 1.0 - 0.4 * fi);
     gum.push_back({m.add(front + V{0, gum_hi, 0}, g), m.add(front + V{0, gum_lo, 0}, g),
                    m.add(bk + V{0, gum_hi, 0}, g), m.add(bk + V{0, gum_lo, 0}, g), n, t});
@@ -546,8 +564,8 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
       const double w = tooth.w * s.w * scale;
       const double xc = side * x_at(sv + 0.5 * w);
       sv += w;
-      const double z = z_front - k * xc * xc;
-      const V n = normalize({2 * k * xc, 0, 1}), t = normalize({1, 0, -2 * k * xc});
+      const double z = z_front - arch(xc);
+      const V n = normalize({slope(xc), 0, 1}), t = normalize({1, 0, -slope(xc)});
       const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
       const auto first = static_cast<uint32_t>(m.p.size());
       const double th = tooth.th * s.w * soft;
@@ -705,6 +723,35 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
       m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k), inward(i, k));
   }
   return m;
+}
+
+// The skin's own walls inside the lips' opening (a face whose mouth is a hole: the lips'
+// skin turned inward): the vertices near the mouth, behind the inner lips, whose normals
+// face the mouth's centre line, shaded toward the cavity's colours with depth, lip-coloured
+// at the lips' inner edge. Lit like the face's outside they read as pink flesh filling the
+// open mouth (the renderer has no shadows); a real mouth's inner walls are in the lips'
+// shadow.
+void shade_inner_lip_walls(FaceModel& f, const MouthFit& a, const Scale& s) {
+  if (f.normals.size() != f.positions.size()) return;
+  for (const Part& part : f.parts) {
+    if (part.kind != PartKind::kSkin) continue;
+    for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
+      const V q{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+      const V n{f.normals[3 * v], f.normals[3 * v + 1], f.normals[3 * v + 2]};
+      if (std::abs(q.x) > 1.2 * a.half_w || std::abs(q.y - a.y_slit) > 20 * s.h ||
+          q.z > a.z_lips - 0.5 * s.w || q.z < a.z_lips - 45 * s.w)
+        continue;
+      // Toward the centre line (0, y_slit, z): the inner wall; the outer surface faces away.
+      const V to_axis = normalize(V{-q.x, a.y_slit - q.y, 0});
+      if (dot(n, to_axis) < 0.3) continue;
+      const double depth = std::clamp((a.z_lips - 0.5 * s.w - q.z) / (12 * s.w), 0.0, 1.0);
+      float* c = &f.colors[4 * v];
+      const Rgba own{c[0], c[1], c[2], c[3]};
+      const Rgba wall = mix(mix(own, kCavityLip, std::min(1.0, depth * 4)),
+                            mix(kCavityIn, kCavityDeep, depth), std::max(0.0, depth * 2 - 0.5));
+      for (int k = 0; k < 3; ++k) c[k] = wall[k];
+    }
+  }
 }
 
 // See-through: looking back through the lips' opening, no skin or other surface faces the
@@ -924,6 +971,8 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
       }
       if (Status st = append_part(f, "mouth", PartKind::kOther, m, regions, added); !st.ok())
         return st.error();
+      compute_normals(f);  // the skin's (the parts just added have none yet)
+      shade_inner_lip_walls(f, a, s);
     }
   }
 

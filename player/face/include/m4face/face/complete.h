@@ -32,7 +32,7 @@ struct CompleteOptions {
 //     vertex colours on rings that the pupil FAPs 29/30 move. 3.5 / 3.6 become its front
 //     pole vertex.
 //   - teeth: no part of that kind. Crowns (incisors to the first molar) and a gum ribbon
-//     along a parabolic arch behind the inner lips (2.2-2.5), as wide as the mouth (MW0)
+//     along an arch behind the inner lips (2.2-2.5), flat across the incisors, sized by MW0
 //     and as tall as MNS0 allows, upper in front of the lower, moved back and narrowed
 //     until no crown comes within a millimetre of the skin. 9.8 / 9.10 (upper) and 9.11 /
 //     9.9 (lower) become their midline vertices when absent or given as positions only.
@@ -42,12 +42,14 @@ struct CompleteOptions {
 //     or other surface is a back face or nothing (the mouth is see-through). An inward-
 //     facing shell behind the lips, each vertex pulled in to stay inside the skin and
 //     given the region of the skin vertex nearest to it (so it moves as that skin does:
-//     the floor with the lower lip and chin when the jaw opens).
+//     the floor with the lower lip and chin when the jaw opens). The skin's own walls inside
+//     the lips' opening (near the mouth, behind the inner lips, facing its centre line) are
+//     then shaded toward the cavity's colours with depth (their vertex colours change).
 // Needs the FAPUs and the eye and mouth feature points (2.2-2.5, 3.1-3.14, 8.3/8.4, 9.15):
 // a face without them (a bare mesh loaded for inspection) is left as it is, with a
 // warning per part. The added vertices get their parts' regions; the face's own vertices
-// keep theirs; normals are recomputed. Deterministic. Errors: kLimitExceeded when the
-// face has too many parts or vertices to take more.
+// keep theirs (and their colours but for the mouth's inner walls); normals are recomputed.
+// Deterministic. Errors: kLimitExceeded when the face has too many parts or vertices to take more.
 Result<std::vector<std::string>> complete_face(FaceModel& face,
                                                const CompleteOptions& options = {});
 
