@@ -118,6 +118,57 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
   }
 }
 
+// The lower incisors show over the lower lip in the open mouth (viseme 10 "A:"): drawn with
+// the lower teeth's near half (x > 0, the side the three-quarter camera is on) green, the
+// far half blue and everything else black, both halves are seen from the front, and in
+// three-quarter view the far half and a little of the near half's front teeth (the near
+// lower lip, whose rim rises toward the corner, hides the rest: measured 160 + 162 front,
+// 20 + 384 three-quarter). (With their edges 0.8 mm under the slit, level with the lower
+// lip's rim when the jaw opened, the front showed only the canines.)
+TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
+  auto f = load_default_face();
+  if (!f.ok()) GTEST_SKIP() << f.error().to_string();
+  auto driver = drive::Driver::create(*f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  frame.mask[0] = codec::FapMask::kPresent;
+  frame.viseme.select1 = frame.viseme.select2 = 10;
+  frame.viseme.blend = 63;
+  std::vector<float> positions(f->positions.size());
+  (*driver)->apply(frame, positions, {});
+  const int lower = f->find_part(PartKind::kTeethLower);
+  ASSERT_GE(lower, 0);
+  std::vector<uint8_t> colors(4 * f->vertex_count(), 0);
+  for (size_t v = 0; v < f->vertex_count(); ++v) {
+    const bool teeth = f->vertex_part[v] == lower;
+    colors[4 * v + 1] = teeth && f->positions[3 * v] > 0 ? 255 : 0;
+    colors[4 * v + 2] = teeth && f->positions[3 * v] <= 0 ? 255 : 0;
+    colors[4 * v + 3] = 255;
+  }
+  struct Want {
+    render::View view;
+    int near, far;
+  };
+  for (const Want w :
+       {Want{render::View::kFront, 120, 120}, Want{render::View::kThreeQuarter, 10, 250}}) {
+    render::DrawOptions o;
+    o.camera.view = w.view;
+    o.vertex_colors = colors;
+    auto img = render::render_still(*f, positions, o, 640, 480);
+    if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
+    int near = 0, far = 0;
+    for (size_t i = 0; i < img->rgba.size(); i += 4) {
+      const int r = img->rgba[i], g = img->rgba[i + 1], b = img->rgba[i + 2];
+      near += g > 60 && g > 2 * r + 20 && g > 2 * b + 20;
+      far += b > 60 && b > 2 * r + 20 && b > 2 * g + 20;
+    }
+    const char* name = w.view == render::View::kFront ? "front" : "three-quarter";
+    EXPECT_GE(near, w.near) << name;
+    EXPECT_GE(far, w.far) << name;
+    std::cout << name << " lower teeth pixels: near half " << near << ", far half " << far << "\n";
+  }
+}
+
 // Viseme 10 is "A:" (the open vowel of "car").
 INSTANTIATE_TEST_SUITE_P(Poses, FaceLooks,
                          ::testing::Values(Pose{"neutral", 0, 0}, Pose{"viseme_aa", 10, 0},
