@@ -99,8 +99,12 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids);
 // hair vertex over the top of the skull (feature point 11.5).
 struct Hair {
   Mesh mesh;
+  Mesh strands;  // the strand shell over it, UVs for make_hair_texture, white vertex colours
   uint32_t top = 0;
 };
+// Hair strands over a veil, brown; alpha 0 between them at the lower edge (v = 0), where
+// they end unevenly over the first centimetre (a soft hairline).
+Image8 make_hair_texture();
 // The skin just below the hairline is tinted toward the hair (a soft hairline).
 Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top);
 

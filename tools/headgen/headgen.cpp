@@ -500,12 +500,14 @@ int run(int argc, char** argv) {
       {"eyebrows", "other", &brows, "brow.png"},
       {"eyelashes", "other", &lashes, "lash.png"},
       {"hair", "other", &hair.mesh, nullptr},
+      {"hair_strands", "other", &hair.strands, "hair.png"},
   };
   for (const OutPart& p : base)
     write_ply(fs::path(out_dir) / (std::string(p.name) + ".ply"), *p.mesh);
   write_half_size_png(src.eye_png, fs::path(out_dir) / "eye.png");
   write_rgba_png(make_brow_texture(), fs::path(out_dir) / "brow.png");
   write_rgba_png(make_lash_texture(), fs::path(out_dir) / "lash.png");
+  write_rgba_png(make_hair_texture(), fs::path(out_dir) / "hair.png");
 
   static const char* const kCompletedPoints[] = {"9.8", "9.10", "9.11", "9.9",
                                                  "6.1", "6.2",  "6.3",  "6.4"};
