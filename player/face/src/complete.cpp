@@ -485,15 +485,15 @@ struct Teeth {
 Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, double narrow) {
   Teeth out;
   Mesh& m = out.mesh;
-  // As wide at the molars as a real arch (the MakeHuman mouth's 2.6 cm to the cheek's
-  // inside; 8 mm narrower, the far buccal corridor showed as a black void in three-quarter
-  // view).
+  // As wide at the molars as a real arch (the MakeHuman cheek's inside is 3 cm from the
+  // midline there; 6 mm narrower, the far buccal corridor showed as a black void in
+  // three-quarter view).
   const double half_w = (0.62 * a.half_w + 14 * s.w) * (upper ? 1.0 : 0.95) * narrow;
   const double depth = 30 * s.w;
   const double z_front = a.z_lips - (upper ? 4.5 : 7.2) * s.w - back;
   // The arch: z = z_front - depth (|x| / half_w)^2.6, and its slope: flat across the
-  // incisors, the canines 8 mm back, as a real arch. (A parabola put the canines 12 mm
-  // back, so deep that in three-quarter view the near lip hid them and half the front.)
+  // incisors, the canines about 6 mm back, as a real arch. (A parabola put them 13 mm back,
+  // so deep that in three-quarter view the near lip hid them.)
   constexpr double power = 2.6;
   const auto arch = [&](double x) { return depth * std::pow(std::abs(x) / half_w, power); };
   const auto slope = [&](double x) {
