@@ -564,38 +564,35 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
   return m;
 }
 
-// The hair strands' shell reaches kHairFringe below the hairline; its v spans kHairV.
-constexpr double kHairFringe = 0.006, kHairV = 0.13, kHairCapInset = 0.008;
+// The cap's texture: v = (height over the hairline + kHairFringe) / kHairV.
+constexpr double kHairFringe = 0.006, kHairV = 0.13;
 
 Image8 make_hair_texture() {
   constexpr int W = 256, H = 512;
   Canvas c(W, H, kHair);
-  // v of a texel row (row 0 is v = 1); the hairline is at v = kHairFringe / kHairV.
-  const double v_line = kHairFringe / kHairV;
+  const double v_line = kHairFringe / kHairV;  // the hairline (row 0 is v = 1)
   const auto row = [&](double v) { return (1 - v) * H; };
-  // A thin veil between the strands above the hairline (the cap shows through it).
-  for (int y = 0; y < H; ++y)
-    for (int x = 1; x + 1 < W; ++x) {
-      const double v = 1 - (y + 0.5) / H;
-      c.over(x, y, shade(kHair, 0.8), 0.45 * smooth01(v_line, v_line + 0.05, v));
-    }
-  // Strands from the top down to an uneven end in the fringe, wavy, lighter and darker
-  // ones (a few catch the light).
+  // Strands from the crown down to the hairline, wavy, lighter and darker ones (a few
+  // catch the light), over the cap's own colour.
   uint32_t seed = 101;
   for (int i = 0; i < 900; ++i) {
     const double u = (i % 300 + hash_unit(seed++)) / 300.0;
     const double x0 = 1 + u * (W - 2);
-    const double end = v_line * (0.15 + 1.3 * hash_unit(seed++));  // below or above the line
-    const double top = 1.0;
+    const double end = v_line * (0.15 + 1.3 * hash_unit(seed++));
     const double wave = (hash_unit(seed++) - 0.5) * 6;
     const double light = 0.5 + 1.0 * hash_unit(seed++);
-    const double y0 = row(top), y2 = row(end);
+    const double y0 = row(1.0), y2 = row(end);
     c.strand(x0, y0, x0 + wave, 0.5 * (y0 + y2), x0 + 0.5 * wave, y2, 1.6, 0.6, 0.95, 0.0,
              shade(kHair, light), 8);
   }
-  // The lowest rows stay clear (the renderer clamps a blended part's texture).
-  for (int y = H - 2; y < H; ++y)
-    for (int x = 0; x < W; ++x) c.rgba[(size_t(y) * W + x) * 4 + 3] = 0;
+  // Every texel opaque (the cap is drawn opaque: blending a strand shell over it cost more
+  // than a tenth of a 640x480 frame).
+  const Rgba base = shade(kHair, 0.8);
+  for (size_t i = 0; i < c.rgba.size(); i += 4) {
+    const float al = c.rgba[i + 3];
+    for (int k = 0; k < 3; ++k) c.rgba[i + k] = c.rgba[i + k] * al + base[k] * (1 - al);
+    c.rgba[i + 3] = 1;
+  }
   return c.to_image();
 }
 
@@ -632,11 +629,7 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   std::vector<double> field(skin.positions.size());
   for (size_t v = 0; v < skin.positions.size(); ++v)
     field[v] = skin.positions[v].y - line_y(skin.positions[v]);
-  // The opaque cap from 8 mm over the hairline: below that only the strands' shell covers
-  // the skin (tinted toward the hair there), so the hairline is as soft as their ends.
-  std::vector<double> cap_field(field);
-  for (double& f : cap_field) f -= kHairCapInset;
-  m = clip(skin, cap_field);
+  m = clip(skin, field);
   const std::vector<Vec3> normals = m.vertex_normals();
   for (size_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 p = m.positions[v];
@@ -650,6 +643,15 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     m.colors[v] = mix(m.colors[v], hair, 1 - 0.3 * front * (1 - std::clamp(d / 0.006, 0.0, 1.0)));
     m.colors[v][3] = 1;
+  }
+  // The cap carries the strands (make_hair_texture, opaque), white under them.
+  m.uvs.resize(m.positions.size());
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3 p = m.positions[v];
+    const double d = p.y - line_y(p);
+    m.uvs[v] = {static_cast<float>(std::abs(std::atan2(p.x, p.z - zc)) / kPi),
+                static_cast<float>(std::clamp((d + kHairFringe) / kHairV, 0.0, 1.0))};
+    m.colors[v] = {1, 1, 1, 1};
   }
   // Below the line, the first hairs over the skin: its colour darkens toward the hair's
   // within 16 mm of it on the forehead and temples, a soft hairline in the vertex colours, at no
@@ -670,28 +672,6 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
     skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
-  }
-  // The strands: a second shell over the cap, from 6 mm below the hairline, textured with
-  // make_hair_texture (u around the head, mirrored at the midlines; v up from its lower
-  // edge). Its strands end unevenly in the lowest centimetre, so the hairline is soft, and
-  // seen edge-on at the silhouette the gaps between them show the background: hair rather
-  // than a painted cap. 0.8 mm off the skin at its lower edge, 4 mm over the cap 12 mm up.
-  std::vector<double> lower_field(field);
-  for (double& f : lower_field) f += kHairFringe;
-  out.strands = clip(skin, lower_field);
-  Mesh& st = out.strands;
-  const std::vector<Vec3> st_normals = st.vertex_normals();
-  st.uvs.resize(st.positions.size());
-  for (size_t v = 0; v < st.positions.size(); ++v) {
-    const Vec3 p = st.positions[v];
-    const double d = p.y - line_y(p);
-    const double up = std::clamp((d + kHairFringe) / (3 * kHairFringe), 0.0, 1.0);
-    const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0) + 0.004 * up;
-    st.positions[v] = p + st_normals[v] * thick;
-    const double th = std::abs(std::atan2(p.x, p.z - zc));
-    st.uvs[v] = {static_cast<float>(th / kPi),
-                 static_cast<float>(std::clamp((d + kHairFringe) / kHairV, 0.0, 1.0))};
-    st.colors[v] = {1, 1, 1, 1};
   }
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {

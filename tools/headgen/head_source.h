@@ -98,12 +98,10 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids);
 // A hair cap: the skin above the hairline, offset outward, thickest on top. `top` is the
 // hair vertex over the top of the skull (feature point 11.5).
 struct Hair {
-  Mesh mesh;
-  Mesh strands;  // the strand shell over it, UVs for make_hair_texture, white vertex colours
+  Mesh mesh;  // the cap, UVs for make_hair_texture, white vertex colours
   uint32_t top = 0;
 };
-// Hair strands over a veil, brown; alpha 0 between them at the lower edge (v = 0), where
-// they end unevenly over the first centimetre (a soft hairline).
+// Hair strands over the cap's brown, opaque: wavy strands of varied lightness along v.
 Image8 make_hair_texture();
 // The skin just below the hairline is tinted toward the hair (a soft hairline).
 Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top);

@@ -499,8 +499,7 @@ int run(int argc, char** argv) {
       {"eye_right", "eye_right", &src.eyes[1], "eye.png"},
       {"eyebrows", "other", &brows, "brow.png"},
       {"eyelashes", "other", &lashes, "lash.png"},
-      {"hair", "other", &hair.mesh, nullptr},
-      {"hair_strands", "other", &hair.strands, "hair.png"},
+      {"hair", "other", &hair.mesh, "hair.png"},
   };
   for (const OutPart& p : base)
     write_ply(fs::path(out_dir) / (std::string(p.name) + ".ply"), *p.mesh);
