@@ -564,6 +564,38 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
   return m;
 }
 
+// The cap's texture: v = (height over the hairline + kHairFringe) / kHairV.
+constexpr double kHairFringe = 0.006, kHairV = 0.13;
+
+Image8 make_hair_texture() {
+  constexpr int W = 256, H = 512;
+  Canvas c(W, H, kHair);
+  const double v_line = kHairFringe / kHairV;  // the hairline (row 0 is v = 1)
+  const auto row = [&](double v) { return (1 - v) * H; };
+  // Strands from the crown down to the hairline, wavy, lighter and darker ones (a few
+  // catch the light), over the cap's own colour.
+  uint32_t seed = 101;
+  for (int i = 0; i < 900; ++i) {
+    const double u = (i % 300 + hash_unit(seed++)) / 300.0;
+    const double x0 = 1 + u * (W - 2);
+    const double end = v_line * (0.15 + 1.3 * hash_unit(seed++));
+    const double wave = (hash_unit(seed++) - 0.5) * 6;
+    const double light = 0.5 + 1.0 * hash_unit(seed++);
+    const double y0 = row(1.0), y2 = row(end);
+    c.strand(x0, y0, x0 + wave, 0.5 * (y0 + y2), x0 + 0.5 * wave, y2, 1.6, 0.6, 0.95, 0.0,
+             shade(kHair, light), 8);
+  }
+  // Every texel opaque (the cap is drawn opaque: blending a strand shell over it cost more
+  // than a tenth of a 640x480 frame).
+  const Rgba base = shade(kHair, 0.8);
+  for (size_t i = 0; i < c.rgba.size(); i += 4) {
+    const float al = c.rgba[i + 3];
+    for (int k = 0; k < 3; ++k) c.rgba[i + k] = c.rgba[i + k] * al + base[k] * (1 - al);
+    c.rgba[i + 3] = 1;
+  }
+  return c.to_image();
+}
+
 Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   Hair out;
   Mesh& m = out.mesh;
@@ -611,6 +643,15 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     m.colors[v] = mix(m.colors[v], hair, 1 - 0.3 * front * (1 - std::clamp(d / 0.006, 0.0, 1.0)));
     m.colors[v][3] = 1;
+  }
+  // The cap carries the strands (make_hair_texture, opaque), white under them.
+  m.uvs.resize(m.positions.size());
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3 p = m.positions[v];
+    const double d = p.y - line_y(p);
+    m.uvs[v] = {static_cast<float>(std::abs(std::atan2(p.x, p.z - zc)) / kPi),
+                static_cast<float>(std::clamp((d + kHairFringe) / kHairV, 0.0, 1.0))};
+    m.colors[v] = {1, 1, 1, 1};
   }
   // Below the line, the first hairs over the skin: its colour darkens toward the hair's
   // within 16 mm of it on the forehead and temples, a soft hairline in the vertex colours, at no
@@ -731,14 +772,21 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   q.push(mouth_seed);
   seen[mouth_seed] = 1;
   const double z_lips = lips.upper_inner[lips.upper_inner.size() / 2].z;
+  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
   while (!q.empty()) {
     const uint32_t v = q.front();
     q.pop();
     const Vec3 p = skin.positions[v];
     // Lip-coloured at the lips' inner edge, dark red within 3 mm, nearly black 1.2 cm in: a
     // cavity that stays dark when the jaw opens.
+    // The cheeks' insides beyond the mouth's corners, up to 5 cm in, stay dark red (a quarter
+    // of the way to black): seen past the far teeth in three-quarter view, black there read
+    // as a hole in the face.
     const double depth = std::clamp((z_lips - p.z) / 0.012, 0.0, 1.0);
-    skin.colors[v] = mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth);
+    const double side = std::clamp((std::abs(p.x) - 0.8 * half_w) / (0.5 * half_w), 0.0, 1.0) *
+                        std::clamp((p.z - (z_lips - 0.05)) / 0.015, 0.0, 1.0);
+    skin.colors[v] =
+        mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth * (1 - 0.75 * side));
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
@@ -754,7 +802,6 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // The throat's back wall, 10 cm in, faces the open mouth and is reached over no inward-
   // facing vertex: lit in skin colour, it showed pale between the teeth. Everything hidden
   // from the front deep behind the lips, within the mouth's width, is the mouth's inside.
-  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
   const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2].y +
                                lips.lower_inner[lips.lower_inner.size() / 2].y);
   for (uint32_t v = 0; v < skin.positions.size(); ++v) {
