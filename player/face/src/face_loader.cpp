@@ -109,6 +109,9 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
   const fs::path dir = fs::path(path).parent_path();
   std::map<std::string, std::vector<MeshData>> files;  // each file read once
   std::map<std::string, Result<Texture>> textures;     // each texture decoded once
+  std::map<std::string, size_t> texture_uses;          // parts still to take each one
+  for (const PartDescription& pd : desc->parts)
+    if (!pd.texture.empty()) ++texture_uses[(dir / pd.texture).string()];
   std::vector<MeshData> parts;
   for (size_t i = 0; i < desc->parts.size(); ++i) {
     const PartDescription& pd = desc->parts[i];
@@ -148,7 +151,12 @@ Result<FaceModel> load_face(const std::string& path, const LoadOptions& options)
         e.where = Location{path, -1, -1, -1, item + ".texture"};
         return e;
       }
-      m.texture = tex.value();
+      // The last part to use a texture takes the decoded image, the others a copy (an
+      // image of a few MB: copying each was a tenth of the load's page faults).
+      if (--texture_uses[tex_path] == 0)
+        m.texture = std::move(cached->second).value();
+      else
+        m.texture = tex.value();
       if (m.uvs.empty() && options.warn)
         options.warn(path + ": part \"" + pd.name + "\" has a texture but no UVs");
     }
