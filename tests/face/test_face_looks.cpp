@@ -80,6 +80,18 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
   }
 }
 
+// The default head at viseme 10 ("A:", the open vowel of "car") at full blend.
+void open_mouth(const FaceModel& f, std::vector<float>& positions) {
+  auto driver = drive::Driver::create(f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  codec::FapFrame frame;
+  frame.mask[0] = codec::FapMask::kPresent;
+  frame.viseme.select1 = frame.viseme.select2 = 10;
+  frame.viseme.blend = 63;
+  positions.assign(f.positions.size(), 0.0f);
+  (*driver)->apply(frame, positions, {});
+}
+
 // The tongue shows in the open mouth (viseme 10 "A:") in three-quarter view, not only from
 // the front: drawn with the tongue green and everything else black, some of its pixels are
 // seen (green: not the background, nor a white highlight). (Lying 3 mm under the lower teeth's
@@ -87,14 +99,8 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
 TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
-  auto driver = drive::Driver::create(*f);
-  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
-  codec::FapFrame frame;
-  frame.mask[0] = codec::FapMask::kPresent;
-  frame.viseme.select1 = frame.viseme.select2 = 10;
-  frame.viseme.blend = 63;
-  std::vector<float> positions(f->positions.size());
-  (*driver)->apply(frame, positions, {});
+  std::vector<float> positions;
+  ASSERT_NO_FATAL_FAILURE(open_mouth(*f, positions));
   const int tongue = f->find_part(PartKind::kTongue);
   ASSERT_GE(tongue, 0);
   std::vector<uint8_t> colors(4 * f->vertex_count(), 0);
@@ -128,14 +134,8 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
 TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
-  auto driver = drive::Driver::create(*f);
-  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
-  codec::FapFrame frame;
-  frame.mask[0] = codec::FapMask::kPresent;
-  frame.viseme.select1 = frame.viseme.select2 = 10;
-  frame.viseme.blend = 63;
-  std::vector<float> positions(f->positions.size());
-  (*driver)->apply(frame, positions, {});
+  std::vector<float> positions;
+  ASSERT_NO_FATAL_FAILURE(open_mouth(*f, positions));
   const int lower = f->find_part(PartKind::kTeethLower);
   ASSERT_GE(lower, 0);
   std::vector<uint8_t> colors(4 * f->vertex_count(), 0);
