@@ -2,82 +2,79 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace m4face::face {
 
-void compute_normals(FaceModel& face) {
-  const size_t nv = face.vertex_count();
-  std::vector<double> acc(nv * 3, 0.0);
-  const float* p = face.positions.data();
-  for (size_t t = 0; t + 2 < face.triangles.size(); t += 3) {
-    const uint32_t a = face.triangles[t], b = face.triangles[t + 1], c = face.triangles[t + 2];
-    const double e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1],
-                          p[3 * b + 2] - p[3 * a + 2]};
-    const double e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1],
-                          p[3 * c + 2] - p[3 * a + 2]};
-    // The cross product's length is twice the area: area weighting for free.
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                         e1[0] * e2[1] - e1[1] * e2[0]};
-    for (uint32_t v : {a, b, c})
-      for (int k = 0; k < 3; ++k) acc[3 * v + k] += n[k];
-  }
-  face.normals.assign(nv * 3, 0.0f);
-  for (size_t v = 0; v < nv; ++v) {
-    const double len = std::sqrt(acc[3 * v] * acc[3 * v] + acc[3 * v + 1] * acc[3 * v + 1] +
-                                 acc[3 * v + 2] * acc[3 * v + 2]);
-    if (len > 1e-300 && std::isfinite(len)) {
-      for (int k = 0; k < 3; ++k)
-        face.normals[3 * v + k] = static_cast<float>(acc[3 * v + k] / len);
-    } else {
-      face.normals[3 * v + 2] = 1.0f;
-    }
-  }
-}
+namespace {
 
-void smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
-                    std::span<float> normals, std::span<const uint32_t> weld) {
-  const size_t nv = std::min(positions.size(), normals.size()) / 3;
+// The one vertex-normal computation (geometry.h, smooth_normals): area-weighted, each
+// triangle's cross product of two edges (twice its area) added to its corners in triangle
+// order, then each sum normalised. T is the type the sums are formed and normalised in
+// (float per frame, double at load); the edges are float differences either way. `sum` is
+// #V by 3 and zero; a triangle with an index >= #V is skipped; `weld` is empty or #V.
+template <typename T>
+void area_weighted_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
+                           size_t nv, T* sum, std::span<const uint32_t> weld) {
   const bool welded = weld.size() >= nv;
-  std::fill(normals.begin(), normals.end(), 0.0f);
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
     if (a >= nv || b >= nv || c >= nv) continue;
     const float* pa = &positions[3 * size_t{a}];
     const float* pb = &positions[3 * size_t{b}];
     const float* pc = &positions[3 * size_t{c}];
-    const float e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-    const float e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+    const T e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    const T e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
     // The cross product's length is twice the area: area weighting for free.
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                        e1[0] * e2[1] - e1[1] * e2[0]};
+    const T n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                    e1[0] * e2[1] - e1[1] * e2[0]};
     for (uint32_t v : {a, b, c}) {
       const size_t r = welded && weld[v] < nv ? weld[v] : v;
-      normals[3 * r] += n[0];
-      normals[3 * r + 1] += n[1];
-      normals[3 * r + 2] += n[2];
+      sum[3 * r] += n[0];
+      sum[3 * r + 1] += n[1];
+      sum[3 * r + 2] += n[2];
     }
   }
   for (size_t v = 0; v < nv; ++v) {
-    float* n = &normals[3 * v];
+    T* n = &sum[3 * v];
     if (welded && weld[v] < v) {
       // Its representative comes earlier and is already normalised.
-      const float* r = &normals[3 * size_t{weld[v]}];
+      const T* r = &sum[3 * size_t{weld[v]}];
       n[0] = r[0];
       n[1] = r[1];
       n[2] = r[2];
       continue;
     }
-    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (len > 0.0f && std::isfinite(len)) {
+    // With float edges every non-zero sum is at least 2^-298 long (the products are
+    // multiples of 2^-298), so `len > 0` means the same in float and in double.
+    const T len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len > T{0} && std::isfinite(len)) {
       n[0] /= len;
       n[1] /= len;
       n[2] /= len;
     } else {
-      n[0] = 0.0f;
-      n[1] = 0.0f;
-      n[2] = 1.0f;
+      n[0] = T{0};
+      n[1] = T{0};
+      n[2] = T{1};
     }
   }
+}
+
+}  // namespace
+
+void compute_normals(FaceModel& face) {
+  const size_t nv = face.vertex_count();
+  std::vector<double> sum(nv * 3, 0.0);
+  area_weighted_normals<double>(face.positions, face.triangles, nv, sum.data(), {});
+  face.normals.assign(nv * 3, 0.0f);
+  for (size_t i = 0; i < sum.size(); ++i) face.normals[i] = static_cast<float>(sum[i]);
+}
+
+void smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
+                    std::span<float> normals, std::span<const uint32_t> weld) {
+  const size_t nv = std::min(positions.size(), normals.size()) / 3;
+  std::fill(normals.begin(), normals.end(), 0.0f);
+  area_weighted_normals<float>(positions, triangles, nv, normals.data(), weld);
 }
 
 void update_topology(FaceModel& face) {

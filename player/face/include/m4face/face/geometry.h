@@ -8,20 +8,23 @@
 
 namespace m4face::face {
 
-// Recomputes FaceModel::normals (#V by 3, unit length) as the area-weighted mean of the
-// normals of the triangles around each vertex, part by part (parts never share vertices).
-// A vertex on no triangle, or whose triangles cancel out, gets (0, 0, 1). Safe on any
-// model whose triangle indices are < vertex_count() (check with validate_face first).
+// Recomputes FaceModel::normals (#V by 3, unit length) at load: smooth_normals' computation
+// (below) with its sums formed and normalised in double rather than float, so the result
+// is smooth_normals' to float rounding. A vertex on no triangle, or whose triangles cancel
+// out, gets (0, 0, 1). Safe on any model whose triangle indices are < vertex_count()
+// (check with validate_face first).
 void compute_normals(FaceModel& face);
 
-// The reference vertex normals of a posed mesh, in float, which every other normal
-// computation is tested against (the deformer's fast NormalBuilder) or is (the renderer's
-// compute_smooth_normals, the muscle engine's recompute_normals): each triangle's normal
-// weighted by its area (the cross product of two edges, twice the area) is added to its
-// corners in triangle order, then each sum is normalised. `positions` and `normals` are
-// #V by 3 (#V: the smaller of the two); a triangle with an index >= #V is skipped; a
-// vertex on no triangle, or whose sum is 0 or not finite, gets (0, 0, 1). `weld` is empty
-// or #V: weld[v] <= v is the vertex whose normal v shares (render's
+// The reference vertex normals of a posed mesh, in float: AREA-weighted (not
+// angle-weighted), each triangle's normal weighted by its area (the cross product of two
+// edges, twice the area) added to its corners in triangle order, then each sum
+// normalised. It is the project's one vertex-normal computation: the renderer's
+// compute_smooth_normals, the muscle engine's recompute_normals, the deformer's scalar
+// reference and compute_normals call it (or its code), and the deformer's fast
+// NormalBuilder is tested against it (tests/deform/test_normals.cpp). `positions` and
+// `normals` are #V by 3 (#V: the smaller of the two); a triangle with an index >= #V is
+// skipped; a vertex on no triangle, or whose sum is 0 or not finite, gets (0, 0, 1).
+// `weld` is empty or #V: weld[v] <= v is the vertex whose normal v shares (render's
 // weld_coincident_vertices), so that a mesh split along UV seams shades smoothly. Scalar,
 // allocates nothing.
 void smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
