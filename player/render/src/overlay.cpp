@@ -16,6 +16,7 @@
 #include "font5x7.h"
 #include "gl_api.h"
 #include "m4face/render/window.h"
+#include "shaders.h"
 
 #ifndef M4FACE_OVERLAY_FONT
 #define M4FACE_OVERLAY_FONT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
@@ -309,40 +310,6 @@ constexpr Color kHandle{1.0f, 1.0f, 1.0f, 1.0f};
 constexpr Color kHelpBox{0.02f, 0.02f, 0.03f, 0.82f};
 constexpr Color kKeyInk{1.0f, 0.78f, 0.45f, 1.0f};
 
-GLuint compile(const GlApi& gl, std::string& log) {
-  auto shader = [&](GLenum kind, const char* src) {
-    GLuint s = gl.CreateShader(kind);
-    gl.ShaderSource(s, 1, &src, nullptr);
-    gl.CompileShader(s);
-    GLint ok = 0;
-    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-      char buf[1024] = {};
-      gl.GetShaderInfoLog(s, sizeof buf, nullptr, buf);
-      log = buf;
-    }
-    return s;
-  };
-  const GLuint vs = shader(GL_VERTEX_SHADER, kOverlayVs);
-  const GLuint fs = shader(GL_FRAGMENT_SHADER, kOverlayFs);
-  GLuint p = gl.CreateProgram();
-  gl.AttachShader(p, vs);
-  gl.AttachShader(p, fs);
-  gl.LinkProgram(p);
-  gl.DeleteShader(vs);
-  gl.DeleteShader(fs);
-  GLint ok = 0;
-  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char buf[1024] = {};
-    gl.GetProgramInfoLog(p, sizeof buf, nullptr, buf);
-    log += buf;
-    gl.DeleteProgram(p);
-    return 0;
-  }
-  return p;
-}
-
 }  // namespace
 
 struct Overlay::Impl {
@@ -444,11 +411,11 @@ Result<Overlay> Overlay::create(GetProcAddressFn get_proc) {
     return s.error();
   }
   const GlApi& gl = impl->gl;
-  std::string log;
-  impl->program = compile(gl, log);
-  if (impl->program == 0) {
-    return make_error(ErrorKind::kUnsupported, "cannot build the overlay shader: " + log);
+  auto program = detail::compile_program(gl, "overlay", kOverlayVs, kOverlayFs);
+  if (!program) {
+    return program.error();
   }
+  impl->program = *program;
   impl->u_size = gl.GetUniformLocation(impl->program, "u_size");
   impl->u_flip = gl.GetUniformLocation(impl->program, "u_flip");
   impl->u_atlas = gl.GetUniformLocation(impl->program, "u_atlas");

@@ -1,6 +1,7 @@
-// The renderer's GLSL sources (shaders.cpp) and their compilation. The mesh shader is
-// compiled four times (renderer.cpp, Renderer::Impl::init), after "#version 330 core" and
-// the defines TEXTURED and GLOSSY; the others are whole programs.
+// The renderer's GLSL sources (shaders.cpp) and the program compilation it shares with
+// the overlay (overlay.cpp, whose shader is its own). The mesh shader is compiled four
+// times (renderer.cpp, Renderer::Impl::init), after "#version 330 core" and the defines
+// TEXTURED and GLOSSY; the others are whole programs.
 #pragma once
 
 #include "gl_api.h"
