@@ -13,6 +13,11 @@ namespace m4face::deform {
 namespace {
 
 constexpr char kMagic[8] = {'M', '4', 'F', 'D', 'F', 'F', 'D', '1'};
+// The coefficient computation's version, part of every cache key: bump it whenever the
+// coefficients a face and design give change (a cache written before holds the old ones
+// under the same key otherwise). 2: the regions' Sibson rows in the order of the sites
+// (3cda999); before it, CGAL's neighbour order, whose sums differ in the last bits.
+constexpr uint64_t kComputationVersion = 2;
 constexpr uint64_t kFnvOffset = 14695981039346656037ull;
 constexpr uint64_t kFnvPrime = 1099511628211ull;
 
@@ -111,6 +116,7 @@ uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& 
                          bool global) {
   uint64_t h = kFnvOffset;
   fnv(h, kMagic, sizeof kMagic);
+  fnv_value(h, kComputationVersion);
   fnv_value(h, static_cast<uint8_t>(global));
   fnv_value(h, static_cast<uint64_t>(face.positions.size()));
   fnv(h, face.positions.data(), face.positions.size() * sizeof(float));
