@@ -7,7 +7,14 @@ file(GLOB M4FACE_VIDEO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 m4face_library(m4face_video
   SOURCES ${M4FACE_VIDEO_SOURCES}
   PUBLIC_DEPS m4face_fapu
-  PRIVATE_DEPS PkgConfig::FFMPEG PkgConfig::SDL2 PNG::PNG Threads::Threads)
+  PRIVATE_DEPS PkgConfig::FFMPEG PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
+# SDL2: its headers only. AudioPlayer opens libSDL2 with dlopen when a player is made
+# (audio_player.cpp), so the video module does not load it, and the ~23 libraries it needs,
+# for every render.
+target_include_directories(m4face_video SYSTEM PRIVATE
+  $<TARGET_PROPERTY:PkgConfig::SDL2,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_options(m4face_video PRIVATE
+  $<TARGET_PROPERTY:PkgConfig::SDL2,INTERFACE_COMPILE_OPTIONS>)
 
 # libyuv (Debian libyuv-dev) for the RGBA to YUV 4:2:0 conversion of Mp4Writer, about 15x
 # faster than libswscale, which stays the reference and the fallback (color_convert.h).

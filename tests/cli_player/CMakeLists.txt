@@ -18,6 +18,9 @@ m4face_test(test_cli_play
   DEPS m4face_render
   LABELS "cli;player;window"
   ENV SDL_AUDIODRIVER=dummy)
+# The video module's file: its own libraries are checked (ldd) too.
+target_compile_definitions(test_cli_render PRIVATE
+  M4FACE_VIDEO_MODULE_PATH="$<TARGET_FILE:m4face_video_module>")
 foreach(t test_cli_render test_cli_render_batch test_cli_render_same test_cli_play)
   target_compile_definitions(${t} PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
   add_dependencies(${t} m4face)

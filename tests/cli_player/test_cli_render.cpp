@@ -143,6 +143,19 @@ TEST_F(CliRender, VideoModuleIsLoadedOnlyWhenNeeded) {
   for (const char* lib : {"libavcodec", "libavformat", "libavutil", "libswscale", "libSDL2",
                           "libx264", "libyuv", "libespeak-ng", "libpocketsphinx"})
     EXPECT_EQ(ldd.out.find(lib), std::string::npos) << lib << " in\n" << ldd.out;
+  // The video module links FFmpeg but not SDL2 (and its ~23 libraries: PulseAudio, ALSA,
+  // Wayland, ...): only `play --audio` needs it, and opens it then (audio_player.cpp).
+  std::string module_ldd;
+  {
+    FILE* p = popen(("ldd " + quote(M4FACE_VIDEO_MODULE_PATH)).c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    char buf[4096];
+    for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) module_ldd.append(buf, n);
+    ASSERT_EQ(pclose(p), 0) << module_ldd;
+  }
+  ASSERT_NE(module_ldd.find("libavcodec"), std::string::npos) << module_ldd;
+  for (const char* lib : {"libSDL2", "libpulse", "libasound", "libwayland"})
+    EXPECT_EQ(module_ldd.find(lib), std::string::npos) << lib << " in\n" << module_ldd;
 
   write_synthetic_fap(path("talk.fap"), 3);
   const std::string missing = path("no_modules");

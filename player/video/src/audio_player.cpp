@@ -1,12 +1,14 @@
 #include "m4face/video/audio_player.h"
 
 #include <SDL.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -16,6 +18,59 @@
 namespace m4face::video {
 
 using detail::file_location;
+
+namespace {
+
+// SDL2 is opened when a player is, not linked: only `m4face play --audio` plays sound, and
+// linked, libSDL2 and the ~23 libraries it needs (PulseAudio, ALSA, Wayland, X11 input,
+// libsndfile, ...) were loaded with the video module by every command that writes video
+// (about 5 ms of the one-frame render's start-up). SDL.h still gives the types and
+// constants; the handle is never closed (SDL's threads may outlive a player).
+constexpr const char* kSdlLibrary = "libSDL2-2.0.so.0";
+
+struct Sdl {
+  decltype(&SDL_InitSubSystem) init_subsystem = nullptr;
+  decltype(&SDL_QuitSubSystem) quit_subsystem = nullptr;
+  decltype(&SDL_GetError) get_error = nullptr;
+  decltype(&SDL_OpenAudioDevice) open_audio_device = nullptr;
+  decltype(&SDL_CloseAudioDevice) close_audio_device = nullptr;
+  decltype(&SDL_PauseAudioDevice) pause_audio_device = nullptr;
+  decltype(&SDL_LockAudioDevice) lock_audio_device = nullptr;
+  decltype(&SDL_UnlockAudioDevice) unlock_audio_device = nullptr;
+  std::string error;  // why it could not be opened; empty when it was
+};
+
+template <typename Fn>
+bool bind(void* handle, const char* name, Fn& fn, std::string& error) {
+  fn = reinterpret_cast<Fn>(dlsym(handle, name));
+  if (fn == nullptr && error.empty()) error = std::string(kSdlLibrary) + " has no " + name;
+  return fn != nullptr;
+}
+
+const Sdl& sdl() {
+  static std::once_flag once;
+  static Sdl s;
+  std::call_once(once, [] {
+    void* h = dlopen(kSdlLibrary, RTLD_NOW | RTLD_LOCAL);
+    if (h == nullptr) {
+      const char* e = dlerror();
+      s.error = e != nullptr ? e : std::string("cannot open ") + kSdlLibrary;
+      return;
+    }
+    bool ok = bind(h, "SDL_InitSubSystem", s.init_subsystem, s.error);
+    ok = bind(h, "SDL_QuitSubSystem", s.quit_subsystem, s.error) && ok;
+    ok = bind(h, "SDL_GetError", s.get_error, s.error) && ok;
+    ok = bind(h, "SDL_OpenAudioDevice", s.open_audio_device, s.error) && ok;
+    ok = bind(h, "SDL_CloseAudioDevice", s.close_audio_device, s.error) && ok;
+    ok = bind(h, "SDL_PauseAudioDevice", s.pause_audio_device, s.error) && ok;
+    ok = bind(h, "SDL_LockAudioDevice", s.lock_audio_device, s.error) && ok;
+    ok = bind(h, "SDL_UnlockAudioDevice", s.unlock_audio_device, s.error) && ok;
+    if (!ok) s.init_subsystem = nullptr;  // marks it unusable; error says why
+  });
+  return s;
+}
+
+}  // namespace
 
 struct AudioPlayer::Impl {
   SDL_AudioDeviceID device = 0;
@@ -32,8 +87,8 @@ struct AudioPlayer::Impl {
   std::atomic<bool> playing{false};
 
   ~Impl() {
-    if (device) SDL_CloseAudioDevice(device);
-    if (sdl_audio) SDL_QuitSubSystem(SDL_INIT_AUDIO);
+    if (device) sdl().close_audio_device(device);
+    if (sdl_audio) sdl().quit_subsystem(SDL_INIT_AUDIO);
   }
 
   static int64_t now_ns() {
@@ -74,10 +129,17 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
                           std::to_string(settings.max_seconds) + " s the player keeps in memory",
                       file_location(path));
   }
-  auto impl = std::make_unique<Impl>();
-  if (SDL_InitSubSystem(SDL_INIT_AUDIO) != 0) {
+  const Sdl& api = sdl();
+  if (api.init_subsystem == nullptr) {
     return make_error(ErrorKind::kIo,
-                      std::string("no audio device: SDL cannot start audio (") + SDL_GetError() +
+                      "no audio device: cannot load SDL2 (" + api.error +
+                          "); play without --audio, or install SDL2 (Debian: libsdl2-2.0-0)",
+                      file_location(path));
+  }
+  auto impl = std::make_unique<Impl>();
+  if (api.init_subsystem(SDL_INIT_AUDIO) != 0) {
+    return make_error(ErrorKind::kIo,
+                      std::string("no audio device: SDL cannot start audio (") + api.get_error() +
                           "); play without --audio, or set SDL_AUDIODRIVER=dummy to play silently",
                       file_location(path));
   }
@@ -90,11 +152,11 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
   want.callback = &Impl::callback;
   want.userdata = impl.get();
   SDL_AudioSpec have = {};
-  impl->device = SDL_OpenAudioDevice(
+  impl->device = api.open_audio_device(
       nullptr, 0, &want, &have, SDL_AUDIO_ALLOW_FREQUENCY_CHANGE | SDL_AUDIO_ALLOW_CHANNELS_CHANGE);
   if (impl->device == 0) {
     return make_error(ErrorKind::kIo,
-                      std::string("no audio device: ") + SDL_GetError() +
+                      std::string("no audio device: ") + api.get_error() +
                           "; play without --audio, or set SDL_AUDIODRIVER=dummy to play silently",
                       file_location(path));
   }
@@ -132,11 +194,11 @@ Result<std::unique_ptr<AudioPlayer>> AudioPlayer::open(const std::string& path,
 void AudioPlayer::play() {
   impl_->callback_ns.store(Impl::now_ns());
   impl_->playing = true;
-  SDL_PauseAudioDevice(impl_->device, 0);
+  sdl().pause_audio_device(impl_->device, 0);
 }
 
 void AudioPlayer::pause() {
-  SDL_PauseAudioDevice(impl_->device, 1);
+  sdl().pause_audio_device(impl_->device, 1);
   impl_->playing = false;
 }
 
@@ -147,13 +209,13 @@ bool AudioPlayer::playing() const {
 void AudioPlayer::seek(double seconds) {
   const double t = std::clamp(seconds, 0.0, duration());
   // The callback holds the device lock; taking it makes the jump atomic for the callback.
-  SDL_LockAudioDevice(impl_->device);
+  sdl().lock_audio_device(impl_->device);
   const auto frame =
       std::min(impl_->total_frames, static_cast<int64_t>(std::llround(t * impl_->rate)));
   impl_->position.store(frame);
   impl_->floor_seconds.store(static_cast<double>(frame) / impl_->rate);
   impl_->callback_ns.store(Impl::now_ns());
-  SDL_UnlockAudioDevice(impl_->device);
+  sdl().unlock_audio_device(impl_->device);
 }
 
 double AudioPlayer::clock() const {
