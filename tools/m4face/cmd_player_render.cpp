@@ -115,9 +115,10 @@ GlStart start_gl(const video::FrameFormat& format, int samples, const render::Dr
     phase("waited for the face");
     if (f) {
       g.status = g.renderer->set_face(*f);
-      std::vector<uint8_t> scratch(format.bytes());
+      // Not zeroed: the readback writes all of it (and nothing reads it).
+      const auto scratch = std::make_unique_for_overwrite<uint8_t[]>(format.bytes());
       if (g.status.ok()) g.status = g.renderer->draw({}, {}, draw, g.ctx->target());
-      if (g.status.ok()) g.status = g.ctx->read_pixels(scratch);
+      if (g.status.ok()) g.status = g.ctx->read_pixels({scratch.get(), format.bytes()});
       phase("face upload, a first frame (shader variants)");
     }
   }
