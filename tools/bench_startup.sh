@@ -40,7 +40,7 @@ walls = {(p, c): [] for p in programs for c in commands}
 cpus = {(p, c): [] for p in programs for c in commands}
 phase_ms = {p: {} for p in programs}
 env_t = dict(os.environ, M4FACE_TIMINGS="1")
-line = re.compile(r"timing: (.*?)\s+([0-9.]+) ms.*?(?:at ([0-9.]+) ms\))?$")
+line = re.compile(r"timing: (.*?)\s+([0-9.]+) ms(?:, CPU\s+([0-9.]+) ms)?.*?(?:at ([0-9.]+) ms\))?$")
 for _ in range(runs):
     for c, args in commands.items():
         for p in programs:
@@ -58,9 +58,9 @@ for _ in range(runs):
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
             for l in r.stderr.splitlines():
                 m = line.search(l)
-                if m and "frame loop" not in m.group(1) and "thread " not in m.group(1):
+                if m and "this process used" not in l and "thread " not in m.group(1):
                     phase_ms[p].setdefault(m.group(1).strip(), []).append(
-                        (float(m.group(2)), float(m.group(3) or "nan")))
+                        (float(m.group(2)), float(m.group(4) or "nan"), float(m.group(3) or "nan")))
 med = statistics.median
 width = max(len(c) for c in commands)
 print(f"median wall of {runs} runs, ms (the whole process, start to exit):")
@@ -76,21 +76,24 @@ print("  one-frame render goal 150 ms: " +
       ", ".join(f"{os.path.relpath(p)} {'met' if g < 150 else 'not met'}" for p, g in zip(programs, goal)))
 if phases:
     print(f"\nM4FACE_TIMINGS=1 render one.fap: median of each phase over {runs} runs, ms"
-          " (wall, and where it ends from the start of main;\n"
-          "'another thread' phases overlap the main thread's; 'before main' is CPU):")
+          " (wall, where it ends from the start of main, and the\n"
+          "thread's CPU in it, the steadier figure on a busy machine; 'another thread' phases"
+          " overlap the main thread's; 'before main' is CPU):")
     names = []
     for p in programs:
         for n in phase_ms[p]:
             if n not in names:
                 names.append(n)
     w = max(len(n) for n in names)
-    print(" " * (w + 2) + "".join(f"{os.path.relpath(p):>28}" for p in programs))
+    print(" " * (w + 2) + "".join(f"{os.path.relpath(p):>40}" for p in programs))
     for n in names:
         def cell(v):
             if not v:
-                return f"{'-':>28}"
-            ms, end = med([a for a, _ in v]), med([b for _, b in v])
-            return f"{ms:>14.1f}" + (f" (at {end:6.1f})" if end == end else " " * 12)
+                return f"{'-':>40}"
+            ms, end = med([a for a, _, _ in v]), med([b for _, b, _ in v])
+            cpu = med([c for _, _, c in v])
+            return (f"{ms:>14.1f}" + (f" (at {end:6.1f})" if end == end else " " * 12) +
+                    (f" CPU {cpu:6.1f}" if cpu == cpu else " " * 11))
         cells = "".join(cell(phase_ms[p].get(n)) for p in programs)
         print(f"  {n:<{w}}{cells}")
 EOF
