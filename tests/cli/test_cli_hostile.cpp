@@ -199,6 +199,28 @@ TEST_F(CliHostile, NonRegularOutputsAreWrittenInPlace) {
   }
 }
 
+// -o /dev/stdout when stdout is a pipe: the link chain ends in "pipe:[N]", which names no
+// file; the pipe is written in place (before: "cannot create a temporary file").
+TEST_F(CliHostile, DevStdoutOnAPipeIsWrittenInPlace) {
+  const std::string fap = file("in.fap", talk());
+  ASSERT_EQ(run("encode " + q(fap) + " -o " + q(path("in.fba"))).code, 0);
+  for (const std::string& args : {"decode " + q(path("in.fba")) + " -o /dev/stdout",
+                                  "encode " + q(fap) + " -o /dev/stdout"}) {
+    SCOPED_TRACE(args);
+    const std::string cmd = "{ timeout 30 " + q(M4FACE_CLI_PATH) + " " + args + " 2>" +
+                            q(path("err")) + "; echo $? >" + q(path("rc")) + "; } | cat >" +
+                            q(path("out"));
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_EQ(slurp(path("rc")), "0\n") << slurp(path("err"));
+    const std::string out = slurp(path("out"));
+    if (args.rfind("decode", 0) == 0)
+      EXPECT_EQ(out.rfind("2.1 m4face 25 4\n", 0), 0u) << out;
+    else
+      EXPECT_EQ(out, slurp(path("in.fba")));
+  }
+  EXPECT_EQ(entries(), (std::vector<std::string>{"err", "in.fap", "in.fba", "out", "rc"}));
+}
+
 TEST_F(CliHostile, EncodeFpsMustBeARate) {
   const std::string fap = file("in.fap", talk());
   for (const char* bad : {"nan", "inf", "-1", "0", "300", "25x"}) {

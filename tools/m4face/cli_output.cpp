@@ -42,24 +42,32 @@ Result<OutputTarget> resolve_output(const std::string& given,
     t.path = given;
     return t;
   }
-  // Follow symbolic links, also dangling ones, so that the link stays and the file it
-  // names is written.
-  fs::path p(given);
-  for (int hops = 0;; ++hops) {
-    std::error_code ec;
-    const fs::file_status st = fs::symlink_status(p, ec);
-    if (ec || !fs::is_symlink(st)) break;
-    if (hops == 40) return usage_error(given + ": more than 40 symbolic links");
-    fs::path target = fs::read_symlink(p, ec);
-    if (ec) break;
-    p = target.is_absolute() ? target : p.parent_path() / target;
-  }
-  t.path = p.string();
+  // A name that leads to a FIFO, a device or a socket is written in place as given:
+  // following its links by hand can end in no path at all (/dev/stdout on a pipe is
+  // /proc/self/fd/1, whose link reads "pipe:[N]").
   struct stat st {};
-  if (::stat(t.path.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode))
-      return usage_error(given + ": is a folder; -o names the file to write");
-    t.direct = !S_ISREG(st.st_mode);
+  if (::stat(given.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    t.path = given;
+    t.direct = true;
+  } else {
+    // Follow symbolic links, also dangling ones, so that the link stays and the file it
+    // names is written.
+    fs::path p(given);
+    for (int hops = 0;; ++hops) {
+      std::error_code ec;
+      const fs::file_status ls = fs::symlink_status(p, ec);
+      if (ec || !fs::is_symlink(ls)) break;
+      if (hops == 40) return usage_error(given + ": more than 40 symbolic links");
+      fs::path target = fs::read_symlink(p, ec);
+      if (ec) break;
+      p = target.is_absolute() ? target : p.parent_path() / target;
+    }
+    t.path = p.string();
+    if (::stat(t.path.c_str(), &st) == 0) {
+      if (S_ISDIR(st.st_mode))
+        return usage_error(given + ": is a folder; -o names the file to write");
+      t.direct = !S_ISREG(st.st_mode);
+    }
   }
   for (const std::string& in : inputs) {
     if (in.empty() || in == "-") continue;
