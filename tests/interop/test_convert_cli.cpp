@@ -8,6 +8,9 @@
 #include <sstream>
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "m4face/codec/stream.h"
 #include "m4face/fapu/tables.h"
 #include "m4face/interop/arkit.h"
@@ -171,6 +174,60 @@ TEST_F(ConvertCli, RenderAndExportReadTheCaptureDirectly) {
           (dir_ / "c.mp4").string() + " --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "c.mp4"));
+}
+
+// The output is checked as every command's is: an input given as -o is refused (it was
+// overwritten), a symbolic link stays a link, a FIFO is written in place (it was
+// replaced by a regular file); --fps must be a rate (nan and 0 were taken silently).
+TEST_F(ConvertCli, OutputsAndRatesAreChecked) {
+  const fs::path csv = write_capture(), fap = dir_ / "c.fap";
+  ASSERT_EQ(run("convert " + csv.string() + " -o " + fap.string()).code, 0);
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string before = slurp(fap), capture = slurp(csv);
+  for (const std::string& args : {"convert " + fap.string() + " -o " + fap.string(),
+                                  "convert " + csv.string() + " -o " + csv.string(),
+                                  "convert " + fap.string() + " --to fba -o " + fap.string()}) {
+    SCOPED_TRACE(args);
+    const Outcome r = run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(fap), before);
+  EXPECT_EQ(slurp(csv), capture);
+
+  fs::create_symlink("real.fba", dir_ / "link.fba");  // dangling until written
+  Outcome r = run("convert " + fap.string() + " -o " + (dir_ / "link.fba").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.fba"));
+  EXPECT_GT(fs::file_size(dir_ / "real.fba"), 0u);
+
+  const fs::path fifo = dir_ / "out.fifo", got = dir_ / "got.csv";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string reader = "(timeout 60 cat " + fifo.string() + " >" + got.string() + " &)";
+  ASSERT_EQ(std::system(reader.c_str()), 0);
+  r = run("convert " + fap.string() + " --to csv -o " + fifo.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  struct stat st {};
+  ASSERT_EQ(lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  for (int i = 0; i < 200 && slurp(got).size() < 1000; ++i) usleep(50000);
+  EXPECT_EQ(slurp(got).rfind("Timecode,BlendShapeCount,", 0), 0u);
+
+  for (const char* bad : {"nan", "0", "-1", "inf"}) {
+    r = run("convert " + csv.string() + " --fps " + bad + " -o " + (dir_ / "r.fap").string());
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--fps"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "r.fap"));
+  EXPECT_EQ(run("convert " + csv.string() + " --fps 60 -o " + (dir_ / "r.fap").string()).code, 0);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  for (const std::string& n : names) EXPECT_EQ(n.find(".tmp"), std::string::npos) << n;
 }
 
 }  // namespace

@@ -3,12 +3,14 @@
 // FBA bitstream) and FAP streams back to ARKit CSV, through the documented mapping
 // (player/interop/src/arkit_mapping.cpp) or a JSON file overriding it.
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
+#include "cli_output.h"
 #include "cmd_player_common.h"
 #include "command.h"
 #include "m4face/codec/fap_text.h"
@@ -25,7 +27,8 @@ constexpr const char* kCmd = "convert";
 
 struct Options {
   std::string in, out, to, mapping;
-  double fps = 0;
+  double fps = 0;  // 0: not given
+  bool fps_given = false;
   int quant = 1;
   bool strict = false;
 };
@@ -59,6 +62,7 @@ class TempSink final : public codec::OutputSink {
       return make_error(ErrorKind::kIo, "cannot create " + tmp_, Location{path, -1, -1, -1, {}});
     return {};
   }
+  const std::string& temporary_path() const { return tmp_; }
   Status write(std::span<const uint8_t> bytes) override {
     if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
       return make_error(ErrorKind::kIo, "write error", Location{path_, -1, -1, -1, {}});
@@ -96,7 +100,21 @@ int run(const Options& o) {
   if (to != "fap" && to != "fba" && to != "csv")
     return usage("cannot tell the output format from \"" + o.out +
                  "\": name it .fap, .fba or .csv, or give --to");
-  if (o.fps < 0) return usage("--fps must be positive");
+  if (!(o.fps >= 0) || !std::isfinite(o.fps) || (o.fps_given && o.fps == 0))
+    return usage("--fps must be a frame rate above 0");
+  // The output as every command checks it: never an input, a link stays a link, a FIFO
+  // or a device is written in place (never replaced by a regular file).
+  auto target = resolve_output(o.out, {o.in, o.mapping});
+  if (!target) return usage(target.error().to_string());
+  if (Status s = use_stdout_for(*target); !s) return fail(kCmd, s.error().to_string());
+  const std::string out = target->writer_path();
+  RemoveOnSignal cleanup;  // the temporary output, if a signal ends the run
+  // Opens `sink` on the output and registers its temporary file for removal on a signal.
+  auto open_sink = [&](TempSink& sink) {
+    Status s = sink.open(out);
+    if (s) cleanup.add(sink.temporary_path());
+    return s;
+  };
   interop::ArkitMapping mapping = interop::ArkitMapping::standard();
   if (!o.mapping.empty()) {
     auto m = interop::ArkitMapping::load_overrides(o.mapping, mapping);
@@ -124,7 +142,7 @@ int run(const Options& o) {
     if (!cap.ok()) return fail(kCmd, input->rename(cap.error()).to_string());
     if (to == "csv") {  // capture -> capture: rewritten in the canonical column order
       TempSink sink;
-      if (Status s = sink.open(o.out); !s) return fail(kCmd, s.error().to_string());
+      if (Status s = open_sink(sink); !s) return fail(kCmd, s.error().to_string());
       const std::string text = interop::write_arkit_csv(*cap);
       if (Status s = sink.write({reinterpret_cast<const uint8_t*>(text.data()), text.size()}); !s)
         return fail(kCmd, s.error().to_string());
@@ -147,8 +165,9 @@ int run(const Options& o) {
     info.format = "fap";
     if (capture && info.name.size() > 0)
       info.name = std::filesystem::path(info.name).stem().string();
-    auto w = codec::FapTextWriter::open(o.out, info);
+    auto w = codec::FapTextWriter::open(out, info);
     if (!w.ok()) return fail(kCmd, w.error().to_string());
+    for (const std::string& t : (*w)->temporary_paths()) cleanup.add(t);
     for (;;) {
       auto more = stream->next(frame);
       if (!more.ok()) return fail(kCmd, input->rename(more.error()).to_string());
@@ -162,7 +181,7 @@ int run(const Options& o) {
     es.fap_quant = o.quant;
     es.fps = stream->info().fps;
     TempSink sink;
-    if (Status s = sink.open(o.out); !s) return fail(kCmd, s.error().to_string());
+    if (Status s = open_sink(sink); !s) return fail(kCmd, s.error().to_string());
     auto enc = codec::FbaEncoder::create(es, sink);
     if (!enc.ok()) return fail(kCmd, enc.error().to_string());
     for (;;) {
@@ -200,7 +219,7 @@ int run(const Options& o) {
     }
     cap.has_eye_rotations = cap.has_head_rotations = true;
     TempSink sink;
-    if (Status s = sink.open(o.out); !s) return fail(kCmd, s.error().to_string());
+    if (Status s = open_sink(sink); !s) return fail(kCmd, s.error().to_string());
     const std::string text = interop::write_arkit_csv(cap);
     if (Status s = sink.write({reinterpret_cast<const uint8_t*>(text.data()), text.size()}); !s)
       return fail(kCmd, s.error().to_string());
@@ -226,7 +245,8 @@ RunFn add_convert(CLI::App& sub) {
   sub.add_option("--mapping", o->mapping,
                  "JSON file overriding rows of the ARKit -> FAP mapping (see README)");
   sub.add_option("--fps", o->fps,
-                 "The capture's frame rate (default: inferred from its timecodes)");
+                 "The capture's frame rate, above 0 (default: inferred from its timecodes)")
+      ->each([o](const std::string&) { o->fps_given = true; });
   sub.add_option("--quant", o->quant, "fap_quant of the .fba output (0..31)")
       ->check(CLI::Range(0, 31))
       ->capture_default_str();
