@@ -104,6 +104,41 @@ TEST(CheckFaceCli, BadInputAndUsage) {
   EXPECT_EQ(run("--face default --tolerance-leak 2").code, 2);
 }
 
+// A tolerance that is no number (NaN passed CLI::Range and then passed every check it
+// governs) and an option of the other kind of check (it was ignored) are usage errors,
+// before any face is loaded.
+TEST(CheckFaceCli, UncheckedOptionsAreUsageErrors) {
+  TempDir dir;
+  const std::string fap = dir.path + "/s.fap";
+  {
+    std::FILE* f = std::fopen(fap.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("2.1 s 25 1\n", f);
+    for (int k = 1; k <= 68; ++k) std::fputs(k == 68 ? "0\n" : "0 ", f);
+    std::fputs("0\n", f);
+    std::fclose(f);
+  }
+  ASSERT_EQ(run(fap).code, 0) << run(fap).out;
+  for (const char* t : {"displacement", "rotation", "leak"})
+    for (const char* bad : {"nan", "-nan", "x", "-0.5", "1.5"}) {
+      const std::string args = std::string("--face /nonexistent.json --tolerance-") + t + " " + bad;
+      const CliRun r = run(args);
+      EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+      EXPECT_NE(r.out.find("must be a number from 0 to 1"), std::string::npos) << r.out;
+    }
+  for (const char* opt :
+       {"--fap 3", "--quick", "--no-fold-guard", "--no-complete", "--tolerance-leak 0.5"}) {
+    const CliRun r = run(fap + " " + opt);
+    EXPECT_EQ(r.code, 2) << opt << ": " << r.out;
+    EXPECT_NE(r.out.find("applies to face checks"), std::string::npos) << r.out;
+  }
+  for (const char* opt : {"--hash", "--framecrc", "--verify 00000000000000000000000000000000"}) {
+    const CliRun r = run("--face /nonexistent.json " + fap + " " + opt);
+    EXPECT_EQ(r.code, 2) << opt << ": " << r.out;
+    EXPECT_NE(r.out.find("applies to stream checks"), std::string::npos) << r.out;
+  }
+}
+
 TEST(CheckFaceCli, AStreamIsPlayedOnTheFace) {
   const fs::path sample = fs::path(M4FACE_SHARED_DIR) / "samples/xface/anger.fap";
   if (!fs::exists(sample)) GTEST_SKIP() << "no " << sample;

@@ -1,7 +1,9 @@
 // m4face check STREAM | --face F [STREAM]: conformance of FAP streams, FBA bitstreams and
 // faces (conformance/README.md defines every check). Exit 0 when every check passes, 1
 // when one fails or the input cannot be read, 2 on a usage error.
+#include <cmath>
 #include <iostream>
+#include <span>
 #include <sstream>
 
 #include "cmd_player_check.h"
@@ -10,6 +12,22 @@
 
 namespace m4face::cli {
 namespace {
+
+// A relative tolerance: a number from 0 to 1 (CLI::Range lets NaN through, which then
+// passed every check it governs).
+CLI::Validator fraction(const std::string& name) {
+  return CLI::Validator(
+      [name](std::string& v) -> std::string {
+        try {
+          size_t used = 0;
+          const double x = std::stod(v, &used);
+          if (used == v.size() && x >= 0 && x <= 1) return {};
+        } catch (const std::exception&) {
+        }
+        return name + " must be a number from 0 to 1, not " + v;
+      },
+      "0..1");
+}
 
 RunFn add_check(CLI::App& sub) {
   auto o = std::make_shared<CheckOptions>();
@@ -28,17 +46,36 @@ RunFn add_check(CLI::App& sub) {
   sub.add_flag("--framecrc", o->framecrc, "print one CRC-32 per decoded frame");
   sub.add_option("--tolerance-displacement", o->displacement_tolerance,
                  "relative feature-point displacement tolerance (default 0.02)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(fraction("--tolerance-displacement"));
   sub.add_option("--tolerance-rotation", o->rotation_tolerance,
                  "relative rotation-angle tolerance (default 0.01)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(fraction("--tolerance-rotation"));
   sub.add_option("--tolerance-leak", o->leak_tolerance,
                  "locality: allowed motion outside the FAP's regions, relative (default 0.01)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(fraction("--tolerance-leak"));
   sub.add_flag("--quiet", o->quiet, "no progress output");
-  return [o, fap_list]() -> int {
+  return [o, fap_list, &sub]() -> int {
     if (o->stream.empty() && o->face.empty()) {
       std::cerr << "m4face check: give a STREAM, --face F, or both (see --help)\n";
+      return kExitUsage;
+    }
+    // An option of the other kind of check would be ignored: say so instead.
+    const bool face = !o->face.empty();
+    const char* const stream_only[] = {"--verify", "--hash", "--framecrc"};
+    const char* const face_only[] = {"--fap",
+                                     "--quick",
+                                     "--no-fold-guard",
+                                     "--no-complete",
+                                     "--tolerance-displacement",
+                                     "--tolerance-rotation",
+                                     "--tolerance-leak"};
+    for (const char* name : face ? std::span<const char* const>(stream_only)
+                                 : std::span<const char* const>(face_only)) {
+      if (sub.count(name) == 0) continue;
+      std::cerr << "m4face check: " << name
+                << (face ? " applies to stream checks (m4face check STREAM), not to --face"
+                         : " applies to face checks (--face F)")
+                << "\n";
       return kExitUsage;
     }
     if (!fap_list->empty()) {
