@@ -93,19 +93,61 @@ void print_summary(const Report& r, std::ostream& out, size_t max_failures) {
     out << "\n";
   }
   for (const std::string& n : r.notes) out << "  " << n << "\n";
-  size_t shown = 0, total = static_cast<size_t>(r.failed());
-  for (const Check& c : r.checks) {
+  // Which failures to show: with a bound, every failing check id gets its share of it
+  // first (a stream with a blank at the end of every line must not hide its range
+  // failures behind hundreds of syntax findings), then the rest in order.
+  std::vector<size_t> failing;
+  std::vector<std::string> ids;  // failing check ids, in order of first appearance
+  for (size_t i = 0; i < r.checks.size(); ++i) {
+    const Check& c = r.checks[i];
     if (!c.applicable || c.pass) continue;
-    if (max_failures && shown == max_failures) {
-      out << "  ... and " << (total - shown) << " more failures (--json lists them all)\n";
-      break;
+    failing.push_back(i);
+    if (std::find(ids.begin(), ids.end(), c.id) == ids.end()) ids.push_back(c.id);
+  }
+  std::vector<bool> show(r.checks.size(), max_failures == 0 || failing.size() <= max_failures);
+  if (max_failures != 0 && failing.size() > max_failures) {
+    const size_t share = std::max<size_t>(1, max_failures / ids.size());
+    std::vector<size_t> used(ids.size(), 0);
+    size_t shown = 0;
+    for (size_t i : failing) {
+      const size_t k =
+          static_cast<size_t>(std::find(ids.begin(), ids.end(), r.checks[i].id) - ids.begin());
+      if (shown < max_failures && used[k] < share) {
+        show[i] = true;
+        ++used[k];
+        ++shown;
+      }
     }
-    ++shown;
+    for (size_t i : failing)
+      if (shown < max_failures && !show[i]) {
+        show[i] = true;
+        ++shown;
+      }
+  }
+  std::vector<size_t> left(ids.size(), 0);  // per id, the failures not shown
+  for (size_t i : failing) {
+    const Check& c = r.checks[i];
+    if (!show[i]) {
+      ++left[static_cast<size_t>(std::find(ids.begin(), ids.end(), c.id) - ids.begin())];
+      continue;
+    }
     out << "FAIL " << c.id << ": ";
     if (!c.location.empty()) out << c.location << ": ";
     out << c.item;
     if (!c.message.empty()) out << ": " << c.message;
     out << figures(c) << "\n";
+  }
+  size_t hidden = 0;
+  for (size_t n : left) hidden += n;
+  if (hidden > 0) {
+    out << "  ... and " << hidden << " more failures (";
+    bool first = true;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      if (left[k] == 0) continue;
+      out << (first ? "" : ", ") << ids[k] << " " << left[k];
+      first = false;
+    }
+    out << "; --json lists them all)\n";
   }
 }
 

@@ -343,6 +343,51 @@ TEST(Summary, FiguresOfAFailureWithAndWithoutAnExpectedValue) {
   EXPECT_NE(s.find("FAIL decode.complete: FAP 3 open_jaw\n"), std::string::npos) << s;
 }
 
+// A bounded list shows every failing check id: 200 syntax findings (a blank at the end of
+// every line) used to push the stream's 3 range failures out of the summary.
+TEST(Summary, ABoundShowsEveryFailingCheckId) {
+  Report r;
+  r.subject = "s.fap";
+  r.kind = "stream";
+  Check syntax;
+  syntax.id = "syntax.deviation";
+  syntax.group = "syntax";
+  syntax.pass = false;
+  for (int k = 0; k < 200; ++k) {
+    syntax.item = "line " + std::to_string(k + 2);
+    r.checks.push_back(syntax);
+  }
+  Check range = syntax;
+  range.id = "fap.range";
+  range.group = "FAP ranges";
+  for (int f : {3, 41, 42}) {
+    range.item = "FAP " + std::to_string(f);
+    r.checks.push_back(range);
+  }
+  Check ok = range;
+  ok.id = "masks.consistent";
+  ok.pass = true;
+  r.checks.push_back(ok);
+  std::ostringstream out;
+  print_summary(r, out, 50);
+  const std::string s = out.str();
+  for (const char* item : {"FAP 3\n", "FAP 41\n", "FAP 42\n"})
+    EXPECT_NE(s.find(std::string("FAIL fap.range: ") + item), std::string::npos) << s;
+  size_t lines = 0;
+  for (size_t at = s.find("\nFAIL "); at != std::string::npos; at = s.find("\nFAIL ", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 50u) << s;
+  EXPECT_NE(s.find("FAIL syntax.deviation: line 48\n"), std::string::npos) << s;  // 47 of them
+  EXPECT_EQ(s.find("FAIL syntax.deviation: line 49\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("  ... and 153 more failures (syntax.deviation 153; --json lists them all)\n"),
+            std::string::npos)
+      << s;
+  std::ostringstream all;
+  print_summary(r, all, 0);
+  EXPECT_EQ(all.str().find("more failures"), std::string::npos);
+  EXPECT_NE(all.str().find("FAIL syntax.deviation: line 201\n"), std::string::npos);
+}
+
 TEST(BitstreamCheck, OptInFlagsAreReportedAsPortabilityFindings) {
   codec::FbaEncoderSettings s;
   s.intra_every = 8;

@@ -51,7 +51,8 @@ struct Report {
 
 // Terminal summary: a header line, one line per group (in order of first appearance) with
 // pass/fail counts, the notes, then every failure with location, expected and measured.
-// `max_failures` bounds the list (0: all), saying how many were left out.
+// `max_failures` bounds the list (0: all): each failing check id gets its share of it
+// first, then the others follow in order; the ones left out are counted per id.
 void print_summary(const Report& report, std::ostream& out, size_t max_failures = 0);
 
 // One JSON object: {"subject", "kind", "pass", "totals": {"checks", "passed", "failed",
