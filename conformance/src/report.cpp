@@ -42,19 +42,25 @@ nlohmann::json json_number(double v) {
   return v;
 }
 
+// A number and its unit as text reads them: "2 mm", "600 MNS", but "3x mean step".
+std::string with_unit(double v, const std::string& unit) {
+  if (unit.empty() || std::isnan(v)) return number(v);
+  return number(v) + (unit[0] == 'x' ? "" : " ") + unit;
+}
+
 // " (expected E +- T, measured M)" for a failure. A check with no expected value and a
 // tolerance has a bound (fap.continuity: the largest step is at most 3 x the mean step);
 // one with neither shows what was measured alone.
 std::string figures(const Check& c) {
-  const std::string measured = "measured " + number(c.measured) + c.unit;
+  const std::string measured = "measured " + with_unit(c.measured, c.unit);
   if (!std::isnan(c.expected)) {
-    std::string s = " (expected " + number(c.expected) + c.unit;
-    if (!std::isnan(c.tolerance)) s += " +- " + number(c.tolerance) + c.unit;
+    std::string s = " (expected " + with_unit(c.expected, c.unit);
+    if (!std::isnan(c.tolerance)) s += " +- " + with_unit(c.tolerance, c.unit);
     return s + ", " + measured + ")";
   }
   if (std::isnan(c.measured)) return "";
   if (!std::isnan(c.tolerance))
-    return " (at most " + number(c.tolerance) + c.unit + ", " + measured + ")";
+    return " (at most " + with_unit(c.tolerance, c.unit) + ", " + measured + ")";
   return " (" + measured + ")";
 }
 

@@ -316,7 +316,7 @@ void Checker::ranges() {
     c.fap = fap;
     c.expected = static_cast<double>(limit_of(fap));
     c.measured = static_cast<double>(a.extreme);
-    c.unit = " " + unit;
+    c.unit = unit;
     c.pass = a.out == 0;
     if (!c.pass) {
       const FapFrame& f = frames_[*a.first_out];
@@ -332,7 +332,7 @@ void Checker::ranges() {
       u.fap = fap;
       u.expected = 0;
       u.measured = static_cast<double>(a.lowest);
-      u.unit = " " + unit;
+      u.unit = unit;
       u.pass = a.negative == 0;
       if (!u.pass) {
         const FapFrame& f = frames_[*a.first_negative];
@@ -522,7 +522,7 @@ void Checker::frame_rate() {
     Check c = check("frame_rate.sane", "frame rate", what);
     c.expected = settings_.max_fps;
     c.measured = fps;
-    c.unit = " fps";
+    c.unit = "fps";
     c.location = where;
     c.pass = fps >= settings_.min_fps && fps <= settings_.max_fps;
     c.message = "allowed " + fmt(settings_.min_fps) + ".." + fmt(settings_.max_fps) + " fps";

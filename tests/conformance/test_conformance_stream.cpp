@@ -161,6 +161,7 @@ TEST(StreamCheck, ValueOutOfRangeFailsWithLineAndColumn) {
   EXPECT_EQ(f[0]->location, "t.fap:5:3");
   EXPECT_EQ(f[0]->expected, 4320);
   EXPECT_EQ(f[0]->measured, 4321);
+  EXPECT_EQ(f[0]->unit, "MNS");  // as the face checks' "mm": no leading blank in the JSON
   EXPECT_NE(f[0]->message.find("frame 1 value 4321"), std::string::npos) << f[0]->message;
   EXPECT_EQ(failures(r.report).size(), 1u) << describe(r.report);
   // Head yaw uses its QP: 1860 x 170 = 316200 passes.
@@ -336,7 +337,7 @@ TEST(Summary, FiguresOfAFailureWithAndWithoutAnExpectedValue) {
                    "4.5x mean step)\n"),
             std::string::npos)
       << s;
-  EXPECT_NE(s.find("FAIL fap.motion: FAP 3 open_jaw (expected 2mm +- 0.04mm, measured 1mm)\n"),
+  EXPECT_NE(s.find("FAIL fap.motion: FAP 3 open_jaw (expected 2 mm +- 0.04 mm, measured 1 mm)\n"),
             std::string::npos)
       << s;
   EXPECT_NE(s.find("FAIL frames.count: FAP 3 open_jaw (measured 4.5)\n"), std::string::npos) << s;
