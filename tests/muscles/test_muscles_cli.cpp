@@ -135,6 +135,33 @@ TEST_F(MusclesCli, BadFilesFailWithTheirPlace) {
   EXPECT_FALSE(fs::exists(obj));
 }
 
+// A muscle set, expressions file or mode without --muscles or --expression changes
+// nothing: a usage error naming the option (before: ignored, the file never read, exit 0
+// even for a file that does not exist).
+TEST_F(MusclesCli, MuscleShapingOptionsAloneAreUsageErrors) {
+  std::string mask;
+  for (int k = 1; k <= 68; ++k) {
+    mask += k == 3 ? "1" : "0";
+    mask += k < 68 ? " " : "\n";
+  }
+  const std::string fap = write("s.fap", "2.1 s 25 1\n" + mask + "0 100\n");
+  const std::string obj = (dir_ / "pose.obj").string();
+  for (const std::string& opt :
+       {std::string("--muscle-set /no/such.json"),
+        std::string("--muscle-expressions /no/such.json"), std::string("--muscle-mode classic")}) {
+    for (const std::string& cmd :
+         {"export " + fap + " --frame 0 -o " + obj, "render " + fap + " -o " + obj + ".mp4"}) {
+      const CliRun r = run(cmd + " " + opt);
+      EXPECT_EQ(r.code, 2) << cmd << " " << opt << ": " << r.err;
+      EXPECT_NE(r.err.find(opt.substr(0, opt.find(' ')) + " needs --muscles or --expression"),
+                std::string::npos)
+          << r.err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(obj));
+  EXPECT_EQ(run("export " + fap + " --frame 0 -o " + obj).code, 0);
+}
+
 TEST_F(MusclesCli, UsesFileExpressionsByName) {
   const std::string ex = write("ex.txt", "1\nsmirk\nLeft_Zygomatic_Major 1.2\n");
   const std::string obj = (dir_ / "smirk.obj").string();

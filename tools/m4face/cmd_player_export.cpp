@@ -130,6 +130,7 @@ int run_muscles(const Options& o, drive::DriverSettings settings);
 int run(const Options& o) {
   const char* cmd = "export";
   const bool gltf = !o.gltf.empty();
+  if (const std::string u = o.muscles.unused(); !u.empty()) return usage(u);
   if (o.muscles.active() || !o.write_fap.empty()) {
     if (!o.muscles.active()) return usage("--write-fap needs --muscles or --expression");
     if (gltf) return usage("--gltf does not take muscles yet");

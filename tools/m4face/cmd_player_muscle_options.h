@@ -26,6 +26,18 @@ struct MuscleOptions {
   std::string expressions_file;
   std::string mode = "control-points";
   bool active() const { return !animation.empty() || !expressions.empty(); }
+  // A usage error's text when an option that only shapes the muscles is given without
+  // --muscles or --expression (it would change nothing, and its file was never read);
+  // empty otherwise.
+  std::string unused() const {
+    if (active()) return {};
+    const char* name = !set_file.empty()           ? "--muscle-set"
+                       : !expressions_file.empty() ? "--muscle-expressions"
+                       : mode != "control-points"  ? "--muscle-mode"
+                                                   : nullptr;
+    return name ? std::string(name) + " needs --muscles or --expression (alone it changes nothing)"
+                : std::string();
+  }
 };
 
 void add_muscle_options(CLI::App& sub, MuscleOptions& o);

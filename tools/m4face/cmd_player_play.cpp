@@ -235,6 +235,7 @@ class MediaClock {
 
 int run(Options o) {
   if (!o.stream.empty() && o.say_given) return usage("give a stream or --say \"TEXT\", not both");
+  if (const std::string u = o.muscles.unused(); !u.empty()) return usage(u);
   if (o.stream.empty() && !o.say_given && !o.muscles.active())
     return usage("give a FAP stream, --say \"TEXT\", or --muscles / --expression");
   std::optional<TempDir> said;

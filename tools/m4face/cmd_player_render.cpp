@@ -213,6 +213,7 @@ int run_render(const RenderOptions& o, const char* cmd) {
     return fail(cmd, st.error().to_string());
   }
 
+  if (const std::string u = o.muscles.unused(); !u.empty()) return usage(cmd, u);
   if (o.stream.empty() && !o.muscles.active())
     return usage(cmd, "give a FAP stream, or --muscles / --expression");
 

@@ -95,6 +95,7 @@ int run_render_batch(const RenderOptions& o, const BatchOptions& b, const char* 
     return usage(cmd, "--audio is for one stream; with --out-dir use --audio-dir");
   if (o.muscles.active())
     return usage(cmd, "--muscles and --expression render one stream; not with --out-dir");
+  if (const std::string u = o.muscles.unused(); !u.empty()) return usage(cmd, u);
   if (!b.audio_dir.empty() && !fs::is_directory(b.audio_dir))
     return usage(cmd, "--audio-dir " + b.audio_dir + ": not a folder");
   auto checked = check_render_settings(o);  // the same rules as one stream's render
