@@ -92,6 +92,31 @@ TEST_F(CliSpeech, SayRejectsBadInputAndLeavesNoFile) {
   }
 }
 
+// --text-file reads at most 1 MiB (before: /dev/zero was read until memory ran out, and
+// say hung), and --fps takes render's rates (before: nan and 0 were taken, say rendered
+// at 25 fps, and -1 and 500 got two different messages).
+TEST_F(CliSpeech, TextFilesAreBoundedAndRatesChecked) {
+  const std::string limit = "ulimit -v 2000000; timeout 60";
+  for (const char* cmd :
+       {"say --text-file /dev/zero --fap ", "lipsync /dev/null --text-file /dev/zero -o "}) {
+    const Ran r = run(cmd + quote(path("a.fap")), "", limit);
+    EXPECT_EQ(r.code, 1) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find("/dev/zero: the "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" is larger than 1048576 bytes"), std::string::npos) << r.err;
+  }
+  for (const char* fps : {"nan", "0", "-1", "500"})
+    for (const char* cmd : {"say hello --fap ", "lipsync /dev/null -o "}) {
+      const Ran r = run(std::string(cmd) + quote(path("a.fap")) + " --fps " + fps);
+      EXPECT_EQ(r.code, 2) << cmd << fps << "\n" << r.err;
+      EXPECT_NE(r.err.find("--fps must be a frame rate above 0 and up to 240"), std::string::npos)
+          << r.err;
+    }
+  EXPECT_TRUE(entries().empty());
+  std::ofstream(path("t.txt")) << "Hello there.";
+  EXPECT_EQ(run("say --text-file " + quote(path("t.txt")) + " --fap " + quote(path("a.fap"))).code,
+            0);
+}
+
 TEST_F(CliSpeech, LipsyncMakesAStreamAndAVideoFromRecordedSpeech) {
   const std::string text = "My mother made a warm apple pie.";
   ASSERT_EQ(run("say " + quote(text) + " --wav " + quote(path("speech.wav"))).code, 0);

@@ -17,6 +17,7 @@
 #include <memory>
 #include <string>
 
+#include "cmd_player_common.h"
 #include "cmd_player_render.h"
 #include "cmd_player_speech.h"
 #include "command.h"
@@ -78,8 +79,10 @@ std::string seconds(double s) {
 int run(const Options& o) {
   if (o.render.out.empty()) return usage("give -o out.fap (the stream) or -o out.mp4 (the video)");
   if (!o.text.empty() && !o.text_file.empty()) return usage("give --text or --text-file, not both");
-  if (o.render.fps < 0 || o.render.fps > 1000)
-    return usage("--fps must be a positive frame rate up to 1000");
+  if ((o.render.fps_given || o.render.fps != 0) &&
+      !(o.render.fps > 0 && o.render.fps <= kMaxOutputFps))  // as render's
+    return usage("--fps must be a frame rate above 0 and up to " +
+                 std::to_string(int(kMaxOutputFps)));
   const bool fap_out = ends_with_fap(o.render.out);
   if (fap_out && !o.render.png_dir.empty())
     return usage("--png-dir needs a video output (-o out.mp4)");
@@ -88,9 +91,9 @@ int run(const Options& o) {
   if (!settings.ok()) return fail_with(kCmd, settings.error());
   std::string transcript = o.text;
   if (!o.text_file.empty()) {
-    std::ifstream f(o.text_file, std::ios::binary);
-    if (!f) return fail(kCmd, o.text_file + ": cannot read the transcript");
-    transcript.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    auto t = read_text_file(o.text_file, "transcript");
+    if (!t.ok()) return fail_with(kCmd, t.error());
+    transcript = std::move(*t);
   }
   const bool aligned = !o.text.empty() || !o.text_file.empty();
 

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "cmd_player_common.h"
 #include "cmd_player_render.h"
 #include "cmd_player_speech.h"
 #include "command.h"
@@ -40,21 +41,6 @@ int usage(const std::string& message) {
   return kExitUsage;
 }
 
-Result<std::string> read_text_file(const std::string& path) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-    return text;
-  }
-  std::ifstream f(path, std::ios::binary);
-  if (!f)
-    return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
-  text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  if (f.bad())
-    return make_error(ErrorKind::kIo, "cannot read the text file", Location{path, -1, -1, -1, ""});
-  return text;
-}
-
 int run(Options o) {
   if (o.list_voices) {
     for (const std::string& v : speech::list_voices()) std::printf("%s\n", v.c_str());
@@ -67,12 +53,14 @@ int run(Options o) {
   if (!o.phonemes.empty() && o.render.out.empty() && o.render.png_dir.empty() && o.fap.empty() &&
       o.wav.empty())
     return usage("--phonemes goes with an output");
-  if (o.render.fps < 0 || o.render.fps > 1000)
-    return usage("--fps must be a positive frame rate up to 1000");
+  if ((o.render.fps_given || o.render.fps != 0) &&
+      !(o.render.fps > 0 && o.render.fps <= kMaxOutputFps))  // as render's
+    return usage("--fps must be a frame rate above 0 and up to " +
+                 std::to_string(int(kMaxOutputFps)));
   const double fps = o.render.fps > 0 ? o.render.fps : kDefaultFps;
   std::string text = o.text;
   if (!o.text_file.empty()) {
-    auto t = read_text_file(o.text_file);
+    auto t = read_text_file(o.text_file, "text file");
     if (!t.ok()) return fail_with(kCmd, t.error());
     text = std::move(*t);
   }

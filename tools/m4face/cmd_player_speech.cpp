@@ -4,11 +4,35 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
 #include "command.h"
 #include "m4face/fapu/tables.h"
 
 namespace m4face::cli {
+
+Result<std::string> read_text_file(const std::string& path, const std::string& what) {
+  std::ifstream file;
+  if (path != "-") {
+    file.open(path, std::ios::binary);
+    if (!file)
+      return make_error(ErrorKind::kIo, "cannot read the " + what, Location{path, -1, -1, -1, ""});
+  }
+  std::istream& in = path == "-" ? std::cin : file;
+  std::string text;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<size_t>(in.gcount()));
+    if (text.size() > kMaxTextBytes)
+      return make_error(
+          ErrorKind::kLimitExceeded,
+          "the " + what + " is larger than " + std::to_string(kMaxTextBytes) + " bytes",
+          Location{path, -1, -1, -1, ""});
+  }
+  if (in.bad())
+    return make_error(ErrorKind::kIo, "cannot read the " + what, Location{path, -1, -1, -1, ""});
+  return text;
+}
 
 Result<TempDir> TempDir::create() {
   const char* dir = std::getenv("TMPDIR");

@@ -32,6 +32,15 @@ class TempDir {
   std::string path_;
 };
 
+// The most bytes of text `say --text-file` and `lipsync --text-file` read (about 170,000
+// words, far more than anyone speaks in one file).
+inline constexpr size_t kMaxTextBytes = size_t{1} << 20;
+
+// The text of `path` ("-": stdin), read once (a FIFO or a device works) and at most
+// kMaxTextBytes of it: kLimitExceeded past that (/dev/zero was read forever), kIo when it
+// cannot be read. `what` names it in the error ("text file", "transcript").
+Result<std::string> read_text_file(const std::string& path, const std::string& what);
+
 struct AnimateOptions {
   bool still = false;
   std::string expression;  // "NAME:W", or empty
