@@ -148,6 +148,17 @@ TEST_F(CliHostile, WriteErrorsOnStdoutFail) {
   }
 }
 
+// --help and --version whose text cannot be written fail too (they exited 0).
+TEST_F(CliHostile, HelpAndVersionOnAFullStdoutFail) {
+  for (const std::string args : {"--help", "--version", "render --help", "check --help"}) {
+    SCOPED_TRACE(args);
+    Ran r = run(args + " >/dev/full", false);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_EQ(run(args).code, 0);
+  }
+}
+
 // -o naming an input is refused (exit 2) and the input stays as it was, also through a
 // symbolic or hard link.
 TEST_F(CliHostile, OutputThatIsAnInputIsRefused) {

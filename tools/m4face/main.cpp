@@ -48,8 +48,14 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
-    // --help and --version are successes; anything else is a usage error.
-    return code == 0 ? kExitOk : kExitUsage;
+    // --help and --version are successes (when their text reached stdout: not on a full
+    // disk or /dev/full); anything else is a usage error.
+    if (code != 0) return kExitUsage;
+    if (m4face::Status st = flush_stdout(); !st.ok()) {
+      std::cerr << "m4face: " << st.error().to_string() << "\n";
+      return kExitFailure;
+    }
+    return kExitOk;
   }
   for (auto& [sub, run] : commands) {
     if (sub->parsed()) {
