@@ -148,6 +148,17 @@ TEST_F(CliHostile, WriteErrorsOnStdoutFail) {
   }
 }
 
+// --help and --version whose text cannot be written fail too (they exited 0).
+TEST_F(CliHostile, HelpAndVersionOnAFullStdoutFail) {
+  for (const std::string args : {"--help", "--version", "render --help", "check --help"}) {
+    SCOPED_TRACE(args);
+    Ran r = run(args + " >/dev/full", false);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_EQ(run(args).code, 0);
+  }
+}
+
 // -o naming an input is refused (exit 2) and the input stays as it was, also through a
 // symbolic or hard link.
 TEST_F(CliHostile, OutputThatIsAnInputIsRefused) {
@@ -197,6 +208,28 @@ TEST_F(CliHostile, NonRegularOutputsAreWrittenInPlace) {
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("empty"), std::string::npos) << r.err;
   }
+}
+
+// -o /dev/stdout when stdout is a pipe: the link chain ends in "pipe:[N]", which names no
+// file; the pipe is written in place (before: "cannot create a temporary file").
+TEST_F(CliHostile, DevStdoutOnAPipeIsWrittenInPlace) {
+  const std::string fap = file("in.fap", talk());
+  ASSERT_EQ(run("encode " + q(fap) + " -o " + q(path("in.fba"))).code, 0);
+  for (const std::string& args : {"decode " + q(path("in.fba")) + " -o /dev/stdout",
+                                  "encode " + q(fap) + " -o /dev/stdout"}) {
+    SCOPED_TRACE(args);
+    const std::string cmd = "{ timeout 30 " + q(M4FACE_CLI_PATH) + " " + args + " 2>" +
+                            q(path("err")) + "; echo $? >" + q(path("rc")) + "; } | cat >" +
+                            q(path("out"));
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_EQ(slurp(path("rc")), "0\n") << slurp(path("err"));
+    const std::string out = slurp(path("out"));
+    if (args.rfind("decode", 0) == 0)
+      EXPECT_EQ(out.rfind("2.1 m4face 25 4\n", 0), 0u) << out;
+    else
+      EXPECT_EQ(out, slurp(path("in.fba")));
+  }
+  EXPECT_EQ(entries(), (std::vector<std::string>{"err", "in.fap", "in.fba", "out", "rc"}));
 }
 
 TEST_F(CliHostile, EncodeFpsMustBeARate) {

@@ -161,6 +161,7 @@ TEST(StreamCheck, ValueOutOfRangeFailsWithLineAndColumn) {
   EXPECT_EQ(f[0]->location, "t.fap:5:3");
   EXPECT_EQ(f[0]->expected, 4320);
   EXPECT_EQ(f[0]->measured, 4321);
+  EXPECT_EQ(f[0]->unit, "MNS");  // as the face checks' "mm": no leading blank in the JSON
   EXPECT_NE(f[0]->message.find("frame 1 value 4321"), std::string::npos) << f[0]->message;
   EXPECT_EQ(failures(r.report).size(), 1u) << describe(r.report);
   // Head yaw uses its QP: 1860 x 170 = 316200 passes.
@@ -336,11 +337,56 @@ TEST(Summary, FiguresOfAFailureWithAndWithoutAnExpectedValue) {
                    "4.5x mean step)\n"),
             std::string::npos)
       << s;
-  EXPECT_NE(s.find("FAIL fap.motion: FAP 3 open_jaw (expected 2mm +- 0.04mm, measured 1mm)\n"),
+  EXPECT_NE(s.find("FAIL fap.motion: FAP 3 open_jaw (expected 2 mm +- 0.04 mm, measured 1 mm)\n"),
             std::string::npos)
       << s;
   EXPECT_NE(s.find("FAIL frames.count: FAP 3 open_jaw (measured 4.5)\n"), std::string::npos) << s;
   EXPECT_NE(s.find("FAIL decode.complete: FAP 3 open_jaw\n"), std::string::npos) << s;
+}
+
+// A bounded list shows every failing check id: 200 syntax findings (a blank at the end of
+// every line) used to push the stream's 3 range failures out of the summary.
+TEST(Summary, ABoundShowsEveryFailingCheckId) {
+  Report r;
+  r.subject = "s.fap";
+  r.kind = "stream";
+  Check syntax;
+  syntax.id = "syntax.deviation";
+  syntax.group = "syntax";
+  syntax.pass = false;
+  for (int k = 0; k < 200; ++k) {
+    syntax.item = "line " + std::to_string(k + 2);
+    r.checks.push_back(syntax);
+  }
+  Check range = syntax;
+  range.id = "fap.range";
+  range.group = "FAP ranges";
+  for (int f : {3, 41, 42}) {
+    range.item = "FAP " + std::to_string(f);
+    r.checks.push_back(range);
+  }
+  Check ok = range;
+  ok.id = "masks.consistent";
+  ok.pass = true;
+  r.checks.push_back(ok);
+  std::ostringstream out;
+  print_summary(r, out, 50);
+  const std::string s = out.str();
+  for (const char* item : {"FAP 3\n", "FAP 41\n", "FAP 42\n"})
+    EXPECT_NE(s.find(std::string("FAIL fap.range: ") + item), std::string::npos) << s;
+  size_t lines = 0;
+  for (size_t at = s.find("\nFAIL "); at != std::string::npos; at = s.find("\nFAIL ", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 50u) << s;
+  EXPECT_NE(s.find("FAIL syntax.deviation: line 48\n"), std::string::npos) << s;  // 47 of them
+  EXPECT_EQ(s.find("FAIL syntax.deviation: line 49\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("  ... and 153 more failures (syntax.deviation 153; --json lists them all)\n"),
+            std::string::npos)
+      << s;
+  std::ostringstream all;
+  print_summary(r, all, 0);
+  EXPECT_EQ(all.str().find("more failures"), std::string::npos);
+  EXPECT_NE(all.str().find("FAIL syntax.deviation: line 201\n"), std::string::npos);
 }
 
 TEST(BitstreamCheck, OptInFlagsAreReportedAsPortabilityFindings) {
