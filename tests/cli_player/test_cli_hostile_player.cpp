@@ -503,6 +503,16 @@ TEST_F(CliHostilePlayer, CoefficientCacheGoesToTheUserCacheFolder) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(cache_files("opt").size(), 1u);
   EXPECT_TRUE(cache_files("envcache2").empty());
+  // check --face takes --cache-dir too (exit 0 or 1 is the verdict; 2 would be usage).
+  r = run("check --face " + quote(path("face/face.json")) + " --fap 19 --quick --quiet" +
+              " --cache-dir " + quote(path("checkcache")),
+          "", env + " M4FACE_CACHE_DIR=" + quote(path("envcache3")));
+  EXPECT_LT(r.code, 2) << r.err;
+  EXPECT_EQ(cache_files("checkcache").size(), 1u);
+  EXPECT_TRUE(cache_files("envcache3").empty());
+  // A stream check has no coefficients: --cache-dir there is a usage error.
+  r = run("check " + quote(path("in.fap")) + " --cache-dir " + quote(path("x")));
+  EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(entries("face"), face_files);
   fs::permissions(path("face"), fs::perms::owner_all, fs::perm_options::add);
 }

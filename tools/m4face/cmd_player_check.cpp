@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cmd_player_check.h"
+#include "cmd_player_common.h"
 #include "cmd_player_face_options.h"
 #include "command.h"
 
@@ -53,6 +54,7 @@ RunFn add_check(CLI::App& sub) {
   sub.add_option("--tolerance-leak", o->leak_tolerance,
                  "locality: allowed motion outside the FAP's regions, relative (default 0.01)")
       ->check(fraction("--tolerance-leak"));
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   sub.add_flag("--quiet", o->quiet, "no progress output");
   return [o, fap_list, &sub]() -> int {
     if (o->stream.empty() && o->face.empty()) {
@@ -68,7 +70,8 @@ RunFn add_check(CLI::App& sub) {
                                      "--no-complete",
                                      "--tolerance-displacement",
                                      "--tolerance-rotation",
-                                     "--tolerance-leak"};
+                                     "--tolerance-leak",
+                                     "--cache-dir"};
     for (const char* name : face ? std::span<const char* const>(stream_only)
                                  : std::span<const char* const>(face_only)) {
       if (sub.count(name) == 0) continue;

@@ -25,6 +25,7 @@ struct CheckOptions {
   double displacement_tolerance = 0.02;  // --tolerance-displacement
   double rotation_tolerance = 0.01;      // --tolerance-rotation
   double leak_tolerance = 0.01;          // --tolerance-leak
+  std::string cache_dir;  // --cache-dir DIR: where the deformer's coefficients are kept
   bool quiet = false;
 };
 

@@ -91,7 +91,8 @@ int check_face(const CheckOptions& opts, conformance::Report& report) {
   s.leak_tolerance = opts.leak_tolerance;
   // What the face cannot show is reported as "not applicable"; no driver warnings.
   s.driver.warn = {};
-  s.driver.deform.cache_dir = coefficient_cache_dir("");  // the user's cache folder
+  s.driver.deform.cache_dir =
+      coefficient_cache_dir(opts.cache_dir);  // --cache-dir, else the user's
   const bool show_progress = !opts.quiet && isatty(STDERR_FILENO);
   if (show_progress)
     s.progress = [](const std::string& what) {

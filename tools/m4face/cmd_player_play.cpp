@@ -142,6 +142,7 @@ struct Options {
   bool loop = false;
   bool quiet = false;
   bool no_fold_guard = false;
+  std::string cache_dir;  // --cache-dir DIR
   bool no_complete = false;
   int64_t frames = 0;
   std::string screenshot;
@@ -333,7 +334,7 @@ int run(Options o) {
 
   drive::DriverSettings settings;
   settings.deform.fold_guard = !o.no_fold_guard;
-  settings.deform.cache_dir = coefficient_cache_dir("");  // the user's cache folder
+  settings.deform.cache_dir = coefficient_cache_dir(o.cache_dir);  // --cache-dir, else the user's
   settings.warn = lo.warn;
   std::unique_ptr<drive::Driver> driver;
   std::unique_ptr<drive::MuscleDriver> muscle_driver;
@@ -568,6 +569,7 @@ RunFn add_play(CLI::App& sub) {
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   add_complete_flag(sub, o->no_complete);
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")
