@@ -34,4 +34,6 @@ m4face_fuzz(fuzz_audio_reader
 m4face_benchmark(bench_video
   SOURCES bench_video.cpp
   DEPS m4face_video m4face_video_testing PkgConfig::FFMPEG)
-target_include_directories(bench_video PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/video/src)
+if(TARGET bench_video)  # none with M4FACE_BENCHMARKS=OFF (the sanitize step)
+  target_include_directories(bench_video PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/video/src)
+endif()
