@@ -3,6 +3,16 @@
 
 include(GNUInstallDirs)
 
+# Test timeouts are written for the normal build; the sanitizer build (Debug at -O0 with
+# ASan + UBSan, .ci/run's sanitize step) runs the same tests several times slower, so
+# every TIMEOUT given through m4face_test and m4face_fuzz (and the tests' own, where they
+# multiply by it) is scaled by this factor there. Never a reason to skip a test.
+if(M4FACE_SANITIZE)
+  set(M4FACE_TIMEOUT_FACTOR 3)
+else()
+  set(M4FACE_TIMEOUT_FACTOR 1)
+endif()
+
 function(m4face_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -12,7 +22,7 @@ function(m4face_target_options target)
     endif()
     if(M4FACE_SANITIZE)
       target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                               -fno-sanitize-recover=undefined)
+                                               -fno-sanitize-recover=all)
       target_link_options(${target} PRIVATE -fsanitize=address,undefined)
       # Every executable reads the project's LeakSanitizer suppressions (cmake/lsan.supp).
       get_target_property(type ${target} TYPE)
@@ -120,6 +130,7 @@ function(m4face_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
+  math(EXPR A_TIMEOUT "${A_TIMEOUT} * ${M4FACE_TIMEOUT_FACTOR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${A_TIMEOUT})
   # LABELS and ENV are set by a second CTest include file, run after gtest's (which sets
   # ${name}_TESTS to the discovered tests): gtest_discover_tests flattens its PROPERTIES
@@ -170,7 +181,8 @@ function(m4face_fuzz name)
   set_target_properties(${name}_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
   if(M4FACE_TESTS)
     add_test(NAME ${name}_replay COMMAND ${name}_replay --mutations 2000 ${A_CORPUS})
-    set_tests_properties(${name}_replay PROPERTIES TIMEOUT 300 LABELS fuzz)
+    math(EXPR timeout "300 * ${M4FACE_TIMEOUT_FACTOR}")
+    set_tests_properties(${name}_replay PROPERTIES TIMEOUT ${timeout} LABELS fuzz)
   endif()
   if(M4FACE_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     add_executable(${name} ${A_SOURCES})

@@ -27,4 +27,5 @@ add_test(NAME fuzz_replay_driver
   COMMAND ${CMAKE_COMMAND} -DREPLAY=$<TARGET_FILE:fuzz_replay_selftest_replay>
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay_driver -DLEAKS=${M4FACE_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_replay_check.cmake)
-set_tests_properties(fuzz_replay_driver PROPERTIES TIMEOUT 60 LABELS fuzz)
+math(EXPR m4face_driver_timeout "60 * ${M4FACE_TIMEOUT_FACTOR}")
+set_tests_properties(fuzz_replay_driver PROPERTIES TIMEOUT ${m4face_driver_timeout} LABELS fuzz)

@@ -20,7 +20,9 @@ add_test(NAME install_consumer
     -DFLAGS=${m4face_consumer_flags}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 # The install step copies every module's archive: alone, so that it does not race a build.
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS "install;gl")
+math(EXPR m4face_consumer_timeout "600 * ${M4FACE_TIMEOUT_FACTOR}")
+set_tests_properties(install_consumer PROPERTIES TIMEOUT ${m4face_consumer_timeout}
+                     LABELS "install;gl")
 # Leak detection stays on. The consumer is built outside the project, without
 # cmake/sanitizer_defaults.cpp, so it is given the project's suppressions here (the
 # installed m4face reads them itself).
