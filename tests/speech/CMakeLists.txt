@@ -8,14 +8,17 @@ m4face_test(test_speech_face SOURCES test_speech_face.cpp DEPS m4face_speech m4f
 m4face_test(test_speech_cli SOURCES test_speech_cli.cpp
   DEPS m4face_speech m4face_video_testing m4face_codec
   LABELS "speech;cli;player;gl"
-  ENV ASAN_OPTIONS=detect_leaks=0 SDL_AUDIODRIVER=dummy
+  ENV SDL_AUDIODRIVER=dummy
   TIMEOUT 600)
-# Leak detection is still off here: `m4face lipsync` without --text (PocketSphinx's
-# allphone search) leaks the segment list that ps_seg_iter builds, 720 bytes per recording,
-# though m4face calls ps_seg_iter once and runs it to its end. The default (fast) unwinder
-# shows only libsphinxbase's __ckd_calloc__ in that stack, so the only possible suppression
-# names every allocation of PocketSphinx, m4face's misuse included (the iterator that
-# decode() left unfreed, fixed in player/speech/src/recognizer.cpp, had the same stack).
+# Leak detection is on here too. `m4face lipsync` without --text (PocketSphinx's allphone
+# search) used to lose the 720-byte segment list that ps_seg_iter builds: PocketSphinx
+# keeps it until the next utterance and ps_free never frees it. No suppression names only
+# that: even with fast_unwind_on_malloc=0 (the default unwinder stops in libsphinxbase) the
+# 20 segments come from __ckd_calloc__ in two hidden functions of libpocketsphinx under
+# ps_seg_iter, exactly the stack of an iterator m4face would leave unfreed (only the list's
+# nodes add glist_add_ptr); player/speech/src/recognizer.cpp makes the search drop it instead
+# (release_allphone_segments), so CliSpeech.LipsyncMakesAStreamAndAVideoFromRecordedSpeech
+# and Recognizer.RecognitionWithoutTranscriptGivesPhonesAndSilences check it.
 target_compile_definitions(test_speech_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")
 add_dependencies(test_speech_cli m4face)
 if(TARGET m4face_default_head)

@@ -100,8 +100,8 @@ Result<Decoder> make_decoder(const std::vector<std::string>& args) {
 // Decodes the utterance: its first segment, nullptr when the search found no complete
 // result. The caller runs the iterator to its end (segments; ps_seg_next frees it there).
 // ps_seg_iter is called once per utterance: the allphone search builds a new segment list
-// on each call and drops the previous one unfreed (720 bytes per recording, seen by
-// LeakSanitizer in `m4face lipsync`).
+// on each call and drops the previous one unfreed; the last one is released by
+// release_allphone_segments.
 ps_seg_t* decode(ps_decoder_t* ps, std::span<const int16_t> samples) {
   if (ps_start_utt(ps) < 0) return nullptr;
   ps_process_raw(ps, samples.data(), samples.size(), FALSE, TRUE);
@@ -109,6 +109,18 @@ ps_seg_t* decode(ps_decoder_t* ps, std::span<const int16_t> samples) {
   int32 score = 0;
   if (ps_get_hyp(ps, &score) == nullptr) return nullptr;
   return ps_seg_iter(ps);
+}
+
+// PocketSphinx 5prealpha's allphone search keeps the segment list its ps_seg_iter built
+// (a glist of phone segments, 720 bytes for a 2 s recording) after the iterator has run
+// to its end, and ps_free does not free it (LeakSanitizer, in `m4face lipsync` and
+// Recognizer.RecognitionWithoutTranscriptGivesPhonesAndSilences). An empty utterance,
+// searched, makes the search drop it: called once the segments are read.
+void release_allphone_segments(ps_decoder_t* ps) {
+  if (ps_start_utt(ps) < 0) return;
+  ps_end_utt(ps);
+  ps_seg_t* none = ps_seg_iter(ps);
+  if (none) ps_seg_free(none);
 }
 
 PhonemeTimeline segments(ps_seg_t* first, double duration_s) {
@@ -216,6 +228,7 @@ Result<PhonemeTimeline> recognize_phonemes(std::span<const int16_t> samples,
     return PhonemeTimeline{sil};
   }
   PhonemeTimeline out = segments(first, duration);
+  release_allphone_segments(ps->get());
   gate_silence(samples, out);
   return out;
 }
