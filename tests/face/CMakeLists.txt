@@ -3,6 +3,7 @@
 # load-time benchmark.
 m4face_test(test_face_model
   SOURCES test_procedural_head.cpp test_regions.cpp test_symmetry.cpp test_topology.cpp
+          test_vec3.cpp
   DEPS m4face_face)
 m4face_test(test_face_loader
   SOURCES test_face_loader.cpp
