@@ -29,19 +29,12 @@
 namespace m4face::conformance {
 namespace {
 
-using V3 = std::array<double, 3>;
+using V3 = face::Vec3;
+using face::dot;
+using face::norm;
+using face::operator-;
 using drive::Route;
 using drive::Target;
-
-V3 sub(const V3& a, const V3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-double dot(const V3& a, const V3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double norm(const V3& a) {
-  return std::sqrt(dot(a, a));
-}
 
 std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
 std::string fmt(const char* f, ...) {
@@ -533,7 +526,7 @@ void symmetry_checks(const face::FaceModel& face, int fap, int other,
     } else {
       // Translations: the feature point's motion against the partner's, mirrored.
       const V3 mirrored = {-pb->fp_displacement[0], pb->fp_displacement[1], pb->fp_displacement[2]};
-      const double err = norm(sub(pa.fp_displacement, mirrored));
+      const double err = norm(pa.fp_displacement - mirrored);
       const double size = std::max(norm(pa.fp_displacement), norm(mirrored));
       c.measured = err * face.unit_mm;
       c.tolerance = std::max(s.displacement_tolerance * size, floor) * face.unit_mm;
@@ -559,7 +552,7 @@ struct PoseMeasure {
     const size_t v = static_cast<size_t>(p.vertex);
     return {out[v * 3], out[v * 3 + 1], out[v * 3 + 2]};
   }
-  V3 d(std::string_view n) const { return sub(moved(n), neutral(n)); }
+  V3 d(std::string_view n) const { return moved(n) - neutral(n); }
   bool has(std::string_view n) const {
     const auto& p = fp(face, n);
     return p.present && p.vertex >= 0;
@@ -1097,9 +1090,9 @@ void check_feature_points(const face::FaceModel& face, const FaceCheckSettings& 
       c.applicable = false;
       c.message = "no ES0 (the pupils 3.5 / 3.6) to scale the tolerance";
     } else {
-      c.measured = norm(sub(a, b)) * mm;
+      c.measured = norm(a - b) * mm;
       c.tolerance = tol * mm;
-      c.pass = norm(sub(a, b)) <= tol;
+      c.pass = norm(a - b) <= tol;
       if (!c.pass)
         c.message = fmt("%s is %.3g mm from the mirror image of %s (> %.3g mm = %g ES0)",
                         std::string(left).c_str(), c.measured, std::string(right).c_str(),

@@ -7,32 +7,21 @@
 #include <optional>
 
 #include "m4face/face/geometry.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::conformance {
 namespace {
 
 using namespace drive;
 
-using V3 = std::array<double, 3>;
-
-V3 sub(const V3& a, const V3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-double dot(const V3& a, const V3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double norm(const V3& a) {
-  return std::sqrt(dot(a, a));
-}
-V3 scale(const V3& a, double k) {
-  return {a[0] * k, a[1] * k, a[2] * k};
-}
-V3 cross(const V3& a, const V3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-V3 at(std::span<const float> p, size_t v) {
-  return {p[v * 3], p[v * 3 + 1], p[v * 3 + 2]};
-}
+using V3 = face::Vec3;
+using face::cross;
+using face::dot;
+using face::norm;
+using face::operator+;
+using face::operator-;
+using face::operator*;
+using face::vertex;
 
 using RegionMask = std::bitset<face::kNumRegions>;
 constexpr int kRotationSteps = 16;
@@ -51,7 +40,7 @@ enum class Part { kFinite, kMotion, kLocality, kFlips };
 
 // The signed angle from a to b about the unit `axis` (their components across it).
 double signed_angle(const V3& a, const V3& b, const V3& axis) {
-  const V3 pa = sub(a, scale(axis, dot(a, axis))), pb = sub(b, scale(axis, dot(b, axis)));
+  const V3 pa = a - axis * dot(a, axis), pb = b - axis * dot(b, axis);
   return std::atan2(dot(axis, cross(pa, pb)), dot(pa, pb));
 }
 
@@ -65,7 +54,7 @@ class Prober {
         out_(face_.positions.size()) {
     face_size_ = 0;
     for (size_t v = 0; v + 1 < face_.vertex_count(); v += 97)
-      face_size_ = std::max(face_size_, norm(sub(at(neutral_, v), at(neutral_, 0))));
+      face_size_ = std::max(face_size_, norm(vertex(neutral_, v) - vertex(neutral_, 0)));
     face_size_ = std::max(face_size_, 1e-9);
     for (size_t t = 0; t < face_.triangle_count(); ++t) {
       const uint32_t v0 = face_.triangles[t * 3];
@@ -74,8 +63,8 @@ class Prober {
         // The neutral normal, computed once (count_flips compares every pose with it);
         // degenerate triangles are left out.
         const uint32_t* tri = &face_.triangles[t * 3];
-        const V3 n0 = cross(sub(at(neutral_, tri[1]), at(neutral_, tri[0])),
-                            sub(at(neutral_, tri[2]), at(neutral_, tri[0])));
+        const V3 n0 = cross(vertex(neutral_, tri[1]) - vertex(neutral_, tri[0]),
+                            vertex(neutral_, tri[2]) - vertex(neutral_, tri[0]));
         if (norm(n0) < 1e-12 * face_size_ * face_size_) continue;
         flip_triangles_.push_back(static_cast<uint32_t>(t));
         flip_normals_.push_back(n0);
@@ -178,8 +167,8 @@ class Prober {
       if (still(positions, tri[0]) && still(positions, tri[1]) && still(positions, tri[2]))
         continue;
       const V3& n0 = flip_normals_[i];
-      const V3 n1 = cross(sub(at(positions, tri[1]), at(positions, tri[0])),
-                          sub(at(positions, tri[2]), at(positions, tri[0])));
+      const V3 n1 = cross(vertex(positions, tri[1]) - vertex(positions, tri[0]),
+                          vertex(positions, tri[2]) - vertex(positions, tri[0]));
       bool ok = dot(n0, n1) > 0;
       // Under a head rotation the neck may turn by any fraction of the angle: a triangle
       // is flipped only if no fraction of the rotation keeps it facing the same way.
@@ -212,7 +201,7 @@ class Prober {
     if (!p.present || p.vertex < 0 || static_cast<size_t>(p.vertex) >= face_.vertex_count())
       return std::nullopt;
     const size_t v = static_cast<size_t>(p.vertex);
-    return std::make_pair(at(neutral_, v), at(out_, v));
+    return std::make_pair(vertex(neutral_, v), vertex(out_, v));
   }
 
   void check_translation(ProbeResult& r, const Route& route, double amount, double floor,
@@ -222,11 +211,11 @@ class Prober {
       fail(r, Part::kMotion, "its feature point is not a vertex");
       return;
     }
-    const V3 moved = sub(m->second, m->first);
-    const V3 expected = scale(route.axis, amount);
+    const V3 moved = m->second - m->first;
+    const V3 expected = route.axis * amount;
     r.expected = std::abs(amount);
     const double tol = std::max(settings_.displacement_tolerance * std::abs(amount), floor);
-    r.error = full_vector ? norm(sub(moved, expected)) : std::abs(dot(moved, route.axis) - amount);
+    r.error = full_vector ? norm(moved - expected) : std::abs(dot(moved, route.axis) - amount);
     r.along_expected = amount;
     r.along_measured = dot(moved, route.axis);
     r.tolerance = tol;
@@ -241,10 +230,10 @@ class Prober {
   void check_still(ProbeResult& r, int fp, double floor) {
     auto m = fp_motion(fp);
     if (!m) return;
-    r.error = norm(sub(m->second, m->first));
+    r.error = norm(m->second - m->first);
     r.along_measured = r.error;
     r.tolerance = floor;
-    r.fp_displacement = sub(m->second, m->first);
+    r.fp_displacement = m->second - m->first;
     if (r.error > floor)
       fail(r, Part::kMotion, fmt("the pupil centre moved %.3g (> %.3g)", r.error, floor));
   }
@@ -261,11 +250,11 @@ class Prober {
     const face::FeaturePoint& p = face_.feature_points[route.feature_point];
     if (!p.present || p.vertex < 0) return std::nullopt;
     const face::Part& part = face_.parts[face_.vertex_part[static_cast<size_t>(p.vertex)]];
-    const V3 a = at(neutral_, static_cast<size_t>(p.vertex));
+    const V3 a = vertex(neutral_, static_cast<size_t>(p.vertex));
     size_t best = part.first_vertex;
     double best_d = -1;
     for (size_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
-      double d = norm(sub(at(neutral_, v), a));
+      double d = norm(vertex(neutral_, v) - a);
       if (d > best_d) best_d = d, best = v;
     }
     return best;
@@ -279,18 +268,18 @@ class Prober {
       fail(r, Part::kMotion, "no pair of vertices to measure the rotation on");
       return;
     }
-    const V3 d0 = sub(m->first, at(neutral_, *other));
-    const V3 d1 = sub(m->second, at(out_, *other));
+    const V3 d0 = m->first - vertex(neutral_, *other);
+    const V3 d1 = m->second - vertex(out_, *other);
     const V3 want = rotate(d0, route.axis, angle);
-    const double perp = norm(sub(d0, scale(route.axis, dot(d0, route.axis))));
-    const double err = norm(sub(d1, want));
+    const double perp = norm(d0 - route.axis * dot(d0, route.axis));
+    const double err = norm(d1 - want);
     const double tol = settings_.rotation_tolerance * std::abs(angle) * perp + 4e-6 * norm(d0);
     r.expected = std::abs(angle) * perp;
     r.error = perp > 0 ? err / perp : err;
     r.along_expected = angle;
     r.along_measured = signed_angle(d0, d1, route.axis);
     r.tolerance = perp > 0 ? tol / perp : tol;
-    r.fp_displacement = sub(m->second, m->first);
+    r.fp_displacement = m->second - m->first;
     if (err > tol)
       fail(r, Part::kMotion,
            fmt("rotation off by %.3g rad for an angle of %.6g rad", r.error, angle));
@@ -304,22 +293,21 @@ class Prober {
       fail(r, Part::kMotion, "6.3 or 6.4 is not a vertex");
       return;
     }
-    const V3 c = scale(
-        V3{a->first[0] + b->first[0], a->first[1] + b->first[1], a->first[2] + b->first[2]}, 0.5);
+    const V3 c = (a->first + b->first) * 0.5;
     const std::pair<V3, V3>* m[2] = {&*a, &*b};
     for (int i = 0; i < 2; ++i) {
-      const V3 rel = sub(m[i]->first, c);
-      const V3 want = sub(rotate(rel, route.axis, i == 0 ? angle : -angle), rel);
-      const V3 got = sub(m[i]->second, m[i]->first);
+      const V3 rel = m[i]->first - c;
+      const V3 want = rotate(rel, route.axis, i == 0 ? angle : -angle) - rel;
+      const V3 got = m[i]->second - m[i]->first;
       const double radius = norm(rel);
-      const double err = norm(sub(got, want));
+      const double err = norm(got - want);
       r.expected = std::max(r.expected, norm(want));
       r.error = std::max(r.error, radius > 0 ? err / radius : err);
       const double tol =
           settings_.rotation_tolerance * std::abs(angle) * radius + 1e-6 * face_size_;
       if (i == 0) {
         r.along_expected = angle;
-        r.along_measured = signed_angle(rel, sub(m[i]->second, c), route.axis);
+        r.along_measured = signed_angle(rel, m[i]->second - c, route.axis);
         r.tolerance = radius > 0 ? tol / radius : tol;
         r.fp_displacement = got;
       }
@@ -401,7 +389,7 @@ class Prober {
           !allowed.test(static_cast<size_t>(cp.region)))
         continue;
       const size_t v = static_cast<size_t>(cp.vertex);
-      if (norm(sub(at(out_, v), at(neutral_, v))) == 0) continue;
+      if (norm(vertex(out_, v) - vertex(neutral_, v)) == 0) continue;
       if (v >= face_.vertex_part.size() ||
           face_.parts[face_.vertex_part[v]].kind != face::PartKind::kSkin)
         continue;
@@ -411,7 +399,7 @@ class Prober {
     for (size_t v = 0; v < face_.vertex_count(); ++v) {
       if (allowed.test(static_cast<size_t>(regions[v])) || near_[v] == mark || still(out_, v))
         continue;
-      const double d = norm(sub(at(out_, v), at(neutral_, v)));
+      const double d = norm(vertex(out_, v) - vertex(neutral_, v));
       if (d > r.max_leak) r.max_leak = d, worst = v;
     }
     if (r.max_leak > limit) {

@@ -26,6 +26,7 @@
 #include "m4face/face/face_loader.h"
 #include "m4face/face/geometry.h"
 #include "m4face/face/procedural_head.h"
+#include "m4face/face/vec3.h"
 #include "m4face/fapu/tables.h"
 #include "test_faces.h"
 
@@ -33,24 +34,12 @@ namespace {
 
 using namespace m4face;
 
-struct P3 {
-  double x, y, z;
-};
-P3 at(std::span<const float> p, size_t v) {
-  return {p[3 * v], p[3 * v + 1], p[3 * v + 2]};
-}
-P3 sub(P3 a, P3 b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-P3 cross(P3 a, P3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double dot(P3 a, P3 b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-double len(P3 a) {
-  return std::sqrt(dot(a, a));
-}
+using face::cross;
+using face::dot;
+using face::norm;
+using face::operator-;
+using face::Vec3;
+using face::vertex;
 
 int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
   // FOLD_CAUSE_OVERRIDES: a control_points override (JSON) to try on the face.
@@ -93,15 +82,16 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
   if (std::getenv("FOLD_CAUSE_POINTS")) {
     for (size_t c = 0; c < design.points.size(); ++c) {
       const deform::ControlPoint& cp = design.points[c];
-      P3 dv{0, 0, 0};
+      Vec3 dv{0, 0, 0};
       if (cp.vertex >= 0) {
-        dv = sub(at(out, static_cast<size_t>(cp.vertex)), at(n0, static_cast<size_t>(cp.vertex)));
+        dv = vertex(out, static_cast<size_t>(cp.vertex)) -
+             vertex(n0, static_cast<size_t>(cp.vertex));
       }
       std::printf(
           "cp %-40s %-13s v%-6d at (%6.1f %6.1f %6.1f) moved (%+6.2f %+6.2f %+6.2f) w %.2f\n",
           cp_label(int(c)).c_str(), std::string(face::region_name(cp.region)).c_str(), cp.vertex,
-          cp.position[0] / mm, cp.position[1] / mm, cp.position[2] / mm, dv.x / mm, dv.y / mm,
-          dv.z / mm, cp.weight);
+          cp.position[0] / mm, cp.position[1] / mm, cp.position[2] / mm, dv[0] / mm, dv[1] / mm,
+          dv[2] / mm, cp.weight);
     }
   }
   std::map<std::string, int> borders;
@@ -112,27 +102,29 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
     if (tri[0] >= f.vertex_part.size() ||
         f.parts[f.vertex_part[tri[0]]].kind != face::PartKind::kSkin)
       continue;
-    const P3 a0 = cross(sub(at(n0, tri[1]), at(n0, tri[0])), sub(at(n0, tri[2]), at(n0, tri[0])));
-    if (len(a0) == 0) continue;
-    const P3 a1 =
-        cross(sub(at(out, tri[1]), at(out, tri[0])), sub(at(out, tri[2]), at(out, tri[0])));
+    const Vec3 a0 =
+        cross(vertex(n0, tri[1]) - vertex(n0, tri[0]), vertex(n0, tri[2]) - vertex(n0, tri[0]));
+    if (norm(a0) == 0) continue;
+    const Vec3 a1 =
+        cross(vertex(out, tri[1]) - vertex(out, tri[0]), vertex(out, tri[2]) - vertex(out, tri[0]));
     if (dot(a0, a1) > 0) continue;
     bool moved = false;
-    for (int k = 0; k < 3; ++k) moved |= len(sub(at(out, tri[k]), at(n0, tri[k]))) > 0;
+    for (int k = 0; k < 3; ++k) moved |= norm(vertex(out, tri[k]) - vertex(n0, tri[k])) > 0;
     if (!moved) continue;
     ++folded;
     std::set<std::string> regs;
-    std::printf("tri %zu (area %.3f mm2 -> %.3f, cos %.2f)\n", t, 0.5 * len(a0) / (mm * mm),
-                0.5 * len(a1) / (mm * mm), dot(a0, a1) / (len(a0) * len(a1) + 1e-300));
+    std::printf("tri %zu (area %.3f mm2 -> %.3f, cos %.2f)\n", t, 0.5 * norm(a0) / (mm * mm),
+                0.5 * norm(a1) / (mm * mm), dot(a0, a1) / (norm(a0) * norm(a1) + 1e-300));
     std::set<int> ring_cps;
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = tri[k];
-      const P3 dv = sub(at(out, v), at(n0, v));
+      const Vec3 dv = vertex(out, v) - vertex(n0, v);
       regs.insert(std::string(face::region_name(f.vertex_region[v])));
-      const P3 pv = at(n0, v);
+      const Vec3 pv = vertex(n0, v);
       std::printf("  v%-5u %-13s at (%6.1f %6.1f %6.1f) moved (%+6.2f %+6.2f %+6.2f) mm  %s\n", v,
-                  std::string(face::region_name(f.vertex_region[v])).c_str(), pv.x / mm, pv.y / mm,
-                  pv.z / mm, dv.x / mm, dv.y / mm, dv.z / mm, cp_label(cp_of[v]).c_str());
+                  std::string(face::region_name(f.vertex_region[v])).c_str(), pv[0] / mm,
+                  pv[1] / mm, pv[2] / mm, dv[0] / mm, dv[1] / mm, dv[2] / mm,
+                  cp_label(cp_of[v]).c_str());
       if (cp_of[v] >= 0) ring_cps.insert(cp_of[v]);
       for (uint32_t w : topo.one_ring(v)) {
         if (cp_of[w] >= 0) ring_cps.insert(cp_of[w]);
@@ -142,10 +134,10 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
     for (int c : ring_cps) {
       ++near_cp[c];
       const deform::ControlPoint& cp = design.points[static_cast<size_t>(c)];
-      const P3 dv =
-          sub(at(out, static_cast<size_t>(cp.vertex)), at(n0, static_cast<size_t>(cp.vertex)));
+      const Vec3 dv =
+          vertex(out, static_cast<size_t>(cp.vertex)) - vertex(n0, static_cast<size_t>(cp.vertex));
       char buf[64];
-      std::snprintf(buf, sizeof buf, "[%.1f mm] ", len(dv) / mm);
+      std::snprintf(buf, sizeof buf, "[%.1f mm] ", norm(dv) / mm);
       ring += cp_label(c) + buf;
     }
     std::printf("  ring cps: %s\n", ring.c_str());

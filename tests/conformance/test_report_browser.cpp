@@ -30,6 +30,7 @@
 #include "m4face/drive/driver.h"
 #include "m4face/drive/high_level.h"
 #include "m4face/face/procedural_head.h"
+#include "m4face/face/vec3.h"
 #include "m4face/render/image.h"
 
 namespace m4face::cli {
@@ -44,6 +45,7 @@ namespace m4face {
 namespace {
 
 namespace fs = std::filesystem;
+using face::operator-;
 
 constexpr int kFlippedFap = 31;  // raise_l_i_eyebrow, driven the wrong way
 
@@ -84,13 +86,8 @@ Fixture& fixture() {
 // Skin triangles whose normal turned by 90 degrees or more from the neutral one.
 int flipped_triangles(const face::FaceModel& f, const std::vector<float>& pos) {
   const auto normal = [](const float* p, const uint32_t* t) {
-    std::array<double, 3> a{}, b{};
-    for (size_t k = 0; k < 3; ++k) {
-      a[k] = p[3 * t[1] + k] - p[3 * t[0] + k];
-      b[k] = p[3 * t[2] + k] - p[3 * t[0] + k];
-    }
-    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                                 a[0] * b[1] - a[1] * b[0]};
+    const face::Vec3 a = face::vertex(p, t[0]);
+    return face::cross(face::vertex(p, t[1]) - a, face::vertex(p, t[2]) - a);
   };
   int n = 0;
   for (const face::Part& part : f.parts) {
@@ -98,7 +95,7 @@ int flipped_triangles(const face::FaceModel& f, const std::vector<float>& pos) {
     for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
       const uint32_t* tri = &f.triangles[3 * t];
       const auto n0 = normal(f.positions.data(), tri), n1 = normal(pos.data(), tri);
-      n += n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0 ? 1 : 0;
+      n += face::dot(n0, n1) <= 0 ? 1 : 0;
     }
   }
   return n;

@@ -11,6 +11,7 @@
 
 #include "alloc_counter.h"
 #include "m4face/face/procedural_head.h"
+#include "m4face/face/vec3.h"
 #include "rigid.h"
 #include "test_helpers.h"
 
@@ -32,9 +33,9 @@ Frame run(Deformer& d, const face::FaceModel& f, const std::vector<double>& disp
   return out;
 }
 
+// The distance of two vertices given by their first coordinate in flat float arrays.
 double dist(const float* a, const float* b) {
-  return std::hypot(static_cast<double>(a[0]) - b[0], static_cast<double>(a[1]) - b[1],
-                    static_cast<double>(a[2]) - b[2]);
+  return face::distance(face::vertex(a, 0), face::vertex(b, 0));
 }
 
 class DeformerTest : public ::testing::Test {

@@ -7,25 +7,21 @@
 #include <vector>
 
 #include "m4face/face/procedural_head.h"
+#include "m4face/face/vec3.h"
 #include "test_helpers.h"
 
 namespace m4face::deform {
 namespace {
 
+using face::operator-;
 using face::Region;
 
 // Skin triangles of `regions` whose normal turned by 90 degrees or more.
 int folded(const face::FaceModel& f, const std::vector<float>& out,
            std::initializer_list<Region> regions) {
-  auto at = [](const std::vector<float>& p, uint32_t v) {
-    return std::array<double, 3>{p[3 * v], p[3 * v + 1], p[3 * v + 2]};
-  };
   auto normal = [&](const std::vector<float>& p, const uint32_t* t) {
-    const auto a = at(p, t[0]), b = at(p, t[1]), c = at(p, t[2]);
-    const std::array<double, 3> u{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-        w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    return std::array<double, 3>{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                                 u[0] * w[1] - u[1] * w[0]};
+    const face::Vec3 a = face::vertex(p, t[0]);
+    return face::cross(face::vertex(p, t[1]) - a, face::vertex(p, t[2]) - a);
   };
   int n = 0;
   for (size_t t = 0; t < f.triangle_count(); ++t) {
@@ -37,7 +33,7 @@ int folded(const face::FaceModel& f, const std::vector<float>& out,
     }
     if (!in) continue;
     const auto n0 = normal(f.positions, tri), n1 = normal(out, tri);
-    const double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    const double d = face::dot(n0, n1);
     const double l0 = std::hypot(n0[0], n0[1], n0[2]);
     if (l0 > 0 && d <= 0) ++n;
   }

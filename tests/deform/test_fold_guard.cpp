@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
+#include "m4face/face/vec3.h"
 
 #include <cmath>
 #include <vector>
 
 namespace m4face::deform {
 namespace {
+
+using face::operator-;
 
 // An n x n grid of unit spacing in the xy plane, facing +z.
 struct Sheet {
@@ -39,21 +42,13 @@ struct Sheet {
   // Triangles turned over: deformed normal against the neutral one.
   int flipped(const std::vector<float>& x) const {
     int count = 0;
-    auto normal = [&](const std::vector<float>& p, size_t t, double nrm[3]) {
-      const float* a = &p[3 * triangles[t]];
-      const float* b = &p[3 * triangles[t + 1]];
-      const float* c = &p[3 * triangles[t + 2]];
-      const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-      const double w[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-      nrm[0] = u[1] * w[2] - u[2] * w[1];
-      nrm[1] = u[2] * w[0] - u[0] * w[2];
-      nrm[2] = u[0] * w[1] - u[1] * w[0];
+    auto normal = [&](const std::vector<float>& p, size_t t) {
+      const face::Vec3 a = face::vertex(p, triangles[t]);
+      return face::cross(face::vertex(p, triangles[t + 1]) - a,
+                         face::vertex(p, triangles[t + 2]) - a);
     };
     for (size_t t = 0; t < triangles.size(); t += 3) {
-      double n0[3], n1[3];
-      normal(neutral, t, n0);
-      normal(x, t, n1);
-      if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0) ++count;
+      if (face::dot(normal(neutral, t), normal(x, t)) <= 0) ++count;
     }
     return count;
   }

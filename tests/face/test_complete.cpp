@@ -20,25 +20,15 @@
 #include "m4face/face/geometry.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/regions.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::face {
 namespace {
 
-struct P {
-  double x, y, z;
-};
-P vpos(const FaceModel& f, size_t v) {
-  return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
-}
-P fpp(const FaceModel& f, const char* n) {
+Vec3 fpp(const FaceModel& f, const char* n) {
   const auto& p = f.feature_point(n)->position;
   return {p.x, p.y, p.z};
 }
-double dist(P a, P b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
-                   (a.z - b.z) * (a.z - b.z));
-}
-
 // The face without the parts of the given kinds (and, with drop_other, without its kOther
 // parts): feature points on removed parts become positions only, as in a user's file.
 FaceModel without(const FaceModel& f, std::set<PartKind> drop, bool drop_other) {
@@ -102,14 +92,14 @@ FaceModel coarse() {
 }
 
 struct Box {
-  P lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
 };
 Box box(const FaceModel& f, const Part& p) {
   Box b;
   for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
-    const P q = vpos(f, v);
-    b.lo = {std::min(b.lo.x, q.x), std::min(b.lo.y, q.y), std::min(b.lo.z, q.z)};
-    b.hi = {std::max(b.hi.x, q.x), std::max(b.hi.y, q.y), std::max(b.hi.z, q.z)};
+    const Vec3 q = vertex(f.positions, v);
+    b.lo = {std::min(b.lo[0], q[0]), std::min(b.lo[1], q[1]), std::min(b.lo[2], q[2])};
+    b.hi = {std::max(b.hi[0], q[0]), std::max(b.hi[1], q[1]), std::max(b.hi[2], q[2])};
   }
   return b;
 }
@@ -126,10 +116,10 @@ const Part* named(const FaceModel& f, const std::string& n) {
 
 // The centre of an eye part's ball: its back pole, one radius forward (the cornea bulges
 // in front of the ball).
-P ball_centre(const FaceModel& f, const Part& e) {
+Vec3 ball_centre(const FaceModel& f, const Part& e) {
   const Box b = box(f, e);
-  const double r = 0.5 * (b.hi.y - b.lo.y);
-  return {0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), b.lo.z + r};
+  const double r = 0.5 * (b.hi[1] - b.lo[1]);
+  return {0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1]), b.lo[2] + r};
 }
 
 // The nearest skin vertex to any vertex of the part.
@@ -138,7 +128,7 @@ double clearance(const FaceModel& f, const Part& p) {
   const Part& skin = f.parts[0];
   for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v)
     for (uint32_t s = skin.first_vertex; s < skin.first_vertex + skin.vertex_count; ++s)
-      best = std::min(best, dist(vpos(f, v), vpos(f, s)));
+      best = std::min(best, distance(vertex(f.positions, v), vertex(f.positions, s)));
   return best;
 }
 
@@ -146,7 +136,7 @@ double clearance(const FaceModel& f, const Part& p) {
 // it; its iris a flat disc at the iris's plane with the pupil point at its centre, under a
 // clear cornea (colour alpha 0) whose apex is at the given pupil point or a little in front.
 void expect_eye_fitted(const FaceModel& f, PartKind kind, const char* pupil,
-                       std::initializer_list<const char*> lids, const P& pupil_given) {
+                       std::initializer_list<const char*> lids, const Vec3& pupil_given) {
   const Part& e = part(f, kind);
   ASSERT_GT(e.triangle_count, 100u);
   const FeaturePoint* fp = f.feature_point(pupil);
@@ -157,52 +147,53 @@ void expect_eye_fitted(const FaceModel& f, PartKind kind, const char* pupil,
   double apex = -1e300;
   size_t n_clear = 0;
   for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v) {
-    const P q = vpos(f, v);
+    const Vec3 q = vertex(f.positions, v);
     if (clear(v)) {
-      apex = std::max(apex, q.z);
+      apex = std::max(apex, q[2]);
       ++n_clear;
       continue;
     }
-    b.lo = {std::min(b.lo.x, q.x), std::min(b.lo.y, q.y), std::min(b.lo.z, q.z)};
-    b.hi = {std::max(b.hi.x, q.x), std::max(b.hi.y, q.y), std::max(b.hi.z, q.z)};
+    b.lo = {std::min(b.lo[0], q[0]), std::min(b.lo[1], q[1]), std::min(b.lo[2], q[2])};
+    b.hi = {std::max(b.hi[0], q[0]), std::max(b.hi[1], q[1]), std::max(b.hi[2], q[2])};
   }
-  const double r = 0.5 * (b.hi.y - b.lo.y);
-  const P c{0.5 * (b.lo.x + b.hi.x), 0.5 * (b.lo.y + b.hi.y), b.lo.z + r};
-  EXPECT_NEAR(c.x, pupil_given.x, 1e-3 * r);
-  EXPECT_NEAR(c.y, pupil_given.y, 1e-3 * r);
+  const double r = 0.5 * (b.hi[1] - b.lo[1]);
+  const Vec3 c{0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1]), b.lo[2] + r};
+  EXPECT_NEAR(c[0], pupil_given[0], 1e-3 * r);
+  EXPECT_NEAR(c[1], pupil_given[1], 1e-3 * r);
   // The cornea's apex on the pupil point or up to 6% of the radius in front of it.
   EXPECT_GT(n_clear, 100u);
-  EXPECT_GE(apex, pupil_given.z - 1e-3 * r);
-  EXPECT_LE(apex, pupil_given.z + 0.061 * r);
+  EXPECT_GE(apex, pupil_given[2] - 1e-3 * r);
+  EXPECT_LE(apex, pupil_given[2] + 0.061 * r);
   // The pupil point: the iris disc's centre, on the gaze axis, behind the cornea.
-  const P pp = fpp(f, pupil);
+  const Vec3 pp = fpp(f, pupil);
   EXPECT_FALSE(clear(static_cast<uint32_t>(fp->vertex)));
-  EXPECT_NEAR(pp.x, pupil_given.x, 1e-3 * r);
-  EXPECT_NEAR(pp.y, pupil_given.y, 1e-3 * r);
-  EXPECT_LT(pp.z, c.z + 0.97 * r);
-  EXPECT_GT(pp.z, c.z + 0.7 * r);
+  EXPECT_NEAR(pp[0], pupil_given[0], 1e-3 * r);
+  EXPECT_NEAR(pp[1], pupil_given[1], 1e-3 * r);
+  EXPECT_LT(pp[2], c[2] + 0.97 * r);
+  EXPECT_GT(pp[2], c[2] + 0.7 * r);
   // Every opaque vertex on the ball, or on the iris's plane inside the limbus.
   size_t on_disc = 0;
   for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v) {
-    const P q = vpos(f, v);
-    const double d = dist(q, c);
+    const Vec3 q = vertex(f.positions, v);
+    const double d = distance(q, c);
     if (clear(v)) {
       EXPECT_GE(d, r * 0.999) << "the cornea inside the ball";
-      EXPECT_GE(q.z, pp.z - 1e-4 * r) << "the cornea behind the iris";
+      EXPECT_GE(q[2], pp[2] - 1e-4 * r) << "the cornea behind the iris";
       continue;
     }
-    if (std::abs(q.z - pp.z) < 1e-4 * r && d <= r * 1.0001) {
+    if (std::abs(q[2] - pp[2]) < 1e-4 * r && d <= r * 1.0001) {
       ++on_disc;
       continue;
     }
     EXPECT_NEAR(d, r, 1e-3 * r);
-    EXPECT_LT(q.z, pp.z + 1e-4 * r) << "the ball in front of the iris";
+    EXPECT_LT(q[2], pp[2] + 1e-4 * r) << "the ball in front of the iris";
   }
   EXPECT_GE(on_disc, 6u * 24u);  // the pupil's and the iris's rings
   const double irisd = f.fapus.irisd * 1024;
   EXPECT_GE(r, 0.6 * irisd);
   EXPECT_LE(r, 1.7 * irisd);
-  for (const char* n : lids) EXPECT_GE(dist(fpp(f, n), c), r * 0.999) << n << " inside the eyeball";
+  for (const char* n : lids)
+    EXPECT_GE(distance(fpp(f, n), c), r * 0.999) << n << " inside the eyeball";
   for (uint32_t v = e.first_vertex; v < e.first_vertex + e.vertex_count; ++v)
     EXPECT_EQ(f.vertex_region[v],
               kind == PartKind::kEyeLeft ? Region::kEyeballLeft : Region::kEyeballRight);
@@ -227,53 +218,53 @@ TEST(CompleteFace, SkinOnlyHeadGetsEyesTeethTongueAndMouth) {
 
 TEST(CompleteFace, EyeballsSitBehindThePupilsUnderTheLids) {
   FaceModel f = skin_only();
-  const P l = fpp(f, "3.5"), r = fpp(f, "3.6");
+  const Vec3 l = fpp(f, "3.5"), r = fpp(f, "3.6");
   ASSERT_TRUE(complete_face(f).ok());
   expect_eye_fitted(f, PartKind::kEyeLeft, "3.5", {"3.1", "3.3", "3.7", "3.11"}, l);
   expect_eye_fitted(f, PartKind::kEyeRight, "3.6", {"3.2", "3.4", "3.8", "3.12"}, r);
   // Near the procedural head's own eyeballs (radius 12 mm, centres 31 mm off the midline).
   const Box b = box(f, part(f, PartKind::kEyeLeft));
-  EXPECT_NEAR(0.5 * (b.hi.y - b.lo.y), 12, 2.5);
-  EXPECT_NEAR(0.5 * (b.lo.x + b.hi.x), 31, 1);
+  EXPECT_NEAR(0.5 * (b.hi[1] - b.lo[1]), 12, 2.5);
+  EXPECT_NEAR(0.5 * (b.lo[0] + b.hi[0]), 31, 1);
 }
 
 TEST(CompleteFace, TeethAndTongueSitBehindTheLipsSizedByTheMouth) {
   FaceModel f = skin_only();
   ASSERT_TRUE(complete_face(f).ok());
   const double mw = f.fapus.mw * 1024, mns = f.fapus.mns * 1024;
-  const P ui = fpp(f, "2.2"), li = fpp(f, "2.3");
-  const double y_slit = 0.5 * (ui.y + li.y), z_lips = std::max(ui.z, li.z);
+  const Vec3 ui = fpp(f, "2.2"), li = fpp(f, "2.3");
+  const double y_slit = 0.5 * (ui[1] + li[1]), z_lips = std::max(ui[2], li[2]);
   const Box up = box(f, part(f, PartKind::kTeethUpper)),
             lo = box(f, part(f, PartKind::kTeethLower));
   // Behind the lips, upper in front of the lower.
-  EXPECT_LT(up.hi.z, z_lips);
-  EXPECT_LT(lo.hi.z, up.hi.z);
+  EXPECT_LT(up.hi[2], z_lips);
+  EXPECT_LT(lo.hi[2], up.hi[2]);
   // As wide as the mouth, symmetric.
-  EXPECT_GT(up.hi.x, 0.35 * mw);
-  EXPECT_LT(up.hi.x, 0.75 * mw);
-  EXPECT_NEAR(up.hi.x, -up.lo.x, 0.02 * mw);
+  EXPECT_GT(up.hi[0], 0.35 * mw);
+  EXPECT_LT(up.hi[0], 0.75 * mw);
+  EXPECT_NEAR(up.hi[0], -up.lo[0], 0.02 * mw);
   // The upper crowns' edges just below the slit, roots above it; the lower edges at most a
   // quarter of MNS0 over it (behind the upper teeth: an overbite), the roots below.
-  EXPECT_LT(up.lo.y, y_slit);
-  EXPECT_GT(up.lo.y, y_slit - 0.3 * mns);
-  EXPECT_GT(up.hi.y, y_slit + 0.3 * mns);
-  EXPECT_LT(lo.hi.y, y_slit + 0.25 * mns);
-  EXPECT_LT(lo.lo.y, y_slit - 0.3 * mns);
+  EXPECT_LT(up.lo[1], y_slit);
+  EXPECT_GT(up.lo[1], y_slit - 0.3 * mns);
+  EXPECT_GT(up.hi[1], y_slit + 0.3 * mns);
+  EXPECT_LT(lo.hi[1], y_slit + 0.25 * mns);
+  EXPECT_LT(lo.lo[1], y_slit - 0.3 * mns);
   // Feature points on them.
   for (const char* n : {"9.8", "9.10"})
     EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTeethUpper) << n;
   for (const char* n : {"9.9", "9.11"})
     EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTeethLower) << n;
-  EXPECT_GT(fpp(f, "9.8").y, fpp(f, "9.10").y);
-  EXPECT_GT(fpp(f, "9.11").y, fpp(f, "9.9").y);
+  EXPECT_GT(fpp(f, "9.8")[1], fpp(f, "9.10")[1]);
+  EXPECT_GT(fpp(f, "9.11")[1], fpp(f, "9.9")[1]);
   // The tongue: behind the lower incisors, below the slit, narrower than the mouth.
   const Box t = box(f, part(f, PartKind::kTongue));
-  EXPECT_LT(t.hi.z, lo.hi.z);
-  EXPECT_LT(t.hi.y, y_slit);
-  EXPECT_LT(t.hi.x, 0.5 * mw);
+  EXPECT_LT(t.hi[2], lo.hi[2]);
+  EXPECT_LT(t.hi[1], y_slit);
+  EXPECT_LT(t.hi[0], 0.5 * mw);
   for (const char* n : {"6.1", "6.2", "6.3", "6.4"})
     EXPECT_EQ(f.parts[f.vertex_part[f.feature_point(n)->vertex]].kind, PartKind::kTongue) << n;
-  EXPECT_NEAR(fpp(f, "6.3").x, -fpp(f, "6.4").x, 1e-3 * mw);
+  EXPECT_NEAR(fpp(f, "6.3")[0], -fpp(f, "6.4")[0], 1e-3 * mw);
   // Nothing touches the skin.
   for (PartKind k : {PartKind::kTeethUpper, PartKind::kTeethLower, PartKind::kTongue})
     EXPECT_GT(clearance(f, part(f, k)), 0.5) << part_kind_name(k);
@@ -284,34 +275,35 @@ TEST(CompleteFace, TheCavityClosesTheMouthBehindTheLips) {
   ASSERT_TRUE(complete_face(f).ok());
   const Part* m = named(f, "mouth");
   ASSERT_NE(m, nullptr);
-  const P ui = fpp(f, "2.2"), li = fpp(f, "2.3");
-  const double y_slit = 0.5 * (ui.y + li.y);
+  const Vec3 ui = fpp(f, "2.2"), li = fpp(f, "2.3");
+  const double y_slit = 0.5 * (ui[1] + li[1]);
   const Box b = box(f, *m);
-  EXPECT_LT(b.hi.z, std::max(ui.z, li.z));
-  EXPECT_LT(b.lo.y, y_slit - 10);
-  EXPECT_GT(b.hi.y, y_slit + 5);
+  EXPECT_LT(b.hi[2], std::max(ui[2], li[2]));
+  EXPECT_LT(b.lo[1], y_slit - 10);
+  EXPECT_GT(b.hi[1], y_slit + 5);
   EXPECT_GT(clearance(f, *m), 0.3);
   // Looking back through the slit's middle, the cavity is met (a triangle across x = 0,
   // y = y_slit facing the viewer), its floor region goes with the jaw.
   bool closes = false;
   for (uint32_t t = m->first_triangle; t < m->first_triangle + m->triangle_count && !closes; ++t) {
-    const P a = vpos(f, f.triangles[3 * t]), c = vpos(f, f.triangles[3 * t + 1]),
-            d = vpos(f, f.triangles[3 * t + 2]);
+    const Vec3 a = vertex(f.positions, f.triangles[3 * t]),
+               c = vertex(f.positions, f.triangles[3 * t + 1]),
+               d = vertex(f.positions, f.triangles[3 * t + 2]);
     // 2D point-in-triangle at (0, y_slit), and the normal toward +z.
-    const auto side = [&](P p, P q) {
-      return (q.x - p.x) * (y_slit - p.y) - (q.y - p.y) * (0 - p.x);
+    const auto side = [&](Vec3 p, Vec3 q) {
+      return (q[0] - p[0]) * (y_slit - p[1]) - (q[1] - p[1]) * (0 - p[0]);
     };
     const double s1 = side(a, c), s2 = side(c, d), s3 = side(d, a);
     const bool inside = (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
-    const double nz = (c.x - a.x) * (d.y - a.y) - (c.y - a.y) * (d.x - a.x);
-    closes = inside && nz > 0 && a.z < ui.z - 10;
+    const double nz = (c[0] - a[0]) * (d[1] - a[1]) - (c[1] - a[1]) * (d[0] - a[0]);
+    closes = inside && nz > 0 && a[2] < ui[2] - 10;
   }
   EXPECT_TRUE(closes);
   // Every vertex moves as the skin nearest to it: the floor with the lower mouth.
   int floor = 0, roof = 0;
   for (uint32_t v = m->first_vertex; v < m->first_vertex + m->vertex_count; ++v) {
     floor += f.vertex_region[v] == Region::kLowerMouth;
-    roof += f.vertex_region[v] != Region::kLowerMouth && vpos(f, v).y > y_slit;
+    roof += f.vertex_region[v] != Region::kLowerMouth && vertex(f.positions, v)[1] > y_slit;
     EXPECT_NE(f.vertex_region[v], Region::kEyeballLeft);
   }
   EXPECT_GT(floor, 20);
@@ -340,7 +332,7 @@ TEST(CompleteFace, PartsPresentAreKept) {
   ASSERT_TRUE(added.ok());
   EXPECT_EQ(added.value(), (std::vector<std::string>{"teeth_lower", "tongue"}));
   const Box up_after = box(partial, part(partial, PartKind::kTeethUpper));
-  EXPECT_EQ(up_before.hi.z, up_after.hi.z);
+  EXPECT_EQ(up_before.hi[2], up_after.hi[2]);
   EXPECT_EQ(partial.find_part(PartKind::kTeethUpper), 3);
 
   // Options leave parts out.
@@ -374,7 +366,8 @@ TEST(CompleteFace, TheDefaultHeadsTeethAndTongueAreTheCompletedOnes) {
     ASSERT_EQ(got.triangle_count, want.triangle_count) << part_kind_name(k);
     double worst = 0;
     for (uint32_t v = 0; v < want.vertex_count; ++v)
-      worst = std::max(worst, dist(vpos(d, want.first_vertex + v), vpos(f, got.first_vertex + v)));
+      worst = std::max(worst, distance(vertex(d.positions, want.first_vertex + v),
+                                       vertex(f.positions, got.first_vertex + v)));
     // Float positions in the PLY files: a micrometre.
     EXPECT_LT(worst, 1e-6) << part_kind_name(k);
     for (uint32_t t = 0; t < want.triangle_count; ++t)
@@ -399,7 +392,7 @@ TEST(CompleteFace, TheDefaultHeadsTeethAndTongueAreTheCompletedOnes) {
 TEST(CompleteFace, ACoarseFaceIsCompleted) {
   FaceModel f = coarse();
   ASSERT_LT(f.vertex_count(), 200u);
-  const P l = fpp(f, "3.5");
+  const Vec3 l = fpp(f, "3.5");
   auto added = complete_face(f);
   ASSERT_TRUE(added.ok()) << added.error().to_string();
   EXPECT_EQ(added->size(), 6u);
@@ -407,8 +400,8 @@ TEST(CompleteFace, ACoarseFaceIsCompleted) {
   expect_eye_fitted(f, PartKind::kEyeLeft, "3.5", {"3.1", "3.3", "3.7", "3.11"}, l);
   const double mw = f.fapus.mw * 1024;
   const Box up = box(f, part(f, PartKind::kTeethUpper));
-  EXPECT_GT(up.hi.x, 0.25 * mw);
-  EXPECT_LT(up.hi.z, fpp(f, "2.2").z);
+  EXPECT_GT(up.hi[0], 0.25 * mw);
+  EXPECT_LT(up.hi[2], fpp(f, "2.2")[2]);
 }
 
 TEST(CompleteFace, FollowsTheFacesUnits) {
@@ -429,9 +422,9 @@ TEST(CompleteFace, FollowsTheFacesUnits) {
   ASSERT_EQ(mm.parts.size(), m.parts.size());
   for (size_t i = 1; i < mm.parts.size(); ++i) {
     const Box a = box(mm, mm.parts[i]), b = box(m, m.parts[i]);
-    EXPECT_NEAR(b.hi.x * 1000, a.hi.x, 0.05) << mm.parts[i].name;
-    EXPECT_NEAR(b.lo.y * 1000, a.lo.y, 0.05) << mm.parts[i].name;
-    EXPECT_NEAR(b.lo.z * 1000, a.lo.z, 0.05) << mm.parts[i].name;
+    EXPECT_NEAR(b.hi[0] * 1000, a.hi[0], 0.05) << mm.parts[i].name;
+    EXPECT_NEAR(b.lo[1] * 1000, a.lo[1], 0.05) << mm.parts[i].name;
+    EXPECT_NEAR(b.lo[2] * 1000, a.lo[2], 0.05) << mm.parts[i].name;
   }
 }
 
@@ -455,15 +448,16 @@ TEST(CompleteFace, BareMeshWithoutFeaturePointsIsLeftAsItIs) {
 
 struct Moved {
   double max = 0;  // largest displacement of the part's vertices
-  P mean{0, 0, 0};
+  Vec3 mean{0, 0, 0};
 };
 Moved moved(const FaceModel& f, const Part& p, const std::vector<float>& pos) {
   Moved m;
   for (uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
-    const P a = vpos(f, v), b{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]};
-    m.max = std::max(m.max, dist(a, b));
-    m.mean = {m.mean.x + (b.x - a.x) / p.vertex_count, m.mean.y + (b.y - a.y) / p.vertex_count,
-              m.mean.z + (b.z - a.z) / p.vertex_count};
+    const Vec3 a = vertex(f.positions, v), b{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]};
+    m.max = std::max(m.max, distance(a, b));
+    m.mean = {m.mean[0] + (b[0] - a[0]) / p.vertex_count,
+              m.mean[1] + (b[1] - a[1]) / p.vertex_count,
+              m.mean[2] + (b[2] - a[2]) / p.vertex_count};
   }
   return m;
 }
@@ -496,25 +490,25 @@ TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
   frame.viseme.blend = 63;
   std::vector<float> pos(f.positions.size());
   (*driver)->apply(frame, pos, {});
-  const auto at = [&](uint32_t v) { return P{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}; };
+  const auto at = [&](uint32_t v) { return Vec3{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}; };
   const Part& skin = f.parts[0];
   // Whether the ray o + t (0, 0, 1), t > 0, meets a skin triangle.
-  const auto skin_ahead = [&](P o) {
+  const auto skin_ahead = [&](Vec3 o) {
     for (uint32_t t = skin.first_triangle; t < skin.first_triangle + skin.triangle_count; ++t) {
-      const P a = at(f.triangles[3 * t]), b = at(f.triangles[3 * t + 1]),
-              c = at(f.triangles[3 * t + 2]);
+      const Vec3 a = at(f.triangles[3 * t]), b = at(f.triangles[3 * t + 1]),
+                 c = at(f.triangles[3 * t + 2]);
       // Barycentric test in the xy plane, then the hit's z.
-      const double d = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+      const double d = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
       if (std::abs(d) < 1e-12) continue;
-      const double l1 = ((b.y - c.y) * (o.x - c.x) + (c.x - b.x) * (o.y - c.y)) / d;
-      const double l2 = ((c.y - a.y) * (o.x - c.x) + (a.x - c.x) * (o.y - c.y)) / d;
+      const double l1 = ((b[1] - c[1]) * (o[0] - c[0]) + (c[0] - b[0]) * (o[1] - c[1])) / d;
+      const double l2 = ((c[1] - a[1]) * (o[0] - c[0]) + (a[0] - c[0]) * (o[1] - c[1])) / d;
       const double l3 = 1 - l1 - l2;
       if (l1 < 0 || l2 < 0 || l3 < 0) continue;
-      if (l1 * a.z + l2 * b.z + l3 * c.z > o.z) return true;
+      if (l1 * a[2] + l2 * b[2] + l3 * c[2] > o[2]) return true;
     }
     return false;
   };
-  const double y_lip = fpp(f, "2.3").y - 5 * f.fapus.mns * 1024 / 18;
+  const double y_lip = fpp(f, "2.3")[1] - 5 * f.fapus.mns * 1024 / 18;
   int checked = 0;
   for (uint32_t v = mouth->first_vertex; v < mouth->first_vertex + mouth->vertex_count; ++v) {
     if (f.positions[3 * v + 1] > y_lip) continue;
@@ -542,9 +536,10 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
     EXPECT_LT(moved(f, eye_r, pos).max, 1e-4);
     EXPECT_LT(moved(f, up, pos).max, 1e-4);
     // The eyeball turns about its centre: every vertex keeps its distance from it.
-    const P c = ball_centre(f, eye_l);
+    const Vec3 c = ball_centre(f, eye_l);
     for (uint32_t v = eye_l.first_vertex; v < eye_l.first_vertex + eye_l.vertex_count; ++v)
-      EXPECT_NEAR(dist({pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, c), dist(vpos(f, v), c), 0.02);
+      EXPECT_NEAR(distance({pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, c),
+                  distance(vertex(f.positions, v), c), 0.02);
   }
   // FAP 26 pitch_r_eyeball: the right eye.
   {
@@ -565,8 +560,8 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
   // teeth stay, and the cavity's roof moves less than its floor.
   {
     const auto pos = apply(f, {{3, 600}});
-    EXPECT_LT(moved(f, lo, pos).mean.y, -2.0);
-    EXPECT_LT(moved(f, tongue, pos).mean.y, -2.0);
+    EXPECT_LT(moved(f, lo, pos).mean[1], -2.0);
+    EXPECT_LT(moved(f, tongue, pos).mean[1], -2.0);
     EXPECT_LT(moved(f, up, pos).max, 1e-4);
     double floor_dy = 0, roof_dy = 0;
     int nf = 0, nr = 0;
@@ -575,7 +570,7 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
       if (f.vertex_region[v] == Region::kLowerMouth) {
         floor_dy += dy;
         ++nf;
-      } else if (f.positions[3 * v + 1] > fpp(f, "2.2").y) {
+      } else if (f.positions[3 * v + 1] > fpp(f, "2.2")[1]) {
         roof_dy += dy;
         ++nr;
       }
@@ -586,9 +581,9 @@ TEST(CompleteFace, AddedPartsMoveWithTheirFaps) {
   // FAP 14 thrust_jaw and 15 shift_jaw move the lower teeth forward and sideways.
   {
     const auto pos = apply(f, {{14, 300}});
-    EXPECT_GT(moved(f, lo, pos).mean.z, 0.5);
+    EXPECT_GT(moved(f, lo, pos).mean[2], 0.5);
     const auto pos2 = apply(f, {{15, 300}});
-    EXPECT_GT(std::abs(moved(f, lo, pos2).mean.x), 0.5);
+    EXPECT_GT(std::abs(moved(f, lo, pos2).mean[0]), 0.5);
   }
   // FAP 44 raise_tongue_tip (6.1 lifted) moves the tongue.
   {

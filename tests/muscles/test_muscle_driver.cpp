@@ -7,11 +7,13 @@
 #include <cstdio>
 
 #include "alloc_counter.h"
+#include "m4face/face/vec3.h"
 #include "muscle_fixture.h"
 
 namespace m4face::drive {
 namespace {
 
+using face::operator-;
 using testing::MuscleFace;
 
 std::vector<double> expression(const MuscleFace& h, const std::string& name, double w = 1) {
@@ -32,18 +34,12 @@ int flipped_skin_triangles(const face::FaceModel& f, const std::vector<float>& p
     const uint32_t* tri = &f.triangles[3 * t];
     if (f.parts[f.vertex_part[tri[0]]].kind != face::PartKind::kSkin) continue;
     const auto normal = [&](const std::vector<float>& p) {
-      const float* a = &p[3 * size_t{tri[0]}];
-      const float* b = &p[3 * size_t{tri[1]}];
-      const float* c = &p[3 * size_t{tri[2]}];
-      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-      const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-      return std::array<double, 3>{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                                   u[0] * v[1] - u[1] * v[0]};
+      const face::Vec3 a = face::vertex(p, tri[0]);
+      return face::cross(face::vertex(p, tri[1]) - a, face::vertex(p, tri[2]) - a);
     };
-    const auto n0 = normal(f.positions), n1 = normal(pos);
-    const double l0 = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
-    if (l0 == 0) continue;
-    if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0) ++n;
+    const face::Vec3 n0 = normal(f.positions), n1 = normal(pos);
+    if (face::norm(n0) == 0) continue;
+    if (face::dot(n0, n1) <= 0) ++n;
   }
   return n;
 }

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <numbers>
 
+#include "m4face/face/vec3.h"
 #include "muscle_fixture.h"
 
 namespace m4face::drive {
 namespace {
 
+using face::norm;
 using testing::default_head;
 using testing::MuscleFace;
 
@@ -21,10 +23,6 @@ Muscle straight() {
   m.falloff_start = 1;
   m.falloff_finish = 1.5;
   return m;
-}
-
-double norm(const Vec3& v) {
-  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
 TEST(MuscleModel, ZeroContractionMovesNothing) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "m4face/face/vec3.h"
 #include "m4face/render/image.h"
 #include "m4face/render/offscreen.h"
 #include "m4face/render/renderer.h"
@@ -70,16 +71,11 @@ face::FaceModel make_torus(int ring, int tube) {
 // The torus's winding: outward when the cross product of its edges points away from the
 // tube's centre line.
 bool torus_winds_outward(const face::FaceModel& f) {
-  const float* a = &f.positions[3 * f.triangles[0]];
-  const float* b = &f.positions[3 * f.triangles[1]];
-  const float* c = &f.positions[3 * f.triangles[2]];
-  const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                      e1[0] * e2[1] - e1[1] * e2[0]};
-  return n[0] * f.normals[3 * f.triangles[0]] + n[1] * f.normals[3 * f.triangles[0] + 1] +
-             n[2] * f.normals[3 * f.triangles[0] + 2] >
-         0;
+  using face::operator-;
+  const face::Vec3f a = face::vertex<float>(f.positions, f.triangles[0]);
+  const face::Vec3f n = face::cross(face::vertex<float>(f.positions, f.triangles[1]) - a,
+                                    face::vertex<float>(f.positions, f.triangles[2]) - a);
+  return face::dot(n, face::vertex<float>(f.normals, f.triangles[0])) > 0;
 }
 
 face::FaceModel reversed(face::FaceModel f) {

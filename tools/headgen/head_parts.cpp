@@ -11,20 +11,6 @@
 
 namespace m4face::headgen {
 
-double dot(Vec3 a, Vec3 b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-Vec3 cross(Vec3 a, Vec3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double length(Vec3 a) {
-  return std::sqrt(dot(a, a));
-}
-Vec3 normalize(Vec3 a) {
-  const double l = length(a);
-  return l > 0 ? a * (1 / l) : Vec3{0, 0, 1};
-}
-
 uint32_t Mesh::add(Vec3 p, std::array<float, 4> c) {
   positions.push_back(p);
   colors.push_back(c);
@@ -49,7 +35,7 @@ std::vector<Vec3> Mesh::vertex_normals() const {
     const Vec3 fn = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
     for (uint32_t v : t) n[v] = n[v] + fn;
   }
-  for (Vec3& v : n) v = normalize(v);
+  for (Vec3& v : n) v = normalize(v, kZ);
   return n;
 }
 
@@ -96,7 +82,7 @@ bool raycast(const Mesh& m, Vec3 o, Vec3 d, Vec3& hit, Vec3& normal) {
     const double dist = dot(e2, q) / det;
     if (dist > 0 && dist < best) {
       best = dist;
-      normal = normalize(cross(e1, e2));
+      normal = normalize(cross(e1, e2), kZ);
     }
   }
   if (best == std::numeric_limits<double>::max()) return false;
@@ -166,7 +152,7 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
       for (int j = 0; j <= kAcross; ++j) {
         const double u = static_cast<double>(j) / kAcross;
         const Vec3 target = c + Vec3{0, (u - 0.3) * width, 0};
-        Vec3 hit, n;
+        Vec3 hit{}, n{};
         if (!raycast(skin, target + Vec3{0, 0, 0.08}, {0, 0, -1}, hit, n))
           hit = target, n = {0, 0, 1};
         const double lift = 0.0005 + 0.0004 * std::sin(kPi * u);
@@ -178,9 +164,10 @@ Mesh make_eyebrows(const Anchors& a, const Mesh& skin) {
     for (int i = 0; i < kAlong; ++i)
       for (int j = 0; j < kAcross; ++j) {
         const Vec3 n = normalize(cross(m.positions[g(i + 1, j)] - m.positions[g(i, j)],
-                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]));
+                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]),
+                                 kZ);
         // The ribbon faces forward (away from the skull).
-        const Vec3 outward = n.z >= 0 ? n : n * -1;
+        const Vec3 outward = n[2] >= 0 ? n : n * -1;
         m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), outward);
       }
   }
@@ -354,7 +341,7 @@ Vec3 iris_under_cornea(Mesh& eye) {
   // The sphere through the eyeball (least squares: |p|^2 = 2 p.c + k, linear in c and k).
   double m[4][5] = {};
   for (const Vec3& p : eye.positions) {
-    const double row[4] = {2 * p.x, 2 * p.y, 2 * p.z, 1}, rhs = dot(p, p);
+    const double row[4] = {2 * p[0], 2 * p[1], 2 * p[2], 1}, rhs = dot(p, p);
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < 4; ++j) m[i][j] += row[i] * row[j];
       m[i][4] += row[i] * rhs;
@@ -375,15 +362,15 @@ Vec3 iris_under_cornea(Mesh& eye) {
   const Vec3 c{m[0][4] / m[0][0], m[1][4] / m[1][1], m[2][4] / m[2][2]};
   // The gaze: the mesh is the front of the ball, so its mean direction from the centre.
   Vec3 g{0, 0, 0};
-  for (const Vec3& p : eye.positions) g = g + normalize(p - c);
-  g = normalize(g);
+  for (const Vec3& p : eye.positions) g = g + normalize(p - c, kZ);
+  g = normalize(g, kZ);
   // The limbus ring (the iris's rim) and its distance from the centre.
   const double limbus = 22 * kPi / 180;
   double ring = 0;
   int n = 0;
   for (const Vec3& p : eye.positions) {
-    const double th = std::acos(std::clamp(dot(normalize(p - c), g), -1.0, 1.0));
-    if (th > limbus - 3 * kPi / 180 && th < limbus + 8 * kPi / 180) ring += length(p - c), ++n;
+    const double th = std::acos(std::clamp(dot(normalize(p - c, kZ), g), -1.0, 1.0));
+    if (th > limbus - 3 * kPi / 180 && th < limbus + 8 * kPi / 180) ring += norm(p - c), ++n;
   }
   if (n == 0) throw std::runtime_error("eyeball: no vertices at the iris's rim");
   ring /= n;
@@ -398,9 +385,10 @@ Vec3 iris_under_cornea(Mesh& eye) {
   const size_t nv = eye.positions.size();
   std::vector<char> inside(nv, 0);
   for (size_t v = 0; v < nv; ++v)
-    inside[v] = std::acos(std::clamp(dot(normalize(eye.positions[v] - c), g), -1.0, 1.0)) < limbus;
+    inside[v] =
+        std::acos(std::clamp(dot(normalize(eye.positions[v] - c, kZ), g), -1.0, 1.0)) < limbus;
   {
-    const Vec3 t1 = normalize(cross(g, std::abs(g.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}));
+    const Vec3 t1 = normalize(cross(g, std::abs(g[1]) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}), kZ);
     const Vec3 t2 = cross(g, t1);
     const auto on_cornea = [&](Vec3 d) {
       const double w = dot(d, g);
@@ -431,14 +419,14 @@ Vec3 iris_under_cornea(Mesh& eye) {
   // the iris when the eye was seen from the side: parallax).
   // Each vertex goes where its texture coordinates put it on the disc: the affine map from
   // UV to the plane that the white just outside the limbus follows (least squares).
-  const Vec3 t1 = normalize(cross(g, std::abs(g.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}));
+  const Vec3 t1 = normalize(cross(g, std::abs(g[1]) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0}), kZ);
   const Vec3 t2 = cross(g, t1);
   double n3[3][5] = {};  // normal equations: [u v 1] -> (along t1, along t2)
   for (size_t v = 0; v < nv; ++v) {
     const Vec3 d = eye.positions[v] - c;
-    const double th = std::acos(std::clamp(dot(normalize(d), g), -1.0, 1.0));
+    const double th = std::acos(std::clamp(dot(normalize(d, kZ), g), -1.0, 1.0));
     // The rings at the limbus and the next ones out, on the ball (not sunk into the bowl).
-    if (th < limbus - 3 * kPi / 180 || th > limbus + 15 * kPi / 180 || length(d) < 0.98 * ring)
+    if (th < limbus - 3 * kPi / 180 || th > limbus + 15 * kPi / 180 || norm(d) < 0.98 * ring)
       continue;
     const double row[3] = {eye.uvs[v][0], eye.uvs[v][1], 1}, x = dot(d, t1), y = dot(d, t2);
     for (int i = 0; i < 3; ++i) {
@@ -480,15 +468,15 @@ namespace {
 std::vector<Vec3> upper_margin(const Mesh& skin, const Lid& lid, int samples) {
   const Vec3 c = lid.eye_centre;
   const auto skin_first = [&](double x, double y, Vec3& hit) {
-    const Vec3 o{x, y, c.z + 0.1};
-    Vec3 hs, he, n;
+    const Vec3 o{x, y, c[2] + 0.1};
+    Vec3 hs{}, he{}, n{};
     const bool s = raycast(skin, o, {0, 0, -1}, hs, n);
     const bool e = raycast(*lid.eye, o, {0, 0, -1}, he, n);
     hit = hs;
-    return s && (!e || hs.z > he.z);
+    return s && (!e || hs[2] > he[2]);
   };
   const auto angle = [&](Vec3 p) {
-    double a = std::atan2(p.y - c.y, p.x - c.x);
+    double a = std::atan2(p[1] - c[1], p[0] - c[0]);
     return a < -kPi / 2 ? a + 2 * kPi : a;  // in [-pi/2, 3pi/2): the top is pi/2
   };
   const double a0 = angle(lid.inner), a1 = angle(lid.outer);
@@ -499,9 +487,9 @@ std::vector<Vec3> upper_margin(const Mesh& skin, const Lid& lid, int samples) {
     const double a = a0 + (a1 - a0) * t;
     const double dx = std::cos(a), dy = std::sin(a);
     double lo = 0, hi = 0;
-    Vec3 hit;
+    Vec3 hit{};
     for (double r = 0.0002; r < 0.03; r += 0.00025)
-      if (skin_first(c.x + r * dx, c.y + r * dy, hit)) {
+      if (skin_first(c[0] + r * dx, c[1] + r * dy, hit)) {
         hi = r;
         break;
       }
@@ -509,9 +497,9 @@ std::vector<Vec3> upper_margin(const Mesh& skin, const Lid& lid, int samples) {
     lo = hi - 0.00025;
     for (int k = 0; k < 8; ++k) {
       const double mid = 0.5 * (lo + hi);
-      (skin_first(c.x + mid * dx, c.y + mid * dy, hit) ? hi : lo) = mid;
+      (skin_first(c[0] + mid * dx, c[1] + mid * dy, hit) ? hi : lo) = mid;
     }
-    skin_first(c.x + (hi + 0.0001) * dx, c.y + (hi + 0.0001) * dy, hit);
+    skin_first(c[0] + (hi + 0.0001) * dx, c[1] + (hi + 0.0001) * dy, hit);
     arc.push_back(hit);
   }
   return arc;
@@ -525,7 +513,7 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
   for (const Lid& lid : lids) {
     const std::vector<Vec3> arc = upper_margin(skin, lid, 24);
     std::vector<double> at{0};
-    for (size_t i = 1; i < arc.size(); ++i) at.push_back(at.back() + length(arc[i] - arc[i - 1]));
+    for (size_t i = 1; i < arc.size(); ++i) at.push_back(at.back() + norm(arc[i] - arc[i - 1]));
     const auto point = [&](double s) {  // along the margin by arc length, 0..1
       const double d = s * at.back();
       size_t i = 1;
@@ -538,10 +526,10 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
     for (int i = 0; i <= kAlong; ++i) {
       const double u = double(i) / kAlong;
       const Vec3 root = point(u);
-      const Vec3 n = normalize(root - lid.eye_centre);
+      const Vec3 n = normalize(root - lid.eye_centre, kZ);
       // Up more than forward: seen from the front the strip is not edge-on (it would
       // alias into dots), and its tips stay low enough to move with the lid.
-      const Vec3 d = normalize(n * 0.75 + up * 0.65);
+      const Vec3 d = normalize(n * 0.75 + up * 0.65, kZ);
       const double len = 0.0042;
       for (int j = 0; j <= kRows; ++j) {
         const double s = double(j) / kRows;
@@ -557,8 +545,9 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids) {
     for (int i = 0; i < kAlong; ++i)
       for (int j = 0; j < kRows; ++j) {
         const Vec3 n = normalize(cross(m.positions[g(i + 1, j)] - m.positions[g(i, j)],
-                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]));
-        m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), n.z >= 0 ? n : n * -1);
+                                       m.positions[g(i, j + 1)] - m.positions[g(i, j)]),
+                                 kZ);
+        m.quad(g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1), n[2] >= 0 ? n : n * -1);
       }
   }
   return m;
@@ -602,22 +591,22 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   // The hairline as a height over the azimuth around the head's vertical axis: in front
   // through 11.1 and flat to 11.2/11.3, receding at the temples, just over the ears, and
   // down to the nape at the back. A vertex above the line is under hair.
-  const double zc = 0.5 * (a.ear_top_left.z + a.ear_top_right.z);
-  const double ear_y = 0.5 * (a.ear_top_left.y + a.ear_top_right.y);
-  const double th_front = std::atan2(std::abs(a.hairline_left.x - a.hairline_right.x) * 0.5,
-                                     0.5 * (a.hairline_left.z + a.hairline_right.z) - zc);
-  const double y_corner = 0.5 * (a.hairline_left.y + a.hairline_right.y);
+  const double zc = 0.5 * (a.ear_top_left[2] + a.ear_top_right[2]);
+  const double ear_y = 0.5 * (a.ear_top_left[1] + a.ear_top_right[1]);
+  const double th_front = std::atan2(std::abs(a.hairline_left[0] - a.hairline_right[0]) * 0.5,
+                                     0.5 * (a.hairline_left[2] + a.hairline_right[2]) - zc);
+  const double y_corner = 0.5 * (a.hairline_left[1] + a.hairline_right[1]);
   const std::array<std::pair<double, double>, 7> table = {{
-      {0.0, a.hairline_mid.y},
+      {0.0, a.hairline_mid[1]},
       {th_front, y_corner},
       {70 * kPi / 180, 0.5 * (y_corner + ear_y) - 0.004},
       {95 * kPi / 180, ear_y + 0.004},
       {125 * kPi / 180, ear_y - 0.030},
-      {155 * kPi / 180, a.skull_back.y - 0.085},
-      {kPi, a.skull_back.y - 0.095},
+      {155 * kPi / 180, a.skull_back[1] - 0.085},
+      {kPi, a.skull_back[1] - 0.095},
   }};
   const auto line_y = [&](Vec3 p) {
-    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double th = std::abs(std::atan2(p[0], p[2] - zc));
     for (size_t i = 1; i < table.size(); ++i)
       if (th <= table[i].first) {
         const double t = (th - table[i - 1].first) / (table[i].first - table[i - 1].first);
@@ -628,18 +617,18 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   };
   std::vector<double> field(skin.positions.size());
   for (size_t v = 0; v < skin.positions.size(); ++v)
-    field[v] = skin.positions[v].y - line_y(skin.positions[v]);
+    field[v] = skin.positions[v][1] - line_y(skin.positions[v]);
   m = clip(skin, field);
   const std::vector<Vec3> normals = m.vertex_normals();
   for (size_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 p = m.positions[v];
-    const double d = p.y - line_y(p);
+    const double d = p[1] - line_y(p);
     const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
     m.positions[v] = p + normals[v] * thick;
     // The cap's edge lets 30% of the skin through on the forehead and temples, the hairs
     // being sparse there.
     const Rgba hair = shade(kHair, 0.85 + 0.15 * jitter(static_cast<uint32_t>(v)));
-    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double th = std::abs(std::atan2(p[0], p[2] - zc));
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     m.colors[v] = mix(m.colors[v], hair, 1 - 0.3 * front * (1 - std::clamp(d / 0.006, 0.0, 1.0)));
     m.colors[v][3] = 1;
@@ -648,8 +637,8 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   m.uvs.resize(m.positions.size());
   for (size_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 p = m.positions[v];
-    const double d = p.y - line_y(p);
-    m.uvs[v] = {static_cast<float>(std::abs(std::atan2(p.x, p.z - zc)) / kPi),
+    const double d = p[1] - line_y(p);
+    m.uvs[v] = {static_cast<float>(std::abs(std::atan2(p[0], p[2] - zc)) / kPi),
                 static_cast<float>(std::clamp((d + kHairFringe) / kHairV, 0.0, 1.0))};
     m.colors[v] = {1, 1, 1, 1};
   }
@@ -658,7 +647,7 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   // cost to the frame (varied along the line it showed the forehead's triangles as dark spikes).
   for (size_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
-    const double below = line_y(p) - p.y;
+    const double below = line_y(p) - p[1];
     if (below < 0) {
       // Under the cap, seen between its edge and the skin at a grazing angle: hair.
       skin.colors[v] = mix(skin.colors[v], kHair, 0.8);
@@ -668,7 +657,7 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double reach = 0.016;
     // On the forehead and the temples only: over and behind the ears the band read as a
     // shadow (and would tint the ears).
-    const double th = std::abs(std::atan2(p.x, p.z - zc));
+    const double th = std::abs(std::atan2(p[0], p[2] - zc));
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
     const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
     skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
@@ -676,8 +665,8 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 d = m.positions[v] - (skull_top + Vec3{0, 0.01, 0});
-    if (length(d) < best) {
-      best = length(d);
+    if (norm(d) < best) {
+      best = norm(d);
       out.top = v;
     }
   }
@@ -689,11 +678,11 @@ namespace {
 // y and z of a contour (left to right points) at x; false outside it.
 bool contour_at(const std::vector<Vec3>& c, double x, double& y, double& z) {
   for (size_t i = 0; i + 1 < c.size(); ++i) {
-    const double x0 = c[i].x, x1 = c[i + 1].x;
+    const double x0 = c[i][0], x1 = c[i + 1][0];
     if ((x - x0) * (x - x1) <= 0 && x0 != x1) {
       const double t = (x - x0) / (x1 - x0);
-      y = c[i].y + t * (c[i + 1].y - c[i].y);
-      z = c[i].z + t * (c[i + 1].z - c[i].z);
+      y = c[i][1] + t * (c[i + 1][1] - c[i][1]);
+      z = c[i][2] + t * (c[i + 1][2] - c[i][2]);
       return true;
     }
   }
@@ -708,20 +697,20 @@ double smooth(double a, double b, double x) {
 }  // namespace
 
 void slim_lower_lip(Mesh& skin, const LipContours& lips) {
-  const double corner = 0.5 * (lips.lower_outer.back().x - lips.lower_outer.front().x);
+  const double corner = 0.5 * (lips.lower_outer.back()[0] - lips.lower_outer.front()[0]);
   for (Vec3& p : skin.positions) {
     double yo = 0, zo = 0, yi = 0, zi = 0;
-    if (!contour_at(lips.lower_outer, p.x, yo, zo) || !contour_at(lips.lower_inner, p.x, yi, zi))
+    if (!contour_at(lips.lower_outer, p[0], yo, zo) || !contour_at(lips.lower_inner, p[0], yi, zi))
       continue;
-    if (p.y > yi || p.z < zi - 0.006) continue;  // above the slit, or the mouth's inside
+    if (p[1] > yi || p[2] < zi - 0.006) continue;  // above the slit, or the mouth's inside
     // Full on the lip, fading over 8 mm below it and toward the corners.
-    const double w = (1 - smooth(0.0, 0.008, yo - p.y)) *
-                     (1 - smooth(0.3 * corner, 0.8 * corner, std::abs(p.x)));
+    const double w = (1 - smooth(0.0, 0.008, yo - p[1])) *
+                     (1 - smooth(0.3 * corner, 0.8 * corner, std::abs(p[0])));
     if (w <= 0) continue;
     // 12% closer to the slit, and back by up to 1.2 mm away from it.
-    const double back = smooth(0.0, 0.004, yi - p.y);
-    p.y += 0.12 * (yi - p.y) * w;
-    p.z -= 0.0012 * w * back;
+    const double back = smooth(0.0, 0.004, yi - p[1]);
+    p[1] += 0.12 * (yi - p[1]) * w;
+    p[2] -= 0.0012 * w * back;
   }
 }
 
@@ -733,11 +722,11 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // y of a contour (left to right points) at x, or nothing outside it.
   const auto contour_y = [](const std::vector<Vec3>& c, double x, double& y, double& z) {
     for (size_t i = 0; i + 1 < c.size(); ++i) {
-      const double x0 = c[i].x, x1 = c[i + 1].x;
+      const double x0 = c[i][0], x1 = c[i + 1][0];
       if ((x - x0) * (x - x1) <= 0 && x0 != x1) {
         const double t = (x - x0) / (x1 - x0);
-        y = c[i].y + t * (c[i + 1].y - c[i].y);
-        z = c[i].z + t * (c[i + 1].z - c[i].z);
+        y = c[i][1] + t * (c[i + 1][1] - c[i][1]);
+        z = c[i][2] + t * (c[i + 1][2] - c[i][2]);
         return true;
       }
     }
@@ -747,16 +736,16 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     const Vec3 p = skin.positions[v];
     Rgba c = base;
     for (const Vec3& ch : cheeks)
-      c = mix(c, cheek, 0.45 * std::exp(-std::pow(length(p - ch) / 0.022, 2)));
+      c = mix(c, cheek, 0.45 * std::exp(-std::pow(norm(p - ch) / 0.022, 2)));
     double yo = 0, yi = 0, zo = 0, zi = 0, lip_t = 0;
     // Upper lip: between the outer contour and the inner one; lower lip likewise. A soft
     // edge of 1.2 mm outside the outer contour.
-    if (contour_y(lips.upper_outer, p.x, yo, zo) && contour_y(lips.upper_inner, p.x, yi, zi) &&
-        p.y >= yi - 0.0005 && p.z > zi - 0.006)
-      lip_t = std::clamp((yo + 0.0012 - p.y) / 0.0012, 0.0, 1.0);
-    if (contour_y(lips.lower_outer, p.x, yo, zo) && contour_y(lips.lower_inner, p.x, yi, zi) &&
-        p.y <= yi + 0.0005 && p.z > zi - 0.006)
-      lip_t = std::max(lip_t, std::clamp((p.y - (yo - 0.0012)) / 0.0012, 0.0, 1.0));
+    if (contour_y(lips.upper_outer, p[0], yo, zo) && contour_y(lips.upper_inner, p[0], yi, zi) &&
+        p[1] >= yi - 0.0005 && p[2] > zi - 0.006)
+      lip_t = std::clamp((yo + 0.0012 - p[1]) / 0.0012, 0.0, 1.0);
+    if (contour_y(lips.lower_outer, p[0], yo, zo) && contour_y(lips.lower_inner, p[0], yi, zi) &&
+        p[1] <= yi + 0.0005 && p[2] > zi - 0.006)
+      lip_t = std::max(lip_t, std::clamp((p[1] - (yo - 0.0012)) / 0.0012, 0.0, 1.0));
     c = mix(c, lip, lip_t);
     skin.colors[v] = c;
   }
@@ -771,8 +760,8 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   std::queue<uint32_t> q;
   q.push(mouth_seed);
   seen[mouth_seed] = 1;
-  const double z_lips = lips.upper_inner[lips.upper_inner.size() / 2].z;
-  const double half_w = 0.5 * std::abs(lips.upper_inner.back().x - lips.upper_inner.front().x);
+  const double z_lips = lips.upper_inner[lips.upper_inner.size() / 2][2];
+  const double half_w = 0.5 * std::abs(lips.upper_inner.back()[0] - lips.upper_inner.front()[0]);
   while (!q.empty()) {
     const uint32_t v = q.front();
     q.pop();
@@ -782,17 +771,17 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     // The cheeks' insides beyond the mouth's corners, up to 5 cm in, stay dark red (a quarter
     // of the way to black): seen past the far teeth in three-quarter view, black there read
     // as a hole in the face.
-    const double depth = std::clamp((z_lips - p.z) / 0.012, 0.0, 1.0);
-    const double side = std::clamp((std::abs(p.x) - 0.8 * half_w) / (0.5 * half_w), 0.0, 1.0) *
-                        std::clamp((p.z - (z_lips - 0.05)) / 0.015, 0.0, 1.0);
+    const double depth = std::clamp((z_lips - p[2]) / 0.012, 0.0, 1.0);
+    const double side = std::clamp((std::abs(p[0]) - 0.8 * half_w) / (0.5 * half_w), 0.0, 1.0) *
+                        std::clamp((p[2] - (z_lips - 0.05)) / 0.015, 0.0, 1.0);
     skin.colors[v] =
         mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth * (1 - 0.75 * side));
     for (uint32_t w : adj[v]) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
-      if (dot(normals[w], normalize(pw - head_centre)) > 0.15) {
-        Vec3 hit, n;
-        if (!raycast(skin, pw + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n) || hit.z - pw.z > 0.14)
+      if (dot(normals[w], normalize(pw - head_centre, kZ)) > 0.15) {
+        Vec3 hit{}, n{};
+        if (!raycast(skin, pw + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n) || hit[2] - pw[2] > 0.14)
           continue;
       }
       seen[w] = 1;
@@ -802,17 +791,17 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // The throat's back wall, 10 cm in, faces the open mouth and is reached over no inward-
   // facing vertex: lit in skin colour, it showed pale between the teeth. Everything hidden
   // from the front deep behind the lips, within the mouth's width, is the mouth's inside.
-  const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2].y +
-                               lips.lower_inner[lips.lower_inner.size() / 2].y);
+  const double y_slit = 0.5 * (lips.upper_inner[lips.upper_inner.size() / 2][1] +
+                               lips.lower_inner[lips.lower_inner.size() / 2][1]);
   for (uint32_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
-    if (seen[v] || std::abs(p.x) > half_w + 0.01 || std::abs(p.y - y_slit) > 0.03 ||
-        p.z > z_lips - 0.02 || p.z < z_lips - 0.13)
+    if (seen[v] || std::abs(p[0]) > half_w + 0.01 || std::abs(p[1] - y_slit) > 0.03 ||
+        p[2] > z_lips - 0.02 || p[2] < z_lips - 0.13)
       continue;
     // (More than 4 cm in, so near the midline, only the inside can be: the cheeks' outside
     // is 6 cm from it there. The throat sees the slit between the lips, so is not hidden.)
-    Vec3 hit, n;
-    if (p.z > z_lips - 0.04 && !raycast(skin, p + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n)) continue;
+    Vec3 hit{}, n{};
+    if (p[2] > z_lips - 0.04 && !raycast(skin, p + Vec3{0, 0, 0.0015}, {0, 0, 1}, hit, n)) continue;
     skin.colors[v] = deep;
   }
 }

@@ -8,24 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "m4face/face/vec3.h"
+
 namespace m4face::headgen {
 
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
-inline Vec3 operator+(Vec3 a, Vec3 b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-inline Vec3 operator-(Vec3 a, Vec3 b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-inline Vec3 operator*(Vec3 a, double s) {
-  return {a.x * s, a.y * s, a.z * s};
-}
-double dot(Vec3 a, Vec3 b);
-Vec3 cross(Vec3 a, Vec3 b);
-double length(Vec3 a);
-Vec3 normalize(Vec3 a);
+// Vectors are player/face's (m4face/face/vec3.h), metres.
+using face::cross;
+using face::dot;
+using face::norm;
+using face::normalize;
+using face::Vec3;
+using face::operator+;
+using face::operator-;
+using face::operator*;
+// normalize's fallback where a direction is asked of a zero vector.
+inline constexpr Vec3 kZ{0, 0, 1};
 
 // One part of the head: positions in metres (MPEG-4 frame), RGBA colours, optional UVs.
 struct Mesh {
@@ -43,12 +40,12 @@ struct Mesh {
 
 // The feature-point positions the procedural parts are fitted to (metres).
 struct Anchors {
-  Vec3 lip_upper_inner, lip_lower_inner;      // 2.2, 2.3
-  Vec3 lip_corner_left, lip_corner_right;     // 2.4, 2.5
-  std::array<Vec3, 3> brow_left, brow_right;  // 4.1 4.3 4.5 / 4.2 4.4 4.6 (inner, top, outer)
-  Vec3 hairline_mid, hairline_left, hairline_right;  // 11.1, 11.3, 11.2
-  Vec3 ear_top_left, ear_top_right;                  // 10.1, 10.2
-  Vec3 skull_back;                                   // 11.6
+  Vec3 lip_upper_inner{}, lip_lower_inner{};      // 2.2, 2.3
+  Vec3 lip_corner_left{}, lip_corner_right{};     // 2.4, 2.5
+  std::array<Vec3, 3> brow_left{}, brow_right{};  // 4.1 4.3 4.5 / 4.2 4.4 4.6 (inner, top, outer)
+  Vec3 hairline_mid{}, hairline_left{}, hairline_right{};  // 11.1, 11.3, 11.2
+  Vec3 ear_top_left{}, ear_top_right{};                    // 10.1, 10.2
+  Vec3 skull_back{};                                       // 11.6
 };
 
 // Keeps the part of the mesh where field >= 0 (one value per vertex), cutting triangles
@@ -87,7 +84,7 @@ Vec3 iris_under_cornea(Mesh& eye);
 // The upper lid of one eye: its corners and the middle of its margin (feature points), and
 // the eyeball's centre.
 struct Lid {
-  Vec3 inner, outer, upper, eye_centre;
+  Vec3 inner{}, outer{}, upper{}, eye_centre{};
   const Mesh* eye = nullptr;  // the (rounded) eyeball
 };
 // Lash strips along the upper lid margins (where the skin hides the eyeball, seen from the

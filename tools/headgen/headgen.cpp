@@ -70,8 +70,8 @@ void write_ply(const fs::path& path, const Mesh& m) {
   std::vector<OmMesh::VertexHandle> vh;
   for (size_t i = 0; i < m.positions.size(); ++i) {
     const Vec3 p = m.positions[i];
-    vh.push_back(
-        om.add_vertex({static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}));
+    vh.push_back(om.add_vertex(
+        {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])}));
     const auto& c = m.colors[i];
     om.set_color(vh.back(), {c[0], c[1], c[2], c[3]});
     if (!m.uvs.empty()) om.set_texcoord2D(vh.back(), {m.uvs[i][0], m.uvs[i][1]});
@@ -346,7 +346,7 @@ Source read_source(const std::string& path) {
 // The cut is a plane, with the triangles across it clipped, so the neck ends cleanly.
 Mesh cut_head(const Mesh& body, std::vector<int64_t>& old_to_new) {
   std::vector<double> field(body.positions.size());
-  for (size_t v = 0; v < body.positions.size(); ++v) field[v] = body.positions[v].y - kCollarY;
+  for (size_t v = 0; v < body.positions.size(); ++v) field[v] = body.positions[v][1] - kCollarY;
   return clip(body, field, &old_to_new);
 }
 
@@ -440,7 +440,7 @@ int run(int argc, char** argv) {
     c.lower_inner = {P("2.5"), P("2.9"), P("2.3"), P("2.8"), P("2.4")};
     c.lower_outer = {P("8.4"), P("8.8"), P("8.2"), P("8.7"), P("8.3")};
     for (auto* l : {&c.upper_outer, &c.upper_inner, &c.lower_inner, &c.lower_outer})
-      std::sort(l->begin(), l->end(), [](Vec3 p, Vec3 q) { return p.x < q.x; });
+      std::sort(l->begin(), l->end(), [](Vec3 p, Vec3 q) { return p[0] < q[0]; });
     return c;
   };
   slim_lower_lip(skin, lip_contours());
@@ -450,13 +450,13 @@ int run(int argc, char** argv) {
   double deepest = 1e9;
   for (uint32_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3 p = skin.positions[v];
-    if (std::abs(p.x) < 1e-4 && std::abs(p.y - a.lip_upper_inner.y) < 0.02 && p.z > 0.02 &&
-        p.z < deepest) {
-      deepest = p.z;
+    if (std::abs(p[0]) < 1e-4 && std::abs(p[1] - a.lip_upper_inner[1]) < 0.02 && p[2] > 0.02 &&
+        p[2] < deepest) {
+      deepest = p[2];
       mouth_seed = v;
     }
   }
-  color_skin(skin, lips, mouth_seed, {0, a.lip_upper_inner.y + 0.06, 0.03}, {P("5.1"), P("5.2")});
+  color_skin(skin, lips, mouth_seed, {0, a.lip_upper_inner[1] + 0.06, 0.03}, {P("5.1"), P("5.2")});
 
   const Mesh brows = make_eyebrows(a, skin);
   const Vec3 eye_centre_left = iris_under_cornea(src.eyes[0]);
@@ -514,7 +514,7 @@ int run(int argc, char** argv) {
     json fps = json::object();
     for (const auto& [name, t] : table) {
       if (t.position)
-        fps[name] = {{"position", {t.position->x, t.position->y, t.position->z}}};
+        fps[name] = {{"position", {(*t.position)[0], (*t.position)[1], (*t.position)[2]}}};
       else if (t.part == "skin")
         fps[name] = {{"part", "skin"}, {"vertex", skin_point(name)}};
       else if (t.part != "teeth_upper" && t.part != "teeth_lower" && t.part != "tongue")
@@ -587,7 +587,7 @@ int run(int argc, char** argv) {
   json fps = json::object();
   for (const auto& [name, t] : table) {
     if (t.position) {
-      fps[name] = {{"position", {t.position->x, t.position->y, t.position->z}}};
+      fps[name] = {{"position", {(*t.position)[0], (*t.position)[1], (*t.position)[2]}}};
       continue;
     }
     if (t.part == "skin") {

@@ -1,33 +1,23 @@
-// Small fixed-size vector and rotation helpers for the deformation engine (no allocation).
+// Rotation helpers for the deformation engine, on player/face's Vec3 (no allocation).
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <numbers>
 
+#include "m4face/face/vec3.h"
+
 namespace m4face::deform {
 
-using Vec3 = std::array<double, 3>;
+// The vector type and its arithmetic are player/face's (m4face/face/vec3.h).
+using face::cross;
+using face::dot;
+using face::norm;
+using face::Vec3;
+using face::operator+;
+using face::operator-;
+using face::operator*;
 using Mat3 = std::array<double, 9>;  // row-major
-
-inline Vec3 operator+(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-inline Vec3 operator-(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-inline Vec3 operator*(double s, const Vec3& a) {
-  return {s * a[0], s * a[1], s * a[2]};
-}
-inline double dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-inline Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double norm(const Vec3& a) {
-  return std::sqrt(dot(a, a));
-}
 
 inline Vec3 mul(const Mat3& m, const Vec3& v) {
   return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "m4face/face/vec3.h"
+
 namespace m4face::drive {
 namespace {
 
-double dot(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using face::cross;
+using face::dot;
+using face::Vec3;
 
 std::string fp_name(int fp) {
   return std::string(fapu::feature_points()[fp].name);
@@ -25,12 +27,10 @@ bool has_part(const face::FaceModel& face, face::PartKind kind) {
 std::array<double, 3> rotate(const std::array<double, 3>& v, const std::array<double, 3>& axis,
                              double angle) {
   const double c = std::cos(angle), s = std::sin(angle);
-  const std::array<double, 3> cross = {axis[1] * v[2] - axis[2] * v[1],
-                                       axis[2] * v[0] - axis[0] * v[2],
-                                       axis[0] * v[1] - axis[1] * v[0]};
+  const Vec3 kxv = cross(axis, v);
   const double k = dot(axis, v) * (1 - c);
-  return {v[0] * c + cross[0] * s + axis[0] * k, v[1] * c + cross[1] * s + axis[1] * k,
-          v[2] * c + cross[2] * s + axis[2] * k};
+  return {v[0] * c + kxv[0] * s + axis[0] * k, v[1] * c + kxv[1] * s + axis[1] * k,
+          v[2] * c + kxv[2] * s + axis[2] * k};
 }
 
 MotionMapper::MotionMapper(const face::FaceModel& face, const FeaturePointControl& controls,

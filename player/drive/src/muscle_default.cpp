@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "m4face/drive/muscles.h"
+#include "m4face/face/vec3.h"
 #include "m4face/fapu/tables.h"
 
 namespace m4face::drive {
@@ -213,11 +214,8 @@ Result<MuscleSet> default_muscle_set(const face::FaceModel& face) {
       if (!i) return i.error();
       m.attachment = *o;
       m.insertion = *i;
-      double len = 0;
-      for (size_t k = 0; k < 3; ++k)
-        len += (m.insertion[k] - m.attachment[k]) * (m.insertion[k] - m.attachment[k]);
       m.zone_angle_deg = s.alpha_deg;
-      m.falloff_start = std::sqrt(len);
+      m.falloff_start = face::distance(m.insertion, m.attachment);
       m.falloff_finish = m.falloff_start + s.reach * b.es();
       m.tension = s.tension;
       m.lip = s.lip;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "m4face/base/json_error.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::drive {
 namespace {
@@ -189,11 +190,6 @@ Result<Vec3> json_position(const json& v, const face::FaceModel& face, const std
   return p;
 }
 
-double length(const Vec3& a, const Vec3& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                   (a[2] - b[2]) * (a[2] - b[2]));
-}
-
 // The shortest text that reads back to the same double.
 std::string fmt9(double v) {
   char b[40];
@@ -335,7 +331,7 @@ Result<MuscleSet> parse_muscle_set_json(const std::string& text, const MuscleSet
     if (is_new && m.kind == MuscleKind::kLinear) {
       if (!item.contains("attachment") || !item.contains("insertion"))
         return bad("", "a new linear muscle needs both attachment and insertion");
-      m.falloff_start = length(m.attachment, m.insertion);
+      m.falloff_start = face::distance(m.attachment, m.insertion);
       m.falloff_finish = 1.4 * m.falloff_start;
       m.zone_angle_deg = 40;
     }

@@ -7,9 +7,14 @@
 #include <numbers>
 
 #include "m4face/face/geometry.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::drive {
 namespace {
+
+using face::dot;
+using face::norm;
+using face::operator-;
 
 constexpr double kHalfPi = std::numbers::pi / 2;
 
@@ -20,13 +25,6 @@ bool iequal(std::string_view a, std::string_view b) {
     if (std::tolower(ca) != std::tolower(cb)) return false;
   }
   return true;
-}
-
-double dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
 }
 
 bool finite3(const Vec3& v) {
@@ -90,7 +88,7 @@ Status validate_muscle(const Muscle& m) {
   if (!finite3(m.attachment) || !finite3(m.insertion))
     return bad("attachment and insertion must be finite positions");
   if (m.kind == MuscleKind::kLinear) {
-    const Vec3 d = sub(m.insertion, m.attachment);
+    const Vec3 d = m.insertion - m.attachment;
     if (!(dot(d, d) > 0)) return bad("the attachment equals the insertion");
   }
   if (!(std::isfinite(m.falloff_start) && std::isfinite(m.falloff_finish) && m.falloff_start > 0 &&
@@ -144,17 +142,17 @@ Status add_muscle_expression(const MuscleSet& set, const MuscleExpression& e, do
 }
 
 bool in_muscle_zone(const Muscle& m, const Vec3& p) {
-  const Vec3 d = sub(p, m.attachment);
+  const Vec3 d = p - m.attachment;
   switch (m.kind) {
     case MuscleKind::kJaw:
       return false;
     case MuscleKind::kSphincter:
       return sphincter_r(m, d) < 1;
     case MuscleKind::kLinear: {
-      const double dist = std::sqrt(dot(d, d));
+      const double dist = norm(d);
       if (!(dist < m.falloff_finish) || dist == 0) return false;
-      const Vec3 axis = sub(m.insertion, m.attachment);
-      const double cos_b = dot(d, axis) / (dist * std::sqrt(dot(axis, axis)));
+      const Vec3 axis = m.insertion - m.attachment;
+      const double cos_b = dot(d, axis) / (dist * norm(axis));
       return cos_b > std::cos(m.zone_angle_deg * std::numbers::pi / 180);
     }
   }
@@ -163,7 +161,7 @@ bool in_muscle_zone(const Muscle& m, const Vec3& p) {
 
 Vec3 muscle_displacement(const Muscle& m, double c, const Vec3& p) {
   if (!(c > 0)) return {0, 0, 0};
-  const Vec3 d = sub(p, m.attachment);
+  const Vec3 d = p - m.attachment;
   switch (m.kind) {
     case MuscleKind::kJaw:
       return {0, 0, 0};
@@ -174,10 +172,10 @@ Vec3 muscle_displacement(const Muscle& m, double c, const Vec3& p) {
       return {-e * d[0], -e * d[1], c * m.tension * f * m.purse};
     }
     case MuscleKind::kLinear: {
-      const double dist = std::sqrt(dot(d, d));
+      const double dist = norm(d);
       if (!(dist < m.falloff_finish) || dist == 0) return {0, 0, 0};
-      const Vec3 axis = sub(m.insertion, m.attachment);
-      const double cos_b = dot(d, axis) / (dist * std::sqrt(dot(axis, axis)));
+      const Vec3 axis = m.insertion - m.attachment;
+      const double cos_b = dot(d, axis) / (dist * norm(axis));
       const double cos_a = std::cos(m.zone_angle_deg * std::numbers::pi / 180);
       if (cos_b <= cos_a) return {0, 0, 0};
       const double da = (cos_b - cos_a) / (1 - cos_a);

@@ -11,38 +11,15 @@
 #include <numbers>
 
 #include "m4face/face/geometry.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::face {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 using Rgba = std::array<float, 4>;
-
-struct V {
-  double x = 0, y = 0, z = 0;
-};
-V operator+(V a, V b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-V operator-(V a, V b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-V operator*(V a, double s) {
-  return {a.x * s, a.y * s, a.z * s};
-}
-double dot(V a, V b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-V cross(V a, V b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double length(V a) {
-  return std::sqrt(dot(a, a));
-}
-V normalize(V a) {
-  const double l = length(a);
-  return l > 0 ? a * (1 / l) : V{0, 0, 1};
-}
+// Where a direction is asked of a zero vector.
+constexpr Vec3 kZ{0, 0, 1};
 
 Rgba mix(Rgba a, Rgba b, double t) {
   t = std::clamp(t, 0.0, 1.0);
@@ -57,21 +34,21 @@ Rgba shade(Rgba c, double f) {
 
 // One generated part, in model units.
 struct Mesh {
-  std::vector<V> p;
+  std::vector<Vec3> p;
   std::vector<Rgba> c;
   std::vector<std::array<uint32_t, 3>> t;
-  uint32_t add(V q, Rgba col) {
+  uint32_t add(Vec3 q, Rgba col) {
     p.push_back(q);
     c.push_back(col);
     return static_cast<uint32_t>(p.size() - 1);
   }
   // A triangle wound so that its normal points along `outward`.
-  void triangle(uint32_t a, uint32_t b, uint32_t d, V outward) {
+  void triangle(uint32_t a, uint32_t b, uint32_t d, Vec3 outward) {
     if (a == b || b == d || a == d) return;
     if (dot(cross(p[b] - p[a], p[d] - p[a]), outward) < 0) std::swap(b, d);
     t.push_back({a, b, d});
   }
-  void quad(uint32_t a, uint32_t b, uint32_t c2, uint32_t d, V outward) {
+  void quad(uint32_t a, uint32_t b, uint32_t c2, uint32_t d, Vec3 outward) {
     triangle(a, b, c2, outward);
     triangle(a, c2, d, outward);
   }
@@ -81,25 +58,25 @@ struct Mesh {
 // distances.
 struct Surface {
   struct Tri {
-    V a, e1, e2;
+    Vec3 a{}, e1{}, e2{};
   };
   std::vector<Tri> tris;
 
-  Surface(const FaceModel& f, V lo, V hi) {
+  Surface(const FaceModel& f, Vec3 lo, Vec3 hi) {
     for (size_t i = 0; i < f.parts.size(); ++i) {
       const Part& part = f.parts[i];
       if (part.kind != PartKind::kSkin && part.kind != PartKind::kOther) continue;
       for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
-        V q[3];
-        V tlo{1e300, 1e300, 1e300}, thi{-1e300, -1e300, -1e300};
+        Vec3 q[3]{};
+        Vec3 tlo{1e300, 1e300, 1e300}, thi{-1e300, -1e300, -1e300};
         for (int k = 0; k < 3; ++k) {
           const uint32_t v = f.triangles[3 * t + k];
           q[k] = {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
-          tlo = {std::min(tlo.x, q[k].x), std::min(tlo.y, q[k].y), std::min(tlo.z, q[k].z)};
-          thi = {std::max(thi.x, q[k].x), std::max(thi.y, q[k].y), std::max(thi.z, q[k].z)};
+          tlo = {std::min(tlo[0], q[k][0]), std::min(tlo[1], q[k][1]), std::min(tlo[2], q[k][2])};
+          thi = {std::max(thi[0], q[k][0]), std::max(thi[1], q[k][1]), std::max(thi[2], q[k][2])};
         }
-        if (thi.x < lo.x || thi.y < lo.y || thi.z < lo.z || tlo.x > hi.x || tlo.y > hi.y ||
-            tlo.z > hi.z)
+        if (thi[0] < lo[0] || thi[1] < lo[1] || thi[2] < lo[2] || tlo[0] > hi[0] ||
+            tlo[1] > hi[1] || tlo[2] > hi[2])
           continue;
         tris.push_back({q[0], q[1] - q[0], q[2] - q[0]});
       }
@@ -108,17 +85,17 @@ struct Surface {
 
   // The nearest hit of o + t d with 0 < t < t_max; `n` is the triangle's normal as wound
   // (counter-clockwise = outside).
-  bool ray(V o, V d, double t_max, double& t_hit, V& n) const {
+  bool ray(Vec3 o, Vec3 d, double t_max, double& t_hit, Vec3& n) const {
     t_hit = t_max;
     bool hit = false;
     for (const Tri& tr : tris) {
-      const V pv = cross(d, tr.e2);
+      const Vec3 pv = cross(d, tr.e2);
       const double det = dot(tr.e1, pv);
       if (std::abs(det) < 1e-30) continue;
-      const V s = o - tr.a;
+      const Vec3 s = o - tr.a;
       const double u = dot(s, pv) / det;
       if (u < 0 || u > 1) continue;
-      const V qv = cross(s, tr.e1);
+      const Vec3 qv = cross(s, tr.e1);
       const double v = dot(d, qv) / det;
       if (v < 0 || u + v > 1) continue;
       const double t = dot(tr.e2, qv) / det;
@@ -132,15 +109,15 @@ struct Surface {
   }
 
   // Whether some triangle facing the origin (wound toward it) crosses o + t d, t0 < t < t1.
-  bool facing_hit(V o, V d, double t0, double t1) const {
+  bool facing_hit(Vec3 o, Vec3 d, double t0, double t1) const {
     for (const Tri& tr : tris) {
-      const V pv = cross(d, tr.e2);
+      const Vec3 pv = cross(d, tr.e2);
       const double det = dot(tr.e1, pv);
       if (std::abs(det) < 1e-30) continue;
-      const V s = o - tr.a;
+      const Vec3 s = o - tr.a;
       const double u = dot(s, pv) / det;
       if (u < 0 || u > 1) continue;
-      const V qv = cross(s, tr.e1);
+      const Vec3 qv = cross(s, tr.e1);
       const double v = dot(d, qv) / det;
       if (v < 0 || u + v > 1) continue;
       const double t = dot(tr.e2, qv) / det;
@@ -152,19 +129,19 @@ struct Surface {
   // Distance from p to the nearest triangle (Ericson's closest point on a triangle);
   // `accept` may rule points out (they count as infinitely far).
   template <typename Accept>
-  double distance_if(V p, Accept accept) const {
+  double distance_if(Vec3 p, Accept accept) const {
     double best = std::numeric_limits<double>::max();
     for (const Tri& tr : tris) {
-      const V a = tr.a, b = tr.a + tr.e1, c = tr.a + tr.e2;
-      const V ab = tr.e1, ac = tr.e2, ap = p - a;
+      const Vec3 a = tr.a, b = tr.a + tr.e1, c = tr.a + tr.e2;
+      const Vec3 ab = tr.e1, ac = tr.e2, ap = p - a;
       const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-      V q;
+      Vec3 q{};
       if (d1 <= 0 && d2 <= 0) {
         q = a;
       } else {
-        const V bp = p - b;
+        const Vec3 bp = p - b;
         const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-        const V cp = p - c;
+        const Vec3 cp = p - c;
         const double d5 = dot(ab, cp), d6 = dot(ac, cp);
         const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
         if (d3 >= 0 && d4 <= d3) {
@@ -186,12 +163,12 @@ struct Surface {
     }
     return std::sqrt(best);
   }
-  double distance(V p) const {
-    return distance_if(p, [](V) { return true; });
+  double distance(Vec3 p) const {
+    return distance_if(p, [](Vec3) { return true; });
   }
 };
 
-V fp_pos(const FaceModel& f, std::string_view name) {
+Vec3 fp_pos(const FaceModel& f, std::string_view name) {
   const FeaturePoint* p = f.feature_point(name);
   return {p->position.x, p->position.y, p->position.z};
 }
@@ -214,7 +191,7 @@ struct Scale {
 // ---- eyes ----------------------------------------------------------------------------
 
 struct EyeFit {
-  V centre;
+  Vec3 centre{};
   double radius = 0, iris = 0, pupil = 0;
   double bulge = 0;  // the cornea's apex in front of the ball's front pole
 };
@@ -259,28 +236,28 @@ Mesh make_eyeball(const EyeFit& e) {
   constexpr int kSeg = 24;
   const auto dir = [&](double angle, int k) {
     const double th = 2 * kPi * k / kSeg;
-    return V{std::sin(angle) * std::cos(th), std::sin(angle) * std::sin(th), std::cos(angle)};
+    return Vec3{std::sin(angle) * std::cos(th), std::sin(angle) * std::sin(th), std::cos(angle)};
   };
-  const uint32_t front = m.add(e.centre + V{0, 0, plane}, kPupil);
+  const uint32_t front = m.add(e.centre + Vec3{0, 0, plane}, kPupil);
   std::vector<uint32_t> ids;
   for (size_t i = 0; i < rings.size(); ++i)
     for (int k = 0; k < kSeg; ++k) {
       const Ring& r = rings[i];
-      const V d = dir(r.angle, k);
+      const Vec3 d = dir(r.angle, k);
       // Inside the limbus: on the iris's plane, along the same direction from the centre.
-      const double dist = i < limbus ? plane / d.z : R;
+      const double dist = i < limbus ? plane / d[2] : R;
       // Veins of a kind: the sclera a little pinker toward the back, where lids shade it.
       const Rgba col = r.angle > kPi / 3 ? shade(r.color, 0.92) : r.color;
       ids.push_back(m.add(e.centre + d * dist, col));
     }
-  const uint32_t back = m.add(e.centre - V{0, 0, R}, shade(kSclera, 0.9));
+  const uint32_t back = m.add(e.centre - Vec3{0, 0, R}, shade(kSclera, 0.9));
   const auto at = [&](size_t i, int k) { return ids[i * kSeg + static_cast<size_t>(k % kSeg)]; };
   const auto out = [&](uint32_t v) { return m.p[v] - e.centre; };
   for (int k = 0; k < kSeg; ++k) {
     m.triangle(front, at(0, k), at(0, k + 1), {0, 0, 1});
     for (size_t i = 0; i + 1 < rings.size(); ++i)
       m.quad(at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k),
-             i < limbus ? V{0, 0, 1} : out(at(i, k)));
+             i < limbus ? Vec3{0, 0, 1} : out(at(i, k)));
     m.triangle(back, at(rings.size() - 1, k), at(rings.size() - 1, k + 1), {0, 0, -1});
   }
   // The cornea, clear: from the apex to the limbus, more curved than the ball (so that the
@@ -289,9 +266,9 @@ Mesh make_eyeball(const EyeFit& e) {
   constexpr Rgba kClear{1, 1, 1, 0};
   double z0 = 0, rc = R;
   cornea_sphere(e, ai, z0, rc);
-  const auto on_cornea = [&](V d) {
+  const auto on_cornea = [&](Vec3 d) {
     return e.centre +
-           d * (z0 * d.z + std::sqrt(std::max(z0 * z0 * d.z * d.z - z0 * z0 + rc * rc, 0.0)));
+           d * (z0 * d[2] + std::sqrt(std::max(z0 * z0 * d[2] * d[2] - z0 * z0 + rc * rc, 0.0)));
   };
   const uint32_t apex = m.add(on_cornea({0, 0, 1}), kClear);
   std::vector<uint32_t> dome;
@@ -323,16 +300,16 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
     why = "no IRISD0";
     return false;
   }
-  V p;
+  Vec3 p{};
   if (has_fp(f, pupil)) {
     p = fp_pos(f, pupil);
   } else {
     // Between the corners, as far forward as the lids.
     p = (fp_pos(f, outer) + fp_pos(f, inner)) * 0.5;
-    p.y = 0.5 * (fp_pos(f, up).y + fp_pos(f, lo).y);
-    p.z = std::max(fp_pos(f, up).z, fp_pos(f, lo).z);
+    p[1] = 0.5 * (fp_pos(f, up)[1] + fp_pos(f, lo)[1]);
+    p[2] = std::max(fp_pos(f, up)[2], fp_pos(f, lo)[2]);
   }
-  const double width = length(fp_pos(f, outer) - fp_pos(f, inner));
+  const double width = norm(fp_pos(f, outer) - fp_pos(f, inner));
   const double r0 = std::max(1.2 * irisd, 0.5 * width);
   // The lids and the skin around the opening stay outside the eyeball: a point at lateral
   // distance l from the gaze axis and dz behind the pupil (dz < 0) is outside a sphere
@@ -342,31 +319,33 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
   for (const Part& part : f.parts) {
     if (part.kind != PartKind::kSkin && part.kind != PartKind::kOther) continue;
     for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
-      const V q{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
-      const V d = q - p;
-      const double l2 = d.x * d.x + d.y * d.y;
-      if (d.z >= -1e-9 * r0 || d.z < -0.75 * r0 || l2 > 1.44 * r0 * r0) continue;
+      const Vec3 q = vertex(f.positions, v);
+      const Vec3 d = q - p;
+      const double l2 = d[0] * d[0] + d[1] * d[1];
+      if (d[2] >= -1e-9 * r0 || d[2] < -0.75 * r0 || l2 > 1.44 * r0 * r0) continue;
       // Deep behind the opening near the axis: a socket wall meant to be behind the eye.
-      if (l2 < 0.25 * r0 * r0 && d.z < -0.3 * r0) continue;
-      r = std::min(r, (l2 + d.z * d.z) / (-2 * d.z) - margin);
+      if (l2 < 0.25 * r0 * r0 && d[2] < -0.3 * r0) continue;
+      r = std::min(r, (l2 + d[2] * d[2]) / (-2 * d[2]) - margin);
     }
   }
   // Between the vertices too: a coarse lid's triangles cut the sphere where its vertices
   // do not. The nearest point of the skin near the opening stays outside.
-  const Surface surf(f, p - V{1.5 * r0, 1.5 * r0, 1.5 * r0}, p + V{1.5 * r0, 1.5 * r0, 0.5 * r0});
+  const Surface surf(f, p - Vec3{1.5 * r0, 1.5 * r0, 1.5 * r0},
+                     p + Vec3{1.5 * r0, 1.5 * r0, 0.5 * r0});
   for (int iter = 0; iter < 16 && r > 0.6 * r0; ++iter) {
-    const V c = p - V{0, 0, r};
-    const double d = surf.distance_if(c, [&](V q) {
-      const V dq = q - p;
-      const double l2 = dq.x * dq.x + dq.y * dq.y;
-      return dq.z < -1e-9 * r0 && dq.z > -0.75 * r0 && !(l2 < 0.25 * r0 * r0 && dq.z < -0.3 * r0);
+    const Vec3 c = p - Vec3{0, 0, r};
+    const double d = surf.distance_if(c, [&](Vec3 q) {
+      const Vec3 dq = q - p;
+      const double l2 = dq[0] * dq[0] + dq[1] * dq[1];
+      return dq[2] < -1e-9 * r0 && dq[2] > -0.75 * r0 &&
+             !(l2 < 0.25 * r0 * r0 && dq[2] < -0.3 * r0);
     });
     if (d >= r + 0.5 * margin) break;
     r *= 0.96;
   }
   r = std::max(r, 0.6 * r0);
   e.radius = r;
-  e.centre = p - V{0, 0, r};
+  e.centre = p - Vec3{0, 0, r};
   e.iris = std::clamp(0.5 * irisd, 0.3 * r, 0.6 * r);
   e.pupil = e.iris / 3;
   // The cornea bulges up to 6% of the ball's radius in front of it, less where the lids
@@ -376,13 +355,13 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
   for (int iter = 0; iter < 12 && e.bulge > 0; ++iter) {
     double z0 = 0, rc = 0;
     cornea_sphere(e, ai, z0, rc);
-    const V cc = e.centre + V{0, 0, z0};
+    const Vec3 cc = e.centre + Vec3{0, 0, z0};
     bool clear = true;
     for (const Surface::Tri& tr : surf.tris)
-      for (const V q : {tr.a, tr.a + tr.e1, tr.a + tr.e2}) {
-        const V d = q - e.centre;
-        if (d.z <= 0 || length(d) <= 0 || d.z / length(d) < std::cos(ai)) continue;
-        if (length(q - cc) < rc + margin) clear = false;
+      for (const Vec3 q : {tr.a, tr.a + tr.e1, tr.a + tr.e2}) {
+        const Vec3 d = q - e.centre;
+        if (d[2] <= 0 || norm(d) <= 0 || d[2] / norm(d) < std::cos(ai)) continue;
+        if (norm(q - cc) < rc + margin) clear = false;
       }
     if (clear) break;
     e.bulge = iter == 11 ? 0.0 : 0.7 * e.bulge;
@@ -393,13 +372,13 @@ bool fit_eye(const FaceModel& f, int side, const Scale& s, EyeFit& e, std::strin
 // The eye is a hole: looking back from just in front of the pupil, nothing of the skin or
 // the other parts faces the viewer within a short depth.
 bool eye_is_hole(const FaceModel& f, int side, const EyeFit& e) {
-  const V p = e.centre + V{0, 0, e.radius};
+  const Vec3 p = e.centre + Vec3{0, 0, e.radius};
   const double r = e.radius;
-  const Surface surf(f, p - V{r, r, 2 * r}, p + V{r, r, r});
-  const V dir{0, 0, -1};
+  const Surface surf(f, p - Vec3{r, r, 2 * r}, p + Vec3{r, r, r});
+  const Vec3 dir{0, 0, -1};
   double t = 0;
-  V n;
-  const V origin = p + V{0, 0, 0.2 * r};
+  Vec3 n{};
+  const Vec3 origin = p + Vec3{0, 0, 0.2 * r};
   (void)side;
   if (surf.ray(origin, dir, 0.5 * r, t, n) && dot(n, dir) < 0) return false;
   return true;
@@ -408,7 +387,7 @@ bool eye_is_hole(const FaceModel& f, int side, const EyeFit& e) {
 // ---- teeth ---------------------------------------------------------------------------
 
 struct MouthFit {
-  V upper_inner, lower_inner;  // 2.2, 2.3
+  Vec3 upper_inner{}, lower_inner{};  // 2.2, 2.3
   double y_slit = 0, z_lips = 0;
   double half_w = 0;  // half the inner lips' width (2.4-2.5)
 };
@@ -435,15 +414,15 @@ constexpr double kLean = 0.35;
 
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
 // outward normal n, height h from the biting edge toward the root.
-void add_crown(Mesh& m, V edge_mid, V t, V n, double w, double th, double h, bool upper,
+void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
                double taper, double shade_f) {
   constexpr int kRings = 5, kSeg = 8;
   constexpr double e1 = 0.45, e2 = 0.35;
   const auto pw = [](double c, double e) {
     return (c < 0 ? -1.0 : 1.0) * std::pow(std::abs(c), e);
   };
-  const V up{0, upper ? 1.0 : -1.0, 0};
-  const V centre = edge_mid + up * (0.5 * h);
+  const Vec3 up{0, upper ? 1.0 : -1.0, 0};
+  const Vec3 centre = edge_mid + up * (0.5 * h);
   const auto point = [&](double eta, double om) {
     const double a = pw(std::cos(eta), e1) * pw(std::cos(om), e2);
     const double b = pw(std::cos(eta), e1) * pw(std::sin(om), e2);
@@ -452,8 +431,8 @@ void add_crown(Mesh& m, V edge_mid, V t, V n, double w, double th, double h, boo
     const double across = 0.5 * th - (1 - b) * 0.5 * th * k;
     // Leaning back toward the root by kLean of the height (the incisors' labial tilt: the
     // edge comes forward under the lip while the neck clears the lip's inside).
-    const V q = edge_mid + t * (0.5 * w * a) + n * (across - kLean * 0.5 * h * (c + 1)) +
-                up * (0.5 * h * (c + 1));
+    const Vec3 q = edge_mid + t * (0.5 * w * a) + n * (across - kLean * 0.5 * h * (c + 1)) +
+                   up * (0.5 * h * (c + 1));
     const double cc = (c + 1) * 0.5;
     Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
     col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
@@ -529,22 +508,22 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
   constexpr int kHalf = 8;
   struct Sample {
     uint32_t ft, fb, bt, bb;
-    V n, t;
+    Vec3 n{}, t{};
   };
   std::vector<Sample> gum;
   for (int i = -kHalf; i <= kHalf; ++i) {
     const double x = half_w * i / kHalf, z = z_front - arch(x);
-    const V n = normalize({slope(x), 0, 1}), t = normalize({1, 0, -slope(x)});
+    const Vec3 n = normalize(Vec3{slope(x), 0, 1}, kZ), t = normalize(Vec3{1, 0, -slope(x)}, kZ);
     const double fi = std::abs(static_cast<double>(i)) / kHalf;
     const double thick = (7.5 + 3.5 * fi) * s.w * soft;
-    const V front = V{x, 0, z} + n * (0.6 * s.w - kLean * root_h), bk = front - n * thick;
+    const Vec3 front = Vec3{x, 0, z} + n * (0.6 * s.w - kLean * root_h), bk = front - n * thick;
     const Rgba g = shade(kGum, 1.0 - 0.4 * fi);
-    gum.push_back({m.add(front + V{0, gum_hi, 0}, g), m.add(front + V{0, gum_lo, 0}, g),
-                   m.add(bk + V{0, gum_hi, 0}, g), m.add(bk + V{0, gum_lo, 0}, g), n, t});
+    gum.push_back({m.add(front + Vec3{0, gum_hi, 0}, g), m.add(front + Vec3{0, gum_lo, 0}, g),
+                   m.add(bk + Vec3{0, gum_hi, 0}, g), m.add(bk + Vec3{0, gum_lo, 0}, g), n, t});
   }
   for (size_t i = 0; i + 1 < gum.size(); ++i) {
     const Sample &p = gum[i], &q = gum[i + 1];
-    const V n = p.n + q.n;
+    const Vec3 n = p.n + q.n;
     m.quad(p.ft, q.ft, q.fb, p.fb, n);
     m.quad(p.bt, q.bt, q.bb, p.bb, n * -1);
     m.quad(p.ft, q.ft, q.bt, p.bt, {0, 1, 0});
@@ -565,16 +544,17 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
       const double xc = side * x_at(sv + 0.5 * w);
       sv += w;
       const double z = z_front - arch(xc);
-      const V n = normalize({slope(xc), 0, 1}), t = normalize({1, 0, -slope(xc)});
+      const Vec3 n = normalize(Vec3{slope(xc), 0, 1}, kZ),
+                 t = normalize(Vec3{1, 0, -slope(xc)}, kZ);
       const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
       const auto first = static_cast<uint32_t>(m.p.size());
       const double th = tooth.th * s.w * soft;
-      add_crown(m, V{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
+      add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
                 upper, tooth.taper, shade_f);
       if (i == 0 && side == 1)
         for (uint32_t v = first; v < m.p.size(); ++v) {
-          const V q = m.p[v];
-          const double d = std::abs(q.x) + 4 * std::abs(q.y - y_edge) + std::abs(q.z - z);
+          const Vec3 q = m.p[v];
+          const double d = std::abs(q[0]) + 4 * std::abs(q[1] - y_edge) + std::abs(q[2] - z);
           if (d < best) best = d, edge_vertex = v;
         }
     }
@@ -588,12 +568,13 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
 
 // The first vertex (of every `step`-th) that comes within `margin` of the surface or lies
 // beyond it seen from `inside`; -1 when none.
-int64_t first_collision(const Mesh& m, const Surface& surf, V inside, double margin, size_t step) {
+int64_t first_collision(const Mesh& m, const Surface& surf, Vec3 inside, double margin,
+                        size_t step) {
   for (size_t v = 0; v < m.p.size(); v += step) {
-    const V d = m.p[v] - inside;
-    const double len = length(d);
+    const Vec3 d = m.p[v] - inside;
+    const double len = norm(d);
     double t = 0;
-    V n;
+    Vec3 n{};
     if (len > 0 && surf.ray(inside, d * (1 / len), len + margin, t, n))
       return static_cast<int64_t>(v);
     if (surf.distance(m.p[v]) < margin) return static_cast<int64_t>(v);
@@ -617,11 +598,11 @@ struct Tongue {
 Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) {
   Tongue out;
   Mesh& m = out.mesh;
-  const V r{0.72 * a.half_w * size, 6.5 * s.h * size, 24 * s.w * size};
-  const V c{0, a.y_slit - (0.6 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r.z) - back};
+  const Vec3 r{0.72 * a.half_w * size, 6.5 * s.h * size, 24 * s.w * size};
+  const Vec3 c{0, a.y_slit - (0.6 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r[2]) - back};
   constexpr int kRings = 12, kSeg = 16;
-  out.tip = m.add(c + V{0, 0, r.z}, kTongue);
-  const uint32_t bk = m.add(c - V{0, 0, r.z}, shade(kTongue, 0.55));
+  out.tip = m.add(c + Vec3{0, 0, r[2]}, kTongue);
+  const uint32_t bk = m.add(c - Vec3{0, 0, r[2]}, shade(kTongue, 0.55));
   std::vector<uint32_t> ring;
   for (int i = 1; i < kRings; ++i)
     for (int k = 0; k < kSeg; ++k) {
@@ -633,8 +614,8 @@ Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) 
       const double y = sa * std::sin(be);
       const double groove =
           y > 0 ? 1.2 * s.h * size * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
-      const V q = c + V{r.x * narrow * sa * std::cos(be), r.y * y * (y < 0 ? 0.45 : 1.0) - groove,
-                        r.z * along};
+      const Vec3 q = c + Vec3{r[0] * narrow * sa * std::cos(be),
+                              r[1] * y * (y < 0 ? 0.45 : 1.0) - groove, r[2] * along};
       ring.push_back(m.add(q, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
     }
   const auto at = [&](int i, int k) {
@@ -663,27 +644,27 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
   Mesh m;
   // From the upper gums to below the lower ones, no wider than the mouth's corners plus
   // the cheeks' inner wall: kept well inside the jaw, which moves inward when it opens.
-  const V c{0, a.y_slit - 2 * s.h, a.z_lips - 24 * s.w};
-  const V r{a.half_w + 6 * s.w, 15 * s.h, 31 * s.w};
+  const Vec3 c{0, a.y_slit - 2 * s.h, a.z_lips - 24 * s.w};
+  const Vec3 r{a.half_w + 6 * s.w, 15 * s.h, 31 * s.w};
   const double z_cut = a.z_lips - 1.5 * s.w;
   // Clear of the skin by 2 mm, or by a quarter of its mean edge near the mouth if more: the
   // cavity moves as its nearest skin's region does, not as the skin's triangles, and a
   // coarse face's big chin triangles, bent by the open jaw, cut a 2 mm margin (two dark
   // slivers under the coarse face's chin at viseme aa).
   double edges = 0;
-  for (const Surface::Tri& tr : surf.tris) edges += 0.5 * (length(tr.e1) + length(tr.e2));
+  for (const Surface::Tri& tr : surf.tris) edges += 0.5 * (norm(tr.e1) + norm(tr.e2));
   const double mean_edge = surf.tris.empty() ? 0.0 : edges / static_cast<double>(surf.tris.size());
   const double margin = std::max(2.0 * s.w, 0.25 * mean_edge);
   constexpr int kRings = 14, kSeg = 20;
   // Rings from the back pole forward, stopping at the cut.
-  const double a_cut = std::acos(std::clamp((z_cut - c.z) / r.z, -1.0, 1.0));
+  const double a_cut = std::acos(std::clamp((z_cut - c[2]) / r[2], -1.0, 1.0));
   std::vector<uint32_t> ids;
-  const auto place = [&](V q) {
+  const auto place = [&](Vec3 q) {
     // Pulled in to stay `margin` inside the skin, seen from the centre.
-    const V d = q - c;
-    const double len = length(d);
+    const Vec3 d = q - c;
+    const double len = norm(d);
     double t = 0;
-    V n;
+    Vec3 n{};
     if (len > 0 && surf.ray(c, d * (1 / len), len + margin, t, n))
       q = c + d * (std::max(t - margin, 0.3 * t) / len);
     // And `margin` from every skin triangle (a coarse face's chin is a few large ones).
@@ -692,19 +673,19 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
     // the cheeks' insides, shadowed by the lips (the renderer has no shadows). Coloured by
     // depth alone, the shallow front rim at the corners showed lit, as reddish slivers
     // between the lips' inner skin and the dark cavity when the jaw opened.
-    const double side = std::clamp((std::abs(q.x) - 0.5 * a.half_w) / (0.4 * a.half_w), 0.0, 1.0);
-    const double depth = std::max(std::clamp((a.z_lips - q.z) / (25 * s.w), 0.0, 1.0), side);
+    const double side = std::clamp((std::abs(q[0]) - 0.5 * a.half_w) / (0.4 * a.half_w), 0.0, 1.0);
+    const double depth = std::max(std::clamp((a.z_lips - q[2]) / (25 * s.w), 0.0, 1.0), side);
     const Rgba col = mix(mix(kCavityLip, kCavityIn, depth * 3), kCavityDeep, depth);
-    lower.push_back(q.y < a.y_slit ? 1 : 0);
+    lower.push_back(q[1] < a.y_slit ? 1 : 0);
     return m.add(q, col);
   };
-  const uint32_t back_pole = place(c - V{0, 0, r.z});
+  const uint32_t back_pole = place(c - Vec3{0, 0, r[2]});
   for (int i = 1; i <= kRings; ++i) {
     const double al = kPi - (kPi - a_cut) * i / kRings;  // polar angle from +z
     for (int k = 0; k < kSeg; ++k) {
       const double be = 2 * kPi * k / kSeg;
-      ids.push_back(place(c + V{r.x * std::sin(al) * std::cos(be),
-                                r.y * std::sin(al) * std::sin(be), r.z * std::cos(al)}));
+      ids.push_back(place(c + Vec3{r[0] * std::sin(al) * std::cos(be),
+                                   r[1] * std::sin(al) * std::sin(be), r[2] * std::cos(al)}));
     }
   }
   const auto at = [&](int i, int k) {
@@ -714,8 +695,8 @@ Mesh make_cavity(const MouthFit& a, const Scale& s, const Surface& surf, std::ve
   // vertex keeps its triangles' winding).
   const auto inward = [&](int i, int k) {
     const double al = kPi - (kPi - a_cut) * i / kRings, be = 2 * kPi * k / kSeg;
-    return V{-std::sin(al) * std::cos(be) / r.x, -std::sin(al) * std::sin(be) / r.y,
-             -std::cos(al) / r.z};
+    return Vec3{-std::sin(al) * std::cos(be) / r[0], -std::sin(al) * std::sin(be) / r[1],
+                -std::cos(al) / r[2]};
   };
   for (int k = 0; k < kSeg; ++k) {
     m.triangle(back_pole, at(1, k), at(1, k + 1), {0, 0, 1});
@@ -736,15 +717,15 @@ void shade_inner_lip_walls(FaceModel& f, const MouthFit& a, const Scale& s) {
   for (const Part& part : f.parts) {
     if (part.kind != PartKind::kSkin) continue;
     for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
-      const V q{f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
-      const V n{f.normals[3 * v], f.normals[3 * v + 1], f.normals[3 * v + 2]};
-      if (std::abs(q.x) > 1.2 * a.half_w || std::abs(q.y - a.y_slit) > 20 * s.h ||
-          q.z > a.z_lips - 0.5 * s.w || q.z < a.z_lips - 45 * s.w)
+      const Vec3 q = vertex(f.positions, v);
+      const Vec3 n = vertex(f.normals, v);
+      if (std::abs(q[0]) > 1.2 * a.half_w || std::abs(q[1] - a.y_slit) > 20 * s.h ||
+          q[2] > a.z_lips - 0.5 * s.w || q[2] < a.z_lips - 45 * s.w)
         continue;
       // Toward the centre line (0, y_slit, z): the inner wall; the outer surface faces away.
-      const V to_axis = normalize(V{-q.x, a.y_slit - q.y, 0});
+      const Vec3 to_axis = normalize(Vec3{-q[0], a.y_slit - q[1], 0}, kZ);
       if (dot(n, to_axis) < 0.3) continue;
-      const double depth = std::clamp((a.z_lips - 0.5 * s.w - q.z) / (12 * s.w), 0.0, 1.0);
+      const double depth = std::clamp((a.z_lips - 0.5 * s.w - q[2]) / (12 * s.w), 0.0, 1.0);
       float* c = &f.colors[4 * v];
       const Rgba own{c[0], c[1], c[2], c[3]};
       const Rgba wall = mix(mix(own, kCavityLip, std::min(1.0, depth * 4)),
@@ -759,10 +740,10 @@ void shade_inner_lip_walls(FaceModel& f, const MouthFit& a, const Scale& s) {
 // would; the default head's throat is 100 mm back): the first wall met is the inside of
 // the back of the head, or nothing.
 bool mouth_is_see_through(const MouthFit& a, const Scale& s, const Surface& surf) {
-  const V dir{0, 0, -1};
+  const Vec3 dir{0, 0, -1};
   int open = 0, rays = 0;
   for (double fx : {0.0, -0.3, 0.3}) {
-    const V o{fx * a.half_w, a.y_slit, a.z_lips + 2 * s.w};
+    const Vec3 o{fx * a.half_w, a.y_slit, a.z_lips + 2 * s.w};
     ++rays;
     if (!surf.facing_hit(o, dir, 7 * s.w, 150 * s.w)) ++open;
   }
@@ -796,9 +777,9 @@ Status append_part(FaceModel& f, const std::string& name, PartKind kind, const M
   part.triangle_count = static_cast<uint32_t>(m.t.size());
   const auto pi = static_cast<uint16_t>(f.parts.size());
   for (size_t v = 0; v < m.p.size(); ++v) {
-    f.positions.insert(
-        f.positions.end(),
-        {static_cast<float>(m.p[v].x), static_cast<float>(m.p[v].y), static_cast<float>(m.p[v].z)});
+    f.positions.insert(f.positions.end(),
+                       {static_cast<float>(m.p[v][0]), static_cast<float>(m.p[v][1]),
+                        static_cast<float>(m.p[v][2])});
     f.colors.insert(f.colors.end(), m.c[v].begin(), m.c[v].end());
     f.uvs.insert(f.uvs.end(), {0.0f, 0.0f});
     f.vertex_part.push_back(pi);
@@ -873,14 +854,14 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
   if (mouth_ok) {
     a.upper_inner = fp_pos(f, "2.2");
     a.lower_inner = fp_pos(f, "2.3");
-    a.y_slit = 0.5 * (a.upper_inner.y + a.lower_inner.y);
-    a.z_lips = std::max(a.upper_inner.z, a.lower_inner.z);
-    a.half_w = 0.5 * std::abs(fp_pos(f, "2.4").x - fp_pos(f, "2.5").x);
+    a.y_slit = 0.5 * (a.upper_inner[1] + a.lower_inner[1]);
+    a.z_lips = std::max(a.upper_inner[2], a.lower_inner[2]);
+    a.half_w = 0.5 * std::abs(fp_pos(f, "2.4")[0] - fp_pos(f, "2.5")[0]);
     if (!(a.half_w > 0)) a.half_w = 0.5 * f.fapus.mw * 1024 * 0.8;
-    const V lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 150 * s.w};
-    const V hi{2.5 * a.half_w + 30 * s.w, a.y_slit + 35 * s.h, a.z_lips + 15 * s.w};
+    const Vec3 lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 150 * s.w};
+    const Vec3 hi{2.5 * a.half_w + 30 * s.w, a.y_slit + 35 * s.h, a.z_lips + 15 * s.w};
     const Surface surf(f, lo, hi);
-    const V inside{0, a.y_slit, a.z_lips - 12 * s.w};
+    const Vec3 inside{0, a.y_slit, a.z_lips - 12 * s.w};
     const double margin = 1.0 * s.w;
     // Teeth: moved back and narrowed until no crown touches the skin.
     const bool need_upper = o.teeth && f.find_part(PartKind::kTeethUpper) < 0;
@@ -902,8 +883,8 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
           fits = true;
           break;
         }
-        const V q = where->p[static_cast<size_t>(hit)];
-        if (std::abs(q.x) > 0.55 * a.half_w && narrow > 0.6)
+        const Vec3 q = where->p[static_cast<size_t>(hit)];
+        if (std::abs(q[0]) > 0.55 * a.half_w && narrow > 0.6)
           narrow *= 0.93;
         else
           back += 1.5 * s.w;
@@ -962,7 +943,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
       for (size_t v = 0; v < m.p.size(); ++v) {
         double best = std::numeric_limits<double>::max();
         for (uint32_t w = skin.first_vertex; w < skin.first_vertex + skin.vertex_count; ++w) {
-          const V q{f.positions[3 * w], f.positions[3 * w + 1], f.positions[3 * w + 2]};
+          const Vec3 q = vertex(f.positions, w);
           const double d = dot(q - m.p[v], q - m.p[v]);
           if (d < best) best = d, regions[v] = f.vertex_region[w];
         }

@@ -10,6 +10,7 @@
 
 #include "m4face/base/json_error.h"
 #include "m4face/face/geometry.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::face {
 namespace {
@@ -83,10 +84,7 @@ std::optional<PartKind> parse_kind(const std::string& s) {
   return std::nullopt;
 }
 
-struct Vec {
-  double x, y, z;
-};
-Vec axis_vector(Axis a) {
+Vec3 axis_vector(Axis a) {
   switch (a) {
     case Axis::kPosX:
       return {1, 0, 0};
@@ -102,12 +100,6 @@ Vec axis_vector(Axis a) {
       return {0, 0, -1};
   }
   return {0, 0, 0};
-}
-Vec cross(Vec a, Vec b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double dot(Vec a, Vec b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
 // Reads the members of one JSON object with type checks; every error names the item.
@@ -155,10 +147,10 @@ class Reader {
       else
         d.left = *a;
     }
-    const Vec u = axis_vector(d.up), f = axis_vector(d.forward);
+    const Vec3 u = axis_vector(d.up), f = axis_vector(d.forward);
     if (dot(u, f) != 0) return err("forward", "\"up\" and \"forward\" must be different axes");
     if (d.left) {
-      const Vec l = axis_vector(*d.left);
+      const Vec3 l = axis_vector(*d.left);
       if (dot(l, u) != 0 || dot(l, f) != 0)
         return err("left", "\"left\" must be perpendicular to \"up\" and \"forward\"");
     }
@@ -464,12 +456,12 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
   f.control_point_overrides = desc.control_points;
 
   // Rows of the frame change: new x = left, y = up, z = forward (all in file coordinates).
-  const Vec up = axis_vector(desc.up), fw = axis_vector(desc.forward);
-  const Vec left = desc.left ? axis_vector(*desc.left) : cross(up, fw);
+  const Vec3 up = axis_vector(desc.up), fw = axis_vector(desc.forward);
+  const Vec3 left = desc.left ? axis_vector(*desc.left) : cross(up, fw);
   const bool mirrored = dot(left, cross(up, fw)) < 0;
   const auto to_mpeg = [&](double x, double y, double z) {
-    const Vec p{x, y, z};
-    return Vec{dot(p, left), dot(p, up), dot(p, fw)};
+    const Vec3 p{x, y, z};
+    return Vec3{dot(p, left), dot(p, up), dot(p, fw)};
   };
 
   for (size_t pi = 0; pi < desc.parts.size(); ++pi) {
@@ -515,12 +507,12 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
       options.warn(what + ": dropped " + std::to_string(degenerate) + " degenerate triangles");
     if (Status st = check_manifold(tris, nv, what, options.warn); !st.ok()) return st.error();
     for (size_t v = 0; v < nv; ++v) {
-      const Vec p = to_mpeg(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      const Vec3 p = to_mpeg(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
         return item_error(ErrorKind::kInvalid, file, "parts[" + std::to_string(pi) + "].mesh",
                           "vertex " + std::to_string(v) + " is not finite");
-      f.positions.insert(f.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
-                                             static_cast<float>(p.z)});
+      f.positions.insert(f.positions.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]),
+                                             static_cast<float>(p[2])});
     }
     if (m.colors.empty())
       f.colors.insert(f.colors.end(), 4 * nv, 1.0f);
@@ -566,14 +558,14 @@ Result<FaceModel> assemble_face(const FaceDescription& desc, std::vector<MeshDat
       fp.vertex = static_cast<int32_t>(part.first_vertex + fd->vertex);
       continue;
     }
-    const Vec p = to_mpeg((*fd->position)[0], (*fd->position)[1], (*fd->position)[2]);
-    fp.position = {p.x, p.y, p.z};
+    const Vec3 p = to_mpeg((*fd->position)[0], (*fd->position)[1], (*fd->position)[2]);
+    fp.position = {p[0], p[1], p[2]};
     if (fd->part < 0) continue;  // a position only, such as 7.1 inside the neck
     const Part& part = f.parts[static_cast<size_t>(fd->part)];
     double best = std::numeric_limits<double>::max();
     for (uint32_t v = part.first_vertex; v < part.first_vertex + part.vertex_count; ++v) {
-      const double dx = f.positions[3 * v] - p.x, dy = f.positions[3 * v + 1] - p.y,
-                   dz = f.positions[3 * v + 2] - p.z;
+      const double dx = f.positions[3 * v] - p[0], dy = f.positions[3 * v + 1] - p[1],
+                   dz = f.positions[3 * v + 2] - p[2];
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 < best) {
         best = d2;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "m4face/face/vec3.h"
+
 namespace m4face::face {
 
 void compute_normals(FaceModel& face) {
@@ -11,13 +13,12 @@ void compute_normals(FaceModel& face) {
   const float* p = face.positions.data();
   for (size_t t = 0; t + 2 < face.triangles.size(); t += 3) {
     const uint32_t a = face.triangles[t], b = face.triangles[t + 1], c = face.triangles[t + 2];
-    const double e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1],
-                          p[3 * b + 2] - p[3 * a + 2]};
-    const double e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1],
-                          p[3 * c + 2] - p[3 * a + 2]};
+    // The edges are differences in float, the cross product is taken in double.
+    const Vec3f pa = vertex<float>(p, a);
+    const Vec3 e1 = vec3_cast<double>(vertex<float>(p, b) - pa);
+    const Vec3 e2 = vec3_cast<double>(vertex<float>(p, c) - pa);
     // The cross product's length is twice the area: area weighting for free.
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                         e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3 n = cross(e1, e2);
     for (uint32_t v : {a, b, c})
       for (int k = 0; k < 3; ++k) acc[3 * v + k] += n[k];
   }
@@ -42,14 +43,9 @@ void smooth_normals(std::span<const float> positions, std::span<const uint32_t> 
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
     if (a >= nv || b >= nv || c >= nv) continue;
-    const float* pa = &positions[3 * size_t{a}];
-    const float* pb = &positions[3 * size_t{b}];
-    const float* pc = &positions[3 * size_t{c}];
-    const float e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-    const float e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+    const Vec3f pa = vertex<float>(positions, a);
     // The cross product's length is twice the area: area weighting for free.
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                        e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3f n = cross(vertex<float>(positions, b) - pa, vertex<float>(positions, c) - pa);
     for (uint32_t v : {a, b, c}) {
       const size_t r = welded && weld[v] < nv ? weld[v] : v;
       normals[3 * r] += n[0];

@@ -16,39 +16,15 @@
 
 #include "m4face/face/geometry.h"
 #include "m4face/face/regions.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::face {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-struct V3 {
-  double x = 0, y = 0, z = 0;
-};
-V3 operator+(V3 a, V3 b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-V3 operator-(V3 a, V3 b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-V3 operator*(V3 a, double s) {
-  return {a.x * s, a.y * s, a.z * s};
-}
-double dot(V3 a, V3 b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-V3 cross(V3 a, V3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double length(V3 a) {
-  return std::sqrt(dot(a, a));
-}
-V3 normalize(V3 a) {
-  return a * (1.0 / length(a));
-}
-
 // Geometry of the design, millimetres.
-constexpr V3 kRayCentre{0, -40, 0};
+constexpr Vec3 kRayCentre{0, -40, 0};
 constexpr double kEyeX = 31, kEyeY = 0, kEyeZ = 68, kEyeRadius = 12, kLidRadius = 13.3;
 constexpr double kMouthCornerX = 22;                  // inner lip corners 2.4 / 2.5
 constexpr double kEyeInnerX = 18.5, kEyeOuterX = 44;  // 3.11 and 3.7
@@ -57,12 +33,12 @@ constexpr double kLipGap = 1.4;                       // neutral opening between
 constexpr double kUpperLidAngle = 27 * kPi / 180, kLowerLidAngle = 22 * kPi / 180;
 
 // Approximate ellipsoid distance (Quilez): exact on the surface, good enough near it.
-double ellipsoid(V3 p, V3 c, V3 r) {
-  const V3 q = p - c;
-  const V3 a{q.x / r.x, q.y / r.y, q.z / r.z};
-  const V3 b{q.x / (r.x * r.x), q.y / (r.y * r.y), q.z / (r.z * r.z)};
-  const double k0 = length(a), k1 = length(b);
-  if (k1 < 1e-12) return -std::min({r.x, r.y, r.z});
+double ellipsoid(Vec3 p, Vec3 c, Vec3 r) {
+  const Vec3 q = p - c;
+  const Vec3 a{q[0] / r[0], q[1] / r[1], q[2] / r[2]};
+  const Vec3 b{q[0] / (r[0] * r[0]), q[1] / (r[1] * r[1]), q[2] / (r[2] * r[2])};
+  const double k0 = norm(a), k1 = norm(b);
+  if (k1 < 1e-12) return -std::min({r[0], r[1], r[2]});
   return k0 * (k0 - 1.0) / k1;
 }
 double smin(double a, double b, double k) {
@@ -73,7 +49,7 @@ double smax(double a, double b, double k) {
   return -smin(-a, -b, k);
 }
 
-double head_sdf(V3 p) {
+double head_sdf(Vec3 p) {
   double d = ellipsoid(p, {0, 18, -12}, {74, 92, 98});          // cranium
   d = smin(d, ellipsoid(p, {0, -28, 20}, {62, 66, 68}), 18);    // face
   d = smin(d, ellipsoid(p, {0, -72, 22}, {53, 42, 58}), 16);    // jaw
@@ -89,13 +65,13 @@ double head_sdf(V3 p) {
     d = smin(d, ellipsoid(p, {s * 72, -18, -8}, {9, 30, 16}), 6);            // ear
     d = smin(d, ellipsoid(p, {s * 11, -40, 88}, {7, 6, 7}), 4);              // nostril wing
     d = smax(d, -ellipsoid(p, {s * kEyeX, 2, 86}, {15, 11, 11}), 8);         // eye socket
-    d = smin(d, length(p - V3{s * kEyeX, kEyeY, kEyeZ}) - kLidRadius, 2.5);  // eyelids
+    d = smin(d, norm(p - Vec3{s * kEyeX, kEyeY, kEyeZ}) - kLidRadius, 2.5);  // eyelids
   }
   return d;
 }
 
 // The outermost surface point on the ray from kRayCentre along dir (unit).
-V3 surface_on_ray(V3 dir) {
+Vec3 surface_on_ray(Vec3 dir) {
   double t_out = 400, t = 400;
   double d = head_sdf(kRayCentre + dir * t);
   while (d > 0 && t > 0) {
@@ -110,7 +86,7 @@ V3 surface_on_ray(V3 dir) {
   }
   return kRayCentre + dir * (0.5 * (t_in + t_out));
 }
-V3 surface_toward(V3 p) {
+Vec3 surface_toward(Vec3 p) {
   return surface_on_ray(normalize(p - kRayCentre));
 }
 
@@ -127,10 +103,10 @@ double falloff(double d, double range) {
 }
 
 // Rotates p about the x axis through centre so that a point in front moves up by angle.
-V3 rotate_up(V3 p, V3 centre, double angle) {
-  const V3 q = p - centre;
+Vec3 rotate_up(Vec3 p, Vec3 centre, double angle) {
+  const Vec3 q = p - centre;
   const double c = std::cos(angle), s = std::sin(angle);
-  return centre + V3{q.x, q.y * c + q.z * s, -q.y * s + q.z * c};
+  return centre + Vec3{q[0], q[1] * c + q[2] * s, -q[1] * s + q[2] * c};
 }
 
 struct Rgb {
@@ -158,22 +134,22 @@ class Builder {
     p.vertex_count = static_cast<uint32_t>(f_.vertex_count()) - p.first_vertex;
     p.triangle_count = static_cast<uint32_t>(f_.triangle_count()) - p.first_triangle;
   }
-  uint32_t vertex(V3 p, Rgb c) {
+  uint32_t vertex(Vec3 p, Rgb c) {
     const auto i = static_cast<uint32_t>(f_.vertex_count());
-    for (double v : {p.x, p.y, p.z}) f_.positions.push_back(static_cast<float>(v));
+    for (double v : {p[0], p[1], p[2]}) f_.positions.push_back(static_cast<float>(v));
     for (float v : {c.r, c.g, c.b, 1.0f}) f_.colors.push_back(v);
     f_.uvs.push_back(0);
     f_.uvs.push_back(0);
     f_.vertex_part.push_back(static_cast<uint16_t>(f_.parts.size() - 1));
     return i;
   }
-  V3 pos(uint32_t i) const {
+  Vec3 pos(uint32_t i) const {
     return {f_.positions[3 * i], f_.positions[3 * i + 1], f_.positions[3 * i + 2]};
   }
   // A triangle whose normal faces along `outward` (the winding is fixed to match).
-  void triangle(uint32_t a, uint32_t b, uint32_t c, V3 outward) {
+  void triangle(uint32_t a, uint32_t b, uint32_t c, Vec3 outward) {
     if (a == b || b == c || a == c) return;
-    const V3 n = cross(pos(b) - pos(a), pos(c) - pos(a));
+    const Vec3 n = cross(pos(b) - pos(a), pos(c) - pos(a));
     if (dot(n, outward) < 0) std::swap(b, c);
     f_.triangles.insert(f_.triangles.end(), {a, b, c});
   }
@@ -184,7 +160,7 @@ class Builder {
     f_.triangles.insert(f_.triangles.end(), {a, b, c});
   }
   void quad_wound(uint32_t a, uint32_t b, uint32_t c, uint32_t d, bool flip) {
-    if (length(pos(a) - pos(c)) <= length(pos(b) - pos(d))) {
+    if (norm(pos(a) - pos(c)) <= norm(pos(b) - pos(d))) {
       triangle_wound(a, b, c, flip);
       triangle_wound(a, c, d, flip);
     } else {
@@ -193,8 +169,8 @@ class Builder {
     }
   }
   // Quad a-b-c-d (a ring order), split along the shorter diagonal.
-  void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, V3 outward) {
-    if (length(pos(a) - pos(c)) <= length(pos(b) - pos(d))) {
+  void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, Vec3 outward) {
+    if (norm(pos(a) - pos(c)) <= norm(pos(b) - pos(d))) {
       triangle(a, b, c, outward);
       triangle(a, c, d, outward);
     } else {
@@ -212,11 +188,11 @@ void set_fp(FaceModel& f, std::string_view name, uint32_t vertex) {
   fp.present = true;
   fp.vertex = static_cast<int32_t>(vertex);
 }
-void set_fp_position(FaceModel& f, std::string_view name, V3 p) {
+void set_fp_position(FaceModel& f, std::string_view name, Vec3 p) {
   FeaturePoint& fp = f.feature_points[static_cast<size_t>(*fapu::feature_point_index(name))];
   fp.present = true;
   fp.vertex = -1;
-  fp.position = {p.x, p.y, p.z};
+  fp.position = {p[0], p[1], p[2]};
 }
 
 // A slit along grid row `row` between columns lo and hi (the corners, shared).
@@ -227,9 +203,9 @@ struct Slit {
 struct Skin {
   std::vector<double> rows;  // elevation angles, ascending
   std::vector<double> cols;  // azimuths in (-pi, pi], ascending
-  std::vector<V3> grid;      // rows x cols surface points before the openings
+  std::vector<Vec3> grid;    // rows x cols surface points before the openings
   int mid = 0;               // the column of azimuth 0 (the midline)
-  V3 at(int i, int j) const {
+  Vec3 at(int i, int j) const {
     return grid[static_cast<size_t>(i) * cols.size() + static_cast<size_t>(j)];
   }
 };
@@ -237,9 +213,9 @@ struct Skin {
 Skin sample_skin() {
   Skin s;
   // Rows: the mouth row and the eye row are exact grid rows, ten steps apart.
-  const auto elevation = [](V3 p) {
-    const V3 q = p - kRayCentre;
-    return std::atan2(q.y, std::hypot(q.x, q.z));
+  const auto elevation = [](Vec3 p) {
+    const Vec3 q = p - kRayCentre;
+    return std::atan2(q[1], std::hypot(q[0], q[2]));
   };
   const double phi_mouth = elevation(surface_toward({0, -64, 90}));
   const double phi_eye = elevation(surface_toward({kEyeX, kEyeY, 90}));
@@ -266,17 +242,17 @@ Skin sample_skin() {
 int nearest_col(const Skin& s, int row, double x) {
   int best = s.mid;
   for (int j = 0; j < static_cast<int>(s.cols.size()); ++j)
-    if (s.at(row, j).z > 0 && std::abs(s.at(row, j).x - x) < std::abs(s.at(row, best).x - x))
+    if (s.at(row, j)[2] > 0 && std::abs(s.at(row, j)[0] - x) < std::abs(s.at(row, best)[0] - x))
       best = j;
   return best;
 }
 
 // Index of the vertex nearest to p among [first, last).
-uint32_t nearest_vertex(const Builder& b, uint32_t first, uint32_t last, V3 p) {
+uint32_t nearest_vertex(const Builder& b, uint32_t first, uint32_t last, Vec3 p) {
   uint32_t best = first;
   double best_d = std::numeric_limits<double>::max();
   for (uint32_t i = first; i < last; ++i) {
-    const double d = length(b.pos(i) - p);
+    const double d = norm(b.pos(i) - p);
     if (d < best_d) {
       best_d = d;
       best = i;
@@ -301,16 +277,17 @@ void build_skin(FaceModel& f, Builder& b) {
       if (i == sl->row && j > sl->lo && j < sl->hi) return true;
     return false;
   };
-  const double mx0 = s.at(mouth_row, mouth.lo).x, mx1 = s.at(mouth_row, mouth.hi).x;
-  const double lx0 = s.at(eye_row, eye_l.lo).x, lx1 = s.at(eye_row, eye_l.hi).x;
+  const double mx0 = s.at(mouth_row, mouth.lo)[0], mx1 = s.at(mouth_row, mouth.hi)[0];
+  const double lx0 = s.at(eye_row, eye_l.lo)[0], lx1 = s.at(eye_row, eye_l.hi)[0];
 
   // side: +1 above the slits' row (or the upper copy), -1 below, 0 on the row itself.
   const auto opened = [&](int i, int j, int side) {
-    V3 p = s.at(i, j);
-    const double dm = std::abs(p.y - s.at(mouth_row, j).y);
-    p.y += side * 0.5 * kLipGap * almond(p.x, mx0, mx1) * falloff(dm, 10);
+    Vec3 p = s.at(i, j);
+    const double dm = std::abs(p[1] - s.at(mouth_row, j)[1]);
+    p[1] += side * 0.5 * kLipGap * almond(p[0], mx0, mx1) * falloff(dm, 10);
     for (double e : {-1.0, 1.0}) {
-      const double w = almond(e * p.x, lx0, lx1) * falloff(std::abs(p.y - s.at(eye_row, j).y), 16);
+      const double w =
+          almond(e * p[0], lx0, lx1) * falloff(std::abs(p[1] - s.at(eye_row, j)[1]), 16);
       if (w <= 0 || side == 0) continue;
       const double angle = side > 0 ? kUpperLidAngle : -kLowerLidAngle;
       p = rotate_up(p, {e * kEyeX, kEyeY, kEyeZ}, angle * w);
@@ -328,8 +305,8 @@ void build_skin(FaceModel& f, Builder& b) {
       const size_t k = static_cast<size_t>(i * nc + j);
       // Rows between the mouth and the eyes open both ways: above the mouth, below the eyes.
       int side = 0;
-      if (std::abs(s.at(i, j).y - s.at(mouth_row, j).y) <
-          std::abs(s.at(i, j).y - s.at(eye_row, j).y))
+      if (std::abs(s.at(i, j)[1] - s.at(mouth_row, j)[1]) <
+          std::abs(s.at(i, j)[1] - s.at(eye_row, j)[1]))
         side = side_of(i, mouth_row);
       else
         side = side_of(i, eye_row);
@@ -346,10 +323,10 @@ void build_skin(FaceModel& f, Builder& b) {
   const auto lo = [&](int i, int j) { return lower[static_cast<size_t>(i * nc + (j % nc))]; };
   // One winding for the whole grid (fixed by a quad on the face), so that folds of the
   // surface cannot flip single triangles.
-  const V3 outward_at_mid =
+  const Vec3 outward_at_mid =
       cross(b.pos(up(mouth_row - 1, s.mid + 1)) - b.pos(up(mouth_row - 1, s.mid)),
             b.pos(lo(mouth_row, s.mid)) - b.pos(up(mouth_row - 1, s.mid)));
-  const bool flip = outward_at_mid.z < 0;
+  const bool flip = outward_at_mid[2] < 0;
   for (int i = 0; i + 1 < nr; ++i) {
     for (int j = 0; j < nc; ++j) {
       // Below a slit row the quads use its lower copies, above it the upper copies.
@@ -365,13 +342,13 @@ void build_skin(FaceModel& f, Builder& b) {
     const uint32_t bu = up(mouth_row, j), bl = lo(mouth_row, j);
     base_u.push_back(bu);
     base_l.push_back(bl);
-    const double w = std::sqrt(almond(b.pos(bu).x, mx0, mx1));
+    const double w = std::sqrt(almond(b.pos(bu)[0], mx0, mx1));
     for (int r = 0; r < 2; ++r) {
       const double depth = r == 0 ? 3.5 : 9.0, rise = r == 0 ? 1.5 : 4.0;
       // At the corners the two lips' rings start at the same place but stay separate
       // vertices, so that the corner vertex keeps one fan of triangles (manifold).
-      ring_u[r].push_back(b.vertex(b.pos(bu) + V3{0, rise * w, -depth}, kLipInner));
-      ring_l[r].push_back(b.vertex(b.pos(bl) + V3{0, -rise * w, -depth}, kLipInner));
+      ring_u[r].push_back(b.vertex(b.pos(bu) + Vec3{0, rise * w, -depth}, kLipInner));
+      ring_l[r].push_back(b.vertex(b.pos(bl) + Vec3{0, -rise * w, -depth}, kLipInner));
     }
   }
   for (size_t j = 0; j + 1 < base_u.size(); ++j) {
@@ -385,11 +362,12 @@ void build_skin(FaceModel& f, Builder& b) {
   const uint32_t s0 = skin.first_vertex, s1 = s0 + skin.vertex_count;
 
   // Lip colour on the vermilion: an ellipse around the slit.
-  const double y_slit = s.at(mouth_row, s.mid).y;
+  const double y_slit = s.at(mouth_row, s.mid)[1];
   for (uint32_t v = s0; v < s1; ++v) {
-    const V3 p = b.pos(v);
-    const double ry = p.y > y_slit ? 7.5 : 9.5;
-    if (p.z > 60 && std::pow(p.x / (kMouthCornerX + 4), 2) + std::pow((p.y - y_slit) / ry, 2) < 1 &&
+    const Vec3 p = b.pos(v);
+    const double ry = p[1] > y_slit ? 7.5 : 9.5;
+    if (p[2] > 60 &&
+        std::pow(p[0] / (kMouthCornerX + 4), 2) + std::pow((p[1] - y_slit) / ry, 2) < 1 &&
         f.colors[4 * v] == kSkin.r) {
       f.colors[4 * v] = kLip.r;
       f.colors[4 * v + 1] = kLip.g;
@@ -425,10 +403,10 @@ void build_skin(FaceModel& f, Builder& b) {
   struct Target {
     const char* left;
     const char* right;  // nullptr for midline points
-    V3 p;
+    Vec3 p{};
     bool project = true;  // false: p is already on the surface (under the nose)
   };
-  const double y_up = b.pos(up(eye_row, pupil_l)).y, y_lo = b.pos(lo(eye_row, pupil_l)).y;
+  const double y_up = b.pos(up(eye_row, pupil_l))[1], y_lo = b.pos(lo(eye_row, pupil_l))[1];
   const Target targets[] = {
       {"2.1", nullptr, {0, -118, 55}},
       {"2.10", nullptr, {0, -104, 80}},
@@ -464,19 +442,19 @@ void build_skin(FaceModel& f, Builder& b) {
       {"11.6", nullptr, {0, 10, -200}},
   };
   for (const Target& t : targets) {
-    const V3 m{-t.p.x, t.p.y, t.p.z};
+    const Vec3 m{-t.p[0], t.p[1], t.p[2]};
     set_fp(f, t.left, nearest_vertex(b, s0, s1, t.project ? surface_toward(t.p) : t.p));
     if (t.right) set_fp(f, t.right, nearest_vertex(b, s0, s1, t.project ? surface_toward(m) : m));
   }
 }
 
 void build_eye(FaceModel& f, Builder& b, double side) {
-  const V3 c{side * kEyeX, kEyeY, kEyeZ};
+  const Vec3 c{side * kEyeX, kEyeY, kEyeZ};
   b.begin_part(side > 0 ? "eye_left" : "eye_right",
                side > 0 ? PartKind::kEyeLeft : PartKind::kEyeRight);
   const double rings_deg[] = {8, 18, 26, 32, 45, 65, 90, 115, 140, 160};
   constexpr int kSeg = 16;
-  const uint32_t front = b.vertex(c + V3{0, 0, kEyeRadius}, kPupil);
+  const uint32_t front = b.vertex(c + Vec3{0, 0, kEyeRadius}, kPupil);
   std::vector<uint32_t> ring;
   for (double deg : rings_deg) {
     const double a = deg * kPi / 180;
@@ -484,11 +462,11 @@ void build_eye(FaceModel& f, Builder& b, double side) {
     for (int k = 0; k < kSeg; ++k) {
       const double t = 2 * kPi * k / kSeg;
       ring.push_back(b.vertex(
-          c + V3{std::sin(a) * std::cos(t), std::sin(a) * std::sin(t), std::cos(a)} * kEyeRadius,
+          c + Vec3{std::sin(a) * std::cos(t), std::sin(a) * std::sin(t), std::cos(a)} * kEyeRadius,
           col));
     }
   }
-  const uint32_t back = b.vertex(c + V3{0, 0, -kEyeRadius}, kSclera);
+  const uint32_t back = b.vertex(c + Vec3{0, 0, -kEyeRadius}, kSclera);
   const auto r = [&](size_t i, int k) { return ring[i * kSeg + static_cast<size_t>(k % kSeg)]; };
   const auto out = [&](uint32_t v) { return b.pos(v) - c; };
   const size_t nr = std::size(rings_deg);
@@ -513,23 +491,23 @@ void build_teeth(FaceModel& f, Builder& b, bool upper_jaw, double z_front, doubl
   const double k_arch = 22.0 / (kHalfWidth * kHalfWidth);
   struct Sample {
     uint32_t ft, fb, bt, bb;
-    V3 n, t;
+    Vec3 n{}, t{};
   };
   std::vector<Sample> s;
   for (int i = -kHalf; i <= kHalf; ++i) {
     const double x = kHalfWidth * i / kHalf;
     const double z = z_front - k_arch * x * x;
-    const V3 n = normalize({2 * k_arch * x, 0, 1});
-    const V3 t = normalize({1, 0, -2 * k_arch * x});
-    const V3 front{x, 0, z}, back = front - n * kThickness;
-    s.push_back({b.vertex(front + V3{0, y_top, 0}, kTeeth),
-                 b.vertex(front + V3{0, y_bottom, 0}, kTeeth),
-                 b.vertex(back + V3{0, y_top, 0}, kTeeth),
-                 b.vertex(back + V3{0, y_bottom, 0}, kTeeth), n, t});
+    const Vec3 n = normalize(Vec3{2 * k_arch * x, 0, 1});
+    const Vec3 t = normalize(Vec3{1, 0, -2 * k_arch * x});
+    const Vec3 front{x, 0, z}, back = front - n * kThickness;
+    s.push_back({b.vertex(front + Vec3{0, y_top, 0}, kTeeth),
+                 b.vertex(front + Vec3{0, y_bottom, 0}, kTeeth),
+                 b.vertex(back + Vec3{0, y_top, 0}, kTeeth),
+                 b.vertex(back + Vec3{0, y_bottom, 0}, kTeeth), n, t});
   }
   for (size_t i = 0; i + 1 < s.size(); ++i) {
     const Sample &a = s[i], &c = s[i + 1];
-    const V3 n = a.n + c.n;
+    const Vec3 n = a.n + c.n;
     b.quad(a.ft, c.ft, c.fb, a.fb, n);
     b.quad(a.bt, c.bt, c.bb, a.bb, n * -1);
     b.quad(a.ft, c.ft, c.bt, a.bt, {0, 1, 0});
@@ -551,31 +529,32 @@ void build_teeth(FaceModel& f, Builder& b, bool upper_jaw, double z_front, doubl
 // An ellipsoid mesh with its poles on the z axis; rings at polar angles k*pi/rings.
 // keep(p) drops vertices (and their triangles); outward_sign -1 makes it face inward.
 struct Ellipsoid {
-  V3 centre, radii;
+  Vec3 centre{}, radii{};
   double bottom_scale = 1;  // y radius factor for the lower half
 };
 std::vector<uint32_t> build_ellipsoid(Builder& b, const Ellipsoid& e, int rings, int seg, Rgb col,
                                       double outward_sign, double z_cut) {
   const auto point = [&](double a, double t) {
     const double y = std::sin(a) * std::sin(t);
-    return e.centre + V3{e.radii.x * std::sin(a) * std::cos(t),
-                         e.radii.y * y * (y < 0 ? e.bottom_scale : 1.0), e.radii.z * std::cos(a)};
+    return e.centre + Vec3{e.radii[0] * std::sin(a) * std::cos(t),
+                           e.radii[1] * y * (y < 0 ? e.bottom_scale : 1.0),
+                           e.radii[2] * std::cos(a)};
   };
   constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> idx;  // poles first (front, back), then rings
-  for (V3 p : {e.centre + V3{0, 0, e.radii.z}, e.centre - V3{0, 0, e.radii.z}})
-    idx.push_back(p.z <= z_cut ? b.vertex(p, col) : kNone);
+  for (Vec3 p : {e.centre + Vec3{0, 0, e.radii[2]}, e.centre - Vec3{0, 0, e.radii[2]}})
+    idx.push_back(p[2] <= z_cut ? b.vertex(p, col) : kNone);
   for (int i = 1; i < rings; ++i)
     for (int k = 0; k < seg; ++k) {
-      const V3 p = point(kPi * i / rings, 2 * kPi * k / seg);
-      idx.push_back(p.z <= z_cut ? b.vertex(p, col) : kNone);
+      const Vec3 p = point(kPi * i / rings, 2 * kPi * k / seg);
+      idx.push_back(p[2] <= z_cut ? b.vertex(p, col) : kNone);
     }
   const auto r = [&](int i, int k) {
     return idx[2 + static_cast<size_t>((i - 1) * seg + k % seg)];
   };
   const auto tri = [&](uint32_t a, uint32_t c, uint32_t d) {
     if (a == kNone || c == kNone || d == kNone) return;
-    const V3 m = (b.pos(a) + b.pos(c) + b.pos(d)) * (1.0 / 3);
+    const Vec3 m = (b.pos(a) + b.pos(c) + b.pos(d)) * (1.0 / 3);
     b.triangle(a, c, d, (m - e.centre) * outward_sign);
   };
   for (int k = 0; k < seg; ++k) {
@@ -600,10 +579,10 @@ FaceModel make_procedural_head() {
   build_eye(f, b, 1);
   build_eye(f, b, -1);
 
-  const V3 lip_top = b.pos(static_cast<uint32_t>(f.feature_point("2.2")->vertex));
-  const V3 lip_bot = b.pos(static_cast<uint32_t>(f.feature_point("2.3")->vertex));
-  const double y_slit = 0.5 * (lip_top.y + lip_bot.y);
-  const double z_front = lip_top.z - 10;  // behind the lips' inner rings
+  const Vec3 lip_top = b.pos(static_cast<uint32_t>(f.feature_point("2.2")->vertex));
+  const Vec3 lip_bot = b.pos(static_cast<uint32_t>(f.feature_point("2.3")->vertex));
+  const double y_slit = 0.5 * (lip_top[1] + lip_bot[1]);
+  const double z_front = lip_top[2] - 10;  // behind the lips' inner rings
   build_teeth(f, b, true, z_front, y_slit + 0.2, y_slit + 10);
   build_teeth(f, b, false, z_front, y_slit - 9.5, y_slit - 0.6);
 

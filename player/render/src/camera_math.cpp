@@ -3,25 +3,24 @@
 #include <algorithm>
 #include <cmath>
 
+#include "m4face/face/vec3.h"
+
 namespace m4face::render::detail {
 namespace {
 
-using Vec3 = std::array<float, 3>;
+using Vec3 = face::Vec3f;
+using face::cross;
+using face::dot;
+using face::norm;
+using face::operator+;
+using face::operator-;
+using face::operator*;
 
 constexpr float kPi = 3.14159265358979f;
 
-Vec3 sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-float dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+// A unit vector, (0, 0, 1) for a zero one.
 Vec3 normalized(const Vec3& a) {
-  const float len = std::sqrt(dot(a, a));
-  return len > 0 ? Vec3{a[0] / len, a[1] / len, a[2] / len} : Vec3{0, 0, 1};
+  return face::normalize(a, Vec3{0, 0, 1});
 }
 
 float base_yaw_deg(View v) {
@@ -45,16 +44,16 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   const Vec3 box_center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
                            (box.min[2] + box.max[2]) / 2};
   Vec3 center = box_center;
-  const Vec3 half = sub(box.max, box_center);
-  const float radius = std::max(std::sqrt(dot(half, half)), 1e-6f);
+  const Vec3 half = box.max - box_center;
+  const float radius = std::max(norm(half), 1e-6f);
 
   const float yaw = (base_yaw_deg(camera.view) + camera.yaw_deg) * kPi / 180.0f;
   const float pitch = std::clamp(camera.pitch_deg, -89.0f, 89.0f) * kPi / 180.0f;
   // Unit vector from the centre toward the camera; yaw 0 is the front (+z), yaw 90 is +x.
   const Vec3 back = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),
                      std::cos(yaw) * std::cos(pitch)};
-  const Vec3 right = normalized(cross(Vec3{-back[0], -back[1], -back[2]}, Vec3{0, 1, 0}));
-  const Vec3 up = cross(right, Vec3{-back[0], -back[1], -back[2]});
+  const Vec3 right = normalized(cross(-back, Vec3{0, 1, 0}));
+  const Vec3 up = cross(right, -back);
 
   const float aspect = static_cast<float>(width) / static_cast<float>(height);
   const float fov = std::clamp(camera.fov_y_deg, 1.0f, 150.0f) * kPi / 180.0f;
@@ -104,8 +103,8 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   m.view[15] = 1;
 
   // The box about the orbit's centre: the near and far planes hold all of it.
-  const Vec3 off = sub(box_center, center);
-  const float reach = radius + std::sqrt(dot(off, off));
+  const Vec3 off = box_center - center;
+  const float reach = radius + norm(off);
   const float near_plane = std::max(distance - 1.5f * reach, 0.01f * distance);
   const float far_plane = distance + 2.0f * reach;
   const float f = 1.0f / std::tan(fov / 2);
@@ -123,8 +122,8 @@ ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, fl
   Vec3 q = {v[0] * p[0] + v[4] * p[1] + v[8] * p[2] + v[12],
             v[1] * p[0] + v[5] * p[1] + v[9] * p[2] + v[13],
             v[2] * p[0] + v[6] * p[1] + v[10] * p[2] + v[14]};
-  const Vec3 toward = normalized(Vec3{-q[0], -q[1], -q[2]});
-  q = {q[0] + toward[0] * bias, q[1] + toward[1] * bias, q[2] + toward[2] * bias};
+  const Vec3 toward = normalized(-q);
+  q = q + toward * bias;
   const auto& m = cam.proj;
   const float w = -q[2];
   ScreenPoint s;
@@ -142,27 +141,25 @@ ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, fl
 
 bool occluded(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
               std::span<const float> positions, std::span<const uint32_t> triangles) {
-  const Vec3 to_eye = normalized(sub(cam.eye, p));
-  const Vec3 target = {p[0] + to_eye[0] * bias, p[1] + to_eye[1] * bias, p[2] + to_eye[2] * bias};
-  const Vec3 dir = sub(target, cam.eye);  // the segment is eye + t * dir, t in (0, 1)
+  const Vec3 to_eye = normalized(cam.eye - p);
+  const Vec3 target = p + to_eye * bias;
+  const Vec3 dir = target - cam.eye;  // the segment is eye + t * dir, t in (0, 1)
   const size_t nv = positions.size() / 3;
   // Moller-Trumbore ray-triangle intersection.
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     if (triangles[t] >= nv || triangles[t + 1] >= nv || triangles[t + 2] >= nv) {
       continue;
     }
-    const float* a = &positions[3 * size_t{triangles[t]}];
-    const float* b = &positions[3 * size_t{triangles[t + 1]}];
-    const float* c = &positions[3 * size_t{triangles[t + 2]}];
-    const Vec3 e1 = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const Vec3 e2 = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3 a = face::vertex<float>(positions, triangles[t]);
+    const Vec3 e1 = face::vertex<float>(positions, triangles[t + 1]) - a;
+    const Vec3 e2 = face::vertex<float>(positions, triangles[t + 2]) - a;
     const Vec3 h = cross(dir, e2);
     const float det = dot(e1, h);
     if (std::fabs(det) < 1e-12f) {
       continue;
     }
     const float inv = 1.0f / det;
-    const Vec3 s = {cam.eye[0] - a[0], cam.eye[1] - a[1], cam.eye[2] - a[2]};
+    const Vec3 s = cam.eye - a;
     const float u = dot(s, h) * inv;
     if (u < 0.0f || u > 1.0f) {
       continue;

@@ -56,11 +56,12 @@
 #include "m4face/drive/driver.h"
 #include "m4face/drive/fap_values.h"
 #include "m4face/face/face_model.h"
+#include "m4face/face/vec3.h"
 #include "m4face/fapu/result.h"
 
 namespace m4face::drive {
 
-using Vec3 = std::array<double, 3>;
+using Vec3 = face::Vec3;  // m4face/face/vec3.h
 
 inline constexpr double kStrain = 0.25;
 inline constexpr double kMaxStrain = 0.9;
