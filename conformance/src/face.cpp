@@ -30,9 +30,7 @@ namespace m4face::conformance {
 namespace {
 
 using V3 = face::Vec3;
-using face::dot;
-using face::norm;
-using face::operator-;
+using namespace face::vec3_ops;
 using drive::Route;
 using drive::Target;
 

@@ -15,13 +15,7 @@ namespace {
 using namespace drive;
 
 using V3 = face::Vec3;
-using face::cross;
-using face::dot;
-using face::norm;
-using face::operator+;
-using face::operator-;
-using face::operator*;
-using face::vertex;
+using namespace face::vec3_ops;
 
 using RegionMask = std::bitset<face::kNumRegions>;
 constexpr int kRotationSteps = 16;

@@ -34,12 +34,7 @@ namespace {
 
 using namespace m4face;
 
-using face::cross;
-using face::dot;
-using face::norm;
-using face::operator-;
-using face::Vec3;
-using face::vertex;
+using namespace face::vec3_ops;
 
 int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
   // FOLD_CAUSE_OVERRIDES: a control_points override (JSON) to try on the face.

@@ -13,14 +13,7 @@
 namespace m4face::headgen {
 
 // Vectors are player/face's (m4face/face/vec3.h), metres.
-using face::cross;
-using face::dot;
-using face::norm;
-using face::normalize;
-using face::Vec3;
-using face::operator+;
-using face::operator-;
-using face::operator*;
+using namespace face::vec3_ops;
 // normalize's fallback where a direction is asked of a zero vector.
 inline constexpr Vec3 kZ{0, 0, 1};
 

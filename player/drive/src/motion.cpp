@@ -8,9 +8,7 @@
 namespace m4face::drive {
 namespace {
 
-using face::cross;
-using face::dot;
-using face::Vec3;
+using namespace face::vec3_ops;
 
 std::string fp_name(int fp) {
   return std::string(fapu::feature_points()[fp].name);

@@ -12,9 +12,7 @@
 namespace m4face::drive {
 namespace {
 
-using face::dot;
-using face::norm;
-using face::operator-;
+using namespace face::vec3_ops;
 
 constexpr double kHalfPi = std::numbers::pi / 2;
 

@@ -8,19 +8,13 @@
 namespace m4face::render::detail {
 namespace {
 
-using Vec3 = face::Vec3f;
-using face::cross;
-using face::dot;
-using face::norm;
-using face::operator+;
-using face::operator-;
-using face::operator*;
+using namespace face::vec3_ops;
 
 constexpr float kPi = 3.14159265358979f;
 
 // A unit vector, (0, 0, 1) for a zero one.
-Vec3 normalized(const Vec3& a) {
-  return face::normalize(a, Vec3{0, 0, 1});
+Vec3f normalized(const Vec3f& a) {
+  return face::normalize(a, Vec3f{0, 0, 1});
 }
 
 float base_yaw_deg(View v) {
@@ -41,19 +35,19 @@ float base_yaw_deg(View v) {
 
 CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, int height,
                                bool flip_y, const FaceFrame* face) {
-  const Vec3 box_center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
-                           (box.min[2] + box.max[2]) / 2};
-  Vec3 center = box_center;
-  const Vec3 half = box.max - box_center;
+  const Vec3f box_center = {(box.min[0] + box.max[0]) / 2, (box.min[1] + box.max[1]) / 2,
+                            (box.min[2] + box.max[2]) / 2};
+  Vec3f center = box_center;
+  const Vec3f half = box.max - box_center;
   const float radius = std::max(norm(half), 1e-6f);
 
   const float yaw = (base_yaw_deg(camera.view) + camera.yaw_deg) * kPi / 180.0f;
   const float pitch = std::clamp(camera.pitch_deg, -89.0f, 89.0f) * kPi / 180.0f;
   // Unit vector from the centre toward the camera; yaw 0 is the front (+z), yaw 90 is +x.
-  const Vec3 back = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),
-                     std::cos(yaw) * std::cos(pitch)};
-  const Vec3 right = normalized(cross(-back, Vec3{0, 1, 0}));
-  const Vec3 up = cross(right, -back);
+  const Vec3f back = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                      std::cos(yaw) * std::cos(pitch)};
+  const Vec3f right = normalized(cross(-back, Vec3f{0, 1, 0}));
+  const Vec3f up = cross(right, -back);
 
   const float aspect = static_cast<float>(width) / static_cast<float>(height);
   const float fov = std::clamp(camera.fov_y_deg, 1.0f, 150.0f) * kPi / 180.0f;
@@ -77,23 +71,23 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
     distance = std::max(face->eyes[2] - face->centre_z, 0.0f) + half_h / tan_full;
   } else {
     for (int corner = 0; corner < 8; ++corner) {
-      const Vec3 c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
-                      corner & 4 ? half[2] : -half[2]};
+      const Vec3f c = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
+                       corner & 4 ? half[2] : -half[2]};
       const float need =
           dot(c, back) + std::max(std::fabs(dot(c, right)) / tan_h, std::fabs(dot(c, up)) / tan_v);
       distance = std::max(distance, need);
     }
   }
   distance /= std::max(camera.zoom, 1e-3f);
-  const Vec3 eye = {center[0] + back[0] * distance, center[1] + back[1] * distance,
-                    center[2] + back[2] * distance};
+  const Vec3f eye = {center[0] + back[0] * distance, center[1] + back[1] * distance,
+                     center[2] + back[2] * distance};
 
   CameraMatrices m;
   m.flip_y = flip_y;
   m.eye = eye;
   m.box_diagonal = 2 * radius;
   // Rows of the view matrix: right, up, back (the camera looks along -back).
-  const Vec3 rows[3] = {right, up, back};
+  const Vec3f rows[3] = {right, up, back};
   for (int r = 0; r < 3; ++r) {
     m.view[0 + r] = rows[r][0];
     m.view[4 + r] = rows[r][1];
@@ -103,7 +97,7 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
   m.view[15] = 1;
 
   // The box about the orbit's centre: the near and far planes hold all of it.
-  const Vec3 off = box_center - center;
+  const Vec3f off = box_center - center;
   const float reach = radius + norm(off);
   const float near_plane = std::max(distance - 1.5f * reach, 0.01f * distance);
   const float far_plane = distance + 2.0f * reach;
@@ -119,10 +113,10 @@ CameraMatrices camera_matrices(const Camera& camera, const Box& box, int width, 
 ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, float bias, int width,
                     int height) {
   const auto& v = cam.view;
-  Vec3 q = {v[0] * p[0] + v[4] * p[1] + v[8] * p[2] + v[12],
-            v[1] * p[0] + v[5] * p[1] + v[9] * p[2] + v[13],
-            v[2] * p[0] + v[6] * p[1] + v[10] * p[2] + v[14]};
-  const Vec3 toward = normalized(-q);
+  Vec3f q = {v[0] * p[0] + v[4] * p[1] + v[8] * p[2] + v[12],
+             v[1] * p[0] + v[5] * p[1] + v[9] * p[2] + v[13],
+             v[2] * p[0] + v[6] * p[1] + v[10] * p[2] + v[14]};
+  const Vec3f toward = normalized(-q);
   q = q + toward * bias;
   const auto& m = cam.proj;
   const float w = -q[2];
@@ -141,30 +135,30 @@ ScreenPoint project(const CameraMatrices& cam, const std::array<float, 3>& p, fl
 
 bool occluded(const CameraMatrices& cam, const std::array<float, 3>& p, float bias,
               std::span<const float> positions, std::span<const uint32_t> triangles) {
-  const Vec3 to_eye = normalized(cam.eye - p);
-  const Vec3 target = p + to_eye * bias;
-  const Vec3 dir = target - cam.eye;  // the segment is eye + t * dir, t in (0, 1)
+  const Vec3f to_eye = normalized(cam.eye - p);
+  const Vec3f target = p + to_eye * bias;
+  const Vec3f dir = target - cam.eye;  // the segment is eye + t * dir, t in (0, 1)
   const size_t nv = positions.size() / 3;
   // Moller-Trumbore ray-triangle intersection.
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     if (triangles[t] >= nv || triangles[t + 1] >= nv || triangles[t + 2] >= nv) {
       continue;
     }
-    const Vec3 a = face::vertex<float>(positions, triangles[t]);
-    const Vec3 e1 = face::vertex<float>(positions, triangles[t + 1]) - a;
-    const Vec3 e2 = face::vertex<float>(positions, triangles[t + 2]) - a;
-    const Vec3 h = cross(dir, e2);
+    const Vec3f a = face::vertex<float>(positions, triangles[t]);
+    const Vec3f e1 = face::vertex<float>(positions, triangles[t + 1]) - a;
+    const Vec3f e2 = face::vertex<float>(positions, triangles[t + 2]) - a;
+    const Vec3f h = cross(dir, e2);
     const float det = dot(e1, h);
     if (std::fabs(det) < 1e-12f) {
       continue;
     }
     const float inv = 1.0f / det;
-    const Vec3 s = cam.eye - a;
+    const Vec3f s = cam.eye - a;
     const float u = dot(s, h) * inv;
     if (u < 0.0f || u > 1.0f) {
       continue;
     }
-    const Vec3 q = cross(s, e1);
+    const Vec3f q = cross(s, e1);
     const float v = dot(dir, q) * inv;
     if (v < 0.0f || u + v > 1.0f) {
       continue;

@@ -5,9 +5,11 @@
 // with their users (player/deform/src/geometry.h).
 //
 // The functions live in m4face::face. std::array's namespace is std, so argument-dependent
-// lookup never finds them: code in another namespace names what it uses with
-// using-declarations (`using face::Vec3; using face::dot; using face::operator-;`), which
-// keep working where that namespace declares operators of its own.
+// lookup never finds them: code in another namespace says `using namespace
+// m4face::face::vec3_ops;` (all of this header), or names what it uses with
+// using-declarations (`using face::dot; using face::operator-;`), which keep working where
+// that namespace declares operators or a dot of its own (a using-directive's names are
+// looked up as if declared in m4face, so such a declaration hides them).
 //
 // Arithmetic is written out in one fixed order (dot: x, then y, then z; a scalar product as
 // s * a[i]; normalize as a * (1 / |a|)), so that a result is the same to the bit wherever
@@ -133,3 +135,25 @@ constexpr void store(const Vec3T<T>& a, Array&& xyz, size_t v) {
 }
 
 }  // namespace m4face::face
+
+namespace m4face::face::vec3_ops {
+using face::cross;
+using face::distance;
+using face::dot;
+using face::norm;
+using face::norm2;
+using face::normalize;
+using face::store;
+using face::Vec3;
+using face::vec3_cast;
+using face::Vec3f;
+using face::Vec3T;
+using face::vertex;
+using face::operator+;
+using face::operator-;
+using face::operator*;
+using face::operator/;
+using face::operator+=;
+using face::operator-=;
+using face::operator*=;
+}  // namespace m4face::face::vec3_ops
