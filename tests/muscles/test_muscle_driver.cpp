@@ -13,7 +13,7 @@
 namespace m4face::drive {
 namespace {
 
-using face::operator-;
+using namespace face::vec3_ops;
 using testing::MuscleFace;
 
 std::vector<double> expression(const MuscleFace& h, const std::string& name, double w = 1) {
@@ -34,12 +34,12 @@ int flipped_skin_triangles(const face::FaceModel& f, const std::vector<float>& p
     const uint32_t* tri = &f.triangles[3 * t];
     if (f.parts[f.vertex_part[tri[0]]].kind != face::PartKind::kSkin) continue;
     const auto normal = [&](const std::vector<float>& p) {
-      const face::Vec3 a = face::vertex(p, tri[0]);
-      return face::cross(face::vertex(p, tri[1]) - a, face::vertex(p, tri[2]) - a);
+      const Vec3 a = vertex(p, tri[0]);
+      return cross(vertex(p, tri[1]) - a, vertex(p, tri[2]) - a);
     };
-    const face::Vec3 n0 = normal(f.positions), n1 = normal(pos);
-    if (face::norm(n0) == 0) continue;
-    if (face::dot(n0, n1) <= 0) ++n;
+    const Vec3 n0 = normal(f.positions), n1 = normal(pos);
+    if (norm(n0) == 0) continue;
+    if (dot(n0, n1) <= 0) ++n;
   }
   return n;
 }
@@ -79,15 +79,14 @@ TEST(MuscleDriver, ALinearMuscleMovesOnlyItsZone) {
   const std::vector<float> pos = h->pose(*h->cp, h->one(m.name, 1));
   const auto d = h->moved(pos, "8.3");
   const face::FeaturePoint* fp = h->face.feature_point("8.3");
-  const double to_o[3] = {m.attachment[0] - fp->position.x, m.attachment[1] - fp->position.y,
-                          m.attachment[2] - fp->position.z};
-  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  const double on = std::sqrt(to_o[0] * to_o[0] + to_o[1] * to_o[1] + to_o[2] * to_o[2]);
-  EXPECT_GT((d[0] * to_o[0] + d[1] * to_o[1] + d[2] * to_o[2]) / (dn * on), 0.99);
+  const Vec3 to_o = m.attachment - Vec3{fp->position.x, fp->position.y, fp->position.z};
+  const double dn = norm(d);
+  const double on = norm(to_o);
+  EXPECT_GT(dot(d, to_o) / (dn * on), 0.99);
   EXPECT_NEAR(dn, kStrain * on, 0.05 * kStrain * on);
   // The right lip corner stays.
   const auto r = h->moved(pos, "8.4");
-  EXPECT_LT(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), 1e-3 * dn);
+  EXPECT_LT(norm(r), 1e-3 * dn);
   // Classic mode: no vertex outside the zone moves at all.
   const std::vector<float> cl = h->pose(*h->classic, h->one(m.name, 1));
   int inside = 0;

@@ -19,6 +19,7 @@
 #include "m4face/drive/muscle_files.h"
 #include "m4face/drive/muscles.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/face/vec3.h"
 #include "m4face/render/image.h"
 #include "m4face/render/renderer.h"
 
@@ -110,9 +111,7 @@ int draw(const face::FaceModel& f, const drive::MuscleSet& set, const Options& o
     for (size_t v = 0; v < nv; ++v) {
       const face::PartKind k = f.parts[f.vertex_part[v]].kind;
       if (k != face::PartKind::kSkin && k != face::PartKind::kOther) continue;
-      const drive::Vec3 p = {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
-      const drive::Vec3 d = drive::muscle_displacement(m, 1, p);
-      amount[v] = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      amount[v] = face::norm(drive::muscle_displacement(m, 1, face::vertex(f.positions, v)));
       top = std::max(top, amount[v]);
     }
     if (top <= 0) continue;
