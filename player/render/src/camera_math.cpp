@@ -12,9 +12,12 @@ using namespace face::vec3_ops;
 
 constexpr float kPi = 3.14159265358979f;
 
-// A unit vector, (0, 0, 1) for a zero one.
+// A unit vector, (0, 0, 1) for a zero one. Divided by the length, not scaled by its
+// reciprocal as face::normalize is: the camera (and so every golden picture) stays the same
+// to the bit.
 Vec3f normalized(const Vec3f& a) {
-  return face::normalize(a, Vec3f{0, 0, 1});
+  const float len = norm(a);
+  return len > 0 ? a / len : Vec3f{0, 0, 1};
 }
 
 float base_yaw_deg(View v) {

@@ -11,9 +11,9 @@
 // that namespace declares operators or a dot of its own (a using-directive's names are
 // looked up as if declared in m4face, so such a declaration hides them).
 //
-// Arithmetic is written out in one fixed order (dot: x, then y, then z; a scalar product as
-// s * a[i]; normalize as a * (1 / |a|)), so that a result is the same to the bit wherever
-// the header is used.
+// Arithmetic is written out in one fixed order (dot: x, then y, then z; normalize as
+// a * (1 / |a|), as the local copies this header replaced did), so that a result is the same
+// to the bit wherever the header is used.
 #pragma once
 
 #include <array>
