@@ -7,11 +7,13 @@
 #include <cstdio>
 
 #include "alloc_counter.h"
+#include "m4face/face/vec3.h"
 #include "muscle_fixture.h"
 
 namespace m4face::drive {
 namespace {
 
+using namespace face::vec3_ops;
 using testing::MuscleFace;
 
 std::vector<double> expression(const MuscleFace& h, const std::string& name, double w = 1) {
@@ -32,18 +34,12 @@ int flipped_skin_triangles(const face::FaceModel& f, const std::vector<float>& p
     const uint32_t* tri = &f.triangles[3 * t];
     if (f.parts[f.vertex_part[tri[0]]].kind != face::PartKind::kSkin) continue;
     const auto normal = [&](const std::vector<float>& p) {
-      const float* a = &p[3 * size_t{tri[0]}];
-      const float* b = &p[3 * size_t{tri[1]}];
-      const float* c = &p[3 * size_t{tri[2]}];
-      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-      const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-      return std::array<double, 3>{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                                   u[0] * v[1] - u[1] * v[0]};
+      const Vec3 a = vertex(p, tri[0]);
+      return cross(vertex(p, tri[1]) - a, vertex(p, tri[2]) - a);
     };
-    const auto n0 = normal(f.positions), n1 = normal(pos);
-    const double l0 = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
-    if (l0 == 0) continue;
-    if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] <= 0) ++n;
+    const Vec3 n0 = normal(f.positions), n1 = normal(pos);
+    if (norm(n0) == 0) continue;
+    if (dot(n0, n1) <= 0) ++n;
   }
   return n;
 }
@@ -83,15 +79,14 @@ TEST(MuscleDriver, ALinearMuscleMovesOnlyItsZone) {
   const std::vector<float> pos = h->pose(*h->cp, h->one(m.name, 1));
   const auto d = h->moved(pos, "8.3");
   const face::FeaturePoint* fp = h->face.feature_point("8.3");
-  const double to_o[3] = {m.attachment[0] - fp->position.x, m.attachment[1] - fp->position.y,
-                          m.attachment[2] - fp->position.z};
-  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  const double on = std::sqrt(to_o[0] * to_o[0] + to_o[1] * to_o[1] + to_o[2] * to_o[2]);
-  EXPECT_GT((d[0] * to_o[0] + d[1] * to_o[1] + d[2] * to_o[2]) / (dn * on), 0.99);
+  const Vec3 to_o = m.attachment - Vec3{fp->position.x, fp->position.y, fp->position.z};
+  const double dn = norm(d);
+  const double on = norm(to_o);
+  EXPECT_GT(dot(d, to_o) / (dn * on), 0.99);
   EXPECT_NEAR(dn, kStrain * on, 0.05 * kStrain * on);
   // The right lip corner stays.
   const auto r = h->moved(pos, "8.4");
-  EXPECT_LT(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), 1e-3 * dn);
+  EXPECT_LT(norm(r), 1e-3 * dn);
   // Classic mode: no vertex outside the zone moves at all.
   const std::vector<float> cl = h->pose(*h->classic, h->one(m.name, 1));
   int inside = 0;
