@@ -410,6 +410,26 @@ TEST_F(DeformerTest, JawOpensAboutTheHingeCarryingLowerTeethAndTongue) {
     ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1]);
 }
 
+// The procedural head's ear points (10.7/10.8, which place the hinge) sit only 0.54 times
+// as far behind the chin as above it: rotating about them, open_jaw at 0.6 MNS0 pulled the
+// chin 31 mm back for 10.5 mm down (make_rigid_setup moves such a hinge back to 1, 45
+// degrees). At that ratio a small opening pulls the chin back as far as it lowers it, and
+// the rotation's curvature adds to that as it grows: 1.32 at a chin drop of MNS0.
+TEST_F(DeformerTest, JawOpeningPullsTheChinBackNoFurtherThanAHumanJaw) {
+  const size_t chin = static_cast<size_t>(f().feature_point("2.1")->vertex);
+  for (double fraction : {0.2, 0.6, 1.0}) {
+    RigidMotion rigid;
+    const double open = fraction * f().fapus.mns * 1024;
+    rigid.jaw_open = open;
+    const Frame out = run(*deformer_, f(), zero(), rigid);
+    const double drop = f().positions[3 * chin + 1] - out.positions[3 * chin + 1];
+    const double back = f().positions[3 * chin + 2] - out.positions[3 * chin + 2];
+    EXPECT_NEAR(drop, open, 1e-4) << fraction;
+    EXPECT_GT(back, 0) << fraction;           // the chin swings back, as a jaw does
+    EXPECT_LE(back, 1.4 * drop) << fraction;  // 2.9 x drop at 0.6 with the ear points' hinge
+  }
+}
+
 TEST_F(DeformerTest, EyelidClosesByRotationAboutTheEyeball) {
   RigidMotion rigid;
   const double close = 0.5 * f().fapus.irisd * 1024;

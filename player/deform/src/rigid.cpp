@@ -187,6 +187,21 @@ RigidSetup make_rigid_setup(const face::FaceModel& f,
   }
   const face::FeaturePoint* chin = fp(f, "2.1");
   s.chin = chin ? pos(*chin) : Vec3{s.hinge[0], lo[1], hi[2]};
+  // The hinge is at least kJawDepthPerDrop times as far behind the chin as it is above it.
+  // jaw_open is the chin's descent (open_jaw moves 2.1 down); a rotation about an x axis
+  // moves the chin down by its depth in front of the axis and back by its height below
+  // it, so a hinge placed almost above the chin turns a small opening into a large
+  // retraction: on the procedural test head (ear points 10.7/10.8 39 mm behind the chin
+  // and 71 mm above it) open_jaw at 0.6 MNS0 pulled the chin 31 mm back for 10.5 mm down
+  // and every lower-face point past half ES0. On human heads the line from the condyle
+  // to the chin makes about 40-45 degrees with the vertical (depth/height 0.85-1.0; the
+  // default head: 1.10), and a jaw opening to a chin drop of MNS0 then pulls the chin back
+  // by about 1.3 times that drop (the rotation's curvature adds to the ratio as it grows).
+  // A smaller ratio comes from ear points placed too far forward: the hinge moves back to
+  // 45 degrees, keeping its height. Faces at or beyond it are left as they are.
+  const double jaw_height = s.hinge[1] - s.chin[1];
+  if (chin && jaw_height > 0 && s.chin[2] - s.hinge[2] < kJawDepthPerDrop * jaw_height)
+    s.hinge[2] = s.chin[2] - kJawDepthPerDrop * jaw_height;
 
   // Neck fade: full head rotation above the chin (and the pivot), fading smoothly to none
   // at the lowest vertices, so the base of the neck stays. Only a neck long enough to

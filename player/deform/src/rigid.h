@@ -27,6 +27,10 @@ struct IrisVertex {
   Vec3 tangent{};    // unit direction away from the axis, perpendicular to it
 };
 
+// The jaw hinge's least depth behind the chin per unit of its height above it (see
+// make_rigid_setup()).
+inline constexpr double kJawDepthPerDrop = 1.0;
+
 struct RigidSetup {
   std::array<Vec3, 2> eye_centre{};  // [0] the face's left eye
   std::array<double, 2> eye_radius{};
