@@ -25,9 +25,13 @@ if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AN
   endif()
   m4face_benchmark(bench_face_check SOURCES bench_face_check.cpp DEPS m4face_conformance)
   # The benchmark's faces as files, to time `m4face check --face` on them.
-  m4face_benchmark(write_check_faces SOURCES write_check_faces.cpp DEPS m4face_face)
+  m4face_benchmark(write_check_faces SOURCES write_check_faces.cpp
+    DEPS m4face_face OpenMeshCore OpenMeshTools)
   # Fold counts of every single FAP at 1/8 .. the limits, guard on and off (issue 15).
   m4face_benchmark(fold_table SOURCES fold_table.cpp
+    DEPS m4face_conformance OpenMeshCore OpenMeshTools)
+  # One FAP value's folded triangles, their corners and control points (issue 15).
+  m4face_benchmark(fold_cause SOURCES fold_cause.cpp
     DEPS m4face_conformance OpenMeshCore OpenMeshTools)
 endif()
 # Tests of conformance/: the HTML report's text, and the report `m4face check --report`
@@ -38,8 +42,7 @@ if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)
   m4face_test(test_conformance_report
     SOURCES test_report_browser.cpp ${PROJECT_SOURCE_DIR}/tools/m4face/cmd_player_check_report.cpp
     DEPS m4face_conformance m4face_render m4face_drive m4face_face CLI11::CLI11
-    LABELS "conformance;gl;browser" TIMEOUT 600
-    ENV ASAN_OPTIONS=detect_leaks=0)
+    LABELS "conformance;gl;browser" TIMEOUT 600)
   target_include_directories(test_conformance_report PRIVATE ${PROJECT_SOURCE_DIR}/tools/m4face)
 endif()
 if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)

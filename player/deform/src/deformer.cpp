@@ -16,9 +16,13 @@
 //     a fraction of the head's angle that fades from 1 at the chin to 0 at its base;
 //  5. normals from the deformed triangles.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <limits>
+#include <numeric>
+#include <thread>
 #include <utility>
 
 #include "coefficient_cache.h"
@@ -258,12 +262,16 @@ class DeformerImpl final : public Deformer {
     rigid_ = make_rigid_setup(f, has_plan);
 
     hybrid_.assign(nc_, Hybrid::kNone);
+    jaw_shift_share_.assign(nc_, {1.0, 1.0});
     for (size_t c = 0; c < nc_; ++c) {
       const ControlPoint& cp = design_.points[c];
       if (cp.role == CpRole::kActive) active_.push_back(static_cast<uint32_t>(c));
       if (cp.role == CpRole::kDependent) dependent_.push_back(static_cast<uint32_t>(c));
       if (cp.role != CpRole::kActive) continue;
-      if (cp.region == Region::kLowerMouth) hybrid_[c] = Hybrid::kJaw;
+      if (cp.region == Region::kLowerMouth) {
+        hybrid_[c] = Hybrid::kJaw;
+        jaw_shift_share_[c] = jaw_shift_shares(f, cp.feature_point, cp.position);
+      }
       for (size_t e = 0; e < 2; ++e) {
         if (cp.region != (e == 0 ? Region::kEyelidLeft : Region::kEyelidRight)) continue;
         const bool upper = cp.position[1] >= rigid_.lid_split_y[e];
@@ -347,7 +355,8 @@ class DeformerImpl final : public Deformer {
       }
     }
     coef_.resize(plans_.size());
-    for (size_t i = 0; i < plans_.size(); ++i) {
+    std::vector<Status> made(plans_.size());
+    auto region = [&](size_t i) -> Status {
       const RegionPlan& p = plans_[i];
       std::vector<double> queries;
       queries.reserve(3 * (p.vertices.size() + p.outgoing.size()));
@@ -366,7 +375,35 @@ class DeformerImpl final : public Deformer {
         return e;
       }
       split_rows(all, p.vertices.size(), coef_[i]);
+      return {};
+    };
+    // The regions are independent (each its own triangulation): they are computed on the
+    // machine's cores, largest first, each by one thread exactly as alone; the first
+    // region that fails (in plan order) is the error.
+    std::vector<size_t> order(plans_.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return plans_[a].vertices.size() > plans_[b].vertices.size();
+    });
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      for (size_t j = next++; j < order.size(); j = next++) {
+        try {
+          made[order[j]] = region(order[j]);
+        } catch (const std::exception& e) {
+          made[order[j]] = make_error(ErrorKind::kInvalid, std::string("region: ") + e.what());
+        }
+      }
+    };
+    {
+      const size_t threads =
+          std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), plans_.size());
+      std::vector<std::jthread> pool;
+      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+      work();
     }
+    for (Status& st : made)
+      if (!st) return st.error();
     // The cache only saves time: failing to write it does not fail the deformer.
     if (!path.empty()) (void)save_coefficients(path, key, plans_, coef_);
     return {};
@@ -484,6 +521,8 @@ class DeformerImpl final : public Deformer {
           break;
         case Hybrid::kJaw:
           out = lower_lip_on_jaw(fr, p, d);
+          // The jaw's sideways shift, in the key's share (rigid.cpp, jaw_shift_shares).
+          out[0] -= (1 - jaw_shift_share_[c][fr.jaw_offset[0] > 0 ? 0 : 1]) * fr.jaw_offset[0];
           break;
         default: {
           // Lid points keep their translation here; their rotation is the angle field below.
@@ -981,6 +1020,7 @@ class DeformerImpl final : public Deformer {
   std::vector<RegionCoefficients> coef_;
   std::vector<double> cp_neutral_;
   std::vector<Hybrid> hybrid_;
+  std::vector<std::array<double, 2>> jaw_shift_share_;  // #C: rigid.h, jaw_shift_shares
   std::vector<uint32_t> active_, dependent_;
   RigidSetup rigid_;
   std::vector<double> disp_, ref_disp_, dffd_, thresholds_;
