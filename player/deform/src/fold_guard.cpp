@@ -140,7 +140,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   cand_.resize(nt);
   un_best_v_.resize(nv);
   un_tris_.resize(nt);
-  un_active_.resize(nt);
+  un_act_slot_.resize(3 * nt);
   un_grad_.resize(9 * nt);
   {
     size_t max_degree = 0;
@@ -156,6 +156,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_})
     v->resize(3 * nv);
   un_diag_.resize(nv);
+  un_blk_.resize(9 * nv);
   un_edge_w_.resize(adj_.size());
   for (size_t v = 0; v < nv; ++v) {
     for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {

@@ -210,13 +210,14 @@ class FoldGuard {
   size_t un_free_ = 0, un_tri_count_ = 0, un_stuck_ = 0;
   std::vector<double> un_p_, un_ref_, un_g_, un_d_, un_r_, un_z_, un_s_, un_hs_, un_diag_,
       un_best_p_;
-  std::vector<uint8_t> un_active_;
+  std::vector<int32_t> un_act_slot_;  // per active triangle, 3: its corners' slots (-1: fixed)
+  std::vector<double> un_blk_;        // per free slot, 9: the inverse of H's 3x3 block
   // The free vertices' edges (un_grow): per free slot its range, the neighbour, its slot
   // (-1: fixed) and position when fixed, 1 / the edge's squared neutral length.
   std::vector<uint32_t> un_e_off_, un_e_m_;
   std::vector<int32_t> un_e_slot_;
   std::vector<double> un_e_pos_, un_e_w_;
-  std::vector<double> un_grad_;  // per entry of un_tris_, 9: d r / d corners, once per step
+  std::vector<double> un_grad_;  // per active triangle, 9: d r / d corners, once per step
   std::vector<double> un_edge_w_;
 };
 

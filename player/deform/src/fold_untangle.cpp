@@ -13,13 +13,13 @@
 // (1 at rest, <= 0 turned over); d_e the change of edge e's vector from the fill's
 // result, l_e its neutral length (so that the skin keeps the fill's shape where nothing
 // folds). A quadratic penalty, not a barrier: it starts from skin that is already turned
-// over. Gauss-Newton: each step solves the linearised problem by preconditioned conjugate
-// gradients (matrix-free) and backtracks until F falls. It stops when every triangle is
-// above kDone, or after kSteps steps; while triangles stay turned over the free set grows
-// by kRings rings, at most kGrowths times. When that pass leaves skin turned over, a
-// second one starts again with as many rings as the bad triangles' corners travelled
-// (the skin ahead of a point has to make room for all of its travel; when the fills gave
-// up, the untangler starts from the DFFD itself), and a third lets the held points'
+// over. Gauss-Newton: each step solves the linearised problem, damped, by block-
+// preconditioned conjugate gradients (matrix-free) to convergence and backtracks until F
+// falls. It stops when every triangle is above kDone, or after kSteps steps; while
+// triangles stay turned over the free set grows by kRings rings, at most kGrowths times. When that
+// pass leaves skin turned over, a second one starts again with as many rings as the bad triangles'
+// corners travelled (the skin ahead of a point has to make room for all of its travel; when the
+// fills gave up, the untangler starts from the DFFD itself), and a third lets the held points'
 // one-ring give way (see untangle()). The pass that turns the most triangles back stays,
 // none if none helps. Otherwise nothing that the fills hold moves (held feature points,
 // border control points, regions that did not move), so the FAP's locality is kept.
@@ -41,7 +41,12 @@ constexpr int kRings = 3;
 constexpr int kMaxRings = 24;
 constexpr int kGrowths = 2;
 constexpr int kSteps = 40;
+// Each step's linear system is solved until its residual is kCgTolerance of the first
+// (at most kCgSteps iterations), preconditioned by the inverse of each free vertex's 3x3
+// block of H and damped by kDamping times the edge term's diagonal (see un_pass()).
 constexpr int kCgSteps = 40;
+constexpr double kCgTolerance = 1e-6;
+constexpr double kDamping = 0.5;
 constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 
 // d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
@@ -239,9 +244,28 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
     for (int step = 0; step < kSteps; ++step) {
       const double f0 = un_energy(x, stride, &flipped, &low);
       if (low == 0) break;  // every triangle above kDone
-      // Gradient and the Gauss-Newton system's diagonal (for the preconditioner).
+      // Each step solves its linear system to convergence, so that the step is a smooth
+      // function of the positions: the result must not depend on how the path that led
+      // here was rounded (the fast path's float DFFD and the reference's double one differ
+      // by 3e-5 mm). H is badly conditioned by design: a triangle's penalty stiffens its
+      // corners only within its neutral plane (r is a projected area), so the skin's bulge
+      // out of it, which untangling needs, is held by the weak edge term alone. With a
+      // scalar (Jacobi) preconditioner, 40 iterations left the step unconverged in those
+      // directions, and what was left depended on rounding: from step to step the two
+      // paths drew apart ~100 times their input difference (a random frame on the
+      // procedural head: 5e-3 mm on the upper lip, vertex 775, against the fast-path
+      // test's 4.1e-3), while every discrete choice (patch, passes, steps, backtracking)
+      // was the same. The 3x3 block preconditioner makes those directions as well scaled
+      // as the others, and the damping (a proximal term, kDamping times the edge term's
+      // diagonal) bounds the soft modes' eigenvalues away from 0: the solve now converges
+      // in about as many iterations as the truncated one took, and the two paths agree to
+      // 2e-4 mm on random frames (DeformerTest.FastPathMatchesTheScalarReference).
+      //
+      // The gradient, the active triangles' corners and gradients (compact, for apply_h),
+      // and each free vertex's 3x3 block of H (for the preconditioner).
       std::fill_n(un_g_.begin(), n, 0.0);
-      std::fill_n(un_diag_.begin(), un_free_, 0.0);
+      std::fill_n(un_blk_.begin(), 9 * un_free_, 0.0);
+      size_t active = 0;
       for (size_t i = 0; i < un_tri_count_; ++i) {
         const uint32_t t = un_tris_[i];
         double ta[3], tb[3], tc[3], g[3][3];
@@ -249,20 +273,24 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         const double* b = un_pos(x, stride, tris_[3 * t + 1], tb);
         const double* c = un_pos(x, stride, tris_[3 * t + 2], tc);
         const double r = ratio_of(a, b, c, t);
-        un_active_[i] = r < kTarget;
-        if (!un_active_[i]) continue;
+        if (r >= kTarget) continue;
         ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
-        for (size_t k = 0; k < 3; ++k)
-          for (size_t j = 0; j < 3; ++j) un_grad_[9 * i + 3 * k + j] = g[k][j];  // for apply_h
         for (size_t k = 0; k < 3; ++k) {
           const uint32_t v = tris_[3 * t + k];
-          if (un_stamp_[v] != un_mark_) continue;
-          const size_t s = un_slot_[v];
+          const bool is_free_v = un_stamp_[v] == un_mark_;
+          const size_t s = is_free_v ? un_slot_[v] : 0;
+          un_act_slot_[3 * active + k] = is_free_v ? static_cast<int32_t>(s) : -1;
+          for (size_t j = 0; j < 3; ++j) un_grad_[9 * active + 3 * k + j] = g[k][j];
+          if (!is_free_v) continue;
           for (size_t j = 0; j < 3; ++j) un_g_[3 * s + j] -= (kTarget - r) * g[k][j];
-          un_diag_[s] += g[k][0] * g[k][0] + g[k][1] * g[k][1] + g[k][2] * g[k][2];
+          double* bl = &un_blk_[9 * s];
+          for (size_t j = 0; j < 3; ++j)
+            for (size_t l = 0; l < 3; ++l) bl[3 * j + l] += g[k][j] * g[k][l];
         }
+        ++active;
       }
       for (size_t i = 0; i < un_free_; ++i) {
+        double edges = 0;
         for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
           const int32_t ms = un_e_slot_[e];
           const bool mfree = ms >= 0;
@@ -272,49 +300,70 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
             const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
             un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
           }
-          un_diag_[i] += w;
+          edges += w;
+        }
+        // The edge term's diagonal and the damping, isotropic; then the block's inverse.
+        un_diag_[i] = (1 + kDamping) * edges;
+        double* bl = &un_blk_[9 * i];
+        for (size_t k = 0; k < 3; ++k) bl[4 * k] += un_diag_[i];
+        const double a00 = bl[0], a01 = bl[1], a02 = bl[2], a11 = bl[4], a12 = bl[5], a22 = bl[8];
+        const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
+                     c02 = a01 * a12 - a02 * a11;
+        const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12,
+                     c22 = a00 * a11 - a01 * a01;
+        const double det = a00 * c00 + a01 * c01 + a02 * c02;
+        if (det > 1e-12 * a00 * a11 * a22) {
+          const double inv = 1 / det;
+          bl[0] = c00 * inv, bl[1] = bl[3] = c01 * inv, bl[2] = bl[6] = c02 * inv;
+          bl[4] = c11 * inv, bl[5] = bl[7] = c12 * inv, bl[8] = c22 * inv;
+        } else {  // degenerate (no edge of positive length): its diagonal
+          for (size_t k = 0; k < 9; ++k) bl[k] = k % 4 == 0 && bl[k] > 0 ? 1 / bl[k] : 0;
         }
       }
-      // H d = -g by preconditioned conjugate gradients; H = sum over the active triangles
-      // of grad r grad r^T, plus the edge term's Laplacian.
-      auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
-        std::fill_n(out.begin(), n, 0.0);
-        for (size_t i = 0; i < un_tri_count_; ++i) {
-          if (!un_active_[i]) continue;
-          // The step's gradients (the positions do not change during the solve).
-          const uint32_t t = un_tris_[i];
-          double g[3][3];
-          for (size_t k = 0; k < 9; ++k) g[k / 3][k % 3] = un_grad_[9 * i + k];
-          double dot = 0;
-          for (size_t k = 0; k < 3; ++k) {
-            const uint32_t v = tris_[3 * t + k];
-            if (un_stamp_[v] != un_mark_) continue;
-            const double* d = &in[3 * un_slot_[v]];
-            dot += g[k][0] * d[0] + g[k][1] * d[1] + g[k][2] * d[2];
-          }
-          for (size_t k = 0; k < 3; ++k) {
-            const uint32_t v = tris_[3 * t + k];
-            if (un_stamp_[v] != un_mark_) continue;
-            double* o = &out[3 * un_slot_[v]];
-            for (size_t j = 0; j < 3; ++j) o[j] += dot * g[k][j];
-          }
-        }
+      auto precond = [&](const std::vector<double>& r, std::vector<double>& z) {
         for (size_t i = 0; i < un_free_; ++i) {
+          const double* bl = &un_blk_[9 * i];
+          const double* q = &r[3 * i];
+          for (size_t k = 0; k < 3; ++k)
+            z[3 * i + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
+        }
+      };
+      // H d = -g by preconditioned conjugate gradients; H = sum over the active triangles
+      // of grad r grad r^T, plus the edge term's Laplacian and the damping.
+      auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
+        for (size_t i = 0; i < un_free_; ++i) {
+          double acc[3] = {un_diag_[i] * in[3 * i], un_diag_[i] * in[3 * i + 1],
+                           un_diag_[i] * in[3 * i + 2]};
           for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
             const int32_t ms = un_e_slot_[e];
+            if (ms < 0) continue;
             const double w = kStiffness * un_e_w_[e];
-            for (size_t k = 0; k < 3; ++k) {
-              out[3 * i + k] +=
-                  w * (in[3 * i + k] - (ms >= 0 ? in[3 * static_cast<size_t>(ms) + k] : 0.0));
-            }
+            const double* m = &in[3 * static_cast<size_t>(ms)];
+            acc[0] -= w * m[0], acc[1] -= w * m[1], acc[2] -= w * m[2];
+          }
+          out[3 * i] = acc[0], out[3 * i + 1] = acc[1], out[3 * i + 2] = acc[2];
+        }
+        for (size_t a = 0; a < active; ++a) {
+          const int32_t* sl = &un_act_slot_[3 * a];
+          const double* g = &un_grad_[9 * a];
+          double dot = 0;
+          for (size_t k = 0; k < 3; ++k) {
+            if (sl[k] < 0) continue;
+            const double* d = &in[3 * static_cast<size_t>(sl[k])];
+            dot += g[3 * k] * d[0] + g[3 * k + 1] * d[1] + g[3 * k + 2] * d[2];
+          }
+          for (size_t k = 0; k < 3; ++k) {
+            if (sl[k] < 0) continue;
+            double* o = &out[3 * static_cast<size_t>(sl[k])];
+            o[0] += dot * g[3 * k], o[1] += dot * g[3 * k + 1], o[2] += dot * g[3 * k + 2];
           }
         }
       };
       std::fill_n(un_d_.begin(), n, 0.0);
       double rz = 0, bnorm = 0;
+      for (size_t i = 0; i < n; ++i) un_r_[i] = -un_g_[i];
+      precond(un_r_, un_z_);
       for (size_t i = 0; i < n; ++i) {
-        un_r_[i] = -un_g_[i];
-        un_z_[i] = un_r_[i] / std::max(un_diag_[i / 3], 1e-30);
         un_s_[i] = un_z_[i];
         rz += un_r_[i] * un_z_[i];
         bnorm += un_r_[i] * un_r_[i];
@@ -331,10 +380,10 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
           un_d_[i] += alpha * un_s_[i];
           un_r_[i] -= alpha * un_hs_[i];
           rr += un_r_[i] * un_r_[i];
-          un_z_[i] = un_r_[i] / std::max(un_diag_[i / 3], 1e-30);
-          next += un_r_[i] * un_z_[i];
         }
-        if (rr < 1e-6 * bnorm) break;
+        precond(un_r_, un_z_);
+        for (size_t i = 0; i < n; ++i) next += un_r_[i] * un_z_[i];
+        if (rr < kCgTolerance * kCgTolerance * bnorm) break;
         const double beta = next / rz;
         rz = next;
         for (size_t i = 0; i < n; ++i) un_s_[i] = un_z_[i] + beta * un_s_[i];
