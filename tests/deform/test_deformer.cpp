@@ -209,6 +209,29 @@ TEST_F(DeformerTest, FastPathMatchesTheScalarReference) {
   }
 }
 
+// The fold guard works on whatever skin a frame folds, after either path: its result must
+// move as little as its input does (the fast path's float DFFD and the reference's double
+// one differ by ~3e-5 mm). Random frames that fold the skin in many places, each one
+// guarded on both paths. Before the untangler solved its steps to convergence, 3 of these
+// 30 were 0.006-0.048 mm apart.
+TEST_F(DeformerTest, GuardedFastPathMatchesTheReferenceOnFoldingFrames) {
+  std::mt19937 rng(101);
+  const double amp = 300 * f().fapus.mns;
+  const double tol = 1e-5 * test::head_size(f());
+  for (int trial = 0; trial < 30; ++trial) {
+    const std::vector<double> disp = test::random_displacements(d(), amp, rng);
+    RigidMotion rigid;
+    std::uniform_real_distribution<double> a(-0.3, 0.3);
+    rigid.head_pitch = a(rng);
+    rigid.head_yaw = a(rng);
+    rigid.jaw_open = 0.5 * amp;
+    const Frame fast = run(*deformer_, f(), disp, rigid);
+    const Frame ref = run(*reference_, f(), disp, rigid);
+    for (size_t i = 0; i < fast.positions.size(); ++i)
+      ASSERT_NEAR(fast.positions[i], ref.positions[i], tol) << "trial " << trial << ", " << i;
+  }
+}
+
 TEST_F(DeformerTest, ApplyAllocatesNothing) {
   std::mt19937 rng(3);
   const std::vector<double> disp = test::random_displacements(d(), 100 * f().fapus.mns, rng);
