@@ -258,8 +258,11 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
       // was the same. The 3x3 block preconditioner makes those directions as well scaled
       // as the others, and the damping (a proximal term, kDamping times the edge term's
       // diagonal) bounds the soft modes' eigenvalues away from 0: the solve now converges
-      // in about as many iterations as the truncated one took, and the two paths agree to
-      // 2e-4 mm on random frames (DeformerTest.FastPathMatchesTheScalarReference).
+      // to a residual of 1e-6 (at most kCgSteps iterations; the old one, on that frame,
+      // never reached its 1e-3 in 40), and the two paths agree to 2e-4 mm on random
+      // folding frames (DeformerTest.GuardedFastPathMatchesTheReferenceOnFoldingFrames).
+      // It takes more iterations (about 1.2-1.3 times on the default head's random
+      // frames); the compact arrays below make each cheaper.
       //
       // The gradient, the active triangles' corners and gradients (compact, for apply_h),
       // and each free vertex's 3x3 block of H (for the preconditioner).
