@@ -210,6 +210,29 @@ TEST_F(DeformerTest, FastPathMatchesTheScalarReference) {
   }
 }
 
+// The fold guard works on whatever skin a frame folds, after either path: its result must
+// move as little as its input does (the fast path's float DFFD and the reference's double
+// one differ by ~3e-5 mm). Random frames that fold the skin in many places, each one
+// guarded on both paths. Before the untangler solved its steps to convergence, 3 of these
+// 30 were 0.006-0.048 mm apart.
+TEST_F(DeformerTest, GuardedFastPathMatchesTheReferenceOnFoldingFrames) {
+  std::mt19937 rng(101);
+  const double amp = 300 * f().fapus.mns;
+  const double tol = 1e-5 * test::head_size(f());
+  for (int trial = 0; trial < 30; ++trial) {
+    const std::vector<double> disp = test::random_displacements(d(), amp, rng);
+    RigidMotion rigid;
+    std::uniform_real_distribution<double> a(-0.3, 0.3);
+    rigid.head_pitch = a(rng);
+    rigid.head_yaw = a(rng);
+    rigid.jaw_open = 0.5 * amp;
+    const Frame fast = run(*deformer_, f(), disp, rigid);
+    const Frame ref = run(*reference_, f(), disp, rigid);
+    for (size_t i = 0; i < fast.positions.size(); ++i)
+      ASSERT_NEAR(fast.positions[i], ref.positions[i], tol) << "trial " << trial << ", " << i;
+  }
+}
+
 TEST_F(DeformerTest, ApplyAllocatesNothing) {
   std::mt19937 rng(3);
   const std::vector<double> disp = test::random_displacements(d(), 100 * f().fapus.mns, rng);
@@ -409,6 +432,26 @@ TEST_F(DeformerTest, JawOpensAboutTheHingeCarryingLowerTeethAndTongue) {
   // Upper teeth stay.
   for (size_t v : part_vertices(f(), face::PartKind::kTeethUpper))
     ASSERT_EQ(out.positions[3 * v + 1], f().positions[3 * v + 1]);
+}
+
+// The procedural head's ear points (10.7/10.8, which place the hinge) sit only 0.54 times
+// as far behind the chin as above it: rotating about them, open_jaw at 0.6 MNS0 pulled the
+// chin 31 mm back for 10.5 mm down (make_rigid_setup moves such a hinge back to 1, 45
+// degrees). At that ratio a small opening pulls the chin back as far as it lowers it, and
+// the rotation's curvature adds to that as it grows: 1.32 at a chin drop of MNS0.
+TEST_F(DeformerTest, JawOpeningPullsTheChinBackNoFurtherThanAHumanJaw) {
+  const size_t chin = static_cast<size_t>(f().feature_point("2.1")->vertex);
+  for (double fraction : {0.2, 0.6, 1.0}) {
+    RigidMotion rigid;
+    const double open = fraction * f().fapus.mns * 1024;
+    rigid.jaw_open = open;
+    const Frame out = run(*deformer_, f(), zero(), rigid);
+    const double drop = f().positions[3 * chin + 1] - out.positions[3 * chin + 1];
+    const double back = f().positions[3 * chin + 2] - out.positions[3 * chin + 2];
+    EXPECT_NEAR(drop, open, 1e-4) << fraction;
+    EXPECT_GT(back, 0) << fraction;           // the chin swings back, as a jaw does
+    EXPECT_LE(back, 1.4 * drop) << fraction;  // 2.9 x drop at 0.6 with the ear points' hinge
+  }
 }
 
 TEST_F(DeformerTest, EyelidClosesByRotationAboutTheEyeball) {
