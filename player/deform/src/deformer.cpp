@@ -10,7 +10,8 @@
 //     over the region's points and its 8 fixed box corners); eyelid vertices then rotate
 //     about the eyeball centre by sum_k c_vk a_k (hybrid: the rotation spreads over the
 //     lid by the same coefficients, so the lid slides over the eyeball);
-//  3. the fold guard (fold_guard.h) relaxes skin this frame squeezed flat or folded;
+//  3. the fold guard (fold_guard.h) relaxes skin this frame squeezed flat or folded; then
+//     skin that went into an eyeball is carried out of it (eye_clearance.h);
 //  4. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
 //     (pupil dilation on the iris), then the head about the pivot, the neck turning by
 //     a fraction of the head's angle that fades from 1 at the chin to 0 at its base;
@@ -27,6 +28,7 @@
 
 #include "coefficient_cache.h"
 #include "design_internal.h"
+#include "eye_clearance.h"
 #include "fold_guard.h"
 #include "m4face/deform/deformer.h"
 #include "m4face/face/geometry.h"
@@ -311,6 +313,7 @@ class DeformerImpl final : public Deformer {
     build_fast_layout();
     plan_fast_normals(f);
     build_fold_guard(f);
+    clearance_ = EyeClearance(f, rigid_, fast_plan_);
     return {};
   }
 
@@ -685,6 +688,7 @@ class DeformerImpl final : public Deformer {
       }
     }
     if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
+    if (moved != 0) clearance_.apply(dffd_.data(), 3, fr.eye_offset);
     for (uint32_t v = 0; v < nv_; ++v) {
       Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
       x = rigid_vertex(fr, v, x);
@@ -866,12 +870,27 @@ class DeformerImpl final : public Deformer {
       }
     }
     const uint64_t plans_moved = frame_moved_ & (bit(static_cast<int>(plans_.size())) - 1);
-    if (!settings_.fold_guard || plans_moved == 0) return;
-    // The guard works before the rigid motion: on pos4_ itself in a frame without one.
+    if (plans_moved == 0) return;
+    // The guard and the eye clearance work before the rigid motion: on pos4_ itself in a
+    // frame without one.
     V4f* local = moves ? local4_.data() : pos4_.data();
-    if (guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold()) == 0) return;
-    frame_moved_ |= guard_.gave_way();  // their normals change too
-    for (uint32_t v : guard_.changed()) {
+    if (settings_.fold_guard &&
+        guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold())) {
+      frame_moved_ |= guard_.gave_way();  // their normals change too
+      place_skin(guard_.changed(), local, moves, out);
+    }
+    if (clearance_.apply(reinterpret_cast<float*>(local), 4, fr.eye_offset)) {
+      frame_moved_ |= clearance_.plans();
+      place_skin(clearance_.changed(), local, moves, out);
+    }
+  }
+
+  // Skin vertices the guard or the clearance changed before the rigid motion: the head's
+  // transform, faded on the neck.
+  void place_skin(std::span<const uint32_t> changed, const V4f* local, bool moves,
+                  std::span<float> out) {
+    const std::array<std::array<V4f, 4>, 4>& cols = class_cols_;
+    for (uint32_t v : changed) {
       V4f p = local[v];
       if (moves) {  // guarded vertices are skin: the head's transform, faded on the neck
         const float h = rigid_.head_weight[v];
@@ -1052,6 +1071,7 @@ class DeformerImpl final : public Deformer {
   Neck neck_;                               // this frame's
   std::vector<uint8_t> held_;               // #V: see hold()
   std::vector<V4f> local4_;                 // #V: this frame's positions before the rigid motion
+  EyeClearance clearance_;                  // eye_clearance.h
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };
