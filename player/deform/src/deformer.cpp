@@ -687,8 +687,8 @@ class DeformerImpl final : public Deformer {
         }
       }
     }
-    if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
     if (moved != 0) clearance_.apply(dffd_.data(), 3, fr.eye_offset);
+    if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
     for (uint32_t v = 0; v < nv_; ++v) {
       Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
       x = rigid_vertex(fr, v, x);
@@ -871,17 +871,17 @@ class DeformerImpl final : public Deformer {
     }
     const uint64_t plans_moved = frame_moved_ & (bit(static_cast<int>(plans_.size())) - 1);
     if (plans_moved == 0) return;
-    // The guard and the eye clearance work before the rigid motion: on pos4_ itself in a
+    // The eye clearance and the guard work before the rigid motion: on pos4_ itself in a
     // frame without one.
     V4f* local = moves ? local4_.data() : pos4_.data();
+    if (clearance_.apply(reinterpret_cast<float*>(local), 4, fr.eye_offset)) {
+      frame_moved_ |= clearance_.plans();
+      place_skin(clearance_.changed(), local, moves, out);
+    }
     if (settings_.fold_guard &&
         guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold())) {
       frame_moved_ |= guard_.gave_way();  // their normals change too
       place_skin(guard_.changed(), local, moves, out);
-    }
-    if (clearance_.apply(reinterpret_cast<float*>(local), 4, fr.eye_offset)) {
-      frame_moved_ |= clearance_.plans();
-      place_skin(clearance_.changed(), local, moves, out);
     }
   }
 

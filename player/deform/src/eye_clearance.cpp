@@ -64,6 +64,8 @@ EyeClearance::EyeClearance(const face::FaceModel& f, const RigidSetup& rigid,
     const double d2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
     const double lim = r * (1 + kMargin + kOnset);
     const bool inside = d2 < lim * lim;
+    // Deep inside at rest (the lids' linings behind the globe): hidden, and left alone.
+    if (d2 < (1 - kDepth) * (1 - kDepth) * r * r) continue;
     entries_.push_back({static_cast<uint32_t>(v), static_cast<uint8_t>(best), plan[v], inside,
                         inside ? std::sqrt(d2) : lim, inside ? d2 : lim * lim});
   }

@@ -52,6 +52,8 @@ class EyeClearance {
   static constexpr double kOnset = 0.05;   // of the eyeball's radius
   // The onset of a vertex already nearer than R + margin + onset at rest, of the radius.
   static constexpr double kInsideOnset = 0.01;
+  // Vertices deeper than this (of the radius) inside the sphere at rest are left alone.
+  static constexpr double kDepth = 0.1;
   static constexpr double kReach = 2.5;  // radii: vertices farther at rest are not looked at
 
   EyeClearance() = default;
