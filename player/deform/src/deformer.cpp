@@ -313,7 +313,7 @@ class DeformerImpl final : public Deformer {
     build_fast_layout();
     plan_fast_normals(f);
     build_fold_guard(f);
-    clearance_ = EyeClearance(f, rigid_, fast_plan_);
+    if (settings_.eye_clearance) clearance_ = EyeClearance(f, rigid_, fast_plan_);
     return {};
   }
 

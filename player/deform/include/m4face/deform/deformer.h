@@ -93,6 +93,9 @@ struct DeformSettings {
   // The fold guard (fold_guard.h): relaxes skin that a frame squeezes flat or folds over,
   // before the rigid head motion. Off only to measure what the DFFD alone does.
   bool fold_guard = true;
+  // The eye clearance (docs/method.md §4): skin that a frame moves into an eyeball is
+  // carried out of it along the eyeball's normal. Off only to measure what the DFFD does.
+  bool eye_clearance = true;
 };
 
 // The folder next to the face file (FaceModel::source). Empty when the face has no
