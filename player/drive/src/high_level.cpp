@@ -99,18 +99,11 @@ HighLevelTable build() {
                        {"stretch_l_cornerlip_o", -60}, {"stretch_r_cornerlip_o", -60},
                        {"raise_tongue", 120}, {"raise_tongue_tip", 150}});
   // 10 aa (A: as in car): open back vowel. Jaw wide open, upper lip lifts a little,
-  // corners relaxed, tongue low and back. The lower lip drops past the jaw and rolls
-  // forward, baring the lower incisors' edges (issue 16): riding the jaw alone its inner rim
-  // 2.3 stayed 10.7 mm in front of them and only 3.9 mm under their edges, and in
-  // three-quarter view the near lower lip hid the lower teeth but for the far molars. Now
-  // 2.3 drops 19 mm (1.8 x open_jaw, as real producers send, docs/method.md "Jaw and lower
-  // lip"), 8.6 mm under the edges.
+  // corners relaxed, tongue low and back.
   t.visemes[10] = make({{"open_jaw", 700}, {"lower_t_midlip", -100}, {"lower_t_midlip_o", -80},
                         {"lower_t_lip_lm", -60}, {"lower_t_lip_rm", -60},
                         {"lower_t_lip_lm_o", -50}, {"lower_t_lip_rm_o", -50},
                         {"stretch_l_cornerlip", 40}, {"stretch_r_cornerlip", 40},
-                        {"raise_b_midlip", -1250}, {"raise_b_lip_lm", -1200},
-                        {"raise_b_lip_rm", -1200}, {"push_b_lip", 200},
                         {"raise_tongue", -100}});
   // 11 E (e as in bed): open-mid front vowel. Jaw half open, lips spread.
   t.visemes[11] = make({{"open_jaw", 350}, {"stretch_l_cornerlip", 100}, {"stretch_r_cornerlip", 100},
