@@ -10,7 +10,8 @@
 //     over the region's points and its 8 fixed box corners); eyelid vertices then rotate
 //     about the eyeball centre by sum_k c_vk a_k (hybrid: the rotation spreads over the
 //     lid by the same coefficients, so the lid slides over the eyeball);
-//  3. the fold guard (fold_guard.h) relaxes skin this frame squeezed flat or folded;
+//  3. the fold guard (fold_guard.h) relaxes skin this frame squeezed flat or folded; then
+//     skin that went into an eyeball is carried out of it (eye_clearance.h);
 //  4. rigid parts: lower teeth and tongue with the jaw, eyeballs about their centres
 //     (pupil dilation on the iris), then the head about the pivot, the neck turning by
 //     a fraction of the head's angle that fades from 1 at the chin to 0 at its base;
@@ -143,6 +144,7 @@ Status DeformerImpl::init(const face::FaceModel& f) {
   build_fast_layout();
   plan_fast_normals(f);
   build_fold_guard(f);
+  if (settings_.eye_clearance) clearance_ = EyeClearance(f, rigid_, fast_plan_);
   return {};
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "coefficient_cache.h"
+#include "eye_clearance.h"
 #include "fold_guard.h"
 #include "m4face/deform/deformer.h"
 #include "normals.h"
@@ -156,6 +157,10 @@ class DeformerImpl final : public Deformer {
   // dffd_fast.cpp: the fast path.
   void build_fast_layout();
   void apply_fast(const FrameRigid& fr, std::span<float> out);
+  // Skin vertices the guard or the eye clearance changed before the rigid motion: the
+  // head's transform, faded on the neck.
+  void place_skin(std::span<const uint32_t> changed, const V4f* local, bool moves,
+                  std::span<float> out);
   void plan_fast_normals(const face::FaceModel& f);
   void fast_normals(std::span<const float> positions, std::span<float> normals);
 
@@ -200,6 +205,7 @@ class DeformerImpl final : public Deformer {
   Neck neck_;                               // this frame's
   std::vector<uint8_t> held_;               // #V: see hold()
   std::vector<V4f> local4_;                 // #V: this frame's positions before the rigid motion
+  EyeClearance clearance_;                  // eye_clearance.h
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

@@ -263,12 +263,25 @@ void DeformerImpl::apply_fast(const FrameRigid& fr, std::span<float> out) {
     }
   }
   const uint64_t plans_moved = frame_moved_ & (bit(static_cast<int>(plans_.size())) - 1);
-  if (!settings_.fold_guard || plans_moved == 0) return;
-  // The guard works before the rigid motion: on pos4_ itself in a frame without one.
+  if (plans_moved == 0) return;
+  // The eye clearance and the guard work before the rigid motion: on pos4_ itself in a
+  // frame without one.
   V4f* local = moves ? local4_.data() : pos4_.data();
-  if (guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold()) == 0) return;
-  frame_moved_ |= guard_.gave_way();  // their normals change too
-  for (uint32_t v : guard_.changed()) {
+  if (clearance_.apply(reinterpret_cast<float*>(local), 4, fr.eye_offset)) {
+    frame_moved_ |= clearance_.plans();
+    place_skin(clearance_.changed(), local, moves, out);
+  }
+  if (settings_.fold_guard &&
+      guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold())) {
+    frame_moved_ |= guard_.gave_way();  // their normals change too
+    place_skin(guard_.changed(), local, moves, out);
+  }
+}
+
+void DeformerImpl::place_skin(std::span<const uint32_t> changed, const V4f* local, bool moves,
+                              std::span<float> out) {
+  const std::array<std::array<V4f, 4>, 4>& cols = class_cols_;
+  for (uint32_t v : changed) {
     V4f p = local[v];
     if (moves) {  // guarded vertices are skin: the head's transform, faded on the neck
       const float h = rigid_.head_weight[v];

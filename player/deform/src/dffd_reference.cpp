@@ -125,6 +125,7 @@ void DeformerImpl::apply_reference(const FrameRigid& fr, std::span<float> out) {
       }
     }
   }
+  if (moved != 0) clearance_.apply(dffd_.data(), 3, fr.eye_offset);
   if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
   for (uint32_t v = 0; v < nv_; ++v) {
     Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
