@@ -2,7 +2,12 @@
 // and animations, and bad files fail with file:line:col.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "m4face/drive/muscle_files.h"
 #include "muscle_fixture.h"
@@ -270,6 +275,44 @@ TEST(NamedActivation, CaseInsensitiveWithWeight) {
   EXPECT_FALSE(add_named_activation("glee:1", set, builtin_expressions(), c).ok());
   EXPECT_FALSE(add_named_activation("happiness:x", set, builtin_expressions(), c).ok());
   EXPECT_FALSE(add_named_activation("happiness:-1", set, builtin_expressions(), c).ok());
+}
+
+// The loaders' size limit is checked before reading, and a file that is not regular (a
+// FIFO here, /dev/zero for a user) is refused without being opened: both errors name it.
+TEST(MuscleFiles, SizeLimitAndNonRegularFilesAreCheckedBeforeReading) {
+  const MuscleFace& p = proc();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("m4face_muscle_limit_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string big = (dir / "big.txt").string(), fifo = (dir / "fifo.txt").string();
+  std::ofstream(big) << write_waters_muscles(p.set);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto size = std::filesystem::file_size(big);
+  ASSERT_GT(size, 100u);
+
+  auto set = load_muscle_set(big, p.set, p.face, 100);
+  ASSERT_FALSE(set.ok());
+  EXPECT_EQ(set.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(set.error().where.file, big);
+  EXPECT_NE(set.error().message.find("limit of 100"), std::string::npos) << set.error().to_string();
+  EXPECT_TRUE(load_muscle_set(big, p.set, p.face, size).ok());
+
+  auto ex = load_muscle_expressions(big, p.set, 100);
+  ASSERT_FALSE(ex.ok());
+  EXPECT_EQ(ex.error().kind, ErrorKind::kLimitExceeded);
+  auto anim = load_muscle_animation(big, p.set, builtin_expressions(), 25, 100);
+  ASSERT_FALSE(anim.ok());
+  EXPECT_EQ(anim.error().kind, ErrorKind::kLimitExceeded);
+
+  // No writer ever opens the FIFO: a loader that opened it would block here forever.
+  auto fs = load_muscle_set(fifo, p.set, p.face);
+  ASSERT_FALSE(fs.ok());
+  EXPECT_EQ(fs.error().kind, ErrorKind::kIo);
+  EXPECT_EQ(fs.error().where.file, fifo);
+  EXPECT_NE(fs.error().message.find("not a regular file"), std::string::npos);
+  EXPECT_FALSE(load_muscle_expressions(fifo, p.set).ok());
+  EXPECT_FALSE(load_muscle_animation(fifo, p.set, builtin_expressions(), 25).ok());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -24,12 +24,12 @@ struct CliRun {
   std::string out, err;
 };
 
-CliRun run(const std::string& args) {
+CliRun run(const std::string& args, const std::string& prefix = "") {
   const fs::path dir = fs::temp_directory_path();
   const fs::path out = dir / ("m4face_muscles_cli_out_" + std::to_string(::getpid()));
   const fs::path err = dir / ("m4face_muscles_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd =
-      std::string(M4FACE_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = prefix + std::string(M4FACE_CLI_PATH) + " " + args + " >" + out.string() +
+                          " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -42,6 +42,11 @@ CliRun run(const std::string& args) {
   fs::remove(out);
   fs::remove(err);
   return r;
+}
+
+// As run, killed after 120 s (exit 124) so that a read that never ends fails the test.
+CliRun run_with_timeout(const std::string& args) {
+  return run(args, "timeout 120 ");
 }
 
 class MusclesCli : public ::testing::Test {
@@ -132,6 +137,26 @@ TEST_F(MusclesCli, BadFilesFailWithTheirPlace) {
   r = run("export --expression happiness -o " + obj + " --muscle-expressions " + ex);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("ex.txt:3:1"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(obj));
+}
+
+// The three muscle files are read only when they are regular files within the limit: a
+// FIFO (or /dev/zero) gave "internal error: std::bad_alloc" for --muscles and was read
+// until the kernel killed the program for --muscle-set and --muscle-expressions.
+TEST_F(MusclesCli, NonRegularMuscleFilesAreRefusedBeforeReading) {
+  const std::string obj = (dir_ / "pose.obj").string();
+  const std::string fifo = (dir_ / "fifo.txt").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& args :
+       {"export --muscles " + fifo + " --all -o " + (dir_ / "f").string(),
+        "export --expression happiness -o " + obj + " --muscle-set " + fifo,
+        "export --expression happiness -o " + obj + " --muscle-expressions " + fifo}) {
+    // `timeout`: a regression must fail the test, not hang it.
+    const CliRun r = run_with_timeout(args);
+    EXPECT_EQ(r.code, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(fifo + ": not a regular file"), std::string::npos) << args << "\n"
+                                                                            << r.err;
+  }
   EXPECT_FALSE(fs::exists(obj));
 }
 

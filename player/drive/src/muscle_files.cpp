@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -201,15 +202,39 @@ std::string fmt9(double v) {
   return ec == std::errc() ? std::string(b, p) : std::string("nan");
 }
 
-Result<std::string> read_file(const std::string& path) {
+// Checked before reading, as the face's texture and the high-level overrides are: a
+// regular file (not /dev/zero or a FIFO, which would be read until memory runs out) of at
+// most max_bytes.
+Result<std::string> read_file(const std::string& path, uint64_t max_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return make_error(ErrorKind::kIo,
+                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
+                      Location{path, -1, -1, -1, {}});
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec)
+    return make_error(ErrorKind::kIo, "cannot be read: " + ec.message(),
+                      Location{path, -1, -1, -1, {}});
+  if (size > max_bytes)
+    return make_error(ErrorKind::kLimitExceeded,
+                      std::to_string(size) + " bytes, more than the muscle file limit of " +
+                          std::to_string(max_bytes),
+                      Location{path, -1, -1, -1, {}});
   std::ifstream in(path, std::ios::binary);
   if (!in)
     return make_error(ErrorKind::kIo, "cannot open the file", Location{path, -1, -1, -1, {}});
-  std::ostringstream s;
-  s << in.rdbuf();
+  // At most max_bytes + 1 even if the file grew since it was measured.
+  std::string text(static_cast<size_t>(size) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad())
     return make_error(ErrorKind::kIo, "cannot read the file", Location{path, -1, -1, -1, {}});
-  return s.str();
+  text.resize(static_cast<size_t>(in.gcount()));
+  if (text.size() > max_bytes)
+    return make_error(ErrorKind::kLimitExceeded,
+                      "grew past the muscle file limit of " + std::to_string(max_bytes) +
+                          " bytes while it was read",
+                      Location{path, -1, -1, -1, {}});
+  return text;
 }
 
 bool looks_like_json(const std::string& text) {
@@ -473,8 +498,8 @@ std::string write_waters_muscles(const MuscleSet& set) {
 }
 
 Result<MuscleSet> load_muscle_set(const std::string& path, const MuscleSet& base,
-                                  const face::FaceModel& face) {
-  auto text = read_file(path);
+                                  const face::FaceModel& face, uint64_t max_bytes) {
+  auto text = read_file(path, max_bytes);
   if (!text) return text.error();
   if (looks_like_json(*text)) return parse_muscle_set_json(*text, base, face, path);
   auto w = parse_waters_muscles(*text, path);
@@ -622,8 +647,9 @@ std::string write_waters_expressions(const MuscleExpressions& e) {
   return out;
 }
 
-Result<MuscleExpressions> load_muscle_expressions(const std::string& path, const MuscleSet& set) {
-  auto text = read_file(path);
+Result<MuscleExpressions> load_muscle_expressions(const std::string& path, const MuscleSet& set,
+                                                  uint64_t max_bytes) {
+  auto text = read_file(path, max_bytes);
   if (!text) return text.error();
   if (looks_like_json(*text)) return parse_muscle_expressions_json(*text, set, path);
   return parse_waters_expressions(*text, set, path);
@@ -907,8 +933,9 @@ Result<MuscleAnimation> parse_muscle_animation_json(const std::string& text, con
 }
 
 Result<MuscleAnimation> load_muscle_animation(const std::string& path, const MuscleSet& set,
-                                              const MuscleExpressions& expressions, double fps) {
-  auto text = read_file(path);
+                                              const MuscleExpressions& expressions, double fps,
+                                              uint64_t max_bytes) {
+  auto text = read_file(path, max_bytes);
   if (!text) return text.error();
   const bool json_ext = path.size() >= 5 && iequal(path.substr(path.size() - 5), ".json");
   if (json_ext || looks_like_json(*text))

@@ -50,6 +50,7 @@
 // interpolated between the keyframes that have it (held before and after).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -61,6 +62,10 @@
 namespace m4face::drive {
 
 inline constexpr size_t kMaxMuscles = 1024;
+// The loaders' size limit (max_bytes): a muscle set, expressions or animation file larger
+// than this, or one that is not a regular file (a FIFO, /dev/zero), is refused before it
+// is read (kLimitExceeded, kIo), with the file's name.
+inline constexpr uint64_t kMaxMuscleFileBytes = uint64_t{64} << 20;
 
 // Muscle set JSON on top of `base`; `face` resolves feature-point-relative positions.
 Result<MuscleSet> parse_muscle_set_json(const std::string& text, const MuscleSet& base,
@@ -74,7 +79,8 @@ std::string write_waters_muscles(const MuscleSet& set);
 // else Waters' format. JSON overrides `base`; a Waters file replaces the muscles of the
 // same names and adds the others.
 Result<MuscleSet> load_muscle_set(const std::string& path, const MuscleSet& base,
-                                  const face::FaceModel& face);
+                                  const face::FaceModel& face,
+                                  uint64_t max_bytes = kMaxMuscleFileBytes);
 
 Result<MuscleExpressions> parse_muscle_expressions_json(const std::string& text,
                                                         const MuscleSet& set,
@@ -83,7 +89,8 @@ Result<MuscleExpressions> parse_waters_expressions(const std::string& text, cons
                                                    const std::string& file = "");
 std::string write_waters_expressions(const MuscleExpressions& e);
 // By content, like load_muscle_set.
-Result<MuscleExpressions> load_muscle_expressions(const std::string& path, const MuscleSet& set);
+Result<MuscleExpressions> load_muscle_expressions(const std::string& path, const MuscleSet& set,
+                                                  uint64_t max_bytes = kMaxMuscleFileBytes);
 
 // A keyframed muscle animation, resolved against a set and expressions.
 class MuscleAnimation {
@@ -112,7 +119,8 @@ Result<MuscleAnimation> parse_muscle_animation_json(const std::string& text, con
                                                     double fps, const std::string& file = "");
 // By extension (.json) or content ('{' first), else CSV.
 Result<MuscleAnimation> load_muscle_animation(const std::string& path, const MuscleSet& set,
-                                              const MuscleExpressions& expressions, double fps);
+                                              const MuscleExpressions& expressions, double fps,
+                                              uint64_t max_bytes = kMaxMuscleFileBytes);
 
 // "NAME:WEIGHT" (weight optional, default 1) into contractions: the name is an expression
 // or a muscle, case-insensitive. kUsage errors.
