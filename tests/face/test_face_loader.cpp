@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -209,6 +211,88 @@ TEST_F(FaceFiles, MeshFormatsThroughOpenMesh) {
   EXPECT_FLOAT_EQ(p->front().colors[5], 1.0f);
   EXPECT_FLOAT_EQ(p->front().colors[3], 1.0f);                 // alpha
   EXPECT_EQ(read_mesh_file(stl)->front().vertex_count(), 4u);  // STL corners are merged
+}
+
+// PLY and STL as OBJ: a non-finite coordinate or a face index that names no vertex is an
+// error naming the file and where (line:column in the text formats, the facet and byte
+// offset in binary STL). Before, OpenMesh loaded "nan" as it is (STL without a word) and
+// dropped a PLY face with only the warning "1The reader encountered invalid faces".
+TEST_F(FaceFiles, BadPlyAndStlValuesAreErrors) {
+  int files = 0;  // each case its own file: the cases are written before any is read
+  auto ply = [&](const std::string& body) {
+    return write("bad" + std::to_string(++files) + ".ply",
+                 "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                 "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                 "end_header\n" +
+                     body);
+  };
+  auto stl = [&](const std::string& v) {
+    return write("bad" + std::to_string(++files) + ".stl",
+                 "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex " + v +
+                     "\nvertex 0 1 0\nendloop\nendfacet\nendsolid q\n");
+  };
+  struct Case {
+    std::string path;
+    ErrorKind kind;
+    int64_t line, column;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {ply("0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"), ErrorKind::kInvalid, 11, 3,
+       "vertex 1 coordinate y 'nan' is not finite"},
+      {ply("0 0 0\n1 0 0\n0 1 -inf\n3 0 1 2\n"), ErrorKind::kInvalid, 12, 5,
+       "'-inf' is not finite"},
+      {ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), ErrorKind::kOutOfRange, 13, 7,
+       "face 0 uses vertex index 3; the file has 3 vertices"},
+      {ply("0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), ErrorKind::kOutOfRange, 13, 5, "vertex index -1"},
+      {ply("0 0 0\n1 0 0\n0 1 0\n3 0 999999 2\n"), ErrorKind::kOutOfRange, 13, 5,
+       "vertex index 999999"},
+      {ply("0 0 0\n1 0 0\n0 1 0\n3 0 1\n"), ErrorKind::kTruncated, 13, -1, "ends inside face 0"},
+      {stl("nan 0 0"), ErrorKind::kInvalid, 5, 8, "vertex coordinate 'nan' is not finite"},
+      {stl("1 inf 0"), ErrorKind::kInvalid, 5, 10, "'inf' is not finite"},
+  };
+  for (const Case& c : cases) {
+    auto m = read_mesh_file(c.path);
+    ASSERT_FALSE(m.ok()) << c.message;
+    SCOPED_TRACE(m.error().to_string());
+    EXPECT_EQ(m.error().kind, c.kind);
+    EXPECT_EQ(m.error().where.file, c.path);
+    EXPECT_EQ(m.error().where.line, c.line);
+    EXPECT_EQ(m.error().where.column, c.column);
+    EXPECT_NE(m.error().message.find(c.message), std::string::npos);
+  }
+  // Binary STL: 2 facets, the second's third vertex z is NaN.
+  std::string bin(80, ' ');
+  auto u32 = [&](uint32_t v) { bin.append(reinterpret_cast<const char*>(&v), 4); };
+  auto f32 = [&](float v) { bin.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  for (float v : {0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) f32(v);
+  bin.append(2, '\0');
+  for (float v : {0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f}) f32(v);
+  f32(std::nanf(""));
+  bin.append(2, '\0');
+  const std::string good_bin = [&] {
+    std::string g = bin;
+    const float zero = 0;
+    std::memcpy(g.data() + 84 + 50 + 44, &zero, 4);
+    return write("good_bin.stl", g);
+  }();
+  const std::string bad_bin = write("bad_bin.stl", bin);
+  auto m = read_mesh_file(bad_bin);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().kind, ErrorKind::kInvalid);
+  EXPECT_EQ(m.error().where.file, bad_bin);
+  EXPECT_EQ(m.error().where.bit, 8 * (84 + 50 + 44));
+  EXPECT_NE(m.error().message.find("facet 1 vertex 2 coordinate z is not finite"),
+            std::string::npos)
+      << m.error().to_string();
+  auto g = read_mesh_file(good_bin);
+  ASSERT_TRUE(g.ok()) << g.error().to_string();
+  EXPECT_EQ(g->front().triangles.size(), 6u);
+  // A good ASCII PLY still loads (MeshFormatsThroughOpenMesh has one with colours).
+  auto ok = read_mesh_file(ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  ASSERT_TRUE(ok.ok()) << ok.error().to_string();
+  EXPECT_EQ(ok->front().triangles.size(), 3u);
 }
 
 TEST_F(FaceFiles, GltfThroughAssimpWithVertexColoursAndUvs) {

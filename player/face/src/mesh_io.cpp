@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -135,6 +136,12 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
   m.positions.reserve(3 * nv);
   for (auto vh : mesh.vertices()) {
     const auto& p = mesh.point(vh);
+    // The text formats are checked with their lines before (check_obj, check_ply_ascii_body,
+    // check_stl); this catches binary PLY and whatever else OpenMesh reads as it is.
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      return file_error(
+          ErrorKind::kInvalid, path,
+          "vertex " + std::to_string(vh.idx()) + " has a coordinate that is not finite");
     m.positions.insert(m.positions.end(), {p[0], p[1], p[2]});
   }
   if (io_opt.check(OpenMesh::IO::Options::VertexColor)) {
@@ -553,6 +560,206 @@ Status check_ply(const std::string& path) {
                     Location{path, -1, -1, -1, {}});
 }
 
+// A body value of an ASCII PLY or STL file as a double, or nullopt when the whole token
+// is not a number ("nan" and "inf" are numbers here: finiteness is checked by the caller).
+std::optional<double> number_token(const std::string& token) {
+  char* end = nullptr;
+  const double x = std::strtod(token.c_str(), &end);
+  if (token.empty() || end != token.c_str() + token.size()) return std::nullopt;
+  return x;
+}
+
+// The body of an ASCII PLY file, after check_ply passed its header: OpenMesh reads a
+// vertex coordinate "nan" or "inf" as it is, and drops a face whose index names no vertex
+// with only a warning ("The reader encountered invalid faces"), which shifts nothing but
+// loses the face. Both are errors with the file, line and column here, as in OBJ. Values
+// are read as a stream of blank-separated tokens (an element may span lines). Binary
+// PLY files are checked after reading (finite positions, read_with_openmesh).
+Status check_ply_ascii_body(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  struct Property {
+    std::string name;
+    bool list = false;
+  };
+  struct Element {
+    std::string name;
+    long long count = 0;
+    std::vector<Property> properties;
+  };
+  std::vector<Element> elements;
+  std::string line;
+  int64_t line_no = 0;
+  bool ascii = false;
+  while (std::getline(f, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") break;
+    if (word == "format") {
+      std::string kind;
+      words >> kind;
+      ascii = kind == "ascii";
+    } else if (word == "element") {
+      Element e;
+      words >> e.name >> e.count;
+      elements.push_back(e);
+    } else if (word == "property" && !elements.empty()) {
+      Property prop;
+      std::string type;
+      words >> type;
+      prop.list = type == "list";
+      if (prop.list) words >> type >> type;
+      words >> prop.name;
+      elements.back().properties.push_back(prop);
+    }
+  }
+  if (!ascii) return {};
+  long long vertex_count = 0;
+  for (const Element& e : elements)
+    if (e.name == "vertex") vertex_count = e.count;
+
+  // The body's tokens, each with its line and column.
+  int64_t column = 0;
+  size_t pos = 0;
+  std::string token;
+  auto next = [&]() -> bool {
+    for (;;) {
+      while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r'))
+        ++pos;
+      if (pos < line.size()) {
+        const size_t start = pos;
+        while (pos < line.size() && line[pos] != ' ' && line[pos] != '\t' && line[pos] != '\r')
+          ++pos;
+        token = line.substr(start, pos - start);
+        column = static_cast<int64_t>(start) + 1;
+        return true;
+      }
+      if (!std::getline(f, line)) return false;
+      ++line_no;
+      pos = 0;
+    }
+  };
+  line.clear();
+  pos = 0;
+  auto at = [&](ErrorKind kind, const std::string& what) {
+    return make_error(kind, what, Location{path, line_no, column, -1, {}});
+  };
+  for (const Element& e : elements) {
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    for (long long i = 0; i < e.count; ++i) {
+      for (const Property& prop : e.properties) {
+        if (!next())
+          return make_error(ErrorKind::kTruncated,
+                            "the file ends inside " + e.name + " " + std::to_string(i) + " of " +
+                                std::to_string(e.count),
+                            Location{path, line_no, -1, -1, {}});
+        const auto v = number_token(token);
+        if (!v)
+          return at(ErrorKind::kSyntax, "expected a number for " + e.name + " " +
+                                            std::to_string(i) + " " + prop.name + ", found '" +
+                                            token.substr(0, 24) + "'");
+        if (is_vertex && !prop.list && (prop.name == "x" || prop.name == "y" || prop.name == "z") &&
+            !std::isfinite(*v))
+          return at(ErrorKind::kInvalid, "vertex " + std::to_string(i) + " coordinate " +
+                                             prop.name + " '" + token.substr(0, 24) +
+                                             "' is not finite");
+        if (!prop.list) continue;
+        if (*v < 0 || *v != std::floor(*v) || *v > 1e6)
+          return at(ErrorKind::kSyntax,
+                    "expected a list length, found '" + token.substr(0, 24) + "'");
+        const auto n = static_cast<long long>(*v);
+        const bool indices =
+            is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index");
+        for (long long k = 0; k < n; ++k) {
+          if (!next())
+            return make_error(ErrorKind::kTruncated,
+                              "the file ends inside " + e.name + " " + std::to_string(i) + " of " +
+                                  std::to_string(e.count),
+                              Location{path, line_no, -1, -1, {}});
+          const auto x = number_token(token);
+          if (!x)
+            return at(ErrorKind::kSyntax, "expected a number in " + e.name + " " +
+                                              std::to_string(i) + " " + prop.name + ", found '" +
+                                              token.substr(0, 24) + "'");
+          if (indices &&
+              (*x < 0 || *x != std::floor(*x) || *x >= static_cast<double>(vertex_count)))
+            return at(ErrorKind::kOutOfRange,
+                      "face " + std::to_string(i) + " uses vertex index " + token.substr(0, 24) +
+                          "; the file has " + std::to_string(vertex_count) +
+                          " vertices (indices 0 to " + std::to_string(vertex_count - 1) + ")");
+        }
+      }
+    }
+  }
+  if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+  return {};
+}
+
+// An STL file's vertex coordinates, before OpenMesh reads them: it takes "nan" and "inf"
+// (and their binary floats) as they are, without a word. ASCII STL: each "vertex x y z"
+// with its line and column. Binary STL (84 + 50 n bytes, as OpenMesh decides): each
+// facet's vertices, with the facet index and byte offset.
+Status check_stl(const std::string& path, uint64_t file_size) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  if (file_size >= 84) {
+    char head[84];
+    f.read(head, 84);
+    uint32_t count = 0;
+    std::memcpy(&count, head + 80, 4);  // little-endian, as the format (and this machine)
+    if (f && 84 + 50 * static_cast<uint64_t>(count) == file_size) {
+      char facet[50];
+      for (uint32_t i = 0; i < count && f.read(facet, 50); ++i)
+        for (int k = 3; k < 12; ++k) {  // after the normal: 3 vertices of 3 floats
+          float x = 0;
+          std::memcpy(&x, facet + 4 * k, 4);
+          if (!std::isfinite(x)) {
+            const int64_t byte = 84 + 50 * static_cast<int64_t>(i) + 4 * k;
+            return make_error(ErrorKind::kInvalid,
+                              "binary STL facet " + std::to_string(i) + " vertex " +
+                                  std::to_string(k / 3 - 1) + " coordinate " + "xyz"[k % 3] +
+                                  " is not finite (" + std::to_string(x) + ")",
+                              Location{path, -1, -1, 8 * byte, {}});
+          }
+        }
+      if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+      return {};
+    }
+    f.clear();
+    f.seekg(0);
+  }
+  std::string line;
+  for (int64_t line_no = 1; std::getline(f, line); ++line_no) {
+    size_t i = 0;
+    auto blank = [&](size_t k) {
+      return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r');
+    };
+    while (blank(i)) ++i;
+    if (line.compare(i, 6, "vertex") != 0 || !(i + 6 == line.size() || blank(i + 6))) continue;
+    size_t k = i + 6;
+    for (int c = 0; c < 3; ++c) {
+      while (blank(k)) ++k;
+      const size_t start = k;
+      while (k < line.size() && !blank(k)) ++k;
+      const std::string token = line.substr(start, k - start);
+      auto at = [&](ErrorKind kind, const std::string& what) {
+        return make_error(kind, what,
+                          Location{path, line_no, static_cast<int64_t>(start) + 1, -1, {}});
+      };
+      const auto v = number_token(token);
+      if (!v) return at(ErrorKind::kSyntax, "expected 3 numbers after 'vertex'");
+      if (!std::isfinite(*v))
+        return at(ErrorKind::kInvalid,
+                  "vertex coordinate '" + token.substr(0, 24) + "' is not finite");
+    }
+  }
+  if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+  return {};
+}
+
 // An OFF header, before OpenMesh reads it: OpenMesh 9.0's ASCII reader loops forever on a
 // file that ends after its "OFF" line (found by fuzz_mesh_loader) and loops over whatever
 // counts the file claims, so the header is checked first: "[ST][C][N][4][n]OFF" (binary
@@ -675,8 +882,12 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
                                                    : "not a COLLADA file: expected XML ('<')"),
                         Location{path, 1, 1, -1, {}});
   }
-  if (ext == ".ply")
+  if (ext == ".ply") {
     if (Status s = check_ply(path); !s.ok()) return s.error();
+    if (Status s = check_ply_ascii_body(path); !s.ok()) return s.error();
+  }
+  if (ext == ".stl")
+    if (Status s = check_stl(path, file_size); !s.ok()) return s.error();
   if (ext == ".off")
     if (Status s = check_off(path, options); !s.ok()) return s.error();
   Result<std::vector<MeshData>> meshes = std::vector<MeshData>{};
