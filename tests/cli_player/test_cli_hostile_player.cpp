@@ -164,6 +164,47 @@ TEST_F(CliHostilePlayer, SizeLimitsAreCheckedBeforeReading) {
   EXPECT_FALSE(fs::exists(path("p.obj")));
 }
 
+// The side files that were still read whole: a --background picture (a FIFO or /dev/zero
+// ended in "internal error: std::bad_alloc"), a convert --mapping file and a capture. Each
+// is checked before reading: a FIFO that no writer ever opens (a read would block until
+// the timeout) is "not a regular file", and a sparse 3 GB file is past the limit.
+TEST_F(CliHostilePlayer, SideFilesAreCheckedBeforeReading) {
+  const std::string limit = "ulimit -v 1500000; timeout 60";
+  const std::string fifo = path("side.fifo");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  write_synthetic_fap(path("talk.fap"), 3);
+  const std::string big_png = file("big.png", ""), big_json = file("big.json", "");
+  const std::string big_csv = file("big.csv", "");
+  for (const std::string& big : {big_png, big_json, big_csv})
+    fs::resize_file(big, uintmax_t{3} << 30);  // sparse: no disk used
+  struct Case {
+    std::string args, message;
+  };
+  const std::string render = "render " + quote(path("talk.fap")) + " --size 64x48 --quiet -o " +
+                             quote(path("x.mp4")) + " --background ";
+  const std::string convert =
+      "convert " + quote(path("talk.fap")) + " -o " + quote(path("x.csv")) + " --mapping ";
+  const std::vector<Case> cases = {
+      {render + quote(fifo), fifo + ": not a regular file"},
+      {render + quote(big_png),
+       big_png + ": 3221225472 bytes, more than the --background picture limit"},
+      {convert + quote(fifo), fifo + ": not a regular file"},
+      {convert + quote(big_json),
+       big_json + ": 3221225472 bytes, more than the --mapping file limit"},
+      {"convert " + quote(big_csv) + " -o " + quote(path("x.fap")),
+       big_csv + ": 3221225472 bytes, more than the capture limit"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    Ran r = run(c.args, "", limit);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(path("x.mp4")));
+  EXPECT_FALSE(fs::exists(path("x.csv")));
+  EXPECT_FALSE(fs::exists(path("x.fap")));
+}
+
 // Non-finite OBJ coordinates and face indices that name no vertex are errors with the
 // file, line and column (OpenMesh would skip the line, shifting every later vertex, or
 // drop the face).

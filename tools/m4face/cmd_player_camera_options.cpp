@@ -3,6 +3,9 @@
 #include <cmath>
 #include <filesystem>
 
+#include "cmd_player_common.h"
+#include "m4face/face/mesh_io.h"
+
 namespace m4face::cli {
 
 void add_camera_options(CLI::App& sub, CameraOptions& o, const std::string& camera_name) {
@@ -69,6 +72,12 @@ Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw,
   if (o.background[0] == '#')
     return make_error(ErrorKind::kUsage,
                       "--background: '" + o.background + "' is not a #RRGGBB colour");
+  // Checked before render::read_png reads it whole (/dev/zero ended in std::bad_alloc),
+  // with the face textures' limit.
+  if (Status s = check_side_file(o.background, face::MeshReadOptions{}.max_texture_bytes,
+                                 "--background picture");
+      !s.ok())
+    return s.error();
   auto image = render::read_png(o.background);
   if (!image.ok()) return image.error();
   picture = std::move(*image);

@@ -20,6 +20,23 @@
 
 namespace m4face::cli {
 
+Status check_side_file(const std::string& path, uint64_t max_bytes, const std::string& what) {
+  std::error_code ec;
+  const Location where{path, -1, -1, -1, {}};
+  if (!std::filesystem::is_regular_file(path, ec))
+    return make_error(ErrorKind::kIo,
+                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
+                      where);
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return make_error(ErrorKind::kIo, "cannot be read: " + ec.message(), where);
+  if (size > max_bytes)
+    return make_error(ErrorKind::kLimitExceeded,
+                      std::to_string(size) + " bytes, more than the " + what + " limit of " +
+                          std::to_string(max_bytes),
+                      where);
+  return {};
+}
+
 Result<StreamInput> StreamInput::open(const std::string& name, int64_t max_bytes) {
   int in = STDIN_FILENO;
   if (name != "-") {

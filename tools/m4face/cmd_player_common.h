@@ -41,6 +41,12 @@ class StreamInput {
   bool temporary_ = false;
 };
 
+// A side file named by an option (--background, --mapping, a capture), checked before it
+// is read whole: a regular file (kIo "not a regular file" for a FIFO or /dev/zero, which
+// would be read until memory ran out; "no such file") of at most max_bytes
+// (kLimitExceeded, naming `what` and the limit). The errors carry the path.
+Status check_side_file(const std::string& path, uint64_t max_bytes, const std::string& what);
+
 // Where the deformer's coefficient cache goes (deform::DeformSettings::cache_dir):
 // `option` (--cache-dir) when given, else $M4FACE_CACHE_DIR, else $XDG_CACHE_HOME/m4face
 // (when absolute, as the XDG spec says), else $HOME/.cache/m4face; empty (no cache) when

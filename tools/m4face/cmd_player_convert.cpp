@@ -23,6 +23,9 @@
 namespace m4face::cli {
 namespace {
 
+// The largest --mapping file read (a full mapping is a few KiB).
+constexpr uint64_t kMaxMappingBytes = uint64_t{4} << 20;
+
 constexpr const char* kCmd = "convert";
 
 struct Options {
@@ -117,6 +120,9 @@ int run(const Options& o) {
   };
   interop::ArkitMapping mapping = interop::ArkitMapping::standard();
   if (!o.mapping.empty()) {
+    // Checked before load_overrides reads it whole (/dev/zero was read until memory ran out).
+    if (Status s = check_side_file(o.mapping, kMaxMappingBytes, "--mapping file"); !s.ok())
+      return fail(kCmd, s.error().to_string());
     auto m = interop::ArkitMapping::load_overrides(o.mapping, mapping);
     if (!m.ok()) return fail(kCmd, m.error().to_string());
     mapping = *m;
@@ -138,6 +144,11 @@ int run(const Options& o) {
     interop::CaptureReadSettings cs;
     cs.fps = o.fps;
     cs.warn = warn;
+    // The capture is read whole: its size is checked first (a FIFO or stdin was copied
+    // by StreamInput, within its own limit; a regular file is checked here).
+    if (Status s = check_side_file(input->path(), static_cast<uint64_t>(cs.max_bytes), "capture");
+        !s.ok())
+      return fail(kCmd, input->rename(s.error()).to_string());
     auto cap = interop::read_capture(input->path(), cs);
     if (!cap.ok()) return fail(kCmd, input->rename(cap.error()).to_string());
     if (to == "csv") {  // capture -> capture: rewritten in the canonical column order
