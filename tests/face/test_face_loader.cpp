@@ -215,7 +215,7 @@ TEST_F(FaceFiles, MeshFormatsThroughOpenMesh) {
 
 // PLY and STL as OBJ: a non-finite coordinate or a face index that names no vertex is an
 // error naming the file and where (line:column in the text formats, the facet and byte
-// offset in binary STL). Before, OpenMesh loaded "nan" as it is (STL without a word) and
+// offset in binary STL and PLY). Before, OpenMesh loaded "nan" as it is (STL without a word) and
 // dropped a PLY face with only the warning "1The reader encountered invalid faces".
 TEST_F(FaceFiles, BadPlyAndStlValuesAreErrors) {
   int files = 0;  // each case its own file: the cases are written before any is read
@@ -289,6 +289,36 @@ TEST_F(FaceFiles, BadPlyAndStlValuesAreErrors) {
   auto g = read_mesh_file(good_bin);
   ASSERT_TRUE(g.ok()) << g.error().to_string();
   EXPECT_EQ(g->front().triangles.size(), 6u);
+  // Binary PLY: the same checks, placed by byte offset.
+  auto binary_ply = [&](float y1, int32_t last) {
+    std::string b =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    const size_t header = b.size();
+    for (float v : {0.f, 0.f, 0.f, 1.f, y1, 0.f, 0.f, 1.f, 0.f})
+      b.append(reinterpret_cast<const char*>(&v), 4);
+    b += '\3';
+    for (int32_t i : {0, 1, last}) b.append(reinterpret_cast<const char*>(&i), 4);
+    return std::pair{write("bin" + std::to_string(++files) + ".ply", b), int64_t(header)};
+  };
+  {
+    const auto [nan_ply, header] = binary_ply(std::nanf(""), 2);
+    auto n = read_mesh_file(nan_ply);
+    ASSERT_FALSE(n.ok());
+    EXPECT_EQ(n.error().kind, ErrorKind::kInvalid);
+    EXPECT_EQ(n.error().where.bit, 8 * (header + 16)) << n.error().to_string();
+    EXPECT_NE(n.error().message.find("vertex 1 coordinate y"), std::string::npos);
+    const auto [idx_ply, header2] = binary_ply(0, 3);
+    auto i = read_mesh_file(idx_ply);
+    ASSERT_FALSE(i.ok());
+    EXPECT_EQ(i.error().kind, ErrorKind::kOutOfRange);
+    EXPECT_EQ(i.error().where.bit, 8 * (header2 + 36 + 1 + 8)) << i.error().to_string();
+    EXPECT_NE(i.error().message.find("face 0 uses vertex index 3"), std::string::npos);
+    auto good = read_mesh_file(binary_ply(0, 2).first);
+    ASSERT_TRUE(good.ok()) << good.error().to_string();
+    EXPECT_EQ(good->front().triangles.size(), 3u);
+  }
   // A good ASCII PLY still loads (MeshFormatsThroughOpenMesh has one with colours).
   auto ok = read_mesh_file(ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
   ASSERT_TRUE(ok.ok()) << ok.error().to_string();

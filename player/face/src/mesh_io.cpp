@@ -136,8 +136,8 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
   m.positions.reserve(3 * nv);
   for (auto vh : mesh.vertices()) {
     const auto& p = mesh.point(vh);
-    // The text formats are checked with their lines before (check_obj, check_ply_ascii_body,
-    // check_stl); this catches binary PLY and whatever else OpenMesh reads as it is.
+    // OBJ, PLY and STL are checked with their places before (check_obj, check_ply_body,
+    // check_stl); this catches whatever else OpenMesh reads as it is (binary OFF).
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       return file_error(
           ErrorKind::kInvalid, path,
@@ -569,17 +569,17 @@ std::optional<double> number_token(const std::string& token) {
   return x;
 }
 
-// The body of an ASCII PLY file, after check_ply passed its header: OpenMesh reads a
+// The body of a PLY file, after check_ply passed its header: OpenMesh reads a
 // vertex coordinate "nan" or "inf" as it is, and drops a face whose index names no vertex
 // with only a warning ("The reader encountered invalid faces"), which shifts nothing but
 // loses the face. Both are errors with the file, line and column here, as in OBJ. Values
-// are read as a stream of blank-separated tokens (an element may span lines). Binary
-// PLY files are checked after reading (finite positions, read_with_openmesh).
-Status check_ply_ascii_body(const std::string& path) {
+// are read as a stream of blank-separated tokens (an element may span lines); binary
+// values by the header's types, their place given as a byte offset.
+Status check_ply_body(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   struct Property {
-    std::string name;
+    std::string name, type, count_type;  // type: the list's item type for a list
     bool list = false;
   };
   struct Element {
@@ -590,7 +590,7 @@ Status check_ply_ascii_body(const std::string& path) {
   std::vector<Element> elements;
   std::string line;
   int64_t line_no = 0;
-  bool ascii = false;
+  std::string format;
   while (std::getline(f, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -599,33 +599,73 @@ Status check_ply_ascii_body(const std::string& path) {
     words >> word;
     if (word == "end_header") break;
     if (word == "format") {
-      std::string kind;
-      words >> kind;
-      ascii = kind == "ascii";
+      words >> format;
     } else if (word == "element") {
       Element e;
       words >> e.name >> e.count;
       elements.push_back(e);
     } else if (word == "property" && !elements.empty()) {
       Property prop;
-      std::string type;
-      words >> type;
-      prop.list = type == "list";
-      if (prop.list) words >> type >> type;
+      words >> prop.type;
+      prop.list = prop.type == "list";
+      if (prop.list) words >> prop.count_type >> prop.type;
       words >> prop.name;
       elements.back().properties.push_back(prop);
     }
   }
-  if (!ascii) return {};
+  const bool ascii = format == "ascii", big = format == "binary_big_endian";
+  if (!ascii && !big && format != "binary_little_endian") return {};
   long long vertex_count = 0;
   for (const Element& e : elements)
     if (e.name == "vertex") vertex_count = e.count;
 
-  // The body's tokens, each with its line and column.
-  int64_t column = 0;
-  size_t pos = 0;
+  // The body's values: ASCII tokens with their line and column, or binary values of the
+  // header's types with their byte offset.
+  enum class Got { kValue, kEnd, kNotANumber };
+  double value = 0;
   std::string token;
-  auto next = [&]() -> bool {
+  int64_t column = 0, offset = ascii ? 0 : static_cast<int64_t>(f.tellg()), at_offset = 0;
+  size_t pos = 0;
+  line.clear();
+  auto type_size = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "double" || t == "float64") return 8;
+    return 4;  // int, uint, float and their sized names (check_ply allowed no others)
+  };
+  auto next = [&](const std::string& type) -> Got {
+    if (!ascii) {
+      const int size = type_size(type);
+      unsigned char b[8] = {};
+      if (!f.read(reinterpret_cast<char*>(b), size)) return Got::kEnd;
+      at_offset = offset;
+      offset += size;
+      if (big) std::reverse(b, b + size);
+      auto get = [&](auto v) {
+        std::memcpy(&v, b, sizeof v);
+        return static_cast<double>(v);
+      };
+      if (type == "char" || type == "int8")
+        value = get(int8_t{});
+      else if (type == "uchar" || type == "uint8")
+        value = get(uint8_t{});
+      else if (type == "short" || type == "int16")
+        value = get(int16_t{});
+      else if (type == "ushort" || type == "uint16")
+        value = get(uint16_t{});
+      else if (type == "int" || type == "int32")
+        value = get(int32_t{});
+      else if (type == "uint" || type == "uint32")
+        value = get(uint32_t{});
+      else if (type == "double" || type == "float64")
+        value = get(double{});
+      else
+        value = get(float{});
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.9g", value);
+      token = buf;
+      return Got::kValue;
+    }
     for (;;) {
       while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r'))
         ++pos;
@@ -635,57 +675,56 @@ Status check_ply_ascii_body(const std::string& path) {
           ++pos;
         token = line.substr(start, pos - start);
         column = static_cast<int64_t>(start) + 1;
-        return true;
+        const auto v = number_token(token);
+        if (!v) return Got::kNotANumber;
+        value = *v;
+        return Got::kValue;
       }
-      if (!std::getline(f, line)) return false;
+      if (!std::getline(f, line)) return Got::kEnd;
       ++line_no;
       pos = 0;
     }
   };
-  line.clear();
-  pos = 0;
   auto at = [&](ErrorKind kind, const std::string& what) {
-    return make_error(kind, what, Location{path, line_no, column, -1, {}});
+    return make_error(kind, what,
+                      ascii ? Location{path, line_no, column, -1, {}}
+                            : Location{path, -1, -1, 8 * at_offset, {}});
   };
   for (const Element& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     for (long long i = 0; i < e.count; ++i) {
+      const std::string which = e.name + " " + std::to_string(i);
+      auto value_of = [&](const std::string& type, const std::string& what) -> Status {
+        const Got got = next(type);
+        if (got == Got::kEnd)
+          return make_error(
+              ErrorKind::kTruncated,
+              "the file ends inside " + which + " of " + std::to_string(e.count),
+              ascii ? Location{path, line_no, -1, -1, {}} : Location{path, -1, -1, 8 * offset, {}});
+        if (got == Got::kNotANumber)
+          return at(ErrorKind::kSyntax, "expected a number for " + which + " " + what +
+                                            ", found '" + token.substr(0, 24) + "'");
+        return {};
+      };
       for (const Property& prop : e.properties) {
-        if (!next())
-          return make_error(ErrorKind::kTruncated,
-                            "the file ends inside " + e.name + " " + std::to_string(i) + " of " +
-                                std::to_string(e.count),
-                            Location{path, line_no, -1, -1, {}});
-        const auto v = number_token(token);
-        if (!v)
-          return at(ErrorKind::kSyntax, "expected a number for " + e.name + " " +
-                                            std::to_string(i) + " " + prop.name + ", found '" +
-                                            token.substr(0, 24) + "'");
+        if (Status st = value_of(prop.list ? prop.count_type : prop.type, prop.name); !st.ok())
+          return st;
         if (is_vertex && !prop.list && (prop.name == "x" || prop.name == "y" || prop.name == "z") &&
-            !std::isfinite(*v))
+            !std::isfinite(value))
           return at(ErrorKind::kInvalid, "vertex " + std::to_string(i) + " coordinate " +
                                              prop.name + " '" + token.substr(0, 24) +
                                              "' is not finite");
         if (!prop.list) continue;
-        if (*v < 0 || *v != std::floor(*v) || *v > 1e6)
-          return at(ErrorKind::kSyntax,
-                    "expected a list length, found '" + token.substr(0, 24) + "'");
-        const auto n = static_cast<long long>(*v);
+        if (value < 0 || value != std::floor(value) || value > 1e6)
+          return at(ErrorKind::kSyntax, "expected a list length for " + which + ", found '" +
+                                            token.substr(0, 24) + "'");
+        const auto n = static_cast<long long>(value);
         const bool indices =
             is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index");
         for (long long k = 0; k < n; ++k) {
-          if (!next())
-            return make_error(ErrorKind::kTruncated,
-                              "the file ends inside " + e.name + " " + std::to_string(i) + " of " +
-                                  std::to_string(e.count),
-                              Location{path, line_no, -1, -1, {}});
-          const auto x = number_token(token);
-          if (!x)
-            return at(ErrorKind::kSyntax, "expected a number in " + e.name + " " +
-                                              std::to_string(i) + " " + prop.name + ", found '" +
-                                              token.substr(0, 24) + "'");
-          if (indices &&
-              (*x < 0 || *x != std::floor(*x) || *x >= static_cast<double>(vertex_count)))
+          if (Status st = value_of(prop.type, prop.name); !st.ok()) return st;
+          if (indices && (value < 0 || value != std::floor(value) ||
+                          value >= static_cast<double>(vertex_count)))
             return at(ErrorKind::kOutOfRange,
                       "face " + std::to_string(i) + " uses vertex index " + token.substr(0, 24) +
                           "; the file has " + std::to_string(vertex_count) +
@@ -884,7 +923,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
   }
   if (ext == ".ply") {
     if (Status s = check_ply(path); !s.ok()) return s.error();
-    if (Status s = check_ply_ascii_body(path); !s.ok()) return s.error();
+    if (Status s = check_ply_body(path); !s.ok()) return s.error();
   }
   if (ext == ".stl")
     if (Status s = check_stl(path, file_size); !s.ok()) return s.error();
