@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -135,6 +136,12 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
   m.positions.reserve(3 * nv);
   for (auto vh : mesh.vertices()) {
     const auto& p = mesh.point(vh);
+    // OBJ, PLY and STL are checked with their places before (check_obj, check_ply_body,
+    // check_stl); this catches whatever else OpenMesh reads as it is (binary OFF).
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      return file_error(
+          ErrorKind::kInvalid, path,
+          "vertex " + std::to_string(vh.idx()) + " has a coordinate that is not finite");
     m.positions.insert(m.positions.end(), {p[0], p[1], p[2]});
   }
   if (io_opt.check(OpenMesh::IO::Options::VertexColor)) {
@@ -553,6 +560,245 @@ Status check_ply(const std::string& path) {
                     Location{path, -1, -1, -1, {}});
 }
 
+// A body value of an ASCII PLY or STL file as a double, or nullopt when the whole token
+// is not a number ("nan" and "inf" are numbers here: finiteness is checked by the caller).
+std::optional<double> number_token(const std::string& token) {
+  char* end = nullptr;
+  const double x = std::strtod(token.c_str(), &end);
+  if (token.empty() || end != token.c_str() + token.size()) return std::nullopt;
+  return x;
+}
+
+// The body of a PLY file, after check_ply passed its header: OpenMesh reads a
+// vertex coordinate "nan" or "inf" as it is, and drops a face whose index names no vertex
+// with only a warning ("The reader encountered invalid faces"), which shifts nothing but
+// loses the face. Both are errors with the file, line and column here, as in OBJ. Values
+// are read as a stream of blank-separated tokens (an element may span lines); binary
+// values by the header's types, their place given as a byte offset.
+Status check_ply_body(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  struct Property {
+    std::string name, type, count_type;  // type: the list's item type for a list
+    bool list = false;
+  };
+  struct Element {
+    std::string name;
+    long long count = 0;
+    std::vector<Property> properties;
+  };
+  std::vector<Element> elements;
+  std::string line;
+  int64_t line_no = 0;
+  std::string format;
+  while (std::getline(f, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") break;
+    if (word == "format") {
+      words >> format;
+    } else if (word == "element") {
+      Element e;
+      words >> e.name >> e.count;
+      elements.push_back(e);
+    } else if (word == "property" && !elements.empty()) {
+      Property prop;
+      words >> prop.type;
+      prop.list = prop.type == "list";
+      if (prop.list) words >> prop.count_type >> prop.type;
+      words >> prop.name;
+      elements.back().properties.push_back(prop);
+    }
+  }
+  const bool ascii = format == "ascii", big = format == "binary_big_endian";
+  if (!ascii && !big && format != "binary_little_endian") return {};
+  long long vertex_count = 0;
+  for (const Element& e : elements)
+    if (e.name == "vertex") vertex_count = e.count;
+
+  // The body's values: ASCII tokens with their line and column, or binary values of the
+  // header's types with their byte offset.
+  enum class Got { kValue, kEnd, kNotANumber };
+  double value = 0;
+  std::string token;
+  int64_t column = 0, offset = ascii ? 0 : static_cast<int64_t>(f.tellg()), at_offset = 0;
+  size_t pos = 0;
+  line.clear();
+  auto type_size = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "double" || t == "float64") return 8;
+    return 4;  // int, uint, float and their sized names (check_ply allowed no others)
+  };
+  auto next = [&](const std::string& type) -> Got {
+    if (!ascii) {
+      const int size = type_size(type);
+      unsigned char b[8] = {};
+      if (!f.read(reinterpret_cast<char*>(b), size)) return Got::kEnd;
+      at_offset = offset;
+      offset += size;
+      if (big) std::reverse(b, b + size);
+      auto get = [&](auto v) {
+        std::memcpy(&v, b, sizeof v);
+        return static_cast<double>(v);
+      };
+      if (type == "char" || type == "int8")
+        value = get(int8_t{});
+      else if (type == "uchar" || type == "uint8")
+        value = get(uint8_t{});
+      else if (type == "short" || type == "int16")
+        value = get(int16_t{});
+      else if (type == "ushort" || type == "uint16")
+        value = get(uint16_t{});
+      else if (type == "int" || type == "int32")
+        value = get(int32_t{});
+      else if (type == "uint" || type == "uint32")
+        value = get(uint32_t{});
+      else if (type == "double" || type == "float64")
+        value = get(double{});
+      else
+        value = get(float{});
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.9g", value);
+      token = buf;
+      return Got::kValue;
+    }
+    for (;;) {
+      while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r'))
+        ++pos;
+      if (pos < line.size()) {
+        const size_t start = pos;
+        while (pos < line.size() && line[pos] != ' ' && line[pos] != '\t' && line[pos] != '\r')
+          ++pos;
+        token = line.substr(start, pos - start);
+        column = static_cast<int64_t>(start) + 1;
+        const auto v = number_token(token);
+        if (!v) return Got::kNotANumber;
+        value = *v;
+        return Got::kValue;
+      }
+      if (!std::getline(f, line)) return Got::kEnd;
+      ++line_no;
+      pos = 0;
+    }
+  };
+  auto at = [&](ErrorKind kind, const std::string& what) {
+    return make_error(kind, what,
+                      ascii ? Location{path, line_no, column, -1, {}}
+                            : Location{path, -1, -1, 8 * at_offset, {}});
+  };
+  for (const Element& e : elements) {
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    for (long long i = 0; i < e.count; ++i) {
+      const std::string which = e.name + " " + std::to_string(i);
+      auto value_of = [&](const std::string& type, const std::string& what) -> Status {
+        const Got got = next(type);
+        if (got == Got::kEnd)
+          return make_error(
+              ErrorKind::kTruncated,
+              "the file ends inside " + which + " of " + std::to_string(e.count),
+              ascii ? Location{path, line_no, -1, -1, {}} : Location{path, -1, -1, 8 * offset, {}});
+        if (got == Got::kNotANumber)
+          return at(ErrorKind::kSyntax, "expected a number for " + which + " " + what +
+                                            ", found '" + token.substr(0, 24) + "'");
+        return {};
+      };
+      for (const Property& prop : e.properties) {
+        if (Status st = value_of(prop.list ? prop.count_type : prop.type, prop.name); !st.ok())
+          return st;
+        if (is_vertex && !prop.list && (prop.name == "x" || prop.name == "y" || prop.name == "z") &&
+            !std::isfinite(value))
+          return at(ErrorKind::kInvalid, "vertex " + std::to_string(i) + " coordinate " +
+                                             prop.name + " '" + token.substr(0, 24) +
+                                             "' is not finite");
+        if (!prop.list) continue;
+        if (value < 0 || value != std::floor(value) || value > 1e6)
+          return at(ErrorKind::kSyntax, "expected a list length for " + which + ", found '" +
+                                            token.substr(0, 24) + "'");
+        const auto n = static_cast<long long>(value);
+        const bool indices =
+            is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index");
+        for (long long k = 0; k < n; ++k) {
+          if (Status st = value_of(prop.type, prop.name); !st.ok()) return st;
+          if (indices && (value < 0 || value != std::floor(value) ||
+                          value >= static_cast<double>(vertex_count)))
+            return at(ErrorKind::kOutOfRange,
+                      "face " + std::to_string(i) + " uses vertex index " + token.substr(0, 24) +
+                          "; the file has " + std::to_string(vertex_count) +
+                          " vertices (indices 0 to " + std::to_string(vertex_count - 1) + ")");
+        }
+      }
+    }
+  }
+  if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+  return {};
+}
+
+// An STL file's vertex coordinates, before OpenMesh reads them: it takes "nan" and "inf"
+// (and their binary floats) as they are, without a word. ASCII STL: each "vertex x y z"
+// with its line and column. Binary STL (84 + 50 n bytes, as OpenMesh decides): each
+// facet's vertices, with the facet index and byte offset.
+Status check_stl(const std::string& path, uint64_t file_size) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
+  if (file_size >= 84) {
+    char head[84];
+    f.read(head, 84);
+    uint32_t count = 0;
+    std::memcpy(&count, head + 80, 4);  // little-endian, as the format (and this machine)
+    if (f && 84 + 50 * static_cast<uint64_t>(count) == file_size) {
+      char facet[50];
+      for (uint32_t i = 0; i < count && f.read(facet, 50); ++i)
+        for (int k = 3; k < 12; ++k) {  // after the normal: 3 vertices of 3 floats
+          float x = 0;
+          std::memcpy(&x, facet + 4 * k, 4);
+          if (!std::isfinite(x)) {
+            const int64_t byte = 84 + 50 * static_cast<int64_t>(i) + 4 * k;
+            return make_error(ErrorKind::kInvalid,
+                              "binary STL facet " + std::to_string(i) + " vertex " +
+                                  std::to_string(k / 3 - 1) + " coordinate " + "xyz"[k % 3] +
+                                  " is not finite (" + std::to_string(x) + ")",
+                              Location{path, -1, -1, 8 * byte, {}});
+          }
+        }
+      if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+      return {};
+    }
+    f.clear();
+    f.seekg(0);
+  }
+  std::string line;
+  for (int64_t line_no = 1; std::getline(f, line); ++line_no) {
+    size_t i = 0;
+    auto blank = [&](size_t k) {
+      return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r');
+    };
+    while (blank(i)) ++i;
+    if (line.compare(i, 6, "vertex") != 0 || !(i + 6 == line.size() || blank(i + 6))) continue;
+    size_t k = i + 6;
+    for (int c = 0; c < 3; ++c) {
+      while (blank(k)) ++k;
+      const size_t start = k;
+      while (k < line.size() && !blank(k)) ++k;
+      const std::string token = line.substr(start, k - start);
+      auto at = [&](ErrorKind kind, const std::string& what) {
+        return make_error(kind, what,
+                          Location{path, line_no, static_cast<int64_t>(start) + 1, -1, {}});
+      };
+      const auto v = number_token(token);
+      if (!v) return at(ErrorKind::kSyntax, "expected 3 numbers after 'vertex'");
+      if (!std::isfinite(*v))
+        return at(ErrorKind::kInvalid,
+                  "vertex coordinate '" + token.substr(0, 24) + "' is not finite");
+    }
+  }
+  if (f.bad()) return file_error(ErrorKind::kIo, path, "read error");
+  return {};
+}
+
 // An OFF header, before OpenMesh reads it: OpenMesh 9.0's ASCII reader loops forever on a
 // file that ends after its "OFF" line (found by fuzz_mesh_loader) and loops over whatever
 // counts the file claims, so the header is checked first: "[ST][C][N][4][n]OFF" (binary
@@ -675,8 +921,12 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
                                                    : "not a COLLADA file: expected XML ('<')"),
                         Location{path, 1, 1, -1, {}});
   }
-  if (ext == ".ply")
+  if (ext == ".ply") {
     if (Status s = check_ply(path); !s.ok()) return s.error();
+    if (Status s = check_ply_body(path); !s.ok()) return s.error();
+  }
+  if (ext == ".stl")
+    if (Status s = check_stl(path, file_size); !s.ok()) return s.error();
   if (ext == ".off")
     if (Status s = check_off(path, options); !s.ok()) return s.error();
   Result<std::vector<MeshData>> meshes = std::vector<MeshData>{};
