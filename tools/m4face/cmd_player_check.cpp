@@ -51,8 +51,10 @@ RunFn add_check(CLI::App& sub) {
   sub.add_option("--tolerance-rotation", o->rotation_tolerance,
                  "relative rotation-angle tolerance (default 0.01)")
       ->check(fraction("--tolerance-rotation"));
-  sub.add_option("--tolerance-leak", o->leak_tolerance,
-                 "locality: allowed motion outside the FAP's regions, relative (default 0.01)")
+  sub.add_option(
+         "--tolerance-leak", o->leak_tolerance,
+         "locality: allowed motion outside the FAP's regions, relative (default 0.01); also the "
+         "share of the feature point's motion a vertex needs to be judged by continuity")
       ->check(fraction("--tolerance-leak"));
   sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
   sub.add_flag("--quiet", o->quiet, "no progress output");
