@@ -244,11 +244,11 @@ TEST(CompleteFace, TeethAndTongueSitBehindTheLipsSizedByTheMouth) {
   EXPECT_LT(up.hi[0], 0.75 * mw);
   EXPECT_NEAR(up.hi[0], -up.lo[0], 0.02 * mw);
   // The upper crowns' edges just below the slit, roots above it; the lower edges at most a
-  // quarter of MNS0 over it (behind the upper teeth: an overbite), the roots below.
+  // tenth of MNS0 over it (behind the upper teeth: an overbite), the roots below.
   EXPECT_LT(up.lo[1], y_slit);
   EXPECT_GT(up.lo[1], y_slit - 0.3 * mns);
   EXPECT_GT(up.hi[1], y_slit + 0.3 * mns);
-  EXPECT_LT(lo.hi[1], y_slit + 0.25 * mns);
+  EXPECT_LT(lo.hi[1], y_slit + 0.1 * mns);
   EXPECT_LT(lo.lo[1], y_slit - 0.3 * mns);
   // Feature points on them.
   for (const char* n : {"9.8", "9.10"})
