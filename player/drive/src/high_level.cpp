@@ -160,11 +160,14 @@ HighLevelTable build() {
                            {"depress_chin", 150}, {"raise_b_midlip_o", 60}});
   // 3 anger: "inner eyebrows pulled downward and together, eyes wide open, lips pressed".
   // Brows lowered and drawn together (AU4), upper lids raised (AU5), lower lids tensed
-  // (AU7), lips pressed (AU24), nostrils flared.
-  t.expressions[3] = make({{"raise_l_i_eyebrow", -250}, {"raise_r_i_eyebrow", -250},
-                           {"raise_l_m_eyebrow", -150}, {"raise_r_m_eyebrow", -150},
-                           {"raise_l_o_eyebrow", -50}, {"raise_r_o_eyebrow", -50},
-                           {"squeeze_l_eyebrow", 200}, {"squeeze_r_eyebrow", 200},
+  // (AU7), lips pressed (AU24), nostrils flared. The inner brows come down about 8 mm and
+  // 4.6 mm toward the midline on the default head (ENS0 50 mm, ES0 59 mm), as far as a
+  // frown goes: at -250 ENS and 200 ES (12 mm each way, the inner ends 4 mm from the
+  // midline, 15 mm at rest) the brows and the skin between them were torn and folded.
+  t.expressions[3] = make({{"raise_l_i_eyebrow", -170}, {"raise_r_i_eyebrow", -170},
+                           {"raise_l_m_eyebrow", -100}, {"raise_r_m_eyebrow", -100},
+                           {"raise_l_o_eyebrow", -40}, {"raise_r_o_eyebrow", -40},
+                           {"squeeze_l_eyebrow", 80}, {"squeeze_r_eyebrow", 80},
                            {"close_t_l_eyelid", -200}, {"close_t_r_eyelid", -200},
                            {"close_b_l_eyelid", 100}, {"close_b_r_eyelid", 100},
                            {"lower_t_midlip", 50}, {"raise_b_midlip", 50},
