@@ -160,7 +160,11 @@ void main() {
   // A clear cornea (alpha 0) is wet and smooth: a small crisp dot, 3 s^320 (one more
   // product), rather than the broad saturated 8 s^160 of the opaque parts around it.
   lobe = mix(3.0 * s160 * s160, lobe, albedo.a);
-  float ks = dot(n, key) > 0.0 ? lobe * u_material.x : 0.0;
+  // A vertex colour darker than white stands for light the part is hidden from (the back
+  // teeth in the cheeks' shadow): the highlight fades with it (full from 0.8 up; a clear
+  // cornea is white).
+  float seen = min(1.25 * max(v_color.r, max(v_color.g, v_color.b)), 1.0);
+  float ks = dot(n, key) > 0.0 ? lobe * u_material.x * seen : 0.0;
 #else
   float ks = front ? v_spec.x : v_spec.y;
 #endif
