@@ -411,11 +411,12 @@ constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
     kTongue{0.62f, 0.29f, 0.31f, 1};
 
 constexpr double kLean = 0.35;
+constexpr Rgba kToothShadow{0.40f, 0.25f, 0.23f, 1};
 
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
 // outward normal n, height h from the biting edge toward the root.
 void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
-               double taper, double shade_f) {
+               double taper, double shadow) {
   constexpr int kRings = 5, kSeg = 8;
   constexpr double e1 = 0.45, e2 = 0.35;
   const auto pw = [](double c, double e) {
@@ -436,7 +437,12 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
     const double cc = (c + 1) * 0.5;
     Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
     col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
-    return m.add(q, shade(col, shade_f));
+    // In the cheeks' shadow toward the back, darker and warmer (the cavity's light), and on
+    // the tongue's side (b = -1) in the arch's own shadow.
+    const double lingual = 0.5 * (1 - b);
+    col = mix(shade(col, (1 - 0.7 * shadow) * (1 - 0.4 * lingual)), kToothShadow,
+              0.35 * std::max(shadow, lingual));
+    return m.add(q, col);
   };
   const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
   std::vector<uint32_t> ring;
@@ -547,11 +553,14 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
       const double z = z_front - arch(xc);
       const Vec3 n = normalize(Vec3{slope(xc), 0, 1}, kZ),
                  t = normalize(Vec3{1, 0, -slope(xc)}, kZ);
-      const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
+      // Shaded by how far back along the arch: the molars, grey-white at half the incisors'
+      // brightness, read as a lumpy grey mass behind the far lip corner in three-quarter
+      // view; a real mouth's are in the cheeks' shadow, lit by the cavity's red.
+      const double shadow = std::pow(std::clamp((z_front - z) / depth, 0.0, 1.0), 0.6);
       const auto first = static_cast<uint32_t>(m.p.size());
       const double th = tooth.th * s.w * soft;
       add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
-                upper, tooth.taper, shade_f);
+                upper, tooth.taper, shadow);
       if (i == 0 && side == 1)
         for (uint32_t v = first; v < m.p.size(); ++v) {
           const Vec3 q = m.p[v];
