@@ -585,6 +585,80 @@ Image8 make_hair_texture() {
   return c.to_image();
 }
 
+namespace {
+
+// The fringe's band: from kFringeBelow under the hairline to kFringeAbove over it (under
+// the cap), 1 mm off the skin, out to kFringeSide from the midline around the head.
+constexpr double kFringeBelow = 0.009, kFringeAbove = 0.004, kFringeSide = 88 * kPi / 180;
+
+// The hairline's fringe: the skin's band along the line on the forehead and temples, 1 mm
+// off it (over the cap's edge, 0.8 mm off, and under the cap 3 mm above the line), with
+// UVs for make_fringe_texture (u around the head, v from the band's lower edge up) and
+// white vertex colours whose alpha fades toward the temples.
+template <typename LineY>
+Mesh make_fringe(const Mesh& skin, const LineY& line_y, double zc) {
+  const auto d_of = [&](Vec3 p) { return p[1] - line_y(p); };
+  const auto th_of = [&](Vec3 p) { return std::atan2(p[0], p[2] - zc); };
+  Mesh m = skin;
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<double> field(m.positions.size());
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const Vec3 p = m.positions[v];
+      field[v] = pass == 0   ? d_of(p) + kFringeBelow
+                 : pass == 1 ? kFringeAbove - d_of(p)
+                             : kFringeSide - std::abs(th_of(p));
+    }
+    m = clip(m, field);
+  }
+  const std::vector<Vec3> normals = m.vertex_normals();
+  m.uvs.resize(m.positions.size());
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3 p = m.positions[v];
+    const double th = th_of(p);
+    m.uvs[v] = {static_cast<float>(std::clamp(0.5 + 0.5 * th / kFringeSide, 0.0, 1.0)),
+                static_cast<float>(std::clamp(
+                    (d_of(p) + kFringeBelow) / (kFringeBelow + kFringeAbove), 0.0, 1.0))};
+    m.colors[v] = {1, 1, 1,
+                   static_cast<float>(1 - smooth01(72 * kPi / 180, kFringeSide, std::abs(th)))};
+    m.positions[v] = p + normals[v] * 0.001;
+  }
+  return m;
+}
+
+}  // namespace
+
+Image8 make_fringe_texture() {
+  constexpr int W = 1024, H = 128;
+  Canvas c(W, H, kHair);
+  const double band = kFringeBelow + kFringeAbove;
+  // Pixels per metre: around the head (about 28 cm from temple to temple), and across.
+  const double su = W / 0.28, sv = H / band;
+  const auto row = [&](double d) { return (1 - (d + kFringeBelow) / band) * H; };
+  // A base of hair colour over the cap's edge, fading out 1.5 mm under the line and toward
+  // the top (under the cap).
+  for (int y = 0; y < H; ++y) {
+    const double d = kFringeAbove - (y + 0.5) / sv;
+    const double a = smooth01(-0.0015, 0.0008, d) * (1 - smooth01(0.0025, kFringeAbove, d));
+    for (int x = 0; x < W; ++x) c.over(x, y, shade(kHair, 0.9), 0.85 * a);
+  }
+  // Fine strands rooted around the line, combed down and a little outward, 2-8 mm long,
+  // tapering to their tips: the soft edge of the hairline.
+  uint32_t seed = 907;
+  for (int i = 0; i < 1400; ++i) {
+    const double x0 = hash_unit(seed++) * W;
+    const double root = -0.0005 + 0.0035 * hash_unit(seed++);
+    const double len = 0.002 + 0.006 * std::pow(hash_unit(seed++), 1.5);
+    const double side = (x0 < W / 2 ? -1.0 : 1.0) * 0.3 * len + (hash_unit(seed++) - 0.5) * 0.002;
+    const double bend = (hash_unit(seed++) - 0.5) * 0.0015;
+    const double light = 0.7 + 0.6 * hash_unit(seed++);
+    const double y0 = row(root), y2 = row(root - len);
+    const double x2 = x0 + side * su;
+    c.strand(x0, y0, 0.5 * (x0 + x2) + bend * su, 0.5 * (y0 + y2), x2, y2, 1.4, 0.5, 0.9, 0.15,
+             shade(kHair, light), 6);
+  }
+  return c.to_image();
+}
+
 Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
   Hair out;
   Mesh& m = out.mesh;
@@ -620,10 +694,17 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     field[v] = skin.positions[v][1] - line_y(skin.positions[v]);
   m = clip(skin, field);
   const std::vector<Vec3> normals = m.vertex_normals();
+  const Vec3 head_centre{0, ear_y + 0.02, zc};
   for (size_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 p = m.positions[v];
     const double d = p[1] - line_y(p);
-    const double thick = 0.0008 + 0.0075 * std::clamp(d / 0.035, 0.0, 1.0);
+    // Volume: 0.8 mm at the hairline, up to 12 mm 4.5 cm over it, in clumps of 3-4 cm
+    // (smooth waves over the direction from the head's centre) that break the outline.
+    // (At most 8 mm, the cap read as a smooth swimming cap, the silhouette the skull's.)
+    const Vec3 u = normalize(p - head_centre, kZ);
+    const double clump = 0.5 * std::sin(23 * u[0] + 1.3) * std::sin(19 * u[1] + 0.4) +
+                         0.5 * std::sin(17 * u[2] - 25 * u[0] + 2.0);
+    const double thick = 0.0008 + 0.0115 * smooth01(0.0, 0.045, d) * (1 + 0.15 * clump);
     m.positions[v] = p + normals[v] * thick;
     // The cap's edge lets 30% of the skin through on the forehead and temples, the hairs
     // being sparse there.
@@ -662,6 +743,7 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
     skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
   }
+  out.fringe = make_fringe(skin, line_y, zc);
   double best = std::numeric_limits<double>::max();
   for (uint32_t v = 0; v < m.positions.size(); ++v) {
     const Vec3 d = m.positions[v] - (skull_top + Vec3{0, 0.01, 0});

@@ -90,9 +90,15 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids);
 struct Hair {
   Mesh mesh;  // the cap, UVs for make_hair_texture, white vertex colours
   uint32_t top = 0;
+  // Fine strands over the hairline on the forehead and temples (make_fringe_texture, with
+  // alpha: drawn blended): the cap's edge alone was a hard line.
+  Mesh fringe;
 };
 // Hair strands over the cap's brown, opaque: wavy strands of varied lightness along v.
 Image8 make_hair_texture();
+// The fringe's strands: a soft base over the cap's edge and short fine strands combed down
+// from it, transparent between them.
+Image8 make_fringe_texture();
 // The skin just below the hairline is tinted toward the hair (a soft hairline).
 Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top);
 

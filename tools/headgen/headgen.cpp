@@ -500,6 +500,7 @@ int run(int argc, char** argv) {
       {"eyebrows", "other", &brows, "brow.png"},
       {"eyelashes", "other", &lashes, "lash.png"},
       {"hair", "other", &hair.mesh, "hair.png"},
+      {"hair_fringe", "other", &hair.fringe, "hair_fringe.png"},
   };
   for (const OutPart& p : base)
     write_ply(fs::path(out_dir) / (std::string(p.name) + ".ply"), *p.mesh);
@@ -507,6 +508,7 @@ int run(int argc, char** argv) {
   write_rgba_png(make_brow_texture(), fs::path(out_dir) / "brow.png");
   write_rgba_png(make_lash_texture(), fs::path(out_dir) / "lash.png");
   write_rgba_png(make_hair_texture(), fs::path(out_dir) / "hair.png");
+  write_rgba_png(make_fringe_texture(), fs::path(out_dir) / "hair_fringe.png");
 
   static const char* const kCompletedPoints[] = {"9.8", "9.10", "9.11", "9.9",
                                                  "6.1", "6.2",  "6.3",  "6.4"};
