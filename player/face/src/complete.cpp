@@ -601,19 +601,26 @@ struct Tongue {
 
 // The tongue: a flattened ellipsoid lying in the jaw, its tip just behind the lower
 // incisors, its back under the soft palate. Its top is flat across its length (a
-// superellipse), 1.5 mm under the lips' slit at the tip (3 mm under the lower incisors'
-// edges) and sloping down 5 mm to its back, darker toward the back: the open mouth shows it
-// also from the side, over the near half of the lower lip. (An ellipsoid 56 mm long centred
-// 40 mm back sloped down to its tip, its top 3 mm below the teeth 40 mm in: in three-
-// quarter view the lower lip hid all of it. Level, 0.6 mm under the slit and as bright at
-// the back as at the tip, it filled much of the open mouth in surprise: the jaw's turn
-// tilts its back up toward the viewer.)
+// superellipse), 1 mm under the lips' slit over its front 40% (2.6 mm under the lower
+// incisors' edges), then sloping down 5 mm to its back, darker toward the back: the open
+// mouth shows it also from the side, over the near half of the lower lip. (An ellipsoid 56
+// mm long centred 40 mm back sloped down to its tip, its top 3 mm below the teeth 40 mm
+// in: in three-quarter view the lower lip hid all of it; so did a top 1.5 mm under the
+// slit sloping from the tip. Level, 0.6 mm under the slit and as bright at the back as at
+// the tip, it filled much of the open mouth in surprise: the jaw's turn tilts its back up
+// toward the viewer.)
 Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) {
   Tongue out;
   Mesh& m = out.mesh;
   const Vec3 r{0.72 * a.half_w * size, 6.5 * s.h * size, 24 * s.w * size};
-  const Vec3 c{0, a.y_slit - (1.5 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r[2]) - back};
-  const double slope = 5.0 * s.h * size;  // the back's drop below the tip
+  const Vec3 c{0, a.y_slit - (1.0 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r[2]) - back};
+  // The back's drop below the front: none over the front 40% of the length, then smoothly
+  // down to `slope` at the back.
+  const double slope = 5.0 * s.h * size;
+  const auto drop = [&](double along) {
+    const double w = std::clamp((0.2 - along) / 1.2, 0.0, 1.0);
+    return slope * w * w * (3 - 2 * w);
+  };
   constexpr int kRings = 12, kSeg = 16;
   out.tip = m.add(c + Vec3{0, 0, r[2]}, kTongue);
   const uint32_t bk = m.add(c - Vec3{0, slope, r[2]}, shade(kTongue, 0.3));
@@ -629,8 +636,7 @@ Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) 
       const double groove =
           y > 0 ? 1.2 * s.h * size * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
       const Vec3 q = c + Vec3{r[0] * narrow * sa * std::cos(be),
-                              r[1] * y * (y < 0 ? 0.45 : 1.0) - groove - slope * 0.5 * (1 - along),
-                              r[2] * along};
+                              r[1] * y * (y < 0 ? 0.45 : 1.0) - groove - drop(along), r[2] * along};
       ring.push_back(m.add(q, shade(kTongue, 0.3 + 0.7 * (0.5 + 0.5 * std::cos(al)))));
     }
   const auto at = [&](int i, int k) {
