@@ -488,8 +488,8 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
   // The lower edges 4.6 mm over the upper ones' (an overbite): behind the upper teeth at
   // neutral, over the lower lip when the jaw opens (0.8 mm under the slit, the lower lip's
   // rim hid the lower incisors at viseme aa, and the tongue showed over them); 1.6 mm over
-  // the slit, within a tenth of MNS0 (1.8 mm). The upper
-  // edges 3 mm under the slit: the upper incisors show under the lip.
+  // the slit, within a tenth of MNS0 (1.8 mm). The upper edges 3 mm under the slit: the
+  // upper incisors show under the lip.
   const double y_edge = upper ? a.y_slit - 3.0 * s.h : a.y_slit + 1.6 * s.h;
   const auto& set = upper ? kUpperSet : kLowerSet;
   constexpr int kSteps = 200;
