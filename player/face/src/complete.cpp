@@ -411,11 +411,12 @@ constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
     kTongue{0.62f, 0.29f, 0.31f, 1};
 
 constexpr double kLean = 0.35;
+constexpr Rgba kToothShadow{0.40f, 0.25f, 0.23f, 1};
 
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
 // outward normal n, height h from the biting edge toward the root.
 void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, double h, bool upper,
-               double taper, double shade_f) {
+               double taper, double shadow) {
   constexpr int kRings = 5, kSeg = 8;
   constexpr double e1 = 0.45, e2 = 0.35;
   const auto pw = [](double c, double e) {
@@ -436,7 +437,12 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
     const double cc = (c + 1) * 0.5;
     Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
     col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
-    return m.add(q, shade(col, shade_f));
+    // In the cheeks' shadow toward the back, darker and warmer (the cavity's light), and on
+    // the tongue's side (b = -1) in the arch's own shadow.
+    const double lingual = 0.5 * (1 - b);
+    col = mix(shade(col, (1 - 0.7 * shadow) * (1 - 0.4 * lingual)), kToothShadow,
+              0.35 * std::max(shadow, lingual));
+    return m.add(q, col);
   };
   const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
   std::vector<uint32_t> ring;
@@ -479,11 +485,12 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
     return (x < 0 ? -1.0 : 1.0) * depth * power * std::pow(std::abs(x) / half_w, power - 1) /
            half_w;
   };
-  // The lower edges 5 mm over the upper ones' (an overbite): behind the upper teeth at
-  // neutral, 2 mm over the lower lip when the jaw opens (0.8 mm under the slit, the lower
-  // lip's rim hid the lower incisors at viseme aa, and the tongue showed over them). The
-  // upper edges 3 mm under the slit: the upper incisors show under the lip.
-  const double y_edge = upper ? a.y_slit - 3.0 * s.h : a.y_slit + 2.0 * s.h;
+  // The lower edges 4.6 mm over the upper ones' (an overbite): behind the upper teeth at
+  // neutral, over the lower lip when the jaw opens (0.8 mm under the slit, the lower lip's
+  // rim hid the lower incisors at viseme aa, and the tongue showed over them); 1.6 mm over
+  // the slit, within a tenth of MNS0 (1.8 mm). The upper edges 3 mm under the slit: the
+  // upper incisors show under the lip.
+  const double y_edge = upper ? a.y_slit - 3.0 * s.h : a.y_slit + 1.6 * s.h;
   const auto& set = upper ? kUpperSet : kLowerSet;
   constexpr int kSteps = 200;
   std::vector<double> arc(kSteps + 1, 0.0);
@@ -546,11 +553,14 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
       const double z = z_front - arch(xc);
       const Vec3 n = normalize(Vec3{slope(xc), 0, 1}, kZ),
                  t = normalize(Vec3{1, 0, -slope(xc)}, kZ);
-      const double shade_f = 1.0 - 0.5 * std::clamp((z_front - z) / depth, 0.0, 1.0);
+      // Shaded by how far back along the arch: the molars, grey-white at half the incisors'
+      // brightness, read as a lumpy grey mass behind the far lip corner in three-quarter
+      // view; a real mouth's are in the cheeks' shadow, lit by the cavity's red.
+      const double shadow = std::pow(std::clamp((z_front - z) / depth, 0.0, 1.0), 0.6);
       const auto first = static_cast<uint32_t>(m.p.size());
       const double th = tooth.th * s.w * soft;
       add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
-                upper, tooth.taper, shade_f);
+                upper, tooth.taper, shadow);
       if (i == 0 && side == 1)
         for (uint32_t v = first; v < m.p.size(); ++v) {
           const Vec3 q = m.p[v];
@@ -590,19 +600,30 @@ struct Tongue {
 };
 
 // The tongue: a flattened ellipsoid lying in the jaw, its tip just behind the lower
-// incisors, its back under the soft palate. Its top is flat along its length (a
-// superellipse), its sides 1 mm over the lower teeth's edges, 0.6 mm under
-// the lips' slit: the open mouth shows it also from the side, over the near half of the
-// lower lip. (An ellipsoid 56 mm long centred 40 mm back sloped down to its tip, its top
-// 3 mm below the teeth 40 mm in: in three-quarter view the lower lip hid all of it.)
+// incisors, its back under the soft palate. Its top is flat across its length (a
+// superellipse), 1 mm under the lips' slit over its front 40% (2.6 mm under the lower
+// incisors' edges), then sloping down 5 mm to its back, darker toward the back: the open
+// mouth shows it also from the side, over the near half of the lower lip. (An ellipsoid 56
+// mm long centred 40 mm back sloped down to its tip, its top 3 mm below the teeth 40 mm
+// in: in three-quarter view the lower lip hid all of it; so did a top 1.5 mm under the
+// slit sloping from the tip. Level, 0.6 mm under the slit and as bright at the back as at
+// the tip, it filled much of the open mouth in surprise: the jaw's turn tilts its back up
+// toward the viewer.)
 Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) {
   Tongue out;
   Mesh& m = out.mesh;
   const Vec3 r{0.72 * a.half_w * size, 6.5 * s.h * size, 24 * s.w * size};
-  const Vec3 c{0, a.y_slit - (0.6 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r[2]) - back};
+  const Vec3 c{0, a.y_slit - (1.0 + 6.5 * size) * s.h, a.z_lips - (13.5 * s.w + r[2]) - back};
+  // The back's drop below the front: none over the front 40% of the length, then smoothly
+  // down to `slope` at the back.
+  const double slope = 5.0 * s.h * size;
+  const auto drop = [&](double along) {
+    const double w = std::clamp((0.2 - along) / 1.2, 0.0, 1.0);
+    return slope * w * w * (3 - 2 * w);
+  };
   constexpr int kRings = 12, kSeg = 16;
   out.tip = m.add(c + Vec3{0, 0, r[2]}, kTongue);
-  const uint32_t bk = m.add(c - Vec3{0, 0, r[2]}, shade(kTongue, 0.55));
+  const uint32_t bk = m.add(c - Vec3{0, slope, r[2]}, shade(kTongue, 0.3));
   std::vector<uint32_t> ring;
   for (int i = 1; i < kRings; ++i)
     for (int k = 0; k < kSeg; ++k) {
@@ -615,8 +636,8 @@ Tongue make_tongue(const MouthFit& a, const Scale& s, double back, double size) 
       const double groove =
           y > 0 ? 1.2 * s.h * size * std::exp(-std::pow(std::cos(be) / 0.25, 2)) : 0.0;
       const Vec3 q = c + Vec3{r[0] * narrow * sa * std::cos(be),
-                              r[1] * y * (y < 0 ? 0.45 : 1.0) - groove, r[2] * along};
-      ring.push_back(m.add(q, shade(kTongue, 0.55 + 0.45 * (0.5 + 0.5 * std::cos(al)))));
+                              r[1] * y * (y < 0 ? 0.45 : 1.0) - groove - drop(along), r[2] * along};
+      ring.push_back(m.add(q, shade(kTongue, 0.3 + 0.7 * (0.5 + 0.5 * std::cos(al)))));
     }
   const auto at = [&](int i, int k) {
     return ring[static_cast<size_t>((i - 1) * kSeg + (k % kSeg))];
