@@ -1354,21 +1354,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   FaceCheckTimings& tm = out.timings;
-  for (const Worker& w : workers) {
-    const FaceCheckTimings& x = w.timings;
-    tm.drivers_first += x.drivers_first;
-    tm.drivers_workers += x.drivers_workers;
-    tm.ramp_apply += x.ramp_apply;
-    tm.ramp_steps += x.ramp_steps;
-    tm.probe_apply += x.probe_apply;
-    tm.probe_measure += x.probe_measure;
-    tm.other_apply += x.other_apply;
-    tm.high_level += x.high_level;
-    tm.muscles += x.muscles;
-    tm.ramp_applies += x.ramp_applies;
-    tm.probe_applies += x.probe_applies;
-    tm.other_applies += x.other_applies;
-  }
+  for (const Worker& w : workers) tm += w.timings;
   for (size_t i = 0; i < faps.size(); ++i) tm.per_fap.emplace_back(faps[i], fap_seconds[i]);
   tm.wall = seconds;
   int applicable = 0;

@@ -250,6 +250,35 @@ TEST(FaceCheck, EveryValueMeasuresWhatTheProbeMeasuresAlone) {
   EXPECT_EQ(t.muscles, 0);
 }
 
+// The workers' shares add up field by field; per_fap and wall are the whole check's.
+TEST(FaceCheck, TimingsAddEveryShare) {
+  FaceCheckTimings a, b;
+  double* fa[] = {&a.drivers_first, &a.drivers_workers, &a.ramp_apply,
+                  &a.ramp_steps,    &a.probe_apply,     &a.probe_measure,
+                  &a.other_apply,   &a.high_level,      &a.muscles};
+  double* fb[] = {&b.drivers_first, &b.drivers_workers, &b.ramp_apply,
+                  &b.ramp_steps,    &b.probe_apply,     &b.probe_measure,
+                  &b.other_apply,   &b.high_level,      &b.muscles};
+  for (size_t i = 0; i < std::size(fa); ++i) {
+    *fa[i] = 1.0 + static_cast<double>(i);
+    *fb[i] = 100.0 * (1.0 + static_cast<double>(i));
+  }
+  a.ramp_applies = 1, a.probe_applies = 2, a.other_applies = 3;
+  b.ramp_applies = 10, b.probe_applies = 20, b.other_applies = 30;
+  a.wall = 5;
+  b.wall = 7;
+  b.per_fap = {{3, 1.0}};
+  a += b;
+  for (size_t i = 0; i < std::size(fa); ++i)
+    EXPECT_DOUBLE_EQ(*fa[i], 101.0 * (1.0 + static_cast<double>(i))) << i;
+  EXPECT_EQ(a.ramp_applies, 11);
+  EXPECT_EQ(a.probe_applies, 22);
+  EXPECT_EQ(a.other_applies, 33);
+  EXPECT_EQ(a.wall, 5);
+  EXPECT_TRUE(a.per_fap.empty());
+  EXPECT_DOUBLE_EQ(a.cpu(), 101.0 * 45);
+}
+
 // ---- faces of every shape -----------------------------------------------------------
 
 TEST(FaceCheck, TheProceduralHeadWrittenToFilesPasses) {

@@ -31,8 +31,7 @@ namespace {
 void print_face_timings(const conformance::FaceCheckTimings& t) {
   const char* env = std::getenv("M4FACE_TIMINGS");
   if (!env || std::string_view(env).empty() || std::string_view(env) == "0") return;
-  const double cpu = t.drivers_first + t.drivers_workers + t.ramp_apply + t.ramp_steps +
-                     t.probe_apply + t.probe_measure + t.other_apply + t.high_level + t.muscles;
+  const double cpu = t.cpu();
   auto row = [&](const char* what, double sec, int64_t n) {
     std::fprintf(stderr, "m4face check: timings: %-44s %8.2f s CPU %5.1f%%", what, sec,
                  cpu > 0 ? 100 * sec / cpu : 0.0);

@@ -120,6 +120,29 @@ struct FaceCheckTimings {
   double muscles = 0;          // muscle expressions (their drivers included)
   int64_t ramp_applies = 0, probe_applies = 0, other_applies = 0;
   std::vector<std::pair<int, double>> per_fap;  // (FAP, CPU seconds of its job), FAP order
+
+  // The CPU seconds of every part above (not wall).
+  double cpu() const {
+    return drivers_first + drivers_workers + ramp_apply + ramp_steps + probe_apply + probe_measure +
+           other_apply + high_level + muscles;
+  }
+  // Adds another share's times and counts (the workers' into the total); per_fap and wall
+  // are the whole check's, not a share's, and stay as they are.
+  FaceCheckTimings& operator+=(const FaceCheckTimings& o) {
+    drivers_first += o.drivers_first;
+    drivers_workers += o.drivers_workers;
+    ramp_apply += o.ramp_apply;
+    ramp_steps += o.ramp_steps;
+    probe_apply += o.probe_apply;
+    probe_measure += o.probe_measure;
+    other_apply += o.other_apply;
+    high_level += o.high_level;
+    muscles += o.muscles;
+    ramp_applies += o.ramp_applies;
+    probe_applies += o.probe_applies;
+    other_applies += o.other_applies;
+    return *this;
+  }
 };
 
 struct FaceCheck {
