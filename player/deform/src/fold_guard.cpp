@@ -152,6 +152,16 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     un_e_slot_.resize(free_cap * max_degree);
     un_e_w_.resize(free_cap * max_degree);
     un_e_pos_.resize(3 * free_cap * max_degree);
+    un_e_kw_.resize(free_cap * max_degree);
+    un_ff_off_.resize(free_cap + 1);
+    un_ff_slot_.resize(free_cap * max_degree);
+    un_ff_w_.resize(free_cap * max_degree);
+    size_t max_tris = 0;
+    for (size_t v = 0; v < nv; ++v)
+      max_tris = std::max<size_t>(max_tris, vt_offsets_[v + 1] - vt_offsets_[v]);
+    const size_t tri_cap = std::min(nt, free_cap * max_tris);
+    un_tri_slot_.resize(3 * tri_cap);
+    un_tri_pos_.resize(9 * tri_cap);
   }
   for (auto* v : {&un_p_, &un_ref_, &un_g_, &un_d_, &un_r_, &un_z_, &un_s_, &un_hs_, &un_best_p_})
     v->resize(3 * nv);

@@ -113,11 +113,6 @@ class FoldGuard {
   bool movable_now(uint32_t v, uint64_t moved) const {
     return movable_[v] && !(held_ && held_[v]) && ((moved >> plan_[v]) & 1);
   }
-  // The untangler's: movable_now, or next to a held point and allowed to give way.
-  bool untangle_movable(uint32_t v, uint64_t moved) const {
-    return movable_now(v, moved) ||
-           (un_give_way_ && held_ && give_way_[v] && !held_[v] && next_to_held(v));
-  }
   bool next_to_held(uint32_t v) const {
     for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
       if (held_[adj_[e]]) return true;
@@ -161,6 +156,16 @@ class FoldGuard {
   void un_grow(const T* x, size_t stride, uint64_t moved, bool first, int rings);
   template <class T>
   double un_energy(const T* x, size_t stride, size_t* flipped, size_t* low) const;
+  // The untangler's: movable_now, or next to a held point and allowed to give way. Notes
+  // in un_gw_seen_ a vertex that giving way alone would free (where a pass meets none, the
+  // same pass allowed to give way does exactly what it did).
+  bool un_movable(uint32_t v, uint64_t moved);
+  // Corner c (0-2) of the i-th triangle of un_tris_: its free slot's position or, fixed,
+  // its position in x (un_grow keeps both for the pass).
+  const double* un_corner(size_t i, size_t c) const {
+    const int32_t s = un_tri_slot_[3 * i + c];
+    return s >= 0 ? &un_p_[3 * static_cast<size_t>(s)] : &un_tri_pos_[9 * i + 3 * c];
+  }
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
   bool untangle_on_ = true;
 
@@ -219,6 +224,23 @@ class FoldGuard {
   std::vector<double> un_e_pos_, un_e_w_;
   std::vector<double> un_grad_;  // per active triangle, 9: d r / d corners, once per step
   std::vector<double> un_edge_w_;
+  // Per free vertices' edge, kStiffness / the edge's squared neutral length; the free-free
+  // edges alone (per free slot its range, the neighbour's slot, that weight) for apply_h.
+  std::vector<double> un_e_kw_;
+  std::vector<uint32_t> un_ff_off_;
+  std::vector<uint32_t> un_ff_slot_;
+  std::vector<double> un_ff_w_;
+  // Per triangle of un_tris_, 3: its corners' free slots (-1: fixed) and, 9, the fixed
+  // ones' positions (x does not change during a pass).
+  std::vector<int32_t> un_tri_slot_;
+  std::vector<double> un_tri_pos_;
+  bool un_gw_seen_ = false;  // un_movable
+  // un_energy's last result, valid until the free set or its positions change (un_grow,
+  // the backtracking): a step's start is the last step's end.
+  mutable bool un_e_valid_ = false;
+  mutable double un_e_f_ = 0;
+  mutable size_t un_e_flipped_ = 0, un_e_low_ = 0;
+  int un_reach_rings_ = 0;  // the rings a pass with rings < 0 takes (un_grow)
 };
 
 // Defined here, not in fold_guard.cpp: fold_untangle.cpp uses it too, and a template

@@ -81,16 +81,23 @@ double FoldGuard::un_ratio(const T* x, size_t stride, size_t t) const {
                   un_pos(x, stride, tris_[3 * t + 2], tc), t);
 }
 
+bool FoldGuard::un_movable(uint32_t v, uint64_t moved) {
+  if (movable_now(v, moved)) return true;
+  if (!held_ || !give_way_[v] || held_[v] || !next_to_held(v)) return false;
+  if (!un_give_way_) un_gw_seen_ = true;
+  return un_give_way_;
+}
+
 // First (`first`): the movable corners of the moved plans' triangles below kTrigger, and
 // `rings` rings around them, make the free set. Later: the set grows by `rings` rings
 // around the corners of its triangles that are still turned over.
 template <class T>
 void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, int rings) {
+  un_e_valid_ = false;
   size_t front = 0;
   // Frees v (at its place in x) if it may move; true if it was added.
   auto free = [&](uint32_t v) {
-    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !untangle_movable(v, moved))
-      return false;
+    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !un_movable(v, moved)) return false;
     un_stamp_[v] = un_mark_;
     un_slot_[v] = static_cast<uint32_t>(un_free_);
     un_v_[un_free_] = v;
@@ -113,7 +120,7 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
       const double r = ratio(x, stride, t);
       if (r >= kTrigger) continue;
       bool stuck = true;
-      for (size_t k = 0; k < 3; ++k) stuck = stuck && !untangle_movable(tris_[3 * t + k], moved);
+      for (size_t k = 0; k < 3; ++k) stuck = stuck && !un_movable(tris_[3 * t + k], moved);
       un_stuck_ += stuck && r <= 0;  // turned over, and no corner may move
       for (size_t k = 0; k < 3; ++k) {
         const uint32_t v = tris_[3 * t + k];
@@ -127,7 +134,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
         if (degree > 0 && edges > 0) reach = std::max(reach, std::sqrt(d2 * edges / degree));
       }
     }
-    if (rings < 0) rings = std::clamp(static_cast<int>(std::ceil(1.5 * reach)), kRings, kMaxRings);
+    un_reach_rings_ = std::clamp(static_cast<int>(std::ceil(1.5 * reach)), kRings, kMaxRings);
+    if (rings < 0) rings = un_reach_rings_;
   } else {
     const uint32_t seen = next_mark();
     for (size_t i = 0; i < un_tri_count_; ++i) {
@@ -168,21 +176,33 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
       const uint32_t t = vt_[e];
       if (tri_stamp_[t] == tri_mark_) continue;
       tri_stamp_[t] = tri_mark_;
-      un_tris_[un_tri_count_++] = t;
+      const size_t j = un_tri_count_++;
+      un_tris_[j] = t;
+      for (size_t c = 0; c < 3; ++c) {
+        const uint32_t w = tris_[3 * t + c];
+        const bool is_free_w = un_stamp_[w] == un_mark_;
+        un_tri_slot_[3 * j + c] = is_free_w ? static_cast<int32_t>(un_slot_[w]) : -1;
+        if (!is_free_w)
+          for (size_t k = 0; k < 3; ++k) un_tri_pos_[9 * j + 3 * c + k] = double(x[stride * w + k]);
+      }
     }
   }
   // The free vertices' edges, with the neighbour's slot (-1: fixed, with its position), so
   // that the solver's edge loops read flat arrays instead of stamps over every vertex.
-  size_t ne = 0;
+  size_t ne = 0, nf = 0;
   un_e_off_[0] = 0;
+  un_ff_off_[0] = 0;
   for (size_t i = 0; i < un_free_; ++i) {
     const uint32_t v = un_v_[i];
     for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
       const uint32_t m = adj_[e];
       un_e_m_[ne] = m;
       un_e_w_[ne] = un_edge_w_[e];
+      un_e_kw_[ne] = kStiffness * un_edge_w_[e];
       if (un_stamp_[m] == un_mark_) {
         un_e_slot_[ne] = static_cast<int32_t>(un_slot_[m]);
+        un_ff_slot_[nf] = un_slot_[m];
+        un_ff_w_[nf++] = un_e_kw_[ne];
       } else {
         un_e_slot_[ne] = -1;
         for (size_t k = 0; k < 3; ++k) un_e_pos_[3 * ne + k] = double(x[stride * m + k]);
@@ -190,16 +210,22 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
       ++ne;
     }
     un_e_off_[i + 1] = static_cast<uint32_t>(ne);
+    un_ff_off_[i + 1] = static_cast<uint32_t>(nf);
   }
 }
 
 // F at the current free positions; counts the triangles at or below 0 and below kDone.
+// (The fixed corners' positions in x are the pass's copies: un_corner.)
 template <class T>
-double FoldGuard::un_energy(const T* x, size_t stride, size_t* flipped, size_t* low) const {
+double FoldGuard::un_energy(const T* /*x*/, size_t /*stride*/, size_t* flipped, size_t* low) const {
+  if (un_e_valid_) {
+    *flipped = un_e_flipped_, *low = un_e_low_;
+    return un_e_f_;
+  }
   double f = 0;
   *flipped = *low = 0;
   for (size_t i = 0; i < un_tri_count_; ++i) {
-    const double r = un_ratio(x, stride, un_tris_[i]);
+    const double r = ratio_of(un_corner(i, 0), un_corner(i, 1), un_corner(i, 2), un_tris_[i]);
     *flipped += r <= 0;
     *low += r < kDone;
     if (r < kTarget) f += 0.5 * (kTarget - r) * (kTarget - r);
@@ -220,6 +246,7 @@ double FoldGuard::un_energy(const T* x, size_t stride, size_t* flipped, size_t* 
       f += 0.5 * kStiffness * d2 * un_e_w_[e];
     }
   }
+  un_e_valid_ = true, un_e_f_ = f, un_e_flipped_ = *flipped, un_e_low_ = *low;
   return f;
 }
 
@@ -229,7 +256,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
     std::fill(un_stamp_.begin(), un_stamp_.end(), 0);
     un_mark_ = 1;
   }
-  // The one-ring of every held point may give way (see give_way_, untangle_movable): a
+  // The one-ring of every held point may give way (see give_way_, un_movable): a
   // triangle between a held point and two vertices that may not move cannot turn back
   // otherwise.
   un_free_ = 0;
@@ -271,18 +298,18 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
       size_t active = 0;
       for (size_t i = 0; i < un_tri_count_; ++i) {
         const uint32_t t = un_tris_[i];
-        double ta[3], tb[3], tc[3], g[3][3];
-        const double* a = un_pos(x, stride, tris_[3 * t], ta);
-        const double* b = un_pos(x, stride, tris_[3 * t + 1], tb);
-        const double* c = un_pos(x, stride, tris_[3 * t + 2], tc);
+        double g[3][3];
+        const double* a = un_corner(i, 0);
+        const double* b = un_corner(i, 1);
+        const double* c = un_corner(i, 2);
         const double r = ratio_of(a, b, c, t);
         if (r >= kTarget) continue;
         ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
         for (size_t k = 0; k < 3; ++k) {
-          const uint32_t v = tris_[3 * t + k];
-          const bool is_free_v = un_stamp_[v] == un_mark_;
-          const size_t s = is_free_v ? un_slot_[v] : 0;
-          un_act_slot_[3 * active + k] = is_free_v ? static_cast<int32_t>(s) : -1;
+          const int32_t sk = un_tri_slot_[3 * i + k];
+          const bool is_free_v = sk >= 0;
+          const size_t s = is_free_v ? static_cast<size_t>(sk) : 0;
+          un_act_slot_[3 * active + k] = sk;
           for (size_t j = 0; j < 3; ++j) un_grad_[9 * active + 3 * k + j] = g[k][j];
           if (!is_free_v) continue;
           for (size_t j = 0; j < 3; ++j) un_g_[3 * s + j] -= (kTarget - r) * g[k][j];
@@ -298,7 +325,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
           const int32_t ms = un_e_slot_[e];
           const bool mfree = ms >= 0;
           const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
-          const double w = kStiffness * un_e_w_[e];
+          const double w = un_e_kw_[e];
           for (size_t k = 0; k < 3; ++k) {
             const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
             un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
@@ -337,11 +364,9 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         for (size_t i = 0; i < un_free_; ++i) {
           double acc[3] = {un_diag_[i] * in[3 * i], un_diag_[i] * in[3 * i + 1],
                            un_diag_[i] * in[3 * i + 2]};
-          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
-            const int32_t ms = un_e_slot_[e];
-            if (ms < 0) continue;
-            const double w = kStiffness * un_e_w_[e];
-            const double* m = &in[3 * static_cast<size_t>(ms)];
+          for (uint32_t e = un_ff_off_[i]; e < un_ff_off_[i + 1]; ++e) {
+            const double w = un_ff_w_[e];
+            const double* m = &in[3 * static_cast<size_t>(un_ff_slot_[e])];
             acc[0] -= w * m[0], acc[1] -= w * m[1], acc[2] -= w * m[2];
           }
           out[3 * i] = acc[0], out[3 * i + 1] = acc[1], out[3 * i + 2] = acc[2];
@@ -378,14 +403,29 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
         for (size_t i = 0; i < n; ++i) shs += un_s_[i] * un_hs_[i];
         if (!(shs > 0)) break;
         const double alpha = rz / shs;
+        // The step, the preconditioner and both sums in one sweep over the free slots
+        // (each sum in index order, as two separate loops would make it).
         double rr = 0, next = 0;
-        for (size_t i = 0; i < n; ++i) {
-          un_d_[i] += alpha * un_s_[i];
-          un_r_[i] -= alpha * un_hs_[i];
-          rr += un_r_[i] * un_r_[i];
+        {
+          double* d = un_d_.data();
+          double* res = un_r_.data();
+          double* z = un_z_.data();
+          const double* sv = un_s_.data();
+          const double* hs = un_hs_.data();
+          const double* blk = un_blk_.data();
+          for (size_t j = 0; j < un_free_; ++j) {
+            double* q = res + 3 * j;
+            for (size_t k = 0; k < 3; ++k) {
+              d[3 * j + k] += alpha * sv[3 * j + k];
+              q[k] -= alpha * hs[3 * j + k];
+              rr += q[k] * q[k];
+            }
+            const double* bl = blk + 9 * j;
+            for (size_t k = 0; k < 3; ++k)
+              z[3 * j + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
+            for (size_t k = 0; k < 3; ++k) next += q[k] * z[3 * j + k];
+          }
         }
-        precond(un_r_, un_z_);
-        for (size_t i = 0; i < n; ++i) next += un_r_[i] * un_z_[i];
         if (rr < kCgTolerance * kCgTolerance * bnorm) break;
         const double beta = next / rz;
         rz = next;
@@ -397,10 +437,12 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
       double s = 1;
       for (int tries = 0; tries < 8 && !fell; ++tries, s *= 0.5) {
         for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i] + s * un_d_[i];
+        un_e_valid_ = false;
         fell = un_energy(x, stride, &flipped, &low) < f0;
       }
       if (!fell) {
         for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i];
+        un_e_valid_ = false;
         break;
       }
       if (low == 0) break;  // every triangle above kDone
@@ -458,6 +500,13 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_cle
   // Giving way is the last resort: not before the fills have had their try.
   for (int pass = 0; pass < (only_if_clean ? 2 : 3); ++pass) {
     un_give_way_ = pass == 2;
+    // A pass that would repeat the one before it exactly (un_pass depends on nothing
+    // else) would keep nothing the loop has not kept, nor break differently: pass 1 when
+    // its rings are pass 0's, pass 2 when the pass before met no vertex that giving way
+    // alone frees. Skipped.
+    if (pass == 1 && un_reach_rings_ == kRings) continue;
+    if (pass == 2 && !un_gw_seen_) break;
+    un_gw_seen_ = false;
     const long net = un_pass(x, stride, moved, pass == 0 ? kRings : -1);
     size_t flipped = 0, low = 0;
     if (un_free_ > 0) un_energy(x, stride, &flipped, &low);
