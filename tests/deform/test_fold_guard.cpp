@@ -195,6 +195,39 @@ TEST(FoldGuard, UntanglesWhatNoFillCan) {
   }
 }
 
+// The guard keeps per-pass state between its steps (the untangler's energy, whether a
+// pass met a vertex that only giving way frees): none of it may leak from one frame into
+// the next. One guard over a sequence of folding frames, some repeated, gives each frame
+// exactly what a fresh guard gives it.
+TEST(FoldGuard, AFrameGetsWhatAFreshGuardGivesIt) {
+  Sheet s(25);
+  std::vector<uint8_t> give_way(s.movable);
+  for (int j = 1; j + 1 < s.n; ++j) {
+    s.movable[s.id(16, j)] = 0;  // a border line, which may give way
+    give_way[s.id(16, j)] = 1;
+  }
+  std::vector<uint8_t> held(s.neutral.size() / 3, 0);
+  for (int j = 9; j <= 15; ++j) held[s.id(12, j)] = 1;
+  auto frame = [&](float push) {
+    std::vector<float> x = s.neutral;
+    for (int j = 9; j <= 15; ++j) x[3 * s.id(12, j)] += push;
+    return x;
+  };
+  FoldGuard shared(s.neutral, s.triangles, s.movable, s.plan, give_way);
+  int folding = 0;
+  for (float push : {9.0f, 2.5f, 4.6f, 9.0f, 0.5f, 4.6f, 6.0f}) {
+    std::vector<float> a = frame(push), b = frame(push);
+    folding += s.flipped(a) > 0;
+    FoldGuard fresh(s.neutral, s.triangles, s.movable, s.plan, give_way);
+    const size_t na = shared.apply(a.data(), 3, 1, held.data());
+    const size_t nb = fresh.apply(b.data(), 3, 1, held.data());
+    EXPECT_EQ(na, nb) << push;
+    EXPECT_EQ(shared.gave_way(), fresh.gave_way()) << push;
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << push << " at " << i;
+  }
+  EXPECT_GE(folding, 5);
+}
+
 // Skin of a plan that did not move this frame stays exactly where it is, even where the
 // moving plan cannot unfold without it (the bar is pushed into the still half).
 TEST(FoldGuard, TheUntanglerLeavesStillPlansAlone) {
