@@ -144,6 +144,41 @@ std::string cache_path(const std::string& dir, uint64_t key) {
   return (std::filesystem::path(dir) / name).string();
 }
 
+Status write_atomically(const std::string& path, std::span<const uint8_t> bytes,
+                        const std::string& what) {
+  // The folder may not exist yet (a fresh user cache); a unique temporary name per
+  // process and call, so that concurrent runs never write one file together.
+  std::error_code dir_ec;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent, dir_ec);
+  static std::atomic<unsigned> counter{0};
+  char suffix[48];
+  std::snprintf(suffix, sizeof suffix, ".tmp-%ld-%u", static_cast<long>(getpid()), ++counter);
+  const std::string tmp = path + suffix;
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    if (!out.good()) {
+      out.close();
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      Location where;
+      where.file = path;
+      return make_error(ErrorKind::kIo, "cannot write " + what, std::move(where));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    Location where;
+    where.file = path;
+    return make_error(ErrorKind::kIo, "cannot rename " + what + " into place", std::move(where));
+  }
+  return {};
+}
+
 Status save_coefficients(const std::string& path, uint64_t key, std::span<const RegionPlan> plans,
                          std::span<const RegionCoefficients> coefficients) {
   Writer w;
@@ -159,38 +194,7 @@ Status save_coefficients(const std::string& path, uint64_t key, std::span<const 
   fnv(h, w.bytes.data(), w.bytes.size());
   w.put(h);
 
-  // The folder may not exist yet (a fresh user cache); a unique temporary name per
-  // process and call, so that concurrent runs never write one file together.
-  std::error_code dir_ec;
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent, dir_ec);
-  static std::atomic<unsigned> counter{0};
-  char suffix[48];
-  std::snprintf(suffix, sizeof suffix, ".tmp-%ld-%u", static_cast<long>(getpid()), ++counter);
-  const std::string tmp = path + suffix;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(w.bytes.data()),
-              static_cast<std::streamsize>(w.bytes.size()));
-    if (!out.good()) {
-      out.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      Location where;
-      where.file = path;
-      return make_error(ErrorKind::kIo, "cannot write the coefficient cache", std::move(where));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    Location where;
-    where.file = path;
-    return make_error(ErrorKind::kIo, "cannot rename the coefficient cache into place",
-                      std::move(where));
-  }
-  return {};
+  return write_atomically(path, w.bytes, "the coefficient cache");
 }
 
 Result<std::vector<RegionCoefficients>> parse_coefficients(std::span<const uint8_t> bytes,

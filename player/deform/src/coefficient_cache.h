@@ -30,6 +30,11 @@ uint64_t coefficient_key(const face::FaceModel& face, const ControlPointDesign& 
 // "<dir>/m4face-deform-<key as 16 hex digits>.bin".
 std::string cache_path(const std::string& dir, uint64_t key);
 
+// Writes `bytes` to `path` atomically (a temporary file in the same folder, then rename),
+// creating the folder; kIo on failure ("cannot write <what>").
+Status write_atomically(const std::string& path, std::span<const uint8_t> bytes,
+                        const std::string& what);
+
 // Writes atomically (temporary file in the same folder, then rename). kIo on failure.
 Status save_coefficients(const std::string& path, uint64_t key, std::span<const RegionPlan> plans,
                          std::span<const RegionCoefficients> coefficients);

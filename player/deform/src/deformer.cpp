@@ -145,6 +145,7 @@ Status DeformerImpl::init(const face::FaceModel& f) {
   plan_fast_normals(f);
   build_fold_guard(f);
   if (settings_.eye_clearance) clearance_ = EyeClearance(f, rigid_, fast_plan_);
+  build_correctives(f);
   return {};
 }
 
@@ -245,6 +246,7 @@ void DeformerImpl::apply(std::span<const double> displacements, const RigidMotio
   }
   const FrameRigid fr = frame_rigid(rigid);
   control_displacements(displacements, fr);
+  corrective_frame_ = settings_.fold_guard && correctives_.weigh(displacements, rigid);
   if (settings_.realtime || settings_.scalar_reference) {
     apply_reference(fr, positions_out);
   } else {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "coefficient_cache.h"
+#include "correctives.h"
 #include "eye_clearance.h"
 #include "fold_guard.h"
 #include "m4face/deform/deformer.h"
@@ -118,6 +119,8 @@ class DeformerImpl final : public Deformer {
   // deformer.cpp: construction and the frame's orchestration.
   Status load_or_compute(const face::FaceModel& f);
   void build_fold_guard(const face::FaceModel& f);
+  // correctives.cpp: the corrective shapes of settings_.correctives (correctives.h).
+  void build_correctives(const face::FaceModel& f);
   FrameRigid frame_rigid(const RigidMotion& m) const;
   Vec3 lower_lip_on_jaw(const FrameRigid& fr, const Vec3& p, const Vec3& d) const;
   void control_displacements(std::span<const double> in, const FrameRigid& fr);
@@ -152,6 +155,9 @@ class DeformerImpl final : public Deformer {
   void maybe_recompute(size_t i);
   void passives(size_t i);
   void apply_reference(const FrameRigid& fr, std::span<float> out);
+  // The regions' DFFD and lid rotation into dffd_ (the real-time mode's recomputations
+  // when `realtime`); returns the plans that moved (bit i: plan i).
+  uint64_t reference_dffd(bool realtime);
   Vec3 rigid_vertex(const FrameRigid& fr, uint32_t v, Vec3 x) const;
 
   // dffd_fast.cpp: the fast path.
@@ -206,6 +212,8 @@ class DeformerImpl final : public Deformer {
   std::vector<uint8_t> held_;               // #V: see hold()
   std::vector<V4f> local4_;                 // #V: this frame's positions before the rigid motion
   EyeClearance clearance_;                  // eye_clearance.h
+  Correctives correctives_;                 // correctives.h
+  bool corrective_frame_ = false;           // this frame weighs a corrective shape
   bool from_cache_ = false;
   int64_t recomputations_ = 0;
 };

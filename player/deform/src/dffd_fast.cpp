@@ -271,8 +271,12 @@ void DeformerImpl::apply_fast(const FrameRigid& fr, std::span<float> out) {
     frame_moved_ |= clearance_.plans();
     place_skin(clearance_.changed(), local, moves, out);
   }
-  if (settings_.fold_guard &&
-      guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, hold())) {
+  const uint8_t* held = settings_.fold_guard ? hold() : nullptr;
+  if (corrective_frame_ && correctives_.apply(reinterpret_cast<float*>(local), 4, held)) {
+    frame_moved_ |= correctives_.plans();
+    place_skin(correctives_.changed(), local, moves, out);
+  }
+  if (settings_.fold_guard && guard_.apply(reinterpret_cast<float*>(local), 4, plans_moved, held)) {
     frame_moved_ |= guard_.gave_way();  // their normals change too
     place_skin(guard_.changed(), local, moves, out);
   }

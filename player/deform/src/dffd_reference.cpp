@@ -101,11 +101,9 @@ void DeformerImpl::passives(size_t i) {
   }
 }
 
-// The plain scalar reference: region by region in double, then rigid motion vertex by
-// vertex.
-void DeformerImpl::apply_reference(const FrameRigid& fr, std::span<float> out) {
+uint64_t DeformerImpl::reference_dffd(bool realtime) {
   for (size_t i = 0; i < plans_.size(); ++i) {
-    if (settings_.realtime) maybe_recompute(i);
+    if (realtime) maybe_recompute(i);
     passives(i);
     const RegionPlan& p = plans_[i];
     const int eye = lid_eye(p.region);
@@ -125,8 +123,19 @@ void DeformerImpl::apply_reference(const FrameRigid& fr, std::span<float> out) {
       }
     }
   }
+  return moved;
+}
+
+// The plain scalar reference: region by region in double, the eye clearance, the
+// corrective shapes and the fold guard, then rigid motion vertex by vertex.
+void DeformerImpl::apply_reference(const FrameRigid& fr, std::span<float> out) {
+  const uint64_t moved = reference_dffd(settings_.realtime);
   if (moved != 0) clearance_.apply(dffd_.data(), 3, fr.eye_offset);
-  if (settings_.fold_guard) guard_.apply(dffd_.data(), 3, moved, hold());
+  if (settings_.fold_guard) {
+    const uint8_t* held = hold();
+    if (corrective_frame_) correctives_.apply(dffd_.data(), 3, held);
+    guard_.apply(dffd_.data(), 3, moved, held);
+  }
   for (uint32_t v = 0; v < nv_; ++v) {
     Vec3 x{dffd_[3 * v], dffd_[3 * v + 1], dffd_[3 * v + 2]};
     x = rigid_vertex(fr, v, x);

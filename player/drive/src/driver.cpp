@@ -1,5 +1,6 @@
 #include "m4face/drive/driver.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace m4face::drive {
@@ -10,12 +11,87 @@ FeaturePointControl feature_point_controls(const deform::ControlPointDesign& des
   return c;
 }
 
+std::vector<deform::CorrectiveChannel> corrective_channels(const MotionMapper& mapper,
+                                                           size_t control_point_count) {
+  using Input = deform::CorrectiveChannel::Input;
+  std::vector<deform::CorrectiveChannel> out;
+  MotionMapper m = mapper;  // map() keeps what it saw
+  std::vector<double> d(3 * control_point_count);
+  deform::RigidMotion rigid;
+  for (int f = 3; f <= fapu::kNumFaps; ++f) {
+    if (!m.routable(f)) continue;
+    const Route& r = m.routing()[f - 1];
+    deform::CorrectiveChannel c;
+    switch (r.target) {
+      case Target::kPoint:
+        c.input = Input::kPoint;
+        break;
+      case Target::kJawOpen:
+        c.input = Input::kJawOpen;
+        break;
+      case Target::kJawThrust:
+        c.input = Input::kJawThrust;
+        break;
+      case Target::kJawShift:
+        c.input = Input::kJawShift;
+        break;
+      case Target::kUpperLid:
+        c.input = Input::kUpperLidClose;
+        break;
+      case Target::kLowerLid:
+        c.input = Input::kLowerLidClose;
+        break;
+      default:
+        continue;  // eyeballs, pupils, the head, the tongue: no skin DFFD of their own
+    }
+    c.side = static_cast<uint8_t>(r.side == 1 ? 1 : 0);
+    if (c.input == Input::kPoint) {
+      const int32_t cp = m.control_of(r.feature_point);
+      int axis = -1;
+      for (int k = 0; k < 3; ++k)
+        if (r.axis[k] != 0) axis = axis < 0 ? k : 3;
+      if (cp < 0 || axis < 0 || axis > 2) continue;  // not along one axis
+      c.control_point = static_cast<uint32_t>(cp);
+      c.axis = static_cast<uint8_t>(axis);
+    }
+    double limit[2] = {0, 0};
+    for (int i = 0; i < 2; ++i) {
+      FapValues values;
+      values.at(f) = (i == 0 ? 1 : -1) * standard_range(f);
+      m.map(values, d, rigid);
+      limit[i] = deform::corrective_input(c, d, rigid);
+    }
+    // Whichever way the FAP's positive value moves the input, the channel's limits are
+    // the input's.
+    c.positive = std::max({limit[0], limit[1], 0.0});
+    c.negative = std::min({limit[0], limit[1], 0.0});
+    if (c.positive == 0 && c.negative == 0) continue;
+    auto same = [&](const deform::CorrectiveChannel& o) {
+      return o.input == c.input && o.control_point == c.control_point && o.axis == c.axis &&
+             o.side == c.side;
+    };
+    auto it = std::find_if(out.begin(), out.end(), same);
+    if (it == out.end()) {
+      out.push_back(c);
+    } else {
+      it->positive = std::max(it->positive, c.positive);
+      it->negative = std::min(it->negative, c.negative);
+    }
+  }
+  return out;
+}
+
 Result<std::unique_ptr<Driver>> Driver::create(const face::FaceModel& face,
                                                const DriverSettings& settings) {
   Result<deform::ControlPointDesign> design = deform::design_control_points(face);
   if (!design) return design.error();
-  Result<std::unique_ptr<deform::Deformer>> deformer =
-      deform::Deformer::create(face, *design, settings.deform);
+  deform::DeformSettings ds = settings.deform;
+  if (settings.correctives && ds.fold_guard && ds.correctives.empty()) {
+    const MotionMapper mapper(face, feature_point_controls(*design), design->points.size(),
+                              settings.routing);
+    ds.correctives = corrective_channels(mapper, design->points.size());
+  }
+  Result<std::unique_ptr<deform::Deformer>> deformer = deform::Deformer::create(face, *design, ds);
   if (!deformer) return deformer.error();
   return std::unique_ptr<Driver>(new Driver(face, std::move(*deformer), settings));
 }

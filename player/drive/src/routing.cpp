@@ -199,6 +199,13 @@ const RoutingTable& standard_routing() {
   return table;
 }
 
+double standard_range(int fap) {
+  const fapu::FapInfo& info = fapu::fap(fap);
+  if (fap == 47) return 300.0 * info.qp;
+  if (info.motion == fapu::Motion::kRotate) return static_cast<double>(info.i_max) * info.qp;
+  return info.i_max;
+}
+
 double physical_amount(const Route& route, double value, const fapu::Fapus& fapus) {
   if (route.unidirectional && value < 0) return 0;
   return value * fapus.get(route.unit);

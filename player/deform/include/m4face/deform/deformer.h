@@ -40,6 +40,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "m4face/deform/control_points.h"
 #include "m4face/face/face_model.h"
@@ -67,6 +68,34 @@ struct RigidMotion {
   // the lid's control points about the eyeball centre; the lid skin follows by DFFD.
   std::array<double, 2> upper_lid_close{}, lower_lid_close{};
 };
+
+// One input of Deformer::apply() that a driver moves between two limits (a FAP's range),
+// for which the deformer prepares corrective shapes at load (docs/method.md §4, "Corrective
+// shapes"): at each limit, the fold guard's correction of that input alone. Per frame the
+// shape of each input adds s(t) of itself, t = the input's value / its limit, s(t) = t^2
+// up to 1 (held at 1 beyond), before the frame's fold guard, so that the guard's correction
+// grows with the motion from the first step of a ramp instead of switching on late.
+struct CorrectiveChannel {
+  enum class Input : uint8_t {
+    kPoint,          // displacements[3 control_point + axis]
+    kJawOpen,        // RigidMotion::jaw_open
+    kJawThrust,      // RigidMotion::jaw_thrust
+    kJawShift,       // RigidMotion::jaw_shift
+    kUpperLidClose,  // RigidMotion::upper_lid_close[side]
+    kLowerLidClose,  // RigidMotion::lower_lid_close[side]
+  };
+  Input input = Input::kPoint;
+  uint32_t control_point = 0;  // kPoint: an active point of the design
+  uint8_t axis = 0;            // kPoint: 0 x, 1 y, 2 z
+  uint8_t side = 0;            // lids: 0 the face's left, 1 its right
+  // The input's value at its two limits (model units): positive > 0 > negative, or 0 when
+  // the input does not go that way.
+  double positive = 0, negative = 0;
+};
+
+// The channel's input in a frame of Deformer::apply().
+double corrective_input(const CorrectiveChannel& channel, std::span<const double> displacements,
+                        const RigidMotion& rigid);
 
 struct DeformSettings {
   // Non-real-time (default): coefficients computed once. Real-time: a region's
@@ -96,6 +125,9 @@ struct DeformSettings {
   // The eye clearance (docs/method.md §4): skin that a frame moves into an eyeball is
   // carried out of it along the eyeball's normal. Off only to measure what the DFFD does.
   bool eye_clearance = true;
+  // Inputs to prepare corrective shapes for (used only with the fold guard on). The FAP
+  // driver fills them from the standard's FAP ranges (drive::corrective_channels).
+  std::vector<CorrectiveChannel> correctives;
 };
 
 // The folder next to the face file (FaceModel::source). Empty when the face has no

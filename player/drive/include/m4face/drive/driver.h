@@ -27,6 +27,11 @@ struct DriverSettings {
   // The FAP -> motion routing. Keep the standard one; a custom table is for experiments
   // and for the tests that check the conformance probe catches a broken driver.
   RoutingTable routing = standard_routing();
+  // Corrective shapes (deform::CorrectiveChannel) for every FAP that moves skin through a
+  // control point, the jaw or a lid, at the standard's range (corrective_channels), when
+  // `deform.correctives` is empty and the fold guard is on. Off only to measure the guard
+  // without them.
+  bool correctives = true;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
   WarnFn warn;  // m4face/base/log.h
@@ -82,6 +87,12 @@ class Driver {
   std::bitset<fapu::kNumFaps> warned_ignored_, warned_clamped_;
   bool warned_high_level_ = false;
 };
+
+// The corrective channels of the FAPs `mapper` routes to a control point, the jaw or a
+// lid, each at the input's values for the FAP at +-standard_range (one channel per input:
+// FAPs that share one take the widest limits). The unidirectional FAPs have no negative.
+std::vector<deform::CorrectiveChannel> corrective_channels(const MotionMapper& mapper,
+                                                           size_t control_point_count);
 
 // The active control point on each feature point of `design`.
 FeaturePointControl feature_point_controls(const deform::ControlPointDesign& design);

@@ -71,6 +71,11 @@ using RoutingTable = std::array<Route, fapu::kNumFaps>;
 // about +z for the left border 6.3 (6.4 mirrors it).
 const RoutingTable& standard_routing();
 
+// The largest |value| of FAP `fap`'s range (3..68, FAP units): the FAP table's intra range
+// i_max for translations, i_max x QP for rotations (the table's ranges are in quantised
+// units, spec §1.2), 300 x QP for the tongue roll; conformance's range (conformance_range).
+double standard_range(int fap);
+
 // The physical amount of a FAP value: value (FAP units) x FAPU, in model units or
 // radians; unidirectional negative values give 0.
 double physical_amount(const Route& route, double value, const fapu::Fapus& fapus);

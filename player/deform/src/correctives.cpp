@@ -1,0 +1,450 @@
+// Corrective shapes (correctives.h): the shapes, their frame rule, their cache file, and
+// their making at load (DeformerImpl::build_correctives).
+//
+// Cache file layout (host byte order; the key covers the layout and computation versions):
+// "M4FCORR1", u64 key, u32 vertex count, u32 shape count, then per shape: u32 channel,
+// u8 negative, u64 plans, f32 exponent, u32 entries, u32 vertices[entries], f32 delta[3 entries];
+// finally u64 FNV-1a of every byte before it.
+#include "correctives.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <utility>
+
+#include "coefficient_cache.h"
+#include "deformer_impl.h"
+
+namespace m4face::deform {
+namespace {
+
+constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
+// The shapes' computation version, part of every key: bump it whenever the shapes a face,
+// its design and its channels give change (the fold guard, the eye clearance, the DFFD or
+// this file's making of them), or a cache written before gives the old ones.
+constexpr uint64_t kComputationVersion = 2;
+constexpr uint64_t kFnvOffset = 14695981039346656037ull;
+constexpr uint64_t kFnvPrime = 1099511628211ull;
+
+void fnv(uint64_t& h, const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= kFnvPrime;
+  }
+}
+template <class T>
+void fnv_value(uint64_t& h, const T& v) {
+  fnv(h, &v, sizeof v);
+}
+
+template <class T>
+void put(std::vector<uint8_t>& b, const T& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  b.insert(b.end(), p, p + sizeof v);
+}
+
+Error bad(const std::string& what, size_t byte) {
+  Location where;
+  where.bit = static_cast<int64_t>(byte) * 8;
+  return make_error(ErrorKind::kInvalid, "corrective cache: " + what, std::move(where));
+}
+
+}  // namespace
+
+Correctives::Correctives(size_t vertex_count, std::vector<CorrectiveChannel> channels)
+    : nv_(vertex_count), channels_(std::move(channels)) {
+  size_scratch();
+}
+
+void Correctives::size_scratch() {
+  stamp_.assign(nv_, 0);
+  touched_.assign(nv_, 0);
+  acc_.assign(3 * nv_, 0.0);
+  peak_.assign(nv_, 0.0);
+  mark_ = 0;
+}
+
+void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t> vertices,
+                      std::span<const double> delta, uint64_t plans, float exponent) {
+  Shape s;
+  s.exponent = exponent;
+  s.channel = channel;
+  s.negative = negative;
+  s.begin = static_cast<uint32_t>(vertex_.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    vertex_.push_back(vertices[i]);
+    for (size_t k = 0; k < 3; ++k) delta_.push_back(static_cast<float>(delta[3 * i + k]));
+  }
+  s.end = static_cast<uint32_t>(vertex_.size());
+  s.plans = plans;
+  if (s.end > s.begin) shapes_.push_back(s);
+  weight_.assign(shapes_.size(), 0.0);
+}
+
+double Correctives::input(const CorrectiveChannel& c, std::span<const double> d,
+                          const RigidMotion& m) {
+  return corrective_input(c, d, m);
+}
+
+double corrective_input(const CorrectiveChannel& c, std::span<const double> d,
+                        const RigidMotion& m) {
+  using In = CorrectiveChannel::Input;
+  switch (c.input) {
+    case In::kPoint:
+      return 3 * size_t{c.control_point} + c.axis < d.size()
+                 ? d[3 * size_t{c.control_point} + c.axis]
+                 : 0.0;
+    case In::kJawOpen:
+      return m.jaw_open;
+    case In::kJawThrust:
+      return m.jaw_thrust;
+    case In::kJawShift:
+      return m.jaw_shift;
+    case In::kUpperLidClose:
+      return m.upper_lid_close[c.side & 1];
+    case In::kLowerLidClose:
+      return m.lower_lid_close[c.side & 1];
+  }
+  return 0;
+}
+
+bool Correctives::weigh(std::span<const double> displacements, const RigidMotion& rigid) {
+  bool any = false;
+  for (size_t i = 0; i < shapes_.size(); ++i) {
+    const Shape& s = shapes_[i];
+    const CorrectiveChannel& c = channels_[s.channel];
+    const double limit = s.negative ? c.negative : c.positive;
+    const double t = limit == 0 ? 0.0 : std::min(input(c, displacements, rigid) / limit, 1.0);
+    weight_[i] = t > 0 ? (s.exponent == 2 ? t * t : std::pow(t, double(s.exponent))) : 0.0;
+    any = any || weight_[i] > 0;
+  }
+  return any;
+}
+
+template <class T>
+size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
+  changed_count_ = 0;
+  plans_ = 0;
+  if (++mark_ == 0) {  // wrapped: no stale stamp may equal the new mark
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    mark_ = 1;
+  }
+  size_t n = 0;
+  for (size_t i = 0; i < shapes_.size(); ++i) {
+    const Shape& s = shapes_[i];
+    const double w = weight_[i];
+    if (!(w > 0)) continue;
+    plans_ |= s.plans;
+    for (uint32_t e = s.begin; e < s.end; ++e) {
+      const uint32_t v = vertex_[e];
+      if (held && held[v]) continue;
+      if (stamp_[v] != mark_) {
+        stamp_[v] = mark_;
+        touched_[n++] = v;
+        acc_[3 * v] = acc_[3 * v + 1] = acc_[3 * v + 2] = 0;
+        peak_[v] = 0;
+      }
+      const float* d = &delta_[3 * size_t{e}];
+      double len2 = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        acc_[3 * v + k] += w * d[k];
+        len2 += double(d[k]) * d[k];
+      }
+      peak_[v] = std::max(peak_[v], w * std::sqrt(len2));
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = touched_[i];
+    double* a = &acc_[3 * v];
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    const double scale = len > peak_[v] ? peak_[v] / len : 1.0;
+    for (size_t k = 0; k < 3; ++k)
+      x[stride * v + k] = static_cast<T>(double(x[stride * v + k]) + scale * a[k]);
+  }
+  changed_count_ = n;
+  return n;
+}
+
+template size_t Correctives::run(float*, size_t, const uint8_t*);
+template size_t Correctives::run(double*, size_t, const uint8_t*);
+
+std::vector<uint8_t> Correctives::serialise(uint64_t key) const {
+  std::vector<uint8_t> b(kMagic, kMagic + sizeof kMagic);
+  put(b, key);
+  put(b, static_cast<uint32_t>(nv_));
+  put(b, static_cast<uint32_t>(shapes_.size()));
+  for (const Shape& s : shapes_) {
+    put(b, s.channel);
+    put(b, static_cast<uint8_t>(s.negative));
+    put(b, s.plans);
+    put(b, s.exponent);
+    put(b, s.end - s.begin);
+    for (uint32_t e = s.begin; e < s.end; ++e) put(b, vertex_[e]);
+    for (uint32_t e = s.begin; e < s.end; ++e)
+      for (size_t k = 0; k < 3; ++k) put(b, delta_[3 * size_t{e} + k]);
+  }
+  uint64_t h = kFnvOffset;
+  fnv(h, b.data(), b.size());
+  put(b, h);
+  return b;
+}
+
+Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t key,
+                                       size_t vertex_count,
+                                       const std::vector<CorrectiveChannel>& channels) {
+  if (bytes.size() < sizeof kMagic + 8 + 4 + 4 + 8) return bad("file too short", bytes.size());
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return bad("bad magic", 0);
+  uint64_t stored = 0, h = kFnvOffset;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  fnv(h, bytes.data(), bytes.size() - 8);
+  if (h != stored) return bad("checksum mismatch", bytes.size() - 8);
+  const size_t end = bytes.size() - 8;
+  size_t pos = sizeof kMagic;
+  auto get = [&](auto& v) {
+    if (end - pos < sizeof v) return false;
+    std::memcpy(&v, bytes.data() + pos, sizeof v);
+    pos += sizeof v;
+    return true;
+  };
+  uint64_t file_key = 0;
+  uint32_t nv = 0, nshapes = 0;
+  if (!get(file_key) || !get(nv) || !get(nshapes)) return bad("truncated header", pos);
+  if (file_key != key) return bad("key does not match the face, design and channels", 8);
+  if (nv != vertex_count) return bad("vertex count does not match the face", 16);
+  Correctives out(vertex_count, channels);
+  std::vector<uint32_t> vertices;
+  std::vector<double> delta;
+  for (uint32_t i = 0; i < nshapes; ++i) {
+    const size_t at = pos;
+    uint32_t channel = 0, count = 0;
+    uint8_t negative = 0;
+    uint64_t plans = 0;
+    float exponent = 0;
+    if (!get(channel) || !get(negative) || !get(plans) || !get(exponent) || !get(count))
+      return bad("truncated shape header", at);
+    if (!(exponent >= 1 && exponent <= 2)) return bad("bad exponent", at);
+    if (channel >= channels.size()) return bad("bad channel index", at);
+    if (negative > 1) return bad("bad direction", at);
+    if ((end - pos) / 16 < count) return bad("truncated shape", at);
+    vertices.resize(count);
+    delta.resize(3 * size_t{count});
+    for (uint32_t& v : vertices) {
+      get(v);
+      if (v >= vertex_count) return bad("bad vertex index", pos - 4);
+    }
+    for (double& d : delta) {
+      float f = 0;
+      get(f);
+      if (!std::isfinite(f)) return bad("displacement is not finite", pos - 4);
+      d = f;
+    }
+    out.add(channel, negative != 0, vertices, delta, plans, exponent);
+  }
+  if (pos != end) return bad("trailing bytes", pos);
+  return out;
+}
+
+uint64_t corrective_key(uint64_t coefficient_key, std::span<const CorrectiveChannel> channels,
+                        bool eye_clearance) {
+  uint64_t h = kFnvOffset;
+  fnv(h, kMagic, sizeof kMagic);
+  fnv_value(h, kComputationVersion);
+  fnv_value(h, coefficient_key);
+  fnv_value(h, static_cast<uint8_t>(eye_clearance));
+  fnv_value(h, static_cast<uint64_t>(channels.size()));
+  for (const CorrectiveChannel& c : channels) {
+    fnv_value(h, c.input);
+    fnv_value(h, c.control_point);
+    fnv_value(h, c.axis);
+    fnv_value(h, c.side);
+    fnv_value(h, c.positive);
+    fnv_value(h, c.negative);
+  }
+  return h;
+}
+
+std::string corrective_cache_path(const std::string& dir, uint64_t key) {
+  char name[64];
+  std::snprintf(name, sizeof name, "m4face-correctives-%016llx.bin",
+                static_cast<unsigned long long>(key));
+  return (std::filesystem::path(dir) / name).string();
+}
+
+namespace detail {
+
+// Each channel at each of its limits, alone: the control-point displacements and the
+// DFFD as a frame makes them (in double, the reference's sums), the eye clearance, then
+// the fold guard; the shape is what the guard changed. With a cache folder, read from
+// (or written to) the cache, keyed by the coefficients' key and the channels.
+void DeformerImpl::build_correctives(const face::FaceModel& f) {
+  correctives_ = {};
+  if (!settings_.fold_guard || settings_.correctives.empty()) return;
+  std::vector<CorrectiveChannel> channels;
+  for (const CorrectiveChannel& c : settings_.correctives) {
+    const bool point = c.input == CorrectiveChannel::Input::kPoint;
+    if (point && (c.control_point >= nc_ || c.axis > 2 ||
+                  design_.points[c.control_point].role != CpRole::kActive))
+      continue;
+    if (!(std::isfinite(c.positive) && std::isfinite(c.negative))) continue;
+    channels.push_back(c);
+  }
+  if (channels.empty()) return;
+  const uint64_t key = corrective_key(coefficient_key(f, design_, settings_.global_dffd), channels,
+                                      settings_.eye_clearance);
+  std::string path;
+  if (!settings_.cache_dir.empty()) {
+    path = corrective_cache_path(settings_.cache_dir, key);
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                       std::istreambuf_iterator<char>());
+      auto loaded = Correctives::parse(bytes, key, nv_, channels);
+      if (loaded.ok()) {
+        correctives_ = std::move(loaded.value());
+        return;
+      }
+    }
+  }
+  Correctives made(nv_, channels);
+  // The triangles around each vertex, for the ramps' test of an exponent.
+  std::vector<uint32_t> vt_offsets(nv_ + 1, 0), vt;
+  for (uint32_t v : triangles_) ++vt_offsets[v + 1];
+  for (size_t v = 0; v < nv_; ++v) vt_offsets[v + 1] += vt_offsets[v];
+  vt.resize(triangles_.size());
+  {
+    std::vector<uint32_t> at(vt_offsets.begin(), vt_offsets.end() - 1);
+    for (size_t i = 0; i < triangles_.size(); ++i) vt[at[triangles_[i]]++] = uint32_t(i / 3);
+  }
+  std::vector<uint32_t> tri_stamp(triangles_.size() / 3, 0), local;
+  uint32_t tri_mark = 0;
+  std::vector<double> limit_ratio;
+  // The ratio of triangle t in `x` (#V by 3): its signed area projected on its neutral
+  // normal, over its neutral area (the guard's measure; 1 at rest, <= 0 turned over).
+  auto ratio = [&](const std::vector<double>& x, uint32_t t) {
+    const uint32_t* c = &triangles_[3 * size_t{t}];
+    double n0[3], n[3];
+    auto cross = [](const double* a, const double* b, const double* d, double* out) {
+      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+      out[0] = u[1] * w[2] - u[2] * w[1];
+      out[1] = u[2] * w[0] - u[0] * w[2];
+      out[2] = u[0] * w[1] - u[1] * w[0];
+    };
+    double q[3][3];
+    for (size_t i = 0; i < 3; ++i)
+      for (size_t k = 0; k < 3; ++k) q[i][k] = neutral_[3 * c[i] + k];
+    cross(q[0], q[1], q[2], n0);
+    const double a2 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    if (!(a2 > 0)) return 1.0;
+    cross(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], n);
+    return (n0[0] * n[0] + n0[1] * n[1] + n0[2] * n[2]) / a2;
+  };
+  std::vector<double> in(3 * nc_), before(3 * nv_), delta;
+  std::vector<uint32_t> vertices;
+  for (uint32_t ci = 0; ci < channels.size(); ++ci) {
+    const CorrectiveChannel& c = channels[ci];
+    for (bool negative : {false, true}) {
+      const double limit = negative ? c.negative : c.positive;
+      if (limit == 0 || (negative ? limit > 0 : limit < 0)) continue;
+      // The frame of the channel alone at `value`, up to the guard, in dffd_.
+      auto pose = [&](double value) -> uint64_t {
+        std::fill(in.begin(), in.end(), 0.0);
+        RigidMotion m;
+        using In = CorrectiveChannel::Input;
+        switch (c.input) {
+          case In::kPoint:
+            in[3 * size_t{c.control_point} + c.axis] = value;
+            break;
+          case In::kJawOpen:
+            m.jaw_open = value;
+            break;
+          case In::kJawThrust:
+            m.jaw_thrust = value;
+            break;
+          case In::kJawShift:
+            m.jaw_shift = value;
+            break;
+          case In::kUpperLidClose:
+            m.upper_lid_close[c.side & 1] = value;
+            break;
+          case In::kLowerLidClose:
+            m.lower_lid_close[c.side & 1] = value;
+            break;
+        }
+        const FrameRigid fr = frame_rigid(m);
+        control_displacements(in, fr);
+        const uint64_t moved = reference_dffd(false);
+        if (moved != 0 && settings_.eye_clearance) clearance_.apply(dffd_.data(), 3, fr.eye_offset);
+        return moved;
+      };
+      const uint64_t moved = pose(limit);
+      if (moved == 0) continue;
+      before = dffd_;
+      if (guard_.apply(dffd_.data(), 3, moved, hold()) == 0) continue;
+      vertices.clear();
+      delta.clear();
+      uint64_t plans = 0;
+      for (uint32_t v : guard_.changed()) {
+        double d[3];
+        for (size_t k = 0; k < 3; ++k) d[k] = dffd_[3 * v + k] - before[3 * v + k];
+        if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+        vertices.push_back(v);
+        delta.insert(delta.end(), d, d + 3);
+        if (fast_plan_[v] >= 0) plans |= bit(fast_plan_[v]);
+      }
+      if (vertices.empty()) continue;
+      // The triangles around the shape, and their ratios where the guard left them.
+      if (++tri_mark == 0) {
+        std::fill(tri_stamp.begin(), tri_stamp.end(), 0);
+        tri_mark = 1;
+      }
+      local.clear();
+      for (uint32_t v : vertices)
+        for (uint32_t e = vt_offsets[v]; e < vt_offsets[v + 1]; ++e)
+          if (tri_stamp[vt[e]] != tri_mark) tri_stamp[vt[e]] = tri_mark, local.push_back(vt[e]);
+      limit_ratio.resize(local.size());
+      for (size_t i = 0; i < local.size(); ++i) limit_ratio[i] = ratio(dffd_, local[i]);
+      // The largest exponent whose ramp squeezes nothing there.
+      static constexpr float kExponents[] = {2.0f};
+      static constexpr double kSamples[] = {0.2, 0.35, 0.5, 0.65, 0.8, 0.9};
+      bool ok[std::size(kExponents)];
+      std::fill(std::begin(ok), std::end(ok), true);
+      for (double t : kSamples) {
+        pose(t * limit);
+        for (size_t p = 0; p < std::size(kExponents); ++p) {
+          if (!ok[p]) continue;
+          const double w = std::pow(t, double(kExponents[p]));
+          for (size_t i = 0; i < vertices.size(); ++i)
+            for (size_t k = 0; k < 3; ++k) dffd_[3 * vertices[i] + k] += w * delta[3 * i + k];
+          for (size_t i = 0; i < local.size() && ok[p]; ++i)
+            ok[p] = ratio(dffd_, local[i]) >= std::min(FoldGuard::kSqueeze, limit_ratio[i]);
+          for (size_t i = 0; i < vertices.size(); ++i)
+            for (size_t k = 0; k < 3; ++k) dffd_[3 * vertices[i] + k] -= w * delta[3 * i + k];
+        }
+      }
+      float exponent = kExponents[std::size(kExponents) - 1];
+      for (size_t p = 0; p < std::size(kExponents); ++p)
+        if (ok[p]) {
+          exponent = kExponents[p];
+          break;
+        }
+      made.add(ci, negative, vertices, delta, plans, exponent);
+    }
+  }
+  // Back to the neutral face for the frames.
+  std::fill(disp_.begin(), disp_.end(), 0.0);
+  std::fill(angle_.begin(), angle_.end(), 0.0);
+  for (size_t i = 0; i < 3 * nv_; ++i) dffd_[i] = neutral_[i];
+  correctives_ = std::move(made);
+  // The cache only saves time: failing to write it does not fail the deformer.
+  if (!path.empty())
+    (void)write_atomically(path, correctives_.serialise(key), "the corrective cache");
+}
+
+}  // namespace detail
+}  // namespace m4face::deform
