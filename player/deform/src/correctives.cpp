@@ -3,7 +3,8 @@
 //
 // Cache file layout (host byte order; the key covers the layout and computation versions):
 // "M4FCORR1", u64 key, u32 vertex count, u32 shape count, then per shape: u32 channel,
-// u8 negative, u64 plans, f32 exponent, u32 entries, u32 vertices[entries], f32 delta[3 entries];
+// u8 negative, u64 plans, f32 exponent, u32 entries, u32 vertices[entries], f32 delta[3 entries],
+// f64 limit ratio, u32 triggers, u32 corners[3 triggers], f64 normal[3 triggers];
 // finally u64 FNV-1a of every byte before it.
 #include "correctives.h"
 
@@ -26,7 +27,7 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // The shapes' computation version, part of every key: bump it whenever the shapes a face,
 // its design and its channels give change (the fold guard, the eye clearance, the DFFD or
 // this file's making of them), or a cache written before gives the old ones.
-constexpr uint64_t kComputationVersion = 2;
+constexpr uint64_t kComputationVersion = 3;
 constexpr uint64_t kFnvOffset = 14695981039346656037ull;
 constexpr uint64_t kFnvPrime = 1099511628211ull;
 
@@ -70,9 +71,16 @@ void Correctives::size_scratch() {
 }
 
 void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t> vertices,
-                      std::span<const double> delta, uint64_t plans, float exponent) {
+                      std::span<const double> delta, uint64_t plans, float exponent,
+                      std::span<const uint32_t> triggers, std::span<const double> trigger_q,
+                      double limit_ratio) {
   Shape s;
   s.exponent = exponent;
+  s.limit_ratio = limit_ratio;
+  s.trig_begin = static_cast<uint32_t>(trig_v_.size() / 3);
+  trig_v_.insert(trig_v_.end(), triggers.begin(), triggers.end());
+  trig_q_.insert(trig_q_.end(), trigger_q.begin(), trigger_q.end());
+  s.trig_end = static_cast<uint32_t>(trig_v_.size() / 3);
   s.channel = channel;
   s.negative = negative;
   s.begin = static_cast<uint32_t>(vertex_.size());
@@ -120,7 +128,7 @@ bool Correctives::weigh(std::span<const double> displacements, const RigidMotion
     const CorrectiveChannel& c = channels_[s.channel];
     const double limit = s.negative ? c.negative : c.positive;
     const double t = limit == 0 ? 0.0 : std::min(input(c, displacements, rigid) / limit, 1.0);
-    weight_[i] = t > 0 ? (s.exponent == 2 ? t * t : std::pow(t, double(s.exponent))) : 0.0;
+    weight_[i] = t > 0 ? t : 0.0;  // t here; run() gates it and takes the power
     any = any || weight_[i] > 0;
   }
   return any;
@@ -137,8 +145,15 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   size_t n = 0;
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
-    const double w = weight_[i];
-    if (!(w > 0)) continue;
+    if (!(weight_[i] > 0)) continue;
+    const double g = gate(i, weight_[i], trigger_ratio(i, x, stride));
+    if (!(g > 0)) continue;
+    // Its share among the inputs whose shapes act on its plans: 1 alone.
+    double sum = 0;
+    for (size_t j = 0; j < shapes_.size(); ++j)
+      if (weight_[j] > 0 && (shapes_[j].plans & s.plans)) sum += weight_[j] * weight_[j];
+    const double share = sum > 0 ? weight_[i] * weight_[i] / sum : 1.0;
+    const double w = share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
     plans_ |= s.plans;
     for (uint32_t e = s.begin; e < s.end; ++e) {
       const uint32_t v = vertex_[e];
@@ -170,6 +185,32 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   return n;
 }
 
+template <class T>
+double Correctives::trigger_ratio(size_t i, const T* x, size_t stride) const {
+  const Shape& s = shapes_[i];
+  double r = 1;
+  for (uint32_t t = s.trig_begin; t < s.trig_end; ++t) {
+    const uint32_t* c = &trig_v_[3 * size_t{t}];
+    const T* a = x + stride * c[0];
+    const T* b = x + stride * c[1];
+    const T* d = x + stride * c[2];
+    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+    const double w[3] = {double(d[0]) - a[0], double(d[1]) - a[1], double(d[2]) - a[2]};
+    const double* q = &trig_q_[3 * size_t{t}];
+    r = std::min(r, q[0] * (u[1] * w[2] - u[2] * w[1]) + q[1] * (u[2] * w[0] - u[0] * w[2]) +
+                        q[2] * (u[0] * w[1] - u[1] * w[0]));
+  }
+  return r;
+}
+template double Correctives::trigger_ratio(size_t, const float*, size_t) const;
+template double Correctives::trigger_ratio(size_t, const double*, size_t) const;
+
+double Correctives::gate(size_t i, double t, double ratio) const {
+  const double span = 1 - shapes_[i].limit_ratio;
+  if (!(span > 0)) return 0;
+  return std::min(t, std::clamp((1 - ratio) / span, 0.0, 1.0));
+}
+
 template size_t Correctives::run(float*, size_t, const uint8_t*);
 template size_t Correctives::run(double*, size_t, const uint8_t*);
 
@@ -187,6 +228,10 @@ std::vector<uint8_t> Correctives::serialise(uint64_t key) const {
     for (uint32_t e = s.begin; e < s.end; ++e) put(b, vertex_[e]);
     for (uint32_t e = s.begin; e < s.end; ++e)
       for (size_t k = 0; k < 3; ++k) put(b, delta_[3 * size_t{e} + k]);
+    put(b, s.limit_ratio);
+    put(b, s.trig_end - s.trig_begin);
+    for (uint32_t t = 3 * s.trig_begin; t < 3 * s.trig_end; ++t) put(b, trig_v_[t]);
+    for (uint32_t t = 3 * s.trig_begin; t < 3 * s.trig_end; ++t) put(b, trig_q_[t]);
   }
   uint64_t h = kFnvOffset;
   fnv(h, b.data(), b.size());
@@ -217,8 +262,8 @@ Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t 
   if (file_key != key) return bad("key does not match the face, design and channels", 8);
   if (nv != vertex_count) return bad("vertex count does not match the face", 16);
   Correctives out(vertex_count, channels);
-  std::vector<uint32_t> vertices;
-  std::vector<double> delta;
+  std::vector<uint32_t> vertices, triggers;
+  std::vector<double> delta, trigger_q;
   for (uint32_t i = 0; i < nshapes; ++i) {
     const size_t at = pos;
     uint32_t channel = 0, count = 0;
@@ -243,7 +288,23 @@ Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t 
       if (!std::isfinite(f)) return bad("displacement is not finite", pos - 4);
       d = f;
     }
-    out.add(channel, negative != 0, vertices, delta, plans, exponent);
+    double limit_ratio = 0;
+    uint32_t ntrig = 0;
+    if (!get(limit_ratio) || !get(ntrig)) return bad("truncated triggers", pos);
+    if (!std::isfinite(limit_ratio) || !(limit_ratio < 1)) return bad("bad limit ratio", pos - 12);
+    if ((end - pos) / 36 < ntrig) return bad("truncated triggers", pos);
+    triggers.resize(3 * size_t{ntrig});
+    trigger_q.resize(3 * size_t{ntrig});
+    for (uint32_t& v : triggers) {
+      get(v);
+      if (v >= vertex_count) return bad("bad trigger vertex", pos - 4);
+    }
+    for (double& q : trigger_q) {
+      get(q);
+      if (!std::isfinite(q)) return bad("trigger normal is not finite", pos - 8);
+    }
+    out.add(channel, negative != 0, vertices, delta, plans, exponent, triggers, trigger_q,
+            limit_ratio);
   }
   if (pos != end) return bad("trailing bytes", pos);
   return out;
@@ -344,8 +405,8 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
     cross(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], n);
     return (n0[0] * n[0] + n0[1] * n[1] + n0[2] * n[2]) / a2;
   };
-  std::vector<double> in(3 * nc_), before(3 * nv_), delta;
-  std::vector<uint32_t> vertices;
+  std::vector<double> in(3 * nc_), before(3 * nv_), delta, trigger_q;
+  std::vector<uint32_t> vertices, triggers;
   for (uint32_t ci = 0; ci < channels.size(); ++ci) {
     const CorrectiveChannel& c = channels[ci];
     for (bool negative : {false, true}) {
@@ -409,16 +470,43 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
           if (tri_stamp[vt[e]] != tri_mark) tri_stamp[vt[e]] = tri_mark, local.push_back(vt[e]);
       limit_ratio.resize(local.size());
       for (size_t i = 0; i < local.size(); ++i) limit_ratio[i] = ratio(dffd_, local[i]);
+      // Its triggers: the triangles around it the DFFD squeezed at the limit.
+      triggers.clear();
+      trigger_q.clear();
+      double r1 = 1;
+      for (uint32_t t : local) {
+        const double r = ratio(before, t);
+        if (!(r < FoldGuard::kSqueeze)) continue;
+        r1 = std::min(r1, r);
+        const uint32_t* cv = &triangles_[3 * size_t{t}];
+        triggers.insert(triggers.end(), cv, cv + 3);
+        double n0[3];
+        const double u[3] = {double(neutral_[3 * cv[1]]) - neutral_[3 * cv[0]],
+                             double(neutral_[3 * cv[1] + 1]) - neutral_[3 * cv[0] + 1],
+                             double(neutral_[3 * cv[1] + 2]) - neutral_[3 * cv[0] + 2]};
+        const double w[3] = {double(neutral_[3 * cv[2]]) - neutral_[3 * cv[0]],
+                             double(neutral_[3 * cv[2] + 1]) - neutral_[3 * cv[0] + 1],
+                             double(neutral_[3 * cv[2] + 2]) - neutral_[3 * cv[0] + 2]};
+        n0[0] = u[1] * w[2] - u[2] * w[1];
+        n0[1] = u[2] * w[0] - u[0] * w[2];
+        n0[2] = u[0] * w[1] - u[1] * w[0];
+        const double a2 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        for (double q : n0) trigger_q.push_back(a2 > 0 ? q / a2 : 0.0);
+      }
+      if (triggers.empty()) continue;  // nothing of the DFFD's own to mend
+      Correctives one(nv_, {c});
+      one.add(0, negative, vertices, delta, plans, 2, triggers, trigger_q, r1);
       // The largest exponent whose ramp squeezes nothing there.
-      static constexpr float kExponents[] = {2.0f};
+      static constexpr float kExponents[] = {2.0f, 1.5f, 1.0f};
       static constexpr double kSamples[] = {0.2, 0.35, 0.5, 0.65, 0.8, 0.9};
       bool ok[std::size(kExponents)];
       std::fill(std::begin(ok), std::end(ok), true);
       for (double t : kSamples) {
         pose(t * limit);
+        const double g = one.gate(0, t, one.trigger_ratio(0, dffd_.data(), 3));
         for (size_t p = 0; p < std::size(kExponents); ++p) {
           if (!ok[p]) continue;
-          const double w = std::pow(t, double(kExponents[p]));
+          const double w = std::pow(g, double(kExponents[p]));
           for (size_t i = 0; i < vertices.size(); ++i)
             for (size_t k = 0; k < 3; ++k) dffd_[3 * vertices[i] + k] += w * delta[3 * i + k];
           for (size_t i = 0; i < local.size() && ok[p]; ++i)
@@ -433,7 +521,7 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
           exponent = kExponents[p];
           break;
         }
-      made.add(ci, negative, vertices, delta, plans, exponent);
+      made.add(ci, negative, vertices, delta, plans, exponent, triggers, trigger_q, r1);
     }
   }
   // Back to the neutral face for the frames.

@@ -12,8 +12,12 @@
 // input ends.
 //
 // The rule, per frame: for each shape D (a channel c and a direction, its limit L), with
-// the channel's input x (same sign as L) and t = min(x / L, 1),
-//     w = t^p,  acc(v) = sum_D w D(v),  peak(v) = max_D w |D(v)|,
+// the channel's input x (same sign as L), t = min(x / L, 1), and its gate g: the triangles
+// the DFFD squeezed below the guard's trigger at the limit (its triggers), their smallest
+// ratio r1 there and r in this frame before the correction (1 at rest; see fold_guard.h),
+//     g = min(t, clamp((1 - r) / (1 - r1), 0, 1)),
+//     share = t^2 / sum of t'^2 over the shapes acting on any of its region plans,
+//     w = share g^p,  acc(v) = sum_D w D(v),  peak(v) = max_D w |D(v)|,
 //     v += min(1, peak(v) / |acc(v)|) acc(v),
 // held vertices (the feature points the frame's FAPs move) left out. A single input on its
 // own reaches exactly the guard's result at the limit (t = 1). The exponent p is the
@@ -49,9 +53,18 @@ class Correctives {
   // Adds the shape of `channel` at its positive (negative = false) or negative limit:
   // displacements `delta` (3 per vertex) of the vertices `vertices`, whose region plans are
   // `plans` (bit i: plan i).
-  // `exponent`: the shape's weight is t^exponent (see build_correctives).
+  // `exponent`: the shape's weight is g^exponent (above). `triggers`: 3 vertices per
+  // triangle, the triangles the DFFD squeezed at the limit, `trigger_q` 3 per triangle its
+  // neutral normal over its squared length, `limit_ratio` their smallest ratio there.
   void add(uint32_t channel, bool negative, std::span<const uint32_t> vertices,
-           std::span<const double> delta, uint64_t plans, float exponent = 2);
+           std::span<const double> delta, uint64_t plans, float exponent,
+           std::span<const uint32_t> triggers, std::span<const double> trigger_q,
+           double limit_ratio);
+  // The smallest ratio of shape i's trigger triangles in `x` (stride apart), and its
+  // gate g (above) for an input at t.
+  template <class T>
+  double trigger_ratio(size_t i, const T* x, size_t stride) const;
+  double gate(size_t i, double t, double ratio) const;
 
   bool empty() const { return shapes_.empty(); }
   size_t shape_count() const { return shapes_.size(); }
@@ -91,12 +104,16 @@ class Correctives {
     uint32_t begin = 0, end = 0;  // entries in vertex_ / delta_
     uint64_t plans = 0;
     float exponent = 2;
+    uint32_t trig_begin = 0, trig_end = 0;  // triangles in trig_v_ / trig_q_
+    double limit_ratio = 0;
   };
   size_t nv_ = 0;
   std::vector<CorrectiveChannel> channels_;
   std::vector<Shape> shapes_;
   std::vector<uint32_t> vertex_;
-  std::vector<float> delta_;  // 3 per entry
+  std::vector<float> delta_;      // 3 per entry
+  std::vector<uint32_t> trig_v_;  // 3 per trigger triangle
+  std::vector<double> trig_q_;    // 3 per trigger triangle
 
   // Per-frame scratch, sized with the shapes.
   std::vector<uint32_t> stamp_, touched_;
