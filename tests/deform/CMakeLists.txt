@@ -4,7 +4,7 @@
 set(M4FACE_DEFORM_PRIVATE ${PROJECT_SOURCE_DIR}/player/deform/src)
 m4face_test(test_deform
   SOURCES test_sibson.cpp test_design.cpp test_deformer.cpp test_fast_path.cpp test_cache.cpp test_helpers.cpp
-          test_default_head.cpp test_fold_guard.cpp test_normals.cpp test_fold_causes.cpp test_eye_clearance.cpp
+          test_default_head.cpp test_fold_guard.cpp test_normals.cpp test_fold_causes.cpp test_eye_clearance.cpp test_correctives.cpp
           alloc_counter.cpp
   DEPS m4face_deform m4face_face)
 target_include_directories(test_deform PRIVATE ${M4FACE_DEFORM_PRIVATE})

@@ -1,0 +1,77 @@
+// Corrective shapes (player/deform/src/correctives.h): an input alone at its limit gets
+// what the fold guard alone gives there, the frame rule is off at rest, and the cache
+// reader refuses bytes that do not match.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "correctives.h"
+#include "m4face/fapu/tables.h"
+#include "test_helpers.h"
+
+namespace m4face::deform {
+namespace {
+
+// stretch_l_cornerlip_o (FAP 53) at -+600 MW on the procedural head: 8.3 along x.
+CorrectiveChannel corner_channel(const face::FaceModel& f, const ControlPointDesign& d) {
+  CorrectiveChannel c;
+  const int cp = d.find_active_feature_point(*fapu::feature_point_index("8.3"));
+  EXPECT_GE(cp, 0);
+  c.control_point = static_cast<uint32_t>(cp);
+  c.axis = 0;
+  c.positive = 600 * f.fapus.mw;
+  c.negative = -600 * f.fapus.mw;
+  return c;
+}
+
+TEST(Correctives, AnInputAloneAtItsLimitGetsTheGuardsResult) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  DeformSettings with;
+  with.correctives = {corner_channel(f, d)};
+  auto plain = test::make_deformer(f, d);
+  auto corrected = test::make_deformer(f, d, with);
+  const double tol = 1e-4 * test::head_size(f);
+  for (double sign : {1.0, -1.0}) {
+    std::vector<double> disp(3 * d.points.size(), 0.0);
+    disp[3 * with.correctives[0].control_point] = sign * with.correctives[0].positive;
+    std::vector<float> a(f.positions.size()), b(f.positions.size());
+    plain->apply(disp, {}, a, {});
+    corrected->apply(disp, {}, b, {});
+    double worst = 0;
+    for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double(std::abs(a[i] - b[i])));
+    EXPECT_LE(worst, tol) << "sign " << sign;
+  }
+  // At rest nothing moves.
+  std::vector<double> zero(3 * d.points.size(), 0.0);
+  std::vector<float> rest(f.positions.size());
+  corrected->apply(zero, {}, rest, {});
+  for (size_t i = 0; i < rest.size(); ++i) ASSERT_EQ(rest[i], f.positions[i]);
+}
+
+TEST(Correctives, TheCacheReaderRefusesWhatDoesNotMatch) {
+  std::vector<CorrectiveChannel> channels(1);
+  channels[0].positive = 1;
+  Correctives c(10, channels);
+  const uint32_t v[] = {3, 4};
+  const double dl[] = {0.1, 0, 0, 0, 0.2, 0};
+  const uint32_t tri[] = {3, 4, 5};
+  const double q[] = {0, 0, 1};
+  c.add(0, false, v, dl, 1, 2, tri, q, -0.5);
+  const std::vector<uint8_t> bytes = c.serialise(42);
+  auto back = Correctives::parse(bytes, 42, 10, channels);
+  ASSERT_TRUE(back.ok()) << back.error().to_string();
+  EXPECT_EQ(back->shape_count(), 1u);
+  EXPECT_EQ(back->entry_count(), 2u);
+  EXPECT_FALSE(Correctives::parse(bytes, 43, 10, channels).ok());  // another key
+  EXPECT_FALSE(Correctives::parse(bytes, 42, 9, channels).ok());   // another face
+  std::vector<uint8_t> bad = bytes;
+  bad[bad.size() / 2] ^= 1;
+  EXPECT_FALSE(Correctives::parse(bad, 42, 10, channels).ok());  // checksum
+  EXPECT_FALSE(Correctives::parse(std::span(bytes).first(bytes.size() - 9), 42, 10, channels).ok());
+}
+
+}  // namespace
+}  // namespace m4face::deform
