@@ -29,9 +29,11 @@ struct DriverSettings {
   RoutingTable routing = standard_routing();
   // Corrective shapes (deform::CorrectiveChannel) for every FAP that moves skin through a
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
-  // `deform.correctives` is empty and the fold guard is on. Off only to measure the guard
-  // without them.
-  bool correctives = true;
+  // `deform.correctives` is empty and the fold guard is on. Off by default until they pass
+  // the whole conformance check (docs/method.md §4): they cut fap.continuity failures on
+  // the default head from 87 to 34, but fold 2 skin triangles in muscle anger at x2 (0
+  // without them) and cost up to 1.5x on xface/fear (issue 15 allows 1.3x).
+  bool correctives = false;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
   WarnFn warn;  // m4face/base/log.h
