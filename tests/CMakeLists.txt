@@ -2,6 +2,16 @@
 # integration tests through the CLI, fuzz targets (m4face_fuzz) and benchmarks
 # (m4face_benchmark). Tests that read ../shared skip when it is absent.
 set(M4FACE_CLI $<TARGET_FILE:m4face>)
+
+# One allocation counter for every test that proves a loop allocates nothing: an object
+# library (a static archive would drop the replaced operator new when nothing else in it is
+# referenced); link it into the test and include "alloc_counter.h".
+add_library(m4face_alloc_counter OBJECT alloc_counter/alloc_counter.cpp)
+target_include_directories(m4face_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter)
+m4face_target_options(m4face_alloc_counter)
+m4face_test(test_alloc_counter SOURCES alloc_counter/test_alloc_counter.cpp
+  DEPS m4face_alloc_counter)
+
 foreach(d fapu codec cli install)
   if(d STREQUAL "cli" AND NOT TARGET m4face)
     continue()  # a codec-only build without CLI11 has no command

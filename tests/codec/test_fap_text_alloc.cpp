@@ -1,6 +1,6 @@
 // The reader's per-frame loop allocates nothing, in lenient mode too once each tolerated
-// deviation has been warned about. Its own binary: alloc_counter.cpp replaces the global
-// operator new.
+// deviation has been warned about. Its own binary: the shared allocation counter
+// (tests/alloc_counter) replaces the global operator new.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -32,14 +32,14 @@ long allocations_while_reading(FapStream& s, int warmup) {
     auto got = s.next(f);
     EXPECT_TRUE(got.ok() && got.value());
   }
-  start_counting_allocations();
+  const long before = alloc_counter::allocations();
   long frames = 0;
   for (;;) {
     auto got = s.next(f);
     if (!got.ok() || !*got) break;
     ++frames;
   }
-  const long allocations = stop_counting_allocations();
+  const long allocations = alloc_counter::allocations() - before;
   EXPECT_GT(frames, 100);
   return allocations;
 }

@@ -5,8 +5,7 @@ set(M4FACE_DEFORM_PRIVATE ${PROJECT_SOURCE_DIR}/player/deform/src)
 m4face_test(test_deform
   SOURCES test_sibson.cpp test_design.cpp test_deformer.cpp test_fast_path.cpp test_cache.cpp test_helpers.cpp
           test_default_head.cpp test_fold_guard.cpp test_normals.cpp test_fold_causes.cpp test_eye_clearance.cpp
-          alloc_counter.cpp
-  DEPS m4face_deform m4face_face)
+  DEPS m4face_deform m4face_face m4face_alloc_counter)
 target_include_directories(test_deform PRIVATE ${M4FACE_DEFORM_PRIVATE})
 m4face_benchmark(bench_deform SOURCES bench_deform.cpp DEPS m4face_deform m4face_face)
 foreach(target fuzz_deform_overrides fuzz_deform_cache)

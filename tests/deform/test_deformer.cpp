@@ -241,10 +241,10 @@ TEST_F(DeformerTest, ApplyAllocatesNothing) {
   rigid.jaw_open = 5;
   rigid.pupil_scale = {1.3, 1.3};
   Frame out(f());
-  const long before = test::allocation_count();
+  const long before = alloc_counter::allocations();
   deformer_->apply(disp, rigid, out.positions, out.normals);
   reference_->apply(disp, rigid, out.positions, out.normals);
-  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_EQ(alloc_counter::allocations(), before);
 }
 
 TEST_F(DeformerTest, NormalsAreUnitAndFaceOutwards) {

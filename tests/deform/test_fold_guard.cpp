@@ -108,10 +108,10 @@ TEST(FoldGuard, DoublesMatchFloatsAndNothingIsAllocated) {
   x[3 * centre + 1] += 3.0f;
   std::vector<double> xd(x.begin(), x.end());
   FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
-  const long before = test::allocation_count();
+  const long before = alloc_counter::allocations();
   EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);
   EXPECT_GT(guard.apply(xd.data(), 3, 1, held.data()), 0u);
-  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_EQ(alloc_counter::allocations(), before);
   EXPECT_EQ(s.flipped(x), 0);
   for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], xd[i], 1e-4) << i;
 }
@@ -182,9 +182,9 @@ TEST(FoldGuard, UntanglesWhatNoFillCan) {
 
     x = start;
     FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan);
-    const long before = test::allocation_count();
+    const long before = alloc_counter::allocations();
     EXPECT_GT(guard.apply(x.data(), 3, 1, held.data()), 0u);
-    EXPECT_EQ(test::allocation_count(), before);
+    EXPECT_EQ(alloc_counter::allocations(), before);
     EXPECT_EQ(s.flipped(x), 0) << bump;
     for (int j = 12; j <= 18; ++j)
       for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * s.id(15, j) + k], start[3 * s.id(15, j) + k]);
@@ -245,9 +245,9 @@ TEST(FoldGuard, TheHeldPointsOneRingGivesWay) {
   s.plan.assign(s.plan.size(), 0);
   for (int j = 1; j + 1 < s.n; ++j) s.plan[s.id(12, j)] = 1;  // the line: a still plan
   FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan, give_way);
-  const long before = test::allocation_count();
+  const long before = alloc_counter::allocations();
   guard.apply(x.data(), 3, 1, held.data());
-  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_EQ(alloc_counter::allocations(), before);
   EXPECT_EQ(s.flipped(x), 0);
   EXPECT_EQ(guard.gave_way(), 2u);  // plan 1
   for (int k = 0; k < 3; ++k) EXPECT_EQ(x[3 * p + k], start[3 * p + k]);

@@ -6,7 +6,7 @@ m4face_test(test_drive_core
 if(M4FACE_DRIVE_HAS_ENGINE)
   m4face_test(test_drive_engine
     SOURCES test_driver.cpp test_export.cpp
-    DEPS m4face_drive TIMEOUT 600)
+    DEPS m4face_drive m4face_alloc_counter TIMEOUT 600)
 endif()
 if(M4FACE_DRIVE_HAS_ENGINE AND TARGET m4face_render)
   m4face_test(test_drive_pictures SOURCES test_pictures.cpp DEPS m4face_drive m4face_render

@@ -2,31 +2,14 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <new>
 
+#include "alloc_counter.h"
 #include "engine_fixture.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/timing.h"
-
-// Counts heap allocations, to check the per-frame path allocates nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace m4face::drive {
 namespace {
@@ -94,12 +77,12 @@ TEST(Driver, PerFrameApplyAllocatesNothing) {
   f.mask[0] = codec::FapMask::kPresent;
   f.viseme = {4, 7, 30, false};
   s.driver->apply(f, pos, nrm);  // warm-up (first warnings, if any)
-  const long before = g_allocations.load();
+  const long before = alloc_counter::allocations();
   for (int i = 0; i < 50; ++i) {
     f.set(3, 10 * i);
     s.driver->apply(f, pos, nrm);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(alloc_counter::allocations() - before, 0);
   s.driver->reset();
 }
 

@@ -5,9 +5,7 @@ if(NOT M4FACE_DRIVE_HAS_ENGINE)
 endif()
 m4face_test(test_muscles
   SOURCES test_muscle_model.cpp test_muscle_files.cpp test_muscle_driver.cpp
-          ${PROJECT_SOURCE_DIR}/tests/deform/alloc_counter.cpp
-  DEPS m4face_drive TIMEOUT 600)
-target_include_directories(test_muscles PRIVATE ${PROJECT_SOURCE_DIR}/tests/deform)
+  DEPS m4face_drive m4face_alloc_counter TIMEOUT 600)
 if(TARGET m4face)
   m4face_test(test_muscles_cli SOURCES test_muscles_cli.cpp DEPS m4face_drive TIMEOUT 600)
   target_compile_definitions(test_muscles_cli PRIVATE M4FACE_CLI_PATH="${M4FACE_CLI}")

@@ -290,9 +290,9 @@ TEST(MuscleDriver, TheFrameLoopAllocatesNothing) {
   const auto c = expression(*h, "happiness");
   for (MuscleDriver* d : {h->cp.get(), h->classic.get()}) {
     d->apply(c, FapValues{}, pos, nrm);  // warm up
-    const long before = deform::test::allocation_count();
+    const long before = alloc_counter::allocations();
     for (int i = 0; i < 5; ++i) d->apply(c, FapValues{}, pos, nrm);
-    EXPECT_EQ(deform::test::allocation_count(), before);
+    EXPECT_EQ(alloc_counter::allocations(), before);
   }
 }
 

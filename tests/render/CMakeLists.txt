@@ -2,7 +2,7 @@
 # detection on (docs/design.md §4, §5).
 m4face_test(test_render_image SOURCES test_render_image.cpp DEPS m4face_render LABELS render)
 m4face_test(test_render_normals SOURCES test_render_normals.cpp DEPS m4face_render LABELS render)
-m4face_test(test_render_offscreen SOURCES test_render_offscreen.cpp alloc_counter.cpp DEPS m4face_render
+m4face_test(test_render_offscreen SOURCES test_render_offscreen.cpp DEPS m4face_render m4face_alloc_counter
   LABELS render)
 target_include_directories(test_render_offscreen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../player/render/src)
 target_compile_definitions(test_render_offscreen PRIVATE

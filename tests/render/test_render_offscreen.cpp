@@ -379,7 +379,7 @@ TEST_F(RenderTest, FrameLoopDoesNotAllocate) {
   // The first frame sizes the buffers; later frames must reuse them.
   ASSERT_TRUE(renderer_->draw(positions, {}, o, context_->target()).ok());
   ASSERT_TRUE(context_->read_pixels(frame).ok());
-  testing::start_counting_allocations();
+  const long before = alloc_counter::allocations();
   for (int i = 0; i < 5; ++i) {
     positions[1] += 0.001f;
     o.camera.yaw_deg = float(i);
@@ -389,7 +389,7 @@ TEST_F(RenderTest, FrameLoopDoesNotAllocate) {
       break;
     }
   }
-  EXPECT_EQ(testing::stop_counting_allocations(), 0);
+  EXPECT_EQ(alloc_counter::allocations() - before, 0);
 }
 
 // A front-facing quad at z = 0 and, nearer the camera and overlapping it, a quad turned
