@@ -117,6 +117,31 @@ TEST(Normals, IsolatedAndDegenerateVertices) {
   EXPECT_EQ(fast[2], 1.0f);  // the triangle faces +z
 }
 
+// The double overload (the default head's builder, tools/headgen): the same computation on
+// double positions. Where the float edges are exact in double too (small integers) and the
+// sums need no rounding, it gives the float overload's normals to float rounding, the same
+// (0, 0, 1) for an isolated or degenerate vertex, and unit length everywhere.
+TEST(Normals, DoublePositionsGiveTheSameNormals) {
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 2, 5, 5, 5, 2, 2, 2};
+  const std::vector<uint32_t> tris = {0, 1, 2, 1, 3, 2, 5, 5, 5, 0, 2, 9};  // 9: no vertex
+  std::vector<float> ref(pos.size());
+  face::smooth_normals(pos, tris, ref);
+  const std::vector<double> pos_d(pos.begin(), pos.end());
+  std::vector<double> got(pos.size(), -7.0);
+  face::smooth_normals(pos_d, tris, got);
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(got[i], ref[i], 1e-7) << i;
+  for (size_t v = 0; v < 6; ++v)
+    EXPECT_NEAR(std::hypot(got[3 * v], got[3 * v + 1], got[3 * v + 2]), 1.0, 1e-15) << v;
+  EXPECT_EQ(got[3 * 4 + 2], 1.0);  // on no triangle
+  EXPECT_EQ(got[3 * 5 + 2], 1.0);  // on a degenerate triangle only
+  // Double positions are used as they are, not rounded to float: a sliver 1e-12 high at
+  // y = 1 (flat in float, which gives it the degenerate (0, 0, 1)) faces -z.
+  const std::vector<double> sliver = {0, 1, 0, 1, 1, 0, 0.5, 1 + 1e-12, 0};
+  std::vector<double> n(9);
+  face::smooth_normals(sliver, std::vector<uint32_t>{0, 2, 1}, n);
+  EXPECT_EQ(n[2], -1.0);
+}
+
 std::vector<V4f> padded(const std::vector<float>& positions) {
   std::vector<V4f> p4;
   for (size_t v = 0; 3 * v < positions.size(); ++v)

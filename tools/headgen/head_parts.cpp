@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "head_source.h"
+#include "m4face/face/geometry.h"
+#include "m4face/face/topology.h"
 
 namespace m4face::headgen {
 
@@ -29,14 +31,21 @@ void Mesh::quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, Vec3 outward) {
   triangle(a, c, d, outward);
 }
 
+std::vector<uint32_t> Mesh::flat_triangles() const {
+  std::vector<uint32_t> flat;
+  flat.reserve(3 * triangles.size());
+  for (const auto& t : triangles) flat.insert(flat.end(), t.begin(), t.end());
+  return flat;
+}
+
 std::vector<Vec3> Mesh::vertex_normals() const {
-  std::vector<Vec3> n(positions.size());
-  for (const auto& t : triangles) {
-    const Vec3 fn = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
-    for (uint32_t v : t) n[v] = n[v] + fn;
-  }
-  for (Vec3& v : n) v = normalize(v, kZ);
-  return n;
+  // The project's one vertex-normal computation (face::smooth_normals), in double.
+  std::vector<double> xyz(3 * positions.size()), n(3 * positions.size());
+  for (size_t v = 0; v < positions.size(); ++v) face::store(positions[v], xyz, v);
+  face::smooth_normals(std::span<const double>(xyz), flat_triangles(), std::span<double>(n));
+  std::vector<Vec3> out(positions.size());
+  for (size_t v = 0; v < positions.size(); ++v) out[v] = face::vertex(n, v);
+  return out;
 }
 
 namespace {
@@ -752,10 +761,9 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
   // The mouth interior: vertices reachable from the seed over vertices that face inward or
   // are hidden from the front (the MakeHuman mouth's gum ridges face forward and down: left
   // skin-coloured, they showed as pale flesh between the teeth when the jaw opened).
-  std::vector<std::vector<uint32_t>> adj(skin.positions.size());
-  for (const auto& t : skin.triangles)
-    for (int k = 0; k < 3; ++k)
-      adj[t[k]].push_back(t[(k + 1) % 3]), adj[t[(k + 1) % 3]].push_back(t[k]);
+  // The one-rings are the face module's (face::Topology); which vertices the walk reaches
+  // does not depend on the order it meets them in.
+  const face::Topology topo = face::build_topology(skin.flat_triangles(), skin.positions.size());
   std::vector<char> seen(skin.positions.size(), 0);
   std::queue<uint32_t> q;
   q.push(mouth_seed);
@@ -776,7 +784,7 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
                         std::clamp((p[2] - (z_lips - 0.05)) / 0.015, 0.0, 1.0);
     skin.colors[v] =
         mix(mix(lip, inside, std::clamp(depth * 4, 0.0, 1.0)), deep, depth * (1 - 0.75 * side));
-    for (uint32_t w : adj[v]) {
+    for (const uint32_t w : topo.one_ring(v)) {
       if (seen[w]) continue;
       const Vec3 pw = skin.positions[w];
       if (dot(normals[w], normalize(pw - head_centre, kZ)) > 0.15) {

@@ -28,7 +28,9 @@ struct Mesh {
   // Adds a triangle wound so that its normal points along `outward`.
   void triangle(uint32_t a, uint32_t b, uint32_t c, Vec3 outward);
   void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, Vec3 outward);
+  // Area-weighted unit normals, (0, 0, 1) where a vertex has none: face::smooth_normals.
   std::vector<Vec3> vertex_normals() const;
+  std::vector<uint32_t> flat_triangles() const;  // #T by 3
 };
 
 // The feature-point positions the procedural parts are fitted to (metres).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace m4face::face {
@@ -11,18 +12,20 @@ namespace {
 // The one vertex-normal computation (geometry.h, smooth_normals): area-weighted, each
 // triangle's cross product of two edges (twice its area) added to its corners in triangle
 // order, then each sum normalised. T is the type the sums are formed and normalised in
-// (float per frame, double at load); the edges are float differences either way. `sum` is
-// #V by 3 and zero; a triangle with an index >= #V is skipped; `weld` is empty or #V.
-template <typename T>
-void area_weighted_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
-                           size_t nv, T* sum, std::span<const uint32_t> weld) {
+// (float per frame, double at load); the edges are differences in the positions' type P
+// (float, but for the default head's builder's double meshes). `sum` is #V by 3 and zero; a
+// triangle with an index >= #V is skipped; `weld` is empty or #V.
+template <typename T, typename P = float>
+void area_weighted_normals(std::span<const std::type_identity_t<P>> positions,
+                           std::span<const uint32_t> triangles, size_t nv, T* sum,
+                           std::span<const uint32_t> weld) {
   const bool welded = weld.size() >= nv;
   for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
     const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
     if (a >= nv || b >= nv || c >= nv) continue;
-    const float* pa = &positions[3 * size_t{a}];
-    const float* pb = &positions[3 * size_t{b}];
-    const float* pc = &positions[3 * size_t{c}];
+    const P* pa = &positions[3 * size_t{a}];
+    const P* pb = &positions[3 * size_t{b}];
+    const P* pc = &positions[3 * size_t{c}];
     const T e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
     const T e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
     // The cross product's length is twice the area: area weighting for free.
@@ -75,6 +78,13 @@ void smooth_normals(std::span<const float> positions, std::span<const uint32_t> 
   const size_t nv = std::min(positions.size(), normals.size()) / 3;
   std::fill(normals.begin(), normals.end(), 0.0f);
   area_weighted_normals<float>(positions, triangles, nv, normals.data(), weld);
+}
+
+void smooth_normals(std::span<const double> positions, std::span<const uint32_t> triangles,
+                    std::span<double> normals) {
+  const size_t nv = std::min(positions.size(), normals.size()) / 3;
+  std::fill(normals.begin(), normals.end(), 0.0);
+  area_weighted_normals<double, double>(positions, triangles, nv, normals.data(), {});
 }
 
 void update_topology(FaceModel& face) {

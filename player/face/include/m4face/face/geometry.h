@@ -20,7 +20,8 @@ void compute_normals(FaceModel& face);
 // edges, twice the area) added to its corners in triangle order, then each sum
 // normalised. It is the project's one vertex-normal computation: the renderer's
 // compute_smooth_normals, the muscle engine's recompute_normals, the deformer's scalar
-// reference and compute_normals call it (or its code), and the deformer's fast
+// reference, compute_normals and the default head's builder (tools/headgen, through the
+// double overload below) call it (or its code), and the deformer's fast
 // NormalBuilder is tested against it (tests/deform/test_normals.cpp). `positions` and
 // `normals` are #V by 3 (#V: the smaller of the two); a triangle with an index >= #V is
 // skipped; a vertex on no triangle, or whose sum is 0 or not finite, gets (0, 0, 1).
@@ -29,6 +30,10 @@ void compute_normals(FaceModel& face);
 // allocates nothing.
 void smooth_normals(std::span<const float> positions, std::span<const uint32_t> triangles,
                     std::span<float> normals, std::span<const uint32_t> weld = {});
+// The same computation on double positions, summed and normalised in double (the default
+// head's builder, tools/headgen, whose meshes are double).
+void smooth_normals(std::span<const double> positions, std::span<const uint32_t> triangles,
+                    std::span<double> normals);
 
 // Builds FaceModel::topology from the triangles (indices must be < vertex_count()).
 void update_topology(FaceModel& face);
