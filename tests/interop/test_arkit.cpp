@@ -1,9 +1,17 @@
 // ARKit captures: the CSV and JSON readers, the mapping and its inverse, the stream.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "m4face/codec/fap_text.h"
@@ -344,6 +352,94 @@ TEST(ArkitStream, DropsRowsCloserThanAFrame) {
   EXPECT_EQ(numbers, (std::vector<int64_t>{0, 1, 2}));
   EXPECT_EQ(s->warnings().size(), 1u);
   EXPECT_EQ(s->info().fps, 30);
+}
+
+// The readers' size limits, checked before reading (issue 17): a mapping file past its limit
+// is refused unread with the file and the limit named, /dev/zero is refused without a
+// read, and a capture on stdin stops at the limit instead of being read to its end.
+std::string scratch_file(const std::string& name, const std::string& text) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("arkit_limits_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+TEST(ArkitLimits, MappingFilePastTheLimitIsRefusedNamingFileAndLimit) {
+  // Valid JSON (blanks are allowed anywhere), 5 MiB: past the 4 MiB default limit.
+  const std::string path =
+      scratch_file("padded.json", R"({"shapes": {"JawOpen": {"open_jaw": 800}}})" +
+                                      std::string(size_t{5} << 20, ' '));
+  auto m = ArkitMapping::load_overrides(path, ArkitMapping::standard());
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(m.error().where.file, path);
+  EXPECT_NE(m.error().to_string().find(path + ": 5242922 bytes, more than the ARKit mapping limit "
+                                              "of 4194304 bytes"),
+            std::string::npos)
+      << m.error().to_string();
+  // The limit is a setting: the same file within a larger one loads.
+  auto ok = ArkitMapping::load_overrides(path, ArkitMapping::standard(), uint64_t{8} << 20);
+  ASSERT_TRUE(ok.ok()) << ok.error().to_string();
+  EXPECT_EQ(ok->shape(shape("JawOpen"))[2], 800);
+
+  auto zero = ArkitMapping::load_overrides("/dev/zero", ArkitMapping::standard());
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().to_string(), "/dev/zero: not a regular file or a pipe");
+}
+
+TEST(ArkitLimits, CaptureFilePastTheLimitIsRefusedBeforeReading) {
+  const std::string path = scratch_file("big.csv", header() + std::string(4096, '\n'));
+  CaptureReadSettings s;
+  s.max_bytes = 1000;
+  auto cap = read_capture(path, s);
+  ASSERT_FALSE(cap.ok());
+  EXPECT_EQ(cap.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_NE(cap.error().to_string().find(path + ": "), std::string::npos);
+  EXPECT_NE(cap.error().message.find("more than the capture limit of 1000 bytes"),
+            std::string::npos)
+      << cap.error().to_string();
+}
+
+// stdin ("-") fed by a writer that would go on for 64 MiB: with a 1 MiB limit the reader
+// stops at it, so the writer gets no further than the limit and the pipe's buffer.
+TEST(ArkitLimits, CaptureOnStdinStopsAtTheLimit) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const auto old_pipe = std::signal(SIGPIPE, SIG_IGN);
+  const int saved_stdin = dup(STDIN_FILENO);
+  ASSERT_GE(saved_stdin, 0);
+  ASSERT_EQ(dup2(fds[0], STDIN_FILENO), STDIN_FILENO);
+  close(fds[0]);
+  std::atomic<int64_t> written{0};
+  std::thread writer([&] {
+    std::string row = "00:00:00:00.000,61";
+    for (int k = 0; k < 61; ++k) row += ",0";
+    row += '\n';
+    std::string block = header();
+    while (block.size() < 65536) block += row;
+    while (written < (int64_t{64} << 20)) {
+      const ssize_t n = write(fds[1], block.data(), block.size());
+      if (n <= 0) break;  // EPIPE once the reader is gone
+      written += n;
+    }
+    close(fds[1]);
+  });
+  CaptureReadSettings s;
+  s.max_bytes = int64_t{1} << 20;
+  auto cap = read_capture("-", s);
+  // The reader is gone: the writer's next write fails.
+  dup2(saved_stdin, STDIN_FILENO);
+  close(saved_stdin);
+  writer.join();
+  std::cin.clear();
+  std::clearerr(stdin);
+  std::signal(SIGPIPE, old_pipe);
+  ASSERT_FALSE(cap.ok());
+  EXPECT_EQ(cap.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(cap.error().to_string(), "-: more than the capture limit of 1048576 bytes");
+  EXPECT_LT(written.load(), int64_t{8} << 20);
 }
 
 }  // namespace

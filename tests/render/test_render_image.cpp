@@ -84,6 +84,31 @@ TEST_F(PngTest, WriteErrorsLeaveNoFile) {
   EXPECT_FALSE(fs::exists(path("bad.png")));
 }
 
+// The file's size is checked before it is read (issue 17): past max_bytes it is refused
+// unread, naming the file and the limit; a device such as /dev/zero (which a whole-file
+// read would take until memory ran out) is refused without a read.
+TEST_F(PngTest, SizeLimitIsCheckedBeforeReading) {
+  ASSERT_TRUE(write_png(path("d.png"), gradient(16, 16)).ok());
+  const uint64_t size = fs::file_size(path("d.png"));
+  auto over = read_png(path("d.png"), kMaxPngSide, size - 1);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(over.error().to_string(), path("d.png") + ": " + std::to_string(size) +
+                                          " bytes, more than the PNG image limit of " +
+                                          std::to_string(size - 1) + " bytes");
+  auto at = read_png(path("d.png"), kMaxPngSide, size);
+  ASSERT_TRUE(at.ok()) << at.error().to_string();
+  EXPECT_EQ(at->width, 16);
+
+  auto zero = read_png("/dev/zero");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().kind, ErrorKind::kIo);
+  EXPECT_EQ(zero.error().to_string(), "/dev/zero: not a regular file or a pipe");
+  auto dir = read_png(dir_.string());
+  ASSERT_FALSE(dir.ok());
+  EXPECT_EQ(dir.error().kind, ErrorKind::kIo);
+}
+
 TEST_F(PngTest, ReadErrorsAreClear) {
   auto missing = read_png(path("nope.png"));
   ASSERT_FALSE(missing.ok());

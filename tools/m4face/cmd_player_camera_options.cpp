@@ -72,13 +72,12 @@ Status apply_camera_options(const CameraOptions& o, render::DrawOptions& draw,
   if (o.background[0] == '#')
     return make_error(ErrorKind::kUsage,
                       "--background: '" + o.background + "' is not a #RRGGBB colour");
-  // Checked before render::read_png reads it whole (/dev/zero ended in std::bad_alloc),
-  // with the face textures' limit.
-  if (Status s = check_side_file(o.background, face::MeshReadOptions{}.max_texture_bytes,
-                                 "--background picture");
-      !s.ok())
+  // The option's own check (a regular file, named as the option), with the face textures'
+  // limit, before render::read_png's (the same limit; it would also read a FIFO once).
+  const uint64_t max_bytes = face::MeshReadOptions{}.max_texture_bytes;
+  if (Status s = check_side_file(o.background, max_bytes, "--background picture"); !s.ok())
     return s.error();
-  auto image = render::read_png(o.background);
+  auto image = render::read_png(o.background, render::kMaxPngSide, max_bytes);
   if (!image.ok()) return image.error();
   picture = std::move(*image);
   draw.background_image = &picture;

@@ -23,8 +23,8 @@
 namespace m4face::cli {
 namespace {
 
-// The largest --mapping file read (a full mapping is a few KiB).
-constexpr uint64_t kMaxMappingBytes = uint64_t{4} << 20;
+// The largest --mapping file read (a full mapping is a few KiB): the library's limit.
+constexpr uint64_t kMaxMappingBytes = interop::ArkitMapping::kMaxMappingBytes;
 
 constexpr const char* kCmd = "convert";
 
@@ -120,10 +120,11 @@ int run(const Options& o) {
   };
   interop::ArkitMapping mapping = interop::ArkitMapping::standard();
   if (!o.mapping.empty()) {
-    // Checked before load_overrides reads it whole (/dev/zero was read until memory ran out).
+    // The option's own check (a regular file, named as the option) before the library's
+    // (which has the same limit and would also read a FIFO once).
     if (Status s = check_side_file(o.mapping, kMaxMappingBytes, "--mapping file"); !s.ok())
       return fail(kCmd, s.error().to_string());
-    auto m = interop::ArkitMapping::load_overrides(o.mapping, mapping);
+    auto m = interop::ArkitMapping::load_overrides(o.mapping, mapping, kMaxMappingBytes);
     if (!m.ok()) return fail(kCmd, m.error().to_string());
     mapping = *m;
   }

@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "m4face/base/json_error.h"
+#include "m4face/base/read_file.h"
 
 namespace m4face::interop {
 namespace {
@@ -727,13 +726,11 @@ Result<ArkitMapping> ArkitMapping::parse_overrides(std::string_view text, const 
   return m;
 }
 
-Result<ArkitMapping> ArkitMapping::load_overrides(const std::string& path,
-                                                  const ArkitMapping& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return at(ErrorKind::kIo, path, -1, -1, "cannot open the mapping file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_overrides(ss.str(), path, base);
+Result<ArkitMapping> ArkitMapping::load_overrides(const std::string& path, const ArkitMapping& base,
+                                                  uint64_t max_bytes) {
+  auto text = read_whole_file(path, max_bytes, "ARKit mapping");
+  if (!text.ok()) return text.error();
+  return parse_overrides(text.value(), path, base);
 }
 
 std::string write_arkit_csv(const ArkitCapture& capture) {

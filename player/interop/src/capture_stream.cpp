@@ -1,12 +1,12 @@
 #include "m4face/interop/capture_stream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
-#include <iterator>
-#include <sstream>
+
+#include "m4face/base/read_file.h"
 
 namespace m4face::interop {
 namespace {
@@ -68,20 +68,11 @@ class CaptureStream final : public codec::FapStream {
 }  // namespace
 
 Result<ArkitCapture> read_capture(const std::string& path, const CaptureReadSettings& settings) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      Location w;
-      w.file = path;
-      return make_error(ErrorKind::kIo, "cannot open the capture file", w);
-    }
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
+  // At most max_bytes, checked before reading a regular file; stdin and a FIFO stop there.
+  auto read = read_whole_file(path, static_cast<uint64_t>(std::max<int64_t>(settings.max_bytes, 0)),
+                              "capture");
+  if (!read.ok()) return read.error();
+  const std::string& text = read.value();
   CaptureFormat f = sniff_capture(std::string_view(text).substr(0, 4096));
   if (f == CaptureFormat::kNone)
     f = extension(path) == ".json" ? CaptureFormat::kJson : CaptureFormat::kCsv;

@@ -1,5 +1,6 @@
 #include "m4face/render/image.h"
 
+#include "m4face/base/read_file.h"
 #include "m4face/face/mesh_io.h"
 
 #include <png.h>
@@ -11,8 +12,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 
 namespace m4face::render {
 namespace {
@@ -67,18 +66,13 @@ Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name
   return image;
 }
 
-Result<Image> read_png(const std::string& path, int max_side) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return make_error(ErrorKind::kIo, std::string("cannot open: ") + std::strerror(errno),
-                      in_file(path));
+Result<Image> read_png(const std::string& path, int max_side, uint64_t max_bytes) {
+  auto bytes = read_whole_file(path, max_bytes, "PNG image");
+  if (!bytes.ok()) {
+    return bytes.error();
   }
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    return make_error(ErrorKind::kIo, "read error", in_file(path));
-  }
-  return decode_png(bytes, path, max_side);
+  const std::string& b = bytes.value();
+  return decode_png({reinterpret_cast<const uint8_t*>(b.data()), b.size()}, path, max_side);
 }
 
 ImageDiff compare_images(const Image& a, const Image& b, int tolerance) {

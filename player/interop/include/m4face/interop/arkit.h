@@ -115,7 +115,11 @@ class ArkitMapping {
   // FAPs by name or number (3..68); unknown keys and shapes are errors.
   static Result<ArkitMapping> parse_overrides(std::string_view text, const std::string& name,
                                               const ArkitMapping& base);
-  static Result<ArkitMapping> load_overrides(const std::string& path, const ArkitMapping& base);
+  // The same from a file of at most max_bytes (kLimitExceeded naming the file and the
+  // limit, checked before reading; a directory or a device is refused unread).
+  static constexpr uint64_t kMaxMappingBytes = uint64_t{4} << 20;
+  static Result<ArkitMapping> load_overrides(const std::string& path, const ArkitMapping& base,
+                                             uint64_t max_bytes = kMaxMappingBytes);
 
   // FAP values (index fap - 1) of shape s at weight 1.
   const std::array<double, fapu::kNumFaps>& shape(int s) const { return shapes_[s]; }

@@ -32,10 +32,16 @@ Status write_png(const std::string& path, const Image& image);
 // cannot make them allocate gigabytes).
 inline constexpr int kMaxPngSide = 16384;
 
+// Largest PNG file read_png reads (the face's texture limit, MeshReadOptions).
+inline constexpr uint64_t kMaxPngBytes = uint64_t{256} << 20;
+
 // Reads a PNG of any colour type and bit depth, converted to RGBA8. Safe on untrusted
-// input: kIo when the file cannot be read, kBadHeader/kSyntax for a corrupt PNG (the
-// message is libpng's), kLimitExceeded for a side over max_side.
-Result<Image> read_png(const std::string& path, int max_side = kMaxPngSide);
+// input: kIo when the file cannot be read (a directory or a device such as /dev/zero is
+// refused unread), kBadHeader/kSyntax for a corrupt PNG (the message is libpng's),
+// kLimitExceeded for a file over max_bytes (a regular file's size is checked before
+// reading, a pipe stops there; m4face/base/read_file.h) or a side over max_side.
+Result<Image> read_png(const std::string& path, int max_side = kMaxPngSide,
+                       uint64_t max_bytes = kMaxPngBytes);
 // The same from bytes in memory; `name` only labels errors.
 Result<Image> decode_png(std::span<const uint8_t> bytes, const std::string& name = "<memory>",
                          int max_side = kMaxPngSide);
