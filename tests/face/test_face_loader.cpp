@@ -500,6 +500,36 @@ TEST_F(FaceFiles, BareMeshNeedsLenientLoading) {
   for (Region r : lenient->vertex_region) EXPECT_EQ(r, Region::kRemainder);
 }
 
+// OpenMesh's own messages reach the user as one line in the project's words, with the
+// file's name: its PLY reader wrote "1The reader encountered invalid faces, that could not
+// be added." (a count glued to the sentence), its OFF reader one "ImporterT: Face has equal
+// vertices" line per face, which came out as one warning of several lines.
+TEST_F(FaceFiles, OpenMeshMessagesAreOneCleanLine) {
+  const std::string ply =
+      write("deg.ply",
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 3\nproperty list uchar int vertex_indices\n"
+            "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n3 1 1 2\n");
+  const std::string off = write("deg.off",
+                                "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n"
+                                "3 1 1 2\n3 3 2 3\n");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {ply, ply + ": the mesh reader left out 1 face it could not add (a face that names a "
+                  "vertex twice, or one its surface cannot take)"},
+      {off, off + ": the mesh reader left out 2 faces that name a vertex twice"},
+  };
+  for (const auto& [path, want] : cases) {
+    std::vector<std::string> warnings;
+    MeshReadOptions o;
+    o.warn = [&](const std::string& w) { warnings.push_back(w); };
+    auto m = read_mesh_file(path, o);
+    ASSERT_TRUE(m.ok()) << m.error().to_string();
+    EXPECT_EQ(m->front().triangles.size(), 6u) << path;
+    ASSERT_EQ(warnings.size(), 1u) << path;
+    EXPECT_EQ(warnings[0], want);
+  }
+}
+
 TEST_F(FaceFiles, DegenerateTrianglesAreDroppedWithAWarning) {
   MeshData m;
   m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};

@@ -26,6 +26,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "m4face/face/mesh_io.h"
 #include "m4face/face/topology.h"
@@ -77,6 +78,62 @@ std::ostringstream& openmesh_log() {
   return *log;
 }
 
+// OpenMesh's collected messages as one line in the project's words. Its readers write
+// fragments without separators ("1The reader encountered invalid faces, that could not be
+// added.": a count glued to the sentence), one line per bad face ("ImporterT: Face has equal
+// vertices", repeated) and leading blanks. The faces it left out become "the mesh reader
+// left out N faces ..." by kind; anything else is kept word for word after "OpenMesh: ",
+// trimmed, a repeat counted; the parts are joined by "; " in the order first seen.
+std::string openmesh_message(const std::string& log) {
+  struct Part {
+    std::string text;  // a kind of face left out ("" when `plain` is set), or OpenMesh's line
+    bool plain = false;
+    size_t times = 0;
+  };
+  std::vector<Part> parts;
+  auto add = [&](const std::string& text, bool plain, size_t times) {
+    for (Part& p : parts)
+      if (p.text == text && p.plain == plain) {
+        p.times += times;
+        return;
+      }
+    parts.push_back({text, plain, times});
+  };
+  static constexpr std::string_view kInvalidFaces =
+      "The reader encountered invalid faces, that could not be added.";
+  std::istringstream lines(log);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    const size_t digits = line.find_first_not_of("0123456789");
+    if (digits != std::string::npos && std::string_view(line).substr(digits) == kInvalidFaces)
+      add("it could not add (a face that names a vertex twice, or one its surface cannot take)",
+          false, digits > 0 ? std::strtoull(line.c_str(), nullptr, 10) : 1);
+    else if (line == "ImporterT: Face has equal vertices")
+      add("that name a vertex twice", false, 1);
+    else if (line == "ImporterT: Face contains invalid vertex index")
+      add("with a vertex index past the vertices", false, 1);
+    else
+      add(line, true, 1);
+  }
+  std::string out;
+  for (const Part& p : parts) {
+    if (!out.empty()) out += "; ";
+    if (p.plain) {
+      out += "OpenMesh: " + p.text;
+      if (p.times > 1) out += " (" + std::to_string(p.times) + " times)";
+    } else {
+      std::string kind = p.text;
+      if (p.times == 1 && kind.rfind("that name ", 0) == 0) kind.replace(0, 9, "that names");
+      out += "the mesh reader left out " + std::to_string(p.times) +
+             (p.times == 1 ? " face " : " faces ") + kind;
+    }
+  }
+  return out;
+}
+
 // Whether a PLY file's vertices have an alpha property (OpenMesh 9.0 reads it but does not
 // report it: without this a clear vertex, a cornea's, came out opaque).
 bool ply_vertex_alpha(const std::string& path) {
@@ -109,10 +166,8 @@ Result<std::vector<MeshData>> read_with_openmesh(const std::string& path,
     log.str("");
     ok = OpenMesh::IO::read_mesh(mesh, path, io_opt);
     omerr().flush();
-    om_message = log.str();
+    om_message = openmesh_message(log.str());
   }
-  while (!om_message.empty() && std::isspace(static_cast<unsigned char>(om_message.back())))
-    om_message.pop_back();
   if (!ok)
     return file_error(
         ErrorKind::kSyntax, path,
