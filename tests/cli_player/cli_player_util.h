@@ -29,6 +29,22 @@ inline std::string quote(const std::string& s) {
   return q + "'";
 }
 
+// A shell prefix that bounds the memory of the command it runs to about `kb` kilobytes, so
+// that a reader that would read a device or a huge file whole fails instead of taking the
+// machine: `ulimit -v` (the address space). AddressSanitizer reserves terabytes of address
+// space for its shadow memory at startup, which no such limit allows (the sanitize step saw
+// "ReserveShadowMemoryRange failed ... Perhaps you're using ulimit -v" and exit 134), so
+// there the bound is the runtime's own hard RSS limit instead: the process is ended when its
+// resident memory passes it.
+inline std::string memory_limit(long kb) {
+#if defined(__SANITIZE_ADDRESS__)
+  return "export ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=" +
+         std::to_string(kb / 1024) + "\";";
+#else
+  return "ulimit -v " + std::to_string(kb) + ";";
+#endif
+}
+
 struct Ran {
   int code = -1;
   std::string out, err;

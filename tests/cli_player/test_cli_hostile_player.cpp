@@ -125,7 +125,7 @@ TEST_F(CliHostilePlayer, FifoInputsAreReadOnce) {
 TEST_F(CliHostilePlayer, SizeLimitsAreCheckedBeforeReading) {
   file("head.obj", octahedron());
   // "timeout" and a 1.5 GB address space: reading the file would fail, not pass slowly.
-  const std::string limit = "ulimit -v 1500000; timeout 30";
+  const std::string limit = memory_limit(1500000) + " timeout 30";
   Ran r = run("face --face " + quote(file("zero.json", face_with_texture("/dev/zero"))), "", limit);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("/dev/zero: not a regular file"), std::string::npos) << r.err;
@@ -169,7 +169,7 @@ TEST_F(CliHostilePlayer, SizeLimitsAreCheckedBeforeReading) {
 // is checked before reading: a FIFO that no writer ever opens (a read would block until
 // the timeout) is "not a regular file", and a sparse 3 GB file is past the limit.
 TEST_F(CliHostilePlayer, SideFilesAreCheckedBeforeReading) {
-  const std::string limit = "ulimit -v 1500000; timeout 60";
+  const std::string limit = memory_limit(1500000) + " timeout 60";
   const std::string fifo = path("side.fifo");
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   write_synthetic_fap(path("talk.fap"), 3);

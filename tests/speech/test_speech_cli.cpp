@@ -96,7 +96,7 @@ TEST_F(CliSpeech, SayRejectsBadInputAndLeavesNoFile) {
 // say hung), and --fps takes render's rates (before: nan and 0 were taken, say rendered
 // at 25 fps, and -1 and 500 got two different messages).
 TEST_F(CliSpeech, TextFilesAreBoundedAndRatesChecked) {
-  const std::string limit = "ulimit -v 2000000; timeout 60";
+  const std::string limit = memory_limit(2000000) + " timeout 60";
   for (const char* cmd :
        {"say --text-file /dev/zero --fap ", "lipsync /dev/null --text-file /dev/zero -o "}) {
     const Ran r = run(cmd + quote(path("a.fap")), "", limit);
