@@ -18,20 +18,6 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'D', 'F', 'F', 'D', '1'};
 // under the same key otherwise). 2: the regions' Sibson rows in the order of the sites
 // (3cda999); before it, CGAL's neighbour order, whose sums differ in the last bits.
 constexpr uint64_t kComputationVersion = 2;
-constexpr uint64_t kFnvOffset = 14695981039346656037ull;
-constexpr uint64_t kFnvPrime = 1099511628211ull;
-
-void fnv(uint64_t& h, const void* data, size_t n) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= kFnvPrime;
-  }
-}
-template <class T>
-void fnv_value(uint64_t& h, const T& v) {
-  fnv(h, &v, sizeof v);
-}
 
 class Writer {
  public:

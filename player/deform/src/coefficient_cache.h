@@ -8,6 +8,7 @@
 // weights[entries]; finally u64 FNV-1a of every byte before it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -17,6 +18,22 @@
 #include "region_plan.h"
 
 namespace m4face::deform {
+
+// FNV-1a 64, the hash of every cache key and file checksum here and in correctives.cpp:
+// start from kFnvOffset, then fnv() over bytes and fnv_value() over plain values.
+inline constexpr uint64_t kFnvOffset = 14695981039346656037ull;
+inline constexpr uint64_t kFnvPrime = 1099511628211ull;
+inline void fnv(uint64_t& h, const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= kFnvPrime;
+  }
+}
+template <class T>
+void fnv_value(uint64_t& h, const T& v) {
+  fnv(h, &v, sizeof v);
+}
 
 struct RegionCoefficients {
   SparseRows vertex_rows;   // one row per RegionPlan::vertices entry

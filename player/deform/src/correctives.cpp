@@ -28,20 +28,6 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // its design and its channels give change (the fold guard, the eye clearance, the DFFD or
 // this file's making of them), or a cache written before gives the old ones.
 constexpr uint64_t kComputationVersion = 3;
-constexpr uint64_t kFnvOffset = 14695981039346656037ull;
-constexpr uint64_t kFnvPrime = 1099511628211ull;
-
-void fnv(uint64_t& h, const void* data, size_t n) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= kFnvPrime;
-  }
-}
-template <class T>
-void fnv_value(uint64_t& h, const T& v) {
-  fnv(h, &v, sizeof v);
-}
 
 template <class T>
 void put(std::vector<uint8_t>& b, const T& v) {
