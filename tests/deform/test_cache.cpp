@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "coefficient_cache.h"
@@ -129,6 +130,33 @@ TEST(Cache, UnwritableFolderStillWorks) {
   }
   EXPECT_TRUE(std::filesystem::is_regular_file(blocker));
   std::filesystem::remove(blocker);
+}
+
+TEST(Cache, AFifoOrAnOversizedFileIsRefusedUnread) {
+  const fs::path dir = fresh_dir("cache_fifo");
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  DeformSettings s;
+  s.cache_dir = dir.string();
+  // A FIFO where the cache file goes: opening it would wait for a writer forever.
+  const fs::path file = cache_path(s.cache_dir, coefficient_key(f, d, false));
+  ASSERT_EQ(::mkfifo(file.c_str(), 0600), 0);
+  auto r = read_cache_file(file.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("not a regular file"), std::string::npos) << r.error().message;
+  auto def = test::make_deformer(f, d, s);  // recomputes; returns instead of blocking
+  ASSERT_NE(def, nullptr);
+  EXPECT_FALSE(def->loaded_from_cache());
+  // A regular file over the limit is refused by its size, before reading.
+  const fs::path big = dir / "big.bin";
+  std::ofstream(big, std::ios::binary) << std::string(4096, 'x');
+  auto over = read_cache_file(big.string(), 4095);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_NE(over.error().message.find("4096 bytes"), std::string::npos) << over.error().message;
+  auto fits = read_cache_file(big.string(), 4096);
+  ASSERT_TRUE(fits.ok());
+  EXPECT_EQ(fits.value().size(), 4096u);
 }
 
 }  // namespace

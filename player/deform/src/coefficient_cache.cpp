@@ -7,7 +7,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 namespace m4face::deform {
 namespace {
@@ -224,18 +223,38 @@ Result<std::vector<RegionCoefficients>> parse_coefficients(std::span<const uint8
   return out;
 }
 
+Result<std::vector<uint8_t>> read_cache_file(const std::string& path, uint64_t max_bytes) {
+  namespace fs = std::filesystem;
+  Location where;
+  where.file = path;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found)
+    return make_error(ErrorKind::kIo, "no cache file", std::move(where));
+  if (ec || st.type() != fs::file_type::regular)
+    return make_error(ErrorKind::kIo, "the cache file is not a regular file", std::move(where));
+  const uint64_t size = fs::file_size(path, ec);
+  if (ec) return make_error(ErrorKind::kIo, "cannot read the cache file", std::move(where));
+  if (size > max_bytes)
+    return make_error(ErrorKind::kLimitExceeded,
+                      std::to_string(size) + " bytes, more than the cache file limit of " +
+                          std::to_string(max_bytes) + " bytes",
+                      std::move(where));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error(ErrorKind::kIo, "cannot open the cache file", std::move(where));
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  // A file that shrank since it was measured is short: its checksum fails in the parser.
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  return bytes;
+}
+
 Result<std::vector<RegionCoefficients>> load_coefficients(const std::string& path, uint64_t key,
                                                           std::span<const RegionPlan> plans,
                                                           const ControlPointDesign& design) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Location where;
-    where.file = path;
-    return make_error(ErrorKind::kIo, "cannot open the coefficient cache", std::move(where));
-  }
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  auto result = parse_coefficients(bytes, key, plans, design);
+  auto bytes = read_cache_file(path);
+  if (!bytes.ok()) return bytes.error();
+  auto result = parse_coefficients(bytes.value(), key, plans, design);
   if (!result.ok()) {
     Error e = result.error();
     e.where.file = path;

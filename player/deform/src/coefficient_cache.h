@@ -56,6 +56,17 @@ Status write_atomically(const std::string& path, std::span<const uint8_t> bytes,
 Status save_coefficients(const std::string& path, uint64_t key, std::span<const RegionPlan> plans,
                          std::span<const RegionCoefficients> coefficients);
 
+// The largest cache file read (coefficients or corrective shapes): the default head's
+// coefficient file is ~0.4 MB and a 100k-vertex face's some tens of MB.
+inline constexpr uint64_t kMaxCacheFileBytes = uint64_t{1} << 30;
+
+// The bytes of a cache file: kIo when `path` is missing, is not a regular file (a FIFO or
+// a device put in the cache folder is refused before it is opened, so it cannot block or
+// stream without end) or cannot be read; kLimitExceeded when it is larger than max_bytes,
+// before a byte is read. Callers treat every error as "recompute".
+Result<std::vector<uint8_t>> read_cache_file(const std::string& path,
+                                             uint64_t max_bytes = kMaxCacheFileBytes);
+
 // Reads and verifies a cache file against the plans: magic, key, checksum, row counts,
 // monotonic offsets, column indices within the region's moving sites, finite weights.
 // Safe on untrusted bytes; any mismatch is an error (the caller recomputes).

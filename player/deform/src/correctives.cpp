@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <utility>
 
@@ -346,11 +345,8 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
   std::string path;
   if (!settings_.cache_dir.empty()) {
     path = corrective_cache_path(settings_.cache_dir, key);
-    std::ifstream in(path, std::ios::binary);
-    if (in) {
-      const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                       std::istreambuf_iterator<char>());
-      auto loaded = Correctives::parse(bytes, key, nv_, channels);
+    if (auto bytes = read_cache_file(path); bytes.ok()) {
+      auto loaded = Correctives::parse(bytes.value(), key, nv_, channels);
       if (loaded.ok()) {
         correctives_ = std::move(loaded.value());
         return;
