@@ -30,8 +30,11 @@ constexpr uint64_t kComputationVersion = 3;
 
 template <class T>
 void put(std::vector<uint8_t>& b, const T& v) {
-  const auto* p = reinterpret_cast<const uint8_t*>(&v);
-  b.insert(b.end(), p, p + sizeof v);
+  // resize + memcpy, not insert(end, p, p + sizeof v): GCC 12 at -O3 (the Release build)
+  // reports insert's inlined copy of a u64 as out of bounds (-Warray-bounds, a false alarm).
+  const size_t at = b.size();
+  b.resize(at + sizeof v);
+  std::memcpy(b.data() + at, &v, sizeof v);
 }
 
 Error bad(const std::string& what, size_t byte) {
