@@ -128,8 +128,8 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
 // the lower teeth's near half (x > 0, the side the three-quarter camera is on) green, the
 // far half blue and everything else black, both halves are seen from the front, and in
 // three-quarter view the far half and a little of the near half's front teeth (the near
-// lower lip, whose rim rises toward the corner, hides the rest: measured 160 + 162 front,
-// 20 + 384 three-quarter). (With their edges 0.8 mm under the slit, level with the lower
+// lower lip, whose rim rises toward the corner, hides the rest: measured 139 + 142 front,
+// 15 + 385 three-quarter). (With their edges 0.8 mm under the slit, level with the lower
 // lip's rim when the jaw opened, the front showed only the canines.)
 TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
   auto f = load_default_face();
