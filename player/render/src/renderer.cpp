@@ -90,10 +90,9 @@ void Renderer::Impl::release() {
   if (gl.DeleteProgram == nullptr) {
     return;
   }
-  gl.DeleteProgram(textured.program);
-  gl.DeleteProgram(plain.program);
-  gl.DeleteProgram(textured_glossy.program);
-  gl.DeleteProgram(plain_glossy.program);
+  for (const MeshProgram& m : mesh_programs) {
+    gl.DeleteProgram(m.program);
+  }
   gl.DeleteProgram(marker_program);
   gl.DeleteProgram(text_program);
   const GLuint vaos[] = {mesh_vao, marker_vao, text_vao};
@@ -118,12 +117,14 @@ void Renderer::Impl::release() {
 }
 
 Status Renderer::Impl::init(const RendererSettings& settings) {
-  for (MeshProgram* m : {&textured, &plain, &textured_glossy, &plain_glossy}) {
-    const bool tex = m == &textured || m == &textured_glossy;
-    const bool glossy = m == &textured_glossy || m == &plain_glossy;
-    const std::string defines = std::string("#version 330 core\n") +
-                                (tex ? "#define TEXTURED\n" : "") +
-                                (glossy ? "#define GLOSSY\n" : "");
+  for (size_t i = 0; i < mesh_programs.size(); ++i) {
+    MeshProgram* m = &mesh_programs[i];
+    const bool tex = i & mesh_program_index(true, false, false);
+    const bool glossy = i & mesh_program_index(false, true, false);
+    const bool front_only = i & mesh_program_index(false, false, true);
+    const std::string defines =
+        std::string("#version 330 core\n") + (tex ? "#define TEXTURED\n" : "") +
+        (glossy ? "#define GLOSSY\n" : "") + (front_only ? "#define FRONT_ONLY\n" : "");
     const std::string vs = defines + kMeshVs;
     const std::string fs = defines + kMeshFs;
     auto mesh = compile_program(gl, tex ? "mesh" : "untextured mesh", vs.c_str(), fs.c_str());
@@ -372,7 +373,7 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   // Flipping y mirrors the winding, so what faces the camera stays "front facing".
   gl.FrontFace(target.top_row_first ? GL_CW : GL_CCW);
 
-  for (const MeshProgram& m : {textured, plain, textured_glossy, plain_glossy}) {
+  for (const MeshProgram& m : mesh_programs) {
     gl.UseProgram(m.program);
     gl.UniformMatrix4fv(m.u_view, 1, GL_FALSE, cam.view.data());
     gl.UniformMatrix4fv(m.u_proj, 1, GL_FALSE, cam.proj.data());
@@ -406,8 +407,8 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
     // A part without a texture samples none (its texture is white: the same colours).
     const bool sampled = !override_colors && p.texture != white_texture;
     const bool glossy = p.material[1] > 0;
-    const MeshProgram& m =
-        sampled ? (glossy ? textured_glossy : textured) : (glossy ? plain_glossy : plain);
+    // Culled: every fragment is a front face's, which the front-only program colours alike.
+    const MeshProgram& m = mesh_programs[mesh_program_index(sampled, glossy, p.cull)];
     gl.UseProgram(m.program);
     const std::array<float, 4> white{1, 1, 1, 1};
     gl.Uniform4fv(m.u_part_color, 1, override_colors ? white.data() : p.color.data());

@@ -64,8 +64,13 @@ using detail::PartDraw;
 
 struct Renderer::Impl {
   GlApi gl;
-  // The mesh shader with and without the texture lookup, matte and glossy (kMeshVs).
-  MeshProgram textured, plain, textured_glossy, plain_glossy;
+  // The mesh shader with and without the texture lookup, matte and glossy, lit on both
+  // sides or (a part whose back faces are culled) on the front only (kMeshVs), indexed by
+  // mesh_program_index.
+  std::array<MeshProgram, 8> mesh_programs;
+  static constexpr size_t mesh_program_index(bool textured, bool glossy, bool front_only) {
+    return size_t{textured} | size_t{glossy} << 1 | size_t{front_only} << 2;
+  }
   GLuint marker_program = 0, text_program = 0;
   GLint u_marker_view = -1, u_marker_proj = -1, u_marker_size = -1;
   GLint u_text_size = -1, u_text_flip = -1, u_text_font = -1;

@@ -15,10 +15,13 @@ namespace m4face::render::detail {
 // a square root rather than pow(), which llvmpipe evaluates as exp2(log2) polynomials per
 // pixel). u_material: specular strength, gloss (0: exponent 40, 1: 160, for a cornea's
 // highlight), wrap, rim strength.
-// Compiled four times, after "#version 330 core" and the defines TEXTURED (the part has a
-// texture) and GLOSSY (per-pixel highlight), into vertex and fragment shader alike. A
-// matte untextured part (skin, hair) is lit wholly per vertex: two colours, one per side,
-// are all the fragment shader reads.
+// Compiled eight times, after "#version 330 core" and the defines TEXTURED (the part has a
+// texture), GLOSSY (per-pixel highlight) and FRONT_ONLY (the part's back faces are culled,
+// so only the front side is lit and interpolated: half the lighting per vertex and fewer
+// varyings for llvmpipe to set up per triangle and interpolate per pixel; the colours are
+// the same as the two-sided program's on a front face), into vertex and fragment shader
+// alike. A matte untextured part (skin, hair) is lit wholly per vertex: two colours, one
+// per side (one with FRONT_ONLY), are all the fragment shader reads.
 extern const char* const kMeshVs = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -31,7 +34,9 @@ uniform vec4 u_material;
 #if defined(TEXTURED) || defined(GLOSSY)
 out vec4 v_color;
 out vec3 v_light_front;
+#ifndef FRONT_ONLY
 out vec3 v_light_back;
+#endif
 #endif
 #ifdef TEXTURED
 out vec2 v_uv;
@@ -39,12 +44,16 @@ out vec2 v_uv;
 #ifdef GLOSSY
 out vec3 v_position;
 out vec3 v_normal;
+#elif defined(FRONT_ONLY)
+out float v_spec_front;  // the broad per-vertex highlight of matte parts
 #else
 out vec2 v_spec;  // the broad per-vertex highlight of matte parts: front and back side
 #endif
 #if !defined(TEXTURED) && !defined(GLOSSY)
 out vec3 v_front;  // the lit colour (linear light) of each side
+#ifndef FRONT_ONLY
 out vec3 v_back;
+#endif
 #endif
 const vec3 kKeyDir = vec3(-0.70, 0.45, 0.55);
 const vec3 kKeyColor = vec3(1.10, 1.03, 0.94);
@@ -70,7 +79,9 @@ void main() {
   vec3 n = normalize(mat3(u_view) * a_normal);  // the view is a rotation plus a translation
   vec3 to_eye = normalize(-p.xyz);
   vec3 light_front = diffuse(n, to_eye);
+#ifndef FRONT_ONLY
   vec3 light_back = diffuse(-n, to_eye);
+#endif
 #ifdef GLOSSY
   v_position = p.xyz;
   v_normal = n;
@@ -89,19 +100,25 @@ void main() {
 #if defined(TEXTURED) || defined(GLOSSY)
   v_color = a_color;
   v_light_front = light_front;
+#ifndef FRONT_ONLY
   v_light_back = light_back;
+#endif
 #endif
 #ifdef TEXTURED
   v_uv = a_uv;
 #endif
-#if !defined(GLOSSY)
+#if !defined(GLOSSY) && defined(FRONT_ONLY)
+  v_spec_front = spec.x;
+#elif !defined(GLOSSY)
   v_spec = spec;
 #endif
 #if !defined(TEXTURED) && !defined(GLOSSY)
   vec3 albedo = a_color.rgb * u_part_color.rgb;
   vec3 a = albedo * albedo;
   v_front = a * light_front + spec.x * kKeyColor;
+#ifndef FRONT_ONLY
   v_back = a * light_back + spec.y * kKeyColor;
+#endif
 #endif
   gl_Position = u_proj * p;
 }
@@ -111,7 +128,9 @@ extern const char* const kMeshFs = R"(
 #if defined(TEXTURED) || defined(GLOSSY)
 in vec4 v_color;
 in vec3 v_light_front;
+#ifndef FRONT_ONLY
 in vec3 v_light_back;
+#endif
 #endif
 #ifdef TEXTURED
 in vec2 v_uv;
@@ -119,12 +138,22 @@ in vec2 v_uv;
 #ifdef GLOSSY
 in vec3 v_position;
 in vec3 v_normal;
+#elif defined(FRONT_ONLY)
+in float v_spec_front;
 #else
 in vec2 v_spec;
 #endif
 #if !defined(TEXTURED) && !defined(GLOSSY)
 in vec3 v_front;
+#ifndef FRONT_ONLY
 in vec3 v_back;
+#endif
+#endif
+// SIDE(front value, back value): what the side being drawn sees.
+#ifdef FRONT_ONLY
+#define SIDE(f, b) (f)
+#else
+#define SIDE(f, b) (front ? (f) : (b))
 #endif
 uniform sampler2D u_texture;
 uniform vec4 u_part_color;
@@ -133,11 +162,15 @@ out vec4 o_color;
 const vec3 kKeyDir = vec3(-0.70, 0.45, 0.55);
 const vec3 kKeyColor = vec3(1.10, 1.03, 0.94);
 void main() {
-  bool front = gl_FrontFacing;
-#if !defined(TEXTURED) && !defined(GLOSSY)
-  vec3 c = front ? v_front : v_back;
+#ifdef FRONT_ONLY
+  const bool front = true;  // the back faces are culled
 #else
-  vec3 light = front ? v_light_front : v_light_back;
+  bool front = gl_FrontFacing;
+#endif
+#if !defined(TEXTURED) && !defined(GLOSSY)
+  vec3 c = SIDE(v_front, v_back);
+#else
+  vec3 light = SIDE(v_light_front, v_light_back);
 #ifdef TEXTURED
   vec4 albedo = v_color * u_part_color * texture(u_texture, vec2(v_uv.x, 1.0 - v_uv.y));
 #else
@@ -166,7 +199,11 @@ void main() {
   float seen = min(1.25 * max(v_color.r, max(v_color.g, v_color.b)), 1.0);
   float ks = dot(n, key) > 0.0 ? lobe * u_material.x * seen : 0.0;
 #else
+#ifdef FRONT_ONLY
+  float ks = v_spec_front;
+#else
   float ks = front ? v_spec.x : v_spec.y;
+#endif
 #endif
   vec3 c = albedo.rgb * albedo.rgb * light + ks * kKeyColor;
 #endif
