@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "../sanitizer_build.h"
 #include "coarse_face.h"
 #include "m4face/conformance/probe.h"
 #include "m4face/face/face_loader.h"
@@ -137,25 +138,35 @@ void expect_only_known_failures(const Report& r, const std::string& what) {
             << failures(seen, 12);
 }
 
+// In the sanitizer build (tests/sanitizer_build.h) these two whole checks are quick ones:
+// 4 values of each FAP instead of 8, the same ramp, limits, poses, muscles and checks, so
+// the same code runs for every FAP on half the values.
+FaceCheckSettings whole_check() {
+  FaceCheckSettings s;
+  s.quick = kSanitizerBuild;
+  return s;
+}
+
 TEST(FaceCheck, ProceduralHeadPassesEveryApplicableCheck) {
-  auto r = check_face(procedural());
+  auto r = check_face(procedural(), whole_check());
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   expect_only_known_failures(r->report, "procedural head");
   EXPECT_EQ(r->faps.size(), 66u);
+  const size_t values = normal_or_sanitized(8u, 4u);
   for (const FapCurve& c : r->faps) {
     EXPECT_TRUE(c.applicable) << c.fap << ": " << c.reason;
-    EXPECT_EQ(c.samples.size(), 8u) << c.fap;
+    EXPECT_EQ(c.samples.size(), values) << c.fap;
   }
   // Poses: both limits of 66 FAPs, 15 visemes, 6 expressions.
   EXPECT_EQ(r->poses.size(), 66u * 2 + 15 + 6);
-  EXPECT_GT(r->report.passed(), 66 * 8 * 2);
+  EXPECT_GT(r->report.passed(), 66 * static_cast<int>(values) * 2);
 }
 
 TEST(FaceCheck, DefaultHeadPassesEveryApplicableCheck) {
   auto l = load_face_for_check("default");
   if (!l.ok()) GTEST_SKIP() << "default head not built: " << l.error().to_string();
   ASSERT_TRUE(l->drivable);
-  auto r = check_face(l->face);
+  auto r = check_face(l->face, whole_check());
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   expect_only_known_failures(r->report, "default head");
 }
@@ -348,14 +359,18 @@ TEST(FaceCheck, ACoarseFaceWithoutNeckOrEyesCanBeChecked) {
 
 // The whole check of a 100k face is timed by bench_face_check (BM_CheckDense100k); here a
 // few FAPs show that such a face loads, drives and is measured like the others.
+// In the sanitizer build (tests/sanitizer_build.h) the head is subdivided twice instead of
+// three times (a quarter of the vertices, over 20k instead of 100k): the writer,
+// the loader, the control-point design, the coefficients and the check run the same code
+// on it, and nothing in them depends on the size (indices are 32-bit throughout).
 TEST(FaceCheck, ADenseFaceOf100kVerticesCanBeChecked) {
-  face::FaceModel dense = testing::subdivided_head(3);
+  face::FaceModel dense = testing::subdivided_head(normal_or_sanitized(3, 2));
   TempDir dir("dense");
   FaceCheckSettings s = quick({3});
   s.ramp_steps = 50;
   Checked c = check_file(write_face(dense, dir.path), s);
   ASSERT_TRUE(c.loaded.drivable);
-  EXPECT_GT(c.loaded.face.vertex_count(), 100000u);
+  EXPECT_GT(c.loaded.face.vertex_count(), normal_or_sanitized(100000u, 20000u));
   EXPECT_EQ(failed(c.report, kFpMirrorId), 0) << failures(c.report);
   EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
   EXPECT_EQ(failed(c.report, kFapMotionId), 0) << failures(c.report);

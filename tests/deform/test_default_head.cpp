@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "../sanitizer_build.h"
 #include "m4face/face/face_loader.h"
 #include "test_helpers.h"
 
@@ -41,7 +42,11 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   const double tol = 1e-5 * test::head_size(f.value());
   std::mt19937 rng(9);
   std::vector<float> p1(f->positions.size()), n1(p1.size()), p2(p1.size()), n2(p1.size());
-  for (int trial = 0; trial < 10; ++trial) {
+  // 10 trials; 3 in the sanitizer build (tests/sanitizer_build.h): each is one random
+  // frame of the same amplitude through the three deformers, so the first 3 of the same
+  // sequence run the same functions on the same kinds of extreme input.
+  const int trials = normal_or_sanitized(10, 3);
+  for (int trial = 0; trial < trials; ++trial) {
     const std::vector<double> disp = test::random_displacements(d.value(), 2000 * fapu, rng);
     RigidMotion rigid;
     std::uniform_real_distribution<double> a(-3, 3);

@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 
+#include "../sanitizer_build.h"
 #include "alloc_counter.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/vec3.h"
@@ -505,7 +506,12 @@ TEST_F(DeformerTest, NoNanForLargeRandomMotions) {
   std::mt19937 rng(5);
   const double fapu =
       std::max({f().fapus.mns, f().fapus.mw, f().fapus.ens, f().fapus.es, f().fapus.irisd});
-  for (int trial = 0; trial < 20; ++trial) {
+  // 20 trials; 4 in the sanitizer build (tests/sanitizer_build.h): each trial is one
+  // random frame of the same amplitude through both deformers with the fold guard on, so
+  // the first 4 of the same sequence (both signs of jaw_open among them) run the same
+  // functions on the same kinds of extreme input.
+  const int trials = normal_or_sanitized(20, 4);
+  for (int trial = 0; trial < trials; ++trial) {
     const std::vector<double> disp = test::random_displacements(d(), 2000 * fapu, rng);
     RigidMotion rigid;
     std::uniform_real_distribution<double> a(-3.2, 3.2);

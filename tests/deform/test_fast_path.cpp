@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "../sanitizer_build.h"
 #include "m4face/face/face_loader.h"
 #include "simd.h"
 #include "test_helpers.h"
@@ -146,9 +147,14 @@ TEST(FastPath, MotionCarriedByPassivePointsIsNotSkipped) {
       f, d, test::settings([](DeformSettings& s) { s.scalar_reference = true; }));
   ASSERT_NE(fast, nullptr);
   ASSERT_NE(ref, nullptr);
-  int carried = 0;
+  int carried = 0, passive = 0;
+  // One frame per passive point, moving its driver region's active points; in the
+  // sanitizer build (tests/sanitizer_build.h) every 4th passive point: each frame runs the
+  // same fast and reference sums and the same comparison, the frames differing only in
+  // which region's points moved and which region is watched.
+  const int stride = normal_or_sanitized(1, 4);
   for (const ControlPoint& driver : d.points) {
-    if (driver.role != CpRole::kPassive) continue;
+    if (driver.role != CpRole::kPassive || passive++ % stride != 0) continue;
     std::vector<double> disp(3 * d.points.size(), 0.0);
     for (size_t c = 0; c < d.points.size(); ++c) {
       if (d.points[c].role == CpRole::kActive && d.points[c].region == driver.driver) {

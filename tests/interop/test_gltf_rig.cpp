@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../sanitizer_build.h"
 #include "glb_reader.h"
 #include "m4face/codec/stream.h"
 #include "m4face/face/face_loader.h"
@@ -230,6 +231,16 @@ TEST_F(GltfRig, ErrorOnEverySample) {
     if (e.path().extension() == ".fap") streams.push_back(e.path());
   std::sort(streams.begin(), streams.end());
   ASSERT_FALSE(streams.empty());
+  // In the sanitizer build (tests/sanitizer_build.h) every 4th sample in sorted order, 4
+  // of the 16 from both producers (vreng/anger, vreng/joy, xface/beg, xface/hate): each
+  // goes through the same exporter, glTF reader and comparison, the samples differing in
+  // their FAP values, not in the code they reach (test_fap_samples reads every sample
+  // there).
+  if (kSanitizerBuild) {
+    std::vector<fs::path> every_4th;
+    for (size_t i = 0; i < streams.size(); i += 4) every_4th.push_back(streams[i]);
+    streams = every_4th;
+  }
   std::vector<double> maxima, rmss;
   const double to_model = 1000 / face_->unit_mm;  // the file is in metres
   std::printf("%-18s %7s %6s %9s %9s %9s %10s  %s\n", "sample", "frames", "targets", "max mm",
