@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -84,6 +85,38 @@ TEST(Driver, PerFrameApplyAllocatesNothing) {
   }
   EXPECT_EQ(alloc_counter::allocations() - before, 0);
   s.driver->reset();
+}
+
+// The corrective shapes stand for the FAPs' own motion (Deformer::apply): extra motion
+// added on top (the muscle driver's) is not weighed, so a pose of extra motion alone is
+// the one the driver without corrective shapes gives. (Weighed by the sum, the shapes
+// were added to muscle poses they were not made for: muscle anger at x2 folded 2 skin
+// triangles on the default head.)
+TEST(Driver, CorrectiveShapesAreWeighedByTheFapsAloneNotByExtraMotion) {
+  const face::FaceModel f = face::make_procedural_head();
+  DriverSettings with, without;
+  with.correctives = true;
+  without.correctives = false;
+  auto a = Driver::create(f, with);
+  auto b = Driver::create(f, without);
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::vector<float> pa(f.positions.size()), pb(pa.size());
+  auto worst = [&] {
+    double w = 0;
+    for (size_t i = 0; i < pa.size(); ++i) w = std::max(w, double(std::abs(pa[i] - pb[i])));
+    return w;
+  };
+  // stretch_l_cornerlip_o at 0.7 of its range: the shape of 8.3's x adds its part.
+  FapValues v;
+  v.at(53) = 0.7 * standard_range(53);
+  (*a)->apply(v, pa, {});
+  (*b)->apply(v, pb, {});
+  EXPECT_GT(worst(), 1e-3 * f.fapus.mw) << "no corrective shape acts: the test tests nothing";
+  // The same control-point motion as extra motion, no FAP: nothing corrective is added.
+  const std::vector<double> extra((*a)->displacements().begin(), (*a)->displacements().end());
+  (*a)->apply(FapValues{}, extra, 0.0, pa, {});
+  (*b)->apply(FapValues{}, extra, 0.0, pb, {});
+  EXPECT_EQ(worst(), 0.0);
 }
 
 TEST(Driver, MissingPartIsIgnoredWithOneWarning) {

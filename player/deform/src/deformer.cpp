@@ -239,14 +239,18 @@ void DeformerImpl::build_fold_guard(const face::FaceModel& f) {
 }
 
 void DeformerImpl::apply(std::span<const double> displacements, const RigidMotion& rigid,
-                         std::span<float> positions_out, std::span<float> normals_out) {
+                         std::span<const double> corrective_displacements,
+                         const RigidMotion& corrective_rigid, std::span<float> positions_out,
+                         std::span<float> normals_out) {
   if (displacements.size() != 3 * nc_ || positions_out.size() != 3 * nv_ ||
+      corrective_displacements.size() != displacements.size() ||
       (!normals_out.empty() && normals_out.size() != 3 * nv_)) {
     return;
   }
   const FrameRigid fr = frame_rigid(rigid);
   control_displacements(displacements, fr);
-  corrective_frame_ = settings_.fold_guard && correctives_.weigh(displacements, rigid);
+  corrective_frame_ =
+      settings_.fold_guard && correctives_.weigh(corrective_displacements, corrective_rigid);
   if (settings_.realtime || settings_.scalar_reference) {
     apply_reference(fr, positions_out);
   } else {

@@ -112,7 +112,9 @@ class DeformerImpl final : public Deformer {
   bool loaded_from_cache() const override { return from_cache_; }
   int64_t recomputations() const override { return recomputations_; }
 
+  using Deformer::apply;
   void apply(std::span<const double> displacements, const RigidMotion& rigid,
+             std::span<const double> corrective_displacements, const RigidMotion& corrective_rigid,
              std::span<float> positions_out, std::span<float> normals_out) override;
 
  private:

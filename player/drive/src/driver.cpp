@@ -104,7 +104,8 @@ Driver::Driver(const face::FaceModel& face, std::unique_ptr<deform::Deformer> de
       resolver_(settings.resolve),
       mapper_(face, feature_point_controls(deformer_->design()), deformer_->control_point_count(),
               settings.routing),
-      displacements_(deformer_->control_point_count() * 3, 0.0) {}
+      displacements_(deformer_->control_point_count() * 3, 0.0),
+      fap_displacements_(displacements_.size(), 0.0) {}
 
 void Driver::set_routing(const RoutingTable& routing) {
   mapper_ = MotionMapper(face_, feature_point_controls(deformer_->design()),
@@ -129,11 +130,16 @@ void Driver::apply(const FapValues& values, std::span<float> positions_out,
 void Driver::apply(const FapValues& values, std::span<const double> extra, double extra_jaw_open,
                    std::span<float> positions_out, std::span<float> normals_out) {
   mapper_.map(values, displacements_, rigid_);
+  // The corrective shapes stand for the FAPs' own motion (deform::Deformer::apply): they
+  // are weighed by it alone, not by the extra motion on top.
+  std::copy(displacements_.begin(), displacements_.end(), fap_displacements_.begin());
+  const deform::RigidMotion fap_rigid = rigid_;
   if (extra.size() == displacements_.size()) {
     for (size_t i = 0; i < extra.size(); ++i) displacements_[i] += extra[i];
   }
   rigid_.jaw_open += extra_jaw_open;
-  deformer_->apply(displacements_, rigid_, positions_out, normals_out);
+  deformer_->apply(displacements_, rigid_, fap_displacements_, fap_rigid, positions_out,
+                   normals_out);
   report();
 }
 

@@ -152,8 +152,22 @@ class Deformer {
   // Allocates nothing (in real-time mode a recomputation may allocate).
   // Preconditions: displacements.size() == 3 * #C, positions_out.size() == 3 * #V,
   // normals_out.size() is 0 or 3 * #V; otherwise nothing is written.
+  void apply(std::span<const double> displacements, const RigidMotion& rigid,
+             std::span<float> positions_out, std::span<float> normals_out) {
+    apply(displacements, rigid, displacements, rigid, positions_out, normals_out);
+  }
+  // The same, with the corrective shapes (DeformSettings::correctives) weighed by
+  // `corrective_displacements` (#C by 3) and `corrective_rigid` instead: the part of the
+  // motion their channels stand for. A shape is the fold guard's correction of one
+  // channel moving alone; a driver that adds motion of another kind on top (the muscle
+  // driver's contractions, drive::Driver::apply with `extra`) names only its own FAPs'
+  // motion here, so that no shape is added to a pose it was not made for (muscle anger at
+  // x2 folded 2 skin triangles that way). Preconditions as above, and
+  // corrective_displacements.size() == displacements.size().
   virtual void apply(std::span<const double> displacements, const RigidMotion& rigid,
-                     std::span<float> positions_out, std::span<float> normals_out) = 0;
+                     std::span<const double> corrective_displacements,
+                     const RigidMotion& corrective_rigid, std::span<float> positions_out,
+                     std::span<float> normals_out) = 0;
 
   // True when create() read the coefficients from the cache instead of computing them.
   virtual bool loaded_from_cache() const { return false; }

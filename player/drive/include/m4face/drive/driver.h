@@ -31,8 +31,8 @@ struct DriverSettings {
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
   // `deform.correctives` is empty and the fold guard is on. Off by default until they pass
   // the whole conformance check (docs/method.md §4): they cut fap.continuity failures on
-  // the default head from 87 to 34, but fold 2 skin triangles in muscle anger at x2 (0
-  // without them) and cost up to 1.5x on xface/fear (issue 15 allows 1.3x).
+  // the default head from 87 to 34, but cost up to 1.5x on xface/fear (issue 15 allows
+  // 1.3x). They are weighed by the FAPs' motion alone (apply() with `extra`).
   bool correctives = false;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
@@ -56,7 +56,8 @@ class Driver {
   void apply(const FapValues& values, std::span<float> positions_out, std::span<float> normals_out);
   // The same plus motion from the muscle driver (muscles.h): `extra` (#C by 3, model
   // units) is added to the FAPs' active control-point displacements and `extra_jaw_open`
-  // (model units of chin descent) to their jaw opening, before the deformer runs.
+  // (model units of chin descent) to their jaw opening, before the deformer runs. The
+  // corrective shapes (DriverSettings::correctives) are weighed by the FAPs' motion alone.
   void apply(const FapValues& values, std::span<const double> extra, double extra_jaw_open,
              std::span<float> positions_out, std::span<float> normals_out);
   // Forgets held FAP values (after a seek).
@@ -84,6 +85,7 @@ class Driver {
   FapResolver resolver_;
   MotionMapper mapper_;
   std::vector<double> displacements_;
+  std::vector<double> fap_displacements_;  // apply() with `extra`: the FAPs' part alone
   deform::RigidMotion rigid_;
   FapValues values_;
   std::bitset<fapu::kNumFaps> warned_ignored_, warned_clamped_;
