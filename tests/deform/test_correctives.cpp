@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "correctives.h"
+#include "deformer_impl.h"
 #include "m4face/fapu/tables.h"
 #include "test_helpers.h"
 
@@ -31,18 +32,30 @@ TEST(Correctives, AnInputAloneAtItsLimitGetsTheGuardsResult) {
   const ControlPointDesign& d = test::procedural_design();
   DeformSettings with;
   with.correctives = {corner_channel(f, d)};
+  DeformSettings unguarded;
+  unguarded.fold_guard = false;
   auto plain = test::make_deformer(f, d);
   auto corrected = test::make_deformer(f, d, with);
+  auto dffd = test::make_deformer(f, d, unguarded);
+  const auto& shapes = static_cast<const detail::DeformerImpl&>(*corrected).correctives();
   const double tol = 1e-4 * test::head_size(f);
+  auto worst = [](const std::vector<float>& a, const std::vector<float>& b) {
+    double w = 0;
+    for (size_t i = 0; i < a.size(); ++i) w = std::max(w, double(std::abs(a[i] - b[i])));
+    return w;
+  };
   for (double sign : {1.0, -1.0}) {
     std::vector<double> disp(3 * d.points.size(), 0.0);
     disp[3 * with.correctives[0].control_point] = sign * with.correctives[0].positive;
-    std::vector<float> a(f.positions.size()), b(f.positions.size());
+    std::vector<float> a(f.positions.size()), b(f.positions.size()), c(f.positions.size());
     plain->apply(disp, {}, a, {});
     corrected->apply(disp, {}, b, {});
-    double worst = 0;
-    for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double(std::abs(a[i] - b[i])));
-    EXPECT_LE(worst, tol) << "sign " << sign;
+    dffd->apply(disp, {}, c, {});
+    // The guard corrects this limit (else the test tests nothing), so the channel has a
+    // shape there: without one, corrected and plain would agree trivially.
+    ASSERT_GT(worst(a, c), tol) << "sign " << sign << ": the guard corrects nothing here";
+    EXPECT_TRUE(shapes.has_shape(0, sign < 0)) << "sign " << sign << ": no shape made";
+    EXPECT_LE(worst(a, b), tol) << "sign " << sign;
   }
   // At rest nothing moves.
   std::vector<double> zero(3 * d.points.size(), 0.0);

@@ -69,6 +69,12 @@ class Correctives {
   bool empty() const { return shapes_.empty(); }
   size_t shape_count() const { return shapes_.size(); }
   size_t entry_count() const { return vertex_.size(); }
+  // Whether `channel` has a shape at its positive (negative = false) or negative limit.
+  bool has_shape(uint32_t channel, bool negative) const {
+    for (const Shape& s : shapes_)
+      if (s.channel == channel && s.negative == negative) return true;
+    return false;
+  }
   const std::vector<CorrectiveChannel>& channels() const { return channels_; }
 
   // The input's value of `channel` in a frame.

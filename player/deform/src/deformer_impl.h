@@ -111,6 +111,8 @@ class DeformerImpl final : public Deformer {
   const ControlPointDesign& design() const override { return design_; }
   bool loaded_from_cache() const override { return from_cache_; }
   int64_t recomputations() const override { return recomputations_; }
+  // The corrective shapes made (or read) at load, for the tests.
+  const Correctives& correctives() const { return correctives_; }
 
   using Deformer::apply;
   void apply(std::span<const double> displacements, const RigidMotion& rigid,
