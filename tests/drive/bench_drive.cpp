@@ -4,7 +4,9 @@
 // BM_drive_route_only/default measures the driver's own part without the deformer.
 // BM_drive_stream/<sample>/guard and .../no_guard: every frame of a sample stream from
 // ../shared/samples on the default head, with and without the fold guard (skipped when
-// the samples are absent); the time is per stream frame.
+// the samples are absent); the time is per stream frame. .../correctives and
+// .../no_correctives: guarded, with the corrective shapes on and off whatever the default
+// (DriverSettings::correctives), for their cost side by side in one run.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -25,7 +27,8 @@ struct Setup {
   std::unique_ptr<drive::Driver> driver;
 };
 
-Setup* make(bool procedural, bool guard = true) {
+// `correctives`: -1 the default, 0 off, 1 on.
+Setup* make(bool procedural, bool guard = true, int correctives = -1) {
   auto* s = new Setup;
   if (procedural) {
     s->face = face::make_procedural_head();
@@ -37,6 +40,7 @@ Setup* make(bool procedural, bool guard = true) {
   }
   drive::DriverSettings settings;
   settings.deform.fold_guard = guard;
+  if (correctives >= 0) settings.correctives = correctives == 1;
   auto d = drive::Driver::create(s->face, settings);
   if (d.ok()) s->driver = std::move(*d);
   return s;
@@ -95,12 +99,12 @@ void BM_drive_route_only_default(benchmark::State& state) {
   static Setup* s = make(false);
   run(state, s, false);
 }
-void stream(benchmark::State& state, const std::string& sample, bool guard) {
-  // Each made on first use only: a run of one kind does not build the other's head.
-  static Setup* guarded = nullptr;
-  static Setup* unguarded = nullptr;
-  Setup*& slot = guard ? guarded : unguarded;
-  if (!slot) slot = make(false, guard);
+// `kind`: 0 guarded, 1 unguarded, 2 guarded with correctives, 3 guarded without.
+void stream(benchmark::State& state, const std::string& sample, int kind) {
+  // Each made on first use only: a run of one kind does not build the others' heads.
+  static Setup* slots[4] = {};
+  Setup*& slot = slots[kind];
+  if (!slot) slot = make(false, kind != 1, kind == 2 ? 1 : kind == 3 ? 0 : -1);
   Setup* s = slot;
   const std::string path = std::string(M4FACE_SHARED_DIR) + "/samples/" + sample;
   auto opened = codec::open_fap_stream(path);
@@ -130,10 +134,11 @@ void stream(benchmark::State& state, const std::string& sample, bool guard) {
 BENCHMARK(BM_drive_procedural)->Name("BM_drive/procedural");
 [[maybe_unused]] const bool registered = [] {
   for (const char* sample : {"xface/fear.fap", "vreng/jag.fap", "xface/joy.fap"}) {
-    for (bool guard : {true, false}) {
+    static const char* const kKinds[] = {"/guard", "/no_guard", "/correctives", "/no_correctives"};
+    for (int kind = 0; kind < 4; ++kind) {
       benchmark::RegisterBenchmark(
-          ("BM_drive_stream/" + std::string(sample) + (guard ? "/guard" : "/no_guard")).c_str(),
-          [sample, guard](benchmark::State& st) { stream(st, sample, guard); })
+          ("BM_drive_stream/" + std::string(sample) + kKinds[kind]).c_str(),
+          [sample, kind](benchmark::State& st) { stream(st, sample, kind); })
           ->Unit(benchmark::kMicrosecond);
     }
   }
