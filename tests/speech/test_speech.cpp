@@ -427,6 +427,62 @@ TEST(Recognizer, TranscriptGrammar) {
   EXPECT_FALSE(transcript_grammar(" ,,, ").ok());
 }
 
+// The dictionary is user input too (M4FACE_POCKETSPHINX_MODEL names its folder): read whole
+// under a size limit checked first, so /dev/zero or a huge file is refused unread (it
+// was read by getline without end), and a bad line is an error naming the file, line and
+// column (it was skipped, or its text went into the grammar as it was).
+TEST(Recognizer, DictionaryIsBoundedAndABadLineIsAnErrorWithItsLine) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::path(M4FACE_BINARY_DIR) / "tests_tmp" / ("speech_dict_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string dict = (dir / "cmudict-en-us.dict").string();
+  RecognizerSettings rs;
+  rs.model_dir = dir.string();
+  auto with = [&](const std::string& text) {
+    std::ofstream(dict, std::ios::binary | std::ios::trunc) << text;
+    return transcript_grammar("hello world", rs);
+  };
+  auto good = with("hello HH AH L OW\r\n\nhello(2)\tHH  EH L OW\nworld W ER L D\n");
+  ASSERT_TRUE(good.ok()) << good.error().to_string();
+  EXPECT_NE(good->jsgf.find("( HH AH L OW | HH EH L OW )"), std::string::npos) << good->jsgf;
+  EXPECT_TRUE(good->unknown_words.empty());
+
+  auto alone = with("hello HH AH L OW\nworld\n");
+  ASSERT_FALSE(alone.ok());
+  EXPECT_EQ(alone.error().kind, ErrorKind::kSyntax);
+  EXPECT_EQ(alone.error().to_string(),
+            dict + ":2:1: expected a word and its phones, found 'world' alone");
+  auto stress = with("world W ER L D\nhello HH AH0 L OW\n");
+  ASSERT_FALSE(stress.ok());
+  EXPECT_EQ(stress.error().to_string(),
+            dict +
+                ":2:10: 'AH0' is not a phone of the model (expected an ARPAbet phone, AA "
+                "to ZH, without a stress digit)");
+  // Grammar syntax in a pronunciation never reaches the grammar.
+  auto inject = with("hello HH ) ; <x> = AH\n");
+  ASSERT_FALSE(inject.ok());
+  EXPECT_EQ(inject.error().where.line, 1);
+  EXPECT_EQ(inject.error().where.column, 10);
+  // A line of a word nobody asked for is checked too: the whole file is the input.
+  EXPECT_FALSE(with("hello HH AH L OW\nzebra Z EE B R AH\n").ok());
+
+  rs.max_dictionary_bytes = 16;
+  auto big = with("hello HH AH L OW\n");
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(big.error().to_string(),
+            dict + ": 17 bytes, more than the pronunciation dictionary limit of 16 bytes");
+  rs.max_dictionary_bytes = RecognizerSettings{}.max_dictionary_bytes;
+  fs::remove(dict);
+  fs::create_symlink("/dev/zero", dict);
+  auto zero = transcript_grammar("hello", rs);
+  ASSERT_FALSE(zero.ok());
+  EXPECT_EQ(zero.error().to_string(), dict + ": not a regular file or a pipe");
+  fs::remove_all(dir);
+}
+
 TEST(AudioIo, UnreadableAudioFailsWithTheFileName) {
   const auto dir = std::filesystem::path(M4FACE_BINARY_DIR) / "tests_tmp";
   std::filesystem::create_directories(dir);

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,8 @@
 #include <map>
 #include <memory>
 #include <set>
+
+#include "m4face/base/read_file.h"
 
 namespace m4face::speech {
 namespace {
@@ -34,8 +37,18 @@ constexpr const char* kPhones[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH
                                    "L",  "M",  "N",  "NG", "OW", "OY", "P",  "R",  "S",  "SH",
                                    "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
 
+// By a table of the one- and two-letter names (a dictionary's 900 000 phones are each
+// looked up: a search of the list took 0.2 s of a transcript's grammar).
 bool is_phone(std::string_view w) {
-  return std::find(std::begin(kPhones), std::end(kPhones), w) != std::end(kPhones);
+  static const std::array<bool, 27 * 27> table = [] {
+    std::array<bool, 27 * 27> t{};
+    for (std::string_view p : kPhones)
+      t[(p[0] - 'A') * 27 + (p.size() > 1 ? p[1] - 'A' + 1 : 0)] = true;
+    return t;
+  }();
+  auto letter = [](char c) { return c >= 'A' && c <= 'Z'; };
+  if (w.empty() || w.size() > 2 || !letter(w[0]) || (w.size() == 2 && !letter(w[1]))) return false;
+  return table[(w[0] - 'A') * 27 + (w.size() > 1 ? w[1] - 'A' + 1 : 0)];
 }
 
 // A file in the temporary folder, removed by the destructor.
@@ -196,6 +209,59 @@ std::vector<std::string> split_words(std::string_view text) {
   return words;
 }
 
+// The pronunciations of the `wanted` words in a dictionary's text, each as its phones
+// joined by single spaces (they become JSGF text, so nothing but the model's phones may
+// pass). Every line is checked: blank lines are skipped; any other holds a word, then at
+// least one phone, separated by blanks (spaces, tabs; a CR before the newline is allowed).
+Status read_dictionary(std::string_view text, const std::string& path,
+                       const std::set<std::string>& wanted,
+                       std::map<std::string, std::vector<std::string>>& prons) {
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  int64_t line_no = 0;
+  for (size_t at = 0; at < text.size();) {
+    ++line_no;
+    const size_t eol = std::min(text.find('\n', at), text.size());
+    const std::string_view line = text.substr(at, eol - at);
+    at = eol + 1;
+    auto error_at = [&](size_t col, std::string what) {
+      return make_error(ErrorKind::kSyntax, std::move(what),
+                        Location{path, line_no, static_cast<int64_t>(col) + 1, -1, {}});
+    };
+    size_t k = 0;
+    while (k < line.size() && blank(line[k])) ++k;
+    if (k == line.size()) continue;
+    const size_t word_start = k;
+    while (k < line.size() && !blank(line[k])) ++k;
+    const std::string_view token = line.substr(word_start, k - word_start);
+    std::string word(token);
+    if (const size_t paren = word.find('('); paren != std::string::npos) word.resize(paren);
+    const bool keep = wanted.count(word) > 0;
+    std::string pron;
+    int phones = 0;
+    for (;;) {
+      while (k < line.size() && blank(line[k])) ++k;
+      if (k == line.size()) break;
+      const size_t start = k;
+      while (k < line.size() && !blank(line[k])) ++k;
+      const std::string_view phone = line.substr(start, k - start);
+      if (!is_phone(phone))
+        return error_at(start, "'" + std::string(phone.substr(0, 24)) +
+                                   "' is not a phone of the model (expected an ARPAbet "
+                                   "phone, AA to ZH, without a stress digit)");
+      ++phones;
+      if (keep) {
+        if (!pron.empty()) pron += ' ';
+        pron += phone;
+      }
+    }
+    if (phones == 0)
+      return error_at(word_start, "expected a word and its phones, found '" +
+                                      std::string(token.substr(0, 24)) + "' alone");
+    if (keep) prons[word].push_back(std::move(pron));
+  }
+  return {};
+}
+
 }  // namespace
 
 std::string resolve_model_dir(const RecognizerSettings& settings) {
@@ -238,24 +304,14 @@ Result<TranscriptGrammar> transcript_grammar(std::string_view transcript,
   const std::vector<std::string> words = split_words(transcript);
   if (words.empty()) return make_error(ErrorKind::kInvalid, "the transcript has no word to align");
   const std::string dict_path = resolve_model_dir(settings) + "/cmudict-en-us.dict";
-  std::ifstream dict(dict_path);
-  if (!dict)
+  if (!std::filesystem::exists(dict_path))
     return make_error(ErrorKind::kMissing,
                       dict_path + ": cannot read the pronunciation dictionary");
+  auto dict = read_whole_file(dict_path, settings.max_dictionary_bytes, "pronunciation dictionary");
+  if (!dict.ok()) return dict.error();
   const std::set<std::string> wanted(words.begin(), words.end());
   std::map<std::string, std::vector<std::string>> prons;
-  std::string line;
-  while (std::getline(dict, line)) {
-    const size_t sp = line.find(' ');
-    if (sp == std::string::npos) continue;
-    std::string word = line.substr(0, sp);
-    if (const size_t paren = word.find('('); paren != std::string::npos) word.resize(paren);
-    if (!wanted.count(word)) continue;
-    std::string pron;
-    for (char c : line.substr(sp + 1))  // keep phones and single spaces
-      if (c != '\r' && c != '\t') pron += c;
-    if (!pron.empty()) prons[word].push_back(pron);
-  }
+  if (Status s = read_dictionary(*dict, dict_path, wanted, prons); !s.ok()) return s.error();
   std::string any = "(";
   for (const char* p : kPhones) any += std::string(any.size() > 1 ? " | " : " ") + p;
   any += " )+";

@@ -32,6 +32,9 @@ struct RecognizerSettings {
   // The acoustic model's folder (holding en-us/, cmudict-en-us.dict and
   // en-us-phone.lm.bin). Empty: $M4FACE_POCKETSPHINX_MODEL, else the Debian package's.
   std::string model_dir;
+  // The pronunciation dictionary's size limit, checked before reading (kLimitExceeded
+  // naming the file); the model's own is 3.2 MB.
+  uint64_t max_dictionary_bytes = uint64_t{64} << 20;
   // Receives what was tolerated (words not in the dictionary, a failed alignment that
   // fell back to recognition). May be empty.
   WarnFn warn;  // m4face/base/log.h
@@ -52,7 +55,11 @@ Result<PhonemeTimeline> align_transcript(std::span<const int16_t> samples_16k,
 
 // The alignment grammar of a transcript (JSGF text) and the words the dictionary lacks.
 // Words are lower-cased; characters other than letters, digits and apostrophes separate
-// them. Errors: kMissing (no dictionary), kInvalid (no word).
+// them. The dictionary (a line per pronunciation: the word, "(N)" for the Nth one, then
+// the model's phones, separated by blanks) is read whole and checked line by line.
+// Errors: kMissing (no dictionary), kInvalid (no word), kIo (not a regular file or a
+// pipe), kLimitExceeded (larger than max_dictionary_bytes), kSyntax naming the file, line
+// and column (a line without phones, or a phone the model does not have).
 struct TranscriptGrammar {
   std::string jsgf;
   std::vector<std::string> unknown_words;
