@@ -530,6 +530,46 @@ TEST_F(FaceFiles, OpenMeshMessagesAreOneCleanLine) {
   }
 }
 
+// An OBJ face that names a vertex twice was dropped (fewer than 3 vertices left) or read
+// without the repeat by OpenMesh without a word: it is a warning naming the first such
+// face's line and column and the count (not an error: it names only vertices that exist,
+// so nothing shifts, and exporters write collapsed quads). Every other face is read.
+TEST_F(FaceFiles, ObjFaceNamingAVertexTwiceIsAWarningWithItsLine) {
+  const std::string tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n";
+  struct Case {
+    std::string name, faces, want;
+    size_t triangles;
+  };
+  const std::vector<Case> cases = {
+      {"drop.obj", "f 2 2 3\n",
+       ":7:5: a face names vertex 2 twice: fewer than 3 vertices "
+       "remain, the face is left out",
+       2},
+      {"drops.obj", "f 2 4 -3\nf 4 4 4\nf 1 4 2\n",
+       ":7:7: a face names vertex 2 twice: fewer than 3 vertices remain, the face is left out "
+       "(2 such faces, the last at line 8)",
+       3},
+      {"quad.obj", "f 2 4 3 3\n",
+       ":7:9: a face names vertex 3 twice: the face is read without the repeat", 3},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write(c.name, tetra + c.faces);
+    std::vector<std::string> warnings;
+    MeshReadOptions o;
+    o.warn = [&](const std::string& w) { warnings.push_back(w); };
+    auto m = read_mesh_file(path, o);
+    ASSERT_TRUE(m.ok()) << m.error().to_string();
+    EXPECT_EQ(m->front().triangles.size(), 3 * c.triangles) << c.name;
+    ASSERT_EQ(warnings.size(), 1u) << c.name;
+    EXPECT_EQ(warnings[0], path + c.want);
+  }
+  std::vector<std::string> none;
+  MeshReadOptions o;
+  o.warn = [&](const std::string& w) { none.push_back(w); };
+  ASSERT_TRUE(read_mesh_file(write("fine.obj", tetra + "f 2 4 3\n"), o).ok());
+  EXPECT_TRUE(none.empty());
+}
+
 TEST_F(FaceFiles, DegenerateTrianglesAreDroppedWithAWarning) {
   MeshData m;
   m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};

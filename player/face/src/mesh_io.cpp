@@ -27,6 +27,8 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "m4face/face/mesh_io.h"
 #include "m4face/face/topology.h"
@@ -453,10 +455,22 @@ Status check_glb(const std::string& path, uint64_t file_size) {
 
 // OBJ, line by line, before OpenMesh reads it: every "v" coordinate is a finite number
 // and every face index names a vertex (and texture coordinate, normal) of the file.
-Status check_obj(const std::string& path) {
+// A face that names a vertex twice is a warning with its place, not an error: it names
+// only vertices that exist, so leaving it out shifts no numbering, and exporters write
+// them (a quad collapsed to a triangle). OpenMesh's OBJ reader drops the repeats without
+// a word, and the face with them when fewer than 3 vertices remain; the warning says
+// which happened, at the first such face, with the count.
+Status check_obj(const std::string& path, const WarnFn& warn) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   std::string line;
+  // Faces naming a vertex twice: [0] left out (fewer than 3 others), [1] read without the
+  // repeat. The first one's place and vertex, and how many.
+  struct Repeat {
+    int64_t count = 0, line = 0, column = 0, vertex = 0, last_line = 0;
+  } repeats[2];
+  std::vector<std::pair<int64_t, int64_t>> face;  // a face's vertices (1-based) and columns
+  std::vector<int64_t> sorted;
   int64_t counts[3] = {0, 0, 0};  // v, vt, vn so far
   struct Forward {
     int64_t index = 0, line = 0, column = 0;
@@ -500,6 +514,7 @@ Status check_obj(const std::string& path) {
                         token.substr(0, 24) + "' is not finite");
       }
     } else if (word == "f" || word == "l" || word == "p") {
+      face.clear();
       for (size_t k = word_end;;) {
         while (blank(k)) ++k;
         if (k >= line.size()) break;
@@ -527,8 +542,31 @@ Status check_obj(const std::string& path) {
                             " reaches before the first " + kinds[kind] + " (" +
                             std::to_string(counts[kind]) + " so far)");
             if (v > forward[kind].index) forward[kind] = {v, line_no, static_cast<int64_t>(p) + 1};
+            if (kind == 0)
+              face.emplace_back(v > 0 ? v : counts[0] + v + 1, static_cast<int64_t>(p) + 1);
           }
           p = slash + 1;
+        }
+      }
+      if (word == "f" && face.size() >= 2) {
+        sorted.clear();
+        for (const auto& [v, col] : face) sorted.push_back(v);
+        std::sort(sorted.begin(), sorted.end());
+        const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+        if (twice != sorted.end()) {
+          const int64_t distinct = std::unique(sorted.begin(), sorted.end()) - sorted.begin();
+          Repeat& r = repeats[distinct < 3 ? 0 : 1];
+          if (r.count++ == 0) {
+            r.line = line_no;
+            r.vertex = *twice;
+            bool seen = false;  // the column of its second mention
+            for (const auto& [v, col] : face)
+              if (v == r.vertex && std::exchange(seen, true)) {
+                r.column = col;
+                break;
+              }
+          }
+          r.last_line = line_no;
         }
       }
     }
@@ -541,6 +579,18 @@ Status check_obj(const std::string& path) {
                             " is past the last " + kinds[kind] + " (the file has " +
                             std::to_string(counts[kind]) + ")",
                         Location{path, forward[kind].line, forward[kind].column, -1, {}});
+  for (int i = 0; i < 2; ++i) {
+    const Repeat& r = repeats[i];
+    if (r.count == 0 || !warn) continue;
+    std::string w = path + ":" + std::to_string(r.line) + ":" + std::to_string(r.column) +
+                    ": a face names vertex " + std::to_string(r.vertex) + " twice: " +
+                    (i == 0 ? "fewer than 3 vertices remain, the face is left out"
+                            : "the face is read without the repeat");
+    if (r.count > 1)
+      w += " (" + std::to_string(r.count) + " such faces, the last at line " +
+           std::to_string(r.last_line) + ")";
+    warn(w);
+  }
   return {};
 }
 
@@ -960,7 +1010,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
   if (ext == ".glb")
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
   if (ext == ".obj")
-    if (Status s = check_obj(path); !s.ok()) return s.error();
+    if (Status s = check_obj(path, options.warn); !s.ok()) return s.error();
   // Text formats read by Assimp start as their format says, so that Assimp never picks
   // another importer by content (see check_glb).
   if (ext == ".gltf" || ext == ".dae") {

@@ -52,7 +52,9 @@ struct MeshReadOptions {
 // file's size, checked first; a GLB chunk longer than the file; the vertex count). OBJ
 // files are checked line by line first, so that a non-finite coordinate or a bad face
 // index is an error naming the line and column (OpenMesh would skip the line and shift
-// the vertex numbering, or drop the face).
+// the vertex numbering, or drop the face), and a face that names a vertex twice is a
+// warning naming the first one's line and column (OpenMesh drops the repeat, or the face
+// when fewer than 3 vertices remain, without a word).
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
                                              const MeshReadOptions& options = {});
 
