@@ -160,7 +160,8 @@ TEST_F(CliHostilePlayer, SizeLimitsAreCheckedBeforeReading) {
               " --frame 0 -o " + quote(path("p.obj")),
           "", limit);
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("larger than"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than the viseme and expression file limit"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(path("p.obj")));
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 namespace m4face::drive {
@@ -153,6 +154,19 @@ TEST(HighLevel, LoadsOverridesFromAFile) {
   auto missing = load_high_level_overrides(path + ".absent", HighLevelTable::standard());
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().kind, ErrorKind::kIo);
+  // Checked before reading, by base/read_file.h's one check and in its words (the file's
+  // own check said "larger than 4194304 bytes", without the file's size).
+  std::filesystem::resize_file(path, kMaxOverridesBytes + 1);  // sparse: no disk used
+  auto big = load_high_level_overrides(path, HighLevelTable::standard());
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(big.error().to_string(),
+            path +
+                ": 4194305 bytes, more than the viseme and expression file limit of 4194304 "
+                "bytes");
+  EXPECT_EQ(load_high_level_overrides("/dev/zero", HighLevelTable::standard()).error().to_string(),
+            "/dev/zero: not a regular file");
+  std::filesystem::remove(path);
 }
 
 }  // namespace

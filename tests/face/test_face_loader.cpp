@@ -358,6 +358,39 @@ TEST_F(FaceFiles, GltfThroughAssimpWithVertexColoursAndUvs) {
   ASSERT_EQ(m->front().uvs.size(), 6u);
 }
 
+// The mesh file, a texture and the face description are checked by one helper before a
+// byte is read (base/read_file.h's regular_file_size): a regular file, at most the
+// limit, and one wording for each kind ("N bytes, more than the <kind> limit of M bytes";
+// the three had each their own check and words, the description's without its size).
+TEST_F(FaceFiles, SizeLimitsAreOneCheckWithOneWording) {
+  const std::string obj = write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  MeshReadOptions o;
+  o.max_file_bytes = 10;
+  auto mesh = read_mesh_file(obj, o);
+  ASSERT_FALSE(mesh.ok());
+  EXPECT_EQ(mesh.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(mesh.error().to_string(),
+            obj + ": 32 bytes, more than the mesh file limit of 10 bytes");
+  const std::string png =
+      write("red.png", std::string(reinterpret_cast<const char*>(kRedPng), sizeof kRedPng));
+  auto tex = read_png_file(png, 10);
+  ASSERT_FALSE(tex.ok());
+  EXPECT_EQ(tex.error().to_string(), png + ": " + std::to_string(sizeof kRedPng) +
+                                         " bytes, more than the texture limit of 10 bytes");
+  for (const std::string& device : {std::string("/dev/zero"), dir_.string()}) {
+    EXPECT_EQ(read_png_file(device).error().to_string(), device + ": not a regular file");
+    EXPECT_EQ(read_mesh_file(device).error().to_string(), device + ": not a regular file");
+  }
+  EXPECT_EQ(read_png_file(png + ".none").error().to_string(), png + ".none: no such file");
+  const std::string json = write("big.json", "");
+  fs::resize_file(json, (uintmax_t{64} << 20) + 1);  // sparse: no disk used
+  auto face = load_face(json);
+  ASSERT_FALSE(face.ok());
+  EXPECT_EQ(face.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(face.error().to_string(),
+            json + ": 67108865 bytes, more than the face description limit of 67108864 bytes");
+}
+
 TEST_F(FaceFiles, PngTextures) {
   const std::string png(reinterpret_cast<const char*>(kRedPng), sizeof kRedPng);
   auto t = read_png_file(write("red.png", png));

@@ -294,7 +294,9 @@ TEST(MuscleFiles, SizeLimitAndNonRegularFilesAreCheckedBeforeReading) {
   ASSERT_FALSE(set.ok());
   EXPECT_EQ(set.error().kind, ErrorKind::kLimitExceeded);
   EXPECT_EQ(set.error().where.file, big);
-  EXPECT_NE(set.error().message.find("limit of 100"), std::string::npos) << set.error().to_string();
+  // The one wording of base/read_file.h's check, shared with the face's files.
+  EXPECT_EQ(set.error().message,
+            std::to_string(size) + " bytes, more than the muscle file limit of 100 bytes");
   EXPECT_TRUE(load_muscle_set(big, p.set, p.face, size).ok());
 
   auto ex = load_muscle_expressions(big, p.set, 100);

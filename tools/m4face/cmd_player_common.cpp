@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "interrupt.h"
+#include "m4face/base/read_file.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/timing.h"
 #include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
@@ -21,19 +22,8 @@
 namespace m4face::cli {
 
 Status check_side_file(const std::string& path, uint64_t max_bytes, const std::string& what) {
-  std::error_code ec;
-  const Location where{path, -1, -1, -1, {}};
-  if (!std::filesystem::is_regular_file(path, ec))
-    return make_error(ErrorKind::kIo,
-                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
-                      where);
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error(ErrorKind::kIo, "cannot be read: " + ec.message(), where);
-  if (size > max_bytes)
-    return make_error(ErrorKind::kLimitExceeded,
-                      std::to_string(size) + " bytes, more than the " + what + " limit of " +
-                          std::to_string(max_bytes),
-                      where);
+  auto size = regular_file_size(path, max_bytes, what);  // base/read_file.h's one check
+  if (!size.ok()) return size.error();
   return {};
 }
 

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "m4face/base/json_error.h"
+#include "m4face/base/read_file.h"
 
 namespace m4face::drive {
 namespace {
@@ -312,22 +313,9 @@ Result<HighLevelTable> parse_high_level_overrides(const std::string& json_text,
 Result<HighLevelTable> load_high_level_overrides(const std::string& path,
                                                  const HighLevelTable& base) {
   // Checked before reading: a regular file (not /dev/zero or a FIFO) of bounded size.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return json_error(ErrorKind::kIo,
-                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
-                      path, "");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size > kMaxOverridesBytes)
-    return json_error(ErrorKind::kLimitExceeded,
-                      "larger than " + std::to_string(kMaxOverridesBytes) + " bytes", path, "");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return json_error(ErrorKind::kIo, "cannot open the file", path, "");
-  std::string text(static_cast<size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (in.bad()) return json_error(ErrorKind::kIo, "cannot read the file", path, "");
-  text.resize(static_cast<size_t>(in.gcount()));
-  return parse_high_level_overrides(text, base, path);
+  auto text = read_regular_file(path, kMaxOverridesBytes, "viseme and expression file");
+  if (!text.ok()) return text.error();
+  return parse_high_level_overrides(*text, base, path);
 }
 
 namespace {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "m4face/base/json_error.h"
+#include "m4face/base/read_file.h"
 #include "m4face/face/vec3.h"
 
 namespace m4face::drive {
@@ -200,37 +201,9 @@ std::string fmt9(double v) {
 
 // Checked before reading, as the face's texture and the high-level overrides are: a
 // regular file (not /dev/zero or a FIFO, which would be read until memory runs out) of at
-// most max_bytes.
+// most max_bytes (base/read_file.h).
 Result<std::string> read_file(const std::string& path, uint64_t max_bytes) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return make_error(ErrorKind::kIo,
-                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
-                      Location{path, -1, -1, -1, {}});
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec)
-    return make_error(ErrorKind::kIo, "cannot be read: " + ec.message(),
-                      Location{path, -1, -1, -1, {}});
-  if (size > max_bytes)
-    return make_error(ErrorKind::kLimitExceeded,
-                      std::to_string(size) + " bytes, more than the muscle file limit of " +
-                          std::to_string(max_bytes),
-                      Location{path, -1, -1, -1, {}});
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    return make_error(ErrorKind::kIo, "cannot open the file", Location{path, -1, -1, -1, {}});
-  // At most max_bytes + 1 even if the file grew since it was measured.
-  std::string text(static_cast<size_t>(size) + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad())
-    return make_error(ErrorKind::kIo, "cannot read the file", Location{path, -1, -1, -1, {}});
-  text.resize(static_cast<size_t>(in.gcount()));
-  if (text.size() > max_bytes)
-    return make_error(ErrorKind::kLimitExceeded,
-                      "grew past the muscle file limit of " + std::to_string(max_bytes) +
-                          " bytes while it was read",
-                      Location{path, -1, -1, -1, {}});
-  return text;
+  return read_regular_file(path, max_bytes, "muscle file");
 }
 
 bool looks_like_json(const std::string& text) {

@@ -6,30 +6,19 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
-#include <fstream>
 #include <map>
+
+#include "m4face/base/read_file.h"
 
 namespace m4face::face {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr size_t kMaxDescriptionBytes = 64u << 20;
+constexpr uint64_t kMaxDescriptionBytes = uint64_t{64} << 20;
 
 Result<std::string> read_text(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    return make_error(ErrorKind::kIo, fs::exists(path, ec) ? "not a regular file" : "no such file",
-                      Location{path, -1, -1, -1, {}});
-  const auto size = fs::file_size(path, ec);
-  if (ec || size > kMaxDescriptionBytes)
-    return make_error(ErrorKind::kLimitExceeded, "the face description is larger than 64 MiB",
-                      Location{path, -1, -1, -1, {}});
-  std::ifstream f(path, std::ios::binary);
-  if (!f)
-    return make_error(ErrorKind::kIo, "cannot be opened for reading",
-                      Location{path, -1, -1, -1, {}});
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return read_regular_file(path, kMaxDescriptionBytes, "face description");
 }
 
 // All meshes of a file merged into one (index offsets; the first texture found).

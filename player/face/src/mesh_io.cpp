@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "m4face/base/read_file.h"
 #include "m4face/face/mesh_io.h"
 #include "m4face/face/topology.h"
 
@@ -994,16 +995,10 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
 
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
                                              const MeshReadOptions& options) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    return file_error(ErrorKind::kIo, path,
-                      fs::exists(path, ec) ? "not a regular file" : "no such file");
-  const auto file_size = fs::file_size(path, ec);
-  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-  if (file_size > options.max_file_bytes)
-    return file_error(ErrorKind::kLimitExceeded, path,
-                      std::to_string(file_size) + " bytes, more than the limit of " +
-                          std::to_string(options.max_file_bytes));
+  // A regular file: OpenMesh and Assimp open it by name, and the checks here read it first.
+  auto size = regular_file_size(path, options.max_file_bytes, "mesh file");
+  if (!size.ok()) return size.error();
+  const uint64_t file_size = *size;
   if (!std::ifstream(path, std::ios::binary))
     return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   const std::string ext = lower_extension(path);
@@ -1113,26 +1108,9 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
 }
 
 Result<Texture> read_png_file(const std::string& path, uint64_t max_bytes) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    return file_error(ErrorKind::kIo, path,
-                      fs::exists(path, ec) ? "not a regular file" : "no such file");
-  const auto size = fs::file_size(path, ec);
-  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-  if (size > max_bytes)
-    return file_error(ErrorKind::kLimitExceeded, path,
-                      std::to_string(size) + " bytes, more than the texture limit of " +
-                          std::to_string(max_bytes));
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
-  // In one read of the size just measured (a byte at a time through istreambuf_iterator
-  // was a tenth of the PNG's cost), then whatever follows if the file grew meanwhile.
-  std::vector<uint8_t> bytes(size);
-  f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  bytes.resize(static_cast<size_t>(f.gcount()));
-  if (f)
-    bytes.insert(bytes.end(), std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  return decode_png(bytes, path);
+  auto bytes = read_regular_file(path, max_bytes, "texture");
+  if (!bytes.ok()) return bytes.error();
+  return decode_png({reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size()}, path);
 }
 
 Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,

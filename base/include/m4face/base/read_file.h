@@ -53,6 +53,49 @@ inline Status read_bounded(std::istream& in, std::string& text, uint64_t max_byt
 
 }  // namespace read_file_detail
 
+// The size of `path`, a regular file of at most max_bytes, asked before anything is read:
+// the one size check of the readers that need a regular file (a library opens it by its
+// name, or it is read more than once). Errors name the file: kIo "no such file", "not a
+// regular file" (a FIFO, /dev/zero, a directory), "cannot be read: ..."; kLimitExceeded
+// "N bytes, more than the <what> limit of M bytes".
+inline Result<uint64_t> regular_file_size(const std::string& path, uint64_t max_bytes,
+                                          std::string_view what) {
+  using read_file_detail::file_error;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found)
+    return file_error(ErrorKind::kIo, path, "no such file");
+  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
+  if (st.type() != fs::file_type::regular)
+    return file_error(ErrorKind::kIo, path, "not a regular file");
+  const uint64_t size = fs::file_size(path, ec);
+  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
+  if (size > max_bytes)
+    return file_error(
+        ErrorKind::kLimitExceeded, path,
+        std::to_string(size) + " bytes, " + read_file_detail::over_limit(what, max_bytes));
+  return size;
+}
+
+// The bytes of `path`, a regular file of at most max_bytes (regular_file_size, then at
+// most max_bytes read even if the file grows meanwhile): for side files that are never a
+// stream (a texture, a face description).
+inline Result<std::string> read_regular_file(const std::string& path, uint64_t max_bytes,
+                                             std::string_view what) {
+  auto size = regular_file_size(path, max_bytes, what);
+  if (!size.ok()) return size.error();
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    return read_file_detail::file_error(ErrorKind::kIo, path,
+                                        "cannot open the " + std::string(what));
+  std::string text;
+  text.reserve(static_cast<size_t>(*size));
+  if (Status s = read_file_detail::read_bounded(in, text, max_bytes, path, what); !s.ok())
+    return s.error();
+  return text;
+}
+
 // The bytes of `path` ("-": standard input), at most max_bytes of them. Errors name the file:
 // kLimitExceeded "N bytes, more than the <what> limit of M bytes" (a regular file, before
 // reading) or "more than the <what> limit of M bytes" (a stream, once past it); kIo "no
@@ -73,21 +116,11 @@ inline Result<std::string> read_whole_file(const std::string& path, uint64_t max
   if (st.type() == fs::file_type::not_found)
     return file_error(ErrorKind::kIo, path, "no such file");
   if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-  const bool regular = st.type() == fs::file_type::regular;
-  if (!regular && st.type() != fs::file_type::fifo && st.type() != fs::file_type::socket)
+  if (st.type() == fs::file_type::regular) return read_regular_file(path, max_bytes, what);
+  if (st.type() != fs::file_type::fifo && st.type() != fs::file_type::socket)
     return file_error(ErrorKind::kIo, path, "not a regular file or a pipe");
-  if (regular) {
-    const uint64_t size = fs::file_size(path, ec);
-    if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-    if (size > max_bytes)
-      return file_error(
-          ErrorKind::kLimitExceeded, path,
-          std::to_string(size) + " bytes, " + read_file_detail::over_limit(what, max_bytes));
-    text.reserve(static_cast<size_t>(size));
-  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return file_error(ErrorKind::kIo, path, "cannot open the " + std::string(what));
-  // A regular file that grew since it was measured stops at the limit too.
   if (Status s = read_file_detail::read_bounded(in, text, max_bytes, path, what); !s.ok())
     return s.error();
   return text;
