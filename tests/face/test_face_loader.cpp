@@ -391,6 +391,30 @@ TEST_F(FaceFiles, SizeLimitsAreOneCheckWithOneWording) {
             json + ": 67108865 bytes, more than the face description limit of 67108864 bytes");
 }
 
+// A GLB's chunk lengths are checked against the file before Assimp allocates them; the
+// error's place is the byte offset of the length (it was given as a bit offset: "byte 1
+// (bit 12)" for the JSON chunk's length at byte 12).
+TEST_F(FaceFiles, GlbLengthsPastTheFileAreErrorsAtTheirByte) {
+  std::string glb(1024, ' ');
+  auto put32 = [&](size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) glb[at + k] = static_cast<char>(v >> (8 * k));
+  };
+  glb.replace(0, 4, "glTF");
+  put32(4, 2);
+  put32(8, 1024);
+  put32(12, 0x80000000u);
+  glb.replace(16, 4, "JSON");
+  const std::string chunk = write("chunk.glb", glb);
+  EXPECT_EQ(read_mesh_file(chunk).error().to_string(),
+            chunk +
+                ": byte 12 (bit 96): the JSON chunk claims 2147483648 bytes, only 1004 "
+                "follow in the file");
+  put32(8, 4096);
+  const std::string header = write("header.glb", glb);
+  EXPECT_EQ(read_mesh_file(header).error().to_string(),
+            header + ": byte 8 (bit 64): the GLB header declares 4096 bytes, the file has 1024");
+}
+
 TEST_F(FaceFiles, PngTextures) {
   const std::string png(reinterpret_cast<const char*>(kRedPng), sizeof kRedPng);
   auto t = read_png_file(write("red.png", png));

@@ -435,7 +435,7 @@ Status check_glb(const std::string& path, uint64_t file_size) {
     return make_error(ErrorKind::kLimitExceeded,
                       "the GLB header declares " + std::to_string(declared) +
                           " bytes, the file has " + std::to_string(file_size),
-                      Location{path, -1, -1, 8, {}});
+                      Location{path, -1, -1, 8 * 8, {}});
   uint64_t at = 12;
   for (int chunk = 0; at + 8 <= declared; ++chunk) {
     unsigned char c[8];
@@ -448,7 +448,7 @@ Status check_glb(const std::string& path, uint64_t file_size) {
           std::string(chunk == 0 ? "the JSON chunk" : "chunk " + std::to_string(chunk)) +
               " claims " + std::to_string(length) + " bytes, only " +
               std::to_string(declared - at - 8) + " follow in the file",
-          Location{path, -1, -1, static_cast<int64_t>(at), {}});
+          Location{path, -1, -1, 8 * static_cast<int64_t>(at), {}});
     at += 8 + length;
   }
   return {};
