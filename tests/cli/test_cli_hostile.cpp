@@ -237,7 +237,8 @@ TEST_F(CliHostile, EncodeFpsMustBeARate) {
   for (const char* bad : {"nan", "inf", "-1", "0", "300", "25x"}) {
     Ran r = run("encode " + q(fap) + " --fps " + bad + " -o " + q(path("out.fba")));
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
-    EXPECT_NE(r.err.find("--fps"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--fps: must be a "), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("--fps: --fps"), std::string::npos) << r.err;  // said twice before
   }
   EXPECT_FALSE(fs::exists(path("out.fba")));
   EXPECT_EQ(run("encode " + q(fap) + " --fps 12.5 -o " + q(path("out.fba"))).code, 0);

@@ -121,17 +121,18 @@ RunFn add_encode(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--fps", o->fps, "frame rate to write, 0.0001..255.9375 (default: the input's)")
       ->check(CLI::Validator(
+          // CLI11 prints "--fps: " before the message.
           [](std::string& v) -> std::string {
             double x = 0;
             try {
               size_t used = 0;
               x = std::stod(v, &used);
-              if (used != v.size()) return "--fps must be a number, not " + v;
+              if (used != v.size()) return "must be a number, not " + v;
             } catch (const std::exception&) {
-              return "--fps must be a number, not " + v;
+              return "must be a number, not " + v;
             }
             if (!(x >= 0.0001 && x <= 255.9375))
-              return "--fps must be a frame rate from 0.0001 to 255.9375, not " + v;
+              return "must be a frame rate from 0.0001 to 255.9375, not " + v;
             return {};
           },
           "0.0001..255.9375"));
