@@ -274,6 +274,37 @@ TEST_F(CliHostilePlayer, OutputThatIsAnInputIsRefused) {
   EXPECT_EQ(slurp(path("head.obj")), octahedron());
 }
 
+// The files a face description names are inputs too: `face --png` onto the face's
+// texture replaced it with the drawing (exit 0), and export -o onto a part's mesh
+// replaced the mesh with the export. Refused before the face is read, as a usage error.
+TEST_F(CliHostilePlayer, OutputThatIsAFileOfTheFaceIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  file("head.obj", octahedron());
+  ASSERT_EQ(run("face --face " + quote(path("head.obj")) + " --size 64x48 --png " +
+                quote(path("skin.png")))
+                .code,
+            0);
+  const std::string png = slurp(path("skin.png"));
+  const std::string desc = file("face.json", face_with_texture("skin.png"));
+  const std::string face = " --face " + quote(desc);
+  const std::string fap = quote(path("in.fap"));
+  for (const std::string& args :
+       {"face" + face + " --size 64x48 --png " + quote(path("skin.png")),
+        "face" + face + " --size 64x48 --png " + quote(desc),
+        "muscles" + face + " --png " + quote(path("head.obj")),
+        "export " + fap + face + " --frame 0 -o " + quote(path("head.obj")),
+        "export " + fap + face + " --frame 0 -o " + quote(path("skin.png")),
+        "render " + fap + face + " --size 64x48 -o " + quote(path("skin.png"))}) {
+    SCOPED_TRACE(args);
+    Ran r = run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(path("skin.png")), png);
+  EXPECT_EQ(slurp(path("head.obj")), octahedron());
+  EXPECT_EQ(slurp(desc), face_with_texture("skin.png"));
+}
+
 // -o - : OBJ streams to stdout; an MP4 or a folder cannot, and says so.
 TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   write_synthetic_fap(path("in.fap"), 3);

@@ -1,10 +1,13 @@
 // Stream input, duration and frame rate helpers of `m4face render` and `m4face play`.
 #include "cmd_player_common.h"
+#include "cli_output.h"
+#include "face_files.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +20,8 @@
 #include "m4face/base/read_file.h"
 #include "m4face/codec/stream.h"
 #include "m4face/drive/timing.h"
+#include "m4face/face/face_description.h"
+#include "m4face/face/face_loader.h"
 #include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 
 namespace m4face::cli {
@@ -179,6 +184,32 @@ FrameRate frame_rate_fraction(double fps) {
   int den = 1000;
   const int g = std::gcd(num, den);
   return {num / g, den / g};
+}
+
+std::vector<std::string> face_files(const std::string& face) {
+  const std::string path = face.empty() ? face::default_face_path() : face;
+  std::vector<std::string> files{path};
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".json") return files;
+  auto text = read_regular_file(path, uint64_t{64} << 20, "face description");
+  if (!text.ok()) return files;
+  auto desc = face::parse_face_description(*text, path);
+  if (!desc.ok()) return files;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (const face::PartDescription& part : desc->parts)
+    for (const std::string& name : {part.mesh, part.texture})
+      if (!name.empty()) files.push_back((dir / name).string());
+  return files;
+}
+
+std::string output_is_input(const std::string& option, const std::string& output,
+                            const std::vector<std::string>& files) {
+  for (const std::string& in : files)
+    if (!in.empty() && in != "-" && same_file(output, in))
+      return option + " " + output + " is the input " + in +
+             "; refusing to overwrite an input (choose another output)";
+  return {};
 }
 
 }  // namespace m4face::cli

@@ -25,6 +25,7 @@
 #include "cmd_player_face_options.h"
 #include "cmd_player_muscle_options.h"
 #include "command.h"
+#include "face_files.h"
 #include "interrupt.h"
 #include "m4face/codec/fap_text.h"
 #include "m4face/codec/stream.h"
@@ -153,6 +154,9 @@ int run(const Options& o) {
                  std::to_string(int(kMaxOutputFps)));
   if (!(o.gltf_max_error > 0)) return usage("--gltf-max-error must be positive");
   if (o.gltf_max_targets < 1) return usage("--gltf-max-targets must be positive");
+  // The face's own files are inputs too (-o naming its mesh replaced it with the export).
+  std::vector<std::string> inputs = face_files(o.face);
+  inputs.insert(inputs.end(), {o.stream, o.visemes});
   OutputTarget target;
   if (o.all) {
     if (o.out == "-")
@@ -161,7 +165,7 @@ int run(const Options& o) {
     if (std::filesystem::exists(o.out, ec) && !std::filesystem::is_directory(o.out, ec))
       return usage(o.out + ": is not a folder; with --all, -o names the folder to write");
   } else if (!gltf) {
-    auto t = resolve_output(o.out, {o.stream, o.face, o.visemes});
+    auto t = resolve_output(o.out, inputs);
     if (!t.ok()) {
       std::string m = t.error().to_string();
       if (std::filesystem::is_directory(o.out))
@@ -170,7 +174,7 @@ int run(const Options& o) {
     }
     target = *t;
   } else {
-    auto t = resolve_output(o.gltf, {o.stream, o.face, o.visemes});
+    auto t = resolve_output(o.gltf, inputs);
     if (!t.ok()) return usage(t.error().to_string());
     if (t->to_stdout || t->direct)
       return usage(
@@ -298,9 +302,11 @@ int run_muscles(const Options& o, drive::DriverSettings settings) {
                  std::to_string(int(kMaxOutputFps)));
   if (o.all && o.out == "-")
     return usage("-o -: --all writes a folder of OBJ files, which cannot go to stdout");
+  std::vector<std::string> read_files = face_files(o.face);
+  read_files.insert(read_files.end(), {o.stream, o.visemes, o.write_fap});
   OutputTarget target;
   if (!o.out.empty() && !o.all) {
-    auto t = resolve_output(o.out, {o.stream, o.face, o.visemes, o.write_fap});
+    auto t = resolve_output(o.out, read_files);
     if (!t.ok()) return usage(t.error().to_string());
     target = *t;
   }

@@ -11,9 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "cli_output.h"
 #include "cmd_player_camera_options.h"
+#include "cmd_player_common.h"
 #include "cmd_player_face_options.h"
 #include "command.h"
+#include "face_files.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/render/image.h"
 #include "m4face/render/renderer.h"
@@ -209,6 +212,12 @@ RunFn add_face(CLI::App& sub) {
     face::LoadOptions lo;
     lo.require_feature_points = false;  // this command reports what is missing
     lo.warn = [](const std::string& w) { std::cerr << "m4face face: warning: " << w << "\n"; };
+    // The picture never replaces a file of the face (its texture, its description).
+    if (!o->png.empty())
+      if (const std::string m = output_is_input("--png", o->png, face_files(o->face)); !m.empty()) {
+        std::cerr << "m4face face: " << m << "\n";
+        return kExitUsage;
+      }
     std::vector<std::string> completed;
     auto f = load_command_face(o->face, lo, !o->no_complete, &completed);
     if (!f.ok()) return fail("face", f.error().to_string());

@@ -16,6 +16,7 @@
 
 #include "cmd_player_face_options.h"
 #include "command.h"
+#include "face_files.h"
 #include "m4face/drive/muscle_files.h"
 #include "m4face/drive/muscles.h"
 #include "m4face/face/face_loader.h"
@@ -188,6 +189,15 @@ RunFn add_muscles(CLI::App& sub) {
   return [o]() -> int {
     face::LoadOptions lo;
     lo.warn = [](const std::string& w) { std::cerr << "m4face muscles: warning: " << w << "\n"; };
+    // The picture never replaces a file of the face or the muscle set.
+    if (!o->png.empty()) {
+      std::vector<std::string> inputs = face_files(o->face);
+      inputs.push_back(o->set_file);
+      if (const std::string m = output_is_input("--png", o->png, inputs); !m.empty()) {
+        std::cerr << "m4face muscles: " << m << "\n";
+        return kExitUsage;
+      }
+    }
     auto f = load_command_face(o->face, lo, !o->no_complete);
     if (!f.ok()) return fail(kCmd, f.error().to_string());
     auto set = drive::default_muscle_set(*f);

@@ -30,6 +30,7 @@
 #include "cmd_player_common.h"
 #include "cmd_player_muscle_options.h"
 #include "cmd_player_render.h"
+#include "face_files.h"
 
 #include "cmd_player_face_options.h"
 #include "cmd_player_render_batch.h"
@@ -192,7 +193,9 @@ int run_render(const RenderOptions& o, const char* cmd) {
                  "front once every frame is known); write it to a file, or use --png-dir");
   OutputTarget out_target;
   if (!o.out.empty()) {
-    auto t = resolve_output(o.out, {o.stream, o.audio, o.face});
+    std::vector<std::string> inputs = face_files(o.face);  // the face's meshes, textures
+    inputs.insert(inputs.end(), {o.stream, o.audio});
+    auto t = resolve_output(o.out, inputs);
     if (!t.ok()) return usage(cmd, t.error().to_string());
     if (t->direct)
       return usage(cmd, o.out +
