@@ -11,9 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_output.h"
 #include "cmd_player_camera_options.h"
-#include "cmd_player_common.h"
 #include "cmd_player_face_options.h"
 #include "command.h"
 #include "face_files.h"

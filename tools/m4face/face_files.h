@@ -12,8 +12,8 @@ namespace m4face::cli {
 // it says why).
 std::vector<std::string> face_files(const std::string& face);
 
-// "<option> <output> is the face's file <file>; ..." when `output` is one of `files` (the
-// same file, also through links), else empty: for outputs that are not -o.
+// "<option> <output> is the input <file>; refusing ..." when `output` is one of `files`
+// (the same file, also through links), else empty: for outputs not named by -o.
 std::string output_is_input(const std::string& option, const std::string& output,
                             const std::vector<std::string>& files);
 
