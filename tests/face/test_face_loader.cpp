@@ -358,6 +358,63 @@ TEST_F(FaceFiles, GltfThroughAssimpWithVertexColoursAndUvs) {
   ASSERT_EQ(m->front().uvs.size(), 6u);
 }
 
+// The mesh file, a texture and the face description are checked by one helper before a
+// byte is read (base/read_file.h's regular_file_size): a regular file, at most the
+// limit, and one wording for each kind ("N bytes, more than the <kind> limit of M bytes";
+// the three had each their own check and words, the description's without its size).
+TEST_F(FaceFiles, SizeLimitsAreOneCheckWithOneWording) {
+  const std::string obj = write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  MeshReadOptions o;
+  o.max_file_bytes = 10;
+  auto mesh = read_mesh_file(obj, o);
+  ASSERT_FALSE(mesh.ok());
+  EXPECT_EQ(mesh.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(mesh.error().to_string(),
+            obj + ": 32 bytes, more than the mesh file limit of 10 bytes");
+  const std::string png =
+      write("red.png", std::string(reinterpret_cast<const char*>(kRedPng), sizeof kRedPng));
+  auto tex = read_png_file(png, 10);
+  ASSERT_FALSE(tex.ok());
+  EXPECT_EQ(tex.error().to_string(), png + ": " + std::to_string(sizeof kRedPng) +
+                                         " bytes, more than the texture limit of 10 bytes");
+  for (const std::string& device : {std::string("/dev/zero"), dir_.string()}) {
+    EXPECT_EQ(read_png_file(device).error().to_string(), device + ": not a regular file");
+    EXPECT_EQ(read_mesh_file(device).error().to_string(), device + ": not a regular file");
+  }
+  EXPECT_EQ(read_png_file(png + ".none").error().to_string(), png + ".none: no such file");
+  const std::string json = write("big.json", "");
+  fs::resize_file(json, (uintmax_t{64} << 20) + 1);  // sparse: no disk used
+  auto face = load_face(json);
+  ASSERT_FALSE(face.ok());
+  EXPECT_EQ(face.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_EQ(face.error().to_string(),
+            json + ": 67108865 bytes, more than the face description limit of 67108864 bytes");
+}
+
+// A GLB's chunk lengths are checked against the file before Assimp allocates them; the
+// error's place is the byte offset of the length (it was given as a bit offset: "byte 1
+// (bit 12)" for the JSON chunk's length at byte 12).
+TEST_F(FaceFiles, GlbLengthsPastTheFileAreErrorsAtTheirByte) {
+  std::string glb(1024, ' ');
+  auto put32 = [&](size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) glb[at + k] = static_cast<char>(v >> (8 * k));
+  };
+  glb.replace(0, 4, "glTF");
+  put32(4, 2);
+  put32(8, 1024);
+  put32(12, 0x80000000u);
+  glb.replace(16, 4, "JSON");
+  const std::string chunk = write("chunk.glb", glb);
+  EXPECT_EQ(read_mesh_file(chunk).error().to_string(),
+            chunk +
+                ": byte 12 (bit 96): the JSON chunk claims 2147483648 bytes, only 1004 "
+                "follow in the file");
+  put32(8, 4096);
+  const std::string header = write("header.glb", glb);
+  EXPECT_EQ(read_mesh_file(header).error().to_string(),
+            header + ": byte 8 (bit 64): the GLB header declares 4096 bytes, the file has 1024");
+}
+
 TEST_F(FaceFiles, PngTextures) {
   const std::string png(reinterpret_cast<const char*>(kRedPng), sizeof kRedPng);
   auto t = read_png_file(write("red.png", png));
@@ -528,6 +585,46 @@ TEST_F(FaceFiles, OpenMeshMessagesAreOneCleanLine) {
     ASSERT_EQ(warnings.size(), 1u) << path;
     EXPECT_EQ(warnings[0], want);
   }
+}
+
+// An OBJ face that names a vertex twice was dropped (fewer than 3 vertices left) or read
+// without the repeat by OpenMesh without a word: it is a warning naming the first such
+// face's line and column and the count (not an error: it names only vertices that exist,
+// so nothing shifts, and exporters write collapsed quads). Every other face is read.
+TEST_F(FaceFiles, ObjFaceNamingAVertexTwiceIsAWarningWithItsLine) {
+  const std::string tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n";
+  struct Case {
+    std::string name, faces, want;
+    size_t triangles;
+  };
+  const std::vector<Case> cases = {
+      {"drop.obj", "f 2 2 3\n",
+       ":7:5: a face names vertex 2 twice: fewer than 3 vertices "
+       "remain, the face is left out",
+       2},
+      {"drops.obj", "f 2 4 -3\nf 4 4 4\nf 1 4 2\n",
+       ":7:7: a face names vertex 2 twice: fewer than 3 vertices remain, the face is left out "
+       "(2 such faces, the last at line 8)",
+       3},
+      {"quad.obj", "f 2 4 3 3\n",
+       ":7:9: a face names vertex 3 twice: the face is read without the repeat", 3},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write(c.name, tetra + c.faces);
+    std::vector<std::string> warnings;
+    MeshReadOptions o;
+    o.warn = [&](const std::string& w) { warnings.push_back(w); };
+    auto m = read_mesh_file(path, o);
+    ASSERT_TRUE(m.ok()) << m.error().to_string();
+    EXPECT_EQ(m->front().triangles.size(), 3 * c.triangles) << c.name;
+    ASSERT_EQ(warnings.size(), 1u) << c.name;
+    EXPECT_EQ(warnings[0], path + c.want);
+  }
+  std::vector<std::string> none;
+  MeshReadOptions o;
+  o.warn = [&](const std::string& w) { none.push_back(w); };
+  ASSERT_TRUE(read_mesh_file(write("fine.obj", tetra + "f 2 4 3\n"), o).ok());
+  EXPECT_TRUE(none.empty());
 }
 
 TEST_F(FaceFiles, DegenerateTrianglesAreDroppedWithAWarning) {
