@@ -5,6 +5,8 @@
 #include <type_traits>
 
 namespace m4face::deform {
+
+using face::operator-;
 namespace {
 
 // Rings around the squeezed vertices that the fill spans.
@@ -29,17 +31,6 @@ double strength(double r) {
   return std::clamp((FoldGuard::kSqueeze - r) / (0.5 * FoldGuard::kSqueeze), 0.0, 1.0);
 }
 
-// Compressed sparse rows from (row, value) pairs.
-void build_rows(size_t rows, const std::vector<std::pair<uint32_t, uint32_t>>& pairs,
-                std::vector<uint32_t>& offsets, std::vector<uint32_t>& values) {
-  offsets.assign(rows + 1, 0);
-  for (const auto& p : pairs) ++offsets[p.first + 1];
-  for (size_t i = 0; i < rows; ++i) offsets[i + 1] += offsets[i];
-  values.resize(pairs.size());
-  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (const auto& p : pairs) values[fill[p.first]++] = p.second;
-}
-
 }  // namespace
 
 FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
@@ -54,36 +45,40 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   for (size_t v = 0; v < nv; ++v) {
     if (plan_[v] < 0) movable_[v] = give_way_[v] = 0;
   }
+  // The skin's one-rings and corners (fold_guard.h: why the skin's own topology). The
+  // guard's triangle t is the skin's triangle t.
+  topo_ = face::build_topology(triangles, nv);
+  tris_.assign(triangles.begin(), triangles.begin() + 3 * static_cast<long>(topo_.triangle_count));
+  const size_t nt = topo_.triangle_count;
+  // The guard's triangles: those with a vertex it may move. The others never change in
+  // apply() (nothing walks to them: every vertex walked from may move) and have no plans,
+  // so the screen passes them by.
+  auto guarded = [&](size_t t) {
+    const uint32_t a = tris_[3 * t], b = tris_[3 * t + 1], c = tris_[3 * t + 2];
+    return a < nv && b < nv && c < nv &&
+           (movable_[a] || movable_[b] || movable_[c] || give_way_[a] || give_way_[b] ||
+            give_way_[c]);
+  };
   double mean_area = 0;
   size_t counted = 0;
-  std::vector<double> n0;
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    const uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
-    if (!movable_[a] && !movable_[b] && !movable_[c] && !give_way_[a] && !give_way_[b] &&
-        !give_way_[c])
-      continue;
-    const double* pa = &neutral_[3 * a];
-    const double* pb = &neutral_[3 * b];
-    const double* pc = &neutral_[3 * c];
-    const double e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-    const double e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                         e1[0] * e2[1] - e1[1] * e2[0]};
-    tris_.insert(tris_.end(), {a, b, c});
-    n0.insert(n0.end(), n, n + 3);
-    mean_area += std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  std::vector<face::Vec3> n0(nt, face::Vec3{});
+  for (size_t t = 0; t < nt; ++t) {
+    if (!guarded(t)) continue;
+    const face::Vec3 pa = face::vertex(neutral_, tris_[3 * t]);
+    n0[t] = face::cross(face::vertex(neutral_, tris_[3 * t + 1]) - pa,
+                        face::vertex(neutral_, tris_[3 * t + 2]) - pa);
+    mean_area += face::norm(n0[t]);
     ++counted;
   }
   mean_area /= std::max<size_t>(counted, 1);
   // Degenerate neutral triangles (and their corners' normals) say nothing about folding.
-  const size_t nt = tris_.size() / 3;
   tri_scale_.assign(3 * nt, 0.0);
   tri_plans_.assign(nt, 0);
   tri_scale4_.assign(nt, V4f{0, 0, 0, 0});
-  std::vector<std::pair<uint32_t, uint32_t>> vt, adj;
   for (size_t t = 0; t < nt; ++t) {
-    const double* n = &n0[3 * t];
-    const double a2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    if (!guarded(t)) continue;
+    const face::Vec3& n = n0[t];
+    const double a2 = face::norm2(n);
     if (a2 > 1e-12 * mean_area * mean_area) {
       for (size_t k = 0; k < 3; ++k) tri_scale_[3 * t + k] = n[k] / a2;
       tri_scale4_[t] = V4f{float(n[0] / a2), float(n[1] / a2), float(n[2] / a2), 0};
@@ -93,23 +88,9 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
       if (plan_[v] >= 0) tri_plans_[t] |= uint64_t{1} << plan_[v];
-      vt.emplace_back(v, static_cast<uint32_t>(t));
     }
   }
-  // One-rings over every skin triangle (the fixed neighbours of a movable vertex are the
-  // patch's boundary values).
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    for (size_t k = 0; k < 3; ++k) {
-      const uint32_t v = triangles[t + k], w = triangles[t + (k + 1) % 3];
-      adj.emplace_back(v, w);
-      adj.emplace_back(w, v);
-    }
-  }
-  std::sort(adj.begin(), adj.end());
-  adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
-  build_rows(nv, adj, adj_offsets_, adj_);
-  build_rows(nv, vt, vt_offsets_, vt_);
-  laplacian_weights(triangles);
+  laplacian_weights();
 
   stamp_.assign(nv, 0);
   slot_.assign(nv, 0);
@@ -145,7 +126,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   {
     size_t max_degree = 0;
     for (size_t v = 0; v < nv; ++v)
-      max_degree = std::max<size_t>(max_degree, adj_offsets_[v + 1] - adj_offsets_[v]);
+      max_degree = std::max<size_t>(max_degree, topo_.ring_offsets[v + 1] - topo_.ring_offsets[v]);
     const size_t free_cap = std::min(nv, kUntangleMaxFree);
     un_e_off_.resize(free_cap + 1);
     un_e_m_.resize(free_cap * max_degree);
@@ -158,7 +139,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     un_ff_w_.resize(free_cap * max_degree);
     size_t max_tris = 0;
     for (size_t v = 0; v < nv; ++v)
-      max_tris = std::max<size_t>(max_tris, vt_offsets_[v + 1] - vt_offsets_[v]);
+      max_tris = std::max<size_t>(max_tris, topo_.corner_offsets[v + 1] - topo_.corner_offsets[v]);
     const size_t tri_cap = std::min(nt, free_cap * max_tris);
     un_tri_slot_.resize(3 * tri_cap);
     un_tri_pos_.resize(9 * tri_cap);
@@ -167,10 +148,10 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     v->resize(3 * nv);
   un_diag_.resize(nv);
   un_blk_.resize(9 * nv);
-  un_edge_w_.resize(adj_.size());
+  un_edge_w_.resize(topo_.ring.size());
   for (size_t v = 0; v < nv; ++v) {
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const uint32_t m = adj_[e];
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) {
+      const uint32_t m = topo_.ring[e];
       double l2 = 0;
       for (size_t k = 0; k < 3; ++k)
         l2 += (neutral_[3 * v + k] - neutral_[3 * m + k]) *
@@ -178,8 +159,8 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
       un_edge_w_[e] = l2 > 0 ? 1 / l2 : 0;
     }
   }
-  col_.resize(adj_.size());
-  val_.resize(adj_.size());
+  col_.resize(topo_.ring.size());
+  val_.resize(topo_.ring.size());
 }
 
 // Mean-value weights (Floater): w_vm = (tan(a1 / 2) + tan(a2 / 2)) / |x_m - x_v|, a1 and a2
@@ -187,17 +168,18 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
 // Positive, and exact for linear fields on a flat ring, so that the fill leaves a rigid
 // motion or an even stretch alone however unevenly the mesh is tessellated (uniform
 // weights would not: on the lips' fine corners they bend a linear field into folds).
-void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
+void FoldGuard::laplacian_weights() {
   const size_t nv = movable_.size();
-  w_out_.assign(adj_.size(), 0.0);
+  w_out_.assign(topo_.ring.size(), 0.0);
   auto entry = [&](uint32_t v, uint32_t m) {
-    const auto begin = adj_.begin() + adj_offsets_[v], end = adj_.begin() + adj_offsets_[v + 1];
-    return static_cast<size_t>(std::lower_bound(begin, end, m) - adj_.begin());
+    const auto begin = topo_.ring.begin() + topo_.ring_offsets[v],
+               end = topo_.ring.begin() + topo_.ring_offsets[v + 1];
+    return static_cast<size_t>(std::lower_bound(begin, end, m) - topo_.ring.begin());
   };
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+  for (size_t t = 0; t < tris_.size(); t += 3) {
+    if (tris_[t] >= nv || tris_[t + 1] >= nv || tris_[t + 2] >= nv) continue;  // not in topo_
     for (size_t k = 0; k < 3; ++k) {
-      const uint32_t v = triangles[t + k], b = triangles[t + (k + 1) % 3],
-                     c = triangles[t + (k + 2) % 3];
+      const uint32_t v = tris_[t + k], b = tris_[t + (k + 1) % 3], c = tris_[t + (k + 2) % 3];
       double e1[3], e2[3];
       for (size_t j = 0; j < 3; ++j) {
         e1[j] = neutral_[3 * b + j] - neutral_[3 * v + j];
@@ -215,16 +197,16 @@ void FoldGuard::laplacian_weights(std::span<const uint32_t> triangles) {
   }
   for (size_t v = 0; v < nv; ++v) {
     double sum = 0;
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) sum += w_out_[e];
-    const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) sum += w_out_[e];
+    const uint32_t degree = topo_.ring_offsets[v + 1] - topo_.ring_offsets[v];
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) {
       w_out_[e] = sum > 0 && std::isfinite(sum) ? w_out_[e] / sum : 1.0 / degree;
     }
   }
-  w_in_.resize(adj_.size());
+  w_in_.resize(topo_.ring.size());
   for (size_t v = 0; v < nv; ++v) {
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
-      w_in_[e] = w_out_[entry(adj_[e], static_cast<uint32_t>(v))];
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e)
+      w_in_[e] = w_out_[entry(topo_.ring[e], static_cast<uint32_t>(v))];
   }
 }
 
@@ -239,12 +221,11 @@ float FoldGuard::quick_ratio(const float* x, size_t t) const {
 }
 
 double FoldGuard::ratio_of(const double* a, const double* b, const double* c, size_t t) const {
-  const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const double* q = &tri_scale_[3 * t];
   if (q[0] == 0 && q[1] == 0 && q[2] == 0) return 1;
-  return q[0] * (e1[1] * e2[2] - e1[2] * e2[1]) + q[1] * (e1[2] * e2[0] - e1[0] * e2[2]) +
-         q[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
+  const face::Vec3 pa{a[0], a[1], a[2]};
+  return face::dot(face::Vec3{q[0], q[1], q[2]}, face::cross(face::Vec3{b[0], b[1], b[2]} - pa,
+                                                             face::Vec3{c[0], c[1], c[2]} - pa));
 }
 
 uint32_t FoldGuard::next_mark() {
@@ -290,8 +271,8 @@ void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
     size_t next_size = 0;
     for (size_t i = 0; i < front_size; ++i) {
       const uint32_t p = front_[i];
-      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
-        const uint32_t n = adj_[e];
+      for (uint32_t e = topo_.ring_offsets[p]; e < topo_.ring_offsets[p + 1]; ++e) {
+        const uint32_t n = topo_.ring[e];
         if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
         if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
         ring_stamp_[n] = seen;
@@ -321,8 +302,8 @@ void FoldGuard::relax(const T* x, size_t stride) {
     if (ring_stamp_[r] == rows) return;
     ring_stamp_[r] = rows;
     double fixed[3] = {0, 0, 0};
-    for (uint32_t e = adj_offsets_[r]; e < adj_offsets_[r + 1]; ++e) {
-      const uint32_t m = adj_[e];
+    for (uint32_t e = topo_.ring_offsets[r]; e < topo_.ring_offsets[r + 1]; ++e) {
+      const uint32_t m = topo_.ring[e];
       if (is_free(m)) {
         col_[ne] = slot_[m];
         val_[ne++] = w_out_[e];
@@ -346,8 +327,8 @@ void FoldGuard::relax(const T* x, size_t stride) {
     if (frozen_[i]) continue;
     const uint32_t v = patch_[i];
     add_row(v);
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      if (held_ && held_[adj_[e]]) add_row(adj_[e]);
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) {
+      if (held_ && held_[topo_.ring[e]]) add_row(topo_.ring[e]);
     }
   }
   const size_t n = 3 * patch_size_;
@@ -380,8 +361,8 @@ void FoldGuard::relax(const T* x, size_t stride) {
         if (frozen_[i]) continue;
         const uint32_t v = patch_[i];
         double acc[3] = {0, 0, 0};
-        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-          const uint32_t m = adj_[e];
+        for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) {
+          const uint32_t m = topo_.ring[e];
           const bool mf = is_free(m);
           for (size_t k = 0; k < 3; ++k) {
             const double um =
@@ -464,8 +445,8 @@ size_t FoldGuard::review(T* x, size_t stride, uint64_t moved, bool freeze, size_
   *made = *flipped_before = *flipped_after = 0;
   for (size_t i = 0; i < patch_size_; ++i) {
     const uint32_t v = patch_[i];
-    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
-      const uint32_t t = vt_[e];
+    for (uint32_t e = topo_.corner_offsets[v]; e < topo_.corner_offsets[v + 1]; ++e) {
+      const uint32_t t = topo_.corners[e] / 3;
       if (tri_stamp_[t] == tri_mark_) continue;
       tri_stamp_[t] = tri_mark_;
       const double after = ratio(x, stride, t);

@@ -45,6 +45,18 @@
 // another's (raise_ear pulls the top of the ear below its lobe, 10.3, which pull_ear
 // moves), and the skin between them can only stay unfolded if the second point gives way.
 //
+// The guard walks the skin through a face::Topology (topology.h) of the triangles it is
+// given, built once in the constructor: their one-rings (the Laplacian's rows, the
+// patches' growth, the untangler's edges) and each vertex's triangles (corners / 3). Its
+// own, not the face's: it is given the skin triangles only (the deformer's subset, or a test's
+// sheet), and a skin vertex's ring must not reach into eyes or teeth through a triangle
+// the subset left out, nor its triangles be mixed with theirs; the guard's triangle t is
+// the subset's triangle t, so the corners index its per-triangle arrays directly. One
+// build at load, linear in the skin. (A triangle that names a vertex twice, which the
+// face loader drops, gives no edge from the vertex to itself, as the guard's own
+// adjacency used to; everything else, and so every result on a loaded face, is as it
+// was.)
+//
 // One instance per Deformer; apply() allocates nothing. Only the screen looks at every
 // triangle of the moved plans (a float test each); everything after it works on the
 // squeezed triangles it found and the patches around them. Its time is bounded by the patch
@@ -58,6 +70,8 @@
 #include <span>
 #include <vector>
 
+#include "m4face/face/topology.h"
+#include "m4face/face/vec3.h"
 #include "simd.h"
 
 namespace m4face::deform {
@@ -114,8 +128,8 @@ class FoldGuard {
     return movable_[v] && !(held_ && held_[v]) && ((moved >> plan_[v]) & 1);
   }
   bool next_to_held(uint32_t v) const {
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e)
-      if (held_[adj_[e]]) return true;
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e)
+      if (held_[topo_.ring[e]]) return true;
     return false;
   }
   // The untangler's candidate triangles (cand_): the screen's squeezed ones (low_) and
@@ -123,7 +137,7 @@ class FoldGuard {
   void untangle_candidates();
   void new_patch();  // an empty patch (changed() lists nothing until add())
   void add(uint32_t v);
-  void laplacian_weights(std::span<const uint32_t> triangles);
+  void laplacian_weights();
   uint32_t next_mark();
   template <class T>
   void load(const T* x, size_t stride, size_t from);
@@ -169,13 +183,13 @@ class FoldGuard {
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
   bool untangle_on_ = true;
 
-  std::vector<double> neutral_;              // #V by 3
-  std::vector<uint32_t> tris_;               // #T by 3, the skin triangles with a movable vertex
-  std::vector<double> tri_scale_;            // #T by 3: neutral normal / its squared length
-  std::vector<V4f> tri_scale4_;              // #T: the same in float, padded
-  std::vector<uint64_t> tri_plans_;          // #T: plans of the triangle's vertices
-  std::vector<uint32_t> adj_offsets_, adj_;  // #V + 1, the skin one-ring of each vertex
-  std::vector<uint32_t> vt_offsets_, vt_;    // #V + 1, the guard's triangles around each vertex
+  std::vector<double> neutral_;      // #V by 3
+  std::vector<uint32_t> tris_;       // #T by 3, the skin triangles (tri_plans_ 0: none it may move)
+  std::vector<double> tri_scale_;    // #T by 3: neutral normal / its squared length
+  std::vector<V4f> tri_scale4_;      // #T: the same in float, padded
+  std::vector<uint64_t> tri_plans_;  // #T: plans of the triangle's vertices
+  // The skin's one-rings (ring) and each vertex's triangles (corners / 3), over tris_.
+  face::Topology topo_;
   std::vector<uint8_t> movable_, give_way_;
   std::vector<int8_t> plan_;
   uint64_t gave_way_ = 0;     // this frame's
@@ -201,11 +215,11 @@ class FoldGuard {
   std::vector<uint32_t> row_ptr_, col_;
   std::vector<int32_t> self_;
   std::vector<double> val_, q0_;
-  // Per entry of adj_ (v -> m): the weight of m in v's Laplacian row, and of v in m's.
+  // Per entry of topo_.ring (v -> m): the weight of m in v's Laplacian row, and of v in m's.
   std::vector<double> w_out_, w_in_;
   // The untangler's: free vertices (un_stamp_[v] == un_mark_) and their slots, positions,
   // the fills' positions, the solver's vectors; the triangles with a free corner; per
-  // entry of adj_, 1 / the edge's squared neutral length.
+  // entry of topo_.ring, 1 / the edge's squared neutral length.
   std::vector<uint32_t> un_stamp_, un_slot_, un_v_, un_tris_, un_best_v_;
   // This frame's triangles below kSqueeze at the screen (in order), and the untangler's
   // candidates: nothing else can be below its trigger, so it never scans the whole mesh.

@@ -31,6 +31,8 @@
 #include "fold_guard.h"
 
 namespace m4face::deform {
+
+using face::operator-;
 namespace {
 
 constexpr double kTrigger = 0.005;    // untangle when a triangle is below this ratio
@@ -53,15 +55,14 @@ constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 // r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
 void ratio_gradient(const double* a, const double* b, const double* c, const double* q,
                     double g[3][3]) {
-  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  g[1][0] = w[1] * q[2] - w[2] * q[1];
-  g[1][1] = w[2] * q[0] - w[0] * q[2];
-  g[1][2] = w[0] * q[1] - w[1] * q[0];
-  g[2][0] = q[1] * u[2] - q[2] * u[1];
-  g[2][1] = q[2] * u[0] - q[0] * u[2];
-  g[2][2] = q[0] * u[1] - q[1] * u[0];
-  for (size_t k = 0; k < 3; ++k) g[0][k] = -g[1][k] - g[2][k];
+  const face::Vec3 pa{a[0], a[1], a[2]}, n{q[0], q[1], q[2]};
+  const face::Vec3 u = face::Vec3{b[0], b[1], b[2]} - pa, w = face::Vec3{c[0], c[1], c[2]} - pa;
+  const face::Vec3 gb = face::cross(w, n), gc = face::cross(n, u);
+  for (size_t k = 0; k < 3; ++k) {
+    g[1][k] = gb[k];
+    g[2][k] = gc[k];
+    g[0][k] = -g[1][k] - g[2][k];
+  }
 }
 
 }  // namespace
@@ -129,8 +130,9 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
         for (size_t j = 0; j < 3; ++j)
           d2 += (double(x[stride * v + j]) - neutral_[3 * v + j]) *
                 (double(x[stride * v + j]) - neutral_[3 * v + j]);
-        for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) edges += un_edge_w_[e];
-        const uint32_t degree = adj_offsets_[v + 1] - adj_offsets_[v];
+        for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e)
+          edges += un_edge_w_[e];
+        const uint32_t degree = topo_.ring_offsets[v + 1] - topo_.ring_offsets[v];
         if (degree > 0 && edges > 0) reach = std::max(reach, std::sqrt(d2 * edges / degree));
       }
     }
@@ -156,8 +158,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
     size_t next = 0;
     for (size_t i = 0; i < front; ++i) {
       const uint32_t p = front_[i];
-      for (uint32_t e = adj_offsets_[p]; e < adj_offsets_[p + 1]; ++e) {
-        const uint32_t n = adj_[e];
+      for (uint32_t e = topo_.ring_offsets[p]; e < topo_.ring_offsets[p + 1]; ++e) {
+        const uint32_t n = topo_.ring[e];
         if (free(n)) next_[next++] = n;
       }
     }
@@ -172,8 +174,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
   un_tri_count_ = 0;
   for (size_t i = 0; i < un_free_; ++i) {
     const uint32_t v = un_v_[i];
-    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
-      const uint32_t t = vt_[e];
+    for (uint32_t e = topo_.corner_offsets[v]; e < topo_.corner_offsets[v + 1]; ++e) {
+      const uint32_t t = topo_.corners[e] / 3;
       if (tri_stamp_[t] == tri_mark_) continue;
       tri_stamp_[t] = tri_mark_;
       const size_t j = un_tri_count_++;
@@ -194,8 +196,8 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
   un_ff_off_[0] = 0;
   for (size_t i = 0; i < un_free_; ++i) {
     const uint32_t v = un_v_[i];
-    for (uint32_t e = adj_offsets_[v]; e < adj_offsets_[v + 1]; ++e) {
-      const uint32_t m = adj_[e];
+    for (uint32_t e = topo_.ring_offsets[v]; e < topo_.ring_offsets[v + 1]; ++e) {
+      const uint32_t m = topo_.ring[e];
       un_e_m_[ne] = m;
       un_e_w_[ne] = un_edge_w_[e];
       un_e_kw_[ne] = kStiffness * un_edge_w_[e];
@@ -481,8 +483,8 @@ void FoldGuard::untangle_candidates() {
   const size_t sorted = cand_count_;
   for (size_t i = 0; i < patch_size_; ++i) {
     const uint32_t v = patch_[i];
-    for (uint32_t e = vt_offsets_[v]; e < vt_offsets_[v + 1]; ++e) {
-      const uint32_t t = vt_[e];
+    for (uint32_t e = topo_.corner_offsets[v]; e < topo_.corner_offsets[v + 1]; ++e) {
+      const uint32_t t = topo_.corners[e] / 3;
       if (tri_stamp_[t] == tri_mark_) continue;
       tri_stamp_[t] = tri_mark_;
       cand_[cand_count_++] = t;
