@@ -84,7 +84,12 @@ void main() {
   s2 = s2 * s2;
   s2 = s2 * s2;
   float nk = dot(n, key);
-  vec2 spec = vec2(nk > 0.0 ? s2.x : 0.0, nk < 0.0 ? s2.y : 0.0) * (0.5 * u_material.x);
+  // Faded with the vertex colour as the glossy parts' highlight is (full from 0.8 up): a
+  // dark vertex colour stands for light the surface is hidden from (the mouth's inside; its
+  // sheen alone read as a grey wall over the tongue when the jaw opened wide).
+  float seen = min(1.25 * max(a_color.r, max(a_color.g, a_color.b)), 1.0);
+  vec2 spec =
+      vec2(nk > 0.0 ? s2.x : 0.0, nk < 0.0 ? s2.y : 0.0) * (0.5 * u_material.x * seen);
 #endif
 #if defined(TEXTURED) || defined(GLOSSY)
   v_color = a_color;
