@@ -411,7 +411,7 @@ constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
     kTongue{0.62f, 0.29f, 0.31f, 1};
 
 constexpr double kLean = 0.35;
-constexpr Rgba kToothShadow{0.40f, 0.25f, 0.23f, 1};
+constexpr Rgba kToothShadow{0.22f, 0.10f, 0.09f, 1};
 
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
 // outward normal n, height h from the biting edge toward the root.
@@ -438,9 +438,11 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
     Rgba col = mix(Rgba{0.86f, 0.87f, 0.88f, 1}, kEnamel, std::min(1.0, cc * 4));
     col = mix(col, Rgba{0.90f, 0.84f, 0.70f, 1}, std::max(0.0, cc - 0.6) * 2);
     // In the cheeks' shadow toward the back, darker and warmer (the cavity's light), and on
-    // the tongue's side (b = -1) in the arch's own shadow.
+    // the tongue's side (b = -1) in the arch's own shadow. (At a fifth of the front's
+    // brightness, 0.4 of it on the tongue's side, the far lower molars, whose tongue side
+    // the open mouth shows in three-quarter view, still read as a row of grey lumps.)
     const double lingual = 0.5 * (1 - b);
-    col = mix(shade(col, (1 - 0.7 * shadow) * (1 - 0.4 * lingual)), kToothShadow,
+    col = mix(shade(col, (1 - 0.9 * shadow) * (1 - 0.7 * lingual)), kToothShadow,
               0.35 * std::max(shadow, lingual));
     return m.add(q, col);
   };
