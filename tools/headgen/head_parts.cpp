@@ -597,8 +597,18 @@ Image8 make_hair_texture() {
 namespace {
 
 // The fringe's band: from kFringeBelow under the hairline to kFringeAbove over it (under
-// the cap), 1 mm off the skin, out to kFringeSide from the midline around the head.
-constexpr double kFringeBelow = 0.009, kFringeAbove = 0.004, kFringeSide = 88 * kPi / 180;
+// the cap), 1 mm off the skin, out to kFringeSide from the midline around the head: over
+// the ears and just behind them (to 88 degrees, the cap's edge showed hard from the side),
+// only kFringeBelowEar under the line from 75 to 95 degrees on (not over the ears' tops),
+// its colours' alpha fading out from kFringeFade.
+constexpr double kFringeBelow = 0.009, kFringeBelowEar = 0.003, kFringeAbove = 0.004,
+                 kFringeSide = 120 * kPi / 180, kFringeFade = 100 * kPi / 180;
+// The head's radius at the hairline (metres): the texture's scale around the head.
+constexpr double kFringeRadius = 0.091;
+double fringe_below(double th) {
+  return kFringeBelow +
+         (kFringeBelowEar - kFringeBelow) * smooth01(75 * kPi / 180, 95 * kPi / 180, std::abs(th));
+}
 
 // The hairline's fringe: the skin's band along the line on the forehead and temples, 1 mm
 // off it (over the cap's edge, 0.8 mm off, and under the cap 3 mm above the line), with
@@ -613,7 +623,7 @@ Mesh make_fringe(const Mesh& skin, const LineY& line_y, double zc) {
     std::vector<double> field(m.positions.size());
     for (size_t v = 0; v < m.positions.size(); ++v) {
       const Vec3 p = m.positions[v];
-      field[v] = pass == 0   ? d_of(p) + kFringeBelow
+      field[v] = pass == 0   ? d_of(p) + fringe_below(th_of(p))
                  : pass == 1 ? kFringeAbove - d_of(p)
                              : kFringeSide - std::abs(th_of(p));
     }
@@ -628,7 +638,7 @@ Mesh make_fringe(const Mesh& skin, const LineY& line_y, double zc) {
                 static_cast<float>(std::clamp(
                     (d_of(p) + kFringeBelow) / (kFringeBelow + kFringeAbove), 0.0, 1.0))};
     m.colors[v] = {1, 1, 1,
-                   static_cast<float>(1 - smooth01(72 * kPi / 180, kFringeSide, std::abs(th)))};
+                   static_cast<float>(1 - smooth01(kFringeFade, kFringeSide, std::abs(th)))};
     m.positions[v] = p + normals[v] * 0.001;
   }
   return m;
@@ -640,24 +650,29 @@ Image8 make_fringe_texture() {
   constexpr int W = 1024, H = 128;
   Canvas c(W, H, kHair);
   const double band = kFringeBelow + kFringeAbove;
-  // Pixels per metre: around the head (about 28 cm from temple to temple), and across.
-  const double su = W / 0.28, sv = H / band;
+  // Pixels per metre: around the head, and across.
+  const double su = W / (2 * kFringeSide * kFringeRadius), sv = H / band;
   const auto row = [&](double d) { return (1 - (d + kFringeBelow) / band) * H; };
-  // A base of hair colour over the cap's edge, fading out 1.5 mm under the line and toward
-  // the top (under the cap).
+  // A base of hair colour over the cap's edge, fading out 1.5 mm under the line and, in
+  // the cap's own colour, 1.2-2.8 mm over it, where the cap still lies under the fringe
+  // (fading out from 2.5 mm, lighter than the cap, it drew a thin lit rim along the cap).
   for (int y = 0; y < H; ++y) {
     const double d = kFringeAbove - (y + 0.5) / sv;
-    const double a = smooth01(-0.0015, 0.0008, d) * (1 - smooth01(0.0025, kFringeAbove, d));
-    for (int x = 0; x < W; ++x) c.over(x, y, shade(kHair, 0.9), 0.85 * a);
+    const double a = smooth01(-0.0015, 0.0008, d) * (1 - smooth01(0.0012, 0.0028, d));
+    for (int x = 0; x < W; ++x) c.over(x, y, shade(kHair, 0.8), 0.85 * a);
   }
   // Fine strands rooted around the line, combed down and a little outward, 2-8 mm long,
   // tapering to their tips: the soft edge of the hairline.
   uint32_t seed = 907;
-  for (int i = 0; i < 1400; ++i) {
+  // Combed outward from the midline, straight down over its 2 cm (turned one way or the
+  // other at it, they left a notch there); as dense around the head as over the forehead.
+  const int strands = static_cast<int>(1400 * kFringeSide / (88 * kPi / 180));
+  for (int i = 0; i < strands; ++i) {
     const double x0 = hash_unit(seed++) * W;
     const double root = -0.0005 + 0.0035 * hash_unit(seed++);
     const double len = 0.002 + 0.006 * std::pow(hash_unit(seed++), 1.5);
-    const double side = (x0 < W / 2 ? -1.0 : 1.0) * 0.3 * len + (hash_unit(seed++) - 0.5) * 0.002;
+    const double out = std::clamp((x0 - 0.5 * W) / (0.01 * su), -1.0, 1.0);
+    const double side = out * 0.3 * len + (hash_unit(seed++) - 0.5) * 0.002;
     const double bend = (hash_unit(seed++) - 0.5) * 0.0015;
     const double light = 0.7 + 0.6 * hash_unit(seed++);
     const double y0 = row(root), y2 = row(root - len);

@@ -92,7 +92,7 @@ Mesh make_eyelashes(const Mesh& skin, const std::array<Lid, 2>& lids);
 struct Hair {
   Mesh mesh;  // the cap, UVs for make_hair_texture, white vertex colours
   uint32_t top = 0;
-  // Fine strands over the hairline on the forehead and temples (make_fringe_texture, with
+  // Fine strands over the hairline on the forehead, temples and ears (make_fringe_texture, with
   // alpha: drawn blended): the cap's edge alone was a hard line.
   Mesh fringe;
 };
