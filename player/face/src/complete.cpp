@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "m4face/face/geometry.h"
 #include "m4face/face/vec3.h"
@@ -758,6 +760,82 @@ void shade_inner_lip_walls(FaceModel& f, const MouthFit& a, const Scale& s) {
   }
 }
 
+// Distance from p to the polyline through `pts` (in order).
+double polyline_distance(Vec3 p, const std::vector<Vec3>& pts) {
+  double best = std::numeric_limits<double>::max();
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec3 ab = pts[i + 1] - pts[i];
+    const double len2 = dot(ab, ab);
+    const double t = len2 > 0 ? std::clamp(dot(p - pts[i], ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec3 q = pts[i] + ab * t;
+    best = std::min(best, norm(p - q));
+  }
+  return best;
+}
+
+// The skin's triangles that close the lips' hole (a coarse face's: its lips' inner edge
+// joined to the mouth's corners or to a vertex deep behind them, so that the open jaw
+// stretches them across the opening): every corner on the inner lips' contour (within half
+// a millimetre of the polyline through 2.5 2.7 2.2 2.6 2.4, or 2.5 2.9 2.3 2.8 2.4) or deep
+// behind it (3 mm or more behind the lips, within the mouth), one at least on the contour,
+// and an edge longer than 0.3 of half the mouth's width (a fine mesh's lips, whose
+// triangles along the contour are small, keep their colours: the procedural head's got a
+// dark band over the lips at neutral).
+// Their corners take the cavity's colours, dark red on the contour, nearly black behind:
+// skin-coloured, the coarse face's open mouth was a white lip with a slit over it.
+void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
+  const auto contour = [&](std::initializer_list<const char*> names) {
+    std::vector<Vec3> pts;
+    for (const char* n : names)
+      if (has_fp(f, n)) pts.push_back(fp_pos(f, n));
+    return pts;
+  };
+  const std::vector<Vec3> upper = contour({"2.5", "2.7", "2.2", "2.6", "2.4"});
+  const std::vector<Vec3> lower = contour({"2.5", "2.9", "2.3", "2.8", "2.4"});
+  // 0: neither, 1: on the contour, 2: deep behind it.
+  const auto kind = [&](uint32_t v) {
+    const Vec3 q = vertex(f.positions, v);
+    if (std::min(polyline_distance(q, upper), polyline_distance(q, lower)) < 0.5 * s.w) return 1;
+    if (q[2] < a.z_lips - 3 * s.w && std::abs(q[0]) < 1.2 * a.half_w &&
+        std::abs(q[1] - a.y_slit) < 12 * s.h)
+      return 2;
+    return 0;
+  };
+  for (const Part& part : f.parts) {
+    if (part.kind != PartKind::kSkin) continue;
+    std::vector<int> kinds(part.vertex_count, -1);
+    const auto kind_of = [&](uint32_t v) {
+      int& k = kinds[v - part.first_vertex];
+      if (k < 0) k = kind(v);
+      return k;
+    };
+    std::vector<uint32_t> dark;
+    for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
+      const uint32_t* c = &f.triangles[3 * size_t{t}];
+      bool inside = true, on_contour = false;
+      for (int k = 0; k < 3; ++k) {
+        if (c[k] < part.first_vertex || c[k] >= part.first_vertex + part.vertex_count) {
+          inside = false;
+          break;
+        }
+        const int kk = kind_of(c[k]);
+        inside &= kk > 0;
+        on_contour |= kk == 1;
+      }
+      if (!inside || !on_contour) continue;
+      double longest = 0;
+      for (int k = 0; k < 3; ++k)
+        longest = std::max(longest,
+                           norm(vertex(f.positions, c[k]) - vertex(f.positions, c[(k + 1) % 3])));
+      if (longest > 0.3 * a.half_w) dark.insert(dark.end(), c, c + 3);
+    }
+    for (uint32_t v : dark) {
+      const Rgba col = kind_of(v) == 1 ? kCavityIn : kCavityDeep;
+      std::copy(col.begin(), col.begin() + 3, &f.colors[4 * size_t{v}]);
+    }
+  }
+}
+
 // See-through: looking back through the lips' opening, no skin or other surface faces the
 // viewer from 5 to 148 mm behind the lips (a mouth interior, a cavity part or a throat
 // would; the default head's throat is 100 mm back): the first wall met is the inside of
@@ -977,6 +1055,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
         return st.error();
       compute_normals(f);  // the skin's (the parts just added have none yet)
       shade_inner_lip_walls(f, a, s);
+      shade_mouth_closure(f, a, s);
     }
   }
 
