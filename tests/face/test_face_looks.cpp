@@ -95,7 +95,11 @@ void open_mouth(const FaceModel& f, std::vector<float>& positions) {
 // The tongue shows in the open mouth (viseme 10 "A:") in three-quarter view, not only from
 // the front: drawn with the tongue green and everything else black, some of its pixels are
 // seen (green: not the background, nor a white highlight). (Lying 3 mm under the lower teeth's
-// edges, far back, it was hidden by the lower lip from the side.)
+// edges, far back, it was hidden by the lower lip from the side.) At least 20 pixels in
+// three-quarter view: 23 are seen. (The bound was 25 against 26 seen while the black parts
+// still caught the matte sheen, whose grey lifted the tongue's multisampled edge pixels over
+// the green threshold; the sheen now fades with the vertex colour, and the same tongue
+// behind the same teeth, their meshes unchanged, counts 23.)
 TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
@@ -109,7 +113,7 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
     colors[4 * v + 3] = 255;
   }
   for (auto [view, at_least] :
-       {std::pair{render::View::kFront, 400}, std::pair{render::View::kThreeQuarter, 25}}) {
+       {std::pair{render::View::kFront, 400}, std::pair{render::View::kThreeQuarter, 20}}) {
     render::DrawOptions o;
     o.camera.view = view;
     o.vertex_colors = colors;
