@@ -10,6 +10,20 @@ extern "C" const char* __lsan_default_options() {
   return "suppressions=" M4FACE_LSAN_SUPPRESSIONS ":print_suppressions=0";
 }
 
+// intercept_tls_get_addr=0: the sanitizer runtime of GCC up to 13 (and LLVM up to 16) takes
+// a dynamic TLS block for one with glibc 2.19's header whenever its start lies at that
+// header's size past a page boundary, and then reads the two words before it as the block's
+// range; since glibc 2.25 there is no such header, so a block that lands there by chance
+// gives a bogus range and LeakSanitizer's tracer dies scanning it at exit ("DTLS 12 at
+// 0x000000002b3c-0x001800003c3e", "Tracer caught signal 11": seen in CliPlay's third
+// `m4face play`, by chance where Mesa's libraries were loaded; google/sanitizers issues 1322
+// and 1342). Without the interceptor dynamic TLS is not scanned: a block only a dynamic TLS
+// variable points to would be reported as a leak (a false report, never a hidden one).
+extern "C" const char* __asan_default_options();
+extern "C" const char* __asan_default_options() {
+  return "intercept_tls_get_addr=0";
+}
+
 // dlclose does nothing in the sanitizer build. LeakSanitizer looks for pointers in the
 // globals of the loaded libraries and names the library of each leaked block when it
 // reports, at exit. glfwTerminate unloads libGL, and with it Mesa's GLX and driver
