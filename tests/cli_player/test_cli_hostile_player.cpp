@@ -586,6 +586,16 @@ TEST_F(CliHostilePlayer, CoefficientCacheGoesToTheUserCacheFolder) {
   // A stream check has no coefficients: --cache-dir there is a usage error.
   r = run("check " + quote(path("in.fap")) + " --cache-dir " + quote(path("x")));
   EXPECT_EQ(r.code, 2) << r.err;
+  // A cache folder that is not a folder (here a file): --cache-dir names it, a usage
+  // error; M4FACE_CACHE_DIR does, a warning and a run without the cache. The file stays.
+  file("notafolder", "keep");
+  r = run(args + " --cache-dir " + quote(path("notafolder")), "", env);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("exists and is not a folder"), std::string::npos) << r.err;
+  r = run(args, "", env + " M4FACE_CACHE_DIR=" + quote(path("notafolder")));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: M4FACE_CACHE_DIR: "), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(path("notafolder")), "keep");
   EXPECT_EQ(entries("face"), face_files);
   fs::permissions(path("face"), fs::perms::owner_all, fs::perm_options::add);
 }

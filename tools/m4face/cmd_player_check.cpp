@@ -56,7 +56,8 @@ RunFn add_check(CLI::App& sub) {
          "locality: allowed motion outside the FAP's regions, relative (default 0.01); also the "
          "share of the feature point's motion a vertex needs to be judged by continuity")
       ->check(fraction("--tolerance-leak"));
-  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp)
+      ->check(CLI::Validator([](std::string& v) { return cache_dir_problem(v); }, "FOLDER"));
   sub.add_flag("--quiet", o->quiet, "no progress output");
   return [o, fap_list, &sub]() -> int {
     if (o->stream.empty() && o->face.empty()) {

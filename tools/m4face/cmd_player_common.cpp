@@ -129,18 +129,37 @@ Error StreamInput::rename(Error error) const {
   return error;
 }
 
+std::string cache_dir_problem(const std::string& folder) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(folder, ec);
+  if (ec || !std::filesystem::exists(status) || std::filesystem::is_directory(status)) return {};
+  return folder + " exists and is not a folder";
+}
+
 std::string coefficient_cache_dir(const std::string& option) {
-  if (!option.empty()) return option;
+  if (!option.empty()) return option;  // checked by --cache-dir's validator
   auto env = [](const char* name) {
     const char* v = std::getenv(name);
     return std::string(v ? v : "");
   };
-  if (std::string d = env("M4FACE_CACHE_DIR"); !d.empty()) return d;
-  if (std::string x = env("XDG_CACHE_HOME"); !x.empty() && x[0] == '/')
-    return (std::filesystem::path(x) / "m4face").string();
-  if (std::string h = env("HOME"); !h.empty())
-    return (std::filesystem::path(h) / ".cache" / "m4face").string();
-  return {};
+  std::string dir, from;
+  if (std::string d = env("M4FACE_CACHE_DIR"); !d.empty()) {
+    dir = d, from = "M4FACE_CACHE_DIR";
+  } else if (std::string x = env("XDG_CACHE_HOME"); !x.empty() && x[0] == '/') {
+    dir = (std::filesystem::path(x) / "m4face").string(), from = "the cache folder";
+  } else if (std::string h = env("HOME"); !h.empty()) {
+    dir = (std::filesystem::path(h) / ".cache" / "m4face").string(), from = "the cache folder";
+  }
+  if (dir.empty()) return {};
+  // A cache that cannot be written only costs time: said once, then run without it.
+  if (std::string problem = cache_dir_problem(dir); !problem.empty()) {
+    std::fprintf(stderr,
+                 "m4face: warning: %s: %s; the deformation coefficients are computed again "
+                 "on every run\n",
+                 from.c_str(), problem.c_str());
+    return {};
+  }
+  return dir;
 }
 
 Result<StreamLength> measure_stream(const std::string& path) {

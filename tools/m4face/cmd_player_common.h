@@ -52,6 +52,12 @@ Status check_side_file(const std::string& path, uint64_t max_bytes, const std::s
 // (when absolute, as the XDG spec says), else $HOME/.cache/m4face; empty (no cache) when
 // none is known. Never the face file's folder, which may be read-only or shared.
 std::string coefficient_cache_dir(const std::string& option);
+
+// What is wrong with FOLDER as the coefficient cache's folder, "" when nothing is: a path
+// that exists and is not a folder (a regular file, a FIFO, a device) cannot hold the
+// cache. --cache-dir's check (a usage error, exit 2); for M4FACE_CACHE_DIR and the
+// default folders coefficient_cache_dir warns and runs without the cache.
+std::string cache_dir_problem(const std::string& folder);
 inline constexpr const char* kCacheDirHelp =
     "Folder for the cached deformation coefficients; default: $M4FACE_CACHE_DIR, else "
     "$XDG_CACHE_HOME/m4face, else ~/.cache/m4face";

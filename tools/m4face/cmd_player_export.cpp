@@ -467,7 +467,8 @@ RunFn add_export(CLI::App& sub) {
   sub.add_flag("--all", o->all,
                "Export every frame into the folder given with -o (written beside it first, so a "
                "failure or Ctrl-C leaves the folder as it was)");
-  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp)
+      ->check(CLI::Validator([](std::string& v) { return cache_dir_problem(v); }, "FOLDER"));
   add_complete_flag(sub, o->no_complete);
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "

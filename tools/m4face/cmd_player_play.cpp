@@ -569,7 +569,8 @@ RunFn add_play(CLI::App& sub) {
   sub.add_flag("--no-fold-guard", o->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");
-  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp);
+  sub.add_option("--cache-dir", o->cache_dir, kCacheDirHelp)
+      ->check(CLI::Validator([](std::string& v) { return cache_dir_problem(v); }, "FOLDER"));
   add_complete_flag(sub, o->no_complete);
   sub.add_option("--frames", o->frames, "Quit after N frames (tests)")->group("");
   sub.add_option("--screenshot", o->screenshot, "With --frames: save the last frame as PNG")

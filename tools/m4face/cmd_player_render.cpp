@@ -466,7 +466,8 @@ void add_render_options(CLI::App& sub, RenderOptions& o) {
       ->capture_default_str();
   add_camera_options(sub, p->camera);
   sub.add_flag("-q,--quiet", p->quiet, "No progress bar and no summary line");
-  sub.add_option("--cache-dir", p->cache_dir, kCacheDirHelp);
+  sub.add_option("--cache-dir", p->cache_dir, kCacheDirHelp)
+      ->check(CLI::Validator([](std::string& v) { return cache_dir_problem(v); }, "FOLDER"));
   sub.add_flag("--no-fold-guard", p->no_fold_guard,
                "Leave the skin as the DFFD alone deforms it: no fold guard (to compare, or for a "
                "face where it misbehaves)");
