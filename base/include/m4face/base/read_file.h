@@ -51,6 +51,18 @@ inline Status read_bounded(std::istream& in, std::string& text, uint64_t max_byt
   return {};
 }
 
+// The type of `path` as stat(2) gives it (links followed), or kIo "no such file" / "cannot
+// be read: ..." naming it: the one status lookup of regular_file_size and read_whole_file.
+inline Result<std::filesystem::file_type> file_type(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found)
+    return file_error(ErrorKind::kIo, path, "no such file");
+  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
+  return st.type();
+}
+
 }  // namespace read_file_detail
 
 // The size of `path`, a regular file of at most max_bytes, asked before anything is read:
@@ -62,13 +74,11 @@ inline Result<uint64_t> regular_file_size(const std::string& path, uint64_t max_
                                           std::string_view what) {
   using read_file_detail::file_error;
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (st.type() == fs::file_type::not_found)
-    return file_error(ErrorKind::kIo, path, "no such file");
-  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-  if (st.type() != fs::file_type::regular)
+  auto type = read_file_detail::file_type(path);
+  if (!type.ok()) return type.error();
+  if (*type != fs::file_type::regular)
     return file_error(ErrorKind::kIo, path, "not a regular file");
+  std::error_code ec;
   const uint64_t size = fs::file_size(path, ec);
   if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
   if (size > max_bytes)
@@ -111,13 +121,10 @@ inline Result<std::string> read_whole_file(const std::string& path, uint64_t max
     return text;
   }
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (st.type() == fs::file_type::not_found)
-    return file_error(ErrorKind::kIo, path, "no such file");
-  if (ec) return file_error(ErrorKind::kIo, path, "cannot be read: " + ec.message());
-  if (st.type() == fs::file_type::regular) return read_regular_file(path, max_bytes, what);
-  if (st.type() != fs::file_type::fifo && st.type() != fs::file_type::socket)
+  auto type = read_file_detail::file_type(path);
+  if (!type.ok()) return type.error();
+  if (*type == fs::file_type::regular) return read_regular_file(path, max_bytes, what);
+  if (*type != fs::file_type::fifo && *type != fs::file_type::socket)
     return file_error(ErrorKind::kIo, path, "not a regular file or a pipe");
   std::ifstream in(path, std::ios::binary);
   if (!in) return file_error(ErrorKind::kIo, path, "cannot open the " + std::string(what));
