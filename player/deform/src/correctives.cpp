@@ -18,9 +18,17 @@
 
 #include "coefficient_cache.h"
 #include "deformer_impl.h"
+#include "m4face/face/vec3.h"
 
 namespace m4face::deform {
 namespace {
+
+using face::cross;
+using face::dot;
+using face::norm2;
+using face::Vec3;
+using face::vertex;
+using face::operator-;
 
 constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // The shapes' computation version, part of every key: bump it whenever the shapes a face,
@@ -176,17 +184,15 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
 template <class T>
 double Correctives::trigger_ratio(size_t i, const T* x, size_t stride) const {
   const Shape& s = shapes_[i];
+  auto point = [&](uint32_t v) {
+    const T* p = x + stride * v;
+    return Vec3{double(p[0]), double(p[1]), double(p[2])};
+  };
   double r = 1;
   for (uint32_t t = s.trig_begin; t < s.trig_end; ++t) {
     const uint32_t* c = &trig_v_[3 * size_t{t}];
-    const T* a = x + stride * c[0];
-    const T* b = x + stride * c[1];
-    const T* d = x + stride * c[2];
-    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-    const double w[3] = {double(d[0]) - a[0], double(d[1]) - a[1], double(d[2]) - a[2]};
-    const double* q = &trig_q_[3 * size_t{t}];
-    r = std::min(r, q[0] * (u[1] * w[2] - u[2] * w[1]) + q[1] * (u[2] * w[0] - u[0] * w[2]) +
-                        q[2] * (u[0] * w[1] - u[1] * w[0]));
+    const Vec3 a = point(c[0]);
+    r = std::min(r, dot(vertex(trig_q_, t), cross(point(c[1]) - a, point(c[2]) - a)));
   }
   return r;
 }
@@ -369,26 +375,19 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
   std::vector<uint32_t> tri_stamp(triangles_.size() / 3, 0), local;
   uint32_t tri_mark = 0;
   std::vector<double> limit_ratio;
+  // Twice the area of triangle t with its corners from `x` (#V by 3), along its normal.
+  auto area_normal = [&](const auto& x, uint32_t t) {
+    const uint32_t* c = &triangles_[3 * size_t{t}];
+    const Vec3 a = vertex(x, c[0]);
+    return cross(vertex(x, c[1]) - a, vertex(x, c[2]) - a);
+  };
   // The ratio of triangle t in `x` (#V by 3): its signed area projected on its neutral
   // normal, over its neutral area (the guard's measure; 1 at rest, <= 0 turned over).
   auto ratio = [&](const std::vector<double>& x, uint32_t t) {
-    const uint32_t* c = &triangles_[3 * size_t{t}];
-    double n0[3], n[3];
-    auto cross = [](const double* a, const double* b, const double* d, double* out) {
-      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-      const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-      out[0] = u[1] * w[2] - u[2] * w[1];
-      out[1] = u[2] * w[0] - u[0] * w[2];
-      out[2] = u[0] * w[1] - u[1] * w[0];
-    };
-    double q[3][3];
-    for (size_t i = 0; i < 3; ++i)
-      for (size_t k = 0; k < 3; ++k) q[i][k] = neutral_[3 * c[i] + k];
-    cross(q[0], q[1], q[2], n0);
-    const double a2 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    const Vec3 n0 = area_normal(neutral_, t);
+    const double a2 = norm2(n0);
     if (!(a2 > 0)) return 1.0;
-    cross(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], n);
-    return (n0[0] * n[0] + n0[1] * n[1] + n0[2] * n[2]) / a2;
+    return dot(n0, area_normal(x, t)) / a2;
   };
   std::vector<double> in(3 * nc_), before(3 * nv_), delta, trigger_q;
   std::vector<uint32_t> vertices, triggers;
@@ -465,17 +464,8 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
         r1 = std::min(r1, r);
         const uint32_t* cv = &triangles_[3 * size_t{t}];
         triggers.insert(triggers.end(), cv, cv + 3);
-        double n0[3];
-        const double u[3] = {double(neutral_[3 * cv[1]]) - neutral_[3 * cv[0]],
-                             double(neutral_[3 * cv[1] + 1]) - neutral_[3 * cv[0] + 1],
-                             double(neutral_[3 * cv[1] + 2]) - neutral_[3 * cv[0] + 2]};
-        const double w[3] = {double(neutral_[3 * cv[2]]) - neutral_[3 * cv[0]],
-                             double(neutral_[3 * cv[2] + 1]) - neutral_[3 * cv[0] + 1],
-                             double(neutral_[3 * cv[2] + 2]) - neutral_[3 * cv[0] + 2]};
-        n0[0] = u[1] * w[2] - u[2] * w[1];
-        n0[1] = u[2] * w[0] - u[0] * w[2];
-        n0[2] = u[0] * w[1] - u[1] * w[0];
-        const double a2 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        const Vec3 n0 = area_normal(neutral_, t);
+        const double a2 = norm2(n0);
         for (double q : n0) trigger_q.push_back(a2 > 0 ? q / a2 : 0.0);
       }
       if (triggers.empty()) continue;  // nothing of the DFFD's own to mend
