@@ -18,6 +18,8 @@
 
 #include "coefficient_cache.h"
 #include "deformer_impl.h"
+#include "m4face/face/geometry.h"
+#include "m4face/face/topology.h"
 #include "m4face/face/vec3.h"
 
 namespace m4face::deform {
@@ -363,15 +365,10 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
     }
   }
   Correctives made(nv_, channels);
-  // The triangles around each vertex, for the ramps' test of an exponent.
-  std::vector<uint32_t> vt_offsets(nv_ + 1, 0), vt;
-  for (uint32_t v : triangles_) ++vt_offsets[v + 1];
-  for (size_t v = 0; v < nv_; ++v) vt_offsets[v + 1] += vt_offsets[v];
-  vt.resize(triangles_.size());
-  {
-    std::vector<uint32_t> at(vt_offsets.begin(), vt_offsets.end() - 1);
-    for (size_t i = 0; i < triangles_.size(); ++i) vt[at[triangles_[i]]++] = uint32_t(i / 3);
-  }
+  // The triangles around each vertex (the face's topology: its corners, in triangle order),
+  // for the ramps' test of an exponent.
+  face::Topology topology_scratch;
+  const face::Topology& topology = face::current_topology(f, topology_scratch);
   std::vector<uint32_t> tri_stamp(triangles_.size() / 3, 0), local;
   uint32_t tri_mark = 0;
   std::vector<double> limit_ratio;
@@ -450,8 +447,9 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
       }
       local.clear();
       for (uint32_t v : vertices)
-        for (uint32_t e = vt_offsets[v]; e < vt_offsets[v + 1]; ++e)
-          if (tri_stamp[vt[e]] != tri_mark) tri_stamp[vt[e]] = tri_mark, local.push_back(vt[e]);
+        for (uint32_t corner : topology.vertex_corners(v))
+          if (const uint32_t t = corner / 3; tri_stamp[t] != tri_mark)
+            tri_stamp[t] = tri_mark, local.push_back(t);
       limit_ratio.resize(local.size());
       for (size_t i = 0; i < local.size(); ++i) limit_ratio[i] = ratio(dffd_, local[i]);
       // Its triggers: the triangles around it the DFFD squeezed at the limit.
