@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -92,14 +93,36 @@ void open_mouth(const FaceModel& f, std::vector<float>& positions) {
   (*driver)->apply(frame, positions, {});
 }
 
+// The pixels the tongue shows in, in `view` at 640x480: the frame drawn twice with every
+// other part black, the tongue green once and black once; a pixel differs between the two
+// where some sample of it sees the tongue and nothing nearer hides it. The other parts'
+// colour and shading are the same in both pictures, so they do not change the count, nor
+// does the tongue's own shading, as long as it is lit at all.
+Result<int> tongue_pixels(const FaceModel& f, std::span<const float> positions, int tongue,
+                          render::View view) {
+  std::vector<uint8_t> colors(4 * f.vertex_count(), 0);
+  for (size_t v = 0; v < f.vertex_count(); ++v) colors[4 * v + 3] = 255;
+  render::DrawOptions o;
+  o.camera.view = view;
+  o.vertex_colors = colors;
+  auto without = render::render_still(f, positions, o, 640, 480);
+  if (!without.ok()) return without.error();
+  for (size_t v = 0; v < f.vertex_count(); ++v)
+    if (f.vertex_part[v] == tongue) colors[4 * v + 1] = 255;
+  auto with = render::render_still(f, positions, o, 640, 480);
+  if (!with.ok()) return with.error();
+  int seen = 0;
+  for (size_t i = 0; i < with->rgba.size(); i += 4)
+    seen += with->rgba[i] != without->rgba[i] || with->rgba[i + 1] != without->rgba[i + 1] ||
+            with->rgba[i + 2] != without->rgba[i + 2];
+  return seen;
+}
+
 // The tongue shows in the open mouth (viseme 10 "A:") in three-quarter view, not only from
-// the front: drawn with the tongue green and everything else black, some of its pixels are
-// seen (green: not the background, nor a white highlight). (Lying 3 mm under the lower teeth's
-// edges, far back, it was hidden by the lower lip from the side.) At least 20 pixels in
-// three-quarter view: 23 are seen. (The bound was 25 against 26 seen while the black parts
-// still caught the matte sheen, whose grey lifted the tongue's multisampled edge pixels over
-// the green threshold; the sheen now fades with the vertex colour, and the same tongue
-// behind the same teeth, their meshes unchanged, counts 23.)
+// the front (tongue_pixels). Lying 3 mm lower, under the lower teeth's edges, it was hidden
+// by the lower lip from the side: the same tongue moved 3 mm down must count fewer than
+// the bound, so that the test tells the two apart. Seen: 493 front and 31 three-quarter,
+// 234 and 0 moved down; the bounds, 400 and 20, lie between.
 TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
@@ -107,24 +130,19 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
   ASSERT_NO_FATAL_FAILURE(open_mouth(*f, positions));
   const int tongue = f->find_part(PartKind::kTongue);
   ASSERT_GE(tongue, 0);
-  std::vector<uint8_t> colors(4 * f->vertex_count(), 0);
-  for (size_t v = 0; v < f->vertex_count(); ++v) {
-    colors[4 * v + 1] = f->vertex_part[v] == tongue ? 255 : 0;
-    colors[4 * v + 3] = 255;
-  }
+  std::vector<float> sunk = positions;
+  for (size_t v = 0; v < f->vertex_count(); ++v)
+    if (f->vertex_part[v] == tongue) sunk[3 * v + 1] -= static_cast<float>(3 / f->unit_mm);
   for (auto [view, at_least] :
        {std::pair{render::View::kFront, 400}, std::pair{render::View::kThreeQuarter, 20}}) {
-    render::DrawOptions o;
-    o.camera.view = view;
-    o.vertex_colors = colors;
-    auto img = render::render_still(*f, positions, o, 640, 480);
-    if (!img.ok()) GTEST_SKIP() << "no headless GL: " << img.error().to_string();
-    int seen = 0;
-    for (size_t i = 0; i < img->rgba.size(); i += 4)
-      seen += img->rgba[i + 1] > 60 && img->rgba[i + 1] > 2 * img->rgba[i] + 20 &&
-              img->rgba[i + 1] > 2 * img->rgba[i + 2] + 20;
-    EXPECT_GE(seen, at_least) << (view == render::View::kFront ? "front" : "three-quarter");
-    std::cout << "tongue pixels: " << seen << "\n";
+    const char* name = view == render::View::kFront ? "front" : "three-quarter";
+    auto seen = tongue_pixels(*f, positions, tongue, view);
+    if (!seen.ok()) GTEST_SKIP() << "no headless GL: " << seen.error().to_string();
+    auto seen_sunk = tongue_pixels(*f, sunk, tongue, view);
+    ASSERT_TRUE(seen_sunk.ok()) << seen_sunk.error().to_string();
+    EXPECT_GE(*seen, at_least) << name;
+    EXPECT_LT(*seen_sunk, at_least) << name << ": the measure no longer tells a sunk tongue";
+    std::cout << name << " tongue pixels: " << *seen << ", 3 mm lower: " << *seen_sunk << "\n";
   }
 }
 
