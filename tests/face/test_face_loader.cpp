@@ -1,5 +1,6 @@
 // Face files: mesh formats, the JSON face description, frame conversion and validation.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstdint>
@@ -389,6 +390,38 @@ TEST_F(FaceFiles, SizeLimitsAreOneCheckWithOneWording) {
   EXPECT_EQ(face.error().kind, ErrorKind::kLimitExceeded);
   EXPECT_EQ(face.error().to_string(),
             json + ": 67108865 bytes, more than the face description limit of 67108864 bytes");
+}
+
+// An OBJ's material library is opened by OpenMesh by its name and read to its end: a FIFO
+// there hung the loader (`mtllib fifo.mtl`, m4face face waited forever), a link to a
+// device is not read either. Such a library is an error at its line and column; a missing
+// one stays OpenMesh's warning, and a regular one is read as before.
+TEST_F(FaceFiles, ObjMaterialLibrariesAreRegularFiles) {
+  const std::string body = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  ASSERT_EQ(mkfifo((dir_ / "fifo.mtl").c_str(), 0600), 0);
+  const std::string fifo = write("fifo.obj", "# a face\nmtllib  fifo.mtl \n" + body);
+  auto mesh = read_mesh_file(fifo);
+  ASSERT_FALSE(mesh.ok());
+  EXPECT_EQ(mesh.error().kind, ErrorKind::kIo);
+  EXPECT_EQ(mesh.error().to_string(), fifo + ":2:9: material library 'fifo.mtl' (" +
+                                          (dir_ / "fifo.mtl").string() + "): not a regular file");
+  fs::create_symlink("/dev/zero", dir_ / "zero.mtl");
+  const std::string zero = write("zero.obj", "mtllib zero.mtl\n" + body);
+  EXPECT_EQ(read_mesh_file(zero).error().kind, ErrorKind::kIo);
+  std::vector<std::string> warnings;
+  MeshReadOptions o;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const std::string missing = write("missing.obj", "mtllib none.mtl\n" + body);
+  EXPECT_TRUE(read_mesh_file(missing, o).ok());
+  write("skin.mtl", "# " + std::string(120, '-') +
+                        "\nnewmtl skin\nKd 1 1 1\nmap_Kd skin.png\nbump -bm 0.5 sub/bump.png\n");
+  const std::string good = write("good.obj", "mtllib skin.mtl\nusemtl skin\n" + body);
+  EXPECT_TRUE(read_mesh_file(good, o).ok());
+  o.max_file_bytes = 100;  // the OBJ's 60 bytes pass, the library's 186 do not
+  mesh = read_mesh_file(good, o);
+  ASSERT_FALSE(mesh.ok());
+  EXPECT_EQ(mesh.error().kind, ErrorKind::kLimitExceeded);
+  EXPECT_NE(mesh.error().to_string().find("material library 'skin.mtl'"), std::string::npos);
 }
 
 // A GLB's chunk lengths are checked against the file before Assimp allocates them; the

@@ -454,14 +454,42 @@ Status check_glb(const std::string& path, uint64_t file_size) {
   return {};
 }
 
+// `s` without the blanks (space, tab, CR, LF) at either end.
+std::string_view trim_blanks(std::string_view s) {
+  const size_t first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t\r\n") - first + 1);
+}
+
+// A line's first word and the rest after it, both trimmed.
+std::pair<std::string_view, std::string_view> keyword_and_rest(std::string_view line) {
+  line = trim_blanks(line);
+  const size_t end = line.find_first_of(" \t");
+  if (end == std::string_view::npos) return {line, {}};
+  return {line.substr(0, end), trim_blanks(line.substr(end))};
+}
+
+// The material library an OBJ's "mtllib <name>" line makes OpenMesh open: the rest of
+// the line appended to the OBJ's folder (up to its last '/', else "./"), even when it
+// starts with '/'.
+std::string obj_material_library(const std::string& obj_path, std::string_view name) {
+  const size_t slash = obj_path.rfind('/');
+  return (slash == std::string::npos ? std::string("./") : obj_path.substr(0, slash + 1)) +
+         std::string(name);
+}
+
 // OBJ, line by line, before OpenMesh reads it: every "v" coordinate is a finite number
 // and every face index names a vertex (and texture coordinate, normal) of the file.
 // A face that names a vertex twice is a warning with its place, not an error: it names
 // only vertices that exist, so leaving it out shifts no numbering, and exporters write
 // them (a quad collapsed to a triangle). OpenMesh's OBJ reader drops the repeats without
 // a word, and the face with them when fewer than 3 vertices remain; the warning says
-// which happened, at the first such face, with the count.
-Status check_obj(const std::string& path, const WarnFn& warn) {
+// which happened, at the first such face, with the count. A material library ("mtllib")
+// that exists is a regular file within the mesh file limit: OpenMesh opens it by name and
+// reads it to its end (a FIFO hung it; a device such as /dev/zero has no end). A
+// missing one is OpenMesh's warning, as before.
+Status check_obj(const std::string& path, const MeshReadOptions& options) {
+  const WarnFn& warn = options.warn;
   std::ifstream f(path, std::ios::binary);
   if (!f) return file_error(ErrorKind::kIo, path, "cannot be opened for reading");
   std::string line;
@@ -489,7 +517,18 @@ Status check_obj(const std::string& path, const WarnFn& warn) {
     auto at = [&](size_t col, ErrorKind kind, const std::string& what) {
       return make_error(kind, what, Location{path, line_no, static_cast<int64_t>(col) + 1, -1, {}});
     };
-    if (word == "v" || word == "vt" || word == "vn") {
+    if (word == "mtllib") {
+      const std::string_view name = keyword_and_rest(line).second;
+      const std::string library = obj_material_library(path, name);
+      std::error_code ec;
+      if (!name.empty() && fs::status(library, ec).type() != fs::file_type::not_found) {
+        auto size = regular_file_size(library, options.max_file_bytes, "mesh file");
+        if (!size.ok())
+          return at(static_cast<size_t>(name.data() - line.data()), size.error().kind,
+                    "material library '" + std::string(name) + "' (" + library +
+                        "): " + size.error().message);
+      }
+    } else if (word == "v" || word == "vt" || word == "vn") {
       const int kind = word == "v" ? 0 : word == "vt" ? 1 : 2;
       ++counts[kind];
       size_t k = word_end;
@@ -1005,7 +1044,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
   if (ext == ".glb")
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
   if (ext == ".obj")
-    if (Status s = check_obj(path, options.warn); !s.ok()) return s.error();
+    if (Status s = check_obj(path, options); !s.ok()) return s.error();
   // Text formats read by Assimp start as their format says, so that Assimp never picks
   // another importer by content (see check_glb).
   if (ext == ".gltf" || ext == ".dae") {
