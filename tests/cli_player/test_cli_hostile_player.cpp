@@ -305,6 +305,36 @@ TEST_F(CliHostilePlayer, OutputThatIsAFileOfTheFaceIsRefused) {
   EXPECT_EQ(slurp(desc), face_with_texture("skin.png"));
 }
 
+// An OBJ face's material library and the images it names are files of the face too:
+// export -o onto the library replaced the file OpenMesh had just read, and face --png onto
+// the image its map_Kd names replaced the image, both exit 0. Refused as the face's other
+// files are, for a face given as an OBJ and for an OBJ part of a description.
+TEST_F(CliHostilePlayer, OutputThatIsAnObjFacesMaterialFileIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  const std::string mtl = "newmtl skin\nKd 0.8 0.6 0.5\nmap_Kd maps/skin_colour.png\n";
+  file("head.mtl", mtl);
+  fs::create_directories(path("maps"));
+  file("maps/skin_colour.png", "an image the face names");
+  const std::string obj_text = "mtllib head.mtl\n" + octahedron("usemtl skin\n");
+  const std::string obj = quote(file("head.obj", obj_text));
+  const std::string desc = quote(file("face.json", face_with_texture("skin.png")));
+  const std::string fap = quote(path("in.fap"));
+  const std::string library = quote(path("head.mtl"));
+  const std::string image = quote(path("maps/skin_colour.png"));
+  for (const std::string& args : {"export " + fap + " --face " + obj + " --frame 0 -o " + library,
+                                  "face --face " + obj + " --size 64x48 --png " + image,
+                                  "export " + fap + " --face " + desc + " --frame 0 -o " + library,
+                                  "muscles --face " + desc + " --png " + image}) {
+    SCOPED_TRACE(args);
+    Ran r = run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(path("head.mtl")), mtl);
+  EXPECT_EQ(slurp(path("maps/skin_colour.png")), "an image the face names");
+  EXPECT_EQ(slurp(path("head.obj")), obj_text);
+}
+
 // -o - : OBJ streams to stdout; an MP4 or a folder cannot, and says so.
 TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   write_synthetic_fap(path("in.fap"), 3);

@@ -395,8 +395,9 @@ TEST_F(FaceFiles, SizeLimitsAreOneCheckWithOneWording) {
 // An OBJ's material library is opened by OpenMesh by its name and read to its end: a FIFO
 // there hung the loader (`mtllib fifo.mtl`, m4face face waited forever), a link to a
 // device is not read either. Such a library is an error at its line and column; a missing
-// one stays OpenMesh's warning, and a regular one is read as before.
-TEST_F(FaceFiles, ObjMaterialLibrariesAreRegularFiles) {
+// one stays OpenMesh's warning, and a regular one is read as before. obj_named_files lists
+// the libraries and the images they name, as the command's output check needs them.
+TEST_F(FaceFiles, ObjMaterialLibrariesAreRegularFilesAndListed) {
   const std::string body = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   ASSERT_EQ(mkfifo((dir_ / "fifo.mtl").c_str(), 0600), 0);
   const std::string fifo = write("fifo.obj", "# a face\nmtllib  fifo.mtl \n" + body);
@@ -422,6 +423,13 @@ TEST_F(FaceFiles, ObjMaterialLibrariesAreRegularFiles) {
   ASSERT_FALSE(mesh.ok());
   EXPECT_EQ(mesh.error().kind, ErrorKind::kLimitExceeded);
   EXPECT_NE(mesh.error().to_string().find("material library 'skin.mtl'"), std::string::npos);
+  const std::string folder = dir_.string() + "/";
+  EXPECT_EQ(obj_named_files(good),
+            (std::vector<std::string>{folder + "skin.mtl", folder + "skin.png",
+                                      folder + "sub/bump.png"}));
+  EXPECT_EQ(obj_named_files(fifo), std::vector<std::string>{folder + "fifo.mtl"});
+  EXPECT_EQ(obj_named_files(missing), std::vector<std::string>{folder + "none.mtl"});
+  EXPECT_TRUE(obj_named_files((dir_ / "fifo.mtl").string()).empty());
 }
 
 // A GLB's chunk lengths are checked against the file before Assimp allocates them; the

@@ -15,6 +15,9 @@
 #include <cstring>
 #include <filesystem>
 #include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "interrupt.h"
 #include "m4face/base/read_file.h"
@@ -22,6 +25,7 @@
 #include "m4face/drive/timing.h"
 #include "m4face/face/face_description.h"
 #include "m4face/face/face_loader.h"
+#include "m4face/face/mesh_io.h"
 #include "m4face/interop/capture_stream.h"  // ARKit captures open as streams too
 
 namespace m4face::cli {
@@ -205,20 +209,40 @@ FrameRate frame_rate_fraction(double fps) {
   return {num / g, den / g};
 }
 
-std::vector<std::string> face_files(const std::string& face) {
-  const std::string path = face.empty() ? face::default_face_path() : face;
-  std::vector<std::string> files{path};
+namespace {
+
+std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".json") return files;
+  return ext;
+}
+
+// `mesh` and, for an OBJ, its material libraries and their images (face::obj_named_files).
+void add_mesh_files(const std::string& mesh, std::vector<std::string>& files) {
+  files.push_back(mesh);
+  if (lower_extension(mesh) != ".obj") return;
+  for (std::string& named : face::obj_named_files(mesh)) files.push_back(std::move(named));
+}
+
+}  // namespace
+
+std::vector<std::string> face_files(const std::string& face) {
+  const std::string path = face.empty() ? face::default_face_path() : face;
+  std::vector<std::string> files;
+  if (lower_extension(path) != ".json") {
+    add_mesh_files(path, files);
+    return files;
+  }
+  files.push_back(path);
   auto text = read_regular_file(path, uint64_t{64} << 20, "face description");
   if (!text.ok()) return files;
   auto desc = face::parse_face_description(*text, path);
   if (!desc.ok()) return files;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  for (const face::PartDescription& part : desc->parts)
-    for (const std::string& name : {part.mesh, part.texture})
-      if (!name.empty()) files.push_back((dir / name).string());
+  for (const face::PartDescription& part : desc->parts) {
+    if (!part.mesh.empty()) add_mesh_files((dir / part.mesh).string(), files);
+    if (!part.texture.empty()) files.push_back((dir / part.texture).string());
+  }
   return files;
 }
 

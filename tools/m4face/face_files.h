@@ -7,9 +7,10 @@
 namespace m4face::cli {
 
 // `face` itself (the default head's face file when empty) and, for a description (.json),
-// every part's mesh and texture: inputs for resolve_output (cli_output.h) besides the
-// command's own. A description that cannot be read or parsed gives only itself (loading
-// it says why).
+// every part's mesh and texture; for every OBJ mesh among them, its material libraries and
+// the images they name (face::obj_named_files): inputs for resolve_output (cli_output.h)
+// besides the command's own. A description that cannot be read or parsed gives only itself
+// (loading it says why).
 std::vector<std::string> face_files(const std::string& face);
 
 // "<option> <output> is the input <file>; refusing ..." when `output` is one of `files`

@@ -1181,4 +1181,33 @@ Status check_manifold(std::span<const uint32_t> triangles, size_t vertex_count,
   return {};
 }
 
+std::vector<std::string> obj_named_files(const std::string& path, uint64_t max_bytes) {
+  std::vector<std::string> files;
+  if (!regular_file_size(path, max_bytes, "mesh file").ok()) return files;
+  std::ifstream obj(path, std::ios::binary);
+  std::string line;
+  while (std::getline(obj, line)) {
+    const auto [word, name] = keyword_and_rest(line);
+    if (word != "mtllib" || name.empty()) continue;
+    const std::string library = obj_material_library(path, name);
+    files.push_back(library);
+    if (!regular_file_size(library, max_bytes, "mesh file").ok()) continue;
+    std::ifstream mtl(library, std::ios::binary);
+    const fs::path folder = fs::path(library).parent_path();
+    std::string entry;
+    while (std::getline(mtl, entry)) {
+      const auto [statement, rest] = keyword_and_rest(entry);
+      if (rest.empty() ||
+          !(statement.starts_with("map_") || statement == "bump" || statement == "disp" ||
+            statement == "decal" || statement == "refl" || statement == "norm"))
+        continue;
+      // Options ("-s 1 1 1", "-bm 0.5") come before the file name: then it is the last word.
+      std::string_view image = rest;
+      if (image.front() == '-') image = image.substr(image.find_last_of(" \t") + 1);
+      if (!image.empty() && image.front() != '-') files.push_back((folder / image).string());
+    }
+  }
+  return files;
+}
+
 }  // namespace m4face::face

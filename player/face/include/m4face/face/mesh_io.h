@@ -67,6 +67,17 @@ Result<Texture> decode_png(std::span<const uint8_t> bytes, const std::string& na
 Result<Texture> read_png_file(const std::string& path,
                               uint64_t max_bytes = MeshReadOptions{}.max_texture_bytes);
 
+// The files an OBJ mesh names besides itself: the material library of each "mtllib" line,
+// as OpenMesh opens it (the rest of the line after the OBJ's folder), and the images that
+// each library which is a regular file names in its texture statements (map_Kd and the
+// other map_*, bump, disp, decal, refl, norm: the file name, after any options, relative to
+// the library's folder). Listed whether they exist or not; nothing when `path` is not a
+// regular file of at most max_bytes, and only the name of a library that is not one. For
+// the command's refusal of an output that would replace a file of the face (m4face reads
+// the libraries through OpenMesh, and no image they name).
+std::vector<std::string> obj_named_files(const std::string& path,
+                                         uint64_t max_bytes = MeshReadOptions{}.max_file_bytes);
+
 // Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
 // vertices otherwise); warns once when an edge is used twice in the same direction
