@@ -798,11 +798,12 @@ struct TempDir {
   TempDir& operator=(const TempDir&) = delete;
 };
 
-drive::DriverSettings driver_settings(const face::FaceModel& face, const FaceCheckSettings& s,
-                                      bool guard, const std::string& temp_cache) {
+drive::DriverSettings driver_settings(const FaceCheckSettings& s, bool guard,
+                                      const std::string& temp_cache) {
   drive::DriverSettings ds = s.driver;
   ds.deform.fold_guard = guard;
-  if (ds.deform.cache_dir.empty()) ds.deform.cache_dir = deform::cache_dir_next_to(face);
+  // No folder given: a temporary one for this check's drivers, never the face's folder
+  // (it may be read-only or shared; the command passes the user's cache folder).
   if (ds.deform.cache_dir.empty()) ds.deform.cache_dir = temp_cache;
   return ds;
 }
@@ -836,11 +837,11 @@ void muscle_checks(const face::FaceModel& face, const FaceCheckSettings& s,
   };
   auto set = drive::default_muscle_set(face);
   if (!set.ok()) return not_applicable("no default muscle set: " + set.error().to_string());
-  auto verdict = drive::MuscleDriver::create(
-      face, *set, driver_settings(face, s, s.fold_guard_verdict, temp_cache));
+  auto verdict =
+      drive::MuscleDriver::create(face, *set, driver_settings(s, s.fold_guard_verdict, temp_cache));
   if (!verdict.ok()) return not_applicable("no muscle driver: " + verdict.error().to_string());
-  auto other = drive::MuscleDriver::create(
-      face, *set, driver_settings(face, s, !s.fold_guard_verdict, temp_cache));
+  auto other = drive::MuscleDriver::create(face, *set,
+                                           driver_settings(s, !s.fold_guard_verdict, temp_cache));
   if (!other.ok()) return not_applicable("no muscle driver: " + other.error().to_string());
   const FapProber prober((*verdict)->fap_driver());
   const double es0 = es0_of(face);
@@ -1249,7 +1250,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
       std::unique_ptr<drive::Driver>& d = verdict ? w.verdict : w.other;
       if (d) continue;
       const bool guard = verdict ? s.fold_guard_verdict : !s.fold_guard_verdict;
-      auto r = drive::Driver::create(face, driver_settings(face, s, guard, temp.path));
+      auto r = drive::Driver::create(face, driver_settings(s, guard, temp.path));
       if (!r.ok()) {
         made[t] = r.error();
         return;
@@ -1263,8 +1264,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
     Result<std::unique_ptr<drive::Driver>> first = Error{};
     {
       CpuTimer timer(workers[0].timings.drivers_first);
-      first =
-          drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+      first = drive::Driver::create(face, driver_settings(s, s.fold_guard_verdict, temp.path));
     }
     if (!first.ok()) return first.error();
     workers[0].verdict = std::move(*first);
@@ -1374,8 +1374,7 @@ Result<FaceCheck> check_face(const face::FaceModel& face, const FaceCheckSetting
 Status check_face_stream(const face::FaceModel& face, codec::FapStream& stream,
                          const FaceCheckSettings& s, FaceCheck& out) {
   TempDir temp;
-  auto driver =
-      drive::Driver::create(face, driver_settings(face, s, s.fold_guard_verdict, temp.path));
+  auto driver = drive::Driver::create(face, driver_settings(s, s.fold_guard_verdict, temp.path));
   if (!driver.ok()) return driver.error();
   FapProber prober(**driver);
   std::vector<float> positions(face.positions.size());

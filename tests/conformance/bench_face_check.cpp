@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "m4face/conformance/face.h"
+#include "m4face/deform/deformer.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
 #include "test_faces.h"
@@ -20,6 +21,7 @@ namespace {
 void run(benchmark::State& state, const face::FaceModel& face) {
   FaceCheckSettings s;
   s.threads = static_cast<int>(state.range(0));
+  s.driver.deform.cache_dir = deform::cache_dir_next_to(face);  // a user's second run
   int failed = 0;
   for (auto _ : state) {
     auto r = check_face(face, s);
@@ -49,7 +51,7 @@ void BM_CheckProceduralHead(benchmark::State& state) {
 }
 BENCHMARK(BM_CheckProceduralHead)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1);
 
-// The 100k face as a user has it: files in a folder (so the cache sits next to them).
+// The 100k face as a user has it: files in a folder (the cache beside them, as run() sets).
 void BM_CheckDense100k(benchmark::State& state) {
   static const std::string dir = (std::filesystem::temp_directory_path() /
                                   ("m4face_bench_dense_" + std::to_string(::getpid())))

@@ -5,14 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "../sanitizer_build.h"
 #include "coarse_face.h"
 #include "m4face/conformance/probe.h"
+#include "m4face/deform/deformer.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
 #include "test_faces.h"
@@ -147,6 +150,14 @@ FaceCheckSettings whole_check() {
   return s;
 }
 
+// `s` keeping the coefficients of `f` beside its file, as the other tests of the default
+// head do (the build tree's copy, so that they are computed once for all the tests; the
+// check itself keeps them in a temporary folder when given none).
+FaceCheckSettings cached_beside(FaceCheckSettings s, const face::FaceModel& f) {
+  s.driver.deform.cache_dir = deform::cache_dir_next_to(f);
+  return s;
+}
+
 TEST(FaceCheck, ProceduralHeadPassesEveryApplicableCheck) {
   auto r = check_face(procedural(), whole_check());
   ASSERT_TRUE(r.ok()) << r.error().to_string();
@@ -166,7 +177,7 @@ TEST(FaceCheck, DefaultHeadPassesEveryApplicableCheck) {
   auto l = load_face_for_check("default");
   if (!l.ok()) GTEST_SKIP() << "default head not built: " << l.error().to_string();
   ASSERT_TRUE(l->drivable);
-  auto r = check_face(l->face, whole_check());
+  auto r = check_face(l->face, cached_beside(whole_check(), l->face));
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   expect_only_known_failures(r->report, "default head");
 }
@@ -368,8 +379,18 @@ TEST(FaceCheck, ADenseFaceOf100kVerticesCanBeChecked) {
   TempDir dir("dense");
   FaceCheckSettings s = quick({3});
   s.ramp_steps = 50;
-  Checked c = check_file(write_face(dense, dir.path), s);
+  const std::string file = write_face(dense, dir.path);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir.path)) files.push_back(e.path());
+  Checked c = check_file(file, s);
   ASSERT_TRUE(c.loaded.drivable);
+  // Given no cache folder, the check keeps its coefficients in a temporary one: the face's
+  // folder is left as it was (they were written beside the face file).
+  std::vector<fs::path> after;
+  for (const auto& e : fs::directory_iterator(dir.path)) after.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::sort(after.begin(), after.end());
+  EXPECT_EQ(after, files);
   EXPECT_GT(c.loaded.face.vertex_count(), normal_or_sanitized(100000u, 20000u));
   EXPECT_EQ(failed(c.report, kFpMirrorId), 0) << failures(c.report);
   EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
@@ -403,7 +424,7 @@ TEST(FaceCheck, MuscleExpressionsFoldNoSkinOnTheHeads) {
   auto l = load_face_for_check("default");
   if (l.ok() && l->drivable) faces.emplace_back("default head", std::move(l->face));
   for (auto& [name, f] : faces) {
-    auto r = check_face(f, quick({3}));
+    auto r = check_face(f, cached_beside(quick({3}), f));
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     // 6 expressions x 2 weights: a folds check, a feature-point bound, and the criteria.
     EXPECT_GE(muscle_checks_seen(r->report, name), 6 * 2 * 3) << name;

@@ -65,7 +65,9 @@ struct FaceCheckSettings {
   bool muscles = true;
   double muscle_overfull = 2;
   // The driver under test: routing (tests break it on purpose), high-level table, cache.
-  // deform.fold_guard is set by the check itself (both ways).
+  // deform.fold_guard is set by the check itself (both ways). deform.cache_dir empty: the
+  // coefficients are kept in a temporary folder for the check's own drivers and removed
+  // with it, never written beside the face file.
   drive::DriverSettings driver;
   int threads = 0;  // worker threads for the FAP checks; 0: the machine's cores
   std::function<void(const std::string&)> progress;  // "FAP 19 ...": may be empty
