@@ -5,7 +5,7 @@
 // points in the corners' one-rings. Then a summary per region border and per control
 // point next to the folds, to tell which rule of the control-point design is at fault.
 //
-// Run: build/bench/fold_cause --face default|procedural|coarse --fap N
+// Run: build/bench/fold_cause --face default|procedural|coarse|dense|denseN --fap N
 //        (--value V | --fraction F) [--guard]
 #include <cmath>
 #include <cstdio>
@@ -92,6 +92,8 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
   std::map<std::string, int> borders;
   std::map<int, int> near_cp;
   int folded = 0;
+  double folded_area = 0;  // neutral area of the folded triangles, mm2: compares skins of
+                           // any density (a triangle subdivided into 64 folds as 64)
   for (size_t t = 0; t < f.triangle_count(); ++t) {
     const uint32_t* tri = &f.triangles[3 * t];
     if (tri[0] >= f.vertex_part.size() ||
@@ -107,6 +109,7 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
     for (int k = 0; k < 3; ++k) moved |= norm(vertex(out, tri[k]) - vertex(n0, tri[k])) > 0;
     if (!moved) continue;
     ++folded;
+    folded_area += 0.5 * norm(a0) / (mm * mm);
     std::set<std::string> regs;
     std::printf("tri %zu (area %.3f mm2 -> %.3f, cos %.2f)\n", t, 0.5 * norm(a0) / (mm * mm),
                 0.5 * norm(a1) / (mm * mm), dot(a0, a1) / (norm(a0) * norm(a1) + 1e-300));
@@ -140,7 +143,7 @@ int run(const face::FaceModel& face_in, int fap, double value, bool guard) {
     for (const std::string& g : regs) key += (key.empty() ? "" : "|") + g;
     ++borders[key];
   }
-  std::printf("folded %d; by regions:", folded);
+  std::printf("folded %d (neutral area %.0f mm2); by regions:", folded, folded_area);
   for (const auto& [k, n] : borders) std::printf(" %s %d;", k.c_str(), n);
   std::printf("\ncontrol points in the folds' one-rings:");
   for (const auto& [c, n] : near_cp) std::printf(" %s x%d;", cp_label(c).c_str(), n);
@@ -177,7 +180,8 @@ int main(int argc, char** argv) {
   }
   if (fap < 3 || fap > 68 || have_value == have_fraction) {
     std::fprintf(stderr,
-                 "usage: %s --face default|procedural|coarse --fap N (--value V | --fraction F) "
+                 "usage: %s --face default|procedural|coarse|dense|denseN --fap N (--value V | "
+                 "--fraction F) "
                  "[--guard]\n",
                  argv[0]);
     return 2;
@@ -192,16 +196,20 @@ int main(int argc, char** argv) {
     return run(*f, fap, value, guard);
   }
   if (face_name == "procedural") return run(face::make_procedural_head(), fap, value, guard);
-  if (face_name == "coarse") {
+  if (face_name == "coarse" || face_name.rfind("dense", 0) == 0) {
+    // dense: the procedural head subdivided three times (~100k vertices); denseN: N times.
+    const int levels = face_name == "dense" ? 3 : std::atoi(face_name.c_str() + 5);
     const std::string dir = (std::filesystem::temp_directory_path() /
                              ("m4face_fold_cause_face_" + std::to_string(::getpid())))
                                 .string();
     std::filesystem::create_directories(dir);
-    auto l = conformance::load_face_for_check(
-        conformance::testing::write_face(conformance::testing::coarse_head(100), dir));
+    auto l = conformance::load_face_for_check(conformance::testing::write_face(
+        face_name == "coarse" ? conformance::testing::coarse_head(100)
+                              : conformance::testing::subdivided_head(levels),
+        dir));
     std::filesystem::remove_all(dir);
     if (!l.ok() || !l->drivable) {
-      std::fprintf(stderr, "coarse face: %s\n",
+      std::fprintf(stderr, "%s face: %s\n", face_name.c_str(),
                    l.ok() ? "not drivable" : l.error().to_string().c_str());
       return 1;
     }

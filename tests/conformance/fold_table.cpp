@@ -4,7 +4,7 @@
 // with the fold guard on and off. Folded = a skin triangle turned by 90 degrees or more
 // against the neutral face (the conformance probe's count, `fap.folds`).
 //
-// Run: build/bench/fold_table [--faces default,procedural,coarse,dense] [--detail]
+// Run: build/bench/fold_table [--faces default,procedural,coarse,dense] [--faps A-B] [--detail]
 //        [--keep DIR]   (dense: the procedural head subdivided three times, ~100k vertices,
 //        not in the default list: minutes; --keep leaves the generated faces' files there)
 // Prints, per face and fraction: the FAP values (sign included) that fold and the
@@ -42,6 +42,9 @@ struct Row {
   int motion_failures = 0;  // guarded
 };
 
+// FAPs the table covers: --faps A-B (default 3-68).
+int g_first_fap = 3, g_last_fap = 68;
+
 int table(const std::string& name, const face::FaceModel& f, bool detail) {
   const std::string cache =
       (std::filesystem::temp_directory_path() / ("m4face_fold_table_" + std::to_string(::getpid())))
@@ -64,7 +67,7 @@ int table(const std::string& name, const face::FaceModel& f, bool detail) {
   std::map<double, Row> rows;
   int applicable = 0;
   double guarded_s = 0, unguarded_s = 0;  // CPU time of the probes
-  for (int fap = 3; fap <= 68; ++fap) {
+  for (int fap = g_first_fap; fap <= g_last_fap; ++fap) {
     if (!(*d_on)->mapper().routable(fap)) continue;
     ++applicable;
     for (double fr : kFractions) {
@@ -118,11 +121,21 @@ int main(int argc, char** argv) {
       detail = true;
     } else if (a == "--faces" && i + 1 < argc) {
       faces = argv[++i];
+    } else if (a == "--faps" && i + 1 < argc) {
+      const std::string r = argv[++i];
+      const size_t dash = r.find('-');
+      g_first_fap = std::atoi(r.c_str());
+      g_last_fap = dash == std::string::npos ? g_first_fap : std::atoi(r.c_str() + dash + 1);
+      if (g_first_fap < 3 || g_last_fap > 68 || g_first_fap > g_last_fap) {
+        std::fprintf(stderr, "--faps %s: expected A-B with 3 <= A <= B <= 68\n", r.c_str());
+        return 2;
+      }
     } else if (a == "--keep" && i + 1 < argc) {
       keep = argv[++i];
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--faces default,procedural,coarse,dense] [--detail] [--keep DIR]\n",
+                   "usage: %s [--faces default,procedural,coarse,dense] [--faps A-B] [--detail] "
+                   "[--keep DIR]\n",
                    argv[0]);
       return 2;
     }
