@@ -195,35 +195,6 @@ TEST(FoldGuard, UntanglesWhatNoFillCan) {
   }
 }
 
-// The guard's limits follow the skin's density (FoldGuard::kDenseSkin): a fold it mends
-// on a sheet it mends on the same sheet tessellated twice as finely each way, where the
-// same fold holds four times the vertices and twice the rings; with the coarse sheet's
-// limits it leaves the fine one turned over. (Here the limits scale from the coarse
-// sheet's 31 x 31 vertices instead of kDenseSkin, as they do on a face from kDenseSkin.)
-TEST(FoldGuard, ItsLimitsFollowTheSkinsDensity) {
-  constexpr size_t kCoarse = 31 * 31;
-  for (int fine : {1, 2}) {
-    Sheet s(30 * fine + 1);
-    for (float& c : s.neutral) c /= float(fine);  // the same sheet, 30 units wide
-    std::vector<float> x = s.neutral;
-    std::vector<uint8_t> held(s.neutral.size() / 3, 0);
-    for (int j = 13 * fine; j <= 17 * fine; ++j) {  // a bar pushed 8 units towards the rim
-      held[s.id(15 * fine, j)] = 1;
-      x[3 * s.id(15 * fine, j)] += 8.0f;
-    }
-    const std::vector<float> start = x;
-    ASSERT_GT(s.flipped(x), 0) << fine;
-    FoldGuard guard(s.neutral, s.triangles, s.movable, s.plan, {}, kCoarse);
-    guard.apply(x.data(), 3, 1, held.data());
-    EXPECT_EQ(s.flipped(x), 0) << fine;
-    if (fine == 1) continue;
-    x = start;
-    FoldGuard capped(s.neutral, s.triangles, s.movable, s.plan, {}, s.neutral.size());
-    capped.apply(x.data(), 3, 1, held.data());
-    EXPECT_GT(s.flipped(x), 0) << "the coarse sheet's limits mend the fine one too: no test";
-  }
-}
-
 // The guard keeps per-pass state between its steps (the untangler's energy, whether a
 // pass met a vertex that only giving way frees): none of it may leak from one frame into
 // the next. One guard over a sequence of folding frames, some repeated, gives each frame

@@ -20,11 +20,8 @@ constexpr int kRounds = 3;
 constexpr double kMembranes[] = {0, 10};
 // The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
-// The patch's size limit, in vertices (a bound on the guard's time per frame), on a skin
-// of up to FoldGuard::kDenseSkin vertices (max_patch_: more on a denser one).
+// The patch's size limit, in vertices (a bound on the guard's time per frame).
 constexpr size_t kMaxPatch = 1500;
-// The untangler's ring limit (fold_untangle.cpp), likewise (max_rings_).
-constexpr int kUntangleMaxRings = 24;
 // Conjugate gradients until the residual is kTolerance of the right-hand side.
 constexpr int kMaxIterations = 250;
 constexpr double kTolerance = 1e-4;
@@ -38,7 +35,7 @@ double strength(double r) {
 
 FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
                      std::span<const uint8_t> movable, std::span<const int8_t> plan,
-                     std::span<const uint8_t> give_way, size_t dense_skin)
+                     std::span<const uint8_t> give_way)
     : neutral_(neutral.begin(), neutral.end()),
       movable_(movable.begin(), movable.end()),
       give_way_(give_way.begin(), give_way.end()),
@@ -53,16 +50,6 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
   topo_ = face::build_topology(triangles, nv);
   tris_.assign(triangles.begin(), triangles.begin() + 3 * static_cast<long>(topo_.triangle_count));
   const size_t nt = topo_.triangle_count;
-  // The limits for this skin's density (kDenseSkin): the skin is the vertices of its
-  // triangles.
-  size_t skin_vertices = 0;
-  for (size_t v = 0; v < nv; ++v)
-    skin_vertices += topo_.corner_offsets[v + 1] > topo_.corner_offsets[v];
-  const double density =
-      std::max(1.0, double(skin_vertices) / double(std::max<size_t>(dense_skin, 1)));
-  max_patch_ = static_cast<size_t>(std::ceil(density * double(kMaxPatch)));
-  max_free_ = static_cast<size_t>(std::ceil(density * double(kUntangleMaxFree)));
-  max_rings_ = static_cast<int>(std::ceil(std::sqrt(density) * kUntangleMaxRings));
   // The guard's triangles: those with a vertex it may move. The others never change in
   // apply() (nothing walks to them: every vertex walked from may move) and have no plans,
   // so the screen passes them by.
@@ -140,7 +127,7 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     size_t max_degree = 0;
     for (size_t v = 0; v < nv; ++v)
       max_degree = std::max<size_t>(max_degree, topo_.ring_offsets[v + 1] - topo_.ring_offsets[v]);
-    const size_t free_cap = std::min(nv, max_free_);
+    const size_t free_cap = std::min(nv, kUntangleMaxFree);
     un_e_off_.resize(free_cap + 1);
     un_e_m_.resize(free_cap * max_degree);
     un_e_slot_.resize(free_cap * max_degree);
@@ -287,7 +274,7 @@ void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
       for (uint32_t e = topo_.ring_offsets[p]; e < topo_.ring_offsets[p + 1]; ++e) {
         const uint32_t n = topo_.ring[e];
         if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
-        if (stamp_[n] != frame_ && patch_size_ >= max_patch_) return;
+        if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
         ring_stamp_[n] = seen;
         add(n);
         next_[next_size++] = n;

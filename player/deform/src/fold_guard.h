@@ -62,8 +62,7 @@
 // squeezed triangles it found and the patches around them. Its time is bounded by the patch
 // size limit and the solvers' iteration limits: at most two fills of four rounds of 250
 // conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
-// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp); on a skin of
-// N > kDenseSkin vertices, over N / kDenseSkin times as many (kDenseSkin below).
+// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
 #pragma once
 
 #include <cstddef>
@@ -84,23 +83,8 @@ class FoldGuard {
   // such as a lip rolling in, and streams that never folded, xface/joy.fap, disgust.fap,
   // gained jumps of up to 1 cm; at 0.02 they are left exactly as the DFFD has them.)
   static constexpr double kSqueeze = 0.02;
-  // The untangler's free set's size limit (fold_untangle.cpp), in vertices, on a skin of
-  // up to kDenseSkin vertices.
+  // The untangler's free set's size limit (fold_untangle.cpp), in vertices.
   static constexpr size_t kUntangleMaxFree = 1200;
-  // The guard's limits in vertices and rings (the patch's, kMaxPatch in fold_guard.cpp;
-  // the untangler's free set's, kUntangleMaxFree above, and its rings', kUntangleMaxRings
-  // in fold_guard.cpp) hold as they are on a skin of up to kDenseSkin vertices. A fold covers a
-  // part of the face, not a number of vertices: the DFFD folds the same area of skin however finely
-  // it is tessellated, so a finer skin puts more vertices and rings into the same fold.
-  // On a skin of N > kDenseSkin vertices the vertex limits grow by N / kDenseSkin and
-  // the ring limit by its square root (rings measure a distance on the face), so that a
-  // fold the guard mends on a coarse skin it mends on a dense one (issue 15: puff_cheek
-  // at -900 on the procedural head subdivided three times, 64 triangles for each of its
-  // own, folded 1,309 triangles, 914 mm2 of cheek, where the head folds 11, 485 mm2 (a
-  // finer skin resolves the same fold: 816 and 792 mm2 subdivided once and twice); the
-  // guard, capped at 1,200 vertices and 24 rings, left 317 of them turned over; 0 on the
-  // head, and 0 with these limits).
-  static constexpr size_t kDenseSkin = 27000;
 
   FoldGuard() = default;
   // `neutral`: #V by 3. `triangles`: the skin triangles, #T by 3. `movable`: #V, 1 where the
@@ -108,10 +92,9 @@ class FoldGuard {
   // moves the vertex, or -1.
   // `give_way`: #V or empty, 1 where the untangler may move a vertex next to a held one
   // although `movable` or this frame's plans do not let it (border points, still regions).
-  // `dense_skin`: kDenseSkin (tests give less, to try the rule on small sheets).
   FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
             std::span<const uint8_t> movable, std::span<const int8_t> plan,
-            std::span<const uint8_t> give_way = {}, size_t dense_skin = kDenseSkin);
+            std::span<const uint8_t> give_way = {});
 
   // Relaxes the squeezed skin of the plans in `moved_plans` (bit i: plan i moved) in
   // `x` (#V positions, `stride` values apart, the first three x y z). `held`: #V, or
@@ -199,11 +182,6 @@ class FoldGuard {
   }
   bool is_free(uint32_t v) const { return stamp_[v] == frame_ && !frozen_[slot_[v]]; }
   bool untangle_on_ = true;
-
-  // The limits for this skin (kDenseSkin): the patch's and the untangler's free set's
-  // sizes in vertices, the untangler's rings.
-  size_t max_patch_ = 0, max_free_ = 0;
-  int max_rings_ = 0;
 
   std::vector<double> neutral_;      // #V by 3
   std::vector<uint32_t> tris_;       // #T by 3, the skin triangles (tri_plans_ 0: none it may move)

@@ -24,8 +24,7 @@
 // none if none helps. Otherwise nothing that the fills hold moves (held feature points,
 // border control points, regions that did not move), so the FAP's locality is kept.
 // Bounded: three passes of at most 3 x 40 steps of 40 CG iterations over at most
-// max_free_ vertices (FoldGuard::kUntangleMaxFree, more on a dense skin: kDenseSkin);
-// allocation-free (the buffers are the guard's, sized at construction).
+// kMaxFree vertices; allocation-free (the buffers are the guard's, sized at construction).
 #include <algorithm>
 #include <cmath>
 
@@ -41,6 +40,7 @@ constexpr double kTarget = 0.2;       // the penalty pushes triangles up to this
 constexpr double kDone = 0.02;        // done when every triangle is above this
 constexpr double kStiffness = 0.003;  // the edge term's weight against the penalty's
 constexpr int kRings = 3;
+constexpr int kMaxRings = 24;
 constexpr int kGrowths = 2;
 constexpr int kSteps = 40;
 // Each step's linear system is solved until its residual is kCgTolerance of the first
@@ -49,6 +49,7 @@ constexpr int kSteps = 40;
 constexpr int kCgSteps = 40;
 constexpr double kCgTolerance = 1e-6;
 constexpr double kDamping = 0.5;
+constexpr size_t kMaxFree = FoldGuard::kUntangleMaxFree;
 
 // d r_t / d corner, for the corners a, b, c of a triangle with scaled normal q:
 // r = q . ((b - a) x (c - a)), so dr/db = (c - a) x q, dr/dc = q x (b - a), dr/da = -(both).
@@ -97,7 +98,7 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
   size_t front = 0;
   // Frees v (at its place in x) if it may move; true if it was added.
   auto free = [&](uint32_t v) {
-    if (un_stamp_[v] == un_mark_ || un_free_ >= max_free_ || !un_movable(v, moved)) return false;
+    if (un_stamp_[v] == un_mark_ || un_free_ >= kMaxFree || !un_movable(v, moved)) return false;
     un_stamp_[v] = un_mark_;
     un_slot_[v] = static_cast<uint32_t>(un_free_);
     un_v_[un_free_] = v;
@@ -135,7 +136,7 @@ void FoldGuard::un_grow(const T* x, size_t stride, uint64_t moved, bool first, i
         if (degree > 0 && edges > 0) reach = std::max(reach, std::sqrt(d2 * edges / degree));
       }
     }
-    un_reach_rings_ = std::clamp(static_cast<int>(std::ceil(1.5 * reach)), kRings, max_rings_);
+    un_reach_rings_ = std::clamp(static_cast<int>(std::ceil(1.5 * reach)), kRings, kMaxRings);
     if (rings < 0) rings = un_reach_rings_;
   } else {
     const uint32_t seen = next_mark();
@@ -449,7 +450,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
       if (low == 0) break;  // every triangle above kDone
     }
     un_energy(x, stride, &flipped, &low);
-    if (flipped == 0 || growth == kGrowths || un_free_ >= max_free_) break;
+    if (flipped == 0 || growth == kGrowths || un_free_ >= kMaxFree) break;
     // Still turned over: more room around what is.
     const size_t before = un_free_;
     un_grow(x, stride, moved, false, kRings);
