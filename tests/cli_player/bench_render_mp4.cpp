@@ -56,6 +56,10 @@ double cpu_seconds() {
          static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
 }
 
+// Whether LP_NUM_THREADS came from the caller's environment (then the m4face processes
+// run with it too) rather than from the tuning below (then they choose their own).
+const bool g_lp_threads_given = std::getenv("LP_NUM_THREADS") != nullptr;
+
 // The same process settings as `m4face render` (allocator, llvmpipe on the drawing
 // thread), made before main starts any thread.
 [[maybe_unused]] const bool g_tuned = [] {
@@ -355,7 +359,9 @@ void BM_EncodeOnly(benchmark::State& state) {
 }
 
 bool run_command(const std::string& cmd, benchmark::State& state) {
-  if (std::system(cmd.c_str()) != 0) {
+  // This process's LP_NUM_THREADS=0 (g_tuned) is not the command's: it runs as a user's.
+  const std::string run = g_lp_threads_given ? cmd : "env -u LP_NUM_THREADS " + cmd;
+  if (std::system(run.c_str()) != 0) {
     state.SkipWithError(("failed: " + cmd).c_str());
     return false;
   }
