@@ -226,8 +226,9 @@ TEST_F(CliRender, StdinIsReadInFull) {
 // and is clearly closer to it than its neighbours are, and the decoded video frame is
 // within the encoder's loss of the still and closer to it than the neighbouring frames.
 // The renderer settings of `m4face render` on the default head, through a talking
-// stream: front-facing triangles first (the default) gives the picture of the face's own
-// triangle order bit for bit (only exact depth ties could differ; the head has none).
+// stream: front-facing triangles first, each group reordered for vertex reuse (the
+// defaults), gives the picture of the face's own triangle order bit for bit (only exact depth ties
+// could differ; the head has none).
 TEST_F(CliRender, HeadPictureDoesNotDependOnTriangleOrder) {
   auto face = face::load_default_face();
   if (!face.ok()) GTEST_SKIP() << "default head not built: " << face.error().to_string();
@@ -243,6 +244,7 @@ TEST_F(CliRender, HeadPictureDoesNotDependOnTriangleOrder) {
     render::RendererSettings rs;
     rs.samples = 1;
     rs.front_faces_first = front_first;
+    rs.vertex_reuse_order = front_first;  // false, false: the face's own order
     auto r = render::Renderer::create(ctx->get_proc_address(), rs);
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     ASSERT_TRUE(r->set_face(*face).ok());

@@ -9,6 +9,8 @@ target_compile_definitions(test_render_offscreen PRIVATE
   M4FACE_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 m4face_test(test_render_cull SOURCES test_render_cull.cpp DEPS m4face_render
   LABELS render)
+m4face_test(test_render_order SOURCES test_render_order.cpp DEPS m4face_render
+  LABELS render)
 m4face_test(test_render_blend SOURCES test_render_blend.cpp DEPS m4face_render
   LABELS render)
 m4face_test(test_render_overlay SOURCES test_render_overlay.cpp DEPS m4face_render

@@ -405,8 +405,9 @@ face::FaceModel back_face_in_front() {
   return f;
 }
 
-// RendererSettings::front_faces_first (front-facing triangles first, the default) against
-// the face's own order: the same picture, bit for bit, with and without multisampling, for
+// RendererSettings::front_faces_first (front-facing triangles first, the default) and
+// vertex_reuse_order (then each group reordered for vertex reuse) against the face's own
+// order: the same picture, bit for bit, with and without multisampling, for
 // a closed mesh from several sides, a mesh seen from behind and a back face in front of a
 // front face.
 TEST(RendererPasses, FrontFacesFirstMatchesOnePassReference) {
@@ -427,6 +428,7 @@ TEST(RendererPasses, FrontFacesFirstMatchesOnePassReference) {
       RendererSettings rs;
       rs.samples = samples;
       rs.front_faces_first = two_pass;
+      rs.vertex_reuse_order = two_pass;  // the reference: the face's own order
       auto r = Renderer::create(ctx->get_proc_address(), rs);
       ASSERT_TRUE(r.ok()) << r.error().to_string();
       for (const Case& c : cases) {

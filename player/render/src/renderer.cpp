@@ -195,6 +195,7 @@ Status Renderer::Impl::init(const RendererSettings& settings) {
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   samples = std::clamp(settings.samples, 1, std::max(1, max_samples));
   front_faces_first = settings.front_faces_first;
+  vertex_reuse_order = settings.vertex_reuse_order;
   cull_back_faces = settings.cull_back_faces;
   if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
     return gl_failure("renderer setup", e);

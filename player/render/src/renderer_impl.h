@@ -85,6 +85,7 @@ struct Renderer::Impl {
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   int msaa_width = 0, msaa_height = 0, samples = 1;
   bool front_faces_first = true;
+  bool vertex_reuse_order = true;
   bool cull_back_faces = false;
 
   bool has_face = false;

@@ -97,23 +97,105 @@ namespace {
 
 constexpr size_t kMaxVertices = size_t{1} << 24;
 constexpr size_t kMaxTriangles = size_t{1} << 25;
+// order_for_vertex_reuse's cache: vertices shaded once serve the triangles drawn within
+// about this many new vertices of each other.
+constexpr uint32_t kVertexReuseCache = 32;
 
 // Reorders triangles [first, first + count) of `order` (#T by 3 vertex indices) so that
 // those facing +z (counter-clockwise seen from the front camera, in `positions`, #V by 3)
-// come first, each group keeping its order.
-void order_front_facing_first(const std::vector<float>& positions, uint32_t first, uint32_t count,
-                              std::vector<uint32_t>& order) {
+// come first, each group keeping its order. Returns how many face +z.
+uint32_t order_front_facing_first(const std::vector<float>& positions, uint32_t first,
+                                  uint32_t count, std::vector<uint32_t>& order) {
   using Triangle = std::array<uint32_t, 3>;
   std::vector<Triangle> tris(count);
   std::memcpy(tris.data(), order.data() + size_t{first} * 3, sizeof(Triangle) * count);
-  std::stable_partition(tris.begin(), tris.end(), [&](const Triangle& t) {
+  const auto mid = std::stable_partition(tris.begin(), tris.end(), [&](const Triangle& t) {
     const float* a = &positions[3 * size_t{t[0]}];
     const float* b = &positions[3 * size_t{t[1]}];
     const float* c = &positions[3 * size_t{t[2]}];
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0;
   });
   std::memcpy(order.data() + size_t{first} * 3, tris.data(), sizeof(Triangle) * count);
+  return static_cast<uint32_t>(mid - tris.begin());
 }
+
+}  // namespace
+
+void order_for_vertex_reuse(std::span<uint32_t> triangles, size_t vertex_count, uint32_t cache) {
+  const size_t nt = triangles.size() / 3;
+  if (nt < 2 || cache == 0) {
+    return;
+  }
+  // The part's vertices, numbered from 0 in order of first use.
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> local(vertex_count, kNone);
+  std::vector<uint32_t> corner(3 * nt);  // local vertex of each corner
+  uint32_t n = 0;
+  for (size_t i = 0; i < 3 * nt; ++i) {
+    uint32_t& l = local[triangles[i]];
+    if (l == kNone) l = n++;
+    corner[i] = l;
+  }
+  // The triangles around each vertex (CSR), and how many of them are still to be emitted.
+  std::vector<uint32_t> live(n, 0), offset(size_t{n} + 1, 0), around(3 * nt);
+  for (uint32_t v : corner) ++live[v];
+  for (uint32_t v = 0; v < n; ++v) offset[v + 1] = offset[v] + live[v];
+  {
+    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (size_t i = 0; i < 3 * nt; ++i) around[fill[corner[i]]++] = static_cast<uint32_t>(i / 3);
+  }
+  std::vector<uint32_t> stamp(n, 0);  // when each vertex last entered the cache
+  std::vector<uint8_t> emitted(nt, 0);
+  std::vector<uint32_t> dead_ends, candidates, out;
+  dead_ends.reserve(3 * nt);
+  out.reserve(3 * nt);
+  uint32_t time = cache + 1, cursor = 0;
+  int64_t fan = 0;  // the vertex whose remaining triangles are emitted next
+  while (fan >= 0) {
+    const auto f = static_cast<uint32_t>(fan);
+    candidates.clear();
+    for (uint32_t j = offset[f]; j < offset[f + 1]; ++j) {
+      const uint32_t t = around[j];
+      if (emitted[t]) continue;
+      emitted[t] = 1;
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t v = corner[3 * size_t{t} + c];
+        out.push_back(triangles[3 * size_t{t} + c]);
+        dead_ends.push_back(v);
+        candidates.push_back(v);
+        --live[v];
+        if (time - stamp[v] > cache) stamp[v] = time++;
+      }
+    }
+    // Next: the candidate longest in the cache that will still be in it after its fan
+    // (at most 2 new vertices per remaining triangle), else any with triangles left.
+    int64_t best = -1, best_priority = -1;
+    for (uint32_t v : candidates) {
+      if (live[v] == 0) continue;
+      int64_t priority = 0;
+      if (time - stamp[v] + 2 * live[v] <= cache) priority = time - stamp[v];
+      if (priority > best_priority) {
+        best_priority = priority;
+        best = v;
+      }
+    }
+    if (best < 0) {
+      while (!dead_ends.empty() && best < 0) {
+        const uint32_t d = dead_ends.back();
+        dead_ends.pop_back();
+        if (live[d] > 0) best = d;
+      }
+    }
+    if (best < 0) {
+      while (cursor < n && live[cursor] == 0) ++cursor;
+      best = cursor < n ? int64_t{cursor} : -1;
+    }
+    fan = best;
+  }
+  std::copy(out.begin(), out.end(), triangles.begin());
+}
+
+namespace {
 
 // The shading of each kind of part (kMeshFs's u_material): skin wraps the light and
 // catches a rim, eyes have the cornea's sharp highlight, teeth and tongue are wet.
@@ -332,12 +414,20 @@ Status Renderer::Impl::set_face(const face::FaceModel& face) {
   // camera in the neutral pose (unchanged order otherwise), so that most of the ones
   // behind them fail the depth test before they are shaded. The normals are computed in
   // the face's own order.
-  if (front_faces_first) {
-    for (const PartDraw& p : parts) {
-      // A blended part keeps the face's order: blending is not order independent.
-      if (!p.blend) {
-        order_front_facing_first(neutral_positions, p.first_triangle, p.triangle_count, draw_order);
-      }
+  // Then, within each of those groups, triangles that share vertices are drawn one after
+  // another (order_for_vertex_reuse), so that llvmpipe shades fewer vertices twice.
+  for (const PartDraw& p : parts) {
+    // A blended part keeps the face's order: blending is not order independent.
+    if (p.blend) continue;
+    const uint32_t front = front_faces_first
+                               ? order_front_facing_first(neutral_positions, p.first_triangle,
+                                                          p.triangle_count, draw_order)
+                               : p.triangle_count;
+    if (vertex_reuse_order) {
+      const std::span<uint32_t> part(draw_order.data() + size_t{p.first_triangle} * 3,
+                                     size_t{p.triangle_count} * 3);
+      order_for_vertex_reuse(part.first(size_t{front} * 3), nv, kVertexReuseCache);
+      order_for_vertex_reuse(part.subspan(size_t{front} * 3), nv, kVertexReuseCache);
     }
   }
   gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(draw_order), draw_order.data(), GL_STATIC_DRAW);

@@ -115,6 +115,12 @@ struct RendererSettings {
   // the face's own order, the plain reference. The pictures are the same except where two
   // triangles of a part lie at exactly the same depth (then the other one is drawn).
   bool front_faces_first = true;
+  // true: within each part (and each of front_faces_first's two groups) the triangles are
+  // reordered so that those around a vertex are drawn one after another
+  // (order_for_vertex_reuse): llvmpipe shades a vertex once for the triangles near each
+  // other in the draw, so it shades fewer vertices more than once. false: that order left
+  // as it is. The pictures are the same except at exact depth ties, as above.
+  bool vertex_reuse_order = true;
   // true: back faces are culled in the parts that are outward shells (see
   // part_is_outward_shell; on the default head every part), which llvmpipe then neither
   // sets up nor rasterises: about a quarter less GL time per frame at 640x480
@@ -125,6 +131,14 @@ struct RendererSettings {
   // stay two-sided. `m4face render` turns it on; the default keeps every back face.
   bool cull_back_faces = false;
 };
+
+// Reorders `triangles` (#T by 3 indices below vertex_count) for vertex reuse with Tipsify
+// (Sander, Nehab and Barczak, "Fast triangle reordering for vertex locality and reduced
+// overdraw", 2007): fans of the triangles around one vertex after another, each next vertex
+// chosen among the last fan's so that its vertices are still among the last `cache`
+// vertices used. Each triangle keeps its corners in their order (its winding). Linear time;
+// allocates; for load time (RendererSettings::vertex_reuse_order).
+void order_for_vertex_reuse(std::span<uint32_t> triangles, size_t vertex_count, uint32_t cache);
 
 // Whether the triangles [first, first + count) of `triangles` (#T by 3 indices into
 // `positions`, #V by 3) wind consistently (no edge used twice in one direction) and face
