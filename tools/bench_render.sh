@@ -7,7 +7,8 @@
 #     same size and preset, measured in the same run: the ratio means the same on a busy
 #     machine; 1.0 would be the encoder's own speed);
 #   - the start-up: the whole command on a one-frame stream, and the library loading alone;
-#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms; with
+#   - where a frame's time goes on the GL thread (BM_RenderStages: thread CPU ms; the same
+#     without back-face culling and without the reordering for vertex reuse; with
 #     FILTER including BM_RenderStagesBackground, the same with one full-frame pass more:
 #     what a colour conversion on the GL side would cost at least);
 #   - with FILTER=Batch: 50 short streams, one process each against one batch process;
@@ -26,7 +27,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 shift || true
-filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|M4faceRenderBefore|Startup|StartupBefore|StartupLibraries|RenderStages|RenderStagesNoCull)(/|$)'}
+filter=${FILTER:-'BM_(EncodeOnly|M4faceRender|M4faceRenderBefore|Startup|StartupBefore|StartupLibraries|RenderStages|RenderStagesNoCull|RenderStagesNoReuse)(/|$)'}
 cmake --build "$build" --target bench_render_mp4 m4face m4face_default_head >/dev/null
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) ($(nproc) cores)"
 out=$(M4FACE_BENCH_BEFORE="${BEFORE:-}" "$build/bench/bench_render_mp4" --benchmark_repetitions="${REPS:-5}" \
@@ -82,12 +83,12 @@ echo "$out" | awk '
       }
       ub = rate["BM_StartupBefore/" s]
       if (u != "" && ub != "" && ub > 0) printf "  before (BEFORE): %.0f ms\n", 1000 / ub
-      split("BM_RenderStages BM_RenderStagesNoCull BM_RenderStagesBackground", kinds, " ")
-      split("| (no culling)| (a picture behind the face: one full-frame pass more)", labels, "|")
-      for (q = 1; q <= 3; ++q) {
+      split("BM_RenderStages BM_RenderStagesNoCull BM_RenderStagesNoReuse BM_RenderStagesBackground", kinds, " ")
+      split("| (no culling)| (no reordering for vertex reuse)| (a picture behind the face: one full-frame pass more)", labels, "|")
+      for (q = 1; q <= 4; ++q) {
         k = kinds[q] "/" s
         if (rate[k] != "")
-          printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms\n", s, labels[q], val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"]
+          printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms; vertex shader runs %s\n", s, labels[q], val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"], val[k, "vs_runs"]
       }
     }
     one = rate["BM_Batch50/batchx"]; bat = ""

@@ -164,7 +164,8 @@ class FrameSource {
   static std::unique_ptr<FrameSource> create(int w, int h, benchmark::State& state,
                                              int samples = 1,  // m4face render's default
                                              bool front_faces_first = true,
-                                             bool cull = true) {  // as `m4face render`
+                                             bool cull = true,  // as `m4face render`
+                                             bool reuse_order = true) {
     auto src = std::unique_ptr<FrameSource>(new FrameSource());
     auto ctx = render::OffscreenContext::create(w, h);
     if (!ctx.ok()) return state.SkipWithError(ctx.error().to_string().c_str()), nullptr;
@@ -173,6 +174,7 @@ class FrameSource {
     rs.samples = samples;
     rs.front_faces_first = front_faces_first;
     rs.cull_back_faces = cull;
+    rs.vertex_reuse_order = reuse_order;
     auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
@@ -207,6 +209,33 @@ class FrameSource {
   // A picture behind the face (DrawOptions::background_image; kept alive by the caller).
   void set_background(const render::Image* image) { options_.background_image = image; }
   Status read(uint8_t* rgba, size_t bytes) { return ctx_->read_pixels({rgba, bytes}); }
+  // How many times llvmpipe runs the vertex shader for one draw of the next frame
+  // (GL_ARB_pipeline_statistics_query), or -1 when the context cannot say.
+  double vertex_shader_invocations() {
+    using GenQueries = void (*)(int, unsigned*);
+    using Query = void (*)(unsigned, unsigned);
+    using EndQuery = void (*)(unsigned);
+    using GetResult = void (*)(unsigned, unsigned, uint64_t*);
+    using DeleteQueries = void (*)(int, const unsigned*);
+    const auto proc = ctx_->get_proc_address();
+    const auto gen = reinterpret_cast<GenQueries>(proc("glGenQueries"));
+    const auto begin = reinterpret_cast<Query>(proc("glBeginQuery"));
+    const auto end = reinterpret_cast<EndQuery>(proc("glEndQuery"));
+    const auto get = reinterpret_cast<GetResult>(proc("glGetQueryObjectui64v"));
+    const auto del = reinterpret_cast<DeleteQueries>(proc("glDeleteQueries"));
+    if (!gen || !begin || !end || !get || !del) return -1;
+    constexpr unsigned kVertexShaderInvocations = 0x82F0, kQueryResult = 0x8866;
+    unsigned q = 0;
+    gen(1, &q);
+    drive();
+    begin(kVertexShaderInvocations, q);
+    draw();
+    end(kVertexShaderInvocations);
+    uint64_t n = 0;
+    get(q, kQueryResult, &n);
+    del(1, &q);
+    return n > 0 ? static_cast<double>(n) : -1;
+  }
 
  private:
   FrameSource() = default;
@@ -235,6 +264,7 @@ void time_renders(benchmark::State& state, FrameSource& src, int w, int h) {
 }
 
 bool g_no_cull = false;                       // BM_RenderStagesNoCull
+bool g_no_reuse = false;                      // BM_RenderStagesNoReuse
 const render::Image* g_background = nullptr;  // BM_RenderStagesBackground
 
 double thread_cpu_s() {
@@ -247,10 +277,11 @@ double thread_cpu_s() {
 // as in `m4face render`): drive_ms (sample + drive + deform), submit_ms (Renderer::draw:
 // normals, upload, and llvmpipe's vertex shading, clipping and binning, which run inside
 // the draw calls), raster_ms (the first readback: rasterising and shading the bins, then
-// the copy) and copy_ms (a second readback of the same frame: the copy alone).
+// the copy), copy_ms (a second readback of the same frame: the copy alone) and vs_runs
+// (vertex shader runs in one frame's draw: a count, the same on a busy machine).
 void BM_RenderStages(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
-  auto src = FrameSource::create(w, h, state, 1, true, !g_no_cull);
+  auto src = FrameSource::create(w, h, state, 1, true, !g_no_cull, !g_no_reuse);
   if (!src) return;
   src->set_background(g_background);
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
@@ -276,6 +307,7 @@ void BM_RenderStages(benchmark::State& state) {
   state.counters["submit_ms"] = 1000 * submit / n;
   state.counters["raster_ms"] = 1000 * raster / n;
   state.counters["copy_ms"] = 1000 * copy / n;
+  state.counters["vs_runs"] = src->vertex_shader_invocations();
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -285,6 +317,15 @@ void BM_RenderStagesNoCull(benchmark::State& state) {
   g_no_cull = true;
   BM_RenderStages(state);
   g_no_cull = false;
+}
+
+// BM_RenderStages/640/480 with the triangles of each part in front_faces_first's order
+// alone (RendererSettings::vertex_reuse_order off): what the reordering for vertex reuse
+// saves.
+void BM_RenderStagesNoReuse(benchmark::State& state) {
+  g_no_reuse = true;
+  BM_RenderStages(state);
+  g_no_reuse = false;
 }
 
 // BM_RenderStages with a picture of the frame's size behind the face: one more full-frame
@@ -488,6 +529,11 @@ BENCHMARK(BM_RenderOnly)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStages)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStagesBackground)->Apply(sizes)->MinTime(2.0);
 BENCHMARK(BM_RenderStagesNoCull)
+    ->Args({640, 480})
+    ->UseRealTime()
+    ->MinTime(2.0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderStagesNoReuse)
     ->Args({640, 480})
     ->UseRealTime()
     ->MinTime(2.0)
