@@ -223,6 +223,11 @@ int run_render(const RenderOptions& o, const char* cmd) {
 
   // Before any GL context exists: the frames are read back synchronously and the
   // encoder's threads use the other core, so llvmpipe rasterises on the render thread.
+  // A readback one frame deep (glReadPixels into one of two pixel buffers, mapped a frame
+  // later) with a rasteriser thread (LP_NUM_THREADS=1) overlaps nothing on Mesa 22.3:
+  // llvmpipe's flush waits for its rasteriser (lp_setup_rasterize_scene), so the call that
+  // started the readback took all the time (11.8 s of a 400-frame 640x480 render, the
+  // mapping a frame later 0.09 s) and the whole command was slower (0.82 x, issue 18).
   render::tune_process_for_offscreen_frames(0);
   // The renderer flips the picture so that readback is top row first (Target::top_row_first).
   video::FrameFormat format = size;
