@@ -100,11 +100,19 @@ HighLevelTable build() {
                        {"stretch_l_cornerlip_o", -60}, {"stretch_r_cornerlip_o", -60},
                        {"raise_tongue", 120}, {"raise_tongue_tip", 150}});
   // 10 aa (A: as in car): open back vowel. Jaw wide open, upper lip lifts a little,
-  // corners relaxed, tongue low and back.
+  // corners relaxed, tongue low and back; the lower lip drops off the lower teeth beyond
+  // where the jaw carries it (2.3 rides about 1.3 x open_jaw, its sides less): on the jaw
+  // alone its sides' rim, rising toward the corners, hid the near half of the lower teeth
+  // in three-quarter view. Its sides and outer middle only (a drop of -1400 at 2.8/2.9
+  // alone made a W of the lip; 2.3 itself is the bilabial closure's, whose coarticulation
+  // keeps a fiftieth of the vowel at the "m").
   t.visemes[10] = make({{"open_jaw", 700}, {"lower_t_midlip", -100}, {"lower_t_midlip_o", -80},
                         {"lower_t_lip_lm", -60}, {"lower_t_lip_rm", -60},
                         {"lower_t_lip_lm_o", -50}, {"lower_t_lip_rm_o", -50},
                         {"stretch_l_cornerlip", 40}, {"stretch_r_cornerlip", 40},
+                        {"raise_b_lip_lm", -1400}, {"raise_b_lip_rm", -1400},
+                        {"raise_b_lip_lm_o", -1300}, {"raise_b_lip_rm_o", -1300},
+                        {"raise_b_midlip_o", -1300},
                         {"raise_tongue", -100}});
   // 11 E (e as in bed): open-mid front vowel. Jaw half open, lips spread.
   t.visemes[11] = make({{"open_jaw", 350}, {"stretch_l_cornerlip", 100}, {"stretch_r_cornerlip", 100},
