@@ -413,6 +413,12 @@ constexpr Rgba kEnamel{0.88f, 0.86f, 0.79f, 1}, kGum{0.78f, 0.42f, 0.44f, 1},
     kTongue{0.62f, 0.29f, 0.31f, 1};
 
 constexpr double kLean = 0.35;
+// How far each lower crown's edge lies under the incisors' (mm): the lower occlusal plane
+// falls toward the molars (the curve of Spee, and the molars meet the upper ones where the
+// incisors overlap them). Level with the incisors' edges, 4.6 mm over the upper teeth's,
+// the far lower molars stood up in the open mouth in three-quarter view, a row of dark
+// lumps over the far incisors (their tongue side, in the arch's shadow).
+constexpr std::array<double, 6> kLowerDrop{{0, 0, 0.6, 1.65, 2.4, 3.0}};
 constexpr Rgba kToothShadow{0.22f, 0.10f, 0.09f, 1};
 
 // One crown: a superellipsoid of width w along the arch's tangent t, thickness th along its
@@ -563,7 +569,8 @@ Teeth make_teeth(const MouthFit& a, const Scale& s, bool upper, double back, dou
       const double shadow = std::pow(std::clamp((z_front - z) / depth, 0.0, 1.0), 0.6);
       const auto first = static_cast<uint32_t>(m.p.size());
       const double th = tooth.th * s.w * soft;
-      add_crown(m, Vec3{xc, y_edge, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
+      const double y_tooth = upper ? y_edge : y_edge - kLowerDrop[i] * s.h;
+      add_crown(m, Vec3{xc, y_tooth, z} - n * (0.5 * th), t, n, w * 0.97, th, tooth.h * s.h * soft,
                 upper, tooth.taper, shadow);
       if (i == 0 && side == 1)
         for (uint32_t v = first; v < m.p.size(); ++v) {
