@@ -598,16 +598,19 @@ namespace {
 
 // The fringe's band: from kFringeBelow under the hairline to kFringeAbove over it (under
 // the cap), 1 mm off the skin, out to kFringeSide from the midline around the head: over
-// the ears and just behind them (to 88 degrees, the cap's edge showed hard from the side),
-// only kFringeBelowEar under the line from 75 to 95 degrees on (not over the ears' tops),
-// its colours' alpha fading out from kFringeFade.
-constexpr double kFringeBelow = 0.009, kFringeBelowEar = 0.003, kFringeAbove = 0.004,
-                 kFringeSide = 120 * kPi / 180, kFringeFade = 100 * kPi / 180;
+// the ears, behind them and down to the nape (to 88 degrees, then to 120, the cap's edge
+// showed hard from the side, behind the ears), only kFringeBelowEar under the line from
+// 75 to 95 degrees on (not over the ears' tops), kFringeBelowNape from 130 on, its colours'
+// alpha fading out from kFringeFade (the back of the neck, seen from behind only).
+constexpr double kFringeBelow = 0.009, kFringeBelowEar = 0.003, kFringeBelowNape = 0.006,
+                 kFringeAbove = 0.004, kFringeSide = 170 * kPi / 180, kFringeFade = 150 * kPi / 180;
 // The head's radius at the hairline (metres): the texture's scale around the head.
 constexpr double kFringeRadius = 0.091;
 double fringe_below(double th) {
+  const double a = std::abs(th);
   return kFringeBelow +
-         (kFringeBelowEar - kFringeBelow) * smooth01(75 * kPi / 180, 95 * kPi / 180, std::abs(th));
+         (kFringeBelowEar - kFringeBelow) * smooth01(75 * kPi / 180, 95 * kPi / 180, a) +
+         (kFringeBelowNape - kFringeBelowEar) * smooth01(110 * kPi / 180, 130 * kPi / 180, a);
 }
 
 // The hairline's fringe: the skin's band along the line on the forehead and temples, 1 mm
@@ -647,7 +650,9 @@ Mesh make_fringe(const Mesh& skin, const LineY& line_y, double zc) {
 }  // namespace
 
 Image8 make_fringe_texture() {
-  constexpr int W = 1024, H = 128;
+  // As many texels around the head per metre as over the forehead and temples (1024 to
+  // 120 degrees).
+  constexpr int W = 1024 * 170 / 120 / 8 * 8, H = 128;
   Canvas c(W, H, kHair);
   const double band = kFringeBelow + kFringeAbove;
   // Pixels per metre: around the head, and across.
