@@ -28,7 +28,7 @@ constexpr double kMaxPixelsOver = 0.004;  // fraction of pixels allowed beyond t
 struct Pose {
   const char* name;
   int viseme;      // FAP 1 select1, 0: none
-  int expression;  // FAP 2 select1 (1 joy, 3 anger, 6 surprise), 0: none
+  int expression;  // FAP 2 select1 at full intensity (1 joy, 3 anger, 6 surprise), 0: none
 };
 
 class FaceLooks : public ::testing::TestWithParam<Pose> {};
@@ -47,11 +47,14 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
     frame.viseme.blend = 63;
   }
   if (pose.expression > 0) {
+    // Full intensity: the standard's expression is expr1 * intensity1 / 63 + expr2 *
+    // intensity2 / 63 (spec §4.3), so the same expression in both selects at 63 is twice
+    // it (as these pictures were drawn until issue 16's third look: anger's crease over the
+    // nose, joy's mouth too wide and folded at the corners, surprise's brows thin arcs
+    // were partly the doubling's).
     frame.mask[1] = codec::FapMask::kPresent;
     frame.expression.select1 = pose.expression;
     frame.expression.intensity1 = 63;
-    frame.expression.select2 = pose.expression;
-    frame.expression.intensity2 = 63;
   }
   std::vector<float> positions(f->positions.size());
   (*driver)->apply(frame, positions, {});
