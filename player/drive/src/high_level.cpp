@@ -148,11 +148,13 @@ HighLevelTable build() {
   // Expressions (spec §4.2 descriptions; FACS action units in brackets).
   // 1 joy: "eyebrows relaxed, mouth open, corners pulled back toward the ears". Lip
   // corners back and up (AU12), cheeks raised and lower lids pushed up (AU6, the
-  // Duchenne smile), jaw a little open, upper lip lifted to show the teeth.
-  t.expressions[1] = make({{"stretch_l_cornerlip", 250}, {"stretch_r_cornerlip", 250},
-                           {"stretch_l_cornerlip_o", 250}, {"stretch_r_cornerlip_o", 250},
-                           {"raise_l_cornerlip", 200}, {"raise_r_cornerlip", 200},
-                           {"raise_l_cornerlip_o", 200}, {"raise_r_cornerlip_o", 200},
+  // Duchenne smile), jaw a little open, upper lip lifted to show the teeth. The corners
+  // more up than back (stretch 190 MW, raise 240 MNS): at 250 and 200 the mouth read wide
+  // and flat, folded at the corners.
+  t.expressions[1] = make({{"stretch_l_cornerlip", 190}, {"stretch_r_cornerlip", 190},
+                           {"stretch_l_cornerlip_o", 190}, {"stretch_r_cornerlip_o", 190},
+                           {"raise_l_cornerlip", 240}, {"raise_r_cornerlip", 240},
+                           {"raise_l_cornerlip_o", 240}, {"raise_r_cornerlip_o", 240},
                            {"open_jaw", 200}, {"lower_t_midlip", -80}, {"lower_t_midlip_o", -80},
                            {"lift_l_cheek", 200}, {"lift_r_cheek", 200},
                            {"close_b_l_eyelid", 150}, {"close_b_r_eyelid", 150}});
@@ -169,14 +171,16 @@ HighLevelTable build() {
                            {"depress_chin", 150}, {"raise_b_midlip_o", 60}});
   // 3 anger: "inner eyebrows pulled downward and together, eyes wide open, lips pressed".
   // Brows lowered and drawn together (AU4), upper lids raised (AU5), lower lids tensed
-  // (AU7), lips pressed (AU24), nostrils flared. The inner brows come down about 8 mm and
-  // 4.6 mm toward the midline on the default head (ENS0 50 mm, ES0 59 mm), as far as a
-  // frown goes: at -250 ENS and 200 ES (12 mm each way, the inner ends 4 mm from the
-  // midline, 15 mm at rest) the brows and the skin between them were torn and folded.
-  t.expressions[3] = make({{"raise_l_i_eyebrow", -170}, {"raise_r_i_eyebrow", -170},
-                           {"raise_l_m_eyebrow", -100}, {"raise_r_m_eyebrow", -100},
+  // (AU7), lips pressed (AU24), nostrils flared. The inner brows come down about 6 mm and
+  // 5.8 mm toward the midline on the default head (ENS0 50 mm, ES0 59 mm): at -250 ENS and
+  // 200 ES (12 mm each way, the inner ends 4 mm from the midline, 15 mm at rest) the brows
+  // and the skin between them were torn and folded; at -170 and 80 (8 and 4.6 mm) the skin
+  // over the nose bridge, pressed between the lowered brows and the raised upper lids,
+  // showed a crease across it.
+  t.expressions[3] = make({{"raise_l_i_eyebrow", -120}, {"raise_r_i_eyebrow", -120},
+                           {"raise_l_m_eyebrow", -90}, {"raise_r_m_eyebrow", -90},
                            {"raise_l_o_eyebrow", -40}, {"raise_r_o_eyebrow", -40},
-                           {"squeeze_l_eyebrow", 80}, {"squeeze_r_eyebrow", 80},
+                           {"squeeze_l_eyebrow", 100}, {"squeeze_r_eyebrow", 100},
                            {"close_t_l_eyelid", -200}, {"close_t_r_eyelid", -200},
                            {"close_b_l_eyelid", 100}, {"close_b_r_eyelid", 100},
                            {"lower_t_midlip", 50}, {"raise_b_midlip", 50},
@@ -209,10 +213,12 @@ HighLevelTable build() {
                            {"close_b_l_eyelid", 100}, {"close_b_r_eyelid", 100},
                            {"raise_l_i_eyebrow", -100}, {"raise_r_i_eyebrow", -100}});
   // 6 surprise: "eyebrows raised, upper eyelids wide open, the lower relaxed, jaw opened".
-  // AU1+2, AU5, AU26 (jaw drop with relaxed lips).
-  t.expressions[6] = make({{"raise_l_i_eyebrow", 300}, {"raise_r_i_eyebrow", 300},
+  // AU1+2, AU5, AU26 (jaw drop with relaxed lips). The brows raised alike along their
+  // length (280, 280, 260 ENS): raised less at the outer ends (220) they bent into thin
+  // arcs.
+  t.expressions[6] = make({{"raise_l_i_eyebrow", 280}, {"raise_r_i_eyebrow", 280},
                            {"raise_l_m_eyebrow", 280}, {"raise_r_m_eyebrow", 280},
-                           {"raise_l_o_eyebrow", 220}, {"raise_r_o_eyebrow", 220},
+                           {"raise_l_o_eyebrow", 260}, {"raise_r_o_eyebrow", 260},
                            {"close_t_l_eyelid", -300}, {"close_t_r_eyelid", -300},
                            {"open_jaw", 600}, {"lower_t_midlip", -60}, {"lower_t_midlip_o", -60},
                            {"stretch_l_cornerlip", -50}, {"stretch_r_cornerlip", -50},
