@@ -134,10 +134,11 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
 // The lower incisors show over the lower lip in the open mouth (viseme 10 "A:"): drawn with
 // the lower teeth's near half (x > 0, the side the three-quarter camera is on) green, the
 // far half blue and everything else black, both halves are seen from the front, and in
-// three-quarter view the far half and a little of the near half's front teeth (the near
-// lower lip, whose rim rises toward the corner, hides the rest: measured 139 + 142 front,
-// 15 + 385 three-quarter). (With their edges 0.8 mm under the slit, level with the lower
-// lip's rim when the jaw opened, the front showed only the canines.)
+// three-quarter view the far half and the near half's front teeth (the near lower lip,
+// whose rim rises toward the corner, hides the rest: measured 288 + 292 front, 76 + 351
+// three-quarter; 139 + 142 and 15 + 385 before viseme aa dropped the lower lip's sides off
+// the teeth, when the near bound was 10). (With their edges 0.8 mm under the slit, level
+// with the lower lip's rim when the jaw opened, the front showed only the canines.)
 TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
@@ -157,7 +158,7 @@ TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
     int near, far;
   };
   for (const Want w :
-       {Want{render::View::kFront, 120, 120}, Want{render::View::kThreeQuarter, 10, 250}}) {
+       {Want{render::View::kFront, 200, 200}, Want{render::View::kThreeQuarter, 50, 250}}) {
     render::DrawOptions o;
     o.camera.view = w.view;
     o.vertex_colors = colors;
