@@ -29,7 +29,7 @@ constexpr double kMaxPixelsOver = 0.004;  // fraction of pixels allowed beyond t
 struct Pose {
   const char* name;
   int viseme;      // FAP 1 select1, 0: none
-  int expression;  // FAP 2 select1 (1 joy, 3 anger, 6 surprise), 0: none
+  int expression;  // FAP 2 select1 at full intensity (1 joy, 3 anger, 6 surprise), 0: none
 };
 
 class FaceLooks : public ::testing::TestWithParam<Pose> {};
@@ -48,11 +48,14 @@ TEST_P(FaceLooks, DefaultHeadMatchesGolden) {
     frame.viseme.blend = 63;
   }
   if (pose.expression > 0) {
+    // Full intensity: the standard's expression is expr1 * intensity1 / 63 + expr2 *
+    // intensity2 / 63 (spec §4.3), so the same expression in both selects at 63 is twice
+    // it (as these pictures were drawn until issue 16's third look: anger's crease over the
+    // nose, joy's mouth too wide and folded at the corners, surprise's brows thin arcs
+    // were partly the doubling's).
     frame.mask[1] = codec::FapMask::kPresent;
     frame.expression.select1 = pose.expression;
     frame.expression.intensity1 = 63;
-    frame.expression.select2 = pose.expression;
-    frame.expression.intensity2 = 63;
   }
   std::vector<float> positions(f->positions.size());
   (*driver)->apply(frame, positions, {});
@@ -149,10 +152,11 @@ TEST(FaceLooksTongue, ShowsInTheOpenMouthInThreeQuarterView) {
 // The lower incisors show over the lower lip in the open mouth (viseme 10 "A:"): drawn with
 // the lower teeth's near half (x > 0, the side the three-quarter camera is on) green, the
 // far half blue and everything else black, both halves are seen from the front, and in
-// three-quarter view the far half and a little of the near half's front teeth (the near
-// lower lip, whose rim rises toward the corner, hides the rest: measured 139 + 142 front,
-// 15 + 385 three-quarter). (With their edges 0.8 mm under the slit, level with the lower
-// lip's rim when the jaw opened, the front showed only the canines.)
+// three-quarter view the far half and the near half's front teeth (the near lower lip,
+// whose rim rises toward the corner, hides the rest: measured 288 + 292 front, 76 + 351
+// three-quarter; 139 + 142 and 15 + 385 before viseme aa dropped the lower lip's sides off
+// the teeth, when the near bound was 10). (With their edges 0.8 mm under the slit, level
+// with the lower lip's rim when the jaw opened, the front showed only the canines.)
 TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
   auto f = load_default_face();
   if (!f.ok()) GTEST_SKIP() << f.error().to_string();
@@ -172,7 +176,7 @@ TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
     int near, far;
   };
   for (const Want w :
-       {Want{render::View::kFront, 120, 120}, Want{render::View::kThreeQuarter, 10, 250}}) {
+       {Want{render::View::kFront, 200, 200}, Want{render::View::kThreeQuarter, 50, 250}}) {
     render::DrawOptions o;
     o.camera.view = w.view;
     o.vertex_colors = colors;
