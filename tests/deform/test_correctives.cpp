@@ -64,6 +64,54 @@ TEST(Correctives, AnInputAloneAtItsLimitGetsTheGuardsResult) {
   for (size_t i = 0; i < rest.size(); ++i) ASSERT_EQ(rest[i], f.positions[i]);
 }
 
+// The frame loop's path (float, lengths from load) gives what the scalar reference (double)
+// gives, on frames where several shapes act together (shares and the cap at work).
+TEST(Correctives, TheFastPathMatchesTheReference) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& d = test::procedural_design();
+  DeformSettings with;
+  for (const char* fp : {"8.3", "8.4", "2.4", "2.5"}) {
+    const int cp = d.find_active_feature_point(*fapu::feature_point_index(fp));
+    ASSERT_GE(cp, 0) << fp;
+    for (uint8_t axis = 0; axis < 2; ++axis) {
+      CorrectiveChannel c;
+      c.control_point = static_cast<uint32_t>(cp);
+      c.axis = axis;
+      c.positive = 600 * f.fapus.mw;
+      c.negative = -600 * f.fapus.mw;
+      with.correctives.push_back(c);
+    }
+  }
+  DeformSettings unguarded;
+  unguarded.fold_guard = false;
+  auto corrected = test::make_deformer(f, d, with);
+  auto dffd = test::make_deformer(f, d, unguarded);
+  Correctives shapes = static_cast<const detail::DeformerImpl&>(*corrected).correctives();
+  ASSERT_GE(shapes.shape_count(), 4u);
+  for (double t : {0.3, 0.6, 0.9, 1.0}) {
+    std::vector<double> disp(3 * d.points.size(), 0.0);
+    for (size_t i = 0; i < with.correctives.size(); ++i) {
+      const CorrectiveChannel& c = with.correctives[i];
+      const double sign = (i / 2) % 2 ? -1.0 : 1.0;  // the corners pulled in and out
+      disp[3 * c.control_point + c.axis] = sign * t * c.positive;
+    }
+    std::vector<float> x(f.positions.size());
+    dffd->apply(disp, {}, x, {});
+    std::vector<double> ref(x.begin(), x.end());
+    ASSERT_TRUE(shapes.weigh(disp, {}));
+    const size_t n_fast = shapes.apply(x.data(), 3, nullptr);
+    const std::vector<uint32_t> fast_changed(shapes.changed().begin(), shapes.changed().end());
+    const size_t n_ref = shapes.apply(ref.data(), 3, nullptr);
+    EXPECT_EQ(n_fast, n_ref) << "t " << t;
+    EXPECT_GT(n_ref, 0u) << "t " << t << ": no shape acts, the test tests nothing";
+    std::vector<uint32_t> ref_changed(shapes.changed().begin(), shapes.changed().end());
+    EXPECT_EQ(fast_changed, ref_changed) << "t " << t;
+    double worst = 0;
+    for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(double(x[i]) - ref[i]));
+    EXPECT_LE(worst, 1e-5 * test::head_size(f)) << "t " << t;
+  }
+}
+
 TEST(Correctives, TheCacheReaderRefusesWhatDoesNotMatch) {
   std::vector<CorrectiveChannel> channels(1);
   channels[0].positive = 1;

@@ -55,6 +55,8 @@ void Correctives::size_scratch() {
   touched_.assign(nv_, 0);
   acc_.assign(3 * nv_, 0.0);
   peak_.assign(nv_, 0.0);
+  acc_f_.assign(3 * nv_, 0.0f);
+  peak_f_.assign(nv_, 0.0f);
   mark_ = 0;
 }
 
@@ -74,7 +76,13 @@ void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t>
   s.begin = static_cast<uint32_t>(vertex_.size());
   for (size_t i = 0; i < vertices.size(); ++i) {
     vertex_.push_back(vertices[i]);
-    for (size_t k = 0; k < 3; ++k) delta_.push_back(static_cast<float>(delta[3 * i + k]));
+    double len2 = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      const float d = static_cast<float>(delta[3 * i + k]);
+      delta_.push_back(d);
+      len2 += double(d) * d;
+    }
+    length_.push_back(static_cast<float>(std::sqrt(len2)));
   }
   s.end = static_cast<uint32_t>(vertex_.size());
   s.plans = plans;
@@ -133,15 +141,8 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   size_t n = 0;
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
-    if (!(weight_[i] > 0)) continue;
-    const double g = gate(i, weight_[i], trigger_ratio(i, x, stride));
-    if (!(g > 0)) continue;
-    // Its share among the inputs whose shapes act on its plans: 1 alone.
-    double sum = 0;
-    for (size_t j = 0; j < shapes_.size(); ++j)
-      if (weight_[j] > 0 && (shapes_[j].plans & s.plans)) sum += weight_[j] * weight_[j];
-    const double share = sum > 0 ? weight_[i] * weight_[i] / sum : 1.0;
-    const double w = share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
+    const double w = shape_weight(i, x, stride);
+    if (!(w > 0)) continue;
     plans_ |= s.plans;
     for (uint32_t e = s.begin; e < s.end; ++e) {
       const uint32_t v = vertex_[e];
@@ -168,6 +169,76 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
     const double scale = len > peak_[v] ? peak_[v] / len : 1.0;
     for (size_t k = 0; k < 3; ++k)
       x[stride * v + k] = static_cast<T>(double(x[stride * v + k]) + scale * a[k]);
+  }
+  changed_count_ = n;
+  return n;
+}
+
+template <class T>
+double Correctives::shape_weight(size_t i, const T* x, size_t stride) const {
+  if (!(weight_[i] > 0)) return 0;
+  const Shape& s = shapes_[i];
+  const double g = gate(i, weight_[i], trigger_ratio(i, x, stride));
+  if (!(g > 0)) return 0;
+  // Its share among the inputs whose shapes act on its plans: 1 alone.
+  double sum = 0;
+  for (size_t j = 0; j < shapes_.size(); ++j)
+    if (weight_[j] > 0 && (shapes_[j].plans & s.plans)) sum += weight_[j] * weight_[j];
+  const double share = sum > 0 ? weight_[i] * weight_[i] / sum : 1.0;
+  return share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
+}
+
+// The frame loop's run(): the same rule with each entry's length from load (no square
+// root per entry) and the sums in float, which is what the positions are.
+size_t Correctives::run_fast(float* x, size_t stride, const uint8_t* held) {
+  changed_count_ = 0;
+  plans_ = 0;
+  if (++mark_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    mark_ = 1;
+  }
+  size_t n = 0;
+  uint32_t* const stamp = stamp_.data();
+  uint32_t* const touched = touched_.data();
+  float* const acc = acc_f_.data();
+  float* const peak = peak_f_.data();
+  const uint32_t mark = mark_;
+  for (size_t i = 0; i < shapes_.size(); ++i) {
+    const Shape& s = shapes_[i];
+    const float w = static_cast<float>(shape_weight(i, x, stride));
+    if (!(w > 0)) continue;
+    plans_ |= s.plans;
+    const uint32_t* const vs = vertex_.data();
+    const float* const ds = delta_.data();
+    const float* const ls = length_.data();
+    for (uint32_t e = s.begin; e < s.end; ++e) {
+      const uint32_t v = vs[e];
+      if (held && held[v]) continue;
+      float* a = acc + 3 * size_t{v};
+      const float* d = ds + 3 * size_t{e};
+      if (stamp[v] != mark) {
+        stamp[v] = mark;
+        touched[n++] = v;
+        a[0] = w * d[0];
+        a[1] = w * d[1];
+        a[2] = w * d[2];
+        peak[v] = w * ls[e];
+        continue;
+      }
+      a[0] += w * d[0];
+      a[1] += w * d[1];
+      a[2] += w * d[2];
+      peak[v] = std::max(peak[v], w * ls[e]);
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = touched[i];
+    const float* a = acc + 3 * size_t{v};
+    const float len2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    const float p = peak[v];
+    const float scale = len2 > p * p ? p / std::sqrt(len2) : 1.0f;
+    float* out = x + stride * v;
+    for (size_t k = 0; k < 3; ++k) out[k] += scale * a[k];
   }
   changed_count_ = n;
   return n;

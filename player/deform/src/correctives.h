@@ -87,7 +87,9 @@ class Correctives {
   // Adds the correction weigh() set to `x` (#V positions, `stride` apart, the first three
   // x y z). `held`: #V or null, vertices left alone. Returns how many vertices it moved;
   // changed() lists them, plans() their plans.
-  size_t apply(float* x, size_t stride, const uint8_t* held) { return run(x, stride, held); }
+  // The float one is the frame loop's (the fast path: each entry's length stored at load,
+  // sums in float); the double one is the scalar reference (lengths and sums in double).
+  size_t apply(float* x, size_t stride, const uint8_t* held) { return run_fast(x, stride, held); }
   size_t apply(double* x, size_t stride, const uint8_t* held) { return run(x, stride, held); }
   std::span<const uint32_t> changed() const { return {touched_.data(), changed_count_}; }
   uint64_t plans() const { return plans_; }
@@ -102,6 +104,10 @@ class Correctives {
  private:
   template <class T>
   size_t run(T* x, size_t stride, const uint8_t* held);
+  size_t run_fast(float* x, size_t stride, const uint8_t* held);
+  // This frame's weight of shape i (gate, share, exponent), 0 when it does not act.
+  template <class T>
+  double shape_weight(size_t i, const T* x, size_t stride) const;
   void size_scratch();
 
   struct Shape {
@@ -118,13 +124,15 @@ class Correctives {
   std::vector<Shape> shapes_;
   std::vector<uint32_t> vertex_;
   std::vector<float> delta_;      // 3 per entry
+  std::vector<float> length_;     // per entry: |delta|, for the fast path
   std::vector<uint32_t> trig_v_;  // 3 per trigger triangle
   std::vector<double> trig_q_;    // 3 per trigger triangle
 
   // Per-frame scratch, sized with the shapes.
   std::vector<uint32_t> stamp_, touched_;
-  std::vector<double> acc_, peak_;  // per vertex: 3, 1
-  std::vector<double> weight_;      // per shape, this frame's
+  std::vector<double> acc_, peak_;     // per vertex: 3, 1 (the reference)
+  std::vector<float> acc_f_, peak_f_;  // the same, the fast path's
+  std::vector<double> weight_;         // per shape, this frame's
   uint32_t mark_ = 0;
   size_t changed_count_ = 0;
   uint64_t plans_ = 0;
