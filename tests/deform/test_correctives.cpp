@@ -117,15 +117,10 @@ TEST(Correctives, TheCacheReaderRefusesWhatDoesNotMatch) {
   channels[0].positive = 1;
   Correctives c(10, channels);
   const uint32_t v[] = {3, 4};
-  std::vector<double> dl(3 * Correctives::kSampleCount * 2, 0.0);
-  for (size_t k = 0; k < Correctives::kSampleCount; ++k) {
-    dl[3 * k] = 0.1 * Correctives::kSamples[k];
-    dl[3 * (Correctives::kSampleCount + k) + 1] = 0.2 * Correctives::kSamples[k];
-  }
+  const double dl[] = {0.1, 0, 0, 0, 0.2, 0};
   const uint32_t tri[] = {3, 4, 5};
   const double q[] = {0, 0, 1};
-  const double ratio[] = {0.9, 0.5, 0.1, -0.5};
-  c.add(0, false, v, dl, 1, tri, q, ratio);
+  c.add(0, false, v, dl, 1, 2, tri, q, -0.5);
   const std::vector<uint8_t> bytes = c.serialise(42);
   auto back = Correctives::parse(bytes, 42, 10, channels);
   ASSERT_TRUE(back.ok()) << back.error().to_string();

@@ -2,10 +2,10 @@
 // their making at load (DeformerImpl::build_correctives).
 //
 // Cache file layout (host byte order; the key covers the layout and computation versions):
-// "M4FCORR2", u64 key, u32 vertex count, u32 shape count, u32 samples K (kSampleCount),
-// f64 t[K], then per shape: u32 channel, u8 negative, u64 plans, u32 entries,
-// u32 vertices[entries], f32 delta[entries][K][3], f64 ratio[K], u32 triggers,
-// u32 corners[3 triggers], f64 normal[3 triggers]; finally u64 FNV-1a of every byte before it.
+// "M4FCORR1", u64 key, u32 vertex count, u32 shape count, then per shape: u32 channel,
+// u8 negative, u64 plans, f32 exponent, u32 entries, u32 vertices[entries], f32 delta[3 entries],
+// f64 limit ratio, u32 triggers, u32 corners[3 triggers], f64 normal[3 triggers];
+// finally u64 FNV-1a of every byte before it.
 #include "correctives.h"
 
 #include <algorithm>
@@ -14,7 +14,6 @@
 #include <cstring>
 #include <filesystem>
 #include <iterator>
-#include <limits>
 #include <utility>
 
 #include "coefficient_cache.h"
@@ -23,15 +22,11 @@
 namespace m4face::deform {
 namespace {
 
-constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '2'};
+constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // The shapes' computation version, part of every key: bump it whenever the shapes a face,
 // its design and its channels give change (the fold guard, the eye clearance, the DFFD or
 // this file's making of them), or a cache written before gives the old ones.
-constexpr size_t K = Correctives::kSampleCount;
-// Below this share of its largest displacement at the limit a shape fades out (to 0 at
-// it, fully on from twice it; correctives.h).
-constexpr double kFade = 1e-3;
-constexpr uint64_t kComputationVersion = 4;
+constexpr uint64_t kComputationVersion = 3;
 
 template <class T>
 void put(std::vector<uint8_t>& b, const T& v) {
@@ -66,11 +61,12 @@ void Correctives::size_scratch() {
 }
 
 void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t> vertices,
-                      std::span<const double> delta, uint64_t plans,
+                      std::span<const double> delta, uint64_t plans, float exponent,
                       std::span<const uint32_t> triggers, std::span<const double> trigger_q,
-                      std::span<const double> ratio) {
+                      double limit_ratio) {
   Shape s;
-  for (size_t k = 0; k < K; ++k) s.ratio[k] = k < ratio.size() ? ratio[k] : 1.0;
+  s.exponent = exponent;
+  s.limit_ratio = limit_ratio;
   s.trig_begin = static_cast<uint32_t>(trig_v_.size() / 3);
   trig_v_.insert(trig_v_.end(), triggers.begin(), triggers.end());
   trig_q_.insert(trig_q_.end(), trigger_q.begin(), trigger_q.end());
@@ -80,29 +76,17 @@ void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t>
   s.begin = static_cast<uint32_t>(vertex_.size());
   for (size_t i = 0; i < vertices.size(); ++i) {
     vertex_.push_back(vertices[i]);
-    for (size_t k = 0; k < K; ++k) {
-      double len2 = 0;
-      for (size_t a = 0; a < 3; ++a) {
-        const float d = static_cast<float>(delta[3 * (K * i + k) + a]);
-        delta_.push_back(d);
-        len2 += double(d) * d;
-      }
-      const float len = static_cast<float>(std::sqrt(len2));
-      length_.push_back(len);
-      s.largest[k] = std::max(s.largest[k], len);
+    double len2 = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      const float d = static_cast<float>(delta[3 * i + k]);
+      delta_.push_back(d);
+      len2 += double(d) * d;
     }
+    length_.push_back(static_cast<float>(std::sqrt(len2)));
   }
   s.end = static_cast<uint32_t>(vertex_.size());
   s.plans = plans;
-  if (s.end > s.begin && s.largest[K - 1] > 0) {
-    shapes_.push_back(s);
-  } else {  // nothing to apply: drop what was added
-    vertex_.resize(s.begin);
-    delta_.resize(3 * K * s.begin);
-    length_.resize(K * s.begin);
-    trig_v_.resize(3 * s.trig_begin);
-    trig_q_.resize(3 * s.trig_begin);
-  }
+  if (s.end > s.begin) shapes_.push_back(s);
   weight_.assign(shapes_.size(), 0.0);
 }
 
@@ -146,7 +130,6 @@ bool Correctives::weigh(std::span<const double> displacements, const RigidMotion
   return any;
 }
 
-// The scalar reference: the rule of correctives.h written out, in double.
 template <class T>
 size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   changed_count_ = 0;
@@ -158,8 +141,8 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   size_t n = 0;
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
-    const Weight sw = shape_weight(i, x, stride);
-    if (!(sw.w > 0)) continue;
+    const double w = shape_weight(i, x, stride);
+    if (!(w > 0)) continue;
     plans_ |= s.plans;
     for (uint32_t e = s.begin; e < s.end; ++e) {
       const uint32_t v = vertex_[e];
@@ -170,20 +153,13 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
         acc_[3 * v] = acc_[3 * v + 1] = acc_[3 * v + 2] = 0;
         peak_[v] = 0;
       }
-      // C_v(g) and |C_v|(g) between samples k - 1 and k.
-      double c[3], len = 0;
-      for (size_t a = 0; a < 3; ++a) {
-        const double hi = delta_[3 * (K * size_t{e} + sw.k) + a];
-        const double lo = sw.k > 0 ? delta_[3 * (K * size_t{e} + sw.k - 1) + a] : 0.0;
-        c[a] = (1 - sw.f) * lo + sw.f * hi;
+      const float* d = &delta_[3 * size_t{e}];
+      double len2 = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        acc_[3 * v + k] += w * d[k];
+        len2 += double(d[k]) * d[k];
       }
-      {
-        const double hi = length_[K * size_t{e} + sw.k];
-        const double lo = sw.k > 0 ? length_[K * size_t{e} + sw.k - 1] : 0.0;
-        len = (1 - sw.f) * lo + sw.f * hi;
-      }
-      for (size_t a = 0; a < 3; ++a) acc_[3 * v + a] += sw.w * c[a];
-      peak_[v] = std::max(peak_[v], sw.w * len);
+      peak_[v] = std::max(peak_[v], w * std::sqrt(len2));
     }
   }
   for (size_t i = 0; i < n; ++i) {
@@ -199,32 +175,21 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
 }
 
 template <class T>
-Correctives::Weight Correctives::shape_weight(size_t i, const T* x, size_t stride) const {
-  Weight out;
-  if (!(weight_[i] > 0)) return out;
+double Correctives::shape_weight(size_t i, const T* x, size_t stride) const {
+  if (!(weight_[i] > 0)) return 0;
   const Shape& s = shapes_[i];
   const double g = gate(i, weight_[i], trigger_ratio(i, x, stride));
-  if (!(g > 0)) return out;
+  if (!(g > 0)) return 0;
   // Its share among the inputs whose shapes act on its plans: 1 alone.
   double sum = 0;
   for (size_t j = 0; j < shapes_.size(); ++j)
     if (weight_[j] > 0 && (shapes_[j].plans & s.plans)) sum += weight_[j] * weight_[j];
   const double share = sum > 0 ? weight_[i] * weight_[i] / sum : 1.0;
-  // Where g is among the samples.
-  size_t k = 0;
-  while (k + 1 < K && g > kSamples[k]) ++k;
-  const double t0 = k > 0 ? kSamples[k - 1] : 0.0;
-  const double f = std::clamp((g - t0) / (kSamples[k] - t0), 0.0, 1.0);
-  // The fade: share |C(g)|max against the shape's largest at the limit.
-  const double largest = (1 - f) * (k > 0 ? s.largest[k - 1] : 0.0f) + f * s.largest[k];
-  const double fade = std::clamp(share * largest / (kFade * s.largest[K - 1]) - 1, 0.0, 1.0);
-  out.w = share * fade;
-  out.k = k;
-  out.f = f;
-  return out;
+  return share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
 }
 
-// The frame loop's run(): the same rule, the sums in float (what the positions are).
+// The frame loop's run(): the same rule with each entry's length from load (no square
+// root per entry) and the sums in float, which is what the positions are.
 size_t Correctives::run_fast(float* x, size_t stride, const uint8_t* held) {
   changed_count_ = 0;
   plans_ = 0;
@@ -238,42 +203,32 @@ size_t Correctives::run_fast(float* x, size_t stride, const uint8_t* held) {
   float* const acc = acc_f_.data();
   float* const peak = peak_f_.data();
   const uint32_t mark = mark_;
-  const uint32_t* const vs = vertex_.data();
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
-    const Weight sw = shape_weight(i, x, stride);
-    if (!(sw.w > 0)) continue;
+    const float w = static_cast<float>(shape_weight(i, x, stride));
+    if (!(w > 0)) continue;
     plans_ |= s.plans;
-    // w C_v(g) = a D_k-1 + b D_k; from 0 to the first sample, a = 0 on D_0 itself.
-    const float b = static_cast<float>(sw.w * sw.f);
-    const float a = sw.k > 0 ? static_cast<float>(sw.w * (1 - sw.f)) : 0.0f;
-    const size_t lo = sw.k > 0 ? sw.k - 1 : 0;
-    const float* const dl = delta_.data() + 3 * lo;
-    const float* const dh = delta_.data() + 3 * sw.k;
-    const float* const ll = length_.data() + lo;
-    const float* const lh = length_.data() + sw.k;
+    const uint32_t* const vs = vertex_.data();
+    const float* const ds = delta_.data();
+    const float* const ls = length_.data();
     for (uint32_t e = s.begin; e < s.end; ++e) {
       const uint32_t v = vs[e];
       if (held && held[v]) continue;
-      float* acc_v = acc + 3 * size_t{v};
-      const float* pl = dl + 3 * K * size_t{e};
-      const float* ph = dh + 3 * K * size_t{e};
-      const float c0 = a * pl[0] + b * ph[0], c1 = a * pl[1] + b * ph[1],
-                  c2 = a * pl[2] + b * ph[2];
-      const float len = a * ll[K * size_t{e}] + b * lh[K * size_t{e}];
+      float* a = acc + 3 * size_t{v};
+      const float* d = ds + 3 * size_t{e};
       if (stamp[v] != mark) {
         stamp[v] = mark;
         touched[n++] = v;
-        acc_v[0] = c0;
-        acc_v[1] = c1;
-        acc_v[2] = c2;
-        peak[v] = len;
+        a[0] = w * d[0];
+        a[1] = w * d[1];
+        a[2] = w * d[2];
+        peak[v] = w * ls[e];
         continue;
       }
-      acc_v[0] += c0;
-      acc_v[1] += c1;
-      acc_v[2] += c2;
-      peak[v] = std::max(peak[v], len);
+      a[0] += w * d[0];
+      a[1] += w * d[1];
+      a[2] += w * d[2];
+      peak[v] = std::max(peak[v], w * ls[e]);
     }
   }
   for (size_t i = 0; i < n; ++i) {
@@ -309,22 +264,10 @@ double Correctives::trigger_ratio(size_t i, const T* x, size_t stride) const {
 template double Correctives::trigger_ratio(size_t, const float*, size_t) const;
 template double Correctives::trigger_ratio(size_t, const double*, size_t) const;
 
-// The t at which the ramp's ratio, piecewise linear through (0, 1) and the samples
-// (non-increasing), comes down to `ratio`: 0 above 1, 1 below the limit's.
 double Correctives::gate(size_t i, double t, double ratio) const {
-  const Shape& s = shapes_[i];
-  if (!(ratio < 1)) return 0;
-  double r0 = 1, t0 = 0, reached = 1;
-  for (size_t k = 0; k < K; ++k) {
-    const double r1 = s.ratio[k];
-    if (ratio >= r1) {
-      reached = r0 > r1 ? t0 + (r0 - ratio) / (r0 - r1) * (kSamples[k] - t0) : kSamples[k];
-      break;
-    }
-    r0 = r1;
-    t0 = kSamples[k];
-  }
-  return std::min(t, std::clamp(reached, 0.0, 1.0));
+  const double span = 1 - shapes_[i].limit_ratio;
+  if (!(span > 0)) return 0;
+  return std::min(t, std::clamp((1 - ratio) / span, 0.0, 1.0));
 }
 
 template size_t Correctives::run(float*, size_t, const uint8_t*);
@@ -335,16 +278,16 @@ std::vector<uint8_t> Correctives::serialise(uint64_t key) const {
   put(b, key);
   put(b, static_cast<uint32_t>(nv_));
   put(b, static_cast<uint32_t>(shapes_.size()));
-  put(b, static_cast<uint32_t>(K));
-  for (double t : kSamples) put(b, t);
   for (const Shape& s : shapes_) {
     put(b, s.channel);
     put(b, static_cast<uint8_t>(s.negative));
     put(b, s.plans);
+    put(b, s.exponent);
     put(b, s.end - s.begin);
     for (uint32_t e = s.begin; e < s.end; ++e) put(b, vertex_[e]);
-    for (size_t e = 3 * K * s.begin; e < 3 * K * s.end; ++e) put(b, delta_[e]);
-    for (double r : s.ratio) put(b, r);
+    for (uint32_t e = s.begin; e < s.end; ++e)
+      for (size_t k = 0; k < 3; ++k) put(b, delta_[3 * size_t{e} + k]);
+    put(b, s.limit_ratio);
     put(b, s.trig_end - s.trig_begin);
     for (uint32_t t = 3 * s.trig_begin; t < 3 * s.trig_end; ++t) put(b, trig_v_[t]);
     for (uint32_t t = 3 * s.trig_begin; t < 3 * s.trig_end; ++t) put(b, trig_q_[t]);
@@ -358,7 +301,7 @@ std::vector<uint8_t> Correctives::serialise(uint64_t key) const {
 Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t key,
                                        size_t vertex_count,
                                        const std::vector<CorrectiveChannel>& channels) {
-  if (bytes.size() < sizeof kMagic + 8 + 4 + 4 + 4 + 8) return bad("file too short", bytes.size());
+  if (bytes.size() < sizeof kMagic + 8 + 4 + 4 + 8) return bad("file too short", bytes.size());
   if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return bad("bad magic", 0);
   uint64_t stored = 0, h = kFnvOffset;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
@@ -373,33 +316,27 @@ Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t 
     return true;
   };
   uint64_t file_key = 0;
-  uint32_t nv = 0, nshapes = 0, nsamples = 0;
-  if (!get(file_key) || !get(nv) || !get(nshapes) || !get(nsamples))
-    return bad("truncated header", pos);
+  uint32_t nv = 0, nshapes = 0;
+  if (!get(file_key) || !get(nv) || !get(nshapes)) return bad("truncated header", pos);
   if (file_key != key) return bad("key does not match the face, design and channels", 8);
   if (nv != vertex_count) return bad("vertex count does not match the face", 16);
-  if (nsamples != K) return bad("sample count is not " + std::to_string(K), 24);
-  for (double t : kSamples) {
-    double f = 0;
-    if (!get(f)) return bad("truncated header", pos);
-    if (f != t) return bad("sample fractions do not match", pos - 8);
-  }
   Correctives out(vertex_count, channels);
   std::vector<uint32_t> vertices, triggers;
   std::vector<double> delta, trigger_q;
-  double ratio[K];
   for (uint32_t i = 0; i < nshapes; ++i) {
     const size_t at = pos;
     uint32_t channel = 0, count = 0;
     uint8_t negative = 0;
     uint64_t plans = 0;
-    if (!get(channel) || !get(negative) || !get(plans) || !get(count))
+    float exponent = 0;
+    if (!get(channel) || !get(negative) || !get(plans) || !get(exponent) || !get(count))
       return bad("truncated shape header", at);
+    if (!(exponent >= 1 && exponent <= 2)) return bad("bad exponent", at);
     if (channel >= channels.size()) return bad("bad channel index", at);
     if (negative > 1) return bad("bad direction", at);
-    if ((end - pos) / (4 + 12 * K) < count) return bad("truncated shape", at);
+    if ((end - pos) / 16 < count) return bad("truncated shape", at);
     vertices.resize(count);
-    delta.resize(3 * K * size_t{count});
+    delta.resize(3 * size_t{count});
     for (uint32_t& v : vertices) {
       get(v);
       if (v >= vertex_count) return bad("bad vertex index", pos - 4);
@@ -410,12 +347,10 @@ Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t 
       if (!std::isfinite(f)) return bad("displacement is not finite", pos - 4);
       d = f;
     }
-    for (double& r : ratio) {
-      if (!get(r)) return bad("truncated ratios", pos);
-      if (!std::isfinite(r) || !(r <= 1)) return bad("bad trigger ratio", pos - 8);
-    }
+    double limit_ratio = 0;
     uint32_t ntrig = 0;
-    if (!get(ntrig)) return bad("truncated triggers", pos);
+    if (!get(limit_ratio) || !get(ntrig)) return bad("truncated triggers", pos);
+    if (!std::isfinite(limit_ratio) || !(limit_ratio < 1)) return bad("bad limit ratio", pos - 12);
     if ((end - pos) / 36 < ntrig) return bad("truncated triggers", pos);
     triggers.resize(3 * size_t{ntrig});
     trigger_q.resize(3 * size_t{ntrig});
@@ -427,7 +362,8 @@ Result<Correctives> Correctives::parse(std::span<const uint8_t> bytes, uint64_t 
       get(q);
       if (!std::isfinite(q)) return bad("trigger normal is not finite", pos - 8);
     }
-    out.add(channel, negative != 0, vertices, delta, plans, triggers, trigger_q, ratio);
+    out.add(channel, negative != 0, vertices, delta, plans, exponent, triggers, trigger_q,
+            limit_ratio);
   }
   if (pos != end) return bad("trailing bytes", pos);
   return out;
@@ -492,7 +428,7 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
     }
   }
   Correctives made(nv_, channels);
-  // The triangles around each vertex, for the shapes' triggers.
+  // The triangles around each vertex, for the ramps' test of an exponent.
   std::vector<uint32_t> vt_offsets(nv_ + 1, 0), vt;
   for (uint32_t v : triangles_) ++vt_offsets[v + 1];
   for (size_t v = 0; v < nv_; ++v) vt_offsets[v + 1] += vt_offsets[v];
@@ -503,6 +439,7 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
   }
   std::vector<uint32_t> tri_stamp(triangles_.size() / 3, 0), local;
   uint32_t tri_mark = 0;
+  std::vector<double> limit_ratio;
   // The ratio of triangle t in `x` (#V by 3): its signed area projected on its neutral
   // normal, over its neutral area (the guard's measure; 1 at rest, <= 0 turned over).
   auto ratio = [&](const std::vector<double>& x, uint32_t t) {
@@ -525,23 +462,16 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
     return (n0[0] * n[0] + n0[1] * n[1] + n0[2] * n[2]) / a2;
   };
   std::vector<double> in(3 * nc_), before(3 * nv_), delta, trigger_q;
-  std::vector<uint32_t> vertices, triggers, trigger_t;
-  // The guard's correction at each sample, over the shape's vertices (v_stamp).
-  std::vector<std::vector<double>> sample(K, std::vector<double>(3 * nv_, 0.0));
-  std::vector<uint32_t> v_stamp(nv_, 0);
-  uint32_t v_mark = 0;
-  std::vector<double> guarded, floor_ratio;
+  std::vector<uint32_t> vertices, triggers;
   for (uint32_t ci = 0; ci < channels.size(); ++ci) {
     const CorrectiveChannel& c = channels[ci];
     for (bool negative : {false, true}) {
       const double limit = negative ? c.negative : c.positive;
       if (limit == 0 || (negative ? limit > 0 : limit < 0)) continue;
       // The frame of the channel alone at `value`, up to the guard, in dffd_.
-      RigidMotion pose_rigid;
       auto pose = [&](double value) -> uint64_t {
         std::fill(in.begin(), in.end(), 0.0);
-        RigidMotion& m = pose_rigid;
-        m = {};
+        RigidMotion m;
         using In = CorrectiveChannel::Input;
         switch (c.input) {
           case In::kPoint:
@@ -573,30 +503,19 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
       if (moved == 0) continue;
       before = dffd_;
       if (guard_.apply(dffd_.data(), 3, moved, hold()) == 0) continue;
-      guarded = dffd_;
-      // The guard's correction at the limit (sample K - 1), and the vertices it moved.
-      if (++v_mark == 0) {
-        std::fill(v_stamp.begin(), v_stamp.end(), 0);
-        v_mark = 1;
-      }
       vertices.clear();
-      auto take = [&](size_t k) {
-        for (uint32_t v : guard_.changed()) {
-          double d[3];
-          for (size_t a = 0; a < 3; ++a) d[a] = dffd_[3 * v + a] - before[3 * v + a];
-          if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
-          if (v_stamp[v] != v_mark) {
-            v_stamp[v] = v_mark;
-            vertices.push_back(v);
-            for (size_t j = 0; j < K; ++j)
-              for (size_t a = 0; a < 3; ++a) sample[j][3 * v + a] = 0;
-          }
-          for (size_t a = 0; a < 3; ++a) sample[k][3 * v + a] = d[a];
-        }
-      };
-      take(K - 1);
+      delta.clear();
+      uint64_t plans = 0;
+      for (uint32_t v : guard_.changed()) {
+        double d[3];
+        for (size_t k = 0; k < 3; ++k) d[k] = dffd_[3 * v + k] - before[3 * v + k];
+        if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+        vertices.push_back(v);
+        delta.insert(delta.end(), d, d + 3);
+        if (fast_plan_[v] >= 0) plans |= bit(fast_plan_[v]);
+      }
       if (vertices.empty()) continue;
-      // Its triggers: the triangles around it the DFFD squeezed at the limit.
+      // The triangles around the shape, and their ratios where the guard left them.
       if (++tri_mark == 0) {
         std::fill(tri_stamp.begin(), tri_stamp.end(), 0);
         tri_mark = 1;
@@ -605,16 +524,16 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
       for (uint32_t v : vertices)
         for (uint32_t e = vt_offsets[v]; e < vt_offsets[v + 1]; ++e)
           if (tri_stamp[vt[e]] != tri_mark) tri_stamp[vt[e]] = tri_mark, local.push_back(vt[e]);
+      limit_ratio.resize(local.size());
+      for (size_t i = 0; i < local.size(); ++i) limit_ratio[i] = ratio(dffd_, local[i]);
+      // Its triggers: the triangles around it the DFFD squeezed at the limit.
       triggers.clear();
       trigger_q.clear();
-      trigger_t.clear();
-      double r[K];
-      r[K - 1] = 1;
+      double r1 = 1;
       for (uint32_t t : local) {
-        const double rt = ratio(before, t);
-        if (!(rt < FoldGuard::kSqueeze)) continue;
-        r[K - 1] = std::min(r[K - 1], rt);
-        trigger_t.push_back(t);
+        const double r = ratio(before, t);
+        if (!(r < FoldGuard::kSqueeze)) continue;
+        r1 = std::min(r1, r);
         const uint32_t* cv = &triangles_[3 * size_t{t}];
         triggers.insert(triggers.end(), cv, cv + 3);
         double n0[3];
@@ -631,95 +550,34 @@ void DeformerImpl::build_correctives(const face::FaceModel& f) {
         for (double q : n0) trigger_q.push_back(a2 > 0 ? q / a2 : 0.0);
       }
       if (triggers.empty()) continue;  // nothing of the DFFD's own to mend
-      // The samples before the limit: the triggers' ratio there, and the guard's correction.
-      for (size_t k = 0; k + 1 < K; ++k) {
-        const uint64_t m = pose(Correctives::kSamples[k] * limit);
-        r[k] = 1;
-        for (uint32_t t : trigger_t) r[k] = std::min(r[k], ratio(dffd_, t));
-        if (m == 0) continue;
-        before = dffd_;
-        if (guard_.apply(dffd_.data(), 3, m, hold()) != 0) take(k);
-      }
-      // The ramp's ratio made non-increasing (the gate inverts it).
-      for (size_t k = 1; k < K; ++k) r[k] = std::min(r[k], r[k - 1]);
-      uint64_t plans = 0;
-      for (uint32_t v : vertices)
-        if (fast_plan_[v] >= 0) plans |= bit(fast_plan_[v]);
-      // The triangles around the shape's vertices, and their ratios where the guard left
-      // them at the limit.
-      if (++tri_mark == 0) {
-        std::fill(tri_stamp.begin(), tri_stamp.end(), 0);
-        tri_mark = 1;
-      }
-      local.clear();
-      for (uint32_t v : vertices)
-        for (uint32_t e = vt_offsets[v]; e < vt_offsets[v + 1]; ++e)
-          if (tri_stamp[vt[e]] != tri_mark) tri_stamp[vt[e]] = tri_mark, local.push_back(vt[e]);
-      floor_ratio.resize(local.size());
-      for (size_t i = 0; i < local.size(); ++i)
-        floor_ratio[i] = std::min(FoldGuard::kSqueeze, ratio(guarded, local[i]));
-      // The candidate curves (correctives.h), each as its samples D_k and its gate's
-      // ratios, in order of preference: the limit's shape scaled by t^2, t^1.5, t with the
-      // gate linear in the ratio; then the guard's own samples, alone or filled where the
-      // fold has not begun, with the ramp's sampled ratios as the gate.
-      const double r1 = r[K - 1];
-      double linear_r[K];
-      for (size_t k = 0; k < K; ++k) linear_r[k] = 1 - Correctives::kSamples[k] * (1 - r1);
-      auto candidate = [&](int kind) {
-        delta.assign(3 * K * vertices.size(), 0.0);
-        for (size_t i = 0; i < vertices.size(); ++i) {
-          const uint32_t v = vertices[i];
-          const double* lim = &sample[K - 1][3 * v];
-          for (size_t k = K; k-- > 0;) {
-            double* out = &delta[3 * (K * i + k)];
-            const double t = Correctives::kSamples[k];
-            if (kind < 3) {
-              const double p = kind == 0 ? 2.0 : kind == 1 ? 1.5 : 1.0;
-              for (size_t a = 0; a < 3; ++a) out[a] = std::pow(t, p) * lim[a];
-              continue;
-            }
-            const double* own = &sample[k][3 * v];
-            bool begun = true;
-            double share = 1;
-            if (kind == 4 && k + 1 < K) {
-              const double* next = out + 3;
-              share = std::pow(t / Correctives::kSamples[k + 1], 2);
-              const double n2 = next[0] * next[0] + next[1] * next[1] + next[2] * next[2];
-              const double o2 = own[0] * own[0] + own[1] * own[1] + own[2] * own[2];
-              begun = o2 >= share * share * n2;
-            }
-            for (size_t a = 0; a < 3; ++a) out[a] = begun ? own[a] : share * out[3 + a];
-          }
+      Correctives one(nv_, {c});
+      one.add(0, negative, vertices, delta, plans, 2, triggers, trigger_q, r1);
+      // The largest exponent whose ramp squeezes nothing there.
+      static constexpr float kExponents[] = {2.0f, 1.5f, 1.0f};
+      static constexpr double kSamples[] = {0.2, 0.35, 0.5, 0.65, 0.8, 0.9};
+      bool ok[std::size(kExponents)];
+      std::fill(std::begin(ok), std::end(ok), true);
+      for (double t : kSamples) {
+        pose(t * limit);
+        const double g = one.gate(0, t, one.trigger_ratio(0, dffd_.data(), 3));
+        for (size_t p = 0; p < std::size(kExponents); ++p) {
+          if (!ok[p]) continue;
+          const double w = std::pow(g, double(kExponents[p]));
+          for (size_t i = 0; i < vertices.size(); ++i)
+            for (size_t k = 0; k < 3; ++k) dffd_[3 * vertices[i] + k] += w * delta[3 * i + k];
+          for (size_t i = 0; i < local.size() && ok[p]; ++i)
+            ok[p] = ratio(dffd_, local[i]) >= std::min(FoldGuard::kSqueeze, limit_ratio[i]);
+          for (size_t i = 0; i < vertices.size(); ++i)
+            for (size_t k = 0; k < 3; ++k) dffd_[3 * vertices[i] + k] -= w * delta[3 * i + k];
         }
-        return kind < 3 ? linear_r : r;
-      };
-      // A candidate's margin: over the ramp of the input alone, with the shape applied as
-      // a frame applies it, the smallest ratio of a triangle around the shape less the
-      // smaller of the guard's trigger and what the guard leaves it at the limit (>= 0:
-      // nothing there squeezed, the frame's guard has nothing to switch on for).
-      static constexpr double kRamp[] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95};
-      int best = -1;
-      double best_margin = -std::numeric_limits<double>::infinity();
-      for (int kind = 0; kind < 5; ++kind) {
-        const double* cr = candidate(kind);
-        Correctives one(nv_, {c});
-        one.add(0, negative, vertices, delta, plans, triggers, trigger_q,
-                std::span<const double>(cr, K));
-        if (one.empty()) continue;
-        double margin = std::numeric_limits<double>::infinity();
-        for (double t : kRamp) {
-          pose(t * limit);
-          if (one.weigh(in, pose_rigid)) one.apply(dffd_.data(), 3, hold());
-          for (size_t i = 0; i < local.size(); ++i)
-            margin = std::min(margin, ratio(dffd_, local[i]) - floor_ratio[i]);
-        }
-        if (margin > best_margin) best = kind, best_margin = margin;
-        if (margin >= 0) break;  // the first that squeezes nothing
       }
-      if (best < 0) continue;
-      const double* cr = candidate(best);
-      made.add(ci, negative, vertices, delta, plans, triggers, trigger_q,
-               std::span<const double>(cr, K));
+      float exponent = kExponents[std::size(kExponents) - 1];
+      for (size_t p = 0; p < std::size(kExponents); ++p)
+        if (ok[p]) {
+          exponent = kExponents[p];
+          break;
+        }
+      made.add(ci, negative, vertices, delta, plans, exponent, triggers, trigger_q, r1);
     }
   }
   // Back to the neutral face for the frames.

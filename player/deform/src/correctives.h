@@ -11,43 +11,31 @@
 // with the motion cannot come from one frame; it comes from knowing at load where the
 // input ends.
 //
-// A shape is sampled along its input's own ramp, at t_k = 1/8, 2/8, ... 1 of the limit
-// (the guard's correction along a ramp is not s(t) D_limit: where the DFFD folds
-// mid-ramp, a multiple of the limit's shape comes too late or in the wrong place, and
-// the frame's guard jumps in). Between samples, and from 0 to the first, C(t) is linear
-// in t. At load five candidate curves are tried, in this order: the limit's shape D
-// scaled by t^2, t^1.5, t (the gate's ramp ratio linear: r_k = 1 - t_k (1 - r_limit));
-// the guard's own correction of the channel alone at each sample; the same where a
-// sample moves a vertex at least (t_k / t_k+1)^2 of the next sample's, else that share of
-// the next one (the fold has not begun there). The first whose ramp, applied as a frame
-// applies it, squeezes no triangle around the shape below the guard's trigger (or below
-// what the guard leaves at the limit) at t = 0.1 ... 0.95 is taken; if none, the one
-// whose worst triangle there is least squeezed.
-// The rule, per frame: for each shape (a channel c and a direction, its limit L), with
+// The rule, per frame: for each shape D (a channel c and a direction, its limit L), with
 // the channel's input x (same sign as L), t = min(x / L, 1), and its gate g: the triangles
-// the DFFD squeezed at the limit (its triggers) have their smallest ratio r_k at each
-// sample before the correction (1 at rest; see fold_guard.h; made non-increasing in t),
-// and r in this frame before the correction: g = min(t, the t at which the ramp's ratio
-// (piecewise linear through (0, 1), (t_k, r_k)) comes down to r) -- how far the shape's
-// own fold has gone, whatever the inputs that make it;
+// the DFFD squeezed below the guard's trigger at the limit (its triggers), their smallest
+// ratio r1 there and r in this frame before the correction (1 at rest; see fold_guard.h),
+//     g = min(t, clamp((1 - r) / (1 - r1), 0, 1)),
 //     share = t^2 / sum of t'^2 over the shapes acting on any of its region plans,
-//     w = share f(share |C(g)|max),  acc(v) = sum_D w C_v(g),
-//     peak(v) = max_D w |C_v|(g)  (|C_v| interpolated between the samples' lengths),
+//     w = share g^p,  acc(v) = sum_D w D(v),  peak(v) = max_D w |D(v)|,
 //     v += min(1, peak(v) / |acc(v)|) acc(v),
-// held vertices (the feature points the frame's FAPs move) left out; f fades a shape out
-// below 1/1000 of its largest displacement at the limit (0 at 1/1000, 1 from 2/1000, linear
-// between: no switch, and most of a real stream's shapes act far below it). A single input
-// on its own reaches exactly the guard's result at each sample (at the limit, t = 1). The
-// cap: where several inputs' shapes meet, their sum is no longer than the largest of them
-// (each was made alone; summed they over-correct: anger's inner brows tore). What the sum
-// does not mend, the frame's guard still does after it.
+// held vertices (the feature points the frame's FAPs move) left out. A single input on its
+// own reaches exactly the guard's result at the limit (t = 1). The exponent p is the
+// shape's, chosen at load: the largest of 2, 1.5, 1 for which the ramp of the input alone
+// squeezes no triangle around the shape below the guard's trigger (FoldGuard::kSqueeze) at
+// t = 0.2 ... 0.9 (or below what the guard leaves it at the limit). p = 2: the steps grow
+// linearly from 0, the largest about twice the mean (within the 3x of the check), and at
+// moderate values (an expression's FAPs) the correction is a quarter of its size or less,
+// where nothing folds yet; where the DFFD folds early in the ramp, a smaller p mends it
+// there (p = 1: a linear motion, even steps). The cap: where several inputs' shapes meet, their sum
+// is no longer than the largest of them (each was made alone; summed they over-correct: anger's
+// inner brows tore). What the sum does not mend, the frame's guard still does after it.
 //
 // Each shape holds only the vertices the guard moved. apply() allocates nothing.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <iterator>
 #include <span>
 #include <vector>
 
@@ -62,20 +50,18 @@ class Correctives {
   // An empty set of shapes for `channels` over `vertex_count` vertices.
   Correctives(size_t vertex_count, std::vector<CorrectiveChannel> channels);
 
-  // The samples' fractions of the limit t_k (increasing, the last 1).
-  static constexpr double kSamples[] = {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0};
-  static constexpr size_t kSampleCount = std::size(kSamples);
   // Adds the shape of `channel` at its positive (negative = false) or negative limit:
-  // displacements `delta` (kSampleCount x 3 per vertex: vertex i's at sample k at
-  // 3 (kSampleCount i + k)) of the vertices `vertices`, whose region plans are `plans`
-  // (bit i: plan i). `triggers`: 3 vertices per triangle, the triangles the DFFD squeezed
-  // at the limit, `trigger_q` 3 per triangle its neutral normal over its squared length,
-  // `ratio` (kSampleCount) their smallest ratio at each sample.
+  // displacements `delta` (3 per vertex) of the vertices `vertices`, whose region plans are
+  // `plans` (bit i: plan i).
+  // `exponent`: the shape's weight is g^exponent (above). `triggers`: 3 vertices per
+  // triangle, the triangles the DFFD squeezed at the limit, `trigger_q` 3 per triangle its
+  // neutral normal over its squared length, `limit_ratio` their smallest ratio there.
   void add(uint32_t channel, bool negative, std::span<const uint32_t> vertices,
-           std::span<const double> delta, uint64_t plans, std::span<const uint32_t> triggers,
-           std::span<const double> trigger_q, std::span<const double> ratio);
+           std::span<const double> delta, uint64_t plans, float exponent,
+           std::span<const uint32_t> triggers, std::span<const double> trigger_q,
+           double limit_ratio);
   // The smallest ratio of shape i's trigger triangles in `x` (stride apart), and its
-  // gate g (above) for an input at t whose triggers' ratio is `ratio`.
+  // gate g (above) for an input at t.
   template <class T>
   double trigger_ratio(size_t i, const T* x, size_t stride) const;
   double gate(size_t i, double t, double ratio) const;
@@ -101,8 +87,8 @@ class Correctives {
   // Adds the correction weigh() set to `x` (#V positions, `stride` apart, the first three
   // x y z). `held`: #V or null, vertices left alone. Returns how many vertices it moved;
   // changed() lists them, plans() their plans.
-  // The float one is the frame loop's (the fast path: sums in float); the double one is
-  // the scalar reference (sums in double, each step written out).
+  // The float one is the frame loop's (the fast path: each entry's length stored at load,
+  // sums in float); the double one is the scalar reference (lengths and sums in double).
   size_t apply(float* x, size_t stride, const uint8_t* held) { return run_fast(x, stride, held); }
   size_t apply(double* x, size_t stride, const uint8_t* held) { return run(x, stride, held); }
   std::span<const uint32_t> changed() const { return {touched_.data(), changed_count_}; }
@@ -119,32 +105,26 @@ class Correctives {
   template <class T>
   size_t run(T* x, size_t stride, const uint8_t* held);
   size_t run_fast(float* x, size_t stride, const uint8_t* held);
+  // This frame's weight of shape i (gate, share, exponent), 0 when it does not act.
+  template <class T>
+  double shape_weight(size_t i, const T* x, size_t stride) const;
   void size_scratch();
 
   struct Shape {
     uint32_t channel = 0;
     bool negative = false;
-    uint32_t begin = 0, end = 0;  // entries in vertex_ (kSampleCount each in delta_, length_)
+    uint32_t begin = 0, end = 0;  // entries in vertex_ / delta_
     uint64_t plans = 0;
+    float exponent = 2;
     uint32_t trig_begin = 0, trig_end = 0;  // triangles in trig_v_ / trig_q_
-    double ratio[kSampleCount] = {};        // the triggers' smallest ratio at each sample
-    float largest[kSampleCount] = {};       // the largest |D_k(v)| at each sample
+    double limit_ratio = 0;
   };
-  // This frame's weight of shape i and where its input is on the samples: C(g) is
-  // (1 - f) D_k-1 + f D_k (D_-1 = 0); w = 0 when the shape does not act.
-  struct Weight {
-    double w = 0;
-    size_t k = 0;
-    double f = 0;
-  };
-  template <class T>
-  Weight shape_weight(size_t i, const T* x, size_t stride) const;
   size_t nv_ = 0;
   std::vector<CorrectiveChannel> channels_;
   std::vector<Shape> shapes_;
   std::vector<uint32_t> vertex_;
-  std::vector<float> delta_;      // per entry, kSampleCount x 3
-  std::vector<float> length_;     // per entry, kSampleCount: |D_k(v)|
+  std::vector<float> delta_;      // 3 per entry
+  std::vector<float> length_;     // per entry: |delta|, for the fast path
   std::vector<uint32_t> trig_v_;  // 3 per trigger triangle
   std::vector<double> trig_q_;    // 3 per trigger triangle
 
