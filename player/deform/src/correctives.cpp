@@ -27,6 +27,8 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // its design and its channels give change (the fold guard, the eye clearance, the DFFD or
 // this file's making of them), or a cache written before gives the old ones.
 constexpr uint64_t kComputationVersion = 3;
+// Below this weight a shape fades out (correctives.h).
+constexpr double kFade = 1e-3;
 
 template <class T>
 void put(std::vector<uint8_t>& b, const T& v) {
@@ -185,7 +187,9 @@ double Correctives::shape_weight(size_t i, const T* x, size_t stride) const {
   for (size_t j = 0; j < shapes_.size(); ++j)
     if (weight_[j] > 0 && (shapes_[j].plans & s.plans)) sum += weight_[j] * weight_[j];
   const double share = sum > 0 ? weight_[i] * weight_[i] / sum : 1.0;
-  return share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
+  const double w = share * (s.exponent == 2 ? g * g : std::pow(g, double(s.exponent)));
+  // The fade (correctives.h): 0 up to kFade, 1 from twice it, linear between.
+  return w * std::clamp(w / kFade - 1, 0.0, 1.0);
 }
 
 // The frame loop's run(): the same rule with each entry's length from load (no square

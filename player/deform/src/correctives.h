@@ -17,9 +17,12 @@
 // ratio r1 there and r in this frame before the correction (1 at rest; see fold_guard.h),
 //     g = min(t, clamp((1 - r) / (1 - r1), 0, 1)),
 //     share = t^2 / sum of t'^2 over the shapes acting on any of its region plans,
-//     w = share g^p,  acc(v) = sum_D w D(v),  peak(v) = max_D w |D(v)|,
+//     w = share g^p f(share g^p),  acc(v) = sum_D w D(v),  peak(v) = max_D w |D(v)|,
 //     v += min(1, peak(v) / |acc(v)|) acc(v),
-// held vertices (the feature points the frame's FAPs move) left out. A single input on its
+// held vertices (the feature points the frame's FAPs move) left out; f fades a shape out
+// at small weights: 0 up to 1/1000, 1 from 2/1000, linear between (no switch; of the
+// entries that act in a frame, 62% on xface/fear and a third on vreng/jag belong to shapes
+// weighing less than 1/1000, a thousandth of their motion at the limit). A single input on its
 // own reaches exactly the guard's result at the limit (t = 1). The exponent p is the
 // shape's, chosen at load: the largest of 2, 1.5, 1 for which the ramp of the input alone
 // squeezes no triangle around the shape below the guard's trigger (FoldGuard::kSqueeze) at
