@@ -29,13 +29,11 @@ struct DriverSettings {
   RoutingTable routing = standard_routing();
   // Corrective shapes (deform::CorrectiveChannel) for every FAP that moves skin through a
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
-  // `deform.correctives` is empty and the fold guard is on. On by default (docs/method.md
-  // §4): they cut fap.continuity failures (default head 87 -> 34, procedural 76 -> 41,
-  // coarse test face 74 -> 22), every other check passing as without them, at 1.1-1.25x
-  // the guarded frame on the real streams (bench_drive .../correctives against
-  // .../no_correctives; issue 15 allows 1.3x). They are weighed by the FAPs' motion alone
-  // (apply() with `extra`).
-  bool correctives = true;
+  // `deform.correctives` is empty and the fold guard is on. Off by default until they pass
+  // the whole conformance check (docs/method.md §4): they cut fap.continuity failures on
+  // the default head from 87 to 34, but cost up to 1.5x on xface/fear (issue 15 allows
+  // 1.3x). They are weighed by the FAPs' motion alone (apply() with `extra`).
+  bool correctives = false;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
   WarnFn warn;  // m4face/base/log.h
