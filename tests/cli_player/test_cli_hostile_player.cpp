@@ -335,6 +335,36 @@ TEST_F(CliHostilePlayer, OutputThatIsAnObjFacesMaterialFileIsRefused) {
   EXPECT_EQ(slurp(path("head.obj")), obj_text);
 }
 
+// A glTF face's external buffers and images are files of the face too (Assimp reads them):
+// an output naming one is refused, whether the face is the .gltf or a description naming it.
+TEST_F(CliHostilePlayer, OutputThatIsAGltfFacesBufferOrImageIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  fs::create_directories(path("maps"));
+  file("head data.bin", "the face's buffer");
+  file("maps/skin.png", "an image the face names");
+  const std::string gltf_text =
+      R"({"asset":{"version":"2.0"},"buffers":[{"uri":"head%20data.bin","byteLength":17},)"
+      R"({"uri":"data:application/octet-stream;base64,AAAA","byteLength":3}],)"
+      R"("images":[{"uri":"maps/skin.png"}]})";
+  const std::string gltf = quote(file("head.gltf", gltf_text));
+  const std::string desc = quote(file(
+      "face.json",
+      R"({"version": 1, "unit_mm": 1, "parts": [{"name": "skin", "mesh": "head.gltf"}], "feature_points": {}})"));
+  const std::string fap = quote(path("in.fap"));
+  const std::string buffer = quote(path("head data.bin"));
+  const std::string image = quote(path("maps/skin.png"));
+  for (const std::string& args : {"export " + fap + " --face " + gltf + " --frame 0 -o " + buffer,
+                                  "face --face " + gltf + " --size 64x48 --png " + image,
+                                  "muscles --face " + desc + " --png " + image}) {
+    SCOPED_TRACE(args);
+    Ran r = run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(path("head data.bin")), "the face's buffer");
+  EXPECT_EQ(slurp(path("maps/skin.png")), "an image the face names");
+}
+
 // -o - : OBJ streams to stdout; an MP4 or a folder cannot, and says so.
 TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   write_synthetic_fap(path("in.fap"), 3);

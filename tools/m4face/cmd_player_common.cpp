@@ -217,11 +217,15 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-// `mesh` and, for an OBJ, its material libraries and their images (face::obj_named_files).
+// `mesh` and the files it names: for an OBJ its material libraries and their images
+// (face::obj_named_files), for glTF its external buffers and images (gltf_named_files).
 void add_mesh_files(const std::string& mesh, std::vector<std::string>& files) {
   files.push_back(mesh);
-  if (lower_extension(mesh) != ".obj") return;
-  for (std::string& named : face::obj_named_files(mesh)) files.push_back(std::move(named));
+  const std::string ext = lower_extension(mesh);
+  std::vector<std::string> named;
+  if (ext == ".obj") named = face::obj_named_files(mesh);
+  if (ext == ".gltf" || ext == ".glb") named = face::gltf_named_files(mesh);
+  for (std::string& file : named) files.push_back(std::move(file));
 }
 
 }  // namespace

@@ -8,7 +8,8 @@ namespace m4face::cli {
 
 // `face` itself (the default head's face file when empty) and, for a description (.json),
 // every part's mesh and texture; for every OBJ mesh among them, its material libraries and
-// the images they name (face::obj_named_files): inputs for resolve_output (cli_output.h)
+// the images they name (face::obj_named_files), for every glTF mesh its external buffers
+// and images (face::gltf_named_files): inputs for resolve_output (cli_output.h)
 // besides the command's own. A description that cannot be read or parsed gives only itself
 // (loading it says why).
 std::vector<std::string> face_files(const std::string& face);

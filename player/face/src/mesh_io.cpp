@@ -1210,4 +1210,49 @@ std::vector<std::string> obj_named_files(const std::string& path, uint64_t max_b
   return files;
 }
 
+std::vector<std::string> gltf_named_files(const std::string& path, uint64_t max_bytes) {
+  std::vector<std::string> files;
+  const std::string ext = lower_extension(path);
+  auto size = regular_file_size(path, max_bytes, "mesh file");
+  if (!size.ok() || (ext != ".gltf" && ext != ".glb")) return files;
+  if (ext == ".glb") {
+    // gltf_json trusts the JSON chunk's length (the loader's check_glb runs first there).
+    unsigned char h[20];
+    std::ifstream f(path, std::ios::binary);
+    if (!f.read(reinterpret_cast<char*>(h), sizeof h)) return files;
+    const uint64_t length =
+        uint64_t{h[12]} | uint64_t{h[13]} << 8 | uint64_t{h[14]} << 16 | uint64_t{h[15]} << 24;
+    if (length > *size) return files;
+  }
+  const nlohmann::json doc = nlohmann::json::parse(gltf_json(path, ext), nullptr, false);
+  if (!doc.is_object()) return files;
+  const fs::path folder = fs::path(path).parent_path();
+  const auto hex = [](char c) {
+    return c >= '0' && c <= '9'   ? c - '0'
+           : c >= 'a' && c <= 'f' ? c - 'a' + 10
+           : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                  : -1;
+  };
+  for (const char* key : {"buffers", "images"}) {
+    if (!doc.contains(key) || !doc[key].is_array()) continue;
+    for (const nlohmann::json& entry : doc[key]) {
+      if (!entry.is_object() || !entry.contains("uri") || !entry["uri"].is_string()) continue;
+      const std::string uri = entry["uri"].get<std::string>();
+      if (uri.empty() || uri.starts_with("data:")) continue;
+      // A relative URI reference (glTF 2.0 §3.4): percent-escapes decoded.
+      std::string name;
+      for (size_t i = 0; i < uri.size(); ++i) {
+        if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
+          name += static_cast<char>(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
+          i += 2;
+        } else {
+          name += uri[i];
+        }
+      }
+      files.push_back((folder / name).string());
+    }
+  }
+  return files;
+}
+
 }  // namespace m4face::face

@@ -78,6 +78,14 @@ Result<Texture> read_png_file(const std::string& path,
 std::vector<std::string> obj_named_files(const std::string& path,
                                          uint64_t max_bytes = MeshReadOptions{}.max_file_bytes);
 
+// The files a glTF mesh (.gltf, or a .glb) names besides itself: the "uri" of each buffer
+// and image that is not a data: URI, percent-escapes decoded, relative to its folder.
+// Listed whether they exist or not; nothing when `path` is not a regular file of at most
+// max_bytes or its JSON does not parse. For the same refusal as obj_named_files (Assimp
+// reads these files when it loads the mesh).
+std::vector<std::string> gltf_named_files(const std::string& path,
+                                          uint64_t max_bytes = MeshReadOptions{}.max_file_bytes);
+
 // Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
 // vertices otherwise); warns once when an edge is used twice in the same direction
