@@ -30,9 +30,11 @@ struct DriverSettings {
   // Corrective shapes (deform::CorrectiveChannel) for every FAP that moves skin through a
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
   // `deform.correctives` is empty and the fold guard is on. Off by default until they pass
-  // the whole conformance check (docs/method.md §4): they cut fap.continuity failures on
-  // the default head from 87 to 34, but cost up to 1.5x on xface/fear (issue 15 allows
-  // 1.3x). They are weighed by the FAPs' motion alone (apply() with `extra`).
+  // the whole conformance check and the exporter's glTF rig carries them (docs/method.md
+  // §4): they cut fap.continuity failures on the default head from 87 to 34 and cost
+  // 1.07-1.24x on the xface and VREng streams (bench_drive), but with them on the rig's
+  // per-FAP targets miss them (Gltf, GltfRig tests). Weighed by the FAPs' motion alone
+  // (apply() with `extra`).
   bool correctives = false;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
