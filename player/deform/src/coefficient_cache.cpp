@@ -15,8 +15,10 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'D', 'F', 'F', 'D', '1'};
 // The coefficient computation's version, part of every cache key: bump it whenever the
 // coefficients a face and design give change (a cache written before holds the old ones
 // under the same key otherwise). 2: the regions' Sibson rows in the order of the sites
-// (3cda999); before it, CGAL's neighbour order, whose sums differ in the last bits.
-constexpr uint64_t kComputationVersion = 2;
+// (3cda999); before it, CGAL's neighbour order, whose sums differ in the last bits. 3: the
+// Sibson volumes summed in an order of the geometry's own (sibson_cgal.cpp), the same bits
+// in every run.
+constexpr uint64_t kComputationVersion = 3;
 
 class Writer {
  public:

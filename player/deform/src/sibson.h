@@ -31,7 +31,8 @@ struct SparseRows {
 // `queries` #Q by 3, in model units. Coincident sites share their coordinate equally.
 // Errors (kInvalid): fewer than 4 sites or all sites coplanar; a query outside the
 // convex hull of the sites (the caller encloses its queries in a box of sites) or not
-// finite. Deterministic: the same input gives the same output.
+// finite. Deterministic: the same sites (in any order) and queries give the same weights bit
+// for bit, in every run and on every thread.
 Status sibson_coordinates(std::span<const double> sites, std::span<const double> queries,
                           SparseRows& out);
 
