@@ -1,6 +1,7 @@
 // Sibson coordinates (CGAL) and the per-region weighted DFFD coefficients.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -80,8 +81,50 @@ TEST(Sibson, RowsAreInSiteOrderAndTheSameOnEveryThread) {
     EXPECT_EQ(b[k].offsets, a.offsets);
     EXPECT_EQ(b[k].indices, a.indices);
     ASSERT_EQ(b[k].weights.size(), a.weights.size());
-    for (size_t e = 0; e < a.weights.size(); ++e) ASSERT_NEAR(b[k].weights[e], a.weights[e], 1e-15);
+    EXPECT_EQ(b[k].weights, a.weights);  // bit for bit
   }
+}
+
+// The weights depend on the sites' positions alone: the same sites given in another order
+// (so CGAL inserts them in another order and keeps its cells elsewhere in memory) give the
+// same weight for each site, bit for bit. CGAL's own routine summed each neighbour's
+// volume in the order of its cells' addresses and failed this in the last bits.
+TEST(Sibson, WeightsAreTheSameBitForBitWhateverTheSitesOrder) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> sites;
+  for (int c = 0; c < 8; ++c) {
+    sites.insert(sites.end(), {c & 1 ? 1.0 : -1.0, c & 2 ? 1.0 : -1.0, c & 4 ? 1.0 : -1.0});
+  }
+  for (int i = 0; i < 3 * 60; ++i) sites.push_back(u(rng));
+  std::vector<double> queries;
+  for (int i = 0; i < 3 * 300; ++i) queries.push_back(0.99 * u(rng));
+  const size_t ns = sites.size() / 3;
+  std::vector<uint32_t> order(ns);
+  for (size_t s = 0; s < ns; ++s) order[s] = static_cast<uint32_t>(s);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<double> shuffled(sites.size());
+  for (size_t s = 0; s < ns; ++s)
+    for (int k = 0; k < 3; ++k) shuffled[3 * s + k] = sites[3 * order[s] + k];
+  SparseRows a, b;
+  ASSERT_TRUE(sibson_coordinates(sites, queries, a).ok());
+  ASSERT_TRUE(sibson_coordinates(shuffled, queries, b).ok());
+  ASSERT_EQ(a.offsets, b.offsets);
+  size_t differ = 0;
+  for (size_t q = 0; q < a.rows(); ++q) {
+    std::vector<std::pair<uint32_t, double>> ra, rb;
+    for (uint32_t e = a.offsets[q]; e < a.offsets[q + 1]; ++e)
+      ra.emplace_back(a.indices[e], a.weights[e]);
+    for (uint32_t e = b.offsets[q]; e < b.offsets[q + 1]; ++e)
+      rb.emplace_back(order[b.indices[e]], b.weights[e]);
+    std::sort(rb.begin(), rb.end());
+    ASSERT_EQ(ra.size(), rb.size()) << "query " << q;
+    for (size_t k = 0; k < ra.size(); ++k) {
+      ASSERT_EQ(ra[k].first, rb[k].first) << "query " << q;
+      if (ra[k].second != rb[k].second) ++differ;
+    }
+  }
+  EXPECT_EQ(differ, 0u) << "weights that differ in some bit, of " << a.weights.size();
 }
 
 TEST(Sibson, QueryOnASiteHasOneNeighbour) {
