@@ -365,6 +365,58 @@ TEST_F(CliHostilePlayer, OutputThatIsAGltfFacesBufferOrImageIsRefused) {
   EXPECT_EQ(slurp(path("maps/skin.png")), "an image the face names");
 }
 
+// The same for a face Assimp reads (here COLLADA): the images its materials name are files
+// of the face, whatever their kind (a diffuse map the loader reads, a normal map it does not).
+TEST_F(CliHostilePlayer, OutputThatIsAColladaFacesImageIsRefused) {
+  write_synthetic_fap(path("in.fap"), 3);
+  fs::create_directories(path("maps"));
+  file("maps/skin.png", "the diffuse map");
+  file("maps/bump.png", "the normal map");
+  const std::string image = [](const std::string& id, const std::string& file) {
+    return "<image id=\"" + id + "\"><init_from>" + file + "</init_from></image>";
+  }("skin", "maps/skin.png");
+  const std::string dae = quote(file(
+      "head.dae",
+      R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <library_images>)" +
+          image + R"(<image id="bump"><init_from>maps/bump.png</init_from></image></library_images>
+ <library_effects><effect id="fx"><profile_COMMON>
+  <newparam sid="s-surf"><surface type="2D"><init_from>skin</init_from></surface></newparam>
+  <newparam sid="s-samp"><sampler2D><source>s-surf</source></sampler2D></newparam>
+  <newparam sid="b-surf"><surface type="2D"><init_from>bump</init_from></surface></newparam>
+  <newparam sid="b-samp"><sampler2D><source>b-surf</source></sampler2D></newparam>
+  <technique sid="common"><phong><diffuse><texture texture="s-samp" texcoord="uv"/></diffuse>
+  </phong><extra><technique profile="FCOLLADA"><bump><texture texture="b-samp" texcoord="uv"/></bump>
+  </technique></extra></technique></profile_COMMON></effect></library_effects>
+ <library_materials><material id="mat"><instance_effect url="#fx"/></material></library_materials>
+ <library_geometries><geometry id="g"><mesh>
+  <source id="p"><float_array id="pa" count="9">0 0 0 1 0 0 0 1 0</float_array>
+   <technique_common><accessor source="#pa" count="3" stride="3"><param name="X" type="float"/>
+   <param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+  <triangles material="m" count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g">
+  <bind_material><technique_common><instance_material symbol="m" target="#mat"/></technique_common>
+  </bind_material></instance_geometry></node></visual_scene></library_visual_scenes>
+ <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)"));
+  const std::string fap = quote(path("in.fap"));
+  for (const char* name : {"maps/skin.png", "maps/bump.png"}) {
+    for (const std::string& args : {"export " + fap + " --face " + dae + " --frame 0 -o ",
+                                    "face --face " + dae + " --size 64x48 --png "}) {
+      SCOPED_TRACE(args + name);
+      Ran r = run(args + quote(path(name)));
+      EXPECT_EQ(r.code, 2) << r.err;
+      EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+    }
+  }
+  EXPECT_EQ(slurp(path("maps/skin.png")), "the diffuse map");
+  EXPECT_EQ(slurp(path("maps/bump.png")), "the normal map");
+}
+
 // -o - : OBJ streams to stdout; an MP4 or a folder cannot, and says so.
 TEST_F(CliHostilePlayer, DashOutputIsStdoutOrARefusal) {
   write_synthetic_fap(path("in.fap"), 3);

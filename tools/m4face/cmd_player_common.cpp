@@ -218,13 +218,17 @@ std::string lower_extension(const std::string& path) {
 }
 
 // `mesh` and the files it names: for an OBJ its material libraries and their images
-// (face::obj_named_files), for glTF its external buffers and images (gltf_named_files).
+// (face::obj_named_files), for glTF its external buffers and images (gltf_named_files), for
+// what Assimp reads (COLLADA, FBX, ...) the images its materials name (assimp_named_files).
 void add_mesh_files(const std::string& mesh, std::vector<std::string>& files) {
   files.push_back(mesh);
   const std::string ext = lower_extension(mesh);
   std::vector<std::string> named;
   if (ext == ".obj") named = face::obj_named_files(mesh);
-  if (ext == ".gltf" || ext == ".glb") named = face::gltf_named_files(mesh);
+  if (ext == ".gltf" || ext == ".glb")
+    named = face::gltf_named_files(mesh);
+  else if (ext != ".obj")
+    named = face::assimp_named_files(mesh);  // nothing for the OpenMesh formats
   for (std::string& file : named) files.push_back(std::move(file));
 }
 

@@ -1030,6 +1030,30 @@ Status check_off(const std::string& path, const MeshReadOptions& options) {
   return {};
 }
 
+// Text formats read by Assimp start as their format says, so that Assimp never picks
+// another importer by content (see check_glb).
+Status check_text_start(const std::string& path, const std::string& ext) {
+  if (ext == ".gltf" || ext == ".dae") {
+    std::ifstream f(path, std::ios::binary);
+    char c = 0;
+    while (f.get(c) && (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\xef' ||
+                        c == '\xbb' || c == '\xbf')) {
+    }
+    const char want = ext == ".gltf" ? '{' : '<';
+    if (!f || c != want)
+      return make_error(ErrorKind::kSyntax,
+                        std::string(ext == ".gltf" ? "not a glTF file: expected a JSON object ('{')"
+                                                   : "not a COLLADA file: expected XML ('<')"),
+                        Location{path, 1, 1, -1, {}});
+  }
+  return {};
+}
+
+bool read_by_assimp(const std::string& ext) {
+  return ext == ".gltf" || ext == ".glb" || ext == ".dae" || ext == ".zae" || ext == ".fbx" ||
+         ext == ".3ds" || ext == ".x3d" || ext == ".blend";
+}
+
 }  // namespace
 
 Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
@@ -1045,21 +1069,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
     if (Status s = check_glb(path, file_size); !s.ok()) return s.error();
   if (ext == ".obj")
     if (Status s = check_obj(path, options); !s.ok()) return s.error();
-  // Text formats read by Assimp start as their format says, so that Assimp never picks
-  // another importer by content (see check_glb).
-  if (ext == ".gltf" || ext == ".dae") {
-    std::ifstream f(path, std::ios::binary);
-    char c = 0;
-    while (f.get(c) && (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\xef' ||
-                        c == '\xbb' || c == '\xbf')) {
-    }
-    const char want = ext == ".gltf" ? '{' : '<';
-    if (!f || c != want)
-      return make_error(ErrorKind::kSyntax,
-                        std::string(ext == ".gltf" ? "not a glTF file: expected a JSON object ('{')"
-                                                   : "not a COLLADA file: expected XML ('<')"),
-                        Location{path, 1, 1, -1, {}});
-  }
+  if (Status s = check_text_start(path, ext); !s.ok()) return s.error();
   if (ext == ".ply") {
     if (Status s = check_ply(path); !s.ok()) return s.error();
     if (Status s = check_ply_body(path); !s.ok()) return s.error();
@@ -1072,8 +1082,7 @@ Result<std::vector<MeshData>> read_mesh_file(const std::string& path,
   try {
     if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
       meshes = read_with_openmesh(path, options);
-    } else if (ext == ".gltf" || ext == ".glb" || ext == ".dae" || ext == ".zae" || ext == ".fbx" ||
-               ext == ".3ds" || ext == ".x3d" || ext == ".blend") {
+    } else if (read_by_assimp(ext)) {
       meshes = read_with_assimp(path, options);
     } else {
       return file_error(
@@ -1250,6 +1259,39 @@ std::vector<std::string> gltf_named_files(const std::string& path, uint64_t max_
         }
       }
       files.push_back((folder / name).string());
+    }
+  }
+  return files;
+}
+
+std::vector<std::string> assimp_named_files(const std::string& path, uint64_t max_bytes) {
+  std::vector<std::string> files;
+  const std::string ext = lower_extension(path);
+  if (!read_by_assimp(ext) || ext == ".gltf" || ext == ".glb" ||
+      !regular_file_size(path, max_bytes, "mesh file").ok() || !check_text_start(path, ext).ok())
+    return files;
+  Assimp::Importer importer;
+  const aiScene* scene = nullptr;
+  try {
+    scene = importer.ReadFile(path, 0);  // no post-processing: only the materials
+  } catch (const std::exception&) {
+    return files;
+  }
+  if (!scene) return files;
+  const fs::path folder = fs::path(path).parent_path();
+  std::set<std::string> seen;
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+    const aiMaterial& mat = *scene->mMaterials[m];
+    for (int type = aiTextureType_NONE + 1; type <= aiTextureType_UNKNOWN; ++type) {
+      const auto kind = static_cast<aiTextureType>(type);
+      for (unsigned k = 0; k < mat.GetTextureCount(kind); ++k) {
+        aiString name;
+        if (mat.GetTexture(kind, k, &name) != AI_SUCCESS || name.length == 0) continue;
+        if (name.data[0] == '*' || scene->GetEmbeddedTexture(name.C_Str())) continue;
+        // As material_texture resolves it when the face loads.
+        const std::string file = (folder / name.C_Str()).string();
+        if (seen.insert(file).second) files.push_back(file);
+      }
     }
   }
   return files;

@@ -86,6 +86,14 @@ std::vector<std::string> obj_named_files(const std::string& path,
 std::vector<std::string> gltf_named_files(const std::string& path,
                                           uint64_t max_bytes = MeshReadOptions{}.max_file_bytes);
 
+// The image files a mesh that Assimp reads (COLLADA, FBX, 3DS, ...; not glTF, OBJ or the
+// OpenMesh formats) names in its materials, of every texture kind, relative to its folder
+// as the loader resolves them; embedded textures are not files. Nothing when `path` is not
+// a regular file of at most max_bytes or Assimp cannot read it. For the same refusal as
+// obj_named_files.
+std::vector<std::string> assimp_named_files(const std::string& path,
+                                            uint64_t max_bytes = MeshReadOptions{}.max_file_bytes);
+
 // Checks that every index is < vertex_count (kOutOfRange otherwise) and every edge of the
 // triangles is used by at most two triangles (kInvalid naming `what` and the edge's
 // vertices otherwise); warns once when an edge is used twice in the same direction
