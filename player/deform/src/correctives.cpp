@@ -100,6 +100,7 @@ void Correctives::add(uint32_t channel, bool negative, std::span<const uint32_t>
   s.plans = plans;
   if (s.end > s.begin) shapes_.push_back(s);
   weight_.assign(shapes_.size(), 0.0);
+  applied_.assign(shapes_.size(), 0.0);
 }
 
 double Correctives::input(const CorrectiveChannel& c, std::span<const double> d,
@@ -131,6 +132,7 @@ double corrective_input(const CorrectiveChannel& c, std::span<const double> d,
 
 bool Correctives::weigh(std::span<const double> displacements, const RigidMotion& rigid) {
   bool any = false;
+  std::fill(applied_.begin(), applied_.end(), 0.0);  // set by run() if the frame gets there
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
     const CorrectiveChannel& c = channels_[s.channel];
@@ -154,6 +156,7 @@ size_t Correctives::run(T* x, size_t stride, const uint8_t* held) {
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
     const double w = shape_weight(i, x, stride);
+    applied_[i] = w > 0 ? w : 0.0;
     if (!(w > 0)) continue;
     plans_ |= s.plans;
     for (uint32_t e = s.begin; e < s.end; ++e) {
@@ -220,6 +223,7 @@ size_t Correctives::run_fast(float* x, size_t stride, const uint8_t* held) {
   for (size_t i = 0; i < shapes_.size(); ++i) {
     const Shape& s = shapes_[i];
     const float w = static_cast<float>(shape_weight(i, x, stride));
+    applied_[i] = w > 0 ? w : 0.0f;
     if (!(w > 0)) continue;
     plans_ |= s.plans;
     const uint32_t* const vs = vertex_.data();

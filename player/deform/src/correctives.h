@@ -79,6 +79,17 @@ class Correctives {
     return false;
   }
   const std::vector<CorrectiveChannel>& channels() const { return channels_; }
+  // Shape i (Deformer::corrective_shape), and each shape's weight w in the last apply()
+  // (0 for a shape that did not act, and for all after a weigh() that found none): what
+  // the frame added, w times the shape, before the cap where shapes meet. The glTF rig
+  // animates its corrective targets with these, so the player and the rig weigh alike.
+  CorrectiveShape shape(size_t i) const {
+    const Shape& s = shapes_[i];
+    return {
+        s.channel, s.negative, std::span<const uint32_t>(vertex_).subspan(s.begin, s.end - s.begin),
+        std::span<const float>(delta_).subspan(3 * size_t{s.begin}, 3 * size_t{s.end - s.begin})};
+  }
+  std::span<const double> weights() const { return applied_; }
 
   // The input's value of `channel` in a frame.
   static double input(const CorrectiveChannel& channel, std::span<const double> displacements,
@@ -135,7 +146,8 @@ class Correctives {
   std::vector<uint32_t> stamp_, touched_;
   std::vector<double> acc_, peak_;     // per vertex: 3, 1 (the reference)
   std::vector<float> acc_f_, peak_f_;  // the same, the fast path's
-  std::vector<double> weight_;         // per shape, this frame's
+  std::vector<double> weight_;         // per shape, this frame's t (weigh())
+  std::vector<double> applied_;        // per shape, this frame's w (run(), run_fast())
   uint32_t mark_ = 0;
   size_t changed_count_ = 0;
   uint64_t plans_ = 0;

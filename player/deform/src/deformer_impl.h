@@ -113,6 +113,12 @@ class DeformerImpl final : public Deformer {
   int64_t recomputations() const override { return recomputations_; }
   // The corrective shapes made (or read) at load, for the tests.
   const Correctives& correctives() const { return correctives_; }
+  std::span<const CorrectiveChannel> corrective_channels() const override {
+    return correctives_.channels();
+  }
+  size_t corrective_shape_count() const override { return correctives_.shape_count(); }
+  CorrectiveShape corrective_shape(size_t i) const override { return correctives_.shape(i); }
+  std::span<const double> corrective_weights() const override { return correctives_.weights(); }
 
   using Deformer::apply;
   void apply(std::span<const double> displacements, const RigidMotion& rigid,

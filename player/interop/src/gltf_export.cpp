@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "gltf_rig.h"
 #include "m4face/drive/timing.h"
@@ -209,6 +210,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   std::vector<Eigen::Quaterniond> head_q;
   std::vector<float> qpos, qnrm;
   std::vector<drive::FapValues> values;
+  // The per-FAP rig: the player's weight of each corrective shape per frame (its
+  // corrective targets' weights, rig::add_corrective_targets), ncs per frame.
+  const size_t ncs = s.per_fap_targets ? driver.deformer().corrective_shape_count() : 0;
+  std::vector<double> corrective_w;
   std::vector<float> pos(n * 3), nrm(n * 3);
   double duration = 0;
   int64_t dropped = 0;
@@ -234,6 +239,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     head_q.push_back(q);
     times.push_back(t);
     values.push_back(v);
+    if (ncs > 0) {
+      const std::span<const double> cw = driver.deformer().corrective_weights();
+      corrective_w.insert(corrective_w.end(), cw.begin(), cw.begin() + static_cast<long>(ncs));
+    }
     const Eigen::Matrix3d rt = r.transpose();
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d p =
@@ -364,12 +373,14 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   double max_err = 0, rms_err = 0;
   if (m > 0 && s.per_fap_targets) {
     // The per-FAP rig (gltf_rig.h): one linear target per FAP, then the correctives, each
-    // target's weight a documented function of the frame's FAP values.
+    // target's weight a documented function of the frame's FAP values, and the player's
+    // corrective shapes, weighted as the player weighed them in each frame.
     rig::Context ctx(driver, morph_vertices, s.probe_units, s.probe_au, 1e-6 * bound);
     std::vector<rig::Target> targets;
     rig::add_fap_targets(ctx, targets);
     rig::add_lip_corner_correctives(ctx, targets);
     rig::add_jaw_lip_correctives(ctx, targets);
+    rig::add_corrective_targets(ctx, targets);
     const auto k = static_cast<Eigen::Index>(targets.size());
     basis.resize(k, static_cast<Eigen::Index>(3 * m));
     nbasis.resize(k, static_cast<Eigen::Index>(3 * m));
@@ -379,7 +390,9 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
       basis.row(i) = t.shape;
       nbasis.row(i) = t.nshape;
       for (size_t f = 0; f < nf; ++f)
-        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(t.weight(values[f]));
+        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(
+            t.corrective >= 0 ? corrective_w[f * ncs + static_cast<size_t>(t.corrective)]
+                              : t.weight(values[f]));
       target_names.push_back(t.name);
       target_weights.push_back(t.doc);
     }

@@ -4,11 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
+#include <string>
 #include <tuple>
 #include <utility>
 
 #include "m4face/deform/control_points.h"
 #include "m4face/drive/routing.h"
+#include "m4face/face/geometry.h"
 #include "m4face/fapu/tables.h"
 
 namespace m4face::interop::rig {
@@ -78,6 +81,37 @@ Context::Context(drive::Driver& driver, const std::vector<uint32_t>& morph_verti
   driver_.apply(drive::FapValues{}, pos_, nrm_);
   base_p_ = pos_;
   base_n_ = nrm_;
+  // The player's corrective shapes on the morph vertices, and their normal change: the
+  // normals of the neutral face moved by the shape, less the neutral face's (the one
+  // vertex-normal computation, face::smooth_normals, on both).
+  const deform::Deformer& def = driver_.deformer();
+  const face::FaceModel& f = driver_.face();
+  const size_t m = morph_.size();
+  std::vector<float> moved, n0(f.positions.size()), n1(f.positions.size());
+  if (def.corrective_shape_count() > 0) face::smooth_normals(f.positions, f.triangles, n0);
+  for (size_t i = 0; i < def.corrective_shape_count(); ++i) {
+    const deform::CorrectiveShape cs = def.corrective_shape(i);
+    Eigen::VectorXf shape = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(3 * m));
+    Eigen::VectorXf nshape = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(3 * m));
+    moved = f.positions;
+    for (size_t e = 0; e < cs.vertices.size(); ++e)
+      for (size_t c = 0; c < 3; ++c) moved[3 * size_t{cs.vertices[e]} + c] += cs.delta[3 * e + c];
+    face::smooth_normals(moved, f.triangles, n1);
+    for (size_t e = 0; e < cs.vertices.size(); ++e) {
+      const int64_t j = morph_index(cs.vertices[e]);
+      if (j < 0) continue;
+      for (size_t c = 0; c < 3; ++c)
+        shape[static_cast<Eigen::Index>(3 * j + c)] = cs.delta[3 * e + c];
+    }
+    // The normals change around the shape's vertices too (their one-ring).
+    for (size_t j = 0; j < m; ++j)
+      for (size_t c = 0; c < 3; ++c) {
+        const size_t g = 3 * size_t{morph_[j]} + c;
+        nshape[static_cast<Eigen::Index>(3 * j + c)] = n1[g] - n0[g];
+      }
+    corr_shape_.push_back(std::move(shape));
+    corr_nshape_.push_back(std::move(nshape));
+  }
 }
 
 double Context::probe(int fap) const {
@@ -98,6 +132,12 @@ void Context::response(const drive::FapValues& values, double per, Eigen::Vector
       nshape[static_cast<Eigen::Index>(3 * j + c)] =
           static_cast<float>((nrm_[g] - base_n_[g]) / per);
     }
+  const std::span<const double> w = driver_.deformer().corrective_weights();
+  for (size_t i = 0; i < w.size() && i < corr_shape_.size(); ++i) {
+    if (!(w[i] > 0)) continue;
+    shape -= static_cast<float>(w[i] / per) * corr_shape_[i];
+    nshape -= static_cast<float>(w[i] / per) * corr_nshape_[i];
+  }
 }
 
 const Target* fap_target(const std::vector<Target>& targets, int fap) {
@@ -333,6 +373,67 @@ void add_jaw_lip_correctives(Context& ctx, std::vector<Target>& targets) {
     out.push_back(std::move(t));
   }
   for (Target& t : out) targets.push_back(std::move(t));
+}
+
+void add_corrective_targets(Context& ctx, std::vector<Target>& targets) {
+  const deform::Deformer& def = ctx.driver().deformer();
+  const size_t ns = def.corrective_shape_count();
+  if (ns == 0) return;
+  const std::span<const deform::CorrectiveChannel> channels = def.corrective_channels();
+  // Each FAP's channels, with the sign of its input for a positive FAP value: the FAP alone
+  // at +-its standard range through the driver's own mapping.
+  drive::MotionMapper mapper = ctx.driver().mapper();  // map() keeps what it saw
+  std::vector<double> d(3 * def.control_point_count());
+  deform::RigidMotion rigid;
+  struct Mover {
+    int fap;
+    double up, down;  // the input at +range and at -range (0 for a unidirectional FAP)
+  };
+  std::vector<std::vector<Mover>> movers(channels.size());
+  for (int f = 3; f <= fapu::kNumFaps; ++f) {
+    if (!mapper.routable(f)) continue;
+    std::vector<double> up(channels.size()), down(channels.size());
+    for (int k = 0; k < 2; ++k) {
+      drive::FapValues v;
+      v.at(f) = (k == 0 ? 1 : -1) * drive::standard_range(f);
+      mapper.map(v, d, rigid);
+      for (size_t c = 0; c < channels.size(); ++c)
+        (k == 0 ? up : down)[c] = deform::corrective_input(channels[c], d, rigid);
+    }
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (up[c] != 0 || down[c] != 0) movers[c].push_back({f, up[c], down[c]});
+  }
+  for (size_t i = 0; i < ns; ++i) {
+    const deform::CorrectiveShape cs = def.corrective_shape(i);
+    const deform::CorrectiveChannel& ch = channels[cs.channel];
+    const double limit = cs.negative ? ch.negative : ch.positive;
+    // The FAPs that take the input towards this limit, and with which sign of their value.
+    json faps = json::array();
+    std::string name;
+    for (const Mover& mv : movers[cs.channel]) {
+      const bool by_up = mv.up * limit > 0, by_down = mv.down * limit > 0;
+      if (!by_up && !by_down) continue;
+      faps.push_back(mv.fap);
+      if (name.empty()) name = "corrective:" + fap_name(mv.fap) + (by_up ? ":+" : ":-");
+    }
+    if (name.empty())  // no FAP reaches it (a custom routing): the channel's index
+      name = "corrective:channel_" + std::to_string(cs.channel) + (cs.negative ? ":-" : ":+");
+    Target t;
+    t.name = name;
+    t.shape = ctx.corrective_shape(i);
+    t.nshape = ctx.corrective_nshape(i);
+    t.corrective = static_cast<int>(i);
+    t.doc = {{"kind", "corrective"},
+             {"faps", faps},
+             {"limit", limit},
+             {"formula",
+              "the player's weight of this corrective shape in the frame (docs/method.md "
+              "\"Corrective shapes\": the input over its limit, gated by how far the frame "
+              "squeezes the shape's triangles, shared among the shapes on the same regions, "
+              "to the shape's power, 0 below 1/1000); it reads the pose, not the FAP values "
+              "alone, so only the weights animation holds it"}};
+    targets.push_back(std::move(t));
+  }
 }
 
 }  // namespace m4face::interop::rig

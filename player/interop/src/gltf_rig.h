@@ -11,6 +11,9 @@
 //   two correctives per mouth corner;
 // - add_jaw_lip_correctives: the player's jaw and lower-lip rule (deformer.cpp
 //   lower_lip_on_jaw), which no linear target holds, as one corrective per lower-lip point.
+// - add_corrective_targets: the player's corrective shapes (DriverSettings::correctives),
+//   one target each, their weights the player's own per frame (not a function of FAP
+//   values alone).
 // A new corrective kind is one more builder: a shape (per unit of weight, in the head's
 // frame, as the player's positions before the head rotation) and a weight function with
 // its description ({"kind", "faps", its parameters, "formula"}).
@@ -33,6 +36,10 @@ struct Target {
   Eigen::VectorXf shape, nshape;  // 3 x morph vertices: displacement, normal change per unit
   nlohmann::json doc;             // mesh.extras.targetWeights: kind, faps, parameters, formula
   std::function<double(const drive::FapValues&)> weight;
+  // add_corrective_targets: the index of the player's corrective shape
+  // (deform::Deformer::corrective_shape) whose weight in each frame is this target's;
+  // `weight` is then empty. -1 for the others.
+  int corrective = -1;
 };
 
 // What the builders measure with: the driver (probed with single FAPs and combinations),
@@ -49,9 +56,15 @@ class Context {
   // The probe value of FAP f: probe_au for angles, probe_units for the rest.
   double probe(int fap) const;
   // The displacement and normal change of the morph vertices from the neutral face at
-  // `values`, divided by `per`.
+  // `values`, divided by `per`, less what the player's corrective shapes added in that
+  // frame (their weights times their shapes below: they are targets of their own, so a
+  // linear target probed where a shape already acts must not carry it too).
   void response(const drive::FapValues& values, double per, Eigen::VectorXf& shape,
                 Eigen::VectorXf& nshape);
+  // The player's corrective shape i on the morph vertices (3 x morph vertices, per unit
+  // of its weight), and the normal change it makes from the neutral face.
+  const Eigen::VectorXf& corrective_shape(size_t i) const { return corr_shape_[i]; }
+  const Eigen::VectorXf& corrective_nshape(size_t i) const { return corr_nshape_[i]; }
   // A shape whose largest coordinate times `scale` is at most this moves nothing.
   double still() const { return still_; }
 
@@ -61,6 +74,7 @@ class Context {
   std::vector<int64_t> index_;
   double probe_units_, probe_au_, still_;
   std::vector<float> pos_, nrm_, base_p_, base_n_;
+  std::vector<Eigen::VectorXf> corr_shape_, corr_nshape_;
 };
 
 // The target of FAP `fap` made by add_fap_targets, or nullptr.
@@ -101,5 +115,20 @@ void add_jaw_lip_correctives(Context& ctx, std::vector<Target>& targets);
 // The stretch FAPs' own targets, whose probes the rule pushed, lose that push (they become
 // the deformation's linear response), so that the rig holds the rule exactly.
 void add_lip_corner_correctives(Context& ctx, std::vector<Target>& targets);
+
+// The player's corrective shapes (drive::DriverSettings::correctives, docs/method.md §4
+// "Corrective shapes"; none when the driver has them off): one target per shape, the fold
+// guard's correction of one input alone at one of its limits, named
+// `corrective:<FAP name>:+` or `:-` after the first FAP that moves the input and the sign
+// of that FAP's value that reaches the limit (`corrective:open_jaw:+`). Its weight in a
+// frame is the one the player gave the shape there (deform::Deformer::corrective_weights,
+// the frame rule of player/deform/src/correctives.h: the input over its limit, gated by how
+// far the frame squeezes the shape's triangles, shared among the shapes on the same
+// regions, to the shape's power, faded out below 1/1000). That rule reads the frame's
+// pose, not only its FAP values, so the exporter records it as it drives (Target::
+// corrective) and the description says so: a program driving the rig by FAP values alone
+// has no formula for it. What the rig cannot hold of the player's use of them: the cap
+// where shapes meet and the feature points a frame holds (linear targets add all of each).
+void add_corrective_targets(Context& ctx, std::vector<Target>& targets);
 
 }  // namespace m4face::interop::rig

@@ -97,6 +97,18 @@ struct CorrectiveChannel {
 double corrective_input(const CorrectiveChannel& channel, std::span<const double> displacements,
                         const RigidMotion& rigid);
 
+// One corrective shape a deformer made at load (Deformer::corrective_shape): the fold
+// guard's correction of its channel alone at the channel's positive (negative = false) or
+// negative limit, before the rigid motion. A frame adds w times it (w: the shape's weight
+// in that frame, Deformer::corrective_weights), the vertices held in that frame excepted,
+// and where several shapes meet their sum is capped at the longest of them.
+struct CorrectiveShape {
+  uint32_t channel = 0;  // index into Deformer::corrective_channels()
+  bool negative = false;
+  std::span<const uint32_t> vertices;  // the vertices it moves
+  std::span<const float> delta;        // 3 per vertex, model units
+};
+
 struct DeformSettings {
   // Non-real-time (default): coefficients computed once. Real-time: a region's
   // coefficients are recomputed when one of its control points has moved more than
@@ -173,6 +185,15 @@ class Deformer {
   virtual bool loaded_from_cache() const { return false; }
   // Real-time mode: how many region coefficient recomputations apply() has done so far.
   virtual int64_t recomputations() const { return 0; }
+
+  // The corrective shapes made (or read) at load (DeformSettings::correctives; none with
+  // the fold guard off), their channels, and each shape's weight in the last apply():
+  // the frame rule's own (player/deform/src/correctives.h), 0 for a shape that did not act.
+  // For exporters that carry the shapes as morph targets (the glTF rig).
+  virtual std::span<const CorrectiveChannel> corrective_channels() const { return {}; }
+  virtual size_t corrective_shape_count() const { return 0; }
+  virtual CorrectiveShape corrective_shape(size_t /*i*/) const { return {}; }
+  virtual std::span<const double> corrective_weights() const { return {}; }
 };
 
 }  // namespace m4face::deform
