@@ -179,8 +179,9 @@ TEST_F(Gltf, PerFapTargetsAreNamedAndDrivenByTheFapValues) {
   EXPECT_EQ(std::find(names.begin(), names.end(), "head_yaw"), names.end());  // a node
   // The rig stays close to the player (its error is reported, not bounded by the
   // exporter). The player's jaw and lower-lip rule and its lip-corner rule (docs/method.md
-  // §4) are held by the rig's corrective targets (test_gltf_rig.cpp): measured 0.90 mm on
-  // this sample (4.79 with the jaw correctives alone, 5.96 with none).
+  // §4) are held by the rig's corrective targets (test_gltf_rig.cpp), and so are the
+  // player's corrective shapes: measured 0.23 mm on this sample with the shapes on (0.94
+  // with them off; 1.74 with them on before the rig had targets for them).
   EXPECT_LT(rep.max_error_mm, 1.5);
   EXPECT_GT(rep.max_error_mm, 0.0);
 }

@@ -39,8 +39,9 @@ class GltfRig : public ::testing::Test {
     dir_ = fs::path(M4FACE_BINARY_DIR) / "test_interop_gltf_rig";
     fs::create_directories(dir_);
   }
-  // The player with its corrective shapes on (DriverSettings::correctives): the rig
-  // carries them as targets of their own (rig::add_corrective_targets).
+  // The player with its corrective shapes on (DriverSettings::correctives, the default;
+  // set here whatever it is): the rig carries them as targets of their own
+  // (rig::add_corrective_targets).
   std::unique_ptr<drive::Driver> driver() {
     drive::DriverSettings ds;
     ds.correctives = true;
@@ -352,8 +353,9 @@ TEST_F(GltfRig, ErrorOnEverySample) {
                 std::string(face::region_name(face_->vertex_region[r.worst_vertex])).c_str());
     // The exporter's own figure is the same measurement (float rounding apart).
     EXPECT_NEAR(mx, rep.max_error_mm, 0.01) << name;
-    // What is left (measured: 0.40-4.07 mm, rms 0.008-0.144 mm) is the eyelids' rotation,
-    // the jaw's arc and the fold guard against their linear targets.
+    // What is left (measured with the corrective shapes on: 0.08-3.18 mm, rms
+    // 0.003-0.132 mm) is the eyelids' rotation, the jaw's arc, the eye clearance and the
+    // frame's fold guard against their linear targets.
     EXPECT_LT(mx, 4.5) << name;
     EXPECT_LT(rms, 0.2) << name;
     maxima.push_back(mx);

@@ -29,13 +29,13 @@ struct DriverSettings {
   RoutingTable routing = standard_routing();
   // Corrective shapes (deform::CorrectiveChannel) for every FAP that moves skin through a
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
-  // `deform.correctives` is empty and the fold guard is on. Off by default until they pass
-  // the whole conformance check and the exporter's glTF rig carries them (docs/method.md
-  // §4): they cut fap.continuity failures on the default head from 87 to 34 and cost
-  // 1.07-1.24x on the xface and VREng streams (bench_drive), but with them on the rig's
-  // per-FAP targets miss them (Gltf, GltfRig tests). Weighed by the FAPs' motion alone
-  // (apply() with `extra`).
-  bool correctives = false;
+  // `deform.correctives` is empty and the fold guard is on. On by default (docs/method.md
+  // §4): they cut fap.continuity failures of `m4face check --face` on the default head
+  // from 87 to 34 and cost 1.07-1.24x on the xface and VREng streams (bench_drive
+  // `.../correctives` against `.../no_correctives`); the glTF rig carries them as targets
+  // of their own (interop gltf_rig.h, add_corrective_targets). Off only to measure what
+  // the guard alone does. Weighed by the FAPs' motion alone (apply() with `extra`).
+  bool correctives = true;
   // Receives each kind of tolerated problem once ("FAP 44 raise_tongue_tip ignored: the
   // face has no tongue part"). May be empty.
   WarnFn warn;  // m4face/base/log.h
