@@ -48,11 +48,29 @@ struct Glb {
     if (a["componentType"] != 5126) throw std::runtime_error("not a float accessor");
     static const std::map<std::string, size_t> comps = {
         {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}};
-    const size_t n = a["count"].get<size_t>() * comps.at(a["type"].get<std::string>());
-    const auto& v = doc["bufferViews"][a["bufferView"].get<size_t>()];
-    const size_t off = v.value("byteOffset", size_t{0}) + a.value("byteOffset", size_t{0});
-    std::vector<float> out(n);
-    std::memcpy(out.data(), &bin.at(off), n * 4);
+    const size_t per = comps.at(a["type"].get<std::string>());
+    const size_t n = a["count"].get<size_t>() * per;
+    std::vector<float> out(n, 0.0f);  // no bufferView: zeros (glTF 2.0 accessors)
+    if (a.contains("bufferView")) {
+      const auto& v = doc["bufferViews"][a["bufferView"].get<size_t>()];
+      const size_t off = v.value("byteOffset", size_t{0}) + a.value("byteOffset", size_t{0});
+      std::memcpy(out.data(), &bin.at(off), n * 4);
+    }
+    if (a.contains("sparse")) {  // the listed elements substituted (unsigned int indices)
+      const auto& sp = a["sparse"];
+      const size_t count = sp["count"].get<size_t>();
+      if (sp["indices"]["componentType"] != 5125) throw std::runtime_error("sparse indices");
+      auto at = [&](const nlohmann::json& ref) {
+        const auto& v = doc["bufferViews"][ref["bufferView"].get<size_t>()];
+        return v.value("byteOffset", size_t{0}) + ref.value("byteOffset", size_t{0});
+      };
+      std::vector<uint32_t> idx(count);
+      std::memcpy(idx.data(), &bin.at(at(sp["indices"])), count * 4);
+      for (size_t i = 0; i < count; ++i) {
+        if (idx[i] * per + per > n) throw std::runtime_error("sparse index out of range");
+        std::memcpy(&out[idx[i] * per], &bin.at(at(sp["values"]) + i * per * 4), per * 4);
+      }
+    }
     return out;
   }
 

@@ -60,6 +60,47 @@ class GlbBuilder {
     accessors_.push_back(a);
     return static_cast<int>(accessors_.size()) - 1;
   }
+  // The same as floats() (min/max when `bounds`), stored sparse when that is smaller: an
+  // accessor of zeros (no bufferView) with the non-zero elements substituted (glTF 2.0
+  // §3.6.2.4), or no substitution at all when every element is zero. Morph targets that
+  // move a small part of a mesh (each corrective shape, most FAP targets) take a fraction
+  // of their dense size.
+  int sparse_floats(const std::vector<float>& data, int comps, const char* type, bool bounds) {
+    const auto n = static_cast<size_t>(comps);
+    std::vector<uint32_t> at;
+    std::vector<float> values;
+    for (size_t e = 0; e * n < data.size(); ++e) {
+      bool zero = true;
+      for (size_t c = 0; c < n; ++c) zero = zero && data[e * n + c] == 0.0f;
+      if (zero) continue;
+      at.push_back(static_cast<uint32_t>(e));
+      values.insert(values.end(), data.begin() + static_cast<long>(e * n),
+                    data.begin() + static_cast<long>((e + 1) * n));
+    }
+    // Dense: 4 n bytes per element; sparse: 4 (index) + 4 n per non-zero one.
+    if (at.size() * (4 + 4 * n) >= data.size() * 4)
+      return floats(data, comps, type, kArrayBuffer, bounds);
+    json a = {{"componentType", kFloat}, {"count", data.size() / n}, {"type", type}};
+    if (!at.empty()) {
+      const int iv = view(at.data(), at.size() * 4, -1);
+      const int vv = view(values.data(), values.size() * 4, -1);
+      a["sparse"] = {{"count", at.size()},
+                     {"indices", {{"bufferView", iv}, {"componentType", kUint}}},
+                     {"values", {{"bufferView", vv}}}};
+    }
+    if (bounds) {
+      std::vector<float> lo(n, std::numeric_limits<float>::infinity());
+      std::vector<float> hi(n, -std::numeric_limits<float>::infinity());
+      for (size_t i = 0; i < data.size(); ++i) {
+        lo[i % n] = std::min(lo[i % n], data[i]);
+        hi[i % n] = std::max(hi[i % n], data[i]);
+      }
+      a["min"] = lo;
+      a["max"] = hi;
+    }
+    accessors_.push_back(a);
+    return static_cast<int>(accessors_.size()) - 1;
+  }
   int indices(const std::vector<uint32_t>& idx, uint32_t vertex_count) {
     int v;
     int type;
@@ -537,8 +578,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
           tp[i] = basis(k, static_cast<Eigen::Index>(3 * off + i));
           tn[i] = nbasis(k, static_cast<Eigen::Index>(3 * off + i));
         }
-        targets.push_back({{"POSITION", b.floats(tp, 3, "VEC3", kArrayBuffer, true)},
-                           {"NORMAL", b.floats(tn, 3, "VEC3", kArrayBuffer, false)}});
+        targets.push_back({{"POSITION", b.sparse_floats(tp, 3, "VEC3", true)},
+                           {"NORMAL", b.sparse_floats(tn, 3, "VEC3", false)}});
       }
       prim["targets"] = targets;
     }
