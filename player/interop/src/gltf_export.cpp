@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "gltf_rig.h"
 #include "m4face/drive/timing.h"
@@ -52,6 +53,47 @@ class GlbBuilder {
         const size_t c = i % static_cast<size_t>(comps);
         lo[c] = std::min(lo[c], data[i]);
         hi[c] = std::max(hi[c], data[i]);
+      }
+      a["min"] = lo;
+      a["max"] = hi;
+    }
+    accessors_.push_back(a);
+    return static_cast<int>(accessors_.size()) - 1;
+  }
+  // The same as floats() (min/max when `bounds`), stored sparse when that is smaller: an
+  // accessor of zeros (no bufferView) with the non-zero elements substituted (glTF 2.0
+  // §3.6.2.4), or no substitution at all when every element is zero. Morph targets that
+  // move a small part of a mesh (each corrective shape, most FAP targets) take a fraction
+  // of their dense size.
+  int sparse_floats(const std::vector<float>& data, int comps, const char* type, bool bounds) {
+    const auto n = static_cast<size_t>(comps);
+    std::vector<uint32_t> at;
+    std::vector<float> values;
+    for (size_t e = 0; e * n < data.size(); ++e) {
+      bool zero = true;
+      for (size_t c = 0; c < n; ++c) zero = zero && data[e * n + c] == 0.0f;
+      if (zero) continue;
+      at.push_back(static_cast<uint32_t>(e));
+      values.insert(values.end(), data.begin() + static_cast<long>(e * n),
+                    data.begin() + static_cast<long>((e + 1) * n));
+    }
+    // Dense: 4 n bytes per element; sparse: 4 (index) + 4 n per non-zero one.
+    if (at.size() * (4 + 4 * n) >= data.size() * 4)
+      return floats(data, comps, type, kArrayBuffer, bounds);
+    json a = {{"componentType", kFloat}, {"count", data.size() / n}, {"type", type}};
+    if (!at.empty()) {
+      const int iv = view(at.data(), at.size() * 4, -1);
+      const int vv = view(values.data(), values.size() * 4, -1);
+      a["sparse"] = {{"count", at.size()},
+                     {"indices", {{"bufferView", iv}, {"componentType", kUint}}},
+                     {"values", {{"bufferView", vv}}}};
+    }
+    if (bounds) {
+      std::vector<float> lo(n, std::numeric_limits<float>::infinity());
+      std::vector<float> hi(n, -std::numeric_limits<float>::infinity());
+      for (size_t i = 0; i < data.size(); ++i) {
+        lo[i % n] = std::min(lo[i % n], data[i]);
+        hi[i % n] = std::max(hi[i % n], data[i]);
       }
       a["min"] = lo;
       a["max"] = hi;
@@ -209,6 +251,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   std::vector<Eigen::Quaterniond> head_q;
   std::vector<float> qpos, qnrm;
   std::vector<drive::FapValues> values;
+  // The per-FAP rig: the player's weight of each corrective shape per frame (its
+  // corrective targets' weights, rig::add_corrective_targets), ncs per frame.
+  const size_t ncs = s.per_fap_targets ? driver.deformer().corrective_shape_count() : 0;
+  std::vector<double> corrective_w;
   std::vector<float> pos(n * 3), nrm(n * 3);
   double duration = 0;
   int64_t dropped = 0;
@@ -234,6 +280,10 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
     head_q.push_back(q);
     times.push_back(t);
     values.push_back(v);
+    if (ncs > 0) {
+      const std::span<const double> cw = driver.deformer().corrective_weights();
+      corrective_w.insert(corrective_w.end(), cw.begin(), cw.begin() + static_cast<long>(ncs));
+    }
     const Eigen::Matrix3d rt = r.transpose();
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d p =
@@ -364,12 +414,14 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
   double max_err = 0, rms_err = 0;
   if (m > 0 && s.per_fap_targets) {
     // The per-FAP rig (gltf_rig.h): one linear target per FAP, then the correctives, each
-    // target's weight a documented function of the frame's FAP values.
+    // target's weight a documented function of the frame's FAP values, and the player's
+    // corrective shapes, weighted as the player weighed them in each frame.
     rig::Context ctx(driver, morph_vertices, s.probe_units, s.probe_au, 1e-6 * bound);
     std::vector<rig::Target> targets;
     rig::add_fap_targets(ctx, targets);
     rig::add_lip_corner_correctives(ctx, targets);
     rig::add_jaw_lip_correctives(ctx, targets);
+    rig::add_corrective_targets(ctx, targets);
     const auto k = static_cast<Eigen::Index>(targets.size());
     basis.resize(k, static_cast<Eigen::Index>(3 * m));
     nbasis.resize(k, static_cast<Eigen::Index>(3 * m));
@@ -379,7 +431,9 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
       basis.row(i) = t.shape;
       nbasis.row(i) = t.nshape;
       for (size_t f = 0; f < nf; ++f)
-        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(t.weight(values[f]));
+        w(static_cast<Eigen::Index>(f), i) = static_cast<float>(
+            t.corrective >= 0 ? corrective_w[f * ncs + static_cast<size_t>(t.corrective)]
+                              : t.weight(values[f]));
       target_names.push_back(t.name);
       target_weights.push_back(t.doc);
     }
@@ -524,8 +578,8 @@ Status export_gltf(drive::Driver& driver, codec::FapStream& stream, const GltfSe
           tp[i] = basis(k, static_cast<Eigen::Index>(3 * off + i));
           tn[i] = nbasis(k, static_cast<Eigen::Index>(3 * off + i));
         }
-        targets.push_back({{"POSITION", b.floats(tp, 3, "VEC3", kArrayBuffer, true)},
-                           {"NORMAL", b.floats(tn, 3, "VEC3", kArrayBuffer, false)}});
+        targets.push_back({{"POSITION", b.sparse_floats(tp, 3, "VEC3", true)},
+                           {"NORMAL", b.sparse_floats(tn, 3, "VEC3", false)}});
       }
       prim["targets"] = targets;
     }
