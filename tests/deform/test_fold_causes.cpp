@@ -96,5 +96,64 @@ TEST(FoldCauses, AJawShiftNeverTakesALowerLipKeyPastTheCornerAhead) {
   }
 }
 
+// Rule (control_points.cpp, Sweep): no seam or border point lies ahead of a feature point
+// that a FAP translates, closer than the point travels at half of the FAP's range (inside
+// the balls |d|^2 < T |d.u|, T = half the travel at the limit). The procedural head is the
+// face that broke it: seams of the cheek on its border with the upper lip sat 0.07-0.15
+// ES0 ahead of 5.1, border points of the forehead 0.1 ES0 beside and ahead of 4.1, and
+// squeeze_*_eyebrow and puff_*_cheek (0.88 ES0 at the limit) folded the skin from an
+// eighth of their range on (1 triangle at 1/8 and 2 at 1/4 for each cheek, 2 at 1/4 for
+// the left brow). Each FAP here moves its feature point alone, guard off, at +-1/8 and
+// +-1/4 of its range: nothing folds in its region.
+TEST(FoldCauses, NoStillPointLiesAheadOfASqueezedBrowOrAPuffedCheek) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& design = test::procedural_design();
+  auto d = test::make_deformer(f, design,
+                               test::settings([](DeformSettings& s) { s.fold_guard = false; }));
+  struct Case {
+    int fap;
+    const char* fp;
+    double axis_x;  // the FAP's positive direction along x
+    Region region;
+  };
+  const Case cases[] = {{37, "4.1", -1, Region::kForehead},
+                        {38, "4.2", 1, Region::kForehead},
+                        {39, "5.1", 1, Region::kCheekLeft},
+                        {40, "5.2", -1, Region::kCheekRight}};
+  std::vector<float> out(f.positions.size()), nrm(f.positions.size());
+  for (const Case& c : cases) {
+    const int cp = design.find(c.fp);
+    ASSERT_GE(cp, 0) << c.fp;
+    const ControlPoint& m = design.points[static_cast<size_t>(cp)];
+    ASSERT_EQ(m.role, CpRole::kActive) << c.fp;
+    ASSERT_EQ(m.region, c.region) << c.fp;
+    const double limit = 900 * f.fapus.es;  // FAP 37-40: i_max 900 ES units
+    // The design: no still point of the region in the sweep.
+    const double reach = 0.5 * limit;
+    for (const ControlPoint& s : design.points) {
+      const bool seam_or_border = s.name.rfind("seam.", 0) == 0 || s.name.rfind("border.", 0) == 0;
+      if (s.region != c.region || !seam_or_border) {
+        continue;
+      }
+      const double dx = s.position[0] - m.position[0], dy = s.position[1] - m.position[1],
+                   dz = s.position[2] - m.position[2];
+      EXPECT_GE(dx * dx + dy * dy + dz * dz, reach * std::fabs(dx))
+          << s.name << " lies ahead of " << c.fp << " (FAP " << c.fap << ")";
+    }
+    // The skin: nothing folds at +-1/8 and +-1/4 of the range.
+    for (const double fraction : {-0.25, -0.125, 0.125, 0.25}) {
+      std::vector<double> disp(3 * design.points.size(), 0.0);
+      disp[3 * static_cast<size_t>(cp)] = fraction * limit * c.axis_x;
+      d->apply(disp, RigidMotion{}, out, nrm);
+      EXPECT_NEAR(
+          out[3 * static_cast<size_t>(m.vertex)] - f.positions[3 * static_cast<size_t>(m.vertex)],
+          fraction * limit * c.axis_x, 1e-6 * limit)
+          << c.fp;
+      EXPECT_EQ(folded(f, out, {c.region}), 0)
+          << "FAP " << c.fap << " at " << fraction << " of its range";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace m4face::deform

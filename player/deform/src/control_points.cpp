@@ -13,6 +13,7 @@
 #include "design_internal.h"
 #include "geometry.h"
 #include "m4face/face/geometry.h"
+#include "m4face/fapu/tables.h"
 
 namespace m4face::deform {
 namespace {
@@ -155,6 +156,13 @@ constexpr double kPassiveWeight = 0.75;
 constexpr double kCrossingReach = 0.25;  // x MNS0: see add_border_crossings and add_seams
 constexpr double kSeamSpacing = 0.08;    // x MNS0: see add_seams
 constexpr int kMaxBorderPointsPerRegion = 48;
+// x the travel of a FAP at the limit of its range: see Sweep. 0.5 keeps the skin free to
+// follow to half the range (FAPs 37-40 fold-free at a quarter on the default and
+// procedural heads); 0.375 does as well at a quarter, 0.3 leaves the procedural brows
+// folding there, and the larger the sweep, the more seams it clears that hold skin for
+// other FAPs (stretch_*_nose, 9.1 next to 5.1's sweep, folds 6 triangles at half on the
+// default head with 0.5, 3 with 0.375, none before the rule).
+constexpr double kSweepReach = 0.5;
 
 Vec3 vertex_position(const face::FaceModel& f, size_t v) {
   return {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
@@ -175,6 +183,7 @@ class Designer {
     add_lid_margins();
     add_passive_points();
     add_border_crossings();
+    add_sweeps();
     add_seams();
     for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
     return std::move(d_);
@@ -213,6 +222,80 @@ class Designer {
       cp.feature_point = *fapu::feature_point_index(rule.fp);
       add(std::move(cp));
     }
+  }
+
+  // Rule (issue 15, still points ahead of a moving one): a point that never moves under a
+  // FAP, lying ahead of the feature point the FAP translates, closer along the FAP's axis
+  // than the point travels, is passed by it: the skin between them folds (FAPs 37-40:
+  // squeeze_*_eyebrow and puff_*_cheek move 4.1/4.2 and 5.1/5.2 by 0.22 ES0 at a quarter
+  // of their range, and seam and border points sat 0.1-0.15 ES0 ahead; the folded area
+  // was the same however finely the skin was cut). Skin between a point moving by T along
+  // u and a still point at offset d compresses along u by about T (d.u) / |d|^2, and folds
+  // when that reaches 1. So no seam or border point of a region is placed where
+  // |d|^2 < T |d.u| for any FAP translating one of the region's feature points, with T =
+  // kSweepReach x the FAP's travel at the limit of its range (the standard's default
+  // range, fapu::FapInfo::i_max x FAPU): inside the two balls of diameter T that touch the
+  // feature point along the axis (one ball, ahead, for a unidirectional FAP). Beside the
+  // point (d.u = 0) the skin only shears and points stay. Feature points themselves (the
+  // eye corners, the hairline, other FAPs' points) are not moved by this rule. Nor are the
+  // points around a feature point that sits on its region's border (it has a border
+  // crossing, add_border_crossings): the other region's seams there are what keep the two
+  // skins together, and clearing its own would move the fold onto the border (tried:
+  // stretch_l_nose, 9.1 in the cheek next to the nose, then folded 2 triangles at 1/8).
+  struct Sweep {
+    Region region;
+    Vec3 at;    // the feature point's neutral position
+    Vec3 axis;  // the FAP's axis, positive direction
+    double reach;
+    bool both_ways;  // false for a unidirectional FAP: only ahead in the positive direction
+  };
+  void add_sweeps() {
+    for (const fapu::FapInfo& info : fapu::fap_table()) {
+      if (info.motion != fapu::Motion::kTranslate || info.feature_point.empty()) continue;
+      Vec3 axis{};
+      switch (info.positive) {
+        case fapu::Direction::kUp:
+          axis = {0, 1, 0};
+          break;
+        case fapu::Direction::kDown:
+          axis = {0, -1, 0};
+          break;
+        case fapu::Direction::kLeft:
+          axis = {1, 0, 0};
+          break;
+        case fapu::Direction::kRight:
+          axis = {-1, 0, 0};
+          break;
+        case fapu::Direction::kForward:
+          axis = {0, 0, 1};
+          break;
+        default:
+          continue;
+      }
+      const auto fv = fp_vertex(info.feature_point);
+      if (!fv) continue;
+      bool on_border = false;
+      for (int r = 0; r < face::kNumRegions; ++r) {
+        on_border |= d_.find("passive." + std::string(face::region_name(static_cast<Region>(r))) +
+                             "." + std::string(info.feature_point)) >= 0;
+      }
+      if (on_border) continue;
+      const double reach = kSweepReach * info.i_max * f_.fapus.get(info.unit);
+      if (!(reach > 0)) continue;
+      sweeps_.push_back({fv->second, vertex_position(f_, static_cast<size_t>(fv->first)), axis,
+                         reach, !info.unidirectional});
+    }
+  }
+  // True when a still point of `region` at p would lie in a sweep (see Sweep).
+  bool swept(Region region, const Vec3& p) const {
+    for (const Sweep& s : sweeps_) {
+      if (s.region != region) continue;
+      const Vec3 d = p - s.at;
+      const double along = dot(d, s.axis);
+      if (!s.both_ways && along <= 0) continue;
+      if (dot(d, d) < s.reach * std::fabs(along)) return true;
+    }
+    return false;
   }
 
   // Nearest vertex of `region` to p that no control point uses yet, or -1.
@@ -431,7 +514,10 @@ class Designer {
     };
     std::array<int, face::kNumRegions> count{};
     for (size_t v = 0; v < f_.vertex_count(); ++v) {
-      if (driver_of[v] < 0 || used_[v] || near_own_point(v) || crowded(v)) continue;
+      if (driver_of[v] < 0 || used_[v] || near_own_point(v) || crowded(v) ||
+          swept(f_.vertex_region[v], vertex_position(f_, v))) {
+        continue;
+      }
       chosen.push_back(vertex_position(f_, v));
       const auto a = static_cast<Region>(driver_of[v]);
       ControlPoint cp;
@@ -474,14 +560,14 @@ class Designer {
     }
     if (moving.empty()) return;  // a region that never moves needs no border
     // Border vertices: on a triangle shared with another deformable region, except across
-    // the lip line (the two lips move together at the corners).
+    // the lip line (the two lips move together at the corners). Bit 2: one of them is the
+    // remainder's.
     std::vector<uint8_t> border(f_.vertex_count(), 0);
     for (uint32_t v : verts) {
       for (const uint32_t w : topo_.one_ring(v)) {
         const Region rw = f_.vertex_region[w];
         if (rw != region && is_dffd_region(rw) && !lip_pair(region, rw) && !linked(region, rw)) {
-          border[v] = 1;
-          break;
+          border[v] |= rw == Region::kRemainder ? 2 : 1;
         }
       }
     }
@@ -502,6 +588,9 @@ class Designer {
     for (uint32_t v : verts) {
       if (!border[v] || used_[v]) continue;
       const Vec3 p = vertex_position(f_, v);
+      // Kept where the skin across is the remainder's (the skull, the neck): it has no
+      // points to follow, so a cleared border would fold there instead.
+      if (!(border[v] & 2) && swept(region, p)) continue;
       double dmin = std::numeric_limits<double>::infinity();
       for (const Vec3& m : moving) dmin = std::min(dmin, norm(p - m));
       cand.push_back(v);
@@ -548,6 +637,7 @@ class Designer {
   const face::Topology& topo_;
   std::vector<uint8_t> used_;
   std::array<std::vector<uint32_t>, face::kNumRegions> by_region_;
+  std::vector<Sweep> sweeps_;
   ControlPointDesign d_;
 };
 

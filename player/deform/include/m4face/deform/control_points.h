@@ -66,7 +66,9 @@ struct ControlPointDesign {
 // - kBorder, direct: eye corners (3.7, 3.8, 3.11, 3.12), hairline (11.1-11.3), ear
 //   contacts (10.7-10.10), and vertices on the region's border with other regions (not
 //   across the lip line, nor between regions joined by passive points), sampled
-//   farthest-first at about 1/12 of the region size, away from the moving points.
+//   farthest-first at about 1/12 of the region size, away from the moving points, and
+//   never in the sweep of a FAP (ahead of its feature point, closer than half the point's
+//   travel at the limit of the FAP's range; control_points.cpp, Sweep; seams likewise).
 // - kDependent, direct: between consecutive keys of the four lip lines (inner/outer,
 //   upper/lower, from the right corner to the left), one point at the curve midpoint,
 //   snapped to the nearest free vertex of the line's region; the Cupid's bow points 8.9
