@@ -764,25 +764,67 @@ Status check_ply_body(const std::string& path) {
   for (const Element& e : elements)
     if (e.name == "vertex") vertex_count = e.count;
 
+  // Each property's value types and what is checked of it, resolved once: the loop below
+  // runs once per value (about 60k values for the default head's meshes, where naming the
+  // types and formatting each binary value as text took about 45 ms of every start).
+  enum class Type : uint8_t { kI8, kU8, kI16, kU16, kI32, kU32, kF32, kF64 };
+  auto type_of = [](const std::string& t) {
+    if (t == "char" || t == "int8") return Type::kI8;
+    if (t == "uchar" || t == "uint8") return Type::kU8;
+    if (t == "short" || t == "int16") return Type::kI16;
+    if (t == "ushort" || t == "uint16") return Type::kU16;
+    if (t == "int" || t == "int32") return Type::kI32;
+    if (t == "uint" || t == "uint32") return Type::kU32;
+    if (t == "double" || t == "float64") return Type::kF64;
+    return Type::kF32;  // float, float32 (check_ply allowed no others)
+  };
+  struct Checked {
+    Type type, count_type;
+    bool coordinate = false;  // a vertex's x, y or z: must be finite
+    bool indices = false;     // a face's vertex indices: must name a vertex
+  };
+  std::vector<std::vector<Checked>> checked(elements.size());
+  for (size_t k = 0; k < elements.size(); ++k) {
+    const Element& e = elements[k];
+    for (const Property& prop : e.properties) {
+      Checked c{type_of(prop.type), type_of(prop.list ? prop.count_type : prop.type)};
+      c.coordinate = e.name == "vertex" && !prop.list &&
+                     (prop.name == "x" || prop.name == "y" || prop.name == "z");
+      c.indices = e.name == "face" && prop.list &&
+                  (prop.name == "vertex_indices" || prop.name == "vertex_index");
+      checked[k].push_back(c);
+    }
+  }
+
   // The body's values: ASCII tokens with their line and column, or binary values of the
-  // header's types with their byte offset.
+  // header's types with their byte offset (the body read at once: the file's size was
+  // checked before).
   enum class Got { kValue, kEnd, kNotANumber };
   double value = 0;
   std::string token;
   int64_t column = 0, offset = ascii ? 0 : static_cast<int64_t>(f.tellg()), at_offset = 0;
   size_t pos = 0;
   line.clear();
-  auto type_size = [](const std::string& t) -> int {
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "double" || t == "float64") return 8;
-    return 4;  // int, uint, float and their sized names (check_ply allowed no others)
-  };
-  auto next = [&](const std::string& type) -> Got {
+  std::string body;
+  if (!ascii) {
+    if (offset < 0) return file_error(ErrorKind::kIo, path, "read error");
+    f.seekg(0, std::ios::end);
+    const auto size = static_cast<int64_t>(f.tellg());
+    f.seekg(offset);
+    if (size < offset || !f) return file_error(ErrorKind::kIo, path, "read error");
+    body.resize(static_cast<size_t>(size - offset));
+    if (!f.read(body.data(), static_cast<std::streamsize>(body.size())))
+      return file_error(ErrorKind::kIo, path, "read error");
+  }
+  const int64_t body_start = offset;
+  auto next = [&](Type type) -> Got {
     if (!ascii) {
-      const int size = type_size(type);
+      static constexpr int kSize[] = {1, 1, 2, 2, 4, 4, 4, 8};
+      const int size = kSize[static_cast<int>(type)];
+      const auto at_body = static_cast<size_t>(offset - body_start);
+      if (body.size() - at_body < static_cast<size_t>(size)) return Got::kEnd;
       unsigned char b[8] = {};
-      if (!f.read(reinterpret_cast<char*>(b), size)) return Got::kEnd;
+      std::memcpy(b, body.data() + at_body, static_cast<size_t>(size));
       at_offset = offset;
       offset += size;
       if (big) std::reverse(b, b + size);
@@ -790,25 +832,32 @@ Status check_ply_body(const std::string& path) {
         std::memcpy(&v, b, sizeof v);
         return static_cast<double>(v);
       };
-      if (type == "char" || type == "int8")
-        value = get(int8_t{});
-      else if (type == "uchar" || type == "uint8")
-        value = get(uint8_t{});
-      else if (type == "short" || type == "int16")
-        value = get(int16_t{});
-      else if (type == "ushort" || type == "uint16")
-        value = get(uint16_t{});
-      else if (type == "int" || type == "int32")
-        value = get(int32_t{});
-      else if (type == "uint" || type == "uint32")
-        value = get(uint32_t{});
-      else if (type == "double" || type == "float64")
-        value = get(double{});
-      else
-        value = get(float{});
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.9g", value);
-      token = buf;
+      switch (type) {
+        case Type::kI8:
+          value = get(int8_t{});
+          break;
+        case Type::kU8:
+          value = get(uint8_t{});
+          break;
+        case Type::kI16:
+          value = get(int16_t{});
+          break;
+        case Type::kU16:
+          value = get(uint16_t{});
+          break;
+        case Type::kI32:
+          value = get(int32_t{});
+          break;
+        case Type::kU32:
+          value = get(uint32_t{});
+          break;
+        case Type::kF64:
+          value = get(double{});
+          break;
+        case Type::kF32:
+          value = get(float{});
+          break;
+      }
       return Got::kValue;
     }
     for (;;) {
@@ -830,48 +879,51 @@ Status check_ply_body(const std::string& path) {
       pos = 0;
     }
   };
+  // The value as an error message shows it: its ASCII token, or a binary value as text.
+  auto shown = [&]() {
+    if (ascii) return token.substr(0, 24);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", value);
+    return std::string(buf).substr(0, 24);
+  };
   auto at = [&](ErrorKind kind, const std::string& what) {
     return make_error(kind, what,
                       ascii ? Location{path, line_no, column, -1, {}}
                             : Location{path, -1, -1, 8 * at_offset, {}});
   };
-  for (const Element& e : elements) {
-    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+  for (size_t k = 0; k < elements.size(); ++k) {
+    const Element& e = elements[k];
     for (long long i = 0; i < e.count; ++i) {
-      const std::string which = e.name + " " + std::to_string(i);
-      auto value_of = [&](const std::string& type, const std::string& what) -> Status {
+      const auto which = [&] { return e.name + " " + std::to_string(i); };
+      auto value_of = [&](Type type, const std::string& what) -> Status {
         const Got got = next(type);
+        if (got == Got::kValue) return {};
         if (got == Got::kEnd)
           return make_error(
               ErrorKind::kTruncated,
-              "the file ends inside " + which + " of " + std::to_string(e.count),
+              "the file ends inside " + which() + " of " + std::to_string(e.count),
               ascii ? Location{path, line_no, -1, -1, {}} : Location{path, -1, -1, 8 * offset, {}});
-        if (got == Got::kNotANumber)
-          return at(ErrorKind::kSyntax, "expected a number for " + which + " " + what +
-                                            ", found '" + token.substr(0, 24) + "'");
-        return {};
+        return at(ErrorKind::kSyntax,
+                  "expected a number for " + which() + " " + what + ", found '" + shown() + "'");
       };
-      for (const Property& prop : e.properties) {
-        if (Status st = value_of(prop.list ? prop.count_type : prop.type, prop.name); !st.ok())
-          return st;
-        if (is_vertex && !prop.list && (prop.name == "x" || prop.name == "y" || prop.name == "z") &&
-            !std::isfinite(value))
+      for (size_t q = 0; q < e.properties.size(); ++q) {
+        const Property& prop = e.properties[q];
+        const Checked& c = checked[k][q];
+        if (Status st = value_of(c.count_type, prop.name); !st.ok()) return st;
+        if (c.coordinate && !std::isfinite(value))
           return at(ErrorKind::kInvalid, "vertex " + std::to_string(i) + " coordinate " +
-                                             prop.name + " '" + token.substr(0, 24) +
-                                             "' is not finite");
+                                             prop.name + " '" + shown() + "' is not finite");
         if (!prop.list) continue;
         if (value < 0 || value != std::floor(value) || value > 1e6)
-          return at(ErrorKind::kSyntax, "expected a list length for " + which + ", found '" +
-                                            token.substr(0, 24) + "'");
+          return at(ErrorKind::kSyntax,
+                    "expected a list length for " + which() + ", found '" + shown() + "'");
         const auto n = static_cast<long long>(value);
-        const bool indices =
-            is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index");
-        for (long long k = 0; k < n; ++k) {
-          if (Status st = value_of(prop.type, prop.name); !st.ok()) return st;
-          if (indices && (value < 0 || value != std::floor(value) ||
-                          value >= static_cast<double>(vertex_count)))
+        for (long long j = 0; j < n; ++j) {
+          if (Status st = value_of(c.type, prop.name); !st.ok()) return st;
+          if (c.indices && (value < 0 || value != std::floor(value) ||
+                            value >= static_cast<double>(vertex_count)))
             return at(ErrorKind::kOutOfRange,
-                      "face " + std::to_string(i) + " uses vertex index " + token.substr(0, 24) +
+                      "face " + std::to_string(i) + " uses vertex index " + shown() +
                           "; the file has " + std::to_string(vertex_count) +
                           " vertices (indices 0 to " + std::to_string(vertex_count - 1) + ")");
         }
