@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -319,6 +320,37 @@ TEST_F(FaceFiles, BadPlyAndStlValuesAreErrors) {
     auto good = read_mesh_file(binary_ply(0, 2).first);
     ASSERT_TRUE(good.ok()) << good.error().to_string();
     EXPECT_EQ(good->front().triangles.size(), 3u);
+    // A body cut inside the last index: placed at the value that could not be read.
+    const auto [whole, header3] = binary_ply(0, 2);
+    std::ifstream in(whole, std::ios::binary);
+    std::string cut((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    cut.resize(cut.size() - 2);
+    auto t = read_mesh_file(write("bin_cut.ply", cut));
+    ASSERT_FALSE(t.ok());
+    EXPECT_EQ(t.error().kind, ErrorKind::kTruncated);
+    EXPECT_EQ(t.error().where.bit, 8 * (header3 + 36 + 1 + 8)) << t.error().to_string();
+    EXPECT_NE(t.error().message.find("ends inside face 0 of 1"), std::string::npos);
+  }
+  {
+    // Big-endian values are read as such: index 3 of 3 vertices is out of range.
+    std::string b =
+        "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    const size_t header = b.size();
+    auto big = [&b](const void* p) {
+      const char* c = static_cast<const char*>(p);
+      for (int k = 3; k >= 0; --k) b += c[k];
+    };
+    for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) big(&v);
+    b += '\3';
+    for (int32_t i : {0, 1, 3}) big(&i);
+    auto e = read_mesh_file(write("bin_big.ply", b));
+    ASSERT_FALSE(e.ok());
+    EXPECT_EQ(e.error().kind, ErrorKind::kOutOfRange);
+    EXPECT_EQ(e.error().where.bit, int64_t(8 * (header + 36 + 1 + 8))) << e.error().to_string();
+    EXPECT_NE(e.error().message.find("face 0 uses vertex index 3;"), std::string::npos)
+        << e.error().message;
   }
   // A good ASCII PLY still loads (MeshFormatsThroughOpenMesh has one with colours).
   auto ok = read_mesh_file(ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
