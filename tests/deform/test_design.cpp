@@ -110,6 +110,8 @@ TEST(Design, SeamsLieOnTheBorderWithTheirDriver) {
   EXPECT_GT(seams, 10);
 }
 
+// Dependent points are the lip lines' and the brow lines' (brow.*, in the forehead, where
+// the procedural head's brow points lie).
 TEST(Design, DependentLipPointsBlendTheirKeys) {
   const ControlPointDesign& d = test::procedural_design();
   int dependents = 0;
@@ -123,6 +125,10 @@ TEST(Design, DependentLipPointsBlendTheirKeys) {
       sum += cp.bezier_weights[j];
     }
     EXPECT_NEAR(sum, 1.0, 1e-12) << cp.name;
+    if (cp.name.starts_with("brow.")) {
+      EXPECT_EQ(cp.region, face::Region::kForehead) << cp.name;
+      continue;
+    }
     EXPECT_TRUE(cp.region == face::Region::kUpperMouth || cp.region == face::Region::kLowerMouth)
         << cp.name;
   }
