@@ -136,6 +136,27 @@ TEST(Design, DependentLipPointsBlendTheirKeys) {
   EXPECT_GE(d.find("8.9"), 0) << "Cupid's bow points are dependents of the outer upper lip";
 }
 
+// Each brow line (4.1-4.3-4.5, 4.2-4.4-4.6) has a dependent point between consecutive keys,
+// on a skin vertex of the forehead, blending the brow's own points only.
+TEST(Design, DependentBrowPointsBlendTheBrowsPoints) {
+  const ControlPointDesign& d = test::procedural_design();
+  const face::FaceModel& f = test::procedural_head();
+  for (const char* name : {"brow.4.1.1", "brow.4.1.2", "brow.4.2.1", "brow.4.2.2"}) {
+    const int i = d.find(name);
+    ASSERT_GE(i, 0) << name;
+    const ControlPoint& cp = d.points[static_cast<size_t>(i)];
+    EXPECT_EQ(cp.role, CpRole::kDependent) << name;
+    EXPECT_EQ(cp.region, face::Region::kForehead) << name;
+    ASSERT_GE(cp.vertex, 0) << name;
+    EXPECT_EQ(f.parts[f.vertex_part[static_cast<size_t>(cp.vertex)]].kind, face::PartKind::kSkin)
+        << name;
+    for (size_t j = 0; j < 4; ++j) {
+      if (cp.bezier_keys[j] < 0) continue;
+      EXPECT_TRUE(d.points[static_cast<size_t>(cp.bezier_keys[j])].name.starts_with("4.")) << name;
+    }
+  }
+}
+
 TEST(Design, CatmullRomWeights) {
   const auto w = catmull_rom_weights(0.5);
   EXPECT_DOUBLE_EQ(w[0], -1.0 / 16);

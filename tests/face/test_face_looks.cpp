@@ -5,6 +5,9 @@
 // there to look at (front, three-quarter and side). LOOK at them before committing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <span>
@@ -192,6 +195,56 @@ TEST(FaceLooksTeeth, LowerIncisorsShowInTheOpenMouth) {
     EXPECT_GE(near, w.near) << name;
     EXPECT_GE(far, w.far) << name;
     std::cout << name << " lower teeth pixels: near half " << near << ", far half " << far << "\n";
+  }
+}
+
+// The brows raised alike along their length (surprise: FAP 31-36 at 280, 280, 260 ENS) rise
+// alike along their length: every column of each brow ribbon between its middle and its
+// outer end (UV u from 0.5 to 1, about 4.3/4.4 to 4.5/4.6) rises on average at least 0.85 of
+// the lesser of its two points' rise. Seen on the default head, left brow: 0.76 at u = 0.8
+// (9.5 mm against 4.5's 12.6 mm: the tail drooping under its own outer point, the
+// forehead's fixed border points pulling the skin between the brow points) before the brow
+// lines' dependent points; 0.90 at u = 0.7 after.
+TEST(FaceLooksBrows, RaisedBrowsRiseAlikeToTheirOuterEnds) {
+  auto f = load_default_face();
+  if (!f.ok()) GTEST_SKIP() << f.error().to_string();
+  auto driver = drive::Driver::create(*f);
+  ASSERT_TRUE(driver.ok()) << driver.error().to_string();
+  int brows = -1;
+  for (size_t i = 0; i < f->parts.size(); ++i)
+    if (f->parts[i].name == "eyebrows") brows = static_cast<int>(i);
+  ASSERT_GE(brows, 0);
+  codec::FapFrame frame;
+  frame.mask[1] = codec::FapMask::kPresent;
+  frame.expression.select1 = 6;  // surprise
+  frame.expression.intensity1 = 63;
+  std::vector<float> pos(f->positions.size());
+  (*driver)->apply(frame, pos, {});
+  const auto rise = [&](size_t v) {
+    return (pos[3 * v + 1] - f->positions[3 * v + 1]) * f->unit_mm;
+  };
+  const auto fp_rise = [&](const char* name) {
+    return rise(static_cast<size_t>(f->feature_point(name)->vertex));
+  };
+  for (int side = 0; side < 2; ++side) {
+    const double least = side == 0 ? std::min(fp_rise("4.3"), fp_rise("4.5"))
+                                   : std::min(fp_rise("4.4"), fp_rise("4.6"));
+    ASSERT_GT(least, 5.0) << "surprise no longer raises the brows";
+    constexpr int kColumns = 10;
+    std::array<double, kColumns + 1> sum{};
+    std::array<int, kColumns + 1> count{};
+    for (size_t v = 0; v < f->vertex_count(); ++v) {
+      if (f->vertex_part[v] != brows || (f->positions[3 * v] > 0) != (side == 0)) continue;
+      const auto c = static_cast<size_t>(std::lround(f->uvs[2 * v] * kColumns));
+      sum[c] += rise(v);
+      ++count[c];
+    }
+    for (size_t c = kColumns / 2; c <= kColumns; ++c) {
+      ASSERT_GT(count[c], 0);
+      const double ratio = sum[c] / count[c] / least;
+      EXPECT_GE(ratio, 0.85) << (side == 0 ? "left" : "right")
+                             << " brow at u = " << static_cast<double>(c) / kColumns;
+    }
   }
 }
 

@@ -110,6 +110,13 @@ constexpr LipLine kLipLines[] = {
     {"outer_lower", {"8.4", "8.8", "8.2", "8.7", "8.3"}, {"", "", "", ""}},
 };
 
+// Brow lines, inner to outer: three keys each (inner 4.1/4.2, middle 4.3/4.4, outer
+// 4.5/4.6).
+constexpr std::array<std::array<std::string_view, 3>, 2> kBrowLines = {{
+    {"4.1", "4.3", "4.5"},
+    {"4.2", "4.4", "4.6"},
+}};
+
 // Lid margins: the corners and the centre of each lid.
 struct LidRule {
   std::string_view name;
@@ -172,6 +179,7 @@ class Designer {
   ControlPointDesign run() {
     add_feature_points();
     add_lip_lines();
+    add_brow_lines();
     add_lid_margins();
     add_passive_points();
     add_border_crossings();
@@ -215,12 +223,14 @@ class Designer {
     }
   }
 
-  // Nearest vertex of `region` to p that no control point uses yet, or -1.
-  int32_t nearest_free_vertex(Region region, const Vec3& p) const {
+  // Nearest vertex of `region` to p that no control point uses yet (of a skin part when
+  // `skin_only`), or -1.
+  int32_t nearest_free_vertex(Region region, const Vec3& p, bool skin_only = false) const {
     int32_t best = -1;
     double best_d = std::numeric_limits<double>::infinity();
     for (uint32_t v : by_region_[static_cast<size_t>(region)]) {
       if (used_[v]) continue;
+      if (skin_only && f_.parts[f_.vertex_part[v]].kind != face::PartKind::kSkin) continue;
       const Vec3 q = vertex_position(f_, v);
       const double dd = dot(q - p, q - p);
       if (dd < best_d) {
@@ -276,6 +286,54 @@ class Designer {
           cp.vertex = nearest_free_vertex(region, p);
           if (cp.vertex < 0) continue;
         }
+        cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
+        add(std::move(cp));
+      }
+    }
+  }
+
+  // Brow lines: between consecutive keys of each brow, one point at the midpoint of the
+  // Catmull-Rom curve through the keys, moved by the same blend of the keys' motion and
+  // snapped to the nearest free skin vertex of the keys' region (the forehead). Without
+  // them the skin between two brow points took the field of the forehead's fixed border
+  // points too: with the brows raised alike (surprise: 4.3 up 13.6 mm, 4.5 12.6 mm on the
+  // default head) the brow between them rose 9.0 mm, a tail drooping under its own end.
+  void add_brow_lines() {
+    for (const auto& line : kBrowLines) {
+      std::array<int, 3> key{};
+      bool all = true;
+      for (size_t i = 0; i < 3; ++i) {
+        key[i] = d_.find(line[i]);
+        all = all && key[i] >= 0 && d_.points[static_cast<size_t>(key[i])].role == CpRole::kActive;
+      }
+      if (!all) continue;
+      const Region region = d_.points[static_cast<size_t>(key[1])].region;
+      if (d_.points[static_cast<size_t>(key[0])].region != region ||
+          d_.points[static_cast<size_t>(key[2])].region != region)
+        continue;
+      for (int seg = 0; seg < 2; ++seg) {
+        ControlPoint cp;
+        cp.role = CpRole::kDependent;
+        cp.region = region;
+        const std::array<int, 4> idx = {
+            key[static_cast<size_t>(std::max(seg - 1, 0))], key[static_cast<size_t>(seg)],
+            key[static_cast<size_t>(seg + 1)], key[static_cast<size_t>(std::min(seg + 2, 2))]};
+        const std::array<double, 4> w = catmull_rom_weights(0.5);
+        int slots = 0;
+        Vec3 p{};
+        for (size_t j = 0; j < 4; ++j) {
+          p = p + w[j] * d_.points[static_cast<size_t>(idx[j])].position;
+          int s = 0;
+          while (s < slots && cp.bezier_keys[static_cast<size_t>(s)] != idx[j]) ++s;
+          if (s == slots) {
+            cp.bezier_keys[static_cast<size_t>(s)] = idx[j];
+            ++slots;
+          }
+          cp.bezier_weights[static_cast<size_t>(s)] += w[j];
+        }
+        cp.name = "brow." + std::string(line[0]) + "." + std::to_string(seg + 1);
+        cp.vertex = nearest_free_vertex(region, p, /*skin_only=*/true);
+        if (cp.vertex < 0) continue;
         cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
         add(std::move(cp));
       }

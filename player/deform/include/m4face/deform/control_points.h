@@ -70,7 +70,9 @@ struct ControlPointDesign {
 // - kDependent, direct: between consecutive keys of the four lip lines (inner/outer,
 //   upper/lower, from the right corner to the left), one point at the curve midpoint,
 //   snapped to the nearest free vertex of the line's region; the Cupid's bow points 8.9
-//   and 8.10 are dependents of the outer upper line.
+//   and 8.10 are dependents of the outer upper line. Likewise between consecutive keys of
+//   the two brow lines (4.1-4.3-4.5, 4.2-4.4-4.6, "brow.4.1.1", ...), snapped to the nearest
+//   free skin vertex of the forehead.
 // - kPassive: between the lip corners and the cheeks (indirect, off the mesh: the chord
 //   point between 8.3/8.4 and 5.1/5.2), between the chin corners and the cheeks
 //   (indirect), between the eyebrow and the upper lid, the cheek bone and the lower lid,
