@@ -160,11 +160,13 @@ HighLevelTable build() {
                            {"close_b_l_eyelid", 150}, {"close_b_r_eyelid", 150}});
   // 2 sadness: "inner eyebrows bent upward, eyes slightly closed, mouth relaxed". Inner
   // brows up and together (AU1+4), upper lids lowered, lip corners down (AU15), chin
-  // raised (AU17).
-  t.expressions[2] = make({{"raise_l_i_eyebrow", 250}, {"raise_r_i_eyebrow", 250},
-                           {"raise_l_m_eyebrow", 80}, {"raise_r_m_eyebrow", 80},
-                           {"raise_l_o_eyebrow", -60}, {"raise_r_o_eyebrow", -60},
-                           {"squeeze_l_eyebrow", 60}, {"squeeze_r_eyebrow", 60},
+  // raised (AU17). The middle of the brow follows the inner end part of the way and the
+  // tail stays (240, 150, -20 ENS): at 250, 80, -60 the brows became straight slants
+  // meeting in a sharp inverted V, the arch gone.
+  t.expressions[2] = make({{"raise_l_i_eyebrow", 240}, {"raise_r_i_eyebrow", 240},
+                           {"raise_l_m_eyebrow", 150}, {"raise_r_m_eyebrow", 150},
+                           {"raise_l_o_eyebrow", -20}, {"raise_r_o_eyebrow", -20},
+                           {"squeeze_l_eyebrow", 80}, {"squeeze_r_eyebrow", 80},
                            {"close_t_l_eyelid", 250}, {"close_t_r_eyelid", 250},
                            {"raise_l_cornerlip", -150}, {"raise_r_cornerlip", -150},
                            {"raise_l_cornerlip_o", -150}, {"raise_r_cornerlip_o", -150},
