@@ -830,7 +830,8 @@ void slim_lower_lip(Mesh& skin, const LipContours& lips) {
 void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 head_centre,
                 const std::array<Vec3, 2>& cheeks) {
   const Rgba base{0.84f, 0.64f, 0.53f, 1}, lip{0.70f, 0.36f, 0.36f, 1},
-      cheek{0.86f, 0.55f, 0.48f, 1}, inside{0.30f, 0.09f, 0.10f, 1}, deep{0.05f, 0.015f, 0.02f, 1};
+      cheek{0.86f, 0.55f, 0.48f, 1}, inside{0.30f, 0.09f, 0.10f, 1}, deep{0.05f, 0.015f, 0.02f, 1},
+      wet_lip{0.42f, 0.15f, 0.16f, 1};
   const std::vector<Vec3> normals = skin.vertex_normals();
   // y of a contour (left to right points) at x, or nothing outside it.
   const auto contour_y = [](const std::vector<Vec3>& c, double x, double& y, double& z) {
@@ -856,10 +857,20 @@ void color_skin(Mesh& skin, const LipContours& lips, uint32_t mouth_seed, Vec3 h
     if (contour_y(lips.upper_outer, p[0], yo, zo) && contour_y(lips.upper_inner, p[0], yi, zi) &&
         p[1] >= yi - 0.0005 && p[2] > zi - 0.006)
       lip_t = std::clamp((yo + 0.0012 - p[1]) / 0.0012, 0.0, 1.0);
+    double wet = 0;
     if (contour_y(lips.lower_outer, p[0], yo, zo) && contour_y(lips.lower_inner, p[0], yi, zi) &&
-        p[1] <= yi + 0.0005 && p[2] > zi - 0.006)
-      lip_t = std::max(lip_t, std::clamp((p[1] - (yo - 0.0012)) / 0.0012, 0.0, 1.0));
-    c = mix(c, lip, lip_t);
+        p[1] <= yi + 0.0005 && p[2] > zi - 0.006) {
+      const double t = std::clamp((p[1] - (yo - 0.0012)) / 0.0012, 0.0, 1.0);
+      lip_t = std::max(lip_t, t);
+      // The lower lip's half next to the slit (across its height), where it lies behind
+      // the outer contour's depth (fading in from 2 mm before it to 1 mm behind it), is its
+      // inner wet side, darker and redder: hidden at rest, it is seen when the lower lip
+      // drops and rolls forward (viseme aa), where lit in the lip's colour it showed as a
+      // flat pink wall under the lower teeth.
+      const double across = (p[1] - yo) / std::max(yi - yo, 1e-6);  // 0 outer, 1 inner
+      wet = t * smooth01(0.5, 1.0, across) * smooth01(0.0, 0.003, zo - p[2] + 0.002);
+    }
+    c = mix(mix(c, lip, lip_t), wet_lip, wet);
     skin.colors[v] = c;
   }
   // The mouth interior: vertices reachable from the seed over vertices that face inward or
