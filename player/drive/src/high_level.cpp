@@ -191,7 +191,8 @@ HighLevelTable build() {
                            {"stretch_l_nose", 100}, {"stretch_r_nose", 100}});
   // 4 fear: "eyebrows raised and pulled together, inner eyebrows bent upward, eyes tense
   // and alert". AU1+2+4, upper lids raised (AU5), lips stretched sideways (AU20), jaw
-  // dropped a little (AU26).
+  // dropped a little (AU26). The outer lip corners go down with the inner ones (-80 MNS):
+  // the inner ones lowered alone opened a dark wedge at the upper lip's outer corners.
   t.expressions[4] = make({{"raise_l_i_eyebrow", 400}, {"raise_r_i_eyebrow", 400},
                            {"raise_l_m_eyebrow", 250}, {"raise_r_m_eyebrow", 250},
                            {"raise_l_o_eyebrow", 150}, {"raise_r_o_eyebrow", 150},
@@ -201,7 +202,8 @@ HighLevelTable build() {
                            {"open_jaw", 250},
                            {"stretch_l_cornerlip", 150}, {"stretch_r_cornerlip", 150},
                            {"stretch_l_cornerlip_o", 150}, {"stretch_r_cornerlip_o", 150},
-                           {"raise_l_cornerlip", -80}, {"raise_r_cornerlip", -80}});
+                           {"raise_l_cornerlip", -80}, {"raise_r_cornerlip", -80},
+                           {"raise_l_cornerlip_o", -80}, {"raise_r_cornerlip_o", -80}});
   // 5 disgust: "eyebrows and eyelids relaxed, upper lip raised and curled, often
   // asymmetrically". Upper lip raiser (AU10, stronger on the face's left), nose wrinkle
   // (AU9: nose tip up, nostrils wider), cheeks up, brows slightly lowered.
