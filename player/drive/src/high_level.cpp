@@ -105,14 +105,17 @@ HighLevelTable build() {
   // alone its sides' rim, rising toward the corners, hid the near half of the lower teeth
   // in three-quarter view. Its sides and outer middle only (a drop of -1400 at 2.8/2.9
   // alone made a W of the lip; 2.3 itself is the bilabial closure's, whose coarticulation
-  // keeps a fiftieth of the vowel at the "m").
+  // keeps a fiftieth of the vowel at the "m"). The outer middle 8.2 drops a little further
+  // than its neighbours 8.7/8.8 (-1450 against -1300): level with them, the lower lip's
+  // outline showed two dark notches between them (the skin under the lip folding where the
+  // outline's curve turned).
   t.visemes[10] = make({{"open_jaw", 700}, {"lower_t_midlip", -100}, {"lower_t_midlip_o", -80},
                         {"lower_t_lip_lm", -60}, {"lower_t_lip_rm", -60},
                         {"lower_t_lip_lm_o", -50}, {"lower_t_lip_rm_o", -50},
                         {"stretch_l_cornerlip", 40}, {"stretch_r_cornerlip", 40},
                         {"raise_b_lip_lm", -1400}, {"raise_b_lip_rm", -1400},
                         {"raise_b_lip_lm_o", -1300}, {"raise_b_lip_rm_o", -1300},
-                        {"raise_b_midlip_o", -1300},
+                        {"raise_b_midlip_o", -1450},
                         {"raise_tongue", -100}});
   // 11 E (e as in bed): open-mid front vowel. Jaw half open, lips spread.
   t.visemes[11] = make({{"open_jaw", 350}, {"stretch_l_cornerlip", 100}, {"stretch_r_cornerlip", 100},
