@@ -767,12 +767,16 @@ Hair make_hair(const Anchors& a, Mesh& skin, Vec3 skull_top) {
     }
     if (below > 0.016) continue;
     const double reach = 0.016;
-    // On the forehead and the temples only: over and behind the ears the band read as a
-    // shadow (and would tint the ears).
+    // On the forehead and the temples, and on the nape (a short cut's fade there, from 135
+    // degrees from the midline, past the fringe's end): over and behind the ears the band
+    // read as a shadow (and would tint the ears). Without it the cap's edge was a hard
+    // line across the nape seen from behind and from the side.
     const double th = std::abs(std::atan2(p[0], p[2] - zc));
     const double front = 1 - std::clamp((th - 70 * kPi / 180) / (25 * kPi / 180), 0.0, 1.0);
+    const double nape = std::clamp((th - 135 * kPi / 180) / (20 * kPi / 180), 0.0, 1.0);
     const double t = 1 - std::clamp(below / reach, 0.0, 1.0);
-    skin.colors[v] = mix(skin.colors[v], shade(kHair, 1.1), 0.4 * front * t * t * (3 - 2 * t));
+    skin.colors[v] =
+        mix(skin.colors[v], shade(kHair, 1.1), (0.4 * front + 0.55 * nape) * t * t * (3 - 2 * t));
   }
   out.fringe = make_fringe(skin, line_y, zc);
   double best = std::numeric_limits<double>::max();
