@@ -449,9 +449,12 @@ void add_crown(Mesh& m, Vec3 edge_mid, Vec3 t, Vec3 n, double w, double th, doub
     // the tongue's side (b = -1) in the arch's own shadow. (At a fifth of the front's
     // brightness, 0.4 of it on the tongue's side, the far lower molars, whose tongue side
     // the open mouth shows in three-quarter view, still read as a row of grey lumps.)
-    const double lingual = 0.5 * (1 - b);
-    col = mix(shade(col, (1 - 0.9 * shadow) * (1 - 0.7 * lingual)), kToothShadow,
-              0.35 * std::max(shadow, lingual));
+    // The biting surface (cc below 1/4) faces the mouth's opening and takes half the
+    // shadow: shaded like the sides, the far molars seen in three-quarter view read as low
+    // dark mounds rather than teeth.
+    const double lingual = 0.5 * (1 - b), bite = 1 - 0.5 * (1 - std::min(1.0, cc * 4));
+    col = mix(shade(col, (1 - 0.9 * shadow * bite) * (1 - 0.7 * lingual * bite)), kToothShadow,
+              0.35 * bite * std::max(shadow, lingual));
     return m.add(q, col);
   };
   const uint32_t bottom = point(-kPi / 2, 0), top = point(kPi / 2, 0);
