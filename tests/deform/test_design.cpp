@@ -110,6 +110,8 @@ TEST(Design, SeamsLieOnTheBorderWithTheirDriver) {
   EXPECT_GT(seams, 10);
 }
 
+// Dependent points are the lip lines' and the brow lines' (brow.*, in the forehead, where
+// the procedural head's brow points lie).
 TEST(Design, DependentLipPointsBlendTheirKeys) {
   const ControlPointDesign& d = test::procedural_design();
   int dependents = 0;
@@ -123,11 +125,36 @@ TEST(Design, DependentLipPointsBlendTheirKeys) {
       sum += cp.bezier_weights[j];
     }
     EXPECT_NEAR(sum, 1.0, 1e-12) << cp.name;
+    if (cp.name.starts_with("brow.")) {
+      EXPECT_EQ(cp.region, face::Region::kForehead) << cp.name;
+      continue;
+    }
     EXPECT_TRUE(cp.region == face::Region::kUpperMouth || cp.region == face::Region::kLowerMouth)
         << cp.name;
   }
   EXPECT_GE(dependents, 12);
   EXPECT_GE(d.find("8.9"), 0) << "Cupid's bow points are dependents of the outer upper lip";
+}
+
+// Each brow line (4.1-4.3-4.5, 4.2-4.4-4.6) has a dependent point between consecutive keys,
+// on a skin vertex of the forehead, blending the brow's own points only.
+TEST(Design, DependentBrowPointsBlendTheBrowsPoints) {
+  const ControlPointDesign& d = test::procedural_design();
+  const face::FaceModel& f = test::procedural_head();
+  for (const char* name : {"brow.4.1.1", "brow.4.1.2", "brow.4.2.1", "brow.4.2.2"}) {
+    const int i = d.find(name);
+    ASSERT_GE(i, 0) << name;
+    const ControlPoint& cp = d.points[static_cast<size_t>(i)];
+    EXPECT_EQ(cp.role, CpRole::kDependent) << name;
+    EXPECT_EQ(cp.region, face::Region::kForehead) << name;
+    ASSERT_GE(cp.vertex, 0) << name;
+    EXPECT_EQ(f.parts[f.vertex_part[static_cast<size_t>(cp.vertex)]].kind, face::PartKind::kSkin)
+        << name;
+    for (size_t j = 0; j < 4; ++j) {
+      if (cp.bezier_keys[j] < 0) continue;
+      EXPECT_TRUE(d.points[static_cast<size_t>(cp.bezier_keys[j])].name.starts_with("4.")) << name;
+    }
+  }
 }
 
 TEST(Design, CatmullRomWeights) {

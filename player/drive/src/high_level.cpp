@@ -105,14 +105,17 @@ HighLevelTable build() {
   // alone its sides' rim, rising toward the corners, hid the near half of the lower teeth
   // in three-quarter view. Its sides and outer middle only (a drop of -1400 at 2.8/2.9
   // alone made a W of the lip; 2.3 itself is the bilabial closure's, whose coarticulation
-  // keeps a fiftieth of the vowel at the "m").
+  // keeps a fiftieth of the vowel at the "m"). The outer middle 8.2 drops a little further
+  // than its neighbours 8.7/8.8 (-1450 against -1300): level with them, the lower lip's
+  // outline showed two dark notches between them (the skin under the lip folding where the
+  // outline's curve turned).
   t.visemes[10] = make({{"open_jaw", 700}, {"lower_t_midlip", -100}, {"lower_t_midlip_o", -80},
                         {"lower_t_lip_lm", -60}, {"lower_t_lip_rm", -60},
                         {"lower_t_lip_lm_o", -50}, {"lower_t_lip_rm_o", -50},
                         {"stretch_l_cornerlip", 40}, {"stretch_r_cornerlip", 40},
                         {"raise_b_lip_lm", -1400}, {"raise_b_lip_rm", -1400},
                         {"raise_b_lip_lm_o", -1300}, {"raise_b_lip_rm_o", -1300},
-                        {"raise_b_midlip_o", -1300},
+                        {"raise_b_midlip_o", -1450},
                         {"raise_tongue", -100}});
   // 11 E (e as in bed): open-mid front vowel. Jaw half open, lips spread.
   t.visemes[11] = make({{"open_jaw", 350}, {"stretch_l_cornerlip", 100}, {"stretch_r_cornerlip", 100},
@@ -160,11 +163,13 @@ HighLevelTable build() {
                            {"close_b_l_eyelid", 150}, {"close_b_r_eyelid", 150}});
   // 2 sadness: "inner eyebrows bent upward, eyes slightly closed, mouth relaxed". Inner
   // brows up and together (AU1+4), upper lids lowered, lip corners down (AU15), chin
-  // raised (AU17).
-  t.expressions[2] = make({{"raise_l_i_eyebrow", 250}, {"raise_r_i_eyebrow", 250},
-                           {"raise_l_m_eyebrow", 80}, {"raise_r_m_eyebrow", 80},
-                           {"raise_l_o_eyebrow", -60}, {"raise_r_o_eyebrow", -60},
-                           {"squeeze_l_eyebrow", 60}, {"squeeze_r_eyebrow", 60},
+  // raised (AU17). The middle of the brow follows the inner end part of the way and the
+  // tail stays (240, 150, -20 ENS): at 250, 80, -60 the brows became straight slants
+  // meeting in a sharp inverted V, the arch gone.
+  t.expressions[2] = make({{"raise_l_i_eyebrow", 240}, {"raise_r_i_eyebrow", 240},
+                           {"raise_l_m_eyebrow", 150}, {"raise_r_m_eyebrow", 150},
+                           {"raise_l_o_eyebrow", -20}, {"raise_r_o_eyebrow", -20},
+                           {"squeeze_l_eyebrow", 80}, {"squeeze_r_eyebrow", 80},
                            {"close_t_l_eyelid", 250}, {"close_t_r_eyelid", 250},
                            {"raise_l_cornerlip", -150}, {"raise_r_cornerlip", -150},
                            {"raise_l_cornerlip_o", -150}, {"raise_r_cornerlip_o", -150},
@@ -189,7 +194,8 @@ HighLevelTable build() {
                            {"stretch_l_nose", 100}, {"stretch_r_nose", 100}});
   // 4 fear: "eyebrows raised and pulled together, inner eyebrows bent upward, eyes tense
   // and alert". AU1+2+4, upper lids raised (AU5), lips stretched sideways (AU20), jaw
-  // dropped a little (AU26).
+  // dropped a little (AU26). The outer lip corners go down with the inner ones (-80 MNS):
+  // the inner ones lowered alone opened a dark wedge at the upper lip's outer corners.
   t.expressions[4] = make({{"raise_l_i_eyebrow", 400}, {"raise_r_i_eyebrow", 400},
                            {"raise_l_m_eyebrow", 250}, {"raise_r_m_eyebrow", 250},
                            {"raise_l_o_eyebrow", 150}, {"raise_r_o_eyebrow", 150},
@@ -199,7 +205,8 @@ HighLevelTable build() {
                            {"open_jaw", 250},
                            {"stretch_l_cornerlip", 150}, {"stretch_r_cornerlip", 150},
                            {"stretch_l_cornerlip_o", 150}, {"stretch_r_cornerlip_o", 150},
-                           {"raise_l_cornerlip", -80}, {"raise_r_cornerlip", -80}});
+                           {"raise_l_cornerlip", -80}, {"raise_r_cornerlip", -80},
+                           {"raise_l_cornerlip_o", -80}, {"raise_r_cornerlip_o", -80}});
   // 5 disgust: "eyebrows and eyelids relaxed, upper lip raised and curled, often
   // asymmetrically". Upper lip raiser (AU10, stronger on the face's left), nose wrinkle
   // (AU9: nose tip up, nostrils wider), cheeks up, brows slightly lowered.
