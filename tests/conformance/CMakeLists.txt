@@ -33,6 +33,9 @@ if(TARGET m4face_conformance AND TARGET m4face_drive AND TARGET m4face_deform AN
   # One FAP value's folded triangles, their corners and control points (issue 15).
   m4face_benchmark(fold_cause SOURCES fold_cause.cpp
     DEPS m4face_conformance OpenMeshCore OpenMeshTools)
+  # The fold guard's stages along the ramps that fail fap.continuity (issue 15).
+  m4face_benchmark(guard_ramp SOURCES guard_ramp.cpp
+    DEPS m4face_conformance OpenMeshCore OpenMeshTools)
 endif()
 # Tests of conformance/: the HTML report's text, and the report `m4face check --report`
 # writes (the command's cmd_player_check_report.cpp, linked into the test alone) opened

@@ -33,6 +33,13 @@ double strength(double r) {
 
 }  // namespace
 
+namespace detail {
+thread_local FoldGuardTrace* fold_guard_trace = nullptr;
+}
+void set_fold_guard_trace(FoldGuardTrace* trace) {
+  detail::fold_guard_trace = trace;
+}
+
 FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> triangles,
                      std::span<const uint8_t> movable, std::span<const int8_t> plan,
                      std::span<const uint8_t> give_way)
@@ -502,6 +509,14 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   patch_size_ = 0;
   gave_way_ = 0;
   held_ = held;
+  FoldGuardTrace* const trace = detail::fold_guard_trace;
+  if (trace) {
+    const uint32_t w = trace->watch;
+    *trace = {};
+    trace->watch = w;
+    if (w < movable_.size())
+      for (size_t k = 0; k < 3; ++k) trace->watch_in[k] = double(x[stride * w + k]);
+  }
   if (tris_.empty()) return 0;
   double sigma = 0;
   size_t seeds = 0;
@@ -531,13 +546,30 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     }
     stuck = stuck || (!any && r <= 0);
   }
+  if (trace) trace->squeezed = static_cast<uint32_t>(low_count_), trace->sigma = sigma;
+  // What the trace reports at the end of the frame.
+  auto done = [&] {
+    if (trace) {
+      trace->changed = static_cast<uint32_t>(patch_size_);
+      trace->gave_way = gave_way_;
+      if (const uint32_t w = trace->watch; w < movable_.size()) {
+        double d2 = 0;
+        for (size_t k = 0; k < 3; ++k)
+          d2 += (double(x[stride * w + k]) - trace->watch_in[k]) *
+                (double(x[stride * w + k]) - trace->watch_in[k]);
+        trace->watch_moved = std::sqrt(d2);
+      }
+    }
+    held_ = nullptr;
+    return patch_size_;
+  };
   if (seeds == 0) {
     if (stuck && untangle_on_) {  // only giving way can help
       new_patch();
       untangle(x, stride, moved);
+      if (trace) trace->stuck_only = true;
     }
-    held_ = nullptr;
-    return patch_size_;
+    return done();
   }
   // The untangler first, from the DFFD: where it unfolds everything, it changes the least
   // (a fill reshapes its whole patch; on the samples its corrections were up to 17 mm, the
@@ -548,8 +580,8 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     bool clean = false;
     untangle(x, stride, moved, true, &clean);
     if (clean) {
-      held_ = nullptr;
-      return patch_size_;
+      if (trace) trace->untangled_first = true;
+      return done();
     }
   }
   // First a thin-plate fill, which mends a fold around a feature point exactly; while
@@ -559,14 +591,17 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
   long best = 0;
   size_t kept = 0;
   for (size_t m = 0; m < std::size(kMembranes); ++m) {
+    if (trace) trace->fills = static_cast<int>(m) + 1;
     const long net = attempt(x, stride, moved, seeds, sigma, kMembranes[m]);
+    if (trace) trace->fill_net[m] = net, trace->fill_patch[m] = static_cast<uint32_t>(patch_size_);
     if (remaining_ == 0 && m == 0) {
       // Nothing turned over; the untangler lifts what the fill left barely above it.
+      if (trace) trace->fill_kept = 0;
       if (untangle_on_) untangle(x, stride, moved);
-      held_ = nullptr;
-      return patch_size_;
+      return done();
     }
     if (net < best) {
+      if (trace) trace->fill_kept = static_cast<int>(m);
       best = net;
       kept = snapshot(x, stride, saved_v_, saved_x_);
     }
@@ -581,8 +616,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     add(v);
   }
   if (untangle_on_) untangle(x, stride, moved);
-  held_ = nullptr;
-  return patch_size_;
+  return done();
 }
 
 // One fill from the DFFD's displacements in x: a patch around `seeds` (in seeds_), grown
@@ -611,6 +645,8 @@ long FoldGuard::attempt(T* x, size_t stride, uint64_t moved, size_t seeds, doubl
   size_t best_remaining = 0;
   bool first_review = true;
   for (int round = 0; round <= kRounds; ++round) {
+    if (FoldGuardTrace* t = detail::fold_guard_trace; t && t->fills > 0)
+      t->fill_rounds[t->fills - 1] = round + 1;
     relax(x, stride);
     // The fill fades in with the squeeze (sigma), so that over an animation the guard
     // takes over gradually; a triangle still turned over takes it fully.

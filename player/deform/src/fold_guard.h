@@ -76,6 +76,35 @@
 
 namespace m4face::deform {
 
+// What one apply() did, for diagnosis (tests/conformance/guard_ramp.cpp logs it per step
+// of a FAP ramp): set_fold_guard_trace() points the calling thread's guards at a record
+// that each apply() overwrites; null (the default) records nothing.
+struct FoldGuardTrace {
+  uint32_t squeezed = 0;            // triangles below kSqueeze at the screen
+  double sigma = 0;                 // the fills' strength from the deepest squeeze
+  bool stuck_only = false;          // nothing to fill; only giving way could help
+  bool untangled_first = false;     // the first untangling left nothing turned over (done)
+  int fills = 0;                    // fill attempts made (0: none)
+  int fill_rounds[2] = {0, 0};      // rounds of each attempt
+  uint32_t fill_patch[2] = {0, 0};  // its patch size at the end
+  long fill_net[2] = {0, 0};        // its change in triangles turned over
+  int fill_kept = -1;               // the attempt kept (-1: none, the DFFD)
+  int untangle_calls = 0;           // untangle() calls that kept something
+  int untangle_pass = -1;           // the last kept call's pass (2: the give-way pass)
+  uint32_t untangle_free = 0;       // its free set
+  uint64_t gave_way = 0;
+  uint32_t changed = 0;  // vertices changed (patch_size_)
+  // Set by the caller: a vertex whose correction this apply() records (its input position,
+  // and how far the guard moved it from there, in model units).
+  uint32_t watch = UINT32_MAX;
+  double watch_in[3] = {0, 0, 0};
+  double watch_moved = 0;
+};
+void set_fold_guard_trace(FoldGuardTrace* trace);
+namespace detail {
+extern thread_local FoldGuardTrace* fold_guard_trace;  // set_fold_guard_trace's
+}
+
 class FoldGuard {
  public:
   // A triangle counts as squeezed below this signed projected area ratio: nearly turned

@@ -499,6 +499,7 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_cle
   untangle_candidates();
   long best = 0;
   size_t kept = 0, kept_flipped = 0;
+  int kept_pass = -1;
   // Giving way is the last resort: not before the fills have had their try.
   for (int pass = 0; pass < (only_if_clean ? 2 : 3); ++pass) {
     un_give_way_ = pass == 2;
@@ -519,6 +520,7 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_cle
       std::copy_n(un_v_.begin(), kept, un_best_v_.begin());
       std::copy_n(un_p_.begin(), 3 * kept, un_best_p_.begin());
       kept_flipped = flipped;
+      kept_pass = pass;
     }
     if (flipped == 0) break;
   }
@@ -526,6 +528,11 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_cle
   const bool done = kept > 0 && kept_flipped == 0;
   if (clean) *clean = done;
   if (only_if_clean && !done) return 0;
+  if (FoldGuardTrace* t = detail::fold_guard_trace; t && kept > 0) {
+    ++t->untangle_calls;
+    t->untangle_pass = kept_pass;
+    t->untangle_free = static_cast<uint32_t>(kept);
+  }
   for (size_t i = 0; i < kept; ++i) {
     const uint32_t v = un_best_v_[i];
     for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(un_best_p_[3 * i + k]);
