@@ -75,7 +75,10 @@ int run(const std::string& name, const face::FaceModel& f, bool correctives, boo
   }
   std::vector<Failure> fails;
   int ramps = 0;
+  std::string others;  // the other checks that fail
   for (const conformance::Check& c : r->report.checks) {
+    if (c.id != "fap.continuity" && !c.pass && c.applicable)
+      others += " " + c.id + " " + c.item + ";";
     if (c.id != "fap.continuity" || !c.applicable) continue;
     ++ramps;
     if (c.pass) continue;
@@ -88,8 +91,9 @@ int run(const std::string& name, const face::FaceModel& f, bool correctives, boo
     if (at != std::string::npos) x.step = std::atoi(c.message.c_str() + at + 8);
     fails.push_back(x);
   }
-  std::printf("%s, correctives %s: %zu of %d ramps fail fap.continuity\n", name.c_str(),
-              correctives ? "on" : "off", fails.size(), ramps);
+  std::printf("%s, correctives %s: %zu of %d ramps fail fap.continuity; other failures:%s\n",
+              name.c_str(), correctives ? "on" : "off", fails.size(), ramps,
+              others.empty() ? " none" : others.c_str());
   if (!trace) {
     for (const Failure& x : fails)
       std::printf("  FAP %2d %-22s %+9.0f  vertex %5zu step %2d  %.2fx\n", x.fap,
@@ -146,9 +150,10 @@ int run(const std::string& name, const face::FaceModel& f, bool correctives, boo
       for (int j = 1; j <= kSteps; ++j)
         std::printf(
             "      k %2d  step %.4f mm  guard moved it %.4f mm  squeezed %3u sigma %.2f  "
-            "changed %5u free %5u  %s\n",
+            "changed %5u free %5u steps %3d  %s\n",
             j, step_len[j], traces[j].watch_moved * f.unit_mm, traces[j].squeezed, traces[j].sigma,
-            traces[j].changed, traces[j].untangle_free, stage(traces[j]).c_str());
+            traces[j].changed, traces[j].untangle_free, traces[j].untangle_steps,
+            stage(traces[j]).c_str());
     }
     std::fflush(stdout);
   }

@@ -272,6 +272,7 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
     const size_t n = 3 * un_free_;
     for (int step = 0; step < kSteps; ++step) {
       const double f0 = un_energy(x, stride, &flipped, &low);
+      if (FoldGuardTrace* t = detail::fold_guard_trace) ++t->untangle_steps;
       if (low == 0) break;  // every triangle above kDone
       // Each step solves its linear system to convergence, so that the step is a smooth
       // function of the positions: the result must not depend on how the path that led
