@@ -518,7 +518,7 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
       for (size_t k = 0; k < 3; ++k) trace->watch_in[k] = double(x[stride * w + k]);
   }
   if (tris_.empty()) return 0;
-  double sigma = 0, lowest = kSqueeze;
+  double sigma = 0;
   size_t seeds = 0;
   bool stuck = false;  // a triangle turned over with no corner the fills may move
   low_count_ = 0;
@@ -535,7 +535,6 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
     if (r >= kSqueeze) continue;
     low_[low_count_++] = static_cast<uint32_t>(t);
     sigma = std::max(sigma, strength(r));
-    lowest = std::min(lowest, r);
     bool any = false;
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = tris_[3 * t + k];
@@ -546,12 +545,6 @@ size_t FoldGuard::run(T* x, size_t stride, uint64_t moved, const uint8_t* held) 
       seeds_[seeds++] = v;
     }
     stuck = stuck || (!any && r <= 0);
-  }
-  {
-    // The untangler's weight: a smoothstep of the deepest squeeze, 0 at kSqueeze, 1 from
-    // a turned-over triangle (ratio 0) down.
-    const double s = std::clamp((kSqueeze - lowest) / kSqueeze, 0.0, 1.0);
-    un_weight_ = s * s * (3 - 2 * s);
   }
   if (trace) trace->squeezed = static_cast<uint32_t>(low_count_), trace->sigma = sigma;
   // What the trace reports at the end of the frame.

@@ -279,9 +279,6 @@ class FoldGuard {
   std::vector<int32_t> un_tri_slot_;
   std::vector<double> un_tri_pos_;
   bool un_gw_seen_ = false;  // un_movable
-  // How much of the untangler's result replaces its input this frame: 0 while every
-  // triangle the screen found is at kSqueeze, rising smoothly to 1 where one is turned over.
-  double un_weight_ = 1;
   // un_energy's last result, valid until the free set or its positions change (un_grow,
   // the backtracking): a step's start is the last step's end.
   mutable bool un_e_valid_ = false;

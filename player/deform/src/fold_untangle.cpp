@@ -35,9 +35,7 @@ namespace m4face::deform {
 using face::operator-;
 namespace {
 
-// Untangle when a triangle is below this ratio: the screen's (FoldGuard::kSqueeze), so that
-// the result can fade in from there (un_weight_).
-constexpr double kTrigger = FoldGuard::kSqueeze;
+constexpr double kTrigger = 0.005;    // untangle when a triangle is below this ratio
 constexpr double kTarget = 0.2;       // the penalty pushes triangles up to this ratio
 constexpr double kDone = 0.02;        // done when every triangle is above this
 constexpr double kStiffness = 0.003;  // the edge term's weight against the penalty's
@@ -536,16 +534,9 @@ size_t FoldGuard::untangle(T* x, size_t stride, uint64_t moved, bool only_if_cle
     t->untangle_pass = kept_pass;
     t->untangle_free = static_cast<uint32_t>(kept);
   }
-  // The result fades in with the squeeze (un_weight_, set by run()): from the input at the
-  // trigger to the untangled skin where a triangle is turned over.
-  const double w = un_weight_;
   for (size_t i = 0; i < kept; ++i) {
     const uint32_t v = un_best_v_[i];
-    for (size_t k = 0; k < 3; ++k) {
-      const double from = double(x[stride * v + k]);
-      x[stride * v + k] = static_cast<T>(w >= 1 ? un_best_p_[3 * i + k]
-                                                : from + w * (un_best_p_[3 * i + k] - from));
-    }
+    for (size_t k = 0; k < 3; ++k) x[stride * v + k] = static_cast<T>(un_best_p_[3 * i + k]);
     add(v);
     if (!((moved >> plan_[v]) & 1)) gave_way_ |= uint64_t{1} << plan_[v];
   }
