@@ -33,6 +33,19 @@
 // in the displacements: where a point travels further than the skin ahead of it is wide,
 // every fill folds that skin, however large its patch).
 //
+// What makes the guarded output jump on a FAP ramp (fap.continuity; measured with
+// bench/guard_ramp --trace, which logs FoldGuardTrace per step): on the default head the
+// untangler's first pass alone ran at both steps of the jump in 73 of the 87 failing ramps
+// with the corrective shapes off and 26 of 34 with them on; the jumping vertex entered its
+// free set at that step (40 of 87) or stayed in it while its correction changed by half the
+// step or more (39 of 87; 16 of 34 on). Its Gauss-Newton stops at the 40-step cap in such
+// frames, but run to convergence (up to 200 steps: 85 / 38 failures) the minimum still jumps with
+// the same free set (raise_b_lip_lm -1860, correctives on, step 24: lip vertex 678's correction
+// 0.61 -> 1.73 mm and back at step 28): the energy is not convex, and each frame starts from the
+// DFFD. A trigger that fades in (the untangler's result blended in by a smoothstep of the deepest
+// squeeze) changed none of that; see the reverted experiment 0a885f5 for its figures and the
+// variants'.
+//
 // Where a triangle between a held point and vertices that may not move stays turned over,
 // the untangler's last pass lets the held point's one-ring give way (border points and
 // regions that did not move included; gave_way() says which plans): the triangles around
