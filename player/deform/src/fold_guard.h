@@ -106,6 +106,7 @@ struct FoldGuardTrace {
   int untangle_pass = -1;           // the last kept call's pass (2: the give-way pass)
   uint32_t untangle_free = 0;       // its free set
   int untangle_steps = 0;           // Gauss-Newton steps of every untangling pass
+  int untangle_restarts = 0;        // continuations that left skin turned over (solved from x)
   uint64_t gave_way = 0;
   uint32_t changed = 0;  // vertices changed (patch_size_)
   // Set by the caller: a vertex whose correction this apply() records (its input position,

@@ -43,6 +43,7 @@ constexpr int kRings = 3;
 constexpr int kMaxRings = 24;
 constexpr int kGrowths = 2;
 constexpr int kSteps = 40;
+constexpr int kStages = 10;
 // Each step's linear system is solved until its residual is kCgTolerance of the first
 // (at most kCgSteps iterations), preconditioned by the inverse of each free vertex's 3x3
 // block of H and damped by kDamping times the edge term's diagonal (see un_pass()).
@@ -270,185 +271,224 @@ long FoldGuard::un_pass(const T* x, size_t stride, uint64_t moved, int rings) {
   if (flipped == 0 && low == 0) return 0;
   for (int growth = 0; growth <= kGrowths; ++growth) {
     const size_t n = 3 * un_free_;
-    for (int step = 0; step < kSteps; ++step) {
-      const double f0 = un_energy(x, stride, &flipped, &low);
-      if (FoldGuardTrace* t = detail::fold_guard_trace) ++t->untangle_steps;
-      if (low == 0) break;  // every triangle above kDone
-      // Each step solves its linear system to convergence, so that the step is a smooth
-      // function of the positions: the result must not depend on how the path that led
-      // here was rounded (the fast path's float DFFD and the reference's double one differ
-      // by 3e-5 mm). H is badly conditioned by design: a triangle's penalty stiffens its
-      // corners only within its neutral plane (r is a projected area), so the skin's bulge
-      // out of it, which untangling needs, is held by the weak edge term alone. With a
-      // scalar (Jacobi) preconditioner, 40 iterations left the step unconverged in those
-      // directions, and what was left depended on rounding: from step to step the two
-      // paths drew apart ~100 times their input difference (a random frame on the
-      // procedural head: 5e-3 mm on the upper lip, vertex 775, against the fast-path
-      // test's 4.1e-3), while every discrete choice (patch, passes, steps, backtracking)
-      // was the same. The 3x3 block preconditioner makes those directions as well scaled
-      // as the others, and the damping (a proximal term, kDamping times the edge term's
-      // diagonal) bounds the soft modes' eigenvalues away from 0: the solve now converges
-      // to a residual of 1e-6 (at most kCgSteps iterations; the old one, on that frame,
-      // never reached its 1e-3 in 40), and the two paths agree to 2e-4 mm on random
-      // folding frames (DeformerTest.GuardedFastPathMatchesTheReferenceOnFoldingFrames).
-      // It takes more iterations (about 1.2-1.3 times on the default head's random
-      // frames); the compact arrays below make each cheaper.
-      //
-      // The gradient, the active triangles' corners and gradients (compact, for apply_h),
-      // and each free vertex's 3x3 block of H (for the preconditioner).
-      std::fill_n(un_g_.begin(), n, 0.0);
-      std::fill_n(un_blk_.begin(), 9 * un_free_, 0.0);
-      size_t active = 0;
-      for (size_t i = 0; i < un_tri_count_; ++i) {
-        const uint32_t t = un_tris_[i];
-        double g[3][3];
-        const double* a = un_corner(i, 0);
-        const double* b = un_corner(i, 1);
-        const double* c = un_corner(i, 2);
-        const double r = ratio_of(a, b, c, t);
-        if (r >= kTarget) continue;
-        ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
-        for (size_t k = 0; k < 3; ++k) {
-          const int32_t sk = un_tri_slot_[3 * i + k];
-          const bool is_free_v = sk >= 0;
-          const size_t s = is_free_v ? static_cast<size_t>(sk) : 0;
-          un_act_slot_[3 * active + k] = sk;
-          for (size_t j = 0; j < 3; ++j) un_grad_[9 * active + 3 * k + j] = g[k][j];
-          if (!is_free_v) continue;
-          for (size_t j = 0; j < 3; ++j) un_g_[3 * s + j] -= (kTarget - r) * g[k][j];
-          double* bl = &un_blk_[9 * s];
-          for (size_t j = 0; j < 3; ++j)
-            for (size_t l = 0; l < 3; ++l) bl[3 * j + l] += g[k][j] * g[k][l];
-        }
-        ++active;
-      }
-      for (size_t i = 0; i < un_free_; ++i) {
-        double edges = 0;
-        for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
-          const int32_t ms = un_e_slot_[e];
-          const bool mfree = ms >= 0;
-          const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
-          const double w = un_e_kw_[e];
-          for (size_t k = 0; k < 3; ++k) {
-            const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
-            un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
-          }
-          edges += w;
-        }
-        // The edge term's diagonal and the damping, isotropic; then the block's inverse.
-        un_diag_[i] = (1 + kDamping) * edges;
-        double* bl = &un_blk_[9 * i];
-        for (size_t k = 0; k < 3; ++k) bl[4 * k] += un_diag_[i];
-        const double a00 = bl[0], a01 = bl[1], a02 = bl[2], a11 = bl[4], a12 = bl[5], a22 = bl[8];
-        const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
-                     c02 = a01 * a12 - a02 * a11;
-        const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12,
-                     c22 = a00 * a11 - a01 * a01;
-        const double det = a00 * c00 + a01 * c01 + a02 * c02;
-        if (det > 1e-12 * a00 * a11 * a22) {
-          const double inv = 1 / det;
-          bl[0] = c00 * inv, bl[1] = bl[3] = c01 * inv, bl[2] = bl[6] = c02 * inv;
-          bl[4] = c11 * inv, bl[5] = bl[7] = c12 * inv, bl[8] = c22 * inv;
-        } else {  // degenerate (no edge of positive length): its diagonal
-          for (size_t k = 0; k < 9; ++k) bl[k] = k % 4 == 0 && bl[k] > 0 ? 1 / bl[k] : 0;
-        }
-      }
-      auto precond = [&](const std::vector<double>& r, std::vector<double>& z) {
+    // Continuation (first growth only): the pass's input is taken from the neutral face to
+    // x in kStages stages, each stage's solve starting from the last one's result moved by
+    // its input's change, so that the solution follows one branch from rest instead of
+    // falling into whichever basin a start at x lies in.
+    const int stages = growth == 0 ? kStages : 1;
+    for (int stage = 1; stage <= stages + (stages > 1); ++stage) {
+      if (stage > stages) {
+        // Where the branch followed from rest leaves skin turned over, the solve from x as
+        // before (a switch, but only where the continuation cannot unfold the skin).
+        un_energy(x, stride, &flipped, &low);
+        if (flipped == 0) break;
+        std::copy_n(un_ref_.begin(), n, un_p_.begin());
+        un_e_valid_ = false;
+        if (FoldGuardTrace* t = detail::fold_guard_trace) ++t->untangle_restarts;
+      } else if (stages > 1) {
+        const double lam = double(stage) / stages;
+        auto at = [&](uint32_t v, size_t k) {
+          return neutral_[3 * v + k] + lam * (double(x[stride * v + k]) - neutral_[3 * v + k]);
+        };
         for (size_t i = 0; i < un_free_; ++i) {
-          const double* bl = &un_blk_[9 * i];
-          const double* q = &r[3 * i];
-          for (size_t k = 0; k < 3; ++k)
-            z[3 * i + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
-        }
-      };
-      // H d = -g by preconditioned conjugate gradients; H = sum over the active triangles
-      // of grad r grad r^T, plus the edge term's Laplacian and the damping.
-      auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
-        for (size_t i = 0; i < un_free_; ++i) {
-          double acc[3] = {un_diag_[i] * in[3 * i], un_diag_[i] * in[3 * i + 1],
-                           un_diag_[i] * in[3 * i + 2]};
-          for (uint32_t e = un_ff_off_[i]; e < un_ff_off_[i + 1]; ++e) {
-            const double w = un_ff_w_[e];
-            const double* m = &in[3 * static_cast<size_t>(un_ff_slot_[e])];
-            acc[0] -= w * m[0], acc[1] -= w * m[1], acc[2] -= w * m[2];
-          }
-          out[3 * i] = acc[0], out[3 * i + 1] = acc[1], out[3 * i + 2] = acc[2];
-        }
-        for (size_t a = 0; a < active; ++a) {
-          const int32_t* sl = &un_act_slot_[3 * a];
-          const double* g = &un_grad_[9 * a];
-          double dot = 0;
+          const uint32_t v = un_v_[i];
           for (size_t k = 0; k < 3; ++k) {
-            if (sl[k] < 0) continue;
-            const double* d = &in[3 * static_cast<size_t>(sl[k])];
-            dot += g[3 * k] * d[0] + g[3 * k + 1] * d[1] + g[3 * k + 2] * d[2];
-          }
-          for (size_t k = 0; k < 3; ++k) {
-            if (sl[k] < 0) continue;
-            double* o = &out[3 * static_cast<size_t>(sl[k])];
-            o[0] += dot * g[3 * k], o[1] += dot * g[3 * k + 1], o[2] += dot * g[3 * k + 2];
+            const double r = at(v, k);
+            un_p_[3 * i + k] = stage == 1 ? r : un_p_[3 * i + k] + (r - un_ref_[3 * i + k]);
+            un_ref_[3 * i + k] = r;
           }
         }
-      };
-      std::fill_n(un_d_.begin(), n, 0.0);
-      double rz = 0, bnorm = 0;
-      for (size_t i = 0; i < n; ++i) un_r_[i] = -un_g_[i];
-      precond(un_r_, un_z_);
-      for (size_t i = 0; i < n; ++i) {
-        un_s_[i] = un_z_[i];
-        rz += un_r_[i] * un_z_[i];
-        bnorm += un_r_[i] * un_r_[i];
+        for (size_t j = 0; j < un_tri_count_; ++j)
+          for (size_t c = 0; c < 3; ++c)
+            if (un_tri_slot_[3 * j + c] < 0)
+              for (size_t k = 0; k < 3; ++k)
+                un_tri_pos_[9 * j + 3 * c + k] = at(tris_[3 * un_tris_[j] + c], k);
+        for (size_t i = 0; i < un_free_; ++i)
+          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e)
+            if (un_e_slot_[e] < 0)
+              for (size_t k = 0; k < 3; ++k) un_e_pos_[3 * e + k] = at(un_e_m_[e], k);
+        un_e_valid_ = false;
       }
-      if (!(bnorm > 0)) break;
-      for (int it = 0; it < kCgSteps; ++it) {
-        apply_h(un_s_, un_hs_);
-        double shs = 0;
-        for (size_t i = 0; i < n; ++i) shs += un_s_[i] * un_hs_[i];
-        if (!(shs > 0)) break;
-        const double alpha = rz / shs;
-        // The step, the preconditioner and both sums in one sweep over the free slots
-        // (each sum in index order, as two separate loops would make it).
-        double rr = 0, next = 0;
-        {
-          double* d = un_d_.data();
-          double* res = un_r_.data();
-          double* z = un_z_.data();
-          const double* sv = un_s_.data();
-          const double* hs = un_hs_.data();
-          const double* blk = un_blk_.data();
-          for (size_t j = 0; j < un_free_; ++j) {
-            double* q = res + 3 * j;
+      for (int step = 0; step < kSteps; ++step) {
+        const double f0 = un_energy(x, stride, &flipped, &low);
+        if (FoldGuardTrace* t = detail::fold_guard_trace) ++t->untangle_steps;
+        if (low == 0) break;  // every triangle above kDone
+        // Each step solves its linear system to convergence, so that the step is a smooth
+        // function of the positions: the result must not depend on how the path that led
+        // here was rounded (the fast path's float DFFD and the reference's double one differ
+        // by 3e-5 mm). H is badly conditioned by design: a triangle's penalty stiffens its
+        // corners only within its neutral plane (r is a projected area), so the skin's bulge
+        // out of it, which untangling needs, is held by the weak edge term alone. With a
+        // scalar (Jacobi) preconditioner, 40 iterations left the step unconverged in those
+        // directions, and what was left depended on rounding: from step to step the two
+        // paths drew apart ~100 times their input difference (a random frame on the
+        // procedural head: 5e-3 mm on the upper lip, vertex 775, against the fast-path
+        // test's 4.1e-3), while every discrete choice (patch, passes, steps, backtracking)
+        // was the same. The 3x3 block preconditioner makes those directions as well scaled
+        // as the others, and the damping (a proximal term, kDamping times the edge term's
+        // diagonal) bounds the soft modes' eigenvalues away from 0: the solve now converges
+        // to a residual of 1e-6 (at most kCgSteps iterations; the old one, on that frame,
+        // never reached its 1e-3 in 40), and the two paths agree to 2e-4 mm on random
+        // folding frames (DeformerTest.GuardedFastPathMatchesTheReferenceOnFoldingFrames).
+        // It takes more iterations (about 1.2-1.3 times on the default head's random
+        // frames); the compact arrays below make each cheaper.
+        //
+        // The gradient, the active triangles' corners and gradients (compact, for apply_h),
+        // and each free vertex's 3x3 block of H (for the preconditioner).
+        std::fill_n(un_g_.begin(), n, 0.0);
+        std::fill_n(un_blk_.begin(), 9 * un_free_, 0.0);
+        size_t active = 0;
+        for (size_t i = 0; i < un_tri_count_; ++i) {
+          const uint32_t t = un_tris_[i];
+          double g[3][3];
+          const double* a = un_corner(i, 0);
+          const double* b = un_corner(i, 1);
+          const double* c = un_corner(i, 2);
+          const double r = ratio_of(a, b, c, t);
+          if (r >= kTarget) continue;
+          ratio_gradient(a, b, c, &tri_scale_[3 * t], g);
+          for (size_t k = 0; k < 3; ++k) {
+            const int32_t sk = un_tri_slot_[3 * i + k];
+            const bool is_free_v = sk >= 0;
+            const size_t s = is_free_v ? static_cast<size_t>(sk) : 0;
+            un_act_slot_[3 * active + k] = sk;
+            for (size_t j = 0; j < 3; ++j) un_grad_[9 * active + 3 * k + j] = g[k][j];
+            if (!is_free_v) continue;
+            for (size_t j = 0; j < 3; ++j) un_g_[3 * s + j] -= (kTarget - r) * g[k][j];
+            double* bl = &un_blk_[9 * s];
+            for (size_t j = 0; j < 3; ++j)
+              for (size_t l = 0; l < 3; ++l) bl[3 * j + l] += g[k][j] * g[k][l];
+          }
+          ++active;
+        }
+        for (size_t i = 0; i < un_free_; ++i) {
+          double edges = 0;
+          for (uint32_t e = un_e_off_[i]; e < un_e_off_[i + 1]; ++e) {
+            const int32_t ms = un_e_slot_[e];
+            const bool mfree = ms >= 0;
+            const double* pm = mfree ? &un_p_[3 * static_cast<size_t>(ms)] : &un_e_pos_[3 * e];
+            const double w = un_e_kw_[e];
             for (size_t k = 0; k < 3; ++k) {
-              d[3 * j + k] += alpha * sv[3 * j + k];
-              q[k] -= alpha * hs[3 * j + k];
-              rr += q[k] * q[k];
+              const double refm = mfree ? un_ref_[3 * static_cast<size_t>(ms) + k] : pm[k];
+              un_g_[3 * i + k] += w * ((un_p_[3 * i + k] - pm[k]) - (un_ref_[3 * i + k] - refm));
             }
-            const double* bl = blk + 9 * j;
-            for (size_t k = 0; k < 3; ++k)
-              z[3 * j + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
-            for (size_t k = 0; k < 3; ++k) next += q[k] * z[3 * j + k];
+            edges += w;
+          }
+          // The edge term's diagonal and the damping, isotropic; then the block's inverse.
+          un_diag_[i] = (1 + kDamping) * edges;
+          double* bl = &un_blk_[9 * i];
+          for (size_t k = 0; k < 3; ++k) bl[4 * k] += un_diag_[i];
+          const double a00 = bl[0], a01 = bl[1], a02 = bl[2], a11 = bl[4], a12 = bl[5], a22 = bl[8];
+          const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
+                       c02 = a01 * a12 - a02 * a11;
+          const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12,
+                       c22 = a00 * a11 - a01 * a01;
+          const double det = a00 * c00 + a01 * c01 + a02 * c02;
+          if (det > 1e-12 * a00 * a11 * a22) {
+            const double inv = 1 / det;
+            bl[0] = c00 * inv, bl[1] = bl[3] = c01 * inv, bl[2] = bl[6] = c02 * inv;
+            bl[4] = c11 * inv, bl[5] = bl[7] = c12 * inv, bl[8] = c22 * inv;
+          } else {  // degenerate (no edge of positive length): its diagonal
+            for (size_t k = 0; k < 9; ++k) bl[k] = k % 4 == 0 && bl[k] > 0 ? 1 / bl[k] : 0;
           }
         }
-        if (rr < kCgTolerance * kCgTolerance * bnorm) break;
-        const double beta = next / rz;
-        rz = next;
-        for (size_t i = 0; i < n; ++i) un_s_[i] = un_z_[i] + beta * un_s_[i];
+        auto precond = [&](const std::vector<double>& r, std::vector<double>& z) {
+          for (size_t i = 0; i < un_free_; ++i) {
+            const double* bl = &un_blk_[9 * i];
+            const double* q = &r[3 * i];
+            for (size_t k = 0; k < 3; ++k)
+              z[3 * i + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
+          }
+        };
+        // H d = -g by preconditioned conjugate gradients; H = sum over the active triangles
+        // of grad r grad r^T, plus the edge term's Laplacian and the damping.
+        auto apply_h = [&](const std::vector<double>& in, std::vector<double>& out) {
+          for (size_t i = 0; i < un_free_; ++i) {
+            double acc[3] = {un_diag_[i] * in[3 * i], un_diag_[i] * in[3 * i + 1],
+                             un_diag_[i] * in[3 * i + 2]};
+            for (uint32_t e = un_ff_off_[i]; e < un_ff_off_[i + 1]; ++e) {
+              const double w = un_ff_w_[e];
+              const double* m = &in[3 * static_cast<size_t>(un_ff_slot_[e])];
+              acc[0] -= w * m[0], acc[1] -= w * m[1], acc[2] -= w * m[2];
+            }
+            out[3 * i] = acc[0], out[3 * i + 1] = acc[1], out[3 * i + 2] = acc[2];
+          }
+          for (size_t a = 0; a < active; ++a) {
+            const int32_t* sl = &un_act_slot_[3 * a];
+            const double* g = &un_grad_[9 * a];
+            double dot = 0;
+            for (size_t k = 0; k < 3; ++k) {
+              if (sl[k] < 0) continue;
+              const double* d = &in[3 * static_cast<size_t>(sl[k])];
+              dot += g[3 * k] * d[0] + g[3 * k + 1] * d[1] + g[3 * k + 2] * d[2];
+            }
+            for (size_t k = 0; k < 3; ++k) {
+              if (sl[k] < 0) continue;
+              double* o = &out[3 * static_cast<size_t>(sl[k])];
+              o[0] += dot * g[3 * k], o[1] += dot * g[3 * k + 1], o[2] += dot * g[3 * k + 2];
+            }
+          }
+        };
+        std::fill_n(un_d_.begin(), n, 0.0);
+        double rz = 0, bnorm = 0;
+        for (size_t i = 0; i < n; ++i) un_r_[i] = -un_g_[i];
+        precond(un_r_, un_z_);
+        for (size_t i = 0; i < n; ++i) {
+          un_s_[i] = un_z_[i];
+          rz += un_r_[i] * un_z_[i];
+          bnorm += un_r_[i] * un_r_[i];
+        }
+        if (!(bnorm > 0)) break;
+        for (int it = 0; it < kCgSteps; ++it) {
+          apply_h(un_s_, un_hs_);
+          double shs = 0;
+          for (size_t i = 0; i < n; ++i) shs += un_s_[i] * un_hs_[i];
+          if (!(shs > 0)) break;
+          const double alpha = rz / shs;
+          // The step, the preconditioner and both sums in one sweep over the free slots
+          // (each sum in index order, as two separate loops would make it).
+          double rr = 0, next = 0;
+          {
+            double* d = un_d_.data();
+            double* res = un_r_.data();
+            double* z = un_z_.data();
+            const double* sv = un_s_.data();
+            const double* hs = un_hs_.data();
+            const double* blk = un_blk_.data();
+            for (size_t j = 0; j < un_free_; ++j) {
+              double* q = res + 3 * j;
+              for (size_t k = 0; k < 3; ++k) {
+                d[3 * j + k] += alpha * sv[3 * j + k];
+                q[k] -= alpha * hs[3 * j + k];
+                rr += q[k] * q[k];
+              }
+              const double* bl = blk + 9 * j;
+              for (size_t k = 0; k < 3; ++k)
+                z[3 * j + k] = bl[3 * k] * q[0] + bl[3 * k + 1] * q[1] + bl[3 * k + 2] * q[2];
+              for (size_t k = 0; k < 3; ++k) next += q[k] * z[3 * j + k];
+            }
+          }
+          if (rr < kCgTolerance * kCgTolerance * bnorm) break;
+          const double beta = next / rz;
+          rz = next;
+          for (size_t i = 0; i < n; ++i) un_s_[i] = un_z_[i] + beta * un_s_[i];
+        }
+        // Backtracking: the step stays when F falls.
+        for (size_t i = 0; i < n; ++i) un_hs_[i] = un_p_[i];  // the step's start
+        bool fell = false;
+        double s = 1;
+        for (int tries = 0; tries < 8 && !fell; ++tries, s *= 0.5) {
+          for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i] + s * un_d_[i];
+          un_e_valid_ = false;
+          fell = un_energy(x, stride, &flipped, &low) < f0;
+        }
+        if (!fell) {
+          for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i];
+          un_e_valid_ = false;
+          break;
+        }
+        if (low == 0) break;  // every triangle above kDone
       }
-      // Backtracking: the step stays when F falls.
-      for (size_t i = 0; i < n; ++i) un_hs_[i] = un_p_[i];  // the step's start
-      bool fell = false;
-      double s = 1;
-      for (int tries = 0; tries < 8 && !fell; ++tries, s *= 0.5) {
-        for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i] + s * un_d_[i];
-        un_e_valid_ = false;
-        fell = un_energy(x, stride, &flipped, &low) < f0;
-      }
-      if (!fell) {
-        for (size_t i = 0; i < n; ++i) un_p_[i] = un_hs_[i];
-        un_e_valid_ = false;
-        break;
-      }
-      if (low == 0) break;  // every triangle above kDone
     }
     un_energy(x, stride, &flipped, &low);
     if (flipped == 0 || growth == kGrowths || un_free_ >= kMaxFree) break;
