@@ -41,10 +41,14 @@
 // step or more (39 of 87; 16 of 34 on). Its Gauss-Newton stops at the 40-step cap in such
 // frames, but run to convergence (up to 200 steps: 85 / 38 failures) the minimum still jumps with
 // the same free set (raise_b_lip_lm -1860, correctives on, step 24: lip vertex 678's correction
-// 0.61 -> 1.73 mm and back at step 28): the energy is not convex, and each frame starts from the
+// 0.61 -> 1.73 mm and back at step 28): the energy is not convex, and each frame started from the
 // DFFD. A trigger that fades in (the untangler's result blended in by a smoothstep of the deepest
 // squeeze) changed none of that; see the reverted experiment 0a885f5 for its figures and the
-// variants'.
+// variants'. What helps is a continuation: the untangler's first solve takes its input from the
+// neutral face to the frame's in stages (fold_untangle.cpp, kStages), so that every frame of a
+// ramp follows the same branch from rest (with the corrective shapes on, failures 34 -> 12 on
+// the default head, 41 -> 33 procedural, 22 -> 13 coarse; off, 87 -> 85, 76, 74 -> 72: there
+// the jumps are the guard's whole correction arriving in the last steps of the ramp).
 //
 // Where a triangle between a held point and vertices that may not move stays turned over,
 // the untangler's last pass lets the held point's one-ring give way (border points and
@@ -75,7 +79,8 @@
 // squeezed triangles it found and the patches around them. Its time is bounded by the patch
 // size limit and the solvers' iteration limits: at most two fills of four rounds of 250
 // conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
-// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
+// untangling passes over 1200 vertices, of 11 x 40 + 2 x 40 Gauss-Newton steps
+// (fold_untangle.cpp: the stages of the continuation and its fallback, then two growths).
 #pragma once
 
 #include <cstddef>

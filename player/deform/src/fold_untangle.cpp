@@ -23,8 +23,14 @@
 // one-ring give way (see untangle()). The pass that turns the most triangles back stays,
 // none if none helps. Otherwise nothing that the fills hold moves (held feature points,
 // border control points, regions that did not move), so the FAP's locality is kept.
-// Bounded: three passes of at most 3 x 40 steps of 40 CG iterations over at most
-// kMaxFree vertices; allocation-free (the buffers are the guard's, sized at construction).
+// The first growth's solve is a continuation: its input (the free vertices' reference and
+// the fixed neighbours' positions) goes from the neutral face to x in kStages stages, each
+// solved from the last one's result moved by the input's change, so that the frames of a
+// ramp follow one branch of this non-convex energy from rest (each started from x, they fell
+// into different basins between two steps: fap.continuity); where the last stage leaves skin
+// turned over, the solve from x runs as before.
+// Bounded: three passes of at most (kStages + 1 + 2) x 40 steps of 40 CG iterations over at
+// most kMaxFree vertices; allocation-free (the buffers are the guard's, sized at construction).
 #include <algorithm>
 #include <cmath>
 
