@@ -33,6 +33,23 @@
 // in the displacements: where a point travels further than the skin ahead of it is wide,
 // every fill folds that skin, however large its patch).
 //
+// What makes the guarded output jump on a FAP ramp (fap.continuity; measured with
+// bench/guard_ramp --trace, which logs FoldGuardTrace per step): on the default head the
+// untangler's first pass alone ran at both steps of the jump in 73 of the 87 failing ramps
+// with the corrective shapes off and 26 of 34 with them on; the jumping vertex entered its
+// free set at that step (40 of 87) or stayed in it while its correction changed by half the
+// step or more (39 of 87; 16 of 34 on). Its Gauss-Newton stops at the 40-step cap in such
+// frames, but run to convergence (up to 200 steps: 85 / 38 failures) the minimum still jumps with
+// the same free set (raise_b_lip_lm -1860, correctives on, step 24: lip vertex 678's correction
+// 0.61 -> 1.73 mm and back at step 28): the energy is not convex, and each frame started from the
+// DFFD. A trigger that fades in (the untangler's result blended in by a smoothstep of the deepest
+// squeeze) changed none of that; see the reverted experiment 0a885f5 for its figures and the
+// variants'. What helps is a continuation: the untangler's first solve takes its input from the
+// neutral face to the frame's in stages (fold_untangle.cpp, kStages), so that every frame of a
+// ramp follows the same branch from rest (with the corrective shapes on, failures 34 -> 12 on
+// the default head, 41 -> 33 procedural, 22 -> 13 coarse; off, 87 -> 85, 76, 74 -> 72: there
+// the jumps are the guard's whole correction arriving in the last steps of the ramp).
+//
 // Where a triangle between a held point and vertices that may not move stays turned over,
 // the untangler's last pass lets the held point's one-ring give way (border points and
 // regions that did not move included; gave_way() says which plans): the triangles around
@@ -62,7 +79,8 @@
 // squeezed triangles it found and the patches around them. Its time is bounded by the patch
 // size limit and the solvers' iteration limits: at most two fills of four rounds of 250
 // conjugate-gradient steps over 1500 vertices (fold_guard.cpp), then at most three
-// untangling passes of 120 Gauss-Newton steps over 1200 (fold_untangle.cpp).
+// untangling passes over 1200 vertices, of 11 x 40 + 2 x 40 Gauss-Newton steps
+// (fold_untangle.cpp: the stages of the continuation and its fallback, then two growths).
 #pragma once
 
 #include <cstddef>
@@ -75,6 +93,37 @@
 #include "simd.h"
 
 namespace m4face::deform {
+
+// What one apply() did, for diagnosis (tests/conformance/guard_ramp.cpp logs it per step
+// of a FAP ramp): set_fold_guard_trace() points the calling thread's guards at a record
+// that each apply() overwrites; null (the default) records nothing.
+struct FoldGuardTrace {
+  uint32_t squeezed = 0;            // triangles below kSqueeze at the screen
+  double sigma = 0;                 // the fills' strength from the deepest squeeze
+  bool stuck_only = false;          // nothing to fill; only giving way could help
+  bool untangled_first = false;     // the first untangling left nothing turned over (done)
+  int fills = 0;                    // fill attempts made (0: none)
+  int fill_rounds[2] = {0, 0};      // rounds of each attempt
+  uint32_t fill_patch[2] = {0, 0};  // its patch size at the end
+  long fill_net[2] = {0, 0};        // its change in triangles turned over
+  int fill_kept = -1;               // the attempt kept (-1: none, the DFFD)
+  int untangle_calls = 0;           // untangle() calls that kept something
+  int untangle_pass = -1;           // the last kept call's pass (2: the give-way pass)
+  uint32_t untangle_free = 0;       // its free set
+  int untangle_steps = 0;           // Gauss-Newton steps of every untangling pass
+  int untangle_restarts = 0;        // continuations that left skin turned over (solved from x)
+  uint64_t gave_way = 0;
+  uint32_t changed = 0;  // vertices changed (patch_size_)
+  // Set by the caller: a vertex whose correction this apply() records (its input position,
+  // and how far the guard moved it from there, in model units).
+  uint32_t watch = UINT32_MAX;
+  double watch_in[3] = {0, 0, 0};
+  double watch_moved = 0;
+};
+void set_fold_guard_trace(FoldGuardTrace* trace);
+namespace detail {
+extern thread_local FoldGuardTrace* fold_guard_trace;  // set_fold_guard_trace's
+}
 
 class FoldGuard {
  public:
