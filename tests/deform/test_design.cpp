@@ -1,6 +1,8 @@
 // The control-point design: computed from the feature points, and overridable.
 #include <gtest/gtest.h>
 
+#include <string_view>
+
 #include <cmath>
 #include <set>
 
@@ -141,8 +143,12 @@ TEST(Design, DependentLipPointsBlendTheirKeys) {
 TEST(Design, DependentBrowPointsBlendTheBrowsPoints) {
   const ControlPointDesign& d = test::procedural_design();
   const face::FaceModel& f = test::procedural_head();
+  // The outer segments' points (4.3-4.5 and mirror) are there; an inner one (4.1-4.3) may
+  // be left out, where it would lie in the sweep of squeeze_*_eyebrow (control_points.cpp,
+  // add_brow_lines), as on this head.
   for (const char* name : {"brow.4.1.1", "brow.4.1.2", "brow.4.2.1", "brow.4.2.2"}) {
     const int i = d.find(name);
+    if (std::string_view(name).ends_with(".1") && i < 0) continue;
     ASSERT_GE(i, 0) << name;
     const ControlPoint& cp = d.points[static_cast<size_t>(i)];
     EXPECT_EQ(cp.role, CpRole::kDependent) << name;
