@@ -187,11 +187,11 @@ class Designer {
   ControlPointDesign run() {
     add_feature_points();
     add_lip_lines();
-    add_brow_lines();
     add_lid_margins();
     add_passive_points();
     add_border_crossings();
     add_sweeps();
+    add_brow_lines();  // after the sweeps: none of its points in one
     add_seams();
     for (int r = 0; r < face::kNumRegions; ++r) add_border_points(static_cast<Region>(r));
     return std::move(d_);
@@ -418,6 +418,11 @@ class Designer {
         cp.vertex = nearest_free_vertex(region, p, /*skin_only=*/true);
         if (cp.vertex < 0) continue;
         cp.position = vertex_position(f_, static_cast<size_t>(cp.vertex));
+        // Not in the sweep of a FAP (add_sweeps): a point there follows the brow's keys by
+        // a blend only, so the key that moves towards it (squeeze_*_eyebrow's 4.1/4.2 at its
+        // lower limit) passes it and folds the skin between them (2 triangles at a quarter of
+        // FAPs 37/38 on the procedural head).
+        if (swept(region, cp.position)) continue;
         add(std::move(cp));
       }
     }
