@@ -324,6 +324,26 @@ class Designer {
     return best;
   }
 
+  // The Catmull-Rom midpoint (t = 1/2) of the keys idx[1]-idx[2] of a line, idx[0] and
+  // idx[3] their outer neighbours (repeated at the line's ends): its keys and weights into
+  // cp (a key named twice takes both weights), and its position.
+  Vec3 blend_keys(const std::array<int, 4>& idx, ControlPoint& cp) const {
+    const std::array<double, 4> w = catmull_rom_weights(0.5);
+    int slots = 0;
+    Vec3 p{};
+    for (size_t j = 0; j < 4; ++j) {
+      p = p + w[j] * d_.points[static_cast<size_t>(idx[j])].position;
+      int s = 0;
+      while (s < slots && cp.bezier_keys[static_cast<size_t>(s)] != idx[j]) ++s;
+      if (s == slots) {
+        cp.bezier_keys[static_cast<size_t>(s)] = idx[j];
+        ++slots;
+      }
+      cp.bezier_weights[static_cast<size_t>(s)] += w[j];
+    }
+    return p;
+  }
+
   void add_lip_lines() {
     for (const LipLine& line : kLipLines) {
       std::array<int, 5> key{};
@@ -345,19 +365,7 @@ class Designer {
         const std::array<int, 4> idx = {
             key[static_cast<size_t>(std::max(seg - 1, 0))], key[static_cast<size_t>(seg)],
             key[static_cast<size_t>(seg + 1)], key[static_cast<size_t>(std::min(seg + 2, 4))]};
-        const std::array<double, 4> w = catmull_rom_weights(0.5);
-        int slots = 0;
-        Vec3 p{};
-        for (size_t j = 0; j < 4; ++j) {
-          p = p + w[j] * d_.points[static_cast<size_t>(idx[j])].position;
-          int s = 0;
-          while (s < slots && cp.bezier_keys[static_cast<size_t>(s)] != idx[j]) ++s;
-          if (s == slots) {
-            cp.bezier_keys[static_cast<size_t>(s)] = idx[j];
-            ++slots;
-          }
-          cp.bezier_weights[static_cast<size_t>(s)] += w[j];
-        }
+        const Vec3 p = blend_keys(idx, cp);
         const std::string_view fixed = line.fixed[static_cast<size_t>(seg)];
         const auto fv = fixed.empty() ? std::nullopt : fp_vertex(fixed);
         if (fv && fv->second == region && d_.find(fixed) < 0) {
@@ -401,19 +409,7 @@ class Designer {
         const std::array<int, 4> idx = {
             key[static_cast<size_t>(std::max(seg - 1, 0))], key[static_cast<size_t>(seg)],
             key[static_cast<size_t>(seg + 1)], key[static_cast<size_t>(std::min(seg + 2, 2))]};
-        const std::array<double, 4> w = catmull_rom_weights(0.5);
-        int slots = 0;
-        Vec3 p{};
-        for (size_t j = 0; j < 4; ++j) {
-          p = p + w[j] * d_.points[static_cast<size_t>(idx[j])].position;
-          int s = 0;
-          while (s < slots && cp.bezier_keys[static_cast<size_t>(s)] != idx[j]) ++s;
-          if (s == slots) {
-            cp.bezier_keys[static_cast<size_t>(s)] = idx[j];
-            ++slots;
-          }
-          cp.bezier_weights[static_cast<size_t>(s)] += w[j];
-        }
+        const Vec3 p = blend_keys(idx, cp);
         cp.name = "brow." + std::string(line[0]) + "." + std::to_string(seg + 1);
         cp.vertex = nearest_free_vertex(region, p, /*skin_only=*/true);
         if (cp.vertex < 0) continue;
