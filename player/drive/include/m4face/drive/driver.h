@@ -31,7 +31,8 @@ struct DriverSettings {
   // control point, the jaw or a lid, at the standard's range (corrective_channels), when
   // `deform.correctives` is empty and the fold guard is on. On by default (docs/method.md
   // §4): they cut fap.continuity failures of `m4face check --face` on the default head
-  // from 87 to 34 and cost 1.07-1.24x on the xface and VREng streams (bench_drive
+  // from 87 to 34 (11 with the untangler's continuation) and cost 1.14-1.20x on the xface
+  // and VREng streams (bench_drive
   // `.../correctives` against `.../no_correctives`); the glTF rig carries them as targets
   // of their own (interop gltf_rig.h, add_corrective_targets). Off only to measure what
   // the guard alone does. Weighed by the FAPs' motion alone (apply() with `extra`).
