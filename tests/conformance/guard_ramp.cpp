@@ -178,10 +178,7 @@ int main(int argc, char** argv) {
       corr = argv[++i];
     } else if (a == "--faps" && i + 1 < argc) {
       const std::string r = argv[++i];
-      const size_t dash = r.find('-');
-      g_first_fap = std::atoi(r.c_str());
-      g_last_fap = dash == std::string::npos ? g_first_fap : std::atoi(r.c_str() + dash + 1);
-      if (g_first_fap < 3 || g_last_fap > 68 || g_first_fap > g_last_fap) {
+      if (!conformance::testing::parse_fap_range(r, g_first_fap, g_last_fap)) {
         std::fprintf(stderr, "--faps %s: expected A-B with 3 <= A <= B <= 68\n", r.c_str());
         return 2;
       }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -228,6 +229,23 @@ inline face::FaceModel subdivided_head(int levels) {
     f.triangles = std::move(head);
   }
   return f;
+}
+
+// The dev tools' `--faps A-B` (or one FAP, `--faps A`): true and the range when 3 <= A <= B <= 68.
+inline bool parse_fap_range(const std::string& text, int& first, int& last) {
+  char* end = nullptr;
+  const long a = std::strtol(text.c_str(), &end, 10);
+  long b = a;
+  if (end == text.c_str()) return false;
+  if (*end == '-') {
+    const char* second = end + 1;
+    b = std::strtol(second, &end, 10);
+    if (end == second) return false;
+  }
+  if (*end != '\0' || a < 3 || b > 68 || a > b) return false;
+  first = static_cast<int>(a);
+  last = static_cast<int>(b);
+  return true;
 }
 
 }  // namespace m4face::conformance::testing
