@@ -2,6 +2,7 @@
 // guard off (the rule, not the guard).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -152,6 +153,69 @@ TEST(FoldCauses, NoStillPointLiesAheadOfASqueezedBrowOrAPuffedCheek) {
       EXPECT_EQ(folded(f, out, {c.region}), 0)
           << "FAP " << c.fap << " at " << fraction << " of its range";
     }
+  }
+}
+
+// Rule (geometry.h, lid_rotation_for_dy): a lid opening past neutral turns about the
+// eyeball centre by an angle linear in its rise, at the slope of the exact slide at
+// neutral; the rest of the rise is a translation. Sliding exactly over the globe, a lid
+// raised towards the top of its circle turns ever faster (the angle's slope is infinite
+// at the top): on the default head close_t_l_eyelid's limit (-1080 IRISD) took 3.1 to 88
+// of the circle's 90 degrees and the last ramp step turned the lid by 7 times its mean
+// (m4face check's fap.continuity failed, 6.2x without the guard, 15x with it). The
+// procedural head breaks it as well (its lids' worst ramp steps, sliding exactly: 6.3 (upper)
+// and 5.3 (lower) times their mean). Here each lid of the procedural head opens from 0 to the
+// standard's limit in the check's 50 steps, guard off: the lid centre rises exactly as asked, and
+// no lid vertex that moves steps by more than 3 times its mean step.
+TEST(FoldCauses, ALidOpeningPastNeutralTurnsSmoothly) {
+  const face::FaceModel& f = test::procedural_head();
+  const ControlPointDesign& design = test::procedural_design();
+  auto d = test::make_deformer(f, design,
+                               test::settings([](DeformSettings& s) { s.fold_guard = false; }));
+  const std::vector<double> zero(3 * design.points.size(), 0.0);
+  const double limit = 1080 * f.fapus.irisd;  // FAPs 19-22: i_max 1080 IRISD units
+  ASSERT_GT(limit, 0);
+  constexpr int kSteps = 50;
+  struct Case {
+    const char* fp;
+    bool upper;
+    size_t side;
+    Region region;
+  };
+  const Case cases[] = {{"3.1", true, 0, Region::kEyelidLeft},
+                        {"3.3", false, 0, Region::kEyelidLeft},
+                        {"3.2", true, 1, Region::kEyelidRight},
+                        {"3.4", false, 1, Region::kEyelidRight}};
+  std::vector<float> prev(f.positions.size()), out(f.positions.size()), nrm(f.positions.size());
+  for (const Case& c : cases) {
+    const face::FeaturePoint* q = f.feature_point(c.fp);
+    ASSERT_TRUE(q && q->present && q->vertex >= 0) << c.fp;
+    const size_t fv = static_cast<size_t>(q->vertex);
+    std::vector<double> travel(f.vertex_count(), 0.0), largest(f.vertex_count(), 0.0);
+    prev = f.positions;
+    for (int k = 1; k <= kSteps; ++k) {
+      RigidMotion rigid;
+      // Opening: the upper lid up (close < 0), the lower lid down (close < 0).
+      (c.upper ? rigid.upper_lid_close : rigid.lower_lid_close)[c.side] = -limit * k / kSteps;
+      d->apply(zero, rigid, out, nrm);
+      for (size_t v = 0; v < f.vertex_count(); ++v) {
+        const double s = face::norm(face::vertex(out, v) - face::vertex(prev, v));
+        travel[v] += s;
+        largest[v] = std::max(largest[v], s);
+      }
+      std::swap(prev, out);
+    }
+    const double rise = prev[3 * fv + 1] - f.positions[3 * fv + 1];
+    EXPECT_NEAR(rise, c.upper ? limit : -limit, 1e-4 * limit) << c.fp;
+    const double fp_moved = face::norm(face::vertex(prev, fv) - face::vertex(f.positions, fv));
+    double worst = 0;
+    size_t worst_v = 0;
+    for (size_t v = 0; v < f.vertex_count(); ++v) {
+      if (f.vertex_region[v] != c.region || travel[v] <= 0.01 * fp_moved) continue;
+      const double ratio = largest[v] / (travel[v] / kSteps);
+      if (ratio > worst) worst = ratio, worst_v = v;
+    }
+    EXPECT_LE(worst, 3.0) << c.fp << ": vertex " << worst_v;
   }
 }
 

@@ -36,7 +36,7 @@ constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // The shapes' computation version, part of every key: bump it whenever the shapes a face,
 // its design and its channels give change (the fold guard, the eye clearance, the DFFD or
 // this file's making of them), or a cache written before gives the old ones.
-constexpr uint64_t kComputationVersion = 4;
+constexpr uint64_t kComputationVersion = 5;
 // Below this weight a shape fades out (correctives.h).
 constexpr double kFade = 1e-3;
 

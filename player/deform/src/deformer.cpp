@@ -294,8 +294,10 @@ FrameRigid DeformerImpl::frame_rigid(const RigidMotion& m) const {
     fr.eye_offset[e] = {0, 0, m.eye_thrust[e]};
     fr.pupil[e] = m.pupil_scale[e];
     const Vec3& c = rigid_.eye_centre[e];
-    fr.lid_angle[2 * e] = x_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e]);
-    fr.lid_angle[2 * e + 1] = x_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e]);
+    // Opening past neutral: lid_rotation_for_dy's rule (geometry.h).
+    fr.lid_angle[2 * e] = lid_rotation_for_dy(c, rigid_.upper_lid[e], -m.upper_lid_close[e], +1.0);
+    fr.lid_angle[2 * e + 1] =
+        lid_rotation_for_dy(c, rigid_.lower_lid[e], m.lower_lid_close[e], -1.0);
     fr.lid_residual[2 * e] =
         -m.upper_lid_close[e] - x_rotation_dy(c, rigid_.upper_lid[e], fr.lid_angle[2 * e]);
     fr.lid_residual[2 * e + 1] =

@@ -55,7 +55,8 @@ struct FrameRigid {
   // upper R, lower R.
   std::array<double, 4> lid_angle{};
   // The part of each lid's motion along y that its rotation cannot reach (a lid point
-  // raised past the top of the eyeball's circle): a translation of the lid's points.
+  // raised past the top of the eyeball's circle, and the rest of an opening past neutral,
+  // lid_rotation_for_dy in geometry.h): a translation of the lid's points.
   std::array<double, 4> lid_residual{};
   // The fast path's composed transforms x' = m x + t per transform class (skin, jaw,
   // left eye, right eye), head rotation included; `head_affine` is the head alone.

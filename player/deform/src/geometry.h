@@ -103,4 +103,25 @@ inline double x_rotation_dy(const Vec3& centre, const Vec3& point, double angle)
   return y * std::cos(angle) - z * std::sin(angle) - y;
 }
 
+// Rule (issue 15, a lid opening past neutral): the angle a lid turns about the eyeball
+// centre to move its centre point `point` (3.1-3.4) by `dy`. Closing (dy towards the
+// other lid, `opening` the sign of the opening direction: +1 upper lid, -1 lower lid) the
+// lid slides over the globe exactly: x_rotation_for_dy. Opening, the angle grows linearly
+// in dy at the slope it has at neutral (dy / -z, z the point's depth in front of the
+// centre), so the two join C1 at 0; the rest of dy is the lid's residual translation
+// (FrameRigid::lid_residual). The exact slide has no bounded slope there: a lid raised
+// towards the top of its circle turns by d(angle)/d(dy) = 1 / (rho sin(angle from the
+// top)), which is infinite at the top, and close_*_eyelid's limit (-1080 IRISD) takes
+// the default head's upper lid centre 16.7 mm up on a 23 mm circle, to 88 of the 90
+// degrees: its last ramp step turned the lid by 10 degrees, seven times its mean (the
+// fap.continuity check failed without the fold guard, 6.2x), and the lid's skin above the
+// margin swung 30 mm back into the head. Linear, it turns 43 degrees there and the lid's
+// points rise the other 3.3 mm.
+inline double lid_rotation_for_dy(const Vec3& centre, const Vec3& point, double dy,
+                                  double opening) {
+  const double z = point[2] - centre[2];
+  if (dy * opening <= 0 || !(z > 0)) return x_rotation_for_dy(centre, point, dy);
+  return -dy / z;
+}
+
 }  // namespace m4face::deform
