@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../sanitizer_build.h"
 #include "m4face/face/procedural_head.h"
 #include "m4face/face/vec3.h"
 #include "test_helpers.h"
@@ -187,7 +188,11 @@ TEST(FoldCauses, ALidOpeningPastNeutralTurnsSmoothly) {
                         {"3.2", true, 1, Region::kEyelidRight},
                         {"3.4", false, 1, Region::kEyelidRight}};
   std::vector<float> prev(f.positions.size()), out(f.positions.size()), nrm(f.positions.size());
-  for (const Case& c : cases) {
+  // All four lids; the left two in the sanitizer build (tests/sanitizer_build.h): the right
+  // ones run the same code on the mirrored lids.
+  const size_t lids = normal_or_sanitized<size_t>(std::size(cases), 2);
+  for (size_t i = 0; i < lids; ++i) {
+    const Case& c = cases[i];
     const face::FeaturePoint* q = f.feature_point(c.fp);
     ASSERT_TRUE(q && q->present && q->vertex >= 0) << c.fp;
     const size_t fv = static_cast<size_t>(q->vertex);
