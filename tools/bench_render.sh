@@ -12,6 +12,10 @@
 #     FILTER including BM_RenderStagesBackground, the same with one full-frame pass more:
 #     what a colour conversion on the GL side would cost at least);
 #   - with FILTER=Batch: 50 short streams, one process each against one batch process;
+#   - with FILTER=RasterFloor: the GL thread's raster time per frame with our shading, our
+#     depth test, our blending or one part at a time taken away (BM_RasterFloor_*: a
+#     bench-only interposer on the renderer's GL calls), down to an empty frame (clear +
+#     readback): how much of the raster time is ours and how much llvmpipe's own;
 #   - each figure against its goal (issue 18: 640x480 >= 200 fps, 1280x720 >= 112 fps,
 #     start-up < 150 ms);
 #   - then (TIMINGS=3, 0 to skip) the same commands run with M4FACE_TIMINGS=1, that many
@@ -89,6 +93,18 @@ echo "$out" | awk '
         k = kinds[q] "/" s
         if (rate[k] != "")
           printf "GL thread CPU per frame %s%s: drive %s ms, draw submit %s ms, raster %s ms, readback copy %s ms; vertex shader runs %s\n", s, labels[q], val[k, "drive_ms"], val[k, "submit_ms"], val[k, "raster_ms"], val[k, "copy_ms"], val[k, "vs_runs"]
+      }
+    }
+    for (j = 1; j <= n; ++j) {
+      s = sizes[j]
+      r0 = val["BM_RasterFloor_ours/" s, "raster_ms"]
+      if (r0 == "") continue
+      printf "raster floor %s (GL thread CPU ms per frame: raster = rasterising + shading + readback copy; submit = upload + vertex work):\n", s
+      split("ours flat_fs no_depth no_blend no_skin no_hair no_eyes no_mouth no_brows empty flat_empty_z", fv, " ")
+      for (q = 1; q <= 11; ++q) {
+        k = "BM_RasterFloor_" fv[q] "/" s
+        if (val[k, "raster_ms"] == "") continue
+        printf "  %-13s raster %5.2f ms (%+6.2f against ours), submit %5.2f ms, copy %5.2f ms\n", fv[q], val[k, "raster_ms"], val[k, "raster_ms"] - r0, val[k, "submit_ms"], val[k, "copy_ms"]
       }
     }
     one = rate["BM_Batch50/batchx"]; bat = ""

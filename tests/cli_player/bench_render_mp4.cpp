@@ -27,6 +27,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -158,6 +159,11 @@ const face::FaceModel& default_face() {
   return face;
 }
 
+// The GL entry points the next FrameSource's renderer gets (BM_RasterFloor's interposer),
+// or null for the context's own.
+render::GetProcAddressFn g_renderer_proc = nullptr;
+render::GetProcAddressFn g_context_proc = nullptr;  // the context's, for the interposer
+
 // Renders frames of the stream at kFps, as `m4face render` does.
 class FrameSource {
  public:
@@ -175,7 +181,9 @@ class FrameSource {
     rs.front_faces_first = front_faces_first;
     rs.cull_back_faces = cull;
     rs.vertex_reuse_order = reuse_order;
-    auto r = render::Renderer::create(src->ctx_->get_proc_address(), rs);
+    g_context_proc = src->ctx_->get_proc_address();
+    auto r = render::Renderer::create(
+        g_renderer_proc ? g_renderer_proc : src->ctx_->get_proc_address(), rs);
     if (!r.ok()) return state.SkipWithError(r.error().to_string().c_str()), nullptr;
     src->renderer_ = std::make_unique<render::Renderer>(std::move(*r));
     if (Status st = src->renderer_->set_face(default_face()); !st.ok())
@@ -338,6 +346,115 @@ void BM_RenderStagesBackground(benchmark::State& state) {
   g_background = &image;
   BM_RenderStages(state);
   g_background = nullptr;
+}
+
+// BM_RasterFloor: BM_RenderStages with the renderer's GL calls changed behind its back (a
+// bench-only interposer on the entry points it loads; the renderer and the command are
+// untouched), to split the raster time into our shading, our overdraw and llvmpipe's own
+// fixed cost:
+//   ours         as BM_RenderStages (the reference of the same run)
+//   flat_fs      every mesh fragment shader replaced by one writing a constant colour (the
+//                linker then drops the varyings too): what our fragment shading costs
+//   no_depth     GL_DEPTH_TEST never enabled (the draw order decides): the depth test's cost
+//   no_blend     GL_BLEND never enabled (the blended parts drawn opaque)
+//   no_PART      the draws of one part left out (skin; hair = hair + hair_fringe; eyes;
+//                mouth = teeth + tongue; brows = eyebrows + eyelashes)
+//   empty        no mesh draw at all: clear + readback, llvmpipe's floor for a frame
+//   flat_empty_z flat_fs and no_depth together (the cheapest the face's triangles can be)
+namespace probe {
+
+struct Variant {
+  const char* name;
+  bool flat_fs = false, no_depth = false, no_blend = false;
+  std::vector<std::string> skip;  // parts (FaceModel::Part::name) not drawn
+  bool skip_all = false;
+};
+const std::vector<Variant>& variants() {
+  const std::vector<std::string> none;
+  static const std::vector<Variant> v = {
+      {"ours", false, false, false, none, false},
+      {"flat_fs", true, false, false, none, false},
+      {"no_depth", false, true, false, none, false},
+      {"no_blend", false, false, true, none, false},
+      {"no_skin", false, false, false, {"skin"}, false},
+      {"no_hair", false, false, false, {"hair", "hair_fringe"}, false},
+      {"no_eyes", false, false, false, {"eye_left", "eye_right"}, false},
+      {"no_mouth", false, false, false, {"teeth_upper", "teeth_lower", "tongue"}, false},
+      {"no_brows", false, false, false, {"eyebrows", "eyelashes"}, false},
+      {"empty", false, false, false, none, true},
+      {"flat_empty_z", true, true, false, none, false},
+  };
+  return v;
+}
+
+const Variant* g_variant = nullptr;
+std::vector<std::pair<size_t, size_t>> g_skipped;  // [first, end) triangle ranges
+std::vector<unsigned> g_fragment_shaders;
+
+constexpr unsigned kFragmentShader = 0x8B30, kDepthTest = 0x0B71, kBlend = 0x0BE2;
+using CreateShaderFn = unsigned (*)(unsigned);
+using ShaderSourceFn = void (*)(unsigned, int, const char* const*, const int*);
+using EnableFn = void (*)(unsigned);
+using DrawElementsFn = void (*)(unsigned, int, unsigned, const void*);
+
+// The context's entry point `name` (the same for every context of the library).
+template <class Fn>
+Fn real(const char* name) {
+  return reinterpret_cast<Fn>(g_context_proc(name));
+}
+
+unsigned create_shader(unsigned kind) {
+  const unsigned s = real<CreateShaderFn>("glCreateShader")(kind);
+  if (kind == kFragmentShader) g_fragment_shaders.push_back(s);
+  return s;
+}
+void shader_source(unsigned s, int n, const char* const* src, const int* len) {
+  static const char* const kFlat =
+      "#version 330 core\nout vec4 o_color;\n"
+      "void main() { o_color = vec4(0.7, 0.55, 0.45, 1.0); }\n";
+  const bool fragment = std::find(g_fragment_shaders.begin(), g_fragment_shaders.end(), s) !=
+                        g_fragment_shaders.end();
+  // The mesh programs' fragment shader (the only one reading u_material).
+  if (g_variant->flat_fs && fragment && n == 1 && len == nullptr &&
+      std::string_view(src[0]).find("u_material") != std::string_view::npos) {
+    src = &kFlat;
+  }
+  real<ShaderSourceFn>("glShaderSource")(s, n, src, len);
+}
+void enable(unsigned cap) {
+  if ((cap == kDepthTest && g_variant->no_depth) || (cap == kBlend && g_variant->no_blend)) return;
+  real<EnableFn>("glEnable")(cap);
+}
+void draw_elements(unsigned mode, int count, unsigned type, const void* offset) {
+  const size_t first = reinterpret_cast<size_t>(offset) / (3 * sizeof(uint32_t));
+  if (g_variant->skip_all) return;
+  for (const auto& [a, b] : g_skipped)
+    if (first >= a && first < b) return;
+  real<DrawElementsFn>("glDrawElements")(mode, count, type, offset);
+}
+void* proc(const char* name) {
+  const std::string_view n(name);
+  if (n == "glCreateShader") return reinterpret_cast<void*>(&create_shader);
+  if (n == "glShaderSource") return reinterpret_cast<void*>(&shader_source);
+  if (n == "glEnable") return reinterpret_cast<void*>(&enable);
+  if (n == "glDrawElements") return reinterpret_cast<void*>(&draw_elements);
+  return g_context_proc(name);
+}
+
+}  // namespace probe
+
+void BM_RasterFloor(benchmark::State& state, const probe::Variant& v) {
+  probe::g_variant = &v;
+  probe::g_skipped.clear();
+  probe::g_fragment_shaders.clear();
+  for (const face::Part& p : default_face().parts)
+    if (std::find(v.skip.begin(), v.skip.end(), p.name) != v.skip.end())
+      probe::g_skipped.emplace_back(p.first_triangle, size_t{p.first_triangle} + p.triangle_count);
+  if (probe::g_skipped.size() != v.skip.size())
+    return state.SkipWithError("the face lacks a part the variant leaves out");
+  g_renderer_proc = &probe::proc;
+  BM_RenderStages(state);
+  g_renderer_proc = nullptr;
 }
 
 void BM_RenderOnly(benchmark::State& state) {
@@ -599,6 +716,11 @@ int main(int argc, char** argv) {
         ->Apply(m4face::sizes)
         ->Iterations(5);
   }
+  for (const m4face::probe::Variant& v : m4face::probe::variants())
+    benchmark::RegisterBenchmark((std::string("BM_RasterFloor_") + v.name).c_str(),
+                                 [&v](benchmark::State& st) { m4face::BM_RasterFloor(st, v); })
+        ->Apply(m4face::sizes)
+        ->MinTime(1.0);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
