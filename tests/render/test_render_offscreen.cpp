@@ -524,62 +524,6 @@ TEST(RendererPasses, DirectDrawMatchesCopiedFrame) {
   EXPECT_EQ(direct->rgba, via_copy->rgba);
 }
 
-// Renderer::warm_up (before set_face: each program drawn once outside the view) changes
-// no pixel of the target and leaves nothing behind: the frames afterwards equal those of a
-// renderer that was not warmed up, bit for bit (culled, two-sided, textured, multisampled);
-// after set_face it does nothing; keep_going stops it.
-TEST(RendererPasses, WarmUpChangesNoPicture) {
-  auto ctx = OffscreenContext::create(kWidth, kHeight, OffscreenBackend::kOsMesa);
-  ASSERT_TRUE(ctx.ok()) << ctx.error().to_string();
-  const face::FaceModel sphere = testing::make_sphere(24, 48);
-  const face::FaceModel quad = testing::make_textured_quad();
-  for (int samples : {1, 4}) {
-    std::vector<Image> pictures[2];
-    for (bool warm : {false, true}) {
-      RendererSettings rs;
-      rs.samples = samples;
-      rs.cull_back_faces = true;
-      auto r = Renderer::create(ctx->get_proc_address(), rs);
-      ASSERT_TRUE(r.ok()) << r.error().to_string();
-      if (warm) {
-        // A picture in the target first: the warm-up must not touch it.
-        ASSERT_TRUE(r->set_face(quad).ok());
-        ASSERT_TRUE(r->draw({}, {}, DrawOptions{}, ctx->target()).ok());
-        auto before = ctx->read_image();
-        ASSERT_TRUE(before.ok());
-        ASSERT_TRUE(r->warm_up(ctx->target()).ok());  // a face is set: nothing
-        auto r2 = Renderer::create(ctx->get_proc_address(), rs);
-        ASSERT_TRUE(r2.ok());
-        ASSERT_TRUE(r2->warm_up(ctx->target()).ok());
-        auto after = ctx->read_image();
-        ASSERT_TRUE(after.ok());
-        EXPECT_EQ(before->rgba, after->rgba) << samples << " samples";
-        r = std::move(r2);
-      }
-      for (const face::FaceModel* f : {&sphere, &quad}) {
-        ASSERT_TRUE(r->set_face(*f).ok());
-        for (float yaw : {0.0f, 150.0f}) {
-          DrawOptions o;
-          o.camera.yaw_deg = yaw;
-          ASSERT_TRUE(r->draw({}, {}, o, ctx->target()).ok());
-          auto im = ctx->read_image();
-          ASSERT_TRUE(im.ok());
-          pictures[warm].push_back(std::move(*im));
-        }
-      }
-    }
-    ASSERT_EQ(pictures[0].size(), pictures[1].size());
-    for (size_t i = 0; i < pictures[0].size(); ++i)
-      EXPECT_EQ(pictures[0][i].rgba, pictures[1][i].rgba) << "case " << i << ", " << samples;
-  }
-  // keep_going: asked before each program, and false stops the warm-up.
-  auto r = Renderer::create(ctx->get_proc_address());
-  ASSERT_TRUE(r.ok());
-  int asked = 0;
-  ASSERT_TRUE(r->warm_up(ctx->target(), [&asked] { return ++asked < 3; }).ok());
-  EXPECT_EQ(asked, 3);
-}
-
 TEST_F(RenderTest, ReadPixelsIntoCallerBuffer) {
   const face::FaceModel sphere = testing::make_sphere(12, 24);
   ASSERT_TRUE(renderer_->set_face(sphere).ok());

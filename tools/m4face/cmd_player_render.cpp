@@ -15,7 +15,6 @@
 // Output frame k shows the stream at t = k / fps (interpolated between stream frames), for
 // every k with t < the stream's duration (last frame time + 1 / stream fps).
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -112,14 +111,6 @@ GlStart start_gl(const video::FrameFormat& format, int samples, const render::Dr
     g.status = renderer.error();
   }
   phase("shaders compiled");
-  // While the face loads: llvmpipe's triangle setup for each program, which no cache
-  // keeps, until the face arrives.
-  if (g.status.ok()) {
-    g.status = g.renderer->warm_up(g.ctx->target(), [&face] {
-      return face.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
-    });
-    phase("mesh programs warmed up (llvmpipe's triangle setup)");
-  }
   if (g.status.ok()) {
     const FacePtr f = face.get();
     phase("waited for the face");

@@ -4,7 +4,6 @@
 // multisampling. The rest of the renderer: renderer_impl.h.
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -448,61 +447,6 @@ Status Renderer::Impl::draw(std::span<const float> positions, std::span<const fl
   return {};
 }
 
-Status Renderer::Impl::warm_up(const Target& target, const std::function<bool()>& keep_going) {
-  if (has_face) {
-    return {};
-  }
-  // Three vertices right of the clip volume (x > w with the identity matrices): clipped
-  // away before setup, while the draw still validates the program's state. The buffers
-  // are set_face's, which reallocates them.
-  constexpr float kOutside[9] = {2, 0, 0, 3, 0, 0, 2, 1, 0};
-  constexpr float kNormals[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
-  constexpr float kColors[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
-  constexpr float kUvs[6] = {0, 0, 1, 0, 0, 1};
-  constexpr uint32_t kIndices[3] = {0, 1, 2};
-  constexpr std::array<float, 16> kIdentity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  gl.BindVertexArray(0);
-  const std::pair<GLuint, std::span<const float>> buffers[] = {
-      {vbo_position, kOutside}, {vbo_normal, kNormals}, {vbo_color, kColors}, {vbo_uv, kUvs}};
-  for (const auto& [vbo, data] : buffers) {
-    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size_bytes()), data.data(),
-                  GL_DYNAMIC_DRAW);
-  }
-  gl.BindVertexArray(mesh_vao);
-  gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof kIndices, kIndices, GL_STATIC_DRAW);
-  gl.BindBuffer(GL_ARRAY_BUFFER, vbo_color);
-  gl.VertexAttribPointer(kAttrColor, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
-  gl.Viewport(0, 0, target.width, target.height);
-  gl.Enable(GL_DEPTH_TEST);
-  gl.DepthFunc(GL_LESS);
-  gl.DepthMask(GL_TRUE);
-  gl.Disable(GL_BLEND);
-  gl.ActiveTexture(GL_TEXTURE0);
-  gl.BindTexture(GL_TEXTURE_2D, white_texture);
-  // The front-only programs first (those of every part of a face culled as `m4face
-  // render` does), then the textured two-sided ones (strands), then the rest.
-  constexpr size_t kOrder[8] = {4, 5, 6, 7, 1, 3, 0, 2};
-  for (size_t i : kOrder) {
-    if (keep_going && !keep_going()) {
-      break;
-    }
-    const MeshProgram& m = mesh_programs[i];
-    gl.UseProgram(m.program);
-    gl.UniformMatrix4fv(m.u_view, 1, GL_FALSE, kIdentity.data());
-    gl.UniformMatrix4fv(m.u_proj, 1, GL_FALSE, kIdentity.data());
-    gl.Uniform1i(m.u_texture, 0);
-    gl.DrawElements(GL_TRIANGLES, 3, GL_UNSIGNED_INT, nullptr);
-  }
-  gl.BindVertexArray(0);
-  if (GLenum e = gl.GetError(); e != GL_NO_ERROR) {
-    return gl_failure("warming up the mesh programs", e);
-  }
-  return {};
-}
-
 Result<Renderer> Renderer::create(GetProcAddressFn get_proc, const RendererSettings& settings) {
   auto impl = std::make_unique<Impl>();
   if (Status s = detail::load_gl(get_proc, impl->gl); !s) {
@@ -527,10 +471,6 @@ Status Renderer::set_face(const face::FaceModel& face) {
 Status Renderer::draw(std::span<const float> positions, std::span<const float> normals,
                       const DrawOptions& options, const Target& target) {
   return impl_->draw(positions, normals, options, target);
-}
-
-Status Renderer::warm_up(const Target& target, const std::function<bool()>& keep_going) {
-  return impl_->warm_up(target, keep_going);
 }
 
 Box Renderer::face_box() const {

@@ -8,7 +8,6 @@
 
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -118,7 +117,6 @@ struct Renderer::Impl {
   Status draw_background(const Image& image, const Target& target);
   Status draw(std::span<const float> positions, std::span<const float> normals,
               const DrawOptions& options, const Target& target);
-  Status warm_up(const Target& target, const std::function<bool()>& keep_going);
 
   // upload.cpp
   Status set_face(const face::FaceModel& face);

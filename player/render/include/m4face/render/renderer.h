@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -182,16 +181,6 @@ class Renderer {
   // buffers grow to the largest count seen).
   Status draw(std::span<const float> positions, std::span<const float> normals,
               const DrawOptions& options, const Target& target);
-
-  // Optional, before set_face (e.g. while the face is loading on another thread): draws
-  // one triangle outside the view with each mesh program into target, which covers no
-  // pixel and changes nothing there but makes llvmpipe build its per-program triangle
-  // setup functions. Mesa 22.3 keeps those in no disk cache: the default head's five cost
-  // about 27 ms of CPU at its first frame, every run. keep_going (when given) is asked
-  // before each program and stops the warm-up when false (the face has arrived: what is
-  // left is built at the first frame as before). The front-only programs come first. With
-  // a face already set, does nothing. kInvalid on a GL error.
-  Status warm_up(const Target& target, const std::function<bool()>& keep_going = {});
 
   // The face's neutral bounding box (model units), what the camera frames by default.
   Box face_box() const;
