@@ -1,6 +1,8 @@
 // Shared by the muscle tests: the default head (skipped when it is not built) and the
 // procedural head, each with its default muscle set and one MuscleDriver per mode, built
-// once per test binary (the deformer's Sibson coefficients are the slow part).
+// once per test process (CTest runs each test in its own), their deformers' coefficients
+// and corrective shapes kept in the binary's shared cache folder (tests/shared_cache_dir.h:
+// computed by the first test, read back by the others and by the second driver).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../shared_cache_dir.h"
 #include "m4face/drive/muscles.h"
 #include "m4face/face/face_loader.h"
 #include "m4face/face/procedural_head.h"
@@ -54,8 +57,10 @@ inline MuscleFace* build(face::FaceModel f) {
     return s;
   }
   s->set = *set;
-  auto cp = MuscleDriver::create(s->face, s->set, {}, MuscleMode::kControlPoints);
-  auto cl = MuscleDriver::create(s->face, s->set, {}, MuscleMode::kClassicWaters);
+  DriverSettings ds;
+  ds.deform.cache_dir = shared_test_cache_dir();
+  auto cp = MuscleDriver::create(s->face, s->set, ds, MuscleMode::kControlPoints);
+  auto cl = MuscleDriver::create(s->face, s->set, ds, MuscleMode::kClassicWaters);
   if (!cp.ok()) s->error = cp.error().to_string();
   if (!cl.ok()) s->error = cl.error().to_string();
   if (cp.ok()) s->cp = std::move(*cp);

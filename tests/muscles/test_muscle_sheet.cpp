@@ -36,7 +36,9 @@ TEST(MuscleSheet, SixExpressionsByMusclesAndByFap2) {
   opt.camera.zoom = 1.0f;
   auto neutral = render::render_still(h->face, {}, opt, kW, kH);
   ASSERT_TRUE(neutral.ok()) << neutral.error().to_string();
-  auto created = Driver::create(h->face);
+  DriverSettings ds;  // the muscle drivers' coefficients and shapes, read back
+  ds.deform.cache_dir = shared_test_cache_dir();
+  auto created = Driver::create(h->face, ds);
   ASSERT_TRUE(created.ok()) << created.error().to_string();
   std::unique_ptr<Driver> fap = std::move(*created);
   for (size_t i = 0; i < n; ++i) {
