@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../sanitizer_build.h"
+#include "../shared_cache_dir.h"
 #include "coarse_face.h"
 #include "m4face/conformance/probe.h"
 #include "m4face/deform/deformer.h"
@@ -150,16 +151,28 @@ FaceCheckSettings whole_check() {
   return s;
 }
 
+// `s` keeping the coefficients and corrective shapes in the test binary's shared cache
+// folder (tests/shared_cache_dir.h): CTest runs each test in a process of its own, and the
+// procedural head's (the same face in most tests here) were computed again in each, most
+// of such a test's time in the sanitizer build. Not for ADenseFaceOf100kVerticesCanBeChecked,
+// which checks where the coefficients go when the check is given no folder.
+FaceCheckSettings shared(FaceCheckSettings s) {
+  s.driver.deform.cache_dir = shared_test_cache_dir();
+  return s;
+}
+
 // `s` keeping the coefficients of `f` beside its file, as the other tests of the default
 // head do (the build tree's copy, so that they are computed once for all the tests; the
-// check itself keeps them in a temporary folder when given none).
+// check itself keeps them in a temporary folder when given none); a face without a file
+// (the procedural head) in the shared folder.
 FaceCheckSettings cached_beside(FaceCheckSettings s, const face::FaceModel& f) {
   s.driver.deform.cache_dir = deform::cache_dir_next_to(f);
+  if (s.driver.deform.cache_dir.empty()) return shared(s);
   return s;
 }
 
 TEST(FaceCheck, ProceduralHeadPassesEveryApplicableCheck) {
-  auto r = check_face(procedural(), whole_check());
+  auto r = check_face(procedural(), shared(whole_check()));
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   expect_only_known_failures(r->report, "procedural head");
   EXPECT_EQ(r->faps.size(), 66u);
@@ -186,7 +199,7 @@ TEST(FaceCheck, QuickAndFapListNarrowTheChecks) {
   FaceCheckSettings s;
   s.quick = true;
   s.faps = {3, 19, 20, 48};
-  auto r = check_face(procedural(), s);
+  auto r = check_face(procedural(), shared(s));
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->faps.size(), 4u);
   EXPECT_EQ(r->faps[0].samples.size(), 4u);
@@ -203,7 +216,7 @@ TEST(FaceCheck, ADriverWithOneSignFlippedFailsThatFapsMotion) {
   s.quick = true;
   s.driver.routing = drive::standard_routing();
   s.driver.routing[5 - 1].axis[1] = -s.driver.routing[5 - 1].axis[1];  // raise_b_midlip
-  auto r = check_face(procedural(), s);
+  auto r = check_face(procedural(), shared(s));
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(failed(r->report, kFapMotionId, 5), 4) << failures(r->report);
   EXPECT_EQ(failed(r->report, kFapMotionId, 4), 0);
@@ -214,9 +227,9 @@ TEST(FaceCheck, FoldGuardOffIsTheVerdictOnlyWhenAsked) {
   FaceCheckSettings s;
   s.faps = {65};
   s.quick = true;
-  auto on = check_face(procedural(), s);
+  auto on = check_face(procedural(), shared(s));
   s.fold_guard_verdict = false;
-  auto off = check_face(procedural(), s);
+  auto off = check_face(procedural(), shared(s));
   ASSERT_TRUE(on.ok() && off.ok());
   // The same counts, reported both ways; the verdict follows the setting.
   for (size_t i = 0; i < on->faps[0].samples.size(); ++i) {
@@ -236,9 +249,11 @@ TEST(FaceCheck, EveryValueMeasuresWhatTheProbeMeasuresAlone) {
   FaceCheckSettings s;
   s.faps = {3, 19, 48};
   s.muscles = false;
-  auto r = check_face(procedural(), s);
+  auto r = check_face(procedural(), shared(s));
   ASSERT_TRUE(r.ok());
-  auto driver = drive::Driver::create(procedural());
+  drive::DriverSettings ds;  // the check's coefficients and shapes, read back
+  ds.deform.cache_dir = shared_test_cache_dir();
+  auto driver = drive::Driver::create(procedural(), ds);
   ASSERT_TRUE(driver.ok());
   FapProber prober(**driver);
   size_t values = 0;
@@ -308,7 +323,7 @@ TEST(FaceCheck, TheProceduralHeadWrittenToFilesPasses) {
   const std::string path = write_face(procedural(), dir.path);
   FaceCheckSettings s;
   s.quick = true;
-  Checked c = check_file(path, s);
+  Checked c = check_file(path, shared(s));
   ASSERT_TRUE(c.loaded.drivable);
   expect_only_known_failures(c.report, "procedural head from files");
 }
@@ -319,7 +334,7 @@ TEST(FaceCheck, SkinOnlyFaceShowsWhatItCanAndSaysWhyNot) {
   o.skin_only = true;
   FaceCheckSettings s;
   s.quick = true;
-  Checked c = check_file(write_face(procedural(), dir.path, o), s);
+  Checked c = check_file(write_face(procedural(), dir.path, o), shared(s));
   ASSERT_TRUE(c.loaded.drivable);
   int not_applicable = 0;
   for (const Check& k : c.report.checks)
@@ -340,7 +355,7 @@ TEST(FaceCheck, SkinInSeveralMeshesIsCheckedLikeOne) {
   o.skin_meshes = 3;
   FaceCheckSettings s;
   s.quick = true;
-  Checked c = check_file(write_face(procedural(), dir.path, o), s);
+  Checked c = check_file(write_face(procedural(), dir.path, o), shared(s));
   ASSERT_TRUE(c.loaded.drivable);
   EXPECT_EQ(c.loaded.face.parts.size(), procedural().parts.size() + 2);
   std::cerr << "split skin: " << c.report.passed() << " passed, " << c.report.failed()
@@ -354,7 +369,7 @@ TEST(FaceCheck, ACoarseFaceWithoutNeckOrEyesCanBeChecked) {
   TempDir dir("coarse");
   FaceCheckSettings s;
   s.quick = true;
-  Checked c = check_file(write_face(coarse, dir.path), s);
+  Checked c = check_file(write_face(coarse, dir.path), shared(s));
   ASSERT_TRUE(c.loaded.drivable) << failures(c.report);
   EXPECT_LT(c.loaded.face.vertex_count(), 200u);
   EXPECT_EQ(failed(c.report, kFpMirrorId), 0) << failures(c.report);
@@ -441,7 +456,7 @@ TEST(FaceCheck, MuscleExpressionsFoldNoSkinOnTheHeads) {
 TEST(FaceCheck, MuscleExpressionsOnACoarseFaceAreChecked) {
   face::FaceModel coarse = coarse_head(100);
   TempDir dir("coarse-muscles");
-  Checked c = check_file(write_face(coarse, dir.path), quick({3}));
+  Checked c = check_file(write_face(coarse, dir.path), shared(quick({3})));
   ASSERT_TRUE(c.loaded.drivable) << failures(c.report);
   EXPECT_GE(muscle_checks_seen(c.report, "coarse face"), 6 * 2 * 2);
   // A face of ~100 vertices has few control points in each muscle's zone: what it does is
@@ -455,7 +470,7 @@ TEST(FaceCheck, MuscleExpressionsOnACoarseFaceAreChecked) {
 TEST(FaceCheck, MuscleChecksCanBeLeftOut) {
   FaceCheckSettings s = quick({3});
   s.muscles = false;
-  auto r = check_face(procedural(), s);
+  auto r = check_face(procedural(), shared(s));
   ASSERT_TRUE(r.ok());
   for (const Check& c : r->report.checks) EXPECT_NE(c.id.rfind("muscle.", 0), 0u) << c.id;
 }
@@ -466,7 +481,7 @@ TEST(FaceCheck, SwappedLeftRightPointsFailTheSideCheck) {
   TempDir dir("swap");
   WriteOptions o;
   o.swap = {{"4.1", "4.2"}};
-  Checked c = check_file(write_face(procedural(), dir.path, o), quick({31}));
+  Checked c = check_file(write_face(procedural(), dir.path, o), shared(quick({31})));
   EXPECT_TRUE(failed_item(c.report, kFpSideId, "4.1 ")) << failures(c.report);
   EXPECT_TRUE(failed_item(c.report, kFpSideId, "4.2 "));
   EXPECT_FALSE(failed_item(c.report, kFpSideId, "4.3 "));
@@ -487,7 +502,7 @@ TEST(FaceCheck, UnitMmTenTimesTooLargeFailsTheScale) {
   TempDir dir("unit");
   WriteOptions o;
   o.unit_scale = 10;
-  Checked c = check_file(write_face(procedural(), dir.path, o), quick({3}));
+  Checked c = check_file(write_face(procedural(), dir.path, o), shared(quick({3})));
   EXPECT_EQ(failed(c.report, kFapuScaleId), 1) << failures(c.report);
   EXPECT_EQ(failed(c.report, kFapuRatioId), 0);
 }
@@ -496,7 +511,7 @@ TEST(FaceCheck, AFeaturePointOffItsPlaceFailsTheMirror) {
   TempDir dir("moved");
   WriteOptions o;
   o.offset["8.3"] = {0, 14, 0};  // the left lip corner 14 mm up, onto the cheek
-  Checked c = check_file(write_face(procedural(), dir.path, o), quick({6}));
+  Checked c = check_file(write_face(procedural(), dir.path, o), shared(quick({6})));
   EXPECT_TRUE(failed_item(c.report, kFpMirrorId, "8.3 / 8.4")) << failures(c.report);
   EXPECT_FALSE(failed_item(c.report, kFpMirrorId, "3.5 / 3.6"));
 }
@@ -515,7 +530,7 @@ TEST(FaceCheck, ARegionLeakFailsLocality) {
   WriteOptions o;
   o.regions =
       "[{\"region\": \"lower_mouth\", \"part\": \"skin\", \"vertices\": [" + vertices + "]}]";
-  Checked c = check_file(write_face(f, dir.path, o), quick({3}));
+  Checked c = check_file(write_face(f, dir.path, o), shared(quick({3})));
   ASSERT_TRUE(c.loaded.drivable);
   EXPECT_GE(failed(c.report, kFapLocalityId, 3), 1) << failures(c.report);
   bool names_forehead = false;
