@@ -42,10 +42,12 @@ TEST(DefaultHead, LargeRandomMotionsStayFiniteAndMatchTheReference) {
   const double tol = 1e-5 * test::head_size(f.value());
   std::mt19937 rng(9);
   std::vector<float> p1(f->positions.size()), n1(p1.size()), p2(p1.size()), n2(p1.size());
-  // 10 trials; 3 in the sanitizer build (tests/sanitizer_build.h): each is one random
-  // frame of the same amplitude through the three deformers, so the first 3 of the same
-  // sequence run the same functions on the same kinds of extreme input.
-  const int trials = normal_or_sanitized(10, 3);
+  // 10 trials; 2 in the sanitizer build (tests/sanitizer_build.h): each is one random
+  // frame of the same amplitude through the three deformers, so the first 2 of the same
+  // sequence run the same functions on the same kinds of extreme input (the guarded
+  // deformer's frame, the fold guard's untangler and continuation at -O0, is ~50 s of
+  // each there; 3 took 168 s).
+  const int trials = normal_or_sanitized(10, 2);
   for (int trial = 0; trial < trials; ++trial) {
     const std::vector<double> disp = test::random_displacements(d.value(), 2000 * fapu, rng);
     RigidMotion rigid;

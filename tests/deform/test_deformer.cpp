@@ -506,11 +506,12 @@ TEST_F(DeformerTest, NoNanForLargeRandomMotions) {
   std::mt19937 rng(5);
   const double fapu =
       std::max({f().fapus.mns, f().fapus.mw, f().fapus.ens, f().fapus.es, f().fapus.irisd});
-  // 20 trials; 4 in the sanitizer build (tests/sanitizer_build.h): each trial is one
+  // 20 trials; 2 in the sanitizer build (tests/sanitizer_build.h): each trial is one
   // random frame of the same amplitude through both deformers with the fold guard on, so
-  // the first 4 of the same sequence (both signs of jaw_open among them) run the same
-  // functions on the same kinds of extreme input.
-  const int trials = normal_or_sanitized(20, 4);
+  // the first 2 of the same sequence (jaw_open's two signs, the only input that
+  // alternates) run the same functions on the same kinds of extreme input. Each such frame
+  // costs ~35 s there (the guard's untangler and its continuation at -O0), 4 took 296 s.
+  const int trials = normal_or_sanitized(20, 2);
   for (int trial = 0; trial < trials; ++trial) {
     const std::vector<double> disp = test::random_displacements(d(), 2000 * fapu, rng);
     RigidMotion rigid;
