@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../conformance/coarse_face.h"
+#include "../shared_cache_dir.h"
 #include "face_checks.h"
 #include "m4face/codec/fap_frame.h"
 #include "m4face/drive/driver.h"
@@ -462,8 +463,13 @@ Moved moved(const FaceModel& f, const Part& p, const std::vector<float>& pos) {
   return m;
 }
 
+// A fresh driver per call (no FAP held from the call before), its coefficients and
+// corrective shapes read back from the test binary's shared cache folder
+// (tests/shared_cache_dir.h) after the first call on the same face computed them.
 std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int, int>> faps) {
-  auto driver = drive::Driver::create(f);
+  drive::DriverSettings ds;
+  ds.deform.cache_dir = shared_test_cache_dir();
+  auto driver = drive::Driver::create(f, ds);
   EXPECT_TRUE(driver.ok()) << driver.error().to_string();
   std::vector<float> pos(f.positions.size());
   if (!driver.ok()) return f.positions;
