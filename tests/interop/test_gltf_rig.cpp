@@ -323,15 +323,15 @@ TEST_F(GltfRig, ErrorOnEverySample) {
     if (e.path().extension() == ".fap") streams.push_back(e.path());
   std::sort(streams.begin(), streams.end());
   ASSERT_FALSE(streams.empty());
-  // In the sanitizer build (tests/sanitizer_build.h) every 4th sample in sorted order, 4
-  // of the 16 from both producers (vreng/anger, vreng/joy, xface/beg, xface/hate): each
-  // goes through the same exporter, glTF reader and comparison, the samples differing in
-  // their FAP values, not in the code they reach (test_fap_samples reads every sample
-  // there).
+  // In the sanitizer build (tests/sanitizer_build.h) every 8th sample in sorted order, 2
+  // of the 15, one from each producer (vreng/anger, xface/beg; each ~34 s there, 4 took
+  // 136 s): each goes through the same exporter, glTF reader and comparison, the samples
+  // differing in their FAP values, not in the code they reach (test_fap_samples reads
+  // every sample there).
   if (kSanitizerBuild) {
-    std::vector<fs::path> every_4th;
-    for (size_t i = 0; i < streams.size(); i += 4) every_4th.push_back(streams[i]);
-    streams = every_4th;
+    std::vector<fs::path> every_8th;
+    for (size_t i = 0; i < streams.size(); i += 8) every_8th.push_back(streams[i]);
+    streams = every_8th;
   }
   std::vector<double> maxima, rmss;
   std::printf("%-18s %7s %6s %9s %9s %9s %10s  %s\n", "sample", "frames", "targets", "max mm",
