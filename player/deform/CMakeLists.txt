@@ -12,6 +12,12 @@ m4face_library(m4face_deform SOURCES ${M4FACE_DEFORM_SOURCES}
 # such. The sanitizers instrument optimised code alike (ASan's manual advises -O1 or
 # more); what -O2 drops is checks of values kept in registers, never of memory. This file
 # defines no template another file uses, so the Debug link check loses nothing by it.
+# The fold guard's two files likewise (src/fold_guard.cpp, src/fold_untangle.cpp): the
+# guarded random frames of the sanitized tests spent 35-50 s of CPU each in them at -O0.
+# Their templates that other files use are instantiated explicitly at their definitions,
+# and a file's own optimisation cannot hide a missing instantiation of a template defined
+# in another file (it cannot inline what it does not see), so the link check stays.
 if(M4FACE_SANITIZE)
-  set_source_files_properties(src/sibson_cgal.cpp PROPERTIES COMPILE_OPTIONS -O2)
+  set_source_files_properties(src/sibson_cgal.cpp src/fold_guard.cpp src/fold_untangle.cpp
+    PROPERTIES COMPILE_OPTIONS -O2)
 endif()
