@@ -20,8 +20,22 @@ constexpr int kRounds = 3;
 constexpr double kMembranes[] = {0, 10};
 // The float screen's margin over kSqueeze (its rounding is far below).
 constexpr float kScreenMargin = 0.01f;
-// The patch's size limit, in vertices (a bound on the guard's time per frame).
-constexpr size_t kMaxPatch = 1500;
+// The patch's size limit (a bound on the guard's time per frame): kPatchShare of the
+// guarded skin's vertices (those the guard may move), at least kMinPatch, so that a finer
+// mesh of the same face gets the same reach (the same share of its skin). It was a fixed
+// 1,500 vertices: 41% of the default head's guarded skin but 1.9% of the dense test face's
+// (the procedural head subdivided 3 times, 79,494 guarded vertices), which left 69 triangles of
+// puff_l_cheek's fold at the limit (fold_cause --face dense --fap 39 --fraction -1 --guard;
+// 0 with 6,000). kPatchShare is the default head's 1,500 of its 3,690 guarded vertices, so
+// that on the default, procedural and coarse faces the limit stays 1,500 (their guarded
+// skins are 3,690, 1,135 and 59 vertices) and nothing there changes. Time: each fill
+// attempt (2) runs at most kRounds + 1 rounds of at most kMaxIterations CG iterations over
+// the patch's one-ring rows, so the fills' work per frame is
+//   O(2 (kRounds + 1) kMaxIterations max_patch_ d),  d the skin's largest degree,
+// linear in the guarded skin's vertex count on faces above 3,690 of them; the buffers are
+// sized #V at construction, so nothing is allocated per frame.
+constexpr double kPatchShare = 1500.0 / 3690.0;
+constexpr size_t kMinPatch = 1500;
 // Conjugate gradients until the residual is kTolerance of the right-hand side.
 constexpr int kMaxIterations = 250;
 constexpr double kTolerance = 1e-4;
@@ -78,6 +92,12 @@ FoldGuard::FoldGuard(std::span<const float> neutral, std::span<const uint32_t> t
     ++counted;
   }
   mean_area /= std::max<size_t>(counted, 1);
+  {
+    size_t guarded_vertices = 0;
+    for (size_t v = 0; v < nv; ++v) guarded_vertices += movable_[v] != 0;
+    max_patch_ =
+        std::max(kMinPatch, static_cast<size_t>(std::ceil(kPatchShare * double(guarded_vertices))));
+  }
   // Degenerate neutral triangles (and their corners' normals) say nothing about folding.
   tri_scale_.assign(3 * nt, 0.0);
   tri_plans_.assign(nt, 0);
@@ -281,7 +301,7 @@ void FoldGuard::grow(size_t front_size, int rings, uint64_t moved) {
       for (uint32_t e = topo_.ring_offsets[p]; e < topo_.ring_offsets[p + 1]; ++e) {
         const uint32_t n = topo_.ring[e];
         if (ring_stamp_[n] == seen || !movable_now(n, moved)) continue;
-        if (stamp_[n] != frame_ && patch_size_ >= kMaxPatch) return;
+        if (stamp_[n] != frame_ && patch_size_ >= max_patch_) return;
         ring_stamp_[n] = seen;
         add(n);
         next_[next_size++] = n;

@@ -257,6 +257,7 @@ class FoldGuard {
   std::vector<uint32_t> patch_;            // vertices in the patch, in order of entry
   std::vector<uint32_t> front_, next_;     // breadth-first frontiers
   size_t patch_size_ = 0;
+  size_t max_patch_ = 0;         // the patch's size limit (fold_guard.cpp: kPatchShare)
   std::vector<double> u0_, u_;   // per slot: the DFFD's displacement, the fill's
   std::vector<uint8_t> frozen_;  // per slot: held at the DFFD's place (the fill folded it)
   std::vector<double> b_, res_, dir_, ap_;  // per slot, the solver's vectors
