@@ -474,9 +474,11 @@ std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int
 }
 
 // The coarse face's cavity stays inside its chin when the mouth opens (viseme aa): looking
-// forward from every cavity vertex below the lower lip, the deformed skin is in front of it
-// (with a 2 mm margin the chin's big triangles, bent by the jaw, cut the cavity's floor:
-// two dark slivers under the chin).
+// forward from every cavity vertex 5 MNS under the opened lower lip (2.3 deformed), the
+// deformed skin is in front of it (with a 2 mm margin the chin's big triangles, bent by the
+// jaw, cut the cavity's floor: two dark slivers under the chin). The vertices between that
+// and the neutral lip's height are behind the opened mouth: nothing is in front of them
+// once the skin's triangles that closed the lips' hole are taken out.
 TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
   FaceModel f = coarse();
   ASSERT_TRUE(complete_face(f).ok());
@@ -508,10 +510,12 @@ TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
     }
     return false;
   };
-  const double y_lip = fpp(f, "2.3")[1] - 5 * f.fapus.mns * 1024 / 18;
+  const FeaturePoint* lip = f.feature_point("2.3");
+  ASSERT_TRUE(lip != nullptr && lip->vertex >= 0);
+  const double y_lip = at(static_cast<uint32_t>(lip->vertex))[1] - 5 * f.fapus.mns * 1024 / 18;
   int checked = 0;
   for (uint32_t v = mouth->first_vertex; v < mouth->first_vertex + mouth->vertex_count; ++v) {
-    if (f.positions[3 * v + 1] > y_lip) continue;
+    if (at(v)[1] > y_lip) continue;
     ++checked;
     EXPECT_TRUE(skin_ahead(at(v))) << "cavity vertex " << v << " is in front of the chin";
   }
