@@ -404,6 +404,33 @@ TEST(CompleteFace, ACoarseFaceIsCompleted) {
   EXPECT_LT(up.hi[2], fpp(f, "2.2")[2]);
 }
 
+// The coarse face's lips' hole is closed by seven long skin triangles (its lips' inner edge
+// joined across to the corners and to a vertex behind one): they are taken out, and its
+// teeth sit behind its lips as on the skin-only procedural head, not pushed back behind
+// them (22 mm back they were hidden by the triangles, a dark sheet across the open mouth).
+TEST(CompleteFace, ACoarseFacesMouthIsOpenedAndItsTeethSitBehindItsLips) {
+  FaceModel f = coarse();
+  const uint32_t before = f.parts[0].triangle_count;
+  std::vector<std::string> warnings;
+  CompleteOptions o;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  ASSERT_TRUE(complete_face(f, o).ok());
+  EXPECT_TRUE(warnings.empty()) << warnings[0];
+  EXPECT_EQ(f.parts[0].triangle_count, before - 7);
+  testing::expect_well_formed(f);
+  const double s = f.fapus.mw * 1024 / 50;
+  const double z_lips = std::max(fpp(f, "2.2")[2], fpp(f, "2.3")[2]);
+  const Box up = box(f, part(f, PartKind::kTeethUpper)),
+            low = box(f, part(f, PartKind::kTeethLower));
+  EXPECT_GT(up.hi[2], z_lips - 8 * s);
+  EXPECT_GT(low.hi[2], z_lips - 11 * s);
+  // The skin-only procedural head keeps its skin whole (its lips' inner walls are short).
+  FaceModel p = skin_only();
+  const uint32_t skin = p.parts[0].triangle_count;
+  ASSERT_TRUE(complete_face(p).ok());
+  EXPECT_EQ(p.parts[0].triangle_count, skin);
+}
+
 TEST(CompleteFace, FollowsTheFacesUnits) {
   // The skin-only head in metres: the same parts, a thousandth of the size.
   FaceModel mm = skin_only(), m = skin_only();

@@ -783,25 +783,33 @@ double polyline_distance(Vec3 p, const std::vector<Vec3>& pts) {
   return best;
 }
 
+// The feature points `names` that the face has, in order.
+std::vector<Vec3> contour_of(const FaceModel& f, std::initializer_list<const char*> names) {
+  std::vector<Vec3> pts;
+  for (const char* n : names)
+    if (has_fp(f, n)) pts.push_back(fp_pos(f, n));
+  return pts;
+}
+
 // The skin's triangles that close the lips' hole (a coarse face's: its lips' inner edge
 // joined to the mouth's corners or to a vertex deep behind them, so that the open jaw
-// stretches them across the opening): every corner on the inner lips' contour (within half
-// a millimetre of the polyline through 2.5 2.7 2.2 2.6 2.4, or 2.5 2.9 2.3 2.8 2.4) or deep
-// behind it (3 mm or more behind the lips, within the mouth), one at least on the contour,
-// and an edge longer than 0.3 of half the mouth's width (a fine mesh's lips, whose
-// triangles along the contour are small, keep their colours: the procedural head's got a
-// dark band over the lips at neutral).
-// Their corners take the cavity's colours, dark red on the contour, nearly black behind:
-// skin-coloured, the coarse face's open mouth was a white lip with a slit over it.
-void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
-  const auto contour = [&](std::initializer_list<const char*> names) {
-    std::vector<Vec3> pts;
-    for (const char* n : names)
-      if (has_fp(f, n)) pts.push_back(fp_pos(f, n));
-    return pts;
-  };
-  const std::vector<Vec3> upper = contour({"2.5", "2.7", "2.2", "2.6", "2.4"});
-  const std::vector<Vec3> lower = contour({"2.5", "2.9", "2.3", "2.8", "2.4"});
+// stretches them across the opening), and a fine mesh's inner lip walls near the contour:
+// every corner on the inner lips' contour (within half a millimetre of the polyline through
+// 2.5 2.7 2.2 2.6 2.4, or 2.5 2.9 2.3 2.8 2.4) or deep behind it (3 mm or more behind the
+// lips, within the mouth), one at least on the contour, and an edge longer than
+// `longer_than` times half the mouth's width. At 0.3 they are the triangles
+// shade_mouth_closure darkens (a fine mesh's lips, whose triangles along the contour are
+// small, are not among them: the procedural head's lips got a dark band at neutral). At
+// 0.6 they span the opening and are taken out of the skin when the cavity is added
+// (open_mouth_closure): the coarse face's seven, whose longest edges are 0.97 to 2.05 of
+// it (the skin-only procedural head's walls there: 0.30 to 0.43). Shaded and kept, they
+// were an opaque dark sheet across the open mouth in front of the teeth, and the teeth,
+// kept clear of them, were pushed 22 mm behind the lips (the coarse face at viseme aa: a
+// dark red trapezoid and no teeth).
+std::vector<uint32_t> mouth_closure(const FaceModel& f, const MouthFit& a, const Scale& s,
+                                    double longer_than) {
+  const std::vector<Vec3> upper = contour_of(f, {"2.5", "2.7", "2.2", "2.6", "2.4"});
+  const std::vector<Vec3> lower = contour_of(f, {"2.5", "2.9", "2.3", "2.8", "2.4"});
   // 0: neither, 1: on the contour, 2: deep behind it.
   const auto kind = [&](uint32_t v) {
     const Vec3 q = vertex(f.positions, v);
@@ -811,6 +819,7 @@ void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
       return 2;
     return 0;
   };
+  std::vector<uint32_t> out;
   for (const Part& part : f.parts) {
     if (part.kind != PartKind::kSkin) continue;
     std::vector<int> kinds(part.vertex_count, -1);
@@ -819,7 +828,6 @@ void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
       if (k < 0) k = kind(v);
       return k;
     };
-    std::vector<uint32_t> dark;
     for (uint32_t t = part.first_triangle; t < part.first_triangle + part.triangle_count; ++t) {
       const uint32_t* c = &f.triangles[3 * size_t{t}];
       bool inside = true, on_contour = false;
@@ -837,13 +845,49 @@ void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
       for (int k = 0; k < 3; ++k)
         longest = std::max(longest,
                            norm(vertex(f.positions, c[k]) - vertex(f.positions, c[(k + 1) % 3])));
-      if (longest > 0.3 * a.half_w) dark.insert(dark.end(), c, c + 3);
-    }
-    for (uint32_t v : dark) {
-      const Rgba col = kind_of(v) == 1 ? kCavityIn : kCavityDeep;
-      std::copy(col.begin(), col.begin() + 3, &f.colors[4 * size_t{v}]);
+      if (longest > longer_than * a.half_w) out.push_back(t);
     }
   }
+  return out;
+}
+
+// Gives the corners of the triangles mouth_closure(0.3) finds the cavity's colours, dark
+// red on the contour, nearly black behind: skin-coloured, they read as a white lip with a
+// slit over it in the open mouth.
+void shade_mouth_closure(FaceModel& f, const MouthFit& a, const Scale& s) {
+  const std::vector<Vec3> upper = contour_of(f, {"2.5", "2.7", "2.2", "2.6", "2.4"});
+  const std::vector<Vec3> lower = contour_of(f, {"2.5", "2.9", "2.3", "2.8", "2.4"});
+  for (uint32_t t : mouth_closure(f, a, s, 0.3))
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = f.triangles[3 * size_t{t} + k];
+      const Vec3 q = vertex(f.positions, v);
+      const bool on =
+          std::min(polyline_distance(q, upper), polyline_distance(q, lower)) < 0.5 * s.w;
+      const Rgba col = on ? kCavityIn : kCavityDeep;
+      std::copy(col.begin(), col.begin() + 3, &f.colors[4 * size_t{v}]);
+    }
+}
+
+// Takes the triangles `closure` (ascending) out of f.triangles and out of their parts'
+// ranges; the vertices stay.
+void open_mouth_closure(FaceModel& f, const std::vector<uint32_t>& closure) {
+  if (closure.empty()) return;
+  std::vector<char> drop(f.triangle_count(), 0);
+  for (uint32_t t : closure) drop[t] = 1;
+  std::vector<uint32_t> kept;
+  kept.reserve(f.triangles.size() - 3 * closure.size());
+  for (size_t t = 0; t < f.triangle_count(); ++t)
+    if (!drop[t]) kept.insert(kept.end(), &f.triangles[3 * t], &f.triangles[3 * t] + 3);
+  for (Part& p : f.parts) {
+    uint32_t before = 0, within = 0;
+    for (uint32_t t : closure) {
+      before += t < p.first_triangle ? 1 : 0;
+      within += t >= p.first_triangle && t < p.first_triangle + p.triangle_count ? 1 : 0;
+    }
+    p.first_triangle -= before;
+    p.triangle_count -= within;
+  }
+  f.triangles = std::move(kept);
 }
 
 // See-through: looking back through the lips' opening, no skin or other surface faces the
@@ -971,6 +1015,10 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
     if (!(a.half_w > 0)) a.half_w = 0.5 * f.fapus.mw * 1024 * 0.8;
     const Vec3 lo{-2.5 * a.half_w - 30 * s.w, a.y_slit - 45 * s.h, a.z_lips - 150 * s.w};
     const Vec3 hi{2.5 * a.half_w + 30 * s.w, a.y_slit + 35 * s.h, a.z_lips + 15 * s.w};
+    // A see-through mouth gets the cavity; the skin's triangles spanning its lips' hole, if
+    // any, are taken out first (the teeth are fitted to the skin without them).
+    const bool see_through = o.mouth && mouth_is_see_through(a, s, Surface(f, lo, hi));
+    if (see_through) open_mouth_closure(f, mouth_closure(f, a, s, 0.6));
     const Surface surf(f, lo, hi);
     const Vec3 inside{0, a.y_slit, a.z_lips - 12 * s.w};
     const double margin = 1.0 * s.w;
@@ -1043,7 +1091,7 @@ Result<std::vector<std::string>> complete_face(FaceModel& f, const CompleteOptio
       if (fp_free(f, "6.4")) set_fp(f, "6.4", first + t.right);
     }
     // The cavity.
-    if (o.mouth && mouth_is_see_through(a, s, surf)) {
+    if (see_through) {
       std::vector<char> lower;
       const Mesh m = make_cavity(a, s, surf, lower);
       // Each vertex moves as the skin nearest to it does (its region's DFFD): the floor

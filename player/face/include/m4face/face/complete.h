@@ -42,13 +42,18 @@ struct CompleteOptions {
 //     or other surface is a back face or nothing (the mouth is see-through). An inward-
 //     facing shell behind the lips, each vertex pulled in to stay inside the skin and
 //     given the region of the skin vertex nearest to it (so it moves as that skin does:
-//     the floor with the lower lip and chin when the jaw opens). The skin's own walls inside
+//     the floor with the lower lip and chin when the jaw opens). First the skin's triangles
+//     that span the lips' hole (a coarse face's: corners on the inner lips' contour or deep
+//     behind it, an edge longer than 0.6 of half the inner lips' width) are taken out of
+//     the skin, so that the open jaw does not stretch them across the mouth in front of the
+//     teeth (which are fitted to the skin without them). The skin's own walls inside
 //     the lips' opening (near the mouth, behind the inner lips, facing its centre line) are
 //     then shaded toward the cavity's colours with depth (their vertex colours change).
 // Needs the FAPUs and the eye and mouth feature points (2.2-2.5, 3.1-3.14, 8.3/8.4, 9.15):
 // a face without them (a bare mesh loaded for inspection) is left as it is, with a
 // warning per part. The added vertices get their parts' regions; the face's own vertices
-// keep theirs (and their colours but for the mouth's inner walls); normals are recomputed.
+// keep theirs (and their colours but for the mouth's inner walls; their triangles but for
+// those spanning the lips' hole); normals are recomputed.
 // Deterministic. Errors: kLimitExceeded when the face has too many parts or vertices to take more.
 Result<std::vector<std::string>> complete_face(FaceModel& face,
                                                const CompleteOptions& options = {});
