@@ -5,6 +5,8 @@
 //                                           times, about 100k vertices: BM_CheckDense100k)
 //                                           DIR/coarse/face.json (coarse_face.h: about 100
 //                                           vertices, no neck or eyes)
+//                                           DIR/skin/face.json (the procedural head's skin
+//                                           alone: a face m4face completes)
 //   time build/bin/m4face check --face DIR/dense/face.json --json --quiet
 #include <cstdio>
 #include <string>
@@ -24,7 +26,12 @@ int main(int argc, char** argv) {
   const face::FaceModel dense = conformance::testing::subdivided_head(3);
   conformance::testing::write_face(dense, dir + "/dense");
   conformance::testing::write_face(conformance::testing::coarse_head(100), dir + "/coarse");
-  std::printf("%s/procedural/face.json\n%s/dense/face.json (%zu vertices)\n%s/coarse/face.json\n",
-              dir.c_str(), dir.c_str(), dense.vertex_count(), dir.c_str());
+  conformance::testing::WriteOptions skin;
+  skin.skin_only = true;
+  conformance::testing::write_face(face::make_procedural_head(), dir + "/skin", skin);
+  std::printf(
+      "%s/procedural/face.json\n%s/dense/face.json (%zu vertices)\n%s/coarse/face.json\n"
+      "%s/skin/face.json\n",
+      dir.c_str(), dir.c_str(), dense.vertex_count(), dir.c_str(), dir.c_str());
   return 0;
 }
