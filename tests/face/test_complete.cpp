@@ -405,6 +405,33 @@ TEST(CompleteFace, ACoarseFaceIsCompleted) {
   EXPECT_LT(up.hi[2], fpp(f, "2.2")[2]);
 }
 
+// The coarse face's lips' hole is closed by seven long skin triangles (its lips' inner edge
+// joined across to the corners and to a vertex behind one): they are taken out, and its
+// teeth sit behind its lips as on the skin-only procedural head, not pushed back behind
+// them (22 mm back they were hidden by the triangles, a dark sheet across the open mouth).
+TEST(CompleteFace, ACoarseFacesMouthIsOpenedAndItsTeethSitBehindItsLips) {
+  FaceModel f = coarse();
+  const uint32_t before = f.parts[0].triangle_count;
+  std::vector<std::string> warnings;
+  CompleteOptions o;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  ASSERT_TRUE(complete_face(f, o).ok());
+  EXPECT_TRUE(warnings.empty()) << warnings[0];
+  EXPECT_EQ(f.parts[0].triangle_count, before - 7);
+  testing::expect_well_formed(f);
+  const double s = f.fapus.mw * 1024 / 50;
+  const double z_lips = std::max(fpp(f, "2.2")[2], fpp(f, "2.3")[2]);
+  const Box up = box(f, part(f, PartKind::kTeethUpper)),
+            low = box(f, part(f, PartKind::kTeethLower));
+  EXPECT_GT(up.hi[2], z_lips - 8 * s);
+  EXPECT_GT(low.hi[2], z_lips - 11 * s);
+  // The skin-only procedural head keeps its skin whole (its lips' inner walls are short).
+  FaceModel p = skin_only();
+  const uint32_t skin = p.parts[0].triangle_count;
+  ASSERT_TRUE(complete_face(p).ok());
+  EXPECT_EQ(p.parts[0].triangle_count, skin);
+}
+
 TEST(CompleteFace, FollowsTheFacesUnits) {
   // The skin-only head in metres: the same parts, a thousandth of the size.
   FaceModel mm = skin_only(), m = skin_only();
@@ -480,9 +507,11 @@ std::vector<float> apply(const FaceModel& f, std::initializer_list<std::pair<int
 }
 
 // The coarse face's cavity stays inside its chin when the mouth opens (viseme aa): looking
-// forward from every cavity vertex below the lower lip, the deformed skin is in front of it
-// (with a 2 mm margin the chin's big triangles, bent by the jaw, cut the cavity's floor:
-// two dark slivers under the chin).
+// forward from every cavity vertex 5 MNS under the opened lower lip (2.3 deformed), the
+// deformed skin is in front of it (with a 2 mm margin the chin's big triangles, bent by the
+// jaw, cut the cavity's floor: two dark slivers under the chin). The vertices between that
+// and the neutral lip's height are behind the opened mouth: nothing is in front of them
+// once the skin's triangles that closed the lips' hole are taken out.
 TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
   FaceModel f = coarse();
   ASSERT_TRUE(complete_face(f).ok());
@@ -514,10 +543,12 @@ TEST(CompleteFace, TheCoarseFacesCavityStaysInsideItsChinWhenTheMouthOpens) {
     }
     return false;
   };
-  const double y_lip = fpp(f, "2.3")[1] - 5 * f.fapus.mns * 1024 / 18;
+  const FeaturePoint* lip = f.feature_point("2.3");
+  ASSERT_TRUE(lip != nullptr && lip->vertex >= 0);
+  const double y_lip = at(static_cast<uint32_t>(lip->vertex))[1] - 5 * f.fapus.mns * 1024 / 18;
   int checked = 0;
   for (uint32_t v = mouth->first_vertex; v < mouth->first_vertex + mouth->vertex_count; ++v) {
-    if (f.positions[3 * v + 1] > y_lip) continue;
+    if (at(v)[1] > y_lip) continue;
     ++checked;
     EXPECT_TRUE(skin_ahead(at(v))) << "cavity vertex " << v << " is in front of the chin";
   }
