@@ -34,8 +34,11 @@ using face::operator-;
 
 constexpr char kMagic[8] = {'M', '4', 'F', 'C', 'O', 'R', 'R', '1'};
 // The shapes' computation version, part of every key: bump it whenever the shapes a face,
-// its design and its channels give change (the fold guard, the eye clearance, the DFFD or
-// this file's making of them), or a cache written before gives the old ones.
+// its design and its channels give change (the fold guard, the eye clearance, the DFFD, the
+// deformer's rules on the control points' displacements (keep_lip_corners_apart, the lids,
+// the jaw) or this file's making of them), or a cache written before gives the old ones:
+// `m4face check` then judges the new code with the old shapes (seen: a rule on the lips
+// measured 10 continuity failures too many that way).
 constexpr uint64_t kComputationVersion = 5;
 // Below this weight a shape fades out (correctives.h).
 constexpr double kFade = 1e-3;
